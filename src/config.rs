@@ -1,0 +1,366 @@
+//! `CoreConfig`: every parameter of a generated core, its presets and its
+//! validation. The same struct drives the golden model, the float reference
+//! and (later) the RTL generator, so a core and its model cannot disagree.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use thiserror::Error;
+
+/// Which vertical/horizontal wavelet front end runs before the cost volume.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DwtMode {
+    /// No DWT: the whole pipeline runs at full resolution.
+    None,
+    /// The paper's flow: vertical Haar approximation, H/2 x W samples.
+    Vertical,
+    /// Model only: vertical and horizontal Haar (H/2 x W/2), disparities halved.
+    #[serde(rename = "2d")]
+    TwoD,
+    /// Model only: two vertical levels (H/4 x W).
+    TwoLevel,
+}
+
+/// How the half-resolution disparity rows are brought back to full height.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UpsampleMode {
+    /// Paper eq. 9: even rows copy, odd rows average the two neighbours (floor).
+    Average,
+    /// Odd rows take the neighbour whose guidance grey is closest to the
+    /// full-resolution grey of the pixel.
+    EdgeAware,
+}
+
+/// Where the right disparity map (for the LR check) comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RightMapMode {
+    /// The paper's: dR(x) = argmin_d q(x + d, d) from the left-guided volume.
+    ShiftedLeft,
+    /// A second volume filtered with the right grey image as guidance.
+    RightGuided,
+}
+
+/// All parameters of one core. Unknown TOML keys are rejected.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoreConfig {
+    /// Core name, used for generated module and file names.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Number of disparities searched: d in 0..dmax.
+    pub dmax: usize,
+    /// Box-filter radius r of the guided filter (window (2r+1)^2).
+    pub radius: usize,
+    /// Guided-filter regulariser, in grey-level^2 units (8-bit grey). Must be >= 1
+    /// (the paper's eps = 0 would divide by zero on flat windows).
+    pub eps: u32,
+    /// Colour truncation threshold Tc, on the per-channel mean absolute difference.
+    pub tc: u32,
+    /// Gradient truncation threshold Tg, on the central-difference x-gradient.
+    pub tg: u32,
+    /// log2 of the weight of the truncated colour term (the alpha balance).
+    pub alpha_color_shift: u32,
+    /// log2 of the weight of the truncated gradient term.
+    pub alpha_grad_shift: u32,
+    /// Frame width in pixels.
+    pub width: usize,
+    /// Frame height in pixels.
+    pub height: usize,
+    /// Median window: 1 (off), 3 (the paper's) or 5 (model only).
+    pub median: usize,
+    pub dwt: DwtMode,
+    pub upsample: UpsampleMode,
+    pub right_map: RightMapMode,
+    /// Fixed-point: fractional bits of the guided-filter coefficient `a`.
+    #[serde(default = "default_a_frac_bits")]
+    pub a_frac_bits: u32,
+    /// Fixed-point: clock frequency the core is constrained for (MHz).
+    #[serde(default = "default_clock_mhz")]
+    pub clock_mhz: f64,
+    /// FPGA part the constraints and scripts target.
+    #[serde(default = "default_part")]
+    pub part: String,
+}
+
+fn default_name() -> String {
+    "stereo_core".into()
+}
+fn default_a_frac_bits() -> u32 {
+    10
+}
+fn default_clock_mhz() -> f64 {
+    150.0
+}
+fn default_part() -> String {
+    "xc7vx485tffg1761-2".into()
+}
+
+/// Names accepted by `--preset`.
+pub const PRESETS: &[&str] = &["paper", "core16", "core32", "core64"];
+
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    #[error("cannot read config {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("config {path}: {source}")]
+    Parse {
+        path: String,
+        source: Box<toml::de::Error>,
+    },
+    #[error("unknown preset '{0}' (known: paper, core16, core32, core64)")]
+    UnknownPreset(String),
+    #[error("invalid config: {0}")]
+    Invalid(String),
+}
+
+impl CoreConfig {
+    /// The paper's flow: {r, eps, Tc, Tg} = {3, 0 -> 1, 7, 2}, 3x3 median, vertical
+    /// DWT, averaging IDWT, right map from the shifted left volume. Frame size and
+    /// dmax are those of core-64 at 1280x720; `eval` overrides them per scene.
+    pub fn paper() -> Self {
+        CoreConfig {
+            name: "paper".into(),
+            dmax: 64,
+            radius: 3,
+            eps: 1,
+            tc: 7,
+            tg: 2,
+            alpha_color_shift: 0,
+            alpha_grad_shift: 4,
+            width: 1280,
+            height: 720,
+            median: 3,
+            dwt: DwtMode::Vertical,
+            upsample: UpsampleMode::Average,
+            right_map: RightMapMode::ShiftedLeft,
+            a_frac_bits: default_a_frac_bits(),
+            clock_mhz: default_clock_mhz(),
+            part: default_part(),
+        }
+    }
+
+    /// core-N: the paper's algorithm at dmax = N, 1280x720.
+    pub fn core(dmax: usize) -> Self {
+        CoreConfig {
+            name: format!("core{dmax}"),
+            dmax,
+            ..Self::paper()
+        }
+    }
+
+    pub fn preset(name: &str) -> Result<Self, ConfigError> {
+        match name {
+            "paper" => Ok(Self::paper()),
+            "core16" => Ok(Self::core(16)),
+            "core32" => Ok(Self::core(32)),
+            "core64" => Ok(Self::core(64)),
+            other => Err(ConfigError::UnknownPreset(other.into())),
+        }
+    }
+
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let cfg: CoreConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            path: origin.into(),
+            source: Box::new(e),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("CoreConfig always serialises")
+    }
+
+    /// Same config for another frame size (used per scene and per image pair).
+    pub fn with_size(&self, width: usize, height: usize) -> Self {
+        CoreConfig {
+            width,
+            height,
+            ..self.clone()
+        }
+    }
+
+    /// Box-filter window area N = (2r+1)^2.
+    pub fn window_area(&self) -> u64 {
+        let s = 2 * self.radius as u64 + 1;
+        s * s
+    }
+
+    /// Largest cost value: both truncated terms at their thresholds. Also the
+    /// cost of a pixel whose match x - d lies left of the image.
+    pub fn cost_max(&self) -> u32 {
+        ((3 * self.tc) << self.alpha_color_shift) + ((2 * self.tg) << self.alpha_grad_shift)
+    }
+
+    /// (width, height) of the cost volume after the DWT front end.
+    pub fn volume_size(&self) -> (usize, usize) {
+        match self.dwt {
+            DwtMode::None => (self.width, self.height),
+            DwtMode::Vertical => (self.width, self.height.div_ceil(2)),
+            DwtMode::TwoD => (self.width.div_ceil(2), self.height.div_ceil(2)),
+            DwtMode::TwoLevel => (self.width, self.height.div_ceil(2).div_ceil(2)),
+        }
+    }
+
+    /// Disparities searched in the (possibly horizontally halved) volume.
+    pub fn volume_dmax(&self) -> usize {
+        match self.dwt {
+            DwtMode::TwoD => self.dmax.div_ceil(2),
+            _ => self.dmax,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |m: String| Err(ConfigError::Invalid(m));
+        if !(1..=256).contains(&self.dmax) {
+            return bad(format!("dmax = {} is outside 1..=256", self.dmax));
+        }
+        if self.width < self.dmax {
+            return bad(format!(
+                "frame width {} is smaller than dmax {}",
+                self.width, self.dmax
+            ));
+        }
+        if self.radius == 0 || self.radius > 15 {
+            return bad(format!("radius r = {} is outside 1..=15", self.radius));
+        }
+        if self.eps == 0 {
+            return bad(
+                "eps = 0 divides by zero on flat windows; use eps >= 1 (grey-level^2 units)".into(),
+            );
+        }
+        if self.eps > 1 << 20 {
+            return bad(format!("eps = {} is larger than 2^20", self.eps));
+        }
+        if self.tc == 0 || self.tg == 0 {
+            return bad("tc and tg must be >= 1".into());
+        }
+        if self.cost_max() > 255 {
+            return bad(format!(
+                "cost range (3*tc << alpha_color_shift) + (2*tg << alpha_grad_shift) = {} exceeds the 8-bit cost path",
+                self.cost_max()
+            ));
+        }
+        if !matches!(self.median, 1 | 3 | 5) {
+            return bad(format!("median = {} must be 1 (off), 3 or 5", self.median));
+        }
+        if !(6..=14).contains(&self.a_frac_bits) {
+            return bad(format!(
+                "a_frac_bits = {} is outside 6..=14",
+                self.a_frac_bits
+            ));
+        }
+        if self.width < 2 || self.height < 2 {
+            return bad(format!("frame {}x{} is too small", self.width, self.height));
+        }
+        let (vw, vh) = self.volume_size();
+        let win = 2 * self.radius + 1;
+        if vw < win || vh < win {
+            return bad(format!(
+                "radius r = {} needs a {win}x{win} window, but the frame {}x{} gives a {vw}x{vh} volume after the DWT",
+                self.radius, self.width, self.height
+            ));
+        }
+        if self.width > 8192 || self.height > 8192 {
+            return bad(format!(
+                "frame {}x{} exceeds 8192 in a dimension",
+                self.width, self.height
+            ));
+        }
+        if !(self.clock_mhz > 0.0 && self.clock_mhz <= 800.0) {
+            return bad(format!(
+                "clock_mhz = {} is outside (0, 800]",
+                self.clock_mhz
+            ));
+        }
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || self.name.starts_with(|c: char| c.is_ascii_digit())
+        {
+            return bad(format!(
+                "name '{}' must be a Verilog identifier (letters, digits, _; not starting with a digit)",
+                self.name
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_validate() {
+        for p in PRESETS {
+            CoreConfig::preset(p).unwrap().validate().unwrap();
+        }
+        assert!(matches!(
+            CoreConfig::preset("core128"),
+            Err(ConfigError::UnknownPreset(_))
+        ));
+    }
+
+    #[test]
+    fn toml_round_trip() {
+        let c = CoreConfig::core(32);
+        let back = CoreConfig::from_toml_str(&c.to_toml(), "test").unwrap();
+        assert_eq!(c, back);
+    }
+
+    #[test]
+    fn unknown_key_rejected() {
+        let mut t = CoreConfig::paper().to_toml();
+        t.push_str("\ncolour_depth = 10\n");
+        let e = CoreConfig::from_toml_str(&t, "x.toml").unwrap_err();
+        assert!(e.to_string().contains("colour_depth"), "{e}");
+    }
+
+    fn invalid(f: impl Fn(&mut CoreConfig)) -> String {
+        let mut c = CoreConfig::paper();
+        f(&mut c);
+        match c.validate() {
+            Err(ConfigError::Invalid(m)) => m,
+            other => panic!("expected Invalid, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn every_validation_error() {
+        assert!(invalid(|c| c.dmax = 0).contains("dmax"));
+        assert!(invalid(|c| c.dmax = 257).contains("dmax"));
+        assert!(invalid(|c| {
+            c.width = 40;
+            c.dmax = 64
+        })
+        .contains("smaller than dmax"));
+        assert!(invalid(|c| c.radius = 0).contains("radius"));
+        assert!(invalid(|c| c.eps = 0).contains("eps"));
+        assert!(invalid(|c| c.tc = 0).contains("tc"));
+        assert!(invalid(|c| c.alpha_grad_shift = 7).contains("cost range"));
+        assert!(invalid(|c| c.median = 4).contains("median"));
+        assert!(invalid(|c| c.a_frac_bits = 3).contains("a_frac_bits"));
+        assert!(invalid(|c| {
+            c.height = 10;
+        })
+        .contains("window"));
+        assert!(invalid(|c| c.name = "9core".into()).contains("identifier"));
+        assert!(invalid(|c| c.clock_mhz = 0.0).contains("clock"));
+    }
+}

@@ -1,2 +1,11 @@
+//! dwt-stereo: FPGA stereo-vision cores (Haar DWT + guided-image-filter cost
+//! volume filtering) described in rust-hdl, with a bit-exact golden model.
+
+pub mod bench;
 pub mod config;
+pub mod engine;
+pub mod eval;
+pub mod float_ref;
+pub mod imageio;
 pub mod model;
+pub mod synthetic;

@@ -1,1 +1,220 @@
-fn main() {}
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use dwt_stereo::config::CoreConfig;
+use dwt_stereo::engine::{to_u8, Engine};
+use dwt_stereo::eval::{bad_pixel_map, score, Scene, Scorecard, SCENES};
+use dwt_stereo::imageio::{disparity_view, load_rgb, save_grey, save_rgb};
+use dwt_stereo::synthetic;
+use std::path::PathBuf;
+
+/// dwt-stereo: Haar-DWT + guided-image-filter stereo cores for FPGAs, with a
+/// bit-exact golden model.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Args, Clone)]
+struct ConfigArgs {
+    /// Core config as TOML (see examples/).
+    #[arg(long, conflicts_with = "preset")]
+    config: Option<PathBuf>,
+    /// Named preset: paper, core16, core32, core64.
+    #[arg(long)]
+    preset: Option<String>,
+}
+
+impl ConfigArgs {
+    fn load(&self) -> Result<(CoreConfig, String)> {
+        match (&self.config, &self.preset) {
+            (Some(p), _) => Ok((CoreConfig::from_file(p)?, p.display().to_string())),
+            (None, Some(n)) => Ok((CoreConfig::preset(n)?, n.clone())),
+            (None, None) => Ok((CoreConfig::paper(), "paper".into())),
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run the golden model (or the float reference) on one stereo pair.
+    Model {
+        /// Left image (PNG). Without images, the bundled synthetic pair is used.
+        #[arg(long, requires = "right")]
+        left: Option<PathBuf>,
+        #[arg(long, requires = "left")]
+        right: Option<PathBuf>,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Disparity output (8-bit PNG, value = disparity).
+        #[arg(short, long, default_value = "disparity.png")]
+        output: PathBuf,
+        /// Also write a contrast-stretched copy for viewing.
+        #[arg(long)]
+        view: Option<PathBuf>,
+        /// model (bit-exact integer) or float (f64 reference).
+        #[arg(long, default_value = "model")]
+        engine: Engine,
+    },
+    /// Write the bundled synthetic stereo pair with its exact ground truth.
+    Synthetic {
+        #[arg(long, default_value = "synthetic")]
+        out: PathBuf,
+        #[arg(long, default_value_t = 320)]
+        width: usize,
+        #[arg(long, default_value_t = 240)]
+        height: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Middlebury scorecard in the layout of the paper's Table II.
+    Eval {
+        /// Directory with tsukuba/ venus/ teddy/ cones/.
+        #[arg(long)]
+        data: PathBuf,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        #[arg(long, default_value = "model")]
+        engine: Engine,
+        /// Print JSON (key `average` = mean of the 12 numbers).
+        #[arg(long)]
+        json: bool,
+        /// Where to write per-scene disparity and bad-pixel PNGs.
+        #[arg(long, default_value = "out/eval")]
+        out: PathBuf,
+    },
+    /// Golden-model throughput at a frame size (frames/s and MDE/s).
+    Bench {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Frames to time.
+        #[arg(long, default_value_t = 5)]
+        frames: usize,
+        /// Threads (0 = all cores).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() {
+    if let Err(e) = run(Cli::parse()) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.cmd {
+        Cmd::Model {
+            left,
+            right,
+            cfg,
+            output,
+            view,
+            engine,
+        } => {
+            let (cfg, _) = cfg.load()?;
+            let (l, r) = match (left, right) {
+                (Some(l), Some(r)) => (load_rgb(&l)?, load_rgb(&r)?),
+                _ => {
+                    let p = synthetic::default_pair();
+                    eprintln!(
+                        "no images given: using the bundled synthetic pair ({}x{})",
+                        p.left.w, p.left.h
+                    );
+                    (p.left, p.right)
+                }
+            };
+            let t = std::time::Instant::now();
+            let d = to_u8(&engine.run(&cfg, &l, &r)?);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            save_grey(&output, &d)?;
+            if let Some(v) = view {
+                save_grey(&v, &disparity_view(&d, cfg.dmax))?;
+            }
+            println!(
+                "{}x{} dmax {}: {} engine {:.1} ms -> {}",
+                l.w,
+                l.h,
+                cfg.dmax,
+                engine,
+                ms,
+                output.display()
+            );
+        }
+        Cmd::Synthetic {
+            out,
+            width,
+            height,
+            seed,
+        } => {
+            let p = synthetic::generate(width, height, seed)?;
+            p.write(&out)?;
+            println!(
+                "wrote {}/left.png, right.png, gt.png (disparity = gt value), dmax {}",
+                out.display(),
+                p.dmax
+            );
+        }
+        Cmd::Eval {
+            data,
+            cfg,
+            engine,
+            json,
+            out,
+        } => {
+            let (cfg, name) = cfg.load()?;
+            if !data.is_dir() {
+                bail!("data directory {} does not exist", data.display());
+            }
+            let mut rows = Vec::new();
+            for info in SCENES {
+                let s = Scene::load(&data, info)
+                    .with_context(|| format!("loading scene {}", info.name))?;
+                let c = CoreConfig {
+                    dmax: info.ndisp,
+                    ..cfg.clone()
+                };
+                let df = engine
+                    .run(&c, &s.left, &s.right)
+                    .with_context(|| format!("scene {}", info.name))?;
+                let d = to_u8(&df);
+                let sc = score(&df, &s.gt, info.scale, [&s.nonocc, &s.all, &s.disc]);
+                save_grey(&out.join(format!("{}_disp.png", info.name)), &d)?;
+                save_grey(
+                    &out.join(format!("{}_view.png", info.name)),
+                    &disparity_view(&d, info.ndisp),
+                )?;
+                save_rgb(
+                    &out.join(format!("{}_bad.png", info.name)),
+                    &bad_pixel_map(&df, &s),
+                )?;
+                rows.push((info.name.to_string(), sc));
+            }
+            let card = Scorecard::new(&engine.to_string(), &name, rows);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&card)?);
+            } else {
+                print!("{}", card.to_markdown());
+            }
+        }
+        Cmd::Bench {
+            cfg,
+            frames,
+            threads,
+            json,
+        } => {
+            let (cfg, _) = cfg.load()?;
+            let r = dwt_stereo::bench::run(&cfg, frames, threads)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                println!("{r}");
+            }
+        }
+    }
+    Ok(())
+}

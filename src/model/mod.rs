@@ -1,5 +1,19 @@
-//! The golden model: the RTL's specification, one module per hardware stage,
-//! integer arithmetic only. See docs/fixed-point.md for every width and rounding rule.
+//! The golden model: the RTL's specification, one module per hardware stage in
+//! pipeline order, integer arithmetic only. Every width, rounding and border
+//! rule is tabulated in docs/fixed-point.md.
 
+pub mod boxfilter;
+pub mod cost;
 pub mod dwt;
 pub mod frame;
+pub mod gifu;
+pub mod grey;
+pub mod guidance;
+pub mod lrcheck;
+pub mod median;
+pub mod pipeline;
+pub mod upsample;
+pub mod wta;
+
+pub use frame::{Frame, Rgb};
+pub use pipeline::{run_model, CoreOutput};

@@ -1,0 +1,332 @@
+//! The floating-point reference: the same algorithm as the golden model in
+//! f64 with no rounding anywhere (exact Haar averages, real-valued grey, means
+//! instead of sums, exact a = cov/(var+eps), half-pixel IDWT values). It
+//! exists to measure what the fixed-point choices cost (docs/fixed-point.md).
+
+use crate::config::{ConfigError, CoreConfig, DwtMode, RightMapMode, UpsampleMode};
+use crate::model::boxfilter::box_sum;
+use crate::model::cost::{cost_slice, CostParams, ViewSamples};
+use crate::model::frame::{Frame, Rgb};
+use crate::model::grey::{gradient_x, grey_frame, GREY_WEIGHTS};
+use crate::model::pipeline::{config_for_pair, front_end};
+use rayon::prelude::*;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FloatOptions {
+    /// Take the DWT, grey, gradient and cost from the integer model, so that
+    /// only the guided filter and later stages are real-valued.
+    pub integer_front_end: bool,
+}
+
+pub struct FloatOutput {
+    pub disparity: Frame<f32>,
+}
+
+type FRgb = [f64; 3];
+
+fn haar_f(img: &Frame<FRgb>, vertical: bool) -> Frame<FRgb> {
+    let (w, h) = if vertical {
+        (img.w, img.h.div_ceil(2))
+    } else {
+        (img.w.div_ceil(2), img.h)
+    };
+    Frame::from_fn(w, h, |x, y| {
+        let (a, b) = if vertical {
+            let b = if 2 * y + 1 < img.h { 2 * y + 1 } else { 2 * y };
+            (img.get(x, 2 * y), img.get(x, b))
+        } else {
+            let b = if 2 * x + 1 < img.w { 2 * x + 1 } else { 2 * x };
+            (img.get(2 * x, y), img.get(b, y))
+        };
+        [
+            (a[0] + b[0]) / 2.0,
+            (a[1] + b[1]) / 2.0,
+            (a[2] + b[2]) / 2.0,
+        ]
+    })
+}
+
+fn levels_f(cfg: &CoreConfig, img: &Frame<Rgb>) -> Vec<Frame<FRgb>> {
+    let f = img.map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]);
+    let mut v = vec![f.clone()];
+    match cfg.dwt {
+        DwtMode::None => {}
+        DwtMode::Vertical => v.push(haar_f(&f, true)),
+        DwtMode::TwoD => v.push(haar_f(&haar_f(&f, true), false)),
+        DwtMode::TwoLevel => {
+            let l1 = haar_f(&f, true);
+            v.push(haar_f(&l1, true));
+            v.insert(1, l1);
+        }
+    }
+    v
+}
+
+fn grey_f(p: FRgb) -> f64 {
+    (GREY_WEIGHTS[0] as f64 * p[0] + GREY_WEIGHTS[1] as f64 * p[1] + GREY_WEIGHTS[2] as f64 * p[2])
+        / 256.0
+}
+
+fn mean_f(v: &[f64], w: usize, h: usize, r: usize, n: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    box_sum(v, w, h, r, &mut out);
+    out.iter_mut().for_each(|s| *s /= n);
+    out
+}
+
+/// Real-valued Algorithm 1.
+fn gif_f(i: &[f64], p: &[f64], w: usize, h: usize, r: usize, eps: f64) -> Vec<f64> {
+    let n = ((2 * r + 1) * (2 * r + 1)) as f64;
+    let mi = mean_f(i, w, h, r, n);
+    let mp = mean_f(p, w, h, r, n);
+    let ii: Vec<f64> = i.iter().map(|v| v * v).collect();
+    let ip: Vec<f64> = i.iter().zip(p).map(|(a, b)| a * b).collect();
+    let mii = mean_f(&ii, w, h, r, n);
+    let mip = mean_f(&ip, w, h, r, n);
+    let mut a = vec![0.0; w * h];
+    let mut b = vec![0.0; w * h];
+    for k in 0..w * h {
+        let var = mii[k] - mi[k] * mi[k];
+        let cov = mip[k] - mi[k] * mp[k];
+        a[k] = cov / (var + eps);
+        b[k] = mp[k] - a[k] * mi[k];
+    }
+    let ma = mean_f(&a, w, h, r, n);
+    let mb = mean_f(&b, w, h, r, n);
+    (0..w * h).map(|k| ma[k] * i[k] + mb[k]).collect()
+}
+
+fn cost_f(cfg: &CoreConfig, l: FRgb, r: FRgb, gl: f64, gr: f64) -> f64 {
+    let m = (l[0] - r[0]).abs() + (l[1] - r[1]).abs() + (l[2] - r[2]).abs();
+    let g = (gl - gr).abs();
+    m.min(3.0 * cfg.tc as f64) * (1u32 << cfg.alpha_color_shift) as f64
+        + g.min(2.0 * cfg.tg as f64) * (1u32 << cfg.alpha_grad_shift) as f64
+}
+
+struct ViewF {
+    rgb: Frame<FRgb>,
+    grey: Frame<f64>,
+    grad: Frame<f64>,
+}
+
+fn view_f(rgb: Frame<FRgb>) -> ViewF {
+    let grey = rgb.map(grey_f);
+    let grad = Frame::from_fn(grey.w, grey.h, |x, y| {
+        grey.get_clamped(x as isize + 1, y as isize) - grey.get_clamped(x as isize - 1, y as isize)
+    });
+    ViewF { rgb, grey, grad }
+}
+
+fn argmin_f(v: impl Iterator<Item = f64>) -> usize {
+    let mut best = (f64::INFINITY, 0usize);
+    for (d, q) in v.enumerate() {
+        if d == 0 || q < best.0 {
+            best = (q, d);
+        }
+    }
+    best.1
+}
+
+pub fn run_float(
+    cfg: &CoreConfig,
+    left: &Frame<Rgb>,
+    right: &Frame<Rgb>,
+) -> Result<FloatOutput, ConfigError> {
+    run_float_with(cfg, left, right, FloatOptions::default())
+}
+
+pub fn run_float_with(
+    cfg: &CoreConfig,
+    left: &Frame<Rgb>,
+    right: &Frame<Rgb>,
+    opts: FloatOptions,
+) -> Result<FloatOutput, ConfigError> {
+    let cfg = config_for_pair(cfg, left, right)?;
+    let lv = levels_f(&cfg, left);
+    let rv = levels_f(&cfg, right);
+    let lgreys: Vec<Frame<f64>> = lv.iter().map(|f| f.map(grey_f)).collect();
+    let rgreys: Vec<Frame<f64>> = rv.iter().map(|f| f.map(grey_f)).collect();
+    let l = view_f(lv.last().unwrap().clone());
+    let r = view_f(rv.last().unwrap().clone());
+    let (w, h) = (l.rgb.w, l.rgb.h);
+    let vd = cfg.volume_dmax();
+    let cmax = cfg.cost_max() as f64;
+
+    // Integer front end, when asked: the model's own cost slices.
+    let int_views = if opts.integer_front_end {
+        let li = front_end(&cfg, left).pop().unwrap();
+        let ri = front_end(&cfg, right).pop().unwrap();
+        let (lg, rg) = (grey_frame(&li), grey_frame(&ri));
+        Some((li, ri, gradient_x(&lg), gradient_x(&rg), lg, rg))
+    } else {
+        None
+    };
+    let params = CostParams::from_config(&cfg);
+    let slice = |d: usize, right_ref: bool| -> (Vec<f64>, Vec<f64>) {
+        let (refv, oth) = if right_ref { (&r, &l) } else { (&l, &r) };
+        if let Some((li, ri, lgx, rgx, lg, rg)) = &int_views {
+            let lsamp = ViewSamples { rgb: li, grad: lgx };
+            let rsamp = ViewSamples { rgb: ri, grad: rgx };
+            let (a, b, g) = if right_ref {
+                (&rsamp, &lsamp, rg)
+            } else {
+                (&lsamp, &rsamp, lg)
+            };
+            let p = cost_slice(&params, a, b, d, right_ref);
+            return (
+                p.data.iter().map(|&v| v as f64).collect(),
+                g.data.iter().map(|&v| v as f64).collect(),
+            );
+        }
+        let p = Frame::from_fn(w, h, |x, y| {
+            let xm = if right_ref { x + d } else { x.wrapping_sub(d) };
+            if xm >= w {
+                return cmax;
+            }
+            cost_f(
+                &cfg,
+                refv.rgb.get(x, y),
+                oth.rgb.get(xm, y),
+                refv.grad.get(x, y),
+                oth.grad.get(xm, y),
+            )
+        });
+        (p.data, refv.grey.data.clone())
+    };
+    let eps = cfg.eps as f64;
+    let filt = |right_ref: bool| -> Vec<Vec<f64>> {
+        (0..vd)
+            .into_par_iter()
+            .map(|d| {
+                let (p, g) = slice(d, right_ref);
+                gif_f(&g, &p, w, h, cfg.radius, eps)
+            })
+            .collect()
+    };
+    let ql = filt(false);
+    let half_l = Frame::from_fn(w, h, |x, y| {
+        argmin_f((0..vd).map(|d| ql[d][y * w + x])) as f64
+    });
+    let half_r = match cfg.right_map {
+        RightMapMode::ShiftedLeft => Frame::from_fn(w, h, |x, y| {
+            argmin_f(
+                (0..vd)
+                    .take_while(|d| x + d < w)
+                    .map(|d| ql[d][y * w + x + d]),
+            ) as f64
+        }),
+        RightMapMode::RightGuided => {
+            let qr = filt(true);
+            Frame::from_fn(w, h, |x, y| {
+                argmin_f((0..vd).map(|d| qr[d][y * w + x])) as f64
+            })
+        }
+    };
+    let full_l = upsample_f(&cfg, &half_l, &lgreys);
+    let full_r = upsample_f(&cfg, &half_r, &rgreys);
+    let filled = lr_fill_f(&full_l, &full_r);
+    Ok(FloatOutput {
+        disparity: median_f(&filled, cfg.median),
+    })
+}
+
+fn upsample_rows_f(
+    half: &Frame<f64>,
+    full_h: usize,
+    mode: UpsampleMode,
+    hg: &Frame<f64>,
+    fg: &Frame<f64>,
+) -> Frame<f64> {
+    Frame::from_fn(half.w, full_h, |x, y| {
+        let k = y / 2;
+        let a = half.get(x, k);
+        if y % 2 == 0 {
+            return a;
+        }
+        let k1 = (k + 1).min(half.h - 1);
+        let b = half.get(x, k1);
+        match mode {
+            UpsampleMode::Average => (a + b) / 2.0,
+            UpsampleMode::EdgeAware => {
+                let g = fg.get(x, y);
+                if (hg.get(x, k1) - g).abs() < (hg.get(x, k) - g).abs() {
+                    b
+                } else {
+                    a
+                }
+            }
+        }
+    })
+}
+
+fn upsample_f(cfg: &CoreConfig, half: &Frame<f64>, greys: &[Frame<f64>]) -> Frame<f64> {
+    match cfg.dwt {
+        DwtMode::None => half.clone(),
+        DwtMode::Vertical => upsample_rows_f(half, greys[0].h, cfg.upsample, &greys[1], &greys[0]),
+        DwtMode::TwoLevel => {
+            let mid = upsample_rows_f(half, greys[1].h, cfg.upsample, &greys[2], &greys[1]);
+            upsample_rows_f(&mid, greys[0].h, cfg.upsample, &greys[1], &greys[0])
+        }
+        DwtMode::TwoD => {
+            let vg = Frame::from_fn(greys[1].w, greys[0].h, |x, y| {
+                let b = (2 * x + 1).min(greys[0].w - 1);
+                (greys[0].get(2 * x, y) + greys[0].get(b, y)) / 2.0
+            });
+            let rows = upsample_rows_f(half, greys[0].h, cfg.upsample, &greys[1], &vg);
+            Frame::from_fn(greys[0].w, rows.h, |x, y| rows.get(x / 2, y) * 2.0)
+        }
+    }
+}
+
+fn lr_fill_f(dl: &Frame<f64>, dr: &Frame<f64>) -> Frame<f64> {
+    let w = dl.w;
+    let mut out = Frame::new(w, dl.h, 0.0);
+    for y in 0..dl.h {
+        let valid: Vec<bool> = (0..w)
+            .map(|x| {
+                let d = dl.get(x, y);
+                let xm = x as f64 - d.round();
+                xm >= 0.0 && (d - dr.get(xm as usize, y)).abs() <= 1.0
+            })
+            .collect();
+        let mut right = vec![None; w];
+        let mut last = None;
+        for x in (0..w).rev() {
+            if valid[x] {
+                last = Some(dl.get(x, y));
+            }
+            right[x] = last;
+        }
+        let mut left: Option<f64> = None;
+        for x in 0..w {
+            let v = if valid[x] {
+                left = Some(dl.get(x, y));
+                dl.get(x, y)
+            } else {
+                match (left, right[x]) {
+                    (Some(a), Some(b)) => a.min(b),
+                    (Some(a), None) => a,
+                    (None, Some(b)) => b,
+                    (None, None) => 0.0,
+                }
+            };
+            out.set(x, y, v);
+        }
+    }
+    out
+}
+
+fn median_f(d: &Frame<f64>, k: usize) -> Frame<f32> {
+    let r = (k / 2) as isize;
+    let mut win = Vec::with_capacity(k * k);
+    Frame::from_fn(d.w, d.h, |x, y| {
+        win.clear();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                win.push(d.get_clamped(x as isize + dx, y as isize + dy));
+            }
+        }
+        win.sort_by(|a, b| a.total_cmp(b));
+        win[win.len() / 2] as f32
+    })
+}

@@ -1,0 +1,137 @@
+//! Shared guidance statistics: computed once per pixel from the guidance grey
+//! image and fed to all `dmax` GIFUs (Algorithm 1's mean_I, var_I and the one
+//! reciprocal of var_I + eps).
+//!
+//! Everything is kept as window *sums* (N = (2r+1)^2): the N and N^2 factors of
+//! the means cancel in a = cov/var, and a per-pixel positive scale of q does
+//! not change the WTA, so no division by N is ever needed.
+//!
+//! - `SI = sum I`, `SII = sum I^2` (exact).
+//! - `varN = N*SII - SI^2` = N^2 var_I (exact, >= 0).
+//! - `den = varN + eps*N^2`.
+//! - den is normalised like a float mantissa: `m = den * 2^s` in [2^15, 2^16)
+//!   (s < 0 truncates), and `recip = floor(2^31 / m)` in (2^15, 2^16], 17 bits.
+//!   Every GIFU multiplies its own covariance, shifted by the same s, by recip.
+
+use super::boxfilter::box_sum;
+use super::frame::Frame;
+
+/// Mantissa width of the normalised denominator.
+pub const MANT_BITS: u32 = 16;
+/// recip = floor(2^RECIP_SHIFT / m).
+pub const RECIP_SHIFT: u32 = 31;
+
+#[derive(Clone, Debug)]
+pub struct GuidanceStats {
+    pub w: usize,
+    pub h: usize,
+    /// Window area N.
+    pub n: i64,
+    /// The guidance grey I.
+    pub i: Vec<u8>,
+    /// Window sum of I.
+    pub si: Vec<i32>,
+    /// N * I, the per-pixel operand of the final q multiply.
+    pub ni: Vec<i32>,
+    /// Normalisation shift s of den (positive: left shift).
+    pub shift: Vec<i8>,
+    /// floor(2^31 / m).
+    pub recip: Vec<u32>,
+}
+
+/// Normalise `den >= 1` to a 16-bit mantissa: returns (s, m) with
+/// m = den << s (s >= 0) or den >> -s (s < 0), 2^15 <= m < 2^16.
+#[inline]
+pub fn normalise(den: u64) -> (i32, u32) {
+    debug_assert!(den >= 1);
+    let bl = 64 - den.leading_zeros();
+    if bl > MANT_BITS {
+        let k = bl - MANT_BITS;
+        (-(k as i32), (den >> k) as u32)
+    } else {
+        let k = MANT_BITS - bl;
+        (k as i32, (den << k) as u32)
+    }
+}
+
+#[inline]
+pub fn reciprocal(m: u32) -> u32 {
+    ((1u64 << RECIP_SHIFT) / m as u64) as u32
+}
+
+pub fn guidance_stats(i: &Frame<u8>, r: usize, eps: u32) -> GuidanceStats {
+    let (w, h) = (i.w, i.h);
+    let side = 2 * r as i64 + 1;
+    let n = side * side;
+    let iv: Vec<i64> = i.data.iter().map(|&v| v as i64).collect();
+    let ii: Vec<i64> = iv.iter().map(|&v| v * v).collect();
+    let mut si = Vec::new();
+    let mut sii = Vec::new();
+    box_sum(&iv, w, h, r, &mut si);
+    box_sum(&ii, w, h, r, &mut sii);
+    let e = eps as i64 * n * n;
+    let mut shift = Vec::with_capacity(w * h);
+    let mut recip = Vec::with_capacity(w * h);
+    for (&s1, &s2) in si.iter().zip(&sii) {
+        let var_n = n * s2 - s1 * s1;
+        debug_assert!(var_n >= 0);
+        let (s, m) = normalise((var_n + e) as u64);
+        shift.push(s as i8);
+        recip.push(reciprocal(m));
+    }
+    GuidanceStats {
+        w,
+        h,
+        n,
+        i: i.data.clone(),
+        si: si.iter().map(|&v| v as i32).collect(),
+        ni: iv.iter().map(|&v| (v * n) as i32).collect(),
+        shift,
+        recip,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normalise_hand_worked() {
+        assert_eq!(normalise(1), (15, 1 << 15));
+        assert_eq!(normalise(0xffff), (0, 0xffff));
+        assert_eq!(normalise(0x1_0000), (-1, 0x8000));
+        assert_eq!(normalise(0x3_ffff), (-2, 0xffff));
+        assert_eq!(reciprocal(1 << 15), 1 << 16);
+        assert_eq!(reciprocal(0xffff), 32768);
+    }
+
+    #[test]
+    fn reciprocal_is_close_to_exact() {
+        for den in [
+            1u64,
+            7,
+            2401,
+            65535,
+            65536,
+            1 << 20,
+            39_000_000,
+            123_456_789,
+        ] {
+            let (s, m) = normalise(den);
+            let approx = reciprocal(m) as f64 * 2f64.powi(s) / 2f64.powi(31);
+            let rel = (approx * den as f64 - 1.0).abs();
+            assert!(rel < 2.0 / 32768.0, "den={den} rel={rel}");
+        }
+    }
+
+    #[test]
+    fn flat_guidance_has_eps_only_denominator() {
+        let i = Frame::new(9, 9, 100u8);
+        let g = guidance_stats(&i, 1, 3);
+        // varN = 0, den = 3 * 81 = 243: bit length 8, s = 8, m = 243 << 8
+        assert_eq!(g.shift[40], 8);
+        assert_eq!(g.recip[40], reciprocal(243 << 8));
+        assert_eq!(g.si[40], 900);
+        assert_eq!(g.ni[40], 900);
+    }
+}
