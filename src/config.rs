@@ -107,11 +107,8 @@ pub enum ConfigError {
         path: String,
         source: std::io::Error,
     },
-    #[error("config {path}: {source}")]
-    Parse {
-        path: String,
-        source: Box<toml::de::Error>,
-    },
+    #[error("config {path}: {msg}")]
+    Parse { path: String, msg: String },
     #[error("unknown preset '{0}' (known: paper, core16, core32, core64)")]
     UnknownPreset(String),
     #[error("invalid config: {0}")]
@@ -164,9 +161,18 @@ impl CoreConfig {
     }
 
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
-        let cfg: CoreConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            path: origin.into(),
-            source: Box::new(e),
+        let cfg: CoreConfig = toml::from_str(text).map_err(|e| {
+            // One line: "<file>:<line>: <message>" rather than toml's ASCII art.
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            ConfigError::Parse {
+                path: match line {
+                    Some(l) => format!("{origin}:{l}"),
+                    None => origin.into(),
+                },
+                msg: e.message().trim().replace('\n', " "),
+            }
         })?;
         cfg.validate()?;
         Ok(cfg)

@@ -89,7 +89,7 @@ struct Layer {
 }
 
 /// Generate a `w x h` pair. Disparities: background 2 + w/64, rectangles up
-/// to about w/10 (at most 60).
+/// to w/10 - 1 (at most 59), so `dmax` = w/10 covers them.
 pub fn generate(w: usize, h: usize, seed: u64) -> Result<SyntheticPair, ImageError> {
     if w < 32 || h < 32 {
         return Err(ImageError::Write {
@@ -114,7 +114,7 @@ pub fn generate(w: usize, h: usize, seed: u64) -> Result<SyntheticPair, ImageErr
         let rh = h / 5 + rng.below((h / 4) as u64) as usize;
         let x0 = rng.below((w - rw) as u64) as usize + dmax_gt;
         let y0 = rng.below((h - rh) as u64) as usize;
-        let d = bg_d + 3 + (i + 1) * (dmax_gt - bg_d - 3) / 4;
+        let d = bg_d + 3 + (i + 1) * (dmax_gt - 1 - bg_d - 3) / 4;
         layers.push(Layer {
             x0,
             y0,
@@ -150,7 +150,7 @@ pub fn generate(w: usize, h: usize, seed: u64) -> Result<SyntheticPair, ImageErr
         left,
         right,
         gt,
-        dmax: dmax_gt + 1,
+        dmax: dmax_gt,
     })
 }
 

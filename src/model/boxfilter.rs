@@ -18,12 +18,13 @@ impl BoxSample for f64 {}
 pub fn box_sum<T: BoxSample>(src: &[T], w: usize, h: usize, r: usize, out: &mut Vec<T>) {
     out.clear();
     out.resize(w * h, T::default());
-    let mut col = vec![T::default(); w];
+    // Column sums live in col[r..r + w]; the r entries either side replicate
+    // the end columns, so the running row sum below needs no clamping.
+    let mut col = vec![T::default(); w + 2 * r];
     let clamp_row = |y: isize| y.clamp(0, h as isize - 1) as usize;
-    // Column sums for row 0.
     for k in -(r as isize)..=(r as isize) {
         let row = &src[clamp_row(k) * w..][..w];
-        for (c, &v) in col.iter_mut().zip(row) {
+        for (c, &v) in col[r..r + w].iter_mut().zip(row) {
             *c = *c + v;
         }
     }
@@ -31,21 +32,22 @@ pub fn box_sum<T: BoxSample>(src: &[T], w: usize, h: usize, r: usize, out: &mut 
         if y > 0 {
             let add = &src[clamp_row(y as isize + r as isize) * w..][..w];
             let sub = &src[clamp_row(y as isize - r as isize - 1) * w..][..w];
-            for ((c, &a), &s) in col.iter_mut().zip(add).zip(sub) {
+            for ((c, &a), &s) in col[r..r + w].iter_mut().zip(add).zip(sub) {
                 *c = *c + a - s;
             }
         }
+        let (first, last) = (col[r], col[r + w - 1]);
+        col[..r].fill(first);
+        col[r + w..].fill(last);
         let orow = &mut out[y * w..][..w];
-        let ci = |x: isize| col[x.clamp(0, w as isize - 1) as usize];
         let mut acc = T::default();
-        for k in -(r as isize)..=(r as isize) {
-            acc = acc + ci(k);
+        for &c in &col[..2 * r + 1] {
+            acc = acc + c;
         }
         orow[0] = acc;
-        for x in 1..w {
-            let xi = x as isize;
-            acc = acc + ci(xi + r as isize) - ci(xi - r as isize - 1);
-            orow[x] = acc;
+        for (x, o) in orow.iter_mut().enumerate().skip(1) {
+            acc = acc + col[x + 2 * r] - col[x - 1];
+            *o = acc;
         }
     }
 }

@@ -58,26 +58,29 @@ pub fn cost_slice(
     d: usize,
     right_referenced: bool,
 ) -> Frame<u8> {
-    let w = refv.rgb.w;
-    Frame::from_fn(w, refv.rgb.h, |x, y| {
-        let xm = if right_referenced {
-            if x + d >= w {
-                return p.cost_max;
-            }
-            x + d
+    let (w, h) = (refv.rgb.w, refv.rgb.h);
+    let mut out = Frame::new(w, h, p.cost_max);
+    let d = d.min(w);
+    for y in 0..h {
+        let (rr, rg) = (refv.rgb.row(y), refv.grad.row(y));
+        let (or, og) = (other.rgb.row(y), other.grad.row(y));
+        let orow = &mut out.data[y * w..(y + 1) * w];
+        // Matched span: x in [d, w) against x - d, or x in [0, w - d) against x + d.
+        let (dst, refs, oths) = if right_referenced {
+            (&mut orow[..w - d], 0..w - d, d..w)
         } else {
-            if x < d {
-                return p.cost_max;
-            }
-            x - d
+            (&mut orow[d..], d..w, 0..w - d)
         };
-        p.cost(
-            refv.rgb.get(x, y),
-            other.rgb.get(xm, y),
-            refv.grad.get(x, y),
-            other.grad.get(xm, y),
-        )
-    })
+        for (((o, (&l, &gl)), &r), &gr) in dst
+            .iter_mut()
+            .zip(rr[refs.clone()].iter().zip(&rg[refs]))
+            .zip(&or[oths.clone()])
+            .zip(&og[oths])
+        {
+            *o = p.cost(l, r, gl, gr);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

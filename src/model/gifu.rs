@@ -33,15 +33,17 @@ pub fn q_shift(n: i64) -> u32 {
 }
 
 /// Scratch buffers reused across disparities (one set per worker thread).
+/// Widths: p, I*p, their sums and a fit i32 for every r <= 15 and FA <= 14
+/// (SIp <= 961 * 255^2, |a| <= 2^20, Sa <= 961 * 2^20); b and its sum need i64.
 #[derive(Default)]
 pub struct GifuScratch {
-    p: Vec<i64>,
-    ip: Vec<i64>,
-    sp: Vec<i64>,
-    sip: Vec<i64>,
-    a: Vec<i64>,
+    p: Vec<i32>,
+    ip: Vec<i32>,
+    sp: Vec<i32>,
+    sip: Vec<i32>,
+    a: Vec<i32>,
     b: Vec<i64>,
-    sa: Vec<i64>,
+    sa: Vec<i32>,
     sb: Vec<i64>,
 }
 
@@ -57,30 +59,39 @@ pub fn gifu(
     let (w, h, n) = (g.w, g.h, g.n);
     let fa = a_frac_bits;
     s.p.clear();
-    s.p.extend(p.iter().map(|&v| v as i64));
+    s.p.extend(p.iter().map(|&v| v as i32));
     s.ip.clear();
-    s.ip.extend(p.iter().zip(&g.i).map(|(&pv, &iv)| pv as i64 * iv as i64));
+    s.ip.extend(p.iter().zip(&g.i).map(|(&pv, &iv)| pv as i32 * iv as i32));
     box_sum(&s.p, w, h, r, &mut s.sp);
     box_sum(&s.ip, w, h, r, &mut s.sip);
-    s.a.clear();
-    s.b.clear();
-    for k in 0..w * h {
-        let si = g.si[k] as i64;
-        let cov_n = n * s.sip[k] - si * s.sp[k];
-        let sh = g.shift[k] as i32;
-        let c = if sh >= 0 { cov_n << sh } else { cov_n >> (-sh) };
-        let c = saturate(c, C_BITS);
-        let a = (c * g.recip[k] as i64) >> (RECIP_SHIFT - fa);
-        let b_n = (s.sp[k] << fa) - a * si;
-        s.a.push(a);
-        s.b.push(b_n >> (fa - 1));
+    s.a.resize(w * h, 0);
+    s.b.resize(w * h, 0);
+    let c_max = (1i64 << (C_BITS - 1)) - 1;
+    let rs = RECIP_SHIFT - fa;
+    for (((((a_out, b_out), &si), &sp), &sip), (&sh, &recip)) in
+        s.a.iter_mut()
+            .zip(s.b.iter_mut())
+            .zip(&g.si)
+            .zip(&s.sp)
+            .zip(&s.sip)
+            .zip(g.shift.iter().zip(&g.recip))
+    {
+        let (si, sp) = (si as i64, sp as i64);
+        let cov_n = n * sip as i64 - si * sp;
+        // The shared shift s, as a left shift by max(s, 0) then an arithmetic
+        // (floor) right shift by max(-s, 0): exactly one of them is non-zero.
+        let sh = sh as i32;
+        let c = ((cov_n << sh.max(0)) >> (-sh).max(0)).clamp(-c_max - 1, c_max);
+        let a = (c * recip as i64) >> rs;
+        *a_out = a as i32;
+        *b_out = ((sp << fa) - a * si) >> (fa - 1);
     }
     box_sum(&s.a, w, h, r, &mut s.sa);
     box_sum(&s.b, w, h, r, &mut s.sb);
     let sq = q_shift(n);
     out.clear();
-    out.extend((0..w * h).map(|k| {
-        let q = ((s.sa[k] * g.ni[k] as i64) >> (fa - 1)) + s.sb[k];
+    out.extend(s.sa.iter().zip(&g.ni).zip(&s.sb).map(|((&sa, &ni), &sb)| {
+        let q = ((sa as i64 * ni as i64) >> (fa - 1)) + sb;
         saturate(q >> sq, Q_BITS) as i16
     }));
 }

@@ -8,6 +8,7 @@
 //! buffer, so the search is unbounded along the row.
 
 use super::frame::Frame;
+use rayon::prelude::*;
 
 pub fn consistency_mask(dl: &Frame<u8>, dr: &Frame<u8>) -> Frame<bool> {
     Frame::from_fn(dl.w, dl.h, |x, y| {
@@ -46,10 +47,10 @@ pub fn fill_row(d: &[u8], valid: &[bool], out: &mut [u8]) {
 pub fn lr_check_fill(dl: &Frame<u8>, dr: &Frame<u8>) -> Frame<u8> {
     let mask = consistency_mask(dl, dr);
     let mut out = Frame::new(dl.w, dl.h, 0u8);
-    for y in 0..dl.h {
-        let w = dl.w;
-        fill_row(dl.row(y), mask.row(y), &mut out.data[y * w..(y + 1) * w]);
-    }
+    out.data
+        .par_chunks_mut(dl.w)
+        .enumerate()
+        .for_each(|(y, row)| fill_row(dl.row(y), mask.row(y), row));
     out
 }
 

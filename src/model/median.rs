@@ -3,23 +3,78 @@
 //! sorting network gives the exact median, so the model sorts.
 
 use super::frame::Frame;
+use rayon::prelude::*;
 
 pub fn median(d: &Frame<u8>, k: usize) -> Frame<u8> {
+    if k == 3 {
+        return median3(d);
+    }
+    median_generic(d, k)
+}
+
+fn median_generic(d: &Frame<u8>, k: usize) -> Frame<u8> {
     if k <= 1 {
         return d.clone();
     }
     let r = (k / 2) as isize;
-    let mut win = Vec::with_capacity(k * k);
-    Frame::from_fn(d.w, d.h, |x, y| {
-        win.clear();
-        for dy in -r..=r {
-            for dx in -r..=r {
-                win.push(d.get_clamped(x as isize + dx, y as isize + dy));
+    let mut out = Frame::new(d.w, d.h, 0u8);
+    out.data
+        .par_chunks_mut(d.w)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut win = Vec::with_capacity(k * k);
+            for (x, o) in row.iter_mut().enumerate() {
+                win.clear();
+                for dy in -r..=r {
+                    for dx in -r..=r {
+                        win.push(d.get_clamped(x as isize + dx, y as isize + dy));
+                    }
+                }
+                *o = *win.select_nth_unstable(k * k / 2).1;
             }
+        });
+    out
+}
+
+#[inline]
+fn sort3(a: u8, b: u8, c: u8) -> (u8, u8, u8) {
+    let (lo, hi) = (a.min(b), a.max(b));
+    let (mid, hi) = (hi.min(c), hi.max(c));
+    let (lo, mid) = (lo.min(mid), lo.max(mid));
+    (lo, mid, hi)
+}
+
+#[inline]
+fn med3(a: u8, b: u8, c: u8) -> u8 {
+    a.max(b).min(a.min(b).max(c))
+}
+
+/// 3x3 median as the hardware's network computes it: sort each column of
+/// three, then median = med3(max of the lows, med3 of the middles, min of the
+/// highs). Exact (the classic 19-comparator median-of-9).
+fn median3(d: &Frame<u8>) -> Frame<u8> {
+    let (w, h) = (d.w, d.h);
+    let mut out = Frame::new(w, h, 0u8);
+    out.data.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        let up = d.row(y.saturating_sub(1));
+        let mid = d.row(y);
+        let dn = d.row((y + 1).min(h - 1));
+        let cols: Vec<(u8, u8, u8)> = (0..w).map(|x| sort3(up[x], mid[x], dn[x])).collect();
+        for (x, o) in row.iter_mut().enumerate() {
+            let (a, b, c) = (cols[x.saturating_sub(1)], cols[x], cols[(x + 1).min(w - 1)]);
+            *o = med3(
+                a.0.max(b.0).max(c.0),
+                med3(a.1, b.1, c.1),
+                a.2.min(b.2).min(c.2),
+            );
         }
-        win.sort_unstable();
-        win[win.len() / 2]
-    })
+    });
+    out
+}
+
+/// Reference k x k median by selection (k = 3 is also checked against it).
+pub fn median_by_selection(d: &Frame<u8>, k: usize) -> Frame<u8> {
+    median_generic(d, k)
 }
 
 #[cfg(test)]
@@ -33,6 +88,16 @@ mod tests {
         assert_eq!(median(&f, 3).get(2, 2), 10);
         let step = Frame::from_fn(6, 4, |x, _| if x < 3 { 5 } else { 50 });
         assert_eq!(median(&step, 3), step);
+    }
+
+    #[test]
+    fn network_matches_selection_on_random_frames() {
+        let mut seed = 99u64;
+        let f = Frame::from_fn(37, 23, |_, _| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (seed >> 58) as u8 * 4
+        });
+        assert_eq!(median(&f, 3), median_by_selection(&f, 3));
     }
 
     #[test]

@@ -63,33 +63,61 @@ pub fn front_end(cfg: &CoreConfig, img: &Frame<Rgb>) -> Vec<Frame<Rgb>> {
     levels
 }
 
-/// Filtered cost slices q(., d) for d in 0..dmax, one Vec per d.
-pub fn filtered_volume(
+/// Filter the cost volume and run the WTA on it: the CVC -> GIFU -> WTA
+/// chain for d in 0..dmax. Returns the winners at the same position and, if
+/// `diagonal`, also along the diagonal q(x + d, d) (the shifted right map).
+/// Disparities are processed in contiguous blocks on all cores; blocks are
+/// merged in increasing d, which keeps the tree's tie rule (lowest d wins).
+pub fn filter_and_select(
     cfg: &CoreConfig,
     refv: &ViewSamples,
     other: &ViewSamples,
     guide: &Frame<u8>,
     right_referenced: bool,
     dmax: usize,
-) -> Vec<Vec<i16>> {
+    diagonal: bool,
+) -> (Wta, Option<Wta>) {
     let params = CostParams::from_config(cfg);
     let stats = guidance_stats(guide, cfg.radius, cfg.eps);
-    (0..dmax)
+    let (w, h) = (guide.w, guide.h);
+    let blocks = (rayon::current_num_threads() * 2).clamp(1, dmax);
+    let per = dmax.div_ceil(blocks);
+    let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
         .into_par_iter()
-        .map_init(GifuScratch::default, |scratch, d| {
-            let p = cost_slice(&params, refv, other, d, right_referenced);
+        .map(|b| {
+            let mut scratch = GifuScratch::default();
             let mut q = Vec::new();
-            gifu(
-                &stats,
-                &p.data,
-                cfg.radius,
-                cfg.a_frac_bits,
-                scratch,
-                &mut q,
-            );
-            q
+            let mut same = Wta::new(w, h);
+            let mut diag = diagonal.then(|| Wta::new(w, h));
+            for d in b * per..((b + 1) * per).min(dmax) {
+                let p = cost_slice(&params, refv, other, d, right_referenced);
+                gifu(
+                    &stats,
+                    &p.data,
+                    cfg.radius,
+                    cfg.a_frac_bits,
+                    &mut scratch,
+                    &mut q,
+                );
+                // Within a block the first offer must win outright; across
+                // blocks merge_higher decides.
+                same.offer_from(d, b * per, &q);
+                if let Some(dg) = diag.as_mut() {
+                    dg.offer_diagonal_from(d, b * per, &q);
+                }
+            }
+            (same, diag)
         })
-        .collect()
+        .collect();
+    let mut it = results.into_iter();
+    let (mut same, mut diag) = it.next().expect("dmax >= 1");
+    for (s, dg) in it {
+        same.merge_higher(&s);
+        if let (Some(a), Some(b)) = (diag.as_mut(), dg.as_ref()) {
+            a.merge_higher(b);
+        }
+    }
+    (same, diag)
 }
 
 /// Run the golden model on one pair. `cfg` gives the algorithm; the frame
@@ -111,26 +139,12 @@ pub fn run_model(
     let rsamp = ViewSamples { rgb: r, grad: &rgx };
     let vd = cfg.volume_dmax();
 
-    let q_left = filtered_volume(&cfg, &lsamp, &rsamp, lg, false, vd);
-    let mut wl = Wta::new(l.w, l.h);
-    let mut wr = Wta::new(l.w, l.h);
-    for (d, q) in q_left.iter().enumerate() {
-        wl.offer(d, q);
-    }
-    match cfg.right_map {
-        RightMapMode::ShiftedLeft => {
-            for (d, q) in q_left.iter().enumerate() {
-                wr.offer_diagonal(d, q);
-            }
-        }
-        RightMapMode::RightGuided => {
-            drop(q_left);
-            let q_right = filtered_volume(&cfg, &rsamp, &lsamp, rg, true, vd);
-            for (d, q) in q_right.iter().enumerate() {
-                wr.offer(d, q);
-            }
-        }
-    }
+    let shifted = cfg.right_map == RightMapMode::ShiftedLeft;
+    let (wl, diag) = filter_and_select(&cfg, &lsamp, &rsamp, lg, false, vd, shifted);
+    let wr = match diag {
+        Some(wr) => wr,
+        None => filter_and_select(&cfg, &rsamp, &lsamp, rg, true, vd, false).0,
+    };
     let half_left = Frame {
         w: l.w,
         h: l.h,

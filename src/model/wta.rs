@@ -27,8 +27,13 @@ impl Wta {
     /// Offer slice `d` at the same position (left map or a right-guided volume).
     /// Slices must be offered in increasing d; the first slice always wins.
     pub fn offer(&mut self, d: usize, q: &[i16]) {
+        self.offer_from(d, 0, q)
+    }
+
+    /// As `offer`, for a block of disparities starting at `first`.
+    pub fn offer_from(&mut self, d: usize, first: usize, q: &[i16]) {
         for (k, &v) in q.iter().enumerate() {
-            if d == 0 || v < self.best_q[k] {
+            if d == first || v < self.best_q[k] {
                 self.best_q[k] = v;
                 self.best_d[k] = d as u8;
             }
@@ -37,6 +42,13 @@ impl Wta {
 
     /// Offer slice `d` on the diagonal: position x takes q(x + d, d).
     pub fn offer_diagonal(&mut self, d: usize, q: &[i16]) {
+        self.offer_diagonal_from(d, 0, q)
+    }
+
+    /// As `offer_diagonal`, for a block of disparities starting at `first`.
+    /// Positions with x + d >= W are not offered and keep i16::MAX when the
+    /// block has no valid candidate, so a lower block wins there.
+    pub fn offer_diagonal_from(&mut self, d: usize, first: usize, q: &[i16]) {
         let w = self.w;
         for (row_best, (row_d, row_q)) in self
             .best_q
@@ -45,10 +57,23 @@ impl Wta {
         {
             for x in 0..w.saturating_sub(d) {
                 let v = row_q[x + d];
-                if d == 0 || v < row_best[x] {
+                if d == first || v < row_best[x] {
                     row_best[x] = v;
                     row_d[x] = d as u8;
                 }
+            }
+        }
+    }
+}
+
+impl Wta {
+    /// Merge the winner of a block of higher disparities into this one (the
+    /// tree's upper node: the lower block keeps ties).
+    pub fn merge_higher(&mut self, hi: &Wta) {
+        for k in 0..self.best_q.len() {
+            if hi.best_q[k] < self.best_q[k] {
+                self.best_q[k] = hi.best_q[k];
+                self.best_d[k] = hi.best_d[k];
             }
         }
     }
