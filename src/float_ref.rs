@@ -1,7 +1,7 @@
 //! The floating-point reference: the same algorithm as the golden model in
 //! f64 with no rounding anywhere (exact Haar averages, real-valued grey, means
 //! instead of sums, exact a = cov/(var+eps), half-pixel IDWT values). It
-//! exists to measure what the fixed-point choices cost (docs/fixed-point.md).
+//! exists to measure what the fixed-point choices cost (src/model/FIXED_POINT.md).
 
 use crate::config::{ConfigError, CoreConfig, DwtMode, RightMapMode, UpsampleMode};
 use crate::model::boxfilter::box_sum;

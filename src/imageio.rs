@@ -50,11 +50,19 @@ pub fn load_grey(path: &Path) -> Result<Frame<u8>, ImageError> {
 fn write_atomic(
     path: &Path,
     encode: impl FnOnce(&Path) -> Result<(), image::ImageError>,
+    encode_to_special: impl FnOnce(&Path) -> Result<(), String>,
 ) -> Result<(), ImageError> {
     let werr = |msg: String| ImageError::Write {
         path: path.display().to_string(),
         msg,
     };
+    // A device or pipe (e.g. -o /dev/null) is written in place: renaming a
+    // temporary file over it would replace the device.
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() {
+            return encode_to_special(path).map_err(werr);
+        }
+    }
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => std::path::PathBuf::from("."),
@@ -73,14 +81,38 @@ fn write_atomic(
 pub fn save_grey(path: &Path, f: &Frame<u8>) -> Result<(), ImageError> {
     let img = image::GrayImage::from_raw(f.w as u32, f.h as u32, f.data.clone())
         .expect("frame size matches its data");
-    write_atomic(path, |p| img.save_with_format(p, image::ImageFormat::Png))
+    write_atomic(
+        path,
+        |p| img.save_with_format(p, image::ImageFormat::Png),
+        |p| write_png_stream(p, &img),
+    )
+}
+
+/// Encode straight into an existing non-regular file (device, FIFO).
+fn write_png_stream<I: image::GenericImageView>(path: &Path, img: &I) -> Result<(), String>
+where
+    I: image::GenericImageView,
+    image::DynamicImage: From<I>,
+    I: Clone,
+{
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|e| e.to_string())?;
+    image::DynamicImage::from(img.clone())
+        .write_to(&mut std::io::BufWriter::new(f), image::ImageFormat::Png)
+        .map_err(|e| e.to_string())
 }
 
 pub fn save_rgb(path: &Path, f: &Frame<Rgb>) -> Result<(), ImageError> {
     let raw: Vec<u8> = f.data.iter().flat_map(|p| p.iter().copied()).collect();
     let img = image::RgbImage::from_raw(f.w as u32, f.h as u32, raw)
         .expect("frame size matches its data");
-    write_atomic(path, |p| img.save_with_format(p, image::ImageFormat::Png))
+    write_atomic(
+        path,
+        |p| img.save_with_format(p, image::ImageFormat::Png),
+        |p| write_png_stream(p, &img),
+    )
 }
 
 /// Disparity scaled to the full grey range for viewing (d * 255 / (dmax - 1)).

@@ -165,3 +165,32 @@ fn model_runs_on_the_bundled_pair() {
         gt.data.len()
     );
 }
+
+#[test]
+fn output_to_a_device_writes_through_it() {
+    use std::os::unix::fs::FileTypeExt;
+    let out = run(&["model", "--preset", "core16", "-o", "/dev/null"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta = std::fs::metadata("/dev/null").unwrap();
+    assert!(meta.file_type().is_char_device(), "/dev/null was replaced");
+}
+
+#[test]
+fn example_configs_parse_and_paper_matches_the_preset() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/configs");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let c = dwt_stereo::config::CoreConfig::from_file(&p)
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        if p.file_name().unwrap() == "paper.toml" {
+            assert_eq!(c, dwt_stereo::config::CoreConfig::paper());
+        }
+        n += 1;
+    }
+    assert!(n >= 3);
+}

@@ -1,6 +1,6 @@
 //! Each model stage against the f64 reference of the same step, on random
 //! inputs, with the error bound the fixed-point analysis gives
-//! (docs/fixed-point.md).
+//! (src/model/FIXED_POINT.md).
 
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::float_ref::{run_float_with, FloatOptions};

@@ -9,8 +9,8 @@
 //! - `SI = sum I`, `SII = sum I^2` (exact).
 //! - `varN = N*SII - SI^2` = N^2 var_I (exact, >= 0).
 //! - `den = varN + eps*N^2`.
-//! - den is normalised like a float mantissa: `m = den * 2^s` in [2^15, 2^16)
-//!   (s < 0 truncates), and `recip = floor(2^31 / m)` in (2^15, 2^16], 17 bits.
+//! - den is normalised like a float mantissa: `m = den * 2^s` in `[2^15, 2^16)`
+//!   (s < 0 truncates), and `recip = floor(2^31 / m)` in `(2^15, 2^16]`, 17 bits.
 //!   Every GIFU multiplies its own covariance, shifted by the same s, by recip.
 
 use super::boxfilter::box_sum;

@@ -1,6 +1,6 @@
 //! The golden model: the RTL's specification, one module per hardware stage in
-//! pipeline order, integer arithmetic only. Every width, rounding and border
-//! rule is tabulated in docs/fixed-point.md.
+//! pipeline order, integer arithmetic only.
+#![doc = include_str!("FIXED_POINT.md")]
 
 pub mod boxfilter;
 pub mod cost;
