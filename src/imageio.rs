@@ -89,11 +89,10 @@ pub fn save_grey(path: &Path, f: &Frame<u8>) -> Result<(), ImageError> {
 }
 
 /// Encode straight into an existing non-regular file (device, FIFO).
-fn write_png_stream<I: image::GenericImageView>(path: &Path, img: &I) -> Result<(), String>
+fn write_png_stream<I>(path: &Path, img: &I) -> Result<(), String>
 where
-    I: image::GenericImageView,
+    I: image::GenericImageView + Clone,
     image::DynamicImage: From<I>,
-    I: Clone,
 {
     let f = std::fs::OpenOptions::new()
         .write(true)
