@@ -27,7 +27,7 @@ fn main() -> anyhow::Result<()> {
         .collect::<Result<_, _>>()?;
     println!("| engine | tsukuba all | venus all | teddy all | cones all | average of 12 | px with \\|d - d_float\\| > 1 |");
     println!("|---|---|---|---|---|---|---|");
-    let mut row = |name: &str, maps: Vec<Frame<f32>>| {
+    let row = |name: &str, maps: Vec<Frame<f32>>| {
         let mut rows = Vec::new();
         let (mut diff, mut total) = (0usize, 0usize);
         for ((s, m), f) in scenes.iter().zip(&maps).zip(&float) {
