@@ -2,7 +2,7 @@
 //! `cargo run --release --example profile_stages`.
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::model::cost::{cost_slice, CostParams, ViewSamples};
-use dwt_stereo::model::gifu::{gifu, GifuScratch};
+use dwt_stereo::model::gifu::gifu;
 use dwt_stereo::model::grey::{gradient_x, grey_frame};
 use dwt_stereo::model::guidance::guidance_stats;
 use dwt_stereo::model::pipeline::front_end;
@@ -58,7 +58,6 @@ fn main() {
         "box i64 x1     {:7.2} ms",
         t.elapsed().as_secs_f64() * 1e3 / 8.0
     );
-    let mut s = GifuScratch::default();
     let mut q = Vec::new();
     let t = Instant::now();
     for sl in &slices {

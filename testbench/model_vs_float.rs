@@ -6,7 +6,7 @@ use dwt_stereo::config::CoreConfig;
 use dwt_stereo::float_ref::{run_float_with, FloatOptions};
 use dwt_stereo::model::boxfilter::box_sum;
 use dwt_stereo::model::dwt::dwt_vertical;
-use dwt_stereo::model::gifu::{gifu, q_shift, GifuScratch};
+use dwt_stereo::model::gifu::{gifu, q_shift};
 use dwt_stereo::model::grey::{grey, GREY_WEIGHTS};
 use dwt_stereo::model::guidance::guidance_stats;
 use dwt_stereo::model::{run_model, Frame};
@@ -91,7 +91,7 @@ fn gifu_is_within_the_fixed_point_bound() {
             .collect();
         let g = guidance_stats(&i, r, eps);
         let mut q = Vec::new();
-        gifu(&g, &p, r, fa, &mut GifuScratch::default(), &mut q);
+        gifu(&g, &p, r, fa, &mut q);
         let fi: Vec<f64> = i.data.iter().map(|&v| v as f64).collect();
         let fp: Vec<f64> = p.iter().map(|&v| v as f64).collect();
         let (qf, amax) = gif_float(&fi, &fp, w, h, r, eps as f64);

@@ -49,8 +49,41 @@ pub struct ViewSamples<'a> {
     pub grad: &'a Frame<i16>,
 }
 
-/// The cost slice for disparity `d`, reference view `refv` matched against
-/// `other` at `x - d` (left-referenced) or `x + d` (right-referenced).
+/// Row `y` of the cost slice for disparity `d`: reference view `refv`
+/// matched against `other` at `x - d` (left-referenced) or `x + d`
+/// (right-referenced). Unmatched pixels get `cost_max`.
+pub fn cost_row(
+    p: &CostParams,
+    refv: &ViewSamples,
+    other: &ViewSamples,
+    d: usize,
+    right_referenced: bool,
+    y: usize,
+    orow: &mut [u8],
+) {
+    let w = refv.rgb.w;
+    let d = d.min(w);
+    let (rr, rg) = (refv.rgb.row(y), refv.grad.row(y));
+    let (or, og) = (other.rgb.row(y), other.grad.row(y));
+    // Matched span: x in [d, w) against x - d, or x in [0, w - d) against x + d.
+    let (dst, refs, oths) = if right_referenced {
+        orow[w - d..].fill(p.cost_max);
+        (&mut orow[..w - d], 0..w - d, d..w)
+    } else {
+        orow[..d].fill(p.cost_max);
+        (&mut orow[d..], d..w, 0..w - d)
+    };
+    for (((o, (&l, &gl)), &r), &gr) in dst
+        .iter_mut()
+        .zip(rr[refs.clone()].iter().zip(&rg[refs]))
+        .zip(&or[oths.clone()])
+        .zip(&og[oths])
+    {
+        *o = p.cost(l, r, gl, gr);
+    }
+}
+
+/// The whole cost slice for disparity `d` (see `cost_row`).
 pub fn cost_slice(
     p: &CostParams,
     refv: &ViewSamples,
@@ -60,25 +93,8 @@ pub fn cost_slice(
 ) -> Frame<u8> {
     let (w, h) = (refv.rgb.w, refv.rgb.h);
     let mut out = Frame::new(w, h, p.cost_max);
-    let d = d.min(w);
-    for y in 0..h {
-        let (rr, rg) = (refv.rgb.row(y), refv.grad.row(y));
-        let (or, og) = (other.rgb.row(y), other.grad.row(y));
-        let orow = &mut out.data[y * w..(y + 1) * w];
-        // Matched span: x in [d, w) against x - d, or x in [0, w - d) against x + d.
-        let (dst, refs, oths) = if right_referenced {
-            (&mut orow[..w - d], 0..w - d, d..w)
-        } else {
-            (&mut orow[d..], d..w, 0..w - d)
-        };
-        for (((o, (&l, &gl)), &r), &gr) in dst
-            .iter_mut()
-            .zip(rr[refs.clone()].iter().zip(&rg[refs]))
-            .zip(&or[oths.clone()])
-            .zip(&og[oths])
-        {
-            *o = p.cost(l, r, gl, gr);
-        }
+    for (y, row) in out.data.chunks_mut(w).enumerate() {
+        cost_row(p, refv, other, d, right_referenced, y, row);
     }
     out
 }

@@ -12,7 +12,7 @@
 //! - `qw = sat16(Q >> SQ)` with SQ = bitlen(2N^2) - 7: 64..127 steps per cost
 //!   unit, the value the WTA compares.
 
-use super::boxfilter::box_sum;
+use super::boxfilter::BoxRows;
 use super::guidance::{GuidanceStats, RECIP_SHIFT};
 
 /// Width of the normalised covariance `c` (signed).
@@ -32,68 +32,150 @@ pub fn q_shift(n: i64) -> u32 {
     bl.saturating_sub(7)
 }
 
-/// Scratch buffers reused across disparities (one set per worker thread).
-/// Widths: p, I*p, their sums and a fit i32 for every r <= 15 and FA <= 14
-/// (SIp <= 961 * 255^2, |a| <= 2^20, Sa <= 961 * 2^20); b and its sum need i64.
-#[derive(Default)]
-pub struct GifuScratch {
-    p: Vec<i32>,
-    ip: Vec<i32>,
+/// One GIFU, streaming row by row like the hardware: four box filters (p,
+/// I*p, then a and b) with their line buffers, and the per-pixel arithmetic
+/// between them. Widths: p, I*p, their sums and a fit i32 for every r <= 15
+/// and FA <= 14 (SIp <= 961 * 255^2, |a| <= 2^20, Sa <= 961 * 2^20); b and
+/// its sum need i64.
+pub struct GifuStream {
+    w: usize,
+    h: usize,
+    fa: u32,
+    box_p: BoxRows<i32>,
+    box_ip: BoxRows<i32>,
+    box_a: BoxRows<i32>,
+    box_b: BoxRows<i64>,
+    prow: Vec<u8>,
     sp: Vec<i32>,
     sip: Vec<i32>,
-    a: Vec<i32>,
-    b: Vec<i64>,
     sa: Vec<i32>,
     sb: Vec<i64>,
+    q: Vec<i16>,
 }
 
-/// Filter one cost slice `p` (w*h, row-major) guided by `g`; writes qw.
-pub fn gifu(
+impl GifuStream {
+    pub fn new(w: usize, h: usize, r: usize, a_frac_bits: u32) -> Self {
+        GifuStream {
+            w,
+            h,
+            fa: a_frac_bits,
+            box_p: BoxRows::new(w, h, r),
+            box_ip: BoxRows::new(w, h, r),
+            box_a: BoxRows::new(w, h, r),
+            box_b: BoxRows::new(w, h, r),
+            prow: vec![0; w],
+            sp: vec![0; w],
+            sip: vec![0; w],
+            sa: vec![0; w],
+            sb: vec![0; w],
+            q: vec![0; w],
+        }
+    }
+
+    /// Filter one cost slice: `cost(y, row)` fills row y of p (rows are
+    /// requested in order), `emit(y, q)` receives the filtered rows in order.
+    pub fn run(
+        &mut self,
+        g: &GuidanceStats,
+        mut cost: impl FnMut(usize, &mut [u8]),
+        mut emit: impl FnMut(usize, &[i16]),
+    ) {
+        let w = self.w;
+        self.box_p.reset();
+        self.box_ip.reset();
+        self.box_a.reset();
+        self.box_b.reset();
+        for y in 0..self.h {
+            cost(y, &mut self.prow);
+            let irow = &g.i[y * w..(y + 1) * w];
+            for (o, &p) in self.box_p.slot().iter_mut().zip(&self.prow) {
+                *o = p as i32;
+            }
+            for ((o, &p), &i) in self.box_ip.slot().iter_mut().zip(&self.prow).zip(irow) {
+                *o = p as i32 * i as i32;
+            }
+            self.box_p.commit();
+            self.box_ip.commit();
+            while self.box_p.ready() {
+                let yy = self.box_p.pop(&mut self.sp);
+                self.box_ip.pop(&mut self.sip);
+                coefficients_row(
+                    g,
+                    yy,
+                    self.fa,
+                    &self.sp,
+                    &self.sip,
+                    self.box_a.slot(),
+                    self.box_b.slot(),
+                );
+                self.box_a.commit();
+                self.box_b.commit();
+                while self.box_a.ready() {
+                    let y2 = self.box_a.pop(&mut self.sa);
+                    self.box_b.pop(&mut self.sb);
+                    output_row(g, y2, self.fa, &self.sa, &self.sb, &mut self.q);
+                    emit(y2, &self.q);
+                }
+            }
+        }
+    }
+}
+
+/// a and b (as 2N b) for one row from the first-pass sums.
+fn coefficients_row(
     g: &GuidanceStats,
-    p: &[u8],
-    r: usize,
-    a_frac_bits: u32,
-    s: &mut GifuScratch,
-    out: &mut Vec<i16>,
+    y: usize,
+    fa: u32,
+    sp: &[i32],
+    sip: &[i32],
+    a_out: &mut [i32],
+    b_out: &mut [i64],
 ) {
-    let (w, h, n) = (g.w, g.h, g.n);
-    let fa = a_frac_bits;
-    s.p.clear();
-    s.p.extend(p.iter().map(|&v| v as i32));
-    s.ip.clear();
-    s.ip.extend(p.iter().zip(&g.i).map(|(&pv, &iv)| pv as i32 * iv as i32));
-    box_sum(&s.p, w, h, r, &mut s.sp);
-    box_sum(&s.ip, w, h, r, &mut s.sip);
-    s.a.resize(w * h, 0);
-    s.b.resize(w * h, 0);
+    let w = g.w;
+    let k0 = y * w;
+    let (si, shift, recip) = (
+        &g.si[k0..k0 + w],
+        &g.shift[k0..k0 + w],
+        &g.recip[k0..k0 + w],
+    );
+    let n = g.n;
     let c_max = (1i64 << (C_BITS - 1)) - 1;
     let rs = RECIP_SHIFT - fa;
-    for (((((a_out, b_out), &si), &sp), &sip), (&sh, &recip)) in
-        s.a.iter_mut()
-            .zip(s.b.iter_mut())
-            .zip(&g.si)
-            .zip(&s.sp)
-            .zip(&s.sip)
-            .zip(g.shift.iter().zip(&g.recip))
-    {
-        let (si, sp) = (si as i64, sp as i64);
-        let cov_n = n * sip as i64 - si * sp;
+    for x in 0..w {
+        let (si, sp) = (si[x] as i64, sp[x] as i64);
+        let cov_n = n * sip[x] as i64 - si * sp;
         // The shared shift s, as a left shift by max(s, 0) then an arithmetic
         // (floor) right shift by max(-s, 0): exactly one of them is non-zero.
-        let sh = sh as i32;
+        let sh = shift[x] as i32;
         let c = ((cov_n << sh.max(0)) >> (-sh).max(0)).clamp(-c_max - 1, c_max);
-        let a = (c * recip as i64) >> rs;
-        *a_out = a as i32;
-        *b_out = ((sp << fa) - a * si) >> (fa - 1);
+        let a = (c * recip[x] as i64) >> rs;
+        a_out[x] = a as i32;
+        b_out[x] = ((sp << fa) - a * si) >> (fa - 1);
     }
-    box_sum(&s.a, w, h, r, &mut s.sa);
-    box_sum(&s.b, w, h, r, &mut s.sb);
-    let sq = q_shift(n);
+}
+
+/// qw for one row from the second-pass sums.
+fn output_row(g: &GuidanceStats, y: usize, fa: u32, sa: &[i32], sb: &[i64], q: &mut [i16]) {
+    let w = g.w;
+    let ni = &g.ni[y * w..(y + 1) * w];
+    let sq = q_shift(g.n);
+    for x in 0..w {
+        let v = ((sa[x] as i64 * ni[x] as i64) >> (fa - 1)) + sb[x];
+        q[x] = saturate(v >> sq, Q_BITS) as i16;
+    }
+}
+
+/// Filter a whole cost slice `p` (w*h, row-major) guided by `g` into `out`.
+pub fn gifu(g: &GuidanceStats, p: &[u8], r: usize, a_frac_bits: u32, out: &mut Vec<i16>) {
+    let w = g.w;
     out.clear();
-    out.extend(s.sa.iter().zip(&g.ni).zip(&s.sb).map(|((&sa, &ni), &sb)| {
-        let q = ((sa as i64 * ni as i64) >> (fa - 1)) + sb;
-        saturate(q >> sq, Q_BITS) as i16
-    }));
+    out.resize(w * g.h, 0);
+    let mut s = GifuStream::new(w, g.h, r, a_frac_bits);
+    s.run(
+        g,
+        |y, row| row.copy_from_slice(&p[y * w..(y + 1) * w]),
+        |y, q| out[y * w..(y + 1) * w].copy_from_slice(q),
+    );
 }
 
 #[cfg(test)]
@@ -115,7 +197,7 @@ mod tests {
         let g = guidance_stats(&i, 2, 1);
         let p = vec![40u8; 120];
         let mut out = Vec::new();
-        gifu(&g, &p, 2, 10, &mut GifuScratch::default(), &mut out);
+        gifu(&g, &p, 2, 10, &mut out);
         let n = 25i64;
         let expect = ((2 * n * n * 40) >> q_shift(n)) as i16;
         assert!(
@@ -132,7 +214,7 @@ mod tests {
         let p: Vec<u8> = i.data.iter().map(|&v| v / 4).collect();
         let g = guidance_stats(&i, 1, 1);
         let mut out = Vec::new();
-        gifu(&g, &p, 1, 12, &mut GifuScratch::default(), &mut out);
+        gifu(&g, &p, 1, 12, &mut out);
         let scale = (2 * 9 * 9) as f64 / (1u64 << q_shift(9)) as f64;
         for k in 0..p.len() {
             let q = out[k] as f64 / scale;

@@ -1,9 +1,9 @@
 //! The whole core, stage by stage in the order of the hardware.
 
-use super::cost::{cost_slice, CostParams, ViewSamples};
+use super::cost::{cost_row, CostParams, ViewSamples};
 use super::dwt::{dwt_horizontal, dwt_vertical};
 use super::frame::{Frame, Rgb};
-use super::gifu::{gifu, GifuScratch};
+use super::gifu::GifuStream;
 use super::grey::{gradient_x, grey_frame};
 use super::guidance::guidance_stats;
 use super::lrcheck::lr_check_fill;
@@ -85,26 +85,22 @@ pub fn filter_and_select(
     let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
         .into_par_iter()
         .map(|b| {
-            let mut scratch = GifuScratch::default();
-            let mut q = Vec::new();
+            let mut unit = GifuStream::new(w, h, cfg.radius, cfg.a_frac_bits);
             let mut same = Wta::new(w, h);
             let mut diag = diagonal.then(|| Wta::new(w, h));
             for d in b * per..((b + 1) * per).min(dmax) {
-                let p = cost_slice(&params, refv, other, d, right_referenced);
-                gifu(
-                    &stats,
-                    &p.data,
-                    cfg.radius,
-                    cfg.a_frac_bits,
-                    &mut scratch,
-                    &mut q,
-                );
                 // Within a block the first offer must win outright; across
                 // blocks merge_higher decides.
-                same.offer_from(d, b * per, &q);
-                if let Some(dg) = diag.as_mut() {
-                    dg.offer_diagonal_from(d, b * per, &q);
-                }
+                unit.run(
+                    &stats,
+                    |y, row| cost_row(&params, refv, other, d, right_referenced, y, row),
+                    |y, q| {
+                        same.offer_row(d, b * per, y, q);
+                        if let Some(dg) = diag.as_mut() {
+                            dg.offer_diagonal_row(d, b * per, y, q);
+                        }
+                    },
+                );
             }
             (same, diag)
         })

@@ -40,6 +40,33 @@ impl Wta {
         }
     }
 
+    /// Offer row `y` of slice `d` (block starting at `first`).
+    pub fn offer_row(&mut self, d: usize, first: usize, y: usize, q: &[i16]) {
+        let w = self.w;
+        let bq = &mut self.best_q[y * w..(y + 1) * w];
+        let bd = &mut self.best_d[y * w..(y + 1) * w];
+        for ((b, bdv), &v) in bq.iter_mut().zip(bd.iter_mut()).zip(q) {
+            if d == first || v < *b {
+                *b = v;
+                *bdv = d as u8;
+            }
+        }
+    }
+
+    /// Offer row `y` of slice `d` on the diagonal: x takes q(x + d, d).
+    pub fn offer_diagonal_row(&mut self, d: usize, first: usize, y: usize, q: &[i16]) {
+        let w = self.w;
+        let bq = &mut self.best_q[y * w..(y + 1) * w];
+        let bd = &mut self.best_d[y * w..(y + 1) * w];
+        for x in 0..w.saturating_sub(d) {
+            let v = q[x + d];
+            if d == first || v < bq[x] {
+                bq[x] = v;
+                bd[x] = d as u8;
+            }
+        }
+    }
+
     /// Offer slice `d` on the diagonal: position x takes q(x + d, d).
     pub fn offer_diagonal(&mut self, d: usize, q: &[i16]) {
         self.offer_diagonal_from(d, 0, q)
