@@ -61,14 +61,7 @@ fn main() {
     let mut q = Vec::new();
     let t = Instant::now();
     for sl in &slices {
-        gifu(
-            &stats,
-            &sl.data,
-            cfg.radius,
-            cfg.a_frac_bits,
-            &mut s,
-            &mut q,
-        );
+        gifu(&stats, &sl.data, cfg.radius, cfg.a_frac_bits, &mut q);
     }
     println!(
         "gifu x1        {:7.2} ms",
