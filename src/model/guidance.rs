@@ -15,6 +15,7 @@
 
 use super::boxfilter::box_sum;
 use super::frame::Frame;
+use rayon::prelude::*;
 
 /// Mantissa width of the normalised denominator.
 pub const MANT_BITS: u32 = 16;
@@ -63,29 +64,33 @@ pub fn guidance_stats(i: &Frame<u8>, r: usize, eps: u32) -> GuidanceStats {
     let (w, h) = (i.w, i.h);
     let side = 2 * r as i64 + 1;
     let n = side * side;
-    let iv: Vec<i64> = i.data.iter().map(|&v| v as i64).collect();
-    let ii: Vec<i64> = iv.iter().map(|&v| v * v).collect();
-    let mut si = Vec::new();
-    let mut sii = Vec::new();
-    box_sum(&iv, w, h, r, &mut si);
-    box_sum(&ii, w, h, r, &mut sii);
+    // SI <= 961 * 255 and SII <= 961 * 255^2 fit i32 for every r <= 15.
+    let iv: Vec<i32> = i.data.iter().map(|&v| v as i32).collect();
+    let ii: Vec<i32> = iv.iter().map(|&v| v * v).collect();
+    let (mut si, mut sii) = (Vec::new(), Vec::new());
+    rayon::join(
+        || box_sum(&iv, w, h, r, &mut si),
+        || box_sum(&ii, w, h, r, &mut sii),
+    );
     let e = eps as i64 * n * n;
-    let mut shift = Vec::with_capacity(w * h);
-    let mut recip = Vec::with_capacity(w * h);
-    for (&s1, &s2) in si.iter().zip(&sii) {
-        let var_n = n * s2 - s1 * s1;
-        debug_assert!(var_n >= 0);
-        let (s, m) = normalise((var_n + e) as u64);
-        shift.push(s as i8);
-        recip.push(reciprocal(m));
-    }
+    let (shift, recip): (Vec<i8>, Vec<u32>) = si
+        .par_iter()
+        .zip(&sii)
+        .map(|(&s1, &s2)| {
+            let (s1, s2) = (s1 as i64, s2 as i64);
+            let var_n = n * s2 - s1 * s1;
+            debug_assert!(var_n >= 0);
+            let (s, m) = normalise((var_n + e) as u64);
+            (s as i8, reciprocal(m))
+        })
+        .unzip();
     GuidanceStats {
         w,
         h,
         n,
         i: i.data.clone(),
-        si: si.iter().map(|&v| v as i32).collect(),
-        ni: iv.iter().map(|&v| (v * n) as i32).collect(),
+        si,
+        ni: iv.iter().map(|&v| v * n as i32).collect(),
         shift,
         recip,
     }

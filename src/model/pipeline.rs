@@ -124,10 +124,12 @@ pub fn run_model(
     right: &Frame<Rgb>,
 ) -> Result<CoreOutput, ConfigError> {
     let cfg = config_for_pair(cfg, left, right)?;
-    let lv = front_end(&cfg, left);
-    let rv = front_end(&cfg, right);
-    let lgrey: Vec<Frame<u8>> = lv.iter().map(grey_frame).collect();
-    let rgrey: Vec<Frame<u8>> = rv.iter().map(grey_frame).collect();
+    let view = |img: &Frame<Rgb>| {
+        let levels = front_end(&cfg, img);
+        let greys: Vec<Frame<u8>> = levels.iter().map(grey_frame).collect();
+        (levels, greys)
+    };
+    let ((lv, lgrey), (rv, rgrey)) = rayon::join(|| view(left), || view(right));
     let (l, r) = (lv.last().unwrap(), rv.last().unwrap());
     let (lg, rg) = (lgrey.last().unwrap(), rgrey.last().unwrap());
     let (lgx, rgx) = (gradient_x(lg), gradient_x(rg));
@@ -151,8 +153,10 @@ pub fn run_model(
         h: l.h,
         data: wr.best_d,
     };
-    let full_left = upsample(&cfg, &half_left, &lgrey);
-    let full_right = upsample(&cfg, &half_right, &rgrey);
+    let (full_left, full_right) = rayon::join(
+        || upsample(&cfg, &half_left, &lgrey),
+        || upsample(&cfg, &half_right, &rgrey),
+    );
     let filled = lr_check_fill(&full_left, &full_right);
     let disparity = median(&filled, cfg.median);
     Ok(CoreOutput {
