@@ -9,10 +9,42 @@
 use super::frame::Frame;
 use std::ops::{Add, Sub};
 
-pub trait BoxSample: Copy + Default + Add<Output = Self> + Sub<Output = Self> {}
-impl BoxSample for i32 {}
-impl BoxSample for i64 {}
-impl BoxSample for f64 {}
+pub trait BoxSample: Copy + Default + Add<Output = Self> + Sub<Output = Self> {
+    /// Narrowing from the i64 arithmetic; callers guarantee the range.
+    fn from_i64(v: i64) -> Self;
+    fn to_i64(self) -> i64;
+}
+impl BoxSample for i32 {
+    #[inline]
+    fn from_i64(v: i64) -> Self {
+        debug_assert!(i32::try_from(v).is_ok());
+        v as i32
+    }
+    #[inline]
+    fn to_i64(self) -> i64 {
+        self as i64
+    }
+}
+impl BoxSample for i64 {
+    #[inline]
+    fn from_i64(v: i64) -> Self {
+        v
+    }
+    #[inline]
+    fn to_i64(self) -> i64 {
+        self
+    }
+}
+impl BoxSample for f64 {
+    #[inline]
+    fn from_i64(v: i64) -> Self {
+        v as f64
+    }
+    #[inline]
+    fn to_i64(self) -> i64 {
+        self as i64
+    }
+}
 
 /// Window sum over `(2r+1)^2` samples around every position, indices clamped.
 pub fn box_sum<T: BoxSample>(src: &[T], w: usize, h: usize, r: usize, out: &mut Vec<T>) {

@@ -12,7 +12,7 @@
 //! - `qw = sat16(Q >> SQ)` with SQ = bitlen(2N^2) - 7: 64..127 steps per cost
 //!   unit, the value the WTA compares.
 
-use super::boxfilter::BoxRows;
+use super::boxfilter::{BoxRows, BoxSample};
 use super::guidance::{GuidanceStats, RECIP_SHIFT};
 
 /// Width of the normalised covariance `c` (signed).
@@ -36,24 +36,32 @@ pub fn q_shift(n: i64) -> u32 {
 /// I*p, then a and b) with their line buffers, and the per-pixel arithmetic
 /// between them. Widths: p, I*p, their sums and a fit i32 for every r <= 15
 /// and FA <= 14 (SIp <= 961 * 255^2, |a| <= 2^20, Sa <= 961 * 2^20); b and
-/// its sum need i64.
-pub struct GifuStream {
+/// its sum need i64 in general, and fit i32 when `b_sum_fits_i32` says so
+/// (the paper's r = 3): `B` is only the host type, the values are identical.
+pub struct GifuStream<B: BoxSample = i64> {
     w: usize,
     h: usize,
     fa: u32,
     box_p: BoxRows<i32>,
     box_ip: BoxRows<i32>,
     box_a: BoxRows<i32>,
-    box_b: BoxRows<i64>,
+    box_b: BoxRows<B>,
     prow: Vec<u8>,
     sp: Vec<i32>,
     sip: Vec<i32>,
     sa: Vec<i32>,
-    sb: Vec<i64>,
+    sb: Vec<B>,
     q: Vec<i16>,
 }
 
-impl GifuStream {
+/// Is every |sum of bs| below 2^31? |bs| <= 2 (Sp_max + 2^(C_BITS-1-15) SI_max).
+pub fn b_sum_fits_i32(n: i64, cost_max: i64) -> bool {
+    let a_int = 1i64 << (C_BITS - 1 - 15);
+    let bs_max = 2 * (n * cost_max + a_int * n * 255) + 2;
+    n * bs_max < i32::MAX as i64
+}
+
+impl<B: BoxSample> GifuStream<B> {
     pub fn new(w: usize, h: usize, r: usize, a_frac_bits: u32) -> Self {
         GifuStream {
             w,
@@ -67,7 +75,7 @@ impl GifuStream {
             sp: vec![0; w],
             sip: vec![0; w],
             sa: vec![0; w],
-            sb: vec![0; w],
+            sb: vec![B::default(); w],
             q: vec![0; w],
         }
     }
@@ -122,14 +130,14 @@ impl GifuStream {
 }
 
 /// a and b (as 2N b) for one row from the first-pass sums.
-fn coefficients_row(
+fn coefficients_row<B: BoxSample>(
     g: &GuidanceStats,
     y: usize,
     fa: u32,
     sp: &[i32],
     sip: &[i32],
     a_out: &mut [i32],
-    b_out: &mut [i64],
+    b_out: &mut [B],
 ) {
     let w = g.w;
     let k0 = y * w;
@@ -150,17 +158,24 @@ fn coefficients_row(
         let c = ((cov_n << sh.max(0)) >> (-sh).max(0)).clamp(-c_max - 1, c_max);
         let a = (c * recip[x] as i64) >> rs;
         a_out[x] = a as i32;
-        b_out[x] = ((sp << fa) - a * si) >> (fa - 1);
+        b_out[x] = B::from_i64(((sp << fa) - a * si) >> (fa - 1));
     }
 }
 
 /// qw for one row from the second-pass sums.
-fn output_row(g: &GuidanceStats, y: usize, fa: u32, sa: &[i32], sb: &[i64], q: &mut [i16]) {
+fn output_row<B: BoxSample>(
+    g: &GuidanceStats,
+    y: usize,
+    fa: u32,
+    sa: &[i32],
+    sb: &[B],
+    q: &mut [i16],
+) {
     let w = g.w;
     let ni = &g.ni[y * w..(y + 1) * w];
     let sq = q_shift(g.n);
     for x in 0..w {
-        let v = ((sa[x] as i64 * ni[x] as i64) >> (fa - 1)) + sb[x];
+        let v = ((sa[x] as i64 * ni[x] as i64) >> (fa - 1)) + sb[x].to_i64();
         q[x] = saturate(v >> sq, Q_BITS) as i16;
     }
 }
@@ -170,7 +185,7 @@ pub fn gifu(g: &GuidanceStats, p: &[u8], r: usize, a_frac_bits: u32, out: &mut V
     let w = g.w;
     out.clear();
     out.resize(w * g.h, 0);
-    let mut s = GifuStream::new(w, g.h, r, a_frac_bits);
+    let mut s = GifuStream::<i64>::new(w, g.h, r, a_frac_bits);
     s.run(
         g,
         |y, row| row.copy_from_slice(&p[y * w..(y + 1) * w]),

@@ -1,11 +1,12 @@
 //! The whole core, stage by stage in the order of the hardware.
 
+use super::boxfilter::BoxSample;
 use super::cost::{cost_row, CostParams, ViewSamples};
 use super::dwt::{dwt_horizontal, dwt_vertical};
 use super::frame::{Frame, Rgb};
-use super::gifu::GifuStream;
+use super::gifu::{b_sum_fits_i32, GifuStream};
 use super::grey::{gradient_x, grey_frame};
-use super::guidance::guidance_stats;
+use super::guidance::{guidance_stats, GuidanceStats};
 use super::lrcheck::lr_check_fill;
 use super::median::median;
 use super::upsample::{upsample_cols_double, upsample_rows};
@@ -77,43 +78,83 @@ pub fn filter_and_select(
     dmax: usize,
     diagonal: bool,
 ) -> (Wta, Option<Wta>) {
-    let params = CostParams::from_config(cfg);
     let stats = guidance_stats(guide, cfg.radius, cfg.eps);
-    let (w, h) = (guide.w, guide.h);
-    let blocks = (rayon::current_num_threads() * 2).clamp(1, dmax);
-    let per = dmax.div_ceil(blocks);
-    let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
-        .into_par_iter()
-        .map(|b| {
-            let mut unit = GifuStream::new(w, h, cfg.radius, cfg.a_frac_bits);
-            let mut same = Wta::new(w, h);
-            let mut diag = diagonal.then(|| Wta::new(w, h));
-            for d in b * per..((b + 1) * per).min(dmax) {
-                // Within a block the first offer must win outright; across
-                // blocks merge_higher decides.
-                unit.run(
-                    &stats,
-                    |y, row| cost_row(&params, refv, other, d, right_referenced, y, row),
-                    |y, q| {
-                        same.offer_row(d, b * per, y, q);
-                        if let Some(dg) = diag.as_mut() {
-                            dg.offer_diagonal_row(d, b * per, y, q);
-                        }
-                    },
-                );
-            }
-            (same, diag)
-        })
-        .collect();
-    let mut it = results.into_iter();
-    let (mut same, mut diag) = it.next().expect("dmax >= 1");
-    for (s, dg) in it {
-        same.merge_higher(&s);
-        if let (Some(a), Some(b)) = (diag.as_mut(), dg.as_ref()) {
-            a.merge_higher(b);
-        }
+    let job = SelectJob {
+        cfg,
+        params: CostParams::from_config(cfg),
+        refv,
+        other,
+        stats: &stats,
+        right_referenced,
+        dmax,
+        diagonal,
+    };
+    if b_sum_fits_i32(cfg.window_area() as i64, cfg.cost_max() as i64) {
+        job.run::<i32>()
+    } else {
+        job.run::<i64>()
     }
-    (same, diag)
+}
+
+struct SelectJob<'a> {
+    cfg: &'a CoreConfig,
+    params: CostParams,
+    refv: &'a ViewSamples<'a>,
+    other: &'a ViewSamples<'a>,
+    stats: &'a GuidanceStats,
+    right_referenced: bool,
+    dmax: usize,
+    diagonal: bool,
+}
+
+impl SelectJob<'_> {
+    fn run<B: BoxSample + Send>(&self) -> (Wta, Option<Wta>) {
+        let (w, h, dmax) = (self.stats.w, self.stats.h, self.dmax);
+        let blocks = (rayon::current_num_threads() * 2).clamp(1, dmax);
+        let per = dmax.div_ceil(blocks);
+        let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
+            .into_par_iter()
+            .map(|b| {
+                let mut unit = GifuStream::<B>::new(w, h, self.cfg.radius, self.cfg.a_frac_bits);
+                let mut same = Wta::new(w, h);
+                let mut diag = self.diagonal.then(|| Wta::new(w, h));
+                for d in b * per..((b + 1) * per).min(dmax) {
+                    // Within a block the first offer must win outright; across
+                    // blocks merge_higher decides.
+                    unit.run(
+                        self.stats,
+                        |y, row| {
+                            cost_row(
+                                &self.params,
+                                self.refv,
+                                self.other,
+                                d,
+                                self.right_referenced,
+                                y,
+                                row,
+                            )
+                        },
+                        |y, q| {
+                            same.offer_row(d, b * per, y, q);
+                            if let Some(dg) = diag.as_mut() {
+                                dg.offer_diagonal_row(d, b * per, y, q);
+                            }
+                        },
+                    );
+                }
+                (same, diag)
+            })
+            .collect();
+        let mut it = results.into_iter();
+        let (mut same, mut diag) = it.next().expect("dmax >= 1");
+        for (s, dg) in it {
+            same.merge_higher(&s);
+            if let (Some(a), Some(b)) = (diag.as_mut(), dg.as_ref()) {
+                a.merge_higher(b);
+            }
+        }
+        (same, diag)
+    }
 }
 
 /// Run the golden model on one pair. `cfg` gives the algorithm; the frame
