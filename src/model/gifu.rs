@@ -200,6 +200,28 @@ mod tests {
     use crate::model::guidance::guidance_stats;
 
     #[test]
+    fn i32_and_i64_b_sums_give_identical_q() {
+        let (w, h, r) = (37usize, 21usize, 3usize);
+        let i = Frame::from_fn(w, h, |x, y| ((x * 97 + y * 61) % 256) as u8);
+        let p: Vec<u8> = (0..w * h).map(|k| ((k * 7919) % 86) as u8).collect();
+        assert!(b_sum_fits_i32(49, 85));
+        let g = guidance_stats(&i, r, 1);
+        let run = |use32: bool| {
+            let mut out = vec![0i16; w * h];
+            let cost = |y: usize, row: &mut [u8]| row.copy_from_slice(&p[y * w..(y + 1) * w]);
+            let emit = |y: usize, q: &[i16]| out[y * w..(y + 1) * w].copy_from_slice(q);
+            if use32 {
+                GifuStream::<i32>::new(w, h, r, 10).run(&g, cost, emit);
+            } else {
+                GifuStream::<i64>::new(w, h, r, 10).run(&g, cost, emit);
+            }
+            out
+        };
+        assert_eq!(run(true), run(false));
+        assert!(!b_sum_fits_i32(961, 255));
+    }
+
+    #[test]
     fn q_shift_values() {
         assert_eq!(q_shift(49), 6); // 2*49^2 = 4802, 13 bits
         assert_eq!(q_shift(9), 1); // 162, 8 bits
