@@ -1,0 +1,1436 @@
+//! Renders one block instance as a Verilog module body.
+//!
+//! Every expression is typed (width, signedness) from the module's symbol
+//! table, so the printer can
+//! - size every literal at the width of the operand it meets,
+//! - parenthesise every binary expression (rust-hdl prints `a & b == c`),
+//! - zero- or sign-extend and truncate explicitly (no `& 16'hffff` masks,
+//!   no context-dependent `$signed`),
+//! - part-select an expression through a temporary register,
+//! - size bit indices exactly (`clog2(width)` bits, as Verilator wants),
+//! - track which bits are read, so unread bits are collected in one
+//!   `unused_ok` net instead of a lint waiver.
+//!
+//! Child module names are left as placeholders (`\x01<index>\x02`) so that
+//! structurally identical blocks give identical text and can be deduplicated.
+
+use std::collections::BTreeMap;
+
+use num_bigint::BigInt;
+use num_traits::{One, ToPrimitive, Zero};
+use rust_hdl::core::ast::{
+    Verilog, VerilogBlock, VerilogBlockOrConditional, VerilogConditional, VerilogExpression,
+    VerilogMatch, VerilogOp, VerilogOpUnary, VerilogStatement,
+};
+use rust_hdl::core::atom::AtomKind;
+
+use super::collect::RawNode;
+use super::error::HdlError;
+use super::literal::{self, fits, fmt, wrap};
+use super::names::NameSet;
+use super::{PortDir, PORT_PLACEHOLDER_END, PORT_PLACEHOLDER_START};
+
+/// A port of a rendered module.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct PortInfo {
+    pub raw: String,
+    pub vname: String,
+    pub dir: PortDir,
+    pub width: usize,
+    pub signed: bool,
+}
+
+/// A rendered module, without its name.
+#[derive(Clone, Debug)]
+pub(crate) struct Built {
+    pub ports: Vec<PortInfo>,
+    /// Everything after `module <name>`, child module names as placeholders.
+    pub body: String,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SymKind {
+    Input,
+    Output,
+    InOut,
+    Const,
+    Local,
+    ChildIn,
+    ChildOut,
+    ChildInOut,
+    Enum,
+    Temp,
+}
+
+#[derive(Clone, Debug)]
+struct Sym {
+    vname: String,
+    width: usize,
+    signed: bool,
+    kind: SymKind,
+    value: Option<BigInt>,
+}
+
+/// A typed, rendered expression.
+#[derive(Clone, Debug)]
+struct Ex {
+    text: String,
+    /// `None`: a literal that takes the width of whatever it meets.
+    w: Option<usize>,
+    signed: bool,
+    /// The value, when known at generation time (flexible or sized literal).
+    konst: Option<BigInt>,
+    /// A plain reference to this symbol (can be bit-selected directly). Its
+    /// read is recorded when the text is used, so a later part-select can
+    /// record only the bits it takes.
+    sym: Option<usize>,
+    /// Text is a parenthesised binary/unary expression.
+    paren: bool,
+    /// Width of a flexible literal as rust-hdl typed it (fallback only).
+    own_w: usize,
+}
+
+impl Ex {
+    fn flex(v: BigInt, own_w: usize) -> Ex {
+        Ex {
+            text: String::new(),
+            w: None,
+            signed: false,
+            konst: Some(v),
+            sym: None,
+            paren: false,
+            own_w,
+        }
+    }
+    fn sized(v: &BigInt, w: usize, signed: bool) -> Ex {
+        let u = wrap(v, w);
+        Ex {
+            text: fmt(&u, w, signed),
+            w: Some(w),
+            signed,
+            konst: Some(u),
+            sym: None,
+            paren: false,
+            own_w: w,
+        }
+    }
+    fn expr(text: String, w: usize, signed: bool, paren: bool) -> Ex {
+        Ex {
+            text,
+            w: Some(w),
+            signed,
+            konst: None,
+            sym: None,
+            paren,
+            own_w: w,
+        }
+    }
+    fn is_flex(&self) -> bool {
+        self.w.is_none()
+    }
+}
+
+/// Bits needed to index `w` positions (at least 1).
+fn index_bits(w: usize) -> usize {
+    let mut b = 1;
+    while (1usize << b) < w {
+        b += 1;
+    }
+    b
+}
+
+/// Lines of code with an indent level each.
+#[derive(Default)]
+struct Lines {
+    v: Vec<(usize, String)>,
+    level: usize,
+}
+
+impl Lines {
+    fn at(level: usize) -> Lines {
+        Lines { v: vec![], level }
+    }
+    fn line(&mut self, s: impl Into<String>) {
+        self.v.push((self.level, s.into()));
+    }
+    fn render(&self, out: &mut String) {
+        for (lvl, s) in &self.v {
+            for _ in 0..*lvl {
+                out.push_str("    ");
+            }
+            out.push_str(s);
+            out.push('\n');
+        }
+    }
+}
+
+struct Ctx {
+    module: String,
+    syms: Vec<Sym>,
+    by_raw: BTreeMap<String, usize>,
+    names: NameSet,
+    loops: Vec<(String, i64)>,
+    pre: Vec<String>,
+    read: Vec<Vec<bool>>,
+    written: Vec<bool>,
+    temps: Vec<usize>,
+}
+
+type R<T> = Result<T, HdlError>;
+
+impl Ctx {
+    fn err<T>(&self, message: impl Into<String>) -> R<T> {
+        Err(HdlError::Emit {
+            module: self.module.clone(),
+            message: message.into(),
+        })
+    }
+
+    fn add_sym(&mut self, raw: Option<String>, vname: String, sym: Sym) -> usize {
+        let i = self.syms.len();
+        self.read.push(vec![false; sym.width.max(1)]);
+        self.written.push(false);
+        self.syms.push(Sym { vname, ..sym });
+        if let Some(raw) = raw {
+            self.by_raw.insert(raw, i);
+        }
+        i
+    }
+
+    fn declare(
+        &mut self,
+        raw: &str,
+        width: usize,
+        signed: bool,
+        kind: SymKind,
+        value: Option<BigInt>,
+    ) -> usize {
+        let vname = self.names.claim(raw);
+        self.add_sym(
+            Some(raw.to_string()),
+            vname.clone(),
+            Sym {
+                vname,
+                width,
+                signed,
+                kind,
+                value,
+            },
+        )
+    }
+
+    fn mark_all(&mut self, s: usize) {
+        self.read[s].iter_mut().for_each(|b| *b = true);
+    }
+
+    fn mark_bits(&mut self, s: usize, hi: usize, lo: usize) {
+        for b in lo..=hi {
+            if let Some(x) = self.read[s].get_mut(b) {
+                *x = true;
+            }
+        }
+    }
+
+    fn sym_ex(&self, i: usize) -> Ex {
+        let s = &self.syms[i];
+        Ex {
+            text: s.vname.clone(),
+            w: Some(s.width),
+            signed: s.signed,
+            konst: None,
+            sym: Some(i),
+            paren: false,
+            own_w: s.width,
+        }
+    }
+
+    /// The text of an expression used whole (records the read).
+    fn txt(&mut self, e: &Ex) -> String {
+        if let Some(s) = e.sym {
+            self.mark_all(s);
+        }
+        if e.is_flex() {
+            let v = e.konst.clone().unwrap_or_default();
+            let w = e.own_w.max(v.bits() as usize).max(1);
+            return fmt(&v, w, e.signed);
+        }
+        e.text.clone()
+    }
+
+    /// As `txt`, without the outer parentheses where the context delimits it.
+    fn txt_top(&mut self, e: &Ex) -> String {
+        let t = self.txt(e);
+        if e.paren {
+            t[1..t.len() - 1].to_string()
+        } else {
+            t
+        }
+    }
+
+    // ----- names -------------------------------------------------------
+
+    fn loop_value(&self, name: &str) -> Option<i64> {
+        self.loops
+            .iter()
+            .rev()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
+    }
+
+    /// rust-hdl's raw reference (`self.v[i-1].q` arrives as `v[i-1]$q`,
+    /// `x$next`, `State$Idle`) to a symbol or a loop value.
+    fn resolve(&mut self, raw: &str) -> R<Ex> {
+        let mut name = raw
+            .trim_start_matches('.')
+            .replace('.', "$")
+            .replace("::", "$")
+            .replace(' ', "");
+        if let Some(n) = name.strip_suffix("$next") {
+            name = n.to_string();
+        }
+        if let Some(v) = self.loop_value(&name) {
+            return Ok(Ex::flex(BigInt::from(v), 32));
+        }
+        let name = self.subst_indices(&name)?;
+        match self.by_raw.get(&name) {
+            Some(&i) => Ok(self.sym_ex(i)),
+            None => self.err(format!(
+                "the kernel refers to `{raw}`, which is not a signal, constant or loop index of this block"
+            )),
+        }
+    }
+
+    /// `v[(i*9)+k]$q` -> `v$12$q`: every index, nested or not (rust-hdl
+    /// itself only rewrites the first one, which breaks `m[i][j]`).
+    fn subst_indices(&self, name: &str) -> R<String> {
+        let mut out = String::new();
+        let mut rest = name;
+        while let Some(open) = rest.find('[') {
+            out.push_str(&rest[..open]);
+            let mut depth = 0;
+            let mut close = None;
+            for (k, c) in rest[open..].char_indices() {
+                match c {
+                    '[' => depth += 1,
+                    ']' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            close = Some(open + k);
+                            break;
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            let Some(close) = close else {
+                return self.err(format!("unbalanced index in `{name}`"));
+            };
+            let inner = self.subst_indices(&rest[open + 1..close])?;
+            let v = IndexEval {
+                s: inner.as_bytes(),
+                p: 0,
+                ctx: self,
+            }
+            .run()
+            .map_err(|m| HdlError::Emit {
+                module: self.module.clone(),
+                message: format!("cannot evaluate the index in `{name}`: {m}"),
+            })?;
+            if v < 0 {
+                return self.err(format!("negative index in `{name}`"));
+            }
+            out.push('$');
+            out.push_str(&v.to_string());
+            rest = &rest[close + 1..];
+        }
+        out.push_str(rest);
+        Ok(out)
+    }
+
+    // ----- resizing ----------------------------------------------------
+
+    /// A plain symbol holding `e` (a temporary when `e` is an expression).
+    fn simple(&mut self, e: Ex) -> R<Ex> {
+        if e.sym.is_some() {
+            return Ok(e);
+        }
+        let w = match e.w {
+            Some(w) => w,
+            None => e.own_w.max(1),
+        };
+        let e = if e.is_flex() {
+            Ex::sized(&e.konst.clone().unwrap_or_default(), w, e.signed)
+        } else {
+            e
+        };
+        let text = self.txt_top(&e);
+        let k = self.temps.len();
+        let raw = format!("tmp_{k}");
+        let vname = self.names.claim(&raw);
+        let t = self.add_sym(
+            None,
+            vname.clone(),
+            Sym {
+                vname: vname.clone(),
+                width: w,
+                signed: e.signed,
+                kind: SymKind::Temp,
+                value: None,
+            },
+        );
+        self.temps.push(t);
+        self.written[t] = true;
+        self.pre.push(format!("{vname} = {text};"));
+        Ok(self.sym_ex(t))
+    }
+
+    /// Bits `hi..=lo` of `e`, unsigned.
+    fn select(&mut self, e: Ex, hi: usize, lo: usize) -> R<Ex> {
+        let w = e.w.unwrap_or(hi + 1);
+        if hi >= w || lo > hi {
+            return self.err(format!("bit range [{hi}:{lo}] outside a {w}-bit value"));
+        }
+        let n = hi - lo + 1;
+        if let Some(k) = &e.konst {
+            let v = wrap(k, w) >> lo;
+            return Ok(Ex::sized(&v, n, false));
+        }
+        if lo == 0 && hi + 1 == w {
+            return Ok(self.unsigned_of(e));
+        }
+        let s = self.simple(e)?;
+        let i = s.sym.unwrap_or_default();
+        self.mark_bits(i, hi, lo);
+        let name = self.syms[i].vname.clone();
+        let text = if hi == lo {
+            format!("{name}[{lo}]")
+        } else {
+            format!("{name}[{hi}:{lo}]")
+        };
+        Ok(Ex::expr(text, n, false, false))
+    }
+
+    fn unsigned_of(&mut self, e: Ex) -> Ex {
+        if !e.signed {
+            return e;
+        }
+        if e.is_flex() {
+            return Ex { signed: false, ..e };
+        }
+        let w = e.w.unwrap_or(1);
+        let t = self.txt_top(&e);
+        Ex::expr(format!("$unsigned({t})"), w, false, false)
+    }
+
+    /// `e` at exactly `width` bits: zero/sign extension or truncation.
+    fn fit(&mut self, e: Ex, width: usize) -> R<Ex> {
+        let Some(w) = e.w else {
+            // A literal takes the width it meets (truncated as rust-hdl's
+            // `Bits::from` would truncate it).
+            let v = e.konst.clone().unwrap_or_default();
+            return Ok(Ex::sized(&v, width, e.signed));
+        };
+        if w == width {
+            return Ok(e);
+        }
+        if w > width {
+            let signed = e.signed;
+            let s = self.select(e, width - 1, 0)?;
+            if signed {
+                return Ok(Ex::expr(format!("$signed({})", s.text), width, true, false));
+            }
+            return Ok(s);
+        }
+        let n = width - w;
+        if let Some(k) = e.konst.clone() {
+            let v = if e.signed && k.bit(w as u64 - 1) {
+                k - (BigInt::one() << w)
+            } else {
+                k
+            };
+            return Ok(Ex::sized(&v, width, e.signed));
+        }
+        if !e.signed {
+            let t = self.txt(&e);
+            return Ok(Ex::expr(
+                format!("{{{}, {}}}", fmt(&BigInt::zero(), n, false), t),
+                width,
+                false,
+                false,
+            ));
+        }
+        let s = self.simple(e)?;
+        let i = s.sym.unwrap_or_default();
+        self.mark_all(i);
+        let name = self.syms[i].vname.clone();
+        let msb = if w == 1 {
+            name.clone()
+        } else {
+            format!("{name}[{}]", w - 1)
+        };
+        Ok(Ex::expr(
+            format!("$signed({{{{{n}{{{msb}}}}}, {name}}})"),
+            width,
+            true,
+            false,
+        ))
+    }
+
+    // ----- expressions -------------------------------------------------
+
+    fn lower(&mut self, e: &VerilogExpression, want: Option<usize>) -> R<Ex> {
+        use VerilogExpression as E;
+        match e {
+            E::Signal(s) => self.resolve(s),
+            E::Literal(l) => {
+                let lit = literal::parse(l).map_err(|m| HdlError::Emit {
+                    module: self.module.clone(),
+                    message: m,
+                })?;
+                Ok(Ex::flex(lit.value, lit.width))
+            }
+            E::Paren(x) => self.lower(x, want),
+            E::Cast(x, m) => {
+                let v = self.lower(x, Some(*m))?;
+                let v = self.unsigned_of(v);
+                self.fit(v, *m)
+            }
+            E::Signed(x) => {
+                let v = self.lower(x, want)?;
+                if v.is_flex() {
+                    return Ok(Ex { signed: true, ..v });
+                }
+                if !v.signed {
+                    // signed_cast: same bits, now signed.
+                    let w = v.w.unwrap_or(1);
+                    if let Some(k) = &v.konst {
+                        return Ok(Ex::sized(k, w, true));
+                    }
+                    let t = self.txt_top(&v);
+                    return Ok(Ex::expr(format!("$signed({t})"), w, true, false));
+                }
+                // signed_bit_cast::<M, N>: rust-hdl keeps no M in the AST; the
+                // context's width is M, and the value is sign-extended to it.
+                match want {
+                    Some(m) if Some(m) != v.w => self.fit(v, m),
+                    _ => Ok(v),
+                }
+            }
+            E::Unsigned(x) => {
+                let v = self.lower(x, want)?;
+                Ok(self.unsigned_of(v))
+            }
+            E::Binary(l, op, r) => self.binary(l, op, r, want),
+            E::Unary(op, x) => self.unary(op, x, want),
+            E::Index(a, b) => {
+                let v = self.lower(a, None)?;
+                let i = self.lower(b, None)?;
+                if let Some(k) = i.konst.as_ref().and_then(|k| k.to_usize()) {
+                    return self.select(v, k, k);
+                }
+                if v.konst.is_some() && v.is_flex() {
+                    return self.err("bit index into an unsized literal");
+                }
+                let w = v.w.unwrap_or(1);
+                if w == 1 {
+                    let _ = self.txt(&i);
+                    return self.select(v, 0, 0);
+                }
+                let s = self.simple(v)?;
+                let si = s.sym.unwrap_or_default();
+                self.mark_all(si);
+                let i = self.unsigned_of(i);
+                let it = self.fit(i, index_bits(w))?;
+                let it = self.txt_top(&it);
+                Ok(Ex::expr(
+                    format!("{}[{}]", self.syms[si].vname, it),
+                    1,
+                    false,
+                    false,
+                ))
+            }
+            E::Slice(a, width, off) => {
+                let v = self.lower(a, None)?;
+                let o = self.lower(off, None)?;
+                if let Some(k) = o.konst.as_ref().and_then(|k| k.to_usize()) {
+                    return self.select(v, k + width - 1, k);
+                }
+                let w = match v.w {
+                    Some(w) => w,
+                    None => return self.err("part-select of an unsized literal"),
+                };
+                if *width > w {
+                    return self.err(format!("{width}-bit slice of a {w}-bit value"));
+                }
+                let s = self.simple(v)?;
+                let si = s.sym.unwrap_or_default();
+                self.mark_all(si);
+                let o = self.unsigned_of(o);
+                let ot = self.fit(o, index_bits(w))?;
+                let ot = self.txt_top(&ot);
+                Ok(Ex::expr(
+                    format!("{}[{} +: {}]", self.syms[si].vname, ot, width),
+                    *width,
+                    false,
+                    false,
+                ))
+            }
+            E::IndexReplace(a, n, val) => {
+                let v = self.lower(a, want)?;
+                let v = match v.w {
+                    Some(_) => v,
+                    None => {
+                        let w = want.unwrap_or(v.own_w);
+                        self.fit(v, w)?
+                    }
+                };
+                let w = v.w.unwrap_or(1);
+                let x = self.lower(val, Some(1))?;
+                let x = self.fit(x, 1)?;
+                let n = self.lower(n, None)?;
+                if let Some(k) = n.konst.as_ref().and_then(|k| k.to_usize()) {
+                    if k >= w {
+                        return self.err(format!("replace_bit({k}) on a {w}-bit value"));
+                    }
+                    if w == 1 {
+                        return Ok(x);
+                    }
+                    let s = self.simple(v)?;
+                    let mut parts = vec![];
+                    if k + 1 < w {
+                        let hi = self.select(s.clone(), w - 1, k + 1)?;
+                        parts.push(hi.text);
+                    }
+                    parts.push(self.txt(&x));
+                    if k > 0 {
+                        let lo = self.select(s, k - 1, 0)?;
+                        parts.push(lo.text);
+                    }
+                    return Ok(Ex::expr(
+                        format!("{{{}}}", parts.join(", ")),
+                        w,
+                        false,
+                        false,
+                    ));
+                }
+                let s = self.simple(v)?;
+                let st = self.txt(&s);
+                let nt = self.txt(&n);
+                let xe = self.fit(x, w)?;
+                let xt = self.txt(&xe);
+                let one = fmt(&BigInt::one(), w, false);
+                Ok(Ex::expr(
+                    format!("(({st} & ~({one} << {nt})) | ({xt} << {nt}))"),
+                    w,
+                    false,
+                    true,
+                ))
+            }
+        }
+    }
+
+    fn unary(&mut self, op: &VerilogOpUnary, x: &VerilogExpression, want: Option<usize>) -> R<Ex> {
+        let v = self.lower(x, want)?;
+        let v = if v.is_flex() {
+            let w = want.unwrap_or(v.own_w).max(1);
+            self.fit(v, w)?
+        } else {
+            v
+        };
+        let w = v.w.unwrap_or(1);
+        if let Some(k) = v.konst.clone() {
+            let mask = (BigInt::one() << w) - 1u32;
+            let r = match op {
+                VerilogOpUnary::Not => Some((&mask ^ &k, w)),
+                VerilogOpUnary::Neg => Some((wrap(&(-k), w), w)),
+                VerilogOpUnary::All => Some((BigInt::from(u8::from(k == mask)), 1)),
+                VerilogOpUnary::Any => Some((BigInt::from(u8::from(!k.is_zero())), 1)),
+                VerilogOpUnary::Xor => None,
+            };
+            if let Some((r, rw)) = r {
+                return Ok(Ex::sized(&r, rw, v.signed && rw == w));
+            }
+        }
+        let t = self.txt(&v);
+        Ok(match op {
+            VerilogOpUnary::Not => Ex::expr(format!("(~{t})"), w, v.signed, true),
+            VerilogOpUnary::Neg => Ex::expr(format!("(-{t})"), w, v.signed, true),
+            VerilogOpUnary::All => Ex::expr(format!("(&{t})"), 1, false, true),
+            VerilogOpUnary::Any => Ex::expr(format!("(|{t})"), 1, false, true),
+            VerilogOpUnary::Xor => Ex::expr(format!("(^{t})"), 1, false, true),
+        })
+    }
+
+    fn binary(
+        &mut self,
+        l: &VerilogExpression,
+        op: &VerilogOp,
+        r: &VerilogExpression,
+        want: Option<usize>,
+    ) -> R<Ex> {
+        use VerilogOp::*;
+        let sym = match op {
+            Add => "+",
+            Sub => "-",
+            Mul => "*",
+            LogicalAnd => "&&",
+            LogicalOr => "||",
+            BitXor => "^",
+            BitAnd => "&",
+            BitOr => "|",
+            Shl => "<<",
+            Shr => ">>",
+            Eq => "==",
+            Lt => "<",
+            Le => "<=",
+            Ne => "!=",
+            Ge => ">=",
+            Gt => ">",
+        };
+        match op {
+            Add | Sub | BitAnd | BitOr | BitXor | Mul => {
+                let is_mul = matches!(op, Mul);
+                let sub_want = if is_mul { None } else { want };
+                let a = self.lower(l, sub_want)?;
+                let b = self.lower(r, sub_want)?;
+                if a.is_flex() && b.is_flex() {
+                    let (x, y) = (
+                        a.konst.clone().unwrap_or_default(),
+                        b.konst.clone().unwrap_or_default(),
+                    );
+                    let v = match op {
+                        Add => x + y,
+                        Sub => x - y,
+                        Mul => x * y,
+                        BitAnd => x & y,
+                        BitOr => x | y,
+                        _ => x ^ y,
+                    };
+                    return Ok(Ex::flex(v, a.own_w.max(b.own_w)));
+                }
+                let (a, b) = adopt_signedness(a, b);
+                let signed = a.signed && b.signed;
+                let w = if is_mul {
+                    let wa = a.w.or(b.w).unwrap_or(1);
+                    let wb = b.w.or(a.w).unwrap_or(1);
+                    wa + wb
+                } else {
+                    a.w.unwrap_or(0).max(b.w.unwrap_or(0))
+                };
+                let a = self.fit(a, w)?;
+                let b = self.fit(b, w)?;
+                let (ta, tb) = (self.txt(&a), self.txt(&b));
+                Ok(Ex::expr(format!("({ta} {sym} {tb})"), w, signed, true))
+            }
+            Shl | Shr => {
+                let a = self.lower(l, want)?;
+                let b = self.lower(r, None)?;
+                if a.is_flex() {
+                    if let (Some(x), Some(k)) =
+                        (&a.konst, b.konst.as_ref().and_then(|k| k.to_usize()))
+                    {
+                        let v = if matches!(op, Shl) { x << k } else { x >> k };
+                        return Ok(Ex::flex(v, a.own_w));
+                    }
+                }
+                let a = match a.w {
+                    Some(_) => a,
+                    None => {
+                        let w = want.unwrap_or(a.own_w).max(1);
+                        self.fit(a, w)?
+                    }
+                };
+                let w = a.w.unwrap_or(1);
+                let ta = self.txt(&a);
+                let tb = match &b.konst {
+                    Some(k) => {
+                        let kw = if fits(k, w) { w } else { k.bits() as usize };
+                        fmt(k, kw.max(1), false)
+                    }
+                    None => self.txt(&b),
+                };
+                Ok(Ex::expr(format!("({ta} {sym} {tb})"), w, a.signed, true))
+            }
+            Eq | Ne | Lt | Le | Gt | Ge => {
+                let a = self.lower(l, None)?;
+                let b = self.lower(r, None)?;
+                if a.is_flex() && b.is_flex() {
+                    let (x, y) = (
+                        a.konst.clone().unwrap_or_default(),
+                        b.konst.clone().unwrap_or_default(),
+                    );
+                    let v = match op {
+                        Eq => x == y,
+                        Ne => x != y,
+                        Lt => x < y,
+                        Le => x <= y,
+                        Gt => x > y,
+                        _ => x >= y,
+                    };
+                    return Ok(Ex::sized(&BigInt::from(u8::from(v)), 1, false));
+                }
+                let (a, b) = adopt_signedness(a, b);
+                let w = a.w.unwrap_or(0).max(b.w.unwrap_or(0));
+                let a = self.fit(a, w)?;
+                let b = self.fit(b, w)?;
+                let (ta, tb) = (self.txt(&a), self.txt(&b));
+                Ok(Ex::expr(format!("({ta} {sym} {tb})"), 1, false, true))
+            }
+            LogicalAnd | LogicalOr => {
+                let a = self.lower(l, Some(1))?;
+                let b = self.lower(r, Some(1))?;
+                let a = if a.is_flex() { self.fit(a, 1)? } else { a };
+                let b = if b.is_flex() { self.fit(b, 1)? } else { b };
+                let (ta, tb) = (self.txt(&a), self.txt(&b));
+                Ok(Ex::expr(format!("({ta} {sym} {tb})"), 1, false, true))
+            }
+        }
+    }
+
+    // ----- statements --------------------------------------------------
+
+    fn flush_pre(&mut self, out: &mut Lines) {
+        for p in std::mem::take(&mut self.pre) {
+            out.line(p);
+        }
+    }
+
+    fn lvalue(&mut self, e: &VerilogExpression) -> R<usize> {
+        let VerilogExpression::Signal(s) = e else {
+            return self.err("assignment to something that is not a signal");
+        };
+        let x = self.resolve(s)?;
+        let Some(i) = x.sym else {
+            return self.err(format!("assignment to loop index `{s}`"));
+        };
+        match self.syms[i].kind {
+            SymKind::Output
+            | SymKind::Local
+            | SymKind::ChildIn
+            | SymKind::InOut
+            | SymKind::ChildInOut => {
+                self.written[i] = true;
+                Ok(i)
+            }
+            _ => self.err(format!(
+                "the kernel assigns `{s}`, an input, a constant or a sub-block output"
+            )),
+        }
+    }
+
+    fn block(&mut self, b: &VerilogBlock, out: &mut Lines) -> R<()> {
+        for s in b {
+            self.stmt(s, out)?;
+        }
+        Ok(())
+    }
+
+    fn stmt(&mut self, s: &VerilogStatement, out: &mut Lines) -> R<()> {
+        match s {
+            VerilogStatement::Assignment(l, r) => {
+                let i = self.lvalue(l)?;
+                let w = self.syms[i].width;
+                let v = self.lower(r, Some(w))?;
+                let v = self.fit(v, w)?;
+                let t = self.txt_top(&v);
+                self.flush_pre(out);
+                out.line(format!("{} = {};", self.syms[i].vname, t));
+            }
+            VerilogStatement::SliceAssignment {
+                base,
+                width,
+                offset,
+                replacement,
+            } => {
+                let i = self.lvalue(base)?;
+                let sw = self.syms[i].width;
+                let name = self.syms[i].vname.clone();
+                let v = self.lower(replacement, Some(*width))?;
+                let v = self.fit(v, *width)?;
+                let t = self.txt_top(&v);
+                let o = self.lower(offset, None)?;
+                let target = if let Some(k) = o.konst.as_ref().and_then(|k| k.to_usize()) {
+                    if k + width > sw {
+                        return self.err(format!("slice [{}:{k}] of the {sw}-bit `{name}`", k + width - 1));
+                    }
+                    if *width == sw {
+                        name
+                    } else if *width == 1 {
+                        format!("{name}[{k}]")
+                    } else {
+                        format!("{name}[{}:{k}]", k + width - 1)
+                    }
+                } else {
+                    let o = self.unsigned_of(o);
+                    let ot = self.fit(o, index_bits(sw))?;
+                    let ot = self.txt_top(&ot);
+                    format!("{name}[{ot} +: {width}]")
+                };
+                self.flush_pre(out);
+                out.line(format!("{target} = {t};"));
+            }
+            VerilogStatement::If(c) => self.if_chain(c, out)?,
+            VerilogStatement::Match(m) => self.case(m, out)?,
+            VerilogStatement::Loop(l) => {
+                let (from, to) = (l.from.as_usize(), l.to.as_usize());
+                for k in from..to {
+                    self.loops.push((l.index.clone(), k as i64));
+                    let r = self.block(&l.block, out);
+                    self.loops.pop();
+                    r?;
+                }
+            }
+            VerilogStatement::Comment(c) => {
+                out.line(format!("// {}", c.replace(['\n', '\r'], " ")));
+            }
+            VerilogStatement::Link(_) => {
+                return self.err(
+                    "join/link of interfaces is not supported by this backend yet: connect the signals in the kernel",
+                )
+            }
+            VerilogStatement::Macro(b) => self.block(b, out)?,
+        }
+        Ok(())
+    }
+
+    fn if_chain(&mut self, c: &VerilogConditional, out: &mut Lines) -> R<()> {
+        let t = self.lower(&c.test, Some(1))?;
+        let t = self.fit(t, 1)?;
+        let tt = self.txt_top(&t);
+        self.flush_pre(out);
+        out.line(format!("if ({tt}) begin"));
+        out.level += 1;
+        self.block(&c.then, out)?;
+        out.level -= 1;
+        match &c.otherwise {
+            VerilogBlockOrConditional::None => out.line("end"),
+            VerilogBlockOrConditional::Block(b) => {
+                out.line("end else begin");
+                out.level += 1;
+                self.block(b, out)?;
+                out.level -= 1;
+                out.line("end");
+            }
+            VerilogBlockOrConditional::Conditional(s) => {
+                // Render the nested statement as if inside `else begin .. end`;
+                // when it is a bare `if` (no temporaries first), hoist it to
+                // `end else if`.
+                let mut inner = Lines::at(out.level + 1);
+                self.stmt(s, &mut inner)?;
+                let hoist = matches!(s.as_ref(), VerilogStatement::If(_))
+                    && inner
+                        .v
+                        .first()
+                        .is_some_and(|(l, t)| *l == out.level + 1 && t.starts_with("if ("));
+                if hoist {
+                    let mut it = inner.v.into_iter();
+                    if let Some((_, first)) = it.next() {
+                        out.line(format!("end else {first}"));
+                    }
+                    for (l, t) in it {
+                        out.v.push((l - 1, t));
+                    }
+                } else {
+                    out.line("end else begin");
+                    out.v.extend(inner.v);
+                    out.line("end");
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn case(&mut self, m: &VerilogMatch, out: &mut Lines) -> R<()> {
+        let t = self.lower(&m.test, None)?;
+        let t = if t.is_flex() {
+            let w = t.own_w;
+            self.fit(t, w)?
+        } else {
+            t
+        };
+        let w = t.w.unwrap_or(1);
+        let tt = self.txt_top(&t);
+        self.flush_pre(out);
+        out.line(format!("case ({tt})"));
+        out.level += 1;
+        let mut has_default = false;
+        for c in &m.cases {
+            let cond = c.condition.trim();
+            let label = if cond == "default" || cond == "_" {
+                has_default = true;
+                "default".to_string()
+            } else if let Some(v) = literal::parse_rust_int(cond) {
+                if !fits(&v, w) {
+                    return self.err(format!(
+                        "case value {cond} does not fit the {w}-bit selector"
+                    ));
+                }
+                fmt(&v, w, false)
+            } else {
+                let e = self.resolve(cond)?;
+                let e = self.fit(e, w)?;
+                self.txt(&e)
+            };
+            out.line(format!("{label}: begin"));
+            out.level += 1;
+            self.block(&c.block, out)?;
+            out.level -= 1;
+            out.line("end");
+        }
+        if !has_default {
+            out.line("default: begin");
+            out.line("end");
+        }
+        out.level -= 1;
+        out.line("endcase");
+        Ok(())
+    }
+}
+
+/// A flexible literal meeting a signed operand is a signed literal.
+fn adopt_signedness(a: Ex, b: Ex) -> (Ex, Ex) {
+    match (a.is_flex(), b.is_flex()) {
+        (true, false) => (
+            Ex {
+                signed: b.signed,
+                ..a
+            },
+            b,
+        ),
+        (false, true) => {
+            let s = a.signed;
+            (a, Ex { signed: s, ..b })
+        }
+        _ => (a, b),
+    }
+}
+
+/// Integer evaluator for the index expressions rust-hdl leaves in names:
+/// literals, loop variables, `+ - * / %` and parentheses.
+struct IndexEval<'a> {
+    s: &'a [u8],
+    p: usize,
+    ctx: &'a Ctx,
+}
+
+impl IndexEval<'_> {
+    fn run(mut self) -> Result<i64, String> {
+        let v = self.expr()?;
+        if self.p != self.s.len() {
+            return Err(format!(
+                "unexpected `{}`",
+                String::from_utf8_lossy(&self.s[self.p..])
+            ));
+        }
+        Ok(v)
+    }
+    fn peek(&self) -> Option<u8> {
+        self.s.get(self.p).copied()
+    }
+    fn expr(&mut self) -> Result<i64, String> {
+        let mut v = self.term()?;
+        while let Some(c @ (b'+' | b'-')) = self.peek() {
+            self.p += 1;
+            let r = self.term()?;
+            v = if c == b'+' { v + r } else { v - r };
+        }
+        Ok(v)
+    }
+    fn term(&mut self) -> Result<i64, String> {
+        let mut v = self.factor()?;
+        while let Some(c @ (b'*' | b'/' | b'%')) = self.peek() {
+            self.p += 1;
+            let r = self.factor()?;
+            v = match c {
+                b'*' => v * r,
+                _ if r == 0 => return Err("division by zero".into()),
+                b'/' => v / r,
+                _ => v % r,
+            };
+        }
+        Ok(v)
+    }
+    fn factor(&mut self) -> Result<i64, String> {
+        match self.peek() {
+            Some(b'(') => {
+                self.p += 1;
+                let v = self.expr()?;
+                if self.peek() != Some(b')') {
+                    return Err("missing `)`".into());
+                }
+                self.p += 1;
+                Ok(v)
+            }
+            Some(b'-') => {
+                self.p += 1;
+                Ok(-self.factor()?)
+            }
+            Some(c) if c.is_ascii_digit() => {
+                let start = self.p;
+                while self
+                    .peek()
+                    .is_some_and(|c| c.is_ascii_alphanumeric() || c == b'_')
+                {
+                    self.p += 1;
+                }
+                let t = String::from_utf8_lossy(&self.s[start..self.p]).to_string();
+                literal::parse_rust_int(&t)
+                    .and_then(|v| v.to_i64())
+                    .ok_or_else(|| format!("bad number `{t}`"))
+            }
+            Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
+                let start = self.p;
+                while self
+                    .peek()
+                    .is_some_and(|c| c.is_ascii_alphanumeric() || c == b'_')
+                {
+                    self.p += 1;
+                }
+                let t = String::from_utf8_lossy(&self.s[start..self.p]).to_string();
+                self.ctx.loop_value(&t).ok_or_else(|| {
+                    format!(
+                        "`{t}` is not a loop variable (only loop variables and literals can index)"
+                    )
+                })
+            }
+            _ => Err("expected a number, a loop variable or `(`".into()),
+        }
+    }
+}
+
+fn decl(kind: &str, signed: bool, width: usize, name: &str) -> String {
+    let s = if signed { " signed" } else { "" };
+    if width == 1 {
+        format!("{kind}{s} {name}")
+    } else {
+        format!("{kind}{s} [{}:0] {name}", width - 1)
+    }
+}
+
+fn placeholder(rep: usize) -> String {
+    format!("{PORT_PLACEHOLDER_START}{rep}{PORT_PLACEHOLDER_END}")
+}
+
+/// Re-indents a custom Verilog snippet by four spaces, dropping blank edges
+/// and trailing whitespace.
+fn indent_custom(code: &str, out: &mut String) {
+    let lines: Vec<&str> = code.lines().map(|l| l.trim_end()).collect();
+    let first = lines
+        .iter()
+        .position(|l| !l.is_empty())
+        .unwrap_or(lines.len());
+    let last = lines
+        .iter()
+        .rposition(|l| !l.is_empty())
+        .map_or(0, |p| p + 1);
+    let body = if first < last {
+        &lines[first..last]
+    } else {
+        &[][..]
+    };
+    let common = body
+        .iter()
+        .filter(|l| !l.is_empty())
+        .map(|l| l.len() - l.trim_start().len())
+        .min()
+        .unwrap_or(0);
+    let mut blank = false;
+    for l in body {
+        if l.is_empty() {
+            // collapse runs of blank lines
+            if !blank {
+                out.push('\n');
+            }
+            blank = true;
+            continue;
+        }
+        blank = false;
+        out.push_str("    ");
+        out.push_str(&l[common..]);
+        out.push('\n');
+    }
+}
+
+/// Renders node `idx`. `built[c]` holds every child's rendering and `rep[c]`
+/// its representative (the module it will instantiate).
+pub(crate) fn build(
+    nodes: &[RawNode],
+    idx: usize,
+    built: &[Option<Built>],
+    rep: &[usize],
+) -> Result<Built, HdlError> {
+    let node = &nodes[idx];
+    let mut ctx = Ctx {
+        module: node.path_str(),
+        syms: vec![],
+        by_raw: BTreeMap::new(),
+        names: NameSet::default(),
+        loops: vec![],
+        pre: vec![],
+        read: vec![],
+        written: vec![],
+        temps: vec![],
+    };
+    let wrapper = matches!(node.code, Verilog::Wrapper(_));
+    match &node.code {
+        Verilog::Blackbox(b) => {
+            return ctx.err(format!(
+                "black box `{}` is not supported; wrap the IP in a Verilog::Custom block",
+                b.name
+            ))
+        }
+        Verilog::Wrapper(w) if !w.cores.trim().is_empty() => {
+            return ctx.err("Verilog::Wrapper with black-box `cores` is not supported")
+        }
+        Verilog::Custom(_) | Verilog::Wrapper(_) if !node.children.is_empty() => {
+            return ctx.err("a custom-Verilog block cannot also have rust-hdl sub-blocks")
+        }
+        _ => {}
+    }
+
+    // Ports first: their names must not depend on anything else.
+    let mut ports = vec![];
+    for a in node.atoms.iter().filter(|a| a.kind.is_parameter()) {
+        let (kind, dir) = match a.kind {
+            AtomKind::InputParameter => (SymKind::Input, PortDir::In),
+            AtomKind::InOutParameter => (SymKind::InOut, PortDir::InOut),
+            _ => (SymKind::Output, PortDir::Out),
+        };
+        let i = ctx.declare(&a.name, a.width, a.signed, kind, None);
+        ports.push(PortInfo {
+            raw: a.name.clone(),
+            vname: ctx.syms[i].vname.clone(),
+            dir,
+            width: a.width,
+            signed: a.signed,
+        });
+    }
+    // Instance names share the module's name space.
+    let mut instances = vec![];
+    for &c in &node.children {
+        let iname = ctx.names.claim(nodes[c].inst_name());
+        instances.push((c, iname));
+    }
+    let mut consts = vec![];
+    let mut locals = vec![];
+    for a in &node.atoms {
+        match a.kind {
+            AtomKind::Constant => {
+                let v = literal::parse(&a.value).map_err(|m| HdlError::Emit {
+                    module: ctx.module.clone(),
+                    message: m,
+                })?;
+                consts.push(ctx.declare(&a.name, a.width, a.signed, SymKind::Const, Some(v.value)));
+            }
+            AtomKind::LocalSignal => {
+                locals.push(ctx.declare(&a.name, a.width, a.signed, SymKind::Local, None));
+            }
+            _ => {}
+        }
+    }
+    let mut stubs: Vec<Vec<(String, usize)>> = vec![];
+    for &c in &node.children {
+        let Some(cb) = built[c].as_ref() else {
+            return ctx.err("internal: child rendered after its parent");
+        };
+        let mut conns = vec![];
+        for p in &cb.ports {
+            let raw = format!("{}${}", nodes[c].inst_name(), p.raw);
+            let kind = match p.dir {
+                PortDir::In => SymKind::ChildIn,
+                PortDir::Out => SymKind::ChildOut,
+                PortDir::InOut => SymKind::ChildInOut,
+            };
+            let i = ctx.declare(&raw, p.width, p.signed, kind, None);
+            conns.push((p.vname.clone(), i));
+        }
+        stubs.push(conns);
+    }
+    let mut enums = vec![];
+    for (raw, e) in &node.enums {
+        if !ctx.by_raw.contains_key(raw) {
+            enums.push(ctx.declare(
+                raw,
+                e.width,
+                false,
+                SymKind::Enum,
+                Some(BigInt::from(e.value)),
+            ));
+        }
+    }
+
+    // The kernel.
+    let mut always = Lines::at(2);
+    let custom = match &node.code {
+        Verilog::Combinatorial(code) => {
+            ctx.block(code, &mut always)?;
+            None
+        }
+        Verilog::Custom(c) => Some(c.clone()),
+        Verilog::Wrapper(w) => Some(w.code.clone()),
+        _ => None,
+    };
+    if custom.is_some() {
+        // Custom text is opaque: assume it uses everything it declares.
+        for i in 0..ctx.syms.len() {
+            ctx.mark_all(i);
+            ctx.written[i] = true;
+        }
+    }
+
+    // ----- assemble ----------------------------------------------------
+    let mut s = String::new();
+    if ports.is_empty() {
+        s.push_str(";\n");
+    } else {
+        s.push_str(" (\n");
+        let n = ports.len();
+        for (k, p) in ports.iter().enumerate() {
+            let kind = match p.dir {
+                PortDir::In => "input wire",
+                PortDir::InOut => "inout wire",
+                PortDir::Out if wrapper => "output wire",
+                PortDir::Out => "output reg",
+            };
+            s.push_str("    ");
+            s.push_str(&decl(kind, p.signed, p.width, &p.vname));
+            s.push_str(if k + 1 < n { ",\n" } else { "\n" });
+        }
+        s.push_str(");\n");
+    }
+    let used = |ctx: &Ctx, i: usize| ctx.read[i].iter().any(|b| *b);
+    let mut decls: Vec<String> = vec![];
+    for &i in consts.iter().chain(enums.iter()) {
+        // An unread localparam is an UNUSEDPARAM warning. Custom text is
+        // opaque: it may use its constants, but not our enum names.
+        let keep = match &custom {
+            None => used(&ctx, i),
+            Some(_) => ctx.syms[i].kind == SymKind::Const,
+        };
+        if !keep {
+            continue;
+        }
+        let sym = &ctx.syms[i];
+        let v = sym.value.clone().unwrap_or_default();
+        decls.push(format!(
+            "{} = {};",
+            decl("localparam", sym.signed, sym.width, &sym.vname),
+            fmt(&v, sym.width, sym.signed)
+        ));
+    }
+    for &i in &locals {
+        if !used(&ctx, i) && !ctx.written[i] {
+            continue;
+        }
+        let sym = &ctx.syms[i];
+        decls.push(format!(
+            "{};",
+            decl("reg", sym.signed, sym.width, &sym.vname)
+        ));
+    }
+    for conns in &stubs {
+        for &(_, i) in conns {
+            let sym = &ctx.syms[i];
+            let kind = if sym.kind == SymKind::ChildIn {
+                "reg"
+            } else {
+                "wire"
+            };
+            decls.push(format!(
+                "{};",
+                decl(kind, sym.signed, sym.width, &sym.vname)
+            ));
+        }
+    }
+    for &i in &ctx.temps {
+        let sym = &ctx.syms[i];
+        decls.push(format!(
+            "{};",
+            decl("reg", sym.signed, sym.width, &sym.vname)
+        ));
+    }
+    for d in &decls {
+        s.push_str("    ");
+        s.push_str(d);
+        s.push('\n');
+    }
+
+    for (k, (c, iname)) in instances.iter().enumerate() {
+        s.push('\n');
+        s.push_str(&format!("    {} {iname} (\n", placeholder(rep[*c])));
+        let conns = &stubs[k];
+        for (j, (port, i)) in conns.iter().enumerate() {
+            let sep = if j + 1 < conns.len() { "," } else { "" };
+            s.push_str(&format!("        .{port}({}){sep}\n", ctx.syms[*i].vname));
+        }
+        s.push_str("    );\n");
+    }
+
+    if let Some(code) = &custom {
+        s.push('\n');
+        indent_custom(code, &mut s);
+    } else if !always.v.is_empty() {
+        s.push_str("\n    always @(*) begin\n");
+        let mut head = Lines::at(2);
+        for &i in &ctx.temps {
+            // Temporaries are assigned where used; a default keeps every
+            // path assigned (no latch, no Verilator LATCH warning).
+            let sym = &ctx.syms[i];
+            head.line(format!(
+                "{} = {};",
+                sym.vname,
+                fmt(&BigInt::zero(), sym.width, sym.signed)
+            ));
+        }
+        head.render(&mut s);
+        always.render(&mut s);
+        s.push_str("    end\n");
+    }
+
+    // Bits nothing reads: inputs, sub-block outputs, written locals, temps.
+    let mut unused = vec![];
+    for i in 0..ctx.syms.len() {
+        let sym = &ctx.syms[i];
+        let relevant = match sym.kind {
+            SymKind::Input | SymKind::ChildOut | SymKind::Temp => true,
+            SymKind::Local => ctx.written[i],
+            _ => false,
+        };
+        if !relevant {
+            continue;
+        }
+        let bits = &ctx.read[i];
+        let mut b = 0;
+        while b < bits.len() {
+            if bits[b] {
+                b += 1;
+                continue;
+            }
+            let lo = b;
+            while b < bits.len() && !bits[b] {
+                b += 1;
+            }
+            let hi = b - 1;
+            unused.push(if sym.width == 1 || (lo == 0 && hi + 1 == sym.width) {
+                sym.vname.clone()
+            } else if hi == lo {
+                format!("{}[{lo}]", sym.vname)
+            } else {
+                format!("{}[{hi}:{lo}]", sym.vname)
+            });
+        }
+    }
+    if !unused.is_empty() && custom.is_none() {
+        let name = ctx.names.claim("unused_ok");
+        s.push_str(
+            "\n    // Values nothing reads, collected so that verilator -Wall stays quiet\n",
+        );
+        s.push_str("    // without waivers; synthesis removes this net.\n");
+        s.push_str(&format!(
+            "    wire {name} = &{{1'b0, {}, 1'b0}};\n",
+            unused.join(", ")
+        ));
+    }
+    s.push_str("endmodule\n");
+    Ok(Built { ports, body: s })
+}

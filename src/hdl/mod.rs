@@ -1,0 +1,339 @@
+//! A project-owned Verilog backend for rust-hdl 0.46 blocks.
+//!
+//! rust-hdl's own `generate_verilog` prints one module per instance, with `$`
+//! in names, unsized literals, unparenthesised operators and invalid
+//! part-selects (see docs in `/work/shared/notes`). This backend walks the same
+//! public AST (`rust_hdl::core::ast`, via the `Probe` trait) and prints:
+//! - one module per structurally distinct block (identical sub-blocks share one
+//!   definition, found by rendering deepest first and comparing text with
+//!   children pointed at their representative),
+//! - plain names (`child_port`, `units_3_q`), explicit widths everywhere,
+//!   parenthesised binary expressions, explicit extension and truncation,
+//! - nothing that `verilator --lint-only -Wall` warns about on well-formed
+//!   blocks (unread bits are gathered in one `unused_ok` net, not waived),
+//! - deterministic bytes: the same block and header give the same files.
+
+mod collect;
+mod error;
+mod literal;
+mod lower;
+mod names;
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+
+use rust_hdl::core::block::Block;
+use rust_hdl::core::check_error::{check_all, CheckError};
+
+pub use error::HdlError;
+
+pub(crate) const PORT_PLACEHOLDER_START: char = '\u{1}';
+pub(crate) const PORT_PLACEHOLDER_END: char = '\u{2}';
+
+/// The generator named in every file header.
+pub const GENERATOR: &str = concat!("dwt-stereo ", env!("CARGO_PKG_VERSION"));
+
+/// Direction of a module port.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PortDir {
+    In,
+    Out,
+    InOut,
+}
+
+/// A port of the top-level module, as emitted.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Port {
+    pub name: String,
+    pub dir: PortDir,
+    pub width: usize,
+    pub signed: bool,
+}
+
+/// One emitted module: its name and the full text of its file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Module {
+    pub name: String,
+    pub text: String,
+    /// How many instances of this module the design contains.
+    pub instances: usize,
+}
+
+/// An emitted design: modules in dependency order, top last.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Design {
+    top: String,
+    modules: Vec<Module>,
+    ports: Vec<Port>,
+}
+
+impl Design {
+    /// Name of the top-level module.
+    pub fn top(&self) -> &str {
+        &self.top
+    }
+    /// Modules, children before parents, top last.
+    pub fn modules(&self) -> &[Module] {
+        &self.modules
+    }
+    pub fn module(&self, name: &str) -> Option<&Module> {
+        self.modules.iter().find(|m| m.name == name)
+    }
+    /// Ports of the top-level module, in declaration order.
+    pub fn ports(&self) -> &[Port] {
+        &self.ports
+    }
+    pub fn port(&self, name: &str) -> Option<&Port> {
+        self.ports.iter().find(|p| p.name == name)
+    }
+    /// File name of a module (`<name>.v`: Verilator's DECLFILENAME rule).
+    pub fn file_name(module: &str) -> String {
+        format!("{module}.v")
+    }
+    /// The `files.f` text: one file per line, dependency order, top last.
+    pub fn file_list(&self) -> String {
+        let mut s = String::new();
+        for m in &self.modules {
+            s.push_str(&Self::file_name(&m.name));
+            s.push('\n');
+        }
+        s
+    }
+    /// Every module in one string (dependency order), e.g. to hash the design.
+    pub fn concatenated(&self) -> String {
+        self.modules.iter().map(|m| m.text.as_str()).collect()
+    }
+
+    /// Writes `<module>.v` for every module plus `files.f` into `dir`.
+    ///
+    /// The files are written to a fresh sibling directory which then replaces
+    /// `dir` by renaming, so a reader never sees a half-written design.
+    pub fn write_to(&self, dir: &Path) -> Result<(), HdlError> {
+        let parent = match dir.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let leaf = dir
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "verilog".into());
+        fs::create_dir_all(&parent).map_err(|e| HdlError::io(&parent, e))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(&format!(".{leaf}.new-"))
+            .tempdir_in(&parent)
+            .map_err(|e| HdlError::io(&parent, e))?;
+        for m in &self.modules {
+            let p = tmp.path().join(Self::file_name(&m.name));
+            fs::write(&p, &m.text).map_err(|e| HdlError::io(&p, e))?;
+        }
+        let f = tmp.path().join("files.f");
+        fs::write(&f, self.file_list()).map_err(|e| HdlError::io(&f, e))?;
+        // Move any previous output aside (into a directory removed on drop),
+        // then move the new one in.
+        let old = tempfile::Builder::new()
+            .prefix(&format!(".{leaf}.old-"))
+            .tempdir_in(&parent)
+            .map_err(|e| HdlError::io(&parent, e))?;
+        if dir.exists() {
+            fs::rename(dir, old.path().join("d")).map_err(|e| HdlError::io(dir, e))?;
+        }
+        let new = tmp.keep();
+        if let Err(e) = fs::rename(&new, dir) {
+            let _ = fs::rename(old.path().join("d"), dir);
+            let _ = fs::remove_dir_all(&new);
+            return Err(HdlError::io(dir, e));
+        }
+        Ok(())
+    }
+}
+
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = p.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = p.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "(non-string panic payload)".into()
+    }
+}
+
+fn catch<T>(during: &str, f: impl FnOnce() -> T) -> Result<T, HdlError> {
+    catch_unwind(AssertUnwindSafe(f)).map_err(|p| HdlError::Panic {
+        during: during.into(),
+        message: panic_message(p.as_ref()),
+    })
+}
+
+fn describe_check(e: CheckError) -> String {
+    let show = |path: &str, name: &str| {
+        let path = path.replacen("uut", "top", 1).replace('$', ".");
+        format!("{path}.{}", name.replace('$', "."))
+    };
+    match e {
+        CheckError::OpenSignal(m) => {
+            let mut v: Vec<String> = m.values().map(|p| show(&p.path, &p.name)).collect();
+            v.sort();
+            format!(
+                "signals nothing drives (an input of a sub-block not assigned, or an output the kernel never assigns): {}",
+                v.join(", ")
+            )
+        }
+        CheckError::LogicLoops(l) => {
+            let v: Vec<String> = l.iter().map(|p| show(&p.path, &p.name)).collect();
+            format!(
+                "combinational loop, or a local read before it is written (write kernels in dataflow order): {}",
+                v.join(", ")
+            )
+        }
+        CheckError::WritesToInputs(l) => {
+            let v: Vec<String> = l.iter().map(|p| show(&p.path, &p.name)).collect();
+            format!("a kernel writes its own inputs: {}", v.join(", "))
+        }
+    }
+}
+
+/// Emits `top` (and everything below it) as Verilog.
+///
+/// `top_name` names the top module (and prefixes every other module name);
+/// `header` is a configuration description copied into every file's header.
+/// `connect_all` and rust-hdl's `check_all` run first; their failures and any
+/// panic inside rust-hdl or a block's `hdl()` come back as [`HdlError`].
+pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Design, HdlError> {
+    if !names::is_clean_identifier(top_name) {
+        return Err(HdlError::BadTopName(top_name.to_string()));
+    }
+    catch("connecting the block (connect_all)", || top.connect_all())?;
+    catch("checking the design (check_all)", || check_all(&*top))?
+        .map_err(|e| HdlError::Check(describe_check(e)))?;
+    let mut col = collect::Collector::default();
+    catch("walking the design (hdl() of a block)", || {
+        top.accept("top", &mut col)
+    })?;
+    let nodes = col.nodes;
+    if nodes.is_empty() {
+        return Err(HdlError::Emit {
+            module: top_name.into(),
+            message: "the top block has no scope (is it a bare signal?)".into(),
+        });
+    }
+
+    // Deepest first (post-order), so every child has a representative before
+    // its parent is rendered and compared.
+    let mut order = Vec::with_capacity(nodes.len());
+    let mut stack = vec![(0usize, false)];
+    while let Some((n, done)) = stack.pop() {
+        if done {
+            order.push(n);
+        } else {
+            stack.push((n, true));
+            for &c in nodes[n].children.iter().rev() {
+                stack.push((c, false));
+            }
+        }
+    }
+    let mut built: Vec<Option<lower::Built>> = vec![None; nodes.len()];
+    let mut rep: Vec<usize> = (0..nodes.len()).collect();
+    let mut by_body: BTreeMap<String, usize> = BTreeMap::new();
+    let mut reps: Vec<usize> = vec![];
+    for &n in &order {
+        let b = lower::build(&nodes, n, &built, &rep)?;
+        match by_body.get(&b.body) {
+            Some(&r) if n != 0 => rep[n] = r,
+            _ => {
+                by_body.insert(b.body.clone(), n);
+                reps.push(n);
+            }
+        }
+        built[n] = Some(b);
+    }
+
+    // Names: the top as asked; others `<top>_<field path without indices>`.
+    let mut taken = names::NameSet::default();
+    let mut name_of: BTreeMap<usize, String> = BTreeMap::new();
+    name_of.insert(0, taken.claim(top_name));
+    for &r in &reps {
+        if r == 0 {
+            continue;
+        }
+        let mut parts = vec![top_name.to_string()];
+        for comp in &nodes[r].path[1..] {
+            for piece in comp.split('$') {
+                if !piece.is_empty() && !piece.chars().all(|c| c.is_ascii_digit()) {
+                    parts.push(piece.to_string());
+                }
+            }
+        }
+        name_of.insert(r, taken.claim(&parts.join("_")));
+    }
+    let mut count: BTreeMap<usize, usize> = BTreeMap::new();
+    for &r in &rep {
+        *count.entry(r).or_default() += 1;
+    }
+
+    let mut head = format!("// Generated by {GENERATOR}. Do not edit; regenerate instead.\n");
+    for l in header.lines() {
+        head.push_str("// ");
+        head.push_str(l.trim_end());
+        head.push('\n');
+    }
+    let mut modules = vec![];
+    for &r in &reps {
+        let name = name_of[&r].clone();
+        let body = &built[r]
+            .as_ref()
+            .map(|b| b.body.clone())
+            .unwrap_or_default();
+        let mut text = head.clone();
+        text.push_str(&format!(
+            "// Module {name}: instance {}\n",
+            nodes[r].path_str()
+        ));
+        text.push_str("module ");
+        text.push_str(&name);
+        // Resolve child placeholders to the representatives' names.
+        let mut rest = body.as_str();
+        while let Some(a) = rest.find(PORT_PLACEHOLDER_START) {
+            text.push_str(&rest[..a]);
+            let after = &rest[a + PORT_PLACEHOLDER_START.len_utf8()..];
+            let b = after.find(PORT_PLACEHOLDER_END).unwrap_or(after.len());
+            let idx: usize = after[..b].parse().unwrap_or(usize::MAX);
+            match name_of.get(&idx) {
+                Some(n) => text.push_str(n),
+                None => {
+                    return Err(HdlError::Emit {
+                        module: nodes[r].path_str(),
+                        message: "internal: unresolved child module".into(),
+                    })
+                }
+            }
+            rest = &after[(b + PORT_PLACEHOLDER_END.len_utf8()).min(after.len())..];
+        }
+        text.push_str(rest);
+        modules.push(Module {
+            name,
+            text,
+            instances: count.get(&r).copied().unwrap_or(0),
+        });
+    }
+    let ports = built[0]
+        .as_ref()
+        .map(|b| {
+            b.ports
+                .iter()
+                .map(|p| Port {
+                    name: p.vname.clone(),
+                    dir: p.dir,
+                    width: p.width,
+                    signed: p.signed,
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(Design {
+        top: name_of[&0].clone(),
+        modules,
+        ports,
+    })
+}

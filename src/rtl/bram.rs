@@ -1,0 +1,138 @@
+//! Simple dual-port block RAM: one write port, one read port with read
+//! enable, registered read, one clock. `(* ram_style = "block" *)` makes
+//! yosys and Vivado use RAMB18E1/RAMB36E1 even for shallow memories.
+//!
+//! The read enable is what a stalling pipeline needs: with `read_enable` low
+//! the output register holds, so the read data stays aligned with a stalled
+//! stage. A read and a write of the same address in one cycle return the old
+//! contents (read-first), in the model and in the Verilog (non-blocking
+//! assignments in two processes).
+//!
+//! `depth` is a generation-time parameter (any value >= 2); the address port is
+//! `A` bits wide and only its low `clog2(depth)` bits are used. Addresses at
+//! or above `depth` are undefined (the model reads zero and ignores writes).
+
+use rust_hdl::prelude::*;
+
+#[derive(LogicBlock)]
+pub struct SimpleDualPortRam<const D: usize, const A: usize> {
+    pub clock: Signal<In, Clock>,
+    pub write_enable: Signal<In, Bit>,
+    pub write_address: Signal<In, Bits<A>>,
+    pub write_data: Signal<In, Bits<D>>,
+    pub read_enable: Signal<In, Bit>,
+    pub read_address: Signal<In, Bits<A>>,
+    pub read_data: Signal<Out, Bits<D>>,
+    _depth: usize,
+    _mem: Vec<Bits<D>>,
+}
+
+/// Address bits a memory of `depth` words needs.
+pub fn address_bits(depth: usize) -> usize {
+    let mut b = 1;
+    while (1usize << b) < depth {
+        b += 1;
+    }
+    b
+}
+
+impl<const D: usize, const A: usize> SimpleDualPortRam<D, A> {
+    /// A RAM of `depth` words of `D` bits. Panics if `depth < 2` or if `A`
+    /// address bits cannot reach `depth - 1` (a generation-time bug).
+    pub fn new(depth: usize) -> Self {
+        assert!(depth >= 2, "SimpleDualPortRam: depth must be at least 2");
+        assert!(
+            address_bits(depth) <= A,
+            "SimpleDualPortRam: {A} address bits cannot address {depth} words"
+        );
+        Self {
+            clock: Default::default(),
+            write_enable: Default::default(),
+            write_address: Default::default(),
+            write_data: Default::default(),
+            read_enable: Default::default(),
+            read_address: Default::default(),
+            read_data: Default::default(),
+            _depth: depth,
+            _mem: vec![Bits::<D>::default(); depth],
+        }
+    }
+
+    pub fn depth(&self) -> usize {
+        self._depth
+    }
+}
+
+fn addr_index<const A: usize>(a: Bits<A>, depth: usize) -> Option<usize> {
+    // Only the low address_bits(depth) bits are wired (as in the Verilog).
+    let ab = address_bits(depth);
+    let mut v = 0usize;
+    for i in 0..ab.min(A) {
+        if a.get_bit(i) {
+            v |= 1 << i;
+        }
+    }
+    (v < depth).then_some(v)
+}
+
+impl<const D: usize, const A: usize> Logic for SimpleDualPortRam<D, A> {
+    fn update(&mut self) {
+        if self.clock.pos_edge() {
+            // Read first, then write: read-first semantics.
+            if self.read_enable.val() {
+                self.read_data.next = addr_index(self.read_address.val(), self._depth)
+                    .map(|i| self._mem[i])
+                    .unwrap_or_default();
+            }
+            if self.write_enable.val() {
+                if let Some(i) = addr_index(self.write_address.val(), self._depth) {
+                    self._mem[i] = self.write_data.val();
+                }
+            }
+        }
+    }
+
+    fn connect(&mut self) {
+        self.read_data.connect();
+    }
+
+    fn hdl(&self) -> Verilog {
+        let ab = address_bits(self._depth);
+        let (wa, ra, unused) = if ab < A {
+            let hi = if A - 1 == ab {
+                format!("[{ab}]")
+            } else {
+                format!("[{}:{ab}]", A - 1)
+            };
+            (
+                format!("write_address[{}:0]", ab - 1),
+                format!("read_address[{}:0]", ab - 1),
+                format!(
+                    "\n// Address bits above clog2(depth) are not wired.\nwire unused_ok = &{{1'b0, write_address{hi}, read_address{hi}, 1'b0}};\n"
+                ),
+            )
+        } else {
+            ("write_address".into(), "read_address".into(), String::new())
+        };
+        Verilog::Custom(format!(
+            "\
+(* ram_style = \"block\" *)
+reg [{dm}:0] mem [0:{last}];
+
+always @(posedge clock) begin
+    if (write_enable) begin
+        mem[{wa}] <= write_data;
+    end
+end
+
+always @(posedge clock) begin
+    if (read_enable) begin
+        read_data <= mem[{ra}];
+    end
+end
+{unused}",
+            dm = D - 1,
+            last = self._depth - 1,
+        ))
+    }
+}

@@ -1,0 +1,12 @@
+//! External tools: Verilator lint and simulation, yosys synthesis.
+
+mod error;
+pub mod tools;
+pub mod verilator;
+
+pub use error::SimError;
+pub use tools::{find_tool, verilator_lint, verilator_lint_dir, yosys_synth_xc7, SynthReport};
+pub use verilator::{
+    build, default_cache_dir, BuildOptions, Channel, Reset, RunOptions, SimRun, Simulator,
+    StreamSpec,
+};

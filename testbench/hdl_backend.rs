@@ -1,0 +1,498 @@
+//! The Verilog backend: the emitted Verilog behaves like rust-hdl's own
+//! simulation of the same kernel (the precedence, width and part-select traps
+//! included), is lint-clean, deduplicated, deterministic, and failures come
+//! back as typed errors.
+
+mod common;
+
+use common::*;
+use dwt_stereo::hdl::{emit, HdlError};
+use dwt_stereo::rtl::Reg;
+use dwt_stereo::sim::{build, Channel, RunOptions, StreamSpec};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use rust_hdl::prelude::*;
+
+#[derive(Copy, Clone, Debug, PartialEq, LogicState)]
+enum Phase {
+    Idle,
+    Run,
+    Drain,
+}
+
+/// A kernel that walks into every trap in the field notes.
+#[derive(LogicBlock)]
+struct Traps {
+    pub clock: Signal<In, Clock>,
+    pub a: Signal<In, Bits<8>>,
+    pub b: Signal<In, Bits<8>>,
+    pub sel: Signal<In, Bits<3>>,
+    pub s: Signal<In, Signed<8>>,
+    pub t: Signal<In, Signed<8>>,
+    pub y: Signal<Out, Bits<8>>,
+    pub z: Signal<Out, Bits<4>>,
+    pub z2: Signal<Out, Bits<4>>,
+    pub n4: Signal<Out, Bits<4>>,
+    pub wide: Signal<Out, Bits<16>>,
+    pub flag: Signal<Out, Bit>,
+    pub prec: Signal<Out, Bit>,
+    pub sw: Signal<Out, Signed<12>>,
+    pub ssum: Signal<Out, Signed<8>>,
+    pub slt: Signal<Out, Bit>,
+    pub rep: Signal<Out, Bits<8>>,
+    pub rep2: Signal<Out, Bits<8>>,
+    pub cased: Signal<Out, Bits<8>>,
+    pub st: Signal<Out, Bits<2>>,
+    pub taps: Vec<Signal<Out, Bits<8>>>,
+    sum: Signal<Local, Bits<8>>,
+    state: Reg<Phase>,
+    acc: Reg<Bits<8>>,
+    limit: Constant<Bits<8>>,
+}
+
+impl Default for Traps {
+    fn default() -> Self {
+        Self {
+            clock: Default::default(),
+            a: Default::default(),
+            b: Default::default(),
+            sel: Default::default(),
+            s: Default::default(),
+            t: Default::default(),
+            y: Default::default(),
+            z: Default::default(),
+            z2: Default::default(),
+            n4: Default::default(),
+            wide: Default::default(),
+            flag: Default::default(),
+            prec: Default::default(),
+            sw: Default::default(),
+            ssum: Default::default(),
+            slt: Default::default(),
+            rep: Default::default(),
+            rep2: Default::default(),
+            cased: Default::default(),
+            st: Default::default(),
+            taps: (0..4).map(|_| Default::default()).collect(),
+            sum: Default::default(),
+            state: Default::default(),
+            acc: Default::default(),
+            limit: Constant::new(200.into()),
+        }
+    }
+}
+
+impl Logic for Traps {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, state, acc);
+        self.sum.next = self.a.val() + self.b.val();
+        self.y.next = self.sum.val() + 1;
+        self.z.next = self.sum.val().get_bits::<4>(2);
+        // part-select of an expression (a syntax error in rust-hdl's output)
+        self.z2.next = (self.a.val() ^ self.b.val()).get_bits::<4>(3);
+        // truncating cast of an expression
+        self.n4.next = bit_cast::<4, 8>(self.a.val() + self.b.val());
+        self.wide.next = bit_cast::<16, 8>(self.acc.q.val()) << 4;
+        self.flag.next =
+            (self.a.val() & self.b.val()) == 3 && self.a.val().get_bit(self.sel.val().index());
+        // Rust reads `a & b == c` as `(a & b) == c`; Verilog would not.
+        self.prec.next = self.a.val() & self.b.val() == self.sum.val();
+        self.sw.next = signed_bit_cast::<12, 8>(self.s.val());
+        self.ssum.next = self.s.val() + self.t.val();
+        self.slt.next = self.s.val() < self.t.val();
+        self.rep.next = self.a.val().replace_bit(3, self.b.val().get_bit(0));
+        self.rep2.next = self.a.val().replace_bit(self.sel.val().index(), true);
+        for i in 0..4 {
+            self.taps[i].next = self.a.val() + self.b.val().get_bit(i);
+        }
+        match self.sel.val().index() {
+            0 => self.cased.next = self.a.val(),
+            5 => self.cased.next = self.b.val(),
+            _ => self.cased.next = 0x5a.into(),
+        }
+        self.st.next = 0.into();
+        match self.state.q.val() {
+            Phase::Idle => {
+                if self.a.val() > self.limit.val() {
+                    self.state.d.next = Phase::Run;
+                }
+            }
+            Phase::Run => {
+                self.st.next = 1.into();
+                self.acc.d.next = self.acc.q.val() + self.a.val();
+                if self.acc.q.val() == 0 {
+                    self.state.d.next = Phase::Drain;
+                } else if self.b.val() == 7 {
+                    self.state.d.next = Phase::Idle;
+                }
+            }
+            Phase::Drain => {
+                self.st.next = 2.into();
+                self.state.d.next = Phase::Idle;
+            }
+        }
+    }
+}
+
+const TRAP_OUTS: &[&str] = &[
+    "y", "z", "z2", "n4", "wide", "flag", "prec", "sw", "ssum", "slt", "rep", "rep2", "cased",
+    "st", "taps_0", "taps_1", "taps_2", "taps_3",
+];
+
+fn trap_outputs(t: &Traps) -> Vec<u64> {
+    let s = |v: Signed<8>| to_bits(i64::try_from(v.bigint()).unwrap(), 8);
+    let mut v = vec![
+        t.y.val().to_u64(),
+        t.z.val().to_u64(),
+        t.z2.val().to_u64(),
+        t.n4.val().to_u64(),
+        t.wide.val().to_u64(),
+        t.flag.val() as u64,
+        t.prec.val() as u64,
+        to_bits(i64::try_from(t.sw.val().bigint()).unwrap(), 12),
+        s(t.ssum.val()),
+        t.slt.val() as u64,
+        t.rep.val().to_u64(),
+        t.rep2.val().to_u64(),
+        t.cased.val().to_u64(),
+        t.st.val().to_u64(),
+    ];
+    v.extend(t.taps.iter().map(|x| x.val().to_u64()));
+    v
+}
+
+#[test]
+fn emitted_verilog_behaves_like_rust_hdl() {
+    let mut t = Traps::default();
+    let d = emit(&mut t, "traps", "test: traps").unwrap();
+    assert_lint_clean(&d);
+    let spec = StreamSpec {
+        clock: "clock".into(),
+        reset: None,
+        input: Channel::cycle(&["a", "b", "sel", "s", "t"]),
+        output: Channel::cycle(TRAP_OUTS),
+    };
+    let sim = build(&d, &spec, &build_opts()).unwrap();
+    let mut rng = StdRng::seed_from_u64(3);
+    let ins: Vec<Vec<u64>> = (0..2000)
+        .map(|k| {
+            let ext = [0u64, 255, 3, 7, 200, 201];
+            let byte = |rng: &mut StdRng| {
+                if k % 5 == 0 {
+                    ext[rng.gen_range(0..ext.len())]
+                } else {
+                    rng.gen_range(0..256)
+                }
+            };
+            // rust-hdl 0.46's own signed_bit_cast recurses forever on the
+            // minimum value (-128 = 0x80), so the reference cannot take it.
+            let s = match byte(&mut rng) {
+                0x80 => 0x81,
+                v => v,
+            };
+            vec![
+                byte(&mut rng),
+                byte(&mut rng),
+                rng.gen_range(0..8),
+                s,
+                byte(&mut rng),
+            ]
+        })
+        .collect();
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 0,
+        ..RunOptions::default()
+    };
+    let got = sim.run(&ins, 0, &opts).unwrap().outputs;
+
+    // The same stimulus through rust-hdl's own simulation of the kernel.
+    let mut m = Traps::default();
+    m.connect_all();
+    let mut want = vec![];
+    for i in &ins {
+        m.clock.next = false.into();
+        m.a.next = i[0].into();
+        m.b.next = i[1].into();
+        m.sel.next = i[2].into();
+        m.s.next = Signed::<8>::from(sign_extend(i[3], 8));
+        m.t.next = Signed::<8>::from(sign_extend(i[4], 8));
+        settle(&mut m);
+        want.push(trap_outputs(&m));
+        m.clock.next = true.into();
+        settle(&mut m);
+    }
+    assert_same_stream("traps", &got, &want, |c, v| {
+        let named: Vec<String> = TRAP_OUTS
+            .iter()
+            .zip(v)
+            .map(|(n, x)| format!("{n}={x:#x}"))
+            .collect();
+        format!("cycle {c}, inputs {:?}: {}", ins[c], named.join(" "))
+    });
+}
+
+#[test]
+fn names_and_literals_are_clean() {
+    let mut t = Traps::default();
+    let d = emit(&mut t, "traps", "cfg").unwrap();
+    for m in d.modules() {
+        let body = m.text.replace("$signed(", "").replace("$unsigned(", "");
+        assert!(!body.contains('$'), "`$` in {}:\n{}", m.name, m.text);
+        assert!(!body.contains("__"), "`__` in {}:\n{}", m.name, m.text);
+        assert!(
+            !m.text.contains("32'h"),
+            "32-bit literal in {}:\n{}",
+            m.name,
+            m.text
+        );
+    }
+    let top = d.module("traps").unwrap();
+    // literals at the operand's width, binary expressions parenthesised
+    assert!(top.text.contains("y = sum + 8'd1;"), "{}", top.text);
+    assert!(top.text.contains("prec = (a & b) == sum;"), "{}", top.text);
+    assert!(
+        top.text.contains("flag = ((a & b) == 8'd3) && a[sel];"),
+        "{}",
+        top.text
+    );
+    // sign extension, not a bare $signed
+    assert!(
+        top.text.contains("sw = $signed({{4{s[7]}}, s});"),
+        "{}",
+        top.text
+    );
+    // zero extension, not a mask
+    assert!(
+        top.text.contains("wide = {8'd0, acc_q} << 16'd4;"),
+        "{}",
+        top.text
+    );
+    // part-select of an expression through a temporary
+    assert!(top.text.contains("tmp_0 = a ^ b;"), "{}", top.text);
+    assert!(top.text.contains("z2 = tmp_0[6:3];"), "{}", top.text);
+    assert!(top.text.contains("Phase_Drain"), "{}", top.text);
+    // the header names the generator and the configuration
+    assert!(top.text.starts_with(&format!(
+        "// Generated by dwt-stereo {}",
+        env!("CARGO_PKG_VERSION")
+    )));
+    assert!(top.text.contains("// cfg\n"));
+}
+
+// ------------------------------------------------------------- dedup -------
+
+#[derive(LogicBlock, Default)]
+struct Unit {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+    r: Reg<Bits<8>>,
+}
+
+impl Logic for Unit {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, r);
+        self.r.d.next = self.r.q.val() + self.x.val();
+        self.y.next = self.r.q.val();
+    }
+}
+
+#[derive(LogicBlock)]
+struct Array {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+    pub w: Signal<Out, Bits<16>>,
+    units: Vec<Unit>,
+    wide: Reg<Bits<16>>,
+}
+
+impl Array {
+    fn new(n: usize) -> Self {
+        Array {
+            clock: Default::default(),
+            x: Default::default(),
+            y: Default::default(),
+            w: Default::default(),
+            units: (0..n).map(|_| Unit::default()).collect(),
+            wide: Default::default(),
+        }
+    }
+}
+
+impl Logic for Array {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, wide);
+        for i in 0..self.units.len() {
+            self.units[i].clock.next = self.clock.val();
+        }
+        self.units[0].x.next = self.x.val();
+        for i in 1..self.units.len() {
+            self.units[i].x.next = self.units[i - 1].y.val();
+        }
+        for i in (self.units.len() - 1)..self.units.len() {
+            self.y.next = self.units[i].y.val();
+        }
+        self.wide.d.next = bit_cast::<16, 8>(self.x.val());
+        self.w.next = self.wide.q.val();
+    }
+}
+
+#[test]
+fn sixty_four_identical_units_give_one_definition() {
+    let mut a = Array::new(64);
+    let d = emit(&mut a, "array", "test").unwrap();
+    let names: Vec<&str> = d.modules().iter().map(|m| m.name.as_str()).collect();
+    // Unit, its Reg<8>, the Reg<16>, the top: 4 definitions for 130 instances.
+    assert_eq!(
+        names,
+        ["array_units_r", "array_units", "array_wide", "array"],
+        "{names:?}"
+    );
+    assert_eq!(d.module("array_units").unwrap().instances, 64);
+    assert_eq!(d.module("array_units_r").unwrap().instances, 64);
+    let top = &d.module("array").unwrap().text;
+    assert_eq!(top.matches("array_units units_").count(), 64);
+    assert!(top.contains("array_units units_63 ("));
+    assert_eq!(d.modules().last().unwrap().name, "array", "top comes last");
+    assert_lint_clean(&d);
+}
+
+#[test]
+fn emission_is_deterministic() {
+    let one = emit(&mut Array::new(8), "array", "cfg").unwrap();
+    let two = emit(&mut Array::new(8), "array", "cfg").unwrap();
+    assert_eq!(one, two);
+    let three = emit(&mut Traps::default(), "traps", "cfg").unwrap();
+    let four = emit(&mut Traps::default(), "traps", "cfg").unwrap();
+    assert_eq!(three, four);
+    // and on disk, byte for byte
+    let tmp = tempfile::tempdir().unwrap();
+    let (p1, p2) = (tmp.path().join("a"), tmp.path().join("b"));
+    three.write_to(&p1).unwrap();
+    four.write_to(&p2).unwrap();
+    for m in three.modules() {
+        let f = format!("{}.v", m.name);
+        assert_eq!(
+            std::fs::read(p1.join(&f)).unwrap(),
+            std::fs::read(p2.join(&f)).unwrap()
+        );
+    }
+}
+
+#[test]
+fn write_to_replaces_the_directory_whole() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out").join("verilog");
+    let a = emit(&mut Traps::default(), "traps", "first").unwrap();
+    a.write_to(&dir).unwrap();
+    std::fs::write(dir.join("stale.v"), "old").unwrap();
+    let b = emit(&mut Array::new(3), "array", "second").unwrap();
+    b.write_to(&dir).unwrap();
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        [
+            "array.v",
+            "array_units.v",
+            "array_units_r.v",
+            "array_wide.v",
+            "files.f"
+        ]
+    );
+    let list = std::fs::read_to_string(dir.join("files.f")).unwrap();
+    assert_eq!(
+        list,
+        "array_units_r.v\narray_units.v\narray_wide.v\narray.v\n"
+    );
+    // no temporary directories left behind
+    let left: Vec<_> = std::fs::read_dir(dir.parent().unwrap()).unwrap().collect();
+    assert_eq!(left.len(), 1);
+}
+
+// ------------------------------------------------------------- errors ------
+
+#[derive(LogicBlock, Default)]
+struct Undriven {
+    pub clock: Signal<In, Clock>,
+    pub y: Signal<Out, Bits<8>>,
+    r: Reg<Bits<8>>,
+}
+
+impl Logic for Undriven {
+    #[hdl_gen]
+    fn update(&mut self) {
+        // r.d and r.clock are never driven
+        self.y.next = self.r.q.val();
+    }
+}
+
+#[derive(LogicBlock, Default)]
+struct Unknown {
+    pub a: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+}
+
+impl Logic for Unknown {
+    fn update(&mut self) {}
+    fn connect(&mut self) {
+        self.y.connect();
+    }
+    fn hdl(&self) -> Verilog {
+        use rust_hdl::core::ast::{VerilogExpression as E, VerilogStatement as S};
+        Verilog::Combinatorial(vec![S::Assignment(
+            E::Signal("y$next".into()),
+            E::Signal("no_such$thing".into()),
+        )])
+    }
+}
+
+#[derive(LogicBlock, Default)]
+struct Panicky {
+    pub a: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+}
+
+impl Logic for Panicky {
+    fn update(&mut self) {}
+    fn connect(&mut self) {
+        self.y.connect();
+    }
+    fn hdl(&self) -> Verilog {
+        panic!("no HDL for this block")
+    }
+}
+
+#[test]
+fn failures_are_typed_errors() {
+    match emit(&mut Undriven::default(), "undriven", "") {
+        Err(HdlError::Check(m)) => assert!(m.contains("top.r.d"), "{m}"),
+        other => panic!("expected a check error, got {other:?}"),
+    }
+    match emit(&mut Unknown::default(), "unknown", "") {
+        Err(HdlError::Emit { message, .. }) => {
+            assert!(message.contains("no_such$thing"), "{message}")
+        }
+        other => panic!("expected an emit error, got {other:?}"),
+    }
+    match emit(&mut Panicky::default(), "panicky", "") {
+        Err(HdlError::Panic { message, .. }) => assert!(message.contains("no HDL"), "{message}"),
+        other => panic!("expected a panic error, got {other:?}"),
+    }
+    assert!(matches!(
+        emit(&mut Array::new(2), "bad name", ""),
+        Err(HdlError::BadTopName(_))
+    ));
+    assert!(matches!(
+        emit(&mut Array::new(2), "a__b", ""),
+        Err(HdlError::BadTopName(_))
+    ));
+}
