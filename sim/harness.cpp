@@ -121,13 +121,15 @@ std::vector<uint64_t> read_samples(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    // Before the model exists, so +verilator+rand+reset / +verilator+seed apply.
-    Verilated::commandArgs(argc, argv);
     Args args = parse_args(argc, argv);
     std::vector<uint64_t> in = read_samples(args.in);
     const long long n_in = (long long)(in.size() / (N_IN_FIELDS > 0 ? N_IN_FIELDS : 1));
 
+    // The plusargs (+verilator+rand+reset, +verilator+seed) must reach *this*
+    // context, before the model is constructed (Verilated::commandArgs would
+    // only configure the default context).
     auto ctx = std::make_unique<VerilatedContext>();
+    ctx->commandArgs(argc, argv);
     auto dut = std::make_unique<Dut>(ctx.get());
     Rng rng(args.seed);
 

@@ -100,7 +100,7 @@ fn ram_spec() -> StreamSpec {
 }
 
 fn check_ram_verilator<const D: usize, const A: usize>(depth: usize, seed: u64) {
-    let mut ram = SimpleDualPortRam::<D, A>::new(depth);
+    let mut ram = SimpleDualPortRam::<Bits<D>, A>::new(depth);
     let d = emit(&mut ram, "ram", &format!("test: {depth}x{D} RAM")).unwrap();
     assert_lint_clean(&d);
     let sim = build(&d, &ram_spec(), &build_opts()).unwrap();
@@ -138,7 +138,7 @@ fn ram_verilator_matches_reference_1280x48_wide_address() {
 #[test]
 fn ram_rust_model_matches_reference() {
     let depth = 40;
-    let mut ram = SimpleDualPortRam::<8, 6>::new(depth);
+    let mut ram = SimpleDualPortRam::<Bits<8>, 6>::new(depth);
     ram.connect_all();
     let ins = ram_stimulus(depth, 8, 400, 5);
     let want = ram_reference(depth, &ins, ins.len());
@@ -160,7 +160,7 @@ fn ram_rust_model_matches_reference() {
 fn ram_maps_to_block_ram() {
     // The DWT line buffer shape at W=1280, and a shallow one that yosys would
     // put in LUTs without the ram_style attribute.
-    let mut big = SimpleDualPortRam::<48, 11>::new(1280);
+    let mut big = SimpleDualPortRam::<Bits<48>, 11>::new(1280);
     let r = yosys_synth_xc7(&emit(&mut big, "ram1280x48", "test").unwrap()).unwrap();
     let brams = r.count("RAMB18E1") + r.count("RAMB36E1");
     println!("1280x48: {:?}", r.cells);
@@ -181,7 +181,7 @@ fn ram_maps_to_block_ram() {
         "more logic than a bank mux: {:?}",
         r.cells
     );
-    let mut small = SimpleDualPortRam::<8, 8>::new(256);
+    let mut small = SimpleDualPortRam::<Bits<8>, 8>::new(256);
     let r = yosys_synth_xc7(&emit(&mut small, "ram256x8", "test").unwrap()).unwrap();
     println!("256x8: {:?}", r.cells);
     assert_eq!(

@@ -15,16 +15,16 @@
 use rust_hdl::prelude::*;
 
 #[derive(LogicBlock)]
-pub struct SimpleDualPortRam<const D: usize, const A: usize> {
+pub struct SimpleDualPortRam<T: Synth, const A: usize> {
     pub clock: Signal<In, Clock>,
     pub write_enable: Signal<In, Bit>,
     pub write_address: Signal<In, Bits<A>>,
-    pub write_data: Signal<In, Bits<D>>,
+    pub write_data: Signal<In, T>,
     pub read_enable: Signal<In, Bit>,
     pub read_address: Signal<In, Bits<A>>,
-    pub read_data: Signal<Out, Bits<D>>,
+    pub read_data: Signal<Out, T>,
     _depth: usize,
-    _mem: Vec<Bits<D>>,
+    _mem: Vec<T>,
 }
 
 /// Address bits a memory of `depth` words needs.
@@ -36,8 +36,8 @@ pub fn address_bits(depth: usize) -> usize {
     b
 }
 
-impl<const D: usize, const A: usize> SimpleDualPortRam<D, A> {
-    /// A RAM of `depth` words of `D` bits. Panics if `depth < 2` or if `A`
+impl<T: Synth, const A: usize> SimpleDualPortRam<T, A> {
+    /// A RAM of `depth` words of type `T` (`T::BITS` wide). Panics if `depth < 2` or if `A`
     /// address bits cannot reach `depth - 1` (a generation-time bug).
     pub fn new(depth: usize) -> Self {
         assert!(depth >= 2, "SimpleDualPortRam: depth must be at least 2");
@@ -54,7 +54,7 @@ impl<const D: usize, const A: usize> SimpleDualPortRam<D, A> {
             read_address: Default::default(),
             read_data: Default::default(),
             _depth: depth,
-            _mem: vec![Bits::<D>::default(); depth],
+            _mem: vec![T::default(); depth],
         }
     }
 
@@ -75,7 +75,7 @@ fn addr_index<const A: usize>(a: Bits<A>, depth: usize) -> Option<usize> {
     (v < depth).then_some(v)
 }
 
-impl<const D: usize, const A: usize> Logic for SimpleDualPortRam<D, A> {
+impl<T: Synth, const A: usize> Logic for SimpleDualPortRam<T, A> {
     fn update(&mut self) {
         if self.clock.pos_edge() {
             // Read first, then write: read-first semantics.
@@ -131,7 +131,7 @@ always @(posedge clock) begin
     end
 end
 {unused}",
-            dm = D - 1,
+            dm = T::BITS - 1,
             last = self._depth - 1,
         ))
     }

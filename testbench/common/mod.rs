@@ -54,7 +54,8 @@ pub fn to_bits(v: i64, w: usize) -> u64 {
 }
 
 /// Compares output streams sample by sample; on the first difference panics
-/// naming the sample (via `describe`), both values and the totals.
+/// with the sample's index and `describe(index, value)` of the RTL's and the
+/// model's value (`describe` gives coordinates and decoded fields).
 pub fn assert_same_stream(
     what: &str,
     got: &[Vec<u64>],
@@ -64,8 +65,8 @@ pub fn assert_same_stream(
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         if g != w {
             panic!(
-                "{what}: first mismatch at output #{i} ({}):\n  RTL:   {}\n  model: {}",
-                describe(i, w),
+                "{what}: first mismatch at output #{i} of {}:\n  RTL:   {}\n  model: {}",
+                want.len(),
                 describe(i, g),
                 describe(i, w)
             );
