@@ -418,6 +418,97 @@ fn write_to_replaces_the_directory_whole() {
     assert_eq!(left.len(), 1);
 }
 
+// --------------------------------------- interfaces, combinational children
+
+#[derive(LogicBlock, Default)]
+struct Min2 {
+    pub a: Signal<In, Bits<8>>,
+    pub b: Signal<In, Bits<8>>,
+    pub m: Signal<Out, Bits<8>>,
+}
+
+impl Logic for Min2 {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.m.next = self.a.val();
+        if self.b.val() < self.a.val() {
+            self.m.next = self.b.val();
+        }
+    }
+}
+
+#[derive(LogicInterface, Default)]
+struct Bus {
+    pub valid: Signal<In, Bit>,
+    pub data: Signal<In, Bits<8>>,
+}
+
+/// A comparator chain of combinational sub-blocks fed from an interface:
+/// one always block drives the children's inputs and reads their outputs.
+#[derive(LogicBlock, Default)]
+struct Tree {
+    pub clock: Signal<In, Clock>,
+    pub bus: Bus,
+    pub x: Signal<In, Bits<8>>,
+    pub y: Signal<In, Bits<8>>,
+    pub z: Signal<Out, Bits<8>>,
+    l0: Min2,
+    l1: Min2,
+    r: Reg<Bits<8>>,
+}
+
+impl Logic for Tree {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, r);
+        self.l0.a.next = self.x.val();
+        self.l0.b.next = self.y.val();
+        self.l1.a.next = self.l0.m.val();
+        self.l1.b.next = self.bus.data.val();
+        if self.bus.valid.val() {
+            self.r.d.next = self.l1.m.val();
+        }
+        self.z.next = self.r.q.val();
+    }
+}
+
+#[test]
+fn interface_ports_and_combinational_children() {
+    let d = emit(&mut Tree::default(), "tree", "test").unwrap();
+    let ports: Vec<&str> = d.ports().iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(ports, ["clock", "bus_valid", "bus_data", "x", "y", "z"]);
+    assert_eq!(d.module("tree_l0").unwrap().instances, 2);
+    assert_lint_clean(&d);
+    // Verilator must order the shared always block without UNOPTFLAT (a
+    // warning, fatal in the build), and the chain must compute min(x, y, bus).
+    let spec = StreamSpec {
+        clock: "clock".into(),
+        reset: None,
+        input: Channel::cycle(&["bus_valid", "bus_data", "x", "y"]),
+        output: Channel::cycle(&["z"]),
+    };
+    let sim = build(&d, &spec, &build_opts()).unwrap();
+    let ins = vec![
+        vec![1, 9, 4, 7],
+        vec![1, 3, 4, 7],
+        vec![0, 1, 1, 1],
+        vec![1, 200, 100, 150],
+    ];
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 1,
+        ..RunOptions::default()
+    };
+    let got: Vec<u64> = sim
+        .run(&ins, 0, &opts)
+        .unwrap()
+        .outputs
+        .iter()
+        .map(|v| v[0])
+        .collect();
+    assert_eq!(got, [0, 4, 3, 3, 100]);
+}
+
 // ------------------------------------------------------------- errors ------
 
 #[derive(LogicBlock, Default)]
@@ -495,4 +586,40 @@ fn failures_are_typed_errors() {
         emit(&mut Array::new(2), "a__b", ""),
         Err(HdlError::BadTopName(_))
     ));
+}
+
+#[derive(LogicBlock, Default)]
+struct NoKernel {
+    pub a: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+}
+
+impl Logic for NoKernel {
+    // no #[hdl_gen]: hdl() is Verilog::Empty
+    fn update(&mut self) {
+        self.y.next = self.a.val();
+    }
+    fn connect(&mut self) {
+        self.y.connect();
+    }
+}
+
+#[test]
+fn a_block_without_hdl_is_an_error() {
+    match emit(&mut NoKernel::default(), "nokernel", "") {
+        Err(HdlError::Emit { message, .. }) => assert!(message.contains("hdl_gen"), "{message}"),
+        other => panic!("expected an emit error, got {other:?}"),
+    }
+}
+
+#[test]
+fn shared_modules_say_so_in_their_header() {
+    let d = emit(&mut Array::new(5), "array", "cfg").unwrap();
+    let u = d.module("array_units").unwrap();
+    assert!(
+        u.text
+            .contains("// Module array_units: 5 identical instances, the first is top.units[0]\n"),
+        "{}",
+        u.text
+    );
 }

@@ -39,8 +39,22 @@ pub(crate) struct RawNode {
 }
 
 impl RawNode {
+    /// Human-readable instance path: `top.units[3].r`.
     pub fn path_str(&self) -> String {
-        self.path.join(".")
+        let mut s = String::new();
+        for (k, comp) in self.path.iter().enumerate() {
+            for (j, piece) in comp.split('$').enumerate() {
+                if j > 0 && !piece.is_empty() && piece.chars().all(|c| c.is_ascii_digit()) {
+                    s.push_str(&format!("[{piece}]"));
+                } else {
+                    if k > 0 || j > 0 {
+                        s.push('.');
+                    }
+                    s.push_str(piece);
+                }
+            }
+        }
+        s
     }
     pub fn inst_name(&self) -> &str {
         self.path.last().map(|s| s.as_str()).unwrap_or("top")

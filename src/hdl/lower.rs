@@ -1185,6 +1185,16 @@ pub(crate) fn build(
         Verilog::Custom(_) | Verilog::Wrapper(_) if !node.children.is_empty() => {
             return ctx.err("a custom-Verilog block cannot also have rust-hdl sub-blocks")
         }
+        Verilog::Empty
+            if node
+                .atoms
+                .iter()
+                .any(|a| a.kind == AtomKind::OutputParameter) =>
+        {
+            return ctx.err(
+                "the block has outputs but no HDL (hdl() is Verilog::Empty: is #[hdl_gen] missing on update()?)",
+            )
+        }
         _ => {}
     }
 

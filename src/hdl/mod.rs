@@ -286,10 +286,18 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
             .map(|b| b.body.clone())
             .unwrap_or_default();
         let mut text = head.clone();
-        text.push_str(&format!(
-            "// Module {name}: instance {}\n",
-            nodes[r].path_str()
-        ));
+        let n = count.get(&r).copied().unwrap_or(0);
+        if n > 1 {
+            text.push_str(&format!(
+                "// Module {name}: {n} identical instances, the first is {}\n",
+                nodes[r].path_str()
+            ));
+        } else {
+            text.push_str(&format!(
+                "// Module {name}: instance {}\n",
+                nodes[r].path_str()
+            ));
+        }
         text.push_str("module ");
         text.push_str(&name);
         // Resolve child placeholders to the representatives' names.

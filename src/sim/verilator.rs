@@ -401,6 +401,7 @@ pub fn build(
     };
     let _guard = BUILD_LOCK.lock().unwrap_or_else(|p| p.into_inner());
     if exe.is_file() {
+        touch(&dir);
         return Ok(sim);
     }
     fs::create_dir_all(&opts.cache_dir).map_err(|e| SimError::io(&opts.cache_dir, e))?;
@@ -442,7 +443,42 @@ pub fn build(
         }
     }
     sim.freshly_built = true;
+    touch(&dir);
+    evict(&opts.cache_dir, CACHE_ENTRIES);
     Ok(sim)
+}
+
+/// Built simulators kept per cache directory (least recently used go first).
+const CACHE_ENTRIES: usize = 64;
+const LAST_USED: &str = "last-used";
+
+fn touch(dir: &Path) {
+    let _ = fs::write(dir.join(LAST_USED), b"");
+}
+
+/// Removes the least recently used builds beyond `keep`.
+fn evict(cache: &Path, keep: usize) {
+    let Ok(rd) = fs::read_dir(cache) else {
+        return;
+    };
+    let mut entries: Vec<(std::time::SystemTime, PathBuf)> = rd
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.join(LAST_USED).is_file())
+        .filter_map(|p| {
+            let t = fs::metadata(p.join(LAST_USED))
+                .and_then(|m| m.modified())
+                .ok()?;
+            Some((t, p))
+        })
+        .collect();
+    if entries.len() <= keep {
+        return;
+    }
+    entries.sort();
+    for (_, p) in &entries[..entries.len() - keep] {
+        let _ = fs::remove_dir_all(p);
+    }
 }
 
 impl Simulator {
