@@ -238,7 +238,10 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
     let mut by_body: BTreeMap<String, usize> = BTreeMap::new();
     let mut reps: Vec<usize> = vec![];
     for &n in &order {
-        let b = lower::build(&nodes, n, &built, &rep)?;
+        // rust-hdl's AST helpers (e.g. loop bounds) can panic: keep it an error.
+        let b = catch("rendering a block", || {
+            lower::build(&nodes, n, &built, &rep)
+        })??;
         match by_body.get(&b.body) {
             Some(&r) if n != 0 => rep[n] = r,
             _ => {
