@@ -1,11 +1,13 @@
 //! RTL blocks: primitives rust-hdl lacks, and the pipeline stages.
 
+pub mod boxfilter;
 pub mod bram;
 pub mod dwt;
 pub mod mul;
 pub mod pixel;
 pub mod reg;
 
+pub use boxfilter::BoxFilter;
 pub use bram::SimpleDualPortRam;
 pub use dwt::VerticalDwt;
 pub use mul::SignedMul;
