@@ -97,7 +97,8 @@ fn gifu_is_within_the_fixed_point_bound() {
         let (qf, amax) = gif_float(&fi, &fp, w, h, r, eps as f64);
         let n = ((2 * r + 1) * (2 * r + 1)) as f64;
         let scale = 2.0 * n * n / (1u64 << q_shift(n as i64)) as f64;
-        // a is floored to 2^-FA after a reciprocal with relative error < 2^-14;
+        // a is floored to 2^-FA after a reciprocal with relative error < 2^-10
+        // (12-bit mantissa: den truncation and recip floor, 2^-11 each);
         // each a error is weighed by |I - mu| <= 255 in q; b floors to 1/(2N);
         // the final shift floors to 1/scale.
         let bound =

@@ -4,8 +4,8 @@
 //! Per pixel, with p the cost slice and FA = `a_frac_bits`:
 //! - `Sp = sum p`, `SIp = sum I*p` (exact box sums)
 //! - `covN = N*SIp - SI*Sp` (= N^2 cov_Ip, exact)
-//! - `c = sat22(covN * 2^s)` (the shared normalisation shift; s < 0 floors)
-//! - `a = (c * recip) >> (31 - FA)` (floor) = cov/(var+eps) in Q.FA, 17+ bits
+//! - `c = sat18(covN * 2^s)` (the shared normalisation shift; s < 0 floors)
+//! - `a = (c * recip) >> (23 - FA)` (floor) = cov/(var+eps) in Q.FA, 7+FA bits
 //! - `bN = (Sp << FA) - a*SI` (= N b in Q.FA), `bs = bN >> (FA-1)` (floor) = 2N b
 //! - second pass: `Sa = sum a`, `Sb = sum bs` (exact box sums)
 //! - `Q = ((Sa * NI) >> (FA-1)) + Sb` (floor) = 2 N^2 q
@@ -13,10 +13,10 @@
 //!   unit, the value the WTA compares.
 
 use super::boxfilter::{BoxRows, BoxSample};
-use super::guidance::{GuidanceStats, RECIP_SHIFT};
+use super::guidance::{GuidanceStats, MANT_BITS, RECIP_SHIFT};
 
 /// Width of the normalised covariance `c` (signed).
-pub const C_BITS: u32 = 22;
+pub const C_BITS: u32 = 18;
 /// Width of the filtered cost `qw` the WTA compares (signed).
 pub const Q_BITS: u32 = 16;
 
@@ -54,9 +54,9 @@ pub struct GifuStream<B: BoxSample = i64> {
     q: Vec<i16>,
 }
 
-/// Is every |sum of bs| below 2^31? |bs| <= 2 (Sp_max + 2^(C_BITS-1-15) SI_max).
+/// Is every |sum of bs| below 2^31? |bs| <= 2 (Sp_max + 2^(C_BITS-MANT_BITS) SI_max).
 pub fn b_sum_fits_i32(n: i64, cost_max: i64) -> bool {
-    let a_int = 1i64 << (C_BITS - 1 - 15);
+    let a_int = 1i64 << (C_BITS - 1 - (MANT_BITS - 1));
     let bs_max = 2 * (n * cost_max + a_int * n * 255) + 2;
     n * bs_max < i32::MAX as i64
 }

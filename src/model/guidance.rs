@@ -9,8 +9,10 @@
 //! - `SI = sum I`, `SII = sum I^2` (exact).
 //! - `varN = N*SII - SI^2` = N^2 var_I (exact, >= 0).
 //! - `den = varN + eps*N^2`.
-//! - den is normalised like a float mantissa: `m = den * 2^s` in `[2^15, 2^16)`
-//!   (s < 0 truncates), and `recip = floor(2^31 / m)` in `(2^15, 2^16]`, 17 bits.
+//! - den is normalised like a float mantissa: `m = den * 2^s` in `[2^11, 2^12)`
+//!   (s < 0 truncates), and `recip = floor(2^23 / m)` in `(2^11, 2^12]`, 13 bits:
+//!   a 2048-entry ROM in hardware (one block RAM, shared by every GIFU). A
+//!   16-bit mantissa measured 9.682 on Middlebury against 9.687 for 12 bits.
 //!   Every GIFU multiplies its own covariance, shifted by the same s, by recip.
 
 use super::boxfilter::box_sum;
@@ -18,9 +20,9 @@ use super::frame::Frame;
 use rayon::prelude::*;
 
 /// Mantissa width of the normalised denominator.
-pub const MANT_BITS: u32 = 16;
+pub const MANT_BITS: u32 = 12;
 /// recip = floor(2^RECIP_SHIFT / m).
-pub const RECIP_SHIFT: u32 = 31;
+pub const RECIP_SHIFT: u32 = 23;
 
 #[derive(Clone, Debug)]
 pub struct GuidanceStats {
@@ -36,12 +38,12 @@ pub struct GuidanceStats {
     pub ni: Vec<i32>,
     /// Normalisation shift s of den (positive: left shift).
     pub shift: Vec<i8>,
-    /// floor(2^31 / m).
+    /// floor(2^23 / m).
     pub recip: Vec<u32>,
 }
 
-/// Normalise `den >= 1` to a 16-bit mantissa: returns (s, m) with
-/// m = den << s (s >= 0) or den >> -s (s < 0), 2^15 <= m < 2^16.
+/// Normalise `den >= 1` to a 12-bit mantissa: returns (s, m) with
+/// m = den << s (s >= 0) or den >> -s (s < 0), 2^11 <= m < 2^12.
 #[inline]
 pub fn normalise(den: u64) -> (i32, u32) {
     debug_assert!(den >= 1);
@@ -102,12 +104,12 @@ mod tests {
 
     #[test]
     fn normalise_hand_worked() {
-        assert_eq!(normalise(1), (15, 1 << 15));
-        assert_eq!(normalise(0xffff), (0, 0xffff));
-        assert_eq!(normalise(0x1_0000), (-1, 0x8000));
-        assert_eq!(normalise(0x3_ffff), (-2, 0xffff));
-        assert_eq!(reciprocal(1 << 15), 1 << 16);
-        assert_eq!(reciprocal(0xffff), 32768);
+        assert_eq!(normalise(1), (11, 1 << 11));
+        assert_eq!(normalise(0xfff), (0, 0xfff));
+        assert_eq!(normalise(0x1000), (-1, 0x800));
+        assert_eq!(normalise(0x3fff), (-2, 0xfff));
+        assert_eq!(reciprocal(1 << 11), 1 << 12);
+        assert_eq!(reciprocal(0xfff), 2048);
     }
 
     #[test]
@@ -123,9 +125,9 @@ mod tests {
             123_456_789,
         ] {
             let (s, m) = normalise(den);
-            let approx = reciprocal(m) as f64 * 2f64.powi(s) / 2f64.powi(31);
+            let approx = reciprocal(m) as f64 * 2f64.powi(s) / 2f64.powi(RECIP_SHIFT as i32);
             let rel = (approx * den as f64 - 1.0).abs();
-            assert!(rel < 2.0 / 32768.0, "den={den} rel={rel}");
+            assert!(rel < 2.0 / 2048.0, "den={den} rel={rel}");
         }
     }
 
@@ -133,9 +135,9 @@ mod tests {
     fn flat_guidance_has_eps_only_denominator() {
         let i = Frame::new(9, 9, 100u8);
         let g = guidance_stats(&i, 1, 3);
-        // varN = 0, den = 3 * 81 = 243: bit length 8, s = 8, m = 243 << 8
-        assert_eq!(g.shift[40], 8);
-        assert_eq!(g.recip[40], reciprocal(243 << 8));
+        // varN = 0, den = 3 * 81 = 243: bit length 8, s = 4, m = 243 << 4
+        assert_eq!(g.shift[40], 4);
+        assert_eq!(g.recip[40], reciprocal(243 << 4));
         assert_eq!(g.si[40], 900);
         assert_eq!(g.ni[40], 900);
     }
