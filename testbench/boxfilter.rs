@@ -223,3 +223,31 @@ fn box_line_buffers_map_to_block_ram() {
         rep.cells
     );
 }
+
+#[test]
+fn delay_mode_reproduces_its_input_with_the_box_lag() {
+    let (w, h, r) = (21, 9, 3);
+    let mut b = BoxFilter::<B>::delay(w, h, r).unwrap();
+    let d = emit(&mut b, "box_delay", "delay line").unwrap();
+    assert_lint_clean(&d);
+    let sim = build(&d, &spec(), &build_opts()).unwrap();
+    let f = frames(w, h, 7);
+    let want: Vec<Vec<u64>> = f
+        .iter()
+        .flat_map(|fr| {
+            fr.iter()
+                .enumerate()
+                .map(|(i, &v)| vec![to_bits(v, B), u64::from(i == 0), u64::from(i % w == w - 1)])
+        })
+        .collect();
+    let opts = RunOptions {
+        seed: 3,
+        idle: 0.3,
+        backpressure: 0.3,
+        ..RunOptions::default()
+    };
+    let run = sim.run(&stimulus(&f), want.len(), &opts).unwrap();
+    assert_same_stream("box delay", &run.outputs, &want, |i, v| {
+        format!("#{i}: {:?}", v)
+    });
+}

@@ -72,6 +72,10 @@ pub struct VerticalSum<const B: usize> {
     acc: Vec<Signal<Local, Bits<B>>>,
     /// The last partial sum: the column sum.
     sum: Signal<Local, Bits<B>>,
+    /// The centre tap (row y1 - r), for the delay mode.
+    mid: Signal<Local, Bits<B>>,
+    is_mid: Vec<Constant<Bit>>,
+    delay_mode: Constant<Bit>,
     x: Reg<Bits<12>>,
     y: Reg<Bits<13>>,
     tail: Reg<Bit>,
@@ -98,7 +102,9 @@ pub struct VerticalSum<const B: usize> {
 }
 
 impl<const B: usize> VerticalSum<B> {
-    pub fn new(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
+    /// `delay`: output the window's centre sample instead of its sum (a delay
+    /// line with exactly the box filter's lag and tail, for side data).
+    pub fn new(w: usize, h: usize, r: usize, delay: bool) -> Result<Self, BoxParamError> {
         check(w, h, r)?;
         Ok(VerticalSum {
             clock: Default::default(),
@@ -119,6 +125,9 @@ impl<const B: usize> VerticalSum<B> {
             taps: (0..=2 * r).map(|_| Default::default()).collect(),
             acc: (0..=2 * r).map(|_| Default::default()).collect(),
             sum: Default::default(),
+            mid: Default::default(),
+            is_mid: (0..=2 * r).map(|j| Constant::new(j == r)).collect(),
+            delay_mode: Constant::new(delay),
             x: Default::default(),
             y: Default::default(),
             tail: Default::default(),
@@ -206,10 +215,17 @@ impl<const B: usize> Logic for VerticalSum<B> {
         }
         self.acc[0].next = self.taps[0].val();
         self.sum.next = self.acc[0].val();
+        self.mid.next = self.taps[0].val();
         for j in 1..self.acc.len() {
             self.acc[j].next = self.acc[j - 1].val() + self.taps[j].val();
             // The last iteration leaves the full sum (no index by len() in kernels).
             self.sum.next = self.acc[j].val();
+            if self.is_mid[j].val() {
+                self.mid.next = self.taps[j].val();
+            }
+        }
+        if self.delay_mode.val() {
+            self.sum.next = self.mid.val();
         }
         // Shift the column down the chain: buffer j takes tap j.
         for j in 0..self.lines.len() {
@@ -267,6 +283,9 @@ pub struct HorizontalSum<const B: usize> {
     taps: Vec<Signal<Local, Bits<B>>>,
     acc: Vec<Signal<Local, Bits<B>>>,
     sum: Signal<Local, Bits<B>>,
+    mid: Signal<Local, Bits<B>>,
+    is_mid: Vec<Constant<Bit>>,
+    delay_mode: Constant<Bit>,
     /// The shift register: window[0] is the newest column.
     window: Vec<Reg<Bits<B>>>,
     x: Reg<Bits<12>>,
@@ -290,7 +309,8 @@ pub struct HorizontalSum<const B: usize> {
 }
 
 impl<const B: usize> HorizontalSum<B> {
-    pub fn new(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
+    /// `delay`: output the centre sample instead of the sum (see VerticalSum).
+    pub fn new(w: usize, h: usize, r: usize, delay: bool) -> Result<Self, BoxParamError> {
         check(w, h, r)?;
         if w + r > MAX_DIM {
             return Err(BoxParamError::Size { w, h });
@@ -314,6 +334,9 @@ impl<const B: usize> HorizontalSum<B> {
             taps: (0..=2 * r).map(|_| Default::default()).collect(),
             acc: (0..=2 * r).map(|_| Default::default()).collect(),
             sum: Default::default(),
+            mid: Default::default(),
+            is_mid: (0..=2 * r).map(|j| Constant::new(j == r)).collect(),
+            delay_mode: Constant::new(delay),
             window: (0..=2 * r).map(|_| Default::default()).collect(),
             x: Default::default(),
             y: Default::default(),
@@ -394,10 +417,17 @@ impl<const B: usize> Logic for HorizontalSum<B> {
         }
         self.acc[0].next = self.taps[0].val();
         self.sum.next = self.acc[0].val();
+        self.mid.next = self.taps[0].val();
         for j in 1..self.acc.len() {
             self.acc[j].next = self.acc[j - 1].val() + self.taps[j].val();
             // The last iteration leaves the full sum (no index by len() in kernels).
             self.sum.next = self.acc[j].val();
+            if self.is_mid[j].val() {
+                self.mid.next = self.taps[j].val();
+            }
+        }
+        if self.delay_mode.val() {
+            self.sum.next = self.mid.val();
         }
 
         if self.en.val() {
@@ -445,7 +475,18 @@ pub struct BoxFilter<const B: usize> {
 }
 
 impl<const B: usize> BoxFilter<B> {
+    /// Window sums of radius r over a `w x h` frame.
     pub fn new(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
+        Self::build(w, h, r, false)
+    }
+
+    /// A delay line with the box filter's exact lag and tail: it outputs the
+    /// window's centre sample, so side data stays aligned with box outputs.
+    pub fn delay(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
+        Self::build(w, h, r, true)
+    }
+
+    fn build(w: usize, h: usize, r: usize, delay: bool) -> Result<Self, BoxParamError> {
         Ok(BoxFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -458,8 +499,8 @@ impl<const B: usize> BoxFilter<B> {
             out_sof: Default::default(),
             out_eol: Default::default(),
             out_data: Default::default(),
-            vertical: VerticalSum::new(w, h, r)?,
-            horizontal: HorizontalSum::new(w, h, r)?,
+            vertical: VerticalSum::new(w, h, r, delay)?,
+            horizontal: HorizontalSum::new(w, h, r, delay)?,
         })
     }
 }

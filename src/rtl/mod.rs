@@ -3,13 +3,16 @@
 pub mod boxfilter;
 pub mod bram;
 pub mod dwt;
+pub mod gif;
 pub mod mul;
 pub mod pixel;
+pub mod recip_rom;
 pub mod reg;
 
 pub use boxfilter::BoxFilter;
 pub use bram::SimpleDualPortRam;
 pub use dwt::VerticalDwt;
+pub use gif::CostVolumeFilter;
 pub use mul::SignedMul;
 pub use pixel::StereoPixel;
 pub use reg::Reg;
