@@ -6,6 +6,7 @@ pub mod boxfilter;
 pub mod cost;
 pub mod dwt;
 pub mod frame;
+pub mod framing;
 pub mod gifu;
 pub mod grey;
 pub mod guidance;

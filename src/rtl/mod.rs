@@ -3,6 +3,7 @@
 pub mod boxfilter;
 pub mod bram;
 pub mod dwt;
+pub mod framesync;
 pub mod gif;
 pub mod mul;
 pub mod pixel;
@@ -12,6 +13,7 @@ pub mod reg;
 pub use boxfilter::BoxFilter;
 pub use bram::SimpleDualPortRam;
 pub use dwt::VerticalDwt;
+pub use framesync::FrameSync;
 pub use gif::CostVolumeFilter;
 pub use mul::SignedMul;
 pub use pixel::StereoPixel;
