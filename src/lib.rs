@@ -12,3 +12,4 @@ pub mod model;
 pub mod rtl;
 pub mod sim;
 pub mod synthetic;
+pub mod vivado;

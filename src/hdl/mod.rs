@@ -111,6 +111,16 @@ impl Design {
     /// The files are written to a fresh sibling directory which then replaces
     /// `dir` by renaming, so a reader never sees a half-written design.
     pub fn write_to(&self, dir: &Path) -> Result<(), HdlError> {
+        self.write_with_extras(dir, &[])
+    }
+
+    /// As `write_to`, plus extra files (name, contents) in the same directory,
+    /// written in the same all-or-nothing step (constraints, scripts).
+    pub fn write_with_extras(
+        &self,
+        dir: &Path,
+        extras: &[(String, String)],
+    ) -> Result<(), HdlError> {
         let parent = match dir.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
@@ -130,6 +140,10 @@ impl Design {
         }
         let f = tmp.path().join("files.f");
         fs::write(&f, self.file_list()).map_err(|e| HdlError::io(&f, e))?;
+        for (name, text) in extras {
+            let p = tmp.path().join(name);
+            fs::write(&p, text).map_err(|e| HdlError::io(&p, e))?;
+        }
         // Move any previous output aside (into a directory removed on drop),
         // then move the new one in.
         let old = tempfile::Builder::new()
