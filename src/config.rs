@@ -308,6 +308,55 @@ impl CoreConfig {
     }
 }
 
+impl CoreConfig {
+    /// The extra limits of the generated RTL (its fixed widths): checked by
+    /// `generate`, `simulate` and the rtl engine, not by the model.
+    pub fn validate_for_rtl(&self) -> Result<(), ConfigError> {
+        self.validate()?;
+        let bad = |m: String| Err(ConfigError::Invalid(m));
+        if self.dwt != DwtMode::Vertical {
+            return bad(format!(
+                "the RTL implements dwt = \"vertical\" only (got {:?}); the other modes are model-only",
+                self.dwt
+            ));
+        }
+        if self.radius > crate::rtl::gif::GIF_MAX_RADIUS {
+            return bad(format!(
+                "the RTL guided filter supports radius <= {} (got {})",
+                crate::rtl::gif::GIF_MAX_RADIUS,
+                self.radius
+            ));
+        }
+        if self.a_frac_bits > crate::rtl::gif::GIF_MAX_FA {
+            return bad(format!(
+                "the RTL supports a_frac_bits <= {} (got {})",
+                crate::rtl::gif::GIF_MAX_FA,
+                self.a_frac_bits
+            ));
+        }
+        if self.eps > crate::rtl::gif::GIF_MAX_EPS {
+            return bad(format!(
+                "the RTL supports eps <= {} (got {})",
+                crate::rtl::gif::GIF_MAX_EPS,
+                self.eps
+            ));
+        }
+        if self.median != 3 {
+            return bad(format!(
+                "the RTL median is 3x3 (got median = {})",
+                self.median
+            ));
+        }
+        if self.width > 4096 || self.height > 4096 {
+            return bad(format!(
+                "the RTL supports frames up to 4096x4096 (got {}x{})",
+                self.width, self.height
+            ));
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -368,5 +417,31 @@ mod tests {
         .contains("window"));
         assert!(invalid(|c| c.name = "9core".into()).contains("identifier"));
         assert!(invalid(|c| c.clock_mhz = 0.0).contains("clock"));
+    }
+
+    #[test]
+    fn rtl_limits() {
+        CoreConfig::core(64).validate_for_rtl().unwrap();
+        let mut c = CoreConfig::paper();
+        c.radius = 5;
+        assert!(c
+            .validate_for_rtl()
+            .unwrap_err()
+            .to_string()
+            .contains("radius <= 4"));
+        let mut c = CoreConfig::paper();
+        c.dwt = DwtMode::TwoD;
+        assert!(c
+            .validate_for_rtl()
+            .unwrap_err()
+            .to_string()
+            .contains("model-only"));
+        let mut c = CoreConfig::paper();
+        c.median = 5;
+        assert!(c
+            .validate_for_rtl()
+            .unwrap_err()
+            .to_string()
+            .contains("3x3"));
     }
 }
