@@ -34,7 +34,9 @@ pub struct Reset {
 }
 
 /// One direction of the DUT's stream: optional handshake ports and the data
-/// fields that make up a sample (each at most 64 bits).
+/// fields that make up a sample. A field of `w` bits travels as
+/// `ceil(w / 64)` consecutive values of the sample, least significant word
+/// first (so a field of at most 64 bits is one value, as before).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Channel {
     pub valid: Option<String>,
@@ -140,7 +142,8 @@ impl Default for RunOptions {
 /// What a run produced.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SimRun {
-    /// One entry per output sample: the output fields in `StreamSpec` order.
+    /// One entry per output sample: the output fields in `StreamSpec` order
+    /// (a field wider than 64 bits as several words, least significant first).
     pub outputs: Vec<Vec<u64>>,
     /// Clock cycles after reset until the run ended.
     pub cycles: u64,
@@ -153,7 +156,9 @@ pub struct SimRun {
 pub struct Simulator {
     exe: PathBuf,
     dir: PathBuf,
+    /// Width of each 64-bit word of an input sample.
     in_widths: Vec<usize>,
+    /// 64-bit words per output sample.
     out_fields: usize,
     stream: bool,
     has_out_ready: bool,
@@ -270,49 +275,118 @@ fn ports_header(design: &Design, spec: &StreamSpec, trace: bool) -> Result<Strin
             "handshake ports without an input valid: give input.valid for stream mode, or none for cycle mode".into(),
         ));
     }
-    let _ = writeln!(
-        h,
-        "static const int N_IN_FIELDS = {};",
-        spec.input.fields.len()
-    );
-    let _ = writeln!(
-        h,
-        "static const int N_OUT_FIELDS = {};",
-        spec.output.fields.len()
-    );
+    // The harness sees a sample as N 64-bit words (its "fields"); a port
+    // wider than 64 bits is a Verilator VlWide (32-bit words) and takes
+    // ceil(width / 64) of them.
+    let in_words: usize = in_word_widths(design, spec)?.len();
+    let out_words: usize = out_word_count(design, spec)?;
+    if in_words.max(out_words) > MAX_WORDS {
+        return Err(SimError::Ports(format!(
+            "a sample of {} 64-bit words is more than the harness reads per line ({MAX_WORDS})",
+            in_words.max(out_words)
+        )));
+    }
+    let _ = writeln!(h, "static const int N_IN_FIELDS = {in_words};");
+    let _ = writeln!(h, "static const int N_OUT_FIELDS = {out_words};");
     let _ = writeln!(
         h,
         "static inline void dut_set_inputs(Dut* d, const uint64_t* f) {{"
     );
-    for (k, f) in spec.input.fields.iter().enumerate() {
+    let mut k = 0;
+    for f in &spec.input.fields {
         let p = port(design, f, PortDir::In)?;
-        if p.width > 64 {
-            return Err(SimError::Ports(format!(
-                "field `{f}` is wider than 64 bits"
-            )));
+        if p.width <= 64 {
+            let _ = writeln!(h, "    d->{} = f[{k}] & {};", p.name, mask(p.width));
+            k += 1;
+            continue;
         }
-        let _ = writeln!(h, "    d->{} = f[{k}] & {};", p.name, mask(p.width));
+        for j in 0..p.width.div_ceil(32) {
+            let w = (p.width - 32 * j).min(32);
+            let _ = writeln!(
+                h,
+                "    d->{}[{j}] = (uint32_t)((f[{}] >> {}) & {});",
+                p.name,
+                k + j / 2,
+                32 * (j % 2),
+                mask(w)
+            );
+        }
+        k += p.width.div_ceil(64);
     }
     let _ = writeln!(
         h,
         "}}\nstatic inline void dut_get_outputs(Dut* d, uint64_t* f) {{"
     );
-    for (k, f) in spec.output.fields.iter().enumerate() {
+    let mut k = 0;
+    for f in &spec.output.fields {
         let p = port(design, f, PortDir::Out)?;
-        if p.width > 64 {
-            return Err(SimError::Ports(format!(
-                "field `{f}` is wider than 64 bits"
-            )));
+        if p.width <= 64 {
+            let _ = writeln!(
+                h,
+                "    f[{k}] = (uint64_t)d->{} & {};",
+                p.name,
+                mask(p.width)
+            );
+            k += 1;
+            continue;
         }
-        let _ = writeln!(
-            h,
-            "    f[{k}] = (uint64_t)d->{} & {};",
-            p.name,
-            mask(p.width)
-        );
+        let n32 = p.width.div_ceil(32);
+        for i in 0..p.width.div_ceil(64) {
+            let lo = 2 * i;
+            let (wl, wh) = (
+                (p.width - 32 * lo).min(32),
+                p.width.saturating_sub(32 * (lo + 1)).min(32),
+            );
+            if lo + 1 < n32 {
+                let _ = writeln!(
+                    h,
+                    "    f[{}] = ((uint64_t)d->{}[{lo}] & {}) | (((uint64_t)d->{}[{}] & {}) << 32);",
+                    k + i,
+                    p.name,
+                    mask(wl),
+                    p.name,
+                    lo + 1,
+                    mask(wh)
+                );
+            } else {
+                let _ = writeln!(
+                    h,
+                    "    f[{}] = (uint64_t)d->{}[{lo}] & {};",
+                    k + i,
+                    p.name,
+                    mask(wl)
+                );
+            }
+        }
+        k += p.width.div_ceil(64);
     }
     let _ = writeln!(h, "}}");
     Ok(h)
+}
+
+/// Most 64-bit words in one sample: the harness reads lines of up to 4095
+/// characters (17 per word).
+const MAX_WORDS: usize = 200;
+
+/// The widths of the 64-bit words that make up an input sample.
+fn in_word_widths(design: &Design, spec: &StreamSpec) -> Result<Vec<usize>, SimError> {
+    let mut v = vec![];
+    for f in &spec.input.fields {
+        let w = port(design, f, PortDir::In)?.width;
+        for j in 0..w.div_ceil(64).max(1) {
+            v.push((w - 64 * j).min(64));
+        }
+    }
+    Ok(v)
+}
+
+/// How many 64-bit words make up an output sample.
+fn out_word_count(design: &Design, spec: &StreamSpec) -> Result<usize, SimError> {
+    let mut n = 0;
+    for f in &spec.output.fields {
+        n += port(design, f, PortDir::Out)?.width.div_ceil(64).max(1);
+    }
+    Ok(n)
 }
 
 /// The cache directory for built simulators, when the caller has no better
@@ -385,15 +459,11 @@ pub fn build(
     let dir = opts.cache_dir.join(format!("{}-{hash}", design.top()));
     let exe = dir.join("obj").join("sim");
 
-    let mut in_widths = vec![];
-    for f in &spec.input.fields {
-        in_widths.push(port(design, f, PortDir::In)?.width);
-    }
     let mut sim = Simulator {
         exe: exe.clone(),
         dir: dir.clone(),
-        in_widths,
-        out_fields: spec.output.fields.len(),
+        in_widths: in_word_widths(design, spec)?,
+        out_fields: out_word_count(design, spec)?,
         stream: spec.input.valid.is_some(),
         has_out_ready: spec.output.ready.is_some(),
         options: opts.clone(),
@@ -488,7 +558,8 @@ impl Simulator {
     }
 
     /// Runs the simulator on `inputs` (one `Vec` of field values per sample,
-    /// in `StreamSpec::input.fields` order). In stream mode `expect` is the
+    /// in `StreamSpec::input.fields` order; a field wider than 64 bits is
+    /// `ceil(width / 64)` consecutive values, least significant first). In stream mode `expect` is the
     /// number of output samples the run must produce.
     pub fn run(
         &self,
@@ -519,7 +590,7 @@ impl Simulator {
         for (i, s) in inputs.iter().enumerate() {
             if s.len() != self.in_widths.len() {
                 return Err(SimError::Ports(format!(
-                    "input sample {i} has {} fields, the stream has {}",
+                    "input sample {i} has {} values, the stream has {} (64-bit words)",
                     s.len(),
                     self.in_widths.len()
                 )));
@@ -590,7 +661,7 @@ impl Simulator {
                 return Err(SimError::Output {
                     path: outp.clone(),
                     message: format!(
-                        "line {}: {} fields, expected {}",
+                        "line {}: {} values, expected {} (64-bit words)",
                         ln + 1,
                         v.len(),
                         self.out_fields
