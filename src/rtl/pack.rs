@@ -1,0 +1,52 @@
+//! Concatenation of `N = V / W` lanes of `W` bits into one `V`-bit bus,
+//! lane 0 in the lowest bits: `y = {parts[N-1], ..., parts[0]}`.
+//!
+//! rust-hdl kernels can read a slice of a wide signal (`get_bits` at a
+//! loop-variable offset) but cannot assign one, so a block that produces one
+//! value per lane (the cost volume's dmax costs) writes its lanes here.
+//! Combinational; the lanes should come from registers.
+
+use rust_hdl::prelude::*;
+
+#[derive(LogicBlock)]
+pub struct Pack<const W: usize, const V: usize> {
+    pub parts: Vec<Signal<In, Bits<W>>>,
+    pub y: Signal<Out, Bits<V>>,
+}
+
+impl<const W: usize, const V: usize> Default for Pack<W, V> {
+    fn default() -> Self {
+        assert!(
+            W > 0 && V % W == 0 && V > W,
+            "Pack<{W}, {V}>: V must be a multiple (at least 2) of W"
+        );
+        Pack {
+            parts: (0..V / W).map(|_| Default::default()).collect(),
+            y: Default::default(),
+        }
+    }
+}
+
+impl<const W: usize, const V: usize> Logic for Pack<W, V> {
+    fn update(&mut self) {
+        let mut y = Bits::<V>::default();
+        for (i, p) in self.parts.iter().enumerate() {
+            y.set_bits::<W>(i * W, p.val());
+        }
+        self.y.next = y;
+    }
+    fn connect(&mut self) {
+        self.y.connect();
+    }
+    fn hdl(&self) -> Verilog {
+        // Port names as the backend prints them (`parts$3` -> `parts_3`).
+        let lanes: Vec<String> = (0..V / W).rev().map(|i| format!("parts_{i}")).collect();
+        let mut s = String::from("always @(*) begin\n    y = {\n");
+        for (k, l) in lanes.iter().enumerate() {
+            let sep = if k + 1 < lanes.len() { "," } else { "" };
+            s.push_str(&format!("        {l}{sep}\n"));
+        }
+        s.push_str("    };\nend\n");
+        Verilog::Custom(s)
+    }
+}
