@@ -8,6 +8,8 @@ pub mod mul;
 pub mod pack;
 pub mod pixel;
 pub mod reg;
+pub mod skew;
+pub mod wta;
 
 pub use bram::SimpleDualPortRam;
 pub use cvc::{cost_vector_bits, Ccu, Cvc};
@@ -16,3 +18,4 @@ pub use grey_grad::{GreyGrad, GreyGradSample};
 pub use mul::SignedMul;
 pub use pixel::StereoPixel;
 pub use reg::Reg;
+pub use wta::{q_vector_bits, DisparityPair, WinnerTakeAll};
