@@ -7,6 +7,7 @@ pub mod median;
 pub mod mul;
 pub mod pixel;
 pub mod reg;
+pub mod upsample;
 
 pub use bram::SimpleDualPortRam;
 pub use dwt::VerticalDwt;
@@ -14,3 +15,4 @@ pub use median::Median3;
 pub use mul::SignedMul;
 pub use pixel::StereoPixel;
 pub use reg::Reg;
+pub use upsample::UpsampleAverage;
