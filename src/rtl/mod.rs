@@ -3,6 +3,7 @@
 pub mod bram;
 pub mod disparity;
 pub mod dwt;
+pub mod lrcheck;
 pub mod median;
 pub mod mul;
 pub mod pixel;
@@ -11,6 +12,7 @@ pub mod upsample;
 
 pub use bram::SimpleDualPortRam;
 pub use dwt::VerticalDwt;
+pub use lrcheck::LrCheckFill;
 pub use median::Median3;
 pub use mul::SignedMul;
 pub use pixel::StereoPixel;
