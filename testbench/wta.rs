@@ -403,7 +403,7 @@ fn wta_rust_hdl_model_matches_golden() {
         if m.out_valid.val() {
             let o = m.out_data.val();
             got.push(vec![
-                o.left.to_u64() | o.right.to_u64() << 8,
+                o.l.to_u64() | o.r.to_u64() << 8,
                 m.out_sof.val() as u64,
                 m.out_eol.val() as u64,
             ]);

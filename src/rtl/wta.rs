@@ -43,6 +43,7 @@ use rust_hdl::prelude::*;
 use super::cvc::MAX_DMAX;
 use super::dwt::MAX_DIM;
 use super::reg::Reg;
+use super::disparity::DisparityPair;
 use super::skew::SkewDelay;
 
 /// Width of the WTA's input cost vector for `dmax` disparities.
@@ -50,12 +51,6 @@ pub const fn q_vector_bits(dmax: usize) -> usize {
     16 * dmax
 }
 
-/// The two disparity maps at one position. 16 bits, `left` lowest.
-#[derive(Clone, Copy, Debug, PartialEq, Default, LogicStruct)]
-pub struct DisparityPair {
-    pub left: Bits<8>,
-    pub right: Bits<8>,
-}
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum WtaParamError {
@@ -412,8 +407,8 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
         }
         for k in (self.dl.len() - 1)..self.dl.len() {
             if self.en.val() {
-                self.od.d.next.left = self.dl[k].q.val() >> self.disp_shift.val();
-                self.od.d.next.right = self.rd[0].q.val() >> self.disp_shift.val();
+                self.od.d.next.l = self.dl[k].q.val() >> self.disp_shift.val();
+                self.od.d.next.r = self.rd[0].q.val() >> self.disp_shift.val();
             }
         }
 
