@@ -5,12 +5,22 @@ use crate::model::{run_model, Frame, Rgb};
 use std::fmt;
 use std::str::FromStr;
 
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Rtl(#[from] crate::corerun::CoreRunError),
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Engine {
     /// The bit-exact integer golden model.
     Model,
     /// The f64 reference of the same algorithm (disparities rounded to pixels).
     Float,
+    /// The generated core, simulated in Verilator.
+    Rtl,
 }
 
 impl FromStr for Engine {
@@ -33,6 +43,7 @@ impl fmt::Display for Engine {
         f.write_str(match self {
             Engine::Model => "model",
             Engine::Float => "float",
+            Engine::Rtl => "rtl",
         })
     }
 }
@@ -43,10 +54,19 @@ impl Engine {
         cfg: &CoreConfig,
         left: &Frame<Rgb>,
         right: &Frame<Rgb>,
-    ) -> Result<Frame<f32>, ConfigError> {
+    ) -> Result<Frame<f32>, EngineError> {
         match self {
             Engine::Model => Ok(run_model(cfg, left, right)?.disparity.map(|v| v as f32)),
             Engine::Float => Ok(crate::float_ref::run_float(cfg, left, right)?.disparity),
+            Engine::Rtl => {
+                let run = crate::corerun::simulate(cfg, left, right, &Default::default())?;
+                if run.flag_errors > 0 {
+                    return Err(EngineError::Rtl(crate::corerun::CoreRunError::Input(
+                        format!("{} output beats had wrong tuser/tlast", run.flag_errors),
+                    )));
+                }
+                Ok(run.frames[0].map(|v| v as f32))
+            }
         }
     }
 }

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod config;
+pub mod corerun;
 pub mod engine;
 pub mod eval;
 pub mod float_ref;

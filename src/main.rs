@@ -84,6 +84,35 @@ enum Cmd {
         #[arg(long, default_value = "out/eval")]
         out: PathBuf,
     },
+    /// Emit the whole core: Verilog (one file per module + files.f), XDC,
+    /// Vivado build.tcl, FuseSoC .core and the config, into --out.
+    Generate {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Output directory (default gen/<core name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Stream a stereo pair through the Verilated core and write its disparity.
+    Simulate {
+        #[arg(long, requires = "right")]
+        left: Option<PathBuf>,
+        #[arg(long, requires = "left")]
+        right: Option<PathBuf>,
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        #[arg(short, long, default_value = "disparity_rtl.png")]
+        output: PathBuf,
+        /// Write an FST waveform of the run.
+        #[arg(long)]
+        trace: Option<PathBuf>,
+        /// Compare every pixel with the golden model; exit non-zero on any difference.
+        #[arg(long)]
+        check: bool,
+        /// Frames streamed back to back (cycles per frame = the steady-state difference).
+        #[arg(long, default_value_t = 1)]
+        frames: usize,
+    },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
         #[command(flatten)]
@@ -199,6 +228,101 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{}", serde_json::to_string_pretty(&card)?);
             } else {
                 print!("{}", card.to_markdown());
+            }
+        }
+        Cmd::Generate { cfg, out } => {
+            let (cfg, _) = cfg.load()?;
+            let out = out.unwrap_or_else(|| PathBuf::from("gen").join(&cfg.name));
+            let t = std::time::Instant::now();
+            let d = dwt_stereo::corerun::generate(&cfg, &out)
+                .with_context(|| format!("generating core {}", cfg.name))?;
+            let bytes: usize = d.modules().iter().map(|m| m.text.len()).sum();
+            println!(
+                "{}: {} modules ({} KB of Verilog), XDC, build.tcl, {}.core -> {} in {:.1} s",
+                d.top(),
+                d.modules().len(),
+                bytes / 1024,
+                d.top(),
+                out.display(),
+                t.elapsed().as_secs_f64()
+            );
+        }
+        Cmd::Simulate {
+            left,
+            right,
+            cfg,
+            output,
+            trace,
+            check,
+            frames,
+        } => {
+            let (cfg, _) = cfg.load()?;
+            let (l, r) = match (left, right) {
+                (Some(l), Some(r)) => (load_rgb(&l)?, load_rgb(&r)?),
+                _ => {
+                    let p = synthetic::default_pair();
+                    eprintln!(
+                        "no images given: using the bundled synthetic pair ({}x{})",
+                        p.left.w, p.left.h
+                    );
+                    (p.left, p.right)
+                }
+            };
+            let opts = dwt_stereo::corerun::SimOptions {
+                trace,
+                frames: frames.max(1),
+                ..Default::default()
+            };
+            let run = dwt_stereo::corerun::simulate(&cfg, &l, &r, &opts)?;
+            let n = (l.w * l.h) as f64;
+            println!(
+                "{}x{} dmax {}: {} cycles for {} frame(s) ({:.0} cycles per frame, {:.3} of W*H); first output after {} cycles",
+                l.w,
+                l.h,
+                cfg.dmax,
+                run.cycles,
+                run.frames.len(),
+                run.cycles as f64 / run.frames.len() as f64,
+                run.cycles as f64 / run.frames.len() as f64 / n,
+                run.first_output_cycle.unwrap_or(0)
+            );
+            println!(
+                "Verilator: build/cache {:.1} s, simulation {:.2} s ({:.2} Mpixel/s)",
+                run.build_seconds,
+                run.sim_seconds,
+                n * run.frames.len() as f64 / run.sim_seconds / 1e6
+            );
+            save_grey(&output, &run.frames[0])?;
+            if run.flag_errors > 0 {
+                bail!("{} output beats had wrong tuser/tlast", run.flag_errors);
+            }
+            if check {
+                let want = dwt_stereo::model::run_model(&cfg, &l, &r)?.disparity;
+                for (f, got) in run.frames.iter().enumerate() {
+                    let diffs: Vec<usize> = (0..want.data.len())
+                        .filter(|&k| got.data[k] != want.data[k])
+                        .collect();
+                    if !diffs.is_empty() {
+                        for &k in diffs.iter().take(5) {
+                            eprintln!(
+                                "mismatch frame {f} at (x {}, y {}): rtl {} model {}",
+                                k % l.w,
+                                k / l.w,
+                                got.data[k],
+                                want.data[k]
+                            );
+                        }
+                        bail!(
+                            "frame {f}: {} of {} pixels differ from the golden model",
+                            diffs.len(),
+                            want.data.len()
+                        );
+                    }
+                }
+                println!(
+                    "check: every pixel of {} frame(s) equals the golden model",
+                    run.frames.len()
+                );
             }
         }
         Cmd::Bench {

@@ -41,16 +41,15 @@
 use rust_hdl::prelude::*;
 
 use super::cvc::MAX_DMAX;
+use super::disparity::DisparityPair;
 use super::dwt::MAX_DIM;
 use super::reg::Reg;
-use super::disparity::DisparityPair;
 use super::skew::SkewDelay;
 
 /// Width of the WTA's input cost vector for `dmax` disparities.
 pub const fn q_vector_bits(dmax: usize) -> usize {
     16 * dmax
 }
-
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum WtaParamError {

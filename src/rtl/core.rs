@@ -1,0 +1,257 @@
+//! The whole stereo core: AXI4-Stream video in (left and right RGB of the
+//! same pixel), disparity out. The blocks follow `ARCHITECTURE.md`, in the
+//! order of the paper's Fig. 4:
+//!
+//! frame sync -> vertical DWT -> grey + x-gradient -> cost volume (dmax CCUs)
+//! -> cost-volume filter (guidance + dmax GIFUs) -> WTA (left and right maps)
+//! -> IDWT up-sampling -> LR check + fill -> 3x3 median -> out.
+//!
+//! Ports (Xilinx AXI4-Stream video convention):
+//! - `aclk`, `aresetn` (synchronous, active low);
+//! - `s_axis_video_*`: tdata[47:0] = {right B, G, R, left B, G, R} (left R in
+//!   bits 7:0), tuser = start of frame, tlast = end of line;
+//! - `m_axis_video_*`: tdata[7:0] = disparity, tuser on the first pixel of a
+//!   frame, tlast on the last pixel of each row;
+//! - `framing_errors`: the count of misplaced input `tlast`s (wraps).
+
+use rust_hdl::prelude::*;
+
+use super::cvc::{cost_vector_bits, Cvc, CvcParamError};
+use super::dwt::{DwtParamError, VerticalDwt};
+use super::framesync::{FrameParamError, FrameSync};
+use super::gif::{CostVolumeFilter, GifParamError};
+use super::grey_grad::{GreyGrad, GreyGradParamError};
+use super::lrcheck::{LrCheckFill, LrCheckParamError};
+use super::median::{Median3, MedianParamError};
+use super::pack::Pack;
+use super::pixel::StereoPixel;
+use super::upsample::{UpsampleAverage, UpsampleParamError};
+use super::wta::{q_vector_bits, WinnerTakeAll, WtaParamError};
+use crate::config::{ConfigError, CoreConfig};
+use crate::model::cost::CostParams;
+
+#[derive(Debug, thiserror::Error)]
+pub enum CoreError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("frame sync: {0}")]
+    Frame(#[from] FrameParamError),
+    #[error("DWT: {0}")]
+    Dwt(#[from] DwtParamError),
+    #[error("grey/gradient: {0}")]
+    GreyGrad(#[from] GreyGradParamError),
+    #[error("cost volume: {0}")]
+    Cvc(#[from] CvcParamError),
+    #[error("cost-volume filter: {0}")]
+    Gif(#[from] GifParamError),
+    #[error("WTA: {0}")]
+    Wta(#[from] WtaParamError),
+    #[error("up-sampler: {0}")]
+    Upsample(#[from] UpsampleParamError),
+    #[error("LR check: {0}")]
+    LrCheck(#[from] LrCheckParamError),
+    #[error("median: {0}")]
+    Median(#[from] MedianParamError),
+    #[error("internal: StereoCore vector widths do not match dmax = {dmax}")]
+    VectorWidths { dmax: usize },
+    #[error("the RTL generator is built for dmax in {list:?}; dmax = {dmax} needs one more line in rtl::core::with_core!")]
+    UnsupportedDmax { dmax: usize, list: &'static [usize] },
+}
+
+/// The dmax values the generator is built for (each is one monomorphised core).
+pub const SUPPORTED_DMAX: &[usize] = &[4, 8, 16, 20, 24, 32, 48, 60, 64, 96, 128];
+
+/// Run `$body` with `$core` bound to a `StereoCore` for `$cfg`'s dmax.
+#[macro_export]
+macro_rules! with_core {
+    ($cfg:expr, |$core:ident| $body:expr) => {{
+        use $crate::rtl::core::{CoreError, StereoCore, SUPPORTED_DMAX};
+        let cfg: &$crate::config::CoreConfig = $cfg;
+        macro_rules! arm {
+            ($d:expr) => {{
+                #[allow(unused_mut)]
+                let mut $core = StereoCore::<{ 8 * $d }, { 16 * $d }>::new(cfg)?;
+                Ok($body)
+            }};
+        }
+        match cfg.dmax {
+            4 => arm!(4),
+            8 => arm!(8),
+            16 => arm!(16),
+            20 => arm!(20),
+            24 => arm!(24),
+            32 => arm!(32),
+            48 => arm!(48),
+            60 => arm!(60),
+            64 => arm!(64),
+            96 => arm!(96),
+            128 => arm!(128),
+            d => Err(CoreError::UnsupportedDmax {
+                dmax: d,
+                list: SUPPORTED_DMAX,
+            }
+            .into()),
+        }
+    }};
+}
+
+/// `CV` and `QV` are the widths of the cost and filtered-cost vectors
+/// (`cost_vector_bits(dmax)`, `q_vector_bits(dmax)`); [`with_core!`] picks
+/// them from the config's dmax.
+#[derive(LogicBlock)]
+pub struct StereoCore<const CV: usize, const QV: usize> {
+    pub aclk: Signal<In, Clock>,
+    pub aresetn: Signal<In, Bit>,
+    pub s_axis_video_tvalid: Signal<In, Bit>,
+    pub s_axis_video_tready: Signal<Out, Bit>,
+    pub s_axis_video_tdata: Signal<In, StereoPixel>,
+    pub s_axis_video_tuser: Signal<In, Bit>,
+    pub s_axis_video_tlast: Signal<In, Bit>,
+    pub m_axis_video_tvalid: Signal<Out, Bit>,
+    pub m_axis_video_tready: Signal<In, Bit>,
+    pub m_axis_video_tdata: Signal<Out, Bits<8>>,
+    pub m_axis_video_tuser: Signal<Out, Bit>,
+    pub m_axis_video_tlast: Signal<Out, Bit>,
+    pub framing_errors: Signal<Out, Bits<16>>,
+    sync: FrameSync,
+    dwt: VerticalDwt,
+    grey_grad: GreyGrad,
+    cvc: Cvc<CV>,
+    cvf: CostVolumeFilter,
+    q_pack: Pack<16, QV>,
+    wta: WinnerTakeAll<QV>,
+    upsample: UpsampleAverage,
+    lrcheck: LrCheckFill,
+    median: Median3,
+}
+
+impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
+    /// The core for `cfg` (checked with `validate_for_rtl`).
+    pub fn new(cfg: &CoreConfig) -> Result<Self, CoreError> {
+        cfg.validate_for_rtl()?;
+        if CV != cost_vector_bits(cfg.dmax) || QV != q_vector_bits(cfg.dmax) {
+            return Err(CoreError::VectorWidths { dmax: cfg.dmax });
+        }
+        let (w, h) = (cfg.width, cfg.height);
+        let h2 = h.div_ceil(2);
+        Ok(StereoCore {
+            aclk: Default::default(),
+            aresetn: Default::default(),
+            s_axis_video_tvalid: Default::default(),
+            s_axis_video_tready: Default::default(),
+            s_axis_video_tdata: Default::default(),
+            s_axis_video_tuser: Default::default(),
+            s_axis_video_tlast: Default::default(),
+            m_axis_video_tvalid: Default::default(),
+            m_axis_video_tready: Default::default(),
+            m_axis_video_tdata: Default::default(),
+            m_axis_video_tuser: Default::default(),
+            m_axis_video_tlast: Default::default(),
+            framing_errors: Default::default(),
+            sync: FrameSync::new(w, h)?,
+            dwt: VerticalDwt::new(w, h)?,
+            grey_grad: GreyGrad::new(w)?,
+            cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
+            cvf: CostVolumeFilter::new(w, h2, cfg.dmax, cfg.radius, cfg.eps, cfg.a_frac_bits)?,
+            q_pack: Default::default(),
+            wta: WinnerTakeAll::new(w, cfg.dmax)?,
+            upsample: UpsampleAverage::new(w, h)?,
+            lrcheck: LrCheckFill::new(w, h)?,
+            median: Median3::new(w, h)?,
+        })
+    }
+}
+
+impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
+    #[hdl_gen]
+    fn update(&mut self) {
+        // Clock and reset to every block.
+        self.sync.clock.next = self.aclk.val();
+        self.dwt.clock.next = self.aclk.val();
+        self.grey_grad.clock.next = self.aclk.val();
+        self.cvc.clock.next = self.aclk.val();
+        self.cvf.clock.next = self.aclk.val();
+        self.wta.clock.next = self.aclk.val();
+        self.upsample.clock.next = self.aclk.val();
+        self.lrcheck.clock.next = self.aclk.val();
+        self.median.clock.next = self.aclk.val();
+        self.sync.reset_n.next = self.aresetn.val();
+        self.dwt.reset_n.next = self.aresetn.val();
+        self.grey_grad.reset_n.next = self.aresetn.val();
+        self.cvc.reset_n.next = self.aresetn.val();
+        self.cvf.reset_n.next = self.aresetn.val();
+        self.wta.reset_n.next = self.aresetn.val();
+        self.upsample.reset_n.next = self.aresetn.val();
+        self.lrcheck.reset_n.next = self.aresetn.val();
+        self.median.reset_n.next = self.aresetn.val();
+
+        // AXI4-Stream video in -> frame sync.
+        self.sync.s_tvalid.next = self.s_axis_video_tvalid.val();
+        self.sync.s_tdata.next = self.s_axis_video_tdata.val();
+        self.sync.s_tuser.next = self.s_axis_video_tuser.val();
+        self.sync.s_tlast.next = self.s_axis_video_tlast.val();
+        self.s_axis_video_tready.next = self.sync.s_tready.val();
+        self.framing_errors.next = self.sync.tlast_errors.val();
+
+        // frame sync -> DWT
+        self.dwt.in_valid.next = self.sync.out_valid.val();
+        self.dwt.in_sof.next = self.sync.out_sof.val();
+        self.dwt.in_data.next = self.sync.out_data.val();
+        self.sync.out_ready.next = self.dwt.in_ready.val();
+
+        // DWT -> grey + gradient
+        self.grey_grad.in_valid.next = self.dwt.out_valid.val();
+        self.grey_grad.in_sof.next = self.dwt.out_sof.val();
+        self.grey_grad.in_data.next = self.dwt.out_data.val();
+        self.dwt.out_ready.next = self.grey_grad.in_ready.val();
+
+        // grey + gradient -> cost volume
+        self.cvc.in_valid.next = self.grey_grad.out_valid.val();
+        self.cvc.in_sof.next = self.grey_grad.out_sof.val();
+        self.cvc.in_data.next = self.grey_grad.out_data.val();
+        self.grey_grad.out_ready.next = self.cvc.in_ready.val();
+
+        // cost volume -> filter (guidance = left grey)
+        self.cvf.in_valid.next = self.cvc.out_valid.val();
+        self.cvf.in_sof.next = self.cvc.out_sof.val();
+        self.cvf.in_i.next = self.cvc.out_guide.val();
+        for d in 0..self.cvf.in_cost.len() {
+            self.cvf.in_cost[d].next = self.cvc.out_data.val().get_bits::<8>(8 * d);
+        }
+        self.cvc.out_ready.next = self.cvf.in_ready.val();
+
+        // filter -> WTA
+        self.wta.in_valid.next = self.cvf.out_valid.val();
+        self.wta.in_sof.next = self.cvf.out_sof.val();
+        for d in 0..self.cvf.out_q.len() {
+            self.q_pack.parts[d].next = self.cvf.out_q[d].val();
+        }
+        self.wta.in_data.next = self.q_pack.y.val();
+        self.cvf.out_ready.next = self.wta.in_ready.val();
+
+        // WTA -> up-sampling (both maps)
+        self.upsample.in_valid.next = self.wta.out_valid.val();
+        self.upsample.in_sof.next = self.wta.out_sof.val();
+        self.upsample.in_data.next = self.wta.out_data.val();
+        self.wta.out_ready.next = self.upsample.in_ready.val();
+
+        // up-sampling -> LR check + fill
+        self.lrcheck.in_valid.next = self.upsample.out_valid.val();
+        self.lrcheck.in_sof.next = self.upsample.out_sof.val();
+        self.lrcheck.in_data.next = self.upsample.out_data.val();
+        self.upsample.out_ready.next = self.lrcheck.in_ready.val();
+
+        // LR check -> median
+        self.median.in_valid.next = self.lrcheck.out_valid.val();
+        self.median.in_sof.next = self.lrcheck.out_sof.val();
+        self.median.in_data.next = self.lrcheck.out_data.val();
+        self.lrcheck.out_ready.next = self.median.in_ready.val();
+
+        // median -> AXI4-Stream video out
+        self.m_axis_video_tvalid.next = self.median.out_valid.val();
+        self.m_axis_video_tdata.next = self.median.out_data.val();
+        self.m_axis_video_tuser.next = self.median.out_sof.val();
+        self.m_axis_video_tlast.next = self.median.out_eol.val();
+        self.median.out_ready.next = self.m_axis_video_tready.val();
+    }
+}
