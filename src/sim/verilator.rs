@@ -408,7 +408,24 @@ fn verilator_flags(design: &Design, opts: &BuildOptions) -> Vec<String> {
         .map(|s| s.to_string())
         .collect();
     f.push(design.top().to_string());
-    f.extend(["-Mdir", "obj", "-o", "sim", "-CFLAGS", "-O1"].map(String::from));
+    // Split the generated C++ into many small functions and files: gcc is
+    // superlinear on the huge eval functions of a dmax-wide design, and the
+    // files then compile in parallel.
+    f.extend(
+        [
+            "-Mdir",
+            "obj",
+            "-o",
+            "sim",
+            "-CFLAGS",
+            "-O1",
+            "--output-split",
+            "10000",
+            "--output-split-cfuncs",
+            "500",
+        ]
+        .map(String::from),
+    );
     if opts.trace {
         f.push("--trace-fst".into());
     }
