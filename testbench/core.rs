@@ -38,14 +38,28 @@ fn pairs(w: usize, h: usize) -> Vec<Pair> {
     let mut rng = SplitMix(5);
     let mut rand_frame = || {
         Frame::from_fn(w, h, |_, _| {
-            [rng.below(256) as u8, rng.below(256) as u8, rng.below(256) as u8]
+            [
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+            ]
         })
     };
     let random = (rand_frame(), rand_frame());
-    let ramp = Frame::from_fn(w, h, |x, y| [(x * 4) as u8, (y * 8) as u8, ((x + y) * 2) as u8]);
-    let ramp_r = Frame::from_fn(w, h, |x, y| [((x + 3) * 4) as u8, (y * 8) as u8, ((x + y + 3) * 2) as u8]);
+    let ramp = Frame::from_fn(w, h, |x, y| {
+        [(x * 4) as u8, (y * 8) as u8, ((x + y) * 2) as u8]
+    });
+    let ramp_r = Frame::from_fn(w, h, |x, y| {
+        [((x + 3) * 4) as u8, (y * 8) as u8, ((x + y + 3) * 2) as u8]
+    });
     // vertical stripes shifted by 5 pixels: a known disparity
-    let stripes = Frame::from_fn(w, h, |x, _| if (x / 3) % 2 == 0 { [250, 20, 20] } else { [10, 200, 90] });
+    let stripes = Frame::from_fn(w, h, |x, _| {
+        if (x / 3) % 2 == 0 {
+            [250, 20, 20]
+        } else {
+            [10, 200, 90]
+        }
+    });
     let stripes_r = Frame::from_fn(w, h, |x, _| {
         if ((x + 5) / 3) % 2 == 0 {
             [250, 20, 20]
@@ -56,7 +70,10 @@ fn pairs(w: usize, h: usize) -> Vec<Pair> {
     vec![
         (syn.left, syn.right),
         random,
-        (Frame::new(w, h, [128, 128, 128]), Frame::new(w, h, [128, 128, 128])),
+        (
+            Frame::new(w, h, [128, 128, 128]),
+            Frame::new(w, h, [128, 128, 128]),
+        ),
         (ramp, ramp_r),
         (stripes, stripes_r),
     ]
@@ -67,7 +84,11 @@ fn expected(c: &CoreConfig, frames: &[Pair]) -> Vec<Vec<u64>> {
     for (l, r) in frames {
         let d = run_model(c, l, r).unwrap().disparity;
         for (k, &p) in d.data.iter().enumerate() {
-            v.push(vec![p as u64, u64::from(k == 0), u64::from(k % d.w == d.w - 1)]);
+            v.push(vec![
+                p as u64,
+                u64::from(k == 0),
+                u64::from(k % d.w == d.w - 1),
+            ]);
         }
     }
     v
@@ -78,18 +99,23 @@ fn check(sim: &Simulator, c: &CoreConfig, frames: &[Pair], opts: &RunOptions, wh
     let want = expected(c, frames);
     let run = sim.run(&input, want.len(), opts).unwrap();
     let n = c.width * c.height;
-    assert_same_stream(&format!("core {} {what}", c.name), &run.outputs, &want, |i, v| {
-        let k = i % n;
-        format!(
-            "frame {}, (x {}, y {}): disparity {} tuser {} tlast {}",
-            i / n,
-            k % c.width,
-            k / c.width,
-            v[0],
-            v[1],
-            v[2]
-        )
-    });
+    assert_same_stream(
+        &format!("core {} {what}", c.name),
+        &run.outputs,
+        &want,
+        |i, v| {
+            let k = i % n;
+            format!(
+                "frame {}, (x {}, y {}): disparity {} tuser {} tlast {}",
+                i / n,
+                k % c.width,
+                k / c.width,
+                v[0],
+                v[1],
+                v[2]
+            )
+        },
+    );
     run.cycles
 }
 
@@ -101,7 +127,10 @@ fn core_frames_back_to_back_and_with_stalls() {
     let cycles = check(&sim, &c, &f, &RunOptions::default(), "back to back");
     // One pixel per clock in, with one pipeline tail per frame at most.
     let n = (64 * 32 * f.len()) as u64;
-    assert!(cycles < n + f.len() as u64 * 64 * 24, "{cycles} cycles for {n} pixels");
+    assert!(
+        cycles < n + f.len() as u64 * 64 * 24,
+        "{cycles} cycles for {n} pixels"
+    );
     check(
         &sim,
         &c,
@@ -153,13 +182,22 @@ fn core_resynchronises_after_a_cut_frame() {
     let mut input: Vec<Vec<u64>> = frame_beats(&f[0].0, &f[0].1)[..cut].to_vec();
     input.extend(frame_beats(&f[1].0, &f[1].1));
     let pad = |img: &Frame<Rgb>| {
-        Frame::from_fn(w, h, |x, y| if y * w + x < cut { img.get(x, y) } else { [0, 0, 0] })
+        Frame::from_fn(w, h, |x, y| {
+            if y * w + x < cut {
+                img.get(x, y)
+            } else {
+                [0, 0, 0]
+            }
+        })
     };
     let padded = (pad(&f[0].0), pad(&f[0].1));
     let want = expected(&c, &[padded, f[1].clone()]);
     let run = sim.run(&input, want.len(), &RunOptions::default()).unwrap();
     assert_same_stream("core after a cut frame", &run.outputs, &want, |i, v| {
-        format!("output #{i}: disparity {} tuser {} tlast {}", v[0], v[1], v[2])
+        format!(
+            "output #{i}: disparity {} tuser {} tlast {}",
+            v[0], v[1], v[2]
+        )
     });
 }
 
@@ -170,7 +208,16 @@ fn core_is_lint_clean_deterministic_and_deduplicated() {
     assert_lint_clean(&a);
     assert_eq!(a.concatenated(), emit_core(&c).unwrap().concatenated());
     // 64 GIFUs: one definition each of the per-disparity units.
-    let coef = a.modules().iter().filter(|m| m.instances == 64 && m.name.ends_with("_coef")).count();
-    assert_eq!(coef, 1, "{:?}", a.modules().iter().map(|m| &m.name).collect::<Vec<_>>());
+    let coef = a
+        .modules()
+        .iter()
+        .filter(|m| m.instances == 64 && m.name.ends_with("_coef"))
+        .count();
+    assert_eq!(
+        coef,
+        1,
+        "{:?}",
+        a.modules().iter().map(|m| &m.name).collect::<Vec<_>>()
+    );
     assert!(a.modules().len() < 120, "{} modules", a.modules().len());
 }
