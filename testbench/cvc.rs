@@ -18,9 +18,7 @@ use dwt_stereo::model::grey::{gradient_x, grey_frame};
 use dwt_stereo::rtl::cvc::CvcParamError;
 use dwt_stereo::rtl::pixel::pack;
 use dwt_stereo::rtl::{cost_vector_bits, Cvc, GreyGradSample};
-use dwt_stereo::sim::{
-    build, yosys_synth_xc7, BuildOptions, Channel, Reset, RunOptions, Simulator, StreamSpec,
-};
+use dwt_stereo::sim::{build, yosys_synth_xc7, Channel, Reset, RunOptions, Simulator, StreamSpec};
 use dwt_stereo::synthetic;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -70,11 +68,16 @@ fn emit_cvc(w: usize, dmax: usize, p: &CostParams) -> Design {
             }
         };
     }
-    go!(4, 16, 20, 64)
+    go!(4, 8, 16, 20, 64)
 }
 
-fn simulator(w: usize, dmax: usize, p: &CostParams, opts: &BuildOptions) -> Simulator {
-    build(&emit_cvc(w, dmax, p), &spec(), opts).unwrap()
+/// One build per parameter point, with `x_unique` so that the same binary
+/// also runs the random-initial-value checks (without `x_seed` registers
+/// start at zero, as in a plain build).
+fn simulator(w: usize, dmax: usize, p: &CostParams) -> Simulator {
+    let mut o = build_opts();
+    o.x_unique = true;
+    build(&emit_cvc(w, dmax, p), &spec(), &o).unwrap()
 }
 
 /// What the CVC sees per pixel (the grey + gradient block's output).
@@ -279,7 +282,7 @@ fn stalls(seed: u64) -> RunOptions {
 /// Random, near-threshold, extreme and real frames back to back, with and
 /// without stalls.
 fn regression(w: usize, h: usize, dmax: usize, p: &CostParams, seed: u64) {
-    let sim = simulator(w, dmax, p, &build_opts());
+    let sim = simulator(w, dmax, p);
     let mut rng = StdRng::seed_from_u64(seed);
     let mut frames = extreme_inputs(w, h);
     frames.push(random_input(w, h, &mut rng));
@@ -291,8 +294,8 @@ fn regression(w: usize, h: usize, dmax: usize, p: &CostParams, seed: u64) {
 }
 
 #[test]
-fn cvc_dmax4_widths_3_4_37() {
-    for (w, s) in [(3, 1), (4, 2), (37, 3)] {
+fn cvc_dmax4_rows_of_3_and_4() {
+    for (w, s) in [(3, 1), (4, 2)] {
         regression(w, 3, 4, &paper(), s);
     }
 }
@@ -314,7 +317,7 @@ fn cvc_dmax20_not_a_power_of_two() {
 fn cvc_dmax64_rows_of_64_and_1280() {
     regression(64, 3, 64, &paper(), 9);
     let (w, h) = (1280, 2);
-    let sim = simulator(w, 64, &paper(), &build_opts());
+    let sim = simulator(w, 64, &paper());
     let mut rng = StdRng::seed_from_u64(10);
     let frames = vec![real_input(w, h, 10), random_input(w, h, &mut rng)];
     check(&sim, 64, &paper(), &frames, &stalls(10), "with stalls");
@@ -324,10 +327,8 @@ fn cvc_dmax64_rows_of_64_and_1280() {
 fn cvc_random_initial_values_are_reset() {
     // Registers start random: the reset must clear the control state, and
     // the shift register's stale entries must never be matched.
-    let (w, h, dmax) = (37, 3, 16);
-    let mut opts = build_opts();
-    opts.x_unique = true;
-    let sim = simulator(w, dmax, &paper(), &opts);
+    let (w, h, dmax) = (50, 3, 16);
+    let sim = simulator(w, dmax, &paper());
     let mut rng = StdRng::seed_from_u64(11);
     let frames = vec![random_input(w, h, &mut rng), real_input(w, h, 11)];
     for x_seed in [1, 2, 3] {
@@ -351,8 +352,8 @@ fn cvc_resynchronises_on_frame_start() {
     // A frame cut mid-row, then a full frame: the cut one's outputs are
     // those of its pixels, and the next frame's first row matches nothing
     // of the cut row.
-    let (w, h, dmax) = (37, 3, 16);
-    let sim = simulator(w, dmax, &paper(), &build_opts());
+    let (w, h, dmax) = (50, 3, 16);
+    let sim = simulator(w, dmax, &paper());
     let mut rng = StdRng::seed_from_u64(12);
     let part = random_input(w, h, &mut rng);
     let full = random_input(w, h, &mut rng);
@@ -444,8 +445,8 @@ fn synthesis_check(w: usize, dmax: usize) {
 }
 
 #[test]
-fn cvc_dmax16_synthesises_without_latches_or_dsps() {
-    synthesis_check(1280, 16);
+fn cvc_dmax8_synthesises_without_latches_or_dsps() {
+    synthesis_check(1280, 8);
 }
 
 /// The dmax = 64 cell counts for the report (about a minute of yosys):

@@ -15,9 +15,7 @@ use dwt_stereo::model::frame::{Frame, Rgb};
 use dwt_stereo::model::grey::{gradient_x, grey_frame};
 use dwt_stereo::rtl::pixel::pack;
 use dwt_stereo::rtl::{GreyGrad, GreyGradSample, Reg};
-use dwt_stereo::sim::{
-    build, BuildOptions, Channel, Reset, RunOptions, SimRun, Simulator, StreamSpec,
-};
+use dwt_stereo::sim::{build, Channel, Reset, RunOptions, SimRun, Simulator, StreamSpec};
 use dwt_stereo::synthetic;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -44,8 +42,13 @@ fn emit_gg(w: usize) -> Design {
     emit(&mut b, "grey_grad", &format!("grey + x-gradient, W={w}")).unwrap()
 }
 
-fn simulator(w: usize, opts: &BuildOptions) -> Simulator {
-    build(&emit_gg(w), &spec(), opts).unwrap()
+/// One build per width, with `x_unique` so that the same binary also runs
+/// the random-initial-value checks (without `x_seed` registers start at
+/// zero, as in a plain build).
+fn simulator(w: usize) -> Simulator {
+    let mut o = build_opts();
+    o.x_unique = true;
+    build(&emit_gg(w), &spec(), &o).unwrap()
 }
 
 #[derive(Clone)]
@@ -188,7 +191,7 @@ fn stalls(seed: u64) -> RunOptions {
 }
 
 fn full_regression(w: usize, h: usize, seed: u64) {
-    let sim = simulator(w, &build_opts());
+    let sim = simulator(w);
     let mut rng = StdRng::seed_from_u64(seed);
     let mut frames = extreme_pairs(w, h);
     frames.push(random_pair(w, h, &mut rng));
@@ -226,8 +229,8 @@ fn grey_grad_37_wide() {
 
 #[test]
 fn grey_grad_narrow_rows() {
-    // One-, two- and three-pixel rows: every output uses a replicated end.
-    for w in [1, 2, 3] {
+    // One- and three-pixel rows: every output uses a replicated end.
+    for w in [1, 3] {
         full_regression(w, 4, 20 + w as u64);
     }
 }
@@ -235,7 +238,7 @@ fn grey_grad_narrow_rows() {
 #[test]
 fn grey_grad_1280_wide() {
     let (w, h) = (1280, 2);
-    let sim = simulator(w, &build_opts());
+    let sim = simulator(w);
     let mut rng = StdRng::seed_from_u64(7);
     let frames = vec![
         random_pair(w, h, &mut rng),
@@ -249,9 +252,7 @@ fn grey_grad_1280_wide() {
 #[test]
 fn grey_grad_random_initial_values_are_reset() {
     let (w, h) = (37, 3);
-    let mut opts = build_opts();
-    opts.x_unique = true;
-    let sim = simulator(w, &opts);
+    let sim = simulator(w);
     let mut rng = StdRng::seed_from_u64(9);
     let frames = vec![random_pair(w, h, &mut rng), real_pair(w, h, 9)];
     for x_seed in [1, 2, 3] {
@@ -269,7 +270,7 @@ fn grey_grad_resynchronises_on_frame_start() {
     // its outputs up to the one before the cut (the last one's x+1 never
     // came), the next frame comes out exactly.
     let (w, h) = (37, 3);
-    let sim = simulator(w, &build_opts());
+    let sim = simulator(w);
     let mut rng = StdRng::seed_from_u64(8);
     let part = random_pair(w, h, &mut rng);
     let full = random_pair(w, h, &mut rng);

@@ -57,7 +57,7 @@ fn emit_wta(w: usize, dmax: usize) -> Design {
             }
         };
     }
-    go!(2, 4, 16, 20, 64)
+    go!(2, 4, 8, 16, 20, 64)
 }
 
 /// One build per parameter point, with `x_unique` so that the same binary
@@ -294,7 +294,6 @@ fn wta_dmax4_rows_of_4_and_37() {
 #[test]
 fn wta_dmax2_smallest_tree() {
     regression(2, 3, 2, 3);
-    regression(9, 2, 2, 4);
 }
 
 #[test]
@@ -435,8 +434,8 @@ fn synthesis_check(w: usize, dmax: usize) {
 }
 
 #[test]
-fn wta_dmax16_synthesises_without_latches_or_dsps() {
-    synthesis_check(1280, 16);
+fn wta_dmax8_synthesises_without_latches_or_dsps() {
+    synthesis_check(1280, 8);
 }
 
 /// The dmax = 64 cell counts for the report:

@@ -74,14 +74,20 @@ pub struct Ccu {
     pub right: Signal<In, RgbGrad>,
     pub matched: Signal<In, Bit>,
     pub cost: Signal<Out, Bits<8>>,
-    // stage 1: absolute differences (the gradients in offset binary, where
-    // the difference of two numbers is that of their two's complements)
-    ad_r: Signal<Local, Bits<8>>,
-    ad_g: Signal<Local, Bits<8>>,
-    ad_b: Signal<Local, Bits<8>>,
-    ob_l: Signal<Local, Bits<9>>,
-    ob_r: Signal<Local, Bits<9>>,
-    ad_x: Signal<Local, Bits<9>>,
+    // stage 1: absolute differences |a - b| = (d ^ s) + s, d = a - b with
+    // its sign s replicated (one subtract and one increment per channel);
+    // the gradients in offset binary, where the difference of two numbers is
+    // that of their two's complements
+    df_r: Signal<Local, Bits<9>>,
+    df_g: Signal<Local, Bits<9>>,
+    df_b: Signal<Local, Bits<9>>,
+    sm_r: Signal<Local, Bits<8>>,
+    sm_g: Signal<Local, Bits<8>>,
+    sm_b: Signal<Local, Bits<8>>,
+    ob_l: Signal<Local, Bits<10>>,
+    ob_r: Signal<Local, Bits<10>>,
+    df_x: Signal<Local, Bits<10>>,
+    sm_x: Signal<Local, Bits<9>>,
     // stage 2: truncated terms
     m: Signal<Local, Bits<10>>,
     mt: Signal<Local, Bits<10>>,
@@ -92,7 +98,9 @@ pub struct Ccu {
     dx: Reg<Bits<9>>,
     ma: Reg<Bit>,
     c: Reg<Bits<8>>,
-    sign9: Constant<Bits<9>>,
+    sign9: Constant<Bits<10>>,
+    ones8: Constant<Bits<8>>,
+    ones9: Constant<Bits<9>>,
     t_col: Constant<Bits<10>>,
     t_grad: Constant<Bits<9>>,
     s_col: Constant<Bits<4>>,
@@ -110,12 +118,16 @@ impl Ccu {
             right: Default::default(),
             matched: Default::default(),
             cost: Default::default(),
-            ad_r: Default::default(),
-            ad_g: Default::default(),
-            ad_b: Default::default(),
+            df_r: Default::default(),
+            df_g: Default::default(),
+            df_b: Default::default(),
+            sm_r: Default::default(),
+            sm_g: Default::default(),
+            sm_b: Default::default(),
             ob_l: Default::default(),
             ob_r: Default::default(),
-            ad_x: Default::default(),
+            df_x: Default::default(),
+            sm_x: Default::default(),
             m: Default::default(),
             mt: Default::default(),
             gt: Default::default(),
@@ -126,6 +138,8 @@ impl Ccu {
             ma: Default::default(),
             c: Default::default(),
             sign9: Constant::new(0x100u64.into()),
+            ones8: Constant::new(0xffu64.into()),
+            ones9: Constant::new(0x1ffu64.into()),
             t_col: Constant::new((p.color_trunc as u64).into()),
             t_grad: Constant::new((p.grad_trunc as u64).into()),
             s_col: Constant::new((p.color_shift.min(8) as u64).into()),
@@ -164,23 +178,27 @@ impl Logic for Ccu {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(self, clock, dr, dg, db, dx, ma, c);
-        self.ad_r.next = self.left.val().r - self.right.val().r;
-        if self.right.val().r > self.left.val().r {
-            self.ad_r.next = self.right.val().r - self.left.val().r;
+        self.df_r.next = bit_cast::<9, 8>(self.left.val().r) - bit_cast::<9, 8>(self.right.val().r);
+        self.df_g.next = bit_cast::<9, 8>(self.left.val().g) - bit_cast::<9, 8>(self.right.val().g);
+        self.df_b.next = bit_cast::<9, 8>(self.left.val().b) - bit_cast::<9, 8>(self.right.val().b);
+        self.sm_r.next = 0.into();
+        if self.df_r.val().get_bit(8) {
+            self.sm_r.next = self.ones8.val();
         }
-        self.ad_g.next = self.left.val().g - self.right.val().g;
-        if self.right.val().g > self.left.val().g {
-            self.ad_g.next = self.right.val().g - self.left.val().g;
+        self.sm_g.next = 0.into();
+        if self.df_g.val().get_bit(8) {
+            self.sm_g.next = self.ones8.val();
         }
-        self.ad_b.next = self.left.val().b - self.right.val().b;
-        if self.right.val().b > self.left.val().b {
-            self.ad_b.next = self.right.val().b - self.left.val().b;
+        self.sm_b.next = 0.into();
+        if self.df_b.val().get_bit(8) {
+            self.sm_b.next = self.ones8.val();
         }
-        self.ob_l.next = self.left.val().grad ^ self.sign9.val();
-        self.ob_r.next = self.right.val().grad ^ self.sign9.val();
-        self.ad_x.next = self.ob_l.val() - self.ob_r.val();
-        if self.ob_r.val() > self.ob_l.val() {
-            self.ad_x.next = self.ob_r.val() - self.ob_l.val();
+        self.ob_l.next = bit_cast::<10, 9>(self.left.val().grad) ^ self.sign9.val();
+        self.ob_r.next = bit_cast::<10, 9>(self.right.val().grad) ^ self.sign9.val();
+        self.df_x.next = self.ob_l.val() - self.ob_r.val();
+        self.sm_x.next = 0.into();
+        if self.df_x.val().get_bit(9) {
+            self.sm_x.next = self.ones9.val();
         }
 
         self.m.next = bit_cast::<10, 8>(self.dr.q.val())
@@ -196,10 +214,14 @@ impl Logic for Ccu {
         }
 
         if self.en.val() {
-            self.dr.d.next = self.ad_r.val();
-            self.dg.d.next = self.ad_g.val();
-            self.db.d.next = self.ad_b.val();
-            self.dx.d.next = self.ad_x.val();
+            self.dr.d.next = (self.df_r.val().get_bits::<8>(0) ^ self.sm_r.val())
+                + bit_cast::<8, 1>(self.df_r.val().get_bits::<1>(8));
+            self.dg.d.next = (self.df_g.val().get_bits::<8>(0) ^ self.sm_g.val())
+                + bit_cast::<8, 1>(self.df_g.val().get_bits::<1>(8));
+            self.db.d.next = (self.df_b.val().get_bits::<8>(0) ^ self.sm_b.val())
+                + bit_cast::<8, 1>(self.df_b.val().get_bits::<1>(8));
+            self.dx.d.next = (self.df_x.val().get_bits::<9>(0) ^ self.sm_x.val())
+                + bit_cast::<9, 1>(self.df_x.val().get_bits::<1>(9));
             self.ma.d.next = self.matched.val();
             // Both terms are at most 255 (check_cost_params), so 8 bits hold
             // them and their sum.
