@@ -417,3 +417,17 @@ fn harness_carries_fields_wider_than_64_bits() {
     let bad = vec![vec![0, 0, 4, 0, 0]];
     assert!(sim.run(&bad, 0, &RunOptions::default()).is_err());
 }
+
+#[test]
+fn grey_grad_1280_synthesises_without_multipliers() {
+    // The grey weights are shift-adds: no DSP48E1, no latch.
+    let r = dwt_stereo::sim::yosys_synth_xc7(&emit_gg(1280)).unwrap();
+    println!("grey+grad W=1280 yosys synth_xilinx cells: {:?}", r.cells);
+    println!("LUTs {} FFs {}", r.luts(), r.ffs());
+    assert_eq!(r.count("DSP48E1"), 0, "{:?}", r.cells);
+    assert!(
+        !r.cells.keys().any(|k| k.starts_with("LD")),
+        "latch inferred: {:?}",
+        r.cells
+    );
+}
