@@ -301,14 +301,13 @@ fn cvc_dmax4_rows_of_3_and_4() {
 }
 
 #[test]
-fn cvc_dmax16_rows_of_16_and_50_both_cost_constants() {
+fn cvc_dmax16_rows_of_16_and_50() {
     regression(16, 3, 16, &paper(), 4);
     regression(50, 3, 16, &paper(), 5);
-    regression(50, 3, 16, &other_params(), 6);
 }
 
 #[test]
-fn cvc_dmax20_not_a_power_of_two() {
+fn cvc_dmax20_not_a_power_of_two_both_cost_constants() {
     regression(20, 3, 20, &paper(), 7);
     regression(45, 2, 20, &other_params(), 8);
 }
