@@ -9,18 +9,24 @@ module core16_cvc_ccu (
     input wire matched,
     output reg [7:0] cost
 );
-    localparam [8:0] sign9 = 9'd256;
+    localparam [9:0] sign9 = 10'd256;
+    localparam [7:0] ones8 = 8'd255;
+    localparam [8:0] ones9 = 9'd511;
     localparam [9:0] t_col = 10'd21;
     localparam [8:0] t_grad = 9'd4;
     localparam [3:0] s_col = 4'd0;
     localparam [3:0] s_grad = 4'd4;
     localparam [7:0] c_max = 8'd85;
-    reg [7:0] ad_r;
-    reg [7:0] ad_g;
-    reg [7:0] ad_b;
-    reg [8:0] ob_l;
-    reg [8:0] ob_r;
-    reg [8:0] ad_x;
+    reg [8:0] df_r;
+    reg [8:0] df_g;
+    reg [8:0] df_b;
+    reg [7:0] sm_r;
+    reg [7:0] sm_g;
+    reg [7:0] sm_b;
+    reg [9:0] ob_l;
+    reg [9:0] ob_r;
+    reg [9:0] df_x;
+    reg [8:0] sm_x;
     reg [9:0] m;
     reg [9:0] mt;
     reg [8:0] gt;
@@ -92,23 +98,27 @@ module core16_cvc_ccu (
         dx_d = dx_q;
         ma_d = ma_q;
         c_d = c_q;
-        ad_r = left[7:0] - right[7:0];
-        if (right[7:0] > left[7:0]) begin
-            ad_r = right[7:0] - left[7:0];
+        df_r = {1'b0, left[7:0]} - {1'b0, right[7:0]};
+        df_g = {1'b0, left[15:8]} - {1'b0, right[15:8]};
+        df_b = {1'b0, left[23:16]} - {1'b0, right[23:16]};
+        sm_r = 8'd0;
+        if (df_r[8]) begin
+            sm_r = ones8;
         end
-        ad_g = left[15:8] - right[15:8];
-        if (right[15:8] > left[15:8]) begin
-            ad_g = right[15:8] - left[15:8];
+        sm_g = 8'd0;
+        if (df_g[8]) begin
+            sm_g = ones8;
         end
-        ad_b = left[23:16] - right[23:16];
-        if (right[23:16] > left[23:16]) begin
-            ad_b = right[23:16] - left[23:16];
+        sm_b = 8'd0;
+        if (df_b[8]) begin
+            sm_b = ones8;
         end
-        ob_l = left[32:24] ^ sign9;
-        ob_r = right[32:24] ^ sign9;
-        ad_x = ob_l - ob_r;
-        if (ob_r > ob_l) begin
-            ad_x = ob_r - ob_l;
+        ob_l = {1'b0, left[32:24]} ^ sign9;
+        ob_r = {1'b0, right[32:24]} ^ sign9;
+        df_x = ob_l - ob_r;
+        sm_x = 9'd0;
+        if (df_x[9]) begin
+            sm_x = ones9;
         end
         m = ({2'd0, dr_q} + {2'd0, dg_q}) + {2'd0, db_q};
         mt = m;
@@ -120,10 +130,10 @@ module core16_cvc_ccu (
             gt = t_grad;
         end
         if (en) begin
-            dr_d = ad_r;
-            dg_d = ad_g;
-            db_d = ad_b;
-            dx_d = ad_x;
+            dr_d = (df_r[7:0] ^ sm_r) + {7'd0, df_r[8]};
+            dg_d = (df_g[7:0] ^ sm_g) + {7'd0, df_g[8]};
+            db_d = (df_b[7:0] ^ sm_b) + {7'd0, df_b[8]};
+            dx_d = (df_x[8:0] ^ sm_x) + {8'd0, df_x[9]};
             ma_d = matched;
             c_d = (mt[7:0] << s_col) + (gt[7:0] << s_grad);
             if (~ma_q) begin
