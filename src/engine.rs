@@ -29,11 +29,8 @@ impl FromStr for Engine {
         match s {
             "model" => Ok(Engine::Model),
             "float" => Ok(Engine::Float),
-            "rtl" => Err(
-                "engine 'rtl' needs the Verilated core, which this version does not build yet"
-                    .into(),
-            ),
-            o => Err(format!("unknown engine '{o}' (model, float)")),
+            "rtl" => Ok(Engine::Rtl),
+            o => Err(format!("unknown engine '{o}' (model, float, rtl)")),
         }
     }
 }
