@@ -10,6 +10,7 @@ pub mod float_ref;
 pub mod hdl;
 pub mod imageio;
 pub mod model;
+pub mod regress;
 pub mod rtl;
 pub mod sim;
 pub mod synthetic;

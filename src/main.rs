@@ -113,6 +113,13 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         frames: usize,
     },
+    /// Whole-core regressions in Verilator against the golden model (synthetic
+    /// cases; with --data also the Middlebury pairs). Ends with `N passed, M failed`.
+    Regress {
+        /// Middlebury directory (tsukuba/ venus/ teddy/ cones/).
+        #[arg(long)]
+        data: Option<PathBuf>,
+    },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
         #[command(flatten)]
@@ -323,6 +330,44 @@ fn run(cli: Cli) -> Result<()> {
                     "check: every pixel of {} frame(s) equals the golden model",
                     run.frames.len()
                 );
+            }
+        }
+        Cmd::Regress { data } => {
+            let mut cases = dwt_stereo::regress::synthetic_cases();
+            if let Some(d) = &data {
+                if !d.is_dir() {
+                    bail!("data directory {} does not exist", d.display());
+                }
+                cases.extend(dwt_stereo::regress::data_cases(d)?);
+            }
+            let bar = indicatif::ProgressBar::new(cases.len() as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+                    .expect("static template"),
+            );
+            let (mut passed, mut failed) = (0, 0);
+            for c in &cases {
+                bar.set_message(c.name.clone());
+                let o = dwt_stereo::regress::run_case(c);
+                bar.suspend(|| {
+                    println!(
+                        "{} {}: {}",
+                        if o.passed { "PASS" } else { "FAIL" },
+                        o.name,
+                        o.detail
+                    )
+                });
+                if o.passed {
+                    passed += 1;
+                } else {
+                    failed += 1;
+                }
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+            println!("{passed} passed, {failed} failed");
+            if failed > 0 {
+                std::process::exit(1);
             }
         }
         Cmd::Bench {
