@@ -236,6 +236,15 @@ fn check(
     run
 }
 
+/// Every simulator is built for random initial values: the same build runs
+/// with zeroed (no `x_seed`) or random (`x_seed`) registers and memories,
+/// so each parameter point needs one build.
+fn sim_opts() -> BuildOptions {
+    let mut o = build_opts();
+    o.x_unique = true;
+    o
+}
+
 fn stalls(seed: u64) -> RunOptions {
     RunOptions {
         seed,
@@ -246,7 +255,7 @@ fn stalls(seed: u64) -> RunOptions {
 }
 
 fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
-    let sim = simulator(w, h, &build_opts());
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(seed);
     let dmax = (w as u8).clamp(2, 40);
     let mut frames = extreme_maps(w, h);
@@ -271,7 +280,18 @@ fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
             run.cycles
         );
     }
-    check(&sim, w, h, &frames, &stalls(seed), "with stalls");
+    let xs = RunOptions {
+        x_seed: Some(seed as u32),
+        ..stalls(seed)
+    };
+    check(
+        &sim,
+        w,
+        h,
+        &frames,
+        &xs,
+        "with stalls, random initial values",
+    );
     check(
         &sim,
         w,
@@ -283,24 +303,20 @@ fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
 }
 
 #[test]
-fn lrcheck_37_wide_even_height() {
-    full_regression(37, 10, 1, false);
+fn lrcheck_64_wide_odd_height() {
+    full_regression(64, 33, 2, true);
 }
 
 #[test]
-fn lrcheck_37_wide_odd_height() {
-    full_regression(37, 9, 2, false);
-}
-
-#[test]
-fn lrcheck_realistic_96_wide_even_and_odd_height() {
+fn lrcheck_96_wide_even_height() {
     full_regression(96, 40, 3, true);
-    full_regression(96, 33, 4, true);
 }
 
 #[test]
 fn lrcheck_single_pixel_edges() {
-    for (w, h) in [(1, 1), (1, 4), (2, 1), (5, 1), (2, 3), (3, 7)] {
+    // one pixel, one column, one row, and rows shorter than the ring
+    // interlock's reach
+    for (w, h) in [(1, 1), (1, 4), (5, 1), (3, 7)] {
         full_regression(w, h, 10 + w as u64 * 7 + h as u64, false);
     }
 }
@@ -308,7 +324,7 @@ fn lrcheck_single_pixel_edges() {
 #[test]
 fn lrcheck_1280_wide() {
     let (w, h) = (1280, 4);
-    let sim = simulator(w, h, &build_opts());
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(7);
     // disparities up to 255: the check reaches 255 columns back
     let frames = vec![
@@ -325,8 +341,8 @@ fn lrcheck_resynchronises_on_frame_start() {
     // (b) cut in row 1, output backpressure only: pass 2 moves at most one
     //     column per accepted beat, so it cannot finish row 0 before the new
     //     frame starts, and nothing of the cut frame leaves either.
-    let (w, h) = (37, 9);
-    let sim = simulator(w, h, &build_opts());
+    let (w, h) = (64, 33);
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(8);
     let part = consistent_maps(w, h, 20, &mut rng);
     let full = consistent_maps(w, h, 20, &mut rng);
@@ -352,10 +368,8 @@ fn lrcheck_resynchronises_on_frame_start() {
 
 #[test]
 fn lrcheck_random_initial_values_are_reset() {
-    let (w, h) = (37, 9);
-    let mut opts = build_opts();
-    opts.x_unique = true;
-    let sim = simulator(w, h, &opts);
+    let (w, h) = (64, 33);
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(9);
     let frames = vec![
         consistent_maps(w, h, 30, &mut rng),

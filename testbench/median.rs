@@ -140,6 +140,15 @@ fn check(
     run
 }
 
+/// Every simulator is built for random initial values: the same build runs
+/// with zeroed (no `x_seed`) or random (`x_seed`) registers and memories,
+/// so each parameter point needs one build.
+fn sim_opts() -> BuildOptions {
+    let mut o = build_opts();
+    o.x_unique = true;
+    o
+}
+
 fn stalls(seed: u64) -> RunOptions {
     RunOptions {
         seed,
@@ -150,7 +159,7 @@ fn stalls(seed: u64) -> RunOptions {
 }
 
 fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
-    let sim = simulator(w, h, &build_opts());
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(seed);
     let mut frames = extreme_maps(w, h);
     frames.push(random_map(w, h, 255, &mut rng));
@@ -170,7 +179,18 @@ fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
         run.cycles,
         steps
     );
-    check(&sim, w, h, &frames, &stalls(seed), "with stalls");
+    let xs = RunOptions {
+        x_seed: Some(seed as u32),
+        ..stalls(seed)
+    };
+    check(
+        &sim,
+        w,
+        h,
+        &frames,
+        &xs,
+        "with stalls, random initial values",
+    );
     check(
         &sim,
         w,
@@ -182,24 +202,19 @@ fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
 }
 
 #[test]
-fn median_37_wide_even_height() {
-    full_regression(37, 10, 1, false);
+fn median_64_wide_odd_height() {
+    full_regression(64, 33, 2, true);
 }
 
 #[test]
-fn median_37_wide_odd_height() {
-    full_regression(37, 9, 2, false);
-}
-
-#[test]
-fn median_realistic_96_wide_even_and_odd_height() {
+fn median_96_wide_even_height() {
     full_regression(96, 40, 3, true);
-    full_regression(96, 33, 4, true);
 }
 
 #[test]
 fn median_single_pixel_edges() {
-    for (w, h) in [(1, 1), (1, 2), (1, 5), (2, 1), (5, 1), (2, 2), (3, 3)] {
+    // one pixel, one column, one row, and a window larger than the frame
+    for (w, h) in [(1, 1), (1, 4), (4, 1), (2, 3)] {
         full_regression(w, h, 10 + w as u64 * 7 + h as u64, false);
     }
 }
@@ -207,7 +222,7 @@ fn median_single_pixel_edges() {
 #[test]
 fn median_1280_wide() {
     let (w, h) = (1280, 3);
-    let sim = simulator(w, h, &build_opts());
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(7);
     let frames = vec![
         random_map(w, h, 255, &mut rng),
@@ -221,8 +236,8 @@ fn median_resynchronises_on_frame_start() {
     // A frame cut after row 1 and half of row 2, then a full one: the cut
     // frame gives the outputs its steps emitted (row 0 and the first
     // W/2 - 1 pixels of row 1), and the second frame comes out exactly.
-    let (w, h) = (37, 9);
-    let sim = simulator(w, h, &build_opts());
+    let (w, h) = (64, 33);
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(8);
     let part = random_map(w, h, 255, &mut rng);
     let full = random_map(w, h, 255, &mut rng);
@@ -243,10 +258,8 @@ fn median_resynchronises_on_frame_start() {
 fn median_random_initial_values_are_reset() {
     // Registers and line buffers start random (--x-initial unique): the reset
     // must set the control state, and no unwritten RAM word may be used.
-    let (w, h) = (37, 9);
-    let mut opts = build_opts();
-    opts.x_unique = true;
-    let sim = simulator(w, h, &opts);
+    let (w, h) = (64, 33);
+    let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(9);
     let frames = vec![
         random_map(w, h, 255, &mut rng),

@@ -17,4 +17,4 @@ pub use median::Median3;
 pub use mul::SignedMul;
 pub use pixel::StereoPixel;
 pub use reg::Reg;
-pub use upsample::UpsampleAverage;
+pub use upsample::{UpsampleAverage, UpsampleEdgeAware};

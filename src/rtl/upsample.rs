@@ -480,3 +480,209 @@ impl Logic for UpsampleAverage {
         self.out_data.next = self.od.q.val();
     }
 }
+
+/// The up-sampler in `UpsampleMode::EdgeAware`: odd full rows take, per map,
+/// whichever of `d'(k)`, `d'(k')` has the half-resolution grey closer to the
+/// pixel's full-resolution grey (ties: `d'(k)`).
+#[derive(LogicBlock)]
+pub struct UpsampleEdgeAware {
+    pub clock: Signal<In, Clock>,
+    pub reset_n: Signal<In, Bit>,
+    pub in_valid: Signal<In, Bit>,
+    pub in_ready: Signal<Out, Bit>,
+    pub in_sof: Signal<In, Bit>,
+    pub in_data: Signal<In, EdgeAwareSample>,
+    pub out_valid: Signal<Out, Bit>,
+    pub out_ready: Signal<In, Bit>,
+    pub out_sof: Signal<Out, Bit>,
+    pub out_eol: Signal<Out, Bit>,
+    pub out_data: Signal<Out, DisparityPair>,
+    en: Signal<Local, Bit>,
+    ctrl: UpsampleCtrl,
+    ring0: SimpleDualPortRam<EdgeAwareSample, 13>,
+    ring1: SimpleDualPortRam<EdgeAwareSample, 13>,
+    ring2: SimpleDualPortRam<EdgeAwareSample, 13>,
+    // stage 1
+    v1: Reg<Bit>,
+    odd1: Reg<Bit>,
+    sa1: Reg<Bits<2>>,
+    sb1: Reg<Bits<2>>,
+    sof1: Reg<Bit>,
+    eol1: Reg<Bit>,
+    a: Signal<Local, EdgeAwareSample>,
+    b: Signal<Local, EdgeAwareSample>,
+    // |half grey - full grey| of rows k (a) and k' (b), per view
+    ea_l: Signal<Local, Bits<8>>,
+    eb_l: Signal<Local, Bits<8>>,
+    ea_r: Signal<Local, Bits<8>>,
+    eb_r: Signal<Local, Bits<8>>,
+    // output register
+    ov: Reg<Bit>,
+    osof: Reg<Bit>,
+    oeol: Reg<Bit>,
+    od: Reg<DisparityPair>,
+    slot1: Constant<Bits<2>>,
+    _w: usize,
+    _h: usize,
+}
+
+impl UpsampleEdgeAware {
+    /// An edge-aware up-sampler for full-resolution frames of `w x h`.
+    pub fn new(w: usize, h: usize) -> Result<Self, UpsampleParamError> {
+        check_size(w, h)?;
+        let depth = w.max(2);
+        Ok(UpsampleEdgeAware {
+            clock: Default::default(),
+            reset_n: Default::default(),
+            in_valid: Default::default(),
+            in_ready: Default::default(),
+            in_sof: Default::default(),
+            in_data: Default::default(),
+            out_valid: Default::default(),
+            out_ready: Default::default(),
+            out_sof: Default::default(),
+            out_eol: Default::default(),
+            out_data: Default::default(),
+            en: Default::default(),
+            ctrl: UpsampleCtrl::new(w, h),
+            ring0: SimpleDualPortRam::new(depth),
+            ring1: SimpleDualPortRam::new(depth),
+            ring2: SimpleDualPortRam::new(depth),
+            v1: Default::default(),
+            odd1: Default::default(),
+            sa1: Default::default(),
+            sb1: Default::default(),
+            sof1: Default::default(),
+            eol1: Default::default(),
+            a: Default::default(),
+            b: Default::default(),
+            ea_l: Default::default(),
+            eb_l: Default::default(),
+            ea_r: Default::default(),
+            eb_r: Default::default(),
+            ov: Default::default(),
+            osof: Default::default(),
+            oeol: Default::default(),
+            od: Default::default(),
+            slot1: Constant::new(1u64.into()),
+            _w: w,
+            _h: h,
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self._w
+    }
+    pub fn height(&self) -> usize {
+        self._h
+    }
+    /// Input (half-resolution) samples per frame.
+    pub fn inputs_per_frame(&self) -> usize {
+        self._w * self._h.div_ceil(2)
+    }
+    /// Output samples per frame.
+    pub fn outputs_per_frame(&self) -> usize {
+        self._w * self._h
+    }
+}
+
+impl Logic for UpsampleEdgeAware {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, v1, odd1, sa1, sb1, sof1, eol1, ov, osof, oeol, od);
+        self.ctrl.clock.next = self.clock.val();
+        self.ring0.clock.next = self.clock.val();
+        self.ring1.clock.next = self.clock.val();
+        self.ring2.clock.next = self.clock.val();
+
+        self.en.next = !self.ov.q.val() || self.out_ready.val();
+        self.ctrl.reset_n.next = self.reset_n.val();
+        // from the registers, not through `en` (see UpsampleAverage)
+        self.ctrl.en.next = !self.ov.q.val() || self.out_ready.val();
+        self.ctrl.in_valid.next = self.in_valid.val();
+        self.ctrl.in_sof.next = self.in_sof.val();
+        self.in_ready.next = self.ctrl.in_ready.val();
+
+        self.ring0.write_enable.next = self.ctrl.we0.val();
+        self.ring1.write_enable.next = self.ctrl.we1.val();
+        self.ring2.write_enable.next = self.ctrl.we2.val();
+        self.ring0.write_address.next = self.ctrl.waddr.val();
+        self.ring1.write_address.next = self.ctrl.waddr.val();
+        self.ring2.write_address.next = self.ctrl.waddr.val();
+        self.ring0.write_data.next = self.in_data.val();
+        self.ring1.write_data.next = self.in_data.val();
+        self.ring2.write_data.next = self.in_data.val();
+        self.ring0.read_enable.next = self.en.val();
+        self.ring1.read_enable.next = self.en.val();
+        self.ring2.read_enable.next = self.en.val();
+        self.ring0.read_address.next = self.ctrl.raddr.val();
+        self.ring1.read_address.next = self.ctrl.raddr.val();
+        self.ring2.read_address.next = self.ctrl.raddr.val();
+
+        if self.sa1.q.val() == 0 {
+            self.a.next = self.ring0.read_data.val();
+        } else if self.sa1.q.val() == self.slot1.val() {
+            self.a.next = self.ring1.read_data.val();
+        } else {
+            self.a.next = self.ring2.read_data.val();
+        }
+        if self.sb1.q.val() == 0 {
+            self.b.next = self.ring0.read_data.val();
+        } else if self.sb1.q.val() == self.slot1.val() {
+            self.b.next = self.ring1.read_data.val();
+        } else {
+            self.b.next = self.ring2.read_data.val();
+        }
+        // The full-resolution grey of row 2k+1 travels with half row k (a).
+        if self.a.val().hgl < self.a.val().fgl {
+            self.ea_l.next = self.a.val().fgl - self.a.val().hgl;
+        } else {
+            self.ea_l.next = self.a.val().hgl - self.a.val().fgl;
+        }
+        if self.b.val().hgl < self.a.val().fgl {
+            self.eb_l.next = self.a.val().fgl - self.b.val().hgl;
+        } else {
+            self.eb_l.next = self.b.val().hgl - self.a.val().fgl;
+        }
+        if self.a.val().hgr < self.a.val().fgr {
+            self.ea_r.next = self.a.val().fgr - self.a.val().hgr;
+        } else {
+            self.ea_r.next = self.a.val().hgr - self.a.val().fgr;
+        }
+        if self.b.val().hgr < self.a.val().fgr {
+            self.eb_r.next = self.a.val().fgr - self.b.val().hgr;
+        } else {
+            self.eb_r.next = self.b.val().hgr - self.a.val().fgr;
+        }
+
+        if self.en.val() {
+            self.v1.d.next = self.ctrl.rstep.val();
+            self.odd1.d.next = self.ctrl.odd.val();
+            self.sa1.d.next = self.ctrl.sa.val();
+            self.sb1.d.next = self.ctrl.sb.val();
+            self.sof1.d.next = self.ctrl.sof.val();
+            self.eol1.d.next = self.ctrl.eol.val();
+            self.ov.d.next = self.v1.q.val();
+            self.osof.d.next = self.sof1.q.val();
+            self.oeol.d.next = self.eol1.q.val();
+            self.od.d.next.l = self.a.val().dl;
+            self.od.d.next.r = self.a.val().dr;
+            if self.odd1.q.val() && (self.eb_l.val() < self.ea_l.val()) {
+                self.od.d.next.l = self.b.val().dl;
+            }
+            if self.odd1.q.val() && (self.eb_r.val() < self.ea_r.val()) {
+                self.od.d.next.r = self.b.val().dr;
+            }
+        }
+
+        if !self.reset_n.val() {
+            self.v1.d.next = false;
+            self.ov.d.next = false;
+        }
+
+        self.out_valid.next = self.ov.q.val();
+        self.out_sof.next = self.osof.q.val();
+        self.out_eol.next = self.oeol.q.val();
+        self.out_data.next = self.od.q.val();
+    }
+}
