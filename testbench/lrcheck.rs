@@ -269,6 +269,8 @@ fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
     // bubble between rows; each frame adds its tail (passes 2 and 3 of its
     // last rows: 2W cycles, plus 3 of pipeline).
     let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming");
+    // lag: two rows (passes 1 and 2 of row 0) and 5 pipeline cycles
+    assert_eq!(run.first_output_cycle, Some(2 * w as u64 + 5), "latency");
     let n = (frames.len() * w * h) as u64;
     let tail = (2 * w + 4) as u64;
     let drain = RunOptions::default().drain_cycles as u64;

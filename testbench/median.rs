@@ -171,6 +171,9 @@ fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
     // back-to-back frames without gaps: one step per cycle, the tail of
     // W + 1 steps per frame, nothing else
     let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming");
+    // lag: output (0, 0) leaves at step (1, 1), i.e. after W + 1 input
+    // beats, plus 4 pipeline cycles
+    assert_eq!(run.first_output_cycle, Some(w as u64 + 5), "latency");
     let steps = (frames.len() * (w * (h + 1) + 1)) as u64;
     let drain = RunOptions::default().drain_cycles as u64;
     assert!(

@@ -285,6 +285,8 @@ fn full_regression(mode: UpsampleMode, w: usize, h: usize, seed: u64, realistic:
     // gap of 3 cycles per frame (the next frame's first sample is taken
     // after the last read of the frame before, and is read one cycle later).
     let run = check(&sim, mode, &frames, &RunOptions::default(), "streaming");
+    // the first input beat is read back one cycle later, 2 pipeline cycles
+    assert_eq!(run.first_output_cycle, Some(3), "latency");
     let n_out = (frames.len() * w * h) as u64;
     let drain = RunOptions::default().drain_cycles as u64;
     assert!(

@@ -1,8 +1,8 @@
 //! Word types of the disparity half of the core.
 //!
 //! [`DisparityPair`]: the left and right disparity of the same position, as
-//! the up-sampler and the LR check take them (16 bits: left in [7:0], right
-//! in [15:8]). [`Col3`]: a sorted column of three disparities (the median's
+//! the up-sampler and the LR check take them (16 bits: left in `[7:0]`, right
+//! in `[15:8]`). [`Col3`]: a sorted column of three disparities (the median's
 //! network state).
 
 use rust_hdl::prelude::*;

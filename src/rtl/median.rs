@@ -27,7 +27,8 @@
 //! Pipeline, all moving on `en = !out_valid || out_ready`: step (RAM read,
 //! write) -> stage 1 (RAM data, row flags) -> stage 2 (sorted column) ->
 //! stage 3 (max of lows, med3 of middles, min of highs) -> output register
-//! (med3). Latency: 4 enabled cycles after the step that emits the sample.
+//! (med3). Latency: 4 enabled cycles after the step that emits the sample,
+//! so output `(0, 0)` leaves `W + 5` cycles after the frame's first beat.
 //! Control registers have a synchronous active-low reset; data registers none.
 
 use rust_hdl::prelude::*;

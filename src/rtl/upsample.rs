@@ -28,7 +28,8 @@
 //! Pipeline on `en = !out_valid || out_ready`: reader step (ring read) ->
 //! stage 1 (ring words) -> output register (average or pick). Latency: 2
 //! enabled cycles from the read step; the first output leaves 3 cycles after
-//! the first input beat.
+//! the first input beat. Between frames: 3 cycles (the next frame's first
+//! beat is taken after the last read of the frame before).
 
 use rust_hdl::prelude::*;
 
@@ -56,12 +57,12 @@ fn check_size(w: usize, h: usize) -> Result<(), UpsampleParamError> {
 ///
 /// | bits    | field | meaning |
 /// |---------|-------|---------|
-/// | [7:0]   | `dl`  | left disparity `d'_L(x, k)` |
-/// | [15:8]  | `dr`  | right disparity `d'_R(x, k)` |
-/// | [23:16] | `hgl` | left grey of half-resolution row `k` |
-/// | [31:24] | `hgr` | right grey of half-resolution row `k` |
-/// | [39:32] | `fgl` | left grey of full-resolution row `2k+1` (any value if `2k+1 = H`) |
-/// | [47:40] | `fgr` | right grey of full-resolution row `2k+1` |
+/// | `[7:0]` | `dl`  | left disparity `d'_L(x, k)` |
+/// | `[15:8]`| `dr`  | right disparity `d'_R(x, k)` |
+/// | `[23:16]`| `hgl` | left grey of half-resolution row `k` |
+/// | `[31:24]`| `hgr` | right grey of half-resolution row `k` |
+/// | `[39:32]`| `fgl` | left grey of full-resolution row `2k+1` (any value if `2k+1 = H`) |
+/// | `[47:40]`| `fgr` | right grey of full-resolution row `2k+1` |
 #[derive(Clone, Copy, Debug, PartialEq, Default, LogicStruct)]
 pub struct EdgeAwareSample {
     pub dl: Bits<8>,
