@@ -257,7 +257,7 @@ fn stalls(seed: u64) -> RunOptions {
 fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
     let sim = simulator(w, h, &sim_opts());
     let mut rng = StdRng::seed_from_u64(seed);
-    let dmax = (w as u8).clamp(2, 40);
+    let dmax = w.clamp(2, 40) as u8;
     let mut frames = extreme_maps(w, h);
     frames.push(random_maps(w, h, dmax, &mut rng));
     frames.push(consistent_maps(w, h, dmax, &mut rng));
