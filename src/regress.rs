@@ -79,6 +79,23 @@ pub fn synthetic_cases() -> Vec<Case> {
             ..Default::default()
         },
     });
+    let syn64 = synthetic::generate(128, 32, 8).expect("valid size");
+    v.push(Case {
+        name: "synthetic planes 128x32 dmax 64 (a reduced frame at core-64's dmax)".into(),
+        cfg: small(128, 32, 64),
+        left: syn64.left,
+        right: syn64.right,
+        opts: SimOptions {
+            frames: 2,
+            run: RunOptions {
+                seed: 6,
+                idle: 0.1,
+                backpressure: 0.2,
+                ..RunOptions::default()
+            },
+            ..Default::default()
+        },
+    });
     let syn_odd = synthetic::generate(64, 33, 3).expect("valid size");
     v.push(Case {
         name: "synthetic 64x33 (odd height) dmax 8, random initial registers".into(),
