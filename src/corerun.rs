@@ -141,6 +141,13 @@ pub struct CoreRun {
     pub sim_seconds: f64,
 }
 
+/// Positions (raster index) where an RTL frame differs from the model's.
+pub fn mismatches(got: &Frame<u8>, want: &Frame<u8>) -> Vec<usize> {
+    (0..want.data.len())
+        .filter(|&k| got.data[k] != want.data[k])
+        .collect()
+}
+
 /// Stream `frames` copies of a pair through the Verilated core.
 pub fn simulate(
     cfg: &CoreConfig,

@@ -306,9 +306,7 @@ fn run(cli: Cli) -> Result<()> {
             if check {
                 let want = dwt_stereo::model::run_model(&cfg, &l, &r)?.disparity;
                 for (f, got) in run.frames.iter().enumerate() {
-                    let diffs: Vec<usize> = (0..want.data.len())
-                        .filter(|&k| got.data[k] != want.data[k])
-                        .collect();
+                    let diffs = dwt_stereo::corerun::mismatches(got, &want);
                     if !diffs.is_empty() {
                         for &k in diffs.iter().take(5) {
                             eprintln!(

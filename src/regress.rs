@@ -166,10 +166,9 @@ pub fn run_case(c: &Case) -> Outcome {
         ));
     }
     for (f, got) in run.frames.iter().enumerate() {
-        if let Some(k) = (0..want.data.len()).find(|&k| got.data[k] != want.data[k]) {
-            let n = (0..want.data.len())
-                .filter(|&k| got.data[k] != want.data[k])
-                .count();
+        let diffs = crate::corerun::mismatches(got, &want);
+        if let Some(&k) = diffs.first() {
+            let n = diffs.len();
             return fail(format!(
                 "frame {f}: {n} pixels differ; first at (x {}, y {}): rtl {} model {}",
                 k % want.w,
