@@ -477,16 +477,36 @@ pub struct BoxFilter<const B: usize> {
 impl<const B: usize> BoxFilter<B> {
     /// Window sums of radius r over a `w x h` frame.
     pub fn new(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
-        Self::build(w, h, r, false)
+        Self::build(w, h, r, false, 1)
+    }
+
+    /// Window sums over `views` frames of `w x h` whose rows are interleaved
+    /// (row y of view 0, row y of view 1, ...; see `rtl::viewmux`): the rows
+    /// above a sample are `views` rows back, so the row buffers are `views * w`
+    /// long, while each row is summed on its own. `delay` as in [`Self::delay`].
+    pub fn interleaved(
+        w: usize,
+        h: usize,
+        r: usize,
+        delay: bool,
+        views: usize,
+    ) -> Result<Self, BoxParamError> {
+        Self::build(w, h, r, delay, views)
     }
 
     /// A delay line with the box filter's exact lag and tail: it outputs the
     /// window's centre sample, so side data stays aligned with box outputs.
     pub fn delay(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
-        Self::build(w, h, r, true)
+        Self::build(w, h, r, true, 1)
     }
 
-    fn build(w: usize, h: usize, r: usize, delay: bool) -> Result<Self, BoxParamError> {
+    fn build(
+        w: usize,
+        h: usize,
+        r: usize,
+        delay: bool,
+        views: usize,
+    ) -> Result<Self, BoxParamError> {
         Ok(BoxFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -499,8 +519,8 @@ impl<const B: usize> BoxFilter<B> {
             out_sof: Default::default(),
             out_eol: Default::default(),
             out_data: Default::default(),
-            vertical: VerticalSum::new(w, h, r, delay)?,
-            horizontal: HorizontalSum::new(w, h, r, delay)?,
+            vertical: VerticalSum::new(views * w, h, r, delay)?,
+            horizontal: HorizontalSum::new(w, views * h, r, delay)?,
         })
     }
 }

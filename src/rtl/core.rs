@@ -17,17 +17,21 @@
 use rust_hdl::prelude::*;
 
 use super::cvc::{cost_vector_bits, Cvc, CvcParamError};
+use super::disparity::DisparityPair;
 use super::dwt::{DwtParamError, VerticalDwt};
 use super::framesync::{FrameParamError, FrameSync};
 use super::gif::{CostVolumeFilter, GifParamError};
+use super::grey::SideGreys;
 use super::grey_grad::{GreyGrad, GreyGradParamError};
 use super::lrcheck::{LrCheckFill, LrCheckParamError};
 use super::median::{Median3, MedianParamError};
 use super::pack::Pack;
 use super::pixel::StereoPixel;
-use super::upsample::{UpsampleAverage, UpsampleParamError};
+use super::upsample::{EdgeAwareSample, UpsampleAverage, UpsampleEdgeAware, UpsampleParamError};
+use super::viewdemux::{ViewDemux, ViewDemuxParamError};
+use super::viewmux::{ViewMux, ViewMuxParamError};
 use super::wta::{q_vector_bits, WinnerTakeAll, WtaParamError};
-use crate::config::{ConfigError, CoreConfig};
+use crate::config::{ConfigError, CoreConfig, RightMapMode, UpsampleMode};
 use crate::model::cost::CostParams;
 
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +56,10 @@ pub enum CoreError {
     LrCheck(#[from] LrCheckParamError),
     #[error("median: {0}")]
     Median(#[from] MedianParamError),
+    #[error("view multiplexer: {0}")]
+    ViewMux(#[from] ViewMuxParamError),
+    #[error("view demultiplexer: {0}")]
+    ViewDemux(#[from] ViewDemuxParamError),
     #[error("internal: StereoCore vector widths do not match dmax = {dmax}")]
     VectorWidths { dmax: usize },
     #[error("the RTL generator is built for dmax in {list:?}; dmax = {dmax} needs one more line in rtl::core::with_core!")]
@@ -120,9 +128,33 @@ pub struct StereoCore<const CV: usize, const QV: usize> {
     cvf: CostVolumeFilter,
     q_pack: Pack<16, QV>,
     wta: WinnerTakeAll<QV>,
-    upsample: UpsampleAverage,
+    upsample: Vec<UpsampleAverage>,
     lrcheck: LrCheckFill,
     median: Median3,
+    // Right-guided volume: the views time-share the CVC, CVF and WTA.
+    viewmux: Vec<ViewMux>,
+    demux: Vec<ViewDemux>,
+    // Edge-aware up-sampling: greys of the DWT's output (half-resolution)
+    // and odd input row (full-resolution), left and right.
+    greys: Vec<SideGreys>,
+    upsample_ea: Vec<UpsampleEdgeAware>,
+    // What the up-sampler sees (the WTA's or the demultiplexer's output).
+    up_valid: Signal<Local, Bit>,
+    up_sof: Signal<Local, Bit>,
+    up_pair: Signal<Local, DisparityPair>,
+    up_greys: Signal<Local, Bits<32>>,
+    up_sample: Signal<Local, EdgeAwareSample>,
+    up_ready: Signal<Local, Bit>,
+    side_greys: Signal<Local, Bits<32>>,
+}
+
+/// Row slots of the grey side channel. Between the DWT's output and the
+/// demultiplexer's reader at most `2r + 4` rows are in flight, however the
+/// output stalls: the view multiplexer's row, the two box passes' lag of `r`
+/// rows each, the WTA's lag and the pipeline registers (under a row), and the
+/// demultiplexer's two banks. Two rows of margin on top.
+fn side_rows(radius: usize) -> usize {
+    2 * radius + 6
 }
 
 impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
@@ -134,6 +166,9 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
         }
         let (w, h) = (cfg.width, cfg.height);
         let h2 = h.div_ceil(2);
+        let right_guided = cfg.right_map == RightMapMode::RightGuided;
+        let edge_aware = cfg.upsample == UpsampleMode::EdgeAware;
+        let views = if right_guided { 2 } else { 1 };
         Ok(StereoCore {
             aclk: Default::default(),
             aresetn: Default::default(),
@@ -152,12 +187,52 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             dwt: VerticalDwt::new(w, h)?,
             grey_grad: GreyGrad::new(w)?,
             cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
-            cvf: CostVolumeFilter::new(w, h2, cfg.dmax, cfg.radius, cfg.eps, cfg.a_frac_bits)?,
+            cvf: CostVolumeFilter::interleaved(
+                w,
+                h2,
+                cfg.dmax,
+                cfg.radius,
+                cfg.eps,
+                cfg.a_frac_bits,
+                views,
+            )?,
             q_pack: Default::default(),
             wta: WinnerTakeAll::new(w, cfg.dmax)?,
-            upsample: UpsampleAverage::new(w, h)?,
+            upsample: if edge_aware {
+                vec![]
+            } else {
+                vec![UpsampleAverage::new(w, h)?]
+            },
             lrcheck: LrCheckFill::new(w, h)?,
             median: Median3::new(w, h)?,
+            viewmux: if right_guided {
+                vec![ViewMux::new(w)?]
+            } else {
+                vec![]
+            },
+            demux: if right_guided {
+                let rows = if edge_aware { side_rows(cfg.radius) } else { 0 };
+                vec![ViewDemux::new(w, rows)?]
+            } else {
+                vec![]
+            },
+            greys: if edge_aware {
+                vec![SideGreys::default()]
+            } else {
+                vec![]
+            },
+            upsample_ea: if edge_aware {
+                vec![UpsampleEdgeAware::new(w, h)?]
+            } else {
+                vec![]
+            },
+            up_valid: Default::default(),
+            up_sof: Default::default(),
+            up_pair: Default::default(),
+            up_greys: Default::default(),
+            up_sample: Default::default(),
+            up_ready: Default::default(),
+            side_greys: Default::default(),
         })
     }
 }
@@ -172,7 +247,6 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.cvc.clock.next = self.aclk.val();
         self.cvf.clock.next = self.aclk.val();
         self.wta.clock.next = self.aclk.val();
-        self.upsample.clock.next = self.aclk.val();
         self.lrcheck.clock.next = self.aclk.val();
         self.median.clock.next = self.aclk.val();
         self.sync.reset_n.next = self.aresetn.val();
@@ -181,9 +255,24 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.cvc.reset_n.next = self.aresetn.val();
         self.cvf.reset_n.next = self.aresetn.val();
         self.wta.reset_n.next = self.aresetn.val();
-        self.upsample.reset_n.next = self.aresetn.val();
         self.lrcheck.reset_n.next = self.aresetn.val();
         self.median.reset_n.next = self.aresetn.val();
+        for i in 0..self.upsample.len() {
+            self.upsample[i].clock.next = self.aclk.val();
+            self.upsample[i].reset_n.next = self.aresetn.val();
+        }
+        for i in 0..self.upsample_ea.len() {
+            self.upsample_ea[i].clock.next = self.aclk.val();
+            self.upsample_ea[i].reset_n.next = self.aresetn.val();
+        }
+        for i in 0..self.viewmux.len() {
+            self.viewmux[i].clock.next = self.aclk.val();
+            self.viewmux[i].reset_n.next = self.aresetn.val();
+        }
+        for i in 0..self.demux.len() {
+            self.demux[i].clock.next = self.aclk.val();
+            self.demux[i].reset_n.next = self.aresetn.val();
+        }
 
         // AXI4-Stream video in -> frame sync.
         self.sync.s_tvalid.next = self.s_axis_video_tvalid.val();
@@ -199,19 +288,44 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.dwt.in_data.next = self.sync.out_data.val();
         self.sync.out_ready.next = self.dwt.in_ready.val();
 
-        // DWT -> grey + gradient
+        // DWT -> grey + gradient. With edge-aware up-sampling the DWT's
+        // output also feeds the grey side channel (in the demultiplexer),
+        // which always takes it (see `side_rows`).
+        self.side_greys.next = 0.into();
+        for i in 0..self.greys.len() {
+            self.greys[i].half.next = self.dwt.out_data.val();
+            self.greys[i].full.next = self.dwt.out_odd.val();
+            self.side_greys.next = self.greys[i].greys.val();
+        }
+        for i in 0..self.demux.len() {
+            self.demux[i].side_valid.next =
+                self.dwt.out_valid.val() && self.grey_grad.in_ready.val();
+            self.demux[i].side_sof.next = self.dwt.out_sof.val();
+            self.demux[i].side_data.next = self.side_greys.val();
+        }
         self.grey_grad.in_valid.next = self.dwt.out_valid.val();
         self.grey_grad.in_sof.next = self.dwt.out_sof.val();
         self.grey_grad.in_data.next = self.dwt.out_data.val();
         self.dwt.out_ready.next = self.grey_grad.in_ready.val();
 
-        // grey + gradient -> cost volume
+        // grey + gradient -> cost volume, or through the view multiplexer
+        // (right-guided: each row twice, the second time reversed and swapped)
         self.cvc.in_valid.next = self.grey_grad.out_valid.val();
         self.cvc.in_sof.next = self.grey_grad.out_sof.val();
         self.cvc.in_data.next = self.grey_grad.out_data.val();
         self.grey_grad.out_ready.next = self.cvc.in_ready.val();
+        for i in 0..self.viewmux.len() {
+            self.viewmux[i].in_valid.next = self.grey_grad.out_valid.val();
+            self.viewmux[i].in_sof.next = self.grey_grad.out_sof.val();
+            self.viewmux[i].in_data.next = self.grey_grad.out_data.val();
+            self.grey_grad.out_ready.next = self.viewmux[i].in_ready.val();
+            self.cvc.in_valid.next = self.viewmux[i].out_valid.val();
+            self.cvc.in_sof.next = self.viewmux[i].out_sof.val();
+            self.cvc.in_data.next = self.viewmux[i].out_data.val();
+            self.viewmux[i].out_ready.next = self.cvc.in_ready.val();
+        }
 
-        // cost volume -> filter (guidance = left grey)
+        // cost volume -> filter (guidance = the reference view's grey)
         self.cvf.in_valid.next = self.cvc.out_valid.val();
         self.cvf.in_sof.next = self.cvc.out_sof.val();
         self.cvf.in_i.next = self.cvc.out_guide.val();
@@ -229,17 +343,61 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.wta.in_data.next = self.q_pack.y.val();
         self.cvf.out_ready.next = self.wta.in_ready.val();
 
-        // WTA -> up-sampling (both maps)
-        self.upsample.in_valid.next = self.wta.out_valid.val();
-        self.upsample.in_sof.next = self.wta.out_sof.val();
-        self.upsample.in_data.next = self.wta.out_data.val();
-        self.wta.out_ready.next = self.upsample.in_ready.val();
+        // WTA (or the demultiplexer: left map row, then right map row
+        // reversed, back to pairs) -> up-sampling
+        self.up_ready.next = false;
+        for i in 0..self.upsample.len() {
+            self.up_ready.next = self.upsample[i].in_ready.val();
+        }
+        for i in 0..self.upsample_ea.len() {
+            self.up_ready.next = self.upsample_ea[i].in_ready.val();
+        }
+        self.up_valid.next = self.wta.out_valid.val();
+        self.up_sof.next = self.wta.out_sof.val();
+        self.up_pair.next = self.wta.out_data.val();
+        self.up_greys.next = 0.into();
+        self.wta.out_ready.next = self.up_ready.val();
+        for i in 0..self.demux.len() {
+            self.demux[i].in_valid.next = self.wta.out_valid.val();
+            self.demux[i].in_sof.next = self.wta.out_sof.val();
+            self.demux[i].in_data.next = self.wta.out_data.val();
+            self.wta.out_ready.next = self.demux[i].in_ready.val();
+            self.up_valid.next = self.demux[i].out_valid.val();
+            self.up_sof.next = self.demux[i].out_sof.val();
+            self.up_pair.next = self.demux[i].out_data.val();
+            self.up_greys.next = self.demux[i].out_greys.val();
+            self.demux[i].out_ready.next = self.up_ready.val();
+        }
+        self.up_sample.next.dl = self.up_pair.val().l;
+        self.up_sample.next.dr = self.up_pair.val().r;
+        self.up_sample.next.hgl = self.up_greys.val().get_bits::<8>(0);
+        self.up_sample.next.hgr = self.up_greys.val().get_bits::<8>(8);
+        self.up_sample.next.fgl = self.up_greys.val().get_bits::<8>(16);
+        self.up_sample.next.fgr = self.up_greys.val().get_bits::<8>(24);
+        for i in 0..self.upsample.len() {
+            self.upsample[i].in_valid.next = self.up_valid.val();
+            self.upsample[i].in_sof.next = self.up_sof.val();
+            self.upsample[i].in_data.next = self.up_pair.val();
+        }
+        for i in 0..self.upsample_ea.len() {
+            self.upsample_ea[i].in_valid.next = self.up_valid.val();
+            self.upsample_ea[i].in_sof.next = self.up_sof.val();
+            self.upsample_ea[i].in_data.next = self.up_sample.val();
+        }
 
         // up-sampling -> LR check + fill
-        self.lrcheck.in_valid.next = self.upsample.out_valid.val();
-        self.lrcheck.in_sof.next = self.upsample.out_sof.val();
-        self.lrcheck.in_data.next = self.upsample.out_data.val();
-        self.upsample.out_ready.next = self.lrcheck.in_ready.val();
+        for i in 0..self.upsample.len() {
+            self.lrcheck.in_valid.next = self.upsample[i].out_valid.val();
+            self.lrcheck.in_sof.next = self.upsample[i].out_sof.val();
+            self.lrcheck.in_data.next = self.upsample[i].out_data.val();
+            self.upsample[i].out_ready.next = self.lrcheck.in_ready.val();
+        }
+        for i in 0..self.upsample_ea.len() {
+            self.lrcheck.in_valid.next = self.upsample_ea[i].out_valid.val();
+            self.lrcheck.in_sof.next = self.upsample_ea[i].out_sof.val();
+            self.lrcheck.in_data.next = self.upsample_ea[i].out_data.val();
+            self.upsample_ea[i].out_ready.next = self.lrcheck.in_ready.val();
+        }
 
         // LR check -> median
         self.median.in_valid.next = self.lrcheck.out_valid.val();

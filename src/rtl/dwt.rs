@@ -48,6 +48,9 @@ pub struct VerticalDwt {
     pub out_sof: Signal<Out, Bit>,
     pub out_eol: Signal<Out, Bit>,
     pub out_data: Signal<Out, StereoPixel>,
+    /// The odd-row (full-resolution) pixel of the pair, for edge-aware
+    /// up-sampling; the row itself for the last row of an odd-height frame.
+    pub out_odd: Signal<Out, StereoPixel>,
     // pipeline control
     en: Signal<Local, Bit>,
     fire: Signal<Local, Bit>,
@@ -73,6 +76,7 @@ pub struct VerticalDwt {
     osof: Reg<Bit>,
     oeol: Reg<Bit>,
     od: Reg<StereoPixel>,
+    oodd: Reg<StereoPixel>,
     line: SimpleDualPortRam<StereoPixel, 12>,
     last_x: Constant<Bits<12>>,
     last_y: Constant<Bits<12>>,
@@ -100,6 +104,7 @@ impl VerticalDwt {
             out_sof: Default::default(),
             out_eol: Default::default(),
             out_data: Default::default(),
+            out_odd: Default::default(),
             en: Default::default(),
             fire: Default::default(),
             cx: Default::default(),
@@ -123,6 +128,7 @@ impl VerticalDwt {
             osof: Default::default(),
             oeol: Default::default(),
             od: Default::default(),
+            oodd: Default::default(),
             // a RAM needs two words; a 1-pixel-wide frame uses one
             line: SimpleDualPortRam::new(w.max(2)),
             last_x: Constant::new((w as u64 - 1).into()),
@@ -149,7 +155,7 @@ impl VerticalDwt {
 impl Logic for VerticalDwt {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, x, y, v1, pass1, sof1, eol1, p1, ov, osof, oeol, od);
+        dff_setup!(self, clock, x, y, v1, pass1, sof1, eol1, p1, ov, osof, oeol, od, oodd);
         self.line.clock.next = self.clock.val();
 
         // The whole pipeline moves when the output register is free or read.
@@ -215,6 +221,7 @@ impl Logic for VerticalDwt {
             self.ov.d.next = self.v1.q.val();
             self.osof.d.next = self.sof1.q.val();
             self.oeol.d.next = self.eol1.q.val();
+            self.oodd.d.next = self.p1.q.val();
             if self.pass1.q.val() {
                 self.od.d.next = self.p1.q.val();
             } else {
@@ -239,5 +246,6 @@ impl Logic for VerticalDwt {
         self.out_sof.next = self.osof.q.val();
         self.out_eol.next = self.oeol.q.val();
         self.out_data.next = self.od.q.val();
+        self.out_odd.next = self.oodd.q.val();
     }
 }

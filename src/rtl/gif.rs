@@ -600,6 +600,21 @@ impl CostVolumeFilter {
         eps: u32,
         a_frac_bits: u32,
     ) -> Result<Self, GifParamError> {
+        Self::interleaved(w, h2, dmax, radius, eps, a_frac_bits, 1)
+    }
+
+    /// A filter time-multiplexed over `views` volumes whose rows come
+    /// interleaved (`rtl::viewmux`): every box filter keeps `views * w` long
+    /// row buffers; everything else is shared.
+    pub fn interleaved(
+        w: usize,
+        h2: usize,
+        dmax: usize,
+        radius: usize,
+        eps: u32,
+        a_frac_bits: u32,
+        views: usize,
+    ) -> Result<Self, GifParamError> {
         if !(1..=256).contains(&dmax) {
             return Err(GifParamError::Dmax(dmax));
         }
@@ -613,7 +628,7 @@ impl CostVolumeFilter {
             return Err(GifParamError::Eps(eps));
         }
         let n = ((2 * radius + 1) * (2 * radius + 1)) as u64;
-        let bx = || BoxFilter::<24>::new(w, h2, radius);
+        let bx = || BoxFilter::<24>::interleaved(w, h2, radius, false, views);
         Ok(CostVolumeFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -635,7 +650,7 @@ impl CostVolumeFilter {
             products: (0..dmax).map(|_| Default::default()).collect(),
             box_i: bx()?,
             box_ii: bx()?,
-            delay_i: BoxFilter::delay(w, h2, radius)?,
+            delay_i: BoxFilter::interleaved(w, h2, radius, true, views)?,
             box_p: (0..dmax).map(|_| bx()).collect::<Result<_, _>>()?,
             box_ip: (0..dmax).map(|_| bx()).collect::<Result<_, _>>()?,
             en_c: Default::default(),
@@ -644,12 +659,12 @@ impl CostVolumeFilter {
             guidance: GuidanceUnit::new(n, eps),
             coef: (0..dmax).map(|_| CoefUnit::new(n, a_frac_bits)).collect(),
             box_a: (0..dmax)
-                .map(|_| BoxFilter::new(w, h2, radius))
+                .map(|_| BoxFilter::interleaved(w, h2, radius, false, views))
                 .collect::<Result<_, _>>()?,
             box_b: (0..dmax)
-                .map(|_| BoxFilter::new(w, h2, radius))
+                .map(|_| BoxFilter::interleaved(w, h2, radius, false, views))
                 .collect::<Result<_, _>>()?,
-            delay_ni: BoxFilter::delay(w, h2, radius)?,
+            delay_ni: BoxFilter::interleaved(w, h2, radius, true, views)?,
             en_f: Default::default(),
             fv: (0..3).map(|_| Default::default()).collect(),
             fsof: (0..3).map(|_| Default::default()).collect(),
