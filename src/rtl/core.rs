@@ -197,7 +197,11 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
                 views,
             )?,
             q_pack: Default::default(),
-            wta: WinnerTakeAll::new(w, cfg.dmax)?,
+            wta: if right_guided {
+                WinnerTakeAll::left_only(w, cfg.dmax)?
+            } else {
+                WinnerTakeAll::new(w, cfg.dmax)?
+            },
             upsample: if edge_aware {
                 vec![]
             } else {

@@ -82,6 +82,8 @@ pub struct WinnerTakeAll<const V: usize> {
     push: Signal<Local, Bit>,
     emit_new: Signal<Local, Bit>,
     emit_tail: Signal<Local, Bit>,
+    od_l: Signal<Local, Bits<8>>,
+    od_r: Signal<Local, Bits<8>>,
     // tree leaves (offset binary), lanes 0..P
     leaf_l: Vec<Signal<Local, Bits<16>>>,
     leaf_r: Vec<Signal<Local, Bits<16>>>,
@@ -98,7 +100,8 @@ pub struct WinnerTakeAll<const V: usize> {
     q0: Reg<Bits<V>>,
     // right-map mask of P0's push for lanes 1..dmax (entry k: lane k+1)
     mask: Vec<Reg<Bit>>,
-    skew: SkewDelay<V>,
+    /// The right map's lane delays: absent for a left-only WTA.
+    skew: Vec<SkewDelay<V>>,
     // trees, heap order: node n (1..P) at [n-1], its inputs at [2n-1], [2n];
     // the winning cost (offset binary) and its disparity, which is built
     // from the top bit down: each level shifts its input's decisions right
@@ -127,12 +130,27 @@ pub struct WinnerTakeAll<const V: usize> {
     _w: usize,
     _dmax: usize,
     _p: usize,
+    // the right map's lanes: dmax and P, or 0 for a left-only WTA
+    _dmax_r: usize,
+    _p_r: usize,
+    _mask_n1: usize,
 }
 
 impl<const V: usize> WinnerTakeAll<V> {
     /// A WTA for rows of `w` positions and disparities `0..dmax`; `V` must be
     /// `q_vector_bits(dmax)`, and `dmax <= w`.
     pub fn new(w: usize, dmax: usize) -> Result<Self, WtaParamError> {
+        Self::build(w, dmax, true)
+    }
+
+    /// A WTA with the left map only (`out_data.r` = 0): the right-guided
+    /// core filters a separate right volume, so the diagonal search and its
+    /// lane delays are left out. Same stream, lag and latency as [`Self::new`].
+    pub fn left_only(w: usize, dmax: usize) -> Result<Self, WtaParamError> {
+        Self::build(w, dmax, false)
+    }
+
+    fn build(w: usize, dmax: usize, diagonal: bool) -> Result<Self, WtaParamError> {
         if !(2..=MAX_DMAX).contains(&dmax) {
             return Err(WtaParamError::Dmax { dmax });
         }
@@ -144,6 +162,7 @@ impl<const V: usize> WinnerTakeAll<V> {
         }
         let p = dmax.next_power_of_two();
         let levels = p.trailing_zeros() as usize;
+        let (dmax_r, p_r) = if diagonal { (dmax, p) } else { (0, 0) };
         Ok(WinnerTakeAll {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -164,8 +183,10 @@ impl<const V: usize> WinnerTakeAll<V> {
             push: Default::default(),
             emit_new: Default::default(),
             emit_tail: Default::default(),
+            od_l: Default::default(),
+            od_r: Default::default(),
             leaf_l: (0..p).map(|_| Default::default()).collect(),
-            leaf_r: (0..p).map(|_| Default::default()).collect(),
+            leaf_r: (0..p_r).map(|_| Default::default()).collect(),
             x: Default::default(),
             row_first: Default::default(),
             tail: Default::default(),
@@ -175,12 +196,16 @@ impl<const V: usize> WinnerTakeAll<V> {
             s0: Default::default(),
             l0: Default::default(),
             q0: Default::default(),
-            mask: (1..dmax).map(|_| Default::default()).collect(),
-            skew: Default::default(),
+            mask: (1..dmax_r).map(|_| Default::default()).collect(),
+            skew: if diagonal {
+                vec![Default::default()]
+            } else {
+                vec![]
+            },
             lc: (1..p).map(|_| Default::default()).collect(),
             ld: (1..p).map(|_| Default::default()).collect(),
-            rc: (1..p).map(|_| Default::default()).collect(),
-            rd: (1..p).map(|_| Default::default()).collect(),
+            rc: (1..p_r.max(1)).map(|_| Default::default()).collect(),
+            rd: (1..p_r.max(1)).map(|_| Default::default()).collect(),
             f_push: (0..levels).map(|_| Default::default()).collect(),
             f_emit: (0..levels).map(|_| Default::default()).collect(),
             f_sof: (0..levels).map(|_| Default::default()).collect(),
@@ -200,6 +225,9 @@ impl<const V: usize> WinnerTakeAll<V> {
             _w: w,
             _dmax: dmax,
             _p: p,
+            _dmax_r: dmax_r,
+            _p_r: p_r,
+            _mask_n1: dmax_r.saturating_sub(2),
         })
     }
 
@@ -223,10 +251,14 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(self, clock, x, row_first, tail, tc, p0, e0, s0, l0, q0, ov, osof, oeol, od);
-        self.skew.clock.next = self.clock.val();
+        for i in 0..self.skew.len() {
+            self.skew[i].clock.next = self.clock.val();
+        }
         for k in 0..self.mask.len() {
             self.mask[k].clock.next = self.clock.val();
             self.mask[k].d.next = self.mask[k].q.val();
+        }
+        for k in 0..self.dl.len() {
             self.dl[k].clock.next = self.clock.val();
             self.dl[k].d.next = self.dl[k].q.val();
         }
@@ -235,6 +267,8 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
             self.lc[n].d.next = self.lc[n].q.val();
             self.ld[n].clock.next = self.clock.val();
             self.ld[n].d.next = self.ld[n].q.val();
+        }
+        for n in 0..self.rc.len() {
             self.rc[n].clock.next = self.clock.val();
             self.rc[n].d.next = self.rc[n].q.val();
             self.rd[n].clock.next = self.clock.val();
@@ -300,10 +334,10 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
             // Right-map mask of this push: tail output W-dmax+1+tc reaches
             // past the row end in lanes d >= dmax-1-tc, one lane more than
             // the previous push; an in-row output masks nothing.
-            for k in 0..(self.mask.len() - 1) {
+            for k in 0..self._mask_n1 {
                 self.mask[k].d.next = self.emit_tail.val() && self.mask[k + 1].q.val();
             }
-            for k in (self.mask.len() - 1)..self.mask.len() {
+            for k in self._mask_n1..self.mask.len() {
                 self.mask[k].d.next = self.emit_tail.val();
             }
         }
@@ -319,22 +353,29 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
         }
 
         // The right map's lanes advance with every push.
-        self.skew.shift.next = self.en.val() && self.p0.q.val();
-        self.skew.d.next = self.q0.q.val();
+        for i in 0..self.skew.len() {
+            self.skew[i].shift.next = self.en.val() && self.p0.q.val();
+            self.skew[i].d.next = self.q0.q.val();
+        }
 
         // Leaves in offset binary (unsigned order = signed order).
         for d in 0..self._dmax {
             self.leaf_l[d].next = self.q0.q.val().get_bits::<16>(16 * d) ^ self.sign16.val();
         }
-        self.leaf_r[0].next = self.skew.q.val().get_bits::<16>(0) ^ self.sign16.val();
-        for d in 1..self._dmax {
-            self.leaf_r[d].next = self.skew.q.val().get_bits::<16>(16 * d) ^ self.sign16.val();
-            if self.mask[d - 1].q.val() {
-                self.leaf_r[d].next = self.never.val();
+        for i in 0..self.skew.len() {
+            self.leaf_r[0].next = self.skew[i].q.val().get_bits::<16>(0) ^ self.sign16.val();
+            for d in 1..self._dmax_r {
+                self.leaf_r[d].next =
+                    self.skew[i].q.val().get_bits::<16>(16 * d) ^ self.sign16.val();
+                if self.mask[d - 1].q.val() {
+                    self.leaf_r[d].next = self.never.val();
+                }
             }
         }
         for d in self._dmax..self._p {
             self.leaf_l[d].next = self.never.val();
+        }
+        for d in self._dmax_r..self._p_r {
             self.leaf_r[d].next = self.never.val();
         }
 
@@ -349,6 +390,10 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
                         self.lc[n - 1].d.next = self.leaf_l[2 * n - p].val();
                         self.ld[n - 1].d.next = 0.into();
                     }
+                }
+            }
+            for p in self._p_r..(self._p_r + 1) {
+                for n in (self._p_r / 2)..self._p_r {
                     if self.leaf_r[2 * n + 1 - p].val() < self.leaf_r[2 * n - p].val() {
                         self.rc[n - 1].d.next = self.leaf_r[2 * n + 1 - p].val();
                         self.rd[n - 1].d.next = self.top_bit.val();
@@ -368,6 +413,8 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
                     self.lc[n - 1].d.next = self.lc[2 * n - 1].q.val();
                     self.ld[n - 1].d.next = self.ld[2 * n - 1].q.val() >> 1;
                 }
+            }
+            for n in 1..(self._p_r / 2) {
                 if self.rc[2 * n].q.val() < self.rc[2 * n - 1].q.val() {
                     self.rc[n - 1].d.next = self.rc[2 * n].q.val();
                     self.rd[n - 1].d.next = (self.rd[2 * n].q.val() >> 1) | self.top_bit.val();
@@ -404,11 +451,17 @@ impl<const V: usize> Logic for WinnerTakeAll<V> {
                 self.oeol.d.next = self.f_eol[j].q.val();
             }
         }
+        self.od_l.next = 0.into();
         for k in (self.dl.len() - 1)..self.dl.len() {
-            if self.en.val() {
-                self.od.d.next.l = self.dl[k].q.val() >> self.disp_shift.val();
-                self.od.d.next.r = self.rd[0].q.val() >> self.disp_shift.val();
-            }
+            self.od_l.next = self.dl[k].q.val() >> self.disp_shift.val();
+        }
+        self.od_r.next = 0.into();
+        for _i in 0..self.skew.len() {
+            self.od_r.next = self.rd[0].q.val() >> self.disp_shift.val();
+        }
+        if self.en.val() {
+            self.od.d.next.l = self.od_l.val();
+            self.od.d.next.r = self.od_r.val();
         }
 
         // Synchronous active-low reset of the control state.
