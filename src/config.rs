@@ -341,6 +341,13 @@ impl CoreConfig {
                 self.eps
             ));
         }
+        if self.upsample == UpsampleMode::EdgeAware && self.right_map != RightMapMode::RightGuided {
+            // The greys' side channel lives in the view demultiplexer.
+            return bad(
+                "the RTL implements upsample = \"edge-aware\" together with right_map = \"right-guided\" only (the model runs it either way)"
+                    .into(),
+            );
+        }
         if self.median != 3 {
             return bad(format!(
                 "the RTL median is 3x3 (got median = {})",

@@ -10,7 +10,7 @@
 mod common;
 
 use common::*;
-use dwt_stereo::config::CoreConfig;
+use dwt_stereo::config::{CoreConfig, RightMapMode, UpsampleMode};
 use dwt_stereo::corerun::{core_spec, emit_core, frame_beats};
 use dwt_stereo::model::{run_model, Frame, Rgb};
 use dwt_stereo::sim::{build, BuildOptions, RunOptions, Simulator};
@@ -164,6 +164,69 @@ fn core_odd_height_and_random_initial_state() {
                 seed: x_seed as u64,
                 idle: 0.1,
                 backpressure: 0.1,
+                ..RunOptions::default()
+            },
+            "random init",
+        );
+    }
+}
+
+/// The `best`-style core: right-guided volume through the view multiplexer
+/// and edge-aware up-sampling with its grey side channel.
+fn right_guided_edge_aware(w: usize, h: usize, dmax: usize) -> CoreConfig {
+    CoreConfig {
+        name: format!("rgea{dmax}_{w}x{h}"),
+        upsample: UpsampleMode::EdgeAware,
+        right_map: RightMapMode::RightGuided,
+        ..cfg(w, h, dmax)
+    }
+}
+
+#[test]
+fn core_right_guided_edge_aware_back_to_back_and_with_stalls() {
+    let c = right_guided_edge_aware(64, 32, 8);
+    let sim = simulator(&c, &build_opts());
+    let f = pairs(64, 32);
+    let cycles = check(&sim, &c, &f, &RunOptions::default(), "back to back");
+    // Both volumes share the filter: still about one pixel per clock in.
+    let n = (64 * 32 * f.len()) as u64;
+    assert!(
+        cycles < n + f.len() as u64 * 64 * 32,
+        "{cycles} cycles for {n} pixels"
+    );
+    check(
+        &sim,
+        &c,
+        &f,
+        &RunOptions {
+            seed: 4,
+            idle: 0.25,
+            backpressure: 0.35,
+            ..RunOptions::default()
+        },
+        "with stalls",
+    );
+}
+
+#[test]
+fn core_right_guided_edge_aware_odd_height_and_random_initial_state() {
+    let c = right_guided_edge_aware(48, 33, 8);
+    let opts = BuildOptions {
+        x_unique: true,
+        ..build_opts()
+    };
+    let sim = simulator(&c, &opts);
+    let f = pairs(48, 33);
+    for x_seed in [3u32, 4] {
+        check(
+            &sim,
+            &c,
+            &f[..2],
+            &RunOptions {
+                x_seed: Some(x_seed),
+                seed: x_seed as u64,
+                idle: 0.1,
+                backpressure: 0.2,
                 ..RunOptions::default()
             },
             "random init",

@@ -6,6 +6,15 @@
 //! -> cost-volume filter (guidance + dmax GIFUs) -> WTA (left and right maps)
 //! -> IDWT up-sampling -> LR check + fill -> 3x3 median -> out.
 //!
+//! With `right_map = "right-guided"` a view multiplexer after the grey +
+//! gradient block sends every half-resolution row twice, the second time
+//! reversed with the views swapped, so the same CCUs and GIFUs filter the
+//! right-guided volume in the cycles the DWT leaves idle; the WTA keeps only
+//! its left (same-position) search, and a demultiplexer pairs the two maps
+//! again (`rtl::viewmux`, `rtl::viewdemux`). With `upsample = "edge-aware"`
+//! (right-guided only) the DWT's half- and full-resolution greys travel to
+//! the up-sampler in a side channel of the demultiplexer (`rtl::greyring`).
+//!
 //! Ports (Xilinx AXI4-Stream video convention):
 //! - `aclk`, `aresetn` (synchronous, active low);
 //! - `s_axis_video_*`: tdata[47:0] = {right B, G, R, left B, G, R} (left R in
