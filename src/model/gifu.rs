@@ -12,7 +12,7 @@
 //! - `qw = sat16(Q >> SQ)` with SQ = bitlen(2N^2) - 7: 64..127 steps per cost
 //!   unit, the value the WTA compares.
 
-use super::boxfilter::{BoxRows, BoxSample};
+use super::boxfilter::{BoxRows, BoxSample, Window};
 use super::guidance::{GuidanceStats, MANT_BITS, RECIP_SHIFT};
 
 /// Width of the normalised covariance `c` (signed).
@@ -34,13 +34,15 @@ pub fn q_shift(n: i64) -> u32 {
 
 /// One GIFU, streaming row by row like the hardware: four box filters (p,
 /// I*p, then a and b) with their line buffers, and the per-pixel arithmetic
-/// between them. Widths: p, I*p, their sums and a fit i32 for every r <= 15
-/// and FA <= 14 (SIp <= 961 * 255^2, |a| <= 2^20, Sa <= 961 * 2^20); b and
-/// its sum need i64 in general, and fit i32 when `b_sum_fits_i32` says so
-/// (the paper's r = 3): `B` is only the host type, the values are identical.
+/// between them. Widths: p, I*p, their sums and a fit i32 for every window
+/// area N <= 961 (both radii <= 15) and FA <= 14 (SIp <= 961 * 255^2,
+/// |a| <= 2^20, Sa <= 961 * 2^20); b and its sum need i64 in general, and fit
+/// i32 when `b_sum_fits_i32(N, ..)` says so (the paper's N = 49): `B` is only
+/// the host type, the values are identical.
 pub struct GifuStream<B: BoxSample = i64> {
     w: usize,
     h: usize,
+    win: Window,
     fa: u32,
     box_p: BoxRows<i32>,
     box_ip: BoxRows<i32>,
@@ -62,15 +64,18 @@ pub fn b_sum_fits_i32(n: i64, cost_max: i64) -> bool {
 }
 
 impl<B: BoxSample> GifuStream<B> {
-    pub fn new(w: usize, h: usize, r: usize, a_frac_bits: u32) -> Self {
+    /// `win` must be the window `GuidanceStats` were computed with.
+    pub fn new(w: usize, h: usize, win: impl Into<Window>, a_frac_bits: u32) -> Self {
+        let win = win.into();
         GifuStream {
             w,
             h,
+            win,
             fa: a_frac_bits,
-            box_p: BoxRows::new(w, h, r),
-            box_ip: BoxRows::new(w, h, r),
-            box_a: BoxRows::new(w, h, r),
-            box_b: BoxRows::new(w, h, r),
+            box_p: BoxRows::new(w, h, win),
+            box_ip: BoxRows::new(w, h, win),
+            box_a: BoxRows::new(w, h, win),
+            box_b: BoxRows::new(w, h, win),
             prow: vec![0; w],
             sp: vec![0; w],
             sip: vec![0; w],
@@ -88,6 +93,8 @@ impl<B: BoxSample> GifuStream<B> {
         mut cost: impl FnMut(usize, &mut [u8]),
         mut emit: impl FnMut(usize, &[i16]),
     ) {
+        // The N of the arithmetic comes from `g`: the boxes must agree with it.
+        assert_eq!(self.win, g.win, "GIFU and guidance windows differ");
         let w = self.w;
         self.box_p.reset();
         self.box_ip.reset();
@@ -180,12 +187,19 @@ fn output_row<B: BoxSample>(
     }
 }
 
-/// Filter a whole cost slice `p` (w*h, row-major) guided by `g` into `out`.
-pub fn gifu(g: &GuidanceStats, p: &[u8], r: usize, a_frac_bits: u32, out: &mut Vec<i16>) {
+/// Filter a whole cost slice `p` (w*h, row-major) guided by `g` into `out`;
+/// `win` is `g`'s window (a radius or a [`Window`]).
+pub fn gifu(
+    g: &GuidanceStats,
+    p: &[u8],
+    win: impl Into<Window>,
+    a_frac_bits: u32,
+    out: &mut Vec<i16>,
+) {
     let w = g.w;
     out.clear();
     out.resize(w * g.h, 0);
-    let mut s = GifuStream::<i64>::new(w, g.h, r, a_frac_bits);
+    let mut s = GifuStream::<i64>::new(w, g.h, win, a_frac_bits);
     s.run(
         g,
         |y, row| row.copy_from_slice(&p[y * w..(y + 1) * w]),
@@ -197,7 +211,97 @@ pub fn gifu(g: &GuidanceStats, p: &[u8], r: usize, a_frac_bits: u32, out: &mut V
 mod tests {
     use super::*;
     use crate::model::frame::Frame;
-    use crate::model::guidance::guidance_stats;
+    use crate::model::guidance::{guidance_stats, normalise, reciprocal};
+
+    /// Window sums by brute force (clamped indices), independent of `box_sum`.
+    fn naive_sum(v: &[i64], w: usize, h: usize, win: Window) -> Vec<i64> {
+        let (rx, ry) = (win.rx as isize, win.ry as isize);
+        let at = |x: isize, y: isize| {
+            let x = x.clamp(0, w as isize - 1) as usize;
+            let y = y.clamp(0, h as isize - 1) as usize;
+            v[y * w + x]
+        };
+        (0..w * h)
+            .map(|k| {
+                let (x, y) = ((k % w) as isize, (k / w) as isize);
+                let mut s = 0;
+                for dy in -ry..=ry {
+                    for dx in -rx..=rx {
+                        s += at(x + dx, y + dy);
+                    }
+                }
+                s
+            })
+            .collect()
+    }
+
+    /// The module's formulas, frame at a time, on brute-force window sums.
+    fn naive_gifu(i: &Frame<u8>, p: &[u8], win: Window, eps: u32, fa: u32) -> Vec<i16> {
+        let (w, h) = (i.w, i.h);
+        let n = win.area() as i64;
+        let iv: Vec<i64> = i.data.iter().map(|&v| v as i64).collect();
+        let pv: Vec<i64> = p.iter().map(|&v| v as i64).collect();
+        let sq =
+            |f: &dyn Fn(usize) -> i64| naive_sum(&(0..w * h).map(f).collect::<Vec<_>>(), w, h, win);
+        let (si, sii) = (sq(&|k| iv[k]), sq(&|k| iv[k] * iv[k]));
+        let (sp, sip) = (sq(&|k| pv[k]), sq(&|k| iv[k] * pv[k]));
+        let mut a = vec![0i64; w * h];
+        let mut bs = vec![0i64; w * h];
+        for k in 0..w * h {
+            let (s, m) = normalise((n * sii[k] - si[k] * si[k] + eps as i64 * n * n) as u64);
+            let cov = n * sip[k] - si[k] * sp[k];
+            let c = if s >= 0 { cov << s } else { cov >> -s };
+            let c = saturate(c, C_BITS);
+            a[k] = (c * reciprocal(m) as i64) >> (RECIP_SHIFT - fa);
+            bs[k] = ((sp[k] << fa) - a[k] * si[k]) >> (fa - 1);
+        }
+        let (sa, sb) = (naive_sum(&a, w, h, win), naive_sum(&bs, w, h, win));
+        (0..w * h)
+            .map(|k| {
+                let q = ((sa[k] * n * iv[k]) >> (fa - 1)) + sb[k];
+                saturate(q >> q_shift(n), Q_BITS) as i16
+            })
+            .collect()
+    }
+
+    #[test]
+    fn non_square_windows_match_the_naive_formulas() {
+        for &(w, h, win, eps, fa) in &[
+            (40usize, 12usize, Window::new(7, 2), 16u32, 10u32),
+            (21, 9, Window::new(3, 1), 1, 12),
+            (9, 17, Window::new(1, 3), 64, 8),
+            (6, 4, Window::new(7, 2), 1, 10),
+            (15, 10, Window::square(2), 3, 10),
+        ] {
+            let i = Frame::from_fn(w, h, |x, y| {
+                (if x < w / 2 { 40 } else { 200 } + (x * 13 + y * 29) % 40) as u8
+            });
+            let p: Vec<u8> = (0..w * h)
+                .map(|k| ((k * 7919 + k / w) % 86) as u8)
+                .collect();
+            let g = guidance_stats(&i, win, eps);
+            let mut got = Vec::new();
+            gifu(&g, &p, win, fa, &mut got);
+            assert_eq!(got, naive_gifu(&i, &p, win, eps, fa), "{w}x{h} {win}");
+            // The i32 host type gives the same values where the bound allows it.
+            assert!(b_sum_fits_i32(win.area() as i64, 85));
+            let mut got32 = vec![0i16; w * h];
+            GifuStream::<i32>::new(w, h, win, fa).run(
+                &g,
+                |y, row| row.copy_from_slice(&p[y * w..(y + 1) * w]),
+                |y, q| got32[y * w..(y + 1) * w].copy_from_slice(q),
+            );
+            assert_eq!(got32, got, "{w}x{h} {win} i32");
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "windows differ")]
+    fn mismatched_windows_are_refused() {
+        let i = Frame::new(10, 10, 5u8);
+        let g = guidance_stats(&i, Window::new(3, 1), 1);
+        gifu(&g, &[0; 100], 3, 10, &mut Vec::new());
+    }
 
     #[test]
     fn i32_and_i64_b_sums_give_identical_q() {

@@ -2,7 +2,7 @@
 //! image and fed to all `dmax` GIFUs (Algorithm 1's mean_I, var_I and the one
 //! reciprocal of var_I + eps).
 //!
-//! Everything is kept as window *sums* (N = (2r+1)^2): the N and N^2 factors of
+//! Everything is kept as window *sums* (N = (2rx+1)(2ry+1), the window area): the N and N^2 factors of
 //! the means cancel in a = cov/var, and a per-pixel positive scale of q does
 //! not change the WTA, so no division by N is ever needed.
 //!
@@ -15,7 +15,7 @@
 //!   16-bit mantissa measured 9.682 on Middlebury against 9.687 for 12 bits.
 //!   Every GIFU multiplies its own covariance, shifted by the same s, by recip.
 
-use super::boxfilter::box_sum;
+use super::boxfilter::{box_sum, Window};
 use super::frame::Frame;
 use rayon::prelude::*;
 
@@ -28,6 +28,8 @@ pub const RECIP_SHIFT: u32 = 23;
 pub struct GuidanceStats {
     pub w: usize,
     pub h: usize,
+    /// The box window of every sum.
+    pub win: Window,
     /// Window area N.
     pub n: i64,
     /// The guidance grey I.
@@ -62,17 +64,19 @@ pub fn reciprocal(m: u32) -> u32 {
     ((1u64 << RECIP_SHIFT) / m as u64) as u32
 }
 
-pub fn guidance_stats(i: &Frame<u8>, r: usize, eps: u32) -> GuidanceStats {
+/// The statistics of guidance `i` over `win` (a radius or a [`Window`]).
+pub fn guidance_stats(i: &Frame<u8>, win: impl Into<Window>, eps: u32) -> GuidanceStats {
     let (w, h) = (i.w, i.h);
-    let side = 2 * r as i64 + 1;
-    let n = side * side;
-    // SI <= 961 * 255 and SII <= 961 * 255^2 fit i32 for every r <= 15.
+    let win = win.into();
+    let n = win.area() as i64;
+    // SI <= 961 * 255 and SII <= 961 * 255^2 fit i32 for every N <= 961
+    // (both radii <= 15).
     let iv: Vec<i32> = i.data.iter().map(|&v| v as i32).collect();
     let ii: Vec<i32> = iv.iter().map(|&v| v * v).collect();
     let (mut si, mut sii) = (Vec::new(), Vec::new());
     rayon::join(
-        || box_sum(&iv, w, h, r, &mut si),
-        || box_sum(&ii, w, h, r, &mut sii),
+        || box_sum(&iv, w, h, win, &mut si),
+        || box_sum(&ii, w, h, win, &mut sii),
     );
     let e = eps as i64 * n * n;
     let (shift, recip): (Vec<i8>, Vec<u32>) = si
@@ -89,6 +93,7 @@ pub fn guidance_stats(i: &Frame<u8>, r: usize, eps: u32) -> GuidanceStats {
     GuidanceStats {
         w,
         h,
+        win,
         n,
         i: i.data.clone(),
         si,
@@ -140,5 +145,24 @@ mod tests {
         assert_eq!(g.recip[40], reciprocal(243 << 4));
         assert_eq!(g.si[40], 900);
         assert_eq!(g.ni[40], 900);
+    }
+
+    #[test]
+    fn non_square_window_area_and_sums() {
+        // 15x5 window on a flat frame: N = 75, den = 2 * 75^2 = 11250 (14 bits).
+        let i = Frame::new(20, 8, 10u8);
+        let g = guidance_stats(&i, Window::new(7, 2), 2);
+        assert_eq!(g.n, 75);
+        assert_eq!(g.win, Window::new(7, 2));
+        assert!(g.si.iter().all(|&s| s == 750));
+        assert!(g.ni.iter().all(|&v| v == 750));
+        assert_eq!(g.shift[0], -2);
+        assert_eq!(g.recip[0], reciprocal(11250 >> 2));
+        // A horizontal edge: the short (5-row) window sees it from 2 rows
+        // away, not from 7.
+        let e = Frame::from_fn(30, 20, |_, y| if y < 10 { 0 } else { 100 });
+        let g = guidance_stats(&e, Window::new(7, 2), 1);
+        assert_eq!(g.si[7 * 30 + 15], 0);
+        assert_eq!(g.si[8 * 30 + 15], 15 * 100);
     }
 }
