@@ -2,6 +2,7 @@
 //! validation. The same struct drives the golden model, the float reference
 //! and (later) the RTL generator, so a core and its model cannot disagree.
 
+use crate::model::boxfilter::Window;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
@@ -51,8 +52,13 @@ pub struct CoreConfig {
     pub name: String,
     /// Number of disparities searched: d in 0..dmax.
     pub dmax: usize,
-    /// Box-filter radius r of the guided filter (window (2r+1)^2).
+    /// Vertical box-filter radius of the guided filter, in volume rows (after
+    /// the DWT); also the horizontal radius unless `radius_x` is given.
     pub radius: usize,
+    /// Horizontal box-filter radius, in volume columns. Absent: `radius`
+    /// (square window). The window is (2 radius_x + 1) x (2 radius + 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_x: Option<usize>,
     /// Guided-filter regulariser, in grey-level^2 units (8-bit grey). Must be >= 1
     /// (the paper's eps = 0 would divide by zero on flat windows).
     pub eps: u32,
@@ -124,6 +130,7 @@ impl CoreConfig {
             name: "paper".into(),
             dmax: 64,
             radius: 3,
+            radius_x: None,
             eps: 1,
             tc: 7,
             tg: 2,
@@ -199,10 +206,34 @@ impl CoreConfig {
         }
     }
 
-    /// Box-filter window area N = (2r+1)^2.
+    /// Horizontal radius of the box window.
+    pub fn rx(&self) -> usize {
+        self.radius_x.unwrap_or(self.radius)
+    }
+
+    /// Vertical radius of the box window (`radius`).
+    pub fn ry(&self) -> usize {
+        self.radius
+    }
+
+    /// The guided filter's box window.
+    pub fn window(&self) -> Window {
+        Window::new(self.rx(), self.ry())
+    }
+
+    /// The radius for headers and messages: `3` for a square window,
+    /// `2, radius_x 7` otherwise.
+    pub fn radius_text(&self) -> String {
+        if self.rx() == self.ry() {
+            self.radius.to_string()
+        } else {
+            format!("{}, radius_x {}", self.radius, self.rx())
+        }
+    }
+
+    /// Box-filter window area N = (2 rx + 1)(2 ry + 1).
     pub fn window_area(&self) -> u64 {
-        let s = 2 * self.radius as u64 + 1;
-        s * s
+        self.window().area() as u64
     }
 
     /// Largest cost value: both truncated terms at their thresholds. Also the
@@ -243,6 +274,11 @@ impl CoreConfig {
         if self.radius == 0 || self.radius > 15 {
             return bad(format!("radius r = {} is outside 1..=15", self.radius));
         }
+        if let Some(rx) = self.radius_x {
+            if rx == 0 || rx > 15 {
+                return bad(format!("radius_x = {rx} is outside 1..=15"));
+            }
+        }
         if self.eps == 0 {
             return bad(
                 "eps = 0 divides by zero on flat windows; use eps >= 1 (grey-level^2 units)".into(),
@@ -273,11 +309,16 @@ impl CoreConfig {
             return bad(format!("frame {}x{} is too small", self.width, self.height));
         }
         let (vw, vh) = self.volume_size();
-        let win = 2 * self.radius + 1;
-        if vw < win || vh < win {
+        let win = self.window();
+        if vw < win.cols() || vh < win.rows() {
             return bad(format!(
-                "radius r = {} needs a {win}x{win} window, but the frame {}x{} gives a {vw}x{vh} volume after the DWT",
-                self.radius, self.width, self.height
+                "radius_x = {}, radius = {} need a {}x{} window, but the frame {}x{} gives a {vw}x{vh} volume after the DWT",
+                win.rx,
+                win.ry,
+                win.cols(),
+                win.rows(),
+                self.width,
+                self.height
             ));
         }
         if self.width > 8192 || self.height > 8192 {
@@ -380,6 +421,36 @@ mod tests {
     }
 
     #[test]
+    fn radius_x_round_trips_and_defaults_to_radius() {
+        // Presets stay square and do not mention radius_x.
+        for p in PRESETS {
+            let c = CoreConfig::preset(p).unwrap();
+            assert_eq!(c.radius_x, None);
+            assert_eq!(c.window(), Window::square(c.radius));
+            assert!(!c.to_toml().contains("radius_x"));
+        }
+        let c = CoreConfig {
+            radius: 2,
+            radius_x: Some(7),
+            ..CoreConfig::paper()
+        };
+        let t = c.to_toml();
+        assert!(t.contains("radius_x = 7"), "{t}");
+        assert_eq!(CoreConfig::from_toml_str(&t, "test").unwrap(), c);
+        assert_eq!((c.rx(), c.ry()), (7, 2));
+        assert_eq!(c.window_area(), 75);
+        assert_eq!(c.radius_text(), "2, radius_x 7");
+        assert_eq!(CoreConfig::paper().radius_text(), "3");
+        assert_eq!(CoreConfig::paper().window_area(), 49);
+        // The key on its own line in hand-written TOML.
+        let t = CoreConfig::paper()
+            .to_toml()
+            .replace("radius = 3\n", "radius = 1\nradius_x = 4\n");
+        let c = CoreConfig::from_toml_str(&t, "x.toml").unwrap();
+        assert_eq!(c.window(), Window::new(4, 1));
+    }
+
+    #[test]
     fn unknown_key_rejected() {
         let mut t = CoreConfig::paper().to_toml();
         t.push_str("\ncolour_depth = 10\n");
@@ -406,6 +477,22 @@ mod tests {
         })
         .contains("smaller than dmax"));
         assert!(invalid(|c| c.radius = 0).contains("radius"));
+        assert!(invalid(|c| c.radius_x = Some(0)).contains("radius_x"));
+        assert!(invalid(|c| c.radius_x = Some(16)).contains("radius_x"));
+        // Each direction must fit the volume: 15 columns in 14, 5 rows in 4.
+        assert!(invalid(|c| {
+            c.radius = 1;
+            c.radius_x = Some(7);
+            c.width = 14;
+            c.dmax = 8;
+        })
+        .contains("15x3 window"));
+        assert!(invalid(|c| {
+            c.radius = 2;
+            c.radius_x = Some(1);
+            c.height = 8;
+        })
+        .contains("3x5 window"));
         assert!(invalid(|c| c.eps = 0).contains("eps"));
         assert!(invalid(|c| c.tc = 0).contains("tc"));
         assert!(invalid(|c| c.alpha_grad_shift = 7).contains("cost range"));

@@ -33,7 +33,7 @@ pub fn header(cfg: &CoreConfig) -> String {
         cfg.width,
         cfg.height,
         cfg.dmax,
-        cfg.radius,
+        cfg.radius_text(),
         cfg.eps,
         cfg.tc,
         cfg.tg,

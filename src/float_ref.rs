@@ -4,7 +4,7 @@
 //! exists to measure what the fixed-point choices cost (src/model/FIXED_POINT.md).
 
 use crate::config::{ConfigError, CoreConfig, DwtMode, RightMapMode, UpsampleMode};
-use crate::model::boxfilter::box_sum;
+use crate::model::boxfilter::{box_sum, Window};
 use crate::model::cost::{cost_slice, CostParams, ViewSamples};
 use crate::model::frame::{Frame, Rgb};
 use crate::model::grey::{gradient_x, grey_frame, GREY_WEIGHTS};
@@ -67,22 +67,22 @@ fn grey_f(p: FRgb) -> f64 {
         / 256.0
 }
 
-fn mean_f(v: &[f64], w: usize, h: usize, r: usize, n: f64) -> Vec<f64> {
+fn mean_f(v: &[f64], w: usize, h: usize, win: Window, n: f64) -> Vec<f64> {
     let mut out = Vec::new();
-    box_sum(v, w, h, r, &mut out);
+    box_sum(v, w, h, win, &mut out);
     out.iter_mut().for_each(|s| *s /= n);
     out
 }
 
 /// Real-valued Algorithm 1.
-fn gif_f(i: &[f64], p: &[f64], w: usize, h: usize, r: usize, eps: f64) -> Vec<f64> {
-    let n = ((2 * r + 1) * (2 * r + 1)) as f64;
-    let mi = mean_f(i, w, h, r, n);
-    let mp = mean_f(p, w, h, r, n);
+fn gif_f(i: &[f64], p: &[f64], w: usize, h: usize, win: Window, eps: f64) -> Vec<f64> {
+    let n = win.area() as f64;
+    let mi = mean_f(i, w, h, win, n);
+    let mp = mean_f(p, w, h, win, n);
     let ii: Vec<f64> = i.iter().map(|v| v * v).collect();
     let ip: Vec<f64> = i.iter().zip(p).map(|(a, b)| a * b).collect();
-    let mii = mean_f(&ii, w, h, r, n);
-    let mip = mean_f(&ip, w, h, r, n);
+    let mii = mean_f(&ii, w, h, win, n);
+    let mip = mean_f(&ip, w, h, win, n);
     let mut a = vec![0.0; w * h];
     let mut b = vec![0.0; w * h];
     for k in 0..w * h {
@@ -91,8 +91,8 @@ fn gif_f(i: &[f64], p: &[f64], w: usize, h: usize, r: usize, eps: f64) -> Vec<f6
         a[k] = cov / (var + eps);
         b[k] = mp[k] - a[k] * mi[k];
     }
-    let ma = mean_f(&a, w, h, r, n);
-    let mb = mean_f(&b, w, h, r, n);
+    let ma = mean_f(&a, w, h, win, n);
+    let mb = mean_f(&b, w, h, win, n);
     (0..w * h).map(|k| ma[k] * i[k] + mb[k]).collect()
 }
 
@@ -199,7 +199,7 @@ pub fn run_float_with(
             .into_par_iter()
             .map(|d| {
                 let (p, g) = slice(d, right_ref);
-                gif_f(&g, &p, w, h, cfg.radius, eps)
+                gif_f(&g, &p, w, h, cfg.window(), eps)
             })
             .collect()
     };

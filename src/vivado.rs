@@ -115,7 +115,7 @@ targets:
 ",
         ver = env!("CARGO_PKG_VERSION"),
         dmax = cfg.dmax,
-        r = cfg.radius,
+        r = cfg.radius_text(),
         w = cfg.width,
         h = cfg.height,
         part = cfg.part,

@@ -78,7 +78,7 @@ pub fn filter_and_select(
     dmax: usize,
     diagonal: bool,
 ) -> (Wta, Option<Wta>) {
-    let stats = guidance_stats(guide, cfg.radius, cfg.eps);
+    let stats = guidance_stats(guide, cfg.window(), cfg.eps);
     let job = SelectJob {
         cfg,
         params: CostParams::from_config(cfg),
@@ -115,7 +115,7 @@ impl SelectJob<'_> {
         let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
             .into_par_iter()
             .map(|b| {
-                let mut unit = GifuStream::<B>::new(w, h, self.cfg.radius, self.cfg.a_frac_bits);
+                let mut unit = GifuStream::<B>::new(w, h, self.cfg.window(), self.cfg.a_frac_bits);
                 let mut same = Wta::new(w, h);
                 let mut diag = self.diagonal.then(|| Wta::new(w, h));
                 for d in b * per..((b + 1) * per).min(dmax) {
@@ -158,7 +158,7 @@ impl SelectJob<'_> {
 }
 
 /// Run the golden model on one pair. `cfg` gives the algorithm; the frame
-/// size is taken from the images (and validated against dmax and r).
+/// size is taken from the images (and validated against dmax and the window).
 pub fn run_model(
     cfg: &CoreConfig,
     left: &Frame<Rgb>,
