@@ -361,11 +361,14 @@ impl CoreConfig {
                 self.dwt
             ));
         }
-        if self.radius > crate::rtl::gif::GIF_MAX_RADIUS {
+        // The radii are within the box filter's 1..=15 by `validate`; the
+        // GIF's fixed widths bound the window area.
+        if self.window_area() > crate::rtl::gif::GIF_MAX_WINDOW_AREA as u64 {
             return bad(format!(
-                "the RTL guided filter supports radius <= {} (got {})",
-                crate::rtl::gif::GIF_MAX_RADIUS,
-                self.radius
+                "the RTL guided filter supports a window area N = (2 radius_x + 1)(2 radius + 1) <= {} (got {}, N = {})",
+                crate::rtl::gif::GIF_MAX_WINDOW_AREA,
+                self.window(),
+                self.window_area()
             ));
         }
         if self.a_frac_bits > crate::rtl::gif::GIF_MAX_FA {
@@ -515,7 +518,21 @@ mod tests {
             .validate_for_rtl()
             .unwrap_err()
             .to_string()
-            .contains("radius <= 4"));
+            .contains("N = (2 radius_x + 1)(2 radius + 1) <= 81"));
+        // The limit is on the area: 15x5 (75) and 9x9 (81) pass, 15x7 (105) does not.
+        c.radius = 2;
+        c.radius_x = Some(7);
+        c.validate_for_rtl().unwrap();
+        c.radius = 4;
+        c.radius_x = None;
+        c.validate_for_rtl().unwrap();
+        c.radius = 3;
+        c.radius_x = Some(7);
+        assert!(c
+            .validate_for_rtl()
+            .unwrap_err()
+            .to_string()
+            .contains("N = 105"));
         let mut c = CoreConfig::paper();
         c.dwt = DwtMode::TwoD;
         assert!(c

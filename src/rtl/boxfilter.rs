@@ -1,27 +1,31 @@
-//! The box filter: exact window sums of radius r with edge replication,
-//! matching `model::boxfilter::box_sum` (and its streaming twin `BoxRows`).
+//! The box filter: exact window sums over a (2rx+1) x (2ry+1) [`Window`] with
+//! edge replication, matching `model::boxfilter::box_sum` (and its streaming
+//! twin `BoxRows`).
 //!
 //! Two elastic stages in series, each following `ARCHITECTURE.md`:
-//! - [`VerticalSum`]: a chain of 2r row buffers (block RAM). Each input sample
-//!   is the newest tap and the buffers give the 2r rows above it at the same
-//!   column, so an adder tree sums the column. Rows above the frame repeat row 0
-//!   (a chain of 2:1 muxes on the taps, driven by the row counter). Rows below
-//!   the frame repeat the last row. After the last real row, the stage makes r
-//!   virtual rows by itself (the tail) and feeds row buffer 0's output back as
-//!   the new sample, so the chain shifts copies of the last row in.
-//! - [`HorizontalSum`]: a shift register of 2r+1 column sums, with the same mux
-//!   chain for columns left of 0 and r virtual columns (copies of the last
-//!   column) at the end of every row. During those r cycles the stage takes no
-//!   input, which in the half-resolution domain falls in the DWT's idle slots.
+//! - [`VerticalSum`] (radius ry): a chain of 2ry row buffers (block RAM). Each
+//!   input sample is the newest tap and the buffers give the 2ry rows above it
+//!   at the same column, so an adder tree sums the column. Rows above the frame
+//!   repeat row 0 (a chain of 2:1 muxes on the taps, driven by the row counter).
+//!   Rows below the frame repeat the last row. After the last real row, the
+//!   stage makes ry virtual rows by itself (the tail) and feeds row buffer 0's
+//!   output back as the new sample, so the chain shifts copies of the last row in.
+//! - [`HorizontalSum`] (radius rx): a shift register of 2rx+1 column sums, with
+//!   the same mux chain for columns left of 0 and rx virtual columns (copies of
+//!   the last column) at the end of every row. During those rx cycles the stage
+//!   takes no input, which in the half-resolution domain falls in the DWT's
+//!   idle slots.
 //!
 //! Values are `Bits<B>` in two's complement: the producer sign-extends to B
-//! bits, and the sums are exact as long as the true window sum fits in B bits.
-//! Lag: r rows + r samples.
+//! bits, and the sums are exact as long as the true window sum fits in B bits
+//! (every partial sum has at most N = window-area terms, so it does too).
+//! Lag: ry rows + rx samples.
 
 use rust_hdl::prelude::*;
 
 use super::bram::SimpleDualPortRam;
 use super::reg::Reg;
+pub use crate::model::boxfilter::Window;
 
 /// Largest frame dimension (12-bit counters and RAM addresses).
 pub const MAX_DIM: usize = 4096;
@@ -48,7 +52,8 @@ fn check(w: usize, h: usize, r: usize) -> Result<(), BoxParamError> {
     Ok(())
 }
 
-/// Column sums over 2r+1 rows, rows replicated at the top and bottom.
+/// Column sums over 2r+1 rows (r = the window's ry), rows replicated at the
+/// top and bottom.
 #[derive(LogicBlock)]
 pub struct VerticalSum<const B: usize> {
     pub clock: Signal<In, Clock>,
@@ -262,7 +267,8 @@ impl<const B: usize> Logic for VerticalSum<B> {
     }
 }
 
-/// Row sums over 2r+1 column sums, columns replicated at both row ends.
+/// Row sums over 2r+1 column sums (r = the window's rx), columns replicated at
+/// both row ends.
 #[derive(LogicBlock)]
 pub struct HorizontalSum<const B: usize> {
     pub clock: Signal<In, Clock>,
@@ -475,18 +481,20 @@ pub struct BoxFilter<const B: usize> {
 }
 
 impl<const B: usize> BoxFilter<B> {
-    /// Window sums of radius r over a `w x h` frame.
-    pub fn new(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
-        Self::build(w, h, r, false)
+    /// Window sums over `win` (a radius for a square window, or a [`Window`])
+    /// on a `w x h` frame.
+    pub fn new(w: usize, h: usize, win: impl Into<Window>) -> Result<Self, BoxParamError> {
+        Self::build(w, h, win.into(), false)
     }
 
-    /// A delay line with the box filter's exact lag and tail: it outputs the
-    /// window's centre sample, so side data stays aligned with box outputs.
-    pub fn delay(w: usize, h: usize, r: usize) -> Result<Self, BoxParamError> {
-        Self::build(w, h, r, true)
+    /// A delay line with the exact lag and tail of the box filter over `win`:
+    /// it outputs the window's centre sample, so side data stays aligned with
+    /// box outputs.
+    pub fn delay(w: usize, h: usize, win: impl Into<Window>) -> Result<Self, BoxParamError> {
+        Self::build(w, h, win.into(), true)
     }
 
-    fn build(w: usize, h: usize, r: usize, delay: bool) -> Result<Self, BoxParamError> {
+    fn build(w: usize, h: usize, win: Window, delay: bool) -> Result<Self, BoxParamError> {
         Ok(BoxFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -499,8 +507,8 @@ impl<const B: usize> BoxFilter<B> {
             out_sof: Default::default(),
             out_eol: Default::default(),
             out_data: Default::default(),
-            vertical: VerticalSum::new(w, h, r, delay)?,
-            horizontal: HorizontalSum::new(w, h, r, delay)?,
+            vertical: VerticalSum::new(w, h, win.ry, delay)?,
+            horizontal: HorizontalSum::new(w, h, win.rx, delay)?,
         })
     }
 }

@@ -152,7 +152,7 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             dwt: VerticalDwt::new(w, h)?,
             grey_grad: GreyGrad::new(w)?,
             cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
-            cvf: CostVolumeFilter::new(w, h2, cfg.dmax, cfg.radius, cfg.eps, cfg.a_frac_bits)?,
+            cvf: CostVolumeFilter::new(w, h2, cfg.dmax, cfg.window(), cfg.eps, cfg.a_frac_bits)?,
             q_pack: Default::default(),
             wta: WinnerTakeAll::new(w, cfg.dmax)?,
             upsample: UpsampleAverage::new(w, h)?,

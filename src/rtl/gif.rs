@@ -14,20 +14,33 @@
 //! 4. second box pass: sums of a and b, plus a delay line that keeps N*I aligned;
 //! 5. output (3 stages): q = (Sa * N I >> (FA-1)) + Sb, shifted and saturated.
 //!
-//! Supported: r <= 4, a_frac_bits <= 12, eps <= 65535 and costs of up to 8
-//! bits. Every width below is sized so that nothing overflows inside those
-//! bounds. The only saturations are the model's own: c to 18 bits and qw to 16.
+//! Supported: a window of area N = (2rx+1)(2ry+1) <= 81 (each radius within
+//! the box filter's 1..=15), a_frac_bits <= 12, eps <= 65535 and costs of up
+//! to 8 bits. Every width below depends on the window only through N, and is
+//! sized so that nothing overflows inside those bounds (the derivation is
+//! `GIF_MAX_WINDOW_AREA`'s). The only saturations are the model's own: c to
+//! 18 bits and qw to 16.
 
 use rust_hdl::prelude::*;
 
-use super::boxfilter::{BoxFilter, BoxParamError};
+use super::boxfilter::{BoxFilter, BoxParamError, Window};
 use super::mul::SignedMul;
 use super::recip_rom::RecipRom;
 use super::reg::Reg;
 use crate::model::gifu::q_shift;
 
-/// Largest radius the fixed widths support.
-pub const GIF_MAX_RADIUS: usize = 4;
+/// Largest window area N the fixed widths are built and tested for (the
+/// square r = 4; also e.g. 15 x 5). Per width, with costs and I <= 255,
+/// |a| <= 2^(6+FA) <= 2^18:
+/// - N as the signed 8-bit operand of the three N multiplies: N <= 127;
+/// - SI, Sp, N I as signed 16-bit multiply operands (<= 255 N): N <= 128;
+/// - SII, SIp in the 24-bit box sums (<= 255^2 N): N <= 129;
+/// - Sa in 26 bits (<= 2^18 N): N <= 128; Sb in 36 bits (<= 33150 N^2): N <= 1018;
+/// - covN, N SII, den in 32 bits (<= 255^2 N^2, + eps N^2): N <= 181;
+/// - Sa * N I in 42 bits (<= 2^18 255 N^2): N <= 181.
+///
+/// So the widths hold to N = 127; the limit stays at the tested 81.
+pub const GIF_MAX_WINDOW_AREA: usize = 81;
 /// Largest a_frac_bits the fixed widths support.
 pub const GIF_MAX_FA: u32 = 12;
 /// Largest eps the fixed widths support.
@@ -37,8 +50,8 @@ pub const GIF_MAX_EPS: u32 = 65535;
 pub enum GifParamError {
     #[error(transparent)]
     Box(#[from] BoxParamError),
-    #[error("the RTL guided filter supports radius 1..={GIF_MAX_RADIUS}, got {0}")]
-    Radius(usize),
+    #[error("the RTL guided filter supports a window area N <= {GIF_MAX_WINDOW_AREA}; the {0} window has N = {n}", n = .0.area())]
+    WindowArea(Window),
     #[error("the RTL guided filter supports a_frac_bits 1..={GIF_MAX_FA}, got {0}")]
     FracBits(u32),
     #[error("the RTL guided filter supports eps 1..={GIF_MAX_EPS}, got {0}")]
@@ -591,20 +604,22 @@ pub struct CostVolumeFilter {
 }
 
 impl CostVolumeFilter {
-    /// A filter for a `w x h2` half-resolution frame.
+    /// A filter for a `w x h2` half-resolution frame over the box window
+    /// `win` (a radius for a square window, or a [`Window`]).
     pub fn new(
         w: usize,
         h2: usize,
         dmax: usize,
-        radius: usize,
+        win: impl Into<Window>,
         eps: u32,
         a_frac_bits: u32,
     ) -> Result<Self, GifParamError> {
+        let win = win.into();
         if !(1..=256).contains(&dmax) {
             return Err(GifParamError::Dmax(dmax));
         }
-        if !(1..=GIF_MAX_RADIUS).contains(&radius) {
-            return Err(GifParamError::Radius(radius));
+        if win.area() > GIF_MAX_WINDOW_AREA {
+            return Err(GifParamError::WindowArea(win));
         }
         if !(1..=GIF_MAX_FA).contains(&a_frac_bits) {
             return Err(GifParamError::FracBits(a_frac_bits));
@@ -612,8 +627,8 @@ impl CostVolumeFilter {
         if !(1..=GIF_MAX_EPS).contains(&eps) {
             return Err(GifParamError::Eps(eps));
         }
-        let n = ((2 * radius + 1) * (2 * radius + 1)) as u64;
-        let bx = || BoxFilter::<24>::new(w, h2, radius);
+        let n = win.area() as u64;
+        let bx = || BoxFilter::<24>::new(w, h2, win);
         Ok(CostVolumeFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -635,7 +650,7 @@ impl CostVolumeFilter {
             products: (0..dmax).map(|_| Default::default()).collect(),
             box_i: bx()?,
             box_ii: bx()?,
-            delay_i: BoxFilter::delay(w, h2, radius)?,
+            delay_i: BoxFilter::delay(w, h2, win)?,
             box_p: (0..dmax).map(|_| bx()).collect::<Result<_, _>>()?,
             box_ip: (0..dmax).map(|_| bx()).collect::<Result<_, _>>()?,
             en_c: Default::default(),
@@ -644,12 +659,12 @@ impl CostVolumeFilter {
             guidance: GuidanceUnit::new(n, eps),
             coef: (0..dmax).map(|_| CoefUnit::new(n, a_frac_bits)).collect(),
             box_a: (0..dmax)
-                .map(|_| BoxFilter::new(w, h2, radius))
+                .map(|_| BoxFilter::new(w, h2, win))
                 .collect::<Result<_, _>>()?,
             box_b: (0..dmax)
-                .map(|_| BoxFilter::new(w, h2, radius))
+                .map(|_| BoxFilter::new(w, h2, win))
                 .collect::<Result<_, _>>()?,
-            delay_ni: BoxFilter::delay(w, h2, radius)?,
+            delay_ni: BoxFilter::delay(w, h2, win)?,
             en_f: Default::default(),
             fv: (0..3).map(|_| Default::default()).collect(),
             fsof: (0..3).map(|_| Default::default()).collect(),

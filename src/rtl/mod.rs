@@ -21,7 +21,7 @@ pub mod skew;
 pub mod upsample;
 pub mod wta;
 
-pub use boxfilter::BoxFilter;
+pub use boxfilter::{BoxFilter, Window};
 pub use bram::SimpleDualPortRam;
 pub use core::StereoCore;
 pub use cvc::{cost_vector_bits, Ccu, Cvc};
