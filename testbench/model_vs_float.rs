@@ -4,7 +4,7 @@
 
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::float_ref::{run_float_with, FloatOptions};
-use dwt_stereo::model::boxfilter::box_sum;
+use dwt_stereo::model::boxfilter::{box_sum, Window};
 use dwt_stereo::model::dwt::dwt_vertical;
 use dwt_stereo::model::gifu::{gifu, q_shift};
 use dwt_stereo::model::grey::{grey, GREY_WEIGHTS};
@@ -48,8 +48,8 @@ fn dwt_and_grey_are_floors_of_the_exact_values() {
 }
 
 /// Float guided filter on the same integer inputs.
-fn gif_float(i: &[f64], p: &[f64], w: usize, h: usize, r: usize, eps: f64) -> (Vec<f64>, f64) {
-    let n = ((2 * r + 1) * (2 * r + 1)) as f64;
+fn gif_float(i: &[f64], p: &[f64], w: usize, h: usize, r: Window, eps: f64) -> (Vec<f64>, f64) {
+    let n = r.area() as f64;
     let mean = |v: &[f64]| {
         let mut o = Vec::new();
         box_sum(v, w, h, r, &mut o);
@@ -74,10 +74,12 @@ fn gif_float(i: &[f64], p: &[f64], w: usize, h: usize, r: usize, eps: f64) -> (V
 fn gifu_is_within_the_fixed_point_bound() {
     let mut rng = SplitMix(11);
     for &(w, h, r, eps, fa) in &[
-        (40usize, 30usize, 3usize, 1u32, 10u32),
-        (25, 19, 1, 4, 10),
-        (31, 23, 2, 64, 12),
-        (48, 20, 3, 1, 8),
+        (40usize, 30usize, Window::square(3), 1u32, 10u32),
+        (25, 19, Window::square(1), 4, 10),
+        (31, 23, Window::square(2), 64, 12),
+        (48, 20, Window::square(3), 1, 8),
+        (44, 18, Window::new(7, 2), 16, 10),
+        (27, 21, Window::new(1, 3), 4, 10),
     ] {
         // Smooth guidance with edges plus noise, costs correlated with it.
         let i = Frame::from_fn(w, h, |x, y| {
@@ -95,7 +97,7 @@ fn gifu_is_within_the_fixed_point_bound() {
         let fi: Vec<f64> = i.data.iter().map(|&v| v as f64).collect();
         let fp: Vec<f64> = p.iter().map(|&v| v as f64).collect();
         let (qf, amax) = gif_float(&fi, &fp, w, h, r, eps as f64);
-        let n = ((2 * r + 1) * (2 * r + 1)) as f64;
+        let n = r.area() as f64;
         let scale = 2.0 * n * n / (1u64 << q_shift(n as i64)) as f64;
         // a is floored to 2^-FA after a reciprocal with relative error < 2^-10
         // (12-bit mantissa: den truncation and recip floor, 2^-11 each);
@@ -109,7 +111,7 @@ fn gifu_is_within_the_fixed_point_bound() {
         }
         assert!(
             worst <= bound,
-            "w={w} r={r} eps={eps} fa={fa}: worst {worst} > bound {bound}"
+            "w={w} {r} eps={eps} fa={fa}: worst {worst} > bound {bound}"
         );
         assert!(worst > 0.0, "fixed point cannot be exact on random input");
     }
