@@ -200,7 +200,7 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
                 w,
                 h2,
                 cfg.dmax,
-                cfg.radius,
+                cfg.window(),
                 cfg.eps,
                 cfg.a_frac_bits,
                 views,
@@ -224,7 +224,7 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
                 vec![]
             },
             demux: if right_guided {
-                let rows = if edge_aware { side_rows(cfg.radius) } else { 0 };
+                let rows = if edge_aware { side_rows(cfg.ry()) } else { 0 };
                 vec![ViewDemux::new(w, rows)?]
             } else {
                 vec![]
