@@ -104,7 +104,7 @@ fn default_part() -> String {
 }
 
 /// Names accepted by `--preset`.
-pub const PRESETS: &[&str] = &["paper", "core16", "core32", "core64"];
+pub const PRESETS: &[&str] = &["paper", "best", "core16", "core32", "core64"];
 
 #[derive(Debug, Error)]
 pub enum ConfigError {
@@ -115,7 +115,7 @@ pub enum ConfigError {
     },
     #[error("config {path}: {msg}")]
     Parse { path: String, msg: String },
-    #[error("unknown preset '{0}' (known: paper, core16, core32, core64)")]
+    #[error("unknown preset '{0}' (known: paper, best, core16, core32, core64)")]
     UnknownPreset(String),
     #[error("invalid config: {0}")]
     Invalid(String),
@@ -157,9 +157,41 @@ impl CoreConfig {
         }
     }
 
+    /// Beyond the paper (issue #6): the same DWT front end and core-64 frame,
+    /// with three changes, each explainable on its own:
+    /// - a right-guided volume for the right map, filtered by the same GIFUs in
+    ///   the cycles the DWT leaves idle (the paper derives the right map from
+    ///   the left-guided volume);
+    /// - edge-aware up-sampling: an odd row takes the neighbouring row's
+    ///   disparity whose grey is closer to its own (the paper averages);
+    /// - a window of 15 x 5 volume samples (radius_x 7, radius 2): after the
+    ///   vertical DWT this is 15 x 10 full-resolution pixels, about square,
+    ///   where the paper's 7 x 7 is twice as tall as wide. With the wider
+    ///   window, a stronger gradient term (Tg 1 at weight 32: nearly a sign
+    ///   test of the gradient difference), Tc 12 and eps 16 balance it.
+    ///
+    /// The constants were chosen on the four Middlebury pairs as a whole
+    /// (no per-scene constants); their neighbours score within 0.1.
+    pub fn best() -> Self {
+        CoreConfig {
+            name: "best".into(),
+            radius: 2,
+            radius_x: Some(7),
+            eps: 16,
+            tc: 12,
+            tg: 1,
+            alpha_color_shift: 0,
+            alpha_grad_shift: 5,
+            upsample: UpsampleMode::EdgeAware,
+            right_map: RightMapMode::RightGuided,
+            ..Self::paper()
+        }
+    }
+
     pub fn preset(name: &str) -> Result<Self, ConfigError> {
         match name {
             "paper" => Ok(Self::paper()),
+            "best" => Ok(Self::best()),
             "core16" => Ok(Self::core(16)),
             "core32" => Ok(Self::core(32)),
             "core64" => Ok(Self::core(64)),

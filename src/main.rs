@@ -21,7 +21,7 @@ struct ConfigArgs {
     /// Core config as TOML (see examples/).
     #[arg(long, conflicts_with = "preset")]
     config: Option<PathBuf>,
-    /// Named preset: paper, core16, core32, core64.
+    /// Named preset: paper, best, core16, core32, core64.
     #[arg(long)]
     preset: Option<String>,
 }
