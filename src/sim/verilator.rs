@@ -536,7 +536,9 @@ pub fn build(
 }
 
 /// Built simulators kept per cache directory (least recently used go first).
-const CACHE_ENTRIES: usize = 64;
+/// The block and core regressions alone build about 90 designs; a smaller cap
+/// evicts every entry before its next use, and each run rebuilds everything.
+const CACHE_ENTRIES: usize = 256;
 const LAST_USED: &str = "last-used";
 
 fn touch(dir: &Path) {
