@@ -4,7 +4,7 @@ use dwt_stereo::config::CoreConfig;
 use dwt_stereo::engine::{to_u8, Engine};
 use dwt_stereo::eval::{bad_pixel_map, score, Scene, Scorecard, SCENES};
 use dwt_stereo::imageio::{disparity_view, load_rgb, save_grey, save_rgb};
-use dwt_stereo::synthetic;
+use dwt_stereo::{regress, synthetic};
 use std::path::PathBuf;
 
 /// dwt-stereo: Haar-DWT + guided-image-filter stereo cores for FPGAs, with a
@@ -113,12 +113,25 @@ enum Cmd {
         #[arg(long, default_value_t = 1)]
         frames: usize,
     },
-    /// Whole-core regressions in Verilator against the golden model (synthetic
-    /// cases; with --data also the Middlebury pairs). Ends with `N passed, M failed`.
+    /// Block and whole-core regressions in Verilator against the golden model
+    /// (with --data also the Middlebury pairs). Ends with `N passed, M failed`.
     Regress {
-        /// Middlebury directory (tsukuba/ venus/ teddy/ cones/).
-        #[arg(long)]
+        /// Middlebury directory (tsukuba/ venus/ teddy/ cones/): adds the four
+        /// pairs as whole-core cases.
+        #[arg(long, conflicts_with = "blocks_only")]
         data: Option<PathBuf>,
+        /// Only the block regressions.
+        #[arg(long, conflicts_with = "core_only")]
+        blocks_only: bool,
+        /// Only the whole-core regressions.
+        #[arg(long)]
+        core_only: bool,
+        /// Only cases whose name contains this text.
+        #[arg(long)]
+        filter: Option<String>,
+        /// Print the selected case names and exit.
+        #[arg(long)]
+        list: bool,
     },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
@@ -330,44 +343,13 @@ fn run(cli: Cli) -> Result<()> {
                 );
             }
         }
-        Cmd::Regress { data } => {
-            let mut cases = dwt_stereo::regress::synthetic_cases();
-            if let Some(d) = &data {
-                if !d.is_dir() {
-                    bail!("data directory {} does not exist", d.display());
-                }
-                cases.extend(dwt_stereo::regress::data_cases(d)?);
-            }
-            let bar = indicatif::ProgressBar::new(cases.len() as u64);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
-                    .expect("static template"),
-            );
-            let (mut passed, mut failed) = (0, 0);
-            for c in &cases {
-                bar.set_message(c.name.clone());
-                let o = dwt_stereo::regress::run_case(c);
-                bar.suspend(|| {
-                    println!(
-                        "{} {}: {}",
-                        if o.passed { "PASS" } else { "FAIL" },
-                        o.name,
-                        o.detail
-                    )
-                });
-                if o.passed {
-                    passed += 1;
-                } else {
-                    failed += 1;
-                }
-                bar.inc(1);
-            }
-            bar.finish_and_clear();
-            println!("{passed} passed, {failed} failed");
-            if failed > 0 {
-                std::process::exit(1);
-            }
-        }
+        Cmd::Regress {
+            data,
+            blocks_only,
+            core_only,
+            filter,
+            list,
+        } => regress(data, blocks_only, core_only, filter, list)?,
         Cmd::Bench {
             cfg,
             frames,
@@ -382,6 +364,110 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{r}");
             }
         }
+    }
+    Ok(())
+}
+
+/// One regression of either kind.
+enum Job {
+    Block(regress::BlockCase),
+    Core(Box<regress::Case>),
+}
+
+impl Job {
+    fn name(&self) -> &str {
+        match self {
+            Job::Block(c) => c.name,
+            Job::Core(c) => &c.name,
+        }
+    }
+}
+
+fn regress(
+    data: Option<PathBuf>,
+    blocks_only: bool,
+    core_only: bool,
+    filter: Option<String>,
+    list: bool,
+) -> Result<()> {
+    let mut jobs: Vec<Job> = vec![];
+    if !core_only {
+        jobs.extend(regress::block_cases().into_iter().map(Job::Block));
+    }
+    if !blocks_only {
+        jobs.extend(regress::core_stream_cases().into_iter().map(Job::Block));
+        jobs.extend(
+            regress::synthetic_cases()
+                .into_iter()
+                .map(|c| Job::Core(Box::new(c))),
+        );
+        if let Some(d) = &data {
+            if !d.is_dir() {
+                bail!("data directory {} does not exist", d.display());
+            }
+            let cases = regress::data_cases(d)
+                .with_context(|| format!("loading the Middlebury pairs from {}", d.display()))?;
+            jobs.extend(cases.into_iter().map(|c| Job::Core(Box::new(c))));
+        }
+    }
+    if let Some(f) = &filter {
+        jobs.retain(|j| j.name().contains(f.as_str()));
+        if jobs.is_empty() {
+            bail!("no regression case name contains {f:?} (see `dwt-stereo regress --list`)");
+        }
+    }
+    if list {
+        for j in &jobs {
+            println!("{}", j.name());
+        }
+        return Ok(());
+    }
+    // Same cache as `simulate` and `eval --engine rtl`.
+    let ctx = regress::Ctx::new(dwt_stereo::sim::default_cache_dir());
+    let bar = indicatif::ProgressBar::new(jobs.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed} {msg}")
+            .expect("static template"),
+    );
+    // A case that panics is reported as a failure; print where it panicked
+    // above the bar instead of through it.
+    let hook_bar = bar.clone();
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        hook_bar.suspend(|| eprintln!("{info}"));
+    }));
+    let (mut passed, mut failed) = (0, 0);
+    for j in &jobs {
+        bar.set_message(j.name().to_string());
+        let o = match j {
+            Job::Block(c) => regress::run_block_case(c, &ctx),
+            Job::Core(c) => regress::run_case(c, &ctx),
+        };
+        let detail = if o.detail.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", o.detail)
+        };
+        bar.suspend(|| {
+            println!(
+                "{} {} ({:.1} s){detail}",
+                if o.passed { "PASS" } else { "FAIL" },
+                o.name,
+                o.seconds
+            )
+        });
+        if o.passed {
+            passed += 1;
+        } else {
+            failed += 1;
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    std::panic::set_hook(default_hook);
+    println!("{passed} passed, {failed} failed");
+    if failed > 0 {
+        std::process::exit(1);
     }
     Ok(())
 }

@@ -1,437 +1,54 @@
-//! Regression of the LR check + fill block against the golden model
-//! (`model::lrcheck::lr_check_fill`), output by output, in Verilator: several
-//! frame sizes (two widths, even and odd heights, 1-pixel edges), random,
-//! extreme (no valid pixel, one valid pixel, valid only at the row ends, the
-//! `x >= dL` and `|dL - dR| <= 1` boundaries) and realistic maps (the
-//! model's own up-sampled maps of synthetic pairs), back-to-back frames, with
-//! and without random input gaps and output backpressure, random
-//! register/memory initial values, frames cut short by a new frame start,
-//! and lint.
+//! The LR check + fill block: its regressions against the golden model
+//! (`dwt_stereo::regress::blocks::lrcheck`, also run by `dwt-stereo
+//! regress`), emission (lint, determinism) and block-RAM mapping.
 
 mod common;
 
 use common::*;
-use dwt_stereo::config::CoreConfig;
-use dwt_stereo::hdl::{emit, Design};
-use dwt_stereo::model::frame::Frame;
-use dwt_stereo::model::lrcheck::{consistency_mask, lr_check_fill};
-use dwt_stereo::model::run_model;
-use dwt_stereo::rtl::disparity::pack_pair;
+use dwt_stereo::regress::blocks::lrcheck::{self, emit_lr};
 use dwt_stereo::rtl::LrCheckFill;
-use dwt_stereo::sim::{
-    build, yosys_synth_xc7, BuildOptions, Channel, Reset, RunOptions, SimRun, Simulator, StreamSpec,
-};
-use dwt_stereo::synthetic;
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
-use rust_hdl::prelude::*;
-
-fn spec() -> StreamSpec {
-    StreamSpec {
-        clock: "clock".into(),
-        reset: Some(Reset {
-            port: "reset_n".into(),
-            active_high: false,
-        }),
-        input: Channel::handshake("in_valid", "in_ready", &["in_data", "in_sof"]),
-        output: Channel::handshake(
-            "out_valid",
-            "out_ready",
-            &["out_data", "out_sof", "out_eol"],
-        ),
-    }
-}
-
-fn emit_lr(w: usize, h: usize) -> Design {
-    let mut b = LrCheckFill::new(w, h).expect("valid size");
-    emit(
-        &mut b,
-        "lrcheck",
-        &format!("LR check and fill, W={w} H={h}"),
-    )
-    .expect("emits")
-}
-
-fn simulator(w: usize, h: usize, opts: &BuildOptions) -> Simulator {
-    build(&emit_lr(w, h), &spec(), opts).expect("verilator build")
-}
-
-/// Full-resolution left and right maps of one frame.
-#[derive(Clone)]
-struct Maps {
-    l: Frame<u8>,
-    r: Frame<u8>,
-}
-
-/// Independent random maps below `dmax`: mostly invalid pixels, long gaps.
-fn random_maps(w: usize, h: usize, dmax: u8, rng: &mut StdRng) -> Maps {
-    let mut f = || Frame::from_fn(w, h, |_, _| rng.gen_range(0..dmax));
-    Maps { l: f(), r: f() }
-}
-
-/// Random maps that mostly agree: dR(x - dL) is dL + {-2..2}, so the check
-/// sees both sides of its `<= 1` boundary, and some dL exceed x.
-fn consistent_maps(w: usize, h: usize, dmax: u8, rng: &mut StdRng) -> Maps {
-    let l = Frame::from_fn(w, h, |_, _| rng.gen_range(0..dmax));
-    let mut r = Frame::from_fn(w, h, |_, _| rng.gen_range(0..dmax));
-    for y in 0..h {
-        for x in 0..w {
-            let d = l.get(x, y) as usize;
-            if x >= d && rng.gen_bool(0.7) {
-                let v = (d as i32 + rng.gen_range(-2..=2)).clamp(0, 255) as u8;
-                r.set(x - d, y, v);
-            }
-        }
-    }
-    Maps { l, r }
-}
-
-fn extreme_maps(w: usize, h: usize) -> Vec<Maps> {
-    let flat = |v: u8| Frame::new(w, h, v);
-    let mut v = vec![
-        // all valid (all zero)
-        Maps {
-            l: flat(0),
-            r: flat(0),
-        },
-        // all max: dL = 255 > x (W < 256): no valid pixel anywhere -> 0
-        Maps {
-            l: flat(255),
-            r: flat(255),
-        },
-        // dL = x everywhere: x >= dL holds at the boundary, dR(0) decides
-        Maps {
-            l: Frame::from_fn(w, h, |x, _| x.min(255) as u8),
-            r: Frame::from_fn(w, h, |x, y| if x == 0 { (y % 3) as u8 * 200 } else { 9 }),
-        },
-    ];
-    // One valid pixel per row, at a column that moves (first, last, middle),
-    // with a value that changes by row, and rows without any valid pixel.
-    let pick = |y: usize| match y % 4 {
-        0 => Some(0),
-        1 => Some(w - 1),
-        2 => None,
-        _ => Some(w / 2),
-    };
-    let val = |y: usize, c: usize| ((y * 5 % 8).min(c)) as u8;
-    v.push(Maps {
-        l: Frame::from_fn(
-            w,
-            h,
-            |x, y| {
-                if pick(y) == Some(x) {
-                    val(y, x)
-                } else {
-                    255
-                }
-            },
-        ),
-        r: Frame::from_fn(w, h, |_, y| pick(y).map_or(0, |c| val(y, c))),
-    });
-    // Valid only at both ends of each row (0 at x = 0, e at x = W-1): the
-    // inside takes the smaller one.
-    let e = |y: usize| ((y * 7 + 3) % w.min(200)) as u8;
-    v.push(Maps {
-        l: Frame::from_fn(w, h, |x, y| {
-            if x == 0 {
-                0
-            } else if x + 1 == w {
-                e(y)
-            } else {
-                255
-            }
-        }),
-        r: Frame::from_fn(
-            w,
-            h,
-            |x, y| {
-                if x + 1 + e(y) as usize == w {
-                    e(y)
-                } else {
-                    0
-                }
-            },
-        ),
-    });
-    v
-}
-
-/// The model's own up-sampled maps of synthetic pairs (what the core's LR
-/// check sees), with the model's `filled` as a cross-check.
-fn realistic_maps(w: usize, h: usize) -> Vec<Maps> {
-    [1u64, 2]
-        .iter()
-        .map(|&seed| {
-            let p = synthetic::generate(w, h, seed).expect("synthetic pair");
-            let mut cfg = CoreConfig::paper();
-            cfg.dmax = p.dmax;
-            let out = run_model(&cfg, &p.left, &p.right).expect("model runs");
-            assert_eq!(out.filled, lr_check_fill(&out.full_left, &out.full_right));
-            Maps {
-                l: out.full_left,
-                r: out.full_right,
-            }
-        })
-        .collect()
-}
-
-fn stimulus(frames: &[Maps]) -> Vec<Vec<u64>> {
-    let mut v = vec![];
-    for f in frames {
-        for (i, (l, r)) in f.l.data.iter().zip(&f.r.data).enumerate() {
-            v.push(vec![pack_pair(*l, *r), u64::from(i == 0)]);
-        }
-    }
-    v
-}
-
-fn expected(frames: &[Maps]) -> Vec<Vec<u64>> {
-    let mut v = vec![];
-    for f in frames {
-        let o = lr_check_fill(&f.l, &f.r);
-        for y in 0..o.h {
-            for x in 0..o.w {
-                v.push(vec![
-                    o.get(x, y) as u64,
-                    u64::from(x == 0 && y == 0),
-                    u64::from(x + 1 == o.w),
-                ]);
-            }
-        }
-    }
-    v
-}
-
-fn check(
-    sim: &Simulator,
-    w: usize,
-    h: usize,
-    frames: &[Maps],
-    opts: &RunOptions,
-    what: &str,
-) -> SimRun {
-    let want = expected(frames);
-    let run = sim
-        .run(&stimulus(frames), want.len(), opts)
-        .expect("simulation runs");
-    let per_frame = w * h;
-    assert_same_stream(
-        &format!("LR check {w}x{h} {what}"),
-        &run.outputs,
-        &want,
-        |i, v| {
-            let (fr, y, x) = (i / per_frame, (i % per_frame) / w, i % w);
-            let f = &frames[fr.min(frames.len() - 1)];
-            let m = consistency_mask(&f.l, &f.r);
-            format!(
-                "frame {fr}, row {y}, x {x} (dL {} valid {}): filled {} sof {} eol {}",
-                f.l.get(x, y),
-                m.get(x, y),
-                v[0],
-                v[1],
-                v[2]
-            )
-        },
-    );
-    run
-}
-
-/// Every simulator is built for random initial values: the same build runs
-/// with zeroed (no `x_seed`) or random (`x_seed`) registers and memories,
-/// so each parameter point needs one build.
-fn sim_opts() -> BuildOptions {
-    let mut o = build_opts();
-    o.x_unique = true;
-    o
-}
-
-fn stalls(seed: u64) -> RunOptions {
-    RunOptions {
-        seed,
-        idle: 0.3,
-        backpressure: 0.3,
-        ..RunOptions::default()
-    }
-}
-
-fn full_regression(w: usize, h: usize, seed: u64, realistic: bool) {
-    let sim = simulator(w, h, &sim_opts());
-    let mut rng = StdRng::seed_from_u64(seed);
-    let dmax = w.clamp(2, 40) as u8;
-    let mut frames = extreme_maps(w, h);
-    frames.push(random_maps(w, h, dmax, &mut rng));
-    frames.push(consistent_maps(w, h, dmax, &mut rng));
-    frames.push(consistent_maps(w, h, 4, &mut rng));
-    if realistic {
-        frames.extend(realistic_maps(w, h));
-    }
-    // Back-to-back input, output always ready: one pixel per cycle with no
-    // bubble between rows; each frame adds its tail (passes 2 and 3 of its
-    // last rows: 2W cycles, plus 3 of pipeline).
-    let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming");
-    // lag: two rows (passes 1 and 2 of row 0) and 5 pipeline cycles
-    assert_eq!(run.first_output_cycle, Some(2 * w as u64 + 5), "latency");
-    let n = (frames.len() * w * h) as u64;
-    let tail = (2 * w + 4) as u64;
-    let drain = RunOptions::default().drain_cycles as u64;
-    if w >= 5 {
-        // (below 5 columns the ring interlock also stalls pass 1 in a frame)
-        assert!(
-            run.cycles <= n + frames.len() as u64 * tail + drain,
-            "throughput: {} cycles for {n} pixels",
-            run.cycles
-        );
-    }
-    let xs = RunOptions {
-        x_seed: Some(seed as u32),
-        ..stalls(seed)
-    };
-    check(
-        &sim,
-        w,
-        h,
-        &frames,
-        &xs,
-        "with stalls, random initial values",
-    );
-    check(
-        &sim,
-        w,
-        h,
-        &frames,
-        &stalls(seed + 100),
-        "with stalls (2nd pattern)",
-    );
-}
+use dwt_stereo::sim::yosys_synth_xc7;
 
 #[test]
 fn lrcheck_64_wide_odd_height() {
-    full_regression(64, 33, 2, true);
+    run(lrcheck::odd_64x33);
 }
 
 #[test]
 fn lrcheck_96_wide_even_height() {
-    full_regression(96, 40, 3, true);
+    run(lrcheck::even_96x40);
 }
 
 #[test]
 fn lrcheck_single_pixel_edges() {
-    // one pixel, one column, one row, and rows shorter than the ring
-    // interlock's reach
-    for (w, h) in [(1, 1), (1, 4), (5, 1), (3, 7)] {
-        full_regression(w, h, 10 + w as u64 * 7 + h as u64, false);
-    }
+    run(lrcheck::single_pixel_edges);
 }
 
 #[test]
 fn lrcheck_1280_wide() {
-    let (w, h) = (1280, 4);
-    let sim = simulator(w, h, &sim_opts());
-    let mut rng = StdRng::seed_from_u64(7);
-    // disparities up to 255: the check reaches 255 columns back
-    let frames = vec![
-        consistent_maps(w, h, 255, &mut rng),
-        extreme_maps(w, h).remove(4),
-    ];
-    check(&sim, w, h, &frames, &stalls(7), "with stalls");
+    run(lrcheck::wide_1280);
 }
 
 #[test]
 fn lrcheck_resynchronises_on_frame_start() {
-    // Cut frames followed by a full one; the full one must come out exactly.
-    // (a) cut in row 0: nothing of it can have left, whatever the stalls;
-    // (b) cut in row 1, output backpressure only: pass 2 moves at most one
-    //     column per accepted beat, so it cannot finish row 0 before the new
-    //     frame starts, and nothing of the cut frame leaves either.
-    let (w, h) = (64, 33);
-    let sim = simulator(w, h, &sim_opts());
-    let mut rng = StdRng::seed_from_u64(8);
-    let part = consistent_maps(w, h, 20, &mut rng);
-    let full = consistent_maps(w, h, 20, &mut rng);
-    let want = expected(std::slice::from_ref(&full));
-    let bp_only = RunOptions {
-        seed: 9,
-        backpressure: 0.4,
-        ..RunOptions::default()
-    };
-    for (cut, opts) in [(w / 2, stalls(8)), (w + w / 2, bp_only)] {
-        let mut input = stimulus(std::slice::from_ref(&part));
-        input.truncate(cut);
-        input.extend(stimulus(std::slice::from_ref(&full)));
-        let run = sim.run(&input, want.len(), &opts).expect("runs");
-        assert_same_stream(
-            &format!("LR check resync after {cut} pixels"),
-            &run.outputs,
-            &want,
-            |i, v| format!("output #{i} (row {}, x {}): {v:?}", i / w, i % w),
-        );
-    }
+    run(lrcheck::resync);
 }
 
 #[test]
 fn lrcheck_random_initial_values_are_reset() {
-    let (w, h) = (64, 33);
-    let sim = simulator(w, h, &sim_opts());
-    let mut rng = StdRng::seed_from_u64(9);
-    let frames = vec![
-        consistent_maps(w, h, 30, &mut rng),
-        consistent_maps(w, h, 30, &mut rng),
-    ];
-    for x_seed in [1, 2, 3] {
-        let o = RunOptions {
-            x_seed: Some(x_seed),
-            ..stalls(x_seed as u64)
-        };
-        check(&sim, w, h, &frames, &o, &format!("x-initial seed {x_seed}"));
-    }
+    run(lrcheck::random_init);
 }
 
 #[test]
 fn lrcheck_rust_hdl_model_matches_golden() {
-    let (w, h) = (6, 4);
-    let mut rng = StdRng::seed_from_u64(11);
-    let frames = vec![consistent_maps(w, h, 4, &mut rng)];
-    let input = stimulus(&frames);
-    let want = expected(&frames);
-    let mut m = LrCheckFill::new(w, h).expect("valid size");
-    m.connect_all();
-    let mut got = vec![];
-    let mut k = 0;
-    for cycle in 0..(w * h + 3 * w + 20) {
-        m.clock.next = false.into();
-        m.reset_n.next = cycle >= 2;
-        m.out_ready.next = true;
-        let offer = cycle >= 2 && k < input.len();
-        m.in_valid.next = offer;
-        if offer {
-            m.in_data.next.l = (input[k][0] & 0xff).into();
-            m.in_data.next.r = (input[k][0] >> 8).into();
-            m.in_sof.next = input[k][1] == 1;
-        }
-        settle(&mut m);
-        if m.out_valid.val() {
-            got.push(vec![
-                m.out_data.val().to_u64(),
-                m.out_sof.val() as u64,
-                m.out_eol.val() as u64,
-            ]);
-        }
-        if offer && m.in_ready.val() {
-            k += 1;
-        }
-        m.clock.next = true.into();
-        settle(&mut m);
-    }
-    assert_same_stream("rust-hdl LR check", &got, &want, |i, v| {
-        format!("output #{i}: {v:?}")
-    });
+    run(lrcheck::rust_hdl_model);
 }
 
 #[test]
 fn lrcheck_emission_is_lint_clean_and_deterministic() {
     for (w, h) in [(1280, 720), (37, 9), (1, 1)] {
-        let a = emit_lr(w, h);
-        assert_eq!(a, emit_lr(w, h));
+        let a = emit_lr(w, h).unwrap();
+        assert_eq!(a, emit_lr(w, h).unwrap());
         assert_lint_clean(&a);
     }
     assert!(LrCheckFill::new(0, 4).is_err());
@@ -440,7 +57,7 @@ fn lrcheck_emission_is_lint_clean_and_deterministic() {
 
 #[test]
 fn lrcheck_1280_row_buffers_are_block_ram() {
-    let r = yosys_synth_xc7(&emit_lr(1280, 720)).expect("yosys runs");
+    let r = yosys_synth_xc7(&emit_lr(1280, 720).unwrap()).expect("yosys runs");
     println!(
         "LR check W=1280 H=720 yosys synth_xilinx cells: {:?}",
         r.cells

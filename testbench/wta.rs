@@ -1,350 +1,75 @@
-//! Regression of the winner-take-all block against the golden model
-//! (`model::wta::Wta::offer` for the left map, `offer_diagonal` for the
-//! right map), output by output, in Verilator: dmax 4, 16, 20 (not a power
-//! of two) and 64, each at W = dmax and a wider row; random volumes over the
-//! whole i16 range, heavy ties, saturated values (i16::MIN / i16::MAX),
-//! row-end traps (the next row's costs far below the current row's, which
-//! the right map must not see), real costs (synthetic pair), back-to-back
-//! frames, stalls, sparse input (self-driven row tails), random initial
-//! values, resynchronisation, the rust-hdl model of the kernel, and lint.
+//! The winner-take-all block: its regressions against the golden model
+//! (`dwt_stereo::regress::blocks::wta`, also run by `dwt-stereo regress`),
+//! emission (lint, port widths), parameter checks and synthesis.
 
 mod common;
 
 use common::*;
-use dwt_stereo::config::CoreConfig;
-use dwt_stereo::hdl::{emit, Design};
-use dwt_stereo::model::cost::{cost_slice, CostParams, ViewSamples};
-use dwt_stereo::model::dwt::dwt_vertical;
-use dwt_stereo::model::frame::Frame;
-use dwt_stereo::model::grey::{gradient_x, grey_frame};
-use dwt_stereo::model::wta::Wta;
+use dwt_stereo::regress::blocks::wta::{self, emit_wta};
 use dwt_stereo::rtl::wta::WtaParamError;
 use dwt_stereo::rtl::{q_vector_bits, WinnerTakeAll};
-use dwt_stereo::sim::{build, yosys_synth_xc7, Channel, Reset, RunOptions, Simulator, StreamSpec};
-use dwt_stereo::synthetic;
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
-use rust_hdl::prelude::*;
+use dwt_stereo::sim::yosys_synth_xc7;
 
-fn spec() -> StreamSpec {
-    StreamSpec {
-        clock: "clock".into(),
-        reset: Some(Reset {
-            port: "reset_n".into(),
-            active_high: false,
-        }),
-        input: Channel::handshake("in_valid", "in_ready", &["in_data", "in_sof"]),
-        output: Channel::handshake(
-            "out_valid",
-            "out_ready",
-            &["out_data", "out_sof", "out_eol"],
-        ),
-    }
-}
-
-fn emit_wta(w: usize, dmax: usize) -> Design {
-    let header = format!("WTA, W={w} dmax={dmax}");
-    macro_rules! go {
-        ($($d:literal),*) => {
-            match dmax {
-                $($d => emit(
-                    &mut WinnerTakeAll::<{ q_vector_bits($d) }>::new(w, dmax).unwrap(),
-                    "wta",
-                    &header,
-                )
-                .unwrap(),)*
-                _ => panic!("no test instance for dmax {dmax}"),
-            }
-        };
-    }
-    go!(2, 4, 8, 16, 20, 64)
-}
-
-/// One build per parameter point, with `x_unique` so that the same binary
-/// also runs the random-initial-value checks (without `x_seed` registers
-/// start at zero, as in a plain build).
-fn simulator(w: usize, dmax: usize) -> Simulator {
-    let mut o = build_opts();
-    o.x_unique = true;
-    build(&emit_wta(w, dmax), &spec(), &o).unwrap()
-}
-
-/// A cost volume: `q[d]` is the `w x h` slice of disparity d.
-#[derive(Clone)]
-struct Volume {
-    w: usize,
-    h: usize,
-    q: Vec<Vec<i16>>,
-}
-
-fn volume(
-    w: usize,
-    h: usize,
-    dmax: usize,
-    mut f: impl FnMut(usize, usize, usize) -> i16,
-) -> Volume {
-    let q = (0..dmax)
-        .map(|d| {
-            let mut s = Vec::with_capacity(w * h);
-            for y in 0..h {
-                for x in 0..w {
-                    s.push(f(x, y, d));
-                }
-            }
-            s
-        })
-        .collect();
-    Volume { w, h, q }
-}
-
-/// Random volumes (full range, heavy ties, saturated mixes), extremes and
-/// row-end traps.
-fn volumes(w: usize, h: usize, dmax: usize, rng: &mut StdRng) -> Vec<Volume> {
-    let mut v = vec![
-        volume(w, h, dmax, |_, _, _| rng.gen()),
-        volume(w, h, dmax, |_, _, _| rng.gen_range(-2..=2)),
-        volume(w, h, dmax, |_, _, _| match rng.gen_range(0..4) {
-            0 => i16::MIN,
-            1 => i16::MAX,
-            2 => i16::MIN + 1,
-            _ => rng.gen(),
-        }),
-        volume(w, h, dmax, |_, _, _| {
-            if rng.gen_bool(0.7) {
-                i16::MAX
-            } else {
-                rng.gen_range(i16::MAX - 2..=i16::MAX)
-            }
-        }),
-        volume(w, h, dmax, |_, _, _| 0),
-        volume(w, h, dmax, |_, _, _| i16::MAX),
-        volume(w, h, dmax, |_, _, _| i16::MIN),
-        // the highest d always best: dR at the row end must still pick an
-        // unmasked lane
-        volume(w, h, dmax, |_, _, d| 1000 - d as i16),
-        // odd rows far below even rows: a row's tail must not see the next
-        // row's costs (even rows), nor a stale one (odd rows)
-        volume(w, h, dmax, |x, y, d| {
-            if y % 2 == 1 {
-                i16::MIN + (x + d) as i16 % 3
-            } else {
-                i16::MAX - ((x * 7 + d * 3) % 5) as i16
-            }
-        }),
-    ];
-    // one lane clearly best per position, at a random d (incl. the ends)
-    let best: Vec<usize> = (0..w * h)
-        .map(|_| match rng.gen_range(0..4) {
-            0 => 0,
-            1 => dmax - 1,
-            _ => rng.gen_range(0..dmax),
-        })
-        .collect();
-    v.push(volume(w, h, dmax, |x, y, d| {
-        if best[y * w + x] == d {
-            -5
-        } else {
-            rng.gen_range(-4..100)
-        }
-    }));
-    v
-}
-
-/// Real costs: the synthetic pair's cost volume (half resolution), as q.
-fn real_volume(w: usize, h: usize, dmax: usize, seed: u64) -> Volume {
-    let s = synthetic::generate(w.max(32), (2 * h).max(32), seed).unwrap();
-    let crop = |f: &Frame<[u8; 3]>| {
-        let d = dwt_vertical(f);
-        Frame::from_fn(w, h, |x, y| d.get(x, y))
-    };
-    let (l, r) = (crop(&s.left), crop(&s.right));
-    let (gl, gr) = (gradient_x(&grey_frame(&l)), gradient_x(&grey_frame(&r)));
-    let p = CostParams::from_config(&CoreConfig::paper());
-    let lv = ViewSamples { rgb: &l, grad: &gl };
-    let rv = ViewSamples { rgb: &r, grad: &gr };
-    let q = (0..dmax)
-        .map(|d| {
-            cost_slice(&p, &lv, &rv, d, false)
-                .data
-                .iter()
-                .map(|&c| c as i16 * 100 - 4000)
-                .collect()
-        })
-        .collect();
-    Volume { w, h, q }
-}
-
-fn stimulus(vols: &[Volume]) -> Vec<Vec<u64>> {
-    let dmax = vols[0].q.len();
-    let words = q_vector_bits(dmax).div_ceil(64);
-    let mut v = vec![];
-    for f in vols {
-        for i in 0..f.w * f.h {
-            let mut s = vec![0u64; words];
-            for d in 0..dmax {
-                s[d / 4] |= (f.q[d][i] as u16 as u64) << (16 * (d % 4));
-            }
-            s.push(u64::from(i == 0));
-            v.push(s);
-        }
-    }
-    v
-}
-
-/// Expected beats: both golden maps, packed left | right << 8, sof, eol.
-fn expected(vols: &[Volume]) -> Vec<Vec<u64>> {
-    let mut v = vec![];
-    for f in vols {
-        let mut same = Wta::new(f.w, f.h);
-        let mut diag = Wta::new(f.w, f.h);
-        for (d, s) in f.q.iter().enumerate() {
-            same.offer(d, s);
-            diag.offer_diagonal(d, s);
-        }
-        for i in 0..f.w * f.h {
-            let x = i % f.w;
-            v.push(vec![
-                same.best_d[i] as u64 | (diag.best_d[i] as u64) << 8,
-                u64::from(i == 0),
-                u64::from(x + 1 == f.w),
-            ]);
-        }
-    }
-    v
-}
-
-fn check(sim: &Simulator, vols: &[Volume], opts: &RunOptions, what: &str) -> u64 {
-    let (w, h, dmax) = (vols[0].w, vols[0].h, vols[0].q.len());
-    let want = expected(vols);
-    let run = sim.run(&stimulus(vols), want.len(), opts).unwrap();
-    let per = w * h;
-    assert_same_stream(
-        &format!("WTA W={w} dmax={dmax} {what}"),
-        &run.outputs,
-        &want,
-        |i, v| {
-            let (fr, y, x) = (i / per, (i % per) / w, i % w);
-            let f = &vols[fr.min(vols.len() - 1)];
-            let diag: Vec<i16> = (0..dmax)
-                .filter(|d| x + d < w)
-                .map(|d| f.q[d][y * w + x + d])
-                .collect();
-            let same: Vec<i16> = (0..dmax).map(|d| f.q[d][y * w + x]).collect();
-            format!(
-                "frame {fr}, row {y}, x {x}: dL {} dR {} sof {} eol {} (q(x, d) = {same:?}, q(x+d, d) = {diag:?})",
-                v[0] & 0xff,
-                v[0] >> 8,
-                v[1],
-                v[2]
-            )
-        },
-    );
-    run.cycles
-}
-
-fn stalls(seed: u64) -> RunOptions {
-    RunOptions {
-        seed,
-        idle: 0.3,
-        backpressure: 0.3,
-        ..RunOptions::default()
-    }
-}
-
-fn regression(w: usize, h: usize, dmax: usize, seed: u64) {
-    let sim = simulator(w, dmax);
-    let mut rng = StdRng::seed_from_u64(seed);
-    let mut vols = volumes(w, h, dmax, &mut rng);
-    vols.push(real_volume(w, h, dmax, seed));
-    // back to back, no gaps: one sample per cycle in, the frame's tail
-    // (dmax - 1 outputs) and the pipeline after the last one
-    let cycles = check(&sim, &vols, &RunOptions::default(), "streaming");
-    let n_in = (w * h * vols.len()) as u64;
-    let levels = dmax.next_power_of_two().trailing_zeros() as u64;
-    let bound = n_in + dmax as u64 + levels + 3 + RunOptions::default().drain_cycles as u64;
-    assert!(
-        cycles <= bound,
-        "throughput: {cycles} cycles for {n_in} inputs (bound {bound})"
-    );
-    check(&sim, &vols, &stalls(seed), "with stalls");
-    // Mostly idle input: row tails are driven by the block's own pushes,
-    // then by the next row's samples once it starts.
-    let sparse = RunOptions {
-        seed: seed + 1,
-        idle: 0.85,
-        backpressure: 0.2,
-        ..RunOptions::default()
-    };
-    check(&sim, &vols[..3], &sparse, "with sparse input");
-    for x_seed in [1, 2] {
-        let o = RunOptions {
-            x_seed: Some(x_seed),
-            ..stalls(seed + 10 + x_seed as u64)
-        };
-        check(&sim, &vols[..2], &o, &format!("x-initial seed {x_seed}"));
-    }
+#[test]
+fn wta_dmax4_row_of_4() {
+    run(wta::dmax4_w4);
 }
 
 #[test]
-fn wta_dmax4_rows_of_4_and_37() {
-    regression(4, 4, 4, 1);
-    regression(37, 3, 4, 2);
+fn wta_dmax4_row_of_37() {
+    run(wta::dmax4_w37);
 }
 
 #[test]
 fn wta_dmax2_smallest_tree() {
-    regression(2, 3, 2, 3);
+    run(wta::dmax2_w2);
 }
 
 #[test]
-fn wta_dmax16_rows_of_16_and_50() {
-    regression(16, 3, 16, 5);
-    regression(50, 2, 16, 6);
+fn wta_dmax16_row_of_16() {
+    run(wta::dmax16_w16);
+}
+
+#[test]
+fn wta_dmax16_row_of_50() {
+    run(wta::dmax16_w50);
 }
 
 #[test]
 fn wta_dmax20_not_a_power_of_two() {
-    regression(20, 3, 20, 7);
-    regression(45, 2, 20, 8);
+    run(wta::dmax20_w20);
 }
 
 #[test]
-fn wta_dmax64_rows_of_64_and_200() {
-    regression(64, 2, 64, 9);
-    regression(200, 2, 64, 10);
+fn wta_dmax20_row_of_45() {
+    run(wta::dmax20_w45);
+}
+
+#[test]
+fn wta_dmax64_row_of_64() {
+    run(wta::dmax64_w64);
+}
+
+#[test]
+fn wta_dmax64_row_of_200() {
+    run(wta::dmax64_w200);
 }
 
 #[test]
 fn wta_resynchronises_on_frame_start() {
-    // A frame cut in its second row, then a full frame: the first row and
-    // the cut row's complete positions come out, then the full frame.
-    let (w, h, dmax) = (37, 3, 16);
-    let sim = simulator(w, dmax);
-    let mut rng = StdRng::seed_from_u64(12);
-    let part = volumes(w, h, dmax, &mut rng).remove(0);
-    let full = volumes(w, h, dmax, &mut rng).remove(2);
-    for cut in [w + 5, w + w / 2 + 3] {
-        let mut input = stimulus(std::slice::from_ref(&part));
-        input.truncate(cut);
-        let done = w + (cut - w).saturating_sub(dmax - 1);
-        let mut want = expected(std::slice::from_ref(&part))[..done].to_vec();
-        want.extend(expected(std::slice::from_ref(&full)));
-        input.extend(stimulus(std::slice::from_ref(&full)));
-        let run = sim.run(&input, want.len(), &stalls(cut as u64)).unwrap();
-        assert_same_stream(
-            &format!("WTA resync, cut at {cut}"),
-            &run.outputs,
-            &want,
-            |i, v| format!("output #{i}: {:x?}", v),
-        );
-    }
+    run(wta::resync);
+}
+
+#[test]
+fn wta_rust_hdl_model_matches_golden() {
+    run(wta::rust_hdl_model);
 }
 
 #[test]
 fn wta_emission_is_lint_clean() {
     for (w, dmax) in [(1280, 64), (45, 20), (4, 4), (2, 2)] {
-        let d = emit_wta(w, dmax);
-        assert_eq!(d, emit_wta(w, dmax));
+        let d = emit_wta(w, dmax).unwrap();
+        assert_eq!(d, emit_wta(w, dmax).unwrap());
         assert_lint_clean(&d);
         assert_eq!(d.port("in_data").map(|p| p.width), Some(16 * dmax));
         assert_eq!(d.port("out_data").map(|p| p.width), Some(16));
@@ -371,55 +96,8 @@ fn wta_rejects_bad_parameters() {
     assert_eq!((b.lag(), b.tree_levels()), (19, 5));
 }
 
-#[test]
-fn wta_rust_hdl_model_matches_golden() {
-    // rust-hdl's own simulation of the kernel and the custom blocks' Rust
-    // models (no stalls), on a small frame: they agree with the golden model
-    // as the emitted Verilog does.
-    let (w, h, dmax) = (6, 3, 4);
-    let mut rng = StdRng::seed_from_u64(13);
-    let vols = vec![
-        volumes(w, h, dmax, &mut rng).remove(0),
-        volumes(w, h, dmax, &mut rng).remove(8),
-    ];
-    let input = stimulus(&vols);
-    let want = expected(&vols);
-    let mut m = WinnerTakeAll::<{ q_vector_bits(4) }>::new(w, dmax).unwrap();
-    m.connect_all();
-    let mut got = vec![];
-    let mut k = 0;
-    for cycle in 0..(input.len() + 30) {
-        m.clock.next = false.into();
-        m.reset_n.next = cycle >= 2;
-        m.out_ready.next = true;
-        let offer = cycle >= 2 && k < input.len();
-        m.in_valid.next = offer;
-        if offer {
-            m.in_data.next = input[k][0].into();
-            m.in_sof.next = input[k][1] == 1;
-        }
-        settle(&mut m);
-        if m.out_valid.val() {
-            let o = m.out_data.val();
-            got.push(vec![
-                o.l.to_u64() | o.r.to_u64() << 8,
-                m.out_sof.val() as u64,
-                m.out_eol.val() as u64,
-            ]);
-        }
-        if offer && m.in_ready.val() {
-            k += 1;
-        }
-        m.clock.next = true.into();
-        settle(&mut m);
-    }
-    assert_same_stream("rust-hdl WTA", &got, &want, |i, v| {
-        format!("output #{i}: {:x?}", v)
-    });
-}
-
 fn synthesis_check(w: usize, dmax: usize) {
-    let r = yosys_synth_xc7(&emit_wta(w, dmax)).unwrap();
+    let r = yosys_synth_xc7(&emit_wta(w, dmax).unwrap()).unwrap();
     println!(
         "WTA W={w} dmax={dmax} yosys synth_xilinx cells: {:?}",
         r.cells

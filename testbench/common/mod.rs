@@ -1,82 +1,58 @@
-//! Helpers shared by the block regressions.
-#![allow(dead_code)]
+//! Helpers shared by the tests: the cache directory, and panicking wrappers
+//! around the library's regression helpers (`dwt_stereo::regress`).
+#![allow(dead_code, unused_imports)]
 
 use std::path::PathBuf;
 
 use dwt_stereo::hdl::Design;
-use dwt_stereo::sim::{verilator_lint, BuildOptions};
+use dwt_stereo::regress::{check, CaseFn, Ctx};
+use dwt_stereo::sim::BuildOptions;
 use rust_hdl::core::block::Block;
+
+pub use dwt_stereo::regress::check::{sign_extend, to_bits};
 
 /// Built simulators live here, across test runs (rebuilt only on change).
 pub fn cache_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("verilator-cache")
 }
 
+pub fn ctx() -> Ctx {
+    Ctx::new(cache_dir())
+}
+
 pub fn build_opts() -> BuildOptions {
-    BuildOptions::new(cache_dir())
+    ctx().build_opts()
+}
+
+/// Runs a regression case (`dwt_stereo::regress::blocks::*`); its error
+/// message (the first mismatch, with coordinates and both values) becomes the
+/// test's panic.
+pub fn run(case: CaseFn) {
+    dwt_stereo::regress::run_or_panic(&ctx(), case);
 }
 
 /// Lints with `verilator --lint-only -Wall` and fails on any output at all.
 pub fn assert_lint_clean(d: &Design) {
-    let log = verilator_lint(d).expect("verilator lint ran");
-    assert!(
-        log.is_empty(),
-        "verilator --lint-only -Wall on `{}` printed:\n{log}",
-        d.top()
-    );
+    if let Err(e) = check::lint_clean(d) {
+        panic!("{e:#}");
+    }
 }
 
 /// Runs rust-hdl's update() until nothing changes (one delta-cycle settle).
 pub fn settle<B: Block>(b: &mut B) {
-    b.update_all();
-    for _ in 0..1000 {
-        if !b.has_changed() {
-            return;
-        }
-        b.update_all();
-    }
-    panic!("rust-hdl model did not settle");
-}
-
-/// `v` (the low `w` bits) as a signed number.
-pub fn sign_extend(v: u64, w: usize) -> i64 {
-    let s = 64 - w as u32;
-    ((v << s) as i64) >> s
-}
-
-/// The low `w` bits of `v` (two's complement).
-pub fn to_bits(v: i64, w: usize) -> u64 {
-    if w >= 64 {
-        v as u64
-    } else {
-        (v as u64) & ((1u64 << w) - 1)
+    if let Err(e) = check::settle(b) {
+        panic!("{e:#}");
     }
 }
 
-/// Compares output streams sample by sample; on the first difference panics
-/// with the sample's index and `describe(index, value)` of the RTL's and the
-/// model's value (`describe` gives coordinates and decoded fields).
+/// `regress::check::same_stream`, panicking with its message.
 pub fn assert_same_stream(
     what: &str,
     got: &[Vec<u64>],
     want: &[Vec<u64>],
     describe: impl Fn(usize, &[u64]) -> String,
 ) {
-    for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        if g != w {
-            panic!(
-                "{what}: first mismatch at output #{i} of {}:\n  RTL:   {}\n  model: {}",
-                want.len(),
-                describe(i, g),
-                describe(i, w)
-            );
-        }
+    if let Err(e) = check::same_stream(what, got, want, describe) {
+        panic!("{e:#}");
     }
-    assert_eq!(
-        got.len(),
-        want.len(),
-        "{what}: RTL produced {} outputs, the model {}",
-        got.len(),
-        want.len()
-    );
 }

@@ -1,0 +1,35 @@
+//! Block regressions, one module per RTL block (as `testbench/<block>.rs`,
+//! whose tests call these cases). Each module also exports the emit
+//! function and stream spec its block's lint and synthesis tests use.
+
+pub mod boxfilter;
+pub mod cvc;
+pub mod dwt;
+pub mod framesync;
+pub mod gif;
+pub mod grey_grad;
+pub mod lrcheck;
+pub mod median;
+pub mod primitives;
+pub mod upsample;
+pub mod wta;
+
+use super::BlockCase;
+
+/// Every block case: primitives first, then the blocks in pipeline order.
+pub fn cases() -> Vec<BlockCase> {
+    [
+        primitives::CASES,
+        framesync::CASES,
+        dwt::CASES,
+        grey_grad::CASES,
+        cvc::CASES,
+        boxfilter::CASES,
+        gif::CASES,
+        wta::CASES,
+        upsample::CASES,
+        lrcheck::CASES,
+        median::CASES,
+    ]
+    .concat()
+}

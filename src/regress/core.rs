@@ -1,0 +1,398 @@
+//! Whole-core regressions: every case streams frames through the Verilated
+//! core and requires every pixel to equal the golden model.
+//!
+//! - [`CASES`]: stream-level cases on small cores (five kinds of pairs back
+//!   to back and with stalls, an odd height with random initial registers,
+//!   a frame cut short by an early `tuser`).
+//! - [`synthetic_cases`]: frame-level cases through `corerun::simulate`
+//!   (as `simulate --check` runs them), no data needed.
+//! - [`data_cases`]: the four Middlebury pairs at the dmax their ndisp needs,
+//!   uncropped.
+
+use super::check::{ensure, same_stream};
+use super::Ctx;
+use crate::config::CoreConfig;
+use crate::corerun::{core_spec, emit_core, frame_beats, simulate, SimOptions};
+use crate::eval::{Scene, SCENES};
+use crate::model::{run_model, Frame, Rgb};
+use crate::sim::{build, BuildOptions, RunOptions, Simulator};
+use crate::synthetic::{self, SplitMix};
+use anyhow::{Context, Result};
+use std::path::Path;
+use std::time::Instant;
+
+pub struct Case {
+    pub name: String,
+    pub cfg: CoreConfig,
+    pub left: Frame<Rgb>,
+    pub right: Frame<Rgb>,
+    pub opts: SimOptions,
+}
+
+/// The result of one case (block or core).
+pub struct Outcome {
+    pub name: String,
+    pub passed: bool,
+    /// Why it failed, or a summary of a passing run (may be empty).
+    pub detail: String,
+    pub seconds: f64,
+}
+
+fn small(w: usize, h: usize, dmax: usize) -> CoreConfig {
+    CoreConfig {
+        name: format!("regress{dmax}_{w}x{h}"),
+        dmax,
+        width: w,
+        height: h,
+        ..CoreConfig::paper()
+    }
+}
+
+/// Synthetic cases (no data needed).
+pub fn synthetic_cases() -> Vec<Case> {
+    let mut v = vec![];
+    let syn = synthetic::generate(96, 48, 21).expect("valid size");
+    let mut rng = SplitMix(77);
+    let mut noise = || {
+        Frame::from_fn(96, 48, |_, _| {
+            [
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+            ]
+        })
+    };
+    let (nl, nr) = (noise(), noise());
+    let stalls = RunOptions {
+        seed: 5,
+        idle: 0.3,
+        backpressure: 0.3,
+        ..RunOptions::default()
+    };
+    v.push(Case {
+        name: "core: synthetic planes 96x48 dmax 16, 2 frames back to back".into(),
+        cfg: small(96, 48, 16),
+        left: syn.left.clone(),
+        right: syn.right.clone(),
+        opts: SimOptions {
+            frames: 2,
+            ..Default::default()
+        },
+    });
+    v.push(Case {
+        name: "core: random 96x48 dmax 16, input gaps + output backpressure".into(),
+        cfg: small(96, 48, 16),
+        left: nl,
+        right: nr,
+        opts: SimOptions {
+            frames: 2,
+            run: stalls,
+            ..Default::default()
+        },
+    });
+    let syn64 = synthetic::generate(128, 32, 8).expect("valid size");
+    v.push(Case {
+        name: "core: synthetic planes 128x32 dmax 64 (a reduced frame at core-64's dmax)".into(),
+        cfg: small(128, 32, 64),
+        left: syn64.left,
+        right: syn64.right,
+        opts: SimOptions {
+            frames: 2,
+            run: RunOptions {
+                seed: 6,
+                idle: 0.1,
+                backpressure: 0.2,
+                ..RunOptions::default()
+            },
+            ..Default::default()
+        },
+    });
+    let syn_odd = synthetic::generate(64, 33, 3).expect("valid size");
+    v.push(Case {
+        name: "core: synthetic 64x33 (odd height) dmax 8, random initial registers".into(),
+        cfg: small(64, 33, 8),
+        left: syn_odd.left,
+        right: syn_odd.right,
+        opts: SimOptions {
+            frames: 1,
+            x_unique: true,
+            run: RunOptions {
+                x_seed: Some(9),
+                ..RunOptions::default()
+            },
+            ..Default::default()
+        },
+    });
+    v
+}
+
+/// The Middlebury pairs at their ndisp (16, 20, 60, 60), uncropped.
+pub fn data_cases(dir: &Path) -> Result<Vec<Case>, crate::imageio::ImageError> {
+    let mut v = vec![];
+    for info in SCENES {
+        let s = Scene::load(dir, info)?;
+        v.push(Case {
+            name: format!(
+                "core: middlebury {} {}x{} dmax {}",
+                info.name, s.left.w, s.left.h, info.ndisp
+            ),
+            // The paper preset at the scene's ndisp: the same core (and cached
+            // Verilator build) as `eval --engine rtl`.
+            cfg: CoreConfig {
+                dmax: info.ndisp,
+                ..CoreConfig::paper()
+            },
+            left: s.left,
+            right: s.right,
+            opts: SimOptions {
+                frames: 1,
+                ..Default::default()
+            },
+        });
+    }
+    Ok(v)
+}
+
+/// Run one case: simulate, compare with the model, never panic. The build
+/// is cached in `ctx.cache_dir` unless the case names its own directory.
+pub fn run_case(c: &Case, ctx: &Ctx) -> Outcome {
+    let t = Instant::now();
+    let fail = |detail: String| Outcome {
+        name: c.name.clone(),
+        passed: false,
+        detail,
+        seconds: t.elapsed().as_secs_f64(),
+    };
+    let mut opts = c.opts.clone();
+    if opts.cache_dir.is_none() {
+        opts.cache_dir = Some(ctx.cache_dir.clone());
+    }
+    let cfg = c.cfg.with_size(c.left.w, c.left.h);
+    let want = match run_model(&cfg, &c.left, &c.right) {
+        Ok(o) => o.disparity,
+        Err(e) => return fail(format!("model: {e}")),
+    };
+    let run = match simulate(&cfg, &c.left, &c.right, &opts) {
+        Ok(r) => r,
+        Err(e) => return fail(format!("simulation: {e}")),
+    };
+    if run.flag_errors > 0 {
+        return fail(format!(
+            "{} output beats had wrong tuser/tlast",
+            run.flag_errors
+        ));
+    }
+    for (f, got) in run.frames.iter().enumerate() {
+        let diffs = crate::corerun::mismatches(got, &want);
+        if let Some(&k) = diffs.first() {
+            let n = diffs.len();
+            return fail(format!(
+                "frame {f}: {n} pixels differ; first at (x {}, y {}): rtl {} model {}",
+                k % want.w,
+                k / want.w,
+                got.data[k],
+                want.data[k]
+            ));
+        }
+    }
+    Outcome {
+        name: c.name.clone(),
+        passed: true,
+        detail: format!("{} cycles for {} frame(s)", run.cycles, run.frames.len()),
+        seconds: t.elapsed().as_secs_f64(),
+    }
+}
+
+// ------------------------------------------------ stream-level core cases --
+
+cases! {
+    back_to_back_and_stalls => "core: 64x32 dmax 8, 5 pairs back to back and with stalls",
+    odd_height_random_init => "core: 48x33 dmax 8 (odd height), random initial registers",
+    cut_frame_resync => "core: 64x32 dmax 8, resync after a cut frame",
+}
+
+fn stream_cfg(w: usize, h: usize, dmax: usize) -> CoreConfig {
+    CoreConfig {
+        name: format!("core{dmax}_{w}x{h}"),
+        dmax,
+        width: w,
+        height: h,
+        ..CoreConfig::paper()
+    }
+}
+
+fn core_simulator(c: &CoreConfig, opts: &BuildOptions) -> Result<Simulator> {
+    let d = emit_core(c)?;
+    build(&d, &core_spec(), opts).with_context(|| format!("building core {}", c.name))
+}
+
+type Pair = (Frame<Rgb>, Frame<Rgb>);
+
+/// Synthetic planes, random, constant, ramps and shifted stripes.
+fn pairs(w: usize, h: usize) -> Result<Vec<Pair>> {
+    let syn = synthetic::generate(w, h, 11)?;
+    let mut rng = SplitMix(5);
+    let mut rand_frame = || {
+        Frame::from_fn(w, h, |_, _| {
+            [
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+            ]
+        })
+    };
+    let random = (rand_frame(), rand_frame());
+    let ramp = Frame::from_fn(w, h, |x, y| {
+        [(x * 4) as u8, (y * 8) as u8, ((x + y) * 2) as u8]
+    });
+    let ramp_r = Frame::from_fn(w, h, |x, y| {
+        [((x + 3) * 4) as u8, (y * 8) as u8, ((x + y + 3) * 2) as u8]
+    });
+    // vertical stripes shifted by 5 pixels: a known disparity
+    let stripes = Frame::from_fn(w, h, |x, _| {
+        if (x / 3) % 2 == 0 {
+            [250, 20, 20]
+        } else {
+            [10, 200, 90]
+        }
+    });
+    let stripes_r = Frame::from_fn(w, h, |x, _| {
+        if ((x + 5) / 3) % 2 == 0 {
+            [250, 20, 20]
+        } else {
+            [10, 200, 90]
+        }
+    });
+    Ok(vec![
+        (syn.left, syn.right),
+        random,
+        (
+            Frame::new(w, h, [128, 128, 128]),
+            Frame::new(w, h, [128, 128, 128]),
+        ),
+        (ramp, ramp_r),
+        (stripes, stripes_r),
+    ])
+}
+
+fn expected(c: &CoreConfig, frames: &[Pair]) -> Result<Vec<Vec<u64>>> {
+    let mut v = vec![];
+    for (l, r) in frames {
+        let d = run_model(c, l, r)?.disparity;
+        for (k, &p) in d.data.iter().enumerate() {
+            v.push(vec![
+                p as u64,
+                u64::from(k == 0),
+                u64::from(k % d.w == d.w - 1),
+            ]);
+        }
+    }
+    Ok(v)
+}
+
+fn check(
+    sim: &Simulator,
+    c: &CoreConfig,
+    frames: &[Pair],
+    opts: &RunOptions,
+    what: &str,
+) -> Result<u64> {
+    let input: Vec<Vec<u64>> = frames.iter().flat_map(|(l, r)| frame_beats(l, r)).collect();
+    let want = expected(c, frames)?;
+    let run = sim.run(&input, want.len(), opts)?;
+    let n = c.width * c.height;
+    same_stream(
+        &format!("core {} {what}", c.name),
+        &run.outputs,
+        &want,
+        |i, v| {
+            let k = i % n;
+            format!(
+                "frame {}, (x {}, y {}): disparity {} tuser {} tlast {}",
+                i / n,
+                k % c.width,
+                k / c.width,
+                v[0],
+                v[1],
+                v[2]
+            )
+        },
+    )?;
+    Ok(run.cycles)
+}
+
+pub fn back_to_back_and_stalls(ctx: &Ctx) -> Result<()> {
+    let c = stream_cfg(64, 32, 8);
+    let sim = core_simulator(&c, &ctx.build_opts())?;
+    let f = pairs(64, 32)?;
+    let cycles = check(&sim, &c, &f, &RunOptions::default(), "back to back")?;
+    // One pixel per clock in, with one pipeline tail per frame at most.
+    let n = (64 * 32 * f.len()) as u64;
+    ensure(cycles < n + f.len() as u64 * 64 * 24, || {
+        format!("{cycles} cycles for {n} pixels")
+    })?;
+    check(
+        &sim,
+        &c,
+        &f,
+        &RunOptions {
+            seed: 9,
+            idle: 0.25,
+            backpressure: 0.3,
+            ..RunOptions::default()
+        },
+        "with stalls",
+    )?;
+    Ok(())
+}
+
+pub fn odd_height_random_init(ctx: &Ctx) -> Result<()> {
+    let c = stream_cfg(48, 33, 8);
+    let sim = core_simulator(&c, &ctx.build_opts_x())?;
+    let f = pairs(48, 33)?;
+    for x_seed in [1u32, 2] {
+        check(
+            &sim,
+            &c,
+            &f[..2],
+            &RunOptions {
+                x_seed: Some(x_seed),
+                seed: x_seed as u64,
+                idle: 0.1,
+                backpressure: 0.1,
+                ..RunOptions::default()
+            },
+            "random init",
+        )?;
+    }
+    Ok(())
+}
+
+pub fn cut_frame_resync(ctx: &Ctx) -> Result<()> {
+    let c = stream_cfg(64, 32, 8);
+    let sim = core_simulator(&c, &ctx.build_opts())?;
+    let f = pairs(64, 32)?;
+    let (w, h) = (64, 32);
+    // Frame 0 is cut after 40% of its pixels; the core pads it with zeros.
+    let cut = w * h * 2 / 5;
+    let mut input: Vec<Vec<u64>> = frame_beats(&f[0].0, &f[0].1)[..cut].to_vec();
+    input.extend(frame_beats(&f[1].0, &f[1].1));
+    let pad = |img: &Frame<Rgb>| {
+        Frame::from_fn(w, h, |x, y| {
+            if y * w + x < cut {
+                img.get(x, y)
+            } else {
+                [0, 0, 0]
+            }
+        })
+    };
+    let padded = (pad(&f[0].0), pad(&f[0].1));
+    let want = expected(&c, &[padded, f[1].clone()])?;
+    let run = sim.run(&input, want.len(), &RunOptions::default())?;
+    same_stream("core after a cut frame", &run.outputs, &want, |i, v| {
+        format!(
+            "output #{i}: disparity {} tuser {} tlast {}",
+            v[0], v[1], v[2]
+        )
+    })
+}
