@@ -171,4 +171,33 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn the_runner_reports_errors_and_panics_as_failures() {
+        fn ok(_: &Ctx) -> anyhow::Result<()> {
+            Ok(())
+        }
+        fn mismatch(_: &Ctx) -> anyhow::Result<()> {
+            anyhow::bail!("x: first mismatch at output #3 of 9")
+        }
+        fn boom(_: &Ctx) -> anyhow::Result<()> {
+            panic!("index out of bounds")
+        }
+        let ctx = Ctx::new("unused");
+        let case = |run: CaseFn| BlockCase {
+            name: "t",
+            path: "t",
+            run,
+        };
+        let o = run_block_case(&case(ok), &ctx);
+        assert!(o.passed && o.detail.is_empty());
+        let o = run_block_case(&case(mismatch), &ctx);
+        assert!(!o.passed && o.detail.contains("first mismatch at output #3"));
+        let o = run_block_case(&case(boom), &ctx);
+        assert!(
+            !o.passed && o.detail == "panicked: index out of bounds",
+            "{}",
+            o.detail
+        );
+    }
 }
