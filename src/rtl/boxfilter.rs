@@ -269,6 +269,13 @@ impl<const B: usize> Logic for VerticalSum<B> {
 
 /// Row sums over 2r+1 column sums (r = the window's rx), columns replicated at
 /// both row ends.
+///
+/// A running sum, so the cost does not grow with r: the sum at column x is the
+/// sum at x - 1 plus the entering column x minus the leaving column
+/// x - 2r - 1 (column 0 while that is left of the row), and at x = 0 it is
+/// (2r+1) times column 0 (shift-adds of the constant's bits). The columns
+/// wait in a plain shift register of 2r+2 (no taps in between, so it maps to
+/// SRLs). Sums are exact modulo 2^B, and the true sum fits B bits.
 #[derive(LogicBlock)]
 pub struct HorizontalSum<const B: usize> {
     pub clock: Signal<In, Clock>,
@@ -286,14 +293,23 @@ pub struct HorizontalSum<const B: usize> {
     fire: Signal<Local, Bit>,
     cx: Signal<Local, Bits<12>>,
     cy: Signal<Local, Bits<12>>,
-    taps: Vec<Signal<Local, Bits<B>>>,
-    acc: Vec<Signal<Local, Bits<B>>>,
+    leaving: Signal<Local, Bits<B>>,
+    first_sum: Signal<Local, Bits<B>>,
     sum: Signal<Local, Bits<B>>,
     mid: Signal<Local, Bits<B>>,
-    is_mid: Vec<Constant<Bit>>,
     delay_mode: Constant<Bit>,
-    /// The shift register: window[0] is the newest column.
+    /// The bits of 2r+1 (r <= 15: five bits).
+    k1: Constant<Bit>,
+    k2: Constant<Bit>,
+    k4: Constant<Bit>,
+    k8: Constant<Bit>,
+    k16: Constant<Bit>,
+    /// The shift register: window[j] is column x - j (window[0] the newest).
     window: Vec<Reg<Bits<B>>>,
+    /// Column 0 of the current row.
+    first: Reg<Bits<B>>,
+    /// The running sum of the previous stage-1 column.
+    run: Reg<Bits<B>>,
     x: Reg<Bits<12>>,
     y: Reg<Bits<12>>,
     row_tail: Reg<Bit>,
@@ -308,7 +324,7 @@ pub struct HorizontalSum<const B: usize> {
     last_y: Constant<Bits<12>>,
     last_virtual_x: Constant<Bits<12>>,
     radius: Constant<Bits<12>>,
-    tap_index: Vec<Constant<Bits<12>>>,
+    span: Constant<Bits<12>>,
     _w: usize,
     _h: usize,
     _r: usize,
@@ -321,6 +337,7 @@ impl<const B: usize> HorizontalSum<B> {
         if w + r > MAX_DIM {
             return Err(BoxParamError::Size { w, h });
         }
+        let k = 2 * r + 1;
         Ok(HorizontalSum {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -337,13 +354,19 @@ impl<const B: usize> HorizontalSum<B> {
             fire: Default::default(),
             cx: Default::default(),
             cy: Default::default(),
-            taps: (0..=2 * r).map(|_| Default::default()).collect(),
-            acc: (0..=2 * r).map(|_| Default::default()).collect(),
+            leaving: Default::default(),
+            first_sum: Default::default(),
             sum: Default::default(),
             mid: Default::default(),
-            is_mid: (0..=2 * r).map(|j| Constant::new(j == r)).collect(),
             delay_mode: Constant::new(delay),
-            window: (0..=2 * r).map(|_| Default::default()).collect(),
+            k1: Constant::new(k & 1 != 0),
+            k2: Constant::new(k & 2 != 0),
+            k4: Constant::new(k & 4 != 0),
+            k8: Constant::new(k & 8 != 0),
+            k16: Constant::new(k & 16 != 0),
+            window: (0..2 * r + 2).map(|_| Default::default()).collect(),
+            first: Default::default(),
+            run: Default::default(),
             x: Default::default(),
             y: Default::default(),
             row_tail: Default::default(),
@@ -358,9 +381,7 @@ impl<const B: usize> HorizontalSum<B> {
             last_y: Constant::new((h as u64 - 1).into()),
             last_virtual_x: Constant::new(((w + r) as u64 - 1).into()),
             radius: Constant::new((r as u64).into()),
-            tap_index: (0..=2 * r)
-                .map(|j| Constant::new((j as u64).into()))
-                .collect(),
+            span: Constant::new((k as u64).into()),
             _w: w,
             _h: h,
             _r: r,
@@ -371,7 +392,7 @@ impl<const B: usize> HorizontalSum<B> {
 impl<const B: usize> Logic for HorizontalSum<B> {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, x, y, row_tail, v1, x1, y1, ov, osof, oeol, od);
+        dff_setup!(self, clock, first, run, x, y, row_tail, v1, x1, y1, ov, osof, oeol, od);
         for j in 0..self.window.len() {
             self.window[j].clock.next = self.clock.val();
             self.window[j].d.next = self.window[j].q.val();
@@ -396,6 +417,9 @@ impl<const B: usize> Logic for HorizontalSum<B> {
             for j in 1..self.window.len() {
                 self.window[j].d.next = self.window[j - 1].q.val();
             }
+            if self.cx.val() == 0 {
+                self.first.d.next = self.in_data.val();
+            }
             if self.cx.val() == self.last_virtual_x.val() {
                 self.x.d.next = 0.into();
                 self.row_tail.d.next = false;
@@ -413,38 +437,55 @@ impl<const B: usize> Logic for HorizontalSum<B> {
             }
         }
 
-        // Stage 1: the window holds columns x1 - j; left of column 0 repeats it.
-        self.taps[0].next = self.window[0].q.val();
-        for j in 1..self.taps.len() {
-            self.taps[j].next = self.window[j].q.val();
-            if self.x1.q.val() < self.tap_index[j].val() {
-                self.taps[j].next = self.taps[j - 1].val();
+        // Stage 1: the window holds columns x1 - j; left of column 0 is column 0.
+        self.leaving.next = self.first.q.val();
+        for j in (self.window.len() - 1)..self.window.len() {
+            if self.x1.q.val() >= self.span.val() {
+                self.leaving.next = self.window[j].q.val();
             }
         }
-        self.acc[0].next = self.taps[0].val();
-        self.sum.next = self.acc[0].val();
-        self.mid.next = self.taps[0].val();
-        for j in 1..self.acc.len() {
-            self.acc[j].next = self.acc[j - 1].val() + self.taps[j].val();
-            // The last iteration leaves the full sum (no index by len() in kernels).
-            self.sum.next = self.acc[j].val();
-            if self.is_mid[j].val() {
-                self.mid.next = self.taps[j].val();
-            }
+        self.first_sum.next = 0.into();
+        if self.k1.val() {
+            self.first_sum.next = self.window[0].q.val();
         }
-        if self.delay_mode.val() {
-            self.sum.next = self.mid.val();
+        if self.k2.val() {
+            self.first_sum.next = self.first_sum.val() + (self.window[0].q.val() << 1);
+        }
+        if self.k4.val() {
+            self.first_sum.next = self.first_sum.val() + (self.window[0].q.val() << 2);
+        }
+        if self.k8.val() {
+            self.first_sum.next = self.first_sum.val() + (self.window[0].q.val() << 3);
+        }
+        if self.k16.val() {
+            self.first_sum.next = self.first_sum.val() + (self.window[0].q.val() << 4);
+        }
+        self.sum.next = self.run.q.val() + self.window[0].q.val() - self.leaving.val();
+        if self.x1.q.val() == 0 {
+            self.sum.next = self.first_sum.val();
+        }
+        self.mid.next = self.first.q.val();
+        for j in self._r..(self._r + 1) {
+            if self.x1.q.val() >= self.radius.val() {
+                self.mid.next = self.window[j].q.val();
+            }
         }
 
         if self.en.val() {
             self.v1.d.next = self.fire.val();
             self.x1.d.next = self.cx.val();
             self.y1.d.next = self.cy.val();
+            if self.v1.q.val() {
+                self.run.d.next = self.sum.val();
+            }
             // Output column x1 - r exists once x1 >= r.
             self.ov.d.next = self.v1.q.val() && (self.x1.q.val() >= self.radius.val());
             self.osof.d.next = (self.x1.q.val() == self.radius.val()) && (self.y1.q.val() == 0);
             self.oeol.d.next = self.x1.q.val() == self.last_virtual_x.val();
             self.od.d.next = self.sum.val();
+            if self.delay_mode.val() {
+                self.od.d.next = self.mid.val();
+            }
         }
 
         if !self.reset_n.val() {
