@@ -4,8 +4,9 @@
 //! frames back to back with no gap, random input gaps with random output
 //! backpressure, random initial register values, an odd frame height, and
 //! input framing errors (a cut frame is padded with zeros, then the core is
-//! back in sync). The cases are `dwt_stereo::regress::core`'s, which
-//! `dwt-stereo regress` runs too. Small frames keep the suite fast;
+//! back in sync), the right-guided + edge-aware core, and a non-square
+//! 15 x 5 guided-filter window. The cases are `dwt_stereo::regress::core`'s,
+//! which `dwt-stereo regress` runs too. Small frames keep the suite fast;
 //! full-size cores are exercised by `dwt-stereo simulate` / `eval --engine
 //! rtl` / `regress --data` on real data.
 
@@ -39,6 +40,11 @@ fn core_right_guided_edge_aware_back_to_back_and_with_stalls() {
 #[test]
 fn core_right_guided_edge_aware_odd_height_and_random_initial_state() {
     run(regress::core::right_guided_edge_aware_random_init);
+}
+
+#[test]
+fn core_with_a_15x5_window_equals_the_model() {
+    run(regress::core::window_15x5);
 }
 
 #[test]

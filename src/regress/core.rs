@@ -3,7 +3,9 @@
 //!
 //! - [`CASES`]: stream-level cases on small cores (five kinds of pairs back
 //!   to back and with stalls, an odd height with random initial registers,
-//!   a frame cut short by an early `tuser`).
+//!   a frame cut short by an early `tuser`, the same for the right-guided +
+//!   edge-aware core), and a core with a non-square 15 x 5 guided-filter
+//!   window through `corerun::simulate`.
 //! - [`synthetic_cases`]: frame-level cases through `corerun::simulate`
 //!   (as `simulate --check` runs them), no data needed.
 //! - [`data_cases`]: the four Middlebury pairs at the dmax their ndisp needs,
@@ -12,12 +14,12 @@
 use super::check::{ensure, same_stream};
 use super::Ctx;
 use crate::config::{CoreConfig, RightMapMode, UpsampleMode};
-use crate::corerun::{core_spec, emit_core, frame_beats, simulate, SimOptions};
+use crate::corerun::{core_spec, emit_core, frame_beats, simulate, CoreRun, SimOptions};
 use crate::eval::{Scene, SCENES};
 use crate::model::{run_model, Frame, Rgb};
 use crate::sim::{build, BuildOptions, RunOptions, Simulator};
 use crate::synthetic::{self, SplitMix};
-use anyhow::{Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use std::path::Path;
 use std::time::Instant;
 
@@ -153,52 +155,58 @@ pub fn data_cases(dir: &Path) -> Result<Vec<Case>, crate::imageio::ImageError> {
     Ok(v)
 }
 
-/// Run one case: simulate, compare with the model, never panic. The build
-/// is cached in `ctx.cache_dir` unless the case names its own directory.
-pub fn run_case(c: &Case, ctx: &Ctx) -> Outcome {
-    let t = Instant::now();
-    let fail = |detail: String| Outcome {
-        name: c.name.clone(),
-        passed: false,
-        detail,
-        seconds: t.elapsed().as_secs_f64(),
-    };
-    let mut opts = c.opts.clone();
-    if opts.cache_dir.is_none() {
-        opts.cache_dir = Some(ctx.cache_dir.clone());
-    }
-    let cfg = c.cfg.with_size(c.left.w, c.left.h);
-    let want = match run_model(&cfg, &c.left, &c.right) {
-        Ok(o) => o.disparity,
-        Err(e) => return fail(format!("model: {e}")),
-    };
-    let run = match simulate(&cfg, &c.left, &c.right, &opts) {
-        Ok(r) => r,
-        Err(e) => return fail(format!("simulation: {e}")),
-    };
+/// Simulates `cfg` on one pair (`opts.frames` times back to back) and
+/// requires every output pixel, and every output's tuser/tlast, to equal
+/// the golden model's; the error names the first differing pixel.
+fn simulated_equals_model(
+    cfg: &CoreConfig,
+    left: &Frame<Rgb>,
+    right: &Frame<Rgb>,
+    opts: &SimOptions,
+) -> Result<CoreRun> {
+    let want = run_model(cfg, left, right)
+        .map_err(|e| anyhow!("model: {e}"))?
+        .disparity;
+    let run = simulate(cfg, left, right, opts).map_err(|e| anyhow!("simulation: {e}"))?;
     if run.flag_errors > 0 {
-        return fail(format!(
-            "{} output beats had wrong tuser/tlast",
-            run.flag_errors
-        ));
+        bail!("{} output beats had wrong tuser/tlast", run.flag_errors);
     }
     for (f, got) in run.frames.iter().enumerate() {
         let diffs = crate::corerun::mismatches(got, &want);
         if let Some(&k) = diffs.first() {
             let n = diffs.len();
-            return fail(format!(
+            bail!(
                 "frame {f}: {n} pixels differ; first at (x {}, y {}): rtl {} model {}",
                 k % want.w,
                 k / want.w,
                 got.data[k],
                 want.data[k]
-            ));
+            );
         }
     }
+    Ok(run)
+}
+
+/// Run one case: simulate, compare with the model, never panic. The build
+/// is cached in `ctx.cache_dir` unless the case names its own directory.
+pub fn run_case(c: &Case, ctx: &Ctx) -> Outcome {
+    let t = Instant::now();
+    let mut opts = c.opts.clone();
+    if opts.cache_dir.is_none() {
+        opts.cache_dir = Some(ctx.cache_dir.clone());
+    }
+    let cfg = c.cfg.with_size(c.left.w, c.left.h);
+    let (passed, detail) = match simulated_equals_model(&cfg, &c.left, &c.right, &opts) {
+        Ok(run) => (
+            true,
+            format!("{} cycles for {} frame(s)", run.cycles, run.frames.len()),
+        ),
+        Err(e) => (false, format!("{e:#}")),
+    };
     Outcome {
         name: c.name.clone(),
-        passed: true,
-        detail: format!("{} cycles for {} frame(s)", run.cycles, run.frames.len()),
+        passed,
+        detail,
         seconds: t.elapsed().as_secs_f64(),
     }
 }
@@ -211,6 +219,7 @@ cases! {
     cut_frame_resync => "core: 64x32 dmax 8, resync after a cut frame",
     right_guided_edge_aware_stalls => "core: right-guided + edge-aware 64x32 dmax 8, back to back and with stalls",
     right_guided_edge_aware_random_init => "core: right-guided + edge-aware 48x33 dmax 8 (odd height), random initial registers",
+    window_15x5 => "core: 15x5 window (radius 2, radius_x 7) 64x32 dmax 8, synthetic back to back and random with stalls",
 }
 
 fn stream_cfg(w: usize, h: usize, dmax: usize) -> CoreConfig {
@@ -454,5 +463,74 @@ pub fn right_guided_edge_aware_random_init(ctx: &Ctx) -> Result<()> {
             "random init",
         )?;
     }
+    Ok(())
+}
+
+/// The tuned window and constants (issue #6) on the RTL's up-sampler and
+/// right map, at a size that keeps the Verilator build small.
+fn wide_window_core(w: usize, h: usize, dmax: usize) -> CoreConfig {
+    CoreConfig {
+        name: format!("wide{dmax}_{w}x{h}"),
+        dmax,
+        radius: 2,
+        radius_x: Some(7),
+        eps: 16,
+        tc: 12,
+        tg: 1,
+        alpha_grad_shift: 5,
+        width: w,
+        height: h,
+        ..CoreConfig::paper()
+    }
+}
+
+pub fn window_15x5(ctx: &Ctx) -> Result<()> {
+    let (w, h) = (64, 32);
+    let cfg = wide_window_core(w, h, 8);
+    ensure(cfg.window_area() == 75, || {
+        format!("window area {}, not 15 x 5", cfg.window_area())
+    })?;
+    cfg.validate_for_rtl()?;
+    let cache_dir = Some(ctx.cache_dir.clone());
+    let syn = synthetic::generate(w, h, 11)?;
+    simulated_equals_model(
+        &cfg,
+        &syn.left,
+        &syn.right,
+        &SimOptions {
+            frames: 2,
+            cache_dir: cache_dir.clone(),
+            ..Default::default()
+        },
+    )
+    .context("synthetic planes, back to back")?;
+    let mut rng = SplitMix(5);
+    let mut noise = || {
+        Frame::from_fn(w, h, |_, _| {
+            [
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+                rng.below(256) as u8,
+            ]
+        })
+    };
+    let (l, r) = (noise(), noise());
+    simulated_equals_model(
+        &cfg,
+        &l,
+        &r,
+        &SimOptions {
+            frames: 2,
+            cache_dir,
+            run: RunOptions {
+                seed: 9,
+                idle: 0.25,
+                backpressure: 0.3,
+                ..RunOptions::default()
+            },
+            ..Default::default()
+        },
+    )
+    .context("random, with stalls")?;
     Ok(())
 }

@@ -3,15 +3,17 @@
 //! same code.
 //!
 //! - [`blocks`]: every RTL block (DWT, grey + gradient, CVC, box filter,
-//!   cost-volume filter, WTA, up-sampler, LR check + fill, median, frame
-//!   sync, block RAM and multiplier) in Verilator at several parameter points,
-//!   on random, extreme and real rows, with and without stalls, compared
-//!   output by output with the golden model (or, for the primitives, an
-//!   independent reference).
+//!   cost-volume filter, WTA, view mux + demux, up-sampler, LR check + fill,
+//!   median, frame sync, block RAM and multiplier) in Verilator at several
+//!   parameter points (the box and cost-volume filters also at non-square
+//!   windows), on random, extreme and real rows, with and without stalls,
+//!   compared output by output with the golden model (or, for the
+//!   primitives and the view mux/demux, an independent reference).
 //! - [`core`]: whole cores streamed through Verilator, every pixel compared
 //!   with the golden model: stream-level cases (back to back, stalls, random
-//!   initial registers, a cut frame), synthetic frames and, with data, the
-//!   four Middlebury pairs.
+//!   initial registers, a cut frame, the right-guided + edge-aware core, a
+//!   15 x 5 window), synthetic frames and, with data, the four Middlebury
+//!   pairs.
 //!
 //! A case returns `Err` with the first mismatching sample (its index,
 //! coordinates, and the RTL's and the model's values; see

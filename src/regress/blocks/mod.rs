@@ -1,6 +1,9 @@
 //! Block regressions, one module per RTL block (as `testbench/<block>.rs`,
-//! whose tests call these cases). Each module also exports the emit
-//! function and stream spec its block's lint and synthesis tests use.
+//! whose tests call these cases), plus [`views`] (the right-guided core's
+//! view multiplexer and demultiplexer) and [`window`] (the box filter, its
+//! delay line and the cost-volume filter at non-square windows). Each module
+//! also exports the emit function and stream spec its block's lint and
+//! synthesis tests use.
 
 pub mod boxfilter;
 pub mod cvc;
@@ -12,11 +15,15 @@ pub mod lrcheck;
 pub mod median;
 pub mod primitives;
 pub mod upsample;
+pub mod views;
+pub mod window;
 pub mod wta;
 
 use super::BlockCase;
 
-/// Every block case: primitives first, then the blocks in pipeline order.
+/// Every block case: primitives first, then the blocks in pipeline order
+/// (the non-square-window cases after the filter's, the view mux and demux
+/// after the WTA).
 pub fn cases() -> Vec<BlockCase> {
     [
         primitives::CASES,
@@ -26,7 +33,9 @@ pub fn cases() -> Vec<BlockCase> {
         cvc::CASES,
         boxfilter::CASES,
         gif::CASES,
+        window::CASES,
         wta::CASES,
+        views::CASES,
         upsample::CASES,
         lrcheck::CASES,
         median::CASES,
