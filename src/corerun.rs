@@ -2,6 +2,7 @@
 //! (`generate`), and stream a stereo pair through the Verilated core
 //! (`simulate`, `eval --engine rtl`).
 
+use crate::board;
 use crate::config::CoreConfig;
 use crate::hdl::{emit, Design};
 use crate::model::{Frame, Rgb};
@@ -23,6 +24,10 @@ pub enum CoreRunError {
     Sim(#[from] SimError),
     #[error("{0}")]
     Input(String),
+    #[error("VC707 board variant: {0}")]
+    Board(#[from] crate::board::BoardError),
+    #[error(transparent)]
+    Write(#[from] crate::atomic::WriteError),
 }
 
 /// The header every emitted file carries: generator and the whole config.
@@ -53,30 +58,65 @@ pub fn emit_core(cfg: &CoreConfig) -> Result<Design, CoreRunError> {
     d
 }
 
-/// Files written beside the Verilog by `generate`.
-pub fn product_files(cfg: &CoreConfig, d: &Design) -> Vec<(String, String)> {
+/// Files written beside the Verilog by `generate`: the XDC, build.tcl, the
+/// .core, the config, and the VC707 board variant (wrapper and board XDC).
+pub fn product_files(cfg: &CoreConfig, d: &Design) -> Result<Vec<(String, String)>, CoreRunError> {
     let files: Vec<String> = d
         .modules()
         .iter()
         .map(|m| Design::file_name(&m.name))
         .collect();
     let top = d.top();
-    vec![
-        (vivado::xdc_file(top), vivado::xdc(cfg, top)),
+    let mmcm = board::vc707_mmcm(cfg)?;
+    let mut out = constraint_files(cfg, d)?;
+    out.extend([
         ("build.tcl".into(), vivado::build_tcl(cfg, top, &files)),
         (
             format!("{top}.core"),
             vivado::fusesoc_core(cfg, top, &files),
         ),
         ("config.toml".into(), cfg.to_toml()),
-    ]
+        (
+            Design::file_name(&board::vc707_top(top)),
+            board::vc707_wrapper(cfg, top, d.ports(), &mmcm, &header(cfg)),
+        ),
+    ]);
+    Ok(out)
 }
 
-/// `generate`: the core's Verilog, XDC, build.tcl, .core and config, written
-/// to `out` in one all-or-nothing step.
+/// The constraint files of a core, as `constraints/<name>/` holds them (and
+/// `gen/<name>/` too): the in-design XDC and the VC707 board XDC.
+pub fn constraint_files(
+    cfg: &CoreConfig,
+    d: &Design,
+) -> Result<Vec<(String, String)>, CoreRunError> {
+    let top = d.top();
+    let mmcm = board::vc707_mmcm(cfg)?;
+    Ok(vec![
+        (vivado::xdc_file(top), vivado::xdc(cfg, top)),
+        (board::VC707_XDC.into(), board::vc707_xdc(cfg, top, &mmcm)),
+    ])
+}
+
+/// `generate`: the core's Verilog, XDC, build.tcl, .core, config and VC707
+/// wrapper, written to `out` in one all-or-nothing step.
 pub fn generate(cfg: &CoreConfig, out: &Path) -> Result<Design, CoreRunError> {
+    generate_with_constraints(cfg, out, None)
+}
+
+/// As [`generate`]; with `constraints`, the XDC files also go to that
+/// directory (`constraints/<name>`), replaced as a whole.
+pub fn generate_with_constraints(
+    cfg: &CoreConfig,
+    out: &Path,
+    constraints: Option<&Path>,
+) -> Result<Design, CoreRunError> {
     let d = emit_core(cfg)?;
-    d.write_with_extras(out, &product_files(cfg, &d))?;
+    let extras = product_files(cfg, &d)?;
+    d.write_with_extras(out, &extras)?;
+    if let Some(c) = constraints {
+        crate::atomic::write_dir(c, &constraint_files(cfg, &d)?)?;
+    }
     Ok(d)
 }
 

@@ -1,7 +1,9 @@
 //! dwt-stereo: FPGA stereo-vision cores (Haar DWT + guided-image-filter cost
 //! volume filtering) described in rust-hdl, with a bit-exact golden model.
 
+pub mod atomic;
 pub mod bench;
+pub mod board;
 pub mod config;
 pub mod corerun;
 pub mod engine;

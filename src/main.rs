@@ -85,13 +85,18 @@ enum Cmd {
         out: PathBuf,
     },
     /// Emit the whole core: Verilog (one file per module + files.f), XDC,
-    /// Vivado build.tcl, FuseSoC .core and the config, into --out.
+    /// Vivado build.tcl, FuseSoC .core, the config and the VC707 board
+    /// wrapper, into --out; the XDC files also into --constraints.
     Generate {
         #[command(flatten)]
         cfg: ConfigArgs,
         /// Output directory (default gen/<core name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Where the XDC files also go (default constraints/<core name> when
+        /// --out is not given; not written otherwise).
+        #[arg(long)]
+        constraints: Option<PathBuf>,
     },
     /// Stream a stereo pair through the Verilated core and write its disparity.
     Simulate {
@@ -237,21 +242,48 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{}", card.to_markdown());
             }
         }
-        Cmd::Generate { cfg, out } => {
+        Cmd::Generate {
+            cfg,
+            out,
+            constraints,
+        } => {
             let (cfg, _) = cfg.load()?;
+            let constraints = constraints.or_else(|| {
+                out.is_none()
+                    .then(|| PathBuf::from("constraints").join(&cfg.name))
+            });
             let out = out.unwrap_or_else(|| PathBuf::from("gen").join(&cfg.name));
             let t = std::time::Instant::now();
-            let d = dwt_stereo::corerun::generate(&cfg, &out)
-                .with_context(|| format!("generating core {}", cfg.name))?;
+            let d =
+                dwt_stereo::corerun::generate_with_constraints(&cfg, &out, constraints.as_deref())
+                    .with_context(|| format!("generating core {}", cfg.name))?;
+            let mmcm = dwt_stereo::board::vc707_mmcm(&cfg)?;
             let bytes: usize = d.modules().iter().map(|m| m.text.len()).sum();
             println!(
-                "{}: {} modules ({} KB of Verilog), XDC, build.tcl, {}.core -> {} in {:.1} s",
+                "{}: {} modules ({} KB of Verilog), XDC, build.tcl, {}.core, {}_vc707.v -> {} in {:.1} s",
                 d.top(),
                 d.modules().len(),
                 bytes / 1024,
                 d.top(),
+                d.top(),
                 out.display(),
                 t.elapsed().as_secs_f64()
+            );
+            if let Some(c) = &constraints {
+                println!(
+                    "constraints: {}/{{{}.xdc, vc707.xdc}}",
+                    c.display(),
+                    d.top()
+                );
+            }
+            println!(
+                "VC707 aclk: {:.6} MHz for the requested {} MHz (MMCM D {}, M {:.3}, O {:.3}, VCO {:.1} MHz)",
+                mmcm.achieved_mhz(),
+                cfg.clock_mhz,
+                mmcm.divclk_divide,
+                mmcm.clkfbout_mult_f(),
+                mmcm.clkout0_divide_f(),
+                mmcm.vco_mhz()
             );
         }
         Cmd::Simulate {

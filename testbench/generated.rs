@@ -1,13 +1,17 @@
 //! gen/ holds core-16, core-32 and core-64 at 1280x720 as the product ships
-//! them: this fails when they are stale (regenerate with
-//! `dwt-stereo generate --preset coreNN`), and checks that the Verilog, the
-//! file list, the XDC, build.tcl and the .core agree on the top module, the
-//! part and the files.
+//! them, and constraints/ their XDC files: this fails when they are stale
+//! (regenerate with `dwt-stereo generate --preset coreNN`), and checks that
+//! the Verilog, the file list, the XDC, build.tcl, the .core and the VC707
+//! wrapper agree on the top module, the part and the files. A small core's
+//! VC707 wrapper is linted (Verilator, with stand-ins for the Xilinx
+//! primitives) and checked against Xilinx's own cell library (yosys).
 
+use dwt_stereo::board::{self, MmcmSettings, MMCM_SPEED_2, VC707_PART};
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::corerun::{emit_core, product_files};
-use dwt_stereo::hdl::Design;
+use dwt_stereo::corerun::{constraint_files, emit_core, product_files, CoreRunError};
+use dwt_stereo::hdl::{Design, PortDir};
 use std::path::Path;
+use std::process::Command;
 
 fn check_preset(preset: &str) {
     let cfg = CoreConfig::preset(preset).unwrap();
@@ -27,7 +31,7 @@ fn check_preset(preset: &str) {
         .map(|m| (Design::file_name(&m.name), m.text.clone()))
         .collect();
     expected.push(("files.f".into(), d.file_list()));
-    expected.extend(product_files(&cfg, &d));
+    expected.extend(product_files(&cfg, &d).unwrap());
     for (name, text) in &expected {
         let on_disk = std::fs::read_to_string(dir.join(name))
             .unwrap_or_else(|_| panic!("{}", stale(&format!("{name} missing"))));
@@ -70,6 +74,226 @@ fn check_preset(preset: &str) {
     assert!(
         top_v.contains("aclk") && top_v.contains("aresetn") && top_v.contains("s_axis_video_tdata")
     );
+    check_board_files(&cfg, &d, &dir);
+
+    // constraints/<name>/ holds exactly the XDC files, equal to gen/'s.
+    let cdir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("constraints")
+        .join(&cfg.name);
+    let want = constraint_files(&cfg, &d).unwrap();
+    for (name, text) in &want {
+        let on_disk = std::fs::read_to_string(cdir.join(name)).unwrap_or_else(|_| {
+            panic!(
+                "{}",
+                stale(&format!("constraints/{}/{name} missing", cfg.name))
+            )
+        });
+        assert!(
+            on_disk == *text,
+            "{}",
+            stale(&format!("constraints/{}/{name} differs", cfg.name))
+        );
+        assert_eq!(
+            std::fs::read_to_string(dir.join(name)).unwrap(),
+            on_disk,
+            "gen/ and constraints/ disagree on {name}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_dir(&cdir).unwrap().count(),
+        want.len(),
+        "{}",
+        stale("extra files in constraints/")
+    );
+}
+
+/// A `.NAME(VALUE)` parameter of the MMCM instance in the wrapper.
+fn mmcm_param(v: &str, name: &str) -> f64 {
+    let key = format!(".{name}(");
+    let at = v
+        .find(&key)
+        .unwrap_or_else(|| panic!("wrapper lacks {name}"))
+        + key.len();
+    let end = v[at..].find(')').unwrap() + at;
+    v[at..end].trim().parse().unwrap()
+}
+
+/// The wrapper, board XDC, build.tcl board flow and .core board target of a
+/// generated directory agree with each other and with the core.
+fn check_board_files(cfg: &CoreConfig, d: &Design, dir: &Path) {
+    let top = d.top();
+    let btop = board::vc707_top(top);
+    let v = std::fs::read_to_string(dir.join(format!("{btop}.v"))).unwrap();
+    let tcl = std::fs::read_to_string(dir.join("build.tcl")).unwrap();
+    let core = std::fs::read_to_string(dir.join(format!("{top}.core"))).unwrap();
+    let bxdc = std::fs::read_to_string(dir.join("vc707.xdc")).unwrap();
+    assert!(v.contains(&format!("module {btop} (")));
+    // The core is instantiated once, with every port connected by name.
+    assert_eq!(v.matches(&format!("    {top} core (")).count(), 1);
+    for p in d.ports() {
+        assert!(
+            v.contains(&format!(".{n}({n})", n = p.name)),
+            "wrapper leaves {} unconnected",
+            p.name
+        );
+        if p.name != "aclk" && p.name != "aresetn" {
+            let dir = if p.dir == PortDir::In {
+                "input"
+            } else {
+                "output"
+            };
+            assert!(v.contains(&format!("    {dir} wire ")), "{}", p.name);
+        }
+    }
+    for prim in [
+        "IBUFDS #(",
+        "MMCME2_BASE #(",
+        "BUFG clkfb_bufg (",
+        "BUFG aclk_bufg (",
+    ] {
+        assert!(v.contains(prim), "wrapper lacks {prim}");
+    }
+    // MMCM settings legal for the -2 speed grade, and aclk = the config's.
+    let s = MmcmSettings {
+        input_mhz: 1000.0 / mmcm_param(&v, "CLKIN1_PERIOD"),
+        requested_mhz: cfg.clock_mhz,
+        divclk_divide: mmcm_param(&v, "DIVCLK_DIVIDE") as u32,
+        mult8: (mmcm_param(&v, "CLKFBOUT_MULT_F") * 8.0).round() as u32,
+        div8: (mmcm_param(&v, "CLKOUT0_DIVIDE_F") * 8.0).round() as u32,
+    };
+    assert_eq!(s.input_mhz, 200.0);
+    assert!(s.is_legal(&MMCM_SPEED_2), "{s:?}");
+    assert!(
+        (600.0..=1440.0).contains(&s.vco_mhz()),
+        "VCO {}",
+        s.vco_mhz()
+    );
+    assert!(
+        s.error() <= board::CLOCK_TOLERANCE,
+        "aclk {} MHz for {} MHz",
+        s.achieved_mhz(),
+        cfg.clock_mhz
+    );
+    // Board pins: clock and reset only.
+    for pin in [
+        "PACKAGE_PIN E19 [get_ports SYSCLK_P]",
+        "PACKAGE_PIN E18 [get_ports SYSCLK_N]",
+        "IOSTANDARD LVDS [get_ports {SYSCLK_P SYSCLK_N}]",
+        "create_clock -period 5.000 -name sysclk [get_ports SYSCLK_P]",
+        "PACKAGE_PIN AV40 [get_ports CPU_RESET]",
+        "IOSTANDARD LVCMOS18 [get_ports CPU_RESET]",
+        "set_false_path -from [get_ports CPU_RESET]",
+    ] {
+        assert!(bxdc.contains(pin), "vc707.xdc lacks {pin}");
+    }
+    assert_eq!(
+        bxdc.matches("PACKAGE_PIN").count(),
+        3,
+        "only clock and reset pinned"
+    );
+    // build.tcl's board flow and the .core's board target.
+    assert!(tcl.contains("-tclargs vc707"));
+    assert!(tcl.contains(&format!("set top {btop}\n")));
+    assert!(tcl.contains(&format!("set part {VC707_PART}\n")));
+    assert!(tcl.contains(&format!("read_verilog [file join $here {btop}.v]")));
+    assert!(tcl.contains("read_xdc [file join $here vc707.xdc]"));
+    assert!(core.contains(&format!("toplevel: {btop}\n")));
+    assert!(core.contains(&format!("      - {btop}.v: {{file_type: verilogSource}}\n")));
+    assert!(core.contains("      - vc707.xdc: {file_type: xdc}\n"));
+    assert!(core.contains(&format!("part: {VC707_PART}\n")));
+    // Every file build.tcl reads exists.
+    for line in tcl.lines() {
+        let l = line.trim();
+        if let Some(rest) = l
+            .strip_prefix("read_verilog [file join $here ")
+            .or_else(|| l.strip_prefix("read_xdc [file join $here "))
+        {
+            let f = rest.trim_end_matches(']');
+            assert!(dir.join(f).is_file(), "build.tcl reads missing {f}");
+        }
+    }
+}
+
+fn small_config() -> CoreConfig {
+    CoreConfig {
+        name: "tiny_core".into(),
+        ..CoreConfig::core(4).with_size(64, 32)
+    }
+}
+
+/// A small core generated into a temp dir: every file the lists name exists,
+/// top and part match, and the VC707 wrapper is lint-clean with the Xilinx
+/// stand-ins and names only real ports and parameters of Xilinx's cells.
+#[test]
+fn small_core_board_wrapper_lints_and_matches_xilinx_cells() {
+    let cfg = small_config();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("tiny_core");
+    let cdir = tmp.path().join("constraints").join("tiny_core");
+    let d = dwt_stereo::corerun::generate_with_constraints(&cfg, &dir, Some(&cdir)).unwrap();
+    check_board_files(&cfg, &d, &dir);
+    for (name, text) in constraint_files(&cfg, &d).unwrap() {
+        assert_eq!(std::fs::read_to_string(cdir.join(&name)).unwrap(), text);
+    }
+    let tcl = std::fs::read_to_string(dir.join("build.tcl")).unwrap();
+    assert!(
+        tcl.contains("set top tiny_core\n") && tcl.contains(&format!("set part {}\n", cfg.part))
+    );
+
+    // Verilator -Wall on the wrapper, the core and the stand-ins.
+    let stubs = Path::new(env!("CARGO_MANIFEST_DIR")).join("testbench/xilinx_stubs.v");
+    let out = Command::new("verilator")
+        .current_dir(&dir)
+        .args([
+            "--lint-only",
+            "-Wall",
+            "--top-module",
+            "tiny_core_vc707",
+            "-f",
+            "files.f",
+        ])
+        .arg("tiny_core_vc707.v")
+        .arg(&stubs)
+        .output()
+        .expect("verilator runs (apt-get install verilator)");
+    let log = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success() && log.is_empty(), "verilator:\n{log}");
+
+    // yosys against Xilinx's cell library: unknown ports or parameters fail.
+    let files = std::fs::read_to_string(dir.join("files.f")).unwrap();
+    let script = format!(
+        "read_verilog -lib +/xilinx/cells_sim.v +/xilinx/cells_xtra.v; read_verilog {} tiny_core_vc707.v; hierarchy -check -top tiny_core_vc707",
+        files.split_whitespace().collect::<Vec<_>>().join(" ")
+    );
+    let out = Command::new("yosys")
+        .current_dir(&dir)
+        .args(["-q", "-p", &script])
+        .output()
+        .expect("yosys runs (apt-get install yosys)");
+    assert!(
+        out.status.success(),
+        "yosys hierarchy -check:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A clock the MMCM cannot make is a clear error, not a wrong wrapper.
+#[test]
+fn unreachable_clock_is_an_error() {
+    let cfg = CoreConfig {
+        clock_mhz: 2.0,
+        ..small_config()
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let e = dwt_stereo::corerun::generate(&cfg, &tmp.path().join("x")).unwrap_err();
+    assert!(matches!(e, CoreRunError::Board(_)), "{e}");
+    let msg = e.to_string();
+    assert!(msg.contains("aclk 2 MHz") && msg.contains("MMCM"), "{msg}");
+    assert!(!tmp.path().join("x").exists(), "nothing written on error");
 }
 
 #[test]
