@@ -15,5 +15,6 @@ pub mod model;
 pub mod regress;
 pub mod rtl;
 pub mod sim;
+pub mod synth;
 pub mod synthetic;
 pub mod vivado;

@@ -125,6 +125,27 @@ enum Cmd {
         #[arg(long)]
         data: Option<PathBuf>,
     },
+    /// FPGA resources of the core from yosys synth_xilinx -family xc7 (yosys
+    /// estimates, not Vivado results): total and per block (paper Table V),
+    /// and the longest path in LUT levels.
+    Synth {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Also write synth.json and synth.md (and yosys's script, log and
+        /// stat.json) into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// hierarchical (each unique unit synthesised once; default), blocks
+        /// (each top-level block flattened) or flat (whole core; totals only).
+        #[arg(long, default_value = "hierarchical")]
+        mode: dwt_stereo::synth::SynthMode,
+        /// Run yosys even when the result is cached.
+        #[arg(long)]
+        no_cache: bool,
+    },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
         #[command(flatten)]
@@ -398,6 +419,44 @@ fn run(cli: Cli) -> Result<()> {
             println!("{passed} passed, {failed} failed");
             if failed > 0 {
                 std::process::exit(1);
+            }
+        }
+        Cmd::Synth {
+            cfg,
+            json,
+            out,
+            mode,
+            no_cache,
+        } => {
+            let (cfg, _) = cfg.load()?;
+            let opts = dwt_stereo::synth::SynthOptions {
+                mode,
+                cache_dir: (!no_cache).then(dwt_stereo::synth::default_cache_dir),
+                keep_dir: out.as_ref().map(|o| o.join("yosys")),
+            };
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                    .expect("static template"),
+            );
+            bar.set_message(format!("yosys synth_xilinx {} ({mode})", cfg.name));
+            bar.enable_steady_tick(std::time::Duration::from_millis(200));
+            let r = dwt_stereo::synth::synth(&cfg, &opts);
+            bar.finish_and_clear();
+            let r = r.with_context(|| format!("synthesising core {}", cfg.name))?;
+            let js = serde_json::to_string_pretty(&r)?;
+            let md = r.to_markdown();
+            if let Some(o) = &out {
+                dwt_stereo::atomic::write_file(
+                    &o.join("synth.json"),
+                    format!("{js}\n").as_bytes(),
+                )?;
+                dwt_stereo::atomic::write_file(&o.join("synth.md"), md.as_bytes())?;
+            }
+            if json {
+                println!("{js}");
+            } else {
+                print!("{md}");
             }
         }
         Cmd::Bench {

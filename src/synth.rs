@@ -1,0 +1,888 @@
+//! `synth`: FPGA resource estimates of a whole core from yosys
+//! `synth_xilinx -family xc7`, in total and per top-level block in the layout
+//! of the paper's Table V, plus the longest register-to-register path in LUT
+//! levels as a timing hint. These are yosys estimates, not Vivado results.
+//!
+//! Speed: a flattened synthesis of a whole core repeats the optimisation for
+//! every one of the dmax identical units, and takes over ten minutes at
+//! core-16. The default, hierarchical mode marks the top-level blocks and the
+//! outermost replicated units (one CCU, one GIFU box filter, ...) with
+//! `keep_hierarchy`: yosys then synthesises each unique unit once, everything
+//! inside a unit is flattened into it (so its registers, DSP pipeline
+//! registers and constants are optimised together), and the totals are the
+//! per-module counts times the instance counts. What is lost is optimisation
+//! across those boundaries (constants and unused outputs between units).
+//! `Blocks` keeps only the top-level block boundaries; `Flat` flattens the
+//! whole core (totals only).
+//!
+//! LUT levels: after mapping, the netlist is flattened and every path from a
+//! register, block RAM, DSP or input to a register, block RAM, DSP or output
+//! is walked; the level of a path is the number of LUTs on it (LUT RAM and
+//! SRL read ports count as one LUT; CARRY4 and MUXF7/8 count zero but are
+//! reported). At roughly 0.4-0.6 ns per LUT plus routing on a -2 Virtex-7, a
+//! path of N levels needs about N x 0.5..1 ns, so it hints whether the
+//! configured clock is plausible before Vivado is run.
+
+use crate::config::CoreConfig;
+use crate::corerun::{emit_core, CoreRunError};
+use crate::hdl::Design;
+use crate::sim::{find_tool, SimError};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum SynthError {
+    #[error(transparent)]
+    Core(#[from] CoreRunError),
+    #[error(transparent)]
+    Tool(#[from] SimError),
+    #[error("yosys output {path}: {message}")]
+    Output { path: PathBuf, message: String },
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {
+    move |source| SynthError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Where the hierarchy is kept during synthesis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SynthMode {
+    /// Top-level blocks and the outermost replicated units are kept.
+    Hierarchical,
+    /// Only the top-level blocks are kept; each is flattened whole.
+    Blocks,
+    /// The whole core is flattened (no per-block rows).
+    Flat,
+}
+
+impl std::str::FromStr for SynthMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "hierarchical" | "hier" => Ok(SynthMode::Hierarchical),
+            "blocks" => Ok(SynthMode::Blocks),
+            "flat" => Ok(SynthMode::Flat),
+            o => Err(format!(
+                "unknown synthesis mode '{o}' (hierarchical, blocks, flat)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for SynthMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            SynthMode::Hierarchical => "hierarchical",
+            SynthMode::Blocks => "blocks",
+            SynthMode::Flat => "flat",
+        })
+    }
+}
+
+/// Mapped cell counts, in the units of a Vivado utilisation report.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Resources {
+    /// LUT1..LUT6 (logic LUTs).
+    pub lut: u64,
+    /// Flip-flops (FDRE, FDSE, FDCE, FDPE).
+    pub ff: u64,
+    /// DSP48E1 slices.
+    pub dsp: u64,
+    pub ramb18: u64,
+    pub ramb36: u64,
+    /// ramb18 + 2 * ramb36.
+    pub bram18_equiv: u64,
+    /// SRL16E / SRLC32E shift registers (one LUT each).
+    pub srl: u64,
+    /// CARRY4 cells.
+    pub carry: u64,
+    /// LUTs used as distributed RAM (RAM32M = 4, RAM64X1D = 2, ...).
+    pub lutram: u64,
+    /// MUXF7 / MUXF8.
+    pub muxf: u64,
+    /// INV cells (Vivado folds them into LUTs).
+    pub inv: u64,
+    /// Latches (must be 0).
+    pub latch: u64,
+}
+
+/// LUTs a distributed-RAM cell occupies.
+fn lutram_luts(cell: &str) -> Option<u64> {
+    Some(match cell {
+        "RAM16X1S" | "RAM32X1S" | "RAM64X1S" => 1,
+        "RAM16X1D" | "RAM32X1D" | "RAM64X1D" | "RAM128X1S" => 2,
+        "RAM128X1D" | "RAM256X1S" | "RAM32M" | "RAM64M" => 4,
+        "RAM32M16" | "RAM64M8" => 8,
+        _ => return None,
+    })
+}
+
+impl Resources {
+    /// Adds `n` cells of type `cell`; returns false for a cell type that is
+    /// not a resource here (I/O buffers, clock buffers, submodules).
+    pub fn add_cell(&mut self, cell: &str, n: u64) -> bool {
+        match cell {
+            "LUT1" | "LUT2" | "LUT3" | "LUT4" | "LUT5" | "LUT6" => self.lut += n,
+            "FDRE" | "FDSE" | "FDCE" | "FDPE" | "FDRE_1" | "FDSE_1" | "FDCE_1" | "FDPE_1" => {
+                self.ff += n
+            }
+            "DSP48E1" => self.dsp += n,
+            "RAMB18E1" => self.ramb18 += n,
+            "RAMB36E1" => self.ramb36 += n,
+            "SRL16E" | "SRLC16E" | "SRLC32E" => self.srl += n,
+            "CARRY4" => self.carry += n,
+            "MUXF7" | "MUXF8" => self.muxf += n,
+            "INV" => self.inv += n,
+            c if c.starts_with("LD") => self.latch += n,
+            c => match lutram_luts(c) {
+                Some(l) => self.lutram += l * n,
+                None => return false,
+            },
+        }
+        self.bram18_equiv = self.ramb18 + 2 * self.ramb36;
+        true
+    }
+
+    pub fn add_scaled(&mut self, o: &Resources, k: u64) {
+        self.lut += o.lut * k;
+        self.ff += o.ff * k;
+        self.dsp += o.dsp * k;
+        self.ramb18 += o.ramb18 * k;
+        self.ramb36 += o.ramb36 * k;
+        self.srl += o.srl * k;
+        self.carry += o.carry * k;
+        self.lutram += o.lutram * k;
+        self.muxf += o.muxf * k;
+        self.inv += o.inv * k;
+        self.latch += o.latch * k;
+        self.bram18_equiv = self.ramb18 + 2 * self.ramb36;
+    }
+
+    /// Block RAM in 36 Kb tiles, as Vivado and the paper count "BRAM".
+    pub fn bram_tiles(&self) -> f64 {
+        self.bram18_equiv as f64 / 2.0
+    }
+
+    /// Slice LUTs as Vivado counts them: logic, distributed RAM and SRLs.
+    pub fn slice_luts(&self) -> u64 {
+        self.lut + self.lutram + self.srl
+    }
+}
+
+/// Capacities of the target device.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Device {
+    pub lut: u64,
+    pub ff: u64,
+    pub dsp: u64,
+    pub ramb36: u64,
+}
+
+/// The xc7vx485t (VC707): 303,600 LUTs, 607,200 FFs, 2,800 DSP48E1,
+/// 1,030 RAMB36 (2,060 RAMB18).
+pub const XC7VX485T: Device = Device {
+    lut: 303_600,
+    ff: 607_200,
+    dsp: 2_800,
+    ramb36: 1_030,
+};
+
+/// The capacities for `part` when known (xc7vx485t* only).
+pub fn device_for(part: &str) -> Option<Device> {
+    part.starts_with("xc7vx485t").then_some(XC7VX485T)
+}
+
+impl Device {
+    pub fn fits(&self, r: &Resources) -> bool {
+        r.slice_luts() <= self.lut
+            && r.ff <= self.ff
+            && r.dsp <= self.dsp
+            && r.bram18_equiv <= 2 * self.ramb36
+    }
+}
+
+/// One row of the per-block table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BlockRow {
+    /// Table V name: DWT, CVC, GIF, WTA, up-sampling, LR check, median, other.
+    pub block: String,
+    /// Top-level instances counted in this row.
+    pub instances: Vec<String>,
+    #[serde(flatten)]
+    pub res: Resources,
+}
+
+/// The longest register-to-register path.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PathHint {
+    /// LUTs on the path (including LUT-RAM / SRL read ports).
+    pub lut_levels: u64,
+    /// CARRY4 cells on the same path.
+    pub carry4: u64,
+    /// MUXF7/8 cells on the same path.
+    pub muxf: u64,
+    /// Top-level instances the path passes, from start to end.
+    pub through: Vec<String>,
+}
+
+impl PathHint {
+    /// A rough delay range of the path (ns): 0.5-1 ns per LUT level with its
+    /// routing, 0.1 ns per CARRY4 and MUXF, 0.6 ns for clock-to-out and setup.
+    pub fn delay_ns(&self) -> (f64, f64) {
+        let fixed = 0.6 + 0.1 * (self.carry4 + self.muxf) as f64;
+        let n = self.lut_levels as f64;
+        (fixed + 0.5 * n, fixed + 1.0 * n)
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SynthReport {
+    /// e.g. "yosys 0.23 synth_xilinx -family xc7".
+    pub estimator: String,
+    /// Always says these are yosys estimates, not Vivado results.
+    pub note: String,
+    pub core: String,
+    pub part: String,
+    pub dmax: usize,
+    pub width: usize,
+    pub height: usize,
+    pub clock_mhz: f64,
+    pub mode: SynthMode,
+    pub total: Resources,
+    pub blocks: Vec<BlockRow>,
+    /// LUTs on the longest register-to-register path (see `path`).
+    pub lut_levels: u64,
+    pub path: PathHint,
+    pub device: Device,
+    pub fits: bool,
+    /// Wall time of the yosys run (0 when the result came from the cache).
+    pub yosys_seconds: f64,
+    pub cached: bool,
+}
+
+/// Row names of the paper's Table V, with the top-level instances of
+/// `rtl::core::StereoCore` counted in each. grey_grad (grey conversion and
+/// x-gradient) feeds only the cost volume and is counted with it.
+pub const TABLE_V: &[(&str, &[&str])] = &[
+    ("DWT", &["dwt"]),
+    ("CVC", &["grey_grad", "cvc"]),
+    ("GIF", &["cvf"]),
+    ("WTA", &["wta"]),
+    ("up-sampling", &["upsample"]),
+    ("LR check", &["lrcheck"]),
+    ("median", &["median"]),
+];
+
+#[derive(Clone, Debug)]
+pub struct SynthOptions {
+    pub mode: SynthMode,
+    /// Result cache (None: always run yosys).
+    pub cache_dir: Option<PathBuf>,
+    /// Keep yosys's files (script, log, stat.json) here.
+    pub keep_dir: Option<PathBuf>,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        SynthOptions {
+            mode: SynthMode::Hierarchical,
+            cache_dir: Some(default_cache_dir()),
+            keep_dir: None,
+        }
+    }
+}
+
+/// `$DWT_STEREO_SYNTH_CACHE`, else `<target>/synth-cache`.
+pub fn default_cache_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("DWT_STEREO_SYNTH_CACHE") {
+        return PathBuf::from(d);
+    }
+    if let Some(d) = std::env::var_os("CARGO_TARGET_DIR") {
+        return PathBuf::from(d).join("synth-cache");
+    }
+    PathBuf::from("target").join("synth-cache")
+}
+
+/// Module instances: module -> [(child module, instance name)], parsed from
+/// the emitted text (`    <module> <instance> (` lines).
+pub fn instance_tree(d: &Design) -> BTreeMap<String, Vec<(String, String)>> {
+    let names: BTreeSet<&str> = d.modules().iter().map(|m| m.name.as_str()).collect();
+    let mut tree = BTreeMap::new();
+    for m in d.modules() {
+        let mut kids = Vec::new();
+        for line in m.text.lines() {
+            let t: Vec<&str> = line.split_whitespace().collect();
+            if t.len() == 3 && t[2] == "(" && names.contains(t[0]) {
+                kids.push((t[0].to_string(), t[1].to_string()));
+            }
+        }
+        tree.insert(m.name.clone(), kids);
+    }
+    tree
+}
+
+/// The modules synthesised with `keep_hierarchy` in `mode`.
+pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
+    let tree = instance_tree(d);
+    let mut keep = BTreeSet::new();
+    if mode == SynthMode::Flat {
+        return keep;
+    }
+    let instances: HashMap<&str, usize> = d
+        .modules()
+        .iter()
+        .map(|m| (m.name.as_str(), m.instances))
+        .collect();
+    let top_kids = &tree[d.top()];
+    for (m, _) in top_kids {
+        keep.insert(m.clone());
+    }
+    if mode == SynthMode::Hierarchical {
+        // Below each block: the outermost modules that are replicated and
+        // have children of their own.
+        let mut stack: Vec<&str> = top_kids.iter().map(|(m, _)| m.as_str()).collect();
+        let mut seen = BTreeSet::new();
+        while let Some(m) = stack.pop() {
+            if !seen.insert(m) {
+                continue;
+            }
+            for (c, _) in &tree[m] {
+                let replicated = instances.get(c.as_str()).copied().unwrap_or(1) >= 2;
+                if replicated && !tree[c.as_str()].is_empty() {
+                    keep.insert(c.clone());
+                } else {
+                    stack.push(c.as_str());
+                }
+            }
+        }
+    }
+    keep
+}
+
+fn yosys_version(exe: &Path) -> Result<String, SynthError> {
+    let out = Command::new(exe).arg("-V").output().map_err(io_err(exe))?;
+    Ok(String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// "Yosys 0.23 (git sha1 ...)" -> "0.23".
+fn short_version(v: &str) -> String {
+    v.split_whitespace().nth(1).unwrap_or("?").to_string()
+}
+
+fn script(d: &Design, mode: SynthMode) -> String {
+    let files: Vec<String> = d
+        .modules()
+        .iter()
+        .map(|m| Design::file_name(&m.name))
+        .collect();
+    let keep = kept_modules(d, mode);
+    let mut s = format!(
+        "read_verilog {}\nhierarchy -check -top {}\n",
+        files.join(" "),
+        d.top()
+    );
+    if !keep.is_empty() {
+        s.push_str(&format!(
+            "setattr -mod -set keep_hierarchy 1 {}\n",
+            keep.iter().cloned().collect::<Vec<_>>().join(" ")
+        ));
+    }
+    s.push_str(&format!(
+        "synth_xilinx -family xc7 -flatten -noiopad -top {}\n\
+         tee -q -o stat.json stat -json\n\
+         setattr -mod -unset keep_hierarchy\n\
+         flatten\n\
+         write_json netlist.json\n",
+        d.top()
+    ));
+    s
+}
+
+/// What the cache keeps of a run.
+#[derive(Serialize, Deserialize)]
+struct Cached {
+    modules: BTreeMap<String, BTreeMap<String, u64>>,
+    path: PathHint,
+    yosys_seconds: f64,
+}
+
+/// Per-module cell counts from yosys `stat -json`.
+fn parse_stat(
+    text: &str,
+    path: &Path,
+) -> Result<BTreeMap<String, BTreeMap<String, u64>>, SynthError> {
+    // yosys 0.23 prints the hierarchy summary of `stat -json` (plain
+    // "module  count" lines) into the JSON: drop lines that cannot be JSON.
+    let text: String = text
+        .lines()
+        .filter(|l| l.contains(['"', '{', '}', '[', ']']))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| SynthError::Output {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let mods = v["modules"].as_object().ok_or_else(|| SynthError::Output {
+        path: path.to_path_buf(),
+        message: "no \"modules\" in stat -json".into(),
+    })?;
+    let mut out = BTreeMap::new();
+    for (name, m) in mods {
+        let mut cells = BTreeMap::new();
+        if let Some(obj) = m["num_cells_by_type"].as_object() {
+            for (k, n) in obj {
+                cells.insert(
+                    k.trim_start_matches('\\').to_string(),
+                    n.as_u64().unwrap_or(0),
+                );
+            }
+        }
+        out.insert(name.trim_start_matches('\\').to_string(), cells);
+    }
+    Ok(out)
+}
+
+/// Resources of `module` with everything below it.
+fn subtree(
+    module: &str,
+    stats: &BTreeMap<String, BTreeMap<String, u64>>,
+    memo: &mut HashMap<String, Resources>,
+) -> Resources {
+    if let Some(r) = memo.get(module) {
+        return *r;
+    }
+    let mut r = Resources::default();
+    if let Some(cells) = stats.get(module) {
+        for (c, &n) in cells {
+            if stats.contains_key(c) {
+                let sub = subtree(c, stats, memo);
+                r.add_scaled(&sub, n);
+            } else {
+                r.add_cell(c, n);
+            }
+        }
+    }
+    memo.insert(module.to_string(), r);
+    r
+}
+
+/// Resources of `module` itself, without its submodules.
+fn own(module: &str, stats: &BTreeMap<String, BTreeMap<String, u64>>) -> Resources {
+    let mut r = Resources::default();
+    if let Some(cells) = stats.get(module) {
+        for (c, &n) in cells {
+            if !stats.contains_key(c) {
+                r.add_cell(c, n);
+            }
+        }
+    }
+    r
+}
+
+/// The top-level instance a flattened cell or net belongs to: `$flatten\\cvf.x`
+/// and `\\cvf.x` -> `cvf`; a name of the top module itself -> None.
+fn owner(name: &str) -> Option<String> {
+    let n = name.strip_prefix("$flatten").unwrap_or(name);
+    let n = n.strip_prefix('\\')?;
+    let (inst, _) = n.split_once('.')?;
+    Some(inst.to_string())
+}
+
+/// The longest register-to-register path of a flattened mapped netlist
+/// (yosys `write_json`), counted in LUTs.
+pub fn lut_levels(netlist: &serde_json::Value, top: &str) -> PathHint {
+    #[derive(Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord)]
+    struct Lv {
+        luts: u64,
+        carry: u64,
+        muxf: u64,
+    }
+    let one = |luts, carry, muxf| Lv { luts, carry, muxf };
+    let m = &netlist["modules"][top];
+    let Some(cells) = m["cells"].as_object() else {
+        return PathHint::default();
+    };
+    struct Node<'a> {
+        name: &'a str,
+        w: Lv,
+        ins: Vec<u64>,
+        outs: Vec<u64>,
+    }
+    let mut nodes: Vec<Node> = Vec::new();
+    for (name, c) in cells {
+        let ty = c["type"].as_str().unwrap_or("");
+        let is_mem = lutram_luts(ty).is_some() || ty.starts_with("SRL");
+        let w = match ty {
+            "LUT1" | "LUT2" | "LUT3" | "LUT4" | "LUT5" | "LUT6" => one(1, 0, 0),
+            // Vivado folds a lone inverter into the LUT it drives.
+            "INV" => one(0, 0, 0),
+            "CARRY4" => one(0, 1, 0),
+            "MUXF7" | "MUXF8" => one(0, 0, 1),
+            _ if is_mem => one(1, 0, 0),
+            _ => continue,
+        };
+        let (Some(dirs), Some(conns)) = (
+            c["port_directions"].as_object(),
+            c["connections"].as_object(),
+        ) else {
+            continue;
+        };
+        let (mut ins, mut outs) = (Vec::new(), Vec::new());
+        for (port, bits) in conns {
+            let dir = dirs.get(port).and_then(|d| d.as_str()).unwrap_or("");
+            // Memory cells: only the read address reaches the output
+            // combinationally; data, write enable and clock are registered,
+            // and so is an SRL's cascade output Q31.
+            if is_mem
+                && ((dir == "input" && !(port.starts_with('A') || port.starts_with("DPRA")))
+                    || (dir == "output" && port == "Q31"))
+            {
+                continue;
+            }
+            for b in bits.as_array().into_iter().flatten() {
+                if let Some(n) = b.as_u64() {
+                    if dir == "output" {
+                        outs.push(n);
+                    } else {
+                        ins.push(n);
+                    }
+                }
+            }
+        }
+        nodes.push(Node { name, w, ins, outs });
+    }
+    // Longest path over a topological order (Kahn); a node's level is the
+    // largest level among its combinational drivers plus its own weight.
+    let mut driver: HashMap<u64, usize> = HashMap::new();
+    for (i, n) in nodes.iter().enumerate() {
+        for &o in &n.outs {
+            driver.insert(o, i);
+        }
+    }
+    let mut indeg = vec![0usize; nodes.len()];
+    let mut users: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+    for (i, n) in nodes.iter().enumerate() {
+        let mut preds: Vec<usize> = n
+            .ins
+            .iter()
+            .filter_map(|b| driver.get(b).copied())
+            .collect();
+        preds.sort_unstable();
+        preds.dedup();
+        indeg[i] = preds.len();
+        for p in preds {
+            users[p].push(i);
+        }
+    }
+    let mut start = vec![Lv::default(); nodes.len()];
+    let mut pred: Vec<Option<usize>> = vec![None; nodes.len()];
+    let mut ready: Vec<usize> = (0..nodes.len()).filter(|&i| indeg[i] == 0).collect();
+    ready.sort_unstable();
+    let mut best: Option<(Lv, usize)> = None;
+    while let Some(i) = ready.pop() {
+        let w = nodes[i].w;
+        let l = one(
+            start[i].luts + w.luts,
+            start[i].carry + w.carry,
+            start[i].muxf + w.muxf,
+        );
+        if best.map_or(true, |(b, _)| l > b) {
+            best = Some((l, i));
+        }
+        for &u in &users[i] {
+            if pred[u].is_none() || l > start[u] {
+                start[u] = l;
+                pred[u] = Some(i);
+            }
+            indeg[u] -= 1;
+            if indeg[u] == 0 {
+                ready.push(u);
+            }
+        }
+    }
+    let Some((lv, end)) = best else {
+        return PathHint::default();
+    };
+    // The top-level blocks the path passes, from its start to its end.
+    let mut through: Vec<String> = Vec::new();
+    let mut k = Some(end);
+    while let Some(i) = k {
+        let o = owner(nodes[i].name).unwrap_or_else(|| top.to_string());
+        if through.last() != Some(&o) {
+            through.push(o);
+        }
+        k = pred[i];
+    }
+    through.reverse();
+    PathHint {
+        lut_levels: lv.luts,
+        carry4: lv.carry,
+        muxf: lv.muxf,
+        through,
+    }
+}
+
+fn cache_key(d: &Design, script: &str, version: &str) -> String {
+    let mut h = Sha256::new();
+    h.update(d.concatenated().as_bytes());
+    h.update(script.as_bytes());
+    h.update(version.as_bytes());
+    h.update(b"synth-cache-v2");
+    let x = h.finalize();
+    x.iter().take(12).map(|b| format!("{b:02x}")).collect()
+}
+
+fn run_yosys(
+    exe: &Path,
+    d: &Design,
+    script_text: &str,
+    keep_dir: Option<&Path>,
+) -> Result<Cached, SynthError> {
+    let tmp = tempfile::tempdir().map_err(io_err(&std::env::temp_dir()))?;
+    let dir = tmp.path().join("v");
+    d.write_to(&dir).map_err(SimError::from)?;
+    let sp = dir.join("synth.ys");
+    std::fs::write(&sp, script_text).map_err(io_err(&sp))?;
+    let t = Instant::now();
+    let out = Command::new(exe)
+        .current_dir(&dir)
+        .args(["-q", "-l", "yosys.log", "-s", "synth.ys"])
+        .output()
+        .map_err(io_err(exe))?;
+    let yosys_seconds = t.elapsed().as_secs_f64();
+    if let Some(k) = keep_dir {
+        std::fs::create_dir_all(k).map_err(io_err(k))?;
+        for f in ["synth.ys", "yosys.log", "stat.json"] {
+            let _ = std::fs::copy(dir.join(f), k.join(f));
+        }
+    }
+    if !out.status.success() {
+        let log = std::fs::read_to_string(dir.join("yosys.log")).unwrap_or_default();
+        let tail: Vec<&str> = log.lines().rev().take(30).collect();
+        let mut tail: Vec<&str> = tail.into_iter().rev().collect();
+        tail.push(std::str::from_utf8(&out.stderr).unwrap_or(""));
+        return Err(SimError::ToolFailed {
+            tool: "yosys",
+            status: out.status.to_string(),
+            log: tail.join("\n"),
+        }
+        .into());
+    }
+    let stat_path = dir.join("stat.json");
+    let stat = std::fs::read_to_string(&stat_path).map_err(io_err(&stat_path))?;
+    let modules = parse_stat(&stat, &stat_path)?;
+    let np = dir.join("netlist.json");
+    let text = std::fs::read(&np).map_err(io_err(&np))?;
+    let netlist: serde_json::Value =
+        serde_json::from_slice(&text).map_err(|e| SynthError::Output {
+            path: np.clone(),
+            message: e.to_string(),
+        })?;
+    drop(text);
+    let path = lut_levels(&netlist, d.top());
+    Ok(Cached {
+        modules,
+        path,
+        yosys_seconds,
+    })
+}
+
+/// Synthesises `cfg`'s core with yosys and builds the report.
+pub fn synth(cfg: &CoreConfig, opts: &SynthOptions) -> Result<SynthReport, SynthError> {
+    let exe = find_tool("yosys", "yosys")?;
+    let d = emit_core(cfg)?;
+    let version = yosys_version(&exe)?;
+    let script_text = script(&d, opts.mode);
+    let key = cache_key(&d, &script_text, &version);
+    let cache_file = opts
+        .cache_dir
+        .as_ref()
+        .map(|c| c.join(format!("{}-{}-{key}.json", d.top(), opts.mode)));
+    let mut cached_hit = false;
+    let run = match cache_file
+        .as_ref()
+        .and_then(|p| std::fs::read_to_string(p).ok())
+        .and_then(|t| serde_json::from_str::<Cached>(&t).ok())
+    {
+        Some(c) if opts.keep_dir.is_none() => {
+            cached_hit = true;
+            c
+        }
+        _ => {
+            let c = run_yosys(&exe, &d, &script_text, opts.keep_dir.as_deref())?;
+            if let Some(p) = &cache_file {
+                let text = serde_json::to_string(&c).expect("cache entry serialises");
+                // A cache that cannot be written is not an error.
+                let _ = crate::atomic::write_file(p, text.as_bytes());
+            }
+            c
+        }
+    };
+    Ok(report(cfg, &d, opts.mode, &version, run, cached_hit))
+}
+
+fn report(
+    cfg: &CoreConfig,
+    d: &Design,
+    mode: SynthMode,
+    version: &str,
+    run: Cached,
+    cached: bool,
+) -> SynthReport {
+    let stats = &run.modules;
+    let mut memo = HashMap::new();
+    let total = subtree(d.top(), stats, &mut memo);
+    let mut blocks = Vec::new();
+    if mode != SynthMode::Flat {
+        let tree = instance_tree(d);
+        let top_kids = &tree[d.top()];
+        let mut counted = BTreeSet::new();
+        let row = |name: &str, insts: Vec<String>, memo: &mut HashMap<String, Resources>| {
+            let mut r = Resources::default();
+            for i in &insts {
+                if let Some((m, _)) = top_kids.iter().find(|(_, n)| n == i) {
+                    r.add_scaled(&subtree(m, stats, memo), 1);
+                }
+            }
+            BlockRow {
+                block: name.to_string(),
+                instances: insts,
+                res: r,
+            }
+        };
+        for (name, insts) in TABLE_V {
+            let insts: Vec<String> = insts
+                .iter()
+                .filter(|i| top_kids.iter().any(|(_, n)| n == *i))
+                .map(|s| s.to_string())
+                .collect();
+            counted.extend(insts.iter().cloned());
+            blocks.push(row(name, insts, &mut memo));
+        }
+        let others: Vec<String> = top_kids
+            .iter()
+            .map(|(_, n)| n.clone())
+            .filter(|n| !counted.contains(n))
+            .collect();
+        let mut other = row("other", others, &mut memo);
+        // The top module's own glue.
+        other.res.add_scaled(&own(d.top(), stats), 1);
+        other.instances.push(format!("{} (glue)", d.top()));
+        blocks.push(other);
+    }
+    let device = device_for(&cfg.part).unwrap_or(XC7VX485T);
+    SynthReport {
+        estimator: format!("yosys {} synth_xilinx -family xc7", short_version(version)),
+        note: "yosys estimates, not Vivado results".into(),
+        core: cfg.name.clone(),
+        part: cfg.part.clone(),
+        dmax: cfg.dmax,
+        width: cfg.width,
+        height: cfg.height,
+        clock_mhz: cfg.clock_mhz,
+        mode,
+        fits: device.fits(&total),
+        total,
+        blocks,
+        lut_levels: run.path.lut_levels,
+        path: run.path,
+        device,
+        yosys_seconds: run.yosys_seconds,
+        cached,
+    }
+}
+
+/// Rounded percentage of `used` in `cap`.
+fn pct(used: u64, cap: u64) -> f64 {
+    100.0 * used as f64 / cap as f64
+}
+
+impl SynthReport {
+    /// The report as Markdown: totals, the Table V layout and the path hint.
+    pub fn to_markdown(&self) -> String {
+        let mut s = String::new();
+        s.push_str(&format!(
+            "{} ({}x{}, dmax {}, {} MHz, {}): {} ({} synthesis). These are yosys estimates, not Vivado results.\n\n",
+            self.core, self.width, self.height, self.dmax, self.clock_mhz, self.part, self.estimator, self.mode
+        ));
+        s.push_str("| module | LUT | FF | DSP48E1 | RAMB18 | RAMB36 | BRAM (36k tiles) | SRL | LUTRAM | CARRY4 |\n");
+        s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+        let line = |name: &str, r: &Resources| {
+            format!(
+                "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                r.lut,
+                r.ff,
+                r.dsp,
+                r.ramb18,
+                r.ramb36,
+                r.bram_tiles(),
+                r.srl,
+                r.lutram,
+                r.carry
+            )
+        };
+        for b in &self.blocks {
+            s.push_str(&line(&b.block, &b.res));
+        }
+        s.push_str(&line("**total**", &self.total));
+        let t = &self.total;
+        let dv = &self.device;
+        s.push_str(&format!(
+            "\nDevice {} ({} LUT, {} FF, {} DSP48E1, {} RAMB36): {:.1}% of the LUTs (logic + LUTRAM + SRL), {:.1}% of the FFs, {:.1}% of the DSPs, {:.1}% of the block RAM: {}.\n",
+            self.part,
+            dv.lut,
+            dv.ff,
+            dv.dsp,
+            dv.ramb36,
+            pct(t.slice_luts(), dv.lut),
+            pct(t.ff, dv.ff),
+            pct(t.dsp, dv.dsp),
+            pct(t.bram18_equiv, 2 * dv.ramb36),
+            if self.fits { "fits" } else { "does NOT fit" }
+        ));
+        let (lo, hi) = self.path.delay_ns();
+        s.push_str(&format!(
+            "Longest register-to-register path: {} LUT levels (+{} CARRY4, {} MUXF7/8), through {}. \
+             At 0.5-1 ns per LUT level with routing (a -2 Virtex-7) that is roughly {lo:.1}-{hi:.1} ns, \
+             {:.0}-{:.0} MHz, before Vivado's placement; the core is constrained for {} MHz.\n",
+            self.path.lut_levels,
+            self.path.carry4,
+            self.path.muxf,
+            if self.path.through.is_empty() {
+                "-".to_string()
+            } else {
+                self.path.through.join(" -> ")
+            },
+            1000.0 / hi,
+            1000.0 / lo,
+            self.clock_mhz
+        ));
+        if t.latch > 0 {
+            s.push_str(&format!("WARNING: {} latches inferred.\n", t.latch));
+        }
+        s.push_str(&format!(
+            "yosys time: {}\n",
+            if self.cached {
+                format!("{:.0} s (from the cache)", self.yosys_seconds)
+            } else {
+                format!("{:.0} s", self.yosys_seconds)
+            }
+        ));
+        s
+    }
+}
