@@ -146,6 +146,41 @@ enum Cmd {
         #[arg(long)]
         no_cache: bool,
     },
+    /// core-16/32/64 beside the paper: resources (yosys), cycles per frame
+    /// (Verilator), frames/s, MDE/s and Middlebury accuracy; writes
+    /// sweep.md (Tables III-VI), sweep.json, resources.png and cpf.png.
+    Sweep {
+        /// Config the cores start from (dmax, name and frame size replaced).
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Disparity ranges, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "16,32,64")]
+        dmax: Vec<usize>,
+        /// Frame size of the main simulation, WxH (default 1280x720; 64x32 with --quick).
+        #[arg(long)]
+        size: Option<String>,
+        /// Extra sizes at which the smallest core is simulated, WxH,...
+        /// (default 384x288,640x480,1024x768,1600x1200; 96x48 with --quick).
+        #[arg(long, value_delimiter = ',')]
+        cpf_sizes: Option<Vec<String>>,
+        /// Middlebury directory (tsukuba/ venus/ teddy/ cones/) for the accuracy column.
+        #[arg(long)]
+        data: Option<PathBuf>,
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// Small frames (64x32, one extra size 96x48): a fast check of the whole flow.
+        #[arg(long)]
+        quick: bool,
+        /// No Verilator runs (no cycles per frame).
+        #[arg(long)]
+        skip_sim: bool,
+        /// No yosys runs (no resources).
+        #[arg(long)]
+        skip_synth: bool,
+        /// Synthesis mode (see `synth --mode`).
+        #[arg(long, default_value = "hierarchical")]
+        mode: dwt_stereo::synth::SynthMode,
+    },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
         #[command(flatten)]
@@ -159,6 +194,19 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// "1280x720" -> (1280, 720).
+fn parse_size(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("size '{s}' is not WxH (e.g. 1280x720)"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<usize>()
+            .with_context(|| format!("size '{s}' is not WxH (e.g. 1280x720)"))
+    };
+    Ok((p(w)?, p(h)?))
 }
 
 fn main() {
@@ -458,6 +506,56 @@ fn run(cli: Cli) -> Result<()> {
             } else {
                 print!("{md}");
             }
+        }
+        Cmd::Sweep {
+            cfg,
+            dmax,
+            size,
+            cpf_sizes,
+            data,
+            out,
+            quick,
+            skip_sim,
+            skip_synth,
+            mode,
+        } => {
+            let (base, _) = cfg.load()?;
+            let (width, height) = match &size {
+                Some(s) => parse_size(s)?,
+                None if quick => dwt_stereo::sweep::QUICK_SIZE,
+                None => (1280, 720),
+            };
+            let cpf_sizes = match &cpf_sizes {
+                Some(v) => v
+                    .iter()
+                    .map(|s| parse_size(s))
+                    .collect::<Result<Vec<_>>>()?,
+                None if quick => dwt_stereo::sweep::QUICK_CPF_SIZES.to_vec(),
+                None => dwt_stereo::sweep::FULL_CPF_SIZES.to_vec(),
+            };
+            let opts = dwt_stereo::sweep::SweepOptions {
+                base,
+                dmax,
+                width,
+                height,
+                cpf_sizes,
+                data,
+                out: out.clone(),
+                skip_sim,
+                skip_synth,
+                synth: dwt_stereo::synth::SynthOptions {
+                    mode,
+                    ..Default::default()
+                },
+                sim_cache: None,
+            };
+            let r = dwt_stereo::sweep::run(&opts)?;
+            print!("{}", r.to_markdown());
+            println!(
+                "\nwrote {}/sweep.md, sweep.json, resources.png, cpf.png in {:.0} s",
+                out.display(),
+                r.wall_seconds
+            );
         }
         Cmd::Bench {
             cfg,
