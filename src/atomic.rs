@@ -36,6 +36,14 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
         .tempfile_in(&dir)
         .map_err(err(&dir))?;
     std::io::Write::write_all(&mut tmp, bytes).map_err(err(path))?;
+    // A temporary file is private (0600); the output is an ordinary file.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(fs::Permissions::from_mode(0o644))
+            .map_err(err(path))?;
+    }
     tmp.persist(path).map_err(|e| WriteError {
         path: path.to_path_buf(),
         source: e.error,

@@ -58,6 +58,10 @@ pub enum SweepError {
     Write(#[from] crate::atomic::WriteError),
 }
 
+/// One resource of a synthesis report, and the same of a paper Table IV row.
+type OursFn = fn(&Resources) -> f64;
+type PaperFn = fn(&(usize, u64, u64, u64, u64)) -> f64;
+
 /// The paper's published figures (Virtex-7, Vivado).
 pub mod paper {
     /// Table IV: (dmax, LUT, slice registers, DSP48E, BRAM).
@@ -727,11 +731,7 @@ impl SweepReport {
 
     /// Resources against dmax, ours beside the paper's.
     pub fn resources_chart(&self) -> Vec<Chart> {
-        let get: [(
-            &str,
-            fn(&Resources) -> f64,
-            fn(&(usize, u64, u64, u64, u64)) -> f64,
-        ); 4] = [
+        let get: [(&str, OursFn, PaperFn); 4] = [
             ("LUT", |r| r.slice_luts() as f64, |t| t.1 as f64),
             ("FF (slice registers)", |r| r.ff as f64, |t| t.2 as f64),
             ("DSP48E1", |r| r.dsp as f64, |t| t.3 as f64),

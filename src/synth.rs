@@ -817,8 +817,24 @@ impl SynthReport {
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
         s.push_str(&format!(
-            "{} ({}x{}, dmax {}, {} MHz, {}): {} ({} synthesis). These are yosys estimates, not Vivado results.\n\n",
-            self.core, self.width, self.height, self.dmax, self.clock_mhz, self.part, self.estimator, self.mode
+            "{} ({}x{}, dmax {}, {} MHz, {}): {} ({} synthesis). These are yosys estimates, not Vivado results.{}\n\n",
+            self.core,
+            self.width,
+            self.height,
+            self.dmax,
+            self.clock_mhz,
+            self.part,
+            self.estimator,
+            self.mode,
+            match self.mode {
+                SynthMode::Hierarchical => {
+                    " Hierarchical: nothing is optimised across the kept units' boundaries (shared \
+                     control, constant inputs), so LUTs and FFs come out higher than a flat run \
+                     (--mode flat, much slower)."
+                }
+                SynthMode::Blocks => " Each top-level block flattened on its own.",
+                SynthMode::Flat => " The whole core flattened: no per-block rows.",
+            }
         ));
         s.push_str("| module | LUT | FF | DSP48E1 | RAMB18 | RAMB36 | BRAM (36k tiles) | SRL | LUTRAM | CARRY4 |\n");
         s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
