@@ -1,7 +1,9 @@
 //! dwt-stereo: FPGA stereo-vision cores (Haar DWT + guided-image-filter cost
 //! volume filtering) described in rust-hdl, with a bit-exact golden model.
 
+pub mod atomic;
 pub mod bench;
+pub mod board;
 pub mod config;
 pub mod corerun;
 pub mod engine;
@@ -10,8 +12,11 @@ pub mod float_ref;
 pub mod hdl;
 pub mod imageio;
 pub mod model;
+pub mod plot;
 pub mod regress;
 pub mod rtl;
 pub mod sim;
+pub mod sweep;
+pub mod synth;
 pub mod synthetic;
 pub mod vivado;

@@ -85,13 +85,18 @@ enum Cmd {
         out: PathBuf,
     },
     /// Emit the whole core: Verilog (one file per module + files.f), XDC,
-    /// Vivado build.tcl, FuseSoC .core and the config, into --out.
+    /// Vivado build.tcl, FuseSoC .core, the config and the VC707 board
+    /// wrapper, into --out; the XDC files also into --constraints.
     Generate {
         #[command(flatten)]
         cfg: ConfigArgs,
         /// Output directory (default gen/<core name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Where the XDC files also go (default constraints/<core name> when
+        /// --out is not given; not written otherwise).
+        #[arg(long)]
+        constraints: Option<PathBuf>,
     },
     /// Stream a stereo pair through the Verilated core and write its disparity.
     Simulate {
@@ -133,6 +138,62 @@ enum Cmd {
         #[arg(long)]
         list: bool,
     },
+    /// FPGA resources of the core from yosys synth_xilinx -family xc7 (yosys
+    /// estimates, not Vivado results): total and per block (paper Table V),
+    /// and the longest path in LUT levels.
+    Synth {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Also write synth.json and synth.md (and yosys's script, log and
+        /// stat.json) into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// hierarchical (each unique unit synthesised once; default), blocks
+        /// (each top-level block flattened) or flat (whole core; totals only).
+        #[arg(long, default_value = "hierarchical")]
+        mode: dwt_stereo::synth::SynthMode,
+        /// Run yosys even when the result is cached.
+        #[arg(long)]
+        no_cache: bool,
+    },
+    /// core-16/32/64 beside the paper: resources (yosys), cycles per frame
+    /// (Verilator), frames/s, MDE/s and Middlebury accuracy; writes
+    /// sweep.md (Tables III-VI), sweep.json, resources.png and cpf.png.
+    Sweep {
+        /// Config the cores start from (dmax, name and frame size replaced).
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Disparity ranges, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "16,32,64")]
+        dmax: Vec<usize>,
+        /// Frame size of the main simulation, WxH (default 1280x720; 64x32 with --quick).
+        #[arg(long)]
+        size: Option<String>,
+        /// Extra sizes at which the smallest core is simulated, WxH,...
+        /// (default 384x288,640x480,1024x768,1600x1200; 96x48 with --quick).
+        #[arg(long, value_delimiter = ',')]
+        cpf_sizes: Option<Vec<String>>,
+        /// Middlebury directory (tsukuba/ venus/ teddy/ cones/) for the accuracy column.
+        #[arg(long)]
+        data: Option<PathBuf>,
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// Small frames (64x32, one extra size 96x48): a fast check of the whole flow.
+        #[arg(long)]
+        quick: bool,
+        /// No Verilator runs (no cycles per frame).
+        #[arg(long)]
+        skip_sim: bool,
+        /// No yosys runs (no resources).
+        #[arg(long)]
+        skip_synth: bool,
+        /// Synthesis mode (see `synth --mode`).
+        #[arg(long, default_value = "hierarchical")]
+        mode: dwt_stereo::synth::SynthMode,
+    },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
         #[command(flatten)]
@@ -146,6 +207,19 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// "1280x720" -> (1280, 720).
+fn parse_size(s: &str) -> Result<(usize, usize)> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .with_context(|| format!("size '{s}' is not WxH (e.g. 1280x720)"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<usize>()
+            .with_context(|| format!("size '{s}' is not WxH (e.g. 1280x720)"))
+    };
+    Ok((p(w)?, p(h)?))
 }
 
 fn main() {
@@ -250,21 +324,48 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{}", card.to_markdown());
             }
         }
-        Cmd::Generate { cfg, out } => {
+        Cmd::Generate {
+            cfg,
+            out,
+            constraints,
+        } => {
             let (cfg, _) = cfg.load()?;
+            let constraints = constraints.or_else(|| {
+                out.is_none()
+                    .then(|| PathBuf::from("constraints").join(&cfg.name))
+            });
             let out = out.unwrap_or_else(|| PathBuf::from("gen").join(&cfg.name));
             let t = std::time::Instant::now();
-            let d = dwt_stereo::corerun::generate(&cfg, &out)
-                .with_context(|| format!("generating core {}", cfg.name))?;
+            let d =
+                dwt_stereo::corerun::generate_with_constraints(&cfg, &out, constraints.as_deref())
+                    .with_context(|| format!("generating core {}", cfg.name))?;
+            let mmcm = dwt_stereo::board::vc707_mmcm(&cfg)?;
             let bytes: usize = d.modules().iter().map(|m| m.text.len()).sum();
             println!(
-                "{}: {} modules ({} KB of Verilog), XDC, build.tcl, {}.core -> {} in {:.1} s",
+                "{}: {} modules ({} KB of Verilog), XDC, build.tcl, {}.core, {}_vc707.v -> {} in {:.1} s",
                 d.top(),
                 d.modules().len(),
                 bytes / 1024,
                 d.top(),
+                d.top(),
                 out.display(),
                 t.elapsed().as_secs_f64()
+            );
+            if let Some(c) = &constraints {
+                println!(
+                    "constraints: {}/{{{}.xdc, vc707.xdc}}",
+                    c.display(),
+                    d.top()
+                );
+            }
+            println!(
+                "VC707 aclk: {:.6} MHz for the requested {} MHz (MMCM D {}, M {:.3}, O {:.3}, VCO {:.1} MHz)",
+                mmcm.achieved_mhz(),
+                cfg.clock_mhz,
+                mmcm.divclk_divide,
+                mmcm.clkfbout_mult_f(),
+                mmcm.clkout0_divide_f(),
+                mmcm.vco_mhz()
             );
         }
         Cmd::Simulate {
@@ -350,6 +451,94 @@ fn run(cli: Cli) -> Result<()> {
             filter,
             list,
         } => regress(data, blocks_only, core_only, filter, list)?,
+        Cmd::Synth {
+            cfg,
+            json,
+            out,
+            mode,
+            no_cache,
+        } => {
+            let (cfg, _) = cfg.load()?;
+            let opts = dwt_stereo::synth::SynthOptions {
+                mode,
+                cache_dir: (!no_cache).then(dwt_stereo::synth::default_cache_dir),
+                keep_dir: out.as_ref().map(|o| o.join("yosys")),
+            };
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                    .expect("static template"),
+            );
+            bar.set_message(format!("yosys synth_xilinx {} ({mode})", cfg.name));
+            bar.enable_steady_tick(std::time::Duration::from_millis(200));
+            let r = dwt_stereo::synth::synth(&cfg, &opts);
+            bar.finish_and_clear();
+            let r = r.with_context(|| format!("synthesising core {}", cfg.name))?;
+            let js = serde_json::to_string_pretty(&r)?;
+            let md = r.to_markdown();
+            if let Some(o) = &out {
+                dwt_stereo::atomic::write_file(
+                    &o.join("synth.json"),
+                    format!("{js}\n").as_bytes(),
+                )?;
+                dwt_stereo::atomic::write_file(&o.join("synth.md"), md.as_bytes())?;
+            }
+            if json {
+                println!("{js}");
+            } else {
+                print!("{md}");
+            }
+        }
+        Cmd::Sweep {
+            cfg,
+            dmax,
+            size,
+            cpf_sizes,
+            data,
+            out,
+            quick,
+            skip_sim,
+            skip_synth,
+            mode,
+        } => {
+            let (base, _) = cfg.load()?;
+            let (width, height) = match &size {
+                Some(s) => parse_size(s)?,
+                None if quick => dwt_stereo::sweep::QUICK_SIZE,
+                None => (1280, 720),
+            };
+            let cpf_sizes = match &cpf_sizes {
+                Some(v) => v
+                    .iter()
+                    .map(|s| parse_size(s))
+                    .collect::<Result<Vec<_>>>()?,
+                None if quick => dwt_stereo::sweep::QUICK_CPF_SIZES.to_vec(),
+                None => dwt_stereo::sweep::FULL_CPF_SIZES.to_vec(),
+            };
+            let opts = dwt_stereo::sweep::SweepOptions {
+                base,
+                dmax,
+                width,
+                height,
+                cpf_sizes,
+                data,
+                out: out.clone(),
+                skip_sim,
+                skip_synth,
+                synth: dwt_stereo::synth::SynthOptions {
+                    mode,
+                    ..Default::default()
+                },
+                sim_cache: None,
+            };
+            let r = dwt_stereo::sweep::run(&opts)?;
+            print!("{}", r.to_markdown());
+            println!(
+                "\nwrote {}/sweep.md, sweep.json, resources.png, cpf.png in {:.0} s",
+                out.display(),
+                r.wall_seconds
+            );
+        }
         Cmd::Bench {
             cfg,
             frames,
