@@ -16,6 +16,13 @@ module core16 (
     output reg m_axis_video_tlast,
     output reg [15:0] framing_errors
 );
+    reg up_valid;
+    reg up_sof;
+    reg [15:0] up_pair;
+    reg [31:0] up_greys;
+    reg [47:0] up_sample;
+    reg up_ready;
+    reg [31:0] side_greys;
     reg sync_clock;
     reg sync_reset_n;
     reg sync_s_tvalid;
@@ -39,6 +46,7 @@ module core16 (
     wire dwt_out_sof;
     wire dwt_out_eol;
     wire [47:0] dwt_out_data;
+    wire [47:0] dwt_out_odd;
     reg grey_grad_clock;
     reg grey_grad_reset_n;
     reg grey_grad_in_valid;
@@ -132,17 +140,17 @@ module core16 (
     wire wta_out_sof;
     wire wta_out_eol;
     wire [15:0] wta_out_data;
-    reg upsample_clock;
-    reg upsample_reset_n;
-    reg upsample_in_valid;
-    wire upsample_in_ready;
-    reg upsample_in_sof;
-    reg [15:0] upsample_in_data;
-    wire upsample_out_valid;
-    reg upsample_out_ready;
-    wire upsample_out_sof;
-    wire upsample_out_eol;
-    wire [15:0] upsample_out_data;
+    reg upsample_0_clock;
+    reg upsample_0_reset_n;
+    reg upsample_0_in_valid;
+    wire upsample_0_in_ready;
+    reg upsample_0_in_sof;
+    reg [15:0] upsample_0_in_data;
+    wire upsample_0_out_valid;
+    reg upsample_0_out_ready;
+    wire upsample_0_out_sof;
+    wire upsample_0_out_eol;
+    wire [15:0] upsample_0_out_data;
     reg lrcheck_clock;
     reg lrcheck_reset_n;
     reg lrcheck_in_valid;
@@ -192,7 +200,8 @@ module core16 (
         .out_ready(dwt_out_ready),
         .out_sof(dwt_out_sof),
         .out_eol(dwt_out_eol),
-        .out_data(dwt_out_data)
+        .out_data(dwt_out_data),
+        .out_odd(dwt_out_odd)
     );
 
     core16_grey_grad grey_grad (
@@ -303,18 +312,18 @@ module core16 (
         .out_data(wta_out_data)
     );
 
-    core16_upsample upsample (
-        .clock(upsample_clock),
-        .reset_n(upsample_reset_n),
-        .in_valid(upsample_in_valid),
-        .in_ready(upsample_in_ready),
-        .in_sof(upsample_in_sof),
-        .in_data(upsample_in_data),
-        .out_valid(upsample_out_valid),
-        .out_ready(upsample_out_ready),
-        .out_sof(upsample_out_sof),
-        .out_eol(upsample_out_eol),
-        .out_data(upsample_out_data)
+    core16_upsample upsample_0 (
+        .clock(upsample_0_clock),
+        .reset_n(upsample_0_reset_n),
+        .in_valid(upsample_0_in_valid),
+        .in_ready(upsample_0_in_ready),
+        .in_sof(upsample_0_in_sof),
+        .in_data(upsample_0_in_data),
+        .out_valid(upsample_0_out_valid),
+        .out_ready(upsample_0_out_ready),
+        .out_sof(upsample_0_out_sof),
+        .out_eol(upsample_0_out_eol),
+        .out_data(upsample_0_out_data)
     );
 
     core16_lrcheck lrcheck (
@@ -352,7 +361,6 @@ module core16 (
         cvc_clock = aclk;
         cvf_clock = aclk;
         wta_clock = aclk;
-        upsample_clock = aclk;
         lrcheck_clock = aclk;
         median_clock = aclk;
         sync_reset_n = aresetn;
@@ -361,9 +369,10 @@ module core16 (
         cvc_reset_n = aresetn;
         cvf_reset_n = aresetn;
         wta_reset_n = aresetn;
-        upsample_reset_n = aresetn;
         lrcheck_reset_n = aresetn;
         median_reset_n = aresetn;
+        upsample_0_clock = aclk;
+        upsample_0_reset_n = aresetn;
         sync_s_tvalid = s_axis_video_tvalid;
         sync_s_tdata = s_axis_video_tdata;
         sync_s_tuser = s_axis_video_tuser;
@@ -374,6 +383,7 @@ module core16 (
         dwt_in_sof = sync_out_sof;
         dwt_in_data = sync_out_data;
         sync_out_ready = dwt_in_ready;
+        side_greys = 32'd0;
         grey_grad_in_valid = dwt_out_valid;
         grey_grad_in_sof = dwt_out_sof;
         grey_grad_in_data = dwt_out_data;
@@ -422,14 +432,26 @@ module core16 (
         q_pack_parts_15 = cvf_out_q_15;
         wta_in_data = q_pack_y;
         cvf_out_ready = wta_in_ready;
-        upsample_in_valid = wta_out_valid;
-        upsample_in_sof = wta_out_sof;
-        upsample_in_data = wta_out_data;
-        wta_out_ready = upsample_in_ready;
-        lrcheck_in_valid = upsample_out_valid;
-        lrcheck_in_sof = upsample_out_sof;
-        lrcheck_in_data = upsample_out_data;
-        upsample_out_ready = lrcheck_in_ready;
+        up_ready = 1'b0;
+        up_ready = upsample_0_in_ready;
+        up_valid = wta_out_valid;
+        up_sof = wta_out_sof;
+        up_pair = wta_out_data;
+        up_greys = 32'd0;
+        wta_out_ready = up_ready;
+        up_sample[7:0] = up_pair[7:0];
+        up_sample[15:8] = up_pair[15:8];
+        up_sample[23:16] = up_greys[7:0];
+        up_sample[31:24] = up_greys[15:8];
+        up_sample[39:32] = up_greys[23:16];
+        up_sample[47:40] = up_greys[31:24];
+        upsample_0_in_valid = up_valid;
+        upsample_0_in_sof = up_sof;
+        upsample_0_in_data = up_pair;
+        lrcheck_in_valid = upsample_0_out_valid;
+        lrcheck_in_sof = upsample_0_out_sof;
+        lrcheck_in_data = upsample_0_out_data;
+        upsample_0_out_ready = lrcheck_in_ready;
         median_in_valid = lrcheck_out_valid;
         median_in_sof = lrcheck_out_sof;
         median_in_data = lrcheck_out_data;
@@ -443,5 +465,5 @@ module core16 (
 
     // Values nothing reads, collected so that verilator -Wall stays quiet
     // without waivers; synthesis removes this net.
-    wire unused_ok = &{1'b0, dwt_out_eol, grey_grad_out_eol, cvc_out_eol, cvf_out_eol, wta_out_eol, upsample_out_eol, lrcheck_out_eol, 1'b0};
+    wire unused_ok = &{1'b0, up_sample, side_greys, dwt_out_eol, dwt_out_odd, grey_grad_out_eol, cvc_out_eol, cvf_out_eol, wta_out_eol, upsample_0_out_eol, lrcheck_out_eol, 1'b0};
 endmodule

@@ -12,7 +12,8 @@ module core16_dwt (
     input wire out_ready,
     output reg out_sof,
     output reg out_eol,
-    output reg [47:0] out_data
+    output reg [47:0] out_data,
+    output reg [47:0] out_odd
 );
     localparam [11:0] last_x = 12'd1279;
     localparam [11:0] last_y = 12'd719;
@@ -63,6 +64,9 @@ module core16_dwt (
     reg od_clock;
     reg [47:0] od_d;
     wire [47:0] od_q;
+    reg oodd_clock;
+    reg [47:0] oodd_d;
+    wire [47:0] oodd_q;
     reg line_clock;
     reg line_write_enable;
     reg [11:0] line_write_address;
@@ -137,6 +141,12 @@ module core16_dwt (
         .q(od_q)
     );
 
+    core16_sync_held oodd (
+        .clock(oodd_clock),
+        .d(oodd_d),
+        .q(oodd_q)
+    );
+
     core16_dwt_line line (
         .clock(line_clock),
         .write_enable(line_write_enable),
@@ -159,6 +169,7 @@ module core16_dwt (
         osof_clock = clock;
         oeol_clock = clock;
         od_clock = clock;
+        oodd_clock = clock;
         x_d = x_q;
         y_d = y_q;
         v1_d = v1_q;
@@ -170,6 +181,7 @@ module core16_dwt (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
+        oodd_d = oodd_q;
         line_clock = clock;
         en = (~ov_q) || out_ready;
         in_ready = en;
@@ -215,6 +227,7 @@ module core16_dwt (
             ov_d = v1_q;
             osof_d = sof1_q;
             oeol_d = eol1_q;
+            oodd_d = p1_q;
             if (pass1_q) begin
                 od_d = p1_q;
             end else begin
@@ -236,6 +249,7 @@ module core16_dwt (
         out_sof = osof_q;
         out_eol = oeol_q;
         out_data = od_q;
+        out_odd = oodd_q;
     end
 
     // Values nothing reads, collected so that verilator -Wall stays quiet

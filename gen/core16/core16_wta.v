@@ -29,6 +29,8 @@ module core16_wta (
     reg push;
     reg emit_new;
     reg emit_tail;
+    reg [7:0] od_l;
+    reg [7:0] od_r;
     reg [15:0] leaf_l_0;
     reg [15:0] leaf_l_1;
     reg [15:0] leaf_l_2;
@@ -133,10 +135,10 @@ module core16_wta (
     reg mask_14_clock;
     reg mask_14_d;
     wire mask_14_q;
-    reg skew_clock;
-    reg skew_shift;
-    reg [255:0] skew_d;
-    wire [255:0] skew_q;
+    reg skew_0_clock;
+    reg skew_0_shift;
+    reg [255:0] skew_0_d;
+    wire [255:0] skew_0_q;
     reg lc_0_clock;
     reg [15:0] lc_0_d;
     wire [15:0] lc_0_q;
@@ -567,11 +569,11 @@ module core16_wta (
         .q(mask_14_q)
     );
 
-    core16_wta_skew skew (
-        .clock(skew_clock),
-        .shift(skew_shift),
-        .d(skew_d),
-        .q(skew_q)
+    core16_wta_skew skew_0 (
+        .clock(skew_0_clock),
+        .shift(skew_0_shift),
+        .d(skew_0_d),
+        .q(skew_0_q)
     );
 
     core16_sync_errors lc_0 (
@@ -1171,183 +1173,183 @@ module core16_wta (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        skew_clock = clock;
+        skew_0_clock = clock;
         mask_0_clock = clock;
         mask_0_d = mask_0_q;
-        dl_0_clock = clock;
-        dl_0_d = dl_0_q;
         mask_1_clock = clock;
         mask_1_d = mask_1_q;
-        dl_1_clock = clock;
-        dl_1_d = dl_1_q;
         mask_2_clock = clock;
         mask_2_d = mask_2_q;
-        dl_2_clock = clock;
-        dl_2_d = dl_2_q;
         mask_3_clock = clock;
         mask_3_d = mask_3_q;
-        dl_3_clock = clock;
-        dl_3_d = dl_3_q;
         mask_4_clock = clock;
         mask_4_d = mask_4_q;
-        dl_4_clock = clock;
-        dl_4_d = dl_4_q;
         mask_5_clock = clock;
         mask_5_d = mask_5_q;
-        dl_5_clock = clock;
-        dl_5_d = dl_5_q;
         mask_6_clock = clock;
         mask_6_d = mask_6_q;
-        dl_6_clock = clock;
-        dl_6_d = dl_6_q;
         mask_7_clock = clock;
         mask_7_d = mask_7_q;
-        dl_7_clock = clock;
-        dl_7_d = dl_7_q;
         mask_8_clock = clock;
         mask_8_d = mask_8_q;
-        dl_8_clock = clock;
-        dl_8_d = dl_8_q;
         mask_9_clock = clock;
         mask_9_d = mask_9_q;
-        dl_9_clock = clock;
-        dl_9_d = dl_9_q;
         mask_10_clock = clock;
         mask_10_d = mask_10_q;
-        dl_10_clock = clock;
-        dl_10_d = dl_10_q;
         mask_11_clock = clock;
         mask_11_d = mask_11_q;
-        dl_11_clock = clock;
-        dl_11_d = dl_11_q;
         mask_12_clock = clock;
         mask_12_d = mask_12_q;
-        dl_12_clock = clock;
-        dl_12_d = dl_12_q;
         mask_13_clock = clock;
         mask_13_d = mask_13_q;
-        dl_13_clock = clock;
-        dl_13_d = dl_13_q;
         mask_14_clock = clock;
         mask_14_d = mask_14_q;
+        dl_0_clock = clock;
+        dl_0_d = dl_0_q;
+        dl_1_clock = clock;
+        dl_1_d = dl_1_q;
+        dl_2_clock = clock;
+        dl_2_d = dl_2_q;
+        dl_3_clock = clock;
+        dl_3_d = dl_3_q;
+        dl_4_clock = clock;
+        dl_4_d = dl_4_q;
+        dl_5_clock = clock;
+        dl_5_d = dl_5_q;
+        dl_6_clock = clock;
+        dl_6_d = dl_6_q;
+        dl_7_clock = clock;
+        dl_7_d = dl_7_q;
+        dl_8_clock = clock;
+        dl_8_d = dl_8_q;
+        dl_9_clock = clock;
+        dl_9_d = dl_9_q;
+        dl_10_clock = clock;
+        dl_10_d = dl_10_q;
+        dl_11_clock = clock;
+        dl_11_d = dl_11_q;
+        dl_12_clock = clock;
+        dl_12_d = dl_12_q;
+        dl_13_clock = clock;
+        dl_13_d = dl_13_q;
         dl_14_clock = clock;
         dl_14_d = dl_14_q;
         lc_0_clock = clock;
         lc_0_d = lc_0_q;
         ld_0_clock = clock;
         ld_0_d = ld_0_q;
-        rc_0_clock = clock;
-        rc_0_d = rc_0_q;
-        rd_0_clock = clock;
-        rd_0_d = rd_0_q;
         lc_1_clock = clock;
         lc_1_d = lc_1_q;
         ld_1_clock = clock;
         ld_1_d = ld_1_q;
-        rc_1_clock = clock;
-        rc_1_d = rc_1_q;
-        rd_1_clock = clock;
-        rd_1_d = rd_1_q;
         lc_2_clock = clock;
         lc_2_d = lc_2_q;
         ld_2_clock = clock;
         ld_2_d = ld_2_q;
-        rc_2_clock = clock;
-        rc_2_d = rc_2_q;
-        rd_2_clock = clock;
-        rd_2_d = rd_2_q;
         lc_3_clock = clock;
         lc_3_d = lc_3_q;
         ld_3_clock = clock;
         ld_3_d = ld_3_q;
-        rc_3_clock = clock;
-        rc_3_d = rc_3_q;
-        rd_3_clock = clock;
-        rd_3_d = rd_3_q;
         lc_4_clock = clock;
         lc_4_d = lc_4_q;
         ld_4_clock = clock;
         ld_4_d = ld_4_q;
-        rc_4_clock = clock;
-        rc_4_d = rc_4_q;
-        rd_4_clock = clock;
-        rd_4_d = rd_4_q;
         lc_5_clock = clock;
         lc_5_d = lc_5_q;
         ld_5_clock = clock;
         ld_5_d = ld_5_q;
-        rc_5_clock = clock;
-        rc_5_d = rc_5_q;
-        rd_5_clock = clock;
-        rd_5_d = rd_5_q;
         lc_6_clock = clock;
         lc_6_d = lc_6_q;
         ld_6_clock = clock;
         ld_6_d = ld_6_q;
-        rc_6_clock = clock;
-        rc_6_d = rc_6_q;
-        rd_6_clock = clock;
-        rd_6_d = rd_6_q;
         lc_7_clock = clock;
         lc_7_d = lc_7_q;
         ld_7_clock = clock;
         ld_7_d = ld_7_q;
-        rc_7_clock = clock;
-        rc_7_d = rc_7_q;
-        rd_7_clock = clock;
-        rd_7_d = rd_7_q;
         lc_8_clock = clock;
         lc_8_d = lc_8_q;
         ld_8_clock = clock;
         ld_8_d = ld_8_q;
-        rc_8_clock = clock;
-        rc_8_d = rc_8_q;
-        rd_8_clock = clock;
-        rd_8_d = rd_8_q;
         lc_9_clock = clock;
         lc_9_d = lc_9_q;
         ld_9_clock = clock;
         ld_9_d = ld_9_q;
-        rc_9_clock = clock;
-        rc_9_d = rc_9_q;
-        rd_9_clock = clock;
-        rd_9_d = rd_9_q;
         lc_10_clock = clock;
         lc_10_d = lc_10_q;
         ld_10_clock = clock;
         ld_10_d = ld_10_q;
-        rc_10_clock = clock;
-        rc_10_d = rc_10_q;
-        rd_10_clock = clock;
-        rd_10_d = rd_10_q;
         lc_11_clock = clock;
         lc_11_d = lc_11_q;
         ld_11_clock = clock;
         ld_11_d = ld_11_q;
-        rc_11_clock = clock;
-        rc_11_d = rc_11_q;
-        rd_11_clock = clock;
-        rd_11_d = rd_11_q;
         lc_12_clock = clock;
         lc_12_d = lc_12_q;
         ld_12_clock = clock;
         ld_12_d = ld_12_q;
-        rc_12_clock = clock;
-        rc_12_d = rc_12_q;
-        rd_12_clock = clock;
-        rd_12_d = rd_12_q;
         lc_13_clock = clock;
         lc_13_d = lc_13_q;
         ld_13_clock = clock;
         ld_13_d = ld_13_q;
-        rc_13_clock = clock;
-        rc_13_d = rc_13_q;
-        rd_13_clock = clock;
-        rd_13_d = rd_13_q;
         lc_14_clock = clock;
         lc_14_d = lc_14_q;
         ld_14_clock = clock;
         ld_14_d = ld_14_q;
+        rc_0_clock = clock;
+        rc_0_d = rc_0_q;
+        rd_0_clock = clock;
+        rd_0_d = rd_0_q;
+        rc_1_clock = clock;
+        rc_1_d = rc_1_q;
+        rd_1_clock = clock;
+        rd_1_d = rd_1_q;
+        rc_2_clock = clock;
+        rc_2_d = rc_2_q;
+        rd_2_clock = clock;
+        rd_2_d = rd_2_q;
+        rc_3_clock = clock;
+        rc_3_d = rc_3_q;
+        rd_3_clock = clock;
+        rd_3_d = rd_3_q;
+        rc_4_clock = clock;
+        rc_4_d = rc_4_q;
+        rd_4_clock = clock;
+        rd_4_d = rd_4_q;
+        rc_5_clock = clock;
+        rc_5_d = rc_5_q;
+        rd_5_clock = clock;
+        rd_5_d = rd_5_q;
+        rc_6_clock = clock;
+        rc_6_d = rc_6_q;
+        rd_6_clock = clock;
+        rd_6_d = rd_6_q;
+        rc_7_clock = clock;
+        rc_7_d = rc_7_q;
+        rd_7_clock = clock;
+        rd_7_d = rd_7_q;
+        rc_8_clock = clock;
+        rc_8_d = rc_8_q;
+        rd_8_clock = clock;
+        rd_8_d = rd_8_q;
+        rc_9_clock = clock;
+        rc_9_d = rc_9_q;
+        rd_9_clock = clock;
+        rd_9_d = rd_9_q;
+        rc_10_clock = clock;
+        rc_10_d = rc_10_q;
+        rd_10_clock = clock;
+        rd_10_d = rd_10_q;
+        rc_11_clock = clock;
+        rc_11_d = rc_11_q;
+        rd_11_clock = clock;
+        rd_11_d = rd_11_q;
+        rc_12_clock = clock;
+        rc_12_d = rc_12_q;
+        rd_12_clock = clock;
+        rd_12_d = rd_12_q;
+        rc_13_clock = clock;
+        rc_13_d = rc_13_q;
+        rd_13_clock = clock;
+        rd_13_d = rd_13_q;
         rc_14_clock = clock;
         rc_14_d = rc_14_q;
         rd_14_clock = clock;
@@ -1443,8 +1445,8 @@ module core16_wta (
             l0_d = emit_tail && (tc_q == last_tc);
             q0_d = in_data;
         end
-        skew_shift = en && p0_q;
-        skew_d = q0_q;
+        skew_0_shift = en && p0_q;
+        skew_0_d = q0_q;
         leaf_l_0 = q0_q[15:0] ^ sign16;
         leaf_l_1 = q0_q[31:16] ^ sign16;
         leaf_l_2 = q0_q[47:32] ^ sign16;
@@ -1461,64 +1463,64 @@ module core16_wta (
         leaf_l_13 = q0_q[223:208] ^ sign16;
         leaf_l_14 = q0_q[239:224] ^ sign16;
         leaf_l_15 = q0_q[255:240] ^ sign16;
-        leaf_r_0 = skew_q[15:0] ^ sign16;
-        leaf_r_1 = skew_q[31:16] ^ sign16;
+        leaf_r_0 = skew_0_q[15:0] ^ sign16;
+        leaf_r_1 = skew_0_q[31:16] ^ sign16;
         if (mask_0_q) begin
             leaf_r_1 = never;
         end
-        leaf_r_2 = skew_q[47:32] ^ sign16;
+        leaf_r_2 = skew_0_q[47:32] ^ sign16;
         if (mask_1_q) begin
             leaf_r_2 = never;
         end
-        leaf_r_3 = skew_q[63:48] ^ sign16;
+        leaf_r_3 = skew_0_q[63:48] ^ sign16;
         if (mask_2_q) begin
             leaf_r_3 = never;
         end
-        leaf_r_4 = skew_q[79:64] ^ sign16;
+        leaf_r_4 = skew_0_q[79:64] ^ sign16;
         if (mask_3_q) begin
             leaf_r_4 = never;
         end
-        leaf_r_5 = skew_q[95:80] ^ sign16;
+        leaf_r_5 = skew_0_q[95:80] ^ sign16;
         if (mask_4_q) begin
             leaf_r_5 = never;
         end
-        leaf_r_6 = skew_q[111:96] ^ sign16;
+        leaf_r_6 = skew_0_q[111:96] ^ sign16;
         if (mask_5_q) begin
             leaf_r_6 = never;
         end
-        leaf_r_7 = skew_q[127:112] ^ sign16;
+        leaf_r_7 = skew_0_q[127:112] ^ sign16;
         if (mask_6_q) begin
             leaf_r_7 = never;
         end
-        leaf_r_8 = skew_q[143:128] ^ sign16;
+        leaf_r_8 = skew_0_q[143:128] ^ sign16;
         if (mask_7_q) begin
             leaf_r_8 = never;
         end
-        leaf_r_9 = skew_q[159:144] ^ sign16;
+        leaf_r_9 = skew_0_q[159:144] ^ sign16;
         if (mask_8_q) begin
             leaf_r_9 = never;
         end
-        leaf_r_10 = skew_q[175:160] ^ sign16;
+        leaf_r_10 = skew_0_q[175:160] ^ sign16;
         if (mask_9_q) begin
             leaf_r_10 = never;
         end
-        leaf_r_11 = skew_q[191:176] ^ sign16;
+        leaf_r_11 = skew_0_q[191:176] ^ sign16;
         if (mask_10_q) begin
             leaf_r_11 = never;
         end
-        leaf_r_12 = skew_q[207:192] ^ sign16;
+        leaf_r_12 = skew_0_q[207:192] ^ sign16;
         if (mask_11_q) begin
             leaf_r_12 = never;
         end
-        leaf_r_13 = skew_q[223:208] ^ sign16;
+        leaf_r_13 = skew_0_q[223:208] ^ sign16;
         if (mask_12_q) begin
             leaf_r_13 = never;
         end
-        leaf_r_14 = skew_q[239:224] ^ sign16;
+        leaf_r_14 = skew_0_q[239:224] ^ sign16;
         if (mask_13_q) begin
             leaf_r_14 = never;
         end
-        leaf_r_15 = skew_q[255:240] ^ sign16;
+        leaf_r_15 = skew_0_q[255:240] ^ sign16;
         if (mask_14_q) begin
             leaf_r_15 = never;
         end
@@ -1530,26 +1532,12 @@ module core16_wta (
                 lc_7_d = leaf_l_0;
                 ld_7_d = 8'd0;
             end
-            if (leaf_r_1 < leaf_r_0) begin
-                rc_7_d = leaf_r_1;
-                rd_7_d = top_bit;
-            end else begin
-                rc_7_d = leaf_r_0;
-                rd_7_d = 8'd0;
-            end
             if (leaf_l_3 < leaf_l_2) begin
                 lc_8_d = leaf_l_3;
                 ld_8_d = top_bit;
             end else begin
                 lc_8_d = leaf_l_2;
                 ld_8_d = 8'd0;
-            end
-            if (leaf_r_3 < leaf_r_2) begin
-                rc_8_d = leaf_r_3;
-                rd_8_d = top_bit;
-            end else begin
-                rc_8_d = leaf_r_2;
-                rd_8_d = 8'd0;
             end
             if (leaf_l_5 < leaf_l_4) begin
                 lc_9_d = leaf_l_5;
@@ -1558,26 +1546,12 @@ module core16_wta (
                 lc_9_d = leaf_l_4;
                 ld_9_d = 8'd0;
             end
-            if (leaf_r_5 < leaf_r_4) begin
-                rc_9_d = leaf_r_5;
-                rd_9_d = top_bit;
-            end else begin
-                rc_9_d = leaf_r_4;
-                rd_9_d = 8'd0;
-            end
             if (leaf_l_7 < leaf_l_6) begin
                 lc_10_d = leaf_l_7;
                 ld_10_d = top_bit;
             end else begin
                 lc_10_d = leaf_l_6;
                 ld_10_d = 8'd0;
-            end
-            if (leaf_r_7 < leaf_r_6) begin
-                rc_10_d = leaf_r_7;
-                rd_10_d = top_bit;
-            end else begin
-                rc_10_d = leaf_r_6;
-                rd_10_d = 8'd0;
             end
             if (leaf_l_9 < leaf_l_8) begin
                 lc_11_d = leaf_l_9;
@@ -1586,26 +1560,12 @@ module core16_wta (
                 lc_11_d = leaf_l_8;
                 ld_11_d = 8'd0;
             end
-            if (leaf_r_9 < leaf_r_8) begin
-                rc_11_d = leaf_r_9;
-                rd_11_d = top_bit;
-            end else begin
-                rc_11_d = leaf_r_8;
-                rd_11_d = 8'd0;
-            end
             if (leaf_l_11 < leaf_l_10) begin
                 lc_12_d = leaf_l_11;
                 ld_12_d = top_bit;
             end else begin
                 lc_12_d = leaf_l_10;
                 ld_12_d = 8'd0;
-            end
-            if (leaf_r_11 < leaf_r_10) begin
-                rc_12_d = leaf_r_11;
-                rd_12_d = top_bit;
-            end else begin
-                rc_12_d = leaf_r_10;
-                rd_12_d = 8'd0;
             end
             if (leaf_l_13 < leaf_l_12) begin
                 lc_13_d = leaf_l_13;
@@ -1614,19 +1574,61 @@ module core16_wta (
                 lc_13_d = leaf_l_12;
                 ld_13_d = 8'd0;
             end
-            if (leaf_r_13 < leaf_r_12) begin
-                rc_13_d = leaf_r_13;
-                rd_13_d = top_bit;
-            end else begin
-                rc_13_d = leaf_r_12;
-                rd_13_d = 8'd0;
-            end
             if (leaf_l_15 < leaf_l_14) begin
                 lc_14_d = leaf_l_15;
                 ld_14_d = top_bit;
             end else begin
                 lc_14_d = leaf_l_14;
                 ld_14_d = 8'd0;
+            end
+            if (leaf_r_1 < leaf_r_0) begin
+                rc_7_d = leaf_r_1;
+                rd_7_d = top_bit;
+            end else begin
+                rc_7_d = leaf_r_0;
+                rd_7_d = 8'd0;
+            end
+            if (leaf_r_3 < leaf_r_2) begin
+                rc_8_d = leaf_r_3;
+                rd_8_d = top_bit;
+            end else begin
+                rc_8_d = leaf_r_2;
+                rd_8_d = 8'd0;
+            end
+            if (leaf_r_5 < leaf_r_4) begin
+                rc_9_d = leaf_r_5;
+                rd_9_d = top_bit;
+            end else begin
+                rc_9_d = leaf_r_4;
+                rd_9_d = 8'd0;
+            end
+            if (leaf_r_7 < leaf_r_6) begin
+                rc_10_d = leaf_r_7;
+                rd_10_d = top_bit;
+            end else begin
+                rc_10_d = leaf_r_6;
+                rd_10_d = 8'd0;
+            end
+            if (leaf_r_9 < leaf_r_8) begin
+                rc_11_d = leaf_r_9;
+                rd_11_d = top_bit;
+            end else begin
+                rc_11_d = leaf_r_8;
+                rd_11_d = 8'd0;
+            end
+            if (leaf_r_11 < leaf_r_10) begin
+                rc_12_d = leaf_r_11;
+                rd_12_d = top_bit;
+            end else begin
+                rc_12_d = leaf_r_10;
+                rd_12_d = 8'd0;
+            end
+            if (leaf_r_13 < leaf_r_12) begin
+                rc_13_d = leaf_r_13;
+                rd_13_d = top_bit;
+            end else begin
+                rc_13_d = leaf_r_12;
+                rd_13_d = 8'd0;
             end
             if (leaf_r_15 < leaf_r_14) begin
                 rc_14_d = leaf_r_15;
@@ -1642,26 +1644,12 @@ module core16_wta (
                 lc_0_d = lc_1_q;
                 ld_0_d = ld_1_q >> 8'd1;
             end
-            if (rc_2_q < rc_1_q) begin
-                rc_0_d = rc_2_q;
-                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
-            end else begin
-                rc_0_d = rc_1_q;
-                rd_0_d = rd_1_q >> 8'd1;
-            end
             if (lc_4_q < lc_3_q) begin
                 lc_1_d = lc_4_q;
                 ld_1_d = (ld_4_q >> 8'd1) | top_bit;
             end else begin
                 lc_1_d = lc_3_q;
                 ld_1_d = ld_3_q >> 8'd1;
-            end
-            if (rc_4_q < rc_3_q) begin
-                rc_1_d = rc_4_q;
-                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
-            end else begin
-                rc_1_d = rc_3_q;
-                rd_1_d = rd_3_q >> 8'd1;
             end
             if (lc_6_q < lc_5_q) begin
                 lc_2_d = lc_6_q;
@@ -1670,26 +1658,12 @@ module core16_wta (
                 lc_2_d = lc_5_q;
                 ld_2_d = ld_5_q >> 8'd1;
             end
-            if (rc_6_q < rc_5_q) begin
-                rc_2_d = rc_6_q;
-                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
-            end else begin
-                rc_2_d = rc_5_q;
-                rd_2_d = rd_5_q >> 8'd1;
-            end
             if (lc_8_q < lc_7_q) begin
                 lc_3_d = lc_8_q;
                 ld_3_d = (ld_8_q >> 8'd1) | top_bit;
             end else begin
                 lc_3_d = lc_7_q;
                 ld_3_d = ld_7_q >> 8'd1;
-            end
-            if (rc_8_q < rc_7_q) begin
-                rc_3_d = rc_8_q;
-                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
-            end else begin
-                rc_3_d = rc_7_q;
-                rd_3_d = rd_7_q >> 8'd1;
             end
             if (lc_10_q < lc_9_q) begin
                 lc_4_d = lc_10_q;
@@ -1698,13 +1672,6 @@ module core16_wta (
                 lc_4_d = lc_9_q;
                 ld_4_d = ld_9_q >> 8'd1;
             end
-            if (rc_10_q < rc_9_q) begin
-                rc_4_d = rc_10_q;
-                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
-            end else begin
-                rc_4_d = rc_9_q;
-                rd_4_d = rd_9_q >> 8'd1;
-            end
             if (lc_12_q < lc_11_q) begin
                 lc_5_d = lc_12_q;
                 ld_5_d = (ld_12_q >> 8'd1) | top_bit;
@@ -1712,19 +1679,54 @@ module core16_wta (
                 lc_5_d = lc_11_q;
                 ld_5_d = ld_11_q >> 8'd1;
             end
-            if (rc_12_q < rc_11_q) begin
-                rc_5_d = rc_12_q;
-                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
-            end else begin
-                rc_5_d = rc_11_q;
-                rd_5_d = rd_11_q >> 8'd1;
-            end
             if (lc_14_q < lc_13_q) begin
                 lc_6_d = lc_14_q;
                 ld_6_d = (ld_14_q >> 8'd1) | top_bit;
             end else begin
                 lc_6_d = lc_13_q;
                 ld_6_d = ld_13_q >> 8'd1;
+            end
+            if (rc_2_q < rc_1_q) begin
+                rc_0_d = rc_2_q;
+                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
+            end else begin
+                rc_0_d = rc_1_q;
+                rd_0_d = rd_1_q >> 8'd1;
+            end
+            if (rc_4_q < rc_3_q) begin
+                rc_1_d = rc_4_q;
+                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
+            end else begin
+                rc_1_d = rc_3_q;
+                rd_1_d = rd_3_q >> 8'd1;
+            end
+            if (rc_6_q < rc_5_q) begin
+                rc_2_d = rc_6_q;
+                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
+            end else begin
+                rc_2_d = rc_5_q;
+                rd_2_d = rd_5_q >> 8'd1;
+            end
+            if (rc_8_q < rc_7_q) begin
+                rc_3_d = rc_8_q;
+                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
+            end else begin
+                rc_3_d = rc_7_q;
+                rd_3_d = rd_7_q >> 8'd1;
+            end
+            if (rc_10_q < rc_9_q) begin
+                rc_4_d = rc_10_q;
+                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
+            end else begin
+                rc_4_d = rc_9_q;
+                rd_4_d = rd_9_q >> 8'd1;
+            end
+            if (rc_12_q < rc_11_q) begin
+                rc_5_d = rc_12_q;
+                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
+            end else begin
+                rc_5_d = rc_11_q;
+                rd_5_d = rd_11_q >> 8'd1;
             end
             if (rc_14_q < rc_13_q) begin
                 rc_6_d = rc_14_q;
@@ -1772,9 +1774,13 @@ module core16_wta (
             osof_d = f_sof_3_q;
             oeol_d = f_eol_3_q;
         end
+        od_l = 8'd0;
+        od_l = dl_14_q >> disp_shift;
+        od_r = 8'd0;
+        od_r = rd_0_q >> disp_shift;
         if (en) begin
-            od_d[7:0] = dl_14_q >> disp_shift;
-            od_d[15:8] = rd_0_q >> disp_shift;
+            od_d[7:0] = od_l;
+            od_d[15:8] = od_r;
         end
         if (~reset_n) begin
             x_d = 12'd0;

@@ -29,6 +29,8 @@ module core32_wta (
     reg push;
     reg emit_new;
     reg emit_tail;
+    reg [7:0] od_l;
+    reg [7:0] od_r;
     reg [15:0] leaf_l_0;
     reg [15:0] leaf_l_1;
     reg [15:0] leaf_l_2;
@@ -213,10 +215,10 @@ module core32_wta (
     reg mask_30_clock;
     reg mask_30_d;
     wire mask_30_q;
-    reg skew_clock;
-    reg skew_shift;
-    reg [511:0] skew_d;
-    wire [511:0] skew_q;
+    reg skew_0_clock;
+    reg skew_0_shift;
+    reg [511:0] skew_0_d;
+    wire [511:0] skew_0_q;
     reg lc_0_clock;
     reg [15:0] lc_0_d;
     wire [15:0] lc_0_q;
@@ -995,11 +997,11 @@ module core32_wta (
         .q(mask_30_q)
     );
 
-    core32_wta_skew skew (
-        .clock(skew_clock),
-        .shift(skew_shift),
-        .d(skew_d),
-        .q(skew_q)
+    core32_wta_skew skew_0 (
+        .clock(skew_0_clock),
+        .shift(skew_0_shift),
+        .d(skew_0_d),
+        .q(skew_0_q)
     );
 
     core32_sync_errors lc_0 (
@@ -2103,375 +2105,375 @@ module core32_wta (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        skew_clock = clock;
+        skew_0_clock = clock;
         mask_0_clock = clock;
         mask_0_d = mask_0_q;
-        dl_0_clock = clock;
-        dl_0_d = dl_0_q;
         mask_1_clock = clock;
         mask_1_d = mask_1_q;
-        dl_1_clock = clock;
-        dl_1_d = dl_1_q;
         mask_2_clock = clock;
         mask_2_d = mask_2_q;
-        dl_2_clock = clock;
-        dl_2_d = dl_2_q;
         mask_3_clock = clock;
         mask_3_d = mask_3_q;
-        dl_3_clock = clock;
-        dl_3_d = dl_3_q;
         mask_4_clock = clock;
         mask_4_d = mask_4_q;
-        dl_4_clock = clock;
-        dl_4_d = dl_4_q;
         mask_5_clock = clock;
         mask_5_d = mask_5_q;
-        dl_5_clock = clock;
-        dl_5_d = dl_5_q;
         mask_6_clock = clock;
         mask_6_d = mask_6_q;
-        dl_6_clock = clock;
-        dl_6_d = dl_6_q;
         mask_7_clock = clock;
         mask_7_d = mask_7_q;
-        dl_7_clock = clock;
-        dl_7_d = dl_7_q;
         mask_8_clock = clock;
         mask_8_d = mask_8_q;
-        dl_8_clock = clock;
-        dl_8_d = dl_8_q;
         mask_9_clock = clock;
         mask_9_d = mask_9_q;
-        dl_9_clock = clock;
-        dl_9_d = dl_9_q;
         mask_10_clock = clock;
         mask_10_d = mask_10_q;
-        dl_10_clock = clock;
-        dl_10_d = dl_10_q;
         mask_11_clock = clock;
         mask_11_d = mask_11_q;
-        dl_11_clock = clock;
-        dl_11_d = dl_11_q;
         mask_12_clock = clock;
         mask_12_d = mask_12_q;
-        dl_12_clock = clock;
-        dl_12_d = dl_12_q;
         mask_13_clock = clock;
         mask_13_d = mask_13_q;
-        dl_13_clock = clock;
-        dl_13_d = dl_13_q;
         mask_14_clock = clock;
         mask_14_d = mask_14_q;
-        dl_14_clock = clock;
-        dl_14_d = dl_14_q;
         mask_15_clock = clock;
         mask_15_d = mask_15_q;
-        dl_15_clock = clock;
-        dl_15_d = dl_15_q;
         mask_16_clock = clock;
         mask_16_d = mask_16_q;
-        dl_16_clock = clock;
-        dl_16_d = dl_16_q;
         mask_17_clock = clock;
         mask_17_d = mask_17_q;
-        dl_17_clock = clock;
-        dl_17_d = dl_17_q;
         mask_18_clock = clock;
         mask_18_d = mask_18_q;
-        dl_18_clock = clock;
-        dl_18_d = dl_18_q;
         mask_19_clock = clock;
         mask_19_d = mask_19_q;
-        dl_19_clock = clock;
-        dl_19_d = dl_19_q;
         mask_20_clock = clock;
         mask_20_d = mask_20_q;
-        dl_20_clock = clock;
-        dl_20_d = dl_20_q;
         mask_21_clock = clock;
         mask_21_d = mask_21_q;
-        dl_21_clock = clock;
-        dl_21_d = dl_21_q;
         mask_22_clock = clock;
         mask_22_d = mask_22_q;
-        dl_22_clock = clock;
-        dl_22_d = dl_22_q;
         mask_23_clock = clock;
         mask_23_d = mask_23_q;
-        dl_23_clock = clock;
-        dl_23_d = dl_23_q;
         mask_24_clock = clock;
         mask_24_d = mask_24_q;
-        dl_24_clock = clock;
-        dl_24_d = dl_24_q;
         mask_25_clock = clock;
         mask_25_d = mask_25_q;
-        dl_25_clock = clock;
-        dl_25_d = dl_25_q;
         mask_26_clock = clock;
         mask_26_d = mask_26_q;
-        dl_26_clock = clock;
-        dl_26_d = dl_26_q;
         mask_27_clock = clock;
         mask_27_d = mask_27_q;
-        dl_27_clock = clock;
-        dl_27_d = dl_27_q;
         mask_28_clock = clock;
         mask_28_d = mask_28_q;
-        dl_28_clock = clock;
-        dl_28_d = dl_28_q;
         mask_29_clock = clock;
         mask_29_d = mask_29_q;
-        dl_29_clock = clock;
-        dl_29_d = dl_29_q;
         mask_30_clock = clock;
         mask_30_d = mask_30_q;
+        dl_0_clock = clock;
+        dl_0_d = dl_0_q;
+        dl_1_clock = clock;
+        dl_1_d = dl_1_q;
+        dl_2_clock = clock;
+        dl_2_d = dl_2_q;
+        dl_3_clock = clock;
+        dl_3_d = dl_3_q;
+        dl_4_clock = clock;
+        dl_4_d = dl_4_q;
+        dl_5_clock = clock;
+        dl_5_d = dl_5_q;
+        dl_6_clock = clock;
+        dl_6_d = dl_6_q;
+        dl_7_clock = clock;
+        dl_7_d = dl_7_q;
+        dl_8_clock = clock;
+        dl_8_d = dl_8_q;
+        dl_9_clock = clock;
+        dl_9_d = dl_9_q;
+        dl_10_clock = clock;
+        dl_10_d = dl_10_q;
+        dl_11_clock = clock;
+        dl_11_d = dl_11_q;
+        dl_12_clock = clock;
+        dl_12_d = dl_12_q;
+        dl_13_clock = clock;
+        dl_13_d = dl_13_q;
+        dl_14_clock = clock;
+        dl_14_d = dl_14_q;
+        dl_15_clock = clock;
+        dl_15_d = dl_15_q;
+        dl_16_clock = clock;
+        dl_16_d = dl_16_q;
+        dl_17_clock = clock;
+        dl_17_d = dl_17_q;
+        dl_18_clock = clock;
+        dl_18_d = dl_18_q;
+        dl_19_clock = clock;
+        dl_19_d = dl_19_q;
+        dl_20_clock = clock;
+        dl_20_d = dl_20_q;
+        dl_21_clock = clock;
+        dl_21_d = dl_21_q;
+        dl_22_clock = clock;
+        dl_22_d = dl_22_q;
+        dl_23_clock = clock;
+        dl_23_d = dl_23_q;
+        dl_24_clock = clock;
+        dl_24_d = dl_24_q;
+        dl_25_clock = clock;
+        dl_25_d = dl_25_q;
+        dl_26_clock = clock;
+        dl_26_d = dl_26_q;
+        dl_27_clock = clock;
+        dl_27_d = dl_27_q;
+        dl_28_clock = clock;
+        dl_28_d = dl_28_q;
+        dl_29_clock = clock;
+        dl_29_d = dl_29_q;
         dl_30_clock = clock;
         dl_30_d = dl_30_q;
         lc_0_clock = clock;
         lc_0_d = lc_0_q;
         ld_0_clock = clock;
         ld_0_d = ld_0_q;
-        rc_0_clock = clock;
-        rc_0_d = rc_0_q;
-        rd_0_clock = clock;
-        rd_0_d = rd_0_q;
         lc_1_clock = clock;
         lc_1_d = lc_1_q;
         ld_1_clock = clock;
         ld_1_d = ld_1_q;
-        rc_1_clock = clock;
-        rc_1_d = rc_1_q;
-        rd_1_clock = clock;
-        rd_1_d = rd_1_q;
         lc_2_clock = clock;
         lc_2_d = lc_2_q;
         ld_2_clock = clock;
         ld_2_d = ld_2_q;
-        rc_2_clock = clock;
-        rc_2_d = rc_2_q;
-        rd_2_clock = clock;
-        rd_2_d = rd_2_q;
         lc_3_clock = clock;
         lc_3_d = lc_3_q;
         ld_3_clock = clock;
         ld_3_d = ld_3_q;
-        rc_3_clock = clock;
-        rc_3_d = rc_3_q;
-        rd_3_clock = clock;
-        rd_3_d = rd_3_q;
         lc_4_clock = clock;
         lc_4_d = lc_4_q;
         ld_4_clock = clock;
         ld_4_d = ld_4_q;
-        rc_4_clock = clock;
-        rc_4_d = rc_4_q;
-        rd_4_clock = clock;
-        rd_4_d = rd_4_q;
         lc_5_clock = clock;
         lc_5_d = lc_5_q;
         ld_5_clock = clock;
         ld_5_d = ld_5_q;
-        rc_5_clock = clock;
-        rc_5_d = rc_5_q;
-        rd_5_clock = clock;
-        rd_5_d = rd_5_q;
         lc_6_clock = clock;
         lc_6_d = lc_6_q;
         ld_6_clock = clock;
         ld_6_d = ld_6_q;
-        rc_6_clock = clock;
-        rc_6_d = rc_6_q;
-        rd_6_clock = clock;
-        rd_6_d = rd_6_q;
         lc_7_clock = clock;
         lc_7_d = lc_7_q;
         ld_7_clock = clock;
         ld_7_d = ld_7_q;
-        rc_7_clock = clock;
-        rc_7_d = rc_7_q;
-        rd_7_clock = clock;
-        rd_7_d = rd_7_q;
         lc_8_clock = clock;
         lc_8_d = lc_8_q;
         ld_8_clock = clock;
         ld_8_d = ld_8_q;
-        rc_8_clock = clock;
-        rc_8_d = rc_8_q;
-        rd_8_clock = clock;
-        rd_8_d = rd_8_q;
         lc_9_clock = clock;
         lc_9_d = lc_9_q;
         ld_9_clock = clock;
         ld_9_d = ld_9_q;
-        rc_9_clock = clock;
-        rc_9_d = rc_9_q;
-        rd_9_clock = clock;
-        rd_9_d = rd_9_q;
         lc_10_clock = clock;
         lc_10_d = lc_10_q;
         ld_10_clock = clock;
         ld_10_d = ld_10_q;
-        rc_10_clock = clock;
-        rc_10_d = rc_10_q;
-        rd_10_clock = clock;
-        rd_10_d = rd_10_q;
         lc_11_clock = clock;
         lc_11_d = lc_11_q;
         ld_11_clock = clock;
         ld_11_d = ld_11_q;
-        rc_11_clock = clock;
-        rc_11_d = rc_11_q;
-        rd_11_clock = clock;
-        rd_11_d = rd_11_q;
         lc_12_clock = clock;
         lc_12_d = lc_12_q;
         ld_12_clock = clock;
         ld_12_d = ld_12_q;
-        rc_12_clock = clock;
-        rc_12_d = rc_12_q;
-        rd_12_clock = clock;
-        rd_12_d = rd_12_q;
         lc_13_clock = clock;
         lc_13_d = lc_13_q;
         ld_13_clock = clock;
         ld_13_d = ld_13_q;
-        rc_13_clock = clock;
-        rc_13_d = rc_13_q;
-        rd_13_clock = clock;
-        rd_13_d = rd_13_q;
         lc_14_clock = clock;
         lc_14_d = lc_14_q;
         ld_14_clock = clock;
         ld_14_d = ld_14_q;
-        rc_14_clock = clock;
-        rc_14_d = rc_14_q;
-        rd_14_clock = clock;
-        rd_14_d = rd_14_q;
         lc_15_clock = clock;
         lc_15_d = lc_15_q;
         ld_15_clock = clock;
         ld_15_d = ld_15_q;
-        rc_15_clock = clock;
-        rc_15_d = rc_15_q;
-        rd_15_clock = clock;
-        rd_15_d = rd_15_q;
         lc_16_clock = clock;
         lc_16_d = lc_16_q;
         ld_16_clock = clock;
         ld_16_d = ld_16_q;
-        rc_16_clock = clock;
-        rc_16_d = rc_16_q;
-        rd_16_clock = clock;
-        rd_16_d = rd_16_q;
         lc_17_clock = clock;
         lc_17_d = lc_17_q;
         ld_17_clock = clock;
         ld_17_d = ld_17_q;
-        rc_17_clock = clock;
-        rc_17_d = rc_17_q;
-        rd_17_clock = clock;
-        rd_17_d = rd_17_q;
         lc_18_clock = clock;
         lc_18_d = lc_18_q;
         ld_18_clock = clock;
         ld_18_d = ld_18_q;
-        rc_18_clock = clock;
-        rc_18_d = rc_18_q;
-        rd_18_clock = clock;
-        rd_18_d = rd_18_q;
         lc_19_clock = clock;
         lc_19_d = lc_19_q;
         ld_19_clock = clock;
         ld_19_d = ld_19_q;
-        rc_19_clock = clock;
-        rc_19_d = rc_19_q;
-        rd_19_clock = clock;
-        rd_19_d = rd_19_q;
         lc_20_clock = clock;
         lc_20_d = lc_20_q;
         ld_20_clock = clock;
         ld_20_d = ld_20_q;
-        rc_20_clock = clock;
-        rc_20_d = rc_20_q;
-        rd_20_clock = clock;
-        rd_20_d = rd_20_q;
         lc_21_clock = clock;
         lc_21_d = lc_21_q;
         ld_21_clock = clock;
         ld_21_d = ld_21_q;
-        rc_21_clock = clock;
-        rc_21_d = rc_21_q;
-        rd_21_clock = clock;
-        rd_21_d = rd_21_q;
         lc_22_clock = clock;
         lc_22_d = lc_22_q;
         ld_22_clock = clock;
         ld_22_d = ld_22_q;
-        rc_22_clock = clock;
-        rc_22_d = rc_22_q;
-        rd_22_clock = clock;
-        rd_22_d = rd_22_q;
         lc_23_clock = clock;
         lc_23_d = lc_23_q;
         ld_23_clock = clock;
         ld_23_d = ld_23_q;
-        rc_23_clock = clock;
-        rc_23_d = rc_23_q;
-        rd_23_clock = clock;
-        rd_23_d = rd_23_q;
         lc_24_clock = clock;
         lc_24_d = lc_24_q;
         ld_24_clock = clock;
         ld_24_d = ld_24_q;
-        rc_24_clock = clock;
-        rc_24_d = rc_24_q;
-        rd_24_clock = clock;
-        rd_24_d = rd_24_q;
         lc_25_clock = clock;
         lc_25_d = lc_25_q;
         ld_25_clock = clock;
         ld_25_d = ld_25_q;
-        rc_25_clock = clock;
-        rc_25_d = rc_25_q;
-        rd_25_clock = clock;
-        rd_25_d = rd_25_q;
         lc_26_clock = clock;
         lc_26_d = lc_26_q;
         ld_26_clock = clock;
         ld_26_d = ld_26_q;
-        rc_26_clock = clock;
-        rc_26_d = rc_26_q;
-        rd_26_clock = clock;
-        rd_26_d = rd_26_q;
         lc_27_clock = clock;
         lc_27_d = lc_27_q;
         ld_27_clock = clock;
         ld_27_d = ld_27_q;
-        rc_27_clock = clock;
-        rc_27_d = rc_27_q;
-        rd_27_clock = clock;
-        rd_27_d = rd_27_q;
         lc_28_clock = clock;
         lc_28_d = lc_28_q;
         ld_28_clock = clock;
         ld_28_d = ld_28_q;
-        rc_28_clock = clock;
-        rc_28_d = rc_28_q;
-        rd_28_clock = clock;
-        rd_28_d = rd_28_q;
         lc_29_clock = clock;
         lc_29_d = lc_29_q;
         ld_29_clock = clock;
         ld_29_d = ld_29_q;
-        rc_29_clock = clock;
-        rc_29_d = rc_29_q;
-        rd_29_clock = clock;
-        rd_29_d = rd_29_q;
         lc_30_clock = clock;
         lc_30_d = lc_30_q;
         ld_30_clock = clock;
         ld_30_d = ld_30_q;
+        rc_0_clock = clock;
+        rc_0_d = rc_0_q;
+        rd_0_clock = clock;
+        rd_0_d = rd_0_q;
+        rc_1_clock = clock;
+        rc_1_d = rc_1_q;
+        rd_1_clock = clock;
+        rd_1_d = rd_1_q;
+        rc_2_clock = clock;
+        rc_2_d = rc_2_q;
+        rd_2_clock = clock;
+        rd_2_d = rd_2_q;
+        rc_3_clock = clock;
+        rc_3_d = rc_3_q;
+        rd_3_clock = clock;
+        rd_3_d = rd_3_q;
+        rc_4_clock = clock;
+        rc_4_d = rc_4_q;
+        rd_4_clock = clock;
+        rd_4_d = rd_4_q;
+        rc_5_clock = clock;
+        rc_5_d = rc_5_q;
+        rd_5_clock = clock;
+        rd_5_d = rd_5_q;
+        rc_6_clock = clock;
+        rc_6_d = rc_6_q;
+        rd_6_clock = clock;
+        rd_6_d = rd_6_q;
+        rc_7_clock = clock;
+        rc_7_d = rc_7_q;
+        rd_7_clock = clock;
+        rd_7_d = rd_7_q;
+        rc_8_clock = clock;
+        rc_8_d = rc_8_q;
+        rd_8_clock = clock;
+        rd_8_d = rd_8_q;
+        rc_9_clock = clock;
+        rc_9_d = rc_9_q;
+        rd_9_clock = clock;
+        rd_9_d = rd_9_q;
+        rc_10_clock = clock;
+        rc_10_d = rc_10_q;
+        rd_10_clock = clock;
+        rd_10_d = rd_10_q;
+        rc_11_clock = clock;
+        rc_11_d = rc_11_q;
+        rd_11_clock = clock;
+        rd_11_d = rd_11_q;
+        rc_12_clock = clock;
+        rc_12_d = rc_12_q;
+        rd_12_clock = clock;
+        rd_12_d = rd_12_q;
+        rc_13_clock = clock;
+        rc_13_d = rc_13_q;
+        rd_13_clock = clock;
+        rd_13_d = rd_13_q;
+        rc_14_clock = clock;
+        rc_14_d = rc_14_q;
+        rd_14_clock = clock;
+        rd_14_d = rd_14_q;
+        rc_15_clock = clock;
+        rc_15_d = rc_15_q;
+        rd_15_clock = clock;
+        rd_15_d = rd_15_q;
+        rc_16_clock = clock;
+        rc_16_d = rc_16_q;
+        rd_16_clock = clock;
+        rd_16_d = rd_16_q;
+        rc_17_clock = clock;
+        rc_17_d = rc_17_q;
+        rd_17_clock = clock;
+        rd_17_d = rd_17_q;
+        rc_18_clock = clock;
+        rc_18_d = rc_18_q;
+        rd_18_clock = clock;
+        rd_18_d = rd_18_q;
+        rc_19_clock = clock;
+        rc_19_d = rc_19_q;
+        rd_19_clock = clock;
+        rd_19_d = rd_19_q;
+        rc_20_clock = clock;
+        rc_20_d = rc_20_q;
+        rd_20_clock = clock;
+        rd_20_d = rd_20_q;
+        rc_21_clock = clock;
+        rc_21_d = rc_21_q;
+        rd_21_clock = clock;
+        rd_21_d = rd_21_q;
+        rc_22_clock = clock;
+        rc_22_d = rc_22_q;
+        rd_22_clock = clock;
+        rd_22_d = rd_22_q;
+        rc_23_clock = clock;
+        rc_23_d = rc_23_q;
+        rd_23_clock = clock;
+        rd_23_d = rd_23_q;
+        rc_24_clock = clock;
+        rc_24_d = rc_24_q;
+        rd_24_clock = clock;
+        rd_24_d = rd_24_q;
+        rc_25_clock = clock;
+        rc_25_d = rc_25_q;
+        rd_25_clock = clock;
+        rd_25_d = rd_25_q;
+        rc_26_clock = clock;
+        rc_26_d = rc_26_q;
+        rd_26_clock = clock;
+        rd_26_d = rd_26_q;
+        rc_27_clock = clock;
+        rc_27_d = rc_27_q;
+        rd_27_clock = clock;
+        rd_27_d = rd_27_q;
+        rc_28_clock = clock;
+        rc_28_d = rc_28_q;
+        rd_28_clock = clock;
+        rd_28_d = rd_28_q;
+        rc_29_clock = clock;
+        rc_29_d = rc_29_q;
+        rd_29_clock = clock;
+        rd_29_d = rd_29_q;
         rc_30_clock = clock;
         rc_30_d = rc_30_q;
         rd_30_clock = clock;
@@ -2591,8 +2593,8 @@ module core32_wta (
             l0_d = emit_tail && (tc_q == last_tc);
             q0_d = in_data;
         end
-        skew_shift = en && p0_q;
-        skew_d = q0_q;
+        skew_0_shift = en && p0_q;
+        skew_0_d = q0_q;
         leaf_l_0 = q0_q[15:0] ^ sign16;
         leaf_l_1 = q0_q[31:16] ^ sign16;
         leaf_l_2 = q0_q[47:32] ^ sign16;
@@ -2625,128 +2627,128 @@ module core32_wta (
         leaf_l_29 = q0_q[479:464] ^ sign16;
         leaf_l_30 = q0_q[495:480] ^ sign16;
         leaf_l_31 = q0_q[511:496] ^ sign16;
-        leaf_r_0 = skew_q[15:0] ^ sign16;
-        leaf_r_1 = skew_q[31:16] ^ sign16;
+        leaf_r_0 = skew_0_q[15:0] ^ sign16;
+        leaf_r_1 = skew_0_q[31:16] ^ sign16;
         if (mask_0_q) begin
             leaf_r_1 = never;
         end
-        leaf_r_2 = skew_q[47:32] ^ sign16;
+        leaf_r_2 = skew_0_q[47:32] ^ sign16;
         if (mask_1_q) begin
             leaf_r_2 = never;
         end
-        leaf_r_3 = skew_q[63:48] ^ sign16;
+        leaf_r_3 = skew_0_q[63:48] ^ sign16;
         if (mask_2_q) begin
             leaf_r_3 = never;
         end
-        leaf_r_4 = skew_q[79:64] ^ sign16;
+        leaf_r_4 = skew_0_q[79:64] ^ sign16;
         if (mask_3_q) begin
             leaf_r_4 = never;
         end
-        leaf_r_5 = skew_q[95:80] ^ sign16;
+        leaf_r_5 = skew_0_q[95:80] ^ sign16;
         if (mask_4_q) begin
             leaf_r_5 = never;
         end
-        leaf_r_6 = skew_q[111:96] ^ sign16;
+        leaf_r_6 = skew_0_q[111:96] ^ sign16;
         if (mask_5_q) begin
             leaf_r_6 = never;
         end
-        leaf_r_7 = skew_q[127:112] ^ sign16;
+        leaf_r_7 = skew_0_q[127:112] ^ sign16;
         if (mask_6_q) begin
             leaf_r_7 = never;
         end
-        leaf_r_8 = skew_q[143:128] ^ sign16;
+        leaf_r_8 = skew_0_q[143:128] ^ sign16;
         if (mask_7_q) begin
             leaf_r_8 = never;
         end
-        leaf_r_9 = skew_q[159:144] ^ sign16;
+        leaf_r_9 = skew_0_q[159:144] ^ sign16;
         if (mask_8_q) begin
             leaf_r_9 = never;
         end
-        leaf_r_10 = skew_q[175:160] ^ sign16;
+        leaf_r_10 = skew_0_q[175:160] ^ sign16;
         if (mask_9_q) begin
             leaf_r_10 = never;
         end
-        leaf_r_11 = skew_q[191:176] ^ sign16;
+        leaf_r_11 = skew_0_q[191:176] ^ sign16;
         if (mask_10_q) begin
             leaf_r_11 = never;
         end
-        leaf_r_12 = skew_q[207:192] ^ sign16;
+        leaf_r_12 = skew_0_q[207:192] ^ sign16;
         if (mask_11_q) begin
             leaf_r_12 = never;
         end
-        leaf_r_13 = skew_q[223:208] ^ sign16;
+        leaf_r_13 = skew_0_q[223:208] ^ sign16;
         if (mask_12_q) begin
             leaf_r_13 = never;
         end
-        leaf_r_14 = skew_q[239:224] ^ sign16;
+        leaf_r_14 = skew_0_q[239:224] ^ sign16;
         if (mask_13_q) begin
             leaf_r_14 = never;
         end
-        leaf_r_15 = skew_q[255:240] ^ sign16;
+        leaf_r_15 = skew_0_q[255:240] ^ sign16;
         if (mask_14_q) begin
             leaf_r_15 = never;
         end
-        leaf_r_16 = skew_q[271:256] ^ sign16;
+        leaf_r_16 = skew_0_q[271:256] ^ sign16;
         if (mask_15_q) begin
             leaf_r_16 = never;
         end
-        leaf_r_17 = skew_q[287:272] ^ sign16;
+        leaf_r_17 = skew_0_q[287:272] ^ sign16;
         if (mask_16_q) begin
             leaf_r_17 = never;
         end
-        leaf_r_18 = skew_q[303:288] ^ sign16;
+        leaf_r_18 = skew_0_q[303:288] ^ sign16;
         if (mask_17_q) begin
             leaf_r_18 = never;
         end
-        leaf_r_19 = skew_q[319:304] ^ sign16;
+        leaf_r_19 = skew_0_q[319:304] ^ sign16;
         if (mask_18_q) begin
             leaf_r_19 = never;
         end
-        leaf_r_20 = skew_q[335:320] ^ sign16;
+        leaf_r_20 = skew_0_q[335:320] ^ sign16;
         if (mask_19_q) begin
             leaf_r_20 = never;
         end
-        leaf_r_21 = skew_q[351:336] ^ sign16;
+        leaf_r_21 = skew_0_q[351:336] ^ sign16;
         if (mask_20_q) begin
             leaf_r_21 = never;
         end
-        leaf_r_22 = skew_q[367:352] ^ sign16;
+        leaf_r_22 = skew_0_q[367:352] ^ sign16;
         if (mask_21_q) begin
             leaf_r_22 = never;
         end
-        leaf_r_23 = skew_q[383:368] ^ sign16;
+        leaf_r_23 = skew_0_q[383:368] ^ sign16;
         if (mask_22_q) begin
             leaf_r_23 = never;
         end
-        leaf_r_24 = skew_q[399:384] ^ sign16;
+        leaf_r_24 = skew_0_q[399:384] ^ sign16;
         if (mask_23_q) begin
             leaf_r_24 = never;
         end
-        leaf_r_25 = skew_q[415:400] ^ sign16;
+        leaf_r_25 = skew_0_q[415:400] ^ sign16;
         if (mask_24_q) begin
             leaf_r_25 = never;
         end
-        leaf_r_26 = skew_q[431:416] ^ sign16;
+        leaf_r_26 = skew_0_q[431:416] ^ sign16;
         if (mask_25_q) begin
             leaf_r_26 = never;
         end
-        leaf_r_27 = skew_q[447:432] ^ sign16;
+        leaf_r_27 = skew_0_q[447:432] ^ sign16;
         if (mask_26_q) begin
             leaf_r_27 = never;
         end
-        leaf_r_28 = skew_q[463:448] ^ sign16;
+        leaf_r_28 = skew_0_q[463:448] ^ sign16;
         if (mask_27_q) begin
             leaf_r_28 = never;
         end
-        leaf_r_29 = skew_q[479:464] ^ sign16;
+        leaf_r_29 = skew_0_q[479:464] ^ sign16;
         if (mask_28_q) begin
             leaf_r_29 = never;
         end
-        leaf_r_30 = skew_q[495:480] ^ sign16;
+        leaf_r_30 = skew_0_q[495:480] ^ sign16;
         if (mask_29_q) begin
             leaf_r_30 = never;
         end
-        leaf_r_31 = skew_q[511:496] ^ sign16;
+        leaf_r_31 = skew_0_q[511:496] ^ sign16;
         if (mask_30_q) begin
             leaf_r_31 = never;
         end
@@ -2758,26 +2760,12 @@ module core32_wta (
                 lc_15_d = leaf_l_0;
                 ld_15_d = 8'd0;
             end
-            if (leaf_r_1 < leaf_r_0) begin
-                rc_15_d = leaf_r_1;
-                rd_15_d = top_bit;
-            end else begin
-                rc_15_d = leaf_r_0;
-                rd_15_d = 8'd0;
-            end
             if (leaf_l_3 < leaf_l_2) begin
                 lc_16_d = leaf_l_3;
                 ld_16_d = top_bit;
             end else begin
                 lc_16_d = leaf_l_2;
                 ld_16_d = 8'd0;
-            end
-            if (leaf_r_3 < leaf_r_2) begin
-                rc_16_d = leaf_r_3;
-                rd_16_d = top_bit;
-            end else begin
-                rc_16_d = leaf_r_2;
-                rd_16_d = 8'd0;
             end
             if (leaf_l_5 < leaf_l_4) begin
                 lc_17_d = leaf_l_5;
@@ -2786,26 +2774,12 @@ module core32_wta (
                 lc_17_d = leaf_l_4;
                 ld_17_d = 8'd0;
             end
-            if (leaf_r_5 < leaf_r_4) begin
-                rc_17_d = leaf_r_5;
-                rd_17_d = top_bit;
-            end else begin
-                rc_17_d = leaf_r_4;
-                rd_17_d = 8'd0;
-            end
             if (leaf_l_7 < leaf_l_6) begin
                 lc_18_d = leaf_l_7;
                 ld_18_d = top_bit;
             end else begin
                 lc_18_d = leaf_l_6;
                 ld_18_d = 8'd0;
-            end
-            if (leaf_r_7 < leaf_r_6) begin
-                rc_18_d = leaf_r_7;
-                rd_18_d = top_bit;
-            end else begin
-                rc_18_d = leaf_r_6;
-                rd_18_d = 8'd0;
             end
             if (leaf_l_9 < leaf_l_8) begin
                 lc_19_d = leaf_l_9;
@@ -2814,26 +2788,12 @@ module core32_wta (
                 lc_19_d = leaf_l_8;
                 ld_19_d = 8'd0;
             end
-            if (leaf_r_9 < leaf_r_8) begin
-                rc_19_d = leaf_r_9;
-                rd_19_d = top_bit;
-            end else begin
-                rc_19_d = leaf_r_8;
-                rd_19_d = 8'd0;
-            end
             if (leaf_l_11 < leaf_l_10) begin
                 lc_20_d = leaf_l_11;
                 ld_20_d = top_bit;
             end else begin
                 lc_20_d = leaf_l_10;
                 ld_20_d = 8'd0;
-            end
-            if (leaf_r_11 < leaf_r_10) begin
-                rc_20_d = leaf_r_11;
-                rd_20_d = top_bit;
-            end else begin
-                rc_20_d = leaf_r_10;
-                rd_20_d = 8'd0;
             end
             if (leaf_l_13 < leaf_l_12) begin
                 lc_21_d = leaf_l_13;
@@ -2842,26 +2802,12 @@ module core32_wta (
                 lc_21_d = leaf_l_12;
                 ld_21_d = 8'd0;
             end
-            if (leaf_r_13 < leaf_r_12) begin
-                rc_21_d = leaf_r_13;
-                rd_21_d = top_bit;
-            end else begin
-                rc_21_d = leaf_r_12;
-                rd_21_d = 8'd0;
-            end
             if (leaf_l_15 < leaf_l_14) begin
                 lc_22_d = leaf_l_15;
                 ld_22_d = top_bit;
             end else begin
                 lc_22_d = leaf_l_14;
                 ld_22_d = 8'd0;
-            end
-            if (leaf_r_15 < leaf_r_14) begin
-                rc_22_d = leaf_r_15;
-                rd_22_d = top_bit;
-            end else begin
-                rc_22_d = leaf_r_14;
-                rd_22_d = 8'd0;
             end
             if (leaf_l_17 < leaf_l_16) begin
                 lc_23_d = leaf_l_17;
@@ -2870,26 +2816,12 @@ module core32_wta (
                 lc_23_d = leaf_l_16;
                 ld_23_d = 8'd0;
             end
-            if (leaf_r_17 < leaf_r_16) begin
-                rc_23_d = leaf_r_17;
-                rd_23_d = top_bit;
-            end else begin
-                rc_23_d = leaf_r_16;
-                rd_23_d = 8'd0;
-            end
             if (leaf_l_19 < leaf_l_18) begin
                 lc_24_d = leaf_l_19;
                 ld_24_d = top_bit;
             end else begin
                 lc_24_d = leaf_l_18;
                 ld_24_d = 8'd0;
-            end
-            if (leaf_r_19 < leaf_r_18) begin
-                rc_24_d = leaf_r_19;
-                rd_24_d = top_bit;
-            end else begin
-                rc_24_d = leaf_r_18;
-                rd_24_d = 8'd0;
             end
             if (leaf_l_21 < leaf_l_20) begin
                 lc_25_d = leaf_l_21;
@@ -2898,26 +2830,12 @@ module core32_wta (
                 lc_25_d = leaf_l_20;
                 ld_25_d = 8'd0;
             end
-            if (leaf_r_21 < leaf_r_20) begin
-                rc_25_d = leaf_r_21;
-                rd_25_d = top_bit;
-            end else begin
-                rc_25_d = leaf_r_20;
-                rd_25_d = 8'd0;
-            end
             if (leaf_l_23 < leaf_l_22) begin
                 lc_26_d = leaf_l_23;
                 ld_26_d = top_bit;
             end else begin
                 lc_26_d = leaf_l_22;
                 ld_26_d = 8'd0;
-            end
-            if (leaf_r_23 < leaf_r_22) begin
-                rc_26_d = leaf_r_23;
-                rd_26_d = top_bit;
-            end else begin
-                rc_26_d = leaf_r_22;
-                rd_26_d = 8'd0;
             end
             if (leaf_l_25 < leaf_l_24) begin
                 lc_27_d = leaf_l_25;
@@ -2926,26 +2844,12 @@ module core32_wta (
                 lc_27_d = leaf_l_24;
                 ld_27_d = 8'd0;
             end
-            if (leaf_r_25 < leaf_r_24) begin
-                rc_27_d = leaf_r_25;
-                rd_27_d = top_bit;
-            end else begin
-                rc_27_d = leaf_r_24;
-                rd_27_d = 8'd0;
-            end
             if (leaf_l_27 < leaf_l_26) begin
                 lc_28_d = leaf_l_27;
                 ld_28_d = top_bit;
             end else begin
                 lc_28_d = leaf_l_26;
                 ld_28_d = 8'd0;
-            end
-            if (leaf_r_27 < leaf_r_26) begin
-                rc_28_d = leaf_r_27;
-                rd_28_d = top_bit;
-            end else begin
-                rc_28_d = leaf_r_26;
-                rd_28_d = 8'd0;
             end
             if (leaf_l_29 < leaf_l_28) begin
                 lc_29_d = leaf_l_29;
@@ -2954,19 +2858,117 @@ module core32_wta (
                 lc_29_d = leaf_l_28;
                 ld_29_d = 8'd0;
             end
-            if (leaf_r_29 < leaf_r_28) begin
-                rc_29_d = leaf_r_29;
-                rd_29_d = top_bit;
-            end else begin
-                rc_29_d = leaf_r_28;
-                rd_29_d = 8'd0;
-            end
             if (leaf_l_31 < leaf_l_30) begin
                 lc_30_d = leaf_l_31;
                 ld_30_d = top_bit;
             end else begin
                 lc_30_d = leaf_l_30;
                 ld_30_d = 8'd0;
+            end
+            if (leaf_r_1 < leaf_r_0) begin
+                rc_15_d = leaf_r_1;
+                rd_15_d = top_bit;
+            end else begin
+                rc_15_d = leaf_r_0;
+                rd_15_d = 8'd0;
+            end
+            if (leaf_r_3 < leaf_r_2) begin
+                rc_16_d = leaf_r_3;
+                rd_16_d = top_bit;
+            end else begin
+                rc_16_d = leaf_r_2;
+                rd_16_d = 8'd0;
+            end
+            if (leaf_r_5 < leaf_r_4) begin
+                rc_17_d = leaf_r_5;
+                rd_17_d = top_bit;
+            end else begin
+                rc_17_d = leaf_r_4;
+                rd_17_d = 8'd0;
+            end
+            if (leaf_r_7 < leaf_r_6) begin
+                rc_18_d = leaf_r_7;
+                rd_18_d = top_bit;
+            end else begin
+                rc_18_d = leaf_r_6;
+                rd_18_d = 8'd0;
+            end
+            if (leaf_r_9 < leaf_r_8) begin
+                rc_19_d = leaf_r_9;
+                rd_19_d = top_bit;
+            end else begin
+                rc_19_d = leaf_r_8;
+                rd_19_d = 8'd0;
+            end
+            if (leaf_r_11 < leaf_r_10) begin
+                rc_20_d = leaf_r_11;
+                rd_20_d = top_bit;
+            end else begin
+                rc_20_d = leaf_r_10;
+                rd_20_d = 8'd0;
+            end
+            if (leaf_r_13 < leaf_r_12) begin
+                rc_21_d = leaf_r_13;
+                rd_21_d = top_bit;
+            end else begin
+                rc_21_d = leaf_r_12;
+                rd_21_d = 8'd0;
+            end
+            if (leaf_r_15 < leaf_r_14) begin
+                rc_22_d = leaf_r_15;
+                rd_22_d = top_bit;
+            end else begin
+                rc_22_d = leaf_r_14;
+                rd_22_d = 8'd0;
+            end
+            if (leaf_r_17 < leaf_r_16) begin
+                rc_23_d = leaf_r_17;
+                rd_23_d = top_bit;
+            end else begin
+                rc_23_d = leaf_r_16;
+                rd_23_d = 8'd0;
+            end
+            if (leaf_r_19 < leaf_r_18) begin
+                rc_24_d = leaf_r_19;
+                rd_24_d = top_bit;
+            end else begin
+                rc_24_d = leaf_r_18;
+                rd_24_d = 8'd0;
+            end
+            if (leaf_r_21 < leaf_r_20) begin
+                rc_25_d = leaf_r_21;
+                rd_25_d = top_bit;
+            end else begin
+                rc_25_d = leaf_r_20;
+                rd_25_d = 8'd0;
+            end
+            if (leaf_r_23 < leaf_r_22) begin
+                rc_26_d = leaf_r_23;
+                rd_26_d = top_bit;
+            end else begin
+                rc_26_d = leaf_r_22;
+                rd_26_d = 8'd0;
+            end
+            if (leaf_r_25 < leaf_r_24) begin
+                rc_27_d = leaf_r_25;
+                rd_27_d = top_bit;
+            end else begin
+                rc_27_d = leaf_r_24;
+                rd_27_d = 8'd0;
+            end
+            if (leaf_r_27 < leaf_r_26) begin
+                rc_28_d = leaf_r_27;
+                rd_28_d = top_bit;
+            end else begin
+                rc_28_d = leaf_r_26;
+                rd_28_d = 8'd0;
+            end
+            if (leaf_r_29 < leaf_r_28) begin
+                rc_29_d = leaf_r_29;
+                rd_29_d = top_bit;
+            end else begin
+                rc_29_d = leaf_r_28;
+                rd_29_d = 8'd0;
             end
             if (leaf_r_31 < leaf_r_30) begin
                 rc_30_d = leaf_r_31;
@@ -2982,26 +2984,12 @@ module core32_wta (
                 lc_0_d = lc_1_q;
                 ld_0_d = ld_1_q >> 8'd1;
             end
-            if (rc_2_q < rc_1_q) begin
-                rc_0_d = rc_2_q;
-                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
-            end else begin
-                rc_0_d = rc_1_q;
-                rd_0_d = rd_1_q >> 8'd1;
-            end
             if (lc_4_q < lc_3_q) begin
                 lc_1_d = lc_4_q;
                 ld_1_d = (ld_4_q >> 8'd1) | top_bit;
             end else begin
                 lc_1_d = lc_3_q;
                 ld_1_d = ld_3_q >> 8'd1;
-            end
-            if (rc_4_q < rc_3_q) begin
-                rc_1_d = rc_4_q;
-                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
-            end else begin
-                rc_1_d = rc_3_q;
-                rd_1_d = rd_3_q >> 8'd1;
             end
             if (lc_6_q < lc_5_q) begin
                 lc_2_d = lc_6_q;
@@ -3010,26 +2998,12 @@ module core32_wta (
                 lc_2_d = lc_5_q;
                 ld_2_d = ld_5_q >> 8'd1;
             end
-            if (rc_6_q < rc_5_q) begin
-                rc_2_d = rc_6_q;
-                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
-            end else begin
-                rc_2_d = rc_5_q;
-                rd_2_d = rd_5_q >> 8'd1;
-            end
             if (lc_8_q < lc_7_q) begin
                 lc_3_d = lc_8_q;
                 ld_3_d = (ld_8_q >> 8'd1) | top_bit;
             end else begin
                 lc_3_d = lc_7_q;
                 ld_3_d = ld_7_q >> 8'd1;
-            end
-            if (rc_8_q < rc_7_q) begin
-                rc_3_d = rc_8_q;
-                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
-            end else begin
-                rc_3_d = rc_7_q;
-                rd_3_d = rd_7_q >> 8'd1;
             end
             if (lc_10_q < lc_9_q) begin
                 lc_4_d = lc_10_q;
@@ -3038,26 +3012,12 @@ module core32_wta (
                 lc_4_d = lc_9_q;
                 ld_4_d = ld_9_q >> 8'd1;
             end
-            if (rc_10_q < rc_9_q) begin
-                rc_4_d = rc_10_q;
-                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
-            end else begin
-                rc_4_d = rc_9_q;
-                rd_4_d = rd_9_q >> 8'd1;
-            end
             if (lc_12_q < lc_11_q) begin
                 lc_5_d = lc_12_q;
                 ld_5_d = (ld_12_q >> 8'd1) | top_bit;
             end else begin
                 lc_5_d = lc_11_q;
                 ld_5_d = ld_11_q >> 8'd1;
-            end
-            if (rc_12_q < rc_11_q) begin
-                rc_5_d = rc_12_q;
-                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
-            end else begin
-                rc_5_d = rc_11_q;
-                rd_5_d = rd_11_q >> 8'd1;
             end
             if (lc_14_q < lc_13_q) begin
                 lc_6_d = lc_14_q;
@@ -3066,26 +3026,12 @@ module core32_wta (
                 lc_6_d = lc_13_q;
                 ld_6_d = ld_13_q >> 8'd1;
             end
-            if (rc_14_q < rc_13_q) begin
-                rc_6_d = rc_14_q;
-                rd_6_d = (rd_14_q >> 8'd1) | top_bit;
-            end else begin
-                rc_6_d = rc_13_q;
-                rd_6_d = rd_13_q >> 8'd1;
-            end
             if (lc_16_q < lc_15_q) begin
                 lc_7_d = lc_16_q;
                 ld_7_d = (ld_16_q >> 8'd1) | top_bit;
             end else begin
                 lc_7_d = lc_15_q;
                 ld_7_d = ld_15_q >> 8'd1;
-            end
-            if (rc_16_q < rc_15_q) begin
-                rc_7_d = rc_16_q;
-                rd_7_d = (rd_16_q >> 8'd1) | top_bit;
-            end else begin
-                rc_7_d = rc_15_q;
-                rd_7_d = rd_15_q >> 8'd1;
             end
             if (lc_18_q < lc_17_q) begin
                 lc_8_d = lc_18_q;
@@ -3094,26 +3040,12 @@ module core32_wta (
                 lc_8_d = lc_17_q;
                 ld_8_d = ld_17_q >> 8'd1;
             end
-            if (rc_18_q < rc_17_q) begin
-                rc_8_d = rc_18_q;
-                rd_8_d = (rd_18_q >> 8'd1) | top_bit;
-            end else begin
-                rc_8_d = rc_17_q;
-                rd_8_d = rd_17_q >> 8'd1;
-            end
             if (lc_20_q < lc_19_q) begin
                 lc_9_d = lc_20_q;
                 ld_9_d = (ld_20_q >> 8'd1) | top_bit;
             end else begin
                 lc_9_d = lc_19_q;
                 ld_9_d = ld_19_q >> 8'd1;
-            end
-            if (rc_20_q < rc_19_q) begin
-                rc_9_d = rc_20_q;
-                rd_9_d = (rd_20_q >> 8'd1) | top_bit;
-            end else begin
-                rc_9_d = rc_19_q;
-                rd_9_d = rd_19_q >> 8'd1;
             end
             if (lc_22_q < lc_21_q) begin
                 lc_10_d = lc_22_q;
@@ -3122,26 +3054,12 @@ module core32_wta (
                 lc_10_d = lc_21_q;
                 ld_10_d = ld_21_q >> 8'd1;
             end
-            if (rc_22_q < rc_21_q) begin
-                rc_10_d = rc_22_q;
-                rd_10_d = (rd_22_q >> 8'd1) | top_bit;
-            end else begin
-                rc_10_d = rc_21_q;
-                rd_10_d = rd_21_q >> 8'd1;
-            end
             if (lc_24_q < lc_23_q) begin
                 lc_11_d = lc_24_q;
                 ld_11_d = (ld_24_q >> 8'd1) | top_bit;
             end else begin
                 lc_11_d = lc_23_q;
                 ld_11_d = ld_23_q >> 8'd1;
-            end
-            if (rc_24_q < rc_23_q) begin
-                rc_11_d = rc_24_q;
-                rd_11_d = (rd_24_q >> 8'd1) | top_bit;
-            end else begin
-                rc_11_d = rc_23_q;
-                rd_11_d = rd_23_q >> 8'd1;
             end
             if (lc_26_q < lc_25_q) begin
                 lc_12_d = lc_26_q;
@@ -3150,13 +3068,6 @@ module core32_wta (
                 lc_12_d = lc_25_q;
                 ld_12_d = ld_25_q >> 8'd1;
             end
-            if (rc_26_q < rc_25_q) begin
-                rc_12_d = rc_26_q;
-                rd_12_d = (rd_26_q >> 8'd1) | top_bit;
-            end else begin
-                rc_12_d = rc_25_q;
-                rd_12_d = rd_25_q >> 8'd1;
-            end
             if (lc_28_q < lc_27_q) begin
                 lc_13_d = lc_28_q;
                 ld_13_d = (ld_28_q >> 8'd1) | top_bit;
@@ -3164,19 +3075,110 @@ module core32_wta (
                 lc_13_d = lc_27_q;
                 ld_13_d = ld_27_q >> 8'd1;
             end
-            if (rc_28_q < rc_27_q) begin
-                rc_13_d = rc_28_q;
-                rd_13_d = (rd_28_q >> 8'd1) | top_bit;
-            end else begin
-                rc_13_d = rc_27_q;
-                rd_13_d = rd_27_q >> 8'd1;
-            end
             if (lc_30_q < lc_29_q) begin
                 lc_14_d = lc_30_q;
                 ld_14_d = (ld_30_q >> 8'd1) | top_bit;
             end else begin
                 lc_14_d = lc_29_q;
                 ld_14_d = ld_29_q >> 8'd1;
+            end
+            if (rc_2_q < rc_1_q) begin
+                rc_0_d = rc_2_q;
+                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
+            end else begin
+                rc_0_d = rc_1_q;
+                rd_0_d = rd_1_q >> 8'd1;
+            end
+            if (rc_4_q < rc_3_q) begin
+                rc_1_d = rc_4_q;
+                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
+            end else begin
+                rc_1_d = rc_3_q;
+                rd_1_d = rd_3_q >> 8'd1;
+            end
+            if (rc_6_q < rc_5_q) begin
+                rc_2_d = rc_6_q;
+                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
+            end else begin
+                rc_2_d = rc_5_q;
+                rd_2_d = rd_5_q >> 8'd1;
+            end
+            if (rc_8_q < rc_7_q) begin
+                rc_3_d = rc_8_q;
+                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
+            end else begin
+                rc_3_d = rc_7_q;
+                rd_3_d = rd_7_q >> 8'd1;
+            end
+            if (rc_10_q < rc_9_q) begin
+                rc_4_d = rc_10_q;
+                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
+            end else begin
+                rc_4_d = rc_9_q;
+                rd_4_d = rd_9_q >> 8'd1;
+            end
+            if (rc_12_q < rc_11_q) begin
+                rc_5_d = rc_12_q;
+                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
+            end else begin
+                rc_5_d = rc_11_q;
+                rd_5_d = rd_11_q >> 8'd1;
+            end
+            if (rc_14_q < rc_13_q) begin
+                rc_6_d = rc_14_q;
+                rd_6_d = (rd_14_q >> 8'd1) | top_bit;
+            end else begin
+                rc_6_d = rc_13_q;
+                rd_6_d = rd_13_q >> 8'd1;
+            end
+            if (rc_16_q < rc_15_q) begin
+                rc_7_d = rc_16_q;
+                rd_7_d = (rd_16_q >> 8'd1) | top_bit;
+            end else begin
+                rc_7_d = rc_15_q;
+                rd_7_d = rd_15_q >> 8'd1;
+            end
+            if (rc_18_q < rc_17_q) begin
+                rc_8_d = rc_18_q;
+                rd_8_d = (rd_18_q >> 8'd1) | top_bit;
+            end else begin
+                rc_8_d = rc_17_q;
+                rd_8_d = rd_17_q >> 8'd1;
+            end
+            if (rc_20_q < rc_19_q) begin
+                rc_9_d = rc_20_q;
+                rd_9_d = (rd_20_q >> 8'd1) | top_bit;
+            end else begin
+                rc_9_d = rc_19_q;
+                rd_9_d = rd_19_q >> 8'd1;
+            end
+            if (rc_22_q < rc_21_q) begin
+                rc_10_d = rc_22_q;
+                rd_10_d = (rd_22_q >> 8'd1) | top_bit;
+            end else begin
+                rc_10_d = rc_21_q;
+                rd_10_d = rd_21_q >> 8'd1;
+            end
+            if (rc_24_q < rc_23_q) begin
+                rc_11_d = rc_24_q;
+                rd_11_d = (rd_24_q >> 8'd1) | top_bit;
+            end else begin
+                rc_11_d = rc_23_q;
+                rd_11_d = rd_23_q >> 8'd1;
+            end
+            if (rc_26_q < rc_25_q) begin
+                rc_12_d = rc_26_q;
+                rd_12_d = (rd_26_q >> 8'd1) | top_bit;
+            end else begin
+                rc_12_d = rc_25_q;
+                rd_12_d = rd_25_q >> 8'd1;
+            end
+            if (rc_28_q < rc_27_q) begin
+                rc_13_d = rc_28_q;
+                rd_13_d = (rd_28_q >> 8'd1) | top_bit;
+            end else begin
+                rc_13_d = rc_27_q;
+                rd_13_d = rd_27_q >> 8'd1;
             end
             if (rc_30_q < rc_29_q) begin
                 rc_14_d = rc_30_q;
@@ -3244,9 +3246,13 @@ module core32_wta (
             osof_d = f_sof_4_q;
             oeol_d = f_eol_4_q;
         end
+        od_l = 8'd0;
+        od_l = dl_30_q >> disp_shift;
+        od_r = 8'd0;
+        od_r = rd_0_q >> disp_shift;
         if (en) begin
-            od_d[7:0] = dl_30_q >> disp_shift;
-            od_d[15:8] = rd_0_q >> disp_shift;
+            od_d[7:0] = od_l;
+            od_d[15:8] = od_r;
         end
         if (~reset_n) begin
             x_d = 12'd0;

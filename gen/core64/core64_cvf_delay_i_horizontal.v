@@ -14,41 +14,23 @@ module core64_cvf_delay_i_horizontal (
     output reg out_eol,
     output reg [23:0] out_data
 );
-    localparam is_mid_1 = 1'b0;
-    localparam is_mid_2 = 1'b0;
-    localparam is_mid_3 = 1'b1;
-    localparam is_mid_4 = 1'b0;
-    localparam is_mid_5 = 1'b0;
-    localparam is_mid_6 = 1'b0;
     localparam delay_mode = 1'b1;
+    localparam k1 = 1'b1;
+    localparam k2 = 1'b1;
+    localparam k4 = 1'b1;
+    localparam k8 = 1'b0;
+    localparam k16 = 1'b0;
     localparam [11:0] last_x = 12'd1279;
     localparam [11:0] last_y = 12'd359;
     localparam [11:0] last_virtual_x = 12'd1282;
     localparam [11:0] radius = 12'd3;
-    localparam [11:0] tap_index_1 = 12'd1;
-    localparam [11:0] tap_index_2 = 12'd2;
-    localparam [11:0] tap_index_3 = 12'd3;
-    localparam [11:0] tap_index_4 = 12'd4;
-    localparam [11:0] tap_index_5 = 12'd5;
-    localparam [11:0] tap_index_6 = 12'd6;
+    localparam [11:0] span = 12'd7;
     reg en;
     reg fire;
     reg [11:0] cx;
     reg [11:0] cy;
-    reg [23:0] taps_0;
-    reg [23:0] taps_1;
-    reg [23:0] taps_2;
-    reg [23:0] taps_3;
-    reg [23:0] taps_4;
-    reg [23:0] taps_5;
-    reg [23:0] taps_6;
-    reg [23:0] acc_0;
-    reg [23:0] acc_1;
-    reg [23:0] acc_2;
-    reg [23:0] acc_3;
-    reg [23:0] acc_4;
-    reg [23:0] acc_5;
-    reg [23:0] acc_6;
+    reg [23:0] leaving;
+    reg [23:0] first_sum;
     reg [23:0] sum;
     reg [23:0] mid;
     reg window_0_clock;
@@ -72,6 +54,15 @@ module core64_cvf_delay_i_horizontal (
     reg window_6_clock;
     reg [23:0] window_6_d;
     wire [23:0] window_6_q;
+    reg window_7_clock;
+    reg [23:0] window_7_d;
+    wire [23:0] window_7_q;
+    reg first_clock;
+    reg [23:0] first_d;
+    wire [23:0] first_q;
+    reg run_clock;
+    reg [23:0] run_d;
+    wire [23:0] run_q;
     reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
@@ -145,6 +136,24 @@ module core64_cvf_delay_i_horizontal (
         .q(window_6_q)
     );
 
+    core64_cvf_box_i_vertical_d1 window_7 (
+        .clock(window_7_clock),
+        .d(window_7_d),
+        .q(window_7_q)
+    );
+
+    core64_cvf_box_i_vertical_d1 first (
+        .clock(first_clock),
+        .d(first_d),
+        .q(first_q)
+    );
+
+    core64_cvf_box_i_vertical_d1 run (
+        .clock(run_clock),
+        .d(run_d),
+        .q(run_q)
+    );
+
     core64_sync_x x (
         .clock(x_clock),
         .d(x_d),
@@ -206,6 +215,8 @@ module core64_cvf_delay_i_horizontal (
     );
 
     always @(*) begin
+        first_clock = clock;
+        run_clock = clock;
         x_clock = clock;
         y_clock = clock;
         row_tail_clock = clock;
@@ -216,6 +227,8 @@ module core64_cvf_delay_i_horizontal (
         osof_clock = clock;
         oeol_clock = clock;
         od_clock = clock;
+        first_d = first_q;
+        run_d = run_q;
         x_d = x_q;
         y_d = y_q;
         row_tail_d = row_tail_q;
@@ -240,6 +253,8 @@ module core64_cvf_delay_i_horizontal (
         window_5_d = window_5_q;
         window_6_clock = clock;
         window_6_d = window_6_q;
+        window_7_clock = clock;
+        window_7_d = window_7_q;
         en = (~ov_q) || out_ready;
         in_ready = en && (~row_tail_q);
         fire = en && (in_valid || row_tail_q);
@@ -259,6 +274,10 @@ module core64_cvf_delay_i_horizontal (
             window_4_d = window_3_q;
             window_5_d = window_4_q;
             window_6_d = window_5_q;
+            window_7_d = window_6_q;
+            if (cx == 12'd0) begin
+                first_d = in_data;
+            end
             if (cx == last_virtual_x) begin
                 x_d = 12'd0;
                 row_tail_d = 1'b0;
@@ -275,75 +294,48 @@ module core64_cvf_delay_i_horizontal (
                 end
             end
         end
-        taps_0 = window_0_q;
-        taps_1 = window_1_q;
-        if (x1_q < tap_index_1) begin
-            taps_1 = taps_0;
+        leaving = first_q;
+        if (x1_q >= span) begin
+            leaving = window_7_q;
         end
-        taps_2 = window_2_q;
-        if (x1_q < tap_index_2) begin
-            taps_2 = taps_1;
+        first_sum = 24'd0;
+        if (k1) begin
+            first_sum = window_0_q;
         end
-        taps_3 = window_3_q;
-        if (x1_q < tap_index_3) begin
-            taps_3 = taps_2;
+        if (k2) begin
+            first_sum = first_sum + (window_0_q << 24'd1);
         end
-        taps_4 = window_4_q;
-        if (x1_q < tap_index_4) begin
-            taps_4 = taps_3;
+        if (k4) begin
+            first_sum = first_sum + (window_0_q << 24'd2);
         end
-        taps_5 = window_5_q;
-        if (x1_q < tap_index_5) begin
-            taps_5 = taps_4;
+        if (k8) begin
+            first_sum = first_sum + (window_0_q << 24'd3);
         end
-        taps_6 = window_6_q;
-        if (x1_q < tap_index_6) begin
-            taps_6 = taps_5;
+        if (k16) begin
+            first_sum = first_sum + (window_0_q << 24'd4);
         end
-        acc_0 = taps_0;
-        sum = acc_0;
-        mid = taps_0;
-        acc_1 = acc_0 + taps_1;
-        sum = acc_1;
-        if (is_mid_1) begin
-            mid = taps_1;
+        sum = (run_q + window_0_q) - leaving;
+        if (x1_q == 12'd0) begin
+            sum = first_sum;
         end
-        acc_2 = acc_1 + taps_2;
-        sum = acc_2;
-        if (is_mid_2) begin
-            mid = taps_2;
-        end
-        acc_3 = acc_2 + taps_3;
-        sum = acc_3;
-        if (is_mid_3) begin
-            mid = taps_3;
-        end
-        acc_4 = acc_3 + taps_4;
-        sum = acc_4;
-        if (is_mid_4) begin
-            mid = taps_4;
-        end
-        acc_5 = acc_4 + taps_5;
-        sum = acc_5;
-        if (is_mid_5) begin
-            mid = taps_5;
-        end
-        acc_6 = acc_5 + taps_6;
-        sum = acc_6;
-        if (is_mid_6) begin
-            mid = taps_6;
-        end
-        if (delay_mode) begin
-            sum = mid;
+        mid = first_q;
+        if (x1_q >= radius) begin
+            mid = window_3_q;
         end
         if (en) begin
             v1_d = fire;
             x1_d = cx;
             y1_d = cy;
+            if (v1_q) begin
+                run_d = sum;
+            end
             ov_d = v1_q && (x1_q >= radius);
             osof_d = (x1_q == radius) && (y1_q == 12'd0);
             oeol_d = x1_q == last_virtual_x;
             od_d = sum;
+            if (delay_mode) begin
+                od_d = mid;
+            end
         end
         if (~reset_n) begin
             x_d = 12'd0;

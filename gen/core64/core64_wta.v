@@ -29,6 +29,8 @@ module core64_wta (
     reg push;
     reg emit_new;
     reg emit_tail;
+    reg [7:0] od_l;
+    reg [7:0] od_r;
     reg [15:0] leaf_l_0;
     reg [15:0] leaf_l_1;
     reg [15:0] leaf_l_2;
@@ -373,10 +375,10 @@ module core64_wta (
     reg mask_62_clock;
     reg mask_62_d;
     wire mask_62_q;
-    reg skew_clock;
-    reg skew_shift;
-    reg [1023:0] skew_d;
-    wire [1023:0] skew_q;
+    reg skew_0_clock;
+    reg skew_0_shift;
+    reg [1023:0] skew_0_d;
+    wire [1023:0] skew_0_q;
     reg lc_0_clock;
     reg [15:0] lc_0_d;
     wire [15:0] lc_0_q;
@@ -1839,11 +1841,11 @@ module core64_wta (
         .q(mask_62_q)
     );
 
-    core64_wta_skew skew (
-        .clock(skew_clock),
-        .shift(skew_shift),
-        .d(skew_d),
-        .q(skew_q)
+    core64_wta_skew skew_0 (
+        .clock(skew_0_clock),
+        .shift(skew_0_shift),
+        .d(skew_0_d),
+        .q(skew_0_q)
     );
 
     core64_sync_errors lc_0 (
@@ -3931,759 +3933,759 @@ module core64_wta (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        skew_clock = clock;
+        skew_0_clock = clock;
         mask_0_clock = clock;
         mask_0_d = mask_0_q;
-        dl_0_clock = clock;
-        dl_0_d = dl_0_q;
         mask_1_clock = clock;
         mask_1_d = mask_1_q;
-        dl_1_clock = clock;
-        dl_1_d = dl_1_q;
         mask_2_clock = clock;
         mask_2_d = mask_2_q;
-        dl_2_clock = clock;
-        dl_2_d = dl_2_q;
         mask_3_clock = clock;
         mask_3_d = mask_3_q;
-        dl_3_clock = clock;
-        dl_3_d = dl_3_q;
         mask_4_clock = clock;
         mask_4_d = mask_4_q;
-        dl_4_clock = clock;
-        dl_4_d = dl_4_q;
         mask_5_clock = clock;
         mask_5_d = mask_5_q;
-        dl_5_clock = clock;
-        dl_5_d = dl_5_q;
         mask_6_clock = clock;
         mask_6_d = mask_6_q;
-        dl_6_clock = clock;
-        dl_6_d = dl_6_q;
         mask_7_clock = clock;
         mask_7_d = mask_7_q;
-        dl_7_clock = clock;
-        dl_7_d = dl_7_q;
         mask_8_clock = clock;
         mask_8_d = mask_8_q;
-        dl_8_clock = clock;
-        dl_8_d = dl_8_q;
         mask_9_clock = clock;
         mask_9_d = mask_9_q;
-        dl_9_clock = clock;
-        dl_9_d = dl_9_q;
         mask_10_clock = clock;
         mask_10_d = mask_10_q;
-        dl_10_clock = clock;
-        dl_10_d = dl_10_q;
         mask_11_clock = clock;
         mask_11_d = mask_11_q;
-        dl_11_clock = clock;
-        dl_11_d = dl_11_q;
         mask_12_clock = clock;
         mask_12_d = mask_12_q;
-        dl_12_clock = clock;
-        dl_12_d = dl_12_q;
         mask_13_clock = clock;
         mask_13_d = mask_13_q;
-        dl_13_clock = clock;
-        dl_13_d = dl_13_q;
         mask_14_clock = clock;
         mask_14_d = mask_14_q;
-        dl_14_clock = clock;
-        dl_14_d = dl_14_q;
         mask_15_clock = clock;
         mask_15_d = mask_15_q;
-        dl_15_clock = clock;
-        dl_15_d = dl_15_q;
         mask_16_clock = clock;
         mask_16_d = mask_16_q;
-        dl_16_clock = clock;
-        dl_16_d = dl_16_q;
         mask_17_clock = clock;
         mask_17_d = mask_17_q;
-        dl_17_clock = clock;
-        dl_17_d = dl_17_q;
         mask_18_clock = clock;
         mask_18_d = mask_18_q;
-        dl_18_clock = clock;
-        dl_18_d = dl_18_q;
         mask_19_clock = clock;
         mask_19_d = mask_19_q;
-        dl_19_clock = clock;
-        dl_19_d = dl_19_q;
         mask_20_clock = clock;
         mask_20_d = mask_20_q;
-        dl_20_clock = clock;
-        dl_20_d = dl_20_q;
         mask_21_clock = clock;
         mask_21_d = mask_21_q;
-        dl_21_clock = clock;
-        dl_21_d = dl_21_q;
         mask_22_clock = clock;
         mask_22_d = mask_22_q;
-        dl_22_clock = clock;
-        dl_22_d = dl_22_q;
         mask_23_clock = clock;
         mask_23_d = mask_23_q;
-        dl_23_clock = clock;
-        dl_23_d = dl_23_q;
         mask_24_clock = clock;
         mask_24_d = mask_24_q;
-        dl_24_clock = clock;
-        dl_24_d = dl_24_q;
         mask_25_clock = clock;
         mask_25_d = mask_25_q;
-        dl_25_clock = clock;
-        dl_25_d = dl_25_q;
         mask_26_clock = clock;
         mask_26_d = mask_26_q;
-        dl_26_clock = clock;
-        dl_26_d = dl_26_q;
         mask_27_clock = clock;
         mask_27_d = mask_27_q;
-        dl_27_clock = clock;
-        dl_27_d = dl_27_q;
         mask_28_clock = clock;
         mask_28_d = mask_28_q;
-        dl_28_clock = clock;
-        dl_28_d = dl_28_q;
         mask_29_clock = clock;
         mask_29_d = mask_29_q;
-        dl_29_clock = clock;
-        dl_29_d = dl_29_q;
         mask_30_clock = clock;
         mask_30_d = mask_30_q;
-        dl_30_clock = clock;
-        dl_30_d = dl_30_q;
         mask_31_clock = clock;
         mask_31_d = mask_31_q;
-        dl_31_clock = clock;
-        dl_31_d = dl_31_q;
         mask_32_clock = clock;
         mask_32_d = mask_32_q;
-        dl_32_clock = clock;
-        dl_32_d = dl_32_q;
         mask_33_clock = clock;
         mask_33_d = mask_33_q;
-        dl_33_clock = clock;
-        dl_33_d = dl_33_q;
         mask_34_clock = clock;
         mask_34_d = mask_34_q;
-        dl_34_clock = clock;
-        dl_34_d = dl_34_q;
         mask_35_clock = clock;
         mask_35_d = mask_35_q;
-        dl_35_clock = clock;
-        dl_35_d = dl_35_q;
         mask_36_clock = clock;
         mask_36_d = mask_36_q;
-        dl_36_clock = clock;
-        dl_36_d = dl_36_q;
         mask_37_clock = clock;
         mask_37_d = mask_37_q;
-        dl_37_clock = clock;
-        dl_37_d = dl_37_q;
         mask_38_clock = clock;
         mask_38_d = mask_38_q;
-        dl_38_clock = clock;
-        dl_38_d = dl_38_q;
         mask_39_clock = clock;
         mask_39_d = mask_39_q;
-        dl_39_clock = clock;
-        dl_39_d = dl_39_q;
         mask_40_clock = clock;
         mask_40_d = mask_40_q;
-        dl_40_clock = clock;
-        dl_40_d = dl_40_q;
         mask_41_clock = clock;
         mask_41_d = mask_41_q;
-        dl_41_clock = clock;
-        dl_41_d = dl_41_q;
         mask_42_clock = clock;
         mask_42_d = mask_42_q;
-        dl_42_clock = clock;
-        dl_42_d = dl_42_q;
         mask_43_clock = clock;
         mask_43_d = mask_43_q;
-        dl_43_clock = clock;
-        dl_43_d = dl_43_q;
         mask_44_clock = clock;
         mask_44_d = mask_44_q;
-        dl_44_clock = clock;
-        dl_44_d = dl_44_q;
         mask_45_clock = clock;
         mask_45_d = mask_45_q;
-        dl_45_clock = clock;
-        dl_45_d = dl_45_q;
         mask_46_clock = clock;
         mask_46_d = mask_46_q;
-        dl_46_clock = clock;
-        dl_46_d = dl_46_q;
         mask_47_clock = clock;
         mask_47_d = mask_47_q;
-        dl_47_clock = clock;
-        dl_47_d = dl_47_q;
         mask_48_clock = clock;
         mask_48_d = mask_48_q;
-        dl_48_clock = clock;
-        dl_48_d = dl_48_q;
         mask_49_clock = clock;
         mask_49_d = mask_49_q;
-        dl_49_clock = clock;
-        dl_49_d = dl_49_q;
         mask_50_clock = clock;
         mask_50_d = mask_50_q;
-        dl_50_clock = clock;
-        dl_50_d = dl_50_q;
         mask_51_clock = clock;
         mask_51_d = mask_51_q;
-        dl_51_clock = clock;
-        dl_51_d = dl_51_q;
         mask_52_clock = clock;
         mask_52_d = mask_52_q;
-        dl_52_clock = clock;
-        dl_52_d = dl_52_q;
         mask_53_clock = clock;
         mask_53_d = mask_53_q;
-        dl_53_clock = clock;
-        dl_53_d = dl_53_q;
         mask_54_clock = clock;
         mask_54_d = mask_54_q;
-        dl_54_clock = clock;
-        dl_54_d = dl_54_q;
         mask_55_clock = clock;
         mask_55_d = mask_55_q;
-        dl_55_clock = clock;
-        dl_55_d = dl_55_q;
         mask_56_clock = clock;
         mask_56_d = mask_56_q;
-        dl_56_clock = clock;
-        dl_56_d = dl_56_q;
         mask_57_clock = clock;
         mask_57_d = mask_57_q;
-        dl_57_clock = clock;
-        dl_57_d = dl_57_q;
         mask_58_clock = clock;
         mask_58_d = mask_58_q;
-        dl_58_clock = clock;
-        dl_58_d = dl_58_q;
         mask_59_clock = clock;
         mask_59_d = mask_59_q;
-        dl_59_clock = clock;
-        dl_59_d = dl_59_q;
         mask_60_clock = clock;
         mask_60_d = mask_60_q;
-        dl_60_clock = clock;
-        dl_60_d = dl_60_q;
         mask_61_clock = clock;
         mask_61_d = mask_61_q;
-        dl_61_clock = clock;
-        dl_61_d = dl_61_q;
         mask_62_clock = clock;
         mask_62_d = mask_62_q;
+        dl_0_clock = clock;
+        dl_0_d = dl_0_q;
+        dl_1_clock = clock;
+        dl_1_d = dl_1_q;
+        dl_2_clock = clock;
+        dl_2_d = dl_2_q;
+        dl_3_clock = clock;
+        dl_3_d = dl_3_q;
+        dl_4_clock = clock;
+        dl_4_d = dl_4_q;
+        dl_5_clock = clock;
+        dl_5_d = dl_5_q;
+        dl_6_clock = clock;
+        dl_6_d = dl_6_q;
+        dl_7_clock = clock;
+        dl_7_d = dl_7_q;
+        dl_8_clock = clock;
+        dl_8_d = dl_8_q;
+        dl_9_clock = clock;
+        dl_9_d = dl_9_q;
+        dl_10_clock = clock;
+        dl_10_d = dl_10_q;
+        dl_11_clock = clock;
+        dl_11_d = dl_11_q;
+        dl_12_clock = clock;
+        dl_12_d = dl_12_q;
+        dl_13_clock = clock;
+        dl_13_d = dl_13_q;
+        dl_14_clock = clock;
+        dl_14_d = dl_14_q;
+        dl_15_clock = clock;
+        dl_15_d = dl_15_q;
+        dl_16_clock = clock;
+        dl_16_d = dl_16_q;
+        dl_17_clock = clock;
+        dl_17_d = dl_17_q;
+        dl_18_clock = clock;
+        dl_18_d = dl_18_q;
+        dl_19_clock = clock;
+        dl_19_d = dl_19_q;
+        dl_20_clock = clock;
+        dl_20_d = dl_20_q;
+        dl_21_clock = clock;
+        dl_21_d = dl_21_q;
+        dl_22_clock = clock;
+        dl_22_d = dl_22_q;
+        dl_23_clock = clock;
+        dl_23_d = dl_23_q;
+        dl_24_clock = clock;
+        dl_24_d = dl_24_q;
+        dl_25_clock = clock;
+        dl_25_d = dl_25_q;
+        dl_26_clock = clock;
+        dl_26_d = dl_26_q;
+        dl_27_clock = clock;
+        dl_27_d = dl_27_q;
+        dl_28_clock = clock;
+        dl_28_d = dl_28_q;
+        dl_29_clock = clock;
+        dl_29_d = dl_29_q;
+        dl_30_clock = clock;
+        dl_30_d = dl_30_q;
+        dl_31_clock = clock;
+        dl_31_d = dl_31_q;
+        dl_32_clock = clock;
+        dl_32_d = dl_32_q;
+        dl_33_clock = clock;
+        dl_33_d = dl_33_q;
+        dl_34_clock = clock;
+        dl_34_d = dl_34_q;
+        dl_35_clock = clock;
+        dl_35_d = dl_35_q;
+        dl_36_clock = clock;
+        dl_36_d = dl_36_q;
+        dl_37_clock = clock;
+        dl_37_d = dl_37_q;
+        dl_38_clock = clock;
+        dl_38_d = dl_38_q;
+        dl_39_clock = clock;
+        dl_39_d = dl_39_q;
+        dl_40_clock = clock;
+        dl_40_d = dl_40_q;
+        dl_41_clock = clock;
+        dl_41_d = dl_41_q;
+        dl_42_clock = clock;
+        dl_42_d = dl_42_q;
+        dl_43_clock = clock;
+        dl_43_d = dl_43_q;
+        dl_44_clock = clock;
+        dl_44_d = dl_44_q;
+        dl_45_clock = clock;
+        dl_45_d = dl_45_q;
+        dl_46_clock = clock;
+        dl_46_d = dl_46_q;
+        dl_47_clock = clock;
+        dl_47_d = dl_47_q;
+        dl_48_clock = clock;
+        dl_48_d = dl_48_q;
+        dl_49_clock = clock;
+        dl_49_d = dl_49_q;
+        dl_50_clock = clock;
+        dl_50_d = dl_50_q;
+        dl_51_clock = clock;
+        dl_51_d = dl_51_q;
+        dl_52_clock = clock;
+        dl_52_d = dl_52_q;
+        dl_53_clock = clock;
+        dl_53_d = dl_53_q;
+        dl_54_clock = clock;
+        dl_54_d = dl_54_q;
+        dl_55_clock = clock;
+        dl_55_d = dl_55_q;
+        dl_56_clock = clock;
+        dl_56_d = dl_56_q;
+        dl_57_clock = clock;
+        dl_57_d = dl_57_q;
+        dl_58_clock = clock;
+        dl_58_d = dl_58_q;
+        dl_59_clock = clock;
+        dl_59_d = dl_59_q;
+        dl_60_clock = clock;
+        dl_60_d = dl_60_q;
+        dl_61_clock = clock;
+        dl_61_d = dl_61_q;
         dl_62_clock = clock;
         dl_62_d = dl_62_q;
         lc_0_clock = clock;
         lc_0_d = lc_0_q;
         ld_0_clock = clock;
         ld_0_d = ld_0_q;
-        rc_0_clock = clock;
-        rc_0_d = rc_0_q;
-        rd_0_clock = clock;
-        rd_0_d = rd_0_q;
         lc_1_clock = clock;
         lc_1_d = lc_1_q;
         ld_1_clock = clock;
         ld_1_d = ld_1_q;
-        rc_1_clock = clock;
-        rc_1_d = rc_1_q;
-        rd_1_clock = clock;
-        rd_1_d = rd_1_q;
         lc_2_clock = clock;
         lc_2_d = lc_2_q;
         ld_2_clock = clock;
         ld_2_d = ld_2_q;
-        rc_2_clock = clock;
-        rc_2_d = rc_2_q;
-        rd_2_clock = clock;
-        rd_2_d = rd_2_q;
         lc_3_clock = clock;
         lc_3_d = lc_3_q;
         ld_3_clock = clock;
         ld_3_d = ld_3_q;
-        rc_3_clock = clock;
-        rc_3_d = rc_3_q;
-        rd_3_clock = clock;
-        rd_3_d = rd_3_q;
         lc_4_clock = clock;
         lc_4_d = lc_4_q;
         ld_4_clock = clock;
         ld_4_d = ld_4_q;
-        rc_4_clock = clock;
-        rc_4_d = rc_4_q;
-        rd_4_clock = clock;
-        rd_4_d = rd_4_q;
         lc_5_clock = clock;
         lc_5_d = lc_5_q;
         ld_5_clock = clock;
         ld_5_d = ld_5_q;
-        rc_5_clock = clock;
-        rc_5_d = rc_5_q;
-        rd_5_clock = clock;
-        rd_5_d = rd_5_q;
         lc_6_clock = clock;
         lc_6_d = lc_6_q;
         ld_6_clock = clock;
         ld_6_d = ld_6_q;
-        rc_6_clock = clock;
-        rc_6_d = rc_6_q;
-        rd_6_clock = clock;
-        rd_6_d = rd_6_q;
         lc_7_clock = clock;
         lc_7_d = lc_7_q;
         ld_7_clock = clock;
         ld_7_d = ld_7_q;
-        rc_7_clock = clock;
-        rc_7_d = rc_7_q;
-        rd_7_clock = clock;
-        rd_7_d = rd_7_q;
         lc_8_clock = clock;
         lc_8_d = lc_8_q;
         ld_8_clock = clock;
         ld_8_d = ld_8_q;
-        rc_8_clock = clock;
-        rc_8_d = rc_8_q;
-        rd_8_clock = clock;
-        rd_8_d = rd_8_q;
         lc_9_clock = clock;
         lc_9_d = lc_9_q;
         ld_9_clock = clock;
         ld_9_d = ld_9_q;
-        rc_9_clock = clock;
-        rc_9_d = rc_9_q;
-        rd_9_clock = clock;
-        rd_9_d = rd_9_q;
         lc_10_clock = clock;
         lc_10_d = lc_10_q;
         ld_10_clock = clock;
         ld_10_d = ld_10_q;
-        rc_10_clock = clock;
-        rc_10_d = rc_10_q;
-        rd_10_clock = clock;
-        rd_10_d = rd_10_q;
         lc_11_clock = clock;
         lc_11_d = lc_11_q;
         ld_11_clock = clock;
         ld_11_d = ld_11_q;
-        rc_11_clock = clock;
-        rc_11_d = rc_11_q;
-        rd_11_clock = clock;
-        rd_11_d = rd_11_q;
         lc_12_clock = clock;
         lc_12_d = lc_12_q;
         ld_12_clock = clock;
         ld_12_d = ld_12_q;
-        rc_12_clock = clock;
-        rc_12_d = rc_12_q;
-        rd_12_clock = clock;
-        rd_12_d = rd_12_q;
         lc_13_clock = clock;
         lc_13_d = lc_13_q;
         ld_13_clock = clock;
         ld_13_d = ld_13_q;
-        rc_13_clock = clock;
-        rc_13_d = rc_13_q;
-        rd_13_clock = clock;
-        rd_13_d = rd_13_q;
         lc_14_clock = clock;
         lc_14_d = lc_14_q;
         ld_14_clock = clock;
         ld_14_d = ld_14_q;
-        rc_14_clock = clock;
-        rc_14_d = rc_14_q;
-        rd_14_clock = clock;
-        rd_14_d = rd_14_q;
         lc_15_clock = clock;
         lc_15_d = lc_15_q;
         ld_15_clock = clock;
         ld_15_d = ld_15_q;
-        rc_15_clock = clock;
-        rc_15_d = rc_15_q;
-        rd_15_clock = clock;
-        rd_15_d = rd_15_q;
         lc_16_clock = clock;
         lc_16_d = lc_16_q;
         ld_16_clock = clock;
         ld_16_d = ld_16_q;
-        rc_16_clock = clock;
-        rc_16_d = rc_16_q;
-        rd_16_clock = clock;
-        rd_16_d = rd_16_q;
         lc_17_clock = clock;
         lc_17_d = lc_17_q;
         ld_17_clock = clock;
         ld_17_d = ld_17_q;
-        rc_17_clock = clock;
-        rc_17_d = rc_17_q;
-        rd_17_clock = clock;
-        rd_17_d = rd_17_q;
         lc_18_clock = clock;
         lc_18_d = lc_18_q;
         ld_18_clock = clock;
         ld_18_d = ld_18_q;
-        rc_18_clock = clock;
-        rc_18_d = rc_18_q;
-        rd_18_clock = clock;
-        rd_18_d = rd_18_q;
         lc_19_clock = clock;
         lc_19_d = lc_19_q;
         ld_19_clock = clock;
         ld_19_d = ld_19_q;
-        rc_19_clock = clock;
-        rc_19_d = rc_19_q;
-        rd_19_clock = clock;
-        rd_19_d = rd_19_q;
         lc_20_clock = clock;
         lc_20_d = lc_20_q;
         ld_20_clock = clock;
         ld_20_d = ld_20_q;
-        rc_20_clock = clock;
-        rc_20_d = rc_20_q;
-        rd_20_clock = clock;
-        rd_20_d = rd_20_q;
         lc_21_clock = clock;
         lc_21_d = lc_21_q;
         ld_21_clock = clock;
         ld_21_d = ld_21_q;
-        rc_21_clock = clock;
-        rc_21_d = rc_21_q;
-        rd_21_clock = clock;
-        rd_21_d = rd_21_q;
         lc_22_clock = clock;
         lc_22_d = lc_22_q;
         ld_22_clock = clock;
         ld_22_d = ld_22_q;
-        rc_22_clock = clock;
-        rc_22_d = rc_22_q;
-        rd_22_clock = clock;
-        rd_22_d = rd_22_q;
         lc_23_clock = clock;
         lc_23_d = lc_23_q;
         ld_23_clock = clock;
         ld_23_d = ld_23_q;
-        rc_23_clock = clock;
-        rc_23_d = rc_23_q;
-        rd_23_clock = clock;
-        rd_23_d = rd_23_q;
         lc_24_clock = clock;
         lc_24_d = lc_24_q;
         ld_24_clock = clock;
         ld_24_d = ld_24_q;
-        rc_24_clock = clock;
-        rc_24_d = rc_24_q;
-        rd_24_clock = clock;
-        rd_24_d = rd_24_q;
         lc_25_clock = clock;
         lc_25_d = lc_25_q;
         ld_25_clock = clock;
         ld_25_d = ld_25_q;
-        rc_25_clock = clock;
-        rc_25_d = rc_25_q;
-        rd_25_clock = clock;
-        rd_25_d = rd_25_q;
         lc_26_clock = clock;
         lc_26_d = lc_26_q;
         ld_26_clock = clock;
         ld_26_d = ld_26_q;
-        rc_26_clock = clock;
-        rc_26_d = rc_26_q;
-        rd_26_clock = clock;
-        rd_26_d = rd_26_q;
         lc_27_clock = clock;
         lc_27_d = lc_27_q;
         ld_27_clock = clock;
         ld_27_d = ld_27_q;
-        rc_27_clock = clock;
-        rc_27_d = rc_27_q;
-        rd_27_clock = clock;
-        rd_27_d = rd_27_q;
         lc_28_clock = clock;
         lc_28_d = lc_28_q;
         ld_28_clock = clock;
         ld_28_d = ld_28_q;
-        rc_28_clock = clock;
-        rc_28_d = rc_28_q;
-        rd_28_clock = clock;
-        rd_28_d = rd_28_q;
         lc_29_clock = clock;
         lc_29_d = lc_29_q;
         ld_29_clock = clock;
         ld_29_d = ld_29_q;
-        rc_29_clock = clock;
-        rc_29_d = rc_29_q;
-        rd_29_clock = clock;
-        rd_29_d = rd_29_q;
         lc_30_clock = clock;
         lc_30_d = lc_30_q;
         ld_30_clock = clock;
         ld_30_d = ld_30_q;
-        rc_30_clock = clock;
-        rc_30_d = rc_30_q;
-        rd_30_clock = clock;
-        rd_30_d = rd_30_q;
         lc_31_clock = clock;
         lc_31_d = lc_31_q;
         ld_31_clock = clock;
         ld_31_d = ld_31_q;
-        rc_31_clock = clock;
-        rc_31_d = rc_31_q;
-        rd_31_clock = clock;
-        rd_31_d = rd_31_q;
         lc_32_clock = clock;
         lc_32_d = lc_32_q;
         ld_32_clock = clock;
         ld_32_d = ld_32_q;
-        rc_32_clock = clock;
-        rc_32_d = rc_32_q;
-        rd_32_clock = clock;
-        rd_32_d = rd_32_q;
         lc_33_clock = clock;
         lc_33_d = lc_33_q;
         ld_33_clock = clock;
         ld_33_d = ld_33_q;
-        rc_33_clock = clock;
-        rc_33_d = rc_33_q;
-        rd_33_clock = clock;
-        rd_33_d = rd_33_q;
         lc_34_clock = clock;
         lc_34_d = lc_34_q;
         ld_34_clock = clock;
         ld_34_d = ld_34_q;
-        rc_34_clock = clock;
-        rc_34_d = rc_34_q;
-        rd_34_clock = clock;
-        rd_34_d = rd_34_q;
         lc_35_clock = clock;
         lc_35_d = lc_35_q;
         ld_35_clock = clock;
         ld_35_d = ld_35_q;
-        rc_35_clock = clock;
-        rc_35_d = rc_35_q;
-        rd_35_clock = clock;
-        rd_35_d = rd_35_q;
         lc_36_clock = clock;
         lc_36_d = lc_36_q;
         ld_36_clock = clock;
         ld_36_d = ld_36_q;
-        rc_36_clock = clock;
-        rc_36_d = rc_36_q;
-        rd_36_clock = clock;
-        rd_36_d = rd_36_q;
         lc_37_clock = clock;
         lc_37_d = lc_37_q;
         ld_37_clock = clock;
         ld_37_d = ld_37_q;
-        rc_37_clock = clock;
-        rc_37_d = rc_37_q;
-        rd_37_clock = clock;
-        rd_37_d = rd_37_q;
         lc_38_clock = clock;
         lc_38_d = lc_38_q;
         ld_38_clock = clock;
         ld_38_d = ld_38_q;
-        rc_38_clock = clock;
-        rc_38_d = rc_38_q;
-        rd_38_clock = clock;
-        rd_38_d = rd_38_q;
         lc_39_clock = clock;
         lc_39_d = lc_39_q;
         ld_39_clock = clock;
         ld_39_d = ld_39_q;
-        rc_39_clock = clock;
-        rc_39_d = rc_39_q;
-        rd_39_clock = clock;
-        rd_39_d = rd_39_q;
         lc_40_clock = clock;
         lc_40_d = lc_40_q;
         ld_40_clock = clock;
         ld_40_d = ld_40_q;
-        rc_40_clock = clock;
-        rc_40_d = rc_40_q;
-        rd_40_clock = clock;
-        rd_40_d = rd_40_q;
         lc_41_clock = clock;
         lc_41_d = lc_41_q;
         ld_41_clock = clock;
         ld_41_d = ld_41_q;
-        rc_41_clock = clock;
-        rc_41_d = rc_41_q;
-        rd_41_clock = clock;
-        rd_41_d = rd_41_q;
         lc_42_clock = clock;
         lc_42_d = lc_42_q;
         ld_42_clock = clock;
         ld_42_d = ld_42_q;
-        rc_42_clock = clock;
-        rc_42_d = rc_42_q;
-        rd_42_clock = clock;
-        rd_42_d = rd_42_q;
         lc_43_clock = clock;
         lc_43_d = lc_43_q;
         ld_43_clock = clock;
         ld_43_d = ld_43_q;
-        rc_43_clock = clock;
-        rc_43_d = rc_43_q;
-        rd_43_clock = clock;
-        rd_43_d = rd_43_q;
         lc_44_clock = clock;
         lc_44_d = lc_44_q;
         ld_44_clock = clock;
         ld_44_d = ld_44_q;
-        rc_44_clock = clock;
-        rc_44_d = rc_44_q;
-        rd_44_clock = clock;
-        rd_44_d = rd_44_q;
         lc_45_clock = clock;
         lc_45_d = lc_45_q;
         ld_45_clock = clock;
         ld_45_d = ld_45_q;
-        rc_45_clock = clock;
-        rc_45_d = rc_45_q;
-        rd_45_clock = clock;
-        rd_45_d = rd_45_q;
         lc_46_clock = clock;
         lc_46_d = lc_46_q;
         ld_46_clock = clock;
         ld_46_d = ld_46_q;
-        rc_46_clock = clock;
-        rc_46_d = rc_46_q;
-        rd_46_clock = clock;
-        rd_46_d = rd_46_q;
         lc_47_clock = clock;
         lc_47_d = lc_47_q;
         ld_47_clock = clock;
         ld_47_d = ld_47_q;
-        rc_47_clock = clock;
-        rc_47_d = rc_47_q;
-        rd_47_clock = clock;
-        rd_47_d = rd_47_q;
         lc_48_clock = clock;
         lc_48_d = lc_48_q;
         ld_48_clock = clock;
         ld_48_d = ld_48_q;
-        rc_48_clock = clock;
-        rc_48_d = rc_48_q;
-        rd_48_clock = clock;
-        rd_48_d = rd_48_q;
         lc_49_clock = clock;
         lc_49_d = lc_49_q;
         ld_49_clock = clock;
         ld_49_d = ld_49_q;
-        rc_49_clock = clock;
-        rc_49_d = rc_49_q;
-        rd_49_clock = clock;
-        rd_49_d = rd_49_q;
         lc_50_clock = clock;
         lc_50_d = lc_50_q;
         ld_50_clock = clock;
         ld_50_d = ld_50_q;
-        rc_50_clock = clock;
-        rc_50_d = rc_50_q;
-        rd_50_clock = clock;
-        rd_50_d = rd_50_q;
         lc_51_clock = clock;
         lc_51_d = lc_51_q;
         ld_51_clock = clock;
         ld_51_d = ld_51_q;
-        rc_51_clock = clock;
-        rc_51_d = rc_51_q;
-        rd_51_clock = clock;
-        rd_51_d = rd_51_q;
         lc_52_clock = clock;
         lc_52_d = lc_52_q;
         ld_52_clock = clock;
         ld_52_d = ld_52_q;
-        rc_52_clock = clock;
-        rc_52_d = rc_52_q;
-        rd_52_clock = clock;
-        rd_52_d = rd_52_q;
         lc_53_clock = clock;
         lc_53_d = lc_53_q;
         ld_53_clock = clock;
         ld_53_d = ld_53_q;
-        rc_53_clock = clock;
-        rc_53_d = rc_53_q;
-        rd_53_clock = clock;
-        rd_53_d = rd_53_q;
         lc_54_clock = clock;
         lc_54_d = lc_54_q;
         ld_54_clock = clock;
         ld_54_d = ld_54_q;
-        rc_54_clock = clock;
-        rc_54_d = rc_54_q;
-        rd_54_clock = clock;
-        rd_54_d = rd_54_q;
         lc_55_clock = clock;
         lc_55_d = lc_55_q;
         ld_55_clock = clock;
         ld_55_d = ld_55_q;
-        rc_55_clock = clock;
-        rc_55_d = rc_55_q;
-        rd_55_clock = clock;
-        rd_55_d = rd_55_q;
         lc_56_clock = clock;
         lc_56_d = lc_56_q;
         ld_56_clock = clock;
         ld_56_d = ld_56_q;
-        rc_56_clock = clock;
-        rc_56_d = rc_56_q;
-        rd_56_clock = clock;
-        rd_56_d = rd_56_q;
         lc_57_clock = clock;
         lc_57_d = lc_57_q;
         ld_57_clock = clock;
         ld_57_d = ld_57_q;
-        rc_57_clock = clock;
-        rc_57_d = rc_57_q;
-        rd_57_clock = clock;
-        rd_57_d = rd_57_q;
         lc_58_clock = clock;
         lc_58_d = lc_58_q;
         ld_58_clock = clock;
         ld_58_d = ld_58_q;
-        rc_58_clock = clock;
-        rc_58_d = rc_58_q;
-        rd_58_clock = clock;
-        rd_58_d = rd_58_q;
         lc_59_clock = clock;
         lc_59_d = lc_59_q;
         ld_59_clock = clock;
         ld_59_d = ld_59_q;
-        rc_59_clock = clock;
-        rc_59_d = rc_59_q;
-        rd_59_clock = clock;
-        rd_59_d = rd_59_q;
         lc_60_clock = clock;
         lc_60_d = lc_60_q;
         ld_60_clock = clock;
         ld_60_d = ld_60_q;
-        rc_60_clock = clock;
-        rc_60_d = rc_60_q;
-        rd_60_clock = clock;
-        rd_60_d = rd_60_q;
         lc_61_clock = clock;
         lc_61_d = lc_61_q;
         ld_61_clock = clock;
         ld_61_d = ld_61_q;
-        rc_61_clock = clock;
-        rc_61_d = rc_61_q;
-        rd_61_clock = clock;
-        rd_61_d = rd_61_q;
         lc_62_clock = clock;
         lc_62_d = lc_62_q;
         ld_62_clock = clock;
         ld_62_d = ld_62_q;
+        rc_0_clock = clock;
+        rc_0_d = rc_0_q;
+        rd_0_clock = clock;
+        rd_0_d = rd_0_q;
+        rc_1_clock = clock;
+        rc_1_d = rc_1_q;
+        rd_1_clock = clock;
+        rd_1_d = rd_1_q;
+        rc_2_clock = clock;
+        rc_2_d = rc_2_q;
+        rd_2_clock = clock;
+        rd_2_d = rd_2_q;
+        rc_3_clock = clock;
+        rc_3_d = rc_3_q;
+        rd_3_clock = clock;
+        rd_3_d = rd_3_q;
+        rc_4_clock = clock;
+        rc_4_d = rc_4_q;
+        rd_4_clock = clock;
+        rd_4_d = rd_4_q;
+        rc_5_clock = clock;
+        rc_5_d = rc_5_q;
+        rd_5_clock = clock;
+        rd_5_d = rd_5_q;
+        rc_6_clock = clock;
+        rc_6_d = rc_6_q;
+        rd_6_clock = clock;
+        rd_6_d = rd_6_q;
+        rc_7_clock = clock;
+        rc_7_d = rc_7_q;
+        rd_7_clock = clock;
+        rd_7_d = rd_7_q;
+        rc_8_clock = clock;
+        rc_8_d = rc_8_q;
+        rd_8_clock = clock;
+        rd_8_d = rd_8_q;
+        rc_9_clock = clock;
+        rc_9_d = rc_9_q;
+        rd_9_clock = clock;
+        rd_9_d = rd_9_q;
+        rc_10_clock = clock;
+        rc_10_d = rc_10_q;
+        rd_10_clock = clock;
+        rd_10_d = rd_10_q;
+        rc_11_clock = clock;
+        rc_11_d = rc_11_q;
+        rd_11_clock = clock;
+        rd_11_d = rd_11_q;
+        rc_12_clock = clock;
+        rc_12_d = rc_12_q;
+        rd_12_clock = clock;
+        rd_12_d = rd_12_q;
+        rc_13_clock = clock;
+        rc_13_d = rc_13_q;
+        rd_13_clock = clock;
+        rd_13_d = rd_13_q;
+        rc_14_clock = clock;
+        rc_14_d = rc_14_q;
+        rd_14_clock = clock;
+        rd_14_d = rd_14_q;
+        rc_15_clock = clock;
+        rc_15_d = rc_15_q;
+        rd_15_clock = clock;
+        rd_15_d = rd_15_q;
+        rc_16_clock = clock;
+        rc_16_d = rc_16_q;
+        rd_16_clock = clock;
+        rd_16_d = rd_16_q;
+        rc_17_clock = clock;
+        rc_17_d = rc_17_q;
+        rd_17_clock = clock;
+        rd_17_d = rd_17_q;
+        rc_18_clock = clock;
+        rc_18_d = rc_18_q;
+        rd_18_clock = clock;
+        rd_18_d = rd_18_q;
+        rc_19_clock = clock;
+        rc_19_d = rc_19_q;
+        rd_19_clock = clock;
+        rd_19_d = rd_19_q;
+        rc_20_clock = clock;
+        rc_20_d = rc_20_q;
+        rd_20_clock = clock;
+        rd_20_d = rd_20_q;
+        rc_21_clock = clock;
+        rc_21_d = rc_21_q;
+        rd_21_clock = clock;
+        rd_21_d = rd_21_q;
+        rc_22_clock = clock;
+        rc_22_d = rc_22_q;
+        rd_22_clock = clock;
+        rd_22_d = rd_22_q;
+        rc_23_clock = clock;
+        rc_23_d = rc_23_q;
+        rd_23_clock = clock;
+        rd_23_d = rd_23_q;
+        rc_24_clock = clock;
+        rc_24_d = rc_24_q;
+        rd_24_clock = clock;
+        rd_24_d = rd_24_q;
+        rc_25_clock = clock;
+        rc_25_d = rc_25_q;
+        rd_25_clock = clock;
+        rd_25_d = rd_25_q;
+        rc_26_clock = clock;
+        rc_26_d = rc_26_q;
+        rd_26_clock = clock;
+        rd_26_d = rd_26_q;
+        rc_27_clock = clock;
+        rc_27_d = rc_27_q;
+        rd_27_clock = clock;
+        rd_27_d = rd_27_q;
+        rc_28_clock = clock;
+        rc_28_d = rc_28_q;
+        rd_28_clock = clock;
+        rd_28_d = rd_28_q;
+        rc_29_clock = clock;
+        rc_29_d = rc_29_q;
+        rd_29_clock = clock;
+        rd_29_d = rd_29_q;
+        rc_30_clock = clock;
+        rc_30_d = rc_30_q;
+        rd_30_clock = clock;
+        rd_30_d = rd_30_q;
+        rc_31_clock = clock;
+        rc_31_d = rc_31_q;
+        rd_31_clock = clock;
+        rd_31_d = rd_31_q;
+        rc_32_clock = clock;
+        rc_32_d = rc_32_q;
+        rd_32_clock = clock;
+        rd_32_d = rd_32_q;
+        rc_33_clock = clock;
+        rc_33_d = rc_33_q;
+        rd_33_clock = clock;
+        rd_33_d = rd_33_q;
+        rc_34_clock = clock;
+        rc_34_d = rc_34_q;
+        rd_34_clock = clock;
+        rd_34_d = rd_34_q;
+        rc_35_clock = clock;
+        rc_35_d = rc_35_q;
+        rd_35_clock = clock;
+        rd_35_d = rd_35_q;
+        rc_36_clock = clock;
+        rc_36_d = rc_36_q;
+        rd_36_clock = clock;
+        rd_36_d = rd_36_q;
+        rc_37_clock = clock;
+        rc_37_d = rc_37_q;
+        rd_37_clock = clock;
+        rd_37_d = rd_37_q;
+        rc_38_clock = clock;
+        rc_38_d = rc_38_q;
+        rd_38_clock = clock;
+        rd_38_d = rd_38_q;
+        rc_39_clock = clock;
+        rc_39_d = rc_39_q;
+        rd_39_clock = clock;
+        rd_39_d = rd_39_q;
+        rc_40_clock = clock;
+        rc_40_d = rc_40_q;
+        rd_40_clock = clock;
+        rd_40_d = rd_40_q;
+        rc_41_clock = clock;
+        rc_41_d = rc_41_q;
+        rd_41_clock = clock;
+        rd_41_d = rd_41_q;
+        rc_42_clock = clock;
+        rc_42_d = rc_42_q;
+        rd_42_clock = clock;
+        rd_42_d = rd_42_q;
+        rc_43_clock = clock;
+        rc_43_d = rc_43_q;
+        rd_43_clock = clock;
+        rd_43_d = rd_43_q;
+        rc_44_clock = clock;
+        rc_44_d = rc_44_q;
+        rd_44_clock = clock;
+        rd_44_d = rd_44_q;
+        rc_45_clock = clock;
+        rc_45_d = rc_45_q;
+        rd_45_clock = clock;
+        rd_45_d = rd_45_q;
+        rc_46_clock = clock;
+        rc_46_d = rc_46_q;
+        rd_46_clock = clock;
+        rd_46_d = rd_46_q;
+        rc_47_clock = clock;
+        rc_47_d = rc_47_q;
+        rd_47_clock = clock;
+        rd_47_d = rd_47_q;
+        rc_48_clock = clock;
+        rc_48_d = rc_48_q;
+        rd_48_clock = clock;
+        rd_48_d = rd_48_q;
+        rc_49_clock = clock;
+        rc_49_d = rc_49_q;
+        rd_49_clock = clock;
+        rd_49_d = rd_49_q;
+        rc_50_clock = clock;
+        rc_50_d = rc_50_q;
+        rd_50_clock = clock;
+        rd_50_d = rd_50_q;
+        rc_51_clock = clock;
+        rc_51_d = rc_51_q;
+        rd_51_clock = clock;
+        rd_51_d = rd_51_q;
+        rc_52_clock = clock;
+        rc_52_d = rc_52_q;
+        rd_52_clock = clock;
+        rd_52_d = rd_52_q;
+        rc_53_clock = clock;
+        rc_53_d = rc_53_q;
+        rd_53_clock = clock;
+        rd_53_d = rd_53_q;
+        rc_54_clock = clock;
+        rc_54_d = rc_54_q;
+        rd_54_clock = clock;
+        rd_54_d = rd_54_q;
+        rc_55_clock = clock;
+        rc_55_d = rc_55_q;
+        rd_55_clock = clock;
+        rd_55_d = rd_55_q;
+        rc_56_clock = clock;
+        rc_56_d = rc_56_q;
+        rd_56_clock = clock;
+        rd_56_d = rd_56_q;
+        rc_57_clock = clock;
+        rc_57_d = rc_57_q;
+        rd_57_clock = clock;
+        rd_57_d = rd_57_q;
+        rc_58_clock = clock;
+        rc_58_d = rc_58_q;
+        rd_58_clock = clock;
+        rd_58_d = rd_58_q;
+        rc_59_clock = clock;
+        rc_59_d = rc_59_q;
+        rd_59_clock = clock;
+        rd_59_d = rd_59_q;
+        rc_60_clock = clock;
+        rc_60_d = rc_60_q;
+        rd_60_clock = clock;
+        rd_60_d = rd_60_q;
+        rc_61_clock = clock;
+        rc_61_d = rc_61_q;
+        rd_61_clock = clock;
+        rd_61_d = rd_61_q;
         rc_62_clock = clock;
         rc_62_d = rc_62_q;
         rd_62_clock = clock;
@@ -4843,8 +4845,8 @@ module core64_wta (
             l0_d = emit_tail && (tc_q == last_tc);
             q0_d = in_data;
         end
-        skew_shift = en && p0_q;
-        skew_d = q0_q;
+        skew_0_shift = en && p0_q;
+        skew_0_d = q0_q;
         leaf_l_0 = q0_q[15:0] ^ sign16;
         leaf_l_1 = q0_q[31:16] ^ sign16;
         leaf_l_2 = q0_q[47:32] ^ sign16;
@@ -4909,256 +4911,256 @@ module core64_wta (
         leaf_l_61 = q0_q[991:976] ^ sign16;
         leaf_l_62 = q0_q[1007:992] ^ sign16;
         leaf_l_63 = q0_q[1023:1008] ^ sign16;
-        leaf_r_0 = skew_q[15:0] ^ sign16;
-        leaf_r_1 = skew_q[31:16] ^ sign16;
+        leaf_r_0 = skew_0_q[15:0] ^ sign16;
+        leaf_r_1 = skew_0_q[31:16] ^ sign16;
         if (mask_0_q) begin
             leaf_r_1 = never;
         end
-        leaf_r_2 = skew_q[47:32] ^ sign16;
+        leaf_r_2 = skew_0_q[47:32] ^ sign16;
         if (mask_1_q) begin
             leaf_r_2 = never;
         end
-        leaf_r_3 = skew_q[63:48] ^ sign16;
+        leaf_r_3 = skew_0_q[63:48] ^ sign16;
         if (mask_2_q) begin
             leaf_r_3 = never;
         end
-        leaf_r_4 = skew_q[79:64] ^ sign16;
+        leaf_r_4 = skew_0_q[79:64] ^ sign16;
         if (mask_3_q) begin
             leaf_r_4 = never;
         end
-        leaf_r_5 = skew_q[95:80] ^ sign16;
+        leaf_r_5 = skew_0_q[95:80] ^ sign16;
         if (mask_4_q) begin
             leaf_r_5 = never;
         end
-        leaf_r_6 = skew_q[111:96] ^ sign16;
+        leaf_r_6 = skew_0_q[111:96] ^ sign16;
         if (mask_5_q) begin
             leaf_r_6 = never;
         end
-        leaf_r_7 = skew_q[127:112] ^ sign16;
+        leaf_r_7 = skew_0_q[127:112] ^ sign16;
         if (mask_6_q) begin
             leaf_r_7 = never;
         end
-        leaf_r_8 = skew_q[143:128] ^ sign16;
+        leaf_r_8 = skew_0_q[143:128] ^ sign16;
         if (mask_7_q) begin
             leaf_r_8 = never;
         end
-        leaf_r_9 = skew_q[159:144] ^ sign16;
+        leaf_r_9 = skew_0_q[159:144] ^ sign16;
         if (mask_8_q) begin
             leaf_r_9 = never;
         end
-        leaf_r_10 = skew_q[175:160] ^ sign16;
+        leaf_r_10 = skew_0_q[175:160] ^ sign16;
         if (mask_9_q) begin
             leaf_r_10 = never;
         end
-        leaf_r_11 = skew_q[191:176] ^ sign16;
+        leaf_r_11 = skew_0_q[191:176] ^ sign16;
         if (mask_10_q) begin
             leaf_r_11 = never;
         end
-        leaf_r_12 = skew_q[207:192] ^ sign16;
+        leaf_r_12 = skew_0_q[207:192] ^ sign16;
         if (mask_11_q) begin
             leaf_r_12 = never;
         end
-        leaf_r_13 = skew_q[223:208] ^ sign16;
+        leaf_r_13 = skew_0_q[223:208] ^ sign16;
         if (mask_12_q) begin
             leaf_r_13 = never;
         end
-        leaf_r_14 = skew_q[239:224] ^ sign16;
+        leaf_r_14 = skew_0_q[239:224] ^ sign16;
         if (mask_13_q) begin
             leaf_r_14 = never;
         end
-        leaf_r_15 = skew_q[255:240] ^ sign16;
+        leaf_r_15 = skew_0_q[255:240] ^ sign16;
         if (mask_14_q) begin
             leaf_r_15 = never;
         end
-        leaf_r_16 = skew_q[271:256] ^ sign16;
+        leaf_r_16 = skew_0_q[271:256] ^ sign16;
         if (mask_15_q) begin
             leaf_r_16 = never;
         end
-        leaf_r_17 = skew_q[287:272] ^ sign16;
+        leaf_r_17 = skew_0_q[287:272] ^ sign16;
         if (mask_16_q) begin
             leaf_r_17 = never;
         end
-        leaf_r_18 = skew_q[303:288] ^ sign16;
+        leaf_r_18 = skew_0_q[303:288] ^ sign16;
         if (mask_17_q) begin
             leaf_r_18 = never;
         end
-        leaf_r_19 = skew_q[319:304] ^ sign16;
+        leaf_r_19 = skew_0_q[319:304] ^ sign16;
         if (mask_18_q) begin
             leaf_r_19 = never;
         end
-        leaf_r_20 = skew_q[335:320] ^ sign16;
+        leaf_r_20 = skew_0_q[335:320] ^ sign16;
         if (mask_19_q) begin
             leaf_r_20 = never;
         end
-        leaf_r_21 = skew_q[351:336] ^ sign16;
+        leaf_r_21 = skew_0_q[351:336] ^ sign16;
         if (mask_20_q) begin
             leaf_r_21 = never;
         end
-        leaf_r_22 = skew_q[367:352] ^ sign16;
+        leaf_r_22 = skew_0_q[367:352] ^ sign16;
         if (mask_21_q) begin
             leaf_r_22 = never;
         end
-        leaf_r_23 = skew_q[383:368] ^ sign16;
+        leaf_r_23 = skew_0_q[383:368] ^ sign16;
         if (mask_22_q) begin
             leaf_r_23 = never;
         end
-        leaf_r_24 = skew_q[399:384] ^ sign16;
+        leaf_r_24 = skew_0_q[399:384] ^ sign16;
         if (mask_23_q) begin
             leaf_r_24 = never;
         end
-        leaf_r_25 = skew_q[415:400] ^ sign16;
+        leaf_r_25 = skew_0_q[415:400] ^ sign16;
         if (mask_24_q) begin
             leaf_r_25 = never;
         end
-        leaf_r_26 = skew_q[431:416] ^ sign16;
+        leaf_r_26 = skew_0_q[431:416] ^ sign16;
         if (mask_25_q) begin
             leaf_r_26 = never;
         end
-        leaf_r_27 = skew_q[447:432] ^ sign16;
+        leaf_r_27 = skew_0_q[447:432] ^ sign16;
         if (mask_26_q) begin
             leaf_r_27 = never;
         end
-        leaf_r_28 = skew_q[463:448] ^ sign16;
+        leaf_r_28 = skew_0_q[463:448] ^ sign16;
         if (mask_27_q) begin
             leaf_r_28 = never;
         end
-        leaf_r_29 = skew_q[479:464] ^ sign16;
+        leaf_r_29 = skew_0_q[479:464] ^ sign16;
         if (mask_28_q) begin
             leaf_r_29 = never;
         end
-        leaf_r_30 = skew_q[495:480] ^ sign16;
+        leaf_r_30 = skew_0_q[495:480] ^ sign16;
         if (mask_29_q) begin
             leaf_r_30 = never;
         end
-        leaf_r_31 = skew_q[511:496] ^ sign16;
+        leaf_r_31 = skew_0_q[511:496] ^ sign16;
         if (mask_30_q) begin
             leaf_r_31 = never;
         end
-        leaf_r_32 = skew_q[527:512] ^ sign16;
+        leaf_r_32 = skew_0_q[527:512] ^ sign16;
         if (mask_31_q) begin
             leaf_r_32 = never;
         end
-        leaf_r_33 = skew_q[543:528] ^ sign16;
+        leaf_r_33 = skew_0_q[543:528] ^ sign16;
         if (mask_32_q) begin
             leaf_r_33 = never;
         end
-        leaf_r_34 = skew_q[559:544] ^ sign16;
+        leaf_r_34 = skew_0_q[559:544] ^ sign16;
         if (mask_33_q) begin
             leaf_r_34 = never;
         end
-        leaf_r_35 = skew_q[575:560] ^ sign16;
+        leaf_r_35 = skew_0_q[575:560] ^ sign16;
         if (mask_34_q) begin
             leaf_r_35 = never;
         end
-        leaf_r_36 = skew_q[591:576] ^ sign16;
+        leaf_r_36 = skew_0_q[591:576] ^ sign16;
         if (mask_35_q) begin
             leaf_r_36 = never;
         end
-        leaf_r_37 = skew_q[607:592] ^ sign16;
+        leaf_r_37 = skew_0_q[607:592] ^ sign16;
         if (mask_36_q) begin
             leaf_r_37 = never;
         end
-        leaf_r_38 = skew_q[623:608] ^ sign16;
+        leaf_r_38 = skew_0_q[623:608] ^ sign16;
         if (mask_37_q) begin
             leaf_r_38 = never;
         end
-        leaf_r_39 = skew_q[639:624] ^ sign16;
+        leaf_r_39 = skew_0_q[639:624] ^ sign16;
         if (mask_38_q) begin
             leaf_r_39 = never;
         end
-        leaf_r_40 = skew_q[655:640] ^ sign16;
+        leaf_r_40 = skew_0_q[655:640] ^ sign16;
         if (mask_39_q) begin
             leaf_r_40 = never;
         end
-        leaf_r_41 = skew_q[671:656] ^ sign16;
+        leaf_r_41 = skew_0_q[671:656] ^ sign16;
         if (mask_40_q) begin
             leaf_r_41 = never;
         end
-        leaf_r_42 = skew_q[687:672] ^ sign16;
+        leaf_r_42 = skew_0_q[687:672] ^ sign16;
         if (mask_41_q) begin
             leaf_r_42 = never;
         end
-        leaf_r_43 = skew_q[703:688] ^ sign16;
+        leaf_r_43 = skew_0_q[703:688] ^ sign16;
         if (mask_42_q) begin
             leaf_r_43 = never;
         end
-        leaf_r_44 = skew_q[719:704] ^ sign16;
+        leaf_r_44 = skew_0_q[719:704] ^ sign16;
         if (mask_43_q) begin
             leaf_r_44 = never;
         end
-        leaf_r_45 = skew_q[735:720] ^ sign16;
+        leaf_r_45 = skew_0_q[735:720] ^ sign16;
         if (mask_44_q) begin
             leaf_r_45 = never;
         end
-        leaf_r_46 = skew_q[751:736] ^ sign16;
+        leaf_r_46 = skew_0_q[751:736] ^ sign16;
         if (mask_45_q) begin
             leaf_r_46 = never;
         end
-        leaf_r_47 = skew_q[767:752] ^ sign16;
+        leaf_r_47 = skew_0_q[767:752] ^ sign16;
         if (mask_46_q) begin
             leaf_r_47 = never;
         end
-        leaf_r_48 = skew_q[783:768] ^ sign16;
+        leaf_r_48 = skew_0_q[783:768] ^ sign16;
         if (mask_47_q) begin
             leaf_r_48 = never;
         end
-        leaf_r_49 = skew_q[799:784] ^ sign16;
+        leaf_r_49 = skew_0_q[799:784] ^ sign16;
         if (mask_48_q) begin
             leaf_r_49 = never;
         end
-        leaf_r_50 = skew_q[815:800] ^ sign16;
+        leaf_r_50 = skew_0_q[815:800] ^ sign16;
         if (mask_49_q) begin
             leaf_r_50 = never;
         end
-        leaf_r_51 = skew_q[831:816] ^ sign16;
+        leaf_r_51 = skew_0_q[831:816] ^ sign16;
         if (mask_50_q) begin
             leaf_r_51 = never;
         end
-        leaf_r_52 = skew_q[847:832] ^ sign16;
+        leaf_r_52 = skew_0_q[847:832] ^ sign16;
         if (mask_51_q) begin
             leaf_r_52 = never;
         end
-        leaf_r_53 = skew_q[863:848] ^ sign16;
+        leaf_r_53 = skew_0_q[863:848] ^ sign16;
         if (mask_52_q) begin
             leaf_r_53 = never;
         end
-        leaf_r_54 = skew_q[879:864] ^ sign16;
+        leaf_r_54 = skew_0_q[879:864] ^ sign16;
         if (mask_53_q) begin
             leaf_r_54 = never;
         end
-        leaf_r_55 = skew_q[895:880] ^ sign16;
+        leaf_r_55 = skew_0_q[895:880] ^ sign16;
         if (mask_54_q) begin
             leaf_r_55 = never;
         end
-        leaf_r_56 = skew_q[911:896] ^ sign16;
+        leaf_r_56 = skew_0_q[911:896] ^ sign16;
         if (mask_55_q) begin
             leaf_r_56 = never;
         end
-        leaf_r_57 = skew_q[927:912] ^ sign16;
+        leaf_r_57 = skew_0_q[927:912] ^ sign16;
         if (mask_56_q) begin
             leaf_r_57 = never;
         end
-        leaf_r_58 = skew_q[943:928] ^ sign16;
+        leaf_r_58 = skew_0_q[943:928] ^ sign16;
         if (mask_57_q) begin
             leaf_r_58 = never;
         end
-        leaf_r_59 = skew_q[959:944] ^ sign16;
+        leaf_r_59 = skew_0_q[959:944] ^ sign16;
         if (mask_58_q) begin
             leaf_r_59 = never;
         end
-        leaf_r_60 = skew_q[975:960] ^ sign16;
+        leaf_r_60 = skew_0_q[975:960] ^ sign16;
         if (mask_59_q) begin
             leaf_r_60 = never;
         end
-        leaf_r_61 = skew_q[991:976] ^ sign16;
+        leaf_r_61 = skew_0_q[991:976] ^ sign16;
         if (mask_60_q) begin
             leaf_r_61 = never;
         end
-        leaf_r_62 = skew_q[1007:992] ^ sign16;
+        leaf_r_62 = skew_0_q[1007:992] ^ sign16;
         if (mask_61_q) begin
             leaf_r_62 = never;
         end
-        leaf_r_63 = skew_q[1023:1008] ^ sign16;
+        leaf_r_63 = skew_0_q[1023:1008] ^ sign16;
         if (mask_62_q) begin
             leaf_r_63 = never;
         end
@@ -5170,26 +5172,12 @@ module core64_wta (
                 lc_31_d = leaf_l_0;
                 ld_31_d = 8'd0;
             end
-            if (leaf_r_1 < leaf_r_0) begin
-                rc_31_d = leaf_r_1;
-                rd_31_d = top_bit;
-            end else begin
-                rc_31_d = leaf_r_0;
-                rd_31_d = 8'd0;
-            end
             if (leaf_l_3 < leaf_l_2) begin
                 lc_32_d = leaf_l_3;
                 ld_32_d = top_bit;
             end else begin
                 lc_32_d = leaf_l_2;
                 ld_32_d = 8'd0;
-            end
-            if (leaf_r_3 < leaf_r_2) begin
-                rc_32_d = leaf_r_3;
-                rd_32_d = top_bit;
-            end else begin
-                rc_32_d = leaf_r_2;
-                rd_32_d = 8'd0;
             end
             if (leaf_l_5 < leaf_l_4) begin
                 lc_33_d = leaf_l_5;
@@ -5198,26 +5186,12 @@ module core64_wta (
                 lc_33_d = leaf_l_4;
                 ld_33_d = 8'd0;
             end
-            if (leaf_r_5 < leaf_r_4) begin
-                rc_33_d = leaf_r_5;
-                rd_33_d = top_bit;
-            end else begin
-                rc_33_d = leaf_r_4;
-                rd_33_d = 8'd0;
-            end
             if (leaf_l_7 < leaf_l_6) begin
                 lc_34_d = leaf_l_7;
                 ld_34_d = top_bit;
             end else begin
                 lc_34_d = leaf_l_6;
                 ld_34_d = 8'd0;
-            end
-            if (leaf_r_7 < leaf_r_6) begin
-                rc_34_d = leaf_r_7;
-                rd_34_d = top_bit;
-            end else begin
-                rc_34_d = leaf_r_6;
-                rd_34_d = 8'd0;
             end
             if (leaf_l_9 < leaf_l_8) begin
                 lc_35_d = leaf_l_9;
@@ -5226,26 +5200,12 @@ module core64_wta (
                 lc_35_d = leaf_l_8;
                 ld_35_d = 8'd0;
             end
-            if (leaf_r_9 < leaf_r_8) begin
-                rc_35_d = leaf_r_9;
-                rd_35_d = top_bit;
-            end else begin
-                rc_35_d = leaf_r_8;
-                rd_35_d = 8'd0;
-            end
             if (leaf_l_11 < leaf_l_10) begin
                 lc_36_d = leaf_l_11;
                 ld_36_d = top_bit;
             end else begin
                 lc_36_d = leaf_l_10;
                 ld_36_d = 8'd0;
-            end
-            if (leaf_r_11 < leaf_r_10) begin
-                rc_36_d = leaf_r_11;
-                rd_36_d = top_bit;
-            end else begin
-                rc_36_d = leaf_r_10;
-                rd_36_d = 8'd0;
             end
             if (leaf_l_13 < leaf_l_12) begin
                 lc_37_d = leaf_l_13;
@@ -5254,26 +5214,12 @@ module core64_wta (
                 lc_37_d = leaf_l_12;
                 ld_37_d = 8'd0;
             end
-            if (leaf_r_13 < leaf_r_12) begin
-                rc_37_d = leaf_r_13;
-                rd_37_d = top_bit;
-            end else begin
-                rc_37_d = leaf_r_12;
-                rd_37_d = 8'd0;
-            end
             if (leaf_l_15 < leaf_l_14) begin
                 lc_38_d = leaf_l_15;
                 ld_38_d = top_bit;
             end else begin
                 lc_38_d = leaf_l_14;
                 ld_38_d = 8'd0;
-            end
-            if (leaf_r_15 < leaf_r_14) begin
-                rc_38_d = leaf_r_15;
-                rd_38_d = top_bit;
-            end else begin
-                rc_38_d = leaf_r_14;
-                rd_38_d = 8'd0;
             end
             if (leaf_l_17 < leaf_l_16) begin
                 lc_39_d = leaf_l_17;
@@ -5282,26 +5228,12 @@ module core64_wta (
                 lc_39_d = leaf_l_16;
                 ld_39_d = 8'd0;
             end
-            if (leaf_r_17 < leaf_r_16) begin
-                rc_39_d = leaf_r_17;
-                rd_39_d = top_bit;
-            end else begin
-                rc_39_d = leaf_r_16;
-                rd_39_d = 8'd0;
-            end
             if (leaf_l_19 < leaf_l_18) begin
                 lc_40_d = leaf_l_19;
                 ld_40_d = top_bit;
             end else begin
                 lc_40_d = leaf_l_18;
                 ld_40_d = 8'd0;
-            end
-            if (leaf_r_19 < leaf_r_18) begin
-                rc_40_d = leaf_r_19;
-                rd_40_d = top_bit;
-            end else begin
-                rc_40_d = leaf_r_18;
-                rd_40_d = 8'd0;
             end
             if (leaf_l_21 < leaf_l_20) begin
                 lc_41_d = leaf_l_21;
@@ -5310,26 +5242,12 @@ module core64_wta (
                 lc_41_d = leaf_l_20;
                 ld_41_d = 8'd0;
             end
-            if (leaf_r_21 < leaf_r_20) begin
-                rc_41_d = leaf_r_21;
-                rd_41_d = top_bit;
-            end else begin
-                rc_41_d = leaf_r_20;
-                rd_41_d = 8'd0;
-            end
             if (leaf_l_23 < leaf_l_22) begin
                 lc_42_d = leaf_l_23;
                 ld_42_d = top_bit;
             end else begin
                 lc_42_d = leaf_l_22;
                 ld_42_d = 8'd0;
-            end
-            if (leaf_r_23 < leaf_r_22) begin
-                rc_42_d = leaf_r_23;
-                rd_42_d = top_bit;
-            end else begin
-                rc_42_d = leaf_r_22;
-                rd_42_d = 8'd0;
             end
             if (leaf_l_25 < leaf_l_24) begin
                 lc_43_d = leaf_l_25;
@@ -5338,26 +5256,12 @@ module core64_wta (
                 lc_43_d = leaf_l_24;
                 ld_43_d = 8'd0;
             end
-            if (leaf_r_25 < leaf_r_24) begin
-                rc_43_d = leaf_r_25;
-                rd_43_d = top_bit;
-            end else begin
-                rc_43_d = leaf_r_24;
-                rd_43_d = 8'd0;
-            end
             if (leaf_l_27 < leaf_l_26) begin
                 lc_44_d = leaf_l_27;
                 ld_44_d = top_bit;
             end else begin
                 lc_44_d = leaf_l_26;
                 ld_44_d = 8'd0;
-            end
-            if (leaf_r_27 < leaf_r_26) begin
-                rc_44_d = leaf_r_27;
-                rd_44_d = top_bit;
-            end else begin
-                rc_44_d = leaf_r_26;
-                rd_44_d = 8'd0;
             end
             if (leaf_l_29 < leaf_l_28) begin
                 lc_45_d = leaf_l_29;
@@ -5366,26 +5270,12 @@ module core64_wta (
                 lc_45_d = leaf_l_28;
                 ld_45_d = 8'd0;
             end
-            if (leaf_r_29 < leaf_r_28) begin
-                rc_45_d = leaf_r_29;
-                rd_45_d = top_bit;
-            end else begin
-                rc_45_d = leaf_r_28;
-                rd_45_d = 8'd0;
-            end
             if (leaf_l_31 < leaf_l_30) begin
                 lc_46_d = leaf_l_31;
                 ld_46_d = top_bit;
             end else begin
                 lc_46_d = leaf_l_30;
                 ld_46_d = 8'd0;
-            end
-            if (leaf_r_31 < leaf_r_30) begin
-                rc_46_d = leaf_r_31;
-                rd_46_d = top_bit;
-            end else begin
-                rc_46_d = leaf_r_30;
-                rd_46_d = 8'd0;
             end
             if (leaf_l_33 < leaf_l_32) begin
                 lc_47_d = leaf_l_33;
@@ -5394,26 +5284,12 @@ module core64_wta (
                 lc_47_d = leaf_l_32;
                 ld_47_d = 8'd0;
             end
-            if (leaf_r_33 < leaf_r_32) begin
-                rc_47_d = leaf_r_33;
-                rd_47_d = top_bit;
-            end else begin
-                rc_47_d = leaf_r_32;
-                rd_47_d = 8'd0;
-            end
             if (leaf_l_35 < leaf_l_34) begin
                 lc_48_d = leaf_l_35;
                 ld_48_d = top_bit;
             end else begin
                 lc_48_d = leaf_l_34;
                 ld_48_d = 8'd0;
-            end
-            if (leaf_r_35 < leaf_r_34) begin
-                rc_48_d = leaf_r_35;
-                rd_48_d = top_bit;
-            end else begin
-                rc_48_d = leaf_r_34;
-                rd_48_d = 8'd0;
             end
             if (leaf_l_37 < leaf_l_36) begin
                 lc_49_d = leaf_l_37;
@@ -5422,26 +5298,12 @@ module core64_wta (
                 lc_49_d = leaf_l_36;
                 ld_49_d = 8'd0;
             end
-            if (leaf_r_37 < leaf_r_36) begin
-                rc_49_d = leaf_r_37;
-                rd_49_d = top_bit;
-            end else begin
-                rc_49_d = leaf_r_36;
-                rd_49_d = 8'd0;
-            end
             if (leaf_l_39 < leaf_l_38) begin
                 lc_50_d = leaf_l_39;
                 ld_50_d = top_bit;
             end else begin
                 lc_50_d = leaf_l_38;
                 ld_50_d = 8'd0;
-            end
-            if (leaf_r_39 < leaf_r_38) begin
-                rc_50_d = leaf_r_39;
-                rd_50_d = top_bit;
-            end else begin
-                rc_50_d = leaf_r_38;
-                rd_50_d = 8'd0;
             end
             if (leaf_l_41 < leaf_l_40) begin
                 lc_51_d = leaf_l_41;
@@ -5450,26 +5312,12 @@ module core64_wta (
                 lc_51_d = leaf_l_40;
                 ld_51_d = 8'd0;
             end
-            if (leaf_r_41 < leaf_r_40) begin
-                rc_51_d = leaf_r_41;
-                rd_51_d = top_bit;
-            end else begin
-                rc_51_d = leaf_r_40;
-                rd_51_d = 8'd0;
-            end
             if (leaf_l_43 < leaf_l_42) begin
                 lc_52_d = leaf_l_43;
                 ld_52_d = top_bit;
             end else begin
                 lc_52_d = leaf_l_42;
                 ld_52_d = 8'd0;
-            end
-            if (leaf_r_43 < leaf_r_42) begin
-                rc_52_d = leaf_r_43;
-                rd_52_d = top_bit;
-            end else begin
-                rc_52_d = leaf_r_42;
-                rd_52_d = 8'd0;
             end
             if (leaf_l_45 < leaf_l_44) begin
                 lc_53_d = leaf_l_45;
@@ -5478,26 +5326,12 @@ module core64_wta (
                 lc_53_d = leaf_l_44;
                 ld_53_d = 8'd0;
             end
-            if (leaf_r_45 < leaf_r_44) begin
-                rc_53_d = leaf_r_45;
-                rd_53_d = top_bit;
-            end else begin
-                rc_53_d = leaf_r_44;
-                rd_53_d = 8'd0;
-            end
             if (leaf_l_47 < leaf_l_46) begin
                 lc_54_d = leaf_l_47;
                 ld_54_d = top_bit;
             end else begin
                 lc_54_d = leaf_l_46;
                 ld_54_d = 8'd0;
-            end
-            if (leaf_r_47 < leaf_r_46) begin
-                rc_54_d = leaf_r_47;
-                rd_54_d = top_bit;
-            end else begin
-                rc_54_d = leaf_r_46;
-                rd_54_d = 8'd0;
             end
             if (leaf_l_49 < leaf_l_48) begin
                 lc_55_d = leaf_l_49;
@@ -5506,26 +5340,12 @@ module core64_wta (
                 lc_55_d = leaf_l_48;
                 ld_55_d = 8'd0;
             end
-            if (leaf_r_49 < leaf_r_48) begin
-                rc_55_d = leaf_r_49;
-                rd_55_d = top_bit;
-            end else begin
-                rc_55_d = leaf_r_48;
-                rd_55_d = 8'd0;
-            end
             if (leaf_l_51 < leaf_l_50) begin
                 lc_56_d = leaf_l_51;
                 ld_56_d = top_bit;
             end else begin
                 lc_56_d = leaf_l_50;
                 ld_56_d = 8'd0;
-            end
-            if (leaf_r_51 < leaf_r_50) begin
-                rc_56_d = leaf_r_51;
-                rd_56_d = top_bit;
-            end else begin
-                rc_56_d = leaf_r_50;
-                rd_56_d = 8'd0;
             end
             if (leaf_l_53 < leaf_l_52) begin
                 lc_57_d = leaf_l_53;
@@ -5534,26 +5354,12 @@ module core64_wta (
                 lc_57_d = leaf_l_52;
                 ld_57_d = 8'd0;
             end
-            if (leaf_r_53 < leaf_r_52) begin
-                rc_57_d = leaf_r_53;
-                rd_57_d = top_bit;
-            end else begin
-                rc_57_d = leaf_r_52;
-                rd_57_d = 8'd0;
-            end
             if (leaf_l_55 < leaf_l_54) begin
                 lc_58_d = leaf_l_55;
                 ld_58_d = top_bit;
             end else begin
                 lc_58_d = leaf_l_54;
                 ld_58_d = 8'd0;
-            end
-            if (leaf_r_55 < leaf_r_54) begin
-                rc_58_d = leaf_r_55;
-                rd_58_d = top_bit;
-            end else begin
-                rc_58_d = leaf_r_54;
-                rd_58_d = 8'd0;
             end
             if (leaf_l_57 < leaf_l_56) begin
                 lc_59_d = leaf_l_57;
@@ -5562,26 +5368,12 @@ module core64_wta (
                 lc_59_d = leaf_l_56;
                 ld_59_d = 8'd0;
             end
-            if (leaf_r_57 < leaf_r_56) begin
-                rc_59_d = leaf_r_57;
-                rd_59_d = top_bit;
-            end else begin
-                rc_59_d = leaf_r_56;
-                rd_59_d = 8'd0;
-            end
             if (leaf_l_59 < leaf_l_58) begin
                 lc_60_d = leaf_l_59;
                 ld_60_d = top_bit;
             end else begin
                 lc_60_d = leaf_l_58;
                 ld_60_d = 8'd0;
-            end
-            if (leaf_r_59 < leaf_r_58) begin
-                rc_60_d = leaf_r_59;
-                rd_60_d = top_bit;
-            end else begin
-                rc_60_d = leaf_r_58;
-                rd_60_d = 8'd0;
             end
             if (leaf_l_61 < leaf_l_60) begin
                 lc_61_d = leaf_l_61;
@@ -5590,19 +5382,229 @@ module core64_wta (
                 lc_61_d = leaf_l_60;
                 ld_61_d = 8'd0;
             end
-            if (leaf_r_61 < leaf_r_60) begin
-                rc_61_d = leaf_r_61;
-                rd_61_d = top_bit;
-            end else begin
-                rc_61_d = leaf_r_60;
-                rd_61_d = 8'd0;
-            end
             if (leaf_l_63 < leaf_l_62) begin
                 lc_62_d = leaf_l_63;
                 ld_62_d = top_bit;
             end else begin
                 lc_62_d = leaf_l_62;
                 ld_62_d = 8'd0;
+            end
+            if (leaf_r_1 < leaf_r_0) begin
+                rc_31_d = leaf_r_1;
+                rd_31_d = top_bit;
+            end else begin
+                rc_31_d = leaf_r_0;
+                rd_31_d = 8'd0;
+            end
+            if (leaf_r_3 < leaf_r_2) begin
+                rc_32_d = leaf_r_3;
+                rd_32_d = top_bit;
+            end else begin
+                rc_32_d = leaf_r_2;
+                rd_32_d = 8'd0;
+            end
+            if (leaf_r_5 < leaf_r_4) begin
+                rc_33_d = leaf_r_5;
+                rd_33_d = top_bit;
+            end else begin
+                rc_33_d = leaf_r_4;
+                rd_33_d = 8'd0;
+            end
+            if (leaf_r_7 < leaf_r_6) begin
+                rc_34_d = leaf_r_7;
+                rd_34_d = top_bit;
+            end else begin
+                rc_34_d = leaf_r_6;
+                rd_34_d = 8'd0;
+            end
+            if (leaf_r_9 < leaf_r_8) begin
+                rc_35_d = leaf_r_9;
+                rd_35_d = top_bit;
+            end else begin
+                rc_35_d = leaf_r_8;
+                rd_35_d = 8'd0;
+            end
+            if (leaf_r_11 < leaf_r_10) begin
+                rc_36_d = leaf_r_11;
+                rd_36_d = top_bit;
+            end else begin
+                rc_36_d = leaf_r_10;
+                rd_36_d = 8'd0;
+            end
+            if (leaf_r_13 < leaf_r_12) begin
+                rc_37_d = leaf_r_13;
+                rd_37_d = top_bit;
+            end else begin
+                rc_37_d = leaf_r_12;
+                rd_37_d = 8'd0;
+            end
+            if (leaf_r_15 < leaf_r_14) begin
+                rc_38_d = leaf_r_15;
+                rd_38_d = top_bit;
+            end else begin
+                rc_38_d = leaf_r_14;
+                rd_38_d = 8'd0;
+            end
+            if (leaf_r_17 < leaf_r_16) begin
+                rc_39_d = leaf_r_17;
+                rd_39_d = top_bit;
+            end else begin
+                rc_39_d = leaf_r_16;
+                rd_39_d = 8'd0;
+            end
+            if (leaf_r_19 < leaf_r_18) begin
+                rc_40_d = leaf_r_19;
+                rd_40_d = top_bit;
+            end else begin
+                rc_40_d = leaf_r_18;
+                rd_40_d = 8'd0;
+            end
+            if (leaf_r_21 < leaf_r_20) begin
+                rc_41_d = leaf_r_21;
+                rd_41_d = top_bit;
+            end else begin
+                rc_41_d = leaf_r_20;
+                rd_41_d = 8'd0;
+            end
+            if (leaf_r_23 < leaf_r_22) begin
+                rc_42_d = leaf_r_23;
+                rd_42_d = top_bit;
+            end else begin
+                rc_42_d = leaf_r_22;
+                rd_42_d = 8'd0;
+            end
+            if (leaf_r_25 < leaf_r_24) begin
+                rc_43_d = leaf_r_25;
+                rd_43_d = top_bit;
+            end else begin
+                rc_43_d = leaf_r_24;
+                rd_43_d = 8'd0;
+            end
+            if (leaf_r_27 < leaf_r_26) begin
+                rc_44_d = leaf_r_27;
+                rd_44_d = top_bit;
+            end else begin
+                rc_44_d = leaf_r_26;
+                rd_44_d = 8'd0;
+            end
+            if (leaf_r_29 < leaf_r_28) begin
+                rc_45_d = leaf_r_29;
+                rd_45_d = top_bit;
+            end else begin
+                rc_45_d = leaf_r_28;
+                rd_45_d = 8'd0;
+            end
+            if (leaf_r_31 < leaf_r_30) begin
+                rc_46_d = leaf_r_31;
+                rd_46_d = top_bit;
+            end else begin
+                rc_46_d = leaf_r_30;
+                rd_46_d = 8'd0;
+            end
+            if (leaf_r_33 < leaf_r_32) begin
+                rc_47_d = leaf_r_33;
+                rd_47_d = top_bit;
+            end else begin
+                rc_47_d = leaf_r_32;
+                rd_47_d = 8'd0;
+            end
+            if (leaf_r_35 < leaf_r_34) begin
+                rc_48_d = leaf_r_35;
+                rd_48_d = top_bit;
+            end else begin
+                rc_48_d = leaf_r_34;
+                rd_48_d = 8'd0;
+            end
+            if (leaf_r_37 < leaf_r_36) begin
+                rc_49_d = leaf_r_37;
+                rd_49_d = top_bit;
+            end else begin
+                rc_49_d = leaf_r_36;
+                rd_49_d = 8'd0;
+            end
+            if (leaf_r_39 < leaf_r_38) begin
+                rc_50_d = leaf_r_39;
+                rd_50_d = top_bit;
+            end else begin
+                rc_50_d = leaf_r_38;
+                rd_50_d = 8'd0;
+            end
+            if (leaf_r_41 < leaf_r_40) begin
+                rc_51_d = leaf_r_41;
+                rd_51_d = top_bit;
+            end else begin
+                rc_51_d = leaf_r_40;
+                rd_51_d = 8'd0;
+            end
+            if (leaf_r_43 < leaf_r_42) begin
+                rc_52_d = leaf_r_43;
+                rd_52_d = top_bit;
+            end else begin
+                rc_52_d = leaf_r_42;
+                rd_52_d = 8'd0;
+            end
+            if (leaf_r_45 < leaf_r_44) begin
+                rc_53_d = leaf_r_45;
+                rd_53_d = top_bit;
+            end else begin
+                rc_53_d = leaf_r_44;
+                rd_53_d = 8'd0;
+            end
+            if (leaf_r_47 < leaf_r_46) begin
+                rc_54_d = leaf_r_47;
+                rd_54_d = top_bit;
+            end else begin
+                rc_54_d = leaf_r_46;
+                rd_54_d = 8'd0;
+            end
+            if (leaf_r_49 < leaf_r_48) begin
+                rc_55_d = leaf_r_49;
+                rd_55_d = top_bit;
+            end else begin
+                rc_55_d = leaf_r_48;
+                rd_55_d = 8'd0;
+            end
+            if (leaf_r_51 < leaf_r_50) begin
+                rc_56_d = leaf_r_51;
+                rd_56_d = top_bit;
+            end else begin
+                rc_56_d = leaf_r_50;
+                rd_56_d = 8'd0;
+            end
+            if (leaf_r_53 < leaf_r_52) begin
+                rc_57_d = leaf_r_53;
+                rd_57_d = top_bit;
+            end else begin
+                rc_57_d = leaf_r_52;
+                rd_57_d = 8'd0;
+            end
+            if (leaf_r_55 < leaf_r_54) begin
+                rc_58_d = leaf_r_55;
+                rd_58_d = top_bit;
+            end else begin
+                rc_58_d = leaf_r_54;
+                rd_58_d = 8'd0;
+            end
+            if (leaf_r_57 < leaf_r_56) begin
+                rc_59_d = leaf_r_57;
+                rd_59_d = top_bit;
+            end else begin
+                rc_59_d = leaf_r_56;
+                rd_59_d = 8'd0;
+            end
+            if (leaf_r_59 < leaf_r_58) begin
+                rc_60_d = leaf_r_59;
+                rd_60_d = top_bit;
+            end else begin
+                rc_60_d = leaf_r_58;
+                rd_60_d = 8'd0;
+            end
+            if (leaf_r_61 < leaf_r_60) begin
+                rc_61_d = leaf_r_61;
+                rd_61_d = top_bit;
+            end else begin
+                rc_61_d = leaf_r_60;
+                rd_61_d = 8'd0;
             end
             if (leaf_r_63 < leaf_r_62) begin
                 rc_62_d = leaf_r_63;
@@ -5618,26 +5620,12 @@ module core64_wta (
                 lc_0_d = lc_1_q;
                 ld_0_d = ld_1_q >> 8'd1;
             end
-            if (rc_2_q < rc_1_q) begin
-                rc_0_d = rc_2_q;
-                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
-            end else begin
-                rc_0_d = rc_1_q;
-                rd_0_d = rd_1_q >> 8'd1;
-            end
             if (lc_4_q < lc_3_q) begin
                 lc_1_d = lc_4_q;
                 ld_1_d = (ld_4_q >> 8'd1) | top_bit;
             end else begin
                 lc_1_d = lc_3_q;
                 ld_1_d = ld_3_q >> 8'd1;
-            end
-            if (rc_4_q < rc_3_q) begin
-                rc_1_d = rc_4_q;
-                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
-            end else begin
-                rc_1_d = rc_3_q;
-                rd_1_d = rd_3_q >> 8'd1;
             end
             if (lc_6_q < lc_5_q) begin
                 lc_2_d = lc_6_q;
@@ -5646,26 +5634,12 @@ module core64_wta (
                 lc_2_d = lc_5_q;
                 ld_2_d = ld_5_q >> 8'd1;
             end
-            if (rc_6_q < rc_5_q) begin
-                rc_2_d = rc_6_q;
-                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
-            end else begin
-                rc_2_d = rc_5_q;
-                rd_2_d = rd_5_q >> 8'd1;
-            end
             if (lc_8_q < lc_7_q) begin
                 lc_3_d = lc_8_q;
                 ld_3_d = (ld_8_q >> 8'd1) | top_bit;
             end else begin
                 lc_3_d = lc_7_q;
                 ld_3_d = ld_7_q >> 8'd1;
-            end
-            if (rc_8_q < rc_7_q) begin
-                rc_3_d = rc_8_q;
-                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
-            end else begin
-                rc_3_d = rc_7_q;
-                rd_3_d = rd_7_q >> 8'd1;
             end
             if (lc_10_q < lc_9_q) begin
                 lc_4_d = lc_10_q;
@@ -5674,26 +5648,12 @@ module core64_wta (
                 lc_4_d = lc_9_q;
                 ld_4_d = ld_9_q >> 8'd1;
             end
-            if (rc_10_q < rc_9_q) begin
-                rc_4_d = rc_10_q;
-                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
-            end else begin
-                rc_4_d = rc_9_q;
-                rd_4_d = rd_9_q >> 8'd1;
-            end
             if (lc_12_q < lc_11_q) begin
                 lc_5_d = lc_12_q;
                 ld_5_d = (ld_12_q >> 8'd1) | top_bit;
             end else begin
                 lc_5_d = lc_11_q;
                 ld_5_d = ld_11_q >> 8'd1;
-            end
-            if (rc_12_q < rc_11_q) begin
-                rc_5_d = rc_12_q;
-                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
-            end else begin
-                rc_5_d = rc_11_q;
-                rd_5_d = rd_11_q >> 8'd1;
             end
             if (lc_14_q < lc_13_q) begin
                 lc_6_d = lc_14_q;
@@ -5702,26 +5662,12 @@ module core64_wta (
                 lc_6_d = lc_13_q;
                 ld_6_d = ld_13_q >> 8'd1;
             end
-            if (rc_14_q < rc_13_q) begin
-                rc_6_d = rc_14_q;
-                rd_6_d = (rd_14_q >> 8'd1) | top_bit;
-            end else begin
-                rc_6_d = rc_13_q;
-                rd_6_d = rd_13_q >> 8'd1;
-            end
             if (lc_16_q < lc_15_q) begin
                 lc_7_d = lc_16_q;
                 ld_7_d = (ld_16_q >> 8'd1) | top_bit;
             end else begin
                 lc_7_d = lc_15_q;
                 ld_7_d = ld_15_q >> 8'd1;
-            end
-            if (rc_16_q < rc_15_q) begin
-                rc_7_d = rc_16_q;
-                rd_7_d = (rd_16_q >> 8'd1) | top_bit;
-            end else begin
-                rc_7_d = rc_15_q;
-                rd_7_d = rd_15_q >> 8'd1;
             end
             if (lc_18_q < lc_17_q) begin
                 lc_8_d = lc_18_q;
@@ -5730,26 +5676,12 @@ module core64_wta (
                 lc_8_d = lc_17_q;
                 ld_8_d = ld_17_q >> 8'd1;
             end
-            if (rc_18_q < rc_17_q) begin
-                rc_8_d = rc_18_q;
-                rd_8_d = (rd_18_q >> 8'd1) | top_bit;
-            end else begin
-                rc_8_d = rc_17_q;
-                rd_8_d = rd_17_q >> 8'd1;
-            end
             if (lc_20_q < lc_19_q) begin
                 lc_9_d = lc_20_q;
                 ld_9_d = (ld_20_q >> 8'd1) | top_bit;
             end else begin
                 lc_9_d = lc_19_q;
                 ld_9_d = ld_19_q >> 8'd1;
-            end
-            if (rc_20_q < rc_19_q) begin
-                rc_9_d = rc_20_q;
-                rd_9_d = (rd_20_q >> 8'd1) | top_bit;
-            end else begin
-                rc_9_d = rc_19_q;
-                rd_9_d = rd_19_q >> 8'd1;
             end
             if (lc_22_q < lc_21_q) begin
                 lc_10_d = lc_22_q;
@@ -5758,26 +5690,12 @@ module core64_wta (
                 lc_10_d = lc_21_q;
                 ld_10_d = ld_21_q >> 8'd1;
             end
-            if (rc_22_q < rc_21_q) begin
-                rc_10_d = rc_22_q;
-                rd_10_d = (rd_22_q >> 8'd1) | top_bit;
-            end else begin
-                rc_10_d = rc_21_q;
-                rd_10_d = rd_21_q >> 8'd1;
-            end
             if (lc_24_q < lc_23_q) begin
                 lc_11_d = lc_24_q;
                 ld_11_d = (ld_24_q >> 8'd1) | top_bit;
             end else begin
                 lc_11_d = lc_23_q;
                 ld_11_d = ld_23_q >> 8'd1;
-            end
-            if (rc_24_q < rc_23_q) begin
-                rc_11_d = rc_24_q;
-                rd_11_d = (rd_24_q >> 8'd1) | top_bit;
-            end else begin
-                rc_11_d = rc_23_q;
-                rd_11_d = rd_23_q >> 8'd1;
             end
             if (lc_26_q < lc_25_q) begin
                 lc_12_d = lc_26_q;
@@ -5786,26 +5704,12 @@ module core64_wta (
                 lc_12_d = lc_25_q;
                 ld_12_d = ld_25_q >> 8'd1;
             end
-            if (rc_26_q < rc_25_q) begin
-                rc_12_d = rc_26_q;
-                rd_12_d = (rd_26_q >> 8'd1) | top_bit;
-            end else begin
-                rc_12_d = rc_25_q;
-                rd_12_d = rd_25_q >> 8'd1;
-            end
             if (lc_28_q < lc_27_q) begin
                 lc_13_d = lc_28_q;
                 ld_13_d = (ld_28_q >> 8'd1) | top_bit;
             end else begin
                 lc_13_d = lc_27_q;
                 ld_13_d = ld_27_q >> 8'd1;
-            end
-            if (rc_28_q < rc_27_q) begin
-                rc_13_d = rc_28_q;
-                rd_13_d = (rd_28_q >> 8'd1) | top_bit;
-            end else begin
-                rc_13_d = rc_27_q;
-                rd_13_d = rd_27_q >> 8'd1;
             end
             if (lc_30_q < lc_29_q) begin
                 lc_14_d = lc_30_q;
@@ -5814,26 +5718,12 @@ module core64_wta (
                 lc_14_d = lc_29_q;
                 ld_14_d = ld_29_q >> 8'd1;
             end
-            if (rc_30_q < rc_29_q) begin
-                rc_14_d = rc_30_q;
-                rd_14_d = (rd_30_q >> 8'd1) | top_bit;
-            end else begin
-                rc_14_d = rc_29_q;
-                rd_14_d = rd_29_q >> 8'd1;
-            end
             if (lc_32_q < lc_31_q) begin
                 lc_15_d = lc_32_q;
                 ld_15_d = (ld_32_q >> 8'd1) | top_bit;
             end else begin
                 lc_15_d = lc_31_q;
                 ld_15_d = ld_31_q >> 8'd1;
-            end
-            if (rc_32_q < rc_31_q) begin
-                rc_15_d = rc_32_q;
-                rd_15_d = (rd_32_q >> 8'd1) | top_bit;
-            end else begin
-                rc_15_d = rc_31_q;
-                rd_15_d = rd_31_q >> 8'd1;
             end
             if (lc_34_q < lc_33_q) begin
                 lc_16_d = lc_34_q;
@@ -5842,26 +5732,12 @@ module core64_wta (
                 lc_16_d = lc_33_q;
                 ld_16_d = ld_33_q >> 8'd1;
             end
-            if (rc_34_q < rc_33_q) begin
-                rc_16_d = rc_34_q;
-                rd_16_d = (rd_34_q >> 8'd1) | top_bit;
-            end else begin
-                rc_16_d = rc_33_q;
-                rd_16_d = rd_33_q >> 8'd1;
-            end
             if (lc_36_q < lc_35_q) begin
                 lc_17_d = lc_36_q;
                 ld_17_d = (ld_36_q >> 8'd1) | top_bit;
             end else begin
                 lc_17_d = lc_35_q;
                 ld_17_d = ld_35_q >> 8'd1;
-            end
-            if (rc_36_q < rc_35_q) begin
-                rc_17_d = rc_36_q;
-                rd_17_d = (rd_36_q >> 8'd1) | top_bit;
-            end else begin
-                rc_17_d = rc_35_q;
-                rd_17_d = rd_35_q >> 8'd1;
             end
             if (lc_38_q < lc_37_q) begin
                 lc_18_d = lc_38_q;
@@ -5870,26 +5746,12 @@ module core64_wta (
                 lc_18_d = lc_37_q;
                 ld_18_d = ld_37_q >> 8'd1;
             end
-            if (rc_38_q < rc_37_q) begin
-                rc_18_d = rc_38_q;
-                rd_18_d = (rd_38_q >> 8'd1) | top_bit;
-            end else begin
-                rc_18_d = rc_37_q;
-                rd_18_d = rd_37_q >> 8'd1;
-            end
             if (lc_40_q < lc_39_q) begin
                 lc_19_d = lc_40_q;
                 ld_19_d = (ld_40_q >> 8'd1) | top_bit;
             end else begin
                 lc_19_d = lc_39_q;
                 ld_19_d = ld_39_q >> 8'd1;
-            end
-            if (rc_40_q < rc_39_q) begin
-                rc_19_d = rc_40_q;
-                rd_19_d = (rd_40_q >> 8'd1) | top_bit;
-            end else begin
-                rc_19_d = rc_39_q;
-                rd_19_d = rd_39_q >> 8'd1;
             end
             if (lc_42_q < lc_41_q) begin
                 lc_20_d = lc_42_q;
@@ -5898,26 +5760,12 @@ module core64_wta (
                 lc_20_d = lc_41_q;
                 ld_20_d = ld_41_q >> 8'd1;
             end
-            if (rc_42_q < rc_41_q) begin
-                rc_20_d = rc_42_q;
-                rd_20_d = (rd_42_q >> 8'd1) | top_bit;
-            end else begin
-                rc_20_d = rc_41_q;
-                rd_20_d = rd_41_q >> 8'd1;
-            end
             if (lc_44_q < lc_43_q) begin
                 lc_21_d = lc_44_q;
                 ld_21_d = (ld_44_q >> 8'd1) | top_bit;
             end else begin
                 lc_21_d = lc_43_q;
                 ld_21_d = ld_43_q >> 8'd1;
-            end
-            if (rc_44_q < rc_43_q) begin
-                rc_21_d = rc_44_q;
-                rd_21_d = (rd_44_q >> 8'd1) | top_bit;
-            end else begin
-                rc_21_d = rc_43_q;
-                rd_21_d = rd_43_q >> 8'd1;
             end
             if (lc_46_q < lc_45_q) begin
                 lc_22_d = lc_46_q;
@@ -5926,26 +5774,12 @@ module core64_wta (
                 lc_22_d = lc_45_q;
                 ld_22_d = ld_45_q >> 8'd1;
             end
-            if (rc_46_q < rc_45_q) begin
-                rc_22_d = rc_46_q;
-                rd_22_d = (rd_46_q >> 8'd1) | top_bit;
-            end else begin
-                rc_22_d = rc_45_q;
-                rd_22_d = rd_45_q >> 8'd1;
-            end
             if (lc_48_q < lc_47_q) begin
                 lc_23_d = lc_48_q;
                 ld_23_d = (ld_48_q >> 8'd1) | top_bit;
             end else begin
                 lc_23_d = lc_47_q;
                 ld_23_d = ld_47_q >> 8'd1;
-            end
-            if (rc_48_q < rc_47_q) begin
-                rc_23_d = rc_48_q;
-                rd_23_d = (rd_48_q >> 8'd1) | top_bit;
-            end else begin
-                rc_23_d = rc_47_q;
-                rd_23_d = rd_47_q >> 8'd1;
             end
             if (lc_50_q < lc_49_q) begin
                 lc_24_d = lc_50_q;
@@ -5954,26 +5788,12 @@ module core64_wta (
                 lc_24_d = lc_49_q;
                 ld_24_d = ld_49_q >> 8'd1;
             end
-            if (rc_50_q < rc_49_q) begin
-                rc_24_d = rc_50_q;
-                rd_24_d = (rd_50_q >> 8'd1) | top_bit;
-            end else begin
-                rc_24_d = rc_49_q;
-                rd_24_d = rd_49_q >> 8'd1;
-            end
             if (lc_52_q < lc_51_q) begin
                 lc_25_d = lc_52_q;
                 ld_25_d = (ld_52_q >> 8'd1) | top_bit;
             end else begin
                 lc_25_d = lc_51_q;
                 ld_25_d = ld_51_q >> 8'd1;
-            end
-            if (rc_52_q < rc_51_q) begin
-                rc_25_d = rc_52_q;
-                rd_25_d = (rd_52_q >> 8'd1) | top_bit;
-            end else begin
-                rc_25_d = rc_51_q;
-                rd_25_d = rd_51_q >> 8'd1;
             end
             if (lc_54_q < lc_53_q) begin
                 lc_26_d = lc_54_q;
@@ -5982,26 +5802,12 @@ module core64_wta (
                 lc_26_d = lc_53_q;
                 ld_26_d = ld_53_q >> 8'd1;
             end
-            if (rc_54_q < rc_53_q) begin
-                rc_26_d = rc_54_q;
-                rd_26_d = (rd_54_q >> 8'd1) | top_bit;
-            end else begin
-                rc_26_d = rc_53_q;
-                rd_26_d = rd_53_q >> 8'd1;
-            end
             if (lc_56_q < lc_55_q) begin
                 lc_27_d = lc_56_q;
                 ld_27_d = (ld_56_q >> 8'd1) | top_bit;
             end else begin
                 lc_27_d = lc_55_q;
                 ld_27_d = ld_55_q >> 8'd1;
-            end
-            if (rc_56_q < rc_55_q) begin
-                rc_27_d = rc_56_q;
-                rd_27_d = (rd_56_q >> 8'd1) | top_bit;
-            end else begin
-                rc_27_d = rc_55_q;
-                rd_27_d = rd_55_q >> 8'd1;
             end
             if (lc_58_q < lc_57_q) begin
                 lc_28_d = lc_58_q;
@@ -6010,13 +5816,6 @@ module core64_wta (
                 lc_28_d = lc_57_q;
                 ld_28_d = ld_57_q >> 8'd1;
             end
-            if (rc_58_q < rc_57_q) begin
-                rc_28_d = rc_58_q;
-                rd_28_d = (rd_58_q >> 8'd1) | top_bit;
-            end else begin
-                rc_28_d = rc_57_q;
-                rd_28_d = rd_57_q >> 8'd1;
-            end
             if (lc_60_q < lc_59_q) begin
                 lc_29_d = lc_60_q;
                 ld_29_d = (ld_60_q >> 8'd1) | top_bit;
@@ -6024,19 +5823,222 @@ module core64_wta (
                 lc_29_d = lc_59_q;
                 ld_29_d = ld_59_q >> 8'd1;
             end
-            if (rc_60_q < rc_59_q) begin
-                rc_29_d = rc_60_q;
-                rd_29_d = (rd_60_q >> 8'd1) | top_bit;
-            end else begin
-                rc_29_d = rc_59_q;
-                rd_29_d = rd_59_q >> 8'd1;
-            end
             if (lc_62_q < lc_61_q) begin
                 lc_30_d = lc_62_q;
                 ld_30_d = (ld_62_q >> 8'd1) | top_bit;
             end else begin
                 lc_30_d = lc_61_q;
                 ld_30_d = ld_61_q >> 8'd1;
+            end
+            if (rc_2_q < rc_1_q) begin
+                rc_0_d = rc_2_q;
+                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
+            end else begin
+                rc_0_d = rc_1_q;
+                rd_0_d = rd_1_q >> 8'd1;
+            end
+            if (rc_4_q < rc_3_q) begin
+                rc_1_d = rc_4_q;
+                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
+            end else begin
+                rc_1_d = rc_3_q;
+                rd_1_d = rd_3_q >> 8'd1;
+            end
+            if (rc_6_q < rc_5_q) begin
+                rc_2_d = rc_6_q;
+                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
+            end else begin
+                rc_2_d = rc_5_q;
+                rd_2_d = rd_5_q >> 8'd1;
+            end
+            if (rc_8_q < rc_7_q) begin
+                rc_3_d = rc_8_q;
+                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
+            end else begin
+                rc_3_d = rc_7_q;
+                rd_3_d = rd_7_q >> 8'd1;
+            end
+            if (rc_10_q < rc_9_q) begin
+                rc_4_d = rc_10_q;
+                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
+            end else begin
+                rc_4_d = rc_9_q;
+                rd_4_d = rd_9_q >> 8'd1;
+            end
+            if (rc_12_q < rc_11_q) begin
+                rc_5_d = rc_12_q;
+                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
+            end else begin
+                rc_5_d = rc_11_q;
+                rd_5_d = rd_11_q >> 8'd1;
+            end
+            if (rc_14_q < rc_13_q) begin
+                rc_6_d = rc_14_q;
+                rd_6_d = (rd_14_q >> 8'd1) | top_bit;
+            end else begin
+                rc_6_d = rc_13_q;
+                rd_6_d = rd_13_q >> 8'd1;
+            end
+            if (rc_16_q < rc_15_q) begin
+                rc_7_d = rc_16_q;
+                rd_7_d = (rd_16_q >> 8'd1) | top_bit;
+            end else begin
+                rc_7_d = rc_15_q;
+                rd_7_d = rd_15_q >> 8'd1;
+            end
+            if (rc_18_q < rc_17_q) begin
+                rc_8_d = rc_18_q;
+                rd_8_d = (rd_18_q >> 8'd1) | top_bit;
+            end else begin
+                rc_8_d = rc_17_q;
+                rd_8_d = rd_17_q >> 8'd1;
+            end
+            if (rc_20_q < rc_19_q) begin
+                rc_9_d = rc_20_q;
+                rd_9_d = (rd_20_q >> 8'd1) | top_bit;
+            end else begin
+                rc_9_d = rc_19_q;
+                rd_9_d = rd_19_q >> 8'd1;
+            end
+            if (rc_22_q < rc_21_q) begin
+                rc_10_d = rc_22_q;
+                rd_10_d = (rd_22_q >> 8'd1) | top_bit;
+            end else begin
+                rc_10_d = rc_21_q;
+                rd_10_d = rd_21_q >> 8'd1;
+            end
+            if (rc_24_q < rc_23_q) begin
+                rc_11_d = rc_24_q;
+                rd_11_d = (rd_24_q >> 8'd1) | top_bit;
+            end else begin
+                rc_11_d = rc_23_q;
+                rd_11_d = rd_23_q >> 8'd1;
+            end
+            if (rc_26_q < rc_25_q) begin
+                rc_12_d = rc_26_q;
+                rd_12_d = (rd_26_q >> 8'd1) | top_bit;
+            end else begin
+                rc_12_d = rc_25_q;
+                rd_12_d = rd_25_q >> 8'd1;
+            end
+            if (rc_28_q < rc_27_q) begin
+                rc_13_d = rc_28_q;
+                rd_13_d = (rd_28_q >> 8'd1) | top_bit;
+            end else begin
+                rc_13_d = rc_27_q;
+                rd_13_d = rd_27_q >> 8'd1;
+            end
+            if (rc_30_q < rc_29_q) begin
+                rc_14_d = rc_30_q;
+                rd_14_d = (rd_30_q >> 8'd1) | top_bit;
+            end else begin
+                rc_14_d = rc_29_q;
+                rd_14_d = rd_29_q >> 8'd1;
+            end
+            if (rc_32_q < rc_31_q) begin
+                rc_15_d = rc_32_q;
+                rd_15_d = (rd_32_q >> 8'd1) | top_bit;
+            end else begin
+                rc_15_d = rc_31_q;
+                rd_15_d = rd_31_q >> 8'd1;
+            end
+            if (rc_34_q < rc_33_q) begin
+                rc_16_d = rc_34_q;
+                rd_16_d = (rd_34_q >> 8'd1) | top_bit;
+            end else begin
+                rc_16_d = rc_33_q;
+                rd_16_d = rd_33_q >> 8'd1;
+            end
+            if (rc_36_q < rc_35_q) begin
+                rc_17_d = rc_36_q;
+                rd_17_d = (rd_36_q >> 8'd1) | top_bit;
+            end else begin
+                rc_17_d = rc_35_q;
+                rd_17_d = rd_35_q >> 8'd1;
+            end
+            if (rc_38_q < rc_37_q) begin
+                rc_18_d = rc_38_q;
+                rd_18_d = (rd_38_q >> 8'd1) | top_bit;
+            end else begin
+                rc_18_d = rc_37_q;
+                rd_18_d = rd_37_q >> 8'd1;
+            end
+            if (rc_40_q < rc_39_q) begin
+                rc_19_d = rc_40_q;
+                rd_19_d = (rd_40_q >> 8'd1) | top_bit;
+            end else begin
+                rc_19_d = rc_39_q;
+                rd_19_d = rd_39_q >> 8'd1;
+            end
+            if (rc_42_q < rc_41_q) begin
+                rc_20_d = rc_42_q;
+                rd_20_d = (rd_42_q >> 8'd1) | top_bit;
+            end else begin
+                rc_20_d = rc_41_q;
+                rd_20_d = rd_41_q >> 8'd1;
+            end
+            if (rc_44_q < rc_43_q) begin
+                rc_21_d = rc_44_q;
+                rd_21_d = (rd_44_q >> 8'd1) | top_bit;
+            end else begin
+                rc_21_d = rc_43_q;
+                rd_21_d = rd_43_q >> 8'd1;
+            end
+            if (rc_46_q < rc_45_q) begin
+                rc_22_d = rc_46_q;
+                rd_22_d = (rd_46_q >> 8'd1) | top_bit;
+            end else begin
+                rc_22_d = rc_45_q;
+                rd_22_d = rd_45_q >> 8'd1;
+            end
+            if (rc_48_q < rc_47_q) begin
+                rc_23_d = rc_48_q;
+                rd_23_d = (rd_48_q >> 8'd1) | top_bit;
+            end else begin
+                rc_23_d = rc_47_q;
+                rd_23_d = rd_47_q >> 8'd1;
+            end
+            if (rc_50_q < rc_49_q) begin
+                rc_24_d = rc_50_q;
+                rd_24_d = (rd_50_q >> 8'd1) | top_bit;
+            end else begin
+                rc_24_d = rc_49_q;
+                rd_24_d = rd_49_q >> 8'd1;
+            end
+            if (rc_52_q < rc_51_q) begin
+                rc_25_d = rc_52_q;
+                rd_25_d = (rd_52_q >> 8'd1) | top_bit;
+            end else begin
+                rc_25_d = rc_51_q;
+                rd_25_d = rd_51_q >> 8'd1;
+            end
+            if (rc_54_q < rc_53_q) begin
+                rc_26_d = rc_54_q;
+                rd_26_d = (rd_54_q >> 8'd1) | top_bit;
+            end else begin
+                rc_26_d = rc_53_q;
+                rd_26_d = rd_53_q >> 8'd1;
+            end
+            if (rc_56_q < rc_55_q) begin
+                rc_27_d = rc_56_q;
+                rd_27_d = (rd_56_q >> 8'd1) | top_bit;
+            end else begin
+                rc_27_d = rc_55_q;
+                rd_27_d = rd_55_q >> 8'd1;
+            end
+            if (rc_58_q < rc_57_q) begin
+                rc_28_d = rc_58_q;
+                rd_28_d = (rd_58_q >> 8'd1) | top_bit;
+            end else begin
+                rc_28_d = rc_57_q;
+                rd_28_d = rd_57_q >> 8'd1;
+            end
+            if (rc_60_q < rc_59_q) begin
+                rc_29_d = rc_60_q;
+                rd_29_d = (rd_60_q >> 8'd1) | top_bit;
+            end else begin
+                rc_29_d = rc_59_q;
+                rd_29_d = rd_59_q >> 8'd1;
             end
             if (rc_62_q < rc_61_q) begin
                 rc_30_d = rc_62_q;
@@ -6140,9 +6142,13 @@ module core64_wta (
             osof_d = f_sof_5_q;
             oeol_d = f_eol_5_q;
         end
+        od_l = 8'd0;
+        od_l = dl_62_q >> disp_shift;
+        od_r = 8'd0;
+        od_r = rd_0_q >> disp_shift;
         if (en) begin
-            od_d[7:0] = dl_62_q >> disp_shift;
-            od_d[15:8] = rd_0_q >> disp_shift;
+            od_d[7:0] = od_l;
+            od_d[15:8] = od_r;
         end
         if (~reset_n) begin
             x_d = 12'd0;
