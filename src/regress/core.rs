@@ -332,51 +332,54 @@ fn check(
     Ok(run.cycles)
 }
 
-pub fn back_to_back_and_stalls(ctx: &Ctx) -> Result<()> {
-    let c = stream_cfg(64, 32, 8);
-    let sim = core_simulator(&c, &ctx.build_opts())?;
-    let f = pairs(64, 32)?;
-    let cycles = check(&sim, &c, &f, &RunOptions::default(), "back to back")?;
-    // One pixel per clock in, with one pipeline tail per frame at most.
-    let n = (64 * 32 * f.len()) as u64;
-    ensure(cycles < n + f.len() as u64 * 64 * 24, || {
-        format!("{cycles} cycles for {n} pixels")
-    })?;
-    check(
-        &sim,
-        &c,
-        &f,
-        &RunOptions {
-            seed: 9,
-            idle: 0.25,
-            backpressure: 0.3,
-            ..RunOptions::default()
-        },
-        "with stalls",
-    )?;
+/// Five pairs back to back (about one pixel per clock: at most `slack_rows`
+/// rows of pipeline tail per frame), then again with random input gaps and
+/// output backpressure.
+fn stream_and_stalls(ctx: &Ctx, c: &CoreConfig, slack_rows: u64, stalls: RunOptions) -> Result<()> {
+    let sim = core_simulator(c, &ctx.build_opts())?;
+    let f = pairs(c.width, c.height)?;
+    let cycles = check(&sim, c, &f, &RunOptions::default(), "back to back")?;
+    let n = (c.width * c.height * f.len()) as u64;
+    let limit = n + f.len() as u64 * c.width as u64 * slack_rows;
+    ensure(cycles < limit, || format!("{cycles} cycles for {n} pixels"))?;
+    check(&sim, c, &f, &stalls, "with stalls")?;
     Ok(())
 }
 
-pub fn odd_height_random_init(ctx: &Ctx) -> Result<()> {
-    let c = stream_cfg(48, 33, 8);
-    let sim = core_simulator(&c, &ctx.build_opts_x())?;
-    let f = pairs(48, 33)?;
-    for x_seed in [1u32, 2] {
+/// Two pairs from random initial registers (one run per seed), with light stalls.
+fn random_init(ctx: &Ctx, c: &CoreConfig, seeds: [u32; 2], backpressure: f64) -> Result<()> {
+    let sim = core_simulator(c, &ctx.build_opts_x())?;
+    let f = pairs(c.width, c.height)?;
+    for x_seed in seeds {
         check(
             &sim,
-            &c,
+            c,
             &f[..2],
             &RunOptions {
                 x_seed: Some(x_seed),
                 seed: x_seed as u64,
                 idle: 0.1,
-                backpressure: 0.1,
+                backpressure,
                 ..RunOptions::default()
             },
             "random init",
         )?;
     }
     Ok(())
+}
+
+pub fn back_to_back_and_stalls(ctx: &Ctx) -> Result<()> {
+    let stalls = RunOptions {
+        seed: 9,
+        idle: 0.25,
+        backpressure: 0.3,
+        ..RunOptions::default()
+    };
+    stream_and_stalls(ctx, &stream_cfg(64, 32, 8), 24, stalls)
+}
+
+pub fn odd_height_random_init(ctx: &Ctx) -> Result<()> {
+    random_init(ctx, &stream_cfg(48, 33, 8), [1, 2], 0.1)
 }
 
 pub fn cut_frame_resync(ctx: &Ctx) -> Result<()> {
@@ -420,50 +423,18 @@ fn right_guided_edge_aware(w: usize, h: usize, dmax: usize) -> CoreConfig {
 }
 
 pub fn right_guided_edge_aware_stalls(ctx: &Ctx) -> Result<()> {
-    let c = right_guided_edge_aware(64, 32, 8);
-    let sim = core_simulator(&c, &ctx.build_opts())?;
-    let f = pairs(64, 32)?;
-    let cycles = check(&sim, &c, &f, &RunOptions::default(), "back to back")?;
     // Both volumes share the filter: still about one pixel per clock in.
-    let n = (64 * 32 * f.len()) as u64;
-    ensure(cycles < n + f.len() as u64 * 64 * 32, || {
-        format!("{cycles} cycles for {n} pixels")
-    })?;
-    check(
-        &sim,
-        &c,
-        &f,
-        &RunOptions {
-            seed: 4,
-            idle: 0.25,
-            backpressure: 0.35,
-            ..RunOptions::default()
-        },
-        "with stalls",
-    )?;
-    Ok(())
+    let stalls = RunOptions {
+        seed: 4,
+        idle: 0.25,
+        backpressure: 0.35,
+        ..RunOptions::default()
+    };
+    stream_and_stalls(ctx, &right_guided_edge_aware(64, 32, 8), 32, stalls)
 }
 
 pub fn right_guided_edge_aware_random_init(ctx: &Ctx) -> Result<()> {
-    let c = right_guided_edge_aware(48, 33, 8);
-    let sim = core_simulator(&c, &ctx.build_opts_x())?;
-    let f = pairs(48, 33)?;
-    for x_seed in [3u32, 4] {
-        check(
-            &sim,
-            &c,
-            &f[..2],
-            &RunOptions {
-                x_seed: Some(x_seed),
-                seed: x_seed as u64,
-                idle: 0.1,
-                backpressure: 0.2,
-                ..RunOptions::default()
-            },
-            "random init",
-        )?;
-    }
-    Ok(())
+    random_init(ctx, &right_guided_edge_aware(48, 33, 8), [3, 4], 0.2)
 }
 
 /// The tuned window and constants (issue #6) on the RTL's up-sampler and
