@@ -463,9 +463,29 @@ mod tests {
     }
 
     #[test]
+    fn best_is_a_generatable_core64_with_a_15x5_window() {
+        let b = CoreConfig::preset("best").unwrap();
+        b.validate_for_rtl().unwrap();
+        assert_eq!((b.dmax, b.width, b.height), (64, 1280, 720));
+        assert_eq!(b.window(), Window::new(7, 2));
+        assert_eq!(b.right_map, RightMapMode::RightGuided);
+        assert_eq!(b.upsample, UpsampleMode::EdgeAware);
+        // The RTL builds edge-aware up-sampling only with the right-guided volume.
+        let bad = CoreConfig {
+            right_map: RightMapMode::ShiftedLeft,
+            ..b
+        };
+        assert!(bad
+            .validate_for_rtl()
+            .unwrap_err()
+            .to_string()
+            .contains("edge-aware"));
+    }
+
+    #[test]
     fn radius_x_round_trips_and_defaults_to_radius() {
-        // Presets stay square and do not mention radius_x.
-        for p in PRESETS {
+        // The paper's presets stay square and do not mention radius_x.
+        for p in PRESETS.iter().filter(|p| **p != "best") {
             let c = CoreConfig::preset(p).unwrap();
             assert_eq!(c.radius_x, None);
             assert_eq!(c.window(), Window::square(c.radius));
