@@ -277,13 +277,17 @@ pub struct SynthReport {
 
 /// Row names of the paper's Table V, with the top-level instances of
 /// `rtl::core::StereoCore` counted in each. grey_grad (grey conversion and
-/// x-gradient) feeds only the cost volume and is counted with it.
+/// x-gradient) feeds only the cost volume and is counted with it; so does the
+/// right-guided core's view multiplexer, while its demultiplexer (which also
+/// holds edge-aware up-sampling's grey ring) is counted with the WTA and the
+/// edge-aware greys with the up-sampler. (Optional blocks are instantiated
+/// as one-element vectors, hence the `_0`.)
 pub const TABLE_V: &[(&str, &[&str])] = &[
     ("DWT", &["dwt"]),
-    ("CVC", &["grey_grad", "cvc"]),
+    ("CVC", &["grey_grad", "cvc", "viewmux_0"]),
     ("GIF", &["cvf"]),
-    ("WTA", &["wta"]),
-    ("up-sampling", &["upsample"]),
+    ("WTA", &["wta", "demux_0"]),
+    ("up-sampling", &["upsample_0", "upsample_ea_0", "greys_0"]),
     ("LR check", &["lrcheck"]),
     ("median", &["median"]),
 ];
