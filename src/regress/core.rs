@@ -13,7 +13,7 @@
 
 use super::check::{ensure, same_stream};
 use super::Ctx;
-use crate::config::{CoreConfig, RightMapMode, UpsampleMode};
+use crate::config::CoreConfig;
 use crate::corerun::{core_spec, emit_core, frame_beats, simulate, CoreRun, SimOptions};
 use crate::eval::{Scene, SCENES};
 use crate::model::{run_model, Frame, Rgb};
@@ -217,8 +217,8 @@ cases! {
     back_to_back_and_stalls => "core: 64x32 dmax 8, 5 pairs back to back and with stalls",
     odd_height_random_init => "core: 48x33 dmax 8 (odd height), random initial registers",
     cut_frame_resync => "core: 64x32 dmax 8, resync after a cut frame",
-    right_guided_edge_aware_stalls => "core: right-guided + edge-aware 64x32 dmax 8, back to back and with stalls",
-    right_guided_edge_aware_random_init => "core: right-guided + edge-aware 48x33 dmax 8 (odd height), random initial registers",
+    right_guided_edge_aware_stalls => "core: preset best (right-guided, edge-aware, 15x5) 64x32 dmax 8, back to back and with stalls",
+    right_guided_edge_aware_random_init => "core: preset best (right-guided, edge-aware, 15x5) 48x33 dmax 8 (odd height), random initial registers",
     window_15x5 => "core: 15x5 window (radius 2, radius_x 7) 64x32 dmax 8, synthetic back to back and random with stalls",
 }
 
@@ -411,14 +411,16 @@ pub fn cut_frame_resync(ctx: &Ctx) -> Result<()> {
     })
 }
 
-/// The `best`-style core: right-guided volume through the view multiplexer
-/// and edge-aware up-sampling with its grey side channel.
+/// Preset `best` at a small size: right-guided volume through the view
+/// multiplexer, edge-aware up-sampling with its grey side channel, the 15x5
+/// window and best's constants.
 fn right_guided_edge_aware(w: usize, h: usize, dmax: usize) -> CoreConfig {
     CoreConfig {
-        name: format!("rgea{dmax}_{w}x{h}"),
-        upsample: UpsampleMode::EdgeAware,
-        right_map: RightMapMode::RightGuided,
-        ..stream_cfg(w, h, dmax)
+        name: format!("best{dmax}_{w}x{h}"),
+        dmax,
+        width: w,
+        height: h,
+        ..CoreConfig::best()
     }
 }
 
