@@ -74,6 +74,13 @@ fn write_atomic(
         .tempfile_in(&dir)
         .map_err(|e| werr(e.to_string()))?;
     encode(tmp.path()).map_err(|e| werr(e.to_string()))?;
+    // A temporary file is private (0600); the image is an ordinary file.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| werr(e.to_string()))?;
+    }
     tmp.persist(path).map_err(|e| werr(e.to_string()))?;
     Ok(())
 }
