@@ -165,19 +165,6 @@ impl Logic for ViewDemux {
 
         self.en.next = !self.ov.q.val() || self.out_ready.val();
 
-        // The side channel reads with the reader below (same enable, same step).
-        for i in 0..self.side.len() {
-            self.side[i].clock.next = self.clock.val();
-            self.side[i].reset_n.next = self.reset_n.val();
-            self.side[i].in_valid.next = self.side_valid.val();
-            self.side[i].in_sof.next = self.side_sof.val();
-            self.side[i].in_data.next = self.side_data.val();
-            self.side[i].rd_en.next = !self.ov.q.val() || self.out_ready.val();
-            self.side[i].rd_step.next = (!self.ov.q.val() || self.out_ready.val())
-                && (self.full0.q.val() && !self.rb.q.val()
-                    || self.full1.q.val() && self.rb.q.val());
-        }
-
         // Writer.
         self.wfull.next = self.full0.q.val();
         self.wbase.next = 0.into();
@@ -234,6 +221,17 @@ impl Logic for ViewDemux {
             self.rbase.next = self.bank1.val();
         }
         self.rfire.next = self.en.val() && self.rfull.val();
+        // The side channel reads with the reader (same enable, same step).
+        for i in 0..self.side.len() {
+            self.side[i].clock.next = self.clock.val();
+            self.side[i].reset_n.next = self.reset_n.val();
+            self.side[i].in_valid.next = self.side_valid.val();
+            self.side[i].in_sof.next = self.side_sof.val();
+            self.side[i].in_data.next = self.side_data.val();
+            self.side[i].rd_en.next = self.en.val();
+            self.side[i].rd_step.next = self.rfire.val();
+        }
+
         self.left_rows.read_enable.next = self.en.val();
         self.right_rows.read_enable.next = self.en.val();
         self.left_rows.read_address.next = self.rbase.val() + bit_cast::<13, 12>(self.rx.q.val());
