@@ -2,7 +2,7 @@
 //! `cargo run --release --example profile_stages`.
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::model::cost::{cost_slice, CostParams, ViewSamples};
-use dwt_stereo::model::gifu::gifu;
+use dwt_stereo::model::gifu::{gifu, GifFormat};
 use dwt_stereo::model::grey::{gradient_x, grey_frame};
 use dwt_stereo::model::guidance::guidance_stats;
 use dwt_stereo::model::pipeline::front_end;
@@ -61,7 +61,13 @@ fn main() {
     let mut q = Vec::new();
     let t = Instant::now();
     for sl in &slices {
-        gifu(&stats, &sl.data, cfg.radius, cfg.a_frac_bits, &mut q);
+        gifu(
+            &stats,
+            &sl.data,
+            cfg.radius,
+            GifFormat::from_config(&cfg),
+            &mut q,
+        );
     }
     println!(
         "gifu x1        {:7.2} ms",

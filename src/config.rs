@@ -82,6 +82,16 @@ pub struct CoreConfig {
     /// Fixed-point: fractional bits of the guided-filter coefficient `a`.
     #[serde(default = "default_a_frac_bits")]
     pub a_frac_bits: u32,
+    /// Fixed-point: stored width of `a` (signed, saturating): the second
+    /// box pass keeps 2 radius rows of it per disparity.
+    #[serde(default = "default_a_bits")]
+    pub a_bits: u32,
+    /// Fixed-point: LSBs of `2 N b` dropped before it is stored.
+    #[serde(default = "default_b_shift")]
+    pub b_shift: u32,
+    /// Fixed-point: stored width of `2 N b >> b_shift` (signed, saturating).
+    #[serde(default = "default_b_bits")]
+    pub b_bits: u32,
     /// Fixed-point: clock frequency the core is constrained for (MHz).
     #[serde(default = "default_clock_mhz")]
     pub clock_mhz: f64,
@@ -94,7 +104,16 @@ fn default_name() -> String {
     "stereo_core".into()
 }
 fn default_a_frac_bits() -> u32 {
+    6
+}
+fn default_a_bits() -> u32 {
     10
+}
+fn default_b_shift() -> u32 {
+    6
+}
+fn default_b_bits() -> u32 {
+    13
 }
 fn default_clock_mhz() -> f64 {
     150.0
@@ -143,6 +162,9 @@ impl CoreConfig {
             upsample: UpsampleMode::Average,
             right_map: RightMapMode::ShiftedLeft,
             a_frac_bits: default_a_frac_bits(),
+            a_bits: default_a_bits(),
+            b_shift: default_b_shift(),
+            b_bits: default_b_bits(),
             clock_mhz: default_clock_mhz(),
             part: default_part(),
         }
@@ -336,6 +358,15 @@ impl CoreConfig {
                 "a_frac_bits = {} is outside 6..=14",
                 self.a_frac_bits
             ));
+        }
+        if !(2..=32).contains(&self.a_bits) {
+            return bad(format!("a_bits = {} is outside 2..=32", self.a_bits));
+        }
+        if !(2..=48).contains(&self.b_bits) {
+            return bad(format!("b_bits = {} is outside 2..=48", self.b_bits));
+        }
+        if self.b_shift > 16 {
+            return bad(format!("b_shift = {} is larger than 16", self.b_shift));
         }
         if self.width < 2 || self.height < 2 {
             return bad(format!("frame {}x{} is too small", self.width, self.height));
@@ -560,6 +591,9 @@ mod tests {
         assert!(invalid(|c| c.alpha_grad_shift = 7).contains("cost range"));
         assert!(invalid(|c| c.median = 4).contains("median"));
         assert!(invalid(|c| c.a_frac_bits = 3).contains("a_frac_bits"));
+        assert!(invalid(|c| c.a_bits = 1).contains("a_bits"));
+        assert!(invalid(|c| c.b_bits = 49).contains("b_bits"));
+        assert!(invalid(|c| c.b_shift = 17).contains("b_shift"));
         assert!(invalid(|c| {
             c.height = 10;
         })

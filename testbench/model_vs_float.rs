@@ -6,7 +6,7 @@ use dwt_stereo::config::CoreConfig;
 use dwt_stereo::float_ref::{run_float_with, FloatOptions};
 use dwt_stereo::model::boxfilter::{box_sum, Window};
 use dwt_stereo::model::dwt::dwt_vertical;
-use dwt_stereo::model::gifu::{gifu, q_shift};
+use dwt_stereo::model::gifu::{gifu, q_shift, GifFormat};
 use dwt_stereo::model::grey::{grey, GREY_WEIGHTS};
 use dwt_stereo::model::guidance::guidance_stats;
 use dwt_stereo::model::{run_model, Frame};
@@ -93,12 +93,12 @@ fn gifu_is_within_the_fixed_point_bound() {
             .collect();
         let g = guidance_stats(&i, r, eps);
         let mut q = Vec::new();
-        gifu(&g, &p, r, fa, &mut q);
+        gifu(&g, &p, r, GifFormat::exact(fa), &mut q);
         let fi: Vec<f64> = i.data.iter().map(|&v| v as f64).collect();
         let fp: Vec<f64> = p.iter().map(|&v| v as f64).collect();
         let (qf, amax) = gif_float(&fi, &fp, w, h, r, eps as f64);
         let n = r.area() as f64;
-        let scale = 2.0 * n * n / (1u64 << q_shift(n as i64)) as f64;
+        let scale = 2.0 * n * n / (1u64 << q_shift(n as i64, 0)) as f64;
         // a is floored to 2^-FA after a reciprocal with relative error < 2^-10
         // (12-bit mantissa: den truncation and recip floor, 2^-11 each);
         // each a error is weighed by |I - mu| <= 255 in q; b floors to 1/(2N);

@@ -4,7 +4,7 @@ use super::boxfilter::BoxSample;
 use super::cost::{cost_row, CostParams, ViewSamples};
 use super::dwt::{dwt_horizontal, dwt_vertical};
 use super::frame::{Frame, Rgb};
-use super::gifu::{b_sum_fits_i32, GifuStream};
+use super::gifu::{b_sum_fits_i32, GifFormat, GifuStream};
 use super::grey::{gradient_x, grey_frame};
 use super::guidance::{guidance_stats, GuidanceStats};
 use super::lrcheck::lr_check_fill;
@@ -115,7 +115,8 @@ impl SelectJob<'_> {
         let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
             .into_par_iter()
             .map(|b| {
-                let mut unit = GifuStream::<B>::new(w, h, self.cfg.window(), self.cfg.a_frac_bits);
+                let mut unit =
+                    GifuStream::<B>::new(w, h, self.cfg.window(), GifFormat::from_config(self.cfg));
                 let mut same = Wta::new(w, h);
                 let mut diag = self.diagonal.then(|| Wta::new(w, h));
                 for d in b * per..((b + 1) * per).min(dmax) {

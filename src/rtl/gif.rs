@@ -483,7 +483,7 @@ pub struct OutputUnit {
 impl OutputUnit {
     pub fn new(n: u64, fa: u32) -> Self {
         let ps = (fa - 1) as usize;
-        let qs = q_shift(n as i64) as usize;
+        let qs = q_shift(n as i64, 0) as usize;
         OutputUnit {
             clock: Default::default(),
             en: Default::default(),

@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 
 use crate::hdl::{emit, Design};
 use crate::model::frame::Frame;
-use crate::model::gifu::gifu;
+use crate::model::gifu::{gifu, GifFormat};
 use crate::model::guidance::guidance_stats;
 use crate::regress::check::{ensure, same_stream, sign_extend, to_bits};
 use crate::regress::Ctx;
@@ -123,7 +123,7 @@ fn expected(frames: &[Input], p: Point) -> Vec<Vec<u64>> {
             .iter()
             .map(|c| {
                 let mut q = Vec::new();
-                gifu(&g, c, p.r, p.fa, &mut q);
+                gifu(&g, c, p.r, GifFormat::exact(p.fa), &mut q);
                 q
             })
             .collect();

@@ -15,7 +15,7 @@ use super::boxfilter::B;
 use crate::hdl::{emit, Design};
 use crate::model::boxfilter::{box_sum, Window};
 use crate::model::frame::Frame;
-use crate::model::gifu::gifu;
+use crate::model::gifu::{gifu, GifFormat};
 use crate::model::guidance::guidance_stats;
 use crate::regress::check::{block_spec, ensure, same_stream, sign_extend, stalls, to_bits};
 use crate::regress::Ctx;
@@ -264,7 +264,7 @@ fn cvf_regression(ctx: &Ctx, p: CvfPoint, seed: u64) -> Result<()> {
             .iter()
             .map(|c| {
                 let mut q = Vec::new();
-                gifu(&g, c, p.win, p.fa, &mut q);
+                gifu(&g, c, p.win, GifFormat::exact(p.fa), &mut q);
                 q
             })
             .collect();
