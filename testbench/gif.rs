@@ -1,26 +1,42 @@
-//! The cost-volume filter (shared guidance statistics, one GIFU per
-//! disparity): its regressions against the golden model
-//! (`dwt_stereo::regress::blocks::gif`, also run by `dwt-stereo regress`),
-//! and lint with one shared GIFU definition.
+//! The cost-volume filter (shared guidance statistics, one guided filter
+//! per disparity in time-shared lanes): its regressions against the golden
+//! model (`dwt_stereo::regress::blocks::gif`, also run by `dwt-stereo
+//! regress`), lint, and the lanes' shared definitions.
 
 mod common;
 
 use common::*;
-use dwt_stereo::regress::blocks::gif::{self, emit_cvf, Point};
+use dwt_stereo::model::boxfilter::Window;
+use dwt_stereo::regress::blocks::gif::{self, emit_cvf, Point, PAPER_FORMAT};
 
 #[test]
-fn cvf_paper_point() {
-    run(gif::paper_point);
+fn cvf_paper_shared_lanes() {
+    run(gif::paper_shared);
 }
 
 #[test]
-fn cvf_r1_eps64_fa8() {
-    run(gif::r1_eps64_fa8);
+fn cvf_paper_single_lanes() {
+    run(gif::paper_single);
 }
 
 #[test]
-fn cvf_r4_eps65535_fa12() {
-    run(gif::r4_eps65535_fa12);
+fn cvf_odd_dmax_r1() {
+    run(gif::odd_dmax_r1);
+}
+
+#[test]
+fn cvf_r4_eps65535() {
+    run(gif::r4_eps65535);
+}
+
+#[test]
+fn cvf_wide_window_two_views() {
+    run(gif::wide_views);
+}
+
+#[test]
+fn cvf_tall_window() {
+    run(gif::tall_3x7);
 }
 
 #[test]
@@ -29,31 +45,27 @@ fn cvf_random_initial_state() {
 }
 
 #[test]
-fn cvf_is_lint_clean_and_shares_one_gifu_definition() {
+fn cvf_is_lint_clean_and_shares_one_lane_definition() {
     let d = emit_cvf(Point {
         w: 64,
         h: 16,
         dmax: 16,
-        r: 3,
+        win: Window::square(3),
         eps: 1,
-        fa: 10,
+        fmt: PAPER_FORMAT,
+        cost_max: 85,
+        views: 1,
+        t: 2,
     })
     .unwrap();
     assert_lint_clean(&d);
-    let coef = d
-        .modules()
-        .iter()
-        .filter(|m| m.text.contains("a * b") && m.name.contains("mul"))
-        .count();
-    assert!(coef <= 8, "multiplier definitions: {coef}");
-    for m in d.modules() {
-        assert!(m.instances >= 1);
+    // Every lane block is defined once and instanced per lane (8 lanes).
+    for unit in ["coef", "col2", "outs", "col", "row1"] {
+        let m = d
+            .modules()
+            .iter()
+            .find(|m| m.name == format!("cost_volume_filter_{unit}"))
+            .unwrap_or_else(|| panic!("no module for {unit}: {:?}", d.modules().iter().map(|m| &m.name).collect::<Vec<_>>()));
+        assert!(m.instances >= 8, "{} has {} instances", m.name, m.instances);
     }
-    let per_d = d
-        .modules()
-        .iter()
-        .filter(|m| m.instances >= 16)
-        .map(|m| m.name.clone())
-        .collect::<Vec<_>>();
-    assert!(!per_d.is_empty(), "no module shared by the 16 disparities");
 }

@@ -42,6 +42,7 @@ use super::viewmux::{ViewMux, ViewMuxParamError};
 use super::wta::{q_vector_bits, WinnerTakeAll, WtaParamError};
 use crate::config::{ConfigError, CoreConfig, RightMapMode, UpsampleMode};
 use crate::model::cost::CostParams;
+use crate::model::gifu::GifFormat;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CoreError {
@@ -178,6 +179,9 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
         let right_guided = cfg.right_map == RightMapMode::RightGuided;
         let edge_aware = cfg.upsample == UpsampleMode::EdgeAware;
         let views = if right_guided { 2 } else { 1 };
+        // After the DWT one sample arrives at most every second cycle: with
+        // one view, each guided-filter lane serves two disparities.
+        let share = if right_guided { 1 } else { 2 };
         Ok(StereoCore {
             aclk: Default::default(),
             aresetn: Default::default(),
@@ -196,14 +200,16 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             dwt: VerticalDwt::new(w, h)?,
             grey_grad: GreyGrad::new(w)?,
             cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
-            cvf: CostVolumeFilter::interleaved(
+            cvf: CostVolumeFilter::new(
                 w,
                 h2,
                 cfg.dmax,
                 cfg.window(),
                 cfg.eps,
-                cfg.a_frac_bits,
+                GifFormat::from_config(cfg),
+                cfg.cost_max() as u64,
                 views,
+                share,
             )?,
             q_pack: Default::default(),
             wta: if right_guided {

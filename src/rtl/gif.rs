@@ -1,560 +1,253 @@
-//! Cost-volume filtering: the shared guidance statistics and one guided
-//! filter unit (GIFU) per disparity, bit-exact with `model::guidance` and
-//! `model::gifu` (see `src/model/FIXED_POINT.md` for every format).
+//! Cost-volume filtering: the guided filter for every disparity, bit-exact
+//! with `model::guidance` and `model::gifu` (formats in
+//! `src/model/FIXED_POINT.md`).
 //!
-//! [`CostVolumeFilter`] takes, per half-resolution pixel, the guidance grey I
-//! and the dmax costs, and gives the dmax filtered costs qw. It has four
-//! elastic segments in series. All the blocks in a segment see the same
-//! handshakes, so they run in lockstep:
-//! 1. input register: I*I and I*p (one multiplier per disparity);
-//! 2. first box pass: window sums of I, I^2, p and I*p, plus a delay line
-//!    that keeps I aligned;
-//! 3. coefficients (7 stages): var, the normalisation shift, and the
-//!    reciprocal ROM (shared); covariance, a and b (per disparity);
-//! 4. second box pass: sums of a and b, plus a delay line that keeps N*I aligned;
-//! 5. output (3 stages): q = (Sa * N I >> (FA-1)) + Sb, shifted and saturated.
+//! [`CostVolumeFilter`] takes, per volume sample, the guidance grey I and the
+//! dmax costs, and gives the dmax filtered costs qw. Inside, a *lane* is
+//! datapath only (DSP48E1s, adders, registers): one set of counters per
+//! segment drives every lane, and the lanes' row buffers are packed side by
+//! side in a few wide block RAMs ([`super::lane_ram`]). Five elastic
+//! segments in series, each with one enable:
 //!
-//! Supported: a window of area N = (2rx+1)(2ry+1) <= 81 (each radius within
-//! the box filter's 1..=15), a_frac_bits <= 12, eps <= 65535 and costs of up
-//! to 8 bits. Every width below depends on the window only through N, and is
-//! sized so that nothing overflows inside those bounds (the derivation is
-//! `GIF_MAX_WINDOW_AREA`'s). The only saturations are the model's own: c to
-//! 18 bits and qw to 16.
+//! - A, first pass, columns ([`ColumnSums`]): running column sums of p and
+//!   I p over 2 ry + 1 rows; the p history and the column sums are the row
+//!   buffers. Below the frame A makes ry rows by itself (the entering row is
+//!   the last real one) and then repeats its last output row ry times, which
+//!   is the second pass's bottom edge.
+//! - B, first pass, rows ([`PrefixWindow`]): window sums over 2 rx + 1
+//!   columns, the end columns fed rx extra times (edge replication).
+//! - C, coefficients ([`CoefUnit`], shared [`GuidanceUnit`]) and the second
+//!   pass's columns ([`ColumnTaps`]): 2 ry row buffers of a and bs.
+//! - D, second pass, rows (as B).
+//! - E, output ([`OutputUnit`]): qw.
+//!
+//! The guidance statistics SI and SII come from one more first-pass lane
+//! whose p is I itself (`I (2^k + I) = I 2^k + I^2`); the centre I of each
+//! window travels in two small delay memories.
+//!
+//! Time sharing: after the vertical DWT the volume arrives at most one
+//! sample every second cycle. With `t = 2` every lane serves two
+//! disparities, lane `l` disparity `2l` in the sample's first beat and
+//! `2l + 1` in its second (`ceil(dmax / 2)` lanes), and the filter takes one
+//! sample per two cycles. With `views = 2` (the right-guided volume, `rtl::viewmux`) the
+//! rows of the two views come interleaved and the row buffers hold both.
+//! In both cases a row buffer is `D = views * t * W` words deep (2560 at
+//! 1280 wide), which the banked RAMs fill exactly.
 
 use rust_hdl::prelude::*;
 
-use super::boxfilter::{BoxFilter, BoxParamError, Window};
-use super::mul::SignedMul;
-use super::recip_rom::RecipRom;
+use super::bram::address_bits;
+use super::coefficients::{CoefFormat, CoefUnit, COEF_LATENCY};
+use super::column_sums::{ColumnSums, Pass1Packing, PACKED_BITS};
+use super::column_taps::{ColumnTaps, SUM_BITS};
+use super::delay::ShiftDelay;
+use super::gif_output::{OutputUnit, OUTPUT_LATENCY};
+use super::guidance::{GuidanceFormat, GuidanceUnit, ONEHOT_SPAN};
+use super::lane_ram::{PackedRam, PackedTdpRam, LANE_PORT_BITS};
+use super::prefix_window::{low_mask, PrefixWindow};
 use super::reg::Reg;
-use crate::model::gifu::q_shift;
+pub use crate::model::boxfilter::Window;
+use crate::model::gifu::{q_shift, GifFormat};
 
-/// Largest window area N the fixed widths are built and tested for (the
-/// square r = 4; also e.g. 15 x 5). Per width, with costs and I <= 255,
-/// |a| <= 2^(6+FA) <= 2^18:
-/// - N as the signed 8-bit operand of the three N multiplies: N <= 127;
-/// - SI, Sp, N I as signed 16-bit multiply operands (<= 255 N): N <= 128;
-/// - SII, SIp in the 24-bit box sums (<= 255^2 N): N <= 129;
-/// - Sa in 26 bits (<= 2^18 N): N <= 128; Sb in 36 bits (<= 33150 N^2): N <= 1018;
-/// - covN, N SII, den in 32 bits (<= 255^2 N^2, + eps N^2): N <= 181;
-/// - Sa * N I in 42 bits (<= 2^18 255 N^2): N <= 181.
-///
-/// So the widths hold to N = 127; the limit stays at the tested 81.
+/// Largest window area N the generator is built and tested for.
 pub const GIF_MAX_WINDOW_AREA: usize = 81;
-/// Largest a_frac_bits the fixed widths support.
+/// Largest a_frac_bits the coefficient unit supports.
 pub const GIF_MAX_FA: u32 = 12;
-/// Largest eps the fixed widths support.
+/// Largest eps supported.
 pub const GIF_MAX_EPS: u32 = 65535;
+/// Largest radius (either direction).
+pub const MAX_RADIUS: usize = 15;
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum GifParamError {
-    #[error(transparent)]
-    Box(#[from] BoxParamError),
     #[error("the RTL guided filter supports a window area N <= {GIF_MAX_WINDOW_AREA}; the {0} window has N = {n}", n = .0.area())]
     WindowArea(Window),
+    #[error("the RTL guided filter supports radii 1..={MAX_RADIUS}, got the {0} window")]
+    Radius(Window),
     #[error("the RTL guided filter supports a_frac_bits 1..={GIF_MAX_FA}, got {0}")]
     FracBits(u32),
     #[error("the RTL guided filter supports eps 1..={GIF_MAX_EPS}, got {0}")]
     Eps(u32),
     #[error("dmax must be 1..=256, got {0}")]
     Dmax(usize),
+    #[error("the RTL stores a and bs in at most 16 bits each (a_bits {0}, b_bits {1})")]
+    Widths(u32, u32),
+    #[error("frame {w}x{h}, views {views}, sharing {t}: {why}")]
+    Shape {
+        w: usize,
+        h: usize,
+        views: usize,
+        t: usize,
+        why: &'static str,
+    },
+    #[error("the {0} window with costs up to {1} does not fit the first pass's 25-bit multiplicand / 32-bit column sums")]
+    Pass1(Window, u64),
+    #[error("eps {eps} with N = {n}: the normalisation shifts span {span} values (at most {ONEHOT_SPAN}) or need a pre-shift the shifts do not allow")]
+    Shifts { eps: u32, n: u64, span: usize },
 }
 
-/// Per-disparity input stage: registers p and I*p (zero-extended to the box width).
-#[derive(LogicBlock, Default)]
-pub struct ProductUnit {
-    pub clock: Signal<In, Clock>,
-    pub en: Signal<In, Bit>,
-    pub i: Signal<In, Bits<8>>,
-    pub p: Signal<In, Bits<8>>,
-    pub p_out: Signal<Out, Bits<24>>,
-    pub ip_out: Signal<Out, Bits<24>>,
-    mul: SignedMul<9, 9, 18>,
-    p0: Reg<Bits<8>>,
+/// Everything fixed at generation, derived from the parameters.
+#[derive(Clone, Debug)]
+struct Plan {
+    w: usize,
+    h: usize,
+    rx: usize,
+    ry: usize,
+    views: usize,
+    t: usize,
+    dmax: usize,
+    lanes: usize,
+    /// Beats per (super-)row: the row buffers' depth.
+    d: usize,
+    pk: Pass1Packing,
+    pkg: Pass1Packing,
+    coef: CoefFormat,
+    guide: GuidanceFormat,
+    fmt: GifFormat,
+    n: u64,
 }
 
-impl Logic for ProductUnit {
-    #[hdl_gen]
-    fn update(&mut self) {
-        dff_setup!(self, clock, p0);
-        self.mul.clock.next = self.clock.val();
-        self.mul.enable.next = self.en.val();
-        self.mul.a.next = signed_cast(bit_cast::<9, 8>(self.i.val()));
-        self.mul.b.next = signed_cast(bit_cast::<9, 8>(self.p.val()));
-        if self.en.val() {
-            self.p0.d.next = self.p.val();
+fn bits_for(v: u64) -> usize {
+    (64 - v.leading_zeros()) as usize
+}
+
+/// `len` default-built pipeline registers.
+fn stage<T: Default>(len: usize) -> Vec<T> {
+    (0..len).map(|_| T::default()).collect()
+}
+
+impl Plan {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        w: usize,
+        h: usize,
+        dmax: usize,
+        win: Window,
+        eps: u32,
+        fmt: GifFormat,
+        cost_max: u64,
+        views: usize,
+        t: usize,
+    ) -> Result<Self, GifParamError> {
+        let shape = |why| GifParamError::Shape {
+            w,
+            h,
+            views,
+            t,
+            why,
+        };
+        if !(1..=256).contains(&dmax) {
+            return Err(GifParamError::Dmax(dmax));
         }
-        self.p_out.next = bit_cast::<24, 8>(self.p0.q.val());
-        self.ip_out.next = bit_cast::<24, 18>(unsigned_cast(self.mul.p.val()));
-    }
-}
-
-/// Per-disparity coefficient arithmetic: covN, c, a and bs (stages t1..t7).
-#[derive(LogicBlock)]
-pub struct CoefUnit {
-    pub clock: Signal<In, Clock>,
-    pub en: Signal<In, Bit>,
-    /// First-pass sums at t1.
-    pub sp: Signal<In, Bits<24>>,
-    pub sip: Signal<In, Bits<24>>,
-    /// Shared: SI at t1, the shift s at t4, recip at t5, SI at t6.
-    pub si: Signal<In, Bits<24>>,
-    pub shift: Signal<In, Bits<6>>,
-    pub recip: Signal<In, Bits<13>>,
-    pub si_t6: Signal<In, Bits<24>>,
-    /// Outputs at t8: a (Q.FA) and bs = 2N b, two's complement.
-    pub a: Signal<Out, Bits<26>>,
-    pub bs: Signal<Out, Bits<36>>,
-    mul_si_sp: SignedMul<16, 16, 32>,
-    mul_n_sip: SignedMul<24, 8, 32>,
-    mul_c_recip: SignedMul<18, 14, 32>,
-    mul_a_si: SignedMul<26, 16, 42>,
-    cov3: Reg<Bits<32>>,
-    cov4: Reg<Bits<32>>,
-    c5: Reg<Bits<18>>,
-    a7: Reg<Bits<26>>,
-    sp2: Reg<Bits<16>>,
-    sp3: Reg<Bits<16>>,
-    sp4: Reg<Bits<16>>,
-    sp5: Reg<Bits<16>>,
-    sp6: Reg<Bits<16>>,
-    sp7: Reg<Bits<16>>,
-    oa: Reg<Bits<26>>,
-    obs: Reg<Bits<36>>,
-    cov_ext: Signal<Local, Bits<48>>,
-    shifted: Signal<Local, Bits<48>>,
-    neg_shift: Signal<Local, Bits<6>>,
-    high: Signal<Local, Bits<31>>,
-    c: Signal<Local, Bits<18>>,
-    a_full: Signal<Local, Bits<32>>,
-    a_val: Signal<Local, Bits<32>>,
-    sp_fa: Signal<Local, Bits<42>>,
-    b_n: Signal<Local, Bits<42>>,
-    b_sh: Signal<Local, Bits<42>>,
-    n: Constant<Bits<8>>,
-    ones48: Constant<Bits<48>>,
-    ones31: Constant<Bits<31>>,
-    c_max: Constant<Bits<18>>,
-    c_min: Constant<Bits<18>>,
-    a_shift: Constant<Bits<6>>,
-    a_fill: Constant<Bits<32>>,
-    fa: Constant<Bits<6>>,
-    b_shift: Constant<Bits<6>>,
-    b_fill: Constant<Bits<42>>,
-}
-
-/// All-ones in the top `k` of `n` bits: the sign fill of an arithmetic shift.
-fn high_ones(n: usize, k: usize) -> u64 {
-    if k == 0 {
-        0
-    } else {
-        ((1u64 << k) - 1) << (n - k)
-    }
-}
-
-impl CoefUnit {
-    pub fn new(n: u64, fa: u32) -> Self {
-        let a_shift = (23 - fa) as usize;
-        let b_shift = (fa - 1) as usize;
-        CoefUnit {
-            clock: Default::default(),
-            en: Default::default(),
-            sp: Default::default(),
-            sip: Default::default(),
-            si: Default::default(),
-            shift: Default::default(),
-            recip: Default::default(),
-            si_t6: Default::default(),
-            a: Default::default(),
-            bs: Default::default(),
-            mul_si_sp: Default::default(),
-            mul_n_sip: Default::default(),
-            mul_c_recip: Default::default(),
-            mul_a_si: Default::default(),
-            cov3: Default::default(),
-            cov4: Default::default(),
-            c5: Default::default(),
-            a7: Default::default(),
-            sp2: Default::default(),
-            sp3: Default::default(),
-            sp4: Default::default(),
-            sp5: Default::default(),
-            sp6: Default::default(),
-            sp7: Default::default(),
-            oa: Default::default(),
-            obs: Default::default(),
-            cov_ext: Default::default(),
-            shifted: Default::default(),
-            neg_shift: Default::default(),
-            high: Default::default(),
-            c: Default::default(),
-            a_full: Default::default(),
-            a_val: Default::default(),
-            sp_fa: Default::default(),
-            b_n: Default::default(),
-            b_sh: Default::default(),
-            n: Constant::new(n.into()),
-            ones48: Constant::new(((1u64 << 48) - 1).into()),
-            ones31: Constant::new(((1u64 << 31) - 1).into()),
-            c_max: Constant::new(((1u64 << 17) - 1).into()),
-            c_min: Constant::new((1u64 << 17).into()),
-            a_shift: Constant::new((a_shift as u64).into()),
-            a_fill: Constant::new(high_ones(32, a_shift).into()),
-            fa: Constant::new((fa as u64).into()),
-            b_shift: Constant::new((b_shift as u64).into()),
-            b_fill: Constant::new(high_ones(42, b_shift).into()),
+        if win.area() > GIF_MAX_WINDOW_AREA {
+            return Err(GifParamError::WindowArea(win));
         }
-    }
-}
-
-impl Logic for CoefUnit {
-    #[hdl_gen]
-    fn update(&mut self) {
-        dff_setup!(self, clock, cov3, cov4, c5, a7, sp2, sp3, sp4, sp5, sp6, sp7, oa, obs);
-        self.mul_si_sp.clock.next = self.clock.val();
-        self.mul_n_sip.clock.next = self.clock.val();
-        self.mul_c_recip.clock.next = self.clock.val();
-        self.mul_a_si.clock.next = self.clock.val();
-        self.mul_si_sp.enable.next = self.en.val();
-        self.mul_n_sip.enable.next = self.en.val();
-        self.mul_c_recip.enable.next = self.en.val();
-        self.mul_a_si.enable.next = self.en.val();
-
-        // t1: SI * Sp and N * SIp (both operands non-negative).
-        self.mul_si_sp.a.next = signed_cast(self.si.val().get_bits::<16>(0));
-        self.mul_si_sp.b.next = signed_cast(self.sp.val().get_bits::<16>(0));
-        self.mul_n_sip.a.next = signed_cast(self.sip.val());
-        self.mul_n_sip.b.next = signed_cast(self.n.val());
-
-        // t4: c = sat18(covN << s) for s >= 0, or covN >> -s (floor) for s < 0.
-        self.cov_ext.next = bit_cast::<48, 32>(self.cov4.q.val());
-        if self.cov4.q.val().get_bit(31) {
-            self.cov_ext.next = bit_cast::<48, 32>(self.cov4.q.val()) | (self.ones48.val() << 32);
+        if !(1..=MAX_RADIUS).contains(&win.rx) || !(1..=MAX_RADIUS).contains(&win.ry) {
+            return Err(GifParamError::Radius(win));
         }
-        self.neg_shift.next = (!self.shift.val()) + 1;
-        self.shifted.next = self.cov_ext.val() << self.shift.val().get_bits::<5>(0);
-        if self.shift.val().get_bit(5) {
-            self.shifted.next = self.cov_ext.val() >> self.neg_shift.val().get_bits::<5>(0);
-            if self.cov4.q.val().get_bit(31) {
-                self.shifted.next = (self.cov_ext.val() >> self.neg_shift.val().get_bits::<5>(0))
-                    | !(self.ones48.val() >> self.neg_shift.val().get_bits::<5>(0));
+        if !(1..=GIF_MAX_FA).contains(&fmt.fa) {
+            return Err(GifParamError::FracBits(fmt.fa));
+        }
+        if !(1..=GIF_MAX_EPS).contains(&eps) {
+            return Err(GifParamError::Eps(eps));
+        }
+        if fmt.a_bits > 16 || fmt.b_bits > 16 || fmt.a_bits < 2 || fmt.b_bits < 2 {
+            return Err(GifParamError::Widths(fmt.a_bits, fmt.b_bits));
+        }
+        if !(1..=2).contains(&views) || !(1..=2).contains(&t) || views * t > 2 {
+            return Err(shape("views and sharing are 1 or 2, and not both 2"));
+        }
+        if w < win.cols() || h < win.rows() {
+            return Err(shape("the window does not fit the frame"));
+        }
+        let d = views * t * w;
+        let ry = win.ry;
+        // Row buffers must turn over before a column comes back, and the
+        // first pass's p history must be addressable in 16 bits.
+        if d < 2 * ry + 8 || (2 * ry + 1) * d > 1 << 16 || h + 2 * ry >= 1 << 12 || w >= 1 << 12 {
+            return Err(shape("row buffers of this depth are not supported"));
+        }
+        let n = win.area() as u64;
+        let rows = win.rows() as u64;
+        let pk = Pass1Packing::new(cost_max, rows, n);
+        let pkg = Pass1Packing::new(255, rows, n);
+        for p in [pk, pkg] {
+            let k_max = rows * ((1u64 << p.kv) + 255);
+            if k_max >= 1 << 24 || p.column_bits() > LANE_PORT_BITS || p.window_bits() > PACKED_BITS {
+                return Err(GifParamError::Pass1(win, cost_max));
             }
         }
-        // It fits 18 bits iff bits 47..17 are all equal.
-        self.high.next = self.shifted.val().get_bits::<31>(17);
-        self.c.next = self.shifted.val().get_bits::<18>(0);
-        if (self.high.val() != 0) && (self.high.val() != self.ones31.val()) {
-            self.c.next = self.c_max.val();
-            if self.shifted.val().get_bit(47) {
-                self.c.next = self.c_min.val();
-            }
+        // The shift s = 12 - bitlen(den) over den's range; covN's pre-shift.
+        let n2 = n * n;
+        let den_min = eps as u64 * n2;
+        let den_max = den_min + n2 * 65025 / 4;
+        let s_of = |den: u64| 12 - bits_for(den) as i32;
+        let (s_max, s_min) = (s_of(den_min), s_of(den_max));
+        let cov_max = n2 * 255 * cost_max / 4;
+        let kc = (bits_for(cov_max) + 1).saturating_sub(25);
+        let s_lo = s_min.min(0);
+        let span = (s_max - s_lo + 1) as usize;
+        if span > ONEHOT_SPAN || (kc > 0 && s_max > -(kc as i32)) {
+            return Err(GifParamError::Shifts { eps, n, span });
         }
+        let c_shift = (-s_lo) as usize - kc;
+        Ok(Plan {
+            w,
+            h,
+            rx: win.rx,
+            ry,
+            views,
+            t,
+            dmax,
+            lanes: dmax.div_ceil(t),
+            d,
+            pk,
+            pkg,
+            coef: CoefFormat {
+                n,
+                kh: pk.kh,
+                sp_bits: pk.sp_win_bits,
+                kc,
+                c_shift,
+                fa: fmt.fa,
+                a_bits: fmt.a_bits,
+                b_shift: fmt.b_shift,
+                b_bits: fmt.b_bits,
+            },
+            guide: GuidanceFormat {
+                n,
+                eps: eps as u64,
+                kh: pkg.kh,
+                si_bits: pkg.sp_win_bits,
+                s_lo,
+                span,
+            },
+            fmt,
+            n,
+        })
+    }
 
-        // t5: c * recip.
-        self.mul_c_recip.a.next = signed_cast(self.c5.q.val());
-        self.mul_c_recip.b.next = signed_cast(bit_cast::<14, 13>(self.recip.val()));
+    /// Width of the second pass's window sums of a and bs.
+    fn window2_bits(&self) -> (usize, usize) {
+        let g = bits_for(self.n);
+        (
+            self.fmt.a_bits as usize + g,
+            self.fmt.b_bits as usize + g,
+        )
+    }
 
-        // t6: a = (c * recip) >> (23 - FA), floor; then a * SI.
-        self.a_full.next = unsigned_cast(self.mul_c_recip.p.val());
-        self.a_val.next = self.a_full.val() >> self.a_shift.val();
-        if self.a_full.val().get_bit(31) {
-            self.a_val.next = (self.a_full.val() >> self.a_shift.val()) | self.a_fill.val();
-        }
-        self.mul_a_si.a.next = signed_cast(self.a_val.val().get_bits::<26>(0));
-        self.mul_a_si.b.next = signed_cast(self.si_t6.val().get_bits::<16>(0));
-
-        // t7: bs = ((Sp << FA) - a * SI) >> (FA - 1), floor.
-        self.sp_fa.next = bit_cast::<42, 16>(self.sp7.q.val()) << self.fa.val();
-        self.b_n.next = self.sp_fa.val() - unsigned_cast(self.mul_a_si.p.val());
-        self.b_sh.next = self.b_n.val() >> self.b_shift.val();
-        if self.b_n.val().get_bit(41) {
-            self.b_sh.next = (self.b_n.val() >> self.b_shift.val()) | self.b_fill.val();
-        }
-
-        if self.en.val() {
-            // t2 -> t3: covN = N * SIp - SI * Sp.
-            self.cov3.d.next =
-                unsigned_cast(self.mul_n_sip.p.val()) - unsigned_cast(self.mul_si_sp.p.val());
-            self.cov4.d.next = self.cov3.q.val();
-            self.c5.d.next = self.c.val();
-            self.a7.d.next = self.a_val.val().get_bits::<26>(0);
-            self.sp2.d.next = self.sp.val().get_bits::<16>(0);
-            self.sp3.d.next = self.sp2.q.val();
-            self.sp4.d.next = self.sp3.q.val();
-            self.sp5.d.next = self.sp4.q.val();
-            self.sp6.d.next = self.sp5.q.val();
-            self.sp7.d.next = self.sp6.q.val();
-            self.oa.d.next = self.a7.q.val();
-            self.obs.d.next = self.b_sh.val().get_bits::<36>(0);
-        }
-        self.a.next = self.oa.q.val();
-        self.bs.next = self.obs.q.val();
+    /// Pipeline registers of segment C after its stage 0 (the first row
+    /// pass's output): stages 1 .. COEF_LATENCY + 2 ry.
+    fn c_stages(&self) -> usize {
+        COEF_LATENCY + 2 * self.ry
     }
 }
 
-/// Shared guidance arithmetic: varN, the normalisation (s, m) and the ROM.
-#[derive(LogicBlock)]
-pub struct GuidanceUnit {
-    pub clock: Signal<In, Clock>,
-    pub en: Signal<In, Bit>,
-    /// First-pass sums and the centre I at t1.
-    pub si: Signal<In, Bits<24>>,
-    pub sii: Signal<In, Bits<24>>,
-    pub i: Signal<In, Bits<24>>,
-    /// s at t4, recip at t5, SI at t6, N*I at t8.
-    pub shift: Signal<Out, Bits<6>>,
-    pub recip: Signal<Out, Bits<13>>,
-    pub si_t6: Signal<Out, Bits<24>>,
-    pub ni: Signal<Out, Bits<16>>,
-    mul_si_si: SignedMul<16, 16, 32>,
-    mul_n_sii: SignedMul<24, 8, 32>,
-    mul_n_i: SignedMul<9, 8, 17>,
-    rom: RecipRom,
-    den3: Reg<Bits<32>>,
-    s4: Reg<Bits<6>>,
-    m4: Reg<Bits<12>>,
-    si2: Reg<Bits<24>>,
-    si3: Reg<Bits<24>>,
-    si4: Reg<Bits<24>>,
-    si5: Reg<Bits<24>>,
-    si6: Reg<Bits<24>>,
-    i2: Reg<Bits<8>>,
-    i3: Reg<Bits<8>>,
-    i4: Reg<Bits<8>>,
-    i5: Reg<Bits<8>>,
-    i6: Reg<Bits<8>>,
-    ni8: Reg<Bits<16>>,
-    den: Signal<Local, Bits<32>>,
-    bitlen: Signal<Local, Bits<6>>,
-    up: Signal<Local, Bits<6>>,
-    down: Signal<Local, Bits<6>>,
-    m: Signal<Local, Bits<32>>,
-    n: Constant<Bits<8>>,
-    e: Constant<Bits<32>>,
-    mant: Constant<Bits<6>>,
-    bit_index: Vec<Constant<Bits<6>>>,
-}
+/// Segment A's stages after the issue: 1 .. 5 (register k holds stage k+1).
+const A_STAGES: usize = 5;
+// The controllers index the coefficient and output pipelines by literal.
+const _: () = assert!(COEF_LATENCY == 17 && OUTPUT_LATENCY == 4);
 
-impl GuidanceUnit {
-    pub fn new(n: u64, eps: u32) -> Self {
-        GuidanceUnit {
-            clock: Default::default(),
-            en: Default::default(),
-            si: Default::default(),
-            sii: Default::default(),
-            i: Default::default(),
-            shift: Default::default(),
-            recip: Default::default(),
-            si_t6: Default::default(),
-            ni: Default::default(),
-            mul_si_si: Default::default(),
-            mul_n_sii: Default::default(),
-            mul_n_i: Default::default(),
-            rom: Default::default(),
-            den3: Default::default(),
-            s4: Default::default(),
-            m4: Default::default(),
-            si2: Default::default(),
-            si3: Default::default(),
-            si4: Default::default(),
-            si5: Default::default(),
-            si6: Default::default(),
-            i2: Default::default(),
-            i3: Default::default(),
-            i4: Default::default(),
-            i5: Default::default(),
-            i6: Default::default(),
-            ni8: Default::default(),
-            den: Default::default(),
-            bitlen: Default::default(),
-            up: Default::default(),
-            down: Default::default(),
-            m: Default::default(),
-            n: Constant::new(n.into()),
-            e: Constant::new((eps as u64 * n * n).into()),
-            mant: Constant::new(12u64.into()),
-            bit_index: (0..32)
-                .map(|k| Constant::new((k as u64 + 1).into()))
-                .collect(),
-        }
-    }
-}
-
-impl Logic for GuidanceUnit {
-    #[hdl_gen]
-    fn update(&mut self) {
-        dff_setup!(self, clock, den3, s4, m4, si2, si3, si4, si5, si6, i2, i3, i4, i5, i6, ni8);
-        self.mul_si_si.clock.next = self.clock.val();
-        self.mul_n_sii.clock.next = self.clock.val();
-        self.mul_n_i.clock.next = self.clock.val();
-        self.rom.clock.next = self.clock.val();
-        self.mul_si_si.enable.next = self.en.val();
-        self.mul_n_sii.enable.next = self.en.val();
-        self.mul_n_i.enable.next = self.en.val();
-        self.rom.enable.next = self.en.val();
-
-        // t1: SI^2 and N * SII.
-        self.mul_si_si.a.next = signed_cast(self.si.val().get_bits::<16>(0));
-        self.mul_si_si.b.next = signed_cast(self.si.val().get_bits::<16>(0));
-        self.mul_n_sii.a.next = signed_cast(self.sii.val());
-        self.mul_n_sii.b.next = signed_cast(self.n.val());
-
-        // t2: den = N * SII - SI^2 + eps N^2.
-        self.den.next = unsigned_cast(self.mul_n_sii.p.val())
-            - unsigned_cast(self.mul_si_si.p.val())
-            + self.e.val();
-
-        // t3: bit length of den (den >= 1), then m = den * 2^s in [2^11, 2^12).
-        self.bitlen.next = 0.into();
-        for k in 0..32 {
-            if self.den3.q.val().get_bit(k) {
-                self.bitlen.next = self.bit_index[k].val();
-            }
-        }
-        self.up.next = self.mant.val() - self.bitlen.val();
-        self.down.next = self.bitlen.val() - self.mant.val();
-        self.m.next = self.den3.q.val() << self.up.val().get_bits::<5>(0);
-        if self.bitlen.val() > self.mant.val() {
-            self.m.next = self.den3.q.val() >> self.down.val().get_bits::<5>(0);
-        }
-
-        // t4: the ROM reads recip for m (ready at t5).
-        self.rom.address.next = self.m4.q.val().get_bits::<11>(0);
-
-        // t6: N * I, for the output stage (ready at t7, registered at t8).
-        self.mul_n_i.a.next = signed_cast(bit_cast::<9, 8>(self.i6.q.val()));
-        self.mul_n_i.b.next = signed_cast(self.n.val());
-
-        if self.en.val() {
-            self.den3.d.next = self.den.val();
-            self.s4.d.next = self.up.val();
-            self.m4.d.next = self.m.val().get_bits::<12>(0);
-            self.si2.d.next = self.si.val();
-            self.si3.d.next = self.si2.q.val();
-            self.si4.d.next = self.si3.q.val();
-            self.si5.d.next = self.si4.q.val();
-            self.si6.d.next = self.si5.q.val();
-            self.i2.d.next = self.i.val().get_bits::<8>(0);
-            self.i3.d.next = self.i2.q.val();
-            self.i4.d.next = self.i3.q.val();
-            self.i5.d.next = self.i4.q.val();
-            self.i6.d.next = self.i5.q.val();
-            self.ni8.d.next = unsigned_cast(self.mul_n_i.p.val()).get_bits::<16>(0);
-        }
-        // SI enters the a * SI multiply at t6 with the value registered at t5->t6.
-        self.si_t6.next = self.si6.q.val();
-        self.shift.next = self.s4.q.val();
-        self.recip.next = self.rom.data.val();
-        self.ni.next = self.ni8.q.val();
-    }
-}
-
-/// Per-disparity output arithmetic: q = (Sa * NI >> (FA-1)) + Sb, qw = sat16(q >> SQ).
-#[derive(LogicBlock)]
-pub struct OutputUnit {
-    pub clock: Signal<In, Clock>,
-    pub en: Signal<In, Bit>,
-    /// Second-pass sums and N*I at f1.
-    pub sa: Signal<In, Bits<26>>,
-    pub sb: Signal<In, Bits<36>>,
-    pub ni: Signal<In, Bits<16>>,
-    /// qw at f4.
-    pub q: Signal<Out, Bits<16>>,
-    mul: SignedMul<26, 16, 42>,
-    sb2: Reg<Bits<36>>,
-    q3: Reg<Bits<42>>,
-    oq: Reg<Bits<16>>,
-    prod: Signal<Local, Bits<42>>,
-    prod_sh: Signal<Local, Bits<42>>,
-    sb_ext: Signal<Local, Bits<42>>,
-    q_sh: Signal<Local, Bits<42>>,
-    high: Signal<Local, Bits<27>>,
-    qw: Signal<Local, Bits<16>>,
-    p_shift: Constant<Bits<6>>,
-    p_fill: Constant<Bits<42>>,
-    sb_fill: Constant<Bits<42>>,
-    q_shift: Constant<Bits<6>>,
-    q_fill: Constant<Bits<42>>,
-    ones27: Constant<Bits<27>>,
-    q_max: Constant<Bits<16>>,
-    q_min: Constant<Bits<16>>,
-}
-
-impl OutputUnit {
-    pub fn new(n: u64, fa: u32) -> Self {
-        let ps = (fa - 1) as usize;
-        let qs = q_shift(n as i64, 0) as usize;
-        OutputUnit {
-            clock: Default::default(),
-            en: Default::default(),
-            sa: Default::default(),
-            sb: Default::default(),
-            ni: Default::default(),
-            q: Default::default(),
-            mul: Default::default(),
-            sb2: Default::default(),
-            q3: Default::default(),
-            oq: Default::default(),
-            prod: Default::default(),
-            prod_sh: Default::default(),
-            sb_ext: Default::default(),
-            q_sh: Default::default(),
-            high: Default::default(),
-            qw: Default::default(),
-            p_shift: Constant::new((ps as u64).into()),
-            p_fill: Constant::new(high_ones(42, ps).into()),
-            sb_fill: Constant::new(high_ones(42, 6).into()),
-            q_shift: Constant::new((qs as u64).into()),
-            q_fill: Constant::new(high_ones(42, qs).into()),
-            ones27: Constant::new(((1u64 << 27) - 1).into()),
-            q_max: Constant::new(0x7fffu64.into()),
-            q_min: Constant::new(0x8000u64.into()),
-        }
-    }
-}
-
-impl Logic for OutputUnit {
-    #[hdl_gen]
-    fn update(&mut self) {
-        dff_setup!(self, clock, sb2, q3, oq);
-        self.mul.clock.next = self.clock.val();
-        self.mul.enable.next = self.en.val();
-        // f1: Sa * N I.
-        self.mul.a.next = signed_cast(self.sa.val());
-        self.mul.b.next = signed_cast(self.ni.val());
-        // f2: q = (Sa * NI) >> (FA - 1) (floor) + Sb.
-        self.prod.next = unsigned_cast(self.mul.p.val());
-        self.prod_sh.next = self.prod.val() >> self.p_shift.val();
-        if self.prod.val().get_bit(41) {
-            self.prod_sh.next = (self.prod.val() >> self.p_shift.val()) | self.p_fill.val();
-        }
-        self.sb_ext.next = bit_cast::<42, 36>(self.sb2.q.val());
-        if self.sb2.q.val().get_bit(35) {
-            self.sb_ext.next = bit_cast::<42, 36>(self.sb2.q.val()) | self.sb_fill.val();
-        }
-        // f3: qw = sat16(q >> SQ).
-        self.q_sh.next = self.q3.q.val() >> self.q_shift.val();
-        if self.q3.q.val().get_bit(41) {
-            self.q_sh.next = (self.q3.q.val() >> self.q_shift.val()) | self.q_fill.val();
-        }
-        self.high.next = self.q_sh.val().get_bits::<27>(15);
-        self.qw.next = self.q_sh.val().get_bits::<16>(0);
-        if (self.high.val() != 0) && (self.high.val() != self.ones27.val()) {
-            self.qw.next = self.q_max.val();
-            if self.q_sh.val().get_bit(41) {
-                self.qw.next = self.q_min.val();
-            }
-        }
-        if self.en.val() {
-            self.sb2.d.next = self.sb.val();
-            self.q3.d.next = self.prod_sh.val() + self.sb_ext.val();
-            self.oq.d.next = self.qw.val();
-        }
-        self.q.next = self.oq.q.val();
-    }
-}
-
-/// The whole cost-volume filter for `dmax` disparities.
 #[derive(LogicBlock)]
 pub struct CostVolumeFilter {
     pub clock: Signal<In, Clock>,
@@ -572,78 +265,208 @@ pub struct CostVolumeFilter {
     pub out_eol: Signal<Out, Bit>,
     /// Filtered cost qw of disparity d (two's complement).
     pub out_q: Vec<Signal<Out, Bits<16>>>,
-    // segment 1: input register and products
-    en0: Signal<Local, Bit>,
-    v0: Reg<Bit>,
-    sof0: Reg<Bit>,
-    i0: Reg<Bits<8>>,
-    mul_ii: SignedMul<9, 9, 18>,
-    products: Vec<ProductUnit>,
-    // segment 2: first box pass
-    box_i: BoxFilter<24>,
-    box_ii: BoxFilter<24>,
-    delay_i: BoxFilter<24>,
-    box_p: Vec<BoxFilter<24>>,
-    box_ip: Vec<BoxFilter<24>>,
-    // segment 3: coefficients, valid/flags t2..t8
+
+    // ---- segment A: first pass, columns -------------------------------
+    en_a: Signal<Local, Bit>,
+    issue: Signal<Local, Bit>,
+    live: Signal<Local, Bit>,
+    virt: Signal<Local, Bit>,
+    rep: Signal<Local, Bit>,
+    cx: Signal<Local, Bits<12>>,
+    cph: Signal<Local, Bit>,
+    cv: Signal<Local, Bit>,
+    cy: Signal<Local, Bits<12>>,
+    cxa: Signal<Local, Bits<16>>,
+    c_new: Signal<Local, Bits<16>>,
+    c_cw: Signal<Local, Bits<16>>,
+    c_cr: Signal<Local, Bits<16>>,
+    c_pm: Signal<Local, Bits<6>>,
+    c_cm: Signal<Local, Bits<6>>,
+    i_new: Signal<Local, Bits<8>>,
+    g_last: Signal<Local, Bits<8>>,
+    g_old: Signal<Local, Bits<8>>,
+    k_base: Signal<Local, Bits<25>>,
+    k_base_g: Signal<Local, Bits<25>>,
+    k_sum: Vec<Signal<Local, Bits<25>>>,
+    k_sum_g: Vec<Signal<Local, Bits<25>>>,
+    k_new: Signal<Local, Bits<25>>,
+    k_new_g: Signal<Local, Bits<25>>,
+    k_old: Signal<Local, Bits<25>>,
+    k_old_g: Signal<Local, Bits<25>>,
+    ax: Reg<Bits<12>>,
+    aph: Reg<Bit>,
+    av: Reg<Bit>,
+    ay: Reg<Bits<12>>,
+    axa: Reg<Bits<16>>,
+    /// (y mod 2ry+1) * D and (y mod ry+1) * D, and the residues.
+    base_new: Reg<Bits<16>>,
+    base_cw: Reg<Bits<16>>,
+    pmod: Reg<Bits<6>>,
+    cmod: Reg<Bits<6>>,
+    va: Vec<Reg<Bit>>,
+    row0a: Vec<Reg<Bit>>,
+    virta: Vec<Reg<Bit>>,
+    repa: Vec<Reg<Bit>>,
+    outa: Vec<Reg<Bit>>,
+    sofa: Vec<Reg<Bit>>,
+    xaa: Vec<Reg<Bits<16>>>,
+    ia: Vec<Reg<Bits<8>>>,
+    ko: Reg<Bits<25>>,
+    ko_g: Reg<Bits<25>>,
+    history: PackedTdpRam,
+    colsums: PackedRam,
+    centre1: PackedRam,
+    col: Vec<ColumnSums>,
+    col_g: ColumnSums,
+
+    // ---- segment B: first pass, rows ----------------------------------
+    en_b: Signal<Local, Bit>,
+    fire_b: Signal<Local, Bit>,
+    b_replay: Signal<Local, Bit>,
+    b_consume: Signal<Local, Bit>,
+    be: Reg<Bits<12>>,
+    bph: Reg<Bit>,
+    bsof: Reg<Bit>,
+    vb: Reg<Bit>,
+    sofb: Reg<Bit>,
+    ib: Reg<Bits<8>>,
+    b_centre: ShiftDelay<8>,
+    row1: Vec<PrefixWindow<PACKED_BITS>>,
+    row1_g: PrefixWindow<PACKED_BITS>,
+
+    // ---- segment C: coefficients and second pass, columns -------------
     en_c: Signal<Local, Bit>,
-    cv: Vec<Reg<Bit>>,
-    csof: Vec<Reg<Bit>>,
+    c_valid: Signal<Local, Bit>,
+    c_out: Signal<Local, Bit>,
+    c_sof: Signal<Local, Bit>,
+    c_bw: Signal<Local, Bits<16>>,
+    cx2: Signal<Local, Bits<16>>,
+    cy2: Signal<Local, Bits<12>>,
+    x2: Reg<Bits<16>>,
+    y2: Reg<Bits<12>>,
+    smod: Reg<Bits<6>>,
+    base2_w: Reg<Bits<16>>,
+    c2mod: Reg<Bits<6>>,
+    base2_r: Reg<Bits<16>>,
+    vc: Vec<Reg<Bit>>,
+    sofc: Vec<Reg<Bit>>,
+    row0c: Vec<Reg<Bit>>,
+    outc: Vec<Reg<Bit>>,
+    slotc: Vec<Reg<Bits<6>>>,
+    xac: Vec<Reg<Bits<16>>>,
+    rbc: Vec<Reg<Bits<16>>>,
     guidance: GuidanceUnit,
     coef: Vec<CoefUnit>,
-    // segment 4: second box pass
-    box_a: Vec<BoxFilter<26>>,
-    box_b: Vec<BoxFilter<36>>,
-    delay_ni: BoxFilter<16>,
-    // segment 5: output, valid/flags f2..f4
-    en_f: Signal<Local, Bit>,
-    fv: Vec<Reg<Bit>>,
-    fsof: Vec<Reg<Bit>>,
-    feol: Vec<Reg<Bit>>,
+    col2: Vec<ColumnTaps>,
+    col2_ram: Vec<PackedRam>,
+    centre2: PackedRam,
+
+    // ---- segment D: second pass, rows ---------------------------------
+    en_d: Signal<Local, Bit>,
+    fire_d: Signal<Local, Bit>,
+    d_replay: Signal<Local, Bit>,
+    d_consume: Signal<Local, Bit>,
+    de: Reg<Bits<12>>,
+    dph: Reg<Bit>,
+    dsof: Reg<Bit>,
+    vd: Reg<Bit>,
+    sofd: Reg<Bit>,
+    eold: Reg<Bit>,
+    phd: Reg<Bit>,
+    id: Reg<Bits<8>>,
+    d_centre: ShiftDelay<8>,
+    row2_a: Vec<PrefixWindow<SUM_BITS>>,
+    row2_b: Vec<PrefixWindow<SUM_BITS>>,
+
+    // ---- segment E: output ---------------------------------------------
+    en_e: Signal<Local, Bit>,
+    ni: Signal<Local, Bits<16>>,
+    i16: Signal<Local, Bits<16>>,
+    ni_sum: Vec<Signal<Local, Bits<16>>>,
+    ve: Vec<Reg<Bit>>,
+    sofe: Vec<Reg<Bit>>,
+    eole: Vec<Reg<Bit>>,
+    phe: Vec<Reg<Bit>>,
     outs: Vec<OutputUnit>,
+    held: Vec<Reg<Bits<16>>>,
+
+    // ---- constants --------------------------------------------------------
+    last_x: Constant<Bits<12>>,
+    last_v: Constant<Bit>,
+    last_ph: Constant<Bit>,
+    shared: Constant<Bit>,
+    two_views: Constant<Bit>,
+    rows_h: Constant<Bits<12>>,
+    rows_virt_end: Constant<Bits<12>>,
+    rows_end: Constant<Bits<12>>,
+    radius_y: Constant<Bits<12>>,
+    two_ry: Constant<Bits<12>>,
+    depth: Constant<Bits<16>>,
+    last_xa: Constant<Bits<16>>,
+    pmod_last: Constant<Bits<6>>,
+    cmod_last: Constant<Bits<6>>,
+    hist_size: Constant<Bits<16>>,
+    cen_size: Constant<Bits<16>>,
+    base_last: Constant<Bits<16>>,
+    base_cen_last: Constant<Bits<16>>,
+    kv_one: Constant<Bits<25>>,
+    kvg_one: Constant<Bits<25>>,
+    row_bits: Vec<Constant<Bits<25>>>,
+    row_shift: Vec<Constant<Bits<5>>>,
+    e_last: Constant<Bits<12>>,
+    e_first_out: Constant<Bits<12>>,
+    e_rx: Constant<Bits<12>>,
+    e_right: Constant<Bits<12>>,
+    e_right_live: Constant<Bits<12>>,
+    rows2_end: Constant<Bits<12>>,
+    smod_last: Constant<Bits<6>>,
+    c2mod_last: Constant<Bits<6>>,
+    ni_bits: Vec<Constant<Bits<16>>>,
+    slot_id: Vec<Constant<Bits<6>>>,
+    ni_shift: Vec<Constant<Bits<4>>>,
+    _plan: Plan,
+    /// Generation-time loop bounds: the guidance lane's index, the last
+    /// register of segment C, and the lanes by how they map to disparities
+    /// (t = 1: lane l is d = l; t = 2: lanes 0 .. pairs serve 2l and 2l + 1,
+    /// a last lane of an odd dmax only 2l).
+    _g: usize,
+    _c_last: usize,
+    _single: usize,
+    _pairs: usize,
+    _odd: usize,
 }
 
 impl CostVolumeFilter {
-    /// A filter for a `w x h2` half-resolution frame over the box window
-    /// `win` (a radius for a square window, or a [`Window`]).
+    /// A filter for a `w x h2` volume over the box window `win`, costs up to
+    /// `cost_max`, stored formats `fmt`; `views` interleaved volumes
+    /// (`rtl::viewmux`) and lanes shared by `t` disparities (1 or 2).
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         w: usize,
         h2: usize,
         dmax: usize,
         win: impl Into<Window>,
         eps: u32,
-        a_frac_bits: u32,
-    ) -> Result<Self, GifParamError> {
-        Self::interleaved(w, h2, dmax, win, eps, a_frac_bits, 1)
-    }
-
-    /// A filter time-multiplexed over `views` volumes whose rows come
-    /// interleaved (`rtl::viewmux`): every box filter keeps `views * w` long
-    /// row buffers; everything else is shared.
-    pub fn interleaved(
-        w: usize,
-        h2: usize,
-        dmax: usize,
-        win: impl Into<Window>,
-        eps: u32,
-        a_frac_bits: u32,
+        fmt: GifFormat,
+        cost_max: u64,
         views: usize,
+        t: usize,
     ) -> Result<Self, GifParamError> {
-        let win: Window = win.into();
-        if !(1..=256).contains(&dmax) {
-            return Err(GifParamError::Dmax(dmax));
-        }
-        if win.area() > GIF_MAX_WINDOW_AREA {
-            return Err(GifParamError::WindowArea(win));
-        }
-        if !(1..=GIF_MAX_FA).contains(&a_frac_bits) {
-            return Err(GifParamError::FracBits(a_frac_bits));
-        }
-        if !(1..=GIF_MAX_EPS).contains(&eps) {
-            return Err(GifParamError::Eps(eps));
-        }
-        let n = win.area() as u64;
-        let bx = || BoxFilter::<24>::interleaved(w, h2, win, false, views);
+        let p = Plan::new(w, h2, dmax, win.into(), eps, fmt, cost_max, views, t)?;
+        let l = p.lanes;
+        let d = p.d;
+        let ry = p.ry;
+        let rx = p.rx;
+        let hist_rows = 2 * ry + 1;
+        let (wa2, wb2) = p.window2_bits();
+        let sq = q_shift(p.n as i64, fmt.b_shift) as usize;
+        let c_stages = p.c_stages();
+        let n_lanes_w = |bits: usize, extra: usize| {
+            let mut v = vec![bits; l];
+            v.push(extra);
+            v
+        };
+        let row_factor = hist_rows as u64;
         Ok(CostVolumeFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -657,194 +480,804 @@ impl CostVolumeFilter {
             out_sof: Default::default(),
             out_eol: Default::default(),
             out_q: (0..dmax).map(|_| Default::default()).collect(),
-            en0: Default::default(),
-            v0: Default::default(),
-            sof0: Default::default(),
-            i0: Default::default(),
-            mul_ii: Default::default(),
-            products: (0..dmax).map(|_| Default::default()).collect(),
-            box_i: bx()?,
-            box_ii: bx()?,
-            delay_i: BoxFilter::interleaved(w, h2, win, true, views)?,
-            box_p: (0..dmax).map(|_| bx()).collect::<Result<_, _>>()?,
-            box_ip: (0..dmax).map(|_| bx()).collect::<Result<_, _>>()?,
+            en_a: Default::default(),
+            issue: Default::default(),
+            live: Default::default(),
+            virt: Default::default(),
+            rep: Default::default(),
+            cx: Default::default(),
+            cph: Default::default(),
+            cv: Default::default(),
+            cy: Default::default(),
+            cxa: Default::default(),
+            c_new: Default::default(),
+            c_cw: Default::default(),
+            c_cr: Default::default(),
+            c_pm: Default::default(),
+            c_cm: Default::default(),
+            i_new: Default::default(),
+            g_last: Default::default(),
+            g_old: Default::default(),
+            k_base: Default::default(),
+            k_base_g: Default::default(),
+            k_sum: stage(5),
+            k_sum_g: stage(5),
+            k_new: Default::default(),
+            k_new_g: Default::default(),
+            k_old: Default::default(),
+            k_old_g: Default::default(),
+            ax: Default::default(),
+            aph: Default::default(),
+            av: Default::default(),
+            ay: Default::default(),
+            axa: Default::default(),
+            base_new: Default::default(),
+            base_cw: Default::default(),
+            pmod: Default::default(),
+            cmod: Default::default(),
+            va: stage(A_STAGES),
+            row0a: stage(A_STAGES),
+            virta: stage(A_STAGES),
+            repa: stage(A_STAGES),
+            outa: stage(A_STAGES),
+            sofa: stage(A_STAGES),
+            xaa: stage(A_STAGES),
+            ia: stage(A_STAGES),
+            ko: Default::default(),
+            ko_g: Default::default(),
+            history: PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true),
+            colsums: PackedRam::new(
+                d,
+                &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits()),
+                false,
+            ),
+            centre1: PackedRam::new((ry + 1) * d, &[8], true),
+            col: (0..l).map(|_| ColumnSums::new(p.pk, t)).collect(),
+            col_g: ColumnSums::new(p.pkg, 1),
+            en_b: Default::default(),
+            fire_b: Default::default(),
+            b_replay: Default::default(),
+            b_consume: Default::default(),
+            be: Default::default(),
+            bph: Default::default(),
+            bsof: Default::default(),
+            vb: Default::default(),
+            sofb: Default::default(),
+            ib: Default::default(),
+            b_centre: ShiftDelay::new(rx * t),
+            row1: (0..l)
+                .map(|_| PrefixWindow::new(rx, t, p.pk.window_bits()))
+                .collect(),
+            row1_g: PrefixWindow::new(rx, t, p.pkg.window_bits()),
             en_c: Default::default(),
-            cv: (0..7).map(|_| Default::default()).collect(),
-            csof: (0..7).map(|_| Default::default()).collect(),
-            guidance: GuidanceUnit::new(n, eps),
-            coef: (0..dmax).map(|_| CoefUnit::new(n, a_frac_bits)).collect(),
-            box_a: (0..dmax)
-                .map(|_| BoxFilter::interleaved(w, h2, win, false, views))
-                .collect::<Result<_, _>>()?,
-            box_b: (0..dmax)
-                .map(|_| BoxFilter::interleaved(w, h2, win, false, views))
-                .collect::<Result<_, _>>()?,
-            delay_ni: BoxFilter::interleaved(w, h2, win, true, views)?,
-            en_f: Default::default(),
-            fv: (0..3).map(|_| Default::default()).collect(),
-            fsof: (0..3).map(|_| Default::default()).collect(),
-            feol: (0..3).map(|_| Default::default()).collect(),
-            outs: (0..dmax).map(|_| OutputUnit::new(n, a_frac_bits)).collect(),
+            c_valid: Default::default(),
+            c_out: Default::default(),
+            c_sof: Default::default(),
+            c_bw: Default::default(),
+            cx2: Default::default(),
+            cy2: Default::default(),
+            x2: Default::default(),
+            y2: Default::default(),
+            smod: Default::default(),
+            base2_w: Default::default(),
+            c2mod: Default::default(),
+            base2_r: Default::default(),
+            vc: stage(c_stages),
+            sofc: stage(c_stages),
+            row0c: stage(c_stages),
+            outc: stage(c_stages),
+            slotc: stage(c_stages),
+            xac: stage(c_stages),
+            rbc: stage(c_stages),
+            guidance: GuidanceUnit::new(p.guide),
+            coef: (0..l).map(|_| CoefUnit::new(p.coef)).collect(),
+            col2: (0..l)
+                .map(|_| ColumnTaps::new(ry, fmt.a_bits as usize, fmt.b_bits as usize))
+                .collect(),
+            col2_ram: (0..2 * ry)
+                .map(|_| PackedRam::new(d, &vec![(fmt.a_bits + fmt.b_bits) as usize; l], true))
+                .collect(),
+            centre2: PackedRam::new((ry + 1) * d, &[8], true),
+            en_d: Default::default(),
+            fire_d: Default::default(),
+            d_replay: Default::default(),
+            d_consume: Default::default(),
+            de: Default::default(),
+            dph: Default::default(),
+            dsof: Default::default(),
+            vd: Default::default(),
+            sofd: Default::default(),
+            eold: Default::default(),
+            phd: Default::default(),
+            id: Default::default(),
+            d_centre: ShiftDelay::new(rx * t),
+            row2_a: (0..l).map(|_| PrefixWindow::new(rx, t, wa2)).collect(),
+            row2_b: (0..l).map(|_| PrefixWindow::new(rx, t, wb2)).collect(),
+            en_e: Default::default(),
+            ni: Default::default(),
+            i16: Default::default(),
+            ni_sum: stage(8),
+            ve: stage(OUTPUT_LATENCY),
+            sofe: stage(OUTPUT_LATENCY),
+            eole: stage(OUTPUT_LATENCY),
+            phe: stage(OUTPUT_LATENCY),
+            outs: (0..l)
+                .map(|_| OutputUnit::new(wa2, wb2, fmt.b_scale() as usize, sq))
+                .collect(),
+            held: stage(if t == 2 { l } else { 0 }),
+            last_x: Constant::new((w as u64 - 1).into()),
+            last_v: Constant::new(views == 2),
+            last_ph: Constant::new(t == 2),
+            shared: Constant::new(t == 2),
+            two_views: Constant::new(views == 2),
+            rows_h: Constant::new((h2 as u64).into()),
+            rows_virt_end: Constant::new(((h2 + ry) as u64).into()),
+            rows_end: Constant::new(((h2 + 2 * ry - 1) as u64).into()),
+            radius_y: Constant::new((ry as u64).into()),
+            two_ry: Constant::new(((2 * ry) as u64).into()),
+            depth: Constant::new((d as u64).into()),
+            last_xa: Constant::new((d as u64 - 1).into()),
+            pmod_last: Constant::new(((hist_rows - 1) as u64).into()),
+            cmod_last: Constant::new((ry as u64).into()),
+            hist_size: Constant::new(((hist_rows * d) as u64 & 0xffff).into()),
+            cen_size: Constant::new((((ry + 1) * d) as u64 & 0xffff).into()),
+            base_last: Constant::new(((((h2 - 1) % hist_rows) * d) as u64).into()),
+            base_cen_last: Constant::new(((((h2 - 1) % (ry + 1)) * d) as u64).into()),
+            kv_one: Constant::new((1u64 << p.pk.kv).into()),
+            kvg_one: Constant::new((1u64 << p.pkg.kv).into()),
+            // (2 ry + 1) * K on row 0: the shift-adds of its set bits.
+            row_bits: (0..5)
+                .map(|k| Constant::new(if row_factor >> k & 1 == 1 { low_mask(25) } else { 0 }.into()))
+                .collect(),
+            row_shift: (0..5).map(|k| Constant::new((k as u64).into())).collect(),
+            e_last: Constant::new(((w + 2 * rx - 1) as u64).into()),
+            e_first_out: Constant::new(((2 * rx) as u64).into()),
+            e_rx: Constant::new((rx as u64).into()),
+            e_right: Constant::new(((rx + w) as u64).into()),
+            e_right_live: Constant::new(((rx + w - 1) as u64).into()),
+            rows2_end: Constant::new(((h2 + ry - 1) as u64).into()),
+            smod_last: Constant::new(((2 * ry - 1) as u64).into()),
+            c2mod_last: Constant::new((ry as u64).into()),
+            slot_id: (0..2 * ry).map(|k| Constant::new((k as u64).into())).collect(),
+            ni_bits: (0..8)
+                .map(|k| Constant::new(if p.n >> k & 1 == 1 { 0xffffu64 } else { 0 }.into()))
+                .collect(),
+            ni_shift: (0..8).map(|k| Constant::new((k as u64).into())).collect(),
+            _g: l,
+            _c_last: c_stages - 1,
+            _single: if t == 1 { l } else { 0 },
+            _pairs: if t == 2 { dmax / 2 } else { 0 },
+            _odd: if t == 2 { dmax % 2 } else { 0 },
+            _plan: p,
         })
+    }
+
+    /// Lanes (each serving `t` disparities).
+    pub fn lanes(&self) -> usize {
+        self._plan.lanes
     }
 }
 
 impl Logic for CostVolumeFilter {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, v0, sof0, i0);
-        self.mul_ii.clock.next = self.clock.val();
-        for k in 0..self.cv.len() {
-            self.cv[k].clock.next = self.clock.val();
-            self.cv[k].d.next = self.cv[k].q.val();
-            self.csof[k].clock.next = self.clock.val();
-            self.csof[k].d.next = self.csof[k].q.val();
-        }
-        for k in 0..self.fv.len() {
-            self.fv[k].clock.next = self.clock.val();
-            self.fv[k].d.next = self.fv[k].q.val();
-            self.fsof[k].clock.next = self.clock.val();
-            self.fsof[k].d.next = self.fsof[k].q.val();
-            self.feol[k].clock.next = self.clock.val();
-            self.feol[k].d.next = self.feol[k].q.val();
-        }
-
-        // The enables, from the output back (each is read after it is written):
-        // every segment moves when its last register is free or taken.
-        self.en_f.next = !self.fv[2].q.val() || self.out_ready.val();
-        self.en_c.next = !self.cv[6].q.val() || self.box_a[0].in_ready.val();
-        self.en0.next = !self.v0.q.val() || self.box_i.in_ready.val();
-
-        // Segment 1: input register; I*I and I*p are registered with it.
-        self.in_ready.next = self.en0.val();
-        for d in 0..self.products.len() {
-            self.products[d].clock.next = self.clock.val();
-            self.products[d].en.next = self.en0.val();
-            self.products[d].i.next = self.in_i.val();
-            self.products[d].p.next = self.in_cost[d].val();
-        }
-        self.mul_ii.enable.next = self.en0.val();
-        self.mul_ii.a.next = signed_cast(bit_cast::<9, 8>(self.in_i.val()));
-        self.mul_ii.b.next = signed_cast(bit_cast::<9, 8>(self.in_i.val()));
-        if self.en0.val() {
-            self.v0.d.next = self.in_valid.val();
-            self.sof0.d.next = self.in_sof.val();
-            self.i0.d.next = self.in_i.val();
-        }
-
-        // Segment 2: the first box pass, all filters in lockstep.
-        self.box_i.clock.next = self.clock.val();
-        self.box_ii.clock.next = self.clock.val();
-        self.delay_i.clock.next = self.clock.val();
-        self.box_i.reset_n.next = self.reset_n.val();
-        self.box_ii.reset_n.next = self.reset_n.val();
-        self.delay_i.reset_n.next = self.reset_n.val();
-        self.box_i.in_valid.next = self.v0.q.val();
-        self.box_ii.in_valid.next = self.v0.q.val();
-        self.delay_i.in_valid.next = self.v0.q.val();
-        self.box_i.in_sof.next = self.sof0.q.val();
-        self.box_ii.in_sof.next = self.sof0.q.val();
-        self.delay_i.in_sof.next = self.sof0.q.val();
-        self.box_i.in_data.next = bit_cast::<24, 8>(self.i0.q.val());
-        self.box_ii.in_data.next = bit_cast::<24, 18>(unsigned_cast(self.mul_ii.p.val()));
-        self.delay_i.in_data.next = bit_cast::<24, 8>(self.i0.q.val());
-        self.box_i.out_ready.next = self.en_c.val();
-        self.box_ii.out_ready.next = self.en_c.val();
-        self.delay_i.out_ready.next = self.en_c.val();
-        for d in 0..self.box_p.len() {
-            self.box_p[d].clock.next = self.clock.val();
-            self.box_ip[d].clock.next = self.clock.val();
-            self.box_p[d].reset_n.next = self.reset_n.val();
-            self.box_ip[d].reset_n.next = self.reset_n.val();
-            self.box_p[d].in_valid.next = self.v0.q.val();
-            self.box_ip[d].in_valid.next = self.v0.q.val();
-            self.box_p[d].in_sof.next = self.sof0.q.val();
-            self.box_ip[d].in_sof.next = self.sof0.q.val();
-            self.box_p[d].in_data.next = self.products[d].p_out.val();
-            self.box_ip[d].in_data.next = self.products[d].ip_out.val();
-            self.box_p[d].out_ready.next = self.en_c.val();
-            self.box_ip[d].out_ready.next = self.en_c.val();
-        }
-
-        // Segment 3: coefficients, 7 stages (t2..t8) behind the box outputs.
+        dff_setup!(
+            self, clock, ax, aph, av, ay, axa, base_new, base_cw, pmod, cmod, ko, ko_g, be, bph,
+            bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, de, dph, dsof, vd, sofd,
+            eold, phd, id
+        );
+        self.history.clock.next = self.clock.val();
+        self.colsums.clock.next = self.clock.val();
+        self.centre1.clock.next = self.clock.val();
+        self.centre2.clock.next = self.clock.val();
+        self.b_centre.clock.next = self.clock.val();
+        self.d_centre.clock.next = self.clock.val();
         self.guidance.clock.next = self.clock.val();
+        self.col_g.clock.next = self.clock.val();
+        self.row1_g.clock.next = self.clock.val();
+        self.row1_g.reset_n.next = self.reset_n.val();
+        for k in 0..self.va.len() {
+            self.va[k].clock.next = self.clock.val();
+            self.row0a[k].clock.next = self.clock.val();
+            self.virta[k].clock.next = self.clock.val();
+            self.repa[k].clock.next = self.clock.val();
+            self.outa[k].clock.next = self.clock.val();
+            self.sofa[k].clock.next = self.clock.val();
+            self.xaa[k].clock.next = self.clock.val();
+            self.ia[k].clock.next = self.clock.val();
+            self.va[k].d.next = self.va[k].q.val();
+            self.row0a[k].d.next = self.row0a[k].q.val();
+            self.virta[k].d.next = self.virta[k].q.val();
+            self.repa[k].d.next = self.repa[k].q.val();
+            self.outa[k].d.next = self.outa[k].q.val();
+            self.sofa[k].d.next = self.sofa[k].q.val();
+            self.xaa[k].d.next = self.xaa[k].q.val();
+            self.ia[k].d.next = self.ia[k].q.val();
+        }
+        for k in 0..self.vc.len() {
+            self.vc[k].clock.next = self.clock.val();
+            self.sofc[k].clock.next = self.clock.val();
+            self.row0c[k].clock.next = self.clock.val();
+            self.outc[k].clock.next = self.clock.val();
+            self.slotc[k].clock.next = self.clock.val();
+            self.xac[k].clock.next = self.clock.val();
+            self.rbc[k].clock.next = self.clock.val();
+            self.vc[k].d.next = self.vc[k].q.val();
+            self.sofc[k].d.next = self.sofc[k].q.val();
+            self.row0c[k].d.next = self.row0c[k].q.val();
+            self.outc[k].d.next = self.outc[k].q.val();
+            self.slotc[k].d.next = self.slotc[k].q.val();
+            self.xac[k].d.next = self.xac[k].q.val();
+            self.rbc[k].d.next = self.rbc[k].q.val();
+        }
+        for k in 0..self.ve.len() {
+            self.ve[k].clock.next = self.clock.val();
+            self.sofe[k].clock.next = self.clock.val();
+            self.eole[k].clock.next = self.clock.val();
+            self.phe[k].clock.next = self.clock.val();
+            self.ve[k].d.next = self.ve[k].q.val();
+            self.sofe[k].d.next = self.sofe[k].q.val();
+            self.eole[k].d.next = self.eole[k].q.val();
+            self.phe[k].d.next = self.phe[k].q.val();
+        }
+        for k in 0..self.held.len() {
+            self.held[k].clock.next = self.clock.val();
+            self.held[k].d.next = self.held[k].q.val();
+        }
+        for k in 0..self.col2_ram.len() {
+            self.col2_ram[k].clock.next = self.clock.val();
+        }
+
+        // ================= enables, from the output back =================
+        // E moves when its output register is free or taken (with t = 2 a
+        // sample's first beat only fills `held`).
+        self.en_e.next = !(self.ve[3].q.val() && (self.phe[3].q.val() || !self.shared.val()))
+            || self.out_ready.val();
+        self.en_d.next = !self.vd.q.val() || self.en_e.val();
+        // C's last stage leaves for D, or is dropped when it is above row ry.
+        self.c_valid.next = false;
+        self.c_out.next = false;
+        self.c_sof.next = false;
+        for k in self._c_last..(self._c_last + 1) {
+            self.c_valid.next = self.vc[k].q.val();
+            self.c_out.next = self.outc[k].q.val();
+            self.c_sof.next = self.sofc[k].q.val();
+        }
+        // (Each segment's consumption of the held beat upstream follows from
+        // its own enable, so the kernels run from the output back.)
+        self.fire_d.next = self.en_d.val() && self.c_valid.val() && self.c_out.val();
+        self.d_replay.next = ((self.de.q.val() >= 1) && (self.de.q.val() <= self.e_rx.val()))
+            || (self.de.q.val() >= self.e_right.val());
+        self.d_consume.next = self.fire_d.val()
+            && ((!self.d_replay.val()
+                && !((self.dph.q.val() == self.last_ph.val())
+                    && ((self.de.q.val() == 0) || (self.de.q.val() == self.e_right_live.val()))))
+                || (self.d_replay.val()
+                    && (self.dph.q.val() == self.last_ph.val())
+                    && ((self.de.q.val() == self.e_rx.val())
+                        || (self.de.q.val() == self.e_last.val()))));
+        self.en_c.next = !self.c_valid.val() || !self.c_out.val() || self.d_consume.val();
+        self.en_b.next = !self.vb.q.val() || self.en_c.val();
+        self.fire_b.next = self.en_b.val() && self.va[4].q.val() && self.outa[4].q.val();
+        self.b_replay.next = ((self.be.q.val() >= 1) && (self.be.q.val() <= self.e_rx.val()))
+            || (self.be.q.val() >= self.e_right.val());
+        self.b_consume.next = self.fire_b.val()
+            && ((!self.b_replay.val()
+                && !((self.bph.q.val() == self.last_ph.val())
+                    && ((self.be.q.val() == 0) || (self.be.q.val() == self.e_right_live.val()))))
+                || (self.b_replay.val()
+                    && (self.bph.q.val() == self.last_ph.val())
+                    && ((self.be.q.val() == self.e_rx.val())
+                        || (self.be.q.val() == self.e_last.val()))));
+        self.en_a.next = !self.va[4].q.val() || !self.outa[4].q.val() || self.b_consume.val();
+
+        // ================= segment A: first pass, columns ================
+        self.cx.next = self.ax.q.val();
+        self.cph.next = self.aph.q.val();
+        self.cv.next = self.av.q.val();
+        self.cy.next = self.ay.q.val();
+        self.cxa.next = self.axa.q.val();
+        self.c_new.next = self.base_new.q.val();
+        self.c_cw.next = self.base_cw.q.val();
+        self.c_pm.next = self.pmod.q.val();
+        self.c_cm.next = self.cmod.q.val();
+        self.live.next = self.ay.q.val() < self.rows_h.val();
+        // A frame start resynchronises the position (live rows only).
+        if self.live.val() && self.in_valid.val() && self.in_sof.val() && !self.aph.q.val() {
+            self.cx.next = 0.into();
+            self.cph.next = false;
+            self.cv.next = false;
+            self.cy.next = 0.into();
+            self.cxa.next = 0.into();
+            self.c_new.next = 0.into();
+            self.c_cw.next = 0.into();
+            self.c_pm.next = 0.into();
+            self.c_cm.next = 0.into();
+        }
+        self.virt.next = !self.live.val() && (self.cy.val() < self.rows_virt_end.val());
+        self.rep.next = !self.live.val() && !self.virt.val();
+        self.issue.next = self.en_a.val() && (self.in_valid.val() || !self.live.val());
+        self.in_ready.next =
+            self.en_a.val() && self.live.val() && (self.cph.val() == self.last_ph.val());
+        // (y - ry) mod (ry + 1) = (y + 1) mod (ry + 1): the centre row's slot.
+        self.c_cr.next = self.c_cw.val() + self.depth.val();
+        if self.c_cm.val() == self.cmod_last.val() {
+            self.c_cr.next = 0.into();
+        }
+        if self.rep.val() {
+            self.c_cr.next = self.base_cen_last.val();
+        }
+
+        // The p history: port A reads the leaving row (row 0 while the
+        // window reaches above the frame) and, once the leaving row's slot
+        // is the new row's, writes the new row in the same access; port B
+        // writes the new row on the first 2 ry + 1 rows and reads the last
+        // real row below the frame.
+        self.history.a_enable.next =
+            self.issue.val() && (self.cy.val() != 0) && !self.rep.val();
+        self.history.a_write.next = self.live.val() && (self.cy.val() > self.two_ry.val());
+        self.history.a_address.next = self.cxa.val();
+        if self.cy.val() > self.two_ry.val() {
+            self.history.a_address.next = self.c_new.val() + self.cxa.val();
+        }
+        self.history.b_enable.next = self.issue.val()
+            && ((self.live.val() && (self.cy.val() <= self.two_ry.val())) || self.virt.val());
+        self.history.b_write.next = self.live.val();
+        self.history.b_address.next = self.c_new.val() + self.cxa.val();
+        if self.virt.val() {
+            self.history.b_address.next = self.base_last.val() + self.cxa.val();
+        }
+        // The centre rows' I: written at y, read for the centre y - ry.
+        self.centre1.write_enable.next = self.issue.val() && self.live.val();
+        self.centre1.write_address.next = self.c_cw.val() + self.cxa.val();
+        self.centre1.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.in_i.val());
+        self.centre1.read_enable.next = self.issue.val();
+        self.centre1.read_address.next = self.c_cr.val() + self.cxa.val();
+
+        // The guidance lane's history reads: the last real row's I (below
+        // the frame) and the leaving row's I, at stage 1.
+        self.g_last.next = 0.into();
+        self.g_old.next = 0.into();
+        for g in self._g..(self._g + 1) {
+            self.g_last.next = self.history.b_rd[g].val().get_bits::<8>(0);
+            self.g_old.next = self.history.a_rd[g].val().get_bits::<8>(0);
+        }
+        // Stage 1: the shared multiplicands. Entering: 2^kv + I (times
+        // 2 ry + 1 on row 0, 0 on the repeated rows); leaving (stage 2):
+        // -(2^kv + I_old), 0 on row 0 and the repeated rows.
+        self.i_new.next = self.ia[0].q.val();
+        if self.virta[0].q.val() {
+            self.i_new.next = self.g_last.val();
+        }
+        self.k_new.next = self.kv_one.val() + bit_cast::<25, 8>(self.i_new.val());
+        self.k_new_g.next = self.kvg_one.val() + bit_cast::<25, 8>(self.i_new.val());
+        // Row 0: (2 ry + 1) K as the sum of K's shifts by the factor's set bits.
+        self.k_base.next = self.kv_one.val() + bit_cast::<25, 8>(self.i_new.val());
+        self.k_base_g.next = self.kvg_one.val() + bit_cast::<25, 8>(self.i_new.val());
+        self.k_sum[0].next = self.k_base.val() & self.row_bits[0].val();
+        self.k_sum_g[0].next = self.k_base_g.val() & self.row_bits[0].val();
+        for k in 1..self.row_bits.len() {
+            self.k_sum[k].next = self.k_sum[k - 1].val()
+                + ((self.k_base.val() << self.row_shift[k].val()) & self.row_bits[k].val());
+            self.k_sum_g[k].next = self.k_sum_g[k - 1].val()
+                + ((self.k_base_g.val() << self.row_shift[k].val()) & self.row_bits[k].val());
+        }
+        if self.row0a[0].q.val() {
+            self.k_new.next = self.k_sum[4].val();
+            self.k_new_g.next = self.k_sum_g[4].val();
+        }
+        if self.repa[0].q.val() {
+            self.k_new.next = 0.into();
+            self.k_new_g.next = 0.into();
+        }
+        self.k_old.next = (!(self.kv_one.val() + bit_cast::<25, 8>(self.g_old.val()))) + 1;
+        self.k_old_g.next = (!(self.kvg_one.val() + bit_cast::<25, 8>(self.g_old.val()))) + 1;
+        if self.row0a[0].q.val() || self.repa[0].q.val() {
+            self.k_old.next = 0.into();
+            self.k_old_g.next = 0.into();
+        }
+        // Lanes: lane l takes disparity l (t = 1), or 2l and 2l + 1 in a
+        // sample's two beats (t = 2).
+        for l in 0..self.col.len() {
+            self.col[l].clock.next = self.clock.val();
+            self.col[l].en.next = self.en_a.val();
+            self.col[l].hi.next = self.cph.val();
+            self.history.wd[l].next = self.col[l].p_write.val();
+            self.col[l].virt.next = self.virta[0].q.val();
+            self.col[l].p_last.next = self.history.b_rd[l].val();
+            self.col[l].p_leaving.next = self.history.a_rd[l].val();
+            self.col[l].k_new.next = signed_cast(self.k_new.val());
+            self.col[l].k_old.next = signed_cast(self.ko.q.val());
+            self.col[l].sum_read.next = self.colsums.rd[l].val();
+            self.col[l].row0.next = self.row0a[1].q.val();
+            self.colsums.wd[l].next = self.col[l].sum_write.val();
+        }
+        for l in 0..self._single {
+            self.col[l].cost_lo.next = self.in_cost[l].val();
+            self.col[l].cost_hi.next = 0.into();
+        }
+        for l in 0..self._pairs {
+            self.col[l].cost_lo.next = self.in_cost[2 * l].val();
+            self.col[l].cost_hi.next = self.in_cost[2 * l + 1].val();
+        }
+        for l in self._pairs..(self._pairs + self._odd) {
+            self.col[l].cost_lo.next = self.in_cost[2 * l].val();
+            self.col[l].cost_hi.next = 0.into();
+        }
+        // The guidance lane: p = I.
+        self.col_g.en.next = self.en_a.val();
+        self.col_g.hi.next = false;
+        self.col_g.cost_lo.next = self.in_i.val();
+        self.col_g.cost_hi.next = 0.into();
+        self.col_g.virt.next = self.virta[0].q.val();
+        self.col_g.k_new.next = signed_cast(self.k_new_g.val());
+        self.col_g.k_old.next = signed_cast(self.ko_g.q.val());
+        self.col_g.row0.next = self.row0a[1].q.val();
+        for g in self._g..(self._g + 1) {
+            self.history.wd[g].next = self.col_g.p_write.val();
+            self.col_g.p_last.next = self.history.b_rd[g].val();
+            self.col_g.p_leaving.next = self.history.a_rd[g].val();
+            self.col_g.sum_read.next = self.colsums.rd[g].val();
+            self.colsums.wd[g].next = self.col_g.sum_write.val();
+        }
+
+        // Stage 1 reads the column sums (data at 2); stage 5 writes them back.
+        self.colsums.read_enable.next = self.en_a.val();
+        self.colsums.read_address.next = self.xaa[0].q.val();
+        self.colsums.write_enable.next =
+            self.en_a.val() && self.va[4].q.val() && !self.repa[4].q.val();
+        self.colsums.write_address.next = self.xaa[4].q.val();
+
+        // Position counters of segment A: beat, column, view, row.
+        if self.issue.val() {
+            self.aph.d.next = !self.cph.val() && self.shared.val();
+            self.axa.d.next = self.cxa.val() + 1;
+            if self.cxa.val() == self.last_xa.val() {
+                self.axa.d.next = 0.into();
+            }
+            self.ax.d.next = self.cx.val();
+            self.av.d.next = self.cv.val();
+            self.ay.d.next = self.cy.val();
+            self.base_new.d.next = self.c_new.val();
+            self.base_cw.d.next = self.c_cw.val();
+            self.pmod.d.next = self.c_pm.val();
+            self.cmod.d.next = self.c_cm.val();
+            if self.cph.val() == self.last_ph.val() {
+                self.ax.d.next = self.cx.val() + 1;
+                if self.cx.val() == self.last_x.val() {
+                    self.ax.d.next = 0.into();
+                    self.av.d.next = !self.cv.val() && self.two_views.val();
+                    if self.cv.val() == self.last_v.val() {
+                        // A new row: the slots move on.
+                        self.ay.d.next = self.cy.val() + 1;
+                        self.pmod.d.next = self.c_pm.val() + 1;
+                        self.base_new.d.next = self.c_new.val() + self.depth.val();
+                        if self.c_pm.val() == self.pmod_last.val() {
+                            self.pmod.d.next = 0.into();
+                            self.base_new.d.next = 0.into();
+                        }
+                        self.cmod.d.next = self.c_cm.val() + 1;
+                        self.base_cw.d.next = self.c_cw.val() + self.depth.val();
+                        if self.c_cm.val() == self.cmod_last.val() {
+                            self.cmod.d.next = 0.into();
+                            self.base_cw.d.next = 0.into();
+                        }
+                        if self.cy.val() == self.rows_end.val() {
+                            self.ay.d.next = 0.into();
+                            self.pmod.d.next = 0.into();
+                            self.base_new.d.next = 0.into();
+                            self.cmod.d.next = 0.into();
+                            self.base_cw.d.next = 0.into();
+                        }
+                    }
+                }
+            }
+        }
+        if self.en_a.val() {
+            self.va[0].d.next = self.issue.val();
+            self.row0a[0].d.next = self.cy.val() == 0;
+            self.virta[0].d.next = self.virt.val();
+            self.repa[0].d.next = self.rep.val();
+            self.outa[0].d.next = self.cy.val() >= self.radius_y.val();
+            self.sofa[0].d.next = (self.cy.val() == self.radius_y.val()) && (self.cxa.val() == 0);
+            self.xaa[0].d.next = self.cxa.val();
+            self.ia[0].d.next = self.in_i.val();
+            for k in 1..self.va.len() {
+                self.va[k].d.next = self.va[k - 1].q.val();
+                self.row0a[k].d.next = self.row0a[k - 1].q.val();
+                self.virta[k].d.next = self.virta[k - 1].q.val();
+                self.repa[k].d.next = self.repa[k - 1].q.val();
+                self.outa[k].d.next = self.outa[k - 1].q.val();
+                self.sofa[k].d.next = self.sofa[k - 1].q.val();
+                self.xaa[k].d.next = self.xaa[k - 1].q.val();
+                self.ia[k].d.next = self.ia[k - 1].q.val();
+            }
+            // The centre I comes from its memory (read at stage 0).
+            self.ia[1].d.next = self.centre1.rd[0].val().get_bits::<8>(0);
+            self.ko.d.next = self.k_old.val();
+            self.ko_g.d.next = self.k_old_g.val();
+        }
+
+        // ================= segment B: first pass, rows ===================
+        // Entries of a sub-row: column 0 (e = 0) and rx repeats of it, the
+        // columns 1 .. W-1, then rx repeats of column W-1; each entry t
+        // beats. The held beat of segment A is consumed at its last use.
+        for l in 0..self.row1.len() {
+            self.row1[l].clock.next = self.clock.val();
+            self.row1[l].reset_n.next = self.reset_n.val();
+            self.row1[l].take.next = self.fire_b.val();
+            self.row1[l].replay.next = self.b_replay.val() && !self.bph.q.val();
+            self.row1[l].capture.next = self.fire_b.val() && !self.bph.q.val() && !self.b_replay.val();
+            self.row1[l].restart.next = self.be.q.val() == self.e_last.val();
+            self.row1[l].first.next = self.be.q.val() == self.e_first_out.val();
+            self.row1[l].d.next = self.col[l].column.val();
+        }
+        self.row1_g.take.next = self.fire_b.val();
+        self.row1_g.replay.next = self.b_replay.val() && !self.bph.q.val();
+        self.row1_g.capture.next = self.fire_b.val() && !self.bph.q.val() && !self.b_replay.val();
+        self.row1_g.restart.next = self.be.q.val() == self.e_last.val();
+        self.row1_g.first.next = self.be.q.val() == self.e_first_out.val();
+        self.row1_g.d.next = self.col_g.column.val();
+        self.b_centre.shift.next = self.fire_b.val();
+        self.b_centre.d.next = self.ia[4].q.val();
+        if self.fire_b.val() {
+            self.bph.d.next = !self.bph.q.val() && self.shared.val();
+            if self.bph.q.val() == self.last_ph.val() {
+                self.be.d.next = self.be.q.val() + 1;
+                if self.be.q.val() == self.e_last.val() {
+                    self.be.d.next = 0.into();
+                }
+            }
+            if (self.be.q.val() == 0) && !self.bph.q.val() {
+                self.bsof.d.next = self.sofa[4].q.val();
+            }
+        }
+        if self.en_b.val() {
+            self.vb.d.next = self.fire_b.val() && (self.be.q.val() >= self.e_first_out.val());
+            self.sofb.d.next = (self.be.q.val() == self.e_first_out.val())
+                && !self.bph.q.val()
+                && self.bsof.q.val();
+            self.ib.d.next = self.b_centre.q.val();
+        }
+
+        // ================= segment C: coefficients, second pass columns ==
+        // The second pass's rows: yc1 in 0 .. H + ry (the last ry repeated);
+        // position of the beat entering stage 0.
+        self.cx2.next = self.x2.q.val();
+        self.cy2.next = self.y2.q.val();
+        if self.sofb.q.val() {
+            self.cx2.next = 0.into();
+            self.cy2.next = 0.into();
+        }
         self.guidance.en.next = self.en_c.val();
-        self.guidance.si.next = self.box_i.out_data.val();
-        self.guidance.sii.next = self.box_ii.out_data.val();
-        self.guidance.i.next = self.delay_i.out_data.val();
-        for d in 0..self.coef.len() {
-            self.coef[d].clock.next = self.clock.val();
-            self.coef[d].en.next = self.en_c.val();
-            self.coef[d].sp.next = self.box_p[d].out_data.val();
-            self.coef[d].sip.next = self.box_ip[d].out_data.val();
-            self.coef[d].si.next = self.box_i.out_data.val();
-            self.coef[d].shift.next = self.guidance.shift.val();
-            self.coef[d].recip.next = self.guidance.recip.val();
-            self.coef[d].si_t6.next = self.guidance.si_t6.val();
+        self.guidance.window.next = self.row1_g.q.val();
+        for l in 0..self.coef.len() {
+            self.coef[l].clock.next = self.clock.val();
+            self.coef[l].en.next = self.en_c.val();
+            self.coef[l].window.next = self.row1[l].q.val();
+            self.coef[l].nsi.next = self.guidance.nsi.val();
+            self.coef[l].onehot.next = self.guidance.onehot.val();
+            self.coef[l].recip.next = self.guidance.recip.val();
+            self.coef[l].nsi2.next = self.guidance.nsi2.val();
+            self.col2[l].clock.next = self.clock.val();
+            self.col2[l].en.next = self.en_c.val();
+            self.col2[l].a.next = self.coef[l].a.val();
+            self.col2[l].bs.next = self.coef[l].bs.val();
+            for k in 0..self.col2_ram.len() {
+                self.col2[l].rows[k].next = self.col2_ram[k].rd[l].val();
+                self.col2_ram[k].wd[l].next = self.col2[l].write.val();
+            }
+        }
+        // Row buffer k is read at stage COEF_LATENCY - 1 + k; the new row
+        // replaces the oldest (all of them on row 0) after the last read.
+        // (Register k holds stage k + 1, so stage 16 + k is register 15 + k.)
+        for k in 0..self.col2_ram.len() {
+            self.col2_ram[k].read_enable.next = self.en_c.val();
+            self.col2_ram[k].read_address.next = self.xac[k + 15].q.val();
+            self.col2_ram[k].write_enable.next = false;
+            for j in self._c_last..(self._c_last + 1) {
+                self.col2_ram[k].write_enable.next = self.en_c.val()
+                    && self.vc[j].q.val()
+                    && (self.row0c[j].q.val() || (self.slotc[j].q.val() == self.slot_id[k].val()));
+                self.col2_ram[k].write_address.next = self.xac[j].q.val();
+            }
+        }
+        // The centre I of the second pass: written at stage 0 for row yc1,
+        // read for the centre yc1 - ry before the last stage.
+        self.c_bw.next = self.base2_w.q.val();
+        if self.sofb.q.val() {
+            self.c_bw.next = 0.into();
+        }
+        self.centre2.write_enable.next = self.en_c.val() && self.vb.q.val();
+        self.centre2.write_address.next = self.c_bw.val() + self.cx2.val();
+        self.centre2.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.ib.q.val());
+        self.centre2.read_enable.next = self.en_c.val();
+        self.centre2.read_address.next = 0.into();
+        for j in (self._c_last - 1)..self._c_last {
+            self.centre2.read_address.next = self.rbc[j].q.val() + self.xac[j].q.val();
         }
         if self.en_c.val() {
-            self.cv[0].d.next = self.box_i.out_valid.val();
-            self.csof[0].d.next = self.box_i.out_sof.val();
-            for k in 1..7 {
-                self.cv[k].d.next = self.cv[k - 1].q.val();
-                self.csof[k].d.next = self.csof[k - 1].q.val();
+            self.vc[0].d.next = self.vb.q.val();
+            // The first output of the second pass: centre row 0, yc1 = ry.
+            self.sofc[0].d.next = (self.cy2.val() == self.radius_y.val()) && (self.cx2.val() == 0);
+            self.row0c[0].d.next = self.cy2.val() == 0;
+            self.outc[0].d.next = self.cy2.val() >= self.radius_y.val();
+            self.slotc[0].d.next = self.smod.q.val();
+            if self.sofb.q.val() {
+                self.slotc[0].d.next = 0.into();
+            }
+            self.xac[0].d.next = self.cx2.val();
+            // (yc1 - ry) mod (ry + 1) = (yc1 + 1) mod (ry + 1).
+            self.rbc[0].d.next = self.base2_r.q.val();
+            if self.sofb.q.val() {
+                self.rbc[0].d.next = self.depth.val();
+            }
+            for k in 1..self.vc.len() {
+                self.vc[k].d.next = self.vc[k - 1].q.val();
+                self.sofc[k].d.next = self.sofc[k - 1].q.val();
+                self.row0c[k].d.next = self.row0c[k - 1].q.val();
+                self.outc[k].d.next = self.outc[k - 1].q.val();
+                self.slotc[k].d.next = self.slotc[k - 1].q.val();
+                self.xac[k].d.next = self.xac[k - 1].q.val();
+                self.rbc[k].d.next = self.rbc[k - 1].q.val();
+            }
+            if self.vb.q.val() {
+                self.x2.d.next = self.cx2.val() + 1;
+                self.y2.d.next = self.cy2.val();
+                if self.sofb.q.val() {
+                    self.smod.d.next = 0.into();
+                    self.base2_w.d.next = 0.into();
+                    self.c2mod.d.next = 1.into();
+                    self.base2_r.d.next = self.depth.val();
+                }
+                if self.cx2.val() == self.last_xa.val() {
+                    self.x2.d.next = 0.into();
+                    self.y2.d.next = self.cy2.val() + 1;
+                    self.smod.d.next = self.smod.q.val() + 1;
+                    if self.smod.q.val() == self.smod_last.val() {
+                        self.smod.d.next = 0.into();
+                    }
+                    self.base2_w.d.next = self.base2_r.q.val();
+                    self.c2mod.d.next = self.c2mod.q.val() + 1;
+                    self.base2_r.d.next = self.base2_r.q.val() + self.depth.val();
+                    if self.c2mod.q.val() == self.c2mod_last.val() {
+                        self.c2mod.d.next = 0.into();
+                        self.base2_r.d.next = 0.into();
+                    }
+                    if self.cy2.val() == self.rows2_end.val() {
+                        self.y2.d.next = 0.into();
+                    }
+                }
             }
         }
 
-        // Segment 4: the second box pass.
-        self.delay_ni.clock.next = self.clock.val();
-        self.delay_ni.reset_n.next = self.reset_n.val();
-        self.delay_ni.in_valid.next = self.cv[6].q.val();
-        self.delay_ni.in_sof.next = self.csof[6].q.val();
-        self.delay_ni.in_data.next = self.guidance.ni.val();
-        self.delay_ni.out_ready.next = self.en_f.val();
-        for d in 0..self.box_a.len() {
-            self.box_a[d].clock.next = self.clock.val();
-            self.box_b[d].clock.next = self.clock.val();
-            self.box_a[d].reset_n.next = self.reset_n.val();
-            self.box_b[d].reset_n.next = self.reset_n.val();
-            self.box_a[d].in_valid.next = self.cv[6].q.val();
-            self.box_b[d].in_valid.next = self.cv[6].q.val();
-            self.box_a[d].in_sof.next = self.csof[6].q.val();
-            self.box_b[d].in_sof.next = self.csof[6].q.val();
-            self.box_a[d].in_data.next = self.coef[d].a.val();
-            self.box_b[d].in_data.next = self.coef[d].bs.val();
-            self.box_a[d].out_ready.next = self.en_f.val();
-            self.box_b[d].out_ready.next = self.en_f.val();
+        // ================= segment D: second pass, rows ==================
+        for l in 0..self.row2_a.len() {
+            self.row2_a[l].clock.next = self.clock.val();
+            self.row2_b[l].clock.next = self.clock.val();
+            self.row2_a[l].reset_n.next = self.reset_n.val();
+            self.row2_b[l].reset_n.next = self.reset_n.val();
+            self.row2_a[l].take.next = self.fire_d.val();
+            self.row2_b[l].take.next = self.fire_d.val();
+            self.row2_a[l].replay.next = self.d_replay.val() && !self.dph.q.val();
+            self.row2_b[l].replay.next = self.d_replay.val() && !self.dph.q.val();
+            self.row2_a[l].capture.next =
+                self.fire_d.val() && !self.dph.q.val() && !self.d_replay.val();
+            self.row2_b[l].capture.next =
+                self.fire_d.val() && !self.dph.q.val() && !self.d_replay.val();
+            self.row2_a[l].restart.next = self.de.q.val() == self.e_last.val();
+            self.row2_b[l].restart.next = self.de.q.val() == self.e_last.val();
+            self.row2_a[l].first.next = self.de.q.val() == self.e_first_out.val();
+            self.row2_b[l].first.next = self.de.q.val() == self.e_first_out.val();
+            self.row2_a[l].d.next = self.col2[l].sum_a.val();
+            self.row2_b[l].d.next = self.col2[l].sum_bs.val();
         }
-
-        // Segment 5: output arithmetic, 3 stages (f2..f4).
-        for d in 0..self.outs.len() {
-            self.outs[d].clock.next = self.clock.val();
-            self.outs[d].en.next = self.en_f.val();
-            self.outs[d].sa.next = self.box_a[d].out_data.val();
-            self.outs[d].sb.next = self.box_b[d].out_data.val();
-            self.outs[d].ni.next = self.delay_ni.out_data.val();
-            self.out_q[d].next = self.outs[d].q.val();
-        }
-        if self.en_f.val() {
-            self.fv[0].d.next = self.delay_ni.out_valid.val();
-            self.fsof[0].d.next = self.delay_ni.out_sof.val();
-            self.feol[0].d.next = self.delay_ni.out_eol.val();
-            for k in 1..3 {
-                self.fv[k].d.next = self.fv[k - 1].q.val();
-                self.fsof[k].d.next = self.fsof[k - 1].q.val();
-                self.feol[k].d.next = self.feol[k - 1].q.val();
+        self.d_centre.shift.next = self.fire_d.val();
+        self.d_centre.d.next = self.centre2.rd[0].val().get_bits::<8>(0);
+        if self.fire_d.val() {
+            self.dph.d.next = !self.dph.q.val() && self.shared.val();
+            if self.dph.q.val() == self.last_ph.val() {
+                self.de.d.next = self.de.q.val() + 1;
+                if self.de.q.val() == self.e_last.val() {
+                    self.de.d.next = 0.into();
+                }
+            }
+            if (self.de.q.val() == 0) && !self.dph.q.val() {
+                self.dsof.d.next = self.c_sof.val();
             }
         }
+        if self.en_d.val() {
+            self.vd.d.next = self.fire_d.val() && (self.de.q.val() >= self.e_first_out.val());
+            // The sample's last beat carries its flags.
+            self.sofd.d.next = (self.de.q.val() == self.e_first_out.val())
+                && (self.dph.q.val() == self.last_ph.val())
+                && self.dsof.q.val();
+            self.eold.d.next =
+                (self.de.q.val() == self.e_last.val()) && (self.dph.q.val() == self.last_ph.val());
+            self.phd.d.next = self.dph.q.val();
+            self.id.d.next = self.d_centre.q.val();
+        }
 
+        // ================= segment E: output ==============================
+        // N * I by the set bits of N.
+        self.i16.next = bit_cast::<16, 8>(self.id.q.val());
+        self.ni_sum[0].next = self.i16.val() & self.ni_bits[0].val();
+        for k in 1..self.ni_bits.len() {
+            self.ni_sum[k].next = self.ni_sum[k - 1].val()
+                + ((self.i16.val() << self.ni_shift[k].val()) & self.ni_bits[k].val());
+        }
+        self.ni.next = self.ni_sum[7].val();
+        for l in 0..self.outs.len() {
+            self.outs[l].clock.next = self.clock.val();
+            self.outs[l].en.next = self.en_e.val();
+            self.outs[l].sa.next = self.row2_a[l].q.val();
+            self.outs[l].sb.next = self.row2_b[l].q.val();
+            self.outs[l].ni.next = self.ni.val();
+        }
+        for l in 0..self.held.len() {
+            if self.en_e.val() && self.ve[3].q.val() && !self.phe[3].q.val() {
+                self.held[l].d.next = self.outs[l].q.val();
+            }
+        }
+        for l in 0..self._single {
+            self.out_q[l].next = self.outs[l].q.val();
+        }
+        for l in 0..self._pairs {
+            self.out_q[2 * l].next = self.held[l].q.val();
+            self.out_q[2 * l + 1].next = self.outs[l].q.val();
+        }
+        for l in self._pairs..(self._pairs + self._odd) {
+            self.out_q[2 * l].next = self.held[l].q.val();
+        }
+        if self.en_e.val() {
+            self.ve[0].d.next = self.vd.q.val();
+            self.sofe[0].d.next = self.sofd.q.val();
+            self.eole[0].d.next = self.eold.q.val();
+            self.phe[0].d.next = self.phd.q.val();
+            for k in 1..self.ve.len() {
+                self.ve[k].d.next = self.ve[k - 1].q.val();
+                self.sofe[k].d.next = self.sofe[k - 1].q.val();
+                self.eole[k].d.next = self.eole[k - 1].q.val();
+                self.phe[k].d.next = self.phe[k - 1].q.val();
+            }
+        }
+        self.out_valid.next =
+            self.ve[3].q.val() && (self.phe[3].q.val() || !self.shared.val());
+        self.out_sof.next = self.sofe[3].q.val();
+        self.out_eol.next = self.eole[3].q.val();
+
+        // ================= reset =========================================
         if !self.reset_n.val() {
-            self.v0.d.next = false;
-            for k in 0..self.cv.len() {
-                self.cv[k].d.next = false;
+            self.ax.d.next = 0.into();
+            self.aph.d.next = false;
+            self.av.d.next = false;
+            self.ay.d.next = 0.into();
+            self.axa.d.next = 0.into();
+            self.base_new.d.next = 0.into();
+            self.base_cw.d.next = 0.into();
+            self.pmod.d.next = 0.into();
+            self.cmod.d.next = 0.into();
+            for k in 0..self.va.len() {
+                self.va[k].d.next = false;
             }
-            for k in 0..self.fv.len() {
-                self.fv[k].d.next = false;
+            self.be.d.next = 0.into();
+            self.bph.d.next = false;
+            self.vb.d.next = false;
+            self.x2.d.next = 0.into();
+            self.y2.d.next = 0.into();
+            self.smod.d.next = 0.into();
+            self.base2_w.d.next = 0.into();
+            self.c2mod.d.next = 1.into();
+            self.base2_r.d.next = self.depth.val();
+            for k in 0..self.vc.len() {
+                self.vc[k].d.next = false;
+            }
+            self.de.d.next = 0.into();
+            self.dph.d.next = false;
+            self.vd.d.next = false;
+            for k in 0..self.ve.len() {
+                self.ve[k].d.next = false;
             }
         }
-
-        self.out_valid.next = self.fv[2].q.val();
-        self.out_sof.next = self.fsof[2].q.val();
-        self.out_eol.next = self.feol[2].q.val();
     }
 }

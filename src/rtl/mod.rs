@@ -1,22 +1,30 @@
 //! RTL blocks: primitives rust-hdl lacks, and the pipeline stages.
 //! `ARCHITECTURE.md` is the stream contract they share.
 
-pub mod boxfilter;
 pub mod bram;
+pub mod coefficients;
+pub mod column_sums;
+pub mod column_taps;
 pub mod core;
 pub mod cvc;
+pub mod delay;
 pub mod disparity;
+pub mod dsp;
 pub mod dwt;
 pub mod framesync;
 pub mod gif;
+pub mod gif_output;
 pub mod grey;
 pub mod grey_grad;
 pub mod greyring;
+pub mod guidance;
+pub mod lane_ram;
 pub mod lrcheck;
 pub mod median;
 pub mod mul;
 pub mod pack;
 pub mod pixel;
+pub mod prefix_window;
 pub mod recip_rom;
 pub mod reg;
 pub mod skew;
@@ -25,14 +33,13 @@ pub mod viewdemux;
 pub mod viewmux;
 pub mod wta;
 
-pub use boxfilter::{BoxFilter, Window};
 pub use bram::SimpleDualPortRam;
 pub use core::StereoCore;
 pub use cvc::{cost_vector_bits, Ccu, Cvc};
 pub use disparity::DisparityPair;
 pub use dwt::VerticalDwt;
 pub use framesync::FrameSync;
-pub use gif::CostVolumeFilter;
+pub use gif::{CostVolumeFilter, Window};
 pub use grey_grad::{GreyGrad, GreyGradSample};
 pub use lrcheck::LrCheckFill;
 pub use median::Median3;

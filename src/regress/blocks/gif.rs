@@ -1,29 +1,44 @@
 //! Regression of the cost-volume filter (`rtl::CostVolumeFilter`: shared
-//! guidance statistics, one GIFU per disparity) against the golden model
-//! (`model::guidance::guidance_stats` + `model::gifu::gifu`), output by output
-//! in Verilator: several radii, eps and a_frac_bits, random and structured
-//! guidance, random and extreme costs, back-to-back frames, random input gaps
-//! and output backpressure, and random initial register values.
+//! guidance statistics, one guided filter per disparity in time-shared
+//! lanes) against the golden model (`model::guidance::guidance_stats` +
+//! `model::gifu::gifu`), output by output in Verilator: square and
+//! non-square windows, several eps and stored formats (saturating on the
+//! extreme inputs), lanes shared by two disparities (odd and even dmax) or
+//! not, two interleaved views, random and structured guidance, random and
+//! extreme costs, back-to-back frames, random input gaps and output
+//! backpressure, and random initial register values.
 
 use anyhow::Result;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 use crate::hdl::{emit, Design};
+use crate::model::boxfilter::Window;
 use crate::model::frame::Frame;
 use crate::model::gifu::{gifu, GifFormat};
 use crate::model::guidance::guidance_stats;
-use crate::regress::check::{ensure, same_stream, sign_extend, to_bits};
+use crate::regress::check::{ensure, same_stream, sign_extend, stalls, to_bits};
 use crate::regress::Ctx;
 use crate::rtl::CostVolumeFilter;
 use crate::sim::{build, BuildOptions, Channel, Reset, RunOptions, Simulator, StreamSpec};
 
 cases! {
-    paper_point => "gif: cost-volume filter 24x11 dmax 4 r=3 eps=1 FA=10, streaming and stalls",
-    r1_eps64_fa8 => "gif: cost-volume filter 17x8 dmax 3 r=1 eps=64 FA=8",
-    r4_eps65535_fa12 => "gif: cost-volume filter 12x10 dmax 2 r=4 eps=65535 FA=12",
+    paper_shared => "gif: cost-volume filter 24x11 dmax 4 r=3 eps=1, paper formats, 2-way lanes, streaming and stalls",
+    paper_single => "gif: cost-volume filter 24x11 dmax 4 r=3 eps=1, paper formats, 1-way lanes",
+    odd_dmax_r1 => "gif: cost-volume filter 17x8 dmax 3 (odd, 2-way) r=1 eps=64 FA=8, narrow saturating formats",
+    r4_eps65535 => "gif: cost-volume filter 16x10 dmax 2 r=4 eps=65535 FA=12, 16-bit a and bs",
+    wide_views => "gif: cost-volume filter 26x9 dmax 4 15x5 window eps=16, two interleaved views (best's shape)",
+    tall_3x7 => "gif: cost-volume filter 17x14 dmax 3 3x7 window, 2-way lanes",
     random_init => "gif: cost-volume filter 16x9 random initial values",
 }
+
+/// The paper's and best's stored formats (`config` defaults).
+pub const PAPER_FORMAT: GifFormat = GifFormat {
+    fa: 6,
+    a_bits: 10,
+    b_shift: 6,
+    b_bits: 13,
+};
 
 /// One parameter point of the filter.
 #[derive(Clone, Copy, Debug)]
@@ -31,19 +46,24 @@ pub struct Point {
     pub w: usize,
     pub h: usize,
     pub dmax: usize,
-    pub r: usize,
+    pub win: Window,
     pub eps: u32,
-    pub fa: u32,
+    pub fmt: GifFormat,
+    pub cost_max: u64,
+    pub views: usize,
+    pub t: usize,
 }
 
 pub fn emit_cvf(p: Point) -> Result<Design> {
-    let mut b = CostVolumeFilter::new(p.w, p.h, p.dmax, p.r, p.eps, p.fa)?;
+    let mut b = CostVolumeFilter::new(
+        p.w, p.h, p.dmax, p.win, p.eps, p.fmt, p.cost_max, p.views, p.t,
+    )?;
     Ok(emit(
         &mut b,
         "cost_volume_filter",
         &format!(
-            "cost-volume filter, W={} H2={} dmax={} r={} eps={} FA={}",
-            p.w, p.h, p.dmax, p.r, p.eps, p.fa
+            "cost-volume filter, W={} H2={} dmax={} window {} eps={} {:?} views={} t={}",
+            p.w, p.h, p.dmax, p.win, p.eps, p.fmt, p.views, p.t
         ),
     )?)
 }
@@ -94,21 +114,29 @@ fn simulator(p: Point, opts: &BuildOptions) -> Result<Simulator> {
     Ok(build(&d, &s, opts)?)
 }
 
-/// One frame: guidance grey and dmax cost slices.
+/// One volume: guidance grey and dmax cost slices.
 #[derive(Clone)]
-struct Input {
+struct Volume {
     i: Frame<u8>,
     costs: Vec<Vec<u8>>,
 }
 
-fn stimulus(frames: &[Input]) -> Vec<Vec<u64>> {
+/// One frame: `views` volumes, streamed row by row interleaved.
+type Input = Vec<Volume>;
+
+fn stimulus(frames: &[Input], p: Point) -> Vec<Vec<u64>> {
     let mut v = vec![];
     for f in frames {
-        for k in 0..f.i.data.len() {
-            let mut s = vec![f.i.data[k] as u64];
-            s.extend(f.costs.iter().map(|c| c[k] as u64));
-            s.push(u64::from(k == 0));
-            v.push(s);
+        for y in 0..p.h {
+            for (view, vol) in f.iter().enumerate() {
+                for x in 0..p.w {
+                    let k = y * p.w + x;
+                    let mut s = vec![vol.i.data[k] as u64];
+                    s.extend(vol.costs.iter().map(|c| c[k] as u64));
+                    s.push(u64::from(k == 0 && view == 0));
+                    v.push(s);
+                }
+            }
         }
     }
     v
@@ -117,21 +145,30 @@ fn stimulus(frames: &[Input]) -> Vec<Vec<u64>> {
 fn expected(frames: &[Input], p: Point) -> Vec<Vec<u64>> {
     let mut v = vec![];
     for f in frames {
-        let g = guidance_stats(&f.i, p.r, p.eps);
-        let qs: Vec<Vec<i16>> = f
-            .costs
+        let qs: Vec<Vec<Vec<i16>>> = f
             .iter()
-            .map(|c| {
-                let mut q = Vec::new();
-                gifu(&g, c, p.r, GifFormat::exact(p.fa), &mut q);
-                q
+            .map(|vol| {
+                let g = guidance_stats(&vol.i, p.win, p.eps);
+                vol.costs
+                    .iter()
+                    .map(|c| {
+                        let mut q = Vec::new();
+                        gifu(&g, c, p.win, p.fmt, &mut q);
+                        q
+                    })
+                    .collect()
             })
             .collect();
-        for k in 0..f.i.data.len() {
-            let mut s: Vec<u64> = qs.iter().map(|q| to_bits(q[k] as i64, 16)).collect();
-            s.push(u64::from(k == 0));
-            s.push(u64::from(k % p.w == p.w - 1));
-            v.push(s);
+        for y in 0..p.h {
+            for (view, q) in qs.iter().enumerate() {
+                for x in 0..p.w {
+                    let k = y * p.w + x;
+                    let mut s: Vec<u64> = q.iter().map(|q| to_bits(q[k] as i64, 16)).collect();
+                    s.push(u64::from(k == 0 && view == 0));
+                    s.push(u64::from(x == p.w - 1));
+                    v.push(s);
+                }
+            }
         }
     }
     v
@@ -140,6 +177,7 @@ fn expected(frames: &[Input], p: Point) -> Vec<Vec<u64>> {
 fn inputs(p: Point, seed: u64) -> Vec<Input> {
     let mut rng = StdRng::seed_from_u64(seed);
     let n = p.w * p.h;
+    let cm = p.cost_max as u8;
     let mut costs = |f: &mut dyn FnMut(&mut StdRng, usize) -> u8| -> Vec<Vec<u8>> {
         (0..p.dmax)
             .map(|_| (0..n).map(|k| f(&mut rng, k)).collect())
@@ -153,40 +191,48 @@ fn inputs(p: Point, seed: u64) -> Vec<Input> {
     let random_i = Frame::from_fn(p.w, p.h, |x, y| {
         ((x * 131 + y * 71 + (x * y) % 17) % 256) as u8
     });
-    vec![
-        Input {
-            i: edges.clone(),
-            costs: costs(&mut |r, _| r.gen_range(0..86)),
+    let volumes = vec![
+        Volume {
+            i: edges,
+            costs: costs(&mut |r, _| r.gen_range(0..=cm)),
         },
-        Input {
+        Volume {
             i: random_i,
-            costs: costs(&mut |r, _| r.gen_range(0..=255)),
+            costs: costs(&mut |r, _| r.gen_range(0..=cm)),
         },
         // flat guidance: var = 0, den = eps N^2 only
-        Input {
+        Volume {
             i: Frame::new(p.w, p.h, 200),
-            costs: costs(&mut |r, _| r.gen_range(0..86)),
+            costs: costs(&mut |r, _| r.gen_range(0..=cm)),
         },
-        // extreme: costs 0/255 checkerboard on a black/white guidance step
-        Input {
-            i: Frame::from_fn(p.w, p.h, |x, _| if x % 3 == 0 { 0 } else { 255 }),
-            costs: costs(&mut |_, k| if k % 2 == 0 { 255 } else { 0 }),
+        // extreme: costs 0/max checkerboard on a black/white guidance step
+        Volume {
+            i: Frame::from_fn(p.w, p.h, |x, y| if (x + y) % 3 == 0 { 0 } else { 255 }),
+            costs: costs(&mut |_, k| if k % 2 == 0 { cm } else { 0 }),
         },
-    ]
+    ];
+    // Frames of `views` volumes: consecutive volumes pair up.
+    volumes
+        .chunks(p.views)
+        .filter(|c| c.len() == p.views)
+        .map(|c| c.to_vec())
+        .collect()
 }
 
 fn check(sim: &Simulator, p: Point, frames: &[Input], opts: &RunOptions, what: &str) -> Result<()> {
     let want = expected(frames, p);
-    let run = sim.run(&stimulus(frames), want.len(), opts)?;
-    let per = p.w * p.h;
+    let run = sim.run(&stimulus(frames, p), want.len(), opts)?;
+    let per_row = p.w * p.views;
+    let per = per_row * p.h;
     same_stream(&format!("CVF {what}"), &run.outputs, &want, |i, v| {
         let k = i % per;
         let q: Vec<i64> = v[..p.dmax].iter().map(|&x| sign_extend(x, 16)).collect();
         format!(
-            "frame {}, (x {}, y {}): q {:?} sof {} eol {}",
+            "frame {}, view {}, (x {}, y {}): q {:?} sof {} eol {}",
             i / per,
+            (k % per_row) / p.w,
             k % p.w,
-            k / p.w,
+            k / per_row,
             q,
             v[p.dmax],
             v[p.dmax + 1]
@@ -198,62 +244,110 @@ fn regression(ctx: &Ctx, p: Point, seed: u64) -> Result<()> {
     let sim = simulator(p, &ctx.build_opts())?;
     let f = inputs(p, seed);
     check(&sim, p, &f, &RunOptions::default(), "streaming")?;
-    check(
-        &sim,
-        p,
-        &f,
-        &RunOptions {
-            seed,
-            idle: 0.3,
-            backpressure: 0.3,
-            ..RunOptions::default()
-        },
-        "with stalls",
-    )
+    check(&sim, p, &f, &stalls(seed), "with stalls")
 }
 
-pub fn paper_point(ctx: &Ctx) -> Result<()> {
-    regression(
-        ctx,
-        Point {
-            w: 24,
-            h: 11,
-            dmax: 4,
-            r: 3,
-            eps: 1,
-            fa: 10,
-        },
-        1,
-    )
+fn paper(t: usize) -> Point {
+    Point {
+        w: 24,
+        h: 11,
+        dmax: 4,
+        win: Window::square(3),
+        eps: 1,
+        fmt: PAPER_FORMAT,
+        cost_max: 85,
+        views: 1,
+        t,
+    }
 }
 
-pub fn r1_eps64_fa8(ctx: &Ctx) -> Result<()> {
+pub fn paper_shared(ctx: &Ctx) -> Result<()> {
+    regression(ctx, paper(2), 1)
+}
+
+pub fn paper_single(ctx: &Ctx) -> Result<()> {
+    regression(ctx, paper(1), 12)
+}
+
+pub fn odd_dmax_r1(ctx: &Ctx) -> Result<()> {
     regression(
         ctx,
         Point {
             w: 17,
             h: 8,
             dmax: 3,
-            r: 1,
+            win: Window::square(1),
             eps: 64,
-            fa: 8,
+            fmt: GifFormat {
+                fa: 8,
+                a_bits: 8,
+                b_shift: 3,
+                b_bits: 9,
+            },
+            cost_max: 255,
+            views: 1,
+            t: 2,
         },
         2,
     )
 }
 
-pub fn r4_eps65535_fa12(ctx: &Ctx) -> Result<()> {
+pub fn r4_eps65535(ctx: &Ctx) -> Result<()> {
     regression(
         ctx,
         Point {
-            w: 12,
+            w: 16,
             h: 10,
             dmax: 2,
-            r: 4,
+            win: Window::square(4),
             eps: 65535,
-            fa: 12,
+            fmt: GifFormat {
+                fa: 12,
+                a_bits: 16,
+                b_shift: 0,
+                b_bits: 16,
+            },
+            cost_max: 255,
+            views: 1,
+            t: 1,
         },
         3,
+    )
+}
+
+pub fn wide_views(ctx: &Ctx) -> Result<()> {
+    regression(
+        ctx,
+        Point {
+            w: 26,
+            h: 9,
+            dmax: 4,
+            win: Window::new(7, 2),
+            eps: 16,
+            fmt: PAPER_FORMAT,
+            cost_max: 100,
+            views: 2,
+            t: 1,
+        },
+        11,
+    )
+}
+
+pub fn tall_3x7(ctx: &Ctx) -> Result<()> {
+    regression(
+        ctx,
+        Point {
+            w: 17,
+            h: 14,
+            dmax: 3,
+            win: Window::new(1, 3),
+            eps: 5,
+            fmt: PAPER_FORMAT,
+            cost_max: 85,
+            views: 1,
+            t: 2,
+        },
+        5,
     )
 }
 
@@ -262,9 +356,12 @@ pub fn random_init(ctx: &Ctx) -> Result<()> {
         w: 16,
         h: 9,
         dmax: 2,
-        r: 2,
+        win: Window::square(2),
         eps: 3,
-        fa: 10,
+        fmt: PAPER_FORMAT,
+        cost_max: 85,
+        views: 1,
+        t: 2,
     };
     let sim = simulator(p, &ctx.build_opts_x())?;
     let f = inputs(p, 4);

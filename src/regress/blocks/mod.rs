@@ -5,7 +5,6 @@
 //! also exports the emit function and stream spec its block's lint and
 //! synthesis tests use.
 
-pub mod boxfilter;
 pub mod cvc;
 pub mod dwt;
 pub mod framesync;
@@ -16,7 +15,6 @@ pub mod median;
 pub mod primitives;
 pub mod upsample;
 pub mod views;
-pub mod window;
 pub mod wta;
 
 use super::BlockCase;
@@ -31,9 +29,7 @@ pub fn cases() -> Vec<BlockCase> {
         dwt::CASES,
         grey_grad::CASES,
         cvc::CASES,
-        boxfilter::CASES,
         gif::CASES,
-        window::CASES,
         wta::CASES,
         views::CASES,
         upsample::CASES,

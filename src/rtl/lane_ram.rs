@@ -1,0 +1,424 @@
+//! Block RAM shared by the lanes of the guided filter: every lane of a
+//! segment reads and writes the same address in the same cycle, so their
+//! words sit side by side in one wide memory ("lanes packed side by side").
+//! Each lane keeps exactly its own width (`widths[k]` bits of its 32-bit
+//! port), so the RAM holds no padding.
+//!
+//! Depth and banks: a block RAM is a power of two deep at every width, and
+//! the guided filter's rows are not (1280 or 2560 columns). A banked memory
+//! is cut into power-of-two banks (2560 = 2048 + 512, 17920 = 16384 + 1024 +
+//! 512), each filled to the last word, and the registered read data of the
+//! addressed bank is selected by a registered bank index: one small mux per
+//! read bit, which synthesis folds into the adder a row buffer usually
+//! feeds. An unbanked memory is one bank of the next power of two (no mux).
+//!
+//! Ports read first: a read and a write of the same address in one cycle
+//! return the old word (`PackedRam`, and each port of `PackedTdpRam`).
+//! Addresses are 16 bits; reading at or above `depth` is undefined (the model
+//! returns zeros) and such writes are ignored.
+
+use rust_hdl::prelude::*;
+
+use super::bram::address_bits;
+
+/// Width of a lane port (a lane uses its low `widths[k]` bits).
+pub const LANE_PORT_BITS: usize = 32;
+
+/// Power-of-two banks covering `depth`, largest first (each bank's base is a
+/// multiple of its size). Unbanked: one bank of the next power of two.
+pub fn banks(depth: usize, banked: bool) -> Vec<usize> {
+    assert!((2..=1 << 16).contains(&depth), "lane RAM depth {depth}");
+    if !banked {
+        return vec![1 << address_bits(depth)];
+    }
+    let mut v = vec![];
+    let mut rem = depth;
+    while rem > 0 {
+        let b = if v.len() == 2 {
+            1 << address_bits(rem.max(2))
+        } else {
+            1 << (usize::BITS - 1 - rem.leading_zeros())
+        };
+        v.push(b);
+        rem = rem.saturating_sub(b);
+    }
+    v
+}
+
+/// Words of storage the banks allocate (the block RAM a synthesis tool sees).
+pub fn allocated_depth(depth: usize, banked: bool) -> usize {
+    banks(depth, banked).iter().sum()
+}
+
+/// The Verilog shared by both memories: declarations of the banks, the
+/// packed write word, and per read port the registered bank data, the bank
+/// index and the lane outputs.
+struct Layout {
+    widths: Vec<usize>,
+    banks: Vec<usize>,
+}
+
+impl Layout {
+    fn total(&self) -> usize {
+        self.widths.iter().sum()
+    }
+    fn bases(&self) -> Vec<usize> {
+        let mut b = 0;
+        self.banks
+            .iter()
+            .map(|s| {
+                let base = b;
+                b += s;
+                base
+            })
+            .collect()
+    }
+    /// `addr` lies in bank `k` (bases are aligned to their bank's size).
+    fn in_bank(&self, addr: &str, k: usize) -> String {
+        let lg = address_bits(self.banks[k]);
+        let base = self.bases()[k];
+        if lg >= 16 {
+            "1'b1".into()
+        } else {
+            format!("({addr}[15:{lg}] == {}'d{})", 16 - lg, base >> lg)
+        }
+    }
+    fn index(&self, addr: &str, k: usize) -> String {
+        format!("{addr}[{}:0]", address_bits(self.banks[k]) - 1)
+    }
+    fn declarations(&self) -> String {
+        let t = self.total();
+        let mut s = format!(
+            "// {} lanes in one {t}-bit word (lane k in its own width); banks of {:?} words.\n",
+            self.widths.len(),
+            self.banks
+        );
+        for (k, b) in self.banks.iter().enumerate() {
+            s.push_str(&format!(
+                "(* ram_style = \"block\" *)\nreg [{}:0] bank_{k} [0:{}];\n",
+                t - 1,
+                b - 1
+            ));
+        }
+        let parts: Vec<String> = (0..self.widths.len())
+            .rev()
+            .map(|k| format!("wd_{k}[{}:0]", self.widths[k] - 1))
+            .collect();
+        s.push_str(&format!(
+            "wire [{}:0] wdata = {{{}}};\n",
+            t - 1,
+            parts.join(", ")
+        ));
+        let unused: Vec<String> = (0..self.widths.len())
+            .filter(|&k| self.widths[k] < LANE_PORT_BITS)
+            .map(|k| format!("wd_{k}[{}:{}]", LANE_PORT_BITS - 1, self.widths[k]))
+            .collect();
+        if !unused.is_empty() {
+            s.push_str(&format!(
+                "// Lane port bits above each lane's width are not stored.\nwire unused_ok = &{{1'b0, {}, 1'b0}};\n",
+                unused.join(", ")
+            ));
+        }
+        s
+    }
+    /// A read port `p` (`a`, `b` or `r`): registered bank words, the
+    /// registered bank index, and the lanes `<out>_k`.
+    fn read_port(&self, p: &str, addr: &str, en: &str, write: Option<&str>, out: &str) -> String {
+        let t = self.total();
+        let nb = self.banks.len();
+        let mut s = String::new();
+        for k in 0..nb {
+            s.push_str(&format!("reg [{}:0] {p}_word_{k};\n", t - 1));
+        }
+        let sel_bits = address_bits(nb.max(2));
+        if nb > 1 {
+            s.push_str(&format!("reg [{}:0] {p}_bank;\n", sel_bits - 1));
+        }
+        s.push_str(&format!("reg [{}:0] {p}_word;\n\n", t - 1));
+        for k in 0..nb {
+            s.push_str("always @(posedge clock) begin\n");
+            s.push_str(&format!("    if ({en}) begin\n"));
+            if let Some(we) = write {
+                s.push_str(&format!(
+                    "        if ({we} && {}) begin\n            bank_{k}[{}] <= wdata;\n        end\n",
+                    self.in_bank(addr, k),
+                    self.index(addr, k)
+                ));
+            }
+            s.push_str(&format!(
+                "        {p}_word_{k} <= bank_{k}[{}];\n    end\nend\n\n",
+                self.index(addr, k)
+            ));
+        }
+        if nb > 1 {
+            s.push_str(&format!(
+                "always @(posedge clock) begin\n    if ({en}) begin\n"
+            ));
+            // Highest matching bank last, so the right one wins.
+            s.push_str(&format!("        {p}_bank <= {sel_bits}'d0;\n"));
+            for k in 1..nb {
+                s.push_str(&format!(
+                    "        if ({}) begin\n            {p}_bank <= {sel_bits}'d{k};\n        end\n",
+                    self.in_bank(addr, k)
+                ));
+            }
+            s.push_str("    end\nend\n\n");
+            s.push_str(&format!(
+                "always @(*) begin\n    case ({p}_bank)\n"
+            ));
+            for k in 1..nb {
+                s.push_str(&format!("        {sel_bits}'d{k}: {p}_word = {p}_word_{k};\n"));
+            }
+            s.push_str(&format!("        default: {p}_word = {p}_word_0;\n    endcase\nend\n\n"));
+        } else {
+            s.push_str(&format!("always @(*) begin\n    {p}_word = {p}_word_0;\nend\n\n"));
+            let lg = address_bits(self.banks[0]);
+            if write.is_none() && lg < 16 {
+                // One bank: only its index bits address it.
+                s.push_str(&format!(
+                    "wire unused_{p} = &{{1'b0, {addr}[15:{lg}], 1'b0}};\n\n"
+                ));
+            }
+        }
+        s.push_str("always @(*) begin\n");
+        let mut off = 0;
+        for (k, &w) in self.widths.iter().enumerate() {
+            let pad = LANE_PORT_BITS - w;
+            if pad > 0 {
+                s.push_str(&format!(
+                    "    {out}_{k} = {{{pad}'d0, {p}_word[{}:{off}]}};\n",
+                    off + w - 1
+                ));
+            } else {
+                s.push_str(&format!("    {out}_{k} = {p}_word[{}:{off}];\n", off + w - 1));
+            }
+            off += w;
+        }
+        s.push_str("end\n");
+        s
+    }
+}
+
+fn check_widths(widths: &[usize]) {
+    assert!(
+        !widths.is_empty() && widths.iter().all(|&w| (1..=LANE_PORT_BITS).contains(&w)),
+        "lane RAM widths {widths:?} must be 1..={LANE_PORT_BITS}"
+    );
+}
+
+/// The model of a memory: `depth` words, one value per lane.
+#[derive(Clone, Debug)]
+struct Store {
+    widths: Vec<usize>,
+    words: Vec<Vec<u32>>,
+}
+
+impl Store {
+    fn new(depth: usize, widths: &[usize]) -> Self {
+        Store {
+            widths: widths.to_vec(),
+            words: vec![vec![0; widths.len()]; depth],
+        }
+    }
+    fn read(&self, a: Bits<16>) -> Option<&Vec<u32>> {
+        self.words.get(a.index())
+    }
+    fn write(&mut self, a: Bits<16>, lanes: &[Signal<In, Bits<LANE_PORT_BITS>>]) {
+        let widths = self.widths.clone();
+        if let Some(w) = self.words.get_mut(a.index()) {
+            for (k, v) in w.iter_mut().enumerate() {
+                let mask = if widths[k] == 32 {
+                    u32::MAX
+                } else {
+                    (1u32 << widths[k]) - 1
+                };
+                *v = (lanes[k].val().index() as u32) & mask;
+            }
+        }
+    }
+}
+
+/// Simple dual-port lane memory: one write port, one read port with enable.
+#[derive(LogicBlock)]
+pub struct PackedRam {
+    pub clock: Signal<In, Clock>,
+    pub write_enable: Signal<In, Bit>,
+    pub write_address: Signal<In, Bits<16>>,
+    pub wd: Vec<Signal<In, Bits<LANE_PORT_BITS>>>,
+    pub read_enable: Signal<In, Bit>,
+    pub read_address: Signal<In, Bits<16>>,
+    pub rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    _layout_widths: Vec<usize>,
+    _banks: Vec<usize>,
+    _store: Store,
+}
+
+impl PackedRam {
+    /// `depth` words of one lane per entry of `widths` (bits each).
+    pub fn new(depth: usize, widths: &[usize], banked: bool) -> Self {
+        check_widths(widths);
+        PackedRam {
+            clock: Default::default(),
+            write_enable: Default::default(),
+            write_address: Default::default(),
+            wd: widths.iter().map(|_| Default::default()).collect(),
+            read_enable: Default::default(),
+            read_address: Default::default(),
+            rd: widths.iter().map(|_| Default::default()).collect(),
+            _layout_widths: widths.to_vec(),
+            _banks: banks(depth, banked),
+            _store: Store::new(depth, widths),
+        }
+    }
+
+    fn layout(&self) -> Layout {
+        Layout {
+            widths: self._layout_widths.clone(),
+            banks: self._banks.clone(),
+        }
+    }
+}
+
+impl Logic for PackedRam {
+    fn update(&mut self) {
+        if self.clock.pos_edge() {
+            if self.read_enable.val() {
+                let word = self._store.read(self.read_address.val()).cloned();
+                for (k, rd) in self.rd.iter_mut().enumerate() {
+                    rd.next = (word.as_ref().map_or(0, |w| w[k]) as u64).into();
+                }
+            }
+            if self.write_enable.val() {
+                self._store.write(self.write_address.val(), &self.wd);
+            }
+        }
+    }
+    fn connect(&mut self) {
+        for r in self.rd.iter_mut() {
+            r.connect();
+        }
+    }
+    fn hdl(&self) -> Verilog {
+        let l = self.layout();
+        let mut s = l.declarations();
+        s.push('\n');
+        // The write port: one process per bank.
+        for k in 0..l.banks.len() {
+            s.push_str(&format!(
+                "always @(posedge clock) begin\n    if (write_enable && {}) begin\n        bank_{k}[{}] <= wdata;\n    end\nend\n\n",
+                l.in_bank("write_address", k),
+                l.index("write_address", k)
+            ));
+        }
+        s.push_str(&l.read_port("r", "read_address", "read_enable", None, "rd"));
+        Verilog::Custom(s)
+    }
+}
+
+/// True dual-port lane memory: two ports, each reads (first) and may write
+/// the same write word `wd`.
+#[derive(LogicBlock)]
+pub struct PackedTdpRam {
+    pub clock: Signal<In, Clock>,
+    pub wd: Vec<Signal<In, Bits<LANE_PORT_BITS>>>,
+    pub a_enable: Signal<In, Bit>,
+    pub a_write: Signal<In, Bit>,
+    pub a_address: Signal<In, Bits<16>>,
+    pub a_rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    pub b_enable: Signal<In, Bit>,
+    pub b_write: Signal<In, Bit>,
+    pub b_address: Signal<In, Bits<16>>,
+    pub b_rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    _layout_widths: Vec<usize>,
+    _banks: Vec<usize>,
+    _store: Store,
+}
+
+impl PackedTdpRam {
+    pub fn new(depth: usize, widths: &[usize], banked: bool) -> Self {
+        check_widths(widths);
+        PackedTdpRam {
+            clock: Default::default(),
+            wd: widths.iter().map(|_| Default::default()).collect(),
+            a_enable: Default::default(),
+            a_write: Default::default(),
+            a_address: Default::default(),
+            a_rd: widths.iter().map(|_| Default::default()).collect(),
+            b_enable: Default::default(),
+            b_write: Default::default(),
+            b_address: Default::default(),
+            b_rd: widths.iter().map(|_| Default::default()).collect(),
+            _layout_widths: widths.to_vec(),
+            _banks: banks(depth, banked),
+            _store: Store::new(depth, widths),
+        }
+    }
+}
+
+impl Logic for PackedTdpRam {
+    fn update(&mut self) {
+        if self.clock.pos_edge() {
+            let ra = self._store.read(self.a_address.val()).cloned();
+            let rb = self._store.read(self.b_address.val()).cloned();
+            if self.a_enable.val() {
+                for (k, rd) in self.a_rd.iter_mut().enumerate() {
+                    rd.next = (ra.as_ref().map_or(0, |w| w[k]) as u64).into();
+                }
+            }
+            if self.b_enable.val() {
+                for (k, rd) in self.b_rd.iter_mut().enumerate() {
+                    rd.next = (rb.as_ref().map_or(0, |w| w[k]) as u64).into();
+                }
+            }
+            if self.a_enable.val() && self.a_write.val() {
+                self._store.write(self.a_address.val(), &self.wd);
+            }
+            if self.b_enable.val() && self.b_write.val() {
+                self._store.write(self.b_address.val(), &self.wd);
+            }
+        }
+    }
+    fn connect(&mut self) {
+        for r in self.a_rd.iter_mut().chain(self.b_rd.iter_mut()) {
+            r.connect();
+        }
+    }
+    fn hdl(&self) -> Verilog {
+        let l = Layout {
+            widths: self._layout_widths.clone(),
+            banks: self._banks.clone(),
+        };
+        let mut s = l.declarations();
+        s.push('\n');
+        s.push_str(&l.read_port("a", "a_address", "a_enable", Some("a_write"), "a_rd"));
+        s.push('\n');
+        s.push_str(&l.read_port("b", "b_address", "b_enable", Some("b_write"), "b_rd"));
+        Verilog::Custom(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn banks_cover_the_depth_in_aligned_powers_of_two() {
+        assert_eq!(banks(2560, true), vec![2048, 512]);
+        assert_eq!(banks(1280, true), vec![1024, 256]);
+        assert_eq!(banks(17920, true), vec![16384, 1024, 512]);
+        assert_eq!(banks(12800, true), vec![8192, 4096, 512]);
+        assert_eq!(banks(100, true), vec![64, 32, 4]);
+        assert_eq!(banks(99, true), vec![64, 32, 4]);
+        assert_eq!(banks(2560, false), vec![4096]);
+        assert_eq!(banks(1024, true), vec![1024]);
+        for d in 2..3000 {
+            let b = banks(d, true);
+            assert!(b.len() <= 3 && b.iter().sum::<usize>() >= d, "{d}: {b:?}");
+            let mut base = 0;
+            for s in &b {
+                assert!(s.is_power_of_two() && base % s == 0, "{d}: {b:?}");
+                base += s;
+            }
+        }
+    }
+}
