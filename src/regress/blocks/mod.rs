@@ -8,6 +8,7 @@
 pub mod boxfilter;
 pub mod cvc;
 pub mod dwt;
+pub mod fifo;
 pub mod framesync;
 pub mod gif;
 pub mod grey_grad;
@@ -29,6 +30,7 @@ pub fn cases() -> Vec<BlockCase> {
         primitives::CASES,
         framesync::CASES,
         dwt::CASES,
+        fifo::CASES,
         grey_grad::CASES,
         cvc::CASES,
         boxfilter::CASES,
