@@ -7,6 +7,7 @@
 
 pub mod cvc;
 pub mod dwt;
+pub mod fifo;
 pub mod framesync;
 pub mod gif;
 pub mod grey_grad;
@@ -27,6 +28,7 @@ pub fn cases() -> Vec<BlockCase> {
         primitives::CASES,
         framesync::CASES,
         dwt::CASES,
+        fifo::CASES,
         grey_grad::CASES,
         cvc::CASES,
         gif::CASES,
