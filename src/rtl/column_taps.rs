@@ -46,6 +46,9 @@ pub struct ColumnTaps {
     word: Signal<Local, Bits<LANE_PORT_BITS>>,
     raw: Signal<Local, Bits<SUM_BITS>>,
     raw32: Signal<Local, Bits<LANE_PORT_BITS>>,
+    new_a: Signal<Local, Bits<SUM_BITS>>,
+    new_b: Signal<Local, Bits<SUM_BITS>>,
+    fill16: Constant<Bits<SUM_BITS>>,
     late: ShiftDelay<LANE_PORT_BITS>,
     a_mask: Constant<Bits<LANE_PORT_BITS>>,
     a_bits: Constant<Bits<6>>,
@@ -83,6 +86,9 @@ impl ColumnTaps {
             word: Default::default(),
             raw: Default::default(),
             raw32: Default::default(),
+            new_a: Default::default(),
+            new_b: Default::default(),
+            fill16: Constant::new((low_mask(SUM_BITS) & !low_mask(16)).into()),
             late: ShiftDelay::new(2 * ry),
             a_mask: Constant::new(low_mask(a_bits).into()),
             a_bits: Constant::new((a_bits as u64).into()),
@@ -135,13 +141,20 @@ impl Logic for ColumnTaps {
             }
         }
 
+        // The new row, sign-extended from 16 bits.
+        self.new_a.next = bit_cast::<SUM_BITS, 16>(self.a.val());
+        if self.a.val().get_bit(15) {
+            self.new_a.next = bit_cast::<SUM_BITS, 16>(self.a.val()) | self.fill16.val();
+        }
+        self.new_b.next = bit_cast::<SUM_BITS, 16>(self.bs.val());
+        if self.bs.val().get_bit(15) {
+            self.new_b.next = bit_cast::<SUM_BITS, 16>(self.bs.val()) | self.fill16.val();
+        }
         if self.en.val() {
-            self.acc_a[0].d.next = ((bit_cast::<SUM_BITS, 16>(self.a.val()) & self.wa_mask.val())
-                + self.tap_a[0].val())
-                & self.wa_mask.val();
-            self.acc_b[0].d.next = ((bit_cast::<SUM_BITS, 16>(self.bs.val()) & self.wb_mask.val())
-                + self.tap_b[0].val())
-                & self.wb_mask.val();
+            self.acc_a[0].d.next =
+                ((self.new_a.val() & self.wa_mask.val()) + self.tap_a[0].val()) & self.wa_mask.val();
+            self.acc_b[0].d.next =
+                ((self.new_b.val() & self.wb_mask.val()) + self.tap_b[0].val()) & self.wb_mask.val();
             for k in 1..self.acc_a.len() {
                 self.acc_a[k].d.next =
                     (self.acc_a[k - 1].q.val() + self.tap_a[k].val()) & self.wa_mask.val();

@@ -339,7 +339,6 @@ pub struct CostVolumeFilter {
     c_valid: Signal<Local, Bit>,
     c_out: Signal<Local, Bit>,
     c_sof: Signal<Local, Bit>,
-    c_bw: Signal<Local, Bits<16>>,
     cx2: Signal<Local, Bits<16>>,
     cy2: Signal<Local, Bits<12>>,
     x2: Reg<Bits<16>>,
@@ -355,6 +354,8 @@ pub struct CostVolumeFilter {
     slotc: Vec<Reg<Bits<6>>>,
     xac: Vec<Reg<Bits<16>>>,
     rbc: Vec<Reg<Bits<16>>>,
+    wbc: Vec<Reg<Bits<16>>>,
+    c_late: ShiftDelay<8>,
     guidance: GuidanceUnit,
     coef: Vec<CoefUnit>,
     col2: Vec<ColumnTaps>,
@@ -553,7 +554,6 @@ impl CostVolumeFilter {
             c_valid: Default::default(),
             c_out: Default::default(),
             c_sof: Default::default(),
-            c_bw: Default::default(),
             cx2: Default::default(),
             cy2: Default::default(),
             x2: Default::default(),
@@ -569,6 +569,8 @@ impl CostVolumeFilter {
             slotc: stage(c_stages),
             xac: stage(c_stages),
             rbc: stage(c_stages),
+            wbc: stage(c_stages),
+            c_late: ShiftDelay::new(c_stages - 1),
             guidance: GuidanceUnit::new(p.guide),
             coef: (0..l).map(|_| CoefUnit::new(p.coef)).collect(),
             col2: (0..l)
@@ -671,6 +673,7 @@ impl Logic for CostVolumeFilter {
         self.centre1.clock.next = self.clock.val();
         self.centre2.clock.next = self.clock.val();
         self.b_centre.clock.next = self.clock.val();
+        self.c_late.clock.next = self.clock.val();
         self.d_centre.clock.next = self.clock.val();
         self.guidance.clock.next = self.clock.val();
         self.col_g.clock.next = self.clock.val();
@@ -702,6 +705,8 @@ impl Logic for CostVolumeFilter {
             self.slotc[k].clock.next = self.clock.val();
             self.xac[k].clock.next = self.clock.val();
             self.rbc[k].clock.next = self.clock.val();
+            self.wbc[k].clock.next = self.clock.val();
+            self.wbc[k].d.next = self.wbc[k].q.val();
             self.vc[k].d.next = self.vc[k].q.val();
             self.sofc[k].d.next = self.sofc[k].q.val();
             self.row0c[k].d.next = self.row0c[k].q.val();
@@ -1082,18 +1087,19 @@ impl Logic for CostVolumeFilter {
                 self.col2_ram[k].write_address.next = self.xac[j].q.val();
             }
         }
-        // The centre I of the second pass: written at stage 0 for row yc1,
-        // read for the centre yc1 - ry before the last stage.
-        self.c_bw.next = self.base2_w.q.val();
-        if self.sofb.q.val() {
-            self.c_bw.next = 0.into();
-        }
-        self.centre2.write_enable.next = self.en_c.val() && self.vb.q.val();
-        self.centre2.write_address.next = self.c_bw.val() + self.cx2.val();
-        self.centre2.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.ib.q.val());
+        // The centre I of the second pass: row yc1's I is written and the
+        // centre yc1 - ry read in the same stage (the last but one), so the
+        // pipeline's depth never races the slots, whatever the row length.
+        self.c_late.shift.next = self.en_c.val();
+        self.c_late.d.next = self.ib.q.val();
+        self.centre2.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.c_late.q.val());
+        self.centre2.write_enable.next = false;
+        self.centre2.write_address.next = 0.into();
         self.centre2.read_enable.next = self.en_c.val();
         self.centre2.read_address.next = 0.into();
         for j in (self._c_last - 1)..self._c_last {
+            self.centre2.write_enable.next = self.en_c.val() && self.vc[j].q.val();
+            self.centre2.write_address.next = self.wbc[j].q.val() + self.xac[j].q.val();
             self.centre2.read_address.next = self.rbc[j].q.val() + self.xac[j].q.val();
         }
         if self.en_c.val() {
@@ -1109,8 +1115,10 @@ impl Logic for CostVolumeFilter {
             self.xac[0].d.next = self.cx2.val();
             // (yc1 - ry) mod (ry + 1) = (yc1 + 1) mod (ry + 1).
             self.rbc[0].d.next = self.base2_r.q.val();
+            self.wbc[0].d.next = self.base2_w.q.val();
             if self.sofb.q.val() {
                 self.rbc[0].d.next = self.depth.val();
+                self.wbc[0].d.next = 0.into();
             }
             for k in 1..self.vc.len() {
                 self.vc[k].d.next = self.vc[k - 1].q.val();
@@ -1120,6 +1128,7 @@ impl Logic for CostVolumeFilter {
                 self.slotc[k].d.next = self.slotc[k - 1].q.val();
                 self.xac[k].d.next = self.xac[k - 1].q.val();
                 self.rbc[k].d.next = self.rbc[k - 1].q.val();
+                self.wbc[k].d.next = self.wbc[k - 1].q.val();
             }
             if self.vb.q.val() {
                 self.x2.d.next = self.cx2.val() + 1;

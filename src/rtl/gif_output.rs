@@ -26,6 +26,7 @@ pub struct OutputUnit {
     sa_ext: Signal<Local, Bits<SUM_BITS>>,
     sb_ext: Signal<Local, Bits<SUM_BITS>>,
     sb48: Signal<Local, Bits<48>>,
+    sa25: Signal<Local, Bits<25>>,
     sum: Signal<Local, Bits<48>>,
     hi: Signal<Local, Bits<48>>,
     qw: Signal<Local, Bits<16>>,
@@ -43,6 +44,7 @@ pub struct OutputUnit {
     q_max: Constant<Bits<16>>,
     q_min: Constant<Bits<16>>,
     fill48: Constant<Bits<48>>,
+    fill25: Constant<Bits<25>>,
 }
 
 impl OutputUnit {
@@ -61,6 +63,7 @@ impl OutputUnit {
             sa_ext: Default::default(),
             sb_ext: Default::default(),
             sb48: Default::default(),
+            sa25: Default::default(),
             sum: Default::default(),
             hi: Default::default(),
             qw: Default::default(),
@@ -78,6 +81,7 @@ impl OutputUnit {
             q_max: Constant::new(0x7fffu64.into()),
             q_min: Constant::new(0x8000u64.into()),
             fill48: Constant::new((low_mask(48) & !low_mask(SUM_BITS)).into()),
+            fill25: Constant::new((1u64 << 24).into()),
         }
     }
 }
@@ -98,7 +102,11 @@ impl Logic for OutputUnit {
             self.sb_ext.next = self.sb1.q.val() | !self.sb_mask.val();
         }
         // Stage 0: Sa * NI; Sb << (FA-1+K) one stage later.
-        self.mac.a.next = signed_cast(bit_cast::<25, SUM_BITS>(self.sa_ext.val()));
+        self.sa25.next = bit_cast::<25, SUM_BITS>(self.sa_ext.val());
+        if self.sa_ext.val().get_bit(23) {
+            self.sa25.next = bit_cast::<25, SUM_BITS>(self.sa_ext.val()) | self.fill25.val();
+        }
+        self.mac.a.next = signed_cast(self.sa25.val());
         self.mac.b.next = signed_cast(self.ni.val());
         self.sb48.next = bit_cast::<48, SUM_BITS>(self.sb_ext.val());
         if self.sb_ext.val().get_bit(23) {

@@ -379,3 +379,40 @@ pub fn random_init(ctx: &Ctx) -> Result<()> {
         "random init",
     )
 }
+
+/// Debug: a point with a trace.
+pub fn debug_trace(dir: &std::path::Path) -> Result<()> {
+    let p = Point {
+        w: 16,
+        h: 10,
+        dmax: 2,
+        win: Window::square(4),
+        eps: 65535,
+        fmt: GifFormat {
+            fa: 12,
+            a_bits: 16,
+            b_shift: 0,
+            b_bits: 16,
+        },
+        cost_max: 255,
+        views: 1,
+        t: 1,
+    };
+    let mut o = BuildOptions::new(dir.join("cache"));
+    o.trace = true;
+    let sim = simulator(p, &o)?;
+    let f = inputs(p, 3);
+    let want = expected(&f[..1], p);
+    let run = sim.run(
+        &stimulus(&f[..1], p),
+        want.len(),
+        &RunOptions {
+            trace: Some(dir.join("t.fst")),
+            ..RunOptions::default()
+        },
+    )?;
+    for (i, (g, w)) in run.outputs.iter().zip(&want).enumerate().filter(|(_, (g, w))| g != w).take(12) {
+        println!("{i}: rtl {:?} model {:?}", g, w);
+    }
+    Ok(())
+}
