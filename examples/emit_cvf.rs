@@ -1,19 +1,31 @@
-//! Emits the cost-volume filter and lists its modules (a quick look at the
-//! deduplicated hierarchy): `cargo run --release --example emit_cvf -- 64`.
+//! Writes the cost-volume filter's Verilog for a preset (and optional dmax)
+//! into a directory: `cargo run --release --example emit_cvf -- best 4 DIR`.
+use dwt_stereo::config::CoreConfig;
+use dwt_stereo::model::gifu::GifFormat;
+
 fn main() -> anyhow::Result<()> {
-    let dmax: usize = std::env::args().nth(1).map_or(Ok(16), |s| s.parse())?;
-    let mut b = dwt_stereo::rtl::CostVolumeFilter::new(1280, 360, dmax, 3, 1, 10)?;
-    let t = std::time::Instant::now();
-    let d = dwt_stereo::hdl::emit(&mut b, "cost_volume_filter", "example")?;
-    let bytes: usize = d.modules().iter().map(|m| m.text.len()).sum();
-    println!(
-        "{} modules, {} bytes, {:.2} s",
-        d.modules().len(),
-        bytes,
-        t.elapsed().as_secs_f64()
-    );
-    for m in d.modules() {
-        println!("{:6} x {}", m.instances, m.name);
+    let mut args = std::env::args().skip(1);
+    let preset = args.next().unwrap_or_else(|| "paper".into());
+    let mut cfg = CoreConfig::preset(&preset)?;
+    if let Some(d) = args.next() {
+        cfg.dmax = d.parse()?;
     }
+    let dir = args.next().unwrap_or_else(|| "cvf_out".into());
+    let rg = cfg.right_map == dwt_stereo::config::RightMapMode::RightGuided;
+    let (views, t) = if rg { (2, 1) } else { (1, 2) };
+    let mut b = dwt_stereo::rtl::CostVolumeFilter::new(
+        cfg.width,
+        cfg.height.div_ceil(2),
+        cfg.dmax,
+        cfg.window(),
+        cfg.eps,
+        GifFormat::from_config(&cfg),
+        cfg.cost_max() as u64,
+        views,
+        t,
+    )?;
+    let d = dwt_stereo::hdl::emit(&mut b, "cvf", "emit example")?;
+    d.write_to(std::path::Path::new(&dir))?;
+    println!("{} modules in {dir}", d.modules().len());
     Ok(())
 }

@@ -1,19 +1,54 @@
-//! yosys estimate of the cost-volume filter at 1280x360:
-//! `cargo run --release --example synth_cvf -- DMAX`.
+//! yosys estimate of the cost-volume filter alone, hierarchical (each lane
+//! unit synthesised once): `cargo run --release --example synth_cvf --
+//! [paper|best] [DMAX]`.
+use dwt_stereo::config::CoreConfig;
+use dwt_stereo::model::gifu::GifFormat;
+use dwt_stereo::synth::{synth_design, SynthMode};
+
 fn main() -> anyhow::Result<()> {
-    let dmax: usize = std::env::args().nth(1).map_or(Ok(4), |s| s.parse())?;
-    let mut b = dwt_stereo::rtl::CostVolumeFilter::new(1280, 360, dmax, 3, 1, 10)?;
-    let d = dwt_stereo::hdl::emit(&mut b, "cost_volume_filter", "synth example")?;
-    let t = std::time::Instant::now();
-    let r = dwt_stereo::sim::yosys_synth_xc7(&d)?;
+    let preset = std::env::args().nth(1).unwrap_or_else(|| "paper".into());
+    let mut cfg = CoreConfig::preset(&preset)?;
+    if let Some(d) = std::env::args().nth(2) {
+        cfg.dmax = d.parse()?;
+    }
+    let rg = cfg.right_map == dwt_stereo::config::RightMapMode::RightGuided;
+    let (views, t) = if rg { (2, 1) } else { (1, 2) };
+    let mut b = dwt_stereo::rtl::CostVolumeFilter::new(
+        cfg.width,
+        cfg.height.div_ceil(2),
+        cfg.dmax,
+        cfg.window(),
+        cfg.eps,
+        GifFormat::from_config(&cfg),
+        cfg.cost_max() as u64,
+        views,
+        t,
+    )?;
+    let d = dwt_stereo::hdl::emit(&mut b, "cvf", "synth example")?;
+    let t0 = std::time::Instant::now();
+    let (total, per, path) = synth_design(&d, SynthMode::Hierarchical, None)?;
     println!(
-        "dmax {dmax}: {} LUT, {} FF, {:.0} s",
-        r.luts(),
-        r.ffs(),
-        t.elapsed().as_secs_f64()
+        "{preset} dmax {}: LUT {} (logic {}, SRL {}, LUTRAM {}), FF {}, DSP {}, BRAM tiles {:.1} (RAMB18 {}, RAMB36 {}), CARRY4 {}, MUXF {}; {:.0} s; {} LUT levels",
+        cfg.dmax,
+        total.slice_luts(),
+        total.lut,
+        total.srl,
+        total.lutram,
+        total.ff,
+        total.dsp,
+        total.bram_tiles(),
+        total.ramb18,
+        total.ramb36,
+        total.carry,
+        total.muxf,
+        t0.elapsed().as_secs_f64(),
+        path.lut_levels
     );
-    for (k, v) in &r.cells {
-        println!("  {k}: {v}");
+    for (name, n, r) in per {
+        println!(
+            "  {name} x{n}: LUT {} SRL {} FF {} DSP {} RAMB18 {} RAMB36 {}",
+            r.lut, r.srl, r.ff, r.dsp, r.ramb18, r.ramb36
+        );
     }
     Ok(())
 }

@@ -283,7 +283,7 @@ pub struct SynthReport {
 /// edge-aware greys with the up-sampler. (Optional blocks are instantiated
 /// as one-element vectors, hence the `_0`.)
 pub const TABLE_V: &[(&str, &[&str])] = &[
-    ("DWT", &["dwt"]),
+    ("DWT", &["dwt", "pacer_0"]),
     ("CVC", &["grey_grad", "cvc", "viewmux_0"]),
     ("GIF", &["cvf"]),
     ("WTA", &["wta", "demux_0"]),
@@ -704,6 +704,33 @@ fn run_yosys(
         path,
         yosys_seconds,
     })
+}
+
+/// Synthesises any emitted design (a single block, for its own estimate) in
+/// `mode`: the total and, per module, its resources with everything below
+/// it and its instance count.
+pub fn synth_design(
+    d: &Design,
+    mode: SynthMode,
+    keep_dir: Option<&Path>,
+) -> Result<(Resources, Vec<(String, u64, Resources)>, PathHint), SynthError> {
+    let exe = find_tool("yosys", "yosys")?;
+    let run = run_yosys(&exe, d, &script(d, mode), keep_dir)?;
+    let mut memo = HashMap::new();
+    let total = subtree(d.top(), &run.modules, &mut memo);
+    let per: Vec<(String, u64, Resources)> = d
+        .modules()
+        .iter()
+        .filter(|m| run.modules.contains_key(&m.name))
+        .map(|m| {
+            (
+                m.name.clone(),
+                m.instances as u64,
+                subtree(&m.name, &run.modules, &mut memo),
+            )
+        })
+        .collect();
+    Ok((total, per, run.path))
 }
 
 /// Synthesises `cfg`'s core with yosys and builds the report.

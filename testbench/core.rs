@@ -59,11 +59,11 @@ fn core_is_lint_clean_deterministic_and_deduplicated() {
     let a = emit_core(&c).unwrap();
     assert_lint_clean(&a);
     assert_eq!(a.concatenated(), emit_core(&c).unwrap().concatenated());
-    // 64 GIFUs: one definition each of the per-disparity units.
+    // 64 disparities in 32 two-way lanes: one definition of the lane units.
     let coef = a
         .modules()
         .iter()
-        .filter(|m| m.instances == 64 && m.name.ends_with("_coef"))
+        .filter(|m| m.instances == 32 && m.name.ends_with("_coef"))
         .count();
     assert_eq!(
         coef,

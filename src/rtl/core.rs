@@ -28,6 +28,7 @@ use rust_hdl::prelude::*;
 use super::cvc::{cost_vector_bits, Cvc, CvcParamError};
 use super::disparity::DisparityPair;
 use super::dwt::{DwtParamError, VerticalDwt};
+use super::fifo::{pacer_depth, FifoParamError, StreamFifo};
 use super::framesync::{FrameParamError, FrameSync};
 use super::gif::{CostVolumeFilter, GifParamError};
 use super::grey::SideGreys;
@@ -52,6 +53,8 @@ pub enum CoreError {
     Frame(#[from] FrameParamError),
     #[error("DWT: {0}")]
     Dwt(#[from] DwtParamError),
+    #[error("pacer: {0}")]
+    Pacer(#[from] FifoParamError),
     #[error("grey/gradient: {0}")]
     GreyGrad(#[from] GreyGradParamError),
     #[error("cost volume: {0}")]
@@ -133,6 +136,8 @@ pub struct StereoCore<const CV: usize, const QV: usize> {
     pub framing_errors: Signal<Out, Bits<16>>,
     sync: FrameSync,
     dwt: VerticalDwt,
+    // With 2-way guided-filter lanes: the DWT's row bursts, paced.
+    pacer: Vec<StreamFifo>,
     grey_grad: GreyGrad,
     cvc: Cvc<CV>,
     cvf: CostVolumeFilter,
@@ -198,6 +203,11 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             framing_errors: Default::default(),
             sync: FrameSync::new(w, h)?,
             dwt: VerticalDwt::new(w, h)?,
+            pacer: if share == 2 {
+                vec![StreamFifo::new(pacer_depth(w))?]
+            } else {
+                vec![]
+            },
             grey_grad: GreyGrad::new(w)?,
             cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
             cvf: CostVolumeFilter::new(
@@ -326,6 +336,20 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.grey_grad.in_sof.next = self.dwt.out_sof.val();
         self.grey_grad.in_data.next = self.dwt.out_data.val();
         self.dwt.out_ready.next = self.grey_grad.in_ready.val();
+        // (2-way lanes: through the pacer, which takes the DWT's row in a
+        // burst and hands it on at the filter's rate.)
+        for i in 0..self.pacer.len() {
+            self.pacer[i].clock.next = self.aclk.val();
+            self.pacer[i].reset_n.next = self.aresetn.val();
+            self.pacer[i].in_valid.next = self.dwt.out_valid.val();
+            self.pacer[i].in_sof.next = self.dwt.out_sof.val();
+            self.pacer[i].in_data.next = self.dwt.out_data.val();
+            self.dwt.out_ready.next = self.pacer[i].in_ready.val();
+            self.grey_grad.in_valid.next = self.pacer[i].out_valid.val();
+            self.grey_grad.in_sof.next = self.pacer[i].out_sof.val();
+            self.grey_grad.in_data.next = self.pacer[i].out_data.val();
+            self.pacer[i].out_ready.next = self.grey_grad.in_ready.val();
+        }
 
         // grey + gradient -> cost volume, or through the view multiplexer
         // (right-guided: each row twice, the second time reversed and swapped)
