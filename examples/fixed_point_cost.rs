@@ -71,24 +71,44 @@ fn main() -> anyhow::Result<()> {
         })
         .collect::<Result<_, _>>()?;
     row("integer DWT/grey/cost, f64 GIF and after", fe);
-    for fa in [8u32, 10, 12, 14] {
+    // The stored formats: unsaturated at several FA, then the shipped one
+    // (FA 6, a in 10 bits, 2Nb >> 6 in 13 bits) and its neighbours.
+    let formats: [(u32, u32, u32, u32); 8] = [
+        (14, 32, 0, 48),
+        (10, 32, 0, 48),
+        (8, 32, 0, 48),
+        (6, 32, 0, 48),
+        (6, 10, 4, 15),
+        (6, 10, 5, 14),
+        (6, 10, 6, 13),
+        (6, 10, 7, 12),
+    ];
+    for (fa, a_bits, b_shift, b_bits) in formats {
         let maps: Vec<Frame<f32>> = scenes
             .iter()
             .map(|s| {
                 let c = CoreConfig {
                     dmax: s.info.ndisp,
                     a_frac_bits: fa,
+                    a_bits,
+                    b_shift,
+                    b_bits,
                     ..base.clone()
                 };
                 run_model(&c, &s.left, &s.right).map(|o| o.disparity.map(|v| v as f32))
             })
             .collect::<Result<_, _>>()?;
-        let tag = if fa == base.a_frac_bits {
-            " (default)"
+        let shipped = (fa, a_bits, b_shift, b_bits)
+            == (base.a_frac_bits, base.a_bits, base.b_shift, base.b_bits);
+        let name = if a_bits == 32 {
+            format!("golden model, FA {fa}, a and b unsaturated and exact")
         } else {
-            ""
+            format!(
+                "golden model, FA {fa}, a in {a_bits} bits, 2Nb >> {b_shift} in {b_bits} bits{}",
+                if shipped { " (the default)" } else { "" }
+            )
         };
-        row(&format!("golden model, a_frac_bits = {fa}{tag}"), maps);
+        row(&name, maps);
     }
     Ok(())
 }

@@ -448,6 +448,22 @@ impl CoreConfig {
                 self.eps
             ));
         }
+        // The guided filter's own limits (widths of its packed sums and
+        // stored coefficients, the span of its normalisation shifts).
+        let (views, t) = crate::rtl::gif::volume_shape(self.right_map == RightMapMode::RightGuided);
+        let (vw, vh) = self.volume_size();
+        crate::rtl::gif::check(
+            vw,
+            vh,
+            self.dmax,
+            self.window(),
+            self.eps,
+            crate::model::gifu::GifFormat::from_config(self),
+            self.cost_max() as u64,
+            views,
+            t,
+        )
+        .map_err(|e| ConfigError::Invalid(format!("the RTL guided filter: {e}")))?;
         if self.upsample == UpsampleMode::EdgeAware && self.right_map != RightMapMode::RightGuided {
             // The greys' side channel lives in the view demultiplexer.
             return bad(

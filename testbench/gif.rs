@@ -30,6 +30,11 @@ fn cvf_r4_eps65535() {
 }
 
 #[test]
+fn cvf_r4_eps1_dual_path() {
+    run(gif::r4_eps1_dual);
+}
+
+#[test]
 fn cvf_wide_window_two_views() {
     run(gif::wide_views);
 }
@@ -65,7 +70,12 @@ fn cvf_is_lint_clean_and_shares_one_lane_definition() {
             .modules()
             .iter()
             .find(|m| m.name == format!("cost_volume_filter_{unit}"))
-            .unwrap_or_else(|| panic!("no module for {unit}: {:?}", d.modules().iter().map(|m| &m.name).collect::<Vec<_>>()));
+            .unwrap_or_else(|| {
+                panic!(
+                    "no module for {unit}: {:?}",
+                    d.modules().iter().map(|m| &m.name).collect::<Vec<_>>()
+                )
+            });
         assert!(m.instances >= 8, "{} has {} instances", m.name, m.instances);
     }
 }

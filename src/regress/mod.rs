@@ -2,11 +2,12 @@
 //! wrappers in `testbench/`) and `dwt-stereo regress`, so that both run the
 //! same code.
 //!
-//! - [`blocks`]: every RTL block (DWT, grey + gradient, CVC, box filter,
+//! - [`blocks`]: every RTL block (DWT, stream FIFO, grey + gradient, CVC,
 //!   cost-volume filter, WTA, view mux + demux, up-sampler, LR check + fill,
 //!   median, frame sync, block RAM and multiplier) in Verilator at several
-//!   parameter points (the box and cost-volume filters also at non-square
-//!   windows), on random, extreme and real rows, with and without stalls,
+//!   parameter points (the cost-volume filter also at non-square windows,
+//!   with shared lanes and two views), on random, extreme and real rows,
+//!   with and without stalls,
 //!   compared output by output with the golden model (or, for the
 //!   primitives and the view mux/demux, an independent reference).
 //! - [`core`]: whole cores streamed through Verilator, every pixel compared

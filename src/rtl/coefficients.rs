@@ -3,9 +3,10 @@
 //!
 //! - `covN = N SIp - SI Sp` (two slices: `SIp * N`, then `+ Sp * (-SI)`);
 //! - `c = sat18(covN * 2^s)`: the shared shift `s` arrives as a one-hot
-//!   multiplicand `2^(s - s_lo)`, so the slice shifts and the floor is a
-//!   bit slice (`covN` is pre-shifted by `kc` bits to fit the 25-bit port,
-//!   which changes nothing because every `s <= -kc` then);
+//!   multiplicand `2^e(s)`, so the slice shifts and the floor is a bit
+//!   slice `>> E`. covN fits the slice's 25-bit port as `covN >> kc` (the
+//!   floors compose) when `s <= -kc`; for larger `s` a covN outside 25 bits
+//!   saturates c anyway, so it enters saturated (`dual` windows only);
 //! - `a = sat_A((c * recip) >> (23 - FA))`;
 //! - `bs = sat_B(((Sp << FA) + a * (-SI)) >> (FA - 1 + K))`.
 //!
@@ -39,6 +40,8 @@ pub struct CoefFormat {
     pub sp_bits: usize,
     /// covN's pre-shift (to 25 bits) and c's final shift.
     pub kc: usize,
+    /// Some shifts are above -kc (covN then enters saturated to 25 bits).
+    pub dual: bool,
     pub c_shift: usize,
     pub fa: u32,
     pub a_bits: u32,
@@ -54,6 +57,8 @@ pub struct CoefUnit {
     pub window: Signal<In, Bits<PACKED_BITS>>,
     /// Shared: -SI at stages 1 and 13, `2^(s - s_lo)` at 5, recip at 9.
     pub nsi: Signal<In, Signed<16>>,
+    /// Stage 4: the shift is at most -kc.
+    pub big: Signal<In, Bit>,
     pub onehot: Signal<In, Signed<18>>,
     pub recip: Signal<In, Bits<13>>,
     pub nsi2: Signal<In, Signed<17>>,
@@ -64,6 +69,7 @@ pub struct CoefUnit {
     sp0: Signal<Local, Bits<PACKED_BITS>>,
     cov: Signal<Local, Bits<34>>,
     cov_sh: Signal<Local, Bits<34>>,
+    cov_hi: Signal<Local, Bits<34>>,
     pc: Signal<Local, Bits<43>>,
     pc_hi: Signal<Local, Bits<43>>,
     c: Signal<Local, Bits<18>>,
@@ -90,6 +96,11 @@ pub struct CoefUnit {
     sp_mask: Constant<Bits<PACKED_BITS>>,
     kc: Constant<Bits<6>>,
     kc_fill: Constant<Bits<34>>,
+    dual: Constant<Bit>,
+    ones10: Constant<Bits<34>>,
+    cov_max: Constant<Bits<34>>,
+    cov_min: Constant<Bits<34>>,
+    shift24: Constant<Bits<6>>,
     c_shift: Constant<Bits<6>>,
     c_hi_shift: Constant<Bits<6>>,
     c_hi_ones: Constant<Bits<43>>,
@@ -133,6 +144,7 @@ impl CoefUnit {
             en: Default::default(),
             window: Default::default(),
             nsi: Default::default(),
+            big: Default::default(),
             onehot: Default::default(),
             recip: Default::default(),
             nsi2: Default::default(),
@@ -142,6 +154,7 @@ impl CoefUnit {
             sp0: Default::default(),
             cov: Default::default(),
             cov_sh: Default::default(),
+            cov_hi: Default::default(),
             pc: Default::default(),
             pc_hi: Default::default(),
             c: Default::default(),
@@ -169,6 +182,11 @@ impl CoefUnit {
             sp_mask: Constant::new(low_mask(f.sp_bits).into()),
             kc: Constant::new((f.kc as u64).into()),
             kc_fill: Constant::new((low_mask(34) & !(low_mask(34) >> f.kc)).into()),
+            dual: Constant::new(f.dual),
+            ones10: Constant::new(low_mask(10).into()),
+            cov_max: Constant::new(low_mask(24).into()),
+            cov_min: Constant::new((low_mask(34) & !low_mask(24)).into()),
+            shift24: Constant::new(24u64.into()),
             c_shift: Constant::new((f.c_shift as u64).into()),
             c_hi_shift: Constant::new(((f.c_shift + 17) as u64).into()),
             c_hi_ones: Constant::new(low_mask(43 - f.c_shift - 17).into()),
@@ -229,6 +247,16 @@ impl Logic for CoefUnit {
         if self.cov.val().get_bit(33) {
             self.cov_sh.next = (self.cov.val() >> self.kc.val()) | self.kc_fill.val();
         }
+        self.cov_hi.next = self.cov.val() >> self.shift24.val();
+        if self.dual.val() && !self.big.val() {
+            self.cov_sh.next = self.cov.val();
+            if (self.cov_hi.val() != 0) && (self.cov_hi.val() != self.ones10.val()) {
+                self.cov_sh.next = self.cov_max.val();
+                if self.cov.val().get_bit(33) {
+                    self.cov_sh.next = self.cov_min.val();
+                }
+            }
+        }
         self.norm.a.next = signed_cast(self.cov_sh.val().get_bits::<25>(0));
         self.norm.b.next = self.onehot.val();
         self.norm.c.next = 0.into();
@@ -250,7 +278,8 @@ impl Logic for CoefUnit {
         // Stage 12: a = sat_A(P >> (23 - FA)), sign-extended to 16 bits.
         self.pa.next = unsigned_cast(self.ratio.p.val());
         self.pa_hi.next = self.pa.val() >> self.a_hi_shift.val();
-        self.a_val.next = (self.pa.val() >> self.a_shift.val()).get_bits::<16>(0) & self.a_mask.val();
+        self.a_val.next =
+            (self.pa.val() >> self.a_shift.val()).get_bits::<16>(0) & self.a_mask.val();
         if (self.a_val.val() & self.a_sign.val()) != 0 {
             self.a_val.next = ((self.pa.val() >> self.a_shift.val()).get_bits::<16>(0)
                 & self.a_mask.val())
@@ -273,7 +302,8 @@ impl Logic for CoefUnit {
         // Stage 16: bs = sat_B(P >> (FA - 1 + K)).
         self.pb.next = unsigned_cast(self.offset.p.val());
         self.pb_hi.next = self.pb.val() >> self.b_hi_shift.val();
-        self.b_val.next = (self.pb.val() >> self.b_shift.val()).get_bits::<16>(0) & self.b_mask.val();
+        self.b_val.next =
+            (self.pb.val() >> self.b_shift.val()).get_bits::<16>(0) & self.b_mask.val();
         if (self.b_val.val() & self.b_sign.val()) != 0 {
             self.b_val.next = ((self.pb.val() >> self.b_shift.val()).get_bits::<16>(0)
                 & self.b_mask.val())

@@ -52,8 +52,11 @@ pub struct ColumnSums {
     pub k_new: Signal<In, Signed<25>>,
     /// Stage 2: the shared multiplicand of the leaving row.
     pub k_old: Signal<In, Signed<25>>,
-    /// Stage 2: the column's packed sum so far, and row 0's mask.
+    /// Stage 2: the column's packed sum so far (the row buffer's two banks
+    /// and which one holds it), and row 0's mask.
     pub sum_read: Signal<In, Bits<LANE_PORT_BITS>>,
+    pub sum_read_hi: Signal<In, Bits<LANE_PORT_BITS>>,
+    pub sum_bank: Signal<In, Bit>,
     pub row0: Signal<In, Bit>,
     /// Stage 5: the updated packed column sum (written back).
     pub sum_write: Signal<Out, Bits<LANE_PORT_BITS>>,
@@ -133,6 +136,8 @@ impl ColumnSums {
             k_new: Default::default(),
             k_old: Default::default(),
             sum_read: Default::default(),
+            sum_read_hi: Default::default(),
+            sum_bank: Default::default(),
             row0: Default::default(),
             sum_write: Default::default(),
             column: Default::default(),
@@ -180,8 +185,12 @@ impl Logic for ColumnSums {
         self.entering.b.next = signed_cast(bit_cast::<9, 8>(self.p1.val()));
         // Stage 2: the column so far (row 0 starts from nothing) and the
         // leaving row.
-        self.c.next = bit_cast::<PACKED_BITS, LANE_PORT_BITS>(self.sum_read.val())
-            & self.sum_mask.val();
+        self.c.next =
+            bit_cast::<PACKED_BITS, LANE_PORT_BITS>(self.sum_read.val()) & self.sum_mask.val();
+        if self.sum_bank.val() {
+            self.c.next = bit_cast::<PACKED_BITS, LANE_PORT_BITS>(self.sum_read_hi.val())
+                & self.sum_mask.val();
+        }
         if self.row0.val() {
             self.c.next = 0.into();
         }

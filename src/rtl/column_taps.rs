@@ -32,8 +32,10 @@ pub struct ColumnTaps {
     /// Stage 0: the new row's a and bs (sign-extended to 16 bits).
     pub a: Signal<In, Bits<16>>,
     pub bs: Signal<In, Bits<16>>,
-    /// Buffer k's word at stage k.
+    /// Buffer k's word at stage k (its two banks, and which one holds it).
     pub rows: Vec<Signal<In, Bits<LANE_PORT_BITS>>>,
+    pub rows_hi: Vec<Signal<In, Bits<LANE_PORT_BITS>>>,
+    pub rows_bank: Vec<Signal<In, Bit>>,
     /// Stage 2 ry: the new row's word, for the buffer it replaces.
     pub write: Signal<Out, Bits<LANE_PORT_BITS>>,
     /// Stage 2 ry: the column sums, sign-extended.
@@ -46,6 +48,7 @@ pub struct ColumnTaps {
     word: Signal<Local, Bits<LANE_PORT_BITS>>,
     raw: Signal<Local, Bits<SUM_BITS>>,
     raw32: Signal<Local, Bits<LANE_PORT_BITS>>,
+    row: Signal<Local, Bits<LANE_PORT_BITS>>,
     new_a: Signal<Local, Bits<SUM_BITS>>,
     new_b: Signal<Local, Bits<SUM_BITS>>,
     fill16: Constant<Bits<SUM_BITS>>,
@@ -76,6 +79,8 @@ impl ColumnTaps {
             a: Default::default(),
             bs: Default::default(),
             rows: (0..2 * ry).map(|_| Default::default()).collect(),
+            rows_hi: (0..2 * ry).map(|_| Default::default()).collect(),
+            rows_bank: (0..2 * ry).map(|_| Default::default()).collect(),
             write: Default::default(),
             sum_a: Default::default(),
             sum_bs: Default::default(),
@@ -86,6 +91,7 @@ impl ColumnTaps {
             word: Default::default(),
             raw: Default::default(),
             raw32: Default::default(),
+            row: Default::default(),
             new_a: Default::default(),
             new_b: Default::default(),
             fill16: Constant::new((low_mask(SUM_BITS) & !low_mask(16)).into()),
@@ -127,16 +133,20 @@ impl Logic for ColumnTaps {
         // Each stored row, sign-extended to the column sum's width (through
         // `raw`: a cast cannot take a loop-indexed argument).
         for k in 0..self.rows.len() {
-            self.raw32.next = self.rows[k].val() & self.a_mask.val();
+            self.row.next = self.rows[k].val();
+            if self.rows_bank[k].val() {
+                self.row.next = self.rows_hi[k].val();
+            }
+            self.raw32.next = self.row.val() & self.a_mask.val();
             self.raw.next = bit_cast::<SUM_BITS, LANE_PORT_BITS>(self.raw32.val());
             self.tap_a[k].next = self.raw.val();
-            if (self.rows[k].val() & self.a_sign.val()) != 0 {
+            if (self.row.val() & self.a_sign.val()) != 0 {
                 self.tap_a[k].next = self.raw.val() | self.a_ext.val();
             }
-            self.raw32.next = (self.rows[k].val() >> self.a_bits.val()) & self.b_mask.val();
+            self.raw32.next = (self.row.val() >> self.a_bits.val()) & self.b_mask.val();
             self.raw.next = bit_cast::<SUM_BITS, LANE_PORT_BITS>(self.raw32.val());
             self.tap_b[k].next = self.raw.val();
-            if ((self.rows[k].val() >> self.a_bits.val()) & self.b_sign.val()) != 0 {
+            if ((self.row.val() >> self.a_bits.val()) & self.b_sign.val()) != 0 {
                 self.tap_b[k].next = self.raw.val() | self.b_ext.val();
             }
         }
@@ -151,10 +161,10 @@ impl Logic for ColumnTaps {
             self.new_b.next = bit_cast::<SUM_BITS, 16>(self.bs.val()) | self.fill16.val();
         }
         if self.en.val() {
-            self.acc_a[0].d.next =
-                ((self.new_a.val() & self.wa_mask.val()) + self.tap_a[0].val()) & self.wa_mask.val();
-            self.acc_b[0].d.next =
-                ((self.new_b.val() & self.wb_mask.val()) + self.tap_b[0].val()) & self.wb_mask.val();
+            self.acc_a[0].d.next = ((self.new_a.val() & self.wa_mask.val()) + self.tap_a[0].val())
+                & self.wa_mask.val();
+            self.acc_b[0].d.next = ((self.new_b.val() & self.wb_mask.val()) + self.tap_b[0].val())
+                & self.wb_mask.val();
             for k in 1..self.acc_a.len() {
                 self.acc_a[k].d.next =
                     (self.acc_a[k - 1].q.val() + self.tap_a[k].val()) & self.wa_mask.val();

@@ -30,7 +30,7 @@ use super::disparity::DisparityPair;
 use super::dwt::{DwtParamError, VerticalDwt};
 use super::fifo::{pacer_depth, FifoParamError, StreamFifo};
 use super::framesync::{FrameParamError, FrameSync};
-use super::gif::{CostVolumeFilter, GifParamError};
+use super::gif::{volume_shape, CostVolumeFilter, GifParamError};
 use super::grey::SideGreys;
 use super::grey_grad::{GreyGrad, GreyGradParamError};
 use super::lrcheck::{LrCheckFill, LrCheckParamError};
@@ -183,10 +183,9 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
         let h2 = h.div_ceil(2);
         let right_guided = cfg.right_map == RightMapMode::RightGuided;
         let edge_aware = cfg.upsample == UpsampleMode::EdgeAware;
-        let views = if right_guided { 2 } else { 1 };
         // After the DWT one sample arrives at most every second cycle: with
         // one view, each guided-filter lane serves two disparities.
-        let share = if right_guided { 1 } else { 2 };
+        let (views, share) = volume_shape(right_guided);
         Ok(StereoCore {
             aclk: Default::default(),
             aresetn: Default::default(),

@@ -36,7 +36,6 @@
 
 use rust_hdl::prelude::*;
 
-use super::bram::address_bits;
 use super::coefficients::{CoefFormat, CoefUnit, COEF_LATENCY};
 use super::column_sums::{ColumnSums, Pass1Packing, PACKED_BITS};
 use super::column_taps::{ColumnTaps, SUM_BITS};
@@ -82,20 +81,15 @@ pub enum GifParamError {
     },
     #[error("the {0} window with costs up to {1} does not fit the first pass's 25-bit multiplicand / 32-bit column sums")]
     Pass1(Window, u64),
-    #[error("eps {eps} with N = {n}: the normalisation shifts span {span} values (at most {ONEHOT_SPAN}) or need a pre-shift the shifts do not allow")]
+    #[error("eps {eps} with N = {n}: the normalisation shifts need a one-hot of {span} bits (at most {ONEHOT_SPAN})")]
     Shifts { eps: u32, n: u64, span: usize },
 }
 
 /// Everything fixed at generation, derived from the parameters.
 #[derive(Clone, Debug)]
 struct Plan {
-    w: usize,
-    h: usize,
     rx: usize,
     ry: usize,
-    views: usize,
-    t: usize,
-    dmax: usize,
     lanes: usize,
     /// Beats per (super-)row: the row buffers' depth.
     d: usize,
@@ -173,7 +167,8 @@ impl Plan {
         let pkg = Pass1Packing::new(255, rows, n);
         for p in [pk, pkg] {
             let k_max = rows * ((1u64 << p.kv) + 255);
-            if k_max >= 1 << 24 || p.column_bits() > LANE_PORT_BITS || p.window_bits() > PACKED_BITS {
+            if k_max >= 1 << 24 || p.column_bits() > LANE_PORT_BITS || p.window_bits() > PACKED_BITS
+            {
                 return Err(GifParamError::Pass1(win, cost_max));
             }
         }
@@ -185,20 +180,26 @@ impl Plan {
         let (s_max, s_min) = (s_of(den_min), s_of(den_max));
         let cov_max = n2 * 255 * cost_max / 4;
         let kc = (bits_for(cov_max) + 1).saturating_sub(25);
-        let s_lo = s_min.min(0);
-        let span = (s_max - s_lo + 1) as usize;
-        if span > ONEHOT_SPAN || (kc > 0 && s_max > -(kc as i32)) {
+        // c = covN * 2^s as (covN >> kc) * 2^e >> E when s <= -kc, and (for
+        // larger s, where any covN outside 25 bits saturates c anyway) as
+        // sat25(covN) * 2^e >> E; e(s) >= 0 is the one-hot's exponent.
+        let kci = kc as i32;
+        let dual = kc > 0 && s_max > -kci;
+        let mut c_shift = (-(s_min + kci)).max(0);
+        if dual {
+            c_shift = c_shift.max(kci - 1);
+        }
+        let exps: Vec<usize> = (s_min..=s_max)
+            .map(|s| (s + c_shift + if s <= -kci { kci } else { 0 }) as usize)
+            .collect();
+        let span = exps.iter().max().copied().unwrap_or(0) + 1;
+        if span > ONEHOT_SPAN {
             return Err(GifParamError::Shifts { eps, n, span });
         }
-        let c_shift = (-s_lo) as usize - kc;
+        let c_shift = c_shift as usize;
         Ok(Plan {
-            w,
-            h,
             rx: win.rx,
             ry,
-            views,
-            t,
-            dmax,
             lanes: dmax.div_ceil(t),
             d,
             pk,
@@ -208,6 +209,7 @@ impl Plan {
                 kh: pk.kh,
                 sp_bits: pk.sp_win_bits,
                 kc,
+                dual,
                 c_shift,
                 fa: fmt.fa,
                 a_bits: fmt.a_bits,
@@ -219,8 +221,9 @@ impl Plan {
                 eps: eps as u64,
                 kh: pkg.kh,
                 si_bits: pkg.sp_win_bits,
-                s_lo,
-                span,
+                s_min,
+                exps,
+                big_at: 11 + kc,
             },
             fmt,
             n,
@@ -230,16 +233,41 @@ impl Plan {
     /// Width of the second pass's window sums of a and bs.
     fn window2_bits(&self) -> (usize, usize) {
         let g = bits_for(self.n);
-        (
-            self.fmt.a_bits as usize + g,
-            self.fmt.b_bits as usize + g,
-        )
+        (self.fmt.a_bits as usize + g, self.fmt.b_bits as usize + g)
     }
 
     /// Pipeline registers of segment C after its stage 0 (the first row
     /// pass's output): stages 1 .. COEF_LATENCY + 2 ry.
     fn c_stages(&self) -> usize {
         COEF_LATENCY + 2 * self.ry
+    }
+}
+
+/// Checks that a filter with these parameters can be generated (the same
+/// checks as [`CostVolumeFilter::new`], without building it).
+#[allow(clippy::too_many_arguments)]
+pub fn check(
+    w: usize,
+    h2: usize,
+    dmax: usize,
+    win: Window,
+    eps: u32,
+    fmt: GifFormat,
+    cost_max: u64,
+    views: usize,
+    t: usize,
+) -> Result<(), GifParamError> {
+    Plan::new(w, h2, dmax, win, eps, fmt, cost_max, views, t).map(|_| ())
+}
+
+/// How a core's volume reaches the filter: `(views, t)`. A right-guided
+/// volume interleaves two views at full rate (1-way lanes); otherwise the
+/// DWT leaves every second cycle free and each lane serves two disparities.
+pub fn volume_shape(right_guided: bool) -> (usize, usize) {
+    if right_guided {
+        (2, 1)
+    } else {
+        (1, 2)
     }
 }
 
@@ -527,11 +555,7 @@ impl CostVolumeFilter {
             ko: Default::default(),
             ko_g: Default::default(),
             history: PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true),
-            colsums: PackedRam::new(
-                d,
-                &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits()),
-                false,
-            ),
+            colsums: PackedRam::split(d, &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits())),
             centre1: PackedRam::new((ry + 1) * d, &[8], true),
             col: (0..l).map(|_| ColumnSums::new(p.pk, t)).collect(),
             col_g: ColumnSums::new(p.pkg, 1),
@@ -571,13 +595,13 @@ impl CostVolumeFilter {
             rbc: stage(c_stages),
             wbc: stage(c_stages),
             c_late: ShiftDelay::new(c_stages - 1),
-            guidance: GuidanceUnit::new(p.guide),
+            guidance: GuidanceUnit::new(p.guide.clone()),
             coef: (0..l).map(|_| CoefUnit::new(p.coef)).collect(),
             col2: (0..l)
                 .map(|_| ColumnTaps::new(ry, fmt.a_bits as usize, fmt.b_bits as usize))
                 .collect(),
             col2_ram: (0..2 * ry)
-                .map(|_| PackedRam::new(d, &vec![(fmt.a_bits + fmt.b_bits) as usize; l], true))
+                .map(|_| PackedRam::split(d, &vec![(fmt.a_bits + fmt.b_bits) as usize; l]))
                 .collect(),
             centre2: PackedRam::new((ry + 1) * d, &[8], true),
             en_d: Default::default(),
@@ -629,7 +653,16 @@ impl CostVolumeFilter {
             kvg_one: Constant::new((1u64 << p.pkg.kv).into()),
             // (2 ry + 1) * K on row 0: the shift-adds of its set bits.
             row_bits: (0..5)
-                .map(|k| Constant::new(if row_factor >> k & 1 == 1 { low_mask(25) } else { 0 }.into()))
+                .map(|k| {
+                    Constant::new(
+                        if row_factor >> k & 1 == 1 {
+                            low_mask(25)
+                        } else {
+                            0
+                        }
+                        .into(),
+                    )
+                })
                 .collect(),
             row_shift: (0..5).map(|k| Constant::new((k as u64).into())).collect(),
             e_last: Constant::new(((w + 2 * rx - 1) as u64).into()),
@@ -640,7 +673,9 @@ impl CostVolumeFilter {
             rows2_end: Constant::new(((h2 + ry - 1) as u64).into()),
             smod_last: Constant::new(((2 * ry - 1) as u64).into()),
             c2mod_last: Constant::new((ry as u64).into()),
-            slot_id: (0..2 * ry).map(|k| Constant::new((k as u64).into())).collect(),
+            slot_id: (0..2 * ry)
+                .map(|k| Constant::new((k as u64).into()))
+                .collect(),
             ni_bits: (0..8)
                 .map(|k| Constant::new(if p.n >> k & 1 == 1 { 0xffffu64 } else { 0 }.into()))
                 .collect(),
@@ -818,8 +853,7 @@ impl Logic for CostVolumeFilter {
         // is the new row's, writes the new row in the same access; port B
         // writes the new row on the first 2 ry + 1 rows and reads the last
         // real row below the frame.
-        self.history.a_enable.next =
-            self.issue.val() && (self.cy.val() != 0) && !self.rep.val();
+        self.history.a_enable.next = self.issue.val() && (self.cy.val() != 0) && !self.rep.val();
         self.history.a_write.next = self.live.val() && (self.cy.val() > self.two_ry.val());
         self.history.a_address.next = self.cxa.val();
         if self.cy.val() > self.two_ry.val() {
@@ -894,6 +928,8 @@ impl Logic for CostVolumeFilter {
             self.col[l].k_new.next = signed_cast(self.k_new.val());
             self.col[l].k_old.next = signed_cast(self.ko.q.val());
             self.col[l].sum_read.next = self.colsums.rd[l].val();
+            self.col[l].sum_read_hi.next = self.colsums.rd_hi[l].val();
+            self.col[l].sum_bank.next = self.colsums.rd_bank.val();
             self.col[l].row0.next = self.row0a[1].q.val();
             self.colsums.wd[l].next = self.col[l].sum_write.val();
         }
@@ -918,11 +954,13 @@ impl Logic for CostVolumeFilter {
         self.col_g.k_new.next = signed_cast(self.k_new_g.val());
         self.col_g.k_old.next = signed_cast(self.ko_g.q.val());
         self.col_g.row0.next = self.row0a[1].q.val();
+        self.col_g.sum_bank.next = self.colsums.rd_bank.val();
         for g in self._g..(self._g + 1) {
             self.history.wd[g].next = self.col_g.p_write.val();
             self.col_g.p_last.next = self.history.b_rd[g].val();
             self.col_g.p_leaving.next = self.history.a_rd[g].val();
             self.col_g.sum_read.next = self.colsums.rd[g].val();
+            self.col_g.sum_read_hi.next = self.colsums.rd_hi[g].val();
             self.colsums.wd[g].next = self.col_g.sum_write.val();
         }
 
@@ -1012,7 +1050,8 @@ impl Logic for CostVolumeFilter {
             self.row1[l].reset_n.next = self.reset_n.val();
             self.row1[l].take.next = self.fire_b.val();
             self.row1[l].replay.next = self.b_replay.val() && !self.bph.q.val();
-            self.row1[l].capture.next = self.fire_b.val() && !self.bph.q.val() && !self.b_replay.val();
+            self.row1[l].capture.next =
+                self.fire_b.val() && !self.bph.q.val() && !self.b_replay.val();
             self.row1[l].restart.next = self.be.q.val() == self.e_last.val();
             self.row1[l].first.next = self.be.q.val() == self.e_first_out.val();
             self.row1[l].d.next = self.col[l].column.val();
@@ -1061,6 +1100,7 @@ impl Logic for CostVolumeFilter {
             self.coef[l].en.next = self.en_c.val();
             self.coef[l].window.next = self.row1[l].q.val();
             self.coef[l].nsi.next = self.guidance.nsi.val();
+            self.coef[l].big.next = self.guidance.big.val();
             self.coef[l].onehot.next = self.guidance.onehot.val();
             self.coef[l].recip.next = self.guidance.recip.val();
             self.coef[l].nsi2.next = self.guidance.nsi2.val();
@@ -1070,6 +1110,8 @@ impl Logic for CostVolumeFilter {
             self.col2[l].bs.next = self.coef[l].bs.val();
             for k in 0..self.col2_ram.len() {
                 self.col2[l].rows[k].next = self.col2_ram[k].rd[l].val();
+                self.col2[l].rows_hi[k].next = self.col2_ram[k].rd_hi[l].val();
+                self.col2[l].rows_bank[k].next = self.col2_ram[k].rd_bank.val();
                 self.col2_ram[k].wd[l].next = self.col2[l].write.val();
             }
         }
@@ -1250,8 +1292,7 @@ impl Logic for CostVolumeFilter {
                 self.phe[k].d.next = self.phe[k - 1].q.val();
             }
         }
-        self.out_valid.next =
-            self.ve[3].q.val() && (self.phe[3].q.val() || !self.shared.val());
+        self.out_valid.next = self.ve[3].q.val() && (self.phe[3].q.val() || !self.shared.val());
         self.out_sof.next = self.sofe[3].q.val();
         self.out_eol.next = self.eole[3].q.val();
 

@@ -1,7 +1,8 @@
 //! The guidance statistics shared by every lane (`model::guidance`): from
 //! the window sums SI and SII of the guidance grey, `den = N SII - SI^2 +
 //! eps N^2` (two DSP48E1s), its normalisation shift `s` as a one-hot
-//! multiplicand `2^(s - s_lo)`, the mantissa `m = den * 2^s` and the
+//! multiplicand `2^e(s)` for the lanes' `c` (see [`super::coefficients`]),
+//! whether `s <= -kc` (`big`), the mantissa `m = den * 2^s` and the
 //! reciprocal `floor(2^23 / m)` from the ROM; and `-SI` for the lanes.
 //!
 //! Timing matches [`super::coefficients`]: window sums at stage 0, `-SI` at
@@ -22,16 +23,18 @@ const DEN_BITS: usize = 34;
 pub const ONEHOT_SPAN: usize = 17;
 
 /// What the guidance unit is built for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GuidanceFormat {
     pub n: u64,
     pub eps: u64,
     /// Position and width of SI in the packed window (SII below it).
     pub kh: usize,
     pub si_bits: usize,
-    /// The smallest shift the one-hot encodes, and how many it spans.
-    pub s_lo: i32,
-    pub span: usize,
+    /// The smallest shift, and the one-hot's exponent for each shift from it.
+    pub s_min: i32,
+    pub exps: Vec<usize>,
+    /// `big` (s <= -kc) is den >= 2^big_at.
+    pub big_at: usize,
 }
 
 #[derive(LogicBlock)]
@@ -41,6 +44,8 @@ pub struct GuidanceUnit {
     /// Stage 0: the guidance lane's packed window sums `SI << kh | SII`.
     pub window: Signal<In, Bits<PACKED_BITS>>,
     pub nsi: Signal<Out, Signed<16>>,
+    /// Stage 4 (combinational): s <= -kc.
+    pub big: Signal<Out, Bit>,
     pub onehot: Signal<Out, Signed<18>>,
     pub recip: Signal<Out, Bits<13>>,
     pub nsi2: Signal<Out, Signed<17>>,
@@ -48,6 +53,7 @@ pub struct GuidanceUnit {
     si: Signal<Local, Bits<PACKED_BITS>>,
     den: Signal<Local, Bits<DEN_BITS>>,
     oh: Signal<Local, Bits<18>>,
+    sj: Signal<Local, Bits<18>>,
     hit: Vec<Signal<Local, Bits<18>>>,
     oh_acc: Vec<Signal<Local, Bits<18>>>,
     m: Signal<Local, Bits<DEN_BITS>>,
@@ -55,7 +61,7 @@ pub struct GuidanceUnit {
     si1: Reg<Bits<16>>,
     nsi1: Reg<Bits<16>>,
     den5: Reg<Bits<DEN_BITS>>,
-    oh5: Reg<Bits<18>>,
+    sj5: Reg<Bits<18>>,
     m6: Reg<Bits<11>>,
     recip8: Reg<Bits<13>>,
     recip9: Reg<Bits<13>>,
@@ -71,6 +77,9 @@ pub struct GuidanceUnit {
     /// For one-hot bit e: the leading one of den sits at `lead[e]`.
     lead: Vec<Constant<Bits<6>>>,
     bit: Vec<Constant<Bits<18>>>,
+    /// The shift's own one-hot (bit j: s = s_min + j), for the mantissa.
+    slot: Vec<Constant<Bits<18>>>,
+    big_at: Constant<Bits<6>>,
     /// m = (den << e) >> right: shifts per one-hot bit.
     left: Vec<Constant<Bits<6>>>,
     right: Constant<Bits<6>>,
@@ -79,16 +88,18 @@ pub struct GuidanceUnit {
 
 impl GuidanceUnit {
     pub fn new(f: GuidanceFormat) -> Self {
-        assert!(f.span <= ONEHOT_SPAN && f.s_lo <= 0);
-        // s = 12 - bitlen(den): the leading one at 11 - s; e = s - s_lo.
-        let lead = (0..f.span)
-            .map(|e| Constant::new(((11 - f.s_lo - e as i32) as u64).into()))
+        let count = f.exps.len();
+        assert!(count > 0 && f.exps.iter().all(|&e| e < ONEHOT_SPAN));
+        // s = s_min + j = 12 - bitlen(den): the leading one at 11 - s.
+        let lead = (0..count)
+            .map(|j| Constant::new(((11 - f.s_min - j as i32) as u64).into()))
             .collect();
         GuidanceUnit {
             clock: Default::default(),
             en: Default::default(),
             window: Default::default(),
             nsi: Default::default(),
+            big: Default::default(),
             onehot: Default::default(),
             recip: Default::default(),
             nsi2: Default::default(),
@@ -96,14 +107,15 @@ impl GuidanceUnit {
             si: Default::default(),
             den: Default::default(),
             oh: Default::default(),
-            hit: (0..f.span).map(|_| Default::default()).collect(),
-            oh_acc: (0..f.span).map(|_| Default::default()).collect(),
+            sj: Default::default(),
+            hit: (0..count).map(|_| Default::default()).collect(),
+            oh_acc: (0..count).map(|_| Default::default()).collect(),
             m: Default::default(),
             late: Default::default(),
             si1: Default::default(),
             nsi1: Default::default(),
             den5: Default::default(),
-            oh5: Default::default(),
+            sj5: Default::default(),
             m6: Default::default(),
             recip8: Default::default(),
             recip9: Default::default(),
@@ -117,11 +129,20 @@ impl GuidanceUnit {
             sii_mask: Constant::new(low_mask(f.kh).into()),
             si_mask: Constant::new(low_mask(f.si_bits).into()),
             lead,
-            bit: (0..f.span).map(|e| Constant::new((1u64 << e).into())).collect(),
-            left: (0..f.span)
-                .map(|e| Constant::new((e as u64).into()))
+            bit: f
+                .exps
+                .iter()
+                .map(|&e| Constant::new((1u64 << e).into()))
                 .collect(),
-            right: Constant::new(((-f.s_lo) as u64).into()),
+            slot: (0..count)
+                .map(|j| Constant::new((1u64 << j).into()))
+                .collect(),
+            // m = (den << left) >> right = den * 2^s.
+            left: (0..count)
+                .map(|j| Constant::new(((j as i32 + f.s_min.max(0)) as u64).into()))
+                .collect(),
+            right: Constant::new(((-f.s_min).max(0) as u64).into()),
+            big_at: Constant::new((f.big_at as u64).into()),
             sign17: Constant::new(0x10000u64.into()),
         }
     }
@@ -130,7 +151,7 @@ impl GuidanceUnit {
 impl Logic for GuidanceUnit {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, si1, nsi1, den5, oh5, m6, recip8, recip9);
+        dff_setup!(self, clock, si1, nsi1, den5, sj5, m6, recip8, recip9);
         self.nsi_late.clock.next = self.clock.val();
         self.var_n.clock.next = self.clock.val();
         self.var_si.clock.next = self.clock.val();
@@ -153,25 +174,28 @@ impl Logic for GuidanceUnit {
         // Stage 4: the one-hot of the shift (den >> lead is 1 exactly when
         // den's leading one is at lead).
         self.den.next = unsigned_cast(self.var_si.p.val());
-        for e in 0..self.lead.len() {
-            self.hit[e].next = 0.into();
-            if (self.den.val() >> self.lead[e].val()) == 1 {
-                self.hit[e].next = self.bit[e].val();
+        for j in 0..self.lead.len() {
+            self.hit[j].next = 0.into();
+            if (self.den.val() >> self.lead[j].val()) == 1 {
+                self.hit[j].next = self.slot[j].val();
             }
         }
         self.oh_acc[0].next = self.hit[0].val();
-        for e in 1..self.lead.len() {
-            self.oh_acc[e].next = self.oh_acc[e - 1].val() | self.hit[e].val();
+        for j in 1..self.lead.len() {
+            self.oh_acc[j].next = self.oh_acc[j - 1].val() | self.hit[j].val();
         }
+        self.sj.next = 0.into();
+        for j in (self.lead.len() - 1)..self.lead.len() {
+            self.sj.next = self.oh_acc[j].val();
+        }
+        self.big.next = (self.den.val() >> self.big_at.val()) != 0;
+        // Stage 5: the lanes' one-hot 2^e(s), and the mantissa m = den * 2^s.
         self.oh.next = 0.into();
-        for e in (self.lead.len() - 1)..self.lead.len() {
-            self.oh.next = self.oh_acc[e].val();
-        }
-        // Stage 5: the mantissa, m = den * 2^s.
         self.m.next = 0.into();
-        for e in 0..self.left.len() {
-            if (self.oh5.q.val() & self.bit[e].val()) != 0 {
-                self.m.next = (self.den5.q.val() << self.left[e].val()) >> self.right.val();
+        for j in 0..self.left.len() {
+            if (self.sj5.q.val() & self.slot[j].val()) != 0 {
+                self.oh.next = self.bit[j].val();
+                self.m.next = (self.den5.q.val() << self.left[j].val()) >> self.right.val();
             }
         }
         // Stage 6: the ROM (its top bit is always set); recip at 7, 8, 9.
@@ -183,14 +207,14 @@ impl Logic for GuidanceUnit {
             self.si1.d.next = self.si.val().get_bits::<16>(0);
             self.nsi1.d.next = (!self.si.val().get_bits::<16>(0)) + 1;
             self.den5.d.next = self.den.val();
-            self.oh5.d.next = self.oh.val();
+            self.sj5.d.next = self.sj.val();
             self.m6.d.next = self.m.val().get_bits::<11>(0);
             self.recip8.d.next = self.rom.data.val();
             self.recip9.d.next = self.recip8.q.val();
         }
 
         self.nsi.next = signed_cast(self.nsi1.q.val());
-        self.onehot.next = signed_cast(self.oh5.q.val());
+        self.onehot.next = signed_cast(self.oh.val());
         self.recip.next = self.recip9.q.val();
         self.late.next = bit_cast::<17, 16>(self.nsi_late.q.val());
         if self.nsi_late.q.val().get_bit(15) {

@@ -12,6 +12,11 @@
 //! read bit, which synthesis folds into the adder a row buffer usually
 //! feeds. An unbanked memory is one bank of the next power of two (no mux).
 //!
+//! A *split* memory of two banks leaves the select to its reader instead
+//! (`rd` is bank 0's word, `rd_hi` bank 1's, `rd_bank` which one was
+//! addressed), so a reader that adds or masks the word folds the select into
+//! that logic.
+//!
 //! Ports read first: a read and a write of the same address in one cycle
 //! return the old word (`PackedRam`, and each port of `PackedTdpRam`).
 //! Addresses are 16 bits; reading at or above `depth` is undefined (the model
@@ -124,6 +129,20 @@ impl Layout {
     /// A read port `p` (`a`, `b` or `r`): registered bank words, the
     /// registered bank index, and the lanes `<out>_k`.
     fn read_port(&self, p: &str, addr: &str, en: &str, write: Option<&str>, out: &str) -> String {
+        self.read_port_split(p, addr, en, write, out, false)
+    }
+
+    /// `split`: the lanes of bank 0 in `<out>_k`, of bank 1 in `<out>_hi_k`,
+    /// and the bank index in `<out>_bank`, instead of the selected word.
+    fn read_port_split(
+        &self,
+        p: &str,
+        addr: &str,
+        en: &str,
+        write: Option<&str>,
+        out: &str,
+        split: bool,
+    ) -> String {
         let t = self.total();
         let nb = self.banks.len();
         let mut s = String::new();
@@ -134,7 +153,10 @@ impl Layout {
         if nb > 1 {
             s.push_str(&format!("reg [{}:0] {p}_bank;\n", sel_bits - 1));
         }
-        s.push_str(&format!("reg [{}:0] {p}_word;\n\n", t - 1));
+        if !split {
+            s.push_str(&format!("reg [{}:0] {p}_word;\n", t - 1));
+        }
+        s.push('\n');
         for k in 0..nb {
             s.push_str("always @(posedge clock) begin\n");
             s.push_str(&format!("    if ({en}) begin\n"));
@@ -163,15 +185,23 @@ impl Layout {
                 ));
             }
             s.push_str("    end\nend\n\n");
-            s.push_str(&format!(
-                "always @(*) begin\n    case ({p}_bank)\n"
-            ));
-            for k in 1..nb {
-                s.push_str(&format!("        {sel_bits}'d{k}: {p}_word = {p}_word_{k};\n"));
+            if !split {
+                s.push_str(&format!("always @(*) begin\n    case ({p}_bank)\n"));
+                for k in 1..nb {
+                    s.push_str(&format!(
+                        "        {sel_bits}'d{k}: {p}_word = {p}_word_{k};\n"
+                    ));
+                }
+                s.push_str(&format!(
+                    "        default: {p}_word = {p}_word_0;\n    endcase\nend\n\n"
+                ));
             }
-            s.push_str(&format!("        default: {p}_word = {p}_word_0;\n    endcase\nend\n\n"));
         } else {
-            s.push_str(&format!("always @(*) begin\n    {p}_word = {p}_word_0;\nend\n\n"));
+            if !split {
+                s.push_str(&format!(
+                    "always @(*) begin\n    {p}_word = {p}_word_0;\nend\n\n"
+                ));
+            }
             let lg = address_bits(self.banks[0]);
             if write.is_none() && lg < 16 {
                 // One bank: only its index bits address it.
@@ -181,18 +211,42 @@ impl Layout {
             }
         }
         s.push_str("always @(*) begin\n");
-        let mut off = 0;
-        for (k, &w) in self.widths.iter().enumerate() {
-            let pad = LANE_PORT_BITS - w;
-            if pad > 0 {
-                s.push_str(&format!(
-                    "    {out}_{k} = {{{pad}'d0, {p}_word[{}:{off}]}};\n",
-                    off + w - 1
-                ));
+        let words: Vec<(String, String)> = if split {
+            let hi = if nb > 1 {
+                format!("{p}_word_1")
             } else {
-                s.push_str(&format!("    {out}_{k} = {p}_word[{}:{off}];\n", off + w - 1));
+                format!("{t}'d0")
+            };
+            vec![
+                (out.to_string(), format!("{p}_word_0")),
+                (format!("{out}_hi"), hi),
+            ]
+        } else {
+            vec![(out.to_string(), format!("{p}_word"))]
+        };
+        for (name, word) in &words {
+            let mut off = 0;
+            for (k, &w) in self.widths.iter().enumerate() {
+                let pad = LANE_PORT_BITS - w;
+                let slice = if word.contains('\'') {
+                    format!("{w}'d0")
+                } else {
+                    format!("{word}[{}:{off}]", off + w - 1)
+                };
+                if pad > 0 {
+                    s.push_str(&format!("    {name}_{k} = {{{pad}'d0, {slice}}};\n"));
+                } else {
+                    s.push_str(&format!("    {name}_{k} = {slice};\n"));
+                }
+                off += w;
             }
-            off += w;
+        }
+        if split {
+            if nb > 1 {
+                s.push_str(&format!("    {out}_bank = {p}_bank[0];\n"));
+            } else {
+                s.push_str(&format!("    {out}_bank = 1'b0;\n"));
+            }
         }
         s.push_str("end\n");
         s
@@ -248,6 +302,10 @@ pub struct PackedRam {
     pub read_enable: Signal<In, Bit>,
     pub read_address: Signal<In, Bits<16>>,
     pub rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    /// Split memories only: bank 1's lanes and the addressed bank.
+    pub rd_hi: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    pub rd_bank: Signal<Out, Bit>,
+    _split: bool,
     _layout_widths: Vec<usize>,
     _banks: Vec<usize>,
     _store: Store,
@@ -256,7 +314,19 @@ pub struct PackedRam {
 impl PackedRam {
     /// `depth` words of one lane per entry of `widths` (bits each).
     pub fn new(depth: usize, widths: &[usize], banked: bool) -> Self {
+        Self::build(depth, widths, banked, false)
+    }
+
+    /// A banked memory whose reader selects the bank. Only a memory of at
+    /// most two banks splits; a deeper one selects its word itself and
+    /// drives `rd_hi` and `rd_bank` with zeros, so the reader stays correct.
+    pub fn split(depth: usize, widths: &[usize]) -> Self {
+        Self::build(depth, widths, true, true)
+    }
+
+    fn build(depth: usize, widths: &[usize], banked: bool, split_ports: bool) -> Self {
         check_widths(widths);
+        let split = split_ports && banks(depth, banked).len() <= 2;
         PackedRam {
             clock: Default::default(),
             write_enable: Default::default(),
@@ -265,6 +335,13 @@ impl PackedRam {
             read_enable: Default::default(),
             read_address: Default::default(),
             rd: widths.iter().map(|_| Default::default()).collect(),
+            rd_hi: if split_ports {
+                widths.iter().map(|_| Default::default()).collect()
+            } else {
+                vec![]
+            },
+            rd_bank: Default::default(),
+            _split: split,
             _layout_widths: widths.to_vec(),
             _banks: banks(depth, banked),
             _store: Store::new(depth, widths),
@@ -283,10 +360,22 @@ impl Logic for PackedRam {
     fn update(&mut self) {
         if self.clock.pos_edge() {
             if self.read_enable.val() {
-                let word = self._store.read(self.read_address.val()).cloned();
+                let a = self.read_address.val();
+                let word = self._store.read(a).cloned();
+                let b0 = self._banks[0];
+                let hi = self._split && a.index() >= b0;
                 for (k, rd) in self.rd.iter_mut().enumerate() {
-                    rd.next = (word.as_ref().map_or(0, |w| w[k]) as u64).into();
+                    let v = word.as_ref().map_or(0, |w| w[k]) as u64;
+                    if !hi {
+                        rd.next = v.into();
+                    }
+                    if let Some(h) = self.rd_hi.get_mut(k) {
+                        if hi {
+                            h.next = v.into();
+                        }
+                    }
                 }
+                self.rd_bank.next = hi;
             }
             if self.write_enable.val() {
                 self._store.write(self.write_address.val(), &self.wd);
@@ -294,9 +383,10 @@ impl Logic for PackedRam {
         }
     }
     fn connect(&mut self) {
-        for r in self.rd.iter_mut() {
+        for r in self.rd.iter_mut().chain(self.rd_hi.iter_mut()) {
             r.connect();
         }
+        self.rd_bank.connect();
     }
     fn hdl(&self) -> Verilog {
         let l = self.layout();
@@ -310,7 +400,14 @@ impl Logic for PackedRam {
                 l.index("write_address", k)
             ));
         }
-        s.push_str(&l.read_port("r", "read_address", "read_enable", None, "rd"));
+        s.push_str(&l.read_port_split("r", "read_address", "read_enable", None, "rd", self._split));
+        if !self._split {
+            s.push_str("always @(*) begin\n");
+            for k in 0..self.rd_hi.len() {
+                s.push_str(&format!("    rd_hi_{k} = {LANE_PORT_BITS}'d0;\n"));
+            }
+            s.push_str("    rd_bank = 1'b0;\nend\n");
+        }
         Verilog::Custom(s)
     }
 }

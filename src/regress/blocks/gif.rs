@@ -27,6 +27,7 @@ cases! {
     paper_single => "gif: cost-volume filter 24x11 dmax 4 r=3 eps=1, paper formats, 1-way lanes",
     odd_dmax_r1 => "gif: cost-volume filter 17x8 dmax 3 (odd, 2-way) r=1 eps=64 FA=8, narrow saturating formats",
     r4_eps65535 => "gif: cost-volume filter 16x10 dmax 2 r=4 eps=65535 FA=12, 16-bit a and bs",
+    r4_eps1_dual => "gif: cost-volume filter 18x10 dmax 3 r=4 eps=1 (covN pre-shift with shifts above it), 2-way lanes",
     wide_views => "gif: cost-volume filter 26x9 dmax 4 15x5 window eps=16, two interleaved views (best's shape)",
     tall_3x7 => "gif: cost-volume filter 17x14 dmax 3 3x7 window, 2-way lanes",
     random_init => "gif: cost-volume filter 16x9 random initial values",
@@ -315,6 +316,26 @@ pub fn r4_eps65535(ctx: &Ctx) -> Result<()> {
     )
 }
 
+pub fn r4_eps1_dual(ctx: &Ctx) -> Result<()> {
+    // N = 81, costs to 85: covN needs 27 bits, so it is pre-shifted by 2,
+    // while the shift s reaches -1: those pixels take covN saturated instead.
+    regression(
+        ctx,
+        Point {
+            w: 18,
+            h: 10,
+            dmax: 3,
+            win: Window::square(4),
+            eps: 1,
+            fmt: PAPER_FORMAT,
+            cost_max: 85,
+            views: 1,
+            t: 2,
+        },
+        6,
+    )
+}
+
 pub fn wide_views(ctx: &Ctx) -> Result<()> {
     regression(
         ctx,
@@ -378,41 +399,4 @@ pub fn random_init(ctx: &Ctx) -> Result<()> {
         },
         "random init",
     )
-}
-
-/// Debug: a point with a trace.
-pub fn debug_trace(dir: &std::path::Path) -> Result<()> {
-    let p = Point {
-        w: 16,
-        h: 10,
-        dmax: 2,
-        win: Window::square(4),
-        eps: 65535,
-        fmt: GifFormat {
-            fa: 12,
-            a_bits: 16,
-            b_shift: 0,
-            b_bits: 16,
-        },
-        cost_max: 255,
-        views: 1,
-        t: 1,
-    };
-    let mut o = BuildOptions::new(dir.join("cache"));
-    o.trace = true;
-    let sim = simulator(p, &o)?;
-    let f = inputs(p, 3);
-    let want = expected(&f[..1], p);
-    let run = sim.run(
-        &stimulus(&f[..1], p),
-        want.len(),
-        &RunOptions {
-            trace: Some(dir.join("t.fst")),
-            ..RunOptions::default()
-        },
-    )?;
-    for (i, (g, w)) in run.outputs.iter().zip(&want).enumerate().filter(|(_, (g, w))| g != w).take(12) {
-        println!("{i}: rtl {:?} model {:?}", g, w);
-    }
-    Ok(())
 }

@@ -1,7 +1,6 @@
 //! Block regressions, one module per RTL block (as `testbench/<block>.rs`,
 //! whose tests call these cases), plus [`views`] (the right-guided core's
-//! view multiplexer and demultiplexer) and [`window`] (the box filter, its
-//! delay line and the cost-volume filter at non-square windows). Each module
+//! view multiplexer and demultiplexer). Each module
 //! also exports the emit function and stream spec its block's lint and
 //! synthesis tests use.
 
