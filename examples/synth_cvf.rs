@@ -12,7 +12,7 @@ fn main() -> anyhow::Result<()> {
         cfg.dmax = d.parse()?;
     }
     let rg = cfg.right_map == dwt_stereo::config::RightMapMode::RightGuided;
-    let (views, t) = if rg { (2, 1) } else { (1, 2) };
+    let (views, t) = dwt_stereo::rtl::gif::volume_shape(rg);
     let mut b = dwt_stereo::rtl::CostVolumeFilter::new(
         cfg.width,
         cfg.height.div_ceil(2),
