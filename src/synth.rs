@@ -6,8 +6,8 @@
 //! Speed: a flattened synthesis of a whole core repeats the optimisation for
 //! every one of the dmax identical units, and takes over ten minutes at
 //! core-16. The default, hierarchical mode marks the top-level blocks and the
-//! outermost replicated units (one CCU, one GIFU box filter, ...) with
-//! `keep_hierarchy`: yosys then synthesises each unique unit once, everything
+//! outermost replicated units (one CCU, one guided-filter lane unit, ...)
+//! and every block-RAM module with `keep_hierarchy`: yosys then synthesises each unique unit once, everything
 //! inside a unit is flattened into it (so its registers, DSP pipeline
 //! registers and constants are optimised together), and the totals are the
 //! per-module counts times the instance counts. What is lost is optimisation
@@ -367,7 +367,7 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
             }
             for (c, _) in &tree[m] {
                 let replicated = instances.get(c.as_str()).copied().unwrap_or(1) >= 2;
-                if replicated && !tree[c.as_str()].is_empty() {
+                if (replicated && !tree[c.as_str()].is_empty()) || is_block_ram(d, c) {
                     keep.insert(c.clone());
                 } else {
                     stack.push(c.as_str());
@@ -376,6 +376,16 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
         }
     }
     keep
+}
+
+/// A module that declares a block RAM (`ram_style = "block"`). Hierarchical
+/// mode keeps each as a unit: flattened into the guided filter, yosys 0.23
+/// maps the same wide lane memories to about a fifth more tiles than it does
+/// each memory on its own (measured on `best`: 852.5 against 699.5 tiles),
+/// while Vivado maps every inferred memory on its own either way.
+fn is_block_ram(d: &Design, name: &str) -> bool {
+    d.module(name)
+        .is_some_and(|m| m.text.contains("ram_style = \"block\""))
 }
 
 fn yosys_version(exe: &Path) -> Result<String, SynthError> {
