@@ -716,6 +716,10 @@ fn run_yosys(
     })
 }
 
+/// The total, per module (name, instances, resources with its subtree), and
+/// the longest path.
+pub type DesignSynth = (Resources, Vec<(String, u64, Resources)>, PathHint);
+
 /// Synthesises any emitted design (a single block, for its own estimate) in
 /// `mode`: the total and, per module, its resources with everything below
 /// it and its instance count.
@@ -723,7 +727,7 @@ pub fn synth_design(
     d: &Design,
     mode: SynthMode,
     keep_dir: Option<&Path>,
-) -> Result<(Resources, Vec<(String, u64, Resources)>, PathHint), SynthError> {
+) -> Result<DesignSynth, SynthError> {
     let exe = find_tool("yosys", "yosys")?;
     let run = run_yosys(&exe, d, &script(d, mode), keep_dir)?;
     let mut memo = HashMap::new();

@@ -192,7 +192,7 @@ fn inputs(p: Point, seed: u64) -> Vec<Input> {
     let random_i = Frame::from_fn(p.w, p.h, |x, y| {
         ((x * 131 + y * 71 + (x * y) % 17) % 256) as u8
     });
-    let volumes = vec![
+    let volumes = [
         Volume {
             i: edges,
             costs: costs(&mut |r, _| r.gen_range(0..=cm)),
