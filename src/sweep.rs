@@ -444,6 +444,60 @@ impl SweepReport {
             .find(|p| p.width == w && p.height == h)
     }
 
+    /// What each added disparity costs, between consecutive synthesised
+    /// cores, beside the paper's Table IV at the same steps.
+    fn per_disparity_markdown(&self, s: &mut String) {
+        let synthesised: Vec<(&CoreRow, &SynthReport)> = self
+            .rows
+            .iter()
+            .filter_map(|r| r.synth.as_ref().map(|x| (r, x)))
+            .collect();
+        if synthesised.len() < 2 {
+            return;
+        }
+        let _ = writeln!(
+            s,
+            "## Per added disparity
+"
+        );
+        let _ = writeln!(
+            s,
+            "| step | LUT | slice register | DSP48E | BRAM (36k tiles) |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|");
+        for w in synthesised.windows(2) {
+            let ((ra, xa), (rb, xb)) = (w[0], w[1]);
+            let n = (rb.dmax - ra.dmax) as f64;
+            let (ta, tb) = (&xa.total, &xb.total);
+            let d = |a: u64, b: u64| (b as f64 - a as f64) / n;
+            let _ = writeln!(
+                s,
+                "| this {} -> {} (yosys) | {:.0} | {:.0} | {:.1} | {:.2} |",
+                ra.core,
+                rb.core,
+                d(ta.slice_luts(), tb.slice_luts()),
+                d(ta.ff, tb.ff),
+                d(ta.dsp, tb.dsp),
+                (tb.bram_tiles() - ta.bram_tiles()) / n
+            );
+            let pa = paper::TABLE_IV.iter().find(|t| t.0 == ra.dmax);
+            let pb = paper::TABLE_IV.iter().find(|t| t.0 == rb.dmax);
+            if let (Some(pa), Some(pb)) = (pa, pb) {
+                let _ = writeln!(
+                    s,
+                    "| paper, core-{} -> core-{} (Vivado) | {:.0} | {:.0} | {:.1} | {:.2} |",
+                    ra.dmax,
+                    rb.dmax,
+                    d(pa.1, pb.1),
+                    d(pa.2, pb.2),
+                    d(pa.3, pb.3),
+                    d(pa.4, pb.4)
+                );
+            }
+        }
+        s.push('\n');
+    }
+
     pub fn to_markdown(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "# dwt-stereo sweep\n");
@@ -589,6 +643,7 @@ impl SweepReport {
             }
             s.push('\n');
         }
+        self.per_disparity_markdown(&mut s);
 
         // Table V.
         if let Some(r) = self.rows.iter().rev().find(|r| r.synth.is_some()) {
