@@ -6,8 +6,8 @@
 //! Speed: a flattened synthesis of a whole core repeats the optimisation for
 //! every one of the dmax identical units, and takes over ten minutes at
 //! core-16. The default, hierarchical mode marks the top-level blocks and the
-//! outermost replicated units (one CCU, one GIFU box filter, ...) with
-//! `keep_hierarchy`: yosys then synthesises each unique unit once, everything
+//! outermost replicated units (one CCU, one guided-filter lane unit, ...)
+//! and every block-RAM module with `keep_hierarchy`: yosys then synthesises each unique unit once, everything
 //! inside a unit is flattened into it (so its registers, DSP pipeline
 //! registers and constants are optimised together), and the totals are the
 //! per-module counts times the instance counts. What is lost is optimisation
@@ -283,7 +283,7 @@ pub struct SynthReport {
 /// edge-aware greys with the up-sampler. (Optional blocks are instantiated
 /// as one-element vectors, hence the `_0`.)
 pub const TABLE_V: &[(&str, &[&str])] = &[
-    ("DWT", &["dwt"]),
+    ("DWT", &["dwt", "pacer_0"]),
     ("CVC", &["grey_grad", "cvc", "viewmux_0"]),
     ("GIF", &["cvf"]),
     ("WTA", &["wta", "demux_0"]),
@@ -367,7 +367,7 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
             }
             for (c, _) in &tree[m] {
                 let replicated = instances.get(c.as_str()).copied().unwrap_or(1) >= 2;
-                if replicated && !tree[c.as_str()].is_empty() {
+                if (replicated && !tree[c.as_str()].is_empty()) || is_block_ram(d, c) {
                     keep.insert(c.clone());
                 } else {
                     stack.push(c.as_str());
@@ -376,6 +376,16 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
         }
     }
     keep
+}
+
+/// A module that declares a block RAM (`ram_style = "block"`). Hierarchical
+/// mode keeps each as a unit: flattened into the guided filter, yosys 0.23
+/// maps the same wide lane memories to about a fifth more tiles than it does
+/// each memory on its own (measured on `best`: 852.5 against 699.5 tiles),
+/// while Vivado maps every inferred memory on its own either way.
+fn is_block_ram(d: &Design, name: &str) -> bool {
+    d.module(name)
+        .is_some_and(|m| m.text.contains("ram_style = \"block\""))
 }
 
 fn yosys_version(exe: &Path) -> Result<String, SynthError> {
@@ -704,6 +714,37 @@ fn run_yosys(
         path,
         yosys_seconds,
     })
+}
+
+/// The total, per module (name, instances, resources with its subtree), and
+/// the longest path.
+pub type DesignSynth = (Resources, Vec<(String, u64, Resources)>, PathHint);
+
+/// Synthesises any emitted design (a single block, for its own estimate) in
+/// `mode`: the total and, per module, its resources with everything below
+/// it and its instance count.
+pub fn synth_design(
+    d: &Design,
+    mode: SynthMode,
+    keep_dir: Option<&Path>,
+) -> Result<DesignSynth, SynthError> {
+    let exe = find_tool("yosys", "yosys")?;
+    let run = run_yosys(&exe, d, &script(d, mode), keep_dir)?;
+    let mut memo = HashMap::new();
+    let total = subtree(d.top(), &run.modules, &mut memo);
+    let per: Vec<(String, u64, Resources)> = d
+        .modules()
+        .iter()
+        .filter(|m| run.modules.contains_key(&m.name))
+        .map(|m| {
+            (
+                m.name.clone(),
+                m.instances as u64,
+                subtree(&m.name, &run.modules, &mut memo),
+            )
+        })
+        .collect();
+    Ok((total, per, run.path))
 }
 
 /// Synthesises `cfg`'s core with yosys and builds the report.

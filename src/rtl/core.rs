@@ -28,8 +28,9 @@ use rust_hdl::prelude::*;
 use super::cvc::{cost_vector_bits, Cvc, CvcParamError};
 use super::disparity::DisparityPair;
 use super::dwt::{DwtParamError, VerticalDwt};
+use super::fifo::{pacer_depth, FifoParamError, StreamFifo};
 use super::framesync::{FrameParamError, FrameSync};
-use super::gif::{CostVolumeFilter, GifParamError};
+use super::gif::{volume_shape, CostVolumeFilter, GifParamError};
 use super::grey::SideGreys;
 use super::grey_grad::{GreyGrad, GreyGradParamError};
 use super::lrcheck::{LrCheckFill, LrCheckParamError};
@@ -42,6 +43,7 @@ use super::viewmux::{ViewMux, ViewMuxParamError};
 use super::wta::{q_vector_bits, WinnerTakeAll, WtaParamError};
 use crate::config::{ConfigError, CoreConfig, RightMapMode, UpsampleMode};
 use crate::model::cost::CostParams;
+use crate::model::gifu::GifFormat;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CoreError {
@@ -51,6 +53,8 @@ pub enum CoreError {
     Frame(#[from] FrameParamError),
     #[error("DWT: {0}")]
     Dwt(#[from] DwtParamError),
+    #[error("pacer: {0}")]
+    Pacer(#[from] FifoParamError),
     #[error("grey/gradient: {0}")]
     GreyGrad(#[from] GreyGradParamError),
     #[error("cost volume: {0}")]
@@ -132,6 +136,8 @@ pub struct StereoCore<const CV: usize, const QV: usize> {
     pub framing_errors: Signal<Out, Bits<16>>,
     sync: FrameSync,
     dwt: VerticalDwt,
+    // With 2-way guided-filter lanes: the DWT's row bursts, paced.
+    pacer: Vec<StreamFifo>,
     grey_grad: GreyGrad,
     cvc: Cvc<CV>,
     cvf: CostVolumeFilter,
@@ -177,7 +183,9 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
         let h2 = h.div_ceil(2);
         let right_guided = cfg.right_map == RightMapMode::RightGuided;
         let edge_aware = cfg.upsample == UpsampleMode::EdgeAware;
-        let views = if right_guided { 2 } else { 1 };
+        // After the DWT one sample arrives at most every second cycle: with
+        // one view, each guided-filter lane serves two disparities.
+        let (views, share) = volume_shape(right_guided);
         Ok(StereoCore {
             aclk: Default::default(),
             aresetn: Default::default(),
@@ -194,16 +202,23 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             framing_errors: Default::default(),
             sync: FrameSync::new(w, h)?,
             dwt: VerticalDwt::new(w, h)?,
+            pacer: if share == 2 {
+                vec![StreamFifo::new(pacer_depth(w))?]
+            } else {
+                vec![]
+            },
             grey_grad: GreyGrad::new(w)?,
             cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
-            cvf: CostVolumeFilter::interleaved(
+            cvf: CostVolumeFilter::new(
                 w,
                 h2,
                 cfg.dmax,
                 cfg.window(),
                 cfg.eps,
-                cfg.a_frac_bits,
+                GifFormat::from_config(cfg),
+                cfg.cost_max() as u64,
                 views,
+                share,
             )?,
             q_pack: Default::default(),
             wta: if right_guided {
@@ -320,6 +335,20 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.grey_grad.in_sof.next = self.dwt.out_sof.val();
         self.grey_grad.in_data.next = self.dwt.out_data.val();
         self.dwt.out_ready.next = self.grey_grad.in_ready.val();
+        // (2-way lanes: through the pacer, which takes the DWT's row in a
+        // burst and hands it on at the filter's rate.)
+        for i in 0..self.pacer.len() {
+            self.pacer[i].clock.next = self.aclk.val();
+            self.pacer[i].reset_n.next = self.aresetn.val();
+            self.pacer[i].in_valid.next = self.dwt.out_valid.val();
+            self.pacer[i].in_sof.next = self.dwt.out_sof.val();
+            self.pacer[i].in_data.next = self.dwt.out_data.val();
+            self.dwt.out_ready.next = self.pacer[i].in_ready.val();
+            self.grey_grad.in_valid.next = self.pacer[i].out_valid.val();
+            self.grey_grad.in_sof.next = self.pacer[i].out_sof.val();
+            self.grey_grad.in_data.next = self.pacer[i].out_data.val();
+            self.pacer[i].out_ready.next = self.grey_grad.in_ready.val();
+        }
 
         // grey + gradient -> cost volume, or through the view multiplexer
         // (right-guided: each row twice, the second time reversed and swapped)

@@ -1,13 +1,12 @@
 //! Block regressions, one module per RTL block (as `testbench/<block>.rs`,
 //! whose tests call these cases), plus [`views`] (the right-guided core's
-//! view multiplexer and demultiplexer) and [`window`] (the box filter, its
-//! delay line and the cost-volume filter at non-square windows). Each module
+//! view multiplexer and demultiplexer). Each module
 //! also exports the emit function and stream spec its block's lint and
 //! synthesis tests use.
 
-pub mod boxfilter;
 pub mod cvc;
 pub mod dwt;
+pub mod fifo;
 pub mod framesync;
 pub mod gif;
 pub mod grey_grad;
@@ -16,7 +15,6 @@ pub mod median;
 pub mod primitives;
 pub mod upsample;
 pub mod views;
-pub mod window;
 pub mod wta;
 
 use super::BlockCase;
@@ -29,11 +27,10 @@ pub fn cases() -> Vec<BlockCase> {
         primitives::CASES,
         framesync::CASES,
         dwt::CASES,
+        fifo::CASES,
         grey_grad::CASES,
         cvc::CASES,
-        boxfilter::CASES,
         gif::CASES,
-        window::CASES,
         wta::CASES,
         views::CASES,
         upsample::CASES,
