@@ -2,7 +2,6 @@
 //! unit synthesised once): `cargo run --release --example synth_cvf --
 //! [paper|best] [DMAX]`.
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::model::gifu::GifFormat;
 use dwt_stereo::synth::{synth_design, SynthMode};
 
 fn main() -> anyhow::Result<()> {
@@ -11,19 +10,7 @@ fn main() -> anyhow::Result<()> {
     if let Some(d) = std::env::args().nth(2) {
         cfg.dmax = d.parse()?;
     }
-    let rg = cfg.right_map == dwt_stereo::config::RightMapMode::RightGuided;
-    let (views, t) = dwt_stereo::rtl::gif::volume_shape(rg);
-    let mut b = dwt_stereo::rtl::CostVolumeFilter::new(
-        cfg.width,
-        cfg.height.div_ceil(2),
-        cfg.dmax,
-        cfg.window(),
-        cfg.eps,
-        GifFormat::from_config(&cfg),
-        cfg.cost_max() as u64,
-        views,
-        t,
-    )?;
+    let mut b = dwt_stereo::rtl::CostVolumeFilter::from_config(&cfg)?;
     let d = dwt_stereo::hdl::emit(&mut b, "cvf", "synth example")?;
     let t0 = std::time::Instant::now();
     let (total, per, path) = synth_design(&d, SynthMode::Hierarchical, None)?;

@@ -43,7 +43,6 @@ use super::viewmux::{ViewMux, ViewMuxParamError};
 use super::wta::{q_vector_bits, WinnerTakeAll, WtaParamError};
 use crate::config::{ConfigError, CoreConfig, RightMapMode, UpsampleMode};
 use crate::model::cost::CostParams;
-use crate::model::gifu::GifFormat;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CoreError {
@@ -180,12 +179,11 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             return Err(CoreError::VectorWidths { dmax: cfg.dmax });
         }
         let (w, h) = (cfg.width, cfg.height);
-        let h2 = h.div_ceil(2);
         let right_guided = cfg.right_map == RightMapMode::RightGuided;
         let edge_aware = cfg.upsample == UpsampleMode::EdgeAware;
         // After the DWT one sample arrives at most every second cycle: with
         // one view, each guided-filter lane serves two disparities.
-        let (views, share) = volume_shape(right_guided);
+        let (_, share) = volume_shape(right_guided);
         Ok(StereoCore {
             aclk: Default::default(),
             aresetn: Default::default(),
@@ -209,17 +207,7 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             },
             grey_grad: GreyGrad::new(w)?,
             cvc: Cvc::new(w, cfg.dmax, &CostParams::from_config(cfg))?,
-            cvf: CostVolumeFilter::new(
-                w,
-                h2,
-                cfg.dmax,
-                cfg.window(),
-                cfg.eps,
-                GifFormat::from_config(cfg),
-                cfg.cost_max() as u64,
-                views,
-                share,
-            )?,
+            cvf: CostVolumeFilter::from_config(cfg)?,
             q_pack: Default::default(),
             wta: if right_guided {
                 WinnerTakeAll::left_only(w, cfg.dmax)?

@@ -466,6 +466,24 @@ pub struct CostVolumeFilter {
 }
 
 impl CostVolumeFilter {
+    /// The filter of the core `cfg` describes: its half-height volume, window,
+    /// formats and [`volume_shape`].
+    pub fn from_config(cfg: &crate::config::CoreConfig) -> Result<Self, GifParamError> {
+        let rg = cfg.right_map == crate::config::RightMapMode::RightGuided;
+        let (views, t) = volume_shape(rg);
+        Self::new(
+            cfg.width,
+            cfg.height.div_ceil(2),
+            cfg.dmax,
+            cfg.window(),
+            cfg.eps,
+            GifFormat::from_config(cfg),
+            cfg.cost_max() as u64,
+            views,
+            t,
+        )
+    }
+
     /// A filter for a `w x h2` volume over the box window `win`, costs up to
     /// `cost_max`, stored formats `fmt`; `views` interleaved volumes
     /// (`rtl::viewmux`) and lanes shared by `t` disparities (1 or 2).
