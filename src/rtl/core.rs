@@ -32,11 +32,12 @@ use super::fifo::{pacer_depth, FifoParamError, StreamFifo};
 use super::framesync::{FrameParamError, FrameSync};
 use super::gif::{volume_shape, CostVolumeFilter, GifParamError};
 use super::grey::SideGreys;
-use super::grey_grad::{GreyGrad, GreyGradParamError};
+use super::grey_grad::{GreyGrad, GreyGradParamError, GreyGradSample};
 use super::lrcheck::{LrCheckFill, LrCheckParamError};
 use super::median::{Median3, MedianParamError};
 use super::pack::Pack;
 use super::pixel::StereoPixel;
+use super::slice::RegisterSlice;
 use super::upsample::{EdgeAwareSample, UpsampleAverage, UpsampleEdgeAware, UpsampleParamError};
 use super::viewdemux::{ViewDemux, ViewDemuxParamError};
 use super::viewmux::{ViewMux, ViewMuxParamError};
@@ -90,7 +91,7 @@ macro_rules! with_core {
         macro_rules! arm {
             ($d:expr) => {{
                 #[allow(unused_mut)]
-                let mut $core = StereoCore::<{ 8 * $d }, { 16 * $d }>::new(cfg)?;
+                let mut $core = StereoCore::<{ 8 * $d }, { 8 * $d + 8 }, { 16 * $d }>::new(cfg)?;
                 Ok($body)
             }};
         }
@@ -116,10 +117,15 @@ macro_rules! with_core {
 }
 
 /// `CV` and `QV` are the widths of the cost and filtered-cost vectors
-/// (`cost_vector_bits(dmax)`, `q_vector_bits(dmax)`); [`with_core!`] picks
-/// them from the config's dmax.
+/// (`cost_vector_bits(dmax)`, `q_vector_bits(dmax)`), `CG = CV + 8` the cost
+/// vector with the guidance grey below it (the CVC -> CVF slice's word);
+/// [`with_core!`] picks them from the config's dmax.
+///
+/// Every block boundary, and both AXI4-Stream ports, has a [`RegisterSlice`]
+/// (the pacer FIFO is one already): every `ready` is a register where it
+/// leaves a block, so no ready path crosses a block.
 #[derive(LogicBlock)]
-pub struct StereoCore<const CV: usize, const QV: usize> {
+pub struct StereoCore<const CV: usize, const CG: usize, const QV: usize> {
     pub aclk: Signal<In, Clock>,
     pub aresetn: Signal<In, Bit>,
     pub s_axis_video_tvalid: Signal<In, Bit>,
@@ -133,6 +139,20 @@ pub struct StereoCore<const CV: usize, const QV: usize> {
     pub m_axis_video_tuser: Signal<Out, Bit>,
     pub m_axis_video_tlast: Signal<Out, Bit>,
     pub framing_errors: Signal<Out, Bits<16>>,
+    // Register slices, named for the block they follow.
+    s_in: RegisterSlice<StereoPixel>,
+    s_sync: RegisterSlice<StereoPixel>,
+    s_dwt: RegisterSlice<StereoPixel>,
+    s_grey_grad: RegisterSlice<GreyGradSample>,
+    s_viewmux: Vec<RegisterSlice<GreyGradSample>>,
+    cost_pack: Pack<8, CG>,
+    s_cvc: RegisterSlice<Bits<CG>>,
+    s_cvf: RegisterSlice<Bits<QV>>,
+    s_wta: Vec<RegisterSlice<DisparityPair>>,
+    s_up_in: RegisterSlice<EdgeAwareSample>,
+    s_upsample: RegisterSlice<DisparityPair>,
+    s_lrcheck: RegisterSlice<Bits<8>>,
+    s_out: RegisterSlice<Bits<8>>,
     sync: FrameSync,
     dwt: VerticalDwt,
     // With 2-way guided-filter lanes: the DWT's row bursts, paced.
@@ -159,6 +179,8 @@ pub struct StereoCore<const CV: usize, const QV: usize> {
     up_greys: Signal<Local, Bits<32>>,
     up_sample: Signal<Local, EdgeAwareSample>,
     up_ready: Signal<Local, Bit>,
+    // The averaging up-sampler's input: the pair out of `s_up_in`.
+    up_slice_pair: Signal<Local, DisparityPair>,
     side_greys: Signal<Local, Bits<32>>,
 }
 
@@ -171,11 +193,11 @@ fn side_rows(radius: usize) -> usize {
     2 * radius + 6
 }
 
-impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
+impl<const CV: usize, const CG: usize, const QV: usize> StereoCore<CV, CG, QV> {
     /// The core for `cfg` (checked with `validate_for_rtl`).
     pub fn new(cfg: &CoreConfig) -> Result<Self, CoreError> {
         cfg.validate_for_rtl()?;
-        if CV != cost_vector_bits(cfg.dmax) || QV != q_vector_bits(cfg.dmax) {
+        if CV != cost_vector_bits(cfg.dmax) || CG != CV + 8 || QV != q_vector_bits(cfg.dmax) {
             return Err(CoreError::VectorWidths { dmax: cfg.dmax });
         }
         let (w, h) = (cfg.width, cfg.height);
@@ -198,6 +220,27 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             m_axis_video_tuser: Default::default(),
             m_axis_video_tlast: Default::default(),
             framing_errors: Default::default(),
+            s_in: Default::default(),
+            s_sync: Default::default(),
+            s_dwt: Default::default(),
+            s_grey_grad: Default::default(),
+            s_viewmux: if right_guided {
+                vec![Default::default()]
+            } else {
+                vec![]
+            },
+            cost_pack: Default::default(),
+            s_cvc: Default::default(),
+            s_cvf: Default::default(),
+            s_wta: if right_guided {
+                vec![Default::default()]
+            } else {
+                vec![]
+            },
+            s_up_in: Default::default(),
+            s_upsample: Default::default(),
+            s_lrcheck: Default::default(),
+            s_out: Default::default(),
             sync: FrameSync::new(w, h)?,
             dwt: VerticalDwt::new(w, h)?,
             pacer: if share == 2 {
@@ -248,15 +291,16 @@ impl<const CV: usize, const QV: usize> StereoCore<CV, QV> {
             up_greys: Default::default(),
             up_sample: Default::default(),
             up_ready: Default::default(),
+            up_slice_pair: Default::default(),
             side_greys: Default::default(),
         })
     }
 }
 
-impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
+impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV, CG, QV> {
     #[hdl_gen]
     fn update(&mut self) {
-        // Clock and reset to every block.
+        // Clock and reset to every block and slice.
         self.sync.clock.next = self.aclk.val();
         self.dwt.clock.next = self.aclk.val();
         self.grey_grad.clock.next = self.aclk.val();
@@ -273,6 +317,26 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.wta.reset_n.next = self.aresetn.val();
         self.lrcheck.reset_n.next = self.aresetn.val();
         self.median.reset_n.next = self.aresetn.val();
+        self.s_in.clock.next = self.aclk.val();
+        self.s_sync.clock.next = self.aclk.val();
+        self.s_dwt.clock.next = self.aclk.val();
+        self.s_grey_grad.clock.next = self.aclk.val();
+        self.s_cvc.clock.next = self.aclk.val();
+        self.s_cvf.clock.next = self.aclk.val();
+        self.s_up_in.clock.next = self.aclk.val();
+        self.s_upsample.clock.next = self.aclk.val();
+        self.s_lrcheck.clock.next = self.aclk.val();
+        self.s_out.clock.next = self.aclk.val();
+        self.s_in.reset_n.next = self.aresetn.val();
+        self.s_sync.reset_n.next = self.aresetn.val();
+        self.s_dwt.reset_n.next = self.aresetn.val();
+        self.s_grey_grad.reset_n.next = self.aresetn.val();
+        self.s_cvc.reset_n.next = self.aresetn.val();
+        self.s_cvf.reset_n.next = self.aresetn.val();
+        self.s_up_in.reset_n.next = self.aresetn.val();
+        self.s_upsample.reset_n.next = self.aresetn.val();
+        self.s_lrcheck.reset_n.next = self.aresetn.val();
+        self.s_out.reset_n.next = self.aresetn.val();
         for i in 0..self.upsample.len() {
             self.upsample[i].clock.next = self.aclk.val();
             self.upsample[i].reset_n.next = self.aresetn.val();
@@ -284,29 +348,48 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         for i in 0..self.viewmux.len() {
             self.viewmux[i].clock.next = self.aclk.val();
             self.viewmux[i].reset_n.next = self.aresetn.val();
+            self.s_viewmux[i].clock.next = self.aclk.val();
+            self.s_viewmux[i].reset_n.next = self.aresetn.val();
         }
         for i in 0..self.demux.len() {
             self.demux[i].clock.next = self.aclk.val();
             self.demux[i].reset_n.next = self.aresetn.val();
+            self.s_wta[i].clock.next = self.aclk.val();
+            self.s_wta[i].reset_n.next = self.aresetn.val();
         }
 
-        // AXI4-Stream video in -> frame sync.
-        self.sync.s_tvalid.next = self.s_axis_video_tvalid.val();
-        self.sync.s_tdata.next = self.s_axis_video_tdata.val();
-        self.sync.s_tuser.next = self.s_axis_video_tuser.val();
-        self.sync.s_tlast.next = self.s_axis_video_tlast.val();
-        self.s_axis_video_tready.next = self.sync.s_tready.val();
+        // AXI4-Stream video in -> slice -> frame sync.
+        self.s_in.in_valid.next = self.s_axis_video_tvalid.val();
+        self.s_in.in_data.next = self.s_axis_video_tdata.val();
+        self.s_in.in_sof.next = self.s_axis_video_tuser.val();
+        self.s_in.in_eol.next = self.s_axis_video_tlast.val();
+        self.s_axis_video_tready.next = self.s_in.in_ready.val();
+        self.sync.s_tvalid.next = self.s_in.out_valid.val();
+        self.sync.s_tdata.next = self.s_in.out_data.val();
+        self.sync.s_tuser.next = self.s_in.out_sof.val();
+        self.sync.s_tlast.next = self.s_in.out_eol.val();
+        self.s_in.out_ready.next = self.sync.s_tready.val();
         self.framing_errors.next = self.sync.tlast_errors.val();
 
-        // frame sync -> DWT
-        self.dwt.in_valid.next = self.sync.out_valid.val();
-        self.dwt.in_sof.next = self.sync.out_sof.val();
-        self.dwt.in_data.next = self.sync.out_data.val();
-        self.sync.out_ready.next = self.dwt.in_ready.val();
+        // frame sync -> slice -> DWT
+        self.s_sync.in_valid.next = self.sync.out_valid.val();
+        self.s_sync.in_sof.next = self.sync.out_sof.val();
+        self.s_sync.in_eol.next = false;
+        self.s_sync.in_data.next = self.sync.out_data.val();
+        self.sync.out_ready.next = self.s_sync.in_ready.val();
+        self.dwt.in_valid.next = self.s_sync.out_valid.val();
+        self.dwt.in_sof.next = self.s_sync.out_sof.val();
+        self.dwt.in_data.next = self.s_sync.out_data.val();
+        self.s_sync.out_ready.next = self.dwt.in_ready.val();
 
-        // DWT -> grey + gradient. With edge-aware up-sampling the DWT's
-        // output also feeds the grey side channel (in the demultiplexer),
-        // which always takes it (see `side_rows`).
+        // DWT -> slice -> grey + gradient. With edge-aware up-sampling the
+        // DWT's output also feeds the grey side channel (in the
+        // demultiplexer), which always takes it (see `side_rows`).
+        self.s_dwt.in_valid.next = self.dwt.out_valid.val();
+        self.s_dwt.in_sof.next = self.dwt.out_sof.val();
+        self.s_dwt.in_eol.next = self.dwt.out_eol.val();
+        self.s_dwt.in_data.next = self.dwt.out_data.val();
+        self.dwt.out_ready.next = self.s_dwt.in_ready.val();
         self.side_greys.next = 0.into();
         for i in 0..self.greys.len() {
             self.greys[i].half.next = self.dwt.out_data.val();
@@ -314,17 +397,13 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
             self.side_greys.next = self.greys[i].greys.val();
         }
         for i in 0..self.demux.len() {
-            self.demux[i].side_valid.next =
-                self.dwt.out_valid.val() && self.grey_grad.in_ready.val();
+            self.demux[i].side_valid.next = self.dwt.out_valid.val() && self.s_dwt.in_ready.val();
             self.demux[i].side_sof.next = self.dwt.out_sof.val();
             self.demux[i].side_data.next = self.side_greys.val();
         }
-        self.grey_grad.in_valid.next = self.dwt.out_valid.val();
-        self.grey_grad.in_sof.next = self.dwt.out_sof.val();
-        self.grey_grad.in_data.next = self.dwt.out_data.val();
-        self.dwt.out_ready.next = self.grey_grad.in_ready.val();
         // (2-way lanes: through the pacer, which takes the DWT's row in a
-        // burst and hands it on at the filter's rate.)
+        // burst and hands it on at the filter's rate. Its `in_ready` is a
+        // register, so it needs no slice in front.)
         for i in 0..self.pacer.len() {
             self.pacer[i].clock.next = self.aclk.val();
             self.pacer[i].reset_n.next = self.aresetn.val();
@@ -332,71 +411,100 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
             self.pacer[i].in_sof.next = self.dwt.out_sof.val();
             self.pacer[i].in_data.next = self.dwt.out_data.val();
             self.dwt.out_ready.next = self.pacer[i].in_ready.val();
-            self.grey_grad.in_valid.next = self.pacer[i].out_valid.val();
-            self.grey_grad.in_sof.next = self.pacer[i].out_sof.val();
-            self.grey_grad.in_data.next = self.pacer[i].out_data.val();
-            self.pacer[i].out_ready.next = self.grey_grad.in_ready.val();
+            self.s_dwt.in_valid.next = self.pacer[i].out_valid.val();
+            self.s_dwt.in_sof.next = self.pacer[i].out_sof.val();
+            self.s_dwt.in_eol.next = false;
+            self.s_dwt.in_data.next = self.pacer[i].out_data.val();
+            self.pacer[i].out_ready.next = self.s_dwt.in_ready.val();
         }
+        self.grey_grad.in_valid.next = self.s_dwt.out_valid.val();
+        self.grey_grad.in_sof.next = self.s_dwt.out_sof.val();
+        self.grey_grad.in_data.next = self.s_dwt.out_data.val();
+        self.s_dwt.out_ready.next = self.grey_grad.in_ready.val();
 
-        // grey + gradient -> cost volume, or through the view multiplexer
-        // (right-guided: each row twice, the second time reversed and swapped)
-        self.cvc.in_valid.next = self.grey_grad.out_valid.val();
-        self.cvc.in_sof.next = self.grey_grad.out_sof.val();
-        self.cvc.in_data.next = self.grey_grad.out_data.val();
-        self.grey_grad.out_ready.next = self.cvc.in_ready.val();
+        // grey + gradient -> slice -> cost volume, or through the view
+        // multiplexer and its slice (right-guided: each row twice, the
+        // second time reversed and swapped)
+        self.s_grey_grad.in_valid.next = self.grey_grad.out_valid.val();
+        self.s_grey_grad.in_sof.next = self.grey_grad.out_sof.val();
+        self.s_grey_grad.in_eol.next = self.grey_grad.out_eol.val();
+        self.s_grey_grad.in_data.next = self.grey_grad.out_data.val();
+        self.grey_grad.out_ready.next = self.s_grey_grad.in_ready.val();
+        self.cvc.in_valid.next = self.s_grey_grad.out_valid.val();
+        self.cvc.in_sof.next = self.s_grey_grad.out_sof.val();
+        self.cvc.in_data.next = self.s_grey_grad.out_data.val();
+        self.s_grey_grad.out_ready.next = self.cvc.in_ready.val();
         for i in 0..self.viewmux.len() {
-            self.viewmux[i].in_valid.next = self.grey_grad.out_valid.val();
-            self.viewmux[i].in_sof.next = self.grey_grad.out_sof.val();
-            self.viewmux[i].in_data.next = self.grey_grad.out_data.val();
-            self.grey_grad.out_ready.next = self.viewmux[i].in_ready.val();
-            self.cvc.in_valid.next = self.viewmux[i].out_valid.val();
-            self.cvc.in_sof.next = self.viewmux[i].out_sof.val();
-            self.cvc.in_data.next = self.viewmux[i].out_data.val();
-            self.viewmux[i].out_ready.next = self.cvc.in_ready.val();
+            self.viewmux[i].in_valid.next = self.s_grey_grad.out_valid.val();
+            self.viewmux[i].in_sof.next = self.s_grey_grad.out_sof.val();
+            self.viewmux[i].in_data.next = self.s_grey_grad.out_data.val();
+            self.s_grey_grad.out_ready.next = self.viewmux[i].in_ready.val();
+            self.s_viewmux[i].in_valid.next = self.viewmux[i].out_valid.val();
+            self.s_viewmux[i].in_sof.next = self.viewmux[i].out_sof.val();
+            self.s_viewmux[i].in_eol.next = self.viewmux[i].out_eol.val();
+            self.s_viewmux[i].in_data.next = self.viewmux[i].out_data.val();
+            self.viewmux[i].out_ready.next = self.s_viewmux[i].in_ready.val();
+            self.cvc.in_valid.next = self.s_viewmux[i].out_valid.val();
+            self.cvc.in_sof.next = self.s_viewmux[i].out_sof.val();
+            self.cvc.in_data.next = self.s_viewmux[i].out_data.val();
+            self.s_viewmux[i].out_ready.next = self.cvc.in_ready.val();
         }
 
-        // cost volume -> filter (guidance = the reference view's grey)
-        self.cvf.in_valid.next = self.cvc.out_valid.val();
-        self.cvf.in_sof.next = self.cvc.out_sof.val();
-        self.cvf.in_i.next = self.cvc.out_guide.val();
+        // cost volume -> slice -> filter. The slice's word is the cost
+        // vector above the guidance grey (the reference view's grey).
+        self.cost_pack.parts[0].next = self.cvc.out_guide.val();
         for d in 0..self.cvf.in_cost.len() {
-            self.cvf.in_cost[d].next = self.cvc.out_data.val().get_bits::<8>(8 * d);
+            self.cost_pack.parts[d + 1].next = self.cvc.out_data.val().get_bits::<8>(8 * d);
         }
-        self.cvc.out_ready.next = self.cvf.in_ready.val();
+        self.s_cvc.in_valid.next = self.cvc.out_valid.val();
+        self.s_cvc.in_sof.next = self.cvc.out_sof.val();
+        self.s_cvc.in_eol.next = self.cvc.out_eol.val();
+        self.s_cvc.in_data.next = self.cost_pack.y.val();
+        self.cvc.out_ready.next = self.s_cvc.in_ready.val();
+        self.cvf.in_valid.next = self.s_cvc.out_valid.val();
+        self.cvf.in_sof.next = self.s_cvc.out_sof.val();
+        self.cvf.in_i.next = self.s_cvc.out_data.val().get_bits::<8>(0);
+        for d in 0..self.cvf.in_cost.len() {
+            self.cvf.in_cost[d].next = self.s_cvc.out_data.val().get_bits::<8>(8 * d + 8);
+        }
+        self.s_cvc.out_ready.next = self.cvf.in_ready.val();
 
-        // filter -> WTA
-        self.wta.in_valid.next = self.cvf.out_valid.val();
-        self.wta.in_sof.next = self.cvf.out_sof.val();
+        // filter -> slice -> WTA
         for d in 0..self.cvf.out_q.len() {
             self.q_pack.parts[d].next = self.cvf.out_q[d].val();
         }
-        self.wta.in_data.next = self.q_pack.y.val();
-        self.cvf.out_ready.next = self.wta.in_ready.val();
+        self.s_cvf.in_valid.next = self.cvf.out_valid.val();
+        self.s_cvf.in_sof.next = self.cvf.out_sof.val();
+        self.s_cvf.in_eol.next = self.cvf.out_eol.val();
+        self.s_cvf.in_data.next = self.q_pack.y.val();
+        self.cvf.out_ready.next = self.s_cvf.in_ready.val();
+        self.wta.in_valid.next = self.s_cvf.out_valid.val();
+        self.wta.in_sof.next = self.s_cvf.out_sof.val();
+        self.wta.in_data.next = self.s_cvf.out_data.val();
+        self.s_cvf.out_ready.next = self.wta.in_ready.val();
 
-        // WTA (or the demultiplexer: left map row, then right map row
-        // reversed, back to pairs) -> up-sampling
-        self.up_ready.next = false;
-        for i in 0..self.upsample.len() {
-            self.up_ready.next = self.upsample[i].in_ready.val();
-        }
-        for i in 0..self.upsample_ea.len() {
-            self.up_ready.next = self.upsample_ea[i].in_ready.val();
-        }
+        // WTA (or WTA -> slice -> demultiplexer: left map row, then right
+        // map row reversed, back to pairs) -> slice -> up-sampling
         self.up_valid.next = self.wta.out_valid.val();
         self.up_sof.next = self.wta.out_sof.val();
         self.up_pair.next = self.wta.out_data.val();
         self.up_greys.next = 0.into();
-        self.wta.out_ready.next = self.up_ready.val();
+        self.wta.out_ready.next = self.s_up_in.in_ready.val();
         for i in 0..self.demux.len() {
-            self.demux[i].in_valid.next = self.wta.out_valid.val();
-            self.demux[i].in_sof.next = self.wta.out_sof.val();
-            self.demux[i].in_data.next = self.wta.out_data.val();
-            self.wta.out_ready.next = self.demux[i].in_ready.val();
+            self.s_wta[i].in_valid.next = self.wta.out_valid.val();
+            self.s_wta[i].in_sof.next = self.wta.out_sof.val();
+            self.s_wta[i].in_eol.next = self.wta.out_eol.val();
+            self.s_wta[i].in_data.next = self.wta.out_data.val();
+            self.wta.out_ready.next = self.s_wta[i].in_ready.val();
+            self.demux[i].in_valid.next = self.s_wta[i].out_valid.val();
+            self.demux[i].in_sof.next = self.s_wta[i].out_sof.val();
+            self.demux[i].in_data.next = self.s_wta[i].out_data.val();
+            self.s_wta[i].out_ready.next = self.demux[i].in_ready.val();
             self.up_valid.next = self.demux[i].out_valid.val();
             self.up_sof.next = self.demux[i].out_sof.val();
             self.up_pair.next = self.demux[i].out_data.val();
             self.up_greys.next = self.demux[i].out_greys.val();
-            self.demux[i].out_ready.next = self.up_ready.val();
+            self.demux[i].out_ready.next = self.s_up_in.in_ready.val();
         }
         self.up_sample.next.dl = self.up_pair.val().l;
         self.up_sample.next.dr = self.up_pair.val().r;
@@ -404,42 +512,76 @@ impl<const CV: usize, const QV: usize> Logic for StereoCore<CV, QV> {
         self.up_sample.next.hgr = self.up_greys.val().get_bits::<8>(8);
         self.up_sample.next.fgl = self.up_greys.val().get_bits::<8>(16);
         self.up_sample.next.fgr = self.up_greys.val().get_bits::<8>(24);
+        self.s_up_in.in_valid.next = self.up_valid.val();
+        self.s_up_in.in_sof.next = self.up_sof.val();
+        self.s_up_in.in_eol.next = false;
+        self.s_up_in.in_data.next = self.up_sample.val();
+        self.up_ready.next = false;
         for i in 0..self.upsample.len() {
-            self.upsample[i].in_valid.next = self.up_valid.val();
-            self.upsample[i].in_sof.next = self.up_sof.val();
-            self.upsample[i].in_data.next = self.up_pair.val();
+            self.up_ready.next = self.upsample[i].in_ready.val();
         }
         for i in 0..self.upsample_ea.len() {
-            self.upsample_ea[i].in_valid.next = self.up_valid.val();
-            self.upsample_ea[i].in_sof.next = self.up_sof.val();
-            self.upsample_ea[i].in_data.next = self.up_sample.val();
+            self.up_ready.next = self.upsample_ea[i].in_ready.val();
         }
-
-        // up-sampling -> LR check + fill
+        self.s_up_in.out_ready.next = self.up_ready.val();
+        self.up_slice_pair.next.l = self.s_up_in.out_data.val().dl;
+        self.up_slice_pair.next.r = self.s_up_in.out_data.val().dr;
         for i in 0..self.upsample.len() {
-            self.lrcheck.in_valid.next = self.upsample[i].out_valid.val();
-            self.lrcheck.in_sof.next = self.upsample[i].out_sof.val();
-            self.lrcheck.in_data.next = self.upsample[i].out_data.val();
-            self.upsample[i].out_ready.next = self.lrcheck.in_ready.val();
+            self.upsample[i].in_valid.next = self.s_up_in.out_valid.val();
+            self.upsample[i].in_sof.next = self.s_up_in.out_sof.val();
+            self.upsample[i].in_data.next = self.up_slice_pair.val();
         }
         for i in 0..self.upsample_ea.len() {
-            self.lrcheck.in_valid.next = self.upsample_ea[i].out_valid.val();
-            self.lrcheck.in_sof.next = self.upsample_ea[i].out_sof.val();
-            self.lrcheck.in_data.next = self.upsample_ea[i].out_data.val();
-            self.upsample_ea[i].out_ready.next = self.lrcheck.in_ready.val();
+            self.upsample_ea[i].in_valid.next = self.s_up_in.out_valid.val();
+            self.upsample_ea[i].in_sof.next = self.s_up_in.out_sof.val();
+            self.upsample_ea[i].in_data.next = self.s_up_in.out_data.val();
         }
 
-        // LR check -> median
-        self.median.in_valid.next = self.lrcheck.out_valid.val();
-        self.median.in_sof.next = self.lrcheck.out_sof.val();
-        self.median.in_data.next = self.lrcheck.out_data.val();
-        self.lrcheck.out_ready.next = self.median.in_ready.val();
+        // up-sampling -> slice -> LR check + fill
+        self.s_upsample.in_valid.next = false;
+        self.s_upsample.in_sof.next = false;
+        self.s_upsample.in_eol.next = false;
+        self.s_upsample.in_data.next = self.up_pair.val();
+        for i in 0..self.upsample.len() {
+            self.s_upsample.in_valid.next = self.upsample[i].out_valid.val();
+            self.s_upsample.in_sof.next = self.upsample[i].out_sof.val();
+            self.s_upsample.in_eol.next = self.upsample[i].out_eol.val();
+            self.s_upsample.in_data.next = self.upsample[i].out_data.val();
+            self.upsample[i].out_ready.next = self.s_upsample.in_ready.val();
+        }
+        for i in 0..self.upsample_ea.len() {
+            self.s_upsample.in_valid.next = self.upsample_ea[i].out_valid.val();
+            self.s_upsample.in_sof.next = self.upsample_ea[i].out_sof.val();
+            self.s_upsample.in_eol.next = self.upsample_ea[i].out_eol.val();
+            self.s_upsample.in_data.next = self.upsample_ea[i].out_data.val();
+            self.upsample_ea[i].out_ready.next = self.s_upsample.in_ready.val();
+        }
+        self.lrcheck.in_valid.next = self.s_upsample.out_valid.val();
+        self.lrcheck.in_sof.next = self.s_upsample.out_sof.val();
+        self.lrcheck.in_data.next = self.s_upsample.out_data.val();
+        self.s_upsample.out_ready.next = self.lrcheck.in_ready.val();
 
-        // median -> AXI4-Stream video out
-        self.m_axis_video_tvalid.next = self.median.out_valid.val();
-        self.m_axis_video_tdata.next = self.median.out_data.val();
-        self.m_axis_video_tuser.next = self.median.out_sof.val();
-        self.m_axis_video_tlast.next = self.median.out_eol.val();
-        self.median.out_ready.next = self.m_axis_video_tready.val();
+        // LR check -> slice -> median
+        self.s_lrcheck.in_valid.next = self.lrcheck.out_valid.val();
+        self.s_lrcheck.in_sof.next = self.lrcheck.out_sof.val();
+        self.s_lrcheck.in_eol.next = self.lrcheck.out_eol.val();
+        self.s_lrcheck.in_data.next = self.lrcheck.out_data.val();
+        self.lrcheck.out_ready.next = self.s_lrcheck.in_ready.val();
+        self.median.in_valid.next = self.s_lrcheck.out_valid.val();
+        self.median.in_sof.next = self.s_lrcheck.out_sof.val();
+        self.median.in_data.next = self.s_lrcheck.out_data.val();
+        self.s_lrcheck.out_ready.next = self.median.in_ready.val();
+
+        // median -> slice -> AXI4-Stream video out
+        self.s_out.in_valid.next = self.median.out_valid.val();
+        self.s_out.in_sof.next = self.median.out_sof.val();
+        self.s_out.in_eol.next = self.median.out_eol.val();
+        self.s_out.in_data.next = self.median.out_data.val();
+        self.median.out_ready.next = self.s_out.in_ready.val();
+        self.m_axis_video_tvalid.next = self.s_out.out_valid.val();
+        self.m_axis_video_tdata.next = self.s_out.out_data.val();
+        self.m_axis_video_tuser.next = self.s_out.out_sof.val();
+        self.m_axis_video_tlast.next = self.s_out.out_eol.val();
+        self.s_out.out_ready.next = self.m_axis_video_tready.val();
     }
 }
