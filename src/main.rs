@@ -158,6 +158,11 @@ enum Cmd {
         /// Run yosys even when the result is cached.
         #[arg(long)]
         no_cache: bool,
+        /// Also estimate timing: each top-level block flattened through
+        /// `synth_xilinx -abc9` and yosys `sta` (7-series cell delays, no
+        /// routing, no CARRY4 delay); writes timing.md with --out.
+        #[arg(long)]
+        timing: bool,
     },
     /// core-16/32/64 beside the paper: resources (yosys), cycles per frame
     /// (Verilator), frames/s, MDE/s and Middlebury accuracy; writes
@@ -457,6 +462,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
             mode,
             no_cache,
+            timing,
         } => {
             let (cfg, _) = cfg.load()?;
             let opts = dwt_stereo::synth::SynthOptions {
@@ -487,6 +493,31 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{js}");
             } else {
                 print!("{md}");
+            }
+            if timing {
+                let d = dwt_stereo::corerun::emit_core(&cfg)?;
+                let bar = indicatif::ProgressBar::new_spinner();
+                bar.set_style(
+                    indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                        .expect("static template"),
+                );
+                bar.enable_steady_tick(std::time::Duration::from_millis(200));
+                let cache = (!no_cache).then(dwt_stereo::synth::default_cache_dir);
+                let rows = dwt_stereo::timing::block_timing(&d, cache.as_deref(), |m| {
+                    bar.set_message(format!("yosys synth_xilinx -abc9 + sta: {m}"))
+                });
+                bar.finish_and_clear();
+                let rows = rows.with_context(|| format!("timing estimate of core {}", cfg.name))?;
+                let tm = format!(
+                    "\n## Timing estimate (yosys, per top-level block)\n\n{}",
+                    dwt_stereo::timing::to_markdown(&rows, cfg.clock_mhz)
+                );
+                if let Some(o) = &out {
+                    dwt_stereo::atomic::write_file(&o.join("timing.md"), tm.as_bytes())?;
+                }
+                if !json {
+                    print!("{tm}");
+                }
             }
         }
         Cmd::Sweep {

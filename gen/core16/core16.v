@@ -22,7 +22,146 @@ module core16 (
     reg [31:0] up_greys;
     reg [47:0] up_sample;
     reg up_ready;
+    reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
+    reg s_in_clock;
+    reg s_in_reset_n;
+    reg s_in_in_valid;
+    wire s_in_in_ready;
+    reg s_in_in_sof;
+    reg s_in_in_eol;
+    reg [47:0] s_in_in_data;
+    wire s_in_out_valid;
+    reg s_in_out_ready;
+    wire s_in_out_sof;
+    wire s_in_out_eol;
+    wire [47:0] s_in_out_data;
+    reg s_sync_clock;
+    reg s_sync_reset_n;
+    reg s_sync_in_valid;
+    wire s_sync_in_ready;
+    reg s_sync_in_sof;
+    reg s_sync_in_eol;
+    reg [47:0] s_sync_in_data;
+    wire s_sync_out_valid;
+    reg s_sync_out_ready;
+    wire s_sync_out_sof;
+    wire s_sync_out_eol;
+    wire [47:0] s_sync_out_data;
+    reg s_dwt_clock;
+    reg s_dwt_reset_n;
+    reg s_dwt_in_valid;
+    wire s_dwt_in_ready;
+    reg s_dwt_in_sof;
+    reg s_dwt_in_eol;
+    reg [47:0] s_dwt_in_data;
+    wire s_dwt_out_valid;
+    reg s_dwt_out_ready;
+    wire s_dwt_out_sof;
+    wire s_dwt_out_eol;
+    wire [47:0] s_dwt_out_data;
+    reg s_grey_grad_clock;
+    reg s_grey_grad_reset_n;
+    reg s_grey_grad_in_valid;
+    wire s_grey_grad_in_ready;
+    reg s_grey_grad_in_sof;
+    reg s_grey_grad_in_eol;
+    reg [81:0] s_grey_grad_in_data;
+    wire s_grey_grad_out_valid;
+    reg s_grey_grad_out_ready;
+    wire s_grey_grad_out_sof;
+    wire s_grey_grad_out_eol;
+    wire [81:0] s_grey_grad_out_data;
+    reg [7:0] cost_pack_parts_0;
+    reg [7:0] cost_pack_parts_1;
+    reg [7:0] cost_pack_parts_2;
+    reg [7:0] cost_pack_parts_3;
+    reg [7:0] cost_pack_parts_4;
+    reg [7:0] cost_pack_parts_5;
+    reg [7:0] cost_pack_parts_6;
+    reg [7:0] cost_pack_parts_7;
+    reg [7:0] cost_pack_parts_8;
+    reg [7:0] cost_pack_parts_9;
+    reg [7:0] cost_pack_parts_10;
+    reg [7:0] cost_pack_parts_11;
+    reg [7:0] cost_pack_parts_12;
+    reg [7:0] cost_pack_parts_13;
+    reg [7:0] cost_pack_parts_14;
+    reg [7:0] cost_pack_parts_15;
+    reg [7:0] cost_pack_parts_16;
+    wire [135:0] cost_pack_y;
+    reg s_cvc_clock;
+    reg s_cvc_reset_n;
+    reg s_cvc_in_valid;
+    wire s_cvc_in_ready;
+    reg s_cvc_in_sof;
+    reg s_cvc_in_eol;
+    reg [135:0] s_cvc_in_data;
+    wire s_cvc_out_valid;
+    reg s_cvc_out_ready;
+    wire s_cvc_out_sof;
+    wire s_cvc_out_eol;
+    wire [135:0] s_cvc_out_data;
+    reg s_cvf_clock;
+    reg s_cvf_reset_n;
+    reg s_cvf_in_valid;
+    wire s_cvf_in_ready;
+    reg s_cvf_in_sof;
+    reg s_cvf_in_eol;
+    reg [255:0] s_cvf_in_data;
+    wire s_cvf_out_valid;
+    reg s_cvf_out_ready;
+    wire s_cvf_out_sof;
+    wire s_cvf_out_eol;
+    wire [255:0] s_cvf_out_data;
+    reg s_up_in_clock;
+    reg s_up_in_reset_n;
+    reg s_up_in_in_valid;
+    wire s_up_in_in_ready;
+    reg s_up_in_in_sof;
+    reg s_up_in_in_eol;
+    reg [47:0] s_up_in_in_data;
+    wire s_up_in_out_valid;
+    reg s_up_in_out_ready;
+    wire s_up_in_out_sof;
+    wire s_up_in_out_eol;
+    wire [47:0] s_up_in_out_data;
+    reg s_upsample_clock;
+    reg s_upsample_reset_n;
+    reg s_upsample_in_valid;
+    wire s_upsample_in_ready;
+    reg s_upsample_in_sof;
+    reg s_upsample_in_eol;
+    reg [15:0] s_upsample_in_data;
+    wire s_upsample_out_valid;
+    reg s_upsample_out_ready;
+    wire s_upsample_out_sof;
+    wire s_upsample_out_eol;
+    wire [15:0] s_upsample_out_data;
+    reg s_lrcheck_clock;
+    reg s_lrcheck_reset_n;
+    reg s_lrcheck_in_valid;
+    wire s_lrcheck_in_ready;
+    reg s_lrcheck_in_sof;
+    reg s_lrcheck_in_eol;
+    reg [7:0] s_lrcheck_in_data;
+    wire s_lrcheck_out_valid;
+    reg s_lrcheck_out_ready;
+    wire s_lrcheck_out_sof;
+    wire s_lrcheck_out_eol;
+    wire [7:0] s_lrcheck_out_data;
+    reg s_out_clock;
+    reg s_out_reset_n;
+    reg s_out_in_valid;
+    wire s_out_in_ready;
+    reg s_out_in_sof;
+    reg s_out_in_eol;
+    reg [7:0] s_out_in_data;
+    wire s_out_out_valid;
+    reg s_out_out_ready;
+    wire s_out_out_sof;
+    wire s_out_out_eol;
+    wire [7:0] s_out_out_data;
     reg sync_clock;
     reg sync_reset_n;
     reg sync_s_tvalid;
@@ -183,6 +322,177 @@ module core16 (
     wire median_out_sof;
     wire median_out_eol;
     wire [7:0] median_out_data;
+
+    core16_s_in s_in (
+        .clock(s_in_clock),
+        .reset_n(s_in_reset_n),
+        .in_valid(s_in_in_valid),
+        .in_ready(s_in_in_ready),
+        .in_sof(s_in_in_sof),
+        .in_eol(s_in_in_eol),
+        .in_data(s_in_in_data),
+        .out_valid(s_in_out_valid),
+        .out_ready(s_in_out_ready),
+        .out_sof(s_in_out_sof),
+        .out_eol(s_in_out_eol),
+        .out_data(s_in_out_data)
+    );
+
+    core16_s_in s_sync (
+        .clock(s_sync_clock),
+        .reset_n(s_sync_reset_n),
+        .in_valid(s_sync_in_valid),
+        .in_ready(s_sync_in_ready),
+        .in_sof(s_sync_in_sof),
+        .in_eol(s_sync_in_eol),
+        .in_data(s_sync_in_data),
+        .out_valid(s_sync_out_valid),
+        .out_ready(s_sync_out_ready),
+        .out_sof(s_sync_out_sof),
+        .out_eol(s_sync_out_eol),
+        .out_data(s_sync_out_data)
+    );
+
+    core16_s_in s_dwt (
+        .clock(s_dwt_clock),
+        .reset_n(s_dwt_reset_n),
+        .in_valid(s_dwt_in_valid),
+        .in_ready(s_dwt_in_ready),
+        .in_sof(s_dwt_in_sof),
+        .in_eol(s_dwt_in_eol),
+        .in_data(s_dwt_in_data),
+        .out_valid(s_dwt_out_valid),
+        .out_ready(s_dwt_out_ready),
+        .out_sof(s_dwt_out_sof),
+        .out_eol(s_dwt_out_eol),
+        .out_data(s_dwt_out_data)
+    );
+
+    core16_s_grey_grad s_grey_grad (
+        .clock(s_grey_grad_clock),
+        .reset_n(s_grey_grad_reset_n),
+        .in_valid(s_grey_grad_in_valid),
+        .in_ready(s_grey_grad_in_ready),
+        .in_sof(s_grey_grad_in_sof),
+        .in_eol(s_grey_grad_in_eol),
+        .in_data(s_grey_grad_in_data),
+        .out_valid(s_grey_grad_out_valid),
+        .out_ready(s_grey_grad_out_ready),
+        .out_sof(s_grey_grad_out_sof),
+        .out_eol(s_grey_grad_out_eol),
+        .out_data(s_grey_grad_out_data)
+    );
+
+    core16_cost_pack cost_pack (
+        .parts_0(cost_pack_parts_0),
+        .parts_1(cost_pack_parts_1),
+        .parts_2(cost_pack_parts_2),
+        .parts_3(cost_pack_parts_3),
+        .parts_4(cost_pack_parts_4),
+        .parts_5(cost_pack_parts_5),
+        .parts_6(cost_pack_parts_6),
+        .parts_7(cost_pack_parts_7),
+        .parts_8(cost_pack_parts_8),
+        .parts_9(cost_pack_parts_9),
+        .parts_10(cost_pack_parts_10),
+        .parts_11(cost_pack_parts_11),
+        .parts_12(cost_pack_parts_12),
+        .parts_13(cost_pack_parts_13),
+        .parts_14(cost_pack_parts_14),
+        .parts_15(cost_pack_parts_15),
+        .parts_16(cost_pack_parts_16),
+        .y(cost_pack_y)
+    );
+
+    core16_s_cvc s_cvc (
+        .clock(s_cvc_clock),
+        .reset_n(s_cvc_reset_n),
+        .in_valid(s_cvc_in_valid),
+        .in_ready(s_cvc_in_ready),
+        .in_sof(s_cvc_in_sof),
+        .in_eol(s_cvc_in_eol),
+        .in_data(s_cvc_in_data),
+        .out_valid(s_cvc_out_valid),
+        .out_ready(s_cvc_out_ready),
+        .out_sof(s_cvc_out_sof),
+        .out_eol(s_cvc_out_eol),
+        .out_data(s_cvc_out_data)
+    );
+
+    core16_s_cvf s_cvf (
+        .clock(s_cvf_clock),
+        .reset_n(s_cvf_reset_n),
+        .in_valid(s_cvf_in_valid),
+        .in_ready(s_cvf_in_ready),
+        .in_sof(s_cvf_in_sof),
+        .in_eol(s_cvf_in_eol),
+        .in_data(s_cvf_in_data),
+        .out_valid(s_cvf_out_valid),
+        .out_ready(s_cvf_out_ready),
+        .out_sof(s_cvf_out_sof),
+        .out_eol(s_cvf_out_eol),
+        .out_data(s_cvf_out_data)
+    );
+
+    core16_s_in s_up_in (
+        .clock(s_up_in_clock),
+        .reset_n(s_up_in_reset_n),
+        .in_valid(s_up_in_in_valid),
+        .in_ready(s_up_in_in_ready),
+        .in_sof(s_up_in_in_sof),
+        .in_eol(s_up_in_in_eol),
+        .in_data(s_up_in_in_data),
+        .out_valid(s_up_in_out_valid),
+        .out_ready(s_up_in_out_ready),
+        .out_sof(s_up_in_out_sof),
+        .out_eol(s_up_in_out_eol),
+        .out_data(s_up_in_out_data)
+    );
+
+    core16_s_upsample s_upsample (
+        .clock(s_upsample_clock),
+        .reset_n(s_upsample_reset_n),
+        .in_valid(s_upsample_in_valid),
+        .in_ready(s_upsample_in_ready),
+        .in_sof(s_upsample_in_sof),
+        .in_eol(s_upsample_in_eol),
+        .in_data(s_upsample_in_data),
+        .out_valid(s_upsample_out_valid),
+        .out_ready(s_upsample_out_ready),
+        .out_sof(s_upsample_out_sof),
+        .out_eol(s_upsample_out_eol),
+        .out_data(s_upsample_out_data)
+    );
+
+    core16_s_lrcheck s_lrcheck (
+        .clock(s_lrcheck_clock),
+        .reset_n(s_lrcheck_reset_n),
+        .in_valid(s_lrcheck_in_valid),
+        .in_ready(s_lrcheck_in_ready),
+        .in_sof(s_lrcheck_in_sof),
+        .in_eol(s_lrcheck_in_eol),
+        .in_data(s_lrcheck_in_data),
+        .out_valid(s_lrcheck_out_valid),
+        .out_ready(s_lrcheck_out_ready),
+        .out_sof(s_lrcheck_out_sof),
+        .out_eol(s_lrcheck_out_eol),
+        .out_data(s_lrcheck_out_data)
+    );
+
+    core16_s_lrcheck s_out (
+        .clock(s_out_clock),
+        .reset_n(s_out_reset_n),
+        .in_valid(s_out_in_valid),
+        .in_ready(s_out_in_ready),
+        .in_sof(s_out_in_sof),
+        .in_eol(s_out_in_eol),
+        .in_data(s_out_in_data),
+        .out_valid(s_out_out_valid),
+        .out_ready(s_out_out_ready),
+        .out_sof(s_out_out_sof),
+        .out_eol(s_out_out_eol),
+        .out_data(s_out_out_data)
+    );
 
     core16_sync sync (
         .clock(sync_clock),
@@ -394,59 +704,120 @@ module core16 (
         wta_reset_n = aresetn;
         lrcheck_reset_n = aresetn;
         median_reset_n = aresetn;
+        s_in_clock = aclk;
+        s_sync_clock = aclk;
+        s_dwt_clock = aclk;
+        s_grey_grad_clock = aclk;
+        s_cvc_clock = aclk;
+        s_cvf_clock = aclk;
+        s_up_in_clock = aclk;
+        s_upsample_clock = aclk;
+        s_lrcheck_clock = aclk;
+        s_out_clock = aclk;
+        s_in_reset_n = aresetn;
+        s_sync_reset_n = aresetn;
+        s_dwt_reset_n = aresetn;
+        s_grey_grad_reset_n = aresetn;
+        s_cvc_reset_n = aresetn;
+        s_cvf_reset_n = aresetn;
+        s_up_in_reset_n = aresetn;
+        s_upsample_reset_n = aresetn;
+        s_lrcheck_reset_n = aresetn;
+        s_out_reset_n = aresetn;
         upsample_0_clock = aclk;
         upsample_0_reset_n = aresetn;
-        sync_s_tvalid = s_axis_video_tvalid;
-        sync_s_tdata = s_axis_video_tdata;
-        sync_s_tuser = s_axis_video_tuser;
-        sync_s_tlast = s_axis_video_tlast;
-        s_axis_video_tready = sync_s_tready;
+        s_in_in_valid = s_axis_video_tvalid;
+        s_in_in_data = s_axis_video_tdata;
+        s_in_in_sof = s_axis_video_tuser;
+        s_in_in_eol = s_axis_video_tlast;
+        s_axis_video_tready = s_in_in_ready;
+        sync_s_tvalid = s_in_out_valid;
+        sync_s_tdata = s_in_out_data;
+        sync_s_tuser = s_in_out_sof;
+        sync_s_tlast = s_in_out_eol;
+        s_in_out_ready = sync_s_tready;
         framing_errors = sync_tlast_errors;
-        dwt_in_valid = sync_out_valid;
-        dwt_in_sof = sync_out_sof;
-        dwt_in_data = sync_out_data;
-        sync_out_ready = dwt_in_ready;
+        s_sync_in_valid = sync_out_valid;
+        s_sync_in_sof = sync_out_sof;
+        s_sync_in_eol = 1'b0;
+        s_sync_in_data = sync_out_data;
+        sync_out_ready = s_sync_in_ready;
+        dwt_in_valid = s_sync_out_valid;
+        dwt_in_sof = s_sync_out_sof;
+        dwt_in_data = s_sync_out_data;
+        s_sync_out_ready = dwt_in_ready;
+        s_dwt_in_valid = dwt_out_valid;
+        s_dwt_in_sof = dwt_out_sof;
+        s_dwt_in_eol = dwt_out_eol;
+        s_dwt_in_data = dwt_out_data;
+        dwt_out_ready = s_dwt_in_ready;
         side_greys = 32'd0;
-        grey_grad_in_valid = dwt_out_valid;
-        grey_grad_in_sof = dwt_out_sof;
-        grey_grad_in_data = dwt_out_data;
-        dwt_out_ready = grey_grad_in_ready;
         pacer_0_clock = aclk;
         pacer_0_reset_n = aresetn;
         pacer_0_in_valid = dwt_out_valid;
         pacer_0_in_sof = dwt_out_sof;
         pacer_0_in_data = dwt_out_data;
         dwt_out_ready = pacer_0_in_ready;
-        grey_grad_in_valid = pacer_0_out_valid;
-        grey_grad_in_sof = pacer_0_out_sof;
-        grey_grad_in_data = pacer_0_out_data;
-        pacer_0_out_ready = grey_grad_in_ready;
-        cvc_in_valid = grey_grad_out_valid;
-        cvc_in_sof = grey_grad_out_sof;
-        cvc_in_data = grey_grad_out_data;
-        grey_grad_out_ready = cvc_in_ready;
-        cvf_in_valid = cvc_out_valid;
-        cvf_in_sof = cvc_out_sof;
-        cvf_in_i = cvc_out_guide;
-        cvf_in_cost_0 = cvc_out_data[7:0];
-        cvf_in_cost_1 = cvc_out_data[15:8];
-        cvf_in_cost_2 = cvc_out_data[23:16];
-        cvf_in_cost_3 = cvc_out_data[31:24];
-        cvf_in_cost_4 = cvc_out_data[39:32];
-        cvf_in_cost_5 = cvc_out_data[47:40];
-        cvf_in_cost_6 = cvc_out_data[55:48];
-        cvf_in_cost_7 = cvc_out_data[63:56];
-        cvf_in_cost_8 = cvc_out_data[71:64];
-        cvf_in_cost_9 = cvc_out_data[79:72];
-        cvf_in_cost_10 = cvc_out_data[87:80];
-        cvf_in_cost_11 = cvc_out_data[95:88];
-        cvf_in_cost_12 = cvc_out_data[103:96];
-        cvf_in_cost_13 = cvc_out_data[111:104];
-        cvf_in_cost_14 = cvc_out_data[119:112];
-        cvf_in_cost_15 = cvc_out_data[127:120];
-        cvc_out_ready = cvf_in_ready;
-        wta_in_valid = cvf_out_valid;
-        wta_in_sof = cvf_out_sof;
+        s_dwt_in_valid = pacer_0_out_valid;
+        s_dwt_in_sof = pacer_0_out_sof;
+        s_dwt_in_eol = 1'b0;
+        s_dwt_in_data = pacer_0_out_data;
+        pacer_0_out_ready = s_dwt_in_ready;
+        grey_grad_in_valid = s_dwt_out_valid;
+        grey_grad_in_sof = s_dwt_out_sof;
+        grey_grad_in_data = s_dwt_out_data;
+        s_dwt_out_ready = grey_grad_in_ready;
+        s_grey_grad_in_valid = grey_grad_out_valid;
+        s_grey_grad_in_sof = grey_grad_out_sof;
+        s_grey_grad_in_eol = grey_grad_out_eol;
+        s_grey_grad_in_data = grey_grad_out_data;
+        grey_grad_out_ready = s_grey_grad_in_ready;
+        cvc_in_valid = s_grey_grad_out_valid;
+        cvc_in_sof = s_grey_grad_out_sof;
+        cvc_in_data = s_grey_grad_out_data;
+        s_grey_grad_out_ready = cvc_in_ready;
+        cost_pack_parts_0 = cvc_out_guide;
+        cost_pack_parts_1 = cvc_out_data[7:0];
+        cost_pack_parts_2 = cvc_out_data[15:8];
+        cost_pack_parts_3 = cvc_out_data[23:16];
+        cost_pack_parts_4 = cvc_out_data[31:24];
+        cost_pack_parts_5 = cvc_out_data[39:32];
+        cost_pack_parts_6 = cvc_out_data[47:40];
+        cost_pack_parts_7 = cvc_out_data[55:48];
+        cost_pack_parts_8 = cvc_out_data[63:56];
+        cost_pack_parts_9 = cvc_out_data[71:64];
+        cost_pack_parts_10 = cvc_out_data[79:72];
+        cost_pack_parts_11 = cvc_out_data[87:80];
+        cost_pack_parts_12 = cvc_out_data[95:88];
+        cost_pack_parts_13 = cvc_out_data[103:96];
+        cost_pack_parts_14 = cvc_out_data[111:104];
+        cost_pack_parts_15 = cvc_out_data[119:112];
+        cost_pack_parts_16 = cvc_out_data[127:120];
+        s_cvc_in_valid = cvc_out_valid;
+        s_cvc_in_sof = cvc_out_sof;
+        s_cvc_in_eol = cvc_out_eol;
+        s_cvc_in_data = cost_pack_y;
+        cvc_out_ready = s_cvc_in_ready;
+        cvf_in_valid = s_cvc_out_valid;
+        cvf_in_sof = s_cvc_out_sof;
+        cvf_in_i = s_cvc_out_data[7:0];
+        cvf_in_cost_0 = s_cvc_out_data[15:8];
+        cvf_in_cost_1 = s_cvc_out_data[23:16];
+        cvf_in_cost_2 = s_cvc_out_data[31:24];
+        cvf_in_cost_3 = s_cvc_out_data[39:32];
+        cvf_in_cost_4 = s_cvc_out_data[47:40];
+        cvf_in_cost_5 = s_cvc_out_data[55:48];
+        cvf_in_cost_6 = s_cvc_out_data[63:56];
+        cvf_in_cost_7 = s_cvc_out_data[71:64];
+        cvf_in_cost_8 = s_cvc_out_data[79:72];
+        cvf_in_cost_9 = s_cvc_out_data[87:80];
+        cvf_in_cost_10 = s_cvc_out_data[95:88];
+        cvf_in_cost_11 = s_cvc_out_data[103:96];
+        cvf_in_cost_12 = s_cvc_out_data[111:104];
+        cvf_in_cost_13 = s_cvc_out_data[119:112];
+        cvf_in_cost_14 = s_cvc_out_data[127:120];
+        cvf_in_cost_15 = s_cvc_out_data[135:128];
+        s_cvc_out_ready = cvf_in_ready;
         q_pack_parts_0 = cvf_out_q_0;
         q_pack_parts_1 = cvf_out_q_1;
         q_pack_parts_2 = cvf_out_q_2;
@@ -463,40 +834,73 @@ module core16 (
         q_pack_parts_13 = cvf_out_q_13;
         q_pack_parts_14 = cvf_out_q_14;
         q_pack_parts_15 = cvf_out_q_15;
-        wta_in_data = q_pack_y;
-        cvf_out_ready = wta_in_ready;
-        up_ready = 1'b0;
-        up_ready = upsample_0_in_ready;
+        s_cvf_in_valid = cvf_out_valid;
+        s_cvf_in_sof = cvf_out_sof;
+        s_cvf_in_eol = cvf_out_eol;
+        s_cvf_in_data = q_pack_y;
+        cvf_out_ready = s_cvf_in_ready;
+        wta_in_valid = s_cvf_out_valid;
+        wta_in_sof = s_cvf_out_sof;
+        wta_in_data = s_cvf_out_data;
+        s_cvf_out_ready = wta_in_ready;
         up_valid = wta_out_valid;
         up_sof = wta_out_sof;
         up_pair = wta_out_data;
         up_greys = 32'd0;
-        wta_out_ready = up_ready;
+        wta_out_ready = s_up_in_in_ready;
         up_sample[7:0] = up_pair[7:0];
         up_sample[15:8] = up_pair[15:8];
         up_sample[23:16] = up_greys[7:0];
         up_sample[31:24] = up_greys[15:8];
         up_sample[39:32] = up_greys[23:16];
         up_sample[47:40] = up_greys[31:24];
-        upsample_0_in_valid = up_valid;
-        upsample_0_in_sof = up_sof;
-        upsample_0_in_data = up_pair;
-        lrcheck_in_valid = upsample_0_out_valid;
-        lrcheck_in_sof = upsample_0_out_sof;
-        lrcheck_in_data = upsample_0_out_data;
-        upsample_0_out_ready = lrcheck_in_ready;
-        median_in_valid = lrcheck_out_valid;
-        median_in_sof = lrcheck_out_sof;
-        median_in_data = lrcheck_out_data;
-        lrcheck_out_ready = median_in_ready;
-        m_axis_video_tvalid = median_out_valid;
-        m_axis_video_tdata = median_out_data;
-        m_axis_video_tuser = median_out_sof;
-        m_axis_video_tlast = median_out_eol;
-        median_out_ready = m_axis_video_tready;
+        s_up_in_in_valid = up_valid;
+        s_up_in_in_sof = up_sof;
+        s_up_in_in_eol = 1'b0;
+        s_up_in_in_data = up_sample;
+        up_ready = 1'b0;
+        up_ready = upsample_0_in_ready;
+        s_up_in_out_ready = up_ready;
+        up_slice_pair[7:0] = s_up_in_out_data[7:0];
+        up_slice_pair[15:8] = s_up_in_out_data[15:8];
+        upsample_0_in_valid = s_up_in_out_valid;
+        upsample_0_in_sof = s_up_in_out_sof;
+        upsample_0_in_data = up_slice_pair;
+        s_upsample_in_valid = 1'b0;
+        s_upsample_in_sof = 1'b0;
+        s_upsample_in_eol = 1'b0;
+        s_upsample_in_data = up_pair;
+        s_upsample_in_valid = upsample_0_out_valid;
+        s_upsample_in_sof = upsample_0_out_sof;
+        s_upsample_in_eol = upsample_0_out_eol;
+        s_upsample_in_data = upsample_0_out_data;
+        upsample_0_out_ready = s_upsample_in_ready;
+        lrcheck_in_valid = s_upsample_out_valid;
+        lrcheck_in_sof = s_upsample_out_sof;
+        lrcheck_in_data = s_upsample_out_data;
+        s_upsample_out_ready = lrcheck_in_ready;
+        s_lrcheck_in_valid = lrcheck_out_valid;
+        s_lrcheck_in_sof = lrcheck_out_sof;
+        s_lrcheck_in_eol = lrcheck_out_eol;
+        s_lrcheck_in_data = lrcheck_out_data;
+        lrcheck_out_ready = s_lrcheck_in_ready;
+        median_in_valid = s_lrcheck_out_valid;
+        median_in_sof = s_lrcheck_out_sof;
+        median_in_data = s_lrcheck_out_data;
+        s_lrcheck_out_ready = median_in_ready;
+        s_out_in_valid = median_out_valid;
+        s_out_in_sof = median_out_sof;
+        s_out_in_eol = median_out_eol;
+        s_out_in_data = median_out_data;
+        median_out_ready = s_out_in_ready;
+        m_axis_video_tvalid = s_out_out_valid;
+        m_axis_video_tdata = s_out_out_data;
+        m_axis_video_tuser = s_out_out_sof;
+        m_axis_video_tlast = s_out_out_eol;
+        s_out_out_ready = m_axis_video_tready;
     end
 
     // Values nothing reads, collected so that verilator -Wall stays quiet
     // without waivers; synthesis removes this net.
-    wire unused_ok = &{1'b0, up_sample, side_greys, dwt_out_eol, dwt_out_odd, grey_grad_out_eol, cvc_out_eol, cvf_out_eol, wta_out_eol, upsample_0_out_eol, lrcheck_out_eol, 1'b0};
+    wire unused_ok = &{1'b0, side_greys, s_sync_out_eol, s_dwt_out_eol, s_grey_grad_out_eol, s_cvc_out_eol, s_cvf_out_eol, s_up_in_out_eol, s_up_in_out_data[47:16], s_upsample_out_eol, s_lrcheck_out_eol, dwt_out_odd, wta_out_eol, 1'b0};
 endmodule

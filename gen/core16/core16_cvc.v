@@ -275,31 +275,31 @@ module core16_cvc (
         .q(x_q)
     );
 
-    core16_sync_active v1 (
+    core16_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core16_sync_active sof1 (
+    core16_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core16_sync_active first1 (
+    core16_s_in_ov first1 (
         .clock(first1_clock),
         .d(first1_d),
         .q(first1_q)
     );
 
-    core16_sync_active eol1 (
+    core16_s_in_ov eol1 (
         .clock(eol1_clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
-    core16_grey_grad_od s1 (
+    core16_s_grey_grad_od s1 (
         .clock(s1_clock),
         .d(s1_d),
         .q(s1_q)
@@ -395,91 +395,91 @@ module core16_cvc (
         .q(sh_14_q)
     );
 
-    core16_sync_active live_0 (
+    core16_s_in_ov live_0 (
         .clock(live_0_clock),
         .d(live_0_d),
         .q(live_0_q)
     );
 
-    core16_sync_active live_1 (
+    core16_s_in_ov live_1 (
         .clock(live_1_clock),
         .d(live_1_d),
         .q(live_1_q)
     );
 
-    core16_sync_active live_2 (
+    core16_s_in_ov live_2 (
         .clock(live_2_clock),
         .d(live_2_d),
         .q(live_2_q)
     );
 
-    core16_sync_active live_3 (
+    core16_s_in_ov live_3 (
         .clock(live_3_clock),
         .d(live_3_d),
         .q(live_3_q)
     );
 
-    core16_sync_active live_4 (
+    core16_s_in_ov live_4 (
         .clock(live_4_clock),
         .d(live_4_d),
         .q(live_4_q)
     );
 
-    core16_sync_active live_5 (
+    core16_s_in_ov live_5 (
         .clock(live_5_clock),
         .d(live_5_d),
         .q(live_5_q)
     );
 
-    core16_sync_active live_6 (
+    core16_s_in_ov live_6 (
         .clock(live_6_clock),
         .d(live_6_d),
         .q(live_6_q)
     );
 
-    core16_sync_active live_7 (
+    core16_s_in_ov live_7 (
         .clock(live_7_clock),
         .d(live_7_d),
         .q(live_7_q)
     );
 
-    core16_sync_active live_8 (
+    core16_s_in_ov live_8 (
         .clock(live_8_clock),
         .d(live_8_d),
         .q(live_8_q)
     );
 
-    core16_sync_active live_9 (
+    core16_s_in_ov live_9 (
         .clock(live_9_clock),
         .d(live_9_d),
         .q(live_9_q)
     );
 
-    core16_sync_active live_10 (
+    core16_s_in_ov live_10 (
         .clock(live_10_clock),
         .d(live_10_d),
         .q(live_10_q)
     );
 
-    core16_sync_active live_11 (
+    core16_s_in_ov live_11 (
         .clock(live_11_clock),
         .d(live_11_d),
         .q(live_11_q)
     );
 
-    core16_sync_active live_12 (
+    core16_s_in_ov live_12 (
         .clock(live_12_clock),
         .d(live_12_d),
         .q(live_12_q)
     );
 
-    core16_sync_active live_13 (
+    core16_s_in_ov live_13 (
         .clock(live_13_clock),
         .d(live_13_d),
         .q(live_13_q)
     );
 
-    core16_sync_active live_14 (
+    core16_s_in_ov live_14 (
         .clock(live_14_clock),
         .d(live_14_d),
         .q(live_14_q)
@@ -629,49 +629,49 @@ module core16_cvc (
         .cost(ccu_15_cost)
     );
 
-    core16_sync_active va (
+    core16_s_in_ov va (
         .clock(va_clock),
         .d(va_d),
         .q(va_q)
     );
 
-    core16_sync_active sofa (
+    core16_s_in_ov sofa (
         .clock(sofa_clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
-    core16_sync_active eola (
+    core16_s_in_ov eola (
         .clock(eola_clock),
         .d(eola_d),
         .q(eola_q)
     );
 
-    core16_grey_grad_g2l ga (
+    core16_s_lrcheck_od ga (
         .clock(ga_clock),
         .d(ga_d),
         .q(ga_q)
     );
 
-    core16_sync_active ov (
+    core16_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core16_sync_active osof (
+    core16_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core16_sync_active oeol (
+    core16_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core16_grey_grad_g2l og (
+    core16_s_lrcheck_od og (
         .clock(og_clock),
         .d(og_d),
         .q(og_q)

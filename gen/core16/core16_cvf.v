@@ -1993,13 +1993,13 @@ module core16_cvf (
         .q(ax_q)
     );
 
-    core16_sync_active aph (
+    core16_s_in_ov aph (
         .clock(aph_clock),
         .d(aph_d),
         .q(aph_q)
     );
 
-    core16_sync_active av (
+    core16_s_in_ov av (
         .clock(av_clock),
         .d(av_d),
         .q(av_q)
@@ -2011,19 +2011,19 @@ module core16_cvf (
         .q(ay_q)
     );
 
-    core16_sync_errors axa (
+    core16_s_upsample_od axa (
         .clock(axa_clock),
         .d(axa_d),
         .q(axa_q)
     );
 
-    core16_sync_errors base_new (
+    core16_s_upsample_od base_new (
         .clock(base_new_clock),
         .d(base_new_d),
         .q(base_new_q)
     );
 
-    core16_sync_errors base_cw (
+    core16_s_upsample_od base_cw (
         .clock(base_cw_clock),
         .d(base_cw_d),
         .q(base_cw_q)
@@ -2041,241 +2041,241 @@ module core16_cvf (
         .q(cmod_q)
     );
 
-    core16_sync_active va_0 (
+    core16_s_in_ov va_0 (
         .clock(va_0_clock),
         .d(va_0_d),
         .q(va_0_q)
     );
 
-    core16_sync_active va_1 (
+    core16_s_in_ov va_1 (
         .clock(va_1_clock),
         .d(va_1_d),
         .q(va_1_q)
     );
 
-    core16_sync_active va_2 (
+    core16_s_in_ov va_2 (
         .clock(va_2_clock),
         .d(va_2_d),
         .q(va_2_q)
     );
 
-    core16_sync_active va_3 (
+    core16_s_in_ov va_3 (
         .clock(va_3_clock),
         .d(va_3_d),
         .q(va_3_q)
     );
 
-    core16_sync_active va_4 (
+    core16_s_in_ov va_4 (
         .clock(va_4_clock),
         .d(va_4_d),
         .q(va_4_q)
     );
 
-    core16_sync_active row0a_0 (
+    core16_s_in_ov row0a_0 (
         .clock(row0a_0_clock),
         .d(row0a_0_d),
         .q(row0a_0_q)
     );
 
-    core16_sync_active row0a_1 (
+    core16_s_in_ov row0a_1 (
         .clock(row0a_1_clock),
         .d(row0a_1_d),
         .q(row0a_1_q)
     );
 
-    core16_sync_active row0a_2 (
+    core16_s_in_ov row0a_2 (
         .clock(row0a_2_clock),
         .d(row0a_2_d),
         .q(row0a_2_q)
     );
 
-    core16_sync_active row0a_3 (
+    core16_s_in_ov row0a_3 (
         .clock(row0a_3_clock),
         .d(row0a_3_d),
         .q(row0a_3_q)
     );
 
-    core16_sync_active row0a_4 (
+    core16_s_in_ov row0a_4 (
         .clock(row0a_4_clock),
         .d(row0a_4_d),
         .q(row0a_4_q)
     );
 
-    core16_sync_active virta_0 (
+    core16_s_in_ov virta_0 (
         .clock(virta_0_clock),
         .d(virta_0_d),
         .q(virta_0_q)
     );
 
-    core16_sync_active virta_1 (
+    core16_s_in_ov virta_1 (
         .clock(virta_1_clock),
         .d(virta_1_d),
         .q(virta_1_q)
     );
 
-    core16_sync_active virta_2 (
+    core16_s_in_ov virta_2 (
         .clock(virta_2_clock),
         .d(virta_2_d),
         .q(virta_2_q)
     );
 
-    core16_sync_active virta_3 (
+    core16_s_in_ov virta_3 (
         .clock(virta_3_clock),
         .d(virta_3_d),
         .q(virta_3_q)
     );
 
-    core16_sync_active virta_4 (
+    core16_s_in_ov virta_4 (
         .clock(virta_4_clock),
         .d(virta_4_d),
         .q(virta_4_q)
     );
 
-    core16_sync_active repa_0 (
+    core16_s_in_ov repa_0 (
         .clock(repa_0_clock),
         .d(repa_0_d),
         .q(repa_0_q)
     );
 
-    core16_sync_active repa_1 (
+    core16_s_in_ov repa_1 (
         .clock(repa_1_clock),
         .d(repa_1_d),
         .q(repa_1_q)
     );
 
-    core16_sync_active repa_2 (
+    core16_s_in_ov repa_2 (
         .clock(repa_2_clock),
         .d(repa_2_d),
         .q(repa_2_q)
     );
 
-    core16_sync_active repa_3 (
+    core16_s_in_ov repa_3 (
         .clock(repa_3_clock),
         .d(repa_3_d),
         .q(repa_3_q)
     );
 
-    core16_sync_active repa_4 (
+    core16_s_in_ov repa_4 (
         .clock(repa_4_clock),
         .d(repa_4_d),
         .q(repa_4_q)
     );
 
-    core16_sync_active outa_0 (
+    core16_s_in_ov outa_0 (
         .clock(outa_0_clock),
         .d(outa_0_d),
         .q(outa_0_q)
     );
 
-    core16_sync_active outa_1 (
+    core16_s_in_ov outa_1 (
         .clock(outa_1_clock),
         .d(outa_1_d),
         .q(outa_1_q)
     );
 
-    core16_sync_active outa_2 (
+    core16_s_in_ov outa_2 (
         .clock(outa_2_clock),
         .d(outa_2_d),
         .q(outa_2_q)
     );
 
-    core16_sync_active outa_3 (
+    core16_s_in_ov outa_3 (
         .clock(outa_3_clock),
         .d(outa_3_d),
         .q(outa_3_q)
     );
 
-    core16_sync_active outa_4 (
+    core16_s_in_ov outa_4 (
         .clock(outa_4_clock),
         .d(outa_4_d),
         .q(outa_4_q)
     );
 
-    core16_sync_active sofa_0 (
+    core16_s_in_ov sofa_0 (
         .clock(sofa_0_clock),
         .d(sofa_0_d),
         .q(sofa_0_q)
     );
 
-    core16_sync_active sofa_1 (
+    core16_s_in_ov sofa_1 (
         .clock(sofa_1_clock),
         .d(sofa_1_d),
         .q(sofa_1_q)
     );
 
-    core16_sync_active sofa_2 (
+    core16_s_in_ov sofa_2 (
         .clock(sofa_2_clock),
         .d(sofa_2_d),
         .q(sofa_2_q)
     );
 
-    core16_sync_active sofa_3 (
+    core16_s_in_ov sofa_3 (
         .clock(sofa_3_clock),
         .d(sofa_3_d),
         .q(sofa_3_q)
     );
 
-    core16_sync_active sofa_4 (
+    core16_s_in_ov sofa_4 (
         .clock(sofa_4_clock),
         .d(sofa_4_d),
         .q(sofa_4_q)
     );
 
-    core16_sync_errors xaa_0 (
+    core16_s_upsample_od xaa_0 (
         .clock(xaa_0_clock),
         .d(xaa_0_d),
         .q(xaa_0_q)
     );
 
-    core16_sync_errors xaa_1 (
+    core16_s_upsample_od xaa_1 (
         .clock(xaa_1_clock),
         .d(xaa_1_d),
         .q(xaa_1_q)
     );
 
-    core16_sync_errors xaa_2 (
+    core16_s_upsample_od xaa_2 (
         .clock(xaa_2_clock),
         .d(xaa_2_d),
         .q(xaa_2_q)
     );
 
-    core16_sync_errors xaa_3 (
+    core16_s_upsample_od xaa_3 (
         .clock(xaa_3_clock),
         .d(xaa_3_d),
         .q(xaa_3_q)
     );
 
-    core16_sync_errors xaa_4 (
+    core16_s_upsample_od xaa_4 (
         .clock(xaa_4_clock),
         .d(xaa_4_d),
         .q(xaa_4_q)
     );
 
-    core16_grey_grad_g2l ia_0 (
+    core16_s_lrcheck_od ia_0 (
         .clock(ia_0_clock),
         .d(ia_0_d),
         .q(ia_0_q)
     );
 
-    core16_grey_grad_g2l ia_1 (
+    core16_s_lrcheck_od ia_1 (
         .clock(ia_1_clock),
         .d(ia_1_d),
         .q(ia_1_q)
     );
 
-    core16_grey_grad_g2l ia_2 (
+    core16_s_lrcheck_od ia_2 (
         .clock(ia_2_clock),
         .d(ia_2_d),
         .q(ia_2_q)
     );
 
-    core16_grey_grad_g2l ia_3 (
+    core16_s_lrcheck_od ia_3 (
         .clock(ia_3_clock),
         .d(ia_3_d),
         .q(ia_3_q)
     );
 
-    core16_grey_grad_g2l ia_4 (
+    core16_s_lrcheck_od ia_4 (
         .clock(ia_4_clock),
         .d(ia_4_d),
         .q(ia_4_q)
@@ -2563,31 +2563,31 @@ module core16_cvf (
         .q(be_q)
     );
 
-    core16_sync_active bph (
+    core16_s_in_ov bph (
         .clock(bph_clock),
         .d(bph_d),
         .q(bph_q)
     );
 
-    core16_sync_active bsof (
+    core16_s_in_ov bsof (
         .clock(bsof_clock),
         .d(bsof_d),
         .q(bsof_q)
     );
 
-    core16_sync_active vb (
+    core16_s_in_ov vb (
         .clock(vb_clock),
         .d(vb_d),
         .q(vb_q)
     );
 
-    core16_sync_active sofb (
+    core16_s_in_ov sofb (
         .clock(sofb_clock),
         .d(sofb_d),
         .q(sofb_q)
     );
 
-    core16_grey_grad_g2l ib (
+    core16_s_lrcheck_od ib (
         .clock(ib_clock),
         .d(ib_d),
         .q(ib_q)
@@ -2708,7 +2708,7 @@ module core16_cvf (
         .q(row1_g_q)
     );
 
-    core16_sync_errors x2 (
+    core16_s_upsample_od x2 (
         .clock(x2_clock),
         .d(x2_d),
         .q(x2_q)
@@ -2726,7 +2726,7 @@ module core16_cvf (
         .q(smod_q)
     );
 
-    core16_sync_errors base2_w (
+    core16_s_upsample_od base2_w (
         .clock(base2_w_clock),
         .d(base2_w_d),
         .q(base2_w_q)
@@ -2738,559 +2738,559 @@ module core16_cvf (
         .q(c2mod_q)
     );
 
-    core16_sync_errors base2_r (
+    core16_s_upsample_od base2_r (
         .clock(base2_r_clock),
         .d(base2_r_d),
         .q(base2_r_q)
     );
 
-    core16_sync_active vc_0 (
+    core16_s_in_ov vc_0 (
         .clock(vc_0_clock),
         .d(vc_0_d),
         .q(vc_0_q)
     );
 
-    core16_sync_active vc_1 (
+    core16_s_in_ov vc_1 (
         .clock(vc_1_clock),
         .d(vc_1_d),
         .q(vc_1_q)
     );
 
-    core16_sync_active vc_2 (
+    core16_s_in_ov vc_2 (
         .clock(vc_2_clock),
         .d(vc_2_d),
         .q(vc_2_q)
     );
 
-    core16_sync_active vc_3 (
+    core16_s_in_ov vc_3 (
         .clock(vc_3_clock),
         .d(vc_3_d),
         .q(vc_3_q)
     );
 
-    core16_sync_active vc_4 (
+    core16_s_in_ov vc_4 (
         .clock(vc_4_clock),
         .d(vc_4_d),
         .q(vc_4_q)
     );
 
-    core16_sync_active vc_5 (
+    core16_s_in_ov vc_5 (
         .clock(vc_5_clock),
         .d(vc_5_d),
         .q(vc_5_q)
     );
 
-    core16_sync_active vc_6 (
+    core16_s_in_ov vc_6 (
         .clock(vc_6_clock),
         .d(vc_6_d),
         .q(vc_6_q)
     );
 
-    core16_sync_active vc_7 (
+    core16_s_in_ov vc_7 (
         .clock(vc_7_clock),
         .d(vc_7_d),
         .q(vc_7_q)
     );
 
-    core16_sync_active vc_8 (
+    core16_s_in_ov vc_8 (
         .clock(vc_8_clock),
         .d(vc_8_d),
         .q(vc_8_q)
     );
 
-    core16_sync_active vc_9 (
+    core16_s_in_ov vc_9 (
         .clock(vc_9_clock),
         .d(vc_9_d),
         .q(vc_9_q)
     );
 
-    core16_sync_active vc_10 (
+    core16_s_in_ov vc_10 (
         .clock(vc_10_clock),
         .d(vc_10_d),
         .q(vc_10_q)
     );
 
-    core16_sync_active vc_11 (
+    core16_s_in_ov vc_11 (
         .clock(vc_11_clock),
         .d(vc_11_d),
         .q(vc_11_q)
     );
 
-    core16_sync_active vc_12 (
+    core16_s_in_ov vc_12 (
         .clock(vc_12_clock),
         .d(vc_12_d),
         .q(vc_12_q)
     );
 
-    core16_sync_active vc_13 (
+    core16_s_in_ov vc_13 (
         .clock(vc_13_clock),
         .d(vc_13_d),
         .q(vc_13_q)
     );
 
-    core16_sync_active vc_14 (
+    core16_s_in_ov vc_14 (
         .clock(vc_14_clock),
         .d(vc_14_d),
         .q(vc_14_q)
     );
 
-    core16_sync_active vc_15 (
+    core16_s_in_ov vc_15 (
         .clock(vc_15_clock),
         .d(vc_15_d),
         .q(vc_15_q)
     );
 
-    core16_sync_active vc_16 (
+    core16_s_in_ov vc_16 (
         .clock(vc_16_clock),
         .d(vc_16_d),
         .q(vc_16_q)
     );
 
-    core16_sync_active vc_17 (
+    core16_s_in_ov vc_17 (
         .clock(vc_17_clock),
         .d(vc_17_d),
         .q(vc_17_q)
     );
 
-    core16_sync_active vc_18 (
+    core16_s_in_ov vc_18 (
         .clock(vc_18_clock),
         .d(vc_18_d),
         .q(vc_18_q)
     );
 
-    core16_sync_active vc_19 (
+    core16_s_in_ov vc_19 (
         .clock(vc_19_clock),
         .d(vc_19_d),
         .q(vc_19_q)
     );
 
-    core16_sync_active vc_20 (
+    core16_s_in_ov vc_20 (
         .clock(vc_20_clock),
         .d(vc_20_d),
         .q(vc_20_q)
     );
 
-    core16_sync_active vc_21 (
+    core16_s_in_ov vc_21 (
         .clock(vc_21_clock),
         .d(vc_21_d),
         .q(vc_21_q)
     );
 
-    core16_sync_active vc_22 (
+    core16_s_in_ov vc_22 (
         .clock(vc_22_clock),
         .d(vc_22_d),
         .q(vc_22_q)
     );
 
-    core16_sync_active sofc_0 (
+    core16_s_in_ov sofc_0 (
         .clock(sofc_0_clock),
         .d(sofc_0_d),
         .q(sofc_0_q)
     );
 
-    core16_sync_active sofc_1 (
+    core16_s_in_ov sofc_1 (
         .clock(sofc_1_clock),
         .d(sofc_1_d),
         .q(sofc_1_q)
     );
 
-    core16_sync_active sofc_2 (
+    core16_s_in_ov sofc_2 (
         .clock(sofc_2_clock),
         .d(sofc_2_d),
         .q(sofc_2_q)
     );
 
-    core16_sync_active sofc_3 (
+    core16_s_in_ov sofc_3 (
         .clock(sofc_3_clock),
         .d(sofc_3_d),
         .q(sofc_3_q)
     );
 
-    core16_sync_active sofc_4 (
+    core16_s_in_ov sofc_4 (
         .clock(sofc_4_clock),
         .d(sofc_4_d),
         .q(sofc_4_q)
     );
 
-    core16_sync_active sofc_5 (
+    core16_s_in_ov sofc_5 (
         .clock(sofc_5_clock),
         .d(sofc_5_d),
         .q(sofc_5_q)
     );
 
-    core16_sync_active sofc_6 (
+    core16_s_in_ov sofc_6 (
         .clock(sofc_6_clock),
         .d(sofc_6_d),
         .q(sofc_6_q)
     );
 
-    core16_sync_active sofc_7 (
+    core16_s_in_ov sofc_7 (
         .clock(sofc_7_clock),
         .d(sofc_7_d),
         .q(sofc_7_q)
     );
 
-    core16_sync_active sofc_8 (
+    core16_s_in_ov sofc_8 (
         .clock(sofc_8_clock),
         .d(sofc_8_d),
         .q(sofc_8_q)
     );
 
-    core16_sync_active sofc_9 (
+    core16_s_in_ov sofc_9 (
         .clock(sofc_9_clock),
         .d(sofc_9_d),
         .q(sofc_9_q)
     );
 
-    core16_sync_active sofc_10 (
+    core16_s_in_ov sofc_10 (
         .clock(sofc_10_clock),
         .d(sofc_10_d),
         .q(sofc_10_q)
     );
 
-    core16_sync_active sofc_11 (
+    core16_s_in_ov sofc_11 (
         .clock(sofc_11_clock),
         .d(sofc_11_d),
         .q(sofc_11_q)
     );
 
-    core16_sync_active sofc_12 (
+    core16_s_in_ov sofc_12 (
         .clock(sofc_12_clock),
         .d(sofc_12_d),
         .q(sofc_12_q)
     );
 
-    core16_sync_active sofc_13 (
+    core16_s_in_ov sofc_13 (
         .clock(sofc_13_clock),
         .d(sofc_13_d),
         .q(sofc_13_q)
     );
 
-    core16_sync_active sofc_14 (
+    core16_s_in_ov sofc_14 (
         .clock(sofc_14_clock),
         .d(sofc_14_d),
         .q(sofc_14_q)
     );
 
-    core16_sync_active sofc_15 (
+    core16_s_in_ov sofc_15 (
         .clock(sofc_15_clock),
         .d(sofc_15_d),
         .q(sofc_15_q)
     );
 
-    core16_sync_active sofc_16 (
+    core16_s_in_ov sofc_16 (
         .clock(sofc_16_clock),
         .d(sofc_16_d),
         .q(sofc_16_q)
     );
 
-    core16_sync_active sofc_17 (
+    core16_s_in_ov sofc_17 (
         .clock(sofc_17_clock),
         .d(sofc_17_d),
         .q(sofc_17_q)
     );
 
-    core16_sync_active sofc_18 (
+    core16_s_in_ov sofc_18 (
         .clock(sofc_18_clock),
         .d(sofc_18_d),
         .q(sofc_18_q)
     );
 
-    core16_sync_active sofc_19 (
+    core16_s_in_ov sofc_19 (
         .clock(sofc_19_clock),
         .d(sofc_19_d),
         .q(sofc_19_q)
     );
 
-    core16_sync_active sofc_20 (
+    core16_s_in_ov sofc_20 (
         .clock(sofc_20_clock),
         .d(sofc_20_d),
         .q(sofc_20_q)
     );
 
-    core16_sync_active sofc_21 (
+    core16_s_in_ov sofc_21 (
         .clock(sofc_21_clock),
         .d(sofc_21_d),
         .q(sofc_21_q)
     );
 
-    core16_sync_active sofc_22 (
+    core16_s_in_ov sofc_22 (
         .clock(sofc_22_clock),
         .d(sofc_22_d),
         .q(sofc_22_q)
     );
 
-    core16_sync_active row0c_0 (
+    core16_s_in_ov row0c_0 (
         .clock(row0c_0_clock),
         .d(row0c_0_d),
         .q(row0c_0_q)
     );
 
-    core16_sync_active row0c_1 (
+    core16_s_in_ov row0c_1 (
         .clock(row0c_1_clock),
         .d(row0c_1_d),
         .q(row0c_1_q)
     );
 
-    core16_sync_active row0c_2 (
+    core16_s_in_ov row0c_2 (
         .clock(row0c_2_clock),
         .d(row0c_2_d),
         .q(row0c_2_q)
     );
 
-    core16_sync_active row0c_3 (
+    core16_s_in_ov row0c_3 (
         .clock(row0c_3_clock),
         .d(row0c_3_d),
         .q(row0c_3_q)
     );
 
-    core16_sync_active row0c_4 (
+    core16_s_in_ov row0c_4 (
         .clock(row0c_4_clock),
         .d(row0c_4_d),
         .q(row0c_4_q)
     );
 
-    core16_sync_active row0c_5 (
+    core16_s_in_ov row0c_5 (
         .clock(row0c_5_clock),
         .d(row0c_5_d),
         .q(row0c_5_q)
     );
 
-    core16_sync_active row0c_6 (
+    core16_s_in_ov row0c_6 (
         .clock(row0c_6_clock),
         .d(row0c_6_d),
         .q(row0c_6_q)
     );
 
-    core16_sync_active row0c_7 (
+    core16_s_in_ov row0c_7 (
         .clock(row0c_7_clock),
         .d(row0c_7_d),
         .q(row0c_7_q)
     );
 
-    core16_sync_active row0c_8 (
+    core16_s_in_ov row0c_8 (
         .clock(row0c_8_clock),
         .d(row0c_8_d),
         .q(row0c_8_q)
     );
 
-    core16_sync_active row0c_9 (
+    core16_s_in_ov row0c_9 (
         .clock(row0c_9_clock),
         .d(row0c_9_d),
         .q(row0c_9_q)
     );
 
-    core16_sync_active row0c_10 (
+    core16_s_in_ov row0c_10 (
         .clock(row0c_10_clock),
         .d(row0c_10_d),
         .q(row0c_10_q)
     );
 
-    core16_sync_active row0c_11 (
+    core16_s_in_ov row0c_11 (
         .clock(row0c_11_clock),
         .d(row0c_11_d),
         .q(row0c_11_q)
     );
 
-    core16_sync_active row0c_12 (
+    core16_s_in_ov row0c_12 (
         .clock(row0c_12_clock),
         .d(row0c_12_d),
         .q(row0c_12_q)
     );
 
-    core16_sync_active row0c_13 (
+    core16_s_in_ov row0c_13 (
         .clock(row0c_13_clock),
         .d(row0c_13_d),
         .q(row0c_13_q)
     );
 
-    core16_sync_active row0c_14 (
+    core16_s_in_ov row0c_14 (
         .clock(row0c_14_clock),
         .d(row0c_14_d),
         .q(row0c_14_q)
     );
 
-    core16_sync_active row0c_15 (
+    core16_s_in_ov row0c_15 (
         .clock(row0c_15_clock),
         .d(row0c_15_d),
         .q(row0c_15_q)
     );
 
-    core16_sync_active row0c_16 (
+    core16_s_in_ov row0c_16 (
         .clock(row0c_16_clock),
         .d(row0c_16_d),
         .q(row0c_16_q)
     );
 
-    core16_sync_active row0c_17 (
+    core16_s_in_ov row0c_17 (
         .clock(row0c_17_clock),
         .d(row0c_17_d),
         .q(row0c_17_q)
     );
 
-    core16_sync_active row0c_18 (
+    core16_s_in_ov row0c_18 (
         .clock(row0c_18_clock),
         .d(row0c_18_d),
         .q(row0c_18_q)
     );
 
-    core16_sync_active row0c_19 (
+    core16_s_in_ov row0c_19 (
         .clock(row0c_19_clock),
         .d(row0c_19_d),
         .q(row0c_19_q)
     );
 
-    core16_sync_active row0c_20 (
+    core16_s_in_ov row0c_20 (
         .clock(row0c_20_clock),
         .d(row0c_20_d),
         .q(row0c_20_q)
     );
 
-    core16_sync_active row0c_21 (
+    core16_s_in_ov row0c_21 (
         .clock(row0c_21_clock),
         .d(row0c_21_d),
         .q(row0c_21_q)
     );
 
-    core16_sync_active row0c_22 (
+    core16_s_in_ov row0c_22 (
         .clock(row0c_22_clock),
         .d(row0c_22_d),
         .q(row0c_22_q)
     );
 
-    core16_sync_active outc_0 (
+    core16_s_in_ov outc_0 (
         .clock(outc_0_clock),
         .d(outc_0_d),
         .q(outc_0_q)
     );
 
-    core16_sync_active outc_1 (
+    core16_s_in_ov outc_1 (
         .clock(outc_1_clock),
         .d(outc_1_d),
         .q(outc_1_q)
     );
 
-    core16_sync_active outc_2 (
+    core16_s_in_ov outc_2 (
         .clock(outc_2_clock),
         .d(outc_2_d),
         .q(outc_2_q)
     );
 
-    core16_sync_active outc_3 (
+    core16_s_in_ov outc_3 (
         .clock(outc_3_clock),
         .d(outc_3_d),
         .q(outc_3_q)
     );
 
-    core16_sync_active outc_4 (
+    core16_s_in_ov outc_4 (
         .clock(outc_4_clock),
         .d(outc_4_d),
         .q(outc_4_q)
     );
 
-    core16_sync_active outc_5 (
+    core16_s_in_ov outc_5 (
         .clock(outc_5_clock),
         .d(outc_5_d),
         .q(outc_5_q)
     );
 
-    core16_sync_active outc_6 (
+    core16_s_in_ov outc_6 (
         .clock(outc_6_clock),
         .d(outc_6_d),
         .q(outc_6_q)
     );
 
-    core16_sync_active outc_7 (
+    core16_s_in_ov outc_7 (
         .clock(outc_7_clock),
         .d(outc_7_d),
         .q(outc_7_q)
     );
 
-    core16_sync_active outc_8 (
+    core16_s_in_ov outc_8 (
         .clock(outc_8_clock),
         .d(outc_8_d),
         .q(outc_8_q)
     );
 
-    core16_sync_active outc_9 (
+    core16_s_in_ov outc_9 (
         .clock(outc_9_clock),
         .d(outc_9_d),
         .q(outc_9_q)
     );
 
-    core16_sync_active outc_10 (
+    core16_s_in_ov outc_10 (
         .clock(outc_10_clock),
         .d(outc_10_d),
         .q(outc_10_q)
     );
 
-    core16_sync_active outc_11 (
+    core16_s_in_ov outc_11 (
         .clock(outc_11_clock),
         .d(outc_11_d),
         .q(outc_11_q)
     );
 
-    core16_sync_active outc_12 (
+    core16_s_in_ov outc_12 (
         .clock(outc_12_clock),
         .d(outc_12_d),
         .q(outc_12_q)
     );
 
-    core16_sync_active outc_13 (
+    core16_s_in_ov outc_13 (
         .clock(outc_13_clock),
         .d(outc_13_d),
         .q(outc_13_q)
     );
 
-    core16_sync_active outc_14 (
+    core16_s_in_ov outc_14 (
         .clock(outc_14_clock),
         .d(outc_14_d),
         .q(outc_14_q)
     );
 
-    core16_sync_active outc_15 (
+    core16_s_in_ov outc_15 (
         .clock(outc_15_clock),
         .d(outc_15_d),
         .q(outc_15_q)
     );
 
-    core16_sync_active outc_16 (
+    core16_s_in_ov outc_16 (
         .clock(outc_16_clock),
         .d(outc_16_d),
         .q(outc_16_q)
     );
 
-    core16_sync_active outc_17 (
+    core16_s_in_ov outc_17 (
         .clock(outc_17_clock),
         .d(outc_17_d),
         .q(outc_17_q)
     );
 
-    core16_sync_active outc_18 (
+    core16_s_in_ov outc_18 (
         .clock(outc_18_clock),
         .d(outc_18_d),
         .q(outc_18_q)
     );
 
-    core16_sync_active outc_19 (
+    core16_s_in_ov outc_19 (
         .clock(outc_19_clock),
         .d(outc_19_d),
         .q(outc_19_q)
     );
 
-    core16_sync_active outc_20 (
+    core16_s_in_ov outc_20 (
         .clock(outc_20_clock),
         .d(outc_20_d),
         .q(outc_20_q)
     );
 
-    core16_sync_active outc_21 (
+    core16_s_in_ov outc_21 (
         .clock(outc_21_clock),
         .d(outc_21_d),
         .q(outc_21_q)
     );
 
-    core16_sync_active outc_22 (
+    core16_s_in_ov outc_22 (
         .clock(outc_22_clock),
         .d(outc_22_d),
         .q(outc_22_q)
@@ -3434,415 +3434,415 @@ module core16_cvf (
         .q(slotc_22_q)
     );
 
-    core16_sync_errors xac_0 (
+    core16_s_upsample_od xac_0 (
         .clock(xac_0_clock),
         .d(xac_0_d),
         .q(xac_0_q)
     );
 
-    core16_sync_errors xac_1 (
+    core16_s_upsample_od xac_1 (
         .clock(xac_1_clock),
         .d(xac_1_d),
         .q(xac_1_q)
     );
 
-    core16_sync_errors xac_2 (
+    core16_s_upsample_od xac_2 (
         .clock(xac_2_clock),
         .d(xac_2_d),
         .q(xac_2_q)
     );
 
-    core16_sync_errors xac_3 (
+    core16_s_upsample_od xac_3 (
         .clock(xac_3_clock),
         .d(xac_3_d),
         .q(xac_3_q)
     );
 
-    core16_sync_errors xac_4 (
+    core16_s_upsample_od xac_4 (
         .clock(xac_4_clock),
         .d(xac_4_d),
         .q(xac_4_q)
     );
 
-    core16_sync_errors xac_5 (
+    core16_s_upsample_od xac_5 (
         .clock(xac_5_clock),
         .d(xac_5_d),
         .q(xac_5_q)
     );
 
-    core16_sync_errors xac_6 (
+    core16_s_upsample_od xac_6 (
         .clock(xac_6_clock),
         .d(xac_6_d),
         .q(xac_6_q)
     );
 
-    core16_sync_errors xac_7 (
+    core16_s_upsample_od xac_7 (
         .clock(xac_7_clock),
         .d(xac_7_d),
         .q(xac_7_q)
     );
 
-    core16_sync_errors xac_8 (
+    core16_s_upsample_od xac_8 (
         .clock(xac_8_clock),
         .d(xac_8_d),
         .q(xac_8_q)
     );
 
-    core16_sync_errors xac_9 (
+    core16_s_upsample_od xac_9 (
         .clock(xac_9_clock),
         .d(xac_9_d),
         .q(xac_9_q)
     );
 
-    core16_sync_errors xac_10 (
+    core16_s_upsample_od xac_10 (
         .clock(xac_10_clock),
         .d(xac_10_d),
         .q(xac_10_q)
     );
 
-    core16_sync_errors xac_11 (
+    core16_s_upsample_od xac_11 (
         .clock(xac_11_clock),
         .d(xac_11_d),
         .q(xac_11_q)
     );
 
-    core16_sync_errors xac_12 (
+    core16_s_upsample_od xac_12 (
         .clock(xac_12_clock),
         .d(xac_12_d),
         .q(xac_12_q)
     );
 
-    core16_sync_errors xac_13 (
+    core16_s_upsample_od xac_13 (
         .clock(xac_13_clock),
         .d(xac_13_d),
         .q(xac_13_q)
     );
 
-    core16_sync_errors xac_14 (
+    core16_s_upsample_od xac_14 (
         .clock(xac_14_clock),
         .d(xac_14_d),
         .q(xac_14_q)
     );
 
-    core16_sync_errors xac_15 (
+    core16_s_upsample_od xac_15 (
         .clock(xac_15_clock),
         .d(xac_15_d),
         .q(xac_15_q)
     );
 
-    core16_sync_errors xac_16 (
+    core16_s_upsample_od xac_16 (
         .clock(xac_16_clock),
         .d(xac_16_d),
         .q(xac_16_q)
     );
 
-    core16_sync_errors xac_17 (
+    core16_s_upsample_od xac_17 (
         .clock(xac_17_clock),
         .d(xac_17_d),
         .q(xac_17_q)
     );
 
-    core16_sync_errors xac_18 (
+    core16_s_upsample_od xac_18 (
         .clock(xac_18_clock),
         .d(xac_18_d),
         .q(xac_18_q)
     );
 
-    core16_sync_errors xac_19 (
+    core16_s_upsample_od xac_19 (
         .clock(xac_19_clock),
         .d(xac_19_d),
         .q(xac_19_q)
     );
 
-    core16_sync_errors xac_20 (
+    core16_s_upsample_od xac_20 (
         .clock(xac_20_clock),
         .d(xac_20_d),
         .q(xac_20_q)
     );
 
-    core16_sync_errors xac_21 (
+    core16_s_upsample_od xac_21 (
         .clock(xac_21_clock),
         .d(xac_21_d),
         .q(xac_21_q)
     );
 
-    core16_sync_errors xac_22 (
+    core16_s_upsample_od xac_22 (
         .clock(xac_22_clock),
         .d(xac_22_d),
         .q(xac_22_q)
     );
 
-    core16_sync_errors rbc_0 (
+    core16_s_upsample_od rbc_0 (
         .clock(rbc_0_clock),
         .d(rbc_0_d),
         .q(rbc_0_q)
     );
 
-    core16_sync_errors rbc_1 (
+    core16_s_upsample_od rbc_1 (
         .clock(rbc_1_clock),
         .d(rbc_1_d),
         .q(rbc_1_q)
     );
 
-    core16_sync_errors rbc_2 (
+    core16_s_upsample_od rbc_2 (
         .clock(rbc_2_clock),
         .d(rbc_2_d),
         .q(rbc_2_q)
     );
 
-    core16_sync_errors rbc_3 (
+    core16_s_upsample_od rbc_3 (
         .clock(rbc_3_clock),
         .d(rbc_3_d),
         .q(rbc_3_q)
     );
 
-    core16_sync_errors rbc_4 (
+    core16_s_upsample_od rbc_4 (
         .clock(rbc_4_clock),
         .d(rbc_4_d),
         .q(rbc_4_q)
     );
 
-    core16_sync_errors rbc_5 (
+    core16_s_upsample_od rbc_5 (
         .clock(rbc_5_clock),
         .d(rbc_5_d),
         .q(rbc_5_q)
     );
 
-    core16_sync_errors rbc_6 (
+    core16_s_upsample_od rbc_6 (
         .clock(rbc_6_clock),
         .d(rbc_6_d),
         .q(rbc_6_q)
     );
 
-    core16_sync_errors rbc_7 (
+    core16_s_upsample_od rbc_7 (
         .clock(rbc_7_clock),
         .d(rbc_7_d),
         .q(rbc_7_q)
     );
 
-    core16_sync_errors rbc_8 (
+    core16_s_upsample_od rbc_8 (
         .clock(rbc_8_clock),
         .d(rbc_8_d),
         .q(rbc_8_q)
     );
 
-    core16_sync_errors rbc_9 (
+    core16_s_upsample_od rbc_9 (
         .clock(rbc_9_clock),
         .d(rbc_9_d),
         .q(rbc_9_q)
     );
 
-    core16_sync_errors rbc_10 (
+    core16_s_upsample_od rbc_10 (
         .clock(rbc_10_clock),
         .d(rbc_10_d),
         .q(rbc_10_q)
     );
 
-    core16_sync_errors rbc_11 (
+    core16_s_upsample_od rbc_11 (
         .clock(rbc_11_clock),
         .d(rbc_11_d),
         .q(rbc_11_q)
     );
 
-    core16_sync_errors rbc_12 (
+    core16_s_upsample_od rbc_12 (
         .clock(rbc_12_clock),
         .d(rbc_12_d),
         .q(rbc_12_q)
     );
 
-    core16_sync_errors rbc_13 (
+    core16_s_upsample_od rbc_13 (
         .clock(rbc_13_clock),
         .d(rbc_13_d),
         .q(rbc_13_q)
     );
 
-    core16_sync_errors rbc_14 (
+    core16_s_upsample_od rbc_14 (
         .clock(rbc_14_clock),
         .d(rbc_14_d),
         .q(rbc_14_q)
     );
 
-    core16_sync_errors rbc_15 (
+    core16_s_upsample_od rbc_15 (
         .clock(rbc_15_clock),
         .d(rbc_15_d),
         .q(rbc_15_q)
     );
 
-    core16_sync_errors rbc_16 (
+    core16_s_upsample_od rbc_16 (
         .clock(rbc_16_clock),
         .d(rbc_16_d),
         .q(rbc_16_q)
     );
 
-    core16_sync_errors rbc_17 (
+    core16_s_upsample_od rbc_17 (
         .clock(rbc_17_clock),
         .d(rbc_17_d),
         .q(rbc_17_q)
     );
 
-    core16_sync_errors rbc_18 (
+    core16_s_upsample_od rbc_18 (
         .clock(rbc_18_clock),
         .d(rbc_18_d),
         .q(rbc_18_q)
     );
 
-    core16_sync_errors rbc_19 (
+    core16_s_upsample_od rbc_19 (
         .clock(rbc_19_clock),
         .d(rbc_19_d),
         .q(rbc_19_q)
     );
 
-    core16_sync_errors rbc_20 (
+    core16_s_upsample_od rbc_20 (
         .clock(rbc_20_clock),
         .d(rbc_20_d),
         .q(rbc_20_q)
     );
 
-    core16_sync_errors rbc_21 (
+    core16_s_upsample_od rbc_21 (
         .clock(rbc_21_clock),
         .d(rbc_21_d),
         .q(rbc_21_q)
     );
 
-    core16_sync_errors rbc_22 (
+    core16_s_upsample_od rbc_22 (
         .clock(rbc_22_clock),
         .d(rbc_22_d),
         .q(rbc_22_q)
     );
 
-    core16_sync_errors wbc_0 (
+    core16_s_upsample_od wbc_0 (
         .clock(wbc_0_clock),
         .d(wbc_0_d),
         .q(wbc_0_q)
     );
 
-    core16_sync_errors wbc_1 (
+    core16_s_upsample_od wbc_1 (
         .clock(wbc_1_clock),
         .d(wbc_1_d),
         .q(wbc_1_q)
     );
 
-    core16_sync_errors wbc_2 (
+    core16_s_upsample_od wbc_2 (
         .clock(wbc_2_clock),
         .d(wbc_2_d),
         .q(wbc_2_q)
     );
 
-    core16_sync_errors wbc_3 (
+    core16_s_upsample_od wbc_3 (
         .clock(wbc_3_clock),
         .d(wbc_3_d),
         .q(wbc_3_q)
     );
 
-    core16_sync_errors wbc_4 (
+    core16_s_upsample_od wbc_4 (
         .clock(wbc_4_clock),
         .d(wbc_4_d),
         .q(wbc_4_q)
     );
 
-    core16_sync_errors wbc_5 (
+    core16_s_upsample_od wbc_5 (
         .clock(wbc_5_clock),
         .d(wbc_5_d),
         .q(wbc_5_q)
     );
 
-    core16_sync_errors wbc_6 (
+    core16_s_upsample_od wbc_6 (
         .clock(wbc_6_clock),
         .d(wbc_6_d),
         .q(wbc_6_q)
     );
 
-    core16_sync_errors wbc_7 (
+    core16_s_upsample_od wbc_7 (
         .clock(wbc_7_clock),
         .d(wbc_7_d),
         .q(wbc_7_q)
     );
 
-    core16_sync_errors wbc_8 (
+    core16_s_upsample_od wbc_8 (
         .clock(wbc_8_clock),
         .d(wbc_8_d),
         .q(wbc_8_q)
     );
 
-    core16_sync_errors wbc_9 (
+    core16_s_upsample_od wbc_9 (
         .clock(wbc_9_clock),
         .d(wbc_9_d),
         .q(wbc_9_q)
     );
 
-    core16_sync_errors wbc_10 (
+    core16_s_upsample_od wbc_10 (
         .clock(wbc_10_clock),
         .d(wbc_10_d),
         .q(wbc_10_q)
     );
 
-    core16_sync_errors wbc_11 (
+    core16_s_upsample_od wbc_11 (
         .clock(wbc_11_clock),
         .d(wbc_11_d),
         .q(wbc_11_q)
     );
 
-    core16_sync_errors wbc_12 (
+    core16_s_upsample_od wbc_12 (
         .clock(wbc_12_clock),
         .d(wbc_12_d),
         .q(wbc_12_q)
     );
 
-    core16_sync_errors wbc_13 (
+    core16_s_upsample_od wbc_13 (
         .clock(wbc_13_clock),
         .d(wbc_13_d),
         .q(wbc_13_q)
     );
 
-    core16_sync_errors wbc_14 (
+    core16_s_upsample_od wbc_14 (
         .clock(wbc_14_clock),
         .d(wbc_14_d),
         .q(wbc_14_q)
     );
 
-    core16_sync_errors wbc_15 (
+    core16_s_upsample_od wbc_15 (
         .clock(wbc_15_clock),
         .d(wbc_15_d),
         .q(wbc_15_q)
     );
 
-    core16_sync_errors wbc_16 (
+    core16_s_upsample_od wbc_16 (
         .clock(wbc_16_clock),
         .d(wbc_16_d),
         .q(wbc_16_q)
     );
 
-    core16_sync_errors wbc_17 (
+    core16_s_upsample_od wbc_17 (
         .clock(wbc_17_clock),
         .d(wbc_17_d),
         .q(wbc_17_q)
     );
 
-    core16_sync_errors wbc_18 (
+    core16_s_upsample_od wbc_18 (
         .clock(wbc_18_clock),
         .d(wbc_18_d),
         .q(wbc_18_q)
     );
 
-    core16_sync_errors wbc_19 (
+    core16_s_upsample_od wbc_19 (
         .clock(wbc_19_clock),
         .d(wbc_19_d),
         .q(wbc_19_q)
     );
 
-    core16_sync_errors wbc_20 (
+    core16_s_upsample_od wbc_20 (
         .clock(wbc_20_clock),
         .d(wbc_20_d),
         .q(wbc_20_q)
     );
 
-    core16_sync_errors wbc_21 (
+    core16_s_upsample_od wbc_21 (
         .clock(wbc_21_clock),
         .d(wbc_21_d),
         .q(wbc_21_q)
     );
 
-    core16_sync_errors wbc_22 (
+    core16_s_upsample_od wbc_22 (
         .clock(wbc_22_clock),
         .d(wbc_22_d),
         .q(wbc_22_q)
@@ -4409,43 +4409,43 @@ module core16_cvf (
         .q(de_q)
     );
 
-    core16_sync_active dph (
+    core16_s_in_ov dph (
         .clock(dph_clock),
         .d(dph_d),
         .q(dph_q)
     );
 
-    core16_sync_active dsof (
+    core16_s_in_ov dsof (
         .clock(dsof_clock),
         .d(dsof_d),
         .q(dsof_q)
     );
 
-    core16_sync_active vd (
+    core16_s_in_ov vd (
         .clock(vd_clock),
         .d(vd_d),
         .q(vd_q)
     );
 
-    core16_sync_active sofd (
+    core16_s_in_ov sofd (
         .clock(sofd_clock),
         .d(sofd_d),
         .q(sofd_q)
     );
 
-    core16_sync_active eold (
+    core16_s_in_ov eold (
         .clock(eold_clock),
         .d(eold_d),
         .q(eold_q)
     );
 
-    core16_sync_active phd (
+    core16_s_in_ov phd (
         .clock(phd_clock),
         .d(phd_d),
         .q(phd_q)
     );
 
-    core16_grey_grad_g2l id (
+    core16_s_lrcheck_od id (
         .clock(id_clock),
         .d(id_d),
         .q(id_q)
@@ -4650,97 +4650,97 @@ module core16_cvf (
         .q(row2_b_7_q)
     );
 
-    core16_sync_active ve_0 (
+    core16_s_in_ov ve_0 (
         .clock(ve_0_clock),
         .d(ve_0_d),
         .q(ve_0_q)
     );
 
-    core16_sync_active ve_1 (
+    core16_s_in_ov ve_1 (
         .clock(ve_1_clock),
         .d(ve_1_d),
         .q(ve_1_q)
     );
 
-    core16_sync_active ve_2 (
+    core16_s_in_ov ve_2 (
         .clock(ve_2_clock),
         .d(ve_2_d),
         .q(ve_2_q)
     );
 
-    core16_sync_active ve_3 (
+    core16_s_in_ov ve_3 (
         .clock(ve_3_clock),
         .d(ve_3_d),
         .q(ve_3_q)
     );
 
-    core16_sync_active sofe_0 (
+    core16_s_in_ov sofe_0 (
         .clock(sofe_0_clock),
         .d(sofe_0_d),
         .q(sofe_0_q)
     );
 
-    core16_sync_active sofe_1 (
+    core16_s_in_ov sofe_1 (
         .clock(sofe_1_clock),
         .d(sofe_1_d),
         .q(sofe_1_q)
     );
 
-    core16_sync_active sofe_2 (
+    core16_s_in_ov sofe_2 (
         .clock(sofe_2_clock),
         .d(sofe_2_d),
         .q(sofe_2_q)
     );
 
-    core16_sync_active sofe_3 (
+    core16_s_in_ov sofe_3 (
         .clock(sofe_3_clock),
         .d(sofe_3_d),
         .q(sofe_3_q)
     );
 
-    core16_sync_active eole_0 (
+    core16_s_in_ov eole_0 (
         .clock(eole_0_clock),
         .d(eole_0_d),
         .q(eole_0_q)
     );
 
-    core16_sync_active eole_1 (
+    core16_s_in_ov eole_1 (
         .clock(eole_1_clock),
         .d(eole_1_d),
         .q(eole_1_q)
     );
 
-    core16_sync_active eole_2 (
+    core16_s_in_ov eole_2 (
         .clock(eole_2_clock),
         .d(eole_2_d),
         .q(eole_2_q)
     );
 
-    core16_sync_active eole_3 (
+    core16_s_in_ov eole_3 (
         .clock(eole_3_clock),
         .d(eole_3_d),
         .q(eole_3_q)
     );
 
-    core16_sync_active phe_0 (
+    core16_s_in_ov phe_0 (
         .clock(phe_0_clock),
         .d(phe_0_d),
         .q(phe_0_q)
     );
 
-    core16_sync_active phe_1 (
+    core16_s_in_ov phe_1 (
         .clock(phe_1_clock),
         .d(phe_1_d),
         .q(phe_1_q)
     );
 
-    core16_sync_active phe_2 (
+    core16_s_in_ov phe_2 (
         .clock(phe_2_clock),
         .d(phe_2_d),
         .q(phe_2_q)
     );
 
-    core16_sync_active phe_3 (
+    core16_s_in_ov phe_3 (
         .clock(phe_3_clock),
         .d(phe_3_d),
         .q(phe_3_q)
@@ -4818,49 +4818,49 @@ module core16_cvf (
         .q(outs_7_q)
     );
 
-    core16_sync_errors held_0 (
+    core16_s_upsample_od held_0 (
         .clock(held_0_clock),
         .d(held_0_d),
         .q(held_0_q)
     );
 
-    core16_sync_errors held_1 (
+    core16_s_upsample_od held_1 (
         .clock(held_1_clock),
         .d(held_1_d),
         .q(held_1_q)
     );
 
-    core16_sync_errors held_2 (
+    core16_s_upsample_od held_2 (
         .clock(held_2_clock),
         .d(held_2_d),
         .q(held_2_q)
     );
 
-    core16_sync_errors held_3 (
+    core16_s_upsample_od held_3 (
         .clock(held_3_clock),
         .d(held_3_d),
         .q(held_3_q)
     );
 
-    core16_sync_errors held_4 (
+    core16_s_upsample_od held_4 (
         .clock(held_4_clock),
         .d(held_4_d),
         .q(held_4_q)
     );
 
-    core16_sync_errors held_5 (
+    core16_s_upsample_od held_5 (
         .clock(held_5_clock),
         .d(held_5_d),
         .q(held_5_q)
     );
 
-    core16_sync_errors held_6 (
+    core16_s_upsample_od held_6 (
         .clock(held_6_clock),
         .d(held_6_d),
         .q(held_6_q)
     );
 
-    core16_sync_errors held_7 (
+    core16_s_upsample_od held_7 (
         .clock(held_7_clock),
         .d(held_7_d),
         .q(held_7_q)

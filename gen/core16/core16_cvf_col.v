@@ -50,13 +50,13 @@ module core16_cvf_col (
     reg signed [39:0] leaving_c;
     wire signed [39:0] leaving_p;
 
-    core16_grey_grad_g2l p_live (
+    core16_s_lrcheck_od p_live (
         .clock(p_live_clock),
         .d(p_live_d),
         .q(p_live_q)
     );
 
-    core16_grey_grad_g2l p_old (
+    core16_s_lrcheck_od p_old (
         .clock(p_old_clock),
         .d(p_old_d),
         .q(p_old_q)

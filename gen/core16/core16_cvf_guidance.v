@@ -158,13 +158,13 @@ module core16_cvf_guidance (
     reg [10:0] rom_address;
     wire [12:0] rom_data;
 
-    core16_sync_errors si1 (
+    core16_s_upsample_od si1 (
         .clock(si1_clock),
         .d(si1_d),
         .q(si1_q)
     );
 
-    core16_sync_errors nsi1 (
+    core16_s_upsample_od nsi1 (
         .clock(nsi1_clock),
         .d(nsi1_d),
         .q(nsi1_q)

@@ -48,7 +48,7 @@ module core16_cvf_outs (
         .q(sb1_q)
     );
 
-    core16_sync_errors out (
+    core16_s_upsample_od out (
         .clock(out_clock),
         .d(out_d),
         .q(out_q)

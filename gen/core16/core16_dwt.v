@@ -87,61 +87,61 @@ module core16_dwt (
         .q(y_q)
     );
 
-    core16_sync_active v1 (
+    core16_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core16_sync_active pass1 (
+    core16_s_in_ov pass1 (
         .clock(pass1_clock),
         .d(pass1_d),
         .q(pass1_q)
     );
 
-    core16_sync_active sof1 (
+    core16_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core16_sync_active eol1 (
+    core16_s_in_ov eol1 (
         .clock(eol1_clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
-    core16_sync_held p1 (
+    core16_s_in_od p1 (
         .clock(p1_clock),
         .d(p1_d),
         .q(p1_q)
     );
 
-    core16_sync_active ov (
+    core16_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core16_sync_active osof (
+    core16_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core16_sync_active oeol (
+    core16_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core16_sync_held od (
+    core16_s_in_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)
     );
 
-    core16_sync_held oodd (
+    core16_s_in_od oodd (
         .clock(oodd_clock),
         .d(oodd_d),
         .q(oodd_q)

@@ -483,31 +483,31 @@ module core32_cvc (
         .q(x_q)
     );
 
-    core32_sync_active v1 (
+    core32_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core32_sync_active sof1 (
+    core32_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core32_sync_active first1 (
+    core32_s_in_ov first1 (
         .clock(first1_clock),
         .d(first1_d),
         .q(first1_q)
     );
 
-    core32_sync_active eol1 (
+    core32_s_in_ov eol1 (
         .clock(eol1_clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
-    core32_grey_grad_od s1 (
+    core32_s_grey_grad_od s1 (
         .clock(s1_clock),
         .d(s1_d),
         .q(s1_q)
@@ -699,187 +699,187 @@ module core32_cvc (
         .q(sh_30_q)
     );
 
-    core32_sync_active live_0 (
+    core32_s_in_ov live_0 (
         .clock(live_0_clock),
         .d(live_0_d),
         .q(live_0_q)
     );
 
-    core32_sync_active live_1 (
+    core32_s_in_ov live_1 (
         .clock(live_1_clock),
         .d(live_1_d),
         .q(live_1_q)
     );
 
-    core32_sync_active live_2 (
+    core32_s_in_ov live_2 (
         .clock(live_2_clock),
         .d(live_2_d),
         .q(live_2_q)
     );
 
-    core32_sync_active live_3 (
+    core32_s_in_ov live_3 (
         .clock(live_3_clock),
         .d(live_3_d),
         .q(live_3_q)
     );
 
-    core32_sync_active live_4 (
+    core32_s_in_ov live_4 (
         .clock(live_4_clock),
         .d(live_4_d),
         .q(live_4_q)
     );
 
-    core32_sync_active live_5 (
+    core32_s_in_ov live_5 (
         .clock(live_5_clock),
         .d(live_5_d),
         .q(live_5_q)
     );
 
-    core32_sync_active live_6 (
+    core32_s_in_ov live_6 (
         .clock(live_6_clock),
         .d(live_6_d),
         .q(live_6_q)
     );
 
-    core32_sync_active live_7 (
+    core32_s_in_ov live_7 (
         .clock(live_7_clock),
         .d(live_7_d),
         .q(live_7_q)
     );
 
-    core32_sync_active live_8 (
+    core32_s_in_ov live_8 (
         .clock(live_8_clock),
         .d(live_8_d),
         .q(live_8_q)
     );
 
-    core32_sync_active live_9 (
+    core32_s_in_ov live_9 (
         .clock(live_9_clock),
         .d(live_9_d),
         .q(live_9_q)
     );
 
-    core32_sync_active live_10 (
+    core32_s_in_ov live_10 (
         .clock(live_10_clock),
         .d(live_10_d),
         .q(live_10_q)
     );
 
-    core32_sync_active live_11 (
+    core32_s_in_ov live_11 (
         .clock(live_11_clock),
         .d(live_11_d),
         .q(live_11_q)
     );
 
-    core32_sync_active live_12 (
+    core32_s_in_ov live_12 (
         .clock(live_12_clock),
         .d(live_12_d),
         .q(live_12_q)
     );
 
-    core32_sync_active live_13 (
+    core32_s_in_ov live_13 (
         .clock(live_13_clock),
         .d(live_13_d),
         .q(live_13_q)
     );
 
-    core32_sync_active live_14 (
+    core32_s_in_ov live_14 (
         .clock(live_14_clock),
         .d(live_14_d),
         .q(live_14_q)
     );
 
-    core32_sync_active live_15 (
+    core32_s_in_ov live_15 (
         .clock(live_15_clock),
         .d(live_15_d),
         .q(live_15_q)
     );
 
-    core32_sync_active live_16 (
+    core32_s_in_ov live_16 (
         .clock(live_16_clock),
         .d(live_16_d),
         .q(live_16_q)
     );
 
-    core32_sync_active live_17 (
+    core32_s_in_ov live_17 (
         .clock(live_17_clock),
         .d(live_17_d),
         .q(live_17_q)
     );
 
-    core32_sync_active live_18 (
+    core32_s_in_ov live_18 (
         .clock(live_18_clock),
         .d(live_18_d),
         .q(live_18_q)
     );
 
-    core32_sync_active live_19 (
+    core32_s_in_ov live_19 (
         .clock(live_19_clock),
         .d(live_19_d),
         .q(live_19_q)
     );
 
-    core32_sync_active live_20 (
+    core32_s_in_ov live_20 (
         .clock(live_20_clock),
         .d(live_20_d),
         .q(live_20_q)
     );
 
-    core32_sync_active live_21 (
+    core32_s_in_ov live_21 (
         .clock(live_21_clock),
         .d(live_21_d),
         .q(live_21_q)
     );
 
-    core32_sync_active live_22 (
+    core32_s_in_ov live_22 (
         .clock(live_22_clock),
         .d(live_22_d),
         .q(live_22_q)
     );
 
-    core32_sync_active live_23 (
+    core32_s_in_ov live_23 (
         .clock(live_23_clock),
         .d(live_23_d),
         .q(live_23_q)
     );
 
-    core32_sync_active live_24 (
+    core32_s_in_ov live_24 (
         .clock(live_24_clock),
         .d(live_24_d),
         .q(live_24_q)
     );
 
-    core32_sync_active live_25 (
+    core32_s_in_ov live_25 (
         .clock(live_25_clock),
         .d(live_25_d),
         .q(live_25_q)
     );
 
-    core32_sync_active live_26 (
+    core32_s_in_ov live_26 (
         .clock(live_26_clock),
         .d(live_26_d),
         .q(live_26_q)
     );
 
-    core32_sync_active live_27 (
+    core32_s_in_ov live_27 (
         .clock(live_27_clock),
         .d(live_27_d),
         .q(live_27_q)
     );
 
-    core32_sync_active live_28 (
+    core32_s_in_ov live_28 (
         .clock(live_28_clock),
         .d(live_28_d),
         .q(live_28_q)
     );
 
-    core32_sync_active live_29 (
+    core32_s_in_ov live_29 (
         .clock(live_29_clock),
         .d(live_29_d),
         .q(live_29_q)
     );
 
-    core32_sync_active live_30 (
+    core32_s_in_ov live_30 (
         .clock(live_30_clock),
         .d(live_30_d),
         .q(live_30_q)
@@ -1173,49 +1173,49 @@ module core32_cvc (
         .cost(ccu_31_cost)
     );
 
-    core32_sync_active va (
+    core32_s_in_ov va (
         .clock(va_clock),
         .d(va_d),
         .q(va_q)
     );
 
-    core32_sync_active sofa (
+    core32_s_in_ov sofa (
         .clock(sofa_clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
-    core32_sync_active eola (
+    core32_s_in_ov eola (
         .clock(eola_clock),
         .d(eola_d),
         .q(eola_q)
     );
 
-    core32_grey_grad_g2l ga (
+    core32_s_lrcheck_od ga (
         .clock(ga_clock),
         .d(ga_d),
         .q(ga_q)
     );
 
-    core32_sync_active ov (
+    core32_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core32_sync_active osof (
+    core32_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core32_sync_active oeol (
+    core32_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core32_grey_grad_g2l og (
+    core32_s_lrcheck_od og (
         .clock(og_clock),
         .d(og_d),
         .q(og_q)

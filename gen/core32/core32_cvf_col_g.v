@@ -50,13 +50,13 @@ module core32_cvf_col_g (
     reg signed [39:0] leaving_c;
     wire signed [39:0] leaving_p;
 
-    core32_grey_grad_g2l p_live (
+    core32_s_lrcheck_od p_live (
         .clock(p_live_clock),
         .d(p_live_d),
         .q(p_live_q)
     );
 
-    core32_grey_grad_g2l p_old (
+    core32_s_lrcheck_od p_old (
         .clock(p_old_clock),
         .d(p_old_d),
         .q(p_old_q)

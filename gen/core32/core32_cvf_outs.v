@@ -48,7 +48,7 @@ module core32_cvf_outs (
         .q(sb1_q)
     );
 
-    core32_sync_errors out (
+    core32_s_upsample_od out (
         .clock(out_clock),
         .d(out_d),
         .q(out_q)

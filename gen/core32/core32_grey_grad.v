@@ -127,175 +127,175 @@ module core32_grey_grad (
         .q(x_q)
     );
 
-    core32_sync_active v1 (
+    core32_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core32_sync_active sof1 (
+    core32_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core32_sync_active first1 (
+    core32_s_in_ov first1 (
         .clock(first1_clock),
         .d(first1_d),
         .q(first1_q)
     );
 
-    core32_sync_active last1 (
+    core32_s_in_ov last1 (
         .clock(last1_clock),
         .d(last1_d),
         .q(last1_q)
     );
 
-    core32_sync_held p1 (
+    core32_s_in_od p1 (
         .clock(p1_clock),
         .d(p1_d),
         .q(p1_q)
     );
 
-    core32_sync_errors w_lr (
+    core32_s_upsample_od w_lr (
         .clock(w_lr_clock),
         .d(w_lr_d),
         .q(w_lr_q)
     );
 
-    core32_sync_errors w_lg (
+    core32_s_upsample_od w_lg (
         .clock(w_lg_clock),
         .d(w_lg_d),
         .q(w_lg_q)
     );
 
-    core32_sync_errors w_lb (
+    core32_s_upsample_od w_lb (
         .clock(w_lb_clock),
         .d(w_lb_d),
         .q(w_lb_q)
     );
 
-    core32_sync_errors w_rr (
+    core32_s_upsample_od w_rr (
         .clock(w_rr_clock),
         .d(w_rr_d),
         .q(w_rr_q)
     );
 
-    core32_sync_errors w_rg (
+    core32_s_upsample_od w_rg (
         .clock(w_rg_clock),
         .d(w_rg_d),
         .q(w_rg_q)
     );
 
-    core32_sync_errors w_rb (
+    core32_s_upsample_od w_rb (
         .clock(w_rb_clock),
         .d(w_rb_d),
         .q(w_rb_q)
     );
 
-    core32_sync_active v2 (
+    core32_s_in_ov v2 (
         .clock(v2_clock),
         .d(v2_d),
         .q(v2_q)
     );
 
-    core32_sync_active sof2 (
+    core32_s_in_ov sof2 (
         .clock(sof2_clock),
         .d(sof2_d),
         .q(sof2_q)
     );
 
-    core32_sync_active first2 (
+    core32_s_in_ov first2 (
         .clock(first2_clock),
         .d(first2_d),
         .q(first2_q)
     );
 
-    core32_sync_active last2 (
+    core32_s_in_ov last2 (
         .clock(last2_clock),
         .d(last2_d),
         .q(last2_q)
     );
 
-    core32_sync_held p2 (
+    core32_s_in_od p2 (
         .clock(p2_clock),
         .d(p2_d),
         .q(p2_q)
     );
 
-    core32_grey_grad_g2l g2l (
+    core32_s_lrcheck_od g2l (
         .clock(g2l_clock),
         .d(g2l_d),
         .q(g2l_q)
     );
 
-    core32_grey_grad_g2l g2r (
+    core32_s_lrcheck_od g2r (
         .clock(g2r_clock),
         .d(g2r_d),
         .q(g2r_q)
     );
 
-    core32_sync_held pa (
+    core32_s_in_od pa (
         .clock(pa_clock),
         .d(pa_d),
         .q(pa_q)
     );
 
-    core32_grey_grad_g2l gal (
+    core32_s_lrcheck_od gal (
         .clock(gal_clock),
         .d(gal_d),
         .q(gal_q)
     );
 
-    core32_grey_grad_g2l gar (
+    core32_s_lrcheck_od gar (
         .clock(gar_clock),
         .d(gar_d),
         .q(gar_q)
     );
 
-    core32_sync_active sofa (
+    core32_s_in_ov sofa (
         .clock(sofa_clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
-    core32_sync_active pend (
+    core32_s_in_ov pend (
         .clock(pend_clock),
         .d(pend_d),
         .q(pend_q)
     );
 
-    core32_grey_grad_g2l gbl (
+    core32_s_lrcheck_od gbl (
         .clock(gbl_clock),
         .d(gbl_d),
         .q(gbl_q)
     );
 
-    core32_grey_grad_g2l gbr (
+    core32_s_lrcheck_od gbr (
         .clock(gbr_clock),
         .d(gbr_d),
         .q(gbr_q)
     );
 
-    core32_sync_active ov (
+    core32_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core32_sync_active osof (
+    core32_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core32_sync_active oeol (
+    core32_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core32_grey_grad_od od (
+    core32_s_grey_grad_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)

@@ -241,7 +241,7 @@ module core32_lrcheck (
         .read_data(dram_read_data)
     );
 
-    core32_sync_active vb (
+    core32_s_in_ov vb (
         .clock(vb_clock),
         .d(vb_d),
         .q(vb_q)
@@ -253,7 +253,7 @@ module core32_lrcheck (
         .q(xb_q)
     );
 
-    core32_grey_grad_g2l dlb (
+    core32_s_lrcheck_od dlb (
         .clock(dlb_clock),
         .d(dlb_d),
         .q(dlb_q)
@@ -265,19 +265,19 @@ module core32_lrcheck (
         .q(sb_q)
     );
 
-    core32_sync_active firstb (
+    core32_s_in_ov firstb (
         .clock(firstb_clock),
         .d(firstb_d),
         .q(firstb_q)
     );
 
-    core32_sync_active lastb (
+    core32_s_in_ov lastb (
         .clock(lastb_clock),
         .d(lastb_d),
         .q(lastb_q)
     );
 
-    core32_sync_active vc (
+    core32_s_in_ov vc (
         .clock(vc_clock),
         .d(vc_d),
         .q(vc_q)
@@ -289,7 +289,7 @@ module core32_lrcheck (
         .q(xc_q)
     );
 
-    core32_grey_grad_g2l dlc (
+    core32_s_lrcheck_od dlc (
         .clock(dlc_clock),
         .d(dlc_d),
         .q(dlc_q)
@@ -301,25 +301,25 @@ module core32_lrcheck (
         .q(sc_q)
     );
 
-    core32_sync_active firstc (
+    core32_s_in_ov firstc (
         .clock(firstc_clock),
         .d(firstc_d),
         .q(firstc_q)
     );
 
-    core32_sync_active lastc (
+    core32_s_in_ov lastc (
         .clock(lastc_clock),
         .d(lastc_d),
         .q(lastc_q)
     );
 
-    core32_sync_active gec (
+    core32_s_in_ov gec (
         .clock(gec_clock),
         .d(gec_d),
         .q(gec_q)
     );
 
-    core32_grey_grad_g2l lrun (
+    core32_s_lrcheck_od lrun (
         .clock(lrun_clock),
         .d(lrun_d),
         .q(lrun_q)
@@ -373,7 +373,7 @@ module core32_lrcheck (
         .q(s2_q)
     );
 
-    core32_sync_active vd (
+    core32_s_in_ov vd (
         .clock(vd_clock),
         .d(vd_d),
         .q(vd_q)
@@ -391,25 +391,25 @@ module core32_lrcheck (
         .q(sd_q)
     );
 
-    core32_sync_active firstd (
+    core32_s_in_ov firstd (
         .clock(firstd_clock),
         .d(firstd_d),
         .q(firstd_q)
     );
 
-    core32_sync_active hld (
+    core32_s_in_ov hld (
         .clock(hld_clock),
         .d(hld_d),
         .q(hld_q)
     );
 
-    core32_grey_grad_g2l rrun (
+    core32_s_lrcheck_od rrun (
         .clock(rrun_clock),
         .d(rrun_d),
         .q(rrun_q)
     );
 
-    core32_sync_active hasrrun (
+    core32_s_in_ov hasrrun (
         .clock(hasrrun_clock),
         .d(hasrrun_d),
         .q(hasrrun_q)
@@ -439,7 +439,7 @@ module core32_lrcheck (
         .q(s3_q)
     );
 
-    core32_sync_active ve (
+    core32_s_in_ov ve (
         .clock(ve_clock),
         .d(ve_d),
         .q(ve_q)
@@ -451,37 +451,37 @@ module core32_lrcheck (
         .q(se_q)
     );
 
-    core32_sync_active sofe (
+    core32_s_in_ov sofe (
         .clock(sofe_clock),
         .d(sofe_d),
         .q(sofe_q)
     );
 
-    core32_sync_active eole (
+    core32_s_in_ov eole (
         .clock(eole_clock),
         .d(eole_d),
         .q(eole_q)
     );
 
-    core32_sync_active ov (
+    core32_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core32_sync_active osof (
+    core32_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core32_sync_active oeol (
+    core32_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core32_grey_grad_g2l od (
+    core32_s_lrcheck_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)

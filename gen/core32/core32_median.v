@@ -158,85 +158,85 @@ module core32_median (
         .q(y_q)
     );
 
-    core32_sync_active v1 (
+    core32_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core32_sync_active e1 (
+    core32_s_in_ov e1 (
         .clock(e1_clock),
         .d(e1_d),
         .q(e1_q)
     );
 
-    core32_sync_active first1 (
+    core32_s_in_ov first1 (
         .clock(first1_clock),
         .d(first1_d),
         .q(first1_q)
     );
 
-    core32_sync_active top1 (
+    core32_s_in_ov top1 (
         .clock(top1_clock),
         .d(top1_d),
         .q(top1_q)
     );
 
-    core32_sync_active bot1 (
+    core32_s_in_ov bot1 (
         .clock(bot1_clock),
         .d(bot1_d),
         .q(bot1_q)
     );
 
-    core32_sync_active bank1 (
+    core32_s_in_ov bank1 (
         .clock(bank1_clock),
         .d(bank1_d),
         .q(bank1_q)
     );
 
-    core32_sync_active sof1 (
+    core32_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core32_sync_active eol1 (
+    core32_s_in_ov eol1 (
         .clock(eol1_clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
-    core32_grey_grad_g2l d1 (
+    core32_s_lrcheck_od d1 (
         .clock(d1_clock),
         .d(d1_d),
         .q(d1_q)
     );
 
-    core32_sync_active v2 (
+    core32_s_in_ov v2 (
         .clock(v2_clock),
         .d(v2_d),
         .q(v2_q)
     );
 
-    core32_sync_active e2 (
+    core32_s_in_ov e2 (
         .clock(e2_clock),
         .d(e2_d),
         .q(e2_q)
     );
 
-    core32_sync_active first2 (
+    core32_s_in_ov first2 (
         .clock(first2_clock),
         .d(first2_d),
         .q(first2_q)
     );
 
-    core32_sync_active sof2 (
+    core32_s_in_ov sof2 (
         .clock(sof2_clock),
         .d(sof2_d),
         .q(sof2_q)
     );
 
-    core32_sync_active eol2 (
+    core32_s_in_ov eol2 (
         .clock(eol2_clock),
         .d(eol2_d),
         .q(eol2_q)
@@ -260,61 +260,61 @@ module core32_median (
         .q(p1_q)
     );
 
-    core32_sync_active v3 (
+    core32_s_in_ov v3 (
         .clock(v3_clock),
         .d(v3_d),
         .q(v3_q)
     );
 
-    core32_sync_active sof3 (
+    core32_s_in_ov sof3 (
         .clock(sof3_clock),
         .d(sof3_d),
         .q(sof3_q)
     );
 
-    core32_sync_active eol3 (
+    core32_s_in_ov eol3 (
         .clock(eol3_clock),
         .d(eol3_d),
         .q(eol3_q)
     );
 
-    core32_grey_grad_g2l maxlo3 (
+    core32_s_lrcheck_od maxlo3 (
         .clock(maxlo3_clock),
         .d(maxlo3_d),
         .q(maxlo3_q)
     );
 
-    core32_grey_grad_g2l medmi3 (
+    core32_s_lrcheck_od medmi3 (
         .clock(medmi3_clock),
         .d(medmi3_d),
         .q(medmi3_q)
     );
 
-    core32_grey_grad_g2l minhi3 (
+    core32_s_lrcheck_od minhi3 (
         .clock(minhi3_clock),
         .d(minhi3_d),
         .q(minhi3_q)
     );
 
-    core32_sync_active ov (
+    core32_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core32_sync_active osof (
+    core32_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core32_sync_active oeol (
+    core32_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core32_grey_grad_g2l od (
+    core32_s_lrcheck_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)

@@ -57,25 +57,25 @@ module core32_sync (
     reg [47:0] od_d;
     wire [47:0] od_q;
 
-    core32_sync_active active (
+    core32_s_in_ov active (
         .clock(active_clock),
         .d(active_d),
         .q(active_q)
     );
 
-    core32_sync_active pad (
+    core32_s_in_ov pad (
         .clock(pad_clock),
         .d(pad_d),
         .q(pad_q)
     );
 
-    core32_sync_active held_valid (
+    core32_s_in_ov held_valid (
         .clock(held_valid_clock),
         .d(held_valid_d),
         .q(held_valid_q)
     );
 
-    core32_sync_held held (
+    core32_s_in_od held (
         .clock(held_clock),
         .d(held_d),
         .q(held_q)
@@ -93,25 +93,25 @@ module core32_sync (
         .q(y_q)
     );
 
-    core32_sync_errors errors (
+    core32_s_upsample_od errors (
         .clock(errors_clock),
         .d(errors_d),
         .q(errors_q)
     );
 
-    core32_sync_active ov (
+    core32_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core32_sync_active osof (
+    core32_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core32_sync_held od (
+    core32_s_in_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)

@@ -763,235 +763,235 @@ module core32_wta (
         .q(x_q)
     );
 
-    core32_sync_active row_first (
+    core32_s_in_ov row_first (
         .clock(row_first_clock),
         .d(row_first_d),
         .q(row_first_q)
     );
 
-    core32_sync_active tail (
+    core32_s_in_ov tail (
         .clock(tail_clock),
         .d(tail_d),
         .q(tail_q)
     );
 
-    core32_grey_grad_g2l tc (
+    core32_s_lrcheck_od tc (
         .clock(tc_clock),
         .d(tc_d),
         .q(tc_q)
     );
 
-    core32_sync_active p0 (
+    core32_s_in_ov p0 (
         .clock(p0_clock),
         .d(p0_d),
         .q(p0_q)
     );
 
-    core32_sync_active e0 (
+    core32_s_in_ov e0 (
         .clock(e0_clock),
         .d(e0_d),
         .q(e0_q)
     );
 
-    core32_sync_active s0 (
+    core32_s_in_ov s0 (
         .clock(s0_clock),
         .d(s0_d),
         .q(s0_q)
     );
 
-    core32_sync_active l0 (
+    core32_s_in_ov l0 (
         .clock(l0_clock),
         .d(l0_d),
         .q(l0_q)
     );
 
-    core32_wta_q0 q0 (
+    core32_s_cvf_od q0 (
         .clock(q0_clock),
         .d(q0_d),
         .q(q0_q)
     );
 
-    core32_sync_active mask_0 (
+    core32_s_in_ov mask_0 (
         .clock(mask_0_clock),
         .d(mask_0_d),
         .q(mask_0_q)
     );
 
-    core32_sync_active mask_1 (
+    core32_s_in_ov mask_1 (
         .clock(mask_1_clock),
         .d(mask_1_d),
         .q(mask_1_q)
     );
 
-    core32_sync_active mask_2 (
+    core32_s_in_ov mask_2 (
         .clock(mask_2_clock),
         .d(mask_2_d),
         .q(mask_2_q)
     );
 
-    core32_sync_active mask_3 (
+    core32_s_in_ov mask_3 (
         .clock(mask_3_clock),
         .d(mask_3_d),
         .q(mask_3_q)
     );
 
-    core32_sync_active mask_4 (
+    core32_s_in_ov mask_4 (
         .clock(mask_4_clock),
         .d(mask_4_d),
         .q(mask_4_q)
     );
 
-    core32_sync_active mask_5 (
+    core32_s_in_ov mask_5 (
         .clock(mask_5_clock),
         .d(mask_5_d),
         .q(mask_5_q)
     );
 
-    core32_sync_active mask_6 (
+    core32_s_in_ov mask_6 (
         .clock(mask_6_clock),
         .d(mask_6_d),
         .q(mask_6_q)
     );
 
-    core32_sync_active mask_7 (
+    core32_s_in_ov mask_7 (
         .clock(mask_7_clock),
         .d(mask_7_d),
         .q(mask_7_q)
     );
 
-    core32_sync_active mask_8 (
+    core32_s_in_ov mask_8 (
         .clock(mask_8_clock),
         .d(mask_8_d),
         .q(mask_8_q)
     );
 
-    core32_sync_active mask_9 (
+    core32_s_in_ov mask_9 (
         .clock(mask_9_clock),
         .d(mask_9_d),
         .q(mask_9_q)
     );
 
-    core32_sync_active mask_10 (
+    core32_s_in_ov mask_10 (
         .clock(mask_10_clock),
         .d(mask_10_d),
         .q(mask_10_q)
     );
 
-    core32_sync_active mask_11 (
+    core32_s_in_ov mask_11 (
         .clock(mask_11_clock),
         .d(mask_11_d),
         .q(mask_11_q)
     );
 
-    core32_sync_active mask_12 (
+    core32_s_in_ov mask_12 (
         .clock(mask_12_clock),
         .d(mask_12_d),
         .q(mask_12_q)
     );
 
-    core32_sync_active mask_13 (
+    core32_s_in_ov mask_13 (
         .clock(mask_13_clock),
         .d(mask_13_d),
         .q(mask_13_q)
     );
 
-    core32_sync_active mask_14 (
+    core32_s_in_ov mask_14 (
         .clock(mask_14_clock),
         .d(mask_14_d),
         .q(mask_14_q)
     );
 
-    core32_sync_active mask_15 (
+    core32_s_in_ov mask_15 (
         .clock(mask_15_clock),
         .d(mask_15_d),
         .q(mask_15_q)
     );
 
-    core32_sync_active mask_16 (
+    core32_s_in_ov mask_16 (
         .clock(mask_16_clock),
         .d(mask_16_d),
         .q(mask_16_q)
     );
 
-    core32_sync_active mask_17 (
+    core32_s_in_ov mask_17 (
         .clock(mask_17_clock),
         .d(mask_17_d),
         .q(mask_17_q)
     );
 
-    core32_sync_active mask_18 (
+    core32_s_in_ov mask_18 (
         .clock(mask_18_clock),
         .d(mask_18_d),
         .q(mask_18_q)
     );
 
-    core32_sync_active mask_19 (
+    core32_s_in_ov mask_19 (
         .clock(mask_19_clock),
         .d(mask_19_d),
         .q(mask_19_q)
     );
 
-    core32_sync_active mask_20 (
+    core32_s_in_ov mask_20 (
         .clock(mask_20_clock),
         .d(mask_20_d),
         .q(mask_20_q)
     );
 
-    core32_sync_active mask_21 (
+    core32_s_in_ov mask_21 (
         .clock(mask_21_clock),
         .d(mask_21_d),
         .q(mask_21_q)
     );
 
-    core32_sync_active mask_22 (
+    core32_s_in_ov mask_22 (
         .clock(mask_22_clock),
         .d(mask_22_d),
         .q(mask_22_q)
     );
 
-    core32_sync_active mask_23 (
+    core32_s_in_ov mask_23 (
         .clock(mask_23_clock),
         .d(mask_23_d),
         .q(mask_23_q)
     );
 
-    core32_sync_active mask_24 (
+    core32_s_in_ov mask_24 (
         .clock(mask_24_clock),
         .d(mask_24_d),
         .q(mask_24_q)
     );
 
-    core32_sync_active mask_25 (
+    core32_s_in_ov mask_25 (
         .clock(mask_25_clock),
         .d(mask_25_d),
         .q(mask_25_q)
     );
 
-    core32_sync_active mask_26 (
+    core32_s_in_ov mask_26 (
         .clock(mask_26_clock),
         .d(mask_26_d),
         .q(mask_26_q)
     );
 
-    core32_sync_active mask_27 (
+    core32_s_in_ov mask_27 (
         .clock(mask_27_clock),
         .d(mask_27_d),
         .q(mask_27_q)
     );
 
-    core32_sync_active mask_28 (
+    core32_s_in_ov mask_28 (
         .clock(mask_28_clock),
         .d(mask_28_d),
         .q(mask_28_q)
     );
 
-    core32_sync_active mask_29 (
+    core32_s_in_ov mask_29 (
         .clock(mask_29_clock),
         .d(mask_29_d),
         .q(mask_29_q)
     );
 
-    core32_sync_active mask_30 (
+    core32_s_in_ov mask_30 (
         .clock(mask_30_clock),
         .d(mask_30_d),
         .q(mask_30_q)
@@ -1004,1075 +1004,1075 @@ module core32_wta (
         .q(skew_0_q)
     );
 
-    core32_sync_errors lc_0 (
+    core32_s_upsample_od lc_0 (
         .clock(lc_0_clock),
         .d(lc_0_d),
         .q(lc_0_q)
     );
 
-    core32_sync_errors lc_1 (
+    core32_s_upsample_od lc_1 (
         .clock(lc_1_clock),
         .d(lc_1_d),
         .q(lc_1_q)
     );
 
-    core32_sync_errors lc_2 (
+    core32_s_upsample_od lc_2 (
         .clock(lc_2_clock),
         .d(lc_2_d),
         .q(lc_2_q)
     );
 
-    core32_sync_errors lc_3 (
+    core32_s_upsample_od lc_3 (
         .clock(lc_3_clock),
         .d(lc_3_d),
         .q(lc_3_q)
     );
 
-    core32_sync_errors lc_4 (
+    core32_s_upsample_od lc_4 (
         .clock(lc_4_clock),
         .d(lc_4_d),
         .q(lc_4_q)
     );
 
-    core32_sync_errors lc_5 (
+    core32_s_upsample_od lc_5 (
         .clock(lc_5_clock),
         .d(lc_5_d),
         .q(lc_5_q)
     );
 
-    core32_sync_errors lc_6 (
+    core32_s_upsample_od lc_6 (
         .clock(lc_6_clock),
         .d(lc_6_d),
         .q(lc_6_q)
     );
 
-    core32_sync_errors lc_7 (
+    core32_s_upsample_od lc_7 (
         .clock(lc_7_clock),
         .d(lc_7_d),
         .q(lc_7_q)
     );
 
-    core32_sync_errors lc_8 (
+    core32_s_upsample_od lc_8 (
         .clock(lc_8_clock),
         .d(lc_8_d),
         .q(lc_8_q)
     );
 
-    core32_sync_errors lc_9 (
+    core32_s_upsample_od lc_9 (
         .clock(lc_9_clock),
         .d(lc_9_d),
         .q(lc_9_q)
     );
 
-    core32_sync_errors lc_10 (
+    core32_s_upsample_od lc_10 (
         .clock(lc_10_clock),
         .d(lc_10_d),
         .q(lc_10_q)
     );
 
-    core32_sync_errors lc_11 (
+    core32_s_upsample_od lc_11 (
         .clock(lc_11_clock),
         .d(lc_11_d),
         .q(lc_11_q)
     );
 
-    core32_sync_errors lc_12 (
+    core32_s_upsample_od lc_12 (
         .clock(lc_12_clock),
         .d(lc_12_d),
         .q(lc_12_q)
     );
 
-    core32_sync_errors lc_13 (
+    core32_s_upsample_od lc_13 (
         .clock(lc_13_clock),
         .d(lc_13_d),
         .q(lc_13_q)
     );
 
-    core32_sync_errors lc_14 (
+    core32_s_upsample_od lc_14 (
         .clock(lc_14_clock),
         .d(lc_14_d),
         .q(lc_14_q)
     );
 
-    core32_sync_errors lc_15 (
+    core32_s_upsample_od lc_15 (
         .clock(lc_15_clock),
         .d(lc_15_d),
         .q(lc_15_q)
     );
 
-    core32_sync_errors lc_16 (
+    core32_s_upsample_od lc_16 (
         .clock(lc_16_clock),
         .d(lc_16_d),
         .q(lc_16_q)
     );
 
-    core32_sync_errors lc_17 (
+    core32_s_upsample_od lc_17 (
         .clock(lc_17_clock),
         .d(lc_17_d),
         .q(lc_17_q)
     );
 
-    core32_sync_errors lc_18 (
+    core32_s_upsample_od lc_18 (
         .clock(lc_18_clock),
         .d(lc_18_d),
         .q(lc_18_q)
     );
 
-    core32_sync_errors lc_19 (
+    core32_s_upsample_od lc_19 (
         .clock(lc_19_clock),
         .d(lc_19_d),
         .q(lc_19_q)
     );
 
-    core32_sync_errors lc_20 (
+    core32_s_upsample_od lc_20 (
         .clock(lc_20_clock),
         .d(lc_20_d),
         .q(lc_20_q)
     );
 
-    core32_sync_errors lc_21 (
+    core32_s_upsample_od lc_21 (
         .clock(lc_21_clock),
         .d(lc_21_d),
         .q(lc_21_q)
     );
 
-    core32_sync_errors lc_22 (
+    core32_s_upsample_od lc_22 (
         .clock(lc_22_clock),
         .d(lc_22_d),
         .q(lc_22_q)
     );
 
-    core32_sync_errors lc_23 (
+    core32_s_upsample_od lc_23 (
         .clock(lc_23_clock),
         .d(lc_23_d),
         .q(lc_23_q)
     );
 
-    core32_sync_errors lc_24 (
+    core32_s_upsample_od lc_24 (
         .clock(lc_24_clock),
         .d(lc_24_d),
         .q(lc_24_q)
     );
 
-    core32_sync_errors lc_25 (
+    core32_s_upsample_od lc_25 (
         .clock(lc_25_clock),
         .d(lc_25_d),
         .q(lc_25_q)
     );
 
-    core32_sync_errors lc_26 (
+    core32_s_upsample_od lc_26 (
         .clock(lc_26_clock),
         .d(lc_26_d),
         .q(lc_26_q)
     );
 
-    core32_sync_errors lc_27 (
+    core32_s_upsample_od lc_27 (
         .clock(lc_27_clock),
         .d(lc_27_d),
         .q(lc_27_q)
     );
 
-    core32_sync_errors lc_28 (
+    core32_s_upsample_od lc_28 (
         .clock(lc_28_clock),
         .d(lc_28_d),
         .q(lc_28_q)
     );
 
-    core32_sync_errors lc_29 (
+    core32_s_upsample_od lc_29 (
         .clock(lc_29_clock),
         .d(lc_29_d),
         .q(lc_29_q)
     );
 
-    core32_sync_errors lc_30 (
+    core32_s_upsample_od lc_30 (
         .clock(lc_30_clock),
         .d(lc_30_d),
         .q(lc_30_q)
     );
 
-    core32_grey_grad_g2l ld_0 (
+    core32_s_lrcheck_od ld_0 (
         .clock(ld_0_clock),
         .d(ld_0_d),
         .q(ld_0_q)
     );
 
-    core32_grey_grad_g2l ld_1 (
+    core32_s_lrcheck_od ld_1 (
         .clock(ld_1_clock),
         .d(ld_1_d),
         .q(ld_1_q)
     );
 
-    core32_grey_grad_g2l ld_2 (
+    core32_s_lrcheck_od ld_2 (
         .clock(ld_2_clock),
         .d(ld_2_d),
         .q(ld_2_q)
     );
 
-    core32_grey_grad_g2l ld_3 (
+    core32_s_lrcheck_od ld_3 (
         .clock(ld_3_clock),
         .d(ld_3_d),
         .q(ld_3_q)
     );
 
-    core32_grey_grad_g2l ld_4 (
+    core32_s_lrcheck_od ld_4 (
         .clock(ld_4_clock),
         .d(ld_4_d),
         .q(ld_4_q)
     );
 
-    core32_grey_grad_g2l ld_5 (
+    core32_s_lrcheck_od ld_5 (
         .clock(ld_5_clock),
         .d(ld_5_d),
         .q(ld_5_q)
     );
 
-    core32_grey_grad_g2l ld_6 (
+    core32_s_lrcheck_od ld_6 (
         .clock(ld_6_clock),
         .d(ld_6_d),
         .q(ld_6_q)
     );
 
-    core32_grey_grad_g2l ld_7 (
+    core32_s_lrcheck_od ld_7 (
         .clock(ld_7_clock),
         .d(ld_7_d),
         .q(ld_7_q)
     );
 
-    core32_grey_grad_g2l ld_8 (
+    core32_s_lrcheck_od ld_8 (
         .clock(ld_8_clock),
         .d(ld_8_d),
         .q(ld_8_q)
     );
 
-    core32_grey_grad_g2l ld_9 (
+    core32_s_lrcheck_od ld_9 (
         .clock(ld_9_clock),
         .d(ld_9_d),
         .q(ld_9_q)
     );
 
-    core32_grey_grad_g2l ld_10 (
+    core32_s_lrcheck_od ld_10 (
         .clock(ld_10_clock),
         .d(ld_10_d),
         .q(ld_10_q)
     );
 
-    core32_grey_grad_g2l ld_11 (
+    core32_s_lrcheck_od ld_11 (
         .clock(ld_11_clock),
         .d(ld_11_d),
         .q(ld_11_q)
     );
 
-    core32_grey_grad_g2l ld_12 (
+    core32_s_lrcheck_od ld_12 (
         .clock(ld_12_clock),
         .d(ld_12_d),
         .q(ld_12_q)
     );
 
-    core32_grey_grad_g2l ld_13 (
+    core32_s_lrcheck_od ld_13 (
         .clock(ld_13_clock),
         .d(ld_13_d),
         .q(ld_13_q)
     );
 
-    core32_grey_grad_g2l ld_14 (
+    core32_s_lrcheck_od ld_14 (
         .clock(ld_14_clock),
         .d(ld_14_d),
         .q(ld_14_q)
     );
 
-    core32_grey_grad_g2l ld_15 (
+    core32_s_lrcheck_od ld_15 (
         .clock(ld_15_clock),
         .d(ld_15_d),
         .q(ld_15_q)
     );
 
-    core32_grey_grad_g2l ld_16 (
+    core32_s_lrcheck_od ld_16 (
         .clock(ld_16_clock),
         .d(ld_16_d),
         .q(ld_16_q)
     );
 
-    core32_grey_grad_g2l ld_17 (
+    core32_s_lrcheck_od ld_17 (
         .clock(ld_17_clock),
         .d(ld_17_d),
         .q(ld_17_q)
     );
 
-    core32_grey_grad_g2l ld_18 (
+    core32_s_lrcheck_od ld_18 (
         .clock(ld_18_clock),
         .d(ld_18_d),
         .q(ld_18_q)
     );
 
-    core32_grey_grad_g2l ld_19 (
+    core32_s_lrcheck_od ld_19 (
         .clock(ld_19_clock),
         .d(ld_19_d),
         .q(ld_19_q)
     );
 
-    core32_grey_grad_g2l ld_20 (
+    core32_s_lrcheck_od ld_20 (
         .clock(ld_20_clock),
         .d(ld_20_d),
         .q(ld_20_q)
     );
 
-    core32_grey_grad_g2l ld_21 (
+    core32_s_lrcheck_od ld_21 (
         .clock(ld_21_clock),
         .d(ld_21_d),
         .q(ld_21_q)
     );
 
-    core32_grey_grad_g2l ld_22 (
+    core32_s_lrcheck_od ld_22 (
         .clock(ld_22_clock),
         .d(ld_22_d),
         .q(ld_22_q)
     );
 
-    core32_grey_grad_g2l ld_23 (
+    core32_s_lrcheck_od ld_23 (
         .clock(ld_23_clock),
         .d(ld_23_d),
         .q(ld_23_q)
     );
 
-    core32_grey_grad_g2l ld_24 (
+    core32_s_lrcheck_od ld_24 (
         .clock(ld_24_clock),
         .d(ld_24_d),
         .q(ld_24_q)
     );
 
-    core32_grey_grad_g2l ld_25 (
+    core32_s_lrcheck_od ld_25 (
         .clock(ld_25_clock),
         .d(ld_25_d),
         .q(ld_25_q)
     );
 
-    core32_grey_grad_g2l ld_26 (
+    core32_s_lrcheck_od ld_26 (
         .clock(ld_26_clock),
         .d(ld_26_d),
         .q(ld_26_q)
     );
 
-    core32_grey_grad_g2l ld_27 (
+    core32_s_lrcheck_od ld_27 (
         .clock(ld_27_clock),
         .d(ld_27_d),
         .q(ld_27_q)
     );
 
-    core32_grey_grad_g2l ld_28 (
+    core32_s_lrcheck_od ld_28 (
         .clock(ld_28_clock),
         .d(ld_28_d),
         .q(ld_28_q)
     );
 
-    core32_grey_grad_g2l ld_29 (
+    core32_s_lrcheck_od ld_29 (
         .clock(ld_29_clock),
         .d(ld_29_d),
         .q(ld_29_q)
     );
 
-    core32_grey_grad_g2l ld_30 (
+    core32_s_lrcheck_od ld_30 (
         .clock(ld_30_clock),
         .d(ld_30_d),
         .q(ld_30_q)
     );
 
-    core32_sync_errors rc_0 (
+    core32_s_upsample_od rc_0 (
         .clock(rc_0_clock),
         .d(rc_0_d),
         .q(rc_0_q)
     );
 
-    core32_sync_errors rc_1 (
+    core32_s_upsample_od rc_1 (
         .clock(rc_1_clock),
         .d(rc_1_d),
         .q(rc_1_q)
     );
 
-    core32_sync_errors rc_2 (
+    core32_s_upsample_od rc_2 (
         .clock(rc_2_clock),
         .d(rc_2_d),
         .q(rc_2_q)
     );
 
-    core32_sync_errors rc_3 (
+    core32_s_upsample_od rc_3 (
         .clock(rc_3_clock),
         .d(rc_3_d),
         .q(rc_3_q)
     );
 
-    core32_sync_errors rc_4 (
+    core32_s_upsample_od rc_4 (
         .clock(rc_4_clock),
         .d(rc_4_d),
         .q(rc_4_q)
     );
 
-    core32_sync_errors rc_5 (
+    core32_s_upsample_od rc_5 (
         .clock(rc_5_clock),
         .d(rc_5_d),
         .q(rc_5_q)
     );
 
-    core32_sync_errors rc_6 (
+    core32_s_upsample_od rc_6 (
         .clock(rc_6_clock),
         .d(rc_6_d),
         .q(rc_6_q)
     );
 
-    core32_sync_errors rc_7 (
+    core32_s_upsample_od rc_7 (
         .clock(rc_7_clock),
         .d(rc_7_d),
         .q(rc_7_q)
     );
 
-    core32_sync_errors rc_8 (
+    core32_s_upsample_od rc_8 (
         .clock(rc_8_clock),
         .d(rc_8_d),
         .q(rc_8_q)
     );
 
-    core32_sync_errors rc_9 (
+    core32_s_upsample_od rc_9 (
         .clock(rc_9_clock),
         .d(rc_9_d),
         .q(rc_9_q)
     );
 
-    core32_sync_errors rc_10 (
+    core32_s_upsample_od rc_10 (
         .clock(rc_10_clock),
         .d(rc_10_d),
         .q(rc_10_q)
     );
 
-    core32_sync_errors rc_11 (
+    core32_s_upsample_od rc_11 (
         .clock(rc_11_clock),
         .d(rc_11_d),
         .q(rc_11_q)
     );
 
-    core32_sync_errors rc_12 (
+    core32_s_upsample_od rc_12 (
         .clock(rc_12_clock),
         .d(rc_12_d),
         .q(rc_12_q)
     );
 
-    core32_sync_errors rc_13 (
+    core32_s_upsample_od rc_13 (
         .clock(rc_13_clock),
         .d(rc_13_d),
         .q(rc_13_q)
     );
 
-    core32_sync_errors rc_14 (
+    core32_s_upsample_od rc_14 (
         .clock(rc_14_clock),
         .d(rc_14_d),
         .q(rc_14_q)
     );
 
-    core32_sync_errors rc_15 (
+    core32_s_upsample_od rc_15 (
         .clock(rc_15_clock),
         .d(rc_15_d),
         .q(rc_15_q)
     );
 
-    core32_sync_errors rc_16 (
+    core32_s_upsample_od rc_16 (
         .clock(rc_16_clock),
         .d(rc_16_d),
         .q(rc_16_q)
     );
 
-    core32_sync_errors rc_17 (
+    core32_s_upsample_od rc_17 (
         .clock(rc_17_clock),
         .d(rc_17_d),
         .q(rc_17_q)
     );
 
-    core32_sync_errors rc_18 (
+    core32_s_upsample_od rc_18 (
         .clock(rc_18_clock),
         .d(rc_18_d),
         .q(rc_18_q)
     );
 
-    core32_sync_errors rc_19 (
+    core32_s_upsample_od rc_19 (
         .clock(rc_19_clock),
         .d(rc_19_d),
         .q(rc_19_q)
     );
 
-    core32_sync_errors rc_20 (
+    core32_s_upsample_od rc_20 (
         .clock(rc_20_clock),
         .d(rc_20_d),
         .q(rc_20_q)
     );
 
-    core32_sync_errors rc_21 (
+    core32_s_upsample_od rc_21 (
         .clock(rc_21_clock),
         .d(rc_21_d),
         .q(rc_21_q)
     );
 
-    core32_sync_errors rc_22 (
+    core32_s_upsample_od rc_22 (
         .clock(rc_22_clock),
         .d(rc_22_d),
         .q(rc_22_q)
     );
 
-    core32_sync_errors rc_23 (
+    core32_s_upsample_od rc_23 (
         .clock(rc_23_clock),
         .d(rc_23_d),
         .q(rc_23_q)
     );
 
-    core32_sync_errors rc_24 (
+    core32_s_upsample_od rc_24 (
         .clock(rc_24_clock),
         .d(rc_24_d),
         .q(rc_24_q)
     );
 
-    core32_sync_errors rc_25 (
+    core32_s_upsample_od rc_25 (
         .clock(rc_25_clock),
         .d(rc_25_d),
         .q(rc_25_q)
     );
 
-    core32_sync_errors rc_26 (
+    core32_s_upsample_od rc_26 (
         .clock(rc_26_clock),
         .d(rc_26_d),
         .q(rc_26_q)
     );
 
-    core32_sync_errors rc_27 (
+    core32_s_upsample_od rc_27 (
         .clock(rc_27_clock),
         .d(rc_27_d),
         .q(rc_27_q)
     );
 
-    core32_sync_errors rc_28 (
+    core32_s_upsample_od rc_28 (
         .clock(rc_28_clock),
         .d(rc_28_d),
         .q(rc_28_q)
     );
 
-    core32_sync_errors rc_29 (
+    core32_s_upsample_od rc_29 (
         .clock(rc_29_clock),
         .d(rc_29_d),
         .q(rc_29_q)
     );
 
-    core32_sync_errors rc_30 (
+    core32_s_upsample_od rc_30 (
         .clock(rc_30_clock),
         .d(rc_30_d),
         .q(rc_30_q)
     );
 
-    core32_grey_grad_g2l rd_0 (
+    core32_s_lrcheck_od rd_0 (
         .clock(rd_0_clock),
         .d(rd_0_d),
         .q(rd_0_q)
     );
 
-    core32_grey_grad_g2l rd_1 (
+    core32_s_lrcheck_od rd_1 (
         .clock(rd_1_clock),
         .d(rd_1_d),
         .q(rd_1_q)
     );
 
-    core32_grey_grad_g2l rd_2 (
+    core32_s_lrcheck_od rd_2 (
         .clock(rd_2_clock),
         .d(rd_2_d),
         .q(rd_2_q)
     );
 
-    core32_grey_grad_g2l rd_3 (
+    core32_s_lrcheck_od rd_3 (
         .clock(rd_3_clock),
         .d(rd_3_d),
         .q(rd_3_q)
     );
 
-    core32_grey_grad_g2l rd_4 (
+    core32_s_lrcheck_od rd_4 (
         .clock(rd_4_clock),
         .d(rd_4_d),
         .q(rd_4_q)
     );
 
-    core32_grey_grad_g2l rd_5 (
+    core32_s_lrcheck_od rd_5 (
         .clock(rd_5_clock),
         .d(rd_5_d),
         .q(rd_5_q)
     );
 
-    core32_grey_grad_g2l rd_6 (
+    core32_s_lrcheck_od rd_6 (
         .clock(rd_6_clock),
         .d(rd_6_d),
         .q(rd_6_q)
     );
 
-    core32_grey_grad_g2l rd_7 (
+    core32_s_lrcheck_od rd_7 (
         .clock(rd_7_clock),
         .d(rd_7_d),
         .q(rd_7_q)
     );
 
-    core32_grey_grad_g2l rd_8 (
+    core32_s_lrcheck_od rd_8 (
         .clock(rd_8_clock),
         .d(rd_8_d),
         .q(rd_8_q)
     );
 
-    core32_grey_grad_g2l rd_9 (
+    core32_s_lrcheck_od rd_9 (
         .clock(rd_9_clock),
         .d(rd_9_d),
         .q(rd_9_q)
     );
 
-    core32_grey_grad_g2l rd_10 (
+    core32_s_lrcheck_od rd_10 (
         .clock(rd_10_clock),
         .d(rd_10_d),
         .q(rd_10_q)
     );
 
-    core32_grey_grad_g2l rd_11 (
+    core32_s_lrcheck_od rd_11 (
         .clock(rd_11_clock),
         .d(rd_11_d),
         .q(rd_11_q)
     );
 
-    core32_grey_grad_g2l rd_12 (
+    core32_s_lrcheck_od rd_12 (
         .clock(rd_12_clock),
         .d(rd_12_d),
         .q(rd_12_q)
     );
 
-    core32_grey_grad_g2l rd_13 (
+    core32_s_lrcheck_od rd_13 (
         .clock(rd_13_clock),
         .d(rd_13_d),
         .q(rd_13_q)
     );
 
-    core32_grey_grad_g2l rd_14 (
+    core32_s_lrcheck_od rd_14 (
         .clock(rd_14_clock),
         .d(rd_14_d),
         .q(rd_14_q)
     );
 
-    core32_grey_grad_g2l rd_15 (
+    core32_s_lrcheck_od rd_15 (
         .clock(rd_15_clock),
         .d(rd_15_d),
         .q(rd_15_q)
     );
 
-    core32_grey_grad_g2l rd_16 (
+    core32_s_lrcheck_od rd_16 (
         .clock(rd_16_clock),
         .d(rd_16_d),
         .q(rd_16_q)
     );
 
-    core32_grey_grad_g2l rd_17 (
+    core32_s_lrcheck_od rd_17 (
         .clock(rd_17_clock),
         .d(rd_17_d),
         .q(rd_17_q)
     );
 
-    core32_grey_grad_g2l rd_18 (
+    core32_s_lrcheck_od rd_18 (
         .clock(rd_18_clock),
         .d(rd_18_d),
         .q(rd_18_q)
     );
 
-    core32_grey_grad_g2l rd_19 (
+    core32_s_lrcheck_od rd_19 (
         .clock(rd_19_clock),
         .d(rd_19_d),
         .q(rd_19_q)
     );
 
-    core32_grey_grad_g2l rd_20 (
+    core32_s_lrcheck_od rd_20 (
         .clock(rd_20_clock),
         .d(rd_20_d),
         .q(rd_20_q)
     );
 
-    core32_grey_grad_g2l rd_21 (
+    core32_s_lrcheck_od rd_21 (
         .clock(rd_21_clock),
         .d(rd_21_d),
         .q(rd_21_q)
     );
 
-    core32_grey_grad_g2l rd_22 (
+    core32_s_lrcheck_od rd_22 (
         .clock(rd_22_clock),
         .d(rd_22_d),
         .q(rd_22_q)
     );
 
-    core32_grey_grad_g2l rd_23 (
+    core32_s_lrcheck_od rd_23 (
         .clock(rd_23_clock),
         .d(rd_23_d),
         .q(rd_23_q)
     );
 
-    core32_grey_grad_g2l rd_24 (
+    core32_s_lrcheck_od rd_24 (
         .clock(rd_24_clock),
         .d(rd_24_d),
         .q(rd_24_q)
     );
 
-    core32_grey_grad_g2l rd_25 (
+    core32_s_lrcheck_od rd_25 (
         .clock(rd_25_clock),
         .d(rd_25_d),
         .q(rd_25_q)
     );
 
-    core32_grey_grad_g2l rd_26 (
+    core32_s_lrcheck_od rd_26 (
         .clock(rd_26_clock),
         .d(rd_26_d),
         .q(rd_26_q)
     );
 
-    core32_grey_grad_g2l rd_27 (
+    core32_s_lrcheck_od rd_27 (
         .clock(rd_27_clock),
         .d(rd_27_d),
         .q(rd_27_q)
     );
 
-    core32_grey_grad_g2l rd_28 (
+    core32_s_lrcheck_od rd_28 (
         .clock(rd_28_clock),
         .d(rd_28_d),
         .q(rd_28_q)
     );
 
-    core32_grey_grad_g2l rd_29 (
+    core32_s_lrcheck_od rd_29 (
         .clock(rd_29_clock),
         .d(rd_29_d),
         .q(rd_29_q)
     );
 
-    core32_grey_grad_g2l rd_30 (
+    core32_s_lrcheck_od rd_30 (
         .clock(rd_30_clock),
         .d(rd_30_d),
         .q(rd_30_q)
     );
 
-    core32_sync_active f_push_0 (
+    core32_s_in_ov f_push_0 (
         .clock(f_push_0_clock),
         .d(f_push_0_d),
         .q(f_push_0_q)
     );
 
-    core32_sync_active f_push_1 (
+    core32_s_in_ov f_push_1 (
         .clock(f_push_1_clock),
         .d(f_push_1_d),
         .q(f_push_1_q)
     );
 
-    core32_sync_active f_push_2 (
+    core32_s_in_ov f_push_2 (
         .clock(f_push_2_clock),
         .d(f_push_2_d),
         .q(f_push_2_q)
     );
 
-    core32_sync_active f_push_3 (
+    core32_s_in_ov f_push_3 (
         .clock(f_push_3_clock),
         .d(f_push_3_d),
         .q(f_push_3_q)
     );
 
-    core32_sync_active f_push_4 (
+    core32_s_in_ov f_push_4 (
         .clock(f_push_4_clock),
         .d(f_push_4_d),
         .q(f_push_4_q)
     );
 
-    core32_sync_active f_emit_0 (
+    core32_s_in_ov f_emit_0 (
         .clock(f_emit_0_clock),
         .d(f_emit_0_d),
         .q(f_emit_0_q)
     );
 
-    core32_sync_active f_emit_1 (
+    core32_s_in_ov f_emit_1 (
         .clock(f_emit_1_clock),
         .d(f_emit_1_d),
         .q(f_emit_1_q)
     );
 
-    core32_sync_active f_emit_2 (
+    core32_s_in_ov f_emit_2 (
         .clock(f_emit_2_clock),
         .d(f_emit_2_d),
         .q(f_emit_2_q)
     );
 
-    core32_sync_active f_emit_3 (
+    core32_s_in_ov f_emit_3 (
         .clock(f_emit_3_clock),
         .d(f_emit_3_d),
         .q(f_emit_3_q)
     );
 
-    core32_sync_active f_emit_4 (
+    core32_s_in_ov f_emit_4 (
         .clock(f_emit_4_clock),
         .d(f_emit_4_d),
         .q(f_emit_4_q)
     );
 
-    core32_sync_active f_sof_0 (
+    core32_s_in_ov f_sof_0 (
         .clock(f_sof_0_clock),
         .d(f_sof_0_d),
         .q(f_sof_0_q)
     );
 
-    core32_sync_active f_sof_1 (
+    core32_s_in_ov f_sof_1 (
         .clock(f_sof_1_clock),
         .d(f_sof_1_d),
         .q(f_sof_1_q)
     );
 
-    core32_sync_active f_sof_2 (
+    core32_s_in_ov f_sof_2 (
         .clock(f_sof_2_clock),
         .d(f_sof_2_d),
         .q(f_sof_2_q)
     );
 
-    core32_sync_active f_sof_3 (
+    core32_s_in_ov f_sof_3 (
         .clock(f_sof_3_clock),
         .d(f_sof_3_d),
         .q(f_sof_3_q)
     );
 
-    core32_sync_active f_sof_4 (
+    core32_s_in_ov f_sof_4 (
         .clock(f_sof_4_clock),
         .d(f_sof_4_d),
         .q(f_sof_4_q)
     );
 
-    core32_sync_active f_eol_0 (
+    core32_s_in_ov f_eol_0 (
         .clock(f_eol_0_clock),
         .d(f_eol_0_d),
         .q(f_eol_0_q)
     );
 
-    core32_sync_active f_eol_1 (
+    core32_s_in_ov f_eol_1 (
         .clock(f_eol_1_clock),
         .d(f_eol_1_d),
         .q(f_eol_1_q)
     );
 
-    core32_sync_active f_eol_2 (
+    core32_s_in_ov f_eol_2 (
         .clock(f_eol_2_clock),
         .d(f_eol_2_d),
         .q(f_eol_2_q)
     );
 
-    core32_sync_active f_eol_3 (
+    core32_s_in_ov f_eol_3 (
         .clock(f_eol_3_clock),
         .d(f_eol_3_d),
         .q(f_eol_3_q)
     );
 
-    core32_sync_active f_eol_4 (
+    core32_s_in_ov f_eol_4 (
         .clock(f_eol_4_clock),
         .d(f_eol_4_d),
         .q(f_eol_4_q)
     );
 
-    core32_grey_grad_g2l dl_0 (
+    core32_s_lrcheck_od dl_0 (
         .clock(dl_0_clock),
         .d(dl_0_d),
         .q(dl_0_q)
     );
 
-    core32_grey_grad_g2l dl_1 (
+    core32_s_lrcheck_od dl_1 (
         .clock(dl_1_clock),
         .d(dl_1_d),
         .q(dl_1_q)
     );
 
-    core32_grey_grad_g2l dl_2 (
+    core32_s_lrcheck_od dl_2 (
         .clock(dl_2_clock),
         .d(dl_2_d),
         .q(dl_2_q)
     );
 
-    core32_grey_grad_g2l dl_3 (
+    core32_s_lrcheck_od dl_3 (
         .clock(dl_3_clock),
         .d(dl_3_d),
         .q(dl_3_q)
     );
 
-    core32_grey_grad_g2l dl_4 (
+    core32_s_lrcheck_od dl_4 (
         .clock(dl_4_clock),
         .d(dl_4_d),
         .q(dl_4_q)
     );
 
-    core32_grey_grad_g2l dl_5 (
+    core32_s_lrcheck_od dl_5 (
         .clock(dl_5_clock),
         .d(dl_5_d),
         .q(dl_5_q)
     );
 
-    core32_grey_grad_g2l dl_6 (
+    core32_s_lrcheck_od dl_6 (
         .clock(dl_6_clock),
         .d(dl_6_d),
         .q(dl_6_q)
     );
 
-    core32_grey_grad_g2l dl_7 (
+    core32_s_lrcheck_od dl_7 (
         .clock(dl_7_clock),
         .d(dl_7_d),
         .q(dl_7_q)
     );
 
-    core32_grey_grad_g2l dl_8 (
+    core32_s_lrcheck_od dl_8 (
         .clock(dl_8_clock),
         .d(dl_8_d),
         .q(dl_8_q)
     );
 
-    core32_grey_grad_g2l dl_9 (
+    core32_s_lrcheck_od dl_9 (
         .clock(dl_9_clock),
         .d(dl_9_d),
         .q(dl_9_q)
     );
 
-    core32_grey_grad_g2l dl_10 (
+    core32_s_lrcheck_od dl_10 (
         .clock(dl_10_clock),
         .d(dl_10_d),
         .q(dl_10_q)
     );
 
-    core32_grey_grad_g2l dl_11 (
+    core32_s_lrcheck_od dl_11 (
         .clock(dl_11_clock),
         .d(dl_11_d),
         .q(dl_11_q)
     );
 
-    core32_grey_grad_g2l dl_12 (
+    core32_s_lrcheck_od dl_12 (
         .clock(dl_12_clock),
         .d(dl_12_d),
         .q(dl_12_q)
     );
 
-    core32_grey_grad_g2l dl_13 (
+    core32_s_lrcheck_od dl_13 (
         .clock(dl_13_clock),
         .d(dl_13_d),
         .q(dl_13_q)
     );
 
-    core32_grey_grad_g2l dl_14 (
+    core32_s_lrcheck_od dl_14 (
         .clock(dl_14_clock),
         .d(dl_14_d),
         .q(dl_14_q)
     );
 
-    core32_grey_grad_g2l dl_15 (
+    core32_s_lrcheck_od dl_15 (
         .clock(dl_15_clock),
         .d(dl_15_d),
         .q(dl_15_q)
     );
 
-    core32_grey_grad_g2l dl_16 (
+    core32_s_lrcheck_od dl_16 (
         .clock(dl_16_clock),
         .d(dl_16_d),
         .q(dl_16_q)
     );
 
-    core32_grey_grad_g2l dl_17 (
+    core32_s_lrcheck_od dl_17 (
         .clock(dl_17_clock),
         .d(dl_17_d),
         .q(dl_17_q)
     );
 
-    core32_grey_grad_g2l dl_18 (
+    core32_s_lrcheck_od dl_18 (
         .clock(dl_18_clock),
         .d(dl_18_d),
         .q(dl_18_q)
     );
 
-    core32_grey_grad_g2l dl_19 (
+    core32_s_lrcheck_od dl_19 (
         .clock(dl_19_clock),
         .d(dl_19_d),
         .q(dl_19_q)
     );
 
-    core32_grey_grad_g2l dl_20 (
+    core32_s_lrcheck_od dl_20 (
         .clock(dl_20_clock),
         .d(dl_20_d),
         .q(dl_20_q)
     );
 
-    core32_grey_grad_g2l dl_21 (
+    core32_s_lrcheck_od dl_21 (
         .clock(dl_21_clock),
         .d(dl_21_d),
         .q(dl_21_q)
     );
 
-    core32_grey_grad_g2l dl_22 (
+    core32_s_lrcheck_od dl_22 (
         .clock(dl_22_clock),
         .d(dl_22_d),
         .q(dl_22_q)
     );
 
-    core32_grey_grad_g2l dl_23 (
+    core32_s_lrcheck_od dl_23 (
         .clock(dl_23_clock),
         .d(dl_23_d),
         .q(dl_23_q)
     );
 
-    core32_grey_grad_g2l dl_24 (
+    core32_s_lrcheck_od dl_24 (
         .clock(dl_24_clock),
         .d(dl_24_d),
         .q(dl_24_q)
     );
 
-    core32_grey_grad_g2l dl_25 (
+    core32_s_lrcheck_od dl_25 (
         .clock(dl_25_clock),
         .d(dl_25_d),
         .q(dl_25_q)
     );
 
-    core32_grey_grad_g2l dl_26 (
+    core32_s_lrcheck_od dl_26 (
         .clock(dl_26_clock),
         .d(dl_26_d),
         .q(dl_26_q)
     );
 
-    core32_grey_grad_g2l dl_27 (
+    core32_s_lrcheck_od dl_27 (
         .clock(dl_27_clock),
         .d(dl_27_d),
         .q(dl_27_q)
     );
 
-    core32_grey_grad_g2l dl_28 (
+    core32_s_lrcheck_od dl_28 (
         .clock(dl_28_clock),
         .d(dl_28_d),
         .q(dl_28_q)
     );
 
-    core32_grey_grad_g2l dl_29 (
+    core32_s_lrcheck_od dl_29 (
         .clock(dl_29_clock),
         .d(dl_29_d),
         .q(dl_29_q)
     );
 
-    core32_grey_grad_g2l dl_30 (
+    core32_s_lrcheck_od dl_30 (
         .clock(dl_30_clock),
         .d(dl_30_d),
         .q(dl_30_q)
     );
 
-    core32_sync_active ov (
+    core32_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core32_sync_active osof (
+    core32_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core32_sync_active oeol (
+    core32_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core32_sync_errors od (
+    core32_s_upsample_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)

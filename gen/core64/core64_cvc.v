@@ -899,31 +899,31 @@ module core64_cvc (
         .q(x_q)
     );
 
-    core64_sync_active v1 (
+    core64_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core64_sync_active sof1 (
+    core64_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core64_sync_active first1 (
+    core64_s_in_ov first1 (
         .clock(first1_clock),
         .d(first1_d),
         .q(first1_q)
     );
 
-    core64_sync_active eol1 (
+    core64_s_in_ov eol1 (
         .clock(eol1_clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
-    core64_grey_grad_od s1 (
+    core64_s_grey_grad_od s1 (
         .clock(s1_clock),
         .d(s1_d),
         .q(s1_q)
@@ -1307,379 +1307,379 @@ module core64_cvc (
         .q(sh_62_q)
     );
 
-    core64_sync_active live_0 (
+    core64_s_in_ov live_0 (
         .clock(live_0_clock),
         .d(live_0_d),
         .q(live_0_q)
     );
 
-    core64_sync_active live_1 (
+    core64_s_in_ov live_1 (
         .clock(live_1_clock),
         .d(live_1_d),
         .q(live_1_q)
     );
 
-    core64_sync_active live_2 (
+    core64_s_in_ov live_2 (
         .clock(live_2_clock),
         .d(live_2_d),
         .q(live_2_q)
     );
 
-    core64_sync_active live_3 (
+    core64_s_in_ov live_3 (
         .clock(live_3_clock),
         .d(live_3_d),
         .q(live_3_q)
     );
 
-    core64_sync_active live_4 (
+    core64_s_in_ov live_4 (
         .clock(live_4_clock),
         .d(live_4_d),
         .q(live_4_q)
     );
 
-    core64_sync_active live_5 (
+    core64_s_in_ov live_5 (
         .clock(live_5_clock),
         .d(live_5_d),
         .q(live_5_q)
     );
 
-    core64_sync_active live_6 (
+    core64_s_in_ov live_6 (
         .clock(live_6_clock),
         .d(live_6_d),
         .q(live_6_q)
     );
 
-    core64_sync_active live_7 (
+    core64_s_in_ov live_7 (
         .clock(live_7_clock),
         .d(live_7_d),
         .q(live_7_q)
     );
 
-    core64_sync_active live_8 (
+    core64_s_in_ov live_8 (
         .clock(live_8_clock),
         .d(live_8_d),
         .q(live_8_q)
     );
 
-    core64_sync_active live_9 (
+    core64_s_in_ov live_9 (
         .clock(live_9_clock),
         .d(live_9_d),
         .q(live_9_q)
     );
 
-    core64_sync_active live_10 (
+    core64_s_in_ov live_10 (
         .clock(live_10_clock),
         .d(live_10_d),
         .q(live_10_q)
     );
 
-    core64_sync_active live_11 (
+    core64_s_in_ov live_11 (
         .clock(live_11_clock),
         .d(live_11_d),
         .q(live_11_q)
     );
 
-    core64_sync_active live_12 (
+    core64_s_in_ov live_12 (
         .clock(live_12_clock),
         .d(live_12_d),
         .q(live_12_q)
     );
 
-    core64_sync_active live_13 (
+    core64_s_in_ov live_13 (
         .clock(live_13_clock),
         .d(live_13_d),
         .q(live_13_q)
     );
 
-    core64_sync_active live_14 (
+    core64_s_in_ov live_14 (
         .clock(live_14_clock),
         .d(live_14_d),
         .q(live_14_q)
     );
 
-    core64_sync_active live_15 (
+    core64_s_in_ov live_15 (
         .clock(live_15_clock),
         .d(live_15_d),
         .q(live_15_q)
     );
 
-    core64_sync_active live_16 (
+    core64_s_in_ov live_16 (
         .clock(live_16_clock),
         .d(live_16_d),
         .q(live_16_q)
     );
 
-    core64_sync_active live_17 (
+    core64_s_in_ov live_17 (
         .clock(live_17_clock),
         .d(live_17_d),
         .q(live_17_q)
     );
 
-    core64_sync_active live_18 (
+    core64_s_in_ov live_18 (
         .clock(live_18_clock),
         .d(live_18_d),
         .q(live_18_q)
     );
 
-    core64_sync_active live_19 (
+    core64_s_in_ov live_19 (
         .clock(live_19_clock),
         .d(live_19_d),
         .q(live_19_q)
     );
 
-    core64_sync_active live_20 (
+    core64_s_in_ov live_20 (
         .clock(live_20_clock),
         .d(live_20_d),
         .q(live_20_q)
     );
 
-    core64_sync_active live_21 (
+    core64_s_in_ov live_21 (
         .clock(live_21_clock),
         .d(live_21_d),
         .q(live_21_q)
     );
 
-    core64_sync_active live_22 (
+    core64_s_in_ov live_22 (
         .clock(live_22_clock),
         .d(live_22_d),
         .q(live_22_q)
     );
 
-    core64_sync_active live_23 (
+    core64_s_in_ov live_23 (
         .clock(live_23_clock),
         .d(live_23_d),
         .q(live_23_q)
     );
 
-    core64_sync_active live_24 (
+    core64_s_in_ov live_24 (
         .clock(live_24_clock),
         .d(live_24_d),
         .q(live_24_q)
     );
 
-    core64_sync_active live_25 (
+    core64_s_in_ov live_25 (
         .clock(live_25_clock),
         .d(live_25_d),
         .q(live_25_q)
     );
 
-    core64_sync_active live_26 (
+    core64_s_in_ov live_26 (
         .clock(live_26_clock),
         .d(live_26_d),
         .q(live_26_q)
     );
 
-    core64_sync_active live_27 (
+    core64_s_in_ov live_27 (
         .clock(live_27_clock),
         .d(live_27_d),
         .q(live_27_q)
     );
 
-    core64_sync_active live_28 (
+    core64_s_in_ov live_28 (
         .clock(live_28_clock),
         .d(live_28_d),
         .q(live_28_q)
     );
 
-    core64_sync_active live_29 (
+    core64_s_in_ov live_29 (
         .clock(live_29_clock),
         .d(live_29_d),
         .q(live_29_q)
     );
 
-    core64_sync_active live_30 (
+    core64_s_in_ov live_30 (
         .clock(live_30_clock),
         .d(live_30_d),
         .q(live_30_q)
     );
 
-    core64_sync_active live_31 (
+    core64_s_in_ov live_31 (
         .clock(live_31_clock),
         .d(live_31_d),
         .q(live_31_q)
     );
 
-    core64_sync_active live_32 (
+    core64_s_in_ov live_32 (
         .clock(live_32_clock),
         .d(live_32_d),
         .q(live_32_q)
     );
 
-    core64_sync_active live_33 (
+    core64_s_in_ov live_33 (
         .clock(live_33_clock),
         .d(live_33_d),
         .q(live_33_q)
     );
 
-    core64_sync_active live_34 (
+    core64_s_in_ov live_34 (
         .clock(live_34_clock),
         .d(live_34_d),
         .q(live_34_q)
     );
 
-    core64_sync_active live_35 (
+    core64_s_in_ov live_35 (
         .clock(live_35_clock),
         .d(live_35_d),
         .q(live_35_q)
     );
 
-    core64_sync_active live_36 (
+    core64_s_in_ov live_36 (
         .clock(live_36_clock),
         .d(live_36_d),
         .q(live_36_q)
     );
 
-    core64_sync_active live_37 (
+    core64_s_in_ov live_37 (
         .clock(live_37_clock),
         .d(live_37_d),
         .q(live_37_q)
     );
 
-    core64_sync_active live_38 (
+    core64_s_in_ov live_38 (
         .clock(live_38_clock),
         .d(live_38_d),
         .q(live_38_q)
     );
 
-    core64_sync_active live_39 (
+    core64_s_in_ov live_39 (
         .clock(live_39_clock),
         .d(live_39_d),
         .q(live_39_q)
     );
 
-    core64_sync_active live_40 (
+    core64_s_in_ov live_40 (
         .clock(live_40_clock),
         .d(live_40_d),
         .q(live_40_q)
     );
 
-    core64_sync_active live_41 (
+    core64_s_in_ov live_41 (
         .clock(live_41_clock),
         .d(live_41_d),
         .q(live_41_q)
     );
 
-    core64_sync_active live_42 (
+    core64_s_in_ov live_42 (
         .clock(live_42_clock),
         .d(live_42_d),
         .q(live_42_q)
     );
 
-    core64_sync_active live_43 (
+    core64_s_in_ov live_43 (
         .clock(live_43_clock),
         .d(live_43_d),
         .q(live_43_q)
     );
 
-    core64_sync_active live_44 (
+    core64_s_in_ov live_44 (
         .clock(live_44_clock),
         .d(live_44_d),
         .q(live_44_q)
     );
 
-    core64_sync_active live_45 (
+    core64_s_in_ov live_45 (
         .clock(live_45_clock),
         .d(live_45_d),
         .q(live_45_q)
     );
 
-    core64_sync_active live_46 (
+    core64_s_in_ov live_46 (
         .clock(live_46_clock),
         .d(live_46_d),
         .q(live_46_q)
     );
 
-    core64_sync_active live_47 (
+    core64_s_in_ov live_47 (
         .clock(live_47_clock),
         .d(live_47_d),
         .q(live_47_q)
     );
 
-    core64_sync_active live_48 (
+    core64_s_in_ov live_48 (
         .clock(live_48_clock),
         .d(live_48_d),
         .q(live_48_q)
     );
 
-    core64_sync_active live_49 (
+    core64_s_in_ov live_49 (
         .clock(live_49_clock),
         .d(live_49_d),
         .q(live_49_q)
     );
 
-    core64_sync_active live_50 (
+    core64_s_in_ov live_50 (
         .clock(live_50_clock),
         .d(live_50_d),
         .q(live_50_q)
     );
 
-    core64_sync_active live_51 (
+    core64_s_in_ov live_51 (
         .clock(live_51_clock),
         .d(live_51_d),
         .q(live_51_q)
     );
 
-    core64_sync_active live_52 (
+    core64_s_in_ov live_52 (
         .clock(live_52_clock),
         .d(live_52_d),
         .q(live_52_q)
     );
 
-    core64_sync_active live_53 (
+    core64_s_in_ov live_53 (
         .clock(live_53_clock),
         .d(live_53_d),
         .q(live_53_q)
     );
 
-    core64_sync_active live_54 (
+    core64_s_in_ov live_54 (
         .clock(live_54_clock),
         .d(live_54_d),
         .q(live_54_q)
     );
 
-    core64_sync_active live_55 (
+    core64_s_in_ov live_55 (
         .clock(live_55_clock),
         .d(live_55_d),
         .q(live_55_q)
     );
 
-    core64_sync_active live_56 (
+    core64_s_in_ov live_56 (
         .clock(live_56_clock),
         .d(live_56_d),
         .q(live_56_q)
     );
 
-    core64_sync_active live_57 (
+    core64_s_in_ov live_57 (
         .clock(live_57_clock),
         .d(live_57_d),
         .q(live_57_q)
     );
 
-    core64_sync_active live_58 (
+    core64_s_in_ov live_58 (
         .clock(live_58_clock),
         .d(live_58_d),
         .q(live_58_q)
     );
 
-    core64_sync_active live_59 (
+    core64_s_in_ov live_59 (
         .clock(live_59_clock),
         .d(live_59_d),
         .q(live_59_q)
     );
 
-    core64_sync_active live_60 (
+    core64_s_in_ov live_60 (
         .clock(live_60_clock),
         .d(live_60_d),
         .q(live_60_q)
     );
 
-    core64_sync_active live_61 (
+    core64_s_in_ov live_61 (
         .clock(live_61_clock),
         .d(live_61_d),
         .q(live_61_q)
     );
 
-    core64_sync_active live_62 (
+    core64_s_in_ov live_62 (
         .clock(live_62_clock),
         .d(live_62_d),
         .q(live_62_q)
@@ -2261,49 +2261,49 @@ module core64_cvc (
         .cost(ccu_63_cost)
     );
 
-    core64_sync_active va (
+    core64_s_in_ov va (
         .clock(va_clock),
         .d(va_d),
         .q(va_q)
     );
 
-    core64_sync_active sofa (
+    core64_s_in_ov sofa (
         .clock(sofa_clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
-    core64_sync_active eola (
+    core64_s_in_ov eola (
         .clock(eola_clock),
         .d(eola_d),
         .q(eola_q)
     );
 
-    core64_grey_grad_g2l ga (
+    core64_s_lrcheck_od ga (
         .clock(ga_clock),
         .d(ga_d),
         .q(ga_q)
     );
 
-    core64_sync_active ov (
+    core64_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core64_sync_active osof (
+    core64_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core64_sync_active oeol (
+    core64_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core64_grey_grad_g2l og (
+    core64_s_lrcheck_od og (
         .clock(og_clock),
         .d(og_d),
         .q(og_q)

@@ -49,19 +49,19 @@ module core64_cvc_ccu (
     reg [7:0] c_d;
     wire [7:0] c_q;
 
-    core64_grey_grad_g2l dr (
+    core64_s_lrcheck_od dr (
         .clock(dr_clock),
         .d(dr_d),
         .q(dr_q)
     );
 
-    core64_grey_grad_g2l dg (
+    core64_s_lrcheck_od dg (
         .clock(dg_clock),
         .d(dg_d),
         .q(dg_q)
     );
 
-    core64_grey_grad_g2l db (
+    core64_s_lrcheck_od db (
         .clock(db_clock),
         .d(db_d),
         .q(db_q)
@@ -73,13 +73,13 @@ module core64_cvc_ccu (
         .q(dx_q)
     );
 
-    core64_sync_active ma (
+    core64_s_in_ov ma (
         .clock(ma_clock),
         .d(ma_d),
         .q(ma_q)
     );
 
-    core64_grey_grad_g2l c (
+    core64_s_lrcheck_od c (
         .clock(c_clock),
         .d(c_d),
         .q(c_q)

@@ -115,7 +115,7 @@ module core64_cvf_coef (
     reg [33:0] tmp_3;
     reg [33:0] tmp_4;
 
-    core64_sync_errors sp1 (
+    core64_s_upsample_od sp1 (
         .clock(sp1_clock),
         .d(sp1_d),
         .q(sp1_q)
@@ -127,13 +127,13 @@ module core64_cvf_coef (
         .q(c_r_q)
     );
 
-    core64_sync_errors a_r (
+    core64_s_upsample_od a_r (
         .clock(a_r_clock),
         .d(a_r_d),
         .q(a_r_q)
     );
 
-    core64_sync_errors bs_out (
+    core64_s_upsample_od bs_out (
         .clock(bs_out_clock),
         .d(bs_out_d),
         .q(bs_out_q)

@@ -48,7 +48,7 @@ module core64_cvf_outs (
         .q(sb1_q)
     );
 
-    core64_sync_errors out (
+    core64_s_upsample_od out (
         .clock(out_clock),
         .d(out_d),
         .q(out_q)

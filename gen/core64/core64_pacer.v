@@ -67,19 +67,19 @@ module core64_pacer (
         .q(count_q)
     );
 
-    core64_sync_active full (
+    core64_s_in_ov full (
         .clock(full_clock),
         .d(full_d),
         .q(full_q)
     );
 
-    core64_sync_active rv (
+    core64_s_in_ov rv (
         .clock(rv_clock),
         .d(rv_d),
         .q(rv_q)
     );
 
-    core64_sync_active ov (
+    core64_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)

@@ -139,13 +139,13 @@ module core64_upsample (
         .read_data(ring2_read_data)
     );
 
-    core64_sync_active v1 (
+    core64_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
         .q(v1_q)
     );
 
-    core64_sync_active odd1 (
+    core64_s_in_ov odd1 (
         .clock(odd1_clock),
         .d(odd1_d),
         .q(odd1_q)
@@ -163,37 +163,37 @@ module core64_upsample (
         .q(sb1_q)
     );
 
-    core64_sync_active sof1 (
+    core64_s_in_ov sof1 (
         .clock(sof1_clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
-    core64_sync_active eol1 (
+    core64_s_in_ov eol1 (
         .clock(eol1_clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
-    core64_sync_active ov (
+    core64_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core64_sync_active osof (
+    core64_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core64_sync_active oeol (
+    core64_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core64_sync_errors od (
+    core64_s_upsample_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)

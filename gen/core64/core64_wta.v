@@ -1415,427 +1415,427 @@ module core64_wta (
         .q(x_q)
     );
 
-    core64_sync_active row_first (
+    core64_s_in_ov row_first (
         .clock(row_first_clock),
         .d(row_first_d),
         .q(row_first_q)
     );
 
-    core64_sync_active tail (
+    core64_s_in_ov tail (
         .clock(tail_clock),
         .d(tail_d),
         .q(tail_q)
     );
 
-    core64_grey_grad_g2l tc (
+    core64_s_lrcheck_od tc (
         .clock(tc_clock),
         .d(tc_d),
         .q(tc_q)
     );
 
-    core64_sync_active p0 (
+    core64_s_in_ov p0 (
         .clock(p0_clock),
         .d(p0_d),
         .q(p0_q)
     );
 
-    core64_sync_active e0 (
+    core64_s_in_ov e0 (
         .clock(e0_clock),
         .d(e0_d),
         .q(e0_q)
     );
 
-    core64_sync_active s0 (
+    core64_s_in_ov s0 (
         .clock(s0_clock),
         .d(s0_d),
         .q(s0_q)
     );
 
-    core64_sync_active l0 (
+    core64_s_in_ov l0 (
         .clock(l0_clock),
         .d(l0_d),
         .q(l0_q)
     );
 
-    core64_wta_q0 q0 (
+    core64_s_cvf_od q0 (
         .clock(q0_clock),
         .d(q0_d),
         .q(q0_q)
     );
 
-    core64_sync_active mask_0 (
+    core64_s_in_ov mask_0 (
         .clock(mask_0_clock),
         .d(mask_0_d),
         .q(mask_0_q)
     );
 
-    core64_sync_active mask_1 (
+    core64_s_in_ov mask_1 (
         .clock(mask_1_clock),
         .d(mask_1_d),
         .q(mask_1_q)
     );
 
-    core64_sync_active mask_2 (
+    core64_s_in_ov mask_2 (
         .clock(mask_2_clock),
         .d(mask_2_d),
         .q(mask_2_q)
     );
 
-    core64_sync_active mask_3 (
+    core64_s_in_ov mask_3 (
         .clock(mask_3_clock),
         .d(mask_3_d),
         .q(mask_3_q)
     );
 
-    core64_sync_active mask_4 (
+    core64_s_in_ov mask_4 (
         .clock(mask_4_clock),
         .d(mask_4_d),
         .q(mask_4_q)
     );
 
-    core64_sync_active mask_5 (
+    core64_s_in_ov mask_5 (
         .clock(mask_5_clock),
         .d(mask_5_d),
         .q(mask_5_q)
     );
 
-    core64_sync_active mask_6 (
+    core64_s_in_ov mask_6 (
         .clock(mask_6_clock),
         .d(mask_6_d),
         .q(mask_6_q)
     );
 
-    core64_sync_active mask_7 (
+    core64_s_in_ov mask_7 (
         .clock(mask_7_clock),
         .d(mask_7_d),
         .q(mask_7_q)
     );
 
-    core64_sync_active mask_8 (
+    core64_s_in_ov mask_8 (
         .clock(mask_8_clock),
         .d(mask_8_d),
         .q(mask_8_q)
     );
 
-    core64_sync_active mask_9 (
+    core64_s_in_ov mask_9 (
         .clock(mask_9_clock),
         .d(mask_9_d),
         .q(mask_9_q)
     );
 
-    core64_sync_active mask_10 (
+    core64_s_in_ov mask_10 (
         .clock(mask_10_clock),
         .d(mask_10_d),
         .q(mask_10_q)
     );
 
-    core64_sync_active mask_11 (
+    core64_s_in_ov mask_11 (
         .clock(mask_11_clock),
         .d(mask_11_d),
         .q(mask_11_q)
     );
 
-    core64_sync_active mask_12 (
+    core64_s_in_ov mask_12 (
         .clock(mask_12_clock),
         .d(mask_12_d),
         .q(mask_12_q)
     );
 
-    core64_sync_active mask_13 (
+    core64_s_in_ov mask_13 (
         .clock(mask_13_clock),
         .d(mask_13_d),
         .q(mask_13_q)
     );
 
-    core64_sync_active mask_14 (
+    core64_s_in_ov mask_14 (
         .clock(mask_14_clock),
         .d(mask_14_d),
         .q(mask_14_q)
     );
 
-    core64_sync_active mask_15 (
+    core64_s_in_ov mask_15 (
         .clock(mask_15_clock),
         .d(mask_15_d),
         .q(mask_15_q)
     );
 
-    core64_sync_active mask_16 (
+    core64_s_in_ov mask_16 (
         .clock(mask_16_clock),
         .d(mask_16_d),
         .q(mask_16_q)
     );
 
-    core64_sync_active mask_17 (
+    core64_s_in_ov mask_17 (
         .clock(mask_17_clock),
         .d(mask_17_d),
         .q(mask_17_q)
     );
 
-    core64_sync_active mask_18 (
+    core64_s_in_ov mask_18 (
         .clock(mask_18_clock),
         .d(mask_18_d),
         .q(mask_18_q)
     );
 
-    core64_sync_active mask_19 (
+    core64_s_in_ov mask_19 (
         .clock(mask_19_clock),
         .d(mask_19_d),
         .q(mask_19_q)
     );
 
-    core64_sync_active mask_20 (
+    core64_s_in_ov mask_20 (
         .clock(mask_20_clock),
         .d(mask_20_d),
         .q(mask_20_q)
     );
 
-    core64_sync_active mask_21 (
+    core64_s_in_ov mask_21 (
         .clock(mask_21_clock),
         .d(mask_21_d),
         .q(mask_21_q)
     );
 
-    core64_sync_active mask_22 (
+    core64_s_in_ov mask_22 (
         .clock(mask_22_clock),
         .d(mask_22_d),
         .q(mask_22_q)
     );
 
-    core64_sync_active mask_23 (
+    core64_s_in_ov mask_23 (
         .clock(mask_23_clock),
         .d(mask_23_d),
         .q(mask_23_q)
     );
 
-    core64_sync_active mask_24 (
+    core64_s_in_ov mask_24 (
         .clock(mask_24_clock),
         .d(mask_24_d),
         .q(mask_24_q)
     );
 
-    core64_sync_active mask_25 (
+    core64_s_in_ov mask_25 (
         .clock(mask_25_clock),
         .d(mask_25_d),
         .q(mask_25_q)
     );
 
-    core64_sync_active mask_26 (
+    core64_s_in_ov mask_26 (
         .clock(mask_26_clock),
         .d(mask_26_d),
         .q(mask_26_q)
     );
 
-    core64_sync_active mask_27 (
+    core64_s_in_ov mask_27 (
         .clock(mask_27_clock),
         .d(mask_27_d),
         .q(mask_27_q)
     );
 
-    core64_sync_active mask_28 (
+    core64_s_in_ov mask_28 (
         .clock(mask_28_clock),
         .d(mask_28_d),
         .q(mask_28_q)
     );
 
-    core64_sync_active mask_29 (
+    core64_s_in_ov mask_29 (
         .clock(mask_29_clock),
         .d(mask_29_d),
         .q(mask_29_q)
     );
 
-    core64_sync_active mask_30 (
+    core64_s_in_ov mask_30 (
         .clock(mask_30_clock),
         .d(mask_30_d),
         .q(mask_30_q)
     );
 
-    core64_sync_active mask_31 (
+    core64_s_in_ov mask_31 (
         .clock(mask_31_clock),
         .d(mask_31_d),
         .q(mask_31_q)
     );
 
-    core64_sync_active mask_32 (
+    core64_s_in_ov mask_32 (
         .clock(mask_32_clock),
         .d(mask_32_d),
         .q(mask_32_q)
     );
 
-    core64_sync_active mask_33 (
+    core64_s_in_ov mask_33 (
         .clock(mask_33_clock),
         .d(mask_33_d),
         .q(mask_33_q)
     );
 
-    core64_sync_active mask_34 (
+    core64_s_in_ov mask_34 (
         .clock(mask_34_clock),
         .d(mask_34_d),
         .q(mask_34_q)
     );
 
-    core64_sync_active mask_35 (
+    core64_s_in_ov mask_35 (
         .clock(mask_35_clock),
         .d(mask_35_d),
         .q(mask_35_q)
     );
 
-    core64_sync_active mask_36 (
+    core64_s_in_ov mask_36 (
         .clock(mask_36_clock),
         .d(mask_36_d),
         .q(mask_36_q)
     );
 
-    core64_sync_active mask_37 (
+    core64_s_in_ov mask_37 (
         .clock(mask_37_clock),
         .d(mask_37_d),
         .q(mask_37_q)
     );
 
-    core64_sync_active mask_38 (
+    core64_s_in_ov mask_38 (
         .clock(mask_38_clock),
         .d(mask_38_d),
         .q(mask_38_q)
     );
 
-    core64_sync_active mask_39 (
+    core64_s_in_ov mask_39 (
         .clock(mask_39_clock),
         .d(mask_39_d),
         .q(mask_39_q)
     );
 
-    core64_sync_active mask_40 (
+    core64_s_in_ov mask_40 (
         .clock(mask_40_clock),
         .d(mask_40_d),
         .q(mask_40_q)
     );
 
-    core64_sync_active mask_41 (
+    core64_s_in_ov mask_41 (
         .clock(mask_41_clock),
         .d(mask_41_d),
         .q(mask_41_q)
     );
 
-    core64_sync_active mask_42 (
+    core64_s_in_ov mask_42 (
         .clock(mask_42_clock),
         .d(mask_42_d),
         .q(mask_42_q)
     );
 
-    core64_sync_active mask_43 (
+    core64_s_in_ov mask_43 (
         .clock(mask_43_clock),
         .d(mask_43_d),
         .q(mask_43_q)
     );
 
-    core64_sync_active mask_44 (
+    core64_s_in_ov mask_44 (
         .clock(mask_44_clock),
         .d(mask_44_d),
         .q(mask_44_q)
     );
 
-    core64_sync_active mask_45 (
+    core64_s_in_ov mask_45 (
         .clock(mask_45_clock),
         .d(mask_45_d),
         .q(mask_45_q)
     );
 
-    core64_sync_active mask_46 (
+    core64_s_in_ov mask_46 (
         .clock(mask_46_clock),
         .d(mask_46_d),
         .q(mask_46_q)
     );
 
-    core64_sync_active mask_47 (
+    core64_s_in_ov mask_47 (
         .clock(mask_47_clock),
         .d(mask_47_d),
         .q(mask_47_q)
     );
 
-    core64_sync_active mask_48 (
+    core64_s_in_ov mask_48 (
         .clock(mask_48_clock),
         .d(mask_48_d),
         .q(mask_48_q)
     );
 
-    core64_sync_active mask_49 (
+    core64_s_in_ov mask_49 (
         .clock(mask_49_clock),
         .d(mask_49_d),
         .q(mask_49_q)
     );
 
-    core64_sync_active mask_50 (
+    core64_s_in_ov mask_50 (
         .clock(mask_50_clock),
         .d(mask_50_d),
         .q(mask_50_q)
     );
 
-    core64_sync_active mask_51 (
+    core64_s_in_ov mask_51 (
         .clock(mask_51_clock),
         .d(mask_51_d),
         .q(mask_51_q)
     );
 
-    core64_sync_active mask_52 (
+    core64_s_in_ov mask_52 (
         .clock(mask_52_clock),
         .d(mask_52_d),
         .q(mask_52_q)
     );
 
-    core64_sync_active mask_53 (
+    core64_s_in_ov mask_53 (
         .clock(mask_53_clock),
         .d(mask_53_d),
         .q(mask_53_q)
     );
 
-    core64_sync_active mask_54 (
+    core64_s_in_ov mask_54 (
         .clock(mask_54_clock),
         .d(mask_54_d),
         .q(mask_54_q)
     );
 
-    core64_sync_active mask_55 (
+    core64_s_in_ov mask_55 (
         .clock(mask_55_clock),
         .d(mask_55_d),
         .q(mask_55_q)
     );
 
-    core64_sync_active mask_56 (
+    core64_s_in_ov mask_56 (
         .clock(mask_56_clock),
         .d(mask_56_d),
         .q(mask_56_q)
     );
 
-    core64_sync_active mask_57 (
+    core64_s_in_ov mask_57 (
         .clock(mask_57_clock),
         .d(mask_57_d),
         .q(mask_57_q)
     );
 
-    core64_sync_active mask_58 (
+    core64_s_in_ov mask_58 (
         .clock(mask_58_clock),
         .d(mask_58_d),
         .q(mask_58_q)
     );
 
-    core64_sync_active mask_59 (
+    core64_s_in_ov mask_59 (
         .clock(mask_59_clock),
         .d(mask_59_d),
         .q(mask_59_q)
     );
 
-    core64_sync_active mask_60 (
+    core64_s_in_ov mask_60 (
         .clock(mask_60_clock),
         .d(mask_60_d),
         .q(mask_60_q)
     );
 
-    core64_sync_active mask_61 (
+    core64_s_in_ov mask_61 (
         .clock(mask_61_clock),
         .d(mask_61_d),
         .q(mask_61_q)
     );
 
-    core64_sync_active mask_62 (
+    core64_s_in_ov mask_62 (
         .clock(mask_62_clock),
         .d(mask_62_d),
         .q(mask_62_q)
@@ -1848,2059 +1848,2059 @@ module core64_wta (
         .q(skew_0_q)
     );
 
-    core64_sync_errors lc_0 (
+    core64_s_upsample_od lc_0 (
         .clock(lc_0_clock),
         .d(lc_0_d),
         .q(lc_0_q)
     );
 
-    core64_sync_errors lc_1 (
+    core64_s_upsample_od lc_1 (
         .clock(lc_1_clock),
         .d(lc_1_d),
         .q(lc_1_q)
     );
 
-    core64_sync_errors lc_2 (
+    core64_s_upsample_od lc_2 (
         .clock(lc_2_clock),
         .d(lc_2_d),
         .q(lc_2_q)
     );
 
-    core64_sync_errors lc_3 (
+    core64_s_upsample_od lc_3 (
         .clock(lc_3_clock),
         .d(lc_3_d),
         .q(lc_3_q)
     );
 
-    core64_sync_errors lc_4 (
+    core64_s_upsample_od lc_4 (
         .clock(lc_4_clock),
         .d(lc_4_d),
         .q(lc_4_q)
     );
 
-    core64_sync_errors lc_5 (
+    core64_s_upsample_od lc_5 (
         .clock(lc_5_clock),
         .d(lc_5_d),
         .q(lc_5_q)
     );
 
-    core64_sync_errors lc_6 (
+    core64_s_upsample_od lc_6 (
         .clock(lc_6_clock),
         .d(lc_6_d),
         .q(lc_6_q)
     );
 
-    core64_sync_errors lc_7 (
+    core64_s_upsample_od lc_7 (
         .clock(lc_7_clock),
         .d(lc_7_d),
         .q(lc_7_q)
     );
 
-    core64_sync_errors lc_8 (
+    core64_s_upsample_od lc_8 (
         .clock(lc_8_clock),
         .d(lc_8_d),
         .q(lc_8_q)
     );
 
-    core64_sync_errors lc_9 (
+    core64_s_upsample_od lc_9 (
         .clock(lc_9_clock),
         .d(lc_9_d),
         .q(lc_9_q)
     );
 
-    core64_sync_errors lc_10 (
+    core64_s_upsample_od lc_10 (
         .clock(lc_10_clock),
         .d(lc_10_d),
         .q(lc_10_q)
     );
 
-    core64_sync_errors lc_11 (
+    core64_s_upsample_od lc_11 (
         .clock(lc_11_clock),
         .d(lc_11_d),
         .q(lc_11_q)
     );
 
-    core64_sync_errors lc_12 (
+    core64_s_upsample_od lc_12 (
         .clock(lc_12_clock),
         .d(lc_12_d),
         .q(lc_12_q)
     );
 
-    core64_sync_errors lc_13 (
+    core64_s_upsample_od lc_13 (
         .clock(lc_13_clock),
         .d(lc_13_d),
         .q(lc_13_q)
     );
 
-    core64_sync_errors lc_14 (
+    core64_s_upsample_od lc_14 (
         .clock(lc_14_clock),
         .d(lc_14_d),
         .q(lc_14_q)
     );
 
-    core64_sync_errors lc_15 (
+    core64_s_upsample_od lc_15 (
         .clock(lc_15_clock),
         .d(lc_15_d),
         .q(lc_15_q)
     );
 
-    core64_sync_errors lc_16 (
+    core64_s_upsample_od lc_16 (
         .clock(lc_16_clock),
         .d(lc_16_d),
         .q(lc_16_q)
     );
 
-    core64_sync_errors lc_17 (
+    core64_s_upsample_od lc_17 (
         .clock(lc_17_clock),
         .d(lc_17_d),
         .q(lc_17_q)
     );
 
-    core64_sync_errors lc_18 (
+    core64_s_upsample_od lc_18 (
         .clock(lc_18_clock),
         .d(lc_18_d),
         .q(lc_18_q)
     );
 
-    core64_sync_errors lc_19 (
+    core64_s_upsample_od lc_19 (
         .clock(lc_19_clock),
         .d(lc_19_d),
         .q(lc_19_q)
     );
 
-    core64_sync_errors lc_20 (
+    core64_s_upsample_od lc_20 (
         .clock(lc_20_clock),
         .d(lc_20_d),
         .q(lc_20_q)
     );
 
-    core64_sync_errors lc_21 (
+    core64_s_upsample_od lc_21 (
         .clock(lc_21_clock),
         .d(lc_21_d),
         .q(lc_21_q)
     );
 
-    core64_sync_errors lc_22 (
+    core64_s_upsample_od lc_22 (
         .clock(lc_22_clock),
         .d(lc_22_d),
         .q(lc_22_q)
     );
 
-    core64_sync_errors lc_23 (
+    core64_s_upsample_od lc_23 (
         .clock(lc_23_clock),
         .d(lc_23_d),
         .q(lc_23_q)
     );
 
-    core64_sync_errors lc_24 (
+    core64_s_upsample_od lc_24 (
         .clock(lc_24_clock),
         .d(lc_24_d),
         .q(lc_24_q)
     );
 
-    core64_sync_errors lc_25 (
+    core64_s_upsample_od lc_25 (
         .clock(lc_25_clock),
         .d(lc_25_d),
         .q(lc_25_q)
     );
 
-    core64_sync_errors lc_26 (
+    core64_s_upsample_od lc_26 (
         .clock(lc_26_clock),
         .d(lc_26_d),
         .q(lc_26_q)
     );
 
-    core64_sync_errors lc_27 (
+    core64_s_upsample_od lc_27 (
         .clock(lc_27_clock),
         .d(lc_27_d),
         .q(lc_27_q)
     );
 
-    core64_sync_errors lc_28 (
+    core64_s_upsample_od lc_28 (
         .clock(lc_28_clock),
         .d(lc_28_d),
         .q(lc_28_q)
     );
 
-    core64_sync_errors lc_29 (
+    core64_s_upsample_od lc_29 (
         .clock(lc_29_clock),
         .d(lc_29_d),
         .q(lc_29_q)
     );
 
-    core64_sync_errors lc_30 (
+    core64_s_upsample_od lc_30 (
         .clock(lc_30_clock),
         .d(lc_30_d),
         .q(lc_30_q)
     );
 
-    core64_sync_errors lc_31 (
+    core64_s_upsample_od lc_31 (
         .clock(lc_31_clock),
         .d(lc_31_d),
         .q(lc_31_q)
     );
 
-    core64_sync_errors lc_32 (
+    core64_s_upsample_od lc_32 (
         .clock(lc_32_clock),
         .d(lc_32_d),
         .q(lc_32_q)
     );
 
-    core64_sync_errors lc_33 (
+    core64_s_upsample_od lc_33 (
         .clock(lc_33_clock),
         .d(lc_33_d),
         .q(lc_33_q)
     );
 
-    core64_sync_errors lc_34 (
+    core64_s_upsample_od lc_34 (
         .clock(lc_34_clock),
         .d(lc_34_d),
         .q(lc_34_q)
     );
 
-    core64_sync_errors lc_35 (
+    core64_s_upsample_od lc_35 (
         .clock(lc_35_clock),
         .d(lc_35_d),
         .q(lc_35_q)
     );
 
-    core64_sync_errors lc_36 (
+    core64_s_upsample_od lc_36 (
         .clock(lc_36_clock),
         .d(lc_36_d),
         .q(lc_36_q)
     );
 
-    core64_sync_errors lc_37 (
+    core64_s_upsample_od lc_37 (
         .clock(lc_37_clock),
         .d(lc_37_d),
         .q(lc_37_q)
     );
 
-    core64_sync_errors lc_38 (
+    core64_s_upsample_od lc_38 (
         .clock(lc_38_clock),
         .d(lc_38_d),
         .q(lc_38_q)
     );
 
-    core64_sync_errors lc_39 (
+    core64_s_upsample_od lc_39 (
         .clock(lc_39_clock),
         .d(lc_39_d),
         .q(lc_39_q)
     );
 
-    core64_sync_errors lc_40 (
+    core64_s_upsample_od lc_40 (
         .clock(lc_40_clock),
         .d(lc_40_d),
         .q(lc_40_q)
     );
 
-    core64_sync_errors lc_41 (
+    core64_s_upsample_od lc_41 (
         .clock(lc_41_clock),
         .d(lc_41_d),
         .q(lc_41_q)
     );
 
-    core64_sync_errors lc_42 (
+    core64_s_upsample_od lc_42 (
         .clock(lc_42_clock),
         .d(lc_42_d),
         .q(lc_42_q)
     );
 
-    core64_sync_errors lc_43 (
+    core64_s_upsample_od lc_43 (
         .clock(lc_43_clock),
         .d(lc_43_d),
         .q(lc_43_q)
     );
 
-    core64_sync_errors lc_44 (
+    core64_s_upsample_od lc_44 (
         .clock(lc_44_clock),
         .d(lc_44_d),
         .q(lc_44_q)
     );
 
-    core64_sync_errors lc_45 (
+    core64_s_upsample_od lc_45 (
         .clock(lc_45_clock),
         .d(lc_45_d),
         .q(lc_45_q)
     );
 
-    core64_sync_errors lc_46 (
+    core64_s_upsample_od lc_46 (
         .clock(lc_46_clock),
         .d(lc_46_d),
         .q(lc_46_q)
     );
 
-    core64_sync_errors lc_47 (
+    core64_s_upsample_od lc_47 (
         .clock(lc_47_clock),
         .d(lc_47_d),
         .q(lc_47_q)
     );
 
-    core64_sync_errors lc_48 (
+    core64_s_upsample_od lc_48 (
         .clock(lc_48_clock),
         .d(lc_48_d),
         .q(lc_48_q)
     );
 
-    core64_sync_errors lc_49 (
+    core64_s_upsample_od lc_49 (
         .clock(lc_49_clock),
         .d(lc_49_d),
         .q(lc_49_q)
     );
 
-    core64_sync_errors lc_50 (
+    core64_s_upsample_od lc_50 (
         .clock(lc_50_clock),
         .d(lc_50_d),
         .q(lc_50_q)
     );
 
-    core64_sync_errors lc_51 (
+    core64_s_upsample_od lc_51 (
         .clock(lc_51_clock),
         .d(lc_51_d),
         .q(lc_51_q)
     );
 
-    core64_sync_errors lc_52 (
+    core64_s_upsample_od lc_52 (
         .clock(lc_52_clock),
         .d(lc_52_d),
         .q(lc_52_q)
     );
 
-    core64_sync_errors lc_53 (
+    core64_s_upsample_od lc_53 (
         .clock(lc_53_clock),
         .d(lc_53_d),
         .q(lc_53_q)
     );
 
-    core64_sync_errors lc_54 (
+    core64_s_upsample_od lc_54 (
         .clock(lc_54_clock),
         .d(lc_54_d),
         .q(lc_54_q)
     );
 
-    core64_sync_errors lc_55 (
+    core64_s_upsample_od lc_55 (
         .clock(lc_55_clock),
         .d(lc_55_d),
         .q(lc_55_q)
     );
 
-    core64_sync_errors lc_56 (
+    core64_s_upsample_od lc_56 (
         .clock(lc_56_clock),
         .d(lc_56_d),
         .q(lc_56_q)
     );
 
-    core64_sync_errors lc_57 (
+    core64_s_upsample_od lc_57 (
         .clock(lc_57_clock),
         .d(lc_57_d),
         .q(lc_57_q)
     );
 
-    core64_sync_errors lc_58 (
+    core64_s_upsample_od lc_58 (
         .clock(lc_58_clock),
         .d(lc_58_d),
         .q(lc_58_q)
     );
 
-    core64_sync_errors lc_59 (
+    core64_s_upsample_od lc_59 (
         .clock(lc_59_clock),
         .d(lc_59_d),
         .q(lc_59_q)
     );
 
-    core64_sync_errors lc_60 (
+    core64_s_upsample_od lc_60 (
         .clock(lc_60_clock),
         .d(lc_60_d),
         .q(lc_60_q)
     );
 
-    core64_sync_errors lc_61 (
+    core64_s_upsample_od lc_61 (
         .clock(lc_61_clock),
         .d(lc_61_d),
         .q(lc_61_q)
     );
 
-    core64_sync_errors lc_62 (
+    core64_s_upsample_od lc_62 (
         .clock(lc_62_clock),
         .d(lc_62_d),
         .q(lc_62_q)
     );
 
-    core64_grey_grad_g2l ld_0 (
+    core64_s_lrcheck_od ld_0 (
         .clock(ld_0_clock),
         .d(ld_0_d),
         .q(ld_0_q)
     );
 
-    core64_grey_grad_g2l ld_1 (
+    core64_s_lrcheck_od ld_1 (
         .clock(ld_1_clock),
         .d(ld_1_d),
         .q(ld_1_q)
     );
 
-    core64_grey_grad_g2l ld_2 (
+    core64_s_lrcheck_od ld_2 (
         .clock(ld_2_clock),
         .d(ld_2_d),
         .q(ld_2_q)
     );
 
-    core64_grey_grad_g2l ld_3 (
+    core64_s_lrcheck_od ld_3 (
         .clock(ld_3_clock),
         .d(ld_3_d),
         .q(ld_3_q)
     );
 
-    core64_grey_grad_g2l ld_4 (
+    core64_s_lrcheck_od ld_4 (
         .clock(ld_4_clock),
         .d(ld_4_d),
         .q(ld_4_q)
     );
 
-    core64_grey_grad_g2l ld_5 (
+    core64_s_lrcheck_od ld_5 (
         .clock(ld_5_clock),
         .d(ld_5_d),
         .q(ld_5_q)
     );
 
-    core64_grey_grad_g2l ld_6 (
+    core64_s_lrcheck_od ld_6 (
         .clock(ld_6_clock),
         .d(ld_6_d),
         .q(ld_6_q)
     );
 
-    core64_grey_grad_g2l ld_7 (
+    core64_s_lrcheck_od ld_7 (
         .clock(ld_7_clock),
         .d(ld_7_d),
         .q(ld_7_q)
     );
 
-    core64_grey_grad_g2l ld_8 (
+    core64_s_lrcheck_od ld_8 (
         .clock(ld_8_clock),
         .d(ld_8_d),
         .q(ld_8_q)
     );
 
-    core64_grey_grad_g2l ld_9 (
+    core64_s_lrcheck_od ld_9 (
         .clock(ld_9_clock),
         .d(ld_9_d),
         .q(ld_9_q)
     );
 
-    core64_grey_grad_g2l ld_10 (
+    core64_s_lrcheck_od ld_10 (
         .clock(ld_10_clock),
         .d(ld_10_d),
         .q(ld_10_q)
     );
 
-    core64_grey_grad_g2l ld_11 (
+    core64_s_lrcheck_od ld_11 (
         .clock(ld_11_clock),
         .d(ld_11_d),
         .q(ld_11_q)
     );
 
-    core64_grey_grad_g2l ld_12 (
+    core64_s_lrcheck_od ld_12 (
         .clock(ld_12_clock),
         .d(ld_12_d),
         .q(ld_12_q)
     );
 
-    core64_grey_grad_g2l ld_13 (
+    core64_s_lrcheck_od ld_13 (
         .clock(ld_13_clock),
         .d(ld_13_d),
         .q(ld_13_q)
     );
 
-    core64_grey_grad_g2l ld_14 (
+    core64_s_lrcheck_od ld_14 (
         .clock(ld_14_clock),
         .d(ld_14_d),
         .q(ld_14_q)
     );
 
-    core64_grey_grad_g2l ld_15 (
+    core64_s_lrcheck_od ld_15 (
         .clock(ld_15_clock),
         .d(ld_15_d),
         .q(ld_15_q)
     );
 
-    core64_grey_grad_g2l ld_16 (
+    core64_s_lrcheck_od ld_16 (
         .clock(ld_16_clock),
         .d(ld_16_d),
         .q(ld_16_q)
     );
 
-    core64_grey_grad_g2l ld_17 (
+    core64_s_lrcheck_od ld_17 (
         .clock(ld_17_clock),
         .d(ld_17_d),
         .q(ld_17_q)
     );
 
-    core64_grey_grad_g2l ld_18 (
+    core64_s_lrcheck_od ld_18 (
         .clock(ld_18_clock),
         .d(ld_18_d),
         .q(ld_18_q)
     );
 
-    core64_grey_grad_g2l ld_19 (
+    core64_s_lrcheck_od ld_19 (
         .clock(ld_19_clock),
         .d(ld_19_d),
         .q(ld_19_q)
     );
 
-    core64_grey_grad_g2l ld_20 (
+    core64_s_lrcheck_od ld_20 (
         .clock(ld_20_clock),
         .d(ld_20_d),
         .q(ld_20_q)
     );
 
-    core64_grey_grad_g2l ld_21 (
+    core64_s_lrcheck_od ld_21 (
         .clock(ld_21_clock),
         .d(ld_21_d),
         .q(ld_21_q)
     );
 
-    core64_grey_grad_g2l ld_22 (
+    core64_s_lrcheck_od ld_22 (
         .clock(ld_22_clock),
         .d(ld_22_d),
         .q(ld_22_q)
     );
 
-    core64_grey_grad_g2l ld_23 (
+    core64_s_lrcheck_od ld_23 (
         .clock(ld_23_clock),
         .d(ld_23_d),
         .q(ld_23_q)
     );
 
-    core64_grey_grad_g2l ld_24 (
+    core64_s_lrcheck_od ld_24 (
         .clock(ld_24_clock),
         .d(ld_24_d),
         .q(ld_24_q)
     );
 
-    core64_grey_grad_g2l ld_25 (
+    core64_s_lrcheck_od ld_25 (
         .clock(ld_25_clock),
         .d(ld_25_d),
         .q(ld_25_q)
     );
 
-    core64_grey_grad_g2l ld_26 (
+    core64_s_lrcheck_od ld_26 (
         .clock(ld_26_clock),
         .d(ld_26_d),
         .q(ld_26_q)
     );
 
-    core64_grey_grad_g2l ld_27 (
+    core64_s_lrcheck_od ld_27 (
         .clock(ld_27_clock),
         .d(ld_27_d),
         .q(ld_27_q)
     );
 
-    core64_grey_grad_g2l ld_28 (
+    core64_s_lrcheck_od ld_28 (
         .clock(ld_28_clock),
         .d(ld_28_d),
         .q(ld_28_q)
     );
 
-    core64_grey_grad_g2l ld_29 (
+    core64_s_lrcheck_od ld_29 (
         .clock(ld_29_clock),
         .d(ld_29_d),
         .q(ld_29_q)
     );
 
-    core64_grey_grad_g2l ld_30 (
+    core64_s_lrcheck_od ld_30 (
         .clock(ld_30_clock),
         .d(ld_30_d),
         .q(ld_30_q)
     );
 
-    core64_grey_grad_g2l ld_31 (
+    core64_s_lrcheck_od ld_31 (
         .clock(ld_31_clock),
         .d(ld_31_d),
         .q(ld_31_q)
     );
 
-    core64_grey_grad_g2l ld_32 (
+    core64_s_lrcheck_od ld_32 (
         .clock(ld_32_clock),
         .d(ld_32_d),
         .q(ld_32_q)
     );
 
-    core64_grey_grad_g2l ld_33 (
+    core64_s_lrcheck_od ld_33 (
         .clock(ld_33_clock),
         .d(ld_33_d),
         .q(ld_33_q)
     );
 
-    core64_grey_grad_g2l ld_34 (
+    core64_s_lrcheck_od ld_34 (
         .clock(ld_34_clock),
         .d(ld_34_d),
         .q(ld_34_q)
     );
 
-    core64_grey_grad_g2l ld_35 (
+    core64_s_lrcheck_od ld_35 (
         .clock(ld_35_clock),
         .d(ld_35_d),
         .q(ld_35_q)
     );
 
-    core64_grey_grad_g2l ld_36 (
+    core64_s_lrcheck_od ld_36 (
         .clock(ld_36_clock),
         .d(ld_36_d),
         .q(ld_36_q)
     );
 
-    core64_grey_grad_g2l ld_37 (
+    core64_s_lrcheck_od ld_37 (
         .clock(ld_37_clock),
         .d(ld_37_d),
         .q(ld_37_q)
     );
 
-    core64_grey_grad_g2l ld_38 (
+    core64_s_lrcheck_od ld_38 (
         .clock(ld_38_clock),
         .d(ld_38_d),
         .q(ld_38_q)
     );
 
-    core64_grey_grad_g2l ld_39 (
+    core64_s_lrcheck_od ld_39 (
         .clock(ld_39_clock),
         .d(ld_39_d),
         .q(ld_39_q)
     );
 
-    core64_grey_grad_g2l ld_40 (
+    core64_s_lrcheck_od ld_40 (
         .clock(ld_40_clock),
         .d(ld_40_d),
         .q(ld_40_q)
     );
 
-    core64_grey_grad_g2l ld_41 (
+    core64_s_lrcheck_od ld_41 (
         .clock(ld_41_clock),
         .d(ld_41_d),
         .q(ld_41_q)
     );
 
-    core64_grey_grad_g2l ld_42 (
+    core64_s_lrcheck_od ld_42 (
         .clock(ld_42_clock),
         .d(ld_42_d),
         .q(ld_42_q)
     );
 
-    core64_grey_grad_g2l ld_43 (
+    core64_s_lrcheck_od ld_43 (
         .clock(ld_43_clock),
         .d(ld_43_d),
         .q(ld_43_q)
     );
 
-    core64_grey_grad_g2l ld_44 (
+    core64_s_lrcheck_od ld_44 (
         .clock(ld_44_clock),
         .d(ld_44_d),
         .q(ld_44_q)
     );
 
-    core64_grey_grad_g2l ld_45 (
+    core64_s_lrcheck_od ld_45 (
         .clock(ld_45_clock),
         .d(ld_45_d),
         .q(ld_45_q)
     );
 
-    core64_grey_grad_g2l ld_46 (
+    core64_s_lrcheck_od ld_46 (
         .clock(ld_46_clock),
         .d(ld_46_d),
         .q(ld_46_q)
     );
 
-    core64_grey_grad_g2l ld_47 (
+    core64_s_lrcheck_od ld_47 (
         .clock(ld_47_clock),
         .d(ld_47_d),
         .q(ld_47_q)
     );
 
-    core64_grey_grad_g2l ld_48 (
+    core64_s_lrcheck_od ld_48 (
         .clock(ld_48_clock),
         .d(ld_48_d),
         .q(ld_48_q)
     );
 
-    core64_grey_grad_g2l ld_49 (
+    core64_s_lrcheck_od ld_49 (
         .clock(ld_49_clock),
         .d(ld_49_d),
         .q(ld_49_q)
     );
 
-    core64_grey_grad_g2l ld_50 (
+    core64_s_lrcheck_od ld_50 (
         .clock(ld_50_clock),
         .d(ld_50_d),
         .q(ld_50_q)
     );
 
-    core64_grey_grad_g2l ld_51 (
+    core64_s_lrcheck_od ld_51 (
         .clock(ld_51_clock),
         .d(ld_51_d),
         .q(ld_51_q)
     );
 
-    core64_grey_grad_g2l ld_52 (
+    core64_s_lrcheck_od ld_52 (
         .clock(ld_52_clock),
         .d(ld_52_d),
         .q(ld_52_q)
     );
 
-    core64_grey_grad_g2l ld_53 (
+    core64_s_lrcheck_od ld_53 (
         .clock(ld_53_clock),
         .d(ld_53_d),
         .q(ld_53_q)
     );
 
-    core64_grey_grad_g2l ld_54 (
+    core64_s_lrcheck_od ld_54 (
         .clock(ld_54_clock),
         .d(ld_54_d),
         .q(ld_54_q)
     );
 
-    core64_grey_grad_g2l ld_55 (
+    core64_s_lrcheck_od ld_55 (
         .clock(ld_55_clock),
         .d(ld_55_d),
         .q(ld_55_q)
     );
 
-    core64_grey_grad_g2l ld_56 (
+    core64_s_lrcheck_od ld_56 (
         .clock(ld_56_clock),
         .d(ld_56_d),
         .q(ld_56_q)
     );
 
-    core64_grey_grad_g2l ld_57 (
+    core64_s_lrcheck_od ld_57 (
         .clock(ld_57_clock),
         .d(ld_57_d),
         .q(ld_57_q)
     );
 
-    core64_grey_grad_g2l ld_58 (
+    core64_s_lrcheck_od ld_58 (
         .clock(ld_58_clock),
         .d(ld_58_d),
         .q(ld_58_q)
     );
 
-    core64_grey_grad_g2l ld_59 (
+    core64_s_lrcheck_od ld_59 (
         .clock(ld_59_clock),
         .d(ld_59_d),
         .q(ld_59_q)
     );
 
-    core64_grey_grad_g2l ld_60 (
+    core64_s_lrcheck_od ld_60 (
         .clock(ld_60_clock),
         .d(ld_60_d),
         .q(ld_60_q)
     );
 
-    core64_grey_grad_g2l ld_61 (
+    core64_s_lrcheck_od ld_61 (
         .clock(ld_61_clock),
         .d(ld_61_d),
         .q(ld_61_q)
     );
 
-    core64_grey_grad_g2l ld_62 (
+    core64_s_lrcheck_od ld_62 (
         .clock(ld_62_clock),
         .d(ld_62_d),
         .q(ld_62_q)
     );
 
-    core64_sync_errors rc_0 (
+    core64_s_upsample_od rc_0 (
         .clock(rc_0_clock),
         .d(rc_0_d),
         .q(rc_0_q)
     );
 
-    core64_sync_errors rc_1 (
+    core64_s_upsample_od rc_1 (
         .clock(rc_1_clock),
         .d(rc_1_d),
         .q(rc_1_q)
     );
 
-    core64_sync_errors rc_2 (
+    core64_s_upsample_od rc_2 (
         .clock(rc_2_clock),
         .d(rc_2_d),
         .q(rc_2_q)
     );
 
-    core64_sync_errors rc_3 (
+    core64_s_upsample_od rc_3 (
         .clock(rc_3_clock),
         .d(rc_3_d),
         .q(rc_3_q)
     );
 
-    core64_sync_errors rc_4 (
+    core64_s_upsample_od rc_4 (
         .clock(rc_4_clock),
         .d(rc_4_d),
         .q(rc_4_q)
     );
 
-    core64_sync_errors rc_5 (
+    core64_s_upsample_od rc_5 (
         .clock(rc_5_clock),
         .d(rc_5_d),
         .q(rc_5_q)
     );
 
-    core64_sync_errors rc_6 (
+    core64_s_upsample_od rc_6 (
         .clock(rc_6_clock),
         .d(rc_6_d),
         .q(rc_6_q)
     );
 
-    core64_sync_errors rc_7 (
+    core64_s_upsample_od rc_7 (
         .clock(rc_7_clock),
         .d(rc_7_d),
         .q(rc_7_q)
     );
 
-    core64_sync_errors rc_8 (
+    core64_s_upsample_od rc_8 (
         .clock(rc_8_clock),
         .d(rc_8_d),
         .q(rc_8_q)
     );
 
-    core64_sync_errors rc_9 (
+    core64_s_upsample_od rc_9 (
         .clock(rc_9_clock),
         .d(rc_9_d),
         .q(rc_9_q)
     );
 
-    core64_sync_errors rc_10 (
+    core64_s_upsample_od rc_10 (
         .clock(rc_10_clock),
         .d(rc_10_d),
         .q(rc_10_q)
     );
 
-    core64_sync_errors rc_11 (
+    core64_s_upsample_od rc_11 (
         .clock(rc_11_clock),
         .d(rc_11_d),
         .q(rc_11_q)
     );
 
-    core64_sync_errors rc_12 (
+    core64_s_upsample_od rc_12 (
         .clock(rc_12_clock),
         .d(rc_12_d),
         .q(rc_12_q)
     );
 
-    core64_sync_errors rc_13 (
+    core64_s_upsample_od rc_13 (
         .clock(rc_13_clock),
         .d(rc_13_d),
         .q(rc_13_q)
     );
 
-    core64_sync_errors rc_14 (
+    core64_s_upsample_od rc_14 (
         .clock(rc_14_clock),
         .d(rc_14_d),
         .q(rc_14_q)
     );
 
-    core64_sync_errors rc_15 (
+    core64_s_upsample_od rc_15 (
         .clock(rc_15_clock),
         .d(rc_15_d),
         .q(rc_15_q)
     );
 
-    core64_sync_errors rc_16 (
+    core64_s_upsample_od rc_16 (
         .clock(rc_16_clock),
         .d(rc_16_d),
         .q(rc_16_q)
     );
 
-    core64_sync_errors rc_17 (
+    core64_s_upsample_od rc_17 (
         .clock(rc_17_clock),
         .d(rc_17_d),
         .q(rc_17_q)
     );
 
-    core64_sync_errors rc_18 (
+    core64_s_upsample_od rc_18 (
         .clock(rc_18_clock),
         .d(rc_18_d),
         .q(rc_18_q)
     );
 
-    core64_sync_errors rc_19 (
+    core64_s_upsample_od rc_19 (
         .clock(rc_19_clock),
         .d(rc_19_d),
         .q(rc_19_q)
     );
 
-    core64_sync_errors rc_20 (
+    core64_s_upsample_od rc_20 (
         .clock(rc_20_clock),
         .d(rc_20_d),
         .q(rc_20_q)
     );
 
-    core64_sync_errors rc_21 (
+    core64_s_upsample_od rc_21 (
         .clock(rc_21_clock),
         .d(rc_21_d),
         .q(rc_21_q)
     );
 
-    core64_sync_errors rc_22 (
+    core64_s_upsample_od rc_22 (
         .clock(rc_22_clock),
         .d(rc_22_d),
         .q(rc_22_q)
     );
 
-    core64_sync_errors rc_23 (
+    core64_s_upsample_od rc_23 (
         .clock(rc_23_clock),
         .d(rc_23_d),
         .q(rc_23_q)
     );
 
-    core64_sync_errors rc_24 (
+    core64_s_upsample_od rc_24 (
         .clock(rc_24_clock),
         .d(rc_24_d),
         .q(rc_24_q)
     );
 
-    core64_sync_errors rc_25 (
+    core64_s_upsample_od rc_25 (
         .clock(rc_25_clock),
         .d(rc_25_d),
         .q(rc_25_q)
     );
 
-    core64_sync_errors rc_26 (
+    core64_s_upsample_od rc_26 (
         .clock(rc_26_clock),
         .d(rc_26_d),
         .q(rc_26_q)
     );
 
-    core64_sync_errors rc_27 (
+    core64_s_upsample_od rc_27 (
         .clock(rc_27_clock),
         .d(rc_27_d),
         .q(rc_27_q)
     );
 
-    core64_sync_errors rc_28 (
+    core64_s_upsample_od rc_28 (
         .clock(rc_28_clock),
         .d(rc_28_d),
         .q(rc_28_q)
     );
 
-    core64_sync_errors rc_29 (
+    core64_s_upsample_od rc_29 (
         .clock(rc_29_clock),
         .d(rc_29_d),
         .q(rc_29_q)
     );
 
-    core64_sync_errors rc_30 (
+    core64_s_upsample_od rc_30 (
         .clock(rc_30_clock),
         .d(rc_30_d),
         .q(rc_30_q)
     );
 
-    core64_sync_errors rc_31 (
+    core64_s_upsample_od rc_31 (
         .clock(rc_31_clock),
         .d(rc_31_d),
         .q(rc_31_q)
     );
 
-    core64_sync_errors rc_32 (
+    core64_s_upsample_od rc_32 (
         .clock(rc_32_clock),
         .d(rc_32_d),
         .q(rc_32_q)
     );
 
-    core64_sync_errors rc_33 (
+    core64_s_upsample_od rc_33 (
         .clock(rc_33_clock),
         .d(rc_33_d),
         .q(rc_33_q)
     );
 
-    core64_sync_errors rc_34 (
+    core64_s_upsample_od rc_34 (
         .clock(rc_34_clock),
         .d(rc_34_d),
         .q(rc_34_q)
     );
 
-    core64_sync_errors rc_35 (
+    core64_s_upsample_od rc_35 (
         .clock(rc_35_clock),
         .d(rc_35_d),
         .q(rc_35_q)
     );
 
-    core64_sync_errors rc_36 (
+    core64_s_upsample_od rc_36 (
         .clock(rc_36_clock),
         .d(rc_36_d),
         .q(rc_36_q)
     );
 
-    core64_sync_errors rc_37 (
+    core64_s_upsample_od rc_37 (
         .clock(rc_37_clock),
         .d(rc_37_d),
         .q(rc_37_q)
     );
 
-    core64_sync_errors rc_38 (
+    core64_s_upsample_od rc_38 (
         .clock(rc_38_clock),
         .d(rc_38_d),
         .q(rc_38_q)
     );
 
-    core64_sync_errors rc_39 (
+    core64_s_upsample_od rc_39 (
         .clock(rc_39_clock),
         .d(rc_39_d),
         .q(rc_39_q)
     );
 
-    core64_sync_errors rc_40 (
+    core64_s_upsample_od rc_40 (
         .clock(rc_40_clock),
         .d(rc_40_d),
         .q(rc_40_q)
     );
 
-    core64_sync_errors rc_41 (
+    core64_s_upsample_od rc_41 (
         .clock(rc_41_clock),
         .d(rc_41_d),
         .q(rc_41_q)
     );
 
-    core64_sync_errors rc_42 (
+    core64_s_upsample_od rc_42 (
         .clock(rc_42_clock),
         .d(rc_42_d),
         .q(rc_42_q)
     );
 
-    core64_sync_errors rc_43 (
+    core64_s_upsample_od rc_43 (
         .clock(rc_43_clock),
         .d(rc_43_d),
         .q(rc_43_q)
     );
 
-    core64_sync_errors rc_44 (
+    core64_s_upsample_od rc_44 (
         .clock(rc_44_clock),
         .d(rc_44_d),
         .q(rc_44_q)
     );
 
-    core64_sync_errors rc_45 (
+    core64_s_upsample_od rc_45 (
         .clock(rc_45_clock),
         .d(rc_45_d),
         .q(rc_45_q)
     );
 
-    core64_sync_errors rc_46 (
+    core64_s_upsample_od rc_46 (
         .clock(rc_46_clock),
         .d(rc_46_d),
         .q(rc_46_q)
     );
 
-    core64_sync_errors rc_47 (
+    core64_s_upsample_od rc_47 (
         .clock(rc_47_clock),
         .d(rc_47_d),
         .q(rc_47_q)
     );
 
-    core64_sync_errors rc_48 (
+    core64_s_upsample_od rc_48 (
         .clock(rc_48_clock),
         .d(rc_48_d),
         .q(rc_48_q)
     );
 
-    core64_sync_errors rc_49 (
+    core64_s_upsample_od rc_49 (
         .clock(rc_49_clock),
         .d(rc_49_d),
         .q(rc_49_q)
     );
 
-    core64_sync_errors rc_50 (
+    core64_s_upsample_od rc_50 (
         .clock(rc_50_clock),
         .d(rc_50_d),
         .q(rc_50_q)
     );
 
-    core64_sync_errors rc_51 (
+    core64_s_upsample_od rc_51 (
         .clock(rc_51_clock),
         .d(rc_51_d),
         .q(rc_51_q)
     );
 
-    core64_sync_errors rc_52 (
+    core64_s_upsample_od rc_52 (
         .clock(rc_52_clock),
         .d(rc_52_d),
         .q(rc_52_q)
     );
 
-    core64_sync_errors rc_53 (
+    core64_s_upsample_od rc_53 (
         .clock(rc_53_clock),
         .d(rc_53_d),
         .q(rc_53_q)
     );
 
-    core64_sync_errors rc_54 (
+    core64_s_upsample_od rc_54 (
         .clock(rc_54_clock),
         .d(rc_54_d),
         .q(rc_54_q)
     );
 
-    core64_sync_errors rc_55 (
+    core64_s_upsample_od rc_55 (
         .clock(rc_55_clock),
         .d(rc_55_d),
         .q(rc_55_q)
     );
 
-    core64_sync_errors rc_56 (
+    core64_s_upsample_od rc_56 (
         .clock(rc_56_clock),
         .d(rc_56_d),
         .q(rc_56_q)
     );
 
-    core64_sync_errors rc_57 (
+    core64_s_upsample_od rc_57 (
         .clock(rc_57_clock),
         .d(rc_57_d),
         .q(rc_57_q)
     );
 
-    core64_sync_errors rc_58 (
+    core64_s_upsample_od rc_58 (
         .clock(rc_58_clock),
         .d(rc_58_d),
         .q(rc_58_q)
     );
 
-    core64_sync_errors rc_59 (
+    core64_s_upsample_od rc_59 (
         .clock(rc_59_clock),
         .d(rc_59_d),
         .q(rc_59_q)
     );
 
-    core64_sync_errors rc_60 (
+    core64_s_upsample_od rc_60 (
         .clock(rc_60_clock),
         .d(rc_60_d),
         .q(rc_60_q)
     );
 
-    core64_sync_errors rc_61 (
+    core64_s_upsample_od rc_61 (
         .clock(rc_61_clock),
         .d(rc_61_d),
         .q(rc_61_q)
     );
 
-    core64_sync_errors rc_62 (
+    core64_s_upsample_od rc_62 (
         .clock(rc_62_clock),
         .d(rc_62_d),
         .q(rc_62_q)
     );
 
-    core64_grey_grad_g2l rd_0 (
+    core64_s_lrcheck_od rd_0 (
         .clock(rd_0_clock),
         .d(rd_0_d),
         .q(rd_0_q)
     );
 
-    core64_grey_grad_g2l rd_1 (
+    core64_s_lrcheck_od rd_1 (
         .clock(rd_1_clock),
         .d(rd_1_d),
         .q(rd_1_q)
     );
 
-    core64_grey_grad_g2l rd_2 (
+    core64_s_lrcheck_od rd_2 (
         .clock(rd_2_clock),
         .d(rd_2_d),
         .q(rd_2_q)
     );
 
-    core64_grey_grad_g2l rd_3 (
+    core64_s_lrcheck_od rd_3 (
         .clock(rd_3_clock),
         .d(rd_3_d),
         .q(rd_3_q)
     );
 
-    core64_grey_grad_g2l rd_4 (
+    core64_s_lrcheck_od rd_4 (
         .clock(rd_4_clock),
         .d(rd_4_d),
         .q(rd_4_q)
     );
 
-    core64_grey_grad_g2l rd_5 (
+    core64_s_lrcheck_od rd_5 (
         .clock(rd_5_clock),
         .d(rd_5_d),
         .q(rd_5_q)
     );
 
-    core64_grey_grad_g2l rd_6 (
+    core64_s_lrcheck_od rd_6 (
         .clock(rd_6_clock),
         .d(rd_6_d),
         .q(rd_6_q)
     );
 
-    core64_grey_grad_g2l rd_7 (
+    core64_s_lrcheck_od rd_7 (
         .clock(rd_7_clock),
         .d(rd_7_d),
         .q(rd_7_q)
     );
 
-    core64_grey_grad_g2l rd_8 (
+    core64_s_lrcheck_od rd_8 (
         .clock(rd_8_clock),
         .d(rd_8_d),
         .q(rd_8_q)
     );
 
-    core64_grey_grad_g2l rd_9 (
+    core64_s_lrcheck_od rd_9 (
         .clock(rd_9_clock),
         .d(rd_9_d),
         .q(rd_9_q)
     );
 
-    core64_grey_grad_g2l rd_10 (
+    core64_s_lrcheck_od rd_10 (
         .clock(rd_10_clock),
         .d(rd_10_d),
         .q(rd_10_q)
     );
 
-    core64_grey_grad_g2l rd_11 (
+    core64_s_lrcheck_od rd_11 (
         .clock(rd_11_clock),
         .d(rd_11_d),
         .q(rd_11_q)
     );
 
-    core64_grey_grad_g2l rd_12 (
+    core64_s_lrcheck_od rd_12 (
         .clock(rd_12_clock),
         .d(rd_12_d),
         .q(rd_12_q)
     );
 
-    core64_grey_grad_g2l rd_13 (
+    core64_s_lrcheck_od rd_13 (
         .clock(rd_13_clock),
         .d(rd_13_d),
         .q(rd_13_q)
     );
 
-    core64_grey_grad_g2l rd_14 (
+    core64_s_lrcheck_od rd_14 (
         .clock(rd_14_clock),
         .d(rd_14_d),
         .q(rd_14_q)
     );
 
-    core64_grey_grad_g2l rd_15 (
+    core64_s_lrcheck_od rd_15 (
         .clock(rd_15_clock),
         .d(rd_15_d),
         .q(rd_15_q)
     );
 
-    core64_grey_grad_g2l rd_16 (
+    core64_s_lrcheck_od rd_16 (
         .clock(rd_16_clock),
         .d(rd_16_d),
         .q(rd_16_q)
     );
 
-    core64_grey_grad_g2l rd_17 (
+    core64_s_lrcheck_od rd_17 (
         .clock(rd_17_clock),
         .d(rd_17_d),
         .q(rd_17_q)
     );
 
-    core64_grey_grad_g2l rd_18 (
+    core64_s_lrcheck_od rd_18 (
         .clock(rd_18_clock),
         .d(rd_18_d),
         .q(rd_18_q)
     );
 
-    core64_grey_grad_g2l rd_19 (
+    core64_s_lrcheck_od rd_19 (
         .clock(rd_19_clock),
         .d(rd_19_d),
         .q(rd_19_q)
     );
 
-    core64_grey_grad_g2l rd_20 (
+    core64_s_lrcheck_od rd_20 (
         .clock(rd_20_clock),
         .d(rd_20_d),
         .q(rd_20_q)
     );
 
-    core64_grey_grad_g2l rd_21 (
+    core64_s_lrcheck_od rd_21 (
         .clock(rd_21_clock),
         .d(rd_21_d),
         .q(rd_21_q)
     );
 
-    core64_grey_grad_g2l rd_22 (
+    core64_s_lrcheck_od rd_22 (
         .clock(rd_22_clock),
         .d(rd_22_d),
         .q(rd_22_q)
     );
 
-    core64_grey_grad_g2l rd_23 (
+    core64_s_lrcheck_od rd_23 (
         .clock(rd_23_clock),
         .d(rd_23_d),
         .q(rd_23_q)
     );
 
-    core64_grey_grad_g2l rd_24 (
+    core64_s_lrcheck_od rd_24 (
         .clock(rd_24_clock),
         .d(rd_24_d),
         .q(rd_24_q)
     );
 
-    core64_grey_grad_g2l rd_25 (
+    core64_s_lrcheck_od rd_25 (
         .clock(rd_25_clock),
         .d(rd_25_d),
         .q(rd_25_q)
     );
 
-    core64_grey_grad_g2l rd_26 (
+    core64_s_lrcheck_od rd_26 (
         .clock(rd_26_clock),
         .d(rd_26_d),
         .q(rd_26_q)
     );
 
-    core64_grey_grad_g2l rd_27 (
+    core64_s_lrcheck_od rd_27 (
         .clock(rd_27_clock),
         .d(rd_27_d),
         .q(rd_27_q)
     );
 
-    core64_grey_grad_g2l rd_28 (
+    core64_s_lrcheck_od rd_28 (
         .clock(rd_28_clock),
         .d(rd_28_d),
         .q(rd_28_q)
     );
 
-    core64_grey_grad_g2l rd_29 (
+    core64_s_lrcheck_od rd_29 (
         .clock(rd_29_clock),
         .d(rd_29_d),
         .q(rd_29_q)
     );
 
-    core64_grey_grad_g2l rd_30 (
+    core64_s_lrcheck_od rd_30 (
         .clock(rd_30_clock),
         .d(rd_30_d),
         .q(rd_30_q)
     );
 
-    core64_grey_grad_g2l rd_31 (
+    core64_s_lrcheck_od rd_31 (
         .clock(rd_31_clock),
         .d(rd_31_d),
         .q(rd_31_q)
     );
 
-    core64_grey_grad_g2l rd_32 (
+    core64_s_lrcheck_od rd_32 (
         .clock(rd_32_clock),
         .d(rd_32_d),
         .q(rd_32_q)
     );
 
-    core64_grey_grad_g2l rd_33 (
+    core64_s_lrcheck_od rd_33 (
         .clock(rd_33_clock),
         .d(rd_33_d),
         .q(rd_33_q)
     );
 
-    core64_grey_grad_g2l rd_34 (
+    core64_s_lrcheck_od rd_34 (
         .clock(rd_34_clock),
         .d(rd_34_d),
         .q(rd_34_q)
     );
 
-    core64_grey_grad_g2l rd_35 (
+    core64_s_lrcheck_od rd_35 (
         .clock(rd_35_clock),
         .d(rd_35_d),
         .q(rd_35_q)
     );
 
-    core64_grey_grad_g2l rd_36 (
+    core64_s_lrcheck_od rd_36 (
         .clock(rd_36_clock),
         .d(rd_36_d),
         .q(rd_36_q)
     );
 
-    core64_grey_grad_g2l rd_37 (
+    core64_s_lrcheck_od rd_37 (
         .clock(rd_37_clock),
         .d(rd_37_d),
         .q(rd_37_q)
     );
 
-    core64_grey_grad_g2l rd_38 (
+    core64_s_lrcheck_od rd_38 (
         .clock(rd_38_clock),
         .d(rd_38_d),
         .q(rd_38_q)
     );
 
-    core64_grey_grad_g2l rd_39 (
+    core64_s_lrcheck_od rd_39 (
         .clock(rd_39_clock),
         .d(rd_39_d),
         .q(rd_39_q)
     );
 
-    core64_grey_grad_g2l rd_40 (
+    core64_s_lrcheck_od rd_40 (
         .clock(rd_40_clock),
         .d(rd_40_d),
         .q(rd_40_q)
     );
 
-    core64_grey_grad_g2l rd_41 (
+    core64_s_lrcheck_od rd_41 (
         .clock(rd_41_clock),
         .d(rd_41_d),
         .q(rd_41_q)
     );
 
-    core64_grey_grad_g2l rd_42 (
+    core64_s_lrcheck_od rd_42 (
         .clock(rd_42_clock),
         .d(rd_42_d),
         .q(rd_42_q)
     );
 
-    core64_grey_grad_g2l rd_43 (
+    core64_s_lrcheck_od rd_43 (
         .clock(rd_43_clock),
         .d(rd_43_d),
         .q(rd_43_q)
     );
 
-    core64_grey_grad_g2l rd_44 (
+    core64_s_lrcheck_od rd_44 (
         .clock(rd_44_clock),
         .d(rd_44_d),
         .q(rd_44_q)
     );
 
-    core64_grey_grad_g2l rd_45 (
+    core64_s_lrcheck_od rd_45 (
         .clock(rd_45_clock),
         .d(rd_45_d),
         .q(rd_45_q)
     );
 
-    core64_grey_grad_g2l rd_46 (
+    core64_s_lrcheck_od rd_46 (
         .clock(rd_46_clock),
         .d(rd_46_d),
         .q(rd_46_q)
     );
 
-    core64_grey_grad_g2l rd_47 (
+    core64_s_lrcheck_od rd_47 (
         .clock(rd_47_clock),
         .d(rd_47_d),
         .q(rd_47_q)
     );
 
-    core64_grey_grad_g2l rd_48 (
+    core64_s_lrcheck_od rd_48 (
         .clock(rd_48_clock),
         .d(rd_48_d),
         .q(rd_48_q)
     );
 
-    core64_grey_grad_g2l rd_49 (
+    core64_s_lrcheck_od rd_49 (
         .clock(rd_49_clock),
         .d(rd_49_d),
         .q(rd_49_q)
     );
 
-    core64_grey_grad_g2l rd_50 (
+    core64_s_lrcheck_od rd_50 (
         .clock(rd_50_clock),
         .d(rd_50_d),
         .q(rd_50_q)
     );
 
-    core64_grey_grad_g2l rd_51 (
+    core64_s_lrcheck_od rd_51 (
         .clock(rd_51_clock),
         .d(rd_51_d),
         .q(rd_51_q)
     );
 
-    core64_grey_grad_g2l rd_52 (
+    core64_s_lrcheck_od rd_52 (
         .clock(rd_52_clock),
         .d(rd_52_d),
         .q(rd_52_q)
     );
 
-    core64_grey_grad_g2l rd_53 (
+    core64_s_lrcheck_od rd_53 (
         .clock(rd_53_clock),
         .d(rd_53_d),
         .q(rd_53_q)
     );
 
-    core64_grey_grad_g2l rd_54 (
+    core64_s_lrcheck_od rd_54 (
         .clock(rd_54_clock),
         .d(rd_54_d),
         .q(rd_54_q)
     );
 
-    core64_grey_grad_g2l rd_55 (
+    core64_s_lrcheck_od rd_55 (
         .clock(rd_55_clock),
         .d(rd_55_d),
         .q(rd_55_q)
     );
 
-    core64_grey_grad_g2l rd_56 (
+    core64_s_lrcheck_od rd_56 (
         .clock(rd_56_clock),
         .d(rd_56_d),
         .q(rd_56_q)
     );
 
-    core64_grey_grad_g2l rd_57 (
+    core64_s_lrcheck_od rd_57 (
         .clock(rd_57_clock),
         .d(rd_57_d),
         .q(rd_57_q)
     );
 
-    core64_grey_grad_g2l rd_58 (
+    core64_s_lrcheck_od rd_58 (
         .clock(rd_58_clock),
         .d(rd_58_d),
         .q(rd_58_q)
     );
 
-    core64_grey_grad_g2l rd_59 (
+    core64_s_lrcheck_od rd_59 (
         .clock(rd_59_clock),
         .d(rd_59_d),
         .q(rd_59_q)
     );
 
-    core64_grey_grad_g2l rd_60 (
+    core64_s_lrcheck_od rd_60 (
         .clock(rd_60_clock),
         .d(rd_60_d),
         .q(rd_60_q)
     );
 
-    core64_grey_grad_g2l rd_61 (
+    core64_s_lrcheck_od rd_61 (
         .clock(rd_61_clock),
         .d(rd_61_d),
         .q(rd_61_q)
     );
 
-    core64_grey_grad_g2l rd_62 (
+    core64_s_lrcheck_od rd_62 (
         .clock(rd_62_clock),
         .d(rd_62_d),
         .q(rd_62_q)
     );
 
-    core64_sync_active f_push_0 (
+    core64_s_in_ov f_push_0 (
         .clock(f_push_0_clock),
         .d(f_push_0_d),
         .q(f_push_0_q)
     );
 
-    core64_sync_active f_push_1 (
+    core64_s_in_ov f_push_1 (
         .clock(f_push_1_clock),
         .d(f_push_1_d),
         .q(f_push_1_q)
     );
 
-    core64_sync_active f_push_2 (
+    core64_s_in_ov f_push_2 (
         .clock(f_push_2_clock),
         .d(f_push_2_d),
         .q(f_push_2_q)
     );
 
-    core64_sync_active f_push_3 (
+    core64_s_in_ov f_push_3 (
         .clock(f_push_3_clock),
         .d(f_push_3_d),
         .q(f_push_3_q)
     );
 
-    core64_sync_active f_push_4 (
+    core64_s_in_ov f_push_4 (
         .clock(f_push_4_clock),
         .d(f_push_4_d),
         .q(f_push_4_q)
     );
 
-    core64_sync_active f_push_5 (
+    core64_s_in_ov f_push_5 (
         .clock(f_push_5_clock),
         .d(f_push_5_d),
         .q(f_push_5_q)
     );
 
-    core64_sync_active f_emit_0 (
+    core64_s_in_ov f_emit_0 (
         .clock(f_emit_0_clock),
         .d(f_emit_0_d),
         .q(f_emit_0_q)
     );
 
-    core64_sync_active f_emit_1 (
+    core64_s_in_ov f_emit_1 (
         .clock(f_emit_1_clock),
         .d(f_emit_1_d),
         .q(f_emit_1_q)
     );
 
-    core64_sync_active f_emit_2 (
+    core64_s_in_ov f_emit_2 (
         .clock(f_emit_2_clock),
         .d(f_emit_2_d),
         .q(f_emit_2_q)
     );
 
-    core64_sync_active f_emit_3 (
+    core64_s_in_ov f_emit_3 (
         .clock(f_emit_3_clock),
         .d(f_emit_3_d),
         .q(f_emit_3_q)
     );
 
-    core64_sync_active f_emit_4 (
+    core64_s_in_ov f_emit_4 (
         .clock(f_emit_4_clock),
         .d(f_emit_4_d),
         .q(f_emit_4_q)
     );
 
-    core64_sync_active f_emit_5 (
+    core64_s_in_ov f_emit_5 (
         .clock(f_emit_5_clock),
         .d(f_emit_5_d),
         .q(f_emit_5_q)
     );
 
-    core64_sync_active f_sof_0 (
+    core64_s_in_ov f_sof_0 (
         .clock(f_sof_0_clock),
         .d(f_sof_0_d),
         .q(f_sof_0_q)
     );
 
-    core64_sync_active f_sof_1 (
+    core64_s_in_ov f_sof_1 (
         .clock(f_sof_1_clock),
         .d(f_sof_1_d),
         .q(f_sof_1_q)
     );
 
-    core64_sync_active f_sof_2 (
+    core64_s_in_ov f_sof_2 (
         .clock(f_sof_2_clock),
         .d(f_sof_2_d),
         .q(f_sof_2_q)
     );
 
-    core64_sync_active f_sof_3 (
+    core64_s_in_ov f_sof_3 (
         .clock(f_sof_3_clock),
         .d(f_sof_3_d),
         .q(f_sof_3_q)
     );
 
-    core64_sync_active f_sof_4 (
+    core64_s_in_ov f_sof_4 (
         .clock(f_sof_4_clock),
         .d(f_sof_4_d),
         .q(f_sof_4_q)
     );
 
-    core64_sync_active f_sof_5 (
+    core64_s_in_ov f_sof_5 (
         .clock(f_sof_5_clock),
         .d(f_sof_5_d),
         .q(f_sof_5_q)
     );
 
-    core64_sync_active f_eol_0 (
+    core64_s_in_ov f_eol_0 (
         .clock(f_eol_0_clock),
         .d(f_eol_0_d),
         .q(f_eol_0_q)
     );
 
-    core64_sync_active f_eol_1 (
+    core64_s_in_ov f_eol_1 (
         .clock(f_eol_1_clock),
         .d(f_eol_1_d),
         .q(f_eol_1_q)
     );
 
-    core64_sync_active f_eol_2 (
+    core64_s_in_ov f_eol_2 (
         .clock(f_eol_2_clock),
         .d(f_eol_2_d),
         .q(f_eol_2_q)
     );
 
-    core64_sync_active f_eol_3 (
+    core64_s_in_ov f_eol_3 (
         .clock(f_eol_3_clock),
         .d(f_eol_3_d),
         .q(f_eol_3_q)
     );
 
-    core64_sync_active f_eol_4 (
+    core64_s_in_ov f_eol_4 (
         .clock(f_eol_4_clock),
         .d(f_eol_4_d),
         .q(f_eol_4_q)
     );
 
-    core64_sync_active f_eol_5 (
+    core64_s_in_ov f_eol_5 (
         .clock(f_eol_5_clock),
         .d(f_eol_5_d),
         .q(f_eol_5_q)
     );
 
-    core64_grey_grad_g2l dl_0 (
+    core64_s_lrcheck_od dl_0 (
         .clock(dl_0_clock),
         .d(dl_0_d),
         .q(dl_0_q)
     );
 
-    core64_grey_grad_g2l dl_1 (
+    core64_s_lrcheck_od dl_1 (
         .clock(dl_1_clock),
         .d(dl_1_d),
         .q(dl_1_q)
     );
 
-    core64_grey_grad_g2l dl_2 (
+    core64_s_lrcheck_od dl_2 (
         .clock(dl_2_clock),
         .d(dl_2_d),
         .q(dl_2_q)
     );
 
-    core64_grey_grad_g2l dl_3 (
+    core64_s_lrcheck_od dl_3 (
         .clock(dl_3_clock),
         .d(dl_3_d),
         .q(dl_3_q)
     );
 
-    core64_grey_grad_g2l dl_4 (
+    core64_s_lrcheck_od dl_4 (
         .clock(dl_4_clock),
         .d(dl_4_d),
         .q(dl_4_q)
     );
 
-    core64_grey_grad_g2l dl_5 (
+    core64_s_lrcheck_od dl_5 (
         .clock(dl_5_clock),
         .d(dl_5_d),
         .q(dl_5_q)
     );
 
-    core64_grey_grad_g2l dl_6 (
+    core64_s_lrcheck_od dl_6 (
         .clock(dl_6_clock),
         .d(dl_6_d),
         .q(dl_6_q)
     );
 
-    core64_grey_grad_g2l dl_7 (
+    core64_s_lrcheck_od dl_7 (
         .clock(dl_7_clock),
         .d(dl_7_d),
         .q(dl_7_q)
     );
 
-    core64_grey_grad_g2l dl_8 (
+    core64_s_lrcheck_od dl_8 (
         .clock(dl_8_clock),
         .d(dl_8_d),
         .q(dl_8_q)
     );
 
-    core64_grey_grad_g2l dl_9 (
+    core64_s_lrcheck_od dl_9 (
         .clock(dl_9_clock),
         .d(dl_9_d),
         .q(dl_9_q)
     );
 
-    core64_grey_grad_g2l dl_10 (
+    core64_s_lrcheck_od dl_10 (
         .clock(dl_10_clock),
         .d(dl_10_d),
         .q(dl_10_q)
     );
 
-    core64_grey_grad_g2l dl_11 (
+    core64_s_lrcheck_od dl_11 (
         .clock(dl_11_clock),
         .d(dl_11_d),
         .q(dl_11_q)
     );
 
-    core64_grey_grad_g2l dl_12 (
+    core64_s_lrcheck_od dl_12 (
         .clock(dl_12_clock),
         .d(dl_12_d),
         .q(dl_12_q)
     );
 
-    core64_grey_grad_g2l dl_13 (
+    core64_s_lrcheck_od dl_13 (
         .clock(dl_13_clock),
         .d(dl_13_d),
         .q(dl_13_q)
     );
 
-    core64_grey_grad_g2l dl_14 (
+    core64_s_lrcheck_od dl_14 (
         .clock(dl_14_clock),
         .d(dl_14_d),
         .q(dl_14_q)
     );
 
-    core64_grey_grad_g2l dl_15 (
+    core64_s_lrcheck_od dl_15 (
         .clock(dl_15_clock),
         .d(dl_15_d),
         .q(dl_15_q)
     );
 
-    core64_grey_grad_g2l dl_16 (
+    core64_s_lrcheck_od dl_16 (
         .clock(dl_16_clock),
         .d(dl_16_d),
         .q(dl_16_q)
     );
 
-    core64_grey_grad_g2l dl_17 (
+    core64_s_lrcheck_od dl_17 (
         .clock(dl_17_clock),
         .d(dl_17_d),
         .q(dl_17_q)
     );
 
-    core64_grey_grad_g2l dl_18 (
+    core64_s_lrcheck_od dl_18 (
         .clock(dl_18_clock),
         .d(dl_18_d),
         .q(dl_18_q)
     );
 
-    core64_grey_grad_g2l dl_19 (
+    core64_s_lrcheck_od dl_19 (
         .clock(dl_19_clock),
         .d(dl_19_d),
         .q(dl_19_q)
     );
 
-    core64_grey_grad_g2l dl_20 (
+    core64_s_lrcheck_od dl_20 (
         .clock(dl_20_clock),
         .d(dl_20_d),
         .q(dl_20_q)
     );
 
-    core64_grey_grad_g2l dl_21 (
+    core64_s_lrcheck_od dl_21 (
         .clock(dl_21_clock),
         .d(dl_21_d),
         .q(dl_21_q)
     );
 
-    core64_grey_grad_g2l dl_22 (
+    core64_s_lrcheck_od dl_22 (
         .clock(dl_22_clock),
         .d(dl_22_d),
         .q(dl_22_q)
     );
 
-    core64_grey_grad_g2l dl_23 (
+    core64_s_lrcheck_od dl_23 (
         .clock(dl_23_clock),
         .d(dl_23_d),
         .q(dl_23_q)
     );
 
-    core64_grey_grad_g2l dl_24 (
+    core64_s_lrcheck_od dl_24 (
         .clock(dl_24_clock),
         .d(dl_24_d),
         .q(dl_24_q)
     );
 
-    core64_grey_grad_g2l dl_25 (
+    core64_s_lrcheck_od dl_25 (
         .clock(dl_25_clock),
         .d(dl_25_d),
         .q(dl_25_q)
     );
 
-    core64_grey_grad_g2l dl_26 (
+    core64_s_lrcheck_od dl_26 (
         .clock(dl_26_clock),
         .d(dl_26_d),
         .q(dl_26_q)
     );
 
-    core64_grey_grad_g2l dl_27 (
+    core64_s_lrcheck_od dl_27 (
         .clock(dl_27_clock),
         .d(dl_27_d),
         .q(dl_27_q)
     );
 
-    core64_grey_grad_g2l dl_28 (
+    core64_s_lrcheck_od dl_28 (
         .clock(dl_28_clock),
         .d(dl_28_d),
         .q(dl_28_q)
     );
 
-    core64_grey_grad_g2l dl_29 (
+    core64_s_lrcheck_od dl_29 (
         .clock(dl_29_clock),
         .d(dl_29_d),
         .q(dl_29_q)
     );
 
-    core64_grey_grad_g2l dl_30 (
+    core64_s_lrcheck_od dl_30 (
         .clock(dl_30_clock),
         .d(dl_30_d),
         .q(dl_30_q)
     );
 
-    core64_grey_grad_g2l dl_31 (
+    core64_s_lrcheck_od dl_31 (
         .clock(dl_31_clock),
         .d(dl_31_d),
         .q(dl_31_q)
     );
 
-    core64_grey_grad_g2l dl_32 (
+    core64_s_lrcheck_od dl_32 (
         .clock(dl_32_clock),
         .d(dl_32_d),
         .q(dl_32_q)
     );
 
-    core64_grey_grad_g2l dl_33 (
+    core64_s_lrcheck_od dl_33 (
         .clock(dl_33_clock),
         .d(dl_33_d),
         .q(dl_33_q)
     );
 
-    core64_grey_grad_g2l dl_34 (
+    core64_s_lrcheck_od dl_34 (
         .clock(dl_34_clock),
         .d(dl_34_d),
         .q(dl_34_q)
     );
 
-    core64_grey_grad_g2l dl_35 (
+    core64_s_lrcheck_od dl_35 (
         .clock(dl_35_clock),
         .d(dl_35_d),
         .q(dl_35_q)
     );
 
-    core64_grey_grad_g2l dl_36 (
+    core64_s_lrcheck_od dl_36 (
         .clock(dl_36_clock),
         .d(dl_36_d),
         .q(dl_36_q)
     );
 
-    core64_grey_grad_g2l dl_37 (
+    core64_s_lrcheck_od dl_37 (
         .clock(dl_37_clock),
         .d(dl_37_d),
         .q(dl_37_q)
     );
 
-    core64_grey_grad_g2l dl_38 (
+    core64_s_lrcheck_od dl_38 (
         .clock(dl_38_clock),
         .d(dl_38_d),
         .q(dl_38_q)
     );
 
-    core64_grey_grad_g2l dl_39 (
+    core64_s_lrcheck_od dl_39 (
         .clock(dl_39_clock),
         .d(dl_39_d),
         .q(dl_39_q)
     );
 
-    core64_grey_grad_g2l dl_40 (
+    core64_s_lrcheck_od dl_40 (
         .clock(dl_40_clock),
         .d(dl_40_d),
         .q(dl_40_q)
     );
 
-    core64_grey_grad_g2l dl_41 (
+    core64_s_lrcheck_od dl_41 (
         .clock(dl_41_clock),
         .d(dl_41_d),
         .q(dl_41_q)
     );
 
-    core64_grey_grad_g2l dl_42 (
+    core64_s_lrcheck_od dl_42 (
         .clock(dl_42_clock),
         .d(dl_42_d),
         .q(dl_42_q)
     );
 
-    core64_grey_grad_g2l dl_43 (
+    core64_s_lrcheck_od dl_43 (
         .clock(dl_43_clock),
         .d(dl_43_d),
         .q(dl_43_q)
     );
 
-    core64_grey_grad_g2l dl_44 (
+    core64_s_lrcheck_od dl_44 (
         .clock(dl_44_clock),
         .d(dl_44_d),
         .q(dl_44_q)
     );
 
-    core64_grey_grad_g2l dl_45 (
+    core64_s_lrcheck_od dl_45 (
         .clock(dl_45_clock),
         .d(dl_45_d),
         .q(dl_45_q)
     );
 
-    core64_grey_grad_g2l dl_46 (
+    core64_s_lrcheck_od dl_46 (
         .clock(dl_46_clock),
         .d(dl_46_d),
         .q(dl_46_q)
     );
 
-    core64_grey_grad_g2l dl_47 (
+    core64_s_lrcheck_od dl_47 (
         .clock(dl_47_clock),
         .d(dl_47_d),
         .q(dl_47_q)
     );
 
-    core64_grey_grad_g2l dl_48 (
+    core64_s_lrcheck_od dl_48 (
         .clock(dl_48_clock),
         .d(dl_48_d),
         .q(dl_48_q)
     );
 
-    core64_grey_grad_g2l dl_49 (
+    core64_s_lrcheck_od dl_49 (
         .clock(dl_49_clock),
         .d(dl_49_d),
         .q(dl_49_q)
     );
 
-    core64_grey_grad_g2l dl_50 (
+    core64_s_lrcheck_od dl_50 (
         .clock(dl_50_clock),
         .d(dl_50_d),
         .q(dl_50_q)
     );
 
-    core64_grey_grad_g2l dl_51 (
+    core64_s_lrcheck_od dl_51 (
         .clock(dl_51_clock),
         .d(dl_51_d),
         .q(dl_51_q)
     );
 
-    core64_grey_grad_g2l dl_52 (
+    core64_s_lrcheck_od dl_52 (
         .clock(dl_52_clock),
         .d(dl_52_d),
         .q(dl_52_q)
     );
 
-    core64_grey_grad_g2l dl_53 (
+    core64_s_lrcheck_od dl_53 (
         .clock(dl_53_clock),
         .d(dl_53_d),
         .q(dl_53_q)
     );
 
-    core64_grey_grad_g2l dl_54 (
+    core64_s_lrcheck_od dl_54 (
         .clock(dl_54_clock),
         .d(dl_54_d),
         .q(dl_54_q)
     );
 
-    core64_grey_grad_g2l dl_55 (
+    core64_s_lrcheck_od dl_55 (
         .clock(dl_55_clock),
         .d(dl_55_d),
         .q(dl_55_q)
     );
 
-    core64_grey_grad_g2l dl_56 (
+    core64_s_lrcheck_od dl_56 (
         .clock(dl_56_clock),
         .d(dl_56_d),
         .q(dl_56_q)
     );
 
-    core64_grey_grad_g2l dl_57 (
+    core64_s_lrcheck_od dl_57 (
         .clock(dl_57_clock),
         .d(dl_57_d),
         .q(dl_57_q)
     );
 
-    core64_grey_grad_g2l dl_58 (
+    core64_s_lrcheck_od dl_58 (
         .clock(dl_58_clock),
         .d(dl_58_d),
         .q(dl_58_q)
     );
 
-    core64_grey_grad_g2l dl_59 (
+    core64_s_lrcheck_od dl_59 (
         .clock(dl_59_clock),
         .d(dl_59_d),
         .q(dl_59_q)
     );
 
-    core64_grey_grad_g2l dl_60 (
+    core64_s_lrcheck_od dl_60 (
         .clock(dl_60_clock),
         .d(dl_60_d),
         .q(dl_60_q)
     );
 
-    core64_grey_grad_g2l dl_61 (
+    core64_s_lrcheck_od dl_61 (
         .clock(dl_61_clock),
         .d(dl_61_d),
         .q(dl_61_q)
     );
 
-    core64_grey_grad_g2l dl_62 (
+    core64_s_lrcheck_od dl_62 (
         .clock(dl_62_clock),
         .d(dl_62_d),
         .q(dl_62_q)
     );
 
-    core64_sync_active ov (
+    core64_s_in_ov ov (
         .clock(ov_clock),
         .d(ov_d),
         .q(ov_q)
     );
 
-    core64_sync_active osof (
+    core64_s_in_ov osof (
         .clock(osof_clock),
         .d(osof_d),
         .q(osof_q)
     );
 
-    core64_sync_active oeol (
+    core64_s_in_ov oeol (
         .clock(oeol_clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
-    core64_sync_errors od (
+    core64_s_upsample_od od (
         .clock(od_clock),
         .d(od_d),
         .q(od_q)
