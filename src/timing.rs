@@ -43,6 +43,11 @@ pub struct BlockTiming {
     /// Named nets along the path, from start to end.
     pub via: Vec<String>,
     pub yosys_seconds: f64,
+    /// Set when yosys failed on this block (the log's last lines); the
+    /// numbers are then zero. Debian's yosys 0.23 aborts in `abc9_ops` on
+    /// the guided filter.
+    #[serde(default)]
+    pub failed: Option<String>,
 }
 
 /// A path line of `sta`: `    4178 name (LUT5.I2->O)`.
@@ -183,16 +188,35 @@ pub fn block_timing(
         let secs = t.elapsed().as_secs_f64();
         let text = std::fs::read_to_string(dir.join("sta.txt")).unwrap_or_default();
         let parsed = parse_sta(&text);
+        if res.status.success() && parsed.is_none() && !text.contains("Latest arrival") {
+            // No register in the block (a bus concatenation): no path.
+            continue;
+        }
         let Some((ns, luts, carry4, start, via)) = parsed.filter(|_| res.status.success()) else {
             let log = std::fs::read_to_string(dir.join("sta.log")).unwrap_or_default();
-            let tail: Vec<&str> = log.lines().rev().take(15).collect();
-            return Err(SimError::ToolFailed {
-                tool: "yosys",
-                status: format!("{} (sta of {module})", res.status),
-                log: tail.into_iter().rev().collect::<Vec<_>>().join("\n")
-                    + std::str::from_utf8(&res.stderr).unwrap_or(""),
-            }
-            .into());
+            let tail: Vec<&str> = log
+                .lines()
+                .rev()
+                .filter(|l| !l.trim().is_empty())
+                .take(2)
+                .collect();
+            let why = format!(
+                "yosys {} after {secs:.0} s; log ends: {}",
+                res.status,
+                tail.into_iter().rev().collect::<Vec<_>>().join(" / ")
+            );
+            out.push(BlockTiming {
+                instances,
+                module: module.clone(),
+                arrival_ns: 0.0,
+                luts: 0,
+                carry4: 0,
+                start: String::new(),
+                via: vec![],
+                yosys_seconds: secs,
+                failed: Some(why),
+            });
+            continue;
         };
         let bt = BlockTiming {
             instances,
@@ -203,6 +227,7 @@ pub fn block_timing(
             start,
             via,
             yosys_seconds: secs,
+            failed: None,
         };
         if let Some(p) = &cache {
             if let Ok(text) = serde_json::to_string(&bt) {
@@ -220,6 +245,14 @@ pub fn to_markdown(rows: &[BlockTiming], clock_mhz: f64) -> String {
         "| block (instances) | cell delay (ns) | LUTs on path | CARRY4 on path | starts at |\n|---|---|---|---|---|\n",
     );
     for r in rows {
+        if let Some(why) = &r.failed {
+            s.push_str(&format!(
+                "| {} ({}) | not measured: {why} | | | |\n",
+                r.module,
+                r.instances.join(", ")
+            ));
+            continue;
+        }
         s.push_str(&format!(
             "| {} ({}) | {:.2} | {} | {} | {} |\n",
             r.module,
@@ -232,6 +265,7 @@ pub fn to_markdown(rows: &[BlockTiming], clock_mhz: f64) -> String {
     }
     if let Some(w) = rows
         .iter()
+        .filter(|r| r.failed.is_none())
         .max_by(|a, b| a.arrival_ns.total_cmp(&b.arrival_ns))
     {
         let half = 500.0 / clock_mhz;
