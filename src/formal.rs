@@ -43,6 +43,8 @@ pub enum FormalError {
         binary: &'static str,
         install: &'static str,
     },
+    #[error("the formal slice design is built for 1, 8 or 48 data bits, not {0}")]
+    SliceWidth(usize),
     #[error("formal proof {proof}: port {port} is not a port of {top}")]
     Port {
         proof: String,
@@ -78,6 +80,15 @@ pub struct StreamPorts {
 }
 
 impl StreamPorts {
+    /// A stream whose first-beat marker is `sof` (one of `payload`).
+    pub fn new(valid: &str, ready: &str, payload: &[&str], sof: &str) -> Self {
+        StreamPorts {
+            valid: valid.into(),
+            ready: ready.into(),
+            payload: payload.iter().map(|s| s.to_string()).collect(),
+            sof: Some(sof.into()),
+        }
+    }
     /// The block contract's input: `in_valid`, `in_ready`, `in_sof`, and
     /// the given data ports.
     pub fn block_input(data: &[&str]) -> Self {
@@ -424,9 +435,9 @@ impl Proof {
         std::fs::write(&wrapper, self.wrapper()?).map_err(|e| io(&wrapper, e))?;
         let mut files: Vec<String> = self
             .design
-            .modules()
-            .iter()
-            .map(|m| format!("v/{}", Design::file_name(&m.name)))
+            .file_list()
+            .lines()
+            .map(|f| format!("v/{f}"))
             .collect();
         files.push("formal_top.sv".into());
         let script = format!(
@@ -477,15 +488,15 @@ impl Proof {
     }
 }
 
-/// The register slice at `bits` data bits, emitted alone.
-pub fn slice_design(bits: usize) -> Result<Design, crate::hdl::HdlError> {
+/// The register slice at `bits` data bits (1, 8 or 48), emitted alone.
+pub fn slice_design(bits: usize) -> Result<Design, FormalError> {
     use crate::rtl::RegisterSlice;
     use rust_hdl::prelude::Bits;
     macro_rules! at {
         ($($n:literal),*) => {
             match bits {
-                $($n => crate::hdl::emit(&mut RegisterSlice::<Bits<$n>>::default(), "slice", &format!("register slice, {} data bits", $n)),)*
-                _ => crate::hdl::emit(&mut RegisterSlice::<Bits<8>>::default(), "slice", "register slice, 8 data bits"),
+                $($n => Ok(crate::hdl::emit(&mut RegisterSlice::<Bits<$n>>::default(), "slice", &format!("register slice, {} data bits", $n))?),)*
+                _ => Err(FormalError::SliceWidth(bits)),
             }
         };
     }
@@ -532,29 +543,25 @@ pub fn proofs(depth: usize) -> Result<Vec<Proof>, anyhow::Error> {
         &["in_data"],
         &[],
     );
-    f.outputs[0] = StreamPorts {
-        valid: "out_valid".into(),
-        ready: "out_ready".into(),
-        payload: vec!["out_sof".into(), "out_data".into()],
-        sof: Some("out_sof".into()),
-    };
+    let sof_data_out = StreamPorts::new(
+        "out_valid",
+        "out_ready",
+        &["out_sof", "out_data"],
+        "out_sof",
+    );
+    f.outputs[0] = sof_data_out.clone();
     // (b) through the RAM is too hard for the solver in this bound; the
     // FIFO's ordering is covered by its simulations.
     v.push(f);
     let (w, h) = (4, 2);
     let mut fs = block("frame sync (4x2)", b::framesync::emit_sync(w, h)?, &[], &[]);
-    fs.inputs[0] = StreamPorts {
-        valid: "s_tvalid".into(),
-        ready: "s_tready".into(),
-        payload: vec!["s_tuser".into(), "s_tlast".into(), "s_tdata".into()],
-        sof: Some("s_tuser".into()),
-    };
-    fs.outputs[0] = StreamPorts {
-        valid: "out_valid".into(),
-        ready: "out_ready".into(),
-        payload: vec!["out_sof".into(), "out_data".into()],
-        sof: Some("out_sof".into()),
-    };
+    fs.inputs[0] = StreamPorts::new(
+        "s_tvalid",
+        "s_tready",
+        &["s_tuser", "s_tlast", "s_tdata"],
+        "s_tuser",
+    );
+    fs.outputs[0] = sof_data_out;
     fs.frame_beats = Some((w * h) as u64);
     v.push(fs);
     v.push(block(

@@ -652,11 +652,21 @@ pub fn lut_levels(netlist: &serde_json::Value, top: &str) -> PathHint {
 }
 
 fn cache_key(d: &Design, script: &str, version: &str) -> String {
+    short_hash(&[
+        d.concatenated().as_bytes(),
+        script.as_bytes(),
+        version.as_bytes(),
+        b"synth-cache-v2",
+    ])
+}
+
+/// The first 12 bytes of the SHA-256 of `parts` in order, as hex: the name
+/// of a cache entry.
+pub(crate) fn short_hash(parts: &[&[u8]]) -> String {
     let mut h = Sha256::new();
-    h.update(d.concatenated().as_bytes());
-    h.update(script.as_bytes());
-    h.update(version.as_bytes());
-    h.update(b"synth-cache-v2");
+    for p in parts {
+        h.update(p);
+    }
     let x = h.finalize();
     x.iter().take(12).map(|b| format!("{b:02x}")).collect()
 }

@@ -14,17 +14,16 @@
 //! register slice, so no register-to-register path crosses one (the slices
 //! are measured too). Results are cached by the block's Verilog.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 use crate::hdl::Design;
 use crate::sim::{find_tool, SimError};
-use crate::synth::{instance_tree, SynthError};
+use crate::synth::{instance_tree, short_hash, SynthError};
 
 /// The critical path of one block.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -105,16 +104,22 @@ pub fn parse_sta(text: &str) -> Option<(f64, u64, u64, String, Vec<String>)> {
     Some((ps / 1000.0, luts, carry, start, via))
 }
 
-fn cache_key(d: &Design, module: &str, script: &str) -> String {
-    let mut h = Sha256::new();
-    h.update(d.concatenated().as_bytes());
-    h.update(module.as_bytes());
-    h.update(script.as_bytes());
-    h.update(b"sta-cache-v1");
-    h.finalize()
+/// `module` and every module below it, in the design's dependency order.
+fn subtree_modules<'a>(
+    d: &'a Design,
+    tree: &BTreeMap<String, Vec<(String, String)>>,
+    module: &str,
+) -> Vec<&'a crate::hdl::Module> {
+    let mut want = BTreeSet::new();
+    let mut stack = vec![module.to_string()];
+    while let Some(m) = stack.pop() {
+        if want.insert(m.clone()) {
+            stack.extend(tree.get(&m).into_iter().flatten().map(|(c, _)| c.clone()));
+        }
+    }
+    d.modules()
         .iter()
-        .take(12)
-        .map(|b| format!("{b:02x}"))
+        .filter(|m| want.contains(&m.name))
         .collect()
 }
 
@@ -137,11 +142,6 @@ pub fn block_timing(
     })?;
     let dir = tmp.path().join("v");
     d.write_to(&dir).map_err(SimError::from)?;
-    let files: Vec<String> = d
-        .modules()
-        .iter()
-        .map(|m| Design::file_name(&m.name))
-        .collect();
     for (module, _) in &kids {
         if !seen.insert(module.clone()) {
             continue;
@@ -151,16 +151,17 @@ pub fn block_timing(
             .filter(|(m, _)| m == module)
             .map(|(_, i)| i.clone())
             .collect();
+        // Only the block's own modules: reading the whole core for every
+        // block would repeat most of each run's time.
+        let mods = subtree_modules(d, &tree, module);
+        let files: Vec<String> = mods.iter().map(|m| Design::file_name(&m.name)).collect();
         let script = format!(
             "read_verilog {}\nhierarchy -check -top {module}\nsynth_xilinx -family xc7 -flatten -abc9 -noiopad -top {module}\ntee -q -o sta.txt sta\n",
             files.join(" ")
         );
-        let cache: Option<PathBuf> = cache_dir.map(|c| {
-            c.join(format!(
-                "sta-{module}-{}.json",
-                cache_key(d, module, &script)
-            ))
-        });
+        let sources: String = mods.iter().map(|m| m.text.as_str()).collect();
+        let key = short_hash(&[sources.as_bytes(), script.as_bytes(), b"sta-cache-v1"]);
+        let cache: Option<PathBuf> = cache_dir.map(|c| c.join(format!("sta-{module}-{key}.json")));
         if let Some(t) = cache
             .as_ref()
             .and_then(|p| std::fs::read_to_string(p).ok())

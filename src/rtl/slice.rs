@@ -34,7 +34,7 @@ use rust_hdl::prelude::*;
 
 use super::reg::Reg;
 
-#[derive(LogicBlock)]
+#[derive(LogicBlock, Default)]
 pub struct RegisterSlice<T: Synth> {
     pub clock: Signal<In, Clock>,
     pub reset_n: Signal<In, Bit>,
@@ -58,34 +58,6 @@ pub struct RegisterSlice<T: Synth> {
     ss: Reg<Bit>,
     se: Reg<Bit>,
     sd: Reg<T>,
-}
-
-impl<T: Synth> Default for RegisterSlice<T> {
-    fn default() -> Self {
-        RegisterSlice {
-            clock: Default::default(),
-            reset_n: Default::default(),
-            in_valid: Default::default(),
-            in_ready: Default::default(),
-            in_sof: Default::default(),
-            in_eol: Default::default(),
-            in_data: Default::default(),
-            out_valid: Default::default(),
-            out_ready: Default::default(),
-            out_sof: Default::default(),
-            out_eol: Default::default(),
-            out_data: Default::default(),
-            o_en: Default::default(),
-            ov: Default::default(),
-            os: Default::default(),
-            oe: Default::default(),
-            od: Default::default(),
-            sv: Default::default(),
-            ss: Default::default(),
-            se: Default::default(),
-            sd: Default::default(),
-        }
-    }
 }
 
 impl<T: Synth> RegisterSlice<T> {
