@@ -238,6 +238,10 @@ pub struct PathHint {
     pub muxf: u64,
     /// Top-level instances the path passes, from start to end.
     pub through: Vec<String>,
+    /// Named nets along the path, from the register (or RAM) it starts at to
+    /// the last LUT's output (yosys's flattened names, at most 12).
+    #[serde(default)]
+    pub via: Vec<String>,
 }
 
 impl PathHint {
@@ -648,7 +652,67 @@ pub fn lut_levels(netlist: &serde_json::Value, top: &str) -> PathHint {
         carry4: lv.carry,
         muxf: lv.muxf,
         through,
+        via: path_nets(m, &nodes_path(&pred, end), |i| (&nodes[i].ins, &nodes[i].outs), &driver),
     }
+}
+
+/// The nodes of a path, from its first to `end`.
+fn nodes_path(pred: &[Option<usize>], end: usize) -> Vec<usize> {
+    let mut v = vec![end];
+    while let Some(p) = pred[*v.last().unwrap_or(&end)] {
+        v.push(p);
+    }
+    v.reverse();
+    v
+}
+
+/// Public net names along a path: the register output feeding its first
+/// node, then each node's output. Unnamed (`$`) nets are skipped.
+fn path_nets<'a>(
+    module: &serde_json::Value,
+    path: &[usize],
+    pins: impl Fn(usize) -> (&'a Vec<u64>, &'a Vec<u64>),
+    driver: &HashMap<u64, usize>,
+) -> Vec<String> {
+    let mut name_of: HashMap<u64, &str> = HashMap::new();
+    if let Some(nets) = module["netnames"].as_object() {
+        for (name, n) in nets {
+            if n["hide_name"].as_u64() == Some(1) || name.starts_with('$') {
+                continue;
+            }
+            for b in n["bits"].as_array().into_iter().flatten() {
+                if let Some(b) = b.as_u64() {
+                    let e = name_of.entry(b).or_insert(name);
+                    if name.len() < e.len() {
+                        *e = name;
+                    }
+                }
+            }
+        }
+    }
+    let mut via: Vec<String> = Vec::new();
+    let mut push = |bits: &[u64]| {
+        if let Some(n) = bits.iter().find_map(|b| name_of.get(b)) {
+            if via.last().map(String::as_str) != Some(*n) {
+                via.push(n.to_string());
+            }
+        }
+    };
+    if let Some(&first) = path.first() {
+        let (ins, _) = pins(first);
+        let starts: Vec<u64> = ins.iter().copied().filter(|b| !driver.contains_key(b)).collect();
+        push(&starts);
+    }
+    for &i in path {
+        push(pins(i).1);
+    }
+    if via.len() > 12 {
+        let tail = via.split_off(via.len() - 6);
+        via.truncate(6);
+        via.push("...".into());
+        via.extend(tail);
+    }
+    via
 }
 
 fn cache_key(d: &Design, script: &str, version: &str) -> String {
@@ -656,7 +720,7 @@ fn cache_key(d: &Design, script: &str, version: &str) -> String {
         d.concatenated().as_bytes(),
         script.as_bytes(),
         version.as_bytes(),
-        b"synth-cache-v2",
+        b"synth-cache-v3",
     ])
 }
 
@@ -943,6 +1007,17 @@ impl SynthReport {
             1000.0 / lo,
             self.clock_mhz
         ));
+        if !self.path.via.is_empty() {
+            s.push_str(&format!(
+                "Its nets: {}.\n",
+                self.path
+                    .via
+                    .iter()
+                    .map(|n| format!("`{n}`"))
+                    .collect::<Vec<_>>()
+                    .join(" -> ")
+            ));
+        }
         if t.latch > 0 {
             s.push_str(&format!("WARNING: {} latches inferred.\n", t.latch));
         }

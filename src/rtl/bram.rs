@@ -8,6 +8,14 @@
 //! contents (read-first), in the model and in the Verilog (non-blocking
 //! assignments in two processes).
 //!
+//! [`SimpleDualPortRam::registered`] adds the block RAM's own output
+//! register (DOA_REG in a RAMB18E1/RAMB36E1): read data arrives two enabled
+//! cycles after its address instead of one. Both registers move on
+//! `read_enable`. Without it a path starts at the RAM's 2.45 ns clock-to-out
+//! (7-series, yosys's cell library), which leaves no room for logic at
+//! 150 MHz; with it the RAM's clock-to-out is about 0.9 ns (Vivado folds the
+//! second register into the RAM; yosys keeps it as flip-flops).
+//!
 //! `depth` is a generation-time parameter (any value >= 2); the address port is
 //! `A` bits wide and only its low `clog2(depth)` bits are used. Addresses at
 //! or above `depth` are undefined (the model reads zero and ignores writes).
@@ -24,6 +32,8 @@ pub struct SimpleDualPortRam<T: Synth, const A: usize> {
     pub read_address: Signal<In, Bits<A>>,
     pub read_data: Signal<Out, T>,
     _depth: usize,
+    _output_register: bool,
+    _read_word: T,
     _mem: Vec<T>,
 }
 
@@ -54,8 +64,23 @@ impl<T: Synth, const A: usize> SimpleDualPortRam<T, A> {
             read_address: Default::default(),
             read_data: Default::default(),
             _depth: depth,
+            _output_register: false,
+            _read_word: T::default(),
             _mem: vec![T::default(); depth],
         }
+    }
+
+    /// The same RAM with its output register: read latency 2.
+    pub fn registered(depth: usize) -> Self {
+        Self {
+            _output_register: true,
+            ..Self::new(depth)
+        }
+    }
+
+    /// Enabled cycles from a read address to its data.
+    pub fn read_latency(&self) -> usize {
+        1 + usize::from(self._output_register)
     }
 
     pub fn depth(&self) -> usize {
@@ -80,9 +105,15 @@ impl<T: Synth, const A: usize> Logic for SimpleDualPortRam<T, A> {
         if self.clock.pos_edge() {
             // Read first, then write: read-first semantics.
             if self.read_enable.val() {
-                self.read_data.next = addr_index(self.read_address.val(), self._depth)
+                let word = addr_index(self.read_address.val(), self._depth)
                     .map(|i| self._mem[i])
                     .unwrap_or_default();
+                if self._output_register {
+                    self.read_data.next = self._read_word;
+                    self._read_word = word;
+                } else {
+                    self.read_data.next = word;
+                }
             }
             if self.write_enable.val() {
                 if let Some(i) = addr_index(self.write_address.val(), self._depth) {
@@ -125,12 +156,33 @@ always @(posedge clock) begin
     end
 end
 
+{read}{unused}",
+            read = if self._output_register {
+                format!(
+                    "\
+// The RAM's output register (DOA_REG): read latency 2.
+reg [{dm}:0] read_word;
+
+always @(posedge clock) begin
+    if (read_enable) begin
+        read_word <= mem[{ra}];
+        read_data <= read_word;
+    end
+end
+",
+                    dm = T::BITS - 1
+                )
+            } else {
+                format!(
+                    "\
 always @(posedge clock) begin
     if (read_enable) begin
         read_data <= mem[{ra}];
     end
 end
-{unused}",
+"
+                )
+            },
             dm = T::BITS - 1,
             last = self._depth - 1,
         ))

@@ -14,11 +14,14 @@
 //! - accept: even rows are written to the line buffer at column x; every
 //!   enabled cycle reads column x (the read enable holds the read data while
 //!   stalled, keeping it aligned with stage 1);
-//! - stage 1: the odd-row pixel (or the pass-through pixel) and its flags;
+//! - stage 0: the odd-row pixel (or the pass-through pixel) and its flags,
+//!   while the even pixel is in the RAM's own register;
+//! - stage 1: the same, with the even pixel from the RAM's output register
+//!   (see [`SimpleDualPortRam::registered`]);
 //! - stage 2 (output register): `(even + odd) >> 1` per channel.
 //!
 //! Control registers (position, valid bits) have a synchronous active-low
-//! reset; data registers need none. Latency: 2 enabled cycles.
+//! reset; data registers need none. Latency: 3 enabled cycles.
 
 use rust_hdl::prelude::*;
 
@@ -67,6 +70,13 @@ pub struct VerticalDwt {
     s_rb: Signal<Local, Bits<9>>,
     x: Reg<Bits<12>>,
     y: Reg<Bits<12>>,
+    // stage 0: while the even pixel is in the RAM's own register
+    v0: Reg<Bit>,
+    pass0: Reg<Bit>,
+    sof0: Reg<Bit>,
+    eol0: Reg<Bit>,
+    p0: Reg<StereoPixel>,
+    // stage 1: the even pixel from the RAM's output register
     v1: Reg<Bit>,
     pass1: Reg<Bit>,
     sof1: Reg<Bit>,
@@ -119,6 +129,11 @@ impl VerticalDwt {
             s_rb: Default::default(),
             x: Default::default(),
             y: Default::default(),
+            v0: Default::default(),
+            pass0: Default::default(),
+            sof0: Default::default(),
+            eol0: Default::default(),
+            p0: Default::default(),
             v1: Default::default(),
             pass1: Default::default(),
             sof1: Default::default(),
@@ -130,7 +145,7 @@ impl VerticalDwt {
             od: Default::default(),
             oodd: Default::default(),
             // a RAM needs two words; a 1-pixel-wide frame uses one
-            line: SimpleDualPortRam::new(w.max(2)),
+            line: SimpleDualPortRam::registered(w.max(2)),
             last_x: Constant::new((w as u64 - 1).into()),
             last_y: Constant::new((h as u64 - 1).into()),
             first_out_y: Constant::new(u64::from(h > 1).into()),
@@ -150,12 +165,18 @@ impl VerticalDwt {
     pub fn outputs_per_frame(&self) -> usize {
         self._w * self._h.div_ceil(2)
     }
+
+    /// Enabled cycles from an odd-row pixel's acceptance to its output.
+    pub const LATENCY: usize = 3;
 }
 
 impl Logic for VerticalDwt {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, x, y, v1, pass1, sof1, eol1, p1, ov, osof, oeol, od, oodd);
+        dff_setup!(
+            self, clock, x, y, v0, pass0, sof0, eol0, p0, v1, pass1, sof1, eol1, p1, ov, osof,
+            oeol, od, oodd
+        );
         self.line.clock.next = self.clock.val();
 
         // The whole pipeline moves when the output register is free or read.
@@ -211,12 +232,18 @@ impl Logic for VerticalDwt {
             bit_cast::<9, 8>(self.line.read_data.val().rb) + bit_cast::<9, 8>(self.p1.q.val().rb);
 
         if self.en.val() {
+            // stage 0
+            self.v0.d.next = self.fire.val() && (self.odd_row.val() || self.single.val());
+            self.pass0.d.next = self.single.val();
+            self.sof0.d.next = (self.cx.val() == 0) && (self.cy.val() == self.first_out_y.val());
+            self.eol0.d.next = self.cx.val() == self.last_x.val();
+            self.p0.d.next = self.in_data.val();
             // stage 1
-            self.v1.d.next = self.fire.val() && (self.odd_row.val() || self.single.val());
-            self.pass1.d.next = self.single.val();
-            self.sof1.d.next = (self.cx.val() == 0) && (self.cy.val() == self.first_out_y.val());
-            self.eol1.d.next = self.cx.val() == self.last_x.val();
-            self.p1.d.next = self.in_data.val();
+            self.v1.d.next = self.v0.q.val();
+            self.pass1.d.next = self.pass0.q.val();
+            self.sof1.d.next = self.sof0.q.val();
+            self.eol1.d.next = self.eol0.q.val();
+            self.p1.d.next = self.p0.q.val();
             // stage 2: the output register
             self.ov.d.next = self.v1.q.val();
             self.osof.d.next = self.sof1.q.val();
@@ -238,6 +265,7 @@ impl Logic for VerticalDwt {
         if !self.reset_n.val() {
             self.x.d.next = 0.into();
             self.y.d.next = 0.into();
+            self.v0.d.next = false;
             self.v1.d.next = false;
             self.ov.d.next = false;
         }

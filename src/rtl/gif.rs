@@ -325,6 +325,10 @@ pub struct CostVolumeFilter {
     aph: Reg<Bit>,
     av: Reg<Bit>,
     ay: Reg<Bits<12>>,
+    /// `ay < H` and `H <= ay < H + ry`, kept beside `ay` so that no path
+    /// starts with a row comparison.
+    alive: Reg<Bit>,
+    avirt: Reg<Bit>,
     axa: Reg<Bits<16>>,
     /// (y mod 2ry+1) * D and (y mod ry+1) * D, and the residues.
     base_new: Reg<Bits<16>>,
@@ -426,8 +430,10 @@ pub struct CostVolumeFilter {
     shared: Constant<Bit>,
     two_views: Constant<Bit>,
     rows_h: Constant<Bits<12>>,
-    rows_virt_end: Constant<Bits<12>>,
     rows_end: Constant<Bits<12>>,
+    last_live_row: Constant<Bits<12>>,
+    last_virt_row: Constant<Bits<12>>,
+    has_virt: Constant<Bit>,
     radius_y: Constant<Bits<12>>,
     two_ry: Constant<Bits<12>>,
     depth: Constant<Bits<16>>,
@@ -557,6 +563,8 @@ impl CostVolumeFilter {
             aph: Default::default(),
             av: Default::default(),
             ay: Default::default(),
+            alive: Default::default(),
+            avirt: Default::default(),
             axa: Default::default(),
             base_new: Default::default(),
             base_cw: Default::default(),
@@ -655,8 +663,10 @@ impl CostVolumeFilter {
             shared: Constant::new(t == 2),
             two_views: Constant::new(views == 2),
             rows_h: Constant::new((h2 as u64).into()),
-            rows_virt_end: Constant::new(((h2 + ry) as u64).into()),
             rows_end: Constant::new(((h2 + 2 * ry - 1) as u64).into()),
+            last_live_row: Constant::new((h2 as u64 - 1).into()),
+            last_virt_row: Constant::new(((h2 + ry).max(1) as u64 - 1).into()),
+            has_virt: Constant::new(ry > 0),
             radius_y: Constant::new((ry as u64).into()),
             two_ry: Constant::new(((2 * ry) as u64).into()),
             depth: Constant::new((d as u64).into()),
@@ -717,7 +727,7 @@ impl Logic for CostVolumeFilter {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, ax, aph, av, ay, axa, base_new, base_cw, pmod, cmod, ko, ko_g, be, bph,
+            self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ko, ko_g, be, bph,
             bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, de, dph, dsof, vd, sofd,
             eold, phd, id
         );
@@ -839,7 +849,7 @@ impl Logic for CostVolumeFilter {
         self.c_cw.next = self.base_cw.q.val();
         self.c_pm.next = self.pmod.q.val();
         self.c_cm.next = self.cmod.q.val();
-        self.live.next = self.ay.q.val() < self.rows_h.val();
+        self.live.next = self.alive.q.val();
         // A frame start resynchronises the position (live rows only).
         if self.live.val() && self.in_valid.val() && self.in_sof.val() && !self.aph.q.val() {
             self.cx.next = 0.into();
@@ -852,7 +862,8 @@ impl Logic for CostVolumeFilter {
             self.c_pm.next = 0.into();
             self.c_cm.next = 0.into();
         }
-        self.virt.next = !self.live.val() && (self.cy.val() < self.rows_virt_end.val());
+        // (A resync happens on live rows only, so virt does not depend on it.)
+        self.virt.next = self.avirt.q.val();
         self.rep.next = !self.live.val() && !self.virt.val();
         self.issue.next = self.en_a.val() && (self.in_valid.val() || !self.live.val());
         self.in_ready.next =
@@ -1011,6 +1022,12 @@ impl Logic for CostVolumeFilter {
                     if self.cv.val() == self.last_v.val() {
                         // A new row: the slots move on.
                         self.ay.d.next = self.cy.val() + 1;
+                        self.alive.d.next =
+                            self.alive.q.val() && (self.cy.val() != self.last_live_row.val());
+                        self.avirt.d.next = (self.alive.q.val()
+                            && self.has_virt.val()
+                            && (self.cy.val() == self.last_live_row.val()))
+                            || (self.avirt.q.val() && (self.cy.val() != self.last_virt_row.val()));
                         self.pmod.d.next = self.c_pm.val() + 1;
                         self.base_new.d.next = self.c_new.val() + self.depth.val();
                         if self.c_pm.val() == self.pmod_last.val() {
@@ -1025,6 +1042,8 @@ impl Logic for CostVolumeFilter {
                         }
                         if self.cy.val() == self.rows_end.val() {
                             self.ay.d.next = 0.into();
+                            self.alive.d.next = true;
+                            self.avirt.d.next = false;
                             self.pmod.d.next = 0.into();
                             self.base_new.d.next = 0.into();
                             self.cmod.d.next = 0.into();
@@ -1320,6 +1339,8 @@ impl Logic for CostVolumeFilter {
             self.aph.d.next = false;
             self.av.d.next = false;
             self.ay.d.next = 0.into();
+            self.alive.d.next = true;
+            self.avirt.d.next = false;
             self.axa.d.next = 0.into();
             self.base_new.d.next = 0.into();
             self.base_cw.d.next = 0.into();

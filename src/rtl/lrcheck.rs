@@ -13,7 +13,7 @@
 //! Three passes over each row, on three different rows at once, through a
 //! ring of three row buffers (block RAM, 9-bit words):
 //! 1. forward, as the row streams in: the row's dR goes into a RAM, `dR(x -
-//!    dL)` is read back two cycles later (it is at or left of `x`, so it has
+//!    dL)` is read back three cycles later (it is at or left of `x`, so it has
 //!    arrived); the word `{valid, L}` is stored, `L` being the nearest valid
 //!    disparity at or left of `x`, and the row's first valid column is kept
 //!    in a register per slot (no left neighbour before it);
@@ -24,12 +24,15 @@
 //!
 //! Pass 1 writes row `y` into the slot of row `y - 3` only behind pass 3's
 //! read position on that row (an interlock the schedule reaches only for
-//! rows shorter than 5 pixels). The lag is two rows and 5 cycles; a frame
-//! costs `W*H` cycles plus its tail of `2W + 3` (`in_ready = 0` then), with
+//! rows shorter than 5 pixels). The lag is two rows and 8 cycles
+//! ([`LrCheckFill::LAG_CYCLES`]); a frame costs `W*H` cycles plus its tail
+//! of `2W + 6` (`in_ready = 0` then), with
 //! no bubble between rows.
 //!
 //! Everything moves on `en = !out_valid || out_ready` (RAM reads use it as
-//! read enable). Control registers have a synchronous active-low reset.
+//! read enable). Every RAM uses its output register (read latency 2, see
+//! [`SimpleDualPortRam::registered`]), so each pass has one stage (R, D0,
+//! E0) while the word is inside the RAM. Control registers have a synchronous active-low reset.
 
 use rust_hdl::prelude::*;
 
@@ -80,6 +83,14 @@ pub struct LrCheckFill {
     firstb: Reg<Bit>,
     lastb: Reg<Bit>,
     dl13: Signal<Local, Bits<13>>,
+    // pass 1, stage R: the word is in the RAM's own register
+    vr: Reg<Bit>,
+    xr: Reg<Bits<13>>,
+    dlr: Reg<Bits<8>>,
+    sr: Reg<Bits<2>>,
+    firstr: Reg<Bit>,
+    lastr: Reg<Bit>,
+    ger: Reg<Bit>,
     // pass 1, stage C: check, running left neighbour, write
     vc: Reg<Bit>,
     xc: Reg<Bits<13>>,
@@ -108,6 +119,12 @@ pub struct LrCheckFill {
     s2: Reg<Bits<2>>,
     step2: Signal<Local, Bit>,
     fvsel: Signal<Local, Bits<13>>,
+    // pass 2, stage D0: the word is in the RAM's own register
+    vd0: Reg<Bit>,
+    xd0: Reg<Bits<13>>,
+    sd0: Reg<Bits<2>>,
+    firstd0: Reg<Bit>,
+    hld0: Reg<Bit>,
     // pass 2, stage D: right neighbour, fill, write back
     vd: Reg<Bit>,
     xd: Reg<Bits<13>>,
@@ -127,6 +144,11 @@ pub struct LrCheckFill {
     y3: Reg<Bits<13>>,
     s3: Reg<Bits<2>>,
     step3: Signal<Local, Bit>,
+    // pass 3, stage E0: the word is in the RAM's own register
+    ve0: Reg<Bit>,
+    se0: Reg<Bits<2>>,
+    sofe0: Reg<Bit>,
+    eole0: Reg<Bit>,
     // pass 3, stage E
     ve: Reg<Bit>,
     se: Reg<Bits<2>>,
@@ -190,7 +212,7 @@ impl LrCheckFill {
             cs1: Default::default(),
             free1: Default::default(),
             fire: Default::default(),
-            dram: SimpleDualPortRam::new(depth),
+            dram: SimpleDualPortRam::registered(depth),
             vb: Default::default(),
             xb: Default::default(),
             dlb: Default::default(),
@@ -198,6 +220,13 @@ impl LrCheckFill {
             firstb: Default::default(),
             lastb: Default::default(),
             dl13: Default::default(),
+            vr: Default::default(),
+            xr: Default::default(),
+            dlr: Default::default(),
+            sr: Default::default(),
+            firstr: Default::default(),
+            lastr: Default::default(),
+            ger: Default::default(),
             vc: Default::default(),
             xc: Default::default(),
             dlc: Default::default(),
@@ -223,6 +252,11 @@ impl LrCheckFill {
             s2: Default::default(),
             step2: Default::default(),
             fvsel: Default::default(),
+            vd0: Default::default(),
+            xd0: Default::default(),
+            sd0: Default::default(),
+            firstd0: Default::default(),
+            hld0: Default::default(),
             vd: Default::default(),
             xd: Default::default(),
             sd: Default::default(),
@@ -240,6 +274,10 @@ impl LrCheckFill {
             y3: Default::default(),
             s3: Default::default(),
             step3: Default::default(),
+            ve0: Default::default(),
+            se0: Default::default(),
+            sofe0: Default::default(),
+            eole0: Default::default(),
             ve: Default::default(),
             se: Default::default(),
             sofe: Default::default(),
@@ -252,9 +290,9 @@ impl LrCheckFill {
             p2w0: Default::default(),
             p2w1: Default::default(),
             p2w2: Default::default(),
-            ring0: SimpleDualPortRam::new(depth),
-            ring1: SimpleDualPortRam::new(depth),
-            ring2: SimpleDualPortRam::new(depth),
+            ring0: SimpleDualPortRam::registered(depth),
+            ring1: SimpleDualPortRam::registered(depth),
+            ring2: SimpleDualPortRam::registered(depth),
             last_x: c(w - 1),
             last_y: c(h - 1),
             rows: c(h),
@@ -269,6 +307,10 @@ impl LrCheckFill {
             _h: h,
         })
     }
+
+    /// Cycles beyond two rows from a frame's first input to its first
+    /// output, with no stall.
+    pub const LAG_CYCLES: usize = 8;
 
     pub fn width(&self) -> usize {
         self._w
@@ -286,9 +328,10 @@ impl Logic for LrCheckFill {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, x1, y1, s1, vb, xb, dlb, sb, firstb, lastb, vc, xc, dlc, sc, firstc,
-            lastc, gec, lrun, fvrun, fv0, fv1, fv2, y1w, x2, y2, s2, vd, xd, sd, firstd, hld, rrun,
-            hasrrun, y2w, x3, y3, s3, ve, se, sofe, eole, ov, osof, oeol, od
+            self, clock, x1, y1, s1, vb, xb, dlb, sb, firstb, lastb, vr, xr, dlr, sr, firstr,
+            lastr, ger, vc, xc, dlc, sc, firstc, lastc, gec, lrun, fvrun, fv0, fv1, fv2, y1w, x2,
+            y2, s2, vd0, xd0, sd0, firstd0, hld0, vd, xd, sd, firstd, hld, rrun, hasrrun, y2w, x3,
+            y3, s3, ve0, se0, sofe0, eole0, ve, se, sofe, eole, ov, osof, oeol, od
         );
         self.dram.clock.next = self.clock.val();
         self.ring0.clock.next = self.clock.val();
@@ -495,13 +538,20 @@ impl Logic for LrCheckFill {
             self.sb.d.next = self.cs1.val();
             self.firstb.d.next = self.cx1.val() == 0;
             self.lastb.d.next = self.cx1.val() == self.last_x.val();
-            self.vc.d.next = self.vb.q.val();
-            self.xc.d.next = self.xb.q.val();
-            self.dlc.d.next = self.dlb.q.val();
-            self.sc.d.next = self.sb.q.val();
-            self.firstc.d.next = self.firstb.q.val();
-            self.lastc.d.next = self.lastb.q.val();
-            self.gec.d.next = self.xb.q.val() >= self.dl13.val();
+            self.vr.d.next = self.vb.q.val();
+            self.xr.d.next = self.xb.q.val();
+            self.dlr.d.next = self.dlb.q.val();
+            self.sr.d.next = self.sb.q.val();
+            self.firstr.d.next = self.firstb.q.val();
+            self.lastr.d.next = self.lastb.q.val();
+            self.ger.d.next = self.xb.q.val() >= self.dl13.val();
+            self.vc.d.next = self.vr.q.val();
+            self.xc.d.next = self.xr.q.val();
+            self.dlc.d.next = self.dlr.q.val();
+            self.sc.d.next = self.sr.q.val();
+            self.firstc.d.next = self.firstr.q.val();
+            self.lastc.d.next = self.lastr.q.val();
+            self.gec.d.next = self.ger.q.val();
             if self.vc.q.val() {
                 self.lrun.d.next = self.lval.val();
                 self.fvrun.d.next = self.fvcur.val();
@@ -517,11 +567,16 @@ impl Logic for LrCheckFill {
                 }
             }
             // pass 2
-            self.vd.d.next = self.step2.val();
-            self.xd.d.next = self.x2.q.val();
-            self.sd.d.next = self.s2.q.val();
-            self.firstd.d.next = self.x2.q.val() == self.last_x.val();
-            self.hld.d.next = self.x2.q.val() >= self.fvsel.val();
+            self.vd0.d.next = self.step2.val();
+            self.xd0.d.next = self.x2.q.val();
+            self.sd0.d.next = self.s2.q.val();
+            self.firstd0.d.next = self.x2.q.val() == self.last_x.val();
+            self.hld0.d.next = self.x2.q.val() >= self.fvsel.val();
+            self.vd.d.next = self.vd0.q.val();
+            self.xd.d.next = self.xd0.q.val();
+            self.sd.d.next = self.sd0.q.val();
+            self.firstd.d.next = self.firstd0.q.val();
+            self.hld.d.next = self.hld0.q.val();
             if self.vd.q.val() {
                 self.rrun.d.next = self.rcur.val();
                 self.hasrrun.d.next = self.hasr.val();
@@ -530,10 +585,14 @@ impl Logic for LrCheckFill {
                 }
             }
             // pass 3 and the output register
-            self.ve.d.next = self.step3.val();
-            self.se.d.next = self.s3.q.val();
-            self.sofe.d.next = (self.x3.q.val() == 0) && (self.y3.q.val() == 0);
-            self.eole.d.next = self.x3.q.val() == self.last_x.val();
+            self.ve0.d.next = self.step3.val();
+            self.se0.d.next = self.s3.q.val();
+            self.sofe0.d.next = (self.x3.q.val() == 0) && (self.y3.q.val() == 0);
+            self.eole0.d.next = self.x3.q.val() == self.last_x.val();
+            self.ve.d.next = self.ve0.q.val();
+            self.se.d.next = self.se0.q.val();
+            self.sofe.d.next = self.sofe0.q.val();
+            self.eole.d.next = self.eole0.q.val();
             self.ov.d.next = self.ve.q.val();
             self.osof.d.next = self.sofe.q.val();
             self.oeol.d.next = self.eole.q.val();
@@ -559,7 +618,9 @@ impl Logic for LrCheckFill {
             self.s1.d.next = 0.into();
         }
         if self.flush.val() {
+            self.vr.d.next = false;
             self.vc.d.next = false;
+            self.vd0.d.next = false;
             self.vd.d.next = false;
         }
 
@@ -568,16 +629,19 @@ impl Logic for LrCheckFill {
             self.y1.d.next = 0.into();
             self.s1.d.next = 0.into();
             self.vb.d.next = false;
+            self.vr.d.next = false;
             self.vc.d.next = false;
             self.y1w.d.next = 0.into();
             self.x2.d.next = self.last_x.val();
             self.y2.d.next = 0.into();
             self.s2.d.next = 0.into();
+            self.vd0.d.next = false;
             self.vd.d.next = false;
             self.y2w.d.next = 0.into();
             self.x3.d.next = 0.into();
             self.y3.d.next = 0.into();
             self.s3.d.next = 0.into();
+            self.ve0.d.next = false;
             self.ve.d.next = false;
             self.ov.d.next = false;
         }

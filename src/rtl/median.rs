@@ -25,10 +25,11 @@
 //! which [`SimpleDualPortRam`] guarantees).
 //!
 //! Pipeline, all moving on `en = !out_valid || out_ready`: step (RAM read,
-//! write) -> stage 1 (RAM data, row flags) -> stage 2 (sorted column) ->
-//! stage 3 (max of lows, med3 of middles, min of highs) -> output register
-//! (med3). Latency: 4 enabled cycles after the step that emits the sample,
-//! so output `(0, 0)` leaves `W + 5` cycles after the frame's first beat.
+//! write) -> stage 0 (the RAM's own register) -> stage 1 (RAM data from its
+//! output register, row flags) -> stage 2 (sorted column) -> stage 3 (max of
+//! lows, med3 of middles, min of highs) -> output register (med3). Latency:
+//! 5 enabled cycles after the step that emits the sample, so output `(0, 0)`
+//! leaves `W + 6` cycles after the frame's first beat ([`Median3::LATENCY`]).
 //! Control registers have a synchronous active-low reset; data registers none.
 
 use rust_hdl::prelude::*;
@@ -69,7 +70,17 @@ pub struct Median3 {
     bank: Signal<Local, Bit>,
     x: Reg<Bits<13>>,
     y: Reg<Bits<13>>,
-    // stage 1: the step's flags and input; the RAM words arrive with it
+    // stage 0: the step's flags and input, while the RAM reads
+    v0: Reg<Bit>,
+    e0: Reg<Bit>,
+    first0: Reg<Bit>,
+    top0: Reg<Bit>,
+    bot0: Reg<Bit>,
+    bank0: Reg<Bit>,
+    sof0: Reg<Bit>,
+    eol0: Reg<Bit>,
+    d0: Reg<Bits<8>>,
+    // stage 1: the RAM words arrive from its output register
     v1: Reg<Bit>,
     e1: Reg<Bit>,
     first1: Reg<Bit>,
@@ -159,6 +170,15 @@ impl Median3 {
             bank: Default::default(),
             x: Default::default(),
             y: Default::default(),
+            v0: Default::default(),
+            e0: Default::default(),
+            first0: Default::default(),
+            top0: Default::default(),
+            bot0: Default::default(),
+            bank0: Default::default(),
+            sof0: Default::default(),
+            eol0: Default::default(),
+            d0: Default::default(),
             v1: Default::default(),
             e1: Default::default(),
             first1: Default::default(),
@@ -203,8 +223,8 @@ impl Median3 {
             oeol: Default::default(),
             od: Default::default(),
             // a RAM needs two words; a 1-pixel-wide frame uses one
-            line0: SimpleDualPortRam::new(w.max(2)),
-            line1: SimpleDualPortRam::new(w.max(2)),
+            line0: SimpleDualPortRam::registered(w.max(2)),
+            line1: SimpleDualPortRam::registered(w.max(2)),
             last_x: c(w - 1),
             rows: c(h),
             rows_plus_1: c(h + 1),
@@ -217,6 +237,9 @@ impl Median3 {
             _h: h,
         })
     }
+
+    /// Enabled cycles from the step that emits a sample to its output.
+    pub const LATENCY: usize = 5;
 
     pub fn width(&self) -> usize {
         self._w
@@ -239,7 +262,7 @@ impl Logic for Median3 {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, x, y, v1, e1, first1, top1, bot1, bank1, sof1, eol1, d1, v2, e2, first2,
+            self, clock, x, y, v0, e0, first0, top0, bot0, bank0, sof0, eol0, d0, v1, e1, first1, top1, bot1, bank1, sof1, eol1, d1, v2, e2, first2,
             sof2, eol2, c2, p0, p1, v3, sof3, eol3, maxlo3, medmi3, minhi3, ov, osof, oeol, od
         );
         self.line0.clock.next = self.clock.val();
@@ -367,23 +390,33 @@ impl Logic for Median3 {
         }
 
         if self.en.val() {
-            // stage 1
-            self.v1.d.next = self.step.val()
+            // stage 0
+            self.v0.d.next = self.step.val()
                 && (self.cy.val() != 0)
                 && (self.cy.val() != self.rows_plus_1.val());
-            self.e1.d.next = self.step.val()
+            self.e0.d.next = self.step.val()
                 && (((self.cx.val() != 0)
                     && (self.cy.val() != 0)
                     && (self.cy.val() != self.rows_plus_1.val()))
                     || ((self.cx.val() == 0) && (self.cy.val() >= self.two.val())));
-            self.first1.d.next = self.cx.val() == 0;
-            self.top1.d.next = self.cy.val() == self.one.val();
-            self.bot1.d.next = self.cy.val() == self.rows.val();
-            self.bank1.d.next = self.bank.val();
-            self.sof1.d.next =
+            self.first0.d.next = self.cx.val() == 0;
+            self.top0.d.next = self.cy.val() == self.one.val();
+            self.bot0.d.next = self.cy.val() == self.rows.val();
+            self.bank0.d.next = self.bank.val();
+            self.sof0.d.next =
                 (self.cx.val() == self.sof_x.val()) && (self.cy.val() == self.sof_y.val());
-            self.eol1.d.next = self.cx.val() == 0;
-            self.d1.d.next = self.in_data.val();
+            self.eol0.d.next = self.cx.val() == 0;
+            self.d0.d.next = self.in_data.val();
+            // stage 1
+            self.v1.d.next = self.v0.q.val();
+            self.e1.d.next = self.e0.q.val();
+            self.first1.d.next = self.first0.q.val();
+            self.top1.d.next = self.top0.q.val();
+            self.bot1.d.next = self.bot0.q.val();
+            self.bank1.d.next = self.bank0.q.val();
+            self.sof1.d.next = self.sof0.q.val();
+            self.eol1.d.next = self.eol0.q.val();
+            self.d1.d.next = self.d0.q.val();
             // stage 2
             self.v2.d.next = self.v1.q.val();
             self.e2.d.next = self.e1.q.val();
@@ -429,6 +462,8 @@ impl Logic for Median3 {
         if !self.reset_n.val() {
             self.x.d.next = 0.into();
             self.y.d.next = 0.into();
+            self.v0.d.next = false;
+            self.e0.d.next = false;
             self.v1.d.next = false;
             self.e1.d.next = false;
             self.v2.d.next = false;

@@ -244,18 +244,18 @@ fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64, realistic: bool) ->
     }
     // Back-to-back input, output always ready: one pixel per cycle with no
     // bubble between rows; each frame adds its tail (passes 2 and 3 of its
-    // last rows: 2W cycles, plus 3 of pipeline).
+    // last rows: 2W cycles, plus the pipeline).
     let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming")?;
-    // lag: two rows (passes 1 and 2 of row 0) and 5 pipeline cycles
-    ensure(run.first_output_cycle == Some(2 * w as u64 + 5), || {
+    // lag: two rows (passes 1 and 2 of row 0) and the pipeline
+    let lag = (2 * w + LrCheckFill::LAG_CYCLES) as u64;
+    ensure(run.first_output_cycle == Some(lag), || {
         format!(
-            "latency: first output in cycle {:?}, expected {}",
+            "latency: first output in cycle {:?}, expected {lag}",
             run.first_output_cycle,
-            2 * w + 5
         )
     })?;
     let n = (frames.len() * w * h) as u64;
-    let tail = (2 * w + 4) as u64;
+    let tail = lag - 1;
     let drain = RunOptions::default().drain_cycles as u64;
     if w >= 5 {
         // (below 5 columns the ring interlock also stalls pass 1 in a frame)

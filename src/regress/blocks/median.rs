@@ -33,7 +33,7 @@ cases! {
 }
 
 /// Pipeline latency after the emitting step (enabled cycles).
-const LATENCY: u64 = 4;
+const LATENCY: u64 = Median3::LATENCY as u64;
 
 pub fn emit_median(w: usize, h: usize) -> Result<Design> {
     let mut m = Median3::new(w, h)?;
@@ -157,12 +157,12 @@ fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64, realistic: bool) ->
     // W + 1 steps per frame, nothing else
     let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming")?;
     // lag: output (0, 0) leaves at step (1, 1), i.e. after W + 1 input
-    // beats, plus 4 pipeline cycles
-    ensure(run.first_output_cycle == Some(w as u64 + 5), || {
+    // beats, plus the pipeline
+    ensure(run.first_output_cycle == Some(w as u64 + 1 + LATENCY), || {
         format!(
             "latency: first output in cycle {:?}, expected {}",
             run.first_output_cycle,
-            w + 5
+            w as u64 + 1 + LATENCY
         )
     })?;
     let steps = (frames.len() * (w * (h + 1) + 1)) as u64;
