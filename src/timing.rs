@@ -22,8 +22,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::hdl::Design;
-use crate::sim::{find_tool, SimError};
-use crate::synth::{instance_tree, short_hash, SynthError};
+use crate::sim::SimError;
+use crate::synth::{instance_tree, short_hash, yosys_exe, yosys_version, SynthError};
 
 /// The critical path of one block.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -128,10 +128,12 @@ fn subtree_modules<'a>(
 /// before its run.
 pub fn block_timing(
     d: &Design,
+    yosys: Option<&Path>,
     cache_dir: Option<&Path>,
     mut progress: impl FnMut(&str),
 ) -> Result<Vec<BlockTiming>, SynthError> {
-    let exe = find_tool("yosys", "yosys")?;
+    let exe = yosys_exe(yosys)?;
+    let version = yosys_version(&exe)?;
     let tree = instance_tree(d);
     let kids = tree.get(d.top()).cloned().unwrap_or_default();
     let mut seen = BTreeSet::new();
@@ -160,7 +162,12 @@ pub fn block_timing(
             files.join(" ")
         );
         let sources: String = mods.iter().map(|m| m.text.as_str()).collect();
-        let key = short_hash(&[sources.as_bytes(), script.as_bytes(), b"sta-cache-v1"]);
+        let key = short_hash(&[
+            sources.as_bytes(),
+            script.as_bytes(),
+            version.as_bytes(),
+            b"sta-cache-v2",
+        ]);
         let cache: Option<PathBuf> = cache_dir.map(|c| c.join(format!("sta-{module}-{key}.json")));
         if let Some(t) = cache
             .as_ref()
@@ -241,7 +248,7 @@ pub fn block_timing(
 }
 
 /// Markdown table of [`block_timing`]'s result.
-pub fn to_markdown(rows: &[BlockTiming], clock_mhz: f64) -> String {
+pub fn to_markdown(rows: &[BlockTiming], clock_mhz: f64, yosys_version: &str) -> String {
     let mut s = String::from(
         "| block (instances) | cell delay (ns) | LUTs on path | CARRY4 on path | starts at |\n|---|---|---|---|---|\n",
     );
@@ -273,8 +280,7 @@ pub fn to_markdown(rows: &[BlockTiming], clock_mhz: f64) -> String {
         s.push_str(&format!(
             "\nLatest arrival: {:.2} ns in {} (from {}, via {}); {} LUTs and {} CARRY4 on the path. \
              Target: at most {half:.2} ns, half the {:.2} ns period, the other half left to routing: {}. \
-             yosys estimate: cell delays of `synth_xilinx -abc9` + `sta`, no routing, and no delay \
-             for CARRY4 or MUXF7/8 (yosys 0.23 has no timing arcs for them).\n",
+             yosys estimate ({yosys_version}): cell delays of `synth_xilinx -abc9` + `sta`, no routing{}.\n",
             w.arrival_ns,
             w.module,
             w.start,
@@ -282,7 +288,12 @@ pub fn to_markdown(rows: &[BlockTiming], clock_mhz: f64) -> String {
             w.luts,
             w.carry4,
             2.0 * half,
-            if w.arrival_ns <= half { "met" } else { "not met" }
+            if w.arrival_ns <= half { "met" } else { "not met" },
+            if yosys_version.starts_with("Yosys 0.23") {
+                ", and no delay for CARRY4 or MUXF7/8 (yosys 0.23 has no timing arcs for them)"
+            } else {
+                ""
+            }
         ));
     }
     s

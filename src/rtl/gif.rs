@@ -727,9 +727,9 @@ impl Logic for CostVolumeFilter {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ko, ko_g, be, bph,
-            bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, de, dph, dsof, vd, sofd,
-            eold, phd, id
+            self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ko,
+            ko_g, be, bph, bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, de, dph,
+            dsof, vd, sofd, eold, phd, id
         );
         self.history.clock.next = self.clock.val();
         self.colsums.clock.next = self.clock.val();

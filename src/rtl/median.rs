@@ -26,10 +26,12 @@
 //!
 //! Pipeline, all moving on `en = !out_valid || out_ready`: step (RAM read,
 //! write) -> stage 0 (the RAM's own register) -> stage 1 (RAM data from its
-//! output register, row flags) -> stage 2 (sorted column) -> stage 3 (max of
-//! lows, med3 of middles, min of highs) -> output register (med3). Latency:
-//! 5 enabled cycles after the step that emits the sample, so output `(0, 0)`
-//! leaves `W + 6` cycles after the frame's first beat ([`Median3::LATENCY`]).
+//! output register, row flags) -> stage 1b (the column's first
+//! compare-exchange) -> stage 2 (sorted column) -> stage 3 (max of lows, med3
+//! of middles, min of highs) -> output register (med3). Every stage has at
+//! most two compare-exchanges (6 LUT levels). Latency: 6 enabled cycles
+//! after the step that emits the sample, so output `(0, 0)` leaves `W + 7`
+//! cycles after the frame's first beat ([`Median3::LATENCY`]).
 //! Control registers have a synchronous active-low reset; data registers none.
 
 use rust_hdl::prelude::*;
@@ -90,12 +92,22 @@ pub struct Median3 {
     sof1: Reg<Bit>,
     eol1: Reg<Bit>,
     d1: Reg<Bits<8>>,
-    // column sort (combinational, stage 1 -> 2)
+    // column sort, first compare-exchange (stage 1 -> 1b)
     up: Signal<Local, Bits<8>>,
     mid: Signal<Local, Bits<8>>,
     dn: Signal<Local, Bits<8>>,
     lo1: Signal<Local, Bits<8>>,
     hi1: Signal<Local, Bits<8>>,
+    // stage 1b: the sorted pair and the third sample
+    v1b: Reg<Bit>,
+    e1b: Reg<Bit>,
+    first1b: Reg<Bit>,
+    sof1b: Reg<Bit>,
+    eol1b: Reg<Bit>,
+    lo1b: Reg<Bits<8>>,
+    hi1b: Reg<Bits<8>>,
+    dn1b: Reg<Bits<8>>,
+    // column sort, the other two compare-exchanges (stage 1b -> 2)
     m2: Signal<Local, Bits<8>>,
     col: Signal<Local, Col3>,
     // stage 2: the sorted column
@@ -193,6 +205,14 @@ impl Median3 {
             dn: Default::default(),
             lo1: Default::default(),
             hi1: Default::default(),
+            v1b: Default::default(),
+            e1b: Default::default(),
+            first1b: Default::default(),
+            sof1b: Default::default(),
+            eol1b: Default::default(),
+            lo1b: Default::default(),
+            hi1b: Default::default(),
+            dn1b: Default::default(),
             m2: Default::default(),
             col: Default::default(),
             v2: Default::default(),
@@ -239,7 +259,7 @@ impl Median3 {
     }
 
     /// Enabled cycles from the step that emits a sample to its output.
-    pub const LATENCY: usize = 5;
+    pub const LATENCY: usize = 6;
 
     pub fn width(&self) -> usize {
         self._w
@@ -262,8 +282,10 @@ impl Logic for Median3 {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, x, y, v0, e0, first0, top0, bot0, bank0, sof0, eol0, d0, v1, e1, first1, top1, bot1, bank1, sof1, eol1, d1, v2, e2, first2,
-            sof2, eol2, c2, p0, p1, v3, sof3, eol3, maxlo3, medmi3, minhi3, ov, osof, oeol, od
+            self, clock, x, y, v0, e0, first0, top0, bot0, bank0, sof0, eol0, d0, v1b, e1b,
+            first1b, sof1b, eol1b, lo1b, hi1b, dn1b, v1, e1, first1, top1, bot1, bank1, sof1, eol1,
+            d1, v2, e2, first2, sof2, eol2, c2, p0, p1, v3, sof3, eol3, maxlo3, medmi3, minhi3, ov,
+            osof, oeol, od
         );
         self.line0.clock.next = self.clock.val();
         self.line1.clock.next = self.clock.val();
@@ -332,19 +354,19 @@ impl Logic for Median3 {
             self.lo1.next = self.mid.val();
             self.hi1.next = self.up.val();
         }
-        if self.hi1.val() < self.dn.val() {
-            self.m2.next = self.hi1.val();
-            self.col.next.hi = self.dn.val();
+        if self.hi1b.q.val() < self.dn1b.q.val() {
+            self.m2.next = self.hi1b.q.val();
+            self.col.next.hi = self.dn1b.q.val();
         } else {
-            self.m2.next = self.dn.val();
-            self.col.next.hi = self.hi1.val();
+            self.m2.next = self.dn1b.q.val();
+            self.col.next.hi = self.hi1b.q.val();
         }
-        if self.lo1.val() < self.m2.val() {
-            self.col.next.lo = self.lo1.val();
+        if self.lo1b.q.val() < self.m2.val() {
+            self.col.next.lo = self.lo1b.q.val();
             self.col.next.mi = self.m2.val();
         } else {
             self.col.next.lo = self.m2.val();
-            self.col.next.mi = self.lo1.val();
+            self.col.next.mi = self.lo1b.q.val();
         }
 
         // Window of stage 2: columns (p1, p0, c2), or (p1, p0, p0) for the
@@ -417,12 +439,21 @@ impl Logic for Median3 {
             self.sof1.d.next = self.sof0.q.val();
             self.eol1.d.next = self.eol0.q.val();
             self.d1.d.next = self.d0.q.val();
+            // stage 1b
+            self.v1b.d.next = self.v1.q.val();
+            self.e1b.d.next = self.e1.q.val();
+            self.first1b.d.next = self.first1.q.val();
+            self.sof1b.d.next = self.sof1.q.val();
+            self.eol1b.d.next = self.eol1.q.val();
+            self.lo1b.d.next = self.lo1.val();
+            self.hi1b.d.next = self.hi1.val();
+            self.dn1b.d.next = self.dn.val();
             // stage 2
-            self.v2.d.next = self.v1.q.val();
-            self.e2.d.next = self.e1.q.val();
-            self.first2.d.next = self.first1.q.val();
-            self.sof2.d.next = self.sof1.q.val();
-            self.eol2.d.next = self.eol1.q.val();
+            self.v2.d.next = self.v1b.q.val();
+            self.e2.d.next = self.e1b.q.val();
+            self.first2.d.next = self.first1b.q.val();
+            self.sof2.d.next = self.sof1b.q.val();
+            self.eol2.d.next = self.eol1b.q.val();
             self.c2.d.next = self.col.val();
             // window shift: a row starts with column 0 replicated to its left
             if self.v2.q.val() {
@@ -466,6 +497,8 @@ impl Logic for Median3 {
             self.e0.d.next = false;
             self.v1.d.next = false;
             self.e1.d.next = false;
+            self.v1b.d.next = false;
+            self.e1b.d.next = false;
             self.v2.d.next = false;
             self.e2.d.next = false;
             self.v3.d.next = false;

@@ -149,7 +149,8 @@ fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64) -> Result<()> {
     let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming")?;
     let n_in = (w * h * frames.len()) as u64;
     ensure(
-        run.cycles <= n_in + VerticalDwt::LATENCY as u64 + RunOptions::default().drain_cycles as u64,
+        run.cycles
+            <= n_in + VerticalDwt::LATENCY as u64 + RunOptions::default().drain_cycles as u64,
         || format!("throughput: {} cycles for {n_in} input pixels", run.cycles),
     )?;
     // random idle input cycles and output backpressure

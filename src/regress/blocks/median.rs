@@ -158,13 +158,16 @@ fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64, realistic: bool) ->
     let run = check(&sim, w, h, &frames, &RunOptions::default(), "streaming")?;
     // lag: output (0, 0) leaves at step (1, 1), i.e. after W + 1 input
     // beats, plus the pipeline
-    ensure(run.first_output_cycle == Some(w as u64 + 1 + LATENCY), || {
-        format!(
-            "latency: first output in cycle {:?}, expected {}",
-            run.first_output_cycle,
-            w as u64 + 1 + LATENCY
-        )
-    })?;
+    ensure(
+        run.first_output_cycle == Some(w as u64 + 1 + LATENCY),
+        || {
+            format!(
+                "latency: first output in cycle {:?}, expected {}",
+                run.first_output_cycle,
+                w as u64 + 1 + LATENCY
+            )
+        },
+    )?;
     let steps = (frames.len() * (w * (h + 1) + 1)) as u64;
     let drain = RunOptions::default().drain_cycles as u64;
     ensure(run.cycles <= steps + LATENCY + drain, || {
