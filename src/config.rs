@@ -396,15 +396,15 @@ impl CoreConfig {
                 self.clock_mhz
             ));
         }
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_')
-            || self.name.starts_with(|c: char| c.is_ascii_digit())
-        {
+        if crate::hdl::is_reserved_word(&self.name) {
             return bad(format!(
-                "name '{}' must be a Verilog identifier (letters, digits, _; not starting with a digit)",
+                "name '{}' is a reserved word of Verilog/SystemVerilog; choose another name (the core's modules are named after it)",
+                self.name
+            ));
+        }
+        if !crate::hdl::is_valid_module_name(&self.name) {
+            return bad(format!(
+                "name '{}' must be a Verilog identifier of letters, digits and single underscores, starting with a letter and not ending with _",
                 self.name
             ));
         }
@@ -615,6 +615,9 @@ mod tests {
         })
         .contains("window"));
         assert!(invalid(|c| c.name = "9core".into()).contains("identifier"));
+        let e = invalid(|c| c.name = "small".into());
+        assert!(e.contains("reserved word"), "{e}");
+        assert!(invalid(|c| c.name = "wire".into()).contains("reserved word"));
         assert!(invalid(|c| c.clock_mhz = 0.0).contains("clock"));
     }
 

@@ -29,6 +29,18 @@ use rust_hdl::core::check_error::{check_all, CheckError};
 
 pub use error::HdlError;
 
+/// A Verilog or SystemVerilog keyword (which no emitted name may be).
+pub fn is_reserved_word(s: &str) -> bool {
+    names::is_keyword(s)
+}
+
+/// A name [`emit`] takes for a top module as it is: a Verilog identifier of
+/// letters, digits and single underscores, starting with a letter, not a
+/// reserved word.
+pub fn is_valid_module_name(s: &str) -> bool {
+    names::is_clean_identifier(s)
+}
+
 pub(crate) const PORT_PLACEHOLDER_START: char = '\u{1}';
 pub(crate) const PORT_PLACEHOLDER_END: char = '\u{2}';
 

@@ -298,6 +298,13 @@ pub struct CostVolumeFilter {
     en_a: Signal<Local, Bit>,
     issue: Signal<Local, Bit>,
     live: Signal<Local, Bit>,
+    /// A frame start on a live row: the position restarts at 0.
+    resync: Signal<Local, Bit>,
+    /// Row-buffer addresses from the registers directly (the resync forces
+    /// them to 0 after the add, so that no add waits for it).
+    hist_new: Signal<Local, Bits<16>>,
+    hist_last: Signal<Local, Bits<16>>,
+    centre_w: Signal<Local, Bits<16>>,
     virt: Signal<Local, Bit>,
     rep: Signal<Local, Bit>,
     cx: Signal<Local, Bits<12>>,
@@ -536,6 +543,10 @@ impl CostVolumeFilter {
             en_a: Default::default(),
             issue: Default::default(),
             live: Default::default(),
+            resync: Default::default(),
+            hist_new: Default::default(),
+            hist_last: Default::default(),
+            centre_w: Default::default(),
             virt: Default::default(),
             rep: Default::default(),
             cx: Default::default(),
@@ -851,7 +862,9 @@ impl Logic for CostVolumeFilter {
         self.c_cm.next = self.cmod.q.val();
         self.live.next = self.alive.q.val();
         // A frame start resynchronises the position (live rows only).
-        if self.live.val() && self.in_valid.val() && self.in_sof.val() && !self.aph.q.val() {
+        self.resync.next =
+            self.live.val() && self.in_valid.val() && self.in_sof.val() && !self.aph.q.val();
+        if self.resync.val() {
             self.cx.next = 0.into();
             self.cph.next = false;
             self.cv.next = false;
@@ -884,20 +897,33 @@ impl Logic for CostVolumeFilter {
         // real row below the frame.
         self.history.a_enable.next = self.issue.val() && (self.cy.val() != 0) && !self.rep.val();
         self.history.a_write.next = self.live.val() && (self.cy.val() > self.two_ry.val());
-        self.history.a_address.next = self.cxa.val();
-        if self.cy.val() > self.two_ry.val() {
-            self.history.a_address.next = self.c_new.val() + self.cxa.val();
+        self.hist_new.next = self.base_new.q.val() + self.axa.q.val();
+        self.hist_last.next = self.base_last.val() + self.axa.q.val();
+        self.centre_w.next = self.base_cw.q.val() + self.axa.q.val();
+        // (cy > 2 ry is false on a resync, where cy = 0.)
+        self.history.a_address.next = self.axa.q.val();
+        if self.ay.q.val() > self.two_ry.val() {
+            self.history.a_address.next = self.hist_new.val();
+        }
+        if self.resync.val() {
+            self.history.a_address.next = 0.into();
         }
         self.history.b_enable.next = self.issue.val()
             && ((self.live.val() && (self.cy.val() <= self.two_ry.val())) || self.virt.val());
         self.history.b_write.next = self.live.val();
-        self.history.b_address.next = self.c_new.val() + self.cxa.val();
+        self.history.b_address.next = self.hist_new.val();
         if self.virt.val() {
-            self.history.b_address.next = self.base_last.val() + self.cxa.val();
+            self.history.b_address.next = self.hist_last.val();
+        }
+        if self.resync.val() {
+            self.history.b_address.next = 0.into();
         }
         // The centre rows' I: written at y, read for the centre y - ry.
         self.centre1.write_enable.next = self.issue.val() && self.live.val();
-        self.centre1.write_address.next = self.c_cw.val() + self.cxa.val();
+        self.centre1.write_address.next = self.centre_w.val();
+        if self.resync.val() {
+            self.centre1.write_address.next = 0.into();
+        }
         self.centre1.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.in_i.val());
         self.centre1.read_enable.next = self.issue.val();
         self.centre1.read_address.next = self.c_cr.val() + self.cxa.val();
@@ -1366,6 +1392,9 @@ impl Logic for CostVolumeFilter {
             self.vd.d.next = false;
             for k in 0..self.ve.len() {
                 self.ve[k].d.next = false;
+                // Reset, so that no SRL holds the phase: out_valid starts the
+                // enable chain, and an SRL's 1.5 ns clock-to-out is too slow.
+                self.phe[k].d.next = false;
             }
         }
     }
