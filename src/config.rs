@@ -122,6 +122,9 @@ fn default_part() -> String {
     "xc7vx485tffg1761-2".into()
 }
 
+/// Keys a serialised config may leave out (`None`).
+const OPTIONAL_KEYS: &[&str] = &["radius_x"];
+
 /// Names accepted by `--preset`.
 pub const PRESETS: &[&str] = &["paper", "best", "core16", "core32", "core64"];
 
@@ -221,7 +224,71 @@ impl CoreConfig {
         }
     }
 
+    /// A config from TOML. With `preset = "<name>"` the file lists only the
+    /// keys it changes; every other key comes from that preset. Without it,
+    /// every key must be given. Unknown keys are an error either way.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        let parse_err = |e: toml::de::Error| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            ConfigError::Parse {
+                path: match line {
+                    Some(l) => format!("{origin}:{l}"),
+                    None => origin.into(),
+                },
+                msg: e.message().trim().replace('\n', " "),
+            }
+        };
+        let mut table: toml::Table = toml::from_str(text).map_err(parse_err)?;
+        if let Some(p) = table.remove("preset") {
+            let line_of = |key: &str| {
+                text.lines()
+                    .position(|l| {
+                        l.trim_start()
+                            .strip_prefix(key)
+                            .is_some_and(|r| r.trim_start().starts_with('='))
+                    })
+                    .map_or(origin.to_string(), |i| format!("{origin}:{}", i + 1))
+            };
+            let name = p.as_str().ok_or_else(|| ConfigError::Parse {
+                path: line_of("preset"),
+                msg: format!("preset must be a string, one of {}", PRESETS.join(", ")),
+            })?;
+            let base = Self::preset(name)?;
+            let mut merged = toml::Table::try_from(&base).expect("CoreConfig always serialises");
+            let base_table = merged.clone();
+            let typed = |t: toml::Table| -> Result<CoreConfig, String> {
+                toml::Value::Table(t)
+                    .try_into()
+                    .map_err(|e: toml::de::Error| e.message().trim().replace('\n', " "))
+            };
+            for (k, v) in table {
+                if !merged.contains_key(&k) && !OPTIONAL_KEYS.contains(&k.as_str()) {
+                    return Err(ConfigError::Parse {
+                        path: line_of(&k),
+                        msg: format!("unknown field `{k}`"),
+                    });
+                }
+                // Each key on its own over the preset, so that a wrong type
+                // is reported at its line.
+                let mut one = base_table.clone();
+                one.insert(k.clone(), v.clone());
+                if let Err(msg) = typed(one) {
+                    return Err(ConfigError::Parse {
+                        path: line_of(&k),
+                        msg: format!("`{k}`: {msg}"),
+                    });
+                }
+                merged.insert(k, v);
+            }
+            let cfg = typed(merged).map_err(|msg| ConfigError::Parse {
+                path: origin.into(),
+                msg,
+            })?;
+            cfg.validate()?;
+            return Ok(cfg);
+        }
         let cfg: CoreConfig = toml::from_str(text).map_err(|e| {
             // One line: "<file>:<line>: <message>" rather than toml's ASCII art.
             let line = e
@@ -245,6 +312,58 @@ impl CoreConfig {
             source: e,
         })?;
         Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The whole config as TOML, each key with what it means
+    /// (`dwt-stereo config`).
+    pub fn to_commented_toml(&self, origin: &str) -> String {
+        const COMMENTS: &[(&str, &str)] = &[
+            ("name", "module and file prefix of the generated core"),
+            ("dmax", "disparities searched: 0..dmax"),
+            (
+                "radius",
+                "guided-filter radius: vertical, in volume rows (after the DWT)",
+            ),
+            (
+                "radius_x",
+                "horizontal radius (absent: radius); window (2 radius_x + 1) x (2 radius + 1)",
+            ),
+            ("eps", "guided-filter regulariser, grey-level^2, >= 1"),
+            ("tc", "colour truncation, per-channel mean |dRGB|"),
+            ("tg", "gradient truncation, central difference"),
+            ("alpha_color_shift", "colour weight 2^shift"),
+            ("alpha_grad_shift", "gradient weight 2^shift"),
+            ("width", "frame width in pixels"),
+            ("height", "frame height in pixels"),
+            ("median", "1 (off), 3, or 5 (model only)"),
+            (
+                "dwt",
+                "none | vertical | 2d | two-level (last two: model only)",
+            ),
+            ("upsample", "average | edge-aware"),
+            ("right_map", "shifted-left | right-guided"),
+            ("a_frac_bits", "fractional bits of the guided filter's a"),
+            (
+                "a_bits",
+                "stored width of a (saturating): the second box pass's row buffers",
+            ),
+            ("b_shift", "LSBs of 2N b dropped before it is stored"),
+            ("b_bits", "stored width of 2N b >> b_shift (saturating)"),
+            ("clock_mhz", "clock the XDC constrains"),
+            ("part", "FPGA part of the XDC and build.tcl"),
+        ];
+        let mut out = format!(
+            "# dwt-stereo core config: {origin}. Use it with --config FILE, or keep only the\n\
+             # keys you change under `preset = \"<name>\"` (paper, best, core16, core32, core64).\n"
+        );
+        for line in self.to_toml().lines() {
+            let key = line.split_once('=').map(|(k, _)| k.trim()).unwrap_or("");
+            match COMMENTS.iter().find(|(k, _)| *k == key) {
+                Some((_, c)) => out.push_str(&format!("{line:<23} # {c}\n")),
+                None => out.push_str(&format!("{line}\n")),
+            }
+        }
+        out
     }
 
     pub fn to_toml(&self) -> String {
@@ -490,6 +609,59 @@ impl CoreConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_partial_config_takes_the_rest_from_its_preset() {
+        let c = CoreConfig::from_toml_str(
+            "preset = \"best\"\nname = \"mine\"\n# a comment\ndmax = 32\n",
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            c,
+            CoreConfig {
+                name: "mine".into(),
+                dmax: 32,
+                ..CoreConfig::best()
+            }
+        );
+        let e = CoreConfig::from_toml_str("preset = \"paper\"\n\ndmaks = 32\n", "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t.toml:3") && e.contains("unknown field `dmaks`"),
+            "{e}"
+        );
+        let e = CoreConfig::from_toml_str("preset = \"fast\"\n", "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown preset 'fast'"), "{e}");
+        let e = CoreConfig::from_toml_str("preset = \"paper\"\ndmax = \"many\"\n", "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t.toml:2") && e.contains("`dmax`"), "{e}");
+        // Validation still applies to the merged config.
+        let e = CoreConfig::from_toml_str("preset = \"paper\"\ndmax = 0\n", "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("dmax"), "{e}");
+        // Without a preset every key is still required.
+        assert!(CoreConfig::from_toml_str("dmax = 32\n", "t.toml").is_err());
+    }
+
+    #[test]
+    fn the_commented_toml_reads_back_as_the_same_config() {
+        for p in PRESETS {
+            let c = CoreConfig::preset(p).unwrap();
+            let t = c.to_commented_toml(p);
+            assert!(t.contains("# guided-filter radius"), "{t}");
+            // every key has its comment
+            for l in t.lines().filter(|l| !l.starts_with('#')) {
+                assert!(l.contains(" # "), "no comment: {l}");
+            }
+            assert_eq!(CoreConfig::from_toml_str(&t, p).unwrap(), c);
+        }
+    }
 
     #[test]
     fn presets_validate() {

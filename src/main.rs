@@ -57,6 +57,12 @@ enum Cmd {
         #[arg(long, default_value = "model")]
         engine: Engine,
     },
+    /// Print a config as TOML with every key and its comment (a preset, or
+    /// a --config file with its preset's keys filled in).
+    Config {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+    },
     /// Write the bundled synthetic stereo pair with its exact ground truth.
     Synthetic {
         #[arg(long, default_value = "synthetic")]
@@ -234,9 +240,27 @@ fn parse_size(s: &str) -> Result<(usize, usize)> {
 
 fn main() {
     if let Err(e) = run(Cli::parse()) {
-        eprintln!("error: {e:#}");
+        eprintln!("error: {}", error_chain(&e));
         std::process::exit(1);
     }
+}
+
+/// The error and its causes, each said once: a typed error that prints its
+/// source in its own message (`cannot read image x: No such file`) is not
+/// followed by that source again.
+fn error_chain(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string();
+        if out.contains(&s) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&s);
+    }
+    out
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -461,6 +485,10 @@ fn run(cli: Cli) -> Result<()> {
             filter,
             list,
         } => regress(data, blocks_only, core_only, filter, list)?,
+        Cmd::Config { cfg } => {
+            let (cfg, origin) = cfg.load()?;
+            print!("{}", cfg.to_commented_toml(&origin));
+        }
         Cmd::Synth {
             cfg,
             json,
@@ -704,4 +732,23 @@ fn regress(
         std::process::exit(1);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_error_names_its_cause_once() {
+        let e = load_rgb(std::path::Path::new("/nonexistent/x.png"))
+            .map_err(anyhow::Error::from)
+            .context("loading the left view")
+            .unwrap_err();
+        let s = error_chain(&e);
+        assert!(
+            s.starts_with("loading the left view: cannot read image /nonexistent/x.png"),
+            "{s}"
+        );
+        assert_eq!(s.matches("No such file").count(), 1, "{s}");
+    }
 }

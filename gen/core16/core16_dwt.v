@@ -37,6 +37,21 @@ module core16_dwt (
     reg y_clock;
     reg [11:0] y_d;
     wire [11:0] y_q;
+    reg v0_clock;
+    reg v0_d;
+    wire v0_q;
+    reg pass0_clock;
+    reg pass0_d;
+    wire pass0_q;
+    reg sof0_clock;
+    reg sof0_d;
+    wire sof0_q;
+    reg eol0_clock;
+    reg eol0_d;
+    wire eol0_q;
+    reg p0_clock;
+    reg [47:0] p0_d;
+    wire [47:0] p0_q;
     reg v1_clock;
     reg v1_d;
     wire v1_q;
@@ -85,6 +100,36 @@ module core16_dwt (
         .clock(y_clock),
         .d(y_d),
         .q(y_q)
+    );
+
+    core16_s_in_ov v0 (
+        .clock(v0_clock),
+        .d(v0_d),
+        .q(v0_q)
+    );
+
+    core16_s_in_ov pass0 (
+        .clock(pass0_clock),
+        .d(pass0_d),
+        .q(pass0_q)
+    );
+
+    core16_s_in_ov sof0 (
+        .clock(sof0_clock),
+        .d(sof0_d),
+        .q(sof0_q)
+    );
+
+    core16_s_in_ov eol0 (
+        .clock(eol0_clock),
+        .d(eol0_d),
+        .q(eol0_q)
+    );
+
+    core16_s_in_od p0 (
+        .clock(p0_clock),
+        .d(p0_d),
+        .q(p0_q)
     );
 
     core16_s_in_ov v1 (
@@ -160,6 +205,11 @@ module core16_dwt (
     always @(*) begin
         x_clock = clock;
         y_clock = clock;
+        v0_clock = clock;
+        pass0_clock = clock;
+        sof0_clock = clock;
+        eol0_clock = clock;
+        p0_clock = clock;
         v1_clock = clock;
         pass1_clock = clock;
         sof1_clock = clock;
@@ -172,6 +222,11 @@ module core16_dwt (
         oodd_clock = clock;
         x_d = x_q;
         y_d = y_q;
+        v0_d = v0_q;
+        pass0_d = pass0_q;
+        sof0_d = sof0_q;
+        eol0_d = eol0_q;
+        p0_d = p0_q;
         v1_d = v1_q;
         pass1_d = pass1_q;
         sof1_d = sof1_q;
@@ -219,11 +274,16 @@ module core16_dwt (
         s_rg = {1'b0, line_read_data[39:32]} + {1'b0, p1_q[39:32]};
         s_rb = {1'b0, line_read_data[47:40]} + {1'b0, p1_q[47:40]};
         if (en) begin
-            v1_d = fire && (odd_row || single);
-            pass1_d = single;
-            sof1_d = (cx == 12'd0) && (cy == first_out_y);
-            eol1_d = cx == last_x;
-            p1_d = in_data;
+            v0_d = fire && (odd_row || single);
+            pass0_d = single;
+            sof0_d = (cx == 12'd0) && (cy == first_out_y);
+            eol0_d = cx == last_x;
+            p0_d = in_data;
+            v1_d = v0_q;
+            pass1_d = pass0_q;
+            sof1_d = sof0_q;
+            eol1_d = eol0_q;
+            p1_d = p0_q;
             ov_d = v1_q;
             osof_d = sof1_q;
             oeol_d = eol1_q;
@@ -242,6 +302,7 @@ module core16_dwt (
         if (~reset_n) begin
             x_d = 12'd0;
             y_d = 12'd0;
+            v0_d = 1'b0;
             v1_d = 1'b0;
             ov_d = 1'b0;
         end

@@ -86,6 +86,27 @@ module core16_lrcheck (
     reg lastb_clock;
     reg lastb_d;
     wire lastb_q;
+    reg vr_clock;
+    reg vr_d;
+    wire vr_q;
+    reg xr_clock;
+    reg [12:0] xr_d;
+    wire [12:0] xr_q;
+    reg dlr_clock;
+    reg [7:0] dlr_d;
+    wire [7:0] dlr_q;
+    reg sr_clock;
+    reg [1:0] sr_d;
+    wire [1:0] sr_q;
+    reg firstr_clock;
+    reg firstr_d;
+    wire firstr_q;
+    reg lastr_clock;
+    reg lastr_d;
+    wire lastr_q;
+    reg ger_clock;
+    reg ger_d;
+    wire ger_q;
     reg vc_clock;
     reg vc_d;
     wire vc_q;
@@ -134,6 +155,21 @@ module core16_lrcheck (
     reg s2_clock;
     reg [1:0] s2_d;
     wire [1:0] s2_q;
+    reg vd0_clock;
+    reg vd0_d;
+    wire vd0_q;
+    reg xd0_clock;
+    reg [12:0] xd0_d;
+    wire [12:0] xd0_q;
+    reg sd0_clock;
+    reg [1:0] sd0_d;
+    wire [1:0] sd0_q;
+    reg firstd0_clock;
+    reg firstd0_d;
+    wire firstd0_q;
+    reg hld0_clock;
+    reg hld0_d;
+    wire hld0_q;
     reg vd_clock;
     reg vd_d;
     wire vd_q;
@@ -167,6 +203,18 @@ module core16_lrcheck (
     reg s3_clock;
     reg [1:0] s3_d;
     wire [1:0] s3_q;
+    reg ve0_clock;
+    reg ve0_d;
+    wire ve0_q;
+    reg se0_clock;
+    reg [1:0] se0_d;
+    wire [1:0] se0_q;
+    reg sofe0_clock;
+    reg sofe0_d;
+    wire sofe0_q;
+    reg eole0_clock;
+    reg eole0_d;
+    wire eole0_q;
     reg ve_clock;
     reg ve_d;
     wire ve_q;
@@ -277,6 +325,48 @@ module core16_lrcheck (
         .q(lastb_q)
     );
 
+    core16_s_in_ov vr (
+        .clock(vr_clock),
+        .d(vr_d),
+        .q(vr_q)
+    );
+
+    core16_pacer_count xr (
+        .clock(xr_clock),
+        .d(xr_d),
+        .q(xr_q)
+    );
+
+    core16_s_lrcheck_od dlr (
+        .clock(dlr_clock),
+        .d(dlr_d),
+        .q(dlr_q)
+    );
+
+    core16_upsample_ctrl_ws sr (
+        .clock(sr_clock),
+        .d(sr_d),
+        .q(sr_q)
+    );
+
+    core16_s_in_ov firstr (
+        .clock(firstr_clock),
+        .d(firstr_d),
+        .q(firstr_q)
+    );
+
+    core16_s_in_ov lastr (
+        .clock(lastr_clock),
+        .d(lastr_d),
+        .q(lastr_q)
+    );
+
+    core16_s_in_ov ger (
+        .clock(ger_clock),
+        .d(ger_d),
+        .q(ger_q)
+    );
+
     core16_s_in_ov vc (
         .clock(vc_clock),
         .d(vc_d),
@@ -373,6 +463,36 @@ module core16_lrcheck (
         .q(s2_q)
     );
 
+    core16_s_in_ov vd0 (
+        .clock(vd0_clock),
+        .d(vd0_d),
+        .q(vd0_q)
+    );
+
+    core16_pacer_count xd0 (
+        .clock(xd0_clock),
+        .d(xd0_d),
+        .q(xd0_q)
+    );
+
+    core16_upsample_ctrl_ws sd0 (
+        .clock(sd0_clock),
+        .d(sd0_d),
+        .q(sd0_q)
+    );
+
+    core16_s_in_ov firstd0 (
+        .clock(firstd0_clock),
+        .d(firstd0_d),
+        .q(firstd0_q)
+    );
+
+    core16_s_in_ov hld0 (
+        .clock(hld0_clock),
+        .d(hld0_d),
+        .q(hld0_q)
+    );
+
     core16_s_in_ov vd (
         .clock(vd_clock),
         .d(vd_d),
@@ -437,6 +557,30 @@ module core16_lrcheck (
         .clock(s3_clock),
         .d(s3_d),
         .q(s3_q)
+    );
+
+    core16_s_in_ov ve0 (
+        .clock(ve0_clock),
+        .d(ve0_d),
+        .q(ve0_q)
+    );
+
+    core16_upsample_ctrl_ws se0 (
+        .clock(se0_clock),
+        .d(se0_d),
+        .q(se0_q)
+    );
+
+    core16_s_in_ov sofe0 (
+        .clock(sofe0_clock),
+        .d(sofe0_d),
+        .q(sofe0_q)
+    );
+
+    core16_s_in_ov eole0 (
+        .clock(eole0_clock),
+        .d(eole0_d),
+        .q(eole0_q)
     );
 
     core16_s_in_ov ve (
@@ -527,6 +671,13 @@ module core16_lrcheck (
         sb_clock = clock;
         firstb_clock = clock;
         lastb_clock = clock;
+        vr_clock = clock;
+        xr_clock = clock;
+        dlr_clock = clock;
+        sr_clock = clock;
+        firstr_clock = clock;
+        lastr_clock = clock;
+        ger_clock = clock;
         vc_clock = clock;
         xc_clock = clock;
         dlc_clock = clock;
@@ -543,6 +694,11 @@ module core16_lrcheck (
         x2_clock = clock;
         y2_clock = clock;
         s2_clock = clock;
+        vd0_clock = clock;
+        xd0_clock = clock;
+        sd0_clock = clock;
+        firstd0_clock = clock;
+        hld0_clock = clock;
         vd_clock = clock;
         xd_clock = clock;
         sd_clock = clock;
@@ -554,6 +710,10 @@ module core16_lrcheck (
         x3_clock = clock;
         y3_clock = clock;
         s3_clock = clock;
+        ve0_clock = clock;
+        se0_clock = clock;
+        sofe0_clock = clock;
+        eole0_clock = clock;
         ve_clock = clock;
         se_clock = clock;
         sofe_clock = clock;
@@ -571,6 +731,13 @@ module core16_lrcheck (
         sb_d = sb_q;
         firstb_d = firstb_q;
         lastb_d = lastb_q;
+        vr_d = vr_q;
+        xr_d = xr_q;
+        dlr_d = dlr_q;
+        sr_d = sr_q;
+        firstr_d = firstr_q;
+        lastr_d = lastr_q;
+        ger_d = ger_q;
         vc_d = vc_q;
         xc_d = xc_q;
         dlc_d = dlc_q;
@@ -587,6 +754,11 @@ module core16_lrcheck (
         x2_d = x2_q;
         y2_d = y2_q;
         s2_d = s2_q;
+        vd0_d = vd0_q;
+        xd0_d = xd0_q;
+        sd0_d = sd0_q;
+        firstd0_d = firstd0_q;
+        hld0_d = hld0_q;
         vd_d = vd_q;
         xd_d = xd_q;
         sd_d = sd_q;
@@ -598,6 +770,10 @@ module core16_lrcheck (
         x3_d = x3_q;
         y3_d = y3_q;
         s3_d = s3_q;
+        ve0_d = ve0_q;
+        se0_d = se0_q;
+        sofe0_d = sofe0_q;
+        eole0_d = eole0_q;
         ve_d = ve_q;
         se_d = se_q;
         sofe_d = sofe_q;
@@ -778,13 +954,20 @@ module core16_lrcheck (
             sb_d = cs1;
             firstb_d = cx1 == 13'd0;
             lastb_d = cx1 == last_x;
-            vc_d = vb_q;
-            xc_d = xb_q;
-            dlc_d = dlb_q;
-            sc_d = sb_q;
-            firstc_d = firstb_q;
-            lastc_d = lastb_q;
-            gec_d = xb_q >= dl13;
+            vr_d = vb_q;
+            xr_d = xb_q;
+            dlr_d = dlb_q;
+            sr_d = sb_q;
+            firstr_d = firstb_q;
+            lastr_d = lastb_q;
+            ger_d = xb_q >= dl13;
+            vc_d = vr_q;
+            xc_d = xr_q;
+            dlc_d = dlr_q;
+            sc_d = sr_q;
+            firstc_d = firstr_q;
+            lastc_d = lastr_q;
+            gec_d = ger_q;
             if (vc_q) begin
                 lrun_d = lval;
                 fvrun_d = fvcur;
@@ -799,11 +982,16 @@ module core16_lrcheck (
                     end
                 end
             end
-            vd_d = step2;
-            xd_d = x2_q;
-            sd_d = s2_q;
-            firstd_d = x2_q == last_x;
-            hld_d = x2_q >= fvsel;
+            vd0_d = step2;
+            xd0_d = x2_q;
+            sd0_d = s2_q;
+            firstd0_d = x2_q == last_x;
+            hld0_d = x2_q >= fvsel;
+            vd_d = vd0_q;
+            xd_d = xd0_q;
+            sd_d = sd0_q;
+            firstd_d = firstd0_q;
+            hld_d = hld0_q;
             if (vd_q) begin
                 rrun_d = rcur;
                 hasrrun_d = hasr;
@@ -811,10 +999,14 @@ module core16_lrcheck (
                     y2w_d = y2w_q + one;
                 end
             end
-            ve_d = step3;
-            se_d = s3_q;
-            sofe_d = (x3_q == 13'd0) && (y3_q == 13'd0);
-            eole_d = x3_q == last_x;
+            ve0_d = step3;
+            se0_d = s3_q;
+            sofe0_d = (x3_q == 13'd0) && (y3_q == 13'd0);
+            eole0_d = x3_q == last_x;
+            ve_d = ve0_q;
+            se_d = se0_q;
+            sofe_d = sofe0_q;
+            eole_d = eole0_q;
             ov_d = ve_q;
             osof_d = sofe_q;
             oeol_d = eole_q;
@@ -836,7 +1028,9 @@ module core16_lrcheck (
             s1_d = 2'd0;
         end
         if (flush) begin
+            vr_d = 1'b0;
             vc_d = 1'b0;
+            vd0_d = 1'b0;
             vd_d = 1'b0;
         end
         if (~reset_n) begin
@@ -844,16 +1038,19 @@ module core16_lrcheck (
             y1_d = 13'd0;
             s1_d = 2'd0;
             vb_d = 1'b0;
+            vr_d = 1'b0;
             vc_d = 1'b0;
             y1w_d = 13'd0;
             x2_d = last_x;
             y2_d = 13'd0;
             s2_d = 2'd0;
+            vd0_d = 1'b0;
             vd_d = 1'b0;
             y2w_d = 13'd0;
             x3_d = 13'd0;
             y3_d = 13'd0;
             s3_d = 2'd0;
+            ve0_d = 1'b0;
             ve_d = 1'b0;
             ov_d = 1'b0;
         end

@@ -82,9 +82,10 @@ module core32_cvf (
     localparam last_ph = 1'b1;
     localparam shared = 1'b1;
     localparam two_views = 1'b0;
-    localparam [11:0] rows_h = 12'd360;
-    localparam [11:0] rows_virt_end = 12'd363;
     localparam [11:0] rows_end = 12'd365;
+    localparam [11:0] last_live_row = 12'd359;
+    localparam [11:0] last_virt_row = 12'd362;
+    localparam has_virt = 1'b1;
     localparam [11:0] radius_y = 12'd3;
     localparam [11:0] two_ry = 12'd6;
     localparam [15:0] depth = 16'd2560;
@@ -136,6 +137,10 @@ module core32_cvf (
     reg en_a;
     reg issue;
     reg live;
+    reg resync;
+    reg [15:0] hist_new;
+    reg [15:0] hist_last;
+    reg [15:0] centre_w;
     reg virt;
     reg rep;
     reg [11:0] cx;
@@ -204,6 +209,12 @@ module core32_cvf (
     reg ay_clock;
     reg [11:0] ay_d;
     wire [11:0] ay_q;
+    reg alive_clock;
+    reg alive_d;
+    wire alive_q;
+    reg avirt_clock;
+    reg avirt_d;
+    wire avirt_q;
     reg axa_clock;
     reg [15:0] axa_d;
     wire [15:0] axa_q;
@@ -2937,6 +2948,18 @@ module core32_cvf (
         .clock(ay_clock),
         .d(ay_d),
         .q(ay_q)
+    );
+
+    core32_s_in_ov alive (
+        .clock(alive_clock),
+        .d(alive_d),
+        .q(alive_q)
+    );
+
+    core32_s_in_ov avirt (
+        .clock(avirt_clock),
+        .d(avirt_d),
+        .q(avirt_q)
     );
 
     core32_s_upsample_od axa (
@@ -6887,6 +6910,8 @@ module core32_cvf (
         aph_clock = clock;
         av_clock = clock;
         ay_clock = clock;
+        alive_clock = clock;
+        avirt_clock = clock;
         axa_clock = clock;
         base_new_clock = clock;
         base_cw_clock = clock;
@@ -6918,6 +6943,8 @@ module core32_cvf (
         aph_d = aph_q;
         av_d = av_q;
         ay_d = ay_q;
+        alive_d = alive_q;
+        avirt_d = avirt_q;
         axa_d = axa_q;
         base_new_d = base_new_q;
         base_cw_d = base_cw_q;
@@ -7500,8 +7527,9 @@ module core32_cvf (
         c_cw = base_cw_q;
         c_pm = pmod_q;
         c_cm = cmod_q;
-        live = ay_q < rows_h;
-        if (((live && in_valid) && in_sof) && (~aph_q)) begin
+        live = alive_q;
+        resync = ((live && in_valid) && in_sof) && (~aph_q);
+        if (resync) begin
             cx = 12'd0;
             cph = 1'b0;
             cv = 1'b0;
@@ -7512,7 +7540,7 @@ module core32_cvf (
             c_pm = 6'd0;
             c_cm = 6'd0;
         end
-        virt = (~live) && (cy < rows_virt_end);
+        virt = avirt_q;
         rep = (~live) && (~virt);
         issue = en_a && (in_valid || (~live));
         in_ready = (en_a && live) && (cph == last_ph);
@@ -7525,18 +7553,30 @@ module core32_cvf (
         end
         history_a_enable = (issue && (cy != 12'd0)) && (~rep);
         history_a_write = live && (cy > two_ry);
-        history_a_address = cxa;
-        if (cy > two_ry) begin
-            history_a_address = c_new + cxa;
+        hist_new = base_new_q + axa_q;
+        hist_last = base_last + axa_q;
+        centre_w = base_cw_q + axa_q;
+        history_a_address = axa_q;
+        if (ay_q > two_ry) begin
+            history_a_address = hist_new;
+        end
+        if (resync) begin
+            history_a_address = 16'd0;
         end
         history_b_enable = issue && ((live && (cy <= two_ry)) || virt);
         history_b_write = live;
-        history_b_address = c_new + cxa;
+        history_b_address = hist_new;
         if (virt) begin
-            history_b_address = base_last + cxa;
+            history_b_address = hist_last;
+        end
+        if (resync) begin
+            history_b_address = 16'd0;
         end
         centre1_write_enable = issue && live;
-        centre1_write_address = c_cw + cxa;
+        centre1_write_address = centre_w;
+        if (resync) begin
+            centre1_write_address = 16'd0;
+        end
         centre1_wd_0 = {24'd0, in_i};
         centre1_read_enable = issue;
         centre1_read_address = c_cr + cxa;
@@ -7871,6 +7911,8 @@ module core32_cvf (
                     av_d = (~cv) && two_views;
                     if (cv == last_v) begin
                         ay_d = cy + 12'd1;
+                        alive_d = alive_q && (cy != last_live_row);
+                        avirt_d = ((alive_q && has_virt) && (cy == last_live_row)) || (avirt_q && (cy != last_virt_row));
                         pmod_d = c_pm + 6'd1;
                         base_new_d = c_new + depth;
                         if (c_pm == pmod_last) begin
@@ -7885,6 +7927,8 @@ module core32_cvf (
                         end
                         if (cy == rows_end) begin
                             ay_d = 12'd0;
+                            alive_d = 1'b1;
+                            avirt_d = 1'b0;
                             pmod_d = 6'd0;
                             base_new_d = 16'd0;
                             cmod_d = 6'd0;
@@ -9410,6 +9454,8 @@ module core32_cvf (
             aph_d = 1'b0;
             av_d = 1'b0;
             ay_d = 12'd0;
+            alive_d = 1'b1;
+            avirt_d = 1'b0;
             axa_d = 16'd0;
             base_new_d = 16'd0;
             base_cw_d = 16'd0;
@@ -9456,9 +9502,13 @@ module core32_cvf (
             dph_d = 1'b0;
             vd_d = 1'b0;
             ve_0_d = 1'b0;
+            phe_0_d = 1'b0;
             ve_1_d = 1'b0;
+            phe_1_d = 1'b0;
             ve_2_d = 1'b0;
+            phe_2_d = 1'b0;
             ve_3_d = 1'b0;
+            phe_3_d = 1'b0;
         end
     end
 

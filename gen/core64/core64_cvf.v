@@ -146,9 +146,10 @@ module core64_cvf (
     localparam last_ph = 1'b1;
     localparam shared = 1'b1;
     localparam two_views = 1'b0;
-    localparam [11:0] rows_h = 12'd360;
-    localparam [11:0] rows_virt_end = 12'd363;
     localparam [11:0] rows_end = 12'd365;
+    localparam [11:0] last_live_row = 12'd359;
+    localparam [11:0] last_virt_row = 12'd362;
+    localparam has_virt = 1'b1;
     localparam [11:0] radius_y = 12'd3;
     localparam [11:0] two_ry = 12'd6;
     localparam [15:0] depth = 16'd2560;
@@ -200,6 +201,10 @@ module core64_cvf (
     reg en_a;
     reg issue;
     reg live;
+    reg resync;
+    reg [15:0] hist_new;
+    reg [15:0] hist_last;
+    reg [15:0] centre_w;
     reg virt;
     reg rep;
     reg [11:0] cx;
@@ -268,6 +273,12 @@ module core64_cvf (
     reg ay_clock;
     reg [11:0] ay_d;
     wire [11:0] ay_q;
+    reg alive_clock;
+    reg alive_d;
+    wire alive_q;
+    reg avirt_clock;
+    reg avirt_d;
+    wire avirt_q;
     reg axa_clock;
     reg [15:0] axa_d;
     wire [15:0] axa_q;
@@ -4793,6 +4804,18 @@ module core64_cvf (
         .clock(ay_clock),
         .d(ay_d),
         .q(ay_q)
+    );
+
+    core64_s_in_ov alive (
+        .clock(alive_clock),
+        .d(alive_d),
+        .q(alive_q)
+    );
+
+    core64_s_in_ov avirt (
+        .clock(avirt_clock),
+        .d(avirt_d),
+        .q(avirt_q)
     );
 
     core64_s_upsample_od axa (
@@ -10919,6 +10942,8 @@ module core64_cvf (
         aph_clock = clock;
         av_clock = clock;
         ay_clock = clock;
+        alive_clock = clock;
+        avirt_clock = clock;
         axa_clock = clock;
         base_new_clock = clock;
         base_cw_clock = clock;
@@ -10950,6 +10975,8 @@ module core64_cvf (
         aph_d = aph_q;
         av_d = av_q;
         ay_d = ay_q;
+        alive_d = alive_q;
+        avirt_d = avirt_q;
         axa_d = axa_q;
         base_new_d = base_new_q;
         base_cw_d = base_cw_q;
@@ -11564,8 +11591,9 @@ module core64_cvf (
         c_cw = base_cw_q;
         c_pm = pmod_q;
         c_cm = cmod_q;
-        live = ay_q < rows_h;
-        if (((live && in_valid) && in_sof) && (~aph_q)) begin
+        live = alive_q;
+        resync = ((live && in_valid) && in_sof) && (~aph_q);
+        if (resync) begin
             cx = 12'd0;
             cph = 1'b0;
             cv = 1'b0;
@@ -11576,7 +11604,7 @@ module core64_cvf (
             c_pm = 6'd0;
             c_cm = 6'd0;
         end
-        virt = (~live) && (cy < rows_virt_end);
+        virt = avirt_q;
         rep = (~live) && (~virt);
         issue = en_a && (in_valid || (~live));
         in_ready = (en_a && live) && (cph == last_ph);
@@ -11589,18 +11617,30 @@ module core64_cvf (
         end
         history_a_enable = (issue && (cy != 12'd0)) && (~rep);
         history_a_write = live && (cy > two_ry);
-        history_a_address = cxa;
-        if (cy > two_ry) begin
-            history_a_address = c_new + cxa;
+        hist_new = base_new_q + axa_q;
+        hist_last = base_last + axa_q;
+        centre_w = base_cw_q + axa_q;
+        history_a_address = axa_q;
+        if (ay_q > two_ry) begin
+            history_a_address = hist_new;
+        end
+        if (resync) begin
+            history_a_address = 16'd0;
         end
         history_b_enable = issue && ((live && (cy <= two_ry)) || virt);
         history_b_write = live;
-        history_b_address = c_new + cxa;
+        history_b_address = hist_new;
         if (virt) begin
-            history_b_address = base_last + cxa;
+            history_b_address = hist_last;
+        end
+        if (resync) begin
+            history_b_address = 16'd0;
         end
         centre1_write_enable = issue && live;
-        centre1_write_address = c_cw + cxa;
+        centre1_write_address = centre_w;
+        if (resync) begin
+            centre1_write_address = 16'd0;
+        end
         centre1_wd_0 = {24'd0, in_i};
         centre1_read_enable = issue;
         centre1_read_address = c_cr + cxa;
@@ -12191,6 +12231,8 @@ module core64_cvf (
                     av_d = (~cv) && two_views;
                     if (cv == last_v) begin
                         ay_d = cy + 12'd1;
+                        alive_d = alive_q && (cy != last_live_row);
+                        avirt_d = ((alive_q && has_virt) && (cy == last_live_row)) || (avirt_q && (cy != last_virt_row));
                         pmod_d = c_pm + 6'd1;
                         base_new_d = c_new + depth;
                         if (c_pm == pmod_last) begin
@@ -12205,6 +12247,8 @@ module core64_cvf (
                         end
                         if (cy == rows_end) begin
                             ay_d = 12'd0;
+                            alive_d = 1'b1;
+                            avirt_d = 1'b0;
                             pmod_d = 6'd0;
                             base_new_d = 16'd0;
                             cmod_d = 6'd0;
@@ -14850,6 +14894,8 @@ module core64_cvf (
             aph_d = 1'b0;
             av_d = 1'b0;
             ay_d = 12'd0;
+            alive_d = 1'b1;
+            avirt_d = 1'b0;
             axa_d = 16'd0;
             base_new_d = 16'd0;
             base_cw_d = 16'd0;
@@ -14896,9 +14942,13 @@ module core64_cvf (
             dph_d = 1'b0;
             vd_d = 1'b0;
             ve_0_d = 1'b0;
+            phe_0_d = 1'b0;
             ve_1_d = 1'b0;
+            phe_1_d = 1'b0;
             ve_2_d = 1'b0;
+            phe_2_d = 1'b0;
             ve_3_d = 1'b0;
+            phe_3_d = 1'b0;
         end
     end
 

@@ -20,9 +20,13 @@ module core64_lrcheck_ring0 (
         end
     end
 
+    // The RAM's output register (DOA_REG): read latency 2.
+    reg [8:0] read_word;
+
     always @(posedge clock) begin
         if (read_enable) begin
-            read_data <= mem[read_address[10:0]];
+            read_word <= mem[read_address[10:0]];
+            read_data <= read_word;
         end
     end
 

@@ -50,6 +50,33 @@ module core64_median (
     reg y_clock;
     reg [12:0] y_d;
     wire [12:0] y_q;
+    reg v0_clock;
+    reg v0_d;
+    wire v0_q;
+    reg e0_clock;
+    reg e0_d;
+    wire e0_q;
+    reg first0_clock;
+    reg first0_d;
+    wire first0_q;
+    reg top0_clock;
+    reg top0_d;
+    wire top0_q;
+    reg bot0_clock;
+    reg bot0_d;
+    wire bot0_q;
+    reg bank0_clock;
+    reg bank0_d;
+    wire bank0_q;
+    reg sof0_clock;
+    reg sof0_d;
+    wire sof0_q;
+    reg eol0_clock;
+    reg eol0_d;
+    wire eol0_q;
+    reg d0_clock;
+    reg [7:0] d0_d;
+    wire [7:0] d0_q;
     reg v1_clock;
     reg v1_d;
     wire v1_q;
@@ -77,6 +104,30 @@ module core64_median (
     reg d1_clock;
     reg [7:0] d1_d;
     wire [7:0] d1_q;
+    reg v1b_clock;
+    reg v1b_d;
+    wire v1b_q;
+    reg e1b_clock;
+    reg e1b_d;
+    wire e1b_q;
+    reg first1b_clock;
+    reg first1b_d;
+    wire first1b_q;
+    reg sof1b_clock;
+    reg sof1b_d;
+    wire sof1b_q;
+    reg eol1b_clock;
+    reg eol1b_d;
+    wire eol1b_q;
+    reg lo1b_clock;
+    reg [7:0] lo1b_d;
+    wire [7:0] lo1b_q;
+    reg hi1b_clock;
+    reg [7:0] hi1b_d;
+    wire [7:0] hi1b_q;
+    reg dn1b_clock;
+    reg [7:0] dn1b_d;
+    wire [7:0] dn1b_q;
     reg v2_clock;
     reg v2_d;
     wire v2_q;
@@ -158,6 +209,60 @@ module core64_median (
         .q(y_q)
     );
 
+    core64_s_in_ov v0 (
+        .clock(v0_clock),
+        .d(v0_d),
+        .q(v0_q)
+    );
+
+    core64_s_in_ov e0 (
+        .clock(e0_clock),
+        .d(e0_d),
+        .q(e0_q)
+    );
+
+    core64_s_in_ov first0 (
+        .clock(first0_clock),
+        .d(first0_d),
+        .q(first0_q)
+    );
+
+    core64_s_in_ov top0 (
+        .clock(top0_clock),
+        .d(top0_d),
+        .q(top0_q)
+    );
+
+    core64_s_in_ov bot0 (
+        .clock(bot0_clock),
+        .d(bot0_d),
+        .q(bot0_q)
+    );
+
+    core64_s_in_ov bank0 (
+        .clock(bank0_clock),
+        .d(bank0_d),
+        .q(bank0_q)
+    );
+
+    core64_s_in_ov sof0 (
+        .clock(sof0_clock),
+        .d(sof0_d),
+        .q(sof0_q)
+    );
+
+    core64_s_in_ov eol0 (
+        .clock(eol0_clock),
+        .d(eol0_d),
+        .q(eol0_q)
+    );
+
+    core64_s_lrcheck_od d0 (
+        .clock(d0_clock),
+        .d(d0_d),
+        .q(d0_q)
+    );
+
     core64_s_in_ov v1 (
         .clock(v1_clock),
         .d(v1_d),
@@ -210,6 +315,54 @@ module core64_median (
         .clock(d1_clock),
         .d(d1_d),
         .q(d1_q)
+    );
+
+    core64_s_in_ov v1b (
+        .clock(v1b_clock),
+        .d(v1b_d),
+        .q(v1b_q)
+    );
+
+    core64_s_in_ov e1b (
+        .clock(e1b_clock),
+        .d(e1b_d),
+        .q(e1b_q)
+    );
+
+    core64_s_in_ov first1b (
+        .clock(first1b_clock),
+        .d(first1b_d),
+        .q(first1b_q)
+    );
+
+    core64_s_in_ov sof1b (
+        .clock(sof1b_clock),
+        .d(sof1b_d),
+        .q(sof1b_q)
+    );
+
+    core64_s_in_ov eol1b (
+        .clock(eol1b_clock),
+        .d(eol1b_d),
+        .q(eol1b_q)
+    );
+
+    core64_s_lrcheck_od lo1b (
+        .clock(lo1b_clock),
+        .d(lo1b_d),
+        .q(lo1b_q)
+    );
+
+    core64_s_lrcheck_od hi1b (
+        .clock(hi1b_clock),
+        .d(hi1b_d),
+        .q(hi1b_q)
+    );
+
+    core64_s_lrcheck_od dn1b (
+        .clock(dn1b_clock),
+        .d(dn1b_d),
+        .q(dn1b_q)
     );
 
     core64_s_in_ov v2 (
@@ -343,6 +496,23 @@ module core64_median (
     always @(*) begin
         x_clock = clock;
         y_clock = clock;
+        v0_clock = clock;
+        e0_clock = clock;
+        first0_clock = clock;
+        top0_clock = clock;
+        bot0_clock = clock;
+        bank0_clock = clock;
+        sof0_clock = clock;
+        eol0_clock = clock;
+        d0_clock = clock;
+        v1b_clock = clock;
+        e1b_clock = clock;
+        first1b_clock = clock;
+        sof1b_clock = clock;
+        eol1b_clock = clock;
+        lo1b_clock = clock;
+        hi1b_clock = clock;
+        dn1b_clock = clock;
         v1_clock = clock;
         e1_clock = clock;
         first1_clock = clock;
@@ -372,6 +542,23 @@ module core64_median (
         od_clock = clock;
         x_d = x_q;
         y_d = y_q;
+        v0_d = v0_q;
+        e0_d = e0_q;
+        first0_d = first0_q;
+        top0_d = top0_q;
+        bot0_d = bot0_q;
+        bank0_d = bank0_q;
+        sof0_d = sof0_q;
+        eol0_d = eol0_q;
+        d0_d = d0_q;
+        v1b_d = v1b_q;
+        e1b_d = e1b_q;
+        first1b_d = first1b_q;
+        sof1b_d = sof1b_q;
+        eol1b_d = eol1b_q;
+        lo1b_d = lo1b_q;
+        hi1b_d = hi1b_q;
+        dn1b_d = dn1b_q;
         v1_d = v1_q;
         e1_d = e1_q;
         first1_d = first1_q;
@@ -456,19 +643,19 @@ module core64_median (
             lo1 = mid;
             hi1 = up;
         end
-        if (hi1 < dn) begin
-            m2 = hi1;
-            col[23:16] = dn;
+        if (hi1b_q < dn1b_q) begin
+            m2 = hi1b_q;
+            col[23:16] = dn1b_q;
         end else begin
-            m2 = dn;
-            col[23:16] = hi1;
+            m2 = dn1b_q;
+            col[23:16] = hi1b_q;
         end
-        if (lo1 < m2) begin
-            col[7:0] = lo1;
+        if (lo1b_q < m2) begin
+            col[7:0] = lo1b_q;
             col[15:8] = m2;
         end else begin
             col[7:0] = m2;
-            col[15:8] = lo1;
+            col[15:8] = lo1b_q;
         end
         wc = c2_q;
         if (first2_q) begin
@@ -505,20 +692,37 @@ module core64_median (
             f_t = minhi3_q;
         end
         if (en) begin
-            v1_d = (step && (cy != 13'd0)) && (cy != rows_plus_1);
-            e1_d = step && ((((cx != 13'd0) && (cy != 13'd0)) && (cy != rows_plus_1)) || ((cx == 13'd0) && (cy >= two)));
-            first1_d = cx == 13'd0;
-            top1_d = cy == one;
-            bot1_d = cy == rows;
-            bank1_d = bank;
-            sof1_d = (cx == sof_x) && (cy == sof_y);
-            eol1_d = cx == 13'd0;
-            d1_d = in_data;
-            v2_d = v1_q;
-            e2_d = e1_q;
-            first2_d = first1_q;
-            sof2_d = sof1_q;
-            eol2_d = eol1_q;
+            v0_d = (step && (cy != 13'd0)) && (cy != rows_plus_1);
+            e0_d = step && ((((cx != 13'd0) && (cy != 13'd0)) && (cy != rows_plus_1)) || ((cx == 13'd0) && (cy >= two)));
+            first0_d = cx == 13'd0;
+            top0_d = cy == one;
+            bot0_d = cy == rows;
+            bank0_d = bank;
+            sof0_d = (cx == sof_x) && (cy == sof_y);
+            eol0_d = cx == 13'd0;
+            d0_d = in_data;
+            v1_d = v0_q;
+            e1_d = e0_q;
+            first1_d = first0_q;
+            top1_d = top0_q;
+            bot1_d = bot0_q;
+            bank1_d = bank0_q;
+            sof1_d = sof0_q;
+            eol1_d = eol0_q;
+            d1_d = d0_q;
+            v1b_d = v1_q;
+            e1b_d = e1_q;
+            first1b_d = first1_q;
+            sof1b_d = sof1_q;
+            eol1b_d = eol1_q;
+            lo1b_d = lo1;
+            hi1b_d = hi1;
+            dn1b_d = dn;
+            v2_d = v1b_q;
+            e2_d = e1b_q;
+            first2_d = first1b_q;
+            sof2_d = sof1b_q;
+            eol2_d = eol1b_q;
             c2_d = col;
             if (v2_q) begin
                 p0_d = c2_q;
@@ -554,8 +758,12 @@ module core64_median (
         if (~reset_n) begin
             x_d = 13'd0;
             y_d = 13'd0;
+            v0_d = 1'b0;
+            e0_d = 1'b0;
             v1_d = 1'b0;
             e1_d = 1'b0;
+            v1b_d = 1'b0;
+            e1b_d = 1'b0;
             v2_d = 1'b0;
             e2_d = 1'b0;
             v3_d = 1'b0;
