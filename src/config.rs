@@ -228,6 +228,7 @@ impl CoreConfig {
     /// keys it changes; every other key comes from that preset. Without it,
     /// every key must be given. Unknown keys are an error either way.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, ConfigError> {
+        // One line: "<file>:<line>: <message>" rather than toml's ASCII art.
         let parse_err = |e: toml::de::Error| {
             let line = e
                 .span()
@@ -289,19 +290,7 @@ impl CoreConfig {
             cfg.validate()?;
             return Ok(cfg);
         }
-        let cfg: CoreConfig = toml::from_str(text).map_err(|e| {
-            // One line: "<file>:<line>: <message>" rather than toml's ASCII art.
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            ConfigError::Parse {
-                path: match line {
-                    Some(l) => format!("{origin}:{l}"),
-                    None => origin.into(),
-                },
-                msg: e.message().trim().replace('\n', " "),
-            }
-        })?;
+        let cfg: CoreConfig = toml::from_str(text).map_err(parse_err)?;
         cfg.validate()?;
         Ok(cfg)
     }
