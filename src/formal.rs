@@ -14,7 +14,9 @@
 //!   wrapper holds the accepted payloads, every output beat must equal its
 //!   head, and `count in - count out` stays within the capacity (for a
 //!   slice: `out_valid` is exactly "a beat is inside", `in_ready` exactly
-//!   "fewer than two are inside");
+//!   "fewer than two are inside"). Through a FIFO's RAM the wrapper tracks
+//!   one beat, whose number the solver picks (`anyconst`): the k-th beat
+//!   out must be the k-th beat in, for every k;
 //! - **(c) frame length**: the first beat after reset carries `sof`, and no
 //!   frame has more than `W*H` beats (a beat without `sof` after the
 //!   `W*H`-th fails).
@@ -133,7 +135,11 @@ pub enum Conservation {
     /// A register slice: at most 2 inside, `out_valid` iff one is inside,
     /// `in_ready` iff fewer than 2 are.
     Slice,
-    /// A FIFO holding at most `capacity` beats.
+    /// A FIFO holding at most `capacity` beats. Its RAM is too much for a
+    /// shadow queue, so one beat is tracked instead: the solver picks any
+    /// beat number `k` (an `anyconst`), the wrapper keeps the `k`-th beat
+    /// accepted, and the `k`-th beat out must equal it. Since `k` is free,
+    /// that holds for every beat: none lost, duplicated or reordered.
     Fifo { capacity: usize },
 }
 
@@ -331,15 +337,47 @@ impl Proof {
                 s.valid, s.ready
             );
         }
-        if let Some(c) = self.conservation {
+        if let Some(Conservation::Fifo { capacity }) = self.conservation {
+            let (i, o) = (&self.inputs[0], &self.outputs[0]);
+            let (w, ibus) = self.payload(i)?;
+            let (_, obus) = self.payload(o)?;
+            let _ = writeln!(
+                v,
+                r#"    // (b): the k-th beat out is the k-th beat in, for a k the solver picks.
+    wire push = {iv} && {ir};
+    wire pop = {ov} && {or};
+    (* anyconst *) reg [7:0] pick;
+    reg [7:0] n_in = 8'd0;
+    reg [7:0] n_out = 8'd0;
+    reg [{wm}:0] picked;
+    always @(posedge {clk}) begin
+        if (!{rst}) begin
+            n_in <= 8'd0;
+            n_out <= 8'd0;
+        end else begin
+            if (push) n_in <= n_in + 8'd1;
+            if (pop) n_out <= n_out + 8'd1;
+        end
+        if ({rst} && push && n_in == pick) picked <= {ibus};
+    end
+    always @(*) if (!init && {rst}) begin
+        assert (n_in - n_out <= 8'd{capacity});
+        if (pop) assert (n_out != n_in);
+        if (pop && n_out == pick) assert ({obus} == picked);
+    end"#,
+                iv = i.valid,
+                ir = i.ready,
+                ov = o.valid,
+                or = o.ready,
+                wm = w - 1,
+            );
+        }
+        if self.conservation == Some(Conservation::Slice) {
             let (i, o) = (&self.inputs[0], &self.outputs[0]);
             let (w, ibus) = self.payload(i)?;
             let (w2, obus) = self.payload(o)?;
             debug_assert_eq!(w, w2);
-            let cap = match c {
-                Conservation::Slice => 2,
-                Conservation::Fifo { capacity } => capacity,
-            };
+            let cap = 2;
             // Explicit registers, not a memory: z3 is slow on arrays.
             let _ = writeln!(
                 v,
@@ -378,13 +416,11 @@ impl Proof {
                 v,
                 "    end\n    always @(*) if (!init && {rst}) begin\n        assert (inside <= 8'd{cap});\n        if (pop) assert (inside != 8'd0 && out_beat == shadow_0);"
             );
-            if c == Conservation::Slice {
-                let _ = writeln!(
-                    v,
-                    "        assert ({} == (inside != 8'd0));\n        assert ({} == (inside < 8'd2));",
-                    o.valid, i.ready
-                );
-            }
+            let _ = writeln!(
+                v,
+                "        assert ({} == (inside != 8'd0));\n        assert ({} == (inside < 8'd2));",
+                o.valid, i.ready
+            );
             let _ = writeln!(v, "    end");
         }
         if let Some(n) = self.frame_beats {
@@ -503,6 +539,9 @@ pub fn slice_design(bits: usize) -> Result<Design, FormalError> {
     at!(1, 8, 48)
 }
 
+/// The deepest bound the FIFO's conservation proof runs to.
+pub const FIFO_DEPTH: usize = 12;
+
 /// One proof per stream block, each at a small size, and the register slice
 /// and the pacer FIFO alone: the catalogue `regress --formal` and the tests
 /// run. Each block's input stream is assumed to follow (a) and its output
@@ -550,8 +589,12 @@ pub fn proofs(depth: usize) -> Result<Vec<Proof>, anyhow::Error> {
         "out_sof",
     );
     f.outputs[0] = sof_data_out.clone();
-    // (b) through the RAM is too hard for the solver in this bound; the
-    // FIFO's ordering is covered by its simulations.
+    // Depth 2 plus the two output stages. The tracked beat through the RAM
+    // doubles the solver's time with each cycle past 12 (25 s at 12, over
+    // 5 min at 16 with Yices); 12 cycles from reset fill the FIFO, drain it
+    // and wrap its two-word RAM's pointers several times.
+    f.conservation = Some(Conservation::Fifo { capacity: 4 });
+    f.depth = depth.min(FIFO_DEPTH);
     v.push(f);
     let (w, h) = (4, 2);
     let mut fs = block("frame sync (4x2)", b::framesync::emit_sync(w, h)?, &[], &[]);

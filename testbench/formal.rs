@@ -1,9 +1,10 @@
 //! The AXI4-Stream rules, proven with yosys-smtbmc (bounded model checking,
 //! Yices 2; see `dwt_stereo::formal`): (a) valid and payload hold until the
-//! handshake on every block's output, (b) the register slice loses and
-//! duplicates no beat, (c) the frame sync never emits more than W*H beats a
-//! frame. A proof that must fail (a 1-beat frame bound on a slice) checks
-//! that failures are caught and give a VCD.
+//! handshake on every block's output, (b) the register slice and the pacer
+//! FIFO (through its RAM) lose, duplicate and reorder no beat, (c) the frame
+//! sync never emits more than W*H beats a frame. Proofs that must fail (a
+//! 1-beat frame bound on a slice, a FIFO read back in the wrong bit order)
+//! check that failures are caught and give a VCD.
 
 use std::path::PathBuf;
 
@@ -69,6 +70,23 @@ fn formal_a_false_property_fails_with_a_counterexample_vcd() {
         text.contains("$var") && text.contains("out_valid"),
         "VCD: {text:.400}"
     );
+}
+
+#[test]
+fn formal_fifo_conservation_catches_a_wrong_beat() {
+    // The FIFO's output read with sof and data swapped is a FIFO that
+    // scrambles its beats: the tracked beat must differ from what left.
+    let mut p = proofs(12)
+        .expect("catalogue")
+        .into_iter()
+        .find(|p| p.name.starts_with("pacer FIFO"))
+        .expect("the FIFO proof");
+    assert!(matches!(p.conservation, Some(Conservation::Fifo { .. })));
+    p.name = "fifo, scrambled output".into();
+    p.outputs[0].payload.reverse();
+    let o = p.run(&work_dir(&p.name), Solver::Yices).expect("runs");
+    assert!(!o.passed, "a scrambled FIFO passed (b):\n{}", o.log);
+    assert!(o.vcd.is_some(), "a failing proof gives a VCD");
 }
 
 #[test]

@@ -213,6 +213,9 @@ module core16_cvf (
     reg va_4_clock;
     reg va_4_d;
     wire va_4_q;
+    reg va_5_clock;
+    reg va_5_d;
+    wire va_5_q;
     reg row0a_0_clock;
     reg row0a_0_d;
     wire row0a_0_q;
@@ -228,6 +231,9 @@ module core16_cvf (
     reg row0a_4_clock;
     reg row0a_4_d;
     wire row0a_4_q;
+    reg row0a_5_clock;
+    reg row0a_5_d;
+    wire row0a_5_q;
     reg virta_0_clock;
     reg virta_0_d;
     wire virta_0_q;
@@ -243,6 +249,9 @@ module core16_cvf (
     reg virta_4_clock;
     reg virta_4_d;
     wire virta_4_q;
+    reg virta_5_clock;
+    reg virta_5_d;
+    wire virta_5_q;
     reg repa_0_clock;
     reg repa_0_d;
     wire repa_0_q;
@@ -258,6 +267,9 @@ module core16_cvf (
     reg repa_4_clock;
     reg repa_4_d;
     wire repa_4_q;
+    reg repa_5_clock;
+    reg repa_5_d;
+    wire repa_5_q;
     reg outa_0_clock;
     reg outa_0_d;
     wire outa_0_q;
@@ -273,6 +285,9 @@ module core16_cvf (
     reg outa_4_clock;
     reg outa_4_d;
     wire outa_4_q;
+    reg outa_5_clock;
+    reg outa_5_d;
+    wire outa_5_q;
     reg sofa_0_clock;
     reg sofa_0_d;
     wire sofa_0_q;
@@ -288,6 +303,9 @@ module core16_cvf (
     reg sofa_4_clock;
     reg sofa_4_d;
     wire sofa_4_q;
+    reg sofa_5_clock;
+    reg sofa_5_d;
+    wire sofa_5_q;
     reg xaa_0_clock;
     reg [15:0] xaa_0_d;
     wire [15:0] xaa_0_q;
@@ -303,6 +321,9 @@ module core16_cvf (
     reg xaa_4_clock;
     reg [15:0] xaa_4_d;
     wire [15:0] xaa_4_q;
+    reg xaa_5_clock;
+    reg [15:0] xaa_5_d;
+    wire [15:0] xaa_5_q;
     reg ia_0_clock;
     reg [7:0] ia_0_d;
     wire [7:0] ia_0_q;
@@ -318,6 +339,12 @@ module core16_cvf (
     reg ia_4_clock;
     reg [7:0] ia_4_d;
     wire [7:0] ia_4_q;
+    reg ia_5_clock;
+    reg [7:0] ia_5_d;
+    wire [7:0] ia_5_q;
+    reg ie_clock;
+    reg [7:0] ie_d;
+    wire [7:0] ie_q;
     reg ko_clock;
     reg [24:0] ko_d;
     wire [24:0] ko_q;
@@ -325,6 +352,7 @@ module core16_cvf (
     reg [24:0] ko_g_d;
     wire [24:0] ko_g_q;
     reg history_clock;
+    reg history_read_ce;
     reg [31:0] history_wd_0;
     reg [31:0] history_wd_1;
     reg [31:0] history_wd_2;
@@ -2094,6 +2122,12 @@ module core16_cvf (
         .q(va_4_q)
     );
 
+    core16_s_in_ov va_5 (
+        .clock(va_5_clock),
+        .d(va_5_d),
+        .q(va_5_q)
+    );
+
     core16_s_in_ov row0a_0 (
         .clock(row0a_0_clock),
         .d(row0a_0_d),
@@ -2122,6 +2156,12 @@ module core16_cvf (
         .clock(row0a_4_clock),
         .d(row0a_4_d),
         .q(row0a_4_q)
+    );
+
+    core16_s_in_ov row0a_5 (
+        .clock(row0a_5_clock),
+        .d(row0a_5_d),
+        .q(row0a_5_q)
     );
 
     core16_s_in_ov virta_0 (
@@ -2154,6 +2194,12 @@ module core16_cvf (
         .q(virta_4_q)
     );
 
+    core16_s_in_ov virta_5 (
+        .clock(virta_5_clock),
+        .d(virta_5_d),
+        .q(virta_5_q)
+    );
+
     core16_s_in_ov repa_0 (
         .clock(repa_0_clock),
         .d(repa_0_d),
@@ -2182,6 +2228,12 @@ module core16_cvf (
         .clock(repa_4_clock),
         .d(repa_4_d),
         .q(repa_4_q)
+    );
+
+    core16_s_in_ov repa_5 (
+        .clock(repa_5_clock),
+        .d(repa_5_d),
+        .q(repa_5_q)
     );
 
     core16_s_in_ov outa_0 (
@@ -2214,6 +2266,12 @@ module core16_cvf (
         .q(outa_4_q)
     );
 
+    core16_s_in_ov outa_5 (
+        .clock(outa_5_clock),
+        .d(outa_5_d),
+        .q(outa_5_q)
+    );
+
     core16_s_in_ov sofa_0 (
         .clock(sofa_0_clock),
         .d(sofa_0_d),
@@ -2242,6 +2300,12 @@ module core16_cvf (
         .clock(sofa_4_clock),
         .d(sofa_4_d),
         .q(sofa_4_q)
+    );
+
+    core16_s_in_ov sofa_5 (
+        .clock(sofa_5_clock),
+        .d(sofa_5_d),
+        .q(sofa_5_q)
     );
 
     core16_s_upsample_od xaa_0 (
@@ -2274,6 +2338,12 @@ module core16_cvf (
         .q(xaa_4_q)
     );
 
+    core16_s_upsample_od xaa_5 (
+        .clock(xaa_5_clock),
+        .d(xaa_5_d),
+        .q(xaa_5_q)
+    );
+
     core16_s_lrcheck_od ia_0 (
         .clock(ia_0_clock),
         .d(ia_0_d),
@@ -2304,6 +2374,18 @@ module core16_cvf (
         .q(ia_4_q)
     );
 
+    core16_s_lrcheck_od ia_5 (
+        .clock(ia_5_clock),
+        .d(ia_5_d),
+        .q(ia_5_q)
+    );
+
+    core16_s_lrcheck_od ie (
+        .clock(ie_clock),
+        .d(ie_d),
+        .q(ie_q)
+    );
+
     core16_cvf_ko ko (
         .clock(ko_clock),
         .d(ko_d),
@@ -2318,6 +2400,7 @@ module core16_cvf (
 
     core16_cvf_history history (
         .clock(history_clock),
+        .read_ce(history_read_ce),
         .wd_0(history_wd_0),
         .wd_1(history_wd_1),
         .wd_2(history_wd_2),
@@ -4901,6 +4984,7 @@ module core16_cvf (
         base_cw_clock = clock;
         pmod_clock = clock;
         cmod_clock = clock;
+        ie_clock = clock;
         ko_clock = clock;
         ko_g_clock = clock;
         be_clock = clock;
@@ -4934,6 +5018,7 @@ module core16_cvf (
         base_cw_d = base_cw_q;
         pmod_d = pmod_q;
         cmod_d = cmod_q;
+        ie_d = ie_q;
         ko_d = ko_q;
         ko_g_d = ko_g_q;
         be_d = be_q;
@@ -5047,6 +5132,22 @@ module core16_cvf (
         sofa_4_d = sofa_4_q;
         xaa_4_d = xaa_4_q;
         ia_4_d = ia_4_q;
+        va_5_clock = clock;
+        row0a_5_clock = clock;
+        virta_5_clock = clock;
+        repa_5_clock = clock;
+        outa_5_clock = clock;
+        sofa_5_clock = clock;
+        xaa_5_clock = clock;
+        ia_5_clock = clock;
+        va_5_d = va_5_q;
+        row0a_5_d = row0a_5_q;
+        virta_5_d = virta_5_q;
+        repa_5_d = repa_5_q;
+        outa_5_d = outa_5_q;
+        sofa_5_d = sofa_5_q;
+        xaa_5_d = xaa_5_q;
+        ia_5_d = ia_5_q;
         vc_0_clock = clock;
         sofc_0_clock = clock;
         row0c_0_clock = clock;
@@ -5482,10 +5583,11 @@ module core16_cvf (
         d_consume = fire_d && (((~d_replay) && (~((dph_q == last_ph) && ((de_q == 12'd0) || (de_q == e_right_live))))) || ((d_replay && (dph_q == last_ph)) && ((de_q == e_rx) || (de_q == e_last))));
         en_c = ((~c_valid) || (~c_out)) || d_consume;
         en_b = (~vb_q) || en_c;
-        fire_b = (en_b && va_4_q) && outa_4_q;
+        fire_b = (en_b && va_5_q) && outa_5_q;
         b_replay = ((be_q >= 12'd1) && (be_q <= e_rx)) || (be_q >= e_right);
         b_consume = fire_b && (((~b_replay) && (~((bph_q == last_ph) && ((be_q == 12'd0) || (be_q == e_right_live))))) || ((b_replay && (bph_q == last_ph)) && ((be_q == e_rx) || (be_q == e_last))));
-        en_a = ((~va_4_q) || (~outa_4_q)) || b_consume;
+        en_a = ((~va_5_q) || (~outa_5_q)) || b_consume;
+        history_read_ce = en_a;
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -5552,14 +5654,14 @@ module core16_cvf (
         g_old = 8'd0;
         g_last = history_b_rd_8[7:0];
         g_old = history_a_rd_8[7:0];
-        i_new = ia_0_q;
-        if (virta_0_q) begin
+        i_new = ie_q;
+        if (virta_1_q) begin
             i_new = g_last;
         end
         k_new = kv_one + {17'd0, i_new};
         k_new_g = kvg_one + {17'd0, i_new};
-        k_base = kv_one + {17'd0, i_new};
-        k_base_g = kvg_one + {17'd0, i_new};
+        k_base = kv_one + {17'd0, ie_q};
+        k_base_g = kvg_one + {17'd0, ie_q};
         k_sum_0 = k_base & row_bits_0;
         k_sum_g_0 = k_base_g & row_bits_0;
         k_sum_1 = k_sum_0 + ((k_base << row_shift_1) & row_bits_1);
@@ -5570,17 +5672,17 @@ module core16_cvf (
         k_sum_g_3 = k_sum_g_2 + ((k_base_g << row_shift_3) & row_bits_3);
         k_sum_4 = k_sum_3 + ((k_base << row_shift_4) & row_bits_4);
         k_sum_g_4 = k_sum_g_3 + ((k_base_g << row_shift_4) & row_bits_4);
-        if (row0a_0_q) begin
+        if (row0a_1_q) begin
             k_new = k_sum_4;
             k_new_g = k_sum_g_4;
         end
-        if (repa_0_q) begin
+        if (repa_1_q) begin
             k_new = 25'd0;
             k_new_g = 25'd0;
         end
         k_old = (~(kv_one + {17'd0, g_old})) + 25'd1;
         k_old_g = (~(kvg_one + {17'd0, g_old})) + 25'd1;
-        if (row0a_0_q || repa_0_q) begin
+        if (row0a_1_q || repa_1_q) begin
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
@@ -5588,7 +5690,7 @@ module core16_cvf (
         col_0_en = en_a;
         col_0_hi = cph;
         history_wd_0 = col_0_p_write;
-        col_0_virt = virta_0_q;
+        col_0_virt = virta_1_q;
         col_0_p_last = history_b_rd_0;
         col_0_p_leaving = history_a_rd_0;
         col_0_k_new = $signed(k_new);
@@ -5596,13 +5698,13 @@ module core16_cvf (
         col_0_sum_read = colsums_rd_0;
         col_0_sum_read_hi = colsums_rd_hi_0;
         col_0_sum_bank = colsums_rd_bank;
-        col_0_row0 = row0a_1_q;
+        col_0_row0 = row0a_2_q;
         colsums_wd_0 = col_0_sum_write;
         col_1_clock = clock;
         col_1_en = en_a;
         col_1_hi = cph;
         history_wd_1 = col_1_p_write;
-        col_1_virt = virta_0_q;
+        col_1_virt = virta_1_q;
         col_1_p_last = history_b_rd_1;
         col_1_p_leaving = history_a_rd_1;
         col_1_k_new = $signed(k_new);
@@ -5610,13 +5712,13 @@ module core16_cvf (
         col_1_sum_read = colsums_rd_1;
         col_1_sum_read_hi = colsums_rd_hi_1;
         col_1_sum_bank = colsums_rd_bank;
-        col_1_row0 = row0a_1_q;
+        col_1_row0 = row0a_2_q;
         colsums_wd_1 = col_1_sum_write;
         col_2_clock = clock;
         col_2_en = en_a;
         col_2_hi = cph;
         history_wd_2 = col_2_p_write;
-        col_2_virt = virta_0_q;
+        col_2_virt = virta_1_q;
         col_2_p_last = history_b_rd_2;
         col_2_p_leaving = history_a_rd_2;
         col_2_k_new = $signed(k_new);
@@ -5624,13 +5726,13 @@ module core16_cvf (
         col_2_sum_read = colsums_rd_2;
         col_2_sum_read_hi = colsums_rd_hi_2;
         col_2_sum_bank = colsums_rd_bank;
-        col_2_row0 = row0a_1_q;
+        col_2_row0 = row0a_2_q;
         colsums_wd_2 = col_2_sum_write;
         col_3_clock = clock;
         col_3_en = en_a;
         col_3_hi = cph;
         history_wd_3 = col_3_p_write;
-        col_3_virt = virta_0_q;
+        col_3_virt = virta_1_q;
         col_3_p_last = history_b_rd_3;
         col_3_p_leaving = history_a_rd_3;
         col_3_k_new = $signed(k_new);
@@ -5638,13 +5740,13 @@ module core16_cvf (
         col_3_sum_read = colsums_rd_3;
         col_3_sum_read_hi = colsums_rd_hi_3;
         col_3_sum_bank = colsums_rd_bank;
-        col_3_row0 = row0a_1_q;
+        col_3_row0 = row0a_2_q;
         colsums_wd_3 = col_3_sum_write;
         col_4_clock = clock;
         col_4_en = en_a;
         col_4_hi = cph;
         history_wd_4 = col_4_p_write;
-        col_4_virt = virta_0_q;
+        col_4_virt = virta_1_q;
         col_4_p_last = history_b_rd_4;
         col_4_p_leaving = history_a_rd_4;
         col_4_k_new = $signed(k_new);
@@ -5652,13 +5754,13 @@ module core16_cvf (
         col_4_sum_read = colsums_rd_4;
         col_4_sum_read_hi = colsums_rd_hi_4;
         col_4_sum_bank = colsums_rd_bank;
-        col_4_row0 = row0a_1_q;
+        col_4_row0 = row0a_2_q;
         colsums_wd_4 = col_4_sum_write;
         col_5_clock = clock;
         col_5_en = en_a;
         col_5_hi = cph;
         history_wd_5 = col_5_p_write;
-        col_5_virt = virta_0_q;
+        col_5_virt = virta_1_q;
         col_5_p_last = history_b_rd_5;
         col_5_p_leaving = history_a_rd_5;
         col_5_k_new = $signed(k_new);
@@ -5666,13 +5768,13 @@ module core16_cvf (
         col_5_sum_read = colsums_rd_5;
         col_5_sum_read_hi = colsums_rd_hi_5;
         col_5_sum_bank = colsums_rd_bank;
-        col_5_row0 = row0a_1_q;
+        col_5_row0 = row0a_2_q;
         colsums_wd_5 = col_5_sum_write;
         col_6_clock = clock;
         col_6_en = en_a;
         col_6_hi = cph;
         history_wd_6 = col_6_p_write;
-        col_6_virt = virta_0_q;
+        col_6_virt = virta_1_q;
         col_6_p_last = history_b_rd_6;
         col_6_p_leaving = history_a_rd_6;
         col_6_k_new = $signed(k_new);
@@ -5680,13 +5782,13 @@ module core16_cvf (
         col_6_sum_read = colsums_rd_6;
         col_6_sum_read_hi = colsums_rd_hi_6;
         col_6_sum_bank = colsums_rd_bank;
-        col_6_row0 = row0a_1_q;
+        col_6_row0 = row0a_2_q;
         colsums_wd_6 = col_6_sum_write;
         col_7_clock = clock;
         col_7_en = en_a;
         col_7_hi = cph;
         history_wd_7 = col_7_p_write;
-        col_7_virt = virta_0_q;
+        col_7_virt = virta_1_q;
         col_7_p_last = history_b_rd_7;
         col_7_p_leaving = history_a_rd_7;
         col_7_k_new = $signed(k_new);
@@ -5694,7 +5796,7 @@ module core16_cvf (
         col_7_sum_read = colsums_rd_7;
         col_7_sum_read_hi = colsums_rd_hi_7;
         col_7_sum_bank = colsums_rd_bank;
-        col_7_row0 = row0a_1_q;
+        col_7_row0 = row0a_2_q;
         colsums_wd_7 = col_7_sum_write;
         col_0_cost_lo = in_cost_0;
         col_0_cost_hi = in_cost_1;
@@ -5716,10 +5818,10 @@ module core16_cvf (
         col_g_hi = 1'b0;
         col_g_cost_lo = in_i;
         col_g_cost_hi = 8'd0;
-        col_g_virt = virta_0_q;
+        col_g_virt = virta_1_q;
         col_g_k_new = $signed(k_new_g);
         col_g_k_old = $signed(ko_g_q);
-        col_g_row0 = row0a_1_q;
+        col_g_row0 = row0a_2_q;
         col_g_sum_bank = colsums_rd_bank;
         history_wd_8 = col_g_p_write;
         col_g_p_last = history_b_rd_8;
@@ -5728,9 +5830,9 @@ module core16_cvf (
         col_g_sum_read_hi = colsums_rd_hi_8;
         colsums_wd_8 = col_g_sum_write;
         colsums_read_enable = en_a;
-        colsums_read_address = xaa_0_q;
-        colsums_write_enable = (en_a && va_4_q) && (~repa_4_q);
-        colsums_write_address = xaa_4_q;
+        colsums_read_address = xaa_1_q;
+        colsums_write_enable = (en_a && va_5_q) && (~repa_5_q);
+        colsums_write_address = xaa_5_q;
         if (issue) begin
             aph_d = (~cph) && shared;
             axa_d = cxa + 16'd1;
@@ -5819,7 +5921,16 @@ module core16_cvf (
             sofa_4_d = sofa_3_q;
             xaa_4_d = xaa_3_q;
             ia_4_d = ia_3_q;
+            va_5_d = va_4_q;
+            row0a_5_d = row0a_4_q;
+            virta_5_d = virta_4_q;
+            repa_5_d = repa_4_q;
+            outa_5_d = outa_4_q;
+            sofa_5_d = sofa_4_q;
+            xaa_5_d = xaa_4_q;
+            ia_5_d = ia_4_q;
             ia_1_d = centre1_rd_0[7:0];
+            ie_d = ia_0_q;
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
@@ -5894,7 +6005,7 @@ module core16_cvf (
         row1_g_first = be_q == e_first_out;
         row1_g_d = col_g_column;
         b_centre_shift = fire_b;
-        b_centre_d = ia_4_q;
+        b_centre_d = ia_5_q;
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (bph_q == last_ph) begin
@@ -5904,7 +6015,7 @@ module core16_cvf (
                 end
             end
             if ((be_q == 12'd0) && (~bph_q)) begin
-                bsof_d = sofa_4_q;
+                bsof_d = sofa_5_q;
             end
         end
         if (en_b) begin
@@ -6742,10 +6853,17 @@ module core16_cvf (
             pmod_d = 6'd0;
             cmod_d = 6'd0;
             va_0_d = 1'b0;
+            outa_0_d = 1'b0;
             va_1_d = 1'b0;
+            outa_1_d = 1'b0;
             va_2_d = 1'b0;
+            outa_2_d = 1'b0;
             va_3_d = 1'b0;
+            outa_3_d = 1'b0;
             va_4_d = 1'b0;
+            outa_4_d = 1'b0;
+            va_5_d = 1'b0;
+            outa_5_d = 1'b0;
             be_d = 12'd0;
             bph_d = 1'b0;
             vb_d = 1'b0;
@@ -6756,28 +6874,51 @@ module core16_cvf (
             c2mod_d = 6'd1;
             base2_r_d = depth;
             vc_0_d = 1'b0;
+            outc_0_d = 1'b0;
             vc_1_d = 1'b0;
+            outc_1_d = 1'b0;
             vc_2_d = 1'b0;
+            outc_2_d = 1'b0;
             vc_3_d = 1'b0;
+            outc_3_d = 1'b0;
             vc_4_d = 1'b0;
+            outc_4_d = 1'b0;
             vc_5_d = 1'b0;
+            outc_5_d = 1'b0;
             vc_6_d = 1'b0;
+            outc_6_d = 1'b0;
             vc_7_d = 1'b0;
+            outc_7_d = 1'b0;
             vc_8_d = 1'b0;
+            outc_8_d = 1'b0;
             vc_9_d = 1'b0;
+            outc_9_d = 1'b0;
             vc_10_d = 1'b0;
+            outc_10_d = 1'b0;
             vc_11_d = 1'b0;
+            outc_11_d = 1'b0;
             vc_12_d = 1'b0;
+            outc_12_d = 1'b0;
             vc_13_d = 1'b0;
+            outc_13_d = 1'b0;
             vc_14_d = 1'b0;
+            outc_14_d = 1'b0;
             vc_15_d = 1'b0;
+            outc_15_d = 1'b0;
             vc_16_d = 1'b0;
+            outc_16_d = 1'b0;
             vc_17_d = 1'b0;
+            outc_17_d = 1'b0;
             vc_18_d = 1'b0;
+            outc_18_d = 1'b0;
             vc_19_d = 1'b0;
+            outc_19_d = 1'b0;
             vc_20_d = 1'b0;
+            outc_20_d = 1'b0;
             vc_21_d = 1'b0;
+            outc_21_d = 1'b0;
             vc_22_d = 1'b0;
+            outc_22_d = 1'b0;
             de_d = 12'd0;
             dph_d = 1'b0;
             vd_d = 1'b0;

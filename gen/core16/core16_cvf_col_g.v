@@ -34,6 +34,9 @@ module core16_cvf_col_g (
     reg p_live_clock;
     reg [7:0] p_live_d;
     wire [7:0] p_live_q;
+    reg p_enter_clock;
+    reg [7:0] p_enter_d;
+    wire [7:0] p_enter_q;
     reg p_old_clock;
     reg [7:0] p_old_d;
     wire [7:0] p_old_q;
@@ -54,6 +57,12 @@ module core16_cvf_col_g (
         .clock(p_live_clock),
         .d(p_live_d),
         .q(p_live_q)
+    );
+
+    core16_s_lrcheck_od p_enter (
+        .clock(p_enter_clock),
+        .d(p_enter_d),
+        .q(p_enter_q)
     );
 
     core16_s_lrcheck_od p_old (
@@ -82,8 +91,10 @@ module core16_cvf_col_g (
 
     always @(*) begin
         p_live_clock = clock;
+        p_enter_clock = clock;
         p_old_clock = clock;
         p_live_d = p_live_q;
+        p_enter_d = p_enter_q;
         p_old_d = p_old_q;
         entering_clock = clock;
         leaving_clock = clock;
@@ -94,7 +105,7 @@ module core16_cvf_col_g (
             p0 = cost_hi & p_mask;
         end
         p_write = {24'd0, p0};
-        p1 = p_live_q;
+        p1 = p_enter_q;
         if (virt) begin
             p1 = p_last[7:0] & p_mask;
         end
@@ -113,6 +124,7 @@ module core16_cvf_col_g (
         leaving_c = entering_p;
         if (en) begin
             p_live_d = p0;
+            p_enter_d = p_live_q;
             p_old_d = p_leaving[7:0] & p_mask;
         end
         p2 = $unsigned(leaving_p) & sum_mask;

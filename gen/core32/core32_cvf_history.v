@@ -3,6 +3,7 @@
 // Module core32_cvf_history: instance top.cvf.history
 module core32_cvf_history (
     input wire clock,
+    input wire read_ce,
     input wire [31:0] wd_0,
     input wire [31:0] wd_1,
     input wire [31:0] wd_2,
@@ -76,7 +77,11 @@ module core32_cvf_history (
     reg [119:0] a_word_0;
     reg [119:0] a_word_1;
     reg [119:0] a_word_2;
+    reg [119:0] a_data_0;
+    reg [119:0] a_data_1;
+    reg [119:0] a_data_2;
     reg [1:0] a_bank;
+    reg [1:0] a_bank_q;
     reg [119:0] a_word;
 
     always @(posedge clock) begin
@@ -118,11 +123,20 @@ module core32_cvf_history (
         end
     end
 
+    always @(posedge clock) begin
+        if (read_ce) begin
+            a_data_0 <= a_word_0;
+            a_data_1 <= a_word_1;
+            a_data_2 <= a_word_2;
+            a_bank_q <= a_bank;
+        end
+    end
+
     always @(*) begin
-        case (a_bank)
-            2'd1: a_word = a_word_1;
-            2'd2: a_word = a_word_2;
-            default: a_word = a_word_0;
+        case (a_bank_q)
+            2'd1: a_word = a_data_1;
+            2'd2: a_word = a_data_2;
+            default: a_word = a_data_0;
         endcase
     end
 
@@ -149,7 +163,11 @@ module core32_cvf_history (
     reg [119:0] b_word_0;
     reg [119:0] b_word_1;
     reg [119:0] b_word_2;
+    reg [119:0] b_data_0;
+    reg [119:0] b_data_1;
+    reg [119:0] b_data_2;
     reg [1:0] b_bank;
+    reg [1:0] b_bank_q;
     reg [119:0] b_word;
 
     always @(posedge clock) begin
@@ -191,11 +209,20 @@ module core32_cvf_history (
         end
     end
 
+    always @(posedge clock) begin
+        if (read_ce) begin
+            b_data_0 <= b_word_0;
+            b_data_1 <= b_word_1;
+            b_data_2 <= b_word_2;
+            b_bank_q <= b_bank;
+        end
+    end
+
     always @(*) begin
-        case (b_bank)
-            2'd1: b_word = b_word_1;
-            2'd2: b_word = b_word_2;
-            default: b_word = b_word_0;
+        case (b_bank_q)
+            2'd1: b_word = b_data_1;
+            2'd2: b_word = b_data_2;
+            default: b_word = b_data_0;
         endcase
     end
 

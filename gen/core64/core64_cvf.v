@@ -309,6 +309,9 @@ module core64_cvf (
     reg va_4_clock;
     reg va_4_d;
     wire va_4_q;
+    reg va_5_clock;
+    reg va_5_d;
+    wire va_5_q;
     reg row0a_0_clock;
     reg row0a_0_d;
     wire row0a_0_q;
@@ -324,6 +327,9 @@ module core64_cvf (
     reg row0a_4_clock;
     reg row0a_4_d;
     wire row0a_4_q;
+    reg row0a_5_clock;
+    reg row0a_5_d;
+    wire row0a_5_q;
     reg virta_0_clock;
     reg virta_0_d;
     wire virta_0_q;
@@ -339,6 +345,9 @@ module core64_cvf (
     reg virta_4_clock;
     reg virta_4_d;
     wire virta_4_q;
+    reg virta_5_clock;
+    reg virta_5_d;
+    wire virta_5_q;
     reg repa_0_clock;
     reg repa_0_d;
     wire repa_0_q;
@@ -354,6 +363,9 @@ module core64_cvf (
     reg repa_4_clock;
     reg repa_4_d;
     wire repa_4_q;
+    reg repa_5_clock;
+    reg repa_5_d;
+    wire repa_5_q;
     reg outa_0_clock;
     reg outa_0_d;
     wire outa_0_q;
@@ -369,6 +381,9 @@ module core64_cvf (
     reg outa_4_clock;
     reg outa_4_d;
     wire outa_4_q;
+    reg outa_5_clock;
+    reg outa_5_d;
+    wire outa_5_q;
     reg sofa_0_clock;
     reg sofa_0_d;
     wire sofa_0_q;
@@ -384,6 +399,9 @@ module core64_cvf (
     reg sofa_4_clock;
     reg sofa_4_d;
     wire sofa_4_q;
+    reg sofa_5_clock;
+    reg sofa_5_d;
+    wire sofa_5_q;
     reg xaa_0_clock;
     reg [15:0] xaa_0_d;
     wire [15:0] xaa_0_q;
@@ -399,6 +417,9 @@ module core64_cvf (
     reg xaa_4_clock;
     reg [15:0] xaa_4_d;
     wire [15:0] xaa_4_q;
+    reg xaa_5_clock;
+    reg [15:0] xaa_5_d;
+    wire [15:0] xaa_5_q;
     reg ia_0_clock;
     reg [7:0] ia_0_d;
     wire [7:0] ia_0_q;
@@ -414,6 +435,12 @@ module core64_cvf (
     reg ia_4_clock;
     reg [7:0] ia_4_d;
     wire [7:0] ia_4_q;
+    reg ia_5_clock;
+    reg [7:0] ia_5_d;
+    wire [7:0] ia_5_q;
+    reg ie_clock;
+    reg [7:0] ie_d;
+    wire [7:0] ie_q;
     reg ko_clock;
     reg [24:0] ko_d;
     wire [24:0] ko_q;
@@ -421,6 +448,7 @@ module core64_cvf (
     reg [24:0] ko_g_d;
     wire [24:0] ko_g_q;
     reg history_clock;
+    reg history_read_ce;
     reg [31:0] history_wd_0;
     reg [31:0] history_wd_1;
     reg [31:0] history_wd_2;
@@ -4878,6 +4906,12 @@ module core64_cvf (
         .q(va_4_q)
     );
 
+    core64_s_in_ov va_5 (
+        .clock(va_5_clock),
+        .d(va_5_d),
+        .q(va_5_q)
+    );
+
     core64_s_in_ov row0a_0 (
         .clock(row0a_0_clock),
         .d(row0a_0_d),
@@ -4906,6 +4940,12 @@ module core64_cvf (
         .clock(row0a_4_clock),
         .d(row0a_4_d),
         .q(row0a_4_q)
+    );
+
+    core64_s_in_ov row0a_5 (
+        .clock(row0a_5_clock),
+        .d(row0a_5_d),
+        .q(row0a_5_q)
     );
 
     core64_s_in_ov virta_0 (
@@ -4938,6 +4978,12 @@ module core64_cvf (
         .q(virta_4_q)
     );
 
+    core64_s_in_ov virta_5 (
+        .clock(virta_5_clock),
+        .d(virta_5_d),
+        .q(virta_5_q)
+    );
+
     core64_s_in_ov repa_0 (
         .clock(repa_0_clock),
         .d(repa_0_d),
@@ -4966,6 +5012,12 @@ module core64_cvf (
         .clock(repa_4_clock),
         .d(repa_4_d),
         .q(repa_4_q)
+    );
+
+    core64_s_in_ov repa_5 (
+        .clock(repa_5_clock),
+        .d(repa_5_d),
+        .q(repa_5_q)
     );
 
     core64_s_in_ov outa_0 (
@@ -4998,6 +5050,12 @@ module core64_cvf (
         .q(outa_4_q)
     );
 
+    core64_s_in_ov outa_5 (
+        .clock(outa_5_clock),
+        .d(outa_5_d),
+        .q(outa_5_q)
+    );
+
     core64_s_in_ov sofa_0 (
         .clock(sofa_0_clock),
         .d(sofa_0_d),
@@ -5026,6 +5084,12 @@ module core64_cvf (
         .clock(sofa_4_clock),
         .d(sofa_4_d),
         .q(sofa_4_q)
+    );
+
+    core64_s_in_ov sofa_5 (
+        .clock(sofa_5_clock),
+        .d(sofa_5_d),
+        .q(sofa_5_q)
     );
 
     core64_s_upsample_od xaa_0 (
@@ -5058,6 +5122,12 @@ module core64_cvf (
         .q(xaa_4_q)
     );
 
+    core64_s_upsample_od xaa_5 (
+        .clock(xaa_5_clock),
+        .d(xaa_5_d),
+        .q(xaa_5_q)
+    );
+
     core64_s_lrcheck_od ia_0 (
         .clock(ia_0_clock),
         .d(ia_0_d),
@@ -5088,6 +5158,18 @@ module core64_cvf (
         .q(ia_4_q)
     );
 
+    core64_s_lrcheck_od ia_5 (
+        .clock(ia_5_clock),
+        .d(ia_5_d),
+        .q(ia_5_q)
+    );
+
+    core64_s_lrcheck_od ie (
+        .clock(ie_clock),
+        .d(ie_d),
+        .q(ie_q)
+    );
+
     core64_cvf_ko ko (
         .clock(ko_clock),
         .d(ko_d),
@@ -5102,6 +5184,7 @@ module core64_cvf (
 
     core64_cvf_history history (
         .clock(history_clock),
+        .read_ce(history_read_ce),
         .wd_0(history_wd_0),
         .wd_1(history_wd_1),
         .wd_2(history_wd_2),
@@ -10949,6 +11032,7 @@ module core64_cvf (
         base_cw_clock = clock;
         pmod_clock = clock;
         cmod_clock = clock;
+        ie_clock = clock;
         ko_clock = clock;
         ko_g_clock = clock;
         be_clock = clock;
@@ -10982,6 +11066,7 @@ module core64_cvf (
         base_cw_d = base_cw_q;
         pmod_d = pmod_q;
         cmod_d = cmod_q;
+        ie_d = ie_q;
         ko_d = ko_q;
         ko_g_d = ko_g_q;
         be_d = be_q;
@@ -11095,6 +11180,22 @@ module core64_cvf (
         sofa_4_d = sofa_4_q;
         xaa_4_d = xaa_4_q;
         ia_4_d = ia_4_q;
+        va_5_clock = clock;
+        row0a_5_clock = clock;
+        virta_5_clock = clock;
+        repa_5_clock = clock;
+        outa_5_clock = clock;
+        sofa_5_clock = clock;
+        xaa_5_clock = clock;
+        ia_5_clock = clock;
+        va_5_d = va_5_q;
+        row0a_5_d = row0a_5_q;
+        virta_5_d = virta_5_q;
+        repa_5_d = repa_5_q;
+        outa_5_d = outa_5_q;
+        sofa_5_d = sofa_5_q;
+        xaa_5_d = xaa_5_q;
+        ia_5_d = ia_5_q;
         vc_0_clock = clock;
         sofc_0_clock = clock;
         row0c_0_clock = clock;
@@ -11578,10 +11679,11 @@ module core64_cvf (
         d_consume = fire_d && (((~d_replay) && (~((dph_q == last_ph) && ((de_q == 12'd0) || (de_q == e_right_live))))) || ((d_replay && (dph_q == last_ph)) && ((de_q == e_rx) || (de_q == e_last))));
         en_c = ((~c_valid) || (~c_out)) || d_consume;
         en_b = (~vb_q) || en_c;
-        fire_b = (en_b && va_4_q) && outa_4_q;
+        fire_b = (en_b && va_5_q) && outa_5_q;
         b_replay = ((be_q >= 12'd1) && (be_q <= e_rx)) || (be_q >= e_right);
         b_consume = fire_b && (((~b_replay) && (~((bph_q == last_ph) && ((be_q == 12'd0) || (be_q == e_right_live))))) || ((b_replay && (bph_q == last_ph)) && ((be_q == e_rx) || (be_q == e_last))));
-        en_a = ((~va_4_q) || (~outa_4_q)) || b_consume;
+        en_a = ((~va_5_q) || (~outa_5_q)) || b_consume;
+        history_read_ce = en_a;
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -11648,14 +11750,14 @@ module core64_cvf (
         g_old = 8'd0;
         g_last = history_b_rd_32[7:0];
         g_old = history_a_rd_32[7:0];
-        i_new = ia_0_q;
-        if (virta_0_q) begin
+        i_new = ie_q;
+        if (virta_1_q) begin
             i_new = g_last;
         end
         k_new = kv_one + {17'd0, i_new};
         k_new_g = kvg_one + {17'd0, i_new};
-        k_base = kv_one + {17'd0, i_new};
-        k_base_g = kvg_one + {17'd0, i_new};
+        k_base = kv_one + {17'd0, ie_q};
+        k_base_g = kvg_one + {17'd0, ie_q};
         k_sum_0 = k_base & row_bits_0;
         k_sum_g_0 = k_base_g & row_bits_0;
         k_sum_1 = k_sum_0 + ((k_base << row_shift_1) & row_bits_1);
@@ -11666,17 +11768,17 @@ module core64_cvf (
         k_sum_g_3 = k_sum_g_2 + ((k_base_g << row_shift_3) & row_bits_3);
         k_sum_4 = k_sum_3 + ((k_base << row_shift_4) & row_bits_4);
         k_sum_g_4 = k_sum_g_3 + ((k_base_g << row_shift_4) & row_bits_4);
-        if (row0a_0_q) begin
+        if (row0a_1_q) begin
             k_new = k_sum_4;
             k_new_g = k_sum_g_4;
         end
-        if (repa_0_q) begin
+        if (repa_1_q) begin
             k_new = 25'd0;
             k_new_g = 25'd0;
         end
         k_old = (~(kv_one + {17'd0, g_old})) + 25'd1;
         k_old_g = (~(kvg_one + {17'd0, g_old})) + 25'd1;
-        if (row0a_0_q || repa_0_q) begin
+        if (row0a_1_q || repa_1_q) begin
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
@@ -11684,7 +11786,7 @@ module core64_cvf (
         col_0_en = en_a;
         col_0_hi = cph;
         history_wd_0 = col_0_p_write;
-        col_0_virt = virta_0_q;
+        col_0_virt = virta_1_q;
         col_0_p_last = history_b_rd_0;
         col_0_p_leaving = history_a_rd_0;
         col_0_k_new = $signed(k_new);
@@ -11692,13 +11794,13 @@ module core64_cvf (
         col_0_sum_read = colsums_rd_0;
         col_0_sum_read_hi = colsums_rd_hi_0;
         col_0_sum_bank = colsums_rd_bank;
-        col_0_row0 = row0a_1_q;
+        col_0_row0 = row0a_2_q;
         colsums_wd_0 = col_0_sum_write;
         col_1_clock = clock;
         col_1_en = en_a;
         col_1_hi = cph;
         history_wd_1 = col_1_p_write;
-        col_1_virt = virta_0_q;
+        col_1_virt = virta_1_q;
         col_1_p_last = history_b_rd_1;
         col_1_p_leaving = history_a_rd_1;
         col_1_k_new = $signed(k_new);
@@ -11706,13 +11808,13 @@ module core64_cvf (
         col_1_sum_read = colsums_rd_1;
         col_1_sum_read_hi = colsums_rd_hi_1;
         col_1_sum_bank = colsums_rd_bank;
-        col_1_row0 = row0a_1_q;
+        col_1_row0 = row0a_2_q;
         colsums_wd_1 = col_1_sum_write;
         col_2_clock = clock;
         col_2_en = en_a;
         col_2_hi = cph;
         history_wd_2 = col_2_p_write;
-        col_2_virt = virta_0_q;
+        col_2_virt = virta_1_q;
         col_2_p_last = history_b_rd_2;
         col_2_p_leaving = history_a_rd_2;
         col_2_k_new = $signed(k_new);
@@ -11720,13 +11822,13 @@ module core64_cvf (
         col_2_sum_read = colsums_rd_2;
         col_2_sum_read_hi = colsums_rd_hi_2;
         col_2_sum_bank = colsums_rd_bank;
-        col_2_row0 = row0a_1_q;
+        col_2_row0 = row0a_2_q;
         colsums_wd_2 = col_2_sum_write;
         col_3_clock = clock;
         col_3_en = en_a;
         col_3_hi = cph;
         history_wd_3 = col_3_p_write;
-        col_3_virt = virta_0_q;
+        col_3_virt = virta_1_q;
         col_3_p_last = history_b_rd_3;
         col_3_p_leaving = history_a_rd_3;
         col_3_k_new = $signed(k_new);
@@ -11734,13 +11836,13 @@ module core64_cvf (
         col_3_sum_read = colsums_rd_3;
         col_3_sum_read_hi = colsums_rd_hi_3;
         col_3_sum_bank = colsums_rd_bank;
-        col_3_row0 = row0a_1_q;
+        col_3_row0 = row0a_2_q;
         colsums_wd_3 = col_3_sum_write;
         col_4_clock = clock;
         col_4_en = en_a;
         col_4_hi = cph;
         history_wd_4 = col_4_p_write;
-        col_4_virt = virta_0_q;
+        col_4_virt = virta_1_q;
         col_4_p_last = history_b_rd_4;
         col_4_p_leaving = history_a_rd_4;
         col_4_k_new = $signed(k_new);
@@ -11748,13 +11850,13 @@ module core64_cvf (
         col_4_sum_read = colsums_rd_4;
         col_4_sum_read_hi = colsums_rd_hi_4;
         col_4_sum_bank = colsums_rd_bank;
-        col_4_row0 = row0a_1_q;
+        col_4_row0 = row0a_2_q;
         colsums_wd_4 = col_4_sum_write;
         col_5_clock = clock;
         col_5_en = en_a;
         col_5_hi = cph;
         history_wd_5 = col_5_p_write;
-        col_5_virt = virta_0_q;
+        col_5_virt = virta_1_q;
         col_5_p_last = history_b_rd_5;
         col_5_p_leaving = history_a_rd_5;
         col_5_k_new = $signed(k_new);
@@ -11762,13 +11864,13 @@ module core64_cvf (
         col_5_sum_read = colsums_rd_5;
         col_5_sum_read_hi = colsums_rd_hi_5;
         col_5_sum_bank = colsums_rd_bank;
-        col_5_row0 = row0a_1_q;
+        col_5_row0 = row0a_2_q;
         colsums_wd_5 = col_5_sum_write;
         col_6_clock = clock;
         col_6_en = en_a;
         col_6_hi = cph;
         history_wd_6 = col_6_p_write;
-        col_6_virt = virta_0_q;
+        col_6_virt = virta_1_q;
         col_6_p_last = history_b_rd_6;
         col_6_p_leaving = history_a_rd_6;
         col_6_k_new = $signed(k_new);
@@ -11776,13 +11878,13 @@ module core64_cvf (
         col_6_sum_read = colsums_rd_6;
         col_6_sum_read_hi = colsums_rd_hi_6;
         col_6_sum_bank = colsums_rd_bank;
-        col_6_row0 = row0a_1_q;
+        col_6_row0 = row0a_2_q;
         colsums_wd_6 = col_6_sum_write;
         col_7_clock = clock;
         col_7_en = en_a;
         col_7_hi = cph;
         history_wd_7 = col_7_p_write;
-        col_7_virt = virta_0_q;
+        col_7_virt = virta_1_q;
         col_7_p_last = history_b_rd_7;
         col_7_p_leaving = history_a_rd_7;
         col_7_k_new = $signed(k_new);
@@ -11790,13 +11892,13 @@ module core64_cvf (
         col_7_sum_read = colsums_rd_7;
         col_7_sum_read_hi = colsums_rd_hi_7;
         col_7_sum_bank = colsums_rd_bank;
-        col_7_row0 = row0a_1_q;
+        col_7_row0 = row0a_2_q;
         colsums_wd_7 = col_7_sum_write;
         col_8_clock = clock;
         col_8_en = en_a;
         col_8_hi = cph;
         history_wd_8 = col_8_p_write;
-        col_8_virt = virta_0_q;
+        col_8_virt = virta_1_q;
         col_8_p_last = history_b_rd_8;
         col_8_p_leaving = history_a_rd_8;
         col_8_k_new = $signed(k_new);
@@ -11804,13 +11906,13 @@ module core64_cvf (
         col_8_sum_read = colsums_rd_8;
         col_8_sum_read_hi = colsums_rd_hi_8;
         col_8_sum_bank = colsums_rd_bank;
-        col_8_row0 = row0a_1_q;
+        col_8_row0 = row0a_2_q;
         colsums_wd_8 = col_8_sum_write;
         col_9_clock = clock;
         col_9_en = en_a;
         col_9_hi = cph;
         history_wd_9 = col_9_p_write;
-        col_9_virt = virta_0_q;
+        col_9_virt = virta_1_q;
         col_9_p_last = history_b_rd_9;
         col_9_p_leaving = history_a_rd_9;
         col_9_k_new = $signed(k_new);
@@ -11818,13 +11920,13 @@ module core64_cvf (
         col_9_sum_read = colsums_rd_9;
         col_9_sum_read_hi = colsums_rd_hi_9;
         col_9_sum_bank = colsums_rd_bank;
-        col_9_row0 = row0a_1_q;
+        col_9_row0 = row0a_2_q;
         colsums_wd_9 = col_9_sum_write;
         col_10_clock = clock;
         col_10_en = en_a;
         col_10_hi = cph;
         history_wd_10 = col_10_p_write;
-        col_10_virt = virta_0_q;
+        col_10_virt = virta_1_q;
         col_10_p_last = history_b_rd_10;
         col_10_p_leaving = history_a_rd_10;
         col_10_k_new = $signed(k_new);
@@ -11832,13 +11934,13 @@ module core64_cvf (
         col_10_sum_read = colsums_rd_10;
         col_10_sum_read_hi = colsums_rd_hi_10;
         col_10_sum_bank = colsums_rd_bank;
-        col_10_row0 = row0a_1_q;
+        col_10_row0 = row0a_2_q;
         colsums_wd_10 = col_10_sum_write;
         col_11_clock = clock;
         col_11_en = en_a;
         col_11_hi = cph;
         history_wd_11 = col_11_p_write;
-        col_11_virt = virta_0_q;
+        col_11_virt = virta_1_q;
         col_11_p_last = history_b_rd_11;
         col_11_p_leaving = history_a_rd_11;
         col_11_k_new = $signed(k_new);
@@ -11846,13 +11948,13 @@ module core64_cvf (
         col_11_sum_read = colsums_rd_11;
         col_11_sum_read_hi = colsums_rd_hi_11;
         col_11_sum_bank = colsums_rd_bank;
-        col_11_row0 = row0a_1_q;
+        col_11_row0 = row0a_2_q;
         colsums_wd_11 = col_11_sum_write;
         col_12_clock = clock;
         col_12_en = en_a;
         col_12_hi = cph;
         history_wd_12 = col_12_p_write;
-        col_12_virt = virta_0_q;
+        col_12_virt = virta_1_q;
         col_12_p_last = history_b_rd_12;
         col_12_p_leaving = history_a_rd_12;
         col_12_k_new = $signed(k_new);
@@ -11860,13 +11962,13 @@ module core64_cvf (
         col_12_sum_read = colsums_rd_12;
         col_12_sum_read_hi = colsums_rd_hi_12;
         col_12_sum_bank = colsums_rd_bank;
-        col_12_row0 = row0a_1_q;
+        col_12_row0 = row0a_2_q;
         colsums_wd_12 = col_12_sum_write;
         col_13_clock = clock;
         col_13_en = en_a;
         col_13_hi = cph;
         history_wd_13 = col_13_p_write;
-        col_13_virt = virta_0_q;
+        col_13_virt = virta_1_q;
         col_13_p_last = history_b_rd_13;
         col_13_p_leaving = history_a_rd_13;
         col_13_k_new = $signed(k_new);
@@ -11874,13 +11976,13 @@ module core64_cvf (
         col_13_sum_read = colsums_rd_13;
         col_13_sum_read_hi = colsums_rd_hi_13;
         col_13_sum_bank = colsums_rd_bank;
-        col_13_row0 = row0a_1_q;
+        col_13_row0 = row0a_2_q;
         colsums_wd_13 = col_13_sum_write;
         col_14_clock = clock;
         col_14_en = en_a;
         col_14_hi = cph;
         history_wd_14 = col_14_p_write;
-        col_14_virt = virta_0_q;
+        col_14_virt = virta_1_q;
         col_14_p_last = history_b_rd_14;
         col_14_p_leaving = history_a_rd_14;
         col_14_k_new = $signed(k_new);
@@ -11888,13 +11990,13 @@ module core64_cvf (
         col_14_sum_read = colsums_rd_14;
         col_14_sum_read_hi = colsums_rd_hi_14;
         col_14_sum_bank = colsums_rd_bank;
-        col_14_row0 = row0a_1_q;
+        col_14_row0 = row0a_2_q;
         colsums_wd_14 = col_14_sum_write;
         col_15_clock = clock;
         col_15_en = en_a;
         col_15_hi = cph;
         history_wd_15 = col_15_p_write;
-        col_15_virt = virta_0_q;
+        col_15_virt = virta_1_q;
         col_15_p_last = history_b_rd_15;
         col_15_p_leaving = history_a_rd_15;
         col_15_k_new = $signed(k_new);
@@ -11902,13 +12004,13 @@ module core64_cvf (
         col_15_sum_read = colsums_rd_15;
         col_15_sum_read_hi = colsums_rd_hi_15;
         col_15_sum_bank = colsums_rd_bank;
-        col_15_row0 = row0a_1_q;
+        col_15_row0 = row0a_2_q;
         colsums_wd_15 = col_15_sum_write;
         col_16_clock = clock;
         col_16_en = en_a;
         col_16_hi = cph;
         history_wd_16 = col_16_p_write;
-        col_16_virt = virta_0_q;
+        col_16_virt = virta_1_q;
         col_16_p_last = history_b_rd_16;
         col_16_p_leaving = history_a_rd_16;
         col_16_k_new = $signed(k_new);
@@ -11916,13 +12018,13 @@ module core64_cvf (
         col_16_sum_read = colsums_rd_16;
         col_16_sum_read_hi = colsums_rd_hi_16;
         col_16_sum_bank = colsums_rd_bank;
-        col_16_row0 = row0a_1_q;
+        col_16_row0 = row0a_2_q;
         colsums_wd_16 = col_16_sum_write;
         col_17_clock = clock;
         col_17_en = en_a;
         col_17_hi = cph;
         history_wd_17 = col_17_p_write;
-        col_17_virt = virta_0_q;
+        col_17_virt = virta_1_q;
         col_17_p_last = history_b_rd_17;
         col_17_p_leaving = history_a_rd_17;
         col_17_k_new = $signed(k_new);
@@ -11930,13 +12032,13 @@ module core64_cvf (
         col_17_sum_read = colsums_rd_17;
         col_17_sum_read_hi = colsums_rd_hi_17;
         col_17_sum_bank = colsums_rd_bank;
-        col_17_row0 = row0a_1_q;
+        col_17_row0 = row0a_2_q;
         colsums_wd_17 = col_17_sum_write;
         col_18_clock = clock;
         col_18_en = en_a;
         col_18_hi = cph;
         history_wd_18 = col_18_p_write;
-        col_18_virt = virta_0_q;
+        col_18_virt = virta_1_q;
         col_18_p_last = history_b_rd_18;
         col_18_p_leaving = history_a_rd_18;
         col_18_k_new = $signed(k_new);
@@ -11944,13 +12046,13 @@ module core64_cvf (
         col_18_sum_read = colsums_rd_18;
         col_18_sum_read_hi = colsums_rd_hi_18;
         col_18_sum_bank = colsums_rd_bank;
-        col_18_row0 = row0a_1_q;
+        col_18_row0 = row0a_2_q;
         colsums_wd_18 = col_18_sum_write;
         col_19_clock = clock;
         col_19_en = en_a;
         col_19_hi = cph;
         history_wd_19 = col_19_p_write;
-        col_19_virt = virta_0_q;
+        col_19_virt = virta_1_q;
         col_19_p_last = history_b_rd_19;
         col_19_p_leaving = history_a_rd_19;
         col_19_k_new = $signed(k_new);
@@ -11958,13 +12060,13 @@ module core64_cvf (
         col_19_sum_read = colsums_rd_19;
         col_19_sum_read_hi = colsums_rd_hi_19;
         col_19_sum_bank = colsums_rd_bank;
-        col_19_row0 = row0a_1_q;
+        col_19_row0 = row0a_2_q;
         colsums_wd_19 = col_19_sum_write;
         col_20_clock = clock;
         col_20_en = en_a;
         col_20_hi = cph;
         history_wd_20 = col_20_p_write;
-        col_20_virt = virta_0_q;
+        col_20_virt = virta_1_q;
         col_20_p_last = history_b_rd_20;
         col_20_p_leaving = history_a_rd_20;
         col_20_k_new = $signed(k_new);
@@ -11972,13 +12074,13 @@ module core64_cvf (
         col_20_sum_read = colsums_rd_20;
         col_20_sum_read_hi = colsums_rd_hi_20;
         col_20_sum_bank = colsums_rd_bank;
-        col_20_row0 = row0a_1_q;
+        col_20_row0 = row0a_2_q;
         colsums_wd_20 = col_20_sum_write;
         col_21_clock = clock;
         col_21_en = en_a;
         col_21_hi = cph;
         history_wd_21 = col_21_p_write;
-        col_21_virt = virta_0_q;
+        col_21_virt = virta_1_q;
         col_21_p_last = history_b_rd_21;
         col_21_p_leaving = history_a_rd_21;
         col_21_k_new = $signed(k_new);
@@ -11986,13 +12088,13 @@ module core64_cvf (
         col_21_sum_read = colsums_rd_21;
         col_21_sum_read_hi = colsums_rd_hi_21;
         col_21_sum_bank = colsums_rd_bank;
-        col_21_row0 = row0a_1_q;
+        col_21_row0 = row0a_2_q;
         colsums_wd_21 = col_21_sum_write;
         col_22_clock = clock;
         col_22_en = en_a;
         col_22_hi = cph;
         history_wd_22 = col_22_p_write;
-        col_22_virt = virta_0_q;
+        col_22_virt = virta_1_q;
         col_22_p_last = history_b_rd_22;
         col_22_p_leaving = history_a_rd_22;
         col_22_k_new = $signed(k_new);
@@ -12000,13 +12102,13 @@ module core64_cvf (
         col_22_sum_read = colsums_rd_22;
         col_22_sum_read_hi = colsums_rd_hi_22;
         col_22_sum_bank = colsums_rd_bank;
-        col_22_row0 = row0a_1_q;
+        col_22_row0 = row0a_2_q;
         colsums_wd_22 = col_22_sum_write;
         col_23_clock = clock;
         col_23_en = en_a;
         col_23_hi = cph;
         history_wd_23 = col_23_p_write;
-        col_23_virt = virta_0_q;
+        col_23_virt = virta_1_q;
         col_23_p_last = history_b_rd_23;
         col_23_p_leaving = history_a_rd_23;
         col_23_k_new = $signed(k_new);
@@ -12014,13 +12116,13 @@ module core64_cvf (
         col_23_sum_read = colsums_rd_23;
         col_23_sum_read_hi = colsums_rd_hi_23;
         col_23_sum_bank = colsums_rd_bank;
-        col_23_row0 = row0a_1_q;
+        col_23_row0 = row0a_2_q;
         colsums_wd_23 = col_23_sum_write;
         col_24_clock = clock;
         col_24_en = en_a;
         col_24_hi = cph;
         history_wd_24 = col_24_p_write;
-        col_24_virt = virta_0_q;
+        col_24_virt = virta_1_q;
         col_24_p_last = history_b_rd_24;
         col_24_p_leaving = history_a_rd_24;
         col_24_k_new = $signed(k_new);
@@ -12028,13 +12130,13 @@ module core64_cvf (
         col_24_sum_read = colsums_rd_24;
         col_24_sum_read_hi = colsums_rd_hi_24;
         col_24_sum_bank = colsums_rd_bank;
-        col_24_row0 = row0a_1_q;
+        col_24_row0 = row0a_2_q;
         colsums_wd_24 = col_24_sum_write;
         col_25_clock = clock;
         col_25_en = en_a;
         col_25_hi = cph;
         history_wd_25 = col_25_p_write;
-        col_25_virt = virta_0_q;
+        col_25_virt = virta_1_q;
         col_25_p_last = history_b_rd_25;
         col_25_p_leaving = history_a_rd_25;
         col_25_k_new = $signed(k_new);
@@ -12042,13 +12144,13 @@ module core64_cvf (
         col_25_sum_read = colsums_rd_25;
         col_25_sum_read_hi = colsums_rd_hi_25;
         col_25_sum_bank = colsums_rd_bank;
-        col_25_row0 = row0a_1_q;
+        col_25_row0 = row0a_2_q;
         colsums_wd_25 = col_25_sum_write;
         col_26_clock = clock;
         col_26_en = en_a;
         col_26_hi = cph;
         history_wd_26 = col_26_p_write;
-        col_26_virt = virta_0_q;
+        col_26_virt = virta_1_q;
         col_26_p_last = history_b_rd_26;
         col_26_p_leaving = history_a_rd_26;
         col_26_k_new = $signed(k_new);
@@ -12056,13 +12158,13 @@ module core64_cvf (
         col_26_sum_read = colsums_rd_26;
         col_26_sum_read_hi = colsums_rd_hi_26;
         col_26_sum_bank = colsums_rd_bank;
-        col_26_row0 = row0a_1_q;
+        col_26_row0 = row0a_2_q;
         colsums_wd_26 = col_26_sum_write;
         col_27_clock = clock;
         col_27_en = en_a;
         col_27_hi = cph;
         history_wd_27 = col_27_p_write;
-        col_27_virt = virta_0_q;
+        col_27_virt = virta_1_q;
         col_27_p_last = history_b_rd_27;
         col_27_p_leaving = history_a_rd_27;
         col_27_k_new = $signed(k_new);
@@ -12070,13 +12172,13 @@ module core64_cvf (
         col_27_sum_read = colsums_rd_27;
         col_27_sum_read_hi = colsums_rd_hi_27;
         col_27_sum_bank = colsums_rd_bank;
-        col_27_row0 = row0a_1_q;
+        col_27_row0 = row0a_2_q;
         colsums_wd_27 = col_27_sum_write;
         col_28_clock = clock;
         col_28_en = en_a;
         col_28_hi = cph;
         history_wd_28 = col_28_p_write;
-        col_28_virt = virta_0_q;
+        col_28_virt = virta_1_q;
         col_28_p_last = history_b_rd_28;
         col_28_p_leaving = history_a_rd_28;
         col_28_k_new = $signed(k_new);
@@ -12084,13 +12186,13 @@ module core64_cvf (
         col_28_sum_read = colsums_rd_28;
         col_28_sum_read_hi = colsums_rd_hi_28;
         col_28_sum_bank = colsums_rd_bank;
-        col_28_row0 = row0a_1_q;
+        col_28_row0 = row0a_2_q;
         colsums_wd_28 = col_28_sum_write;
         col_29_clock = clock;
         col_29_en = en_a;
         col_29_hi = cph;
         history_wd_29 = col_29_p_write;
-        col_29_virt = virta_0_q;
+        col_29_virt = virta_1_q;
         col_29_p_last = history_b_rd_29;
         col_29_p_leaving = history_a_rd_29;
         col_29_k_new = $signed(k_new);
@@ -12098,13 +12200,13 @@ module core64_cvf (
         col_29_sum_read = colsums_rd_29;
         col_29_sum_read_hi = colsums_rd_hi_29;
         col_29_sum_bank = colsums_rd_bank;
-        col_29_row0 = row0a_1_q;
+        col_29_row0 = row0a_2_q;
         colsums_wd_29 = col_29_sum_write;
         col_30_clock = clock;
         col_30_en = en_a;
         col_30_hi = cph;
         history_wd_30 = col_30_p_write;
-        col_30_virt = virta_0_q;
+        col_30_virt = virta_1_q;
         col_30_p_last = history_b_rd_30;
         col_30_p_leaving = history_a_rd_30;
         col_30_k_new = $signed(k_new);
@@ -12112,13 +12214,13 @@ module core64_cvf (
         col_30_sum_read = colsums_rd_30;
         col_30_sum_read_hi = colsums_rd_hi_30;
         col_30_sum_bank = colsums_rd_bank;
-        col_30_row0 = row0a_1_q;
+        col_30_row0 = row0a_2_q;
         colsums_wd_30 = col_30_sum_write;
         col_31_clock = clock;
         col_31_en = en_a;
         col_31_hi = cph;
         history_wd_31 = col_31_p_write;
-        col_31_virt = virta_0_q;
+        col_31_virt = virta_1_q;
         col_31_p_last = history_b_rd_31;
         col_31_p_leaving = history_a_rd_31;
         col_31_k_new = $signed(k_new);
@@ -12126,7 +12228,7 @@ module core64_cvf (
         col_31_sum_read = colsums_rd_31;
         col_31_sum_read_hi = colsums_rd_hi_31;
         col_31_sum_bank = colsums_rd_bank;
-        col_31_row0 = row0a_1_q;
+        col_31_row0 = row0a_2_q;
         colsums_wd_31 = col_31_sum_write;
         col_0_cost_lo = in_cost_0;
         col_0_cost_hi = in_cost_1;
@@ -12196,10 +12298,10 @@ module core64_cvf (
         col_g_hi = 1'b0;
         col_g_cost_lo = in_i;
         col_g_cost_hi = 8'd0;
-        col_g_virt = virta_0_q;
+        col_g_virt = virta_1_q;
         col_g_k_new = $signed(k_new_g);
         col_g_k_old = $signed(ko_g_q);
-        col_g_row0 = row0a_1_q;
+        col_g_row0 = row0a_2_q;
         col_g_sum_bank = colsums_rd_bank;
         history_wd_32 = col_g_p_write;
         col_g_p_last = history_b_rd_32;
@@ -12208,9 +12310,9 @@ module core64_cvf (
         col_g_sum_read_hi = colsums_rd_hi_32;
         colsums_wd_32 = col_g_sum_write;
         colsums_read_enable = en_a;
-        colsums_read_address = xaa_0_q;
-        colsums_write_enable = (en_a && va_4_q) && (~repa_4_q);
-        colsums_write_address = xaa_4_q;
+        colsums_read_address = xaa_1_q;
+        colsums_write_enable = (en_a && va_5_q) && (~repa_5_q);
+        colsums_write_address = xaa_5_q;
         if (issue) begin
             aph_d = (~cph) && shared;
             axa_d = cxa + 16'd1;
@@ -12299,7 +12401,16 @@ module core64_cvf (
             sofa_4_d = sofa_3_q;
             xaa_4_d = xaa_3_q;
             ia_4_d = ia_3_q;
+            va_5_d = va_4_q;
+            row0a_5_d = row0a_4_q;
+            virta_5_d = virta_4_q;
+            repa_5_d = repa_4_q;
+            outa_5_d = outa_4_q;
+            sofa_5_d = sofa_4_q;
+            xaa_5_d = xaa_4_q;
+            ia_5_d = ia_4_q;
             ia_1_d = centre1_rd_0[7:0];
+            ie_d = ia_0_q;
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
@@ -12566,7 +12677,7 @@ module core64_cvf (
         row1_g_first = be_q == e_first_out;
         row1_g_d = col_g_column;
         b_centre_shift = fire_b;
-        b_centre_d = ia_4_q;
+        b_centre_d = ia_5_q;
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (bph_q == last_ph) begin
@@ -12576,7 +12687,7 @@ module core64_cvf (
                 end
             end
             if ((be_q == 12'd0) && (~bph_q)) begin
-                bsof_d = sofa_4_q;
+                bsof_d = sofa_5_q;
             end
         end
         if (en_b) begin
@@ -14902,10 +15013,17 @@ module core64_cvf (
             pmod_d = 6'd0;
             cmod_d = 6'd0;
             va_0_d = 1'b0;
+            outa_0_d = 1'b0;
             va_1_d = 1'b0;
+            outa_1_d = 1'b0;
             va_2_d = 1'b0;
+            outa_2_d = 1'b0;
             va_3_d = 1'b0;
+            outa_3_d = 1'b0;
             va_4_d = 1'b0;
+            outa_4_d = 1'b0;
+            va_5_d = 1'b0;
+            outa_5_d = 1'b0;
             be_d = 12'd0;
             bph_d = 1'b0;
             vb_d = 1'b0;
@@ -14916,28 +15034,51 @@ module core64_cvf (
             c2mod_d = 6'd1;
             base2_r_d = depth;
             vc_0_d = 1'b0;
+            outc_0_d = 1'b0;
             vc_1_d = 1'b0;
+            outc_1_d = 1'b0;
             vc_2_d = 1'b0;
+            outc_2_d = 1'b0;
             vc_3_d = 1'b0;
+            outc_3_d = 1'b0;
             vc_4_d = 1'b0;
+            outc_4_d = 1'b0;
             vc_5_d = 1'b0;
+            outc_5_d = 1'b0;
             vc_6_d = 1'b0;
+            outc_6_d = 1'b0;
             vc_7_d = 1'b0;
+            outc_7_d = 1'b0;
             vc_8_d = 1'b0;
+            outc_8_d = 1'b0;
             vc_9_d = 1'b0;
+            outc_9_d = 1'b0;
             vc_10_d = 1'b0;
+            outc_10_d = 1'b0;
             vc_11_d = 1'b0;
+            outc_11_d = 1'b0;
             vc_12_d = 1'b0;
+            outc_12_d = 1'b0;
             vc_13_d = 1'b0;
+            outc_13_d = 1'b0;
             vc_14_d = 1'b0;
+            outc_14_d = 1'b0;
             vc_15_d = 1'b0;
+            outc_15_d = 1'b0;
             vc_16_d = 1'b0;
+            outc_16_d = 1'b0;
             vc_17_d = 1'b0;
+            outc_17_d = 1'b0;
             vc_18_d = 1'b0;
+            outc_18_d = 1'b0;
             vc_19_d = 1'b0;
+            outc_19_d = 1'b0;
             vc_20_d = 1'b0;
+            outc_20_d = 1'b0;
             vc_21_d = 1'b0;
+            outc_21_d = 1'b0;
             vc_22_d = 1'b0;
+            outc_22_d = 1'b0;
             de_d = 12'd0;
             dph_d = 1'b0;
             vd_d = 1'b0;

@@ -20,8 +20,8 @@
 //! `cost_hi`.
 //!
 //! Stages (enabled cycles): 0 the beat's cost (written to the p history);
-//! 1 the entering p, the p history's leaving value read; 2 the column sum
-//! read; 5 P2.
+//! 2 the entering p, the p history's values (from its output register);
+//! 3 the column sum read and the leaving p; 6 P2.
 
 use rust_hdl::prelude::*;
 
@@ -43,30 +43,32 @@ pub struct ColumnSums {
     pub cost_hi: Signal<In, Bits<8>>,
     /// Stage 0: the cost of this beat, for the p history.
     pub p_write: Signal<Out, Bits<LANE_PORT_BITS>>,
-    /// Stage 1: below the frame, the entering p is the history's last row.
+    /// Stage 2: below the frame, the entering p is the history's last row.
     pub virt: Signal<In, Bit>,
     pub p_last: Signal<In, Bits<LANE_PORT_BITS>>,
-    /// Stage 1: the leaving row's p.
+    /// Stage 2: the leaving row's p.
     pub p_leaving: Signal<In, Bits<LANE_PORT_BITS>>,
-    /// Stage 1: the shared multiplicand of the entering row.
+    /// Stage 2: the shared multiplicand of the entering row.
     pub k_new: Signal<In, Signed<25>>,
-    /// Stage 2: the shared multiplicand of the leaving row.
+    /// Stage 3: the shared multiplicand of the leaving row.
     pub k_old: Signal<In, Signed<25>>,
-    /// Stage 2: the column's packed sum so far (the row buffer's two banks
+    /// Stage 3: the column's packed sum so far (the row buffer's two banks
     /// and which one holds it), and row 0's mask.
     pub sum_read: Signal<In, Bits<LANE_PORT_BITS>>,
     pub sum_read_hi: Signal<In, Bits<LANE_PORT_BITS>>,
     pub sum_bank: Signal<In, Bit>,
     pub row0: Signal<In, Bit>,
-    /// Stage 5: the updated packed column sum (written back).
+    /// Stage 6: the updated packed column sum (written back).
     pub sum_write: Signal<Out, Bits<LANE_PORT_BITS>>,
-    /// Stage 5: the same sum repacked for the row pass: `Sp << kh | SIp`.
+    /// Stage 6: the same sum repacked for the row pass: `Sp << kh | SIp`.
     pub column: Signal<Out, Bits<PACKED_BITS>>,
     p0: Signal<Local, Bits<8>>,
     p1: Signal<Local, Bits<8>>,
     c: Signal<Local, Bits<PACKED_BITS>>,
     p2: Signal<Local, Bits<PACKED_BITS>>,
+    /// The entering p at stages 1 and 2.
     p_live: Reg<Bits<8>>,
+    p_enter: Reg<Bits<8>>,
     p_old: Reg<Bits<8>>,
     entering: MulAdd<25, 9, PACKED_BITS, PACKED_BITS>,
     leaving: MulAdd<25, 9, PACKED_BITS, PACKED_BITS>,
@@ -146,6 +148,7 @@ impl ColumnSums {
             c: Default::default(),
             p2: Default::default(),
             p_live: Default::default(),
+            p_enter: Default::default(),
             p_old: Default::default(),
             entering: MulAdd::new(AddMode::Registered),
             leaving: MulAdd::new(AddMode::Cascade),
@@ -163,7 +166,7 @@ impl ColumnSums {
 impl Logic for ColumnSums {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, p_live, p_old);
+        dff_setup!(self, clock, p_live, p_enter, p_old);
         self.entering.clock.next = self.clock.val();
         self.leaving.clock.next = self.clock.val();
         self.entering.enable.next = self.en.val();
@@ -176,14 +179,14 @@ impl Logic for ColumnSums {
         }
         self.p_write.next = bit_cast::<LANE_PORT_BITS, 8>(self.p0.val());
 
-        // Stage 1: the entering row (or the last real one, below the frame).
-        self.p1.next = self.p_live.q.val();
+        // Stage 2: the entering row (or the last real one, below the frame).
+        self.p1.next = self.p_enter.q.val();
         if self.virt.val() {
             self.p1.next = self.p_last.val().get_bits::<8>(0) & self.p_mask.val();
         }
         self.entering.a.next = self.k_new.val();
         self.entering.b.next = signed_cast(bit_cast::<9, 8>(self.p1.val()));
-        // Stage 2: the column so far (row 0 starts from nothing) and the
+        // Stage 3: the column so far (row 0 starts from nothing) and the
         // leaving row.
         self.c.next =
             bit_cast::<PACKED_BITS, LANE_PORT_BITS>(self.sum_read.val()) & self.sum_mask.val();
@@ -201,10 +204,11 @@ impl Logic for ColumnSums {
 
         if self.en.val() {
             self.p_live.d.next = self.p0.val();
+            self.p_enter.d.next = self.p_live.q.val();
             self.p_old.d.next = self.p_leaving.val().get_bits::<8>(0) & self.p_mask.val();
         }
 
-        // Stage 5: the new column sum, stored and repacked for the row pass.
+        // Stage 6: the new column sum, stored and repacked for the row pass.
         self.p2.next = unsigned_cast(self.leaving.p.val()) & self.sum_mask.val();
         self.sum_write.next = bit_cast::<LANE_PORT_BITS, PACKED_BITS>(self.p2.val());
         self.column.next = (((self.p2.val() >> self.kv.val()) & self.sp_mask.val())

@@ -271,8 +271,8 @@ pub fn volume_shape(right_guided: bool) -> (usize, usize) {
     }
 }
 
-/// Segment A's stages after the issue: 1 .. 5 (register k holds stage k+1).
-const A_STAGES: usize = 5;
+/// Segment A's stages after the issue: 1 .. 6 (register k holds stage k+1).
+const A_STAGES: usize = 6;
 // The controllers index the coefficient and output pipelines by literal.
 const _: () = assert!(COEF_LATENCY == 17 && OUTPUT_LATENCY == 4);
 
@@ -350,6 +350,8 @@ pub struct CostVolumeFilter {
     sofa: Vec<Reg<Bit>>,
     xaa: Vec<Reg<Bits<16>>>,
     ia: Vec<Reg<Bits<8>>>,
+    /// Stage 2: the entering row's I (the history's data arrives at 2).
+    ie: Reg<Bits<8>>,
     ko: Reg<Bits<25>>,
     ko_g: Reg<Bits<25>>,
     history: PackedTdpRam,
@@ -591,6 +593,7 @@ impl CostVolumeFilter {
             ia: stage(A_STAGES),
             ko: Default::default(),
             ko_g: Default::default(),
+            ie: Default::default(),
             history: PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true),
             colsums: PackedRam::split(d, &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits())),
             centre1: PackedRam::new((ry + 1) * d, &[8], true),
@@ -738,7 +741,7 @@ impl Logic for CostVolumeFilter {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ko,
+            self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ie, ko,
             ko_g, be, bph, bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, de, dph,
             dsof, vd, sofd, eold, phd, id
         );
@@ -837,7 +840,7 @@ impl Logic for CostVolumeFilter {
                         || (self.de.q.val() == self.e_last.val()))));
         self.en_c.next = !self.c_valid.val() || !self.c_out.val() || self.d_consume.val();
         self.en_b.next = !self.vb.q.val() || self.en_c.val();
-        self.fire_b.next = self.en_b.val() && self.va[4].q.val() && self.outa[4].q.val();
+        self.fire_b.next = self.en_b.val() && self.va[5].q.val() && self.outa[5].q.val();
         self.b_replay.next = ((self.be.q.val() >= 1) && (self.be.q.val() <= self.e_rx.val()))
             || (self.be.q.val() >= self.e_right.val());
         self.b_consume.next = self.fire_b.val()
@@ -848,9 +851,11 @@ impl Logic for CostVolumeFilter {
                     && (self.bph.q.val() == self.last_ph.val())
                     && ((self.be.q.val() == self.e_rx.val())
                         || (self.be.q.val() == self.e_last.val()))));
-        self.en_a.next = !self.va[4].q.val() || !self.outa[4].q.val() || self.b_consume.val();
+        self.en_a.next = !self.va[5].q.val() || !self.outa[5].q.val() || self.b_consume.val();
 
         // ================= segment A: first pass, columns ================
+        // The p history's output register moves with segment A.
+        self.history.read_ce.next = self.en_a.val();
         self.cx.next = self.ax.q.val();
         self.cph.next = self.aph.q.val();
         self.cv.next = self.av.q.val();
@@ -929,25 +934,27 @@ impl Logic for CostVolumeFilter {
         self.centre1.read_address.next = self.c_cr.val() + self.cxa.val();
 
         // The guidance lane's history reads: the last real row's I (below
-        // the frame) and the leaving row's I, at stage 1.
+        // the frame) and the leaving row's I, at stage 2 (the history's
+        // output register).
         self.g_last.next = 0.into();
         self.g_old.next = 0.into();
         for g in self._g..(self._g + 1) {
             self.g_last.next = self.history.b_rd[g].val().get_bits::<8>(0);
             self.g_old.next = self.history.a_rd[g].val().get_bits::<8>(0);
         }
-        // Stage 1: the shared multiplicands. Entering: 2^kv + I (times
-        // 2 ry + 1 on row 0, 0 on the repeated rows); leaving (stage 2):
+        // Stage 2: the shared multiplicands. Entering: 2^kv + I (times
+        // 2 ry + 1 on row 0, 0 on the repeated rows); leaving (stage 3):
         // -(2^kv + I_old), 0 on row 0 and the repeated rows.
-        self.i_new.next = self.ia[0].q.val();
-        if self.virta[0].q.val() {
+        self.i_new.next = self.ie.q.val();
+        if self.virta[1].q.val() {
             self.i_new.next = self.g_last.val();
         }
         self.k_new.next = self.kv_one.val() + bit_cast::<25, 8>(self.i_new.val());
         self.k_new_g.next = self.kvg_one.val() + bit_cast::<25, 8>(self.i_new.val());
         // Row 0: (2 ry + 1) K as the sum of K's shifts by the factor's set bits.
-        self.k_base.next = self.kv_one.val() + bit_cast::<25, 8>(self.i_new.val());
-        self.k_base_g.next = self.kvg_one.val() + bit_cast::<25, 8>(self.i_new.val());
+        // (Row 0 is never below the frame, so its I is the entering one.)
+        self.k_base.next = self.kv_one.val() + bit_cast::<25, 8>(self.ie.q.val());
+        self.k_base_g.next = self.kvg_one.val() + bit_cast::<25, 8>(self.ie.q.val());
         self.k_sum[0].next = self.k_base.val() & self.row_bits[0].val();
         self.k_sum_g[0].next = self.k_base_g.val() & self.row_bits[0].val();
         for k in 1..self.row_bits.len() {
@@ -956,17 +963,17 @@ impl Logic for CostVolumeFilter {
             self.k_sum_g[k].next = self.k_sum_g[k - 1].val()
                 + ((self.k_base_g.val() << self.row_shift[k].val()) & self.row_bits[k].val());
         }
-        if self.row0a[0].q.val() {
+        if self.row0a[1].q.val() {
             self.k_new.next = self.k_sum[4].val();
             self.k_new_g.next = self.k_sum_g[4].val();
         }
-        if self.repa[0].q.val() {
+        if self.repa[1].q.val() {
             self.k_new.next = 0.into();
             self.k_new_g.next = 0.into();
         }
         self.k_old.next = (!(self.kv_one.val() + bit_cast::<25, 8>(self.g_old.val()))) + 1;
         self.k_old_g.next = (!(self.kvg_one.val() + bit_cast::<25, 8>(self.g_old.val()))) + 1;
-        if self.row0a[0].q.val() || self.repa[0].q.val() {
+        if self.row0a[1].q.val() || self.repa[1].q.val() {
             self.k_old.next = 0.into();
             self.k_old_g.next = 0.into();
         }
@@ -977,7 +984,7 @@ impl Logic for CostVolumeFilter {
             self.col[l].en.next = self.en_a.val();
             self.col[l].hi.next = self.cph.val();
             self.history.wd[l].next = self.col[l].p_write.val();
-            self.col[l].virt.next = self.virta[0].q.val();
+            self.col[l].virt.next = self.virta[1].q.val();
             self.col[l].p_last.next = self.history.b_rd[l].val();
             self.col[l].p_leaving.next = self.history.a_rd[l].val();
             self.col[l].k_new.next = signed_cast(self.k_new.val());
@@ -985,7 +992,7 @@ impl Logic for CostVolumeFilter {
             self.col[l].sum_read.next = self.colsums.rd[l].val();
             self.col[l].sum_read_hi.next = self.colsums.rd_hi[l].val();
             self.col[l].sum_bank.next = self.colsums.rd_bank.val();
-            self.col[l].row0.next = self.row0a[1].q.val();
+            self.col[l].row0.next = self.row0a[2].q.val();
             self.colsums.wd[l].next = self.col[l].sum_write.val();
         }
         for l in 0..self._single {
@@ -1005,10 +1012,10 @@ impl Logic for CostVolumeFilter {
         self.col_g.hi.next = false;
         self.col_g.cost_lo.next = self.in_i.val();
         self.col_g.cost_hi.next = 0.into();
-        self.col_g.virt.next = self.virta[0].q.val();
+        self.col_g.virt.next = self.virta[1].q.val();
         self.col_g.k_new.next = signed_cast(self.k_new_g.val());
         self.col_g.k_old.next = signed_cast(self.ko_g.q.val());
-        self.col_g.row0.next = self.row0a[1].q.val();
+        self.col_g.row0.next = self.row0a[2].q.val();
         self.col_g.sum_bank.next = self.colsums.rd_bank.val();
         for g in self._g..(self._g + 1) {
             self.history.wd[g].next = self.col_g.p_write.val();
@@ -1019,12 +1026,12 @@ impl Logic for CostVolumeFilter {
             self.colsums.wd[g].next = self.col_g.sum_write.val();
         }
 
-        // Stage 1 reads the column sums (data at 2); stage 5 writes them back.
+        // Stage 2 reads the column sums (data at 3); stage 6 writes them back.
         self.colsums.read_enable.next = self.en_a.val();
-        self.colsums.read_address.next = self.xaa[0].q.val();
+        self.colsums.read_address.next = self.xaa[1].q.val();
         self.colsums.write_enable.next =
-            self.en_a.val() && self.va[4].q.val() && !self.repa[4].q.val();
-        self.colsums.write_address.next = self.xaa[4].q.val();
+            self.en_a.val() && self.va[5].q.val() && !self.repa[5].q.val();
+        self.colsums.write_address.next = self.xaa[5].q.val();
 
         // Position counters of segment A: beat, column, view, row.
         if self.issue.val() {
@@ -1100,6 +1107,7 @@ impl Logic for CostVolumeFilter {
             }
             // The centre I comes from its memory (read at stage 0).
             self.ia[1].d.next = self.centre1.rd[0].val().get_bits::<8>(0);
+            self.ie.d.next = self.ia[0].q.val();
             self.ko.d.next = self.k_old.val();
             self.ko_g.d.next = self.k_old_g.val();
         }
@@ -1126,7 +1134,7 @@ impl Logic for CostVolumeFilter {
         self.row1_g.first.next = self.be.q.val() == self.e_first_out.val();
         self.row1_g.d.next = self.col_g.column.val();
         self.b_centre.shift.next = self.fire_b.val();
-        self.b_centre.d.next = self.ia[4].q.val();
+        self.b_centre.d.next = self.ia[5].q.val();
         if self.fire_b.val() {
             self.bph.d.next = !self.bph.q.val() && self.shared.val();
             if self.bph.q.val() == self.last_ph.val() {
@@ -1136,7 +1144,7 @@ impl Logic for CostVolumeFilter {
                 }
             }
             if (self.be.q.val() == 0) && !self.bph.q.val() {
-                self.bsof.d.next = self.sofa[4].q.val();
+                self.bsof.d.next = self.sofa[5].q.val();
             }
         }
         if self.en_b.val() {
@@ -1374,6 +1382,9 @@ impl Logic for CostVolumeFilter {
             self.cmod.d.next = 0.into();
             for k in 0..self.va.len() {
                 self.va[k].d.next = false;
+                // The "leaves the segment" flags feed the enable chain too:
+                // a reset keeps them out of SRLs (see phe below).
+                self.outa[k].d.next = false;
             }
             self.be.d.next = 0.into();
             self.bph.d.next = false;
@@ -1386,6 +1397,7 @@ impl Logic for CostVolumeFilter {
             self.base2_r.d.next = self.depth.val();
             for k in 0..self.vc.len() {
                 self.vc[k].d.next = false;
+                self.outc[k].d.next = false;
             }
             self.de.d.next = 0.into();
             self.dph.d.next = false;

@@ -55,6 +55,25 @@ pub fn allocated_depth(depth: usize, banked: bool) -> usize {
     banks(depth, banked).iter().sum()
 }
 
+/// One read port of a [`Layout`]'s Verilog.
+#[derive(Clone, Copy)]
+struct ReadPort<'a> {
+    /// Its name prefix (`a`, `b` or `r`).
+    p: &'a str,
+    addr: &'a str,
+    en: &'a str,
+    /// The port's write enable, for a port that also writes.
+    write: Option<&'a str>,
+    /// The lanes' port names (`<out>_k`).
+    out: &'a str,
+    /// The lanes of bank 0 in `<out>_k`, of bank 1 in `<out>_hi_k`, and the
+    /// bank index in `<out>_bank`, instead of the selected word.
+    split: bool,
+    /// The port's output register (the block RAM's DOA/DOB_REG) and its
+    /// enable: the lanes then come from it, one cycle later.
+    regce: Option<&'a str>,
+}
+
 /// The Verilog shared by both memories: declarations of the banks, the
 /// packed write word, and per read port the registered bank data, the bank
 /// index and the lane outputs.
@@ -126,32 +145,40 @@ impl Layout {
         }
         s
     }
-    /// A read port `p` (`a`, `b` or `r`): registered bank words, the
-    /// registered bank index, and the lanes `<out>_k`.
-    fn read_port(&self, p: &str, addr: &str, en: &str, write: Option<&str>, out: &str) -> String {
-        self.read_port_split(p, addr, en, write, out, false)
-    }
-
-    /// `split`: the lanes of bank 0 in `<out>_k`, of bank 1 in `<out>_hi_k`,
-    /// and the bank index in `<out>_bank`, instead of the selected word.
-    fn read_port_split(
-        &self,
-        p: &str,
-        addr: &str,
-        en: &str,
-        write: Option<&str>,
-        out: &str,
-        split: bool,
-    ) -> String {
+    /// A read port: registered bank words, the registered bank index, and
+    /// the lanes `<out>_k`.
+    fn read_port(&self, port: &ReadPort) -> String {
+        let ReadPort {
+            p,
+            addr,
+            en,
+            write,
+            out,
+            split,
+            regce,
+        } = *port;
         let t = self.total();
         let nb = self.banks.len();
         let mut s = String::new();
         for k in 0..nb {
             s.push_str(&format!("reg [{}:0] {p}_word_{k};\n", t - 1));
         }
+        // With an output register, `<p>_data_k` (and `<p>_bank_q`) are what
+        // the lanes see: the bank select comes after the register.
+        let (data, bank) = if regce.is_some() {
+            for k in 0..nb {
+                s.push_str(&format!("reg [{}:0] {p}_data_{k};\n", t - 1));
+            }
+            (format!("{p}_data"), format!("{p}_bank_q"))
+        } else {
+            (format!("{p}_word"), format!("{p}_bank"))
+        };
         let sel_bits = address_bits(nb.max(2));
         if nb > 1 {
             s.push_str(&format!("reg [{}:0] {p}_bank;\n", sel_bits - 1));
+            if regce.is_some() {
+                s.push_str(&format!("reg [{}:0] {p}_bank_q;\n", sel_bits - 1));
+            }
         }
         if !split {
             s.push_str(&format!("reg [{}:0] {p}_word;\n", t - 1));
@@ -185,21 +212,35 @@ impl Layout {
                 ));
             }
             s.push_str("    end\nend\n\n");
+        }
+        if let Some(ce) = regce {
+            s.push_str(&format!(
+                "always @(posedge clock) begin\n    if ({ce}) begin\n"
+            ));
+            for k in 0..nb {
+                s.push_str(&format!("        {p}_data_{k} <= {p}_word_{k};\n"));
+            }
+            if nb > 1 {
+                s.push_str(&format!("        {p}_bank_q <= {p}_bank;\n"));
+            }
+            s.push_str("    end\nend\n\n");
+        }
+        if nb > 1 {
             if !split {
-                s.push_str(&format!("always @(*) begin\n    case ({p}_bank)\n"));
+                s.push_str(&format!("always @(*) begin\n    case ({bank})\n"));
                 for k in 1..nb {
                     s.push_str(&format!(
-                        "        {sel_bits}'d{k}: {p}_word = {p}_word_{k};\n"
+                        "        {sel_bits}'d{k}: {p}_word = {data}_{k};\n"
                     ));
                 }
                 s.push_str(&format!(
-                    "        default: {p}_word = {p}_word_0;\n    endcase\nend\n\n"
+                    "        default: {p}_word = {data}_0;\n    endcase\nend\n\n"
                 ));
             }
         } else {
             if !split {
                 s.push_str(&format!(
-                    "always @(*) begin\n    {p}_word = {p}_word_0;\nend\n\n"
+                    "always @(*) begin\n    {p}_word = {data}_0;\nend\n\n"
                 ));
             }
             let lg = address_bits(self.banks[0]);
@@ -213,12 +254,12 @@ impl Layout {
         s.push_str("always @(*) begin\n");
         let words: Vec<(String, String)> = if split {
             let hi = if nb > 1 {
-                format!("{p}_word_1")
+                format!("{data}_1")
             } else {
                 format!("{t}'d0")
             };
             vec![
-                (out.to_string(), format!("{p}_word_0")),
+                (out.to_string(), format!("{data}_0")),
                 (format!("{out}_hi"), hi),
             ]
         } else {
@@ -243,7 +284,7 @@ impl Layout {
         }
         if split {
             if nb > 1 {
-                s.push_str(&format!("    {out}_bank = {p}_bank[0];\n"));
+                s.push_str(&format!("    {out}_bank = {bank}[0];\n"));
             } else {
                 s.push_str(&format!("    {out}_bank = 1'b0;\n"));
             }
@@ -400,7 +441,15 @@ impl Logic for PackedRam {
                 l.index("write_address", k)
             ));
         }
-        s.push_str(&l.read_port_split("r", "read_address", "read_enable", None, "rd", self._split));
+        s.push_str(&l.read_port(&ReadPort {
+            p: "r",
+            addr: "read_address",
+            en: "read_enable",
+            write: None,
+            out: "rd",
+            split: self._split,
+            regce: None,
+        }));
         if !self._split {
             s.push_str("always @(*) begin\n");
             for k in 0..self.rd_hi.len() {
@@ -413,10 +462,15 @@ impl Logic for PackedRam {
 }
 
 /// True dual-port lane memory: two ports, each reads (first) and may write
-/// the same write word `wd`.
+/// the same write word `wd`. Read latency 2: a read enabled in one cycle is
+/// in the RAM's output latch after the edge, and in its output register
+/// (`a_rd`, `b_rd`) after the next edge with `read_ce` (the reader's
+/// pipeline enable), so no logic but the bank select follows the RAM.
 #[derive(LogicBlock)]
 pub struct PackedTdpRam {
     pub clock: Signal<In, Clock>,
+    /// Both ports' output registers move on this enable.
+    pub read_ce: Signal<In, Bit>,
     pub wd: Vec<Signal<In, Bits<LANE_PORT_BITS>>>,
     pub a_enable: Signal<In, Bit>,
     pub a_write: Signal<In, Bit>,
@@ -429,6 +483,9 @@ pub struct PackedTdpRam {
     _layout_widths: Vec<usize>,
     _banks: Vec<usize>,
     _store: Store,
+    // The model's output latches (the word read, before the register).
+    _a_latch: Vec<u32>,
+    _b_latch: Vec<u32>,
 }
 
 impl PackedTdpRam {
@@ -445,9 +502,12 @@ impl PackedTdpRam {
             b_write: Default::default(),
             b_address: Default::default(),
             b_rd: widths.iter().map(|_| Default::default()).collect(),
+            read_ce: Default::default(),
             _layout_widths: widths.to_vec(),
             _banks: banks(depth, banked),
             _store: Store::new(depth, widths),
+            _a_latch: vec![0; widths.len()],
+            _b_latch: vec![0; widths.len()],
         }
     }
 }
@@ -455,17 +515,22 @@ impl PackedTdpRam {
 impl Logic for PackedTdpRam {
     fn update(&mut self) {
         if self.clock.pos_edge() {
-            let ra = self._store.read(self.a_address.val()).cloned();
-            let rb = self._store.read(self.b_address.val()).cloned();
-            if self.a_enable.val() {
-                for (k, rd) in self.a_rd.iter_mut().enumerate() {
-                    rd.next = (ra.as_ref().map_or(0, |w| w[k]) as u64).into();
+            if self.read_ce.val() {
+                for (rd, &v) in self.a_rd.iter_mut().zip(&self._a_latch) {
+                    rd.next = (v as u64).into();
+                }
+                for (rd, &v) in self.b_rd.iter_mut().zip(&self._b_latch) {
+                    rd.next = (v as u64).into();
                 }
             }
+            let ra = self._store.read(self.a_address.val()).cloned();
+            let rb = self._store.read(self.b_address.val()).cloned();
+            let lanes = self._a_latch.len();
+            if self.a_enable.val() {
+                self._a_latch = ra.unwrap_or_else(|| vec![0; lanes]);
+            }
             if self.b_enable.val() {
-                for (k, rd) in self.b_rd.iter_mut().enumerate() {
-                    rd.next = (rb.as_ref().map_or(0, |w| w[k]) as u64).into();
-                }
+                self._b_latch = rb.unwrap_or_else(|| vec![0; lanes]);
             }
             if self.a_enable.val() && self.a_write.val() {
                 self._store.write(self.a_address.val(), &self.wd);
@@ -487,9 +552,25 @@ impl Logic for PackedTdpRam {
         };
         let mut s = l.declarations();
         s.push('\n');
-        s.push_str(&l.read_port("a", "a_address", "a_enable", Some("a_write"), "a_rd"));
+        s.push_str(&l.read_port(&ReadPort {
+            p: "a",
+            addr: "a_address",
+            en: "a_enable",
+            write: Some("a_write"),
+            out: "a_rd",
+            split: false,
+            regce: Some("read_ce"),
+        }));
         s.push('\n');
-        s.push_str(&l.read_port("b", "b_address", "b_enable", Some("b_write"), "b_rd"));
+        s.push_str(&l.read_port(&ReadPort {
+            p: "b",
+            addr: "b_address",
+            en: "b_enable",
+            write: Some("b_write"),
+            out: "b_rd",
+            split: false,
+            regce: Some("read_ce"),
+        }));
         Verilog::Custom(s)
     }
 }
