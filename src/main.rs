@@ -164,9 +164,10 @@ enum Cmd {
         /// Run yosys even when the result is cached.
         #[arg(long)]
         no_cache: bool,
-        /// Also estimate timing: each top-level block flattened through
-        /// `synth_xilinx -abc9` and yosys `sta` (7-series cell delays, no
-        /// routing, no CARRY4 delay); writes timing.md with --out.
+        /// Also estimate timing: each top-level block (with --mode flat, the
+        /// whole core) flattened through `synth_xilinx -abc9` and yosys `sta`
+        /// (7-series cell delays, no routing; yosys 0.23 has no CARRY4
+        /// delay); writes timing.md with --out.
         #[arg(long)]
         timing: bool,
         /// The yosys executable: a path, or a command on PATH (default
@@ -328,6 +329,8 @@ fn run(cli: Cli) -> Result<()> {
                 bail!("data directory {} does not exist", data.display());
             }
             let mut rows = Vec::new();
+            let wall = std::time::Instant::now();
+            let mut runs: Vec<String> = Vec::new();
             for info in SCENES {
                 let s = Scene::load(&data, info)
                     .with_context(|| format!("loading scene {}", info.name))?;
@@ -335,9 +338,11 @@ fn run(cli: Cli) -> Result<()> {
                     dmax: info.ndisp,
                     ..cfg.clone()
                 };
+                let t = std::time::Instant::now();
                 let df = engine
                     .run(&c, &s.left, &s.right)
                     .with_context(|| format!("scene {}", info.name))?;
+                runs.push(format!("{} {:.1} s", info.name, t.elapsed().as_secs_f64()));
                 let d = to_u8(&df);
                 let sc = score(&df, &s.gt, info.scale, [&s.nonocc, &s.all, &s.disc]);
                 save_grey(&out.join(format!("{}_disp.png", info.name)), &d)?;
@@ -352,6 +357,18 @@ fn run(cli: Cli) -> Result<()> {
                 rows.push((info.name.to_string(), sc));
             }
             let card = Scorecard::new(&engine.to_string(), &name, rows);
+            // On stderr, so that --json stays one document.
+            let what = if engine == Engine::Rtl {
+                "Verilated runs (build, from its cache when the Verilog is unchanged, and simulation)"
+            } else {
+                "runs"
+            };
+            eprintln!(
+                "eval: {} scenes in {:.1} s wall; {engine} {what}: {}",
+                SCENES.len(),
+                wall.elapsed().as_secs_f64(),
+                runs.join(", ")
+            );
             if json {
                 println!("{}", serde_json::to_string_pretty(&card)?);
             } else {
@@ -538,14 +555,23 @@ fn run(cli: Cli) -> Result<()> {
                 );
                 bar.enable_steady_tick(std::time::Duration::from_millis(200));
                 let cache = (!no_cache).then(dwt_stereo::synth::default_cache_dir);
-                let rows =
-                    dwt_stereo::timing::block_timing(&d, yosys.as_deref(), cache.as_deref(), |m| {
-                        bar.set_message(format!("yosys synth_xilinx -abc9 + sta: {m}"))
-                    });
+                let whole = mode == dwt_stereo::synth::SynthMode::Flat;
+                let rows = dwt_stereo::timing::block_timing(
+                    &d,
+                    whole,
+                    yosys.as_deref(),
+                    cache.as_deref(),
+                    |m| bar.set_message(format!("yosys synth_xilinx -abc9 + sta: {m}")),
+                );
                 bar.finish_and_clear();
                 let rows = rows.with_context(|| format!("timing estimate of core {}", cfg.name))?;
                 let tm = format!(
-                    "\n## Timing estimate (yosys, per top-level block)\n\n{}",
+                    "\n## Timing estimate (yosys, {})\n\n{}",
+                    if whole {
+                        "the whole core flattened"
+                    } else {
+                        "per top-level block"
+                    },
                     dwt_stereo::timing::to_markdown(
                         &rows,
                         cfg.clock_mhz,

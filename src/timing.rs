@@ -124,10 +124,12 @@ fn subtree_modules<'a>(
 }
 
 /// The cell-delay estimate of every distinct top-level block of `d`, in
-/// the order the top instantiates them. `progress` is told each module
-/// before its run.
+/// the order the top instantiates them, or with `whole` of the whole core
+/// flattened in one run (one row). `progress` is told each module before
+/// its run.
 pub fn block_timing(
     d: &Design,
+    whole: bool,
     yosys: Option<&Path>,
     cache_dir: Option<&Path>,
     mut progress: impl FnMut(&str),
@@ -135,7 +137,11 @@ pub fn block_timing(
     let exe = yosys_exe(yosys)?;
     let version = yosys_version(&exe)?;
     let tree = instance_tree(d);
-    let kids = tree.get(d.top()).cloned().unwrap_or_default();
+    let kids = if whole {
+        vec![(d.top().to_string(), d.top().to_string())]
+    } else {
+        tree.get(d.top()).cloned().unwrap_or_default()
+    };
     let mut seen = BTreeSet::new();
     let mut out = vec![];
     let tmp = tempfile::tempdir().map_err(|e| SynthError::Io {
