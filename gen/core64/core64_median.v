@@ -17,6 +17,7 @@ module core64_median (
     localparam [12:0] last_x = 13'd1279;
     localparam [12:0] rows = 13'd720;
     localparam [12:0] rows_plus_1 = 13'd721;
+    localparam [12:0] last_row = 13'd719;
     localparam [12:0] one = 13'd1;
     localparam [12:0] two = 13'd2;
     localparam [12:0] sof_x = 13'd1;
@@ -50,6 +51,9 @@ module core64_median (
     reg y_clock;
     reg [12:0] y_d;
     wire [12:0] y_q;
+    reg vrow_clock;
+    reg vrow_d;
+    wire vrow_q;
     reg v0_clock;
     reg v0_d;
     wire v0_q;
@@ -207,6 +211,12 @@ module core64_median (
         .clock(y_clock),
         .d(y_d),
         .q(y_q)
+    );
+
+    core64_s_in_ov vrow (
+        .clock(vrow_clock),
+        .d(vrow_d),
+        .q(vrow_q)
     );
 
     core64_s_in_ov v0 (
@@ -496,6 +506,7 @@ module core64_median (
     always @(*) begin
         x_clock = clock;
         y_clock = clock;
+        vrow_clock = clock;
         v0_clock = clock;
         e0_clock = clock;
         first0_clock = clock;
@@ -542,6 +553,7 @@ module core64_median (
         od_clock = clock;
         x_d = x_q;
         y_d = y_q;
+        vrow_d = vrow_q;
         v0_d = v0_q;
         e0_d = e0_q;
         first0_d = first0_q;
@@ -589,7 +601,7 @@ module core64_median (
         line0_clock = clock;
         line1_clock = clock;
         en = (~ov_q) || out_ready;
-        virt = y_q >= rows;
+        virt = vrow_q;
         in_ready = en && (~virt);
         fire = (en && in_valid) && (~virt);
         step = fire || (en && virt);
@@ -614,9 +626,11 @@ module core64_median (
             if (cy == rows_plus_1) begin
                 x_d = 13'd0;
                 y_d = 13'd0;
+                vrow_d = 1'b0;
             end else if (cx == last_x) begin
                 x_d = 13'd0;
                 y_d = cy + one;
+                vrow_d = virt || (cy == last_row);
             end else begin
                 x_d = cx + one;
                 y_d = cy;
@@ -758,6 +772,7 @@ module core64_median (
         if (~reset_n) begin
             x_d = 13'd0;
             y_d = 13'd0;
+            vrow_d = 1'b0;
             v0_d = 1'b0;
             e0_d = 1'b0;
             v1_d = 1'b0;

@@ -72,6 +72,9 @@ pub struct Median3 {
     bank: Signal<Local, Bit>,
     x: Reg<Bits<13>>,
     y: Reg<Bits<13>>,
+    /// `y >= H` (the tail rows), kept beside `y` so that no path starts with
+    /// a row comparison.
+    vrow: Reg<Bit>,
     // stage 0: the step's flags and input, while the RAM reads
     v0: Reg<Bit>,
     e0: Reg<Bit>,
@@ -146,6 +149,7 @@ pub struct Median3 {
     last_x: Constant<Bits<13>>,
     rows: Constant<Bits<13>>,
     rows_plus_1: Constant<Bits<13>>,
+    last_row: Constant<Bits<13>>,
     one: Constant<Bits<13>>,
     two: Constant<Bits<13>>,
     sof_x: Constant<Bits<13>>,
@@ -182,6 +186,7 @@ impl Median3 {
             bank: Default::default(),
             x: Default::default(),
             y: Default::default(),
+            vrow: Default::default(),
             v0: Default::default(),
             e0: Default::default(),
             first0: Default::default(),
@@ -248,6 +253,7 @@ impl Median3 {
             last_x: c(w - 1),
             rows: c(h),
             rows_plus_1: c(h + 1),
+            last_row: c(h - 1),
             one: c(1),
             two: c(2),
             // output (0, 0) leaves at step (1, 1), or (0, 2) when W = 1
@@ -282,7 +288,7 @@ impl Logic for Median3 {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, x, y, v0, e0, first0, top0, bot0, bank0, sof0, eol0, d0, v1b, e1b,
+            self, clock, x, y, vrow, v0, e0, first0, top0, bot0, bank0, sof0, eol0, d0, v1b, e1b,
             first1b, sof1b, eol1b, lo1b, hi1b, dn1b, v1, e1, first1, top1, bot1, bank1, sof1, eol1,
             d1, v2, e2, first2, sof2, eol2, c2, p0, p1, v3, sof3, eol3, maxlo3, medmi3, minhi3, ov,
             osof, oeol, od
@@ -292,7 +298,7 @@ impl Logic for Median3 {
 
         self.en.next = !self.ov.q.val() || self.out_ready.val();
         // Rows H and H+1 are the tail: they advance without input.
-        self.virt.next = self.y.q.val() >= self.rows.val();
+        self.virt.next = self.vrow.q.val();
         self.in_ready.next = self.en.val() && !self.virt.val();
         self.fire.next = self.en.val() && self.in_valid.val() && !self.virt.val();
         self.step.next = self.fire.val() || (self.en.val() && self.virt.val());
@@ -322,9 +328,11 @@ impl Logic for Median3 {
             if self.cy.val() == self.rows_plus_1.val() {
                 self.x.d.next = 0.into();
                 self.y.d.next = 0.into();
+                self.vrow.d.next = false;
             } else if self.cx.val() == self.last_x.val() {
                 self.x.d.next = 0.into();
                 self.y.d.next = self.cy.val() + self.one.val();
+                self.vrow.d.next = self.virt.val() || (self.cy.val() == self.last_row.val());
             } else {
                 self.x.d.next = self.cx.val() + self.one.val();
                 self.y.d.next = self.cy.val();
@@ -493,6 +501,7 @@ impl Logic for Median3 {
         if !self.reset_n.val() {
             self.x.d.next = 0.into();
             self.y.d.next = 0.into();
+            self.vrow.d.next = false;
             self.v0.d.next = false;
             self.e0.d.next = false;
             self.v1.d.next = false;
