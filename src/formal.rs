@@ -337,15 +337,29 @@ impl Proof {
                 s.valid, s.ready
             );
         }
-        if let Some(Conservation::Fifo { capacity }) = self.conservation {
+        if let Some(c) = self.conservation {
             let (i, o) = (&self.inputs[0], &self.outputs[0]);
             let (w, ibus) = self.payload(i)?;
-            let (_, obus) = self.payload(o)?;
+            let (w2, obus) = self.payload(o)?;
+            debug_assert_eq!(w, w2);
             let _ = writeln!(
                 v,
-                r#"    // (b): the k-th beat out is the k-th beat in, for a k the solver picks.
+                r#"    // (b): beats in and out.
     wire push = {iv} && {ir};
     wire pop = {ov} && {or};
+    wire [{wm}:0] in_beat = {ibus};
+    wire [{wm}:0] out_beat = {obus};"#,
+                iv = i.valid,
+                ir = i.ready,
+                ov = o.valid,
+                or = o.ready,
+                wm = w - 1,
+            );
+            match c {
+                Conservation::Fifo { capacity } => {
+                    let _ = writeln!(
+                        v,
+                        r#"    // The k-th beat out is the k-th beat in, for a k the solver picks.
     (* anyconst *) reg [7:0] pick;
     reg [7:0] n_in = 8'd0;
     reg [7:0] n_out = 8'd0;
@@ -358,70 +372,18 @@ impl Proof {
             if (push) n_in <= n_in + 8'd1;
             if (pop) n_out <= n_out + 8'd1;
         end
-        if ({rst} && push && n_in == pick) picked <= {ibus};
+        if ({rst} && push && n_in == pick) picked <= in_beat;
     end
     always @(*) if (!init && {rst}) begin
         assert (n_in - n_out <= 8'd{capacity});
         if (pop) assert (n_out != n_in);
-        if (pop && n_out == pick) assert ({obus} == picked);
+        if (pop && n_out == pick) assert (out_beat == picked);
     end"#,
-                iv = i.valid,
-                ir = i.ready,
-                ov = o.valid,
-                or = o.ready,
-                wm = w - 1,
-            );
-        }
-        if self.conservation == Some(Conservation::Slice) {
-            let (i, o) = (&self.inputs[0], &self.outputs[0]);
-            let (w, ibus) = self.payload(i)?;
-            let (w2, obus) = self.payload(o)?;
-            debug_assert_eq!(w, w2);
-            let cap = 2;
-            // Explicit registers, not a memory: z3 is slow on arrays.
-            let _ = writeln!(
-                v,
-                r#"    // (b): a shadow queue of the accepted beats.
-    wire push = {iv} && {ir};
-    wire pop = {ov} && {or};
-    wire [{wm}:0] in_beat = {ibus};
-    wire [{wm}:0] out_beat = {obus};
-    reg [7:0] inside = 8'd0;
-    always @(posedge {clk})
-        if (!{rst}) inside <= 8'd0;
-        else inside <= inside + {{7'd0, push}} - {{7'd0, pop}};"#,
-                iv = i.valid,
-                ir = i.ready,
-                ov = o.valid,
-                or = o.ready,
-                wm = w - 1,
-            );
-            for j in 0..cap {
-                let _ = writeln!(v, "    reg [{}:0] shadow_{j};", w - 1);
+                        wm = w - 1,
+                    );
+                }
+                Conservation::Slice => self.slice_shadow(&mut v, w, &o.valid, &i.ready),
             }
-            let _ = writeln!(v, "    always @(posedge {clk}) begin");
-            for j in 0..cap {
-                let next = if j + 1 < cap {
-                    format!("shadow_{}", j + 1)
-                } else {
-                    "in_beat".into()
-                };
-                let _ = writeln!(
-                    v,
-                    "        if (pop) shadow_{j} <= (push && inside == 8'd{}) ? in_beat : {next};\n        else if (push && inside == 8'd{j}) shadow_{j} <= in_beat;",
-                    j + 1
-                );
-            }
-            let _ = writeln!(
-                v,
-                "    end\n    always @(*) if (!init && {rst}) begin\n        assert (inside <= 8'd{cap});\n        if (pop) assert (inside != 8'd0 && out_beat == shadow_0);"
-            );
-            let _ = writeln!(
-                v,
-                "        assert ({} == (inside != 8'd0));\n        assert ({} == (inside < 8'd2));",
-                o.valid, i.ready
-            );
-            let _ = writeln!(v, "    end");
         }
         if let Some(n) = self.frame_beats {
             let o = &self.outputs[0];
@@ -452,6 +414,46 @@ impl Proof {
         let _ = writeln!(v, "endmodule");
         v.push_str(STREAM_RULES);
         Ok(v)
+    }
+
+    /// (b) for a register slice: a shadow queue of the accepted beats,
+    /// in explicit registers (z3 is slow on arrays), and the occupancy.
+    fn slice_shadow(&self, v: &mut String, w: usize, out_valid: &str, in_ready: &str) {
+        let (clk, rst) = (&self.clock, &self.reset_n);
+        let cap = 2;
+        let _ = writeln!(
+            v,
+            r#"    reg [7:0] inside = 8'd0;
+    always @(posedge {clk})
+        if (!{rst}) inside <= 8'd0;
+        else inside <= inside + {{7'd0, push}} - {{7'd0, pop}};"#
+        );
+        for j in 0..cap {
+            let _ = writeln!(v, "    reg [{}:0] shadow_{j};", w - 1);
+        }
+        let _ = writeln!(v, "    always @(posedge {clk}) begin");
+        for j in 0..cap {
+            let next = if j + 1 < cap {
+                format!("shadow_{}", j + 1)
+            } else {
+                "in_beat".into()
+            };
+            let _ = writeln!(
+                v,
+                "        if (pop) shadow_{j} <= (push && inside == 8'd{}) ? in_beat : {next};\n        else if (push && inside == 8'd{j}) shadow_{j} <= in_beat;",
+                j + 1
+            );
+        }
+        let _ = writeln!(
+            v,
+            "    end\n    always @(*) if (!init && {rst}) begin\n        assert (inside <= 8'd{cap});\n        if (pop) assert (inside != 8'd0 && out_beat == shadow_0);"
+        );
+        let _ = writeln!(
+            v,
+            "        assert ({} == (inside != 8'd0));\n        assert ({} == (inside < 8'd2));",
+            out_valid, in_ready
+        );
+        let _ = writeln!(v, "    end");
     }
 
     /// Builds the SMT model in `dir` and runs the bounded check.
