@@ -54,6 +54,19 @@ struct Rng {
     bool chance(double p) { return p > 0.0 && (double)(next() >> 11) * (1.0 / 9007199254740992.0) < p; }
 };
 
+// One output field in lower-case hex without leading zeros (what printf's
+// %x gives), then `end`: a tenth of printf's cost per output beat.
+void put_hex(FILE* f, uint64_t v, char end) {
+    char buf[18];
+    int n = sizeof buf;
+    buf[--n] = end;
+    do {
+        buf[--n] = "0123456789abcdef"[v & 15];
+        v >>= 4;
+    } while (v != 0);
+    std::fwrite(buf + n, 1, sizeof buf - n, f);
+}
+
 [[noreturn]] void fail(const char* fmt, ...) {
     std::va_list ap;
     va_start(ap, fmt);
@@ -162,7 +175,7 @@ int main(int argc, char** argv) {
     auto write_outputs = [&]() {
         dut_get_outputs(dut.get(), ofields.data());
         for (int k = 0; k < N_OUT_FIELDS; ++k)
-            std::fprintf(out, k + 1 < N_OUT_FIELDS ? "%" PRIx64 " " : "%" PRIx64 "\n", ofields[k]);
+            put_hex(out, ofields[k], k + 1 < N_OUT_FIELDS ? ' ' : '\n');
     };
     // One clock cycle: inputs are already set (clock low); settle, let the
     // caller sample the handshakes, then the rising edge.

@@ -215,6 +215,12 @@ enum Cmd {
     Bench {
         #[command(flatten)]
         cfg: ConfigArgs,
+        /// Left image (PNG); with --right, time the model on this pair
+        /// (default: the synthetic pair of the config's size).
+        #[arg(long, requires = "right")]
+        left: Option<PathBuf>,
+        #[arg(long, requires = "left")]
+        right: Option<PathBuf>,
         /// Frames to time.
         #[arg(long, default_value_t = 5)]
         frames: usize,
@@ -224,6 +230,19 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// glibc hands every allocation over 128 KiB back to the kernel when it is
+/// freed, so each model frame faults its buffers in again (about 6 % of a
+/// frame here). Keep them in the heap instead.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator thresholds; it is called before
+    // any thread is started.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 30);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+    }
 }
 
 /// "1280x720" -> (1280, 720).
@@ -240,6 +259,7 @@ fn parse_size(s: &str) -> Result<(usize, usize)> {
 }
 
 fn main() {
+    keep_freed_memory();
     if let Err(e) = run(Cli::parse()) {
         eprintln!("error: {}", error_chain(&e));
         std::process::exit(1);
@@ -640,12 +660,18 @@ fn run(cli: Cli) -> Result<()> {
         }
         Cmd::Bench {
             cfg,
+            left,
+            right,
             frames,
             threads,
             json,
         } => {
             let (cfg, _) = cfg.load()?;
-            let r = dwt_stereo::bench::run(&cfg, frames, threads)?;
+            let pair = match (left, right) {
+                (Some(l), Some(r)) => Some((load_rgb(&l)?, load_rgb(&r)?, l.display().to_string())),
+                _ => None,
+            };
+            let r = dwt_stereo::bench::run(&cfg, frames, threads, pair)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {

@@ -24,7 +24,8 @@ module core16 (
     reg up_ready;
     reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
-    reg s_in_clock;
+    reg resetn_q_d;
+    wire resetn_q_q;
     reg s_in_reset_n;
     reg s_in_in_valid;
     wire s_in_in_ready;
@@ -36,7 +37,6 @@ module core16 (
     wire s_in_out_sof;
     wire s_in_out_eol;
     wire [47:0] s_in_out_data;
-    reg s_sync_clock;
     reg s_sync_reset_n;
     reg s_sync_in_valid;
     wire s_sync_in_ready;
@@ -48,7 +48,6 @@ module core16 (
     wire s_sync_out_sof;
     wire s_sync_out_eol;
     wire [47:0] s_sync_out_data;
-    reg s_dwt_clock;
     reg s_dwt_reset_n;
     reg s_dwt_in_valid;
     wire s_dwt_in_ready;
@@ -60,7 +59,6 @@ module core16 (
     wire s_dwt_out_sof;
     wire s_dwt_out_eol;
     wire [47:0] s_dwt_out_data;
-    reg s_grey_grad_clock;
     reg s_grey_grad_reset_n;
     reg s_grey_grad_in_valid;
     wire s_grey_grad_in_ready;
@@ -90,7 +88,6 @@ module core16 (
     reg [7:0] cost_pack_parts_15;
     reg [7:0] cost_pack_parts_16;
     wire [135:0] cost_pack_y;
-    reg s_cvc_clock;
     reg s_cvc_reset_n;
     reg s_cvc_in_valid;
     wire s_cvc_in_ready;
@@ -102,7 +99,6 @@ module core16 (
     wire s_cvc_out_sof;
     wire s_cvc_out_eol;
     wire [135:0] s_cvc_out_data;
-    reg s_cvf_clock;
     reg s_cvf_reset_n;
     reg s_cvf_in_valid;
     wire s_cvf_in_ready;
@@ -114,7 +110,6 @@ module core16 (
     wire s_cvf_out_sof;
     wire s_cvf_out_eol;
     wire [255:0] s_cvf_out_data;
-    reg s_up_in_clock;
     reg s_up_in_reset_n;
     reg s_up_in_in_valid;
     wire s_up_in_in_ready;
@@ -126,7 +121,6 @@ module core16 (
     wire s_up_in_out_sof;
     wire s_up_in_out_eol;
     wire [47:0] s_up_in_out_data;
-    reg s_upsample_clock;
     reg s_upsample_reset_n;
     reg s_upsample_in_valid;
     wire s_upsample_in_ready;
@@ -138,7 +132,6 @@ module core16 (
     wire s_upsample_out_sof;
     wire s_upsample_out_eol;
     wire [15:0] s_upsample_out_data;
-    reg s_lrcheck_clock;
     reg s_lrcheck_reset_n;
     reg s_lrcheck_in_valid;
     wire s_lrcheck_in_ready;
@@ -150,7 +143,6 @@ module core16 (
     wire s_lrcheck_out_sof;
     wire s_lrcheck_out_eol;
     wire [7:0] s_lrcheck_out_data;
-    reg s_out_clock;
     reg s_out_reset_n;
     reg s_out_in_valid;
     wire s_out_in_ready;
@@ -162,7 +154,6 @@ module core16 (
     wire s_out_out_sof;
     wire s_out_out_eol;
     wire [7:0] s_out_out_data;
-    reg sync_clock;
     reg sync_reset_n;
     reg sync_s_tvalid;
     wire sync_s_tready;
@@ -174,7 +165,6 @@ module core16 (
     wire sync_out_sof;
     wire [47:0] sync_out_data;
     wire [15:0] sync_tlast_errors;
-    reg dwt_clock;
     reg dwt_reset_n;
     reg dwt_in_valid;
     wire dwt_in_ready;
@@ -186,7 +176,6 @@ module core16 (
     wire dwt_out_eol;
     wire [47:0] dwt_out_data;
     wire [47:0] dwt_out_odd;
-    reg pacer_0_clock;
     reg pacer_0_reset_n;
     reg pacer_0_in_valid;
     wire pacer_0_in_ready;
@@ -196,7 +185,6 @@ module core16 (
     reg pacer_0_out_ready;
     wire pacer_0_out_sof;
     wire [47:0] pacer_0_out_data;
-    reg grey_grad_clock;
     reg grey_grad_reset_n;
     reg grey_grad_in_valid;
     wire grey_grad_in_ready;
@@ -207,7 +195,6 @@ module core16 (
     wire grey_grad_out_sof;
     wire grey_grad_out_eol;
     wire [81:0] grey_grad_out_data;
-    reg cvc_clock;
     reg cvc_reset_n;
     reg cvc_in_valid;
     wire cvc_in_ready;
@@ -219,7 +206,6 @@ module core16 (
     wire cvc_out_eol;
     wire [127:0] cvc_out_data;
     wire [7:0] cvc_out_guide;
-    reg cvf_clock;
     reg cvf_reset_n;
     reg cvf_in_valid;
     wire cvf_in_ready;
@@ -278,7 +264,6 @@ module core16 (
     reg [15:0] q_pack_parts_14;
     reg [15:0] q_pack_parts_15;
     wire [255:0] q_pack_y;
-    reg wta_clock;
     reg wta_reset_n;
     reg wta_in_valid;
     wire wta_in_ready;
@@ -289,7 +274,6 @@ module core16 (
     wire wta_out_sof;
     wire wta_out_eol;
     wire [15:0] wta_out_data;
-    reg upsample_0_clock;
     reg upsample_0_reset_n;
     reg upsample_0_in_valid;
     wire upsample_0_in_ready;
@@ -300,7 +284,6 @@ module core16 (
     wire upsample_0_out_sof;
     wire upsample_0_out_eol;
     wire [15:0] upsample_0_out_data;
-    reg lrcheck_clock;
     reg lrcheck_reset_n;
     reg lrcheck_in_valid;
     wire lrcheck_in_ready;
@@ -311,7 +294,6 @@ module core16 (
     wire lrcheck_out_sof;
     wire lrcheck_out_eol;
     wire [7:0] lrcheck_out_data;
-    reg median_clock;
     reg median_reset_n;
     reg median_in_valid;
     wire median_in_ready;
@@ -323,8 +305,14 @@ module core16 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
+    core16_resetn_q resetn_q (
+        .d(resetn_q_d),
+        .q(resetn_q_q),
+        .clock(aclk)
+    );
+
     core16_s_in s_in (
-        .clock(s_in_clock),
+        .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
         .in_ready(s_in_in_ready),
@@ -339,7 +327,7 @@ module core16 (
     );
 
     core16_s_in s_sync (
-        .clock(s_sync_clock),
+        .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
         .in_ready(s_sync_in_ready),
@@ -354,7 +342,7 @@ module core16 (
     );
 
     core16_s_in s_dwt (
-        .clock(s_dwt_clock),
+        .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
         .in_ready(s_dwt_in_ready),
@@ -369,7 +357,7 @@ module core16 (
     );
 
     core16_s_grey_grad s_grey_grad (
-        .clock(s_grey_grad_clock),
+        .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
         .in_ready(s_grey_grad_in_ready),
@@ -405,7 +393,7 @@ module core16 (
     );
 
     core16_s_cvc s_cvc (
-        .clock(s_cvc_clock),
+        .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
         .in_ready(s_cvc_in_ready),
@@ -420,7 +408,7 @@ module core16 (
     );
 
     core16_s_cvf s_cvf (
-        .clock(s_cvf_clock),
+        .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
         .in_ready(s_cvf_in_ready),
@@ -435,7 +423,7 @@ module core16 (
     );
 
     core16_s_in s_up_in (
-        .clock(s_up_in_clock),
+        .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
         .in_ready(s_up_in_in_ready),
@@ -450,7 +438,7 @@ module core16 (
     );
 
     core16_s_upsample s_upsample (
-        .clock(s_upsample_clock),
+        .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
         .in_ready(s_upsample_in_ready),
@@ -465,7 +453,7 @@ module core16 (
     );
 
     core16_s_lrcheck s_lrcheck (
-        .clock(s_lrcheck_clock),
+        .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
         .in_ready(s_lrcheck_in_ready),
@@ -480,7 +468,7 @@ module core16 (
     );
 
     core16_s_lrcheck s_out (
-        .clock(s_out_clock),
+        .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
         .in_ready(s_out_in_ready),
@@ -495,7 +483,7 @@ module core16 (
     );
 
     core16_sync sync (
-        .clock(sync_clock),
+        .clock(aclk),
         .reset_n(sync_reset_n),
         .s_tvalid(sync_s_tvalid),
         .s_tready(sync_s_tready),
@@ -510,7 +498,7 @@ module core16 (
     );
 
     core16_dwt dwt (
-        .clock(dwt_clock),
+        .clock(aclk),
         .reset_n(dwt_reset_n),
         .in_valid(dwt_in_valid),
         .in_ready(dwt_in_ready),
@@ -525,7 +513,7 @@ module core16 (
     );
 
     core16_pacer pacer_0 (
-        .clock(pacer_0_clock),
+        .clock(aclk),
         .reset_n(pacer_0_reset_n),
         .in_valid(pacer_0_in_valid),
         .in_ready(pacer_0_in_ready),
@@ -538,7 +526,7 @@ module core16 (
     );
 
     core16_grey_grad grey_grad (
-        .clock(grey_grad_clock),
+        .clock(aclk),
         .reset_n(grey_grad_reset_n),
         .in_valid(grey_grad_in_valid),
         .in_ready(grey_grad_in_ready),
@@ -552,7 +540,7 @@ module core16 (
     );
 
     core16_cvc cvc (
-        .clock(cvc_clock),
+        .clock(aclk),
         .reset_n(cvc_reset_n),
         .in_valid(cvc_in_valid),
         .in_ready(cvc_in_ready),
@@ -567,7 +555,7 @@ module core16 (
     );
 
     core16_cvf cvf (
-        .clock(cvf_clock),
+        .clock(aclk),
         .reset_n(cvf_reset_n),
         .in_valid(cvf_in_valid),
         .in_ready(cvf_in_ready),
@@ -632,7 +620,7 @@ module core16 (
     );
 
     core16_wta wta (
-        .clock(wta_clock),
+        .clock(aclk),
         .reset_n(wta_reset_n),
         .in_valid(wta_in_valid),
         .in_ready(wta_in_ready),
@@ -646,7 +634,7 @@ module core16 (
     );
 
     core16_upsample upsample_0 (
-        .clock(upsample_0_clock),
+        .clock(aclk),
         .reset_n(upsample_0_reset_n),
         .in_valid(upsample_0_in_valid),
         .in_ready(upsample_0_in_ready),
@@ -660,7 +648,7 @@ module core16 (
     );
 
     core16_lrcheck lrcheck (
-        .clock(lrcheck_clock),
+        .clock(aclk),
         .reset_n(lrcheck_reset_n),
         .in_valid(lrcheck_in_valid),
         .in_ready(lrcheck_in_ready),
@@ -674,7 +662,7 @@ module core16 (
     );
 
     core16_median median (
-        .clock(median_clock),
+        .clock(aclk),
         .reset_n(median_reset_n),
         .in_valid(median_in_valid),
         .in_ready(median_in_ready),
@@ -688,49 +676,31 @@ module core16 (
     );
 
     always @(*) begin
-        sync_clock = aclk;
-        dwt_clock = aclk;
-        grey_grad_clock = aclk;
-        cvc_clock = aclk;
-        cvf_clock = aclk;
-        wta_clock = aclk;
-        lrcheck_clock = aclk;
-        median_clock = aclk;
-        sync_reset_n = aresetn;
-        dwt_reset_n = aresetn;
-        grey_grad_reset_n = aresetn;
-        cvc_reset_n = aresetn;
-        cvf_reset_n = aresetn;
-        wta_reset_n = aresetn;
-        lrcheck_reset_n = aresetn;
-        median_reset_n = aresetn;
-        s_in_clock = aclk;
-        s_sync_clock = aclk;
-        s_dwt_clock = aclk;
-        s_grey_grad_clock = aclk;
-        s_cvc_clock = aclk;
-        s_cvf_clock = aclk;
-        s_up_in_clock = aclk;
-        s_upsample_clock = aclk;
-        s_lrcheck_clock = aclk;
-        s_out_clock = aclk;
-        s_in_reset_n = aresetn;
-        s_sync_reset_n = aresetn;
-        s_dwt_reset_n = aresetn;
-        s_grey_grad_reset_n = aresetn;
-        s_cvc_reset_n = aresetn;
-        s_cvf_reset_n = aresetn;
-        s_up_in_reset_n = aresetn;
-        s_upsample_reset_n = aresetn;
-        s_lrcheck_reset_n = aresetn;
-        s_out_reset_n = aresetn;
-        upsample_0_clock = aclk;
-        upsample_0_reset_n = aresetn;
+        resetn_q_d = aresetn;
+        sync_reset_n = resetn_q_q;
+        dwt_reset_n = resetn_q_q;
+        grey_grad_reset_n = resetn_q_q;
+        cvc_reset_n = resetn_q_q;
+        cvf_reset_n = resetn_q_q;
+        wta_reset_n = resetn_q_q;
+        lrcheck_reset_n = resetn_q_q;
+        median_reset_n = resetn_q_q;
+        s_in_reset_n = resetn_q_q;
+        s_sync_reset_n = resetn_q_q;
+        s_dwt_reset_n = resetn_q_q;
+        s_grey_grad_reset_n = resetn_q_q;
+        s_cvc_reset_n = resetn_q_q;
+        s_cvf_reset_n = resetn_q_q;
+        s_up_in_reset_n = resetn_q_q;
+        s_upsample_reset_n = resetn_q_q;
+        s_lrcheck_reset_n = resetn_q_q;
+        s_out_reset_n = resetn_q_q;
+        upsample_0_reset_n = resetn_q_q;
         s_in_in_valid = s_axis_video_tvalid;
         s_in_in_data = s_axis_video_tdata;
         s_in_in_sof = s_axis_video_tuser;
         s_in_in_eol = s_axis_video_tlast;
-        s_axis_video_tready = s_in_in_ready;
+        s_axis_video_tready = s_in_in_ready & resetn_q_q;
         sync_s_tvalid = s_in_out_valid;
         sync_s_tdata = s_in_out_data;
         sync_s_tuser = s_in_out_sof;
@@ -752,8 +722,7 @@ module core16 (
         s_dwt_in_data = dwt_out_data;
         dwt_out_ready = s_dwt_in_ready;
         side_greys = 32'd0;
-        pacer_0_clock = aclk;
-        pacer_0_reset_n = aresetn;
+        pacer_0_reset_n = resetn_q_q;
         pacer_0_in_valid = dwt_out_valid;
         pacer_0_in_sof = dwt_out_sof;
         pacer_0_in_data = dwt_out_data;

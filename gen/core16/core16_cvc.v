@@ -23,232 +23,172 @@ module core16_cvc (
     reg [47:0] pix1;
     reg [32:0] lview;
     reg [32:0] rview;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg first1_clock;
     reg first1_d;
     wire first1_q;
-    reg eol1_clock;
     reg eol1_d;
     wire eol1_q;
-    reg s1_clock;
     reg [81:0] s1_d;
     wire [81:0] s1_q;
-    reg sh_0_clock;
     reg [32:0] sh_0_d;
     wire [32:0] sh_0_q;
-    reg sh_1_clock;
     reg [32:0] sh_1_d;
     wire [32:0] sh_1_q;
-    reg sh_2_clock;
     reg [32:0] sh_2_d;
     wire [32:0] sh_2_q;
-    reg sh_3_clock;
     reg [32:0] sh_3_d;
     wire [32:0] sh_3_q;
-    reg sh_4_clock;
     reg [32:0] sh_4_d;
     wire [32:0] sh_4_q;
-    reg sh_5_clock;
     reg [32:0] sh_5_d;
     wire [32:0] sh_5_q;
-    reg sh_6_clock;
     reg [32:0] sh_6_d;
     wire [32:0] sh_6_q;
-    reg sh_7_clock;
     reg [32:0] sh_7_d;
     wire [32:0] sh_7_q;
-    reg sh_8_clock;
     reg [32:0] sh_8_d;
     wire [32:0] sh_8_q;
-    reg sh_9_clock;
     reg [32:0] sh_9_d;
     wire [32:0] sh_9_q;
-    reg sh_10_clock;
     reg [32:0] sh_10_d;
     wire [32:0] sh_10_q;
-    reg sh_11_clock;
     reg [32:0] sh_11_d;
     wire [32:0] sh_11_q;
-    reg sh_12_clock;
     reg [32:0] sh_12_d;
     wire [32:0] sh_12_q;
-    reg sh_13_clock;
     reg [32:0] sh_13_d;
     wire [32:0] sh_13_q;
-    reg sh_14_clock;
     reg [32:0] sh_14_d;
     wire [32:0] sh_14_q;
-    reg live_0_clock;
     reg live_0_d;
     wire live_0_q;
-    reg live_1_clock;
     reg live_1_d;
     wire live_1_q;
-    reg live_2_clock;
     reg live_2_d;
     wire live_2_q;
-    reg live_3_clock;
     reg live_3_d;
     wire live_3_q;
-    reg live_4_clock;
     reg live_4_d;
     wire live_4_q;
-    reg live_5_clock;
     reg live_5_d;
     wire live_5_q;
-    reg live_6_clock;
     reg live_6_d;
     wire live_6_q;
-    reg live_7_clock;
     reg live_7_d;
     wire live_7_q;
-    reg live_8_clock;
     reg live_8_d;
     wire live_8_q;
-    reg live_9_clock;
     reg live_9_d;
     wire live_9_q;
-    reg live_10_clock;
     reg live_10_d;
     wire live_10_q;
-    reg live_11_clock;
     reg live_11_d;
     wire live_11_q;
-    reg live_12_clock;
     reg live_12_d;
     wire live_12_q;
-    reg live_13_clock;
     reg live_13_d;
     wire live_13_q;
-    reg live_14_clock;
     reg live_14_d;
     wire live_14_q;
-    reg ccu_0_clock;
     reg ccu_0_en;
     reg [32:0] ccu_0_left;
     reg [32:0] ccu_0_right;
     reg ccu_0_matched;
     wire [7:0] ccu_0_cost;
-    reg ccu_1_clock;
     reg ccu_1_en;
     reg [32:0] ccu_1_left;
     reg [32:0] ccu_1_right;
     reg ccu_1_matched;
     wire [7:0] ccu_1_cost;
-    reg ccu_2_clock;
     reg ccu_2_en;
     reg [32:0] ccu_2_left;
     reg [32:0] ccu_2_right;
     reg ccu_2_matched;
     wire [7:0] ccu_2_cost;
-    reg ccu_3_clock;
     reg ccu_3_en;
     reg [32:0] ccu_3_left;
     reg [32:0] ccu_3_right;
     reg ccu_3_matched;
     wire [7:0] ccu_3_cost;
-    reg ccu_4_clock;
     reg ccu_4_en;
     reg [32:0] ccu_4_left;
     reg [32:0] ccu_4_right;
     reg ccu_4_matched;
     wire [7:0] ccu_4_cost;
-    reg ccu_5_clock;
     reg ccu_5_en;
     reg [32:0] ccu_5_left;
     reg [32:0] ccu_5_right;
     reg ccu_5_matched;
     wire [7:0] ccu_5_cost;
-    reg ccu_6_clock;
     reg ccu_6_en;
     reg [32:0] ccu_6_left;
     reg [32:0] ccu_6_right;
     reg ccu_6_matched;
     wire [7:0] ccu_6_cost;
-    reg ccu_7_clock;
     reg ccu_7_en;
     reg [32:0] ccu_7_left;
     reg [32:0] ccu_7_right;
     reg ccu_7_matched;
     wire [7:0] ccu_7_cost;
-    reg ccu_8_clock;
     reg ccu_8_en;
     reg [32:0] ccu_8_left;
     reg [32:0] ccu_8_right;
     reg ccu_8_matched;
     wire [7:0] ccu_8_cost;
-    reg ccu_9_clock;
     reg ccu_9_en;
     reg [32:0] ccu_9_left;
     reg [32:0] ccu_9_right;
     reg ccu_9_matched;
     wire [7:0] ccu_9_cost;
-    reg ccu_10_clock;
     reg ccu_10_en;
     reg [32:0] ccu_10_left;
     reg [32:0] ccu_10_right;
     reg ccu_10_matched;
     wire [7:0] ccu_10_cost;
-    reg ccu_11_clock;
     reg ccu_11_en;
     reg [32:0] ccu_11_left;
     reg [32:0] ccu_11_right;
     reg ccu_11_matched;
     wire [7:0] ccu_11_cost;
-    reg ccu_12_clock;
     reg ccu_12_en;
     reg [32:0] ccu_12_left;
     reg [32:0] ccu_12_right;
     reg ccu_12_matched;
     wire [7:0] ccu_12_cost;
-    reg ccu_13_clock;
     reg ccu_13_en;
     reg [32:0] ccu_13_left;
     reg [32:0] ccu_13_right;
     reg ccu_13_matched;
     wire [7:0] ccu_13_cost;
-    reg ccu_14_clock;
     reg ccu_14_en;
     reg [32:0] ccu_14_left;
     reg [32:0] ccu_14_right;
     reg ccu_14_matched;
     wire [7:0] ccu_14_cost;
-    reg ccu_15_clock;
     reg ccu_15_en;
     reg [32:0] ccu_15_left;
     reg [32:0] ccu_15_right;
     reg ccu_15_matched;
     wire [7:0] ccu_15_cost;
-    reg va_clock;
     reg va_d;
     wire va_q;
-    reg sofa_clock;
     reg sofa_d;
     wire sofa_q;
-    reg eola_clock;
     reg eola_d;
     wire eola_q;
-    reg ga_clock;
     reg [7:0] ga_d;
     wire [7:0] ga_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg og_clock;
     reg [7:0] og_d;
     wire [7:0] og_q;
     reg [7:0] pack_parts_0;
@@ -270,223 +210,223 @@ module core16_cvc (
     wire [127:0] pack_y;
 
     core16_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core16_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core16_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core16_s_in_ov first1 (
-        .clock(first1_clock),
+        .clock(clock),
         .d(first1_d),
         .q(first1_q)
     );
 
     core16_s_in_ov eol1 (
-        .clock(eol1_clock),
+        .clock(clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
     core16_s_grey_grad_od s1 (
-        .clock(s1_clock),
+        .clock(clock),
         .d(s1_d),
         .q(s1_q)
     );
 
     core16_cvc_sh sh_0 (
-        .clock(sh_0_clock),
+        .clock(clock),
         .d(sh_0_d),
         .q(sh_0_q)
     );
 
     core16_cvc_sh sh_1 (
-        .clock(sh_1_clock),
+        .clock(clock),
         .d(sh_1_d),
         .q(sh_1_q)
     );
 
     core16_cvc_sh sh_2 (
-        .clock(sh_2_clock),
+        .clock(clock),
         .d(sh_2_d),
         .q(sh_2_q)
     );
 
     core16_cvc_sh sh_3 (
-        .clock(sh_3_clock),
+        .clock(clock),
         .d(sh_3_d),
         .q(sh_3_q)
     );
 
     core16_cvc_sh sh_4 (
-        .clock(sh_4_clock),
+        .clock(clock),
         .d(sh_4_d),
         .q(sh_4_q)
     );
 
     core16_cvc_sh sh_5 (
-        .clock(sh_5_clock),
+        .clock(clock),
         .d(sh_5_d),
         .q(sh_5_q)
     );
 
     core16_cvc_sh sh_6 (
-        .clock(sh_6_clock),
+        .clock(clock),
         .d(sh_6_d),
         .q(sh_6_q)
     );
 
     core16_cvc_sh sh_7 (
-        .clock(sh_7_clock),
+        .clock(clock),
         .d(sh_7_d),
         .q(sh_7_q)
     );
 
     core16_cvc_sh sh_8 (
-        .clock(sh_8_clock),
+        .clock(clock),
         .d(sh_8_d),
         .q(sh_8_q)
     );
 
     core16_cvc_sh sh_9 (
-        .clock(sh_9_clock),
+        .clock(clock),
         .d(sh_9_d),
         .q(sh_9_q)
     );
 
     core16_cvc_sh sh_10 (
-        .clock(sh_10_clock),
+        .clock(clock),
         .d(sh_10_d),
         .q(sh_10_q)
     );
 
     core16_cvc_sh sh_11 (
-        .clock(sh_11_clock),
+        .clock(clock),
         .d(sh_11_d),
         .q(sh_11_q)
     );
 
     core16_cvc_sh sh_12 (
-        .clock(sh_12_clock),
+        .clock(clock),
         .d(sh_12_d),
         .q(sh_12_q)
     );
 
     core16_cvc_sh sh_13 (
-        .clock(sh_13_clock),
+        .clock(clock),
         .d(sh_13_d),
         .q(sh_13_q)
     );
 
     core16_cvc_sh sh_14 (
-        .clock(sh_14_clock),
+        .clock(clock),
         .d(sh_14_d),
         .q(sh_14_q)
     );
 
     core16_s_in_ov live_0 (
-        .clock(live_0_clock),
+        .clock(clock),
         .d(live_0_d),
         .q(live_0_q)
     );
 
     core16_s_in_ov live_1 (
-        .clock(live_1_clock),
+        .clock(clock),
         .d(live_1_d),
         .q(live_1_q)
     );
 
     core16_s_in_ov live_2 (
-        .clock(live_2_clock),
+        .clock(clock),
         .d(live_2_d),
         .q(live_2_q)
     );
 
     core16_s_in_ov live_3 (
-        .clock(live_3_clock),
+        .clock(clock),
         .d(live_3_d),
         .q(live_3_q)
     );
 
     core16_s_in_ov live_4 (
-        .clock(live_4_clock),
+        .clock(clock),
         .d(live_4_d),
         .q(live_4_q)
     );
 
     core16_s_in_ov live_5 (
-        .clock(live_5_clock),
+        .clock(clock),
         .d(live_5_d),
         .q(live_5_q)
     );
 
     core16_s_in_ov live_6 (
-        .clock(live_6_clock),
+        .clock(clock),
         .d(live_6_d),
         .q(live_6_q)
     );
 
     core16_s_in_ov live_7 (
-        .clock(live_7_clock),
+        .clock(clock),
         .d(live_7_d),
         .q(live_7_q)
     );
 
     core16_s_in_ov live_8 (
-        .clock(live_8_clock),
+        .clock(clock),
         .d(live_8_d),
         .q(live_8_q)
     );
 
     core16_s_in_ov live_9 (
-        .clock(live_9_clock),
+        .clock(clock),
         .d(live_9_d),
         .q(live_9_q)
     );
 
     core16_s_in_ov live_10 (
-        .clock(live_10_clock),
+        .clock(clock),
         .d(live_10_d),
         .q(live_10_q)
     );
 
     core16_s_in_ov live_11 (
-        .clock(live_11_clock),
+        .clock(clock),
         .d(live_11_d),
         .q(live_11_q)
     );
 
     core16_s_in_ov live_12 (
-        .clock(live_12_clock),
+        .clock(clock),
         .d(live_12_d),
         .q(live_12_q)
     );
 
     core16_s_in_ov live_13 (
-        .clock(live_13_clock),
+        .clock(clock),
         .d(live_13_d),
         .q(live_13_q)
     );
 
     core16_s_in_ov live_14 (
-        .clock(live_14_clock),
+        .clock(clock),
         .d(live_14_d),
         .q(live_14_q)
     );
 
     core16_cvc_ccu ccu_0 (
-        .clock(ccu_0_clock),
+        .clock(clock),
         .en(ccu_0_en),
         .left(ccu_0_left),
         .right(ccu_0_right),
@@ -495,7 +435,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_1 (
-        .clock(ccu_1_clock),
+        .clock(clock),
         .en(ccu_1_en),
         .left(ccu_1_left),
         .right(ccu_1_right),
@@ -504,7 +444,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_2 (
-        .clock(ccu_2_clock),
+        .clock(clock),
         .en(ccu_2_en),
         .left(ccu_2_left),
         .right(ccu_2_right),
@@ -513,7 +453,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_3 (
-        .clock(ccu_3_clock),
+        .clock(clock),
         .en(ccu_3_en),
         .left(ccu_3_left),
         .right(ccu_3_right),
@@ -522,7 +462,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_4 (
-        .clock(ccu_4_clock),
+        .clock(clock),
         .en(ccu_4_en),
         .left(ccu_4_left),
         .right(ccu_4_right),
@@ -531,7 +471,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_5 (
-        .clock(ccu_5_clock),
+        .clock(clock),
         .en(ccu_5_en),
         .left(ccu_5_left),
         .right(ccu_5_right),
@@ -540,7 +480,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_6 (
-        .clock(ccu_6_clock),
+        .clock(clock),
         .en(ccu_6_en),
         .left(ccu_6_left),
         .right(ccu_6_right),
@@ -549,7 +489,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_7 (
-        .clock(ccu_7_clock),
+        .clock(clock),
         .en(ccu_7_en),
         .left(ccu_7_left),
         .right(ccu_7_right),
@@ -558,7 +498,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_8 (
-        .clock(ccu_8_clock),
+        .clock(clock),
         .en(ccu_8_en),
         .left(ccu_8_left),
         .right(ccu_8_right),
@@ -567,7 +507,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_9 (
-        .clock(ccu_9_clock),
+        .clock(clock),
         .en(ccu_9_en),
         .left(ccu_9_left),
         .right(ccu_9_right),
@@ -576,7 +516,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_10 (
-        .clock(ccu_10_clock),
+        .clock(clock),
         .en(ccu_10_en),
         .left(ccu_10_left),
         .right(ccu_10_right),
@@ -585,7 +525,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_11 (
-        .clock(ccu_11_clock),
+        .clock(clock),
         .en(ccu_11_en),
         .left(ccu_11_left),
         .right(ccu_11_right),
@@ -594,7 +534,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_12 (
-        .clock(ccu_12_clock),
+        .clock(clock),
         .en(ccu_12_en),
         .left(ccu_12_left),
         .right(ccu_12_right),
@@ -603,7 +543,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_13 (
-        .clock(ccu_13_clock),
+        .clock(clock),
         .en(ccu_13_en),
         .left(ccu_13_left),
         .right(ccu_13_right),
@@ -612,7 +552,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_14 (
-        .clock(ccu_14_clock),
+        .clock(clock),
         .en(ccu_14_en),
         .left(ccu_14_left),
         .right(ccu_14_right),
@@ -621,7 +561,7 @@ module core16_cvc (
     );
 
     core16_cvc_ccu ccu_15 (
-        .clock(ccu_15_clock),
+        .clock(clock),
         .en(ccu_15_en),
         .left(ccu_15_left),
         .right(ccu_15_right),
@@ -630,49 +570,49 @@ module core16_cvc (
     );
 
     core16_s_in_ov va (
-        .clock(va_clock),
+        .clock(clock),
         .d(va_d),
         .q(va_q)
     );
 
     core16_s_in_ov sofa (
-        .clock(sofa_clock),
+        .clock(clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
     core16_s_in_ov eola (
-        .clock(eola_clock),
+        .clock(clock),
         .d(eola_d),
         .q(eola_q)
     );
 
     core16_s_lrcheck_od ga (
-        .clock(ga_clock),
+        .clock(clock),
         .d(ga_d),
         .q(ga_q)
     );
 
     core16_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core16_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core16_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core16_s_lrcheck_od og (
-        .clock(og_clock),
+        .clock(clock),
         .d(og_d),
         .q(og_q)
     );
@@ -698,20 +638,6 @@ module core16_cvc (
     );
 
     always @(*) begin
-        x_clock = clock;
-        v1_clock = clock;
-        sof1_clock = clock;
-        first1_clock = clock;
-        eol1_clock = clock;
-        s1_clock = clock;
-        va_clock = clock;
-        sofa_clock = clock;
-        eola_clock = clock;
-        ga_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        og_clock = clock;
         x_d = x_q;
         v1_d = v1_q;
         sof1_d = sof1_q;
@@ -726,82 +652,36 @@ module core16_cvc (
         osof_d = osof_q;
         oeol_d = oeol_q;
         og_d = og_q;
-        sh_0_clock = clock;
         sh_0_d = sh_0_q;
-        live_0_clock = clock;
         live_0_d = live_0_q;
-        sh_1_clock = clock;
         sh_1_d = sh_1_q;
-        live_1_clock = clock;
         live_1_d = live_1_q;
-        sh_2_clock = clock;
         sh_2_d = sh_2_q;
-        live_2_clock = clock;
         live_2_d = live_2_q;
-        sh_3_clock = clock;
         sh_3_d = sh_3_q;
-        live_3_clock = clock;
         live_3_d = live_3_q;
-        sh_4_clock = clock;
         sh_4_d = sh_4_q;
-        live_4_clock = clock;
         live_4_d = live_4_q;
-        sh_5_clock = clock;
         sh_5_d = sh_5_q;
-        live_5_clock = clock;
         live_5_d = live_5_q;
-        sh_6_clock = clock;
         sh_6_d = sh_6_q;
-        live_6_clock = clock;
         live_6_d = live_6_q;
-        sh_7_clock = clock;
         sh_7_d = sh_7_q;
-        live_7_clock = clock;
         live_7_d = live_7_q;
-        sh_8_clock = clock;
         sh_8_d = sh_8_q;
-        live_8_clock = clock;
         live_8_d = live_8_q;
-        sh_9_clock = clock;
         sh_9_d = sh_9_q;
-        live_9_clock = clock;
         live_9_d = live_9_q;
-        sh_10_clock = clock;
         sh_10_d = sh_10_q;
-        live_10_clock = clock;
         live_10_d = live_10_q;
-        sh_11_clock = clock;
         sh_11_d = sh_11_q;
-        live_11_clock = clock;
         live_11_d = live_11_q;
-        sh_12_clock = clock;
         sh_12_d = sh_12_q;
-        live_12_clock = clock;
         live_12_d = live_12_q;
-        sh_13_clock = clock;
         sh_13_d = sh_13_q;
-        live_13_clock = clock;
         live_13_d = live_13_q;
-        sh_14_clock = clock;
         sh_14_d = sh_14_q;
-        live_14_clock = clock;
         live_14_d = live_14_q;
-        ccu_0_clock = clock;
-        ccu_1_clock = clock;
-        ccu_2_clock = clock;
-        ccu_3_clock = clock;
-        ccu_4_clock = clock;
-        ccu_5_clock = clock;
-        ccu_6_clock = clock;
-        ccu_7_clock = clock;
-        ccu_8_clock = clock;
-        ccu_9_clock = clock;
-        ccu_10_clock = clock;
-        ccu_11_clock = clock;
-        ccu_12_clock = clock;
-        ccu_13_clock = clock;
-        ccu_14_clock = clock;
-        ccu_15_clock = clock;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;

@@ -59,51 +59,40 @@ module core16_cvf_coef (
     reg [33:0] pb;
     reg [33:0] pb_hi;
     reg [15:0] b_val;
-    reg sp1_clock;
     reg [15:0] sp1_d;
     wire [15:0] sp1_q;
-    reg c_r_clock;
     reg [17:0] c_r_d;
     wire [17:0] c_r_q;
-    reg a_r_clock;
     reg [15:0] a_r_d;
     wire [15:0] a_r_q;
-    reg bs_out_clock;
     reg [15:0] bs_out_d;
     wire [15:0] bs_out_q;
-    reg sp_late_clock;
     reg sp_late_shift;
     reg [15:0] sp_late_d;
     wire [15:0] sp_late_q;
-    reg a_late_clock;
     reg a_late_shift;
     reg [15:0] a_late_d;
     wire [15:0] a_late_q;
-    reg cov_a_clock;
     reg cov_a_enable;
     reg signed [24:0] cov_a_a;
     reg signed [8:0] cov_a_b;
     reg signed [33:0] cov_a_c;
     wire signed [33:0] cov_a_p;
-    reg cov_b_clock;
     reg cov_b_enable;
     reg signed [15:0] cov_b_a;
     reg signed [15:0] cov_b_b;
     reg signed [33:0] cov_b_c;
     wire signed [33:0] cov_b_p;
-    reg norm_clock;
     reg norm_enable;
     reg signed [24:0] norm_a;
     reg signed [17:0] norm_b;
     reg signed [42:0] norm_c;
     wire signed [42:0] norm_p;
-    reg ratio_clock;
     reg ratio_enable;
     reg signed [17:0] ratio_a;
     reg signed [13:0] ratio_b;
     reg signed [31:0] ratio_c;
     wire signed [31:0] ratio_p;
-    reg offset_clock;
     reg offset_enable;
     reg signed [16:0] offset_a;
     reg signed [16:0] offset_b;
@@ -116,45 +105,45 @@ module core16_cvf_coef (
     reg [33:0] tmp_4;
 
     core16_s_upsample_od sp1 (
-        .clock(sp1_clock),
+        .clock(clock),
         .d(sp1_d),
         .q(sp1_q)
     );
 
     core16_cvf_guidance_sj5 c_r (
-        .clock(c_r_clock),
+        .clock(clock),
         .d(c_r_d),
         .q(c_r_q)
     );
 
     core16_s_upsample_od a_r (
-        .clock(a_r_clock),
+        .clock(clock),
         .d(a_r_d),
         .q(a_r_q)
     );
 
     core16_s_upsample_od bs_out (
-        .clock(bs_out_clock),
+        .clock(clock),
         .d(bs_out_d),
         .q(bs_out_q)
     );
 
     core16_cvf_coef_sp_late sp_late (
-        .clock(sp_late_clock),
+        .clock(clock),
         .shift(sp_late_shift),
         .d(sp_late_d),
         .q(sp_late_q)
     );
 
     core16_cvf_coef_a_late a_late (
-        .clock(a_late_clock),
+        .clock(clock),
         .shift(a_late_shift),
         .d(a_late_d),
         .q(a_late_q)
     );
 
     core16_cvf_coef_cov_a cov_a (
-        .clock(cov_a_clock),
+        .clock(clock),
         .enable(cov_a_enable),
         .a(cov_a_a),
         .b(cov_a_b),
@@ -163,7 +152,7 @@ module core16_cvf_coef (
     );
 
     core16_cvf_guidance_var_si cov_b (
-        .clock(cov_b_clock),
+        .clock(clock),
         .enable(cov_b_enable),
         .a(cov_b_a),
         .b(cov_b_b),
@@ -172,7 +161,7 @@ module core16_cvf_coef (
     );
 
     core16_cvf_coef_norm norm (
-        .clock(norm_clock),
+        .clock(clock),
         .enable(norm_enable),
         .a(norm_a),
         .b(norm_b),
@@ -181,7 +170,7 @@ module core16_cvf_coef (
     );
 
     core16_cvf_coef_ratio ratio (
-        .clock(ratio_clock),
+        .clock(clock),
         .enable(ratio_enable),
         .a(ratio_a),
         .b(ratio_b),
@@ -190,7 +179,7 @@ module core16_cvf_coef (
     );
 
     core16_cvf_coef_offset offset (
-        .clock(offset_clock),
+        .clock(clock),
         .enable(offset_enable),
         .a(offset_a),
         .b(offset_b),
@@ -204,21 +193,10 @@ module core16_cvf_coef (
         tmp_2 = 32'd0;
         tmp_3 = 34'd0;
         tmp_4 = 34'd0;
-        sp1_clock = clock;
-        c_r_clock = clock;
-        a_r_clock = clock;
-        bs_out_clock = clock;
         sp1_d = sp1_q;
         c_r_d = c_r_q;
         a_r_d = a_r_q;
         bs_out_d = bs_out_q;
-        sp_late_clock = clock;
-        a_late_clock = clock;
-        cov_a_clock = clock;
-        cov_b_clock = clock;
-        norm_clock = clock;
-        ratio_clock = clock;
-        offset_clock = clock;
         cov_a_enable = en;
         cov_b_enable = en;
         norm_enable = en;

@@ -116,99 +116,88 @@ module core16_cvf_guidance (
     reg [17:0] oh_acc_14;
     reg [33:0] m;
     reg [16:0] late;
-    reg si1_clock;
     reg [15:0] si1_d;
     wire [15:0] si1_q;
-    reg nsi1_clock;
     reg [15:0] nsi1_d;
     wire [15:0] nsi1_q;
-    reg den5_clock;
     reg [33:0] den5_d;
     wire [33:0] den5_q;
-    reg sj5_clock;
     reg [17:0] sj5_d;
     wire [17:0] sj5_q;
-    reg m6_clock;
     reg [10:0] m6_d;
     wire [10:0] m6_q;
-    reg recip8_clock;
     reg [12:0] recip8_d;
     wire [12:0] recip8_q;
-    reg recip9_clock;
     reg [12:0] recip9_d;
     wire [12:0] recip9_q;
-    reg nsi_late_clock;
     reg nsi_late_shift;
     reg [15:0] nsi_late_d;
     wire [15:0] nsi_late_q;
-    reg var_n_clock;
     reg var_n_enable;
     reg signed [24:0] var_n_a;
     reg signed [8:0] var_n_b;
     reg signed [33:0] var_n_c;
     wire signed [33:0] var_n_p;
-    reg var_si_clock;
     reg var_si_enable;
     reg signed [15:0] var_si_a;
     reg signed [15:0] var_si_b;
     reg signed [33:0] var_si_c;
     wire signed [33:0] var_si_p;
-    reg rom_clock;
     reg rom_enable;
     reg [10:0] rom_address;
     wire [12:0] rom_data;
 
     core16_s_upsample_od si1 (
-        .clock(si1_clock),
+        .clock(clock),
         .d(si1_d),
         .q(si1_q)
     );
 
     core16_s_upsample_od nsi1 (
-        .clock(nsi1_clock),
+        .clock(clock),
         .d(nsi1_d),
         .q(nsi1_q)
     );
 
     core16_cvf_guidance_den5 den5 (
-        .clock(den5_clock),
+        .clock(clock),
         .d(den5_d),
         .q(den5_q)
     );
 
     core16_cvf_guidance_sj5 sj5 (
-        .clock(sj5_clock),
+        .clock(clock),
         .d(sj5_d),
         .q(sj5_q)
     );
 
     core16_cvf_guidance_m6 m6 (
-        .clock(m6_clock),
+        .clock(clock),
         .d(m6_d),
         .q(m6_q)
     );
 
     core16_pacer_count recip8 (
-        .clock(recip8_clock),
+        .clock(clock),
         .d(recip8_d),
         .q(recip8_q)
     );
 
     core16_pacer_count recip9 (
-        .clock(recip9_clock),
+        .clock(clock),
         .d(recip9_d),
         .q(recip9_q)
     );
 
     core16_cvf_guidance_nsi_late nsi_late (
-        .clock(nsi_late_clock),
+        .clock(clock),
         .shift(nsi_late_shift),
         .d(nsi_late_d),
         .q(nsi_late_q)
     );
 
     core16_cvf_guidance_var_n var_n (
-        .clock(var_n_clock),
+        .clock(clock),
         .enable(var_n_enable),
         .a(var_n_a),
         .b(var_n_b),
@@ -217,7 +206,7 @@ module core16_cvf_guidance (
     );
 
     core16_cvf_guidance_var_si var_si (
-        .clock(var_si_clock),
+        .clock(clock),
         .enable(var_si_enable),
         .a(var_si_a),
         .b(var_si_b),
@@ -226,20 +215,13 @@ module core16_cvf_guidance (
     );
 
     core16_cvf_guidance_rom rom (
-        .clock(rom_clock),
+        .clock(clock),
         .enable(rom_enable),
         .address(rom_address),
         .data(rom_data)
     );
 
     always @(*) begin
-        si1_clock = clock;
-        nsi1_clock = clock;
-        den5_clock = clock;
-        sj5_clock = clock;
-        m6_clock = clock;
-        recip8_clock = clock;
-        recip9_clock = clock;
         si1_d = si1_q;
         nsi1_d = nsi1_q;
         den5_d = den5_q;
@@ -247,10 +229,6 @@ module core16_cvf_guidance (
         m6_d = m6_q;
         recip8_d = recip8_q;
         recip9_d = recip9_q;
-        nsi_late_clock = clock;
-        var_n_clock = clock;
-        var_si_clock = clock;
-        rom_clock = clock;
         var_n_enable = en;
         var_si_enable = en;
         nsi_late_shift = en;

@@ -17,63 +17,53 @@ module core16_cvf_row2_b (
     reg [23:0] v;
     reg [23:0] sum;
     reg [23:0] sub;
-    reg prefix_0_clock;
     reg [23:0] prefix_0_d;
     wire [23:0] prefix_0_q;
-    reg prefix_1_clock;
     reg [23:0] prefix_1_d;
     wire [23:0] prefix_1_q;
-    reg r0_clock;
     reg [23:0] r0_d;
     wire [23:0] r0_q;
-    reg out_clock;
     reg [23:0] out_d;
     wire [23:0] out_q;
-    reg back_clock;
     reg back_shift;
     reg [23:0] back_d;
     wire [23:0] back_q;
 
     core16_cvf_col2_acc_a prefix_0 (
-        .clock(prefix_0_clock),
+        .clock(clock),
         .d(prefix_0_d),
         .q(prefix_0_q)
     );
 
     core16_cvf_col2_acc_a prefix_1 (
-        .clock(prefix_1_clock),
+        .clock(clock),
         .d(prefix_1_d),
         .q(prefix_1_q)
     );
 
     core16_cvf_col2_acc_a r0 (
-        .clock(r0_clock),
+        .clock(clock),
         .d(r0_d),
         .q(r0_q)
     );
 
     core16_cvf_col2_acc_a out (
-        .clock(out_clock),
+        .clock(clock),
         .d(out_d),
         .q(out_q)
     );
 
     core16_cvf_row2_a_back back (
-        .clock(back_clock),
+        .clock(clock),
         .shift(back_shift),
         .d(back_d),
         .q(back_q)
     );
 
     always @(*) begin
-        r0_clock = clock;
-        out_clock = clock;
         r0_d = r0_q;
         out_d = out_q;
-        back_clock = clock;
-        prefix_0_clock = clock;
         prefix_0_d = prefix_0_q;
-        prefix_1_clock = clock;
         prefix_1_d = prefix_1_q;
         v = d;
         if (has_replay && replay) begin

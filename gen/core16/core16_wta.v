@@ -63,1103 +63,970 @@ module core16_wta (
     reg [15:0] leaf_r_13;
     reg [15:0] leaf_r_14;
     reg [15:0] leaf_r_15;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg row_first_clock;
     reg row_first_d;
     wire row_first_q;
-    reg tail_clock;
     reg tail_d;
     wire tail_q;
-    reg tc_clock;
     reg [7:0] tc_d;
     wire [7:0] tc_q;
-    reg p0_clock;
     reg p0_d;
     wire p0_q;
-    reg e0_clock;
     reg e0_d;
     wire e0_q;
-    reg s0_clock;
     reg s0_d;
     wire s0_q;
-    reg l0_clock;
     reg l0_d;
     wire l0_q;
-    reg q0_clock;
     reg [255:0] q0_d;
     wire [255:0] q0_q;
-    reg mask_0_clock;
     reg mask_0_d;
     wire mask_0_q;
-    reg mask_1_clock;
     reg mask_1_d;
     wire mask_1_q;
-    reg mask_2_clock;
     reg mask_2_d;
     wire mask_2_q;
-    reg mask_3_clock;
     reg mask_3_d;
     wire mask_3_q;
-    reg mask_4_clock;
     reg mask_4_d;
     wire mask_4_q;
-    reg mask_5_clock;
     reg mask_5_d;
     wire mask_5_q;
-    reg mask_6_clock;
     reg mask_6_d;
     wire mask_6_q;
-    reg mask_7_clock;
     reg mask_7_d;
     wire mask_7_q;
-    reg mask_8_clock;
     reg mask_8_d;
     wire mask_8_q;
-    reg mask_9_clock;
     reg mask_9_d;
     wire mask_9_q;
-    reg mask_10_clock;
     reg mask_10_d;
     wire mask_10_q;
-    reg mask_11_clock;
     reg mask_11_d;
     wire mask_11_q;
-    reg mask_12_clock;
     reg mask_12_d;
     wire mask_12_q;
-    reg mask_13_clock;
     reg mask_13_d;
     wire mask_13_q;
-    reg mask_14_clock;
     reg mask_14_d;
     wire mask_14_q;
-    reg skew_0_clock;
     reg skew_0_shift;
     reg [255:0] skew_0_d;
     wire [255:0] skew_0_q;
-    reg lc_0_clock;
     reg [15:0] lc_0_d;
     wire [15:0] lc_0_q;
-    reg lc_1_clock;
     reg [15:0] lc_1_d;
     wire [15:0] lc_1_q;
-    reg lc_2_clock;
     reg [15:0] lc_2_d;
     wire [15:0] lc_2_q;
-    reg lc_3_clock;
     reg [15:0] lc_3_d;
     wire [15:0] lc_3_q;
-    reg lc_4_clock;
     reg [15:0] lc_4_d;
     wire [15:0] lc_4_q;
-    reg lc_5_clock;
     reg [15:0] lc_5_d;
     wire [15:0] lc_5_q;
-    reg lc_6_clock;
     reg [15:0] lc_6_d;
     wire [15:0] lc_6_q;
-    reg lc_7_clock;
     reg [15:0] lc_7_d;
     wire [15:0] lc_7_q;
-    reg lc_8_clock;
     reg [15:0] lc_8_d;
     wire [15:0] lc_8_q;
-    reg lc_9_clock;
     reg [15:0] lc_9_d;
     wire [15:0] lc_9_q;
-    reg lc_10_clock;
     reg [15:0] lc_10_d;
     wire [15:0] lc_10_q;
-    reg lc_11_clock;
     reg [15:0] lc_11_d;
     wire [15:0] lc_11_q;
-    reg lc_12_clock;
     reg [15:0] lc_12_d;
     wire [15:0] lc_12_q;
-    reg lc_13_clock;
     reg [15:0] lc_13_d;
     wire [15:0] lc_13_q;
-    reg lc_14_clock;
     reg [15:0] lc_14_d;
     wire [15:0] lc_14_q;
-    reg ld_0_clock;
     reg [7:0] ld_0_d;
     wire [7:0] ld_0_q;
-    reg ld_1_clock;
     reg [7:0] ld_1_d;
     wire [7:0] ld_1_q;
-    reg ld_2_clock;
     reg [7:0] ld_2_d;
     wire [7:0] ld_2_q;
-    reg ld_3_clock;
     reg [7:0] ld_3_d;
     wire [7:0] ld_3_q;
-    reg ld_4_clock;
     reg [7:0] ld_4_d;
     wire [7:0] ld_4_q;
-    reg ld_5_clock;
     reg [7:0] ld_5_d;
     wire [7:0] ld_5_q;
-    reg ld_6_clock;
     reg [7:0] ld_6_d;
     wire [7:0] ld_6_q;
-    reg ld_7_clock;
     reg [7:0] ld_7_d;
     wire [7:0] ld_7_q;
-    reg ld_8_clock;
     reg [7:0] ld_8_d;
     wire [7:0] ld_8_q;
-    reg ld_9_clock;
     reg [7:0] ld_9_d;
     wire [7:0] ld_9_q;
-    reg ld_10_clock;
     reg [7:0] ld_10_d;
     wire [7:0] ld_10_q;
-    reg ld_11_clock;
     reg [7:0] ld_11_d;
     wire [7:0] ld_11_q;
-    reg ld_12_clock;
     reg [7:0] ld_12_d;
     wire [7:0] ld_12_q;
-    reg ld_13_clock;
     reg [7:0] ld_13_d;
     wire [7:0] ld_13_q;
-    reg ld_14_clock;
     reg [7:0] ld_14_d;
     wire [7:0] ld_14_q;
-    reg rc_0_clock;
     reg [15:0] rc_0_d;
     wire [15:0] rc_0_q;
-    reg rc_1_clock;
     reg [15:0] rc_1_d;
     wire [15:0] rc_1_q;
-    reg rc_2_clock;
     reg [15:0] rc_2_d;
     wire [15:0] rc_2_q;
-    reg rc_3_clock;
     reg [15:0] rc_3_d;
     wire [15:0] rc_3_q;
-    reg rc_4_clock;
     reg [15:0] rc_4_d;
     wire [15:0] rc_4_q;
-    reg rc_5_clock;
     reg [15:0] rc_5_d;
     wire [15:0] rc_5_q;
-    reg rc_6_clock;
     reg [15:0] rc_6_d;
     wire [15:0] rc_6_q;
-    reg rc_7_clock;
     reg [15:0] rc_7_d;
     wire [15:0] rc_7_q;
-    reg rc_8_clock;
     reg [15:0] rc_8_d;
     wire [15:0] rc_8_q;
-    reg rc_9_clock;
     reg [15:0] rc_9_d;
     wire [15:0] rc_9_q;
-    reg rc_10_clock;
     reg [15:0] rc_10_d;
     wire [15:0] rc_10_q;
-    reg rc_11_clock;
     reg [15:0] rc_11_d;
     wire [15:0] rc_11_q;
-    reg rc_12_clock;
     reg [15:0] rc_12_d;
     wire [15:0] rc_12_q;
-    reg rc_13_clock;
     reg [15:0] rc_13_d;
     wire [15:0] rc_13_q;
-    reg rc_14_clock;
     reg [15:0] rc_14_d;
     wire [15:0] rc_14_q;
-    reg rd_0_clock;
     reg [7:0] rd_0_d;
     wire [7:0] rd_0_q;
-    reg rd_1_clock;
     reg [7:0] rd_1_d;
     wire [7:0] rd_1_q;
-    reg rd_2_clock;
     reg [7:0] rd_2_d;
     wire [7:0] rd_2_q;
-    reg rd_3_clock;
     reg [7:0] rd_3_d;
     wire [7:0] rd_3_q;
-    reg rd_4_clock;
     reg [7:0] rd_4_d;
     wire [7:0] rd_4_q;
-    reg rd_5_clock;
     reg [7:0] rd_5_d;
     wire [7:0] rd_5_q;
-    reg rd_6_clock;
     reg [7:0] rd_6_d;
     wire [7:0] rd_6_q;
-    reg rd_7_clock;
     reg [7:0] rd_7_d;
     wire [7:0] rd_7_q;
-    reg rd_8_clock;
     reg [7:0] rd_8_d;
     wire [7:0] rd_8_q;
-    reg rd_9_clock;
     reg [7:0] rd_9_d;
     wire [7:0] rd_9_q;
-    reg rd_10_clock;
     reg [7:0] rd_10_d;
     wire [7:0] rd_10_q;
-    reg rd_11_clock;
     reg [7:0] rd_11_d;
     wire [7:0] rd_11_q;
-    reg rd_12_clock;
     reg [7:0] rd_12_d;
     wire [7:0] rd_12_q;
-    reg rd_13_clock;
     reg [7:0] rd_13_d;
     wire [7:0] rd_13_q;
-    reg rd_14_clock;
     reg [7:0] rd_14_d;
     wire [7:0] rd_14_q;
-    reg f_push_0_clock;
     reg f_push_0_d;
     wire f_push_0_q;
-    reg f_push_1_clock;
     reg f_push_1_d;
     wire f_push_1_q;
-    reg f_push_2_clock;
     reg f_push_2_d;
     wire f_push_2_q;
-    reg f_push_3_clock;
     reg f_push_3_d;
     wire f_push_3_q;
-    reg f_emit_0_clock;
     reg f_emit_0_d;
     wire f_emit_0_q;
-    reg f_emit_1_clock;
     reg f_emit_1_d;
     wire f_emit_1_q;
-    reg f_emit_2_clock;
     reg f_emit_2_d;
     wire f_emit_2_q;
-    reg f_emit_3_clock;
     reg f_emit_3_d;
     wire f_emit_3_q;
-    reg f_sof_0_clock;
     reg f_sof_0_d;
     wire f_sof_0_q;
-    reg f_sof_1_clock;
     reg f_sof_1_d;
     wire f_sof_1_q;
-    reg f_sof_2_clock;
     reg f_sof_2_d;
     wire f_sof_2_q;
-    reg f_sof_3_clock;
     reg f_sof_3_d;
     wire f_sof_3_q;
-    reg f_eol_0_clock;
     reg f_eol_0_d;
     wire f_eol_0_q;
-    reg f_eol_1_clock;
     reg f_eol_1_d;
     wire f_eol_1_q;
-    reg f_eol_2_clock;
     reg f_eol_2_d;
     wire f_eol_2_q;
-    reg f_eol_3_clock;
     reg f_eol_3_d;
     wire f_eol_3_q;
-    reg dl_0_clock;
     reg [7:0] dl_0_d;
     wire [7:0] dl_0_q;
-    reg dl_1_clock;
     reg [7:0] dl_1_d;
     wire [7:0] dl_1_q;
-    reg dl_2_clock;
     reg [7:0] dl_2_d;
     wire [7:0] dl_2_q;
-    reg dl_3_clock;
     reg [7:0] dl_3_d;
     wire [7:0] dl_3_q;
-    reg dl_4_clock;
     reg [7:0] dl_4_d;
     wire [7:0] dl_4_q;
-    reg dl_5_clock;
     reg [7:0] dl_5_d;
     wire [7:0] dl_5_q;
-    reg dl_6_clock;
     reg [7:0] dl_6_d;
     wire [7:0] dl_6_q;
-    reg dl_7_clock;
     reg [7:0] dl_7_d;
     wire [7:0] dl_7_q;
-    reg dl_8_clock;
     reg [7:0] dl_8_d;
     wire [7:0] dl_8_q;
-    reg dl_9_clock;
     reg [7:0] dl_9_d;
     wire [7:0] dl_9_q;
-    reg dl_10_clock;
     reg [7:0] dl_10_d;
     wire [7:0] dl_10_q;
-    reg dl_11_clock;
     reg [7:0] dl_11_d;
     wire [7:0] dl_11_q;
-    reg dl_12_clock;
     reg [7:0] dl_12_d;
     wire [7:0] dl_12_q;
-    reg dl_13_clock;
     reg [7:0] dl_13_d;
     wire [7:0] dl_13_q;
-    reg dl_14_clock;
     reg [7:0] dl_14_d;
     wire [7:0] dl_14_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [15:0] od_d;
     wire [15:0] od_q;
 
     core16_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core16_s_in_ov row_first (
-        .clock(row_first_clock),
+        .clock(clock),
         .d(row_first_d),
         .q(row_first_q)
     );
 
     core16_s_in_ov tail (
-        .clock(tail_clock),
+        .clock(clock),
         .d(tail_d),
         .q(tail_q)
     );
 
     core16_s_lrcheck_od tc (
-        .clock(tc_clock),
+        .clock(clock),
         .d(tc_d),
         .q(tc_q)
     );
 
     core16_s_in_ov p0 (
-        .clock(p0_clock),
+        .clock(clock),
         .d(p0_d),
         .q(p0_q)
     );
 
     core16_s_in_ov e0 (
-        .clock(e0_clock),
+        .clock(clock),
         .d(e0_d),
         .q(e0_q)
     );
 
     core16_s_in_ov s0 (
-        .clock(s0_clock),
+        .clock(clock),
         .d(s0_d),
         .q(s0_q)
     );
 
     core16_s_in_ov l0 (
-        .clock(l0_clock),
+        .clock(clock),
         .d(l0_d),
         .q(l0_q)
     );
 
     core16_s_cvf_od q0 (
-        .clock(q0_clock),
+        .clock(clock),
         .d(q0_d),
         .q(q0_q)
     );
 
     core16_s_in_ov mask_0 (
-        .clock(mask_0_clock),
+        .clock(clock),
         .d(mask_0_d),
         .q(mask_0_q)
     );
 
     core16_s_in_ov mask_1 (
-        .clock(mask_1_clock),
+        .clock(clock),
         .d(mask_1_d),
         .q(mask_1_q)
     );
 
     core16_s_in_ov mask_2 (
-        .clock(mask_2_clock),
+        .clock(clock),
         .d(mask_2_d),
         .q(mask_2_q)
     );
 
     core16_s_in_ov mask_3 (
-        .clock(mask_3_clock),
+        .clock(clock),
         .d(mask_3_d),
         .q(mask_3_q)
     );
 
     core16_s_in_ov mask_4 (
-        .clock(mask_4_clock),
+        .clock(clock),
         .d(mask_4_d),
         .q(mask_4_q)
     );
 
     core16_s_in_ov mask_5 (
-        .clock(mask_5_clock),
+        .clock(clock),
         .d(mask_5_d),
         .q(mask_5_q)
     );
 
     core16_s_in_ov mask_6 (
-        .clock(mask_6_clock),
+        .clock(clock),
         .d(mask_6_d),
         .q(mask_6_q)
     );
 
     core16_s_in_ov mask_7 (
-        .clock(mask_7_clock),
+        .clock(clock),
         .d(mask_7_d),
         .q(mask_7_q)
     );
 
     core16_s_in_ov mask_8 (
-        .clock(mask_8_clock),
+        .clock(clock),
         .d(mask_8_d),
         .q(mask_8_q)
     );
 
     core16_s_in_ov mask_9 (
-        .clock(mask_9_clock),
+        .clock(clock),
         .d(mask_9_d),
         .q(mask_9_q)
     );
 
     core16_s_in_ov mask_10 (
-        .clock(mask_10_clock),
+        .clock(clock),
         .d(mask_10_d),
         .q(mask_10_q)
     );
 
     core16_s_in_ov mask_11 (
-        .clock(mask_11_clock),
+        .clock(clock),
         .d(mask_11_d),
         .q(mask_11_q)
     );
 
     core16_s_in_ov mask_12 (
-        .clock(mask_12_clock),
+        .clock(clock),
         .d(mask_12_d),
         .q(mask_12_q)
     );
 
     core16_s_in_ov mask_13 (
-        .clock(mask_13_clock),
+        .clock(clock),
         .d(mask_13_d),
         .q(mask_13_q)
     );
 
     core16_s_in_ov mask_14 (
-        .clock(mask_14_clock),
+        .clock(clock),
         .d(mask_14_d),
         .q(mask_14_q)
     );
 
     core16_wta_skew skew_0 (
-        .clock(skew_0_clock),
+        .clock(clock),
         .shift(skew_0_shift),
         .d(skew_0_d),
         .q(skew_0_q)
     );
 
     core16_s_upsample_od lc_0 (
-        .clock(lc_0_clock),
+        .clock(clock),
         .d(lc_0_d),
         .q(lc_0_q)
     );
 
     core16_s_upsample_od lc_1 (
-        .clock(lc_1_clock),
+        .clock(clock),
         .d(lc_1_d),
         .q(lc_1_q)
     );
 
     core16_s_upsample_od lc_2 (
-        .clock(lc_2_clock),
+        .clock(clock),
         .d(lc_2_d),
         .q(lc_2_q)
     );
 
     core16_s_upsample_od lc_3 (
-        .clock(lc_3_clock),
+        .clock(clock),
         .d(lc_3_d),
         .q(lc_3_q)
     );
 
     core16_s_upsample_od lc_4 (
-        .clock(lc_4_clock),
+        .clock(clock),
         .d(lc_4_d),
         .q(lc_4_q)
     );
 
     core16_s_upsample_od lc_5 (
-        .clock(lc_5_clock),
+        .clock(clock),
         .d(lc_5_d),
         .q(lc_5_q)
     );
 
     core16_s_upsample_od lc_6 (
-        .clock(lc_6_clock),
+        .clock(clock),
         .d(lc_6_d),
         .q(lc_6_q)
     );
 
     core16_s_upsample_od lc_7 (
-        .clock(lc_7_clock),
+        .clock(clock),
         .d(lc_7_d),
         .q(lc_7_q)
     );
 
     core16_s_upsample_od lc_8 (
-        .clock(lc_8_clock),
+        .clock(clock),
         .d(lc_8_d),
         .q(lc_8_q)
     );
 
     core16_s_upsample_od lc_9 (
-        .clock(lc_9_clock),
+        .clock(clock),
         .d(lc_9_d),
         .q(lc_9_q)
     );
 
     core16_s_upsample_od lc_10 (
-        .clock(lc_10_clock),
+        .clock(clock),
         .d(lc_10_d),
         .q(lc_10_q)
     );
 
     core16_s_upsample_od lc_11 (
-        .clock(lc_11_clock),
+        .clock(clock),
         .d(lc_11_d),
         .q(lc_11_q)
     );
 
     core16_s_upsample_od lc_12 (
-        .clock(lc_12_clock),
+        .clock(clock),
         .d(lc_12_d),
         .q(lc_12_q)
     );
 
     core16_s_upsample_od lc_13 (
-        .clock(lc_13_clock),
+        .clock(clock),
         .d(lc_13_d),
         .q(lc_13_q)
     );
 
     core16_s_upsample_od lc_14 (
-        .clock(lc_14_clock),
+        .clock(clock),
         .d(lc_14_d),
         .q(lc_14_q)
     );
 
     core16_s_lrcheck_od ld_0 (
-        .clock(ld_0_clock),
+        .clock(clock),
         .d(ld_0_d),
         .q(ld_0_q)
     );
 
     core16_s_lrcheck_od ld_1 (
-        .clock(ld_1_clock),
+        .clock(clock),
         .d(ld_1_d),
         .q(ld_1_q)
     );
 
     core16_s_lrcheck_od ld_2 (
-        .clock(ld_2_clock),
+        .clock(clock),
         .d(ld_2_d),
         .q(ld_2_q)
     );
 
     core16_s_lrcheck_od ld_3 (
-        .clock(ld_3_clock),
+        .clock(clock),
         .d(ld_3_d),
         .q(ld_3_q)
     );
 
     core16_s_lrcheck_od ld_4 (
-        .clock(ld_4_clock),
+        .clock(clock),
         .d(ld_4_d),
         .q(ld_4_q)
     );
 
     core16_s_lrcheck_od ld_5 (
-        .clock(ld_5_clock),
+        .clock(clock),
         .d(ld_5_d),
         .q(ld_5_q)
     );
 
     core16_s_lrcheck_od ld_6 (
-        .clock(ld_6_clock),
+        .clock(clock),
         .d(ld_6_d),
         .q(ld_6_q)
     );
 
     core16_s_lrcheck_od ld_7 (
-        .clock(ld_7_clock),
+        .clock(clock),
         .d(ld_7_d),
         .q(ld_7_q)
     );
 
     core16_s_lrcheck_od ld_8 (
-        .clock(ld_8_clock),
+        .clock(clock),
         .d(ld_8_d),
         .q(ld_8_q)
     );
 
     core16_s_lrcheck_od ld_9 (
-        .clock(ld_9_clock),
+        .clock(clock),
         .d(ld_9_d),
         .q(ld_9_q)
     );
 
     core16_s_lrcheck_od ld_10 (
-        .clock(ld_10_clock),
+        .clock(clock),
         .d(ld_10_d),
         .q(ld_10_q)
     );
 
     core16_s_lrcheck_od ld_11 (
-        .clock(ld_11_clock),
+        .clock(clock),
         .d(ld_11_d),
         .q(ld_11_q)
     );
 
     core16_s_lrcheck_od ld_12 (
-        .clock(ld_12_clock),
+        .clock(clock),
         .d(ld_12_d),
         .q(ld_12_q)
     );
 
     core16_s_lrcheck_od ld_13 (
-        .clock(ld_13_clock),
+        .clock(clock),
         .d(ld_13_d),
         .q(ld_13_q)
     );
 
     core16_s_lrcheck_od ld_14 (
-        .clock(ld_14_clock),
+        .clock(clock),
         .d(ld_14_d),
         .q(ld_14_q)
     );
 
     core16_s_upsample_od rc_0 (
-        .clock(rc_0_clock),
+        .clock(clock),
         .d(rc_0_d),
         .q(rc_0_q)
     );
 
     core16_s_upsample_od rc_1 (
-        .clock(rc_1_clock),
+        .clock(clock),
         .d(rc_1_d),
         .q(rc_1_q)
     );
 
     core16_s_upsample_od rc_2 (
-        .clock(rc_2_clock),
+        .clock(clock),
         .d(rc_2_d),
         .q(rc_2_q)
     );
 
     core16_s_upsample_od rc_3 (
-        .clock(rc_3_clock),
+        .clock(clock),
         .d(rc_3_d),
         .q(rc_3_q)
     );
 
     core16_s_upsample_od rc_4 (
-        .clock(rc_4_clock),
+        .clock(clock),
         .d(rc_4_d),
         .q(rc_4_q)
     );
 
     core16_s_upsample_od rc_5 (
-        .clock(rc_5_clock),
+        .clock(clock),
         .d(rc_5_d),
         .q(rc_5_q)
     );
 
     core16_s_upsample_od rc_6 (
-        .clock(rc_6_clock),
+        .clock(clock),
         .d(rc_6_d),
         .q(rc_6_q)
     );
 
     core16_s_upsample_od rc_7 (
-        .clock(rc_7_clock),
+        .clock(clock),
         .d(rc_7_d),
         .q(rc_7_q)
     );
 
     core16_s_upsample_od rc_8 (
-        .clock(rc_8_clock),
+        .clock(clock),
         .d(rc_8_d),
         .q(rc_8_q)
     );
 
     core16_s_upsample_od rc_9 (
-        .clock(rc_9_clock),
+        .clock(clock),
         .d(rc_9_d),
         .q(rc_9_q)
     );
 
     core16_s_upsample_od rc_10 (
-        .clock(rc_10_clock),
+        .clock(clock),
         .d(rc_10_d),
         .q(rc_10_q)
     );
 
     core16_s_upsample_od rc_11 (
-        .clock(rc_11_clock),
+        .clock(clock),
         .d(rc_11_d),
         .q(rc_11_q)
     );
 
     core16_s_upsample_od rc_12 (
-        .clock(rc_12_clock),
+        .clock(clock),
         .d(rc_12_d),
         .q(rc_12_q)
     );
 
     core16_s_upsample_od rc_13 (
-        .clock(rc_13_clock),
+        .clock(clock),
         .d(rc_13_d),
         .q(rc_13_q)
     );
 
     core16_s_upsample_od rc_14 (
-        .clock(rc_14_clock),
+        .clock(clock),
         .d(rc_14_d),
         .q(rc_14_q)
     );
 
     core16_s_lrcheck_od rd_0 (
-        .clock(rd_0_clock),
+        .clock(clock),
         .d(rd_0_d),
         .q(rd_0_q)
     );
 
     core16_s_lrcheck_od rd_1 (
-        .clock(rd_1_clock),
+        .clock(clock),
         .d(rd_1_d),
         .q(rd_1_q)
     );
 
     core16_s_lrcheck_od rd_2 (
-        .clock(rd_2_clock),
+        .clock(clock),
         .d(rd_2_d),
         .q(rd_2_q)
     );
 
     core16_s_lrcheck_od rd_3 (
-        .clock(rd_3_clock),
+        .clock(clock),
         .d(rd_3_d),
         .q(rd_3_q)
     );
 
     core16_s_lrcheck_od rd_4 (
-        .clock(rd_4_clock),
+        .clock(clock),
         .d(rd_4_d),
         .q(rd_4_q)
     );
 
     core16_s_lrcheck_od rd_5 (
-        .clock(rd_5_clock),
+        .clock(clock),
         .d(rd_5_d),
         .q(rd_5_q)
     );
 
     core16_s_lrcheck_od rd_6 (
-        .clock(rd_6_clock),
+        .clock(clock),
         .d(rd_6_d),
         .q(rd_6_q)
     );
 
     core16_s_lrcheck_od rd_7 (
-        .clock(rd_7_clock),
+        .clock(clock),
         .d(rd_7_d),
         .q(rd_7_q)
     );
 
     core16_s_lrcheck_od rd_8 (
-        .clock(rd_8_clock),
+        .clock(clock),
         .d(rd_8_d),
         .q(rd_8_q)
     );
 
     core16_s_lrcheck_od rd_9 (
-        .clock(rd_9_clock),
+        .clock(clock),
         .d(rd_9_d),
         .q(rd_9_q)
     );
 
     core16_s_lrcheck_od rd_10 (
-        .clock(rd_10_clock),
+        .clock(clock),
         .d(rd_10_d),
         .q(rd_10_q)
     );
 
     core16_s_lrcheck_od rd_11 (
-        .clock(rd_11_clock),
+        .clock(clock),
         .d(rd_11_d),
         .q(rd_11_q)
     );
 
     core16_s_lrcheck_od rd_12 (
-        .clock(rd_12_clock),
+        .clock(clock),
         .d(rd_12_d),
         .q(rd_12_q)
     );
 
     core16_s_lrcheck_od rd_13 (
-        .clock(rd_13_clock),
+        .clock(clock),
         .d(rd_13_d),
         .q(rd_13_q)
     );
 
     core16_s_lrcheck_od rd_14 (
-        .clock(rd_14_clock),
+        .clock(clock),
         .d(rd_14_d),
         .q(rd_14_q)
     );
 
     core16_s_in_ov f_push_0 (
-        .clock(f_push_0_clock),
+        .clock(clock),
         .d(f_push_0_d),
         .q(f_push_0_q)
     );
 
     core16_s_in_ov f_push_1 (
-        .clock(f_push_1_clock),
+        .clock(clock),
         .d(f_push_1_d),
         .q(f_push_1_q)
     );
 
     core16_s_in_ov f_push_2 (
-        .clock(f_push_2_clock),
+        .clock(clock),
         .d(f_push_2_d),
         .q(f_push_2_q)
     );
 
     core16_s_in_ov f_push_3 (
-        .clock(f_push_3_clock),
+        .clock(clock),
         .d(f_push_3_d),
         .q(f_push_3_q)
     );
 
     core16_s_in_ov f_emit_0 (
-        .clock(f_emit_0_clock),
+        .clock(clock),
         .d(f_emit_0_d),
         .q(f_emit_0_q)
     );
 
     core16_s_in_ov f_emit_1 (
-        .clock(f_emit_1_clock),
+        .clock(clock),
         .d(f_emit_1_d),
         .q(f_emit_1_q)
     );
 
     core16_s_in_ov f_emit_2 (
-        .clock(f_emit_2_clock),
+        .clock(clock),
         .d(f_emit_2_d),
         .q(f_emit_2_q)
     );
 
     core16_s_in_ov f_emit_3 (
-        .clock(f_emit_3_clock),
+        .clock(clock),
         .d(f_emit_3_d),
         .q(f_emit_3_q)
     );
 
     core16_s_in_ov f_sof_0 (
-        .clock(f_sof_0_clock),
+        .clock(clock),
         .d(f_sof_0_d),
         .q(f_sof_0_q)
     );
 
     core16_s_in_ov f_sof_1 (
-        .clock(f_sof_1_clock),
+        .clock(clock),
         .d(f_sof_1_d),
         .q(f_sof_1_q)
     );
 
     core16_s_in_ov f_sof_2 (
-        .clock(f_sof_2_clock),
+        .clock(clock),
         .d(f_sof_2_d),
         .q(f_sof_2_q)
     );
 
     core16_s_in_ov f_sof_3 (
-        .clock(f_sof_3_clock),
+        .clock(clock),
         .d(f_sof_3_d),
         .q(f_sof_3_q)
     );
 
     core16_s_in_ov f_eol_0 (
-        .clock(f_eol_0_clock),
+        .clock(clock),
         .d(f_eol_0_d),
         .q(f_eol_0_q)
     );
 
     core16_s_in_ov f_eol_1 (
-        .clock(f_eol_1_clock),
+        .clock(clock),
         .d(f_eol_1_d),
         .q(f_eol_1_q)
     );
 
     core16_s_in_ov f_eol_2 (
-        .clock(f_eol_2_clock),
+        .clock(clock),
         .d(f_eol_2_d),
         .q(f_eol_2_q)
     );
 
     core16_s_in_ov f_eol_3 (
-        .clock(f_eol_3_clock),
+        .clock(clock),
         .d(f_eol_3_d),
         .q(f_eol_3_q)
     );
 
     core16_s_lrcheck_od dl_0 (
-        .clock(dl_0_clock),
+        .clock(clock),
         .d(dl_0_d),
         .q(dl_0_q)
     );
 
     core16_s_lrcheck_od dl_1 (
-        .clock(dl_1_clock),
+        .clock(clock),
         .d(dl_1_d),
         .q(dl_1_q)
     );
 
     core16_s_lrcheck_od dl_2 (
-        .clock(dl_2_clock),
+        .clock(clock),
         .d(dl_2_d),
         .q(dl_2_q)
     );
 
     core16_s_lrcheck_od dl_3 (
-        .clock(dl_3_clock),
+        .clock(clock),
         .d(dl_3_d),
         .q(dl_3_q)
     );
 
     core16_s_lrcheck_od dl_4 (
-        .clock(dl_4_clock),
+        .clock(clock),
         .d(dl_4_d),
         .q(dl_4_q)
     );
 
     core16_s_lrcheck_od dl_5 (
-        .clock(dl_5_clock),
+        .clock(clock),
         .d(dl_5_d),
         .q(dl_5_q)
     );
 
     core16_s_lrcheck_od dl_6 (
-        .clock(dl_6_clock),
+        .clock(clock),
         .d(dl_6_d),
         .q(dl_6_q)
     );
 
     core16_s_lrcheck_od dl_7 (
-        .clock(dl_7_clock),
+        .clock(clock),
         .d(dl_7_d),
         .q(dl_7_q)
     );
 
     core16_s_lrcheck_od dl_8 (
-        .clock(dl_8_clock),
+        .clock(clock),
         .d(dl_8_d),
         .q(dl_8_q)
     );
 
     core16_s_lrcheck_od dl_9 (
-        .clock(dl_9_clock),
+        .clock(clock),
         .d(dl_9_d),
         .q(dl_9_q)
     );
 
     core16_s_lrcheck_od dl_10 (
-        .clock(dl_10_clock),
+        .clock(clock),
         .d(dl_10_d),
         .q(dl_10_q)
     );
 
     core16_s_lrcheck_od dl_11 (
-        .clock(dl_11_clock),
+        .clock(clock),
         .d(dl_11_d),
         .q(dl_11_q)
     );
 
     core16_s_lrcheck_od dl_12 (
-        .clock(dl_12_clock),
+        .clock(clock),
         .d(dl_12_d),
         .q(dl_12_q)
     );
 
     core16_s_lrcheck_od dl_13 (
-        .clock(dl_13_clock),
+        .clock(clock),
         .d(dl_13_d),
         .q(dl_13_q)
     );
 
     core16_s_lrcheck_od dl_14 (
-        .clock(dl_14_clock),
+        .clock(clock),
         .d(dl_14_d),
         .q(dl_14_q)
     );
 
     core16_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core16_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core16_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core16_s_upsample_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     always @(*) begin
-        x_clock = clock;
-        row_first_clock = clock;
-        tail_clock = clock;
-        tc_clock = clock;
-        p0_clock = clock;
-        e0_clock = clock;
-        s0_clock = clock;
-        l0_clock = clock;
-        q0_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
         x_d = x_q;
         row_first_d = row_first_q;
         tail_d = tail_q;
@@ -1173,218 +1040,111 @@ module core16_wta (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        skew_0_clock = clock;
-        mask_0_clock = clock;
         mask_0_d = mask_0_q;
-        mask_1_clock = clock;
         mask_1_d = mask_1_q;
-        mask_2_clock = clock;
         mask_2_d = mask_2_q;
-        mask_3_clock = clock;
         mask_3_d = mask_3_q;
-        mask_4_clock = clock;
         mask_4_d = mask_4_q;
-        mask_5_clock = clock;
         mask_5_d = mask_5_q;
-        mask_6_clock = clock;
         mask_6_d = mask_6_q;
-        mask_7_clock = clock;
         mask_7_d = mask_7_q;
-        mask_8_clock = clock;
         mask_8_d = mask_8_q;
-        mask_9_clock = clock;
         mask_9_d = mask_9_q;
-        mask_10_clock = clock;
         mask_10_d = mask_10_q;
-        mask_11_clock = clock;
         mask_11_d = mask_11_q;
-        mask_12_clock = clock;
         mask_12_d = mask_12_q;
-        mask_13_clock = clock;
         mask_13_d = mask_13_q;
-        mask_14_clock = clock;
         mask_14_d = mask_14_q;
-        dl_0_clock = clock;
         dl_0_d = dl_0_q;
-        dl_1_clock = clock;
         dl_1_d = dl_1_q;
-        dl_2_clock = clock;
         dl_2_d = dl_2_q;
-        dl_3_clock = clock;
         dl_3_d = dl_3_q;
-        dl_4_clock = clock;
         dl_4_d = dl_4_q;
-        dl_5_clock = clock;
         dl_5_d = dl_5_q;
-        dl_6_clock = clock;
         dl_6_d = dl_6_q;
-        dl_7_clock = clock;
         dl_7_d = dl_7_q;
-        dl_8_clock = clock;
         dl_8_d = dl_8_q;
-        dl_9_clock = clock;
         dl_9_d = dl_9_q;
-        dl_10_clock = clock;
         dl_10_d = dl_10_q;
-        dl_11_clock = clock;
         dl_11_d = dl_11_q;
-        dl_12_clock = clock;
         dl_12_d = dl_12_q;
-        dl_13_clock = clock;
         dl_13_d = dl_13_q;
-        dl_14_clock = clock;
         dl_14_d = dl_14_q;
-        lc_0_clock = clock;
         lc_0_d = lc_0_q;
-        ld_0_clock = clock;
         ld_0_d = ld_0_q;
-        lc_1_clock = clock;
         lc_1_d = lc_1_q;
-        ld_1_clock = clock;
         ld_1_d = ld_1_q;
-        lc_2_clock = clock;
         lc_2_d = lc_2_q;
-        ld_2_clock = clock;
         ld_2_d = ld_2_q;
-        lc_3_clock = clock;
         lc_3_d = lc_3_q;
-        ld_3_clock = clock;
         ld_3_d = ld_3_q;
-        lc_4_clock = clock;
         lc_4_d = lc_4_q;
-        ld_4_clock = clock;
         ld_4_d = ld_4_q;
-        lc_5_clock = clock;
         lc_5_d = lc_5_q;
-        ld_5_clock = clock;
         ld_5_d = ld_5_q;
-        lc_6_clock = clock;
         lc_6_d = lc_6_q;
-        ld_6_clock = clock;
         ld_6_d = ld_6_q;
-        lc_7_clock = clock;
         lc_7_d = lc_7_q;
-        ld_7_clock = clock;
         ld_7_d = ld_7_q;
-        lc_8_clock = clock;
         lc_8_d = lc_8_q;
-        ld_8_clock = clock;
         ld_8_d = ld_8_q;
-        lc_9_clock = clock;
         lc_9_d = lc_9_q;
-        ld_9_clock = clock;
         ld_9_d = ld_9_q;
-        lc_10_clock = clock;
         lc_10_d = lc_10_q;
-        ld_10_clock = clock;
         ld_10_d = ld_10_q;
-        lc_11_clock = clock;
         lc_11_d = lc_11_q;
-        ld_11_clock = clock;
         ld_11_d = ld_11_q;
-        lc_12_clock = clock;
         lc_12_d = lc_12_q;
-        ld_12_clock = clock;
         ld_12_d = ld_12_q;
-        lc_13_clock = clock;
         lc_13_d = lc_13_q;
-        ld_13_clock = clock;
         ld_13_d = ld_13_q;
-        lc_14_clock = clock;
         lc_14_d = lc_14_q;
-        ld_14_clock = clock;
         ld_14_d = ld_14_q;
-        rc_0_clock = clock;
         rc_0_d = rc_0_q;
-        rd_0_clock = clock;
         rd_0_d = rd_0_q;
-        rc_1_clock = clock;
         rc_1_d = rc_1_q;
-        rd_1_clock = clock;
         rd_1_d = rd_1_q;
-        rc_2_clock = clock;
         rc_2_d = rc_2_q;
-        rd_2_clock = clock;
         rd_2_d = rd_2_q;
-        rc_3_clock = clock;
         rc_3_d = rc_3_q;
-        rd_3_clock = clock;
         rd_3_d = rd_3_q;
-        rc_4_clock = clock;
         rc_4_d = rc_4_q;
-        rd_4_clock = clock;
         rd_4_d = rd_4_q;
-        rc_5_clock = clock;
         rc_5_d = rc_5_q;
-        rd_5_clock = clock;
         rd_5_d = rd_5_q;
-        rc_6_clock = clock;
         rc_6_d = rc_6_q;
-        rd_6_clock = clock;
         rd_6_d = rd_6_q;
-        rc_7_clock = clock;
         rc_7_d = rc_7_q;
-        rd_7_clock = clock;
         rd_7_d = rd_7_q;
-        rc_8_clock = clock;
         rc_8_d = rc_8_q;
-        rd_8_clock = clock;
         rd_8_d = rd_8_q;
-        rc_9_clock = clock;
         rc_9_d = rc_9_q;
-        rd_9_clock = clock;
         rd_9_d = rd_9_q;
-        rc_10_clock = clock;
         rc_10_d = rc_10_q;
-        rd_10_clock = clock;
         rd_10_d = rd_10_q;
-        rc_11_clock = clock;
         rc_11_d = rc_11_q;
-        rd_11_clock = clock;
         rd_11_d = rd_11_q;
-        rc_12_clock = clock;
         rc_12_d = rc_12_q;
-        rd_12_clock = clock;
         rd_12_d = rd_12_q;
-        rc_13_clock = clock;
         rc_13_d = rc_13_q;
-        rd_13_clock = clock;
         rd_13_d = rd_13_q;
-        rc_14_clock = clock;
         rc_14_d = rc_14_q;
-        rd_14_clock = clock;
         rd_14_d = rd_14_q;
-        f_push_0_clock = clock;
         f_push_0_d = f_push_0_q;
-        f_emit_0_clock = clock;
         f_emit_0_d = f_emit_0_q;
-        f_sof_0_clock = clock;
         f_sof_0_d = f_sof_0_q;
-        f_eol_0_clock = clock;
         f_eol_0_d = f_eol_0_q;
-        f_push_1_clock = clock;
         f_push_1_d = f_push_1_q;
-        f_emit_1_clock = clock;
         f_emit_1_d = f_emit_1_q;
-        f_sof_1_clock = clock;
         f_sof_1_d = f_sof_1_q;
-        f_eol_1_clock = clock;
         f_eol_1_d = f_eol_1_q;
-        f_push_2_clock = clock;
         f_push_2_d = f_push_2_q;
-        f_emit_2_clock = clock;
         f_emit_2_d = f_emit_2_q;
-        f_sof_2_clock = clock;
         f_sof_2_d = f_sof_2_q;
-        f_eol_2_clock = clock;
         f_eol_2_d = f_eol_2_q;
-        f_push_3_clock = clock;
         f_push_3_d = f_push_3_q;
-        f_emit_3_clock = clock;
         f_emit_3_d = f_emit_3_q;
-        f_sof_3_clock = clock;
         f_sof_3_d = f_sof_3_q;
-        f_eol_3_clock = clock;
         f_eol_3_d = f_eol_3_q;
         en = (~ov_q) || out_ready;
         in_ready = en;

@@ -1,3 +1,4 @@
+core16_resetn_q.v
 core16_s_in_ov.v
 core16_s_in_od.v
 core16_s_in.v

@@ -23,424 +23,316 @@ module core32_cvc (
     reg [47:0] pix1;
     reg [32:0] lview;
     reg [32:0] rview;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg first1_clock;
     reg first1_d;
     wire first1_q;
-    reg eol1_clock;
     reg eol1_d;
     wire eol1_q;
-    reg s1_clock;
     reg [81:0] s1_d;
     wire [81:0] s1_q;
-    reg sh_0_clock;
     reg [32:0] sh_0_d;
     wire [32:0] sh_0_q;
-    reg sh_1_clock;
     reg [32:0] sh_1_d;
     wire [32:0] sh_1_q;
-    reg sh_2_clock;
     reg [32:0] sh_2_d;
     wire [32:0] sh_2_q;
-    reg sh_3_clock;
     reg [32:0] sh_3_d;
     wire [32:0] sh_3_q;
-    reg sh_4_clock;
     reg [32:0] sh_4_d;
     wire [32:0] sh_4_q;
-    reg sh_5_clock;
     reg [32:0] sh_5_d;
     wire [32:0] sh_5_q;
-    reg sh_6_clock;
     reg [32:0] sh_6_d;
     wire [32:0] sh_6_q;
-    reg sh_7_clock;
     reg [32:0] sh_7_d;
     wire [32:0] sh_7_q;
-    reg sh_8_clock;
     reg [32:0] sh_8_d;
     wire [32:0] sh_8_q;
-    reg sh_9_clock;
     reg [32:0] sh_9_d;
     wire [32:0] sh_9_q;
-    reg sh_10_clock;
     reg [32:0] sh_10_d;
     wire [32:0] sh_10_q;
-    reg sh_11_clock;
     reg [32:0] sh_11_d;
     wire [32:0] sh_11_q;
-    reg sh_12_clock;
     reg [32:0] sh_12_d;
     wire [32:0] sh_12_q;
-    reg sh_13_clock;
     reg [32:0] sh_13_d;
     wire [32:0] sh_13_q;
-    reg sh_14_clock;
     reg [32:0] sh_14_d;
     wire [32:0] sh_14_q;
-    reg sh_15_clock;
     reg [32:0] sh_15_d;
     wire [32:0] sh_15_q;
-    reg sh_16_clock;
     reg [32:0] sh_16_d;
     wire [32:0] sh_16_q;
-    reg sh_17_clock;
     reg [32:0] sh_17_d;
     wire [32:0] sh_17_q;
-    reg sh_18_clock;
     reg [32:0] sh_18_d;
     wire [32:0] sh_18_q;
-    reg sh_19_clock;
     reg [32:0] sh_19_d;
     wire [32:0] sh_19_q;
-    reg sh_20_clock;
     reg [32:0] sh_20_d;
     wire [32:0] sh_20_q;
-    reg sh_21_clock;
     reg [32:0] sh_21_d;
     wire [32:0] sh_21_q;
-    reg sh_22_clock;
     reg [32:0] sh_22_d;
     wire [32:0] sh_22_q;
-    reg sh_23_clock;
     reg [32:0] sh_23_d;
     wire [32:0] sh_23_q;
-    reg sh_24_clock;
     reg [32:0] sh_24_d;
     wire [32:0] sh_24_q;
-    reg sh_25_clock;
     reg [32:0] sh_25_d;
     wire [32:0] sh_25_q;
-    reg sh_26_clock;
     reg [32:0] sh_26_d;
     wire [32:0] sh_26_q;
-    reg sh_27_clock;
     reg [32:0] sh_27_d;
     wire [32:0] sh_27_q;
-    reg sh_28_clock;
     reg [32:0] sh_28_d;
     wire [32:0] sh_28_q;
-    reg sh_29_clock;
     reg [32:0] sh_29_d;
     wire [32:0] sh_29_q;
-    reg sh_30_clock;
     reg [32:0] sh_30_d;
     wire [32:0] sh_30_q;
-    reg live_0_clock;
     reg live_0_d;
     wire live_0_q;
-    reg live_1_clock;
     reg live_1_d;
     wire live_1_q;
-    reg live_2_clock;
     reg live_2_d;
     wire live_2_q;
-    reg live_3_clock;
     reg live_3_d;
     wire live_3_q;
-    reg live_4_clock;
     reg live_4_d;
     wire live_4_q;
-    reg live_5_clock;
     reg live_5_d;
     wire live_5_q;
-    reg live_6_clock;
     reg live_6_d;
     wire live_6_q;
-    reg live_7_clock;
     reg live_7_d;
     wire live_7_q;
-    reg live_8_clock;
     reg live_8_d;
     wire live_8_q;
-    reg live_9_clock;
     reg live_9_d;
     wire live_9_q;
-    reg live_10_clock;
     reg live_10_d;
     wire live_10_q;
-    reg live_11_clock;
     reg live_11_d;
     wire live_11_q;
-    reg live_12_clock;
     reg live_12_d;
     wire live_12_q;
-    reg live_13_clock;
     reg live_13_d;
     wire live_13_q;
-    reg live_14_clock;
     reg live_14_d;
     wire live_14_q;
-    reg live_15_clock;
     reg live_15_d;
     wire live_15_q;
-    reg live_16_clock;
     reg live_16_d;
     wire live_16_q;
-    reg live_17_clock;
     reg live_17_d;
     wire live_17_q;
-    reg live_18_clock;
     reg live_18_d;
     wire live_18_q;
-    reg live_19_clock;
     reg live_19_d;
     wire live_19_q;
-    reg live_20_clock;
     reg live_20_d;
     wire live_20_q;
-    reg live_21_clock;
     reg live_21_d;
     wire live_21_q;
-    reg live_22_clock;
     reg live_22_d;
     wire live_22_q;
-    reg live_23_clock;
     reg live_23_d;
     wire live_23_q;
-    reg live_24_clock;
     reg live_24_d;
     wire live_24_q;
-    reg live_25_clock;
     reg live_25_d;
     wire live_25_q;
-    reg live_26_clock;
     reg live_26_d;
     wire live_26_q;
-    reg live_27_clock;
     reg live_27_d;
     wire live_27_q;
-    reg live_28_clock;
     reg live_28_d;
     wire live_28_q;
-    reg live_29_clock;
     reg live_29_d;
     wire live_29_q;
-    reg live_30_clock;
     reg live_30_d;
     wire live_30_q;
-    reg ccu_0_clock;
     reg ccu_0_en;
     reg [32:0] ccu_0_left;
     reg [32:0] ccu_0_right;
     reg ccu_0_matched;
     wire [7:0] ccu_0_cost;
-    reg ccu_1_clock;
     reg ccu_1_en;
     reg [32:0] ccu_1_left;
     reg [32:0] ccu_1_right;
     reg ccu_1_matched;
     wire [7:0] ccu_1_cost;
-    reg ccu_2_clock;
     reg ccu_2_en;
     reg [32:0] ccu_2_left;
     reg [32:0] ccu_2_right;
     reg ccu_2_matched;
     wire [7:0] ccu_2_cost;
-    reg ccu_3_clock;
     reg ccu_3_en;
     reg [32:0] ccu_3_left;
     reg [32:0] ccu_3_right;
     reg ccu_3_matched;
     wire [7:0] ccu_3_cost;
-    reg ccu_4_clock;
     reg ccu_4_en;
     reg [32:0] ccu_4_left;
     reg [32:0] ccu_4_right;
     reg ccu_4_matched;
     wire [7:0] ccu_4_cost;
-    reg ccu_5_clock;
     reg ccu_5_en;
     reg [32:0] ccu_5_left;
     reg [32:0] ccu_5_right;
     reg ccu_5_matched;
     wire [7:0] ccu_5_cost;
-    reg ccu_6_clock;
     reg ccu_6_en;
     reg [32:0] ccu_6_left;
     reg [32:0] ccu_6_right;
     reg ccu_6_matched;
     wire [7:0] ccu_6_cost;
-    reg ccu_7_clock;
     reg ccu_7_en;
     reg [32:0] ccu_7_left;
     reg [32:0] ccu_7_right;
     reg ccu_7_matched;
     wire [7:0] ccu_7_cost;
-    reg ccu_8_clock;
     reg ccu_8_en;
     reg [32:0] ccu_8_left;
     reg [32:0] ccu_8_right;
     reg ccu_8_matched;
     wire [7:0] ccu_8_cost;
-    reg ccu_9_clock;
     reg ccu_9_en;
     reg [32:0] ccu_9_left;
     reg [32:0] ccu_9_right;
     reg ccu_9_matched;
     wire [7:0] ccu_9_cost;
-    reg ccu_10_clock;
     reg ccu_10_en;
     reg [32:0] ccu_10_left;
     reg [32:0] ccu_10_right;
     reg ccu_10_matched;
     wire [7:0] ccu_10_cost;
-    reg ccu_11_clock;
     reg ccu_11_en;
     reg [32:0] ccu_11_left;
     reg [32:0] ccu_11_right;
     reg ccu_11_matched;
     wire [7:0] ccu_11_cost;
-    reg ccu_12_clock;
     reg ccu_12_en;
     reg [32:0] ccu_12_left;
     reg [32:0] ccu_12_right;
     reg ccu_12_matched;
     wire [7:0] ccu_12_cost;
-    reg ccu_13_clock;
     reg ccu_13_en;
     reg [32:0] ccu_13_left;
     reg [32:0] ccu_13_right;
     reg ccu_13_matched;
     wire [7:0] ccu_13_cost;
-    reg ccu_14_clock;
     reg ccu_14_en;
     reg [32:0] ccu_14_left;
     reg [32:0] ccu_14_right;
     reg ccu_14_matched;
     wire [7:0] ccu_14_cost;
-    reg ccu_15_clock;
     reg ccu_15_en;
     reg [32:0] ccu_15_left;
     reg [32:0] ccu_15_right;
     reg ccu_15_matched;
     wire [7:0] ccu_15_cost;
-    reg ccu_16_clock;
     reg ccu_16_en;
     reg [32:0] ccu_16_left;
     reg [32:0] ccu_16_right;
     reg ccu_16_matched;
     wire [7:0] ccu_16_cost;
-    reg ccu_17_clock;
     reg ccu_17_en;
     reg [32:0] ccu_17_left;
     reg [32:0] ccu_17_right;
     reg ccu_17_matched;
     wire [7:0] ccu_17_cost;
-    reg ccu_18_clock;
     reg ccu_18_en;
     reg [32:0] ccu_18_left;
     reg [32:0] ccu_18_right;
     reg ccu_18_matched;
     wire [7:0] ccu_18_cost;
-    reg ccu_19_clock;
     reg ccu_19_en;
     reg [32:0] ccu_19_left;
     reg [32:0] ccu_19_right;
     reg ccu_19_matched;
     wire [7:0] ccu_19_cost;
-    reg ccu_20_clock;
     reg ccu_20_en;
     reg [32:0] ccu_20_left;
     reg [32:0] ccu_20_right;
     reg ccu_20_matched;
     wire [7:0] ccu_20_cost;
-    reg ccu_21_clock;
     reg ccu_21_en;
     reg [32:0] ccu_21_left;
     reg [32:0] ccu_21_right;
     reg ccu_21_matched;
     wire [7:0] ccu_21_cost;
-    reg ccu_22_clock;
     reg ccu_22_en;
     reg [32:0] ccu_22_left;
     reg [32:0] ccu_22_right;
     reg ccu_22_matched;
     wire [7:0] ccu_22_cost;
-    reg ccu_23_clock;
     reg ccu_23_en;
     reg [32:0] ccu_23_left;
     reg [32:0] ccu_23_right;
     reg ccu_23_matched;
     wire [7:0] ccu_23_cost;
-    reg ccu_24_clock;
     reg ccu_24_en;
     reg [32:0] ccu_24_left;
     reg [32:0] ccu_24_right;
     reg ccu_24_matched;
     wire [7:0] ccu_24_cost;
-    reg ccu_25_clock;
     reg ccu_25_en;
     reg [32:0] ccu_25_left;
     reg [32:0] ccu_25_right;
     reg ccu_25_matched;
     wire [7:0] ccu_25_cost;
-    reg ccu_26_clock;
     reg ccu_26_en;
     reg [32:0] ccu_26_left;
     reg [32:0] ccu_26_right;
     reg ccu_26_matched;
     wire [7:0] ccu_26_cost;
-    reg ccu_27_clock;
     reg ccu_27_en;
     reg [32:0] ccu_27_left;
     reg [32:0] ccu_27_right;
     reg ccu_27_matched;
     wire [7:0] ccu_27_cost;
-    reg ccu_28_clock;
     reg ccu_28_en;
     reg [32:0] ccu_28_left;
     reg [32:0] ccu_28_right;
     reg ccu_28_matched;
     wire [7:0] ccu_28_cost;
-    reg ccu_29_clock;
     reg ccu_29_en;
     reg [32:0] ccu_29_left;
     reg [32:0] ccu_29_right;
     reg ccu_29_matched;
     wire [7:0] ccu_29_cost;
-    reg ccu_30_clock;
     reg ccu_30_en;
     reg [32:0] ccu_30_left;
     reg [32:0] ccu_30_right;
     reg ccu_30_matched;
     wire [7:0] ccu_30_cost;
-    reg ccu_31_clock;
     reg ccu_31_en;
     reg [32:0] ccu_31_left;
     reg [32:0] ccu_31_right;
     reg ccu_31_matched;
     wire [7:0] ccu_31_cost;
-    reg va_clock;
     reg va_d;
     wire va_q;
-    reg sofa_clock;
     reg sofa_d;
     wire sofa_q;
-    reg eola_clock;
     reg eola_d;
     wire eola_q;
-    reg ga_clock;
     reg [7:0] ga_d;
     wire [7:0] ga_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg og_clock;
     reg [7:0] og_d;
     wire [7:0] og_q;
     reg [7:0] pack_parts_0;
@@ -478,415 +370,415 @@ module core32_cvc (
     wire [255:0] pack_y;
 
     core32_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core32_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core32_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core32_s_in_ov first1 (
-        .clock(first1_clock),
+        .clock(clock),
         .d(first1_d),
         .q(first1_q)
     );
 
     core32_s_in_ov eol1 (
-        .clock(eol1_clock),
+        .clock(clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
     core32_s_grey_grad_od s1 (
-        .clock(s1_clock),
+        .clock(clock),
         .d(s1_d),
         .q(s1_q)
     );
 
     core32_cvc_sh sh_0 (
-        .clock(sh_0_clock),
+        .clock(clock),
         .d(sh_0_d),
         .q(sh_0_q)
     );
 
     core32_cvc_sh sh_1 (
-        .clock(sh_1_clock),
+        .clock(clock),
         .d(sh_1_d),
         .q(sh_1_q)
     );
 
     core32_cvc_sh sh_2 (
-        .clock(sh_2_clock),
+        .clock(clock),
         .d(sh_2_d),
         .q(sh_2_q)
     );
 
     core32_cvc_sh sh_3 (
-        .clock(sh_3_clock),
+        .clock(clock),
         .d(sh_3_d),
         .q(sh_3_q)
     );
 
     core32_cvc_sh sh_4 (
-        .clock(sh_4_clock),
+        .clock(clock),
         .d(sh_4_d),
         .q(sh_4_q)
     );
 
     core32_cvc_sh sh_5 (
-        .clock(sh_5_clock),
+        .clock(clock),
         .d(sh_5_d),
         .q(sh_5_q)
     );
 
     core32_cvc_sh sh_6 (
-        .clock(sh_6_clock),
+        .clock(clock),
         .d(sh_6_d),
         .q(sh_6_q)
     );
 
     core32_cvc_sh sh_7 (
-        .clock(sh_7_clock),
+        .clock(clock),
         .d(sh_7_d),
         .q(sh_7_q)
     );
 
     core32_cvc_sh sh_8 (
-        .clock(sh_8_clock),
+        .clock(clock),
         .d(sh_8_d),
         .q(sh_8_q)
     );
 
     core32_cvc_sh sh_9 (
-        .clock(sh_9_clock),
+        .clock(clock),
         .d(sh_9_d),
         .q(sh_9_q)
     );
 
     core32_cvc_sh sh_10 (
-        .clock(sh_10_clock),
+        .clock(clock),
         .d(sh_10_d),
         .q(sh_10_q)
     );
 
     core32_cvc_sh sh_11 (
-        .clock(sh_11_clock),
+        .clock(clock),
         .d(sh_11_d),
         .q(sh_11_q)
     );
 
     core32_cvc_sh sh_12 (
-        .clock(sh_12_clock),
+        .clock(clock),
         .d(sh_12_d),
         .q(sh_12_q)
     );
 
     core32_cvc_sh sh_13 (
-        .clock(sh_13_clock),
+        .clock(clock),
         .d(sh_13_d),
         .q(sh_13_q)
     );
 
     core32_cvc_sh sh_14 (
-        .clock(sh_14_clock),
+        .clock(clock),
         .d(sh_14_d),
         .q(sh_14_q)
     );
 
     core32_cvc_sh sh_15 (
-        .clock(sh_15_clock),
+        .clock(clock),
         .d(sh_15_d),
         .q(sh_15_q)
     );
 
     core32_cvc_sh sh_16 (
-        .clock(sh_16_clock),
+        .clock(clock),
         .d(sh_16_d),
         .q(sh_16_q)
     );
 
     core32_cvc_sh sh_17 (
-        .clock(sh_17_clock),
+        .clock(clock),
         .d(sh_17_d),
         .q(sh_17_q)
     );
 
     core32_cvc_sh sh_18 (
-        .clock(sh_18_clock),
+        .clock(clock),
         .d(sh_18_d),
         .q(sh_18_q)
     );
 
     core32_cvc_sh sh_19 (
-        .clock(sh_19_clock),
+        .clock(clock),
         .d(sh_19_d),
         .q(sh_19_q)
     );
 
     core32_cvc_sh sh_20 (
-        .clock(sh_20_clock),
+        .clock(clock),
         .d(sh_20_d),
         .q(sh_20_q)
     );
 
     core32_cvc_sh sh_21 (
-        .clock(sh_21_clock),
+        .clock(clock),
         .d(sh_21_d),
         .q(sh_21_q)
     );
 
     core32_cvc_sh sh_22 (
-        .clock(sh_22_clock),
+        .clock(clock),
         .d(sh_22_d),
         .q(sh_22_q)
     );
 
     core32_cvc_sh sh_23 (
-        .clock(sh_23_clock),
+        .clock(clock),
         .d(sh_23_d),
         .q(sh_23_q)
     );
 
     core32_cvc_sh sh_24 (
-        .clock(sh_24_clock),
+        .clock(clock),
         .d(sh_24_d),
         .q(sh_24_q)
     );
 
     core32_cvc_sh sh_25 (
-        .clock(sh_25_clock),
+        .clock(clock),
         .d(sh_25_d),
         .q(sh_25_q)
     );
 
     core32_cvc_sh sh_26 (
-        .clock(sh_26_clock),
+        .clock(clock),
         .d(sh_26_d),
         .q(sh_26_q)
     );
 
     core32_cvc_sh sh_27 (
-        .clock(sh_27_clock),
+        .clock(clock),
         .d(sh_27_d),
         .q(sh_27_q)
     );
 
     core32_cvc_sh sh_28 (
-        .clock(sh_28_clock),
+        .clock(clock),
         .d(sh_28_d),
         .q(sh_28_q)
     );
 
     core32_cvc_sh sh_29 (
-        .clock(sh_29_clock),
+        .clock(clock),
         .d(sh_29_d),
         .q(sh_29_q)
     );
 
     core32_cvc_sh sh_30 (
-        .clock(sh_30_clock),
+        .clock(clock),
         .d(sh_30_d),
         .q(sh_30_q)
     );
 
     core32_s_in_ov live_0 (
-        .clock(live_0_clock),
+        .clock(clock),
         .d(live_0_d),
         .q(live_0_q)
     );
 
     core32_s_in_ov live_1 (
-        .clock(live_1_clock),
+        .clock(clock),
         .d(live_1_d),
         .q(live_1_q)
     );
 
     core32_s_in_ov live_2 (
-        .clock(live_2_clock),
+        .clock(clock),
         .d(live_2_d),
         .q(live_2_q)
     );
 
     core32_s_in_ov live_3 (
-        .clock(live_3_clock),
+        .clock(clock),
         .d(live_3_d),
         .q(live_3_q)
     );
 
     core32_s_in_ov live_4 (
-        .clock(live_4_clock),
+        .clock(clock),
         .d(live_4_d),
         .q(live_4_q)
     );
 
     core32_s_in_ov live_5 (
-        .clock(live_5_clock),
+        .clock(clock),
         .d(live_5_d),
         .q(live_5_q)
     );
 
     core32_s_in_ov live_6 (
-        .clock(live_6_clock),
+        .clock(clock),
         .d(live_6_d),
         .q(live_6_q)
     );
 
     core32_s_in_ov live_7 (
-        .clock(live_7_clock),
+        .clock(clock),
         .d(live_7_d),
         .q(live_7_q)
     );
 
     core32_s_in_ov live_8 (
-        .clock(live_8_clock),
+        .clock(clock),
         .d(live_8_d),
         .q(live_8_q)
     );
 
     core32_s_in_ov live_9 (
-        .clock(live_9_clock),
+        .clock(clock),
         .d(live_9_d),
         .q(live_9_q)
     );
 
     core32_s_in_ov live_10 (
-        .clock(live_10_clock),
+        .clock(clock),
         .d(live_10_d),
         .q(live_10_q)
     );
 
     core32_s_in_ov live_11 (
-        .clock(live_11_clock),
+        .clock(clock),
         .d(live_11_d),
         .q(live_11_q)
     );
 
     core32_s_in_ov live_12 (
-        .clock(live_12_clock),
+        .clock(clock),
         .d(live_12_d),
         .q(live_12_q)
     );
 
     core32_s_in_ov live_13 (
-        .clock(live_13_clock),
+        .clock(clock),
         .d(live_13_d),
         .q(live_13_q)
     );
 
     core32_s_in_ov live_14 (
-        .clock(live_14_clock),
+        .clock(clock),
         .d(live_14_d),
         .q(live_14_q)
     );
 
     core32_s_in_ov live_15 (
-        .clock(live_15_clock),
+        .clock(clock),
         .d(live_15_d),
         .q(live_15_q)
     );
 
     core32_s_in_ov live_16 (
-        .clock(live_16_clock),
+        .clock(clock),
         .d(live_16_d),
         .q(live_16_q)
     );
 
     core32_s_in_ov live_17 (
-        .clock(live_17_clock),
+        .clock(clock),
         .d(live_17_d),
         .q(live_17_q)
     );
 
     core32_s_in_ov live_18 (
-        .clock(live_18_clock),
+        .clock(clock),
         .d(live_18_d),
         .q(live_18_q)
     );
 
     core32_s_in_ov live_19 (
-        .clock(live_19_clock),
+        .clock(clock),
         .d(live_19_d),
         .q(live_19_q)
     );
 
     core32_s_in_ov live_20 (
-        .clock(live_20_clock),
+        .clock(clock),
         .d(live_20_d),
         .q(live_20_q)
     );
 
     core32_s_in_ov live_21 (
-        .clock(live_21_clock),
+        .clock(clock),
         .d(live_21_d),
         .q(live_21_q)
     );
 
     core32_s_in_ov live_22 (
-        .clock(live_22_clock),
+        .clock(clock),
         .d(live_22_d),
         .q(live_22_q)
     );
 
     core32_s_in_ov live_23 (
-        .clock(live_23_clock),
+        .clock(clock),
         .d(live_23_d),
         .q(live_23_q)
     );
 
     core32_s_in_ov live_24 (
-        .clock(live_24_clock),
+        .clock(clock),
         .d(live_24_d),
         .q(live_24_q)
     );
 
     core32_s_in_ov live_25 (
-        .clock(live_25_clock),
+        .clock(clock),
         .d(live_25_d),
         .q(live_25_q)
     );
 
     core32_s_in_ov live_26 (
-        .clock(live_26_clock),
+        .clock(clock),
         .d(live_26_d),
         .q(live_26_q)
     );
 
     core32_s_in_ov live_27 (
-        .clock(live_27_clock),
+        .clock(clock),
         .d(live_27_d),
         .q(live_27_q)
     );
 
     core32_s_in_ov live_28 (
-        .clock(live_28_clock),
+        .clock(clock),
         .d(live_28_d),
         .q(live_28_q)
     );
 
     core32_s_in_ov live_29 (
-        .clock(live_29_clock),
+        .clock(clock),
         .d(live_29_d),
         .q(live_29_q)
     );
 
     core32_s_in_ov live_30 (
-        .clock(live_30_clock),
+        .clock(clock),
         .d(live_30_d),
         .q(live_30_q)
     );
 
     core32_cvc_ccu ccu_0 (
-        .clock(ccu_0_clock),
+        .clock(clock),
         .en(ccu_0_en),
         .left(ccu_0_left),
         .right(ccu_0_right),
@@ -895,7 +787,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_1 (
-        .clock(ccu_1_clock),
+        .clock(clock),
         .en(ccu_1_en),
         .left(ccu_1_left),
         .right(ccu_1_right),
@@ -904,7 +796,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_2 (
-        .clock(ccu_2_clock),
+        .clock(clock),
         .en(ccu_2_en),
         .left(ccu_2_left),
         .right(ccu_2_right),
@@ -913,7 +805,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_3 (
-        .clock(ccu_3_clock),
+        .clock(clock),
         .en(ccu_3_en),
         .left(ccu_3_left),
         .right(ccu_3_right),
@@ -922,7 +814,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_4 (
-        .clock(ccu_4_clock),
+        .clock(clock),
         .en(ccu_4_en),
         .left(ccu_4_left),
         .right(ccu_4_right),
@@ -931,7 +823,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_5 (
-        .clock(ccu_5_clock),
+        .clock(clock),
         .en(ccu_5_en),
         .left(ccu_5_left),
         .right(ccu_5_right),
@@ -940,7 +832,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_6 (
-        .clock(ccu_6_clock),
+        .clock(clock),
         .en(ccu_6_en),
         .left(ccu_6_left),
         .right(ccu_6_right),
@@ -949,7 +841,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_7 (
-        .clock(ccu_7_clock),
+        .clock(clock),
         .en(ccu_7_en),
         .left(ccu_7_left),
         .right(ccu_7_right),
@@ -958,7 +850,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_8 (
-        .clock(ccu_8_clock),
+        .clock(clock),
         .en(ccu_8_en),
         .left(ccu_8_left),
         .right(ccu_8_right),
@@ -967,7 +859,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_9 (
-        .clock(ccu_9_clock),
+        .clock(clock),
         .en(ccu_9_en),
         .left(ccu_9_left),
         .right(ccu_9_right),
@@ -976,7 +868,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_10 (
-        .clock(ccu_10_clock),
+        .clock(clock),
         .en(ccu_10_en),
         .left(ccu_10_left),
         .right(ccu_10_right),
@@ -985,7 +877,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_11 (
-        .clock(ccu_11_clock),
+        .clock(clock),
         .en(ccu_11_en),
         .left(ccu_11_left),
         .right(ccu_11_right),
@@ -994,7 +886,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_12 (
-        .clock(ccu_12_clock),
+        .clock(clock),
         .en(ccu_12_en),
         .left(ccu_12_left),
         .right(ccu_12_right),
@@ -1003,7 +895,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_13 (
-        .clock(ccu_13_clock),
+        .clock(clock),
         .en(ccu_13_en),
         .left(ccu_13_left),
         .right(ccu_13_right),
@@ -1012,7 +904,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_14 (
-        .clock(ccu_14_clock),
+        .clock(clock),
         .en(ccu_14_en),
         .left(ccu_14_left),
         .right(ccu_14_right),
@@ -1021,7 +913,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_15 (
-        .clock(ccu_15_clock),
+        .clock(clock),
         .en(ccu_15_en),
         .left(ccu_15_left),
         .right(ccu_15_right),
@@ -1030,7 +922,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_16 (
-        .clock(ccu_16_clock),
+        .clock(clock),
         .en(ccu_16_en),
         .left(ccu_16_left),
         .right(ccu_16_right),
@@ -1039,7 +931,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_17 (
-        .clock(ccu_17_clock),
+        .clock(clock),
         .en(ccu_17_en),
         .left(ccu_17_left),
         .right(ccu_17_right),
@@ -1048,7 +940,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_18 (
-        .clock(ccu_18_clock),
+        .clock(clock),
         .en(ccu_18_en),
         .left(ccu_18_left),
         .right(ccu_18_right),
@@ -1057,7 +949,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_19 (
-        .clock(ccu_19_clock),
+        .clock(clock),
         .en(ccu_19_en),
         .left(ccu_19_left),
         .right(ccu_19_right),
@@ -1066,7 +958,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_20 (
-        .clock(ccu_20_clock),
+        .clock(clock),
         .en(ccu_20_en),
         .left(ccu_20_left),
         .right(ccu_20_right),
@@ -1075,7 +967,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_21 (
-        .clock(ccu_21_clock),
+        .clock(clock),
         .en(ccu_21_en),
         .left(ccu_21_left),
         .right(ccu_21_right),
@@ -1084,7 +976,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_22 (
-        .clock(ccu_22_clock),
+        .clock(clock),
         .en(ccu_22_en),
         .left(ccu_22_left),
         .right(ccu_22_right),
@@ -1093,7 +985,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_23 (
-        .clock(ccu_23_clock),
+        .clock(clock),
         .en(ccu_23_en),
         .left(ccu_23_left),
         .right(ccu_23_right),
@@ -1102,7 +994,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_24 (
-        .clock(ccu_24_clock),
+        .clock(clock),
         .en(ccu_24_en),
         .left(ccu_24_left),
         .right(ccu_24_right),
@@ -1111,7 +1003,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_25 (
-        .clock(ccu_25_clock),
+        .clock(clock),
         .en(ccu_25_en),
         .left(ccu_25_left),
         .right(ccu_25_right),
@@ -1120,7 +1012,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_26 (
-        .clock(ccu_26_clock),
+        .clock(clock),
         .en(ccu_26_en),
         .left(ccu_26_left),
         .right(ccu_26_right),
@@ -1129,7 +1021,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_27 (
-        .clock(ccu_27_clock),
+        .clock(clock),
         .en(ccu_27_en),
         .left(ccu_27_left),
         .right(ccu_27_right),
@@ -1138,7 +1030,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_28 (
-        .clock(ccu_28_clock),
+        .clock(clock),
         .en(ccu_28_en),
         .left(ccu_28_left),
         .right(ccu_28_right),
@@ -1147,7 +1039,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_29 (
-        .clock(ccu_29_clock),
+        .clock(clock),
         .en(ccu_29_en),
         .left(ccu_29_left),
         .right(ccu_29_right),
@@ -1156,7 +1048,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_30 (
-        .clock(ccu_30_clock),
+        .clock(clock),
         .en(ccu_30_en),
         .left(ccu_30_left),
         .right(ccu_30_right),
@@ -1165,7 +1057,7 @@ module core32_cvc (
     );
 
     core32_cvc_ccu ccu_31 (
-        .clock(ccu_31_clock),
+        .clock(clock),
         .en(ccu_31_en),
         .left(ccu_31_left),
         .right(ccu_31_right),
@@ -1174,49 +1066,49 @@ module core32_cvc (
     );
 
     core32_s_in_ov va (
-        .clock(va_clock),
+        .clock(clock),
         .d(va_d),
         .q(va_q)
     );
 
     core32_s_in_ov sofa (
-        .clock(sofa_clock),
+        .clock(clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
     core32_s_in_ov eola (
-        .clock(eola_clock),
+        .clock(clock),
         .d(eola_d),
         .q(eola_q)
     );
 
     core32_s_lrcheck_od ga (
-        .clock(ga_clock),
+        .clock(clock),
         .d(ga_d),
         .q(ga_q)
     );
 
     core32_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core32_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core32_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core32_s_lrcheck_od og (
-        .clock(og_clock),
+        .clock(clock),
         .d(og_d),
         .q(og_q)
     );
@@ -1258,20 +1150,6 @@ module core32_cvc (
     );
 
     always @(*) begin
-        x_clock = clock;
-        v1_clock = clock;
-        sof1_clock = clock;
-        first1_clock = clock;
-        eol1_clock = clock;
-        s1_clock = clock;
-        va_clock = clock;
-        sofa_clock = clock;
-        eola_clock = clock;
-        ga_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        og_clock = clock;
         x_d = x_q;
         v1_d = v1_q;
         sof1_d = sof1_q;
@@ -1286,162 +1164,68 @@ module core32_cvc (
         osof_d = osof_q;
         oeol_d = oeol_q;
         og_d = og_q;
-        sh_0_clock = clock;
         sh_0_d = sh_0_q;
-        live_0_clock = clock;
         live_0_d = live_0_q;
-        sh_1_clock = clock;
         sh_1_d = sh_1_q;
-        live_1_clock = clock;
         live_1_d = live_1_q;
-        sh_2_clock = clock;
         sh_2_d = sh_2_q;
-        live_2_clock = clock;
         live_2_d = live_2_q;
-        sh_3_clock = clock;
         sh_3_d = sh_3_q;
-        live_3_clock = clock;
         live_3_d = live_3_q;
-        sh_4_clock = clock;
         sh_4_d = sh_4_q;
-        live_4_clock = clock;
         live_4_d = live_4_q;
-        sh_5_clock = clock;
         sh_5_d = sh_5_q;
-        live_5_clock = clock;
         live_5_d = live_5_q;
-        sh_6_clock = clock;
         sh_6_d = sh_6_q;
-        live_6_clock = clock;
         live_6_d = live_6_q;
-        sh_7_clock = clock;
         sh_7_d = sh_7_q;
-        live_7_clock = clock;
         live_7_d = live_7_q;
-        sh_8_clock = clock;
         sh_8_d = sh_8_q;
-        live_8_clock = clock;
         live_8_d = live_8_q;
-        sh_9_clock = clock;
         sh_9_d = sh_9_q;
-        live_9_clock = clock;
         live_9_d = live_9_q;
-        sh_10_clock = clock;
         sh_10_d = sh_10_q;
-        live_10_clock = clock;
         live_10_d = live_10_q;
-        sh_11_clock = clock;
         sh_11_d = sh_11_q;
-        live_11_clock = clock;
         live_11_d = live_11_q;
-        sh_12_clock = clock;
         sh_12_d = sh_12_q;
-        live_12_clock = clock;
         live_12_d = live_12_q;
-        sh_13_clock = clock;
         sh_13_d = sh_13_q;
-        live_13_clock = clock;
         live_13_d = live_13_q;
-        sh_14_clock = clock;
         sh_14_d = sh_14_q;
-        live_14_clock = clock;
         live_14_d = live_14_q;
-        sh_15_clock = clock;
         sh_15_d = sh_15_q;
-        live_15_clock = clock;
         live_15_d = live_15_q;
-        sh_16_clock = clock;
         sh_16_d = sh_16_q;
-        live_16_clock = clock;
         live_16_d = live_16_q;
-        sh_17_clock = clock;
         sh_17_d = sh_17_q;
-        live_17_clock = clock;
         live_17_d = live_17_q;
-        sh_18_clock = clock;
         sh_18_d = sh_18_q;
-        live_18_clock = clock;
         live_18_d = live_18_q;
-        sh_19_clock = clock;
         sh_19_d = sh_19_q;
-        live_19_clock = clock;
         live_19_d = live_19_q;
-        sh_20_clock = clock;
         sh_20_d = sh_20_q;
-        live_20_clock = clock;
         live_20_d = live_20_q;
-        sh_21_clock = clock;
         sh_21_d = sh_21_q;
-        live_21_clock = clock;
         live_21_d = live_21_q;
-        sh_22_clock = clock;
         sh_22_d = sh_22_q;
-        live_22_clock = clock;
         live_22_d = live_22_q;
-        sh_23_clock = clock;
         sh_23_d = sh_23_q;
-        live_23_clock = clock;
         live_23_d = live_23_q;
-        sh_24_clock = clock;
         sh_24_d = sh_24_q;
-        live_24_clock = clock;
         live_24_d = live_24_q;
-        sh_25_clock = clock;
         sh_25_d = sh_25_q;
-        live_25_clock = clock;
         live_25_d = live_25_q;
-        sh_26_clock = clock;
         sh_26_d = sh_26_q;
-        live_26_clock = clock;
         live_26_d = live_26_q;
-        sh_27_clock = clock;
         sh_27_d = sh_27_q;
-        live_27_clock = clock;
         live_27_d = live_27_q;
-        sh_28_clock = clock;
         sh_28_d = sh_28_q;
-        live_28_clock = clock;
         live_28_d = live_28_q;
-        sh_29_clock = clock;
         sh_29_d = sh_29_q;
-        live_29_clock = clock;
         live_29_d = live_29_q;
-        sh_30_clock = clock;
         sh_30_d = sh_30_q;
-        live_30_clock = clock;
         live_30_d = live_30_q;
-        ccu_0_clock = clock;
-        ccu_1_clock = clock;
-        ccu_2_clock = clock;
-        ccu_3_clock = clock;
-        ccu_4_clock = clock;
-        ccu_5_clock = clock;
-        ccu_6_clock = clock;
-        ccu_7_clock = clock;
-        ccu_8_clock = clock;
-        ccu_9_clock = clock;
-        ccu_10_clock = clock;
-        ccu_11_clock = clock;
-        ccu_12_clock = clock;
-        ccu_13_clock = clock;
-        ccu_14_clock = clock;
-        ccu_15_clock = clock;
-        ccu_16_clock = clock;
-        ccu_17_clock = clock;
-        ccu_18_clock = clock;
-        ccu_19_clock = clock;
-        ccu_20_clock = clock;
-        ccu_21_clock = clock;
-        ccu_22_clock = clock;
-        ccu_23_clock = clock;
-        ccu_24_clock = clock;
-        ccu_25_clock = clock;
-        ccu_26_clock = clock;
-        ccu_27_clock = clock;
-        ccu_28_clock = clock;
-        ccu_29_clock = clock;
-        ccu_30_clock = clock;
-        ccu_31_clock = clock;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;

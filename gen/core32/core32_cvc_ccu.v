@@ -30,68 +30,56 @@ module core32_cvc_ccu (
     reg [9:0] m;
     reg [9:0] mt;
     reg [8:0] gt;
-    reg dr_clock;
     reg [7:0] dr_d;
     wire [7:0] dr_q;
-    reg dg_clock;
     reg [7:0] dg_d;
     wire [7:0] dg_q;
-    reg db_clock;
     reg [7:0] db_d;
     wire [7:0] db_q;
-    reg dx_clock;
     reg [8:0] dx_d;
     wire [8:0] dx_q;
-    reg ma_clock;
     reg ma_d;
     wire ma_q;
-    reg c_clock;
     reg [7:0] c_d;
     wire [7:0] c_q;
 
     core32_s_lrcheck_od dr (
-        .clock(dr_clock),
+        .clock(clock),
         .d(dr_d),
         .q(dr_q)
     );
 
     core32_s_lrcheck_od dg (
-        .clock(dg_clock),
+        .clock(clock),
         .d(dg_d),
         .q(dg_q)
     );
 
     core32_s_lrcheck_od db (
-        .clock(db_clock),
+        .clock(clock),
         .d(db_d),
         .q(db_q)
     );
 
     core32_cvc_ccu_dx dx (
-        .clock(dx_clock),
+        .clock(clock),
         .d(dx_d),
         .q(dx_q)
     );
 
     core32_s_in_ov ma (
-        .clock(ma_clock),
+        .clock(clock),
         .d(ma_d),
         .q(ma_q)
     );
 
     core32_s_lrcheck_od c (
-        .clock(c_clock),
+        .clock(clock),
         .d(c_d),
         .q(c_q)
     );
 
     always @(*) begin
-        dr_clock = clock;
-        dg_clock = clock;
-        db_clock = clock;
-        dx_clock = clock;
-        ma_clock = clock;
-        c_clock = clock;
         dr_d = dr_q;
         dg_d = dg_q;
         db_d = db_q;

@@ -197,193 +197,130 @@ module core32_cvf (
     reg [15:0] ni_sum_5;
     reg [15:0] ni_sum_6;
     reg [15:0] ni_sum_7;
-    reg ax_clock;
     reg [11:0] ax_d;
     wire [11:0] ax_q;
-    reg aph_clock;
     reg aph_d;
     wire aph_q;
-    reg av_clock;
     reg av_d;
     wire av_q;
-    reg ay_clock;
     reg [11:0] ay_d;
     wire [11:0] ay_q;
-    reg alive_clock;
     reg alive_d;
     wire alive_q;
-    reg avirt_clock;
     reg avirt_d;
     wire avirt_q;
-    reg axa_clock;
     reg [15:0] axa_d;
     wire [15:0] axa_q;
-    reg base_new_clock;
     reg [15:0] base_new_d;
     wire [15:0] base_new_q;
-    reg base_cw_clock;
     reg [15:0] base_cw_d;
     wire [15:0] base_cw_q;
-    reg pmod_clock;
     reg [5:0] pmod_d;
     wire [5:0] pmod_q;
-    reg cmod_clock;
     reg [5:0] cmod_d;
     wire [5:0] cmod_q;
-    reg va_0_clock;
     reg va_0_d;
     wire va_0_q;
-    reg va_1_clock;
     reg va_1_d;
     wire va_1_q;
-    reg va_2_clock;
     reg va_2_d;
     wire va_2_q;
-    reg va_3_clock;
     reg va_3_d;
     wire va_3_q;
-    reg va_4_clock;
     reg va_4_d;
     wire va_4_q;
-    reg va_5_clock;
     reg va_5_d;
     wire va_5_q;
-    reg row0a_0_clock;
     reg row0a_0_d;
     wire row0a_0_q;
-    reg row0a_1_clock;
     reg row0a_1_d;
     wire row0a_1_q;
-    reg row0a_2_clock;
     reg row0a_2_d;
     wire row0a_2_q;
-    reg row0a_3_clock;
     reg row0a_3_d;
     wire row0a_3_q;
-    reg row0a_4_clock;
     reg row0a_4_d;
     wire row0a_4_q;
-    reg row0a_5_clock;
     reg row0a_5_d;
     wire row0a_5_q;
-    reg virta_0_clock;
     reg virta_0_d;
     wire virta_0_q;
-    reg virta_1_clock;
     reg virta_1_d;
     wire virta_1_q;
-    reg virta_2_clock;
     reg virta_2_d;
     wire virta_2_q;
-    reg virta_3_clock;
     reg virta_3_d;
     wire virta_3_q;
-    reg virta_4_clock;
     reg virta_4_d;
     wire virta_4_q;
-    reg virta_5_clock;
     reg virta_5_d;
     wire virta_5_q;
-    reg repa_0_clock;
     reg repa_0_d;
     wire repa_0_q;
-    reg repa_1_clock;
     reg repa_1_d;
     wire repa_1_q;
-    reg repa_2_clock;
     reg repa_2_d;
     wire repa_2_q;
-    reg repa_3_clock;
     reg repa_3_d;
     wire repa_3_q;
-    reg repa_4_clock;
     reg repa_4_d;
     wire repa_4_q;
-    reg repa_5_clock;
     reg repa_5_d;
     wire repa_5_q;
-    reg outa_0_clock;
     reg outa_0_d;
     wire outa_0_q;
-    reg outa_1_clock;
     reg outa_1_d;
     wire outa_1_q;
-    reg outa_2_clock;
     reg outa_2_d;
     wire outa_2_q;
-    reg outa_3_clock;
     reg outa_3_d;
     wire outa_3_q;
-    reg outa_4_clock;
     reg outa_4_d;
     wire outa_4_q;
-    reg outa_5_clock;
     reg outa_5_d;
     wire outa_5_q;
-    reg sofa_0_clock;
     reg sofa_0_d;
     wire sofa_0_q;
-    reg sofa_1_clock;
     reg sofa_1_d;
     wire sofa_1_q;
-    reg sofa_2_clock;
     reg sofa_2_d;
     wire sofa_2_q;
-    reg sofa_3_clock;
     reg sofa_3_d;
     wire sofa_3_q;
-    reg sofa_4_clock;
     reg sofa_4_d;
     wire sofa_4_q;
-    reg sofa_5_clock;
     reg sofa_5_d;
     wire sofa_5_q;
-    reg xaa_0_clock;
     reg [15:0] xaa_0_d;
     wire [15:0] xaa_0_q;
-    reg xaa_1_clock;
     reg [15:0] xaa_1_d;
     wire [15:0] xaa_1_q;
-    reg xaa_2_clock;
     reg [15:0] xaa_2_d;
     wire [15:0] xaa_2_q;
-    reg xaa_3_clock;
     reg [15:0] xaa_3_d;
     wire [15:0] xaa_3_q;
-    reg xaa_4_clock;
     reg [15:0] xaa_4_d;
     wire [15:0] xaa_4_q;
-    reg xaa_5_clock;
     reg [15:0] xaa_5_d;
     wire [15:0] xaa_5_q;
-    reg ia_0_clock;
     reg [7:0] ia_0_d;
     wire [7:0] ia_0_q;
-    reg ia_1_clock;
     reg [7:0] ia_1_d;
     wire [7:0] ia_1_q;
-    reg ia_2_clock;
     reg [7:0] ia_2_d;
     wire [7:0] ia_2_q;
-    reg ia_3_clock;
     reg [7:0] ia_3_d;
     wire [7:0] ia_3_q;
-    reg ia_4_clock;
     reg [7:0] ia_4_d;
     wire [7:0] ia_4_q;
-    reg ia_5_clock;
     reg [7:0] ia_5_d;
     wire [7:0] ia_5_q;
-    reg ie_clock;
     reg [7:0] ie_d;
     wire [7:0] ie_q;
-    reg ko_clock;
     reg [24:0] ko_d;
     wire [24:0] ko_q;
-    reg ko_g_clock;
     reg [24:0] ko_g_d;
     wire [24:0] ko_g_q;
-    reg history_clock;
     reg history_read_ce;
     reg [31:0] history_wd_0;
     reg [31:0] history_wd_1;
@@ -442,7 +379,6 @@ module core32_cvf (
     wire [31:0] history_b_rd_14;
     wire [31:0] history_b_rd_15;
     wire [31:0] history_b_rd_16;
-    reg colsums_clock;
     reg colsums_write_enable;
     reg [15:0] colsums_write_address;
     reg [31:0] colsums_wd_0;
@@ -499,7 +435,6 @@ module core32_cvf (
     wire [31:0] colsums_rd_hi_15;
     wire [31:0] colsums_rd_hi_16;
     wire colsums_rd_bank;
-    reg centre1_clock;
     reg centre1_write_enable;
     reg [15:0] centre1_write_address;
     reg [31:0] centre1_wd_0;
@@ -507,7 +442,6 @@ module core32_cvf (
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
-    reg col_0_clock;
     reg col_0_en;
     reg col_0_hi;
     reg [7:0] col_0_cost_lo;
@@ -524,7 +458,6 @@ module core32_cvf (
     reg col_0_row0;
     wire [31:0] col_0_sum_write;
     wire [39:0] col_0_column;
-    reg col_1_clock;
     reg col_1_en;
     reg col_1_hi;
     reg [7:0] col_1_cost_lo;
@@ -541,7 +474,6 @@ module core32_cvf (
     reg col_1_row0;
     wire [31:0] col_1_sum_write;
     wire [39:0] col_1_column;
-    reg col_2_clock;
     reg col_2_en;
     reg col_2_hi;
     reg [7:0] col_2_cost_lo;
@@ -558,7 +490,6 @@ module core32_cvf (
     reg col_2_row0;
     wire [31:0] col_2_sum_write;
     wire [39:0] col_2_column;
-    reg col_3_clock;
     reg col_3_en;
     reg col_3_hi;
     reg [7:0] col_3_cost_lo;
@@ -575,7 +506,6 @@ module core32_cvf (
     reg col_3_row0;
     wire [31:0] col_3_sum_write;
     wire [39:0] col_3_column;
-    reg col_4_clock;
     reg col_4_en;
     reg col_4_hi;
     reg [7:0] col_4_cost_lo;
@@ -592,7 +522,6 @@ module core32_cvf (
     reg col_4_row0;
     wire [31:0] col_4_sum_write;
     wire [39:0] col_4_column;
-    reg col_5_clock;
     reg col_5_en;
     reg col_5_hi;
     reg [7:0] col_5_cost_lo;
@@ -609,7 +538,6 @@ module core32_cvf (
     reg col_5_row0;
     wire [31:0] col_5_sum_write;
     wire [39:0] col_5_column;
-    reg col_6_clock;
     reg col_6_en;
     reg col_6_hi;
     reg [7:0] col_6_cost_lo;
@@ -626,7 +554,6 @@ module core32_cvf (
     reg col_6_row0;
     wire [31:0] col_6_sum_write;
     wire [39:0] col_6_column;
-    reg col_7_clock;
     reg col_7_en;
     reg col_7_hi;
     reg [7:0] col_7_cost_lo;
@@ -643,7 +570,6 @@ module core32_cvf (
     reg col_7_row0;
     wire [31:0] col_7_sum_write;
     wire [39:0] col_7_column;
-    reg col_8_clock;
     reg col_8_en;
     reg col_8_hi;
     reg [7:0] col_8_cost_lo;
@@ -660,7 +586,6 @@ module core32_cvf (
     reg col_8_row0;
     wire [31:0] col_8_sum_write;
     wire [39:0] col_8_column;
-    reg col_9_clock;
     reg col_9_en;
     reg col_9_hi;
     reg [7:0] col_9_cost_lo;
@@ -677,7 +602,6 @@ module core32_cvf (
     reg col_9_row0;
     wire [31:0] col_9_sum_write;
     wire [39:0] col_9_column;
-    reg col_10_clock;
     reg col_10_en;
     reg col_10_hi;
     reg [7:0] col_10_cost_lo;
@@ -694,7 +618,6 @@ module core32_cvf (
     reg col_10_row0;
     wire [31:0] col_10_sum_write;
     wire [39:0] col_10_column;
-    reg col_11_clock;
     reg col_11_en;
     reg col_11_hi;
     reg [7:0] col_11_cost_lo;
@@ -711,7 +634,6 @@ module core32_cvf (
     reg col_11_row0;
     wire [31:0] col_11_sum_write;
     wire [39:0] col_11_column;
-    reg col_12_clock;
     reg col_12_en;
     reg col_12_hi;
     reg [7:0] col_12_cost_lo;
@@ -728,7 +650,6 @@ module core32_cvf (
     reg col_12_row0;
     wire [31:0] col_12_sum_write;
     wire [39:0] col_12_column;
-    reg col_13_clock;
     reg col_13_en;
     reg col_13_hi;
     reg [7:0] col_13_cost_lo;
@@ -745,7 +666,6 @@ module core32_cvf (
     reg col_13_row0;
     wire [31:0] col_13_sum_write;
     wire [39:0] col_13_column;
-    reg col_14_clock;
     reg col_14_en;
     reg col_14_hi;
     reg [7:0] col_14_cost_lo;
@@ -762,7 +682,6 @@ module core32_cvf (
     reg col_14_row0;
     wire [31:0] col_14_sum_write;
     wire [39:0] col_14_column;
-    reg col_15_clock;
     reg col_15_en;
     reg col_15_hi;
     reg [7:0] col_15_cost_lo;
@@ -779,7 +698,6 @@ module core32_cvf (
     reg col_15_row0;
     wire [31:0] col_15_sum_write;
     wire [39:0] col_15_column;
-    reg col_g_clock;
     reg col_g_en;
     reg col_g_hi;
     reg [7:0] col_g_cost_lo;
@@ -796,29 +714,21 @@ module core32_cvf (
     reg col_g_row0;
     wire [31:0] col_g_sum_write;
     wire [39:0] col_g_column;
-    reg be_clock;
     reg [11:0] be_d;
     wire [11:0] be_q;
-    reg bph_clock;
     reg bph_d;
     wire bph_q;
-    reg bsof_clock;
     reg bsof_d;
     wire bsof_q;
-    reg vb_clock;
     reg vb_d;
     wire vb_q;
-    reg sofb_clock;
     reg sofb_d;
     wire sofb_q;
-    reg ib_clock;
     reg [7:0] ib_d;
     wire [7:0] ib_q;
-    reg b_centre_clock;
     reg b_centre_shift;
     reg [7:0] b_centre_d;
     wire [7:0] b_centre_q;
-    reg row1_0_clock;
     reg row1_0_reset_n;
     reg row1_0_take;
     reg row1_0_replay;
@@ -827,7 +737,6 @@ module core32_cvf (
     reg row1_0_first;
     reg [39:0] row1_0_d;
     wire [39:0] row1_0_q;
-    reg row1_1_clock;
     reg row1_1_reset_n;
     reg row1_1_take;
     reg row1_1_replay;
@@ -836,7 +745,6 @@ module core32_cvf (
     reg row1_1_first;
     reg [39:0] row1_1_d;
     wire [39:0] row1_1_q;
-    reg row1_2_clock;
     reg row1_2_reset_n;
     reg row1_2_take;
     reg row1_2_replay;
@@ -845,7 +753,6 @@ module core32_cvf (
     reg row1_2_first;
     reg [39:0] row1_2_d;
     wire [39:0] row1_2_q;
-    reg row1_3_clock;
     reg row1_3_reset_n;
     reg row1_3_take;
     reg row1_3_replay;
@@ -854,7 +761,6 @@ module core32_cvf (
     reg row1_3_first;
     reg [39:0] row1_3_d;
     wire [39:0] row1_3_q;
-    reg row1_4_clock;
     reg row1_4_reset_n;
     reg row1_4_take;
     reg row1_4_replay;
@@ -863,7 +769,6 @@ module core32_cvf (
     reg row1_4_first;
     reg [39:0] row1_4_d;
     wire [39:0] row1_4_q;
-    reg row1_5_clock;
     reg row1_5_reset_n;
     reg row1_5_take;
     reg row1_5_replay;
@@ -872,7 +777,6 @@ module core32_cvf (
     reg row1_5_first;
     reg [39:0] row1_5_d;
     wire [39:0] row1_5_q;
-    reg row1_6_clock;
     reg row1_6_reset_n;
     reg row1_6_take;
     reg row1_6_replay;
@@ -881,7 +785,6 @@ module core32_cvf (
     reg row1_6_first;
     reg [39:0] row1_6_d;
     wire [39:0] row1_6_q;
-    reg row1_7_clock;
     reg row1_7_reset_n;
     reg row1_7_take;
     reg row1_7_replay;
@@ -890,7 +793,6 @@ module core32_cvf (
     reg row1_7_first;
     reg [39:0] row1_7_d;
     wire [39:0] row1_7_q;
-    reg row1_8_clock;
     reg row1_8_reset_n;
     reg row1_8_take;
     reg row1_8_replay;
@@ -899,7 +801,6 @@ module core32_cvf (
     reg row1_8_first;
     reg [39:0] row1_8_d;
     wire [39:0] row1_8_q;
-    reg row1_9_clock;
     reg row1_9_reset_n;
     reg row1_9_take;
     reg row1_9_replay;
@@ -908,7 +809,6 @@ module core32_cvf (
     reg row1_9_first;
     reg [39:0] row1_9_d;
     wire [39:0] row1_9_q;
-    reg row1_10_clock;
     reg row1_10_reset_n;
     reg row1_10_take;
     reg row1_10_replay;
@@ -917,7 +817,6 @@ module core32_cvf (
     reg row1_10_first;
     reg [39:0] row1_10_d;
     wire [39:0] row1_10_q;
-    reg row1_11_clock;
     reg row1_11_reset_n;
     reg row1_11_take;
     reg row1_11_replay;
@@ -926,7 +825,6 @@ module core32_cvf (
     reg row1_11_first;
     reg [39:0] row1_11_d;
     wire [39:0] row1_11_q;
-    reg row1_12_clock;
     reg row1_12_reset_n;
     reg row1_12_take;
     reg row1_12_replay;
@@ -935,7 +833,6 @@ module core32_cvf (
     reg row1_12_first;
     reg [39:0] row1_12_d;
     wire [39:0] row1_12_q;
-    reg row1_13_clock;
     reg row1_13_reset_n;
     reg row1_13_take;
     reg row1_13_replay;
@@ -944,7 +841,6 @@ module core32_cvf (
     reg row1_13_first;
     reg [39:0] row1_13_d;
     wire [39:0] row1_13_q;
-    reg row1_14_clock;
     reg row1_14_reset_n;
     reg row1_14_take;
     reg row1_14_replay;
@@ -953,7 +849,6 @@ module core32_cvf (
     reg row1_14_first;
     reg [39:0] row1_14_d;
     wire [39:0] row1_14_q;
-    reg row1_15_clock;
     reg row1_15_reset_n;
     reg row1_15_take;
     reg row1_15_replay;
@@ -962,7 +857,6 @@ module core32_cvf (
     reg row1_15_first;
     reg [39:0] row1_15_d;
     wire [39:0] row1_15_q;
-    reg row1_g_clock;
     reg row1_g_reset_n;
     reg row1_g_take;
     reg row1_g_replay;
@@ -971,581 +865,389 @@ module core32_cvf (
     reg row1_g_first;
     reg [39:0] row1_g_d;
     wire [39:0] row1_g_q;
-    reg x2_clock;
     reg [15:0] x2_d;
     wire [15:0] x2_q;
-    reg y2_clock;
     reg [11:0] y2_d;
     wire [11:0] y2_q;
-    reg smod_clock;
     reg [5:0] smod_d;
     wire [5:0] smod_q;
-    reg base2_w_clock;
     reg [15:0] base2_w_d;
     wire [15:0] base2_w_q;
-    reg c2mod_clock;
     reg [5:0] c2mod_d;
     wire [5:0] c2mod_q;
-    reg base2_r_clock;
     reg [15:0] base2_r_d;
     wire [15:0] base2_r_q;
-    reg vc_0_clock;
     reg vc_0_d;
     wire vc_0_q;
-    reg vc_1_clock;
     reg vc_1_d;
     wire vc_1_q;
-    reg vc_2_clock;
     reg vc_2_d;
     wire vc_2_q;
-    reg vc_3_clock;
     reg vc_3_d;
     wire vc_3_q;
-    reg vc_4_clock;
     reg vc_4_d;
     wire vc_4_q;
-    reg vc_5_clock;
     reg vc_5_d;
     wire vc_5_q;
-    reg vc_6_clock;
     reg vc_6_d;
     wire vc_6_q;
-    reg vc_7_clock;
     reg vc_7_d;
     wire vc_7_q;
-    reg vc_8_clock;
     reg vc_8_d;
     wire vc_8_q;
-    reg vc_9_clock;
     reg vc_9_d;
     wire vc_9_q;
-    reg vc_10_clock;
     reg vc_10_d;
     wire vc_10_q;
-    reg vc_11_clock;
     reg vc_11_d;
     wire vc_11_q;
-    reg vc_12_clock;
     reg vc_12_d;
     wire vc_12_q;
-    reg vc_13_clock;
     reg vc_13_d;
     wire vc_13_q;
-    reg vc_14_clock;
     reg vc_14_d;
     wire vc_14_q;
-    reg vc_15_clock;
     reg vc_15_d;
     wire vc_15_q;
-    reg vc_16_clock;
     reg vc_16_d;
     wire vc_16_q;
-    reg vc_17_clock;
     reg vc_17_d;
     wire vc_17_q;
-    reg vc_18_clock;
     reg vc_18_d;
     wire vc_18_q;
-    reg vc_19_clock;
     reg vc_19_d;
     wire vc_19_q;
-    reg vc_20_clock;
     reg vc_20_d;
     wire vc_20_q;
-    reg vc_21_clock;
     reg vc_21_d;
     wire vc_21_q;
-    reg vc_22_clock;
     reg vc_22_d;
     wire vc_22_q;
-    reg sofc_0_clock;
     reg sofc_0_d;
     wire sofc_0_q;
-    reg sofc_1_clock;
     reg sofc_1_d;
     wire sofc_1_q;
-    reg sofc_2_clock;
     reg sofc_2_d;
     wire sofc_2_q;
-    reg sofc_3_clock;
     reg sofc_3_d;
     wire sofc_3_q;
-    reg sofc_4_clock;
     reg sofc_4_d;
     wire sofc_4_q;
-    reg sofc_5_clock;
     reg sofc_5_d;
     wire sofc_5_q;
-    reg sofc_6_clock;
     reg sofc_6_d;
     wire sofc_6_q;
-    reg sofc_7_clock;
     reg sofc_7_d;
     wire sofc_7_q;
-    reg sofc_8_clock;
     reg sofc_8_d;
     wire sofc_8_q;
-    reg sofc_9_clock;
     reg sofc_9_d;
     wire sofc_9_q;
-    reg sofc_10_clock;
     reg sofc_10_d;
     wire sofc_10_q;
-    reg sofc_11_clock;
     reg sofc_11_d;
     wire sofc_11_q;
-    reg sofc_12_clock;
     reg sofc_12_d;
     wire sofc_12_q;
-    reg sofc_13_clock;
     reg sofc_13_d;
     wire sofc_13_q;
-    reg sofc_14_clock;
     reg sofc_14_d;
     wire sofc_14_q;
-    reg sofc_15_clock;
     reg sofc_15_d;
     wire sofc_15_q;
-    reg sofc_16_clock;
     reg sofc_16_d;
     wire sofc_16_q;
-    reg sofc_17_clock;
     reg sofc_17_d;
     wire sofc_17_q;
-    reg sofc_18_clock;
     reg sofc_18_d;
     wire sofc_18_q;
-    reg sofc_19_clock;
     reg sofc_19_d;
     wire sofc_19_q;
-    reg sofc_20_clock;
     reg sofc_20_d;
     wire sofc_20_q;
-    reg sofc_21_clock;
     reg sofc_21_d;
     wire sofc_21_q;
-    reg sofc_22_clock;
     reg sofc_22_d;
     wire sofc_22_q;
-    reg row0c_0_clock;
     reg row0c_0_d;
     wire row0c_0_q;
-    reg row0c_1_clock;
     reg row0c_1_d;
     wire row0c_1_q;
-    reg row0c_2_clock;
     reg row0c_2_d;
     wire row0c_2_q;
-    reg row0c_3_clock;
     reg row0c_3_d;
     wire row0c_3_q;
-    reg row0c_4_clock;
     reg row0c_4_d;
     wire row0c_4_q;
-    reg row0c_5_clock;
     reg row0c_5_d;
     wire row0c_5_q;
-    reg row0c_6_clock;
     reg row0c_6_d;
     wire row0c_6_q;
-    reg row0c_7_clock;
     reg row0c_7_d;
     wire row0c_7_q;
-    reg row0c_8_clock;
     reg row0c_8_d;
     wire row0c_8_q;
-    reg row0c_9_clock;
     reg row0c_9_d;
     wire row0c_9_q;
-    reg row0c_10_clock;
     reg row0c_10_d;
     wire row0c_10_q;
-    reg row0c_11_clock;
     reg row0c_11_d;
     wire row0c_11_q;
-    reg row0c_12_clock;
     reg row0c_12_d;
     wire row0c_12_q;
-    reg row0c_13_clock;
     reg row0c_13_d;
     wire row0c_13_q;
-    reg row0c_14_clock;
     reg row0c_14_d;
     wire row0c_14_q;
-    reg row0c_15_clock;
     reg row0c_15_d;
     wire row0c_15_q;
-    reg row0c_16_clock;
     reg row0c_16_d;
     wire row0c_16_q;
-    reg row0c_17_clock;
     reg row0c_17_d;
     wire row0c_17_q;
-    reg row0c_18_clock;
     reg row0c_18_d;
     wire row0c_18_q;
-    reg row0c_19_clock;
     reg row0c_19_d;
     wire row0c_19_q;
-    reg row0c_20_clock;
     reg row0c_20_d;
     wire row0c_20_q;
-    reg row0c_21_clock;
     reg row0c_21_d;
     wire row0c_21_q;
-    reg row0c_22_clock;
     reg row0c_22_d;
     wire row0c_22_q;
-    reg outc_0_clock;
     reg outc_0_d;
     wire outc_0_q;
-    reg outc_1_clock;
     reg outc_1_d;
     wire outc_1_q;
-    reg outc_2_clock;
     reg outc_2_d;
     wire outc_2_q;
-    reg outc_3_clock;
     reg outc_3_d;
     wire outc_3_q;
-    reg outc_4_clock;
     reg outc_4_d;
     wire outc_4_q;
-    reg outc_5_clock;
     reg outc_5_d;
     wire outc_5_q;
-    reg outc_6_clock;
     reg outc_6_d;
     wire outc_6_q;
-    reg outc_7_clock;
     reg outc_7_d;
     wire outc_7_q;
-    reg outc_8_clock;
     reg outc_8_d;
     wire outc_8_q;
-    reg outc_9_clock;
     reg outc_9_d;
     wire outc_9_q;
-    reg outc_10_clock;
     reg outc_10_d;
     wire outc_10_q;
-    reg outc_11_clock;
     reg outc_11_d;
     wire outc_11_q;
-    reg outc_12_clock;
     reg outc_12_d;
     wire outc_12_q;
-    reg outc_13_clock;
     reg outc_13_d;
     wire outc_13_q;
-    reg outc_14_clock;
     reg outc_14_d;
     wire outc_14_q;
-    reg outc_15_clock;
     reg outc_15_d;
     wire outc_15_q;
-    reg outc_16_clock;
     reg outc_16_d;
     wire outc_16_q;
-    reg outc_17_clock;
     reg outc_17_d;
     wire outc_17_q;
-    reg outc_18_clock;
     reg outc_18_d;
     wire outc_18_q;
-    reg outc_19_clock;
     reg outc_19_d;
     wire outc_19_q;
-    reg outc_20_clock;
     reg outc_20_d;
     wire outc_20_q;
-    reg outc_21_clock;
     reg outc_21_d;
     wire outc_21_q;
-    reg outc_22_clock;
     reg outc_22_d;
     wire outc_22_q;
-    reg slotc_0_clock;
     reg [5:0] slotc_0_d;
     wire [5:0] slotc_0_q;
-    reg slotc_1_clock;
     reg [5:0] slotc_1_d;
     wire [5:0] slotc_1_q;
-    reg slotc_2_clock;
     reg [5:0] slotc_2_d;
     wire [5:0] slotc_2_q;
-    reg slotc_3_clock;
     reg [5:0] slotc_3_d;
     wire [5:0] slotc_3_q;
-    reg slotc_4_clock;
     reg [5:0] slotc_4_d;
     wire [5:0] slotc_4_q;
-    reg slotc_5_clock;
     reg [5:0] slotc_5_d;
     wire [5:0] slotc_5_q;
-    reg slotc_6_clock;
     reg [5:0] slotc_6_d;
     wire [5:0] slotc_6_q;
-    reg slotc_7_clock;
     reg [5:0] slotc_7_d;
     wire [5:0] slotc_7_q;
-    reg slotc_8_clock;
     reg [5:0] slotc_8_d;
     wire [5:0] slotc_8_q;
-    reg slotc_9_clock;
     reg [5:0] slotc_9_d;
     wire [5:0] slotc_9_q;
-    reg slotc_10_clock;
     reg [5:0] slotc_10_d;
     wire [5:0] slotc_10_q;
-    reg slotc_11_clock;
     reg [5:0] slotc_11_d;
     wire [5:0] slotc_11_q;
-    reg slotc_12_clock;
     reg [5:0] slotc_12_d;
     wire [5:0] slotc_12_q;
-    reg slotc_13_clock;
     reg [5:0] slotc_13_d;
     wire [5:0] slotc_13_q;
-    reg slotc_14_clock;
     reg [5:0] slotc_14_d;
     wire [5:0] slotc_14_q;
-    reg slotc_15_clock;
     reg [5:0] slotc_15_d;
     wire [5:0] slotc_15_q;
-    reg slotc_16_clock;
     reg [5:0] slotc_16_d;
     wire [5:0] slotc_16_q;
-    reg slotc_17_clock;
     reg [5:0] slotc_17_d;
     wire [5:0] slotc_17_q;
-    reg slotc_18_clock;
     reg [5:0] slotc_18_d;
     wire [5:0] slotc_18_q;
-    reg slotc_19_clock;
     reg [5:0] slotc_19_d;
     wire [5:0] slotc_19_q;
-    reg slotc_20_clock;
     reg [5:0] slotc_20_d;
     wire [5:0] slotc_20_q;
-    reg slotc_21_clock;
     reg [5:0] slotc_21_d;
     wire [5:0] slotc_21_q;
-    reg slotc_22_clock;
     reg [5:0] slotc_22_d;
     wire [5:0] slotc_22_q;
-    reg xac_0_clock;
     reg [15:0] xac_0_d;
     wire [15:0] xac_0_q;
-    reg xac_1_clock;
     reg [15:0] xac_1_d;
     wire [15:0] xac_1_q;
-    reg xac_2_clock;
     reg [15:0] xac_2_d;
     wire [15:0] xac_2_q;
-    reg xac_3_clock;
     reg [15:0] xac_3_d;
     wire [15:0] xac_3_q;
-    reg xac_4_clock;
     reg [15:0] xac_4_d;
     wire [15:0] xac_4_q;
-    reg xac_5_clock;
     reg [15:0] xac_5_d;
     wire [15:0] xac_5_q;
-    reg xac_6_clock;
     reg [15:0] xac_6_d;
     wire [15:0] xac_6_q;
-    reg xac_7_clock;
     reg [15:0] xac_7_d;
     wire [15:0] xac_7_q;
-    reg xac_8_clock;
     reg [15:0] xac_8_d;
     wire [15:0] xac_8_q;
-    reg xac_9_clock;
     reg [15:0] xac_9_d;
     wire [15:0] xac_9_q;
-    reg xac_10_clock;
     reg [15:0] xac_10_d;
     wire [15:0] xac_10_q;
-    reg xac_11_clock;
     reg [15:0] xac_11_d;
     wire [15:0] xac_11_q;
-    reg xac_12_clock;
     reg [15:0] xac_12_d;
     wire [15:0] xac_12_q;
-    reg xac_13_clock;
     reg [15:0] xac_13_d;
     wire [15:0] xac_13_q;
-    reg xac_14_clock;
     reg [15:0] xac_14_d;
     wire [15:0] xac_14_q;
-    reg xac_15_clock;
     reg [15:0] xac_15_d;
     wire [15:0] xac_15_q;
-    reg xac_16_clock;
     reg [15:0] xac_16_d;
     wire [15:0] xac_16_q;
-    reg xac_17_clock;
     reg [15:0] xac_17_d;
     wire [15:0] xac_17_q;
-    reg xac_18_clock;
     reg [15:0] xac_18_d;
     wire [15:0] xac_18_q;
-    reg xac_19_clock;
     reg [15:0] xac_19_d;
     wire [15:0] xac_19_q;
-    reg xac_20_clock;
     reg [15:0] xac_20_d;
     wire [15:0] xac_20_q;
-    reg xac_21_clock;
     reg [15:0] xac_21_d;
     wire [15:0] xac_21_q;
-    reg xac_22_clock;
     reg [15:0] xac_22_d;
     wire [15:0] xac_22_q;
-    reg rbc_0_clock;
     reg [15:0] rbc_0_d;
     wire [15:0] rbc_0_q;
-    reg rbc_1_clock;
     reg [15:0] rbc_1_d;
     wire [15:0] rbc_1_q;
-    reg rbc_2_clock;
     reg [15:0] rbc_2_d;
     wire [15:0] rbc_2_q;
-    reg rbc_3_clock;
     reg [15:0] rbc_3_d;
     wire [15:0] rbc_3_q;
-    reg rbc_4_clock;
     reg [15:0] rbc_4_d;
     wire [15:0] rbc_4_q;
-    reg rbc_5_clock;
     reg [15:0] rbc_5_d;
     wire [15:0] rbc_5_q;
-    reg rbc_6_clock;
     reg [15:0] rbc_6_d;
     wire [15:0] rbc_6_q;
-    reg rbc_7_clock;
     reg [15:0] rbc_7_d;
     wire [15:0] rbc_7_q;
-    reg rbc_8_clock;
     reg [15:0] rbc_8_d;
     wire [15:0] rbc_8_q;
-    reg rbc_9_clock;
     reg [15:0] rbc_9_d;
     wire [15:0] rbc_9_q;
-    reg rbc_10_clock;
     reg [15:0] rbc_10_d;
     wire [15:0] rbc_10_q;
-    reg rbc_11_clock;
     reg [15:0] rbc_11_d;
     wire [15:0] rbc_11_q;
-    reg rbc_12_clock;
     reg [15:0] rbc_12_d;
     wire [15:0] rbc_12_q;
-    reg rbc_13_clock;
     reg [15:0] rbc_13_d;
     wire [15:0] rbc_13_q;
-    reg rbc_14_clock;
     reg [15:0] rbc_14_d;
     wire [15:0] rbc_14_q;
-    reg rbc_15_clock;
     reg [15:0] rbc_15_d;
     wire [15:0] rbc_15_q;
-    reg rbc_16_clock;
     reg [15:0] rbc_16_d;
     wire [15:0] rbc_16_q;
-    reg rbc_17_clock;
     reg [15:0] rbc_17_d;
     wire [15:0] rbc_17_q;
-    reg rbc_18_clock;
     reg [15:0] rbc_18_d;
     wire [15:0] rbc_18_q;
-    reg rbc_19_clock;
     reg [15:0] rbc_19_d;
     wire [15:0] rbc_19_q;
-    reg rbc_20_clock;
     reg [15:0] rbc_20_d;
     wire [15:0] rbc_20_q;
-    reg rbc_21_clock;
     reg [15:0] rbc_21_d;
     wire [15:0] rbc_21_q;
-    reg rbc_22_clock;
     reg [15:0] rbc_22_d;
     wire [15:0] rbc_22_q;
-    reg wbc_0_clock;
     reg [15:0] wbc_0_d;
     wire [15:0] wbc_0_q;
-    reg wbc_1_clock;
     reg [15:0] wbc_1_d;
     wire [15:0] wbc_1_q;
-    reg wbc_2_clock;
     reg [15:0] wbc_2_d;
     wire [15:0] wbc_2_q;
-    reg wbc_3_clock;
     reg [15:0] wbc_3_d;
     wire [15:0] wbc_3_q;
-    reg wbc_4_clock;
     reg [15:0] wbc_4_d;
     wire [15:0] wbc_4_q;
-    reg wbc_5_clock;
     reg [15:0] wbc_5_d;
     wire [15:0] wbc_5_q;
-    reg wbc_6_clock;
     reg [15:0] wbc_6_d;
     wire [15:0] wbc_6_q;
-    reg wbc_7_clock;
     reg [15:0] wbc_7_d;
     wire [15:0] wbc_7_q;
-    reg wbc_8_clock;
     reg [15:0] wbc_8_d;
     wire [15:0] wbc_8_q;
-    reg wbc_9_clock;
     reg [15:0] wbc_9_d;
     wire [15:0] wbc_9_q;
-    reg wbc_10_clock;
     reg [15:0] wbc_10_d;
     wire [15:0] wbc_10_q;
-    reg wbc_11_clock;
     reg [15:0] wbc_11_d;
     wire [15:0] wbc_11_q;
-    reg wbc_12_clock;
     reg [15:0] wbc_12_d;
     wire [15:0] wbc_12_q;
-    reg wbc_13_clock;
     reg [15:0] wbc_13_d;
     wire [15:0] wbc_13_q;
-    reg wbc_14_clock;
     reg [15:0] wbc_14_d;
     wire [15:0] wbc_14_q;
-    reg wbc_15_clock;
     reg [15:0] wbc_15_d;
     wire [15:0] wbc_15_q;
-    reg wbc_16_clock;
     reg [15:0] wbc_16_d;
     wire [15:0] wbc_16_q;
-    reg wbc_17_clock;
     reg [15:0] wbc_17_d;
     wire [15:0] wbc_17_q;
-    reg wbc_18_clock;
     reg [15:0] wbc_18_d;
     wire [15:0] wbc_18_q;
-    reg wbc_19_clock;
     reg [15:0] wbc_19_d;
     wire [15:0] wbc_19_q;
-    reg wbc_20_clock;
     reg [15:0] wbc_20_d;
     wire [15:0] wbc_20_q;
-    reg wbc_21_clock;
     reg [15:0] wbc_21_d;
     wire [15:0] wbc_21_q;
-    reg wbc_22_clock;
     reg [15:0] wbc_22_d;
     wire [15:0] wbc_22_q;
-    reg c_late_clock;
     reg c_late_shift;
     reg [7:0] c_late_d;
     wire [7:0] c_late_q;
-    reg guidance_clock;
     reg guidance_en;
     reg [39:0] guidance_window;
     wire signed [15:0] guidance_nsi;
@@ -1553,7 +1255,6 @@ module core32_cvf (
     wire signed [17:0] guidance_onehot;
     wire [12:0] guidance_recip;
     wire signed [16:0] guidance_nsi2;
-    reg coef_0_clock;
     reg coef_0_en;
     reg [39:0] coef_0_window;
     reg signed [15:0] coef_0_nsi;
@@ -1563,7 +1264,6 @@ module core32_cvf (
     reg signed [16:0] coef_0_nsi2;
     wire [15:0] coef_0_a;
     wire [15:0] coef_0_bs;
-    reg coef_1_clock;
     reg coef_1_en;
     reg [39:0] coef_1_window;
     reg signed [15:0] coef_1_nsi;
@@ -1573,7 +1273,6 @@ module core32_cvf (
     reg signed [16:0] coef_1_nsi2;
     wire [15:0] coef_1_a;
     wire [15:0] coef_1_bs;
-    reg coef_2_clock;
     reg coef_2_en;
     reg [39:0] coef_2_window;
     reg signed [15:0] coef_2_nsi;
@@ -1583,7 +1282,6 @@ module core32_cvf (
     reg signed [16:0] coef_2_nsi2;
     wire [15:0] coef_2_a;
     wire [15:0] coef_2_bs;
-    reg coef_3_clock;
     reg coef_3_en;
     reg [39:0] coef_3_window;
     reg signed [15:0] coef_3_nsi;
@@ -1593,7 +1291,6 @@ module core32_cvf (
     reg signed [16:0] coef_3_nsi2;
     wire [15:0] coef_3_a;
     wire [15:0] coef_3_bs;
-    reg coef_4_clock;
     reg coef_4_en;
     reg [39:0] coef_4_window;
     reg signed [15:0] coef_4_nsi;
@@ -1603,7 +1300,6 @@ module core32_cvf (
     reg signed [16:0] coef_4_nsi2;
     wire [15:0] coef_4_a;
     wire [15:0] coef_4_bs;
-    reg coef_5_clock;
     reg coef_5_en;
     reg [39:0] coef_5_window;
     reg signed [15:0] coef_5_nsi;
@@ -1613,7 +1309,6 @@ module core32_cvf (
     reg signed [16:0] coef_5_nsi2;
     wire [15:0] coef_5_a;
     wire [15:0] coef_5_bs;
-    reg coef_6_clock;
     reg coef_6_en;
     reg [39:0] coef_6_window;
     reg signed [15:0] coef_6_nsi;
@@ -1623,7 +1318,6 @@ module core32_cvf (
     reg signed [16:0] coef_6_nsi2;
     wire [15:0] coef_6_a;
     wire [15:0] coef_6_bs;
-    reg coef_7_clock;
     reg coef_7_en;
     reg [39:0] coef_7_window;
     reg signed [15:0] coef_7_nsi;
@@ -1633,7 +1327,6 @@ module core32_cvf (
     reg signed [16:0] coef_7_nsi2;
     wire [15:0] coef_7_a;
     wire [15:0] coef_7_bs;
-    reg coef_8_clock;
     reg coef_8_en;
     reg [39:0] coef_8_window;
     reg signed [15:0] coef_8_nsi;
@@ -1643,7 +1336,6 @@ module core32_cvf (
     reg signed [16:0] coef_8_nsi2;
     wire [15:0] coef_8_a;
     wire [15:0] coef_8_bs;
-    reg coef_9_clock;
     reg coef_9_en;
     reg [39:0] coef_9_window;
     reg signed [15:0] coef_9_nsi;
@@ -1653,7 +1345,6 @@ module core32_cvf (
     reg signed [16:0] coef_9_nsi2;
     wire [15:0] coef_9_a;
     wire [15:0] coef_9_bs;
-    reg coef_10_clock;
     reg coef_10_en;
     reg [39:0] coef_10_window;
     reg signed [15:0] coef_10_nsi;
@@ -1663,7 +1354,6 @@ module core32_cvf (
     reg signed [16:0] coef_10_nsi2;
     wire [15:0] coef_10_a;
     wire [15:0] coef_10_bs;
-    reg coef_11_clock;
     reg coef_11_en;
     reg [39:0] coef_11_window;
     reg signed [15:0] coef_11_nsi;
@@ -1673,7 +1363,6 @@ module core32_cvf (
     reg signed [16:0] coef_11_nsi2;
     wire [15:0] coef_11_a;
     wire [15:0] coef_11_bs;
-    reg coef_12_clock;
     reg coef_12_en;
     reg [39:0] coef_12_window;
     reg signed [15:0] coef_12_nsi;
@@ -1683,7 +1372,6 @@ module core32_cvf (
     reg signed [16:0] coef_12_nsi2;
     wire [15:0] coef_12_a;
     wire [15:0] coef_12_bs;
-    reg coef_13_clock;
     reg coef_13_en;
     reg [39:0] coef_13_window;
     reg signed [15:0] coef_13_nsi;
@@ -1693,7 +1381,6 @@ module core32_cvf (
     reg signed [16:0] coef_13_nsi2;
     wire [15:0] coef_13_a;
     wire [15:0] coef_13_bs;
-    reg coef_14_clock;
     reg coef_14_en;
     reg [39:0] coef_14_window;
     reg signed [15:0] coef_14_nsi;
@@ -1703,7 +1390,6 @@ module core32_cvf (
     reg signed [16:0] coef_14_nsi2;
     wire [15:0] coef_14_a;
     wire [15:0] coef_14_bs;
-    reg coef_15_clock;
     reg coef_15_en;
     reg [39:0] coef_15_window;
     reg signed [15:0] coef_15_nsi;
@@ -1713,7 +1399,6 @@ module core32_cvf (
     reg signed [16:0] coef_15_nsi2;
     wire [15:0] coef_15_a;
     wire [15:0] coef_15_bs;
-    reg col2_0_clock;
     reg col2_0_en;
     reg [15:0] col2_0_a;
     reg [15:0] col2_0_bs;
@@ -1738,7 +1423,6 @@ module core32_cvf (
     wire [31:0] col2_0_write;
     wire [23:0] col2_0_sum_a;
     wire [23:0] col2_0_sum_bs;
-    reg col2_1_clock;
     reg col2_1_en;
     reg [15:0] col2_1_a;
     reg [15:0] col2_1_bs;
@@ -1763,7 +1447,6 @@ module core32_cvf (
     wire [31:0] col2_1_write;
     wire [23:0] col2_1_sum_a;
     wire [23:0] col2_1_sum_bs;
-    reg col2_2_clock;
     reg col2_2_en;
     reg [15:0] col2_2_a;
     reg [15:0] col2_2_bs;
@@ -1788,7 +1471,6 @@ module core32_cvf (
     wire [31:0] col2_2_write;
     wire [23:0] col2_2_sum_a;
     wire [23:0] col2_2_sum_bs;
-    reg col2_3_clock;
     reg col2_3_en;
     reg [15:0] col2_3_a;
     reg [15:0] col2_3_bs;
@@ -1813,7 +1495,6 @@ module core32_cvf (
     wire [31:0] col2_3_write;
     wire [23:0] col2_3_sum_a;
     wire [23:0] col2_3_sum_bs;
-    reg col2_4_clock;
     reg col2_4_en;
     reg [15:0] col2_4_a;
     reg [15:0] col2_4_bs;
@@ -1838,7 +1519,6 @@ module core32_cvf (
     wire [31:0] col2_4_write;
     wire [23:0] col2_4_sum_a;
     wire [23:0] col2_4_sum_bs;
-    reg col2_5_clock;
     reg col2_5_en;
     reg [15:0] col2_5_a;
     reg [15:0] col2_5_bs;
@@ -1863,7 +1543,6 @@ module core32_cvf (
     wire [31:0] col2_5_write;
     wire [23:0] col2_5_sum_a;
     wire [23:0] col2_5_sum_bs;
-    reg col2_6_clock;
     reg col2_6_en;
     reg [15:0] col2_6_a;
     reg [15:0] col2_6_bs;
@@ -1888,7 +1567,6 @@ module core32_cvf (
     wire [31:0] col2_6_write;
     wire [23:0] col2_6_sum_a;
     wire [23:0] col2_6_sum_bs;
-    reg col2_7_clock;
     reg col2_7_en;
     reg [15:0] col2_7_a;
     reg [15:0] col2_7_bs;
@@ -1913,7 +1591,6 @@ module core32_cvf (
     wire [31:0] col2_7_write;
     wire [23:0] col2_7_sum_a;
     wire [23:0] col2_7_sum_bs;
-    reg col2_8_clock;
     reg col2_8_en;
     reg [15:0] col2_8_a;
     reg [15:0] col2_8_bs;
@@ -1938,7 +1615,6 @@ module core32_cvf (
     wire [31:0] col2_8_write;
     wire [23:0] col2_8_sum_a;
     wire [23:0] col2_8_sum_bs;
-    reg col2_9_clock;
     reg col2_9_en;
     reg [15:0] col2_9_a;
     reg [15:0] col2_9_bs;
@@ -1963,7 +1639,6 @@ module core32_cvf (
     wire [31:0] col2_9_write;
     wire [23:0] col2_9_sum_a;
     wire [23:0] col2_9_sum_bs;
-    reg col2_10_clock;
     reg col2_10_en;
     reg [15:0] col2_10_a;
     reg [15:0] col2_10_bs;
@@ -1988,7 +1663,6 @@ module core32_cvf (
     wire [31:0] col2_10_write;
     wire [23:0] col2_10_sum_a;
     wire [23:0] col2_10_sum_bs;
-    reg col2_11_clock;
     reg col2_11_en;
     reg [15:0] col2_11_a;
     reg [15:0] col2_11_bs;
@@ -2013,7 +1687,6 @@ module core32_cvf (
     wire [31:0] col2_11_write;
     wire [23:0] col2_11_sum_a;
     wire [23:0] col2_11_sum_bs;
-    reg col2_12_clock;
     reg col2_12_en;
     reg [15:0] col2_12_a;
     reg [15:0] col2_12_bs;
@@ -2038,7 +1711,6 @@ module core32_cvf (
     wire [31:0] col2_12_write;
     wire [23:0] col2_12_sum_a;
     wire [23:0] col2_12_sum_bs;
-    reg col2_13_clock;
     reg col2_13_en;
     reg [15:0] col2_13_a;
     reg [15:0] col2_13_bs;
@@ -2063,7 +1735,6 @@ module core32_cvf (
     wire [31:0] col2_13_write;
     wire [23:0] col2_13_sum_a;
     wire [23:0] col2_13_sum_bs;
-    reg col2_14_clock;
     reg col2_14_en;
     reg [15:0] col2_14_a;
     reg [15:0] col2_14_bs;
@@ -2088,7 +1759,6 @@ module core32_cvf (
     wire [31:0] col2_14_write;
     wire [23:0] col2_14_sum_a;
     wire [23:0] col2_14_sum_bs;
-    reg col2_15_clock;
     reg col2_15_en;
     reg [15:0] col2_15_a;
     reg [15:0] col2_15_bs;
@@ -2113,7 +1783,6 @@ module core32_cvf (
     wire [31:0] col2_15_write;
     wire [23:0] col2_15_sum_a;
     wire [23:0] col2_15_sum_bs;
-    reg col2_ram_0_clock;
     reg col2_ram_0_write_enable;
     reg [15:0] col2_ram_0_write_address;
     reg [31:0] col2_ram_0_wd_0;
@@ -2167,7 +1836,6 @@ module core32_cvf (
     wire [31:0] col2_ram_0_rd_hi_14;
     wire [31:0] col2_ram_0_rd_hi_15;
     wire col2_ram_0_rd_bank;
-    reg col2_ram_1_clock;
     reg col2_ram_1_write_enable;
     reg [15:0] col2_ram_1_write_address;
     reg [31:0] col2_ram_1_wd_0;
@@ -2221,7 +1889,6 @@ module core32_cvf (
     wire [31:0] col2_ram_1_rd_hi_14;
     wire [31:0] col2_ram_1_rd_hi_15;
     wire col2_ram_1_rd_bank;
-    reg col2_ram_2_clock;
     reg col2_ram_2_write_enable;
     reg [15:0] col2_ram_2_write_address;
     reg [31:0] col2_ram_2_wd_0;
@@ -2275,7 +1942,6 @@ module core32_cvf (
     wire [31:0] col2_ram_2_rd_hi_14;
     wire [31:0] col2_ram_2_rd_hi_15;
     wire col2_ram_2_rd_bank;
-    reg col2_ram_3_clock;
     reg col2_ram_3_write_enable;
     reg [15:0] col2_ram_3_write_address;
     reg [31:0] col2_ram_3_wd_0;
@@ -2329,7 +1995,6 @@ module core32_cvf (
     wire [31:0] col2_ram_3_rd_hi_14;
     wire [31:0] col2_ram_3_rd_hi_15;
     wire col2_ram_3_rd_bank;
-    reg col2_ram_4_clock;
     reg col2_ram_4_write_enable;
     reg [15:0] col2_ram_4_write_address;
     reg [31:0] col2_ram_4_wd_0;
@@ -2383,7 +2048,6 @@ module core32_cvf (
     wire [31:0] col2_ram_4_rd_hi_14;
     wire [31:0] col2_ram_4_rd_hi_15;
     wire col2_ram_4_rd_bank;
-    reg col2_ram_5_clock;
     reg col2_ram_5_write_enable;
     reg [15:0] col2_ram_5_write_address;
     reg [31:0] col2_ram_5_wd_0;
@@ -2437,7 +2101,6 @@ module core32_cvf (
     wire [31:0] col2_ram_5_rd_hi_14;
     wire [31:0] col2_ram_5_rd_hi_15;
     wire col2_ram_5_rd_bank;
-    reg centre2_clock;
     reg centre2_write_enable;
     reg [15:0] centre2_write_address;
     reg [31:0] centre2_wd_0;
@@ -2445,35 +2108,25 @@ module core32_cvf (
     reg [15:0] centre2_read_address;
     wire [31:0] centre2_rd_0;
     wire centre2_rd_bank;
-    reg de_clock;
     reg [11:0] de_d;
     wire [11:0] de_q;
-    reg dph_clock;
     reg dph_d;
     wire dph_q;
-    reg dsof_clock;
     reg dsof_d;
     wire dsof_q;
-    reg vd_clock;
     reg vd_d;
     wire vd_q;
-    reg sofd_clock;
     reg sofd_d;
     wire sofd_q;
-    reg eold_clock;
     reg eold_d;
     wire eold_q;
-    reg phd_clock;
     reg phd_d;
     wire phd_q;
-    reg id_clock;
     reg [7:0] id_d;
     wire [7:0] id_q;
-    reg d_centre_clock;
     reg d_centre_shift;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
-    reg row2_a_0_clock;
     reg row2_a_0_reset_n;
     reg row2_a_0_take;
     reg row2_a_0_replay;
@@ -2482,7 +2135,6 @@ module core32_cvf (
     reg row2_a_0_first;
     reg [23:0] row2_a_0_d;
     wire [23:0] row2_a_0_q;
-    reg row2_a_1_clock;
     reg row2_a_1_reset_n;
     reg row2_a_1_take;
     reg row2_a_1_replay;
@@ -2491,7 +2143,6 @@ module core32_cvf (
     reg row2_a_1_first;
     reg [23:0] row2_a_1_d;
     wire [23:0] row2_a_1_q;
-    reg row2_a_2_clock;
     reg row2_a_2_reset_n;
     reg row2_a_2_take;
     reg row2_a_2_replay;
@@ -2500,7 +2151,6 @@ module core32_cvf (
     reg row2_a_2_first;
     reg [23:0] row2_a_2_d;
     wire [23:0] row2_a_2_q;
-    reg row2_a_3_clock;
     reg row2_a_3_reset_n;
     reg row2_a_3_take;
     reg row2_a_3_replay;
@@ -2509,7 +2159,6 @@ module core32_cvf (
     reg row2_a_3_first;
     reg [23:0] row2_a_3_d;
     wire [23:0] row2_a_3_q;
-    reg row2_a_4_clock;
     reg row2_a_4_reset_n;
     reg row2_a_4_take;
     reg row2_a_4_replay;
@@ -2518,7 +2167,6 @@ module core32_cvf (
     reg row2_a_4_first;
     reg [23:0] row2_a_4_d;
     wire [23:0] row2_a_4_q;
-    reg row2_a_5_clock;
     reg row2_a_5_reset_n;
     reg row2_a_5_take;
     reg row2_a_5_replay;
@@ -2527,7 +2175,6 @@ module core32_cvf (
     reg row2_a_5_first;
     reg [23:0] row2_a_5_d;
     wire [23:0] row2_a_5_q;
-    reg row2_a_6_clock;
     reg row2_a_6_reset_n;
     reg row2_a_6_take;
     reg row2_a_6_replay;
@@ -2536,7 +2183,6 @@ module core32_cvf (
     reg row2_a_6_first;
     reg [23:0] row2_a_6_d;
     wire [23:0] row2_a_6_q;
-    reg row2_a_7_clock;
     reg row2_a_7_reset_n;
     reg row2_a_7_take;
     reg row2_a_7_replay;
@@ -2545,7 +2191,6 @@ module core32_cvf (
     reg row2_a_7_first;
     reg [23:0] row2_a_7_d;
     wire [23:0] row2_a_7_q;
-    reg row2_a_8_clock;
     reg row2_a_8_reset_n;
     reg row2_a_8_take;
     reg row2_a_8_replay;
@@ -2554,7 +2199,6 @@ module core32_cvf (
     reg row2_a_8_first;
     reg [23:0] row2_a_8_d;
     wire [23:0] row2_a_8_q;
-    reg row2_a_9_clock;
     reg row2_a_9_reset_n;
     reg row2_a_9_take;
     reg row2_a_9_replay;
@@ -2563,7 +2207,6 @@ module core32_cvf (
     reg row2_a_9_first;
     reg [23:0] row2_a_9_d;
     wire [23:0] row2_a_9_q;
-    reg row2_a_10_clock;
     reg row2_a_10_reset_n;
     reg row2_a_10_take;
     reg row2_a_10_replay;
@@ -2572,7 +2215,6 @@ module core32_cvf (
     reg row2_a_10_first;
     reg [23:0] row2_a_10_d;
     wire [23:0] row2_a_10_q;
-    reg row2_a_11_clock;
     reg row2_a_11_reset_n;
     reg row2_a_11_take;
     reg row2_a_11_replay;
@@ -2581,7 +2223,6 @@ module core32_cvf (
     reg row2_a_11_first;
     reg [23:0] row2_a_11_d;
     wire [23:0] row2_a_11_q;
-    reg row2_a_12_clock;
     reg row2_a_12_reset_n;
     reg row2_a_12_take;
     reg row2_a_12_replay;
@@ -2590,7 +2231,6 @@ module core32_cvf (
     reg row2_a_12_first;
     reg [23:0] row2_a_12_d;
     wire [23:0] row2_a_12_q;
-    reg row2_a_13_clock;
     reg row2_a_13_reset_n;
     reg row2_a_13_take;
     reg row2_a_13_replay;
@@ -2599,7 +2239,6 @@ module core32_cvf (
     reg row2_a_13_first;
     reg [23:0] row2_a_13_d;
     wire [23:0] row2_a_13_q;
-    reg row2_a_14_clock;
     reg row2_a_14_reset_n;
     reg row2_a_14_take;
     reg row2_a_14_replay;
@@ -2608,7 +2247,6 @@ module core32_cvf (
     reg row2_a_14_first;
     reg [23:0] row2_a_14_d;
     wire [23:0] row2_a_14_q;
-    reg row2_a_15_clock;
     reg row2_a_15_reset_n;
     reg row2_a_15_take;
     reg row2_a_15_replay;
@@ -2617,7 +2255,6 @@ module core32_cvf (
     reg row2_a_15_first;
     reg [23:0] row2_a_15_d;
     wire [23:0] row2_a_15_q;
-    reg row2_b_0_clock;
     reg row2_b_0_reset_n;
     reg row2_b_0_take;
     reg row2_b_0_replay;
@@ -2626,7 +2263,6 @@ module core32_cvf (
     reg row2_b_0_first;
     reg [23:0] row2_b_0_d;
     wire [23:0] row2_b_0_q;
-    reg row2_b_1_clock;
     reg row2_b_1_reset_n;
     reg row2_b_1_take;
     reg row2_b_1_replay;
@@ -2635,7 +2271,6 @@ module core32_cvf (
     reg row2_b_1_first;
     reg [23:0] row2_b_1_d;
     wire [23:0] row2_b_1_q;
-    reg row2_b_2_clock;
     reg row2_b_2_reset_n;
     reg row2_b_2_take;
     reg row2_b_2_replay;
@@ -2644,7 +2279,6 @@ module core32_cvf (
     reg row2_b_2_first;
     reg [23:0] row2_b_2_d;
     wire [23:0] row2_b_2_q;
-    reg row2_b_3_clock;
     reg row2_b_3_reset_n;
     reg row2_b_3_take;
     reg row2_b_3_replay;
@@ -2653,7 +2287,6 @@ module core32_cvf (
     reg row2_b_3_first;
     reg [23:0] row2_b_3_d;
     wire [23:0] row2_b_3_q;
-    reg row2_b_4_clock;
     reg row2_b_4_reset_n;
     reg row2_b_4_take;
     reg row2_b_4_replay;
@@ -2662,7 +2295,6 @@ module core32_cvf (
     reg row2_b_4_first;
     reg [23:0] row2_b_4_d;
     wire [23:0] row2_b_4_q;
-    reg row2_b_5_clock;
     reg row2_b_5_reset_n;
     reg row2_b_5_take;
     reg row2_b_5_replay;
@@ -2671,7 +2303,6 @@ module core32_cvf (
     reg row2_b_5_first;
     reg [23:0] row2_b_5_d;
     wire [23:0] row2_b_5_q;
-    reg row2_b_6_clock;
     reg row2_b_6_reset_n;
     reg row2_b_6_take;
     reg row2_b_6_replay;
@@ -2680,7 +2311,6 @@ module core32_cvf (
     reg row2_b_6_first;
     reg [23:0] row2_b_6_d;
     wire [23:0] row2_b_6_q;
-    reg row2_b_7_clock;
     reg row2_b_7_reset_n;
     reg row2_b_7_take;
     reg row2_b_7_replay;
@@ -2689,7 +2319,6 @@ module core32_cvf (
     reg row2_b_7_first;
     reg [23:0] row2_b_7_d;
     wire [23:0] row2_b_7_q;
-    reg row2_b_8_clock;
     reg row2_b_8_reset_n;
     reg row2_b_8_take;
     reg row2_b_8_replay;
@@ -2698,7 +2327,6 @@ module core32_cvf (
     reg row2_b_8_first;
     reg [23:0] row2_b_8_d;
     wire [23:0] row2_b_8_q;
-    reg row2_b_9_clock;
     reg row2_b_9_reset_n;
     reg row2_b_9_take;
     reg row2_b_9_replay;
@@ -2707,7 +2335,6 @@ module core32_cvf (
     reg row2_b_9_first;
     reg [23:0] row2_b_9_d;
     wire [23:0] row2_b_9_q;
-    reg row2_b_10_clock;
     reg row2_b_10_reset_n;
     reg row2_b_10_take;
     reg row2_b_10_replay;
@@ -2716,7 +2343,6 @@ module core32_cvf (
     reg row2_b_10_first;
     reg [23:0] row2_b_10_d;
     wire [23:0] row2_b_10_q;
-    reg row2_b_11_clock;
     reg row2_b_11_reset_n;
     reg row2_b_11_take;
     reg row2_b_11_replay;
@@ -2725,7 +2351,6 @@ module core32_cvf (
     reg row2_b_11_first;
     reg [23:0] row2_b_11_d;
     wire [23:0] row2_b_11_q;
-    reg row2_b_12_clock;
     reg row2_b_12_reset_n;
     reg row2_b_12_take;
     reg row2_b_12_replay;
@@ -2734,7 +2359,6 @@ module core32_cvf (
     reg row2_b_12_first;
     reg [23:0] row2_b_12_d;
     wire [23:0] row2_b_12_q;
-    reg row2_b_13_clock;
     reg row2_b_13_reset_n;
     reg row2_b_13_take;
     reg row2_b_13_replay;
@@ -2743,7 +2367,6 @@ module core32_cvf (
     reg row2_b_13_first;
     reg [23:0] row2_b_13_d;
     wire [23:0] row2_b_13_q;
-    reg row2_b_14_clock;
     reg row2_b_14_reset_n;
     reg row2_b_14_take;
     reg row2_b_14_replay;
@@ -2752,7 +2375,6 @@ module core32_cvf (
     reg row2_b_14_first;
     reg [23:0] row2_b_14_d;
     wire [23:0] row2_b_14_q;
-    reg row2_b_15_clock;
     reg row2_b_15_reset_n;
     reg row2_b_15_take;
     reg row2_b_15_replay;
@@ -2761,573 +2383,525 @@ module core32_cvf (
     reg row2_b_15_first;
     reg [23:0] row2_b_15_d;
     wire [23:0] row2_b_15_q;
-    reg ve_0_clock;
     reg ve_0_d;
     wire ve_0_q;
-    reg ve_1_clock;
     reg ve_1_d;
     wire ve_1_q;
-    reg ve_2_clock;
     reg ve_2_d;
     wire ve_2_q;
-    reg ve_3_clock;
     reg ve_3_d;
     wire ve_3_q;
-    reg sofe_0_clock;
     reg sofe_0_d;
     wire sofe_0_q;
-    reg sofe_1_clock;
     reg sofe_1_d;
     wire sofe_1_q;
-    reg sofe_2_clock;
     reg sofe_2_d;
     wire sofe_2_q;
-    reg sofe_3_clock;
     reg sofe_3_d;
     wire sofe_3_q;
-    reg eole_0_clock;
     reg eole_0_d;
     wire eole_0_q;
-    reg eole_1_clock;
     reg eole_1_d;
     wire eole_1_q;
-    reg eole_2_clock;
     reg eole_2_d;
     wire eole_2_q;
-    reg eole_3_clock;
     reg eole_3_d;
     wire eole_3_q;
-    reg phe_0_clock;
     reg phe_0_d;
     wire phe_0_q;
-    reg phe_1_clock;
     reg phe_1_d;
     wire phe_1_q;
-    reg phe_2_clock;
     reg phe_2_d;
     wire phe_2_q;
-    reg phe_3_clock;
     reg phe_3_d;
     wire phe_3_q;
-    reg outs_0_clock;
     reg outs_0_en;
     reg [23:0] outs_0_sa;
     reg [23:0] outs_0_sb;
     reg [15:0] outs_0_ni;
     wire [15:0] outs_0_q;
-    reg outs_1_clock;
     reg outs_1_en;
     reg [23:0] outs_1_sa;
     reg [23:0] outs_1_sb;
     reg [15:0] outs_1_ni;
     wire [15:0] outs_1_q;
-    reg outs_2_clock;
     reg outs_2_en;
     reg [23:0] outs_2_sa;
     reg [23:0] outs_2_sb;
     reg [15:0] outs_2_ni;
     wire [15:0] outs_2_q;
-    reg outs_3_clock;
     reg outs_3_en;
     reg [23:0] outs_3_sa;
     reg [23:0] outs_3_sb;
     reg [15:0] outs_3_ni;
     wire [15:0] outs_3_q;
-    reg outs_4_clock;
     reg outs_4_en;
     reg [23:0] outs_4_sa;
     reg [23:0] outs_4_sb;
     reg [15:0] outs_4_ni;
     wire [15:0] outs_4_q;
-    reg outs_5_clock;
     reg outs_5_en;
     reg [23:0] outs_5_sa;
     reg [23:0] outs_5_sb;
     reg [15:0] outs_5_ni;
     wire [15:0] outs_5_q;
-    reg outs_6_clock;
     reg outs_6_en;
     reg [23:0] outs_6_sa;
     reg [23:0] outs_6_sb;
     reg [15:0] outs_6_ni;
     wire [15:0] outs_6_q;
-    reg outs_7_clock;
     reg outs_7_en;
     reg [23:0] outs_7_sa;
     reg [23:0] outs_7_sb;
     reg [15:0] outs_7_ni;
     wire [15:0] outs_7_q;
-    reg outs_8_clock;
     reg outs_8_en;
     reg [23:0] outs_8_sa;
     reg [23:0] outs_8_sb;
     reg [15:0] outs_8_ni;
     wire [15:0] outs_8_q;
-    reg outs_9_clock;
     reg outs_9_en;
     reg [23:0] outs_9_sa;
     reg [23:0] outs_9_sb;
     reg [15:0] outs_9_ni;
     wire [15:0] outs_9_q;
-    reg outs_10_clock;
     reg outs_10_en;
     reg [23:0] outs_10_sa;
     reg [23:0] outs_10_sb;
     reg [15:0] outs_10_ni;
     wire [15:0] outs_10_q;
-    reg outs_11_clock;
     reg outs_11_en;
     reg [23:0] outs_11_sa;
     reg [23:0] outs_11_sb;
     reg [15:0] outs_11_ni;
     wire [15:0] outs_11_q;
-    reg outs_12_clock;
     reg outs_12_en;
     reg [23:0] outs_12_sa;
     reg [23:0] outs_12_sb;
     reg [15:0] outs_12_ni;
     wire [15:0] outs_12_q;
-    reg outs_13_clock;
     reg outs_13_en;
     reg [23:0] outs_13_sa;
     reg [23:0] outs_13_sb;
     reg [15:0] outs_13_ni;
     wire [15:0] outs_13_q;
-    reg outs_14_clock;
     reg outs_14_en;
     reg [23:0] outs_14_sa;
     reg [23:0] outs_14_sb;
     reg [15:0] outs_14_ni;
     wire [15:0] outs_14_q;
-    reg outs_15_clock;
     reg outs_15_en;
     reg [23:0] outs_15_sa;
     reg [23:0] outs_15_sb;
     reg [15:0] outs_15_ni;
     wire [15:0] outs_15_q;
-    reg held_0_clock;
     reg [15:0] held_0_d;
     wire [15:0] held_0_q;
-    reg held_1_clock;
     reg [15:0] held_1_d;
     wire [15:0] held_1_q;
-    reg held_2_clock;
     reg [15:0] held_2_d;
     wire [15:0] held_2_q;
-    reg held_3_clock;
     reg [15:0] held_3_d;
     wire [15:0] held_3_q;
-    reg held_4_clock;
     reg [15:0] held_4_d;
     wire [15:0] held_4_q;
-    reg held_5_clock;
     reg [15:0] held_5_d;
     wire [15:0] held_5_q;
-    reg held_6_clock;
     reg [15:0] held_6_d;
     wire [15:0] held_6_q;
-    reg held_7_clock;
     reg [15:0] held_7_d;
     wire [15:0] held_7_q;
-    reg held_8_clock;
     reg [15:0] held_8_d;
     wire [15:0] held_8_q;
-    reg held_9_clock;
     reg [15:0] held_9_d;
     wire [15:0] held_9_q;
-    reg held_10_clock;
     reg [15:0] held_10_d;
     wire [15:0] held_10_q;
-    reg held_11_clock;
     reg [15:0] held_11_d;
     wire [15:0] held_11_q;
-    reg held_12_clock;
     reg [15:0] held_12_d;
     wire [15:0] held_12_q;
-    reg held_13_clock;
     reg [15:0] held_13_d;
     wire [15:0] held_13_q;
-    reg held_14_clock;
     reg [15:0] held_14_d;
     wire [15:0] held_14_q;
-    reg held_15_clock;
     reg [15:0] held_15_d;
     wire [15:0] held_15_q;
 
     core32_sync_x ax (
-        .clock(ax_clock),
+        .clock(clock),
         .d(ax_d),
         .q(ax_q)
     );
 
     core32_s_in_ov aph (
-        .clock(aph_clock),
+        .clock(clock),
         .d(aph_d),
         .q(aph_q)
     );
 
     core32_s_in_ov av (
-        .clock(av_clock),
+        .clock(clock),
         .d(av_d),
         .q(av_q)
     );
 
     core32_sync_x ay (
-        .clock(ay_clock),
+        .clock(clock),
         .d(ay_d),
         .q(ay_q)
     );
 
     core32_s_in_ov alive (
-        .clock(alive_clock),
+        .clock(clock),
         .d(alive_d),
         .q(alive_q)
     );
 
     core32_s_in_ov avirt (
-        .clock(avirt_clock),
+        .clock(clock),
         .d(avirt_d),
         .q(avirt_q)
     );
 
     core32_s_upsample_od axa (
-        .clock(axa_clock),
+        .clock(clock),
         .d(axa_d),
         .q(axa_q)
     );
 
     core32_s_upsample_od base_new (
-        .clock(base_new_clock),
+        .clock(clock),
         .d(base_new_d),
         .q(base_new_q)
     );
 
     core32_s_upsample_od base_cw (
-        .clock(base_cw_clock),
+        .clock(clock),
         .d(base_cw_d),
         .q(base_cw_q)
     );
 
     core32_cvf_pmod pmod (
-        .clock(pmod_clock),
+        .clock(clock),
         .d(pmod_d),
         .q(pmod_q)
     );
 
     core32_cvf_pmod cmod (
-        .clock(cmod_clock),
+        .clock(clock),
         .d(cmod_d),
         .q(cmod_q)
     );
 
     core32_s_in_ov va_0 (
-        .clock(va_0_clock),
+        .clock(clock),
         .d(va_0_d),
         .q(va_0_q)
     );
 
     core32_s_in_ov va_1 (
-        .clock(va_1_clock),
+        .clock(clock),
         .d(va_1_d),
         .q(va_1_q)
     );
 
     core32_s_in_ov va_2 (
-        .clock(va_2_clock),
+        .clock(clock),
         .d(va_2_d),
         .q(va_2_q)
     );
 
     core32_s_in_ov va_3 (
-        .clock(va_3_clock),
+        .clock(clock),
         .d(va_3_d),
         .q(va_3_q)
     );
 
     core32_s_in_ov va_4 (
-        .clock(va_4_clock),
+        .clock(clock),
         .d(va_4_d),
         .q(va_4_q)
     );
 
     core32_s_in_ov va_5 (
-        .clock(va_5_clock),
+        .clock(clock),
         .d(va_5_d),
         .q(va_5_q)
     );
 
     core32_s_in_ov row0a_0 (
-        .clock(row0a_0_clock),
+        .clock(clock),
         .d(row0a_0_d),
         .q(row0a_0_q)
     );
 
     core32_s_in_ov row0a_1 (
-        .clock(row0a_1_clock),
+        .clock(clock),
         .d(row0a_1_d),
         .q(row0a_1_q)
     );
 
     core32_s_in_ov row0a_2 (
-        .clock(row0a_2_clock),
+        .clock(clock),
         .d(row0a_2_d),
         .q(row0a_2_q)
     );
 
     core32_s_in_ov row0a_3 (
-        .clock(row0a_3_clock),
+        .clock(clock),
         .d(row0a_3_d),
         .q(row0a_3_q)
     );
 
     core32_s_in_ov row0a_4 (
-        .clock(row0a_4_clock),
+        .clock(clock),
         .d(row0a_4_d),
         .q(row0a_4_q)
     );
 
     core32_s_in_ov row0a_5 (
-        .clock(row0a_5_clock),
+        .clock(clock),
         .d(row0a_5_d),
         .q(row0a_5_q)
     );
 
     core32_s_in_ov virta_0 (
-        .clock(virta_0_clock),
+        .clock(clock),
         .d(virta_0_d),
         .q(virta_0_q)
     );
 
     core32_s_in_ov virta_1 (
-        .clock(virta_1_clock),
+        .clock(clock),
         .d(virta_1_d),
         .q(virta_1_q)
     );
 
     core32_s_in_ov virta_2 (
-        .clock(virta_2_clock),
+        .clock(clock),
         .d(virta_2_d),
         .q(virta_2_q)
     );
 
     core32_s_in_ov virta_3 (
-        .clock(virta_3_clock),
+        .clock(clock),
         .d(virta_3_d),
         .q(virta_3_q)
     );
 
     core32_s_in_ov virta_4 (
-        .clock(virta_4_clock),
+        .clock(clock),
         .d(virta_4_d),
         .q(virta_4_q)
     );
 
     core32_s_in_ov virta_5 (
-        .clock(virta_5_clock),
+        .clock(clock),
         .d(virta_5_d),
         .q(virta_5_q)
     );
 
     core32_s_in_ov repa_0 (
-        .clock(repa_0_clock),
+        .clock(clock),
         .d(repa_0_d),
         .q(repa_0_q)
     );
 
     core32_s_in_ov repa_1 (
-        .clock(repa_1_clock),
+        .clock(clock),
         .d(repa_1_d),
         .q(repa_1_q)
     );
 
     core32_s_in_ov repa_2 (
-        .clock(repa_2_clock),
+        .clock(clock),
         .d(repa_2_d),
         .q(repa_2_q)
     );
 
     core32_s_in_ov repa_3 (
-        .clock(repa_3_clock),
+        .clock(clock),
         .d(repa_3_d),
         .q(repa_3_q)
     );
 
     core32_s_in_ov repa_4 (
-        .clock(repa_4_clock),
+        .clock(clock),
         .d(repa_4_d),
         .q(repa_4_q)
     );
 
     core32_s_in_ov repa_5 (
-        .clock(repa_5_clock),
+        .clock(clock),
         .d(repa_5_d),
         .q(repa_5_q)
     );
 
     core32_s_in_ov outa_0 (
-        .clock(outa_0_clock),
+        .clock(clock),
         .d(outa_0_d),
         .q(outa_0_q)
     );
 
     core32_s_in_ov outa_1 (
-        .clock(outa_1_clock),
+        .clock(clock),
         .d(outa_1_d),
         .q(outa_1_q)
     );
 
     core32_s_in_ov outa_2 (
-        .clock(outa_2_clock),
+        .clock(clock),
         .d(outa_2_d),
         .q(outa_2_q)
     );
 
     core32_s_in_ov outa_3 (
-        .clock(outa_3_clock),
+        .clock(clock),
         .d(outa_3_d),
         .q(outa_3_q)
     );
 
     core32_s_in_ov outa_4 (
-        .clock(outa_4_clock),
+        .clock(clock),
         .d(outa_4_d),
         .q(outa_4_q)
     );
 
     core32_s_in_ov outa_5 (
-        .clock(outa_5_clock),
+        .clock(clock),
         .d(outa_5_d),
         .q(outa_5_q)
     );
 
     core32_s_in_ov sofa_0 (
-        .clock(sofa_0_clock),
+        .clock(clock),
         .d(sofa_0_d),
         .q(sofa_0_q)
     );
 
     core32_s_in_ov sofa_1 (
-        .clock(sofa_1_clock),
+        .clock(clock),
         .d(sofa_1_d),
         .q(sofa_1_q)
     );
 
     core32_s_in_ov sofa_2 (
-        .clock(sofa_2_clock),
+        .clock(clock),
         .d(sofa_2_d),
         .q(sofa_2_q)
     );
 
     core32_s_in_ov sofa_3 (
-        .clock(sofa_3_clock),
+        .clock(clock),
         .d(sofa_3_d),
         .q(sofa_3_q)
     );
 
     core32_s_in_ov sofa_4 (
-        .clock(sofa_4_clock),
+        .clock(clock),
         .d(sofa_4_d),
         .q(sofa_4_q)
     );
 
     core32_s_in_ov sofa_5 (
-        .clock(sofa_5_clock),
+        .clock(clock),
         .d(sofa_5_d),
         .q(sofa_5_q)
     );
 
     core32_s_upsample_od xaa_0 (
-        .clock(xaa_0_clock),
+        .clock(clock),
         .d(xaa_0_d),
         .q(xaa_0_q)
     );
 
     core32_s_upsample_od xaa_1 (
-        .clock(xaa_1_clock),
+        .clock(clock),
         .d(xaa_1_d),
         .q(xaa_1_q)
     );
 
     core32_s_upsample_od xaa_2 (
-        .clock(xaa_2_clock),
+        .clock(clock),
         .d(xaa_2_d),
         .q(xaa_2_q)
     );
 
     core32_s_upsample_od xaa_3 (
-        .clock(xaa_3_clock),
+        .clock(clock),
         .d(xaa_3_d),
         .q(xaa_3_q)
     );
 
     core32_s_upsample_od xaa_4 (
-        .clock(xaa_4_clock),
+        .clock(clock),
         .d(xaa_4_d),
         .q(xaa_4_q)
     );
 
     core32_s_upsample_od xaa_5 (
-        .clock(xaa_5_clock),
+        .clock(clock),
         .d(xaa_5_d),
         .q(xaa_5_q)
     );
 
     core32_s_lrcheck_od ia_0 (
-        .clock(ia_0_clock),
+        .clock(clock),
         .d(ia_0_d),
         .q(ia_0_q)
     );
 
     core32_s_lrcheck_od ia_1 (
-        .clock(ia_1_clock),
+        .clock(clock),
         .d(ia_1_d),
         .q(ia_1_q)
     );
 
     core32_s_lrcheck_od ia_2 (
-        .clock(ia_2_clock),
+        .clock(clock),
         .d(ia_2_d),
         .q(ia_2_q)
     );
 
     core32_s_lrcheck_od ia_3 (
-        .clock(ia_3_clock),
+        .clock(clock),
         .d(ia_3_d),
         .q(ia_3_q)
     );
 
     core32_s_lrcheck_od ia_4 (
-        .clock(ia_4_clock),
+        .clock(clock),
         .d(ia_4_d),
         .q(ia_4_q)
     );
 
     core32_s_lrcheck_od ia_5 (
-        .clock(ia_5_clock),
+        .clock(clock),
         .d(ia_5_d),
         .q(ia_5_q)
     );
 
     core32_s_lrcheck_od ie (
-        .clock(ie_clock),
+        .clock(clock),
         .d(ie_d),
         .q(ie_q)
     );
 
     core32_cvf_ko ko (
-        .clock(ko_clock),
+        .clock(clock),
         .d(ko_d),
         .q(ko_q)
     );
 
     core32_cvf_ko ko_g (
-        .clock(ko_g_clock),
+        .clock(clock),
         .d(ko_g_d),
         .q(ko_g_q)
     );
 
     core32_cvf_history history (
-        .clock(history_clock),
+        .clock(clock),
         .read_ce(history_read_ce),
         .wd_0(history_wd_0),
         .wd_1(history_wd_1),
@@ -3389,7 +2963,7 @@ module core32_cvf (
     );
 
     core32_cvf_colsums colsums (
-        .clock(colsums_clock),
+        .clock(clock),
         .write_enable(colsums_write_enable),
         .write_address(colsums_write_address),
         .wd_0(colsums_wd_0),
@@ -3449,7 +3023,7 @@ module core32_cvf (
     );
 
     core32_cvf_centre1 centre1 (
-        .clock(centre1_clock),
+        .clock(clock),
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
         .wd_0(centre1_wd_0),
@@ -3460,7 +3034,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_0 (
-        .clock(col_0_clock),
+        .clock(clock),
         .en(col_0_en),
         .hi(col_0_hi),
         .cost_lo(col_0_cost_lo),
@@ -3480,7 +3054,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_1 (
-        .clock(col_1_clock),
+        .clock(clock),
         .en(col_1_en),
         .hi(col_1_hi),
         .cost_lo(col_1_cost_lo),
@@ -3500,7 +3074,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_2 (
-        .clock(col_2_clock),
+        .clock(clock),
         .en(col_2_en),
         .hi(col_2_hi),
         .cost_lo(col_2_cost_lo),
@@ -3520,7 +3094,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_3 (
-        .clock(col_3_clock),
+        .clock(clock),
         .en(col_3_en),
         .hi(col_3_hi),
         .cost_lo(col_3_cost_lo),
@@ -3540,7 +3114,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_4 (
-        .clock(col_4_clock),
+        .clock(clock),
         .en(col_4_en),
         .hi(col_4_hi),
         .cost_lo(col_4_cost_lo),
@@ -3560,7 +3134,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_5 (
-        .clock(col_5_clock),
+        .clock(clock),
         .en(col_5_en),
         .hi(col_5_hi),
         .cost_lo(col_5_cost_lo),
@@ -3580,7 +3154,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_6 (
-        .clock(col_6_clock),
+        .clock(clock),
         .en(col_6_en),
         .hi(col_6_hi),
         .cost_lo(col_6_cost_lo),
@@ -3600,7 +3174,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_7 (
-        .clock(col_7_clock),
+        .clock(clock),
         .en(col_7_en),
         .hi(col_7_hi),
         .cost_lo(col_7_cost_lo),
@@ -3620,7 +3194,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_8 (
-        .clock(col_8_clock),
+        .clock(clock),
         .en(col_8_en),
         .hi(col_8_hi),
         .cost_lo(col_8_cost_lo),
@@ -3640,7 +3214,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_9 (
-        .clock(col_9_clock),
+        .clock(clock),
         .en(col_9_en),
         .hi(col_9_hi),
         .cost_lo(col_9_cost_lo),
@@ -3660,7 +3234,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_10 (
-        .clock(col_10_clock),
+        .clock(clock),
         .en(col_10_en),
         .hi(col_10_hi),
         .cost_lo(col_10_cost_lo),
@@ -3680,7 +3254,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_11 (
-        .clock(col_11_clock),
+        .clock(clock),
         .en(col_11_en),
         .hi(col_11_hi),
         .cost_lo(col_11_cost_lo),
@@ -3700,7 +3274,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_12 (
-        .clock(col_12_clock),
+        .clock(clock),
         .en(col_12_en),
         .hi(col_12_hi),
         .cost_lo(col_12_cost_lo),
@@ -3720,7 +3294,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_13 (
-        .clock(col_13_clock),
+        .clock(clock),
         .en(col_13_en),
         .hi(col_13_hi),
         .cost_lo(col_13_cost_lo),
@@ -3740,7 +3314,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_14 (
-        .clock(col_14_clock),
+        .clock(clock),
         .en(col_14_en),
         .hi(col_14_hi),
         .cost_lo(col_14_cost_lo),
@@ -3760,7 +3334,7 @@ module core32_cvf (
     );
 
     core32_cvf_col col_15 (
-        .clock(col_15_clock),
+        .clock(clock),
         .en(col_15_en),
         .hi(col_15_hi),
         .cost_lo(col_15_cost_lo),
@@ -3780,7 +3354,7 @@ module core32_cvf (
     );
 
     core32_cvf_col_g col_g (
-        .clock(col_g_clock),
+        .clock(clock),
         .en(col_g_en),
         .hi(col_g_hi),
         .cost_lo(col_g_cost_lo),
@@ -3800,50 +3374,50 @@ module core32_cvf (
     );
 
     core32_sync_x be (
-        .clock(be_clock),
+        .clock(clock),
         .d(be_d),
         .q(be_q)
     );
 
     core32_s_in_ov bph (
-        .clock(bph_clock),
+        .clock(clock),
         .d(bph_d),
         .q(bph_q)
     );
 
     core32_s_in_ov bsof (
-        .clock(bsof_clock),
+        .clock(clock),
         .d(bsof_d),
         .q(bsof_q)
     );
 
     core32_s_in_ov vb (
-        .clock(vb_clock),
+        .clock(clock),
         .d(vb_d),
         .q(vb_q)
     );
 
     core32_s_in_ov sofb (
-        .clock(sofb_clock),
+        .clock(clock),
         .d(sofb_d),
         .q(sofb_q)
     );
 
     core32_s_lrcheck_od ib (
-        .clock(ib_clock),
+        .clock(clock),
         .d(ib_d),
         .q(ib_q)
     );
 
     core32_cvf_b_centre b_centre (
-        .clock(b_centre_clock),
+        .clock(clock),
         .shift(b_centre_shift),
         .d(b_centre_d),
         .q(b_centre_q)
     );
 
     core32_cvf_row1 row1_0 (
-        .clock(row1_0_clock),
+        .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
         .replay(row1_0_replay),
@@ -3855,7 +3429,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_1 (
-        .clock(row1_1_clock),
+        .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
         .replay(row1_1_replay),
@@ -3867,7 +3441,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_2 (
-        .clock(row1_2_clock),
+        .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
         .replay(row1_2_replay),
@@ -3879,7 +3453,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_3 (
-        .clock(row1_3_clock),
+        .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
         .replay(row1_3_replay),
@@ -3891,7 +3465,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_4 (
-        .clock(row1_4_clock),
+        .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
         .replay(row1_4_replay),
@@ -3903,7 +3477,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_5 (
-        .clock(row1_5_clock),
+        .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
         .replay(row1_5_replay),
@@ -3915,7 +3489,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_6 (
-        .clock(row1_6_clock),
+        .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
         .replay(row1_6_replay),
@@ -3927,7 +3501,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_7 (
-        .clock(row1_7_clock),
+        .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
         .replay(row1_7_replay),
@@ -3939,7 +3513,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_8 (
-        .clock(row1_8_clock),
+        .clock(clock),
         .reset_n(row1_8_reset_n),
         .take(row1_8_take),
         .replay(row1_8_replay),
@@ -3951,7 +3525,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_9 (
-        .clock(row1_9_clock),
+        .clock(clock),
         .reset_n(row1_9_reset_n),
         .take(row1_9_take),
         .replay(row1_9_replay),
@@ -3963,7 +3537,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_10 (
-        .clock(row1_10_clock),
+        .clock(clock),
         .reset_n(row1_10_reset_n),
         .take(row1_10_take),
         .replay(row1_10_replay),
@@ -3975,7 +3549,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_11 (
-        .clock(row1_11_clock),
+        .clock(clock),
         .reset_n(row1_11_reset_n),
         .take(row1_11_take),
         .replay(row1_11_replay),
@@ -3987,7 +3561,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_12 (
-        .clock(row1_12_clock),
+        .clock(clock),
         .reset_n(row1_12_reset_n),
         .take(row1_12_take),
         .replay(row1_12_replay),
@@ -3999,7 +3573,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_13 (
-        .clock(row1_13_clock),
+        .clock(clock),
         .reset_n(row1_13_reset_n),
         .take(row1_13_take),
         .replay(row1_13_replay),
@@ -4011,7 +3585,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_14 (
-        .clock(row1_14_clock),
+        .clock(clock),
         .reset_n(row1_14_reset_n),
         .take(row1_14_take),
         .replay(row1_14_replay),
@@ -4023,7 +3597,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1 row1_15 (
-        .clock(row1_15_clock),
+        .clock(clock),
         .reset_n(row1_15_reset_n),
         .take(row1_15_take),
         .replay(row1_15_replay),
@@ -4035,7 +3609,7 @@ module core32_cvf (
     );
 
     core32_cvf_row1_g row1_g (
-        .clock(row1_g_clock),
+        .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
         .replay(row1_g_replay),
@@ -4047,1154 +3621,1154 @@ module core32_cvf (
     );
 
     core32_s_upsample_od x2 (
-        .clock(x2_clock),
+        .clock(clock),
         .d(x2_d),
         .q(x2_q)
     );
 
     core32_sync_x y2 (
-        .clock(y2_clock),
+        .clock(clock),
         .d(y2_d),
         .q(y2_q)
     );
 
     core32_cvf_pmod smod (
-        .clock(smod_clock),
+        .clock(clock),
         .d(smod_d),
         .q(smod_q)
     );
 
     core32_s_upsample_od base2_w (
-        .clock(base2_w_clock),
+        .clock(clock),
         .d(base2_w_d),
         .q(base2_w_q)
     );
 
     core32_cvf_pmod c2mod (
-        .clock(c2mod_clock),
+        .clock(clock),
         .d(c2mod_d),
         .q(c2mod_q)
     );
 
     core32_s_upsample_od base2_r (
-        .clock(base2_r_clock),
+        .clock(clock),
         .d(base2_r_d),
         .q(base2_r_q)
     );
 
     core32_s_in_ov vc_0 (
-        .clock(vc_0_clock),
+        .clock(clock),
         .d(vc_0_d),
         .q(vc_0_q)
     );
 
     core32_s_in_ov vc_1 (
-        .clock(vc_1_clock),
+        .clock(clock),
         .d(vc_1_d),
         .q(vc_1_q)
     );
 
     core32_s_in_ov vc_2 (
-        .clock(vc_2_clock),
+        .clock(clock),
         .d(vc_2_d),
         .q(vc_2_q)
     );
 
     core32_s_in_ov vc_3 (
-        .clock(vc_3_clock),
+        .clock(clock),
         .d(vc_3_d),
         .q(vc_3_q)
     );
 
     core32_s_in_ov vc_4 (
-        .clock(vc_4_clock),
+        .clock(clock),
         .d(vc_4_d),
         .q(vc_4_q)
     );
 
     core32_s_in_ov vc_5 (
-        .clock(vc_5_clock),
+        .clock(clock),
         .d(vc_5_d),
         .q(vc_5_q)
     );
 
     core32_s_in_ov vc_6 (
-        .clock(vc_6_clock),
+        .clock(clock),
         .d(vc_6_d),
         .q(vc_6_q)
     );
 
     core32_s_in_ov vc_7 (
-        .clock(vc_7_clock),
+        .clock(clock),
         .d(vc_7_d),
         .q(vc_7_q)
     );
 
     core32_s_in_ov vc_8 (
-        .clock(vc_8_clock),
+        .clock(clock),
         .d(vc_8_d),
         .q(vc_8_q)
     );
 
     core32_s_in_ov vc_9 (
-        .clock(vc_9_clock),
+        .clock(clock),
         .d(vc_9_d),
         .q(vc_9_q)
     );
 
     core32_s_in_ov vc_10 (
-        .clock(vc_10_clock),
+        .clock(clock),
         .d(vc_10_d),
         .q(vc_10_q)
     );
 
     core32_s_in_ov vc_11 (
-        .clock(vc_11_clock),
+        .clock(clock),
         .d(vc_11_d),
         .q(vc_11_q)
     );
 
     core32_s_in_ov vc_12 (
-        .clock(vc_12_clock),
+        .clock(clock),
         .d(vc_12_d),
         .q(vc_12_q)
     );
 
     core32_s_in_ov vc_13 (
-        .clock(vc_13_clock),
+        .clock(clock),
         .d(vc_13_d),
         .q(vc_13_q)
     );
 
     core32_s_in_ov vc_14 (
-        .clock(vc_14_clock),
+        .clock(clock),
         .d(vc_14_d),
         .q(vc_14_q)
     );
 
     core32_s_in_ov vc_15 (
-        .clock(vc_15_clock),
+        .clock(clock),
         .d(vc_15_d),
         .q(vc_15_q)
     );
 
     core32_s_in_ov vc_16 (
-        .clock(vc_16_clock),
+        .clock(clock),
         .d(vc_16_d),
         .q(vc_16_q)
     );
 
     core32_s_in_ov vc_17 (
-        .clock(vc_17_clock),
+        .clock(clock),
         .d(vc_17_d),
         .q(vc_17_q)
     );
 
     core32_s_in_ov vc_18 (
-        .clock(vc_18_clock),
+        .clock(clock),
         .d(vc_18_d),
         .q(vc_18_q)
     );
 
     core32_s_in_ov vc_19 (
-        .clock(vc_19_clock),
+        .clock(clock),
         .d(vc_19_d),
         .q(vc_19_q)
     );
 
     core32_s_in_ov vc_20 (
-        .clock(vc_20_clock),
+        .clock(clock),
         .d(vc_20_d),
         .q(vc_20_q)
     );
 
     core32_s_in_ov vc_21 (
-        .clock(vc_21_clock),
+        .clock(clock),
         .d(vc_21_d),
         .q(vc_21_q)
     );
 
     core32_s_in_ov vc_22 (
-        .clock(vc_22_clock),
+        .clock(clock),
         .d(vc_22_d),
         .q(vc_22_q)
     );
 
     core32_s_in_ov sofc_0 (
-        .clock(sofc_0_clock),
+        .clock(clock),
         .d(sofc_0_d),
         .q(sofc_0_q)
     );
 
     core32_s_in_ov sofc_1 (
-        .clock(sofc_1_clock),
+        .clock(clock),
         .d(sofc_1_d),
         .q(sofc_1_q)
     );
 
     core32_s_in_ov sofc_2 (
-        .clock(sofc_2_clock),
+        .clock(clock),
         .d(sofc_2_d),
         .q(sofc_2_q)
     );
 
     core32_s_in_ov sofc_3 (
-        .clock(sofc_3_clock),
+        .clock(clock),
         .d(sofc_3_d),
         .q(sofc_3_q)
     );
 
     core32_s_in_ov sofc_4 (
-        .clock(sofc_4_clock),
+        .clock(clock),
         .d(sofc_4_d),
         .q(sofc_4_q)
     );
 
     core32_s_in_ov sofc_5 (
-        .clock(sofc_5_clock),
+        .clock(clock),
         .d(sofc_5_d),
         .q(sofc_5_q)
     );
 
     core32_s_in_ov sofc_6 (
-        .clock(sofc_6_clock),
+        .clock(clock),
         .d(sofc_6_d),
         .q(sofc_6_q)
     );
 
     core32_s_in_ov sofc_7 (
-        .clock(sofc_7_clock),
+        .clock(clock),
         .d(sofc_7_d),
         .q(sofc_7_q)
     );
 
     core32_s_in_ov sofc_8 (
-        .clock(sofc_8_clock),
+        .clock(clock),
         .d(sofc_8_d),
         .q(sofc_8_q)
     );
 
     core32_s_in_ov sofc_9 (
-        .clock(sofc_9_clock),
+        .clock(clock),
         .d(sofc_9_d),
         .q(sofc_9_q)
     );
 
     core32_s_in_ov sofc_10 (
-        .clock(sofc_10_clock),
+        .clock(clock),
         .d(sofc_10_d),
         .q(sofc_10_q)
     );
 
     core32_s_in_ov sofc_11 (
-        .clock(sofc_11_clock),
+        .clock(clock),
         .d(sofc_11_d),
         .q(sofc_11_q)
     );
 
     core32_s_in_ov sofc_12 (
-        .clock(sofc_12_clock),
+        .clock(clock),
         .d(sofc_12_d),
         .q(sofc_12_q)
     );
 
     core32_s_in_ov sofc_13 (
-        .clock(sofc_13_clock),
+        .clock(clock),
         .d(sofc_13_d),
         .q(sofc_13_q)
     );
 
     core32_s_in_ov sofc_14 (
-        .clock(sofc_14_clock),
+        .clock(clock),
         .d(sofc_14_d),
         .q(sofc_14_q)
     );
 
     core32_s_in_ov sofc_15 (
-        .clock(sofc_15_clock),
+        .clock(clock),
         .d(sofc_15_d),
         .q(sofc_15_q)
     );
 
     core32_s_in_ov sofc_16 (
-        .clock(sofc_16_clock),
+        .clock(clock),
         .d(sofc_16_d),
         .q(sofc_16_q)
     );
 
     core32_s_in_ov sofc_17 (
-        .clock(sofc_17_clock),
+        .clock(clock),
         .d(sofc_17_d),
         .q(sofc_17_q)
     );
 
     core32_s_in_ov sofc_18 (
-        .clock(sofc_18_clock),
+        .clock(clock),
         .d(sofc_18_d),
         .q(sofc_18_q)
     );
 
     core32_s_in_ov sofc_19 (
-        .clock(sofc_19_clock),
+        .clock(clock),
         .d(sofc_19_d),
         .q(sofc_19_q)
     );
 
     core32_s_in_ov sofc_20 (
-        .clock(sofc_20_clock),
+        .clock(clock),
         .d(sofc_20_d),
         .q(sofc_20_q)
     );
 
     core32_s_in_ov sofc_21 (
-        .clock(sofc_21_clock),
+        .clock(clock),
         .d(sofc_21_d),
         .q(sofc_21_q)
     );
 
     core32_s_in_ov sofc_22 (
-        .clock(sofc_22_clock),
+        .clock(clock),
         .d(sofc_22_d),
         .q(sofc_22_q)
     );
 
     core32_s_in_ov row0c_0 (
-        .clock(row0c_0_clock),
+        .clock(clock),
         .d(row0c_0_d),
         .q(row0c_0_q)
     );
 
     core32_s_in_ov row0c_1 (
-        .clock(row0c_1_clock),
+        .clock(clock),
         .d(row0c_1_d),
         .q(row0c_1_q)
     );
 
     core32_s_in_ov row0c_2 (
-        .clock(row0c_2_clock),
+        .clock(clock),
         .d(row0c_2_d),
         .q(row0c_2_q)
     );
 
     core32_s_in_ov row0c_3 (
-        .clock(row0c_3_clock),
+        .clock(clock),
         .d(row0c_3_d),
         .q(row0c_3_q)
     );
 
     core32_s_in_ov row0c_4 (
-        .clock(row0c_4_clock),
+        .clock(clock),
         .d(row0c_4_d),
         .q(row0c_4_q)
     );
 
     core32_s_in_ov row0c_5 (
-        .clock(row0c_5_clock),
+        .clock(clock),
         .d(row0c_5_d),
         .q(row0c_5_q)
     );
 
     core32_s_in_ov row0c_6 (
-        .clock(row0c_6_clock),
+        .clock(clock),
         .d(row0c_6_d),
         .q(row0c_6_q)
     );
 
     core32_s_in_ov row0c_7 (
-        .clock(row0c_7_clock),
+        .clock(clock),
         .d(row0c_7_d),
         .q(row0c_7_q)
     );
 
     core32_s_in_ov row0c_8 (
-        .clock(row0c_8_clock),
+        .clock(clock),
         .d(row0c_8_d),
         .q(row0c_8_q)
     );
 
     core32_s_in_ov row0c_9 (
-        .clock(row0c_9_clock),
+        .clock(clock),
         .d(row0c_9_d),
         .q(row0c_9_q)
     );
 
     core32_s_in_ov row0c_10 (
-        .clock(row0c_10_clock),
+        .clock(clock),
         .d(row0c_10_d),
         .q(row0c_10_q)
     );
 
     core32_s_in_ov row0c_11 (
-        .clock(row0c_11_clock),
+        .clock(clock),
         .d(row0c_11_d),
         .q(row0c_11_q)
     );
 
     core32_s_in_ov row0c_12 (
-        .clock(row0c_12_clock),
+        .clock(clock),
         .d(row0c_12_d),
         .q(row0c_12_q)
     );
 
     core32_s_in_ov row0c_13 (
-        .clock(row0c_13_clock),
+        .clock(clock),
         .d(row0c_13_d),
         .q(row0c_13_q)
     );
 
     core32_s_in_ov row0c_14 (
-        .clock(row0c_14_clock),
+        .clock(clock),
         .d(row0c_14_d),
         .q(row0c_14_q)
     );
 
     core32_s_in_ov row0c_15 (
-        .clock(row0c_15_clock),
+        .clock(clock),
         .d(row0c_15_d),
         .q(row0c_15_q)
     );
 
     core32_s_in_ov row0c_16 (
-        .clock(row0c_16_clock),
+        .clock(clock),
         .d(row0c_16_d),
         .q(row0c_16_q)
     );
 
     core32_s_in_ov row0c_17 (
-        .clock(row0c_17_clock),
+        .clock(clock),
         .d(row0c_17_d),
         .q(row0c_17_q)
     );
 
     core32_s_in_ov row0c_18 (
-        .clock(row0c_18_clock),
+        .clock(clock),
         .d(row0c_18_d),
         .q(row0c_18_q)
     );
 
     core32_s_in_ov row0c_19 (
-        .clock(row0c_19_clock),
+        .clock(clock),
         .d(row0c_19_d),
         .q(row0c_19_q)
     );
 
     core32_s_in_ov row0c_20 (
-        .clock(row0c_20_clock),
+        .clock(clock),
         .d(row0c_20_d),
         .q(row0c_20_q)
     );
 
     core32_s_in_ov row0c_21 (
-        .clock(row0c_21_clock),
+        .clock(clock),
         .d(row0c_21_d),
         .q(row0c_21_q)
     );
 
     core32_s_in_ov row0c_22 (
-        .clock(row0c_22_clock),
+        .clock(clock),
         .d(row0c_22_d),
         .q(row0c_22_q)
     );
 
     core32_s_in_ov outc_0 (
-        .clock(outc_0_clock),
+        .clock(clock),
         .d(outc_0_d),
         .q(outc_0_q)
     );
 
     core32_s_in_ov outc_1 (
-        .clock(outc_1_clock),
+        .clock(clock),
         .d(outc_1_d),
         .q(outc_1_q)
     );
 
     core32_s_in_ov outc_2 (
-        .clock(outc_2_clock),
+        .clock(clock),
         .d(outc_2_d),
         .q(outc_2_q)
     );
 
     core32_s_in_ov outc_3 (
-        .clock(outc_3_clock),
+        .clock(clock),
         .d(outc_3_d),
         .q(outc_3_q)
     );
 
     core32_s_in_ov outc_4 (
-        .clock(outc_4_clock),
+        .clock(clock),
         .d(outc_4_d),
         .q(outc_4_q)
     );
 
     core32_s_in_ov outc_5 (
-        .clock(outc_5_clock),
+        .clock(clock),
         .d(outc_5_d),
         .q(outc_5_q)
     );
 
     core32_s_in_ov outc_6 (
-        .clock(outc_6_clock),
+        .clock(clock),
         .d(outc_6_d),
         .q(outc_6_q)
     );
 
     core32_s_in_ov outc_7 (
-        .clock(outc_7_clock),
+        .clock(clock),
         .d(outc_7_d),
         .q(outc_7_q)
     );
 
     core32_s_in_ov outc_8 (
-        .clock(outc_8_clock),
+        .clock(clock),
         .d(outc_8_d),
         .q(outc_8_q)
     );
 
     core32_s_in_ov outc_9 (
-        .clock(outc_9_clock),
+        .clock(clock),
         .d(outc_9_d),
         .q(outc_9_q)
     );
 
     core32_s_in_ov outc_10 (
-        .clock(outc_10_clock),
+        .clock(clock),
         .d(outc_10_d),
         .q(outc_10_q)
     );
 
     core32_s_in_ov outc_11 (
-        .clock(outc_11_clock),
+        .clock(clock),
         .d(outc_11_d),
         .q(outc_11_q)
     );
 
     core32_s_in_ov outc_12 (
-        .clock(outc_12_clock),
+        .clock(clock),
         .d(outc_12_d),
         .q(outc_12_q)
     );
 
     core32_s_in_ov outc_13 (
-        .clock(outc_13_clock),
+        .clock(clock),
         .d(outc_13_d),
         .q(outc_13_q)
     );
 
     core32_s_in_ov outc_14 (
-        .clock(outc_14_clock),
+        .clock(clock),
         .d(outc_14_d),
         .q(outc_14_q)
     );
 
     core32_s_in_ov outc_15 (
-        .clock(outc_15_clock),
+        .clock(clock),
         .d(outc_15_d),
         .q(outc_15_q)
     );
 
     core32_s_in_ov outc_16 (
-        .clock(outc_16_clock),
+        .clock(clock),
         .d(outc_16_d),
         .q(outc_16_q)
     );
 
     core32_s_in_ov outc_17 (
-        .clock(outc_17_clock),
+        .clock(clock),
         .d(outc_17_d),
         .q(outc_17_q)
     );
 
     core32_s_in_ov outc_18 (
-        .clock(outc_18_clock),
+        .clock(clock),
         .d(outc_18_d),
         .q(outc_18_q)
     );
 
     core32_s_in_ov outc_19 (
-        .clock(outc_19_clock),
+        .clock(clock),
         .d(outc_19_d),
         .q(outc_19_q)
     );
 
     core32_s_in_ov outc_20 (
-        .clock(outc_20_clock),
+        .clock(clock),
         .d(outc_20_d),
         .q(outc_20_q)
     );
 
     core32_s_in_ov outc_21 (
-        .clock(outc_21_clock),
+        .clock(clock),
         .d(outc_21_d),
         .q(outc_21_q)
     );
 
     core32_s_in_ov outc_22 (
-        .clock(outc_22_clock),
+        .clock(clock),
         .d(outc_22_d),
         .q(outc_22_q)
     );
 
     core32_cvf_pmod slotc_0 (
-        .clock(slotc_0_clock),
+        .clock(clock),
         .d(slotc_0_d),
         .q(slotc_0_q)
     );
 
     core32_cvf_pmod slotc_1 (
-        .clock(slotc_1_clock),
+        .clock(clock),
         .d(slotc_1_d),
         .q(slotc_1_q)
     );
 
     core32_cvf_pmod slotc_2 (
-        .clock(slotc_2_clock),
+        .clock(clock),
         .d(slotc_2_d),
         .q(slotc_2_q)
     );
 
     core32_cvf_pmod slotc_3 (
-        .clock(slotc_3_clock),
+        .clock(clock),
         .d(slotc_3_d),
         .q(slotc_3_q)
     );
 
     core32_cvf_pmod slotc_4 (
-        .clock(slotc_4_clock),
+        .clock(clock),
         .d(slotc_4_d),
         .q(slotc_4_q)
     );
 
     core32_cvf_pmod slotc_5 (
-        .clock(slotc_5_clock),
+        .clock(clock),
         .d(slotc_5_d),
         .q(slotc_5_q)
     );
 
     core32_cvf_pmod slotc_6 (
-        .clock(slotc_6_clock),
+        .clock(clock),
         .d(slotc_6_d),
         .q(slotc_6_q)
     );
 
     core32_cvf_pmod slotc_7 (
-        .clock(slotc_7_clock),
+        .clock(clock),
         .d(slotc_7_d),
         .q(slotc_7_q)
     );
 
     core32_cvf_pmod slotc_8 (
-        .clock(slotc_8_clock),
+        .clock(clock),
         .d(slotc_8_d),
         .q(slotc_8_q)
     );
 
     core32_cvf_pmod slotc_9 (
-        .clock(slotc_9_clock),
+        .clock(clock),
         .d(slotc_9_d),
         .q(slotc_9_q)
     );
 
     core32_cvf_pmod slotc_10 (
-        .clock(slotc_10_clock),
+        .clock(clock),
         .d(slotc_10_d),
         .q(slotc_10_q)
     );
 
     core32_cvf_pmod slotc_11 (
-        .clock(slotc_11_clock),
+        .clock(clock),
         .d(slotc_11_d),
         .q(slotc_11_q)
     );
 
     core32_cvf_pmod slotc_12 (
-        .clock(slotc_12_clock),
+        .clock(clock),
         .d(slotc_12_d),
         .q(slotc_12_q)
     );
 
     core32_cvf_pmod slotc_13 (
-        .clock(slotc_13_clock),
+        .clock(clock),
         .d(slotc_13_d),
         .q(slotc_13_q)
     );
 
     core32_cvf_pmod slotc_14 (
-        .clock(slotc_14_clock),
+        .clock(clock),
         .d(slotc_14_d),
         .q(slotc_14_q)
     );
 
     core32_cvf_pmod slotc_15 (
-        .clock(slotc_15_clock),
+        .clock(clock),
         .d(slotc_15_d),
         .q(slotc_15_q)
     );
 
     core32_cvf_pmod slotc_16 (
-        .clock(slotc_16_clock),
+        .clock(clock),
         .d(slotc_16_d),
         .q(slotc_16_q)
     );
 
     core32_cvf_pmod slotc_17 (
-        .clock(slotc_17_clock),
+        .clock(clock),
         .d(slotc_17_d),
         .q(slotc_17_q)
     );
 
     core32_cvf_pmod slotc_18 (
-        .clock(slotc_18_clock),
+        .clock(clock),
         .d(slotc_18_d),
         .q(slotc_18_q)
     );
 
     core32_cvf_pmod slotc_19 (
-        .clock(slotc_19_clock),
+        .clock(clock),
         .d(slotc_19_d),
         .q(slotc_19_q)
     );
 
     core32_cvf_pmod slotc_20 (
-        .clock(slotc_20_clock),
+        .clock(clock),
         .d(slotc_20_d),
         .q(slotc_20_q)
     );
 
     core32_cvf_pmod slotc_21 (
-        .clock(slotc_21_clock),
+        .clock(clock),
         .d(slotc_21_d),
         .q(slotc_21_q)
     );
 
     core32_cvf_pmod slotc_22 (
-        .clock(slotc_22_clock),
+        .clock(clock),
         .d(slotc_22_d),
         .q(slotc_22_q)
     );
 
     core32_s_upsample_od xac_0 (
-        .clock(xac_0_clock),
+        .clock(clock),
         .d(xac_0_d),
         .q(xac_0_q)
     );
 
     core32_s_upsample_od xac_1 (
-        .clock(xac_1_clock),
+        .clock(clock),
         .d(xac_1_d),
         .q(xac_1_q)
     );
 
     core32_s_upsample_od xac_2 (
-        .clock(xac_2_clock),
+        .clock(clock),
         .d(xac_2_d),
         .q(xac_2_q)
     );
 
     core32_s_upsample_od xac_3 (
-        .clock(xac_3_clock),
+        .clock(clock),
         .d(xac_3_d),
         .q(xac_3_q)
     );
 
     core32_s_upsample_od xac_4 (
-        .clock(xac_4_clock),
+        .clock(clock),
         .d(xac_4_d),
         .q(xac_4_q)
     );
 
     core32_s_upsample_od xac_5 (
-        .clock(xac_5_clock),
+        .clock(clock),
         .d(xac_5_d),
         .q(xac_5_q)
     );
 
     core32_s_upsample_od xac_6 (
-        .clock(xac_6_clock),
+        .clock(clock),
         .d(xac_6_d),
         .q(xac_6_q)
     );
 
     core32_s_upsample_od xac_7 (
-        .clock(xac_7_clock),
+        .clock(clock),
         .d(xac_7_d),
         .q(xac_7_q)
     );
 
     core32_s_upsample_od xac_8 (
-        .clock(xac_8_clock),
+        .clock(clock),
         .d(xac_8_d),
         .q(xac_8_q)
     );
 
     core32_s_upsample_od xac_9 (
-        .clock(xac_9_clock),
+        .clock(clock),
         .d(xac_9_d),
         .q(xac_9_q)
     );
 
     core32_s_upsample_od xac_10 (
-        .clock(xac_10_clock),
+        .clock(clock),
         .d(xac_10_d),
         .q(xac_10_q)
     );
 
     core32_s_upsample_od xac_11 (
-        .clock(xac_11_clock),
+        .clock(clock),
         .d(xac_11_d),
         .q(xac_11_q)
     );
 
     core32_s_upsample_od xac_12 (
-        .clock(xac_12_clock),
+        .clock(clock),
         .d(xac_12_d),
         .q(xac_12_q)
     );
 
     core32_s_upsample_od xac_13 (
-        .clock(xac_13_clock),
+        .clock(clock),
         .d(xac_13_d),
         .q(xac_13_q)
     );
 
     core32_s_upsample_od xac_14 (
-        .clock(xac_14_clock),
+        .clock(clock),
         .d(xac_14_d),
         .q(xac_14_q)
     );
 
     core32_s_upsample_od xac_15 (
-        .clock(xac_15_clock),
+        .clock(clock),
         .d(xac_15_d),
         .q(xac_15_q)
     );
 
     core32_s_upsample_od xac_16 (
-        .clock(xac_16_clock),
+        .clock(clock),
         .d(xac_16_d),
         .q(xac_16_q)
     );
 
     core32_s_upsample_od xac_17 (
-        .clock(xac_17_clock),
+        .clock(clock),
         .d(xac_17_d),
         .q(xac_17_q)
     );
 
     core32_s_upsample_od xac_18 (
-        .clock(xac_18_clock),
+        .clock(clock),
         .d(xac_18_d),
         .q(xac_18_q)
     );
 
     core32_s_upsample_od xac_19 (
-        .clock(xac_19_clock),
+        .clock(clock),
         .d(xac_19_d),
         .q(xac_19_q)
     );
 
     core32_s_upsample_od xac_20 (
-        .clock(xac_20_clock),
+        .clock(clock),
         .d(xac_20_d),
         .q(xac_20_q)
     );
 
     core32_s_upsample_od xac_21 (
-        .clock(xac_21_clock),
+        .clock(clock),
         .d(xac_21_d),
         .q(xac_21_q)
     );
 
     core32_s_upsample_od xac_22 (
-        .clock(xac_22_clock),
+        .clock(clock),
         .d(xac_22_d),
         .q(xac_22_q)
     );
 
     core32_s_upsample_od rbc_0 (
-        .clock(rbc_0_clock),
+        .clock(clock),
         .d(rbc_0_d),
         .q(rbc_0_q)
     );
 
     core32_s_upsample_od rbc_1 (
-        .clock(rbc_1_clock),
+        .clock(clock),
         .d(rbc_1_d),
         .q(rbc_1_q)
     );
 
     core32_s_upsample_od rbc_2 (
-        .clock(rbc_2_clock),
+        .clock(clock),
         .d(rbc_2_d),
         .q(rbc_2_q)
     );
 
     core32_s_upsample_od rbc_3 (
-        .clock(rbc_3_clock),
+        .clock(clock),
         .d(rbc_3_d),
         .q(rbc_3_q)
     );
 
     core32_s_upsample_od rbc_4 (
-        .clock(rbc_4_clock),
+        .clock(clock),
         .d(rbc_4_d),
         .q(rbc_4_q)
     );
 
     core32_s_upsample_od rbc_5 (
-        .clock(rbc_5_clock),
+        .clock(clock),
         .d(rbc_5_d),
         .q(rbc_5_q)
     );
 
     core32_s_upsample_od rbc_6 (
-        .clock(rbc_6_clock),
+        .clock(clock),
         .d(rbc_6_d),
         .q(rbc_6_q)
     );
 
     core32_s_upsample_od rbc_7 (
-        .clock(rbc_7_clock),
+        .clock(clock),
         .d(rbc_7_d),
         .q(rbc_7_q)
     );
 
     core32_s_upsample_od rbc_8 (
-        .clock(rbc_8_clock),
+        .clock(clock),
         .d(rbc_8_d),
         .q(rbc_8_q)
     );
 
     core32_s_upsample_od rbc_9 (
-        .clock(rbc_9_clock),
+        .clock(clock),
         .d(rbc_9_d),
         .q(rbc_9_q)
     );
 
     core32_s_upsample_od rbc_10 (
-        .clock(rbc_10_clock),
+        .clock(clock),
         .d(rbc_10_d),
         .q(rbc_10_q)
     );
 
     core32_s_upsample_od rbc_11 (
-        .clock(rbc_11_clock),
+        .clock(clock),
         .d(rbc_11_d),
         .q(rbc_11_q)
     );
 
     core32_s_upsample_od rbc_12 (
-        .clock(rbc_12_clock),
+        .clock(clock),
         .d(rbc_12_d),
         .q(rbc_12_q)
     );
 
     core32_s_upsample_od rbc_13 (
-        .clock(rbc_13_clock),
+        .clock(clock),
         .d(rbc_13_d),
         .q(rbc_13_q)
     );
 
     core32_s_upsample_od rbc_14 (
-        .clock(rbc_14_clock),
+        .clock(clock),
         .d(rbc_14_d),
         .q(rbc_14_q)
     );
 
     core32_s_upsample_od rbc_15 (
-        .clock(rbc_15_clock),
+        .clock(clock),
         .d(rbc_15_d),
         .q(rbc_15_q)
     );
 
     core32_s_upsample_od rbc_16 (
-        .clock(rbc_16_clock),
+        .clock(clock),
         .d(rbc_16_d),
         .q(rbc_16_q)
     );
 
     core32_s_upsample_od rbc_17 (
-        .clock(rbc_17_clock),
+        .clock(clock),
         .d(rbc_17_d),
         .q(rbc_17_q)
     );
 
     core32_s_upsample_od rbc_18 (
-        .clock(rbc_18_clock),
+        .clock(clock),
         .d(rbc_18_d),
         .q(rbc_18_q)
     );
 
     core32_s_upsample_od rbc_19 (
-        .clock(rbc_19_clock),
+        .clock(clock),
         .d(rbc_19_d),
         .q(rbc_19_q)
     );
 
     core32_s_upsample_od rbc_20 (
-        .clock(rbc_20_clock),
+        .clock(clock),
         .d(rbc_20_d),
         .q(rbc_20_q)
     );
 
     core32_s_upsample_od rbc_21 (
-        .clock(rbc_21_clock),
+        .clock(clock),
         .d(rbc_21_d),
         .q(rbc_21_q)
     );
 
     core32_s_upsample_od rbc_22 (
-        .clock(rbc_22_clock),
+        .clock(clock),
         .d(rbc_22_d),
         .q(rbc_22_q)
     );
 
     core32_s_upsample_od wbc_0 (
-        .clock(wbc_0_clock),
+        .clock(clock),
         .d(wbc_0_d),
         .q(wbc_0_q)
     );
 
     core32_s_upsample_od wbc_1 (
-        .clock(wbc_1_clock),
+        .clock(clock),
         .d(wbc_1_d),
         .q(wbc_1_q)
     );
 
     core32_s_upsample_od wbc_2 (
-        .clock(wbc_2_clock),
+        .clock(clock),
         .d(wbc_2_d),
         .q(wbc_2_q)
     );
 
     core32_s_upsample_od wbc_3 (
-        .clock(wbc_3_clock),
+        .clock(clock),
         .d(wbc_3_d),
         .q(wbc_3_q)
     );
 
     core32_s_upsample_od wbc_4 (
-        .clock(wbc_4_clock),
+        .clock(clock),
         .d(wbc_4_d),
         .q(wbc_4_q)
     );
 
     core32_s_upsample_od wbc_5 (
-        .clock(wbc_5_clock),
+        .clock(clock),
         .d(wbc_5_d),
         .q(wbc_5_q)
     );
 
     core32_s_upsample_od wbc_6 (
-        .clock(wbc_6_clock),
+        .clock(clock),
         .d(wbc_6_d),
         .q(wbc_6_q)
     );
 
     core32_s_upsample_od wbc_7 (
-        .clock(wbc_7_clock),
+        .clock(clock),
         .d(wbc_7_d),
         .q(wbc_7_q)
     );
 
     core32_s_upsample_od wbc_8 (
-        .clock(wbc_8_clock),
+        .clock(clock),
         .d(wbc_8_d),
         .q(wbc_8_q)
     );
 
     core32_s_upsample_od wbc_9 (
-        .clock(wbc_9_clock),
+        .clock(clock),
         .d(wbc_9_d),
         .q(wbc_9_q)
     );
 
     core32_s_upsample_od wbc_10 (
-        .clock(wbc_10_clock),
+        .clock(clock),
         .d(wbc_10_d),
         .q(wbc_10_q)
     );
 
     core32_s_upsample_od wbc_11 (
-        .clock(wbc_11_clock),
+        .clock(clock),
         .d(wbc_11_d),
         .q(wbc_11_q)
     );
 
     core32_s_upsample_od wbc_12 (
-        .clock(wbc_12_clock),
+        .clock(clock),
         .d(wbc_12_d),
         .q(wbc_12_q)
     );
 
     core32_s_upsample_od wbc_13 (
-        .clock(wbc_13_clock),
+        .clock(clock),
         .d(wbc_13_d),
         .q(wbc_13_q)
     );
 
     core32_s_upsample_od wbc_14 (
-        .clock(wbc_14_clock),
+        .clock(clock),
         .d(wbc_14_d),
         .q(wbc_14_q)
     );
 
     core32_s_upsample_od wbc_15 (
-        .clock(wbc_15_clock),
+        .clock(clock),
         .d(wbc_15_d),
         .q(wbc_15_q)
     );
 
     core32_s_upsample_od wbc_16 (
-        .clock(wbc_16_clock),
+        .clock(clock),
         .d(wbc_16_d),
         .q(wbc_16_q)
     );
 
     core32_s_upsample_od wbc_17 (
-        .clock(wbc_17_clock),
+        .clock(clock),
         .d(wbc_17_d),
         .q(wbc_17_q)
     );
 
     core32_s_upsample_od wbc_18 (
-        .clock(wbc_18_clock),
+        .clock(clock),
         .d(wbc_18_d),
         .q(wbc_18_q)
     );
 
     core32_s_upsample_od wbc_19 (
-        .clock(wbc_19_clock),
+        .clock(clock),
         .d(wbc_19_d),
         .q(wbc_19_q)
     );
 
     core32_s_upsample_od wbc_20 (
-        .clock(wbc_20_clock),
+        .clock(clock),
         .d(wbc_20_d),
         .q(wbc_20_q)
     );
 
     core32_s_upsample_od wbc_21 (
-        .clock(wbc_21_clock),
+        .clock(clock),
         .d(wbc_21_d),
         .q(wbc_21_q)
     );
 
     core32_s_upsample_od wbc_22 (
-        .clock(wbc_22_clock),
+        .clock(clock),
         .d(wbc_22_d),
         .q(wbc_22_q)
     );
 
     core32_cvf_c_late c_late (
-        .clock(c_late_clock),
+        .clock(clock),
         .shift(c_late_shift),
         .d(c_late_d),
         .q(c_late_q)
     );
 
     core32_cvf_guidance guidance (
-        .clock(guidance_clock),
+        .clock(clock),
         .en(guidance_en),
         .window(guidance_window),
         .nsi(guidance_nsi),
@@ -5205,7 +4779,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_0 (
-        .clock(coef_0_clock),
+        .clock(clock),
         .en(coef_0_en),
         .window(coef_0_window),
         .nsi(coef_0_nsi),
@@ -5218,7 +4792,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_1 (
-        .clock(coef_1_clock),
+        .clock(clock),
         .en(coef_1_en),
         .window(coef_1_window),
         .nsi(coef_1_nsi),
@@ -5231,7 +4805,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_2 (
-        .clock(coef_2_clock),
+        .clock(clock),
         .en(coef_2_en),
         .window(coef_2_window),
         .nsi(coef_2_nsi),
@@ -5244,7 +4818,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_3 (
-        .clock(coef_3_clock),
+        .clock(clock),
         .en(coef_3_en),
         .window(coef_3_window),
         .nsi(coef_3_nsi),
@@ -5257,7 +4831,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_4 (
-        .clock(coef_4_clock),
+        .clock(clock),
         .en(coef_4_en),
         .window(coef_4_window),
         .nsi(coef_4_nsi),
@@ -5270,7 +4844,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_5 (
-        .clock(coef_5_clock),
+        .clock(clock),
         .en(coef_5_en),
         .window(coef_5_window),
         .nsi(coef_5_nsi),
@@ -5283,7 +4857,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_6 (
-        .clock(coef_6_clock),
+        .clock(clock),
         .en(coef_6_en),
         .window(coef_6_window),
         .nsi(coef_6_nsi),
@@ -5296,7 +4870,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_7 (
-        .clock(coef_7_clock),
+        .clock(clock),
         .en(coef_7_en),
         .window(coef_7_window),
         .nsi(coef_7_nsi),
@@ -5309,7 +4883,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_8 (
-        .clock(coef_8_clock),
+        .clock(clock),
         .en(coef_8_en),
         .window(coef_8_window),
         .nsi(coef_8_nsi),
@@ -5322,7 +4896,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_9 (
-        .clock(coef_9_clock),
+        .clock(clock),
         .en(coef_9_en),
         .window(coef_9_window),
         .nsi(coef_9_nsi),
@@ -5335,7 +4909,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_10 (
-        .clock(coef_10_clock),
+        .clock(clock),
         .en(coef_10_en),
         .window(coef_10_window),
         .nsi(coef_10_nsi),
@@ -5348,7 +4922,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_11 (
-        .clock(coef_11_clock),
+        .clock(clock),
         .en(coef_11_en),
         .window(coef_11_window),
         .nsi(coef_11_nsi),
@@ -5361,7 +4935,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_12 (
-        .clock(coef_12_clock),
+        .clock(clock),
         .en(coef_12_en),
         .window(coef_12_window),
         .nsi(coef_12_nsi),
@@ -5374,7 +4948,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_13 (
-        .clock(coef_13_clock),
+        .clock(clock),
         .en(coef_13_en),
         .window(coef_13_window),
         .nsi(coef_13_nsi),
@@ -5387,7 +4961,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_14 (
-        .clock(coef_14_clock),
+        .clock(clock),
         .en(coef_14_en),
         .window(coef_14_window),
         .nsi(coef_14_nsi),
@@ -5400,7 +4974,7 @@ module core32_cvf (
     );
 
     core32_cvf_coef coef_15 (
-        .clock(coef_15_clock),
+        .clock(clock),
         .en(coef_15_en),
         .window(coef_15_window),
         .nsi(coef_15_nsi),
@@ -5413,7 +4987,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_0 (
-        .clock(col2_0_clock),
+        .clock(clock),
         .en(col2_0_en),
         .a(col2_0_a),
         .bs(col2_0_bs),
@@ -5441,7 +5015,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_1 (
-        .clock(col2_1_clock),
+        .clock(clock),
         .en(col2_1_en),
         .a(col2_1_a),
         .bs(col2_1_bs),
@@ -5469,7 +5043,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_2 (
-        .clock(col2_2_clock),
+        .clock(clock),
         .en(col2_2_en),
         .a(col2_2_a),
         .bs(col2_2_bs),
@@ -5497,7 +5071,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_3 (
-        .clock(col2_3_clock),
+        .clock(clock),
         .en(col2_3_en),
         .a(col2_3_a),
         .bs(col2_3_bs),
@@ -5525,7 +5099,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_4 (
-        .clock(col2_4_clock),
+        .clock(clock),
         .en(col2_4_en),
         .a(col2_4_a),
         .bs(col2_4_bs),
@@ -5553,7 +5127,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_5 (
-        .clock(col2_5_clock),
+        .clock(clock),
         .en(col2_5_en),
         .a(col2_5_a),
         .bs(col2_5_bs),
@@ -5581,7 +5155,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_6 (
-        .clock(col2_6_clock),
+        .clock(clock),
         .en(col2_6_en),
         .a(col2_6_a),
         .bs(col2_6_bs),
@@ -5609,7 +5183,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_7 (
-        .clock(col2_7_clock),
+        .clock(clock),
         .en(col2_7_en),
         .a(col2_7_a),
         .bs(col2_7_bs),
@@ -5637,7 +5211,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_8 (
-        .clock(col2_8_clock),
+        .clock(clock),
         .en(col2_8_en),
         .a(col2_8_a),
         .bs(col2_8_bs),
@@ -5665,7 +5239,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_9 (
-        .clock(col2_9_clock),
+        .clock(clock),
         .en(col2_9_en),
         .a(col2_9_a),
         .bs(col2_9_bs),
@@ -5693,7 +5267,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_10 (
-        .clock(col2_10_clock),
+        .clock(clock),
         .en(col2_10_en),
         .a(col2_10_a),
         .bs(col2_10_bs),
@@ -5721,7 +5295,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_11 (
-        .clock(col2_11_clock),
+        .clock(clock),
         .en(col2_11_en),
         .a(col2_11_a),
         .bs(col2_11_bs),
@@ -5749,7 +5323,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_12 (
-        .clock(col2_12_clock),
+        .clock(clock),
         .en(col2_12_en),
         .a(col2_12_a),
         .bs(col2_12_bs),
@@ -5777,7 +5351,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_13 (
-        .clock(col2_13_clock),
+        .clock(clock),
         .en(col2_13_en),
         .a(col2_13_a),
         .bs(col2_13_bs),
@@ -5805,7 +5379,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_14 (
-        .clock(col2_14_clock),
+        .clock(clock),
         .en(col2_14_en),
         .a(col2_14_a),
         .bs(col2_14_bs),
@@ -5833,7 +5407,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2 col2_15 (
-        .clock(col2_15_clock),
+        .clock(clock),
         .en(col2_15_en),
         .a(col2_15_a),
         .bs(col2_15_bs),
@@ -5861,7 +5435,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2_ram col2_ram_0 (
-        .clock(col2_ram_0_clock),
+        .clock(clock),
         .write_enable(col2_ram_0_write_enable),
         .write_address(col2_ram_0_write_address),
         .wd_0(col2_ram_0_wd_0),
@@ -5918,7 +5492,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2_ram col2_ram_1 (
-        .clock(col2_ram_1_clock),
+        .clock(clock),
         .write_enable(col2_ram_1_write_enable),
         .write_address(col2_ram_1_write_address),
         .wd_0(col2_ram_1_wd_0),
@@ -5975,7 +5549,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2_ram col2_ram_2 (
-        .clock(col2_ram_2_clock),
+        .clock(clock),
         .write_enable(col2_ram_2_write_enable),
         .write_address(col2_ram_2_write_address),
         .wd_0(col2_ram_2_wd_0),
@@ -6032,7 +5606,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2_ram col2_ram_3 (
-        .clock(col2_ram_3_clock),
+        .clock(clock),
         .write_enable(col2_ram_3_write_enable),
         .write_address(col2_ram_3_write_address),
         .wd_0(col2_ram_3_wd_0),
@@ -6089,7 +5663,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2_ram col2_ram_4 (
-        .clock(col2_ram_4_clock),
+        .clock(clock),
         .write_enable(col2_ram_4_write_enable),
         .write_address(col2_ram_4_write_address),
         .wd_0(col2_ram_4_wd_0),
@@ -6146,7 +5720,7 @@ module core32_cvf (
     );
 
     core32_cvf_col2_ram col2_ram_5 (
-        .clock(col2_ram_5_clock),
+        .clock(clock),
         .write_enable(col2_ram_5_write_enable),
         .write_address(col2_ram_5_write_address),
         .wd_0(col2_ram_5_wd_0),
@@ -6203,7 +5777,7 @@ module core32_cvf (
     );
 
     core32_cvf_centre1 centre2 (
-        .clock(centre2_clock),
+        .clock(clock),
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
         .wd_0(centre2_wd_0),
@@ -6214,62 +5788,62 @@ module core32_cvf (
     );
 
     core32_sync_x de (
-        .clock(de_clock),
+        .clock(clock),
         .d(de_d),
         .q(de_q)
     );
 
     core32_s_in_ov dph (
-        .clock(dph_clock),
+        .clock(clock),
         .d(dph_d),
         .q(dph_q)
     );
 
     core32_s_in_ov dsof (
-        .clock(dsof_clock),
+        .clock(clock),
         .d(dsof_d),
         .q(dsof_q)
     );
 
     core32_s_in_ov vd (
-        .clock(vd_clock),
+        .clock(clock),
         .d(vd_d),
         .q(vd_q)
     );
 
     core32_s_in_ov sofd (
-        .clock(sofd_clock),
+        .clock(clock),
         .d(sofd_d),
         .q(sofd_q)
     );
 
     core32_s_in_ov eold (
-        .clock(eold_clock),
+        .clock(clock),
         .d(eold_d),
         .q(eold_q)
     );
 
     core32_s_in_ov phd (
-        .clock(phd_clock),
+        .clock(clock),
         .d(phd_d),
         .q(phd_q)
     );
 
     core32_s_lrcheck_od id (
-        .clock(id_clock),
+        .clock(clock),
         .d(id_d),
         .q(id_q)
     );
 
     core32_cvf_b_centre d_centre (
-        .clock(d_centre_clock),
+        .clock(clock),
         .shift(d_centre_shift),
         .d(d_centre_d),
         .q(d_centre_q)
     );
 
     core32_cvf_row2_a row2_a_0 (
-        .clock(row2_a_0_clock),
+        .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
         .replay(row2_a_0_replay),
@@ -6281,7 +5855,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_1 (
-        .clock(row2_a_1_clock),
+        .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
         .replay(row2_a_1_replay),
@@ -6293,7 +5867,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_2 (
-        .clock(row2_a_2_clock),
+        .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
         .replay(row2_a_2_replay),
@@ -6305,7 +5879,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_3 (
-        .clock(row2_a_3_clock),
+        .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
         .replay(row2_a_3_replay),
@@ -6317,7 +5891,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_4 (
-        .clock(row2_a_4_clock),
+        .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
         .replay(row2_a_4_replay),
@@ -6329,7 +5903,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_5 (
-        .clock(row2_a_5_clock),
+        .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
         .replay(row2_a_5_replay),
@@ -6341,7 +5915,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_6 (
-        .clock(row2_a_6_clock),
+        .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
         .replay(row2_a_6_replay),
@@ -6353,7 +5927,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_7 (
-        .clock(row2_a_7_clock),
+        .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
         .replay(row2_a_7_replay),
@@ -6365,7 +5939,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_8 (
-        .clock(row2_a_8_clock),
+        .clock(clock),
         .reset_n(row2_a_8_reset_n),
         .take(row2_a_8_take),
         .replay(row2_a_8_replay),
@@ -6377,7 +5951,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_9 (
-        .clock(row2_a_9_clock),
+        .clock(clock),
         .reset_n(row2_a_9_reset_n),
         .take(row2_a_9_take),
         .replay(row2_a_9_replay),
@@ -6389,7 +5963,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_10 (
-        .clock(row2_a_10_clock),
+        .clock(clock),
         .reset_n(row2_a_10_reset_n),
         .take(row2_a_10_take),
         .replay(row2_a_10_replay),
@@ -6401,7 +5975,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_11 (
-        .clock(row2_a_11_clock),
+        .clock(clock),
         .reset_n(row2_a_11_reset_n),
         .take(row2_a_11_take),
         .replay(row2_a_11_replay),
@@ -6413,7 +5987,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_12 (
-        .clock(row2_a_12_clock),
+        .clock(clock),
         .reset_n(row2_a_12_reset_n),
         .take(row2_a_12_take),
         .replay(row2_a_12_replay),
@@ -6425,7 +5999,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_13 (
-        .clock(row2_a_13_clock),
+        .clock(clock),
         .reset_n(row2_a_13_reset_n),
         .take(row2_a_13_take),
         .replay(row2_a_13_replay),
@@ -6437,7 +6011,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_14 (
-        .clock(row2_a_14_clock),
+        .clock(clock),
         .reset_n(row2_a_14_reset_n),
         .take(row2_a_14_take),
         .replay(row2_a_14_replay),
@@ -6449,7 +6023,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_a row2_a_15 (
-        .clock(row2_a_15_clock),
+        .clock(clock),
         .reset_n(row2_a_15_reset_n),
         .take(row2_a_15_take),
         .replay(row2_a_15_replay),
@@ -6461,7 +6035,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_0 (
-        .clock(row2_b_0_clock),
+        .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
         .replay(row2_b_0_replay),
@@ -6473,7 +6047,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_1 (
-        .clock(row2_b_1_clock),
+        .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
         .replay(row2_b_1_replay),
@@ -6485,7 +6059,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_2 (
-        .clock(row2_b_2_clock),
+        .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
         .replay(row2_b_2_replay),
@@ -6497,7 +6071,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_3 (
-        .clock(row2_b_3_clock),
+        .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
         .replay(row2_b_3_replay),
@@ -6509,7 +6083,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_4 (
-        .clock(row2_b_4_clock),
+        .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
         .replay(row2_b_4_replay),
@@ -6521,7 +6095,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_5 (
-        .clock(row2_b_5_clock),
+        .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
         .replay(row2_b_5_replay),
@@ -6533,7 +6107,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_6 (
-        .clock(row2_b_6_clock),
+        .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
         .replay(row2_b_6_replay),
@@ -6545,7 +6119,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_7 (
-        .clock(row2_b_7_clock),
+        .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),
         .replay(row2_b_7_replay),
@@ -6557,7 +6131,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_8 (
-        .clock(row2_b_8_clock),
+        .clock(clock),
         .reset_n(row2_b_8_reset_n),
         .take(row2_b_8_take),
         .replay(row2_b_8_replay),
@@ -6569,7 +6143,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_9 (
-        .clock(row2_b_9_clock),
+        .clock(clock),
         .reset_n(row2_b_9_reset_n),
         .take(row2_b_9_take),
         .replay(row2_b_9_replay),
@@ -6581,7 +6155,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_10 (
-        .clock(row2_b_10_clock),
+        .clock(clock),
         .reset_n(row2_b_10_reset_n),
         .take(row2_b_10_take),
         .replay(row2_b_10_replay),
@@ -6593,7 +6167,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_11 (
-        .clock(row2_b_11_clock),
+        .clock(clock),
         .reset_n(row2_b_11_reset_n),
         .take(row2_b_11_take),
         .replay(row2_b_11_replay),
@@ -6605,7 +6179,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_12 (
-        .clock(row2_b_12_clock),
+        .clock(clock),
         .reset_n(row2_b_12_reset_n),
         .take(row2_b_12_take),
         .replay(row2_b_12_replay),
@@ -6617,7 +6191,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_13 (
-        .clock(row2_b_13_clock),
+        .clock(clock),
         .reset_n(row2_b_13_reset_n),
         .take(row2_b_13_take),
         .replay(row2_b_13_replay),
@@ -6629,7 +6203,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_14 (
-        .clock(row2_b_14_clock),
+        .clock(clock),
         .reset_n(row2_b_14_reset_n),
         .take(row2_b_14_take),
         .replay(row2_b_14_replay),
@@ -6641,7 +6215,7 @@ module core32_cvf (
     );
 
     core32_cvf_row2_b row2_b_15 (
-        .clock(row2_b_15_clock),
+        .clock(clock),
         .reset_n(row2_b_15_reset_n),
         .take(row2_b_15_take),
         .replay(row2_b_15_replay),
@@ -6653,103 +6227,103 @@ module core32_cvf (
     );
 
     core32_s_in_ov ve_0 (
-        .clock(ve_0_clock),
+        .clock(clock),
         .d(ve_0_d),
         .q(ve_0_q)
     );
 
     core32_s_in_ov ve_1 (
-        .clock(ve_1_clock),
+        .clock(clock),
         .d(ve_1_d),
         .q(ve_1_q)
     );
 
     core32_s_in_ov ve_2 (
-        .clock(ve_2_clock),
+        .clock(clock),
         .d(ve_2_d),
         .q(ve_2_q)
     );
 
     core32_s_in_ov ve_3 (
-        .clock(ve_3_clock),
+        .clock(clock),
         .d(ve_3_d),
         .q(ve_3_q)
     );
 
     core32_s_in_ov sofe_0 (
-        .clock(sofe_0_clock),
+        .clock(clock),
         .d(sofe_0_d),
         .q(sofe_0_q)
     );
 
     core32_s_in_ov sofe_1 (
-        .clock(sofe_1_clock),
+        .clock(clock),
         .d(sofe_1_d),
         .q(sofe_1_q)
     );
 
     core32_s_in_ov sofe_2 (
-        .clock(sofe_2_clock),
+        .clock(clock),
         .d(sofe_2_d),
         .q(sofe_2_q)
     );
 
     core32_s_in_ov sofe_3 (
-        .clock(sofe_3_clock),
+        .clock(clock),
         .d(sofe_3_d),
         .q(sofe_3_q)
     );
 
     core32_s_in_ov eole_0 (
-        .clock(eole_0_clock),
+        .clock(clock),
         .d(eole_0_d),
         .q(eole_0_q)
     );
 
     core32_s_in_ov eole_1 (
-        .clock(eole_1_clock),
+        .clock(clock),
         .d(eole_1_d),
         .q(eole_1_q)
     );
 
     core32_s_in_ov eole_2 (
-        .clock(eole_2_clock),
+        .clock(clock),
         .d(eole_2_d),
         .q(eole_2_q)
     );
 
     core32_s_in_ov eole_3 (
-        .clock(eole_3_clock),
+        .clock(clock),
         .d(eole_3_d),
         .q(eole_3_q)
     );
 
     core32_s_in_ov phe_0 (
-        .clock(phe_0_clock),
+        .clock(clock),
         .d(phe_0_d),
         .q(phe_0_q)
     );
 
     core32_s_in_ov phe_1 (
-        .clock(phe_1_clock),
+        .clock(clock),
         .d(phe_1_d),
         .q(phe_1_q)
     );
 
     core32_s_in_ov phe_2 (
-        .clock(phe_2_clock),
+        .clock(clock),
         .d(phe_2_d),
         .q(phe_2_q)
     );
 
     core32_s_in_ov phe_3 (
-        .clock(phe_3_clock),
+        .clock(clock),
         .d(phe_3_d),
         .q(phe_3_q)
     );
 
     core32_cvf_outs outs_0 (
-        .clock(outs_0_clock),
+        .clock(clock),
         .en(outs_0_en),
         .sa(outs_0_sa),
         .sb(outs_0_sb),
@@ -6758,7 +6332,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_1 (
-        .clock(outs_1_clock),
+        .clock(clock),
         .en(outs_1_en),
         .sa(outs_1_sa),
         .sb(outs_1_sb),
@@ -6767,7 +6341,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_2 (
-        .clock(outs_2_clock),
+        .clock(clock),
         .en(outs_2_en),
         .sa(outs_2_sa),
         .sb(outs_2_sb),
@@ -6776,7 +6350,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_3 (
-        .clock(outs_3_clock),
+        .clock(clock),
         .en(outs_3_en),
         .sa(outs_3_sa),
         .sb(outs_3_sb),
@@ -6785,7 +6359,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_4 (
-        .clock(outs_4_clock),
+        .clock(clock),
         .en(outs_4_en),
         .sa(outs_4_sa),
         .sb(outs_4_sb),
@@ -6794,7 +6368,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_5 (
-        .clock(outs_5_clock),
+        .clock(clock),
         .en(outs_5_en),
         .sa(outs_5_sa),
         .sb(outs_5_sb),
@@ -6803,7 +6377,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_6 (
-        .clock(outs_6_clock),
+        .clock(clock),
         .en(outs_6_en),
         .sa(outs_6_sa),
         .sb(outs_6_sb),
@@ -6812,7 +6386,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_7 (
-        .clock(outs_7_clock),
+        .clock(clock),
         .en(outs_7_en),
         .sa(outs_7_sa),
         .sb(outs_7_sb),
@@ -6821,7 +6395,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_8 (
-        .clock(outs_8_clock),
+        .clock(clock),
         .en(outs_8_en),
         .sa(outs_8_sa),
         .sb(outs_8_sb),
@@ -6830,7 +6404,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_9 (
-        .clock(outs_9_clock),
+        .clock(clock),
         .en(outs_9_en),
         .sa(outs_9_sa),
         .sb(outs_9_sb),
@@ -6839,7 +6413,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_10 (
-        .clock(outs_10_clock),
+        .clock(clock),
         .en(outs_10_en),
         .sa(outs_10_sa),
         .sb(outs_10_sb),
@@ -6848,7 +6422,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_11 (
-        .clock(outs_11_clock),
+        .clock(clock),
         .en(outs_11_en),
         .sa(outs_11_sa),
         .sb(outs_11_sb),
@@ -6857,7 +6431,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_12 (
-        .clock(outs_12_clock),
+        .clock(clock),
         .en(outs_12_en),
         .sa(outs_12_sa),
         .sb(outs_12_sb),
@@ -6866,7 +6440,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_13 (
-        .clock(outs_13_clock),
+        .clock(clock),
         .en(outs_13_en),
         .sa(outs_13_sa),
         .sb(outs_13_sb),
@@ -6875,7 +6449,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_14 (
-        .clock(outs_14_clock),
+        .clock(clock),
         .en(outs_14_en),
         .sa(outs_14_sa),
         .sb(outs_14_sb),
@@ -6884,7 +6458,7 @@ module core32_cvf (
     );
 
     core32_cvf_outs outs_15 (
-        .clock(outs_15_clock),
+        .clock(clock),
         .en(outs_15_en),
         .sa(outs_15_sa),
         .sb(outs_15_sb),
@@ -6893,136 +6467,102 @@ module core32_cvf (
     );
 
     core32_s_upsample_od held_0 (
-        .clock(held_0_clock),
+        .clock(clock),
         .d(held_0_d),
         .q(held_0_q)
     );
 
     core32_s_upsample_od held_1 (
-        .clock(held_1_clock),
+        .clock(clock),
         .d(held_1_d),
         .q(held_1_q)
     );
 
     core32_s_upsample_od held_2 (
-        .clock(held_2_clock),
+        .clock(clock),
         .d(held_2_d),
         .q(held_2_q)
     );
 
     core32_s_upsample_od held_3 (
-        .clock(held_3_clock),
+        .clock(clock),
         .d(held_3_d),
         .q(held_3_q)
     );
 
     core32_s_upsample_od held_4 (
-        .clock(held_4_clock),
+        .clock(clock),
         .d(held_4_d),
         .q(held_4_q)
     );
 
     core32_s_upsample_od held_5 (
-        .clock(held_5_clock),
+        .clock(clock),
         .d(held_5_d),
         .q(held_5_q)
     );
 
     core32_s_upsample_od held_6 (
-        .clock(held_6_clock),
+        .clock(clock),
         .d(held_6_d),
         .q(held_6_q)
     );
 
     core32_s_upsample_od held_7 (
-        .clock(held_7_clock),
+        .clock(clock),
         .d(held_7_d),
         .q(held_7_q)
     );
 
     core32_s_upsample_od held_8 (
-        .clock(held_8_clock),
+        .clock(clock),
         .d(held_8_d),
         .q(held_8_q)
     );
 
     core32_s_upsample_od held_9 (
-        .clock(held_9_clock),
+        .clock(clock),
         .d(held_9_d),
         .q(held_9_q)
     );
 
     core32_s_upsample_od held_10 (
-        .clock(held_10_clock),
+        .clock(clock),
         .d(held_10_d),
         .q(held_10_q)
     );
 
     core32_s_upsample_od held_11 (
-        .clock(held_11_clock),
+        .clock(clock),
         .d(held_11_d),
         .q(held_11_q)
     );
 
     core32_s_upsample_od held_12 (
-        .clock(held_12_clock),
+        .clock(clock),
         .d(held_12_d),
         .q(held_12_q)
     );
 
     core32_s_upsample_od held_13 (
-        .clock(held_13_clock),
+        .clock(clock),
         .d(held_13_d),
         .q(held_13_q)
     );
 
     core32_s_upsample_od held_14 (
-        .clock(held_14_clock),
+        .clock(clock),
         .d(held_14_d),
         .q(held_14_q)
     );
 
     core32_s_upsample_od held_15 (
-        .clock(held_15_clock),
+        .clock(clock),
         .d(held_15_d),
         .q(held_15_q)
     );
 
     always @(*) begin
-        ax_clock = clock;
-        aph_clock = clock;
-        av_clock = clock;
-        ay_clock = clock;
-        alive_clock = clock;
-        avirt_clock = clock;
-        axa_clock = clock;
-        base_new_clock = clock;
-        base_cw_clock = clock;
-        pmod_clock = clock;
-        cmod_clock = clock;
-        ie_clock = clock;
-        ko_clock = clock;
-        ko_g_clock = clock;
-        be_clock = clock;
-        bph_clock = clock;
-        bsof_clock = clock;
-        vb_clock = clock;
-        sofb_clock = clock;
-        ib_clock = clock;
-        x2_clock = clock;
-        y2_clock = clock;
-        smod_clock = clock;
-        base2_w_clock = clock;
-        c2mod_clock = clock;
-        base2_r_clock = clock;
-        de_clock = clock;
-        dph_clock = clock;
-        dsof_clock = clock;
-        vd_clock = clock;
-        sofd_clock = clock;
-        eold_clock = clock;
-        phd_clock = clock;
-        id_clock = clock;
         ax_d = ax_q;
         aph_d = aph_q;
         av_d = av_q;
@@ -7057,25 +6597,7 @@ module core32_cvf (
         eold_d = eold_q;
         phd_d = phd_q;
         id_d = id_q;
-        history_clock = clock;
-        colsums_clock = clock;
-        centre1_clock = clock;
-        centre2_clock = clock;
-        b_centre_clock = clock;
-        c_late_clock = clock;
-        d_centre_clock = clock;
-        guidance_clock = clock;
-        col_g_clock = clock;
-        row1_g_clock = clock;
         row1_g_reset_n = reset_n;
-        va_0_clock = clock;
-        row0a_0_clock = clock;
-        virta_0_clock = clock;
-        repa_0_clock = clock;
-        outa_0_clock = clock;
-        sofa_0_clock = clock;
-        xaa_0_clock = clock;
-        ia_0_clock = clock;
         va_0_d = va_0_q;
         row0a_0_d = row0a_0_q;
         virta_0_d = virta_0_q;
@@ -7084,14 +6606,6 @@ module core32_cvf (
         sofa_0_d = sofa_0_q;
         xaa_0_d = xaa_0_q;
         ia_0_d = ia_0_q;
-        va_1_clock = clock;
-        row0a_1_clock = clock;
-        virta_1_clock = clock;
-        repa_1_clock = clock;
-        outa_1_clock = clock;
-        sofa_1_clock = clock;
-        xaa_1_clock = clock;
-        ia_1_clock = clock;
         va_1_d = va_1_q;
         row0a_1_d = row0a_1_q;
         virta_1_d = virta_1_q;
@@ -7100,14 +6614,6 @@ module core32_cvf (
         sofa_1_d = sofa_1_q;
         xaa_1_d = xaa_1_q;
         ia_1_d = ia_1_q;
-        va_2_clock = clock;
-        row0a_2_clock = clock;
-        virta_2_clock = clock;
-        repa_2_clock = clock;
-        outa_2_clock = clock;
-        sofa_2_clock = clock;
-        xaa_2_clock = clock;
-        ia_2_clock = clock;
         va_2_d = va_2_q;
         row0a_2_d = row0a_2_q;
         virta_2_d = virta_2_q;
@@ -7116,14 +6622,6 @@ module core32_cvf (
         sofa_2_d = sofa_2_q;
         xaa_2_d = xaa_2_q;
         ia_2_d = ia_2_q;
-        va_3_clock = clock;
-        row0a_3_clock = clock;
-        virta_3_clock = clock;
-        repa_3_clock = clock;
-        outa_3_clock = clock;
-        sofa_3_clock = clock;
-        xaa_3_clock = clock;
-        ia_3_clock = clock;
         va_3_d = va_3_q;
         row0a_3_d = row0a_3_q;
         virta_3_d = virta_3_q;
@@ -7132,14 +6630,6 @@ module core32_cvf (
         sofa_3_d = sofa_3_q;
         xaa_3_d = xaa_3_q;
         ia_3_d = ia_3_q;
-        va_4_clock = clock;
-        row0a_4_clock = clock;
-        virta_4_clock = clock;
-        repa_4_clock = clock;
-        outa_4_clock = clock;
-        sofa_4_clock = clock;
-        xaa_4_clock = clock;
-        ia_4_clock = clock;
         va_4_d = va_4_q;
         row0a_4_d = row0a_4_q;
         virta_4_d = virta_4_q;
@@ -7148,14 +6638,6 @@ module core32_cvf (
         sofa_4_d = sofa_4_q;
         xaa_4_d = xaa_4_q;
         ia_4_d = ia_4_q;
-        va_5_clock = clock;
-        row0a_5_clock = clock;
-        virta_5_clock = clock;
-        repa_5_clock = clock;
-        outa_5_clock = clock;
-        sofa_5_clock = clock;
-        xaa_5_clock = clock;
-        ia_5_clock = clock;
         va_5_d = va_5_q;
         row0a_5_d = row0a_5_q;
         virta_5_d = virta_5_q;
@@ -7164,14 +6646,6 @@ module core32_cvf (
         sofa_5_d = sofa_5_q;
         xaa_5_d = xaa_5_q;
         ia_5_d = ia_5_q;
-        vc_0_clock = clock;
-        sofc_0_clock = clock;
-        row0c_0_clock = clock;
-        outc_0_clock = clock;
-        slotc_0_clock = clock;
-        xac_0_clock = clock;
-        rbc_0_clock = clock;
-        wbc_0_clock = clock;
         wbc_0_d = wbc_0_q;
         vc_0_d = vc_0_q;
         sofc_0_d = sofc_0_q;
@@ -7180,14 +6654,6 @@ module core32_cvf (
         slotc_0_d = slotc_0_q;
         xac_0_d = xac_0_q;
         rbc_0_d = rbc_0_q;
-        vc_1_clock = clock;
-        sofc_1_clock = clock;
-        row0c_1_clock = clock;
-        outc_1_clock = clock;
-        slotc_1_clock = clock;
-        xac_1_clock = clock;
-        rbc_1_clock = clock;
-        wbc_1_clock = clock;
         wbc_1_d = wbc_1_q;
         vc_1_d = vc_1_q;
         sofc_1_d = sofc_1_q;
@@ -7196,14 +6662,6 @@ module core32_cvf (
         slotc_1_d = slotc_1_q;
         xac_1_d = xac_1_q;
         rbc_1_d = rbc_1_q;
-        vc_2_clock = clock;
-        sofc_2_clock = clock;
-        row0c_2_clock = clock;
-        outc_2_clock = clock;
-        slotc_2_clock = clock;
-        xac_2_clock = clock;
-        rbc_2_clock = clock;
-        wbc_2_clock = clock;
         wbc_2_d = wbc_2_q;
         vc_2_d = vc_2_q;
         sofc_2_d = sofc_2_q;
@@ -7212,14 +6670,6 @@ module core32_cvf (
         slotc_2_d = slotc_2_q;
         xac_2_d = xac_2_q;
         rbc_2_d = rbc_2_q;
-        vc_3_clock = clock;
-        sofc_3_clock = clock;
-        row0c_3_clock = clock;
-        outc_3_clock = clock;
-        slotc_3_clock = clock;
-        xac_3_clock = clock;
-        rbc_3_clock = clock;
-        wbc_3_clock = clock;
         wbc_3_d = wbc_3_q;
         vc_3_d = vc_3_q;
         sofc_3_d = sofc_3_q;
@@ -7228,14 +6678,6 @@ module core32_cvf (
         slotc_3_d = slotc_3_q;
         xac_3_d = xac_3_q;
         rbc_3_d = rbc_3_q;
-        vc_4_clock = clock;
-        sofc_4_clock = clock;
-        row0c_4_clock = clock;
-        outc_4_clock = clock;
-        slotc_4_clock = clock;
-        xac_4_clock = clock;
-        rbc_4_clock = clock;
-        wbc_4_clock = clock;
         wbc_4_d = wbc_4_q;
         vc_4_d = vc_4_q;
         sofc_4_d = sofc_4_q;
@@ -7244,14 +6686,6 @@ module core32_cvf (
         slotc_4_d = slotc_4_q;
         xac_4_d = xac_4_q;
         rbc_4_d = rbc_4_q;
-        vc_5_clock = clock;
-        sofc_5_clock = clock;
-        row0c_5_clock = clock;
-        outc_5_clock = clock;
-        slotc_5_clock = clock;
-        xac_5_clock = clock;
-        rbc_5_clock = clock;
-        wbc_5_clock = clock;
         wbc_5_d = wbc_5_q;
         vc_5_d = vc_5_q;
         sofc_5_d = sofc_5_q;
@@ -7260,14 +6694,6 @@ module core32_cvf (
         slotc_5_d = slotc_5_q;
         xac_5_d = xac_5_q;
         rbc_5_d = rbc_5_q;
-        vc_6_clock = clock;
-        sofc_6_clock = clock;
-        row0c_6_clock = clock;
-        outc_6_clock = clock;
-        slotc_6_clock = clock;
-        xac_6_clock = clock;
-        rbc_6_clock = clock;
-        wbc_6_clock = clock;
         wbc_6_d = wbc_6_q;
         vc_6_d = vc_6_q;
         sofc_6_d = sofc_6_q;
@@ -7276,14 +6702,6 @@ module core32_cvf (
         slotc_6_d = slotc_6_q;
         xac_6_d = xac_6_q;
         rbc_6_d = rbc_6_q;
-        vc_7_clock = clock;
-        sofc_7_clock = clock;
-        row0c_7_clock = clock;
-        outc_7_clock = clock;
-        slotc_7_clock = clock;
-        xac_7_clock = clock;
-        rbc_7_clock = clock;
-        wbc_7_clock = clock;
         wbc_7_d = wbc_7_q;
         vc_7_d = vc_7_q;
         sofc_7_d = sofc_7_q;
@@ -7292,14 +6710,6 @@ module core32_cvf (
         slotc_7_d = slotc_7_q;
         xac_7_d = xac_7_q;
         rbc_7_d = rbc_7_q;
-        vc_8_clock = clock;
-        sofc_8_clock = clock;
-        row0c_8_clock = clock;
-        outc_8_clock = clock;
-        slotc_8_clock = clock;
-        xac_8_clock = clock;
-        rbc_8_clock = clock;
-        wbc_8_clock = clock;
         wbc_8_d = wbc_8_q;
         vc_8_d = vc_8_q;
         sofc_8_d = sofc_8_q;
@@ -7308,14 +6718,6 @@ module core32_cvf (
         slotc_8_d = slotc_8_q;
         xac_8_d = xac_8_q;
         rbc_8_d = rbc_8_q;
-        vc_9_clock = clock;
-        sofc_9_clock = clock;
-        row0c_9_clock = clock;
-        outc_9_clock = clock;
-        slotc_9_clock = clock;
-        xac_9_clock = clock;
-        rbc_9_clock = clock;
-        wbc_9_clock = clock;
         wbc_9_d = wbc_9_q;
         vc_9_d = vc_9_q;
         sofc_9_d = sofc_9_q;
@@ -7324,14 +6726,6 @@ module core32_cvf (
         slotc_9_d = slotc_9_q;
         xac_9_d = xac_9_q;
         rbc_9_d = rbc_9_q;
-        vc_10_clock = clock;
-        sofc_10_clock = clock;
-        row0c_10_clock = clock;
-        outc_10_clock = clock;
-        slotc_10_clock = clock;
-        xac_10_clock = clock;
-        rbc_10_clock = clock;
-        wbc_10_clock = clock;
         wbc_10_d = wbc_10_q;
         vc_10_d = vc_10_q;
         sofc_10_d = sofc_10_q;
@@ -7340,14 +6734,6 @@ module core32_cvf (
         slotc_10_d = slotc_10_q;
         xac_10_d = xac_10_q;
         rbc_10_d = rbc_10_q;
-        vc_11_clock = clock;
-        sofc_11_clock = clock;
-        row0c_11_clock = clock;
-        outc_11_clock = clock;
-        slotc_11_clock = clock;
-        xac_11_clock = clock;
-        rbc_11_clock = clock;
-        wbc_11_clock = clock;
         wbc_11_d = wbc_11_q;
         vc_11_d = vc_11_q;
         sofc_11_d = sofc_11_q;
@@ -7356,14 +6742,6 @@ module core32_cvf (
         slotc_11_d = slotc_11_q;
         xac_11_d = xac_11_q;
         rbc_11_d = rbc_11_q;
-        vc_12_clock = clock;
-        sofc_12_clock = clock;
-        row0c_12_clock = clock;
-        outc_12_clock = clock;
-        slotc_12_clock = clock;
-        xac_12_clock = clock;
-        rbc_12_clock = clock;
-        wbc_12_clock = clock;
         wbc_12_d = wbc_12_q;
         vc_12_d = vc_12_q;
         sofc_12_d = sofc_12_q;
@@ -7372,14 +6750,6 @@ module core32_cvf (
         slotc_12_d = slotc_12_q;
         xac_12_d = xac_12_q;
         rbc_12_d = rbc_12_q;
-        vc_13_clock = clock;
-        sofc_13_clock = clock;
-        row0c_13_clock = clock;
-        outc_13_clock = clock;
-        slotc_13_clock = clock;
-        xac_13_clock = clock;
-        rbc_13_clock = clock;
-        wbc_13_clock = clock;
         wbc_13_d = wbc_13_q;
         vc_13_d = vc_13_q;
         sofc_13_d = sofc_13_q;
@@ -7388,14 +6758,6 @@ module core32_cvf (
         slotc_13_d = slotc_13_q;
         xac_13_d = xac_13_q;
         rbc_13_d = rbc_13_q;
-        vc_14_clock = clock;
-        sofc_14_clock = clock;
-        row0c_14_clock = clock;
-        outc_14_clock = clock;
-        slotc_14_clock = clock;
-        xac_14_clock = clock;
-        rbc_14_clock = clock;
-        wbc_14_clock = clock;
         wbc_14_d = wbc_14_q;
         vc_14_d = vc_14_q;
         sofc_14_d = sofc_14_q;
@@ -7404,14 +6766,6 @@ module core32_cvf (
         slotc_14_d = slotc_14_q;
         xac_14_d = xac_14_q;
         rbc_14_d = rbc_14_q;
-        vc_15_clock = clock;
-        sofc_15_clock = clock;
-        row0c_15_clock = clock;
-        outc_15_clock = clock;
-        slotc_15_clock = clock;
-        xac_15_clock = clock;
-        rbc_15_clock = clock;
-        wbc_15_clock = clock;
         wbc_15_d = wbc_15_q;
         vc_15_d = vc_15_q;
         sofc_15_d = sofc_15_q;
@@ -7420,14 +6774,6 @@ module core32_cvf (
         slotc_15_d = slotc_15_q;
         xac_15_d = xac_15_q;
         rbc_15_d = rbc_15_q;
-        vc_16_clock = clock;
-        sofc_16_clock = clock;
-        row0c_16_clock = clock;
-        outc_16_clock = clock;
-        slotc_16_clock = clock;
-        xac_16_clock = clock;
-        rbc_16_clock = clock;
-        wbc_16_clock = clock;
         wbc_16_d = wbc_16_q;
         vc_16_d = vc_16_q;
         sofc_16_d = sofc_16_q;
@@ -7436,14 +6782,6 @@ module core32_cvf (
         slotc_16_d = slotc_16_q;
         xac_16_d = xac_16_q;
         rbc_16_d = rbc_16_q;
-        vc_17_clock = clock;
-        sofc_17_clock = clock;
-        row0c_17_clock = clock;
-        outc_17_clock = clock;
-        slotc_17_clock = clock;
-        xac_17_clock = clock;
-        rbc_17_clock = clock;
-        wbc_17_clock = clock;
         wbc_17_d = wbc_17_q;
         vc_17_d = vc_17_q;
         sofc_17_d = sofc_17_q;
@@ -7452,14 +6790,6 @@ module core32_cvf (
         slotc_17_d = slotc_17_q;
         xac_17_d = xac_17_q;
         rbc_17_d = rbc_17_q;
-        vc_18_clock = clock;
-        sofc_18_clock = clock;
-        row0c_18_clock = clock;
-        outc_18_clock = clock;
-        slotc_18_clock = clock;
-        xac_18_clock = clock;
-        rbc_18_clock = clock;
-        wbc_18_clock = clock;
         wbc_18_d = wbc_18_q;
         vc_18_d = vc_18_q;
         sofc_18_d = sofc_18_q;
@@ -7468,14 +6798,6 @@ module core32_cvf (
         slotc_18_d = slotc_18_q;
         xac_18_d = xac_18_q;
         rbc_18_d = rbc_18_q;
-        vc_19_clock = clock;
-        sofc_19_clock = clock;
-        row0c_19_clock = clock;
-        outc_19_clock = clock;
-        slotc_19_clock = clock;
-        xac_19_clock = clock;
-        rbc_19_clock = clock;
-        wbc_19_clock = clock;
         wbc_19_d = wbc_19_q;
         vc_19_d = vc_19_q;
         sofc_19_d = sofc_19_q;
@@ -7484,14 +6806,6 @@ module core32_cvf (
         slotc_19_d = slotc_19_q;
         xac_19_d = xac_19_q;
         rbc_19_d = rbc_19_q;
-        vc_20_clock = clock;
-        sofc_20_clock = clock;
-        row0c_20_clock = clock;
-        outc_20_clock = clock;
-        slotc_20_clock = clock;
-        xac_20_clock = clock;
-        rbc_20_clock = clock;
-        wbc_20_clock = clock;
         wbc_20_d = wbc_20_q;
         vc_20_d = vc_20_q;
         sofc_20_d = sofc_20_q;
@@ -7500,14 +6814,6 @@ module core32_cvf (
         slotc_20_d = slotc_20_q;
         xac_20_d = xac_20_q;
         rbc_20_d = rbc_20_q;
-        vc_21_clock = clock;
-        sofc_21_clock = clock;
-        row0c_21_clock = clock;
-        outc_21_clock = clock;
-        slotc_21_clock = clock;
-        xac_21_clock = clock;
-        rbc_21_clock = clock;
-        wbc_21_clock = clock;
         wbc_21_d = wbc_21_q;
         vc_21_d = vc_21_q;
         sofc_21_d = sofc_21_q;
@@ -7516,14 +6822,6 @@ module core32_cvf (
         slotc_21_d = slotc_21_q;
         xac_21_d = xac_21_q;
         rbc_21_d = rbc_21_q;
-        vc_22_clock = clock;
-        sofc_22_clock = clock;
-        row0c_22_clock = clock;
-        outc_22_clock = clock;
-        slotc_22_clock = clock;
-        xac_22_clock = clock;
-        rbc_22_clock = clock;
-        wbc_22_clock = clock;
         wbc_22_d = wbc_22_q;
         vc_22_d = vc_22_q;
         sofc_22_d = sofc_22_q;
@@ -7532,76 +6830,38 @@ module core32_cvf (
         slotc_22_d = slotc_22_q;
         xac_22_d = xac_22_q;
         rbc_22_d = rbc_22_q;
-        ve_0_clock = clock;
-        sofe_0_clock = clock;
-        eole_0_clock = clock;
-        phe_0_clock = clock;
         ve_0_d = ve_0_q;
         sofe_0_d = sofe_0_q;
         eole_0_d = eole_0_q;
         phe_0_d = phe_0_q;
-        ve_1_clock = clock;
-        sofe_1_clock = clock;
-        eole_1_clock = clock;
-        phe_1_clock = clock;
         ve_1_d = ve_1_q;
         sofe_1_d = sofe_1_q;
         eole_1_d = eole_1_q;
         phe_1_d = phe_1_q;
-        ve_2_clock = clock;
-        sofe_2_clock = clock;
-        eole_2_clock = clock;
-        phe_2_clock = clock;
         ve_2_d = ve_2_q;
         sofe_2_d = sofe_2_q;
         eole_2_d = eole_2_q;
         phe_2_d = phe_2_q;
-        ve_3_clock = clock;
-        sofe_3_clock = clock;
-        eole_3_clock = clock;
-        phe_3_clock = clock;
         ve_3_d = ve_3_q;
         sofe_3_d = sofe_3_q;
         eole_3_d = eole_3_q;
         phe_3_d = phe_3_q;
-        held_0_clock = clock;
         held_0_d = held_0_q;
-        held_1_clock = clock;
         held_1_d = held_1_q;
-        held_2_clock = clock;
         held_2_d = held_2_q;
-        held_3_clock = clock;
         held_3_d = held_3_q;
-        held_4_clock = clock;
         held_4_d = held_4_q;
-        held_5_clock = clock;
         held_5_d = held_5_q;
-        held_6_clock = clock;
         held_6_d = held_6_q;
-        held_7_clock = clock;
         held_7_d = held_7_q;
-        held_8_clock = clock;
         held_8_d = held_8_q;
-        held_9_clock = clock;
         held_9_d = held_9_q;
-        held_10_clock = clock;
         held_10_d = held_10_q;
-        held_11_clock = clock;
         held_11_d = held_11_q;
-        held_12_clock = clock;
         held_12_d = held_12_q;
-        held_13_clock = clock;
         held_13_d = held_13_q;
-        held_14_clock = clock;
         held_14_d = held_14_q;
-        held_15_clock = clock;
         held_15_d = held_15_q;
-        col2_ram_0_clock = clock;
-        col2_ram_1_clock = clock;
-        col2_ram_2_clock = clock;
-        col2_ram_3_clock = clock;
-        col2_ram_4_clock = clock;
-        col2_ram_5_clock = clock;
         en_e = (~(ve_3_q && (phe_3_q || (~shared)))) || out_ready;
         en_d = (~vd_q) || en_e;
         c_valid = 1'b0;
@@ -7718,7 +6978,6 @@ module core32_cvf (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        col_0_clock = clock;
         col_0_en = en_a;
         col_0_hi = cph;
         history_wd_0 = col_0_p_write;
@@ -7732,7 +6991,6 @@ module core32_cvf (
         col_0_sum_bank = colsums_rd_bank;
         col_0_row0 = row0a_2_q;
         colsums_wd_0 = col_0_sum_write;
-        col_1_clock = clock;
         col_1_en = en_a;
         col_1_hi = cph;
         history_wd_1 = col_1_p_write;
@@ -7746,7 +7004,6 @@ module core32_cvf (
         col_1_sum_bank = colsums_rd_bank;
         col_1_row0 = row0a_2_q;
         colsums_wd_1 = col_1_sum_write;
-        col_2_clock = clock;
         col_2_en = en_a;
         col_2_hi = cph;
         history_wd_2 = col_2_p_write;
@@ -7760,7 +7017,6 @@ module core32_cvf (
         col_2_sum_bank = colsums_rd_bank;
         col_2_row0 = row0a_2_q;
         colsums_wd_2 = col_2_sum_write;
-        col_3_clock = clock;
         col_3_en = en_a;
         col_3_hi = cph;
         history_wd_3 = col_3_p_write;
@@ -7774,7 +7030,6 @@ module core32_cvf (
         col_3_sum_bank = colsums_rd_bank;
         col_3_row0 = row0a_2_q;
         colsums_wd_3 = col_3_sum_write;
-        col_4_clock = clock;
         col_4_en = en_a;
         col_4_hi = cph;
         history_wd_4 = col_4_p_write;
@@ -7788,7 +7043,6 @@ module core32_cvf (
         col_4_sum_bank = colsums_rd_bank;
         col_4_row0 = row0a_2_q;
         colsums_wd_4 = col_4_sum_write;
-        col_5_clock = clock;
         col_5_en = en_a;
         col_5_hi = cph;
         history_wd_5 = col_5_p_write;
@@ -7802,7 +7056,6 @@ module core32_cvf (
         col_5_sum_bank = colsums_rd_bank;
         col_5_row0 = row0a_2_q;
         colsums_wd_5 = col_5_sum_write;
-        col_6_clock = clock;
         col_6_en = en_a;
         col_6_hi = cph;
         history_wd_6 = col_6_p_write;
@@ -7816,7 +7069,6 @@ module core32_cvf (
         col_6_sum_bank = colsums_rd_bank;
         col_6_row0 = row0a_2_q;
         colsums_wd_6 = col_6_sum_write;
-        col_7_clock = clock;
         col_7_en = en_a;
         col_7_hi = cph;
         history_wd_7 = col_7_p_write;
@@ -7830,7 +7082,6 @@ module core32_cvf (
         col_7_sum_bank = colsums_rd_bank;
         col_7_row0 = row0a_2_q;
         colsums_wd_7 = col_7_sum_write;
-        col_8_clock = clock;
         col_8_en = en_a;
         col_8_hi = cph;
         history_wd_8 = col_8_p_write;
@@ -7844,7 +7095,6 @@ module core32_cvf (
         col_8_sum_bank = colsums_rd_bank;
         col_8_row0 = row0a_2_q;
         colsums_wd_8 = col_8_sum_write;
-        col_9_clock = clock;
         col_9_en = en_a;
         col_9_hi = cph;
         history_wd_9 = col_9_p_write;
@@ -7858,7 +7108,6 @@ module core32_cvf (
         col_9_sum_bank = colsums_rd_bank;
         col_9_row0 = row0a_2_q;
         colsums_wd_9 = col_9_sum_write;
-        col_10_clock = clock;
         col_10_en = en_a;
         col_10_hi = cph;
         history_wd_10 = col_10_p_write;
@@ -7872,7 +7121,6 @@ module core32_cvf (
         col_10_sum_bank = colsums_rd_bank;
         col_10_row0 = row0a_2_q;
         colsums_wd_10 = col_10_sum_write;
-        col_11_clock = clock;
         col_11_en = en_a;
         col_11_hi = cph;
         history_wd_11 = col_11_p_write;
@@ -7886,7 +7134,6 @@ module core32_cvf (
         col_11_sum_bank = colsums_rd_bank;
         col_11_row0 = row0a_2_q;
         colsums_wd_11 = col_11_sum_write;
-        col_12_clock = clock;
         col_12_en = en_a;
         col_12_hi = cph;
         history_wd_12 = col_12_p_write;
@@ -7900,7 +7147,6 @@ module core32_cvf (
         col_12_sum_bank = colsums_rd_bank;
         col_12_row0 = row0a_2_q;
         colsums_wd_12 = col_12_sum_write;
-        col_13_clock = clock;
         col_13_en = en_a;
         col_13_hi = cph;
         history_wd_13 = col_13_p_write;
@@ -7914,7 +7160,6 @@ module core32_cvf (
         col_13_sum_bank = colsums_rd_bank;
         col_13_row0 = row0a_2_q;
         colsums_wd_13 = col_13_sum_write;
-        col_14_clock = clock;
         col_14_en = en_a;
         col_14_hi = cph;
         history_wd_14 = col_14_p_write;
@@ -7928,7 +7173,6 @@ module core32_cvf (
         col_14_sum_bank = colsums_rd_bank;
         col_14_row0 = row0a_2_q;
         colsums_wd_14 = col_14_sum_write;
-        col_15_clock = clock;
         col_15_en = en_a;
         col_15_hi = cph;
         history_wd_15 = col_15_p_write;
@@ -8094,7 +7338,6 @@ module core32_cvf (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
-        row1_0_clock = clock;
         row1_0_reset_n = reset_n;
         row1_0_take = fire_b;
         row1_0_replay = b_replay && (~bph_q);
@@ -8102,7 +7345,6 @@ module core32_cvf (
         row1_0_restart = be_q == e_last;
         row1_0_first = be_q == e_first_out;
         row1_0_d = col_0_column;
-        row1_1_clock = clock;
         row1_1_reset_n = reset_n;
         row1_1_take = fire_b;
         row1_1_replay = b_replay && (~bph_q);
@@ -8110,7 +7352,6 @@ module core32_cvf (
         row1_1_restart = be_q == e_last;
         row1_1_first = be_q == e_first_out;
         row1_1_d = col_1_column;
-        row1_2_clock = clock;
         row1_2_reset_n = reset_n;
         row1_2_take = fire_b;
         row1_2_replay = b_replay && (~bph_q);
@@ -8118,7 +7359,6 @@ module core32_cvf (
         row1_2_restart = be_q == e_last;
         row1_2_first = be_q == e_first_out;
         row1_2_d = col_2_column;
-        row1_3_clock = clock;
         row1_3_reset_n = reset_n;
         row1_3_take = fire_b;
         row1_3_replay = b_replay && (~bph_q);
@@ -8126,7 +7366,6 @@ module core32_cvf (
         row1_3_restart = be_q == e_last;
         row1_3_first = be_q == e_first_out;
         row1_3_d = col_3_column;
-        row1_4_clock = clock;
         row1_4_reset_n = reset_n;
         row1_4_take = fire_b;
         row1_4_replay = b_replay && (~bph_q);
@@ -8134,7 +7373,6 @@ module core32_cvf (
         row1_4_restart = be_q == e_last;
         row1_4_first = be_q == e_first_out;
         row1_4_d = col_4_column;
-        row1_5_clock = clock;
         row1_5_reset_n = reset_n;
         row1_5_take = fire_b;
         row1_5_replay = b_replay && (~bph_q);
@@ -8142,7 +7380,6 @@ module core32_cvf (
         row1_5_restart = be_q == e_last;
         row1_5_first = be_q == e_first_out;
         row1_5_d = col_5_column;
-        row1_6_clock = clock;
         row1_6_reset_n = reset_n;
         row1_6_take = fire_b;
         row1_6_replay = b_replay && (~bph_q);
@@ -8150,7 +7387,6 @@ module core32_cvf (
         row1_6_restart = be_q == e_last;
         row1_6_first = be_q == e_first_out;
         row1_6_d = col_6_column;
-        row1_7_clock = clock;
         row1_7_reset_n = reset_n;
         row1_7_take = fire_b;
         row1_7_replay = b_replay && (~bph_q);
@@ -8158,7 +7394,6 @@ module core32_cvf (
         row1_7_restart = be_q == e_last;
         row1_7_first = be_q == e_first_out;
         row1_7_d = col_7_column;
-        row1_8_clock = clock;
         row1_8_reset_n = reset_n;
         row1_8_take = fire_b;
         row1_8_replay = b_replay && (~bph_q);
@@ -8166,7 +7401,6 @@ module core32_cvf (
         row1_8_restart = be_q == e_last;
         row1_8_first = be_q == e_first_out;
         row1_8_d = col_8_column;
-        row1_9_clock = clock;
         row1_9_reset_n = reset_n;
         row1_9_take = fire_b;
         row1_9_replay = b_replay && (~bph_q);
@@ -8174,7 +7408,6 @@ module core32_cvf (
         row1_9_restart = be_q == e_last;
         row1_9_first = be_q == e_first_out;
         row1_9_d = col_9_column;
-        row1_10_clock = clock;
         row1_10_reset_n = reset_n;
         row1_10_take = fire_b;
         row1_10_replay = b_replay && (~bph_q);
@@ -8182,7 +7415,6 @@ module core32_cvf (
         row1_10_restart = be_q == e_last;
         row1_10_first = be_q == e_first_out;
         row1_10_d = col_10_column;
-        row1_11_clock = clock;
         row1_11_reset_n = reset_n;
         row1_11_take = fire_b;
         row1_11_replay = b_replay && (~bph_q);
@@ -8190,7 +7422,6 @@ module core32_cvf (
         row1_11_restart = be_q == e_last;
         row1_11_first = be_q == e_first_out;
         row1_11_d = col_11_column;
-        row1_12_clock = clock;
         row1_12_reset_n = reset_n;
         row1_12_take = fire_b;
         row1_12_replay = b_replay && (~bph_q);
@@ -8198,7 +7429,6 @@ module core32_cvf (
         row1_12_restart = be_q == e_last;
         row1_12_first = be_q == e_first_out;
         row1_12_d = col_12_column;
-        row1_13_clock = clock;
         row1_13_reset_n = reset_n;
         row1_13_take = fire_b;
         row1_13_replay = b_replay && (~bph_q);
@@ -8206,7 +7436,6 @@ module core32_cvf (
         row1_13_restart = be_q == e_last;
         row1_13_first = be_q == e_first_out;
         row1_13_d = col_13_column;
-        row1_14_clock = clock;
         row1_14_reset_n = reset_n;
         row1_14_take = fire_b;
         row1_14_replay = b_replay && (~bph_q);
@@ -8214,7 +7443,6 @@ module core32_cvf (
         row1_14_restart = be_q == e_last;
         row1_14_first = be_q == e_first_out;
         row1_14_d = col_14_column;
-        row1_15_clock = clock;
         row1_15_reset_n = reset_n;
         row1_15_take = fire_b;
         row1_15_replay = b_replay && (~bph_q);
@@ -8255,7 +7483,6 @@ module core32_cvf (
         end
         guidance_en = en_c;
         guidance_window = row1_g_q;
-        coef_0_clock = clock;
         coef_0_en = en_c;
         coef_0_window = row1_0_q;
         coef_0_nsi = guidance_nsi;
@@ -8263,7 +7490,6 @@ module core32_cvf (
         coef_0_onehot = guidance_onehot;
         coef_0_recip = guidance_recip;
         coef_0_nsi2 = guidance_nsi2;
-        col2_0_clock = clock;
         col2_0_en = en_c;
         col2_0_a = coef_0_a;
         col2_0_bs = coef_0_bs;
@@ -8291,7 +7517,6 @@ module core32_cvf (
         col2_0_rows_hi_5 = col2_ram_5_rd_hi_0;
         col2_0_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_0 = col2_0_write;
-        coef_1_clock = clock;
         coef_1_en = en_c;
         coef_1_window = row1_1_q;
         coef_1_nsi = guidance_nsi;
@@ -8299,7 +7524,6 @@ module core32_cvf (
         coef_1_onehot = guidance_onehot;
         coef_1_recip = guidance_recip;
         coef_1_nsi2 = guidance_nsi2;
-        col2_1_clock = clock;
         col2_1_en = en_c;
         col2_1_a = coef_1_a;
         col2_1_bs = coef_1_bs;
@@ -8327,7 +7551,6 @@ module core32_cvf (
         col2_1_rows_hi_5 = col2_ram_5_rd_hi_1;
         col2_1_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_1 = col2_1_write;
-        coef_2_clock = clock;
         coef_2_en = en_c;
         coef_2_window = row1_2_q;
         coef_2_nsi = guidance_nsi;
@@ -8335,7 +7558,6 @@ module core32_cvf (
         coef_2_onehot = guidance_onehot;
         coef_2_recip = guidance_recip;
         coef_2_nsi2 = guidance_nsi2;
-        col2_2_clock = clock;
         col2_2_en = en_c;
         col2_2_a = coef_2_a;
         col2_2_bs = coef_2_bs;
@@ -8363,7 +7585,6 @@ module core32_cvf (
         col2_2_rows_hi_5 = col2_ram_5_rd_hi_2;
         col2_2_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_2 = col2_2_write;
-        coef_3_clock = clock;
         coef_3_en = en_c;
         coef_3_window = row1_3_q;
         coef_3_nsi = guidance_nsi;
@@ -8371,7 +7592,6 @@ module core32_cvf (
         coef_3_onehot = guidance_onehot;
         coef_3_recip = guidance_recip;
         coef_3_nsi2 = guidance_nsi2;
-        col2_3_clock = clock;
         col2_3_en = en_c;
         col2_3_a = coef_3_a;
         col2_3_bs = coef_3_bs;
@@ -8399,7 +7619,6 @@ module core32_cvf (
         col2_3_rows_hi_5 = col2_ram_5_rd_hi_3;
         col2_3_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_3 = col2_3_write;
-        coef_4_clock = clock;
         coef_4_en = en_c;
         coef_4_window = row1_4_q;
         coef_4_nsi = guidance_nsi;
@@ -8407,7 +7626,6 @@ module core32_cvf (
         coef_4_onehot = guidance_onehot;
         coef_4_recip = guidance_recip;
         coef_4_nsi2 = guidance_nsi2;
-        col2_4_clock = clock;
         col2_4_en = en_c;
         col2_4_a = coef_4_a;
         col2_4_bs = coef_4_bs;
@@ -8435,7 +7653,6 @@ module core32_cvf (
         col2_4_rows_hi_5 = col2_ram_5_rd_hi_4;
         col2_4_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_4 = col2_4_write;
-        coef_5_clock = clock;
         coef_5_en = en_c;
         coef_5_window = row1_5_q;
         coef_5_nsi = guidance_nsi;
@@ -8443,7 +7660,6 @@ module core32_cvf (
         coef_5_onehot = guidance_onehot;
         coef_5_recip = guidance_recip;
         coef_5_nsi2 = guidance_nsi2;
-        col2_5_clock = clock;
         col2_5_en = en_c;
         col2_5_a = coef_5_a;
         col2_5_bs = coef_5_bs;
@@ -8471,7 +7687,6 @@ module core32_cvf (
         col2_5_rows_hi_5 = col2_ram_5_rd_hi_5;
         col2_5_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_5 = col2_5_write;
-        coef_6_clock = clock;
         coef_6_en = en_c;
         coef_6_window = row1_6_q;
         coef_6_nsi = guidance_nsi;
@@ -8479,7 +7694,6 @@ module core32_cvf (
         coef_6_onehot = guidance_onehot;
         coef_6_recip = guidance_recip;
         coef_6_nsi2 = guidance_nsi2;
-        col2_6_clock = clock;
         col2_6_en = en_c;
         col2_6_a = coef_6_a;
         col2_6_bs = coef_6_bs;
@@ -8507,7 +7721,6 @@ module core32_cvf (
         col2_6_rows_hi_5 = col2_ram_5_rd_hi_6;
         col2_6_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_6 = col2_6_write;
-        coef_7_clock = clock;
         coef_7_en = en_c;
         coef_7_window = row1_7_q;
         coef_7_nsi = guidance_nsi;
@@ -8515,7 +7728,6 @@ module core32_cvf (
         coef_7_onehot = guidance_onehot;
         coef_7_recip = guidance_recip;
         coef_7_nsi2 = guidance_nsi2;
-        col2_7_clock = clock;
         col2_7_en = en_c;
         col2_7_a = coef_7_a;
         col2_7_bs = coef_7_bs;
@@ -8543,7 +7755,6 @@ module core32_cvf (
         col2_7_rows_hi_5 = col2_ram_5_rd_hi_7;
         col2_7_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_7 = col2_7_write;
-        coef_8_clock = clock;
         coef_8_en = en_c;
         coef_8_window = row1_8_q;
         coef_8_nsi = guidance_nsi;
@@ -8551,7 +7762,6 @@ module core32_cvf (
         coef_8_onehot = guidance_onehot;
         coef_8_recip = guidance_recip;
         coef_8_nsi2 = guidance_nsi2;
-        col2_8_clock = clock;
         col2_8_en = en_c;
         col2_8_a = coef_8_a;
         col2_8_bs = coef_8_bs;
@@ -8579,7 +7789,6 @@ module core32_cvf (
         col2_8_rows_hi_5 = col2_ram_5_rd_hi_8;
         col2_8_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_8 = col2_8_write;
-        coef_9_clock = clock;
         coef_9_en = en_c;
         coef_9_window = row1_9_q;
         coef_9_nsi = guidance_nsi;
@@ -8587,7 +7796,6 @@ module core32_cvf (
         coef_9_onehot = guidance_onehot;
         coef_9_recip = guidance_recip;
         coef_9_nsi2 = guidance_nsi2;
-        col2_9_clock = clock;
         col2_9_en = en_c;
         col2_9_a = coef_9_a;
         col2_9_bs = coef_9_bs;
@@ -8615,7 +7823,6 @@ module core32_cvf (
         col2_9_rows_hi_5 = col2_ram_5_rd_hi_9;
         col2_9_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_9 = col2_9_write;
-        coef_10_clock = clock;
         coef_10_en = en_c;
         coef_10_window = row1_10_q;
         coef_10_nsi = guidance_nsi;
@@ -8623,7 +7830,6 @@ module core32_cvf (
         coef_10_onehot = guidance_onehot;
         coef_10_recip = guidance_recip;
         coef_10_nsi2 = guidance_nsi2;
-        col2_10_clock = clock;
         col2_10_en = en_c;
         col2_10_a = coef_10_a;
         col2_10_bs = coef_10_bs;
@@ -8651,7 +7857,6 @@ module core32_cvf (
         col2_10_rows_hi_5 = col2_ram_5_rd_hi_10;
         col2_10_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_10 = col2_10_write;
-        coef_11_clock = clock;
         coef_11_en = en_c;
         coef_11_window = row1_11_q;
         coef_11_nsi = guidance_nsi;
@@ -8659,7 +7864,6 @@ module core32_cvf (
         coef_11_onehot = guidance_onehot;
         coef_11_recip = guidance_recip;
         coef_11_nsi2 = guidance_nsi2;
-        col2_11_clock = clock;
         col2_11_en = en_c;
         col2_11_a = coef_11_a;
         col2_11_bs = coef_11_bs;
@@ -8687,7 +7891,6 @@ module core32_cvf (
         col2_11_rows_hi_5 = col2_ram_5_rd_hi_11;
         col2_11_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_11 = col2_11_write;
-        coef_12_clock = clock;
         coef_12_en = en_c;
         coef_12_window = row1_12_q;
         coef_12_nsi = guidance_nsi;
@@ -8695,7 +7898,6 @@ module core32_cvf (
         coef_12_onehot = guidance_onehot;
         coef_12_recip = guidance_recip;
         coef_12_nsi2 = guidance_nsi2;
-        col2_12_clock = clock;
         col2_12_en = en_c;
         col2_12_a = coef_12_a;
         col2_12_bs = coef_12_bs;
@@ -8723,7 +7925,6 @@ module core32_cvf (
         col2_12_rows_hi_5 = col2_ram_5_rd_hi_12;
         col2_12_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_12 = col2_12_write;
-        coef_13_clock = clock;
         coef_13_en = en_c;
         coef_13_window = row1_13_q;
         coef_13_nsi = guidance_nsi;
@@ -8731,7 +7932,6 @@ module core32_cvf (
         coef_13_onehot = guidance_onehot;
         coef_13_recip = guidance_recip;
         coef_13_nsi2 = guidance_nsi2;
-        col2_13_clock = clock;
         col2_13_en = en_c;
         col2_13_a = coef_13_a;
         col2_13_bs = coef_13_bs;
@@ -8759,7 +7959,6 @@ module core32_cvf (
         col2_13_rows_hi_5 = col2_ram_5_rd_hi_13;
         col2_13_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_13 = col2_13_write;
-        coef_14_clock = clock;
         coef_14_en = en_c;
         coef_14_window = row1_14_q;
         coef_14_nsi = guidance_nsi;
@@ -8767,7 +7966,6 @@ module core32_cvf (
         coef_14_onehot = guidance_onehot;
         coef_14_recip = guidance_recip;
         coef_14_nsi2 = guidance_nsi2;
-        col2_14_clock = clock;
         col2_14_en = en_c;
         col2_14_a = coef_14_a;
         col2_14_bs = coef_14_bs;
@@ -8795,7 +7993,6 @@ module core32_cvf (
         col2_14_rows_hi_5 = col2_ram_5_rd_hi_14;
         col2_14_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_14 = col2_14_write;
-        coef_15_clock = clock;
         coef_15_en = en_c;
         coef_15_window = row1_15_q;
         coef_15_nsi = guidance_nsi;
@@ -8803,7 +8000,6 @@ module core32_cvf (
         coef_15_onehot = guidance_onehot;
         coef_15_recip = guidance_recip;
         coef_15_nsi2 = guidance_nsi2;
-        col2_15_clock = clock;
         col2_15_en = en_c;
         col2_15_a = coef_15_a;
         col2_15_bs = coef_15_bs;
@@ -9092,8 +8288,6 @@ module core32_cvf (
                 end
             end
         end
-        row2_a_0_clock = clock;
-        row2_b_0_clock = clock;
         row2_a_0_reset_n = reset_n;
         row2_b_0_reset_n = reset_n;
         row2_a_0_take = fire_d;
@@ -9108,8 +8302,6 @@ module core32_cvf (
         row2_b_0_first = de_q == e_first_out;
         row2_a_0_d = col2_0_sum_a;
         row2_b_0_d = col2_0_sum_bs;
-        row2_a_1_clock = clock;
-        row2_b_1_clock = clock;
         row2_a_1_reset_n = reset_n;
         row2_b_1_reset_n = reset_n;
         row2_a_1_take = fire_d;
@@ -9124,8 +8316,6 @@ module core32_cvf (
         row2_b_1_first = de_q == e_first_out;
         row2_a_1_d = col2_1_sum_a;
         row2_b_1_d = col2_1_sum_bs;
-        row2_a_2_clock = clock;
-        row2_b_2_clock = clock;
         row2_a_2_reset_n = reset_n;
         row2_b_2_reset_n = reset_n;
         row2_a_2_take = fire_d;
@@ -9140,8 +8330,6 @@ module core32_cvf (
         row2_b_2_first = de_q == e_first_out;
         row2_a_2_d = col2_2_sum_a;
         row2_b_2_d = col2_2_sum_bs;
-        row2_a_3_clock = clock;
-        row2_b_3_clock = clock;
         row2_a_3_reset_n = reset_n;
         row2_b_3_reset_n = reset_n;
         row2_a_3_take = fire_d;
@@ -9156,8 +8344,6 @@ module core32_cvf (
         row2_b_3_first = de_q == e_first_out;
         row2_a_3_d = col2_3_sum_a;
         row2_b_3_d = col2_3_sum_bs;
-        row2_a_4_clock = clock;
-        row2_b_4_clock = clock;
         row2_a_4_reset_n = reset_n;
         row2_b_4_reset_n = reset_n;
         row2_a_4_take = fire_d;
@@ -9172,8 +8358,6 @@ module core32_cvf (
         row2_b_4_first = de_q == e_first_out;
         row2_a_4_d = col2_4_sum_a;
         row2_b_4_d = col2_4_sum_bs;
-        row2_a_5_clock = clock;
-        row2_b_5_clock = clock;
         row2_a_5_reset_n = reset_n;
         row2_b_5_reset_n = reset_n;
         row2_a_5_take = fire_d;
@@ -9188,8 +8372,6 @@ module core32_cvf (
         row2_b_5_first = de_q == e_first_out;
         row2_a_5_d = col2_5_sum_a;
         row2_b_5_d = col2_5_sum_bs;
-        row2_a_6_clock = clock;
-        row2_b_6_clock = clock;
         row2_a_6_reset_n = reset_n;
         row2_b_6_reset_n = reset_n;
         row2_a_6_take = fire_d;
@@ -9204,8 +8386,6 @@ module core32_cvf (
         row2_b_6_first = de_q == e_first_out;
         row2_a_6_d = col2_6_sum_a;
         row2_b_6_d = col2_6_sum_bs;
-        row2_a_7_clock = clock;
-        row2_b_7_clock = clock;
         row2_a_7_reset_n = reset_n;
         row2_b_7_reset_n = reset_n;
         row2_a_7_take = fire_d;
@@ -9220,8 +8400,6 @@ module core32_cvf (
         row2_b_7_first = de_q == e_first_out;
         row2_a_7_d = col2_7_sum_a;
         row2_b_7_d = col2_7_sum_bs;
-        row2_a_8_clock = clock;
-        row2_b_8_clock = clock;
         row2_a_8_reset_n = reset_n;
         row2_b_8_reset_n = reset_n;
         row2_a_8_take = fire_d;
@@ -9236,8 +8414,6 @@ module core32_cvf (
         row2_b_8_first = de_q == e_first_out;
         row2_a_8_d = col2_8_sum_a;
         row2_b_8_d = col2_8_sum_bs;
-        row2_a_9_clock = clock;
-        row2_b_9_clock = clock;
         row2_a_9_reset_n = reset_n;
         row2_b_9_reset_n = reset_n;
         row2_a_9_take = fire_d;
@@ -9252,8 +8428,6 @@ module core32_cvf (
         row2_b_9_first = de_q == e_first_out;
         row2_a_9_d = col2_9_sum_a;
         row2_b_9_d = col2_9_sum_bs;
-        row2_a_10_clock = clock;
-        row2_b_10_clock = clock;
         row2_a_10_reset_n = reset_n;
         row2_b_10_reset_n = reset_n;
         row2_a_10_take = fire_d;
@@ -9268,8 +8442,6 @@ module core32_cvf (
         row2_b_10_first = de_q == e_first_out;
         row2_a_10_d = col2_10_sum_a;
         row2_b_10_d = col2_10_sum_bs;
-        row2_a_11_clock = clock;
-        row2_b_11_clock = clock;
         row2_a_11_reset_n = reset_n;
         row2_b_11_reset_n = reset_n;
         row2_a_11_take = fire_d;
@@ -9284,8 +8456,6 @@ module core32_cvf (
         row2_b_11_first = de_q == e_first_out;
         row2_a_11_d = col2_11_sum_a;
         row2_b_11_d = col2_11_sum_bs;
-        row2_a_12_clock = clock;
-        row2_b_12_clock = clock;
         row2_a_12_reset_n = reset_n;
         row2_b_12_reset_n = reset_n;
         row2_a_12_take = fire_d;
@@ -9300,8 +8470,6 @@ module core32_cvf (
         row2_b_12_first = de_q == e_first_out;
         row2_a_12_d = col2_12_sum_a;
         row2_b_12_d = col2_12_sum_bs;
-        row2_a_13_clock = clock;
-        row2_b_13_clock = clock;
         row2_a_13_reset_n = reset_n;
         row2_b_13_reset_n = reset_n;
         row2_a_13_take = fire_d;
@@ -9316,8 +8484,6 @@ module core32_cvf (
         row2_b_13_first = de_q == e_first_out;
         row2_a_13_d = col2_13_sum_a;
         row2_b_13_d = col2_13_sum_bs;
-        row2_a_14_clock = clock;
-        row2_b_14_clock = clock;
         row2_a_14_reset_n = reset_n;
         row2_b_14_reset_n = reset_n;
         row2_a_14_take = fire_d;
@@ -9332,8 +8498,6 @@ module core32_cvf (
         row2_b_14_first = de_q == e_first_out;
         row2_a_14_d = col2_14_sum_a;
         row2_b_14_d = col2_14_sum_bs;
-        row2_a_15_clock = clock;
-        row2_b_15_clock = clock;
         row2_a_15_reset_n = reset_n;
         row2_b_15_reset_n = reset_n;
         row2_a_15_take = fire_d;
@@ -9379,82 +8543,66 @@ module core32_cvf (
         ni_sum_6 = ni_sum_5 + ((i16 << ni_shift_6) & ni_bits_6);
         ni_sum_7 = ni_sum_6 + ((i16 << ni_shift_7) & ni_bits_7);
         ni = ni_sum_7;
-        outs_0_clock = clock;
         outs_0_en = en_e;
         outs_0_sa = row2_a_0_q;
         outs_0_sb = row2_b_0_q;
         outs_0_ni = ni;
-        outs_1_clock = clock;
         outs_1_en = en_e;
         outs_1_sa = row2_a_1_q;
         outs_1_sb = row2_b_1_q;
         outs_1_ni = ni;
-        outs_2_clock = clock;
         outs_2_en = en_e;
         outs_2_sa = row2_a_2_q;
         outs_2_sb = row2_b_2_q;
         outs_2_ni = ni;
-        outs_3_clock = clock;
         outs_3_en = en_e;
         outs_3_sa = row2_a_3_q;
         outs_3_sb = row2_b_3_q;
         outs_3_ni = ni;
-        outs_4_clock = clock;
         outs_4_en = en_e;
         outs_4_sa = row2_a_4_q;
         outs_4_sb = row2_b_4_q;
         outs_4_ni = ni;
-        outs_5_clock = clock;
         outs_5_en = en_e;
         outs_5_sa = row2_a_5_q;
         outs_5_sb = row2_b_5_q;
         outs_5_ni = ni;
-        outs_6_clock = clock;
         outs_6_en = en_e;
         outs_6_sa = row2_a_6_q;
         outs_6_sb = row2_b_6_q;
         outs_6_ni = ni;
-        outs_7_clock = clock;
         outs_7_en = en_e;
         outs_7_sa = row2_a_7_q;
         outs_7_sb = row2_b_7_q;
         outs_7_ni = ni;
-        outs_8_clock = clock;
         outs_8_en = en_e;
         outs_8_sa = row2_a_8_q;
         outs_8_sb = row2_b_8_q;
         outs_8_ni = ni;
-        outs_9_clock = clock;
         outs_9_en = en_e;
         outs_9_sa = row2_a_9_q;
         outs_9_sb = row2_b_9_q;
         outs_9_ni = ni;
-        outs_10_clock = clock;
         outs_10_en = en_e;
         outs_10_sa = row2_a_10_q;
         outs_10_sb = row2_b_10_q;
         outs_10_ni = ni;
-        outs_11_clock = clock;
         outs_11_en = en_e;
         outs_11_sa = row2_a_11_q;
         outs_11_sb = row2_b_11_q;
         outs_11_ni = ni;
-        outs_12_clock = clock;
         outs_12_en = en_e;
         outs_12_sa = row2_a_12_q;
         outs_12_sb = row2_b_12_q;
         outs_12_ni = ni;
-        outs_13_clock = clock;
         outs_13_en = en_e;
         outs_13_sa = row2_a_13_q;
         outs_13_sb = row2_b_13_q;
         outs_13_ni = ni;
-        outs_14_clock = clock;
         outs_14_en = en_e;
         outs_14_sa = row2_a_14_q;
         outs_14_sb = row2_b_14_q;
         outs_14_ni = ni;
-        outs_15_clock = clock;
         outs_15_en = en_e;
         outs_15_sa = row2_a_15_q;
         outs_15_sb = row2_b_15_q;

@@ -31,22 +31,17 @@ module core32_cvf_col (
     reg [7:0] p1;
     reg [39:0] c;
     reg [39:0] p2;
-    reg p_live_clock;
     reg [7:0] p_live_d;
     wire [7:0] p_live_q;
-    reg p_enter_clock;
     reg [7:0] p_enter_d;
     wire [7:0] p_enter_q;
-    reg p_old_clock;
     reg [7:0] p_old_d;
     wire [7:0] p_old_q;
-    reg entering_clock;
     reg entering_enable;
     reg signed [24:0] entering_a;
     reg signed [8:0] entering_b;
     reg signed [39:0] entering_c;
     wire signed [39:0] entering_p;
-    reg leaving_clock;
     reg leaving_enable;
     reg signed [24:0] leaving_a;
     reg signed [8:0] leaving_b;
@@ -54,25 +49,25 @@ module core32_cvf_col (
     wire signed [39:0] leaving_p;
 
     core32_s_lrcheck_od p_live (
-        .clock(p_live_clock),
+        .clock(clock),
         .d(p_live_d),
         .q(p_live_q)
     );
 
     core32_s_lrcheck_od p_enter (
-        .clock(p_enter_clock),
+        .clock(clock),
         .d(p_enter_d),
         .q(p_enter_q)
     );
 
     core32_s_lrcheck_od p_old (
-        .clock(p_old_clock),
+        .clock(clock),
         .d(p_old_d),
         .q(p_old_q)
     );
 
     core32_cvf_col_entering entering (
-        .clock(entering_clock),
+        .clock(clock),
         .enable(entering_enable),
         .a(entering_a),
         .b(entering_b),
@@ -81,7 +76,7 @@ module core32_cvf_col (
     );
 
     core32_cvf_col_leaving leaving (
-        .clock(leaving_clock),
+        .clock(clock),
         .enable(leaving_enable),
         .a(leaving_a),
         .b(leaving_b),
@@ -90,14 +85,9 @@ module core32_cvf_col (
     );
 
     always @(*) begin
-        p_live_clock = clock;
-        p_enter_clock = clock;
-        p_old_clock = clock;
         p_live_d = p_live_q;
         p_enter_d = p_enter_q;
         p_old_d = p_old_q;
-        entering_clock = clock;
-        leaving_clock = clock;
         entering_enable = en;
         leaving_enable = en;
         p0 = cost_lo & p_mask;

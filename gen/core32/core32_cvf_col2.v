@@ -58,151 +58,125 @@ module core32_cvf_col2 (
     reg [31:0] row;
     reg [23:0] new_a;
     reg [23:0] new_b;
-    reg acc_a_0_clock;
     reg [23:0] acc_a_0_d;
     wire [23:0] acc_a_0_q;
-    reg acc_a_1_clock;
     reg [23:0] acc_a_1_d;
     wire [23:0] acc_a_1_q;
-    reg acc_a_2_clock;
     reg [23:0] acc_a_2_d;
     wire [23:0] acc_a_2_q;
-    reg acc_a_3_clock;
     reg [23:0] acc_a_3_d;
     wire [23:0] acc_a_3_q;
-    reg acc_a_4_clock;
     reg [23:0] acc_a_4_d;
     wire [23:0] acc_a_4_q;
-    reg acc_a_5_clock;
     reg [23:0] acc_a_5_d;
     wire [23:0] acc_a_5_q;
-    reg acc_b_0_clock;
     reg [23:0] acc_b_0_d;
     wire [23:0] acc_b_0_q;
-    reg acc_b_1_clock;
     reg [23:0] acc_b_1_d;
     wire [23:0] acc_b_1_q;
-    reg acc_b_2_clock;
     reg [23:0] acc_b_2_d;
     wire [23:0] acc_b_2_q;
-    reg acc_b_3_clock;
     reg [23:0] acc_b_3_d;
     wire [23:0] acc_b_3_q;
-    reg acc_b_4_clock;
     reg [23:0] acc_b_4_d;
     wire [23:0] acc_b_4_q;
-    reg acc_b_5_clock;
     reg [23:0] acc_b_5_d;
     wire [23:0] acc_b_5_q;
-    reg late_clock;
     reg late_shift;
     reg [31:0] late_d;
     wire [31:0] late_q;
 
     core32_cvf_col2_acc_a acc_a_0 (
-        .clock(acc_a_0_clock),
+        .clock(clock),
         .d(acc_a_0_d),
         .q(acc_a_0_q)
     );
 
     core32_cvf_col2_acc_a acc_a_1 (
-        .clock(acc_a_1_clock),
+        .clock(clock),
         .d(acc_a_1_d),
         .q(acc_a_1_q)
     );
 
     core32_cvf_col2_acc_a acc_a_2 (
-        .clock(acc_a_2_clock),
+        .clock(clock),
         .d(acc_a_2_d),
         .q(acc_a_2_q)
     );
 
     core32_cvf_col2_acc_a acc_a_3 (
-        .clock(acc_a_3_clock),
+        .clock(clock),
         .d(acc_a_3_d),
         .q(acc_a_3_q)
     );
 
     core32_cvf_col2_acc_a acc_a_4 (
-        .clock(acc_a_4_clock),
+        .clock(clock),
         .d(acc_a_4_d),
         .q(acc_a_4_q)
     );
 
     core32_cvf_col2_acc_a acc_a_5 (
-        .clock(acc_a_5_clock),
+        .clock(clock),
         .d(acc_a_5_d),
         .q(acc_a_5_q)
     );
 
     core32_cvf_col2_acc_a acc_b_0 (
-        .clock(acc_b_0_clock),
+        .clock(clock),
         .d(acc_b_0_d),
         .q(acc_b_0_q)
     );
 
     core32_cvf_col2_acc_a acc_b_1 (
-        .clock(acc_b_1_clock),
+        .clock(clock),
         .d(acc_b_1_d),
         .q(acc_b_1_q)
     );
 
     core32_cvf_col2_acc_a acc_b_2 (
-        .clock(acc_b_2_clock),
+        .clock(clock),
         .d(acc_b_2_d),
         .q(acc_b_2_q)
     );
 
     core32_cvf_col2_acc_a acc_b_3 (
-        .clock(acc_b_3_clock),
+        .clock(clock),
         .d(acc_b_3_d),
         .q(acc_b_3_q)
     );
 
     core32_cvf_col2_acc_a acc_b_4 (
-        .clock(acc_b_4_clock),
+        .clock(clock),
         .d(acc_b_4_d),
         .q(acc_b_4_q)
     );
 
     core32_cvf_col2_acc_a acc_b_5 (
-        .clock(acc_b_5_clock),
+        .clock(clock),
         .d(acc_b_5_d),
         .q(acc_b_5_q)
     );
 
     core32_cvf_col2_late late (
-        .clock(late_clock),
+        .clock(clock),
         .shift(late_shift),
         .d(late_d),
         .q(late_q)
     );
 
     always @(*) begin
-        late_clock = clock;
         late_shift = en;
-        acc_a_0_clock = clock;
-        acc_b_0_clock = clock;
         acc_a_0_d = acc_a_0_q;
         acc_b_0_d = acc_b_0_q;
-        acc_a_1_clock = clock;
-        acc_b_1_clock = clock;
         acc_a_1_d = acc_a_1_q;
         acc_b_1_d = acc_b_1_q;
-        acc_a_2_clock = clock;
-        acc_b_2_clock = clock;
         acc_a_2_d = acc_a_2_q;
         acc_b_2_d = acc_b_2_q;
-        acc_a_3_clock = clock;
-        acc_b_3_clock = clock;
         acc_a_3_d = acc_a_3_q;
         acc_b_3_d = acc_b_3_q;
-        acc_a_4_clock = clock;
-        acc_b_4_clock = clock;
         acc_a_4_d = acc_a_4_q;
         acc_b_4_d = acc_b_4_q;
-        acc_a_5_clock = clock;
-        acc_b_5_clock = clock;
         acc_a_5_d = acc_a_5_q;
         acc_b_5_d = acc_b_5_q;
         word = ({16'd0, a} & a_mask) | (({16'd0, bs} & b_mask) << a_bits);

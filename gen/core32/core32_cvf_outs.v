@@ -28,13 +28,10 @@ module core32_cvf_outs (
     reg [47:0] sum;
     reg [47:0] hi;
     reg [15:0] qw;
-    reg sb1_clock;
     reg [23:0] sb1_d;
     wire [23:0] sb1_q;
-    reg out_clock;
     reg [15:0] out_d;
     wire [15:0] out_q;
-    reg mac_clock;
     reg mac_enable;
     reg signed [24:0] mac_a;
     reg signed [15:0] mac_b;
@@ -43,19 +40,19 @@ module core32_cvf_outs (
     reg [47:0] tmp_0;
 
     core32_cvf_col2_acc_a sb1 (
-        .clock(sb1_clock),
+        .clock(clock),
         .d(sb1_d),
         .q(sb1_q)
     );
 
     core32_s_upsample_od out (
-        .clock(out_clock),
+        .clock(clock),
         .d(out_d),
         .q(out_q)
     );
 
     core32_cvf_outs_mac mac (
-        .clock(mac_clock),
+        .clock(clock),
         .enable(mac_enable),
         .a(mac_a),
         .b(mac_b),
@@ -65,11 +62,8 @@ module core32_cvf_outs (
 
     always @(*) begin
         tmp_0 = 48'd0;
-        sb1_clock = clock;
-        out_clock = clock;
         sb1_d = sb1_q;
         out_d = out_q;
-        mac_clock = clock;
         mac_enable = en;
         sa_ext = sa & sa_mask;
         if ((sa & sa_sign) != 24'd0) begin

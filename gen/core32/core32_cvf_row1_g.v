@@ -17,63 +17,53 @@ module core32_cvf_row1_g (
     reg [39:0] v;
     reg [39:0] sum;
     reg [39:0] sub;
-    reg prefix_0_clock;
     reg [39:0] prefix_0_d;
     wire [39:0] prefix_0_q;
-    reg prefix_1_clock;
     reg [39:0] prefix_1_d;
     wire [39:0] prefix_1_q;
-    reg r0_clock;
     reg [39:0] r0_d;
     wire [39:0] r0_q;
-    reg out_clock;
     reg [39:0] out_d;
     wire [39:0] out_q;
-    reg back_clock;
     reg back_shift;
     reg [39:0] back_d;
     wire [39:0] back_q;
 
     core32_cvf_row1_prefix prefix_0 (
-        .clock(prefix_0_clock),
+        .clock(clock),
         .d(prefix_0_d),
         .q(prefix_0_q)
     );
 
     core32_cvf_row1_prefix prefix_1 (
-        .clock(prefix_1_clock),
+        .clock(clock),
         .d(prefix_1_d),
         .q(prefix_1_q)
     );
 
     core32_cvf_row1_prefix r0 (
-        .clock(r0_clock),
+        .clock(clock),
         .d(r0_d),
         .q(r0_q)
     );
 
     core32_cvf_row1_prefix out (
-        .clock(out_clock),
+        .clock(clock),
         .d(out_d),
         .q(out_q)
     );
 
     core32_cvf_row1_back back (
-        .clock(back_clock),
+        .clock(clock),
         .shift(back_shift),
         .d(back_d),
         .q(back_q)
     );
 
     always @(*) begin
-        r0_clock = clock;
-        out_clock = clock;
         r0_d = r0_q;
         out_d = out_q;
-        back_clock = clock;
-        prefix_0_clock = clock;
         prefix_0_d = prefix_0_q;
-        prefix_1_clock = clock;
         prefix_1_d = prefix_1_q;
         v = d;
         if (has_replay && replay) begin

@@ -30,308 +30,248 @@ module core32_grey_grad (
     reg flush;
     reg [7:0] next_l;
     reg [7:0] next_r;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg first1_clock;
     reg first1_d;
     wire first1_q;
-    reg last1_clock;
     reg last1_d;
     wire last1_q;
-    reg p1_clock;
     reg [47:0] p1_d;
     wire [47:0] p1_q;
-    reg w_lr_clock;
     reg [15:0] w_lr_d;
     wire [15:0] w_lr_q;
-    reg w_lg_clock;
     reg [15:0] w_lg_d;
     wire [15:0] w_lg_q;
-    reg w_lb_clock;
     reg [15:0] w_lb_d;
     wire [15:0] w_lb_q;
-    reg w_rr_clock;
     reg [15:0] w_rr_d;
     wire [15:0] w_rr_q;
-    reg w_rg_clock;
     reg [15:0] w_rg_d;
     wire [15:0] w_rg_q;
-    reg w_rb_clock;
     reg [15:0] w_rb_d;
     wire [15:0] w_rb_q;
-    reg v2_clock;
     reg v2_d;
     wire v2_q;
-    reg sof2_clock;
     reg sof2_d;
     wire sof2_q;
-    reg first2_clock;
     reg first2_d;
     wire first2_q;
-    reg last2_clock;
     reg last2_d;
     wire last2_q;
-    reg p2_clock;
     reg [47:0] p2_d;
     wire [47:0] p2_q;
-    reg g2l_clock;
     reg [7:0] g2l_d;
     wire [7:0] g2l_q;
-    reg g2r_clock;
     reg [7:0] g2r_d;
     wire [7:0] g2r_q;
-    reg pa_clock;
     reg [47:0] pa_d;
     wire [47:0] pa_q;
-    reg gal_clock;
     reg [7:0] gal_d;
     wire [7:0] gal_q;
-    reg gar_clock;
     reg [7:0] gar_d;
     wire [7:0] gar_q;
-    reg sofa_clock;
     reg sofa_d;
     wire sofa_q;
-    reg pend_clock;
     reg pend_d;
     wire pend_q;
-    reg gbl_clock;
     reg [7:0] gbl_d;
     wire [7:0] gbl_q;
-    reg gbr_clock;
     reg [7:0] gbr_d;
     wire [7:0] gbr_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [81:0] od_d;
     wire [81:0] od_q;
 
     core32_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core32_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core32_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core32_s_in_ov first1 (
-        .clock(first1_clock),
+        .clock(clock),
         .d(first1_d),
         .q(first1_q)
     );
 
     core32_s_in_ov last1 (
-        .clock(last1_clock),
+        .clock(clock),
         .d(last1_d),
         .q(last1_q)
     );
 
     core32_s_in_od p1 (
-        .clock(p1_clock),
+        .clock(clock),
         .d(p1_d),
         .q(p1_q)
     );
 
     core32_s_upsample_od w_lr (
-        .clock(w_lr_clock),
+        .clock(clock),
         .d(w_lr_d),
         .q(w_lr_q)
     );
 
     core32_s_upsample_od w_lg (
-        .clock(w_lg_clock),
+        .clock(clock),
         .d(w_lg_d),
         .q(w_lg_q)
     );
 
     core32_s_upsample_od w_lb (
-        .clock(w_lb_clock),
+        .clock(clock),
         .d(w_lb_d),
         .q(w_lb_q)
     );
 
     core32_s_upsample_od w_rr (
-        .clock(w_rr_clock),
+        .clock(clock),
         .d(w_rr_d),
         .q(w_rr_q)
     );
 
     core32_s_upsample_od w_rg (
-        .clock(w_rg_clock),
+        .clock(clock),
         .d(w_rg_d),
         .q(w_rg_q)
     );
 
     core32_s_upsample_od w_rb (
-        .clock(w_rb_clock),
+        .clock(clock),
         .d(w_rb_d),
         .q(w_rb_q)
     );
 
     core32_s_in_ov v2 (
-        .clock(v2_clock),
+        .clock(clock),
         .d(v2_d),
         .q(v2_q)
     );
 
     core32_s_in_ov sof2 (
-        .clock(sof2_clock),
+        .clock(clock),
         .d(sof2_d),
         .q(sof2_q)
     );
 
     core32_s_in_ov first2 (
-        .clock(first2_clock),
+        .clock(clock),
         .d(first2_d),
         .q(first2_q)
     );
 
     core32_s_in_ov last2 (
-        .clock(last2_clock),
+        .clock(clock),
         .d(last2_d),
         .q(last2_q)
     );
 
     core32_s_in_od p2 (
-        .clock(p2_clock),
+        .clock(clock),
         .d(p2_d),
         .q(p2_q)
     );
 
     core32_s_lrcheck_od g2l (
-        .clock(g2l_clock),
+        .clock(clock),
         .d(g2l_d),
         .q(g2l_q)
     );
 
     core32_s_lrcheck_od g2r (
-        .clock(g2r_clock),
+        .clock(clock),
         .d(g2r_d),
         .q(g2r_q)
     );
 
     core32_s_in_od pa (
-        .clock(pa_clock),
+        .clock(clock),
         .d(pa_d),
         .q(pa_q)
     );
 
     core32_s_lrcheck_od gal (
-        .clock(gal_clock),
+        .clock(clock),
         .d(gal_d),
         .q(gal_q)
     );
 
     core32_s_lrcheck_od gar (
-        .clock(gar_clock),
+        .clock(clock),
         .d(gar_d),
         .q(gar_q)
     );
 
     core32_s_in_ov sofa (
-        .clock(sofa_clock),
+        .clock(clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
     core32_s_in_ov pend (
-        .clock(pend_clock),
+        .clock(clock),
         .d(pend_d),
         .q(pend_q)
     );
 
     core32_s_lrcheck_od gbl (
-        .clock(gbl_clock),
+        .clock(clock),
         .d(gbl_d),
         .q(gbl_q)
     );
 
     core32_s_lrcheck_od gbr (
-        .clock(gbr_clock),
+        .clock(clock),
         .d(gbr_d),
         .q(gbr_q)
     );
 
     core32_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core32_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core32_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core32_s_grey_grad_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     always @(*) begin
-        x_clock = clock;
-        v1_clock = clock;
-        sof1_clock = clock;
-        first1_clock = clock;
-        last1_clock = clock;
-        p1_clock = clock;
-        w_lr_clock = clock;
-        w_lg_clock = clock;
-        w_lb_clock = clock;
-        w_rr_clock = clock;
-        w_rg_clock = clock;
-        w_rb_clock = clock;
-        v2_clock = clock;
-        sof2_clock = clock;
-        first2_clock = clock;
-        last2_clock = clock;
-        p2_clock = clock;
-        g2l_clock = clock;
-        g2r_clock = clock;
-        pa_clock = clock;
-        gal_clock = clock;
-        gar_clock = clock;
-        sofa_clock = clock;
-        pend_clock = clock;
-        gbl_clock = clock;
-        gbr_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
         x_d = x_q;
         v1_d = v1_q;
         sof1_d = sof1_q;

@@ -45,155 +45,106 @@ module core32_median (
     reg [7:0] f_min;
     reg [7:0] f_max;
     reg [7:0] f_t;
-    reg x_clock;
     reg [12:0] x_d;
     wire [12:0] x_q;
-    reg y_clock;
     reg [12:0] y_d;
     wire [12:0] y_q;
-    reg vrow_clock;
     reg vrow_d;
     wire vrow_q;
-    reg v0_clock;
     reg v0_d;
     wire v0_q;
-    reg e0_clock;
     reg e0_d;
     wire e0_q;
-    reg first0_clock;
     reg first0_d;
     wire first0_q;
-    reg top0_clock;
     reg top0_d;
     wire top0_q;
-    reg bot0_clock;
     reg bot0_d;
     wire bot0_q;
-    reg bank0_clock;
     reg bank0_d;
     wire bank0_q;
-    reg sof0_clock;
     reg sof0_d;
     wire sof0_q;
-    reg eol0_clock;
     reg eol0_d;
     wire eol0_q;
-    reg d0_clock;
     reg [7:0] d0_d;
     wire [7:0] d0_q;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg e1_clock;
     reg e1_d;
     wire e1_q;
-    reg first1_clock;
     reg first1_d;
     wire first1_q;
-    reg top1_clock;
     reg top1_d;
     wire top1_q;
-    reg bot1_clock;
     reg bot1_d;
     wire bot1_q;
-    reg bank1_clock;
     reg bank1_d;
     wire bank1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg eol1_clock;
     reg eol1_d;
     wire eol1_q;
-    reg d1_clock;
     reg [7:0] d1_d;
     wire [7:0] d1_q;
-    reg v1b_clock;
     reg v1b_d;
     wire v1b_q;
-    reg e1b_clock;
     reg e1b_d;
     wire e1b_q;
-    reg first1b_clock;
     reg first1b_d;
     wire first1b_q;
-    reg sof1b_clock;
     reg sof1b_d;
     wire sof1b_q;
-    reg eol1b_clock;
     reg eol1b_d;
     wire eol1b_q;
-    reg lo1b_clock;
     reg [7:0] lo1b_d;
     wire [7:0] lo1b_q;
-    reg hi1b_clock;
     reg [7:0] hi1b_d;
     wire [7:0] hi1b_q;
-    reg dn1b_clock;
     reg [7:0] dn1b_d;
     wire [7:0] dn1b_q;
-    reg v2_clock;
     reg v2_d;
     wire v2_q;
-    reg e2_clock;
     reg e2_d;
     wire e2_q;
-    reg first2_clock;
     reg first2_d;
     wire first2_q;
-    reg sof2_clock;
     reg sof2_d;
     wire sof2_q;
-    reg eol2_clock;
     reg eol2_d;
     wire eol2_q;
-    reg c2_clock;
     reg [23:0] c2_d;
     wire [23:0] c2_q;
-    reg p0_clock;
     reg [23:0] p0_d;
     wire [23:0] p0_q;
-    reg p1_clock;
     reg [23:0] p1_d;
     wire [23:0] p1_q;
-    reg v3_clock;
     reg v3_d;
     wire v3_q;
-    reg sof3_clock;
     reg sof3_d;
     wire sof3_q;
-    reg eol3_clock;
     reg eol3_d;
     wire eol3_q;
-    reg maxlo3_clock;
     reg [7:0] maxlo3_d;
     wire [7:0] maxlo3_q;
-    reg medmi3_clock;
     reg [7:0] medmi3_d;
     wire [7:0] medmi3_q;
-    reg minhi3_clock;
     reg [7:0] minhi3_d;
     wire [7:0] minhi3_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [7:0] od_d;
     wire [7:0] od_q;
-    reg line0_clock;
     reg line0_write_enable;
     reg [12:0] line0_write_address;
     reg [7:0] line0_write_data;
     reg line0_read_enable;
     reg [12:0] line0_read_address;
     wire [7:0] line0_read_data;
-    reg line1_clock;
     reg line1_write_enable;
     reg [12:0] line1_write_address;
     reg [7:0] line1_write_data;
@@ -202,289 +153,289 @@ module core32_median (
     wire [7:0] line1_read_data;
 
     core32_pacer_count x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core32_pacer_count y (
-        .clock(y_clock),
+        .clock(clock),
         .d(y_d),
         .q(y_q)
     );
 
     core32_s_in_ov vrow (
-        .clock(vrow_clock),
+        .clock(clock),
         .d(vrow_d),
         .q(vrow_q)
     );
 
     core32_s_in_ov v0 (
-        .clock(v0_clock),
+        .clock(clock),
         .d(v0_d),
         .q(v0_q)
     );
 
     core32_s_in_ov e0 (
-        .clock(e0_clock),
+        .clock(clock),
         .d(e0_d),
         .q(e0_q)
     );
 
     core32_s_in_ov first0 (
-        .clock(first0_clock),
+        .clock(clock),
         .d(first0_d),
         .q(first0_q)
     );
 
     core32_s_in_ov top0 (
-        .clock(top0_clock),
+        .clock(clock),
         .d(top0_d),
         .q(top0_q)
     );
 
     core32_s_in_ov bot0 (
-        .clock(bot0_clock),
+        .clock(clock),
         .d(bot0_d),
         .q(bot0_q)
     );
 
     core32_s_in_ov bank0 (
-        .clock(bank0_clock),
+        .clock(clock),
         .d(bank0_d),
         .q(bank0_q)
     );
 
     core32_s_in_ov sof0 (
-        .clock(sof0_clock),
+        .clock(clock),
         .d(sof0_d),
         .q(sof0_q)
     );
 
     core32_s_in_ov eol0 (
-        .clock(eol0_clock),
+        .clock(clock),
         .d(eol0_d),
         .q(eol0_q)
     );
 
     core32_s_lrcheck_od d0 (
-        .clock(d0_clock),
+        .clock(clock),
         .d(d0_d),
         .q(d0_q)
     );
 
     core32_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core32_s_in_ov e1 (
-        .clock(e1_clock),
+        .clock(clock),
         .d(e1_d),
         .q(e1_q)
     );
 
     core32_s_in_ov first1 (
-        .clock(first1_clock),
+        .clock(clock),
         .d(first1_d),
         .q(first1_q)
     );
 
     core32_s_in_ov top1 (
-        .clock(top1_clock),
+        .clock(clock),
         .d(top1_d),
         .q(top1_q)
     );
 
     core32_s_in_ov bot1 (
-        .clock(bot1_clock),
+        .clock(clock),
         .d(bot1_d),
         .q(bot1_q)
     );
 
     core32_s_in_ov bank1 (
-        .clock(bank1_clock),
+        .clock(clock),
         .d(bank1_d),
         .q(bank1_q)
     );
 
     core32_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core32_s_in_ov eol1 (
-        .clock(eol1_clock),
+        .clock(clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
     core32_s_lrcheck_od d1 (
-        .clock(d1_clock),
+        .clock(clock),
         .d(d1_d),
         .q(d1_q)
     );
 
     core32_s_in_ov v1b (
-        .clock(v1b_clock),
+        .clock(clock),
         .d(v1b_d),
         .q(v1b_q)
     );
 
     core32_s_in_ov e1b (
-        .clock(e1b_clock),
+        .clock(clock),
         .d(e1b_d),
         .q(e1b_q)
     );
 
     core32_s_in_ov first1b (
-        .clock(first1b_clock),
+        .clock(clock),
         .d(first1b_d),
         .q(first1b_q)
     );
 
     core32_s_in_ov sof1b (
-        .clock(sof1b_clock),
+        .clock(clock),
         .d(sof1b_d),
         .q(sof1b_q)
     );
 
     core32_s_in_ov eol1b (
-        .clock(eol1b_clock),
+        .clock(clock),
         .d(eol1b_d),
         .q(eol1b_q)
     );
 
     core32_s_lrcheck_od lo1b (
-        .clock(lo1b_clock),
+        .clock(clock),
         .d(lo1b_d),
         .q(lo1b_q)
     );
 
     core32_s_lrcheck_od hi1b (
-        .clock(hi1b_clock),
+        .clock(clock),
         .d(hi1b_d),
         .q(hi1b_q)
     );
 
     core32_s_lrcheck_od dn1b (
-        .clock(dn1b_clock),
+        .clock(clock),
         .d(dn1b_d),
         .q(dn1b_q)
     );
 
     core32_s_in_ov v2 (
-        .clock(v2_clock),
+        .clock(clock),
         .d(v2_d),
         .q(v2_q)
     );
 
     core32_s_in_ov e2 (
-        .clock(e2_clock),
+        .clock(clock),
         .d(e2_d),
         .q(e2_q)
     );
 
     core32_s_in_ov first2 (
-        .clock(first2_clock),
+        .clock(clock),
         .d(first2_d),
         .q(first2_q)
     );
 
     core32_s_in_ov sof2 (
-        .clock(sof2_clock),
+        .clock(clock),
         .d(sof2_d),
         .q(sof2_q)
     );
 
     core32_s_in_ov eol2 (
-        .clock(eol2_clock),
+        .clock(clock),
         .d(eol2_d),
         .q(eol2_q)
     );
 
     core32_cvf_col2_acc_a c2 (
-        .clock(c2_clock),
+        .clock(clock),
         .d(c2_d),
         .q(c2_q)
     );
 
     core32_cvf_col2_acc_a p0 (
-        .clock(p0_clock),
+        .clock(clock),
         .d(p0_d),
         .q(p0_q)
     );
 
     core32_cvf_col2_acc_a p1 (
-        .clock(p1_clock),
+        .clock(clock),
         .d(p1_d),
         .q(p1_q)
     );
 
     core32_s_in_ov v3 (
-        .clock(v3_clock),
+        .clock(clock),
         .d(v3_d),
         .q(v3_q)
     );
 
     core32_s_in_ov sof3 (
-        .clock(sof3_clock),
+        .clock(clock),
         .d(sof3_d),
         .q(sof3_q)
     );
 
     core32_s_in_ov eol3 (
-        .clock(eol3_clock),
+        .clock(clock),
         .d(eol3_d),
         .q(eol3_q)
     );
 
     core32_s_lrcheck_od maxlo3 (
-        .clock(maxlo3_clock),
+        .clock(clock),
         .d(maxlo3_d),
         .q(maxlo3_q)
     );
 
     core32_s_lrcheck_od medmi3 (
-        .clock(medmi3_clock),
+        .clock(clock),
         .d(medmi3_d),
         .q(medmi3_q)
     );
 
     core32_s_lrcheck_od minhi3 (
-        .clock(minhi3_clock),
+        .clock(clock),
         .d(minhi3_d),
         .q(minhi3_q)
     );
 
     core32_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core32_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core32_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core32_s_lrcheck_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     core32_lrcheck_dram line0 (
-        .clock(line0_clock),
+        .clock(clock),
         .write_enable(line0_write_enable),
         .write_address(line0_write_address),
         .write_data(line0_write_data),
@@ -494,7 +445,7 @@ module core32_median (
     );
 
     core32_lrcheck_dram line1 (
-        .clock(line1_clock),
+        .clock(clock),
         .write_enable(line1_write_enable),
         .write_address(line1_write_address),
         .write_data(line1_write_data),
@@ -504,53 +455,6 @@ module core32_median (
     );
 
     always @(*) begin
-        x_clock = clock;
-        y_clock = clock;
-        vrow_clock = clock;
-        v0_clock = clock;
-        e0_clock = clock;
-        first0_clock = clock;
-        top0_clock = clock;
-        bot0_clock = clock;
-        bank0_clock = clock;
-        sof0_clock = clock;
-        eol0_clock = clock;
-        d0_clock = clock;
-        v1b_clock = clock;
-        e1b_clock = clock;
-        first1b_clock = clock;
-        sof1b_clock = clock;
-        eol1b_clock = clock;
-        lo1b_clock = clock;
-        hi1b_clock = clock;
-        dn1b_clock = clock;
-        v1_clock = clock;
-        e1_clock = clock;
-        first1_clock = clock;
-        top1_clock = clock;
-        bot1_clock = clock;
-        bank1_clock = clock;
-        sof1_clock = clock;
-        eol1_clock = clock;
-        d1_clock = clock;
-        v2_clock = clock;
-        e2_clock = clock;
-        first2_clock = clock;
-        sof2_clock = clock;
-        eol2_clock = clock;
-        c2_clock = clock;
-        p0_clock = clock;
-        p1_clock = clock;
-        v3_clock = clock;
-        sof3_clock = clock;
-        eol3_clock = clock;
-        maxlo3_clock = clock;
-        medmi3_clock = clock;
-        minhi3_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
         x_d = x_q;
         y_d = y_q;
         vrow_d = vrow_q;
@@ -598,8 +502,6 @@ module core32_median (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        line0_clock = clock;
-        line1_clock = clock;
         en = (~ov_q) || out_ready;
         virt = vrow_q;
         in_ready = en && (~virt);

@@ -20,28 +20,20 @@ module core32_pacer (
     reg r_en;
     reg rd;
     reg [12:0] count_next;
-    reg wp_clock;
     reg [11:0] wp_d;
     wire [11:0] wp_q;
-    reg rp_clock;
     reg [11:0] rp_d;
     wire [11:0] rp_q;
-    reg count_clock;
     reg [12:0] count_d;
     wire [12:0] count_q;
-    reg full_clock;
     reg full_d;
     wire full_q;
-    reg rv_clock;
     reg rv_d;
     wire rv_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg od_clock;
     reg [48:0] od_d;
     wire [48:0] od_q;
-    reg ram_clock;
     reg ram_write_enable;
     reg [11:0] ram_write_address;
     reg [48:0] ram_write_data;
@@ -50,49 +42,49 @@ module core32_pacer (
     wire [48:0] ram_read_data;
 
     core32_sync_x wp (
-        .clock(wp_clock),
+        .clock(clock),
         .d(wp_d),
         .q(wp_q)
     );
 
     core32_sync_x rp (
-        .clock(rp_clock),
+        .clock(clock),
         .d(rp_d),
         .q(rp_q)
     );
 
     core32_pacer_count count (
-        .clock(count_clock),
+        .clock(clock),
         .d(count_d),
         .q(count_q)
     );
 
     core32_s_in_ov full (
-        .clock(full_clock),
+        .clock(clock),
         .d(full_d),
         .q(full_q)
     );
 
     core32_s_in_ov rv (
-        .clock(rv_clock),
+        .clock(clock),
         .d(rv_d),
         .q(rv_q)
     );
 
     core32_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core32_pacer_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     core32_pacer_ram ram (
-        .clock(ram_clock),
+        .clock(clock),
         .write_enable(ram_write_enable),
         .write_address(ram_write_address),
         .write_data(ram_write_data),
@@ -102,13 +94,6 @@ module core32_pacer (
     );
 
     always @(*) begin
-        wp_clock = clock;
-        rp_clock = clock;
-        count_clock = clock;
-        full_clock = clock;
-        rv_clock = clock;
-        ov_clock = clock;
-        od_clock = clock;
         wp_d = wp_q;
         rp_d = rp_q;
         count_d = count_q;
@@ -116,7 +101,6 @@ module core32_pacer (
         rv_d = rv_q;
         ov_d = ov_q;
         od_d = od_q;
-        ram_clock = clock;
         in_ready = ~full_q;
         wr = in_valid && (~full_q);
         o_en = (~ov_q) || out_ready;

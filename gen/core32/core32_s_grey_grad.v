@@ -16,88 +16,72 @@ module core32_s_grey_grad (
     output reg [81:0] out_data
 );
     reg o_en;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg os_clock;
     reg os_d;
     wire os_q;
-    reg oe_clock;
     reg oe_d;
     wire oe_q;
-    reg od_clock;
     reg [81:0] od_d;
     wire [81:0] od_q;
-    reg sv_clock;
     reg sv_d;
     wire sv_q;
-    reg ss_clock;
     reg ss_d;
     wire ss_q;
-    reg se_clock;
     reg se_d;
     wire se_q;
-    reg sd_clock;
     reg [81:0] sd_d;
     wire [81:0] sd_q;
 
     core32_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core32_s_in_ov os (
-        .clock(os_clock),
+        .clock(clock),
         .d(os_d),
         .q(os_q)
     );
 
     core32_s_in_ov oe (
-        .clock(oe_clock),
+        .clock(clock),
         .d(oe_d),
         .q(oe_q)
     );
 
     core32_s_grey_grad_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     core32_s_in_ov sv (
-        .clock(sv_clock),
+        .clock(clock),
         .d(sv_d),
         .q(sv_q)
     );
 
     core32_s_in_ov ss (
-        .clock(ss_clock),
+        .clock(clock),
         .d(ss_d),
         .q(ss_q)
     );
 
     core32_s_in_ov se (
-        .clock(se_clock),
+        .clock(clock),
         .d(se_d),
         .q(se_q)
     );
 
     core32_s_grey_grad_od sd (
-        .clock(sd_clock),
+        .clock(clock),
         .d(sd_d),
         .q(sd_q)
     );
 
     always @(*) begin
-        ov_clock = clock;
-        os_clock = clock;
-        oe_clock = clock;
-        od_clock = clock;
-        sv_clock = clock;
-        ss_clock = clock;
-        se_clock = clock;
-        sd_clock = clock;
         ov_d = ov_q;
         os_d = os_q;
         oe_d = oe_q;

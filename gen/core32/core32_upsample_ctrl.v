@@ -39,78 +39,64 @@ module core32_upsample_ctrl (
     reg avail;
     reg step;
     reg frame_done;
-    reg wx_clock;
     reg [12:0] wx_d;
     wire [12:0] wx_q;
-    reg wy_clock;
     reg [12:0] wy_d;
     wire [12:0] wy_q;
-    reg ws_clock;
     reg [1:0] ws_d;
     wire [1:0] ws_q;
-    reg rx_clock;
     reg [12:0] rx_d;
     wire [12:0] rx_q;
-    reg ry_clock;
     reg [12:0] ry_d;
     wire [12:0] ry_q;
-    reg ra_clock;
     reg [12:0] ra_d;
     wire [12:0] ra_q;
-    reg rs_clock;
     reg [1:0] rs_d;
     wire [1:0] rs_q;
 
     core32_pacer_count wx (
-        .clock(wx_clock),
+        .clock(clock),
         .d(wx_d),
         .q(wx_q)
     );
 
     core32_pacer_count wy (
-        .clock(wy_clock),
+        .clock(clock),
         .d(wy_d),
         .q(wy_q)
     );
 
     core32_upsample_ctrl_ws ws (
-        .clock(ws_clock),
+        .clock(clock),
         .d(ws_d),
         .q(ws_q)
     );
 
     core32_pacer_count rx (
-        .clock(rx_clock),
+        .clock(clock),
         .d(rx_d),
         .q(rx_q)
     );
 
     core32_pacer_count ry (
-        .clock(ry_clock),
+        .clock(clock),
         .d(ry_d),
         .q(ry_q)
     );
 
     core32_pacer_count ra (
-        .clock(ra_clock),
+        .clock(clock),
         .d(ra_d),
         .q(ra_q)
     );
 
     core32_upsample_ctrl_ws rs (
-        .clock(rs_clock),
+        .clock(clock),
         .d(rs_d),
         .q(rs_q)
     );
 
     always @(*) begin
-        wx_clock = clock;
-        wy_clock = clock;
-        ws_clock = clock;
-        rx_clock = clock;
-        ry_clock = clock;
-        ra_clock = clock;
-        rs_clock = clock;
         wx_d = wx_q;
         wy_d = wy_q;
         ws_d = ws_q;

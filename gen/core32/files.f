@@ -1,3 +1,4 @@
+core32_resetn_q.v
 core32_s_in_ov.v
 core32_s_in_od.v
 core32_s_in.v

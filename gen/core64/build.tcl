@@ -7,6 +7,7 @@ set here [file dirname [file normalize [info script]]]
 set flow core
 if {[llength $argv] > 0} { set flow [lindex $argv 0] }
 
+read_verilog [file join $here core64_resetn_q.v]
 read_verilog [file join $here core64_s_in_ov.v]
 read_verilog [file join $here core64_s_in_od.v]
 read_verilog [file join $here core64_s_in.v]

@@ -24,7 +24,8 @@ module core64 (
     reg up_ready;
     reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
-    reg s_in_clock;
+    reg resetn_q_d;
+    wire resetn_q_q;
     reg s_in_reset_n;
     reg s_in_in_valid;
     wire s_in_in_ready;
@@ -36,7 +37,6 @@ module core64 (
     wire s_in_out_sof;
     wire s_in_out_eol;
     wire [47:0] s_in_out_data;
-    reg s_sync_clock;
     reg s_sync_reset_n;
     reg s_sync_in_valid;
     wire s_sync_in_ready;
@@ -48,7 +48,6 @@ module core64 (
     wire s_sync_out_sof;
     wire s_sync_out_eol;
     wire [47:0] s_sync_out_data;
-    reg s_dwt_clock;
     reg s_dwt_reset_n;
     reg s_dwt_in_valid;
     wire s_dwt_in_ready;
@@ -60,7 +59,6 @@ module core64 (
     wire s_dwt_out_sof;
     wire s_dwt_out_eol;
     wire [47:0] s_dwt_out_data;
-    reg s_grey_grad_clock;
     reg s_grey_grad_reset_n;
     reg s_grey_grad_in_valid;
     wire s_grey_grad_in_ready;
@@ -138,7 +136,6 @@ module core64 (
     reg [7:0] cost_pack_parts_63;
     reg [7:0] cost_pack_parts_64;
     wire [519:0] cost_pack_y;
-    reg s_cvc_clock;
     reg s_cvc_reset_n;
     reg s_cvc_in_valid;
     wire s_cvc_in_ready;
@@ -150,7 +147,6 @@ module core64 (
     wire s_cvc_out_sof;
     wire s_cvc_out_eol;
     wire [519:0] s_cvc_out_data;
-    reg s_cvf_clock;
     reg s_cvf_reset_n;
     reg s_cvf_in_valid;
     wire s_cvf_in_ready;
@@ -162,7 +158,6 @@ module core64 (
     wire s_cvf_out_sof;
     wire s_cvf_out_eol;
     wire [1023:0] s_cvf_out_data;
-    reg s_up_in_clock;
     reg s_up_in_reset_n;
     reg s_up_in_in_valid;
     wire s_up_in_in_ready;
@@ -174,7 +169,6 @@ module core64 (
     wire s_up_in_out_sof;
     wire s_up_in_out_eol;
     wire [47:0] s_up_in_out_data;
-    reg s_upsample_clock;
     reg s_upsample_reset_n;
     reg s_upsample_in_valid;
     wire s_upsample_in_ready;
@@ -186,7 +180,6 @@ module core64 (
     wire s_upsample_out_sof;
     wire s_upsample_out_eol;
     wire [15:0] s_upsample_out_data;
-    reg s_lrcheck_clock;
     reg s_lrcheck_reset_n;
     reg s_lrcheck_in_valid;
     wire s_lrcheck_in_ready;
@@ -198,7 +191,6 @@ module core64 (
     wire s_lrcheck_out_sof;
     wire s_lrcheck_out_eol;
     wire [7:0] s_lrcheck_out_data;
-    reg s_out_clock;
     reg s_out_reset_n;
     reg s_out_in_valid;
     wire s_out_in_ready;
@@ -210,7 +202,6 @@ module core64 (
     wire s_out_out_sof;
     wire s_out_out_eol;
     wire [7:0] s_out_out_data;
-    reg sync_clock;
     reg sync_reset_n;
     reg sync_s_tvalid;
     wire sync_s_tready;
@@ -222,7 +213,6 @@ module core64 (
     wire sync_out_sof;
     wire [47:0] sync_out_data;
     wire [15:0] sync_tlast_errors;
-    reg dwt_clock;
     reg dwt_reset_n;
     reg dwt_in_valid;
     wire dwt_in_ready;
@@ -234,7 +224,6 @@ module core64 (
     wire dwt_out_eol;
     wire [47:0] dwt_out_data;
     wire [47:0] dwt_out_odd;
-    reg pacer_0_clock;
     reg pacer_0_reset_n;
     reg pacer_0_in_valid;
     wire pacer_0_in_ready;
@@ -244,7 +233,6 @@ module core64 (
     reg pacer_0_out_ready;
     wire pacer_0_out_sof;
     wire [47:0] pacer_0_out_data;
-    reg grey_grad_clock;
     reg grey_grad_reset_n;
     reg grey_grad_in_valid;
     wire grey_grad_in_ready;
@@ -255,7 +243,6 @@ module core64 (
     wire grey_grad_out_sof;
     wire grey_grad_out_eol;
     wire [81:0] grey_grad_out_data;
-    reg cvc_clock;
     reg cvc_reset_n;
     reg cvc_in_valid;
     wire cvc_in_ready;
@@ -267,7 +254,6 @@ module core64 (
     wire cvc_out_eol;
     wire [511:0] cvc_out_data;
     wire [7:0] cvc_out_guide;
-    reg cvf_clock;
     reg cvf_reset_n;
     reg cvf_in_valid;
     wire cvf_in_ready;
@@ -470,7 +456,6 @@ module core64 (
     reg [15:0] q_pack_parts_62;
     reg [15:0] q_pack_parts_63;
     wire [1023:0] q_pack_y;
-    reg wta_clock;
     reg wta_reset_n;
     reg wta_in_valid;
     wire wta_in_ready;
@@ -481,7 +466,6 @@ module core64 (
     wire wta_out_sof;
     wire wta_out_eol;
     wire [15:0] wta_out_data;
-    reg upsample_0_clock;
     reg upsample_0_reset_n;
     reg upsample_0_in_valid;
     wire upsample_0_in_ready;
@@ -492,7 +476,6 @@ module core64 (
     wire upsample_0_out_sof;
     wire upsample_0_out_eol;
     wire [15:0] upsample_0_out_data;
-    reg lrcheck_clock;
     reg lrcheck_reset_n;
     reg lrcheck_in_valid;
     wire lrcheck_in_ready;
@@ -503,7 +486,6 @@ module core64 (
     wire lrcheck_out_sof;
     wire lrcheck_out_eol;
     wire [7:0] lrcheck_out_data;
-    reg median_clock;
     reg median_reset_n;
     reg median_in_valid;
     wire median_in_ready;
@@ -515,8 +497,14 @@ module core64 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
+    core64_resetn_q resetn_q (
+        .d(resetn_q_d),
+        .q(resetn_q_q),
+        .clock(aclk)
+    );
+
     core64_s_in s_in (
-        .clock(s_in_clock),
+        .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
         .in_ready(s_in_in_ready),
@@ -531,7 +519,7 @@ module core64 (
     );
 
     core64_s_in s_sync (
-        .clock(s_sync_clock),
+        .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
         .in_ready(s_sync_in_ready),
@@ -546,7 +534,7 @@ module core64 (
     );
 
     core64_s_in s_dwt (
-        .clock(s_dwt_clock),
+        .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
         .in_ready(s_dwt_in_ready),
@@ -561,7 +549,7 @@ module core64 (
     );
 
     core64_s_grey_grad s_grey_grad (
-        .clock(s_grey_grad_clock),
+        .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
         .in_ready(s_grey_grad_in_ready),
@@ -645,7 +633,7 @@ module core64 (
     );
 
     core64_s_cvc s_cvc (
-        .clock(s_cvc_clock),
+        .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
         .in_ready(s_cvc_in_ready),
@@ -660,7 +648,7 @@ module core64 (
     );
 
     core64_s_cvf s_cvf (
-        .clock(s_cvf_clock),
+        .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
         .in_ready(s_cvf_in_ready),
@@ -675,7 +663,7 @@ module core64 (
     );
 
     core64_s_in s_up_in (
-        .clock(s_up_in_clock),
+        .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
         .in_ready(s_up_in_in_ready),
@@ -690,7 +678,7 @@ module core64 (
     );
 
     core64_s_upsample s_upsample (
-        .clock(s_upsample_clock),
+        .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
         .in_ready(s_upsample_in_ready),
@@ -705,7 +693,7 @@ module core64 (
     );
 
     core64_s_lrcheck s_lrcheck (
-        .clock(s_lrcheck_clock),
+        .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
         .in_ready(s_lrcheck_in_ready),
@@ -720,7 +708,7 @@ module core64 (
     );
 
     core64_s_lrcheck s_out (
-        .clock(s_out_clock),
+        .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
         .in_ready(s_out_in_ready),
@@ -735,7 +723,7 @@ module core64 (
     );
 
     core64_sync sync (
-        .clock(sync_clock),
+        .clock(aclk),
         .reset_n(sync_reset_n),
         .s_tvalid(sync_s_tvalid),
         .s_tready(sync_s_tready),
@@ -750,7 +738,7 @@ module core64 (
     );
 
     core64_dwt dwt (
-        .clock(dwt_clock),
+        .clock(aclk),
         .reset_n(dwt_reset_n),
         .in_valid(dwt_in_valid),
         .in_ready(dwt_in_ready),
@@ -765,7 +753,7 @@ module core64 (
     );
 
     core64_pacer pacer_0 (
-        .clock(pacer_0_clock),
+        .clock(aclk),
         .reset_n(pacer_0_reset_n),
         .in_valid(pacer_0_in_valid),
         .in_ready(pacer_0_in_ready),
@@ -778,7 +766,7 @@ module core64 (
     );
 
     core64_grey_grad grey_grad (
-        .clock(grey_grad_clock),
+        .clock(aclk),
         .reset_n(grey_grad_reset_n),
         .in_valid(grey_grad_in_valid),
         .in_ready(grey_grad_in_ready),
@@ -792,7 +780,7 @@ module core64 (
     );
 
     core64_cvc cvc (
-        .clock(cvc_clock),
+        .clock(aclk),
         .reset_n(cvc_reset_n),
         .in_valid(cvc_in_valid),
         .in_ready(cvc_in_ready),
@@ -807,7 +795,7 @@ module core64 (
     );
 
     core64_cvf cvf (
-        .clock(cvf_clock),
+        .clock(aclk),
         .reset_n(cvf_reset_n),
         .in_valid(cvf_in_valid),
         .in_ready(cvf_in_ready),
@@ -1016,7 +1004,7 @@ module core64 (
     );
 
     core64_wta wta (
-        .clock(wta_clock),
+        .clock(aclk),
         .reset_n(wta_reset_n),
         .in_valid(wta_in_valid),
         .in_ready(wta_in_ready),
@@ -1030,7 +1018,7 @@ module core64 (
     );
 
     core64_upsample upsample_0 (
-        .clock(upsample_0_clock),
+        .clock(aclk),
         .reset_n(upsample_0_reset_n),
         .in_valid(upsample_0_in_valid),
         .in_ready(upsample_0_in_ready),
@@ -1044,7 +1032,7 @@ module core64 (
     );
 
     core64_lrcheck lrcheck (
-        .clock(lrcheck_clock),
+        .clock(aclk),
         .reset_n(lrcheck_reset_n),
         .in_valid(lrcheck_in_valid),
         .in_ready(lrcheck_in_ready),
@@ -1058,7 +1046,7 @@ module core64 (
     );
 
     core64_median median (
-        .clock(median_clock),
+        .clock(aclk),
         .reset_n(median_reset_n),
         .in_valid(median_in_valid),
         .in_ready(median_in_ready),
@@ -1072,49 +1060,31 @@ module core64 (
     );
 
     always @(*) begin
-        sync_clock = aclk;
-        dwt_clock = aclk;
-        grey_grad_clock = aclk;
-        cvc_clock = aclk;
-        cvf_clock = aclk;
-        wta_clock = aclk;
-        lrcheck_clock = aclk;
-        median_clock = aclk;
-        sync_reset_n = aresetn;
-        dwt_reset_n = aresetn;
-        grey_grad_reset_n = aresetn;
-        cvc_reset_n = aresetn;
-        cvf_reset_n = aresetn;
-        wta_reset_n = aresetn;
-        lrcheck_reset_n = aresetn;
-        median_reset_n = aresetn;
-        s_in_clock = aclk;
-        s_sync_clock = aclk;
-        s_dwt_clock = aclk;
-        s_grey_grad_clock = aclk;
-        s_cvc_clock = aclk;
-        s_cvf_clock = aclk;
-        s_up_in_clock = aclk;
-        s_upsample_clock = aclk;
-        s_lrcheck_clock = aclk;
-        s_out_clock = aclk;
-        s_in_reset_n = aresetn;
-        s_sync_reset_n = aresetn;
-        s_dwt_reset_n = aresetn;
-        s_grey_grad_reset_n = aresetn;
-        s_cvc_reset_n = aresetn;
-        s_cvf_reset_n = aresetn;
-        s_up_in_reset_n = aresetn;
-        s_upsample_reset_n = aresetn;
-        s_lrcheck_reset_n = aresetn;
-        s_out_reset_n = aresetn;
-        upsample_0_clock = aclk;
-        upsample_0_reset_n = aresetn;
+        resetn_q_d = aresetn;
+        sync_reset_n = resetn_q_q;
+        dwt_reset_n = resetn_q_q;
+        grey_grad_reset_n = resetn_q_q;
+        cvc_reset_n = resetn_q_q;
+        cvf_reset_n = resetn_q_q;
+        wta_reset_n = resetn_q_q;
+        lrcheck_reset_n = resetn_q_q;
+        median_reset_n = resetn_q_q;
+        s_in_reset_n = resetn_q_q;
+        s_sync_reset_n = resetn_q_q;
+        s_dwt_reset_n = resetn_q_q;
+        s_grey_grad_reset_n = resetn_q_q;
+        s_cvc_reset_n = resetn_q_q;
+        s_cvf_reset_n = resetn_q_q;
+        s_up_in_reset_n = resetn_q_q;
+        s_upsample_reset_n = resetn_q_q;
+        s_lrcheck_reset_n = resetn_q_q;
+        s_out_reset_n = resetn_q_q;
+        upsample_0_reset_n = resetn_q_q;
         s_in_in_valid = s_axis_video_tvalid;
         s_in_in_data = s_axis_video_tdata;
         s_in_in_sof = s_axis_video_tuser;
         s_in_in_eol = s_axis_video_tlast;
-        s_axis_video_tready = s_in_in_ready;
+        s_axis_video_tready = s_in_in_ready & resetn_q_q;
         sync_s_tvalid = s_in_out_valid;
         sync_s_tdata = s_in_out_data;
         sync_s_tuser = s_in_out_sof;
@@ -1136,8 +1106,7 @@ module core64 (
         s_dwt_in_data = dwt_out_data;
         dwt_out_ready = s_dwt_in_ready;
         side_greys = 32'd0;
-        pacer_0_clock = aclk;
-        pacer_0_reset_n = aresetn;
+        pacer_0_reset_n = resetn_q_q;
         pacer_0_in_valid = dwt_out_valid;
         pacer_0_in_sof = dwt_out_sof;
         pacer_0_in_data = dwt_out_data;

@@ -23,808 +23,604 @@ module core64_cvc (
     reg [47:0] pix1;
     reg [32:0] lview;
     reg [32:0] rview;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg first1_clock;
     reg first1_d;
     wire first1_q;
-    reg eol1_clock;
     reg eol1_d;
     wire eol1_q;
-    reg s1_clock;
     reg [81:0] s1_d;
     wire [81:0] s1_q;
-    reg sh_0_clock;
     reg [32:0] sh_0_d;
     wire [32:0] sh_0_q;
-    reg sh_1_clock;
     reg [32:0] sh_1_d;
     wire [32:0] sh_1_q;
-    reg sh_2_clock;
     reg [32:0] sh_2_d;
     wire [32:0] sh_2_q;
-    reg sh_3_clock;
     reg [32:0] sh_3_d;
     wire [32:0] sh_3_q;
-    reg sh_4_clock;
     reg [32:0] sh_4_d;
     wire [32:0] sh_4_q;
-    reg sh_5_clock;
     reg [32:0] sh_5_d;
     wire [32:0] sh_5_q;
-    reg sh_6_clock;
     reg [32:0] sh_6_d;
     wire [32:0] sh_6_q;
-    reg sh_7_clock;
     reg [32:0] sh_7_d;
     wire [32:0] sh_7_q;
-    reg sh_8_clock;
     reg [32:0] sh_8_d;
     wire [32:0] sh_8_q;
-    reg sh_9_clock;
     reg [32:0] sh_9_d;
     wire [32:0] sh_9_q;
-    reg sh_10_clock;
     reg [32:0] sh_10_d;
     wire [32:0] sh_10_q;
-    reg sh_11_clock;
     reg [32:0] sh_11_d;
     wire [32:0] sh_11_q;
-    reg sh_12_clock;
     reg [32:0] sh_12_d;
     wire [32:0] sh_12_q;
-    reg sh_13_clock;
     reg [32:0] sh_13_d;
     wire [32:0] sh_13_q;
-    reg sh_14_clock;
     reg [32:0] sh_14_d;
     wire [32:0] sh_14_q;
-    reg sh_15_clock;
     reg [32:0] sh_15_d;
     wire [32:0] sh_15_q;
-    reg sh_16_clock;
     reg [32:0] sh_16_d;
     wire [32:0] sh_16_q;
-    reg sh_17_clock;
     reg [32:0] sh_17_d;
     wire [32:0] sh_17_q;
-    reg sh_18_clock;
     reg [32:0] sh_18_d;
     wire [32:0] sh_18_q;
-    reg sh_19_clock;
     reg [32:0] sh_19_d;
     wire [32:0] sh_19_q;
-    reg sh_20_clock;
     reg [32:0] sh_20_d;
     wire [32:0] sh_20_q;
-    reg sh_21_clock;
     reg [32:0] sh_21_d;
     wire [32:0] sh_21_q;
-    reg sh_22_clock;
     reg [32:0] sh_22_d;
     wire [32:0] sh_22_q;
-    reg sh_23_clock;
     reg [32:0] sh_23_d;
     wire [32:0] sh_23_q;
-    reg sh_24_clock;
     reg [32:0] sh_24_d;
     wire [32:0] sh_24_q;
-    reg sh_25_clock;
     reg [32:0] sh_25_d;
     wire [32:0] sh_25_q;
-    reg sh_26_clock;
     reg [32:0] sh_26_d;
     wire [32:0] sh_26_q;
-    reg sh_27_clock;
     reg [32:0] sh_27_d;
     wire [32:0] sh_27_q;
-    reg sh_28_clock;
     reg [32:0] sh_28_d;
     wire [32:0] sh_28_q;
-    reg sh_29_clock;
     reg [32:0] sh_29_d;
     wire [32:0] sh_29_q;
-    reg sh_30_clock;
     reg [32:0] sh_30_d;
     wire [32:0] sh_30_q;
-    reg sh_31_clock;
     reg [32:0] sh_31_d;
     wire [32:0] sh_31_q;
-    reg sh_32_clock;
     reg [32:0] sh_32_d;
     wire [32:0] sh_32_q;
-    reg sh_33_clock;
     reg [32:0] sh_33_d;
     wire [32:0] sh_33_q;
-    reg sh_34_clock;
     reg [32:0] sh_34_d;
     wire [32:0] sh_34_q;
-    reg sh_35_clock;
     reg [32:0] sh_35_d;
     wire [32:0] sh_35_q;
-    reg sh_36_clock;
     reg [32:0] sh_36_d;
     wire [32:0] sh_36_q;
-    reg sh_37_clock;
     reg [32:0] sh_37_d;
     wire [32:0] sh_37_q;
-    reg sh_38_clock;
     reg [32:0] sh_38_d;
     wire [32:0] sh_38_q;
-    reg sh_39_clock;
     reg [32:0] sh_39_d;
     wire [32:0] sh_39_q;
-    reg sh_40_clock;
     reg [32:0] sh_40_d;
     wire [32:0] sh_40_q;
-    reg sh_41_clock;
     reg [32:0] sh_41_d;
     wire [32:0] sh_41_q;
-    reg sh_42_clock;
     reg [32:0] sh_42_d;
     wire [32:0] sh_42_q;
-    reg sh_43_clock;
     reg [32:0] sh_43_d;
     wire [32:0] sh_43_q;
-    reg sh_44_clock;
     reg [32:0] sh_44_d;
     wire [32:0] sh_44_q;
-    reg sh_45_clock;
     reg [32:0] sh_45_d;
     wire [32:0] sh_45_q;
-    reg sh_46_clock;
     reg [32:0] sh_46_d;
     wire [32:0] sh_46_q;
-    reg sh_47_clock;
     reg [32:0] sh_47_d;
     wire [32:0] sh_47_q;
-    reg sh_48_clock;
     reg [32:0] sh_48_d;
     wire [32:0] sh_48_q;
-    reg sh_49_clock;
     reg [32:0] sh_49_d;
     wire [32:0] sh_49_q;
-    reg sh_50_clock;
     reg [32:0] sh_50_d;
     wire [32:0] sh_50_q;
-    reg sh_51_clock;
     reg [32:0] sh_51_d;
     wire [32:0] sh_51_q;
-    reg sh_52_clock;
     reg [32:0] sh_52_d;
     wire [32:0] sh_52_q;
-    reg sh_53_clock;
     reg [32:0] sh_53_d;
     wire [32:0] sh_53_q;
-    reg sh_54_clock;
     reg [32:0] sh_54_d;
     wire [32:0] sh_54_q;
-    reg sh_55_clock;
     reg [32:0] sh_55_d;
     wire [32:0] sh_55_q;
-    reg sh_56_clock;
     reg [32:0] sh_56_d;
     wire [32:0] sh_56_q;
-    reg sh_57_clock;
     reg [32:0] sh_57_d;
     wire [32:0] sh_57_q;
-    reg sh_58_clock;
     reg [32:0] sh_58_d;
     wire [32:0] sh_58_q;
-    reg sh_59_clock;
     reg [32:0] sh_59_d;
     wire [32:0] sh_59_q;
-    reg sh_60_clock;
     reg [32:0] sh_60_d;
     wire [32:0] sh_60_q;
-    reg sh_61_clock;
     reg [32:0] sh_61_d;
     wire [32:0] sh_61_q;
-    reg sh_62_clock;
     reg [32:0] sh_62_d;
     wire [32:0] sh_62_q;
-    reg live_0_clock;
     reg live_0_d;
     wire live_0_q;
-    reg live_1_clock;
     reg live_1_d;
     wire live_1_q;
-    reg live_2_clock;
     reg live_2_d;
     wire live_2_q;
-    reg live_3_clock;
     reg live_3_d;
     wire live_3_q;
-    reg live_4_clock;
     reg live_4_d;
     wire live_4_q;
-    reg live_5_clock;
     reg live_5_d;
     wire live_5_q;
-    reg live_6_clock;
     reg live_6_d;
     wire live_6_q;
-    reg live_7_clock;
     reg live_7_d;
     wire live_7_q;
-    reg live_8_clock;
     reg live_8_d;
     wire live_8_q;
-    reg live_9_clock;
     reg live_9_d;
     wire live_9_q;
-    reg live_10_clock;
     reg live_10_d;
     wire live_10_q;
-    reg live_11_clock;
     reg live_11_d;
     wire live_11_q;
-    reg live_12_clock;
     reg live_12_d;
     wire live_12_q;
-    reg live_13_clock;
     reg live_13_d;
     wire live_13_q;
-    reg live_14_clock;
     reg live_14_d;
     wire live_14_q;
-    reg live_15_clock;
     reg live_15_d;
     wire live_15_q;
-    reg live_16_clock;
     reg live_16_d;
     wire live_16_q;
-    reg live_17_clock;
     reg live_17_d;
     wire live_17_q;
-    reg live_18_clock;
     reg live_18_d;
     wire live_18_q;
-    reg live_19_clock;
     reg live_19_d;
     wire live_19_q;
-    reg live_20_clock;
     reg live_20_d;
     wire live_20_q;
-    reg live_21_clock;
     reg live_21_d;
     wire live_21_q;
-    reg live_22_clock;
     reg live_22_d;
     wire live_22_q;
-    reg live_23_clock;
     reg live_23_d;
     wire live_23_q;
-    reg live_24_clock;
     reg live_24_d;
     wire live_24_q;
-    reg live_25_clock;
     reg live_25_d;
     wire live_25_q;
-    reg live_26_clock;
     reg live_26_d;
     wire live_26_q;
-    reg live_27_clock;
     reg live_27_d;
     wire live_27_q;
-    reg live_28_clock;
     reg live_28_d;
     wire live_28_q;
-    reg live_29_clock;
     reg live_29_d;
     wire live_29_q;
-    reg live_30_clock;
     reg live_30_d;
     wire live_30_q;
-    reg live_31_clock;
     reg live_31_d;
     wire live_31_q;
-    reg live_32_clock;
     reg live_32_d;
     wire live_32_q;
-    reg live_33_clock;
     reg live_33_d;
     wire live_33_q;
-    reg live_34_clock;
     reg live_34_d;
     wire live_34_q;
-    reg live_35_clock;
     reg live_35_d;
     wire live_35_q;
-    reg live_36_clock;
     reg live_36_d;
     wire live_36_q;
-    reg live_37_clock;
     reg live_37_d;
     wire live_37_q;
-    reg live_38_clock;
     reg live_38_d;
     wire live_38_q;
-    reg live_39_clock;
     reg live_39_d;
     wire live_39_q;
-    reg live_40_clock;
     reg live_40_d;
     wire live_40_q;
-    reg live_41_clock;
     reg live_41_d;
     wire live_41_q;
-    reg live_42_clock;
     reg live_42_d;
     wire live_42_q;
-    reg live_43_clock;
     reg live_43_d;
     wire live_43_q;
-    reg live_44_clock;
     reg live_44_d;
     wire live_44_q;
-    reg live_45_clock;
     reg live_45_d;
     wire live_45_q;
-    reg live_46_clock;
     reg live_46_d;
     wire live_46_q;
-    reg live_47_clock;
     reg live_47_d;
     wire live_47_q;
-    reg live_48_clock;
     reg live_48_d;
     wire live_48_q;
-    reg live_49_clock;
     reg live_49_d;
     wire live_49_q;
-    reg live_50_clock;
     reg live_50_d;
     wire live_50_q;
-    reg live_51_clock;
     reg live_51_d;
     wire live_51_q;
-    reg live_52_clock;
     reg live_52_d;
     wire live_52_q;
-    reg live_53_clock;
     reg live_53_d;
     wire live_53_q;
-    reg live_54_clock;
     reg live_54_d;
     wire live_54_q;
-    reg live_55_clock;
     reg live_55_d;
     wire live_55_q;
-    reg live_56_clock;
     reg live_56_d;
     wire live_56_q;
-    reg live_57_clock;
     reg live_57_d;
     wire live_57_q;
-    reg live_58_clock;
     reg live_58_d;
     wire live_58_q;
-    reg live_59_clock;
     reg live_59_d;
     wire live_59_q;
-    reg live_60_clock;
     reg live_60_d;
     wire live_60_q;
-    reg live_61_clock;
     reg live_61_d;
     wire live_61_q;
-    reg live_62_clock;
     reg live_62_d;
     wire live_62_q;
-    reg ccu_0_clock;
     reg ccu_0_en;
     reg [32:0] ccu_0_left;
     reg [32:0] ccu_0_right;
     reg ccu_0_matched;
     wire [7:0] ccu_0_cost;
-    reg ccu_1_clock;
     reg ccu_1_en;
     reg [32:0] ccu_1_left;
     reg [32:0] ccu_1_right;
     reg ccu_1_matched;
     wire [7:0] ccu_1_cost;
-    reg ccu_2_clock;
     reg ccu_2_en;
     reg [32:0] ccu_2_left;
     reg [32:0] ccu_2_right;
     reg ccu_2_matched;
     wire [7:0] ccu_2_cost;
-    reg ccu_3_clock;
     reg ccu_3_en;
     reg [32:0] ccu_3_left;
     reg [32:0] ccu_3_right;
     reg ccu_3_matched;
     wire [7:0] ccu_3_cost;
-    reg ccu_4_clock;
     reg ccu_4_en;
     reg [32:0] ccu_4_left;
     reg [32:0] ccu_4_right;
     reg ccu_4_matched;
     wire [7:0] ccu_4_cost;
-    reg ccu_5_clock;
     reg ccu_5_en;
     reg [32:0] ccu_5_left;
     reg [32:0] ccu_5_right;
     reg ccu_5_matched;
     wire [7:0] ccu_5_cost;
-    reg ccu_6_clock;
     reg ccu_6_en;
     reg [32:0] ccu_6_left;
     reg [32:0] ccu_6_right;
     reg ccu_6_matched;
     wire [7:0] ccu_6_cost;
-    reg ccu_7_clock;
     reg ccu_7_en;
     reg [32:0] ccu_7_left;
     reg [32:0] ccu_7_right;
     reg ccu_7_matched;
     wire [7:0] ccu_7_cost;
-    reg ccu_8_clock;
     reg ccu_8_en;
     reg [32:0] ccu_8_left;
     reg [32:0] ccu_8_right;
     reg ccu_8_matched;
     wire [7:0] ccu_8_cost;
-    reg ccu_9_clock;
     reg ccu_9_en;
     reg [32:0] ccu_9_left;
     reg [32:0] ccu_9_right;
     reg ccu_9_matched;
     wire [7:0] ccu_9_cost;
-    reg ccu_10_clock;
     reg ccu_10_en;
     reg [32:0] ccu_10_left;
     reg [32:0] ccu_10_right;
     reg ccu_10_matched;
     wire [7:0] ccu_10_cost;
-    reg ccu_11_clock;
     reg ccu_11_en;
     reg [32:0] ccu_11_left;
     reg [32:0] ccu_11_right;
     reg ccu_11_matched;
     wire [7:0] ccu_11_cost;
-    reg ccu_12_clock;
     reg ccu_12_en;
     reg [32:0] ccu_12_left;
     reg [32:0] ccu_12_right;
     reg ccu_12_matched;
     wire [7:0] ccu_12_cost;
-    reg ccu_13_clock;
     reg ccu_13_en;
     reg [32:0] ccu_13_left;
     reg [32:0] ccu_13_right;
     reg ccu_13_matched;
     wire [7:0] ccu_13_cost;
-    reg ccu_14_clock;
     reg ccu_14_en;
     reg [32:0] ccu_14_left;
     reg [32:0] ccu_14_right;
     reg ccu_14_matched;
     wire [7:0] ccu_14_cost;
-    reg ccu_15_clock;
     reg ccu_15_en;
     reg [32:0] ccu_15_left;
     reg [32:0] ccu_15_right;
     reg ccu_15_matched;
     wire [7:0] ccu_15_cost;
-    reg ccu_16_clock;
     reg ccu_16_en;
     reg [32:0] ccu_16_left;
     reg [32:0] ccu_16_right;
     reg ccu_16_matched;
     wire [7:0] ccu_16_cost;
-    reg ccu_17_clock;
     reg ccu_17_en;
     reg [32:0] ccu_17_left;
     reg [32:0] ccu_17_right;
     reg ccu_17_matched;
     wire [7:0] ccu_17_cost;
-    reg ccu_18_clock;
     reg ccu_18_en;
     reg [32:0] ccu_18_left;
     reg [32:0] ccu_18_right;
     reg ccu_18_matched;
     wire [7:0] ccu_18_cost;
-    reg ccu_19_clock;
     reg ccu_19_en;
     reg [32:0] ccu_19_left;
     reg [32:0] ccu_19_right;
     reg ccu_19_matched;
     wire [7:0] ccu_19_cost;
-    reg ccu_20_clock;
     reg ccu_20_en;
     reg [32:0] ccu_20_left;
     reg [32:0] ccu_20_right;
     reg ccu_20_matched;
     wire [7:0] ccu_20_cost;
-    reg ccu_21_clock;
     reg ccu_21_en;
     reg [32:0] ccu_21_left;
     reg [32:0] ccu_21_right;
     reg ccu_21_matched;
     wire [7:0] ccu_21_cost;
-    reg ccu_22_clock;
     reg ccu_22_en;
     reg [32:0] ccu_22_left;
     reg [32:0] ccu_22_right;
     reg ccu_22_matched;
     wire [7:0] ccu_22_cost;
-    reg ccu_23_clock;
     reg ccu_23_en;
     reg [32:0] ccu_23_left;
     reg [32:0] ccu_23_right;
     reg ccu_23_matched;
     wire [7:0] ccu_23_cost;
-    reg ccu_24_clock;
     reg ccu_24_en;
     reg [32:0] ccu_24_left;
     reg [32:0] ccu_24_right;
     reg ccu_24_matched;
     wire [7:0] ccu_24_cost;
-    reg ccu_25_clock;
     reg ccu_25_en;
     reg [32:0] ccu_25_left;
     reg [32:0] ccu_25_right;
     reg ccu_25_matched;
     wire [7:0] ccu_25_cost;
-    reg ccu_26_clock;
     reg ccu_26_en;
     reg [32:0] ccu_26_left;
     reg [32:0] ccu_26_right;
     reg ccu_26_matched;
     wire [7:0] ccu_26_cost;
-    reg ccu_27_clock;
     reg ccu_27_en;
     reg [32:0] ccu_27_left;
     reg [32:0] ccu_27_right;
     reg ccu_27_matched;
     wire [7:0] ccu_27_cost;
-    reg ccu_28_clock;
     reg ccu_28_en;
     reg [32:0] ccu_28_left;
     reg [32:0] ccu_28_right;
     reg ccu_28_matched;
     wire [7:0] ccu_28_cost;
-    reg ccu_29_clock;
     reg ccu_29_en;
     reg [32:0] ccu_29_left;
     reg [32:0] ccu_29_right;
     reg ccu_29_matched;
     wire [7:0] ccu_29_cost;
-    reg ccu_30_clock;
     reg ccu_30_en;
     reg [32:0] ccu_30_left;
     reg [32:0] ccu_30_right;
     reg ccu_30_matched;
     wire [7:0] ccu_30_cost;
-    reg ccu_31_clock;
     reg ccu_31_en;
     reg [32:0] ccu_31_left;
     reg [32:0] ccu_31_right;
     reg ccu_31_matched;
     wire [7:0] ccu_31_cost;
-    reg ccu_32_clock;
     reg ccu_32_en;
     reg [32:0] ccu_32_left;
     reg [32:0] ccu_32_right;
     reg ccu_32_matched;
     wire [7:0] ccu_32_cost;
-    reg ccu_33_clock;
     reg ccu_33_en;
     reg [32:0] ccu_33_left;
     reg [32:0] ccu_33_right;
     reg ccu_33_matched;
     wire [7:0] ccu_33_cost;
-    reg ccu_34_clock;
     reg ccu_34_en;
     reg [32:0] ccu_34_left;
     reg [32:0] ccu_34_right;
     reg ccu_34_matched;
     wire [7:0] ccu_34_cost;
-    reg ccu_35_clock;
     reg ccu_35_en;
     reg [32:0] ccu_35_left;
     reg [32:0] ccu_35_right;
     reg ccu_35_matched;
     wire [7:0] ccu_35_cost;
-    reg ccu_36_clock;
     reg ccu_36_en;
     reg [32:0] ccu_36_left;
     reg [32:0] ccu_36_right;
     reg ccu_36_matched;
     wire [7:0] ccu_36_cost;
-    reg ccu_37_clock;
     reg ccu_37_en;
     reg [32:0] ccu_37_left;
     reg [32:0] ccu_37_right;
     reg ccu_37_matched;
     wire [7:0] ccu_37_cost;
-    reg ccu_38_clock;
     reg ccu_38_en;
     reg [32:0] ccu_38_left;
     reg [32:0] ccu_38_right;
     reg ccu_38_matched;
     wire [7:0] ccu_38_cost;
-    reg ccu_39_clock;
     reg ccu_39_en;
     reg [32:0] ccu_39_left;
     reg [32:0] ccu_39_right;
     reg ccu_39_matched;
     wire [7:0] ccu_39_cost;
-    reg ccu_40_clock;
     reg ccu_40_en;
     reg [32:0] ccu_40_left;
     reg [32:0] ccu_40_right;
     reg ccu_40_matched;
     wire [7:0] ccu_40_cost;
-    reg ccu_41_clock;
     reg ccu_41_en;
     reg [32:0] ccu_41_left;
     reg [32:0] ccu_41_right;
     reg ccu_41_matched;
     wire [7:0] ccu_41_cost;
-    reg ccu_42_clock;
     reg ccu_42_en;
     reg [32:0] ccu_42_left;
     reg [32:0] ccu_42_right;
     reg ccu_42_matched;
     wire [7:0] ccu_42_cost;
-    reg ccu_43_clock;
     reg ccu_43_en;
     reg [32:0] ccu_43_left;
     reg [32:0] ccu_43_right;
     reg ccu_43_matched;
     wire [7:0] ccu_43_cost;
-    reg ccu_44_clock;
     reg ccu_44_en;
     reg [32:0] ccu_44_left;
     reg [32:0] ccu_44_right;
     reg ccu_44_matched;
     wire [7:0] ccu_44_cost;
-    reg ccu_45_clock;
     reg ccu_45_en;
     reg [32:0] ccu_45_left;
     reg [32:0] ccu_45_right;
     reg ccu_45_matched;
     wire [7:0] ccu_45_cost;
-    reg ccu_46_clock;
     reg ccu_46_en;
     reg [32:0] ccu_46_left;
     reg [32:0] ccu_46_right;
     reg ccu_46_matched;
     wire [7:0] ccu_46_cost;
-    reg ccu_47_clock;
     reg ccu_47_en;
     reg [32:0] ccu_47_left;
     reg [32:0] ccu_47_right;
     reg ccu_47_matched;
     wire [7:0] ccu_47_cost;
-    reg ccu_48_clock;
     reg ccu_48_en;
     reg [32:0] ccu_48_left;
     reg [32:0] ccu_48_right;
     reg ccu_48_matched;
     wire [7:0] ccu_48_cost;
-    reg ccu_49_clock;
     reg ccu_49_en;
     reg [32:0] ccu_49_left;
     reg [32:0] ccu_49_right;
     reg ccu_49_matched;
     wire [7:0] ccu_49_cost;
-    reg ccu_50_clock;
     reg ccu_50_en;
     reg [32:0] ccu_50_left;
     reg [32:0] ccu_50_right;
     reg ccu_50_matched;
     wire [7:0] ccu_50_cost;
-    reg ccu_51_clock;
     reg ccu_51_en;
     reg [32:0] ccu_51_left;
     reg [32:0] ccu_51_right;
     reg ccu_51_matched;
     wire [7:0] ccu_51_cost;
-    reg ccu_52_clock;
     reg ccu_52_en;
     reg [32:0] ccu_52_left;
     reg [32:0] ccu_52_right;
     reg ccu_52_matched;
     wire [7:0] ccu_52_cost;
-    reg ccu_53_clock;
     reg ccu_53_en;
     reg [32:0] ccu_53_left;
     reg [32:0] ccu_53_right;
     reg ccu_53_matched;
     wire [7:0] ccu_53_cost;
-    reg ccu_54_clock;
     reg ccu_54_en;
     reg [32:0] ccu_54_left;
     reg [32:0] ccu_54_right;
     reg ccu_54_matched;
     wire [7:0] ccu_54_cost;
-    reg ccu_55_clock;
     reg ccu_55_en;
     reg [32:0] ccu_55_left;
     reg [32:0] ccu_55_right;
     reg ccu_55_matched;
     wire [7:0] ccu_55_cost;
-    reg ccu_56_clock;
     reg ccu_56_en;
     reg [32:0] ccu_56_left;
     reg [32:0] ccu_56_right;
     reg ccu_56_matched;
     wire [7:0] ccu_56_cost;
-    reg ccu_57_clock;
     reg ccu_57_en;
     reg [32:0] ccu_57_left;
     reg [32:0] ccu_57_right;
     reg ccu_57_matched;
     wire [7:0] ccu_57_cost;
-    reg ccu_58_clock;
     reg ccu_58_en;
     reg [32:0] ccu_58_left;
     reg [32:0] ccu_58_right;
     reg ccu_58_matched;
     wire [7:0] ccu_58_cost;
-    reg ccu_59_clock;
     reg ccu_59_en;
     reg [32:0] ccu_59_left;
     reg [32:0] ccu_59_right;
     reg ccu_59_matched;
     wire [7:0] ccu_59_cost;
-    reg ccu_60_clock;
     reg ccu_60_en;
     reg [32:0] ccu_60_left;
     reg [32:0] ccu_60_right;
     reg ccu_60_matched;
     wire [7:0] ccu_60_cost;
-    reg ccu_61_clock;
     reg ccu_61_en;
     reg [32:0] ccu_61_left;
     reg [32:0] ccu_61_right;
     reg ccu_61_matched;
     wire [7:0] ccu_61_cost;
-    reg ccu_62_clock;
     reg ccu_62_en;
     reg [32:0] ccu_62_left;
     reg [32:0] ccu_62_right;
     reg ccu_62_matched;
     wire [7:0] ccu_62_cost;
-    reg ccu_63_clock;
     reg ccu_63_en;
     reg [32:0] ccu_63_left;
     reg [32:0] ccu_63_right;
     reg ccu_63_matched;
     wire [7:0] ccu_63_cost;
-    reg va_clock;
     reg va_d;
     wire va_q;
-    reg sofa_clock;
     reg sofa_d;
     wire sofa_q;
-    reg eola_clock;
     reg eola_d;
     wire eola_q;
-    reg ga_clock;
     reg [7:0] ga_d;
     wire [7:0] ga_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg og_clock;
     reg [7:0] og_d;
     wire [7:0] og_q;
     reg [7:0] pack_parts_0;
@@ -894,799 +690,799 @@ module core64_cvc (
     wire [511:0] pack_y;
 
     core64_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core64_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core64_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core64_s_in_ov first1 (
-        .clock(first1_clock),
+        .clock(clock),
         .d(first1_d),
         .q(first1_q)
     );
 
     core64_s_in_ov eol1 (
-        .clock(eol1_clock),
+        .clock(clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
     core64_s_grey_grad_od s1 (
-        .clock(s1_clock),
+        .clock(clock),
         .d(s1_d),
         .q(s1_q)
     );
 
     core64_cvc_sh sh_0 (
-        .clock(sh_0_clock),
+        .clock(clock),
         .d(sh_0_d),
         .q(sh_0_q)
     );
 
     core64_cvc_sh sh_1 (
-        .clock(sh_1_clock),
+        .clock(clock),
         .d(sh_1_d),
         .q(sh_1_q)
     );
 
     core64_cvc_sh sh_2 (
-        .clock(sh_2_clock),
+        .clock(clock),
         .d(sh_2_d),
         .q(sh_2_q)
     );
 
     core64_cvc_sh sh_3 (
-        .clock(sh_3_clock),
+        .clock(clock),
         .d(sh_3_d),
         .q(sh_3_q)
     );
 
     core64_cvc_sh sh_4 (
-        .clock(sh_4_clock),
+        .clock(clock),
         .d(sh_4_d),
         .q(sh_4_q)
     );
 
     core64_cvc_sh sh_5 (
-        .clock(sh_5_clock),
+        .clock(clock),
         .d(sh_5_d),
         .q(sh_5_q)
     );
 
     core64_cvc_sh sh_6 (
-        .clock(sh_6_clock),
+        .clock(clock),
         .d(sh_6_d),
         .q(sh_6_q)
     );
 
     core64_cvc_sh sh_7 (
-        .clock(sh_7_clock),
+        .clock(clock),
         .d(sh_7_d),
         .q(sh_7_q)
     );
 
     core64_cvc_sh sh_8 (
-        .clock(sh_8_clock),
+        .clock(clock),
         .d(sh_8_d),
         .q(sh_8_q)
     );
 
     core64_cvc_sh sh_9 (
-        .clock(sh_9_clock),
+        .clock(clock),
         .d(sh_9_d),
         .q(sh_9_q)
     );
 
     core64_cvc_sh sh_10 (
-        .clock(sh_10_clock),
+        .clock(clock),
         .d(sh_10_d),
         .q(sh_10_q)
     );
 
     core64_cvc_sh sh_11 (
-        .clock(sh_11_clock),
+        .clock(clock),
         .d(sh_11_d),
         .q(sh_11_q)
     );
 
     core64_cvc_sh sh_12 (
-        .clock(sh_12_clock),
+        .clock(clock),
         .d(sh_12_d),
         .q(sh_12_q)
     );
 
     core64_cvc_sh sh_13 (
-        .clock(sh_13_clock),
+        .clock(clock),
         .d(sh_13_d),
         .q(sh_13_q)
     );
 
     core64_cvc_sh sh_14 (
-        .clock(sh_14_clock),
+        .clock(clock),
         .d(sh_14_d),
         .q(sh_14_q)
     );
 
     core64_cvc_sh sh_15 (
-        .clock(sh_15_clock),
+        .clock(clock),
         .d(sh_15_d),
         .q(sh_15_q)
     );
 
     core64_cvc_sh sh_16 (
-        .clock(sh_16_clock),
+        .clock(clock),
         .d(sh_16_d),
         .q(sh_16_q)
     );
 
     core64_cvc_sh sh_17 (
-        .clock(sh_17_clock),
+        .clock(clock),
         .d(sh_17_d),
         .q(sh_17_q)
     );
 
     core64_cvc_sh sh_18 (
-        .clock(sh_18_clock),
+        .clock(clock),
         .d(sh_18_d),
         .q(sh_18_q)
     );
 
     core64_cvc_sh sh_19 (
-        .clock(sh_19_clock),
+        .clock(clock),
         .d(sh_19_d),
         .q(sh_19_q)
     );
 
     core64_cvc_sh sh_20 (
-        .clock(sh_20_clock),
+        .clock(clock),
         .d(sh_20_d),
         .q(sh_20_q)
     );
 
     core64_cvc_sh sh_21 (
-        .clock(sh_21_clock),
+        .clock(clock),
         .d(sh_21_d),
         .q(sh_21_q)
     );
 
     core64_cvc_sh sh_22 (
-        .clock(sh_22_clock),
+        .clock(clock),
         .d(sh_22_d),
         .q(sh_22_q)
     );
 
     core64_cvc_sh sh_23 (
-        .clock(sh_23_clock),
+        .clock(clock),
         .d(sh_23_d),
         .q(sh_23_q)
     );
 
     core64_cvc_sh sh_24 (
-        .clock(sh_24_clock),
+        .clock(clock),
         .d(sh_24_d),
         .q(sh_24_q)
     );
 
     core64_cvc_sh sh_25 (
-        .clock(sh_25_clock),
+        .clock(clock),
         .d(sh_25_d),
         .q(sh_25_q)
     );
 
     core64_cvc_sh sh_26 (
-        .clock(sh_26_clock),
+        .clock(clock),
         .d(sh_26_d),
         .q(sh_26_q)
     );
 
     core64_cvc_sh sh_27 (
-        .clock(sh_27_clock),
+        .clock(clock),
         .d(sh_27_d),
         .q(sh_27_q)
     );
 
     core64_cvc_sh sh_28 (
-        .clock(sh_28_clock),
+        .clock(clock),
         .d(sh_28_d),
         .q(sh_28_q)
     );
 
     core64_cvc_sh sh_29 (
-        .clock(sh_29_clock),
+        .clock(clock),
         .d(sh_29_d),
         .q(sh_29_q)
     );
 
     core64_cvc_sh sh_30 (
-        .clock(sh_30_clock),
+        .clock(clock),
         .d(sh_30_d),
         .q(sh_30_q)
     );
 
     core64_cvc_sh sh_31 (
-        .clock(sh_31_clock),
+        .clock(clock),
         .d(sh_31_d),
         .q(sh_31_q)
     );
 
     core64_cvc_sh sh_32 (
-        .clock(sh_32_clock),
+        .clock(clock),
         .d(sh_32_d),
         .q(sh_32_q)
     );
 
     core64_cvc_sh sh_33 (
-        .clock(sh_33_clock),
+        .clock(clock),
         .d(sh_33_d),
         .q(sh_33_q)
     );
 
     core64_cvc_sh sh_34 (
-        .clock(sh_34_clock),
+        .clock(clock),
         .d(sh_34_d),
         .q(sh_34_q)
     );
 
     core64_cvc_sh sh_35 (
-        .clock(sh_35_clock),
+        .clock(clock),
         .d(sh_35_d),
         .q(sh_35_q)
     );
 
     core64_cvc_sh sh_36 (
-        .clock(sh_36_clock),
+        .clock(clock),
         .d(sh_36_d),
         .q(sh_36_q)
     );
 
     core64_cvc_sh sh_37 (
-        .clock(sh_37_clock),
+        .clock(clock),
         .d(sh_37_d),
         .q(sh_37_q)
     );
 
     core64_cvc_sh sh_38 (
-        .clock(sh_38_clock),
+        .clock(clock),
         .d(sh_38_d),
         .q(sh_38_q)
     );
 
     core64_cvc_sh sh_39 (
-        .clock(sh_39_clock),
+        .clock(clock),
         .d(sh_39_d),
         .q(sh_39_q)
     );
 
     core64_cvc_sh sh_40 (
-        .clock(sh_40_clock),
+        .clock(clock),
         .d(sh_40_d),
         .q(sh_40_q)
     );
 
     core64_cvc_sh sh_41 (
-        .clock(sh_41_clock),
+        .clock(clock),
         .d(sh_41_d),
         .q(sh_41_q)
     );
 
     core64_cvc_sh sh_42 (
-        .clock(sh_42_clock),
+        .clock(clock),
         .d(sh_42_d),
         .q(sh_42_q)
     );
 
     core64_cvc_sh sh_43 (
-        .clock(sh_43_clock),
+        .clock(clock),
         .d(sh_43_d),
         .q(sh_43_q)
     );
 
     core64_cvc_sh sh_44 (
-        .clock(sh_44_clock),
+        .clock(clock),
         .d(sh_44_d),
         .q(sh_44_q)
     );
 
     core64_cvc_sh sh_45 (
-        .clock(sh_45_clock),
+        .clock(clock),
         .d(sh_45_d),
         .q(sh_45_q)
     );
 
     core64_cvc_sh sh_46 (
-        .clock(sh_46_clock),
+        .clock(clock),
         .d(sh_46_d),
         .q(sh_46_q)
     );
 
     core64_cvc_sh sh_47 (
-        .clock(sh_47_clock),
+        .clock(clock),
         .d(sh_47_d),
         .q(sh_47_q)
     );
 
     core64_cvc_sh sh_48 (
-        .clock(sh_48_clock),
+        .clock(clock),
         .d(sh_48_d),
         .q(sh_48_q)
     );
 
     core64_cvc_sh sh_49 (
-        .clock(sh_49_clock),
+        .clock(clock),
         .d(sh_49_d),
         .q(sh_49_q)
     );
 
     core64_cvc_sh sh_50 (
-        .clock(sh_50_clock),
+        .clock(clock),
         .d(sh_50_d),
         .q(sh_50_q)
     );
 
     core64_cvc_sh sh_51 (
-        .clock(sh_51_clock),
+        .clock(clock),
         .d(sh_51_d),
         .q(sh_51_q)
     );
 
     core64_cvc_sh sh_52 (
-        .clock(sh_52_clock),
+        .clock(clock),
         .d(sh_52_d),
         .q(sh_52_q)
     );
 
     core64_cvc_sh sh_53 (
-        .clock(sh_53_clock),
+        .clock(clock),
         .d(sh_53_d),
         .q(sh_53_q)
     );
 
     core64_cvc_sh sh_54 (
-        .clock(sh_54_clock),
+        .clock(clock),
         .d(sh_54_d),
         .q(sh_54_q)
     );
 
     core64_cvc_sh sh_55 (
-        .clock(sh_55_clock),
+        .clock(clock),
         .d(sh_55_d),
         .q(sh_55_q)
     );
 
     core64_cvc_sh sh_56 (
-        .clock(sh_56_clock),
+        .clock(clock),
         .d(sh_56_d),
         .q(sh_56_q)
     );
 
     core64_cvc_sh sh_57 (
-        .clock(sh_57_clock),
+        .clock(clock),
         .d(sh_57_d),
         .q(sh_57_q)
     );
 
     core64_cvc_sh sh_58 (
-        .clock(sh_58_clock),
+        .clock(clock),
         .d(sh_58_d),
         .q(sh_58_q)
     );
 
     core64_cvc_sh sh_59 (
-        .clock(sh_59_clock),
+        .clock(clock),
         .d(sh_59_d),
         .q(sh_59_q)
     );
 
     core64_cvc_sh sh_60 (
-        .clock(sh_60_clock),
+        .clock(clock),
         .d(sh_60_d),
         .q(sh_60_q)
     );
 
     core64_cvc_sh sh_61 (
-        .clock(sh_61_clock),
+        .clock(clock),
         .d(sh_61_d),
         .q(sh_61_q)
     );
 
     core64_cvc_sh sh_62 (
-        .clock(sh_62_clock),
+        .clock(clock),
         .d(sh_62_d),
         .q(sh_62_q)
     );
 
     core64_s_in_ov live_0 (
-        .clock(live_0_clock),
+        .clock(clock),
         .d(live_0_d),
         .q(live_0_q)
     );
 
     core64_s_in_ov live_1 (
-        .clock(live_1_clock),
+        .clock(clock),
         .d(live_1_d),
         .q(live_1_q)
     );
 
     core64_s_in_ov live_2 (
-        .clock(live_2_clock),
+        .clock(clock),
         .d(live_2_d),
         .q(live_2_q)
     );
 
     core64_s_in_ov live_3 (
-        .clock(live_3_clock),
+        .clock(clock),
         .d(live_3_d),
         .q(live_3_q)
     );
 
     core64_s_in_ov live_4 (
-        .clock(live_4_clock),
+        .clock(clock),
         .d(live_4_d),
         .q(live_4_q)
     );
 
     core64_s_in_ov live_5 (
-        .clock(live_5_clock),
+        .clock(clock),
         .d(live_5_d),
         .q(live_5_q)
     );
 
     core64_s_in_ov live_6 (
-        .clock(live_6_clock),
+        .clock(clock),
         .d(live_6_d),
         .q(live_6_q)
     );
 
     core64_s_in_ov live_7 (
-        .clock(live_7_clock),
+        .clock(clock),
         .d(live_7_d),
         .q(live_7_q)
     );
 
     core64_s_in_ov live_8 (
-        .clock(live_8_clock),
+        .clock(clock),
         .d(live_8_d),
         .q(live_8_q)
     );
 
     core64_s_in_ov live_9 (
-        .clock(live_9_clock),
+        .clock(clock),
         .d(live_9_d),
         .q(live_9_q)
     );
 
     core64_s_in_ov live_10 (
-        .clock(live_10_clock),
+        .clock(clock),
         .d(live_10_d),
         .q(live_10_q)
     );
 
     core64_s_in_ov live_11 (
-        .clock(live_11_clock),
+        .clock(clock),
         .d(live_11_d),
         .q(live_11_q)
     );
 
     core64_s_in_ov live_12 (
-        .clock(live_12_clock),
+        .clock(clock),
         .d(live_12_d),
         .q(live_12_q)
     );
 
     core64_s_in_ov live_13 (
-        .clock(live_13_clock),
+        .clock(clock),
         .d(live_13_d),
         .q(live_13_q)
     );
 
     core64_s_in_ov live_14 (
-        .clock(live_14_clock),
+        .clock(clock),
         .d(live_14_d),
         .q(live_14_q)
     );
 
     core64_s_in_ov live_15 (
-        .clock(live_15_clock),
+        .clock(clock),
         .d(live_15_d),
         .q(live_15_q)
     );
 
     core64_s_in_ov live_16 (
-        .clock(live_16_clock),
+        .clock(clock),
         .d(live_16_d),
         .q(live_16_q)
     );
 
     core64_s_in_ov live_17 (
-        .clock(live_17_clock),
+        .clock(clock),
         .d(live_17_d),
         .q(live_17_q)
     );
 
     core64_s_in_ov live_18 (
-        .clock(live_18_clock),
+        .clock(clock),
         .d(live_18_d),
         .q(live_18_q)
     );
 
     core64_s_in_ov live_19 (
-        .clock(live_19_clock),
+        .clock(clock),
         .d(live_19_d),
         .q(live_19_q)
     );
 
     core64_s_in_ov live_20 (
-        .clock(live_20_clock),
+        .clock(clock),
         .d(live_20_d),
         .q(live_20_q)
     );
 
     core64_s_in_ov live_21 (
-        .clock(live_21_clock),
+        .clock(clock),
         .d(live_21_d),
         .q(live_21_q)
     );
 
     core64_s_in_ov live_22 (
-        .clock(live_22_clock),
+        .clock(clock),
         .d(live_22_d),
         .q(live_22_q)
     );
 
     core64_s_in_ov live_23 (
-        .clock(live_23_clock),
+        .clock(clock),
         .d(live_23_d),
         .q(live_23_q)
     );
 
     core64_s_in_ov live_24 (
-        .clock(live_24_clock),
+        .clock(clock),
         .d(live_24_d),
         .q(live_24_q)
     );
 
     core64_s_in_ov live_25 (
-        .clock(live_25_clock),
+        .clock(clock),
         .d(live_25_d),
         .q(live_25_q)
     );
 
     core64_s_in_ov live_26 (
-        .clock(live_26_clock),
+        .clock(clock),
         .d(live_26_d),
         .q(live_26_q)
     );
 
     core64_s_in_ov live_27 (
-        .clock(live_27_clock),
+        .clock(clock),
         .d(live_27_d),
         .q(live_27_q)
     );
 
     core64_s_in_ov live_28 (
-        .clock(live_28_clock),
+        .clock(clock),
         .d(live_28_d),
         .q(live_28_q)
     );
 
     core64_s_in_ov live_29 (
-        .clock(live_29_clock),
+        .clock(clock),
         .d(live_29_d),
         .q(live_29_q)
     );
 
     core64_s_in_ov live_30 (
-        .clock(live_30_clock),
+        .clock(clock),
         .d(live_30_d),
         .q(live_30_q)
     );
 
     core64_s_in_ov live_31 (
-        .clock(live_31_clock),
+        .clock(clock),
         .d(live_31_d),
         .q(live_31_q)
     );
 
     core64_s_in_ov live_32 (
-        .clock(live_32_clock),
+        .clock(clock),
         .d(live_32_d),
         .q(live_32_q)
     );
 
     core64_s_in_ov live_33 (
-        .clock(live_33_clock),
+        .clock(clock),
         .d(live_33_d),
         .q(live_33_q)
     );
 
     core64_s_in_ov live_34 (
-        .clock(live_34_clock),
+        .clock(clock),
         .d(live_34_d),
         .q(live_34_q)
     );
 
     core64_s_in_ov live_35 (
-        .clock(live_35_clock),
+        .clock(clock),
         .d(live_35_d),
         .q(live_35_q)
     );
 
     core64_s_in_ov live_36 (
-        .clock(live_36_clock),
+        .clock(clock),
         .d(live_36_d),
         .q(live_36_q)
     );
 
     core64_s_in_ov live_37 (
-        .clock(live_37_clock),
+        .clock(clock),
         .d(live_37_d),
         .q(live_37_q)
     );
 
     core64_s_in_ov live_38 (
-        .clock(live_38_clock),
+        .clock(clock),
         .d(live_38_d),
         .q(live_38_q)
     );
 
     core64_s_in_ov live_39 (
-        .clock(live_39_clock),
+        .clock(clock),
         .d(live_39_d),
         .q(live_39_q)
     );
 
     core64_s_in_ov live_40 (
-        .clock(live_40_clock),
+        .clock(clock),
         .d(live_40_d),
         .q(live_40_q)
     );
 
     core64_s_in_ov live_41 (
-        .clock(live_41_clock),
+        .clock(clock),
         .d(live_41_d),
         .q(live_41_q)
     );
 
     core64_s_in_ov live_42 (
-        .clock(live_42_clock),
+        .clock(clock),
         .d(live_42_d),
         .q(live_42_q)
     );
 
     core64_s_in_ov live_43 (
-        .clock(live_43_clock),
+        .clock(clock),
         .d(live_43_d),
         .q(live_43_q)
     );
 
     core64_s_in_ov live_44 (
-        .clock(live_44_clock),
+        .clock(clock),
         .d(live_44_d),
         .q(live_44_q)
     );
 
     core64_s_in_ov live_45 (
-        .clock(live_45_clock),
+        .clock(clock),
         .d(live_45_d),
         .q(live_45_q)
     );
 
     core64_s_in_ov live_46 (
-        .clock(live_46_clock),
+        .clock(clock),
         .d(live_46_d),
         .q(live_46_q)
     );
 
     core64_s_in_ov live_47 (
-        .clock(live_47_clock),
+        .clock(clock),
         .d(live_47_d),
         .q(live_47_q)
     );
 
     core64_s_in_ov live_48 (
-        .clock(live_48_clock),
+        .clock(clock),
         .d(live_48_d),
         .q(live_48_q)
     );
 
     core64_s_in_ov live_49 (
-        .clock(live_49_clock),
+        .clock(clock),
         .d(live_49_d),
         .q(live_49_q)
     );
 
     core64_s_in_ov live_50 (
-        .clock(live_50_clock),
+        .clock(clock),
         .d(live_50_d),
         .q(live_50_q)
     );
 
     core64_s_in_ov live_51 (
-        .clock(live_51_clock),
+        .clock(clock),
         .d(live_51_d),
         .q(live_51_q)
     );
 
     core64_s_in_ov live_52 (
-        .clock(live_52_clock),
+        .clock(clock),
         .d(live_52_d),
         .q(live_52_q)
     );
 
     core64_s_in_ov live_53 (
-        .clock(live_53_clock),
+        .clock(clock),
         .d(live_53_d),
         .q(live_53_q)
     );
 
     core64_s_in_ov live_54 (
-        .clock(live_54_clock),
+        .clock(clock),
         .d(live_54_d),
         .q(live_54_q)
     );
 
     core64_s_in_ov live_55 (
-        .clock(live_55_clock),
+        .clock(clock),
         .d(live_55_d),
         .q(live_55_q)
     );
 
     core64_s_in_ov live_56 (
-        .clock(live_56_clock),
+        .clock(clock),
         .d(live_56_d),
         .q(live_56_q)
     );
 
     core64_s_in_ov live_57 (
-        .clock(live_57_clock),
+        .clock(clock),
         .d(live_57_d),
         .q(live_57_q)
     );
 
     core64_s_in_ov live_58 (
-        .clock(live_58_clock),
+        .clock(clock),
         .d(live_58_d),
         .q(live_58_q)
     );
 
     core64_s_in_ov live_59 (
-        .clock(live_59_clock),
+        .clock(clock),
         .d(live_59_d),
         .q(live_59_q)
     );
 
     core64_s_in_ov live_60 (
-        .clock(live_60_clock),
+        .clock(clock),
         .d(live_60_d),
         .q(live_60_q)
     );
 
     core64_s_in_ov live_61 (
-        .clock(live_61_clock),
+        .clock(clock),
         .d(live_61_d),
         .q(live_61_q)
     );
 
     core64_s_in_ov live_62 (
-        .clock(live_62_clock),
+        .clock(clock),
         .d(live_62_d),
         .q(live_62_q)
     );
 
     core64_cvc_ccu ccu_0 (
-        .clock(ccu_0_clock),
+        .clock(clock),
         .en(ccu_0_en),
         .left(ccu_0_left),
         .right(ccu_0_right),
@@ -1695,7 +1491,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_1 (
-        .clock(ccu_1_clock),
+        .clock(clock),
         .en(ccu_1_en),
         .left(ccu_1_left),
         .right(ccu_1_right),
@@ -1704,7 +1500,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_2 (
-        .clock(ccu_2_clock),
+        .clock(clock),
         .en(ccu_2_en),
         .left(ccu_2_left),
         .right(ccu_2_right),
@@ -1713,7 +1509,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_3 (
-        .clock(ccu_3_clock),
+        .clock(clock),
         .en(ccu_3_en),
         .left(ccu_3_left),
         .right(ccu_3_right),
@@ -1722,7 +1518,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_4 (
-        .clock(ccu_4_clock),
+        .clock(clock),
         .en(ccu_4_en),
         .left(ccu_4_left),
         .right(ccu_4_right),
@@ -1731,7 +1527,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_5 (
-        .clock(ccu_5_clock),
+        .clock(clock),
         .en(ccu_5_en),
         .left(ccu_5_left),
         .right(ccu_5_right),
@@ -1740,7 +1536,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_6 (
-        .clock(ccu_6_clock),
+        .clock(clock),
         .en(ccu_6_en),
         .left(ccu_6_left),
         .right(ccu_6_right),
@@ -1749,7 +1545,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_7 (
-        .clock(ccu_7_clock),
+        .clock(clock),
         .en(ccu_7_en),
         .left(ccu_7_left),
         .right(ccu_7_right),
@@ -1758,7 +1554,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_8 (
-        .clock(ccu_8_clock),
+        .clock(clock),
         .en(ccu_8_en),
         .left(ccu_8_left),
         .right(ccu_8_right),
@@ -1767,7 +1563,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_9 (
-        .clock(ccu_9_clock),
+        .clock(clock),
         .en(ccu_9_en),
         .left(ccu_9_left),
         .right(ccu_9_right),
@@ -1776,7 +1572,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_10 (
-        .clock(ccu_10_clock),
+        .clock(clock),
         .en(ccu_10_en),
         .left(ccu_10_left),
         .right(ccu_10_right),
@@ -1785,7 +1581,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_11 (
-        .clock(ccu_11_clock),
+        .clock(clock),
         .en(ccu_11_en),
         .left(ccu_11_left),
         .right(ccu_11_right),
@@ -1794,7 +1590,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_12 (
-        .clock(ccu_12_clock),
+        .clock(clock),
         .en(ccu_12_en),
         .left(ccu_12_left),
         .right(ccu_12_right),
@@ -1803,7 +1599,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_13 (
-        .clock(ccu_13_clock),
+        .clock(clock),
         .en(ccu_13_en),
         .left(ccu_13_left),
         .right(ccu_13_right),
@@ -1812,7 +1608,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_14 (
-        .clock(ccu_14_clock),
+        .clock(clock),
         .en(ccu_14_en),
         .left(ccu_14_left),
         .right(ccu_14_right),
@@ -1821,7 +1617,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_15 (
-        .clock(ccu_15_clock),
+        .clock(clock),
         .en(ccu_15_en),
         .left(ccu_15_left),
         .right(ccu_15_right),
@@ -1830,7 +1626,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_16 (
-        .clock(ccu_16_clock),
+        .clock(clock),
         .en(ccu_16_en),
         .left(ccu_16_left),
         .right(ccu_16_right),
@@ -1839,7 +1635,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_17 (
-        .clock(ccu_17_clock),
+        .clock(clock),
         .en(ccu_17_en),
         .left(ccu_17_left),
         .right(ccu_17_right),
@@ -1848,7 +1644,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_18 (
-        .clock(ccu_18_clock),
+        .clock(clock),
         .en(ccu_18_en),
         .left(ccu_18_left),
         .right(ccu_18_right),
@@ -1857,7 +1653,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_19 (
-        .clock(ccu_19_clock),
+        .clock(clock),
         .en(ccu_19_en),
         .left(ccu_19_left),
         .right(ccu_19_right),
@@ -1866,7 +1662,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_20 (
-        .clock(ccu_20_clock),
+        .clock(clock),
         .en(ccu_20_en),
         .left(ccu_20_left),
         .right(ccu_20_right),
@@ -1875,7 +1671,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_21 (
-        .clock(ccu_21_clock),
+        .clock(clock),
         .en(ccu_21_en),
         .left(ccu_21_left),
         .right(ccu_21_right),
@@ -1884,7 +1680,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_22 (
-        .clock(ccu_22_clock),
+        .clock(clock),
         .en(ccu_22_en),
         .left(ccu_22_left),
         .right(ccu_22_right),
@@ -1893,7 +1689,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_23 (
-        .clock(ccu_23_clock),
+        .clock(clock),
         .en(ccu_23_en),
         .left(ccu_23_left),
         .right(ccu_23_right),
@@ -1902,7 +1698,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_24 (
-        .clock(ccu_24_clock),
+        .clock(clock),
         .en(ccu_24_en),
         .left(ccu_24_left),
         .right(ccu_24_right),
@@ -1911,7 +1707,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_25 (
-        .clock(ccu_25_clock),
+        .clock(clock),
         .en(ccu_25_en),
         .left(ccu_25_left),
         .right(ccu_25_right),
@@ -1920,7 +1716,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_26 (
-        .clock(ccu_26_clock),
+        .clock(clock),
         .en(ccu_26_en),
         .left(ccu_26_left),
         .right(ccu_26_right),
@@ -1929,7 +1725,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_27 (
-        .clock(ccu_27_clock),
+        .clock(clock),
         .en(ccu_27_en),
         .left(ccu_27_left),
         .right(ccu_27_right),
@@ -1938,7 +1734,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_28 (
-        .clock(ccu_28_clock),
+        .clock(clock),
         .en(ccu_28_en),
         .left(ccu_28_left),
         .right(ccu_28_right),
@@ -1947,7 +1743,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_29 (
-        .clock(ccu_29_clock),
+        .clock(clock),
         .en(ccu_29_en),
         .left(ccu_29_left),
         .right(ccu_29_right),
@@ -1956,7 +1752,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_30 (
-        .clock(ccu_30_clock),
+        .clock(clock),
         .en(ccu_30_en),
         .left(ccu_30_left),
         .right(ccu_30_right),
@@ -1965,7 +1761,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_31 (
-        .clock(ccu_31_clock),
+        .clock(clock),
         .en(ccu_31_en),
         .left(ccu_31_left),
         .right(ccu_31_right),
@@ -1974,7 +1770,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_32 (
-        .clock(ccu_32_clock),
+        .clock(clock),
         .en(ccu_32_en),
         .left(ccu_32_left),
         .right(ccu_32_right),
@@ -1983,7 +1779,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_33 (
-        .clock(ccu_33_clock),
+        .clock(clock),
         .en(ccu_33_en),
         .left(ccu_33_left),
         .right(ccu_33_right),
@@ -1992,7 +1788,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_34 (
-        .clock(ccu_34_clock),
+        .clock(clock),
         .en(ccu_34_en),
         .left(ccu_34_left),
         .right(ccu_34_right),
@@ -2001,7 +1797,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_35 (
-        .clock(ccu_35_clock),
+        .clock(clock),
         .en(ccu_35_en),
         .left(ccu_35_left),
         .right(ccu_35_right),
@@ -2010,7 +1806,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_36 (
-        .clock(ccu_36_clock),
+        .clock(clock),
         .en(ccu_36_en),
         .left(ccu_36_left),
         .right(ccu_36_right),
@@ -2019,7 +1815,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_37 (
-        .clock(ccu_37_clock),
+        .clock(clock),
         .en(ccu_37_en),
         .left(ccu_37_left),
         .right(ccu_37_right),
@@ -2028,7 +1824,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_38 (
-        .clock(ccu_38_clock),
+        .clock(clock),
         .en(ccu_38_en),
         .left(ccu_38_left),
         .right(ccu_38_right),
@@ -2037,7 +1833,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_39 (
-        .clock(ccu_39_clock),
+        .clock(clock),
         .en(ccu_39_en),
         .left(ccu_39_left),
         .right(ccu_39_right),
@@ -2046,7 +1842,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_40 (
-        .clock(ccu_40_clock),
+        .clock(clock),
         .en(ccu_40_en),
         .left(ccu_40_left),
         .right(ccu_40_right),
@@ -2055,7 +1851,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_41 (
-        .clock(ccu_41_clock),
+        .clock(clock),
         .en(ccu_41_en),
         .left(ccu_41_left),
         .right(ccu_41_right),
@@ -2064,7 +1860,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_42 (
-        .clock(ccu_42_clock),
+        .clock(clock),
         .en(ccu_42_en),
         .left(ccu_42_left),
         .right(ccu_42_right),
@@ -2073,7 +1869,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_43 (
-        .clock(ccu_43_clock),
+        .clock(clock),
         .en(ccu_43_en),
         .left(ccu_43_left),
         .right(ccu_43_right),
@@ -2082,7 +1878,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_44 (
-        .clock(ccu_44_clock),
+        .clock(clock),
         .en(ccu_44_en),
         .left(ccu_44_left),
         .right(ccu_44_right),
@@ -2091,7 +1887,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_45 (
-        .clock(ccu_45_clock),
+        .clock(clock),
         .en(ccu_45_en),
         .left(ccu_45_left),
         .right(ccu_45_right),
@@ -2100,7 +1896,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_46 (
-        .clock(ccu_46_clock),
+        .clock(clock),
         .en(ccu_46_en),
         .left(ccu_46_left),
         .right(ccu_46_right),
@@ -2109,7 +1905,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_47 (
-        .clock(ccu_47_clock),
+        .clock(clock),
         .en(ccu_47_en),
         .left(ccu_47_left),
         .right(ccu_47_right),
@@ -2118,7 +1914,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_48 (
-        .clock(ccu_48_clock),
+        .clock(clock),
         .en(ccu_48_en),
         .left(ccu_48_left),
         .right(ccu_48_right),
@@ -2127,7 +1923,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_49 (
-        .clock(ccu_49_clock),
+        .clock(clock),
         .en(ccu_49_en),
         .left(ccu_49_left),
         .right(ccu_49_right),
@@ -2136,7 +1932,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_50 (
-        .clock(ccu_50_clock),
+        .clock(clock),
         .en(ccu_50_en),
         .left(ccu_50_left),
         .right(ccu_50_right),
@@ -2145,7 +1941,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_51 (
-        .clock(ccu_51_clock),
+        .clock(clock),
         .en(ccu_51_en),
         .left(ccu_51_left),
         .right(ccu_51_right),
@@ -2154,7 +1950,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_52 (
-        .clock(ccu_52_clock),
+        .clock(clock),
         .en(ccu_52_en),
         .left(ccu_52_left),
         .right(ccu_52_right),
@@ -2163,7 +1959,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_53 (
-        .clock(ccu_53_clock),
+        .clock(clock),
         .en(ccu_53_en),
         .left(ccu_53_left),
         .right(ccu_53_right),
@@ -2172,7 +1968,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_54 (
-        .clock(ccu_54_clock),
+        .clock(clock),
         .en(ccu_54_en),
         .left(ccu_54_left),
         .right(ccu_54_right),
@@ -2181,7 +1977,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_55 (
-        .clock(ccu_55_clock),
+        .clock(clock),
         .en(ccu_55_en),
         .left(ccu_55_left),
         .right(ccu_55_right),
@@ -2190,7 +1986,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_56 (
-        .clock(ccu_56_clock),
+        .clock(clock),
         .en(ccu_56_en),
         .left(ccu_56_left),
         .right(ccu_56_right),
@@ -2199,7 +1995,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_57 (
-        .clock(ccu_57_clock),
+        .clock(clock),
         .en(ccu_57_en),
         .left(ccu_57_left),
         .right(ccu_57_right),
@@ -2208,7 +2004,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_58 (
-        .clock(ccu_58_clock),
+        .clock(clock),
         .en(ccu_58_en),
         .left(ccu_58_left),
         .right(ccu_58_right),
@@ -2217,7 +2013,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_59 (
-        .clock(ccu_59_clock),
+        .clock(clock),
         .en(ccu_59_en),
         .left(ccu_59_left),
         .right(ccu_59_right),
@@ -2226,7 +2022,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_60 (
-        .clock(ccu_60_clock),
+        .clock(clock),
         .en(ccu_60_en),
         .left(ccu_60_left),
         .right(ccu_60_right),
@@ -2235,7 +2031,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_61 (
-        .clock(ccu_61_clock),
+        .clock(clock),
         .en(ccu_61_en),
         .left(ccu_61_left),
         .right(ccu_61_right),
@@ -2244,7 +2040,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_62 (
-        .clock(ccu_62_clock),
+        .clock(clock),
         .en(ccu_62_en),
         .left(ccu_62_left),
         .right(ccu_62_right),
@@ -2253,7 +2049,7 @@ module core64_cvc (
     );
 
     core64_cvc_ccu ccu_63 (
-        .clock(ccu_63_clock),
+        .clock(clock),
         .en(ccu_63_en),
         .left(ccu_63_left),
         .right(ccu_63_right),
@@ -2262,49 +2058,49 @@ module core64_cvc (
     );
 
     core64_s_in_ov va (
-        .clock(va_clock),
+        .clock(clock),
         .d(va_d),
         .q(va_q)
     );
 
     core64_s_in_ov sofa (
-        .clock(sofa_clock),
+        .clock(clock),
         .d(sofa_d),
         .q(sofa_q)
     );
 
     core64_s_in_ov eola (
-        .clock(eola_clock),
+        .clock(clock),
         .d(eola_d),
         .q(eola_q)
     );
 
     core64_s_lrcheck_od ga (
-        .clock(ga_clock),
+        .clock(clock),
         .d(ga_d),
         .q(ga_q)
     );
 
     core64_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core64_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core64_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core64_s_lrcheck_od og (
-        .clock(og_clock),
+        .clock(clock),
         .d(og_d),
         .q(og_q)
     );
@@ -2378,20 +2174,6 @@ module core64_cvc (
     );
 
     always @(*) begin
-        x_clock = clock;
-        v1_clock = clock;
-        sof1_clock = clock;
-        first1_clock = clock;
-        eol1_clock = clock;
-        s1_clock = clock;
-        va_clock = clock;
-        sofa_clock = clock;
-        eola_clock = clock;
-        ga_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        og_clock = clock;
         x_d = x_q;
         v1_d = v1_q;
         sof1_d = sof1_q;
@@ -2406,322 +2188,132 @@ module core64_cvc (
         osof_d = osof_q;
         oeol_d = oeol_q;
         og_d = og_q;
-        sh_0_clock = clock;
         sh_0_d = sh_0_q;
-        live_0_clock = clock;
         live_0_d = live_0_q;
-        sh_1_clock = clock;
         sh_1_d = sh_1_q;
-        live_1_clock = clock;
         live_1_d = live_1_q;
-        sh_2_clock = clock;
         sh_2_d = sh_2_q;
-        live_2_clock = clock;
         live_2_d = live_2_q;
-        sh_3_clock = clock;
         sh_3_d = sh_3_q;
-        live_3_clock = clock;
         live_3_d = live_3_q;
-        sh_4_clock = clock;
         sh_4_d = sh_4_q;
-        live_4_clock = clock;
         live_4_d = live_4_q;
-        sh_5_clock = clock;
         sh_5_d = sh_5_q;
-        live_5_clock = clock;
         live_5_d = live_5_q;
-        sh_6_clock = clock;
         sh_6_d = sh_6_q;
-        live_6_clock = clock;
         live_6_d = live_6_q;
-        sh_7_clock = clock;
         sh_7_d = sh_7_q;
-        live_7_clock = clock;
         live_7_d = live_7_q;
-        sh_8_clock = clock;
         sh_8_d = sh_8_q;
-        live_8_clock = clock;
         live_8_d = live_8_q;
-        sh_9_clock = clock;
         sh_9_d = sh_9_q;
-        live_9_clock = clock;
         live_9_d = live_9_q;
-        sh_10_clock = clock;
         sh_10_d = sh_10_q;
-        live_10_clock = clock;
         live_10_d = live_10_q;
-        sh_11_clock = clock;
         sh_11_d = sh_11_q;
-        live_11_clock = clock;
         live_11_d = live_11_q;
-        sh_12_clock = clock;
         sh_12_d = sh_12_q;
-        live_12_clock = clock;
         live_12_d = live_12_q;
-        sh_13_clock = clock;
         sh_13_d = sh_13_q;
-        live_13_clock = clock;
         live_13_d = live_13_q;
-        sh_14_clock = clock;
         sh_14_d = sh_14_q;
-        live_14_clock = clock;
         live_14_d = live_14_q;
-        sh_15_clock = clock;
         sh_15_d = sh_15_q;
-        live_15_clock = clock;
         live_15_d = live_15_q;
-        sh_16_clock = clock;
         sh_16_d = sh_16_q;
-        live_16_clock = clock;
         live_16_d = live_16_q;
-        sh_17_clock = clock;
         sh_17_d = sh_17_q;
-        live_17_clock = clock;
         live_17_d = live_17_q;
-        sh_18_clock = clock;
         sh_18_d = sh_18_q;
-        live_18_clock = clock;
         live_18_d = live_18_q;
-        sh_19_clock = clock;
         sh_19_d = sh_19_q;
-        live_19_clock = clock;
         live_19_d = live_19_q;
-        sh_20_clock = clock;
         sh_20_d = sh_20_q;
-        live_20_clock = clock;
         live_20_d = live_20_q;
-        sh_21_clock = clock;
         sh_21_d = sh_21_q;
-        live_21_clock = clock;
         live_21_d = live_21_q;
-        sh_22_clock = clock;
         sh_22_d = sh_22_q;
-        live_22_clock = clock;
         live_22_d = live_22_q;
-        sh_23_clock = clock;
         sh_23_d = sh_23_q;
-        live_23_clock = clock;
         live_23_d = live_23_q;
-        sh_24_clock = clock;
         sh_24_d = sh_24_q;
-        live_24_clock = clock;
         live_24_d = live_24_q;
-        sh_25_clock = clock;
         sh_25_d = sh_25_q;
-        live_25_clock = clock;
         live_25_d = live_25_q;
-        sh_26_clock = clock;
         sh_26_d = sh_26_q;
-        live_26_clock = clock;
         live_26_d = live_26_q;
-        sh_27_clock = clock;
         sh_27_d = sh_27_q;
-        live_27_clock = clock;
         live_27_d = live_27_q;
-        sh_28_clock = clock;
         sh_28_d = sh_28_q;
-        live_28_clock = clock;
         live_28_d = live_28_q;
-        sh_29_clock = clock;
         sh_29_d = sh_29_q;
-        live_29_clock = clock;
         live_29_d = live_29_q;
-        sh_30_clock = clock;
         sh_30_d = sh_30_q;
-        live_30_clock = clock;
         live_30_d = live_30_q;
-        sh_31_clock = clock;
         sh_31_d = sh_31_q;
-        live_31_clock = clock;
         live_31_d = live_31_q;
-        sh_32_clock = clock;
         sh_32_d = sh_32_q;
-        live_32_clock = clock;
         live_32_d = live_32_q;
-        sh_33_clock = clock;
         sh_33_d = sh_33_q;
-        live_33_clock = clock;
         live_33_d = live_33_q;
-        sh_34_clock = clock;
         sh_34_d = sh_34_q;
-        live_34_clock = clock;
         live_34_d = live_34_q;
-        sh_35_clock = clock;
         sh_35_d = sh_35_q;
-        live_35_clock = clock;
         live_35_d = live_35_q;
-        sh_36_clock = clock;
         sh_36_d = sh_36_q;
-        live_36_clock = clock;
         live_36_d = live_36_q;
-        sh_37_clock = clock;
         sh_37_d = sh_37_q;
-        live_37_clock = clock;
         live_37_d = live_37_q;
-        sh_38_clock = clock;
         sh_38_d = sh_38_q;
-        live_38_clock = clock;
         live_38_d = live_38_q;
-        sh_39_clock = clock;
         sh_39_d = sh_39_q;
-        live_39_clock = clock;
         live_39_d = live_39_q;
-        sh_40_clock = clock;
         sh_40_d = sh_40_q;
-        live_40_clock = clock;
         live_40_d = live_40_q;
-        sh_41_clock = clock;
         sh_41_d = sh_41_q;
-        live_41_clock = clock;
         live_41_d = live_41_q;
-        sh_42_clock = clock;
         sh_42_d = sh_42_q;
-        live_42_clock = clock;
         live_42_d = live_42_q;
-        sh_43_clock = clock;
         sh_43_d = sh_43_q;
-        live_43_clock = clock;
         live_43_d = live_43_q;
-        sh_44_clock = clock;
         sh_44_d = sh_44_q;
-        live_44_clock = clock;
         live_44_d = live_44_q;
-        sh_45_clock = clock;
         sh_45_d = sh_45_q;
-        live_45_clock = clock;
         live_45_d = live_45_q;
-        sh_46_clock = clock;
         sh_46_d = sh_46_q;
-        live_46_clock = clock;
         live_46_d = live_46_q;
-        sh_47_clock = clock;
         sh_47_d = sh_47_q;
-        live_47_clock = clock;
         live_47_d = live_47_q;
-        sh_48_clock = clock;
         sh_48_d = sh_48_q;
-        live_48_clock = clock;
         live_48_d = live_48_q;
-        sh_49_clock = clock;
         sh_49_d = sh_49_q;
-        live_49_clock = clock;
         live_49_d = live_49_q;
-        sh_50_clock = clock;
         sh_50_d = sh_50_q;
-        live_50_clock = clock;
         live_50_d = live_50_q;
-        sh_51_clock = clock;
         sh_51_d = sh_51_q;
-        live_51_clock = clock;
         live_51_d = live_51_q;
-        sh_52_clock = clock;
         sh_52_d = sh_52_q;
-        live_52_clock = clock;
         live_52_d = live_52_q;
-        sh_53_clock = clock;
         sh_53_d = sh_53_q;
-        live_53_clock = clock;
         live_53_d = live_53_q;
-        sh_54_clock = clock;
         sh_54_d = sh_54_q;
-        live_54_clock = clock;
         live_54_d = live_54_q;
-        sh_55_clock = clock;
         sh_55_d = sh_55_q;
-        live_55_clock = clock;
         live_55_d = live_55_q;
-        sh_56_clock = clock;
         sh_56_d = sh_56_q;
-        live_56_clock = clock;
         live_56_d = live_56_q;
-        sh_57_clock = clock;
         sh_57_d = sh_57_q;
-        live_57_clock = clock;
         live_57_d = live_57_q;
-        sh_58_clock = clock;
         sh_58_d = sh_58_q;
-        live_58_clock = clock;
         live_58_d = live_58_q;
-        sh_59_clock = clock;
         sh_59_d = sh_59_q;
-        live_59_clock = clock;
         live_59_d = live_59_q;
-        sh_60_clock = clock;
         sh_60_d = sh_60_q;
-        live_60_clock = clock;
         live_60_d = live_60_q;
-        sh_61_clock = clock;
         sh_61_d = sh_61_q;
-        live_61_clock = clock;
         live_61_d = live_61_q;
-        sh_62_clock = clock;
         sh_62_d = sh_62_q;
-        live_62_clock = clock;
         live_62_d = live_62_q;
-        ccu_0_clock = clock;
-        ccu_1_clock = clock;
-        ccu_2_clock = clock;
-        ccu_3_clock = clock;
-        ccu_4_clock = clock;
-        ccu_5_clock = clock;
-        ccu_6_clock = clock;
-        ccu_7_clock = clock;
-        ccu_8_clock = clock;
-        ccu_9_clock = clock;
-        ccu_10_clock = clock;
-        ccu_11_clock = clock;
-        ccu_12_clock = clock;
-        ccu_13_clock = clock;
-        ccu_14_clock = clock;
-        ccu_15_clock = clock;
-        ccu_16_clock = clock;
-        ccu_17_clock = clock;
-        ccu_18_clock = clock;
-        ccu_19_clock = clock;
-        ccu_20_clock = clock;
-        ccu_21_clock = clock;
-        ccu_22_clock = clock;
-        ccu_23_clock = clock;
-        ccu_24_clock = clock;
-        ccu_25_clock = clock;
-        ccu_26_clock = clock;
-        ccu_27_clock = clock;
-        ccu_28_clock = clock;
-        ccu_29_clock = clock;
-        ccu_30_clock = clock;
-        ccu_31_clock = clock;
-        ccu_32_clock = clock;
-        ccu_33_clock = clock;
-        ccu_34_clock = clock;
-        ccu_35_clock = clock;
-        ccu_36_clock = clock;
-        ccu_37_clock = clock;
-        ccu_38_clock = clock;
-        ccu_39_clock = clock;
-        ccu_40_clock = clock;
-        ccu_41_clock = clock;
-        ccu_42_clock = clock;
-        ccu_43_clock = clock;
-        ccu_44_clock = clock;
-        ccu_45_clock = clock;
-        ccu_46_clock = clock;
-        ccu_47_clock = clock;
-        ccu_48_clock = clock;
-        ccu_49_clock = clock;
-        ccu_50_clock = clock;
-        ccu_51_clock = clock;
-        ccu_52_clock = clock;
-        ccu_53_clock = clock;
-        ccu_54_clock = clock;
-        ccu_55_clock = clock;
-        ccu_56_clock = clock;
-        ccu_57_clock = clock;
-        ccu_58_clock = clock;
-        ccu_59_clock = clock;
-        ccu_60_clock = clock;
-        ccu_61_clock = clock;
-        ccu_62_clock = clock;
-        ccu_63_clock = clock;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;

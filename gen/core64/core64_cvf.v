@@ -261,193 +261,130 @@ module core64_cvf (
     reg [15:0] ni_sum_5;
     reg [15:0] ni_sum_6;
     reg [15:0] ni_sum_7;
-    reg ax_clock;
     reg [11:0] ax_d;
     wire [11:0] ax_q;
-    reg aph_clock;
     reg aph_d;
     wire aph_q;
-    reg av_clock;
     reg av_d;
     wire av_q;
-    reg ay_clock;
     reg [11:0] ay_d;
     wire [11:0] ay_q;
-    reg alive_clock;
     reg alive_d;
     wire alive_q;
-    reg avirt_clock;
     reg avirt_d;
     wire avirt_q;
-    reg axa_clock;
     reg [15:0] axa_d;
     wire [15:0] axa_q;
-    reg base_new_clock;
     reg [15:0] base_new_d;
     wire [15:0] base_new_q;
-    reg base_cw_clock;
     reg [15:0] base_cw_d;
     wire [15:0] base_cw_q;
-    reg pmod_clock;
     reg [5:0] pmod_d;
     wire [5:0] pmod_q;
-    reg cmod_clock;
     reg [5:0] cmod_d;
     wire [5:0] cmod_q;
-    reg va_0_clock;
     reg va_0_d;
     wire va_0_q;
-    reg va_1_clock;
     reg va_1_d;
     wire va_1_q;
-    reg va_2_clock;
     reg va_2_d;
     wire va_2_q;
-    reg va_3_clock;
     reg va_3_d;
     wire va_3_q;
-    reg va_4_clock;
     reg va_4_d;
     wire va_4_q;
-    reg va_5_clock;
     reg va_5_d;
     wire va_5_q;
-    reg row0a_0_clock;
     reg row0a_0_d;
     wire row0a_0_q;
-    reg row0a_1_clock;
     reg row0a_1_d;
     wire row0a_1_q;
-    reg row0a_2_clock;
     reg row0a_2_d;
     wire row0a_2_q;
-    reg row0a_3_clock;
     reg row0a_3_d;
     wire row0a_3_q;
-    reg row0a_4_clock;
     reg row0a_4_d;
     wire row0a_4_q;
-    reg row0a_5_clock;
     reg row0a_5_d;
     wire row0a_5_q;
-    reg virta_0_clock;
     reg virta_0_d;
     wire virta_0_q;
-    reg virta_1_clock;
     reg virta_1_d;
     wire virta_1_q;
-    reg virta_2_clock;
     reg virta_2_d;
     wire virta_2_q;
-    reg virta_3_clock;
     reg virta_3_d;
     wire virta_3_q;
-    reg virta_4_clock;
     reg virta_4_d;
     wire virta_4_q;
-    reg virta_5_clock;
     reg virta_5_d;
     wire virta_5_q;
-    reg repa_0_clock;
     reg repa_0_d;
     wire repa_0_q;
-    reg repa_1_clock;
     reg repa_1_d;
     wire repa_1_q;
-    reg repa_2_clock;
     reg repa_2_d;
     wire repa_2_q;
-    reg repa_3_clock;
     reg repa_3_d;
     wire repa_3_q;
-    reg repa_4_clock;
     reg repa_4_d;
     wire repa_4_q;
-    reg repa_5_clock;
     reg repa_5_d;
     wire repa_5_q;
-    reg outa_0_clock;
     reg outa_0_d;
     wire outa_0_q;
-    reg outa_1_clock;
     reg outa_1_d;
     wire outa_1_q;
-    reg outa_2_clock;
     reg outa_2_d;
     wire outa_2_q;
-    reg outa_3_clock;
     reg outa_3_d;
     wire outa_3_q;
-    reg outa_4_clock;
     reg outa_4_d;
     wire outa_4_q;
-    reg outa_5_clock;
     reg outa_5_d;
     wire outa_5_q;
-    reg sofa_0_clock;
     reg sofa_0_d;
     wire sofa_0_q;
-    reg sofa_1_clock;
     reg sofa_1_d;
     wire sofa_1_q;
-    reg sofa_2_clock;
     reg sofa_2_d;
     wire sofa_2_q;
-    reg sofa_3_clock;
     reg sofa_3_d;
     wire sofa_3_q;
-    reg sofa_4_clock;
     reg sofa_4_d;
     wire sofa_4_q;
-    reg sofa_5_clock;
     reg sofa_5_d;
     wire sofa_5_q;
-    reg xaa_0_clock;
     reg [15:0] xaa_0_d;
     wire [15:0] xaa_0_q;
-    reg xaa_1_clock;
     reg [15:0] xaa_1_d;
     wire [15:0] xaa_1_q;
-    reg xaa_2_clock;
     reg [15:0] xaa_2_d;
     wire [15:0] xaa_2_q;
-    reg xaa_3_clock;
     reg [15:0] xaa_3_d;
     wire [15:0] xaa_3_q;
-    reg xaa_4_clock;
     reg [15:0] xaa_4_d;
     wire [15:0] xaa_4_q;
-    reg xaa_5_clock;
     reg [15:0] xaa_5_d;
     wire [15:0] xaa_5_q;
-    reg ia_0_clock;
     reg [7:0] ia_0_d;
     wire [7:0] ia_0_q;
-    reg ia_1_clock;
     reg [7:0] ia_1_d;
     wire [7:0] ia_1_q;
-    reg ia_2_clock;
     reg [7:0] ia_2_d;
     wire [7:0] ia_2_q;
-    reg ia_3_clock;
     reg [7:0] ia_3_d;
     wire [7:0] ia_3_q;
-    reg ia_4_clock;
     reg [7:0] ia_4_d;
     wire [7:0] ia_4_q;
-    reg ia_5_clock;
     reg [7:0] ia_5_d;
     wire [7:0] ia_5_q;
-    reg ie_clock;
     reg [7:0] ie_d;
     wire [7:0] ie_q;
-    reg ko_clock;
     reg [24:0] ko_d;
     wire [24:0] ko_q;
-    reg ko_g_clock;
     reg [24:0] ko_g_d;
     wire [24:0] ko_g_q;
-    reg history_clock;
     reg history_read_ce;
     reg [31:0] history_wd_0;
     reg [31:0] history_wd_1;
@@ -554,7 +491,6 @@ module core64_cvf (
     wire [31:0] history_b_rd_30;
     wire [31:0] history_b_rd_31;
     wire [31:0] history_b_rd_32;
-    reg colsums_clock;
     reg colsums_write_enable;
     reg [15:0] colsums_write_address;
     reg [31:0] colsums_wd_0;
@@ -659,7 +595,6 @@ module core64_cvf (
     wire [31:0] colsums_rd_hi_31;
     wire [31:0] colsums_rd_hi_32;
     wire colsums_rd_bank;
-    reg centre1_clock;
     reg centre1_write_enable;
     reg [15:0] centre1_write_address;
     reg [31:0] centre1_wd_0;
@@ -667,7 +602,6 @@ module core64_cvf (
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
-    reg col_0_clock;
     reg col_0_en;
     reg col_0_hi;
     reg [7:0] col_0_cost_lo;
@@ -684,7 +618,6 @@ module core64_cvf (
     reg col_0_row0;
     wire [31:0] col_0_sum_write;
     wire [39:0] col_0_column;
-    reg col_1_clock;
     reg col_1_en;
     reg col_1_hi;
     reg [7:0] col_1_cost_lo;
@@ -701,7 +634,6 @@ module core64_cvf (
     reg col_1_row0;
     wire [31:0] col_1_sum_write;
     wire [39:0] col_1_column;
-    reg col_2_clock;
     reg col_2_en;
     reg col_2_hi;
     reg [7:0] col_2_cost_lo;
@@ -718,7 +650,6 @@ module core64_cvf (
     reg col_2_row0;
     wire [31:0] col_2_sum_write;
     wire [39:0] col_2_column;
-    reg col_3_clock;
     reg col_3_en;
     reg col_3_hi;
     reg [7:0] col_3_cost_lo;
@@ -735,7 +666,6 @@ module core64_cvf (
     reg col_3_row0;
     wire [31:0] col_3_sum_write;
     wire [39:0] col_3_column;
-    reg col_4_clock;
     reg col_4_en;
     reg col_4_hi;
     reg [7:0] col_4_cost_lo;
@@ -752,7 +682,6 @@ module core64_cvf (
     reg col_4_row0;
     wire [31:0] col_4_sum_write;
     wire [39:0] col_4_column;
-    reg col_5_clock;
     reg col_5_en;
     reg col_5_hi;
     reg [7:0] col_5_cost_lo;
@@ -769,7 +698,6 @@ module core64_cvf (
     reg col_5_row0;
     wire [31:0] col_5_sum_write;
     wire [39:0] col_5_column;
-    reg col_6_clock;
     reg col_6_en;
     reg col_6_hi;
     reg [7:0] col_6_cost_lo;
@@ -786,7 +714,6 @@ module core64_cvf (
     reg col_6_row0;
     wire [31:0] col_6_sum_write;
     wire [39:0] col_6_column;
-    reg col_7_clock;
     reg col_7_en;
     reg col_7_hi;
     reg [7:0] col_7_cost_lo;
@@ -803,7 +730,6 @@ module core64_cvf (
     reg col_7_row0;
     wire [31:0] col_7_sum_write;
     wire [39:0] col_7_column;
-    reg col_8_clock;
     reg col_8_en;
     reg col_8_hi;
     reg [7:0] col_8_cost_lo;
@@ -820,7 +746,6 @@ module core64_cvf (
     reg col_8_row0;
     wire [31:0] col_8_sum_write;
     wire [39:0] col_8_column;
-    reg col_9_clock;
     reg col_9_en;
     reg col_9_hi;
     reg [7:0] col_9_cost_lo;
@@ -837,7 +762,6 @@ module core64_cvf (
     reg col_9_row0;
     wire [31:0] col_9_sum_write;
     wire [39:0] col_9_column;
-    reg col_10_clock;
     reg col_10_en;
     reg col_10_hi;
     reg [7:0] col_10_cost_lo;
@@ -854,7 +778,6 @@ module core64_cvf (
     reg col_10_row0;
     wire [31:0] col_10_sum_write;
     wire [39:0] col_10_column;
-    reg col_11_clock;
     reg col_11_en;
     reg col_11_hi;
     reg [7:0] col_11_cost_lo;
@@ -871,7 +794,6 @@ module core64_cvf (
     reg col_11_row0;
     wire [31:0] col_11_sum_write;
     wire [39:0] col_11_column;
-    reg col_12_clock;
     reg col_12_en;
     reg col_12_hi;
     reg [7:0] col_12_cost_lo;
@@ -888,7 +810,6 @@ module core64_cvf (
     reg col_12_row0;
     wire [31:0] col_12_sum_write;
     wire [39:0] col_12_column;
-    reg col_13_clock;
     reg col_13_en;
     reg col_13_hi;
     reg [7:0] col_13_cost_lo;
@@ -905,7 +826,6 @@ module core64_cvf (
     reg col_13_row0;
     wire [31:0] col_13_sum_write;
     wire [39:0] col_13_column;
-    reg col_14_clock;
     reg col_14_en;
     reg col_14_hi;
     reg [7:0] col_14_cost_lo;
@@ -922,7 +842,6 @@ module core64_cvf (
     reg col_14_row0;
     wire [31:0] col_14_sum_write;
     wire [39:0] col_14_column;
-    reg col_15_clock;
     reg col_15_en;
     reg col_15_hi;
     reg [7:0] col_15_cost_lo;
@@ -939,7 +858,6 @@ module core64_cvf (
     reg col_15_row0;
     wire [31:0] col_15_sum_write;
     wire [39:0] col_15_column;
-    reg col_16_clock;
     reg col_16_en;
     reg col_16_hi;
     reg [7:0] col_16_cost_lo;
@@ -956,7 +874,6 @@ module core64_cvf (
     reg col_16_row0;
     wire [31:0] col_16_sum_write;
     wire [39:0] col_16_column;
-    reg col_17_clock;
     reg col_17_en;
     reg col_17_hi;
     reg [7:0] col_17_cost_lo;
@@ -973,7 +890,6 @@ module core64_cvf (
     reg col_17_row0;
     wire [31:0] col_17_sum_write;
     wire [39:0] col_17_column;
-    reg col_18_clock;
     reg col_18_en;
     reg col_18_hi;
     reg [7:0] col_18_cost_lo;
@@ -990,7 +906,6 @@ module core64_cvf (
     reg col_18_row0;
     wire [31:0] col_18_sum_write;
     wire [39:0] col_18_column;
-    reg col_19_clock;
     reg col_19_en;
     reg col_19_hi;
     reg [7:0] col_19_cost_lo;
@@ -1007,7 +922,6 @@ module core64_cvf (
     reg col_19_row0;
     wire [31:0] col_19_sum_write;
     wire [39:0] col_19_column;
-    reg col_20_clock;
     reg col_20_en;
     reg col_20_hi;
     reg [7:0] col_20_cost_lo;
@@ -1024,7 +938,6 @@ module core64_cvf (
     reg col_20_row0;
     wire [31:0] col_20_sum_write;
     wire [39:0] col_20_column;
-    reg col_21_clock;
     reg col_21_en;
     reg col_21_hi;
     reg [7:0] col_21_cost_lo;
@@ -1041,7 +954,6 @@ module core64_cvf (
     reg col_21_row0;
     wire [31:0] col_21_sum_write;
     wire [39:0] col_21_column;
-    reg col_22_clock;
     reg col_22_en;
     reg col_22_hi;
     reg [7:0] col_22_cost_lo;
@@ -1058,7 +970,6 @@ module core64_cvf (
     reg col_22_row0;
     wire [31:0] col_22_sum_write;
     wire [39:0] col_22_column;
-    reg col_23_clock;
     reg col_23_en;
     reg col_23_hi;
     reg [7:0] col_23_cost_lo;
@@ -1075,7 +986,6 @@ module core64_cvf (
     reg col_23_row0;
     wire [31:0] col_23_sum_write;
     wire [39:0] col_23_column;
-    reg col_24_clock;
     reg col_24_en;
     reg col_24_hi;
     reg [7:0] col_24_cost_lo;
@@ -1092,7 +1002,6 @@ module core64_cvf (
     reg col_24_row0;
     wire [31:0] col_24_sum_write;
     wire [39:0] col_24_column;
-    reg col_25_clock;
     reg col_25_en;
     reg col_25_hi;
     reg [7:0] col_25_cost_lo;
@@ -1109,7 +1018,6 @@ module core64_cvf (
     reg col_25_row0;
     wire [31:0] col_25_sum_write;
     wire [39:0] col_25_column;
-    reg col_26_clock;
     reg col_26_en;
     reg col_26_hi;
     reg [7:0] col_26_cost_lo;
@@ -1126,7 +1034,6 @@ module core64_cvf (
     reg col_26_row0;
     wire [31:0] col_26_sum_write;
     wire [39:0] col_26_column;
-    reg col_27_clock;
     reg col_27_en;
     reg col_27_hi;
     reg [7:0] col_27_cost_lo;
@@ -1143,7 +1050,6 @@ module core64_cvf (
     reg col_27_row0;
     wire [31:0] col_27_sum_write;
     wire [39:0] col_27_column;
-    reg col_28_clock;
     reg col_28_en;
     reg col_28_hi;
     reg [7:0] col_28_cost_lo;
@@ -1160,7 +1066,6 @@ module core64_cvf (
     reg col_28_row0;
     wire [31:0] col_28_sum_write;
     wire [39:0] col_28_column;
-    reg col_29_clock;
     reg col_29_en;
     reg col_29_hi;
     reg [7:0] col_29_cost_lo;
@@ -1177,7 +1082,6 @@ module core64_cvf (
     reg col_29_row0;
     wire [31:0] col_29_sum_write;
     wire [39:0] col_29_column;
-    reg col_30_clock;
     reg col_30_en;
     reg col_30_hi;
     reg [7:0] col_30_cost_lo;
@@ -1194,7 +1098,6 @@ module core64_cvf (
     reg col_30_row0;
     wire [31:0] col_30_sum_write;
     wire [39:0] col_30_column;
-    reg col_31_clock;
     reg col_31_en;
     reg col_31_hi;
     reg [7:0] col_31_cost_lo;
@@ -1211,7 +1114,6 @@ module core64_cvf (
     reg col_31_row0;
     wire [31:0] col_31_sum_write;
     wire [39:0] col_31_column;
-    reg col_g_clock;
     reg col_g_en;
     reg col_g_hi;
     reg [7:0] col_g_cost_lo;
@@ -1228,29 +1130,21 @@ module core64_cvf (
     reg col_g_row0;
     wire [31:0] col_g_sum_write;
     wire [39:0] col_g_column;
-    reg be_clock;
     reg [11:0] be_d;
     wire [11:0] be_q;
-    reg bph_clock;
     reg bph_d;
     wire bph_q;
-    reg bsof_clock;
     reg bsof_d;
     wire bsof_q;
-    reg vb_clock;
     reg vb_d;
     wire vb_q;
-    reg sofb_clock;
     reg sofb_d;
     wire sofb_q;
-    reg ib_clock;
     reg [7:0] ib_d;
     wire [7:0] ib_q;
-    reg b_centre_clock;
     reg b_centre_shift;
     reg [7:0] b_centre_d;
     wire [7:0] b_centre_q;
-    reg row1_0_clock;
     reg row1_0_reset_n;
     reg row1_0_take;
     reg row1_0_replay;
@@ -1259,7 +1153,6 @@ module core64_cvf (
     reg row1_0_first;
     reg [39:0] row1_0_d;
     wire [39:0] row1_0_q;
-    reg row1_1_clock;
     reg row1_1_reset_n;
     reg row1_1_take;
     reg row1_1_replay;
@@ -1268,7 +1161,6 @@ module core64_cvf (
     reg row1_1_first;
     reg [39:0] row1_1_d;
     wire [39:0] row1_1_q;
-    reg row1_2_clock;
     reg row1_2_reset_n;
     reg row1_2_take;
     reg row1_2_replay;
@@ -1277,7 +1169,6 @@ module core64_cvf (
     reg row1_2_first;
     reg [39:0] row1_2_d;
     wire [39:0] row1_2_q;
-    reg row1_3_clock;
     reg row1_3_reset_n;
     reg row1_3_take;
     reg row1_3_replay;
@@ -1286,7 +1177,6 @@ module core64_cvf (
     reg row1_3_first;
     reg [39:0] row1_3_d;
     wire [39:0] row1_3_q;
-    reg row1_4_clock;
     reg row1_4_reset_n;
     reg row1_4_take;
     reg row1_4_replay;
@@ -1295,7 +1185,6 @@ module core64_cvf (
     reg row1_4_first;
     reg [39:0] row1_4_d;
     wire [39:0] row1_4_q;
-    reg row1_5_clock;
     reg row1_5_reset_n;
     reg row1_5_take;
     reg row1_5_replay;
@@ -1304,7 +1193,6 @@ module core64_cvf (
     reg row1_5_first;
     reg [39:0] row1_5_d;
     wire [39:0] row1_5_q;
-    reg row1_6_clock;
     reg row1_6_reset_n;
     reg row1_6_take;
     reg row1_6_replay;
@@ -1313,7 +1201,6 @@ module core64_cvf (
     reg row1_6_first;
     reg [39:0] row1_6_d;
     wire [39:0] row1_6_q;
-    reg row1_7_clock;
     reg row1_7_reset_n;
     reg row1_7_take;
     reg row1_7_replay;
@@ -1322,7 +1209,6 @@ module core64_cvf (
     reg row1_7_first;
     reg [39:0] row1_7_d;
     wire [39:0] row1_7_q;
-    reg row1_8_clock;
     reg row1_8_reset_n;
     reg row1_8_take;
     reg row1_8_replay;
@@ -1331,7 +1217,6 @@ module core64_cvf (
     reg row1_8_first;
     reg [39:0] row1_8_d;
     wire [39:0] row1_8_q;
-    reg row1_9_clock;
     reg row1_9_reset_n;
     reg row1_9_take;
     reg row1_9_replay;
@@ -1340,7 +1225,6 @@ module core64_cvf (
     reg row1_9_first;
     reg [39:0] row1_9_d;
     wire [39:0] row1_9_q;
-    reg row1_10_clock;
     reg row1_10_reset_n;
     reg row1_10_take;
     reg row1_10_replay;
@@ -1349,7 +1233,6 @@ module core64_cvf (
     reg row1_10_first;
     reg [39:0] row1_10_d;
     wire [39:0] row1_10_q;
-    reg row1_11_clock;
     reg row1_11_reset_n;
     reg row1_11_take;
     reg row1_11_replay;
@@ -1358,7 +1241,6 @@ module core64_cvf (
     reg row1_11_first;
     reg [39:0] row1_11_d;
     wire [39:0] row1_11_q;
-    reg row1_12_clock;
     reg row1_12_reset_n;
     reg row1_12_take;
     reg row1_12_replay;
@@ -1367,7 +1249,6 @@ module core64_cvf (
     reg row1_12_first;
     reg [39:0] row1_12_d;
     wire [39:0] row1_12_q;
-    reg row1_13_clock;
     reg row1_13_reset_n;
     reg row1_13_take;
     reg row1_13_replay;
@@ -1376,7 +1257,6 @@ module core64_cvf (
     reg row1_13_first;
     reg [39:0] row1_13_d;
     wire [39:0] row1_13_q;
-    reg row1_14_clock;
     reg row1_14_reset_n;
     reg row1_14_take;
     reg row1_14_replay;
@@ -1385,7 +1265,6 @@ module core64_cvf (
     reg row1_14_first;
     reg [39:0] row1_14_d;
     wire [39:0] row1_14_q;
-    reg row1_15_clock;
     reg row1_15_reset_n;
     reg row1_15_take;
     reg row1_15_replay;
@@ -1394,7 +1273,6 @@ module core64_cvf (
     reg row1_15_first;
     reg [39:0] row1_15_d;
     wire [39:0] row1_15_q;
-    reg row1_16_clock;
     reg row1_16_reset_n;
     reg row1_16_take;
     reg row1_16_replay;
@@ -1403,7 +1281,6 @@ module core64_cvf (
     reg row1_16_first;
     reg [39:0] row1_16_d;
     wire [39:0] row1_16_q;
-    reg row1_17_clock;
     reg row1_17_reset_n;
     reg row1_17_take;
     reg row1_17_replay;
@@ -1412,7 +1289,6 @@ module core64_cvf (
     reg row1_17_first;
     reg [39:0] row1_17_d;
     wire [39:0] row1_17_q;
-    reg row1_18_clock;
     reg row1_18_reset_n;
     reg row1_18_take;
     reg row1_18_replay;
@@ -1421,7 +1297,6 @@ module core64_cvf (
     reg row1_18_first;
     reg [39:0] row1_18_d;
     wire [39:0] row1_18_q;
-    reg row1_19_clock;
     reg row1_19_reset_n;
     reg row1_19_take;
     reg row1_19_replay;
@@ -1430,7 +1305,6 @@ module core64_cvf (
     reg row1_19_first;
     reg [39:0] row1_19_d;
     wire [39:0] row1_19_q;
-    reg row1_20_clock;
     reg row1_20_reset_n;
     reg row1_20_take;
     reg row1_20_replay;
@@ -1439,7 +1313,6 @@ module core64_cvf (
     reg row1_20_first;
     reg [39:0] row1_20_d;
     wire [39:0] row1_20_q;
-    reg row1_21_clock;
     reg row1_21_reset_n;
     reg row1_21_take;
     reg row1_21_replay;
@@ -1448,7 +1321,6 @@ module core64_cvf (
     reg row1_21_first;
     reg [39:0] row1_21_d;
     wire [39:0] row1_21_q;
-    reg row1_22_clock;
     reg row1_22_reset_n;
     reg row1_22_take;
     reg row1_22_replay;
@@ -1457,7 +1329,6 @@ module core64_cvf (
     reg row1_22_first;
     reg [39:0] row1_22_d;
     wire [39:0] row1_22_q;
-    reg row1_23_clock;
     reg row1_23_reset_n;
     reg row1_23_take;
     reg row1_23_replay;
@@ -1466,7 +1337,6 @@ module core64_cvf (
     reg row1_23_first;
     reg [39:0] row1_23_d;
     wire [39:0] row1_23_q;
-    reg row1_24_clock;
     reg row1_24_reset_n;
     reg row1_24_take;
     reg row1_24_replay;
@@ -1475,7 +1345,6 @@ module core64_cvf (
     reg row1_24_first;
     reg [39:0] row1_24_d;
     wire [39:0] row1_24_q;
-    reg row1_25_clock;
     reg row1_25_reset_n;
     reg row1_25_take;
     reg row1_25_replay;
@@ -1484,7 +1353,6 @@ module core64_cvf (
     reg row1_25_first;
     reg [39:0] row1_25_d;
     wire [39:0] row1_25_q;
-    reg row1_26_clock;
     reg row1_26_reset_n;
     reg row1_26_take;
     reg row1_26_replay;
@@ -1493,7 +1361,6 @@ module core64_cvf (
     reg row1_26_first;
     reg [39:0] row1_26_d;
     wire [39:0] row1_26_q;
-    reg row1_27_clock;
     reg row1_27_reset_n;
     reg row1_27_take;
     reg row1_27_replay;
@@ -1502,7 +1369,6 @@ module core64_cvf (
     reg row1_27_first;
     reg [39:0] row1_27_d;
     wire [39:0] row1_27_q;
-    reg row1_28_clock;
     reg row1_28_reset_n;
     reg row1_28_take;
     reg row1_28_replay;
@@ -1511,7 +1377,6 @@ module core64_cvf (
     reg row1_28_first;
     reg [39:0] row1_28_d;
     wire [39:0] row1_28_q;
-    reg row1_29_clock;
     reg row1_29_reset_n;
     reg row1_29_take;
     reg row1_29_replay;
@@ -1520,7 +1385,6 @@ module core64_cvf (
     reg row1_29_first;
     reg [39:0] row1_29_d;
     wire [39:0] row1_29_q;
-    reg row1_30_clock;
     reg row1_30_reset_n;
     reg row1_30_take;
     reg row1_30_replay;
@@ -1529,7 +1393,6 @@ module core64_cvf (
     reg row1_30_first;
     reg [39:0] row1_30_d;
     wire [39:0] row1_30_q;
-    reg row1_31_clock;
     reg row1_31_reset_n;
     reg row1_31_take;
     reg row1_31_replay;
@@ -1538,7 +1401,6 @@ module core64_cvf (
     reg row1_31_first;
     reg [39:0] row1_31_d;
     wire [39:0] row1_31_q;
-    reg row1_g_clock;
     reg row1_g_reset_n;
     reg row1_g_take;
     reg row1_g_replay;
@@ -1547,581 +1409,389 @@ module core64_cvf (
     reg row1_g_first;
     reg [39:0] row1_g_d;
     wire [39:0] row1_g_q;
-    reg x2_clock;
     reg [15:0] x2_d;
     wire [15:0] x2_q;
-    reg y2_clock;
     reg [11:0] y2_d;
     wire [11:0] y2_q;
-    reg smod_clock;
     reg [5:0] smod_d;
     wire [5:0] smod_q;
-    reg base2_w_clock;
     reg [15:0] base2_w_d;
     wire [15:0] base2_w_q;
-    reg c2mod_clock;
     reg [5:0] c2mod_d;
     wire [5:0] c2mod_q;
-    reg base2_r_clock;
     reg [15:0] base2_r_d;
     wire [15:0] base2_r_q;
-    reg vc_0_clock;
     reg vc_0_d;
     wire vc_0_q;
-    reg vc_1_clock;
     reg vc_1_d;
     wire vc_1_q;
-    reg vc_2_clock;
     reg vc_2_d;
     wire vc_2_q;
-    reg vc_3_clock;
     reg vc_3_d;
     wire vc_3_q;
-    reg vc_4_clock;
     reg vc_4_d;
     wire vc_4_q;
-    reg vc_5_clock;
     reg vc_5_d;
     wire vc_5_q;
-    reg vc_6_clock;
     reg vc_6_d;
     wire vc_6_q;
-    reg vc_7_clock;
     reg vc_7_d;
     wire vc_7_q;
-    reg vc_8_clock;
     reg vc_8_d;
     wire vc_8_q;
-    reg vc_9_clock;
     reg vc_9_d;
     wire vc_9_q;
-    reg vc_10_clock;
     reg vc_10_d;
     wire vc_10_q;
-    reg vc_11_clock;
     reg vc_11_d;
     wire vc_11_q;
-    reg vc_12_clock;
     reg vc_12_d;
     wire vc_12_q;
-    reg vc_13_clock;
     reg vc_13_d;
     wire vc_13_q;
-    reg vc_14_clock;
     reg vc_14_d;
     wire vc_14_q;
-    reg vc_15_clock;
     reg vc_15_d;
     wire vc_15_q;
-    reg vc_16_clock;
     reg vc_16_d;
     wire vc_16_q;
-    reg vc_17_clock;
     reg vc_17_d;
     wire vc_17_q;
-    reg vc_18_clock;
     reg vc_18_d;
     wire vc_18_q;
-    reg vc_19_clock;
     reg vc_19_d;
     wire vc_19_q;
-    reg vc_20_clock;
     reg vc_20_d;
     wire vc_20_q;
-    reg vc_21_clock;
     reg vc_21_d;
     wire vc_21_q;
-    reg vc_22_clock;
     reg vc_22_d;
     wire vc_22_q;
-    reg sofc_0_clock;
     reg sofc_0_d;
     wire sofc_0_q;
-    reg sofc_1_clock;
     reg sofc_1_d;
     wire sofc_1_q;
-    reg sofc_2_clock;
     reg sofc_2_d;
     wire sofc_2_q;
-    reg sofc_3_clock;
     reg sofc_3_d;
     wire sofc_3_q;
-    reg sofc_4_clock;
     reg sofc_4_d;
     wire sofc_4_q;
-    reg sofc_5_clock;
     reg sofc_5_d;
     wire sofc_5_q;
-    reg sofc_6_clock;
     reg sofc_6_d;
     wire sofc_6_q;
-    reg sofc_7_clock;
     reg sofc_7_d;
     wire sofc_7_q;
-    reg sofc_8_clock;
     reg sofc_8_d;
     wire sofc_8_q;
-    reg sofc_9_clock;
     reg sofc_9_d;
     wire sofc_9_q;
-    reg sofc_10_clock;
     reg sofc_10_d;
     wire sofc_10_q;
-    reg sofc_11_clock;
     reg sofc_11_d;
     wire sofc_11_q;
-    reg sofc_12_clock;
     reg sofc_12_d;
     wire sofc_12_q;
-    reg sofc_13_clock;
     reg sofc_13_d;
     wire sofc_13_q;
-    reg sofc_14_clock;
     reg sofc_14_d;
     wire sofc_14_q;
-    reg sofc_15_clock;
     reg sofc_15_d;
     wire sofc_15_q;
-    reg sofc_16_clock;
     reg sofc_16_d;
     wire sofc_16_q;
-    reg sofc_17_clock;
     reg sofc_17_d;
     wire sofc_17_q;
-    reg sofc_18_clock;
     reg sofc_18_d;
     wire sofc_18_q;
-    reg sofc_19_clock;
     reg sofc_19_d;
     wire sofc_19_q;
-    reg sofc_20_clock;
     reg sofc_20_d;
     wire sofc_20_q;
-    reg sofc_21_clock;
     reg sofc_21_d;
     wire sofc_21_q;
-    reg sofc_22_clock;
     reg sofc_22_d;
     wire sofc_22_q;
-    reg row0c_0_clock;
     reg row0c_0_d;
     wire row0c_0_q;
-    reg row0c_1_clock;
     reg row0c_1_d;
     wire row0c_1_q;
-    reg row0c_2_clock;
     reg row0c_2_d;
     wire row0c_2_q;
-    reg row0c_3_clock;
     reg row0c_3_d;
     wire row0c_3_q;
-    reg row0c_4_clock;
     reg row0c_4_d;
     wire row0c_4_q;
-    reg row0c_5_clock;
     reg row0c_5_d;
     wire row0c_5_q;
-    reg row0c_6_clock;
     reg row0c_6_d;
     wire row0c_6_q;
-    reg row0c_7_clock;
     reg row0c_7_d;
     wire row0c_7_q;
-    reg row0c_8_clock;
     reg row0c_8_d;
     wire row0c_8_q;
-    reg row0c_9_clock;
     reg row0c_9_d;
     wire row0c_9_q;
-    reg row0c_10_clock;
     reg row0c_10_d;
     wire row0c_10_q;
-    reg row0c_11_clock;
     reg row0c_11_d;
     wire row0c_11_q;
-    reg row0c_12_clock;
     reg row0c_12_d;
     wire row0c_12_q;
-    reg row0c_13_clock;
     reg row0c_13_d;
     wire row0c_13_q;
-    reg row0c_14_clock;
     reg row0c_14_d;
     wire row0c_14_q;
-    reg row0c_15_clock;
     reg row0c_15_d;
     wire row0c_15_q;
-    reg row0c_16_clock;
     reg row0c_16_d;
     wire row0c_16_q;
-    reg row0c_17_clock;
     reg row0c_17_d;
     wire row0c_17_q;
-    reg row0c_18_clock;
     reg row0c_18_d;
     wire row0c_18_q;
-    reg row0c_19_clock;
     reg row0c_19_d;
     wire row0c_19_q;
-    reg row0c_20_clock;
     reg row0c_20_d;
     wire row0c_20_q;
-    reg row0c_21_clock;
     reg row0c_21_d;
     wire row0c_21_q;
-    reg row0c_22_clock;
     reg row0c_22_d;
     wire row0c_22_q;
-    reg outc_0_clock;
     reg outc_0_d;
     wire outc_0_q;
-    reg outc_1_clock;
     reg outc_1_d;
     wire outc_1_q;
-    reg outc_2_clock;
     reg outc_2_d;
     wire outc_2_q;
-    reg outc_3_clock;
     reg outc_3_d;
     wire outc_3_q;
-    reg outc_4_clock;
     reg outc_4_d;
     wire outc_4_q;
-    reg outc_5_clock;
     reg outc_5_d;
     wire outc_5_q;
-    reg outc_6_clock;
     reg outc_6_d;
     wire outc_6_q;
-    reg outc_7_clock;
     reg outc_7_d;
     wire outc_7_q;
-    reg outc_8_clock;
     reg outc_8_d;
     wire outc_8_q;
-    reg outc_9_clock;
     reg outc_9_d;
     wire outc_9_q;
-    reg outc_10_clock;
     reg outc_10_d;
     wire outc_10_q;
-    reg outc_11_clock;
     reg outc_11_d;
     wire outc_11_q;
-    reg outc_12_clock;
     reg outc_12_d;
     wire outc_12_q;
-    reg outc_13_clock;
     reg outc_13_d;
     wire outc_13_q;
-    reg outc_14_clock;
     reg outc_14_d;
     wire outc_14_q;
-    reg outc_15_clock;
     reg outc_15_d;
     wire outc_15_q;
-    reg outc_16_clock;
     reg outc_16_d;
     wire outc_16_q;
-    reg outc_17_clock;
     reg outc_17_d;
     wire outc_17_q;
-    reg outc_18_clock;
     reg outc_18_d;
     wire outc_18_q;
-    reg outc_19_clock;
     reg outc_19_d;
     wire outc_19_q;
-    reg outc_20_clock;
     reg outc_20_d;
     wire outc_20_q;
-    reg outc_21_clock;
     reg outc_21_d;
     wire outc_21_q;
-    reg outc_22_clock;
     reg outc_22_d;
     wire outc_22_q;
-    reg slotc_0_clock;
     reg [5:0] slotc_0_d;
     wire [5:0] slotc_0_q;
-    reg slotc_1_clock;
     reg [5:0] slotc_1_d;
     wire [5:0] slotc_1_q;
-    reg slotc_2_clock;
     reg [5:0] slotc_2_d;
     wire [5:0] slotc_2_q;
-    reg slotc_3_clock;
     reg [5:0] slotc_3_d;
     wire [5:0] slotc_3_q;
-    reg slotc_4_clock;
     reg [5:0] slotc_4_d;
     wire [5:0] slotc_4_q;
-    reg slotc_5_clock;
     reg [5:0] slotc_5_d;
     wire [5:0] slotc_5_q;
-    reg slotc_6_clock;
     reg [5:0] slotc_6_d;
     wire [5:0] slotc_6_q;
-    reg slotc_7_clock;
     reg [5:0] slotc_7_d;
     wire [5:0] slotc_7_q;
-    reg slotc_8_clock;
     reg [5:0] slotc_8_d;
     wire [5:0] slotc_8_q;
-    reg slotc_9_clock;
     reg [5:0] slotc_9_d;
     wire [5:0] slotc_9_q;
-    reg slotc_10_clock;
     reg [5:0] slotc_10_d;
     wire [5:0] slotc_10_q;
-    reg slotc_11_clock;
     reg [5:0] slotc_11_d;
     wire [5:0] slotc_11_q;
-    reg slotc_12_clock;
     reg [5:0] slotc_12_d;
     wire [5:0] slotc_12_q;
-    reg slotc_13_clock;
     reg [5:0] slotc_13_d;
     wire [5:0] slotc_13_q;
-    reg slotc_14_clock;
     reg [5:0] slotc_14_d;
     wire [5:0] slotc_14_q;
-    reg slotc_15_clock;
     reg [5:0] slotc_15_d;
     wire [5:0] slotc_15_q;
-    reg slotc_16_clock;
     reg [5:0] slotc_16_d;
     wire [5:0] slotc_16_q;
-    reg slotc_17_clock;
     reg [5:0] slotc_17_d;
     wire [5:0] slotc_17_q;
-    reg slotc_18_clock;
     reg [5:0] slotc_18_d;
     wire [5:0] slotc_18_q;
-    reg slotc_19_clock;
     reg [5:0] slotc_19_d;
     wire [5:0] slotc_19_q;
-    reg slotc_20_clock;
     reg [5:0] slotc_20_d;
     wire [5:0] slotc_20_q;
-    reg slotc_21_clock;
     reg [5:0] slotc_21_d;
     wire [5:0] slotc_21_q;
-    reg slotc_22_clock;
     reg [5:0] slotc_22_d;
     wire [5:0] slotc_22_q;
-    reg xac_0_clock;
     reg [15:0] xac_0_d;
     wire [15:0] xac_0_q;
-    reg xac_1_clock;
     reg [15:0] xac_1_d;
     wire [15:0] xac_1_q;
-    reg xac_2_clock;
     reg [15:0] xac_2_d;
     wire [15:0] xac_2_q;
-    reg xac_3_clock;
     reg [15:0] xac_3_d;
     wire [15:0] xac_3_q;
-    reg xac_4_clock;
     reg [15:0] xac_4_d;
     wire [15:0] xac_4_q;
-    reg xac_5_clock;
     reg [15:0] xac_5_d;
     wire [15:0] xac_5_q;
-    reg xac_6_clock;
     reg [15:0] xac_6_d;
     wire [15:0] xac_6_q;
-    reg xac_7_clock;
     reg [15:0] xac_7_d;
     wire [15:0] xac_7_q;
-    reg xac_8_clock;
     reg [15:0] xac_8_d;
     wire [15:0] xac_8_q;
-    reg xac_9_clock;
     reg [15:0] xac_9_d;
     wire [15:0] xac_9_q;
-    reg xac_10_clock;
     reg [15:0] xac_10_d;
     wire [15:0] xac_10_q;
-    reg xac_11_clock;
     reg [15:0] xac_11_d;
     wire [15:0] xac_11_q;
-    reg xac_12_clock;
     reg [15:0] xac_12_d;
     wire [15:0] xac_12_q;
-    reg xac_13_clock;
     reg [15:0] xac_13_d;
     wire [15:0] xac_13_q;
-    reg xac_14_clock;
     reg [15:0] xac_14_d;
     wire [15:0] xac_14_q;
-    reg xac_15_clock;
     reg [15:0] xac_15_d;
     wire [15:0] xac_15_q;
-    reg xac_16_clock;
     reg [15:0] xac_16_d;
     wire [15:0] xac_16_q;
-    reg xac_17_clock;
     reg [15:0] xac_17_d;
     wire [15:0] xac_17_q;
-    reg xac_18_clock;
     reg [15:0] xac_18_d;
     wire [15:0] xac_18_q;
-    reg xac_19_clock;
     reg [15:0] xac_19_d;
     wire [15:0] xac_19_q;
-    reg xac_20_clock;
     reg [15:0] xac_20_d;
     wire [15:0] xac_20_q;
-    reg xac_21_clock;
     reg [15:0] xac_21_d;
     wire [15:0] xac_21_q;
-    reg xac_22_clock;
     reg [15:0] xac_22_d;
     wire [15:0] xac_22_q;
-    reg rbc_0_clock;
     reg [15:0] rbc_0_d;
     wire [15:0] rbc_0_q;
-    reg rbc_1_clock;
     reg [15:0] rbc_1_d;
     wire [15:0] rbc_1_q;
-    reg rbc_2_clock;
     reg [15:0] rbc_2_d;
     wire [15:0] rbc_2_q;
-    reg rbc_3_clock;
     reg [15:0] rbc_3_d;
     wire [15:0] rbc_3_q;
-    reg rbc_4_clock;
     reg [15:0] rbc_4_d;
     wire [15:0] rbc_4_q;
-    reg rbc_5_clock;
     reg [15:0] rbc_5_d;
     wire [15:0] rbc_5_q;
-    reg rbc_6_clock;
     reg [15:0] rbc_6_d;
     wire [15:0] rbc_6_q;
-    reg rbc_7_clock;
     reg [15:0] rbc_7_d;
     wire [15:0] rbc_7_q;
-    reg rbc_8_clock;
     reg [15:0] rbc_8_d;
     wire [15:0] rbc_8_q;
-    reg rbc_9_clock;
     reg [15:0] rbc_9_d;
     wire [15:0] rbc_9_q;
-    reg rbc_10_clock;
     reg [15:0] rbc_10_d;
     wire [15:0] rbc_10_q;
-    reg rbc_11_clock;
     reg [15:0] rbc_11_d;
     wire [15:0] rbc_11_q;
-    reg rbc_12_clock;
     reg [15:0] rbc_12_d;
     wire [15:0] rbc_12_q;
-    reg rbc_13_clock;
     reg [15:0] rbc_13_d;
     wire [15:0] rbc_13_q;
-    reg rbc_14_clock;
     reg [15:0] rbc_14_d;
     wire [15:0] rbc_14_q;
-    reg rbc_15_clock;
     reg [15:0] rbc_15_d;
     wire [15:0] rbc_15_q;
-    reg rbc_16_clock;
     reg [15:0] rbc_16_d;
     wire [15:0] rbc_16_q;
-    reg rbc_17_clock;
     reg [15:0] rbc_17_d;
     wire [15:0] rbc_17_q;
-    reg rbc_18_clock;
     reg [15:0] rbc_18_d;
     wire [15:0] rbc_18_q;
-    reg rbc_19_clock;
     reg [15:0] rbc_19_d;
     wire [15:0] rbc_19_q;
-    reg rbc_20_clock;
     reg [15:0] rbc_20_d;
     wire [15:0] rbc_20_q;
-    reg rbc_21_clock;
     reg [15:0] rbc_21_d;
     wire [15:0] rbc_21_q;
-    reg rbc_22_clock;
     reg [15:0] rbc_22_d;
     wire [15:0] rbc_22_q;
-    reg wbc_0_clock;
     reg [15:0] wbc_0_d;
     wire [15:0] wbc_0_q;
-    reg wbc_1_clock;
     reg [15:0] wbc_1_d;
     wire [15:0] wbc_1_q;
-    reg wbc_2_clock;
     reg [15:0] wbc_2_d;
     wire [15:0] wbc_2_q;
-    reg wbc_3_clock;
     reg [15:0] wbc_3_d;
     wire [15:0] wbc_3_q;
-    reg wbc_4_clock;
     reg [15:0] wbc_4_d;
     wire [15:0] wbc_4_q;
-    reg wbc_5_clock;
     reg [15:0] wbc_5_d;
     wire [15:0] wbc_5_q;
-    reg wbc_6_clock;
     reg [15:0] wbc_6_d;
     wire [15:0] wbc_6_q;
-    reg wbc_7_clock;
     reg [15:0] wbc_7_d;
     wire [15:0] wbc_7_q;
-    reg wbc_8_clock;
     reg [15:0] wbc_8_d;
     wire [15:0] wbc_8_q;
-    reg wbc_9_clock;
     reg [15:0] wbc_9_d;
     wire [15:0] wbc_9_q;
-    reg wbc_10_clock;
     reg [15:0] wbc_10_d;
     wire [15:0] wbc_10_q;
-    reg wbc_11_clock;
     reg [15:0] wbc_11_d;
     wire [15:0] wbc_11_q;
-    reg wbc_12_clock;
     reg [15:0] wbc_12_d;
     wire [15:0] wbc_12_q;
-    reg wbc_13_clock;
     reg [15:0] wbc_13_d;
     wire [15:0] wbc_13_q;
-    reg wbc_14_clock;
     reg [15:0] wbc_14_d;
     wire [15:0] wbc_14_q;
-    reg wbc_15_clock;
     reg [15:0] wbc_15_d;
     wire [15:0] wbc_15_q;
-    reg wbc_16_clock;
     reg [15:0] wbc_16_d;
     wire [15:0] wbc_16_q;
-    reg wbc_17_clock;
     reg [15:0] wbc_17_d;
     wire [15:0] wbc_17_q;
-    reg wbc_18_clock;
     reg [15:0] wbc_18_d;
     wire [15:0] wbc_18_q;
-    reg wbc_19_clock;
     reg [15:0] wbc_19_d;
     wire [15:0] wbc_19_q;
-    reg wbc_20_clock;
     reg [15:0] wbc_20_d;
     wire [15:0] wbc_20_q;
-    reg wbc_21_clock;
     reg [15:0] wbc_21_d;
     wire [15:0] wbc_21_q;
-    reg wbc_22_clock;
     reg [15:0] wbc_22_d;
     wire [15:0] wbc_22_q;
-    reg c_late_clock;
     reg c_late_shift;
     reg [7:0] c_late_d;
     wire [7:0] c_late_q;
-    reg guidance_clock;
     reg guidance_en;
     reg [39:0] guidance_window;
     wire signed [15:0] guidance_nsi;
@@ -2129,7 +1799,6 @@ module core64_cvf (
     wire signed [17:0] guidance_onehot;
     wire [12:0] guidance_recip;
     wire signed [16:0] guidance_nsi2;
-    reg coef_0_clock;
     reg coef_0_en;
     reg [39:0] coef_0_window;
     reg signed [15:0] coef_0_nsi;
@@ -2139,7 +1808,6 @@ module core64_cvf (
     reg signed [16:0] coef_0_nsi2;
     wire [15:0] coef_0_a;
     wire [15:0] coef_0_bs;
-    reg coef_1_clock;
     reg coef_1_en;
     reg [39:0] coef_1_window;
     reg signed [15:0] coef_1_nsi;
@@ -2149,7 +1817,6 @@ module core64_cvf (
     reg signed [16:0] coef_1_nsi2;
     wire [15:0] coef_1_a;
     wire [15:0] coef_1_bs;
-    reg coef_2_clock;
     reg coef_2_en;
     reg [39:0] coef_2_window;
     reg signed [15:0] coef_2_nsi;
@@ -2159,7 +1826,6 @@ module core64_cvf (
     reg signed [16:0] coef_2_nsi2;
     wire [15:0] coef_2_a;
     wire [15:0] coef_2_bs;
-    reg coef_3_clock;
     reg coef_3_en;
     reg [39:0] coef_3_window;
     reg signed [15:0] coef_3_nsi;
@@ -2169,7 +1835,6 @@ module core64_cvf (
     reg signed [16:0] coef_3_nsi2;
     wire [15:0] coef_3_a;
     wire [15:0] coef_3_bs;
-    reg coef_4_clock;
     reg coef_4_en;
     reg [39:0] coef_4_window;
     reg signed [15:0] coef_4_nsi;
@@ -2179,7 +1844,6 @@ module core64_cvf (
     reg signed [16:0] coef_4_nsi2;
     wire [15:0] coef_4_a;
     wire [15:0] coef_4_bs;
-    reg coef_5_clock;
     reg coef_5_en;
     reg [39:0] coef_5_window;
     reg signed [15:0] coef_5_nsi;
@@ -2189,7 +1853,6 @@ module core64_cvf (
     reg signed [16:0] coef_5_nsi2;
     wire [15:0] coef_5_a;
     wire [15:0] coef_5_bs;
-    reg coef_6_clock;
     reg coef_6_en;
     reg [39:0] coef_6_window;
     reg signed [15:0] coef_6_nsi;
@@ -2199,7 +1862,6 @@ module core64_cvf (
     reg signed [16:0] coef_6_nsi2;
     wire [15:0] coef_6_a;
     wire [15:0] coef_6_bs;
-    reg coef_7_clock;
     reg coef_7_en;
     reg [39:0] coef_7_window;
     reg signed [15:0] coef_7_nsi;
@@ -2209,7 +1871,6 @@ module core64_cvf (
     reg signed [16:0] coef_7_nsi2;
     wire [15:0] coef_7_a;
     wire [15:0] coef_7_bs;
-    reg coef_8_clock;
     reg coef_8_en;
     reg [39:0] coef_8_window;
     reg signed [15:0] coef_8_nsi;
@@ -2219,7 +1880,6 @@ module core64_cvf (
     reg signed [16:0] coef_8_nsi2;
     wire [15:0] coef_8_a;
     wire [15:0] coef_8_bs;
-    reg coef_9_clock;
     reg coef_9_en;
     reg [39:0] coef_9_window;
     reg signed [15:0] coef_9_nsi;
@@ -2229,7 +1889,6 @@ module core64_cvf (
     reg signed [16:0] coef_9_nsi2;
     wire [15:0] coef_9_a;
     wire [15:0] coef_9_bs;
-    reg coef_10_clock;
     reg coef_10_en;
     reg [39:0] coef_10_window;
     reg signed [15:0] coef_10_nsi;
@@ -2239,7 +1898,6 @@ module core64_cvf (
     reg signed [16:0] coef_10_nsi2;
     wire [15:0] coef_10_a;
     wire [15:0] coef_10_bs;
-    reg coef_11_clock;
     reg coef_11_en;
     reg [39:0] coef_11_window;
     reg signed [15:0] coef_11_nsi;
@@ -2249,7 +1907,6 @@ module core64_cvf (
     reg signed [16:0] coef_11_nsi2;
     wire [15:0] coef_11_a;
     wire [15:0] coef_11_bs;
-    reg coef_12_clock;
     reg coef_12_en;
     reg [39:0] coef_12_window;
     reg signed [15:0] coef_12_nsi;
@@ -2259,7 +1916,6 @@ module core64_cvf (
     reg signed [16:0] coef_12_nsi2;
     wire [15:0] coef_12_a;
     wire [15:0] coef_12_bs;
-    reg coef_13_clock;
     reg coef_13_en;
     reg [39:0] coef_13_window;
     reg signed [15:0] coef_13_nsi;
@@ -2269,7 +1925,6 @@ module core64_cvf (
     reg signed [16:0] coef_13_nsi2;
     wire [15:0] coef_13_a;
     wire [15:0] coef_13_bs;
-    reg coef_14_clock;
     reg coef_14_en;
     reg [39:0] coef_14_window;
     reg signed [15:0] coef_14_nsi;
@@ -2279,7 +1934,6 @@ module core64_cvf (
     reg signed [16:0] coef_14_nsi2;
     wire [15:0] coef_14_a;
     wire [15:0] coef_14_bs;
-    reg coef_15_clock;
     reg coef_15_en;
     reg [39:0] coef_15_window;
     reg signed [15:0] coef_15_nsi;
@@ -2289,7 +1943,6 @@ module core64_cvf (
     reg signed [16:0] coef_15_nsi2;
     wire [15:0] coef_15_a;
     wire [15:0] coef_15_bs;
-    reg coef_16_clock;
     reg coef_16_en;
     reg [39:0] coef_16_window;
     reg signed [15:0] coef_16_nsi;
@@ -2299,7 +1952,6 @@ module core64_cvf (
     reg signed [16:0] coef_16_nsi2;
     wire [15:0] coef_16_a;
     wire [15:0] coef_16_bs;
-    reg coef_17_clock;
     reg coef_17_en;
     reg [39:0] coef_17_window;
     reg signed [15:0] coef_17_nsi;
@@ -2309,7 +1961,6 @@ module core64_cvf (
     reg signed [16:0] coef_17_nsi2;
     wire [15:0] coef_17_a;
     wire [15:0] coef_17_bs;
-    reg coef_18_clock;
     reg coef_18_en;
     reg [39:0] coef_18_window;
     reg signed [15:0] coef_18_nsi;
@@ -2319,7 +1970,6 @@ module core64_cvf (
     reg signed [16:0] coef_18_nsi2;
     wire [15:0] coef_18_a;
     wire [15:0] coef_18_bs;
-    reg coef_19_clock;
     reg coef_19_en;
     reg [39:0] coef_19_window;
     reg signed [15:0] coef_19_nsi;
@@ -2329,7 +1979,6 @@ module core64_cvf (
     reg signed [16:0] coef_19_nsi2;
     wire [15:0] coef_19_a;
     wire [15:0] coef_19_bs;
-    reg coef_20_clock;
     reg coef_20_en;
     reg [39:0] coef_20_window;
     reg signed [15:0] coef_20_nsi;
@@ -2339,7 +1988,6 @@ module core64_cvf (
     reg signed [16:0] coef_20_nsi2;
     wire [15:0] coef_20_a;
     wire [15:0] coef_20_bs;
-    reg coef_21_clock;
     reg coef_21_en;
     reg [39:0] coef_21_window;
     reg signed [15:0] coef_21_nsi;
@@ -2349,7 +1997,6 @@ module core64_cvf (
     reg signed [16:0] coef_21_nsi2;
     wire [15:0] coef_21_a;
     wire [15:0] coef_21_bs;
-    reg coef_22_clock;
     reg coef_22_en;
     reg [39:0] coef_22_window;
     reg signed [15:0] coef_22_nsi;
@@ -2359,7 +2006,6 @@ module core64_cvf (
     reg signed [16:0] coef_22_nsi2;
     wire [15:0] coef_22_a;
     wire [15:0] coef_22_bs;
-    reg coef_23_clock;
     reg coef_23_en;
     reg [39:0] coef_23_window;
     reg signed [15:0] coef_23_nsi;
@@ -2369,7 +2015,6 @@ module core64_cvf (
     reg signed [16:0] coef_23_nsi2;
     wire [15:0] coef_23_a;
     wire [15:0] coef_23_bs;
-    reg coef_24_clock;
     reg coef_24_en;
     reg [39:0] coef_24_window;
     reg signed [15:0] coef_24_nsi;
@@ -2379,7 +2024,6 @@ module core64_cvf (
     reg signed [16:0] coef_24_nsi2;
     wire [15:0] coef_24_a;
     wire [15:0] coef_24_bs;
-    reg coef_25_clock;
     reg coef_25_en;
     reg [39:0] coef_25_window;
     reg signed [15:0] coef_25_nsi;
@@ -2389,7 +2033,6 @@ module core64_cvf (
     reg signed [16:0] coef_25_nsi2;
     wire [15:0] coef_25_a;
     wire [15:0] coef_25_bs;
-    reg coef_26_clock;
     reg coef_26_en;
     reg [39:0] coef_26_window;
     reg signed [15:0] coef_26_nsi;
@@ -2399,7 +2042,6 @@ module core64_cvf (
     reg signed [16:0] coef_26_nsi2;
     wire [15:0] coef_26_a;
     wire [15:0] coef_26_bs;
-    reg coef_27_clock;
     reg coef_27_en;
     reg [39:0] coef_27_window;
     reg signed [15:0] coef_27_nsi;
@@ -2409,7 +2051,6 @@ module core64_cvf (
     reg signed [16:0] coef_27_nsi2;
     wire [15:0] coef_27_a;
     wire [15:0] coef_27_bs;
-    reg coef_28_clock;
     reg coef_28_en;
     reg [39:0] coef_28_window;
     reg signed [15:0] coef_28_nsi;
@@ -2419,7 +2060,6 @@ module core64_cvf (
     reg signed [16:0] coef_28_nsi2;
     wire [15:0] coef_28_a;
     wire [15:0] coef_28_bs;
-    reg coef_29_clock;
     reg coef_29_en;
     reg [39:0] coef_29_window;
     reg signed [15:0] coef_29_nsi;
@@ -2429,7 +2069,6 @@ module core64_cvf (
     reg signed [16:0] coef_29_nsi2;
     wire [15:0] coef_29_a;
     wire [15:0] coef_29_bs;
-    reg coef_30_clock;
     reg coef_30_en;
     reg [39:0] coef_30_window;
     reg signed [15:0] coef_30_nsi;
@@ -2439,7 +2078,6 @@ module core64_cvf (
     reg signed [16:0] coef_30_nsi2;
     wire [15:0] coef_30_a;
     wire [15:0] coef_30_bs;
-    reg coef_31_clock;
     reg coef_31_en;
     reg [39:0] coef_31_window;
     reg signed [15:0] coef_31_nsi;
@@ -2449,7 +2087,6 @@ module core64_cvf (
     reg signed [16:0] coef_31_nsi2;
     wire [15:0] coef_31_a;
     wire [15:0] coef_31_bs;
-    reg col2_0_clock;
     reg col2_0_en;
     reg [15:0] col2_0_a;
     reg [15:0] col2_0_bs;
@@ -2474,7 +2111,6 @@ module core64_cvf (
     wire [31:0] col2_0_write;
     wire [23:0] col2_0_sum_a;
     wire [23:0] col2_0_sum_bs;
-    reg col2_1_clock;
     reg col2_1_en;
     reg [15:0] col2_1_a;
     reg [15:0] col2_1_bs;
@@ -2499,7 +2135,6 @@ module core64_cvf (
     wire [31:0] col2_1_write;
     wire [23:0] col2_1_sum_a;
     wire [23:0] col2_1_sum_bs;
-    reg col2_2_clock;
     reg col2_2_en;
     reg [15:0] col2_2_a;
     reg [15:0] col2_2_bs;
@@ -2524,7 +2159,6 @@ module core64_cvf (
     wire [31:0] col2_2_write;
     wire [23:0] col2_2_sum_a;
     wire [23:0] col2_2_sum_bs;
-    reg col2_3_clock;
     reg col2_3_en;
     reg [15:0] col2_3_a;
     reg [15:0] col2_3_bs;
@@ -2549,7 +2183,6 @@ module core64_cvf (
     wire [31:0] col2_3_write;
     wire [23:0] col2_3_sum_a;
     wire [23:0] col2_3_sum_bs;
-    reg col2_4_clock;
     reg col2_4_en;
     reg [15:0] col2_4_a;
     reg [15:0] col2_4_bs;
@@ -2574,7 +2207,6 @@ module core64_cvf (
     wire [31:0] col2_4_write;
     wire [23:0] col2_4_sum_a;
     wire [23:0] col2_4_sum_bs;
-    reg col2_5_clock;
     reg col2_5_en;
     reg [15:0] col2_5_a;
     reg [15:0] col2_5_bs;
@@ -2599,7 +2231,6 @@ module core64_cvf (
     wire [31:0] col2_5_write;
     wire [23:0] col2_5_sum_a;
     wire [23:0] col2_5_sum_bs;
-    reg col2_6_clock;
     reg col2_6_en;
     reg [15:0] col2_6_a;
     reg [15:0] col2_6_bs;
@@ -2624,7 +2255,6 @@ module core64_cvf (
     wire [31:0] col2_6_write;
     wire [23:0] col2_6_sum_a;
     wire [23:0] col2_6_sum_bs;
-    reg col2_7_clock;
     reg col2_7_en;
     reg [15:0] col2_7_a;
     reg [15:0] col2_7_bs;
@@ -2649,7 +2279,6 @@ module core64_cvf (
     wire [31:0] col2_7_write;
     wire [23:0] col2_7_sum_a;
     wire [23:0] col2_7_sum_bs;
-    reg col2_8_clock;
     reg col2_8_en;
     reg [15:0] col2_8_a;
     reg [15:0] col2_8_bs;
@@ -2674,7 +2303,6 @@ module core64_cvf (
     wire [31:0] col2_8_write;
     wire [23:0] col2_8_sum_a;
     wire [23:0] col2_8_sum_bs;
-    reg col2_9_clock;
     reg col2_9_en;
     reg [15:0] col2_9_a;
     reg [15:0] col2_9_bs;
@@ -2699,7 +2327,6 @@ module core64_cvf (
     wire [31:0] col2_9_write;
     wire [23:0] col2_9_sum_a;
     wire [23:0] col2_9_sum_bs;
-    reg col2_10_clock;
     reg col2_10_en;
     reg [15:0] col2_10_a;
     reg [15:0] col2_10_bs;
@@ -2724,7 +2351,6 @@ module core64_cvf (
     wire [31:0] col2_10_write;
     wire [23:0] col2_10_sum_a;
     wire [23:0] col2_10_sum_bs;
-    reg col2_11_clock;
     reg col2_11_en;
     reg [15:0] col2_11_a;
     reg [15:0] col2_11_bs;
@@ -2749,7 +2375,6 @@ module core64_cvf (
     wire [31:0] col2_11_write;
     wire [23:0] col2_11_sum_a;
     wire [23:0] col2_11_sum_bs;
-    reg col2_12_clock;
     reg col2_12_en;
     reg [15:0] col2_12_a;
     reg [15:0] col2_12_bs;
@@ -2774,7 +2399,6 @@ module core64_cvf (
     wire [31:0] col2_12_write;
     wire [23:0] col2_12_sum_a;
     wire [23:0] col2_12_sum_bs;
-    reg col2_13_clock;
     reg col2_13_en;
     reg [15:0] col2_13_a;
     reg [15:0] col2_13_bs;
@@ -2799,7 +2423,6 @@ module core64_cvf (
     wire [31:0] col2_13_write;
     wire [23:0] col2_13_sum_a;
     wire [23:0] col2_13_sum_bs;
-    reg col2_14_clock;
     reg col2_14_en;
     reg [15:0] col2_14_a;
     reg [15:0] col2_14_bs;
@@ -2824,7 +2447,6 @@ module core64_cvf (
     wire [31:0] col2_14_write;
     wire [23:0] col2_14_sum_a;
     wire [23:0] col2_14_sum_bs;
-    reg col2_15_clock;
     reg col2_15_en;
     reg [15:0] col2_15_a;
     reg [15:0] col2_15_bs;
@@ -2849,7 +2471,6 @@ module core64_cvf (
     wire [31:0] col2_15_write;
     wire [23:0] col2_15_sum_a;
     wire [23:0] col2_15_sum_bs;
-    reg col2_16_clock;
     reg col2_16_en;
     reg [15:0] col2_16_a;
     reg [15:0] col2_16_bs;
@@ -2874,7 +2495,6 @@ module core64_cvf (
     wire [31:0] col2_16_write;
     wire [23:0] col2_16_sum_a;
     wire [23:0] col2_16_sum_bs;
-    reg col2_17_clock;
     reg col2_17_en;
     reg [15:0] col2_17_a;
     reg [15:0] col2_17_bs;
@@ -2899,7 +2519,6 @@ module core64_cvf (
     wire [31:0] col2_17_write;
     wire [23:0] col2_17_sum_a;
     wire [23:0] col2_17_sum_bs;
-    reg col2_18_clock;
     reg col2_18_en;
     reg [15:0] col2_18_a;
     reg [15:0] col2_18_bs;
@@ -2924,7 +2543,6 @@ module core64_cvf (
     wire [31:0] col2_18_write;
     wire [23:0] col2_18_sum_a;
     wire [23:0] col2_18_sum_bs;
-    reg col2_19_clock;
     reg col2_19_en;
     reg [15:0] col2_19_a;
     reg [15:0] col2_19_bs;
@@ -2949,7 +2567,6 @@ module core64_cvf (
     wire [31:0] col2_19_write;
     wire [23:0] col2_19_sum_a;
     wire [23:0] col2_19_sum_bs;
-    reg col2_20_clock;
     reg col2_20_en;
     reg [15:0] col2_20_a;
     reg [15:0] col2_20_bs;
@@ -2974,7 +2591,6 @@ module core64_cvf (
     wire [31:0] col2_20_write;
     wire [23:0] col2_20_sum_a;
     wire [23:0] col2_20_sum_bs;
-    reg col2_21_clock;
     reg col2_21_en;
     reg [15:0] col2_21_a;
     reg [15:0] col2_21_bs;
@@ -2999,7 +2615,6 @@ module core64_cvf (
     wire [31:0] col2_21_write;
     wire [23:0] col2_21_sum_a;
     wire [23:0] col2_21_sum_bs;
-    reg col2_22_clock;
     reg col2_22_en;
     reg [15:0] col2_22_a;
     reg [15:0] col2_22_bs;
@@ -3024,7 +2639,6 @@ module core64_cvf (
     wire [31:0] col2_22_write;
     wire [23:0] col2_22_sum_a;
     wire [23:0] col2_22_sum_bs;
-    reg col2_23_clock;
     reg col2_23_en;
     reg [15:0] col2_23_a;
     reg [15:0] col2_23_bs;
@@ -3049,7 +2663,6 @@ module core64_cvf (
     wire [31:0] col2_23_write;
     wire [23:0] col2_23_sum_a;
     wire [23:0] col2_23_sum_bs;
-    reg col2_24_clock;
     reg col2_24_en;
     reg [15:0] col2_24_a;
     reg [15:0] col2_24_bs;
@@ -3074,7 +2687,6 @@ module core64_cvf (
     wire [31:0] col2_24_write;
     wire [23:0] col2_24_sum_a;
     wire [23:0] col2_24_sum_bs;
-    reg col2_25_clock;
     reg col2_25_en;
     reg [15:0] col2_25_a;
     reg [15:0] col2_25_bs;
@@ -3099,7 +2711,6 @@ module core64_cvf (
     wire [31:0] col2_25_write;
     wire [23:0] col2_25_sum_a;
     wire [23:0] col2_25_sum_bs;
-    reg col2_26_clock;
     reg col2_26_en;
     reg [15:0] col2_26_a;
     reg [15:0] col2_26_bs;
@@ -3124,7 +2735,6 @@ module core64_cvf (
     wire [31:0] col2_26_write;
     wire [23:0] col2_26_sum_a;
     wire [23:0] col2_26_sum_bs;
-    reg col2_27_clock;
     reg col2_27_en;
     reg [15:0] col2_27_a;
     reg [15:0] col2_27_bs;
@@ -3149,7 +2759,6 @@ module core64_cvf (
     wire [31:0] col2_27_write;
     wire [23:0] col2_27_sum_a;
     wire [23:0] col2_27_sum_bs;
-    reg col2_28_clock;
     reg col2_28_en;
     reg [15:0] col2_28_a;
     reg [15:0] col2_28_bs;
@@ -3174,7 +2783,6 @@ module core64_cvf (
     wire [31:0] col2_28_write;
     wire [23:0] col2_28_sum_a;
     wire [23:0] col2_28_sum_bs;
-    reg col2_29_clock;
     reg col2_29_en;
     reg [15:0] col2_29_a;
     reg [15:0] col2_29_bs;
@@ -3199,7 +2807,6 @@ module core64_cvf (
     wire [31:0] col2_29_write;
     wire [23:0] col2_29_sum_a;
     wire [23:0] col2_29_sum_bs;
-    reg col2_30_clock;
     reg col2_30_en;
     reg [15:0] col2_30_a;
     reg [15:0] col2_30_bs;
@@ -3224,7 +2831,6 @@ module core64_cvf (
     wire [31:0] col2_30_write;
     wire [23:0] col2_30_sum_a;
     wire [23:0] col2_30_sum_bs;
-    reg col2_31_clock;
     reg col2_31_en;
     reg [15:0] col2_31_a;
     reg [15:0] col2_31_bs;
@@ -3249,7 +2855,6 @@ module core64_cvf (
     wire [31:0] col2_31_write;
     wire [23:0] col2_31_sum_a;
     wire [23:0] col2_31_sum_bs;
-    reg col2_ram_0_clock;
     reg col2_ram_0_write_enable;
     reg [15:0] col2_ram_0_write_address;
     reg [31:0] col2_ram_0_wd_0;
@@ -3351,7 +2956,6 @@ module core64_cvf (
     wire [31:0] col2_ram_0_rd_hi_30;
     wire [31:0] col2_ram_0_rd_hi_31;
     wire col2_ram_0_rd_bank;
-    reg col2_ram_1_clock;
     reg col2_ram_1_write_enable;
     reg [15:0] col2_ram_1_write_address;
     reg [31:0] col2_ram_1_wd_0;
@@ -3453,7 +3057,6 @@ module core64_cvf (
     wire [31:0] col2_ram_1_rd_hi_30;
     wire [31:0] col2_ram_1_rd_hi_31;
     wire col2_ram_1_rd_bank;
-    reg col2_ram_2_clock;
     reg col2_ram_2_write_enable;
     reg [15:0] col2_ram_2_write_address;
     reg [31:0] col2_ram_2_wd_0;
@@ -3555,7 +3158,6 @@ module core64_cvf (
     wire [31:0] col2_ram_2_rd_hi_30;
     wire [31:0] col2_ram_2_rd_hi_31;
     wire col2_ram_2_rd_bank;
-    reg col2_ram_3_clock;
     reg col2_ram_3_write_enable;
     reg [15:0] col2_ram_3_write_address;
     reg [31:0] col2_ram_3_wd_0;
@@ -3657,7 +3259,6 @@ module core64_cvf (
     wire [31:0] col2_ram_3_rd_hi_30;
     wire [31:0] col2_ram_3_rd_hi_31;
     wire col2_ram_3_rd_bank;
-    reg col2_ram_4_clock;
     reg col2_ram_4_write_enable;
     reg [15:0] col2_ram_4_write_address;
     reg [31:0] col2_ram_4_wd_0;
@@ -3759,7 +3360,6 @@ module core64_cvf (
     wire [31:0] col2_ram_4_rd_hi_30;
     wire [31:0] col2_ram_4_rd_hi_31;
     wire col2_ram_4_rd_bank;
-    reg col2_ram_5_clock;
     reg col2_ram_5_write_enable;
     reg [15:0] col2_ram_5_write_address;
     reg [31:0] col2_ram_5_wd_0;
@@ -3861,7 +3461,6 @@ module core64_cvf (
     wire [31:0] col2_ram_5_rd_hi_30;
     wire [31:0] col2_ram_5_rd_hi_31;
     wire col2_ram_5_rd_bank;
-    reg centre2_clock;
     reg centre2_write_enable;
     reg [15:0] centre2_write_address;
     reg [31:0] centre2_wd_0;
@@ -3869,35 +3468,25 @@ module core64_cvf (
     reg [15:0] centre2_read_address;
     wire [31:0] centre2_rd_0;
     wire centre2_rd_bank;
-    reg de_clock;
     reg [11:0] de_d;
     wire [11:0] de_q;
-    reg dph_clock;
     reg dph_d;
     wire dph_q;
-    reg dsof_clock;
     reg dsof_d;
     wire dsof_q;
-    reg vd_clock;
     reg vd_d;
     wire vd_q;
-    reg sofd_clock;
     reg sofd_d;
     wire sofd_q;
-    reg eold_clock;
     reg eold_d;
     wire eold_q;
-    reg phd_clock;
     reg phd_d;
     wire phd_q;
-    reg id_clock;
     reg [7:0] id_d;
     wire [7:0] id_q;
-    reg d_centre_clock;
     reg d_centre_shift;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
-    reg row2_a_0_clock;
     reg row2_a_0_reset_n;
     reg row2_a_0_take;
     reg row2_a_0_replay;
@@ -3906,7 +3495,6 @@ module core64_cvf (
     reg row2_a_0_first;
     reg [23:0] row2_a_0_d;
     wire [23:0] row2_a_0_q;
-    reg row2_a_1_clock;
     reg row2_a_1_reset_n;
     reg row2_a_1_take;
     reg row2_a_1_replay;
@@ -3915,7 +3503,6 @@ module core64_cvf (
     reg row2_a_1_first;
     reg [23:0] row2_a_1_d;
     wire [23:0] row2_a_1_q;
-    reg row2_a_2_clock;
     reg row2_a_2_reset_n;
     reg row2_a_2_take;
     reg row2_a_2_replay;
@@ -3924,7 +3511,6 @@ module core64_cvf (
     reg row2_a_2_first;
     reg [23:0] row2_a_2_d;
     wire [23:0] row2_a_2_q;
-    reg row2_a_3_clock;
     reg row2_a_3_reset_n;
     reg row2_a_3_take;
     reg row2_a_3_replay;
@@ -3933,7 +3519,6 @@ module core64_cvf (
     reg row2_a_3_first;
     reg [23:0] row2_a_3_d;
     wire [23:0] row2_a_3_q;
-    reg row2_a_4_clock;
     reg row2_a_4_reset_n;
     reg row2_a_4_take;
     reg row2_a_4_replay;
@@ -3942,7 +3527,6 @@ module core64_cvf (
     reg row2_a_4_first;
     reg [23:0] row2_a_4_d;
     wire [23:0] row2_a_4_q;
-    reg row2_a_5_clock;
     reg row2_a_5_reset_n;
     reg row2_a_5_take;
     reg row2_a_5_replay;
@@ -3951,7 +3535,6 @@ module core64_cvf (
     reg row2_a_5_first;
     reg [23:0] row2_a_5_d;
     wire [23:0] row2_a_5_q;
-    reg row2_a_6_clock;
     reg row2_a_6_reset_n;
     reg row2_a_6_take;
     reg row2_a_6_replay;
@@ -3960,7 +3543,6 @@ module core64_cvf (
     reg row2_a_6_first;
     reg [23:0] row2_a_6_d;
     wire [23:0] row2_a_6_q;
-    reg row2_a_7_clock;
     reg row2_a_7_reset_n;
     reg row2_a_7_take;
     reg row2_a_7_replay;
@@ -3969,7 +3551,6 @@ module core64_cvf (
     reg row2_a_7_first;
     reg [23:0] row2_a_7_d;
     wire [23:0] row2_a_7_q;
-    reg row2_a_8_clock;
     reg row2_a_8_reset_n;
     reg row2_a_8_take;
     reg row2_a_8_replay;
@@ -3978,7 +3559,6 @@ module core64_cvf (
     reg row2_a_8_first;
     reg [23:0] row2_a_8_d;
     wire [23:0] row2_a_8_q;
-    reg row2_a_9_clock;
     reg row2_a_9_reset_n;
     reg row2_a_9_take;
     reg row2_a_9_replay;
@@ -3987,7 +3567,6 @@ module core64_cvf (
     reg row2_a_9_first;
     reg [23:0] row2_a_9_d;
     wire [23:0] row2_a_9_q;
-    reg row2_a_10_clock;
     reg row2_a_10_reset_n;
     reg row2_a_10_take;
     reg row2_a_10_replay;
@@ -3996,7 +3575,6 @@ module core64_cvf (
     reg row2_a_10_first;
     reg [23:0] row2_a_10_d;
     wire [23:0] row2_a_10_q;
-    reg row2_a_11_clock;
     reg row2_a_11_reset_n;
     reg row2_a_11_take;
     reg row2_a_11_replay;
@@ -4005,7 +3583,6 @@ module core64_cvf (
     reg row2_a_11_first;
     reg [23:0] row2_a_11_d;
     wire [23:0] row2_a_11_q;
-    reg row2_a_12_clock;
     reg row2_a_12_reset_n;
     reg row2_a_12_take;
     reg row2_a_12_replay;
@@ -4014,7 +3591,6 @@ module core64_cvf (
     reg row2_a_12_first;
     reg [23:0] row2_a_12_d;
     wire [23:0] row2_a_12_q;
-    reg row2_a_13_clock;
     reg row2_a_13_reset_n;
     reg row2_a_13_take;
     reg row2_a_13_replay;
@@ -4023,7 +3599,6 @@ module core64_cvf (
     reg row2_a_13_first;
     reg [23:0] row2_a_13_d;
     wire [23:0] row2_a_13_q;
-    reg row2_a_14_clock;
     reg row2_a_14_reset_n;
     reg row2_a_14_take;
     reg row2_a_14_replay;
@@ -4032,7 +3607,6 @@ module core64_cvf (
     reg row2_a_14_first;
     reg [23:0] row2_a_14_d;
     wire [23:0] row2_a_14_q;
-    reg row2_a_15_clock;
     reg row2_a_15_reset_n;
     reg row2_a_15_take;
     reg row2_a_15_replay;
@@ -4041,7 +3615,6 @@ module core64_cvf (
     reg row2_a_15_first;
     reg [23:0] row2_a_15_d;
     wire [23:0] row2_a_15_q;
-    reg row2_a_16_clock;
     reg row2_a_16_reset_n;
     reg row2_a_16_take;
     reg row2_a_16_replay;
@@ -4050,7 +3623,6 @@ module core64_cvf (
     reg row2_a_16_first;
     reg [23:0] row2_a_16_d;
     wire [23:0] row2_a_16_q;
-    reg row2_a_17_clock;
     reg row2_a_17_reset_n;
     reg row2_a_17_take;
     reg row2_a_17_replay;
@@ -4059,7 +3631,6 @@ module core64_cvf (
     reg row2_a_17_first;
     reg [23:0] row2_a_17_d;
     wire [23:0] row2_a_17_q;
-    reg row2_a_18_clock;
     reg row2_a_18_reset_n;
     reg row2_a_18_take;
     reg row2_a_18_replay;
@@ -4068,7 +3639,6 @@ module core64_cvf (
     reg row2_a_18_first;
     reg [23:0] row2_a_18_d;
     wire [23:0] row2_a_18_q;
-    reg row2_a_19_clock;
     reg row2_a_19_reset_n;
     reg row2_a_19_take;
     reg row2_a_19_replay;
@@ -4077,7 +3647,6 @@ module core64_cvf (
     reg row2_a_19_first;
     reg [23:0] row2_a_19_d;
     wire [23:0] row2_a_19_q;
-    reg row2_a_20_clock;
     reg row2_a_20_reset_n;
     reg row2_a_20_take;
     reg row2_a_20_replay;
@@ -4086,7 +3655,6 @@ module core64_cvf (
     reg row2_a_20_first;
     reg [23:0] row2_a_20_d;
     wire [23:0] row2_a_20_q;
-    reg row2_a_21_clock;
     reg row2_a_21_reset_n;
     reg row2_a_21_take;
     reg row2_a_21_replay;
@@ -4095,7 +3663,6 @@ module core64_cvf (
     reg row2_a_21_first;
     reg [23:0] row2_a_21_d;
     wire [23:0] row2_a_21_q;
-    reg row2_a_22_clock;
     reg row2_a_22_reset_n;
     reg row2_a_22_take;
     reg row2_a_22_replay;
@@ -4104,7 +3671,6 @@ module core64_cvf (
     reg row2_a_22_first;
     reg [23:0] row2_a_22_d;
     wire [23:0] row2_a_22_q;
-    reg row2_a_23_clock;
     reg row2_a_23_reset_n;
     reg row2_a_23_take;
     reg row2_a_23_replay;
@@ -4113,7 +3679,6 @@ module core64_cvf (
     reg row2_a_23_first;
     reg [23:0] row2_a_23_d;
     wire [23:0] row2_a_23_q;
-    reg row2_a_24_clock;
     reg row2_a_24_reset_n;
     reg row2_a_24_take;
     reg row2_a_24_replay;
@@ -4122,7 +3687,6 @@ module core64_cvf (
     reg row2_a_24_first;
     reg [23:0] row2_a_24_d;
     wire [23:0] row2_a_24_q;
-    reg row2_a_25_clock;
     reg row2_a_25_reset_n;
     reg row2_a_25_take;
     reg row2_a_25_replay;
@@ -4131,7 +3695,6 @@ module core64_cvf (
     reg row2_a_25_first;
     reg [23:0] row2_a_25_d;
     wire [23:0] row2_a_25_q;
-    reg row2_a_26_clock;
     reg row2_a_26_reset_n;
     reg row2_a_26_take;
     reg row2_a_26_replay;
@@ -4140,7 +3703,6 @@ module core64_cvf (
     reg row2_a_26_first;
     reg [23:0] row2_a_26_d;
     wire [23:0] row2_a_26_q;
-    reg row2_a_27_clock;
     reg row2_a_27_reset_n;
     reg row2_a_27_take;
     reg row2_a_27_replay;
@@ -4149,7 +3711,6 @@ module core64_cvf (
     reg row2_a_27_first;
     reg [23:0] row2_a_27_d;
     wire [23:0] row2_a_27_q;
-    reg row2_a_28_clock;
     reg row2_a_28_reset_n;
     reg row2_a_28_take;
     reg row2_a_28_replay;
@@ -4158,7 +3719,6 @@ module core64_cvf (
     reg row2_a_28_first;
     reg [23:0] row2_a_28_d;
     wire [23:0] row2_a_28_q;
-    reg row2_a_29_clock;
     reg row2_a_29_reset_n;
     reg row2_a_29_take;
     reg row2_a_29_replay;
@@ -4167,7 +3727,6 @@ module core64_cvf (
     reg row2_a_29_first;
     reg [23:0] row2_a_29_d;
     wire [23:0] row2_a_29_q;
-    reg row2_a_30_clock;
     reg row2_a_30_reset_n;
     reg row2_a_30_take;
     reg row2_a_30_replay;
@@ -4176,7 +3735,6 @@ module core64_cvf (
     reg row2_a_30_first;
     reg [23:0] row2_a_30_d;
     wire [23:0] row2_a_30_q;
-    reg row2_a_31_clock;
     reg row2_a_31_reset_n;
     reg row2_a_31_take;
     reg row2_a_31_replay;
@@ -4185,7 +3743,6 @@ module core64_cvf (
     reg row2_a_31_first;
     reg [23:0] row2_a_31_d;
     wire [23:0] row2_a_31_q;
-    reg row2_b_0_clock;
     reg row2_b_0_reset_n;
     reg row2_b_0_take;
     reg row2_b_0_replay;
@@ -4194,7 +3751,6 @@ module core64_cvf (
     reg row2_b_0_first;
     reg [23:0] row2_b_0_d;
     wire [23:0] row2_b_0_q;
-    reg row2_b_1_clock;
     reg row2_b_1_reset_n;
     reg row2_b_1_take;
     reg row2_b_1_replay;
@@ -4203,7 +3759,6 @@ module core64_cvf (
     reg row2_b_1_first;
     reg [23:0] row2_b_1_d;
     wire [23:0] row2_b_1_q;
-    reg row2_b_2_clock;
     reg row2_b_2_reset_n;
     reg row2_b_2_take;
     reg row2_b_2_replay;
@@ -4212,7 +3767,6 @@ module core64_cvf (
     reg row2_b_2_first;
     reg [23:0] row2_b_2_d;
     wire [23:0] row2_b_2_q;
-    reg row2_b_3_clock;
     reg row2_b_3_reset_n;
     reg row2_b_3_take;
     reg row2_b_3_replay;
@@ -4221,7 +3775,6 @@ module core64_cvf (
     reg row2_b_3_first;
     reg [23:0] row2_b_3_d;
     wire [23:0] row2_b_3_q;
-    reg row2_b_4_clock;
     reg row2_b_4_reset_n;
     reg row2_b_4_take;
     reg row2_b_4_replay;
@@ -4230,7 +3783,6 @@ module core64_cvf (
     reg row2_b_4_first;
     reg [23:0] row2_b_4_d;
     wire [23:0] row2_b_4_q;
-    reg row2_b_5_clock;
     reg row2_b_5_reset_n;
     reg row2_b_5_take;
     reg row2_b_5_replay;
@@ -4239,7 +3791,6 @@ module core64_cvf (
     reg row2_b_5_first;
     reg [23:0] row2_b_5_d;
     wire [23:0] row2_b_5_q;
-    reg row2_b_6_clock;
     reg row2_b_6_reset_n;
     reg row2_b_6_take;
     reg row2_b_6_replay;
@@ -4248,7 +3799,6 @@ module core64_cvf (
     reg row2_b_6_first;
     reg [23:0] row2_b_6_d;
     wire [23:0] row2_b_6_q;
-    reg row2_b_7_clock;
     reg row2_b_7_reset_n;
     reg row2_b_7_take;
     reg row2_b_7_replay;
@@ -4257,7 +3807,6 @@ module core64_cvf (
     reg row2_b_7_first;
     reg [23:0] row2_b_7_d;
     wire [23:0] row2_b_7_q;
-    reg row2_b_8_clock;
     reg row2_b_8_reset_n;
     reg row2_b_8_take;
     reg row2_b_8_replay;
@@ -4266,7 +3815,6 @@ module core64_cvf (
     reg row2_b_8_first;
     reg [23:0] row2_b_8_d;
     wire [23:0] row2_b_8_q;
-    reg row2_b_9_clock;
     reg row2_b_9_reset_n;
     reg row2_b_9_take;
     reg row2_b_9_replay;
@@ -4275,7 +3823,6 @@ module core64_cvf (
     reg row2_b_9_first;
     reg [23:0] row2_b_9_d;
     wire [23:0] row2_b_9_q;
-    reg row2_b_10_clock;
     reg row2_b_10_reset_n;
     reg row2_b_10_take;
     reg row2_b_10_replay;
@@ -4284,7 +3831,6 @@ module core64_cvf (
     reg row2_b_10_first;
     reg [23:0] row2_b_10_d;
     wire [23:0] row2_b_10_q;
-    reg row2_b_11_clock;
     reg row2_b_11_reset_n;
     reg row2_b_11_take;
     reg row2_b_11_replay;
@@ -4293,7 +3839,6 @@ module core64_cvf (
     reg row2_b_11_first;
     reg [23:0] row2_b_11_d;
     wire [23:0] row2_b_11_q;
-    reg row2_b_12_clock;
     reg row2_b_12_reset_n;
     reg row2_b_12_take;
     reg row2_b_12_replay;
@@ -4302,7 +3847,6 @@ module core64_cvf (
     reg row2_b_12_first;
     reg [23:0] row2_b_12_d;
     wire [23:0] row2_b_12_q;
-    reg row2_b_13_clock;
     reg row2_b_13_reset_n;
     reg row2_b_13_take;
     reg row2_b_13_replay;
@@ -4311,7 +3855,6 @@ module core64_cvf (
     reg row2_b_13_first;
     reg [23:0] row2_b_13_d;
     wire [23:0] row2_b_13_q;
-    reg row2_b_14_clock;
     reg row2_b_14_reset_n;
     reg row2_b_14_take;
     reg row2_b_14_replay;
@@ -4320,7 +3863,6 @@ module core64_cvf (
     reg row2_b_14_first;
     reg [23:0] row2_b_14_d;
     wire [23:0] row2_b_14_q;
-    reg row2_b_15_clock;
     reg row2_b_15_reset_n;
     reg row2_b_15_take;
     reg row2_b_15_replay;
@@ -4329,7 +3871,6 @@ module core64_cvf (
     reg row2_b_15_first;
     reg [23:0] row2_b_15_d;
     wire [23:0] row2_b_15_q;
-    reg row2_b_16_clock;
     reg row2_b_16_reset_n;
     reg row2_b_16_take;
     reg row2_b_16_replay;
@@ -4338,7 +3879,6 @@ module core64_cvf (
     reg row2_b_16_first;
     reg [23:0] row2_b_16_d;
     wire [23:0] row2_b_16_q;
-    reg row2_b_17_clock;
     reg row2_b_17_reset_n;
     reg row2_b_17_take;
     reg row2_b_17_replay;
@@ -4347,7 +3887,6 @@ module core64_cvf (
     reg row2_b_17_first;
     reg [23:0] row2_b_17_d;
     wire [23:0] row2_b_17_q;
-    reg row2_b_18_clock;
     reg row2_b_18_reset_n;
     reg row2_b_18_take;
     reg row2_b_18_replay;
@@ -4356,7 +3895,6 @@ module core64_cvf (
     reg row2_b_18_first;
     reg [23:0] row2_b_18_d;
     wire [23:0] row2_b_18_q;
-    reg row2_b_19_clock;
     reg row2_b_19_reset_n;
     reg row2_b_19_take;
     reg row2_b_19_replay;
@@ -4365,7 +3903,6 @@ module core64_cvf (
     reg row2_b_19_first;
     reg [23:0] row2_b_19_d;
     wire [23:0] row2_b_19_q;
-    reg row2_b_20_clock;
     reg row2_b_20_reset_n;
     reg row2_b_20_take;
     reg row2_b_20_replay;
@@ -4374,7 +3911,6 @@ module core64_cvf (
     reg row2_b_20_first;
     reg [23:0] row2_b_20_d;
     wire [23:0] row2_b_20_q;
-    reg row2_b_21_clock;
     reg row2_b_21_reset_n;
     reg row2_b_21_take;
     reg row2_b_21_replay;
@@ -4383,7 +3919,6 @@ module core64_cvf (
     reg row2_b_21_first;
     reg [23:0] row2_b_21_d;
     wire [23:0] row2_b_21_q;
-    reg row2_b_22_clock;
     reg row2_b_22_reset_n;
     reg row2_b_22_take;
     reg row2_b_22_replay;
@@ -4392,7 +3927,6 @@ module core64_cvf (
     reg row2_b_22_first;
     reg [23:0] row2_b_22_d;
     wire [23:0] row2_b_22_q;
-    reg row2_b_23_clock;
     reg row2_b_23_reset_n;
     reg row2_b_23_take;
     reg row2_b_23_replay;
@@ -4401,7 +3935,6 @@ module core64_cvf (
     reg row2_b_23_first;
     reg [23:0] row2_b_23_d;
     wire [23:0] row2_b_23_q;
-    reg row2_b_24_clock;
     reg row2_b_24_reset_n;
     reg row2_b_24_take;
     reg row2_b_24_replay;
@@ -4410,7 +3943,6 @@ module core64_cvf (
     reg row2_b_24_first;
     reg [23:0] row2_b_24_d;
     wire [23:0] row2_b_24_q;
-    reg row2_b_25_clock;
     reg row2_b_25_reset_n;
     reg row2_b_25_take;
     reg row2_b_25_replay;
@@ -4419,7 +3951,6 @@ module core64_cvf (
     reg row2_b_25_first;
     reg [23:0] row2_b_25_d;
     wire [23:0] row2_b_25_q;
-    reg row2_b_26_clock;
     reg row2_b_26_reset_n;
     reg row2_b_26_take;
     reg row2_b_26_replay;
@@ -4428,7 +3959,6 @@ module core64_cvf (
     reg row2_b_26_first;
     reg [23:0] row2_b_26_d;
     wire [23:0] row2_b_26_q;
-    reg row2_b_27_clock;
     reg row2_b_27_reset_n;
     reg row2_b_27_take;
     reg row2_b_27_replay;
@@ -4437,7 +3967,6 @@ module core64_cvf (
     reg row2_b_27_first;
     reg [23:0] row2_b_27_d;
     wire [23:0] row2_b_27_q;
-    reg row2_b_28_clock;
     reg row2_b_28_reset_n;
     reg row2_b_28_take;
     reg row2_b_28_replay;
@@ -4446,7 +3975,6 @@ module core64_cvf (
     reg row2_b_28_first;
     reg [23:0] row2_b_28_d;
     wire [23:0] row2_b_28_q;
-    reg row2_b_29_clock;
     reg row2_b_29_reset_n;
     reg row2_b_29_take;
     reg row2_b_29_replay;
@@ -4455,7 +3983,6 @@ module core64_cvf (
     reg row2_b_29_first;
     reg [23:0] row2_b_29_d;
     wire [23:0] row2_b_29_q;
-    reg row2_b_30_clock;
     reg row2_b_30_reset_n;
     reg row2_b_30_take;
     reg row2_b_30_replay;
@@ -4464,7 +3991,6 @@ module core64_cvf (
     reg row2_b_30_first;
     reg [23:0] row2_b_30_d;
     wire [23:0] row2_b_30_q;
-    reg row2_b_31_clock;
     reg row2_b_31_reset_n;
     reg row2_b_31_take;
     reg row2_b_31_replay;
@@ -4473,717 +3999,637 @@ module core64_cvf (
     reg row2_b_31_first;
     reg [23:0] row2_b_31_d;
     wire [23:0] row2_b_31_q;
-    reg ve_0_clock;
     reg ve_0_d;
     wire ve_0_q;
-    reg ve_1_clock;
     reg ve_1_d;
     wire ve_1_q;
-    reg ve_2_clock;
     reg ve_2_d;
     wire ve_2_q;
-    reg ve_3_clock;
     reg ve_3_d;
     wire ve_3_q;
-    reg sofe_0_clock;
     reg sofe_0_d;
     wire sofe_0_q;
-    reg sofe_1_clock;
     reg sofe_1_d;
     wire sofe_1_q;
-    reg sofe_2_clock;
     reg sofe_2_d;
     wire sofe_2_q;
-    reg sofe_3_clock;
     reg sofe_3_d;
     wire sofe_3_q;
-    reg eole_0_clock;
     reg eole_0_d;
     wire eole_0_q;
-    reg eole_1_clock;
     reg eole_1_d;
     wire eole_1_q;
-    reg eole_2_clock;
     reg eole_2_d;
     wire eole_2_q;
-    reg eole_3_clock;
     reg eole_3_d;
     wire eole_3_q;
-    reg phe_0_clock;
     reg phe_0_d;
     wire phe_0_q;
-    reg phe_1_clock;
     reg phe_1_d;
     wire phe_1_q;
-    reg phe_2_clock;
     reg phe_2_d;
     wire phe_2_q;
-    reg phe_3_clock;
     reg phe_3_d;
     wire phe_3_q;
-    reg outs_0_clock;
     reg outs_0_en;
     reg [23:0] outs_0_sa;
     reg [23:0] outs_0_sb;
     reg [15:0] outs_0_ni;
     wire [15:0] outs_0_q;
-    reg outs_1_clock;
     reg outs_1_en;
     reg [23:0] outs_1_sa;
     reg [23:0] outs_1_sb;
     reg [15:0] outs_1_ni;
     wire [15:0] outs_1_q;
-    reg outs_2_clock;
     reg outs_2_en;
     reg [23:0] outs_2_sa;
     reg [23:0] outs_2_sb;
     reg [15:0] outs_2_ni;
     wire [15:0] outs_2_q;
-    reg outs_3_clock;
     reg outs_3_en;
     reg [23:0] outs_3_sa;
     reg [23:0] outs_3_sb;
     reg [15:0] outs_3_ni;
     wire [15:0] outs_3_q;
-    reg outs_4_clock;
     reg outs_4_en;
     reg [23:0] outs_4_sa;
     reg [23:0] outs_4_sb;
     reg [15:0] outs_4_ni;
     wire [15:0] outs_4_q;
-    reg outs_5_clock;
     reg outs_5_en;
     reg [23:0] outs_5_sa;
     reg [23:0] outs_5_sb;
     reg [15:0] outs_5_ni;
     wire [15:0] outs_5_q;
-    reg outs_6_clock;
     reg outs_6_en;
     reg [23:0] outs_6_sa;
     reg [23:0] outs_6_sb;
     reg [15:0] outs_6_ni;
     wire [15:0] outs_6_q;
-    reg outs_7_clock;
     reg outs_7_en;
     reg [23:0] outs_7_sa;
     reg [23:0] outs_7_sb;
     reg [15:0] outs_7_ni;
     wire [15:0] outs_7_q;
-    reg outs_8_clock;
     reg outs_8_en;
     reg [23:0] outs_8_sa;
     reg [23:0] outs_8_sb;
     reg [15:0] outs_8_ni;
     wire [15:0] outs_8_q;
-    reg outs_9_clock;
     reg outs_9_en;
     reg [23:0] outs_9_sa;
     reg [23:0] outs_9_sb;
     reg [15:0] outs_9_ni;
     wire [15:0] outs_9_q;
-    reg outs_10_clock;
     reg outs_10_en;
     reg [23:0] outs_10_sa;
     reg [23:0] outs_10_sb;
     reg [15:0] outs_10_ni;
     wire [15:0] outs_10_q;
-    reg outs_11_clock;
     reg outs_11_en;
     reg [23:0] outs_11_sa;
     reg [23:0] outs_11_sb;
     reg [15:0] outs_11_ni;
     wire [15:0] outs_11_q;
-    reg outs_12_clock;
     reg outs_12_en;
     reg [23:0] outs_12_sa;
     reg [23:0] outs_12_sb;
     reg [15:0] outs_12_ni;
     wire [15:0] outs_12_q;
-    reg outs_13_clock;
     reg outs_13_en;
     reg [23:0] outs_13_sa;
     reg [23:0] outs_13_sb;
     reg [15:0] outs_13_ni;
     wire [15:0] outs_13_q;
-    reg outs_14_clock;
     reg outs_14_en;
     reg [23:0] outs_14_sa;
     reg [23:0] outs_14_sb;
     reg [15:0] outs_14_ni;
     wire [15:0] outs_14_q;
-    reg outs_15_clock;
     reg outs_15_en;
     reg [23:0] outs_15_sa;
     reg [23:0] outs_15_sb;
     reg [15:0] outs_15_ni;
     wire [15:0] outs_15_q;
-    reg outs_16_clock;
     reg outs_16_en;
     reg [23:0] outs_16_sa;
     reg [23:0] outs_16_sb;
     reg [15:0] outs_16_ni;
     wire [15:0] outs_16_q;
-    reg outs_17_clock;
     reg outs_17_en;
     reg [23:0] outs_17_sa;
     reg [23:0] outs_17_sb;
     reg [15:0] outs_17_ni;
     wire [15:0] outs_17_q;
-    reg outs_18_clock;
     reg outs_18_en;
     reg [23:0] outs_18_sa;
     reg [23:0] outs_18_sb;
     reg [15:0] outs_18_ni;
     wire [15:0] outs_18_q;
-    reg outs_19_clock;
     reg outs_19_en;
     reg [23:0] outs_19_sa;
     reg [23:0] outs_19_sb;
     reg [15:0] outs_19_ni;
     wire [15:0] outs_19_q;
-    reg outs_20_clock;
     reg outs_20_en;
     reg [23:0] outs_20_sa;
     reg [23:0] outs_20_sb;
     reg [15:0] outs_20_ni;
     wire [15:0] outs_20_q;
-    reg outs_21_clock;
     reg outs_21_en;
     reg [23:0] outs_21_sa;
     reg [23:0] outs_21_sb;
     reg [15:0] outs_21_ni;
     wire [15:0] outs_21_q;
-    reg outs_22_clock;
     reg outs_22_en;
     reg [23:0] outs_22_sa;
     reg [23:0] outs_22_sb;
     reg [15:0] outs_22_ni;
     wire [15:0] outs_22_q;
-    reg outs_23_clock;
     reg outs_23_en;
     reg [23:0] outs_23_sa;
     reg [23:0] outs_23_sb;
     reg [15:0] outs_23_ni;
     wire [15:0] outs_23_q;
-    reg outs_24_clock;
     reg outs_24_en;
     reg [23:0] outs_24_sa;
     reg [23:0] outs_24_sb;
     reg [15:0] outs_24_ni;
     wire [15:0] outs_24_q;
-    reg outs_25_clock;
     reg outs_25_en;
     reg [23:0] outs_25_sa;
     reg [23:0] outs_25_sb;
     reg [15:0] outs_25_ni;
     wire [15:0] outs_25_q;
-    reg outs_26_clock;
     reg outs_26_en;
     reg [23:0] outs_26_sa;
     reg [23:0] outs_26_sb;
     reg [15:0] outs_26_ni;
     wire [15:0] outs_26_q;
-    reg outs_27_clock;
     reg outs_27_en;
     reg [23:0] outs_27_sa;
     reg [23:0] outs_27_sb;
     reg [15:0] outs_27_ni;
     wire [15:0] outs_27_q;
-    reg outs_28_clock;
     reg outs_28_en;
     reg [23:0] outs_28_sa;
     reg [23:0] outs_28_sb;
     reg [15:0] outs_28_ni;
     wire [15:0] outs_28_q;
-    reg outs_29_clock;
     reg outs_29_en;
     reg [23:0] outs_29_sa;
     reg [23:0] outs_29_sb;
     reg [15:0] outs_29_ni;
     wire [15:0] outs_29_q;
-    reg outs_30_clock;
     reg outs_30_en;
     reg [23:0] outs_30_sa;
     reg [23:0] outs_30_sb;
     reg [15:0] outs_30_ni;
     wire [15:0] outs_30_q;
-    reg outs_31_clock;
     reg outs_31_en;
     reg [23:0] outs_31_sa;
     reg [23:0] outs_31_sb;
     reg [15:0] outs_31_ni;
     wire [15:0] outs_31_q;
-    reg held_0_clock;
     reg [15:0] held_0_d;
     wire [15:0] held_0_q;
-    reg held_1_clock;
     reg [15:0] held_1_d;
     wire [15:0] held_1_q;
-    reg held_2_clock;
     reg [15:0] held_2_d;
     wire [15:0] held_2_q;
-    reg held_3_clock;
     reg [15:0] held_3_d;
     wire [15:0] held_3_q;
-    reg held_4_clock;
     reg [15:0] held_4_d;
     wire [15:0] held_4_q;
-    reg held_5_clock;
     reg [15:0] held_5_d;
     wire [15:0] held_5_q;
-    reg held_6_clock;
     reg [15:0] held_6_d;
     wire [15:0] held_6_q;
-    reg held_7_clock;
     reg [15:0] held_7_d;
     wire [15:0] held_7_q;
-    reg held_8_clock;
     reg [15:0] held_8_d;
     wire [15:0] held_8_q;
-    reg held_9_clock;
     reg [15:0] held_9_d;
     wire [15:0] held_9_q;
-    reg held_10_clock;
     reg [15:0] held_10_d;
     wire [15:0] held_10_q;
-    reg held_11_clock;
     reg [15:0] held_11_d;
     wire [15:0] held_11_q;
-    reg held_12_clock;
     reg [15:0] held_12_d;
     wire [15:0] held_12_q;
-    reg held_13_clock;
     reg [15:0] held_13_d;
     wire [15:0] held_13_q;
-    reg held_14_clock;
     reg [15:0] held_14_d;
     wire [15:0] held_14_q;
-    reg held_15_clock;
     reg [15:0] held_15_d;
     wire [15:0] held_15_q;
-    reg held_16_clock;
     reg [15:0] held_16_d;
     wire [15:0] held_16_q;
-    reg held_17_clock;
     reg [15:0] held_17_d;
     wire [15:0] held_17_q;
-    reg held_18_clock;
     reg [15:0] held_18_d;
     wire [15:0] held_18_q;
-    reg held_19_clock;
     reg [15:0] held_19_d;
     wire [15:0] held_19_q;
-    reg held_20_clock;
     reg [15:0] held_20_d;
     wire [15:0] held_20_q;
-    reg held_21_clock;
     reg [15:0] held_21_d;
     wire [15:0] held_21_q;
-    reg held_22_clock;
     reg [15:0] held_22_d;
     wire [15:0] held_22_q;
-    reg held_23_clock;
     reg [15:0] held_23_d;
     wire [15:0] held_23_q;
-    reg held_24_clock;
     reg [15:0] held_24_d;
     wire [15:0] held_24_q;
-    reg held_25_clock;
     reg [15:0] held_25_d;
     wire [15:0] held_25_q;
-    reg held_26_clock;
     reg [15:0] held_26_d;
     wire [15:0] held_26_q;
-    reg held_27_clock;
     reg [15:0] held_27_d;
     wire [15:0] held_27_q;
-    reg held_28_clock;
     reg [15:0] held_28_d;
     wire [15:0] held_28_q;
-    reg held_29_clock;
     reg [15:0] held_29_d;
     wire [15:0] held_29_q;
-    reg held_30_clock;
     reg [15:0] held_30_d;
     wire [15:0] held_30_q;
-    reg held_31_clock;
     reg [15:0] held_31_d;
     wire [15:0] held_31_q;
 
     core64_sync_x ax (
-        .clock(ax_clock),
+        .clock(clock),
         .d(ax_d),
         .q(ax_q)
     );
 
     core64_s_in_ov aph (
-        .clock(aph_clock),
+        .clock(clock),
         .d(aph_d),
         .q(aph_q)
     );
 
     core64_s_in_ov av (
-        .clock(av_clock),
+        .clock(clock),
         .d(av_d),
         .q(av_q)
     );
 
     core64_sync_x ay (
-        .clock(ay_clock),
+        .clock(clock),
         .d(ay_d),
         .q(ay_q)
     );
 
     core64_s_in_ov alive (
-        .clock(alive_clock),
+        .clock(clock),
         .d(alive_d),
         .q(alive_q)
     );
 
     core64_s_in_ov avirt (
-        .clock(avirt_clock),
+        .clock(clock),
         .d(avirt_d),
         .q(avirt_q)
     );
 
     core64_s_upsample_od axa (
-        .clock(axa_clock),
+        .clock(clock),
         .d(axa_d),
         .q(axa_q)
     );
 
     core64_s_upsample_od base_new (
-        .clock(base_new_clock),
+        .clock(clock),
         .d(base_new_d),
         .q(base_new_q)
     );
 
     core64_s_upsample_od base_cw (
-        .clock(base_cw_clock),
+        .clock(clock),
         .d(base_cw_d),
         .q(base_cw_q)
     );
 
     core64_cvf_pmod pmod (
-        .clock(pmod_clock),
+        .clock(clock),
         .d(pmod_d),
         .q(pmod_q)
     );
 
     core64_cvf_pmod cmod (
-        .clock(cmod_clock),
+        .clock(clock),
         .d(cmod_d),
         .q(cmod_q)
     );
 
     core64_s_in_ov va_0 (
-        .clock(va_0_clock),
+        .clock(clock),
         .d(va_0_d),
         .q(va_0_q)
     );
 
     core64_s_in_ov va_1 (
-        .clock(va_1_clock),
+        .clock(clock),
         .d(va_1_d),
         .q(va_1_q)
     );
 
     core64_s_in_ov va_2 (
-        .clock(va_2_clock),
+        .clock(clock),
         .d(va_2_d),
         .q(va_2_q)
     );
 
     core64_s_in_ov va_3 (
-        .clock(va_3_clock),
+        .clock(clock),
         .d(va_3_d),
         .q(va_3_q)
     );
 
     core64_s_in_ov va_4 (
-        .clock(va_4_clock),
+        .clock(clock),
         .d(va_4_d),
         .q(va_4_q)
     );
 
     core64_s_in_ov va_5 (
-        .clock(va_5_clock),
+        .clock(clock),
         .d(va_5_d),
         .q(va_5_q)
     );
 
     core64_s_in_ov row0a_0 (
-        .clock(row0a_0_clock),
+        .clock(clock),
         .d(row0a_0_d),
         .q(row0a_0_q)
     );
 
     core64_s_in_ov row0a_1 (
-        .clock(row0a_1_clock),
+        .clock(clock),
         .d(row0a_1_d),
         .q(row0a_1_q)
     );
 
     core64_s_in_ov row0a_2 (
-        .clock(row0a_2_clock),
+        .clock(clock),
         .d(row0a_2_d),
         .q(row0a_2_q)
     );
 
     core64_s_in_ov row0a_3 (
-        .clock(row0a_3_clock),
+        .clock(clock),
         .d(row0a_3_d),
         .q(row0a_3_q)
     );
 
     core64_s_in_ov row0a_4 (
-        .clock(row0a_4_clock),
+        .clock(clock),
         .d(row0a_4_d),
         .q(row0a_4_q)
     );
 
     core64_s_in_ov row0a_5 (
-        .clock(row0a_5_clock),
+        .clock(clock),
         .d(row0a_5_d),
         .q(row0a_5_q)
     );
 
     core64_s_in_ov virta_0 (
-        .clock(virta_0_clock),
+        .clock(clock),
         .d(virta_0_d),
         .q(virta_0_q)
     );
 
     core64_s_in_ov virta_1 (
-        .clock(virta_1_clock),
+        .clock(clock),
         .d(virta_1_d),
         .q(virta_1_q)
     );
 
     core64_s_in_ov virta_2 (
-        .clock(virta_2_clock),
+        .clock(clock),
         .d(virta_2_d),
         .q(virta_2_q)
     );
 
     core64_s_in_ov virta_3 (
-        .clock(virta_3_clock),
+        .clock(clock),
         .d(virta_3_d),
         .q(virta_3_q)
     );
 
     core64_s_in_ov virta_4 (
-        .clock(virta_4_clock),
+        .clock(clock),
         .d(virta_4_d),
         .q(virta_4_q)
     );
 
     core64_s_in_ov virta_5 (
-        .clock(virta_5_clock),
+        .clock(clock),
         .d(virta_5_d),
         .q(virta_5_q)
     );
 
     core64_s_in_ov repa_0 (
-        .clock(repa_0_clock),
+        .clock(clock),
         .d(repa_0_d),
         .q(repa_0_q)
     );
 
     core64_s_in_ov repa_1 (
-        .clock(repa_1_clock),
+        .clock(clock),
         .d(repa_1_d),
         .q(repa_1_q)
     );
 
     core64_s_in_ov repa_2 (
-        .clock(repa_2_clock),
+        .clock(clock),
         .d(repa_2_d),
         .q(repa_2_q)
     );
 
     core64_s_in_ov repa_3 (
-        .clock(repa_3_clock),
+        .clock(clock),
         .d(repa_3_d),
         .q(repa_3_q)
     );
 
     core64_s_in_ov repa_4 (
-        .clock(repa_4_clock),
+        .clock(clock),
         .d(repa_4_d),
         .q(repa_4_q)
     );
 
     core64_s_in_ov repa_5 (
-        .clock(repa_5_clock),
+        .clock(clock),
         .d(repa_5_d),
         .q(repa_5_q)
     );
 
     core64_s_in_ov outa_0 (
-        .clock(outa_0_clock),
+        .clock(clock),
         .d(outa_0_d),
         .q(outa_0_q)
     );
 
     core64_s_in_ov outa_1 (
-        .clock(outa_1_clock),
+        .clock(clock),
         .d(outa_1_d),
         .q(outa_1_q)
     );
 
     core64_s_in_ov outa_2 (
-        .clock(outa_2_clock),
+        .clock(clock),
         .d(outa_2_d),
         .q(outa_2_q)
     );
 
     core64_s_in_ov outa_3 (
-        .clock(outa_3_clock),
+        .clock(clock),
         .d(outa_3_d),
         .q(outa_3_q)
     );
 
     core64_s_in_ov outa_4 (
-        .clock(outa_4_clock),
+        .clock(clock),
         .d(outa_4_d),
         .q(outa_4_q)
     );
 
     core64_s_in_ov outa_5 (
-        .clock(outa_5_clock),
+        .clock(clock),
         .d(outa_5_d),
         .q(outa_5_q)
     );
 
     core64_s_in_ov sofa_0 (
-        .clock(sofa_0_clock),
+        .clock(clock),
         .d(sofa_0_d),
         .q(sofa_0_q)
     );
 
     core64_s_in_ov sofa_1 (
-        .clock(sofa_1_clock),
+        .clock(clock),
         .d(sofa_1_d),
         .q(sofa_1_q)
     );
 
     core64_s_in_ov sofa_2 (
-        .clock(sofa_2_clock),
+        .clock(clock),
         .d(sofa_2_d),
         .q(sofa_2_q)
     );
 
     core64_s_in_ov sofa_3 (
-        .clock(sofa_3_clock),
+        .clock(clock),
         .d(sofa_3_d),
         .q(sofa_3_q)
     );
 
     core64_s_in_ov sofa_4 (
-        .clock(sofa_4_clock),
+        .clock(clock),
         .d(sofa_4_d),
         .q(sofa_4_q)
     );
 
     core64_s_in_ov sofa_5 (
-        .clock(sofa_5_clock),
+        .clock(clock),
         .d(sofa_5_d),
         .q(sofa_5_q)
     );
 
     core64_s_upsample_od xaa_0 (
-        .clock(xaa_0_clock),
+        .clock(clock),
         .d(xaa_0_d),
         .q(xaa_0_q)
     );
 
     core64_s_upsample_od xaa_1 (
-        .clock(xaa_1_clock),
+        .clock(clock),
         .d(xaa_1_d),
         .q(xaa_1_q)
     );
 
     core64_s_upsample_od xaa_2 (
-        .clock(xaa_2_clock),
+        .clock(clock),
         .d(xaa_2_d),
         .q(xaa_2_q)
     );
 
     core64_s_upsample_od xaa_3 (
-        .clock(xaa_3_clock),
+        .clock(clock),
         .d(xaa_3_d),
         .q(xaa_3_q)
     );
 
     core64_s_upsample_od xaa_4 (
-        .clock(xaa_4_clock),
+        .clock(clock),
         .d(xaa_4_d),
         .q(xaa_4_q)
     );
 
     core64_s_upsample_od xaa_5 (
-        .clock(xaa_5_clock),
+        .clock(clock),
         .d(xaa_5_d),
         .q(xaa_5_q)
     );
 
     core64_s_lrcheck_od ia_0 (
-        .clock(ia_0_clock),
+        .clock(clock),
         .d(ia_0_d),
         .q(ia_0_q)
     );
 
     core64_s_lrcheck_od ia_1 (
-        .clock(ia_1_clock),
+        .clock(clock),
         .d(ia_1_d),
         .q(ia_1_q)
     );
 
     core64_s_lrcheck_od ia_2 (
-        .clock(ia_2_clock),
+        .clock(clock),
         .d(ia_2_d),
         .q(ia_2_q)
     );
 
     core64_s_lrcheck_od ia_3 (
-        .clock(ia_3_clock),
+        .clock(clock),
         .d(ia_3_d),
         .q(ia_3_q)
     );
 
     core64_s_lrcheck_od ia_4 (
-        .clock(ia_4_clock),
+        .clock(clock),
         .d(ia_4_d),
         .q(ia_4_q)
     );
 
     core64_s_lrcheck_od ia_5 (
-        .clock(ia_5_clock),
+        .clock(clock),
         .d(ia_5_d),
         .q(ia_5_q)
     );
 
     core64_s_lrcheck_od ie (
-        .clock(ie_clock),
+        .clock(clock),
         .d(ie_d),
         .q(ie_q)
     );
 
     core64_cvf_ko ko (
-        .clock(ko_clock),
+        .clock(clock),
         .d(ko_d),
         .q(ko_q)
     );
 
     core64_cvf_ko ko_g (
-        .clock(ko_g_clock),
+        .clock(clock),
         .d(ko_g_d),
         .q(ko_g_q)
     );
 
     core64_cvf_history history (
-        .clock(history_clock),
+        .clock(clock),
         .read_ce(history_read_ce),
         .wd_0(history_wd_0),
         .wd_1(history_wd_1),
@@ -5293,7 +4739,7 @@ module core64_cvf (
     );
 
     core64_cvf_colsums colsums (
-        .clock(colsums_clock),
+        .clock(clock),
         .write_enable(colsums_write_enable),
         .write_address(colsums_write_address),
         .wd_0(colsums_wd_0),
@@ -5401,7 +4847,7 @@ module core64_cvf (
     );
 
     core64_cvf_centre1 centre1 (
-        .clock(centre1_clock),
+        .clock(clock),
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
         .wd_0(centre1_wd_0),
@@ -5412,7 +4858,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_0 (
-        .clock(col_0_clock),
+        .clock(clock),
         .en(col_0_en),
         .hi(col_0_hi),
         .cost_lo(col_0_cost_lo),
@@ -5432,7 +4878,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_1 (
-        .clock(col_1_clock),
+        .clock(clock),
         .en(col_1_en),
         .hi(col_1_hi),
         .cost_lo(col_1_cost_lo),
@@ -5452,7 +4898,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_2 (
-        .clock(col_2_clock),
+        .clock(clock),
         .en(col_2_en),
         .hi(col_2_hi),
         .cost_lo(col_2_cost_lo),
@@ -5472,7 +4918,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_3 (
-        .clock(col_3_clock),
+        .clock(clock),
         .en(col_3_en),
         .hi(col_3_hi),
         .cost_lo(col_3_cost_lo),
@@ -5492,7 +4938,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_4 (
-        .clock(col_4_clock),
+        .clock(clock),
         .en(col_4_en),
         .hi(col_4_hi),
         .cost_lo(col_4_cost_lo),
@@ -5512,7 +4958,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_5 (
-        .clock(col_5_clock),
+        .clock(clock),
         .en(col_5_en),
         .hi(col_5_hi),
         .cost_lo(col_5_cost_lo),
@@ -5532,7 +4978,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_6 (
-        .clock(col_6_clock),
+        .clock(clock),
         .en(col_6_en),
         .hi(col_6_hi),
         .cost_lo(col_6_cost_lo),
@@ -5552,7 +4998,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_7 (
-        .clock(col_7_clock),
+        .clock(clock),
         .en(col_7_en),
         .hi(col_7_hi),
         .cost_lo(col_7_cost_lo),
@@ -5572,7 +5018,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_8 (
-        .clock(col_8_clock),
+        .clock(clock),
         .en(col_8_en),
         .hi(col_8_hi),
         .cost_lo(col_8_cost_lo),
@@ -5592,7 +5038,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_9 (
-        .clock(col_9_clock),
+        .clock(clock),
         .en(col_9_en),
         .hi(col_9_hi),
         .cost_lo(col_9_cost_lo),
@@ -5612,7 +5058,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_10 (
-        .clock(col_10_clock),
+        .clock(clock),
         .en(col_10_en),
         .hi(col_10_hi),
         .cost_lo(col_10_cost_lo),
@@ -5632,7 +5078,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_11 (
-        .clock(col_11_clock),
+        .clock(clock),
         .en(col_11_en),
         .hi(col_11_hi),
         .cost_lo(col_11_cost_lo),
@@ -5652,7 +5098,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_12 (
-        .clock(col_12_clock),
+        .clock(clock),
         .en(col_12_en),
         .hi(col_12_hi),
         .cost_lo(col_12_cost_lo),
@@ -5672,7 +5118,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_13 (
-        .clock(col_13_clock),
+        .clock(clock),
         .en(col_13_en),
         .hi(col_13_hi),
         .cost_lo(col_13_cost_lo),
@@ -5692,7 +5138,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_14 (
-        .clock(col_14_clock),
+        .clock(clock),
         .en(col_14_en),
         .hi(col_14_hi),
         .cost_lo(col_14_cost_lo),
@@ -5712,7 +5158,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_15 (
-        .clock(col_15_clock),
+        .clock(clock),
         .en(col_15_en),
         .hi(col_15_hi),
         .cost_lo(col_15_cost_lo),
@@ -5732,7 +5178,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_16 (
-        .clock(col_16_clock),
+        .clock(clock),
         .en(col_16_en),
         .hi(col_16_hi),
         .cost_lo(col_16_cost_lo),
@@ -5752,7 +5198,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_17 (
-        .clock(col_17_clock),
+        .clock(clock),
         .en(col_17_en),
         .hi(col_17_hi),
         .cost_lo(col_17_cost_lo),
@@ -5772,7 +5218,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_18 (
-        .clock(col_18_clock),
+        .clock(clock),
         .en(col_18_en),
         .hi(col_18_hi),
         .cost_lo(col_18_cost_lo),
@@ -5792,7 +5238,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_19 (
-        .clock(col_19_clock),
+        .clock(clock),
         .en(col_19_en),
         .hi(col_19_hi),
         .cost_lo(col_19_cost_lo),
@@ -5812,7 +5258,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_20 (
-        .clock(col_20_clock),
+        .clock(clock),
         .en(col_20_en),
         .hi(col_20_hi),
         .cost_lo(col_20_cost_lo),
@@ -5832,7 +5278,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_21 (
-        .clock(col_21_clock),
+        .clock(clock),
         .en(col_21_en),
         .hi(col_21_hi),
         .cost_lo(col_21_cost_lo),
@@ -5852,7 +5298,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_22 (
-        .clock(col_22_clock),
+        .clock(clock),
         .en(col_22_en),
         .hi(col_22_hi),
         .cost_lo(col_22_cost_lo),
@@ -5872,7 +5318,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_23 (
-        .clock(col_23_clock),
+        .clock(clock),
         .en(col_23_en),
         .hi(col_23_hi),
         .cost_lo(col_23_cost_lo),
@@ -5892,7 +5338,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_24 (
-        .clock(col_24_clock),
+        .clock(clock),
         .en(col_24_en),
         .hi(col_24_hi),
         .cost_lo(col_24_cost_lo),
@@ -5912,7 +5358,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_25 (
-        .clock(col_25_clock),
+        .clock(clock),
         .en(col_25_en),
         .hi(col_25_hi),
         .cost_lo(col_25_cost_lo),
@@ -5932,7 +5378,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_26 (
-        .clock(col_26_clock),
+        .clock(clock),
         .en(col_26_en),
         .hi(col_26_hi),
         .cost_lo(col_26_cost_lo),
@@ -5952,7 +5398,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_27 (
-        .clock(col_27_clock),
+        .clock(clock),
         .en(col_27_en),
         .hi(col_27_hi),
         .cost_lo(col_27_cost_lo),
@@ -5972,7 +5418,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_28 (
-        .clock(col_28_clock),
+        .clock(clock),
         .en(col_28_en),
         .hi(col_28_hi),
         .cost_lo(col_28_cost_lo),
@@ -5992,7 +5438,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_29 (
-        .clock(col_29_clock),
+        .clock(clock),
         .en(col_29_en),
         .hi(col_29_hi),
         .cost_lo(col_29_cost_lo),
@@ -6012,7 +5458,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_30 (
-        .clock(col_30_clock),
+        .clock(clock),
         .en(col_30_en),
         .hi(col_30_hi),
         .cost_lo(col_30_cost_lo),
@@ -6032,7 +5478,7 @@ module core64_cvf (
     );
 
     core64_cvf_col col_31 (
-        .clock(col_31_clock),
+        .clock(clock),
         .en(col_31_en),
         .hi(col_31_hi),
         .cost_lo(col_31_cost_lo),
@@ -6052,7 +5498,7 @@ module core64_cvf (
     );
 
     core64_cvf_col_g col_g (
-        .clock(col_g_clock),
+        .clock(clock),
         .en(col_g_en),
         .hi(col_g_hi),
         .cost_lo(col_g_cost_lo),
@@ -6072,50 +5518,50 @@ module core64_cvf (
     );
 
     core64_sync_x be (
-        .clock(be_clock),
+        .clock(clock),
         .d(be_d),
         .q(be_q)
     );
 
     core64_s_in_ov bph (
-        .clock(bph_clock),
+        .clock(clock),
         .d(bph_d),
         .q(bph_q)
     );
 
     core64_s_in_ov bsof (
-        .clock(bsof_clock),
+        .clock(clock),
         .d(bsof_d),
         .q(bsof_q)
     );
 
     core64_s_in_ov vb (
-        .clock(vb_clock),
+        .clock(clock),
         .d(vb_d),
         .q(vb_q)
     );
 
     core64_s_in_ov sofb (
-        .clock(sofb_clock),
+        .clock(clock),
         .d(sofb_d),
         .q(sofb_q)
     );
 
     core64_s_lrcheck_od ib (
-        .clock(ib_clock),
+        .clock(clock),
         .d(ib_d),
         .q(ib_q)
     );
 
     core64_cvf_b_centre b_centre (
-        .clock(b_centre_clock),
+        .clock(clock),
         .shift(b_centre_shift),
         .d(b_centre_d),
         .q(b_centre_q)
     );
 
     core64_cvf_row1 row1_0 (
-        .clock(row1_0_clock),
+        .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
         .replay(row1_0_replay),
@@ -6127,7 +5573,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_1 (
-        .clock(row1_1_clock),
+        .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
         .replay(row1_1_replay),
@@ -6139,7 +5585,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_2 (
-        .clock(row1_2_clock),
+        .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
         .replay(row1_2_replay),
@@ -6151,7 +5597,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_3 (
-        .clock(row1_3_clock),
+        .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
         .replay(row1_3_replay),
@@ -6163,7 +5609,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_4 (
-        .clock(row1_4_clock),
+        .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
         .replay(row1_4_replay),
@@ -6175,7 +5621,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_5 (
-        .clock(row1_5_clock),
+        .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
         .replay(row1_5_replay),
@@ -6187,7 +5633,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_6 (
-        .clock(row1_6_clock),
+        .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
         .replay(row1_6_replay),
@@ -6199,7 +5645,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_7 (
-        .clock(row1_7_clock),
+        .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
         .replay(row1_7_replay),
@@ -6211,7 +5657,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_8 (
-        .clock(row1_8_clock),
+        .clock(clock),
         .reset_n(row1_8_reset_n),
         .take(row1_8_take),
         .replay(row1_8_replay),
@@ -6223,7 +5669,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_9 (
-        .clock(row1_9_clock),
+        .clock(clock),
         .reset_n(row1_9_reset_n),
         .take(row1_9_take),
         .replay(row1_9_replay),
@@ -6235,7 +5681,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_10 (
-        .clock(row1_10_clock),
+        .clock(clock),
         .reset_n(row1_10_reset_n),
         .take(row1_10_take),
         .replay(row1_10_replay),
@@ -6247,7 +5693,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_11 (
-        .clock(row1_11_clock),
+        .clock(clock),
         .reset_n(row1_11_reset_n),
         .take(row1_11_take),
         .replay(row1_11_replay),
@@ -6259,7 +5705,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_12 (
-        .clock(row1_12_clock),
+        .clock(clock),
         .reset_n(row1_12_reset_n),
         .take(row1_12_take),
         .replay(row1_12_replay),
@@ -6271,7 +5717,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_13 (
-        .clock(row1_13_clock),
+        .clock(clock),
         .reset_n(row1_13_reset_n),
         .take(row1_13_take),
         .replay(row1_13_replay),
@@ -6283,7 +5729,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_14 (
-        .clock(row1_14_clock),
+        .clock(clock),
         .reset_n(row1_14_reset_n),
         .take(row1_14_take),
         .replay(row1_14_replay),
@@ -6295,7 +5741,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_15 (
-        .clock(row1_15_clock),
+        .clock(clock),
         .reset_n(row1_15_reset_n),
         .take(row1_15_take),
         .replay(row1_15_replay),
@@ -6307,7 +5753,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_16 (
-        .clock(row1_16_clock),
+        .clock(clock),
         .reset_n(row1_16_reset_n),
         .take(row1_16_take),
         .replay(row1_16_replay),
@@ -6319,7 +5765,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_17 (
-        .clock(row1_17_clock),
+        .clock(clock),
         .reset_n(row1_17_reset_n),
         .take(row1_17_take),
         .replay(row1_17_replay),
@@ -6331,7 +5777,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_18 (
-        .clock(row1_18_clock),
+        .clock(clock),
         .reset_n(row1_18_reset_n),
         .take(row1_18_take),
         .replay(row1_18_replay),
@@ -6343,7 +5789,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_19 (
-        .clock(row1_19_clock),
+        .clock(clock),
         .reset_n(row1_19_reset_n),
         .take(row1_19_take),
         .replay(row1_19_replay),
@@ -6355,7 +5801,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_20 (
-        .clock(row1_20_clock),
+        .clock(clock),
         .reset_n(row1_20_reset_n),
         .take(row1_20_take),
         .replay(row1_20_replay),
@@ -6367,7 +5813,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_21 (
-        .clock(row1_21_clock),
+        .clock(clock),
         .reset_n(row1_21_reset_n),
         .take(row1_21_take),
         .replay(row1_21_replay),
@@ -6379,7 +5825,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_22 (
-        .clock(row1_22_clock),
+        .clock(clock),
         .reset_n(row1_22_reset_n),
         .take(row1_22_take),
         .replay(row1_22_replay),
@@ -6391,7 +5837,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_23 (
-        .clock(row1_23_clock),
+        .clock(clock),
         .reset_n(row1_23_reset_n),
         .take(row1_23_take),
         .replay(row1_23_replay),
@@ -6403,7 +5849,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_24 (
-        .clock(row1_24_clock),
+        .clock(clock),
         .reset_n(row1_24_reset_n),
         .take(row1_24_take),
         .replay(row1_24_replay),
@@ -6415,7 +5861,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_25 (
-        .clock(row1_25_clock),
+        .clock(clock),
         .reset_n(row1_25_reset_n),
         .take(row1_25_take),
         .replay(row1_25_replay),
@@ -6427,7 +5873,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_26 (
-        .clock(row1_26_clock),
+        .clock(clock),
         .reset_n(row1_26_reset_n),
         .take(row1_26_take),
         .replay(row1_26_replay),
@@ -6439,7 +5885,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_27 (
-        .clock(row1_27_clock),
+        .clock(clock),
         .reset_n(row1_27_reset_n),
         .take(row1_27_take),
         .replay(row1_27_replay),
@@ -6451,7 +5897,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_28 (
-        .clock(row1_28_clock),
+        .clock(clock),
         .reset_n(row1_28_reset_n),
         .take(row1_28_take),
         .replay(row1_28_replay),
@@ -6463,7 +5909,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_29 (
-        .clock(row1_29_clock),
+        .clock(clock),
         .reset_n(row1_29_reset_n),
         .take(row1_29_take),
         .replay(row1_29_replay),
@@ -6475,7 +5921,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_30 (
-        .clock(row1_30_clock),
+        .clock(clock),
         .reset_n(row1_30_reset_n),
         .take(row1_30_take),
         .replay(row1_30_replay),
@@ -6487,7 +5933,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1 row1_31 (
-        .clock(row1_31_clock),
+        .clock(clock),
         .reset_n(row1_31_reset_n),
         .take(row1_31_take),
         .replay(row1_31_replay),
@@ -6499,7 +5945,7 @@ module core64_cvf (
     );
 
     core64_cvf_row1_g row1_g (
-        .clock(row1_g_clock),
+        .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
         .replay(row1_g_replay),
@@ -6511,1154 +5957,1154 @@ module core64_cvf (
     );
 
     core64_s_upsample_od x2 (
-        .clock(x2_clock),
+        .clock(clock),
         .d(x2_d),
         .q(x2_q)
     );
 
     core64_sync_x y2 (
-        .clock(y2_clock),
+        .clock(clock),
         .d(y2_d),
         .q(y2_q)
     );
 
     core64_cvf_pmod smod (
-        .clock(smod_clock),
+        .clock(clock),
         .d(smod_d),
         .q(smod_q)
     );
 
     core64_s_upsample_od base2_w (
-        .clock(base2_w_clock),
+        .clock(clock),
         .d(base2_w_d),
         .q(base2_w_q)
     );
 
     core64_cvf_pmod c2mod (
-        .clock(c2mod_clock),
+        .clock(clock),
         .d(c2mod_d),
         .q(c2mod_q)
     );
 
     core64_s_upsample_od base2_r (
-        .clock(base2_r_clock),
+        .clock(clock),
         .d(base2_r_d),
         .q(base2_r_q)
     );
 
     core64_s_in_ov vc_0 (
-        .clock(vc_0_clock),
+        .clock(clock),
         .d(vc_0_d),
         .q(vc_0_q)
     );
 
     core64_s_in_ov vc_1 (
-        .clock(vc_1_clock),
+        .clock(clock),
         .d(vc_1_d),
         .q(vc_1_q)
     );
 
     core64_s_in_ov vc_2 (
-        .clock(vc_2_clock),
+        .clock(clock),
         .d(vc_2_d),
         .q(vc_2_q)
     );
 
     core64_s_in_ov vc_3 (
-        .clock(vc_3_clock),
+        .clock(clock),
         .d(vc_3_d),
         .q(vc_3_q)
     );
 
     core64_s_in_ov vc_4 (
-        .clock(vc_4_clock),
+        .clock(clock),
         .d(vc_4_d),
         .q(vc_4_q)
     );
 
     core64_s_in_ov vc_5 (
-        .clock(vc_5_clock),
+        .clock(clock),
         .d(vc_5_d),
         .q(vc_5_q)
     );
 
     core64_s_in_ov vc_6 (
-        .clock(vc_6_clock),
+        .clock(clock),
         .d(vc_6_d),
         .q(vc_6_q)
     );
 
     core64_s_in_ov vc_7 (
-        .clock(vc_7_clock),
+        .clock(clock),
         .d(vc_7_d),
         .q(vc_7_q)
     );
 
     core64_s_in_ov vc_8 (
-        .clock(vc_8_clock),
+        .clock(clock),
         .d(vc_8_d),
         .q(vc_8_q)
     );
 
     core64_s_in_ov vc_9 (
-        .clock(vc_9_clock),
+        .clock(clock),
         .d(vc_9_d),
         .q(vc_9_q)
     );
 
     core64_s_in_ov vc_10 (
-        .clock(vc_10_clock),
+        .clock(clock),
         .d(vc_10_d),
         .q(vc_10_q)
     );
 
     core64_s_in_ov vc_11 (
-        .clock(vc_11_clock),
+        .clock(clock),
         .d(vc_11_d),
         .q(vc_11_q)
     );
 
     core64_s_in_ov vc_12 (
-        .clock(vc_12_clock),
+        .clock(clock),
         .d(vc_12_d),
         .q(vc_12_q)
     );
 
     core64_s_in_ov vc_13 (
-        .clock(vc_13_clock),
+        .clock(clock),
         .d(vc_13_d),
         .q(vc_13_q)
     );
 
     core64_s_in_ov vc_14 (
-        .clock(vc_14_clock),
+        .clock(clock),
         .d(vc_14_d),
         .q(vc_14_q)
     );
 
     core64_s_in_ov vc_15 (
-        .clock(vc_15_clock),
+        .clock(clock),
         .d(vc_15_d),
         .q(vc_15_q)
     );
 
     core64_s_in_ov vc_16 (
-        .clock(vc_16_clock),
+        .clock(clock),
         .d(vc_16_d),
         .q(vc_16_q)
     );
 
     core64_s_in_ov vc_17 (
-        .clock(vc_17_clock),
+        .clock(clock),
         .d(vc_17_d),
         .q(vc_17_q)
     );
 
     core64_s_in_ov vc_18 (
-        .clock(vc_18_clock),
+        .clock(clock),
         .d(vc_18_d),
         .q(vc_18_q)
     );
 
     core64_s_in_ov vc_19 (
-        .clock(vc_19_clock),
+        .clock(clock),
         .d(vc_19_d),
         .q(vc_19_q)
     );
 
     core64_s_in_ov vc_20 (
-        .clock(vc_20_clock),
+        .clock(clock),
         .d(vc_20_d),
         .q(vc_20_q)
     );
 
     core64_s_in_ov vc_21 (
-        .clock(vc_21_clock),
+        .clock(clock),
         .d(vc_21_d),
         .q(vc_21_q)
     );
 
     core64_s_in_ov vc_22 (
-        .clock(vc_22_clock),
+        .clock(clock),
         .d(vc_22_d),
         .q(vc_22_q)
     );
 
     core64_s_in_ov sofc_0 (
-        .clock(sofc_0_clock),
+        .clock(clock),
         .d(sofc_0_d),
         .q(sofc_0_q)
     );
 
     core64_s_in_ov sofc_1 (
-        .clock(sofc_1_clock),
+        .clock(clock),
         .d(sofc_1_d),
         .q(sofc_1_q)
     );
 
     core64_s_in_ov sofc_2 (
-        .clock(sofc_2_clock),
+        .clock(clock),
         .d(sofc_2_d),
         .q(sofc_2_q)
     );
 
     core64_s_in_ov sofc_3 (
-        .clock(sofc_3_clock),
+        .clock(clock),
         .d(sofc_3_d),
         .q(sofc_3_q)
     );
 
     core64_s_in_ov sofc_4 (
-        .clock(sofc_4_clock),
+        .clock(clock),
         .d(sofc_4_d),
         .q(sofc_4_q)
     );
 
     core64_s_in_ov sofc_5 (
-        .clock(sofc_5_clock),
+        .clock(clock),
         .d(sofc_5_d),
         .q(sofc_5_q)
     );
 
     core64_s_in_ov sofc_6 (
-        .clock(sofc_6_clock),
+        .clock(clock),
         .d(sofc_6_d),
         .q(sofc_6_q)
     );
 
     core64_s_in_ov sofc_7 (
-        .clock(sofc_7_clock),
+        .clock(clock),
         .d(sofc_7_d),
         .q(sofc_7_q)
     );
 
     core64_s_in_ov sofc_8 (
-        .clock(sofc_8_clock),
+        .clock(clock),
         .d(sofc_8_d),
         .q(sofc_8_q)
     );
 
     core64_s_in_ov sofc_9 (
-        .clock(sofc_9_clock),
+        .clock(clock),
         .d(sofc_9_d),
         .q(sofc_9_q)
     );
 
     core64_s_in_ov sofc_10 (
-        .clock(sofc_10_clock),
+        .clock(clock),
         .d(sofc_10_d),
         .q(sofc_10_q)
     );
 
     core64_s_in_ov sofc_11 (
-        .clock(sofc_11_clock),
+        .clock(clock),
         .d(sofc_11_d),
         .q(sofc_11_q)
     );
 
     core64_s_in_ov sofc_12 (
-        .clock(sofc_12_clock),
+        .clock(clock),
         .d(sofc_12_d),
         .q(sofc_12_q)
     );
 
     core64_s_in_ov sofc_13 (
-        .clock(sofc_13_clock),
+        .clock(clock),
         .d(sofc_13_d),
         .q(sofc_13_q)
     );
 
     core64_s_in_ov sofc_14 (
-        .clock(sofc_14_clock),
+        .clock(clock),
         .d(sofc_14_d),
         .q(sofc_14_q)
     );
 
     core64_s_in_ov sofc_15 (
-        .clock(sofc_15_clock),
+        .clock(clock),
         .d(sofc_15_d),
         .q(sofc_15_q)
     );
 
     core64_s_in_ov sofc_16 (
-        .clock(sofc_16_clock),
+        .clock(clock),
         .d(sofc_16_d),
         .q(sofc_16_q)
     );
 
     core64_s_in_ov sofc_17 (
-        .clock(sofc_17_clock),
+        .clock(clock),
         .d(sofc_17_d),
         .q(sofc_17_q)
     );
 
     core64_s_in_ov sofc_18 (
-        .clock(sofc_18_clock),
+        .clock(clock),
         .d(sofc_18_d),
         .q(sofc_18_q)
     );
 
     core64_s_in_ov sofc_19 (
-        .clock(sofc_19_clock),
+        .clock(clock),
         .d(sofc_19_d),
         .q(sofc_19_q)
     );
 
     core64_s_in_ov sofc_20 (
-        .clock(sofc_20_clock),
+        .clock(clock),
         .d(sofc_20_d),
         .q(sofc_20_q)
     );
 
     core64_s_in_ov sofc_21 (
-        .clock(sofc_21_clock),
+        .clock(clock),
         .d(sofc_21_d),
         .q(sofc_21_q)
     );
 
     core64_s_in_ov sofc_22 (
-        .clock(sofc_22_clock),
+        .clock(clock),
         .d(sofc_22_d),
         .q(sofc_22_q)
     );
 
     core64_s_in_ov row0c_0 (
-        .clock(row0c_0_clock),
+        .clock(clock),
         .d(row0c_0_d),
         .q(row0c_0_q)
     );
 
     core64_s_in_ov row0c_1 (
-        .clock(row0c_1_clock),
+        .clock(clock),
         .d(row0c_1_d),
         .q(row0c_1_q)
     );
 
     core64_s_in_ov row0c_2 (
-        .clock(row0c_2_clock),
+        .clock(clock),
         .d(row0c_2_d),
         .q(row0c_2_q)
     );
 
     core64_s_in_ov row0c_3 (
-        .clock(row0c_3_clock),
+        .clock(clock),
         .d(row0c_3_d),
         .q(row0c_3_q)
     );
 
     core64_s_in_ov row0c_4 (
-        .clock(row0c_4_clock),
+        .clock(clock),
         .d(row0c_4_d),
         .q(row0c_4_q)
     );
 
     core64_s_in_ov row0c_5 (
-        .clock(row0c_5_clock),
+        .clock(clock),
         .d(row0c_5_d),
         .q(row0c_5_q)
     );
 
     core64_s_in_ov row0c_6 (
-        .clock(row0c_6_clock),
+        .clock(clock),
         .d(row0c_6_d),
         .q(row0c_6_q)
     );
 
     core64_s_in_ov row0c_7 (
-        .clock(row0c_7_clock),
+        .clock(clock),
         .d(row0c_7_d),
         .q(row0c_7_q)
     );
 
     core64_s_in_ov row0c_8 (
-        .clock(row0c_8_clock),
+        .clock(clock),
         .d(row0c_8_d),
         .q(row0c_8_q)
     );
 
     core64_s_in_ov row0c_9 (
-        .clock(row0c_9_clock),
+        .clock(clock),
         .d(row0c_9_d),
         .q(row0c_9_q)
     );
 
     core64_s_in_ov row0c_10 (
-        .clock(row0c_10_clock),
+        .clock(clock),
         .d(row0c_10_d),
         .q(row0c_10_q)
     );
 
     core64_s_in_ov row0c_11 (
-        .clock(row0c_11_clock),
+        .clock(clock),
         .d(row0c_11_d),
         .q(row0c_11_q)
     );
 
     core64_s_in_ov row0c_12 (
-        .clock(row0c_12_clock),
+        .clock(clock),
         .d(row0c_12_d),
         .q(row0c_12_q)
     );
 
     core64_s_in_ov row0c_13 (
-        .clock(row0c_13_clock),
+        .clock(clock),
         .d(row0c_13_d),
         .q(row0c_13_q)
     );
 
     core64_s_in_ov row0c_14 (
-        .clock(row0c_14_clock),
+        .clock(clock),
         .d(row0c_14_d),
         .q(row0c_14_q)
     );
 
     core64_s_in_ov row0c_15 (
-        .clock(row0c_15_clock),
+        .clock(clock),
         .d(row0c_15_d),
         .q(row0c_15_q)
     );
 
     core64_s_in_ov row0c_16 (
-        .clock(row0c_16_clock),
+        .clock(clock),
         .d(row0c_16_d),
         .q(row0c_16_q)
     );
 
     core64_s_in_ov row0c_17 (
-        .clock(row0c_17_clock),
+        .clock(clock),
         .d(row0c_17_d),
         .q(row0c_17_q)
     );
 
     core64_s_in_ov row0c_18 (
-        .clock(row0c_18_clock),
+        .clock(clock),
         .d(row0c_18_d),
         .q(row0c_18_q)
     );
 
     core64_s_in_ov row0c_19 (
-        .clock(row0c_19_clock),
+        .clock(clock),
         .d(row0c_19_d),
         .q(row0c_19_q)
     );
 
     core64_s_in_ov row0c_20 (
-        .clock(row0c_20_clock),
+        .clock(clock),
         .d(row0c_20_d),
         .q(row0c_20_q)
     );
 
     core64_s_in_ov row0c_21 (
-        .clock(row0c_21_clock),
+        .clock(clock),
         .d(row0c_21_d),
         .q(row0c_21_q)
     );
 
     core64_s_in_ov row0c_22 (
-        .clock(row0c_22_clock),
+        .clock(clock),
         .d(row0c_22_d),
         .q(row0c_22_q)
     );
 
     core64_s_in_ov outc_0 (
-        .clock(outc_0_clock),
+        .clock(clock),
         .d(outc_0_d),
         .q(outc_0_q)
     );
 
     core64_s_in_ov outc_1 (
-        .clock(outc_1_clock),
+        .clock(clock),
         .d(outc_1_d),
         .q(outc_1_q)
     );
 
     core64_s_in_ov outc_2 (
-        .clock(outc_2_clock),
+        .clock(clock),
         .d(outc_2_d),
         .q(outc_2_q)
     );
 
     core64_s_in_ov outc_3 (
-        .clock(outc_3_clock),
+        .clock(clock),
         .d(outc_3_d),
         .q(outc_3_q)
     );
 
     core64_s_in_ov outc_4 (
-        .clock(outc_4_clock),
+        .clock(clock),
         .d(outc_4_d),
         .q(outc_4_q)
     );
 
     core64_s_in_ov outc_5 (
-        .clock(outc_5_clock),
+        .clock(clock),
         .d(outc_5_d),
         .q(outc_5_q)
     );
 
     core64_s_in_ov outc_6 (
-        .clock(outc_6_clock),
+        .clock(clock),
         .d(outc_6_d),
         .q(outc_6_q)
     );
 
     core64_s_in_ov outc_7 (
-        .clock(outc_7_clock),
+        .clock(clock),
         .d(outc_7_d),
         .q(outc_7_q)
     );
 
     core64_s_in_ov outc_8 (
-        .clock(outc_8_clock),
+        .clock(clock),
         .d(outc_8_d),
         .q(outc_8_q)
     );
 
     core64_s_in_ov outc_9 (
-        .clock(outc_9_clock),
+        .clock(clock),
         .d(outc_9_d),
         .q(outc_9_q)
     );
 
     core64_s_in_ov outc_10 (
-        .clock(outc_10_clock),
+        .clock(clock),
         .d(outc_10_d),
         .q(outc_10_q)
     );
 
     core64_s_in_ov outc_11 (
-        .clock(outc_11_clock),
+        .clock(clock),
         .d(outc_11_d),
         .q(outc_11_q)
     );
 
     core64_s_in_ov outc_12 (
-        .clock(outc_12_clock),
+        .clock(clock),
         .d(outc_12_d),
         .q(outc_12_q)
     );
 
     core64_s_in_ov outc_13 (
-        .clock(outc_13_clock),
+        .clock(clock),
         .d(outc_13_d),
         .q(outc_13_q)
     );
 
     core64_s_in_ov outc_14 (
-        .clock(outc_14_clock),
+        .clock(clock),
         .d(outc_14_d),
         .q(outc_14_q)
     );
 
     core64_s_in_ov outc_15 (
-        .clock(outc_15_clock),
+        .clock(clock),
         .d(outc_15_d),
         .q(outc_15_q)
     );
 
     core64_s_in_ov outc_16 (
-        .clock(outc_16_clock),
+        .clock(clock),
         .d(outc_16_d),
         .q(outc_16_q)
     );
 
     core64_s_in_ov outc_17 (
-        .clock(outc_17_clock),
+        .clock(clock),
         .d(outc_17_d),
         .q(outc_17_q)
     );
 
     core64_s_in_ov outc_18 (
-        .clock(outc_18_clock),
+        .clock(clock),
         .d(outc_18_d),
         .q(outc_18_q)
     );
 
     core64_s_in_ov outc_19 (
-        .clock(outc_19_clock),
+        .clock(clock),
         .d(outc_19_d),
         .q(outc_19_q)
     );
 
     core64_s_in_ov outc_20 (
-        .clock(outc_20_clock),
+        .clock(clock),
         .d(outc_20_d),
         .q(outc_20_q)
     );
 
     core64_s_in_ov outc_21 (
-        .clock(outc_21_clock),
+        .clock(clock),
         .d(outc_21_d),
         .q(outc_21_q)
     );
 
     core64_s_in_ov outc_22 (
-        .clock(outc_22_clock),
+        .clock(clock),
         .d(outc_22_d),
         .q(outc_22_q)
     );
 
     core64_cvf_pmod slotc_0 (
-        .clock(slotc_0_clock),
+        .clock(clock),
         .d(slotc_0_d),
         .q(slotc_0_q)
     );
 
     core64_cvf_pmod slotc_1 (
-        .clock(slotc_1_clock),
+        .clock(clock),
         .d(slotc_1_d),
         .q(slotc_1_q)
     );
 
     core64_cvf_pmod slotc_2 (
-        .clock(slotc_2_clock),
+        .clock(clock),
         .d(slotc_2_d),
         .q(slotc_2_q)
     );
 
     core64_cvf_pmod slotc_3 (
-        .clock(slotc_3_clock),
+        .clock(clock),
         .d(slotc_3_d),
         .q(slotc_3_q)
     );
 
     core64_cvf_pmod slotc_4 (
-        .clock(slotc_4_clock),
+        .clock(clock),
         .d(slotc_4_d),
         .q(slotc_4_q)
     );
 
     core64_cvf_pmod slotc_5 (
-        .clock(slotc_5_clock),
+        .clock(clock),
         .d(slotc_5_d),
         .q(slotc_5_q)
     );
 
     core64_cvf_pmod slotc_6 (
-        .clock(slotc_6_clock),
+        .clock(clock),
         .d(slotc_6_d),
         .q(slotc_6_q)
     );
 
     core64_cvf_pmod slotc_7 (
-        .clock(slotc_7_clock),
+        .clock(clock),
         .d(slotc_7_d),
         .q(slotc_7_q)
     );
 
     core64_cvf_pmod slotc_8 (
-        .clock(slotc_8_clock),
+        .clock(clock),
         .d(slotc_8_d),
         .q(slotc_8_q)
     );
 
     core64_cvf_pmod slotc_9 (
-        .clock(slotc_9_clock),
+        .clock(clock),
         .d(slotc_9_d),
         .q(slotc_9_q)
     );
 
     core64_cvf_pmod slotc_10 (
-        .clock(slotc_10_clock),
+        .clock(clock),
         .d(slotc_10_d),
         .q(slotc_10_q)
     );
 
     core64_cvf_pmod slotc_11 (
-        .clock(slotc_11_clock),
+        .clock(clock),
         .d(slotc_11_d),
         .q(slotc_11_q)
     );
 
     core64_cvf_pmod slotc_12 (
-        .clock(slotc_12_clock),
+        .clock(clock),
         .d(slotc_12_d),
         .q(slotc_12_q)
     );
 
     core64_cvf_pmod slotc_13 (
-        .clock(slotc_13_clock),
+        .clock(clock),
         .d(slotc_13_d),
         .q(slotc_13_q)
     );
 
     core64_cvf_pmod slotc_14 (
-        .clock(slotc_14_clock),
+        .clock(clock),
         .d(slotc_14_d),
         .q(slotc_14_q)
     );
 
     core64_cvf_pmod slotc_15 (
-        .clock(slotc_15_clock),
+        .clock(clock),
         .d(slotc_15_d),
         .q(slotc_15_q)
     );
 
     core64_cvf_pmod slotc_16 (
-        .clock(slotc_16_clock),
+        .clock(clock),
         .d(slotc_16_d),
         .q(slotc_16_q)
     );
 
     core64_cvf_pmod slotc_17 (
-        .clock(slotc_17_clock),
+        .clock(clock),
         .d(slotc_17_d),
         .q(slotc_17_q)
     );
 
     core64_cvf_pmod slotc_18 (
-        .clock(slotc_18_clock),
+        .clock(clock),
         .d(slotc_18_d),
         .q(slotc_18_q)
     );
 
     core64_cvf_pmod slotc_19 (
-        .clock(slotc_19_clock),
+        .clock(clock),
         .d(slotc_19_d),
         .q(slotc_19_q)
     );
 
     core64_cvf_pmod slotc_20 (
-        .clock(slotc_20_clock),
+        .clock(clock),
         .d(slotc_20_d),
         .q(slotc_20_q)
     );
 
     core64_cvf_pmod slotc_21 (
-        .clock(slotc_21_clock),
+        .clock(clock),
         .d(slotc_21_d),
         .q(slotc_21_q)
     );
 
     core64_cvf_pmod slotc_22 (
-        .clock(slotc_22_clock),
+        .clock(clock),
         .d(slotc_22_d),
         .q(slotc_22_q)
     );
 
     core64_s_upsample_od xac_0 (
-        .clock(xac_0_clock),
+        .clock(clock),
         .d(xac_0_d),
         .q(xac_0_q)
     );
 
     core64_s_upsample_od xac_1 (
-        .clock(xac_1_clock),
+        .clock(clock),
         .d(xac_1_d),
         .q(xac_1_q)
     );
 
     core64_s_upsample_od xac_2 (
-        .clock(xac_2_clock),
+        .clock(clock),
         .d(xac_2_d),
         .q(xac_2_q)
     );
 
     core64_s_upsample_od xac_3 (
-        .clock(xac_3_clock),
+        .clock(clock),
         .d(xac_3_d),
         .q(xac_3_q)
     );
 
     core64_s_upsample_od xac_4 (
-        .clock(xac_4_clock),
+        .clock(clock),
         .d(xac_4_d),
         .q(xac_4_q)
     );
 
     core64_s_upsample_od xac_5 (
-        .clock(xac_5_clock),
+        .clock(clock),
         .d(xac_5_d),
         .q(xac_5_q)
     );
 
     core64_s_upsample_od xac_6 (
-        .clock(xac_6_clock),
+        .clock(clock),
         .d(xac_6_d),
         .q(xac_6_q)
     );
 
     core64_s_upsample_od xac_7 (
-        .clock(xac_7_clock),
+        .clock(clock),
         .d(xac_7_d),
         .q(xac_7_q)
     );
 
     core64_s_upsample_od xac_8 (
-        .clock(xac_8_clock),
+        .clock(clock),
         .d(xac_8_d),
         .q(xac_8_q)
     );
 
     core64_s_upsample_od xac_9 (
-        .clock(xac_9_clock),
+        .clock(clock),
         .d(xac_9_d),
         .q(xac_9_q)
     );
 
     core64_s_upsample_od xac_10 (
-        .clock(xac_10_clock),
+        .clock(clock),
         .d(xac_10_d),
         .q(xac_10_q)
     );
 
     core64_s_upsample_od xac_11 (
-        .clock(xac_11_clock),
+        .clock(clock),
         .d(xac_11_d),
         .q(xac_11_q)
     );
 
     core64_s_upsample_od xac_12 (
-        .clock(xac_12_clock),
+        .clock(clock),
         .d(xac_12_d),
         .q(xac_12_q)
     );
 
     core64_s_upsample_od xac_13 (
-        .clock(xac_13_clock),
+        .clock(clock),
         .d(xac_13_d),
         .q(xac_13_q)
     );
 
     core64_s_upsample_od xac_14 (
-        .clock(xac_14_clock),
+        .clock(clock),
         .d(xac_14_d),
         .q(xac_14_q)
     );
 
     core64_s_upsample_od xac_15 (
-        .clock(xac_15_clock),
+        .clock(clock),
         .d(xac_15_d),
         .q(xac_15_q)
     );
 
     core64_s_upsample_od xac_16 (
-        .clock(xac_16_clock),
+        .clock(clock),
         .d(xac_16_d),
         .q(xac_16_q)
     );
 
     core64_s_upsample_od xac_17 (
-        .clock(xac_17_clock),
+        .clock(clock),
         .d(xac_17_d),
         .q(xac_17_q)
     );
 
     core64_s_upsample_od xac_18 (
-        .clock(xac_18_clock),
+        .clock(clock),
         .d(xac_18_d),
         .q(xac_18_q)
     );
 
     core64_s_upsample_od xac_19 (
-        .clock(xac_19_clock),
+        .clock(clock),
         .d(xac_19_d),
         .q(xac_19_q)
     );
 
     core64_s_upsample_od xac_20 (
-        .clock(xac_20_clock),
+        .clock(clock),
         .d(xac_20_d),
         .q(xac_20_q)
     );
 
     core64_s_upsample_od xac_21 (
-        .clock(xac_21_clock),
+        .clock(clock),
         .d(xac_21_d),
         .q(xac_21_q)
     );
 
     core64_s_upsample_od xac_22 (
-        .clock(xac_22_clock),
+        .clock(clock),
         .d(xac_22_d),
         .q(xac_22_q)
     );
 
     core64_s_upsample_od rbc_0 (
-        .clock(rbc_0_clock),
+        .clock(clock),
         .d(rbc_0_d),
         .q(rbc_0_q)
     );
 
     core64_s_upsample_od rbc_1 (
-        .clock(rbc_1_clock),
+        .clock(clock),
         .d(rbc_1_d),
         .q(rbc_1_q)
     );
 
     core64_s_upsample_od rbc_2 (
-        .clock(rbc_2_clock),
+        .clock(clock),
         .d(rbc_2_d),
         .q(rbc_2_q)
     );
 
     core64_s_upsample_od rbc_3 (
-        .clock(rbc_3_clock),
+        .clock(clock),
         .d(rbc_3_d),
         .q(rbc_3_q)
     );
 
     core64_s_upsample_od rbc_4 (
-        .clock(rbc_4_clock),
+        .clock(clock),
         .d(rbc_4_d),
         .q(rbc_4_q)
     );
 
     core64_s_upsample_od rbc_5 (
-        .clock(rbc_5_clock),
+        .clock(clock),
         .d(rbc_5_d),
         .q(rbc_5_q)
     );
 
     core64_s_upsample_od rbc_6 (
-        .clock(rbc_6_clock),
+        .clock(clock),
         .d(rbc_6_d),
         .q(rbc_6_q)
     );
 
     core64_s_upsample_od rbc_7 (
-        .clock(rbc_7_clock),
+        .clock(clock),
         .d(rbc_7_d),
         .q(rbc_7_q)
     );
 
     core64_s_upsample_od rbc_8 (
-        .clock(rbc_8_clock),
+        .clock(clock),
         .d(rbc_8_d),
         .q(rbc_8_q)
     );
 
     core64_s_upsample_od rbc_9 (
-        .clock(rbc_9_clock),
+        .clock(clock),
         .d(rbc_9_d),
         .q(rbc_9_q)
     );
 
     core64_s_upsample_od rbc_10 (
-        .clock(rbc_10_clock),
+        .clock(clock),
         .d(rbc_10_d),
         .q(rbc_10_q)
     );
 
     core64_s_upsample_od rbc_11 (
-        .clock(rbc_11_clock),
+        .clock(clock),
         .d(rbc_11_d),
         .q(rbc_11_q)
     );
 
     core64_s_upsample_od rbc_12 (
-        .clock(rbc_12_clock),
+        .clock(clock),
         .d(rbc_12_d),
         .q(rbc_12_q)
     );
 
     core64_s_upsample_od rbc_13 (
-        .clock(rbc_13_clock),
+        .clock(clock),
         .d(rbc_13_d),
         .q(rbc_13_q)
     );
 
     core64_s_upsample_od rbc_14 (
-        .clock(rbc_14_clock),
+        .clock(clock),
         .d(rbc_14_d),
         .q(rbc_14_q)
     );
 
     core64_s_upsample_od rbc_15 (
-        .clock(rbc_15_clock),
+        .clock(clock),
         .d(rbc_15_d),
         .q(rbc_15_q)
     );
 
     core64_s_upsample_od rbc_16 (
-        .clock(rbc_16_clock),
+        .clock(clock),
         .d(rbc_16_d),
         .q(rbc_16_q)
     );
 
     core64_s_upsample_od rbc_17 (
-        .clock(rbc_17_clock),
+        .clock(clock),
         .d(rbc_17_d),
         .q(rbc_17_q)
     );
 
     core64_s_upsample_od rbc_18 (
-        .clock(rbc_18_clock),
+        .clock(clock),
         .d(rbc_18_d),
         .q(rbc_18_q)
     );
 
     core64_s_upsample_od rbc_19 (
-        .clock(rbc_19_clock),
+        .clock(clock),
         .d(rbc_19_d),
         .q(rbc_19_q)
     );
 
     core64_s_upsample_od rbc_20 (
-        .clock(rbc_20_clock),
+        .clock(clock),
         .d(rbc_20_d),
         .q(rbc_20_q)
     );
 
     core64_s_upsample_od rbc_21 (
-        .clock(rbc_21_clock),
+        .clock(clock),
         .d(rbc_21_d),
         .q(rbc_21_q)
     );
 
     core64_s_upsample_od rbc_22 (
-        .clock(rbc_22_clock),
+        .clock(clock),
         .d(rbc_22_d),
         .q(rbc_22_q)
     );
 
     core64_s_upsample_od wbc_0 (
-        .clock(wbc_0_clock),
+        .clock(clock),
         .d(wbc_0_d),
         .q(wbc_0_q)
     );
 
     core64_s_upsample_od wbc_1 (
-        .clock(wbc_1_clock),
+        .clock(clock),
         .d(wbc_1_d),
         .q(wbc_1_q)
     );
 
     core64_s_upsample_od wbc_2 (
-        .clock(wbc_2_clock),
+        .clock(clock),
         .d(wbc_2_d),
         .q(wbc_2_q)
     );
 
     core64_s_upsample_od wbc_3 (
-        .clock(wbc_3_clock),
+        .clock(clock),
         .d(wbc_3_d),
         .q(wbc_3_q)
     );
 
     core64_s_upsample_od wbc_4 (
-        .clock(wbc_4_clock),
+        .clock(clock),
         .d(wbc_4_d),
         .q(wbc_4_q)
     );
 
     core64_s_upsample_od wbc_5 (
-        .clock(wbc_5_clock),
+        .clock(clock),
         .d(wbc_5_d),
         .q(wbc_5_q)
     );
 
     core64_s_upsample_od wbc_6 (
-        .clock(wbc_6_clock),
+        .clock(clock),
         .d(wbc_6_d),
         .q(wbc_6_q)
     );
 
     core64_s_upsample_od wbc_7 (
-        .clock(wbc_7_clock),
+        .clock(clock),
         .d(wbc_7_d),
         .q(wbc_7_q)
     );
 
     core64_s_upsample_od wbc_8 (
-        .clock(wbc_8_clock),
+        .clock(clock),
         .d(wbc_8_d),
         .q(wbc_8_q)
     );
 
     core64_s_upsample_od wbc_9 (
-        .clock(wbc_9_clock),
+        .clock(clock),
         .d(wbc_9_d),
         .q(wbc_9_q)
     );
 
     core64_s_upsample_od wbc_10 (
-        .clock(wbc_10_clock),
+        .clock(clock),
         .d(wbc_10_d),
         .q(wbc_10_q)
     );
 
     core64_s_upsample_od wbc_11 (
-        .clock(wbc_11_clock),
+        .clock(clock),
         .d(wbc_11_d),
         .q(wbc_11_q)
     );
 
     core64_s_upsample_od wbc_12 (
-        .clock(wbc_12_clock),
+        .clock(clock),
         .d(wbc_12_d),
         .q(wbc_12_q)
     );
 
     core64_s_upsample_od wbc_13 (
-        .clock(wbc_13_clock),
+        .clock(clock),
         .d(wbc_13_d),
         .q(wbc_13_q)
     );
 
     core64_s_upsample_od wbc_14 (
-        .clock(wbc_14_clock),
+        .clock(clock),
         .d(wbc_14_d),
         .q(wbc_14_q)
     );
 
     core64_s_upsample_od wbc_15 (
-        .clock(wbc_15_clock),
+        .clock(clock),
         .d(wbc_15_d),
         .q(wbc_15_q)
     );
 
     core64_s_upsample_od wbc_16 (
-        .clock(wbc_16_clock),
+        .clock(clock),
         .d(wbc_16_d),
         .q(wbc_16_q)
     );
 
     core64_s_upsample_od wbc_17 (
-        .clock(wbc_17_clock),
+        .clock(clock),
         .d(wbc_17_d),
         .q(wbc_17_q)
     );
 
     core64_s_upsample_od wbc_18 (
-        .clock(wbc_18_clock),
+        .clock(clock),
         .d(wbc_18_d),
         .q(wbc_18_q)
     );
 
     core64_s_upsample_od wbc_19 (
-        .clock(wbc_19_clock),
+        .clock(clock),
         .d(wbc_19_d),
         .q(wbc_19_q)
     );
 
     core64_s_upsample_od wbc_20 (
-        .clock(wbc_20_clock),
+        .clock(clock),
         .d(wbc_20_d),
         .q(wbc_20_q)
     );
 
     core64_s_upsample_od wbc_21 (
-        .clock(wbc_21_clock),
+        .clock(clock),
         .d(wbc_21_d),
         .q(wbc_21_q)
     );
 
     core64_s_upsample_od wbc_22 (
-        .clock(wbc_22_clock),
+        .clock(clock),
         .d(wbc_22_d),
         .q(wbc_22_q)
     );
 
     core64_cvf_c_late c_late (
-        .clock(c_late_clock),
+        .clock(clock),
         .shift(c_late_shift),
         .d(c_late_d),
         .q(c_late_q)
     );
 
     core64_cvf_guidance guidance (
-        .clock(guidance_clock),
+        .clock(clock),
         .en(guidance_en),
         .window(guidance_window),
         .nsi(guidance_nsi),
@@ -7669,7 +7115,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_0 (
-        .clock(coef_0_clock),
+        .clock(clock),
         .en(coef_0_en),
         .window(coef_0_window),
         .nsi(coef_0_nsi),
@@ -7682,7 +7128,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_1 (
-        .clock(coef_1_clock),
+        .clock(clock),
         .en(coef_1_en),
         .window(coef_1_window),
         .nsi(coef_1_nsi),
@@ -7695,7 +7141,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_2 (
-        .clock(coef_2_clock),
+        .clock(clock),
         .en(coef_2_en),
         .window(coef_2_window),
         .nsi(coef_2_nsi),
@@ -7708,7 +7154,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_3 (
-        .clock(coef_3_clock),
+        .clock(clock),
         .en(coef_3_en),
         .window(coef_3_window),
         .nsi(coef_3_nsi),
@@ -7721,7 +7167,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_4 (
-        .clock(coef_4_clock),
+        .clock(clock),
         .en(coef_4_en),
         .window(coef_4_window),
         .nsi(coef_4_nsi),
@@ -7734,7 +7180,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_5 (
-        .clock(coef_5_clock),
+        .clock(clock),
         .en(coef_5_en),
         .window(coef_5_window),
         .nsi(coef_5_nsi),
@@ -7747,7 +7193,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_6 (
-        .clock(coef_6_clock),
+        .clock(clock),
         .en(coef_6_en),
         .window(coef_6_window),
         .nsi(coef_6_nsi),
@@ -7760,7 +7206,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_7 (
-        .clock(coef_7_clock),
+        .clock(clock),
         .en(coef_7_en),
         .window(coef_7_window),
         .nsi(coef_7_nsi),
@@ -7773,7 +7219,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_8 (
-        .clock(coef_8_clock),
+        .clock(clock),
         .en(coef_8_en),
         .window(coef_8_window),
         .nsi(coef_8_nsi),
@@ -7786,7 +7232,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_9 (
-        .clock(coef_9_clock),
+        .clock(clock),
         .en(coef_9_en),
         .window(coef_9_window),
         .nsi(coef_9_nsi),
@@ -7799,7 +7245,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_10 (
-        .clock(coef_10_clock),
+        .clock(clock),
         .en(coef_10_en),
         .window(coef_10_window),
         .nsi(coef_10_nsi),
@@ -7812,7 +7258,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_11 (
-        .clock(coef_11_clock),
+        .clock(clock),
         .en(coef_11_en),
         .window(coef_11_window),
         .nsi(coef_11_nsi),
@@ -7825,7 +7271,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_12 (
-        .clock(coef_12_clock),
+        .clock(clock),
         .en(coef_12_en),
         .window(coef_12_window),
         .nsi(coef_12_nsi),
@@ -7838,7 +7284,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_13 (
-        .clock(coef_13_clock),
+        .clock(clock),
         .en(coef_13_en),
         .window(coef_13_window),
         .nsi(coef_13_nsi),
@@ -7851,7 +7297,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_14 (
-        .clock(coef_14_clock),
+        .clock(clock),
         .en(coef_14_en),
         .window(coef_14_window),
         .nsi(coef_14_nsi),
@@ -7864,7 +7310,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_15 (
-        .clock(coef_15_clock),
+        .clock(clock),
         .en(coef_15_en),
         .window(coef_15_window),
         .nsi(coef_15_nsi),
@@ -7877,7 +7323,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_16 (
-        .clock(coef_16_clock),
+        .clock(clock),
         .en(coef_16_en),
         .window(coef_16_window),
         .nsi(coef_16_nsi),
@@ -7890,7 +7336,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_17 (
-        .clock(coef_17_clock),
+        .clock(clock),
         .en(coef_17_en),
         .window(coef_17_window),
         .nsi(coef_17_nsi),
@@ -7903,7 +7349,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_18 (
-        .clock(coef_18_clock),
+        .clock(clock),
         .en(coef_18_en),
         .window(coef_18_window),
         .nsi(coef_18_nsi),
@@ -7916,7 +7362,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_19 (
-        .clock(coef_19_clock),
+        .clock(clock),
         .en(coef_19_en),
         .window(coef_19_window),
         .nsi(coef_19_nsi),
@@ -7929,7 +7375,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_20 (
-        .clock(coef_20_clock),
+        .clock(clock),
         .en(coef_20_en),
         .window(coef_20_window),
         .nsi(coef_20_nsi),
@@ -7942,7 +7388,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_21 (
-        .clock(coef_21_clock),
+        .clock(clock),
         .en(coef_21_en),
         .window(coef_21_window),
         .nsi(coef_21_nsi),
@@ -7955,7 +7401,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_22 (
-        .clock(coef_22_clock),
+        .clock(clock),
         .en(coef_22_en),
         .window(coef_22_window),
         .nsi(coef_22_nsi),
@@ -7968,7 +7414,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_23 (
-        .clock(coef_23_clock),
+        .clock(clock),
         .en(coef_23_en),
         .window(coef_23_window),
         .nsi(coef_23_nsi),
@@ -7981,7 +7427,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_24 (
-        .clock(coef_24_clock),
+        .clock(clock),
         .en(coef_24_en),
         .window(coef_24_window),
         .nsi(coef_24_nsi),
@@ -7994,7 +7440,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_25 (
-        .clock(coef_25_clock),
+        .clock(clock),
         .en(coef_25_en),
         .window(coef_25_window),
         .nsi(coef_25_nsi),
@@ -8007,7 +7453,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_26 (
-        .clock(coef_26_clock),
+        .clock(clock),
         .en(coef_26_en),
         .window(coef_26_window),
         .nsi(coef_26_nsi),
@@ -8020,7 +7466,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_27 (
-        .clock(coef_27_clock),
+        .clock(clock),
         .en(coef_27_en),
         .window(coef_27_window),
         .nsi(coef_27_nsi),
@@ -8033,7 +7479,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_28 (
-        .clock(coef_28_clock),
+        .clock(clock),
         .en(coef_28_en),
         .window(coef_28_window),
         .nsi(coef_28_nsi),
@@ -8046,7 +7492,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_29 (
-        .clock(coef_29_clock),
+        .clock(clock),
         .en(coef_29_en),
         .window(coef_29_window),
         .nsi(coef_29_nsi),
@@ -8059,7 +7505,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_30 (
-        .clock(coef_30_clock),
+        .clock(clock),
         .en(coef_30_en),
         .window(coef_30_window),
         .nsi(coef_30_nsi),
@@ -8072,7 +7518,7 @@ module core64_cvf (
     );
 
     core64_cvf_coef coef_31 (
-        .clock(coef_31_clock),
+        .clock(clock),
         .en(coef_31_en),
         .window(coef_31_window),
         .nsi(coef_31_nsi),
@@ -8085,7 +7531,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_0 (
-        .clock(col2_0_clock),
+        .clock(clock),
         .en(col2_0_en),
         .a(col2_0_a),
         .bs(col2_0_bs),
@@ -8113,7 +7559,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_1 (
-        .clock(col2_1_clock),
+        .clock(clock),
         .en(col2_1_en),
         .a(col2_1_a),
         .bs(col2_1_bs),
@@ -8141,7 +7587,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_2 (
-        .clock(col2_2_clock),
+        .clock(clock),
         .en(col2_2_en),
         .a(col2_2_a),
         .bs(col2_2_bs),
@@ -8169,7 +7615,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_3 (
-        .clock(col2_3_clock),
+        .clock(clock),
         .en(col2_3_en),
         .a(col2_3_a),
         .bs(col2_3_bs),
@@ -8197,7 +7643,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_4 (
-        .clock(col2_4_clock),
+        .clock(clock),
         .en(col2_4_en),
         .a(col2_4_a),
         .bs(col2_4_bs),
@@ -8225,7 +7671,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_5 (
-        .clock(col2_5_clock),
+        .clock(clock),
         .en(col2_5_en),
         .a(col2_5_a),
         .bs(col2_5_bs),
@@ -8253,7 +7699,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_6 (
-        .clock(col2_6_clock),
+        .clock(clock),
         .en(col2_6_en),
         .a(col2_6_a),
         .bs(col2_6_bs),
@@ -8281,7 +7727,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_7 (
-        .clock(col2_7_clock),
+        .clock(clock),
         .en(col2_7_en),
         .a(col2_7_a),
         .bs(col2_7_bs),
@@ -8309,7 +7755,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_8 (
-        .clock(col2_8_clock),
+        .clock(clock),
         .en(col2_8_en),
         .a(col2_8_a),
         .bs(col2_8_bs),
@@ -8337,7 +7783,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_9 (
-        .clock(col2_9_clock),
+        .clock(clock),
         .en(col2_9_en),
         .a(col2_9_a),
         .bs(col2_9_bs),
@@ -8365,7 +7811,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_10 (
-        .clock(col2_10_clock),
+        .clock(clock),
         .en(col2_10_en),
         .a(col2_10_a),
         .bs(col2_10_bs),
@@ -8393,7 +7839,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_11 (
-        .clock(col2_11_clock),
+        .clock(clock),
         .en(col2_11_en),
         .a(col2_11_a),
         .bs(col2_11_bs),
@@ -8421,7 +7867,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_12 (
-        .clock(col2_12_clock),
+        .clock(clock),
         .en(col2_12_en),
         .a(col2_12_a),
         .bs(col2_12_bs),
@@ -8449,7 +7895,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_13 (
-        .clock(col2_13_clock),
+        .clock(clock),
         .en(col2_13_en),
         .a(col2_13_a),
         .bs(col2_13_bs),
@@ -8477,7 +7923,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_14 (
-        .clock(col2_14_clock),
+        .clock(clock),
         .en(col2_14_en),
         .a(col2_14_a),
         .bs(col2_14_bs),
@@ -8505,7 +7951,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_15 (
-        .clock(col2_15_clock),
+        .clock(clock),
         .en(col2_15_en),
         .a(col2_15_a),
         .bs(col2_15_bs),
@@ -8533,7 +7979,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_16 (
-        .clock(col2_16_clock),
+        .clock(clock),
         .en(col2_16_en),
         .a(col2_16_a),
         .bs(col2_16_bs),
@@ -8561,7 +8007,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_17 (
-        .clock(col2_17_clock),
+        .clock(clock),
         .en(col2_17_en),
         .a(col2_17_a),
         .bs(col2_17_bs),
@@ -8589,7 +8035,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_18 (
-        .clock(col2_18_clock),
+        .clock(clock),
         .en(col2_18_en),
         .a(col2_18_a),
         .bs(col2_18_bs),
@@ -8617,7 +8063,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_19 (
-        .clock(col2_19_clock),
+        .clock(clock),
         .en(col2_19_en),
         .a(col2_19_a),
         .bs(col2_19_bs),
@@ -8645,7 +8091,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_20 (
-        .clock(col2_20_clock),
+        .clock(clock),
         .en(col2_20_en),
         .a(col2_20_a),
         .bs(col2_20_bs),
@@ -8673,7 +8119,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_21 (
-        .clock(col2_21_clock),
+        .clock(clock),
         .en(col2_21_en),
         .a(col2_21_a),
         .bs(col2_21_bs),
@@ -8701,7 +8147,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_22 (
-        .clock(col2_22_clock),
+        .clock(clock),
         .en(col2_22_en),
         .a(col2_22_a),
         .bs(col2_22_bs),
@@ -8729,7 +8175,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_23 (
-        .clock(col2_23_clock),
+        .clock(clock),
         .en(col2_23_en),
         .a(col2_23_a),
         .bs(col2_23_bs),
@@ -8757,7 +8203,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_24 (
-        .clock(col2_24_clock),
+        .clock(clock),
         .en(col2_24_en),
         .a(col2_24_a),
         .bs(col2_24_bs),
@@ -8785,7 +8231,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_25 (
-        .clock(col2_25_clock),
+        .clock(clock),
         .en(col2_25_en),
         .a(col2_25_a),
         .bs(col2_25_bs),
@@ -8813,7 +8259,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_26 (
-        .clock(col2_26_clock),
+        .clock(clock),
         .en(col2_26_en),
         .a(col2_26_a),
         .bs(col2_26_bs),
@@ -8841,7 +8287,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_27 (
-        .clock(col2_27_clock),
+        .clock(clock),
         .en(col2_27_en),
         .a(col2_27_a),
         .bs(col2_27_bs),
@@ -8869,7 +8315,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_28 (
-        .clock(col2_28_clock),
+        .clock(clock),
         .en(col2_28_en),
         .a(col2_28_a),
         .bs(col2_28_bs),
@@ -8897,7 +8343,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_29 (
-        .clock(col2_29_clock),
+        .clock(clock),
         .en(col2_29_en),
         .a(col2_29_a),
         .bs(col2_29_bs),
@@ -8925,7 +8371,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_30 (
-        .clock(col2_30_clock),
+        .clock(clock),
         .en(col2_30_en),
         .a(col2_30_a),
         .bs(col2_30_bs),
@@ -8953,7 +8399,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2 col2_31 (
-        .clock(col2_31_clock),
+        .clock(clock),
         .en(col2_31_en),
         .a(col2_31_a),
         .bs(col2_31_bs),
@@ -8981,7 +8427,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2_ram col2_ram_0 (
-        .clock(col2_ram_0_clock),
+        .clock(clock),
         .write_enable(col2_ram_0_write_enable),
         .write_address(col2_ram_0_write_address),
         .wd_0(col2_ram_0_wd_0),
@@ -9086,7 +8532,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2_ram col2_ram_1 (
-        .clock(col2_ram_1_clock),
+        .clock(clock),
         .write_enable(col2_ram_1_write_enable),
         .write_address(col2_ram_1_write_address),
         .wd_0(col2_ram_1_wd_0),
@@ -9191,7 +8637,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2_ram col2_ram_2 (
-        .clock(col2_ram_2_clock),
+        .clock(clock),
         .write_enable(col2_ram_2_write_enable),
         .write_address(col2_ram_2_write_address),
         .wd_0(col2_ram_2_wd_0),
@@ -9296,7 +8742,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2_ram col2_ram_3 (
-        .clock(col2_ram_3_clock),
+        .clock(clock),
         .write_enable(col2_ram_3_write_enable),
         .write_address(col2_ram_3_write_address),
         .wd_0(col2_ram_3_wd_0),
@@ -9401,7 +8847,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2_ram col2_ram_4 (
-        .clock(col2_ram_4_clock),
+        .clock(clock),
         .write_enable(col2_ram_4_write_enable),
         .write_address(col2_ram_4_write_address),
         .wd_0(col2_ram_4_wd_0),
@@ -9506,7 +8952,7 @@ module core64_cvf (
     );
 
     core64_cvf_col2_ram col2_ram_5 (
-        .clock(col2_ram_5_clock),
+        .clock(clock),
         .write_enable(col2_ram_5_write_enable),
         .write_address(col2_ram_5_write_address),
         .wd_0(col2_ram_5_wd_0),
@@ -9611,7 +9057,7 @@ module core64_cvf (
     );
 
     core64_cvf_centre1 centre2 (
-        .clock(centre2_clock),
+        .clock(clock),
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
         .wd_0(centre2_wd_0),
@@ -9622,62 +9068,62 @@ module core64_cvf (
     );
 
     core64_sync_x de (
-        .clock(de_clock),
+        .clock(clock),
         .d(de_d),
         .q(de_q)
     );
 
     core64_s_in_ov dph (
-        .clock(dph_clock),
+        .clock(clock),
         .d(dph_d),
         .q(dph_q)
     );
 
     core64_s_in_ov dsof (
-        .clock(dsof_clock),
+        .clock(clock),
         .d(dsof_d),
         .q(dsof_q)
     );
 
     core64_s_in_ov vd (
-        .clock(vd_clock),
+        .clock(clock),
         .d(vd_d),
         .q(vd_q)
     );
 
     core64_s_in_ov sofd (
-        .clock(sofd_clock),
+        .clock(clock),
         .d(sofd_d),
         .q(sofd_q)
     );
 
     core64_s_in_ov eold (
-        .clock(eold_clock),
+        .clock(clock),
         .d(eold_d),
         .q(eold_q)
     );
 
     core64_s_in_ov phd (
-        .clock(phd_clock),
+        .clock(clock),
         .d(phd_d),
         .q(phd_q)
     );
 
     core64_s_lrcheck_od id (
-        .clock(id_clock),
+        .clock(clock),
         .d(id_d),
         .q(id_q)
     );
 
     core64_cvf_b_centre d_centre (
-        .clock(d_centre_clock),
+        .clock(clock),
         .shift(d_centre_shift),
         .d(d_centre_d),
         .q(d_centre_q)
     );
 
     core64_cvf_row2_a row2_a_0 (
-        .clock(row2_a_0_clock),
+        .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
         .replay(row2_a_0_replay),
@@ -9689,7 +9135,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_1 (
-        .clock(row2_a_1_clock),
+        .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
         .replay(row2_a_1_replay),
@@ -9701,7 +9147,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_2 (
-        .clock(row2_a_2_clock),
+        .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
         .replay(row2_a_2_replay),
@@ -9713,7 +9159,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_3 (
-        .clock(row2_a_3_clock),
+        .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
         .replay(row2_a_3_replay),
@@ -9725,7 +9171,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_4 (
-        .clock(row2_a_4_clock),
+        .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
         .replay(row2_a_4_replay),
@@ -9737,7 +9183,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_5 (
-        .clock(row2_a_5_clock),
+        .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
         .replay(row2_a_5_replay),
@@ -9749,7 +9195,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_6 (
-        .clock(row2_a_6_clock),
+        .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
         .replay(row2_a_6_replay),
@@ -9761,7 +9207,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_7 (
-        .clock(row2_a_7_clock),
+        .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
         .replay(row2_a_7_replay),
@@ -9773,7 +9219,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_8 (
-        .clock(row2_a_8_clock),
+        .clock(clock),
         .reset_n(row2_a_8_reset_n),
         .take(row2_a_8_take),
         .replay(row2_a_8_replay),
@@ -9785,7 +9231,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_9 (
-        .clock(row2_a_9_clock),
+        .clock(clock),
         .reset_n(row2_a_9_reset_n),
         .take(row2_a_9_take),
         .replay(row2_a_9_replay),
@@ -9797,7 +9243,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_10 (
-        .clock(row2_a_10_clock),
+        .clock(clock),
         .reset_n(row2_a_10_reset_n),
         .take(row2_a_10_take),
         .replay(row2_a_10_replay),
@@ -9809,7 +9255,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_11 (
-        .clock(row2_a_11_clock),
+        .clock(clock),
         .reset_n(row2_a_11_reset_n),
         .take(row2_a_11_take),
         .replay(row2_a_11_replay),
@@ -9821,7 +9267,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_12 (
-        .clock(row2_a_12_clock),
+        .clock(clock),
         .reset_n(row2_a_12_reset_n),
         .take(row2_a_12_take),
         .replay(row2_a_12_replay),
@@ -9833,7 +9279,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_13 (
-        .clock(row2_a_13_clock),
+        .clock(clock),
         .reset_n(row2_a_13_reset_n),
         .take(row2_a_13_take),
         .replay(row2_a_13_replay),
@@ -9845,7 +9291,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_14 (
-        .clock(row2_a_14_clock),
+        .clock(clock),
         .reset_n(row2_a_14_reset_n),
         .take(row2_a_14_take),
         .replay(row2_a_14_replay),
@@ -9857,7 +9303,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_15 (
-        .clock(row2_a_15_clock),
+        .clock(clock),
         .reset_n(row2_a_15_reset_n),
         .take(row2_a_15_take),
         .replay(row2_a_15_replay),
@@ -9869,7 +9315,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_16 (
-        .clock(row2_a_16_clock),
+        .clock(clock),
         .reset_n(row2_a_16_reset_n),
         .take(row2_a_16_take),
         .replay(row2_a_16_replay),
@@ -9881,7 +9327,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_17 (
-        .clock(row2_a_17_clock),
+        .clock(clock),
         .reset_n(row2_a_17_reset_n),
         .take(row2_a_17_take),
         .replay(row2_a_17_replay),
@@ -9893,7 +9339,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_18 (
-        .clock(row2_a_18_clock),
+        .clock(clock),
         .reset_n(row2_a_18_reset_n),
         .take(row2_a_18_take),
         .replay(row2_a_18_replay),
@@ -9905,7 +9351,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_19 (
-        .clock(row2_a_19_clock),
+        .clock(clock),
         .reset_n(row2_a_19_reset_n),
         .take(row2_a_19_take),
         .replay(row2_a_19_replay),
@@ -9917,7 +9363,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_20 (
-        .clock(row2_a_20_clock),
+        .clock(clock),
         .reset_n(row2_a_20_reset_n),
         .take(row2_a_20_take),
         .replay(row2_a_20_replay),
@@ -9929,7 +9375,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_21 (
-        .clock(row2_a_21_clock),
+        .clock(clock),
         .reset_n(row2_a_21_reset_n),
         .take(row2_a_21_take),
         .replay(row2_a_21_replay),
@@ -9941,7 +9387,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_22 (
-        .clock(row2_a_22_clock),
+        .clock(clock),
         .reset_n(row2_a_22_reset_n),
         .take(row2_a_22_take),
         .replay(row2_a_22_replay),
@@ -9953,7 +9399,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_23 (
-        .clock(row2_a_23_clock),
+        .clock(clock),
         .reset_n(row2_a_23_reset_n),
         .take(row2_a_23_take),
         .replay(row2_a_23_replay),
@@ -9965,7 +9411,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_24 (
-        .clock(row2_a_24_clock),
+        .clock(clock),
         .reset_n(row2_a_24_reset_n),
         .take(row2_a_24_take),
         .replay(row2_a_24_replay),
@@ -9977,7 +9423,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_25 (
-        .clock(row2_a_25_clock),
+        .clock(clock),
         .reset_n(row2_a_25_reset_n),
         .take(row2_a_25_take),
         .replay(row2_a_25_replay),
@@ -9989,7 +9435,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_26 (
-        .clock(row2_a_26_clock),
+        .clock(clock),
         .reset_n(row2_a_26_reset_n),
         .take(row2_a_26_take),
         .replay(row2_a_26_replay),
@@ -10001,7 +9447,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_27 (
-        .clock(row2_a_27_clock),
+        .clock(clock),
         .reset_n(row2_a_27_reset_n),
         .take(row2_a_27_take),
         .replay(row2_a_27_replay),
@@ -10013,7 +9459,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_28 (
-        .clock(row2_a_28_clock),
+        .clock(clock),
         .reset_n(row2_a_28_reset_n),
         .take(row2_a_28_take),
         .replay(row2_a_28_replay),
@@ -10025,7 +9471,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_29 (
-        .clock(row2_a_29_clock),
+        .clock(clock),
         .reset_n(row2_a_29_reset_n),
         .take(row2_a_29_take),
         .replay(row2_a_29_replay),
@@ -10037,7 +9483,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_30 (
-        .clock(row2_a_30_clock),
+        .clock(clock),
         .reset_n(row2_a_30_reset_n),
         .take(row2_a_30_take),
         .replay(row2_a_30_replay),
@@ -10049,7 +9495,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_a row2_a_31 (
-        .clock(row2_a_31_clock),
+        .clock(clock),
         .reset_n(row2_a_31_reset_n),
         .take(row2_a_31_take),
         .replay(row2_a_31_replay),
@@ -10061,7 +9507,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_0 (
-        .clock(row2_b_0_clock),
+        .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
         .replay(row2_b_0_replay),
@@ -10073,7 +9519,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_1 (
-        .clock(row2_b_1_clock),
+        .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
         .replay(row2_b_1_replay),
@@ -10085,7 +9531,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_2 (
-        .clock(row2_b_2_clock),
+        .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
         .replay(row2_b_2_replay),
@@ -10097,7 +9543,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_3 (
-        .clock(row2_b_3_clock),
+        .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
         .replay(row2_b_3_replay),
@@ -10109,7 +9555,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_4 (
-        .clock(row2_b_4_clock),
+        .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
         .replay(row2_b_4_replay),
@@ -10121,7 +9567,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_5 (
-        .clock(row2_b_5_clock),
+        .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
         .replay(row2_b_5_replay),
@@ -10133,7 +9579,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_6 (
-        .clock(row2_b_6_clock),
+        .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
         .replay(row2_b_6_replay),
@@ -10145,7 +9591,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_7 (
-        .clock(row2_b_7_clock),
+        .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),
         .replay(row2_b_7_replay),
@@ -10157,7 +9603,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_8 (
-        .clock(row2_b_8_clock),
+        .clock(clock),
         .reset_n(row2_b_8_reset_n),
         .take(row2_b_8_take),
         .replay(row2_b_8_replay),
@@ -10169,7 +9615,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_9 (
-        .clock(row2_b_9_clock),
+        .clock(clock),
         .reset_n(row2_b_9_reset_n),
         .take(row2_b_9_take),
         .replay(row2_b_9_replay),
@@ -10181,7 +9627,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_10 (
-        .clock(row2_b_10_clock),
+        .clock(clock),
         .reset_n(row2_b_10_reset_n),
         .take(row2_b_10_take),
         .replay(row2_b_10_replay),
@@ -10193,7 +9639,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_11 (
-        .clock(row2_b_11_clock),
+        .clock(clock),
         .reset_n(row2_b_11_reset_n),
         .take(row2_b_11_take),
         .replay(row2_b_11_replay),
@@ -10205,7 +9651,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_12 (
-        .clock(row2_b_12_clock),
+        .clock(clock),
         .reset_n(row2_b_12_reset_n),
         .take(row2_b_12_take),
         .replay(row2_b_12_replay),
@@ -10217,7 +9663,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_13 (
-        .clock(row2_b_13_clock),
+        .clock(clock),
         .reset_n(row2_b_13_reset_n),
         .take(row2_b_13_take),
         .replay(row2_b_13_replay),
@@ -10229,7 +9675,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_14 (
-        .clock(row2_b_14_clock),
+        .clock(clock),
         .reset_n(row2_b_14_reset_n),
         .take(row2_b_14_take),
         .replay(row2_b_14_replay),
@@ -10241,7 +9687,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_15 (
-        .clock(row2_b_15_clock),
+        .clock(clock),
         .reset_n(row2_b_15_reset_n),
         .take(row2_b_15_take),
         .replay(row2_b_15_replay),
@@ -10253,7 +9699,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_16 (
-        .clock(row2_b_16_clock),
+        .clock(clock),
         .reset_n(row2_b_16_reset_n),
         .take(row2_b_16_take),
         .replay(row2_b_16_replay),
@@ -10265,7 +9711,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_17 (
-        .clock(row2_b_17_clock),
+        .clock(clock),
         .reset_n(row2_b_17_reset_n),
         .take(row2_b_17_take),
         .replay(row2_b_17_replay),
@@ -10277,7 +9723,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_18 (
-        .clock(row2_b_18_clock),
+        .clock(clock),
         .reset_n(row2_b_18_reset_n),
         .take(row2_b_18_take),
         .replay(row2_b_18_replay),
@@ -10289,7 +9735,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_19 (
-        .clock(row2_b_19_clock),
+        .clock(clock),
         .reset_n(row2_b_19_reset_n),
         .take(row2_b_19_take),
         .replay(row2_b_19_replay),
@@ -10301,7 +9747,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_20 (
-        .clock(row2_b_20_clock),
+        .clock(clock),
         .reset_n(row2_b_20_reset_n),
         .take(row2_b_20_take),
         .replay(row2_b_20_replay),
@@ -10313,7 +9759,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_21 (
-        .clock(row2_b_21_clock),
+        .clock(clock),
         .reset_n(row2_b_21_reset_n),
         .take(row2_b_21_take),
         .replay(row2_b_21_replay),
@@ -10325,7 +9771,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_22 (
-        .clock(row2_b_22_clock),
+        .clock(clock),
         .reset_n(row2_b_22_reset_n),
         .take(row2_b_22_take),
         .replay(row2_b_22_replay),
@@ -10337,7 +9783,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_23 (
-        .clock(row2_b_23_clock),
+        .clock(clock),
         .reset_n(row2_b_23_reset_n),
         .take(row2_b_23_take),
         .replay(row2_b_23_replay),
@@ -10349,7 +9795,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_24 (
-        .clock(row2_b_24_clock),
+        .clock(clock),
         .reset_n(row2_b_24_reset_n),
         .take(row2_b_24_take),
         .replay(row2_b_24_replay),
@@ -10361,7 +9807,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_25 (
-        .clock(row2_b_25_clock),
+        .clock(clock),
         .reset_n(row2_b_25_reset_n),
         .take(row2_b_25_take),
         .replay(row2_b_25_replay),
@@ -10373,7 +9819,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_26 (
-        .clock(row2_b_26_clock),
+        .clock(clock),
         .reset_n(row2_b_26_reset_n),
         .take(row2_b_26_take),
         .replay(row2_b_26_replay),
@@ -10385,7 +9831,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_27 (
-        .clock(row2_b_27_clock),
+        .clock(clock),
         .reset_n(row2_b_27_reset_n),
         .take(row2_b_27_take),
         .replay(row2_b_27_replay),
@@ -10397,7 +9843,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_28 (
-        .clock(row2_b_28_clock),
+        .clock(clock),
         .reset_n(row2_b_28_reset_n),
         .take(row2_b_28_take),
         .replay(row2_b_28_replay),
@@ -10409,7 +9855,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_29 (
-        .clock(row2_b_29_clock),
+        .clock(clock),
         .reset_n(row2_b_29_reset_n),
         .take(row2_b_29_take),
         .replay(row2_b_29_replay),
@@ -10421,7 +9867,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_30 (
-        .clock(row2_b_30_clock),
+        .clock(clock),
         .reset_n(row2_b_30_reset_n),
         .take(row2_b_30_take),
         .replay(row2_b_30_replay),
@@ -10433,7 +9879,7 @@ module core64_cvf (
     );
 
     core64_cvf_row2_b row2_b_31 (
-        .clock(row2_b_31_clock),
+        .clock(clock),
         .reset_n(row2_b_31_reset_n),
         .take(row2_b_31_take),
         .replay(row2_b_31_replay),
@@ -10445,103 +9891,103 @@ module core64_cvf (
     );
 
     core64_s_in_ov ve_0 (
-        .clock(ve_0_clock),
+        .clock(clock),
         .d(ve_0_d),
         .q(ve_0_q)
     );
 
     core64_s_in_ov ve_1 (
-        .clock(ve_1_clock),
+        .clock(clock),
         .d(ve_1_d),
         .q(ve_1_q)
     );
 
     core64_s_in_ov ve_2 (
-        .clock(ve_2_clock),
+        .clock(clock),
         .d(ve_2_d),
         .q(ve_2_q)
     );
 
     core64_s_in_ov ve_3 (
-        .clock(ve_3_clock),
+        .clock(clock),
         .d(ve_3_d),
         .q(ve_3_q)
     );
 
     core64_s_in_ov sofe_0 (
-        .clock(sofe_0_clock),
+        .clock(clock),
         .d(sofe_0_d),
         .q(sofe_0_q)
     );
 
     core64_s_in_ov sofe_1 (
-        .clock(sofe_1_clock),
+        .clock(clock),
         .d(sofe_1_d),
         .q(sofe_1_q)
     );
 
     core64_s_in_ov sofe_2 (
-        .clock(sofe_2_clock),
+        .clock(clock),
         .d(sofe_2_d),
         .q(sofe_2_q)
     );
 
     core64_s_in_ov sofe_3 (
-        .clock(sofe_3_clock),
+        .clock(clock),
         .d(sofe_3_d),
         .q(sofe_3_q)
     );
 
     core64_s_in_ov eole_0 (
-        .clock(eole_0_clock),
+        .clock(clock),
         .d(eole_0_d),
         .q(eole_0_q)
     );
 
     core64_s_in_ov eole_1 (
-        .clock(eole_1_clock),
+        .clock(clock),
         .d(eole_1_d),
         .q(eole_1_q)
     );
 
     core64_s_in_ov eole_2 (
-        .clock(eole_2_clock),
+        .clock(clock),
         .d(eole_2_d),
         .q(eole_2_q)
     );
 
     core64_s_in_ov eole_3 (
-        .clock(eole_3_clock),
+        .clock(clock),
         .d(eole_3_d),
         .q(eole_3_q)
     );
 
     core64_s_in_ov phe_0 (
-        .clock(phe_0_clock),
+        .clock(clock),
         .d(phe_0_d),
         .q(phe_0_q)
     );
 
     core64_s_in_ov phe_1 (
-        .clock(phe_1_clock),
+        .clock(clock),
         .d(phe_1_d),
         .q(phe_1_q)
     );
 
     core64_s_in_ov phe_2 (
-        .clock(phe_2_clock),
+        .clock(clock),
         .d(phe_2_d),
         .q(phe_2_q)
     );
 
     core64_s_in_ov phe_3 (
-        .clock(phe_3_clock),
+        .clock(clock),
         .d(phe_3_d),
         .q(phe_3_q)
     );
 
     core64_cvf_outs outs_0 (
-        .clock(outs_0_clock),
+        .clock(clock),
         .en(outs_0_en),
         .sa(outs_0_sa),
         .sb(outs_0_sb),
@@ -10550,7 +9996,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_1 (
-        .clock(outs_1_clock),
+        .clock(clock),
         .en(outs_1_en),
         .sa(outs_1_sa),
         .sb(outs_1_sb),
@@ -10559,7 +10005,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_2 (
-        .clock(outs_2_clock),
+        .clock(clock),
         .en(outs_2_en),
         .sa(outs_2_sa),
         .sb(outs_2_sb),
@@ -10568,7 +10014,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_3 (
-        .clock(outs_3_clock),
+        .clock(clock),
         .en(outs_3_en),
         .sa(outs_3_sa),
         .sb(outs_3_sb),
@@ -10577,7 +10023,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_4 (
-        .clock(outs_4_clock),
+        .clock(clock),
         .en(outs_4_en),
         .sa(outs_4_sa),
         .sb(outs_4_sb),
@@ -10586,7 +10032,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_5 (
-        .clock(outs_5_clock),
+        .clock(clock),
         .en(outs_5_en),
         .sa(outs_5_sa),
         .sb(outs_5_sb),
@@ -10595,7 +10041,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_6 (
-        .clock(outs_6_clock),
+        .clock(clock),
         .en(outs_6_en),
         .sa(outs_6_sa),
         .sb(outs_6_sb),
@@ -10604,7 +10050,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_7 (
-        .clock(outs_7_clock),
+        .clock(clock),
         .en(outs_7_en),
         .sa(outs_7_sa),
         .sb(outs_7_sb),
@@ -10613,7 +10059,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_8 (
-        .clock(outs_8_clock),
+        .clock(clock),
         .en(outs_8_en),
         .sa(outs_8_sa),
         .sb(outs_8_sb),
@@ -10622,7 +10068,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_9 (
-        .clock(outs_9_clock),
+        .clock(clock),
         .en(outs_9_en),
         .sa(outs_9_sa),
         .sb(outs_9_sb),
@@ -10631,7 +10077,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_10 (
-        .clock(outs_10_clock),
+        .clock(clock),
         .en(outs_10_en),
         .sa(outs_10_sa),
         .sb(outs_10_sb),
@@ -10640,7 +10086,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_11 (
-        .clock(outs_11_clock),
+        .clock(clock),
         .en(outs_11_en),
         .sa(outs_11_sa),
         .sb(outs_11_sb),
@@ -10649,7 +10095,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_12 (
-        .clock(outs_12_clock),
+        .clock(clock),
         .en(outs_12_en),
         .sa(outs_12_sa),
         .sb(outs_12_sb),
@@ -10658,7 +10104,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_13 (
-        .clock(outs_13_clock),
+        .clock(clock),
         .en(outs_13_en),
         .sa(outs_13_sa),
         .sb(outs_13_sb),
@@ -10667,7 +10113,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_14 (
-        .clock(outs_14_clock),
+        .clock(clock),
         .en(outs_14_en),
         .sa(outs_14_sa),
         .sb(outs_14_sb),
@@ -10676,7 +10122,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_15 (
-        .clock(outs_15_clock),
+        .clock(clock),
         .en(outs_15_en),
         .sa(outs_15_sa),
         .sb(outs_15_sb),
@@ -10685,7 +10131,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_16 (
-        .clock(outs_16_clock),
+        .clock(clock),
         .en(outs_16_en),
         .sa(outs_16_sa),
         .sb(outs_16_sb),
@@ -10694,7 +10140,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_17 (
-        .clock(outs_17_clock),
+        .clock(clock),
         .en(outs_17_en),
         .sa(outs_17_sa),
         .sb(outs_17_sb),
@@ -10703,7 +10149,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_18 (
-        .clock(outs_18_clock),
+        .clock(clock),
         .en(outs_18_en),
         .sa(outs_18_sa),
         .sb(outs_18_sb),
@@ -10712,7 +10158,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_19 (
-        .clock(outs_19_clock),
+        .clock(clock),
         .en(outs_19_en),
         .sa(outs_19_sa),
         .sb(outs_19_sb),
@@ -10721,7 +10167,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_20 (
-        .clock(outs_20_clock),
+        .clock(clock),
         .en(outs_20_en),
         .sa(outs_20_sa),
         .sb(outs_20_sb),
@@ -10730,7 +10176,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_21 (
-        .clock(outs_21_clock),
+        .clock(clock),
         .en(outs_21_en),
         .sa(outs_21_sa),
         .sb(outs_21_sb),
@@ -10739,7 +10185,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_22 (
-        .clock(outs_22_clock),
+        .clock(clock),
         .en(outs_22_en),
         .sa(outs_22_sa),
         .sb(outs_22_sb),
@@ -10748,7 +10194,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_23 (
-        .clock(outs_23_clock),
+        .clock(clock),
         .en(outs_23_en),
         .sa(outs_23_sa),
         .sb(outs_23_sb),
@@ -10757,7 +10203,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_24 (
-        .clock(outs_24_clock),
+        .clock(clock),
         .en(outs_24_en),
         .sa(outs_24_sa),
         .sb(outs_24_sb),
@@ -10766,7 +10212,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_25 (
-        .clock(outs_25_clock),
+        .clock(clock),
         .en(outs_25_en),
         .sa(outs_25_sa),
         .sb(outs_25_sb),
@@ -10775,7 +10221,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_26 (
-        .clock(outs_26_clock),
+        .clock(clock),
         .en(outs_26_en),
         .sa(outs_26_sa),
         .sb(outs_26_sb),
@@ -10784,7 +10230,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_27 (
-        .clock(outs_27_clock),
+        .clock(clock),
         .en(outs_27_en),
         .sa(outs_27_sa),
         .sb(outs_27_sb),
@@ -10793,7 +10239,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_28 (
-        .clock(outs_28_clock),
+        .clock(clock),
         .en(outs_28_en),
         .sa(outs_28_sa),
         .sb(outs_28_sb),
@@ -10802,7 +10248,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_29 (
-        .clock(outs_29_clock),
+        .clock(clock),
         .en(outs_29_en),
         .sa(outs_29_sa),
         .sb(outs_29_sb),
@@ -10811,7 +10257,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_30 (
-        .clock(outs_30_clock),
+        .clock(clock),
         .en(outs_30_en),
         .sa(outs_30_sa),
         .sb(outs_30_sb),
@@ -10820,7 +10266,7 @@ module core64_cvf (
     );
 
     core64_cvf_outs outs_31 (
-        .clock(outs_31_clock),
+        .clock(clock),
         .en(outs_31_en),
         .sa(outs_31_sa),
         .sb(outs_31_sb),
@@ -10829,232 +10275,198 @@ module core64_cvf (
     );
 
     core64_s_upsample_od held_0 (
-        .clock(held_0_clock),
+        .clock(clock),
         .d(held_0_d),
         .q(held_0_q)
     );
 
     core64_s_upsample_od held_1 (
-        .clock(held_1_clock),
+        .clock(clock),
         .d(held_1_d),
         .q(held_1_q)
     );
 
     core64_s_upsample_od held_2 (
-        .clock(held_2_clock),
+        .clock(clock),
         .d(held_2_d),
         .q(held_2_q)
     );
 
     core64_s_upsample_od held_3 (
-        .clock(held_3_clock),
+        .clock(clock),
         .d(held_3_d),
         .q(held_3_q)
     );
 
     core64_s_upsample_od held_4 (
-        .clock(held_4_clock),
+        .clock(clock),
         .d(held_4_d),
         .q(held_4_q)
     );
 
     core64_s_upsample_od held_5 (
-        .clock(held_5_clock),
+        .clock(clock),
         .d(held_5_d),
         .q(held_5_q)
     );
 
     core64_s_upsample_od held_6 (
-        .clock(held_6_clock),
+        .clock(clock),
         .d(held_6_d),
         .q(held_6_q)
     );
 
     core64_s_upsample_od held_7 (
-        .clock(held_7_clock),
+        .clock(clock),
         .d(held_7_d),
         .q(held_7_q)
     );
 
     core64_s_upsample_od held_8 (
-        .clock(held_8_clock),
+        .clock(clock),
         .d(held_8_d),
         .q(held_8_q)
     );
 
     core64_s_upsample_od held_9 (
-        .clock(held_9_clock),
+        .clock(clock),
         .d(held_9_d),
         .q(held_9_q)
     );
 
     core64_s_upsample_od held_10 (
-        .clock(held_10_clock),
+        .clock(clock),
         .d(held_10_d),
         .q(held_10_q)
     );
 
     core64_s_upsample_od held_11 (
-        .clock(held_11_clock),
+        .clock(clock),
         .d(held_11_d),
         .q(held_11_q)
     );
 
     core64_s_upsample_od held_12 (
-        .clock(held_12_clock),
+        .clock(clock),
         .d(held_12_d),
         .q(held_12_q)
     );
 
     core64_s_upsample_od held_13 (
-        .clock(held_13_clock),
+        .clock(clock),
         .d(held_13_d),
         .q(held_13_q)
     );
 
     core64_s_upsample_od held_14 (
-        .clock(held_14_clock),
+        .clock(clock),
         .d(held_14_d),
         .q(held_14_q)
     );
 
     core64_s_upsample_od held_15 (
-        .clock(held_15_clock),
+        .clock(clock),
         .d(held_15_d),
         .q(held_15_q)
     );
 
     core64_s_upsample_od held_16 (
-        .clock(held_16_clock),
+        .clock(clock),
         .d(held_16_d),
         .q(held_16_q)
     );
 
     core64_s_upsample_od held_17 (
-        .clock(held_17_clock),
+        .clock(clock),
         .d(held_17_d),
         .q(held_17_q)
     );
 
     core64_s_upsample_od held_18 (
-        .clock(held_18_clock),
+        .clock(clock),
         .d(held_18_d),
         .q(held_18_q)
     );
 
     core64_s_upsample_od held_19 (
-        .clock(held_19_clock),
+        .clock(clock),
         .d(held_19_d),
         .q(held_19_q)
     );
 
     core64_s_upsample_od held_20 (
-        .clock(held_20_clock),
+        .clock(clock),
         .d(held_20_d),
         .q(held_20_q)
     );
 
     core64_s_upsample_od held_21 (
-        .clock(held_21_clock),
+        .clock(clock),
         .d(held_21_d),
         .q(held_21_q)
     );
 
     core64_s_upsample_od held_22 (
-        .clock(held_22_clock),
+        .clock(clock),
         .d(held_22_d),
         .q(held_22_q)
     );
 
     core64_s_upsample_od held_23 (
-        .clock(held_23_clock),
+        .clock(clock),
         .d(held_23_d),
         .q(held_23_q)
     );
 
     core64_s_upsample_od held_24 (
-        .clock(held_24_clock),
+        .clock(clock),
         .d(held_24_d),
         .q(held_24_q)
     );
 
     core64_s_upsample_od held_25 (
-        .clock(held_25_clock),
+        .clock(clock),
         .d(held_25_d),
         .q(held_25_q)
     );
 
     core64_s_upsample_od held_26 (
-        .clock(held_26_clock),
+        .clock(clock),
         .d(held_26_d),
         .q(held_26_q)
     );
 
     core64_s_upsample_od held_27 (
-        .clock(held_27_clock),
+        .clock(clock),
         .d(held_27_d),
         .q(held_27_q)
     );
 
     core64_s_upsample_od held_28 (
-        .clock(held_28_clock),
+        .clock(clock),
         .d(held_28_d),
         .q(held_28_q)
     );
 
     core64_s_upsample_od held_29 (
-        .clock(held_29_clock),
+        .clock(clock),
         .d(held_29_d),
         .q(held_29_q)
     );
 
     core64_s_upsample_od held_30 (
-        .clock(held_30_clock),
+        .clock(clock),
         .d(held_30_d),
         .q(held_30_q)
     );
 
     core64_s_upsample_od held_31 (
-        .clock(held_31_clock),
+        .clock(clock),
         .d(held_31_d),
         .q(held_31_q)
     );
 
     always @(*) begin
-        ax_clock = clock;
-        aph_clock = clock;
-        av_clock = clock;
-        ay_clock = clock;
-        alive_clock = clock;
-        avirt_clock = clock;
-        axa_clock = clock;
-        base_new_clock = clock;
-        base_cw_clock = clock;
-        pmod_clock = clock;
-        cmod_clock = clock;
-        ie_clock = clock;
-        ko_clock = clock;
-        ko_g_clock = clock;
-        be_clock = clock;
-        bph_clock = clock;
-        bsof_clock = clock;
-        vb_clock = clock;
-        sofb_clock = clock;
-        ib_clock = clock;
-        x2_clock = clock;
-        y2_clock = clock;
-        smod_clock = clock;
-        base2_w_clock = clock;
-        c2mod_clock = clock;
-        base2_r_clock = clock;
-        de_clock = clock;
-        dph_clock = clock;
-        dsof_clock = clock;
-        vd_clock = clock;
-        sofd_clock = clock;
-        eold_clock = clock;
-        phd_clock = clock;
-        id_clock = clock;
         ax_d = ax_q;
         aph_d = aph_q;
         av_d = av_q;
@@ -11089,25 +10501,7 @@ module core64_cvf (
         eold_d = eold_q;
         phd_d = phd_q;
         id_d = id_q;
-        history_clock = clock;
-        colsums_clock = clock;
-        centre1_clock = clock;
-        centre2_clock = clock;
-        b_centre_clock = clock;
-        c_late_clock = clock;
-        d_centre_clock = clock;
-        guidance_clock = clock;
-        col_g_clock = clock;
-        row1_g_clock = clock;
         row1_g_reset_n = reset_n;
-        va_0_clock = clock;
-        row0a_0_clock = clock;
-        virta_0_clock = clock;
-        repa_0_clock = clock;
-        outa_0_clock = clock;
-        sofa_0_clock = clock;
-        xaa_0_clock = clock;
-        ia_0_clock = clock;
         va_0_d = va_0_q;
         row0a_0_d = row0a_0_q;
         virta_0_d = virta_0_q;
@@ -11116,14 +10510,6 @@ module core64_cvf (
         sofa_0_d = sofa_0_q;
         xaa_0_d = xaa_0_q;
         ia_0_d = ia_0_q;
-        va_1_clock = clock;
-        row0a_1_clock = clock;
-        virta_1_clock = clock;
-        repa_1_clock = clock;
-        outa_1_clock = clock;
-        sofa_1_clock = clock;
-        xaa_1_clock = clock;
-        ia_1_clock = clock;
         va_1_d = va_1_q;
         row0a_1_d = row0a_1_q;
         virta_1_d = virta_1_q;
@@ -11132,14 +10518,6 @@ module core64_cvf (
         sofa_1_d = sofa_1_q;
         xaa_1_d = xaa_1_q;
         ia_1_d = ia_1_q;
-        va_2_clock = clock;
-        row0a_2_clock = clock;
-        virta_2_clock = clock;
-        repa_2_clock = clock;
-        outa_2_clock = clock;
-        sofa_2_clock = clock;
-        xaa_2_clock = clock;
-        ia_2_clock = clock;
         va_2_d = va_2_q;
         row0a_2_d = row0a_2_q;
         virta_2_d = virta_2_q;
@@ -11148,14 +10526,6 @@ module core64_cvf (
         sofa_2_d = sofa_2_q;
         xaa_2_d = xaa_2_q;
         ia_2_d = ia_2_q;
-        va_3_clock = clock;
-        row0a_3_clock = clock;
-        virta_3_clock = clock;
-        repa_3_clock = clock;
-        outa_3_clock = clock;
-        sofa_3_clock = clock;
-        xaa_3_clock = clock;
-        ia_3_clock = clock;
         va_3_d = va_3_q;
         row0a_3_d = row0a_3_q;
         virta_3_d = virta_3_q;
@@ -11164,14 +10534,6 @@ module core64_cvf (
         sofa_3_d = sofa_3_q;
         xaa_3_d = xaa_3_q;
         ia_3_d = ia_3_q;
-        va_4_clock = clock;
-        row0a_4_clock = clock;
-        virta_4_clock = clock;
-        repa_4_clock = clock;
-        outa_4_clock = clock;
-        sofa_4_clock = clock;
-        xaa_4_clock = clock;
-        ia_4_clock = clock;
         va_4_d = va_4_q;
         row0a_4_d = row0a_4_q;
         virta_4_d = virta_4_q;
@@ -11180,14 +10542,6 @@ module core64_cvf (
         sofa_4_d = sofa_4_q;
         xaa_4_d = xaa_4_q;
         ia_4_d = ia_4_q;
-        va_5_clock = clock;
-        row0a_5_clock = clock;
-        virta_5_clock = clock;
-        repa_5_clock = clock;
-        outa_5_clock = clock;
-        sofa_5_clock = clock;
-        xaa_5_clock = clock;
-        ia_5_clock = clock;
         va_5_d = va_5_q;
         row0a_5_d = row0a_5_q;
         virta_5_d = virta_5_q;
@@ -11196,14 +10550,6 @@ module core64_cvf (
         sofa_5_d = sofa_5_q;
         xaa_5_d = xaa_5_q;
         ia_5_d = ia_5_q;
-        vc_0_clock = clock;
-        sofc_0_clock = clock;
-        row0c_0_clock = clock;
-        outc_0_clock = clock;
-        slotc_0_clock = clock;
-        xac_0_clock = clock;
-        rbc_0_clock = clock;
-        wbc_0_clock = clock;
         wbc_0_d = wbc_0_q;
         vc_0_d = vc_0_q;
         sofc_0_d = sofc_0_q;
@@ -11212,14 +10558,6 @@ module core64_cvf (
         slotc_0_d = slotc_0_q;
         xac_0_d = xac_0_q;
         rbc_0_d = rbc_0_q;
-        vc_1_clock = clock;
-        sofc_1_clock = clock;
-        row0c_1_clock = clock;
-        outc_1_clock = clock;
-        slotc_1_clock = clock;
-        xac_1_clock = clock;
-        rbc_1_clock = clock;
-        wbc_1_clock = clock;
         wbc_1_d = wbc_1_q;
         vc_1_d = vc_1_q;
         sofc_1_d = sofc_1_q;
@@ -11228,14 +10566,6 @@ module core64_cvf (
         slotc_1_d = slotc_1_q;
         xac_1_d = xac_1_q;
         rbc_1_d = rbc_1_q;
-        vc_2_clock = clock;
-        sofc_2_clock = clock;
-        row0c_2_clock = clock;
-        outc_2_clock = clock;
-        slotc_2_clock = clock;
-        xac_2_clock = clock;
-        rbc_2_clock = clock;
-        wbc_2_clock = clock;
         wbc_2_d = wbc_2_q;
         vc_2_d = vc_2_q;
         sofc_2_d = sofc_2_q;
@@ -11244,14 +10574,6 @@ module core64_cvf (
         slotc_2_d = slotc_2_q;
         xac_2_d = xac_2_q;
         rbc_2_d = rbc_2_q;
-        vc_3_clock = clock;
-        sofc_3_clock = clock;
-        row0c_3_clock = clock;
-        outc_3_clock = clock;
-        slotc_3_clock = clock;
-        xac_3_clock = clock;
-        rbc_3_clock = clock;
-        wbc_3_clock = clock;
         wbc_3_d = wbc_3_q;
         vc_3_d = vc_3_q;
         sofc_3_d = sofc_3_q;
@@ -11260,14 +10582,6 @@ module core64_cvf (
         slotc_3_d = slotc_3_q;
         xac_3_d = xac_3_q;
         rbc_3_d = rbc_3_q;
-        vc_4_clock = clock;
-        sofc_4_clock = clock;
-        row0c_4_clock = clock;
-        outc_4_clock = clock;
-        slotc_4_clock = clock;
-        xac_4_clock = clock;
-        rbc_4_clock = clock;
-        wbc_4_clock = clock;
         wbc_4_d = wbc_4_q;
         vc_4_d = vc_4_q;
         sofc_4_d = sofc_4_q;
@@ -11276,14 +10590,6 @@ module core64_cvf (
         slotc_4_d = slotc_4_q;
         xac_4_d = xac_4_q;
         rbc_4_d = rbc_4_q;
-        vc_5_clock = clock;
-        sofc_5_clock = clock;
-        row0c_5_clock = clock;
-        outc_5_clock = clock;
-        slotc_5_clock = clock;
-        xac_5_clock = clock;
-        rbc_5_clock = clock;
-        wbc_5_clock = clock;
         wbc_5_d = wbc_5_q;
         vc_5_d = vc_5_q;
         sofc_5_d = sofc_5_q;
@@ -11292,14 +10598,6 @@ module core64_cvf (
         slotc_5_d = slotc_5_q;
         xac_5_d = xac_5_q;
         rbc_5_d = rbc_5_q;
-        vc_6_clock = clock;
-        sofc_6_clock = clock;
-        row0c_6_clock = clock;
-        outc_6_clock = clock;
-        slotc_6_clock = clock;
-        xac_6_clock = clock;
-        rbc_6_clock = clock;
-        wbc_6_clock = clock;
         wbc_6_d = wbc_6_q;
         vc_6_d = vc_6_q;
         sofc_6_d = sofc_6_q;
@@ -11308,14 +10606,6 @@ module core64_cvf (
         slotc_6_d = slotc_6_q;
         xac_6_d = xac_6_q;
         rbc_6_d = rbc_6_q;
-        vc_7_clock = clock;
-        sofc_7_clock = clock;
-        row0c_7_clock = clock;
-        outc_7_clock = clock;
-        slotc_7_clock = clock;
-        xac_7_clock = clock;
-        rbc_7_clock = clock;
-        wbc_7_clock = clock;
         wbc_7_d = wbc_7_q;
         vc_7_d = vc_7_q;
         sofc_7_d = sofc_7_q;
@@ -11324,14 +10614,6 @@ module core64_cvf (
         slotc_7_d = slotc_7_q;
         xac_7_d = xac_7_q;
         rbc_7_d = rbc_7_q;
-        vc_8_clock = clock;
-        sofc_8_clock = clock;
-        row0c_8_clock = clock;
-        outc_8_clock = clock;
-        slotc_8_clock = clock;
-        xac_8_clock = clock;
-        rbc_8_clock = clock;
-        wbc_8_clock = clock;
         wbc_8_d = wbc_8_q;
         vc_8_d = vc_8_q;
         sofc_8_d = sofc_8_q;
@@ -11340,14 +10622,6 @@ module core64_cvf (
         slotc_8_d = slotc_8_q;
         xac_8_d = xac_8_q;
         rbc_8_d = rbc_8_q;
-        vc_9_clock = clock;
-        sofc_9_clock = clock;
-        row0c_9_clock = clock;
-        outc_9_clock = clock;
-        slotc_9_clock = clock;
-        xac_9_clock = clock;
-        rbc_9_clock = clock;
-        wbc_9_clock = clock;
         wbc_9_d = wbc_9_q;
         vc_9_d = vc_9_q;
         sofc_9_d = sofc_9_q;
@@ -11356,14 +10630,6 @@ module core64_cvf (
         slotc_9_d = slotc_9_q;
         xac_9_d = xac_9_q;
         rbc_9_d = rbc_9_q;
-        vc_10_clock = clock;
-        sofc_10_clock = clock;
-        row0c_10_clock = clock;
-        outc_10_clock = clock;
-        slotc_10_clock = clock;
-        xac_10_clock = clock;
-        rbc_10_clock = clock;
-        wbc_10_clock = clock;
         wbc_10_d = wbc_10_q;
         vc_10_d = vc_10_q;
         sofc_10_d = sofc_10_q;
@@ -11372,14 +10638,6 @@ module core64_cvf (
         slotc_10_d = slotc_10_q;
         xac_10_d = xac_10_q;
         rbc_10_d = rbc_10_q;
-        vc_11_clock = clock;
-        sofc_11_clock = clock;
-        row0c_11_clock = clock;
-        outc_11_clock = clock;
-        slotc_11_clock = clock;
-        xac_11_clock = clock;
-        rbc_11_clock = clock;
-        wbc_11_clock = clock;
         wbc_11_d = wbc_11_q;
         vc_11_d = vc_11_q;
         sofc_11_d = sofc_11_q;
@@ -11388,14 +10646,6 @@ module core64_cvf (
         slotc_11_d = slotc_11_q;
         xac_11_d = xac_11_q;
         rbc_11_d = rbc_11_q;
-        vc_12_clock = clock;
-        sofc_12_clock = clock;
-        row0c_12_clock = clock;
-        outc_12_clock = clock;
-        slotc_12_clock = clock;
-        xac_12_clock = clock;
-        rbc_12_clock = clock;
-        wbc_12_clock = clock;
         wbc_12_d = wbc_12_q;
         vc_12_d = vc_12_q;
         sofc_12_d = sofc_12_q;
@@ -11404,14 +10654,6 @@ module core64_cvf (
         slotc_12_d = slotc_12_q;
         xac_12_d = xac_12_q;
         rbc_12_d = rbc_12_q;
-        vc_13_clock = clock;
-        sofc_13_clock = clock;
-        row0c_13_clock = clock;
-        outc_13_clock = clock;
-        slotc_13_clock = clock;
-        xac_13_clock = clock;
-        rbc_13_clock = clock;
-        wbc_13_clock = clock;
         wbc_13_d = wbc_13_q;
         vc_13_d = vc_13_q;
         sofc_13_d = sofc_13_q;
@@ -11420,14 +10662,6 @@ module core64_cvf (
         slotc_13_d = slotc_13_q;
         xac_13_d = xac_13_q;
         rbc_13_d = rbc_13_q;
-        vc_14_clock = clock;
-        sofc_14_clock = clock;
-        row0c_14_clock = clock;
-        outc_14_clock = clock;
-        slotc_14_clock = clock;
-        xac_14_clock = clock;
-        rbc_14_clock = clock;
-        wbc_14_clock = clock;
         wbc_14_d = wbc_14_q;
         vc_14_d = vc_14_q;
         sofc_14_d = sofc_14_q;
@@ -11436,14 +10670,6 @@ module core64_cvf (
         slotc_14_d = slotc_14_q;
         xac_14_d = xac_14_q;
         rbc_14_d = rbc_14_q;
-        vc_15_clock = clock;
-        sofc_15_clock = clock;
-        row0c_15_clock = clock;
-        outc_15_clock = clock;
-        slotc_15_clock = clock;
-        xac_15_clock = clock;
-        rbc_15_clock = clock;
-        wbc_15_clock = clock;
         wbc_15_d = wbc_15_q;
         vc_15_d = vc_15_q;
         sofc_15_d = sofc_15_q;
@@ -11452,14 +10678,6 @@ module core64_cvf (
         slotc_15_d = slotc_15_q;
         xac_15_d = xac_15_q;
         rbc_15_d = rbc_15_q;
-        vc_16_clock = clock;
-        sofc_16_clock = clock;
-        row0c_16_clock = clock;
-        outc_16_clock = clock;
-        slotc_16_clock = clock;
-        xac_16_clock = clock;
-        rbc_16_clock = clock;
-        wbc_16_clock = clock;
         wbc_16_d = wbc_16_q;
         vc_16_d = vc_16_q;
         sofc_16_d = sofc_16_q;
@@ -11468,14 +10686,6 @@ module core64_cvf (
         slotc_16_d = slotc_16_q;
         xac_16_d = xac_16_q;
         rbc_16_d = rbc_16_q;
-        vc_17_clock = clock;
-        sofc_17_clock = clock;
-        row0c_17_clock = clock;
-        outc_17_clock = clock;
-        slotc_17_clock = clock;
-        xac_17_clock = clock;
-        rbc_17_clock = clock;
-        wbc_17_clock = clock;
         wbc_17_d = wbc_17_q;
         vc_17_d = vc_17_q;
         sofc_17_d = sofc_17_q;
@@ -11484,14 +10694,6 @@ module core64_cvf (
         slotc_17_d = slotc_17_q;
         xac_17_d = xac_17_q;
         rbc_17_d = rbc_17_q;
-        vc_18_clock = clock;
-        sofc_18_clock = clock;
-        row0c_18_clock = clock;
-        outc_18_clock = clock;
-        slotc_18_clock = clock;
-        xac_18_clock = clock;
-        rbc_18_clock = clock;
-        wbc_18_clock = clock;
         wbc_18_d = wbc_18_q;
         vc_18_d = vc_18_q;
         sofc_18_d = sofc_18_q;
@@ -11500,14 +10702,6 @@ module core64_cvf (
         slotc_18_d = slotc_18_q;
         xac_18_d = xac_18_q;
         rbc_18_d = rbc_18_q;
-        vc_19_clock = clock;
-        sofc_19_clock = clock;
-        row0c_19_clock = clock;
-        outc_19_clock = clock;
-        slotc_19_clock = clock;
-        xac_19_clock = clock;
-        rbc_19_clock = clock;
-        wbc_19_clock = clock;
         wbc_19_d = wbc_19_q;
         vc_19_d = vc_19_q;
         sofc_19_d = sofc_19_q;
@@ -11516,14 +10710,6 @@ module core64_cvf (
         slotc_19_d = slotc_19_q;
         xac_19_d = xac_19_q;
         rbc_19_d = rbc_19_q;
-        vc_20_clock = clock;
-        sofc_20_clock = clock;
-        row0c_20_clock = clock;
-        outc_20_clock = clock;
-        slotc_20_clock = clock;
-        xac_20_clock = clock;
-        rbc_20_clock = clock;
-        wbc_20_clock = clock;
         wbc_20_d = wbc_20_q;
         vc_20_d = vc_20_q;
         sofc_20_d = sofc_20_q;
@@ -11532,14 +10718,6 @@ module core64_cvf (
         slotc_20_d = slotc_20_q;
         xac_20_d = xac_20_q;
         rbc_20_d = rbc_20_q;
-        vc_21_clock = clock;
-        sofc_21_clock = clock;
-        row0c_21_clock = clock;
-        outc_21_clock = clock;
-        slotc_21_clock = clock;
-        xac_21_clock = clock;
-        rbc_21_clock = clock;
-        wbc_21_clock = clock;
         wbc_21_d = wbc_21_q;
         vc_21_d = vc_21_q;
         sofc_21_d = sofc_21_q;
@@ -11548,14 +10726,6 @@ module core64_cvf (
         slotc_21_d = slotc_21_q;
         xac_21_d = xac_21_q;
         rbc_21_d = rbc_21_q;
-        vc_22_clock = clock;
-        sofc_22_clock = clock;
-        row0c_22_clock = clock;
-        outc_22_clock = clock;
-        slotc_22_clock = clock;
-        xac_22_clock = clock;
-        rbc_22_clock = clock;
-        wbc_22_clock = clock;
         wbc_22_d = wbc_22_q;
         vc_22_d = vc_22_q;
         sofc_22_d = sofc_22_q;
@@ -11564,108 +10734,54 @@ module core64_cvf (
         slotc_22_d = slotc_22_q;
         xac_22_d = xac_22_q;
         rbc_22_d = rbc_22_q;
-        ve_0_clock = clock;
-        sofe_0_clock = clock;
-        eole_0_clock = clock;
-        phe_0_clock = clock;
         ve_0_d = ve_0_q;
         sofe_0_d = sofe_0_q;
         eole_0_d = eole_0_q;
         phe_0_d = phe_0_q;
-        ve_1_clock = clock;
-        sofe_1_clock = clock;
-        eole_1_clock = clock;
-        phe_1_clock = clock;
         ve_1_d = ve_1_q;
         sofe_1_d = sofe_1_q;
         eole_1_d = eole_1_q;
         phe_1_d = phe_1_q;
-        ve_2_clock = clock;
-        sofe_2_clock = clock;
-        eole_2_clock = clock;
-        phe_2_clock = clock;
         ve_2_d = ve_2_q;
         sofe_2_d = sofe_2_q;
         eole_2_d = eole_2_q;
         phe_2_d = phe_2_q;
-        ve_3_clock = clock;
-        sofe_3_clock = clock;
-        eole_3_clock = clock;
-        phe_3_clock = clock;
         ve_3_d = ve_3_q;
         sofe_3_d = sofe_3_q;
         eole_3_d = eole_3_q;
         phe_3_d = phe_3_q;
-        held_0_clock = clock;
         held_0_d = held_0_q;
-        held_1_clock = clock;
         held_1_d = held_1_q;
-        held_2_clock = clock;
         held_2_d = held_2_q;
-        held_3_clock = clock;
         held_3_d = held_3_q;
-        held_4_clock = clock;
         held_4_d = held_4_q;
-        held_5_clock = clock;
         held_5_d = held_5_q;
-        held_6_clock = clock;
         held_6_d = held_6_q;
-        held_7_clock = clock;
         held_7_d = held_7_q;
-        held_8_clock = clock;
         held_8_d = held_8_q;
-        held_9_clock = clock;
         held_9_d = held_9_q;
-        held_10_clock = clock;
         held_10_d = held_10_q;
-        held_11_clock = clock;
         held_11_d = held_11_q;
-        held_12_clock = clock;
         held_12_d = held_12_q;
-        held_13_clock = clock;
         held_13_d = held_13_q;
-        held_14_clock = clock;
         held_14_d = held_14_q;
-        held_15_clock = clock;
         held_15_d = held_15_q;
-        held_16_clock = clock;
         held_16_d = held_16_q;
-        held_17_clock = clock;
         held_17_d = held_17_q;
-        held_18_clock = clock;
         held_18_d = held_18_q;
-        held_19_clock = clock;
         held_19_d = held_19_q;
-        held_20_clock = clock;
         held_20_d = held_20_q;
-        held_21_clock = clock;
         held_21_d = held_21_q;
-        held_22_clock = clock;
         held_22_d = held_22_q;
-        held_23_clock = clock;
         held_23_d = held_23_q;
-        held_24_clock = clock;
         held_24_d = held_24_q;
-        held_25_clock = clock;
         held_25_d = held_25_q;
-        held_26_clock = clock;
         held_26_d = held_26_q;
-        held_27_clock = clock;
         held_27_d = held_27_q;
-        held_28_clock = clock;
         held_28_d = held_28_q;
-        held_29_clock = clock;
         held_29_d = held_29_q;
-        held_30_clock = clock;
         held_30_d = held_30_q;
-        held_31_clock = clock;
         held_31_d = held_31_q;
-        col2_ram_0_clock = clock;
-        col2_ram_1_clock = clock;
-        col2_ram_2_clock = clock;
-        col2_ram_3_clock = clock;
-        col2_ram_4_clock = clock;
-        col2_ram_5_clock = clock;
         en_e = (~(ve_3_q && (phe_3_q || (~shared)))) || out_ready;
         en_d = (~vd_q) || en_e;
         c_valid = 1'b0;
@@ -11782,7 +10898,6 @@ module core64_cvf (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        col_0_clock = clock;
         col_0_en = en_a;
         col_0_hi = cph;
         history_wd_0 = col_0_p_write;
@@ -11796,7 +10911,6 @@ module core64_cvf (
         col_0_sum_bank = colsums_rd_bank;
         col_0_row0 = row0a_2_q;
         colsums_wd_0 = col_0_sum_write;
-        col_1_clock = clock;
         col_1_en = en_a;
         col_1_hi = cph;
         history_wd_1 = col_1_p_write;
@@ -11810,7 +10924,6 @@ module core64_cvf (
         col_1_sum_bank = colsums_rd_bank;
         col_1_row0 = row0a_2_q;
         colsums_wd_1 = col_1_sum_write;
-        col_2_clock = clock;
         col_2_en = en_a;
         col_2_hi = cph;
         history_wd_2 = col_2_p_write;
@@ -11824,7 +10937,6 @@ module core64_cvf (
         col_2_sum_bank = colsums_rd_bank;
         col_2_row0 = row0a_2_q;
         colsums_wd_2 = col_2_sum_write;
-        col_3_clock = clock;
         col_3_en = en_a;
         col_3_hi = cph;
         history_wd_3 = col_3_p_write;
@@ -11838,7 +10950,6 @@ module core64_cvf (
         col_3_sum_bank = colsums_rd_bank;
         col_3_row0 = row0a_2_q;
         colsums_wd_3 = col_3_sum_write;
-        col_4_clock = clock;
         col_4_en = en_a;
         col_4_hi = cph;
         history_wd_4 = col_4_p_write;
@@ -11852,7 +10963,6 @@ module core64_cvf (
         col_4_sum_bank = colsums_rd_bank;
         col_4_row0 = row0a_2_q;
         colsums_wd_4 = col_4_sum_write;
-        col_5_clock = clock;
         col_5_en = en_a;
         col_5_hi = cph;
         history_wd_5 = col_5_p_write;
@@ -11866,7 +10976,6 @@ module core64_cvf (
         col_5_sum_bank = colsums_rd_bank;
         col_5_row0 = row0a_2_q;
         colsums_wd_5 = col_5_sum_write;
-        col_6_clock = clock;
         col_6_en = en_a;
         col_6_hi = cph;
         history_wd_6 = col_6_p_write;
@@ -11880,7 +10989,6 @@ module core64_cvf (
         col_6_sum_bank = colsums_rd_bank;
         col_6_row0 = row0a_2_q;
         colsums_wd_6 = col_6_sum_write;
-        col_7_clock = clock;
         col_7_en = en_a;
         col_7_hi = cph;
         history_wd_7 = col_7_p_write;
@@ -11894,7 +11002,6 @@ module core64_cvf (
         col_7_sum_bank = colsums_rd_bank;
         col_7_row0 = row0a_2_q;
         colsums_wd_7 = col_7_sum_write;
-        col_8_clock = clock;
         col_8_en = en_a;
         col_8_hi = cph;
         history_wd_8 = col_8_p_write;
@@ -11908,7 +11015,6 @@ module core64_cvf (
         col_8_sum_bank = colsums_rd_bank;
         col_8_row0 = row0a_2_q;
         colsums_wd_8 = col_8_sum_write;
-        col_9_clock = clock;
         col_9_en = en_a;
         col_9_hi = cph;
         history_wd_9 = col_9_p_write;
@@ -11922,7 +11028,6 @@ module core64_cvf (
         col_9_sum_bank = colsums_rd_bank;
         col_9_row0 = row0a_2_q;
         colsums_wd_9 = col_9_sum_write;
-        col_10_clock = clock;
         col_10_en = en_a;
         col_10_hi = cph;
         history_wd_10 = col_10_p_write;
@@ -11936,7 +11041,6 @@ module core64_cvf (
         col_10_sum_bank = colsums_rd_bank;
         col_10_row0 = row0a_2_q;
         colsums_wd_10 = col_10_sum_write;
-        col_11_clock = clock;
         col_11_en = en_a;
         col_11_hi = cph;
         history_wd_11 = col_11_p_write;
@@ -11950,7 +11054,6 @@ module core64_cvf (
         col_11_sum_bank = colsums_rd_bank;
         col_11_row0 = row0a_2_q;
         colsums_wd_11 = col_11_sum_write;
-        col_12_clock = clock;
         col_12_en = en_a;
         col_12_hi = cph;
         history_wd_12 = col_12_p_write;
@@ -11964,7 +11067,6 @@ module core64_cvf (
         col_12_sum_bank = colsums_rd_bank;
         col_12_row0 = row0a_2_q;
         colsums_wd_12 = col_12_sum_write;
-        col_13_clock = clock;
         col_13_en = en_a;
         col_13_hi = cph;
         history_wd_13 = col_13_p_write;
@@ -11978,7 +11080,6 @@ module core64_cvf (
         col_13_sum_bank = colsums_rd_bank;
         col_13_row0 = row0a_2_q;
         colsums_wd_13 = col_13_sum_write;
-        col_14_clock = clock;
         col_14_en = en_a;
         col_14_hi = cph;
         history_wd_14 = col_14_p_write;
@@ -11992,7 +11093,6 @@ module core64_cvf (
         col_14_sum_bank = colsums_rd_bank;
         col_14_row0 = row0a_2_q;
         colsums_wd_14 = col_14_sum_write;
-        col_15_clock = clock;
         col_15_en = en_a;
         col_15_hi = cph;
         history_wd_15 = col_15_p_write;
@@ -12006,7 +11106,6 @@ module core64_cvf (
         col_15_sum_bank = colsums_rd_bank;
         col_15_row0 = row0a_2_q;
         colsums_wd_15 = col_15_sum_write;
-        col_16_clock = clock;
         col_16_en = en_a;
         col_16_hi = cph;
         history_wd_16 = col_16_p_write;
@@ -12020,7 +11119,6 @@ module core64_cvf (
         col_16_sum_bank = colsums_rd_bank;
         col_16_row0 = row0a_2_q;
         colsums_wd_16 = col_16_sum_write;
-        col_17_clock = clock;
         col_17_en = en_a;
         col_17_hi = cph;
         history_wd_17 = col_17_p_write;
@@ -12034,7 +11132,6 @@ module core64_cvf (
         col_17_sum_bank = colsums_rd_bank;
         col_17_row0 = row0a_2_q;
         colsums_wd_17 = col_17_sum_write;
-        col_18_clock = clock;
         col_18_en = en_a;
         col_18_hi = cph;
         history_wd_18 = col_18_p_write;
@@ -12048,7 +11145,6 @@ module core64_cvf (
         col_18_sum_bank = colsums_rd_bank;
         col_18_row0 = row0a_2_q;
         colsums_wd_18 = col_18_sum_write;
-        col_19_clock = clock;
         col_19_en = en_a;
         col_19_hi = cph;
         history_wd_19 = col_19_p_write;
@@ -12062,7 +11158,6 @@ module core64_cvf (
         col_19_sum_bank = colsums_rd_bank;
         col_19_row0 = row0a_2_q;
         colsums_wd_19 = col_19_sum_write;
-        col_20_clock = clock;
         col_20_en = en_a;
         col_20_hi = cph;
         history_wd_20 = col_20_p_write;
@@ -12076,7 +11171,6 @@ module core64_cvf (
         col_20_sum_bank = colsums_rd_bank;
         col_20_row0 = row0a_2_q;
         colsums_wd_20 = col_20_sum_write;
-        col_21_clock = clock;
         col_21_en = en_a;
         col_21_hi = cph;
         history_wd_21 = col_21_p_write;
@@ -12090,7 +11184,6 @@ module core64_cvf (
         col_21_sum_bank = colsums_rd_bank;
         col_21_row0 = row0a_2_q;
         colsums_wd_21 = col_21_sum_write;
-        col_22_clock = clock;
         col_22_en = en_a;
         col_22_hi = cph;
         history_wd_22 = col_22_p_write;
@@ -12104,7 +11197,6 @@ module core64_cvf (
         col_22_sum_bank = colsums_rd_bank;
         col_22_row0 = row0a_2_q;
         colsums_wd_22 = col_22_sum_write;
-        col_23_clock = clock;
         col_23_en = en_a;
         col_23_hi = cph;
         history_wd_23 = col_23_p_write;
@@ -12118,7 +11210,6 @@ module core64_cvf (
         col_23_sum_bank = colsums_rd_bank;
         col_23_row0 = row0a_2_q;
         colsums_wd_23 = col_23_sum_write;
-        col_24_clock = clock;
         col_24_en = en_a;
         col_24_hi = cph;
         history_wd_24 = col_24_p_write;
@@ -12132,7 +11223,6 @@ module core64_cvf (
         col_24_sum_bank = colsums_rd_bank;
         col_24_row0 = row0a_2_q;
         colsums_wd_24 = col_24_sum_write;
-        col_25_clock = clock;
         col_25_en = en_a;
         col_25_hi = cph;
         history_wd_25 = col_25_p_write;
@@ -12146,7 +11236,6 @@ module core64_cvf (
         col_25_sum_bank = colsums_rd_bank;
         col_25_row0 = row0a_2_q;
         colsums_wd_25 = col_25_sum_write;
-        col_26_clock = clock;
         col_26_en = en_a;
         col_26_hi = cph;
         history_wd_26 = col_26_p_write;
@@ -12160,7 +11249,6 @@ module core64_cvf (
         col_26_sum_bank = colsums_rd_bank;
         col_26_row0 = row0a_2_q;
         colsums_wd_26 = col_26_sum_write;
-        col_27_clock = clock;
         col_27_en = en_a;
         col_27_hi = cph;
         history_wd_27 = col_27_p_write;
@@ -12174,7 +11262,6 @@ module core64_cvf (
         col_27_sum_bank = colsums_rd_bank;
         col_27_row0 = row0a_2_q;
         colsums_wd_27 = col_27_sum_write;
-        col_28_clock = clock;
         col_28_en = en_a;
         col_28_hi = cph;
         history_wd_28 = col_28_p_write;
@@ -12188,7 +11275,6 @@ module core64_cvf (
         col_28_sum_bank = colsums_rd_bank;
         col_28_row0 = row0a_2_q;
         colsums_wd_28 = col_28_sum_write;
-        col_29_clock = clock;
         col_29_en = en_a;
         col_29_hi = cph;
         history_wd_29 = col_29_p_write;
@@ -12202,7 +11288,6 @@ module core64_cvf (
         col_29_sum_bank = colsums_rd_bank;
         col_29_row0 = row0a_2_q;
         colsums_wd_29 = col_29_sum_write;
-        col_30_clock = clock;
         col_30_en = en_a;
         col_30_hi = cph;
         history_wd_30 = col_30_p_write;
@@ -12216,7 +11301,6 @@ module core64_cvf (
         col_30_sum_bank = colsums_rd_bank;
         col_30_row0 = row0a_2_q;
         colsums_wd_30 = col_30_sum_write;
-        col_31_clock = clock;
         col_31_en = en_a;
         col_31_hi = cph;
         history_wd_31 = col_31_p_write;
@@ -12414,7 +11498,6 @@ module core64_cvf (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
-        row1_0_clock = clock;
         row1_0_reset_n = reset_n;
         row1_0_take = fire_b;
         row1_0_replay = b_replay && (~bph_q);
@@ -12422,7 +11505,6 @@ module core64_cvf (
         row1_0_restart = be_q == e_last;
         row1_0_first = be_q == e_first_out;
         row1_0_d = col_0_column;
-        row1_1_clock = clock;
         row1_1_reset_n = reset_n;
         row1_1_take = fire_b;
         row1_1_replay = b_replay && (~bph_q);
@@ -12430,7 +11512,6 @@ module core64_cvf (
         row1_1_restart = be_q == e_last;
         row1_1_first = be_q == e_first_out;
         row1_1_d = col_1_column;
-        row1_2_clock = clock;
         row1_2_reset_n = reset_n;
         row1_2_take = fire_b;
         row1_2_replay = b_replay && (~bph_q);
@@ -12438,7 +11519,6 @@ module core64_cvf (
         row1_2_restart = be_q == e_last;
         row1_2_first = be_q == e_first_out;
         row1_2_d = col_2_column;
-        row1_3_clock = clock;
         row1_3_reset_n = reset_n;
         row1_3_take = fire_b;
         row1_3_replay = b_replay && (~bph_q);
@@ -12446,7 +11526,6 @@ module core64_cvf (
         row1_3_restart = be_q == e_last;
         row1_3_first = be_q == e_first_out;
         row1_3_d = col_3_column;
-        row1_4_clock = clock;
         row1_4_reset_n = reset_n;
         row1_4_take = fire_b;
         row1_4_replay = b_replay && (~bph_q);
@@ -12454,7 +11533,6 @@ module core64_cvf (
         row1_4_restart = be_q == e_last;
         row1_4_first = be_q == e_first_out;
         row1_4_d = col_4_column;
-        row1_5_clock = clock;
         row1_5_reset_n = reset_n;
         row1_5_take = fire_b;
         row1_5_replay = b_replay && (~bph_q);
@@ -12462,7 +11540,6 @@ module core64_cvf (
         row1_5_restart = be_q == e_last;
         row1_5_first = be_q == e_first_out;
         row1_5_d = col_5_column;
-        row1_6_clock = clock;
         row1_6_reset_n = reset_n;
         row1_6_take = fire_b;
         row1_6_replay = b_replay && (~bph_q);
@@ -12470,7 +11547,6 @@ module core64_cvf (
         row1_6_restart = be_q == e_last;
         row1_6_first = be_q == e_first_out;
         row1_6_d = col_6_column;
-        row1_7_clock = clock;
         row1_7_reset_n = reset_n;
         row1_7_take = fire_b;
         row1_7_replay = b_replay && (~bph_q);
@@ -12478,7 +11554,6 @@ module core64_cvf (
         row1_7_restart = be_q == e_last;
         row1_7_first = be_q == e_first_out;
         row1_7_d = col_7_column;
-        row1_8_clock = clock;
         row1_8_reset_n = reset_n;
         row1_8_take = fire_b;
         row1_8_replay = b_replay && (~bph_q);
@@ -12486,7 +11561,6 @@ module core64_cvf (
         row1_8_restart = be_q == e_last;
         row1_8_first = be_q == e_first_out;
         row1_8_d = col_8_column;
-        row1_9_clock = clock;
         row1_9_reset_n = reset_n;
         row1_9_take = fire_b;
         row1_9_replay = b_replay && (~bph_q);
@@ -12494,7 +11568,6 @@ module core64_cvf (
         row1_9_restart = be_q == e_last;
         row1_9_first = be_q == e_first_out;
         row1_9_d = col_9_column;
-        row1_10_clock = clock;
         row1_10_reset_n = reset_n;
         row1_10_take = fire_b;
         row1_10_replay = b_replay && (~bph_q);
@@ -12502,7 +11575,6 @@ module core64_cvf (
         row1_10_restart = be_q == e_last;
         row1_10_first = be_q == e_first_out;
         row1_10_d = col_10_column;
-        row1_11_clock = clock;
         row1_11_reset_n = reset_n;
         row1_11_take = fire_b;
         row1_11_replay = b_replay && (~bph_q);
@@ -12510,7 +11582,6 @@ module core64_cvf (
         row1_11_restart = be_q == e_last;
         row1_11_first = be_q == e_first_out;
         row1_11_d = col_11_column;
-        row1_12_clock = clock;
         row1_12_reset_n = reset_n;
         row1_12_take = fire_b;
         row1_12_replay = b_replay && (~bph_q);
@@ -12518,7 +11589,6 @@ module core64_cvf (
         row1_12_restart = be_q == e_last;
         row1_12_first = be_q == e_first_out;
         row1_12_d = col_12_column;
-        row1_13_clock = clock;
         row1_13_reset_n = reset_n;
         row1_13_take = fire_b;
         row1_13_replay = b_replay && (~bph_q);
@@ -12526,7 +11596,6 @@ module core64_cvf (
         row1_13_restart = be_q == e_last;
         row1_13_first = be_q == e_first_out;
         row1_13_d = col_13_column;
-        row1_14_clock = clock;
         row1_14_reset_n = reset_n;
         row1_14_take = fire_b;
         row1_14_replay = b_replay && (~bph_q);
@@ -12534,7 +11603,6 @@ module core64_cvf (
         row1_14_restart = be_q == e_last;
         row1_14_first = be_q == e_first_out;
         row1_14_d = col_14_column;
-        row1_15_clock = clock;
         row1_15_reset_n = reset_n;
         row1_15_take = fire_b;
         row1_15_replay = b_replay && (~bph_q);
@@ -12542,7 +11610,6 @@ module core64_cvf (
         row1_15_restart = be_q == e_last;
         row1_15_first = be_q == e_first_out;
         row1_15_d = col_15_column;
-        row1_16_clock = clock;
         row1_16_reset_n = reset_n;
         row1_16_take = fire_b;
         row1_16_replay = b_replay && (~bph_q);
@@ -12550,7 +11617,6 @@ module core64_cvf (
         row1_16_restart = be_q == e_last;
         row1_16_first = be_q == e_first_out;
         row1_16_d = col_16_column;
-        row1_17_clock = clock;
         row1_17_reset_n = reset_n;
         row1_17_take = fire_b;
         row1_17_replay = b_replay && (~bph_q);
@@ -12558,7 +11624,6 @@ module core64_cvf (
         row1_17_restart = be_q == e_last;
         row1_17_first = be_q == e_first_out;
         row1_17_d = col_17_column;
-        row1_18_clock = clock;
         row1_18_reset_n = reset_n;
         row1_18_take = fire_b;
         row1_18_replay = b_replay && (~bph_q);
@@ -12566,7 +11631,6 @@ module core64_cvf (
         row1_18_restart = be_q == e_last;
         row1_18_first = be_q == e_first_out;
         row1_18_d = col_18_column;
-        row1_19_clock = clock;
         row1_19_reset_n = reset_n;
         row1_19_take = fire_b;
         row1_19_replay = b_replay && (~bph_q);
@@ -12574,7 +11638,6 @@ module core64_cvf (
         row1_19_restart = be_q == e_last;
         row1_19_first = be_q == e_first_out;
         row1_19_d = col_19_column;
-        row1_20_clock = clock;
         row1_20_reset_n = reset_n;
         row1_20_take = fire_b;
         row1_20_replay = b_replay && (~bph_q);
@@ -12582,7 +11645,6 @@ module core64_cvf (
         row1_20_restart = be_q == e_last;
         row1_20_first = be_q == e_first_out;
         row1_20_d = col_20_column;
-        row1_21_clock = clock;
         row1_21_reset_n = reset_n;
         row1_21_take = fire_b;
         row1_21_replay = b_replay && (~bph_q);
@@ -12590,7 +11652,6 @@ module core64_cvf (
         row1_21_restart = be_q == e_last;
         row1_21_first = be_q == e_first_out;
         row1_21_d = col_21_column;
-        row1_22_clock = clock;
         row1_22_reset_n = reset_n;
         row1_22_take = fire_b;
         row1_22_replay = b_replay && (~bph_q);
@@ -12598,7 +11659,6 @@ module core64_cvf (
         row1_22_restart = be_q == e_last;
         row1_22_first = be_q == e_first_out;
         row1_22_d = col_22_column;
-        row1_23_clock = clock;
         row1_23_reset_n = reset_n;
         row1_23_take = fire_b;
         row1_23_replay = b_replay && (~bph_q);
@@ -12606,7 +11666,6 @@ module core64_cvf (
         row1_23_restart = be_q == e_last;
         row1_23_first = be_q == e_first_out;
         row1_23_d = col_23_column;
-        row1_24_clock = clock;
         row1_24_reset_n = reset_n;
         row1_24_take = fire_b;
         row1_24_replay = b_replay && (~bph_q);
@@ -12614,7 +11673,6 @@ module core64_cvf (
         row1_24_restart = be_q == e_last;
         row1_24_first = be_q == e_first_out;
         row1_24_d = col_24_column;
-        row1_25_clock = clock;
         row1_25_reset_n = reset_n;
         row1_25_take = fire_b;
         row1_25_replay = b_replay && (~bph_q);
@@ -12622,7 +11680,6 @@ module core64_cvf (
         row1_25_restart = be_q == e_last;
         row1_25_first = be_q == e_first_out;
         row1_25_d = col_25_column;
-        row1_26_clock = clock;
         row1_26_reset_n = reset_n;
         row1_26_take = fire_b;
         row1_26_replay = b_replay && (~bph_q);
@@ -12630,7 +11687,6 @@ module core64_cvf (
         row1_26_restart = be_q == e_last;
         row1_26_first = be_q == e_first_out;
         row1_26_d = col_26_column;
-        row1_27_clock = clock;
         row1_27_reset_n = reset_n;
         row1_27_take = fire_b;
         row1_27_replay = b_replay && (~bph_q);
@@ -12638,7 +11694,6 @@ module core64_cvf (
         row1_27_restart = be_q == e_last;
         row1_27_first = be_q == e_first_out;
         row1_27_d = col_27_column;
-        row1_28_clock = clock;
         row1_28_reset_n = reset_n;
         row1_28_take = fire_b;
         row1_28_replay = b_replay && (~bph_q);
@@ -12646,7 +11701,6 @@ module core64_cvf (
         row1_28_restart = be_q == e_last;
         row1_28_first = be_q == e_first_out;
         row1_28_d = col_28_column;
-        row1_29_clock = clock;
         row1_29_reset_n = reset_n;
         row1_29_take = fire_b;
         row1_29_replay = b_replay && (~bph_q);
@@ -12654,7 +11708,6 @@ module core64_cvf (
         row1_29_restart = be_q == e_last;
         row1_29_first = be_q == e_first_out;
         row1_29_d = col_29_column;
-        row1_30_clock = clock;
         row1_30_reset_n = reset_n;
         row1_30_take = fire_b;
         row1_30_replay = b_replay && (~bph_q);
@@ -12662,7 +11715,6 @@ module core64_cvf (
         row1_30_restart = be_q == e_last;
         row1_30_first = be_q == e_first_out;
         row1_30_d = col_30_column;
-        row1_31_clock = clock;
         row1_31_reset_n = reset_n;
         row1_31_take = fire_b;
         row1_31_replay = b_replay && (~bph_q);
@@ -12703,7 +11755,6 @@ module core64_cvf (
         end
         guidance_en = en_c;
         guidance_window = row1_g_q;
-        coef_0_clock = clock;
         coef_0_en = en_c;
         coef_0_window = row1_0_q;
         coef_0_nsi = guidance_nsi;
@@ -12711,7 +11762,6 @@ module core64_cvf (
         coef_0_onehot = guidance_onehot;
         coef_0_recip = guidance_recip;
         coef_0_nsi2 = guidance_nsi2;
-        col2_0_clock = clock;
         col2_0_en = en_c;
         col2_0_a = coef_0_a;
         col2_0_bs = coef_0_bs;
@@ -12739,7 +11789,6 @@ module core64_cvf (
         col2_0_rows_hi_5 = col2_ram_5_rd_hi_0;
         col2_0_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_0 = col2_0_write;
-        coef_1_clock = clock;
         coef_1_en = en_c;
         coef_1_window = row1_1_q;
         coef_1_nsi = guidance_nsi;
@@ -12747,7 +11796,6 @@ module core64_cvf (
         coef_1_onehot = guidance_onehot;
         coef_1_recip = guidance_recip;
         coef_1_nsi2 = guidance_nsi2;
-        col2_1_clock = clock;
         col2_1_en = en_c;
         col2_1_a = coef_1_a;
         col2_1_bs = coef_1_bs;
@@ -12775,7 +11823,6 @@ module core64_cvf (
         col2_1_rows_hi_5 = col2_ram_5_rd_hi_1;
         col2_1_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_1 = col2_1_write;
-        coef_2_clock = clock;
         coef_2_en = en_c;
         coef_2_window = row1_2_q;
         coef_2_nsi = guidance_nsi;
@@ -12783,7 +11830,6 @@ module core64_cvf (
         coef_2_onehot = guidance_onehot;
         coef_2_recip = guidance_recip;
         coef_2_nsi2 = guidance_nsi2;
-        col2_2_clock = clock;
         col2_2_en = en_c;
         col2_2_a = coef_2_a;
         col2_2_bs = coef_2_bs;
@@ -12811,7 +11857,6 @@ module core64_cvf (
         col2_2_rows_hi_5 = col2_ram_5_rd_hi_2;
         col2_2_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_2 = col2_2_write;
-        coef_3_clock = clock;
         coef_3_en = en_c;
         coef_3_window = row1_3_q;
         coef_3_nsi = guidance_nsi;
@@ -12819,7 +11864,6 @@ module core64_cvf (
         coef_3_onehot = guidance_onehot;
         coef_3_recip = guidance_recip;
         coef_3_nsi2 = guidance_nsi2;
-        col2_3_clock = clock;
         col2_3_en = en_c;
         col2_3_a = coef_3_a;
         col2_3_bs = coef_3_bs;
@@ -12847,7 +11891,6 @@ module core64_cvf (
         col2_3_rows_hi_5 = col2_ram_5_rd_hi_3;
         col2_3_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_3 = col2_3_write;
-        coef_4_clock = clock;
         coef_4_en = en_c;
         coef_4_window = row1_4_q;
         coef_4_nsi = guidance_nsi;
@@ -12855,7 +11898,6 @@ module core64_cvf (
         coef_4_onehot = guidance_onehot;
         coef_4_recip = guidance_recip;
         coef_4_nsi2 = guidance_nsi2;
-        col2_4_clock = clock;
         col2_4_en = en_c;
         col2_4_a = coef_4_a;
         col2_4_bs = coef_4_bs;
@@ -12883,7 +11925,6 @@ module core64_cvf (
         col2_4_rows_hi_5 = col2_ram_5_rd_hi_4;
         col2_4_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_4 = col2_4_write;
-        coef_5_clock = clock;
         coef_5_en = en_c;
         coef_5_window = row1_5_q;
         coef_5_nsi = guidance_nsi;
@@ -12891,7 +11932,6 @@ module core64_cvf (
         coef_5_onehot = guidance_onehot;
         coef_5_recip = guidance_recip;
         coef_5_nsi2 = guidance_nsi2;
-        col2_5_clock = clock;
         col2_5_en = en_c;
         col2_5_a = coef_5_a;
         col2_5_bs = coef_5_bs;
@@ -12919,7 +11959,6 @@ module core64_cvf (
         col2_5_rows_hi_5 = col2_ram_5_rd_hi_5;
         col2_5_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_5 = col2_5_write;
-        coef_6_clock = clock;
         coef_6_en = en_c;
         coef_6_window = row1_6_q;
         coef_6_nsi = guidance_nsi;
@@ -12927,7 +11966,6 @@ module core64_cvf (
         coef_6_onehot = guidance_onehot;
         coef_6_recip = guidance_recip;
         coef_6_nsi2 = guidance_nsi2;
-        col2_6_clock = clock;
         col2_6_en = en_c;
         col2_6_a = coef_6_a;
         col2_6_bs = coef_6_bs;
@@ -12955,7 +11993,6 @@ module core64_cvf (
         col2_6_rows_hi_5 = col2_ram_5_rd_hi_6;
         col2_6_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_6 = col2_6_write;
-        coef_7_clock = clock;
         coef_7_en = en_c;
         coef_7_window = row1_7_q;
         coef_7_nsi = guidance_nsi;
@@ -12963,7 +12000,6 @@ module core64_cvf (
         coef_7_onehot = guidance_onehot;
         coef_7_recip = guidance_recip;
         coef_7_nsi2 = guidance_nsi2;
-        col2_7_clock = clock;
         col2_7_en = en_c;
         col2_7_a = coef_7_a;
         col2_7_bs = coef_7_bs;
@@ -12991,7 +12027,6 @@ module core64_cvf (
         col2_7_rows_hi_5 = col2_ram_5_rd_hi_7;
         col2_7_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_7 = col2_7_write;
-        coef_8_clock = clock;
         coef_8_en = en_c;
         coef_8_window = row1_8_q;
         coef_8_nsi = guidance_nsi;
@@ -12999,7 +12034,6 @@ module core64_cvf (
         coef_8_onehot = guidance_onehot;
         coef_8_recip = guidance_recip;
         coef_8_nsi2 = guidance_nsi2;
-        col2_8_clock = clock;
         col2_8_en = en_c;
         col2_8_a = coef_8_a;
         col2_8_bs = coef_8_bs;
@@ -13027,7 +12061,6 @@ module core64_cvf (
         col2_8_rows_hi_5 = col2_ram_5_rd_hi_8;
         col2_8_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_8 = col2_8_write;
-        coef_9_clock = clock;
         coef_9_en = en_c;
         coef_9_window = row1_9_q;
         coef_9_nsi = guidance_nsi;
@@ -13035,7 +12068,6 @@ module core64_cvf (
         coef_9_onehot = guidance_onehot;
         coef_9_recip = guidance_recip;
         coef_9_nsi2 = guidance_nsi2;
-        col2_9_clock = clock;
         col2_9_en = en_c;
         col2_9_a = coef_9_a;
         col2_9_bs = coef_9_bs;
@@ -13063,7 +12095,6 @@ module core64_cvf (
         col2_9_rows_hi_5 = col2_ram_5_rd_hi_9;
         col2_9_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_9 = col2_9_write;
-        coef_10_clock = clock;
         coef_10_en = en_c;
         coef_10_window = row1_10_q;
         coef_10_nsi = guidance_nsi;
@@ -13071,7 +12102,6 @@ module core64_cvf (
         coef_10_onehot = guidance_onehot;
         coef_10_recip = guidance_recip;
         coef_10_nsi2 = guidance_nsi2;
-        col2_10_clock = clock;
         col2_10_en = en_c;
         col2_10_a = coef_10_a;
         col2_10_bs = coef_10_bs;
@@ -13099,7 +12129,6 @@ module core64_cvf (
         col2_10_rows_hi_5 = col2_ram_5_rd_hi_10;
         col2_10_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_10 = col2_10_write;
-        coef_11_clock = clock;
         coef_11_en = en_c;
         coef_11_window = row1_11_q;
         coef_11_nsi = guidance_nsi;
@@ -13107,7 +12136,6 @@ module core64_cvf (
         coef_11_onehot = guidance_onehot;
         coef_11_recip = guidance_recip;
         coef_11_nsi2 = guidance_nsi2;
-        col2_11_clock = clock;
         col2_11_en = en_c;
         col2_11_a = coef_11_a;
         col2_11_bs = coef_11_bs;
@@ -13135,7 +12163,6 @@ module core64_cvf (
         col2_11_rows_hi_5 = col2_ram_5_rd_hi_11;
         col2_11_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_11 = col2_11_write;
-        coef_12_clock = clock;
         coef_12_en = en_c;
         coef_12_window = row1_12_q;
         coef_12_nsi = guidance_nsi;
@@ -13143,7 +12170,6 @@ module core64_cvf (
         coef_12_onehot = guidance_onehot;
         coef_12_recip = guidance_recip;
         coef_12_nsi2 = guidance_nsi2;
-        col2_12_clock = clock;
         col2_12_en = en_c;
         col2_12_a = coef_12_a;
         col2_12_bs = coef_12_bs;
@@ -13171,7 +12197,6 @@ module core64_cvf (
         col2_12_rows_hi_5 = col2_ram_5_rd_hi_12;
         col2_12_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_12 = col2_12_write;
-        coef_13_clock = clock;
         coef_13_en = en_c;
         coef_13_window = row1_13_q;
         coef_13_nsi = guidance_nsi;
@@ -13179,7 +12204,6 @@ module core64_cvf (
         coef_13_onehot = guidance_onehot;
         coef_13_recip = guidance_recip;
         coef_13_nsi2 = guidance_nsi2;
-        col2_13_clock = clock;
         col2_13_en = en_c;
         col2_13_a = coef_13_a;
         col2_13_bs = coef_13_bs;
@@ -13207,7 +12231,6 @@ module core64_cvf (
         col2_13_rows_hi_5 = col2_ram_5_rd_hi_13;
         col2_13_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_13 = col2_13_write;
-        coef_14_clock = clock;
         coef_14_en = en_c;
         coef_14_window = row1_14_q;
         coef_14_nsi = guidance_nsi;
@@ -13215,7 +12238,6 @@ module core64_cvf (
         coef_14_onehot = guidance_onehot;
         coef_14_recip = guidance_recip;
         coef_14_nsi2 = guidance_nsi2;
-        col2_14_clock = clock;
         col2_14_en = en_c;
         col2_14_a = coef_14_a;
         col2_14_bs = coef_14_bs;
@@ -13243,7 +12265,6 @@ module core64_cvf (
         col2_14_rows_hi_5 = col2_ram_5_rd_hi_14;
         col2_14_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_14 = col2_14_write;
-        coef_15_clock = clock;
         coef_15_en = en_c;
         coef_15_window = row1_15_q;
         coef_15_nsi = guidance_nsi;
@@ -13251,7 +12272,6 @@ module core64_cvf (
         coef_15_onehot = guidance_onehot;
         coef_15_recip = guidance_recip;
         coef_15_nsi2 = guidance_nsi2;
-        col2_15_clock = clock;
         col2_15_en = en_c;
         col2_15_a = coef_15_a;
         col2_15_bs = coef_15_bs;
@@ -13279,7 +12299,6 @@ module core64_cvf (
         col2_15_rows_hi_5 = col2_ram_5_rd_hi_15;
         col2_15_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_15 = col2_15_write;
-        coef_16_clock = clock;
         coef_16_en = en_c;
         coef_16_window = row1_16_q;
         coef_16_nsi = guidance_nsi;
@@ -13287,7 +12306,6 @@ module core64_cvf (
         coef_16_onehot = guidance_onehot;
         coef_16_recip = guidance_recip;
         coef_16_nsi2 = guidance_nsi2;
-        col2_16_clock = clock;
         col2_16_en = en_c;
         col2_16_a = coef_16_a;
         col2_16_bs = coef_16_bs;
@@ -13315,7 +12333,6 @@ module core64_cvf (
         col2_16_rows_hi_5 = col2_ram_5_rd_hi_16;
         col2_16_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_16 = col2_16_write;
-        coef_17_clock = clock;
         coef_17_en = en_c;
         coef_17_window = row1_17_q;
         coef_17_nsi = guidance_nsi;
@@ -13323,7 +12340,6 @@ module core64_cvf (
         coef_17_onehot = guidance_onehot;
         coef_17_recip = guidance_recip;
         coef_17_nsi2 = guidance_nsi2;
-        col2_17_clock = clock;
         col2_17_en = en_c;
         col2_17_a = coef_17_a;
         col2_17_bs = coef_17_bs;
@@ -13351,7 +12367,6 @@ module core64_cvf (
         col2_17_rows_hi_5 = col2_ram_5_rd_hi_17;
         col2_17_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_17 = col2_17_write;
-        coef_18_clock = clock;
         coef_18_en = en_c;
         coef_18_window = row1_18_q;
         coef_18_nsi = guidance_nsi;
@@ -13359,7 +12374,6 @@ module core64_cvf (
         coef_18_onehot = guidance_onehot;
         coef_18_recip = guidance_recip;
         coef_18_nsi2 = guidance_nsi2;
-        col2_18_clock = clock;
         col2_18_en = en_c;
         col2_18_a = coef_18_a;
         col2_18_bs = coef_18_bs;
@@ -13387,7 +12401,6 @@ module core64_cvf (
         col2_18_rows_hi_5 = col2_ram_5_rd_hi_18;
         col2_18_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_18 = col2_18_write;
-        coef_19_clock = clock;
         coef_19_en = en_c;
         coef_19_window = row1_19_q;
         coef_19_nsi = guidance_nsi;
@@ -13395,7 +12408,6 @@ module core64_cvf (
         coef_19_onehot = guidance_onehot;
         coef_19_recip = guidance_recip;
         coef_19_nsi2 = guidance_nsi2;
-        col2_19_clock = clock;
         col2_19_en = en_c;
         col2_19_a = coef_19_a;
         col2_19_bs = coef_19_bs;
@@ -13423,7 +12435,6 @@ module core64_cvf (
         col2_19_rows_hi_5 = col2_ram_5_rd_hi_19;
         col2_19_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_19 = col2_19_write;
-        coef_20_clock = clock;
         coef_20_en = en_c;
         coef_20_window = row1_20_q;
         coef_20_nsi = guidance_nsi;
@@ -13431,7 +12442,6 @@ module core64_cvf (
         coef_20_onehot = guidance_onehot;
         coef_20_recip = guidance_recip;
         coef_20_nsi2 = guidance_nsi2;
-        col2_20_clock = clock;
         col2_20_en = en_c;
         col2_20_a = coef_20_a;
         col2_20_bs = coef_20_bs;
@@ -13459,7 +12469,6 @@ module core64_cvf (
         col2_20_rows_hi_5 = col2_ram_5_rd_hi_20;
         col2_20_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_20 = col2_20_write;
-        coef_21_clock = clock;
         coef_21_en = en_c;
         coef_21_window = row1_21_q;
         coef_21_nsi = guidance_nsi;
@@ -13467,7 +12476,6 @@ module core64_cvf (
         coef_21_onehot = guidance_onehot;
         coef_21_recip = guidance_recip;
         coef_21_nsi2 = guidance_nsi2;
-        col2_21_clock = clock;
         col2_21_en = en_c;
         col2_21_a = coef_21_a;
         col2_21_bs = coef_21_bs;
@@ -13495,7 +12503,6 @@ module core64_cvf (
         col2_21_rows_hi_5 = col2_ram_5_rd_hi_21;
         col2_21_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_21 = col2_21_write;
-        coef_22_clock = clock;
         coef_22_en = en_c;
         coef_22_window = row1_22_q;
         coef_22_nsi = guidance_nsi;
@@ -13503,7 +12510,6 @@ module core64_cvf (
         coef_22_onehot = guidance_onehot;
         coef_22_recip = guidance_recip;
         coef_22_nsi2 = guidance_nsi2;
-        col2_22_clock = clock;
         col2_22_en = en_c;
         col2_22_a = coef_22_a;
         col2_22_bs = coef_22_bs;
@@ -13531,7 +12537,6 @@ module core64_cvf (
         col2_22_rows_hi_5 = col2_ram_5_rd_hi_22;
         col2_22_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_22 = col2_22_write;
-        coef_23_clock = clock;
         coef_23_en = en_c;
         coef_23_window = row1_23_q;
         coef_23_nsi = guidance_nsi;
@@ -13539,7 +12544,6 @@ module core64_cvf (
         coef_23_onehot = guidance_onehot;
         coef_23_recip = guidance_recip;
         coef_23_nsi2 = guidance_nsi2;
-        col2_23_clock = clock;
         col2_23_en = en_c;
         col2_23_a = coef_23_a;
         col2_23_bs = coef_23_bs;
@@ -13567,7 +12571,6 @@ module core64_cvf (
         col2_23_rows_hi_5 = col2_ram_5_rd_hi_23;
         col2_23_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_23 = col2_23_write;
-        coef_24_clock = clock;
         coef_24_en = en_c;
         coef_24_window = row1_24_q;
         coef_24_nsi = guidance_nsi;
@@ -13575,7 +12578,6 @@ module core64_cvf (
         coef_24_onehot = guidance_onehot;
         coef_24_recip = guidance_recip;
         coef_24_nsi2 = guidance_nsi2;
-        col2_24_clock = clock;
         col2_24_en = en_c;
         col2_24_a = coef_24_a;
         col2_24_bs = coef_24_bs;
@@ -13603,7 +12605,6 @@ module core64_cvf (
         col2_24_rows_hi_5 = col2_ram_5_rd_hi_24;
         col2_24_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_24 = col2_24_write;
-        coef_25_clock = clock;
         coef_25_en = en_c;
         coef_25_window = row1_25_q;
         coef_25_nsi = guidance_nsi;
@@ -13611,7 +12612,6 @@ module core64_cvf (
         coef_25_onehot = guidance_onehot;
         coef_25_recip = guidance_recip;
         coef_25_nsi2 = guidance_nsi2;
-        col2_25_clock = clock;
         col2_25_en = en_c;
         col2_25_a = coef_25_a;
         col2_25_bs = coef_25_bs;
@@ -13639,7 +12639,6 @@ module core64_cvf (
         col2_25_rows_hi_5 = col2_ram_5_rd_hi_25;
         col2_25_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_25 = col2_25_write;
-        coef_26_clock = clock;
         coef_26_en = en_c;
         coef_26_window = row1_26_q;
         coef_26_nsi = guidance_nsi;
@@ -13647,7 +12646,6 @@ module core64_cvf (
         coef_26_onehot = guidance_onehot;
         coef_26_recip = guidance_recip;
         coef_26_nsi2 = guidance_nsi2;
-        col2_26_clock = clock;
         col2_26_en = en_c;
         col2_26_a = coef_26_a;
         col2_26_bs = coef_26_bs;
@@ -13675,7 +12673,6 @@ module core64_cvf (
         col2_26_rows_hi_5 = col2_ram_5_rd_hi_26;
         col2_26_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_26 = col2_26_write;
-        coef_27_clock = clock;
         coef_27_en = en_c;
         coef_27_window = row1_27_q;
         coef_27_nsi = guidance_nsi;
@@ -13683,7 +12680,6 @@ module core64_cvf (
         coef_27_onehot = guidance_onehot;
         coef_27_recip = guidance_recip;
         coef_27_nsi2 = guidance_nsi2;
-        col2_27_clock = clock;
         col2_27_en = en_c;
         col2_27_a = coef_27_a;
         col2_27_bs = coef_27_bs;
@@ -13711,7 +12707,6 @@ module core64_cvf (
         col2_27_rows_hi_5 = col2_ram_5_rd_hi_27;
         col2_27_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_27 = col2_27_write;
-        coef_28_clock = clock;
         coef_28_en = en_c;
         coef_28_window = row1_28_q;
         coef_28_nsi = guidance_nsi;
@@ -13719,7 +12714,6 @@ module core64_cvf (
         coef_28_onehot = guidance_onehot;
         coef_28_recip = guidance_recip;
         coef_28_nsi2 = guidance_nsi2;
-        col2_28_clock = clock;
         col2_28_en = en_c;
         col2_28_a = coef_28_a;
         col2_28_bs = coef_28_bs;
@@ -13747,7 +12741,6 @@ module core64_cvf (
         col2_28_rows_hi_5 = col2_ram_5_rd_hi_28;
         col2_28_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_28 = col2_28_write;
-        coef_29_clock = clock;
         coef_29_en = en_c;
         coef_29_window = row1_29_q;
         coef_29_nsi = guidance_nsi;
@@ -13755,7 +12748,6 @@ module core64_cvf (
         coef_29_onehot = guidance_onehot;
         coef_29_recip = guidance_recip;
         coef_29_nsi2 = guidance_nsi2;
-        col2_29_clock = clock;
         col2_29_en = en_c;
         col2_29_a = coef_29_a;
         col2_29_bs = coef_29_bs;
@@ -13783,7 +12775,6 @@ module core64_cvf (
         col2_29_rows_hi_5 = col2_ram_5_rd_hi_29;
         col2_29_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_29 = col2_29_write;
-        coef_30_clock = clock;
         coef_30_en = en_c;
         coef_30_window = row1_30_q;
         coef_30_nsi = guidance_nsi;
@@ -13791,7 +12782,6 @@ module core64_cvf (
         coef_30_onehot = guidance_onehot;
         coef_30_recip = guidance_recip;
         coef_30_nsi2 = guidance_nsi2;
-        col2_30_clock = clock;
         col2_30_en = en_c;
         col2_30_a = coef_30_a;
         col2_30_bs = coef_30_bs;
@@ -13819,7 +12809,6 @@ module core64_cvf (
         col2_30_rows_hi_5 = col2_ram_5_rd_hi_30;
         col2_30_rows_bank_5 = col2_ram_5_rd_bank;
         col2_ram_5_wd_30 = col2_30_write;
-        coef_31_clock = clock;
         coef_31_en = en_c;
         coef_31_window = row1_31_q;
         coef_31_nsi = guidance_nsi;
@@ -13827,7 +12816,6 @@ module core64_cvf (
         coef_31_onehot = guidance_onehot;
         coef_31_recip = guidance_recip;
         coef_31_nsi2 = guidance_nsi2;
-        col2_31_clock = clock;
         col2_31_en = en_c;
         col2_31_a = coef_31_a;
         col2_31_bs = coef_31_bs;
@@ -14116,8 +13104,6 @@ module core64_cvf (
                 end
             end
         end
-        row2_a_0_clock = clock;
-        row2_b_0_clock = clock;
         row2_a_0_reset_n = reset_n;
         row2_b_0_reset_n = reset_n;
         row2_a_0_take = fire_d;
@@ -14132,8 +13118,6 @@ module core64_cvf (
         row2_b_0_first = de_q == e_first_out;
         row2_a_0_d = col2_0_sum_a;
         row2_b_0_d = col2_0_sum_bs;
-        row2_a_1_clock = clock;
-        row2_b_1_clock = clock;
         row2_a_1_reset_n = reset_n;
         row2_b_1_reset_n = reset_n;
         row2_a_1_take = fire_d;
@@ -14148,8 +13132,6 @@ module core64_cvf (
         row2_b_1_first = de_q == e_first_out;
         row2_a_1_d = col2_1_sum_a;
         row2_b_1_d = col2_1_sum_bs;
-        row2_a_2_clock = clock;
-        row2_b_2_clock = clock;
         row2_a_2_reset_n = reset_n;
         row2_b_2_reset_n = reset_n;
         row2_a_2_take = fire_d;
@@ -14164,8 +13146,6 @@ module core64_cvf (
         row2_b_2_first = de_q == e_first_out;
         row2_a_2_d = col2_2_sum_a;
         row2_b_2_d = col2_2_sum_bs;
-        row2_a_3_clock = clock;
-        row2_b_3_clock = clock;
         row2_a_3_reset_n = reset_n;
         row2_b_3_reset_n = reset_n;
         row2_a_3_take = fire_d;
@@ -14180,8 +13160,6 @@ module core64_cvf (
         row2_b_3_first = de_q == e_first_out;
         row2_a_3_d = col2_3_sum_a;
         row2_b_3_d = col2_3_sum_bs;
-        row2_a_4_clock = clock;
-        row2_b_4_clock = clock;
         row2_a_4_reset_n = reset_n;
         row2_b_4_reset_n = reset_n;
         row2_a_4_take = fire_d;
@@ -14196,8 +13174,6 @@ module core64_cvf (
         row2_b_4_first = de_q == e_first_out;
         row2_a_4_d = col2_4_sum_a;
         row2_b_4_d = col2_4_sum_bs;
-        row2_a_5_clock = clock;
-        row2_b_5_clock = clock;
         row2_a_5_reset_n = reset_n;
         row2_b_5_reset_n = reset_n;
         row2_a_5_take = fire_d;
@@ -14212,8 +13188,6 @@ module core64_cvf (
         row2_b_5_first = de_q == e_first_out;
         row2_a_5_d = col2_5_sum_a;
         row2_b_5_d = col2_5_sum_bs;
-        row2_a_6_clock = clock;
-        row2_b_6_clock = clock;
         row2_a_6_reset_n = reset_n;
         row2_b_6_reset_n = reset_n;
         row2_a_6_take = fire_d;
@@ -14228,8 +13202,6 @@ module core64_cvf (
         row2_b_6_first = de_q == e_first_out;
         row2_a_6_d = col2_6_sum_a;
         row2_b_6_d = col2_6_sum_bs;
-        row2_a_7_clock = clock;
-        row2_b_7_clock = clock;
         row2_a_7_reset_n = reset_n;
         row2_b_7_reset_n = reset_n;
         row2_a_7_take = fire_d;
@@ -14244,8 +13216,6 @@ module core64_cvf (
         row2_b_7_first = de_q == e_first_out;
         row2_a_7_d = col2_7_sum_a;
         row2_b_7_d = col2_7_sum_bs;
-        row2_a_8_clock = clock;
-        row2_b_8_clock = clock;
         row2_a_8_reset_n = reset_n;
         row2_b_8_reset_n = reset_n;
         row2_a_8_take = fire_d;
@@ -14260,8 +13230,6 @@ module core64_cvf (
         row2_b_8_first = de_q == e_first_out;
         row2_a_8_d = col2_8_sum_a;
         row2_b_8_d = col2_8_sum_bs;
-        row2_a_9_clock = clock;
-        row2_b_9_clock = clock;
         row2_a_9_reset_n = reset_n;
         row2_b_9_reset_n = reset_n;
         row2_a_9_take = fire_d;
@@ -14276,8 +13244,6 @@ module core64_cvf (
         row2_b_9_first = de_q == e_first_out;
         row2_a_9_d = col2_9_sum_a;
         row2_b_9_d = col2_9_sum_bs;
-        row2_a_10_clock = clock;
-        row2_b_10_clock = clock;
         row2_a_10_reset_n = reset_n;
         row2_b_10_reset_n = reset_n;
         row2_a_10_take = fire_d;
@@ -14292,8 +13258,6 @@ module core64_cvf (
         row2_b_10_first = de_q == e_first_out;
         row2_a_10_d = col2_10_sum_a;
         row2_b_10_d = col2_10_sum_bs;
-        row2_a_11_clock = clock;
-        row2_b_11_clock = clock;
         row2_a_11_reset_n = reset_n;
         row2_b_11_reset_n = reset_n;
         row2_a_11_take = fire_d;
@@ -14308,8 +13272,6 @@ module core64_cvf (
         row2_b_11_first = de_q == e_first_out;
         row2_a_11_d = col2_11_sum_a;
         row2_b_11_d = col2_11_sum_bs;
-        row2_a_12_clock = clock;
-        row2_b_12_clock = clock;
         row2_a_12_reset_n = reset_n;
         row2_b_12_reset_n = reset_n;
         row2_a_12_take = fire_d;
@@ -14324,8 +13286,6 @@ module core64_cvf (
         row2_b_12_first = de_q == e_first_out;
         row2_a_12_d = col2_12_sum_a;
         row2_b_12_d = col2_12_sum_bs;
-        row2_a_13_clock = clock;
-        row2_b_13_clock = clock;
         row2_a_13_reset_n = reset_n;
         row2_b_13_reset_n = reset_n;
         row2_a_13_take = fire_d;
@@ -14340,8 +13300,6 @@ module core64_cvf (
         row2_b_13_first = de_q == e_first_out;
         row2_a_13_d = col2_13_sum_a;
         row2_b_13_d = col2_13_sum_bs;
-        row2_a_14_clock = clock;
-        row2_b_14_clock = clock;
         row2_a_14_reset_n = reset_n;
         row2_b_14_reset_n = reset_n;
         row2_a_14_take = fire_d;
@@ -14356,8 +13314,6 @@ module core64_cvf (
         row2_b_14_first = de_q == e_first_out;
         row2_a_14_d = col2_14_sum_a;
         row2_b_14_d = col2_14_sum_bs;
-        row2_a_15_clock = clock;
-        row2_b_15_clock = clock;
         row2_a_15_reset_n = reset_n;
         row2_b_15_reset_n = reset_n;
         row2_a_15_take = fire_d;
@@ -14372,8 +13328,6 @@ module core64_cvf (
         row2_b_15_first = de_q == e_first_out;
         row2_a_15_d = col2_15_sum_a;
         row2_b_15_d = col2_15_sum_bs;
-        row2_a_16_clock = clock;
-        row2_b_16_clock = clock;
         row2_a_16_reset_n = reset_n;
         row2_b_16_reset_n = reset_n;
         row2_a_16_take = fire_d;
@@ -14388,8 +13342,6 @@ module core64_cvf (
         row2_b_16_first = de_q == e_first_out;
         row2_a_16_d = col2_16_sum_a;
         row2_b_16_d = col2_16_sum_bs;
-        row2_a_17_clock = clock;
-        row2_b_17_clock = clock;
         row2_a_17_reset_n = reset_n;
         row2_b_17_reset_n = reset_n;
         row2_a_17_take = fire_d;
@@ -14404,8 +13356,6 @@ module core64_cvf (
         row2_b_17_first = de_q == e_first_out;
         row2_a_17_d = col2_17_sum_a;
         row2_b_17_d = col2_17_sum_bs;
-        row2_a_18_clock = clock;
-        row2_b_18_clock = clock;
         row2_a_18_reset_n = reset_n;
         row2_b_18_reset_n = reset_n;
         row2_a_18_take = fire_d;
@@ -14420,8 +13370,6 @@ module core64_cvf (
         row2_b_18_first = de_q == e_first_out;
         row2_a_18_d = col2_18_sum_a;
         row2_b_18_d = col2_18_sum_bs;
-        row2_a_19_clock = clock;
-        row2_b_19_clock = clock;
         row2_a_19_reset_n = reset_n;
         row2_b_19_reset_n = reset_n;
         row2_a_19_take = fire_d;
@@ -14436,8 +13384,6 @@ module core64_cvf (
         row2_b_19_first = de_q == e_first_out;
         row2_a_19_d = col2_19_sum_a;
         row2_b_19_d = col2_19_sum_bs;
-        row2_a_20_clock = clock;
-        row2_b_20_clock = clock;
         row2_a_20_reset_n = reset_n;
         row2_b_20_reset_n = reset_n;
         row2_a_20_take = fire_d;
@@ -14452,8 +13398,6 @@ module core64_cvf (
         row2_b_20_first = de_q == e_first_out;
         row2_a_20_d = col2_20_sum_a;
         row2_b_20_d = col2_20_sum_bs;
-        row2_a_21_clock = clock;
-        row2_b_21_clock = clock;
         row2_a_21_reset_n = reset_n;
         row2_b_21_reset_n = reset_n;
         row2_a_21_take = fire_d;
@@ -14468,8 +13412,6 @@ module core64_cvf (
         row2_b_21_first = de_q == e_first_out;
         row2_a_21_d = col2_21_sum_a;
         row2_b_21_d = col2_21_sum_bs;
-        row2_a_22_clock = clock;
-        row2_b_22_clock = clock;
         row2_a_22_reset_n = reset_n;
         row2_b_22_reset_n = reset_n;
         row2_a_22_take = fire_d;
@@ -14484,8 +13426,6 @@ module core64_cvf (
         row2_b_22_first = de_q == e_first_out;
         row2_a_22_d = col2_22_sum_a;
         row2_b_22_d = col2_22_sum_bs;
-        row2_a_23_clock = clock;
-        row2_b_23_clock = clock;
         row2_a_23_reset_n = reset_n;
         row2_b_23_reset_n = reset_n;
         row2_a_23_take = fire_d;
@@ -14500,8 +13440,6 @@ module core64_cvf (
         row2_b_23_first = de_q == e_first_out;
         row2_a_23_d = col2_23_sum_a;
         row2_b_23_d = col2_23_sum_bs;
-        row2_a_24_clock = clock;
-        row2_b_24_clock = clock;
         row2_a_24_reset_n = reset_n;
         row2_b_24_reset_n = reset_n;
         row2_a_24_take = fire_d;
@@ -14516,8 +13454,6 @@ module core64_cvf (
         row2_b_24_first = de_q == e_first_out;
         row2_a_24_d = col2_24_sum_a;
         row2_b_24_d = col2_24_sum_bs;
-        row2_a_25_clock = clock;
-        row2_b_25_clock = clock;
         row2_a_25_reset_n = reset_n;
         row2_b_25_reset_n = reset_n;
         row2_a_25_take = fire_d;
@@ -14532,8 +13468,6 @@ module core64_cvf (
         row2_b_25_first = de_q == e_first_out;
         row2_a_25_d = col2_25_sum_a;
         row2_b_25_d = col2_25_sum_bs;
-        row2_a_26_clock = clock;
-        row2_b_26_clock = clock;
         row2_a_26_reset_n = reset_n;
         row2_b_26_reset_n = reset_n;
         row2_a_26_take = fire_d;
@@ -14548,8 +13482,6 @@ module core64_cvf (
         row2_b_26_first = de_q == e_first_out;
         row2_a_26_d = col2_26_sum_a;
         row2_b_26_d = col2_26_sum_bs;
-        row2_a_27_clock = clock;
-        row2_b_27_clock = clock;
         row2_a_27_reset_n = reset_n;
         row2_b_27_reset_n = reset_n;
         row2_a_27_take = fire_d;
@@ -14564,8 +13496,6 @@ module core64_cvf (
         row2_b_27_first = de_q == e_first_out;
         row2_a_27_d = col2_27_sum_a;
         row2_b_27_d = col2_27_sum_bs;
-        row2_a_28_clock = clock;
-        row2_b_28_clock = clock;
         row2_a_28_reset_n = reset_n;
         row2_b_28_reset_n = reset_n;
         row2_a_28_take = fire_d;
@@ -14580,8 +13510,6 @@ module core64_cvf (
         row2_b_28_first = de_q == e_first_out;
         row2_a_28_d = col2_28_sum_a;
         row2_b_28_d = col2_28_sum_bs;
-        row2_a_29_clock = clock;
-        row2_b_29_clock = clock;
         row2_a_29_reset_n = reset_n;
         row2_b_29_reset_n = reset_n;
         row2_a_29_take = fire_d;
@@ -14596,8 +13524,6 @@ module core64_cvf (
         row2_b_29_first = de_q == e_first_out;
         row2_a_29_d = col2_29_sum_a;
         row2_b_29_d = col2_29_sum_bs;
-        row2_a_30_clock = clock;
-        row2_b_30_clock = clock;
         row2_a_30_reset_n = reset_n;
         row2_b_30_reset_n = reset_n;
         row2_a_30_take = fire_d;
@@ -14612,8 +13538,6 @@ module core64_cvf (
         row2_b_30_first = de_q == e_first_out;
         row2_a_30_d = col2_30_sum_a;
         row2_b_30_d = col2_30_sum_bs;
-        row2_a_31_clock = clock;
-        row2_b_31_clock = clock;
         row2_a_31_reset_n = reset_n;
         row2_b_31_reset_n = reset_n;
         row2_a_31_take = fire_d;
@@ -14659,162 +13583,130 @@ module core64_cvf (
         ni_sum_6 = ni_sum_5 + ((i16 << ni_shift_6) & ni_bits_6);
         ni_sum_7 = ni_sum_6 + ((i16 << ni_shift_7) & ni_bits_7);
         ni = ni_sum_7;
-        outs_0_clock = clock;
         outs_0_en = en_e;
         outs_0_sa = row2_a_0_q;
         outs_0_sb = row2_b_0_q;
         outs_0_ni = ni;
-        outs_1_clock = clock;
         outs_1_en = en_e;
         outs_1_sa = row2_a_1_q;
         outs_1_sb = row2_b_1_q;
         outs_1_ni = ni;
-        outs_2_clock = clock;
         outs_2_en = en_e;
         outs_2_sa = row2_a_2_q;
         outs_2_sb = row2_b_2_q;
         outs_2_ni = ni;
-        outs_3_clock = clock;
         outs_3_en = en_e;
         outs_3_sa = row2_a_3_q;
         outs_3_sb = row2_b_3_q;
         outs_3_ni = ni;
-        outs_4_clock = clock;
         outs_4_en = en_e;
         outs_4_sa = row2_a_4_q;
         outs_4_sb = row2_b_4_q;
         outs_4_ni = ni;
-        outs_5_clock = clock;
         outs_5_en = en_e;
         outs_5_sa = row2_a_5_q;
         outs_5_sb = row2_b_5_q;
         outs_5_ni = ni;
-        outs_6_clock = clock;
         outs_6_en = en_e;
         outs_6_sa = row2_a_6_q;
         outs_6_sb = row2_b_6_q;
         outs_6_ni = ni;
-        outs_7_clock = clock;
         outs_7_en = en_e;
         outs_7_sa = row2_a_7_q;
         outs_7_sb = row2_b_7_q;
         outs_7_ni = ni;
-        outs_8_clock = clock;
         outs_8_en = en_e;
         outs_8_sa = row2_a_8_q;
         outs_8_sb = row2_b_8_q;
         outs_8_ni = ni;
-        outs_9_clock = clock;
         outs_9_en = en_e;
         outs_9_sa = row2_a_9_q;
         outs_9_sb = row2_b_9_q;
         outs_9_ni = ni;
-        outs_10_clock = clock;
         outs_10_en = en_e;
         outs_10_sa = row2_a_10_q;
         outs_10_sb = row2_b_10_q;
         outs_10_ni = ni;
-        outs_11_clock = clock;
         outs_11_en = en_e;
         outs_11_sa = row2_a_11_q;
         outs_11_sb = row2_b_11_q;
         outs_11_ni = ni;
-        outs_12_clock = clock;
         outs_12_en = en_e;
         outs_12_sa = row2_a_12_q;
         outs_12_sb = row2_b_12_q;
         outs_12_ni = ni;
-        outs_13_clock = clock;
         outs_13_en = en_e;
         outs_13_sa = row2_a_13_q;
         outs_13_sb = row2_b_13_q;
         outs_13_ni = ni;
-        outs_14_clock = clock;
         outs_14_en = en_e;
         outs_14_sa = row2_a_14_q;
         outs_14_sb = row2_b_14_q;
         outs_14_ni = ni;
-        outs_15_clock = clock;
         outs_15_en = en_e;
         outs_15_sa = row2_a_15_q;
         outs_15_sb = row2_b_15_q;
         outs_15_ni = ni;
-        outs_16_clock = clock;
         outs_16_en = en_e;
         outs_16_sa = row2_a_16_q;
         outs_16_sb = row2_b_16_q;
         outs_16_ni = ni;
-        outs_17_clock = clock;
         outs_17_en = en_e;
         outs_17_sa = row2_a_17_q;
         outs_17_sb = row2_b_17_q;
         outs_17_ni = ni;
-        outs_18_clock = clock;
         outs_18_en = en_e;
         outs_18_sa = row2_a_18_q;
         outs_18_sb = row2_b_18_q;
         outs_18_ni = ni;
-        outs_19_clock = clock;
         outs_19_en = en_e;
         outs_19_sa = row2_a_19_q;
         outs_19_sb = row2_b_19_q;
         outs_19_ni = ni;
-        outs_20_clock = clock;
         outs_20_en = en_e;
         outs_20_sa = row2_a_20_q;
         outs_20_sb = row2_b_20_q;
         outs_20_ni = ni;
-        outs_21_clock = clock;
         outs_21_en = en_e;
         outs_21_sa = row2_a_21_q;
         outs_21_sb = row2_b_21_q;
         outs_21_ni = ni;
-        outs_22_clock = clock;
         outs_22_en = en_e;
         outs_22_sa = row2_a_22_q;
         outs_22_sb = row2_b_22_q;
         outs_22_ni = ni;
-        outs_23_clock = clock;
         outs_23_en = en_e;
         outs_23_sa = row2_a_23_q;
         outs_23_sb = row2_b_23_q;
         outs_23_ni = ni;
-        outs_24_clock = clock;
         outs_24_en = en_e;
         outs_24_sa = row2_a_24_q;
         outs_24_sb = row2_b_24_q;
         outs_24_ni = ni;
-        outs_25_clock = clock;
         outs_25_en = en_e;
         outs_25_sa = row2_a_25_q;
         outs_25_sb = row2_b_25_q;
         outs_25_ni = ni;
-        outs_26_clock = clock;
         outs_26_en = en_e;
         outs_26_sa = row2_a_26_q;
         outs_26_sb = row2_b_26_q;
         outs_26_ni = ni;
-        outs_27_clock = clock;
         outs_27_en = en_e;
         outs_27_sa = row2_a_27_q;
         outs_27_sb = row2_b_27_q;
         outs_27_ni = ni;
-        outs_28_clock = clock;
         outs_28_en = en_e;
         outs_28_sa = row2_a_28_q;
         outs_28_sb = row2_b_28_q;
         outs_28_ni = ni;
-        outs_29_clock = clock;
         outs_29_en = en_e;
         outs_29_sa = row2_a_29_q;
         outs_29_sb = row2_b_29_q;
         outs_29_ni = ni;
-        outs_30_clock = clock;
         outs_30_en = en_e;
         outs_30_sa = row2_a_30_q;
         outs_30_sb = row2_b_30_q;
         outs_30_ni = ni;
-        outs_31_clock = clock;
         outs_31_en = en_e;
         outs_31_sa = row2_a_31_q;
         outs_31_sb = row2_b_31_q;

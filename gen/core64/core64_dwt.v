@@ -31,58 +31,40 @@ module core64_dwt (
     reg [8:0] s_rr;
     reg [8:0] s_rg;
     reg [8:0] s_rb;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg y_clock;
     reg [11:0] y_d;
     wire [11:0] y_q;
-    reg v0_clock;
     reg v0_d;
     wire v0_q;
-    reg pass0_clock;
     reg pass0_d;
     wire pass0_q;
-    reg sof0_clock;
     reg sof0_d;
     wire sof0_q;
-    reg eol0_clock;
     reg eol0_d;
     wire eol0_q;
-    reg p0_clock;
     reg [47:0] p0_d;
     wire [47:0] p0_q;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg pass1_clock;
     reg pass1_d;
     wire pass1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg eol1_clock;
     reg eol1_d;
     wire eol1_q;
-    reg p1_clock;
     reg [47:0] p1_d;
     wire [47:0] p1_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [47:0] od_d;
     wire [47:0] od_q;
-    reg oodd_clock;
     reg [47:0] oodd_d;
     wire [47:0] oodd_q;
-    reg line_clock;
     reg line_write_enable;
     reg [11:0] line_write_address;
     reg [47:0] line_write_data;
@@ -91,109 +73,109 @@ module core64_dwt (
     wire [47:0] line_read_data;
 
     core64_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core64_sync_x y (
-        .clock(y_clock),
+        .clock(clock),
         .d(y_d),
         .q(y_q)
     );
 
     core64_s_in_ov v0 (
-        .clock(v0_clock),
+        .clock(clock),
         .d(v0_d),
         .q(v0_q)
     );
 
     core64_s_in_ov pass0 (
-        .clock(pass0_clock),
+        .clock(clock),
         .d(pass0_d),
         .q(pass0_q)
     );
 
     core64_s_in_ov sof0 (
-        .clock(sof0_clock),
+        .clock(clock),
         .d(sof0_d),
         .q(sof0_q)
     );
 
     core64_s_in_ov eol0 (
-        .clock(eol0_clock),
+        .clock(clock),
         .d(eol0_d),
         .q(eol0_q)
     );
 
     core64_s_in_od p0 (
-        .clock(p0_clock),
+        .clock(clock),
         .d(p0_d),
         .q(p0_q)
     );
 
     core64_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core64_s_in_ov pass1 (
-        .clock(pass1_clock),
+        .clock(clock),
         .d(pass1_d),
         .q(pass1_q)
     );
 
     core64_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core64_s_in_ov eol1 (
-        .clock(eol1_clock),
+        .clock(clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
     core64_s_in_od p1 (
-        .clock(p1_clock),
+        .clock(clock),
         .d(p1_d),
         .q(p1_q)
     );
 
     core64_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core64_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core64_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core64_s_in_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     core64_s_in_od oodd (
-        .clock(oodd_clock),
+        .clock(clock),
         .d(oodd_d),
         .q(oodd_q)
     );
 
     core64_dwt_line line (
-        .clock(line_clock),
+        .clock(clock),
         .write_enable(line_write_enable),
         .write_address(line_write_address),
         .write_data(line_write_data),
@@ -203,23 +185,6 @@ module core64_dwt (
     );
 
     always @(*) begin
-        x_clock = clock;
-        y_clock = clock;
-        v0_clock = clock;
-        pass0_clock = clock;
-        sof0_clock = clock;
-        eol0_clock = clock;
-        p0_clock = clock;
-        v1_clock = clock;
-        pass1_clock = clock;
-        sof1_clock = clock;
-        eol1_clock = clock;
-        p1_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
-        oodd_clock = clock;
         x_d = x_q;
         y_d = y_q;
         v0_d = v0_q;
@@ -237,7 +202,6 @@ module core64_dwt (
         oeol_d = oeol_q;
         od_d = od_q;
         oodd_d = oodd_q;
-        line_clock = clock;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;

@@ -52,208 +52,144 @@ module core64_lrcheck (
     reg p2w0;
     reg p2w1;
     reg p2w2;
-    reg x1_clock;
     reg [12:0] x1_d;
     wire [12:0] x1_q;
-    reg y1_clock;
     reg [12:0] y1_d;
     wire [12:0] y1_q;
-    reg s1_clock;
     reg [1:0] s1_d;
     wire [1:0] s1_q;
-    reg dram_clock;
     reg dram_write_enable;
     reg [12:0] dram_write_address;
     reg [7:0] dram_write_data;
     reg dram_read_enable;
     reg [12:0] dram_read_address;
     wire [7:0] dram_read_data;
-    reg vb_clock;
     reg vb_d;
     wire vb_q;
-    reg xb_clock;
     reg [12:0] xb_d;
     wire [12:0] xb_q;
-    reg dlb_clock;
     reg [7:0] dlb_d;
     wire [7:0] dlb_q;
-    reg sb_clock;
     reg [1:0] sb_d;
     wire [1:0] sb_q;
-    reg firstb_clock;
     reg firstb_d;
     wire firstb_q;
-    reg lastb_clock;
     reg lastb_d;
     wire lastb_q;
-    reg vr_clock;
     reg vr_d;
     wire vr_q;
-    reg xr_clock;
     reg [12:0] xr_d;
     wire [12:0] xr_q;
-    reg dlr_clock;
     reg [7:0] dlr_d;
     wire [7:0] dlr_q;
-    reg sr_clock;
     reg [1:0] sr_d;
     wire [1:0] sr_q;
-    reg firstr_clock;
     reg firstr_d;
     wire firstr_q;
-    reg lastr_clock;
     reg lastr_d;
     wire lastr_q;
-    reg ger_clock;
     reg ger_d;
     wire ger_q;
-    reg vc_clock;
     reg vc_d;
     wire vc_q;
-    reg xc_clock;
     reg [12:0] xc_d;
     wire [12:0] xc_q;
-    reg dlc_clock;
     reg [7:0] dlc_d;
     wire [7:0] dlc_q;
-    reg sc_clock;
     reg [1:0] sc_d;
     wire [1:0] sc_q;
-    reg firstc_clock;
     reg firstc_d;
     wire firstc_q;
-    reg lastc_clock;
     reg lastc_d;
     wire lastc_q;
-    reg gec_clock;
     reg gec_d;
     wire gec_q;
-    reg lrun_clock;
     reg [7:0] lrun_d;
     wire [7:0] lrun_q;
-    reg fvrun_clock;
     reg [12:0] fvrun_d;
     wire [12:0] fvrun_q;
-    reg fv0_clock;
     reg [12:0] fv0_d;
     wire [12:0] fv0_q;
-    reg fv1_clock;
     reg [12:0] fv1_d;
     wire [12:0] fv1_q;
-    reg fv2_clock;
     reg [12:0] fv2_d;
     wire [12:0] fv2_q;
-    reg y1w_clock;
     reg [12:0] y1w_d;
     wire [12:0] y1w_q;
-    reg x2_clock;
     reg [12:0] x2_d;
     wire [12:0] x2_q;
-    reg y2_clock;
     reg [12:0] y2_d;
     wire [12:0] y2_q;
-    reg s2_clock;
     reg [1:0] s2_d;
     wire [1:0] s2_q;
-    reg vd0_clock;
     reg vd0_d;
     wire vd0_q;
-    reg xd0_clock;
     reg [12:0] xd0_d;
     wire [12:0] xd0_q;
-    reg sd0_clock;
     reg [1:0] sd0_d;
     wire [1:0] sd0_q;
-    reg firstd0_clock;
     reg firstd0_d;
     wire firstd0_q;
-    reg hld0_clock;
     reg hld0_d;
     wire hld0_q;
-    reg vd_clock;
     reg vd_d;
     wire vd_q;
-    reg xd_clock;
     reg [12:0] xd_d;
     wire [12:0] xd_q;
-    reg sd_clock;
     reg [1:0] sd_d;
     wire [1:0] sd_q;
-    reg firstd_clock;
     reg firstd_d;
     wire firstd_q;
-    reg hld_clock;
     reg hld_d;
     wire hld_q;
-    reg rrun_clock;
     reg [7:0] rrun_d;
     wire [7:0] rrun_q;
-    reg hasrrun_clock;
     reg hasrrun_d;
     wire hasrrun_q;
-    reg y2w_clock;
     reg [12:0] y2w_d;
     wire [12:0] y2w_q;
-    reg x3_clock;
     reg [12:0] x3_d;
     wire [12:0] x3_q;
-    reg y3_clock;
     reg [12:0] y3_d;
     wire [12:0] y3_q;
-    reg s3_clock;
     reg [1:0] s3_d;
     wire [1:0] s3_q;
-    reg ve0_clock;
     reg ve0_d;
     wire ve0_q;
-    reg se0_clock;
     reg [1:0] se0_d;
     wire [1:0] se0_q;
-    reg sofe0_clock;
     reg sofe0_d;
     wire sofe0_q;
-    reg eole0_clock;
     reg eole0_d;
     wire eole0_q;
-    reg ve_clock;
     reg ve_d;
     wire ve_q;
-    reg se_clock;
     reg [1:0] se_d;
     wire [1:0] se_q;
-    reg sofe_clock;
     reg sofe_d;
     wire sofe_q;
-    reg eole_clock;
     reg eole_d;
     wire eole_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [7:0] od_d;
     wire [7:0] od_q;
-    reg ring0_clock;
     reg ring0_write_enable;
     reg [12:0] ring0_write_address;
     reg [8:0] ring0_write_data;
     reg ring0_read_enable;
     reg [12:0] ring0_read_address;
     wire [8:0] ring0_read_data;
-    reg ring1_clock;
     reg ring1_write_enable;
     reg [12:0] ring1_write_address;
     reg [8:0] ring1_write_data;
     reg ring1_read_enable;
     reg [12:0] ring1_read_address;
     wire [8:0] ring1_read_data;
-    reg ring2_clock;
     reg ring2_write_enable;
     reg [12:0] ring2_write_address;
     reg [8:0] ring2_write_data;
@@ -262,25 +198,25 @@ module core64_lrcheck (
     wire [8:0] ring2_read_data;
 
     core64_pacer_count x1 (
-        .clock(x1_clock),
+        .clock(clock),
         .d(x1_d),
         .q(x1_q)
     );
 
     core64_pacer_count y1 (
-        .clock(y1_clock),
+        .clock(clock),
         .d(y1_d),
         .q(y1_q)
     );
 
     core64_upsample_ctrl_ws s1 (
-        .clock(s1_clock),
+        .clock(clock),
         .d(s1_d),
         .q(s1_q)
     );
 
     core64_lrcheck_dram dram (
-        .clock(dram_clock),
+        .clock(clock),
         .write_enable(dram_write_enable),
         .write_address(dram_write_address),
         .write_data(dram_write_data),
@@ -290,349 +226,349 @@ module core64_lrcheck (
     );
 
     core64_s_in_ov vb (
-        .clock(vb_clock),
+        .clock(clock),
         .d(vb_d),
         .q(vb_q)
     );
 
     core64_pacer_count xb (
-        .clock(xb_clock),
+        .clock(clock),
         .d(xb_d),
         .q(xb_q)
     );
 
     core64_s_lrcheck_od dlb (
-        .clock(dlb_clock),
+        .clock(clock),
         .d(dlb_d),
         .q(dlb_q)
     );
 
     core64_upsample_ctrl_ws sb (
-        .clock(sb_clock),
+        .clock(clock),
         .d(sb_d),
         .q(sb_q)
     );
 
     core64_s_in_ov firstb (
-        .clock(firstb_clock),
+        .clock(clock),
         .d(firstb_d),
         .q(firstb_q)
     );
 
     core64_s_in_ov lastb (
-        .clock(lastb_clock),
+        .clock(clock),
         .d(lastb_d),
         .q(lastb_q)
     );
 
     core64_s_in_ov vr (
-        .clock(vr_clock),
+        .clock(clock),
         .d(vr_d),
         .q(vr_q)
     );
 
     core64_pacer_count xr (
-        .clock(xr_clock),
+        .clock(clock),
         .d(xr_d),
         .q(xr_q)
     );
 
     core64_s_lrcheck_od dlr (
-        .clock(dlr_clock),
+        .clock(clock),
         .d(dlr_d),
         .q(dlr_q)
     );
 
     core64_upsample_ctrl_ws sr (
-        .clock(sr_clock),
+        .clock(clock),
         .d(sr_d),
         .q(sr_q)
     );
 
     core64_s_in_ov firstr (
-        .clock(firstr_clock),
+        .clock(clock),
         .d(firstr_d),
         .q(firstr_q)
     );
 
     core64_s_in_ov lastr (
-        .clock(lastr_clock),
+        .clock(clock),
         .d(lastr_d),
         .q(lastr_q)
     );
 
     core64_s_in_ov ger (
-        .clock(ger_clock),
+        .clock(clock),
         .d(ger_d),
         .q(ger_q)
     );
 
     core64_s_in_ov vc (
-        .clock(vc_clock),
+        .clock(clock),
         .d(vc_d),
         .q(vc_q)
     );
 
     core64_pacer_count xc (
-        .clock(xc_clock),
+        .clock(clock),
         .d(xc_d),
         .q(xc_q)
     );
 
     core64_s_lrcheck_od dlc (
-        .clock(dlc_clock),
+        .clock(clock),
         .d(dlc_d),
         .q(dlc_q)
     );
 
     core64_upsample_ctrl_ws sc (
-        .clock(sc_clock),
+        .clock(clock),
         .d(sc_d),
         .q(sc_q)
     );
 
     core64_s_in_ov firstc (
-        .clock(firstc_clock),
+        .clock(clock),
         .d(firstc_d),
         .q(firstc_q)
     );
 
     core64_s_in_ov lastc (
-        .clock(lastc_clock),
+        .clock(clock),
         .d(lastc_d),
         .q(lastc_q)
     );
 
     core64_s_in_ov gec (
-        .clock(gec_clock),
+        .clock(clock),
         .d(gec_d),
         .q(gec_q)
     );
 
     core64_s_lrcheck_od lrun (
-        .clock(lrun_clock),
+        .clock(clock),
         .d(lrun_d),
         .q(lrun_q)
     );
 
     core64_pacer_count fvrun (
-        .clock(fvrun_clock),
+        .clock(clock),
         .d(fvrun_d),
         .q(fvrun_q)
     );
 
     core64_pacer_count fv0 (
-        .clock(fv0_clock),
+        .clock(clock),
         .d(fv0_d),
         .q(fv0_q)
     );
 
     core64_pacer_count fv1 (
-        .clock(fv1_clock),
+        .clock(clock),
         .d(fv1_d),
         .q(fv1_q)
     );
 
     core64_pacer_count fv2 (
-        .clock(fv2_clock),
+        .clock(clock),
         .d(fv2_d),
         .q(fv2_q)
     );
 
     core64_pacer_count y1w (
-        .clock(y1w_clock),
+        .clock(clock),
         .d(y1w_d),
         .q(y1w_q)
     );
 
     core64_pacer_count x2 (
-        .clock(x2_clock),
+        .clock(clock),
         .d(x2_d),
         .q(x2_q)
     );
 
     core64_pacer_count y2 (
-        .clock(y2_clock),
+        .clock(clock),
         .d(y2_d),
         .q(y2_q)
     );
 
     core64_upsample_ctrl_ws s2 (
-        .clock(s2_clock),
+        .clock(clock),
         .d(s2_d),
         .q(s2_q)
     );
 
     core64_s_in_ov vd0 (
-        .clock(vd0_clock),
+        .clock(clock),
         .d(vd0_d),
         .q(vd0_q)
     );
 
     core64_pacer_count xd0 (
-        .clock(xd0_clock),
+        .clock(clock),
         .d(xd0_d),
         .q(xd0_q)
     );
 
     core64_upsample_ctrl_ws sd0 (
-        .clock(sd0_clock),
+        .clock(clock),
         .d(sd0_d),
         .q(sd0_q)
     );
 
     core64_s_in_ov firstd0 (
-        .clock(firstd0_clock),
+        .clock(clock),
         .d(firstd0_d),
         .q(firstd0_q)
     );
 
     core64_s_in_ov hld0 (
-        .clock(hld0_clock),
+        .clock(clock),
         .d(hld0_d),
         .q(hld0_q)
     );
 
     core64_s_in_ov vd (
-        .clock(vd_clock),
+        .clock(clock),
         .d(vd_d),
         .q(vd_q)
     );
 
     core64_pacer_count xd (
-        .clock(xd_clock),
+        .clock(clock),
         .d(xd_d),
         .q(xd_q)
     );
 
     core64_upsample_ctrl_ws sd (
-        .clock(sd_clock),
+        .clock(clock),
         .d(sd_d),
         .q(sd_q)
     );
 
     core64_s_in_ov firstd (
-        .clock(firstd_clock),
+        .clock(clock),
         .d(firstd_d),
         .q(firstd_q)
     );
 
     core64_s_in_ov hld (
-        .clock(hld_clock),
+        .clock(clock),
         .d(hld_d),
         .q(hld_q)
     );
 
     core64_s_lrcheck_od rrun (
-        .clock(rrun_clock),
+        .clock(clock),
         .d(rrun_d),
         .q(rrun_q)
     );
 
     core64_s_in_ov hasrrun (
-        .clock(hasrrun_clock),
+        .clock(clock),
         .d(hasrrun_d),
         .q(hasrrun_q)
     );
 
     core64_pacer_count y2w (
-        .clock(y2w_clock),
+        .clock(clock),
         .d(y2w_d),
         .q(y2w_q)
     );
 
     core64_pacer_count x3 (
-        .clock(x3_clock),
+        .clock(clock),
         .d(x3_d),
         .q(x3_q)
     );
 
     core64_pacer_count y3 (
-        .clock(y3_clock),
+        .clock(clock),
         .d(y3_d),
         .q(y3_q)
     );
 
     core64_upsample_ctrl_ws s3 (
-        .clock(s3_clock),
+        .clock(clock),
         .d(s3_d),
         .q(s3_q)
     );
 
     core64_s_in_ov ve0 (
-        .clock(ve0_clock),
+        .clock(clock),
         .d(ve0_d),
         .q(ve0_q)
     );
 
     core64_upsample_ctrl_ws se0 (
-        .clock(se0_clock),
+        .clock(clock),
         .d(se0_d),
         .q(se0_q)
     );
 
     core64_s_in_ov sofe0 (
-        .clock(sofe0_clock),
+        .clock(clock),
         .d(sofe0_d),
         .q(sofe0_q)
     );
 
     core64_s_in_ov eole0 (
-        .clock(eole0_clock),
+        .clock(clock),
         .d(eole0_d),
         .q(eole0_q)
     );
 
     core64_s_in_ov ve (
-        .clock(ve_clock),
+        .clock(clock),
         .d(ve_d),
         .q(ve_q)
     );
 
     core64_upsample_ctrl_ws se (
-        .clock(se_clock),
+        .clock(clock),
         .d(se_d),
         .q(se_q)
     );
 
     core64_s_in_ov sofe (
-        .clock(sofe_clock),
+        .clock(clock),
         .d(sofe_d),
         .q(sofe_q)
     );
 
     core64_s_in_ov eole (
-        .clock(eole_clock),
+        .clock(clock),
         .d(eole_d),
         .q(eole_q)
     );
 
     core64_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core64_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core64_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core64_s_lrcheck_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     core64_lrcheck_ring0 ring0 (
-        .clock(ring0_clock),
+        .clock(clock),
         .write_enable(ring0_write_enable),
         .write_address(ring0_write_address),
         .write_data(ring0_write_data),
@@ -642,7 +578,7 @@ module core64_lrcheck (
     );
 
     core64_lrcheck_ring0 ring1 (
-        .clock(ring1_clock),
+        .clock(clock),
         .write_enable(ring1_write_enable),
         .write_address(ring1_write_address),
         .write_data(ring1_write_data),
@@ -652,7 +588,7 @@ module core64_lrcheck (
     );
 
     core64_lrcheck_ring0 ring2 (
-        .clock(ring2_clock),
+        .clock(clock),
         .write_enable(ring2_write_enable),
         .write_address(ring2_write_address),
         .write_data(ring2_write_data),
@@ -662,66 +598,6 @@ module core64_lrcheck (
     );
 
     always @(*) begin
-        x1_clock = clock;
-        y1_clock = clock;
-        s1_clock = clock;
-        vb_clock = clock;
-        xb_clock = clock;
-        dlb_clock = clock;
-        sb_clock = clock;
-        firstb_clock = clock;
-        lastb_clock = clock;
-        vr_clock = clock;
-        xr_clock = clock;
-        dlr_clock = clock;
-        sr_clock = clock;
-        firstr_clock = clock;
-        lastr_clock = clock;
-        ger_clock = clock;
-        vc_clock = clock;
-        xc_clock = clock;
-        dlc_clock = clock;
-        sc_clock = clock;
-        firstc_clock = clock;
-        lastc_clock = clock;
-        gec_clock = clock;
-        lrun_clock = clock;
-        fvrun_clock = clock;
-        fv0_clock = clock;
-        fv1_clock = clock;
-        fv2_clock = clock;
-        y1w_clock = clock;
-        x2_clock = clock;
-        y2_clock = clock;
-        s2_clock = clock;
-        vd0_clock = clock;
-        xd0_clock = clock;
-        sd0_clock = clock;
-        firstd0_clock = clock;
-        hld0_clock = clock;
-        vd_clock = clock;
-        xd_clock = clock;
-        sd_clock = clock;
-        firstd_clock = clock;
-        hld_clock = clock;
-        rrun_clock = clock;
-        hasrrun_clock = clock;
-        y2w_clock = clock;
-        x3_clock = clock;
-        y3_clock = clock;
-        s3_clock = clock;
-        ve0_clock = clock;
-        se0_clock = clock;
-        sofe0_clock = clock;
-        eole0_clock = clock;
-        ve_clock = clock;
-        se_clock = clock;
-        sofe_clock = clock;
-        eole_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
         x1_d = x1_q;
         y1_d = y1_q;
         s1_d = s1_q;
@@ -782,10 +658,6 @@ module core64_lrcheck (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        dram_clock = clock;
-        ring0_clock = clock;
-        ring1_clock = clock;
-        ring2_clock = clock;
         en = (~ov_q) || out_ready;
         cx1 = x1_q;
         cy1 = y1_q;

@@ -26,108 +26,88 @@ module core64_sync (
     reg at_start;
     reg at_end;
     reg exp_last;
-    reg active_clock;
     reg active_d;
     wire active_q;
-    reg pad_clock;
     reg pad_d;
     wire pad_q;
-    reg held_valid_clock;
     reg held_valid_d;
     wire held_valid_q;
-    reg held_clock;
     reg [47:0] held_d;
     wire [47:0] held_q;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg y_clock;
     reg [11:0] y_d;
     wire [11:0] y_q;
-    reg errors_clock;
     reg [15:0] errors_d;
     wire [15:0] errors_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg od_clock;
     reg [47:0] od_d;
     wire [47:0] od_q;
 
     core64_s_in_ov active (
-        .clock(active_clock),
+        .clock(clock),
         .d(active_d),
         .q(active_q)
     );
 
     core64_s_in_ov pad (
-        .clock(pad_clock),
+        .clock(clock),
         .d(pad_d),
         .q(pad_q)
     );
 
     core64_s_in_ov held_valid (
-        .clock(held_valid_clock),
+        .clock(clock),
         .d(held_valid_d),
         .q(held_valid_q)
     );
 
     core64_s_in_od held (
-        .clock(held_clock),
+        .clock(clock),
         .d(held_d),
         .q(held_q)
     );
 
     core64_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core64_sync_x y (
-        .clock(y_clock),
+        .clock(clock),
         .d(y_d),
         .q(y_q)
     );
 
     core64_s_upsample_od errors (
-        .clock(errors_clock),
+        .clock(clock),
         .d(errors_d),
         .q(errors_q)
     );
 
     core64_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core64_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core64_s_in_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     always @(*) begin
-        active_clock = clock;
-        pad_clock = clock;
-        held_valid_clock = clock;
-        held_clock = clock;
-        x_clock = clock;
-        y_clock = clock;
-        errors_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        od_clock = clock;
         active_d = active_q;
         pad_d = pad_q;
         held_valid_d = held_valid_q;

@@ -20,7 +20,6 @@ module core64_upsample (
     reg [15:0] b;
     reg [8:0] sum_l;
     reg [8:0] sum_r;
-    reg ctrl_clock;
     reg ctrl_reset_n;
     reg ctrl_en;
     reg ctrl_in_valid;
@@ -37,60 +36,47 @@ module core64_upsample (
     wire [1:0] ctrl_sb;
     wire ctrl_sof;
     wire ctrl_eol;
-    reg ring0_clock;
     reg ring0_write_enable;
     reg [12:0] ring0_write_address;
     reg [15:0] ring0_write_data;
     reg ring0_read_enable;
     reg [12:0] ring0_read_address;
     wire [15:0] ring0_read_data;
-    reg ring1_clock;
     reg ring1_write_enable;
     reg [12:0] ring1_write_address;
     reg [15:0] ring1_write_data;
     reg ring1_read_enable;
     reg [12:0] ring1_read_address;
     wire [15:0] ring1_read_data;
-    reg ring2_clock;
     reg ring2_write_enable;
     reg [12:0] ring2_write_address;
     reg [15:0] ring2_write_data;
     reg ring2_read_enable;
     reg [12:0] ring2_read_address;
     wire [15:0] ring2_read_data;
-    reg v1_clock;
     reg v1_d;
     wire v1_q;
-    reg odd1_clock;
     reg odd1_d;
     wire odd1_q;
-    reg sa1_clock;
     reg [1:0] sa1_d;
     wire [1:0] sa1_q;
-    reg sb1_clock;
     reg [1:0] sb1_d;
     wire [1:0] sb1_q;
-    reg sof1_clock;
     reg sof1_d;
     wire sof1_q;
-    reg eol1_clock;
     reg eol1_d;
     wire eol1_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [15:0] od_d;
     wire [15:0] od_q;
 
     core64_upsample_ctrl ctrl (
-        .clock(ctrl_clock),
+        .clock(clock),
         .reset_n(ctrl_reset_n),
         .en(ctrl_en),
         .in_valid(ctrl_in_valid),
@@ -110,7 +96,7 @@ module core64_upsample (
     );
 
     core64_upsample_ring0 ring0 (
-        .clock(ring0_clock),
+        .clock(clock),
         .write_enable(ring0_write_enable),
         .write_address(ring0_write_address),
         .write_data(ring0_write_data),
@@ -120,7 +106,7 @@ module core64_upsample (
     );
 
     core64_upsample_ring0 ring1 (
-        .clock(ring1_clock),
+        .clock(clock),
         .write_enable(ring1_write_enable),
         .write_address(ring1_write_address),
         .write_data(ring1_write_data),
@@ -130,7 +116,7 @@ module core64_upsample (
     );
 
     core64_upsample_ring0 ring2 (
-        .clock(ring2_clock),
+        .clock(clock),
         .write_enable(ring2_write_enable),
         .write_address(ring2_write_address),
         .write_data(ring2_write_data),
@@ -140,76 +126,66 @@ module core64_upsample (
     );
 
     core64_s_in_ov v1 (
-        .clock(v1_clock),
+        .clock(clock),
         .d(v1_d),
         .q(v1_q)
     );
 
     core64_s_in_ov odd1 (
-        .clock(odd1_clock),
+        .clock(clock),
         .d(odd1_d),
         .q(odd1_q)
     );
 
     core64_upsample_ctrl_ws sa1 (
-        .clock(sa1_clock),
+        .clock(clock),
         .d(sa1_d),
         .q(sa1_q)
     );
 
     core64_upsample_ctrl_ws sb1 (
-        .clock(sb1_clock),
+        .clock(clock),
         .d(sb1_d),
         .q(sb1_q)
     );
 
     core64_s_in_ov sof1 (
-        .clock(sof1_clock),
+        .clock(clock),
         .d(sof1_d),
         .q(sof1_q)
     );
 
     core64_s_in_ov eol1 (
-        .clock(eol1_clock),
+        .clock(clock),
         .d(eol1_d),
         .q(eol1_q)
     );
 
     core64_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core64_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core64_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core64_s_upsample_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     always @(*) begin
-        v1_clock = clock;
-        odd1_clock = clock;
-        sa1_clock = clock;
-        sb1_clock = clock;
-        sof1_clock = clock;
-        eol1_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
         v1_d = v1_q;
         odd1_d = odd1_q;
         sa1_d = sa1_q;
@@ -220,10 +196,6 @@ module core64_upsample (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        ctrl_clock = clock;
-        ring0_clock = clock;
-        ring1_clock = clock;
-        ring2_clock = clock;
         en = (~ov_q) || out_ready;
         ctrl_reset_n = reset_n;
         ctrl_en = (~ov_q) || out_ready;

@@ -159,3767 +159,3338 @@ module core64_wta (
     reg [15:0] leaf_r_61;
     reg [15:0] leaf_r_62;
     reg [15:0] leaf_r_63;
-    reg x_clock;
     reg [11:0] x_d;
     wire [11:0] x_q;
-    reg row_first_clock;
     reg row_first_d;
     wire row_first_q;
-    reg tail_clock;
     reg tail_d;
     wire tail_q;
-    reg tc_clock;
     reg [7:0] tc_d;
     wire [7:0] tc_q;
-    reg p0_clock;
     reg p0_d;
     wire p0_q;
-    reg e0_clock;
     reg e0_d;
     wire e0_q;
-    reg s0_clock;
     reg s0_d;
     wire s0_q;
-    reg l0_clock;
     reg l0_d;
     wire l0_q;
-    reg q0_clock;
     reg [1023:0] q0_d;
     wire [1023:0] q0_q;
-    reg mask_0_clock;
     reg mask_0_d;
     wire mask_0_q;
-    reg mask_1_clock;
     reg mask_1_d;
     wire mask_1_q;
-    reg mask_2_clock;
     reg mask_2_d;
     wire mask_2_q;
-    reg mask_3_clock;
     reg mask_3_d;
     wire mask_3_q;
-    reg mask_4_clock;
     reg mask_4_d;
     wire mask_4_q;
-    reg mask_5_clock;
     reg mask_5_d;
     wire mask_5_q;
-    reg mask_6_clock;
     reg mask_6_d;
     wire mask_6_q;
-    reg mask_7_clock;
     reg mask_7_d;
     wire mask_7_q;
-    reg mask_8_clock;
     reg mask_8_d;
     wire mask_8_q;
-    reg mask_9_clock;
     reg mask_9_d;
     wire mask_9_q;
-    reg mask_10_clock;
     reg mask_10_d;
     wire mask_10_q;
-    reg mask_11_clock;
     reg mask_11_d;
     wire mask_11_q;
-    reg mask_12_clock;
     reg mask_12_d;
     wire mask_12_q;
-    reg mask_13_clock;
     reg mask_13_d;
     wire mask_13_q;
-    reg mask_14_clock;
     reg mask_14_d;
     wire mask_14_q;
-    reg mask_15_clock;
     reg mask_15_d;
     wire mask_15_q;
-    reg mask_16_clock;
     reg mask_16_d;
     wire mask_16_q;
-    reg mask_17_clock;
     reg mask_17_d;
     wire mask_17_q;
-    reg mask_18_clock;
     reg mask_18_d;
     wire mask_18_q;
-    reg mask_19_clock;
     reg mask_19_d;
     wire mask_19_q;
-    reg mask_20_clock;
     reg mask_20_d;
     wire mask_20_q;
-    reg mask_21_clock;
     reg mask_21_d;
     wire mask_21_q;
-    reg mask_22_clock;
     reg mask_22_d;
     wire mask_22_q;
-    reg mask_23_clock;
     reg mask_23_d;
     wire mask_23_q;
-    reg mask_24_clock;
     reg mask_24_d;
     wire mask_24_q;
-    reg mask_25_clock;
     reg mask_25_d;
     wire mask_25_q;
-    reg mask_26_clock;
     reg mask_26_d;
     wire mask_26_q;
-    reg mask_27_clock;
     reg mask_27_d;
     wire mask_27_q;
-    reg mask_28_clock;
     reg mask_28_d;
     wire mask_28_q;
-    reg mask_29_clock;
     reg mask_29_d;
     wire mask_29_q;
-    reg mask_30_clock;
     reg mask_30_d;
     wire mask_30_q;
-    reg mask_31_clock;
     reg mask_31_d;
     wire mask_31_q;
-    reg mask_32_clock;
     reg mask_32_d;
     wire mask_32_q;
-    reg mask_33_clock;
     reg mask_33_d;
     wire mask_33_q;
-    reg mask_34_clock;
     reg mask_34_d;
     wire mask_34_q;
-    reg mask_35_clock;
     reg mask_35_d;
     wire mask_35_q;
-    reg mask_36_clock;
     reg mask_36_d;
     wire mask_36_q;
-    reg mask_37_clock;
     reg mask_37_d;
     wire mask_37_q;
-    reg mask_38_clock;
     reg mask_38_d;
     wire mask_38_q;
-    reg mask_39_clock;
     reg mask_39_d;
     wire mask_39_q;
-    reg mask_40_clock;
     reg mask_40_d;
     wire mask_40_q;
-    reg mask_41_clock;
     reg mask_41_d;
     wire mask_41_q;
-    reg mask_42_clock;
     reg mask_42_d;
     wire mask_42_q;
-    reg mask_43_clock;
     reg mask_43_d;
     wire mask_43_q;
-    reg mask_44_clock;
     reg mask_44_d;
     wire mask_44_q;
-    reg mask_45_clock;
     reg mask_45_d;
     wire mask_45_q;
-    reg mask_46_clock;
     reg mask_46_d;
     wire mask_46_q;
-    reg mask_47_clock;
     reg mask_47_d;
     wire mask_47_q;
-    reg mask_48_clock;
     reg mask_48_d;
     wire mask_48_q;
-    reg mask_49_clock;
     reg mask_49_d;
     wire mask_49_q;
-    reg mask_50_clock;
     reg mask_50_d;
     wire mask_50_q;
-    reg mask_51_clock;
     reg mask_51_d;
     wire mask_51_q;
-    reg mask_52_clock;
     reg mask_52_d;
     wire mask_52_q;
-    reg mask_53_clock;
     reg mask_53_d;
     wire mask_53_q;
-    reg mask_54_clock;
     reg mask_54_d;
     wire mask_54_q;
-    reg mask_55_clock;
     reg mask_55_d;
     wire mask_55_q;
-    reg mask_56_clock;
     reg mask_56_d;
     wire mask_56_q;
-    reg mask_57_clock;
     reg mask_57_d;
     wire mask_57_q;
-    reg mask_58_clock;
     reg mask_58_d;
     wire mask_58_q;
-    reg mask_59_clock;
     reg mask_59_d;
     wire mask_59_q;
-    reg mask_60_clock;
     reg mask_60_d;
     wire mask_60_q;
-    reg mask_61_clock;
     reg mask_61_d;
     wire mask_61_q;
-    reg mask_62_clock;
     reg mask_62_d;
     wire mask_62_q;
-    reg skew_0_clock;
     reg skew_0_shift;
     reg [1023:0] skew_0_d;
     wire [1023:0] skew_0_q;
-    reg lc_0_clock;
     reg [15:0] lc_0_d;
     wire [15:0] lc_0_q;
-    reg lc_1_clock;
     reg [15:0] lc_1_d;
     wire [15:0] lc_1_q;
-    reg lc_2_clock;
     reg [15:0] lc_2_d;
     wire [15:0] lc_2_q;
-    reg lc_3_clock;
     reg [15:0] lc_3_d;
     wire [15:0] lc_3_q;
-    reg lc_4_clock;
     reg [15:0] lc_4_d;
     wire [15:0] lc_4_q;
-    reg lc_5_clock;
     reg [15:0] lc_5_d;
     wire [15:0] lc_5_q;
-    reg lc_6_clock;
     reg [15:0] lc_6_d;
     wire [15:0] lc_6_q;
-    reg lc_7_clock;
     reg [15:0] lc_7_d;
     wire [15:0] lc_7_q;
-    reg lc_8_clock;
     reg [15:0] lc_8_d;
     wire [15:0] lc_8_q;
-    reg lc_9_clock;
     reg [15:0] lc_9_d;
     wire [15:0] lc_9_q;
-    reg lc_10_clock;
     reg [15:0] lc_10_d;
     wire [15:0] lc_10_q;
-    reg lc_11_clock;
     reg [15:0] lc_11_d;
     wire [15:0] lc_11_q;
-    reg lc_12_clock;
     reg [15:0] lc_12_d;
     wire [15:0] lc_12_q;
-    reg lc_13_clock;
     reg [15:0] lc_13_d;
     wire [15:0] lc_13_q;
-    reg lc_14_clock;
     reg [15:0] lc_14_d;
     wire [15:0] lc_14_q;
-    reg lc_15_clock;
     reg [15:0] lc_15_d;
     wire [15:0] lc_15_q;
-    reg lc_16_clock;
     reg [15:0] lc_16_d;
     wire [15:0] lc_16_q;
-    reg lc_17_clock;
     reg [15:0] lc_17_d;
     wire [15:0] lc_17_q;
-    reg lc_18_clock;
     reg [15:0] lc_18_d;
     wire [15:0] lc_18_q;
-    reg lc_19_clock;
     reg [15:0] lc_19_d;
     wire [15:0] lc_19_q;
-    reg lc_20_clock;
     reg [15:0] lc_20_d;
     wire [15:0] lc_20_q;
-    reg lc_21_clock;
     reg [15:0] lc_21_d;
     wire [15:0] lc_21_q;
-    reg lc_22_clock;
     reg [15:0] lc_22_d;
     wire [15:0] lc_22_q;
-    reg lc_23_clock;
     reg [15:0] lc_23_d;
     wire [15:0] lc_23_q;
-    reg lc_24_clock;
     reg [15:0] lc_24_d;
     wire [15:0] lc_24_q;
-    reg lc_25_clock;
     reg [15:0] lc_25_d;
     wire [15:0] lc_25_q;
-    reg lc_26_clock;
     reg [15:0] lc_26_d;
     wire [15:0] lc_26_q;
-    reg lc_27_clock;
     reg [15:0] lc_27_d;
     wire [15:0] lc_27_q;
-    reg lc_28_clock;
     reg [15:0] lc_28_d;
     wire [15:0] lc_28_q;
-    reg lc_29_clock;
     reg [15:0] lc_29_d;
     wire [15:0] lc_29_q;
-    reg lc_30_clock;
     reg [15:0] lc_30_d;
     wire [15:0] lc_30_q;
-    reg lc_31_clock;
     reg [15:0] lc_31_d;
     wire [15:0] lc_31_q;
-    reg lc_32_clock;
     reg [15:0] lc_32_d;
     wire [15:0] lc_32_q;
-    reg lc_33_clock;
     reg [15:0] lc_33_d;
     wire [15:0] lc_33_q;
-    reg lc_34_clock;
     reg [15:0] lc_34_d;
     wire [15:0] lc_34_q;
-    reg lc_35_clock;
     reg [15:0] lc_35_d;
     wire [15:0] lc_35_q;
-    reg lc_36_clock;
     reg [15:0] lc_36_d;
     wire [15:0] lc_36_q;
-    reg lc_37_clock;
     reg [15:0] lc_37_d;
     wire [15:0] lc_37_q;
-    reg lc_38_clock;
     reg [15:0] lc_38_d;
     wire [15:0] lc_38_q;
-    reg lc_39_clock;
     reg [15:0] lc_39_d;
     wire [15:0] lc_39_q;
-    reg lc_40_clock;
     reg [15:0] lc_40_d;
     wire [15:0] lc_40_q;
-    reg lc_41_clock;
     reg [15:0] lc_41_d;
     wire [15:0] lc_41_q;
-    reg lc_42_clock;
     reg [15:0] lc_42_d;
     wire [15:0] lc_42_q;
-    reg lc_43_clock;
     reg [15:0] lc_43_d;
     wire [15:0] lc_43_q;
-    reg lc_44_clock;
     reg [15:0] lc_44_d;
     wire [15:0] lc_44_q;
-    reg lc_45_clock;
     reg [15:0] lc_45_d;
     wire [15:0] lc_45_q;
-    reg lc_46_clock;
     reg [15:0] lc_46_d;
     wire [15:0] lc_46_q;
-    reg lc_47_clock;
     reg [15:0] lc_47_d;
     wire [15:0] lc_47_q;
-    reg lc_48_clock;
     reg [15:0] lc_48_d;
     wire [15:0] lc_48_q;
-    reg lc_49_clock;
     reg [15:0] lc_49_d;
     wire [15:0] lc_49_q;
-    reg lc_50_clock;
     reg [15:0] lc_50_d;
     wire [15:0] lc_50_q;
-    reg lc_51_clock;
     reg [15:0] lc_51_d;
     wire [15:0] lc_51_q;
-    reg lc_52_clock;
     reg [15:0] lc_52_d;
     wire [15:0] lc_52_q;
-    reg lc_53_clock;
     reg [15:0] lc_53_d;
     wire [15:0] lc_53_q;
-    reg lc_54_clock;
     reg [15:0] lc_54_d;
     wire [15:0] lc_54_q;
-    reg lc_55_clock;
     reg [15:0] lc_55_d;
     wire [15:0] lc_55_q;
-    reg lc_56_clock;
     reg [15:0] lc_56_d;
     wire [15:0] lc_56_q;
-    reg lc_57_clock;
     reg [15:0] lc_57_d;
     wire [15:0] lc_57_q;
-    reg lc_58_clock;
     reg [15:0] lc_58_d;
     wire [15:0] lc_58_q;
-    reg lc_59_clock;
     reg [15:0] lc_59_d;
     wire [15:0] lc_59_q;
-    reg lc_60_clock;
     reg [15:0] lc_60_d;
     wire [15:0] lc_60_q;
-    reg lc_61_clock;
     reg [15:0] lc_61_d;
     wire [15:0] lc_61_q;
-    reg lc_62_clock;
     reg [15:0] lc_62_d;
     wire [15:0] lc_62_q;
-    reg ld_0_clock;
     reg [7:0] ld_0_d;
     wire [7:0] ld_0_q;
-    reg ld_1_clock;
     reg [7:0] ld_1_d;
     wire [7:0] ld_1_q;
-    reg ld_2_clock;
     reg [7:0] ld_2_d;
     wire [7:0] ld_2_q;
-    reg ld_3_clock;
     reg [7:0] ld_3_d;
     wire [7:0] ld_3_q;
-    reg ld_4_clock;
     reg [7:0] ld_4_d;
     wire [7:0] ld_4_q;
-    reg ld_5_clock;
     reg [7:0] ld_5_d;
     wire [7:0] ld_5_q;
-    reg ld_6_clock;
     reg [7:0] ld_6_d;
     wire [7:0] ld_6_q;
-    reg ld_7_clock;
     reg [7:0] ld_7_d;
     wire [7:0] ld_7_q;
-    reg ld_8_clock;
     reg [7:0] ld_8_d;
     wire [7:0] ld_8_q;
-    reg ld_9_clock;
     reg [7:0] ld_9_d;
     wire [7:0] ld_9_q;
-    reg ld_10_clock;
     reg [7:0] ld_10_d;
     wire [7:0] ld_10_q;
-    reg ld_11_clock;
     reg [7:0] ld_11_d;
     wire [7:0] ld_11_q;
-    reg ld_12_clock;
     reg [7:0] ld_12_d;
     wire [7:0] ld_12_q;
-    reg ld_13_clock;
     reg [7:0] ld_13_d;
     wire [7:0] ld_13_q;
-    reg ld_14_clock;
     reg [7:0] ld_14_d;
     wire [7:0] ld_14_q;
-    reg ld_15_clock;
     reg [7:0] ld_15_d;
     wire [7:0] ld_15_q;
-    reg ld_16_clock;
     reg [7:0] ld_16_d;
     wire [7:0] ld_16_q;
-    reg ld_17_clock;
     reg [7:0] ld_17_d;
     wire [7:0] ld_17_q;
-    reg ld_18_clock;
     reg [7:0] ld_18_d;
     wire [7:0] ld_18_q;
-    reg ld_19_clock;
     reg [7:0] ld_19_d;
     wire [7:0] ld_19_q;
-    reg ld_20_clock;
     reg [7:0] ld_20_d;
     wire [7:0] ld_20_q;
-    reg ld_21_clock;
     reg [7:0] ld_21_d;
     wire [7:0] ld_21_q;
-    reg ld_22_clock;
     reg [7:0] ld_22_d;
     wire [7:0] ld_22_q;
-    reg ld_23_clock;
     reg [7:0] ld_23_d;
     wire [7:0] ld_23_q;
-    reg ld_24_clock;
     reg [7:0] ld_24_d;
     wire [7:0] ld_24_q;
-    reg ld_25_clock;
     reg [7:0] ld_25_d;
     wire [7:0] ld_25_q;
-    reg ld_26_clock;
     reg [7:0] ld_26_d;
     wire [7:0] ld_26_q;
-    reg ld_27_clock;
     reg [7:0] ld_27_d;
     wire [7:0] ld_27_q;
-    reg ld_28_clock;
     reg [7:0] ld_28_d;
     wire [7:0] ld_28_q;
-    reg ld_29_clock;
     reg [7:0] ld_29_d;
     wire [7:0] ld_29_q;
-    reg ld_30_clock;
     reg [7:0] ld_30_d;
     wire [7:0] ld_30_q;
-    reg ld_31_clock;
     reg [7:0] ld_31_d;
     wire [7:0] ld_31_q;
-    reg ld_32_clock;
     reg [7:0] ld_32_d;
     wire [7:0] ld_32_q;
-    reg ld_33_clock;
     reg [7:0] ld_33_d;
     wire [7:0] ld_33_q;
-    reg ld_34_clock;
     reg [7:0] ld_34_d;
     wire [7:0] ld_34_q;
-    reg ld_35_clock;
     reg [7:0] ld_35_d;
     wire [7:0] ld_35_q;
-    reg ld_36_clock;
     reg [7:0] ld_36_d;
     wire [7:0] ld_36_q;
-    reg ld_37_clock;
     reg [7:0] ld_37_d;
     wire [7:0] ld_37_q;
-    reg ld_38_clock;
     reg [7:0] ld_38_d;
     wire [7:0] ld_38_q;
-    reg ld_39_clock;
     reg [7:0] ld_39_d;
     wire [7:0] ld_39_q;
-    reg ld_40_clock;
     reg [7:0] ld_40_d;
     wire [7:0] ld_40_q;
-    reg ld_41_clock;
     reg [7:0] ld_41_d;
     wire [7:0] ld_41_q;
-    reg ld_42_clock;
     reg [7:0] ld_42_d;
     wire [7:0] ld_42_q;
-    reg ld_43_clock;
     reg [7:0] ld_43_d;
     wire [7:0] ld_43_q;
-    reg ld_44_clock;
     reg [7:0] ld_44_d;
     wire [7:0] ld_44_q;
-    reg ld_45_clock;
     reg [7:0] ld_45_d;
     wire [7:0] ld_45_q;
-    reg ld_46_clock;
     reg [7:0] ld_46_d;
     wire [7:0] ld_46_q;
-    reg ld_47_clock;
     reg [7:0] ld_47_d;
     wire [7:0] ld_47_q;
-    reg ld_48_clock;
     reg [7:0] ld_48_d;
     wire [7:0] ld_48_q;
-    reg ld_49_clock;
     reg [7:0] ld_49_d;
     wire [7:0] ld_49_q;
-    reg ld_50_clock;
     reg [7:0] ld_50_d;
     wire [7:0] ld_50_q;
-    reg ld_51_clock;
     reg [7:0] ld_51_d;
     wire [7:0] ld_51_q;
-    reg ld_52_clock;
     reg [7:0] ld_52_d;
     wire [7:0] ld_52_q;
-    reg ld_53_clock;
     reg [7:0] ld_53_d;
     wire [7:0] ld_53_q;
-    reg ld_54_clock;
     reg [7:0] ld_54_d;
     wire [7:0] ld_54_q;
-    reg ld_55_clock;
     reg [7:0] ld_55_d;
     wire [7:0] ld_55_q;
-    reg ld_56_clock;
     reg [7:0] ld_56_d;
     wire [7:0] ld_56_q;
-    reg ld_57_clock;
     reg [7:0] ld_57_d;
     wire [7:0] ld_57_q;
-    reg ld_58_clock;
     reg [7:0] ld_58_d;
     wire [7:0] ld_58_q;
-    reg ld_59_clock;
     reg [7:0] ld_59_d;
     wire [7:0] ld_59_q;
-    reg ld_60_clock;
     reg [7:0] ld_60_d;
     wire [7:0] ld_60_q;
-    reg ld_61_clock;
     reg [7:0] ld_61_d;
     wire [7:0] ld_61_q;
-    reg ld_62_clock;
     reg [7:0] ld_62_d;
     wire [7:0] ld_62_q;
-    reg rc_0_clock;
     reg [15:0] rc_0_d;
     wire [15:0] rc_0_q;
-    reg rc_1_clock;
     reg [15:0] rc_1_d;
     wire [15:0] rc_1_q;
-    reg rc_2_clock;
     reg [15:0] rc_2_d;
     wire [15:0] rc_2_q;
-    reg rc_3_clock;
     reg [15:0] rc_3_d;
     wire [15:0] rc_3_q;
-    reg rc_4_clock;
     reg [15:0] rc_4_d;
     wire [15:0] rc_4_q;
-    reg rc_5_clock;
     reg [15:0] rc_5_d;
     wire [15:0] rc_5_q;
-    reg rc_6_clock;
     reg [15:0] rc_6_d;
     wire [15:0] rc_6_q;
-    reg rc_7_clock;
     reg [15:0] rc_7_d;
     wire [15:0] rc_7_q;
-    reg rc_8_clock;
     reg [15:0] rc_8_d;
     wire [15:0] rc_8_q;
-    reg rc_9_clock;
     reg [15:0] rc_9_d;
     wire [15:0] rc_9_q;
-    reg rc_10_clock;
     reg [15:0] rc_10_d;
     wire [15:0] rc_10_q;
-    reg rc_11_clock;
     reg [15:0] rc_11_d;
     wire [15:0] rc_11_q;
-    reg rc_12_clock;
     reg [15:0] rc_12_d;
     wire [15:0] rc_12_q;
-    reg rc_13_clock;
     reg [15:0] rc_13_d;
     wire [15:0] rc_13_q;
-    reg rc_14_clock;
     reg [15:0] rc_14_d;
     wire [15:0] rc_14_q;
-    reg rc_15_clock;
     reg [15:0] rc_15_d;
     wire [15:0] rc_15_q;
-    reg rc_16_clock;
     reg [15:0] rc_16_d;
     wire [15:0] rc_16_q;
-    reg rc_17_clock;
     reg [15:0] rc_17_d;
     wire [15:0] rc_17_q;
-    reg rc_18_clock;
     reg [15:0] rc_18_d;
     wire [15:0] rc_18_q;
-    reg rc_19_clock;
     reg [15:0] rc_19_d;
     wire [15:0] rc_19_q;
-    reg rc_20_clock;
     reg [15:0] rc_20_d;
     wire [15:0] rc_20_q;
-    reg rc_21_clock;
     reg [15:0] rc_21_d;
     wire [15:0] rc_21_q;
-    reg rc_22_clock;
     reg [15:0] rc_22_d;
     wire [15:0] rc_22_q;
-    reg rc_23_clock;
     reg [15:0] rc_23_d;
     wire [15:0] rc_23_q;
-    reg rc_24_clock;
     reg [15:0] rc_24_d;
     wire [15:0] rc_24_q;
-    reg rc_25_clock;
     reg [15:0] rc_25_d;
     wire [15:0] rc_25_q;
-    reg rc_26_clock;
     reg [15:0] rc_26_d;
     wire [15:0] rc_26_q;
-    reg rc_27_clock;
     reg [15:0] rc_27_d;
     wire [15:0] rc_27_q;
-    reg rc_28_clock;
     reg [15:0] rc_28_d;
     wire [15:0] rc_28_q;
-    reg rc_29_clock;
     reg [15:0] rc_29_d;
     wire [15:0] rc_29_q;
-    reg rc_30_clock;
     reg [15:0] rc_30_d;
     wire [15:0] rc_30_q;
-    reg rc_31_clock;
     reg [15:0] rc_31_d;
     wire [15:0] rc_31_q;
-    reg rc_32_clock;
     reg [15:0] rc_32_d;
     wire [15:0] rc_32_q;
-    reg rc_33_clock;
     reg [15:0] rc_33_d;
     wire [15:0] rc_33_q;
-    reg rc_34_clock;
     reg [15:0] rc_34_d;
     wire [15:0] rc_34_q;
-    reg rc_35_clock;
     reg [15:0] rc_35_d;
     wire [15:0] rc_35_q;
-    reg rc_36_clock;
     reg [15:0] rc_36_d;
     wire [15:0] rc_36_q;
-    reg rc_37_clock;
     reg [15:0] rc_37_d;
     wire [15:0] rc_37_q;
-    reg rc_38_clock;
     reg [15:0] rc_38_d;
     wire [15:0] rc_38_q;
-    reg rc_39_clock;
     reg [15:0] rc_39_d;
     wire [15:0] rc_39_q;
-    reg rc_40_clock;
     reg [15:0] rc_40_d;
     wire [15:0] rc_40_q;
-    reg rc_41_clock;
     reg [15:0] rc_41_d;
     wire [15:0] rc_41_q;
-    reg rc_42_clock;
     reg [15:0] rc_42_d;
     wire [15:0] rc_42_q;
-    reg rc_43_clock;
     reg [15:0] rc_43_d;
     wire [15:0] rc_43_q;
-    reg rc_44_clock;
     reg [15:0] rc_44_d;
     wire [15:0] rc_44_q;
-    reg rc_45_clock;
     reg [15:0] rc_45_d;
     wire [15:0] rc_45_q;
-    reg rc_46_clock;
     reg [15:0] rc_46_d;
     wire [15:0] rc_46_q;
-    reg rc_47_clock;
     reg [15:0] rc_47_d;
     wire [15:0] rc_47_q;
-    reg rc_48_clock;
     reg [15:0] rc_48_d;
     wire [15:0] rc_48_q;
-    reg rc_49_clock;
     reg [15:0] rc_49_d;
     wire [15:0] rc_49_q;
-    reg rc_50_clock;
     reg [15:0] rc_50_d;
     wire [15:0] rc_50_q;
-    reg rc_51_clock;
     reg [15:0] rc_51_d;
     wire [15:0] rc_51_q;
-    reg rc_52_clock;
     reg [15:0] rc_52_d;
     wire [15:0] rc_52_q;
-    reg rc_53_clock;
     reg [15:0] rc_53_d;
     wire [15:0] rc_53_q;
-    reg rc_54_clock;
     reg [15:0] rc_54_d;
     wire [15:0] rc_54_q;
-    reg rc_55_clock;
     reg [15:0] rc_55_d;
     wire [15:0] rc_55_q;
-    reg rc_56_clock;
     reg [15:0] rc_56_d;
     wire [15:0] rc_56_q;
-    reg rc_57_clock;
     reg [15:0] rc_57_d;
     wire [15:0] rc_57_q;
-    reg rc_58_clock;
     reg [15:0] rc_58_d;
     wire [15:0] rc_58_q;
-    reg rc_59_clock;
     reg [15:0] rc_59_d;
     wire [15:0] rc_59_q;
-    reg rc_60_clock;
     reg [15:0] rc_60_d;
     wire [15:0] rc_60_q;
-    reg rc_61_clock;
     reg [15:0] rc_61_d;
     wire [15:0] rc_61_q;
-    reg rc_62_clock;
     reg [15:0] rc_62_d;
     wire [15:0] rc_62_q;
-    reg rd_0_clock;
     reg [7:0] rd_0_d;
     wire [7:0] rd_0_q;
-    reg rd_1_clock;
     reg [7:0] rd_1_d;
     wire [7:0] rd_1_q;
-    reg rd_2_clock;
     reg [7:0] rd_2_d;
     wire [7:0] rd_2_q;
-    reg rd_3_clock;
     reg [7:0] rd_3_d;
     wire [7:0] rd_3_q;
-    reg rd_4_clock;
     reg [7:0] rd_4_d;
     wire [7:0] rd_4_q;
-    reg rd_5_clock;
     reg [7:0] rd_5_d;
     wire [7:0] rd_5_q;
-    reg rd_6_clock;
     reg [7:0] rd_6_d;
     wire [7:0] rd_6_q;
-    reg rd_7_clock;
     reg [7:0] rd_7_d;
     wire [7:0] rd_7_q;
-    reg rd_8_clock;
     reg [7:0] rd_8_d;
     wire [7:0] rd_8_q;
-    reg rd_9_clock;
     reg [7:0] rd_9_d;
     wire [7:0] rd_9_q;
-    reg rd_10_clock;
     reg [7:0] rd_10_d;
     wire [7:0] rd_10_q;
-    reg rd_11_clock;
     reg [7:0] rd_11_d;
     wire [7:0] rd_11_q;
-    reg rd_12_clock;
     reg [7:0] rd_12_d;
     wire [7:0] rd_12_q;
-    reg rd_13_clock;
     reg [7:0] rd_13_d;
     wire [7:0] rd_13_q;
-    reg rd_14_clock;
     reg [7:0] rd_14_d;
     wire [7:0] rd_14_q;
-    reg rd_15_clock;
     reg [7:0] rd_15_d;
     wire [7:0] rd_15_q;
-    reg rd_16_clock;
     reg [7:0] rd_16_d;
     wire [7:0] rd_16_q;
-    reg rd_17_clock;
     reg [7:0] rd_17_d;
     wire [7:0] rd_17_q;
-    reg rd_18_clock;
     reg [7:0] rd_18_d;
     wire [7:0] rd_18_q;
-    reg rd_19_clock;
     reg [7:0] rd_19_d;
     wire [7:0] rd_19_q;
-    reg rd_20_clock;
     reg [7:0] rd_20_d;
     wire [7:0] rd_20_q;
-    reg rd_21_clock;
     reg [7:0] rd_21_d;
     wire [7:0] rd_21_q;
-    reg rd_22_clock;
     reg [7:0] rd_22_d;
     wire [7:0] rd_22_q;
-    reg rd_23_clock;
     reg [7:0] rd_23_d;
     wire [7:0] rd_23_q;
-    reg rd_24_clock;
     reg [7:0] rd_24_d;
     wire [7:0] rd_24_q;
-    reg rd_25_clock;
     reg [7:0] rd_25_d;
     wire [7:0] rd_25_q;
-    reg rd_26_clock;
     reg [7:0] rd_26_d;
     wire [7:0] rd_26_q;
-    reg rd_27_clock;
     reg [7:0] rd_27_d;
     wire [7:0] rd_27_q;
-    reg rd_28_clock;
     reg [7:0] rd_28_d;
     wire [7:0] rd_28_q;
-    reg rd_29_clock;
     reg [7:0] rd_29_d;
     wire [7:0] rd_29_q;
-    reg rd_30_clock;
     reg [7:0] rd_30_d;
     wire [7:0] rd_30_q;
-    reg rd_31_clock;
     reg [7:0] rd_31_d;
     wire [7:0] rd_31_q;
-    reg rd_32_clock;
     reg [7:0] rd_32_d;
     wire [7:0] rd_32_q;
-    reg rd_33_clock;
     reg [7:0] rd_33_d;
     wire [7:0] rd_33_q;
-    reg rd_34_clock;
     reg [7:0] rd_34_d;
     wire [7:0] rd_34_q;
-    reg rd_35_clock;
     reg [7:0] rd_35_d;
     wire [7:0] rd_35_q;
-    reg rd_36_clock;
     reg [7:0] rd_36_d;
     wire [7:0] rd_36_q;
-    reg rd_37_clock;
     reg [7:0] rd_37_d;
     wire [7:0] rd_37_q;
-    reg rd_38_clock;
     reg [7:0] rd_38_d;
     wire [7:0] rd_38_q;
-    reg rd_39_clock;
     reg [7:0] rd_39_d;
     wire [7:0] rd_39_q;
-    reg rd_40_clock;
     reg [7:0] rd_40_d;
     wire [7:0] rd_40_q;
-    reg rd_41_clock;
     reg [7:0] rd_41_d;
     wire [7:0] rd_41_q;
-    reg rd_42_clock;
     reg [7:0] rd_42_d;
     wire [7:0] rd_42_q;
-    reg rd_43_clock;
     reg [7:0] rd_43_d;
     wire [7:0] rd_43_q;
-    reg rd_44_clock;
     reg [7:0] rd_44_d;
     wire [7:0] rd_44_q;
-    reg rd_45_clock;
     reg [7:0] rd_45_d;
     wire [7:0] rd_45_q;
-    reg rd_46_clock;
     reg [7:0] rd_46_d;
     wire [7:0] rd_46_q;
-    reg rd_47_clock;
     reg [7:0] rd_47_d;
     wire [7:0] rd_47_q;
-    reg rd_48_clock;
     reg [7:0] rd_48_d;
     wire [7:0] rd_48_q;
-    reg rd_49_clock;
     reg [7:0] rd_49_d;
     wire [7:0] rd_49_q;
-    reg rd_50_clock;
     reg [7:0] rd_50_d;
     wire [7:0] rd_50_q;
-    reg rd_51_clock;
     reg [7:0] rd_51_d;
     wire [7:0] rd_51_q;
-    reg rd_52_clock;
     reg [7:0] rd_52_d;
     wire [7:0] rd_52_q;
-    reg rd_53_clock;
     reg [7:0] rd_53_d;
     wire [7:0] rd_53_q;
-    reg rd_54_clock;
     reg [7:0] rd_54_d;
     wire [7:0] rd_54_q;
-    reg rd_55_clock;
     reg [7:0] rd_55_d;
     wire [7:0] rd_55_q;
-    reg rd_56_clock;
     reg [7:0] rd_56_d;
     wire [7:0] rd_56_q;
-    reg rd_57_clock;
     reg [7:0] rd_57_d;
     wire [7:0] rd_57_q;
-    reg rd_58_clock;
     reg [7:0] rd_58_d;
     wire [7:0] rd_58_q;
-    reg rd_59_clock;
     reg [7:0] rd_59_d;
     wire [7:0] rd_59_q;
-    reg rd_60_clock;
     reg [7:0] rd_60_d;
     wire [7:0] rd_60_q;
-    reg rd_61_clock;
     reg [7:0] rd_61_d;
     wire [7:0] rd_61_q;
-    reg rd_62_clock;
     reg [7:0] rd_62_d;
     wire [7:0] rd_62_q;
-    reg f_push_0_clock;
     reg f_push_0_d;
     wire f_push_0_q;
-    reg f_push_1_clock;
     reg f_push_1_d;
     wire f_push_1_q;
-    reg f_push_2_clock;
     reg f_push_2_d;
     wire f_push_2_q;
-    reg f_push_3_clock;
     reg f_push_3_d;
     wire f_push_3_q;
-    reg f_push_4_clock;
     reg f_push_4_d;
     wire f_push_4_q;
-    reg f_push_5_clock;
     reg f_push_5_d;
     wire f_push_5_q;
-    reg f_emit_0_clock;
     reg f_emit_0_d;
     wire f_emit_0_q;
-    reg f_emit_1_clock;
     reg f_emit_1_d;
     wire f_emit_1_q;
-    reg f_emit_2_clock;
     reg f_emit_2_d;
     wire f_emit_2_q;
-    reg f_emit_3_clock;
     reg f_emit_3_d;
     wire f_emit_3_q;
-    reg f_emit_4_clock;
     reg f_emit_4_d;
     wire f_emit_4_q;
-    reg f_emit_5_clock;
     reg f_emit_5_d;
     wire f_emit_5_q;
-    reg f_sof_0_clock;
     reg f_sof_0_d;
     wire f_sof_0_q;
-    reg f_sof_1_clock;
     reg f_sof_1_d;
     wire f_sof_1_q;
-    reg f_sof_2_clock;
     reg f_sof_2_d;
     wire f_sof_2_q;
-    reg f_sof_3_clock;
     reg f_sof_3_d;
     wire f_sof_3_q;
-    reg f_sof_4_clock;
     reg f_sof_4_d;
     wire f_sof_4_q;
-    reg f_sof_5_clock;
     reg f_sof_5_d;
     wire f_sof_5_q;
-    reg f_eol_0_clock;
     reg f_eol_0_d;
     wire f_eol_0_q;
-    reg f_eol_1_clock;
     reg f_eol_1_d;
     wire f_eol_1_q;
-    reg f_eol_2_clock;
     reg f_eol_2_d;
     wire f_eol_2_q;
-    reg f_eol_3_clock;
     reg f_eol_3_d;
     wire f_eol_3_q;
-    reg f_eol_4_clock;
     reg f_eol_4_d;
     wire f_eol_4_q;
-    reg f_eol_5_clock;
     reg f_eol_5_d;
     wire f_eol_5_q;
-    reg dl_0_clock;
     reg [7:0] dl_0_d;
     wire [7:0] dl_0_q;
-    reg dl_1_clock;
     reg [7:0] dl_1_d;
     wire [7:0] dl_1_q;
-    reg dl_2_clock;
     reg [7:0] dl_2_d;
     wire [7:0] dl_2_q;
-    reg dl_3_clock;
     reg [7:0] dl_3_d;
     wire [7:0] dl_3_q;
-    reg dl_4_clock;
     reg [7:0] dl_4_d;
     wire [7:0] dl_4_q;
-    reg dl_5_clock;
     reg [7:0] dl_5_d;
     wire [7:0] dl_5_q;
-    reg dl_6_clock;
     reg [7:0] dl_6_d;
     wire [7:0] dl_6_q;
-    reg dl_7_clock;
     reg [7:0] dl_7_d;
     wire [7:0] dl_7_q;
-    reg dl_8_clock;
     reg [7:0] dl_8_d;
     wire [7:0] dl_8_q;
-    reg dl_9_clock;
     reg [7:0] dl_9_d;
     wire [7:0] dl_9_q;
-    reg dl_10_clock;
     reg [7:0] dl_10_d;
     wire [7:0] dl_10_q;
-    reg dl_11_clock;
     reg [7:0] dl_11_d;
     wire [7:0] dl_11_q;
-    reg dl_12_clock;
     reg [7:0] dl_12_d;
     wire [7:0] dl_12_q;
-    reg dl_13_clock;
     reg [7:0] dl_13_d;
     wire [7:0] dl_13_q;
-    reg dl_14_clock;
     reg [7:0] dl_14_d;
     wire [7:0] dl_14_q;
-    reg dl_15_clock;
     reg [7:0] dl_15_d;
     wire [7:0] dl_15_q;
-    reg dl_16_clock;
     reg [7:0] dl_16_d;
     wire [7:0] dl_16_q;
-    reg dl_17_clock;
     reg [7:0] dl_17_d;
     wire [7:0] dl_17_q;
-    reg dl_18_clock;
     reg [7:0] dl_18_d;
     wire [7:0] dl_18_q;
-    reg dl_19_clock;
     reg [7:0] dl_19_d;
     wire [7:0] dl_19_q;
-    reg dl_20_clock;
     reg [7:0] dl_20_d;
     wire [7:0] dl_20_q;
-    reg dl_21_clock;
     reg [7:0] dl_21_d;
     wire [7:0] dl_21_q;
-    reg dl_22_clock;
     reg [7:0] dl_22_d;
     wire [7:0] dl_22_q;
-    reg dl_23_clock;
     reg [7:0] dl_23_d;
     wire [7:0] dl_23_q;
-    reg dl_24_clock;
     reg [7:0] dl_24_d;
     wire [7:0] dl_24_q;
-    reg dl_25_clock;
     reg [7:0] dl_25_d;
     wire [7:0] dl_25_q;
-    reg dl_26_clock;
     reg [7:0] dl_26_d;
     wire [7:0] dl_26_q;
-    reg dl_27_clock;
     reg [7:0] dl_27_d;
     wire [7:0] dl_27_q;
-    reg dl_28_clock;
     reg [7:0] dl_28_d;
     wire [7:0] dl_28_q;
-    reg dl_29_clock;
     reg [7:0] dl_29_d;
     wire [7:0] dl_29_q;
-    reg dl_30_clock;
     reg [7:0] dl_30_d;
     wire [7:0] dl_30_q;
-    reg dl_31_clock;
     reg [7:0] dl_31_d;
     wire [7:0] dl_31_q;
-    reg dl_32_clock;
     reg [7:0] dl_32_d;
     wire [7:0] dl_32_q;
-    reg dl_33_clock;
     reg [7:0] dl_33_d;
     wire [7:0] dl_33_q;
-    reg dl_34_clock;
     reg [7:0] dl_34_d;
     wire [7:0] dl_34_q;
-    reg dl_35_clock;
     reg [7:0] dl_35_d;
     wire [7:0] dl_35_q;
-    reg dl_36_clock;
     reg [7:0] dl_36_d;
     wire [7:0] dl_36_q;
-    reg dl_37_clock;
     reg [7:0] dl_37_d;
     wire [7:0] dl_37_q;
-    reg dl_38_clock;
     reg [7:0] dl_38_d;
     wire [7:0] dl_38_q;
-    reg dl_39_clock;
     reg [7:0] dl_39_d;
     wire [7:0] dl_39_q;
-    reg dl_40_clock;
     reg [7:0] dl_40_d;
     wire [7:0] dl_40_q;
-    reg dl_41_clock;
     reg [7:0] dl_41_d;
     wire [7:0] dl_41_q;
-    reg dl_42_clock;
     reg [7:0] dl_42_d;
     wire [7:0] dl_42_q;
-    reg dl_43_clock;
     reg [7:0] dl_43_d;
     wire [7:0] dl_43_q;
-    reg dl_44_clock;
     reg [7:0] dl_44_d;
     wire [7:0] dl_44_q;
-    reg dl_45_clock;
     reg [7:0] dl_45_d;
     wire [7:0] dl_45_q;
-    reg dl_46_clock;
     reg [7:0] dl_46_d;
     wire [7:0] dl_46_q;
-    reg dl_47_clock;
     reg [7:0] dl_47_d;
     wire [7:0] dl_47_q;
-    reg dl_48_clock;
     reg [7:0] dl_48_d;
     wire [7:0] dl_48_q;
-    reg dl_49_clock;
     reg [7:0] dl_49_d;
     wire [7:0] dl_49_q;
-    reg dl_50_clock;
     reg [7:0] dl_50_d;
     wire [7:0] dl_50_q;
-    reg dl_51_clock;
     reg [7:0] dl_51_d;
     wire [7:0] dl_51_q;
-    reg dl_52_clock;
     reg [7:0] dl_52_d;
     wire [7:0] dl_52_q;
-    reg dl_53_clock;
     reg [7:0] dl_53_d;
     wire [7:0] dl_53_q;
-    reg dl_54_clock;
     reg [7:0] dl_54_d;
     wire [7:0] dl_54_q;
-    reg dl_55_clock;
     reg [7:0] dl_55_d;
     wire [7:0] dl_55_q;
-    reg dl_56_clock;
     reg [7:0] dl_56_d;
     wire [7:0] dl_56_q;
-    reg dl_57_clock;
     reg [7:0] dl_57_d;
     wire [7:0] dl_57_q;
-    reg dl_58_clock;
     reg [7:0] dl_58_d;
     wire [7:0] dl_58_q;
-    reg dl_59_clock;
     reg [7:0] dl_59_d;
     wire [7:0] dl_59_q;
-    reg dl_60_clock;
     reg [7:0] dl_60_d;
     wire [7:0] dl_60_q;
-    reg dl_61_clock;
     reg [7:0] dl_61_d;
     wire [7:0] dl_61_q;
-    reg dl_62_clock;
     reg [7:0] dl_62_d;
     wire [7:0] dl_62_q;
-    reg ov_clock;
     reg ov_d;
     wire ov_q;
-    reg osof_clock;
     reg osof_d;
     wire osof_q;
-    reg oeol_clock;
     reg oeol_d;
     wire oeol_q;
-    reg od_clock;
     reg [15:0] od_d;
     wire [15:0] od_q;
 
     core64_sync_x x (
-        .clock(x_clock),
+        .clock(clock),
         .d(x_d),
         .q(x_q)
     );
 
     core64_s_in_ov row_first (
-        .clock(row_first_clock),
+        .clock(clock),
         .d(row_first_d),
         .q(row_first_q)
     );
 
     core64_s_in_ov tail (
-        .clock(tail_clock),
+        .clock(clock),
         .d(tail_d),
         .q(tail_q)
     );
 
     core64_s_lrcheck_od tc (
-        .clock(tc_clock),
+        .clock(clock),
         .d(tc_d),
         .q(tc_q)
     );
 
     core64_s_in_ov p0 (
-        .clock(p0_clock),
+        .clock(clock),
         .d(p0_d),
         .q(p0_q)
     );
 
     core64_s_in_ov e0 (
-        .clock(e0_clock),
+        .clock(clock),
         .d(e0_d),
         .q(e0_q)
     );
 
     core64_s_in_ov s0 (
-        .clock(s0_clock),
+        .clock(clock),
         .d(s0_d),
         .q(s0_q)
     );
 
     core64_s_in_ov l0 (
-        .clock(l0_clock),
+        .clock(clock),
         .d(l0_d),
         .q(l0_q)
     );
 
     core64_s_cvf_od q0 (
-        .clock(q0_clock),
+        .clock(clock),
         .d(q0_d),
         .q(q0_q)
     );
 
     core64_s_in_ov mask_0 (
-        .clock(mask_0_clock),
+        .clock(clock),
         .d(mask_0_d),
         .q(mask_0_q)
     );
 
     core64_s_in_ov mask_1 (
-        .clock(mask_1_clock),
+        .clock(clock),
         .d(mask_1_d),
         .q(mask_1_q)
     );
 
     core64_s_in_ov mask_2 (
-        .clock(mask_2_clock),
+        .clock(clock),
         .d(mask_2_d),
         .q(mask_2_q)
     );
 
     core64_s_in_ov mask_3 (
-        .clock(mask_3_clock),
+        .clock(clock),
         .d(mask_3_d),
         .q(mask_3_q)
     );
 
     core64_s_in_ov mask_4 (
-        .clock(mask_4_clock),
+        .clock(clock),
         .d(mask_4_d),
         .q(mask_4_q)
     );
 
     core64_s_in_ov mask_5 (
-        .clock(mask_5_clock),
+        .clock(clock),
         .d(mask_5_d),
         .q(mask_5_q)
     );
 
     core64_s_in_ov mask_6 (
-        .clock(mask_6_clock),
+        .clock(clock),
         .d(mask_6_d),
         .q(mask_6_q)
     );
 
     core64_s_in_ov mask_7 (
-        .clock(mask_7_clock),
+        .clock(clock),
         .d(mask_7_d),
         .q(mask_7_q)
     );
 
     core64_s_in_ov mask_8 (
-        .clock(mask_8_clock),
+        .clock(clock),
         .d(mask_8_d),
         .q(mask_8_q)
     );
 
     core64_s_in_ov mask_9 (
-        .clock(mask_9_clock),
+        .clock(clock),
         .d(mask_9_d),
         .q(mask_9_q)
     );
 
     core64_s_in_ov mask_10 (
-        .clock(mask_10_clock),
+        .clock(clock),
         .d(mask_10_d),
         .q(mask_10_q)
     );
 
     core64_s_in_ov mask_11 (
-        .clock(mask_11_clock),
+        .clock(clock),
         .d(mask_11_d),
         .q(mask_11_q)
     );
 
     core64_s_in_ov mask_12 (
-        .clock(mask_12_clock),
+        .clock(clock),
         .d(mask_12_d),
         .q(mask_12_q)
     );
 
     core64_s_in_ov mask_13 (
-        .clock(mask_13_clock),
+        .clock(clock),
         .d(mask_13_d),
         .q(mask_13_q)
     );
 
     core64_s_in_ov mask_14 (
-        .clock(mask_14_clock),
+        .clock(clock),
         .d(mask_14_d),
         .q(mask_14_q)
     );
 
     core64_s_in_ov mask_15 (
-        .clock(mask_15_clock),
+        .clock(clock),
         .d(mask_15_d),
         .q(mask_15_q)
     );
 
     core64_s_in_ov mask_16 (
-        .clock(mask_16_clock),
+        .clock(clock),
         .d(mask_16_d),
         .q(mask_16_q)
     );
 
     core64_s_in_ov mask_17 (
-        .clock(mask_17_clock),
+        .clock(clock),
         .d(mask_17_d),
         .q(mask_17_q)
     );
 
     core64_s_in_ov mask_18 (
-        .clock(mask_18_clock),
+        .clock(clock),
         .d(mask_18_d),
         .q(mask_18_q)
     );
 
     core64_s_in_ov mask_19 (
-        .clock(mask_19_clock),
+        .clock(clock),
         .d(mask_19_d),
         .q(mask_19_q)
     );
 
     core64_s_in_ov mask_20 (
-        .clock(mask_20_clock),
+        .clock(clock),
         .d(mask_20_d),
         .q(mask_20_q)
     );
 
     core64_s_in_ov mask_21 (
-        .clock(mask_21_clock),
+        .clock(clock),
         .d(mask_21_d),
         .q(mask_21_q)
     );
 
     core64_s_in_ov mask_22 (
-        .clock(mask_22_clock),
+        .clock(clock),
         .d(mask_22_d),
         .q(mask_22_q)
     );
 
     core64_s_in_ov mask_23 (
-        .clock(mask_23_clock),
+        .clock(clock),
         .d(mask_23_d),
         .q(mask_23_q)
     );
 
     core64_s_in_ov mask_24 (
-        .clock(mask_24_clock),
+        .clock(clock),
         .d(mask_24_d),
         .q(mask_24_q)
     );
 
     core64_s_in_ov mask_25 (
-        .clock(mask_25_clock),
+        .clock(clock),
         .d(mask_25_d),
         .q(mask_25_q)
     );
 
     core64_s_in_ov mask_26 (
-        .clock(mask_26_clock),
+        .clock(clock),
         .d(mask_26_d),
         .q(mask_26_q)
     );
 
     core64_s_in_ov mask_27 (
-        .clock(mask_27_clock),
+        .clock(clock),
         .d(mask_27_d),
         .q(mask_27_q)
     );
 
     core64_s_in_ov mask_28 (
-        .clock(mask_28_clock),
+        .clock(clock),
         .d(mask_28_d),
         .q(mask_28_q)
     );
 
     core64_s_in_ov mask_29 (
-        .clock(mask_29_clock),
+        .clock(clock),
         .d(mask_29_d),
         .q(mask_29_q)
     );
 
     core64_s_in_ov mask_30 (
-        .clock(mask_30_clock),
+        .clock(clock),
         .d(mask_30_d),
         .q(mask_30_q)
     );
 
     core64_s_in_ov mask_31 (
-        .clock(mask_31_clock),
+        .clock(clock),
         .d(mask_31_d),
         .q(mask_31_q)
     );
 
     core64_s_in_ov mask_32 (
-        .clock(mask_32_clock),
+        .clock(clock),
         .d(mask_32_d),
         .q(mask_32_q)
     );
 
     core64_s_in_ov mask_33 (
-        .clock(mask_33_clock),
+        .clock(clock),
         .d(mask_33_d),
         .q(mask_33_q)
     );
 
     core64_s_in_ov mask_34 (
-        .clock(mask_34_clock),
+        .clock(clock),
         .d(mask_34_d),
         .q(mask_34_q)
     );
 
     core64_s_in_ov mask_35 (
-        .clock(mask_35_clock),
+        .clock(clock),
         .d(mask_35_d),
         .q(mask_35_q)
     );
 
     core64_s_in_ov mask_36 (
-        .clock(mask_36_clock),
+        .clock(clock),
         .d(mask_36_d),
         .q(mask_36_q)
     );
 
     core64_s_in_ov mask_37 (
-        .clock(mask_37_clock),
+        .clock(clock),
         .d(mask_37_d),
         .q(mask_37_q)
     );
 
     core64_s_in_ov mask_38 (
-        .clock(mask_38_clock),
+        .clock(clock),
         .d(mask_38_d),
         .q(mask_38_q)
     );
 
     core64_s_in_ov mask_39 (
-        .clock(mask_39_clock),
+        .clock(clock),
         .d(mask_39_d),
         .q(mask_39_q)
     );
 
     core64_s_in_ov mask_40 (
-        .clock(mask_40_clock),
+        .clock(clock),
         .d(mask_40_d),
         .q(mask_40_q)
     );
 
     core64_s_in_ov mask_41 (
-        .clock(mask_41_clock),
+        .clock(clock),
         .d(mask_41_d),
         .q(mask_41_q)
     );
 
     core64_s_in_ov mask_42 (
-        .clock(mask_42_clock),
+        .clock(clock),
         .d(mask_42_d),
         .q(mask_42_q)
     );
 
     core64_s_in_ov mask_43 (
-        .clock(mask_43_clock),
+        .clock(clock),
         .d(mask_43_d),
         .q(mask_43_q)
     );
 
     core64_s_in_ov mask_44 (
-        .clock(mask_44_clock),
+        .clock(clock),
         .d(mask_44_d),
         .q(mask_44_q)
     );
 
     core64_s_in_ov mask_45 (
-        .clock(mask_45_clock),
+        .clock(clock),
         .d(mask_45_d),
         .q(mask_45_q)
     );
 
     core64_s_in_ov mask_46 (
-        .clock(mask_46_clock),
+        .clock(clock),
         .d(mask_46_d),
         .q(mask_46_q)
     );
 
     core64_s_in_ov mask_47 (
-        .clock(mask_47_clock),
+        .clock(clock),
         .d(mask_47_d),
         .q(mask_47_q)
     );
 
     core64_s_in_ov mask_48 (
-        .clock(mask_48_clock),
+        .clock(clock),
         .d(mask_48_d),
         .q(mask_48_q)
     );
 
     core64_s_in_ov mask_49 (
-        .clock(mask_49_clock),
+        .clock(clock),
         .d(mask_49_d),
         .q(mask_49_q)
     );
 
     core64_s_in_ov mask_50 (
-        .clock(mask_50_clock),
+        .clock(clock),
         .d(mask_50_d),
         .q(mask_50_q)
     );
 
     core64_s_in_ov mask_51 (
-        .clock(mask_51_clock),
+        .clock(clock),
         .d(mask_51_d),
         .q(mask_51_q)
     );
 
     core64_s_in_ov mask_52 (
-        .clock(mask_52_clock),
+        .clock(clock),
         .d(mask_52_d),
         .q(mask_52_q)
     );
 
     core64_s_in_ov mask_53 (
-        .clock(mask_53_clock),
+        .clock(clock),
         .d(mask_53_d),
         .q(mask_53_q)
     );
 
     core64_s_in_ov mask_54 (
-        .clock(mask_54_clock),
+        .clock(clock),
         .d(mask_54_d),
         .q(mask_54_q)
     );
 
     core64_s_in_ov mask_55 (
-        .clock(mask_55_clock),
+        .clock(clock),
         .d(mask_55_d),
         .q(mask_55_q)
     );
 
     core64_s_in_ov mask_56 (
-        .clock(mask_56_clock),
+        .clock(clock),
         .d(mask_56_d),
         .q(mask_56_q)
     );
 
     core64_s_in_ov mask_57 (
-        .clock(mask_57_clock),
+        .clock(clock),
         .d(mask_57_d),
         .q(mask_57_q)
     );
 
     core64_s_in_ov mask_58 (
-        .clock(mask_58_clock),
+        .clock(clock),
         .d(mask_58_d),
         .q(mask_58_q)
     );
 
     core64_s_in_ov mask_59 (
-        .clock(mask_59_clock),
+        .clock(clock),
         .d(mask_59_d),
         .q(mask_59_q)
     );
 
     core64_s_in_ov mask_60 (
-        .clock(mask_60_clock),
+        .clock(clock),
         .d(mask_60_d),
         .q(mask_60_q)
     );
 
     core64_s_in_ov mask_61 (
-        .clock(mask_61_clock),
+        .clock(clock),
         .d(mask_61_d),
         .q(mask_61_q)
     );
 
     core64_s_in_ov mask_62 (
-        .clock(mask_62_clock),
+        .clock(clock),
         .d(mask_62_d),
         .q(mask_62_q)
     );
 
     core64_wta_skew skew_0 (
-        .clock(skew_0_clock),
+        .clock(clock),
         .shift(skew_0_shift),
         .d(skew_0_d),
         .q(skew_0_q)
     );
 
     core64_s_upsample_od lc_0 (
-        .clock(lc_0_clock),
+        .clock(clock),
         .d(lc_0_d),
         .q(lc_0_q)
     );
 
     core64_s_upsample_od lc_1 (
-        .clock(lc_1_clock),
+        .clock(clock),
         .d(lc_1_d),
         .q(lc_1_q)
     );
 
     core64_s_upsample_od lc_2 (
-        .clock(lc_2_clock),
+        .clock(clock),
         .d(lc_2_d),
         .q(lc_2_q)
     );
 
     core64_s_upsample_od lc_3 (
-        .clock(lc_3_clock),
+        .clock(clock),
         .d(lc_3_d),
         .q(lc_3_q)
     );
 
     core64_s_upsample_od lc_4 (
-        .clock(lc_4_clock),
+        .clock(clock),
         .d(lc_4_d),
         .q(lc_4_q)
     );
 
     core64_s_upsample_od lc_5 (
-        .clock(lc_5_clock),
+        .clock(clock),
         .d(lc_5_d),
         .q(lc_5_q)
     );
 
     core64_s_upsample_od lc_6 (
-        .clock(lc_6_clock),
+        .clock(clock),
         .d(lc_6_d),
         .q(lc_6_q)
     );
 
     core64_s_upsample_od lc_7 (
-        .clock(lc_7_clock),
+        .clock(clock),
         .d(lc_7_d),
         .q(lc_7_q)
     );
 
     core64_s_upsample_od lc_8 (
-        .clock(lc_8_clock),
+        .clock(clock),
         .d(lc_8_d),
         .q(lc_8_q)
     );
 
     core64_s_upsample_od lc_9 (
-        .clock(lc_9_clock),
+        .clock(clock),
         .d(lc_9_d),
         .q(lc_9_q)
     );
 
     core64_s_upsample_od lc_10 (
-        .clock(lc_10_clock),
+        .clock(clock),
         .d(lc_10_d),
         .q(lc_10_q)
     );
 
     core64_s_upsample_od lc_11 (
-        .clock(lc_11_clock),
+        .clock(clock),
         .d(lc_11_d),
         .q(lc_11_q)
     );
 
     core64_s_upsample_od lc_12 (
-        .clock(lc_12_clock),
+        .clock(clock),
         .d(lc_12_d),
         .q(lc_12_q)
     );
 
     core64_s_upsample_od lc_13 (
-        .clock(lc_13_clock),
+        .clock(clock),
         .d(lc_13_d),
         .q(lc_13_q)
     );
 
     core64_s_upsample_od lc_14 (
-        .clock(lc_14_clock),
+        .clock(clock),
         .d(lc_14_d),
         .q(lc_14_q)
     );
 
     core64_s_upsample_od lc_15 (
-        .clock(lc_15_clock),
+        .clock(clock),
         .d(lc_15_d),
         .q(lc_15_q)
     );
 
     core64_s_upsample_od lc_16 (
-        .clock(lc_16_clock),
+        .clock(clock),
         .d(lc_16_d),
         .q(lc_16_q)
     );
 
     core64_s_upsample_od lc_17 (
-        .clock(lc_17_clock),
+        .clock(clock),
         .d(lc_17_d),
         .q(lc_17_q)
     );
 
     core64_s_upsample_od lc_18 (
-        .clock(lc_18_clock),
+        .clock(clock),
         .d(lc_18_d),
         .q(lc_18_q)
     );
 
     core64_s_upsample_od lc_19 (
-        .clock(lc_19_clock),
+        .clock(clock),
         .d(lc_19_d),
         .q(lc_19_q)
     );
 
     core64_s_upsample_od lc_20 (
-        .clock(lc_20_clock),
+        .clock(clock),
         .d(lc_20_d),
         .q(lc_20_q)
     );
 
     core64_s_upsample_od lc_21 (
-        .clock(lc_21_clock),
+        .clock(clock),
         .d(lc_21_d),
         .q(lc_21_q)
     );
 
     core64_s_upsample_od lc_22 (
-        .clock(lc_22_clock),
+        .clock(clock),
         .d(lc_22_d),
         .q(lc_22_q)
     );
 
     core64_s_upsample_od lc_23 (
-        .clock(lc_23_clock),
+        .clock(clock),
         .d(lc_23_d),
         .q(lc_23_q)
     );
 
     core64_s_upsample_od lc_24 (
-        .clock(lc_24_clock),
+        .clock(clock),
         .d(lc_24_d),
         .q(lc_24_q)
     );
 
     core64_s_upsample_od lc_25 (
-        .clock(lc_25_clock),
+        .clock(clock),
         .d(lc_25_d),
         .q(lc_25_q)
     );
 
     core64_s_upsample_od lc_26 (
-        .clock(lc_26_clock),
+        .clock(clock),
         .d(lc_26_d),
         .q(lc_26_q)
     );
 
     core64_s_upsample_od lc_27 (
-        .clock(lc_27_clock),
+        .clock(clock),
         .d(lc_27_d),
         .q(lc_27_q)
     );
 
     core64_s_upsample_od lc_28 (
-        .clock(lc_28_clock),
+        .clock(clock),
         .d(lc_28_d),
         .q(lc_28_q)
     );
 
     core64_s_upsample_od lc_29 (
-        .clock(lc_29_clock),
+        .clock(clock),
         .d(lc_29_d),
         .q(lc_29_q)
     );
 
     core64_s_upsample_od lc_30 (
-        .clock(lc_30_clock),
+        .clock(clock),
         .d(lc_30_d),
         .q(lc_30_q)
     );
 
     core64_s_upsample_od lc_31 (
-        .clock(lc_31_clock),
+        .clock(clock),
         .d(lc_31_d),
         .q(lc_31_q)
     );
 
     core64_s_upsample_od lc_32 (
-        .clock(lc_32_clock),
+        .clock(clock),
         .d(lc_32_d),
         .q(lc_32_q)
     );
 
     core64_s_upsample_od lc_33 (
-        .clock(lc_33_clock),
+        .clock(clock),
         .d(lc_33_d),
         .q(lc_33_q)
     );
 
     core64_s_upsample_od lc_34 (
-        .clock(lc_34_clock),
+        .clock(clock),
         .d(lc_34_d),
         .q(lc_34_q)
     );
 
     core64_s_upsample_od lc_35 (
-        .clock(lc_35_clock),
+        .clock(clock),
         .d(lc_35_d),
         .q(lc_35_q)
     );
 
     core64_s_upsample_od lc_36 (
-        .clock(lc_36_clock),
+        .clock(clock),
         .d(lc_36_d),
         .q(lc_36_q)
     );
 
     core64_s_upsample_od lc_37 (
-        .clock(lc_37_clock),
+        .clock(clock),
         .d(lc_37_d),
         .q(lc_37_q)
     );
 
     core64_s_upsample_od lc_38 (
-        .clock(lc_38_clock),
+        .clock(clock),
         .d(lc_38_d),
         .q(lc_38_q)
     );
 
     core64_s_upsample_od lc_39 (
-        .clock(lc_39_clock),
+        .clock(clock),
         .d(lc_39_d),
         .q(lc_39_q)
     );
 
     core64_s_upsample_od lc_40 (
-        .clock(lc_40_clock),
+        .clock(clock),
         .d(lc_40_d),
         .q(lc_40_q)
     );
 
     core64_s_upsample_od lc_41 (
-        .clock(lc_41_clock),
+        .clock(clock),
         .d(lc_41_d),
         .q(lc_41_q)
     );
 
     core64_s_upsample_od lc_42 (
-        .clock(lc_42_clock),
+        .clock(clock),
         .d(lc_42_d),
         .q(lc_42_q)
     );
 
     core64_s_upsample_od lc_43 (
-        .clock(lc_43_clock),
+        .clock(clock),
         .d(lc_43_d),
         .q(lc_43_q)
     );
 
     core64_s_upsample_od lc_44 (
-        .clock(lc_44_clock),
+        .clock(clock),
         .d(lc_44_d),
         .q(lc_44_q)
     );
 
     core64_s_upsample_od lc_45 (
-        .clock(lc_45_clock),
+        .clock(clock),
         .d(lc_45_d),
         .q(lc_45_q)
     );
 
     core64_s_upsample_od lc_46 (
-        .clock(lc_46_clock),
+        .clock(clock),
         .d(lc_46_d),
         .q(lc_46_q)
     );
 
     core64_s_upsample_od lc_47 (
-        .clock(lc_47_clock),
+        .clock(clock),
         .d(lc_47_d),
         .q(lc_47_q)
     );
 
     core64_s_upsample_od lc_48 (
-        .clock(lc_48_clock),
+        .clock(clock),
         .d(lc_48_d),
         .q(lc_48_q)
     );
 
     core64_s_upsample_od lc_49 (
-        .clock(lc_49_clock),
+        .clock(clock),
         .d(lc_49_d),
         .q(lc_49_q)
     );
 
     core64_s_upsample_od lc_50 (
-        .clock(lc_50_clock),
+        .clock(clock),
         .d(lc_50_d),
         .q(lc_50_q)
     );
 
     core64_s_upsample_od lc_51 (
-        .clock(lc_51_clock),
+        .clock(clock),
         .d(lc_51_d),
         .q(lc_51_q)
     );
 
     core64_s_upsample_od lc_52 (
-        .clock(lc_52_clock),
+        .clock(clock),
         .d(lc_52_d),
         .q(lc_52_q)
     );
 
     core64_s_upsample_od lc_53 (
-        .clock(lc_53_clock),
+        .clock(clock),
         .d(lc_53_d),
         .q(lc_53_q)
     );
 
     core64_s_upsample_od lc_54 (
-        .clock(lc_54_clock),
+        .clock(clock),
         .d(lc_54_d),
         .q(lc_54_q)
     );
 
     core64_s_upsample_od lc_55 (
-        .clock(lc_55_clock),
+        .clock(clock),
         .d(lc_55_d),
         .q(lc_55_q)
     );
 
     core64_s_upsample_od lc_56 (
-        .clock(lc_56_clock),
+        .clock(clock),
         .d(lc_56_d),
         .q(lc_56_q)
     );
 
     core64_s_upsample_od lc_57 (
-        .clock(lc_57_clock),
+        .clock(clock),
         .d(lc_57_d),
         .q(lc_57_q)
     );
 
     core64_s_upsample_od lc_58 (
-        .clock(lc_58_clock),
+        .clock(clock),
         .d(lc_58_d),
         .q(lc_58_q)
     );
 
     core64_s_upsample_od lc_59 (
-        .clock(lc_59_clock),
+        .clock(clock),
         .d(lc_59_d),
         .q(lc_59_q)
     );
 
     core64_s_upsample_od lc_60 (
-        .clock(lc_60_clock),
+        .clock(clock),
         .d(lc_60_d),
         .q(lc_60_q)
     );
 
     core64_s_upsample_od lc_61 (
-        .clock(lc_61_clock),
+        .clock(clock),
         .d(lc_61_d),
         .q(lc_61_q)
     );
 
     core64_s_upsample_od lc_62 (
-        .clock(lc_62_clock),
+        .clock(clock),
         .d(lc_62_d),
         .q(lc_62_q)
     );
 
     core64_s_lrcheck_od ld_0 (
-        .clock(ld_0_clock),
+        .clock(clock),
         .d(ld_0_d),
         .q(ld_0_q)
     );
 
     core64_s_lrcheck_od ld_1 (
-        .clock(ld_1_clock),
+        .clock(clock),
         .d(ld_1_d),
         .q(ld_1_q)
     );
 
     core64_s_lrcheck_od ld_2 (
-        .clock(ld_2_clock),
+        .clock(clock),
         .d(ld_2_d),
         .q(ld_2_q)
     );
 
     core64_s_lrcheck_od ld_3 (
-        .clock(ld_3_clock),
+        .clock(clock),
         .d(ld_3_d),
         .q(ld_3_q)
     );
 
     core64_s_lrcheck_od ld_4 (
-        .clock(ld_4_clock),
+        .clock(clock),
         .d(ld_4_d),
         .q(ld_4_q)
     );
 
     core64_s_lrcheck_od ld_5 (
-        .clock(ld_5_clock),
+        .clock(clock),
         .d(ld_5_d),
         .q(ld_5_q)
     );
 
     core64_s_lrcheck_od ld_6 (
-        .clock(ld_6_clock),
+        .clock(clock),
         .d(ld_6_d),
         .q(ld_6_q)
     );
 
     core64_s_lrcheck_od ld_7 (
-        .clock(ld_7_clock),
+        .clock(clock),
         .d(ld_7_d),
         .q(ld_7_q)
     );
 
     core64_s_lrcheck_od ld_8 (
-        .clock(ld_8_clock),
+        .clock(clock),
         .d(ld_8_d),
         .q(ld_8_q)
     );
 
     core64_s_lrcheck_od ld_9 (
-        .clock(ld_9_clock),
+        .clock(clock),
         .d(ld_9_d),
         .q(ld_9_q)
     );
 
     core64_s_lrcheck_od ld_10 (
-        .clock(ld_10_clock),
+        .clock(clock),
         .d(ld_10_d),
         .q(ld_10_q)
     );
 
     core64_s_lrcheck_od ld_11 (
-        .clock(ld_11_clock),
+        .clock(clock),
         .d(ld_11_d),
         .q(ld_11_q)
     );
 
     core64_s_lrcheck_od ld_12 (
-        .clock(ld_12_clock),
+        .clock(clock),
         .d(ld_12_d),
         .q(ld_12_q)
     );
 
     core64_s_lrcheck_od ld_13 (
-        .clock(ld_13_clock),
+        .clock(clock),
         .d(ld_13_d),
         .q(ld_13_q)
     );
 
     core64_s_lrcheck_od ld_14 (
-        .clock(ld_14_clock),
+        .clock(clock),
         .d(ld_14_d),
         .q(ld_14_q)
     );
 
     core64_s_lrcheck_od ld_15 (
-        .clock(ld_15_clock),
+        .clock(clock),
         .d(ld_15_d),
         .q(ld_15_q)
     );
 
     core64_s_lrcheck_od ld_16 (
-        .clock(ld_16_clock),
+        .clock(clock),
         .d(ld_16_d),
         .q(ld_16_q)
     );
 
     core64_s_lrcheck_od ld_17 (
-        .clock(ld_17_clock),
+        .clock(clock),
         .d(ld_17_d),
         .q(ld_17_q)
     );
 
     core64_s_lrcheck_od ld_18 (
-        .clock(ld_18_clock),
+        .clock(clock),
         .d(ld_18_d),
         .q(ld_18_q)
     );
 
     core64_s_lrcheck_od ld_19 (
-        .clock(ld_19_clock),
+        .clock(clock),
         .d(ld_19_d),
         .q(ld_19_q)
     );
 
     core64_s_lrcheck_od ld_20 (
-        .clock(ld_20_clock),
+        .clock(clock),
         .d(ld_20_d),
         .q(ld_20_q)
     );
 
     core64_s_lrcheck_od ld_21 (
-        .clock(ld_21_clock),
+        .clock(clock),
         .d(ld_21_d),
         .q(ld_21_q)
     );
 
     core64_s_lrcheck_od ld_22 (
-        .clock(ld_22_clock),
+        .clock(clock),
         .d(ld_22_d),
         .q(ld_22_q)
     );
 
     core64_s_lrcheck_od ld_23 (
-        .clock(ld_23_clock),
+        .clock(clock),
         .d(ld_23_d),
         .q(ld_23_q)
     );
 
     core64_s_lrcheck_od ld_24 (
-        .clock(ld_24_clock),
+        .clock(clock),
         .d(ld_24_d),
         .q(ld_24_q)
     );
 
     core64_s_lrcheck_od ld_25 (
-        .clock(ld_25_clock),
+        .clock(clock),
         .d(ld_25_d),
         .q(ld_25_q)
     );
 
     core64_s_lrcheck_od ld_26 (
-        .clock(ld_26_clock),
+        .clock(clock),
         .d(ld_26_d),
         .q(ld_26_q)
     );
 
     core64_s_lrcheck_od ld_27 (
-        .clock(ld_27_clock),
+        .clock(clock),
         .d(ld_27_d),
         .q(ld_27_q)
     );
 
     core64_s_lrcheck_od ld_28 (
-        .clock(ld_28_clock),
+        .clock(clock),
         .d(ld_28_d),
         .q(ld_28_q)
     );
 
     core64_s_lrcheck_od ld_29 (
-        .clock(ld_29_clock),
+        .clock(clock),
         .d(ld_29_d),
         .q(ld_29_q)
     );
 
     core64_s_lrcheck_od ld_30 (
-        .clock(ld_30_clock),
+        .clock(clock),
         .d(ld_30_d),
         .q(ld_30_q)
     );
 
     core64_s_lrcheck_od ld_31 (
-        .clock(ld_31_clock),
+        .clock(clock),
         .d(ld_31_d),
         .q(ld_31_q)
     );
 
     core64_s_lrcheck_od ld_32 (
-        .clock(ld_32_clock),
+        .clock(clock),
         .d(ld_32_d),
         .q(ld_32_q)
     );
 
     core64_s_lrcheck_od ld_33 (
-        .clock(ld_33_clock),
+        .clock(clock),
         .d(ld_33_d),
         .q(ld_33_q)
     );
 
     core64_s_lrcheck_od ld_34 (
-        .clock(ld_34_clock),
+        .clock(clock),
         .d(ld_34_d),
         .q(ld_34_q)
     );
 
     core64_s_lrcheck_od ld_35 (
-        .clock(ld_35_clock),
+        .clock(clock),
         .d(ld_35_d),
         .q(ld_35_q)
     );
 
     core64_s_lrcheck_od ld_36 (
-        .clock(ld_36_clock),
+        .clock(clock),
         .d(ld_36_d),
         .q(ld_36_q)
     );
 
     core64_s_lrcheck_od ld_37 (
-        .clock(ld_37_clock),
+        .clock(clock),
         .d(ld_37_d),
         .q(ld_37_q)
     );
 
     core64_s_lrcheck_od ld_38 (
-        .clock(ld_38_clock),
+        .clock(clock),
         .d(ld_38_d),
         .q(ld_38_q)
     );
 
     core64_s_lrcheck_od ld_39 (
-        .clock(ld_39_clock),
+        .clock(clock),
         .d(ld_39_d),
         .q(ld_39_q)
     );
 
     core64_s_lrcheck_od ld_40 (
-        .clock(ld_40_clock),
+        .clock(clock),
         .d(ld_40_d),
         .q(ld_40_q)
     );
 
     core64_s_lrcheck_od ld_41 (
-        .clock(ld_41_clock),
+        .clock(clock),
         .d(ld_41_d),
         .q(ld_41_q)
     );
 
     core64_s_lrcheck_od ld_42 (
-        .clock(ld_42_clock),
+        .clock(clock),
         .d(ld_42_d),
         .q(ld_42_q)
     );
 
     core64_s_lrcheck_od ld_43 (
-        .clock(ld_43_clock),
+        .clock(clock),
         .d(ld_43_d),
         .q(ld_43_q)
     );
 
     core64_s_lrcheck_od ld_44 (
-        .clock(ld_44_clock),
+        .clock(clock),
         .d(ld_44_d),
         .q(ld_44_q)
     );
 
     core64_s_lrcheck_od ld_45 (
-        .clock(ld_45_clock),
+        .clock(clock),
         .d(ld_45_d),
         .q(ld_45_q)
     );
 
     core64_s_lrcheck_od ld_46 (
-        .clock(ld_46_clock),
+        .clock(clock),
         .d(ld_46_d),
         .q(ld_46_q)
     );
 
     core64_s_lrcheck_od ld_47 (
-        .clock(ld_47_clock),
+        .clock(clock),
         .d(ld_47_d),
         .q(ld_47_q)
     );
 
     core64_s_lrcheck_od ld_48 (
-        .clock(ld_48_clock),
+        .clock(clock),
         .d(ld_48_d),
         .q(ld_48_q)
     );
 
     core64_s_lrcheck_od ld_49 (
-        .clock(ld_49_clock),
+        .clock(clock),
         .d(ld_49_d),
         .q(ld_49_q)
     );
 
     core64_s_lrcheck_od ld_50 (
-        .clock(ld_50_clock),
+        .clock(clock),
         .d(ld_50_d),
         .q(ld_50_q)
     );
 
     core64_s_lrcheck_od ld_51 (
-        .clock(ld_51_clock),
+        .clock(clock),
         .d(ld_51_d),
         .q(ld_51_q)
     );
 
     core64_s_lrcheck_od ld_52 (
-        .clock(ld_52_clock),
+        .clock(clock),
         .d(ld_52_d),
         .q(ld_52_q)
     );
 
     core64_s_lrcheck_od ld_53 (
-        .clock(ld_53_clock),
+        .clock(clock),
         .d(ld_53_d),
         .q(ld_53_q)
     );
 
     core64_s_lrcheck_od ld_54 (
-        .clock(ld_54_clock),
+        .clock(clock),
         .d(ld_54_d),
         .q(ld_54_q)
     );
 
     core64_s_lrcheck_od ld_55 (
-        .clock(ld_55_clock),
+        .clock(clock),
         .d(ld_55_d),
         .q(ld_55_q)
     );
 
     core64_s_lrcheck_od ld_56 (
-        .clock(ld_56_clock),
+        .clock(clock),
         .d(ld_56_d),
         .q(ld_56_q)
     );
 
     core64_s_lrcheck_od ld_57 (
-        .clock(ld_57_clock),
+        .clock(clock),
         .d(ld_57_d),
         .q(ld_57_q)
     );
 
     core64_s_lrcheck_od ld_58 (
-        .clock(ld_58_clock),
+        .clock(clock),
         .d(ld_58_d),
         .q(ld_58_q)
     );
 
     core64_s_lrcheck_od ld_59 (
-        .clock(ld_59_clock),
+        .clock(clock),
         .d(ld_59_d),
         .q(ld_59_q)
     );
 
     core64_s_lrcheck_od ld_60 (
-        .clock(ld_60_clock),
+        .clock(clock),
         .d(ld_60_d),
         .q(ld_60_q)
     );
 
     core64_s_lrcheck_od ld_61 (
-        .clock(ld_61_clock),
+        .clock(clock),
         .d(ld_61_d),
         .q(ld_61_q)
     );
 
     core64_s_lrcheck_od ld_62 (
-        .clock(ld_62_clock),
+        .clock(clock),
         .d(ld_62_d),
         .q(ld_62_q)
     );
 
     core64_s_upsample_od rc_0 (
-        .clock(rc_0_clock),
+        .clock(clock),
         .d(rc_0_d),
         .q(rc_0_q)
     );
 
     core64_s_upsample_od rc_1 (
-        .clock(rc_1_clock),
+        .clock(clock),
         .d(rc_1_d),
         .q(rc_1_q)
     );
 
     core64_s_upsample_od rc_2 (
-        .clock(rc_2_clock),
+        .clock(clock),
         .d(rc_2_d),
         .q(rc_2_q)
     );
 
     core64_s_upsample_od rc_3 (
-        .clock(rc_3_clock),
+        .clock(clock),
         .d(rc_3_d),
         .q(rc_3_q)
     );
 
     core64_s_upsample_od rc_4 (
-        .clock(rc_4_clock),
+        .clock(clock),
         .d(rc_4_d),
         .q(rc_4_q)
     );
 
     core64_s_upsample_od rc_5 (
-        .clock(rc_5_clock),
+        .clock(clock),
         .d(rc_5_d),
         .q(rc_5_q)
     );
 
     core64_s_upsample_od rc_6 (
-        .clock(rc_6_clock),
+        .clock(clock),
         .d(rc_6_d),
         .q(rc_6_q)
     );
 
     core64_s_upsample_od rc_7 (
-        .clock(rc_7_clock),
+        .clock(clock),
         .d(rc_7_d),
         .q(rc_7_q)
     );
 
     core64_s_upsample_od rc_8 (
-        .clock(rc_8_clock),
+        .clock(clock),
         .d(rc_8_d),
         .q(rc_8_q)
     );
 
     core64_s_upsample_od rc_9 (
-        .clock(rc_9_clock),
+        .clock(clock),
         .d(rc_9_d),
         .q(rc_9_q)
     );
 
     core64_s_upsample_od rc_10 (
-        .clock(rc_10_clock),
+        .clock(clock),
         .d(rc_10_d),
         .q(rc_10_q)
     );
 
     core64_s_upsample_od rc_11 (
-        .clock(rc_11_clock),
+        .clock(clock),
         .d(rc_11_d),
         .q(rc_11_q)
     );
 
     core64_s_upsample_od rc_12 (
-        .clock(rc_12_clock),
+        .clock(clock),
         .d(rc_12_d),
         .q(rc_12_q)
     );
 
     core64_s_upsample_od rc_13 (
-        .clock(rc_13_clock),
+        .clock(clock),
         .d(rc_13_d),
         .q(rc_13_q)
     );
 
     core64_s_upsample_od rc_14 (
-        .clock(rc_14_clock),
+        .clock(clock),
         .d(rc_14_d),
         .q(rc_14_q)
     );
 
     core64_s_upsample_od rc_15 (
-        .clock(rc_15_clock),
+        .clock(clock),
         .d(rc_15_d),
         .q(rc_15_q)
     );
 
     core64_s_upsample_od rc_16 (
-        .clock(rc_16_clock),
+        .clock(clock),
         .d(rc_16_d),
         .q(rc_16_q)
     );
 
     core64_s_upsample_od rc_17 (
-        .clock(rc_17_clock),
+        .clock(clock),
         .d(rc_17_d),
         .q(rc_17_q)
     );
 
     core64_s_upsample_od rc_18 (
-        .clock(rc_18_clock),
+        .clock(clock),
         .d(rc_18_d),
         .q(rc_18_q)
     );
 
     core64_s_upsample_od rc_19 (
-        .clock(rc_19_clock),
+        .clock(clock),
         .d(rc_19_d),
         .q(rc_19_q)
     );
 
     core64_s_upsample_od rc_20 (
-        .clock(rc_20_clock),
+        .clock(clock),
         .d(rc_20_d),
         .q(rc_20_q)
     );
 
     core64_s_upsample_od rc_21 (
-        .clock(rc_21_clock),
+        .clock(clock),
         .d(rc_21_d),
         .q(rc_21_q)
     );
 
     core64_s_upsample_od rc_22 (
-        .clock(rc_22_clock),
+        .clock(clock),
         .d(rc_22_d),
         .q(rc_22_q)
     );
 
     core64_s_upsample_od rc_23 (
-        .clock(rc_23_clock),
+        .clock(clock),
         .d(rc_23_d),
         .q(rc_23_q)
     );
 
     core64_s_upsample_od rc_24 (
-        .clock(rc_24_clock),
+        .clock(clock),
         .d(rc_24_d),
         .q(rc_24_q)
     );
 
     core64_s_upsample_od rc_25 (
-        .clock(rc_25_clock),
+        .clock(clock),
         .d(rc_25_d),
         .q(rc_25_q)
     );
 
     core64_s_upsample_od rc_26 (
-        .clock(rc_26_clock),
+        .clock(clock),
         .d(rc_26_d),
         .q(rc_26_q)
     );
 
     core64_s_upsample_od rc_27 (
-        .clock(rc_27_clock),
+        .clock(clock),
         .d(rc_27_d),
         .q(rc_27_q)
     );
 
     core64_s_upsample_od rc_28 (
-        .clock(rc_28_clock),
+        .clock(clock),
         .d(rc_28_d),
         .q(rc_28_q)
     );
 
     core64_s_upsample_od rc_29 (
-        .clock(rc_29_clock),
+        .clock(clock),
         .d(rc_29_d),
         .q(rc_29_q)
     );
 
     core64_s_upsample_od rc_30 (
-        .clock(rc_30_clock),
+        .clock(clock),
         .d(rc_30_d),
         .q(rc_30_q)
     );
 
     core64_s_upsample_od rc_31 (
-        .clock(rc_31_clock),
+        .clock(clock),
         .d(rc_31_d),
         .q(rc_31_q)
     );
 
     core64_s_upsample_od rc_32 (
-        .clock(rc_32_clock),
+        .clock(clock),
         .d(rc_32_d),
         .q(rc_32_q)
     );
 
     core64_s_upsample_od rc_33 (
-        .clock(rc_33_clock),
+        .clock(clock),
         .d(rc_33_d),
         .q(rc_33_q)
     );
 
     core64_s_upsample_od rc_34 (
-        .clock(rc_34_clock),
+        .clock(clock),
         .d(rc_34_d),
         .q(rc_34_q)
     );
 
     core64_s_upsample_od rc_35 (
-        .clock(rc_35_clock),
+        .clock(clock),
         .d(rc_35_d),
         .q(rc_35_q)
     );
 
     core64_s_upsample_od rc_36 (
-        .clock(rc_36_clock),
+        .clock(clock),
         .d(rc_36_d),
         .q(rc_36_q)
     );
 
     core64_s_upsample_od rc_37 (
-        .clock(rc_37_clock),
+        .clock(clock),
         .d(rc_37_d),
         .q(rc_37_q)
     );
 
     core64_s_upsample_od rc_38 (
-        .clock(rc_38_clock),
+        .clock(clock),
         .d(rc_38_d),
         .q(rc_38_q)
     );
 
     core64_s_upsample_od rc_39 (
-        .clock(rc_39_clock),
+        .clock(clock),
         .d(rc_39_d),
         .q(rc_39_q)
     );
 
     core64_s_upsample_od rc_40 (
-        .clock(rc_40_clock),
+        .clock(clock),
         .d(rc_40_d),
         .q(rc_40_q)
     );
 
     core64_s_upsample_od rc_41 (
-        .clock(rc_41_clock),
+        .clock(clock),
         .d(rc_41_d),
         .q(rc_41_q)
     );
 
     core64_s_upsample_od rc_42 (
-        .clock(rc_42_clock),
+        .clock(clock),
         .d(rc_42_d),
         .q(rc_42_q)
     );
 
     core64_s_upsample_od rc_43 (
-        .clock(rc_43_clock),
+        .clock(clock),
         .d(rc_43_d),
         .q(rc_43_q)
     );
 
     core64_s_upsample_od rc_44 (
-        .clock(rc_44_clock),
+        .clock(clock),
         .d(rc_44_d),
         .q(rc_44_q)
     );
 
     core64_s_upsample_od rc_45 (
-        .clock(rc_45_clock),
+        .clock(clock),
         .d(rc_45_d),
         .q(rc_45_q)
     );
 
     core64_s_upsample_od rc_46 (
-        .clock(rc_46_clock),
+        .clock(clock),
         .d(rc_46_d),
         .q(rc_46_q)
     );
 
     core64_s_upsample_od rc_47 (
-        .clock(rc_47_clock),
+        .clock(clock),
         .d(rc_47_d),
         .q(rc_47_q)
     );
 
     core64_s_upsample_od rc_48 (
-        .clock(rc_48_clock),
+        .clock(clock),
         .d(rc_48_d),
         .q(rc_48_q)
     );
 
     core64_s_upsample_od rc_49 (
-        .clock(rc_49_clock),
+        .clock(clock),
         .d(rc_49_d),
         .q(rc_49_q)
     );
 
     core64_s_upsample_od rc_50 (
-        .clock(rc_50_clock),
+        .clock(clock),
         .d(rc_50_d),
         .q(rc_50_q)
     );
 
     core64_s_upsample_od rc_51 (
-        .clock(rc_51_clock),
+        .clock(clock),
         .d(rc_51_d),
         .q(rc_51_q)
     );
 
     core64_s_upsample_od rc_52 (
-        .clock(rc_52_clock),
+        .clock(clock),
         .d(rc_52_d),
         .q(rc_52_q)
     );
 
     core64_s_upsample_od rc_53 (
-        .clock(rc_53_clock),
+        .clock(clock),
         .d(rc_53_d),
         .q(rc_53_q)
     );
 
     core64_s_upsample_od rc_54 (
-        .clock(rc_54_clock),
+        .clock(clock),
         .d(rc_54_d),
         .q(rc_54_q)
     );
 
     core64_s_upsample_od rc_55 (
-        .clock(rc_55_clock),
+        .clock(clock),
         .d(rc_55_d),
         .q(rc_55_q)
     );
 
     core64_s_upsample_od rc_56 (
-        .clock(rc_56_clock),
+        .clock(clock),
         .d(rc_56_d),
         .q(rc_56_q)
     );
 
     core64_s_upsample_od rc_57 (
-        .clock(rc_57_clock),
+        .clock(clock),
         .d(rc_57_d),
         .q(rc_57_q)
     );
 
     core64_s_upsample_od rc_58 (
-        .clock(rc_58_clock),
+        .clock(clock),
         .d(rc_58_d),
         .q(rc_58_q)
     );
 
     core64_s_upsample_od rc_59 (
-        .clock(rc_59_clock),
+        .clock(clock),
         .d(rc_59_d),
         .q(rc_59_q)
     );
 
     core64_s_upsample_od rc_60 (
-        .clock(rc_60_clock),
+        .clock(clock),
         .d(rc_60_d),
         .q(rc_60_q)
     );
 
     core64_s_upsample_od rc_61 (
-        .clock(rc_61_clock),
+        .clock(clock),
         .d(rc_61_d),
         .q(rc_61_q)
     );
 
     core64_s_upsample_od rc_62 (
-        .clock(rc_62_clock),
+        .clock(clock),
         .d(rc_62_d),
         .q(rc_62_q)
     );
 
     core64_s_lrcheck_od rd_0 (
-        .clock(rd_0_clock),
+        .clock(clock),
         .d(rd_0_d),
         .q(rd_0_q)
     );
 
     core64_s_lrcheck_od rd_1 (
-        .clock(rd_1_clock),
+        .clock(clock),
         .d(rd_1_d),
         .q(rd_1_q)
     );
 
     core64_s_lrcheck_od rd_2 (
-        .clock(rd_2_clock),
+        .clock(clock),
         .d(rd_2_d),
         .q(rd_2_q)
     );
 
     core64_s_lrcheck_od rd_3 (
-        .clock(rd_3_clock),
+        .clock(clock),
         .d(rd_3_d),
         .q(rd_3_q)
     );
 
     core64_s_lrcheck_od rd_4 (
-        .clock(rd_4_clock),
+        .clock(clock),
         .d(rd_4_d),
         .q(rd_4_q)
     );
 
     core64_s_lrcheck_od rd_5 (
-        .clock(rd_5_clock),
+        .clock(clock),
         .d(rd_5_d),
         .q(rd_5_q)
     );
 
     core64_s_lrcheck_od rd_6 (
-        .clock(rd_6_clock),
+        .clock(clock),
         .d(rd_6_d),
         .q(rd_6_q)
     );
 
     core64_s_lrcheck_od rd_7 (
-        .clock(rd_7_clock),
+        .clock(clock),
         .d(rd_7_d),
         .q(rd_7_q)
     );
 
     core64_s_lrcheck_od rd_8 (
-        .clock(rd_8_clock),
+        .clock(clock),
         .d(rd_8_d),
         .q(rd_8_q)
     );
 
     core64_s_lrcheck_od rd_9 (
-        .clock(rd_9_clock),
+        .clock(clock),
         .d(rd_9_d),
         .q(rd_9_q)
     );
 
     core64_s_lrcheck_od rd_10 (
-        .clock(rd_10_clock),
+        .clock(clock),
         .d(rd_10_d),
         .q(rd_10_q)
     );
 
     core64_s_lrcheck_od rd_11 (
-        .clock(rd_11_clock),
+        .clock(clock),
         .d(rd_11_d),
         .q(rd_11_q)
     );
 
     core64_s_lrcheck_od rd_12 (
-        .clock(rd_12_clock),
+        .clock(clock),
         .d(rd_12_d),
         .q(rd_12_q)
     );
 
     core64_s_lrcheck_od rd_13 (
-        .clock(rd_13_clock),
+        .clock(clock),
         .d(rd_13_d),
         .q(rd_13_q)
     );
 
     core64_s_lrcheck_od rd_14 (
-        .clock(rd_14_clock),
+        .clock(clock),
         .d(rd_14_d),
         .q(rd_14_q)
     );
 
     core64_s_lrcheck_od rd_15 (
-        .clock(rd_15_clock),
+        .clock(clock),
         .d(rd_15_d),
         .q(rd_15_q)
     );
 
     core64_s_lrcheck_od rd_16 (
-        .clock(rd_16_clock),
+        .clock(clock),
         .d(rd_16_d),
         .q(rd_16_q)
     );
 
     core64_s_lrcheck_od rd_17 (
-        .clock(rd_17_clock),
+        .clock(clock),
         .d(rd_17_d),
         .q(rd_17_q)
     );
 
     core64_s_lrcheck_od rd_18 (
-        .clock(rd_18_clock),
+        .clock(clock),
         .d(rd_18_d),
         .q(rd_18_q)
     );
 
     core64_s_lrcheck_od rd_19 (
-        .clock(rd_19_clock),
+        .clock(clock),
         .d(rd_19_d),
         .q(rd_19_q)
     );
 
     core64_s_lrcheck_od rd_20 (
-        .clock(rd_20_clock),
+        .clock(clock),
         .d(rd_20_d),
         .q(rd_20_q)
     );
 
     core64_s_lrcheck_od rd_21 (
-        .clock(rd_21_clock),
+        .clock(clock),
         .d(rd_21_d),
         .q(rd_21_q)
     );
 
     core64_s_lrcheck_od rd_22 (
-        .clock(rd_22_clock),
+        .clock(clock),
         .d(rd_22_d),
         .q(rd_22_q)
     );
 
     core64_s_lrcheck_od rd_23 (
-        .clock(rd_23_clock),
+        .clock(clock),
         .d(rd_23_d),
         .q(rd_23_q)
     );
 
     core64_s_lrcheck_od rd_24 (
-        .clock(rd_24_clock),
+        .clock(clock),
         .d(rd_24_d),
         .q(rd_24_q)
     );
 
     core64_s_lrcheck_od rd_25 (
-        .clock(rd_25_clock),
+        .clock(clock),
         .d(rd_25_d),
         .q(rd_25_q)
     );
 
     core64_s_lrcheck_od rd_26 (
-        .clock(rd_26_clock),
+        .clock(clock),
         .d(rd_26_d),
         .q(rd_26_q)
     );
 
     core64_s_lrcheck_od rd_27 (
-        .clock(rd_27_clock),
+        .clock(clock),
         .d(rd_27_d),
         .q(rd_27_q)
     );
 
     core64_s_lrcheck_od rd_28 (
-        .clock(rd_28_clock),
+        .clock(clock),
         .d(rd_28_d),
         .q(rd_28_q)
     );
 
     core64_s_lrcheck_od rd_29 (
-        .clock(rd_29_clock),
+        .clock(clock),
         .d(rd_29_d),
         .q(rd_29_q)
     );
 
     core64_s_lrcheck_od rd_30 (
-        .clock(rd_30_clock),
+        .clock(clock),
         .d(rd_30_d),
         .q(rd_30_q)
     );
 
     core64_s_lrcheck_od rd_31 (
-        .clock(rd_31_clock),
+        .clock(clock),
         .d(rd_31_d),
         .q(rd_31_q)
     );
 
     core64_s_lrcheck_od rd_32 (
-        .clock(rd_32_clock),
+        .clock(clock),
         .d(rd_32_d),
         .q(rd_32_q)
     );
 
     core64_s_lrcheck_od rd_33 (
-        .clock(rd_33_clock),
+        .clock(clock),
         .d(rd_33_d),
         .q(rd_33_q)
     );
 
     core64_s_lrcheck_od rd_34 (
-        .clock(rd_34_clock),
+        .clock(clock),
         .d(rd_34_d),
         .q(rd_34_q)
     );
 
     core64_s_lrcheck_od rd_35 (
-        .clock(rd_35_clock),
+        .clock(clock),
         .d(rd_35_d),
         .q(rd_35_q)
     );
 
     core64_s_lrcheck_od rd_36 (
-        .clock(rd_36_clock),
+        .clock(clock),
         .d(rd_36_d),
         .q(rd_36_q)
     );
 
     core64_s_lrcheck_od rd_37 (
-        .clock(rd_37_clock),
+        .clock(clock),
         .d(rd_37_d),
         .q(rd_37_q)
     );
 
     core64_s_lrcheck_od rd_38 (
-        .clock(rd_38_clock),
+        .clock(clock),
         .d(rd_38_d),
         .q(rd_38_q)
     );
 
     core64_s_lrcheck_od rd_39 (
-        .clock(rd_39_clock),
+        .clock(clock),
         .d(rd_39_d),
         .q(rd_39_q)
     );
 
     core64_s_lrcheck_od rd_40 (
-        .clock(rd_40_clock),
+        .clock(clock),
         .d(rd_40_d),
         .q(rd_40_q)
     );
 
     core64_s_lrcheck_od rd_41 (
-        .clock(rd_41_clock),
+        .clock(clock),
         .d(rd_41_d),
         .q(rd_41_q)
     );
 
     core64_s_lrcheck_od rd_42 (
-        .clock(rd_42_clock),
+        .clock(clock),
         .d(rd_42_d),
         .q(rd_42_q)
     );
 
     core64_s_lrcheck_od rd_43 (
-        .clock(rd_43_clock),
+        .clock(clock),
         .d(rd_43_d),
         .q(rd_43_q)
     );
 
     core64_s_lrcheck_od rd_44 (
-        .clock(rd_44_clock),
+        .clock(clock),
         .d(rd_44_d),
         .q(rd_44_q)
     );
 
     core64_s_lrcheck_od rd_45 (
-        .clock(rd_45_clock),
+        .clock(clock),
         .d(rd_45_d),
         .q(rd_45_q)
     );
 
     core64_s_lrcheck_od rd_46 (
-        .clock(rd_46_clock),
+        .clock(clock),
         .d(rd_46_d),
         .q(rd_46_q)
     );
 
     core64_s_lrcheck_od rd_47 (
-        .clock(rd_47_clock),
+        .clock(clock),
         .d(rd_47_d),
         .q(rd_47_q)
     );
 
     core64_s_lrcheck_od rd_48 (
-        .clock(rd_48_clock),
+        .clock(clock),
         .d(rd_48_d),
         .q(rd_48_q)
     );
 
     core64_s_lrcheck_od rd_49 (
-        .clock(rd_49_clock),
+        .clock(clock),
         .d(rd_49_d),
         .q(rd_49_q)
     );
 
     core64_s_lrcheck_od rd_50 (
-        .clock(rd_50_clock),
+        .clock(clock),
         .d(rd_50_d),
         .q(rd_50_q)
     );
 
     core64_s_lrcheck_od rd_51 (
-        .clock(rd_51_clock),
+        .clock(clock),
         .d(rd_51_d),
         .q(rd_51_q)
     );
 
     core64_s_lrcheck_od rd_52 (
-        .clock(rd_52_clock),
+        .clock(clock),
         .d(rd_52_d),
         .q(rd_52_q)
     );
 
     core64_s_lrcheck_od rd_53 (
-        .clock(rd_53_clock),
+        .clock(clock),
         .d(rd_53_d),
         .q(rd_53_q)
     );
 
     core64_s_lrcheck_od rd_54 (
-        .clock(rd_54_clock),
+        .clock(clock),
         .d(rd_54_d),
         .q(rd_54_q)
     );
 
     core64_s_lrcheck_od rd_55 (
-        .clock(rd_55_clock),
+        .clock(clock),
         .d(rd_55_d),
         .q(rd_55_q)
     );
 
     core64_s_lrcheck_od rd_56 (
-        .clock(rd_56_clock),
+        .clock(clock),
         .d(rd_56_d),
         .q(rd_56_q)
     );
 
     core64_s_lrcheck_od rd_57 (
-        .clock(rd_57_clock),
+        .clock(clock),
         .d(rd_57_d),
         .q(rd_57_q)
     );
 
     core64_s_lrcheck_od rd_58 (
-        .clock(rd_58_clock),
+        .clock(clock),
         .d(rd_58_d),
         .q(rd_58_q)
     );
 
     core64_s_lrcheck_od rd_59 (
-        .clock(rd_59_clock),
+        .clock(clock),
         .d(rd_59_d),
         .q(rd_59_q)
     );
 
     core64_s_lrcheck_od rd_60 (
-        .clock(rd_60_clock),
+        .clock(clock),
         .d(rd_60_d),
         .q(rd_60_q)
     );
 
     core64_s_lrcheck_od rd_61 (
-        .clock(rd_61_clock),
+        .clock(clock),
         .d(rd_61_d),
         .q(rd_61_q)
     );
 
     core64_s_lrcheck_od rd_62 (
-        .clock(rd_62_clock),
+        .clock(clock),
         .d(rd_62_d),
         .q(rd_62_q)
     );
 
     core64_s_in_ov f_push_0 (
-        .clock(f_push_0_clock),
+        .clock(clock),
         .d(f_push_0_d),
         .q(f_push_0_q)
     );
 
     core64_s_in_ov f_push_1 (
-        .clock(f_push_1_clock),
+        .clock(clock),
         .d(f_push_1_d),
         .q(f_push_1_q)
     );
 
     core64_s_in_ov f_push_2 (
-        .clock(f_push_2_clock),
+        .clock(clock),
         .d(f_push_2_d),
         .q(f_push_2_q)
     );
 
     core64_s_in_ov f_push_3 (
-        .clock(f_push_3_clock),
+        .clock(clock),
         .d(f_push_3_d),
         .q(f_push_3_q)
     );
 
     core64_s_in_ov f_push_4 (
-        .clock(f_push_4_clock),
+        .clock(clock),
         .d(f_push_4_d),
         .q(f_push_4_q)
     );
 
     core64_s_in_ov f_push_5 (
-        .clock(f_push_5_clock),
+        .clock(clock),
         .d(f_push_5_d),
         .q(f_push_5_q)
     );
 
     core64_s_in_ov f_emit_0 (
-        .clock(f_emit_0_clock),
+        .clock(clock),
         .d(f_emit_0_d),
         .q(f_emit_0_q)
     );
 
     core64_s_in_ov f_emit_1 (
-        .clock(f_emit_1_clock),
+        .clock(clock),
         .d(f_emit_1_d),
         .q(f_emit_1_q)
     );
 
     core64_s_in_ov f_emit_2 (
-        .clock(f_emit_2_clock),
+        .clock(clock),
         .d(f_emit_2_d),
         .q(f_emit_2_q)
     );
 
     core64_s_in_ov f_emit_3 (
-        .clock(f_emit_3_clock),
+        .clock(clock),
         .d(f_emit_3_d),
         .q(f_emit_3_q)
     );
 
     core64_s_in_ov f_emit_4 (
-        .clock(f_emit_4_clock),
+        .clock(clock),
         .d(f_emit_4_d),
         .q(f_emit_4_q)
     );
 
     core64_s_in_ov f_emit_5 (
-        .clock(f_emit_5_clock),
+        .clock(clock),
         .d(f_emit_5_d),
         .q(f_emit_5_q)
     );
 
     core64_s_in_ov f_sof_0 (
-        .clock(f_sof_0_clock),
+        .clock(clock),
         .d(f_sof_0_d),
         .q(f_sof_0_q)
     );
 
     core64_s_in_ov f_sof_1 (
-        .clock(f_sof_1_clock),
+        .clock(clock),
         .d(f_sof_1_d),
         .q(f_sof_1_q)
     );
 
     core64_s_in_ov f_sof_2 (
-        .clock(f_sof_2_clock),
+        .clock(clock),
         .d(f_sof_2_d),
         .q(f_sof_2_q)
     );
 
     core64_s_in_ov f_sof_3 (
-        .clock(f_sof_3_clock),
+        .clock(clock),
         .d(f_sof_3_d),
         .q(f_sof_3_q)
     );
 
     core64_s_in_ov f_sof_4 (
-        .clock(f_sof_4_clock),
+        .clock(clock),
         .d(f_sof_4_d),
         .q(f_sof_4_q)
     );
 
     core64_s_in_ov f_sof_5 (
-        .clock(f_sof_5_clock),
+        .clock(clock),
         .d(f_sof_5_d),
         .q(f_sof_5_q)
     );
 
     core64_s_in_ov f_eol_0 (
-        .clock(f_eol_0_clock),
+        .clock(clock),
         .d(f_eol_0_d),
         .q(f_eol_0_q)
     );
 
     core64_s_in_ov f_eol_1 (
-        .clock(f_eol_1_clock),
+        .clock(clock),
         .d(f_eol_1_d),
         .q(f_eol_1_q)
     );
 
     core64_s_in_ov f_eol_2 (
-        .clock(f_eol_2_clock),
+        .clock(clock),
         .d(f_eol_2_d),
         .q(f_eol_2_q)
     );
 
     core64_s_in_ov f_eol_3 (
-        .clock(f_eol_3_clock),
+        .clock(clock),
         .d(f_eol_3_d),
         .q(f_eol_3_q)
     );
 
     core64_s_in_ov f_eol_4 (
-        .clock(f_eol_4_clock),
+        .clock(clock),
         .d(f_eol_4_d),
         .q(f_eol_4_q)
     );
 
     core64_s_in_ov f_eol_5 (
-        .clock(f_eol_5_clock),
+        .clock(clock),
         .d(f_eol_5_d),
         .q(f_eol_5_q)
     );
 
     core64_s_lrcheck_od dl_0 (
-        .clock(dl_0_clock),
+        .clock(clock),
         .d(dl_0_d),
         .q(dl_0_q)
     );
 
     core64_s_lrcheck_od dl_1 (
-        .clock(dl_1_clock),
+        .clock(clock),
         .d(dl_1_d),
         .q(dl_1_q)
     );
 
     core64_s_lrcheck_od dl_2 (
-        .clock(dl_2_clock),
+        .clock(clock),
         .d(dl_2_d),
         .q(dl_2_q)
     );
 
     core64_s_lrcheck_od dl_3 (
-        .clock(dl_3_clock),
+        .clock(clock),
         .d(dl_3_d),
         .q(dl_3_q)
     );
 
     core64_s_lrcheck_od dl_4 (
-        .clock(dl_4_clock),
+        .clock(clock),
         .d(dl_4_d),
         .q(dl_4_q)
     );
 
     core64_s_lrcheck_od dl_5 (
-        .clock(dl_5_clock),
+        .clock(clock),
         .d(dl_5_d),
         .q(dl_5_q)
     );
 
     core64_s_lrcheck_od dl_6 (
-        .clock(dl_6_clock),
+        .clock(clock),
         .d(dl_6_d),
         .q(dl_6_q)
     );
 
     core64_s_lrcheck_od dl_7 (
-        .clock(dl_7_clock),
+        .clock(clock),
         .d(dl_7_d),
         .q(dl_7_q)
     );
 
     core64_s_lrcheck_od dl_8 (
-        .clock(dl_8_clock),
+        .clock(clock),
         .d(dl_8_d),
         .q(dl_8_q)
     );
 
     core64_s_lrcheck_od dl_9 (
-        .clock(dl_9_clock),
+        .clock(clock),
         .d(dl_9_d),
         .q(dl_9_q)
     );
 
     core64_s_lrcheck_od dl_10 (
-        .clock(dl_10_clock),
+        .clock(clock),
         .d(dl_10_d),
         .q(dl_10_q)
     );
 
     core64_s_lrcheck_od dl_11 (
-        .clock(dl_11_clock),
+        .clock(clock),
         .d(dl_11_d),
         .q(dl_11_q)
     );
 
     core64_s_lrcheck_od dl_12 (
-        .clock(dl_12_clock),
+        .clock(clock),
         .d(dl_12_d),
         .q(dl_12_q)
     );
 
     core64_s_lrcheck_od dl_13 (
-        .clock(dl_13_clock),
+        .clock(clock),
         .d(dl_13_d),
         .q(dl_13_q)
     );
 
     core64_s_lrcheck_od dl_14 (
-        .clock(dl_14_clock),
+        .clock(clock),
         .d(dl_14_d),
         .q(dl_14_q)
     );
 
     core64_s_lrcheck_od dl_15 (
-        .clock(dl_15_clock),
+        .clock(clock),
         .d(dl_15_d),
         .q(dl_15_q)
     );
 
     core64_s_lrcheck_od dl_16 (
-        .clock(dl_16_clock),
+        .clock(clock),
         .d(dl_16_d),
         .q(dl_16_q)
     );
 
     core64_s_lrcheck_od dl_17 (
-        .clock(dl_17_clock),
+        .clock(clock),
         .d(dl_17_d),
         .q(dl_17_q)
     );
 
     core64_s_lrcheck_od dl_18 (
-        .clock(dl_18_clock),
+        .clock(clock),
         .d(dl_18_d),
         .q(dl_18_q)
     );
 
     core64_s_lrcheck_od dl_19 (
-        .clock(dl_19_clock),
+        .clock(clock),
         .d(dl_19_d),
         .q(dl_19_q)
     );
 
     core64_s_lrcheck_od dl_20 (
-        .clock(dl_20_clock),
+        .clock(clock),
         .d(dl_20_d),
         .q(dl_20_q)
     );
 
     core64_s_lrcheck_od dl_21 (
-        .clock(dl_21_clock),
+        .clock(clock),
         .d(dl_21_d),
         .q(dl_21_q)
     );
 
     core64_s_lrcheck_od dl_22 (
-        .clock(dl_22_clock),
+        .clock(clock),
         .d(dl_22_d),
         .q(dl_22_q)
     );
 
     core64_s_lrcheck_od dl_23 (
-        .clock(dl_23_clock),
+        .clock(clock),
         .d(dl_23_d),
         .q(dl_23_q)
     );
 
     core64_s_lrcheck_od dl_24 (
-        .clock(dl_24_clock),
+        .clock(clock),
         .d(dl_24_d),
         .q(dl_24_q)
     );
 
     core64_s_lrcheck_od dl_25 (
-        .clock(dl_25_clock),
+        .clock(clock),
         .d(dl_25_d),
         .q(dl_25_q)
     );
 
     core64_s_lrcheck_od dl_26 (
-        .clock(dl_26_clock),
+        .clock(clock),
         .d(dl_26_d),
         .q(dl_26_q)
     );
 
     core64_s_lrcheck_od dl_27 (
-        .clock(dl_27_clock),
+        .clock(clock),
         .d(dl_27_d),
         .q(dl_27_q)
     );
 
     core64_s_lrcheck_od dl_28 (
-        .clock(dl_28_clock),
+        .clock(clock),
         .d(dl_28_d),
         .q(dl_28_q)
     );
 
     core64_s_lrcheck_od dl_29 (
-        .clock(dl_29_clock),
+        .clock(clock),
         .d(dl_29_d),
         .q(dl_29_q)
     );
 
     core64_s_lrcheck_od dl_30 (
-        .clock(dl_30_clock),
+        .clock(clock),
         .d(dl_30_d),
         .q(dl_30_q)
     );
 
     core64_s_lrcheck_od dl_31 (
-        .clock(dl_31_clock),
+        .clock(clock),
         .d(dl_31_d),
         .q(dl_31_q)
     );
 
     core64_s_lrcheck_od dl_32 (
-        .clock(dl_32_clock),
+        .clock(clock),
         .d(dl_32_d),
         .q(dl_32_q)
     );
 
     core64_s_lrcheck_od dl_33 (
-        .clock(dl_33_clock),
+        .clock(clock),
         .d(dl_33_d),
         .q(dl_33_q)
     );
 
     core64_s_lrcheck_od dl_34 (
-        .clock(dl_34_clock),
+        .clock(clock),
         .d(dl_34_d),
         .q(dl_34_q)
     );
 
     core64_s_lrcheck_od dl_35 (
-        .clock(dl_35_clock),
+        .clock(clock),
         .d(dl_35_d),
         .q(dl_35_q)
     );
 
     core64_s_lrcheck_od dl_36 (
-        .clock(dl_36_clock),
+        .clock(clock),
         .d(dl_36_d),
         .q(dl_36_q)
     );
 
     core64_s_lrcheck_od dl_37 (
-        .clock(dl_37_clock),
+        .clock(clock),
         .d(dl_37_d),
         .q(dl_37_q)
     );
 
     core64_s_lrcheck_od dl_38 (
-        .clock(dl_38_clock),
+        .clock(clock),
         .d(dl_38_d),
         .q(dl_38_q)
     );
 
     core64_s_lrcheck_od dl_39 (
-        .clock(dl_39_clock),
+        .clock(clock),
         .d(dl_39_d),
         .q(dl_39_q)
     );
 
     core64_s_lrcheck_od dl_40 (
-        .clock(dl_40_clock),
+        .clock(clock),
         .d(dl_40_d),
         .q(dl_40_q)
     );
 
     core64_s_lrcheck_od dl_41 (
-        .clock(dl_41_clock),
+        .clock(clock),
         .d(dl_41_d),
         .q(dl_41_q)
     );
 
     core64_s_lrcheck_od dl_42 (
-        .clock(dl_42_clock),
+        .clock(clock),
         .d(dl_42_d),
         .q(dl_42_q)
     );
 
     core64_s_lrcheck_od dl_43 (
-        .clock(dl_43_clock),
+        .clock(clock),
         .d(dl_43_d),
         .q(dl_43_q)
     );
 
     core64_s_lrcheck_od dl_44 (
-        .clock(dl_44_clock),
+        .clock(clock),
         .d(dl_44_d),
         .q(dl_44_q)
     );
 
     core64_s_lrcheck_od dl_45 (
-        .clock(dl_45_clock),
+        .clock(clock),
         .d(dl_45_d),
         .q(dl_45_q)
     );
 
     core64_s_lrcheck_od dl_46 (
-        .clock(dl_46_clock),
+        .clock(clock),
         .d(dl_46_d),
         .q(dl_46_q)
     );
 
     core64_s_lrcheck_od dl_47 (
-        .clock(dl_47_clock),
+        .clock(clock),
         .d(dl_47_d),
         .q(dl_47_q)
     );
 
     core64_s_lrcheck_od dl_48 (
-        .clock(dl_48_clock),
+        .clock(clock),
         .d(dl_48_d),
         .q(dl_48_q)
     );
 
     core64_s_lrcheck_od dl_49 (
-        .clock(dl_49_clock),
+        .clock(clock),
         .d(dl_49_d),
         .q(dl_49_q)
     );
 
     core64_s_lrcheck_od dl_50 (
-        .clock(dl_50_clock),
+        .clock(clock),
         .d(dl_50_d),
         .q(dl_50_q)
     );
 
     core64_s_lrcheck_od dl_51 (
-        .clock(dl_51_clock),
+        .clock(clock),
         .d(dl_51_d),
         .q(dl_51_q)
     );
 
     core64_s_lrcheck_od dl_52 (
-        .clock(dl_52_clock),
+        .clock(clock),
         .d(dl_52_d),
         .q(dl_52_q)
     );
 
     core64_s_lrcheck_od dl_53 (
-        .clock(dl_53_clock),
+        .clock(clock),
         .d(dl_53_d),
         .q(dl_53_q)
     );
 
     core64_s_lrcheck_od dl_54 (
-        .clock(dl_54_clock),
+        .clock(clock),
         .d(dl_54_d),
         .q(dl_54_q)
     );
 
     core64_s_lrcheck_od dl_55 (
-        .clock(dl_55_clock),
+        .clock(clock),
         .d(dl_55_d),
         .q(dl_55_q)
     );
 
     core64_s_lrcheck_od dl_56 (
-        .clock(dl_56_clock),
+        .clock(clock),
         .d(dl_56_d),
         .q(dl_56_q)
     );
 
     core64_s_lrcheck_od dl_57 (
-        .clock(dl_57_clock),
+        .clock(clock),
         .d(dl_57_d),
         .q(dl_57_q)
     );
 
     core64_s_lrcheck_od dl_58 (
-        .clock(dl_58_clock),
+        .clock(clock),
         .d(dl_58_d),
         .q(dl_58_q)
     );
 
     core64_s_lrcheck_od dl_59 (
-        .clock(dl_59_clock),
+        .clock(clock),
         .d(dl_59_d),
         .q(dl_59_q)
     );
 
     core64_s_lrcheck_od dl_60 (
-        .clock(dl_60_clock),
+        .clock(clock),
         .d(dl_60_d),
         .q(dl_60_q)
     );
 
     core64_s_lrcheck_od dl_61 (
-        .clock(dl_61_clock),
+        .clock(clock),
         .d(dl_61_d),
         .q(dl_61_q)
     );
 
     core64_s_lrcheck_od dl_62 (
-        .clock(dl_62_clock),
+        .clock(clock),
         .d(dl_62_d),
         .q(dl_62_q)
     );
 
     core64_s_in_ov ov (
-        .clock(ov_clock),
+        .clock(clock),
         .d(ov_d),
         .q(ov_q)
     );
 
     core64_s_in_ov osof (
-        .clock(osof_clock),
+        .clock(clock),
         .d(osof_d),
         .q(osof_q)
     );
 
     core64_s_in_ov oeol (
-        .clock(oeol_clock),
+        .clock(clock),
         .d(oeol_d),
         .q(oeol_q)
     );
 
     core64_s_upsample_od od (
-        .clock(od_clock),
+        .clock(clock),
         .d(od_d),
         .q(od_q)
     );
 
     always @(*) begin
-        x_clock = clock;
-        row_first_clock = clock;
-        tail_clock = clock;
-        tc_clock = clock;
-        p0_clock = clock;
-        e0_clock = clock;
-        s0_clock = clock;
-        l0_clock = clock;
-        q0_clock = clock;
-        ov_clock = clock;
-        osof_clock = clock;
-        oeol_clock = clock;
-        od_clock = clock;
         x_d = x_q;
         row_first_d = row_first_q;
         tail_d = tail_q;
@@ -3933,810 +3504,407 @@ module core64_wta (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        skew_0_clock = clock;
-        mask_0_clock = clock;
         mask_0_d = mask_0_q;
-        mask_1_clock = clock;
         mask_1_d = mask_1_q;
-        mask_2_clock = clock;
         mask_2_d = mask_2_q;
-        mask_3_clock = clock;
         mask_3_d = mask_3_q;
-        mask_4_clock = clock;
         mask_4_d = mask_4_q;
-        mask_5_clock = clock;
         mask_5_d = mask_5_q;
-        mask_6_clock = clock;
         mask_6_d = mask_6_q;
-        mask_7_clock = clock;
         mask_7_d = mask_7_q;
-        mask_8_clock = clock;
         mask_8_d = mask_8_q;
-        mask_9_clock = clock;
         mask_9_d = mask_9_q;
-        mask_10_clock = clock;
         mask_10_d = mask_10_q;
-        mask_11_clock = clock;
         mask_11_d = mask_11_q;
-        mask_12_clock = clock;
         mask_12_d = mask_12_q;
-        mask_13_clock = clock;
         mask_13_d = mask_13_q;
-        mask_14_clock = clock;
         mask_14_d = mask_14_q;
-        mask_15_clock = clock;
         mask_15_d = mask_15_q;
-        mask_16_clock = clock;
         mask_16_d = mask_16_q;
-        mask_17_clock = clock;
         mask_17_d = mask_17_q;
-        mask_18_clock = clock;
         mask_18_d = mask_18_q;
-        mask_19_clock = clock;
         mask_19_d = mask_19_q;
-        mask_20_clock = clock;
         mask_20_d = mask_20_q;
-        mask_21_clock = clock;
         mask_21_d = mask_21_q;
-        mask_22_clock = clock;
         mask_22_d = mask_22_q;
-        mask_23_clock = clock;
         mask_23_d = mask_23_q;
-        mask_24_clock = clock;
         mask_24_d = mask_24_q;
-        mask_25_clock = clock;
         mask_25_d = mask_25_q;
-        mask_26_clock = clock;
         mask_26_d = mask_26_q;
-        mask_27_clock = clock;
         mask_27_d = mask_27_q;
-        mask_28_clock = clock;
         mask_28_d = mask_28_q;
-        mask_29_clock = clock;
         mask_29_d = mask_29_q;
-        mask_30_clock = clock;
         mask_30_d = mask_30_q;
-        mask_31_clock = clock;
         mask_31_d = mask_31_q;
-        mask_32_clock = clock;
         mask_32_d = mask_32_q;
-        mask_33_clock = clock;
         mask_33_d = mask_33_q;
-        mask_34_clock = clock;
         mask_34_d = mask_34_q;
-        mask_35_clock = clock;
         mask_35_d = mask_35_q;
-        mask_36_clock = clock;
         mask_36_d = mask_36_q;
-        mask_37_clock = clock;
         mask_37_d = mask_37_q;
-        mask_38_clock = clock;
         mask_38_d = mask_38_q;
-        mask_39_clock = clock;
         mask_39_d = mask_39_q;
-        mask_40_clock = clock;
         mask_40_d = mask_40_q;
-        mask_41_clock = clock;
         mask_41_d = mask_41_q;
-        mask_42_clock = clock;
         mask_42_d = mask_42_q;
-        mask_43_clock = clock;
         mask_43_d = mask_43_q;
-        mask_44_clock = clock;
         mask_44_d = mask_44_q;
-        mask_45_clock = clock;
         mask_45_d = mask_45_q;
-        mask_46_clock = clock;
         mask_46_d = mask_46_q;
-        mask_47_clock = clock;
         mask_47_d = mask_47_q;
-        mask_48_clock = clock;
         mask_48_d = mask_48_q;
-        mask_49_clock = clock;
         mask_49_d = mask_49_q;
-        mask_50_clock = clock;
         mask_50_d = mask_50_q;
-        mask_51_clock = clock;
         mask_51_d = mask_51_q;
-        mask_52_clock = clock;
         mask_52_d = mask_52_q;
-        mask_53_clock = clock;
         mask_53_d = mask_53_q;
-        mask_54_clock = clock;
         mask_54_d = mask_54_q;
-        mask_55_clock = clock;
         mask_55_d = mask_55_q;
-        mask_56_clock = clock;
         mask_56_d = mask_56_q;
-        mask_57_clock = clock;
         mask_57_d = mask_57_q;
-        mask_58_clock = clock;
         mask_58_d = mask_58_q;
-        mask_59_clock = clock;
         mask_59_d = mask_59_q;
-        mask_60_clock = clock;
         mask_60_d = mask_60_q;
-        mask_61_clock = clock;
         mask_61_d = mask_61_q;
-        mask_62_clock = clock;
         mask_62_d = mask_62_q;
-        dl_0_clock = clock;
         dl_0_d = dl_0_q;
-        dl_1_clock = clock;
         dl_1_d = dl_1_q;
-        dl_2_clock = clock;
         dl_2_d = dl_2_q;
-        dl_3_clock = clock;
         dl_3_d = dl_3_q;
-        dl_4_clock = clock;
         dl_4_d = dl_4_q;
-        dl_5_clock = clock;
         dl_5_d = dl_5_q;
-        dl_6_clock = clock;
         dl_6_d = dl_6_q;
-        dl_7_clock = clock;
         dl_7_d = dl_7_q;
-        dl_8_clock = clock;
         dl_8_d = dl_8_q;
-        dl_9_clock = clock;
         dl_9_d = dl_9_q;
-        dl_10_clock = clock;
         dl_10_d = dl_10_q;
-        dl_11_clock = clock;
         dl_11_d = dl_11_q;
-        dl_12_clock = clock;
         dl_12_d = dl_12_q;
-        dl_13_clock = clock;
         dl_13_d = dl_13_q;
-        dl_14_clock = clock;
         dl_14_d = dl_14_q;
-        dl_15_clock = clock;
         dl_15_d = dl_15_q;
-        dl_16_clock = clock;
         dl_16_d = dl_16_q;
-        dl_17_clock = clock;
         dl_17_d = dl_17_q;
-        dl_18_clock = clock;
         dl_18_d = dl_18_q;
-        dl_19_clock = clock;
         dl_19_d = dl_19_q;
-        dl_20_clock = clock;
         dl_20_d = dl_20_q;
-        dl_21_clock = clock;
         dl_21_d = dl_21_q;
-        dl_22_clock = clock;
         dl_22_d = dl_22_q;
-        dl_23_clock = clock;
         dl_23_d = dl_23_q;
-        dl_24_clock = clock;
         dl_24_d = dl_24_q;
-        dl_25_clock = clock;
         dl_25_d = dl_25_q;
-        dl_26_clock = clock;
         dl_26_d = dl_26_q;
-        dl_27_clock = clock;
         dl_27_d = dl_27_q;
-        dl_28_clock = clock;
         dl_28_d = dl_28_q;
-        dl_29_clock = clock;
         dl_29_d = dl_29_q;
-        dl_30_clock = clock;
         dl_30_d = dl_30_q;
-        dl_31_clock = clock;
         dl_31_d = dl_31_q;
-        dl_32_clock = clock;
         dl_32_d = dl_32_q;
-        dl_33_clock = clock;
         dl_33_d = dl_33_q;
-        dl_34_clock = clock;
         dl_34_d = dl_34_q;
-        dl_35_clock = clock;
         dl_35_d = dl_35_q;
-        dl_36_clock = clock;
         dl_36_d = dl_36_q;
-        dl_37_clock = clock;
         dl_37_d = dl_37_q;
-        dl_38_clock = clock;
         dl_38_d = dl_38_q;
-        dl_39_clock = clock;
         dl_39_d = dl_39_q;
-        dl_40_clock = clock;
         dl_40_d = dl_40_q;
-        dl_41_clock = clock;
         dl_41_d = dl_41_q;
-        dl_42_clock = clock;
         dl_42_d = dl_42_q;
-        dl_43_clock = clock;
         dl_43_d = dl_43_q;
-        dl_44_clock = clock;
         dl_44_d = dl_44_q;
-        dl_45_clock = clock;
         dl_45_d = dl_45_q;
-        dl_46_clock = clock;
         dl_46_d = dl_46_q;
-        dl_47_clock = clock;
         dl_47_d = dl_47_q;
-        dl_48_clock = clock;
         dl_48_d = dl_48_q;
-        dl_49_clock = clock;
         dl_49_d = dl_49_q;
-        dl_50_clock = clock;
         dl_50_d = dl_50_q;
-        dl_51_clock = clock;
         dl_51_d = dl_51_q;
-        dl_52_clock = clock;
         dl_52_d = dl_52_q;
-        dl_53_clock = clock;
         dl_53_d = dl_53_q;
-        dl_54_clock = clock;
         dl_54_d = dl_54_q;
-        dl_55_clock = clock;
         dl_55_d = dl_55_q;
-        dl_56_clock = clock;
         dl_56_d = dl_56_q;
-        dl_57_clock = clock;
         dl_57_d = dl_57_q;
-        dl_58_clock = clock;
         dl_58_d = dl_58_q;
-        dl_59_clock = clock;
         dl_59_d = dl_59_q;
-        dl_60_clock = clock;
         dl_60_d = dl_60_q;
-        dl_61_clock = clock;
         dl_61_d = dl_61_q;
-        dl_62_clock = clock;
         dl_62_d = dl_62_q;
-        lc_0_clock = clock;
         lc_0_d = lc_0_q;
-        ld_0_clock = clock;
         ld_0_d = ld_0_q;
-        lc_1_clock = clock;
         lc_1_d = lc_1_q;
-        ld_1_clock = clock;
         ld_1_d = ld_1_q;
-        lc_2_clock = clock;
         lc_2_d = lc_2_q;
-        ld_2_clock = clock;
         ld_2_d = ld_2_q;
-        lc_3_clock = clock;
         lc_3_d = lc_3_q;
-        ld_3_clock = clock;
         ld_3_d = ld_3_q;
-        lc_4_clock = clock;
         lc_4_d = lc_4_q;
-        ld_4_clock = clock;
         ld_4_d = ld_4_q;
-        lc_5_clock = clock;
         lc_5_d = lc_5_q;
-        ld_5_clock = clock;
         ld_5_d = ld_5_q;
-        lc_6_clock = clock;
         lc_6_d = lc_6_q;
-        ld_6_clock = clock;
         ld_6_d = ld_6_q;
-        lc_7_clock = clock;
         lc_7_d = lc_7_q;
-        ld_7_clock = clock;
         ld_7_d = ld_7_q;
-        lc_8_clock = clock;
         lc_8_d = lc_8_q;
-        ld_8_clock = clock;
         ld_8_d = ld_8_q;
-        lc_9_clock = clock;
         lc_9_d = lc_9_q;
-        ld_9_clock = clock;
         ld_9_d = ld_9_q;
-        lc_10_clock = clock;
         lc_10_d = lc_10_q;
-        ld_10_clock = clock;
         ld_10_d = ld_10_q;
-        lc_11_clock = clock;
         lc_11_d = lc_11_q;
-        ld_11_clock = clock;
         ld_11_d = ld_11_q;
-        lc_12_clock = clock;
         lc_12_d = lc_12_q;
-        ld_12_clock = clock;
         ld_12_d = ld_12_q;
-        lc_13_clock = clock;
         lc_13_d = lc_13_q;
-        ld_13_clock = clock;
         ld_13_d = ld_13_q;
-        lc_14_clock = clock;
         lc_14_d = lc_14_q;
-        ld_14_clock = clock;
         ld_14_d = ld_14_q;
-        lc_15_clock = clock;
         lc_15_d = lc_15_q;
-        ld_15_clock = clock;
         ld_15_d = ld_15_q;
-        lc_16_clock = clock;
         lc_16_d = lc_16_q;
-        ld_16_clock = clock;
         ld_16_d = ld_16_q;
-        lc_17_clock = clock;
         lc_17_d = lc_17_q;
-        ld_17_clock = clock;
         ld_17_d = ld_17_q;
-        lc_18_clock = clock;
         lc_18_d = lc_18_q;
-        ld_18_clock = clock;
         ld_18_d = ld_18_q;
-        lc_19_clock = clock;
         lc_19_d = lc_19_q;
-        ld_19_clock = clock;
         ld_19_d = ld_19_q;
-        lc_20_clock = clock;
         lc_20_d = lc_20_q;
-        ld_20_clock = clock;
         ld_20_d = ld_20_q;
-        lc_21_clock = clock;
         lc_21_d = lc_21_q;
-        ld_21_clock = clock;
         ld_21_d = ld_21_q;
-        lc_22_clock = clock;
         lc_22_d = lc_22_q;
-        ld_22_clock = clock;
         ld_22_d = ld_22_q;
-        lc_23_clock = clock;
         lc_23_d = lc_23_q;
-        ld_23_clock = clock;
         ld_23_d = ld_23_q;
-        lc_24_clock = clock;
         lc_24_d = lc_24_q;
-        ld_24_clock = clock;
         ld_24_d = ld_24_q;
-        lc_25_clock = clock;
         lc_25_d = lc_25_q;
-        ld_25_clock = clock;
         ld_25_d = ld_25_q;
-        lc_26_clock = clock;
         lc_26_d = lc_26_q;
-        ld_26_clock = clock;
         ld_26_d = ld_26_q;
-        lc_27_clock = clock;
         lc_27_d = lc_27_q;
-        ld_27_clock = clock;
         ld_27_d = ld_27_q;
-        lc_28_clock = clock;
         lc_28_d = lc_28_q;
-        ld_28_clock = clock;
         ld_28_d = ld_28_q;
-        lc_29_clock = clock;
         lc_29_d = lc_29_q;
-        ld_29_clock = clock;
         ld_29_d = ld_29_q;
-        lc_30_clock = clock;
         lc_30_d = lc_30_q;
-        ld_30_clock = clock;
         ld_30_d = ld_30_q;
-        lc_31_clock = clock;
         lc_31_d = lc_31_q;
-        ld_31_clock = clock;
         ld_31_d = ld_31_q;
-        lc_32_clock = clock;
         lc_32_d = lc_32_q;
-        ld_32_clock = clock;
         ld_32_d = ld_32_q;
-        lc_33_clock = clock;
         lc_33_d = lc_33_q;
-        ld_33_clock = clock;
         ld_33_d = ld_33_q;
-        lc_34_clock = clock;
         lc_34_d = lc_34_q;
-        ld_34_clock = clock;
         ld_34_d = ld_34_q;
-        lc_35_clock = clock;
         lc_35_d = lc_35_q;
-        ld_35_clock = clock;
         ld_35_d = ld_35_q;
-        lc_36_clock = clock;
         lc_36_d = lc_36_q;
-        ld_36_clock = clock;
         ld_36_d = ld_36_q;
-        lc_37_clock = clock;
         lc_37_d = lc_37_q;
-        ld_37_clock = clock;
         ld_37_d = ld_37_q;
-        lc_38_clock = clock;
         lc_38_d = lc_38_q;
-        ld_38_clock = clock;
         ld_38_d = ld_38_q;
-        lc_39_clock = clock;
         lc_39_d = lc_39_q;
-        ld_39_clock = clock;
         ld_39_d = ld_39_q;
-        lc_40_clock = clock;
         lc_40_d = lc_40_q;
-        ld_40_clock = clock;
         ld_40_d = ld_40_q;
-        lc_41_clock = clock;
         lc_41_d = lc_41_q;
-        ld_41_clock = clock;
         ld_41_d = ld_41_q;
-        lc_42_clock = clock;
         lc_42_d = lc_42_q;
-        ld_42_clock = clock;
         ld_42_d = ld_42_q;
-        lc_43_clock = clock;
         lc_43_d = lc_43_q;
-        ld_43_clock = clock;
         ld_43_d = ld_43_q;
-        lc_44_clock = clock;
         lc_44_d = lc_44_q;
-        ld_44_clock = clock;
         ld_44_d = ld_44_q;
-        lc_45_clock = clock;
         lc_45_d = lc_45_q;
-        ld_45_clock = clock;
         ld_45_d = ld_45_q;
-        lc_46_clock = clock;
         lc_46_d = lc_46_q;
-        ld_46_clock = clock;
         ld_46_d = ld_46_q;
-        lc_47_clock = clock;
         lc_47_d = lc_47_q;
-        ld_47_clock = clock;
         ld_47_d = ld_47_q;
-        lc_48_clock = clock;
         lc_48_d = lc_48_q;
-        ld_48_clock = clock;
         ld_48_d = ld_48_q;
-        lc_49_clock = clock;
         lc_49_d = lc_49_q;
-        ld_49_clock = clock;
         ld_49_d = ld_49_q;
-        lc_50_clock = clock;
         lc_50_d = lc_50_q;
-        ld_50_clock = clock;
         ld_50_d = ld_50_q;
-        lc_51_clock = clock;
         lc_51_d = lc_51_q;
-        ld_51_clock = clock;
         ld_51_d = ld_51_q;
-        lc_52_clock = clock;
         lc_52_d = lc_52_q;
-        ld_52_clock = clock;
         ld_52_d = ld_52_q;
-        lc_53_clock = clock;
         lc_53_d = lc_53_q;
-        ld_53_clock = clock;
         ld_53_d = ld_53_q;
-        lc_54_clock = clock;
         lc_54_d = lc_54_q;
-        ld_54_clock = clock;
         ld_54_d = ld_54_q;
-        lc_55_clock = clock;
         lc_55_d = lc_55_q;
-        ld_55_clock = clock;
         ld_55_d = ld_55_q;
-        lc_56_clock = clock;
         lc_56_d = lc_56_q;
-        ld_56_clock = clock;
         ld_56_d = ld_56_q;
-        lc_57_clock = clock;
         lc_57_d = lc_57_q;
-        ld_57_clock = clock;
         ld_57_d = ld_57_q;
-        lc_58_clock = clock;
         lc_58_d = lc_58_q;
-        ld_58_clock = clock;
         ld_58_d = ld_58_q;
-        lc_59_clock = clock;
         lc_59_d = lc_59_q;
-        ld_59_clock = clock;
         ld_59_d = ld_59_q;
-        lc_60_clock = clock;
         lc_60_d = lc_60_q;
-        ld_60_clock = clock;
         ld_60_d = ld_60_q;
-        lc_61_clock = clock;
         lc_61_d = lc_61_q;
-        ld_61_clock = clock;
         ld_61_d = ld_61_q;
-        lc_62_clock = clock;
         lc_62_d = lc_62_q;
-        ld_62_clock = clock;
         ld_62_d = ld_62_q;
-        rc_0_clock = clock;
         rc_0_d = rc_0_q;
-        rd_0_clock = clock;
         rd_0_d = rd_0_q;
-        rc_1_clock = clock;
         rc_1_d = rc_1_q;
-        rd_1_clock = clock;
         rd_1_d = rd_1_q;
-        rc_2_clock = clock;
         rc_2_d = rc_2_q;
-        rd_2_clock = clock;
         rd_2_d = rd_2_q;
-        rc_3_clock = clock;
         rc_3_d = rc_3_q;
-        rd_3_clock = clock;
         rd_3_d = rd_3_q;
-        rc_4_clock = clock;
         rc_4_d = rc_4_q;
-        rd_4_clock = clock;
         rd_4_d = rd_4_q;
-        rc_5_clock = clock;
         rc_5_d = rc_5_q;
-        rd_5_clock = clock;
         rd_5_d = rd_5_q;
-        rc_6_clock = clock;
         rc_6_d = rc_6_q;
-        rd_6_clock = clock;
         rd_6_d = rd_6_q;
-        rc_7_clock = clock;
         rc_7_d = rc_7_q;
-        rd_7_clock = clock;
         rd_7_d = rd_7_q;
-        rc_8_clock = clock;
         rc_8_d = rc_8_q;
-        rd_8_clock = clock;
         rd_8_d = rd_8_q;
-        rc_9_clock = clock;
         rc_9_d = rc_9_q;
-        rd_9_clock = clock;
         rd_9_d = rd_9_q;
-        rc_10_clock = clock;
         rc_10_d = rc_10_q;
-        rd_10_clock = clock;
         rd_10_d = rd_10_q;
-        rc_11_clock = clock;
         rc_11_d = rc_11_q;
-        rd_11_clock = clock;
         rd_11_d = rd_11_q;
-        rc_12_clock = clock;
         rc_12_d = rc_12_q;
-        rd_12_clock = clock;
         rd_12_d = rd_12_q;
-        rc_13_clock = clock;
         rc_13_d = rc_13_q;
-        rd_13_clock = clock;
         rd_13_d = rd_13_q;
-        rc_14_clock = clock;
         rc_14_d = rc_14_q;
-        rd_14_clock = clock;
         rd_14_d = rd_14_q;
-        rc_15_clock = clock;
         rc_15_d = rc_15_q;
-        rd_15_clock = clock;
         rd_15_d = rd_15_q;
-        rc_16_clock = clock;
         rc_16_d = rc_16_q;
-        rd_16_clock = clock;
         rd_16_d = rd_16_q;
-        rc_17_clock = clock;
         rc_17_d = rc_17_q;
-        rd_17_clock = clock;
         rd_17_d = rd_17_q;
-        rc_18_clock = clock;
         rc_18_d = rc_18_q;
-        rd_18_clock = clock;
         rd_18_d = rd_18_q;
-        rc_19_clock = clock;
         rc_19_d = rc_19_q;
-        rd_19_clock = clock;
         rd_19_d = rd_19_q;
-        rc_20_clock = clock;
         rc_20_d = rc_20_q;
-        rd_20_clock = clock;
         rd_20_d = rd_20_q;
-        rc_21_clock = clock;
         rc_21_d = rc_21_q;
-        rd_21_clock = clock;
         rd_21_d = rd_21_q;
-        rc_22_clock = clock;
         rc_22_d = rc_22_q;
-        rd_22_clock = clock;
         rd_22_d = rd_22_q;
-        rc_23_clock = clock;
         rc_23_d = rc_23_q;
-        rd_23_clock = clock;
         rd_23_d = rd_23_q;
-        rc_24_clock = clock;
         rc_24_d = rc_24_q;
-        rd_24_clock = clock;
         rd_24_d = rd_24_q;
-        rc_25_clock = clock;
         rc_25_d = rc_25_q;
-        rd_25_clock = clock;
         rd_25_d = rd_25_q;
-        rc_26_clock = clock;
         rc_26_d = rc_26_q;
-        rd_26_clock = clock;
         rd_26_d = rd_26_q;
-        rc_27_clock = clock;
         rc_27_d = rc_27_q;
-        rd_27_clock = clock;
         rd_27_d = rd_27_q;
-        rc_28_clock = clock;
         rc_28_d = rc_28_q;
-        rd_28_clock = clock;
         rd_28_d = rd_28_q;
-        rc_29_clock = clock;
         rc_29_d = rc_29_q;
-        rd_29_clock = clock;
         rd_29_d = rd_29_q;
-        rc_30_clock = clock;
         rc_30_d = rc_30_q;
-        rd_30_clock = clock;
         rd_30_d = rd_30_q;
-        rc_31_clock = clock;
         rc_31_d = rc_31_q;
-        rd_31_clock = clock;
         rd_31_d = rd_31_q;
-        rc_32_clock = clock;
         rc_32_d = rc_32_q;
-        rd_32_clock = clock;
         rd_32_d = rd_32_q;
-        rc_33_clock = clock;
         rc_33_d = rc_33_q;
-        rd_33_clock = clock;
         rd_33_d = rd_33_q;
-        rc_34_clock = clock;
         rc_34_d = rc_34_q;
-        rd_34_clock = clock;
         rd_34_d = rd_34_q;
-        rc_35_clock = clock;
         rc_35_d = rc_35_q;
-        rd_35_clock = clock;
         rd_35_d = rd_35_q;
-        rc_36_clock = clock;
         rc_36_d = rc_36_q;
-        rd_36_clock = clock;
         rd_36_d = rd_36_q;
-        rc_37_clock = clock;
         rc_37_d = rc_37_q;
-        rd_37_clock = clock;
         rd_37_d = rd_37_q;
-        rc_38_clock = clock;
         rc_38_d = rc_38_q;
-        rd_38_clock = clock;
         rd_38_d = rd_38_q;
-        rc_39_clock = clock;
         rc_39_d = rc_39_q;
-        rd_39_clock = clock;
         rd_39_d = rd_39_q;
-        rc_40_clock = clock;
         rc_40_d = rc_40_q;
-        rd_40_clock = clock;
         rd_40_d = rd_40_q;
-        rc_41_clock = clock;
         rc_41_d = rc_41_q;
-        rd_41_clock = clock;
         rd_41_d = rd_41_q;
-        rc_42_clock = clock;
         rc_42_d = rc_42_q;
-        rd_42_clock = clock;
         rd_42_d = rd_42_q;
-        rc_43_clock = clock;
         rc_43_d = rc_43_q;
-        rd_43_clock = clock;
         rd_43_d = rd_43_q;
-        rc_44_clock = clock;
         rc_44_d = rc_44_q;
-        rd_44_clock = clock;
         rd_44_d = rd_44_q;
-        rc_45_clock = clock;
         rc_45_d = rc_45_q;
-        rd_45_clock = clock;
         rd_45_d = rd_45_q;
-        rc_46_clock = clock;
         rc_46_d = rc_46_q;
-        rd_46_clock = clock;
         rd_46_d = rd_46_q;
-        rc_47_clock = clock;
         rc_47_d = rc_47_q;
-        rd_47_clock = clock;
         rd_47_d = rd_47_q;
-        rc_48_clock = clock;
         rc_48_d = rc_48_q;
-        rd_48_clock = clock;
         rd_48_d = rd_48_q;
-        rc_49_clock = clock;
         rc_49_d = rc_49_q;
-        rd_49_clock = clock;
         rd_49_d = rd_49_q;
-        rc_50_clock = clock;
         rc_50_d = rc_50_q;
-        rd_50_clock = clock;
         rd_50_d = rd_50_q;
-        rc_51_clock = clock;
         rc_51_d = rc_51_q;
-        rd_51_clock = clock;
         rd_51_d = rd_51_q;
-        rc_52_clock = clock;
         rc_52_d = rc_52_q;
-        rd_52_clock = clock;
         rd_52_d = rd_52_q;
-        rc_53_clock = clock;
         rc_53_d = rc_53_q;
-        rd_53_clock = clock;
         rd_53_d = rd_53_q;
-        rc_54_clock = clock;
         rc_54_d = rc_54_q;
-        rd_54_clock = clock;
         rd_54_d = rd_54_q;
-        rc_55_clock = clock;
         rc_55_d = rc_55_q;
-        rd_55_clock = clock;
         rd_55_d = rd_55_q;
-        rc_56_clock = clock;
         rc_56_d = rc_56_q;
-        rd_56_clock = clock;
         rd_56_d = rd_56_q;
-        rc_57_clock = clock;
         rc_57_d = rc_57_q;
-        rd_57_clock = clock;
         rd_57_d = rd_57_q;
-        rc_58_clock = clock;
         rc_58_d = rc_58_q;
-        rd_58_clock = clock;
         rd_58_d = rd_58_q;
-        rc_59_clock = clock;
         rc_59_d = rc_59_q;
-        rd_59_clock = clock;
         rd_59_d = rd_59_q;
-        rc_60_clock = clock;
         rc_60_d = rc_60_q;
-        rd_60_clock = clock;
         rd_60_d = rd_60_q;
-        rc_61_clock = clock;
         rc_61_d = rc_61_q;
-        rd_61_clock = clock;
         rd_61_d = rd_61_q;
-        rc_62_clock = clock;
         rc_62_d = rc_62_q;
-        rd_62_clock = clock;
         rd_62_d = rd_62_q;
-        f_push_0_clock = clock;
         f_push_0_d = f_push_0_q;
-        f_emit_0_clock = clock;
         f_emit_0_d = f_emit_0_q;
-        f_sof_0_clock = clock;
         f_sof_0_d = f_sof_0_q;
-        f_eol_0_clock = clock;
         f_eol_0_d = f_eol_0_q;
-        f_push_1_clock = clock;
         f_push_1_d = f_push_1_q;
-        f_emit_1_clock = clock;
         f_emit_1_d = f_emit_1_q;
-        f_sof_1_clock = clock;
         f_sof_1_d = f_sof_1_q;
-        f_eol_1_clock = clock;
         f_eol_1_d = f_eol_1_q;
-        f_push_2_clock = clock;
         f_push_2_d = f_push_2_q;
-        f_emit_2_clock = clock;
         f_emit_2_d = f_emit_2_q;
-        f_sof_2_clock = clock;
         f_sof_2_d = f_sof_2_q;
-        f_eol_2_clock = clock;
         f_eol_2_d = f_eol_2_q;
-        f_push_3_clock = clock;
         f_push_3_d = f_push_3_q;
-        f_emit_3_clock = clock;
         f_emit_3_d = f_emit_3_q;
-        f_sof_3_clock = clock;
         f_sof_3_d = f_sof_3_q;
-        f_eol_3_clock = clock;
         f_eol_3_d = f_eol_3_q;
-        f_push_4_clock = clock;
         f_push_4_d = f_push_4_q;
-        f_emit_4_clock = clock;
         f_emit_4_d = f_emit_4_q;
-        f_sof_4_clock = clock;
         f_sof_4_d = f_sof_4_q;
-        f_eol_4_clock = clock;
         f_eol_4_d = f_eol_4_q;
-        f_push_5_clock = clock;
         f_push_5_d = f_push_5_q;
-        f_emit_5_clock = clock;
         f_emit_5_d = f_emit_5_q;
-        f_sof_5_clock = clock;
         f_sof_5_d = f_sof_5_q;
-        f_eol_5_clock = clock;
         f_eol_5_d = f_eol_5_q;
         en = (~ov_q) || out_ready;
         in_ready = en;

@@ -1,3 +1,4 @@
+core64_resetn_q.v
 core64_s_in_ov.v
 core64_s_in_od.v
 core64_s_in.v

@@ -19,6 +19,8 @@ pub(crate) struct RawAtom {
     pub signed: bool,
     /// The current value: the value of a `Constant`.
     pub value: VerilogLiteral,
+    /// rust-hdl's `Clock` type.
+    pub clock: bool,
 }
 
 /// One enum discriminant usable in a kernel, e.g. `State$Idle`.
@@ -148,6 +150,7 @@ impl Probe for Collector {
             width: signal.bits(),
             signed: is_atom_signed(signal),
             value: signal.verilog(),
+            clock: desc.name == "clock",
         });
     }
 

@@ -14,7 +14,7 @@
 //! Child module names are left as placeholders (`\x01<index>\x02`) so that
 //! structurally identical blocks give identical text and can be deduplicated.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use num_bigint::BigInt;
 use num_traits::{One, ToPrimitive, Zero};
@@ -1098,6 +1098,79 @@ impl IndexEval<'_> {
     }
 }
 
+/// A child's clock that the kernel only copies from the module's clock
+/// (`x_clock = clock;`, rust-hdl's `x.clock.next = clock.val()`) is connected
+/// to `clock` itself: no copy through `always @(*)`, so simulators see one
+/// clock, not one derived clock per register.
+/// Indentation level of the kernel's top-level statements (`Lines::at`).
+const KERNEL_TOP: usize = 2;
+
+fn connect_clocks_directly(
+    ctx: &Ctx,
+    node: &RawNode,
+    always: &mut Lines,
+    stubs: &mut [Vec<(String, usize)>],
+) {
+    let clocks: Vec<usize> = node
+        .atoms
+        .iter()
+        .filter(|a| a.clock && a.kind == AtomKind::InputParameter)
+        .filter_map(|a| ctx.by_raw.get(&a.name).copied())
+        .filter(|&i| ctx.syms[i].kind == SymKind::Input && ctx.syms[i].width == 1)
+        .collect();
+    for clock in clocks {
+        connect_clock(ctx, clock, always, stubs);
+    }
+}
+
+fn connect_clock(ctx: &Ctx, clock: usize, always: &mut Lines, stubs: &mut [Vec<(String, usize)>]) {
+    let src = ctx.syms[clock].vname.clone();
+    // How often each identifier occurs in the kernel: a copy qualifies only
+    // if its target occurs nowhere else.
+    let mut count: BTreeMap<&str, usize> = BTreeMap::new();
+    for (_, line) in &always.v {
+        for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+            if !word.is_empty() {
+                *count.entry(word).or_default() += 1;
+            }
+        }
+    }
+    let mut direct = BTreeSet::new();
+    for conns in stubs.iter() {
+        for &(_, i) in conns {
+            let sym = &ctx.syms[i];
+            if sym.kind != SymKind::ChildIn || sym.width != 1 || sym.signed {
+                continue;
+            }
+            let copy = format!("{} = {src};", sym.vname);
+            let at_top = always
+                .v
+                .iter()
+                .any(|(lvl, l)| *lvl == KERNEL_TOP && *l == copy);
+            if at_top && count.get(sym.vname.as_str()) == Some(&1) {
+                direct.insert(i);
+            }
+        }
+    }
+    if direct.is_empty() {
+        return;
+    }
+    let copies: BTreeSet<String> = direct
+        .iter()
+        .map(|&i| format!("{} = {src};", ctx.syms[i].vname))
+        .collect();
+    always
+        .v
+        .retain(|(lvl, l)| !(*lvl == KERNEL_TOP && copies.contains(l)));
+    for conns in stubs.iter_mut() {
+        for (_, i) in conns.iter_mut() {
+            if direct.contains(i) {
+                *i = clock;
+            }
+        }
+    }
+}
+
 fn decl(kind: &str, signed: bool, width: usize, name: &str) -> String {
     let s = if signed { " signed" } else { "" };
     if width == 1 {
@@ -1270,7 +1343,7 @@ pub(crate) fn build(
     }
 
     // The kernel.
-    let mut always = Lines::at(2);
+    let mut always = Lines::at(KERNEL_TOP);
     let custom = match &node.code {
         Verilog::Combinatorial(code) => {
             ctx.block(code, &mut always)?;
@@ -1280,6 +1353,9 @@ pub(crate) fn build(
         Verilog::Wrapper(w) => Some(w.code.clone()),
         _ => None,
     };
+    if custom.is_none() {
+        connect_clocks_directly(&ctx, node, &mut always, &mut stubs);
+    }
     if custom.is_some() {
         // Custom text is opaque: assume it uses everything it declares.
         for i in 0..ctx.syms.len() {
@@ -1341,6 +1417,9 @@ pub(crate) fn build(
     for conns in &stubs {
         for &(_, i) in conns {
             let sym = &ctx.syms[i];
+            if sym.kind == SymKind::Input {
+                continue; // connected to the module's own input
+            }
             let kind = if sym.kind == SymKind::ChildIn {
                 "reg"
             } else {

@@ -25,16 +25,14 @@ pub fn haar_pair(even: Rgb, odd: Rgb) -> Rgb {
 
 /// Vertical Haar approximation of a whole frame: `w x ceil(h/2)`.
 pub fn dwt_vertical(img: &Frame<Rgb>) -> Frame<Rgb> {
-    let h2 = half_rows(img.h);
-    Frame::from_fn(img.w, h2, |x, k| {
-        let even = img.get(x, 2 * k);
-        let odd = if 2 * k + 1 < img.h {
-            img.get(x, 2 * k + 1)
-        } else {
-            even
-        };
-        haar_pair(even, odd)
-    })
+    let (w, h2) = (img.w, half_rows(img.h));
+    let mut data = Vec::with_capacity(w * h2);
+    for k in 0..h2 {
+        let even = img.row(2 * k);
+        let odd = img.row((2 * k + 1).min(img.h - 1));
+        data.extend(even.iter().zip(odd).map(|(&e, &o)| haar_pair(e, o)));
+    }
+    Frame { w, h: h2, data }
 }
 
 /// Horizontal Haar approximation (model-only option for the 2-D DWT):

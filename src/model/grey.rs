@@ -24,10 +24,21 @@ pub fn grey_frame(img: &Frame<Rgb>) -> Frame<u8> {
 
 /// x-gradient of a grey frame: `g(min(x+1, w-1)) - g(max(x-1, 0))`.
 pub fn gradient_x(g: &Frame<u8>) -> Frame<i16> {
-    Frame::from_fn(g.w, g.h, |x, y| {
-        let xi = x as isize;
-        g.get_clamped(xi + 1, y as isize) as i16 - g.get_clamped(xi - 1, y as isize) as i16
-    })
+    let w = g.w;
+    let mut data = vec![0i16; w * g.h];
+    for (out, row) in data.chunks_exact_mut(w).zip(g.data.chunks_exact(w)) {
+        let at = |x: usize| row[x] as i16;
+        out[0] = at(1.min(w - 1)) - at(0);
+        if w > 1 {
+            out[w - 1] = at(w - 1) - at(w - 2);
+        }
+        if w > 2 {
+            for (o, t) in out[1..w - 1].iter_mut().zip(row.windows(3)) {
+                *o = t[2] as i16 - t[0] as i16;
+            }
+        }
+    }
+    Frame { w, h: g.h, data }
 }
 
 #[cfg(test)]
@@ -50,5 +61,14 @@ mod tests {
             data: vec![10, 20, 40, 80],
         };
         assert_eq!(gradient_x(&g).data, vec![10, 30, 60, 40]);
+        // One and two columns: both ends are the frame's only pixels.
+        let one = Frame::from_fn(1, 2, |_, y| 7 * y as u8);
+        assert_eq!(gradient_x(&one).data, vec![0, 0]);
+        let two = Frame {
+            w: 2,
+            h: 1,
+            data: vec![5, 9],
+        };
+        assert_eq!(gradient_x(&two).data, vec![4, 4]);
     }
 }

@@ -79,6 +79,11 @@ pub fn guidance_stats(i: &Frame<u8>, win: impl Into<Window>, eps: u32) -> Guidan
         || box_sum(&ii, w, h, win, &mut sii),
     );
     let e = eps as i64 * n * n;
+    // The ROM: recip of every 12-bit mantissa (a divide per pixel costs more
+    // than the whole box sum).
+    let rom: Vec<u32> = (1u32 << (MANT_BITS - 1)..1 << MANT_BITS)
+        .map(reciprocal)
+        .collect();
     let (shift, recip): (Vec<i8>, Vec<u32>) = si
         .par_iter()
         .zip(&sii)
@@ -87,7 +92,7 @@ pub fn guidance_stats(i: &Frame<u8>, win: impl Into<Window>, eps: u32) -> Guidan
             let var_n = n * s2 - s1 * s1;
             debug_assert!(var_n >= 0);
             let (s, m) = normalise((var_n + e) as u64);
-            (s as i8, reciprocal(m))
+            (s as i8, rom[(m - (1 << (MANT_BITS - 1))) as usize])
         })
         .unzip();
     GuidanceStats {

@@ -11,46 +11,58 @@ use super::frame::Frame;
 use rayon::prelude::*;
 
 pub fn consistency_mask(dl: &Frame<u8>, dr: &Frame<u8>) -> Frame<bool> {
-    Frame::from_fn(dl.w, dl.h, |x, y| {
-        let d = dl.get(x, y) as usize;
-        x >= d && (dl.get(x, y) as i16 - dr.get(x - d, y) as i16).abs() <= 1
-    })
+    let mut data = vec![false; dl.w * dl.h];
+    for (y, out) in data.chunks_exact_mut(dl.w).enumerate() {
+        mask_row(dl.row(y), dr.row(y), out);
+    }
+    Frame {
+        w: dl.w,
+        h: dl.h,
+        data,
+    }
+}
+
+/// One row of `consistency_mask`.
+fn mask_row(l: &[u8], r: &[u8], out: &mut [bool]) {
+    for (x, (o, &d)) in out.iter_mut().zip(l).enumerate() {
+        let d = d as usize;
+        *o = x >= d && (l[x] as i16 - r[x - d] as i16).abs() <= 1;
+    }
 }
 
 pub fn fill_row(d: &[u8], valid: &[bool], out: &mut [u8]) {
+    // Nearest valid disparity at or right of x (reversed pass) and at or
+    // left of x; NONE where there is none. The fill is the smaller of the
+    // two, which NONE never is unless both are missing (then 0).
+    const NONE: u16 = u16::MAX;
     let w = d.len();
-    // Reversed pass: nearest valid at or right of x.
-    let mut right = vec![None; w];
-    let mut last = None;
+    let mut right = vec![NONE; w];
+    let mut last = NONE;
     for x in (0..w).rev() {
         if valid[x] {
-            last = Some(d[x]);
+            last = d[x] as u16;
         }
         right[x] = last;
     }
-    let mut left = None;
+    let mut left = NONE;
     for x in 0..w {
         if valid[x] {
-            left = Some(d[x]);
-            out[x] = d[x];
-        } else {
-            out[x] = match (left, right[x]) {
-                (Some(a), Some(b)) => a.min(b),
-                (Some(a), None) => a,
-                (None, Some(b)) => b,
-                (None, None) => 0,
-            };
+            left = d[x] as u16;
         }
+        let v = left.min(right[x]);
+        out[x] = if v == NONE { 0 } else { v as u8 };
     }
 }
 
 pub fn lr_check_fill(dl: &Frame<u8>, dr: &Frame<u8>) -> Frame<u8> {
-    let mask = consistency_mask(dl, dr);
     let mut out = Frame::new(dl.w, dl.h, 0u8);
-    out.data
-        .par_chunks_mut(dl.w)
-        .enumerate()
-        .for_each(|(y, row)| fill_row(dl.row(y), mask.row(y), row));
+    out.data.par_chunks_mut(dl.w).enumerate().for_each_init(
+        || vec![false; dl.w],
+        |valid, (y, row)| {
+            mask_row(dl.row(y), dr.row(y), valid);
+            fill_row(dl.row(y), valid, row)
+        },
+    );
     out
 }
 

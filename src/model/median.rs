@@ -59,13 +59,26 @@ fn median3(d: &Frame<u8>) -> Frame<u8> {
         let up = d.row(y.saturating_sub(1));
         let mid = d.row(y);
         let dn = d.row((y + 1).min(h - 1));
-        let cols: Vec<(u8, u8, u8)> = (0..w).map(|x| sort3(up[x], mid[x], dn[x])).collect();
+        // Each column sorted, as three planes (lows, middles, highs) with the
+        // end columns replicated one place out.
+        let mut planes = [vec![0u8; w + 2], vec![0u8; w + 2], vec![0u8; w + 2]];
+        for x in 0..w {
+            let (lo, mi, hi) = sort3(up[x], mid[x], dn[x]);
+            planes[0][x + 1] = lo;
+            planes[1][x + 1] = mi;
+            planes[2][x + 1] = hi;
+        }
+        for p in &mut planes {
+            p[0] = p[1];
+            p[w + 1] = p[w];
+        }
+        let [lo, mi, hi] = &planes;
         for (x, o) in row.iter_mut().enumerate() {
-            let (a, b, c) = (cols[x.saturating_sub(1)], cols[x], cols[(x + 1).min(w - 1)]);
+            let (l, m, h) = (&lo[x..x + 3], &mi[x..x + 3], &hi[x..x + 3]);
             *o = med3(
-                a.0.max(b.0).max(c.0),
-                med3(a.1, b.1, c.1),
-                a.2.min(b.2).min(c.2),
+                l[0].max(l[1]).max(l[2]),
+                med3(m[0], m[1], m[2]),
+                h[0].min(h[1]).min(h[2]),
             );
         }
     });

@@ -14,6 +14,7 @@ pub mod lrcheck;
 pub mod median;
 pub mod pipeline;
 pub mod upsample;
+pub mod volume;
 pub mod wta;
 
 pub use frame::{Frame, Rgb};

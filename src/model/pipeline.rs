@@ -1,18 +1,16 @@
 //! The whole core, stage by stage in the order of the hardware.
 
-use super::boxfilter::BoxSample;
-use super::cost::{cost_row, CostParams, ViewSamples};
+use super::cost::ViewSamples;
 use super::dwt::{dwt_horizontal, dwt_vertical};
 use super::frame::{Frame, Rgb};
-use super::gifu::{b_sum_fits_i32, GifFormat, GifuStream};
 use super::grey::{gradient_x, grey_frame};
-use super::guidance::{guidance_stats, GuidanceStats};
+use super::guidance::guidance_stats;
 use super::lrcheck::lr_check_fill;
 use super::median::median;
 use super::upsample::{upsample_cols_double, upsample_rows};
+use super::volume;
 use super::wta::Wta;
 use crate::config::{ConfigError, CoreConfig, DwtMode, RightMapMode};
-use rayon::prelude::*;
 
 /// Every intermediate map of one frame (the RTL block tests compare these).
 #[derive(Clone, Debug)]
@@ -65,10 +63,9 @@ pub fn front_end(cfg: &CoreConfig, img: &Frame<Rgb>) -> Vec<Frame<Rgb>> {
 }
 
 /// Filter the cost volume and run the WTA on it: the CVC -> GIFU -> WTA
-/// chain for d in 0..dmax. Returns the winners at the same position and, if
-/// `diagonal`, also along the diagonal q(x + d, d) (the shifted right map).
-/// Disparities are processed in contiguous blocks on all cores; blocks are
-/// merged in increasing d, which keeps the tree's tie rule (lowest d wins).
+/// chain for d in 0..dmax, guided by `guide` (see [`super::volume`]).
+/// Returns the winners at the same position and, if `diagonal`, also along
+/// the diagonal q(x + d, d) (the shifted right map).
 pub fn filter_and_select(
     cfg: &CoreConfig,
     refv: &ViewSamples,
@@ -79,83 +76,7 @@ pub fn filter_and_select(
     diagonal: bool,
 ) -> (Wta, Option<Wta>) {
     let stats = guidance_stats(guide, cfg.window(), cfg.eps);
-    let job = SelectJob {
-        cfg,
-        params: CostParams::from_config(cfg),
-        refv,
-        other,
-        stats: &stats,
-        right_referenced,
-        dmax,
-        diagonal,
-    };
-    if b_sum_fits_i32(cfg.window_area() as i64, cfg.cost_max() as i64) {
-        job.run::<i32>()
-    } else {
-        job.run::<i64>()
-    }
-}
-
-struct SelectJob<'a> {
-    cfg: &'a CoreConfig,
-    params: CostParams,
-    refv: &'a ViewSamples<'a>,
-    other: &'a ViewSamples<'a>,
-    stats: &'a GuidanceStats,
-    right_referenced: bool,
-    dmax: usize,
-    diagonal: bool,
-}
-
-impl SelectJob<'_> {
-    fn run<B: BoxSample + Send>(&self) -> (Wta, Option<Wta>) {
-        let (w, h, dmax) = (self.stats.w, self.stats.h, self.dmax);
-        let blocks = (rayon::current_num_threads() * 2).clamp(1, dmax);
-        let per = dmax.div_ceil(blocks);
-        let results: Vec<(Wta, Option<Wta>)> = (0..dmax.div_ceil(per))
-            .into_par_iter()
-            .map(|b| {
-                let mut unit =
-                    GifuStream::<B>::new(w, h, self.cfg.window(), GifFormat::from_config(self.cfg));
-                let mut same = Wta::new(w, h);
-                let mut diag = self.diagonal.then(|| Wta::new(w, h));
-                for d in b * per..((b + 1) * per).min(dmax) {
-                    // Within a block the first offer must win outright; across
-                    // blocks merge_higher decides.
-                    unit.run(
-                        self.stats,
-                        |y, row| {
-                            cost_row(
-                                &self.params,
-                                self.refv,
-                                self.other,
-                                d,
-                                self.right_referenced,
-                                y,
-                                row,
-                            )
-                        },
-                        |y, q| {
-                            same.offer_row(d, b * per, y, q);
-                            if let Some(dg) = diag.as_mut() {
-                                dg.offer_diagonal_row(d, b * per, y, q);
-                            }
-                        },
-                    );
-                }
-                (same, diag)
-            })
-            .collect();
-        let mut it = results.into_iter();
-        let (mut same, mut diag) = it.next().expect("dmax >= 1");
-        for (s, dg) in it {
-            same.merge_higher(&s);
-            if let (Some(a), Some(b)) = (diag.as_mut(), dg.as_ref()) {
-                a.merge_higher(b);
-            }
-        }
-        (same, diag)
-    }
+    volume::filter_and_select(cfg, refv, other, &stats, right_referenced, dmax, diagonal)
 }
 
 /// Run the golden model on one pair. `cfg` gives the algorithm; the frame

@@ -16,29 +16,39 @@ pub fn upsample_rows(
     half_grey: &Frame<u8>,
     full_grey: &Frame<u8>,
 ) -> Frame<u8> {
-    let h2 = half.h;
-    Frame::from_fn(half.w, full_h, |x, y| {
+    let (w, h2) = (half.w, half.h);
+    let mut data = Vec::with_capacity(w * full_h);
+    for y in 0..full_h {
         let k = y / 2;
-        let a = half.get(x, k);
+        let a = half.row(k);
         if y % 2 == 0 {
-            return a;
+            data.extend_from_slice(a);
+            continue;
         }
         let k1 = (k + 1).min(h2 - 1);
-        let b = half.get(x, k1);
+        let b = half.row(k1);
         match mode {
-            UpsampleMode::Average => ((a as u16 + b as u16) >> 1) as u8,
+            UpsampleMode::Average => data.extend(
+                a.iter()
+                    .zip(b)
+                    .map(|(&a, &b)| ((a as u16 + b as u16) >> 1) as u8),
+            ),
             UpsampleMode::EdgeAware => {
-                let gf = full_grey.get(x, y) as i16;
-                let ea = (half_grey.get(x, k) as i16 - gf).abs();
-                let eb = (half_grey.get(x, k1) as i16 - gf).abs();
-                if eb < ea {
-                    b
-                } else {
-                    a
-                }
+                let (ga, gb, gf) = (half_grey.row(k), half_grey.row(k1), full_grey.row(y));
+                data.extend((0..w).map(|x| {
+                    let gf = gf[x] as i16;
+                    let ea = (ga[x] as i16 - gf).abs();
+                    let eb = (gb[x] as i16 - gf).abs();
+                    if eb < ea {
+                        b[x]
+                    } else {
+                        a[x]
+                    }
+                }));
             }
         }
-    })
+    }
+    Frame { w, h: full_h, data }
 }
 
 /// Model-only 2-D DWT: nearest-neighbour widening with disparities doubled.

@@ -16,12 +16,16 @@
 //! the up-sampler in a side channel of the demultiplexer (`rtl::greyring`).
 //!
 //! Ports (Xilinx AXI4-Stream video convention):
-//! - `aclk`, `aresetn` (synchronous, active low);
+//! - `aclk`, `aresetn` (synchronous, active low, registered once inside:
+//!   the blocks leave reset one cycle after `aresetn` rises, and
+//!   `s_axis_video_tready` stays low until they have);
 //! - `s_axis_video_*`: tdata[47:0] = {right B, G, R, left B, G, R} (left R in
 //!   bits 7:0), tuser = start of frame, tlast = end of line;
 //! - `m_axis_video_*`: tdata[7:0] = disparity, tuser on the first pixel of a
 //!   frame, tlast on the last pixel of each row;
-//! - `framing_errors`: the count of misplaced input `tlast`s (wraps).
+//! - `framing_errors`: the count of input beats whose `tlast` does not match
+//!   the row end (set early, or clear at a row's last pixel: a `tlast` moved
+//!   within a row counts two), as `model::framing` says; wraps.
 
 use rust_hdl::prelude::*;
 
@@ -139,6 +143,10 @@ pub struct StereoCore<const CV: usize, const CG: usize, const QV: usize> {
     pub m_axis_video_tuser: Signal<Out, Bit>,
     pub m_axis_video_tlast: Signal<Out, Bit>,
     pub framing_errors: Signal<Out, Bits<16>>,
+    /// `aresetn` one clock later: the reset every block sees. No block logic
+    /// starts at the reset pin (its fan-out is the whole core), and the
+    /// simulator's input-driven logic stays small.
+    resetn_q: DFF<Bit>,
     // Register slices, named for the block they follow.
     s_in: RegisterSlice<StereoPixel>,
     s_sync: RegisterSlice<StereoPixel>,
@@ -220,6 +228,7 @@ impl<const CV: usize, const CG: usize, const QV: usize> StereoCore<CV, CG, QV> {
             m_axis_video_tuser: Default::default(),
             m_axis_video_tlast: Default::default(),
             framing_errors: Default::default(),
+            resetn_q: Default::default(),
             s_in: Default::default(),
             s_sync: Default::default(),
             s_dwt: Default::default(),
@@ -301,6 +310,8 @@ impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV,
     #[hdl_gen]
     fn update(&mut self) {
         // Clock and reset to every block and slice.
+        self.resetn_q.clock.next = self.aclk.val();
+        self.resetn_q.d.next = self.aresetn.val();
         self.sync.clock.next = self.aclk.val();
         self.dwt.clock.next = self.aclk.val();
         self.grey_grad.clock.next = self.aclk.val();
@@ -309,14 +320,14 @@ impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV,
         self.wta.clock.next = self.aclk.val();
         self.lrcheck.clock.next = self.aclk.val();
         self.median.clock.next = self.aclk.val();
-        self.sync.reset_n.next = self.aresetn.val();
-        self.dwt.reset_n.next = self.aresetn.val();
-        self.grey_grad.reset_n.next = self.aresetn.val();
-        self.cvc.reset_n.next = self.aresetn.val();
-        self.cvf.reset_n.next = self.aresetn.val();
-        self.wta.reset_n.next = self.aresetn.val();
-        self.lrcheck.reset_n.next = self.aresetn.val();
-        self.median.reset_n.next = self.aresetn.val();
+        self.sync.reset_n.next = self.resetn_q.q.val();
+        self.dwt.reset_n.next = self.resetn_q.q.val();
+        self.grey_grad.reset_n.next = self.resetn_q.q.val();
+        self.cvc.reset_n.next = self.resetn_q.q.val();
+        self.cvf.reset_n.next = self.resetn_q.q.val();
+        self.wta.reset_n.next = self.resetn_q.q.val();
+        self.lrcheck.reset_n.next = self.resetn_q.q.val();
+        self.median.reset_n.next = self.resetn_q.q.val();
         self.s_in.clock.next = self.aclk.val();
         self.s_sync.clock.next = self.aclk.val();
         self.s_dwt.clock.next = self.aclk.val();
@@ -327,35 +338,35 @@ impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV,
         self.s_upsample.clock.next = self.aclk.val();
         self.s_lrcheck.clock.next = self.aclk.val();
         self.s_out.clock.next = self.aclk.val();
-        self.s_in.reset_n.next = self.aresetn.val();
-        self.s_sync.reset_n.next = self.aresetn.val();
-        self.s_dwt.reset_n.next = self.aresetn.val();
-        self.s_grey_grad.reset_n.next = self.aresetn.val();
-        self.s_cvc.reset_n.next = self.aresetn.val();
-        self.s_cvf.reset_n.next = self.aresetn.val();
-        self.s_up_in.reset_n.next = self.aresetn.val();
-        self.s_upsample.reset_n.next = self.aresetn.val();
-        self.s_lrcheck.reset_n.next = self.aresetn.val();
-        self.s_out.reset_n.next = self.aresetn.val();
+        self.s_in.reset_n.next = self.resetn_q.q.val();
+        self.s_sync.reset_n.next = self.resetn_q.q.val();
+        self.s_dwt.reset_n.next = self.resetn_q.q.val();
+        self.s_grey_grad.reset_n.next = self.resetn_q.q.val();
+        self.s_cvc.reset_n.next = self.resetn_q.q.val();
+        self.s_cvf.reset_n.next = self.resetn_q.q.val();
+        self.s_up_in.reset_n.next = self.resetn_q.q.val();
+        self.s_upsample.reset_n.next = self.resetn_q.q.val();
+        self.s_lrcheck.reset_n.next = self.resetn_q.q.val();
+        self.s_out.reset_n.next = self.resetn_q.q.val();
         for i in 0..self.upsample.len() {
             self.upsample[i].clock.next = self.aclk.val();
-            self.upsample[i].reset_n.next = self.aresetn.val();
+            self.upsample[i].reset_n.next = self.resetn_q.q.val();
         }
         for i in 0..self.upsample_ea.len() {
             self.upsample_ea[i].clock.next = self.aclk.val();
-            self.upsample_ea[i].reset_n.next = self.aresetn.val();
+            self.upsample_ea[i].reset_n.next = self.resetn_q.q.val();
         }
         for i in 0..self.viewmux.len() {
             self.viewmux[i].clock.next = self.aclk.val();
-            self.viewmux[i].reset_n.next = self.aresetn.val();
+            self.viewmux[i].reset_n.next = self.resetn_q.q.val();
             self.s_viewmux[i].clock.next = self.aclk.val();
-            self.s_viewmux[i].reset_n.next = self.aresetn.val();
+            self.s_viewmux[i].reset_n.next = self.resetn_q.q.val();
         }
         for i in 0..self.demux.len() {
             self.demux[i].clock.next = self.aclk.val();
-            self.demux[i].reset_n.next = self.aresetn.val();
+            self.demux[i].reset_n.next = self.resetn_q.q.val();
             self.s_wta[i].clock.next = self.aclk.val();
-            self.s_wta[i].reset_n.next = self.aresetn.val();
+            self.s_wta[i].reset_n.next = self.resetn_q.q.val();
         }
 
         // AXI4-Stream video in -> slice -> frame sync.
@@ -363,7 +374,8 @@ impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV,
         self.s_in.in_data.next = self.s_axis_video_tdata.val();
         self.s_in.in_sof.next = self.s_axis_video_tuser.val();
         self.s_in.in_eol.next = self.s_axis_video_tlast.val();
-        self.s_axis_video_tready.next = self.s_in.in_ready.val();
+        // No beat is taken while the blocks are still in reset.
+        self.s_axis_video_tready.next = self.s_in.in_ready.val() & self.resetn_q.q.val();
         self.sync.s_tvalid.next = self.s_in.out_valid.val();
         self.sync.s_tdata.next = self.s_in.out_data.val();
         self.sync.s_tuser.next = self.s_in.out_sof.val();
@@ -406,7 +418,7 @@ impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV,
         // register, so it needs no slice in front.)
         for i in 0..self.pacer.len() {
             self.pacer[i].clock.next = self.aclk.val();
-            self.pacer[i].reset_n.next = self.aresetn.val();
+            self.pacer[i].reset_n.next = self.resetn_q.q.val();
             self.pacer[i].in_valid.next = self.dwt.out_valid.val();
             self.pacer[i].in_sof.next = self.dwt.out_sof.val();
             self.pacer[i].in_data.next = self.dwt.out_data.val();

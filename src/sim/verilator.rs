@@ -419,6 +419,11 @@ fn verilator_flags(design: &Design, opts: &BuildOptions) -> Vec<String> {
             "sim",
             "-CFLAGS",
             "-O1",
+            // verilated.mk compiles the per-cycle code with OPT_FAST after
+            // CFLAGS, and defaults it to -Os: -O2 simulates a core ~20 %
+            // faster for the same build time (measured on core-16).
+            "-MAKEFLAGS",
+            "OPT_FAST=-O2",
             "--output-split",
             "10000",
             "--output-split-cfuncs",
@@ -431,6 +436,9 @@ fn verilator_flags(design: &Design, opts: &BuildOptions) -> Vec<String> {
     }
     if opts.x_unique {
         f.extend(["--x-assign", "unique", "--x-initial", "unique"].map(String::from));
+    }
+    if let Ok(extra) = std::env::var("DWT_STEREO_VERILATOR_EXTRA") {
+        f.extend(extra.split_whitespace().map(String::from));
     }
     f
 }
