@@ -100,7 +100,7 @@ impl MmcmSettings {
     }
     /// Whether every setting lies in `lim`.
     pub fn is_legal(&self, lim: &MmcmLimits) -> bool {
-        let frac_ok = self.div8 % 8 == 0 || self.div8 >= 16;
+        let frac_ok = self.div8.is_multiple_of(8) || self.div8 >= 16;
         (1..=lim.divclk_max).contains(&self.divclk_divide)
             && (lim.mult8_min..=lim.mult8_max).contains(&self.mult8)
             && (lim.div8_min..=lim.div8_max).contains(&self.div8)
@@ -180,7 +180,7 @@ pub fn solve_mmcm(
                     d,
                     -((vco * 1e3).round() as i64),
                 );
-                if best.as_ref().map_or(true, |(k, _)| key < *k) {
+                if best.as_ref().is_none_or(|(k, _)| key < *k) {
                     best = Some((key, s));
                 }
             }

@@ -667,7 +667,7 @@ pub fn lut_levels_by_instance(
             start[i].muxf + w.muxf,
         );
         for key in ["", owners[i].as_str()] {
-            if best.get(key).map_or(true, |&(b, _)| l > b) {
+            if best.get(key).is_none_or(|&(b, _)| l > b) {
                 best.insert(key, (l, i));
             }
         }

@@ -17,7 +17,7 @@ pub struct Pack<const W: usize, const V: usize> {
 impl<const W: usize, const V: usize> Default for Pack<W, V> {
     fn default() -> Self {
         assert!(
-            W > 0 && V % W == 0 && V > W,
+            W > 0 && V.is_multiple_of(W) && V > W,
             "Pack<{W}, {V}>: V must be a multiple (at least 2) of W"
         );
         Pack {

@@ -27,7 +27,7 @@ pub struct SkewDelay<const V: usize> {
 impl<const V: usize> Default for SkewDelay<V> {
     fn default() -> Self {
         assert!(
-            V % LANE == 0 && V >= 2 * LANE,
+            V.is_multiple_of(LANE) && V >= 2 * LANE,
             "SkewDelay<{V}>: V must be a multiple (at least 2) of {LANE}"
         );
         let n = V / LANE;

@@ -493,7 +493,7 @@ fn pacer_pattern(w: usize, rows: usize, phase: usize, rng: &mut StdRng) -> Vec<D
     for row in 0..rows {
         for x in 0..2 * w {
             let c = v.len();
-            let mut d = drive(x < w, (c + phase) % 2 == 0, c, rng);
+            let mut d = drive(x < w, (c + phase).is_multiple_of(2), c, rng);
             d.sof = x == 0 && row % 3 == 0;
             v.push(d);
         }
