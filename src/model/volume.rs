@@ -117,6 +117,15 @@ pub fn lanes_fit_i32(n: i64, cost_max: i64, fmt: GifFormat) -> bool {
     bounds.iter().all(|&b| b < lim)
 }
 
+/// [`lanes_fit_i32`] for a config's window, cost range and formats.
+pub fn config_fits_i32(cfg: &CoreConfig) -> bool {
+    lanes_fit_i32(
+        cfg.window_area() as i64,
+        cfg.cost_max() as i64,
+        GifFormat::from_config(cfg),
+    )
+}
+
 /// Filter the cost volume and run the WTA on it: the CVC -> GIFU -> WTA
 /// chain for d in 0..dmax. Returns the winners at the same position and, if
 /// `diagonal`, also along the diagonal q(x + d, d) (the shifted right map).
@@ -180,7 +189,7 @@ pub fn filter_and_select_in_strips(
         diagonal,
         fmt,
     );
-    if lanes_fit_i32(stats.n, cfg.cost_max() as i64, fmt) {
+    if config_fits_i32(cfg) {
         job.run::<i32>(strip)
     } else {
         job.run::<i64>(strip)
@@ -999,6 +1008,20 @@ mod tests {
         f.map(|p| ((p[0] as u32 * 2 + p[1] as u32 * 5 + p[2] as u32) / 8) as u8)
     }
 
+    /// The paper preset with another window, eps and stored formats.
+    fn paper_with(win: Window, eps: u32, fmt: GifFormat) -> CoreConfig {
+        CoreConfig {
+            radius: win.ry,
+            radius_x: Some(win.rx),
+            eps,
+            a_frac_bits: fmt.fa,
+            a_bits: fmt.a_bits,
+            b_shift: fmt.b_shift,
+            b_bits: fmt.b_bits,
+            ..CoreConfig::paper()
+        }
+    }
+
     fn check(cfg: &CoreConfig, w: usize, h: usize, dmax: usize, strips: &[usize]) {
         let (l, r) = pair(w, h, (w * 31 + h * 7 + dmax) as u64);
         let (lg, rg) = (grey(&l), grey(&r));
@@ -1037,11 +1060,7 @@ mod tests {
     fn presets_equal_the_slice_at_a_time_chain() {
         for preset in ["paper", "best"] {
             let cfg = CoreConfig::preset(preset).unwrap();
-            assert!(lanes_fit_i32(
-                cfg.window_area() as i64,
-                cfg.cost_max() as i64,
-                GifFormat::from_config(&cfg)
-            ));
+            assert!(config_fits_i32(&cfg));
             check(&cfg, 61, 23, 16, &[61, 20, 7, 1]);
             check(&cfg, 48, 17, 20, &[48, 13]);
         }
@@ -1049,38 +1068,34 @@ mod tests {
 
     #[test]
     fn wide_formats_take_i64_lanes_and_agree() {
-        let mut cfg = CoreConfig::paper();
-        cfg.radius = 6;
-        cfg.radius_x = Some(9);
-        cfg.a_frac_bits = 14;
-        cfg.a_bits = 32;
-        cfg.b_bits = 48;
-        cfg.b_shift = 0;
-        cfg.eps = 1;
-        let fmt = GifFormat::from_config(&cfg);
-        assert!(!lanes_fit_i32(
-            cfg.window_area() as i64,
-            cfg.cost_max() as i64,
-            fmt
-        ));
+        let cfg = paper_with(Window::new(9, 6), 1, GifFormat::exact(14));
+        assert!(!config_fits_i32(&cfg));
         check(&cfg, 40, 19, 12, &[40, 9]);
     }
 
     #[test]
     fn narrow_formats_saturate_identically() {
-        let mut cfg = CoreConfig::paper();
-        cfg.radius = 1;
-        cfg.radius_x = Some(4);
-        cfg.a_frac_bits = 8;
-        cfg.a_bits = 6;
-        cfg.b_shift = 2;
-        cfg.b_bits = 8;
-        cfg.eps = 2;
-        check(&cfg, 37, 11, 33, &[37, 10, 3]);
+        let narrow = GifFormat {
+            fa: 8,
+            a_bits: 6,
+            b_shift: 2,
+            b_bits: 8,
+        };
+        check(
+            &paper_with(Window::new(4, 1), 2, narrow),
+            37,
+            11,
+            33,
+            &[37, 10, 3],
+        );
         // A window taller and wider than the strip and dmax past the width.
-        cfg.radius = 4;
-        cfg.radius_x = Some(5);
-        check(&cfg, 12, 9, 17, &[12, 5, 2]);
+        check(
+            &paper_with(Window::new(5, 4), 2, narrow),
+            12,
+            9,
+            17,
+            &[12, 5, 2],
+        );
     }
 
     #[test]
