@@ -4,7 +4,7 @@
 
 use crate::board;
 use crate::config::CoreConfig;
-use crate::hdl::{emit, Design};
+use crate::hdl::{emit_named, Design};
 use crate::model::{Frame, Rgb};
 use crate::rtl::core::CoreError;
 use crate::rtl::pixel::pack;
@@ -53,8 +53,12 @@ pub fn header(cfg: &CoreConfig) -> String {
 /// Emit the whole core for `cfg` (top module = `cfg.name`).
 pub fn emit_core(cfg: &CoreConfig) -> Result<Design, CoreRunError> {
     let hdr = header(cfg);
-    let d: Result<Design, CoreRunError> =
-        crate::with_core!(cfg, |core| emit(&mut core, &cfg.name, &hdr)?);
+    let d: Result<Design, CoreRunError> = crate::with_core!(cfg, |core| emit_named(
+        &mut core,
+        &cfg.name,
+        &hdr,
+        crate::rtl::core::MODULE_FUNCTIONS
+    )?);
     d
 }
 

@@ -341,10 +341,17 @@ pub fn instance_tree(d: &Design) -> BTreeMap<String, Vec<(String, String)>> {
     let mut tree = BTreeMap::new();
     for m in d.modules() {
         let mut kids = Vec::new();
+        // `module inst (`, or `module #(` ... `) inst (` with parameters.
+        let mut parameterised: Option<&str> = None;
         for line in m.text.lines() {
             let t: Vec<&str> = line.split_whitespace().collect();
             if t.len() == 3 && t[2] == "(" && names.contains(t[0]) {
                 kids.push((t[0].to_string(), t[1].to_string()));
+            } else if t.len() == 2 && t[1] == "#(" && names.contains(t[0]) {
+                parameterised = Some(t[0]);
+            } else if let (Some(pm), [")", inst, "("]) = (parameterised, t.as_slice()) {
+                kids.push((pm.to_string(), inst.to_string()));
+                parameterised = None;
             }
         }
         tree.insert(m.name.clone(), kids);
@@ -443,9 +450,20 @@ fn script(d: &Design, mode: SynthMode) -> String {
         d.top()
     );
     if !keep.is_empty() {
+        // A parameterised module exists after `hierarchy` only as its
+        // derivations, `$paramod\<name>\<parameters>`.
+        let select: Vec<String> = keep
+            .iter()
+            .map(|k| match d.module(k) {
+                Some(m) if m.text.contains(&format!("module {k} #(")) => {
+                    format!("$paramod\\{k}\\*")
+                }
+                _ => k.clone(),
+            })
+            .collect();
         s.push_str(&format!(
             "setattr -mod -set keep_hierarchy 1 {}\n",
-            keep.iter().cloned().collect::<Vec<_>>().join(" ")
+            select.join(" ")
         ));
     }
     s.push_str(&format!(
@@ -467,6 +485,10 @@ struct Cached {
     /// The longest path ending in each top-level instance.
     #[serde(default)]
     instance_paths: BTreeMap<String, PathHint>,
+    /// The mapped cells of each top-level instance, by type (from the
+    /// flattened netlist: a parameterised module's instances differ).
+    #[serde(default)]
+    instance_cells: BTreeMap<String, BTreeMap<String, u64>>,
     yosys_seconds: f64,
 }
 
@@ -530,6 +552,27 @@ fn subtree(
     r
 }
 
+/// How many instances of each synthesised module the design holds under
+/// `top` (kept modules are cells of their parents in `stat`).
+fn instance_counts(
+    top: &str,
+    stats: &BTreeMap<String, BTreeMap<String, u64>>,
+) -> BTreeMap<String, u64> {
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let mut stack = vec![(top.to_string(), 1u64)];
+    while let Some((m, k)) = stack.pop() {
+        *counts.entry(m.clone()).or_default() += k;
+        if let Some(cells) = stats.get(&m) {
+            for (c, &n) in cells {
+                if stats.contains_key(c) {
+                    stack.push((c.clone(), k * n));
+                }
+            }
+        }
+    }
+    counts
+}
+
 /// Resources of `module` itself, without its submodules.
 fn own(module: &str, stats: &BTreeMap<String, BTreeMap<String, u64>>) -> Resources {
     let mut r = Resources::default();
@@ -550,6 +593,26 @@ fn owner(name: &str) -> Option<String> {
     let n = n.strip_prefix('\\')?;
     let (inst, _) = n.split_once('.')?;
     Some(inst.to_string())
+}
+
+/// The cells of a flattened mapped netlist by the top-level instance they
+/// belong to (the top's own cells under the top's name), counted by type.
+fn cells_by_instance(
+    netlist: &serde_json::Value,
+    top: &str,
+) -> BTreeMap<String, BTreeMap<String, u64>> {
+    let mut out: BTreeMap<String, BTreeMap<String, u64>> = BTreeMap::new();
+    if let Some(cells) = netlist["modules"][top]["cells"].as_object() {
+        for (name, c) in cells {
+            let ty = c["type"].as_str().unwrap_or("?").trim_start_matches('\\');
+            let inst = owner(name).unwrap_or_else(|| top.to_string());
+            *out.entry(inst)
+                .or_default()
+                .entry(ty.to_string())
+                .or_default() += 1;
+        }
+    }
+    out
 }
 
 /// The longest register-to-register path of a flattened mapped netlist
@@ -772,7 +835,7 @@ fn cache_key(d: &Design, script: &str, version: &str) -> String {
         d.concatenated().as_bytes(),
         script.as_bytes(),
         version.as_bytes(),
-        b"synth-cache-v3",
+        b"synth-cache-v4",
     ])
 }
 
@@ -836,10 +899,12 @@ fn run_yosys(
     drop(text);
     let mut instance_paths = lut_levels_by_instance(&netlist, d.top());
     let path = instance_paths.remove("").unwrap_or_default();
+    let instance_cells = cells_by_instance(&netlist, d.top());
     Ok(Cached {
         modules,
         path,
         instance_paths,
+        instance_cells,
         yosys_seconds,
     })
 }
@@ -860,18 +925,18 @@ pub fn synth_design(
     let run = run_yosys(&exe, d, &script(d, mode), keep_dir)?;
     let mut memo = HashMap::new();
     let total = subtree(d.top(), &run.modules, &mut memo);
-    let per: Vec<(String, u64, Resources)> = d
-        .modules()
-        .iter()
-        .filter(|m| run.modules.contains_key(&m.name))
-        .map(|m| {
-            (
-                m.name.clone(),
-                m.instances as u64,
-                subtree(&m.name, &run.modules, &mut memo),
-            )
-        })
-        .collect();
+    // A parameterised module is one row per derivation yosys made of it.
+    let counts = instance_counts(d.top(), &run.modules);
+    let mut per: Vec<(String, u64, Resources)> = vec![];
+    for m in d.modules() {
+        let derived = format!("$paramod\\{}\\", m.name);
+        for k in run.modules.keys() {
+            if *k == m.name || k.starts_with(&derived) {
+                let n = counts.get(k).copied().unwrap_or(m.instances as u64);
+                per.push((k.clone(), n, subtree(k, &run.modules, &mut memo)));
+            }
+        }
+    }
     Ok((total, per, run.path))
 }
 
@@ -928,8 +993,17 @@ fn report(
         let row = |name: &str, insts: Vec<String>, memo: &mut HashMap<String, Resources>| {
             let mut r = Resources::default();
             for i in &insts {
-                if let Some((m, _)) = top_kids.iter().find(|(_, n)| n == i) {
-                    r.add_scaled(&subtree(m, stats, memo), 1);
+                match run.instance_cells.get(i) {
+                    Some(cells) => {
+                        for (c, &n) in cells {
+                            r.add_cell(c, n);
+                        }
+                    }
+                    None => {
+                        if let Some((m, _)) = top_kids.iter().find(|(_, n)| n == i) {
+                            r.add_scaled(&subtree(m, stats, memo), 1);
+                        }
+                    }
                 }
             }
             BlockRow {

@@ -136,31 +136,32 @@ filesets:
       - {board_xdc}: {{file_type: xdc}}
 
 targets:
+  # edalize's flow API: `fusesoc run --target=lint` lints with Verilator;
+  # `--target=synth` synthesises in Vivado (no place and route: the core's
+  # pins are not placed); `--target=vc707` builds the board bitstream.
   default: &default
     filesets: [rtl]
     toplevel: {top}
   lint:
     <<: *default
-    default_tool: verilator
-    tools:
-      verilator:
-        mode: lint-only
-        verilator_options: [-Wall]
+    flow: lint
+    flow_options:
+      tool: verilator
+      verilator_options: [-Wall]
   synth:
     <<: *default
     filesets: [rtl, constraints]
-    default_tool: vivado
-    tools:
-      vivado:
-        part: {part}
+    flow: vivado
+    flow_options:
+      part: {part}
+      pnr: none
   vc707:
     <<: *default
     filesets: [rtl, vc707]
     toplevel: {board_top}
-    default_tool: vivado
-    tools:
-      vivado:
-        part: {board_part}
+    flow: vivado
+    flow_options:
+      part: {board_part}
 ",
         ver = env!("CARGO_PKG_VERSION"),
         dmax = cfg.dmax,

@@ -347,17 +347,27 @@ fn sixty_four_identical_units_give_one_definition() {
     let mut a = Array::new(64);
     let d = emit(&mut a, "array", "test").unwrap();
     let names: Vec<&str> = d.modules().iter().map(|m| m.name.as_str()).collect();
-    // Unit, its Reg<8>, the Reg<16>, the top: 4 definitions for 130 instances.
-    assert_eq!(
-        names,
-        ["array_units_r", "array_units", "array_wide", "array"],
-        "{names:?}"
-    );
+    // Unit and the top: 2 definitions for 65 instances. The registers are
+    // written in place (no module is a bare `q <= d`).
+    assert_eq!(names, ["array_units", "array"], "{names:?}");
     assert_eq!(d.module("array_units").unwrap().instances, 64);
-    assert_eq!(d.module("array_units_r").unwrap().instances, 64);
+    let unit = &d.module("array_units").unwrap().text;
+    assert!(
+        unit.contains("    reg [7:0] r_q;\n")
+            && unit.contains("    always @(posedge clock) begin\n        r_q <= r_d;\n    end\n"),
+        "{unit}"
+    );
     let top = &d.module("array").unwrap().text;
     assert_eq!(top.matches("array_units units_").count(), 64);
     assert!(top.contains("array_units units_63 ("));
+    assert!(top.contains("        wide_q <= wide_d;\n"), "{top}");
+    for m in d.modules() {
+        assert!(
+            !m.text.contains("    q <= d;"),
+            "{} is a bare register",
+            m.name
+        );
+    }
     assert_eq!(d.modules().last().unwrap().name, "array", "top comes last");
     assert_lint_clean(&d);
 }
@@ -398,16 +408,7 @@ fn write_to_replaces_the_directory_whole() {
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();
     files.sort();
-    assert_eq!(
-        files,
-        [
-            "array.v",
-            "array_units.v",
-            "array_units_r.v",
-            "array_wide.v",
-            "files.f"
-        ]
-    );
+    assert_eq!(files, ["array.v", "array_units.v", "files.f"]);
     let list = std::fs::read_to_string(dir.join("files.f")).unwrap();
     assert_eq!(
         list,
@@ -618,8 +619,78 @@ fn shared_modules_say_so_in_their_header() {
     let u = d.module("array_units").unwrap();
     assert!(
         u.text
-            .contains("// Module array_units: 5 identical instances, the first is top.units[0]\n"),
+            .contains("// Module array_units: 5 instances, the first is top.units[0]\n"),
         "{}",
         u.text
     );
+}
+
+#[derive(LogicBlock, Default)]
+struct Acc<const N: usize> {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<N>>,
+    pub y: Signal<Out, Bits<N>>,
+    r: Reg<Bits<N>>,
+}
+
+impl<const N: usize> Logic for Acc<N> {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, r);
+        self.r.d.next = self.r.q.val() + self.x.val();
+        self.y.next = self.r.q.val();
+    }
+}
+
+#[derive(LogicBlock, Default)]
+struct TwoWidths {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<12>>,
+    narrow: Acc<8>,
+    wide: Acc<12>,
+}
+
+impl Logic for TwoWidths {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.narrow.clock.next = self.clock.val();
+        self.wide.clock.next = self.clock.val();
+        self.narrow.x.next = self.x.val();
+        self.wide.x.next = bit_cast::<12, 8>(self.narrow.y.val());
+        self.y.next = self.wide.y.val();
+    }
+}
+
+#[test]
+fn bodies_that_differ_in_widths_only_are_one_parameterised_module() {
+    let d = emit(&mut TwoWidths::default(), "two", "cfg").unwrap();
+    let names: Vec<&str> = d.modules().iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(names, ["two_narrow", "two"], "{names:?}");
+    let acc = d.module("two_narrow").unwrap();
+    assert_eq!(acc.instances, 2);
+    assert!(
+        acc.text
+            .contains("module two_narrow #(\n    parameter integer X_W = 8\n) (\n"),
+        "{}",
+        acc.text
+    );
+    assert!(
+        acc.text.contains("    input wire [X_W-1:0] x,\n"),
+        "{}",
+        acc.text
+    );
+    assert!(acc
+        .text
+        .contains("// Parameters used in this core: X_W in {8, 12}\n"));
+    let top = &d.module("two").unwrap().text;
+    assert!(
+        top.contains("    two_narrow #(\n        .X_W(8)\n    ) narrow (\n"),
+        "{top}"
+    );
+    assert!(
+        top.contains("    two_narrow #(\n        .X_W(12)\n    ) wide (\n"),
+        "{top}"
+    );
+    assert_lint_clean(&d);
 }

@@ -25,7 +25,7 @@ module core16 (
     reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
     reg resetn_q_d;
-    wire resetn_q_q;
+    reg resetn_q_q;
     reg s_in_reset_n;
     reg s_in_in_valid;
     wire s_in_in_ready;
@@ -305,13 +305,9 @@ module core16 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
-    core16_resetn_q resetn_q (
-        .d(resetn_q_d),
-        .q(resetn_q_q),
-        .clock(aclk)
-    );
-
-    core16_s_in s_in (
+    core16_register_slice #(
+        .IN_DATA_W(48)
+    ) s_in (
         .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
@@ -326,7 +322,9 @@ module core16 (
         .out_data(s_in_out_data)
     );
 
-    core16_s_in s_sync (
+    core16_register_slice #(
+        .IN_DATA_W(48)
+    ) s_sync (
         .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
@@ -341,7 +339,9 @@ module core16 (
         .out_data(s_sync_out_data)
     );
 
-    core16_s_in s_dwt (
+    core16_register_slice #(
+        .IN_DATA_W(48)
+    ) s_dwt (
         .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
@@ -356,7 +356,9 @@ module core16 (
         .out_data(s_dwt_out_data)
     );
 
-    core16_s_grey_grad s_grey_grad (
+    core16_register_slice #(
+        .IN_DATA_W(82)
+    ) s_grey_grad (
         .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
@@ -371,7 +373,7 @@ module core16 (
         .out_data(s_grey_grad_out_data)
     );
 
-    core16_cost_pack cost_pack (
+    core16_pack cost_pack (
         .parts_0(cost_pack_parts_0),
         .parts_1(cost_pack_parts_1),
         .parts_2(cost_pack_parts_2),
@@ -392,7 +394,9 @@ module core16 (
         .y(cost_pack_y)
     );
 
-    core16_s_cvc s_cvc (
+    core16_register_slice #(
+        .IN_DATA_W(136)
+    ) s_cvc (
         .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
@@ -407,7 +411,9 @@ module core16 (
         .out_data(s_cvc_out_data)
     );
 
-    core16_s_cvf s_cvf (
+    core16_register_slice #(
+        .IN_DATA_W(256)
+    ) s_cvf (
         .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
@@ -422,7 +428,9 @@ module core16 (
         .out_data(s_cvf_out_data)
     );
 
-    core16_s_in s_up_in (
+    core16_register_slice #(
+        .IN_DATA_W(48)
+    ) s_up_in (
         .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
@@ -437,7 +445,9 @@ module core16 (
         .out_data(s_up_in_out_data)
     );
 
-    core16_s_upsample s_upsample (
+    core16_register_slice #(
+        .IN_DATA_W(16)
+    ) s_upsample (
         .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
@@ -452,7 +462,9 @@ module core16 (
         .out_data(s_upsample_out_data)
     );
 
-    core16_s_lrcheck s_lrcheck (
+    core16_register_slice #(
+        .IN_DATA_W(8)
+    ) s_lrcheck (
         .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
@@ -467,7 +479,9 @@ module core16 (
         .out_data(s_lrcheck_out_data)
     );
 
-    core16_s_lrcheck s_out (
+    core16_register_slice #(
+        .IN_DATA_W(8)
+    ) s_out (
         .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
@@ -482,7 +496,7 @@ module core16 (
         .out_data(s_out_out_data)
     );
 
-    core16_sync sync (
+    core16_frame_sync sync (
         .clock(aclk),
         .reset_n(sync_reset_n),
         .s_tvalid(sync_s_tvalid),
@@ -497,7 +511,7 @@ module core16 (
         .tlast_errors(sync_tlast_errors)
     );
 
-    core16_dwt dwt (
+    core16_vertical_dwt dwt (
         .clock(aclk),
         .reset_n(dwt_reset_n),
         .in_valid(dwt_in_valid),
@@ -512,7 +526,7 @@ module core16 (
         .out_odd(dwt_out_odd)
     );
 
-    core16_pacer pacer_0 (
+    core16_stream_fifo pacer_0 (
         .clock(aclk),
         .reset_n(pacer_0_reset_n),
         .in_valid(pacer_0_in_valid),
@@ -539,7 +553,7 @@ module core16 (
         .out_data(grey_grad_out_data)
     );
 
-    core16_cvc cvc (
+    core16_cost_volume cvc (
         .clock(aclk),
         .reset_n(cvc_reset_n),
         .in_valid(cvc_in_valid),
@@ -554,7 +568,7 @@ module core16 (
         .out_guide(cvc_out_guide)
     );
 
-    core16_cvf cvf (
+    core16_cost_volume_filter cvf (
         .clock(aclk),
         .reset_n(cvf_reset_n),
         .in_valid(cvf_in_valid),
@@ -599,7 +613,10 @@ module core16 (
         .out_q_15(cvf_out_q_15)
     );
 
-    core16_q_pack q_pack (
+    core16_pack_2 #(
+        .PARTS_0_W(16),
+        .Y_W(256)
+    ) q_pack (
         .parts_0(q_pack_parts_0),
         .parts_1(q_pack_parts_1),
         .parts_2(q_pack_parts_2),
@@ -619,7 +636,7 @@ module core16 (
         .y(q_pack_y)
     );
 
-    core16_wta wta (
+    core16_winner_take_all wta (
         .clock(aclk),
         .reset_n(wta_reset_n),
         .in_valid(wta_in_valid),
@@ -633,7 +650,7 @@ module core16 (
         .out_data(wta_out_data)
     );
 
-    core16_upsample upsample_0 (
+    core16_upsample_average upsample_0 (
         .clock(aclk),
         .reset_n(upsample_0_reset_n),
         .in_valid(upsample_0_in_valid),
@@ -647,7 +664,7 @@ module core16 (
         .out_data(upsample_0_out_data)
     );
 
-    core16_lrcheck lrcheck (
+    core16_lr_check_fill lrcheck (
         .clock(aclk),
         .reset_n(lrcheck_reset_n),
         .in_valid(lrcheck_in_valid),
@@ -661,7 +678,7 @@ module core16 (
         .out_data(lrcheck_out_data)
     );
 
-    core16_median median (
+    core16_median3 median (
         .clock(aclk),
         .reset_n(median_reset_n),
         .in_valid(median_in_valid),
@@ -674,6 +691,14 @@ module core16 (
         .out_eol(median_out_eol),
         .out_data(median_out_data)
     );
+
+    initial begin
+        resetn_q_q = 1'h0;
+    end
+
+    always @(posedge aclk) begin
+        resetn_q_q <= resetn_q_d;
+    end
 
     always @(*) begin
         resetn_q_d = aresetn;

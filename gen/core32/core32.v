@@ -25,7 +25,7 @@ module core32 (
     reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
     reg resetn_q_d;
-    wire resetn_q_q;
+    reg resetn_q_q;
     reg s_in_reset_n;
     reg s_in_in_valid;
     wire s_in_in_ready;
@@ -369,13 +369,9 @@ module core32 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
-    core32_resetn_q resetn_q (
-        .d(resetn_q_d),
-        .q(resetn_q_q),
-        .clock(aclk)
-    );
-
-    core32_s_in s_in (
+    core32_register_slice #(
+        .IN_DATA_W(48)
+    ) s_in (
         .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
@@ -390,7 +386,9 @@ module core32 (
         .out_data(s_in_out_data)
     );
 
-    core32_s_in s_sync (
+    core32_register_slice #(
+        .IN_DATA_W(48)
+    ) s_sync (
         .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
@@ -405,7 +403,9 @@ module core32 (
         .out_data(s_sync_out_data)
     );
 
-    core32_s_in s_dwt (
+    core32_register_slice #(
+        .IN_DATA_W(48)
+    ) s_dwt (
         .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
@@ -420,7 +420,9 @@ module core32 (
         .out_data(s_dwt_out_data)
     );
 
-    core32_s_grey_grad s_grey_grad (
+    core32_register_slice #(
+        .IN_DATA_W(82)
+    ) s_grey_grad (
         .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
@@ -435,7 +437,7 @@ module core32 (
         .out_data(s_grey_grad_out_data)
     );
 
-    core32_cost_pack cost_pack (
+    core32_pack cost_pack (
         .parts_0(cost_pack_parts_0),
         .parts_1(cost_pack_parts_1),
         .parts_2(cost_pack_parts_2),
@@ -472,7 +474,9 @@ module core32 (
         .y(cost_pack_y)
     );
 
-    core32_s_cvc s_cvc (
+    core32_register_slice #(
+        .IN_DATA_W(264)
+    ) s_cvc (
         .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
@@ -487,7 +491,9 @@ module core32 (
         .out_data(s_cvc_out_data)
     );
 
-    core32_s_cvf s_cvf (
+    core32_register_slice #(
+        .IN_DATA_W(512)
+    ) s_cvf (
         .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
@@ -502,7 +508,9 @@ module core32 (
         .out_data(s_cvf_out_data)
     );
 
-    core32_s_in s_up_in (
+    core32_register_slice #(
+        .IN_DATA_W(48)
+    ) s_up_in (
         .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
@@ -517,7 +525,9 @@ module core32 (
         .out_data(s_up_in_out_data)
     );
 
-    core32_s_upsample s_upsample (
+    core32_register_slice #(
+        .IN_DATA_W(16)
+    ) s_upsample (
         .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
@@ -532,7 +542,9 @@ module core32 (
         .out_data(s_upsample_out_data)
     );
 
-    core32_s_lrcheck s_lrcheck (
+    core32_register_slice #(
+        .IN_DATA_W(8)
+    ) s_lrcheck (
         .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
@@ -547,7 +559,9 @@ module core32 (
         .out_data(s_lrcheck_out_data)
     );
 
-    core32_s_lrcheck s_out (
+    core32_register_slice #(
+        .IN_DATA_W(8)
+    ) s_out (
         .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
@@ -562,7 +576,7 @@ module core32 (
         .out_data(s_out_out_data)
     );
 
-    core32_sync sync (
+    core32_frame_sync sync (
         .clock(aclk),
         .reset_n(sync_reset_n),
         .s_tvalid(sync_s_tvalid),
@@ -577,7 +591,7 @@ module core32 (
         .tlast_errors(sync_tlast_errors)
     );
 
-    core32_dwt dwt (
+    core32_vertical_dwt dwt (
         .clock(aclk),
         .reset_n(dwt_reset_n),
         .in_valid(dwt_in_valid),
@@ -592,7 +606,7 @@ module core32 (
         .out_odd(dwt_out_odd)
     );
 
-    core32_pacer pacer_0 (
+    core32_stream_fifo pacer_0 (
         .clock(aclk),
         .reset_n(pacer_0_reset_n),
         .in_valid(pacer_0_in_valid),
@@ -619,7 +633,7 @@ module core32 (
         .out_data(grey_grad_out_data)
     );
 
-    core32_cvc cvc (
+    core32_cost_volume cvc (
         .clock(aclk),
         .reset_n(cvc_reset_n),
         .in_valid(cvc_in_valid),
@@ -634,7 +648,7 @@ module core32 (
         .out_guide(cvc_out_guide)
     );
 
-    core32_cvf cvf (
+    core32_cost_volume_filter cvf (
         .clock(aclk),
         .reset_n(cvf_reset_n),
         .in_valid(cvf_in_valid),
@@ -711,7 +725,10 @@ module core32 (
         .out_q_31(cvf_out_q_31)
     );
 
-    core32_q_pack q_pack (
+    core32_pack_2 #(
+        .PARTS_0_W(16),
+        .Y_W(512)
+    ) q_pack (
         .parts_0(q_pack_parts_0),
         .parts_1(q_pack_parts_1),
         .parts_2(q_pack_parts_2),
@@ -747,7 +764,7 @@ module core32 (
         .y(q_pack_y)
     );
 
-    core32_wta wta (
+    core32_winner_take_all wta (
         .clock(aclk),
         .reset_n(wta_reset_n),
         .in_valid(wta_in_valid),
@@ -761,7 +778,7 @@ module core32 (
         .out_data(wta_out_data)
     );
 
-    core32_upsample upsample_0 (
+    core32_upsample_average upsample_0 (
         .clock(aclk),
         .reset_n(upsample_0_reset_n),
         .in_valid(upsample_0_in_valid),
@@ -775,7 +792,7 @@ module core32 (
         .out_data(upsample_0_out_data)
     );
 
-    core32_lrcheck lrcheck (
+    core32_lr_check_fill lrcheck (
         .clock(aclk),
         .reset_n(lrcheck_reset_n),
         .in_valid(lrcheck_in_valid),
@@ -789,7 +806,7 @@ module core32 (
         .out_data(lrcheck_out_data)
     );
 
-    core32_median median (
+    core32_median3 median (
         .clock(aclk),
         .reset_n(median_reset_n),
         .in_valid(median_in_valid),
@@ -802,6 +819,14 @@ module core32 (
         .out_eol(median_out_eol),
         .out_data(median_out_data)
     );
+
+    initial begin
+        resetn_q_q = 1'h0;
+    end
+
+    always @(posedge aclk) begin
+        resetn_q_q <= resetn_q_d;
+    end
 
     always @(*) begin
         resetn_q_d = aresetn;

@@ -31,245 +31,98 @@ module core32_grey_grad (
     reg [7:0] next_l;
     reg [7:0] next_r;
     reg [11:0] x_d;
-    wire [11:0] x_q;
+    reg [11:0] x_q;
     reg v1_d;
-    wire v1_q;
+    reg v1_q;
     reg sof1_d;
-    wire sof1_q;
+    reg sof1_q;
     reg first1_d;
-    wire first1_q;
+    reg first1_q;
     reg last1_d;
-    wire last1_q;
+    reg last1_q;
     reg [47:0] p1_d;
-    wire [47:0] p1_q;
+    reg [47:0] p1_q;
     reg [15:0] w_lr_d;
-    wire [15:0] w_lr_q;
+    reg [15:0] w_lr_q;
     reg [15:0] w_lg_d;
-    wire [15:0] w_lg_q;
+    reg [15:0] w_lg_q;
     reg [15:0] w_lb_d;
-    wire [15:0] w_lb_q;
+    reg [15:0] w_lb_q;
     reg [15:0] w_rr_d;
-    wire [15:0] w_rr_q;
+    reg [15:0] w_rr_q;
     reg [15:0] w_rg_d;
-    wire [15:0] w_rg_q;
+    reg [15:0] w_rg_q;
     reg [15:0] w_rb_d;
-    wire [15:0] w_rb_q;
+    reg [15:0] w_rb_q;
     reg v2_d;
-    wire v2_q;
+    reg v2_q;
     reg sof2_d;
-    wire sof2_q;
+    reg sof2_q;
     reg first2_d;
-    wire first2_q;
+    reg first2_q;
     reg last2_d;
-    wire last2_q;
+    reg last2_q;
     reg [47:0] p2_d;
-    wire [47:0] p2_q;
+    reg [47:0] p2_q;
     reg [7:0] g2l_d;
-    wire [7:0] g2l_q;
+    reg [7:0] g2l_q;
     reg [7:0] g2r_d;
-    wire [7:0] g2r_q;
+    reg [7:0] g2r_q;
     reg [47:0] pa_d;
-    wire [47:0] pa_q;
+    reg [47:0] pa_q;
     reg [7:0] gal_d;
-    wire [7:0] gal_q;
+    reg [7:0] gal_q;
     reg [7:0] gar_d;
-    wire [7:0] gar_q;
+    reg [7:0] gar_q;
     reg sofa_d;
-    wire sofa_q;
+    reg sofa_q;
     reg pend_d;
-    wire pend_q;
+    reg pend_q;
     reg [7:0] gbl_d;
-    wire [7:0] gbl_q;
+    reg [7:0] gbl_q;
     reg [7:0] gbr_d;
-    wire [7:0] gbr_q;
+    reg [7:0] gbr_q;
     reg ov_d;
-    wire ov_q;
+    reg ov_q;
     reg osof_d;
-    wire osof_q;
+    reg osof_q;
     reg oeol_d;
-    wire oeol_q;
+    reg oeol_q;
     reg [81:0] od_d;
-    wire [81:0] od_q;
+    reg [81:0] od_q;
 
-    core32_sync_x x (
-        .clock(clock),
-        .d(x_d),
-        .q(x_q)
-    );
-
-    core32_s_in_ov v1 (
-        .clock(clock),
-        .d(v1_d),
-        .q(v1_q)
-    );
-
-    core32_s_in_ov sof1 (
-        .clock(clock),
-        .d(sof1_d),
-        .q(sof1_q)
-    );
-
-    core32_s_in_ov first1 (
-        .clock(clock),
-        .d(first1_d),
-        .q(first1_q)
-    );
-
-    core32_s_in_ov last1 (
-        .clock(clock),
-        .d(last1_d),
-        .q(last1_q)
-    );
-
-    core32_s_in_od p1 (
-        .clock(clock),
-        .d(p1_d),
-        .q(p1_q)
-    );
-
-    core32_s_upsample_od w_lr (
-        .clock(clock),
-        .d(w_lr_d),
-        .q(w_lr_q)
-    );
-
-    core32_s_upsample_od w_lg (
-        .clock(clock),
-        .d(w_lg_d),
-        .q(w_lg_q)
-    );
-
-    core32_s_upsample_od w_lb (
-        .clock(clock),
-        .d(w_lb_d),
-        .q(w_lb_q)
-    );
-
-    core32_s_upsample_od w_rr (
-        .clock(clock),
-        .d(w_rr_d),
-        .q(w_rr_q)
-    );
-
-    core32_s_upsample_od w_rg (
-        .clock(clock),
-        .d(w_rg_d),
-        .q(w_rg_q)
-    );
-
-    core32_s_upsample_od w_rb (
-        .clock(clock),
-        .d(w_rb_d),
-        .q(w_rb_q)
-    );
-
-    core32_s_in_ov v2 (
-        .clock(clock),
-        .d(v2_d),
-        .q(v2_q)
-    );
-
-    core32_s_in_ov sof2 (
-        .clock(clock),
-        .d(sof2_d),
-        .q(sof2_q)
-    );
-
-    core32_s_in_ov first2 (
-        .clock(clock),
-        .d(first2_d),
-        .q(first2_q)
-    );
-
-    core32_s_in_ov last2 (
-        .clock(clock),
-        .d(last2_d),
-        .q(last2_q)
-    );
-
-    core32_s_in_od p2 (
-        .clock(clock),
-        .d(p2_d),
-        .q(p2_q)
-    );
-
-    core32_s_lrcheck_od g2l (
-        .clock(clock),
-        .d(g2l_d),
-        .q(g2l_q)
-    );
-
-    core32_s_lrcheck_od g2r (
-        .clock(clock),
-        .d(g2r_d),
-        .q(g2r_q)
-    );
-
-    core32_s_in_od pa (
-        .clock(clock),
-        .d(pa_d),
-        .q(pa_q)
-    );
-
-    core32_s_lrcheck_od gal (
-        .clock(clock),
-        .d(gal_d),
-        .q(gal_q)
-    );
-
-    core32_s_lrcheck_od gar (
-        .clock(clock),
-        .d(gar_d),
-        .q(gar_q)
-    );
-
-    core32_s_in_ov sofa (
-        .clock(clock),
-        .d(sofa_d),
-        .q(sofa_q)
-    );
-
-    core32_s_in_ov pend (
-        .clock(clock),
-        .d(pend_d),
-        .q(pend_q)
-    );
-
-    core32_s_lrcheck_od gbl (
-        .clock(clock),
-        .d(gbl_d),
-        .q(gbl_q)
-    );
-
-    core32_s_lrcheck_od gbr (
-        .clock(clock),
-        .d(gbr_d),
-        .q(gbr_q)
-    );
-
-    core32_s_in_ov ov (
-        .clock(clock),
-        .d(ov_d),
-        .q(ov_q)
-    );
-
-    core32_s_in_ov osof (
-        .clock(clock),
-        .d(osof_d),
-        .q(osof_q)
-    );
-
-    core32_s_in_ov oeol (
-        .clock(clock),
-        .d(oeol_d),
-        .q(oeol_q)
-    );
-
-    core32_s_grey_grad_od od (
-        .clock(clock),
-        .d(od_d),
-        .q(od_q)
-    );
+    always @(posedge clock) begin
+        x_q <= x_d;
+        v1_q <= v1_d;
+        sof1_q <= sof1_d;
+        first1_q <= first1_d;
+        last1_q <= last1_d;
+        p1_q <= p1_d;
+        w_lr_q <= w_lr_d;
+        w_lg_q <= w_lg_d;
+        w_lb_q <= w_lb_d;
+        w_rr_q <= w_rr_d;
+        w_rg_q <= w_rg_d;
+        w_rb_q <= w_rb_d;
+        v2_q <= v2_d;
+        sof2_q <= sof2_d;
+        first2_q <= first2_d;
+        last2_q <= last2_d;
+        p2_q <= p2_d;
+        g2l_q <= g2l_d;
+        g2r_q <= g2r_d;
+        pa_q <= pa_d;
+        gal_q <= gal_d;
+        gar_q <= gar_d;
+        sofa_q <= sofa_d;
+        pend_q <= pend_d;
+        gbl_q <= gbl_d;
+        gbr_q <= gbr_d;
+        ov_q <= ov_d;
+        osof_q <= osof_d;
+        oeol_q <= oeol_d;
+        od_q <= od_d;
+    end
 
     always @(*) begin
         x_d = x_q;

@@ -40,61 +40,29 @@ module core32_upsample_ctrl (
     reg step;
     reg frame_done;
     reg [12:0] wx_d;
-    wire [12:0] wx_q;
+    reg [12:0] wx_q;
     reg [12:0] wy_d;
-    wire [12:0] wy_q;
+    reg [12:0] wy_q;
     reg [1:0] ws_d;
-    wire [1:0] ws_q;
+    reg [1:0] ws_q;
     reg [12:0] rx_d;
-    wire [12:0] rx_q;
+    reg [12:0] rx_q;
     reg [12:0] ry_d;
-    wire [12:0] ry_q;
+    reg [12:0] ry_q;
     reg [12:0] ra_d;
-    wire [12:0] ra_q;
+    reg [12:0] ra_q;
     reg [1:0] rs_d;
-    wire [1:0] rs_q;
+    reg [1:0] rs_q;
 
-    core32_pacer_count wx (
-        .clock(clock),
-        .d(wx_d),
-        .q(wx_q)
-    );
-
-    core32_pacer_count wy (
-        .clock(clock),
-        .d(wy_d),
-        .q(wy_q)
-    );
-
-    core32_upsample_ctrl_ws ws (
-        .clock(clock),
-        .d(ws_d),
-        .q(ws_q)
-    );
-
-    core32_pacer_count rx (
-        .clock(clock),
-        .d(rx_d),
-        .q(rx_q)
-    );
-
-    core32_pacer_count ry (
-        .clock(clock),
-        .d(ry_d),
-        .q(ry_q)
-    );
-
-    core32_pacer_count ra (
-        .clock(clock),
-        .d(ra_d),
-        .q(ra_q)
-    );
-
-    core32_upsample_ctrl_ws rs (
-        .clock(clock),
-        .d(rs_d),
-        .q(rs_q)
-    );
+    always @(posedge clock) begin
+        wx_q <= wx_d;
+        wy_q <= wy_d;
+        ws_q <= ws_d;
+        rx_q <= rx_d;
+        ry_q <= ry_d;
+        ra_q <= ra_d;
+        rs_q <= rs_d;
+    end
 
     always @(*) begin
         wx_d = wx_q;

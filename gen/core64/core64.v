@@ -25,7 +25,7 @@ module core64 (
     reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
     reg resetn_q_d;
-    wire resetn_q_q;
+    reg resetn_q_q;
     reg s_in_reset_n;
     reg s_in_in_valid;
     wire s_in_in_ready;
@@ -497,13 +497,9 @@ module core64 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
-    core64_resetn_q resetn_q (
-        .d(resetn_q_d),
-        .q(resetn_q_q),
-        .clock(aclk)
-    );
-
-    core64_s_in s_in (
+    core64_register_slice #(
+        .IN_DATA_W(48)
+    ) s_in (
         .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
@@ -518,7 +514,9 @@ module core64 (
         .out_data(s_in_out_data)
     );
 
-    core64_s_in s_sync (
+    core64_register_slice #(
+        .IN_DATA_W(48)
+    ) s_sync (
         .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
@@ -533,7 +531,9 @@ module core64 (
         .out_data(s_sync_out_data)
     );
 
-    core64_s_in s_dwt (
+    core64_register_slice #(
+        .IN_DATA_W(48)
+    ) s_dwt (
         .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
@@ -548,7 +548,9 @@ module core64 (
         .out_data(s_dwt_out_data)
     );
 
-    core64_s_grey_grad s_grey_grad (
+    core64_register_slice #(
+        .IN_DATA_W(82)
+    ) s_grey_grad (
         .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
@@ -563,7 +565,7 @@ module core64 (
         .out_data(s_grey_grad_out_data)
     );
 
-    core64_cost_pack cost_pack (
+    core64_pack cost_pack (
         .parts_0(cost_pack_parts_0),
         .parts_1(cost_pack_parts_1),
         .parts_2(cost_pack_parts_2),
@@ -632,7 +634,9 @@ module core64 (
         .y(cost_pack_y)
     );
 
-    core64_s_cvc s_cvc (
+    core64_register_slice #(
+        .IN_DATA_W(520)
+    ) s_cvc (
         .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
@@ -647,7 +651,9 @@ module core64 (
         .out_data(s_cvc_out_data)
     );
 
-    core64_s_cvf s_cvf (
+    core64_register_slice #(
+        .IN_DATA_W(1024)
+    ) s_cvf (
         .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
@@ -662,7 +668,9 @@ module core64 (
         .out_data(s_cvf_out_data)
     );
 
-    core64_s_in s_up_in (
+    core64_register_slice #(
+        .IN_DATA_W(48)
+    ) s_up_in (
         .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
@@ -677,7 +685,9 @@ module core64 (
         .out_data(s_up_in_out_data)
     );
 
-    core64_s_upsample s_upsample (
+    core64_register_slice #(
+        .IN_DATA_W(16)
+    ) s_upsample (
         .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
@@ -692,7 +702,9 @@ module core64 (
         .out_data(s_upsample_out_data)
     );
 
-    core64_s_lrcheck s_lrcheck (
+    core64_register_slice #(
+        .IN_DATA_W(8)
+    ) s_lrcheck (
         .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
@@ -707,7 +719,9 @@ module core64 (
         .out_data(s_lrcheck_out_data)
     );
 
-    core64_s_lrcheck s_out (
+    core64_register_slice #(
+        .IN_DATA_W(8)
+    ) s_out (
         .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
@@ -722,7 +736,7 @@ module core64 (
         .out_data(s_out_out_data)
     );
 
-    core64_sync sync (
+    core64_frame_sync sync (
         .clock(aclk),
         .reset_n(sync_reset_n),
         .s_tvalid(sync_s_tvalid),
@@ -737,7 +751,7 @@ module core64 (
         .tlast_errors(sync_tlast_errors)
     );
 
-    core64_dwt dwt (
+    core64_vertical_dwt dwt (
         .clock(aclk),
         .reset_n(dwt_reset_n),
         .in_valid(dwt_in_valid),
@@ -752,7 +766,7 @@ module core64 (
         .out_odd(dwt_out_odd)
     );
 
-    core64_pacer pacer_0 (
+    core64_stream_fifo pacer_0 (
         .clock(aclk),
         .reset_n(pacer_0_reset_n),
         .in_valid(pacer_0_in_valid),
@@ -779,7 +793,7 @@ module core64 (
         .out_data(grey_grad_out_data)
     );
 
-    core64_cvc cvc (
+    core64_cost_volume cvc (
         .clock(aclk),
         .reset_n(cvc_reset_n),
         .in_valid(cvc_in_valid),
@@ -794,7 +808,7 @@ module core64 (
         .out_guide(cvc_out_guide)
     );
 
-    core64_cvf cvf (
+    core64_cost_volume_filter cvf (
         .clock(aclk),
         .reset_n(cvf_reset_n),
         .in_valid(cvf_in_valid),
@@ -935,7 +949,10 @@ module core64 (
         .out_q_63(cvf_out_q_63)
     );
 
-    core64_q_pack q_pack (
+    core64_pack_2 #(
+        .PARTS_0_W(16),
+        .Y_W(1024)
+    ) q_pack (
         .parts_0(q_pack_parts_0),
         .parts_1(q_pack_parts_1),
         .parts_2(q_pack_parts_2),
@@ -1003,7 +1020,7 @@ module core64 (
         .y(q_pack_y)
     );
 
-    core64_wta wta (
+    core64_winner_take_all wta (
         .clock(aclk),
         .reset_n(wta_reset_n),
         .in_valid(wta_in_valid),
@@ -1017,7 +1034,7 @@ module core64 (
         .out_data(wta_out_data)
     );
 
-    core64_upsample upsample_0 (
+    core64_upsample_average upsample_0 (
         .clock(aclk),
         .reset_n(upsample_0_reset_n),
         .in_valid(upsample_0_in_valid),
@@ -1031,7 +1048,7 @@ module core64 (
         .out_data(upsample_0_out_data)
     );
 
-    core64_lrcheck lrcheck (
+    core64_lr_check_fill lrcheck (
         .clock(aclk),
         .reset_n(lrcheck_reset_n),
         .in_valid(lrcheck_in_valid),
@@ -1045,7 +1062,7 @@ module core64 (
         .out_data(lrcheck_out_data)
     );
 
-    core64_median median (
+    core64_median3 median (
         .clock(aclk),
         .reset_n(median_reset_n),
         .in_valid(median_in_valid),
@@ -1058,6 +1075,14 @@ module core64 (
         .out_eol(median_out_eol),
         .out_data(median_out_data)
     );
+
+    initial begin
+        resetn_q_q = 1'h0;
+    end
+
+    always @(posedge aclk) begin
+        resetn_q_q <= resetn_q_d;
+    end
 
     always @(*) begin
         resetn_q_d = aresetn;

@@ -46,6 +46,62 @@ pub(crate) struct Built {
     pub ports: Vec<PortInfo>,
     /// Everything after `module <name>`, child module names as placeholders.
     pub body: String,
+    /// `Some` when the block is a bare register (`q <= d` on `clock`): its
+    /// parent writes it in place and no module is emitted for it.
+    pub register: Option<BareRegister>,
+    /// The function a custom block names itself by ([`super::named`]).
+    pub function: Option<String>,
+}
+
+/// A block whose whole body is `always @(posedge clock) q <= d;` (the
+/// project's `Reg`, rust-hdl's `DFF`), possibly with an `initial` value.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct BareRegister {
+    /// The power-up value literal of a `DFF` (`1'h0`), none for a `Reg`.
+    pub init: Option<String>,
+}
+
+/// Recognises a bare register: ports `clock`, `d`, `q` (same type) and custom
+/// text that only copies `d` to `q` on the clock edge.
+fn bare_register(node: &RawNode) -> Option<BareRegister> {
+    let Verilog::Custom(code) = &node.code else {
+        return None;
+    };
+    if !node.children.is_empty() {
+        return None;
+    }
+    let ports: Vec<_> = node
+        .atoms
+        .iter()
+        .filter(|a| a.kind.is_parameter())
+        .collect();
+    let find = |n: &str| ports.iter().find(|a| a.name == n);
+    let (clock, d, q) = (find("clock")?, find("d")?, find("q")?);
+    if ports.len() != 3
+        || !clock.clock
+        || clock.kind != AtomKind::InputParameter
+        || d.kind != AtomKind::InputParameter
+        || q.kind != AtomKind::OutputParameter
+        || d.width != q.width
+        || d.signed != q.signed
+    {
+        return None;
+    }
+    let flat: String = code.chars().filter(|c| !c.is_whitespace()).collect();
+    let edge = "always@(posedgeclock)beginq<=d;end";
+    if flat == edge {
+        return Some(BareRegister { init: None });
+    }
+    let init = flat
+        .strip_suffix(edge)?
+        .strip_prefix("initialbeginq=")?
+        .strip_suffix(";end")?;
+    let literal = init
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || c == '\'' || c == '_');
+    (literal && !init.is_empty()).then(|| BareRegister {
+        init: Some(init.to_string()),
+    })
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1353,6 +1409,14 @@ pub(crate) fn build(
         Verilog::Wrapper(w) => Some(w.code.clone()),
         _ => None,
     };
+    // `// @module <function>` on the first line names the module.
+    let (custom, function) = match custom {
+        Some(code) => match super::split_function_name(&code) {
+            Some((f, rest)) => (Some(rest.to_string()), Some(f.to_string())),
+            None => (Some(code), None),
+        },
+        None => (None, None),
+    };
     if custom.is_none() {
         connect_clocks_directly(&ctx, node, &mut always, &mut stubs);
     }
@@ -1414,13 +1478,39 @@ pub(crate) fn build(
             decl("reg", sym.signed, sym.width, &sym.vname)
         ));
     }
-    for conns in &stubs {
-        for &(_, i) in conns {
+    // Bare-register children are written here: `x_q <= x_d` on their clock.
+    let mut edges: Vec<(String, Vec<String>)> = vec![];
+    let mut inits: Vec<String> = vec![];
+    let mut in_place: BTreeSet<usize> = BTreeSet::new();
+    for (k, &c) in node.children.iter().enumerate() {
+        let Some(reg) = built[c].as_ref().and_then(|b| b.register.as_ref()) else {
+            continue;
+        };
+        let sym_of = |port: &str| {
+            stubs[k]
+                .iter()
+                .find(|(p, _)| p == port)
+                .map(|&(_, i)| ctx.syms[i].vname.clone())
+        };
+        let (Some(clock), Some(d), Some(q)) = (sym_of("clock"), sym_of("d"), sym_of("q")) else {
+            return ctx.err("internal: a bare register without clock, d or q");
+        };
+        match edges.iter_mut().find(|(c, _)| *c == clock) {
+            Some((_, v)) => v.push(format!("{q} <= {d};")),
+            None => edges.push((clock, vec![format!("{q} <= {d};")])),
+        }
+        if let Some(init) = &reg.init {
+            inits.push(format!("{q} = {init};"));
+        }
+        in_place.insert(k);
+    }
+    for (k, conns) in stubs.iter().enumerate() {
+        for &(ref port, i) in conns {
             let sym = &ctx.syms[i];
             if sym.kind == SymKind::Input {
                 continue; // connected to the module's own input
             }
-            let kind = if sym.kind == SymKind::ChildIn {
+            let kind = if sym.kind == SymKind::ChildIn || (in_place.contains(&k) && port == "q") {
                 "reg"
             } else {
                 "wire"
@@ -1445,6 +1535,9 @@ pub(crate) fn build(
     }
 
     for (k, (c, iname)) in instances.iter().enumerate() {
+        if in_place.contains(&k) {
+            continue;
+        }
         s.push('\n');
         s.push_str(&format!("    {} {iname} (\n", placeholder(rep[*c])));
         let conns = &stubs[k];
@@ -1453,6 +1546,21 @@ pub(crate) fn build(
             s.push_str(&format!("        .{port}({}){sep}\n", ctx.syms[*i].vname));
         }
         s.push_str("    );\n");
+    }
+
+    if !inits.is_empty() {
+        s.push_str("\n    initial begin\n");
+        for l in &inits {
+            s.push_str(&format!("        {l}\n"));
+        }
+        s.push_str("    end\n");
+    }
+    for (clock, regs) in &edges {
+        s.push_str(&format!("\n    always @(posedge {clock}) begin\n"));
+        for l in regs {
+            s.push_str(&format!("        {l}\n"));
+        }
+        s.push_str("    end\n");
     }
 
     if let Some(code) = &custom {
@@ -1521,5 +1629,10 @@ pub(crate) fn build(
         ));
     }
     s.push_str("endmodule\n");
-    Ok(Built { ports, body: s })
+    Ok(Built {
+        ports,
+        body: s,
+        register: bare_register(node),
+        function,
+    })
 }

@@ -6,7 +6,12 @@
 //! public AST (`rust_hdl::core::ast`, via the `Probe` trait) and prints:
 //! - one module per structurally distinct block (identical sub-blocks share one
 //!   definition, found by rendering deepest first and comparing text with
-//!   children pointed at their representative),
+//!   children pointed at their representative), and one parameterised module
+//!   for bodies that differ only in numbers (`params.rs`),
+//! - registers in place: a bare register child (`Reg`, `DFF`) is no module but
+//!   `x_q <= x_d` in its parent's `always @(posedge clock)`,
+//! - module names by function where a block gives one ([`named`],
+//!   [`emit_named`]), else by the first instance's field path,
 //! - plain names (`child_port`, `units_3_q`), explicit widths everywhere,
 //!   parenthesised binary expressions, explicit extension and truncation,
 //! - nothing that `verilator --lint-only -Wall` warns about on well-formed
@@ -18,6 +23,7 @@ mod error;
 mod literal;
 mod lower;
 mod names;
+mod params;
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -39,6 +45,22 @@ pub fn is_reserved_word(s: &str) -> bool {
 /// reserved word.
 pub fn is_valid_module_name(s: &str) -> bool {
     names::is_clean_identifier(s)
+}
+
+const FUNCTION_MARK: &str = "// @module ";
+
+/// Custom Verilog text that names its module by function: the module is
+/// emitted as `<top>_<function>` (e.g. `core16_delay_line`) instead of after
+/// the first instance's field path.
+pub fn named(function: &str, code: impl AsRef<str>) -> String {
+    format!("{FUNCTION_MARK}{function}\n{}", code.as_ref())
+}
+
+/// Splits [`named`] text into the function and the code.
+pub(crate) fn split_function_name(code: &str) -> Option<(&str, &str)> {
+    let rest = code.strip_prefix(FUNCTION_MARK)?;
+    let (name, code) = rest.split_once('\n').unwrap_or((rest, ""));
+    names::is_clean_identifier(name).then_some((name, code))
 }
 
 pub(crate) const PORT_PLACEHOLDER_START: char = '\u{1}';
@@ -227,6 +249,20 @@ fn describe_check(e: CheckError) -> String {
 /// `connect_all` and rust-hdl's `check_all` run first; their failures and any
 /// panic inside rust-hdl or a block's `hdl()` come back as [`HdlError`].
 pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Design, HdlError> {
+    emit_named(top, top_name, header, &[])
+}
+
+/// [`emit`], with modules named by function: `functions` maps a block's
+/// field path (indices dropped, joined with `_`: `cvf_coef`) to the name of
+/// what it is (`gif_coef_unit`), emitted as `<top>_<function>`. A module is
+/// named after the first of its instances found in the table, else after the
+/// first instance's field path.
+pub fn emit_named<B: Block>(
+    top: &mut B,
+    top_name: &str,
+    header: &str,
+    functions: &[(&str, &str)],
+) -> Result<Design, HdlError> {
     if !names::is_clean_identifier(top_name) {
         return Err(HdlError::BadTopName(top_name.to_string()));
     }
@@ -270,6 +306,8 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
         })??;
         match by_body.get(&b.body) {
             Some(&r) if n != 0 => rep[n] = r,
+            // A bare register is written in its parent: no module of its own.
+            _ if n != 0 && b.register.is_some() => {}
             _ => {
                 by_body.insert(b.body.clone(), n);
                 reps.push(n);
@@ -278,27 +316,92 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
         built[n] = Some(b);
     }
 
-    // Names: the top as asked; others `<top>_<field path without indices>`.
-    let mut taken = names::NameSet::default();
-    let mut name_of: BTreeMap<usize, String> = BTreeMap::new();
-    name_of.insert(0, taken.claim(top_name));
+    // Bodies that differ only in numbers become one parameterised module.
+    // Height order (leaves first) settles every child's module and values
+    // before its parents are compared.
+    let children_of = |r: usize| -> Vec<usize> {
+        placeholders(&built[r].as_ref().map(|b| b.body.as_str()).unwrap_or(""))
+    };
+    let mut height: BTreeMap<usize, usize> = BTreeMap::new();
     for &r in &reps {
-        if r == 0 {
-            continue;
-        }
-        let mut parts = vec![top_name.to_string()];
-        for comp in &nodes[r].path[1..] {
-            for piece in comp.split('$') {
-                if !piece.is_empty() && !piece.chars().all(|c| c.is_ascii_digit()) {
-                    parts.push(piece.to_string());
-                }
-            }
-        }
-        name_of.insert(r, taken.claim(&parts.join("_")));
+        let h = children_of(r)
+            .iter()
+            .map(|c| height.get(c).map_or(0, |h| h + 1))
+            .max()
+            .unwrap_or(0);
+        height.insert(r, h);
+    }
+    let mut levels: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for &r in &reps {
+        levels.entry(height[&r]).or_default().push(r);
     }
     let mut count: BTreeMap<usize, usize> = BTreeMap::new();
     for &r in &rep {
         *count.entry(r).or_default() += 1;
+    }
+    // Names: the top as asked; others `<top>_<field path without indices>`
+    // of the group's first member.
+    let mut taken = names::NameSet::default();
+    let top_module = taken.claim(top_name);
+    // Per representative: its module's name and its parameter values.
+    let mut inst_of: BTreeMap<usize, (String, String)> = BTreeMap::new();
+    struct Group {
+        name: String,
+        members: Vec<usize>,
+        merged: params::Merged,
+    }
+    let mut groups: Vec<Group> = vec![];
+    for members in levels.values() {
+        let mut by_shape: BTreeMap<String, usize> = BTreeMap::new();
+        let mut found: Vec<(Vec<usize>, Vec<Vec<params::Tok>>)> = vec![];
+        for &r in members {
+            let body = built[r].as_ref().map(|b| b.body.as_str()).unwrap_or("");
+            let text = resolve(body, &inst_of).map_err(|message| HdlError::Emit {
+                module: nodes[r].path_str(),
+                message,
+            })?;
+            let toks = params::tokenize(&text);
+            // The top is never merged: its name and ports are the product's.
+            let key = if r == 0 {
+                String::new()
+            } else {
+                params::shape_key(&toks)
+            };
+            match by_shape.get(&key) {
+                Some(&g) if r != 0 => {
+                    found[g].0.push(r);
+                    found[g].1.push(toks);
+                }
+                _ => {
+                    by_shape.insert(key, found.len());
+                    found.push((vec![r], vec![toks]));
+                }
+            }
+        }
+        for (rs, toks) in found {
+            let merged = params::merge(&toks);
+            let name = if rs[0] == 0 {
+                top_module.clone()
+            } else {
+                let own = built[rs[0]].as_ref().and_then(|b| b.function.as_deref());
+                let listed = rs.iter().find_map(|&r| {
+                    let key = path_key(&nodes[r]);
+                    functions.iter().find(|(k, _)| *k == key).map(|(_, f)| *f)
+                });
+                match own.or(listed) {
+                    Some(f) => taken.claim(&format!("{top_name}_{f}")),
+                    None => taken.claim(&format!("{top_name}_{}", path_key(&nodes[rs[0]]))),
+                }
+            };
+            for (m, &r) in rs.iter().enumerate() {
+                inst_of.insert(r, (name.clone(), params::overrides(&merged.params, m)));
+            }
+            groups.push(Group {
+                name,
+                members: rs,
+                merged,
+            });
+        }
     }
 
     let mut head = format!("// Generated by {GENERATOR}. Do not edit; regenerate instead.\n");
@@ -308,50 +411,48 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
         head.push('\n');
     }
     let mut modules = vec![];
-    for &r in &reps {
-        let name = name_of[&r].clone();
-        let body = &built[r]
-            .as_ref()
-            .map(|b| b.body.clone())
-            .unwrap_or_default();
+    for g in &groups {
+        let n: usize = g
+            .members
+            .iter()
+            .map(|r| count.get(r).copied().unwrap_or(0))
+            .sum();
+        let first = nodes[g.members[0]].path_str();
         let mut text = head.clone();
-        let n = count.get(&r).copied().unwrap_or(0);
+        let name = &g.name;
         if n > 1 {
             text.push_str(&format!(
-                "// Module {name}: {n} identical instances, the first is {}\n",
-                nodes[r].path_str()
+                "// Module {name}: {n} instances, the first is {first}\n"
             ));
         } else {
+            text.push_str(&format!("// Module {name}: instance {first}\n"));
+        }
+        if !g.merged.params.is_empty() {
+            let list: Vec<String> = g
+                .merged
+                .params
+                .iter()
+                .map(|p| {
+                    let mut v: Vec<u64> = p.values.clone();
+                    v.sort_unstable();
+                    v.dedup();
+                    let v: Vec<String> = v.iter().map(u64::to_string).collect();
+                    format!("{} in {{{}}}", p.name, v.join(", "))
+                })
+                .collect();
             text.push_str(&format!(
-                "// Module {name}: instance {}\n",
-                nodes[r].path_str()
+                "// Parameters used in this core: {}\n",
+                list.join("; ")
             ));
         }
         text.push_str("module ");
-        text.push_str(&name);
-        // Resolve child placeholders to the representatives' names.
-        let mut rest = body.as_str();
-        while let Some(a) = rest.find(PORT_PLACEHOLDER_START) {
-            text.push_str(&rest[..a]);
-            let after = &rest[a + PORT_PLACEHOLDER_START.len_utf8()..];
-            let b = after.find(PORT_PLACEHOLDER_END).unwrap_or(after.len());
-            let idx: usize = after[..b].parse().unwrap_or(usize::MAX);
-            match name_of.get(&idx) {
-                Some(n) => text.push_str(n),
-                None => {
-                    return Err(HdlError::Emit {
-                        module: nodes[r].path_str(),
-                        message: "internal: unresolved child module".into(),
-                    })
-                }
-            }
-            rest = &after[(b + PORT_PLACEHOLDER_END.len_utf8()).min(after.len())..];
-        }
-        text.push_str(rest);
+        text.push_str(name);
+        text.push_str(&params::declarations(&g.merged.params));
+        text.push_str(&g.merged.body);
         modules.push(Module {
-            name,
+            name: name.clone(),
             text,
-            instances: count.get(&r).copied().unwrap_or(0),
+            instances: n,
         });
     }
     let ports = built[0]
@@ -369,8 +470,57 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
         })
         .unwrap_or_default();
     Ok(Design {
-        top: name_of[&0].clone(),
+        top: top_module,
         modules,
         ports,
     })
+}
+
+/// The representatives a body instantiates, in order of appearance.
+fn placeholders(body: &str) -> Vec<usize> {
+    let mut out = vec![];
+    let mut rest = body;
+    while let Some(a) = rest.find(PORT_PLACEHOLDER_START) {
+        let after = &rest[a + PORT_PLACEHOLDER_START.len_utf8()..];
+        let b = after.find(PORT_PLACEHOLDER_END).unwrap_or(after.len());
+        if let Ok(i) = after[..b].parse() {
+            out.push(i);
+        }
+        rest = &after[(b + PORT_PLACEHOLDER_END.len_utf8()).min(after.len())..];
+    }
+    out
+}
+
+/// A body with each child placeholder replaced by the child's module name
+/// and parameter values.
+fn resolve(body: &str, inst_of: &BTreeMap<usize, (String, String)>) -> Result<String, String> {
+    let mut text = String::new();
+    let mut rest = body;
+    while let Some(a) = rest.find(PORT_PLACEHOLDER_START) {
+        text.push_str(&rest[..a]);
+        let after = &rest[a + PORT_PLACEHOLDER_START.len_utf8()..];
+        let b = after.find(PORT_PLACEHOLDER_END).unwrap_or(after.len());
+        let idx: usize = after[..b].parse().unwrap_or(usize::MAX);
+        let (name, values) = inst_of
+            .get(&idx)
+            .ok_or_else(|| "internal: unresolved child module".to_string())?;
+        text.push_str(name);
+        text.push_str(values);
+        rest = &after[(b + PORT_PLACEHOLDER_END.len_utf8()).min(after.len())..];
+    }
+    text.push_str(rest);
+    Ok(text)
+}
+
+/// The field path without indices: `cvf_coef_ratio` for `top.cvf.coef[3].ratio`.
+fn path_key(node: &collect::RawNode) -> String {
+    let mut parts: Vec<String> = vec![];
+    for comp in &node.path[1..] {
+        for piece in comp.split('$') {
+            if !piece.is_empty() && !piece.chars().all(|c| c.is_ascii_digit()) {
+                parts.push(piece.to_string());
+            }
+        }
+    }
+    parts.join("_")
 }

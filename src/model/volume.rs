@@ -148,6 +148,7 @@ pub fn filter_and_select(
         dmax,
         diagonal,
         strip,
+        simd_level(),
     )
 }
 
@@ -159,8 +160,9 @@ pub fn default_strip_width(w: usize, threads: usize) -> usize {
     w.div_ceil(strips).max(1)
 }
 
-/// As [`filter_and_select`] with a given strip width (any width gives the
-/// same result; the tests check that).
+/// As [`filter_and_select`] with a given strip width and vector unit (any
+/// width and any unit up to [`cpu_simd`] give the same result; the tests
+/// check that).
 #[allow(clippy::too_many_arguments)]
 pub fn filter_and_select_in_strips(
     cfg: &CoreConfig,
@@ -171,6 +173,7 @@ pub fn filter_and_select_in_strips(
     dmax: usize,
     diagonal: bool,
     strip: usize,
+    simd: Simd,
 ) -> (Wta, Option<Wta>) {
     assert!((1..=256).contains(&dmax), "dmax {dmax} outside 1..=256");
     assert!(
@@ -179,7 +182,7 @@ pub fn filter_and_select_in_strips(
     );
     assert_eq!(stats.win, cfg.window(), "GIFU and guidance windows differ");
     let fmt = GifFormat::from_config(cfg);
-    let job = Job::new(
+    let mut job = Job::new(
         cfg,
         refv,
         other,
@@ -189,6 +192,7 @@ pub fn filter_and_select_in_strips(
         diagonal,
         fmt,
     );
+    job.simd = simd.min(cpu_simd());
     if config_fits_i32(cfg) {
         job.run::<i32>(strip)
     } else {
@@ -261,6 +265,8 @@ struct Job<'a> {
     lane_d: Vec<i64>,
     lane_mask: Vec<i64>,
     diagonal: bool,
+    /// The vector unit the strips are compiled for.
+    simd: Simd,
 }
 
 /// What one strip of output columns [x0, x1) gives: the left-map keys
@@ -320,6 +326,7 @@ impl<'a> Job<'a> {
             lane_d,
             lane_mask,
             diagonal,
+            simd: simd_level(),
         }
     }
 
@@ -378,7 +385,7 @@ impl<'a> Job<'a> {
     fn strip_dispatch<T: Lane, const G: usize>(&self, x0: usize, x1: usize) -> StripOut {
         #[cfg(target_arch = "x86_64")]
         {
-            let simd = simd_level();
+            let simd = self.simd;
             if simd >= Simd::Avx512 {
                 // SAFETY: the CPU has the features the function is compiled for.
                 return unsafe { self.strip_avx512::<T, G>(x0, x1) };
@@ -683,6 +690,19 @@ pub enum Simd {
 pub fn simd_level() -> Simd {
     static LEVEL: std::sync::OnceLock<Simd> = std::sync::OnceLock::new();
     *LEVEL.get_or_init(|| {
+        let asked = match std::env::var("DWT_STEREO_SIMD").as_deref() {
+            Ok("scalar") => Simd::Scalar,
+            Ok("avx2") => Simd::Avx2,
+            _ => Simd::Avx512,
+        };
+        cpu_simd().min(asked)
+    })
+}
+
+/// The widest vector unit this CPU has.
+pub fn cpu_simd() -> Simd {
+    static LEVEL: std::sync::OnceLock<Simd> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| {
         #[cfg(target_arch = "x86_64")]
         let best = if std::arch::is_x86_feature_detected!("avx512bw")
             && std::arch::is_x86_feature_detected!("avx512vl")
@@ -696,12 +716,7 @@ pub fn simd_level() -> Simd {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let best = Simd::Scalar;
-        let asked = match std::env::var("DWT_STEREO_SIMD").as_deref() {
-            Ok("scalar") => Simd::Scalar,
-            Ok("avx2") => Simd::Avx2,
-            _ => Simd::Avx512,
-        };
-        best.min(asked)
+        best
     })
 }
 
@@ -1040,11 +1055,19 @@ mod tests {
             let stats = guidance_stats(guide, cfg.window(), cfg.eps);
             let (want, want_diag) =
                 filter_and_select_by_slice(cfg, refv, other, &stats, right_ref, dmax, diagonal);
-            for &s in strips {
+            // Every strip width, and every vector unit this CPU has at the
+            // first width (the others compile the same code again).
+            let runs = strips.iter().map(|&s| (s, cpu_simd())).chain(
+                [Simd::Scalar, Simd::Avx2]
+                    .into_iter()
+                    .filter(|&v| v < cpu_simd())
+                    .map(|v| (strips[0], v)),
+            );
+            for (s, simd) in runs {
                 let (got, got_diag) = filter_and_select_in_strips(
-                    cfg, refv, other, &stats, right_ref, dmax, diagonal, s,
+                    cfg, refv, other, &stats, right_ref, dmax, diagonal, s, simd,
                 );
-                let what = format!("{w}x{h} dmax {dmax} {} strip {s}", cfg.window());
+                let what = format!("{w}x{h} dmax {dmax} {} strip {s} {simd:?}", cfg.window());
                 assert_eq!(got.best_d, want.best_d, "{what}: same-position d");
                 assert_eq!(got.best_q, want.best_q, "{what}: same-position q");
                 assert_eq!(got_diag.is_some(), diagonal, "{what}");

@@ -145,8 +145,10 @@ impl<T: Synth, const A: usize> Logic for SimpleDualPortRam<T, A> {
         } else {
             ("write_address".into(), "read_address".into(), String::new())
         };
-        Verilog::Custom(format!(
-            "\
+        Verilog::Custom(crate::hdl::named(
+            "ram_sdp",
+            format!(
+                "\
 (* ram_style = \"block\" *)
 reg [{dm}:0] mem [0:{last}];
 
@@ -157,9 +159,9 @@ always @(posedge clock) begin
 end
 
 {read}{unused}",
-            read = if self._output_register {
-                format!(
-                    "\
+                read = if self._output_register {
+                    format!(
+                        "\
 // The RAM's output register (DOA_REG): read latency 2.
 reg [{dm}:0] read_word;
 
@@ -170,21 +172,22 @@ always @(posedge clock) begin
     end
 end
 ",
-                    dm = T::BITS - 1
-                )
-            } else {
-                format!(
-                    "\
+                        dm = T::BITS - 1
+                    )
+                } else {
+                    format!(
+                        "\
 always @(posedge clock) begin
     if (read_enable) begin
         read_data <= mem[{ra}];
     end
 end
 "
-                )
-            },
-            dm = T::BITS - 1,
-            last = self._depth - 1,
+                    )
+                },
+                dm = T::BITS - 1,
+                last = self._depth - 1,
+            ),
         ))
     }
 }

@@ -128,6 +128,48 @@ macro_rules! with_core {
 /// Every block boundary, and both AXI4-Stream ports, has a [`RegisterSlice`]
 /// (the pacer FIFO is one already): every `ready` is a register where it
 /// leaves a block, so no ready path crosses a block.
+/// The emitted modules' names: a field path of the core (indices dropped,
+/// joined with `_`) and the name of the block type it holds, so that the
+/// Verilog says what a module is (`core16_register_slice`), not where it was
+/// first found (`core16_s_in`). The custom-Verilog primitives (RAMs, DSPs,
+/// delay lines) name themselves (`hdl::named`).
+pub const MODULE_FUNCTIONS: &[(&str, &str)] = &[
+    ("s_in", "register_slice"),
+    ("sync", "frame_sync"),
+    ("dwt", "vertical_dwt"),
+    ("pacer", "stream_fifo"),
+    ("grey_grad", "grey_grad"),
+    ("greys", "side_greys"),
+    ("greys_half_l", "grey"),
+    ("greys_half_r", "grey"),
+    ("greys_full_l", "grey"),
+    ("greys_full_r", "grey"),
+    ("viewmux", "view_mux"),
+    ("demux", "view_demux"),
+    ("demux_side", "grey_ring"),
+    ("cvc", "cost_volume"),
+    ("cvc_ccu", "cost_unit"),
+    ("cvf", "cost_volume_filter"),
+    ("cvf_guidance", "guidance_unit"),
+    ("cvf_col", "column_sums"),
+    ("cvf_col_g", "column_sums"),
+    ("cvf_row1", "prefix_window"),
+    ("cvf_row1_g", "prefix_window"),
+    ("cvf_coef", "coef_unit"),
+    ("cvf_col2", "column_taps"),
+    ("cvf_row2_a", "prefix_window"),
+    ("cvf_row2_b", "prefix_window"),
+    ("cvf_outs", "output_unit"),
+    ("wta", "winner_take_all"),
+    ("wta_skew", "skew_delay"),
+    ("upsample", "upsample_average"),
+    ("upsample_ea", "upsample_edge_aware"),
+    ("upsample_ctrl", "upsample_ctrl"),
+    ("upsample_ea_ctrl", "upsample_ctrl"),
+    ("lrcheck", "lr_check_fill"),
+    ("median", "median3"),
+];
+
 #[derive(LogicBlock)]
 pub struct StereoCore<const CV: usize, const CG: usize, const QV: usize> {
     pub aclk: Signal<In, Clock>,

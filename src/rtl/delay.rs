@@ -50,8 +50,10 @@ impl<const B: usize> Logic for ShiftDelay<B> {
             "        line[0] <= d;\n        for (j = 1; j < DEPTH; j = j + 1) begin\n            line[j] <= line[j-1];\n        end\n"
         };
         Verilog::Wrapper(Wrapper {
-            code: format!(
-                "\
+            code: crate::hdl::named(
+                "delay_line",
+                format!(
+                    "\
 // q is d delayed by DEPTH shifts (maps to SRLs).
 localparam integer DEPTH = {n};
 reg [{hi}:0] line [0:DEPTH-1];
@@ -61,8 +63,9 @@ reg [{hi}:0] line [0:DEPTH-1];
 end
 assign q = line[DEPTH-1];
 ",
-                hi = B - 1,
-                jdecl = if n > 1 { "integer j;\n" } else { "" },
+                    hi = B - 1,
+                    jdecl = if n > 1 { "integer j;\n" } else { "" },
+                ),
             ),
             cores: String::new(),
         })

@@ -132,8 +132,20 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
         } else {
             ""
         };
-        Verilog::Custom(format!(
-            "\
+        // Named by configuration: each is its own module shape.
+        let function = format!(
+            "dsp_mul{}{}",
+            match self._mode {
+                AddMode::None => "",
+                AddMode::Registered => "_add",
+                AddMode::Cascade => "_cascade",
+            },
+            if self._a_regs == 2 { "_a2" } else { "" }
+        );
+        Verilog::Custom(crate::hdl::named(
+            &function,
+            format!(
+                "\
 // One DSP48E1: AREG{areg}, BREG, MREG{cr}, PREG on one clock enable.
 {a0decl}reg signed [{a1}:0] a_q;
 reg signed [{b1}:0] b_q;
@@ -147,25 +159,26 @@ always @(posedge clock) begin
     end
 end
 ",
-            cr = if self._mode == AddMode::Registered {
-                ", CREG"
-            } else {
-                ""
-            },
-            a1 = A - 1,
-            areg = if self._a_regs == 2 { " = 2" } else { "" },
-            a0decl = if self._a_regs == 2 {
-                format!("reg signed [{}:0] a_q0;\n", A - 1)
-            } else {
-                String::new()
-            },
-            ashift = if self._a_regs == 2 {
-                "        a_q0 <= a;\n        a_q <= a_q0;\n"
-            } else {
-                "        a_q <= a;\n"
-            },
-            b1 = B - 1,
-            m1 = A + B - 1,
+                cr = if self._mode == AddMode::Registered {
+                    ", CREG"
+                } else {
+                    ""
+                },
+                a1 = A - 1,
+                areg = if self._a_regs == 2 { " = 2" } else { "" },
+                a0decl = if self._a_regs == 2 {
+                    format!("reg signed [{}:0] a_q0;\n", A - 1)
+                } else {
+                    String::new()
+                },
+                ashift = if self._a_regs == 2 {
+                    "        a_q0 <= a;\n        a_q <= a_q0;\n"
+                } else {
+                    "        a_q <= a;\n"
+                },
+                b1 = B - 1,
+                m1 = A + B - 1,
+            ),
         ))
     }
 }

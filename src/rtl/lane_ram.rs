@@ -457,7 +457,7 @@ impl Logic for PackedRam {
             }
             s.push_str("    rd_bank = 1'b0;\nend\n");
         }
-        Verilog::Custom(s)
+        Verilog::Custom(crate::hdl::named("lane_ram_sdp", s))
     }
 }
 
@@ -571,7 +571,7 @@ impl Logic for PackedTdpRam {
             split: false,
             regce: Some("read_ce"),
         }));
-        Verilog::Custom(s)
+        Verilog::Custom(crate::hdl::named("lane_ram_tdp", s))
     }
 }
 

@@ -40,8 +40,9 @@ impl<const A: usize, const B: usize, const P: usize> Logic for SignedMul<A, B, P
     fn hdl(&self) -> Verilog {
         // Both operands are declared signed, so Verilog sign-extends them to
         // the P-bit context before multiplying: the full signed product.
-        Verilog::Custom(
-            "always @(posedge clock) begin\n    if (enable) begin\n        p <= a * b;\n    end\nend\n".into(),
-        )
+        Verilog::Custom(crate::hdl::named(
+            "mul_signed",
+            "always @(posedge clock) begin\n    if (enable) begin\n        p <= a * b;\n    end\nend\n",
+        ))
     }
 }

@@ -47,6 +47,6 @@ impl<const W: usize, const V: usize> Logic for Pack<W, V> {
             s.push_str(&format!("        {l}{sep}\n"));
         }
         s.push_str("    };\nend\n");
-        Verilog::Custom(s)
+        Verilog::Custom(crate::hdl::named("pack", s))
     }
 }

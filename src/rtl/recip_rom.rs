@@ -40,8 +40,10 @@ impl Logic for RecipRom {
         for (k, v) in table().iter().enumerate() {
             init.push_str(&format!("    recip_table[{k}] = 13'd{v};\n"));
         }
-        Verilog::Custom(format!(
-            "\
+        Verilog::Custom(crate::hdl::named(
+            "recip_rom",
+            format!(
+                "\
 // floor(2^23 / (2048 + address)), from the golden model.
 (* rom_style = \"block\" *)
 reg [12:0] recip_table [0:{last}];
@@ -55,7 +57,8 @@ always @(posedge clock) begin
     end
 end
 ",
-            last = ROM_DEPTH - 1
+                last = ROM_DEPTH - 1
+            ),
         ))
     }
 }
