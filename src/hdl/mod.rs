@@ -320,7 +320,7 @@ pub fn emit_named<B: Block>(
     // Height order (leaves first) settles every child's module and values
     // before its parents are compared.
     let children_of = |r: usize| -> Vec<usize> {
-        placeholders(&built[r].as_ref().map(|b| b.body.as_str()).unwrap_or(""))
+        placeholders(built[r].as_ref().map(|b| b.body.as_str()).unwrap_or(""))
     };
     let mut height: BTreeMap<usize, usize> = BTreeMap::new();
     for &r in &reps {
