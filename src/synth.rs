@@ -469,6 +469,7 @@ fn script(d: &Design, mode: SynthMode) -> String {
     s.push_str(&format!(
         "synth_xilinx -family xc7 -flatten -noiopad -top {}\n\
          tee -q -o stat.json stat -json\n\
+         write_json top.json\n\
          setattr -mod -unset keep_hierarchy\n\
          flatten\n\
          write_json netlist.json\n",
@@ -485,10 +486,11 @@ struct Cached {
     /// The longest path ending in each top-level instance.
     #[serde(default)]
     instance_paths: BTreeMap<String, PathHint>,
-    /// The mapped cells of each top-level instance, by type (from the
-    /// flattened netlist: a parameterised module's instances differ).
+    /// The synthesised module of each top-level instance (a parameterised
+    /// module's instances are different derivations, `$paramod\\...`), from
+    /// the hierarchical netlist before `flatten`.
     #[serde(default)]
-    instance_cells: BTreeMap<String, BTreeMap<String, u64>>,
+    instance_types: BTreeMap<String, String>,
     yosys_seconds: f64,
 }
 
@@ -595,21 +597,13 @@ fn owner(name: &str) -> Option<String> {
     Some(inst.to_string())
 }
 
-/// The cells of a flattened mapped netlist by the top-level instance they
-/// belong to (the top's own cells under the top's name), counted by type.
-fn cells_by_instance(
-    netlist: &serde_json::Value,
-    top: &str,
-) -> BTreeMap<String, BTreeMap<String, u64>> {
-    let mut out: BTreeMap<String, BTreeMap<String, u64>> = BTreeMap::new();
+/// The type of each cell of `top` in a `write_json` netlist.
+fn cell_types(netlist: &serde_json::Value, top: &str) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
     if let Some(cells) = netlist["modules"][top]["cells"].as_object() {
         for (name, c) in cells {
             let ty = c["type"].as_str().unwrap_or("?").trim_start_matches('\\');
-            let inst = owner(name).unwrap_or_else(|| top.to_string());
-            *out.entry(inst)
-                .or_default()
-                .entry(ty.to_string())
-                .or_default() += 1;
+            out.insert(name.trim_start_matches('\\').to_string(), ty.to_string());
         }
     }
     out
@@ -899,12 +893,17 @@ fn run_yosys(
     drop(text);
     let mut instance_paths = lut_levels_by_instance(&netlist, d.top());
     let path = instance_paths.remove("").unwrap_or_default();
-    let instance_cells = cells_by_instance(&netlist, d.top());
+    let tp = dir.join("top.json");
+    let top_json: serde_json::Value = std::fs::read(&tp)
+        .ok()
+        .and_then(|t| serde_json::from_slice(&t).ok())
+        .unwrap_or_default();
+    let instance_types = cell_types(&top_json, d.top());
     Ok(Cached {
         modules,
         path,
         instance_paths,
-        instance_cells,
+        instance_types,
         yosys_seconds,
     })
 }
@@ -993,17 +992,12 @@ fn report(
         let row = |name: &str, insts: Vec<String>, memo: &mut HashMap<String, Resources>| {
             let mut r = Resources::default();
             for i in &insts {
-                match run.instance_cells.get(i) {
-                    Some(cells) => {
-                        for (c, &n) in cells {
-                            r.add_cell(c, n);
-                        }
-                    }
-                    None => {
-                        if let Some((m, _)) = top_kids.iter().find(|(_, n)| n == i) {
-                            r.add_scaled(&subtree(m, stats, memo), 1);
-                        }
-                    }
+                let module = run
+                    .instance_types
+                    .get(i)
+                    .or_else(|| top_kids.iter().find(|(_, n)| n == i).map(|(m, _)| m));
+                if let Some(m) = module {
+                    r.add_scaled(&subtree(m, stats, memo), 1);
                 }
             }
             BlockRow {

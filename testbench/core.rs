@@ -63,7 +63,7 @@ fn core_is_lint_clean_deterministic_and_deduplicated() {
     let coef = a
         .modules()
         .iter()
-        .filter(|m| m.instances == 32 && m.name.ends_with("_coef"))
+        .filter(|m| m.instances == 32 && m.name.ends_with("_coef_unit"))
         .count();
     assert_eq!(
         coef,
@@ -71,5 +71,33 @@ fn core_is_lint_clean_deterministic_and_deduplicated() {
         "{:?}",
         a.modules().iter().map(|m| &m.name).collect::<Vec<_>>()
     );
-    assert!(a.modules().len() < 120, "{} modules", a.modules().len());
+    // One module per block type, whatever dmax is (issue #12), and no module
+    // is a bare register: registers are written in their parents.
+    let small = emit_core(&CoreConfig {
+        name: "core16_1280x720".into(),
+        dmax: 16,
+        ..c.clone()
+    })
+    .unwrap();
+    assert_eq!(a.modules().len(), small.modules().len());
+    assert!(a.modules().len() <= 45, "{} modules", a.modules().len());
+    for m in a.modules() {
+        let body = m.text.split_once("\n);\n").map_or("", |(_, b)| b);
+        let logic: Vec<&str> = body
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with("//"))
+            .collect();
+        assert_ne!(
+            logic,
+            [
+                "always @(posedge clock) begin",
+                "q <= d;",
+                "end",
+                "endmodule"
+            ],
+            "{} is a bare register",
+            m.name
+        );
+    }
 }

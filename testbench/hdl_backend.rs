@@ -410,10 +410,7 @@ fn write_to_replaces_the_directory_whole() {
     files.sort();
     assert_eq!(files, ["array.v", "array_units.v", "files.f"]);
     let list = std::fs::read_to_string(dir.join("files.f")).unwrap();
-    assert_eq!(
-        list,
-        "array_units_r.v\narray_units.v\narray_wide.v\narray.v\n"
-    );
+    assert_eq!(list, "array_units.v\narray.v\n");
     // no temporary directories left behind
     let left: Vec<_> = std::fs::read_dir(dir.parent().unwrap()).unwrap().collect();
     assert_eq!(left.len(), 1);

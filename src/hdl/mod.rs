@@ -252,16 +252,26 @@ pub fn emit<B: Block>(top: &mut B, top_name: &str, header: &str) -> Result<Desig
     emit_named(top, top_name, header, &[])
 }
 
-/// [`emit`], with modules named by function: `functions` maps a block's
-/// field path (indices dropped, joined with `_`: `cvf_coef`) to the name of
-/// what it is (`gif_coef_unit`), emitted as `<top>_<function>`. A module is
-/// named after the first of its instances found in the table, else after the
-/// first instance's field path.
+/// How to name and describe the module of a block at a field path.
+#[derive(Clone, Copy, Debug)]
+pub struct ModuleName {
+    /// The field path, indices dropped, joined with `_`: `cvf_coef`.
+    pub path: &'static str,
+    /// What the block is: the module is `<top>_<function>`.
+    pub function: &'static str,
+    /// One or two sentences for the module's header: what it computes and
+    /// the golden-model function it matches.
+    pub doc: &'static str,
+}
+
+/// [`emit`], with modules named by function: a module is named (and its
+/// header described) after the first of its instances found in `functions`,
+/// else after the first instance's field path.
 pub fn emit_named<B: Block>(
     top: &mut B,
     top_name: &str,
     header: &str,
-    functions: &[(&str, &str)],
+    functions: &[ModuleName],
 ) -> Result<Design, HdlError> {
     if !names::is_clean_identifier(top_name) {
         return Err(HdlError::BadTopName(top_name.to_string()));
@@ -386,7 +396,7 @@ pub fn emit_named<B: Block>(
                 let own = built[rs[0]].as_ref().and_then(|b| b.function.as_deref());
                 let listed = rs.iter().find_map(|&r| {
                     let key = path_key(&nodes[r]);
-                    functions.iter().find(|(k, _)| *k == key).map(|(_, f)| *f)
+                    functions.iter().find(|f| f.path == key).map(|f| f.function)
                 });
                 match own.or(listed) {
                     Some(f) => taken.claim(&format!("{top_name}_{f}")),
@@ -420,12 +430,21 @@ pub fn emit_named<B: Block>(
         let first = nodes[g.members[0]].path_str();
         let mut text = head.clone();
         let name = &g.name;
+        let doc = g.members.iter().find_map(|&r| {
+            let key = path_key(&nodes[r]);
+            functions.iter().find(|f| f.path == key).map(|f| f.doc)
+        });
         if n > 1 {
             text.push_str(&format!(
                 "// Module {name}: {n} instances, the first is {first}\n"
             ));
         } else {
             text.push_str(&format!("// Module {name}: instance {first}\n"));
+        }
+        if let Some(doc) = doc {
+            for l in wrap_comment(doc, 88) {
+                text.push_str(&format!("// {l}\n"));
+            }
         }
         if !g.merged.params.is_empty() {
             let list: Vec<String> = g
@@ -523,4 +542,23 @@ fn path_key(node: &collect::RawNode) -> String {
         }
     }
     parts.join("_")
+}
+
+/// Words of `text` in lines of at most `width` characters.
+fn wrap_comment(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![];
+    let mut line = String::new();
+    for w in text.split_whitespace() {
+        if !line.is_empty() && line.len() + 1 + w.len() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(w);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
 }

@@ -47,6 +47,7 @@ use super::viewdemux::{ViewDemux, ViewDemuxParamError};
 use super::viewmux::{ViewMux, ViewMuxParamError};
 use super::wta::{q_vector_bits, WinnerTakeAll, WtaParamError};
 use crate::config::{ConfigError, CoreConfig, RightMapMode, UpsampleMode};
+use crate::hdl::ModuleName;
 use crate::model::cost::CostParams;
 
 #[derive(Debug, thiserror::Error)]
@@ -129,45 +130,181 @@ macro_rules! with_core {
 /// (the pacer FIFO is one already): every `ready` is a register where it
 /// leaves a block, so no ready path crosses a block.
 /// The emitted modules' names: a field path of the core (indices dropped,
-/// joined with `_`) and the name of the block type it holds, so that the
-/// Verilog says what a module is (`core16_register_slice`), not where it was
-/// first found (`core16_s_in`). The custom-Verilog primitives (RAMs, DSPs,
-/// delay lines) name themselves (`hdl::named`).
-pub const MODULE_FUNCTIONS: &[(&str, &str)] = &[
-    ("s_in", "register_slice"),
-    ("sync", "frame_sync"),
-    ("dwt", "vertical_dwt"),
-    ("pacer", "stream_fifo"),
-    ("grey_grad", "grey_grad"),
-    ("greys", "side_greys"),
-    ("greys_half_l", "grey"),
-    ("greys_half_r", "grey"),
-    ("greys_full_l", "grey"),
-    ("greys_full_r", "grey"),
-    ("viewmux", "view_mux"),
-    ("demux", "view_demux"),
-    ("demux_side", "grey_ring"),
-    ("cvc", "cost_volume"),
-    ("cvc_ccu", "cost_unit"),
-    ("cvf", "cost_volume_filter"),
-    ("cvf_guidance", "guidance_unit"),
-    ("cvf_col", "column_sums"),
-    ("cvf_col_g", "column_sums"),
-    ("cvf_row1", "prefix_window"),
-    ("cvf_row1_g", "prefix_window"),
-    ("cvf_coef", "coef_unit"),
-    ("cvf_col2", "column_taps"),
-    ("cvf_row2_a", "prefix_window"),
-    ("cvf_row2_b", "prefix_window"),
-    ("cvf_outs", "output_unit"),
-    ("wta", "winner_take_all"),
-    ("wta_skew", "skew_delay"),
-    ("upsample", "upsample_average"),
-    ("upsample_ea", "upsample_edge_aware"),
-    ("upsample_ctrl", "upsample_ctrl"),
-    ("upsample_ea_ctrl", "upsample_ctrl"),
-    ("lrcheck", "lr_check_fill"),
-    ("median", "median3"),
+/// joined with `_`), the name of the block type it holds, and a header line,
+/// so that the Verilog says what a module is (`core16_register_slice`), not
+/// where it was first found (`core16_s_in`). The custom-Verilog primitives
+/// (RAMs, DSPs, delay lines) name themselves (`hdl::named`).
+pub const MODULE_FUNCTIONS: &[ModuleName] = &[
+    ModuleName {
+        path: "s_in",
+        function: "register_slice",
+        doc: "Two-entry skid buffer at a block boundary (as verilog-axis's axis_register): in_ready is a register, latency 1, no bubble; the payload passes unchanged.",
+    },
+    ModuleName {
+        path: "sync",
+        function: "frame_sync",
+        doc: "Counts columns and rows against the configured frame size: completes a cut frame, drops beats outside a frame, counts misplaced tlasts. Model: model::framing::frame_beats.",
+    },
+    ModuleName {
+        path: "dwt",
+        function: "vertical_dwt",
+        doc: "Vertical Haar approximation of each row pair (W x ceil(H/2)). Model: model::dwt::dwt_vertical. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "pacer",
+        function: "stream_fifo",
+        doc: "FIFO that paces the DWT's row bursts into lanes shared by two disparities. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "grey_grad",
+        function: "grey_grad",
+        doc: "Grey level and x gradient of both views. Model: model::grey::grey_frame, gradient_x. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "greys",
+        function: "side_greys",
+        doc: "The greys edge-aware up-sampling compares: the DWT's output pixel and the odd row's pixel, both views. Model: model::grey::grey.",
+    },
+    ModuleName {
+        path: "greys_half_l",
+        function: "grey",
+        doc: "Grey level of one RGB pixel. Model: model::grey::grey.",
+    },
+    ModuleName {
+        path: "greys_half_r",
+        function: "grey",
+        doc: "Grey level of one RGB pixel. Model: model::grey::grey.",
+    },
+    ModuleName {
+        path: "greys_full_l",
+        function: "grey",
+        doc: "Grey level of one RGB pixel. Model: model::grey::grey.",
+    },
+    ModuleName {
+        path: "greys_full_r",
+        function: "grey",
+        doc: "Grey level of one RGB pixel. Model: model::grey::grey.",
+    },
+    ModuleName {
+        path: "viewmux",
+        function: "view_mux",
+        doc: "Turns each half-resolution row into a super-row of 2W beats: the row forward, then reversed with the views swapped, so that one cost volume, filter and WTA serve the left- and the right-guided volume. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "demux",
+        function: "view_demux",
+        doc: "The inverse of view_mux after the WTA: from super-rows of 2W disparities to one (dL, dR) pair a beat, forward. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "demux_side",
+        function: "grey_ring",
+        doc: "Line buffer of greys for the edge-aware up-sampler.",
+    },
+    ModuleName {
+        path: "cvc",
+        function: "cost_volume",
+        doc: "Truncated colour + gradient matching cost for every disparity. Model: model::cost::cost_row. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "cvc_ccu",
+        function: "cost_unit",
+        doc: "The matching cost of one disparity. Model: model::cost::cost_row (one lane).",
+    },
+    ModuleName {
+        path: "cvf",
+        function: "cost_volume_filter",
+        doc: "Guided image filter of every disparity's cost slice, two box-filter passes over packed row buffers. Model: model::gifu::gifu, all disparities at once in model::volume. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "cvf_guidance",
+        function: "guidance_unit",
+        doc: "Window mean and variance of the guide image and 1/(var + eps) from the ROM. Model: model::guidance::guidance_stats.",
+    },
+    ModuleName {
+        path: "cvf_col",
+        function: "column_sums",
+        doc: "First pass, vertical: running column sums of p and I*p of one lane. Model: model::gifu::gifu (box sums of model::boxfilter).",
+    },
+    ModuleName {
+        path: "cvf_col_g",
+        function: "column_sums",
+        doc: "First pass, vertical: running column sums of the guide. Model: model::guidance::guidance_stats.",
+    },
+    ModuleName {
+        path: "cvf_row1",
+        function: "prefix_window",
+        doc: "Horizontal window sums as differences of running prefix sums. Model: model::boxfilter::box_sum.",
+    },
+    ModuleName {
+        path: "cvf_row1_g",
+        function: "prefix_window",
+        doc: "Horizontal window sums as differences of running prefix sums. Model: model::boxfilter::box_sum.",
+    },
+    ModuleName {
+        path: "cvf_coef",
+        function: "coef_unit",
+        doc: "The coefficients a = cov(I, p) / (var(I) + eps) and b = mean(p) - a mean(I) of one lane. Model: model::gifu::gifu.",
+    },
+    ModuleName {
+        path: "cvf_col2",
+        function: "column_taps",
+        doc: "Second pass, vertical: column sums of a and b of one lane. Model: model::gifu::gifu.",
+    },
+    ModuleName {
+        path: "cvf_row2_a",
+        function: "prefix_window",
+        doc: "Horizontal window sums as differences of running prefix sums. Model: model::boxfilter::box_sum.",
+    },
+    ModuleName {
+        path: "cvf_row2_b",
+        function: "prefix_window",
+        doc: "Horizontal window sums as differences of running prefix sums. Model: model::boxfilter::box_sum.",
+    },
+    ModuleName {
+        path: "cvf_outs",
+        function: "output_unit",
+        doc: "The filtered cost q = mean(a) I + mean(b) of one lane. Model: model::gifu::gifu.",
+    },
+    ModuleName {
+        path: "wta",
+        function: "winner_take_all",
+        doc: "The smallest filtered cost and its disparity (ties: the smaller d), and the diagonal minimum for the right map. Model: model::wta::argmin. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "wta_skew",
+        function: "skew_delay",
+        doc: "Delays lane d by d samples, so that the diagonal of the volume (the right map) lines up.",
+    },
+    ModuleName {
+        path: "upsample",
+        function: "upsample_average",
+        doc: "Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "upsample_ea",
+        function: "upsample_edge_aware",
+        doc: "Back to full height, choosing the neighbour of the closest grey. Model: model::upsample::upsample_rows (edge-aware). Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "upsample_ctrl",
+        function: "upsample_ctrl",
+        doc: "Position counters and line-buffer addressing of the up-sampler.",
+    },
+    ModuleName {
+        path: "upsample_ea_ctrl",
+        function: "upsample_ctrl",
+        doc: "Position counters and line-buffer addressing of the up-sampler.",
+    },
+    ModuleName {
+        path: "lrcheck",
+        function: "lr_check_fill",
+        doc: "Left-right consistency check and the fill of inconsistent pixels. Model: model::lrcheck::lr_check_fill. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
+    ModuleName {
+        path: "median",
+        function: "median3",
+        doc: "3x3 median. Model: model::median::median. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+    },
 ];
 
 #[derive(LogicBlock)]
