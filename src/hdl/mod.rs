@@ -330,7 +330,7 @@ pub fn emit_named<B: Block>(
     // Height order (leaves first) settles every child's module and values
     // before its parents are compared.
     let children_of = |r: usize| -> Vec<usize> {
-        placeholders(built[r].as_ref().map(|b| b.body.as_str()).unwrap_or(""))
+        split_placeholders(built[r].as_ref().map(|b| b.body.as_str()).unwrap_or("")).1
     };
     let mut height: BTreeMap<usize, usize> = BTreeMap::new();
     for &r in &reps {
@@ -357,6 +357,8 @@ pub fn emit_named<B: Block>(
     let mut inst_of: BTreeMap<usize, (String, String)> = BTreeMap::new();
     struct Group {
         name: String,
+        /// The header sentence of the listed function, if any.
+        doc: Option<&'static str>,
         members: Vec<usize>,
         merged: params::Merged,
     }
@@ -390,15 +392,15 @@ pub fn emit_named<B: Block>(
         }
         for (rs, toks) in found {
             let merged = params::merge(&toks);
+            let listed = rs.iter().find_map(|&r| {
+                let key = path_key(&nodes[r]);
+                functions.iter().find(|f| f.path == key)
+            });
             let name = if rs[0] == 0 {
                 top_module.clone()
             } else {
                 let own = built[rs[0]].as_ref().and_then(|b| b.function.as_deref());
-                let listed = rs.iter().find_map(|&r| {
-                    let key = path_key(&nodes[r]);
-                    functions.iter().find(|f| f.path == key).map(|f| f.function)
-                });
-                match own.or(listed) {
+                match own.or(listed.map(|f| f.function)) {
                     Some(f) => taken.claim(&format!("{top_name}_{f}")),
                     None => taken.claim(&format!("{top_name}_{}", path_key(&nodes[rs[0]]))),
                 }
@@ -408,6 +410,7 @@ pub fn emit_named<B: Block>(
             }
             groups.push(Group {
                 name,
+                doc: listed.map(|f| f.doc),
                 members: rs,
                 merged,
             });
@@ -430,10 +433,6 @@ pub fn emit_named<B: Block>(
         let first = nodes[g.members[0]].path_str();
         let mut text = head.clone();
         let name = &g.name;
-        let doc = g.members.iter().find_map(|&r| {
-            let key = path_key(&nodes[r]);
-            functions.iter().find(|f| f.path == key).map(|f| f.doc)
-        });
         if n > 1 {
             text.push_str(&format!(
                 "// Module {name}: {n} instances, the first is {first}\n"
@@ -441,7 +440,7 @@ pub fn emit_named<B: Block>(
         } else {
             text.push_str(&format!("// Module {name}: instance {first}\n"));
         }
-        if let Some(doc) = doc {
+        if let Some(doc) = g.doc {
             for l in wrap_comment(doc, 88) {
                 text.push_str(&format!("// {l}\n"));
             }
@@ -495,39 +494,35 @@ pub fn emit_named<B: Block>(
     })
 }
 
-/// The representatives a body instantiates, in order of appearance.
-fn placeholders(body: &str) -> Vec<usize> {
-    let mut out = vec![];
+/// A body cut at its child placeholders: the texts between them and the
+/// representative each one names (`usize::MAX` if unreadable).
+fn split_placeholders(body: &str) -> (Vec<&str>, Vec<usize>) {
+    let (mut texts, mut reps) = (vec![], vec![]);
     let mut rest = body;
     while let Some(a) = rest.find(PORT_PLACEHOLDER_START) {
+        texts.push(&rest[..a]);
         let after = &rest[a + PORT_PLACEHOLDER_START.len_utf8()..];
         let b = after.find(PORT_PLACEHOLDER_END).unwrap_or(after.len());
-        if let Ok(i) = after[..b].parse() {
-            out.push(i);
-        }
+        reps.push(after[..b].parse().unwrap_or(usize::MAX));
         rest = &after[(b + PORT_PLACEHOLDER_END.len_utf8()).min(after.len())..];
     }
-    out
+    texts.push(rest);
+    (texts, reps)
 }
 
 /// A body with each child placeholder replaced by the child's module name
 /// and parameter values.
 fn resolve(body: &str, inst_of: &BTreeMap<usize, (String, String)>) -> Result<String, String> {
-    let mut text = String::new();
-    let mut rest = body;
-    while let Some(a) = rest.find(PORT_PLACEHOLDER_START) {
-        text.push_str(&rest[..a]);
-        let after = &rest[a + PORT_PLACEHOLDER_START.len_utf8()..];
-        let b = after.find(PORT_PLACEHOLDER_END).unwrap_or(after.len());
-        let idx: usize = after[..b].parse().unwrap_or(usize::MAX);
+    let (texts, reps) = split_placeholders(body);
+    let mut text = String::from(texts[0]);
+    for (idx, after) in reps.iter().zip(&texts[1..]) {
         let (name, values) = inst_of
-            .get(&idx)
+            .get(idx)
             .ok_or_else(|| "internal: unresolved child module".to_string())?;
         text.push_str(name);
         text.push_str(values);
-        rest = &after[(b + PORT_PLACEHOLDER_END.len_utf8()).min(after.len())..];
+        text.push_str(after);
     }
-    text.push_str(rest);
     Ok(text)
 }
 
