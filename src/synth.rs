@@ -386,7 +386,8 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
             }
             for (c, _) in &tree[m] {
                 let replicated = instances.get(c.as_str()).copied().unwrap_or(1) >= 2;
-                if (replicated && !tree[c.as_str()].is_empty()) || is_block_ram(d, c) {
+                let composite = !tree[c.as_str()].is_empty() || has_own_registers(d, c);
+                if (replicated && composite) || is_block_ram(d, c) {
                     keep.insert(c.clone());
                 } else {
                     stack.push(c.as_str());
@@ -395,6 +396,24 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
         }
     }
     keep
+}
+
+/// A block with registers written in place by the backend (`x_q <= x_d;`).
+/// Those registers were child modules before the backend wrote them in
+/// place; counting them as children keeps the cut of the estimate where it
+/// was (a unit of registers and logic is one kept unit), while custom-text
+/// primitives (DSP wrappers, delay lines) are still flattened into their
+/// parent. Without it, core-16's filter units were flattened into the
+/// filter and the estimate grew by 877 LUTs for the same netlist.
+fn has_own_registers(d: &Design, name: &str) -> bool {
+    d.module(name).is_some_and(|m| {
+        m.text.lines().any(|l| {
+            let l = l.trim();
+            l.strip_suffix("_d;")
+                .and_then(|l| l.split_once("_q <= "))
+                .is_some_and(|(q, d)| q == d && !q.is_empty())
+        })
+    })
 }
 
 /// A module that declares a block RAM (`ram_style = "block"`). Hierarchical

@@ -13,15 +13,17 @@ module core32_delay_line #(
 );
 
     // q is d delayed by DEPTH shifts (maps to SRLs).
-    reg [D_W-1:0] line [0:DEPTH-1];
-    integer j;
-    always @(posedge clock) begin
-        if (shift) begin
-            line[0] <= d;
-            for (j = 1; j < DEPTH; j = j + 1) begin
-                line[j] <= line[j-1];
+    reg [D_W*DEPTH-1:0] line;
+    generate
+        if (DEPTH == 1) begin : one
+            always @(posedge clock) begin
+                if (shift) line <= d;
+            end
+        end else begin : chain
+            always @(posedge clock) begin
+                if (shift) line <= {line[D_W*(DEPTH-1)-1:0], d};
             end
         end
-    end
-    assign q = line[DEPTH-1];
+    endgenerate
+    assign q = line[D_W*DEPTH-1 -: D_W];
 endmodule

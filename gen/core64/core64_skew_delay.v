@@ -16,17 +16,18 @@ module core64_skew_delay (
     generate
         for (k = 0; k < LANES - 1; k = k + 1) begin : lane
             localparam integer DEPTH = LANES - 1 - k;
-            reg [15:0] sr [0:DEPTH-1];
-            integer j;
-            always @(posedge clock) begin
-                if (shift) begin
-                    sr[0] <= d[16*k +: 16];
-                    for (j = 1; j < DEPTH; j = j + 1) begin
-                        sr[j] <= sr[j-1];
-                    end
+            // One packed vector per lane, as in the delay line: newest in the low bits.
+            reg [16*DEPTH-1:0] sr;
+            if (DEPTH == 1) begin : one
+                always @(posedge clock) begin
+                    if (shift) sr <= d[16*k +: 16];
+                end
+            end else begin : chain
+                always @(posedge clock) begin
+                    if (shift) sr <= {sr[16*(DEPTH-1)-1:0], d[16*k +: 16]};
                 end
             end
-            assign q[16*k +: 16] = sr[DEPTH-1];
+            assign q[16*k +: 16] = sr[16*DEPTH-1 -: 16];
         end
     endgenerate
 

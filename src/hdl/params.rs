@@ -252,6 +252,10 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
     let mut replace: BTreeMap<usize, String> = BTreeMap::new();
     let mut drop: Vec<(usize, usize)> = vec![];
     let mut others = 0usize;
+    // The differing positions with their contexts. A `localparam integer`
+    // is named first, so a width elsewhere with the same values (`[7:0] d`
+    // beside `localparam integer D_W = 8;`) takes the localparam's name.
+    let mut positions: Vec<(usize, Context, Vec<u64>, bool)> = vec![];
     for p in 0..nums[0].len() {
         let raw: Vec<u64> = nums.iter().map(|n| n[p].1).collect();
         if raw.iter().all(|&v| v == raw[0]) {
@@ -263,12 +267,20 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
         let values: Vec<u64> = if width {
             raw.iter().map(|v| v + 1).collect()
         } else {
-            raw.clone()
+            raw
         };
-        let k = match by_values.get(&values) {
+        positions.push((at, ctx, values, width));
+    }
+    let mut order: Vec<usize> = (0..positions.len()).collect();
+    order.sort_by_key(|&i| !matches!(positions[i].1, Context::LocalParam { .. }));
+    // Token index of each parameter's first position, to list them in text order.
+    let mut first_at: Vec<usize> = vec![];
+    for i in order {
+        let (at, ctx, values, width) = &positions[i];
+        let k = match by_values.get(values) {
             Some(&k) => k,
             None => {
-                let (wanted, dropped) = match &ctx {
+                let (wanted, dropped) = match ctx {
                     Context::LocalParam { name, from, to } => (name.clone(), Some((*from, *to))),
                     Context::Width { name }
                     | Context::Passed { name }
@@ -292,20 +304,25 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
                     name,
                     values: values.clone(),
                 });
-                by_values.insert(values, params.len() - 1);
+                first_at.push(*at);
+                by_values.insert(values.clone(), params.len() - 1);
                 params.len() - 1
             }
         };
+        first_at[k] = first_at[k].min(*at);
         let name = &params[k].name;
         replace.insert(
-            at,
-            if width {
+            *at,
+            if *width {
                 format!("{name}-1")
             } else {
                 name.clone()
             },
         );
     }
+    let mut listed: Vec<(usize, Param)> = first_at.into_iter().zip(params).collect();
+    listed.sort_by_key(|(at, _)| *at);
+    let params: Vec<Param> = listed.into_iter().map(|(_, p)| p).collect();
     let mut body = String::new();
     let mut i = 0;
     while i < first.len() {
@@ -378,6 +395,25 @@ mod tests {
         );
         assert!(t.contains(&Tok::Text("8'h3f".into())));
         assert!(t.contains(&Tok::Text("// 12 taps".into())));
+    }
+
+    #[test]
+    fn a_width_takes_the_name_of_the_localparam_with_its_values() {
+        // The delay line's shape: its port width is also a localparam the
+        // body computes with; both become one parameter, named by the
+        // localparam, listed where the port first uses it.
+        let a = " (\n    input wire [7:0] d\n);\n    localparam integer D_W = 8;\n    localparam integer DEPTH = 6;\n    reg [D_W*DEPTH-1:0] line;\nendmodule\n";
+        let b = a
+            .replace("[7:0]", "[15:0]")
+            .replace("= 8;", "= 16;")
+            .replace("= 6;", "= 4;");
+        let m = merge(&[tokenize(a), tokenize(&b)]);
+        let names: Vec<&str> = m.params.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["D_W", "DEPTH"], "{}", m.body);
+        assert_eq!(m.params[0].values, [8, 16]);
+        assert!(m.body.contains("input wire [D_W-1:0] d"), "{}", m.body);
+        assert!(m.body.contains("reg [D_W*DEPTH-1:0] line;"), "{}", m.body);
+        assert!(!m.body.contains("localparam"), "{}", m.body);
     }
 
     #[test]

@@ -43,28 +43,35 @@ impl<const B: usize> Logic for ShiftDelay<B> {
         self.q.connect();
     }
     fn hdl(&self) -> Verilog {
-        let n = self._line.len();
-        let chain = if n == 1 {
-            "        line[0] <= d;\n"
-        } else {
-            "        line[0] <= d;\n        for (j = 1; j < DEPTH; j = j + 1) begin\n            line[j] <= line[j-1];\n        end\n"
-        };
+        // One packed vector, the newest sample in the low bits: a simulator
+        // moves it as a few machine words per shift, where an array of
+        // registers costs it one update per element (Verilator spent 44 % of
+        // a core-64 frame on those). Vivado and yosys see the same chain of
+        // flip-flops without reset and map it to SRLs.
         Verilog::Wrapper(Wrapper {
             code: crate::hdl::named(
                 "delay_line",
                 format!(
                     "\
 // q is d delayed by DEPTH shifts (maps to SRLs).
+localparam integer D_W = {b};
 localparam integer DEPTH = {n};
-reg [{hi}:0] line [0:DEPTH-1];
-{jdecl}always @(posedge clock) begin
-    if (shift) begin
-{chain}    end
-end
-assign q = line[DEPTH-1];
+reg [D_W*DEPTH-1:0] line;
+generate
+    if (DEPTH == 1) begin : one
+        always @(posedge clock) begin
+            if (shift) line <= d;
+        end
+    end else begin : chain
+        always @(posedge clock) begin
+            if (shift) line <= {{line[D_W*(DEPTH-1)-1:0], d}};
+        end
+    end
+endgenerate
+assign q = line[D_W*DEPTH-1 -: D_W];
 ",
-                    hi = B - 1,
-                    jdecl = if n > 1 { "integer j;\n" } else { "" },
+                    b = B,
+                    n = self._line.len(),
                 ),
             ),
             cores: String::new(),

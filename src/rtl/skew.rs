@@ -78,23 +78,23 @@ genvar k;
 generate
     for (k = 0; k < LANES - 1; k = k + 1) begin : lane
         localparam integer DEPTH = LANES - 1 - k;
-        reg [{hi}:0] sr [0:DEPTH-1];
-        integer j;
-        always @(posedge clock) begin
-            if (shift) begin
-                sr[0] <= d[{LANE}*k +: {LANE}];
-                for (j = 1; j < DEPTH; j = j + 1) begin
-                    sr[j] <= sr[j-1];
-                end
+        // One packed vector per lane, as in the delay line: newest in the low bits.
+        reg [{LANE}*DEPTH-1:0] sr;
+        if (DEPTH == 1) begin : one
+            always @(posedge clock) begin
+                if (shift) sr <= d[{LANE}*k +: {LANE}];
+            end
+        end else begin : chain
+            always @(posedge clock) begin
+                if (shift) sr <= {{sr[{LANE}*(DEPTH-1)-1:0], d[{LANE}*k +: {LANE}]}};
             end
         end
-        assign q[{LANE}*k +: {LANE}] = sr[DEPTH-1];
+        assign q[{LANE}*k +: {LANE}] = sr[{LANE}*DEPTH-1 -: {LANE}];
     end
 endgenerate
 
 assign q[{top}:{bot}] = d[{top}:{bot}];
 ",
-                hi = LANE - 1,
                 top = V - 1,
                 bot = V - LANE,
             ),
