@@ -401,10 +401,9 @@ pub fn kept_modules(d: &Design, mode: SynthMode) -> BTreeSet<String> {
 /// A block with registers written in place by the backend (`x_q <= x_d;`).
 /// Those registers were child modules before the backend wrote them in
 /// place; counting them as children keeps the cut of the estimate where it
-/// was (a unit of registers and logic is one kept unit), while custom-text
-/// primitives (DSP wrappers, delay lines) are still flattened into their
-/// parent. Without it, core-16's filter units were flattened into the
-/// filter and the estimate grew by 877 LUTs for the same netlist.
+/// was (a replicated unit of registers and logic, such as the cost unit, is
+/// one kept unit), while custom-text primitives (DSP wrappers, delay lines)
+/// are still flattened into their parent.
 fn has_own_registers(d: &Design, name: &str) -> bool {
     d.module(name).is_some_and(|m| {
         m.text.lines().any(|l| {
