@@ -2,7 +2,9 @@
 // core core16 for 1280x720, dmax 16, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core16_grey_grad: instance top.grey_grad
 // Grey level and x gradient of both views. Model: model::grey::grey_frame, gradient_x.
-// Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).
+// Latency: a beat's output is registered 3 enabled cycles after beat x+1 (its gradient
+// needs x+1) is accepted. Stream ports: valid/ready with sof/eol, outputs registered
+// (src/rtl/ARCHITECTURE.md).
 module core16_grey_grad (
     input wire clock,
     input wire reset_n,

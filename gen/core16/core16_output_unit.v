@@ -2,6 +2,7 @@
 // core core16 for 1280x720, dmax 16, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core16_output_unit: 8 instances, the first is top.cvf.outs[0]
 // The filtered cost q = mean(a) I + mean(b) of one lane. Model: model::gifu::gifu.
+// Latency: 4 enabled stages (OUTPUT_LATENCY).
 module core16_output_unit (
     input wire clock,
     input wire en,

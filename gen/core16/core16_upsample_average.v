@@ -2,8 +2,8 @@
 // core core16 for 1280x720, dmax 16, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core16_upsample_average: instance top.upsample[0]
 // Back to full height from the half-height disparity map. Model:
-// model::upsample::upsample_rows. Stream ports: valid/ready with sof/eol, outputs
-// registered (src/rtl/ARCHITECTURE.md).
+// model::upsample::upsample_rows. Latency: 2 enabled cycles from the read step. Stream
+// ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).
 module core16_upsample_average (
     input wire clock,
     input wire reset_n,

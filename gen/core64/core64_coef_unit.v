@@ -2,7 +2,7 @@
 // core core64 for 1280x720, dmax 64, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core64_coef_unit: 32 instances, the first is top.cvf.coef[0]
 // The coefficients a = cov(I, p) / (var(I) + eps) and b = mean(p) - a mean(I) of one lane.
-// Model: model::gifu::gifu.
+// Model: model::gifu::gifu. Latency: 17 enabled stages (COEF_LATENCY).
 module core64_coef_unit (
     input wire clock,
     input wire en,

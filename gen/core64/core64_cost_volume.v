@@ -2,8 +2,8 @@
 // core core64 for 1280x720, dmax 64, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core64_cost_volume: instance top.cvc
 // Truncated colour + gradient matching cost for every disparity. Model:
-// model::cost::cost_row. Stream ports: valid/ready with sof/eol, outputs registered
-// (src/rtl/ARCHITECTURE.md).
+// model::cost::cost_row. Latency: 3 enabled cycles. Stream ports: valid/ready with
+// sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).
 module core64_cost_volume (
     input wire clock,
     input wire reset_n,

@@ -2,8 +2,9 @@
 // core core64 for 1280x720, dmax 64, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core64_winner_take_all: instance top.wta
 // The smallest filtered cost and its disparity (ties: the smaller d), and the diagonal
-// minimum for the right map. Model: model::wta::argmin. Stream ports: valid/ready with
-// sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).
+// minimum for the right map. Model: model::wta::argmin. Latency: ceil(log2 dmax) + 2
+// enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered
+// (src/rtl/ARCHITECTURE.md).
 module core64_winner_take_all (
     input wire clock,
     input wire reset_n,

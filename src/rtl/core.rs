@@ -148,17 +148,17 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "dwt",
         function: "vertical_dwt",
-        doc: "Vertical Haar approximation of each row pair (W x ceil(H/2)). Model: model::dwt::dwt_vertical. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "Vertical Haar approximation of each row pair (W x ceil(H/2)). Model: model::dwt::dwt_vertical. Latency: 3 enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
     ModuleName {
         path: "pacer",
         function: "stream_fifo",
-        doc: "FIFO that paces the DWT's row bursts into lanes shared by two disparities. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "FIFO that paces the DWT's row bursts into lanes shared by two disparities. Latency: 3 cycles (no bypass), one beat in and out per cycle. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
     ModuleName {
         path: "grey_grad",
         function: "grey_grad",
-        doc: "Grey level and x gradient of both views. Model: model::grey::grey_frame, gradient_x. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "Grey level and x gradient of both views. Model: model::grey::grey_frame, gradient_x. Latency: a beat's output is registered 3 enabled cycles after beat x+1 (its gradient needs x+1) is accepted. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
     ModuleName {
         path: "greys",
@@ -203,7 +203,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "cvc",
         function: "cost_volume",
-        doc: "Truncated colour + gradient matching cost for every disparity. Model: model::cost::cost_row. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "Truncated colour + gradient matching cost for every disparity. Model: model::cost::cost_row. Latency: 3 enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
     ModuleName {
         path: "cvc_ccu",
@@ -243,7 +243,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "cvf_coef",
         function: "coef_unit",
-        doc: "The coefficients a = cov(I, p) / (var(I) + eps) and b = mean(p) - a mean(I) of one lane. Model: model::gifu::gifu.",
+        doc: "The coefficients a = cov(I, p) / (var(I) + eps) and b = mean(p) - a mean(I) of one lane. Model: model::gifu::gifu. Latency: 17 enabled stages (COEF_LATENCY).",
     },
     ModuleName {
         path: "cvf_col2",
@@ -263,12 +263,12 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "cvf_outs",
         function: "output_unit",
-        doc: "The filtered cost q = mean(a) I + mean(b) of one lane. Model: model::gifu::gifu.",
+        doc: "The filtered cost q = mean(a) I + mean(b) of one lane. Model: model::gifu::gifu. Latency: 4 enabled stages (OUTPUT_LATENCY).",
     },
     ModuleName {
         path: "wta",
         function: "winner_take_all",
-        doc: "The smallest filtered cost and its disparity (ties: the smaller d), and the diagonal minimum for the right map. Model: model::wta::argmin. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "The smallest filtered cost and its disparity (ties: the smaller d), and the diagonal minimum for the right map. Model: model::wta::argmin. Latency: ceil(log2 dmax) + 2 enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
     ModuleName {
         path: "wta_skew",
@@ -278,7 +278,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "upsample",
         function: "upsample_average",
-        doc: "Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Latency: 2 enabled cycles from the read step. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
     ModuleName {
         path: "upsample_ea",
@@ -303,7 +303,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "median",
         function: "median3",
-        doc: "3x3 median. Model: model::median::median. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: "3x3 median. Model: model::median::median. Latency: 6 enabled cycles after the step that emits a sample; output (0, 0) leaves W + 7 cycles after the first beat. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
     },
 ];
 
@@ -774,5 +774,63 @@ impl<const CV: usize, const CG: usize, const QV: usize> Logic for StereoCore<CV,
         self.m_axis_video_tuser.next = self.s_out.out_sof.val();
         self.m_axis_video_tlast.next = self.s_out.out_eol.val();
         self.s_out.out_ready.next = self.m_axis_video_tready.val();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MODULE_FUNCTIONS;
+
+    fn doc(function: &str) -> &'static str {
+        MODULE_FUNCTIONS
+            .iter()
+            .find(|m| m.function == function)
+            .map(|m| m.doc)
+            .unwrap_or_else(|| panic!("no module function {function}"))
+    }
+
+    /// The latencies the module headers quote are the blocks' own constants.
+    #[test]
+    fn header_latencies_are_the_blocks_constants() {
+        use crate::rtl::coefficients::COEF_LATENCY;
+        use crate::rtl::dwt::VerticalDwt;
+        use crate::rtl::fifo::StreamFifo;
+        use crate::rtl::gif_output::OUTPUT_LATENCY;
+        use crate::rtl::median::Median3;
+        use crate::rtl::slice::RegisterSlice;
+        use rust_hdl::prelude::Bits;
+        let cases = [
+            (
+                "vertical_dwt",
+                format!("Latency: {} enabled cycles", VerticalDwt::LATENCY),
+            ),
+            (
+                "stream_fifo",
+                format!("Latency: {} cycles", StreamFifo::LATENCY),
+            ),
+            (
+                "coef_unit",
+                format!("Latency: {COEF_LATENCY} enabled stages"),
+            ),
+            (
+                "output_unit",
+                format!("Latency: {OUTPUT_LATENCY} enabled stages"),
+            ),
+            (
+                "median3",
+                format!("Latency: {} enabled cycles", Median3::LATENCY),
+            ),
+            (
+                "register_slice",
+                format!("latency {}", RegisterSlice::<Bits<8>>::LATENCY),
+            ),
+        ];
+        for (function, text) in cases {
+            assert!(
+                doc(function).contains(&text),
+                "{function}: `{}` lacks `{text}`",
+                doc(function)
+            );
+        }
     }
 }
