@@ -121,14 +121,17 @@ macro_rules! with_core {
     }};
 }
 
-/// `CV` and `QV` are the widths of the cost and filtered-cost vectors
-/// (`cost_vector_bits(dmax)`, `q_vector_bits(dmax)`), `CG = CV + 8` the cost
-/// vector with the guidance grey below it (the CVC -> CVF slice's word);
-/// [`with_core!`] picks them from the config's dmax.
-///
-/// Every block boundary, and both AXI4-Stream ports, has a [`RegisterSlice`]
-/// (the pacer FIFO is one already): every `ready` is a register where it
-/// leaves a block, so no ready path crosses a block.
+/// A stream block's header sentence: what it is, then the port contract
+/// every stream block shares.
+macro_rules! stream_doc {
+    ($what:literal) => {
+        concat!(
+            $what,
+            " Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md)."
+        )
+    };
+}
+
 /// The emitted modules' names: a field path of the core (indices dropped,
 /// joined with `_`), the name of the block type it holds, and a header line,
 /// so that the Verilog says what a module is (`core16_register_slice`), not
@@ -148,17 +151,17 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "dwt",
         function: "vertical_dwt",
-        doc: "Vertical Haar approximation of each row pair (W x ceil(H/2)). Model: model::dwt::dwt_vertical. Latency: 3 enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Vertical Haar approximation of each row pair (W x ceil(H/2)). Model: model::dwt::dwt_vertical. Latency: 3 enabled cycles."),
     },
     ModuleName {
         path: "pacer",
         function: "stream_fifo",
-        doc: "FIFO that paces the DWT's row bursts into lanes shared by two disparities. Latency: 3 cycles (no bypass), one beat in and out per cycle. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("FIFO that paces the DWT's row bursts into lanes shared by two disparities. Latency: 3 cycles (no bypass), one beat in and out per cycle."),
     },
     ModuleName {
         path: "grey_grad",
         function: "grey_grad",
-        doc: "Grey level and x gradient of both views. Model: model::grey::grey_frame, gradient_x. Latency: a beat's output is registered 3 enabled cycles after beat x+1 (its gradient needs x+1) is accepted. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Grey level and x gradient of both views. Model: model::grey::grey_frame, gradient_x. Latency: a beat's output is registered 3 enabled cycles after beat x+1 (its gradient needs x+1) is accepted."),
     },
     ModuleName {
         path: "greys",
@@ -188,12 +191,12 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "viewmux",
         function: "view_mux",
-        doc: "Turns each half-resolution row into a super-row of 2W beats: the row forward, then reversed with the views swapped, so that one cost volume, filter and WTA serve the left- and the right-guided volume. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Turns each half-resolution row into a super-row of 2W beats: the row forward, then reversed with the views swapped, so that one cost volume, filter and WTA serve the left- and the right-guided volume."),
     },
     ModuleName {
         path: "demux",
         function: "view_demux",
-        doc: "The inverse of view_mux after the WTA: from super-rows of 2W disparities to one (dL, dR) pair a beat, forward. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("The inverse of view_mux after the WTA: from super-rows of 2W disparities to one (dL, dR) pair a beat, forward."),
     },
     ModuleName {
         path: "demux_side",
@@ -203,7 +206,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "cvc",
         function: "cost_volume",
-        doc: "Truncated colour + gradient matching cost for every disparity. Model: model::cost::cost_row. Latency: 3 enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Truncated colour + gradient matching cost for every disparity. Model: model::cost::cost_row. Latency: 3 enabled cycles."),
     },
     ModuleName {
         path: "cvc_ccu",
@@ -213,7 +216,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "cvf",
         function: "cost_volume_filter",
-        doc: "Guided image filter of every disparity's cost slice, two box-filter passes over packed row buffers. Model: model::gifu::gifu, all disparities at once in model::volume. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Guided image filter of every disparity's cost slice, two box-filter passes over packed row buffers. Model: model::gifu::gifu, all disparities at once in model::volume."),
     },
     ModuleName {
         path: "cvf_guidance",
@@ -268,7 +271,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "wta",
         function: "winner_take_all",
-        doc: "The smallest filtered cost and its disparity (ties: the smaller d), and the diagonal minimum for the right map. Model: model::wta::argmin. Latency: ceil(log2 dmax) + 2 enabled cycles. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("The smallest filtered cost and its disparity (ties: the smaller d), and the diagonal minimum for the right map. Model: model::wta::argmin. Latency: ceil(log2 dmax) + 2 enabled cycles."),
     },
     ModuleName {
         path: "wta_skew",
@@ -278,12 +281,12 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "upsample",
         function: "upsample_average",
-        doc: "Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Latency: 2 enabled cycles from the read step. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Latency: 2 enabled cycles from the read step."),
     },
     ModuleName {
         path: "upsample_ea",
         function: "upsample_edge_aware",
-        doc: "Back to full height, choosing the neighbour of the closest grey. Model: model::upsample::upsample_rows (edge-aware). Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Back to full height, choosing the neighbour of the closest grey. Model: model::upsample::upsample_rows (edge-aware)."),
     },
     ModuleName {
         path: "upsample_ctrl",
@@ -298,15 +301,23 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "lrcheck",
         function: "lr_check_fill",
-        doc: "Left-right consistency check and the fill of inconsistent pixels. Model: model::lrcheck::lr_check_fill. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("Left-right consistency check and the fill of inconsistent pixels. Model: model::lrcheck::lr_check_fill."),
     },
     ModuleName {
         path: "median",
         function: "median3",
-        doc: "3x3 median. Model: model::median::median. Latency: 6 enabled cycles after the step that emits a sample; output (0, 0) leaves W + 7 cycles after the first beat. Stream ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).",
+        doc: stream_doc!("3x3 median. Model: model::median::median. Latency: 6 enabled cycles after the step that emits a sample; output (0, 0) leaves W + 7 cycles after the first beat."),
     },
 ];
 
+/// `CV` and `QV` are the widths of the cost and filtered-cost vectors
+/// (`cost_vector_bits(dmax)`, `q_vector_bits(dmax)`), `CG = CV + 8` the cost
+/// vector with the guidance grey below it (the CVC -> CVF slice's word);
+/// [`with_core!`] picks them from the config's dmax.
+///
+/// Every block boundary, and both AXI4-Stream ports, has a [`RegisterSlice`]
+/// (the pacer FIFO is one already): every `ready` is a register where it
+/// leaves a block, so no ready path crosses a block.
 #[derive(LogicBlock)]
 pub struct StereoCore<const CV: usize, const CG: usize, const QV: usize> {
     pub aclk: Signal<In, Clock>,
