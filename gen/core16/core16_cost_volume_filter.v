@@ -1752,7 +1752,15 @@ module core16_cost_volume_filter (
         .rd_bank(centre1_rd_bank)
     );
 
-    core16_column_sums col_0 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_0 (
         .clock(clock),
         .en(col_0_en),
         .hi(col_0_hi),
@@ -1772,7 +1780,15 @@ module core16_cost_volume_filter (
         .column(col_0_column)
     );
 
-    core16_column_sums col_1 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_1 (
         .clock(clock),
         .en(col_1_en),
         .hi(col_1_hi),
@@ -1792,7 +1808,15 @@ module core16_cost_volume_filter (
         .column(col_1_column)
     );
 
-    core16_column_sums col_2 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_2 (
         .clock(clock),
         .en(col_2_en),
         .hi(col_2_hi),
@@ -1812,7 +1836,15 @@ module core16_cost_volume_filter (
         .column(col_2_column)
     );
 
-    core16_column_sums col_3 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_3 (
         .clock(clock),
         .en(col_3_en),
         .hi(col_3_hi),
@@ -1832,7 +1864,15 @@ module core16_cost_volume_filter (
         .column(col_3_column)
     );
 
-    core16_column_sums col_4 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_4 (
         .clock(clock),
         .en(col_4_en),
         .hi(col_4_hi),
@@ -1852,7 +1892,15 @@ module core16_cost_volume_filter (
         .column(col_4_column)
     );
 
-    core16_column_sums col_5 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_5 (
         .clock(clock),
         .en(col_5_en),
         .hi(col_5_hi),
@@ -1872,7 +1920,15 @@ module core16_cost_volume_filter (
         .column(col_5_column)
     );
 
-    core16_column_sums col_6 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_6 (
         .clock(clock),
         .en(col_6_en),
         .hi(col_6_hi),
@@ -1892,7 +1948,15 @@ module core16_cost_volume_filter (
         .column(col_6_column)
     );
 
-    core16_column_sums col_7 (
+    core16_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_7 (
         .clock(clock),
         .en(col_7_en),
         .hi(col_7_hi),
@@ -1912,7 +1976,15 @@ module core16_cost_volume_filter (
         .column(col_7_column)
     );
 
-    core16_column_sums_2 col_g (
+    core16_column_sums #(
+        .P_MASK_BITS(8),
+        .SUM_MASK_BITS(30),
+        .SIP_MASK_BITS(19),
+        .SP_MASK_BITS(11),
+        .KV(19),
+        .KH(22),
+        .SHARED(0)
+    ) col_g (
         .clock(clock),
         .en(col_g_en),
         .hi(col_g_hi),
@@ -1942,7 +2014,10 @@ module core16_cost_volume_filter (
         .q(b_centre_q)
     );
 
-    core16_prefix_window row1_0 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_0 (
         .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
@@ -1954,7 +2029,10 @@ module core16_cost_volume_filter (
         .q(row1_0_q)
     );
 
-    core16_prefix_window row1_1 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_1 (
         .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
@@ -1966,7 +2044,10 @@ module core16_cost_volume_filter (
         .q(row1_1_q)
     );
 
-    core16_prefix_window row1_2 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_2 (
         .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
@@ -1978,7 +2059,10 @@ module core16_cost_volume_filter (
         .q(row1_2_q)
     );
 
-    core16_prefix_window row1_3 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_3 (
         .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
@@ -1990,7 +2074,10 @@ module core16_cost_volume_filter (
         .q(row1_3_q)
     );
 
-    core16_prefix_window row1_4 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_4 (
         .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
@@ -2002,7 +2089,10 @@ module core16_cost_volume_filter (
         .q(row1_4_q)
     );
 
-    core16_prefix_window row1_5 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_5 (
         .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
@@ -2014,7 +2104,10 @@ module core16_cost_volume_filter (
         .q(row1_5_q)
     );
 
-    core16_prefix_window row1_6 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_6 (
         .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
@@ -2026,7 +2119,10 @@ module core16_cost_volume_filter (
         .q(row1_6_q)
     );
 
-    core16_prefix_window row1_7 (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_7 (
         .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
@@ -2038,7 +2134,10 @@ module core16_cost_volume_filter (
         .q(row1_7_q)
     );
 
-    core16_prefix_window_2 row1_g (
+    core16_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(36)
+    ) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -2618,7 +2717,10 @@ module core16_cost_volume_filter (
         .q(d_centre_q)
     );
 
-    core16_prefix_window_3 row2_a_0 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_0 (
         .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
@@ -2630,7 +2732,10 @@ module core16_cost_volume_filter (
         .q(row2_a_0_q)
     );
 
-    core16_prefix_window_3 row2_a_1 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_1 (
         .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
@@ -2642,7 +2747,10 @@ module core16_cost_volume_filter (
         .q(row2_a_1_q)
     );
 
-    core16_prefix_window_3 row2_a_2 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_2 (
         .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
@@ -2654,7 +2762,10 @@ module core16_cost_volume_filter (
         .q(row2_a_2_q)
     );
 
-    core16_prefix_window_3 row2_a_3 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_3 (
         .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
@@ -2666,7 +2777,10 @@ module core16_cost_volume_filter (
         .q(row2_a_3_q)
     );
 
-    core16_prefix_window_3 row2_a_4 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_4 (
         .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
@@ -2678,7 +2792,10 @@ module core16_cost_volume_filter (
         .q(row2_a_4_q)
     );
 
-    core16_prefix_window_3 row2_a_5 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_5 (
         .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
@@ -2690,7 +2807,10 @@ module core16_cost_volume_filter (
         .q(row2_a_5_q)
     );
 
-    core16_prefix_window_3 row2_a_6 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_6 (
         .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
@@ -2702,7 +2822,10 @@ module core16_cost_volume_filter (
         .q(row2_a_6_q)
     );
 
-    core16_prefix_window_3 row2_a_7 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_7 (
         .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
@@ -2714,7 +2837,10 @@ module core16_cost_volume_filter (
         .q(row2_a_7_q)
     );
 
-    core16_prefix_window_4 row2_b_0 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_0 (
         .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
@@ -2726,7 +2852,10 @@ module core16_cost_volume_filter (
         .q(row2_b_0_q)
     );
 
-    core16_prefix_window_4 row2_b_1 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_1 (
         .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
@@ -2738,7 +2867,10 @@ module core16_cost_volume_filter (
         .q(row2_b_1_q)
     );
 
-    core16_prefix_window_4 row2_b_2 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_2 (
         .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
@@ -2750,7 +2882,10 @@ module core16_cost_volume_filter (
         .q(row2_b_2_q)
     );
 
-    core16_prefix_window_4 row2_b_3 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_3 (
         .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
@@ -2762,7 +2897,10 @@ module core16_cost_volume_filter (
         .q(row2_b_3_q)
     );
 
-    core16_prefix_window_4 row2_b_4 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_4 (
         .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
@@ -2774,7 +2912,10 @@ module core16_cost_volume_filter (
         .q(row2_b_4_q)
     );
 
-    core16_prefix_window_4 row2_b_5 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_5 (
         .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
@@ -2786,7 +2927,10 @@ module core16_cost_volume_filter (
         .q(row2_b_5_q)
     );
 
-    core16_prefix_window_4 row2_b_6 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_6 (
         .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
@@ -2798,7 +2942,10 @@ module core16_cost_volume_filter (
         .q(row2_b_6_q)
     );
 
-    core16_prefix_window_4 row2_b_7 (
+    core16_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_7 (
         .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),

@@ -25,14 +25,10 @@ core16_vertical_dwt.v
 core16_stream_fifo.v
 core16_cost_volume.v
 core16_column_sums.v
-core16_column_sums_2.v
 core16_prefix_window.v
-core16_prefix_window_2.v
 core16_guidance_unit.v
 core16_coef_unit.v
 core16_column_taps.v
-core16_prefix_window_3.v
-core16_prefix_window_4.v
 core16_output_unit.v
 core16_winner_take_all.v
 core16_upsample_average.v

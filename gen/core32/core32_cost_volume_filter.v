@@ -2664,7 +2664,15 @@ module core32_cost_volume_filter (
         .rd_bank(centre1_rd_bank)
     );
 
-    core32_column_sums col_0 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_0 (
         .clock(clock),
         .en(col_0_en),
         .hi(col_0_hi),
@@ -2684,7 +2692,15 @@ module core32_cost_volume_filter (
         .column(col_0_column)
     );
 
-    core32_column_sums col_1 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_1 (
         .clock(clock),
         .en(col_1_en),
         .hi(col_1_hi),
@@ -2704,7 +2720,15 @@ module core32_cost_volume_filter (
         .column(col_1_column)
     );
 
-    core32_column_sums col_2 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_2 (
         .clock(clock),
         .en(col_2_en),
         .hi(col_2_hi),
@@ -2724,7 +2748,15 @@ module core32_cost_volume_filter (
         .column(col_2_column)
     );
 
-    core32_column_sums col_3 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_3 (
         .clock(clock),
         .en(col_3_en),
         .hi(col_3_hi),
@@ -2744,7 +2776,15 @@ module core32_cost_volume_filter (
         .column(col_3_column)
     );
 
-    core32_column_sums col_4 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_4 (
         .clock(clock),
         .en(col_4_en),
         .hi(col_4_hi),
@@ -2764,7 +2804,15 @@ module core32_cost_volume_filter (
         .column(col_4_column)
     );
 
-    core32_column_sums col_5 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_5 (
         .clock(clock),
         .en(col_5_en),
         .hi(col_5_hi),
@@ -2784,7 +2832,15 @@ module core32_cost_volume_filter (
         .column(col_5_column)
     );
 
-    core32_column_sums col_6 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_6 (
         .clock(clock),
         .en(col_6_en),
         .hi(col_6_hi),
@@ -2804,7 +2860,15 @@ module core32_cost_volume_filter (
         .column(col_6_column)
     );
 
-    core32_column_sums col_7 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_7 (
         .clock(clock),
         .en(col_7_en),
         .hi(col_7_hi),
@@ -2824,7 +2888,15 @@ module core32_cost_volume_filter (
         .column(col_7_column)
     );
 
-    core32_column_sums col_8 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_8 (
         .clock(clock),
         .en(col_8_en),
         .hi(col_8_hi),
@@ -2844,7 +2916,15 @@ module core32_cost_volume_filter (
         .column(col_8_column)
     );
 
-    core32_column_sums col_9 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_9 (
         .clock(clock),
         .en(col_9_en),
         .hi(col_9_hi),
@@ -2864,7 +2944,15 @@ module core32_cost_volume_filter (
         .column(col_9_column)
     );
 
-    core32_column_sums col_10 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_10 (
         .clock(clock),
         .en(col_10_en),
         .hi(col_10_hi),
@@ -2884,7 +2972,15 @@ module core32_cost_volume_filter (
         .column(col_10_column)
     );
 
-    core32_column_sums col_11 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_11 (
         .clock(clock),
         .en(col_11_en),
         .hi(col_11_hi),
@@ -2904,7 +3000,15 @@ module core32_cost_volume_filter (
         .column(col_11_column)
     );
 
-    core32_column_sums col_12 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_12 (
         .clock(clock),
         .en(col_12_en),
         .hi(col_12_hi),
@@ -2924,7 +3028,15 @@ module core32_cost_volume_filter (
         .column(col_12_column)
     );
 
-    core32_column_sums col_13 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_13 (
         .clock(clock),
         .en(col_13_en),
         .hi(col_13_hi),
@@ -2944,7 +3056,15 @@ module core32_cost_volume_filter (
         .column(col_13_column)
     );
 
-    core32_column_sums col_14 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_14 (
         .clock(clock),
         .en(col_14_en),
         .hi(col_14_hi),
@@ -2964,7 +3084,15 @@ module core32_cost_volume_filter (
         .column(col_14_column)
     );
 
-    core32_column_sums col_15 (
+    core32_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_15 (
         .clock(clock),
         .en(col_15_en),
         .hi(col_15_hi),
@@ -2984,7 +3112,15 @@ module core32_cost_volume_filter (
         .column(col_15_column)
     );
 
-    core32_column_sums_2 col_g (
+    core32_column_sums #(
+        .P_MASK_BITS(8),
+        .SUM_MASK_BITS(30),
+        .SIP_MASK_BITS(19),
+        .SP_MASK_BITS(11),
+        .KV(19),
+        .KH(22),
+        .SHARED(0)
+    ) col_g (
         .clock(clock),
         .en(col_g_en),
         .hi(col_g_hi),
@@ -3014,7 +3150,10 @@ module core32_cost_volume_filter (
         .q(b_centre_q)
     );
 
-    core32_prefix_window row1_0 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_0 (
         .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
@@ -3026,7 +3165,10 @@ module core32_cost_volume_filter (
         .q(row1_0_q)
     );
 
-    core32_prefix_window row1_1 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_1 (
         .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
@@ -3038,7 +3180,10 @@ module core32_cost_volume_filter (
         .q(row1_1_q)
     );
 
-    core32_prefix_window row1_2 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_2 (
         .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
@@ -3050,7 +3195,10 @@ module core32_cost_volume_filter (
         .q(row1_2_q)
     );
 
-    core32_prefix_window row1_3 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_3 (
         .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
@@ -3062,7 +3210,10 @@ module core32_cost_volume_filter (
         .q(row1_3_q)
     );
 
-    core32_prefix_window row1_4 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_4 (
         .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
@@ -3074,7 +3225,10 @@ module core32_cost_volume_filter (
         .q(row1_4_q)
     );
 
-    core32_prefix_window row1_5 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_5 (
         .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
@@ -3086,7 +3240,10 @@ module core32_cost_volume_filter (
         .q(row1_5_q)
     );
 
-    core32_prefix_window row1_6 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_6 (
         .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
@@ -3098,7 +3255,10 @@ module core32_cost_volume_filter (
         .q(row1_6_q)
     );
 
-    core32_prefix_window row1_7 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_7 (
         .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
@@ -3110,7 +3270,10 @@ module core32_cost_volume_filter (
         .q(row1_7_q)
     );
 
-    core32_prefix_window row1_8 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_8 (
         .clock(clock),
         .reset_n(row1_8_reset_n),
         .take(row1_8_take),
@@ -3122,7 +3285,10 @@ module core32_cost_volume_filter (
         .q(row1_8_q)
     );
 
-    core32_prefix_window row1_9 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_9 (
         .clock(clock),
         .reset_n(row1_9_reset_n),
         .take(row1_9_take),
@@ -3134,7 +3300,10 @@ module core32_cost_volume_filter (
         .q(row1_9_q)
     );
 
-    core32_prefix_window row1_10 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_10 (
         .clock(clock),
         .reset_n(row1_10_reset_n),
         .take(row1_10_take),
@@ -3146,7 +3315,10 @@ module core32_cost_volume_filter (
         .q(row1_10_q)
     );
 
-    core32_prefix_window row1_11 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_11 (
         .clock(clock),
         .reset_n(row1_11_reset_n),
         .take(row1_11_take),
@@ -3158,7 +3330,10 @@ module core32_cost_volume_filter (
         .q(row1_11_q)
     );
 
-    core32_prefix_window row1_12 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_12 (
         .clock(clock),
         .reset_n(row1_12_reset_n),
         .take(row1_12_take),
@@ -3170,7 +3345,10 @@ module core32_cost_volume_filter (
         .q(row1_12_q)
     );
 
-    core32_prefix_window row1_13 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_13 (
         .clock(clock),
         .reset_n(row1_13_reset_n),
         .take(row1_13_take),
@@ -3182,7 +3360,10 @@ module core32_cost_volume_filter (
         .q(row1_13_q)
     );
 
-    core32_prefix_window row1_14 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_14 (
         .clock(clock),
         .reset_n(row1_14_reset_n),
         .take(row1_14_take),
@@ -3194,7 +3375,10 @@ module core32_cost_volume_filter (
         .q(row1_14_q)
     );
 
-    core32_prefix_window row1_15 (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_15 (
         .clock(clock),
         .reset_n(row1_15_reset_n),
         .take(row1_15_take),
@@ -3206,7 +3390,10 @@ module core32_cost_volume_filter (
         .q(row1_15_q)
     );
 
-    core32_prefix_window_2 row1_g (
+    core32_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(36)
+    ) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -4258,7 +4445,10 @@ module core32_cost_volume_filter (
         .q(d_centre_q)
     );
 
-    core32_prefix_window_3 row2_a_0 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_0 (
         .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
@@ -4270,7 +4460,10 @@ module core32_cost_volume_filter (
         .q(row2_a_0_q)
     );
 
-    core32_prefix_window_3 row2_a_1 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_1 (
         .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
@@ -4282,7 +4475,10 @@ module core32_cost_volume_filter (
         .q(row2_a_1_q)
     );
 
-    core32_prefix_window_3 row2_a_2 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_2 (
         .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
@@ -4294,7 +4490,10 @@ module core32_cost_volume_filter (
         .q(row2_a_2_q)
     );
 
-    core32_prefix_window_3 row2_a_3 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_3 (
         .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
@@ -4306,7 +4505,10 @@ module core32_cost_volume_filter (
         .q(row2_a_3_q)
     );
 
-    core32_prefix_window_3 row2_a_4 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_4 (
         .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
@@ -4318,7 +4520,10 @@ module core32_cost_volume_filter (
         .q(row2_a_4_q)
     );
 
-    core32_prefix_window_3 row2_a_5 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_5 (
         .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
@@ -4330,7 +4535,10 @@ module core32_cost_volume_filter (
         .q(row2_a_5_q)
     );
 
-    core32_prefix_window_3 row2_a_6 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_6 (
         .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
@@ -4342,7 +4550,10 @@ module core32_cost_volume_filter (
         .q(row2_a_6_q)
     );
 
-    core32_prefix_window_3 row2_a_7 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_7 (
         .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
@@ -4354,7 +4565,10 @@ module core32_cost_volume_filter (
         .q(row2_a_7_q)
     );
 
-    core32_prefix_window_3 row2_a_8 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_8 (
         .clock(clock),
         .reset_n(row2_a_8_reset_n),
         .take(row2_a_8_take),
@@ -4366,7 +4580,10 @@ module core32_cost_volume_filter (
         .q(row2_a_8_q)
     );
 
-    core32_prefix_window_3 row2_a_9 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_9 (
         .clock(clock),
         .reset_n(row2_a_9_reset_n),
         .take(row2_a_9_take),
@@ -4378,7 +4595,10 @@ module core32_cost_volume_filter (
         .q(row2_a_9_q)
     );
 
-    core32_prefix_window_3 row2_a_10 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_10 (
         .clock(clock),
         .reset_n(row2_a_10_reset_n),
         .take(row2_a_10_take),
@@ -4390,7 +4610,10 @@ module core32_cost_volume_filter (
         .q(row2_a_10_q)
     );
 
-    core32_prefix_window_3 row2_a_11 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_11 (
         .clock(clock),
         .reset_n(row2_a_11_reset_n),
         .take(row2_a_11_take),
@@ -4402,7 +4625,10 @@ module core32_cost_volume_filter (
         .q(row2_a_11_q)
     );
 
-    core32_prefix_window_3 row2_a_12 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_12 (
         .clock(clock),
         .reset_n(row2_a_12_reset_n),
         .take(row2_a_12_take),
@@ -4414,7 +4640,10 @@ module core32_cost_volume_filter (
         .q(row2_a_12_q)
     );
 
-    core32_prefix_window_3 row2_a_13 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_13 (
         .clock(clock),
         .reset_n(row2_a_13_reset_n),
         .take(row2_a_13_take),
@@ -4426,7 +4655,10 @@ module core32_cost_volume_filter (
         .q(row2_a_13_q)
     );
 
-    core32_prefix_window_3 row2_a_14 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_14 (
         .clock(clock),
         .reset_n(row2_a_14_reset_n),
         .take(row2_a_14_take),
@@ -4438,7 +4670,10 @@ module core32_cost_volume_filter (
         .q(row2_a_14_q)
     );
 
-    core32_prefix_window_3 row2_a_15 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_15 (
         .clock(clock),
         .reset_n(row2_a_15_reset_n),
         .take(row2_a_15_take),
@@ -4450,7 +4685,10 @@ module core32_cost_volume_filter (
         .q(row2_a_15_q)
     );
 
-    core32_prefix_window_4 row2_b_0 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_0 (
         .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
@@ -4462,7 +4700,10 @@ module core32_cost_volume_filter (
         .q(row2_b_0_q)
     );
 
-    core32_prefix_window_4 row2_b_1 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_1 (
         .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
@@ -4474,7 +4715,10 @@ module core32_cost_volume_filter (
         .q(row2_b_1_q)
     );
 
-    core32_prefix_window_4 row2_b_2 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_2 (
         .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
@@ -4486,7 +4730,10 @@ module core32_cost_volume_filter (
         .q(row2_b_2_q)
     );
 
-    core32_prefix_window_4 row2_b_3 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_3 (
         .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
@@ -4498,7 +4745,10 @@ module core32_cost_volume_filter (
         .q(row2_b_3_q)
     );
 
-    core32_prefix_window_4 row2_b_4 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_4 (
         .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
@@ -4510,7 +4760,10 @@ module core32_cost_volume_filter (
         .q(row2_b_4_q)
     );
 
-    core32_prefix_window_4 row2_b_5 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_5 (
         .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
@@ -4522,7 +4775,10 @@ module core32_cost_volume_filter (
         .q(row2_b_5_q)
     );
 
-    core32_prefix_window_4 row2_b_6 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_6 (
         .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
@@ -4534,7 +4790,10 @@ module core32_cost_volume_filter (
         .q(row2_b_6_q)
     );
 
-    core32_prefix_window_4 row2_b_7 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_7 (
         .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),
@@ -4546,7 +4805,10 @@ module core32_cost_volume_filter (
         .q(row2_b_7_q)
     );
 
-    core32_prefix_window_4 row2_b_8 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_8 (
         .clock(clock),
         .reset_n(row2_b_8_reset_n),
         .take(row2_b_8_take),
@@ -4558,7 +4820,10 @@ module core32_cost_volume_filter (
         .q(row2_b_8_q)
     );
 
-    core32_prefix_window_4 row2_b_9 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_9 (
         .clock(clock),
         .reset_n(row2_b_9_reset_n),
         .take(row2_b_9_take),
@@ -4570,7 +4835,10 @@ module core32_cost_volume_filter (
         .q(row2_b_9_q)
     );
 
-    core32_prefix_window_4 row2_b_10 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_10 (
         .clock(clock),
         .reset_n(row2_b_10_reset_n),
         .take(row2_b_10_take),
@@ -4582,7 +4850,10 @@ module core32_cost_volume_filter (
         .q(row2_b_10_q)
     );
 
-    core32_prefix_window_4 row2_b_11 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_11 (
         .clock(clock),
         .reset_n(row2_b_11_reset_n),
         .take(row2_b_11_take),
@@ -4594,7 +4865,10 @@ module core32_cost_volume_filter (
         .q(row2_b_11_q)
     );
 
-    core32_prefix_window_4 row2_b_12 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_12 (
         .clock(clock),
         .reset_n(row2_b_12_reset_n),
         .take(row2_b_12_take),
@@ -4606,7 +4880,10 @@ module core32_cost_volume_filter (
         .q(row2_b_12_q)
     );
 
-    core32_prefix_window_4 row2_b_13 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_13 (
         .clock(clock),
         .reset_n(row2_b_13_reset_n),
         .take(row2_b_13_take),
@@ -4618,7 +4895,10 @@ module core32_cost_volume_filter (
         .q(row2_b_13_q)
     );
 
-    core32_prefix_window_4 row2_b_14 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_14 (
         .clock(clock),
         .reset_n(row2_b_14_reset_n),
         .take(row2_b_14_take),
@@ -4630,7 +4910,10 @@ module core32_cost_volume_filter (
         .q(row2_b_14_q)
     );
 
-    core32_prefix_window_4 row2_b_15 (
+    core32_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_15 (
         .clock(clock),
         .reset_n(row2_b_15_reset_n),
         .take(row2_b_15_take),

@@ -25,14 +25,10 @@ core32_vertical_dwt.v
 core32_stream_fifo.v
 core32_cost_volume.v
 core32_column_sums.v
-core32_column_sums_2.v
 core32_prefix_window.v
-core32_prefix_window_2.v
 core32_guidance_unit.v
 core32_coef_unit.v
 core32_column_taps.v
-core32_prefix_window_3.v
-core32_prefix_window_4.v
 core32_output_unit.v
 core32_winner_take_all.v
 core32_upsample_average.v

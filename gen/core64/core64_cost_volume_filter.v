@@ -4488,7 +4488,15 @@ module core64_cost_volume_filter (
         .rd_bank(centre1_rd_bank)
     );
 
-    core64_column_sums col_0 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_0 (
         .clock(clock),
         .en(col_0_en),
         .hi(col_0_hi),
@@ -4508,7 +4516,15 @@ module core64_cost_volume_filter (
         .column(col_0_column)
     );
 
-    core64_column_sums col_1 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_1 (
         .clock(clock),
         .en(col_1_en),
         .hi(col_1_hi),
@@ -4528,7 +4544,15 @@ module core64_cost_volume_filter (
         .column(col_1_column)
     );
 
-    core64_column_sums col_2 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_2 (
         .clock(clock),
         .en(col_2_en),
         .hi(col_2_hi),
@@ -4548,7 +4572,15 @@ module core64_cost_volume_filter (
         .column(col_2_column)
     );
 
-    core64_column_sums col_3 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_3 (
         .clock(clock),
         .en(col_3_en),
         .hi(col_3_hi),
@@ -4568,7 +4600,15 @@ module core64_cost_volume_filter (
         .column(col_3_column)
     );
 
-    core64_column_sums col_4 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_4 (
         .clock(clock),
         .en(col_4_en),
         .hi(col_4_hi),
@@ -4588,7 +4628,15 @@ module core64_cost_volume_filter (
         .column(col_4_column)
     );
 
-    core64_column_sums col_5 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_5 (
         .clock(clock),
         .en(col_5_en),
         .hi(col_5_hi),
@@ -4608,7 +4656,15 @@ module core64_cost_volume_filter (
         .column(col_5_column)
     );
 
-    core64_column_sums col_6 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_6 (
         .clock(clock),
         .en(col_6_en),
         .hi(col_6_hi),
@@ -4628,7 +4684,15 @@ module core64_cost_volume_filter (
         .column(col_6_column)
     );
 
-    core64_column_sums col_7 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_7 (
         .clock(clock),
         .en(col_7_en),
         .hi(col_7_hi),
@@ -4648,7 +4712,15 @@ module core64_cost_volume_filter (
         .column(col_7_column)
     );
 
-    core64_column_sums col_8 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_8 (
         .clock(clock),
         .en(col_8_en),
         .hi(col_8_hi),
@@ -4668,7 +4740,15 @@ module core64_cost_volume_filter (
         .column(col_8_column)
     );
 
-    core64_column_sums col_9 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_9 (
         .clock(clock),
         .en(col_9_en),
         .hi(col_9_hi),
@@ -4688,7 +4768,15 @@ module core64_cost_volume_filter (
         .column(col_9_column)
     );
 
-    core64_column_sums col_10 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_10 (
         .clock(clock),
         .en(col_10_en),
         .hi(col_10_hi),
@@ -4708,7 +4796,15 @@ module core64_cost_volume_filter (
         .column(col_10_column)
     );
 
-    core64_column_sums col_11 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_11 (
         .clock(clock),
         .en(col_11_en),
         .hi(col_11_hi),
@@ -4728,7 +4824,15 @@ module core64_cost_volume_filter (
         .column(col_11_column)
     );
 
-    core64_column_sums col_12 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_12 (
         .clock(clock),
         .en(col_12_en),
         .hi(col_12_hi),
@@ -4748,7 +4852,15 @@ module core64_cost_volume_filter (
         .column(col_12_column)
     );
 
-    core64_column_sums col_13 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_13 (
         .clock(clock),
         .en(col_13_en),
         .hi(col_13_hi),
@@ -4768,7 +4880,15 @@ module core64_cost_volume_filter (
         .column(col_13_column)
     );
 
-    core64_column_sums col_14 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_14 (
         .clock(clock),
         .en(col_14_en),
         .hi(col_14_hi),
@@ -4788,7 +4908,15 @@ module core64_cost_volume_filter (
         .column(col_14_column)
     );
 
-    core64_column_sums col_15 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_15 (
         .clock(clock),
         .en(col_15_en),
         .hi(col_15_hi),
@@ -4808,7 +4936,15 @@ module core64_cost_volume_filter (
         .column(col_15_column)
     );
 
-    core64_column_sums col_16 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_16 (
         .clock(clock),
         .en(col_16_en),
         .hi(col_16_hi),
@@ -4828,7 +4964,15 @@ module core64_cost_volume_filter (
         .column(col_16_column)
     );
 
-    core64_column_sums col_17 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_17 (
         .clock(clock),
         .en(col_17_en),
         .hi(col_17_hi),
@@ -4848,7 +4992,15 @@ module core64_cost_volume_filter (
         .column(col_17_column)
     );
 
-    core64_column_sums col_18 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_18 (
         .clock(clock),
         .en(col_18_en),
         .hi(col_18_hi),
@@ -4868,7 +5020,15 @@ module core64_cost_volume_filter (
         .column(col_18_column)
     );
 
-    core64_column_sums col_19 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_19 (
         .clock(clock),
         .en(col_19_en),
         .hi(col_19_hi),
@@ -4888,7 +5048,15 @@ module core64_cost_volume_filter (
         .column(col_19_column)
     );
 
-    core64_column_sums col_20 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_20 (
         .clock(clock),
         .en(col_20_en),
         .hi(col_20_hi),
@@ -4908,7 +5076,15 @@ module core64_cost_volume_filter (
         .column(col_20_column)
     );
 
-    core64_column_sums col_21 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_21 (
         .clock(clock),
         .en(col_21_en),
         .hi(col_21_hi),
@@ -4928,7 +5104,15 @@ module core64_cost_volume_filter (
         .column(col_21_column)
     );
 
-    core64_column_sums col_22 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_22 (
         .clock(clock),
         .en(col_22_en),
         .hi(col_22_hi),
@@ -4948,7 +5132,15 @@ module core64_cost_volume_filter (
         .column(col_22_column)
     );
 
-    core64_column_sums col_23 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_23 (
         .clock(clock),
         .en(col_23_en),
         .hi(col_23_hi),
@@ -4968,7 +5160,15 @@ module core64_cost_volume_filter (
         .column(col_23_column)
     );
 
-    core64_column_sums col_24 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_24 (
         .clock(clock),
         .en(col_24_en),
         .hi(col_24_hi),
@@ -4988,7 +5188,15 @@ module core64_cost_volume_filter (
         .column(col_24_column)
     );
 
-    core64_column_sums col_25 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_25 (
         .clock(clock),
         .en(col_25_en),
         .hi(col_25_hi),
@@ -5008,7 +5216,15 @@ module core64_cost_volume_filter (
         .column(col_25_column)
     );
 
-    core64_column_sums col_26 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_26 (
         .clock(clock),
         .en(col_26_en),
         .hi(col_26_hi),
@@ -5028,7 +5244,15 @@ module core64_cost_volume_filter (
         .column(col_26_column)
     );
 
-    core64_column_sums col_27 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_27 (
         .clock(clock),
         .en(col_27_en),
         .hi(col_27_hi),
@@ -5048,7 +5272,15 @@ module core64_cost_volume_filter (
         .column(col_27_column)
     );
 
-    core64_column_sums col_28 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_28 (
         .clock(clock),
         .en(col_28_en),
         .hi(col_28_hi),
@@ -5068,7 +5300,15 @@ module core64_cost_volume_filter (
         .column(col_28_column)
     );
 
-    core64_column_sums col_29 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_29 (
         .clock(clock),
         .en(col_29_en),
         .hi(col_29_hi),
@@ -5088,7 +5328,15 @@ module core64_cost_volume_filter (
         .column(col_29_column)
     );
 
-    core64_column_sums col_30 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_30 (
         .clock(clock),
         .en(col_30_en),
         .hi(col_30_hi),
@@ -5108,7 +5356,15 @@ module core64_cost_volume_filter (
         .column(col_30_column)
     );
 
-    core64_column_sums col_31 (
+    core64_column_sums #(
+        .P_MASK_BITS(7),
+        .SUM_MASK_BITS(28),
+        .SIP_MASK_BITS(18),
+        .SP_MASK_BITS(10),
+        .KV(18),
+        .KH(21),
+        .SHARED(1)
+    ) col_31 (
         .clock(clock),
         .en(col_31_en),
         .hi(col_31_hi),
@@ -5128,7 +5384,15 @@ module core64_cost_volume_filter (
         .column(col_31_column)
     );
 
-    core64_column_sums_2 col_g (
+    core64_column_sums #(
+        .P_MASK_BITS(8),
+        .SUM_MASK_BITS(30),
+        .SIP_MASK_BITS(19),
+        .SP_MASK_BITS(11),
+        .KV(19),
+        .KH(22),
+        .SHARED(0)
+    ) col_g (
         .clock(clock),
         .en(col_g_en),
         .hi(col_g_hi),
@@ -5158,7 +5422,10 @@ module core64_cost_volume_filter (
         .q(b_centre_q)
     );
 
-    core64_prefix_window row1_0 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_0 (
         .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
@@ -5170,7 +5437,10 @@ module core64_cost_volume_filter (
         .q(row1_0_q)
     );
 
-    core64_prefix_window row1_1 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_1 (
         .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
@@ -5182,7 +5452,10 @@ module core64_cost_volume_filter (
         .q(row1_1_q)
     );
 
-    core64_prefix_window row1_2 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_2 (
         .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
@@ -5194,7 +5467,10 @@ module core64_cost_volume_filter (
         .q(row1_2_q)
     );
 
-    core64_prefix_window row1_3 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_3 (
         .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
@@ -5206,7 +5482,10 @@ module core64_cost_volume_filter (
         .q(row1_3_q)
     );
 
-    core64_prefix_window row1_4 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_4 (
         .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
@@ -5218,7 +5497,10 @@ module core64_cost_volume_filter (
         .q(row1_4_q)
     );
 
-    core64_prefix_window row1_5 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_5 (
         .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
@@ -5230,7 +5512,10 @@ module core64_cost_volume_filter (
         .q(row1_5_q)
     );
 
-    core64_prefix_window row1_6 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_6 (
         .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
@@ -5242,7 +5527,10 @@ module core64_cost_volume_filter (
         .q(row1_6_q)
     );
 
-    core64_prefix_window row1_7 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_7 (
         .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
@@ -5254,7 +5542,10 @@ module core64_cost_volume_filter (
         .q(row1_7_q)
     );
 
-    core64_prefix_window row1_8 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_8 (
         .clock(clock),
         .reset_n(row1_8_reset_n),
         .take(row1_8_take),
@@ -5266,7 +5557,10 @@ module core64_cost_volume_filter (
         .q(row1_8_q)
     );
 
-    core64_prefix_window row1_9 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_9 (
         .clock(clock),
         .reset_n(row1_9_reset_n),
         .take(row1_9_take),
@@ -5278,7 +5572,10 @@ module core64_cost_volume_filter (
         .q(row1_9_q)
     );
 
-    core64_prefix_window row1_10 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_10 (
         .clock(clock),
         .reset_n(row1_10_reset_n),
         .take(row1_10_take),
@@ -5290,7 +5587,10 @@ module core64_cost_volume_filter (
         .q(row1_10_q)
     );
 
-    core64_prefix_window row1_11 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_11 (
         .clock(clock),
         .reset_n(row1_11_reset_n),
         .take(row1_11_take),
@@ -5302,7 +5602,10 @@ module core64_cost_volume_filter (
         .q(row1_11_q)
     );
 
-    core64_prefix_window row1_12 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_12 (
         .clock(clock),
         .reset_n(row1_12_reset_n),
         .take(row1_12_take),
@@ -5314,7 +5617,10 @@ module core64_cost_volume_filter (
         .q(row1_12_q)
     );
 
-    core64_prefix_window row1_13 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_13 (
         .clock(clock),
         .reset_n(row1_13_reset_n),
         .take(row1_13_take),
@@ -5326,7 +5632,10 @@ module core64_cost_volume_filter (
         .q(row1_13_q)
     );
 
-    core64_prefix_window row1_14 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_14 (
         .clock(clock),
         .reset_n(row1_14_reset_n),
         .take(row1_14_take),
@@ -5338,7 +5647,10 @@ module core64_cost_volume_filter (
         .q(row1_14_q)
     );
 
-    core64_prefix_window row1_15 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_15 (
         .clock(clock),
         .reset_n(row1_15_reset_n),
         .take(row1_15_take),
@@ -5350,7 +5662,10 @@ module core64_cost_volume_filter (
         .q(row1_15_q)
     );
 
-    core64_prefix_window row1_16 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_16 (
         .clock(clock),
         .reset_n(row1_16_reset_n),
         .take(row1_16_take),
@@ -5362,7 +5677,10 @@ module core64_cost_volume_filter (
         .q(row1_16_q)
     );
 
-    core64_prefix_window row1_17 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_17 (
         .clock(clock),
         .reset_n(row1_17_reset_n),
         .take(row1_17_take),
@@ -5374,7 +5692,10 @@ module core64_cost_volume_filter (
         .q(row1_17_q)
     );
 
-    core64_prefix_window row1_18 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_18 (
         .clock(clock),
         .reset_n(row1_18_reset_n),
         .take(row1_18_take),
@@ -5386,7 +5707,10 @@ module core64_cost_volume_filter (
         .q(row1_18_q)
     );
 
-    core64_prefix_window row1_19 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_19 (
         .clock(clock),
         .reset_n(row1_19_reset_n),
         .take(row1_19_take),
@@ -5398,7 +5722,10 @@ module core64_cost_volume_filter (
         .q(row1_19_q)
     );
 
-    core64_prefix_window row1_20 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_20 (
         .clock(clock),
         .reset_n(row1_20_reset_n),
         .take(row1_20_take),
@@ -5410,7 +5737,10 @@ module core64_cost_volume_filter (
         .q(row1_20_q)
     );
 
-    core64_prefix_window row1_21 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_21 (
         .clock(clock),
         .reset_n(row1_21_reset_n),
         .take(row1_21_take),
@@ -5422,7 +5752,10 @@ module core64_cost_volume_filter (
         .q(row1_21_q)
     );
 
-    core64_prefix_window row1_22 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_22 (
         .clock(clock),
         .reset_n(row1_22_reset_n),
         .take(row1_22_take),
@@ -5434,7 +5767,10 @@ module core64_cost_volume_filter (
         .q(row1_22_q)
     );
 
-    core64_prefix_window row1_23 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_23 (
         .clock(clock),
         .reset_n(row1_23_reset_n),
         .take(row1_23_take),
@@ -5446,7 +5782,10 @@ module core64_cost_volume_filter (
         .q(row1_23_q)
     );
 
-    core64_prefix_window row1_24 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_24 (
         .clock(clock),
         .reset_n(row1_24_reset_n),
         .take(row1_24_take),
@@ -5458,7 +5797,10 @@ module core64_cost_volume_filter (
         .q(row1_24_q)
     );
 
-    core64_prefix_window row1_25 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_25 (
         .clock(clock),
         .reset_n(row1_25_reset_n),
         .take(row1_25_take),
@@ -5470,7 +5812,10 @@ module core64_cost_volume_filter (
         .q(row1_25_q)
     );
 
-    core64_prefix_window row1_26 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_26 (
         .clock(clock),
         .reset_n(row1_26_reset_n),
         .take(row1_26_take),
@@ -5482,7 +5827,10 @@ module core64_cost_volume_filter (
         .q(row1_26_q)
     );
 
-    core64_prefix_window row1_27 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_27 (
         .clock(clock),
         .reset_n(row1_27_reset_n),
         .take(row1_27_take),
@@ -5494,7 +5842,10 @@ module core64_cost_volume_filter (
         .q(row1_27_q)
     );
 
-    core64_prefix_window row1_28 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_28 (
         .clock(clock),
         .reset_n(row1_28_reset_n),
         .take(row1_28_take),
@@ -5506,7 +5857,10 @@ module core64_cost_volume_filter (
         .q(row1_28_q)
     );
 
-    core64_prefix_window row1_29 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_29 (
         .clock(clock),
         .reset_n(row1_29_reset_n),
         .take(row1_29_take),
@@ -5518,7 +5872,10 @@ module core64_cost_volume_filter (
         .q(row1_29_q)
     );
 
-    core64_prefix_window row1_30 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_30 (
         .clock(clock),
         .reset_n(row1_30_reset_n),
         .take(row1_30_take),
@@ -5530,7 +5887,10 @@ module core64_cost_volume_filter (
         .q(row1_30_q)
     );
 
-    core64_prefix_window row1_31 (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(34)
+    ) row1_31 (
         .clock(clock),
         .reset_n(row1_31_reset_n),
         .take(row1_31_take),
@@ -5542,7 +5902,10 @@ module core64_cost_volume_filter (
         .q(row1_31_q)
     );
 
-    core64_prefix_window_2 row1_g (
+    core64_prefix_window #(
+        .D_W(40),
+        .MASK_BITS(36)
+    ) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -7538,7 +7901,10 @@ module core64_cost_volume_filter (
         .q(d_centre_q)
     );
 
-    core64_prefix_window_3 row2_a_0 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_0 (
         .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
@@ -7550,7 +7916,10 @@ module core64_cost_volume_filter (
         .q(row2_a_0_q)
     );
 
-    core64_prefix_window_3 row2_a_1 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_1 (
         .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
@@ -7562,7 +7931,10 @@ module core64_cost_volume_filter (
         .q(row2_a_1_q)
     );
 
-    core64_prefix_window_3 row2_a_2 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_2 (
         .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
@@ -7574,7 +7946,10 @@ module core64_cost_volume_filter (
         .q(row2_a_2_q)
     );
 
-    core64_prefix_window_3 row2_a_3 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_3 (
         .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
@@ -7586,7 +7961,10 @@ module core64_cost_volume_filter (
         .q(row2_a_3_q)
     );
 
-    core64_prefix_window_3 row2_a_4 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_4 (
         .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
@@ -7598,7 +7976,10 @@ module core64_cost_volume_filter (
         .q(row2_a_4_q)
     );
 
-    core64_prefix_window_3 row2_a_5 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_5 (
         .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
@@ -7610,7 +7991,10 @@ module core64_cost_volume_filter (
         .q(row2_a_5_q)
     );
 
-    core64_prefix_window_3 row2_a_6 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_6 (
         .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
@@ -7622,7 +8006,10 @@ module core64_cost_volume_filter (
         .q(row2_a_6_q)
     );
 
-    core64_prefix_window_3 row2_a_7 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_7 (
         .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
@@ -7634,7 +8021,10 @@ module core64_cost_volume_filter (
         .q(row2_a_7_q)
     );
 
-    core64_prefix_window_3 row2_a_8 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_8 (
         .clock(clock),
         .reset_n(row2_a_8_reset_n),
         .take(row2_a_8_take),
@@ -7646,7 +8036,10 @@ module core64_cost_volume_filter (
         .q(row2_a_8_q)
     );
 
-    core64_prefix_window_3 row2_a_9 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_9 (
         .clock(clock),
         .reset_n(row2_a_9_reset_n),
         .take(row2_a_9_take),
@@ -7658,7 +8051,10 @@ module core64_cost_volume_filter (
         .q(row2_a_9_q)
     );
 
-    core64_prefix_window_3 row2_a_10 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_10 (
         .clock(clock),
         .reset_n(row2_a_10_reset_n),
         .take(row2_a_10_take),
@@ -7670,7 +8066,10 @@ module core64_cost_volume_filter (
         .q(row2_a_10_q)
     );
 
-    core64_prefix_window_3 row2_a_11 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_11 (
         .clock(clock),
         .reset_n(row2_a_11_reset_n),
         .take(row2_a_11_take),
@@ -7682,7 +8081,10 @@ module core64_cost_volume_filter (
         .q(row2_a_11_q)
     );
 
-    core64_prefix_window_3 row2_a_12 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_12 (
         .clock(clock),
         .reset_n(row2_a_12_reset_n),
         .take(row2_a_12_take),
@@ -7694,7 +8096,10 @@ module core64_cost_volume_filter (
         .q(row2_a_12_q)
     );
 
-    core64_prefix_window_3 row2_a_13 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_13 (
         .clock(clock),
         .reset_n(row2_a_13_reset_n),
         .take(row2_a_13_take),
@@ -7706,7 +8111,10 @@ module core64_cost_volume_filter (
         .q(row2_a_13_q)
     );
 
-    core64_prefix_window_3 row2_a_14 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_14 (
         .clock(clock),
         .reset_n(row2_a_14_reset_n),
         .take(row2_a_14_take),
@@ -7718,7 +8126,10 @@ module core64_cost_volume_filter (
         .q(row2_a_14_q)
     );
 
-    core64_prefix_window_3 row2_a_15 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_15 (
         .clock(clock),
         .reset_n(row2_a_15_reset_n),
         .take(row2_a_15_take),
@@ -7730,7 +8141,10 @@ module core64_cost_volume_filter (
         .q(row2_a_15_q)
     );
 
-    core64_prefix_window_3 row2_a_16 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_16 (
         .clock(clock),
         .reset_n(row2_a_16_reset_n),
         .take(row2_a_16_take),
@@ -7742,7 +8156,10 @@ module core64_cost_volume_filter (
         .q(row2_a_16_q)
     );
 
-    core64_prefix_window_3 row2_a_17 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_17 (
         .clock(clock),
         .reset_n(row2_a_17_reset_n),
         .take(row2_a_17_take),
@@ -7754,7 +8171,10 @@ module core64_cost_volume_filter (
         .q(row2_a_17_q)
     );
 
-    core64_prefix_window_3 row2_a_18 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_18 (
         .clock(clock),
         .reset_n(row2_a_18_reset_n),
         .take(row2_a_18_take),
@@ -7766,7 +8186,10 @@ module core64_cost_volume_filter (
         .q(row2_a_18_q)
     );
 
-    core64_prefix_window_3 row2_a_19 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_19 (
         .clock(clock),
         .reset_n(row2_a_19_reset_n),
         .take(row2_a_19_take),
@@ -7778,7 +8201,10 @@ module core64_cost_volume_filter (
         .q(row2_a_19_q)
     );
 
-    core64_prefix_window_3 row2_a_20 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_20 (
         .clock(clock),
         .reset_n(row2_a_20_reset_n),
         .take(row2_a_20_take),
@@ -7790,7 +8216,10 @@ module core64_cost_volume_filter (
         .q(row2_a_20_q)
     );
 
-    core64_prefix_window_3 row2_a_21 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_21 (
         .clock(clock),
         .reset_n(row2_a_21_reset_n),
         .take(row2_a_21_take),
@@ -7802,7 +8231,10 @@ module core64_cost_volume_filter (
         .q(row2_a_21_q)
     );
 
-    core64_prefix_window_3 row2_a_22 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_22 (
         .clock(clock),
         .reset_n(row2_a_22_reset_n),
         .take(row2_a_22_take),
@@ -7814,7 +8246,10 @@ module core64_cost_volume_filter (
         .q(row2_a_22_q)
     );
 
-    core64_prefix_window_3 row2_a_23 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_23 (
         .clock(clock),
         .reset_n(row2_a_23_reset_n),
         .take(row2_a_23_take),
@@ -7826,7 +8261,10 @@ module core64_cost_volume_filter (
         .q(row2_a_23_q)
     );
 
-    core64_prefix_window_3 row2_a_24 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_24 (
         .clock(clock),
         .reset_n(row2_a_24_reset_n),
         .take(row2_a_24_take),
@@ -7838,7 +8276,10 @@ module core64_cost_volume_filter (
         .q(row2_a_24_q)
     );
 
-    core64_prefix_window_3 row2_a_25 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_25 (
         .clock(clock),
         .reset_n(row2_a_25_reset_n),
         .take(row2_a_25_take),
@@ -7850,7 +8291,10 @@ module core64_cost_volume_filter (
         .q(row2_a_25_q)
     );
 
-    core64_prefix_window_3 row2_a_26 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_26 (
         .clock(clock),
         .reset_n(row2_a_26_reset_n),
         .take(row2_a_26_take),
@@ -7862,7 +8306,10 @@ module core64_cost_volume_filter (
         .q(row2_a_26_q)
     );
 
-    core64_prefix_window_3 row2_a_27 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_27 (
         .clock(clock),
         .reset_n(row2_a_27_reset_n),
         .take(row2_a_27_take),
@@ -7874,7 +8321,10 @@ module core64_cost_volume_filter (
         .q(row2_a_27_q)
     );
 
-    core64_prefix_window_3 row2_a_28 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_28 (
         .clock(clock),
         .reset_n(row2_a_28_reset_n),
         .take(row2_a_28_take),
@@ -7886,7 +8336,10 @@ module core64_cost_volume_filter (
         .q(row2_a_28_q)
     );
 
-    core64_prefix_window_3 row2_a_29 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_29 (
         .clock(clock),
         .reset_n(row2_a_29_reset_n),
         .take(row2_a_29_take),
@@ -7898,7 +8351,10 @@ module core64_cost_volume_filter (
         .q(row2_a_29_q)
     );
 
-    core64_prefix_window_3 row2_a_30 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_30 (
         .clock(clock),
         .reset_n(row2_a_30_reset_n),
         .take(row2_a_30_take),
@@ -7910,7 +8366,10 @@ module core64_cost_volume_filter (
         .q(row2_a_30_q)
     );
 
-    core64_prefix_window_3 row2_a_31 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(16)
+    ) row2_a_31 (
         .clock(clock),
         .reset_n(row2_a_31_reset_n),
         .take(row2_a_31_take),
@@ -7922,7 +8381,10 @@ module core64_cost_volume_filter (
         .q(row2_a_31_q)
     );
 
-    core64_prefix_window_4 row2_b_0 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_0 (
         .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
@@ -7934,7 +8396,10 @@ module core64_cost_volume_filter (
         .q(row2_b_0_q)
     );
 
-    core64_prefix_window_4 row2_b_1 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_1 (
         .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
@@ -7946,7 +8411,10 @@ module core64_cost_volume_filter (
         .q(row2_b_1_q)
     );
 
-    core64_prefix_window_4 row2_b_2 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_2 (
         .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
@@ -7958,7 +8426,10 @@ module core64_cost_volume_filter (
         .q(row2_b_2_q)
     );
 
-    core64_prefix_window_4 row2_b_3 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_3 (
         .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
@@ -7970,7 +8441,10 @@ module core64_cost_volume_filter (
         .q(row2_b_3_q)
     );
 
-    core64_prefix_window_4 row2_b_4 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_4 (
         .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
@@ -7982,7 +8456,10 @@ module core64_cost_volume_filter (
         .q(row2_b_4_q)
     );
 
-    core64_prefix_window_4 row2_b_5 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_5 (
         .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
@@ -7994,7 +8471,10 @@ module core64_cost_volume_filter (
         .q(row2_b_5_q)
     );
 
-    core64_prefix_window_4 row2_b_6 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_6 (
         .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
@@ -8006,7 +8486,10 @@ module core64_cost_volume_filter (
         .q(row2_b_6_q)
     );
 
-    core64_prefix_window_4 row2_b_7 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_7 (
         .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),
@@ -8018,7 +8501,10 @@ module core64_cost_volume_filter (
         .q(row2_b_7_q)
     );
 
-    core64_prefix_window_4 row2_b_8 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_8 (
         .clock(clock),
         .reset_n(row2_b_8_reset_n),
         .take(row2_b_8_take),
@@ -8030,7 +8516,10 @@ module core64_cost_volume_filter (
         .q(row2_b_8_q)
     );
 
-    core64_prefix_window_4 row2_b_9 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_9 (
         .clock(clock),
         .reset_n(row2_b_9_reset_n),
         .take(row2_b_9_take),
@@ -8042,7 +8531,10 @@ module core64_cost_volume_filter (
         .q(row2_b_9_q)
     );
 
-    core64_prefix_window_4 row2_b_10 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_10 (
         .clock(clock),
         .reset_n(row2_b_10_reset_n),
         .take(row2_b_10_take),
@@ -8054,7 +8546,10 @@ module core64_cost_volume_filter (
         .q(row2_b_10_q)
     );
 
-    core64_prefix_window_4 row2_b_11 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_11 (
         .clock(clock),
         .reset_n(row2_b_11_reset_n),
         .take(row2_b_11_take),
@@ -8066,7 +8561,10 @@ module core64_cost_volume_filter (
         .q(row2_b_11_q)
     );
 
-    core64_prefix_window_4 row2_b_12 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_12 (
         .clock(clock),
         .reset_n(row2_b_12_reset_n),
         .take(row2_b_12_take),
@@ -8078,7 +8576,10 @@ module core64_cost_volume_filter (
         .q(row2_b_12_q)
     );
 
-    core64_prefix_window_4 row2_b_13 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_13 (
         .clock(clock),
         .reset_n(row2_b_13_reset_n),
         .take(row2_b_13_take),
@@ -8090,7 +8591,10 @@ module core64_cost_volume_filter (
         .q(row2_b_13_q)
     );
 
-    core64_prefix_window_4 row2_b_14 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_14 (
         .clock(clock),
         .reset_n(row2_b_14_reset_n),
         .take(row2_b_14_take),
@@ -8102,7 +8606,10 @@ module core64_cost_volume_filter (
         .q(row2_b_14_q)
     );
 
-    core64_prefix_window_4 row2_b_15 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_15 (
         .clock(clock),
         .reset_n(row2_b_15_reset_n),
         .take(row2_b_15_take),
@@ -8114,7 +8621,10 @@ module core64_cost_volume_filter (
         .q(row2_b_15_q)
     );
 
-    core64_prefix_window_4 row2_b_16 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_16 (
         .clock(clock),
         .reset_n(row2_b_16_reset_n),
         .take(row2_b_16_take),
@@ -8126,7 +8636,10 @@ module core64_cost_volume_filter (
         .q(row2_b_16_q)
     );
 
-    core64_prefix_window_4 row2_b_17 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_17 (
         .clock(clock),
         .reset_n(row2_b_17_reset_n),
         .take(row2_b_17_take),
@@ -8138,7 +8651,10 @@ module core64_cost_volume_filter (
         .q(row2_b_17_q)
     );
 
-    core64_prefix_window_4 row2_b_18 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_18 (
         .clock(clock),
         .reset_n(row2_b_18_reset_n),
         .take(row2_b_18_take),
@@ -8150,7 +8666,10 @@ module core64_cost_volume_filter (
         .q(row2_b_18_q)
     );
 
-    core64_prefix_window_4 row2_b_19 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_19 (
         .clock(clock),
         .reset_n(row2_b_19_reset_n),
         .take(row2_b_19_take),
@@ -8162,7 +8681,10 @@ module core64_cost_volume_filter (
         .q(row2_b_19_q)
     );
 
-    core64_prefix_window_4 row2_b_20 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_20 (
         .clock(clock),
         .reset_n(row2_b_20_reset_n),
         .take(row2_b_20_take),
@@ -8174,7 +8696,10 @@ module core64_cost_volume_filter (
         .q(row2_b_20_q)
     );
 
-    core64_prefix_window_4 row2_b_21 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_21 (
         .clock(clock),
         .reset_n(row2_b_21_reset_n),
         .take(row2_b_21_take),
@@ -8186,7 +8711,10 @@ module core64_cost_volume_filter (
         .q(row2_b_21_q)
     );
 
-    core64_prefix_window_4 row2_b_22 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_22 (
         .clock(clock),
         .reset_n(row2_b_22_reset_n),
         .take(row2_b_22_take),
@@ -8198,7 +8726,10 @@ module core64_cost_volume_filter (
         .q(row2_b_22_q)
     );
 
-    core64_prefix_window_4 row2_b_23 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_23 (
         .clock(clock),
         .reset_n(row2_b_23_reset_n),
         .take(row2_b_23_take),
@@ -8210,7 +8741,10 @@ module core64_cost_volume_filter (
         .q(row2_b_23_q)
     );
 
-    core64_prefix_window_4 row2_b_24 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_24 (
         .clock(clock),
         .reset_n(row2_b_24_reset_n),
         .take(row2_b_24_take),
@@ -8222,7 +8756,10 @@ module core64_cost_volume_filter (
         .q(row2_b_24_q)
     );
 
-    core64_prefix_window_4 row2_b_25 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_25 (
         .clock(clock),
         .reset_n(row2_b_25_reset_n),
         .take(row2_b_25_take),
@@ -8234,7 +8771,10 @@ module core64_cost_volume_filter (
         .q(row2_b_25_q)
     );
 
-    core64_prefix_window_4 row2_b_26 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_26 (
         .clock(clock),
         .reset_n(row2_b_26_reset_n),
         .take(row2_b_26_take),
@@ -8246,7 +8786,10 @@ module core64_cost_volume_filter (
         .q(row2_b_26_q)
     );
 
-    core64_prefix_window_4 row2_b_27 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_27 (
         .clock(clock),
         .reset_n(row2_b_27_reset_n),
         .take(row2_b_27_take),
@@ -8258,7 +8801,10 @@ module core64_cost_volume_filter (
         .q(row2_b_27_q)
     );
 
-    core64_prefix_window_4 row2_b_28 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_28 (
         .clock(clock),
         .reset_n(row2_b_28_reset_n),
         .take(row2_b_28_take),
@@ -8270,7 +8816,10 @@ module core64_cost_volume_filter (
         .q(row2_b_28_q)
     );
 
-    core64_prefix_window_4 row2_b_29 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_29 (
         .clock(clock),
         .reset_n(row2_b_29_reset_n),
         .take(row2_b_29_take),
@@ -8282,7 +8831,10 @@ module core64_cost_volume_filter (
         .q(row2_b_29_q)
     );
 
-    core64_prefix_window_4 row2_b_30 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_30 (
         .clock(clock),
         .reset_n(row2_b_30_reset_n),
         .take(row2_b_30_take),
@@ -8294,7 +8846,10 @@ module core64_cost_volume_filter (
         .q(row2_b_30_q)
     );
 
-    core64_prefix_window_4 row2_b_31 (
+    core64_prefix_window #(
+        .D_W(24),
+        .MASK_BITS(19)
+    ) row2_b_31 (
         .clock(clock),
         .reset_n(row2_b_31_reset_n),
         .take(row2_b_31_take),

@@ -25,14 +25,10 @@ core64_vertical_dwt.v
 core64_stream_fifo.v
 core64_cost_volume.v
 core64_column_sums.v
-core64_column_sums_2.v
 core64_prefix_window.v
-core64_prefix_window_2.v
 core64_guidance_unit.v
 core64_coef_unit.v
 core64_column_taps.v
-core64_prefix_window_3.v
-core64_prefix_window_4.v
 core64_output_unit.v
 core64_winner_take_all.v
 core64_upsample_average.v

@@ -365,7 +365,7 @@ pub fn emit_named<B: Block>(
     let mut groups: Vec<Group> = vec![];
     for members in levels.values() {
         let mut by_shape: BTreeMap<String, usize> = BTreeMap::new();
-        let mut found: Vec<(Vec<usize>, Vec<Vec<params::Tok>>)> = vec![];
+        let mut found: Vec<(Vec<usize>, Vec<(Vec<params::Tok>, Vec<params::Tok>)>)> = vec![];
         for &r in members {
             let body = built[r].as_ref().map(|b| b.body.as_str()).unwrap_or("");
             let text = resolve(body, &inst_of).map_err(|message| HdlError::Emit {
@@ -373,24 +373,36 @@ pub fn emit_named<B: Block>(
                 message,
             })?;
             let toks = params::tokenize(&text);
+            // Grouped by the shape of the width-generic form, so bodies that
+            // differ only in sized literals merge too (see below).
+            let generic = params::width_generic(&toks);
             // The top is never merged: its name and ports are the product's.
             let key = if r == 0 {
                 String::new()
             } else {
-                params::shape_key(&toks)
+                params::shape_key(&generic)
             };
             match by_shape.get(&key) {
                 Some(&g) if r != 0 => {
                     found[g].0.push(r);
-                    found[g].1.push(toks);
+                    found[g].1.push((toks, generic));
                 }
                 _ => {
                     by_shape.insert(key, found.len());
-                    found.push((vec![r], vec![toks]));
+                    found.push((vec![r], vec![(toks, generic)]));
                 }
             }
         }
-        for (rs, toks) in found {
+        for (rs, forms) in found {
+            // Members that already share a shape keep their plain literals;
+            // the width-generic form only where the literals differ.
+            let plain = forms
+                .iter()
+                .all(|(t, _)| params::shape_key(t) == params::shape_key(&forms[0].0));
+            let toks: Vec<Vec<params::Tok>> = forms
+                .into_iter()
+                .map(|(t, g)| if plain { t } else { g })
+                .collect();
             let merged = params::merge(&toks);
             let listed = rs.iter().find_map(|&r| {
                 let key = path_key(&nodes[r]);

@@ -111,10 +111,110 @@ fn numbers(toks: &[Tok]) -> Vec<(usize, u64)> {
         .collect()
 }
 
+/// An unsigned sized literal `W'<base><digits>`: its width and value (None
+/// for signed, x/z or over-64-bit literals).
+fn sized_literal(t: &str) -> Option<(u64, u64)> {
+    let (w, rest) = t.split_once('\'')?;
+    let width: u64 = w.parse().ok()?;
+    let mut c = rest.chars();
+    let radix = match c.next()? {
+        'd' => 10,
+        'h' => 16,
+        'b' => 2,
+        'o' => 8,
+        _ => return None,
+    };
+    let digits: String = c.filter(|&ch| ch != '_').collect();
+    let v = u64::from_str_radix(&digits, radix).ok()?;
+    Some((width, v))
+}
+
+fn text_tok(s: &str) -> Tok {
+    Tok::Text(s.to_string())
+}
+
+/// The same module with its sized literals written so that their widths and
+/// values are numbers (which [`merge`] can turn into parameters): Verilog
+/// cannot size `8'd0` by a parameter, but `{8{1'b0}}` it can. Applied only
+/// to modules that differ in such literals, so every other module keeps the
+/// plain form. The rewrites keep every value and width:
+/// - an unsigned zero of W >= 2 bits is `{W{1'b0}}`;
+/// - `localparam [n:0] name = <literal>;` takes the value as a plain decimal
+///   (below 2^31; the declared range sizes it), a `*mask*` of K ones as
+///   `~({W{1'b1}} << K)`;
+/// - a 1-bit `localparam name = 1'b1;` is `localparam [0:0] name = 1;`.
+pub(crate) fn width_generic(toks: &[Tok]) -> Vec<Tok> {
+    let words: Vec<usize> = (0..toks.len()).filter(|&i| !toks[i].is_space()).collect();
+    let word = |k: usize| words.get(k).and_then(|&i| toks[i].text());
+    let num = |k: usize| match words.get(k).map(|&i| &toks[i]) {
+        Some(Tok::Num(v)) => Some(*v),
+        _ => None,
+    };
+    // Token index -> replacement tokens.
+    let mut replace: BTreeMap<usize, Vec<Tok>> = BTreeMap::new();
+    for (k, &i) in words.iter().enumerate() {
+        let Some((width, v)) = toks[i].text().and_then(sized_literal) else {
+            continue;
+        };
+        // `localparam [n:0] name = lit ;` or `localparam name = lit ;`
+        let assigned = k >= 3 && word(k + 1) == Some(";") && word(k - 1) == Some("=");
+        let name = word(k.wrapping_sub(2)).unwrap_or_default().to_string();
+        let ranged = assigned
+            && k >= 8
+            && word(k - 8) == Some("localparam")
+            && word(k - 7) == Some("[")
+            && num(k - 6) == Some(width - 1)
+            && word(k - 5) == Some(":")
+            && num(k - 4) == Some(0)
+            && word(k - 3) == Some("]");
+        let bit = assigned && word(k - 3) == Some("localparam") && width == 1;
+        if !ranged && !bit {
+            if v == 0 && width >= 2 {
+                replace.insert(i, vec![text_tok("{"), Tok::Num(width), text_tok("{1'b0}}")]);
+            }
+        } else if bit {
+            // `localparam` `name` -> `localparam [0:0] name`.
+            replace.insert(
+                words[k - 2],
+                vec![text_tok("[0:0]"), text_tok(" "), text_tok(&name)],
+            );
+            replace.insert(i, vec![Tok::Num(v)]);
+        } else if ranged {
+            let ones = (v + 1).is_power_of_two() && v > 0;
+            if name.contains("mask") && ones {
+                let bits = u64::from((v + 1).trailing_zeros());
+                replace.insert(
+                    i,
+                    vec![
+                        text_tok("~({"),
+                        Tok::Num(width),
+                        text_tok("{1'b1}} << "),
+                        Tok::Num(bits),
+                        text_tok(")"),
+                    ],
+                );
+            } else if v < 1 << 31 {
+                replace.insert(i, vec![Tok::Num(v)]);
+            }
+        }
+    }
+    let mut out = vec![];
+    for (i, t) in toks.iter().enumerate() {
+        match replace.remove(&i) {
+            Some(r) => out.extend(r),
+            None => out.push(t.clone()),
+        }
+    }
+    out
+}
+
 /// A parameter of a merged module.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Param {
     pub name: String,
+    /// Its declared range (`[5:0]`) where it sets a ranged localparam (an
+    /// `integer` there would be 32 bits wide), else None: `integer`.
+    pub range: Option<String>,
     /// Its value in each member, in member order.
     pub values: Vec<u64>,
 }
@@ -143,6 +243,15 @@ enum Context {
     /// A select or a replication count, named after what it selects.
     Named {
         name: String,
+    },
+    /// A localparam's value or mask length: named after the localparam and
+    /// never shared with another position that happens to carry the same
+    /// values (`kv` is not `SIP_MASK_BITS`).
+    Own {
+        name: String,
+        /// For a value (not a mask length): the token index of its
+        /// localparam's high bound, or None for `[0:0]`.
+        value_of: Option<Option<usize>>,
     },
     Other,
 }
@@ -200,6 +309,47 @@ fn context(toks: &[Tok], at: usize) -> Context {
         };
     }
     let upper = |k: isize| word(k).map(str::to_ascii_uppercase);
+    // The forms of [`width_generic`]: `localparam [n:0] name = v;`,
+    // `~({W{1'b1}} << K)` and `{W{1'b0}}`.
+    let ident =
+        |k: isize| word(k).filter(|a| a.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'));
+    if word(-1) == Some("=") && word(1) == Some(";") && matches!(word(-3), Some("]" | "[0:0]")) {
+        if let Some(n) = ident(-2) {
+            // `[ hi : 0 ] name = v ;`: hi is 6 words before v.
+            let hi = if word(-3) == Some("]") {
+                words.get(w.wrapping_sub(6)).copied()
+            } else {
+                None
+            };
+            return Context::Own {
+                name: n.to_ascii_uppercase(),
+                value_of: Some(hi),
+            };
+        }
+    }
+    match (word(-1), word(1)) {
+        (Some("~({"), _) if word(-2) == Some("=") => {
+            if let Some(n) = ident(-3) {
+                return Context::Named {
+                    name: format!("{}_W", n.to_ascii_uppercase()),
+                };
+            }
+        }
+        (Some("{1'b1}} << "), Some(")")) if word(-3) == Some("~({") => {
+            if let Some(n) = ident(-5) {
+                return Context::Own {
+                    value_of: None,
+                    name: format!("{}_BITS", n.to_ascii_uppercase()),
+                };
+            }
+        }
+        (Some("{"), Some("{1'b0}}")) => {
+            return Context::Named {
+                name: "ZERO_W".into(),
+            }
+        }
+        _ => {}
+    }
     // `mem [0:n]`: an array of n + 1 words.
     if word(-1) == Some(":") && is_zero(-2) && word(-3) == Some("[") && word(1) == Some("]") {
         if let Some(a) = upper(-4) {
@@ -239,15 +389,24 @@ pub(crate) struct Merged {
 pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
     let nums: Vec<Vec<(usize, u64)>> = members.iter().map(|t| numbers(t)).collect();
     let first = &members[0];
-    let mut taken: BTreeSet<String> = first
-        .iter()
-        .filter_map(|t| t.text())
-        .filter(|t| t.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
-        .map(str::to_string)
-        .collect();
+    // Names in use, except a child's parameter names (`.D_W(8)`): passing
+    // `.D_W(D_W)` on is the usual form.
+    let mut taken: BTreeSet<String> = BTreeSet::new();
+    let mut prev: Option<&str> = None;
+    for t in first.iter().filter(|t| !t.is_space()) {
+        if let Some(x) = t.text() {
+            let ident = x.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_');
+            if ident && prev != Some(".") {
+                taken.insert(x.to_string());
+            }
+        }
+        prev = t.text();
+    }
     let mut params: Vec<Param> = vec![];
+    // Value parameters and their localparam's high bound (see Param::range).
+    let mut ranges: Vec<(usize, Option<usize>)> = vec![];
     // The parameter of each value vector (shared by positions).
-    let mut by_values: BTreeMap<Vec<u64>, usize> = BTreeMap::new();
+    let mut by_values: BTreeMap<(Vec<u64>, Option<String>), usize> = BTreeMap::new();
     // Replacement text per token index of member 0.
     let mut replace: BTreeMap<usize, String> = BTreeMap::new();
     let mut drop: Vec<(usize, usize)> = vec![];
@@ -277,7 +436,11 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
     let mut first_at: Vec<usize> = vec![];
     for i in order {
         let (at, ctx, values, width) = &positions[i];
-        let k = match by_values.get(values) {
+        let own = match ctx {
+            Context::Own { name, .. } => Some(name.clone()),
+            _ => None,
+        };
+        let k = match by_values.get(&(values.clone(), own.clone())) {
             Some(&k) => k,
             None => {
                 let (wanted, dropped) = match ctx {
@@ -285,7 +448,8 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
                     Context::Width { name }
                     | Context::Passed { name }
                     | Context::Depth { name }
-                    | Context::Named { name } => (name.clone(), None),
+                    | Context::Named { name }
+                    | Context::Own { name, .. } => (name.clone(), None),
                     Context::Other => {
                         others += 1;
                         (format!("N{others}"), None)
@@ -300,12 +464,19 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
                     None => unique(&mut taken, &wanted),
                 };
                 taken.insert(name.clone());
+                if let Context::Own {
+                    value_of: Some(hi), ..
+                } = ctx
+                {
+                    ranges.push((params.len(), *hi));
+                }
                 params.push(Param {
                     name,
+                    range: None,
                     values: values.clone(),
                 });
                 first_at.push(*at);
-                by_values.insert(values.clone(), params.len() - 1);
+                by_values.insert((values.clone(), own), params.len() - 1);
                 params.len() - 1
             }
         };
@@ -319,6 +490,19 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
                 name.clone()
             },
         );
+    }
+    // A value parameter takes its localparam's range, as written after the
+    // replacements (the bound may be a width parameter itself).
+    for (k, hi) in ranges {
+        let hi = match hi {
+            None => "0".to_string(),
+            Some(at) => match (replace.get(&at), &first[at]) {
+                (Some(r), _) => r.clone(),
+                (None, Tok::Num(v)) => v.to_string(),
+                (None, Tok::Text(t)) => t.clone(),
+            },
+        };
+        params[k].range = Some(format!("[{hi}:0]"));
     }
     let mut listed: Vec<(usize, Param)> = first_at.into_iter().zip(params).collect();
     listed.sort_by_key(|(at, _)| *at);
@@ -373,8 +557,9 @@ pub(crate) fn declarations(params: &[Param]) -> String {
     let mut s = String::from(" #(\n");
     for (k, p) in params.iter().enumerate() {
         let sep = if k + 1 < params.len() { "," } else { "" };
+        let ty = p.range.as_deref().unwrap_or("integer");
         s.push_str(&format!(
-            "    parameter integer {} = {}{sep}\n",
+            "    parameter {ty} {} = {}{sep}\n",
             p.name, p.values[0]
         ));
     }
@@ -395,6 +580,54 @@ mod tests {
         );
         assert!(t.contains(&Tok::Text("8'h3f".into())));
         assert!(t.contains(&Tok::Text("// 12 taps".into())));
+    }
+
+    #[test]
+    fn bodies_differing_in_sized_literals_merge_through_the_width_generic_form() {
+        // The prefix window's shape: a width, a mask of that width, zeros
+        // of that width and a 1-bit flag.
+        let a = " (\n    input wire [39:0] d\n);\n    localparam [39:0] mask = 40'h3ffffffff;\n    localparam [5:0] kv = 6'd18;\n    localparam shared = 1'b1;\n    reg [39:0] sum;\n    always @(*) sum = shared ? (d & mask) + kv : 40'd0;\nendmodule\n";
+        let b = a
+            .replace("[39:0]", "[23:0]")
+            .replace("40'h3ffffffff", "24'hffff")
+            .replace("6'd18", "6'd19")
+            .replace("1'b1", "1'b0")
+            .replace("40'd0", "24'd0");
+        let (ta, tb) = (tokenize(a), tokenize(&b));
+        assert_ne!(shape_key(&ta), shape_key(&tb), "sized literals are words");
+        let (ga, gb) = (width_generic(&ta), width_generic(&tb));
+        assert_eq!(shape_key(&ga), shape_key(&gb));
+        let m = merge(&[ga, gb]);
+        let got: Vec<(&str, Option<&str>, &[u64])> = m
+            .params
+            .iter()
+            .map(|p| (p.name.as_str(), p.range.as_deref(), p.values.as_slice()))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("D_W", None, &[40, 24][..]),
+                ("MASK_BITS", None, &[34, 16][..]),
+                ("KV", Some("[5:0]"), &[18, 19][..]),
+                ("SHARED", Some("[0:0]"), &[1, 0][..]),
+            ],
+            "{}",
+            m.body
+        );
+        for line in [
+            "localparam [D_W-1:0] mask = ~({D_W{1'b1}} << MASK_BITS);",
+            "localparam [5:0] kv = KV;",
+            "localparam [0:0] shared = SHARED;",
+            "(d & mask) + kv : {D_W{1'b0}};",
+        ] {
+            assert!(m.body.contains(line), "{line} in\n{}", m.body);
+        }
+        assert!(declarations(&m.params).contains("parameter [5:0] KV = 18,"));
+        // The rewrite keeps values: 34 ones, and a zero stays a zero.
+        let one = width_generic(&tokenize("localparam [7:0] k = 8'd200;\n"));
+        assert_eq!(numbers(&one).last().map(|p| p.1), Some(200));
+        let big = tokenize("localparam [39:0] k = 40'h3ffffffff;\n");
+        assert_eq!(width_generic(&big), big, "not a mask by name: unchanged");
     }
 
     #[test]
@@ -428,10 +661,12 @@ mod tests {
             vec![
                 Param {
                     name: "D_W".into(),
+                    range: None,
                     values: vec![8, 12]
                 },
                 Param {
                     name: "DEPTH".into(),
+                    range: None,
                     values: vec![6, 22]
                 },
             ]
