@@ -36,7 +36,8 @@ module core16_upsample_ctrl (
     reg wfire;
     reg [1:0] rs_next;
     reg a_last;
-    reg [12:0] need;
+    reg avail_a;
+    reg avail_a1;
     reg avail;
     reg step;
     reg frame_done;
@@ -52,6 +53,8 @@ module core16_upsample_ctrl (
     reg [12:0] ry_q;
     reg [12:0] ra_d;
     reg [12:0] ra_q;
+    reg [12:0] ra1_d;
+    reg [12:0] ra1_q;
     reg [1:0] rs_d;
     reg [1:0] rs_q;
 
@@ -62,6 +65,7 @@ module core16_upsample_ctrl (
         rx_q <= rx_d;
         ry_q <= ry_d;
         ra_q <= ra_d;
+        ra1_q <= ra1_d;
         rs_q <= rs_d;
     end
 
@@ -72,6 +76,7 @@ module core16_upsample_ctrl (
         rx_d = rx_q;
         ry_d = ry_q;
         ra_d = ra_q;
+        ra1_d = ra1_q;
         rs_d = rs_q;
         cwx = wx_q;
         cwy = wy_q;
@@ -109,11 +114,12 @@ module core16_upsample_ctrl (
             rs_next = rs_q + 2'd1;
         end
         a_last = ra_q == last_a;
-        need = ra_q;
+        avail_a = (wy_q > ra_q) || ((wy_q == ra_q) && (wx_q > rx_q));
+        avail_a1 = (wy_q > ra1_q) || ((wy_q == ra1_q) && (wx_q > rx_q));
+        avail = avail_a;
         if (ry_q[0] && (~a_last)) begin
-            need = ra_q + one;
+            avail = avail_a1;
         end
-        avail = (wy_q > need) || ((wy_q == need) && (wx_q > rx_q));
         step = en && avail;
         frame_done = (step && (rx_q == last_x)) && (ry_q == last_ry);
         rstep = step;
@@ -132,6 +138,7 @@ module core16_upsample_ctrl (
                 ry_d = ry_q + one;
                 if (ry_q[0]) begin
                     ra_d = ra_q + one;
+                    ra1_d = ra1_q + one;
                     rs_d = rs_next;
                 end
             end else begin
@@ -142,6 +149,7 @@ module core16_upsample_ctrl (
             rx_d = 13'd0;
             ry_d = 13'd0;
             ra_d = 13'd0;
+            ra1_d = one;
             rs_d = 2'd0;
         end
         if (frame_done) begin
@@ -156,6 +164,7 @@ module core16_upsample_ctrl (
             rx_d = 13'd0;
             ry_d = 13'd0;
             ra_d = 13'd0;
+            ra1_d = one;
             rs_d = 2'd0;
         end
     end

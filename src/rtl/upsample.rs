@@ -124,10 +124,15 @@ pub struct UpsampleCtrl {
     rx: Reg<Bits<13>>,
     ry: Reg<Bits<13>>,
     ra: Reg<Bits<13>>,
+    /// ra + 1, kept in its own register so that the availability test
+    /// compares against ra and ra + 1 in parallel (no adder before the
+    /// compare on the stall path).
+    ra1: Reg<Bits<13>>,
     rs: Reg<Bits<2>>,
     rs_next: Signal<Local, Bits<2>>,
     a_last: Signal<Local, Bit>,
-    need: Signal<Local, Bits<13>>,
+    avail_a: Signal<Local, Bit>,
+    avail_a1: Signal<Local, Bit>,
     avail: Signal<Local, Bit>,
     step: Signal<Local, Bit>,
     frame_done: Signal<Local, Bit>,
@@ -174,10 +179,12 @@ impl UpsampleCtrl {
             rx: Default::default(),
             ry: Default::default(),
             ra: Default::default(),
+            ra1: Default::default(),
             rs: Default::default(),
             rs_next: Default::default(),
             a_last: Default::default(),
-            need: Default::default(),
+            avail_a: Default::default(),
+            avail_a1: Default::default(),
             avail: Default::default(),
             step: Default::default(),
             frame_done: Default::default(),
@@ -196,7 +203,7 @@ impl UpsampleCtrl {
 impl Logic for UpsampleCtrl {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, wx, wy, ws, rx, ry, ra, rs);
+        dff_setup!(self, clock, wx, wy, ws, rx, ry, ra, ra1, rs);
 
         // Writer. A frame start restarts it (and the reader, below).
         self.cwx.next = self.wx.q.val();
@@ -242,12 +249,17 @@ impl Logic for UpsampleCtrl {
             self.rs_next.next = self.rs.q.val() + 1;
         }
         self.a_last.next = self.ra.q.val() == self.last_a.val();
-        self.need.next = self.ra.q.val();
+        // Is the needed row (ra, or ra + 1 on an odd row above the bottom)
+        // written up to column rx? Both tests run in parallel; the row's
+        // parity and a_last only select.
+        self.avail_a.next = (self.wy.q.val() > self.ra.q.val())
+            || ((self.wy.q.val() == self.ra.q.val()) && (self.wx.q.val() > self.rx.q.val()));
+        self.avail_a1.next = (self.wy.q.val() > self.ra1.q.val())
+            || ((self.wy.q.val() == self.ra1.q.val()) && (self.wx.q.val() > self.rx.q.val()));
+        self.avail.next = self.avail_a.val();
         if self.ry.q.val().get_bit(0) && !self.a_last.val() {
-            self.need.next = self.ra.q.val() + self.one.val();
+            self.avail.next = self.avail_a1.val();
         }
-        self.avail.next = (self.wy.q.val() > self.need.val())
-            || ((self.wy.q.val() == self.need.val()) && (self.wx.q.val() > self.rx.q.val()));
         self.step.next = self.en.val() && self.avail.val();
         self.frame_done.next = self.step.val()
             && (self.rx.q.val() == self.last_x.val())
@@ -268,6 +280,7 @@ impl Logic for UpsampleCtrl {
                 self.ry.d.next = self.ry.q.val() + self.one.val();
                 if self.ry.q.val().get_bit(0) {
                     self.ra.d.next = self.ra.q.val() + self.one.val();
+                    self.ra1.d.next = self.ra1.q.val() + self.one.val();
                     self.rs.d.next = self.rs_next.val();
                 }
             } else {
@@ -280,6 +293,7 @@ impl Logic for UpsampleCtrl {
             self.rx.d.next = 0.into();
             self.ry.d.next = 0.into();
             self.ra.d.next = 0.into();
+            self.ra1.d.next = self.one.val();
             self.rs.d.next = 0.into();
         }
         if self.frame_done.val() {
@@ -295,6 +309,7 @@ impl Logic for UpsampleCtrl {
             self.rx.d.next = 0.into();
             self.ry.d.next = 0.into();
             self.ra.d.next = 0.into();
+            self.ra1.d.next = self.one.val();
             self.rs.d.next = 0.into();
         }
     }
