@@ -155,8 +155,12 @@ module core16_median3 (
     reg [12:0] line1_read_address;
     wire [7:0] line1_read_data;
 
-    core16_ram_sdp_3 #(
-        .WRITE_DATA_W(8)
+    core16_ram_sdp #(
+        .ADDRESS_W(13),
+        .WRITE_DATA_W(8),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
     ) line0 (
         .clock(clock),
         .write_enable(line0_write_enable),
@@ -167,8 +171,12 @@ module core16_median3 (
         .read_data(line0_read_data)
     );
 
-    core16_ram_sdp_3 #(
-        .WRITE_DATA_W(8)
+    core16_ram_sdp #(
+        .ADDRESS_W(13),
+        .WRITE_DATA_W(8),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
     ) line1 (
         .clock(clock),
         .write_enable(line1_write_enable),

@@ -98,13 +98,12 @@ module core16_upsample_average (
         .eol(ctrl_eol)
     );
 
-    core16_ram_sdp_2 #(
-        .WRITE_ADDRESS_W(13),
+    core16_ram_sdp #(
+        .ADDRESS_W(13),
         .WRITE_DATA_W(16),
-        .MEM_DEPTH(1280),
-        .WRITE_ADDRESS_HI(10),
-        .WRITE_ADDRESS_HI_2(12),
-        .WRITE_ADDRESS_LO(11)
+        .USED_W(11),
+        .OUTPUT_REG(0),
+        .MEM_DEPTH(1280)
     ) ring0 (
         .clock(clock),
         .write_enable(ring0_write_enable),
@@ -115,13 +114,12 @@ module core16_upsample_average (
         .read_data(ring0_read_data)
     );
 
-    core16_ram_sdp_2 #(
-        .WRITE_ADDRESS_W(13),
+    core16_ram_sdp #(
+        .ADDRESS_W(13),
         .WRITE_DATA_W(16),
-        .MEM_DEPTH(1280),
-        .WRITE_ADDRESS_HI(10),
-        .WRITE_ADDRESS_HI_2(12),
-        .WRITE_ADDRESS_LO(11)
+        .USED_W(11),
+        .OUTPUT_REG(0),
+        .MEM_DEPTH(1280)
     ) ring1 (
         .clock(clock),
         .write_enable(ring1_write_enable),
@@ -132,13 +130,12 @@ module core16_upsample_average (
         .read_data(ring1_read_data)
     );
 
-    core16_ram_sdp_2 #(
-        .WRITE_ADDRESS_W(13),
+    core16_ram_sdp #(
+        .ADDRESS_W(13),
         .WRITE_DATA_W(16),
-        .MEM_DEPTH(1280),
-        .WRITE_ADDRESS_HI(10),
-        .WRITE_ADDRESS_HI_2(12),
-        .WRITE_ADDRESS_LO(11)
+        .USED_W(11),
+        .OUTPUT_REG(0),
+        .MEM_DEPTH(1280)
     ) ring2 (
         .clock(clock),
         .write_enable(ring2_write_enable),

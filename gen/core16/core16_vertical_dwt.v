@@ -75,7 +75,13 @@ module core16_vertical_dwt (
     reg [11:0] line_read_address;
     wire [47:0] line_read_data;
 
-    core16_ram_sdp line (
+    core16_ram_sdp #(
+        .ADDRESS_W(12),
+        .WRITE_DATA_W(48),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
+    ) line (
         .clock(clock),
         .write_enable(line_write_enable),
         .write_address(line_write_address),

@@ -2,7 +2,6 @@ core16_register_slice.v
 core16_pack.v
 core16_frame_sync.v
 core16_ram_sdp.v
-core16_ram_sdp_2.v
 core16_grey_grad.v
 core16_cost_unit.v
 core16_pack_2.v
@@ -20,7 +19,6 @@ core16_dsp_mul_add_3.v
 core16_lane_ram_sdp_3.v
 core16_skew_delay.v
 core16_upsample_ctrl.v
-core16_ram_sdp_3.v
 core16_vertical_dwt.v
 core16_stream_fifo.v
 core16_cost_volume.v

@@ -44,13 +44,12 @@ module core32_stream_fifo (
     reg [11:0] ram_read_address;
     wire [48:0] ram_read_data;
 
-    core32_ram_sdp_2 #(
-        .WRITE_ADDRESS_W(12),
+    core32_ram_sdp #(
+        .ADDRESS_W(12),
         .WRITE_DATA_W(49),
-        .MEM_DEPTH(648),
-        .WRITE_ADDRESS_HI(9),
-        .WRITE_ADDRESS_HI_2(11),
-        .WRITE_ADDRESS_LO(10)
+        .USED_W(10),
+        .OUTPUT_REG(0),
+        .MEM_DEPTH(648)
     ) ram (
         .clock(clock),
         .write_enable(ram_write_enable),

@@ -2,7 +2,6 @@ core32_register_slice.v
 core32_pack.v
 core32_frame_sync.v
 core32_ram_sdp.v
-core32_ram_sdp_2.v
 core32_grey_grad.v
 core32_cost_unit.v
 core32_pack_2.v
@@ -20,7 +19,6 @@ core32_dsp_mul_add_3.v
 core32_lane_ram_sdp_3.v
 core32_skew_delay.v
 core32_upsample_ctrl.v
-core32_ram_sdp_3.v
 core32_vertical_dwt.v
 core32_stream_fifo.v
 core32_cost_volume.v

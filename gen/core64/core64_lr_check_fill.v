@@ -200,8 +200,12 @@ module core64_lr_check_fill (
     reg [12:0] ring2_read_address;
     wire [8:0] ring2_read_data;
 
-    core64_ram_sdp_3 #(
-        .WRITE_DATA_W(8)
+    core64_ram_sdp #(
+        .ADDRESS_W(13),
+        .WRITE_DATA_W(8),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
     ) dram (
         .clock(clock),
         .write_enable(dram_write_enable),
@@ -212,8 +216,12 @@ module core64_lr_check_fill (
         .read_data(dram_read_data)
     );
 
-    core64_ram_sdp_3 #(
-        .WRITE_DATA_W(9)
+    core64_ram_sdp #(
+        .ADDRESS_W(13),
+        .WRITE_DATA_W(9),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
     ) ring0 (
         .clock(clock),
         .write_enable(ring0_write_enable),
@@ -224,8 +232,12 @@ module core64_lr_check_fill (
         .read_data(ring0_read_data)
     );
 
-    core64_ram_sdp_3 #(
-        .WRITE_DATA_W(9)
+    core64_ram_sdp #(
+        .ADDRESS_W(13),
+        .WRITE_DATA_W(9),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
     ) ring1 (
         .clock(clock),
         .write_enable(ring1_write_enable),
@@ -236,8 +248,12 @@ module core64_lr_check_fill (
         .read_data(ring1_read_data)
     );
 
-    core64_ram_sdp_3 #(
-        .WRITE_DATA_W(9)
+    core64_ram_sdp #(
+        .ADDRESS_W(13),
+        .WRITE_DATA_W(9),
+        .USED_W(11),
+        .OUTPUT_REG(1),
+        .MEM_DEPTH(1280)
     ) ring2 (
         .clock(clock),
         .write_enable(ring2_write_enable),

@@ -2,7 +2,6 @@ core64_register_slice.v
 core64_pack.v
 core64_frame_sync.v
 core64_ram_sdp.v
-core64_ram_sdp_2.v
 core64_grey_grad.v
 core64_cost_unit.v
 core64_pack_2.v
@@ -20,7 +19,6 @@ core64_dsp_mul_add_3.v
 core64_lane_ram_sdp_3.v
 core64_skew_delay.v
 core64_upsample_ctrl.v
-core64_ram_sdp_3.v
 core64_vertical_dwt.v
 core64_stream_fifo.v
 core64_cost_volume.v

@@ -128,63 +128,51 @@ impl<T: Synth, const A: usize> Logic for SimpleDualPortRam<T, A> {
     }
 
     fn hdl(&self) -> Verilog {
+        // One text for every depth, width and output mode: the numbers are
+        // localparams (the backend makes the differing ones parameters) and
+        // the modes generate branches, so a core has one `ram_sdp` module.
         let ab = address_bits(self._depth);
-        let (wa, ra, unused) = if ab < A {
-            let hi = if A - 1 == ab {
-                format!("[{ab}]")
-            } else {
-                format!("[{}:{ab}]", A - 1)
-            };
-            (
-                format!("write_address[{}:0]", ab - 1),
-                format!("read_address[{}:0]", ab - 1),
-                format!(
-                    "\n// Address bits above clog2(depth) are not wired.\nwire unused_ok = &{{1'b0, write_address{hi}, read_address{hi}, 1'b0}};\n"
-                ),
-            )
-        } else {
-            ("write_address".into(), "read_address".into(), String::new())
-        };
         Verilog::Custom(crate::hdl::named(
             "ram_sdp",
             format!(
                 "\
+localparam integer ADDRESS_W = {A};
+localparam integer USED_W = {ab};
+localparam integer OUTPUT_REG = {oreg};
+// USED_W = clog2(depth) address bits are wired. OUTPUT_REG = 1: the RAM's
+// output register (DOA_REG), read latency 2; 0: read latency 1.
 (* ram_style = \"block\" *)
 reg [{dm}:0] mem [0:{last}];
 
 always @(posedge clock) begin
     if (write_enable) begin
-        mem[{wa}] <= write_data;
+        mem[write_address[USED_W-1:0]] <= write_data;
     end
 end
 
-{read}{unused}",
-                read = if self._output_register {
-                    format!(
-                        "\
-// The RAM's output register (DOA_REG): read latency 2.
-reg [{dm}:0] read_word;
-
-always @(posedge clock) begin
-    if (read_enable) begin
-        read_word <= mem[{ra}];
-        read_data <= read_word;
+generate
+    if (OUTPUT_REG != 0) begin : doa_reg
+        reg [{dm}:0] read_word;
+        always @(posedge clock) begin
+            if (read_enable) begin
+                read_word <= mem[read_address[USED_W-1:0]];
+                read_data <= read_word;
+            end
+        end
+    end else begin : no_doa_reg
+        always @(posedge clock) begin
+            if (read_enable) begin
+                read_data <= mem[read_address[USED_W-1:0]];
+            end
+        end
     end
-end
+    if (USED_W < ADDRESS_W) begin : unwired
+        // Address bits above clog2(depth) are not wired.
+        wire unused_ok = &{{1'b0, write_address[ADDRESS_W-1:USED_W], read_address[ADDRESS_W-1:USED_W], 1'b0}};
+    end
+endgenerate
 ",
-                        dm = T::BITS - 1
-                    )
-                } else {
-                    format!(
-                        "\
-always @(posedge clock) begin
-    if (read_enable) begin
-        read_data <= mem[{ra}];
-    end
-end
-"
-                    )
-                },
+                oreg = u8::from(self._output_register),
                 dm = T::BITS - 1,
                 last = self._depth - 1,
             ),
