@@ -365,7 +365,9 @@ pub fn emit_named<B: Block>(
     let mut groups: Vec<Group> = vec![];
     for members in levels.values() {
         let mut by_shape: BTreeMap<String, usize> = BTreeMap::new();
-        let mut found: Vec<(Vec<usize>, Vec<(Vec<params::Tok>, Vec<params::Tok>)>)> = vec![];
+        // Per shape: its members, each with its plain and width-generic tokens.
+        type Forms = Vec<(Vec<params::Tok>, Vec<params::Tok>)>;
+        let mut found: Vec<(Vec<usize>, Forms)> = vec![];
         for &r in members {
             let body = built[r].as_ref().map(|b| b.body.as_str()).unwrap_or("");
             let text = resolve(body, &inst_of).map_err(|message| HdlError::Emit {
