@@ -341,12 +341,20 @@ pub fn instance_tree(d: &Design) -> BTreeMap<String, Vec<(String, String)>> {
     let mut tree = BTreeMap::new();
     for m in d.modules() {
         let mut kids = Vec::new();
-        // `module inst (`, or `module #(` ... `) inst (` with parameters.
+        // `module inst (`, `module #(.A(1)) inst (`, or `module #(` ...
+        // `) inst (` with parameters one a line.
         let mut parameterised: Option<&str> = None;
         for line in m.text.lines() {
             let t: Vec<&str> = line.split_whitespace().collect();
             if t.len() == 3 && t[2] == "(" && names.contains(t[0]) {
                 kids.push((t[0].to_string(), t[1].to_string()));
+            } else if t.len() >= 4
+                && names.contains(t[0])
+                && t[1].starts_with("#(.")
+                && t[t.len() - 1] == "("
+                && t[t.len() - 3].ends_with(')')
+            {
+                kids.push((t[0].to_string(), t[t.len() - 2].to_string()));
             } else if t.len() == 2 && t[1] == "#(" && names.contains(t[0]) {
                 parameterised = Some(t[0]);
             } else if let (Some(pm), [")", inst, "("]) = (parameterised, t.as_slice()) {

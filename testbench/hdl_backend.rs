@@ -682,12 +682,9 @@ fn bodies_that_differ_in_widths_only_are_one_parameterised_module() {
         .contains("// Parameters used in this core: X_W in {8, 12}\n"));
     let top = &d.module("two").unwrap().text;
     assert!(
-        top.contains("    two_narrow #(\n        .X_W(8)\n    ) narrow (\n"),
+        top.contains("    two_narrow #(.X_W(8)) narrow (\n"),
         "{top}"
     );
-    assert!(
-        top.contains("    two_narrow #(\n        .X_W(12)\n    ) wide (\n"),
-        "{top}"
-    );
+    assert!(top.contains("    two_narrow #(.X_W(12)) wide (\n"), "{top}");
     assert_lint_clean(&d);
 }

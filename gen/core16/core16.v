@@ -305,9 +305,7 @@ module core16 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
-    core16_register_slice #(
-        .IN_DATA_W(48)
-    ) s_in (
+    core16_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
@@ -322,9 +320,7 @@ module core16 (
         .out_data(s_in_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(48)
-    ) s_sync (
+    core16_register_slice #(.IN_DATA_W(48)) s_sync (
         .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
@@ -339,9 +335,7 @@ module core16 (
         .out_data(s_sync_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(48)
-    ) s_dwt (
+    core16_register_slice #(.IN_DATA_W(48)) s_dwt (
         .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
@@ -356,9 +350,7 @@ module core16 (
         .out_data(s_dwt_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(82)
-    ) s_grey_grad (
+    core16_register_slice #(.IN_DATA_W(82)) s_grey_grad (
         .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
@@ -394,9 +386,7 @@ module core16 (
         .y(cost_pack_y)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(136)
-    ) s_cvc (
+    core16_register_slice #(.IN_DATA_W(136)) s_cvc (
         .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
@@ -411,9 +401,7 @@ module core16 (
         .out_data(s_cvc_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(256)
-    ) s_cvf (
+    core16_register_slice #(.IN_DATA_W(256)) s_cvf (
         .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
@@ -428,9 +416,7 @@ module core16 (
         .out_data(s_cvf_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(48)
-    ) s_up_in (
+    core16_register_slice #(.IN_DATA_W(48)) s_up_in (
         .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
@@ -445,9 +431,7 @@ module core16 (
         .out_data(s_up_in_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(16)
-    ) s_upsample (
+    core16_register_slice #(.IN_DATA_W(16)) s_upsample (
         .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
@@ -462,9 +446,7 @@ module core16 (
         .out_data(s_upsample_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(8)
-    ) s_lrcheck (
+    core16_register_slice #(.IN_DATA_W(8)) s_lrcheck (
         .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
@@ -479,9 +461,7 @@ module core16 (
         .out_data(s_lrcheck_out_data)
     );
 
-    core16_register_slice #(
-        .IN_DATA_W(8)
-    ) s_out (
+    core16_register_slice #(.IN_DATA_W(8)) s_out (
         .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
@@ -613,10 +593,7 @@ module core16 (
         .out_q_15(cvf_out_q_15)
     );
 
-    core16_pack_2 #(
-        .PARTS_0_W(16),
-        .Y_W(256)
-    ) q_pack (
+    core16_pack_2 #(.PARTS_0_W(16), .Y_W(256)) q_pack (
         .parts_0(q_pack_parts_0),
         .parts_1(q_pack_parts_1),
         .parts_2(q_pack_parts_2),

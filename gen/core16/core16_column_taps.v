@@ -87,10 +87,7 @@ module core16_column_taps (
     reg [31:0] late_d;
     wire [31:0] late_q;
 
-    core16_delay_line #(
-        .D_W(32),
-        .DEPTH(6)
-    ) late (
+    core16_delay_line #(.D_W(32), .DEPTH(6)) late (
         .clock(clock),
         .shift(late_shift),
         .d(late_d),

@@ -356,10 +356,7 @@ module core16_cost_volume (
         .cost(ccu_15_cost)
     );
 
-    core16_pack_2 #(
-        .PARTS_0_W(8),
-        .Y_W(128)
-    ) pack (
+    core16_pack_2 #(.PARTS_0_W(8), .Y_W(128)) pack (
         .parts_0(pack_parts_0),
         .parts_1(pack_parts_1),
         .parts_2(pack_parts_2),

@@ -2004,20 +2004,14 @@ module core16_cost_volume_filter (
         .column(col_g_column)
     );
 
-    core16_delay_line #(
-        .D_W(8),
-        .DEPTH(6)
-    ) b_centre (
+    core16_delay_line #(.D_W(8), .DEPTH(6)) b_centre (
         .clock(clock),
         .shift(b_centre_shift),
         .d(b_centre_d),
         .q(b_centre_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_0 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_0 (
         .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
@@ -2029,10 +2023,7 @@ module core16_cost_volume_filter (
         .q(row1_0_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_1 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_1 (
         .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
@@ -2044,10 +2035,7 @@ module core16_cost_volume_filter (
         .q(row1_1_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_2 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_2 (
         .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
@@ -2059,10 +2047,7 @@ module core16_cost_volume_filter (
         .q(row1_2_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_3 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_3 (
         .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
@@ -2074,10 +2059,7 @@ module core16_cost_volume_filter (
         .q(row1_3_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_4 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_4 (
         .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
@@ -2089,10 +2071,7 @@ module core16_cost_volume_filter (
         .q(row1_4_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_5 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_5 (
         .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
@@ -2104,10 +2083,7 @@ module core16_cost_volume_filter (
         .q(row1_5_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_6 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_6 (
         .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
@@ -2119,10 +2095,7 @@ module core16_cost_volume_filter (
         .q(row1_6_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_7 (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_7 (
         .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
@@ -2134,10 +2107,7 @@ module core16_cost_volume_filter (
         .q(row1_7_q)
     );
 
-    core16_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(36)
-    ) row1_g (
+    core16_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -2149,10 +2119,7 @@ module core16_cost_volume_filter (
         .q(row1_g_q)
     );
 
-    core16_delay_line #(
-        .D_W(8),
-        .DEPTH(22)
-    ) c_late (
+    core16_delay_line #(.D_W(8), .DEPTH(22)) c_late (
         .clock(clock),
         .shift(c_late_shift),
         .d(c_late_d),
@@ -2707,20 +2674,14 @@ module core16_cost_volume_filter (
         .rd_bank(centre2_rd_bank)
     );
 
-    core16_delay_line #(
-        .D_W(8),
-        .DEPTH(6)
-    ) d_centre (
+    core16_delay_line #(.D_W(8), .DEPTH(6)) d_centre (
         .clock(clock),
         .shift(d_centre_shift),
         .d(d_centre_d),
         .q(d_centre_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_0 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_0 (
         .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
@@ -2732,10 +2693,7 @@ module core16_cost_volume_filter (
         .q(row2_a_0_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_1 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_1 (
         .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
@@ -2747,10 +2705,7 @@ module core16_cost_volume_filter (
         .q(row2_a_1_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_2 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_2 (
         .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
@@ -2762,10 +2717,7 @@ module core16_cost_volume_filter (
         .q(row2_a_2_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_3 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_3 (
         .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
@@ -2777,10 +2729,7 @@ module core16_cost_volume_filter (
         .q(row2_a_3_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_4 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_4 (
         .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
@@ -2792,10 +2741,7 @@ module core16_cost_volume_filter (
         .q(row2_a_4_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_5 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_5 (
         .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
@@ -2807,10 +2753,7 @@ module core16_cost_volume_filter (
         .q(row2_a_5_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_6 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_6 (
         .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
@@ -2822,10 +2765,7 @@ module core16_cost_volume_filter (
         .q(row2_a_6_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_7 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_7 (
         .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
@@ -2837,10 +2777,7 @@ module core16_cost_volume_filter (
         .q(row2_a_7_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_0 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_0 (
         .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
@@ -2852,10 +2789,7 @@ module core16_cost_volume_filter (
         .q(row2_b_0_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_1 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_1 (
         .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
@@ -2867,10 +2801,7 @@ module core16_cost_volume_filter (
         .q(row2_b_1_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_2 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_2 (
         .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
@@ -2882,10 +2813,7 @@ module core16_cost_volume_filter (
         .q(row2_b_2_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_3 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_3 (
         .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
@@ -2897,10 +2825,7 @@ module core16_cost_volume_filter (
         .q(row2_b_3_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_4 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_4 (
         .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
@@ -2912,10 +2837,7 @@ module core16_cost_volume_filter (
         .q(row2_b_4_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_5 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_5 (
         .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
@@ -2927,10 +2849,7 @@ module core16_cost_volume_filter (
         .q(row2_b_5_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_6 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_6 (
         .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
@@ -2942,10 +2861,7 @@ module core16_cost_volume_filter (
         .q(row2_b_6_q)
     );
 
-    core16_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_7 (
+    core16_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_7 (
         .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),

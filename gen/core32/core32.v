@@ -369,9 +369,7 @@ module core32 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
-    core32_register_slice #(
-        .IN_DATA_W(48)
-    ) s_in (
+    core32_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
@@ -386,9 +384,7 @@ module core32 (
         .out_data(s_in_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(48)
-    ) s_sync (
+    core32_register_slice #(.IN_DATA_W(48)) s_sync (
         .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
@@ -403,9 +399,7 @@ module core32 (
         .out_data(s_sync_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(48)
-    ) s_dwt (
+    core32_register_slice #(.IN_DATA_W(48)) s_dwt (
         .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
@@ -420,9 +414,7 @@ module core32 (
         .out_data(s_dwt_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(82)
-    ) s_grey_grad (
+    core32_register_slice #(.IN_DATA_W(82)) s_grey_grad (
         .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
@@ -474,9 +466,7 @@ module core32 (
         .y(cost_pack_y)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(264)
-    ) s_cvc (
+    core32_register_slice #(.IN_DATA_W(264)) s_cvc (
         .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
@@ -491,9 +481,7 @@ module core32 (
         .out_data(s_cvc_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(512)
-    ) s_cvf (
+    core32_register_slice #(.IN_DATA_W(512)) s_cvf (
         .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
@@ -508,9 +496,7 @@ module core32 (
         .out_data(s_cvf_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(48)
-    ) s_up_in (
+    core32_register_slice #(.IN_DATA_W(48)) s_up_in (
         .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
@@ -525,9 +511,7 @@ module core32 (
         .out_data(s_up_in_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(16)
-    ) s_upsample (
+    core32_register_slice #(.IN_DATA_W(16)) s_upsample (
         .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
@@ -542,9 +526,7 @@ module core32 (
         .out_data(s_upsample_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(8)
-    ) s_lrcheck (
+    core32_register_slice #(.IN_DATA_W(8)) s_lrcheck (
         .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
@@ -559,9 +541,7 @@ module core32 (
         .out_data(s_lrcheck_out_data)
     );
 
-    core32_register_slice #(
-        .IN_DATA_W(8)
-    ) s_out (
+    core32_register_slice #(.IN_DATA_W(8)) s_out (
         .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
@@ -725,10 +705,7 @@ module core32 (
         .out_q_31(cvf_out_q_31)
     );
 
-    core32_pack_2 #(
-        .PARTS_0_W(16),
-        .Y_W(512)
-    ) q_pack (
+    core32_pack_2 #(.PARTS_0_W(16), .Y_W(512)) q_pack (
         .parts_0(q_pack_parts_0),
         .parts_1(q_pack_parts_1),
         .parts_2(q_pack_parts_2),

@@ -106,31 +106,21 @@ module core32_coef_unit (
     reg [33:0] tmp_3;
     reg [33:0] tmp_4;
 
-    core32_delay_line #(
-        .D_W(16),
-        .DEPTH(13)
-    ) sp_late (
+    core32_delay_line #(.D_W(16), .DEPTH(13)) sp_late (
         .clock(clock),
         .shift(sp_late_shift),
         .d(sp_late_d),
         .q(sp_late_q)
     );
 
-    core32_delay_line #(
-        .D_W(16),
-        .DEPTH(4)
-    ) a_late (
+    core32_delay_line #(.D_W(16), .DEPTH(4)) a_late (
         .clock(clock),
         .shift(a_late_shift),
         .d(a_late_d),
         .q(a_late_q)
     );
 
-    core32_dsp_mul #(
-        .A_W(25),
-        .B_W(9),
-        .C_W(34)
-    ) cov_a (
+    core32_dsp_mul #(.A_W(25), .B_W(9), .C_W(34)) cov_a (
         .clock(clock),
         .enable(cov_a_enable),
         .a(cov_a_a),
@@ -164,11 +154,7 @@ module core32_coef_unit (
         .p(norm_p)
     );
 
-    core32_dsp_mul #(
-        .A_W(18),
-        .B_W(14),
-        .C_W(32)
-    ) ratio (
+    core32_dsp_mul #(.A_W(18), .B_W(14), .C_W(32)) ratio (
         .clock(clock),
         .enable(ratio_enable),
         .a(ratio_a),

@@ -87,10 +87,7 @@ module core32_column_taps (
     reg [31:0] late_d;
     wire [31:0] late_q;
 
-    core32_delay_line #(
-        .D_W(32),
-        .DEPTH(6)
-    ) late (
+    core32_delay_line #(.D_W(32), .DEPTH(6)) late (
         .clock(clock),
         .shift(late_shift),
         .d(late_d),

@@ -660,10 +660,7 @@ module core32_cost_volume (
         .cost(ccu_31_cost)
     );
 
-    core32_pack_2 #(
-        .PARTS_0_W(8),
-        .Y_W(256)
-    ) pack (
+    core32_pack_2 #(.PARTS_0_W(8), .Y_W(256)) pack (
         .parts_0(pack_parts_0),
         .parts_1(pack_parts_1),
         .parts_2(pack_parts_2),

@@ -3140,20 +3140,14 @@ module core32_cost_volume_filter (
         .column(col_g_column)
     );
 
-    core32_delay_line #(
-        .D_W(8),
-        .DEPTH(6)
-    ) b_centre (
+    core32_delay_line #(.D_W(8), .DEPTH(6)) b_centre (
         .clock(clock),
         .shift(b_centre_shift),
         .d(b_centre_d),
         .q(b_centre_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_0 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_0 (
         .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
@@ -3165,10 +3159,7 @@ module core32_cost_volume_filter (
         .q(row1_0_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_1 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_1 (
         .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
@@ -3180,10 +3171,7 @@ module core32_cost_volume_filter (
         .q(row1_1_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_2 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_2 (
         .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
@@ -3195,10 +3183,7 @@ module core32_cost_volume_filter (
         .q(row1_2_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_3 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_3 (
         .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
@@ -3210,10 +3195,7 @@ module core32_cost_volume_filter (
         .q(row1_3_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_4 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_4 (
         .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
@@ -3225,10 +3207,7 @@ module core32_cost_volume_filter (
         .q(row1_4_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_5 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_5 (
         .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
@@ -3240,10 +3219,7 @@ module core32_cost_volume_filter (
         .q(row1_5_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_6 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_6 (
         .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
@@ -3255,10 +3231,7 @@ module core32_cost_volume_filter (
         .q(row1_6_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_7 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_7 (
         .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
@@ -3270,10 +3243,7 @@ module core32_cost_volume_filter (
         .q(row1_7_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_8 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_8 (
         .clock(clock),
         .reset_n(row1_8_reset_n),
         .take(row1_8_take),
@@ -3285,10 +3255,7 @@ module core32_cost_volume_filter (
         .q(row1_8_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_9 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_9 (
         .clock(clock),
         .reset_n(row1_9_reset_n),
         .take(row1_9_take),
@@ -3300,10 +3267,7 @@ module core32_cost_volume_filter (
         .q(row1_9_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_10 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_10 (
         .clock(clock),
         .reset_n(row1_10_reset_n),
         .take(row1_10_take),
@@ -3315,10 +3279,7 @@ module core32_cost_volume_filter (
         .q(row1_10_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_11 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_11 (
         .clock(clock),
         .reset_n(row1_11_reset_n),
         .take(row1_11_take),
@@ -3330,10 +3291,7 @@ module core32_cost_volume_filter (
         .q(row1_11_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_12 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_12 (
         .clock(clock),
         .reset_n(row1_12_reset_n),
         .take(row1_12_take),
@@ -3345,10 +3303,7 @@ module core32_cost_volume_filter (
         .q(row1_12_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_13 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_13 (
         .clock(clock),
         .reset_n(row1_13_reset_n),
         .take(row1_13_take),
@@ -3360,10 +3315,7 @@ module core32_cost_volume_filter (
         .q(row1_13_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_14 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_14 (
         .clock(clock),
         .reset_n(row1_14_reset_n),
         .take(row1_14_take),
@@ -3375,10 +3327,7 @@ module core32_cost_volume_filter (
         .q(row1_14_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_15 (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_15 (
         .clock(clock),
         .reset_n(row1_15_reset_n),
         .take(row1_15_take),
@@ -3390,10 +3339,7 @@ module core32_cost_volume_filter (
         .q(row1_15_q)
     );
 
-    core32_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(36)
-    ) row1_g (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -3405,10 +3351,7 @@ module core32_cost_volume_filter (
         .q(row1_g_q)
     );
 
-    core32_delay_line #(
-        .D_W(8),
-        .DEPTH(22)
-    ) c_late (
+    core32_delay_line #(.D_W(8), .DEPTH(22)) c_late (
         .clock(clock),
         .shift(c_late_shift),
         .d(c_late_d),
@@ -4435,20 +4378,14 @@ module core32_cost_volume_filter (
         .rd_bank(centre2_rd_bank)
     );
 
-    core32_delay_line #(
-        .D_W(8),
-        .DEPTH(6)
-    ) d_centre (
+    core32_delay_line #(.D_W(8), .DEPTH(6)) d_centre (
         .clock(clock),
         .shift(d_centre_shift),
         .d(d_centre_d),
         .q(d_centre_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_0 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_0 (
         .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
@@ -4460,10 +4397,7 @@ module core32_cost_volume_filter (
         .q(row2_a_0_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_1 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_1 (
         .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
@@ -4475,10 +4409,7 @@ module core32_cost_volume_filter (
         .q(row2_a_1_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_2 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_2 (
         .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
@@ -4490,10 +4421,7 @@ module core32_cost_volume_filter (
         .q(row2_a_2_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_3 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_3 (
         .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
@@ -4505,10 +4433,7 @@ module core32_cost_volume_filter (
         .q(row2_a_3_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_4 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_4 (
         .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
@@ -4520,10 +4445,7 @@ module core32_cost_volume_filter (
         .q(row2_a_4_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_5 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_5 (
         .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
@@ -4535,10 +4457,7 @@ module core32_cost_volume_filter (
         .q(row2_a_5_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_6 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_6 (
         .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
@@ -4550,10 +4469,7 @@ module core32_cost_volume_filter (
         .q(row2_a_6_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_7 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_7 (
         .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
@@ -4565,10 +4481,7 @@ module core32_cost_volume_filter (
         .q(row2_a_7_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_8 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_8 (
         .clock(clock),
         .reset_n(row2_a_8_reset_n),
         .take(row2_a_8_take),
@@ -4580,10 +4493,7 @@ module core32_cost_volume_filter (
         .q(row2_a_8_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_9 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_9 (
         .clock(clock),
         .reset_n(row2_a_9_reset_n),
         .take(row2_a_9_take),
@@ -4595,10 +4505,7 @@ module core32_cost_volume_filter (
         .q(row2_a_9_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_10 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_10 (
         .clock(clock),
         .reset_n(row2_a_10_reset_n),
         .take(row2_a_10_take),
@@ -4610,10 +4517,7 @@ module core32_cost_volume_filter (
         .q(row2_a_10_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_11 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_11 (
         .clock(clock),
         .reset_n(row2_a_11_reset_n),
         .take(row2_a_11_take),
@@ -4625,10 +4529,7 @@ module core32_cost_volume_filter (
         .q(row2_a_11_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_12 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_12 (
         .clock(clock),
         .reset_n(row2_a_12_reset_n),
         .take(row2_a_12_take),
@@ -4640,10 +4541,7 @@ module core32_cost_volume_filter (
         .q(row2_a_12_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_13 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_13 (
         .clock(clock),
         .reset_n(row2_a_13_reset_n),
         .take(row2_a_13_take),
@@ -4655,10 +4553,7 @@ module core32_cost_volume_filter (
         .q(row2_a_13_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_14 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_14 (
         .clock(clock),
         .reset_n(row2_a_14_reset_n),
         .take(row2_a_14_take),
@@ -4670,10 +4565,7 @@ module core32_cost_volume_filter (
         .q(row2_a_14_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_15 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_15 (
         .clock(clock),
         .reset_n(row2_a_15_reset_n),
         .take(row2_a_15_take),
@@ -4685,10 +4577,7 @@ module core32_cost_volume_filter (
         .q(row2_a_15_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_0 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_0 (
         .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
@@ -4700,10 +4589,7 @@ module core32_cost_volume_filter (
         .q(row2_b_0_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_1 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_1 (
         .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
@@ -4715,10 +4601,7 @@ module core32_cost_volume_filter (
         .q(row2_b_1_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_2 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_2 (
         .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
@@ -4730,10 +4613,7 @@ module core32_cost_volume_filter (
         .q(row2_b_2_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_3 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_3 (
         .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
@@ -4745,10 +4625,7 @@ module core32_cost_volume_filter (
         .q(row2_b_3_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_4 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_4 (
         .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
@@ -4760,10 +4637,7 @@ module core32_cost_volume_filter (
         .q(row2_b_4_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_5 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_5 (
         .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
@@ -4775,10 +4649,7 @@ module core32_cost_volume_filter (
         .q(row2_b_5_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_6 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_6 (
         .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
@@ -4790,10 +4661,7 @@ module core32_cost_volume_filter (
         .q(row2_b_6_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_7 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_7 (
         .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),
@@ -4805,10 +4673,7 @@ module core32_cost_volume_filter (
         .q(row2_b_7_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_8 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_8 (
         .clock(clock),
         .reset_n(row2_b_8_reset_n),
         .take(row2_b_8_take),
@@ -4820,10 +4685,7 @@ module core32_cost_volume_filter (
         .q(row2_b_8_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_9 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_9 (
         .clock(clock),
         .reset_n(row2_b_9_reset_n),
         .take(row2_b_9_take),
@@ -4835,10 +4697,7 @@ module core32_cost_volume_filter (
         .q(row2_b_9_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_10 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_10 (
         .clock(clock),
         .reset_n(row2_b_10_reset_n),
         .take(row2_b_10_take),
@@ -4850,10 +4709,7 @@ module core32_cost_volume_filter (
         .q(row2_b_10_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_11 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_11 (
         .clock(clock),
         .reset_n(row2_b_11_reset_n),
         .take(row2_b_11_take),
@@ -4865,10 +4721,7 @@ module core32_cost_volume_filter (
         .q(row2_b_11_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_12 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_12 (
         .clock(clock),
         .reset_n(row2_b_12_reset_n),
         .take(row2_b_12_take),
@@ -4880,10 +4733,7 @@ module core32_cost_volume_filter (
         .q(row2_b_12_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_13 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_13 (
         .clock(clock),
         .reset_n(row2_b_13_reset_n),
         .take(row2_b_13_take),
@@ -4895,10 +4745,7 @@ module core32_cost_volume_filter (
         .q(row2_b_13_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_14 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_14 (
         .clock(clock),
         .reset_n(row2_b_14_reset_n),
         .take(row2_b_14_take),
@@ -4910,10 +4757,7 @@ module core32_cost_volume_filter (
         .q(row2_b_14_q)
     );
 
-    core32_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_15 (
+    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_15 (
         .clock(clock),
         .reset_n(row2_b_15_reset_n),
         .take(row2_b_15_take),

@@ -497,9 +497,7 @@ module core64 (
     wire median_out_eol;
     wire [7:0] median_out_data;
 
-    core64_register_slice #(
-        .IN_DATA_W(48)
-    ) s_in (
+    core64_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
         .reset_n(s_in_reset_n),
         .in_valid(s_in_in_valid),
@@ -514,9 +512,7 @@ module core64 (
         .out_data(s_in_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(48)
-    ) s_sync (
+    core64_register_slice #(.IN_DATA_W(48)) s_sync (
         .clock(aclk),
         .reset_n(s_sync_reset_n),
         .in_valid(s_sync_in_valid),
@@ -531,9 +527,7 @@ module core64 (
         .out_data(s_sync_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(48)
-    ) s_dwt (
+    core64_register_slice #(.IN_DATA_W(48)) s_dwt (
         .clock(aclk),
         .reset_n(s_dwt_reset_n),
         .in_valid(s_dwt_in_valid),
@@ -548,9 +542,7 @@ module core64 (
         .out_data(s_dwt_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(82)
-    ) s_grey_grad (
+    core64_register_slice #(.IN_DATA_W(82)) s_grey_grad (
         .clock(aclk),
         .reset_n(s_grey_grad_reset_n),
         .in_valid(s_grey_grad_in_valid),
@@ -634,9 +626,7 @@ module core64 (
         .y(cost_pack_y)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(520)
-    ) s_cvc (
+    core64_register_slice #(.IN_DATA_W(520)) s_cvc (
         .clock(aclk),
         .reset_n(s_cvc_reset_n),
         .in_valid(s_cvc_in_valid),
@@ -651,9 +641,7 @@ module core64 (
         .out_data(s_cvc_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(1024)
-    ) s_cvf (
+    core64_register_slice #(.IN_DATA_W(1024)) s_cvf (
         .clock(aclk),
         .reset_n(s_cvf_reset_n),
         .in_valid(s_cvf_in_valid),
@@ -668,9 +656,7 @@ module core64 (
         .out_data(s_cvf_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(48)
-    ) s_up_in (
+    core64_register_slice #(.IN_DATA_W(48)) s_up_in (
         .clock(aclk),
         .reset_n(s_up_in_reset_n),
         .in_valid(s_up_in_in_valid),
@@ -685,9 +671,7 @@ module core64 (
         .out_data(s_up_in_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(16)
-    ) s_upsample (
+    core64_register_slice #(.IN_DATA_W(16)) s_upsample (
         .clock(aclk),
         .reset_n(s_upsample_reset_n),
         .in_valid(s_upsample_in_valid),
@@ -702,9 +686,7 @@ module core64 (
         .out_data(s_upsample_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(8)
-    ) s_lrcheck (
+    core64_register_slice #(.IN_DATA_W(8)) s_lrcheck (
         .clock(aclk),
         .reset_n(s_lrcheck_reset_n),
         .in_valid(s_lrcheck_in_valid),
@@ -719,9 +701,7 @@ module core64 (
         .out_data(s_lrcheck_out_data)
     );
 
-    core64_register_slice #(
-        .IN_DATA_W(8)
-    ) s_out (
+    core64_register_slice #(.IN_DATA_W(8)) s_out (
         .clock(aclk),
         .reset_n(s_out_reset_n),
         .in_valid(s_out_in_valid),
@@ -949,10 +929,7 @@ module core64 (
         .out_q_63(cvf_out_q_63)
     );
 
-    core64_pack_2 #(
-        .PARTS_0_W(16),
-        .Y_W(1024)
-    ) q_pack (
+    core64_pack_2 #(.PARTS_0_W(16), .Y_W(1024)) q_pack (
         .parts_0(q_pack_parts_0),
         .parts_1(q_pack_parts_1),
         .parts_2(q_pack_parts_2),

@@ -1268,10 +1268,7 @@ module core64_cost_volume (
         .cost(ccu_63_cost)
     );
 
-    core64_pack_2 #(
-        .PARTS_0_W(8),
-        .Y_W(512)
-    ) pack (
+    core64_pack_2 #(.PARTS_0_W(8), .Y_W(512)) pack (
         .parts_0(pack_parts_0),
         .parts_1(pack_parts_1),
         .parts_2(pack_parts_2),

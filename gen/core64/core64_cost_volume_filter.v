@@ -5412,20 +5412,14 @@ module core64_cost_volume_filter (
         .column(col_g_column)
     );
 
-    core64_delay_line #(
-        .D_W(8),
-        .DEPTH(6)
-    ) b_centre (
+    core64_delay_line #(.D_W(8), .DEPTH(6)) b_centre (
         .clock(clock),
         .shift(b_centre_shift),
         .d(b_centre_d),
         .q(b_centre_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_0 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_0 (
         .clock(clock),
         .reset_n(row1_0_reset_n),
         .take(row1_0_take),
@@ -5437,10 +5431,7 @@ module core64_cost_volume_filter (
         .q(row1_0_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_1 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_1 (
         .clock(clock),
         .reset_n(row1_1_reset_n),
         .take(row1_1_take),
@@ -5452,10 +5443,7 @@ module core64_cost_volume_filter (
         .q(row1_1_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_2 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_2 (
         .clock(clock),
         .reset_n(row1_2_reset_n),
         .take(row1_2_take),
@@ -5467,10 +5455,7 @@ module core64_cost_volume_filter (
         .q(row1_2_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_3 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_3 (
         .clock(clock),
         .reset_n(row1_3_reset_n),
         .take(row1_3_take),
@@ -5482,10 +5467,7 @@ module core64_cost_volume_filter (
         .q(row1_3_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_4 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_4 (
         .clock(clock),
         .reset_n(row1_4_reset_n),
         .take(row1_4_take),
@@ -5497,10 +5479,7 @@ module core64_cost_volume_filter (
         .q(row1_4_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_5 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_5 (
         .clock(clock),
         .reset_n(row1_5_reset_n),
         .take(row1_5_take),
@@ -5512,10 +5491,7 @@ module core64_cost_volume_filter (
         .q(row1_5_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_6 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_6 (
         .clock(clock),
         .reset_n(row1_6_reset_n),
         .take(row1_6_take),
@@ -5527,10 +5503,7 @@ module core64_cost_volume_filter (
         .q(row1_6_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_7 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_7 (
         .clock(clock),
         .reset_n(row1_7_reset_n),
         .take(row1_7_take),
@@ -5542,10 +5515,7 @@ module core64_cost_volume_filter (
         .q(row1_7_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_8 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_8 (
         .clock(clock),
         .reset_n(row1_8_reset_n),
         .take(row1_8_take),
@@ -5557,10 +5527,7 @@ module core64_cost_volume_filter (
         .q(row1_8_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_9 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_9 (
         .clock(clock),
         .reset_n(row1_9_reset_n),
         .take(row1_9_take),
@@ -5572,10 +5539,7 @@ module core64_cost_volume_filter (
         .q(row1_9_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_10 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_10 (
         .clock(clock),
         .reset_n(row1_10_reset_n),
         .take(row1_10_take),
@@ -5587,10 +5551,7 @@ module core64_cost_volume_filter (
         .q(row1_10_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_11 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_11 (
         .clock(clock),
         .reset_n(row1_11_reset_n),
         .take(row1_11_take),
@@ -5602,10 +5563,7 @@ module core64_cost_volume_filter (
         .q(row1_11_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_12 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_12 (
         .clock(clock),
         .reset_n(row1_12_reset_n),
         .take(row1_12_take),
@@ -5617,10 +5575,7 @@ module core64_cost_volume_filter (
         .q(row1_12_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_13 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_13 (
         .clock(clock),
         .reset_n(row1_13_reset_n),
         .take(row1_13_take),
@@ -5632,10 +5587,7 @@ module core64_cost_volume_filter (
         .q(row1_13_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_14 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_14 (
         .clock(clock),
         .reset_n(row1_14_reset_n),
         .take(row1_14_take),
@@ -5647,10 +5599,7 @@ module core64_cost_volume_filter (
         .q(row1_14_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_15 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_15 (
         .clock(clock),
         .reset_n(row1_15_reset_n),
         .take(row1_15_take),
@@ -5662,10 +5611,7 @@ module core64_cost_volume_filter (
         .q(row1_15_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_16 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_16 (
         .clock(clock),
         .reset_n(row1_16_reset_n),
         .take(row1_16_take),
@@ -5677,10 +5623,7 @@ module core64_cost_volume_filter (
         .q(row1_16_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_17 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_17 (
         .clock(clock),
         .reset_n(row1_17_reset_n),
         .take(row1_17_take),
@@ -5692,10 +5635,7 @@ module core64_cost_volume_filter (
         .q(row1_17_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_18 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_18 (
         .clock(clock),
         .reset_n(row1_18_reset_n),
         .take(row1_18_take),
@@ -5707,10 +5647,7 @@ module core64_cost_volume_filter (
         .q(row1_18_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_19 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_19 (
         .clock(clock),
         .reset_n(row1_19_reset_n),
         .take(row1_19_take),
@@ -5722,10 +5659,7 @@ module core64_cost_volume_filter (
         .q(row1_19_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_20 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_20 (
         .clock(clock),
         .reset_n(row1_20_reset_n),
         .take(row1_20_take),
@@ -5737,10 +5671,7 @@ module core64_cost_volume_filter (
         .q(row1_20_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_21 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_21 (
         .clock(clock),
         .reset_n(row1_21_reset_n),
         .take(row1_21_take),
@@ -5752,10 +5683,7 @@ module core64_cost_volume_filter (
         .q(row1_21_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_22 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_22 (
         .clock(clock),
         .reset_n(row1_22_reset_n),
         .take(row1_22_take),
@@ -5767,10 +5695,7 @@ module core64_cost_volume_filter (
         .q(row1_22_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_23 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_23 (
         .clock(clock),
         .reset_n(row1_23_reset_n),
         .take(row1_23_take),
@@ -5782,10 +5707,7 @@ module core64_cost_volume_filter (
         .q(row1_23_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_24 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_24 (
         .clock(clock),
         .reset_n(row1_24_reset_n),
         .take(row1_24_take),
@@ -5797,10 +5719,7 @@ module core64_cost_volume_filter (
         .q(row1_24_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_25 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_25 (
         .clock(clock),
         .reset_n(row1_25_reset_n),
         .take(row1_25_take),
@@ -5812,10 +5731,7 @@ module core64_cost_volume_filter (
         .q(row1_25_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_26 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_26 (
         .clock(clock),
         .reset_n(row1_26_reset_n),
         .take(row1_26_take),
@@ -5827,10 +5743,7 @@ module core64_cost_volume_filter (
         .q(row1_26_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_27 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_27 (
         .clock(clock),
         .reset_n(row1_27_reset_n),
         .take(row1_27_take),
@@ -5842,10 +5755,7 @@ module core64_cost_volume_filter (
         .q(row1_27_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_28 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_28 (
         .clock(clock),
         .reset_n(row1_28_reset_n),
         .take(row1_28_take),
@@ -5857,10 +5767,7 @@ module core64_cost_volume_filter (
         .q(row1_28_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_29 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_29 (
         .clock(clock),
         .reset_n(row1_29_reset_n),
         .take(row1_29_take),
@@ -5872,10 +5779,7 @@ module core64_cost_volume_filter (
         .q(row1_29_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_30 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_30 (
         .clock(clock),
         .reset_n(row1_30_reset_n),
         .take(row1_30_take),
@@ -5887,10 +5791,7 @@ module core64_cost_volume_filter (
         .q(row1_30_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(34)
-    ) row1_31 (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_31 (
         .clock(clock),
         .reset_n(row1_31_reset_n),
         .take(row1_31_take),
@@ -5902,10 +5803,7 @@ module core64_cost_volume_filter (
         .q(row1_31_q)
     );
 
-    core64_prefix_window #(
-        .D_W(40),
-        .MASK_BITS(36)
-    ) row1_g (
+    core64_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -5917,10 +5815,7 @@ module core64_cost_volume_filter (
         .q(row1_g_q)
     );
 
-    core64_delay_line #(
-        .D_W(8),
-        .DEPTH(22)
-    ) c_late (
+    core64_delay_line #(.D_W(8), .DEPTH(22)) c_late (
         .clock(clock),
         .shift(c_late_shift),
         .d(c_late_d),
@@ -7891,20 +7786,14 @@ module core64_cost_volume_filter (
         .rd_bank(centre2_rd_bank)
     );
 
-    core64_delay_line #(
-        .D_W(8),
-        .DEPTH(6)
-    ) d_centre (
+    core64_delay_line #(.D_W(8), .DEPTH(6)) d_centre (
         .clock(clock),
         .shift(d_centre_shift),
         .d(d_centre_d),
         .q(d_centre_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_0 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_0 (
         .clock(clock),
         .reset_n(row2_a_0_reset_n),
         .take(row2_a_0_take),
@@ -7916,10 +7805,7 @@ module core64_cost_volume_filter (
         .q(row2_a_0_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_1 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_1 (
         .clock(clock),
         .reset_n(row2_a_1_reset_n),
         .take(row2_a_1_take),
@@ -7931,10 +7817,7 @@ module core64_cost_volume_filter (
         .q(row2_a_1_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_2 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_2 (
         .clock(clock),
         .reset_n(row2_a_2_reset_n),
         .take(row2_a_2_take),
@@ -7946,10 +7829,7 @@ module core64_cost_volume_filter (
         .q(row2_a_2_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_3 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_3 (
         .clock(clock),
         .reset_n(row2_a_3_reset_n),
         .take(row2_a_3_take),
@@ -7961,10 +7841,7 @@ module core64_cost_volume_filter (
         .q(row2_a_3_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_4 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_4 (
         .clock(clock),
         .reset_n(row2_a_4_reset_n),
         .take(row2_a_4_take),
@@ -7976,10 +7853,7 @@ module core64_cost_volume_filter (
         .q(row2_a_4_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_5 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_5 (
         .clock(clock),
         .reset_n(row2_a_5_reset_n),
         .take(row2_a_5_take),
@@ -7991,10 +7865,7 @@ module core64_cost_volume_filter (
         .q(row2_a_5_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_6 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_6 (
         .clock(clock),
         .reset_n(row2_a_6_reset_n),
         .take(row2_a_6_take),
@@ -8006,10 +7877,7 @@ module core64_cost_volume_filter (
         .q(row2_a_6_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_7 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_7 (
         .clock(clock),
         .reset_n(row2_a_7_reset_n),
         .take(row2_a_7_take),
@@ -8021,10 +7889,7 @@ module core64_cost_volume_filter (
         .q(row2_a_7_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_8 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_8 (
         .clock(clock),
         .reset_n(row2_a_8_reset_n),
         .take(row2_a_8_take),
@@ -8036,10 +7901,7 @@ module core64_cost_volume_filter (
         .q(row2_a_8_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_9 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_9 (
         .clock(clock),
         .reset_n(row2_a_9_reset_n),
         .take(row2_a_9_take),
@@ -8051,10 +7913,7 @@ module core64_cost_volume_filter (
         .q(row2_a_9_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_10 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_10 (
         .clock(clock),
         .reset_n(row2_a_10_reset_n),
         .take(row2_a_10_take),
@@ -8066,10 +7925,7 @@ module core64_cost_volume_filter (
         .q(row2_a_10_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_11 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_11 (
         .clock(clock),
         .reset_n(row2_a_11_reset_n),
         .take(row2_a_11_take),
@@ -8081,10 +7937,7 @@ module core64_cost_volume_filter (
         .q(row2_a_11_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_12 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_12 (
         .clock(clock),
         .reset_n(row2_a_12_reset_n),
         .take(row2_a_12_take),
@@ -8096,10 +7949,7 @@ module core64_cost_volume_filter (
         .q(row2_a_12_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_13 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_13 (
         .clock(clock),
         .reset_n(row2_a_13_reset_n),
         .take(row2_a_13_take),
@@ -8111,10 +7961,7 @@ module core64_cost_volume_filter (
         .q(row2_a_13_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_14 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_14 (
         .clock(clock),
         .reset_n(row2_a_14_reset_n),
         .take(row2_a_14_take),
@@ -8126,10 +7973,7 @@ module core64_cost_volume_filter (
         .q(row2_a_14_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_15 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_15 (
         .clock(clock),
         .reset_n(row2_a_15_reset_n),
         .take(row2_a_15_take),
@@ -8141,10 +7985,7 @@ module core64_cost_volume_filter (
         .q(row2_a_15_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_16 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_16 (
         .clock(clock),
         .reset_n(row2_a_16_reset_n),
         .take(row2_a_16_take),
@@ -8156,10 +7997,7 @@ module core64_cost_volume_filter (
         .q(row2_a_16_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_17 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_17 (
         .clock(clock),
         .reset_n(row2_a_17_reset_n),
         .take(row2_a_17_take),
@@ -8171,10 +8009,7 @@ module core64_cost_volume_filter (
         .q(row2_a_17_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_18 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_18 (
         .clock(clock),
         .reset_n(row2_a_18_reset_n),
         .take(row2_a_18_take),
@@ -8186,10 +8021,7 @@ module core64_cost_volume_filter (
         .q(row2_a_18_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_19 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_19 (
         .clock(clock),
         .reset_n(row2_a_19_reset_n),
         .take(row2_a_19_take),
@@ -8201,10 +8033,7 @@ module core64_cost_volume_filter (
         .q(row2_a_19_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_20 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_20 (
         .clock(clock),
         .reset_n(row2_a_20_reset_n),
         .take(row2_a_20_take),
@@ -8216,10 +8045,7 @@ module core64_cost_volume_filter (
         .q(row2_a_20_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_21 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_21 (
         .clock(clock),
         .reset_n(row2_a_21_reset_n),
         .take(row2_a_21_take),
@@ -8231,10 +8057,7 @@ module core64_cost_volume_filter (
         .q(row2_a_21_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_22 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_22 (
         .clock(clock),
         .reset_n(row2_a_22_reset_n),
         .take(row2_a_22_take),
@@ -8246,10 +8069,7 @@ module core64_cost_volume_filter (
         .q(row2_a_22_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_23 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_23 (
         .clock(clock),
         .reset_n(row2_a_23_reset_n),
         .take(row2_a_23_take),
@@ -8261,10 +8081,7 @@ module core64_cost_volume_filter (
         .q(row2_a_23_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_24 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_24 (
         .clock(clock),
         .reset_n(row2_a_24_reset_n),
         .take(row2_a_24_take),
@@ -8276,10 +8093,7 @@ module core64_cost_volume_filter (
         .q(row2_a_24_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_25 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_25 (
         .clock(clock),
         .reset_n(row2_a_25_reset_n),
         .take(row2_a_25_take),
@@ -8291,10 +8105,7 @@ module core64_cost_volume_filter (
         .q(row2_a_25_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_26 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_26 (
         .clock(clock),
         .reset_n(row2_a_26_reset_n),
         .take(row2_a_26_take),
@@ -8306,10 +8117,7 @@ module core64_cost_volume_filter (
         .q(row2_a_26_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_27 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_27 (
         .clock(clock),
         .reset_n(row2_a_27_reset_n),
         .take(row2_a_27_take),
@@ -8321,10 +8129,7 @@ module core64_cost_volume_filter (
         .q(row2_a_27_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_28 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_28 (
         .clock(clock),
         .reset_n(row2_a_28_reset_n),
         .take(row2_a_28_take),
@@ -8336,10 +8141,7 @@ module core64_cost_volume_filter (
         .q(row2_a_28_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_29 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_29 (
         .clock(clock),
         .reset_n(row2_a_29_reset_n),
         .take(row2_a_29_take),
@@ -8351,10 +8153,7 @@ module core64_cost_volume_filter (
         .q(row2_a_29_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_30 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_30 (
         .clock(clock),
         .reset_n(row2_a_30_reset_n),
         .take(row2_a_30_take),
@@ -8366,10 +8165,7 @@ module core64_cost_volume_filter (
         .q(row2_a_30_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(16)
-    ) row2_a_31 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_31 (
         .clock(clock),
         .reset_n(row2_a_31_reset_n),
         .take(row2_a_31_take),
@@ -8381,10 +8177,7 @@ module core64_cost_volume_filter (
         .q(row2_a_31_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_0 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_0 (
         .clock(clock),
         .reset_n(row2_b_0_reset_n),
         .take(row2_b_0_take),
@@ -8396,10 +8189,7 @@ module core64_cost_volume_filter (
         .q(row2_b_0_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_1 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_1 (
         .clock(clock),
         .reset_n(row2_b_1_reset_n),
         .take(row2_b_1_take),
@@ -8411,10 +8201,7 @@ module core64_cost_volume_filter (
         .q(row2_b_1_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_2 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_2 (
         .clock(clock),
         .reset_n(row2_b_2_reset_n),
         .take(row2_b_2_take),
@@ -8426,10 +8213,7 @@ module core64_cost_volume_filter (
         .q(row2_b_2_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_3 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_3 (
         .clock(clock),
         .reset_n(row2_b_3_reset_n),
         .take(row2_b_3_take),
@@ -8441,10 +8225,7 @@ module core64_cost_volume_filter (
         .q(row2_b_3_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_4 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_4 (
         .clock(clock),
         .reset_n(row2_b_4_reset_n),
         .take(row2_b_4_take),
@@ -8456,10 +8237,7 @@ module core64_cost_volume_filter (
         .q(row2_b_4_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_5 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_5 (
         .clock(clock),
         .reset_n(row2_b_5_reset_n),
         .take(row2_b_5_take),
@@ -8471,10 +8249,7 @@ module core64_cost_volume_filter (
         .q(row2_b_5_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_6 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_6 (
         .clock(clock),
         .reset_n(row2_b_6_reset_n),
         .take(row2_b_6_take),
@@ -8486,10 +8261,7 @@ module core64_cost_volume_filter (
         .q(row2_b_6_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_7 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_7 (
         .clock(clock),
         .reset_n(row2_b_7_reset_n),
         .take(row2_b_7_take),
@@ -8501,10 +8273,7 @@ module core64_cost_volume_filter (
         .q(row2_b_7_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_8 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_8 (
         .clock(clock),
         .reset_n(row2_b_8_reset_n),
         .take(row2_b_8_take),
@@ -8516,10 +8285,7 @@ module core64_cost_volume_filter (
         .q(row2_b_8_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_9 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_9 (
         .clock(clock),
         .reset_n(row2_b_9_reset_n),
         .take(row2_b_9_take),
@@ -8531,10 +8297,7 @@ module core64_cost_volume_filter (
         .q(row2_b_9_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_10 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_10 (
         .clock(clock),
         .reset_n(row2_b_10_reset_n),
         .take(row2_b_10_take),
@@ -8546,10 +8309,7 @@ module core64_cost_volume_filter (
         .q(row2_b_10_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_11 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_11 (
         .clock(clock),
         .reset_n(row2_b_11_reset_n),
         .take(row2_b_11_take),
@@ -8561,10 +8321,7 @@ module core64_cost_volume_filter (
         .q(row2_b_11_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_12 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_12 (
         .clock(clock),
         .reset_n(row2_b_12_reset_n),
         .take(row2_b_12_take),
@@ -8576,10 +8333,7 @@ module core64_cost_volume_filter (
         .q(row2_b_12_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_13 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_13 (
         .clock(clock),
         .reset_n(row2_b_13_reset_n),
         .take(row2_b_13_take),
@@ -8591,10 +8345,7 @@ module core64_cost_volume_filter (
         .q(row2_b_13_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_14 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_14 (
         .clock(clock),
         .reset_n(row2_b_14_reset_n),
         .take(row2_b_14_take),
@@ -8606,10 +8357,7 @@ module core64_cost_volume_filter (
         .q(row2_b_14_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_15 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_15 (
         .clock(clock),
         .reset_n(row2_b_15_reset_n),
         .take(row2_b_15_take),
@@ -8621,10 +8369,7 @@ module core64_cost_volume_filter (
         .q(row2_b_15_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_16 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_16 (
         .clock(clock),
         .reset_n(row2_b_16_reset_n),
         .take(row2_b_16_take),
@@ -8636,10 +8381,7 @@ module core64_cost_volume_filter (
         .q(row2_b_16_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_17 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_17 (
         .clock(clock),
         .reset_n(row2_b_17_reset_n),
         .take(row2_b_17_take),
@@ -8651,10 +8393,7 @@ module core64_cost_volume_filter (
         .q(row2_b_17_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_18 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_18 (
         .clock(clock),
         .reset_n(row2_b_18_reset_n),
         .take(row2_b_18_take),
@@ -8666,10 +8405,7 @@ module core64_cost_volume_filter (
         .q(row2_b_18_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_19 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_19 (
         .clock(clock),
         .reset_n(row2_b_19_reset_n),
         .take(row2_b_19_take),
@@ -8681,10 +8417,7 @@ module core64_cost_volume_filter (
         .q(row2_b_19_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_20 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_20 (
         .clock(clock),
         .reset_n(row2_b_20_reset_n),
         .take(row2_b_20_take),
@@ -8696,10 +8429,7 @@ module core64_cost_volume_filter (
         .q(row2_b_20_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_21 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_21 (
         .clock(clock),
         .reset_n(row2_b_21_reset_n),
         .take(row2_b_21_take),
@@ -8711,10 +8441,7 @@ module core64_cost_volume_filter (
         .q(row2_b_21_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_22 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_22 (
         .clock(clock),
         .reset_n(row2_b_22_reset_n),
         .take(row2_b_22_take),
@@ -8726,10 +8453,7 @@ module core64_cost_volume_filter (
         .q(row2_b_22_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_23 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_23 (
         .clock(clock),
         .reset_n(row2_b_23_reset_n),
         .take(row2_b_23_take),
@@ -8741,10 +8465,7 @@ module core64_cost_volume_filter (
         .q(row2_b_23_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_24 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_24 (
         .clock(clock),
         .reset_n(row2_b_24_reset_n),
         .take(row2_b_24_take),
@@ -8756,10 +8477,7 @@ module core64_cost_volume_filter (
         .q(row2_b_24_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_25 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_25 (
         .clock(clock),
         .reset_n(row2_b_25_reset_n),
         .take(row2_b_25_take),
@@ -8771,10 +8489,7 @@ module core64_cost_volume_filter (
         .q(row2_b_25_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_26 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_26 (
         .clock(clock),
         .reset_n(row2_b_26_reset_n),
         .take(row2_b_26_take),
@@ -8786,10 +8501,7 @@ module core64_cost_volume_filter (
         .q(row2_b_26_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_27 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_27 (
         .clock(clock),
         .reset_n(row2_b_27_reset_n),
         .take(row2_b_27_take),
@@ -8801,10 +8513,7 @@ module core64_cost_volume_filter (
         .q(row2_b_27_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_28 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_28 (
         .clock(clock),
         .reset_n(row2_b_28_reset_n),
         .take(row2_b_28_take),
@@ -8816,10 +8525,7 @@ module core64_cost_volume_filter (
         .q(row2_b_28_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_29 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_29 (
         .clock(clock),
         .reset_n(row2_b_29_reset_n),
         .take(row2_b_29_take),
@@ -8831,10 +8537,7 @@ module core64_cost_volume_filter (
         .q(row2_b_29_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_30 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_30 (
         .clock(clock),
         .reset_n(row2_b_30_reset_n),
         .take(row2_b_30_take),
@@ -8846,10 +8549,7 @@ module core64_cost_volume_filter (
         .q(row2_b_30_q)
     );
 
-    core64_prefix_window #(
-        .D_W(24),
-        .MASK_BITS(19)
-    ) row2_b_31 (
+    core64_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_31 (
         .clock(clock),
         .reset_n(row2_b_31_reset_n),
         .take(row2_b_31_take),

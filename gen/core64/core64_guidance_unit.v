@@ -149,10 +149,7 @@ module core64_guidance_unit (
     reg [10:0] rom_address;
     wire [12:0] rom_data;
 
-    core64_delay_line #(
-        .D_W(16),
-        .DEPTH(12)
-    ) nsi_late (
+    core64_delay_line #(.D_W(16), .DEPTH(12)) nsi_late (
         .clock(clock),
         .shift(nsi_late_shift),
         .d(nsi_late_d),

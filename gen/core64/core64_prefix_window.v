@@ -35,10 +35,7 @@ module core64_prefix_window #(
     reg [D_W-1:0] back_d;
     wire [D_W-1:0] back_q;
 
-    core64_delay_line #(
-        .D_W(D_W),
-        .DEPTH(14)
-    ) back (
+    core64_delay_line #(.D_W(D_W), .DEPTH(14)) back (
         .clock(clock),
         .shift(back_shift),
         .d(back_d),

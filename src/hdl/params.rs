@@ -535,10 +535,19 @@ fn unique(taken: &mut BTreeSet<String>, want: &str) -> String {
 }
 
 /// `#(.A(1), .B(2))` as written before an instance name (empty without
-/// parameters).
+/// parameters): on the instance's line when it is short, one parameter a
+/// line otherwise.
 pub(crate) fn overrides(params: &[Param], member: usize) -> String {
     if params.is_empty() {
         return String::new();
+    }
+    let each: Vec<String> = params
+        .iter()
+        .map(|p| format!(".{}({})", p.name, p.values[member]))
+        .collect();
+    let line = format!(" #({})", each.join(", "));
+    if line.len() <= 48 {
+        return line;
     }
     let mut s = String::from(" #(\n");
     for (k, p) in params.iter().enumerate() {
@@ -678,9 +687,18 @@ mod tests {
             m.body
         );
         assert!(!m.body.contains("localparam"), "{}", m.body);
+        assert_eq!(overrides(&m.params, 1), " #(.D_W(12), .DEPTH(22))");
+        let long: Vec<Param> = ["WRITE_ADDRESS_W", "WRITE_DATA_W", "MEM_DEPTH"]
+            .iter()
+            .map(|n| Param {
+                name: n.to_string(),
+                range: None,
+                values: vec![1280],
+            })
+            .collect();
         assert_eq!(
-            overrides(&m.params, 1),
-            " #(\n        .D_W(12),\n        .DEPTH(22)\n    )"
+            overrides(&long, 0),
+            " #(\n        .WRITE_ADDRESS_W(1280),\n        .WRITE_DATA_W(1280),\n        .MEM_DEPTH(1280)\n    )"
         );
     }
 
