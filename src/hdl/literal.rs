@@ -14,7 +14,12 @@ pub(crate) struct Lit {
 }
 
 pub(crate) fn parse(l: &VerilogLiteral) -> Result<Lit, String> {
-    let s = l.to_string();
+    parse_text(&l.to_string())
+}
+
+/// A sized literal as text: `12'd1279`, `8'h3f`, `4'b1010` (and rust-hdl's
+/// `-` after the base for negative values).
+pub(crate) fn parse_text(s: &str) -> Result<Lit, String> {
     let bad = || format!("unreadable literal {s:?}");
     let (w, rest) = s.split_once('\'').ok_or_else(bad)?;
     let width: usize = w.parse().map_err(|_| bad())?;

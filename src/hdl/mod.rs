@@ -398,9 +398,10 @@ pub fn emit_named<B: Block>(
         for (rs, forms) in found {
             // Members that already share a shape keep their plain literals;
             // the width-generic form only where the literals differ.
-            let plain = forms
+            let first = params::shape_key(&forms[0].0);
+            let plain = forms[1..]
                 .iter()
-                .all(|(t, _)| params::shape_key(t) == params::shape_key(&forms[0].0));
+                .all(|(t, _)| params::shape_key(t) == first);
             let toks: Vec<Vec<params::Tok>> = forms
                 .into_iter()
                 .map(|(t, g)| if plain { t } else { g })

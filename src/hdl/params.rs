@@ -112,22 +112,18 @@ fn numbers(toks: &[Tok]) -> Vec<(usize, u64)> {
 }
 
 /// An unsigned sized literal `W'<base><digits>`: its width and value (None
-/// for signed, x/z or over-64-bit literals).
+/// for signed or over-64-bit literals).
 fn sized_literal(t: &str) -> Option<(u64, u64)> {
-    let (w, rest) = t.split_once('\'')?;
-    let width: u64 = w.parse().ok()?;
-    let mut c = rest.chars();
-    let radix = match c.next()? {
-        'd' => 10,
-        'h' => 16,
-        'b' => 2,
-        'o' => 8,
-        _ => return None,
-    };
-    let digits: String = c.filter(|&ch| ch != '_').collect();
-    let v = u64::from_str_radix(&digits, radix).ok()?;
-    Some((width, v))
+    let lit = super::literal::parse_text(t).ok()?;
+    Some((lit.width as u64, u64::try_from(lit.value).ok()?))
 }
+
+// The pieces of the width-generic forms, written by [`width_generic`] and
+// recognised by [`context`]: `~({W{1'b1}} << K)` and `{W{1'b0}}`.
+const ONES_OPEN: &str = "~({";
+const ONES_SHIFT: &str = "{1'b1}} << ";
+const ZERO_OPEN: &str = "{";
+const ZERO_CLOSE: &str = "{1'b0}}";
 
 fn text_tok(s: &str) -> Tok {
     Tok::Text(s.to_string())
@@ -170,7 +166,10 @@ pub(crate) fn width_generic(toks: &[Tok]) -> Vec<Tok> {
         let bit = assigned && word(k - 3) == Some("localparam") && width == 1;
         if !ranged && !bit {
             if v == 0 && width >= 2 {
-                replace.insert(i, vec![text_tok("{"), Tok::Num(width), text_tok("{1'b0}}")]);
+                replace.insert(
+                    i,
+                    vec![text_tok(ZERO_OPEN), Tok::Num(width), text_tok(ZERO_CLOSE)],
+                );
             }
         } else if bit {
             // `localparam` `name` -> `localparam [0:0] name`.
@@ -186,9 +185,9 @@ pub(crate) fn width_generic(toks: &[Tok]) -> Vec<Tok> {
                 replace.insert(
                     i,
                     vec![
-                        text_tok("~({"),
+                        text_tok(ONES_OPEN),
                         Tok::Num(width),
-                        text_tok("{1'b1}} << "),
+                        text_tok(ONES_SHIFT),
                         Tok::Num(bits),
                         text_tok(")"),
                     ],
@@ -328,14 +327,14 @@ fn context(toks: &[Tok], at: usize) -> Context {
         }
     }
     match (word(-1), word(1)) {
-        (Some("~({"), _) if word(-2) == Some("=") => {
+        (Some(ONES_OPEN), _) if word(-2) == Some("=") => {
             if let Some(n) = ident(-3) {
                 return Context::Named {
                     name: format!("{}_W", n.to_ascii_uppercase()),
                 };
             }
         }
-        (Some("{1'b1}} << "), Some(")")) if word(-3) == Some("~({") => {
+        (Some(ONES_SHIFT), Some(")")) if word(-3) == Some(ONES_OPEN) => {
             if let Some(n) = ident(-5) {
                 return Context::Own {
                     value_of: None,
@@ -343,7 +342,7 @@ fn context(toks: &[Tok], at: usize) -> Context {
                 };
             }
         }
-        (Some("{"), Some("{1'b0}}")) => {
+        (Some(ZERO_OPEN), Some(ZERO_CLOSE)) => {
             return Context::Named {
                 name: "ZERO_W".into(),
             }
