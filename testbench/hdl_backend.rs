@@ -358,8 +358,24 @@ fn sixty_four_identical_units_give_one_definition() {
         "{unit}"
     );
     let top = &d.module("array").unwrap().text;
-    assert_eq!(top.matches("array_units units_").count(), 64);
-    assert!(top.contains("array_units units_63 ("));
+    // The 64 units are one generate loop over packed buses, and the kernel's
+    // chain one `for` loop.
+    assert_eq!(top.matches("array_units units (").count(), 1, "{top}");
+    assert!(
+        top.contains("    reg [511:0] units_x;\n") && top.contains("    wire [511:0] units_y;\n"),
+        "{top}"
+    );
+    assert!(
+        top.contains("for (g = 0; g < 64; g = g + 1) begin : g_units")
+            && top.contains(".x(units_x[g * 8 +: 8]),"),
+        "{top}"
+    );
+    assert!(
+        top.contains("for (i = 1; i < 64; i = i + 1) begin\n")
+            && top.contains("units_x[i * 8 +: 8] = units_y[i * 8 - 8 +: 8];"),
+        "{top}"
+    );
+    assert!(top.contains("y = units_y[504 +: 8];"), "{top}");
     assert!(top.contains("        wide_q <= wide_d;\n"), "{top}");
     for m in d.modules() {
         assert!(

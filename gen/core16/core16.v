@@ -70,23 +70,7 @@ module core16 (
     wire s_grey_grad_out_sof;
     wire s_grey_grad_out_eol;
     wire [81:0] s_grey_grad_out_data;
-    reg [7:0] cost_pack_parts_0;
-    reg [7:0] cost_pack_parts_1;
-    reg [7:0] cost_pack_parts_2;
-    reg [7:0] cost_pack_parts_3;
-    reg [7:0] cost_pack_parts_4;
-    reg [7:0] cost_pack_parts_5;
-    reg [7:0] cost_pack_parts_6;
-    reg [7:0] cost_pack_parts_7;
-    reg [7:0] cost_pack_parts_8;
-    reg [7:0] cost_pack_parts_9;
-    reg [7:0] cost_pack_parts_10;
-    reg [7:0] cost_pack_parts_11;
-    reg [7:0] cost_pack_parts_12;
-    reg [7:0] cost_pack_parts_13;
-    reg [7:0] cost_pack_parts_14;
-    reg [7:0] cost_pack_parts_15;
-    reg [7:0] cost_pack_parts_16;
+    reg [135:0] cost_pack_parts;
     wire [135:0] cost_pack_y;
     reg s_cvc_reset_n;
     reg s_cvc_in_valid;
@@ -211,58 +195,13 @@ module core16 (
     wire cvf_in_ready;
     reg cvf_in_sof;
     reg [7:0] cvf_in_i;
-    reg [7:0] cvf_in_cost_0;
-    reg [7:0] cvf_in_cost_1;
-    reg [7:0] cvf_in_cost_2;
-    reg [7:0] cvf_in_cost_3;
-    reg [7:0] cvf_in_cost_4;
-    reg [7:0] cvf_in_cost_5;
-    reg [7:0] cvf_in_cost_6;
-    reg [7:0] cvf_in_cost_7;
-    reg [7:0] cvf_in_cost_8;
-    reg [7:0] cvf_in_cost_9;
-    reg [7:0] cvf_in_cost_10;
-    reg [7:0] cvf_in_cost_11;
-    reg [7:0] cvf_in_cost_12;
-    reg [7:0] cvf_in_cost_13;
-    reg [7:0] cvf_in_cost_14;
-    reg [7:0] cvf_in_cost_15;
+    reg [127:0] cvf_in_cost;
     wire cvf_out_valid;
     reg cvf_out_ready;
     wire cvf_out_sof;
     wire cvf_out_eol;
-    wire [15:0] cvf_out_q_0;
-    wire [15:0] cvf_out_q_1;
-    wire [15:0] cvf_out_q_2;
-    wire [15:0] cvf_out_q_3;
-    wire [15:0] cvf_out_q_4;
-    wire [15:0] cvf_out_q_5;
-    wire [15:0] cvf_out_q_6;
-    wire [15:0] cvf_out_q_7;
-    wire [15:0] cvf_out_q_8;
-    wire [15:0] cvf_out_q_9;
-    wire [15:0] cvf_out_q_10;
-    wire [15:0] cvf_out_q_11;
-    wire [15:0] cvf_out_q_12;
-    wire [15:0] cvf_out_q_13;
-    wire [15:0] cvf_out_q_14;
-    wire [15:0] cvf_out_q_15;
-    reg [15:0] q_pack_parts_0;
-    reg [15:0] q_pack_parts_1;
-    reg [15:0] q_pack_parts_2;
-    reg [15:0] q_pack_parts_3;
-    reg [15:0] q_pack_parts_4;
-    reg [15:0] q_pack_parts_5;
-    reg [15:0] q_pack_parts_6;
-    reg [15:0] q_pack_parts_7;
-    reg [15:0] q_pack_parts_8;
-    reg [15:0] q_pack_parts_9;
-    reg [15:0] q_pack_parts_10;
-    reg [15:0] q_pack_parts_11;
-    reg [15:0] q_pack_parts_12;
-    reg [15:0] q_pack_parts_13;
-    reg [15:0] q_pack_parts_14;
-    reg [15:0] q_pack_parts_15;
+    wire [255:0] cvf_out_q;
+    reg [255:0] q_pack_parts;
     wire [255:0] q_pack_y;
     reg wta_reset_n;
     reg wta_in_valid;
@@ -304,6 +243,7 @@ module core16 (
     wire median_out_sof;
     wire median_out_eol;
     wire [7:0] median_out_data;
+    integer d;
 
     core16_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
@@ -365,24 +305,8 @@ module core16 (
         .out_data(s_grey_grad_out_data)
     );
 
-    core16_pack cost_pack (
-        .parts_0(cost_pack_parts_0),
-        .parts_1(cost_pack_parts_1),
-        .parts_2(cost_pack_parts_2),
-        .parts_3(cost_pack_parts_3),
-        .parts_4(cost_pack_parts_4),
-        .parts_5(cost_pack_parts_5),
-        .parts_6(cost_pack_parts_6),
-        .parts_7(cost_pack_parts_7),
-        .parts_8(cost_pack_parts_8),
-        .parts_9(cost_pack_parts_9),
-        .parts_10(cost_pack_parts_10),
-        .parts_11(cost_pack_parts_11),
-        .parts_12(cost_pack_parts_12),
-        .parts_13(cost_pack_parts_13),
-        .parts_14(cost_pack_parts_14),
-        .parts_15(cost_pack_parts_15),
-        .parts_16(cost_pack_parts_16),
+    core16_pack #(.PARTS_W(136)) cost_pack (
+        .parts(cost_pack_parts),
         .y(cost_pack_y)
     );
 
@@ -555,61 +479,16 @@ module core16 (
         .in_ready(cvf_in_ready),
         .in_sof(cvf_in_sof),
         .in_i(cvf_in_i),
-        .in_cost_0(cvf_in_cost_0),
-        .in_cost_1(cvf_in_cost_1),
-        .in_cost_2(cvf_in_cost_2),
-        .in_cost_3(cvf_in_cost_3),
-        .in_cost_4(cvf_in_cost_4),
-        .in_cost_5(cvf_in_cost_5),
-        .in_cost_6(cvf_in_cost_6),
-        .in_cost_7(cvf_in_cost_7),
-        .in_cost_8(cvf_in_cost_8),
-        .in_cost_9(cvf_in_cost_9),
-        .in_cost_10(cvf_in_cost_10),
-        .in_cost_11(cvf_in_cost_11),
-        .in_cost_12(cvf_in_cost_12),
-        .in_cost_13(cvf_in_cost_13),
-        .in_cost_14(cvf_in_cost_14),
-        .in_cost_15(cvf_in_cost_15),
+        .in_cost(cvf_in_cost),
         .out_valid(cvf_out_valid),
         .out_ready(cvf_out_ready),
         .out_sof(cvf_out_sof),
         .out_eol(cvf_out_eol),
-        .out_q_0(cvf_out_q_0),
-        .out_q_1(cvf_out_q_1),
-        .out_q_2(cvf_out_q_2),
-        .out_q_3(cvf_out_q_3),
-        .out_q_4(cvf_out_q_4),
-        .out_q_5(cvf_out_q_5),
-        .out_q_6(cvf_out_q_6),
-        .out_q_7(cvf_out_q_7),
-        .out_q_8(cvf_out_q_8),
-        .out_q_9(cvf_out_q_9),
-        .out_q_10(cvf_out_q_10),
-        .out_q_11(cvf_out_q_11),
-        .out_q_12(cvf_out_q_12),
-        .out_q_13(cvf_out_q_13),
-        .out_q_14(cvf_out_q_14),
-        .out_q_15(cvf_out_q_15)
+        .out_q(cvf_out_q)
     );
 
-    core16_pack_2 #(.PARTS_0_W(16), .Y_W(256)) q_pack (
-        .parts_0(q_pack_parts_0),
-        .parts_1(q_pack_parts_1),
-        .parts_2(q_pack_parts_2),
-        .parts_3(q_pack_parts_3),
-        .parts_4(q_pack_parts_4),
-        .parts_5(q_pack_parts_5),
-        .parts_6(q_pack_parts_6),
-        .parts_7(q_pack_parts_7),
-        .parts_8(q_pack_parts_8),
-        .parts_9(q_pack_parts_9),
-        .parts_10(q_pack_parts_10),
-        .parts_11(q_pack_parts_11),
-        .parts_12(q_pack_parts_12),
-        .parts_13(q_pack_parts_13),
-        .parts_14(q_pack_parts_14),
-        .parts_15(q_pack_parts_15),
+    core16_pack #(.PARTS_W(256)) q_pack (
+        .parts(q_pack_parts),
         .y(q_pack_y)
     );
 
@@ -747,23 +626,10 @@ module core16 (
         cvc_in_sof = s_grey_grad_out_sof;
         cvc_in_data = s_grey_grad_out_data;
         s_grey_grad_out_ready = cvc_in_ready;
-        cost_pack_parts_0 = cvc_out_guide;
-        cost_pack_parts_1 = cvc_out_data[7:0];
-        cost_pack_parts_2 = cvc_out_data[15:8];
-        cost_pack_parts_3 = cvc_out_data[23:16];
-        cost_pack_parts_4 = cvc_out_data[31:24];
-        cost_pack_parts_5 = cvc_out_data[39:32];
-        cost_pack_parts_6 = cvc_out_data[47:40];
-        cost_pack_parts_7 = cvc_out_data[55:48];
-        cost_pack_parts_8 = cvc_out_data[63:56];
-        cost_pack_parts_9 = cvc_out_data[71:64];
-        cost_pack_parts_10 = cvc_out_data[79:72];
-        cost_pack_parts_11 = cvc_out_data[87:80];
-        cost_pack_parts_12 = cvc_out_data[95:88];
-        cost_pack_parts_13 = cvc_out_data[103:96];
-        cost_pack_parts_14 = cvc_out_data[111:104];
-        cost_pack_parts_15 = cvc_out_data[119:112];
-        cost_pack_parts_16 = cvc_out_data[127:120];
+        cost_pack_parts[0 +: 8] = cvc_out_guide;
+        for (d = 0; d < 16; d = d + 1) begin
+            cost_pack_parts[d * 8 + 8 +: 8] = cvc_out_data[d * 8 +: 8];
+        end
         s_cvc_in_valid = cvc_out_valid;
         s_cvc_in_sof = cvc_out_sof;
         s_cvc_in_eol = cvc_out_eol;
@@ -772,39 +638,11 @@ module core16 (
         cvf_in_valid = s_cvc_out_valid;
         cvf_in_sof = s_cvc_out_sof;
         cvf_in_i = s_cvc_out_data[7:0];
-        cvf_in_cost_0 = s_cvc_out_data[15:8];
-        cvf_in_cost_1 = s_cvc_out_data[23:16];
-        cvf_in_cost_2 = s_cvc_out_data[31:24];
-        cvf_in_cost_3 = s_cvc_out_data[39:32];
-        cvf_in_cost_4 = s_cvc_out_data[47:40];
-        cvf_in_cost_5 = s_cvc_out_data[55:48];
-        cvf_in_cost_6 = s_cvc_out_data[63:56];
-        cvf_in_cost_7 = s_cvc_out_data[71:64];
-        cvf_in_cost_8 = s_cvc_out_data[79:72];
-        cvf_in_cost_9 = s_cvc_out_data[87:80];
-        cvf_in_cost_10 = s_cvc_out_data[95:88];
-        cvf_in_cost_11 = s_cvc_out_data[103:96];
-        cvf_in_cost_12 = s_cvc_out_data[111:104];
-        cvf_in_cost_13 = s_cvc_out_data[119:112];
-        cvf_in_cost_14 = s_cvc_out_data[127:120];
-        cvf_in_cost_15 = s_cvc_out_data[135:128];
+        for (d = 0; d < 16; d = d + 1) begin
+            cvf_in_cost[d * 8 +: 8] = s_cvc_out_data[d * 8 + 8 +: 8];
+        end
         s_cvc_out_ready = cvf_in_ready;
-        q_pack_parts_0 = cvf_out_q_0;
-        q_pack_parts_1 = cvf_out_q_1;
-        q_pack_parts_2 = cvf_out_q_2;
-        q_pack_parts_3 = cvf_out_q_3;
-        q_pack_parts_4 = cvf_out_q_4;
-        q_pack_parts_5 = cvf_out_q_5;
-        q_pack_parts_6 = cvf_out_q_6;
-        q_pack_parts_7 = cvf_out_q_7;
-        q_pack_parts_8 = cvf_out_q_8;
-        q_pack_parts_9 = cvf_out_q_9;
-        q_pack_parts_10 = cvf_out_q_10;
-        q_pack_parts_11 = cvf_out_q_11;
-        q_pack_parts_12 = cvf_out_q_12;
-        q_pack_parts_13 = cvf_out_q_13;
-        q_pack_parts_14 = cvf_out_q_14;
-        q_pack_parts_15 = cvf_out_q_15;
+        q_pack_parts = cvf_out_q;
         s_cvf_in_valid = cvf_out_valid;
         s_cvf_in_sof = cvf_out_sof;
         s_cvf_in_eol = cvf_out_eol;

@@ -38,146 +38,15 @@ module core16_cost_volume (
     reg eol1_q;
     reg [81:0] s1_d;
     reg [81:0] s1_q;
-    reg [32:0] sh_0_d;
-    reg [32:0] sh_0_q;
-    reg [32:0] sh_1_d;
-    reg [32:0] sh_1_q;
-    reg [32:0] sh_2_d;
-    reg [32:0] sh_2_q;
-    reg [32:0] sh_3_d;
-    reg [32:0] sh_3_q;
-    reg [32:0] sh_4_d;
-    reg [32:0] sh_4_q;
-    reg [32:0] sh_5_d;
-    reg [32:0] sh_5_q;
-    reg [32:0] sh_6_d;
-    reg [32:0] sh_6_q;
-    reg [32:0] sh_7_d;
-    reg [32:0] sh_7_q;
-    reg [32:0] sh_8_d;
-    reg [32:0] sh_8_q;
-    reg [32:0] sh_9_d;
-    reg [32:0] sh_9_q;
-    reg [32:0] sh_10_d;
-    reg [32:0] sh_10_q;
-    reg [32:0] sh_11_d;
-    reg [32:0] sh_11_q;
-    reg [32:0] sh_12_d;
-    reg [32:0] sh_12_q;
-    reg [32:0] sh_13_d;
-    reg [32:0] sh_13_q;
-    reg [32:0] sh_14_d;
-    reg [32:0] sh_14_q;
-    reg live_0_d;
-    reg live_0_q;
-    reg live_1_d;
-    reg live_1_q;
-    reg live_2_d;
-    reg live_2_q;
-    reg live_3_d;
-    reg live_3_q;
-    reg live_4_d;
-    reg live_4_q;
-    reg live_5_d;
-    reg live_5_q;
-    reg live_6_d;
-    reg live_6_q;
-    reg live_7_d;
-    reg live_7_q;
-    reg live_8_d;
-    reg live_8_q;
-    reg live_9_d;
-    reg live_9_q;
-    reg live_10_d;
-    reg live_10_q;
-    reg live_11_d;
-    reg live_11_q;
-    reg live_12_d;
-    reg live_12_q;
-    reg live_13_d;
-    reg live_13_q;
-    reg live_14_d;
-    reg live_14_q;
-    reg ccu_0_en;
-    reg [32:0] ccu_0_left;
-    reg [32:0] ccu_0_right;
-    reg ccu_0_matched;
-    wire [7:0] ccu_0_cost;
-    reg ccu_1_en;
-    reg [32:0] ccu_1_left;
-    reg [32:0] ccu_1_right;
-    reg ccu_1_matched;
-    wire [7:0] ccu_1_cost;
-    reg ccu_2_en;
-    reg [32:0] ccu_2_left;
-    reg [32:0] ccu_2_right;
-    reg ccu_2_matched;
-    wire [7:0] ccu_2_cost;
-    reg ccu_3_en;
-    reg [32:0] ccu_3_left;
-    reg [32:0] ccu_3_right;
-    reg ccu_3_matched;
-    wire [7:0] ccu_3_cost;
-    reg ccu_4_en;
-    reg [32:0] ccu_4_left;
-    reg [32:0] ccu_4_right;
-    reg ccu_4_matched;
-    wire [7:0] ccu_4_cost;
-    reg ccu_5_en;
-    reg [32:0] ccu_5_left;
-    reg [32:0] ccu_5_right;
-    reg ccu_5_matched;
-    wire [7:0] ccu_5_cost;
-    reg ccu_6_en;
-    reg [32:0] ccu_6_left;
-    reg [32:0] ccu_6_right;
-    reg ccu_6_matched;
-    wire [7:0] ccu_6_cost;
-    reg ccu_7_en;
-    reg [32:0] ccu_7_left;
-    reg [32:0] ccu_7_right;
-    reg ccu_7_matched;
-    wire [7:0] ccu_7_cost;
-    reg ccu_8_en;
-    reg [32:0] ccu_8_left;
-    reg [32:0] ccu_8_right;
-    reg ccu_8_matched;
-    wire [7:0] ccu_8_cost;
-    reg ccu_9_en;
-    reg [32:0] ccu_9_left;
-    reg [32:0] ccu_9_right;
-    reg ccu_9_matched;
-    wire [7:0] ccu_9_cost;
-    reg ccu_10_en;
-    reg [32:0] ccu_10_left;
-    reg [32:0] ccu_10_right;
-    reg ccu_10_matched;
-    wire [7:0] ccu_10_cost;
-    reg ccu_11_en;
-    reg [32:0] ccu_11_left;
-    reg [32:0] ccu_11_right;
-    reg ccu_11_matched;
-    wire [7:0] ccu_11_cost;
-    reg ccu_12_en;
-    reg [32:0] ccu_12_left;
-    reg [32:0] ccu_12_right;
-    reg ccu_12_matched;
-    wire [7:0] ccu_12_cost;
-    reg ccu_13_en;
-    reg [32:0] ccu_13_left;
-    reg [32:0] ccu_13_right;
-    reg ccu_13_matched;
-    wire [7:0] ccu_13_cost;
-    reg ccu_14_en;
-    reg [32:0] ccu_14_left;
-    reg [32:0] ccu_14_right;
-    reg ccu_14_matched;
-    wire [7:0] ccu_14_cost;
-    reg ccu_15_en;
-    reg [32:0] ccu_15_left;
-    reg [32:0] ccu_15_right;
-    reg ccu_15_matched;
-    wire [7:0] ccu_15_cost;
+    reg [494:0] sh_d;
+    reg [494:0] sh_q;
+    reg [14:0] live_d;
+    reg [14:0] live_q;
+    reg [15:0] ccu_en;
+    reg [527:0] ccu_left;
+    reg [527:0] ccu_right;
+    reg [15:0] ccu_matched;
+    wire [127:0] ccu_cost;
     reg va_d;
     reg va_q;
     reg sofa_d;
@@ -194,185 +63,27 @@ module core16_cost_volume (
     reg oeol_q;
     reg [7:0] og_d;
     reg [7:0] og_q;
-    reg [7:0] pack_parts_0;
-    reg [7:0] pack_parts_1;
-    reg [7:0] pack_parts_2;
-    reg [7:0] pack_parts_3;
-    reg [7:0] pack_parts_4;
-    reg [7:0] pack_parts_5;
-    reg [7:0] pack_parts_6;
-    reg [7:0] pack_parts_7;
-    reg [7:0] pack_parts_8;
-    reg [7:0] pack_parts_9;
-    reg [7:0] pack_parts_10;
-    reg [7:0] pack_parts_11;
-    reg [7:0] pack_parts_12;
-    reg [7:0] pack_parts_13;
-    reg [7:0] pack_parts_14;
-    reg [7:0] pack_parts_15;
+    reg [127:0] pack_parts;
     wire [127:0] pack_y;
+    integer d;
+    integer k;
+    genvar g;
 
-    core16_cost_unit ccu_0 (
-        .clock(clock),
-        .en(ccu_0_en),
-        .left(ccu_0_left),
-        .right(ccu_0_right),
-        .matched(ccu_0_matched),
-        .cost(ccu_0_cost)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_ccu
+            core16_cost_unit ccu (
+                .clock(clock),
+                .en(ccu_en[g]),
+                .left(ccu_left[g * 33 +: 33]),
+                .right(ccu_right[g * 33 +: 33]),
+                .matched(ccu_matched[g]),
+                .cost(ccu_cost[g * 8 +: 8])
+            );
+        end
+    endgenerate
 
-    core16_cost_unit ccu_1 (
-        .clock(clock),
-        .en(ccu_1_en),
-        .left(ccu_1_left),
-        .right(ccu_1_right),
-        .matched(ccu_1_matched),
-        .cost(ccu_1_cost)
-    );
-
-    core16_cost_unit ccu_2 (
-        .clock(clock),
-        .en(ccu_2_en),
-        .left(ccu_2_left),
-        .right(ccu_2_right),
-        .matched(ccu_2_matched),
-        .cost(ccu_2_cost)
-    );
-
-    core16_cost_unit ccu_3 (
-        .clock(clock),
-        .en(ccu_3_en),
-        .left(ccu_3_left),
-        .right(ccu_3_right),
-        .matched(ccu_3_matched),
-        .cost(ccu_3_cost)
-    );
-
-    core16_cost_unit ccu_4 (
-        .clock(clock),
-        .en(ccu_4_en),
-        .left(ccu_4_left),
-        .right(ccu_4_right),
-        .matched(ccu_4_matched),
-        .cost(ccu_4_cost)
-    );
-
-    core16_cost_unit ccu_5 (
-        .clock(clock),
-        .en(ccu_5_en),
-        .left(ccu_5_left),
-        .right(ccu_5_right),
-        .matched(ccu_5_matched),
-        .cost(ccu_5_cost)
-    );
-
-    core16_cost_unit ccu_6 (
-        .clock(clock),
-        .en(ccu_6_en),
-        .left(ccu_6_left),
-        .right(ccu_6_right),
-        .matched(ccu_6_matched),
-        .cost(ccu_6_cost)
-    );
-
-    core16_cost_unit ccu_7 (
-        .clock(clock),
-        .en(ccu_7_en),
-        .left(ccu_7_left),
-        .right(ccu_7_right),
-        .matched(ccu_7_matched),
-        .cost(ccu_7_cost)
-    );
-
-    core16_cost_unit ccu_8 (
-        .clock(clock),
-        .en(ccu_8_en),
-        .left(ccu_8_left),
-        .right(ccu_8_right),
-        .matched(ccu_8_matched),
-        .cost(ccu_8_cost)
-    );
-
-    core16_cost_unit ccu_9 (
-        .clock(clock),
-        .en(ccu_9_en),
-        .left(ccu_9_left),
-        .right(ccu_9_right),
-        .matched(ccu_9_matched),
-        .cost(ccu_9_cost)
-    );
-
-    core16_cost_unit ccu_10 (
-        .clock(clock),
-        .en(ccu_10_en),
-        .left(ccu_10_left),
-        .right(ccu_10_right),
-        .matched(ccu_10_matched),
-        .cost(ccu_10_cost)
-    );
-
-    core16_cost_unit ccu_11 (
-        .clock(clock),
-        .en(ccu_11_en),
-        .left(ccu_11_left),
-        .right(ccu_11_right),
-        .matched(ccu_11_matched),
-        .cost(ccu_11_cost)
-    );
-
-    core16_cost_unit ccu_12 (
-        .clock(clock),
-        .en(ccu_12_en),
-        .left(ccu_12_left),
-        .right(ccu_12_right),
-        .matched(ccu_12_matched),
-        .cost(ccu_12_cost)
-    );
-
-    core16_cost_unit ccu_13 (
-        .clock(clock),
-        .en(ccu_13_en),
-        .left(ccu_13_left),
-        .right(ccu_13_right),
-        .matched(ccu_13_matched),
-        .cost(ccu_13_cost)
-    );
-
-    core16_cost_unit ccu_14 (
-        .clock(clock),
-        .en(ccu_14_en),
-        .left(ccu_14_left),
-        .right(ccu_14_right),
-        .matched(ccu_14_matched),
-        .cost(ccu_14_cost)
-    );
-
-    core16_cost_unit ccu_15 (
-        .clock(clock),
-        .en(ccu_15_en),
-        .left(ccu_15_left),
-        .right(ccu_15_right),
-        .matched(ccu_15_matched),
-        .cost(ccu_15_cost)
-    );
-
-    core16_pack_2 #(.PARTS_0_W(8), .Y_W(128)) pack (
-        .parts_0(pack_parts_0),
-        .parts_1(pack_parts_1),
-        .parts_2(pack_parts_2),
-        .parts_3(pack_parts_3),
-        .parts_4(pack_parts_4),
-        .parts_5(pack_parts_5),
-        .parts_6(pack_parts_6),
-        .parts_7(pack_parts_7),
-        .parts_8(pack_parts_8),
-        .parts_9(pack_parts_9),
-        .parts_10(pack_parts_10),
-        .parts_11(pack_parts_11),
-        .parts_12(pack_parts_12),
-        .parts_13(pack_parts_13),
-        .parts_14(pack_parts_14),
-        .parts_15(pack_parts_15),
+    core16_pack #(.PARTS_W(128)) pack (
+        .parts(pack_parts),
         .y(pack_y)
     );
 
@@ -383,36 +94,8 @@ module core16_cost_volume (
         first1_q <= first1_d;
         eol1_q <= eol1_d;
         s1_q <= s1_d;
-        sh_0_q <= sh_0_d;
-        sh_1_q <= sh_1_d;
-        sh_2_q <= sh_2_d;
-        sh_3_q <= sh_3_d;
-        sh_4_q <= sh_4_d;
-        sh_5_q <= sh_5_d;
-        sh_6_q <= sh_6_d;
-        sh_7_q <= sh_7_d;
-        sh_8_q <= sh_8_d;
-        sh_9_q <= sh_9_d;
-        sh_10_q <= sh_10_d;
-        sh_11_q <= sh_11_d;
-        sh_12_q <= sh_12_d;
-        sh_13_q <= sh_13_d;
-        sh_14_q <= sh_14_d;
-        live_0_q <= live_0_d;
-        live_1_q <= live_1_d;
-        live_2_q <= live_2_d;
-        live_3_q <= live_3_d;
-        live_4_q <= live_4_d;
-        live_5_q <= live_5_d;
-        live_6_q <= live_6_d;
-        live_7_q <= live_7_d;
-        live_8_q <= live_8_d;
-        live_9_q <= live_9_d;
-        live_10_q <= live_10_d;
-        live_11_q <= live_11_d;
-        live_12_q <= live_12_d;
-        live_13_q <= live_13_d;
-        live_14_q <= live_14_d;
+        sh_q <= sh_d;
+        live_q <= live_d;
         va_q <= va_d;
         sofa_q <= sofa_d;
         eola_q <= eola_d;
@@ -438,36 +121,8 @@ module core16_cost_volume (
         osof_d = osof_q;
         oeol_d = oeol_q;
         og_d = og_q;
-        sh_0_d = sh_0_q;
-        live_0_d = live_0_q;
-        sh_1_d = sh_1_q;
-        live_1_d = live_1_q;
-        sh_2_d = sh_2_q;
-        live_2_d = live_2_q;
-        sh_3_d = sh_3_q;
-        live_3_d = live_3_q;
-        sh_4_d = sh_4_q;
-        live_4_d = live_4_q;
-        sh_5_d = sh_5_q;
-        live_5_d = live_5_q;
-        sh_6_d = sh_6_q;
-        live_6_d = live_6_q;
-        sh_7_d = sh_7_q;
-        live_7_d = live_7_q;
-        sh_8_d = sh_8_q;
-        live_8_d = live_8_q;
-        sh_9_d = sh_9_q;
-        live_9_d = live_9_q;
-        sh_10_d = sh_10_q;
-        live_10_d = live_10_q;
-        sh_11_d = sh_11_q;
-        live_11_d = live_11_q;
-        sh_12_d = sh_12_q;
-        live_12_d = live_12_q;
-        sh_13_d = sh_13_q;
-        live_13_d = live_13_q;
-        sh_14_d = sh_14_q;
-        live_14_d = live_14_q;
+        sh_d = sh_q;
+        live_d = live_q;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;
@@ -491,102 +146,26 @@ module core16_cost_volume (
         rview[15:8] = pix1[39:32];
         rview[23:16] = pix1[47:40];
         rview[32:24] = s1_q[81:73];
-        ccu_0_en = en;
-        ccu_0_left = lview;
-        ccu_1_en = en;
-        ccu_1_left = lview;
-        ccu_2_en = en;
-        ccu_2_left = lview;
-        ccu_3_en = en;
-        ccu_3_left = lview;
-        ccu_4_en = en;
-        ccu_4_left = lview;
-        ccu_5_en = en;
-        ccu_5_left = lview;
-        ccu_6_en = en;
-        ccu_6_left = lview;
-        ccu_7_en = en;
-        ccu_7_left = lview;
-        ccu_8_en = en;
-        ccu_8_left = lview;
-        ccu_9_en = en;
-        ccu_9_left = lview;
-        ccu_10_en = en;
-        ccu_10_left = lview;
-        ccu_11_en = en;
-        ccu_11_left = lview;
-        ccu_12_en = en;
-        ccu_12_left = lview;
-        ccu_13_en = en;
-        ccu_13_left = lview;
-        ccu_14_en = en;
-        ccu_14_left = lview;
-        ccu_15_en = en;
-        ccu_15_left = lview;
-        ccu_0_right = rview;
-        ccu_0_matched = 1'b1;
-        ccu_1_right = sh_0_q;
-        ccu_1_matched = (~first1_q) && live_0_q;
-        ccu_2_right = sh_1_q;
-        ccu_2_matched = (~first1_q) && live_1_q;
-        ccu_3_right = sh_2_q;
-        ccu_3_matched = (~first1_q) && live_2_q;
-        ccu_4_right = sh_3_q;
-        ccu_4_matched = (~first1_q) && live_3_q;
-        ccu_5_right = sh_4_q;
-        ccu_5_matched = (~first1_q) && live_4_q;
-        ccu_6_right = sh_5_q;
-        ccu_6_matched = (~first1_q) && live_5_q;
-        ccu_7_right = sh_6_q;
-        ccu_7_matched = (~first1_q) && live_6_q;
-        ccu_8_right = sh_7_q;
-        ccu_8_matched = (~first1_q) && live_7_q;
-        ccu_9_right = sh_8_q;
-        ccu_9_matched = (~first1_q) && live_8_q;
-        ccu_10_right = sh_9_q;
-        ccu_10_matched = (~first1_q) && live_9_q;
-        ccu_11_right = sh_10_q;
-        ccu_11_matched = (~first1_q) && live_10_q;
-        ccu_12_right = sh_11_q;
-        ccu_12_matched = (~first1_q) && live_11_q;
-        ccu_13_right = sh_12_q;
-        ccu_13_matched = (~first1_q) && live_12_q;
-        ccu_14_right = sh_13_q;
-        ccu_14_matched = (~first1_q) && live_13_q;
-        ccu_15_right = sh_14_q;
-        ccu_15_matched = (~first1_q) && live_14_q;
+        ccu_en = {16{en}};
+        ccu_left = {16{lview}};
+        ccu_right[0 +: 33] = rview;
+        ccu_matched[0] = 1'b1;
+        for (d = 1; d < 16; d = d + 1) begin
+            ccu_right[d * 33 +: 33] = sh_q[d * 33 - 33 +: 33];
+        end
+        for (d = 1; d < 16; d = d + 1) begin
+            ccu_matched[d] = (~first1_q) && live_q[d - 1];
+        end
         shift = en && v1_q;
         if (shift) begin
-            sh_0_d = rview;
-            live_0_d = 1'b1;
-            sh_1_d = sh_0_q;
-            live_1_d = (~first1_q) && live_0_q;
-            sh_2_d = sh_1_q;
-            live_2_d = (~first1_q) && live_1_q;
-            sh_3_d = sh_2_q;
-            live_3_d = (~first1_q) && live_2_q;
-            sh_4_d = sh_3_q;
-            live_4_d = (~first1_q) && live_3_q;
-            sh_5_d = sh_4_q;
-            live_5_d = (~first1_q) && live_4_q;
-            sh_6_d = sh_5_q;
-            live_6_d = (~first1_q) && live_5_q;
-            sh_7_d = sh_6_q;
-            live_7_d = (~first1_q) && live_6_q;
-            sh_8_d = sh_7_q;
-            live_8_d = (~first1_q) && live_7_q;
-            sh_9_d = sh_8_q;
-            live_9_d = (~first1_q) && live_8_q;
-            sh_10_d = sh_9_q;
-            live_10_d = (~first1_q) && live_9_q;
-            sh_11_d = sh_10_q;
-            live_11_d = (~first1_q) && live_10_q;
-            sh_12_d = sh_11_q;
-            live_12_d = (~first1_q) && live_11_q;
-            sh_13_d = sh_12_q;
-            live_13_d = (~first1_q) && live_12_q;
-            sh_14_d = sh_13_q;
-            live_14_d = (~first1_q) && live_13_q;
+            sh_d[0 +: 33] = rview;
+            live_d[0] = 1'b1;
+            for (k = 1; k < 15; k = k + 1) begin
+                sh_d[k * 33 +: 33] = sh_q[k * 33 - 33 +: 33];
+            end
+            for (k = 1; k < 15; k = k + 1) begin
+                live_d[k] = (~first1_q) && live_q[k - 1];
+            end
         end
         if (en) begin
             v1_d = fire;
@@ -609,22 +188,7 @@ module core16_cost_volume (
             va_d = 1'b0;
             ov_d = 1'b0;
         end
-        pack_parts_0 = ccu_0_cost;
-        pack_parts_1 = ccu_1_cost;
-        pack_parts_2 = ccu_2_cost;
-        pack_parts_3 = ccu_3_cost;
-        pack_parts_4 = ccu_4_cost;
-        pack_parts_5 = ccu_5_cost;
-        pack_parts_6 = ccu_6_cost;
-        pack_parts_7 = ccu_7_cost;
-        pack_parts_8 = ccu_8_cost;
-        pack_parts_9 = ccu_9_cost;
-        pack_parts_10 = ccu_10_cost;
-        pack_parts_11 = ccu_11_cost;
-        pack_parts_12 = ccu_12_cost;
-        pack_parts_13 = ccu_13_cost;
-        pack_parts_14 = ccu_14_cost;
-        pack_parts_15 = ccu_15_cost;
+        pack_parts = ccu_cost;
         out_valid = ov_q;
         out_sof = osof_q;
         out_eol = oeol_q;

@@ -5,10 +5,10 @@ module core16_lane_ram_sdp_2 (
     input wire clock,
     input wire write_enable,
     input wire [15:0] write_address,
-    input wire [31:0] wd_0,
+    input wire [31:0] wd,
     input wire read_enable,
     input wire [15:0] read_address,
-    output reg [31:0] rd_0,
+    output reg [31:0] rd,
     output reg rd_bank
 );
 
@@ -17,9 +17,9 @@ module core16_lane_ram_sdp_2 (
     reg [7:0] bank_0 [0:8191];
     (* ram_style = "block" *)
     reg [7:0] bank_1 [0:2047];
-    wire [7:0] wdata = {wd_0[7:0]};
+    wire [7:0] wdata = {wd[7:0]};
     // Lane port bits above each lane's width are not stored.
-    wire unused_ok = &{1'b0, wd_0[31:8], 1'b0};
+    wire unused_ok = &{1'b0, wd[31:8], 1'b0};
 
     always @(posedge clock) begin
         if (write_enable && (write_address[15:13] == 3'd0)) begin
@@ -67,7 +67,7 @@ module core16_lane_ram_sdp_2 (
     end
 
     always @(*) begin
-        rd_0 = {24'd0, r_word[7:0]};
+        rd[0 +: 32] = {24'd0, r_word[7:0]};
     end
     always @(*) begin
         rd_bank = 1'b0;

@@ -5,32 +5,11 @@ module core16_lane_ram_sdp_3 (
     input wire clock,
     input wire write_enable,
     input wire [15:0] write_address,
-    input wire [31:0] wd_0,
-    input wire [31:0] wd_1,
-    input wire [31:0] wd_2,
-    input wire [31:0] wd_3,
-    input wire [31:0] wd_4,
-    input wire [31:0] wd_5,
-    input wire [31:0] wd_6,
-    input wire [31:0] wd_7,
+    input wire [255:0] wd,
     input wire read_enable,
     input wire [15:0] read_address,
-    output reg [31:0] rd_0,
-    output reg [31:0] rd_1,
-    output reg [31:0] rd_2,
-    output reg [31:0] rd_3,
-    output reg [31:0] rd_4,
-    output reg [31:0] rd_5,
-    output reg [31:0] rd_6,
-    output reg [31:0] rd_7,
-    output reg [31:0] rd_hi_0,
-    output reg [31:0] rd_hi_1,
-    output reg [31:0] rd_hi_2,
-    output reg [31:0] rd_hi_3,
-    output reg [31:0] rd_hi_4,
-    output reg [31:0] rd_hi_5,
-    output reg [31:0] rd_hi_6,
-    output reg [31:0] rd_hi_7,
+    output reg [255:0] rd,
+    output reg [255:0] rd_hi,
     output reg rd_bank
 );
 
@@ -39,9 +18,9 @@ module core16_lane_ram_sdp_3 (
     reg [183:0] bank_0 [0:2047];
     (* ram_style = "block" *)
     reg [183:0] bank_1 [0:511];
-    wire [183:0] wdata = {wd_7[22:0], wd_6[22:0], wd_5[22:0], wd_4[22:0], wd_3[22:0], wd_2[22:0], wd_1[22:0], wd_0[22:0]};
+    wire [183:0] wdata = {wd[246:224], wd[214:192], wd[182:160], wd[150:128], wd[118:96], wd[86:64], wd[54:32], wd[22:0]};
     // Lane port bits above each lane's width are not stored.
-    wire unused_ok = &{1'b0, wd_0[31:23], wd_1[31:23], wd_2[31:23], wd_3[31:23], wd_4[31:23], wd_5[31:23], wd_6[31:23], wd_7[31:23], 1'b0};
+    wire unused_ok = &{1'b0, wd[31:23], wd[63:55], wd[95:87], wd[127:119], wd[159:151], wd[191:183], wd[223:215], wd[255:247], 1'b0};
 
     always @(posedge clock) begin
         if (write_enable && (write_address[15:11] == 5'd0)) begin
@@ -81,22 +60,22 @@ module core16_lane_ram_sdp_3 (
     end
 
     always @(*) begin
-        rd_0 = {9'd0, r_word_0[22:0]};
-        rd_1 = {9'd0, r_word_0[45:23]};
-        rd_2 = {9'd0, r_word_0[68:46]};
-        rd_3 = {9'd0, r_word_0[91:69]};
-        rd_4 = {9'd0, r_word_0[114:92]};
-        rd_5 = {9'd0, r_word_0[137:115]};
-        rd_6 = {9'd0, r_word_0[160:138]};
-        rd_7 = {9'd0, r_word_0[183:161]};
-        rd_hi_0 = {9'd0, r_word_1[22:0]};
-        rd_hi_1 = {9'd0, r_word_1[45:23]};
-        rd_hi_2 = {9'd0, r_word_1[68:46]};
-        rd_hi_3 = {9'd0, r_word_1[91:69]};
-        rd_hi_4 = {9'd0, r_word_1[114:92]};
-        rd_hi_5 = {9'd0, r_word_1[137:115]};
-        rd_hi_6 = {9'd0, r_word_1[160:138]};
-        rd_hi_7 = {9'd0, r_word_1[183:161]};
+        rd[0 +: 32] = {9'd0, r_word_0[22:0]};
+        rd[32 +: 32] = {9'd0, r_word_0[45:23]};
+        rd[64 +: 32] = {9'd0, r_word_0[68:46]};
+        rd[96 +: 32] = {9'd0, r_word_0[91:69]};
+        rd[128 +: 32] = {9'd0, r_word_0[114:92]};
+        rd[160 +: 32] = {9'd0, r_word_0[137:115]};
+        rd[192 +: 32] = {9'd0, r_word_0[160:138]};
+        rd[224 +: 32] = {9'd0, r_word_0[183:161]};
+        rd_hi[0 +: 32] = {9'd0, r_word_1[22:0]};
+        rd_hi[32 +: 32] = {9'd0, r_word_1[45:23]};
+        rd_hi[64 +: 32] = {9'd0, r_word_1[68:46]};
+        rd_hi[96 +: 32] = {9'd0, r_word_1[91:69]};
+        rd_hi[128 +: 32] = {9'd0, r_word_1[114:92]};
+        rd_hi[160 +: 32] = {9'd0, r_word_1[137:115]};
+        rd_hi[192 +: 32] = {9'd0, r_word_1[160:138]};
+        rd_hi[224 +: 32] = {9'd0, r_word_1[183:161]};
         rd_bank = r_bank[0];
     end
 endmodule

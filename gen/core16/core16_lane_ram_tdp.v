@@ -4,39 +4,15 @@
 module core16_lane_ram_tdp (
     input wire clock,
     input wire read_ce,
-    input wire [31:0] wd_0,
-    input wire [31:0] wd_1,
-    input wire [31:0] wd_2,
-    input wire [31:0] wd_3,
-    input wire [31:0] wd_4,
-    input wire [31:0] wd_5,
-    input wire [31:0] wd_6,
-    input wire [31:0] wd_7,
-    input wire [31:0] wd_8,
+    input wire [287:0] wd,
     input wire a_enable,
     input wire a_write,
     input wire [15:0] a_address,
-    output reg [31:0] a_rd_0,
-    output reg [31:0] a_rd_1,
-    output reg [31:0] a_rd_2,
-    output reg [31:0] a_rd_3,
-    output reg [31:0] a_rd_4,
-    output reg [31:0] a_rd_5,
-    output reg [31:0] a_rd_6,
-    output reg [31:0] a_rd_7,
-    output reg [31:0] a_rd_8,
+    output reg [287:0] a_rd,
     input wire b_enable,
     input wire b_write,
     input wire [15:0] b_address,
-    output reg [31:0] b_rd_0,
-    output reg [31:0] b_rd_1,
-    output reg [31:0] b_rd_2,
-    output reg [31:0] b_rd_3,
-    output reg [31:0] b_rd_4,
-    output reg [31:0] b_rd_5,
-    output reg [31:0] b_rd_6,
-    output reg [31:0] b_rd_7,
-    output reg [31:0] b_rd_8
+    output reg [287:0] b_rd
 );
 
     // 9 lanes in one 64-bit word (lane k in its own width); banks of [16384, 1024, 512] words.
@@ -46,9 +22,9 @@ module core16_lane_ram_tdp (
     reg [63:0] bank_1 [0:1023];
     (* ram_style = "block" *)
     reg [63:0] bank_2 [0:511];
-    wire [63:0] wdata = {wd_8[7:0], wd_7[6:0], wd_6[6:0], wd_5[6:0], wd_4[6:0], wd_3[6:0], wd_2[6:0], wd_1[6:0], wd_0[6:0]};
+    wire [63:0] wdata = {wd[263:256], wd[230:224], wd[198:192], wd[166:160], wd[134:128], wd[102:96], wd[70:64], wd[38:32], wd[6:0]};
     // Lane port bits above each lane's width are not stored.
-    wire unused_ok = &{1'b0, wd_0[31:7], wd_1[31:7], wd_2[31:7], wd_3[31:7], wd_4[31:7], wd_5[31:7], wd_6[31:7], wd_7[31:7], wd_8[31:8], 1'b0};
+    wire unused_ok = &{1'b0, wd[31:7], wd[63:39], wd[95:71], wd[127:103], wd[159:135], wd[191:167], wd[223:199], wd[255:231], wd[287:264], 1'b0};
 
     reg [63:0] a_word_0;
     reg [63:0] a_word_1;
@@ -117,15 +93,15 @@ module core16_lane_ram_tdp (
     end
 
     always @(*) begin
-        a_rd_0 = {25'd0, a_word[6:0]};
-        a_rd_1 = {25'd0, a_word[13:7]};
-        a_rd_2 = {25'd0, a_word[20:14]};
-        a_rd_3 = {25'd0, a_word[27:21]};
-        a_rd_4 = {25'd0, a_word[34:28]};
-        a_rd_5 = {25'd0, a_word[41:35]};
-        a_rd_6 = {25'd0, a_word[48:42]};
-        a_rd_7 = {25'd0, a_word[55:49]};
-        a_rd_8 = {24'd0, a_word[63:56]};
+        a_rd[0 +: 32] = {25'd0, a_word[6:0]};
+        a_rd[32 +: 32] = {25'd0, a_word[13:7]};
+        a_rd[64 +: 32] = {25'd0, a_word[20:14]};
+        a_rd[96 +: 32] = {25'd0, a_word[27:21]};
+        a_rd[128 +: 32] = {25'd0, a_word[34:28]};
+        a_rd[160 +: 32] = {25'd0, a_word[41:35]};
+        a_rd[192 +: 32] = {25'd0, a_word[48:42]};
+        a_rd[224 +: 32] = {25'd0, a_word[55:49]};
+        a_rd[256 +: 32] = {24'd0, a_word[63:56]};
     end
 
     reg [63:0] b_word_0;
@@ -195,14 +171,14 @@ module core16_lane_ram_tdp (
     end
 
     always @(*) begin
-        b_rd_0 = {25'd0, b_word[6:0]};
-        b_rd_1 = {25'd0, b_word[13:7]};
-        b_rd_2 = {25'd0, b_word[20:14]};
-        b_rd_3 = {25'd0, b_word[27:21]};
-        b_rd_4 = {25'd0, b_word[34:28]};
-        b_rd_5 = {25'd0, b_word[41:35]};
-        b_rd_6 = {25'd0, b_word[48:42]};
-        b_rd_7 = {25'd0, b_word[55:49]};
-        b_rd_8 = {24'd0, b_word[63:56]};
+        b_rd[0 +: 32] = {25'd0, b_word[6:0]};
+        b_rd[32 +: 32] = {25'd0, b_word[13:7]};
+        b_rd[64 +: 32] = {25'd0, b_word[20:14]};
+        b_rd[96 +: 32] = {25'd0, b_word[27:21]};
+        b_rd[128 +: 32] = {25'd0, b_word[34:28]};
+        b_rd[160 +: 32] = {25'd0, b_word[41:35]};
+        b_rd[192 +: 32] = {25'd0, b_word[48:42]};
+        b_rd[224 +: 32] = {25'd0, b_word[55:49]};
+        b_rd[256 +: 32] = {24'd0, b_word[63:56]};
     end
 endmodule

@@ -3,10 +3,11 @@
 // Module core16_prefix_window: 25 instances, the first is top.cvf.row1[0]
 // Horizontal window sums as differences of running prefix sums. Model:
 // model::boxfilter::box_sum.
-// Parameters used in this core: D_W in {24, 40}; MASK_BITS in {16, 19, 34, 36}
+// Parameters used in this core: D_W in {24, 40}; MASK_BITS in {16, 19, 34, 36}; PREFIX_D_W in {48, 80}
 module core16_prefix_window #(
     parameter integer D_W = 40,
-    parameter integer MASK_BITS = 34
+    parameter integer MASK_BITS = 34,
+    parameter integer PREFIX_D_W = 80
 ) (
     input wire clock,
     input wire reset_n,
@@ -23,10 +24,8 @@ module core16_prefix_window #(
     reg [D_W-1:0] v;
     reg [D_W-1:0] sum;
     reg [D_W-1:0] sub;
-    reg [D_W-1:0] prefix_0_d;
-    reg [D_W-1:0] prefix_0_q;
-    reg [D_W-1:0] prefix_1_d;
-    reg [D_W-1:0] prefix_1_q;
+    reg [PREFIX_D_W-1:0] prefix_d;
+    reg [PREFIX_D_W-1:0] prefix_q;
     reg [D_W-1:0] r0_d;
     reg [D_W-1:0] r0_q;
     reg [D_W-1:0] out_d;
@@ -43,8 +42,7 @@ module core16_prefix_window #(
     );
 
     always @(posedge clock) begin
-        prefix_0_q <= prefix_0_d;
-        prefix_1_q <= prefix_1_d;
+        prefix_q <= prefix_d;
         r0_q <= r0_d;
         out_q <= out_d;
     end
@@ -52,14 +50,13 @@ module core16_prefix_window #(
     always @(*) begin
         r0_d = r0_q;
         out_d = out_q;
-        prefix_0_d = prefix_0_q;
-        prefix_1_d = prefix_1_q;
+        prefix_d = prefix_q;
         v = d;
         if (has_replay && replay) begin
             v = r0_q;
         end
         sum = {D_W{1'b0}};
-        sum = (prefix_1_q + v) & mask;
+        sum = (prefix_q[D_W +: D_W] + v) & mask;
         back_shift = take;
         back_d = sum;
         sub = back_q;
@@ -67,19 +64,18 @@ module core16_prefix_window #(
             sub = {D_W{1'b0}};
         end
         if (take) begin
-            prefix_0_d = sum;
+            prefix_d[0 +: D_W] = sum;
             if (restart) begin
-                prefix_0_d = {D_W{1'b0}};
+                prefix_d[0 +: D_W] = {D_W{1'b0}};
             end
-            prefix_1_d = prefix_0_q;
+            prefix_d[D_W +: D_W] = prefix_q[0 +: D_W];
             out_d = (sum - sub) & mask;
         end
         if (capture) begin
             r0_d = d;
         end
         if (~reset_n) begin
-            prefix_0_d = {D_W{1'b0}};
-            prefix_1_d = {D_W{1'b0}};
+            prefix_d = {2{({D_W{1'b0}})}};
         end
         q = out_q;
     end

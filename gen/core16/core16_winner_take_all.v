@@ -35,38 +35,8 @@ module core16_winner_take_all (
     reg emit_tail;
     reg [7:0] od_l;
     reg [7:0] od_r;
-    reg [15:0] leaf_l_0;
-    reg [15:0] leaf_l_1;
-    reg [15:0] leaf_l_2;
-    reg [15:0] leaf_l_3;
-    reg [15:0] leaf_l_4;
-    reg [15:0] leaf_l_5;
-    reg [15:0] leaf_l_6;
-    reg [15:0] leaf_l_7;
-    reg [15:0] leaf_l_8;
-    reg [15:0] leaf_l_9;
-    reg [15:0] leaf_l_10;
-    reg [15:0] leaf_l_11;
-    reg [15:0] leaf_l_12;
-    reg [15:0] leaf_l_13;
-    reg [15:0] leaf_l_14;
-    reg [15:0] leaf_l_15;
-    reg [15:0] leaf_r_0;
-    reg [15:0] leaf_r_1;
-    reg [15:0] leaf_r_2;
-    reg [15:0] leaf_r_3;
-    reg [15:0] leaf_r_4;
-    reg [15:0] leaf_r_5;
-    reg [15:0] leaf_r_6;
-    reg [15:0] leaf_r_7;
-    reg [15:0] leaf_r_8;
-    reg [15:0] leaf_r_9;
-    reg [15:0] leaf_r_10;
-    reg [15:0] leaf_r_11;
-    reg [15:0] leaf_r_12;
-    reg [15:0] leaf_r_13;
-    reg [15:0] leaf_r_14;
-    reg [15:0] leaf_r_15;
+    reg [255:0] leaf_l;
+    reg [255:0] leaf_r;
     reg [11:0] x_d;
     reg [11:0] x_q;
     reg row_first_d;
@@ -85,221 +55,29 @@ module core16_winner_take_all (
     reg l0_q;
     reg [255:0] q0_d;
     reg [255:0] q0_q;
-    reg mask_0_d;
-    reg mask_0_q;
-    reg mask_1_d;
-    reg mask_1_q;
-    reg mask_2_d;
-    reg mask_2_q;
-    reg mask_3_d;
-    reg mask_3_q;
-    reg mask_4_d;
-    reg mask_4_q;
-    reg mask_5_d;
-    reg mask_5_q;
-    reg mask_6_d;
-    reg mask_6_q;
-    reg mask_7_d;
-    reg mask_7_q;
-    reg mask_8_d;
-    reg mask_8_q;
-    reg mask_9_d;
-    reg mask_9_q;
-    reg mask_10_d;
-    reg mask_10_q;
-    reg mask_11_d;
-    reg mask_11_q;
-    reg mask_12_d;
-    reg mask_12_q;
-    reg mask_13_d;
-    reg mask_13_q;
-    reg mask_14_d;
-    reg mask_14_q;
+    reg [14:0] mask_d;
+    reg [14:0] mask_q;
     reg skew_0_shift;
     reg [255:0] skew_0_d;
     wire [255:0] skew_0_q;
-    reg [15:0] lc_0_d;
-    reg [15:0] lc_0_q;
-    reg [15:0] lc_1_d;
-    reg [15:0] lc_1_q;
-    reg [15:0] lc_2_d;
-    reg [15:0] lc_2_q;
-    reg [15:0] lc_3_d;
-    reg [15:0] lc_3_q;
-    reg [15:0] lc_4_d;
-    reg [15:0] lc_4_q;
-    reg [15:0] lc_5_d;
-    reg [15:0] lc_5_q;
-    reg [15:0] lc_6_d;
-    reg [15:0] lc_6_q;
-    reg [15:0] lc_7_d;
-    reg [15:0] lc_7_q;
-    reg [15:0] lc_8_d;
-    reg [15:0] lc_8_q;
-    reg [15:0] lc_9_d;
-    reg [15:0] lc_9_q;
-    reg [15:0] lc_10_d;
-    reg [15:0] lc_10_q;
-    reg [15:0] lc_11_d;
-    reg [15:0] lc_11_q;
-    reg [15:0] lc_12_d;
-    reg [15:0] lc_12_q;
-    reg [15:0] lc_13_d;
-    reg [15:0] lc_13_q;
-    reg [15:0] lc_14_d;
-    reg [15:0] lc_14_q;
-    reg [7:0] ld_0_d;
-    reg [7:0] ld_0_q;
-    reg [7:0] ld_1_d;
-    reg [7:0] ld_1_q;
-    reg [7:0] ld_2_d;
-    reg [7:0] ld_2_q;
-    reg [7:0] ld_3_d;
-    reg [7:0] ld_3_q;
-    reg [7:0] ld_4_d;
-    reg [7:0] ld_4_q;
-    reg [7:0] ld_5_d;
-    reg [7:0] ld_5_q;
-    reg [7:0] ld_6_d;
-    reg [7:0] ld_6_q;
-    reg [7:0] ld_7_d;
-    reg [7:0] ld_7_q;
-    reg [7:0] ld_8_d;
-    reg [7:0] ld_8_q;
-    reg [7:0] ld_9_d;
-    reg [7:0] ld_9_q;
-    reg [7:0] ld_10_d;
-    reg [7:0] ld_10_q;
-    reg [7:0] ld_11_d;
-    reg [7:0] ld_11_q;
-    reg [7:0] ld_12_d;
-    reg [7:0] ld_12_q;
-    reg [7:0] ld_13_d;
-    reg [7:0] ld_13_q;
-    reg [7:0] ld_14_d;
-    reg [7:0] ld_14_q;
-    reg [15:0] rc_0_d;
-    reg [15:0] rc_0_q;
-    reg [15:0] rc_1_d;
-    reg [15:0] rc_1_q;
-    reg [15:0] rc_2_d;
-    reg [15:0] rc_2_q;
-    reg [15:0] rc_3_d;
-    reg [15:0] rc_3_q;
-    reg [15:0] rc_4_d;
-    reg [15:0] rc_4_q;
-    reg [15:0] rc_5_d;
-    reg [15:0] rc_5_q;
-    reg [15:0] rc_6_d;
-    reg [15:0] rc_6_q;
-    reg [15:0] rc_7_d;
-    reg [15:0] rc_7_q;
-    reg [15:0] rc_8_d;
-    reg [15:0] rc_8_q;
-    reg [15:0] rc_9_d;
-    reg [15:0] rc_9_q;
-    reg [15:0] rc_10_d;
-    reg [15:0] rc_10_q;
-    reg [15:0] rc_11_d;
-    reg [15:0] rc_11_q;
-    reg [15:0] rc_12_d;
-    reg [15:0] rc_12_q;
-    reg [15:0] rc_13_d;
-    reg [15:0] rc_13_q;
-    reg [15:0] rc_14_d;
-    reg [15:0] rc_14_q;
-    reg [7:0] rd_0_d;
-    reg [7:0] rd_0_q;
-    reg [7:0] rd_1_d;
-    reg [7:0] rd_1_q;
-    reg [7:0] rd_2_d;
-    reg [7:0] rd_2_q;
-    reg [7:0] rd_3_d;
-    reg [7:0] rd_3_q;
-    reg [7:0] rd_4_d;
-    reg [7:0] rd_4_q;
-    reg [7:0] rd_5_d;
-    reg [7:0] rd_5_q;
-    reg [7:0] rd_6_d;
-    reg [7:0] rd_6_q;
-    reg [7:0] rd_7_d;
-    reg [7:0] rd_7_q;
-    reg [7:0] rd_8_d;
-    reg [7:0] rd_8_q;
-    reg [7:0] rd_9_d;
-    reg [7:0] rd_9_q;
-    reg [7:0] rd_10_d;
-    reg [7:0] rd_10_q;
-    reg [7:0] rd_11_d;
-    reg [7:0] rd_11_q;
-    reg [7:0] rd_12_d;
-    reg [7:0] rd_12_q;
-    reg [7:0] rd_13_d;
-    reg [7:0] rd_13_q;
-    reg [7:0] rd_14_d;
-    reg [7:0] rd_14_q;
-    reg f_push_0_d;
-    reg f_push_0_q;
-    reg f_push_1_d;
-    reg f_push_1_q;
-    reg f_push_2_d;
-    reg f_push_2_q;
-    reg f_push_3_d;
-    reg f_push_3_q;
-    reg f_emit_0_d;
-    reg f_emit_0_q;
-    reg f_emit_1_d;
-    reg f_emit_1_q;
-    reg f_emit_2_d;
-    reg f_emit_2_q;
-    reg f_emit_3_d;
-    reg f_emit_3_q;
-    reg f_sof_0_d;
-    reg f_sof_0_q;
-    reg f_sof_1_d;
-    reg f_sof_1_q;
-    reg f_sof_2_d;
-    reg f_sof_2_q;
-    reg f_sof_3_d;
-    reg f_sof_3_q;
-    reg f_eol_0_d;
-    reg f_eol_0_q;
-    reg f_eol_1_d;
-    reg f_eol_1_q;
-    reg f_eol_2_d;
-    reg f_eol_2_q;
-    reg f_eol_3_d;
-    reg f_eol_3_q;
-    reg [7:0] dl_0_d;
-    reg [7:0] dl_0_q;
-    reg [7:0] dl_1_d;
-    reg [7:0] dl_1_q;
-    reg [7:0] dl_2_d;
-    reg [7:0] dl_2_q;
-    reg [7:0] dl_3_d;
-    reg [7:0] dl_3_q;
-    reg [7:0] dl_4_d;
-    reg [7:0] dl_4_q;
-    reg [7:0] dl_5_d;
-    reg [7:0] dl_5_q;
-    reg [7:0] dl_6_d;
-    reg [7:0] dl_6_q;
-    reg [7:0] dl_7_d;
-    reg [7:0] dl_7_q;
-    reg [7:0] dl_8_d;
-    reg [7:0] dl_8_q;
-    reg [7:0] dl_9_d;
-    reg [7:0] dl_9_q;
-    reg [7:0] dl_10_d;
-    reg [7:0] dl_10_q;
-    reg [7:0] dl_11_d;
-    reg [7:0] dl_11_q;
-    reg [7:0] dl_12_d;
-    reg [7:0] dl_12_q;
-    reg [7:0] dl_13_d;
-    reg [7:0] dl_13_q;
-    reg [7:0] dl_14_d;
-    reg [7:0] dl_14_q;
+    reg [239:0] lc_d;
+    reg [239:0] lc_q;
+    reg [119:0] ld_d;
+    reg [119:0] ld_q;
+    reg [239:0] rc_d;
+    reg [239:0] rc_q;
+    reg [119:0] rd_d;
+    reg [119:0] rd_q;
+    reg [3:0] f_push_d;
+    reg [3:0] f_push_q;
+    reg [3:0] f_emit_d;
+    reg [3:0] f_emit_q;
+    reg [3:0] f_sof_d;
+    reg [3:0] f_sof_q;
+    reg [3:0] f_eol_d;
+    reg [3:0] f_eol_q;
+    reg [119:0] dl_d;
+    reg [119:0] dl_q;
     reg ov_d;
     reg ov_q;
     reg osof_d;
@@ -308,6 +86,10 @@ module core16_winner_take_all (
     reg oeol_q;
     reg [15:0] od_d;
     reg [15:0] od_q;
+    integer k;
+    integer d;
+    integer n;
+    integer j;
 
     core16_skew_delay skew_0 (
         .clock(clock),
@@ -326,112 +108,16 @@ module core16_winner_take_all (
         s0_q <= s0_d;
         l0_q <= l0_d;
         q0_q <= q0_d;
-        mask_0_q <= mask_0_d;
-        mask_1_q <= mask_1_d;
-        mask_2_q <= mask_2_d;
-        mask_3_q <= mask_3_d;
-        mask_4_q <= mask_4_d;
-        mask_5_q <= mask_5_d;
-        mask_6_q <= mask_6_d;
-        mask_7_q <= mask_7_d;
-        mask_8_q <= mask_8_d;
-        mask_9_q <= mask_9_d;
-        mask_10_q <= mask_10_d;
-        mask_11_q <= mask_11_d;
-        mask_12_q <= mask_12_d;
-        mask_13_q <= mask_13_d;
-        mask_14_q <= mask_14_d;
-        lc_0_q <= lc_0_d;
-        lc_1_q <= lc_1_d;
-        lc_2_q <= lc_2_d;
-        lc_3_q <= lc_3_d;
-        lc_4_q <= lc_4_d;
-        lc_5_q <= lc_5_d;
-        lc_6_q <= lc_6_d;
-        lc_7_q <= lc_7_d;
-        lc_8_q <= lc_8_d;
-        lc_9_q <= lc_9_d;
-        lc_10_q <= lc_10_d;
-        lc_11_q <= lc_11_d;
-        lc_12_q <= lc_12_d;
-        lc_13_q <= lc_13_d;
-        lc_14_q <= lc_14_d;
-        ld_0_q <= ld_0_d;
-        ld_1_q <= ld_1_d;
-        ld_2_q <= ld_2_d;
-        ld_3_q <= ld_3_d;
-        ld_4_q <= ld_4_d;
-        ld_5_q <= ld_5_d;
-        ld_6_q <= ld_6_d;
-        ld_7_q <= ld_7_d;
-        ld_8_q <= ld_8_d;
-        ld_9_q <= ld_9_d;
-        ld_10_q <= ld_10_d;
-        ld_11_q <= ld_11_d;
-        ld_12_q <= ld_12_d;
-        ld_13_q <= ld_13_d;
-        ld_14_q <= ld_14_d;
-        rc_0_q <= rc_0_d;
-        rc_1_q <= rc_1_d;
-        rc_2_q <= rc_2_d;
-        rc_3_q <= rc_3_d;
-        rc_4_q <= rc_4_d;
-        rc_5_q <= rc_5_d;
-        rc_6_q <= rc_6_d;
-        rc_7_q <= rc_7_d;
-        rc_8_q <= rc_8_d;
-        rc_9_q <= rc_9_d;
-        rc_10_q <= rc_10_d;
-        rc_11_q <= rc_11_d;
-        rc_12_q <= rc_12_d;
-        rc_13_q <= rc_13_d;
-        rc_14_q <= rc_14_d;
-        rd_0_q <= rd_0_d;
-        rd_1_q <= rd_1_d;
-        rd_2_q <= rd_2_d;
-        rd_3_q <= rd_3_d;
-        rd_4_q <= rd_4_d;
-        rd_5_q <= rd_5_d;
-        rd_6_q <= rd_6_d;
-        rd_7_q <= rd_7_d;
-        rd_8_q <= rd_8_d;
-        rd_9_q <= rd_9_d;
-        rd_10_q <= rd_10_d;
-        rd_11_q <= rd_11_d;
-        rd_12_q <= rd_12_d;
-        rd_13_q <= rd_13_d;
-        rd_14_q <= rd_14_d;
-        f_push_0_q <= f_push_0_d;
-        f_push_1_q <= f_push_1_d;
-        f_push_2_q <= f_push_2_d;
-        f_push_3_q <= f_push_3_d;
-        f_emit_0_q <= f_emit_0_d;
-        f_emit_1_q <= f_emit_1_d;
-        f_emit_2_q <= f_emit_2_d;
-        f_emit_3_q <= f_emit_3_d;
-        f_sof_0_q <= f_sof_0_d;
-        f_sof_1_q <= f_sof_1_d;
-        f_sof_2_q <= f_sof_2_d;
-        f_sof_3_q <= f_sof_3_d;
-        f_eol_0_q <= f_eol_0_d;
-        f_eol_1_q <= f_eol_1_d;
-        f_eol_2_q <= f_eol_2_d;
-        f_eol_3_q <= f_eol_3_d;
-        dl_0_q <= dl_0_d;
-        dl_1_q <= dl_1_d;
-        dl_2_q <= dl_2_d;
-        dl_3_q <= dl_3_d;
-        dl_4_q <= dl_4_d;
-        dl_5_q <= dl_5_d;
-        dl_6_q <= dl_6_d;
-        dl_7_q <= dl_7_d;
-        dl_8_q <= dl_8_d;
-        dl_9_q <= dl_9_d;
-        dl_10_q <= dl_10_d;
-        dl_11_q <= dl_11_d;
-        dl_12_q <= dl_12_d;
-        dl_13_q <= dl_13_d;
-        dl_14_q <= dl_14_d;
+        mask_q <= mask_d;
+        lc_q <= lc_d;
+        ld_q <= ld_d;
+        rc_q <= rc_d;
+        rd_q <= rd_d;
+        f_push_q <= f_push_d;
+        f_emit_q <= f_emit_d;
+        f_sof_q <= f_sof_d;
+        f_eol_q <= f_eol_d;
+        dl_q <= dl_d;
         ov_q <= ov_d;
         osof_q <= osof_d;
         oeol_q <= oeol_d;
@@ -452,112 +138,16 @@ module core16_winner_take_all (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        mask_0_d = mask_0_q;
-        mask_1_d = mask_1_q;
-        mask_2_d = mask_2_q;
-        mask_3_d = mask_3_q;
-        mask_4_d = mask_4_q;
-        mask_5_d = mask_5_q;
-        mask_6_d = mask_6_q;
-        mask_7_d = mask_7_q;
-        mask_8_d = mask_8_q;
-        mask_9_d = mask_9_q;
-        mask_10_d = mask_10_q;
-        mask_11_d = mask_11_q;
-        mask_12_d = mask_12_q;
-        mask_13_d = mask_13_q;
-        mask_14_d = mask_14_q;
-        dl_0_d = dl_0_q;
-        dl_1_d = dl_1_q;
-        dl_2_d = dl_2_q;
-        dl_3_d = dl_3_q;
-        dl_4_d = dl_4_q;
-        dl_5_d = dl_5_q;
-        dl_6_d = dl_6_q;
-        dl_7_d = dl_7_q;
-        dl_8_d = dl_8_q;
-        dl_9_d = dl_9_q;
-        dl_10_d = dl_10_q;
-        dl_11_d = dl_11_q;
-        dl_12_d = dl_12_q;
-        dl_13_d = dl_13_q;
-        dl_14_d = dl_14_q;
-        lc_0_d = lc_0_q;
-        ld_0_d = ld_0_q;
-        lc_1_d = lc_1_q;
-        ld_1_d = ld_1_q;
-        lc_2_d = lc_2_q;
-        ld_2_d = ld_2_q;
-        lc_3_d = lc_3_q;
-        ld_3_d = ld_3_q;
-        lc_4_d = lc_4_q;
-        ld_4_d = ld_4_q;
-        lc_5_d = lc_5_q;
-        ld_5_d = ld_5_q;
-        lc_6_d = lc_6_q;
-        ld_6_d = ld_6_q;
-        lc_7_d = lc_7_q;
-        ld_7_d = ld_7_q;
-        lc_8_d = lc_8_q;
-        ld_8_d = ld_8_q;
-        lc_9_d = lc_9_q;
-        ld_9_d = ld_9_q;
-        lc_10_d = lc_10_q;
-        ld_10_d = ld_10_q;
-        lc_11_d = lc_11_q;
-        ld_11_d = ld_11_q;
-        lc_12_d = lc_12_q;
-        ld_12_d = ld_12_q;
-        lc_13_d = lc_13_q;
-        ld_13_d = ld_13_q;
-        lc_14_d = lc_14_q;
-        ld_14_d = ld_14_q;
-        rc_0_d = rc_0_q;
-        rd_0_d = rd_0_q;
-        rc_1_d = rc_1_q;
-        rd_1_d = rd_1_q;
-        rc_2_d = rc_2_q;
-        rd_2_d = rd_2_q;
-        rc_3_d = rc_3_q;
-        rd_3_d = rd_3_q;
-        rc_4_d = rc_4_q;
-        rd_4_d = rd_4_q;
-        rc_5_d = rc_5_q;
-        rd_5_d = rd_5_q;
-        rc_6_d = rc_6_q;
-        rd_6_d = rd_6_q;
-        rc_7_d = rc_7_q;
-        rd_7_d = rd_7_q;
-        rc_8_d = rc_8_q;
-        rd_8_d = rd_8_q;
-        rc_9_d = rc_9_q;
-        rd_9_d = rd_9_q;
-        rc_10_d = rc_10_q;
-        rd_10_d = rd_10_q;
-        rc_11_d = rc_11_q;
-        rd_11_d = rd_11_q;
-        rc_12_d = rc_12_q;
-        rd_12_d = rd_12_q;
-        rc_13_d = rc_13_q;
-        rd_13_d = rd_13_q;
-        rc_14_d = rc_14_q;
-        rd_14_d = rd_14_q;
-        f_push_0_d = f_push_0_q;
-        f_emit_0_d = f_emit_0_q;
-        f_sof_0_d = f_sof_0_q;
-        f_eol_0_d = f_eol_0_q;
-        f_push_1_d = f_push_1_q;
-        f_emit_1_d = f_emit_1_q;
-        f_sof_1_d = f_sof_1_q;
-        f_eol_1_d = f_eol_1_q;
-        f_push_2_d = f_push_2_q;
-        f_emit_2_d = f_emit_2_q;
-        f_sof_2_d = f_sof_2_q;
-        f_eol_2_d = f_eol_2_q;
-        f_push_3_d = f_push_3_q;
-        f_emit_3_d = f_emit_3_q;
-        f_sof_3_d = f_sof_3_q;
-        f_eol_3_d = f_eol_3_q;
+        mask_d = mask_q;
+        dl_d = dl_q;
+        lc_d = lc_q;
+        ld_d = ld_q;
+        rc_d = rc_q;
+        rd_d = rd_q;
+        f_push_d = f_push_q;
+        f_emit_d = f_emit_q;
+        f_sof_d = f_sof_q;
+        f_eol_d = f_eol_q;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;
@@ -594,21 +184,10 @@ module core16_winner_take_all (
                 tail_d = 1'b1;
                 tc_d = 8'd0;
             end
-            mask_0_d = emit_tail && mask_1_q;
-            mask_1_d = emit_tail && mask_2_q;
-            mask_2_d = emit_tail && mask_3_q;
-            mask_3_d = emit_tail && mask_4_q;
-            mask_4_d = emit_tail && mask_5_q;
-            mask_5_d = emit_tail && mask_6_q;
-            mask_6_d = emit_tail && mask_7_q;
-            mask_7_d = emit_tail && mask_8_q;
-            mask_8_d = emit_tail && mask_9_q;
-            mask_9_d = emit_tail && mask_10_q;
-            mask_10_d = emit_tail && mask_11_q;
-            mask_11_d = emit_tail && mask_12_q;
-            mask_12_d = emit_tail && mask_13_q;
-            mask_13_d = emit_tail && mask_14_q;
-            mask_14_d = emit_tail;
+            for (k = 0; k < 14; k = k + 1) begin
+                mask_d[k] = emit_tail && mask_q[k + 1];
+            end
+            mask_d[14] = emit_tail;
         end
         if (en) begin
             p0_d = push;
@@ -619,337 +198,85 @@ module core16_winner_take_all (
         end
         skew_0_shift = en && p0_q;
         skew_0_d = q0_q;
-        leaf_l_0 = q0_q[15:0] ^ sign16;
-        leaf_l_1 = q0_q[31:16] ^ sign16;
-        leaf_l_2 = q0_q[47:32] ^ sign16;
-        leaf_l_3 = q0_q[63:48] ^ sign16;
-        leaf_l_4 = q0_q[79:64] ^ sign16;
-        leaf_l_5 = q0_q[95:80] ^ sign16;
-        leaf_l_6 = q0_q[111:96] ^ sign16;
-        leaf_l_7 = q0_q[127:112] ^ sign16;
-        leaf_l_8 = q0_q[143:128] ^ sign16;
-        leaf_l_9 = q0_q[159:144] ^ sign16;
-        leaf_l_10 = q0_q[175:160] ^ sign16;
-        leaf_l_11 = q0_q[191:176] ^ sign16;
-        leaf_l_12 = q0_q[207:192] ^ sign16;
-        leaf_l_13 = q0_q[223:208] ^ sign16;
-        leaf_l_14 = q0_q[239:224] ^ sign16;
-        leaf_l_15 = q0_q[255:240] ^ sign16;
-        leaf_r_0 = skew_0_q[15:0] ^ sign16;
-        leaf_r_1 = skew_0_q[31:16] ^ sign16;
-        if (mask_0_q) begin
-            leaf_r_1 = never;
+        for (d = 0; d < 16; d = d + 1) begin
+            leaf_l[d * 16 +: 16] = q0_q[d * 16 +: 16] ^ sign16;
         end
-        leaf_r_2 = skew_0_q[47:32] ^ sign16;
-        if (mask_1_q) begin
-            leaf_r_2 = never;
-        end
-        leaf_r_3 = skew_0_q[63:48] ^ sign16;
-        if (mask_2_q) begin
-            leaf_r_3 = never;
-        end
-        leaf_r_4 = skew_0_q[79:64] ^ sign16;
-        if (mask_3_q) begin
-            leaf_r_4 = never;
-        end
-        leaf_r_5 = skew_0_q[95:80] ^ sign16;
-        if (mask_4_q) begin
-            leaf_r_5 = never;
-        end
-        leaf_r_6 = skew_0_q[111:96] ^ sign16;
-        if (mask_5_q) begin
-            leaf_r_6 = never;
-        end
-        leaf_r_7 = skew_0_q[127:112] ^ sign16;
-        if (mask_6_q) begin
-            leaf_r_7 = never;
-        end
-        leaf_r_8 = skew_0_q[143:128] ^ sign16;
-        if (mask_7_q) begin
-            leaf_r_8 = never;
-        end
-        leaf_r_9 = skew_0_q[159:144] ^ sign16;
-        if (mask_8_q) begin
-            leaf_r_9 = never;
-        end
-        leaf_r_10 = skew_0_q[175:160] ^ sign16;
-        if (mask_9_q) begin
-            leaf_r_10 = never;
-        end
-        leaf_r_11 = skew_0_q[191:176] ^ sign16;
-        if (mask_10_q) begin
-            leaf_r_11 = never;
-        end
-        leaf_r_12 = skew_0_q[207:192] ^ sign16;
-        if (mask_11_q) begin
-            leaf_r_12 = never;
-        end
-        leaf_r_13 = skew_0_q[223:208] ^ sign16;
-        if (mask_12_q) begin
-            leaf_r_13 = never;
-        end
-        leaf_r_14 = skew_0_q[239:224] ^ sign16;
-        if (mask_13_q) begin
-            leaf_r_14 = never;
-        end
-        leaf_r_15 = skew_0_q[255:240] ^ sign16;
-        if (mask_14_q) begin
-            leaf_r_15 = never;
+        leaf_r[0 +: 16] = skew_0_q[0 +: 16] ^ sign16;
+        for (d = 1; d < 16; d = d + 1) begin
+            leaf_r[d * 16 +: 16] = skew_0_q[d * 16 +: 16] ^ sign16;
+            if (mask_q[d - 1]) begin
+                leaf_r[d * 16 +: 16] = never;
+            end
         end
         if (en) begin
-            if (leaf_l_1 < leaf_l_0) begin
-                lc_7_d = leaf_l_1;
-                ld_7_d = top_bit;
-            end else begin
-                lc_7_d = leaf_l_0;
-                ld_7_d = 8'd0;
+            for (n = 8; n < 16; n = n + 1) begin
+                if (leaf_l[n * 32 - 240 +: 16] < leaf_l[n * 32 - 256 +: 16]) begin
+                    lc_d[n * 16 - 16 +: 16] = leaf_l[n * 32 - 240 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = top_bit;
+                end else begin
+                    lc_d[n * 16 - 16 +: 16] = leaf_l[n * 32 - 256 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = 8'd0;
+                end
             end
-            if (leaf_l_3 < leaf_l_2) begin
-                lc_8_d = leaf_l_3;
-                ld_8_d = top_bit;
-            end else begin
-                lc_8_d = leaf_l_2;
-                ld_8_d = 8'd0;
+            for (n = 8; n < 16; n = n + 1) begin
+                if (leaf_r[n * 32 - 240 +: 16] < leaf_r[n * 32 - 256 +: 16]) begin
+                    rc_d[n * 16 - 16 +: 16] = leaf_r[n * 32 - 240 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = top_bit;
+                end else begin
+                    rc_d[n * 16 - 16 +: 16] = leaf_r[n * 32 - 256 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = 8'd0;
+                end
             end
-            if (leaf_l_5 < leaf_l_4) begin
-                lc_9_d = leaf_l_5;
-                ld_9_d = top_bit;
-            end else begin
-                lc_9_d = leaf_l_4;
-                ld_9_d = 8'd0;
+            for (n = 1; n < 8; n = n + 1) begin
+                if (lc_q[n * 32 +: 16] < lc_q[n * 32 - 16 +: 16]) begin
+                    lc_d[n * 16 - 16 +: 16] = lc_q[n * 32 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = (ld_q[n * 16 +: 8] >> 8'd1) | top_bit;
+                end else begin
+                    lc_d[n * 16 - 16 +: 16] = lc_q[n * 32 - 16 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = ld_q[n * 16 - 8 +: 8] >> 8'd1;
+                end
             end
-            if (leaf_l_7 < leaf_l_6) begin
-                lc_10_d = leaf_l_7;
-                ld_10_d = top_bit;
-            end else begin
-                lc_10_d = leaf_l_6;
-                ld_10_d = 8'd0;
+            for (n = 1; n < 8; n = n + 1) begin
+                if (rc_q[n * 32 +: 16] < rc_q[n * 32 - 16 +: 16]) begin
+                    rc_d[n * 16 - 16 +: 16] = rc_q[n * 32 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = (rd_q[n * 16 +: 8] >> 8'd1) | top_bit;
+                end else begin
+                    rc_d[n * 16 - 16 +: 16] = rc_q[n * 32 - 16 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = rd_q[n * 16 - 8 +: 8] >> 8'd1;
+                end
             end
-            if (leaf_l_9 < leaf_l_8) begin
-                lc_11_d = leaf_l_9;
-                ld_11_d = top_bit;
-            end else begin
-                lc_11_d = leaf_l_8;
-                ld_11_d = 8'd0;
+            f_push_d[0] = p0_q;
+            f_emit_d[0] = e0_q;
+            f_sof_d[0] = s0_q;
+            f_eol_d[0] = l0_q;
+            for (j = 1; j < 4; j = j + 1) begin
+                f_push_d[j] = f_push_q[j - 1];
             end
-            if (leaf_l_11 < leaf_l_10) begin
-                lc_12_d = leaf_l_11;
-                ld_12_d = top_bit;
-            end else begin
-                lc_12_d = leaf_l_10;
-                ld_12_d = 8'd0;
+            for (j = 1; j < 4; j = j + 1) begin
+                f_emit_d[j] = f_emit_q[j - 1];
             end
-            if (leaf_l_13 < leaf_l_12) begin
-                lc_13_d = leaf_l_13;
-                ld_13_d = top_bit;
-            end else begin
-                lc_13_d = leaf_l_12;
-                ld_13_d = 8'd0;
+            for (j = 1; j < 4; j = j + 1) begin
+                f_sof_d[j] = f_sof_q[j - 1];
             end
-            if (leaf_l_15 < leaf_l_14) begin
-                lc_14_d = leaf_l_15;
-                ld_14_d = top_bit;
-            end else begin
-                lc_14_d = leaf_l_14;
-                ld_14_d = 8'd0;
+            for (j = 1; j < 4; j = j + 1) begin
+                f_eol_d[j] = f_eol_q[j - 1];
             end
-            if (leaf_r_1 < leaf_r_0) begin
-                rc_7_d = leaf_r_1;
-                rd_7_d = top_bit;
-            end else begin
-                rc_7_d = leaf_r_0;
-                rd_7_d = 8'd0;
-            end
-            if (leaf_r_3 < leaf_r_2) begin
-                rc_8_d = leaf_r_3;
-                rd_8_d = top_bit;
-            end else begin
-                rc_8_d = leaf_r_2;
-                rd_8_d = 8'd0;
-            end
-            if (leaf_r_5 < leaf_r_4) begin
-                rc_9_d = leaf_r_5;
-                rd_9_d = top_bit;
-            end else begin
-                rc_9_d = leaf_r_4;
-                rd_9_d = 8'd0;
-            end
-            if (leaf_r_7 < leaf_r_6) begin
-                rc_10_d = leaf_r_7;
-                rd_10_d = top_bit;
-            end else begin
-                rc_10_d = leaf_r_6;
-                rd_10_d = 8'd0;
-            end
-            if (leaf_r_9 < leaf_r_8) begin
-                rc_11_d = leaf_r_9;
-                rd_11_d = top_bit;
-            end else begin
-                rc_11_d = leaf_r_8;
-                rd_11_d = 8'd0;
-            end
-            if (leaf_r_11 < leaf_r_10) begin
-                rc_12_d = leaf_r_11;
-                rd_12_d = top_bit;
-            end else begin
-                rc_12_d = leaf_r_10;
-                rd_12_d = 8'd0;
-            end
-            if (leaf_r_13 < leaf_r_12) begin
-                rc_13_d = leaf_r_13;
-                rd_13_d = top_bit;
-            end else begin
-                rc_13_d = leaf_r_12;
-                rd_13_d = 8'd0;
-            end
-            if (leaf_r_15 < leaf_r_14) begin
-                rc_14_d = leaf_r_15;
-                rd_14_d = top_bit;
-            end else begin
-                rc_14_d = leaf_r_14;
-                rd_14_d = 8'd0;
-            end
-            if (lc_2_q < lc_1_q) begin
-                lc_0_d = lc_2_q;
-                ld_0_d = (ld_2_q >> 8'd1) | top_bit;
-            end else begin
-                lc_0_d = lc_1_q;
-                ld_0_d = ld_1_q >> 8'd1;
-            end
-            if (lc_4_q < lc_3_q) begin
-                lc_1_d = lc_4_q;
-                ld_1_d = (ld_4_q >> 8'd1) | top_bit;
-            end else begin
-                lc_1_d = lc_3_q;
-                ld_1_d = ld_3_q >> 8'd1;
-            end
-            if (lc_6_q < lc_5_q) begin
-                lc_2_d = lc_6_q;
-                ld_2_d = (ld_6_q >> 8'd1) | top_bit;
-            end else begin
-                lc_2_d = lc_5_q;
-                ld_2_d = ld_5_q >> 8'd1;
-            end
-            if (lc_8_q < lc_7_q) begin
-                lc_3_d = lc_8_q;
-                ld_3_d = (ld_8_q >> 8'd1) | top_bit;
-            end else begin
-                lc_3_d = lc_7_q;
-                ld_3_d = ld_7_q >> 8'd1;
-            end
-            if (lc_10_q < lc_9_q) begin
-                lc_4_d = lc_10_q;
-                ld_4_d = (ld_10_q >> 8'd1) | top_bit;
-            end else begin
-                lc_4_d = lc_9_q;
-                ld_4_d = ld_9_q >> 8'd1;
-            end
-            if (lc_12_q < lc_11_q) begin
-                lc_5_d = lc_12_q;
-                ld_5_d = (ld_12_q >> 8'd1) | top_bit;
-            end else begin
-                lc_5_d = lc_11_q;
-                ld_5_d = ld_11_q >> 8'd1;
-            end
-            if (lc_14_q < lc_13_q) begin
-                lc_6_d = lc_14_q;
-                ld_6_d = (ld_14_q >> 8'd1) | top_bit;
-            end else begin
-                lc_6_d = lc_13_q;
-                ld_6_d = ld_13_q >> 8'd1;
-            end
-            if (rc_2_q < rc_1_q) begin
-                rc_0_d = rc_2_q;
-                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
-            end else begin
-                rc_0_d = rc_1_q;
-                rd_0_d = rd_1_q >> 8'd1;
-            end
-            if (rc_4_q < rc_3_q) begin
-                rc_1_d = rc_4_q;
-                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
-            end else begin
-                rc_1_d = rc_3_q;
-                rd_1_d = rd_3_q >> 8'd1;
-            end
-            if (rc_6_q < rc_5_q) begin
-                rc_2_d = rc_6_q;
-                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
-            end else begin
-                rc_2_d = rc_5_q;
-                rd_2_d = rd_5_q >> 8'd1;
-            end
-            if (rc_8_q < rc_7_q) begin
-                rc_3_d = rc_8_q;
-                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
-            end else begin
-                rc_3_d = rc_7_q;
-                rd_3_d = rd_7_q >> 8'd1;
-            end
-            if (rc_10_q < rc_9_q) begin
-                rc_4_d = rc_10_q;
-                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
-            end else begin
-                rc_4_d = rc_9_q;
-                rd_4_d = rd_9_q >> 8'd1;
-            end
-            if (rc_12_q < rc_11_q) begin
-                rc_5_d = rc_12_q;
-                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
-            end else begin
-                rc_5_d = rc_11_q;
-                rd_5_d = rd_11_q >> 8'd1;
-            end
-            if (rc_14_q < rc_13_q) begin
-                rc_6_d = rc_14_q;
-                rd_6_d = (rd_14_q >> 8'd1) | top_bit;
-            end else begin
-                rc_6_d = rc_13_q;
-                rd_6_d = rd_13_q >> 8'd1;
-            end
-            f_push_0_d = p0_q;
-            f_emit_0_d = e0_q;
-            f_sof_0_d = s0_q;
-            f_eol_0_d = l0_q;
-            f_push_1_d = f_push_0_q;
-            f_emit_1_d = f_emit_0_q;
-            f_sof_1_d = f_sof_0_q;
-            f_eol_1_d = f_eol_0_q;
-            f_push_2_d = f_push_1_q;
-            f_emit_2_d = f_emit_1_q;
-            f_sof_2_d = f_sof_1_q;
-            f_eol_2_d = f_eol_1_q;
-            f_push_3_d = f_push_2_q;
-            f_emit_3_d = f_emit_2_q;
-            f_sof_3_d = f_sof_2_q;
-            f_eol_3_d = f_eol_2_q;
         end
-        if (en && f_push_3_q) begin
-            dl_0_d = ld_0_q;
-            dl_1_d = dl_0_q;
-            dl_2_d = dl_1_q;
-            dl_3_d = dl_2_q;
-            dl_4_d = dl_3_q;
-            dl_5_d = dl_4_q;
-            dl_6_d = dl_5_q;
-            dl_7_d = dl_6_q;
-            dl_8_d = dl_7_q;
-            dl_9_d = dl_8_q;
-            dl_10_d = dl_9_q;
-            dl_11_d = dl_10_q;
-            dl_12_d = dl_11_q;
-            dl_13_d = dl_12_q;
-            dl_14_d = dl_13_q;
+        if (en && f_push_q[3]) begin
+            dl_d[0 +: 8] = ld_q[0 +: 8];
+            for (k = 1; k < 15; k = k + 1) begin
+                dl_d[k * 8 +: 8] = dl_q[k * 8 - 8 +: 8];
+            end
         end
         if (en) begin
-            ov_d = f_emit_3_q;
-            osof_d = f_sof_3_q;
-            oeol_d = f_eol_3_q;
+            ov_d = f_emit_q[3];
+            osof_d = f_sof_q[3];
+            oeol_d = f_eol_q[3];
         end
         od_l = 8'd0;
-        od_l = dl_14_q >> disp_shift;
+        od_l = dl_q[112 +: 8] >> disp_shift;
         od_r = 8'd0;
-        od_r = rd_0_q >> disp_shift;
+        od_r = rd_q[0 +: 8] >> disp_shift;
         if (en) begin
             od_d[7:0] = od_l;
             od_d[15:8] = od_r;
@@ -960,14 +287,8 @@ module core16_winner_take_all (
             tail_d = 1'b0;
             p0_d = 1'b0;
             e0_d = 1'b0;
-            f_push_0_d = 1'b0;
-            f_emit_0_d = 1'b0;
-            f_push_1_d = 1'b0;
-            f_emit_1_d = 1'b0;
-            f_push_2_d = 1'b0;
-            f_emit_2_d = 1'b0;
-            f_push_3_d = 1'b0;
-            f_emit_3_d = 1'b0;
+            f_push_d = {4{(1'b0)}};
+            f_emit_d = {4{(1'b0)}};
             ov_d = 1'b0;
         end
         out_valid = ov_q;

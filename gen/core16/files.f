@@ -4,7 +4,6 @@ core16_frame_sync.v
 core16_ram_sdp.v
 core16_grey_grad.v
 core16_cost_unit.v
-core16_pack_2.v
 core16_lane_ram_tdp.v
 core16_lane_ram_sdp.v
 core16_lane_ram_sdp_2.v

@@ -70,39 +70,7 @@ module core32 (
     wire s_grey_grad_out_sof;
     wire s_grey_grad_out_eol;
     wire [81:0] s_grey_grad_out_data;
-    reg [7:0] cost_pack_parts_0;
-    reg [7:0] cost_pack_parts_1;
-    reg [7:0] cost_pack_parts_2;
-    reg [7:0] cost_pack_parts_3;
-    reg [7:0] cost_pack_parts_4;
-    reg [7:0] cost_pack_parts_5;
-    reg [7:0] cost_pack_parts_6;
-    reg [7:0] cost_pack_parts_7;
-    reg [7:0] cost_pack_parts_8;
-    reg [7:0] cost_pack_parts_9;
-    reg [7:0] cost_pack_parts_10;
-    reg [7:0] cost_pack_parts_11;
-    reg [7:0] cost_pack_parts_12;
-    reg [7:0] cost_pack_parts_13;
-    reg [7:0] cost_pack_parts_14;
-    reg [7:0] cost_pack_parts_15;
-    reg [7:0] cost_pack_parts_16;
-    reg [7:0] cost_pack_parts_17;
-    reg [7:0] cost_pack_parts_18;
-    reg [7:0] cost_pack_parts_19;
-    reg [7:0] cost_pack_parts_20;
-    reg [7:0] cost_pack_parts_21;
-    reg [7:0] cost_pack_parts_22;
-    reg [7:0] cost_pack_parts_23;
-    reg [7:0] cost_pack_parts_24;
-    reg [7:0] cost_pack_parts_25;
-    reg [7:0] cost_pack_parts_26;
-    reg [7:0] cost_pack_parts_27;
-    reg [7:0] cost_pack_parts_28;
-    reg [7:0] cost_pack_parts_29;
-    reg [7:0] cost_pack_parts_30;
-    reg [7:0] cost_pack_parts_31;
-    reg [7:0] cost_pack_parts_32;
+    reg [263:0] cost_pack_parts;
     wire [263:0] cost_pack_y;
     reg s_cvc_reset_n;
     reg s_cvc_in_valid;
@@ -227,106 +195,13 @@ module core32 (
     wire cvf_in_ready;
     reg cvf_in_sof;
     reg [7:0] cvf_in_i;
-    reg [7:0] cvf_in_cost_0;
-    reg [7:0] cvf_in_cost_1;
-    reg [7:0] cvf_in_cost_2;
-    reg [7:0] cvf_in_cost_3;
-    reg [7:0] cvf_in_cost_4;
-    reg [7:0] cvf_in_cost_5;
-    reg [7:0] cvf_in_cost_6;
-    reg [7:0] cvf_in_cost_7;
-    reg [7:0] cvf_in_cost_8;
-    reg [7:0] cvf_in_cost_9;
-    reg [7:0] cvf_in_cost_10;
-    reg [7:0] cvf_in_cost_11;
-    reg [7:0] cvf_in_cost_12;
-    reg [7:0] cvf_in_cost_13;
-    reg [7:0] cvf_in_cost_14;
-    reg [7:0] cvf_in_cost_15;
-    reg [7:0] cvf_in_cost_16;
-    reg [7:0] cvf_in_cost_17;
-    reg [7:0] cvf_in_cost_18;
-    reg [7:0] cvf_in_cost_19;
-    reg [7:0] cvf_in_cost_20;
-    reg [7:0] cvf_in_cost_21;
-    reg [7:0] cvf_in_cost_22;
-    reg [7:0] cvf_in_cost_23;
-    reg [7:0] cvf_in_cost_24;
-    reg [7:0] cvf_in_cost_25;
-    reg [7:0] cvf_in_cost_26;
-    reg [7:0] cvf_in_cost_27;
-    reg [7:0] cvf_in_cost_28;
-    reg [7:0] cvf_in_cost_29;
-    reg [7:0] cvf_in_cost_30;
-    reg [7:0] cvf_in_cost_31;
+    reg [255:0] cvf_in_cost;
     wire cvf_out_valid;
     reg cvf_out_ready;
     wire cvf_out_sof;
     wire cvf_out_eol;
-    wire [15:0] cvf_out_q_0;
-    wire [15:0] cvf_out_q_1;
-    wire [15:0] cvf_out_q_2;
-    wire [15:0] cvf_out_q_3;
-    wire [15:0] cvf_out_q_4;
-    wire [15:0] cvf_out_q_5;
-    wire [15:0] cvf_out_q_6;
-    wire [15:0] cvf_out_q_7;
-    wire [15:0] cvf_out_q_8;
-    wire [15:0] cvf_out_q_9;
-    wire [15:0] cvf_out_q_10;
-    wire [15:0] cvf_out_q_11;
-    wire [15:0] cvf_out_q_12;
-    wire [15:0] cvf_out_q_13;
-    wire [15:0] cvf_out_q_14;
-    wire [15:0] cvf_out_q_15;
-    wire [15:0] cvf_out_q_16;
-    wire [15:0] cvf_out_q_17;
-    wire [15:0] cvf_out_q_18;
-    wire [15:0] cvf_out_q_19;
-    wire [15:0] cvf_out_q_20;
-    wire [15:0] cvf_out_q_21;
-    wire [15:0] cvf_out_q_22;
-    wire [15:0] cvf_out_q_23;
-    wire [15:0] cvf_out_q_24;
-    wire [15:0] cvf_out_q_25;
-    wire [15:0] cvf_out_q_26;
-    wire [15:0] cvf_out_q_27;
-    wire [15:0] cvf_out_q_28;
-    wire [15:0] cvf_out_q_29;
-    wire [15:0] cvf_out_q_30;
-    wire [15:0] cvf_out_q_31;
-    reg [15:0] q_pack_parts_0;
-    reg [15:0] q_pack_parts_1;
-    reg [15:0] q_pack_parts_2;
-    reg [15:0] q_pack_parts_3;
-    reg [15:0] q_pack_parts_4;
-    reg [15:0] q_pack_parts_5;
-    reg [15:0] q_pack_parts_6;
-    reg [15:0] q_pack_parts_7;
-    reg [15:0] q_pack_parts_8;
-    reg [15:0] q_pack_parts_9;
-    reg [15:0] q_pack_parts_10;
-    reg [15:0] q_pack_parts_11;
-    reg [15:0] q_pack_parts_12;
-    reg [15:0] q_pack_parts_13;
-    reg [15:0] q_pack_parts_14;
-    reg [15:0] q_pack_parts_15;
-    reg [15:0] q_pack_parts_16;
-    reg [15:0] q_pack_parts_17;
-    reg [15:0] q_pack_parts_18;
-    reg [15:0] q_pack_parts_19;
-    reg [15:0] q_pack_parts_20;
-    reg [15:0] q_pack_parts_21;
-    reg [15:0] q_pack_parts_22;
-    reg [15:0] q_pack_parts_23;
-    reg [15:0] q_pack_parts_24;
-    reg [15:0] q_pack_parts_25;
-    reg [15:0] q_pack_parts_26;
-    reg [15:0] q_pack_parts_27;
-    reg [15:0] q_pack_parts_28;
-    reg [15:0] q_pack_parts_29;
-    reg [15:0] q_pack_parts_30;
-    reg [15:0] q_pack_parts_31;
+    wire [511:0] cvf_out_q;
+    reg [511:0] q_pack_parts;
     wire [511:0] q_pack_y;
     reg wta_reset_n;
     reg wta_in_valid;
@@ -368,6 +243,7 @@ module core32 (
     wire median_out_sof;
     wire median_out_eol;
     wire [7:0] median_out_data;
+    integer d;
 
     core32_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
@@ -429,40 +305,8 @@ module core32 (
         .out_data(s_grey_grad_out_data)
     );
 
-    core32_pack cost_pack (
-        .parts_0(cost_pack_parts_0),
-        .parts_1(cost_pack_parts_1),
-        .parts_2(cost_pack_parts_2),
-        .parts_3(cost_pack_parts_3),
-        .parts_4(cost_pack_parts_4),
-        .parts_5(cost_pack_parts_5),
-        .parts_6(cost_pack_parts_6),
-        .parts_7(cost_pack_parts_7),
-        .parts_8(cost_pack_parts_8),
-        .parts_9(cost_pack_parts_9),
-        .parts_10(cost_pack_parts_10),
-        .parts_11(cost_pack_parts_11),
-        .parts_12(cost_pack_parts_12),
-        .parts_13(cost_pack_parts_13),
-        .parts_14(cost_pack_parts_14),
-        .parts_15(cost_pack_parts_15),
-        .parts_16(cost_pack_parts_16),
-        .parts_17(cost_pack_parts_17),
-        .parts_18(cost_pack_parts_18),
-        .parts_19(cost_pack_parts_19),
-        .parts_20(cost_pack_parts_20),
-        .parts_21(cost_pack_parts_21),
-        .parts_22(cost_pack_parts_22),
-        .parts_23(cost_pack_parts_23),
-        .parts_24(cost_pack_parts_24),
-        .parts_25(cost_pack_parts_25),
-        .parts_26(cost_pack_parts_26),
-        .parts_27(cost_pack_parts_27),
-        .parts_28(cost_pack_parts_28),
-        .parts_29(cost_pack_parts_29),
-        .parts_30(cost_pack_parts_30),
-        .parts_31(cost_pack_parts_31),
-        .parts_32(cost_pack_parts_32),
+    core32_pack #(.PARTS_W(264)) cost_pack (
+        .parts(cost_pack_parts),
         .y(cost_pack_y)
     );
 
@@ -635,109 +479,16 @@ module core32 (
         .in_ready(cvf_in_ready),
         .in_sof(cvf_in_sof),
         .in_i(cvf_in_i),
-        .in_cost_0(cvf_in_cost_0),
-        .in_cost_1(cvf_in_cost_1),
-        .in_cost_2(cvf_in_cost_2),
-        .in_cost_3(cvf_in_cost_3),
-        .in_cost_4(cvf_in_cost_4),
-        .in_cost_5(cvf_in_cost_5),
-        .in_cost_6(cvf_in_cost_6),
-        .in_cost_7(cvf_in_cost_7),
-        .in_cost_8(cvf_in_cost_8),
-        .in_cost_9(cvf_in_cost_9),
-        .in_cost_10(cvf_in_cost_10),
-        .in_cost_11(cvf_in_cost_11),
-        .in_cost_12(cvf_in_cost_12),
-        .in_cost_13(cvf_in_cost_13),
-        .in_cost_14(cvf_in_cost_14),
-        .in_cost_15(cvf_in_cost_15),
-        .in_cost_16(cvf_in_cost_16),
-        .in_cost_17(cvf_in_cost_17),
-        .in_cost_18(cvf_in_cost_18),
-        .in_cost_19(cvf_in_cost_19),
-        .in_cost_20(cvf_in_cost_20),
-        .in_cost_21(cvf_in_cost_21),
-        .in_cost_22(cvf_in_cost_22),
-        .in_cost_23(cvf_in_cost_23),
-        .in_cost_24(cvf_in_cost_24),
-        .in_cost_25(cvf_in_cost_25),
-        .in_cost_26(cvf_in_cost_26),
-        .in_cost_27(cvf_in_cost_27),
-        .in_cost_28(cvf_in_cost_28),
-        .in_cost_29(cvf_in_cost_29),
-        .in_cost_30(cvf_in_cost_30),
-        .in_cost_31(cvf_in_cost_31),
+        .in_cost(cvf_in_cost),
         .out_valid(cvf_out_valid),
         .out_ready(cvf_out_ready),
         .out_sof(cvf_out_sof),
         .out_eol(cvf_out_eol),
-        .out_q_0(cvf_out_q_0),
-        .out_q_1(cvf_out_q_1),
-        .out_q_2(cvf_out_q_2),
-        .out_q_3(cvf_out_q_3),
-        .out_q_4(cvf_out_q_4),
-        .out_q_5(cvf_out_q_5),
-        .out_q_6(cvf_out_q_6),
-        .out_q_7(cvf_out_q_7),
-        .out_q_8(cvf_out_q_8),
-        .out_q_9(cvf_out_q_9),
-        .out_q_10(cvf_out_q_10),
-        .out_q_11(cvf_out_q_11),
-        .out_q_12(cvf_out_q_12),
-        .out_q_13(cvf_out_q_13),
-        .out_q_14(cvf_out_q_14),
-        .out_q_15(cvf_out_q_15),
-        .out_q_16(cvf_out_q_16),
-        .out_q_17(cvf_out_q_17),
-        .out_q_18(cvf_out_q_18),
-        .out_q_19(cvf_out_q_19),
-        .out_q_20(cvf_out_q_20),
-        .out_q_21(cvf_out_q_21),
-        .out_q_22(cvf_out_q_22),
-        .out_q_23(cvf_out_q_23),
-        .out_q_24(cvf_out_q_24),
-        .out_q_25(cvf_out_q_25),
-        .out_q_26(cvf_out_q_26),
-        .out_q_27(cvf_out_q_27),
-        .out_q_28(cvf_out_q_28),
-        .out_q_29(cvf_out_q_29),
-        .out_q_30(cvf_out_q_30),
-        .out_q_31(cvf_out_q_31)
+        .out_q(cvf_out_q)
     );
 
-    core32_pack_2 #(.PARTS_0_W(16), .Y_W(512)) q_pack (
-        .parts_0(q_pack_parts_0),
-        .parts_1(q_pack_parts_1),
-        .parts_2(q_pack_parts_2),
-        .parts_3(q_pack_parts_3),
-        .parts_4(q_pack_parts_4),
-        .parts_5(q_pack_parts_5),
-        .parts_6(q_pack_parts_6),
-        .parts_7(q_pack_parts_7),
-        .parts_8(q_pack_parts_8),
-        .parts_9(q_pack_parts_9),
-        .parts_10(q_pack_parts_10),
-        .parts_11(q_pack_parts_11),
-        .parts_12(q_pack_parts_12),
-        .parts_13(q_pack_parts_13),
-        .parts_14(q_pack_parts_14),
-        .parts_15(q_pack_parts_15),
-        .parts_16(q_pack_parts_16),
-        .parts_17(q_pack_parts_17),
-        .parts_18(q_pack_parts_18),
-        .parts_19(q_pack_parts_19),
-        .parts_20(q_pack_parts_20),
-        .parts_21(q_pack_parts_21),
-        .parts_22(q_pack_parts_22),
-        .parts_23(q_pack_parts_23),
-        .parts_24(q_pack_parts_24),
-        .parts_25(q_pack_parts_25),
-        .parts_26(q_pack_parts_26),
-        .parts_27(q_pack_parts_27),
-        .parts_28(q_pack_parts_28),
-        .parts_29(q_pack_parts_29),
-        .parts_30(q_pack_parts_30),
-        .parts_31(q_pack_parts_31),
+    core32_pack #(.PARTS_W(512)) q_pack (
+        .parts(q_pack_parts),
         .y(q_pack_y)
     );
 
@@ -875,39 +626,10 @@ module core32 (
         cvc_in_sof = s_grey_grad_out_sof;
         cvc_in_data = s_grey_grad_out_data;
         s_grey_grad_out_ready = cvc_in_ready;
-        cost_pack_parts_0 = cvc_out_guide;
-        cost_pack_parts_1 = cvc_out_data[7:0];
-        cost_pack_parts_2 = cvc_out_data[15:8];
-        cost_pack_parts_3 = cvc_out_data[23:16];
-        cost_pack_parts_4 = cvc_out_data[31:24];
-        cost_pack_parts_5 = cvc_out_data[39:32];
-        cost_pack_parts_6 = cvc_out_data[47:40];
-        cost_pack_parts_7 = cvc_out_data[55:48];
-        cost_pack_parts_8 = cvc_out_data[63:56];
-        cost_pack_parts_9 = cvc_out_data[71:64];
-        cost_pack_parts_10 = cvc_out_data[79:72];
-        cost_pack_parts_11 = cvc_out_data[87:80];
-        cost_pack_parts_12 = cvc_out_data[95:88];
-        cost_pack_parts_13 = cvc_out_data[103:96];
-        cost_pack_parts_14 = cvc_out_data[111:104];
-        cost_pack_parts_15 = cvc_out_data[119:112];
-        cost_pack_parts_16 = cvc_out_data[127:120];
-        cost_pack_parts_17 = cvc_out_data[135:128];
-        cost_pack_parts_18 = cvc_out_data[143:136];
-        cost_pack_parts_19 = cvc_out_data[151:144];
-        cost_pack_parts_20 = cvc_out_data[159:152];
-        cost_pack_parts_21 = cvc_out_data[167:160];
-        cost_pack_parts_22 = cvc_out_data[175:168];
-        cost_pack_parts_23 = cvc_out_data[183:176];
-        cost_pack_parts_24 = cvc_out_data[191:184];
-        cost_pack_parts_25 = cvc_out_data[199:192];
-        cost_pack_parts_26 = cvc_out_data[207:200];
-        cost_pack_parts_27 = cvc_out_data[215:208];
-        cost_pack_parts_28 = cvc_out_data[223:216];
-        cost_pack_parts_29 = cvc_out_data[231:224];
-        cost_pack_parts_30 = cvc_out_data[239:232];
-        cost_pack_parts_31 = cvc_out_data[247:240];
-        cost_pack_parts_32 = cvc_out_data[255:248];
+        cost_pack_parts[0 +: 8] = cvc_out_guide;
+        for (d = 0; d < 32; d = d + 1) begin
+            cost_pack_parts[d * 8 + 8 +: 8] = cvc_out_data[d * 8 +: 8];
+        end
         s_cvc_in_valid = cvc_out_valid;
         s_cvc_in_sof = cvc_out_sof;
         s_cvc_in_eol = cvc_out_eol;
@@ -916,71 +638,11 @@ module core32 (
         cvf_in_valid = s_cvc_out_valid;
         cvf_in_sof = s_cvc_out_sof;
         cvf_in_i = s_cvc_out_data[7:0];
-        cvf_in_cost_0 = s_cvc_out_data[15:8];
-        cvf_in_cost_1 = s_cvc_out_data[23:16];
-        cvf_in_cost_2 = s_cvc_out_data[31:24];
-        cvf_in_cost_3 = s_cvc_out_data[39:32];
-        cvf_in_cost_4 = s_cvc_out_data[47:40];
-        cvf_in_cost_5 = s_cvc_out_data[55:48];
-        cvf_in_cost_6 = s_cvc_out_data[63:56];
-        cvf_in_cost_7 = s_cvc_out_data[71:64];
-        cvf_in_cost_8 = s_cvc_out_data[79:72];
-        cvf_in_cost_9 = s_cvc_out_data[87:80];
-        cvf_in_cost_10 = s_cvc_out_data[95:88];
-        cvf_in_cost_11 = s_cvc_out_data[103:96];
-        cvf_in_cost_12 = s_cvc_out_data[111:104];
-        cvf_in_cost_13 = s_cvc_out_data[119:112];
-        cvf_in_cost_14 = s_cvc_out_data[127:120];
-        cvf_in_cost_15 = s_cvc_out_data[135:128];
-        cvf_in_cost_16 = s_cvc_out_data[143:136];
-        cvf_in_cost_17 = s_cvc_out_data[151:144];
-        cvf_in_cost_18 = s_cvc_out_data[159:152];
-        cvf_in_cost_19 = s_cvc_out_data[167:160];
-        cvf_in_cost_20 = s_cvc_out_data[175:168];
-        cvf_in_cost_21 = s_cvc_out_data[183:176];
-        cvf_in_cost_22 = s_cvc_out_data[191:184];
-        cvf_in_cost_23 = s_cvc_out_data[199:192];
-        cvf_in_cost_24 = s_cvc_out_data[207:200];
-        cvf_in_cost_25 = s_cvc_out_data[215:208];
-        cvf_in_cost_26 = s_cvc_out_data[223:216];
-        cvf_in_cost_27 = s_cvc_out_data[231:224];
-        cvf_in_cost_28 = s_cvc_out_data[239:232];
-        cvf_in_cost_29 = s_cvc_out_data[247:240];
-        cvf_in_cost_30 = s_cvc_out_data[255:248];
-        cvf_in_cost_31 = s_cvc_out_data[263:256];
+        for (d = 0; d < 32; d = d + 1) begin
+            cvf_in_cost[d * 8 +: 8] = s_cvc_out_data[d * 8 + 8 +: 8];
+        end
         s_cvc_out_ready = cvf_in_ready;
-        q_pack_parts_0 = cvf_out_q_0;
-        q_pack_parts_1 = cvf_out_q_1;
-        q_pack_parts_2 = cvf_out_q_2;
-        q_pack_parts_3 = cvf_out_q_3;
-        q_pack_parts_4 = cvf_out_q_4;
-        q_pack_parts_5 = cvf_out_q_5;
-        q_pack_parts_6 = cvf_out_q_6;
-        q_pack_parts_7 = cvf_out_q_7;
-        q_pack_parts_8 = cvf_out_q_8;
-        q_pack_parts_9 = cvf_out_q_9;
-        q_pack_parts_10 = cvf_out_q_10;
-        q_pack_parts_11 = cvf_out_q_11;
-        q_pack_parts_12 = cvf_out_q_12;
-        q_pack_parts_13 = cvf_out_q_13;
-        q_pack_parts_14 = cvf_out_q_14;
-        q_pack_parts_15 = cvf_out_q_15;
-        q_pack_parts_16 = cvf_out_q_16;
-        q_pack_parts_17 = cvf_out_q_17;
-        q_pack_parts_18 = cvf_out_q_18;
-        q_pack_parts_19 = cvf_out_q_19;
-        q_pack_parts_20 = cvf_out_q_20;
-        q_pack_parts_21 = cvf_out_q_21;
-        q_pack_parts_22 = cvf_out_q_22;
-        q_pack_parts_23 = cvf_out_q_23;
-        q_pack_parts_24 = cvf_out_q_24;
-        q_pack_parts_25 = cvf_out_q_25;
-        q_pack_parts_26 = cvf_out_q_26;
-        q_pack_parts_27 = cvf_out_q_27;
-        q_pack_parts_28 = cvf_out_q_28;
-        q_pack_parts_29 = cvf_out_q_29;
-        q_pack_parts_30 = cvf_out_q_30;
-        q_pack_parts_31 = cvf_out_q_31;
+        q_pack_parts = cvf_out_q;
         s_cvf_in_valid = cvf_out_valid;
         s_cvf_in_sof = cvf_out_sof;
         s_cvf_in_eol = cvf_out_eol;

@@ -7,24 +7,9 @@ module core32_column_taps (
     input wire en,
     input wire [15:0] a,
     input wire [15:0] bs,
-    input wire [31:0] rows_0,
-    input wire [31:0] rows_1,
-    input wire [31:0] rows_2,
-    input wire [31:0] rows_3,
-    input wire [31:0] rows_4,
-    input wire [31:0] rows_5,
-    input wire [31:0] rows_hi_0,
-    input wire [31:0] rows_hi_1,
-    input wire [31:0] rows_hi_2,
-    input wire [31:0] rows_hi_3,
-    input wire [31:0] rows_hi_4,
-    input wire [31:0] rows_hi_5,
-    input wire rows_bank_0,
-    input wire rows_bank_1,
-    input wire rows_bank_2,
-    input wire rows_bank_3,
-    input wire rows_bank_4,
-    input wire rows_bank_5,
+    input wire [191:0] rows,
+    input wire [191:0] rows_hi,
+    input wire [5:0] rows_bank,
     output reg [31:0] write,
     output reg [23:0] sum_a,
     output reg [23:0] sum_bs
@@ -41,51 +26,22 @@ module core32_column_taps (
     localparam [23:0] wb_mask = 24'hffff;
     localparam [23:0] wa_sign = 24'd4096;
     localparam [23:0] wb_sign = 24'h8000;
-    reg [23:0] tap_a_0;
-    reg [23:0] tap_a_1;
-    reg [23:0] tap_a_2;
-    reg [23:0] tap_a_3;
-    reg [23:0] tap_a_4;
-    reg [23:0] tap_a_5;
-    reg [23:0] tap_b_0;
-    reg [23:0] tap_b_1;
-    reg [23:0] tap_b_2;
-    reg [23:0] tap_b_3;
-    reg [23:0] tap_b_4;
-    reg [23:0] tap_b_5;
+    reg [143:0] tap_a;
+    reg [143:0] tap_b;
     reg [31:0] word;
     reg [23:0] raw;
     reg [31:0] raw32;
     reg [31:0] row;
     reg [23:0] new_a;
     reg [23:0] new_b;
-    reg [23:0] acc_a_0_d;
-    reg [23:0] acc_a_0_q;
-    reg [23:0] acc_a_1_d;
-    reg [23:0] acc_a_1_q;
-    reg [23:0] acc_a_2_d;
-    reg [23:0] acc_a_2_q;
-    reg [23:0] acc_a_3_d;
-    reg [23:0] acc_a_3_q;
-    reg [23:0] acc_a_4_d;
-    reg [23:0] acc_a_4_q;
-    reg [23:0] acc_a_5_d;
-    reg [23:0] acc_a_5_q;
-    reg [23:0] acc_b_0_d;
-    reg [23:0] acc_b_0_q;
-    reg [23:0] acc_b_1_d;
-    reg [23:0] acc_b_1_q;
-    reg [23:0] acc_b_2_d;
-    reg [23:0] acc_b_2_q;
-    reg [23:0] acc_b_3_d;
-    reg [23:0] acc_b_3_q;
-    reg [23:0] acc_b_4_d;
-    reg [23:0] acc_b_4_q;
-    reg [23:0] acc_b_5_d;
-    reg [23:0] acc_b_5_q;
+    reg [143:0] acc_a_d;
+    reg [143:0] acc_a_q;
+    reg [143:0] acc_b_d;
+    reg [143:0] acc_b_q;
     reg late_shift;
     reg [31:0] late_d;
     wire [31:0] late_q;
+    integer k;
 
     core32_delay_line #(.D_W(32), .DEPTH(6)) late (
         .clock(clock),
@@ -95,132 +51,34 @@ module core32_column_taps (
     );
 
     always @(posedge clock) begin
-        acc_a_0_q <= acc_a_0_d;
-        acc_a_1_q <= acc_a_1_d;
-        acc_a_2_q <= acc_a_2_d;
-        acc_a_3_q <= acc_a_3_d;
-        acc_a_4_q <= acc_a_4_d;
-        acc_a_5_q <= acc_a_5_d;
-        acc_b_0_q <= acc_b_0_d;
-        acc_b_1_q <= acc_b_1_d;
-        acc_b_2_q <= acc_b_2_d;
-        acc_b_3_q <= acc_b_3_d;
-        acc_b_4_q <= acc_b_4_d;
-        acc_b_5_q <= acc_b_5_d;
+        acc_a_q <= acc_a_d;
+        acc_b_q <= acc_b_d;
     end
 
     always @(*) begin
         late_shift = en;
-        acc_a_0_d = acc_a_0_q;
-        acc_b_0_d = acc_b_0_q;
-        acc_a_1_d = acc_a_1_q;
-        acc_b_1_d = acc_b_1_q;
-        acc_a_2_d = acc_a_2_q;
-        acc_b_2_d = acc_b_2_q;
-        acc_a_3_d = acc_a_3_q;
-        acc_b_3_d = acc_b_3_q;
-        acc_a_4_d = acc_a_4_q;
-        acc_b_4_d = acc_b_4_q;
-        acc_a_5_d = acc_a_5_q;
-        acc_b_5_d = acc_b_5_q;
+        acc_a_d = acc_a_q;
+        acc_b_d = acc_b_q;
         word = ({16'd0, a} & a_mask) | (({16'd0, bs} & b_mask) << a_bits);
         late_d = word;
         write = late_q;
-        row = rows_0;
-        if (rows_bank_0) begin
-            row = rows_hi_0;
-        end
-        raw32 = row & a_mask;
-        raw = raw32[23:0];
-        tap_a_0 = raw;
-        if ((row & a_sign) != 32'd0) begin
-            tap_a_0 = raw | a_ext;
-        end
-        raw32 = (row >> a_bits) & b_mask;
-        raw = raw32[23:0];
-        tap_b_0 = raw;
-        if (((row >> a_bits) & b_sign) != 32'd0) begin
-            tap_b_0 = raw | b_ext;
-        end
-        row = rows_1;
-        if (rows_bank_1) begin
-            row = rows_hi_1;
-        end
-        raw32 = row & a_mask;
-        raw = raw32[23:0];
-        tap_a_1 = raw;
-        if ((row & a_sign) != 32'd0) begin
-            tap_a_1 = raw | a_ext;
-        end
-        raw32 = (row >> a_bits) & b_mask;
-        raw = raw32[23:0];
-        tap_b_1 = raw;
-        if (((row >> a_bits) & b_sign) != 32'd0) begin
-            tap_b_1 = raw | b_ext;
-        end
-        row = rows_2;
-        if (rows_bank_2) begin
-            row = rows_hi_2;
-        end
-        raw32 = row & a_mask;
-        raw = raw32[23:0];
-        tap_a_2 = raw;
-        if ((row & a_sign) != 32'd0) begin
-            tap_a_2 = raw | a_ext;
-        end
-        raw32 = (row >> a_bits) & b_mask;
-        raw = raw32[23:0];
-        tap_b_2 = raw;
-        if (((row >> a_bits) & b_sign) != 32'd0) begin
-            tap_b_2 = raw | b_ext;
-        end
-        row = rows_3;
-        if (rows_bank_3) begin
-            row = rows_hi_3;
-        end
-        raw32 = row & a_mask;
-        raw = raw32[23:0];
-        tap_a_3 = raw;
-        if ((row & a_sign) != 32'd0) begin
-            tap_a_3 = raw | a_ext;
-        end
-        raw32 = (row >> a_bits) & b_mask;
-        raw = raw32[23:0];
-        tap_b_3 = raw;
-        if (((row >> a_bits) & b_sign) != 32'd0) begin
-            tap_b_3 = raw | b_ext;
-        end
-        row = rows_4;
-        if (rows_bank_4) begin
-            row = rows_hi_4;
-        end
-        raw32 = row & a_mask;
-        raw = raw32[23:0];
-        tap_a_4 = raw;
-        if ((row & a_sign) != 32'd0) begin
-            tap_a_4 = raw | a_ext;
-        end
-        raw32 = (row >> a_bits) & b_mask;
-        raw = raw32[23:0];
-        tap_b_4 = raw;
-        if (((row >> a_bits) & b_sign) != 32'd0) begin
-            tap_b_4 = raw | b_ext;
-        end
-        row = rows_5;
-        if (rows_bank_5) begin
-            row = rows_hi_5;
-        end
-        raw32 = row & a_mask;
-        raw = raw32[23:0];
-        tap_a_5 = raw;
-        if ((row & a_sign) != 32'd0) begin
-            tap_a_5 = raw | a_ext;
-        end
-        raw32 = (row >> a_bits) & b_mask;
-        raw = raw32[23:0];
-        tap_b_5 = raw;
-        if (((row >> a_bits) & b_sign) != 32'd0) begin
-            tap_b_5 = raw | b_ext;
+        for (k = 0; k < 6; k = k + 1) begin
+            row = rows[k * 32 +: 32];
+            if (rows_bank[k]) begin
+                row = rows_hi[k * 32 +: 32];
+            end
+            raw32 = row & a_mask;
+            raw = raw32[0 +: 24];
+            tap_a[k * 24 +: 24] = raw;
+            if ((row & a_sign) != 32'd0) begin
+                tap_a[k * 24 +: 24] = raw | a_ext;
+            end
+            raw32 = (row >> a_bits) & b_mask;
+            raw = raw32[0 +: 24];
+            tap_b[k * 24 +: 24] = raw;
+            if (((row >> a_bits) & b_sign) != 32'd0) begin
+                tap_b[k * 24 +: 24] = raw | b_ext;
+            end
         end
         new_a = {8'd0, a};
         if (a[15]) begin
@@ -231,28 +89,24 @@ module core32_column_taps (
             new_b = {8'd0, bs} | fill16;
         end
         if (en) begin
-            acc_a_0_d = ((new_a & wa_mask) + tap_a_0) & wa_mask;
-            acc_b_0_d = ((new_b & wb_mask) + tap_b_0) & wb_mask;
-            acc_a_1_d = (acc_a_0_q + tap_a_1) & wa_mask;
-            acc_b_1_d = (acc_b_0_q + tap_b_1) & wb_mask;
-            acc_a_2_d = (acc_a_1_q + tap_a_2) & wa_mask;
-            acc_b_2_d = (acc_b_1_q + tap_b_2) & wb_mask;
-            acc_a_3_d = (acc_a_2_q + tap_a_3) & wa_mask;
-            acc_b_3_d = (acc_b_2_q + tap_b_3) & wb_mask;
-            acc_a_4_d = (acc_a_3_q + tap_a_4) & wa_mask;
-            acc_b_4_d = (acc_b_3_q + tap_b_4) & wb_mask;
-            acc_a_5_d = (acc_a_4_q + tap_a_5) & wa_mask;
-            acc_b_5_d = (acc_b_4_q + tap_b_5) & wb_mask;
+            acc_a_d[0 +: 24] = ((new_a & wa_mask) + tap_a[0 +: 24]) & wa_mask;
+            acc_b_d[0 +: 24] = ((new_b & wb_mask) + tap_b[0 +: 24]) & wb_mask;
+            for (k = 1; k < 6; k = k + 1) begin
+                acc_a_d[k * 24 +: 24] = (acc_a_q[k * 24 - 24 +: 24] + tap_a[k * 24 +: 24]) & wa_mask;
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                acc_b_d[k * 24 +: 24] = (acc_b_q[k * 24 - 24 +: 24] + tap_b[k * 24 +: 24]) & wb_mask;
+            end
         end
         sum_a = 24'd0;
         sum_bs = 24'd0;
-        sum_a = acc_a_5_q;
-        if ((acc_a_5_q & wa_sign) != 24'd0) begin
-            sum_a = acc_a_5_q | (~wa_mask);
+        sum_a = acc_a_q[120 +: 24];
+        if ((acc_a_q[120 +: 24] & wa_sign) != 24'd0) begin
+            sum_a = acc_a_q[120 +: 24] | (~wa_mask);
         end
-        sum_bs = acc_b_5_q;
-        if ((acc_b_5_q & wb_sign) != 24'd0) begin
-            sum_bs = acc_b_5_q | (~wb_mask);
+        sum_bs = acc_b_q[120 +: 24];
+        if ((acc_b_q[120 +: 24] & wb_sign) != 24'd0) begin
+            sum_bs = acc_b_q[120 +: 24] | (~wb_mask);
         end
     end
 

@@ -11,74 +11,12 @@ module core32_cost_volume_filter (
     output reg in_ready,
     input wire in_sof,
     input wire [7:0] in_i,
-    input wire [7:0] in_cost_0,
-    input wire [7:0] in_cost_1,
-    input wire [7:0] in_cost_2,
-    input wire [7:0] in_cost_3,
-    input wire [7:0] in_cost_4,
-    input wire [7:0] in_cost_5,
-    input wire [7:0] in_cost_6,
-    input wire [7:0] in_cost_7,
-    input wire [7:0] in_cost_8,
-    input wire [7:0] in_cost_9,
-    input wire [7:0] in_cost_10,
-    input wire [7:0] in_cost_11,
-    input wire [7:0] in_cost_12,
-    input wire [7:0] in_cost_13,
-    input wire [7:0] in_cost_14,
-    input wire [7:0] in_cost_15,
-    input wire [7:0] in_cost_16,
-    input wire [7:0] in_cost_17,
-    input wire [7:0] in_cost_18,
-    input wire [7:0] in_cost_19,
-    input wire [7:0] in_cost_20,
-    input wire [7:0] in_cost_21,
-    input wire [7:0] in_cost_22,
-    input wire [7:0] in_cost_23,
-    input wire [7:0] in_cost_24,
-    input wire [7:0] in_cost_25,
-    input wire [7:0] in_cost_26,
-    input wire [7:0] in_cost_27,
-    input wire [7:0] in_cost_28,
-    input wire [7:0] in_cost_29,
-    input wire [7:0] in_cost_30,
-    input wire [7:0] in_cost_31,
+    input wire [255:0] in_cost,
     output reg out_valid,
     input wire out_ready,
     output reg out_sof,
     output reg out_eol,
-    output reg [15:0] out_q_0,
-    output reg [15:0] out_q_1,
-    output reg [15:0] out_q_2,
-    output reg [15:0] out_q_3,
-    output reg [15:0] out_q_4,
-    output reg [15:0] out_q_5,
-    output reg [15:0] out_q_6,
-    output reg [15:0] out_q_7,
-    output reg [15:0] out_q_8,
-    output reg [15:0] out_q_9,
-    output reg [15:0] out_q_10,
-    output reg [15:0] out_q_11,
-    output reg [15:0] out_q_12,
-    output reg [15:0] out_q_13,
-    output reg [15:0] out_q_14,
-    output reg [15:0] out_q_15,
-    output reg [15:0] out_q_16,
-    output reg [15:0] out_q_17,
-    output reg [15:0] out_q_18,
-    output reg [15:0] out_q_19,
-    output reg [15:0] out_q_20,
-    output reg [15:0] out_q_21,
-    output reg [15:0] out_q_22,
-    output reg [15:0] out_q_23,
-    output reg [15:0] out_q_24,
-    output reg [15:0] out_q_25,
-    output reg [15:0] out_q_26,
-    output reg [15:0] out_q_27,
-    output reg [15:0] out_q_28,
-    output reg [15:0] out_q_29,
-    output reg [15:0] out_q_30,
-    output reg [15:0] out_q_31
+    output reg [511:0] out_q
 );
     localparam [11:0] last_x = 12'd1279;
     localparam last_v = 1'b0;
@@ -161,16 +99,8 @@ module core32_cost_volume_filter (
     reg [7:0] g_old;
     reg [24:0] k_base;
     reg [24:0] k_base_g;
-    reg [24:0] k_sum_0;
-    reg [24:0] k_sum_1;
-    reg [24:0] k_sum_2;
-    reg [24:0] k_sum_3;
-    reg [24:0] k_sum_4;
-    reg [24:0] k_sum_g_0;
-    reg [24:0] k_sum_g_1;
-    reg [24:0] k_sum_g_2;
-    reg [24:0] k_sum_g_3;
-    reg [24:0] k_sum_g_4;
+    reg [124:0] k_sum;
+    reg [124:0] k_sum_g;
     reg [24:0] k_new;
     reg [24:0] k_new_g;
     reg [24:0] k_old;
@@ -192,14 +122,7 @@ module core32_cost_volume_filter (
     reg en_e;
     reg [15:0] ni;
     reg [15:0] i16;
-    reg [15:0] ni_sum_0;
-    reg [15:0] ni_sum_1;
-    reg [15:0] ni_sum_2;
-    reg [15:0] ni_sum_3;
-    reg [15:0] ni_sum_4;
-    reg [15:0] ni_sum_5;
-    reg [15:0] ni_sum_6;
-    reg [15:0] ni_sum_7;
+    reg [127:0] ni_sum;
     reg [11:0] ax_d;
     reg [11:0] ax_q;
     reg aph_d;
@@ -222,102 +145,22 @@ module core32_cost_volume_filter (
     reg [5:0] pmod_q;
     reg [5:0] cmod_d;
     reg [5:0] cmod_q;
-    reg va_0_d;
-    reg va_0_q;
-    reg va_1_d;
-    reg va_1_q;
-    reg va_2_d;
-    reg va_2_q;
-    reg va_3_d;
-    reg va_3_q;
-    reg va_4_d;
-    reg va_4_q;
-    reg va_5_d;
-    reg va_5_q;
-    reg row0a_0_d;
-    reg row0a_0_q;
-    reg row0a_1_d;
-    reg row0a_1_q;
-    reg row0a_2_d;
-    reg row0a_2_q;
-    reg row0a_3_d;
-    reg row0a_3_q;
-    reg row0a_4_d;
-    reg row0a_4_q;
-    reg row0a_5_d;
-    reg row0a_5_q;
-    reg virta_0_d;
-    reg virta_0_q;
-    reg virta_1_d;
-    reg virta_1_q;
-    reg virta_2_d;
-    reg virta_2_q;
-    reg virta_3_d;
-    reg virta_3_q;
-    reg virta_4_d;
-    reg virta_4_q;
-    reg virta_5_d;
-    reg virta_5_q;
-    reg repa_0_d;
-    reg repa_0_q;
-    reg repa_1_d;
-    reg repa_1_q;
-    reg repa_2_d;
-    reg repa_2_q;
-    reg repa_3_d;
-    reg repa_3_q;
-    reg repa_4_d;
-    reg repa_4_q;
-    reg repa_5_d;
-    reg repa_5_q;
-    reg outa_0_d;
-    reg outa_0_q;
-    reg outa_1_d;
-    reg outa_1_q;
-    reg outa_2_d;
-    reg outa_2_q;
-    reg outa_3_d;
-    reg outa_3_q;
-    reg outa_4_d;
-    reg outa_4_q;
-    reg outa_5_d;
-    reg outa_5_q;
-    reg sofa_0_d;
-    reg sofa_0_q;
-    reg sofa_1_d;
-    reg sofa_1_q;
-    reg sofa_2_d;
-    reg sofa_2_q;
-    reg sofa_3_d;
-    reg sofa_3_q;
-    reg sofa_4_d;
-    reg sofa_4_q;
-    reg sofa_5_d;
-    reg sofa_5_q;
-    reg [15:0] xaa_0_d;
-    reg [15:0] xaa_0_q;
-    reg [15:0] xaa_1_d;
-    reg [15:0] xaa_1_q;
-    reg [15:0] xaa_2_d;
-    reg [15:0] xaa_2_q;
-    reg [15:0] xaa_3_d;
-    reg [15:0] xaa_3_q;
-    reg [15:0] xaa_4_d;
-    reg [15:0] xaa_4_q;
-    reg [15:0] xaa_5_d;
-    reg [15:0] xaa_5_q;
-    reg [7:0] ia_0_d;
-    reg [7:0] ia_0_q;
-    reg [7:0] ia_1_d;
-    reg [7:0] ia_1_q;
-    reg [7:0] ia_2_d;
-    reg [7:0] ia_2_q;
-    reg [7:0] ia_3_d;
-    reg [7:0] ia_3_q;
-    reg [7:0] ia_4_d;
-    reg [7:0] ia_4_q;
-    reg [7:0] ia_5_d;
-    reg [7:0] ia_5_q;
+    reg [5:0] va_d;
+    reg [5:0] va_q;
+    reg [5:0] row0a_d;
+    reg [5:0] row0a_q;
+    reg [5:0] virta_d;
+    reg [5:0] virta_q;
+    reg [5:0] repa_d;
+    reg [5:0] repa_q;
+    reg [5:0] outa_d;
+    reg [5:0] outa_q;
+    reg [5:0] sofa_d;
+    reg [5:0] sofa_q;
+    reg [95:0] xaa_d;
+    reg [95:0] xaa_q;
+    reg [47:0] ia_d;
+    reg [47:0] ia_q;
     reg [7:0] ie_d;
     reg [7:0] ie_q;
     reg [24:0] ko_d;
@@ -325,118 +168,22 @@ module core32_cost_volume_filter (
     reg [24:0] ko_g_d;
     reg [24:0] ko_g_q;
     reg history_read_ce;
-    reg [31:0] history_wd_0;
-    reg [31:0] history_wd_1;
-    reg [31:0] history_wd_2;
-    reg [31:0] history_wd_3;
-    reg [31:0] history_wd_4;
-    reg [31:0] history_wd_5;
-    reg [31:0] history_wd_6;
-    reg [31:0] history_wd_7;
-    reg [31:0] history_wd_8;
-    reg [31:0] history_wd_9;
-    reg [31:0] history_wd_10;
-    reg [31:0] history_wd_11;
-    reg [31:0] history_wd_12;
-    reg [31:0] history_wd_13;
-    reg [31:0] history_wd_14;
-    reg [31:0] history_wd_15;
-    reg [31:0] history_wd_16;
+    reg [543:0] history_wd;
     reg history_a_enable;
     reg history_a_write;
     reg [15:0] history_a_address;
-    wire [31:0] history_a_rd_0;
-    wire [31:0] history_a_rd_1;
-    wire [31:0] history_a_rd_2;
-    wire [31:0] history_a_rd_3;
-    wire [31:0] history_a_rd_4;
-    wire [31:0] history_a_rd_5;
-    wire [31:0] history_a_rd_6;
-    wire [31:0] history_a_rd_7;
-    wire [31:0] history_a_rd_8;
-    wire [31:0] history_a_rd_9;
-    wire [31:0] history_a_rd_10;
-    wire [31:0] history_a_rd_11;
-    wire [31:0] history_a_rd_12;
-    wire [31:0] history_a_rd_13;
-    wire [31:0] history_a_rd_14;
-    wire [31:0] history_a_rd_15;
-    wire [31:0] history_a_rd_16;
+    wire [543:0] history_a_rd;
     reg history_b_enable;
     reg history_b_write;
     reg [15:0] history_b_address;
-    wire [31:0] history_b_rd_0;
-    wire [31:0] history_b_rd_1;
-    wire [31:0] history_b_rd_2;
-    wire [31:0] history_b_rd_3;
-    wire [31:0] history_b_rd_4;
-    wire [31:0] history_b_rd_5;
-    wire [31:0] history_b_rd_6;
-    wire [31:0] history_b_rd_7;
-    wire [31:0] history_b_rd_8;
-    wire [31:0] history_b_rd_9;
-    wire [31:0] history_b_rd_10;
-    wire [31:0] history_b_rd_11;
-    wire [31:0] history_b_rd_12;
-    wire [31:0] history_b_rd_13;
-    wire [31:0] history_b_rd_14;
-    wire [31:0] history_b_rd_15;
-    wire [31:0] history_b_rd_16;
+    wire [543:0] history_b_rd;
     reg colsums_write_enable;
     reg [15:0] colsums_write_address;
-    reg [31:0] colsums_wd_0;
-    reg [31:0] colsums_wd_1;
-    reg [31:0] colsums_wd_2;
-    reg [31:0] colsums_wd_3;
-    reg [31:0] colsums_wd_4;
-    reg [31:0] colsums_wd_5;
-    reg [31:0] colsums_wd_6;
-    reg [31:0] colsums_wd_7;
-    reg [31:0] colsums_wd_8;
-    reg [31:0] colsums_wd_9;
-    reg [31:0] colsums_wd_10;
-    reg [31:0] colsums_wd_11;
-    reg [31:0] colsums_wd_12;
-    reg [31:0] colsums_wd_13;
-    reg [31:0] colsums_wd_14;
-    reg [31:0] colsums_wd_15;
-    reg [31:0] colsums_wd_16;
+    reg [543:0] colsums_wd;
     reg colsums_read_enable;
     reg [15:0] colsums_read_address;
-    wire [31:0] colsums_rd_0;
-    wire [31:0] colsums_rd_1;
-    wire [31:0] colsums_rd_2;
-    wire [31:0] colsums_rd_3;
-    wire [31:0] colsums_rd_4;
-    wire [31:0] colsums_rd_5;
-    wire [31:0] colsums_rd_6;
-    wire [31:0] colsums_rd_7;
-    wire [31:0] colsums_rd_8;
-    wire [31:0] colsums_rd_9;
-    wire [31:0] colsums_rd_10;
-    wire [31:0] colsums_rd_11;
-    wire [31:0] colsums_rd_12;
-    wire [31:0] colsums_rd_13;
-    wire [31:0] colsums_rd_14;
-    wire [31:0] colsums_rd_15;
-    wire [31:0] colsums_rd_16;
-    wire [31:0] colsums_rd_hi_0;
-    wire [31:0] colsums_rd_hi_1;
-    wire [31:0] colsums_rd_hi_2;
-    wire [31:0] colsums_rd_hi_3;
-    wire [31:0] colsums_rd_hi_4;
-    wire [31:0] colsums_rd_hi_5;
-    wire [31:0] colsums_rd_hi_6;
-    wire [31:0] colsums_rd_hi_7;
-    wire [31:0] colsums_rd_hi_8;
-    wire [31:0] colsums_rd_hi_9;
-    wire [31:0] colsums_rd_hi_10;
-    wire [31:0] colsums_rd_hi_11;
-    wire [31:0] colsums_rd_hi_12;
-    wire [31:0] colsums_rd_hi_13;
-    wire [31:0] colsums_rd_hi_14;
-    wire [31:0] colsums_rd_hi_15;
-    wire [31:0] colsums_rd_hi_16;
+    wire [543:0] colsums_rd;
+    wire [543:0] colsums_rd_hi;
     wire colsums_rd_bank;
     reg centre1_write_enable;
     reg [15:0] centre1_write_address;
@@ -445,262 +192,22 @@ module core32_cost_volume_filter (
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
-    reg col_0_en;
-    reg col_0_hi;
-    reg [7:0] col_0_cost_lo;
-    reg [7:0] col_0_cost_hi;
-    wire [31:0] col_0_p_write;
-    reg col_0_virt;
-    reg [31:0] col_0_p_last;
-    reg [31:0] col_0_p_leaving;
-    reg signed [24:0] col_0_k_new;
-    reg signed [24:0] col_0_k_old;
-    reg [31:0] col_0_sum_read;
-    reg [31:0] col_0_sum_read_hi;
-    reg col_0_sum_bank;
-    reg col_0_row0;
-    wire [31:0] col_0_sum_write;
-    wire [39:0] col_0_column;
-    reg col_1_en;
-    reg col_1_hi;
-    reg [7:0] col_1_cost_lo;
-    reg [7:0] col_1_cost_hi;
-    wire [31:0] col_1_p_write;
-    reg col_1_virt;
-    reg [31:0] col_1_p_last;
-    reg [31:0] col_1_p_leaving;
-    reg signed [24:0] col_1_k_new;
-    reg signed [24:0] col_1_k_old;
-    reg [31:0] col_1_sum_read;
-    reg [31:0] col_1_sum_read_hi;
-    reg col_1_sum_bank;
-    reg col_1_row0;
-    wire [31:0] col_1_sum_write;
-    wire [39:0] col_1_column;
-    reg col_2_en;
-    reg col_2_hi;
-    reg [7:0] col_2_cost_lo;
-    reg [7:0] col_2_cost_hi;
-    wire [31:0] col_2_p_write;
-    reg col_2_virt;
-    reg [31:0] col_2_p_last;
-    reg [31:0] col_2_p_leaving;
-    reg signed [24:0] col_2_k_new;
-    reg signed [24:0] col_2_k_old;
-    reg [31:0] col_2_sum_read;
-    reg [31:0] col_2_sum_read_hi;
-    reg col_2_sum_bank;
-    reg col_2_row0;
-    wire [31:0] col_2_sum_write;
-    wire [39:0] col_2_column;
-    reg col_3_en;
-    reg col_3_hi;
-    reg [7:0] col_3_cost_lo;
-    reg [7:0] col_3_cost_hi;
-    wire [31:0] col_3_p_write;
-    reg col_3_virt;
-    reg [31:0] col_3_p_last;
-    reg [31:0] col_3_p_leaving;
-    reg signed [24:0] col_3_k_new;
-    reg signed [24:0] col_3_k_old;
-    reg [31:0] col_3_sum_read;
-    reg [31:0] col_3_sum_read_hi;
-    reg col_3_sum_bank;
-    reg col_3_row0;
-    wire [31:0] col_3_sum_write;
-    wire [39:0] col_3_column;
-    reg col_4_en;
-    reg col_4_hi;
-    reg [7:0] col_4_cost_lo;
-    reg [7:0] col_4_cost_hi;
-    wire [31:0] col_4_p_write;
-    reg col_4_virt;
-    reg [31:0] col_4_p_last;
-    reg [31:0] col_4_p_leaving;
-    reg signed [24:0] col_4_k_new;
-    reg signed [24:0] col_4_k_old;
-    reg [31:0] col_4_sum_read;
-    reg [31:0] col_4_sum_read_hi;
-    reg col_4_sum_bank;
-    reg col_4_row0;
-    wire [31:0] col_4_sum_write;
-    wire [39:0] col_4_column;
-    reg col_5_en;
-    reg col_5_hi;
-    reg [7:0] col_5_cost_lo;
-    reg [7:0] col_5_cost_hi;
-    wire [31:0] col_5_p_write;
-    reg col_5_virt;
-    reg [31:0] col_5_p_last;
-    reg [31:0] col_5_p_leaving;
-    reg signed [24:0] col_5_k_new;
-    reg signed [24:0] col_5_k_old;
-    reg [31:0] col_5_sum_read;
-    reg [31:0] col_5_sum_read_hi;
-    reg col_5_sum_bank;
-    reg col_5_row0;
-    wire [31:0] col_5_sum_write;
-    wire [39:0] col_5_column;
-    reg col_6_en;
-    reg col_6_hi;
-    reg [7:0] col_6_cost_lo;
-    reg [7:0] col_6_cost_hi;
-    wire [31:0] col_6_p_write;
-    reg col_6_virt;
-    reg [31:0] col_6_p_last;
-    reg [31:0] col_6_p_leaving;
-    reg signed [24:0] col_6_k_new;
-    reg signed [24:0] col_6_k_old;
-    reg [31:0] col_6_sum_read;
-    reg [31:0] col_6_sum_read_hi;
-    reg col_6_sum_bank;
-    reg col_6_row0;
-    wire [31:0] col_6_sum_write;
-    wire [39:0] col_6_column;
-    reg col_7_en;
-    reg col_7_hi;
-    reg [7:0] col_7_cost_lo;
-    reg [7:0] col_7_cost_hi;
-    wire [31:0] col_7_p_write;
-    reg col_7_virt;
-    reg [31:0] col_7_p_last;
-    reg [31:0] col_7_p_leaving;
-    reg signed [24:0] col_7_k_new;
-    reg signed [24:0] col_7_k_old;
-    reg [31:0] col_7_sum_read;
-    reg [31:0] col_7_sum_read_hi;
-    reg col_7_sum_bank;
-    reg col_7_row0;
-    wire [31:0] col_7_sum_write;
-    wire [39:0] col_7_column;
-    reg col_8_en;
-    reg col_8_hi;
-    reg [7:0] col_8_cost_lo;
-    reg [7:0] col_8_cost_hi;
-    wire [31:0] col_8_p_write;
-    reg col_8_virt;
-    reg [31:0] col_8_p_last;
-    reg [31:0] col_8_p_leaving;
-    reg signed [24:0] col_8_k_new;
-    reg signed [24:0] col_8_k_old;
-    reg [31:0] col_8_sum_read;
-    reg [31:0] col_8_sum_read_hi;
-    reg col_8_sum_bank;
-    reg col_8_row0;
-    wire [31:0] col_8_sum_write;
-    wire [39:0] col_8_column;
-    reg col_9_en;
-    reg col_9_hi;
-    reg [7:0] col_9_cost_lo;
-    reg [7:0] col_9_cost_hi;
-    wire [31:0] col_9_p_write;
-    reg col_9_virt;
-    reg [31:0] col_9_p_last;
-    reg [31:0] col_9_p_leaving;
-    reg signed [24:0] col_9_k_new;
-    reg signed [24:0] col_9_k_old;
-    reg [31:0] col_9_sum_read;
-    reg [31:0] col_9_sum_read_hi;
-    reg col_9_sum_bank;
-    reg col_9_row0;
-    wire [31:0] col_9_sum_write;
-    wire [39:0] col_9_column;
-    reg col_10_en;
-    reg col_10_hi;
-    reg [7:0] col_10_cost_lo;
-    reg [7:0] col_10_cost_hi;
-    wire [31:0] col_10_p_write;
-    reg col_10_virt;
-    reg [31:0] col_10_p_last;
-    reg [31:0] col_10_p_leaving;
-    reg signed [24:0] col_10_k_new;
-    reg signed [24:0] col_10_k_old;
-    reg [31:0] col_10_sum_read;
-    reg [31:0] col_10_sum_read_hi;
-    reg col_10_sum_bank;
-    reg col_10_row0;
-    wire [31:0] col_10_sum_write;
-    wire [39:0] col_10_column;
-    reg col_11_en;
-    reg col_11_hi;
-    reg [7:0] col_11_cost_lo;
-    reg [7:0] col_11_cost_hi;
-    wire [31:0] col_11_p_write;
-    reg col_11_virt;
-    reg [31:0] col_11_p_last;
-    reg [31:0] col_11_p_leaving;
-    reg signed [24:0] col_11_k_new;
-    reg signed [24:0] col_11_k_old;
-    reg [31:0] col_11_sum_read;
-    reg [31:0] col_11_sum_read_hi;
-    reg col_11_sum_bank;
-    reg col_11_row0;
-    wire [31:0] col_11_sum_write;
-    wire [39:0] col_11_column;
-    reg col_12_en;
-    reg col_12_hi;
-    reg [7:0] col_12_cost_lo;
-    reg [7:0] col_12_cost_hi;
-    wire [31:0] col_12_p_write;
-    reg col_12_virt;
-    reg [31:0] col_12_p_last;
-    reg [31:0] col_12_p_leaving;
-    reg signed [24:0] col_12_k_new;
-    reg signed [24:0] col_12_k_old;
-    reg [31:0] col_12_sum_read;
-    reg [31:0] col_12_sum_read_hi;
-    reg col_12_sum_bank;
-    reg col_12_row0;
-    wire [31:0] col_12_sum_write;
-    wire [39:0] col_12_column;
-    reg col_13_en;
-    reg col_13_hi;
-    reg [7:0] col_13_cost_lo;
-    reg [7:0] col_13_cost_hi;
-    wire [31:0] col_13_p_write;
-    reg col_13_virt;
-    reg [31:0] col_13_p_last;
-    reg [31:0] col_13_p_leaving;
-    reg signed [24:0] col_13_k_new;
-    reg signed [24:0] col_13_k_old;
-    reg [31:0] col_13_sum_read;
-    reg [31:0] col_13_sum_read_hi;
-    reg col_13_sum_bank;
-    reg col_13_row0;
-    wire [31:0] col_13_sum_write;
-    wire [39:0] col_13_column;
-    reg col_14_en;
-    reg col_14_hi;
-    reg [7:0] col_14_cost_lo;
-    reg [7:0] col_14_cost_hi;
-    wire [31:0] col_14_p_write;
-    reg col_14_virt;
-    reg [31:0] col_14_p_last;
-    reg [31:0] col_14_p_leaving;
-    reg signed [24:0] col_14_k_new;
-    reg signed [24:0] col_14_k_old;
-    reg [31:0] col_14_sum_read;
-    reg [31:0] col_14_sum_read_hi;
-    reg col_14_sum_bank;
-    reg col_14_row0;
-    wire [31:0] col_14_sum_write;
-    wire [39:0] col_14_column;
-    reg col_15_en;
-    reg col_15_hi;
-    reg [7:0] col_15_cost_lo;
-    reg [7:0] col_15_cost_hi;
-    wire [31:0] col_15_p_write;
-    reg col_15_virt;
-    reg [31:0] col_15_p_last;
-    reg [31:0] col_15_p_leaving;
-    reg signed [24:0] col_15_k_new;
-    reg signed [24:0] col_15_k_old;
-    reg [31:0] col_15_sum_read;
-    reg [31:0] col_15_sum_read_hi;
-    reg col_15_sum_bank;
-    reg col_15_row0;
-    wire [31:0] col_15_sum_write;
-    wire [39:0] col_15_column;
+    reg [15:0] col_en;
+    reg [15:0] col_hi;
+    reg [127:0] col_cost_lo;
+    reg [127:0] col_cost_hi;
+    wire [511:0] col_p_write;
+    reg [15:0] col_virt;
+    reg [511:0] col_p_last;
+    reg [511:0] col_p_leaving;
+    reg [399:0] col_k_new;
+    reg [399:0] col_k_old;
+    reg [511:0] col_sum_read;
+    reg [511:0] col_sum_read_hi;
+    reg [15:0] col_sum_bank;
+    reg [15:0] col_row0;
+    wire [511:0] col_sum_write;
+    wire [639:0] col_column;
     reg col_g_en;
     reg col_g_hi;
     reg [7:0] col_g_cost_lo;
@@ -732,134 +239,14 @@ module core32_cost_volume_filter (
     reg b_centre_shift;
     reg [7:0] b_centre_d;
     wire [7:0] b_centre_q;
-    reg row1_0_reset_n;
-    reg row1_0_take;
-    reg row1_0_replay;
-    reg row1_0_capture;
-    reg row1_0_restart;
-    reg row1_0_first;
-    reg [39:0] row1_0_d;
-    wire [39:0] row1_0_q;
-    reg row1_1_reset_n;
-    reg row1_1_take;
-    reg row1_1_replay;
-    reg row1_1_capture;
-    reg row1_1_restart;
-    reg row1_1_first;
-    reg [39:0] row1_1_d;
-    wire [39:0] row1_1_q;
-    reg row1_2_reset_n;
-    reg row1_2_take;
-    reg row1_2_replay;
-    reg row1_2_capture;
-    reg row1_2_restart;
-    reg row1_2_first;
-    reg [39:0] row1_2_d;
-    wire [39:0] row1_2_q;
-    reg row1_3_reset_n;
-    reg row1_3_take;
-    reg row1_3_replay;
-    reg row1_3_capture;
-    reg row1_3_restart;
-    reg row1_3_first;
-    reg [39:0] row1_3_d;
-    wire [39:0] row1_3_q;
-    reg row1_4_reset_n;
-    reg row1_4_take;
-    reg row1_4_replay;
-    reg row1_4_capture;
-    reg row1_4_restart;
-    reg row1_4_first;
-    reg [39:0] row1_4_d;
-    wire [39:0] row1_4_q;
-    reg row1_5_reset_n;
-    reg row1_5_take;
-    reg row1_5_replay;
-    reg row1_5_capture;
-    reg row1_5_restart;
-    reg row1_5_first;
-    reg [39:0] row1_5_d;
-    wire [39:0] row1_5_q;
-    reg row1_6_reset_n;
-    reg row1_6_take;
-    reg row1_6_replay;
-    reg row1_6_capture;
-    reg row1_6_restart;
-    reg row1_6_first;
-    reg [39:0] row1_6_d;
-    wire [39:0] row1_6_q;
-    reg row1_7_reset_n;
-    reg row1_7_take;
-    reg row1_7_replay;
-    reg row1_7_capture;
-    reg row1_7_restart;
-    reg row1_7_first;
-    reg [39:0] row1_7_d;
-    wire [39:0] row1_7_q;
-    reg row1_8_reset_n;
-    reg row1_8_take;
-    reg row1_8_replay;
-    reg row1_8_capture;
-    reg row1_8_restart;
-    reg row1_8_first;
-    reg [39:0] row1_8_d;
-    wire [39:0] row1_8_q;
-    reg row1_9_reset_n;
-    reg row1_9_take;
-    reg row1_9_replay;
-    reg row1_9_capture;
-    reg row1_9_restart;
-    reg row1_9_first;
-    reg [39:0] row1_9_d;
-    wire [39:0] row1_9_q;
-    reg row1_10_reset_n;
-    reg row1_10_take;
-    reg row1_10_replay;
-    reg row1_10_capture;
-    reg row1_10_restart;
-    reg row1_10_first;
-    reg [39:0] row1_10_d;
-    wire [39:0] row1_10_q;
-    reg row1_11_reset_n;
-    reg row1_11_take;
-    reg row1_11_replay;
-    reg row1_11_capture;
-    reg row1_11_restart;
-    reg row1_11_first;
-    reg [39:0] row1_11_d;
-    wire [39:0] row1_11_q;
-    reg row1_12_reset_n;
-    reg row1_12_take;
-    reg row1_12_replay;
-    reg row1_12_capture;
-    reg row1_12_restart;
-    reg row1_12_first;
-    reg [39:0] row1_12_d;
-    wire [39:0] row1_12_q;
-    reg row1_13_reset_n;
-    reg row1_13_take;
-    reg row1_13_replay;
-    reg row1_13_capture;
-    reg row1_13_restart;
-    reg row1_13_first;
-    reg [39:0] row1_13_d;
-    wire [39:0] row1_13_q;
-    reg row1_14_reset_n;
-    reg row1_14_take;
-    reg row1_14_replay;
-    reg row1_14_capture;
-    reg row1_14_restart;
-    reg row1_14_first;
-    reg [39:0] row1_14_d;
-    wire [39:0] row1_14_q;
-    reg row1_15_reset_n;
-    reg row1_15_take;
-    reg row1_15_replay;
-    reg row1_15_capture;
-    reg row1_15_restart;
-    reg row1_15_first;
-    reg [39:0] row1_15_d;
-    wire [39:0] row1_15_q;
+    reg [15:0] row1_reset_n;
+    reg [15:0] row1_take;
+    reg [15:0] row1_replay;
+    reg [15:0] row1_capture;
+    reg [15:0] row1_restart;
+    reg [15:0] row1_first;
+    reg [639:0] row1_d;
+    wire [639:0] row1_q;
     reg row1_g_reset_n;
     reg row1_g_take;
     reg row1_g_replay;
@@ -880,374 +267,22 @@ module core32_cost_volume_filter (
     reg [5:0] c2mod_q;
     reg [15:0] base2_r_d;
     reg [15:0] base2_r_q;
-    reg vc_0_d;
-    reg vc_0_q;
-    reg vc_1_d;
-    reg vc_1_q;
-    reg vc_2_d;
-    reg vc_2_q;
-    reg vc_3_d;
-    reg vc_3_q;
-    reg vc_4_d;
-    reg vc_4_q;
-    reg vc_5_d;
-    reg vc_5_q;
-    reg vc_6_d;
-    reg vc_6_q;
-    reg vc_7_d;
-    reg vc_7_q;
-    reg vc_8_d;
-    reg vc_8_q;
-    reg vc_9_d;
-    reg vc_9_q;
-    reg vc_10_d;
-    reg vc_10_q;
-    reg vc_11_d;
-    reg vc_11_q;
-    reg vc_12_d;
-    reg vc_12_q;
-    reg vc_13_d;
-    reg vc_13_q;
-    reg vc_14_d;
-    reg vc_14_q;
-    reg vc_15_d;
-    reg vc_15_q;
-    reg vc_16_d;
-    reg vc_16_q;
-    reg vc_17_d;
-    reg vc_17_q;
-    reg vc_18_d;
-    reg vc_18_q;
-    reg vc_19_d;
-    reg vc_19_q;
-    reg vc_20_d;
-    reg vc_20_q;
-    reg vc_21_d;
-    reg vc_21_q;
-    reg vc_22_d;
-    reg vc_22_q;
-    reg sofc_0_d;
-    reg sofc_0_q;
-    reg sofc_1_d;
-    reg sofc_1_q;
-    reg sofc_2_d;
-    reg sofc_2_q;
-    reg sofc_3_d;
-    reg sofc_3_q;
-    reg sofc_4_d;
-    reg sofc_4_q;
-    reg sofc_5_d;
-    reg sofc_5_q;
-    reg sofc_6_d;
-    reg sofc_6_q;
-    reg sofc_7_d;
-    reg sofc_7_q;
-    reg sofc_8_d;
-    reg sofc_8_q;
-    reg sofc_9_d;
-    reg sofc_9_q;
-    reg sofc_10_d;
-    reg sofc_10_q;
-    reg sofc_11_d;
-    reg sofc_11_q;
-    reg sofc_12_d;
-    reg sofc_12_q;
-    reg sofc_13_d;
-    reg sofc_13_q;
-    reg sofc_14_d;
-    reg sofc_14_q;
-    reg sofc_15_d;
-    reg sofc_15_q;
-    reg sofc_16_d;
-    reg sofc_16_q;
-    reg sofc_17_d;
-    reg sofc_17_q;
-    reg sofc_18_d;
-    reg sofc_18_q;
-    reg sofc_19_d;
-    reg sofc_19_q;
-    reg sofc_20_d;
-    reg sofc_20_q;
-    reg sofc_21_d;
-    reg sofc_21_q;
-    reg sofc_22_d;
-    reg sofc_22_q;
-    reg row0c_0_d;
-    reg row0c_0_q;
-    reg row0c_1_d;
-    reg row0c_1_q;
-    reg row0c_2_d;
-    reg row0c_2_q;
-    reg row0c_3_d;
-    reg row0c_3_q;
-    reg row0c_4_d;
-    reg row0c_4_q;
-    reg row0c_5_d;
-    reg row0c_5_q;
-    reg row0c_6_d;
-    reg row0c_6_q;
-    reg row0c_7_d;
-    reg row0c_7_q;
-    reg row0c_8_d;
-    reg row0c_8_q;
-    reg row0c_9_d;
-    reg row0c_9_q;
-    reg row0c_10_d;
-    reg row0c_10_q;
-    reg row0c_11_d;
-    reg row0c_11_q;
-    reg row0c_12_d;
-    reg row0c_12_q;
-    reg row0c_13_d;
-    reg row0c_13_q;
-    reg row0c_14_d;
-    reg row0c_14_q;
-    reg row0c_15_d;
-    reg row0c_15_q;
-    reg row0c_16_d;
-    reg row0c_16_q;
-    reg row0c_17_d;
-    reg row0c_17_q;
-    reg row0c_18_d;
-    reg row0c_18_q;
-    reg row0c_19_d;
-    reg row0c_19_q;
-    reg row0c_20_d;
-    reg row0c_20_q;
-    reg row0c_21_d;
-    reg row0c_21_q;
-    reg row0c_22_d;
-    reg row0c_22_q;
-    reg outc_0_d;
-    reg outc_0_q;
-    reg outc_1_d;
-    reg outc_1_q;
-    reg outc_2_d;
-    reg outc_2_q;
-    reg outc_3_d;
-    reg outc_3_q;
-    reg outc_4_d;
-    reg outc_4_q;
-    reg outc_5_d;
-    reg outc_5_q;
-    reg outc_6_d;
-    reg outc_6_q;
-    reg outc_7_d;
-    reg outc_7_q;
-    reg outc_8_d;
-    reg outc_8_q;
-    reg outc_9_d;
-    reg outc_9_q;
-    reg outc_10_d;
-    reg outc_10_q;
-    reg outc_11_d;
-    reg outc_11_q;
-    reg outc_12_d;
-    reg outc_12_q;
-    reg outc_13_d;
-    reg outc_13_q;
-    reg outc_14_d;
-    reg outc_14_q;
-    reg outc_15_d;
-    reg outc_15_q;
-    reg outc_16_d;
-    reg outc_16_q;
-    reg outc_17_d;
-    reg outc_17_q;
-    reg outc_18_d;
-    reg outc_18_q;
-    reg outc_19_d;
-    reg outc_19_q;
-    reg outc_20_d;
-    reg outc_20_q;
-    reg outc_21_d;
-    reg outc_21_q;
-    reg outc_22_d;
-    reg outc_22_q;
-    reg [5:0] slotc_0_d;
-    reg [5:0] slotc_0_q;
-    reg [5:0] slotc_1_d;
-    reg [5:0] slotc_1_q;
-    reg [5:0] slotc_2_d;
-    reg [5:0] slotc_2_q;
-    reg [5:0] slotc_3_d;
-    reg [5:0] slotc_3_q;
-    reg [5:0] slotc_4_d;
-    reg [5:0] slotc_4_q;
-    reg [5:0] slotc_5_d;
-    reg [5:0] slotc_5_q;
-    reg [5:0] slotc_6_d;
-    reg [5:0] slotc_6_q;
-    reg [5:0] slotc_7_d;
-    reg [5:0] slotc_7_q;
-    reg [5:0] slotc_8_d;
-    reg [5:0] slotc_8_q;
-    reg [5:0] slotc_9_d;
-    reg [5:0] slotc_9_q;
-    reg [5:0] slotc_10_d;
-    reg [5:0] slotc_10_q;
-    reg [5:0] slotc_11_d;
-    reg [5:0] slotc_11_q;
-    reg [5:0] slotc_12_d;
-    reg [5:0] slotc_12_q;
-    reg [5:0] slotc_13_d;
-    reg [5:0] slotc_13_q;
-    reg [5:0] slotc_14_d;
-    reg [5:0] slotc_14_q;
-    reg [5:0] slotc_15_d;
-    reg [5:0] slotc_15_q;
-    reg [5:0] slotc_16_d;
-    reg [5:0] slotc_16_q;
-    reg [5:0] slotc_17_d;
-    reg [5:0] slotc_17_q;
-    reg [5:0] slotc_18_d;
-    reg [5:0] slotc_18_q;
-    reg [5:0] slotc_19_d;
-    reg [5:0] slotc_19_q;
-    reg [5:0] slotc_20_d;
-    reg [5:0] slotc_20_q;
-    reg [5:0] slotc_21_d;
-    reg [5:0] slotc_21_q;
-    reg [5:0] slotc_22_d;
-    reg [5:0] slotc_22_q;
-    reg [15:0] xac_0_d;
-    reg [15:0] xac_0_q;
-    reg [15:0] xac_1_d;
-    reg [15:0] xac_1_q;
-    reg [15:0] xac_2_d;
-    reg [15:0] xac_2_q;
-    reg [15:0] xac_3_d;
-    reg [15:0] xac_3_q;
-    reg [15:0] xac_4_d;
-    reg [15:0] xac_4_q;
-    reg [15:0] xac_5_d;
-    reg [15:0] xac_5_q;
-    reg [15:0] xac_6_d;
-    reg [15:0] xac_6_q;
-    reg [15:0] xac_7_d;
-    reg [15:0] xac_7_q;
-    reg [15:0] xac_8_d;
-    reg [15:0] xac_8_q;
-    reg [15:0] xac_9_d;
-    reg [15:0] xac_9_q;
-    reg [15:0] xac_10_d;
-    reg [15:0] xac_10_q;
-    reg [15:0] xac_11_d;
-    reg [15:0] xac_11_q;
-    reg [15:0] xac_12_d;
-    reg [15:0] xac_12_q;
-    reg [15:0] xac_13_d;
-    reg [15:0] xac_13_q;
-    reg [15:0] xac_14_d;
-    reg [15:0] xac_14_q;
-    reg [15:0] xac_15_d;
-    reg [15:0] xac_15_q;
-    reg [15:0] xac_16_d;
-    reg [15:0] xac_16_q;
-    reg [15:0] xac_17_d;
-    reg [15:0] xac_17_q;
-    reg [15:0] xac_18_d;
-    reg [15:0] xac_18_q;
-    reg [15:0] xac_19_d;
-    reg [15:0] xac_19_q;
-    reg [15:0] xac_20_d;
-    reg [15:0] xac_20_q;
-    reg [15:0] xac_21_d;
-    reg [15:0] xac_21_q;
-    reg [15:0] xac_22_d;
-    reg [15:0] xac_22_q;
-    reg [15:0] rbc_0_d;
-    reg [15:0] rbc_0_q;
-    reg [15:0] rbc_1_d;
-    reg [15:0] rbc_1_q;
-    reg [15:0] rbc_2_d;
-    reg [15:0] rbc_2_q;
-    reg [15:0] rbc_3_d;
-    reg [15:0] rbc_3_q;
-    reg [15:0] rbc_4_d;
-    reg [15:0] rbc_4_q;
-    reg [15:0] rbc_5_d;
-    reg [15:0] rbc_5_q;
-    reg [15:0] rbc_6_d;
-    reg [15:0] rbc_6_q;
-    reg [15:0] rbc_7_d;
-    reg [15:0] rbc_7_q;
-    reg [15:0] rbc_8_d;
-    reg [15:0] rbc_8_q;
-    reg [15:0] rbc_9_d;
-    reg [15:0] rbc_9_q;
-    reg [15:0] rbc_10_d;
-    reg [15:0] rbc_10_q;
-    reg [15:0] rbc_11_d;
-    reg [15:0] rbc_11_q;
-    reg [15:0] rbc_12_d;
-    reg [15:0] rbc_12_q;
-    reg [15:0] rbc_13_d;
-    reg [15:0] rbc_13_q;
-    reg [15:0] rbc_14_d;
-    reg [15:0] rbc_14_q;
-    reg [15:0] rbc_15_d;
-    reg [15:0] rbc_15_q;
-    reg [15:0] rbc_16_d;
-    reg [15:0] rbc_16_q;
-    reg [15:0] rbc_17_d;
-    reg [15:0] rbc_17_q;
-    reg [15:0] rbc_18_d;
-    reg [15:0] rbc_18_q;
-    reg [15:0] rbc_19_d;
-    reg [15:0] rbc_19_q;
-    reg [15:0] rbc_20_d;
-    reg [15:0] rbc_20_q;
-    reg [15:0] rbc_21_d;
-    reg [15:0] rbc_21_q;
-    reg [15:0] rbc_22_d;
-    reg [15:0] rbc_22_q;
-    reg [15:0] wbc_0_d;
-    reg [15:0] wbc_0_q;
-    reg [15:0] wbc_1_d;
-    reg [15:0] wbc_1_q;
-    reg [15:0] wbc_2_d;
-    reg [15:0] wbc_2_q;
-    reg [15:0] wbc_3_d;
-    reg [15:0] wbc_3_q;
-    reg [15:0] wbc_4_d;
-    reg [15:0] wbc_4_q;
-    reg [15:0] wbc_5_d;
-    reg [15:0] wbc_5_q;
-    reg [15:0] wbc_6_d;
-    reg [15:0] wbc_6_q;
-    reg [15:0] wbc_7_d;
-    reg [15:0] wbc_7_q;
-    reg [15:0] wbc_8_d;
-    reg [15:0] wbc_8_q;
-    reg [15:0] wbc_9_d;
-    reg [15:0] wbc_9_q;
-    reg [15:0] wbc_10_d;
-    reg [15:0] wbc_10_q;
-    reg [15:0] wbc_11_d;
-    reg [15:0] wbc_11_q;
-    reg [15:0] wbc_12_d;
-    reg [15:0] wbc_12_q;
-    reg [15:0] wbc_13_d;
-    reg [15:0] wbc_13_q;
-    reg [15:0] wbc_14_d;
-    reg [15:0] wbc_14_q;
-    reg [15:0] wbc_15_d;
-    reg [15:0] wbc_15_q;
-    reg [15:0] wbc_16_d;
-    reg [15:0] wbc_16_q;
-    reg [15:0] wbc_17_d;
-    reg [15:0] wbc_17_q;
-    reg [15:0] wbc_18_d;
-    reg [15:0] wbc_18_q;
-    reg [15:0] wbc_19_d;
-    reg [15:0] wbc_19_q;
-    reg [15:0] wbc_20_d;
-    reg [15:0] wbc_20_q;
-    reg [15:0] wbc_21_d;
-    reg [15:0] wbc_21_q;
-    reg [15:0] wbc_22_d;
-    reg [15:0] wbc_22_q;
+    reg [22:0] vc_d;
+    reg [22:0] vc_q;
+    reg [22:0] sofc_d;
+    reg [22:0] sofc_q;
+    reg [22:0] row0c_d;
+    reg [22:0] row0c_q;
+    reg [22:0] outc_d;
+    reg [22:0] outc_q;
+    reg [137:0] slotc_d;
+    reg [137:0] slotc_q;
+    reg [367:0] xac_d;
+    reg [367:0] xac_q;
+    reg [367:0] rbc_d;
+    reg [367:0] rbc_q;
+    reg [367:0] wbc_d;
+    reg [367:0] wbc_q;
     reg c_late_shift;
     reg [7:0] c_late_d;
     wire [7:0] c_late_q;
@@ -1258,852 +293,32 @@ module core32_cost_volume_filter (
     wire signed [17:0] guidance_onehot;
     wire [12:0] guidance_recip;
     wire signed [16:0] guidance_nsi2;
-    reg coef_0_en;
-    reg [39:0] coef_0_window;
-    reg signed [15:0] coef_0_nsi;
-    reg coef_0_big;
-    reg signed [17:0] coef_0_onehot;
-    reg [12:0] coef_0_recip;
-    reg signed [16:0] coef_0_nsi2;
-    wire [15:0] coef_0_a;
-    wire [15:0] coef_0_bs;
-    reg coef_1_en;
-    reg [39:0] coef_1_window;
-    reg signed [15:0] coef_1_nsi;
-    reg coef_1_big;
-    reg signed [17:0] coef_1_onehot;
-    reg [12:0] coef_1_recip;
-    reg signed [16:0] coef_1_nsi2;
-    wire [15:0] coef_1_a;
-    wire [15:0] coef_1_bs;
-    reg coef_2_en;
-    reg [39:0] coef_2_window;
-    reg signed [15:0] coef_2_nsi;
-    reg coef_2_big;
-    reg signed [17:0] coef_2_onehot;
-    reg [12:0] coef_2_recip;
-    reg signed [16:0] coef_2_nsi2;
-    wire [15:0] coef_2_a;
-    wire [15:0] coef_2_bs;
-    reg coef_3_en;
-    reg [39:0] coef_3_window;
-    reg signed [15:0] coef_3_nsi;
-    reg coef_3_big;
-    reg signed [17:0] coef_3_onehot;
-    reg [12:0] coef_3_recip;
-    reg signed [16:0] coef_3_nsi2;
-    wire [15:0] coef_3_a;
-    wire [15:0] coef_3_bs;
-    reg coef_4_en;
-    reg [39:0] coef_4_window;
-    reg signed [15:0] coef_4_nsi;
-    reg coef_4_big;
-    reg signed [17:0] coef_4_onehot;
-    reg [12:0] coef_4_recip;
-    reg signed [16:0] coef_4_nsi2;
-    wire [15:0] coef_4_a;
-    wire [15:0] coef_4_bs;
-    reg coef_5_en;
-    reg [39:0] coef_5_window;
-    reg signed [15:0] coef_5_nsi;
-    reg coef_5_big;
-    reg signed [17:0] coef_5_onehot;
-    reg [12:0] coef_5_recip;
-    reg signed [16:0] coef_5_nsi2;
-    wire [15:0] coef_5_a;
-    wire [15:0] coef_5_bs;
-    reg coef_6_en;
-    reg [39:0] coef_6_window;
-    reg signed [15:0] coef_6_nsi;
-    reg coef_6_big;
-    reg signed [17:0] coef_6_onehot;
-    reg [12:0] coef_6_recip;
-    reg signed [16:0] coef_6_nsi2;
-    wire [15:0] coef_6_a;
-    wire [15:0] coef_6_bs;
-    reg coef_7_en;
-    reg [39:0] coef_7_window;
-    reg signed [15:0] coef_7_nsi;
-    reg coef_7_big;
-    reg signed [17:0] coef_7_onehot;
-    reg [12:0] coef_7_recip;
-    reg signed [16:0] coef_7_nsi2;
-    wire [15:0] coef_7_a;
-    wire [15:0] coef_7_bs;
-    reg coef_8_en;
-    reg [39:0] coef_8_window;
-    reg signed [15:0] coef_8_nsi;
-    reg coef_8_big;
-    reg signed [17:0] coef_8_onehot;
-    reg [12:0] coef_8_recip;
-    reg signed [16:0] coef_8_nsi2;
-    wire [15:0] coef_8_a;
-    wire [15:0] coef_8_bs;
-    reg coef_9_en;
-    reg [39:0] coef_9_window;
-    reg signed [15:0] coef_9_nsi;
-    reg coef_9_big;
-    reg signed [17:0] coef_9_onehot;
-    reg [12:0] coef_9_recip;
-    reg signed [16:0] coef_9_nsi2;
-    wire [15:0] coef_9_a;
-    wire [15:0] coef_9_bs;
-    reg coef_10_en;
-    reg [39:0] coef_10_window;
-    reg signed [15:0] coef_10_nsi;
-    reg coef_10_big;
-    reg signed [17:0] coef_10_onehot;
-    reg [12:0] coef_10_recip;
-    reg signed [16:0] coef_10_nsi2;
-    wire [15:0] coef_10_a;
-    wire [15:0] coef_10_bs;
-    reg coef_11_en;
-    reg [39:0] coef_11_window;
-    reg signed [15:0] coef_11_nsi;
-    reg coef_11_big;
-    reg signed [17:0] coef_11_onehot;
-    reg [12:0] coef_11_recip;
-    reg signed [16:0] coef_11_nsi2;
-    wire [15:0] coef_11_a;
-    wire [15:0] coef_11_bs;
-    reg coef_12_en;
-    reg [39:0] coef_12_window;
-    reg signed [15:0] coef_12_nsi;
-    reg coef_12_big;
-    reg signed [17:0] coef_12_onehot;
-    reg [12:0] coef_12_recip;
-    reg signed [16:0] coef_12_nsi2;
-    wire [15:0] coef_12_a;
-    wire [15:0] coef_12_bs;
-    reg coef_13_en;
-    reg [39:0] coef_13_window;
-    reg signed [15:0] coef_13_nsi;
-    reg coef_13_big;
-    reg signed [17:0] coef_13_onehot;
-    reg [12:0] coef_13_recip;
-    reg signed [16:0] coef_13_nsi2;
-    wire [15:0] coef_13_a;
-    wire [15:0] coef_13_bs;
-    reg coef_14_en;
-    reg [39:0] coef_14_window;
-    reg signed [15:0] coef_14_nsi;
-    reg coef_14_big;
-    reg signed [17:0] coef_14_onehot;
-    reg [12:0] coef_14_recip;
-    reg signed [16:0] coef_14_nsi2;
-    wire [15:0] coef_14_a;
-    wire [15:0] coef_14_bs;
-    reg coef_15_en;
-    reg [39:0] coef_15_window;
-    reg signed [15:0] coef_15_nsi;
-    reg coef_15_big;
-    reg signed [17:0] coef_15_onehot;
-    reg [12:0] coef_15_recip;
-    reg signed [16:0] coef_15_nsi2;
-    wire [15:0] coef_15_a;
-    wire [15:0] coef_15_bs;
-    reg col2_0_en;
-    reg [15:0] col2_0_a;
-    reg [15:0] col2_0_bs;
-    reg [31:0] col2_0_rows_0;
-    reg [31:0] col2_0_rows_1;
-    reg [31:0] col2_0_rows_2;
-    reg [31:0] col2_0_rows_3;
-    reg [31:0] col2_0_rows_4;
-    reg [31:0] col2_0_rows_5;
-    reg [31:0] col2_0_rows_hi_0;
-    reg [31:0] col2_0_rows_hi_1;
-    reg [31:0] col2_0_rows_hi_2;
-    reg [31:0] col2_0_rows_hi_3;
-    reg [31:0] col2_0_rows_hi_4;
-    reg [31:0] col2_0_rows_hi_5;
-    reg col2_0_rows_bank_0;
-    reg col2_0_rows_bank_1;
-    reg col2_0_rows_bank_2;
-    reg col2_0_rows_bank_3;
-    reg col2_0_rows_bank_4;
-    reg col2_0_rows_bank_5;
-    wire [31:0] col2_0_write;
-    wire [23:0] col2_0_sum_a;
-    wire [23:0] col2_0_sum_bs;
-    reg col2_1_en;
-    reg [15:0] col2_1_a;
-    reg [15:0] col2_1_bs;
-    reg [31:0] col2_1_rows_0;
-    reg [31:0] col2_1_rows_1;
-    reg [31:0] col2_1_rows_2;
-    reg [31:0] col2_1_rows_3;
-    reg [31:0] col2_1_rows_4;
-    reg [31:0] col2_1_rows_5;
-    reg [31:0] col2_1_rows_hi_0;
-    reg [31:0] col2_1_rows_hi_1;
-    reg [31:0] col2_1_rows_hi_2;
-    reg [31:0] col2_1_rows_hi_3;
-    reg [31:0] col2_1_rows_hi_4;
-    reg [31:0] col2_1_rows_hi_5;
-    reg col2_1_rows_bank_0;
-    reg col2_1_rows_bank_1;
-    reg col2_1_rows_bank_2;
-    reg col2_1_rows_bank_3;
-    reg col2_1_rows_bank_4;
-    reg col2_1_rows_bank_5;
-    wire [31:0] col2_1_write;
-    wire [23:0] col2_1_sum_a;
-    wire [23:0] col2_1_sum_bs;
-    reg col2_2_en;
-    reg [15:0] col2_2_a;
-    reg [15:0] col2_2_bs;
-    reg [31:0] col2_2_rows_0;
-    reg [31:0] col2_2_rows_1;
-    reg [31:0] col2_2_rows_2;
-    reg [31:0] col2_2_rows_3;
-    reg [31:0] col2_2_rows_4;
-    reg [31:0] col2_2_rows_5;
-    reg [31:0] col2_2_rows_hi_0;
-    reg [31:0] col2_2_rows_hi_1;
-    reg [31:0] col2_2_rows_hi_2;
-    reg [31:0] col2_2_rows_hi_3;
-    reg [31:0] col2_2_rows_hi_4;
-    reg [31:0] col2_2_rows_hi_5;
-    reg col2_2_rows_bank_0;
-    reg col2_2_rows_bank_1;
-    reg col2_2_rows_bank_2;
-    reg col2_2_rows_bank_3;
-    reg col2_2_rows_bank_4;
-    reg col2_2_rows_bank_5;
-    wire [31:0] col2_2_write;
-    wire [23:0] col2_2_sum_a;
-    wire [23:0] col2_2_sum_bs;
-    reg col2_3_en;
-    reg [15:0] col2_3_a;
-    reg [15:0] col2_3_bs;
-    reg [31:0] col2_3_rows_0;
-    reg [31:0] col2_3_rows_1;
-    reg [31:0] col2_3_rows_2;
-    reg [31:0] col2_3_rows_3;
-    reg [31:0] col2_3_rows_4;
-    reg [31:0] col2_3_rows_5;
-    reg [31:0] col2_3_rows_hi_0;
-    reg [31:0] col2_3_rows_hi_1;
-    reg [31:0] col2_3_rows_hi_2;
-    reg [31:0] col2_3_rows_hi_3;
-    reg [31:0] col2_3_rows_hi_4;
-    reg [31:0] col2_3_rows_hi_5;
-    reg col2_3_rows_bank_0;
-    reg col2_3_rows_bank_1;
-    reg col2_3_rows_bank_2;
-    reg col2_3_rows_bank_3;
-    reg col2_3_rows_bank_4;
-    reg col2_3_rows_bank_5;
-    wire [31:0] col2_3_write;
-    wire [23:0] col2_3_sum_a;
-    wire [23:0] col2_3_sum_bs;
-    reg col2_4_en;
-    reg [15:0] col2_4_a;
-    reg [15:0] col2_4_bs;
-    reg [31:0] col2_4_rows_0;
-    reg [31:0] col2_4_rows_1;
-    reg [31:0] col2_4_rows_2;
-    reg [31:0] col2_4_rows_3;
-    reg [31:0] col2_4_rows_4;
-    reg [31:0] col2_4_rows_5;
-    reg [31:0] col2_4_rows_hi_0;
-    reg [31:0] col2_4_rows_hi_1;
-    reg [31:0] col2_4_rows_hi_2;
-    reg [31:0] col2_4_rows_hi_3;
-    reg [31:0] col2_4_rows_hi_4;
-    reg [31:0] col2_4_rows_hi_5;
-    reg col2_4_rows_bank_0;
-    reg col2_4_rows_bank_1;
-    reg col2_4_rows_bank_2;
-    reg col2_4_rows_bank_3;
-    reg col2_4_rows_bank_4;
-    reg col2_4_rows_bank_5;
-    wire [31:0] col2_4_write;
-    wire [23:0] col2_4_sum_a;
-    wire [23:0] col2_4_sum_bs;
-    reg col2_5_en;
-    reg [15:0] col2_5_a;
-    reg [15:0] col2_5_bs;
-    reg [31:0] col2_5_rows_0;
-    reg [31:0] col2_5_rows_1;
-    reg [31:0] col2_5_rows_2;
-    reg [31:0] col2_5_rows_3;
-    reg [31:0] col2_5_rows_4;
-    reg [31:0] col2_5_rows_5;
-    reg [31:0] col2_5_rows_hi_0;
-    reg [31:0] col2_5_rows_hi_1;
-    reg [31:0] col2_5_rows_hi_2;
-    reg [31:0] col2_5_rows_hi_3;
-    reg [31:0] col2_5_rows_hi_4;
-    reg [31:0] col2_5_rows_hi_5;
-    reg col2_5_rows_bank_0;
-    reg col2_5_rows_bank_1;
-    reg col2_5_rows_bank_2;
-    reg col2_5_rows_bank_3;
-    reg col2_5_rows_bank_4;
-    reg col2_5_rows_bank_5;
-    wire [31:0] col2_5_write;
-    wire [23:0] col2_5_sum_a;
-    wire [23:0] col2_5_sum_bs;
-    reg col2_6_en;
-    reg [15:0] col2_6_a;
-    reg [15:0] col2_6_bs;
-    reg [31:0] col2_6_rows_0;
-    reg [31:0] col2_6_rows_1;
-    reg [31:0] col2_6_rows_2;
-    reg [31:0] col2_6_rows_3;
-    reg [31:0] col2_6_rows_4;
-    reg [31:0] col2_6_rows_5;
-    reg [31:0] col2_6_rows_hi_0;
-    reg [31:0] col2_6_rows_hi_1;
-    reg [31:0] col2_6_rows_hi_2;
-    reg [31:0] col2_6_rows_hi_3;
-    reg [31:0] col2_6_rows_hi_4;
-    reg [31:0] col2_6_rows_hi_5;
-    reg col2_6_rows_bank_0;
-    reg col2_6_rows_bank_1;
-    reg col2_6_rows_bank_2;
-    reg col2_6_rows_bank_3;
-    reg col2_6_rows_bank_4;
-    reg col2_6_rows_bank_5;
-    wire [31:0] col2_6_write;
-    wire [23:0] col2_6_sum_a;
-    wire [23:0] col2_6_sum_bs;
-    reg col2_7_en;
-    reg [15:0] col2_7_a;
-    reg [15:0] col2_7_bs;
-    reg [31:0] col2_7_rows_0;
-    reg [31:0] col2_7_rows_1;
-    reg [31:0] col2_7_rows_2;
-    reg [31:0] col2_7_rows_3;
-    reg [31:0] col2_7_rows_4;
-    reg [31:0] col2_7_rows_5;
-    reg [31:0] col2_7_rows_hi_0;
-    reg [31:0] col2_7_rows_hi_1;
-    reg [31:0] col2_7_rows_hi_2;
-    reg [31:0] col2_7_rows_hi_3;
-    reg [31:0] col2_7_rows_hi_4;
-    reg [31:0] col2_7_rows_hi_5;
-    reg col2_7_rows_bank_0;
-    reg col2_7_rows_bank_1;
-    reg col2_7_rows_bank_2;
-    reg col2_7_rows_bank_3;
-    reg col2_7_rows_bank_4;
-    reg col2_7_rows_bank_5;
-    wire [31:0] col2_7_write;
-    wire [23:0] col2_7_sum_a;
-    wire [23:0] col2_7_sum_bs;
-    reg col2_8_en;
-    reg [15:0] col2_8_a;
-    reg [15:0] col2_8_bs;
-    reg [31:0] col2_8_rows_0;
-    reg [31:0] col2_8_rows_1;
-    reg [31:0] col2_8_rows_2;
-    reg [31:0] col2_8_rows_3;
-    reg [31:0] col2_8_rows_4;
-    reg [31:0] col2_8_rows_5;
-    reg [31:0] col2_8_rows_hi_0;
-    reg [31:0] col2_8_rows_hi_1;
-    reg [31:0] col2_8_rows_hi_2;
-    reg [31:0] col2_8_rows_hi_3;
-    reg [31:0] col2_8_rows_hi_4;
-    reg [31:0] col2_8_rows_hi_5;
-    reg col2_8_rows_bank_0;
-    reg col2_8_rows_bank_1;
-    reg col2_8_rows_bank_2;
-    reg col2_8_rows_bank_3;
-    reg col2_8_rows_bank_4;
-    reg col2_8_rows_bank_5;
-    wire [31:0] col2_8_write;
-    wire [23:0] col2_8_sum_a;
-    wire [23:0] col2_8_sum_bs;
-    reg col2_9_en;
-    reg [15:0] col2_9_a;
-    reg [15:0] col2_9_bs;
-    reg [31:0] col2_9_rows_0;
-    reg [31:0] col2_9_rows_1;
-    reg [31:0] col2_9_rows_2;
-    reg [31:0] col2_9_rows_3;
-    reg [31:0] col2_9_rows_4;
-    reg [31:0] col2_9_rows_5;
-    reg [31:0] col2_9_rows_hi_0;
-    reg [31:0] col2_9_rows_hi_1;
-    reg [31:0] col2_9_rows_hi_2;
-    reg [31:0] col2_9_rows_hi_3;
-    reg [31:0] col2_9_rows_hi_4;
-    reg [31:0] col2_9_rows_hi_5;
-    reg col2_9_rows_bank_0;
-    reg col2_9_rows_bank_1;
-    reg col2_9_rows_bank_2;
-    reg col2_9_rows_bank_3;
-    reg col2_9_rows_bank_4;
-    reg col2_9_rows_bank_5;
-    wire [31:0] col2_9_write;
-    wire [23:0] col2_9_sum_a;
-    wire [23:0] col2_9_sum_bs;
-    reg col2_10_en;
-    reg [15:0] col2_10_a;
-    reg [15:0] col2_10_bs;
-    reg [31:0] col2_10_rows_0;
-    reg [31:0] col2_10_rows_1;
-    reg [31:0] col2_10_rows_2;
-    reg [31:0] col2_10_rows_3;
-    reg [31:0] col2_10_rows_4;
-    reg [31:0] col2_10_rows_5;
-    reg [31:0] col2_10_rows_hi_0;
-    reg [31:0] col2_10_rows_hi_1;
-    reg [31:0] col2_10_rows_hi_2;
-    reg [31:0] col2_10_rows_hi_3;
-    reg [31:0] col2_10_rows_hi_4;
-    reg [31:0] col2_10_rows_hi_5;
-    reg col2_10_rows_bank_0;
-    reg col2_10_rows_bank_1;
-    reg col2_10_rows_bank_2;
-    reg col2_10_rows_bank_3;
-    reg col2_10_rows_bank_4;
-    reg col2_10_rows_bank_5;
-    wire [31:0] col2_10_write;
-    wire [23:0] col2_10_sum_a;
-    wire [23:0] col2_10_sum_bs;
-    reg col2_11_en;
-    reg [15:0] col2_11_a;
-    reg [15:0] col2_11_bs;
-    reg [31:0] col2_11_rows_0;
-    reg [31:0] col2_11_rows_1;
-    reg [31:0] col2_11_rows_2;
-    reg [31:0] col2_11_rows_3;
-    reg [31:0] col2_11_rows_4;
-    reg [31:0] col2_11_rows_5;
-    reg [31:0] col2_11_rows_hi_0;
-    reg [31:0] col2_11_rows_hi_1;
-    reg [31:0] col2_11_rows_hi_2;
-    reg [31:0] col2_11_rows_hi_3;
-    reg [31:0] col2_11_rows_hi_4;
-    reg [31:0] col2_11_rows_hi_5;
-    reg col2_11_rows_bank_0;
-    reg col2_11_rows_bank_1;
-    reg col2_11_rows_bank_2;
-    reg col2_11_rows_bank_3;
-    reg col2_11_rows_bank_4;
-    reg col2_11_rows_bank_5;
-    wire [31:0] col2_11_write;
-    wire [23:0] col2_11_sum_a;
-    wire [23:0] col2_11_sum_bs;
-    reg col2_12_en;
-    reg [15:0] col2_12_a;
-    reg [15:0] col2_12_bs;
-    reg [31:0] col2_12_rows_0;
-    reg [31:0] col2_12_rows_1;
-    reg [31:0] col2_12_rows_2;
-    reg [31:0] col2_12_rows_3;
-    reg [31:0] col2_12_rows_4;
-    reg [31:0] col2_12_rows_5;
-    reg [31:0] col2_12_rows_hi_0;
-    reg [31:0] col2_12_rows_hi_1;
-    reg [31:0] col2_12_rows_hi_2;
-    reg [31:0] col2_12_rows_hi_3;
-    reg [31:0] col2_12_rows_hi_4;
-    reg [31:0] col2_12_rows_hi_5;
-    reg col2_12_rows_bank_0;
-    reg col2_12_rows_bank_1;
-    reg col2_12_rows_bank_2;
-    reg col2_12_rows_bank_3;
-    reg col2_12_rows_bank_4;
-    reg col2_12_rows_bank_5;
-    wire [31:0] col2_12_write;
-    wire [23:0] col2_12_sum_a;
-    wire [23:0] col2_12_sum_bs;
-    reg col2_13_en;
-    reg [15:0] col2_13_a;
-    reg [15:0] col2_13_bs;
-    reg [31:0] col2_13_rows_0;
-    reg [31:0] col2_13_rows_1;
-    reg [31:0] col2_13_rows_2;
-    reg [31:0] col2_13_rows_3;
-    reg [31:0] col2_13_rows_4;
-    reg [31:0] col2_13_rows_5;
-    reg [31:0] col2_13_rows_hi_0;
-    reg [31:0] col2_13_rows_hi_1;
-    reg [31:0] col2_13_rows_hi_2;
-    reg [31:0] col2_13_rows_hi_3;
-    reg [31:0] col2_13_rows_hi_4;
-    reg [31:0] col2_13_rows_hi_5;
-    reg col2_13_rows_bank_0;
-    reg col2_13_rows_bank_1;
-    reg col2_13_rows_bank_2;
-    reg col2_13_rows_bank_3;
-    reg col2_13_rows_bank_4;
-    reg col2_13_rows_bank_5;
-    wire [31:0] col2_13_write;
-    wire [23:0] col2_13_sum_a;
-    wire [23:0] col2_13_sum_bs;
-    reg col2_14_en;
-    reg [15:0] col2_14_a;
-    reg [15:0] col2_14_bs;
-    reg [31:0] col2_14_rows_0;
-    reg [31:0] col2_14_rows_1;
-    reg [31:0] col2_14_rows_2;
-    reg [31:0] col2_14_rows_3;
-    reg [31:0] col2_14_rows_4;
-    reg [31:0] col2_14_rows_5;
-    reg [31:0] col2_14_rows_hi_0;
-    reg [31:0] col2_14_rows_hi_1;
-    reg [31:0] col2_14_rows_hi_2;
-    reg [31:0] col2_14_rows_hi_3;
-    reg [31:0] col2_14_rows_hi_4;
-    reg [31:0] col2_14_rows_hi_5;
-    reg col2_14_rows_bank_0;
-    reg col2_14_rows_bank_1;
-    reg col2_14_rows_bank_2;
-    reg col2_14_rows_bank_3;
-    reg col2_14_rows_bank_4;
-    reg col2_14_rows_bank_5;
-    wire [31:0] col2_14_write;
-    wire [23:0] col2_14_sum_a;
-    wire [23:0] col2_14_sum_bs;
-    reg col2_15_en;
-    reg [15:0] col2_15_a;
-    reg [15:0] col2_15_bs;
-    reg [31:0] col2_15_rows_0;
-    reg [31:0] col2_15_rows_1;
-    reg [31:0] col2_15_rows_2;
-    reg [31:0] col2_15_rows_3;
-    reg [31:0] col2_15_rows_4;
-    reg [31:0] col2_15_rows_5;
-    reg [31:0] col2_15_rows_hi_0;
-    reg [31:0] col2_15_rows_hi_1;
-    reg [31:0] col2_15_rows_hi_2;
-    reg [31:0] col2_15_rows_hi_3;
-    reg [31:0] col2_15_rows_hi_4;
-    reg [31:0] col2_15_rows_hi_5;
-    reg col2_15_rows_bank_0;
-    reg col2_15_rows_bank_1;
-    reg col2_15_rows_bank_2;
-    reg col2_15_rows_bank_3;
-    reg col2_15_rows_bank_4;
-    reg col2_15_rows_bank_5;
-    wire [31:0] col2_15_write;
-    wire [23:0] col2_15_sum_a;
-    wire [23:0] col2_15_sum_bs;
-    reg col2_ram_0_write_enable;
-    reg [15:0] col2_ram_0_write_address;
-    reg [31:0] col2_ram_0_wd_0;
-    reg [31:0] col2_ram_0_wd_1;
-    reg [31:0] col2_ram_0_wd_2;
-    reg [31:0] col2_ram_0_wd_3;
-    reg [31:0] col2_ram_0_wd_4;
-    reg [31:0] col2_ram_0_wd_5;
-    reg [31:0] col2_ram_0_wd_6;
-    reg [31:0] col2_ram_0_wd_7;
-    reg [31:0] col2_ram_0_wd_8;
-    reg [31:0] col2_ram_0_wd_9;
-    reg [31:0] col2_ram_0_wd_10;
-    reg [31:0] col2_ram_0_wd_11;
-    reg [31:0] col2_ram_0_wd_12;
-    reg [31:0] col2_ram_0_wd_13;
-    reg [31:0] col2_ram_0_wd_14;
-    reg [31:0] col2_ram_0_wd_15;
-    reg col2_ram_0_read_enable;
-    reg [15:0] col2_ram_0_read_address;
-    wire [31:0] col2_ram_0_rd_0;
-    wire [31:0] col2_ram_0_rd_1;
-    wire [31:0] col2_ram_0_rd_2;
-    wire [31:0] col2_ram_0_rd_3;
-    wire [31:0] col2_ram_0_rd_4;
-    wire [31:0] col2_ram_0_rd_5;
-    wire [31:0] col2_ram_0_rd_6;
-    wire [31:0] col2_ram_0_rd_7;
-    wire [31:0] col2_ram_0_rd_8;
-    wire [31:0] col2_ram_0_rd_9;
-    wire [31:0] col2_ram_0_rd_10;
-    wire [31:0] col2_ram_0_rd_11;
-    wire [31:0] col2_ram_0_rd_12;
-    wire [31:0] col2_ram_0_rd_13;
-    wire [31:0] col2_ram_0_rd_14;
-    wire [31:0] col2_ram_0_rd_15;
-    wire [31:0] col2_ram_0_rd_hi_0;
-    wire [31:0] col2_ram_0_rd_hi_1;
-    wire [31:0] col2_ram_0_rd_hi_2;
-    wire [31:0] col2_ram_0_rd_hi_3;
-    wire [31:0] col2_ram_0_rd_hi_4;
-    wire [31:0] col2_ram_0_rd_hi_5;
-    wire [31:0] col2_ram_0_rd_hi_6;
-    wire [31:0] col2_ram_0_rd_hi_7;
-    wire [31:0] col2_ram_0_rd_hi_8;
-    wire [31:0] col2_ram_0_rd_hi_9;
-    wire [31:0] col2_ram_0_rd_hi_10;
-    wire [31:0] col2_ram_0_rd_hi_11;
-    wire [31:0] col2_ram_0_rd_hi_12;
-    wire [31:0] col2_ram_0_rd_hi_13;
-    wire [31:0] col2_ram_0_rd_hi_14;
-    wire [31:0] col2_ram_0_rd_hi_15;
-    wire col2_ram_0_rd_bank;
-    reg col2_ram_1_write_enable;
-    reg [15:0] col2_ram_1_write_address;
-    reg [31:0] col2_ram_1_wd_0;
-    reg [31:0] col2_ram_1_wd_1;
-    reg [31:0] col2_ram_1_wd_2;
-    reg [31:0] col2_ram_1_wd_3;
-    reg [31:0] col2_ram_1_wd_4;
-    reg [31:0] col2_ram_1_wd_5;
-    reg [31:0] col2_ram_1_wd_6;
-    reg [31:0] col2_ram_1_wd_7;
-    reg [31:0] col2_ram_1_wd_8;
-    reg [31:0] col2_ram_1_wd_9;
-    reg [31:0] col2_ram_1_wd_10;
-    reg [31:0] col2_ram_1_wd_11;
-    reg [31:0] col2_ram_1_wd_12;
-    reg [31:0] col2_ram_1_wd_13;
-    reg [31:0] col2_ram_1_wd_14;
-    reg [31:0] col2_ram_1_wd_15;
-    reg col2_ram_1_read_enable;
-    reg [15:0] col2_ram_1_read_address;
-    wire [31:0] col2_ram_1_rd_0;
-    wire [31:0] col2_ram_1_rd_1;
-    wire [31:0] col2_ram_1_rd_2;
-    wire [31:0] col2_ram_1_rd_3;
-    wire [31:0] col2_ram_1_rd_4;
-    wire [31:0] col2_ram_1_rd_5;
-    wire [31:0] col2_ram_1_rd_6;
-    wire [31:0] col2_ram_1_rd_7;
-    wire [31:0] col2_ram_1_rd_8;
-    wire [31:0] col2_ram_1_rd_9;
-    wire [31:0] col2_ram_1_rd_10;
-    wire [31:0] col2_ram_1_rd_11;
-    wire [31:0] col2_ram_1_rd_12;
-    wire [31:0] col2_ram_1_rd_13;
-    wire [31:0] col2_ram_1_rd_14;
-    wire [31:0] col2_ram_1_rd_15;
-    wire [31:0] col2_ram_1_rd_hi_0;
-    wire [31:0] col2_ram_1_rd_hi_1;
-    wire [31:0] col2_ram_1_rd_hi_2;
-    wire [31:0] col2_ram_1_rd_hi_3;
-    wire [31:0] col2_ram_1_rd_hi_4;
-    wire [31:0] col2_ram_1_rd_hi_5;
-    wire [31:0] col2_ram_1_rd_hi_6;
-    wire [31:0] col2_ram_1_rd_hi_7;
-    wire [31:0] col2_ram_1_rd_hi_8;
-    wire [31:0] col2_ram_1_rd_hi_9;
-    wire [31:0] col2_ram_1_rd_hi_10;
-    wire [31:0] col2_ram_1_rd_hi_11;
-    wire [31:0] col2_ram_1_rd_hi_12;
-    wire [31:0] col2_ram_1_rd_hi_13;
-    wire [31:0] col2_ram_1_rd_hi_14;
-    wire [31:0] col2_ram_1_rd_hi_15;
-    wire col2_ram_1_rd_bank;
-    reg col2_ram_2_write_enable;
-    reg [15:0] col2_ram_2_write_address;
-    reg [31:0] col2_ram_2_wd_0;
-    reg [31:0] col2_ram_2_wd_1;
-    reg [31:0] col2_ram_2_wd_2;
-    reg [31:0] col2_ram_2_wd_3;
-    reg [31:0] col2_ram_2_wd_4;
-    reg [31:0] col2_ram_2_wd_5;
-    reg [31:0] col2_ram_2_wd_6;
-    reg [31:0] col2_ram_2_wd_7;
-    reg [31:0] col2_ram_2_wd_8;
-    reg [31:0] col2_ram_2_wd_9;
-    reg [31:0] col2_ram_2_wd_10;
-    reg [31:0] col2_ram_2_wd_11;
-    reg [31:0] col2_ram_2_wd_12;
-    reg [31:0] col2_ram_2_wd_13;
-    reg [31:0] col2_ram_2_wd_14;
-    reg [31:0] col2_ram_2_wd_15;
-    reg col2_ram_2_read_enable;
-    reg [15:0] col2_ram_2_read_address;
-    wire [31:0] col2_ram_2_rd_0;
-    wire [31:0] col2_ram_2_rd_1;
-    wire [31:0] col2_ram_2_rd_2;
-    wire [31:0] col2_ram_2_rd_3;
-    wire [31:0] col2_ram_2_rd_4;
-    wire [31:0] col2_ram_2_rd_5;
-    wire [31:0] col2_ram_2_rd_6;
-    wire [31:0] col2_ram_2_rd_7;
-    wire [31:0] col2_ram_2_rd_8;
-    wire [31:0] col2_ram_2_rd_9;
-    wire [31:0] col2_ram_2_rd_10;
-    wire [31:0] col2_ram_2_rd_11;
-    wire [31:0] col2_ram_2_rd_12;
-    wire [31:0] col2_ram_2_rd_13;
-    wire [31:0] col2_ram_2_rd_14;
-    wire [31:0] col2_ram_2_rd_15;
-    wire [31:0] col2_ram_2_rd_hi_0;
-    wire [31:0] col2_ram_2_rd_hi_1;
-    wire [31:0] col2_ram_2_rd_hi_2;
-    wire [31:0] col2_ram_2_rd_hi_3;
-    wire [31:0] col2_ram_2_rd_hi_4;
-    wire [31:0] col2_ram_2_rd_hi_5;
-    wire [31:0] col2_ram_2_rd_hi_6;
-    wire [31:0] col2_ram_2_rd_hi_7;
-    wire [31:0] col2_ram_2_rd_hi_8;
-    wire [31:0] col2_ram_2_rd_hi_9;
-    wire [31:0] col2_ram_2_rd_hi_10;
-    wire [31:0] col2_ram_2_rd_hi_11;
-    wire [31:0] col2_ram_2_rd_hi_12;
-    wire [31:0] col2_ram_2_rd_hi_13;
-    wire [31:0] col2_ram_2_rd_hi_14;
-    wire [31:0] col2_ram_2_rd_hi_15;
-    wire col2_ram_2_rd_bank;
-    reg col2_ram_3_write_enable;
-    reg [15:0] col2_ram_3_write_address;
-    reg [31:0] col2_ram_3_wd_0;
-    reg [31:0] col2_ram_3_wd_1;
-    reg [31:0] col2_ram_3_wd_2;
-    reg [31:0] col2_ram_3_wd_3;
-    reg [31:0] col2_ram_3_wd_4;
-    reg [31:0] col2_ram_3_wd_5;
-    reg [31:0] col2_ram_3_wd_6;
-    reg [31:0] col2_ram_3_wd_7;
-    reg [31:0] col2_ram_3_wd_8;
-    reg [31:0] col2_ram_3_wd_9;
-    reg [31:0] col2_ram_3_wd_10;
-    reg [31:0] col2_ram_3_wd_11;
-    reg [31:0] col2_ram_3_wd_12;
-    reg [31:0] col2_ram_3_wd_13;
-    reg [31:0] col2_ram_3_wd_14;
-    reg [31:0] col2_ram_3_wd_15;
-    reg col2_ram_3_read_enable;
-    reg [15:0] col2_ram_3_read_address;
-    wire [31:0] col2_ram_3_rd_0;
-    wire [31:0] col2_ram_3_rd_1;
-    wire [31:0] col2_ram_3_rd_2;
-    wire [31:0] col2_ram_3_rd_3;
-    wire [31:0] col2_ram_3_rd_4;
-    wire [31:0] col2_ram_3_rd_5;
-    wire [31:0] col2_ram_3_rd_6;
-    wire [31:0] col2_ram_3_rd_7;
-    wire [31:0] col2_ram_3_rd_8;
-    wire [31:0] col2_ram_3_rd_9;
-    wire [31:0] col2_ram_3_rd_10;
-    wire [31:0] col2_ram_3_rd_11;
-    wire [31:0] col2_ram_3_rd_12;
-    wire [31:0] col2_ram_3_rd_13;
-    wire [31:0] col2_ram_3_rd_14;
-    wire [31:0] col2_ram_3_rd_15;
-    wire [31:0] col2_ram_3_rd_hi_0;
-    wire [31:0] col2_ram_3_rd_hi_1;
-    wire [31:0] col2_ram_3_rd_hi_2;
-    wire [31:0] col2_ram_3_rd_hi_3;
-    wire [31:0] col2_ram_3_rd_hi_4;
-    wire [31:0] col2_ram_3_rd_hi_5;
-    wire [31:0] col2_ram_3_rd_hi_6;
-    wire [31:0] col2_ram_3_rd_hi_7;
-    wire [31:0] col2_ram_3_rd_hi_8;
-    wire [31:0] col2_ram_3_rd_hi_9;
-    wire [31:0] col2_ram_3_rd_hi_10;
-    wire [31:0] col2_ram_3_rd_hi_11;
-    wire [31:0] col2_ram_3_rd_hi_12;
-    wire [31:0] col2_ram_3_rd_hi_13;
-    wire [31:0] col2_ram_3_rd_hi_14;
-    wire [31:0] col2_ram_3_rd_hi_15;
-    wire col2_ram_3_rd_bank;
-    reg col2_ram_4_write_enable;
-    reg [15:0] col2_ram_4_write_address;
-    reg [31:0] col2_ram_4_wd_0;
-    reg [31:0] col2_ram_4_wd_1;
-    reg [31:0] col2_ram_4_wd_2;
-    reg [31:0] col2_ram_4_wd_3;
-    reg [31:0] col2_ram_4_wd_4;
-    reg [31:0] col2_ram_4_wd_5;
-    reg [31:0] col2_ram_4_wd_6;
-    reg [31:0] col2_ram_4_wd_7;
-    reg [31:0] col2_ram_4_wd_8;
-    reg [31:0] col2_ram_4_wd_9;
-    reg [31:0] col2_ram_4_wd_10;
-    reg [31:0] col2_ram_4_wd_11;
-    reg [31:0] col2_ram_4_wd_12;
-    reg [31:0] col2_ram_4_wd_13;
-    reg [31:0] col2_ram_4_wd_14;
-    reg [31:0] col2_ram_4_wd_15;
-    reg col2_ram_4_read_enable;
-    reg [15:0] col2_ram_4_read_address;
-    wire [31:0] col2_ram_4_rd_0;
-    wire [31:0] col2_ram_4_rd_1;
-    wire [31:0] col2_ram_4_rd_2;
-    wire [31:0] col2_ram_4_rd_3;
-    wire [31:0] col2_ram_4_rd_4;
-    wire [31:0] col2_ram_4_rd_5;
-    wire [31:0] col2_ram_4_rd_6;
-    wire [31:0] col2_ram_4_rd_7;
-    wire [31:0] col2_ram_4_rd_8;
-    wire [31:0] col2_ram_4_rd_9;
-    wire [31:0] col2_ram_4_rd_10;
-    wire [31:0] col2_ram_4_rd_11;
-    wire [31:0] col2_ram_4_rd_12;
-    wire [31:0] col2_ram_4_rd_13;
-    wire [31:0] col2_ram_4_rd_14;
-    wire [31:0] col2_ram_4_rd_15;
-    wire [31:0] col2_ram_4_rd_hi_0;
-    wire [31:0] col2_ram_4_rd_hi_1;
-    wire [31:0] col2_ram_4_rd_hi_2;
-    wire [31:0] col2_ram_4_rd_hi_3;
-    wire [31:0] col2_ram_4_rd_hi_4;
-    wire [31:0] col2_ram_4_rd_hi_5;
-    wire [31:0] col2_ram_4_rd_hi_6;
-    wire [31:0] col2_ram_4_rd_hi_7;
-    wire [31:0] col2_ram_4_rd_hi_8;
-    wire [31:0] col2_ram_4_rd_hi_9;
-    wire [31:0] col2_ram_4_rd_hi_10;
-    wire [31:0] col2_ram_4_rd_hi_11;
-    wire [31:0] col2_ram_4_rd_hi_12;
-    wire [31:0] col2_ram_4_rd_hi_13;
-    wire [31:0] col2_ram_4_rd_hi_14;
-    wire [31:0] col2_ram_4_rd_hi_15;
-    wire col2_ram_4_rd_bank;
-    reg col2_ram_5_write_enable;
-    reg [15:0] col2_ram_5_write_address;
-    reg [31:0] col2_ram_5_wd_0;
-    reg [31:0] col2_ram_5_wd_1;
-    reg [31:0] col2_ram_5_wd_2;
-    reg [31:0] col2_ram_5_wd_3;
-    reg [31:0] col2_ram_5_wd_4;
-    reg [31:0] col2_ram_5_wd_5;
-    reg [31:0] col2_ram_5_wd_6;
-    reg [31:0] col2_ram_5_wd_7;
-    reg [31:0] col2_ram_5_wd_8;
-    reg [31:0] col2_ram_5_wd_9;
-    reg [31:0] col2_ram_5_wd_10;
-    reg [31:0] col2_ram_5_wd_11;
-    reg [31:0] col2_ram_5_wd_12;
-    reg [31:0] col2_ram_5_wd_13;
-    reg [31:0] col2_ram_5_wd_14;
-    reg [31:0] col2_ram_5_wd_15;
-    reg col2_ram_5_read_enable;
-    reg [15:0] col2_ram_5_read_address;
-    wire [31:0] col2_ram_5_rd_0;
-    wire [31:0] col2_ram_5_rd_1;
-    wire [31:0] col2_ram_5_rd_2;
-    wire [31:0] col2_ram_5_rd_3;
-    wire [31:0] col2_ram_5_rd_4;
-    wire [31:0] col2_ram_5_rd_5;
-    wire [31:0] col2_ram_5_rd_6;
-    wire [31:0] col2_ram_5_rd_7;
-    wire [31:0] col2_ram_5_rd_8;
-    wire [31:0] col2_ram_5_rd_9;
-    wire [31:0] col2_ram_5_rd_10;
-    wire [31:0] col2_ram_5_rd_11;
-    wire [31:0] col2_ram_5_rd_12;
-    wire [31:0] col2_ram_5_rd_13;
-    wire [31:0] col2_ram_5_rd_14;
-    wire [31:0] col2_ram_5_rd_15;
-    wire [31:0] col2_ram_5_rd_hi_0;
-    wire [31:0] col2_ram_5_rd_hi_1;
-    wire [31:0] col2_ram_5_rd_hi_2;
-    wire [31:0] col2_ram_5_rd_hi_3;
-    wire [31:0] col2_ram_5_rd_hi_4;
-    wire [31:0] col2_ram_5_rd_hi_5;
-    wire [31:0] col2_ram_5_rd_hi_6;
-    wire [31:0] col2_ram_5_rd_hi_7;
-    wire [31:0] col2_ram_5_rd_hi_8;
-    wire [31:0] col2_ram_5_rd_hi_9;
-    wire [31:0] col2_ram_5_rd_hi_10;
-    wire [31:0] col2_ram_5_rd_hi_11;
-    wire [31:0] col2_ram_5_rd_hi_12;
-    wire [31:0] col2_ram_5_rd_hi_13;
-    wire [31:0] col2_ram_5_rd_hi_14;
-    wire [31:0] col2_ram_5_rd_hi_15;
-    wire col2_ram_5_rd_bank;
+    reg [15:0] coef_en;
+    reg [639:0] coef_window;
+    reg [255:0] coef_nsi;
+    reg [15:0] coef_big;
+    reg [287:0] coef_onehot;
+    reg [207:0] coef_recip;
+    reg [271:0] coef_nsi2;
+    wire [255:0] coef_a;
+    wire [255:0] coef_bs;
+    reg [15:0] col2_en;
+    reg [255:0] col2_a;
+    reg [255:0] col2_bs;
+    reg [3071:0] col2_rows;
+    reg [3071:0] col2_rows_hi;
+    reg [95:0] col2_rows_bank;
+    wire [511:0] col2_write;
+    wire [383:0] col2_sum_a;
+    wire [383:0] col2_sum_bs;
+    reg [5:0] col2_ram_write_enable;
+    reg [95:0] col2_ram_write_address;
+    reg [3071:0] col2_ram_wd;
+    reg [5:0] col2_ram_read_enable;
+    reg [95:0] col2_ram_read_address;
+    wire [3071:0] col2_ram_rd;
+    wire [3071:0] col2_ram_rd_hi;
+    wire [5:0] col2_ram_rd_bank;
     reg centre2_write_enable;
     reg [15:0] centre2_write_address;
     reg [31:0] centre2_wd_0;
@@ -2130,526 +345,64 @@ module core32_cost_volume_filter (
     reg d_centre_shift;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
-    reg row2_a_0_reset_n;
-    reg row2_a_0_take;
-    reg row2_a_0_replay;
-    reg row2_a_0_capture;
-    reg row2_a_0_restart;
-    reg row2_a_0_first;
-    reg [23:0] row2_a_0_d;
-    wire [23:0] row2_a_0_q;
-    reg row2_a_1_reset_n;
-    reg row2_a_1_take;
-    reg row2_a_1_replay;
-    reg row2_a_1_capture;
-    reg row2_a_1_restart;
-    reg row2_a_1_first;
-    reg [23:0] row2_a_1_d;
-    wire [23:0] row2_a_1_q;
-    reg row2_a_2_reset_n;
-    reg row2_a_2_take;
-    reg row2_a_2_replay;
-    reg row2_a_2_capture;
-    reg row2_a_2_restart;
-    reg row2_a_2_first;
-    reg [23:0] row2_a_2_d;
-    wire [23:0] row2_a_2_q;
-    reg row2_a_3_reset_n;
-    reg row2_a_3_take;
-    reg row2_a_3_replay;
-    reg row2_a_3_capture;
-    reg row2_a_3_restart;
-    reg row2_a_3_first;
-    reg [23:0] row2_a_3_d;
-    wire [23:0] row2_a_3_q;
-    reg row2_a_4_reset_n;
-    reg row2_a_4_take;
-    reg row2_a_4_replay;
-    reg row2_a_4_capture;
-    reg row2_a_4_restart;
-    reg row2_a_4_first;
-    reg [23:0] row2_a_4_d;
-    wire [23:0] row2_a_4_q;
-    reg row2_a_5_reset_n;
-    reg row2_a_5_take;
-    reg row2_a_5_replay;
-    reg row2_a_5_capture;
-    reg row2_a_5_restart;
-    reg row2_a_5_first;
-    reg [23:0] row2_a_5_d;
-    wire [23:0] row2_a_5_q;
-    reg row2_a_6_reset_n;
-    reg row2_a_6_take;
-    reg row2_a_6_replay;
-    reg row2_a_6_capture;
-    reg row2_a_6_restart;
-    reg row2_a_6_first;
-    reg [23:0] row2_a_6_d;
-    wire [23:0] row2_a_6_q;
-    reg row2_a_7_reset_n;
-    reg row2_a_7_take;
-    reg row2_a_7_replay;
-    reg row2_a_7_capture;
-    reg row2_a_7_restart;
-    reg row2_a_7_first;
-    reg [23:0] row2_a_7_d;
-    wire [23:0] row2_a_7_q;
-    reg row2_a_8_reset_n;
-    reg row2_a_8_take;
-    reg row2_a_8_replay;
-    reg row2_a_8_capture;
-    reg row2_a_8_restart;
-    reg row2_a_8_first;
-    reg [23:0] row2_a_8_d;
-    wire [23:0] row2_a_8_q;
-    reg row2_a_9_reset_n;
-    reg row2_a_9_take;
-    reg row2_a_9_replay;
-    reg row2_a_9_capture;
-    reg row2_a_9_restart;
-    reg row2_a_9_first;
-    reg [23:0] row2_a_9_d;
-    wire [23:0] row2_a_9_q;
-    reg row2_a_10_reset_n;
-    reg row2_a_10_take;
-    reg row2_a_10_replay;
-    reg row2_a_10_capture;
-    reg row2_a_10_restart;
-    reg row2_a_10_first;
-    reg [23:0] row2_a_10_d;
-    wire [23:0] row2_a_10_q;
-    reg row2_a_11_reset_n;
-    reg row2_a_11_take;
-    reg row2_a_11_replay;
-    reg row2_a_11_capture;
-    reg row2_a_11_restart;
-    reg row2_a_11_first;
-    reg [23:0] row2_a_11_d;
-    wire [23:0] row2_a_11_q;
-    reg row2_a_12_reset_n;
-    reg row2_a_12_take;
-    reg row2_a_12_replay;
-    reg row2_a_12_capture;
-    reg row2_a_12_restart;
-    reg row2_a_12_first;
-    reg [23:0] row2_a_12_d;
-    wire [23:0] row2_a_12_q;
-    reg row2_a_13_reset_n;
-    reg row2_a_13_take;
-    reg row2_a_13_replay;
-    reg row2_a_13_capture;
-    reg row2_a_13_restart;
-    reg row2_a_13_first;
-    reg [23:0] row2_a_13_d;
-    wire [23:0] row2_a_13_q;
-    reg row2_a_14_reset_n;
-    reg row2_a_14_take;
-    reg row2_a_14_replay;
-    reg row2_a_14_capture;
-    reg row2_a_14_restart;
-    reg row2_a_14_first;
-    reg [23:0] row2_a_14_d;
-    wire [23:0] row2_a_14_q;
-    reg row2_a_15_reset_n;
-    reg row2_a_15_take;
-    reg row2_a_15_replay;
-    reg row2_a_15_capture;
-    reg row2_a_15_restart;
-    reg row2_a_15_first;
-    reg [23:0] row2_a_15_d;
-    wire [23:0] row2_a_15_q;
-    reg row2_b_0_reset_n;
-    reg row2_b_0_take;
-    reg row2_b_0_replay;
-    reg row2_b_0_capture;
-    reg row2_b_0_restart;
-    reg row2_b_0_first;
-    reg [23:0] row2_b_0_d;
-    wire [23:0] row2_b_0_q;
-    reg row2_b_1_reset_n;
-    reg row2_b_1_take;
-    reg row2_b_1_replay;
-    reg row2_b_1_capture;
-    reg row2_b_1_restart;
-    reg row2_b_1_first;
-    reg [23:0] row2_b_1_d;
-    wire [23:0] row2_b_1_q;
-    reg row2_b_2_reset_n;
-    reg row2_b_2_take;
-    reg row2_b_2_replay;
-    reg row2_b_2_capture;
-    reg row2_b_2_restart;
-    reg row2_b_2_first;
-    reg [23:0] row2_b_2_d;
-    wire [23:0] row2_b_2_q;
-    reg row2_b_3_reset_n;
-    reg row2_b_3_take;
-    reg row2_b_3_replay;
-    reg row2_b_3_capture;
-    reg row2_b_3_restart;
-    reg row2_b_3_first;
-    reg [23:0] row2_b_3_d;
-    wire [23:0] row2_b_3_q;
-    reg row2_b_4_reset_n;
-    reg row2_b_4_take;
-    reg row2_b_4_replay;
-    reg row2_b_4_capture;
-    reg row2_b_4_restart;
-    reg row2_b_4_first;
-    reg [23:0] row2_b_4_d;
-    wire [23:0] row2_b_4_q;
-    reg row2_b_5_reset_n;
-    reg row2_b_5_take;
-    reg row2_b_5_replay;
-    reg row2_b_5_capture;
-    reg row2_b_5_restart;
-    reg row2_b_5_first;
-    reg [23:0] row2_b_5_d;
-    wire [23:0] row2_b_5_q;
-    reg row2_b_6_reset_n;
-    reg row2_b_6_take;
-    reg row2_b_6_replay;
-    reg row2_b_6_capture;
-    reg row2_b_6_restart;
-    reg row2_b_6_first;
-    reg [23:0] row2_b_6_d;
-    wire [23:0] row2_b_6_q;
-    reg row2_b_7_reset_n;
-    reg row2_b_7_take;
-    reg row2_b_7_replay;
-    reg row2_b_7_capture;
-    reg row2_b_7_restart;
-    reg row2_b_7_first;
-    reg [23:0] row2_b_7_d;
-    wire [23:0] row2_b_7_q;
-    reg row2_b_8_reset_n;
-    reg row2_b_8_take;
-    reg row2_b_8_replay;
-    reg row2_b_8_capture;
-    reg row2_b_8_restart;
-    reg row2_b_8_first;
-    reg [23:0] row2_b_8_d;
-    wire [23:0] row2_b_8_q;
-    reg row2_b_9_reset_n;
-    reg row2_b_9_take;
-    reg row2_b_9_replay;
-    reg row2_b_9_capture;
-    reg row2_b_9_restart;
-    reg row2_b_9_first;
-    reg [23:0] row2_b_9_d;
-    wire [23:0] row2_b_9_q;
-    reg row2_b_10_reset_n;
-    reg row2_b_10_take;
-    reg row2_b_10_replay;
-    reg row2_b_10_capture;
-    reg row2_b_10_restart;
-    reg row2_b_10_first;
-    reg [23:0] row2_b_10_d;
-    wire [23:0] row2_b_10_q;
-    reg row2_b_11_reset_n;
-    reg row2_b_11_take;
-    reg row2_b_11_replay;
-    reg row2_b_11_capture;
-    reg row2_b_11_restart;
-    reg row2_b_11_first;
-    reg [23:0] row2_b_11_d;
-    wire [23:0] row2_b_11_q;
-    reg row2_b_12_reset_n;
-    reg row2_b_12_take;
-    reg row2_b_12_replay;
-    reg row2_b_12_capture;
-    reg row2_b_12_restart;
-    reg row2_b_12_first;
-    reg [23:0] row2_b_12_d;
-    wire [23:0] row2_b_12_q;
-    reg row2_b_13_reset_n;
-    reg row2_b_13_take;
-    reg row2_b_13_replay;
-    reg row2_b_13_capture;
-    reg row2_b_13_restart;
-    reg row2_b_13_first;
-    reg [23:0] row2_b_13_d;
-    wire [23:0] row2_b_13_q;
-    reg row2_b_14_reset_n;
-    reg row2_b_14_take;
-    reg row2_b_14_replay;
-    reg row2_b_14_capture;
-    reg row2_b_14_restart;
-    reg row2_b_14_first;
-    reg [23:0] row2_b_14_d;
-    wire [23:0] row2_b_14_q;
-    reg row2_b_15_reset_n;
-    reg row2_b_15_take;
-    reg row2_b_15_replay;
-    reg row2_b_15_capture;
-    reg row2_b_15_restart;
-    reg row2_b_15_first;
-    reg [23:0] row2_b_15_d;
-    wire [23:0] row2_b_15_q;
-    reg ve_0_d;
-    reg ve_0_q;
-    reg ve_1_d;
-    reg ve_1_q;
-    reg ve_2_d;
-    reg ve_2_q;
-    reg ve_3_d;
-    reg ve_3_q;
-    reg sofe_0_d;
-    reg sofe_0_q;
-    reg sofe_1_d;
-    reg sofe_1_q;
-    reg sofe_2_d;
-    reg sofe_2_q;
-    reg sofe_3_d;
-    reg sofe_3_q;
-    reg eole_0_d;
-    reg eole_0_q;
-    reg eole_1_d;
-    reg eole_1_q;
-    reg eole_2_d;
-    reg eole_2_q;
-    reg eole_3_d;
-    reg eole_3_q;
-    reg phe_0_d;
-    reg phe_0_q;
-    reg phe_1_d;
-    reg phe_1_q;
-    reg phe_2_d;
-    reg phe_2_q;
-    reg phe_3_d;
-    reg phe_3_q;
-    reg outs_0_en;
-    reg [23:0] outs_0_sa;
-    reg [23:0] outs_0_sb;
-    reg [15:0] outs_0_ni;
-    wire [15:0] outs_0_q;
-    reg outs_1_en;
-    reg [23:0] outs_1_sa;
-    reg [23:0] outs_1_sb;
-    reg [15:0] outs_1_ni;
-    wire [15:0] outs_1_q;
-    reg outs_2_en;
-    reg [23:0] outs_2_sa;
-    reg [23:0] outs_2_sb;
-    reg [15:0] outs_2_ni;
-    wire [15:0] outs_2_q;
-    reg outs_3_en;
-    reg [23:0] outs_3_sa;
-    reg [23:0] outs_3_sb;
-    reg [15:0] outs_3_ni;
-    wire [15:0] outs_3_q;
-    reg outs_4_en;
-    reg [23:0] outs_4_sa;
-    reg [23:0] outs_4_sb;
-    reg [15:0] outs_4_ni;
-    wire [15:0] outs_4_q;
-    reg outs_5_en;
-    reg [23:0] outs_5_sa;
-    reg [23:0] outs_5_sb;
-    reg [15:0] outs_5_ni;
-    wire [15:0] outs_5_q;
-    reg outs_6_en;
-    reg [23:0] outs_6_sa;
-    reg [23:0] outs_6_sb;
-    reg [15:0] outs_6_ni;
-    wire [15:0] outs_6_q;
-    reg outs_7_en;
-    reg [23:0] outs_7_sa;
-    reg [23:0] outs_7_sb;
-    reg [15:0] outs_7_ni;
-    wire [15:0] outs_7_q;
-    reg outs_8_en;
-    reg [23:0] outs_8_sa;
-    reg [23:0] outs_8_sb;
-    reg [15:0] outs_8_ni;
-    wire [15:0] outs_8_q;
-    reg outs_9_en;
-    reg [23:0] outs_9_sa;
-    reg [23:0] outs_9_sb;
-    reg [15:0] outs_9_ni;
-    wire [15:0] outs_9_q;
-    reg outs_10_en;
-    reg [23:0] outs_10_sa;
-    reg [23:0] outs_10_sb;
-    reg [15:0] outs_10_ni;
-    wire [15:0] outs_10_q;
-    reg outs_11_en;
-    reg [23:0] outs_11_sa;
-    reg [23:0] outs_11_sb;
-    reg [15:0] outs_11_ni;
-    wire [15:0] outs_11_q;
-    reg outs_12_en;
-    reg [23:0] outs_12_sa;
-    reg [23:0] outs_12_sb;
-    reg [15:0] outs_12_ni;
-    wire [15:0] outs_12_q;
-    reg outs_13_en;
-    reg [23:0] outs_13_sa;
-    reg [23:0] outs_13_sb;
-    reg [15:0] outs_13_ni;
-    wire [15:0] outs_13_q;
-    reg outs_14_en;
-    reg [23:0] outs_14_sa;
-    reg [23:0] outs_14_sb;
-    reg [15:0] outs_14_ni;
-    wire [15:0] outs_14_q;
-    reg outs_15_en;
-    reg [23:0] outs_15_sa;
-    reg [23:0] outs_15_sb;
-    reg [15:0] outs_15_ni;
-    wire [15:0] outs_15_q;
-    reg [15:0] held_0_d;
-    reg [15:0] held_0_q;
-    reg [15:0] held_1_d;
-    reg [15:0] held_1_q;
-    reg [15:0] held_2_d;
-    reg [15:0] held_2_q;
-    reg [15:0] held_3_d;
-    reg [15:0] held_3_q;
-    reg [15:0] held_4_d;
-    reg [15:0] held_4_q;
-    reg [15:0] held_5_d;
-    reg [15:0] held_5_q;
-    reg [15:0] held_6_d;
-    reg [15:0] held_6_q;
-    reg [15:0] held_7_d;
-    reg [15:0] held_7_q;
-    reg [15:0] held_8_d;
-    reg [15:0] held_8_q;
-    reg [15:0] held_9_d;
-    reg [15:0] held_9_q;
-    reg [15:0] held_10_d;
-    reg [15:0] held_10_q;
-    reg [15:0] held_11_d;
-    reg [15:0] held_11_q;
-    reg [15:0] held_12_d;
-    reg [15:0] held_12_q;
-    reg [15:0] held_13_d;
-    reg [15:0] held_13_q;
-    reg [15:0] held_14_d;
-    reg [15:0] held_14_q;
-    reg [15:0] held_15_d;
-    reg [15:0] held_15_q;
+    reg [15:0] row2_a_reset_n;
+    reg [15:0] row2_a_take;
+    reg [15:0] row2_a_replay;
+    reg [15:0] row2_a_capture;
+    reg [15:0] row2_a_restart;
+    reg [15:0] row2_a_first;
+    reg [383:0] row2_a_d;
+    wire [383:0] row2_a_q;
+    reg [15:0] row2_b_reset_n;
+    reg [15:0] row2_b_take;
+    reg [15:0] row2_b_replay;
+    reg [15:0] row2_b_capture;
+    reg [15:0] row2_b_restart;
+    reg [15:0] row2_b_first;
+    reg [383:0] row2_b_d;
+    wire [383:0] row2_b_q;
+    reg [3:0] ve_d;
+    reg [3:0] ve_q;
+    reg [3:0] sofe_d;
+    reg [3:0] sofe_q;
+    reg [3:0] eole_d;
+    reg [3:0] eole_q;
+    reg [3:0] phe_d;
+    reg [3:0] phe_q;
+    reg [15:0] outs_en;
+    reg [383:0] outs_sa;
+    reg [383:0] outs_sb;
+    reg [255:0] outs_ni;
+    wire [255:0] outs_q;
+    reg [255:0] held_d;
+    reg [255:0] held_q;
+    integer l;
+    integer k;
+    genvar g;
 
     core32_lane_ram_tdp history (
         .clock(clock),
         .read_ce(history_read_ce),
-        .wd_0(history_wd_0),
-        .wd_1(history_wd_1),
-        .wd_2(history_wd_2),
-        .wd_3(history_wd_3),
-        .wd_4(history_wd_4),
-        .wd_5(history_wd_5),
-        .wd_6(history_wd_6),
-        .wd_7(history_wd_7),
-        .wd_8(history_wd_8),
-        .wd_9(history_wd_9),
-        .wd_10(history_wd_10),
-        .wd_11(history_wd_11),
-        .wd_12(history_wd_12),
-        .wd_13(history_wd_13),
-        .wd_14(history_wd_14),
-        .wd_15(history_wd_15),
-        .wd_16(history_wd_16),
+        .wd(history_wd),
         .a_enable(history_a_enable),
         .a_write(history_a_write),
         .a_address(history_a_address),
-        .a_rd_0(history_a_rd_0),
-        .a_rd_1(history_a_rd_1),
-        .a_rd_2(history_a_rd_2),
-        .a_rd_3(history_a_rd_3),
-        .a_rd_4(history_a_rd_4),
-        .a_rd_5(history_a_rd_5),
-        .a_rd_6(history_a_rd_6),
-        .a_rd_7(history_a_rd_7),
-        .a_rd_8(history_a_rd_8),
-        .a_rd_9(history_a_rd_9),
-        .a_rd_10(history_a_rd_10),
-        .a_rd_11(history_a_rd_11),
-        .a_rd_12(history_a_rd_12),
-        .a_rd_13(history_a_rd_13),
-        .a_rd_14(history_a_rd_14),
-        .a_rd_15(history_a_rd_15),
-        .a_rd_16(history_a_rd_16),
+        .a_rd(history_a_rd),
         .b_enable(history_b_enable),
         .b_write(history_b_write),
         .b_address(history_b_address),
-        .b_rd_0(history_b_rd_0),
-        .b_rd_1(history_b_rd_1),
-        .b_rd_2(history_b_rd_2),
-        .b_rd_3(history_b_rd_3),
-        .b_rd_4(history_b_rd_4),
-        .b_rd_5(history_b_rd_5),
-        .b_rd_6(history_b_rd_6),
-        .b_rd_7(history_b_rd_7),
-        .b_rd_8(history_b_rd_8),
-        .b_rd_9(history_b_rd_9),
-        .b_rd_10(history_b_rd_10),
-        .b_rd_11(history_b_rd_11),
-        .b_rd_12(history_b_rd_12),
-        .b_rd_13(history_b_rd_13),
-        .b_rd_14(history_b_rd_14),
-        .b_rd_15(history_b_rd_15),
-        .b_rd_16(history_b_rd_16)
+        .b_rd(history_b_rd)
     );
 
     core32_lane_ram_sdp colsums (
         .clock(clock),
         .write_enable(colsums_write_enable),
         .write_address(colsums_write_address),
-        .wd_0(colsums_wd_0),
-        .wd_1(colsums_wd_1),
-        .wd_2(colsums_wd_2),
-        .wd_3(colsums_wd_3),
-        .wd_4(colsums_wd_4),
-        .wd_5(colsums_wd_5),
-        .wd_6(colsums_wd_6),
-        .wd_7(colsums_wd_7),
-        .wd_8(colsums_wd_8),
-        .wd_9(colsums_wd_9),
-        .wd_10(colsums_wd_10),
-        .wd_11(colsums_wd_11),
-        .wd_12(colsums_wd_12),
-        .wd_13(colsums_wd_13),
-        .wd_14(colsums_wd_14),
-        .wd_15(colsums_wd_15),
-        .wd_16(colsums_wd_16),
+        .wd(colsums_wd),
         .read_enable(colsums_read_enable),
         .read_address(colsums_read_address),
-        .rd_0(colsums_rd_0),
-        .rd_1(colsums_rd_1),
-        .rd_2(colsums_rd_2),
-        .rd_3(colsums_rd_3),
-        .rd_4(colsums_rd_4),
-        .rd_5(colsums_rd_5),
-        .rd_6(colsums_rd_6),
-        .rd_7(colsums_rd_7),
-        .rd_8(colsums_rd_8),
-        .rd_9(colsums_rd_9),
-        .rd_10(colsums_rd_10),
-        .rd_11(colsums_rd_11),
-        .rd_12(colsums_rd_12),
-        .rd_13(colsums_rd_13),
-        .rd_14(colsums_rd_14),
-        .rd_15(colsums_rd_15),
-        .rd_16(colsums_rd_16),
-        .rd_hi_0(colsums_rd_hi_0),
-        .rd_hi_1(colsums_rd_hi_1),
-        .rd_hi_2(colsums_rd_hi_2),
-        .rd_hi_3(colsums_rd_hi_3),
-        .rd_hi_4(colsums_rd_hi_4),
-        .rd_hi_5(colsums_rd_hi_5),
-        .rd_hi_6(colsums_rd_hi_6),
-        .rd_hi_7(colsums_rd_hi_7),
-        .rd_hi_8(colsums_rd_hi_8),
-        .rd_hi_9(colsums_rd_hi_9),
-        .rd_hi_10(colsums_rd_hi_10),
-        .rd_hi_11(colsums_rd_hi_11),
-        .rd_hi_12(colsums_rd_hi_12),
-        .rd_hi_13(colsums_rd_hi_13),
-        .rd_hi_14(colsums_rd_hi_14),
-        .rd_hi_15(colsums_rd_hi_15),
-        .rd_hi_16(colsums_rd_hi_16),
+        .rd(colsums_rd),
+        .rd_hi(colsums_rd_hi),
         .rd_bank(colsums_rd_bank)
     );
 
@@ -2657,14 +410,16 @@ module core32_cost_volume_filter (
         .clock(clock),
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
-        .wd_0(centre1_wd_0),
+        .wd(centre1_wd_0),
         .read_enable(centre1_read_enable),
         .read_address(centre1_read_address),
-        .rd_0(centre1_rd_0),
+        .rd(centre1_rd_0),
         .rd_bank(centre1_rd_bank)
     );
 
-    core32_column_sums #(
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_col
+            core32_column_sums #(
         .P_MASK_BITS(7),
         .SUM_MASK_BITS(28),
         .SIP_MASK_BITS(18),
@@ -2672,445 +427,27 @@ module core32_cost_volume_filter (
         .KV(18),
         .KH(21),
         .SHARED(1)
-    ) col_0 (
-        .clock(clock),
-        .en(col_0_en),
-        .hi(col_0_hi),
-        .cost_lo(col_0_cost_lo),
-        .cost_hi(col_0_cost_hi),
-        .p_write(col_0_p_write),
-        .virt(col_0_virt),
-        .p_last(col_0_p_last),
-        .p_leaving(col_0_p_leaving),
-        .k_new(col_0_k_new),
-        .k_old(col_0_k_old),
-        .sum_read(col_0_sum_read),
-        .sum_read_hi(col_0_sum_read_hi),
-        .sum_bank(col_0_sum_bank),
-        .row0(col_0_row0),
-        .sum_write(col_0_sum_write),
-        .column(col_0_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_1 (
-        .clock(clock),
-        .en(col_1_en),
-        .hi(col_1_hi),
-        .cost_lo(col_1_cost_lo),
-        .cost_hi(col_1_cost_hi),
-        .p_write(col_1_p_write),
-        .virt(col_1_virt),
-        .p_last(col_1_p_last),
-        .p_leaving(col_1_p_leaving),
-        .k_new(col_1_k_new),
-        .k_old(col_1_k_old),
-        .sum_read(col_1_sum_read),
-        .sum_read_hi(col_1_sum_read_hi),
-        .sum_bank(col_1_sum_bank),
-        .row0(col_1_row0),
-        .sum_write(col_1_sum_write),
-        .column(col_1_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_2 (
-        .clock(clock),
-        .en(col_2_en),
-        .hi(col_2_hi),
-        .cost_lo(col_2_cost_lo),
-        .cost_hi(col_2_cost_hi),
-        .p_write(col_2_p_write),
-        .virt(col_2_virt),
-        .p_last(col_2_p_last),
-        .p_leaving(col_2_p_leaving),
-        .k_new(col_2_k_new),
-        .k_old(col_2_k_old),
-        .sum_read(col_2_sum_read),
-        .sum_read_hi(col_2_sum_read_hi),
-        .sum_bank(col_2_sum_bank),
-        .row0(col_2_row0),
-        .sum_write(col_2_sum_write),
-        .column(col_2_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_3 (
-        .clock(clock),
-        .en(col_3_en),
-        .hi(col_3_hi),
-        .cost_lo(col_3_cost_lo),
-        .cost_hi(col_3_cost_hi),
-        .p_write(col_3_p_write),
-        .virt(col_3_virt),
-        .p_last(col_3_p_last),
-        .p_leaving(col_3_p_leaving),
-        .k_new(col_3_k_new),
-        .k_old(col_3_k_old),
-        .sum_read(col_3_sum_read),
-        .sum_read_hi(col_3_sum_read_hi),
-        .sum_bank(col_3_sum_bank),
-        .row0(col_3_row0),
-        .sum_write(col_3_sum_write),
-        .column(col_3_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_4 (
-        .clock(clock),
-        .en(col_4_en),
-        .hi(col_4_hi),
-        .cost_lo(col_4_cost_lo),
-        .cost_hi(col_4_cost_hi),
-        .p_write(col_4_p_write),
-        .virt(col_4_virt),
-        .p_last(col_4_p_last),
-        .p_leaving(col_4_p_leaving),
-        .k_new(col_4_k_new),
-        .k_old(col_4_k_old),
-        .sum_read(col_4_sum_read),
-        .sum_read_hi(col_4_sum_read_hi),
-        .sum_bank(col_4_sum_bank),
-        .row0(col_4_row0),
-        .sum_write(col_4_sum_write),
-        .column(col_4_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_5 (
-        .clock(clock),
-        .en(col_5_en),
-        .hi(col_5_hi),
-        .cost_lo(col_5_cost_lo),
-        .cost_hi(col_5_cost_hi),
-        .p_write(col_5_p_write),
-        .virt(col_5_virt),
-        .p_last(col_5_p_last),
-        .p_leaving(col_5_p_leaving),
-        .k_new(col_5_k_new),
-        .k_old(col_5_k_old),
-        .sum_read(col_5_sum_read),
-        .sum_read_hi(col_5_sum_read_hi),
-        .sum_bank(col_5_sum_bank),
-        .row0(col_5_row0),
-        .sum_write(col_5_sum_write),
-        .column(col_5_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_6 (
-        .clock(clock),
-        .en(col_6_en),
-        .hi(col_6_hi),
-        .cost_lo(col_6_cost_lo),
-        .cost_hi(col_6_cost_hi),
-        .p_write(col_6_p_write),
-        .virt(col_6_virt),
-        .p_last(col_6_p_last),
-        .p_leaving(col_6_p_leaving),
-        .k_new(col_6_k_new),
-        .k_old(col_6_k_old),
-        .sum_read(col_6_sum_read),
-        .sum_read_hi(col_6_sum_read_hi),
-        .sum_bank(col_6_sum_bank),
-        .row0(col_6_row0),
-        .sum_write(col_6_sum_write),
-        .column(col_6_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_7 (
-        .clock(clock),
-        .en(col_7_en),
-        .hi(col_7_hi),
-        .cost_lo(col_7_cost_lo),
-        .cost_hi(col_7_cost_hi),
-        .p_write(col_7_p_write),
-        .virt(col_7_virt),
-        .p_last(col_7_p_last),
-        .p_leaving(col_7_p_leaving),
-        .k_new(col_7_k_new),
-        .k_old(col_7_k_old),
-        .sum_read(col_7_sum_read),
-        .sum_read_hi(col_7_sum_read_hi),
-        .sum_bank(col_7_sum_bank),
-        .row0(col_7_row0),
-        .sum_write(col_7_sum_write),
-        .column(col_7_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_8 (
-        .clock(clock),
-        .en(col_8_en),
-        .hi(col_8_hi),
-        .cost_lo(col_8_cost_lo),
-        .cost_hi(col_8_cost_hi),
-        .p_write(col_8_p_write),
-        .virt(col_8_virt),
-        .p_last(col_8_p_last),
-        .p_leaving(col_8_p_leaving),
-        .k_new(col_8_k_new),
-        .k_old(col_8_k_old),
-        .sum_read(col_8_sum_read),
-        .sum_read_hi(col_8_sum_read_hi),
-        .sum_bank(col_8_sum_bank),
-        .row0(col_8_row0),
-        .sum_write(col_8_sum_write),
-        .column(col_8_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_9 (
-        .clock(clock),
-        .en(col_9_en),
-        .hi(col_9_hi),
-        .cost_lo(col_9_cost_lo),
-        .cost_hi(col_9_cost_hi),
-        .p_write(col_9_p_write),
-        .virt(col_9_virt),
-        .p_last(col_9_p_last),
-        .p_leaving(col_9_p_leaving),
-        .k_new(col_9_k_new),
-        .k_old(col_9_k_old),
-        .sum_read(col_9_sum_read),
-        .sum_read_hi(col_9_sum_read_hi),
-        .sum_bank(col_9_sum_bank),
-        .row0(col_9_row0),
-        .sum_write(col_9_sum_write),
-        .column(col_9_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_10 (
-        .clock(clock),
-        .en(col_10_en),
-        .hi(col_10_hi),
-        .cost_lo(col_10_cost_lo),
-        .cost_hi(col_10_cost_hi),
-        .p_write(col_10_p_write),
-        .virt(col_10_virt),
-        .p_last(col_10_p_last),
-        .p_leaving(col_10_p_leaving),
-        .k_new(col_10_k_new),
-        .k_old(col_10_k_old),
-        .sum_read(col_10_sum_read),
-        .sum_read_hi(col_10_sum_read_hi),
-        .sum_bank(col_10_sum_bank),
-        .row0(col_10_row0),
-        .sum_write(col_10_sum_write),
-        .column(col_10_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_11 (
-        .clock(clock),
-        .en(col_11_en),
-        .hi(col_11_hi),
-        .cost_lo(col_11_cost_lo),
-        .cost_hi(col_11_cost_hi),
-        .p_write(col_11_p_write),
-        .virt(col_11_virt),
-        .p_last(col_11_p_last),
-        .p_leaving(col_11_p_leaving),
-        .k_new(col_11_k_new),
-        .k_old(col_11_k_old),
-        .sum_read(col_11_sum_read),
-        .sum_read_hi(col_11_sum_read_hi),
-        .sum_bank(col_11_sum_bank),
-        .row0(col_11_row0),
-        .sum_write(col_11_sum_write),
-        .column(col_11_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_12 (
-        .clock(clock),
-        .en(col_12_en),
-        .hi(col_12_hi),
-        .cost_lo(col_12_cost_lo),
-        .cost_hi(col_12_cost_hi),
-        .p_write(col_12_p_write),
-        .virt(col_12_virt),
-        .p_last(col_12_p_last),
-        .p_leaving(col_12_p_leaving),
-        .k_new(col_12_k_new),
-        .k_old(col_12_k_old),
-        .sum_read(col_12_sum_read),
-        .sum_read_hi(col_12_sum_read_hi),
-        .sum_bank(col_12_sum_bank),
-        .row0(col_12_row0),
-        .sum_write(col_12_sum_write),
-        .column(col_12_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_13 (
-        .clock(clock),
-        .en(col_13_en),
-        .hi(col_13_hi),
-        .cost_lo(col_13_cost_lo),
-        .cost_hi(col_13_cost_hi),
-        .p_write(col_13_p_write),
-        .virt(col_13_virt),
-        .p_last(col_13_p_last),
-        .p_leaving(col_13_p_leaving),
-        .k_new(col_13_k_new),
-        .k_old(col_13_k_old),
-        .sum_read(col_13_sum_read),
-        .sum_read_hi(col_13_sum_read_hi),
-        .sum_bank(col_13_sum_bank),
-        .row0(col_13_row0),
-        .sum_write(col_13_sum_write),
-        .column(col_13_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_14 (
-        .clock(clock),
-        .en(col_14_en),
-        .hi(col_14_hi),
-        .cost_lo(col_14_cost_lo),
-        .cost_hi(col_14_cost_hi),
-        .p_write(col_14_p_write),
-        .virt(col_14_virt),
-        .p_last(col_14_p_last),
-        .p_leaving(col_14_p_leaving),
-        .k_new(col_14_k_new),
-        .k_old(col_14_k_old),
-        .sum_read(col_14_sum_read),
-        .sum_read_hi(col_14_sum_read_hi),
-        .sum_bank(col_14_sum_bank),
-        .row0(col_14_row0),
-        .sum_write(col_14_sum_write),
-        .column(col_14_column)
-    );
-
-    core32_column_sums #(
-        .P_MASK_BITS(7),
-        .SUM_MASK_BITS(28),
-        .SIP_MASK_BITS(18),
-        .SP_MASK_BITS(10),
-        .KV(18),
-        .KH(21),
-        .SHARED(1)
-    ) col_15 (
-        .clock(clock),
-        .en(col_15_en),
-        .hi(col_15_hi),
-        .cost_lo(col_15_cost_lo),
-        .cost_hi(col_15_cost_hi),
-        .p_write(col_15_p_write),
-        .virt(col_15_virt),
-        .p_last(col_15_p_last),
-        .p_leaving(col_15_p_leaving),
-        .k_new(col_15_k_new),
-        .k_old(col_15_k_old),
-        .sum_read(col_15_sum_read),
-        .sum_read_hi(col_15_sum_read_hi),
-        .sum_bank(col_15_sum_bank),
-        .row0(col_15_row0),
-        .sum_write(col_15_sum_write),
-        .column(col_15_column)
-    );
+    ) col (
+                .clock(clock),
+                .en(col_en[g]),
+                .hi(col_hi[g]),
+                .cost_lo(col_cost_lo[g * 8 +: 8]),
+                .cost_hi(col_cost_hi[g * 8 +: 8]),
+                .p_write(col_p_write[g * 32 +: 32]),
+                .virt(col_virt[g]),
+                .p_last(col_p_last[g * 32 +: 32]),
+                .p_leaving(col_p_leaving[g * 32 +: 32]),
+                .k_new(col_k_new[g * 25 +: 25]),
+                .k_old(col_k_old[g * 25 +: 25]),
+                .sum_read(col_sum_read[g * 32 +: 32]),
+                .sum_read_hi(col_sum_read_hi[g * 32 +: 32]),
+                .sum_bank(col_sum_bank[g]),
+                .row0(col_row0[g]),
+                .sum_write(col_sum_write[g * 32 +: 32]),
+                .column(col_column[g * 40 +: 40])
+            );
+        end
+    endgenerate
 
     core32_column_sums #(
         .P_MASK_BITS(8),
@@ -3147,199 +484,23 @@ module core32_cost_volume_filter (
         .q(b_centre_q)
     );
 
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_0 (
-        .clock(clock),
-        .reset_n(row1_0_reset_n),
-        .take(row1_0_take),
-        .replay(row1_0_replay),
-        .capture(row1_0_capture),
-        .restart(row1_0_restart),
-        .first(row1_0_first),
-        .d(row1_0_d),
-        .q(row1_0_q)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_row1
+            core32_prefix_window #(.D_W(40), .MASK_BITS(34), .PREFIX_D_W(80)) row1 (
+                .clock(clock),
+                .reset_n(row1_reset_n[g]),
+                .take(row1_take[g]),
+                .replay(row1_replay[g]),
+                .capture(row1_capture[g]),
+                .restart(row1_restart[g]),
+                .first(row1_first[g]),
+                .d(row1_d[g * 40 +: 40]),
+                .q(row1_q[g * 40 +: 40])
+            );
+        end
+    endgenerate
 
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_1 (
-        .clock(clock),
-        .reset_n(row1_1_reset_n),
-        .take(row1_1_take),
-        .replay(row1_1_replay),
-        .capture(row1_1_capture),
-        .restart(row1_1_restart),
-        .first(row1_1_first),
-        .d(row1_1_d),
-        .q(row1_1_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_2 (
-        .clock(clock),
-        .reset_n(row1_2_reset_n),
-        .take(row1_2_take),
-        .replay(row1_2_replay),
-        .capture(row1_2_capture),
-        .restart(row1_2_restart),
-        .first(row1_2_first),
-        .d(row1_2_d),
-        .q(row1_2_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_3 (
-        .clock(clock),
-        .reset_n(row1_3_reset_n),
-        .take(row1_3_take),
-        .replay(row1_3_replay),
-        .capture(row1_3_capture),
-        .restart(row1_3_restart),
-        .first(row1_3_first),
-        .d(row1_3_d),
-        .q(row1_3_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_4 (
-        .clock(clock),
-        .reset_n(row1_4_reset_n),
-        .take(row1_4_take),
-        .replay(row1_4_replay),
-        .capture(row1_4_capture),
-        .restart(row1_4_restart),
-        .first(row1_4_first),
-        .d(row1_4_d),
-        .q(row1_4_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_5 (
-        .clock(clock),
-        .reset_n(row1_5_reset_n),
-        .take(row1_5_take),
-        .replay(row1_5_replay),
-        .capture(row1_5_capture),
-        .restart(row1_5_restart),
-        .first(row1_5_first),
-        .d(row1_5_d),
-        .q(row1_5_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_6 (
-        .clock(clock),
-        .reset_n(row1_6_reset_n),
-        .take(row1_6_take),
-        .replay(row1_6_replay),
-        .capture(row1_6_capture),
-        .restart(row1_6_restart),
-        .first(row1_6_first),
-        .d(row1_6_d),
-        .q(row1_6_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_7 (
-        .clock(clock),
-        .reset_n(row1_7_reset_n),
-        .take(row1_7_take),
-        .replay(row1_7_replay),
-        .capture(row1_7_capture),
-        .restart(row1_7_restart),
-        .first(row1_7_first),
-        .d(row1_7_d),
-        .q(row1_7_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_8 (
-        .clock(clock),
-        .reset_n(row1_8_reset_n),
-        .take(row1_8_take),
-        .replay(row1_8_replay),
-        .capture(row1_8_capture),
-        .restart(row1_8_restart),
-        .first(row1_8_first),
-        .d(row1_8_d),
-        .q(row1_8_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_9 (
-        .clock(clock),
-        .reset_n(row1_9_reset_n),
-        .take(row1_9_take),
-        .replay(row1_9_replay),
-        .capture(row1_9_capture),
-        .restart(row1_9_restart),
-        .first(row1_9_first),
-        .d(row1_9_d),
-        .q(row1_9_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_10 (
-        .clock(clock),
-        .reset_n(row1_10_reset_n),
-        .take(row1_10_take),
-        .replay(row1_10_replay),
-        .capture(row1_10_capture),
-        .restart(row1_10_restart),
-        .first(row1_10_first),
-        .d(row1_10_d),
-        .q(row1_10_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_11 (
-        .clock(clock),
-        .reset_n(row1_11_reset_n),
-        .take(row1_11_take),
-        .replay(row1_11_replay),
-        .capture(row1_11_capture),
-        .restart(row1_11_restart),
-        .first(row1_11_first),
-        .d(row1_11_d),
-        .q(row1_11_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_12 (
-        .clock(clock),
-        .reset_n(row1_12_reset_n),
-        .take(row1_12_take),
-        .replay(row1_12_replay),
-        .capture(row1_12_capture),
-        .restart(row1_12_restart),
-        .first(row1_12_first),
-        .d(row1_12_d),
-        .q(row1_12_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_13 (
-        .clock(clock),
-        .reset_n(row1_13_reset_n),
-        .take(row1_13_take),
-        .replay(row1_13_replay),
-        .capture(row1_13_capture),
-        .restart(row1_13_restart),
-        .first(row1_13_first),
-        .d(row1_13_d),
-        .q(row1_13_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_14 (
-        .clock(clock),
-        .reset_n(row1_14_reset_n),
-        .take(row1_14_take),
-        .replay(row1_14_replay),
-        .capture(row1_14_capture),
-        .restart(row1_14_restart),
-        .first(row1_14_first),
-        .d(row1_14_d),
-        .q(row1_14_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1_15 (
-        .clock(clock),
-        .reset_n(row1_15_reset_n),
-        .take(row1_15_take),
-        .replay(row1_15_replay),
-        .capture(row1_15_capture),
-        .restart(row1_15_restart),
-        .first(row1_15_first),
-        .d(row1_15_d),
-        .q(row1_15_q)
-    );
-
-    core32_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(36), .PREFIX_D_W(80)) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -3369,1012 +530,64 @@ module core32_cost_volume_filter (
         .nsi2(guidance_nsi2)
     );
 
-    core32_coef_unit coef_0 (
-        .clock(clock),
-        .en(coef_0_en),
-        .window(coef_0_window),
-        .nsi(coef_0_nsi),
-        .big(coef_0_big),
-        .onehot(coef_0_onehot),
-        .recip(coef_0_recip),
-        .nsi2(coef_0_nsi2),
-        .a(coef_0_a),
-        .bs(coef_0_bs)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_coef
+            core32_coef_unit coef (
+                .clock(clock),
+                .en(coef_en[g]),
+                .window(coef_window[g * 40 +: 40]),
+                .nsi(coef_nsi[g * 16 +: 16]),
+                .big(coef_big[g]),
+                .onehot(coef_onehot[g * 18 +: 18]),
+                .recip(coef_recip[g * 13 +: 13]),
+                .nsi2(coef_nsi2[g * 17 +: 17]),
+                .a(coef_a[g * 16 +: 16]),
+                .bs(coef_bs[g * 16 +: 16])
+            );
+        end
+    endgenerate
 
-    core32_coef_unit coef_1 (
-        .clock(clock),
-        .en(coef_1_en),
-        .window(coef_1_window),
-        .nsi(coef_1_nsi),
-        .big(coef_1_big),
-        .onehot(coef_1_onehot),
-        .recip(coef_1_recip),
-        .nsi2(coef_1_nsi2),
-        .a(coef_1_a),
-        .bs(coef_1_bs)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_col2
+            core32_column_taps col2 (
+                .clock(clock),
+                .en(col2_en[g]),
+                .a(col2_a[g * 16 +: 16]),
+                .bs(col2_bs[g * 16 +: 16]),
+                .rows(col2_rows[g * 192 +: 192]),
+                .rows_hi(col2_rows_hi[g * 192 +: 192]),
+                .rows_bank(col2_rows_bank[g * 6 +: 6]),
+                .write(col2_write[g * 32 +: 32]),
+                .sum_a(col2_sum_a[g * 24 +: 24]),
+                .sum_bs(col2_sum_bs[g * 24 +: 24])
+            );
+        end
+    endgenerate
 
-    core32_coef_unit coef_2 (
-        .clock(clock),
-        .en(coef_2_en),
-        .window(coef_2_window),
-        .nsi(coef_2_nsi),
-        .big(coef_2_big),
-        .onehot(coef_2_onehot),
-        .recip(coef_2_recip),
-        .nsi2(coef_2_nsi2),
-        .a(coef_2_a),
-        .bs(coef_2_bs)
-    );
-
-    core32_coef_unit coef_3 (
-        .clock(clock),
-        .en(coef_3_en),
-        .window(coef_3_window),
-        .nsi(coef_3_nsi),
-        .big(coef_3_big),
-        .onehot(coef_3_onehot),
-        .recip(coef_3_recip),
-        .nsi2(coef_3_nsi2),
-        .a(coef_3_a),
-        .bs(coef_3_bs)
-    );
-
-    core32_coef_unit coef_4 (
-        .clock(clock),
-        .en(coef_4_en),
-        .window(coef_4_window),
-        .nsi(coef_4_nsi),
-        .big(coef_4_big),
-        .onehot(coef_4_onehot),
-        .recip(coef_4_recip),
-        .nsi2(coef_4_nsi2),
-        .a(coef_4_a),
-        .bs(coef_4_bs)
-    );
-
-    core32_coef_unit coef_5 (
-        .clock(clock),
-        .en(coef_5_en),
-        .window(coef_5_window),
-        .nsi(coef_5_nsi),
-        .big(coef_5_big),
-        .onehot(coef_5_onehot),
-        .recip(coef_5_recip),
-        .nsi2(coef_5_nsi2),
-        .a(coef_5_a),
-        .bs(coef_5_bs)
-    );
-
-    core32_coef_unit coef_6 (
-        .clock(clock),
-        .en(coef_6_en),
-        .window(coef_6_window),
-        .nsi(coef_6_nsi),
-        .big(coef_6_big),
-        .onehot(coef_6_onehot),
-        .recip(coef_6_recip),
-        .nsi2(coef_6_nsi2),
-        .a(coef_6_a),
-        .bs(coef_6_bs)
-    );
-
-    core32_coef_unit coef_7 (
-        .clock(clock),
-        .en(coef_7_en),
-        .window(coef_7_window),
-        .nsi(coef_7_nsi),
-        .big(coef_7_big),
-        .onehot(coef_7_onehot),
-        .recip(coef_7_recip),
-        .nsi2(coef_7_nsi2),
-        .a(coef_7_a),
-        .bs(coef_7_bs)
-    );
-
-    core32_coef_unit coef_8 (
-        .clock(clock),
-        .en(coef_8_en),
-        .window(coef_8_window),
-        .nsi(coef_8_nsi),
-        .big(coef_8_big),
-        .onehot(coef_8_onehot),
-        .recip(coef_8_recip),
-        .nsi2(coef_8_nsi2),
-        .a(coef_8_a),
-        .bs(coef_8_bs)
-    );
-
-    core32_coef_unit coef_9 (
-        .clock(clock),
-        .en(coef_9_en),
-        .window(coef_9_window),
-        .nsi(coef_9_nsi),
-        .big(coef_9_big),
-        .onehot(coef_9_onehot),
-        .recip(coef_9_recip),
-        .nsi2(coef_9_nsi2),
-        .a(coef_9_a),
-        .bs(coef_9_bs)
-    );
-
-    core32_coef_unit coef_10 (
-        .clock(clock),
-        .en(coef_10_en),
-        .window(coef_10_window),
-        .nsi(coef_10_nsi),
-        .big(coef_10_big),
-        .onehot(coef_10_onehot),
-        .recip(coef_10_recip),
-        .nsi2(coef_10_nsi2),
-        .a(coef_10_a),
-        .bs(coef_10_bs)
-    );
-
-    core32_coef_unit coef_11 (
-        .clock(clock),
-        .en(coef_11_en),
-        .window(coef_11_window),
-        .nsi(coef_11_nsi),
-        .big(coef_11_big),
-        .onehot(coef_11_onehot),
-        .recip(coef_11_recip),
-        .nsi2(coef_11_nsi2),
-        .a(coef_11_a),
-        .bs(coef_11_bs)
-    );
-
-    core32_coef_unit coef_12 (
-        .clock(clock),
-        .en(coef_12_en),
-        .window(coef_12_window),
-        .nsi(coef_12_nsi),
-        .big(coef_12_big),
-        .onehot(coef_12_onehot),
-        .recip(coef_12_recip),
-        .nsi2(coef_12_nsi2),
-        .a(coef_12_a),
-        .bs(coef_12_bs)
-    );
-
-    core32_coef_unit coef_13 (
-        .clock(clock),
-        .en(coef_13_en),
-        .window(coef_13_window),
-        .nsi(coef_13_nsi),
-        .big(coef_13_big),
-        .onehot(coef_13_onehot),
-        .recip(coef_13_recip),
-        .nsi2(coef_13_nsi2),
-        .a(coef_13_a),
-        .bs(coef_13_bs)
-    );
-
-    core32_coef_unit coef_14 (
-        .clock(clock),
-        .en(coef_14_en),
-        .window(coef_14_window),
-        .nsi(coef_14_nsi),
-        .big(coef_14_big),
-        .onehot(coef_14_onehot),
-        .recip(coef_14_recip),
-        .nsi2(coef_14_nsi2),
-        .a(coef_14_a),
-        .bs(coef_14_bs)
-    );
-
-    core32_coef_unit coef_15 (
-        .clock(clock),
-        .en(coef_15_en),
-        .window(coef_15_window),
-        .nsi(coef_15_nsi),
-        .big(coef_15_big),
-        .onehot(coef_15_onehot),
-        .recip(coef_15_recip),
-        .nsi2(coef_15_nsi2),
-        .a(coef_15_a),
-        .bs(coef_15_bs)
-    );
-
-    core32_column_taps col2_0 (
-        .clock(clock),
-        .en(col2_0_en),
-        .a(col2_0_a),
-        .bs(col2_0_bs),
-        .rows_0(col2_0_rows_0),
-        .rows_1(col2_0_rows_1),
-        .rows_2(col2_0_rows_2),
-        .rows_3(col2_0_rows_3),
-        .rows_4(col2_0_rows_4),
-        .rows_5(col2_0_rows_5),
-        .rows_hi_0(col2_0_rows_hi_0),
-        .rows_hi_1(col2_0_rows_hi_1),
-        .rows_hi_2(col2_0_rows_hi_2),
-        .rows_hi_3(col2_0_rows_hi_3),
-        .rows_hi_4(col2_0_rows_hi_4),
-        .rows_hi_5(col2_0_rows_hi_5),
-        .rows_bank_0(col2_0_rows_bank_0),
-        .rows_bank_1(col2_0_rows_bank_1),
-        .rows_bank_2(col2_0_rows_bank_2),
-        .rows_bank_3(col2_0_rows_bank_3),
-        .rows_bank_4(col2_0_rows_bank_4),
-        .rows_bank_5(col2_0_rows_bank_5),
-        .write(col2_0_write),
-        .sum_a(col2_0_sum_a),
-        .sum_bs(col2_0_sum_bs)
-    );
-
-    core32_column_taps col2_1 (
-        .clock(clock),
-        .en(col2_1_en),
-        .a(col2_1_a),
-        .bs(col2_1_bs),
-        .rows_0(col2_1_rows_0),
-        .rows_1(col2_1_rows_1),
-        .rows_2(col2_1_rows_2),
-        .rows_3(col2_1_rows_3),
-        .rows_4(col2_1_rows_4),
-        .rows_5(col2_1_rows_5),
-        .rows_hi_0(col2_1_rows_hi_0),
-        .rows_hi_1(col2_1_rows_hi_1),
-        .rows_hi_2(col2_1_rows_hi_2),
-        .rows_hi_3(col2_1_rows_hi_3),
-        .rows_hi_4(col2_1_rows_hi_4),
-        .rows_hi_5(col2_1_rows_hi_5),
-        .rows_bank_0(col2_1_rows_bank_0),
-        .rows_bank_1(col2_1_rows_bank_1),
-        .rows_bank_2(col2_1_rows_bank_2),
-        .rows_bank_3(col2_1_rows_bank_3),
-        .rows_bank_4(col2_1_rows_bank_4),
-        .rows_bank_5(col2_1_rows_bank_5),
-        .write(col2_1_write),
-        .sum_a(col2_1_sum_a),
-        .sum_bs(col2_1_sum_bs)
-    );
-
-    core32_column_taps col2_2 (
-        .clock(clock),
-        .en(col2_2_en),
-        .a(col2_2_a),
-        .bs(col2_2_bs),
-        .rows_0(col2_2_rows_0),
-        .rows_1(col2_2_rows_1),
-        .rows_2(col2_2_rows_2),
-        .rows_3(col2_2_rows_3),
-        .rows_4(col2_2_rows_4),
-        .rows_5(col2_2_rows_5),
-        .rows_hi_0(col2_2_rows_hi_0),
-        .rows_hi_1(col2_2_rows_hi_1),
-        .rows_hi_2(col2_2_rows_hi_2),
-        .rows_hi_3(col2_2_rows_hi_3),
-        .rows_hi_4(col2_2_rows_hi_4),
-        .rows_hi_5(col2_2_rows_hi_5),
-        .rows_bank_0(col2_2_rows_bank_0),
-        .rows_bank_1(col2_2_rows_bank_1),
-        .rows_bank_2(col2_2_rows_bank_2),
-        .rows_bank_3(col2_2_rows_bank_3),
-        .rows_bank_4(col2_2_rows_bank_4),
-        .rows_bank_5(col2_2_rows_bank_5),
-        .write(col2_2_write),
-        .sum_a(col2_2_sum_a),
-        .sum_bs(col2_2_sum_bs)
-    );
-
-    core32_column_taps col2_3 (
-        .clock(clock),
-        .en(col2_3_en),
-        .a(col2_3_a),
-        .bs(col2_3_bs),
-        .rows_0(col2_3_rows_0),
-        .rows_1(col2_3_rows_1),
-        .rows_2(col2_3_rows_2),
-        .rows_3(col2_3_rows_3),
-        .rows_4(col2_3_rows_4),
-        .rows_5(col2_3_rows_5),
-        .rows_hi_0(col2_3_rows_hi_0),
-        .rows_hi_1(col2_3_rows_hi_1),
-        .rows_hi_2(col2_3_rows_hi_2),
-        .rows_hi_3(col2_3_rows_hi_3),
-        .rows_hi_4(col2_3_rows_hi_4),
-        .rows_hi_5(col2_3_rows_hi_5),
-        .rows_bank_0(col2_3_rows_bank_0),
-        .rows_bank_1(col2_3_rows_bank_1),
-        .rows_bank_2(col2_3_rows_bank_2),
-        .rows_bank_3(col2_3_rows_bank_3),
-        .rows_bank_4(col2_3_rows_bank_4),
-        .rows_bank_5(col2_3_rows_bank_5),
-        .write(col2_3_write),
-        .sum_a(col2_3_sum_a),
-        .sum_bs(col2_3_sum_bs)
-    );
-
-    core32_column_taps col2_4 (
-        .clock(clock),
-        .en(col2_4_en),
-        .a(col2_4_a),
-        .bs(col2_4_bs),
-        .rows_0(col2_4_rows_0),
-        .rows_1(col2_4_rows_1),
-        .rows_2(col2_4_rows_2),
-        .rows_3(col2_4_rows_3),
-        .rows_4(col2_4_rows_4),
-        .rows_5(col2_4_rows_5),
-        .rows_hi_0(col2_4_rows_hi_0),
-        .rows_hi_1(col2_4_rows_hi_1),
-        .rows_hi_2(col2_4_rows_hi_2),
-        .rows_hi_3(col2_4_rows_hi_3),
-        .rows_hi_4(col2_4_rows_hi_4),
-        .rows_hi_5(col2_4_rows_hi_5),
-        .rows_bank_0(col2_4_rows_bank_0),
-        .rows_bank_1(col2_4_rows_bank_1),
-        .rows_bank_2(col2_4_rows_bank_2),
-        .rows_bank_3(col2_4_rows_bank_3),
-        .rows_bank_4(col2_4_rows_bank_4),
-        .rows_bank_5(col2_4_rows_bank_5),
-        .write(col2_4_write),
-        .sum_a(col2_4_sum_a),
-        .sum_bs(col2_4_sum_bs)
-    );
-
-    core32_column_taps col2_5 (
-        .clock(clock),
-        .en(col2_5_en),
-        .a(col2_5_a),
-        .bs(col2_5_bs),
-        .rows_0(col2_5_rows_0),
-        .rows_1(col2_5_rows_1),
-        .rows_2(col2_5_rows_2),
-        .rows_3(col2_5_rows_3),
-        .rows_4(col2_5_rows_4),
-        .rows_5(col2_5_rows_5),
-        .rows_hi_0(col2_5_rows_hi_0),
-        .rows_hi_1(col2_5_rows_hi_1),
-        .rows_hi_2(col2_5_rows_hi_2),
-        .rows_hi_3(col2_5_rows_hi_3),
-        .rows_hi_4(col2_5_rows_hi_4),
-        .rows_hi_5(col2_5_rows_hi_5),
-        .rows_bank_0(col2_5_rows_bank_0),
-        .rows_bank_1(col2_5_rows_bank_1),
-        .rows_bank_2(col2_5_rows_bank_2),
-        .rows_bank_3(col2_5_rows_bank_3),
-        .rows_bank_4(col2_5_rows_bank_4),
-        .rows_bank_5(col2_5_rows_bank_5),
-        .write(col2_5_write),
-        .sum_a(col2_5_sum_a),
-        .sum_bs(col2_5_sum_bs)
-    );
-
-    core32_column_taps col2_6 (
-        .clock(clock),
-        .en(col2_6_en),
-        .a(col2_6_a),
-        .bs(col2_6_bs),
-        .rows_0(col2_6_rows_0),
-        .rows_1(col2_6_rows_1),
-        .rows_2(col2_6_rows_2),
-        .rows_3(col2_6_rows_3),
-        .rows_4(col2_6_rows_4),
-        .rows_5(col2_6_rows_5),
-        .rows_hi_0(col2_6_rows_hi_0),
-        .rows_hi_1(col2_6_rows_hi_1),
-        .rows_hi_2(col2_6_rows_hi_2),
-        .rows_hi_3(col2_6_rows_hi_3),
-        .rows_hi_4(col2_6_rows_hi_4),
-        .rows_hi_5(col2_6_rows_hi_5),
-        .rows_bank_0(col2_6_rows_bank_0),
-        .rows_bank_1(col2_6_rows_bank_1),
-        .rows_bank_2(col2_6_rows_bank_2),
-        .rows_bank_3(col2_6_rows_bank_3),
-        .rows_bank_4(col2_6_rows_bank_4),
-        .rows_bank_5(col2_6_rows_bank_5),
-        .write(col2_6_write),
-        .sum_a(col2_6_sum_a),
-        .sum_bs(col2_6_sum_bs)
-    );
-
-    core32_column_taps col2_7 (
-        .clock(clock),
-        .en(col2_7_en),
-        .a(col2_7_a),
-        .bs(col2_7_bs),
-        .rows_0(col2_7_rows_0),
-        .rows_1(col2_7_rows_1),
-        .rows_2(col2_7_rows_2),
-        .rows_3(col2_7_rows_3),
-        .rows_4(col2_7_rows_4),
-        .rows_5(col2_7_rows_5),
-        .rows_hi_0(col2_7_rows_hi_0),
-        .rows_hi_1(col2_7_rows_hi_1),
-        .rows_hi_2(col2_7_rows_hi_2),
-        .rows_hi_3(col2_7_rows_hi_3),
-        .rows_hi_4(col2_7_rows_hi_4),
-        .rows_hi_5(col2_7_rows_hi_5),
-        .rows_bank_0(col2_7_rows_bank_0),
-        .rows_bank_1(col2_7_rows_bank_1),
-        .rows_bank_2(col2_7_rows_bank_2),
-        .rows_bank_3(col2_7_rows_bank_3),
-        .rows_bank_4(col2_7_rows_bank_4),
-        .rows_bank_5(col2_7_rows_bank_5),
-        .write(col2_7_write),
-        .sum_a(col2_7_sum_a),
-        .sum_bs(col2_7_sum_bs)
-    );
-
-    core32_column_taps col2_8 (
-        .clock(clock),
-        .en(col2_8_en),
-        .a(col2_8_a),
-        .bs(col2_8_bs),
-        .rows_0(col2_8_rows_0),
-        .rows_1(col2_8_rows_1),
-        .rows_2(col2_8_rows_2),
-        .rows_3(col2_8_rows_3),
-        .rows_4(col2_8_rows_4),
-        .rows_5(col2_8_rows_5),
-        .rows_hi_0(col2_8_rows_hi_0),
-        .rows_hi_1(col2_8_rows_hi_1),
-        .rows_hi_2(col2_8_rows_hi_2),
-        .rows_hi_3(col2_8_rows_hi_3),
-        .rows_hi_4(col2_8_rows_hi_4),
-        .rows_hi_5(col2_8_rows_hi_5),
-        .rows_bank_0(col2_8_rows_bank_0),
-        .rows_bank_1(col2_8_rows_bank_1),
-        .rows_bank_2(col2_8_rows_bank_2),
-        .rows_bank_3(col2_8_rows_bank_3),
-        .rows_bank_4(col2_8_rows_bank_4),
-        .rows_bank_5(col2_8_rows_bank_5),
-        .write(col2_8_write),
-        .sum_a(col2_8_sum_a),
-        .sum_bs(col2_8_sum_bs)
-    );
-
-    core32_column_taps col2_9 (
-        .clock(clock),
-        .en(col2_9_en),
-        .a(col2_9_a),
-        .bs(col2_9_bs),
-        .rows_0(col2_9_rows_0),
-        .rows_1(col2_9_rows_1),
-        .rows_2(col2_9_rows_2),
-        .rows_3(col2_9_rows_3),
-        .rows_4(col2_9_rows_4),
-        .rows_5(col2_9_rows_5),
-        .rows_hi_0(col2_9_rows_hi_0),
-        .rows_hi_1(col2_9_rows_hi_1),
-        .rows_hi_2(col2_9_rows_hi_2),
-        .rows_hi_3(col2_9_rows_hi_3),
-        .rows_hi_4(col2_9_rows_hi_4),
-        .rows_hi_5(col2_9_rows_hi_5),
-        .rows_bank_0(col2_9_rows_bank_0),
-        .rows_bank_1(col2_9_rows_bank_1),
-        .rows_bank_2(col2_9_rows_bank_2),
-        .rows_bank_3(col2_9_rows_bank_3),
-        .rows_bank_4(col2_9_rows_bank_4),
-        .rows_bank_5(col2_9_rows_bank_5),
-        .write(col2_9_write),
-        .sum_a(col2_9_sum_a),
-        .sum_bs(col2_9_sum_bs)
-    );
-
-    core32_column_taps col2_10 (
-        .clock(clock),
-        .en(col2_10_en),
-        .a(col2_10_a),
-        .bs(col2_10_bs),
-        .rows_0(col2_10_rows_0),
-        .rows_1(col2_10_rows_1),
-        .rows_2(col2_10_rows_2),
-        .rows_3(col2_10_rows_3),
-        .rows_4(col2_10_rows_4),
-        .rows_5(col2_10_rows_5),
-        .rows_hi_0(col2_10_rows_hi_0),
-        .rows_hi_1(col2_10_rows_hi_1),
-        .rows_hi_2(col2_10_rows_hi_2),
-        .rows_hi_3(col2_10_rows_hi_3),
-        .rows_hi_4(col2_10_rows_hi_4),
-        .rows_hi_5(col2_10_rows_hi_5),
-        .rows_bank_0(col2_10_rows_bank_0),
-        .rows_bank_1(col2_10_rows_bank_1),
-        .rows_bank_2(col2_10_rows_bank_2),
-        .rows_bank_3(col2_10_rows_bank_3),
-        .rows_bank_4(col2_10_rows_bank_4),
-        .rows_bank_5(col2_10_rows_bank_5),
-        .write(col2_10_write),
-        .sum_a(col2_10_sum_a),
-        .sum_bs(col2_10_sum_bs)
-    );
-
-    core32_column_taps col2_11 (
-        .clock(clock),
-        .en(col2_11_en),
-        .a(col2_11_a),
-        .bs(col2_11_bs),
-        .rows_0(col2_11_rows_0),
-        .rows_1(col2_11_rows_1),
-        .rows_2(col2_11_rows_2),
-        .rows_3(col2_11_rows_3),
-        .rows_4(col2_11_rows_4),
-        .rows_5(col2_11_rows_5),
-        .rows_hi_0(col2_11_rows_hi_0),
-        .rows_hi_1(col2_11_rows_hi_1),
-        .rows_hi_2(col2_11_rows_hi_2),
-        .rows_hi_3(col2_11_rows_hi_3),
-        .rows_hi_4(col2_11_rows_hi_4),
-        .rows_hi_5(col2_11_rows_hi_5),
-        .rows_bank_0(col2_11_rows_bank_0),
-        .rows_bank_1(col2_11_rows_bank_1),
-        .rows_bank_2(col2_11_rows_bank_2),
-        .rows_bank_3(col2_11_rows_bank_3),
-        .rows_bank_4(col2_11_rows_bank_4),
-        .rows_bank_5(col2_11_rows_bank_5),
-        .write(col2_11_write),
-        .sum_a(col2_11_sum_a),
-        .sum_bs(col2_11_sum_bs)
-    );
-
-    core32_column_taps col2_12 (
-        .clock(clock),
-        .en(col2_12_en),
-        .a(col2_12_a),
-        .bs(col2_12_bs),
-        .rows_0(col2_12_rows_0),
-        .rows_1(col2_12_rows_1),
-        .rows_2(col2_12_rows_2),
-        .rows_3(col2_12_rows_3),
-        .rows_4(col2_12_rows_4),
-        .rows_5(col2_12_rows_5),
-        .rows_hi_0(col2_12_rows_hi_0),
-        .rows_hi_1(col2_12_rows_hi_1),
-        .rows_hi_2(col2_12_rows_hi_2),
-        .rows_hi_3(col2_12_rows_hi_3),
-        .rows_hi_4(col2_12_rows_hi_4),
-        .rows_hi_5(col2_12_rows_hi_5),
-        .rows_bank_0(col2_12_rows_bank_0),
-        .rows_bank_1(col2_12_rows_bank_1),
-        .rows_bank_2(col2_12_rows_bank_2),
-        .rows_bank_3(col2_12_rows_bank_3),
-        .rows_bank_4(col2_12_rows_bank_4),
-        .rows_bank_5(col2_12_rows_bank_5),
-        .write(col2_12_write),
-        .sum_a(col2_12_sum_a),
-        .sum_bs(col2_12_sum_bs)
-    );
-
-    core32_column_taps col2_13 (
-        .clock(clock),
-        .en(col2_13_en),
-        .a(col2_13_a),
-        .bs(col2_13_bs),
-        .rows_0(col2_13_rows_0),
-        .rows_1(col2_13_rows_1),
-        .rows_2(col2_13_rows_2),
-        .rows_3(col2_13_rows_3),
-        .rows_4(col2_13_rows_4),
-        .rows_5(col2_13_rows_5),
-        .rows_hi_0(col2_13_rows_hi_0),
-        .rows_hi_1(col2_13_rows_hi_1),
-        .rows_hi_2(col2_13_rows_hi_2),
-        .rows_hi_3(col2_13_rows_hi_3),
-        .rows_hi_4(col2_13_rows_hi_4),
-        .rows_hi_5(col2_13_rows_hi_5),
-        .rows_bank_0(col2_13_rows_bank_0),
-        .rows_bank_1(col2_13_rows_bank_1),
-        .rows_bank_2(col2_13_rows_bank_2),
-        .rows_bank_3(col2_13_rows_bank_3),
-        .rows_bank_4(col2_13_rows_bank_4),
-        .rows_bank_5(col2_13_rows_bank_5),
-        .write(col2_13_write),
-        .sum_a(col2_13_sum_a),
-        .sum_bs(col2_13_sum_bs)
-    );
-
-    core32_column_taps col2_14 (
-        .clock(clock),
-        .en(col2_14_en),
-        .a(col2_14_a),
-        .bs(col2_14_bs),
-        .rows_0(col2_14_rows_0),
-        .rows_1(col2_14_rows_1),
-        .rows_2(col2_14_rows_2),
-        .rows_3(col2_14_rows_3),
-        .rows_4(col2_14_rows_4),
-        .rows_5(col2_14_rows_5),
-        .rows_hi_0(col2_14_rows_hi_0),
-        .rows_hi_1(col2_14_rows_hi_1),
-        .rows_hi_2(col2_14_rows_hi_2),
-        .rows_hi_3(col2_14_rows_hi_3),
-        .rows_hi_4(col2_14_rows_hi_4),
-        .rows_hi_5(col2_14_rows_hi_5),
-        .rows_bank_0(col2_14_rows_bank_0),
-        .rows_bank_1(col2_14_rows_bank_1),
-        .rows_bank_2(col2_14_rows_bank_2),
-        .rows_bank_3(col2_14_rows_bank_3),
-        .rows_bank_4(col2_14_rows_bank_4),
-        .rows_bank_5(col2_14_rows_bank_5),
-        .write(col2_14_write),
-        .sum_a(col2_14_sum_a),
-        .sum_bs(col2_14_sum_bs)
-    );
-
-    core32_column_taps col2_15 (
-        .clock(clock),
-        .en(col2_15_en),
-        .a(col2_15_a),
-        .bs(col2_15_bs),
-        .rows_0(col2_15_rows_0),
-        .rows_1(col2_15_rows_1),
-        .rows_2(col2_15_rows_2),
-        .rows_3(col2_15_rows_3),
-        .rows_4(col2_15_rows_4),
-        .rows_5(col2_15_rows_5),
-        .rows_hi_0(col2_15_rows_hi_0),
-        .rows_hi_1(col2_15_rows_hi_1),
-        .rows_hi_2(col2_15_rows_hi_2),
-        .rows_hi_3(col2_15_rows_hi_3),
-        .rows_hi_4(col2_15_rows_hi_4),
-        .rows_hi_5(col2_15_rows_hi_5),
-        .rows_bank_0(col2_15_rows_bank_0),
-        .rows_bank_1(col2_15_rows_bank_1),
-        .rows_bank_2(col2_15_rows_bank_2),
-        .rows_bank_3(col2_15_rows_bank_3),
-        .rows_bank_4(col2_15_rows_bank_4),
-        .rows_bank_5(col2_15_rows_bank_5),
-        .write(col2_15_write),
-        .sum_a(col2_15_sum_a),
-        .sum_bs(col2_15_sum_bs)
-    );
-
-    core32_lane_ram_sdp_3 col2_ram_0 (
-        .clock(clock),
-        .write_enable(col2_ram_0_write_enable),
-        .write_address(col2_ram_0_write_address),
-        .wd_0(col2_ram_0_wd_0),
-        .wd_1(col2_ram_0_wd_1),
-        .wd_2(col2_ram_0_wd_2),
-        .wd_3(col2_ram_0_wd_3),
-        .wd_4(col2_ram_0_wd_4),
-        .wd_5(col2_ram_0_wd_5),
-        .wd_6(col2_ram_0_wd_6),
-        .wd_7(col2_ram_0_wd_7),
-        .wd_8(col2_ram_0_wd_8),
-        .wd_9(col2_ram_0_wd_9),
-        .wd_10(col2_ram_0_wd_10),
-        .wd_11(col2_ram_0_wd_11),
-        .wd_12(col2_ram_0_wd_12),
-        .wd_13(col2_ram_0_wd_13),
-        .wd_14(col2_ram_0_wd_14),
-        .wd_15(col2_ram_0_wd_15),
-        .read_enable(col2_ram_0_read_enable),
-        .read_address(col2_ram_0_read_address),
-        .rd_0(col2_ram_0_rd_0),
-        .rd_1(col2_ram_0_rd_1),
-        .rd_2(col2_ram_0_rd_2),
-        .rd_3(col2_ram_0_rd_3),
-        .rd_4(col2_ram_0_rd_4),
-        .rd_5(col2_ram_0_rd_5),
-        .rd_6(col2_ram_0_rd_6),
-        .rd_7(col2_ram_0_rd_7),
-        .rd_8(col2_ram_0_rd_8),
-        .rd_9(col2_ram_0_rd_9),
-        .rd_10(col2_ram_0_rd_10),
-        .rd_11(col2_ram_0_rd_11),
-        .rd_12(col2_ram_0_rd_12),
-        .rd_13(col2_ram_0_rd_13),
-        .rd_14(col2_ram_0_rd_14),
-        .rd_15(col2_ram_0_rd_15),
-        .rd_hi_0(col2_ram_0_rd_hi_0),
-        .rd_hi_1(col2_ram_0_rd_hi_1),
-        .rd_hi_2(col2_ram_0_rd_hi_2),
-        .rd_hi_3(col2_ram_0_rd_hi_3),
-        .rd_hi_4(col2_ram_0_rd_hi_4),
-        .rd_hi_5(col2_ram_0_rd_hi_5),
-        .rd_hi_6(col2_ram_0_rd_hi_6),
-        .rd_hi_7(col2_ram_0_rd_hi_7),
-        .rd_hi_8(col2_ram_0_rd_hi_8),
-        .rd_hi_9(col2_ram_0_rd_hi_9),
-        .rd_hi_10(col2_ram_0_rd_hi_10),
-        .rd_hi_11(col2_ram_0_rd_hi_11),
-        .rd_hi_12(col2_ram_0_rd_hi_12),
-        .rd_hi_13(col2_ram_0_rd_hi_13),
-        .rd_hi_14(col2_ram_0_rd_hi_14),
-        .rd_hi_15(col2_ram_0_rd_hi_15),
-        .rd_bank(col2_ram_0_rd_bank)
-    );
-
-    core32_lane_ram_sdp_3 col2_ram_1 (
-        .clock(clock),
-        .write_enable(col2_ram_1_write_enable),
-        .write_address(col2_ram_1_write_address),
-        .wd_0(col2_ram_1_wd_0),
-        .wd_1(col2_ram_1_wd_1),
-        .wd_2(col2_ram_1_wd_2),
-        .wd_3(col2_ram_1_wd_3),
-        .wd_4(col2_ram_1_wd_4),
-        .wd_5(col2_ram_1_wd_5),
-        .wd_6(col2_ram_1_wd_6),
-        .wd_7(col2_ram_1_wd_7),
-        .wd_8(col2_ram_1_wd_8),
-        .wd_9(col2_ram_1_wd_9),
-        .wd_10(col2_ram_1_wd_10),
-        .wd_11(col2_ram_1_wd_11),
-        .wd_12(col2_ram_1_wd_12),
-        .wd_13(col2_ram_1_wd_13),
-        .wd_14(col2_ram_1_wd_14),
-        .wd_15(col2_ram_1_wd_15),
-        .read_enable(col2_ram_1_read_enable),
-        .read_address(col2_ram_1_read_address),
-        .rd_0(col2_ram_1_rd_0),
-        .rd_1(col2_ram_1_rd_1),
-        .rd_2(col2_ram_1_rd_2),
-        .rd_3(col2_ram_1_rd_3),
-        .rd_4(col2_ram_1_rd_4),
-        .rd_5(col2_ram_1_rd_5),
-        .rd_6(col2_ram_1_rd_6),
-        .rd_7(col2_ram_1_rd_7),
-        .rd_8(col2_ram_1_rd_8),
-        .rd_9(col2_ram_1_rd_9),
-        .rd_10(col2_ram_1_rd_10),
-        .rd_11(col2_ram_1_rd_11),
-        .rd_12(col2_ram_1_rd_12),
-        .rd_13(col2_ram_1_rd_13),
-        .rd_14(col2_ram_1_rd_14),
-        .rd_15(col2_ram_1_rd_15),
-        .rd_hi_0(col2_ram_1_rd_hi_0),
-        .rd_hi_1(col2_ram_1_rd_hi_1),
-        .rd_hi_2(col2_ram_1_rd_hi_2),
-        .rd_hi_3(col2_ram_1_rd_hi_3),
-        .rd_hi_4(col2_ram_1_rd_hi_4),
-        .rd_hi_5(col2_ram_1_rd_hi_5),
-        .rd_hi_6(col2_ram_1_rd_hi_6),
-        .rd_hi_7(col2_ram_1_rd_hi_7),
-        .rd_hi_8(col2_ram_1_rd_hi_8),
-        .rd_hi_9(col2_ram_1_rd_hi_9),
-        .rd_hi_10(col2_ram_1_rd_hi_10),
-        .rd_hi_11(col2_ram_1_rd_hi_11),
-        .rd_hi_12(col2_ram_1_rd_hi_12),
-        .rd_hi_13(col2_ram_1_rd_hi_13),
-        .rd_hi_14(col2_ram_1_rd_hi_14),
-        .rd_hi_15(col2_ram_1_rd_hi_15),
-        .rd_bank(col2_ram_1_rd_bank)
-    );
-
-    core32_lane_ram_sdp_3 col2_ram_2 (
-        .clock(clock),
-        .write_enable(col2_ram_2_write_enable),
-        .write_address(col2_ram_2_write_address),
-        .wd_0(col2_ram_2_wd_0),
-        .wd_1(col2_ram_2_wd_1),
-        .wd_2(col2_ram_2_wd_2),
-        .wd_3(col2_ram_2_wd_3),
-        .wd_4(col2_ram_2_wd_4),
-        .wd_5(col2_ram_2_wd_5),
-        .wd_6(col2_ram_2_wd_6),
-        .wd_7(col2_ram_2_wd_7),
-        .wd_8(col2_ram_2_wd_8),
-        .wd_9(col2_ram_2_wd_9),
-        .wd_10(col2_ram_2_wd_10),
-        .wd_11(col2_ram_2_wd_11),
-        .wd_12(col2_ram_2_wd_12),
-        .wd_13(col2_ram_2_wd_13),
-        .wd_14(col2_ram_2_wd_14),
-        .wd_15(col2_ram_2_wd_15),
-        .read_enable(col2_ram_2_read_enable),
-        .read_address(col2_ram_2_read_address),
-        .rd_0(col2_ram_2_rd_0),
-        .rd_1(col2_ram_2_rd_1),
-        .rd_2(col2_ram_2_rd_2),
-        .rd_3(col2_ram_2_rd_3),
-        .rd_4(col2_ram_2_rd_4),
-        .rd_5(col2_ram_2_rd_5),
-        .rd_6(col2_ram_2_rd_6),
-        .rd_7(col2_ram_2_rd_7),
-        .rd_8(col2_ram_2_rd_8),
-        .rd_9(col2_ram_2_rd_9),
-        .rd_10(col2_ram_2_rd_10),
-        .rd_11(col2_ram_2_rd_11),
-        .rd_12(col2_ram_2_rd_12),
-        .rd_13(col2_ram_2_rd_13),
-        .rd_14(col2_ram_2_rd_14),
-        .rd_15(col2_ram_2_rd_15),
-        .rd_hi_0(col2_ram_2_rd_hi_0),
-        .rd_hi_1(col2_ram_2_rd_hi_1),
-        .rd_hi_2(col2_ram_2_rd_hi_2),
-        .rd_hi_3(col2_ram_2_rd_hi_3),
-        .rd_hi_4(col2_ram_2_rd_hi_4),
-        .rd_hi_5(col2_ram_2_rd_hi_5),
-        .rd_hi_6(col2_ram_2_rd_hi_6),
-        .rd_hi_7(col2_ram_2_rd_hi_7),
-        .rd_hi_8(col2_ram_2_rd_hi_8),
-        .rd_hi_9(col2_ram_2_rd_hi_9),
-        .rd_hi_10(col2_ram_2_rd_hi_10),
-        .rd_hi_11(col2_ram_2_rd_hi_11),
-        .rd_hi_12(col2_ram_2_rd_hi_12),
-        .rd_hi_13(col2_ram_2_rd_hi_13),
-        .rd_hi_14(col2_ram_2_rd_hi_14),
-        .rd_hi_15(col2_ram_2_rd_hi_15),
-        .rd_bank(col2_ram_2_rd_bank)
-    );
-
-    core32_lane_ram_sdp_3 col2_ram_3 (
-        .clock(clock),
-        .write_enable(col2_ram_3_write_enable),
-        .write_address(col2_ram_3_write_address),
-        .wd_0(col2_ram_3_wd_0),
-        .wd_1(col2_ram_3_wd_1),
-        .wd_2(col2_ram_3_wd_2),
-        .wd_3(col2_ram_3_wd_3),
-        .wd_4(col2_ram_3_wd_4),
-        .wd_5(col2_ram_3_wd_5),
-        .wd_6(col2_ram_3_wd_6),
-        .wd_7(col2_ram_3_wd_7),
-        .wd_8(col2_ram_3_wd_8),
-        .wd_9(col2_ram_3_wd_9),
-        .wd_10(col2_ram_3_wd_10),
-        .wd_11(col2_ram_3_wd_11),
-        .wd_12(col2_ram_3_wd_12),
-        .wd_13(col2_ram_3_wd_13),
-        .wd_14(col2_ram_3_wd_14),
-        .wd_15(col2_ram_3_wd_15),
-        .read_enable(col2_ram_3_read_enable),
-        .read_address(col2_ram_3_read_address),
-        .rd_0(col2_ram_3_rd_0),
-        .rd_1(col2_ram_3_rd_1),
-        .rd_2(col2_ram_3_rd_2),
-        .rd_3(col2_ram_3_rd_3),
-        .rd_4(col2_ram_3_rd_4),
-        .rd_5(col2_ram_3_rd_5),
-        .rd_6(col2_ram_3_rd_6),
-        .rd_7(col2_ram_3_rd_7),
-        .rd_8(col2_ram_3_rd_8),
-        .rd_9(col2_ram_3_rd_9),
-        .rd_10(col2_ram_3_rd_10),
-        .rd_11(col2_ram_3_rd_11),
-        .rd_12(col2_ram_3_rd_12),
-        .rd_13(col2_ram_3_rd_13),
-        .rd_14(col2_ram_3_rd_14),
-        .rd_15(col2_ram_3_rd_15),
-        .rd_hi_0(col2_ram_3_rd_hi_0),
-        .rd_hi_1(col2_ram_3_rd_hi_1),
-        .rd_hi_2(col2_ram_3_rd_hi_2),
-        .rd_hi_3(col2_ram_3_rd_hi_3),
-        .rd_hi_4(col2_ram_3_rd_hi_4),
-        .rd_hi_5(col2_ram_3_rd_hi_5),
-        .rd_hi_6(col2_ram_3_rd_hi_6),
-        .rd_hi_7(col2_ram_3_rd_hi_7),
-        .rd_hi_8(col2_ram_3_rd_hi_8),
-        .rd_hi_9(col2_ram_3_rd_hi_9),
-        .rd_hi_10(col2_ram_3_rd_hi_10),
-        .rd_hi_11(col2_ram_3_rd_hi_11),
-        .rd_hi_12(col2_ram_3_rd_hi_12),
-        .rd_hi_13(col2_ram_3_rd_hi_13),
-        .rd_hi_14(col2_ram_3_rd_hi_14),
-        .rd_hi_15(col2_ram_3_rd_hi_15),
-        .rd_bank(col2_ram_3_rd_bank)
-    );
-
-    core32_lane_ram_sdp_3 col2_ram_4 (
-        .clock(clock),
-        .write_enable(col2_ram_4_write_enable),
-        .write_address(col2_ram_4_write_address),
-        .wd_0(col2_ram_4_wd_0),
-        .wd_1(col2_ram_4_wd_1),
-        .wd_2(col2_ram_4_wd_2),
-        .wd_3(col2_ram_4_wd_3),
-        .wd_4(col2_ram_4_wd_4),
-        .wd_5(col2_ram_4_wd_5),
-        .wd_6(col2_ram_4_wd_6),
-        .wd_7(col2_ram_4_wd_7),
-        .wd_8(col2_ram_4_wd_8),
-        .wd_9(col2_ram_4_wd_9),
-        .wd_10(col2_ram_4_wd_10),
-        .wd_11(col2_ram_4_wd_11),
-        .wd_12(col2_ram_4_wd_12),
-        .wd_13(col2_ram_4_wd_13),
-        .wd_14(col2_ram_4_wd_14),
-        .wd_15(col2_ram_4_wd_15),
-        .read_enable(col2_ram_4_read_enable),
-        .read_address(col2_ram_4_read_address),
-        .rd_0(col2_ram_4_rd_0),
-        .rd_1(col2_ram_4_rd_1),
-        .rd_2(col2_ram_4_rd_2),
-        .rd_3(col2_ram_4_rd_3),
-        .rd_4(col2_ram_4_rd_4),
-        .rd_5(col2_ram_4_rd_5),
-        .rd_6(col2_ram_4_rd_6),
-        .rd_7(col2_ram_4_rd_7),
-        .rd_8(col2_ram_4_rd_8),
-        .rd_9(col2_ram_4_rd_9),
-        .rd_10(col2_ram_4_rd_10),
-        .rd_11(col2_ram_4_rd_11),
-        .rd_12(col2_ram_4_rd_12),
-        .rd_13(col2_ram_4_rd_13),
-        .rd_14(col2_ram_4_rd_14),
-        .rd_15(col2_ram_4_rd_15),
-        .rd_hi_0(col2_ram_4_rd_hi_0),
-        .rd_hi_1(col2_ram_4_rd_hi_1),
-        .rd_hi_2(col2_ram_4_rd_hi_2),
-        .rd_hi_3(col2_ram_4_rd_hi_3),
-        .rd_hi_4(col2_ram_4_rd_hi_4),
-        .rd_hi_5(col2_ram_4_rd_hi_5),
-        .rd_hi_6(col2_ram_4_rd_hi_6),
-        .rd_hi_7(col2_ram_4_rd_hi_7),
-        .rd_hi_8(col2_ram_4_rd_hi_8),
-        .rd_hi_9(col2_ram_4_rd_hi_9),
-        .rd_hi_10(col2_ram_4_rd_hi_10),
-        .rd_hi_11(col2_ram_4_rd_hi_11),
-        .rd_hi_12(col2_ram_4_rd_hi_12),
-        .rd_hi_13(col2_ram_4_rd_hi_13),
-        .rd_hi_14(col2_ram_4_rd_hi_14),
-        .rd_hi_15(col2_ram_4_rd_hi_15),
-        .rd_bank(col2_ram_4_rd_bank)
-    );
-
-    core32_lane_ram_sdp_3 col2_ram_5 (
-        .clock(clock),
-        .write_enable(col2_ram_5_write_enable),
-        .write_address(col2_ram_5_write_address),
-        .wd_0(col2_ram_5_wd_0),
-        .wd_1(col2_ram_5_wd_1),
-        .wd_2(col2_ram_5_wd_2),
-        .wd_3(col2_ram_5_wd_3),
-        .wd_4(col2_ram_5_wd_4),
-        .wd_5(col2_ram_5_wd_5),
-        .wd_6(col2_ram_5_wd_6),
-        .wd_7(col2_ram_5_wd_7),
-        .wd_8(col2_ram_5_wd_8),
-        .wd_9(col2_ram_5_wd_9),
-        .wd_10(col2_ram_5_wd_10),
-        .wd_11(col2_ram_5_wd_11),
-        .wd_12(col2_ram_5_wd_12),
-        .wd_13(col2_ram_5_wd_13),
-        .wd_14(col2_ram_5_wd_14),
-        .wd_15(col2_ram_5_wd_15),
-        .read_enable(col2_ram_5_read_enable),
-        .read_address(col2_ram_5_read_address),
-        .rd_0(col2_ram_5_rd_0),
-        .rd_1(col2_ram_5_rd_1),
-        .rd_2(col2_ram_5_rd_2),
-        .rd_3(col2_ram_5_rd_3),
-        .rd_4(col2_ram_5_rd_4),
-        .rd_5(col2_ram_5_rd_5),
-        .rd_6(col2_ram_5_rd_6),
-        .rd_7(col2_ram_5_rd_7),
-        .rd_8(col2_ram_5_rd_8),
-        .rd_9(col2_ram_5_rd_9),
-        .rd_10(col2_ram_5_rd_10),
-        .rd_11(col2_ram_5_rd_11),
-        .rd_12(col2_ram_5_rd_12),
-        .rd_13(col2_ram_5_rd_13),
-        .rd_14(col2_ram_5_rd_14),
-        .rd_15(col2_ram_5_rd_15),
-        .rd_hi_0(col2_ram_5_rd_hi_0),
-        .rd_hi_1(col2_ram_5_rd_hi_1),
-        .rd_hi_2(col2_ram_5_rd_hi_2),
-        .rd_hi_3(col2_ram_5_rd_hi_3),
-        .rd_hi_4(col2_ram_5_rd_hi_4),
-        .rd_hi_5(col2_ram_5_rd_hi_5),
-        .rd_hi_6(col2_ram_5_rd_hi_6),
-        .rd_hi_7(col2_ram_5_rd_hi_7),
-        .rd_hi_8(col2_ram_5_rd_hi_8),
-        .rd_hi_9(col2_ram_5_rd_hi_9),
-        .rd_hi_10(col2_ram_5_rd_hi_10),
-        .rd_hi_11(col2_ram_5_rd_hi_11),
-        .rd_hi_12(col2_ram_5_rd_hi_12),
-        .rd_hi_13(col2_ram_5_rd_hi_13),
-        .rd_hi_14(col2_ram_5_rd_hi_14),
-        .rd_hi_15(col2_ram_5_rd_hi_15),
-        .rd_bank(col2_ram_5_rd_bank)
-    );
+    generate
+        for (g = 0; g < 6; g = g + 1) begin : g_col2_ram
+            core32_lane_ram_sdp_3 col2_ram (
+                .clock(clock),
+                .write_enable(col2_ram_write_enable[g]),
+                .write_address(col2_ram_write_address[g * 16 +: 16]),
+                .wd(col2_ram_wd[g * 512 +: 512]),
+                .read_enable(col2_ram_read_enable[g]),
+                .read_address(col2_ram_read_address[g * 16 +: 16]),
+                .rd(col2_ram_rd[g * 512 +: 512]),
+                .rd_hi(col2_ram_rd_hi[g * 512 +: 512]),
+                .rd_bank(col2_ram_rd_bank[g])
+            );
+        end
+    endgenerate
 
     core32_lane_ram_sdp_2 centre2 (
         .clock(clock),
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
-        .wd_0(centre2_wd_0),
+        .wd(centre2_wd_0),
         .read_enable(centre2_read_enable),
         .read_address(centre2_read_address),
-        .rd_0(centre2_rd_0),
+        .rd(centre2_rd_0),
         .rd_bank(centre2_rd_bank)
     );
 
@@ -4385,533 +598,50 @@ module core32_cost_volume_filter (
         .q(d_centre_q)
     );
 
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_0 (
-        .clock(clock),
-        .reset_n(row2_a_0_reset_n),
-        .take(row2_a_0_take),
-        .replay(row2_a_0_replay),
-        .capture(row2_a_0_capture),
-        .restart(row2_a_0_restart),
-        .first(row2_a_0_first),
-        .d(row2_a_0_d),
-        .q(row2_a_0_q)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_row2_a
+            core32_prefix_window #(.D_W(24), .MASK_BITS(16), .PREFIX_D_W(48)) row2_a (
+                .clock(clock),
+                .reset_n(row2_a_reset_n[g]),
+                .take(row2_a_take[g]),
+                .replay(row2_a_replay[g]),
+                .capture(row2_a_capture[g]),
+                .restart(row2_a_restart[g]),
+                .first(row2_a_first[g]),
+                .d(row2_a_d[g * 24 +: 24]),
+                .q(row2_a_q[g * 24 +: 24])
+            );
+        end
+    endgenerate
 
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_1 (
-        .clock(clock),
-        .reset_n(row2_a_1_reset_n),
-        .take(row2_a_1_take),
-        .replay(row2_a_1_replay),
-        .capture(row2_a_1_capture),
-        .restart(row2_a_1_restart),
-        .first(row2_a_1_first),
-        .d(row2_a_1_d),
-        .q(row2_a_1_q)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_row2_b
+            core32_prefix_window #(.D_W(24), .MASK_BITS(19), .PREFIX_D_W(48)) row2_b (
+                .clock(clock),
+                .reset_n(row2_b_reset_n[g]),
+                .take(row2_b_take[g]),
+                .replay(row2_b_replay[g]),
+                .capture(row2_b_capture[g]),
+                .restart(row2_b_restart[g]),
+                .first(row2_b_first[g]),
+                .d(row2_b_d[g * 24 +: 24]),
+                .q(row2_b_q[g * 24 +: 24])
+            );
+        end
+    endgenerate
 
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_2 (
-        .clock(clock),
-        .reset_n(row2_a_2_reset_n),
-        .take(row2_a_2_take),
-        .replay(row2_a_2_replay),
-        .capture(row2_a_2_capture),
-        .restart(row2_a_2_restart),
-        .first(row2_a_2_first),
-        .d(row2_a_2_d),
-        .q(row2_a_2_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_3 (
-        .clock(clock),
-        .reset_n(row2_a_3_reset_n),
-        .take(row2_a_3_take),
-        .replay(row2_a_3_replay),
-        .capture(row2_a_3_capture),
-        .restart(row2_a_3_restart),
-        .first(row2_a_3_first),
-        .d(row2_a_3_d),
-        .q(row2_a_3_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_4 (
-        .clock(clock),
-        .reset_n(row2_a_4_reset_n),
-        .take(row2_a_4_take),
-        .replay(row2_a_4_replay),
-        .capture(row2_a_4_capture),
-        .restart(row2_a_4_restart),
-        .first(row2_a_4_first),
-        .d(row2_a_4_d),
-        .q(row2_a_4_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_5 (
-        .clock(clock),
-        .reset_n(row2_a_5_reset_n),
-        .take(row2_a_5_take),
-        .replay(row2_a_5_replay),
-        .capture(row2_a_5_capture),
-        .restart(row2_a_5_restart),
-        .first(row2_a_5_first),
-        .d(row2_a_5_d),
-        .q(row2_a_5_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_6 (
-        .clock(clock),
-        .reset_n(row2_a_6_reset_n),
-        .take(row2_a_6_take),
-        .replay(row2_a_6_replay),
-        .capture(row2_a_6_capture),
-        .restart(row2_a_6_restart),
-        .first(row2_a_6_first),
-        .d(row2_a_6_d),
-        .q(row2_a_6_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_7 (
-        .clock(clock),
-        .reset_n(row2_a_7_reset_n),
-        .take(row2_a_7_take),
-        .replay(row2_a_7_replay),
-        .capture(row2_a_7_capture),
-        .restart(row2_a_7_restart),
-        .first(row2_a_7_first),
-        .d(row2_a_7_d),
-        .q(row2_a_7_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_8 (
-        .clock(clock),
-        .reset_n(row2_a_8_reset_n),
-        .take(row2_a_8_take),
-        .replay(row2_a_8_replay),
-        .capture(row2_a_8_capture),
-        .restart(row2_a_8_restart),
-        .first(row2_a_8_first),
-        .d(row2_a_8_d),
-        .q(row2_a_8_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_9 (
-        .clock(clock),
-        .reset_n(row2_a_9_reset_n),
-        .take(row2_a_9_take),
-        .replay(row2_a_9_replay),
-        .capture(row2_a_9_capture),
-        .restart(row2_a_9_restart),
-        .first(row2_a_9_first),
-        .d(row2_a_9_d),
-        .q(row2_a_9_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_10 (
-        .clock(clock),
-        .reset_n(row2_a_10_reset_n),
-        .take(row2_a_10_take),
-        .replay(row2_a_10_replay),
-        .capture(row2_a_10_capture),
-        .restart(row2_a_10_restart),
-        .first(row2_a_10_first),
-        .d(row2_a_10_d),
-        .q(row2_a_10_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_11 (
-        .clock(clock),
-        .reset_n(row2_a_11_reset_n),
-        .take(row2_a_11_take),
-        .replay(row2_a_11_replay),
-        .capture(row2_a_11_capture),
-        .restart(row2_a_11_restart),
-        .first(row2_a_11_first),
-        .d(row2_a_11_d),
-        .q(row2_a_11_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_12 (
-        .clock(clock),
-        .reset_n(row2_a_12_reset_n),
-        .take(row2_a_12_take),
-        .replay(row2_a_12_replay),
-        .capture(row2_a_12_capture),
-        .restart(row2_a_12_restart),
-        .first(row2_a_12_first),
-        .d(row2_a_12_d),
-        .q(row2_a_12_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_13 (
-        .clock(clock),
-        .reset_n(row2_a_13_reset_n),
-        .take(row2_a_13_take),
-        .replay(row2_a_13_replay),
-        .capture(row2_a_13_capture),
-        .restart(row2_a_13_restart),
-        .first(row2_a_13_first),
-        .d(row2_a_13_d),
-        .q(row2_a_13_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_14 (
-        .clock(clock),
-        .reset_n(row2_a_14_reset_n),
-        .take(row2_a_14_take),
-        .replay(row2_a_14_replay),
-        .capture(row2_a_14_capture),
-        .restart(row2_a_14_restart),
-        .first(row2_a_14_first),
-        .d(row2_a_14_d),
-        .q(row2_a_14_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a_15 (
-        .clock(clock),
-        .reset_n(row2_a_15_reset_n),
-        .take(row2_a_15_take),
-        .replay(row2_a_15_replay),
-        .capture(row2_a_15_capture),
-        .restart(row2_a_15_restart),
-        .first(row2_a_15_first),
-        .d(row2_a_15_d),
-        .q(row2_a_15_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_0 (
-        .clock(clock),
-        .reset_n(row2_b_0_reset_n),
-        .take(row2_b_0_take),
-        .replay(row2_b_0_replay),
-        .capture(row2_b_0_capture),
-        .restart(row2_b_0_restart),
-        .first(row2_b_0_first),
-        .d(row2_b_0_d),
-        .q(row2_b_0_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_1 (
-        .clock(clock),
-        .reset_n(row2_b_1_reset_n),
-        .take(row2_b_1_take),
-        .replay(row2_b_1_replay),
-        .capture(row2_b_1_capture),
-        .restart(row2_b_1_restart),
-        .first(row2_b_1_first),
-        .d(row2_b_1_d),
-        .q(row2_b_1_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_2 (
-        .clock(clock),
-        .reset_n(row2_b_2_reset_n),
-        .take(row2_b_2_take),
-        .replay(row2_b_2_replay),
-        .capture(row2_b_2_capture),
-        .restart(row2_b_2_restart),
-        .first(row2_b_2_first),
-        .d(row2_b_2_d),
-        .q(row2_b_2_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_3 (
-        .clock(clock),
-        .reset_n(row2_b_3_reset_n),
-        .take(row2_b_3_take),
-        .replay(row2_b_3_replay),
-        .capture(row2_b_3_capture),
-        .restart(row2_b_3_restart),
-        .first(row2_b_3_first),
-        .d(row2_b_3_d),
-        .q(row2_b_3_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_4 (
-        .clock(clock),
-        .reset_n(row2_b_4_reset_n),
-        .take(row2_b_4_take),
-        .replay(row2_b_4_replay),
-        .capture(row2_b_4_capture),
-        .restart(row2_b_4_restart),
-        .first(row2_b_4_first),
-        .d(row2_b_4_d),
-        .q(row2_b_4_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_5 (
-        .clock(clock),
-        .reset_n(row2_b_5_reset_n),
-        .take(row2_b_5_take),
-        .replay(row2_b_5_replay),
-        .capture(row2_b_5_capture),
-        .restart(row2_b_5_restart),
-        .first(row2_b_5_first),
-        .d(row2_b_5_d),
-        .q(row2_b_5_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_6 (
-        .clock(clock),
-        .reset_n(row2_b_6_reset_n),
-        .take(row2_b_6_take),
-        .replay(row2_b_6_replay),
-        .capture(row2_b_6_capture),
-        .restart(row2_b_6_restart),
-        .first(row2_b_6_first),
-        .d(row2_b_6_d),
-        .q(row2_b_6_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_7 (
-        .clock(clock),
-        .reset_n(row2_b_7_reset_n),
-        .take(row2_b_7_take),
-        .replay(row2_b_7_replay),
-        .capture(row2_b_7_capture),
-        .restart(row2_b_7_restart),
-        .first(row2_b_7_first),
-        .d(row2_b_7_d),
-        .q(row2_b_7_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_8 (
-        .clock(clock),
-        .reset_n(row2_b_8_reset_n),
-        .take(row2_b_8_take),
-        .replay(row2_b_8_replay),
-        .capture(row2_b_8_capture),
-        .restart(row2_b_8_restart),
-        .first(row2_b_8_first),
-        .d(row2_b_8_d),
-        .q(row2_b_8_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_9 (
-        .clock(clock),
-        .reset_n(row2_b_9_reset_n),
-        .take(row2_b_9_take),
-        .replay(row2_b_9_replay),
-        .capture(row2_b_9_capture),
-        .restart(row2_b_9_restart),
-        .first(row2_b_9_first),
-        .d(row2_b_9_d),
-        .q(row2_b_9_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_10 (
-        .clock(clock),
-        .reset_n(row2_b_10_reset_n),
-        .take(row2_b_10_take),
-        .replay(row2_b_10_replay),
-        .capture(row2_b_10_capture),
-        .restart(row2_b_10_restart),
-        .first(row2_b_10_first),
-        .d(row2_b_10_d),
-        .q(row2_b_10_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_11 (
-        .clock(clock),
-        .reset_n(row2_b_11_reset_n),
-        .take(row2_b_11_take),
-        .replay(row2_b_11_replay),
-        .capture(row2_b_11_capture),
-        .restart(row2_b_11_restart),
-        .first(row2_b_11_first),
-        .d(row2_b_11_d),
-        .q(row2_b_11_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_12 (
-        .clock(clock),
-        .reset_n(row2_b_12_reset_n),
-        .take(row2_b_12_take),
-        .replay(row2_b_12_replay),
-        .capture(row2_b_12_capture),
-        .restart(row2_b_12_restart),
-        .first(row2_b_12_first),
-        .d(row2_b_12_d),
-        .q(row2_b_12_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_13 (
-        .clock(clock),
-        .reset_n(row2_b_13_reset_n),
-        .take(row2_b_13_take),
-        .replay(row2_b_13_replay),
-        .capture(row2_b_13_capture),
-        .restart(row2_b_13_restart),
-        .first(row2_b_13_first),
-        .d(row2_b_13_d),
-        .q(row2_b_13_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_14 (
-        .clock(clock),
-        .reset_n(row2_b_14_reset_n),
-        .take(row2_b_14_take),
-        .replay(row2_b_14_replay),
-        .capture(row2_b_14_capture),
-        .restart(row2_b_14_restart),
-        .first(row2_b_14_first),
-        .d(row2_b_14_d),
-        .q(row2_b_14_q)
-    );
-
-    core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b_15 (
-        .clock(clock),
-        .reset_n(row2_b_15_reset_n),
-        .take(row2_b_15_take),
-        .replay(row2_b_15_replay),
-        .capture(row2_b_15_capture),
-        .restart(row2_b_15_restart),
-        .first(row2_b_15_first),
-        .d(row2_b_15_d),
-        .q(row2_b_15_q)
-    );
-
-    core32_output_unit outs_0 (
-        .clock(clock),
-        .en(outs_0_en),
-        .sa(outs_0_sa),
-        .sb(outs_0_sb),
-        .ni(outs_0_ni),
-        .q(outs_0_q)
-    );
-
-    core32_output_unit outs_1 (
-        .clock(clock),
-        .en(outs_1_en),
-        .sa(outs_1_sa),
-        .sb(outs_1_sb),
-        .ni(outs_1_ni),
-        .q(outs_1_q)
-    );
-
-    core32_output_unit outs_2 (
-        .clock(clock),
-        .en(outs_2_en),
-        .sa(outs_2_sa),
-        .sb(outs_2_sb),
-        .ni(outs_2_ni),
-        .q(outs_2_q)
-    );
-
-    core32_output_unit outs_3 (
-        .clock(clock),
-        .en(outs_3_en),
-        .sa(outs_3_sa),
-        .sb(outs_3_sb),
-        .ni(outs_3_ni),
-        .q(outs_3_q)
-    );
-
-    core32_output_unit outs_4 (
-        .clock(clock),
-        .en(outs_4_en),
-        .sa(outs_4_sa),
-        .sb(outs_4_sb),
-        .ni(outs_4_ni),
-        .q(outs_4_q)
-    );
-
-    core32_output_unit outs_5 (
-        .clock(clock),
-        .en(outs_5_en),
-        .sa(outs_5_sa),
-        .sb(outs_5_sb),
-        .ni(outs_5_ni),
-        .q(outs_5_q)
-    );
-
-    core32_output_unit outs_6 (
-        .clock(clock),
-        .en(outs_6_en),
-        .sa(outs_6_sa),
-        .sb(outs_6_sb),
-        .ni(outs_6_ni),
-        .q(outs_6_q)
-    );
-
-    core32_output_unit outs_7 (
-        .clock(clock),
-        .en(outs_7_en),
-        .sa(outs_7_sa),
-        .sb(outs_7_sb),
-        .ni(outs_7_ni),
-        .q(outs_7_q)
-    );
-
-    core32_output_unit outs_8 (
-        .clock(clock),
-        .en(outs_8_en),
-        .sa(outs_8_sa),
-        .sb(outs_8_sb),
-        .ni(outs_8_ni),
-        .q(outs_8_q)
-    );
-
-    core32_output_unit outs_9 (
-        .clock(clock),
-        .en(outs_9_en),
-        .sa(outs_9_sa),
-        .sb(outs_9_sb),
-        .ni(outs_9_ni),
-        .q(outs_9_q)
-    );
-
-    core32_output_unit outs_10 (
-        .clock(clock),
-        .en(outs_10_en),
-        .sa(outs_10_sa),
-        .sb(outs_10_sb),
-        .ni(outs_10_ni),
-        .q(outs_10_q)
-    );
-
-    core32_output_unit outs_11 (
-        .clock(clock),
-        .en(outs_11_en),
-        .sa(outs_11_sa),
-        .sb(outs_11_sb),
-        .ni(outs_11_ni),
-        .q(outs_11_q)
-    );
-
-    core32_output_unit outs_12 (
-        .clock(clock),
-        .en(outs_12_en),
-        .sa(outs_12_sa),
-        .sb(outs_12_sb),
-        .ni(outs_12_ni),
-        .q(outs_12_q)
-    );
-
-    core32_output_unit outs_13 (
-        .clock(clock),
-        .en(outs_13_en),
-        .sa(outs_13_sa),
-        .sb(outs_13_sb),
-        .ni(outs_13_ni),
-        .q(outs_13_q)
-    );
-
-    core32_output_unit outs_14 (
-        .clock(clock),
-        .en(outs_14_en),
-        .sa(outs_14_sa),
-        .sb(outs_14_sb),
-        .ni(outs_14_ni),
-        .q(outs_14_q)
-    );
-
-    core32_output_unit outs_15 (
-        .clock(clock),
-        .en(outs_15_en),
-        .sa(outs_15_sa),
-        .sb(outs_15_sb),
-        .ni(outs_15_ni),
-        .q(outs_15_q)
-    );
+    generate
+        for (g = 0; g < 16; g = g + 1) begin : g_outs
+            core32_output_unit outs (
+                .clock(clock),
+                .en(outs_en[g]),
+                .sa(outs_sa[g * 24 +: 24]),
+                .sb(outs_sb[g * 24 +: 24]),
+                .ni(outs_ni[g * 16 +: 16]),
+                .q(outs_q[g * 16 +: 16])
+            );
+        end
+    endgenerate
 
     always @(posedge clock) begin
         ax_q <= ax_d;
@@ -4925,54 +655,14 @@ module core32_cost_volume_filter (
         base_cw_q <= base_cw_d;
         pmod_q <= pmod_d;
         cmod_q <= cmod_d;
-        va_0_q <= va_0_d;
-        va_1_q <= va_1_d;
-        va_2_q <= va_2_d;
-        va_3_q <= va_3_d;
-        va_4_q <= va_4_d;
-        va_5_q <= va_5_d;
-        row0a_0_q <= row0a_0_d;
-        row0a_1_q <= row0a_1_d;
-        row0a_2_q <= row0a_2_d;
-        row0a_3_q <= row0a_3_d;
-        row0a_4_q <= row0a_4_d;
-        row0a_5_q <= row0a_5_d;
-        virta_0_q <= virta_0_d;
-        virta_1_q <= virta_1_d;
-        virta_2_q <= virta_2_d;
-        virta_3_q <= virta_3_d;
-        virta_4_q <= virta_4_d;
-        virta_5_q <= virta_5_d;
-        repa_0_q <= repa_0_d;
-        repa_1_q <= repa_1_d;
-        repa_2_q <= repa_2_d;
-        repa_3_q <= repa_3_d;
-        repa_4_q <= repa_4_d;
-        repa_5_q <= repa_5_d;
-        outa_0_q <= outa_0_d;
-        outa_1_q <= outa_1_d;
-        outa_2_q <= outa_2_d;
-        outa_3_q <= outa_3_d;
-        outa_4_q <= outa_4_d;
-        outa_5_q <= outa_5_d;
-        sofa_0_q <= sofa_0_d;
-        sofa_1_q <= sofa_1_d;
-        sofa_2_q <= sofa_2_d;
-        sofa_3_q <= sofa_3_d;
-        sofa_4_q <= sofa_4_d;
-        sofa_5_q <= sofa_5_d;
-        xaa_0_q <= xaa_0_d;
-        xaa_1_q <= xaa_1_d;
-        xaa_2_q <= xaa_2_d;
-        xaa_3_q <= xaa_3_d;
-        xaa_4_q <= xaa_4_d;
-        xaa_5_q <= xaa_5_d;
-        ia_0_q <= ia_0_d;
-        ia_1_q <= ia_1_d;
-        ia_2_q <= ia_2_d;
-        ia_3_q <= ia_3_d;
-        ia_4_q <= ia_4_d;
-        ia_5_q <= ia_5_d;
+        va_q <= va_d;
+        row0a_q <= row0a_d;
+        virta_q <= virta_d;
+        repa_q <= repa_d;
+        outa_q <= outa_d;
+        sofa_q <= sofa_d;
+        xaa_q <= xaa_d;
+        ia_q <= ia_d;
         ie_q <= ie_d;
         ko_q <= ko_d;
         ko_g_q <= ko_g_d;
@@ -4988,190 +678,14 @@ module core32_cost_volume_filter (
         base2_w_q <= base2_w_d;
         c2mod_q <= c2mod_d;
         base2_r_q <= base2_r_d;
-        vc_0_q <= vc_0_d;
-        vc_1_q <= vc_1_d;
-        vc_2_q <= vc_2_d;
-        vc_3_q <= vc_3_d;
-        vc_4_q <= vc_4_d;
-        vc_5_q <= vc_5_d;
-        vc_6_q <= vc_6_d;
-        vc_7_q <= vc_7_d;
-        vc_8_q <= vc_8_d;
-        vc_9_q <= vc_9_d;
-        vc_10_q <= vc_10_d;
-        vc_11_q <= vc_11_d;
-        vc_12_q <= vc_12_d;
-        vc_13_q <= vc_13_d;
-        vc_14_q <= vc_14_d;
-        vc_15_q <= vc_15_d;
-        vc_16_q <= vc_16_d;
-        vc_17_q <= vc_17_d;
-        vc_18_q <= vc_18_d;
-        vc_19_q <= vc_19_d;
-        vc_20_q <= vc_20_d;
-        vc_21_q <= vc_21_d;
-        vc_22_q <= vc_22_d;
-        sofc_0_q <= sofc_0_d;
-        sofc_1_q <= sofc_1_d;
-        sofc_2_q <= sofc_2_d;
-        sofc_3_q <= sofc_3_d;
-        sofc_4_q <= sofc_4_d;
-        sofc_5_q <= sofc_5_d;
-        sofc_6_q <= sofc_6_d;
-        sofc_7_q <= sofc_7_d;
-        sofc_8_q <= sofc_8_d;
-        sofc_9_q <= sofc_9_d;
-        sofc_10_q <= sofc_10_d;
-        sofc_11_q <= sofc_11_d;
-        sofc_12_q <= sofc_12_d;
-        sofc_13_q <= sofc_13_d;
-        sofc_14_q <= sofc_14_d;
-        sofc_15_q <= sofc_15_d;
-        sofc_16_q <= sofc_16_d;
-        sofc_17_q <= sofc_17_d;
-        sofc_18_q <= sofc_18_d;
-        sofc_19_q <= sofc_19_d;
-        sofc_20_q <= sofc_20_d;
-        sofc_21_q <= sofc_21_d;
-        sofc_22_q <= sofc_22_d;
-        row0c_0_q <= row0c_0_d;
-        row0c_1_q <= row0c_1_d;
-        row0c_2_q <= row0c_2_d;
-        row0c_3_q <= row0c_3_d;
-        row0c_4_q <= row0c_4_d;
-        row0c_5_q <= row0c_5_d;
-        row0c_6_q <= row0c_6_d;
-        row0c_7_q <= row0c_7_d;
-        row0c_8_q <= row0c_8_d;
-        row0c_9_q <= row0c_9_d;
-        row0c_10_q <= row0c_10_d;
-        row0c_11_q <= row0c_11_d;
-        row0c_12_q <= row0c_12_d;
-        row0c_13_q <= row0c_13_d;
-        row0c_14_q <= row0c_14_d;
-        row0c_15_q <= row0c_15_d;
-        row0c_16_q <= row0c_16_d;
-        row0c_17_q <= row0c_17_d;
-        row0c_18_q <= row0c_18_d;
-        row0c_19_q <= row0c_19_d;
-        row0c_20_q <= row0c_20_d;
-        row0c_21_q <= row0c_21_d;
-        row0c_22_q <= row0c_22_d;
-        outc_0_q <= outc_0_d;
-        outc_1_q <= outc_1_d;
-        outc_2_q <= outc_2_d;
-        outc_3_q <= outc_3_d;
-        outc_4_q <= outc_4_d;
-        outc_5_q <= outc_5_d;
-        outc_6_q <= outc_6_d;
-        outc_7_q <= outc_7_d;
-        outc_8_q <= outc_8_d;
-        outc_9_q <= outc_9_d;
-        outc_10_q <= outc_10_d;
-        outc_11_q <= outc_11_d;
-        outc_12_q <= outc_12_d;
-        outc_13_q <= outc_13_d;
-        outc_14_q <= outc_14_d;
-        outc_15_q <= outc_15_d;
-        outc_16_q <= outc_16_d;
-        outc_17_q <= outc_17_d;
-        outc_18_q <= outc_18_d;
-        outc_19_q <= outc_19_d;
-        outc_20_q <= outc_20_d;
-        outc_21_q <= outc_21_d;
-        outc_22_q <= outc_22_d;
-        slotc_0_q <= slotc_0_d;
-        slotc_1_q <= slotc_1_d;
-        slotc_2_q <= slotc_2_d;
-        slotc_3_q <= slotc_3_d;
-        slotc_4_q <= slotc_4_d;
-        slotc_5_q <= slotc_5_d;
-        slotc_6_q <= slotc_6_d;
-        slotc_7_q <= slotc_7_d;
-        slotc_8_q <= slotc_8_d;
-        slotc_9_q <= slotc_9_d;
-        slotc_10_q <= slotc_10_d;
-        slotc_11_q <= slotc_11_d;
-        slotc_12_q <= slotc_12_d;
-        slotc_13_q <= slotc_13_d;
-        slotc_14_q <= slotc_14_d;
-        slotc_15_q <= slotc_15_d;
-        slotc_16_q <= slotc_16_d;
-        slotc_17_q <= slotc_17_d;
-        slotc_18_q <= slotc_18_d;
-        slotc_19_q <= slotc_19_d;
-        slotc_20_q <= slotc_20_d;
-        slotc_21_q <= slotc_21_d;
-        slotc_22_q <= slotc_22_d;
-        xac_0_q <= xac_0_d;
-        xac_1_q <= xac_1_d;
-        xac_2_q <= xac_2_d;
-        xac_3_q <= xac_3_d;
-        xac_4_q <= xac_4_d;
-        xac_5_q <= xac_5_d;
-        xac_6_q <= xac_6_d;
-        xac_7_q <= xac_7_d;
-        xac_8_q <= xac_8_d;
-        xac_9_q <= xac_9_d;
-        xac_10_q <= xac_10_d;
-        xac_11_q <= xac_11_d;
-        xac_12_q <= xac_12_d;
-        xac_13_q <= xac_13_d;
-        xac_14_q <= xac_14_d;
-        xac_15_q <= xac_15_d;
-        xac_16_q <= xac_16_d;
-        xac_17_q <= xac_17_d;
-        xac_18_q <= xac_18_d;
-        xac_19_q <= xac_19_d;
-        xac_20_q <= xac_20_d;
-        xac_21_q <= xac_21_d;
-        xac_22_q <= xac_22_d;
-        rbc_0_q <= rbc_0_d;
-        rbc_1_q <= rbc_1_d;
-        rbc_2_q <= rbc_2_d;
-        rbc_3_q <= rbc_3_d;
-        rbc_4_q <= rbc_4_d;
-        rbc_5_q <= rbc_5_d;
-        rbc_6_q <= rbc_6_d;
-        rbc_7_q <= rbc_7_d;
-        rbc_8_q <= rbc_8_d;
-        rbc_9_q <= rbc_9_d;
-        rbc_10_q <= rbc_10_d;
-        rbc_11_q <= rbc_11_d;
-        rbc_12_q <= rbc_12_d;
-        rbc_13_q <= rbc_13_d;
-        rbc_14_q <= rbc_14_d;
-        rbc_15_q <= rbc_15_d;
-        rbc_16_q <= rbc_16_d;
-        rbc_17_q <= rbc_17_d;
-        rbc_18_q <= rbc_18_d;
-        rbc_19_q <= rbc_19_d;
-        rbc_20_q <= rbc_20_d;
-        rbc_21_q <= rbc_21_d;
-        rbc_22_q <= rbc_22_d;
-        wbc_0_q <= wbc_0_d;
-        wbc_1_q <= wbc_1_d;
-        wbc_2_q <= wbc_2_d;
-        wbc_3_q <= wbc_3_d;
-        wbc_4_q <= wbc_4_d;
-        wbc_5_q <= wbc_5_d;
-        wbc_6_q <= wbc_6_d;
-        wbc_7_q <= wbc_7_d;
-        wbc_8_q <= wbc_8_d;
-        wbc_9_q <= wbc_9_d;
-        wbc_10_q <= wbc_10_d;
-        wbc_11_q <= wbc_11_d;
-        wbc_12_q <= wbc_12_d;
-        wbc_13_q <= wbc_13_d;
-        wbc_14_q <= wbc_14_d;
-        wbc_15_q <= wbc_15_d;
-        wbc_16_q <= wbc_16_d;
-        wbc_17_q <= wbc_17_d;
-        wbc_18_q <= wbc_18_d;
-        wbc_19_q <= wbc_19_d;
-        wbc_20_q <= wbc_20_d;
-        wbc_21_q <= wbc_21_d;
-        wbc_22_q <= wbc_22_d;
+        vc_q <= vc_d;
+        sofc_q <= sofc_d;
+        row0c_q <= row0c_d;
+        outc_q <= outc_d;
+        slotc_q <= slotc_d;
+        xac_q <= xac_d;
+        rbc_q <= rbc_d;
+        wbc_q <= wbc_d;
         de_q <= de_d;
         dph_q <= dph_d;
         dsof_q <= dsof_d;
@@ -5180,38 +694,11 @@ module core32_cost_volume_filter (
         eold_q <= eold_d;
         phd_q <= phd_d;
         id_q <= id_d;
-        ve_0_q <= ve_0_d;
-        ve_1_q <= ve_1_d;
-        ve_2_q <= ve_2_d;
-        ve_3_q <= ve_3_d;
-        sofe_0_q <= sofe_0_d;
-        sofe_1_q <= sofe_1_d;
-        sofe_2_q <= sofe_2_d;
-        sofe_3_q <= sofe_3_d;
-        eole_0_q <= eole_0_d;
-        eole_1_q <= eole_1_d;
-        eole_2_q <= eole_2_d;
-        eole_3_q <= eole_3_d;
-        phe_0_q <= phe_0_d;
-        phe_1_q <= phe_1_d;
-        phe_2_q <= phe_2_d;
-        phe_3_q <= phe_3_d;
-        held_0_q <= held_0_d;
-        held_1_q <= held_1_d;
-        held_2_q <= held_2_d;
-        held_3_q <= held_3_d;
-        held_4_q <= held_4_d;
-        held_5_q <= held_5_d;
-        held_6_q <= held_6_d;
-        held_7_q <= held_7_d;
-        held_8_q <= held_8_d;
-        held_9_q <= held_9_d;
-        held_10_q <= held_10_d;
-        held_11_q <= held_11_d;
-        held_12_q <= held_12_d;
-        held_13_q <= held_13_d;
-        held_14_q <= held_14_d;
-        held_15_q <= held_15_d;
+        ve_q <= ve_d;
+        sofe_q <= sofe_d;
+        eole_q <= eole_d;
+        phe_q <= phe_d;
+        held_q <= held_d;
     end
 
     always @(*) begin
@@ -5250,287 +737,44 @@ module core32_cost_volume_filter (
         phd_d = phd_q;
         id_d = id_q;
         row1_g_reset_n = reset_n;
-        va_0_d = va_0_q;
-        row0a_0_d = row0a_0_q;
-        virta_0_d = virta_0_q;
-        repa_0_d = repa_0_q;
-        outa_0_d = outa_0_q;
-        sofa_0_d = sofa_0_q;
-        xaa_0_d = xaa_0_q;
-        ia_0_d = ia_0_q;
-        va_1_d = va_1_q;
-        row0a_1_d = row0a_1_q;
-        virta_1_d = virta_1_q;
-        repa_1_d = repa_1_q;
-        outa_1_d = outa_1_q;
-        sofa_1_d = sofa_1_q;
-        xaa_1_d = xaa_1_q;
-        ia_1_d = ia_1_q;
-        va_2_d = va_2_q;
-        row0a_2_d = row0a_2_q;
-        virta_2_d = virta_2_q;
-        repa_2_d = repa_2_q;
-        outa_2_d = outa_2_q;
-        sofa_2_d = sofa_2_q;
-        xaa_2_d = xaa_2_q;
-        ia_2_d = ia_2_q;
-        va_3_d = va_3_q;
-        row0a_3_d = row0a_3_q;
-        virta_3_d = virta_3_q;
-        repa_3_d = repa_3_q;
-        outa_3_d = outa_3_q;
-        sofa_3_d = sofa_3_q;
-        xaa_3_d = xaa_3_q;
-        ia_3_d = ia_3_q;
-        va_4_d = va_4_q;
-        row0a_4_d = row0a_4_q;
-        virta_4_d = virta_4_q;
-        repa_4_d = repa_4_q;
-        outa_4_d = outa_4_q;
-        sofa_4_d = sofa_4_q;
-        xaa_4_d = xaa_4_q;
-        ia_4_d = ia_4_q;
-        va_5_d = va_5_q;
-        row0a_5_d = row0a_5_q;
-        virta_5_d = virta_5_q;
-        repa_5_d = repa_5_q;
-        outa_5_d = outa_5_q;
-        sofa_5_d = sofa_5_q;
-        xaa_5_d = xaa_5_q;
-        ia_5_d = ia_5_q;
-        wbc_0_d = wbc_0_q;
-        vc_0_d = vc_0_q;
-        sofc_0_d = sofc_0_q;
-        row0c_0_d = row0c_0_q;
-        outc_0_d = outc_0_q;
-        slotc_0_d = slotc_0_q;
-        xac_0_d = xac_0_q;
-        rbc_0_d = rbc_0_q;
-        wbc_1_d = wbc_1_q;
-        vc_1_d = vc_1_q;
-        sofc_1_d = sofc_1_q;
-        row0c_1_d = row0c_1_q;
-        outc_1_d = outc_1_q;
-        slotc_1_d = slotc_1_q;
-        xac_1_d = xac_1_q;
-        rbc_1_d = rbc_1_q;
-        wbc_2_d = wbc_2_q;
-        vc_2_d = vc_2_q;
-        sofc_2_d = sofc_2_q;
-        row0c_2_d = row0c_2_q;
-        outc_2_d = outc_2_q;
-        slotc_2_d = slotc_2_q;
-        xac_2_d = xac_2_q;
-        rbc_2_d = rbc_2_q;
-        wbc_3_d = wbc_3_q;
-        vc_3_d = vc_3_q;
-        sofc_3_d = sofc_3_q;
-        row0c_3_d = row0c_3_q;
-        outc_3_d = outc_3_q;
-        slotc_3_d = slotc_3_q;
-        xac_3_d = xac_3_q;
-        rbc_3_d = rbc_3_q;
-        wbc_4_d = wbc_4_q;
-        vc_4_d = vc_4_q;
-        sofc_4_d = sofc_4_q;
-        row0c_4_d = row0c_4_q;
-        outc_4_d = outc_4_q;
-        slotc_4_d = slotc_4_q;
-        xac_4_d = xac_4_q;
-        rbc_4_d = rbc_4_q;
-        wbc_5_d = wbc_5_q;
-        vc_5_d = vc_5_q;
-        sofc_5_d = sofc_5_q;
-        row0c_5_d = row0c_5_q;
-        outc_5_d = outc_5_q;
-        slotc_5_d = slotc_5_q;
-        xac_5_d = xac_5_q;
-        rbc_5_d = rbc_5_q;
-        wbc_6_d = wbc_6_q;
-        vc_6_d = vc_6_q;
-        sofc_6_d = sofc_6_q;
-        row0c_6_d = row0c_6_q;
-        outc_6_d = outc_6_q;
-        slotc_6_d = slotc_6_q;
-        xac_6_d = xac_6_q;
-        rbc_6_d = rbc_6_q;
-        wbc_7_d = wbc_7_q;
-        vc_7_d = vc_7_q;
-        sofc_7_d = sofc_7_q;
-        row0c_7_d = row0c_7_q;
-        outc_7_d = outc_7_q;
-        slotc_7_d = slotc_7_q;
-        xac_7_d = xac_7_q;
-        rbc_7_d = rbc_7_q;
-        wbc_8_d = wbc_8_q;
-        vc_8_d = vc_8_q;
-        sofc_8_d = sofc_8_q;
-        row0c_8_d = row0c_8_q;
-        outc_8_d = outc_8_q;
-        slotc_8_d = slotc_8_q;
-        xac_8_d = xac_8_q;
-        rbc_8_d = rbc_8_q;
-        wbc_9_d = wbc_9_q;
-        vc_9_d = vc_9_q;
-        sofc_9_d = sofc_9_q;
-        row0c_9_d = row0c_9_q;
-        outc_9_d = outc_9_q;
-        slotc_9_d = slotc_9_q;
-        xac_9_d = xac_9_q;
-        rbc_9_d = rbc_9_q;
-        wbc_10_d = wbc_10_q;
-        vc_10_d = vc_10_q;
-        sofc_10_d = sofc_10_q;
-        row0c_10_d = row0c_10_q;
-        outc_10_d = outc_10_q;
-        slotc_10_d = slotc_10_q;
-        xac_10_d = xac_10_q;
-        rbc_10_d = rbc_10_q;
-        wbc_11_d = wbc_11_q;
-        vc_11_d = vc_11_q;
-        sofc_11_d = sofc_11_q;
-        row0c_11_d = row0c_11_q;
-        outc_11_d = outc_11_q;
-        slotc_11_d = slotc_11_q;
-        xac_11_d = xac_11_q;
-        rbc_11_d = rbc_11_q;
-        wbc_12_d = wbc_12_q;
-        vc_12_d = vc_12_q;
-        sofc_12_d = sofc_12_q;
-        row0c_12_d = row0c_12_q;
-        outc_12_d = outc_12_q;
-        slotc_12_d = slotc_12_q;
-        xac_12_d = xac_12_q;
-        rbc_12_d = rbc_12_q;
-        wbc_13_d = wbc_13_q;
-        vc_13_d = vc_13_q;
-        sofc_13_d = sofc_13_q;
-        row0c_13_d = row0c_13_q;
-        outc_13_d = outc_13_q;
-        slotc_13_d = slotc_13_q;
-        xac_13_d = xac_13_q;
-        rbc_13_d = rbc_13_q;
-        wbc_14_d = wbc_14_q;
-        vc_14_d = vc_14_q;
-        sofc_14_d = sofc_14_q;
-        row0c_14_d = row0c_14_q;
-        outc_14_d = outc_14_q;
-        slotc_14_d = slotc_14_q;
-        xac_14_d = xac_14_q;
-        rbc_14_d = rbc_14_q;
-        wbc_15_d = wbc_15_q;
-        vc_15_d = vc_15_q;
-        sofc_15_d = sofc_15_q;
-        row0c_15_d = row0c_15_q;
-        outc_15_d = outc_15_q;
-        slotc_15_d = slotc_15_q;
-        xac_15_d = xac_15_q;
-        rbc_15_d = rbc_15_q;
-        wbc_16_d = wbc_16_q;
-        vc_16_d = vc_16_q;
-        sofc_16_d = sofc_16_q;
-        row0c_16_d = row0c_16_q;
-        outc_16_d = outc_16_q;
-        slotc_16_d = slotc_16_q;
-        xac_16_d = xac_16_q;
-        rbc_16_d = rbc_16_q;
-        wbc_17_d = wbc_17_q;
-        vc_17_d = vc_17_q;
-        sofc_17_d = sofc_17_q;
-        row0c_17_d = row0c_17_q;
-        outc_17_d = outc_17_q;
-        slotc_17_d = slotc_17_q;
-        xac_17_d = xac_17_q;
-        rbc_17_d = rbc_17_q;
-        wbc_18_d = wbc_18_q;
-        vc_18_d = vc_18_q;
-        sofc_18_d = sofc_18_q;
-        row0c_18_d = row0c_18_q;
-        outc_18_d = outc_18_q;
-        slotc_18_d = slotc_18_q;
-        xac_18_d = xac_18_q;
-        rbc_18_d = rbc_18_q;
-        wbc_19_d = wbc_19_q;
-        vc_19_d = vc_19_q;
-        sofc_19_d = sofc_19_q;
-        row0c_19_d = row0c_19_q;
-        outc_19_d = outc_19_q;
-        slotc_19_d = slotc_19_q;
-        xac_19_d = xac_19_q;
-        rbc_19_d = rbc_19_q;
-        wbc_20_d = wbc_20_q;
-        vc_20_d = vc_20_q;
-        sofc_20_d = sofc_20_q;
-        row0c_20_d = row0c_20_q;
-        outc_20_d = outc_20_q;
-        slotc_20_d = slotc_20_q;
-        xac_20_d = xac_20_q;
-        rbc_20_d = rbc_20_q;
-        wbc_21_d = wbc_21_q;
-        vc_21_d = vc_21_q;
-        sofc_21_d = sofc_21_q;
-        row0c_21_d = row0c_21_q;
-        outc_21_d = outc_21_q;
-        slotc_21_d = slotc_21_q;
-        xac_21_d = xac_21_q;
-        rbc_21_d = rbc_21_q;
-        wbc_22_d = wbc_22_q;
-        vc_22_d = vc_22_q;
-        sofc_22_d = sofc_22_q;
-        row0c_22_d = row0c_22_q;
-        outc_22_d = outc_22_q;
-        slotc_22_d = slotc_22_q;
-        xac_22_d = xac_22_q;
-        rbc_22_d = rbc_22_q;
-        ve_0_d = ve_0_q;
-        sofe_0_d = sofe_0_q;
-        eole_0_d = eole_0_q;
-        phe_0_d = phe_0_q;
-        ve_1_d = ve_1_q;
-        sofe_1_d = sofe_1_q;
-        eole_1_d = eole_1_q;
-        phe_1_d = phe_1_q;
-        ve_2_d = ve_2_q;
-        sofe_2_d = sofe_2_q;
-        eole_2_d = eole_2_q;
-        phe_2_d = phe_2_q;
-        ve_3_d = ve_3_q;
-        sofe_3_d = sofe_3_q;
-        eole_3_d = eole_3_q;
-        phe_3_d = phe_3_q;
-        held_0_d = held_0_q;
-        held_1_d = held_1_q;
-        held_2_d = held_2_q;
-        held_3_d = held_3_q;
-        held_4_d = held_4_q;
-        held_5_d = held_5_q;
-        held_6_d = held_6_q;
-        held_7_d = held_7_q;
-        held_8_d = held_8_q;
-        held_9_d = held_9_q;
-        held_10_d = held_10_q;
-        held_11_d = held_11_q;
-        held_12_d = held_12_q;
-        held_13_d = held_13_q;
-        held_14_d = held_14_q;
-        held_15_d = held_15_q;
-        en_e = (~(ve_3_q && (phe_3_q || (~shared)))) || out_ready;
+        va_d = va_q;
+        row0a_d = row0a_q;
+        virta_d = virta_q;
+        repa_d = repa_q;
+        outa_d = outa_q;
+        sofa_d = sofa_q;
+        xaa_d = xaa_q;
+        ia_d = ia_q;
+        wbc_d = wbc_q;
+        vc_d = vc_q;
+        sofc_d = sofc_q;
+        row0c_d = row0c_q;
+        outc_d = outc_q;
+        slotc_d = slotc_q;
+        xac_d = xac_q;
+        rbc_d = rbc_q;
+        ve_d = ve_q;
+        sofe_d = sofe_q;
+        eole_d = eole_q;
+        phe_d = phe_q;
+        held_d = held_q;
+        en_e = (~(ve_q[3] && (phe_q[3] || (~shared)))) || out_ready;
         en_d = (~vd_q) || en_e;
         c_valid = 1'b0;
         c_out = 1'b0;
         c_sof = 1'b0;
-        c_valid = vc_22_q;
-        c_out = outc_22_q;
-        c_sof = sofc_22_q;
+        c_valid = vc_q[22];
+        c_out = outc_q[22];
+        c_sof = sofc_q[22];
         fire_d = (en_d && c_valid) && c_out;
         d_replay = ((de_q >= 12'd1) && (de_q <= e_rx)) || (de_q >= e_right);
         d_consume = fire_d && (((~d_replay) && (~((dph_q == last_ph) && ((de_q == 12'd0) || (de_q == e_right_live))))) || ((d_replay && (dph_q == last_ph)) && ((de_q == e_rx) || (de_q == e_last))));
         en_c = ((~c_valid) || (~c_out)) || d_consume;
         en_b = (~vb_q) || en_c;
-        fire_b = (en_b && va_5_q) && outa_5_q;
+        fire_b = (en_b && va_q[5]) && outa_q[5];
         b_replay = ((be_q >= 12'd1) && (be_q <= e_rx)) || (be_q >= e_right);
         b_consume = fire_b && (((~b_replay) && (~((bph_q == last_ph) && ((be_q == 12'd0) || (be_q == e_right_live))))) || ((b_replay && (bph_q == last_ph)) && ((be_q == e_rx) || (be_q == e_last))));
-        en_a = ((~va_5_q) || (~outa_5_q)) || b_consume;
+        en_a = ((~va_q[5]) || (~outa_q[5])) || b_consume;
         history_read_ce = en_a;
         cx = ax_q;
         cph = aph_q;
@@ -5596,299 +840,90 @@ module core32_cost_volume_filter (
         centre1_read_address = c_cr + cxa;
         g_last = 8'd0;
         g_old = 8'd0;
-        g_last = history_b_rd_16[7:0];
-        g_old = history_a_rd_16[7:0];
+        g_last = history_b_rd[512 +: 8];
+        g_old = history_a_rd[512 +: 8];
         i_new = ie_q;
-        if (virta_1_q) begin
+        if (virta_q[1]) begin
             i_new = g_last;
         end
         k_new = kv_one + {17'd0, i_new};
         k_new_g = kvg_one + {17'd0, i_new};
         k_base = kv_one + {17'd0, ie_q};
         k_base_g = kvg_one + {17'd0, ie_q};
-        k_sum_0 = k_base & row_bits_0;
-        k_sum_g_0 = k_base_g & row_bits_0;
-        k_sum_1 = k_sum_0 + ((k_base << row_shift_1) & row_bits_1);
-        k_sum_g_1 = k_sum_g_0 + ((k_base_g << row_shift_1) & row_bits_1);
-        k_sum_2 = k_sum_1 + ((k_base << row_shift_2) & row_bits_2);
-        k_sum_g_2 = k_sum_g_1 + ((k_base_g << row_shift_2) & row_bits_2);
-        k_sum_3 = k_sum_2 + ((k_base << row_shift_3) & row_bits_3);
-        k_sum_g_3 = k_sum_g_2 + ((k_base_g << row_shift_3) & row_bits_3);
-        k_sum_4 = k_sum_3 + ((k_base << row_shift_4) & row_bits_4);
-        k_sum_g_4 = k_sum_g_3 + ((k_base_g << row_shift_4) & row_bits_4);
-        if (row0a_1_q) begin
-            k_new = k_sum_4;
-            k_new_g = k_sum_g_4;
+        k_sum[0 +: 25] = k_base & row_bits_0;
+        k_sum_g[0 +: 25] = k_base_g & row_bits_0;
+        k_sum[25 +: 25] = k_sum[0 +: 25] + ((k_base << row_shift_1) & row_bits_1);
+        k_sum_g[25 +: 25] = k_sum_g[0 +: 25] + ((k_base_g << row_shift_1) & row_bits_1);
+        k_sum[50 +: 25] = k_sum[25 +: 25] + ((k_base << row_shift_2) & row_bits_2);
+        k_sum_g[50 +: 25] = k_sum_g[25 +: 25] + ((k_base_g << row_shift_2) & row_bits_2);
+        k_sum[75 +: 25] = k_sum[50 +: 25] + ((k_base << row_shift_3) & row_bits_3);
+        k_sum_g[75 +: 25] = k_sum_g[50 +: 25] + ((k_base_g << row_shift_3) & row_bits_3);
+        k_sum[100 +: 25] = k_sum[75 +: 25] + ((k_base << row_shift_4) & row_bits_4);
+        k_sum_g[100 +: 25] = k_sum_g[75 +: 25] + ((k_base_g << row_shift_4) & row_bits_4);
+        if (row0a_q[1]) begin
+            k_new = k_sum[100 +: 25];
+            k_new_g = k_sum_g[100 +: 25];
         end
-        if (repa_1_q) begin
+        if (repa_q[1]) begin
             k_new = 25'd0;
             k_new_g = 25'd0;
         end
         k_old = (~(kv_one + {17'd0, g_old})) + 25'd1;
         k_old_g = (~(kvg_one + {17'd0, g_old})) + 25'd1;
-        if (row0a_1_q || repa_1_q) begin
+        if (row0a_q[1] || repa_q[1]) begin
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        col_0_en = en_a;
-        col_0_hi = cph;
-        history_wd_0 = col_0_p_write;
-        col_0_virt = virta_1_q;
-        col_0_p_last = history_b_rd_0;
-        col_0_p_leaving = history_a_rd_0;
-        col_0_k_new = $signed(k_new);
-        col_0_k_old = $signed(ko_q);
-        col_0_sum_read = colsums_rd_0;
-        col_0_sum_read_hi = colsums_rd_hi_0;
-        col_0_sum_bank = colsums_rd_bank;
-        col_0_row0 = row0a_2_q;
-        colsums_wd_0 = col_0_sum_write;
-        col_1_en = en_a;
-        col_1_hi = cph;
-        history_wd_1 = col_1_p_write;
-        col_1_virt = virta_1_q;
-        col_1_p_last = history_b_rd_1;
-        col_1_p_leaving = history_a_rd_1;
-        col_1_k_new = $signed(k_new);
-        col_1_k_old = $signed(ko_q);
-        col_1_sum_read = colsums_rd_1;
-        col_1_sum_read_hi = colsums_rd_hi_1;
-        col_1_sum_bank = colsums_rd_bank;
-        col_1_row0 = row0a_2_q;
-        colsums_wd_1 = col_1_sum_write;
-        col_2_en = en_a;
-        col_2_hi = cph;
-        history_wd_2 = col_2_p_write;
-        col_2_virt = virta_1_q;
-        col_2_p_last = history_b_rd_2;
-        col_2_p_leaving = history_a_rd_2;
-        col_2_k_new = $signed(k_new);
-        col_2_k_old = $signed(ko_q);
-        col_2_sum_read = colsums_rd_2;
-        col_2_sum_read_hi = colsums_rd_hi_2;
-        col_2_sum_bank = colsums_rd_bank;
-        col_2_row0 = row0a_2_q;
-        colsums_wd_2 = col_2_sum_write;
-        col_3_en = en_a;
-        col_3_hi = cph;
-        history_wd_3 = col_3_p_write;
-        col_3_virt = virta_1_q;
-        col_3_p_last = history_b_rd_3;
-        col_3_p_leaving = history_a_rd_3;
-        col_3_k_new = $signed(k_new);
-        col_3_k_old = $signed(ko_q);
-        col_3_sum_read = colsums_rd_3;
-        col_3_sum_read_hi = colsums_rd_hi_3;
-        col_3_sum_bank = colsums_rd_bank;
-        col_3_row0 = row0a_2_q;
-        colsums_wd_3 = col_3_sum_write;
-        col_4_en = en_a;
-        col_4_hi = cph;
-        history_wd_4 = col_4_p_write;
-        col_4_virt = virta_1_q;
-        col_4_p_last = history_b_rd_4;
-        col_4_p_leaving = history_a_rd_4;
-        col_4_k_new = $signed(k_new);
-        col_4_k_old = $signed(ko_q);
-        col_4_sum_read = colsums_rd_4;
-        col_4_sum_read_hi = colsums_rd_hi_4;
-        col_4_sum_bank = colsums_rd_bank;
-        col_4_row0 = row0a_2_q;
-        colsums_wd_4 = col_4_sum_write;
-        col_5_en = en_a;
-        col_5_hi = cph;
-        history_wd_5 = col_5_p_write;
-        col_5_virt = virta_1_q;
-        col_5_p_last = history_b_rd_5;
-        col_5_p_leaving = history_a_rd_5;
-        col_5_k_new = $signed(k_new);
-        col_5_k_old = $signed(ko_q);
-        col_5_sum_read = colsums_rd_5;
-        col_5_sum_read_hi = colsums_rd_hi_5;
-        col_5_sum_bank = colsums_rd_bank;
-        col_5_row0 = row0a_2_q;
-        colsums_wd_5 = col_5_sum_write;
-        col_6_en = en_a;
-        col_6_hi = cph;
-        history_wd_6 = col_6_p_write;
-        col_6_virt = virta_1_q;
-        col_6_p_last = history_b_rd_6;
-        col_6_p_leaving = history_a_rd_6;
-        col_6_k_new = $signed(k_new);
-        col_6_k_old = $signed(ko_q);
-        col_6_sum_read = colsums_rd_6;
-        col_6_sum_read_hi = colsums_rd_hi_6;
-        col_6_sum_bank = colsums_rd_bank;
-        col_6_row0 = row0a_2_q;
-        colsums_wd_6 = col_6_sum_write;
-        col_7_en = en_a;
-        col_7_hi = cph;
-        history_wd_7 = col_7_p_write;
-        col_7_virt = virta_1_q;
-        col_7_p_last = history_b_rd_7;
-        col_7_p_leaving = history_a_rd_7;
-        col_7_k_new = $signed(k_new);
-        col_7_k_old = $signed(ko_q);
-        col_7_sum_read = colsums_rd_7;
-        col_7_sum_read_hi = colsums_rd_hi_7;
-        col_7_sum_bank = colsums_rd_bank;
-        col_7_row0 = row0a_2_q;
-        colsums_wd_7 = col_7_sum_write;
-        col_8_en = en_a;
-        col_8_hi = cph;
-        history_wd_8 = col_8_p_write;
-        col_8_virt = virta_1_q;
-        col_8_p_last = history_b_rd_8;
-        col_8_p_leaving = history_a_rd_8;
-        col_8_k_new = $signed(k_new);
-        col_8_k_old = $signed(ko_q);
-        col_8_sum_read = colsums_rd_8;
-        col_8_sum_read_hi = colsums_rd_hi_8;
-        col_8_sum_bank = colsums_rd_bank;
-        col_8_row0 = row0a_2_q;
-        colsums_wd_8 = col_8_sum_write;
-        col_9_en = en_a;
-        col_9_hi = cph;
-        history_wd_9 = col_9_p_write;
-        col_9_virt = virta_1_q;
-        col_9_p_last = history_b_rd_9;
-        col_9_p_leaving = history_a_rd_9;
-        col_9_k_new = $signed(k_new);
-        col_9_k_old = $signed(ko_q);
-        col_9_sum_read = colsums_rd_9;
-        col_9_sum_read_hi = colsums_rd_hi_9;
-        col_9_sum_bank = colsums_rd_bank;
-        col_9_row0 = row0a_2_q;
-        colsums_wd_9 = col_9_sum_write;
-        col_10_en = en_a;
-        col_10_hi = cph;
-        history_wd_10 = col_10_p_write;
-        col_10_virt = virta_1_q;
-        col_10_p_last = history_b_rd_10;
-        col_10_p_leaving = history_a_rd_10;
-        col_10_k_new = $signed(k_new);
-        col_10_k_old = $signed(ko_q);
-        col_10_sum_read = colsums_rd_10;
-        col_10_sum_read_hi = colsums_rd_hi_10;
-        col_10_sum_bank = colsums_rd_bank;
-        col_10_row0 = row0a_2_q;
-        colsums_wd_10 = col_10_sum_write;
-        col_11_en = en_a;
-        col_11_hi = cph;
-        history_wd_11 = col_11_p_write;
-        col_11_virt = virta_1_q;
-        col_11_p_last = history_b_rd_11;
-        col_11_p_leaving = history_a_rd_11;
-        col_11_k_new = $signed(k_new);
-        col_11_k_old = $signed(ko_q);
-        col_11_sum_read = colsums_rd_11;
-        col_11_sum_read_hi = colsums_rd_hi_11;
-        col_11_sum_bank = colsums_rd_bank;
-        col_11_row0 = row0a_2_q;
-        colsums_wd_11 = col_11_sum_write;
-        col_12_en = en_a;
-        col_12_hi = cph;
-        history_wd_12 = col_12_p_write;
-        col_12_virt = virta_1_q;
-        col_12_p_last = history_b_rd_12;
-        col_12_p_leaving = history_a_rd_12;
-        col_12_k_new = $signed(k_new);
-        col_12_k_old = $signed(ko_q);
-        col_12_sum_read = colsums_rd_12;
-        col_12_sum_read_hi = colsums_rd_hi_12;
-        col_12_sum_bank = colsums_rd_bank;
-        col_12_row0 = row0a_2_q;
-        colsums_wd_12 = col_12_sum_write;
-        col_13_en = en_a;
-        col_13_hi = cph;
-        history_wd_13 = col_13_p_write;
-        col_13_virt = virta_1_q;
-        col_13_p_last = history_b_rd_13;
-        col_13_p_leaving = history_a_rd_13;
-        col_13_k_new = $signed(k_new);
-        col_13_k_old = $signed(ko_q);
-        col_13_sum_read = colsums_rd_13;
-        col_13_sum_read_hi = colsums_rd_hi_13;
-        col_13_sum_bank = colsums_rd_bank;
-        col_13_row0 = row0a_2_q;
-        colsums_wd_13 = col_13_sum_write;
-        col_14_en = en_a;
-        col_14_hi = cph;
-        history_wd_14 = col_14_p_write;
-        col_14_virt = virta_1_q;
-        col_14_p_last = history_b_rd_14;
-        col_14_p_leaving = history_a_rd_14;
-        col_14_k_new = $signed(k_new);
-        col_14_k_old = $signed(ko_q);
-        col_14_sum_read = colsums_rd_14;
-        col_14_sum_read_hi = colsums_rd_hi_14;
-        col_14_sum_bank = colsums_rd_bank;
-        col_14_row0 = row0a_2_q;
-        colsums_wd_14 = col_14_sum_write;
-        col_15_en = en_a;
-        col_15_hi = cph;
-        history_wd_15 = col_15_p_write;
-        col_15_virt = virta_1_q;
-        col_15_p_last = history_b_rd_15;
-        col_15_p_leaving = history_a_rd_15;
-        col_15_k_new = $signed(k_new);
-        col_15_k_old = $signed(ko_q);
-        col_15_sum_read = colsums_rd_15;
-        col_15_sum_read_hi = colsums_rd_hi_15;
-        col_15_sum_bank = colsums_rd_bank;
-        col_15_row0 = row0a_2_q;
-        colsums_wd_15 = col_15_sum_write;
-        col_0_cost_lo = in_cost_0;
-        col_0_cost_hi = in_cost_1;
-        col_1_cost_lo = in_cost_2;
-        col_1_cost_hi = in_cost_3;
-        col_2_cost_lo = in_cost_4;
-        col_2_cost_hi = in_cost_5;
-        col_3_cost_lo = in_cost_6;
-        col_3_cost_hi = in_cost_7;
-        col_4_cost_lo = in_cost_8;
-        col_4_cost_hi = in_cost_9;
-        col_5_cost_lo = in_cost_10;
-        col_5_cost_hi = in_cost_11;
-        col_6_cost_lo = in_cost_12;
-        col_6_cost_hi = in_cost_13;
-        col_7_cost_lo = in_cost_14;
-        col_7_cost_hi = in_cost_15;
-        col_8_cost_lo = in_cost_16;
-        col_8_cost_hi = in_cost_17;
-        col_9_cost_lo = in_cost_18;
-        col_9_cost_hi = in_cost_19;
-        col_10_cost_lo = in_cost_20;
-        col_10_cost_hi = in_cost_21;
-        col_11_cost_lo = in_cost_22;
-        col_11_cost_hi = in_cost_23;
-        col_12_cost_lo = in_cost_24;
-        col_12_cost_hi = in_cost_25;
-        col_13_cost_lo = in_cost_26;
-        col_13_cost_hi = in_cost_27;
-        col_14_cost_lo = in_cost_28;
-        col_14_cost_hi = in_cost_29;
-        col_15_cost_lo = in_cost_30;
-        col_15_cost_hi = in_cost_31;
+        col_en = {16{en_a}};
+        col_hi = {16{cph}};
+        for (l = 0; l < 16; l = l + 1) begin
+            history_wd[l * 32 +: 32] = col_p_write[l * 32 +: 32];
+        end
+        col_virt = {16{virta_q[1]}};
+        for (l = 0; l < 16; l = l + 1) begin
+            col_p_last[l * 32 +: 32] = history_b_rd[l * 32 +: 32];
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            col_p_leaving[l * 32 +: 32] = history_a_rd[l * 32 +: 32];
+        end
+        col_k_new = {16{($signed(k_new))}};
+        col_k_old = {16{($signed(ko_q))}};
+        for (l = 0; l < 16; l = l + 1) begin
+            col_sum_read[l * 32 +: 32] = colsums_rd[l * 32 +: 32];
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            col_sum_read_hi[l * 32 +: 32] = colsums_rd_hi[l * 32 +: 32];
+        end
+        col_sum_bank = {16{colsums_rd_bank}};
+        col_row0 = {16{row0a_q[2]}};
+        for (l = 0; l < 16; l = l + 1) begin
+            colsums_wd[l * 32 +: 32] = col_sum_write[l * 32 +: 32];
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            col_cost_lo[l * 8 +: 8] = in_cost[l * 16 +: 8];
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            col_cost_hi[l * 8 +: 8] = in_cost[l * 16 + 8 +: 8];
+        end
         col_g_en = en_a;
         col_g_hi = 1'b0;
         col_g_cost_lo = in_i;
         col_g_cost_hi = 8'd0;
-        col_g_virt = virta_1_q;
+        col_g_virt = virta_q[1];
         col_g_k_new = $signed(k_new_g);
         col_g_k_old = $signed(ko_g_q);
-        col_g_row0 = row0a_2_q;
+        col_g_row0 = row0a_q[2];
         col_g_sum_bank = colsums_rd_bank;
-        history_wd_16 = col_g_p_write;
-        col_g_p_last = history_b_rd_16;
-        col_g_p_leaving = history_a_rd_16;
-        col_g_sum_read = colsums_rd_16;
-        col_g_sum_read_hi = colsums_rd_hi_16;
-        colsums_wd_16 = col_g_sum_write;
+        history_wd[512 +: 32] = col_g_p_write;
+        col_g_p_last = history_b_rd[512 +: 32];
+        col_g_p_leaving = history_a_rd[512 +: 32];
+        col_g_sum_read = colsums_rd[512 +: 32];
+        col_g_sum_read_hi = colsums_rd_hi[512 +: 32];
+        colsums_wd[512 +: 32] = col_g_sum_write;
         colsums_read_enable = en_a;
-        colsums_read_address = xaa_1_q;
-        colsums_write_enable = (en_a && va_5_q) && (~repa_5_q);
-        colsums_write_address = xaa_5_q;
+        colsums_read_address = xaa_q[16 +: 16];
+        colsums_write_enable = (en_a && va_q[5]) && (~repa_q[5]);
+        colsums_write_address = xaa_q[80 +: 16];
         if (issue) begin
             aph_d = (~cph) && shared;
             axa_d = cxa + 16'd1;
@@ -5937,171 +972,50 @@ module core32_cost_volume_filter (
             end
         end
         if (en_a) begin
-            va_0_d = issue;
-            row0a_0_d = cy == 12'd0;
-            virta_0_d = virt;
-            repa_0_d = rep;
-            outa_0_d = cy >= radius_y;
-            sofa_0_d = (cy == radius_y) && (cxa == 16'd0);
-            xaa_0_d = cxa;
-            ia_0_d = in_i;
-            va_1_d = va_0_q;
-            row0a_1_d = row0a_0_q;
-            virta_1_d = virta_0_q;
-            repa_1_d = repa_0_q;
-            outa_1_d = outa_0_q;
-            sofa_1_d = sofa_0_q;
-            xaa_1_d = xaa_0_q;
-            ia_1_d = ia_0_q;
-            va_2_d = va_1_q;
-            row0a_2_d = row0a_1_q;
-            virta_2_d = virta_1_q;
-            repa_2_d = repa_1_q;
-            outa_2_d = outa_1_q;
-            sofa_2_d = sofa_1_q;
-            xaa_2_d = xaa_1_q;
-            ia_2_d = ia_1_q;
-            va_3_d = va_2_q;
-            row0a_3_d = row0a_2_q;
-            virta_3_d = virta_2_q;
-            repa_3_d = repa_2_q;
-            outa_3_d = outa_2_q;
-            sofa_3_d = sofa_2_q;
-            xaa_3_d = xaa_2_q;
-            ia_3_d = ia_2_q;
-            va_4_d = va_3_q;
-            row0a_4_d = row0a_3_q;
-            virta_4_d = virta_3_q;
-            repa_4_d = repa_3_q;
-            outa_4_d = outa_3_q;
-            sofa_4_d = sofa_3_q;
-            xaa_4_d = xaa_3_q;
-            ia_4_d = ia_3_q;
-            va_5_d = va_4_q;
-            row0a_5_d = row0a_4_q;
-            virta_5_d = virta_4_q;
-            repa_5_d = repa_4_q;
-            outa_5_d = outa_4_q;
-            sofa_5_d = sofa_4_q;
-            xaa_5_d = xaa_4_q;
-            ia_5_d = ia_4_q;
-            ia_1_d = centre1_rd_0[7:0];
-            ie_d = ia_0_q;
+            va_d[0] = issue;
+            row0a_d[0] = cy == 12'd0;
+            virta_d[0] = virt;
+            repa_d[0] = rep;
+            outa_d[0] = cy >= radius_y;
+            sofa_d[0] = (cy == radius_y) && (cxa == 16'd0);
+            xaa_d[0 +: 16] = cxa;
+            ia_d[0 +: 8] = in_i;
+            for (k = 1; k < 6; k = k + 1) begin
+                va_d[k] = va_q[k - 1];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                row0a_d[k] = row0a_q[k - 1];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                virta_d[k] = virta_q[k - 1];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                repa_d[k] = repa_q[k - 1];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                outa_d[k] = outa_q[k - 1];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                sofa_d[k] = sofa_q[k - 1];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                xaa_d[k * 16 +: 16] = xaa_q[k * 16 - 16 +: 16];
+            end
+            for (k = 1; k < 6; k = k + 1) begin
+                ia_d[k * 8 +: 8] = ia_q[k * 8 - 8 +: 8];
+            end
+            ia_d[8 +: 8] = centre1_rd_0[7:0];
+            ie_d = ia_q[0 +: 8];
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
-        row1_0_reset_n = reset_n;
-        row1_0_take = fire_b;
-        row1_0_replay = b_replay && (~bph_q);
-        row1_0_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_0_restart = be_q == e_last;
-        row1_0_first = be_q == e_first_out;
-        row1_0_d = col_0_column;
-        row1_1_reset_n = reset_n;
-        row1_1_take = fire_b;
-        row1_1_replay = b_replay && (~bph_q);
-        row1_1_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_1_restart = be_q == e_last;
-        row1_1_first = be_q == e_first_out;
-        row1_1_d = col_1_column;
-        row1_2_reset_n = reset_n;
-        row1_2_take = fire_b;
-        row1_2_replay = b_replay && (~bph_q);
-        row1_2_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_2_restart = be_q == e_last;
-        row1_2_first = be_q == e_first_out;
-        row1_2_d = col_2_column;
-        row1_3_reset_n = reset_n;
-        row1_3_take = fire_b;
-        row1_3_replay = b_replay && (~bph_q);
-        row1_3_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_3_restart = be_q == e_last;
-        row1_3_first = be_q == e_first_out;
-        row1_3_d = col_3_column;
-        row1_4_reset_n = reset_n;
-        row1_4_take = fire_b;
-        row1_4_replay = b_replay && (~bph_q);
-        row1_4_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_4_restart = be_q == e_last;
-        row1_4_first = be_q == e_first_out;
-        row1_4_d = col_4_column;
-        row1_5_reset_n = reset_n;
-        row1_5_take = fire_b;
-        row1_5_replay = b_replay && (~bph_q);
-        row1_5_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_5_restart = be_q == e_last;
-        row1_5_first = be_q == e_first_out;
-        row1_5_d = col_5_column;
-        row1_6_reset_n = reset_n;
-        row1_6_take = fire_b;
-        row1_6_replay = b_replay && (~bph_q);
-        row1_6_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_6_restart = be_q == e_last;
-        row1_6_first = be_q == e_first_out;
-        row1_6_d = col_6_column;
-        row1_7_reset_n = reset_n;
-        row1_7_take = fire_b;
-        row1_7_replay = b_replay && (~bph_q);
-        row1_7_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_7_restart = be_q == e_last;
-        row1_7_first = be_q == e_first_out;
-        row1_7_d = col_7_column;
-        row1_8_reset_n = reset_n;
-        row1_8_take = fire_b;
-        row1_8_replay = b_replay && (~bph_q);
-        row1_8_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_8_restart = be_q == e_last;
-        row1_8_first = be_q == e_first_out;
-        row1_8_d = col_8_column;
-        row1_9_reset_n = reset_n;
-        row1_9_take = fire_b;
-        row1_9_replay = b_replay && (~bph_q);
-        row1_9_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_9_restart = be_q == e_last;
-        row1_9_first = be_q == e_first_out;
-        row1_9_d = col_9_column;
-        row1_10_reset_n = reset_n;
-        row1_10_take = fire_b;
-        row1_10_replay = b_replay && (~bph_q);
-        row1_10_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_10_restart = be_q == e_last;
-        row1_10_first = be_q == e_first_out;
-        row1_10_d = col_10_column;
-        row1_11_reset_n = reset_n;
-        row1_11_take = fire_b;
-        row1_11_replay = b_replay && (~bph_q);
-        row1_11_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_11_restart = be_q == e_last;
-        row1_11_first = be_q == e_first_out;
-        row1_11_d = col_11_column;
-        row1_12_reset_n = reset_n;
-        row1_12_take = fire_b;
-        row1_12_replay = b_replay && (~bph_q);
-        row1_12_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_12_restart = be_q == e_last;
-        row1_12_first = be_q == e_first_out;
-        row1_12_d = col_12_column;
-        row1_13_reset_n = reset_n;
-        row1_13_take = fire_b;
-        row1_13_replay = b_replay && (~bph_q);
-        row1_13_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_13_restart = be_q == e_last;
-        row1_13_first = be_q == e_first_out;
-        row1_13_d = col_13_column;
-        row1_14_reset_n = reset_n;
-        row1_14_take = fire_b;
-        row1_14_replay = b_replay && (~bph_q);
-        row1_14_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_14_restart = be_q == e_last;
-        row1_14_first = be_q == e_first_out;
-        row1_14_d = col_14_column;
-        row1_15_reset_n = reset_n;
-        row1_15_take = fire_b;
-        row1_15_replay = b_replay && (~bph_q);
-        row1_15_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_15_restart = be_q == e_last;
-        row1_15_first = be_q == e_first_out;
-        row1_15_d = col_15_column;
+        row1_reset_n = {16{reset_n}};
+        row1_take = {16{fire_b}};
+        row1_replay = {16{(b_replay && (~bph_q))}};
+        row1_capture = {16{(fire_b && (~bph_q)) && (~b_replay)}};
+        row1_restart = {16{(be_q == e_last)}};
+        row1_first = {16{(be_q == e_first_out)}};
+        row1_d = col_column;
         row1_g_take = fire_b;
         row1_g_replay = b_replay && (~bph_q);
         row1_g_capture = (fire_b && (~bph_q)) && (~b_replay);
@@ -6109,7 +1023,7 @@ module core32_cost_volume_filter (
         row1_g_first = be_q == e_first_out;
         row1_g_d = col_g_column;
         b_centre_shift = fire_b;
-        b_centre_d = ia_5_q;
+        b_centre_d = ia_q[40 +: 8];
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (bph_q == last_ph) begin
@@ -6119,7 +1033,7 @@ module core32_cost_volume_filter (
                 end
             end
             if ((be_q == 12'd0) && (~bph_q)) begin
-                bsof_d = sofa_5_q;
+                bsof_d = sofa_q[5];
             end
         end
         if (en_b) begin
@@ -6135,580 +1049,66 @@ module core32_cost_volume_filter (
         end
         guidance_en = en_c;
         guidance_window = row1_g_q;
-        coef_0_en = en_c;
-        coef_0_window = row1_0_q;
-        coef_0_nsi = guidance_nsi;
-        coef_0_big = guidance_big;
-        coef_0_onehot = guidance_onehot;
-        coef_0_recip = guidance_recip;
-        coef_0_nsi2 = guidance_nsi2;
-        col2_0_en = en_c;
-        col2_0_a = coef_0_a;
-        col2_0_bs = coef_0_bs;
-        col2_0_rows_0 = col2_ram_0_rd_0;
-        col2_0_rows_hi_0 = col2_ram_0_rd_hi_0;
-        col2_0_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_0 = col2_0_write;
-        col2_0_rows_1 = col2_ram_1_rd_0;
-        col2_0_rows_hi_1 = col2_ram_1_rd_hi_0;
-        col2_0_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_0 = col2_0_write;
-        col2_0_rows_2 = col2_ram_2_rd_0;
-        col2_0_rows_hi_2 = col2_ram_2_rd_hi_0;
-        col2_0_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_0 = col2_0_write;
-        col2_0_rows_3 = col2_ram_3_rd_0;
-        col2_0_rows_hi_3 = col2_ram_3_rd_hi_0;
-        col2_0_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_0 = col2_0_write;
-        col2_0_rows_4 = col2_ram_4_rd_0;
-        col2_0_rows_hi_4 = col2_ram_4_rd_hi_0;
-        col2_0_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_0 = col2_0_write;
-        col2_0_rows_5 = col2_ram_5_rd_0;
-        col2_0_rows_hi_5 = col2_ram_5_rd_hi_0;
-        col2_0_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_0 = col2_0_write;
-        coef_1_en = en_c;
-        coef_1_window = row1_1_q;
-        coef_1_nsi = guidance_nsi;
-        coef_1_big = guidance_big;
-        coef_1_onehot = guidance_onehot;
-        coef_1_recip = guidance_recip;
-        coef_1_nsi2 = guidance_nsi2;
-        col2_1_en = en_c;
-        col2_1_a = coef_1_a;
-        col2_1_bs = coef_1_bs;
-        col2_1_rows_0 = col2_ram_0_rd_1;
-        col2_1_rows_hi_0 = col2_ram_0_rd_hi_1;
-        col2_1_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_1 = col2_1_write;
-        col2_1_rows_1 = col2_ram_1_rd_1;
-        col2_1_rows_hi_1 = col2_ram_1_rd_hi_1;
-        col2_1_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_1 = col2_1_write;
-        col2_1_rows_2 = col2_ram_2_rd_1;
-        col2_1_rows_hi_2 = col2_ram_2_rd_hi_1;
-        col2_1_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_1 = col2_1_write;
-        col2_1_rows_3 = col2_ram_3_rd_1;
-        col2_1_rows_hi_3 = col2_ram_3_rd_hi_1;
-        col2_1_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_1 = col2_1_write;
-        col2_1_rows_4 = col2_ram_4_rd_1;
-        col2_1_rows_hi_4 = col2_ram_4_rd_hi_1;
-        col2_1_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_1 = col2_1_write;
-        col2_1_rows_5 = col2_ram_5_rd_1;
-        col2_1_rows_hi_5 = col2_ram_5_rd_hi_1;
-        col2_1_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_1 = col2_1_write;
-        coef_2_en = en_c;
-        coef_2_window = row1_2_q;
-        coef_2_nsi = guidance_nsi;
-        coef_2_big = guidance_big;
-        coef_2_onehot = guidance_onehot;
-        coef_2_recip = guidance_recip;
-        coef_2_nsi2 = guidance_nsi2;
-        col2_2_en = en_c;
-        col2_2_a = coef_2_a;
-        col2_2_bs = coef_2_bs;
-        col2_2_rows_0 = col2_ram_0_rd_2;
-        col2_2_rows_hi_0 = col2_ram_0_rd_hi_2;
-        col2_2_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_2 = col2_2_write;
-        col2_2_rows_1 = col2_ram_1_rd_2;
-        col2_2_rows_hi_1 = col2_ram_1_rd_hi_2;
-        col2_2_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_2 = col2_2_write;
-        col2_2_rows_2 = col2_ram_2_rd_2;
-        col2_2_rows_hi_2 = col2_ram_2_rd_hi_2;
-        col2_2_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_2 = col2_2_write;
-        col2_2_rows_3 = col2_ram_3_rd_2;
-        col2_2_rows_hi_3 = col2_ram_3_rd_hi_2;
-        col2_2_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_2 = col2_2_write;
-        col2_2_rows_4 = col2_ram_4_rd_2;
-        col2_2_rows_hi_4 = col2_ram_4_rd_hi_2;
-        col2_2_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_2 = col2_2_write;
-        col2_2_rows_5 = col2_ram_5_rd_2;
-        col2_2_rows_hi_5 = col2_ram_5_rd_hi_2;
-        col2_2_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_2 = col2_2_write;
-        coef_3_en = en_c;
-        coef_3_window = row1_3_q;
-        coef_3_nsi = guidance_nsi;
-        coef_3_big = guidance_big;
-        coef_3_onehot = guidance_onehot;
-        coef_3_recip = guidance_recip;
-        coef_3_nsi2 = guidance_nsi2;
-        col2_3_en = en_c;
-        col2_3_a = coef_3_a;
-        col2_3_bs = coef_3_bs;
-        col2_3_rows_0 = col2_ram_0_rd_3;
-        col2_3_rows_hi_0 = col2_ram_0_rd_hi_3;
-        col2_3_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_3 = col2_3_write;
-        col2_3_rows_1 = col2_ram_1_rd_3;
-        col2_3_rows_hi_1 = col2_ram_1_rd_hi_3;
-        col2_3_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_3 = col2_3_write;
-        col2_3_rows_2 = col2_ram_2_rd_3;
-        col2_3_rows_hi_2 = col2_ram_2_rd_hi_3;
-        col2_3_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_3 = col2_3_write;
-        col2_3_rows_3 = col2_ram_3_rd_3;
-        col2_3_rows_hi_3 = col2_ram_3_rd_hi_3;
-        col2_3_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_3 = col2_3_write;
-        col2_3_rows_4 = col2_ram_4_rd_3;
-        col2_3_rows_hi_4 = col2_ram_4_rd_hi_3;
-        col2_3_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_3 = col2_3_write;
-        col2_3_rows_5 = col2_ram_5_rd_3;
-        col2_3_rows_hi_5 = col2_ram_5_rd_hi_3;
-        col2_3_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_3 = col2_3_write;
-        coef_4_en = en_c;
-        coef_4_window = row1_4_q;
-        coef_4_nsi = guidance_nsi;
-        coef_4_big = guidance_big;
-        coef_4_onehot = guidance_onehot;
-        coef_4_recip = guidance_recip;
-        coef_4_nsi2 = guidance_nsi2;
-        col2_4_en = en_c;
-        col2_4_a = coef_4_a;
-        col2_4_bs = coef_4_bs;
-        col2_4_rows_0 = col2_ram_0_rd_4;
-        col2_4_rows_hi_0 = col2_ram_0_rd_hi_4;
-        col2_4_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_4 = col2_4_write;
-        col2_4_rows_1 = col2_ram_1_rd_4;
-        col2_4_rows_hi_1 = col2_ram_1_rd_hi_4;
-        col2_4_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_4 = col2_4_write;
-        col2_4_rows_2 = col2_ram_2_rd_4;
-        col2_4_rows_hi_2 = col2_ram_2_rd_hi_4;
-        col2_4_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_4 = col2_4_write;
-        col2_4_rows_3 = col2_ram_3_rd_4;
-        col2_4_rows_hi_3 = col2_ram_3_rd_hi_4;
-        col2_4_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_4 = col2_4_write;
-        col2_4_rows_4 = col2_ram_4_rd_4;
-        col2_4_rows_hi_4 = col2_ram_4_rd_hi_4;
-        col2_4_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_4 = col2_4_write;
-        col2_4_rows_5 = col2_ram_5_rd_4;
-        col2_4_rows_hi_5 = col2_ram_5_rd_hi_4;
-        col2_4_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_4 = col2_4_write;
-        coef_5_en = en_c;
-        coef_5_window = row1_5_q;
-        coef_5_nsi = guidance_nsi;
-        coef_5_big = guidance_big;
-        coef_5_onehot = guidance_onehot;
-        coef_5_recip = guidance_recip;
-        coef_5_nsi2 = guidance_nsi2;
-        col2_5_en = en_c;
-        col2_5_a = coef_5_a;
-        col2_5_bs = coef_5_bs;
-        col2_5_rows_0 = col2_ram_0_rd_5;
-        col2_5_rows_hi_0 = col2_ram_0_rd_hi_5;
-        col2_5_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_5 = col2_5_write;
-        col2_5_rows_1 = col2_ram_1_rd_5;
-        col2_5_rows_hi_1 = col2_ram_1_rd_hi_5;
-        col2_5_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_5 = col2_5_write;
-        col2_5_rows_2 = col2_ram_2_rd_5;
-        col2_5_rows_hi_2 = col2_ram_2_rd_hi_5;
-        col2_5_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_5 = col2_5_write;
-        col2_5_rows_3 = col2_ram_3_rd_5;
-        col2_5_rows_hi_3 = col2_ram_3_rd_hi_5;
-        col2_5_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_5 = col2_5_write;
-        col2_5_rows_4 = col2_ram_4_rd_5;
-        col2_5_rows_hi_4 = col2_ram_4_rd_hi_5;
-        col2_5_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_5 = col2_5_write;
-        col2_5_rows_5 = col2_ram_5_rd_5;
-        col2_5_rows_hi_5 = col2_ram_5_rd_hi_5;
-        col2_5_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_5 = col2_5_write;
-        coef_6_en = en_c;
-        coef_6_window = row1_6_q;
-        coef_6_nsi = guidance_nsi;
-        coef_6_big = guidance_big;
-        coef_6_onehot = guidance_onehot;
-        coef_6_recip = guidance_recip;
-        coef_6_nsi2 = guidance_nsi2;
-        col2_6_en = en_c;
-        col2_6_a = coef_6_a;
-        col2_6_bs = coef_6_bs;
-        col2_6_rows_0 = col2_ram_0_rd_6;
-        col2_6_rows_hi_0 = col2_ram_0_rd_hi_6;
-        col2_6_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_6 = col2_6_write;
-        col2_6_rows_1 = col2_ram_1_rd_6;
-        col2_6_rows_hi_1 = col2_ram_1_rd_hi_6;
-        col2_6_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_6 = col2_6_write;
-        col2_6_rows_2 = col2_ram_2_rd_6;
-        col2_6_rows_hi_2 = col2_ram_2_rd_hi_6;
-        col2_6_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_6 = col2_6_write;
-        col2_6_rows_3 = col2_ram_3_rd_6;
-        col2_6_rows_hi_3 = col2_ram_3_rd_hi_6;
-        col2_6_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_6 = col2_6_write;
-        col2_6_rows_4 = col2_ram_4_rd_6;
-        col2_6_rows_hi_4 = col2_ram_4_rd_hi_6;
-        col2_6_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_6 = col2_6_write;
-        col2_6_rows_5 = col2_ram_5_rd_6;
-        col2_6_rows_hi_5 = col2_ram_5_rd_hi_6;
-        col2_6_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_6 = col2_6_write;
-        coef_7_en = en_c;
-        coef_7_window = row1_7_q;
-        coef_7_nsi = guidance_nsi;
-        coef_7_big = guidance_big;
-        coef_7_onehot = guidance_onehot;
-        coef_7_recip = guidance_recip;
-        coef_7_nsi2 = guidance_nsi2;
-        col2_7_en = en_c;
-        col2_7_a = coef_7_a;
-        col2_7_bs = coef_7_bs;
-        col2_7_rows_0 = col2_ram_0_rd_7;
-        col2_7_rows_hi_0 = col2_ram_0_rd_hi_7;
-        col2_7_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_7 = col2_7_write;
-        col2_7_rows_1 = col2_ram_1_rd_7;
-        col2_7_rows_hi_1 = col2_ram_1_rd_hi_7;
-        col2_7_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_7 = col2_7_write;
-        col2_7_rows_2 = col2_ram_2_rd_7;
-        col2_7_rows_hi_2 = col2_ram_2_rd_hi_7;
-        col2_7_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_7 = col2_7_write;
-        col2_7_rows_3 = col2_ram_3_rd_7;
-        col2_7_rows_hi_3 = col2_ram_3_rd_hi_7;
-        col2_7_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_7 = col2_7_write;
-        col2_7_rows_4 = col2_ram_4_rd_7;
-        col2_7_rows_hi_4 = col2_ram_4_rd_hi_7;
-        col2_7_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_7 = col2_7_write;
-        col2_7_rows_5 = col2_ram_5_rd_7;
-        col2_7_rows_hi_5 = col2_ram_5_rd_hi_7;
-        col2_7_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_7 = col2_7_write;
-        coef_8_en = en_c;
-        coef_8_window = row1_8_q;
-        coef_8_nsi = guidance_nsi;
-        coef_8_big = guidance_big;
-        coef_8_onehot = guidance_onehot;
-        coef_8_recip = guidance_recip;
-        coef_8_nsi2 = guidance_nsi2;
-        col2_8_en = en_c;
-        col2_8_a = coef_8_a;
-        col2_8_bs = coef_8_bs;
-        col2_8_rows_0 = col2_ram_0_rd_8;
-        col2_8_rows_hi_0 = col2_ram_0_rd_hi_8;
-        col2_8_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_8 = col2_8_write;
-        col2_8_rows_1 = col2_ram_1_rd_8;
-        col2_8_rows_hi_1 = col2_ram_1_rd_hi_8;
-        col2_8_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_8 = col2_8_write;
-        col2_8_rows_2 = col2_ram_2_rd_8;
-        col2_8_rows_hi_2 = col2_ram_2_rd_hi_8;
-        col2_8_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_8 = col2_8_write;
-        col2_8_rows_3 = col2_ram_3_rd_8;
-        col2_8_rows_hi_3 = col2_ram_3_rd_hi_8;
-        col2_8_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_8 = col2_8_write;
-        col2_8_rows_4 = col2_ram_4_rd_8;
-        col2_8_rows_hi_4 = col2_ram_4_rd_hi_8;
-        col2_8_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_8 = col2_8_write;
-        col2_8_rows_5 = col2_ram_5_rd_8;
-        col2_8_rows_hi_5 = col2_ram_5_rd_hi_8;
-        col2_8_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_8 = col2_8_write;
-        coef_9_en = en_c;
-        coef_9_window = row1_9_q;
-        coef_9_nsi = guidance_nsi;
-        coef_9_big = guidance_big;
-        coef_9_onehot = guidance_onehot;
-        coef_9_recip = guidance_recip;
-        coef_9_nsi2 = guidance_nsi2;
-        col2_9_en = en_c;
-        col2_9_a = coef_9_a;
-        col2_9_bs = coef_9_bs;
-        col2_9_rows_0 = col2_ram_0_rd_9;
-        col2_9_rows_hi_0 = col2_ram_0_rd_hi_9;
-        col2_9_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_9 = col2_9_write;
-        col2_9_rows_1 = col2_ram_1_rd_9;
-        col2_9_rows_hi_1 = col2_ram_1_rd_hi_9;
-        col2_9_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_9 = col2_9_write;
-        col2_9_rows_2 = col2_ram_2_rd_9;
-        col2_9_rows_hi_2 = col2_ram_2_rd_hi_9;
-        col2_9_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_9 = col2_9_write;
-        col2_9_rows_3 = col2_ram_3_rd_9;
-        col2_9_rows_hi_3 = col2_ram_3_rd_hi_9;
-        col2_9_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_9 = col2_9_write;
-        col2_9_rows_4 = col2_ram_4_rd_9;
-        col2_9_rows_hi_4 = col2_ram_4_rd_hi_9;
-        col2_9_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_9 = col2_9_write;
-        col2_9_rows_5 = col2_ram_5_rd_9;
-        col2_9_rows_hi_5 = col2_ram_5_rd_hi_9;
-        col2_9_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_9 = col2_9_write;
-        coef_10_en = en_c;
-        coef_10_window = row1_10_q;
-        coef_10_nsi = guidance_nsi;
-        coef_10_big = guidance_big;
-        coef_10_onehot = guidance_onehot;
-        coef_10_recip = guidance_recip;
-        coef_10_nsi2 = guidance_nsi2;
-        col2_10_en = en_c;
-        col2_10_a = coef_10_a;
-        col2_10_bs = coef_10_bs;
-        col2_10_rows_0 = col2_ram_0_rd_10;
-        col2_10_rows_hi_0 = col2_ram_0_rd_hi_10;
-        col2_10_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_10 = col2_10_write;
-        col2_10_rows_1 = col2_ram_1_rd_10;
-        col2_10_rows_hi_1 = col2_ram_1_rd_hi_10;
-        col2_10_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_10 = col2_10_write;
-        col2_10_rows_2 = col2_ram_2_rd_10;
-        col2_10_rows_hi_2 = col2_ram_2_rd_hi_10;
-        col2_10_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_10 = col2_10_write;
-        col2_10_rows_3 = col2_ram_3_rd_10;
-        col2_10_rows_hi_3 = col2_ram_3_rd_hi_10;
-        col2_10_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_10 = col2_10_write;
-        col2_10_rows_4 = col2_ram_4_rd_10;
-        col2_10_rows_hi_4 = col2_ram_4_rd_hi_10;
-        col2_10_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_10 = col2_10_write;
-        col2_10_rows_5 = col2_ram_5_rd_10;
-        col2_10_rows_hi_5 = col2_ram_5_rd_hi_10;
-        col2_10_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_10 = col2_10_write;
-        coef_11_en = en_c;
-        coef_11_window = row1_11_q;
-        coef_11_nsi = guidance_nsi;
-        coef_11_big = guidance_big;
-        coef_11_onehot = guidance_onehot;
-        coef_11_recip = guidance_recip;
-        coef_11_nsi2 = guidance_nsi2;
-        col2_11_en = en_c;
-        col2_11_a = coef_11_a;
-        col2_11_bs = coef_11_bs;
-        col2_11_rows_0 = col2_ram_0_rd_11;
-        col2_11_rows_hi_0 = col2_ram_0_rd_hi_11;
-        col2_11_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_11 = col2_11_write;
-        col2_11_rows_1 = col2_ram_1_rd_11;
-        col2_11_rows_hi_1 = col2_ram_1_rd_hi_11;
-        col2_11_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_11 = col2_11_write;
-        col2_11_rows_2 = col2_ram_2_rd_11;
-        col2_11_rows_hi_2 = col2_ram_2_rd_hi_11;
-        col2_11_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_11 = col2_11_write;
-        col2_11_rows_3 = col2_ram_3_rd_11;
-        col2_11_rows_hi_3 = col2_ram_3_rd_hi_11;
-        col2_11_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_11 = col2_11_write;
-        col2_11_rows_4 = col2_ram_4_rd_11;
-        col2_11_rows_hi_4 = col2_ram_4_rd_hi_11;
-        col2_11_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_11 = col2_11_write;
-        col2_11_rows_5 = col2_ram_5_rd_11;
-        col2_11_rows_hi_5 = col2_ram_5_rd_hi_11;
-        col2_11_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_11 = col2_11_write;
-        coef_12_en = en_c;
-        coef_12_window = row1_12_q;
-        coef_12_nsi = guidance_nsi;
-        coef_12_big = guidance_big;
-        coef_12_onehot = guidance_onehot;
-        coef_12_recip = guidance_recip;
-        coef_12_nsi2 = guidance_nsi2;
-        col2_12_en = en_c;
-        col2_12_a = coef_12_a;
-        col2_12_bs = coef_12_bs;
-        col2_12_rows_0 = col2_ram_0_rd_12;
-        col2_12_rows_hi_0 = col2_ram_0_rd_hi_12;
-        col2_12_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_12 = col2_12_write;
-        col2_12_rows_1 = col2_ram_1_rd_12;
-        col2_12_rows_hi_1 = col2_ram_1_rd_hi_12;
-        col2_12_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_12 = col2_12_write;
-        col2_12_rows_2 = col2_ram_2_rd_12;
-        col2_12_rows_hi_2 = col2_ram_2_rd_hi_12;
-        col2_12_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_12 = col2_12_write;
-        col2_12_rows_3 = col2_ram_3_rd_12;
-        col2_12_rows_hi_3 = col2_ram_3_rd_hi_12;
-        col2_12_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_12 = col2_12_write;
-        col2_12_rows_4 = col2_ram_4_rd_12;
-        col2_12_rows_hi_4 = col2_ram_4_rd_hi_12;
-        col2_12_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_12 = col2_12_write;
-        col2_12_rows_5 = col2_ram_5_rd_12;
-        col2_12_rows_hi_5 = col2_ram_5_rd_hi_12;
-        col2_12_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_12 = col2_12_write;
-        coef_13_en = en_c;
-        coef_13_window = row1_13_q;
-        coef_13_nsi = guidance_nsi;
-        coef_13_big = guidance_big;
-        coef_13_onehot = guidance_onehot;
-        coef_13_recip = guidance_recip;
-        coef_13_nsi2 = guidance_nsi2;
-        col2_13_en = en_c;
-        col2_13_a = coef_13_a;
-        col2_13_bs = coef_13_bs;
-        col2_13_rows_0 = col2_ram_0_rd_13;
-        col2_13_rows_hi_0 = col2_ram_0_rd_hi_13;
-        col2_13_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_13 = col2_13_write;
-        col2_13_rows_1 = col2_ram_1_rd_13;
-        col2_13_rows_hi_1 = col2_ram_1_rd_hi_13;
-        col2_13_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_13 = col2_13_write;
-        col2_13_rows_2 = col2_ram_2_rd_13;
-        col2_13_rows_hi_2 = col2_ram_2_rd_hi_13;
-        col2_13_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_13 = col2_13_write;
-        col2_13_rows_3 = col2_ram_3_rd_13;
-        col2_13_rows_hi_3 = col2_ram_3_rd_hi_13;
-        col2_13_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_13 = col2_13_write;
-        col2_13_rows_4 = col2_ram_4_rd_13;
-        col2_13_rows_hi_4 = col2_ram_4_rd_hi_13;
-        col2_13_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_13 = col2_13_write;
-        col2_13_rows_5 = col2_ram_5_rd_13;
-        col2_13_rows_hi_5 = col2_ram_5_rd_hi_13;
-        col2_13_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_13 = col2_13_write;
-        coef_14_en = en_c;
-        coef_14_window = row1_14_q;
-        coef_14_nsi = guidance_nsi;
-        coef_14_big = guidance_big;
-        coef_14_onehot = guidance_onehot;
-        coef_14_recip = guidance_recip;
-        coef_14_nsi2 = guidance_nsi2;
-        col2_14_en = en_c;
-        col2_14_a = coef_14_a;
-        col2_14_bs = coef_14_bs;
-        col2_14_rows_0 = col2_ram_0_rd_14;
-        col2_14_rows_hi_0 = col2_ram_0_rd_hi_14;
-        col2_14_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_14 = col2_14_write;
-        col2_14_rows_1 = col2_ram_1_rd_14;
-        col2_14_rows_hi_1 = col2_ram_1_rd_hi_14;
-        col2_14_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_14 = col2_14_write;
-        col2_14_rows_2 = col2_ram_2_rd_14;
-        col2_14_rows_hi_2 = col2_ram_2_rd_hi_14;
-        col2_14_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_14 = col2_14_write;
-        col2_14_rows_3 = col2_ram_3_rd_14;
-        col2_14_rows_hi_3 = col2_ram_3_rd_hi_14;
-        col2_14_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_14 = col2_14_write;
-        col2_14_rows_4 = col2_ram_4_rd_14;
-        col2_14_rows_hi_4 = col2_ram_4_rd_hi_14;
-        col2_14_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_14 = col2_14_write;
-        col2_14_rows_5 = col2_ram_5_rd_14;
-        col2_14_rows_hi_5 = col2_ram_5_rd_hi_14;
-        col2_14_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_14 = col2_14_write;
-        coef_15_en = en_c;
-        coef_15_window = row1_15_q;
-        coef_15_nsi = guidance_nsi;
-        coef_15_big = guidance_big;
-        coef_15_onehot = guidance_onehot;
-        coef_15_recip = guidance_recip;
-        coef_15_nsi2 = guidance_nsi2;
-        col2_15_en = en_c;
-        col2_15_a = coef_15_a;
-        col2_15_bs = coef_15_bs;
-        col2_15_rows_0 = col2_ram_0_rd_15;
-        col2_15_rows_hi_0 = col2_ram_0_rd_hi_15;
-        col2_15_rows_bank_0 = col2_ram_0_rd_bank;
-        col2_ram_0_wd_15 = col2_15_write;
-        col2_15_rows_1 = col2_ram_1_rd_15;
-        col2_15_rows_hi_1 = col2_ram_1_rd_hi_15;
-        col2_15_rows_bank_1 = col2_ram_1_rd_bank;
-        col2_ram_1_wd_15 = col2_15_write;
-        col2_15_rows_2 = col2_ram_2_rd_15;
-        col2_15_rows_hi_2 = col2_ram_2_rd_hi_15;
-        col2_15_rows_bank_2 = col2_ram_2_rd_bank;
-        col2_ram_2_wd_15 = col2_15_write;
-        col2_15_rows_3 = col2_ram_3_rd_15;
-        col2_15_rows_hi_3 = col2_ram_3_rd_hi_15;
-        col2_15_rows_bank_3 = col2_ram_3_rd_bank;
-        col2_ram_3_wd_15 = col2_15_write;
-        col2_15_rows_4 = col2_ram_4_rd_15;
-        col2_15_rows_hi_4 = col2_ram_4_rd_hi_15;
-        col2_15_rows_bank_4 = col2_ram_4_rd_bank;
-        col2_ram_4_wd_15 = col2_15_write;
-        col2_15_rows_5 = col2_ram_5_rd_15;
-        col2_15_rows_hi_5 = col2_ram_5_rd_hi_15;
-        col2_15_rows_bank_5 = col2_ram_5_rd_bank;
-        col2_ram_5_wd_15 = col2_15_write;
-        col2_ram_0_read_enable = en_c;
-        col2_ram_0_read_address = xac_15_q;
-        col2_ram_0_write_enable = 1'b0;
-        col2_ram_0_write_enable = (en_c && vc_22_q) && (row0c_22_q || (slotc_22_q == slot_id_0));
-        col2_ram_0_write_address = xac_22_q;
-        col2_ram_1_read_enable = en_c;
-        col2_ram_1_read_address = xac_16_q;
-        col2_ram_1_write_enable = 1'b0;
-        col2_ram_1_write_enable = (en_c && vc_22_q) && (row0c_22_q || (slotc_22_q == slot_id_1));
-        col2_ram_1_write_address = xac_22_q;
-        col2_ram_2_read_enable = en_c;
-        col2_ram_2_read_address = xac_17_q;
-        col2_ram_2_write_enable = 1'b0;
-        col2_ram_2_write_enable = (en_c && vc_22_q) && (row0c_22_q || (slotc_22_q == slot_id_2));
-        col2_ram_2_write_address = xac_22_q;
-        col2_ram_3_read_enable = en_c;
-        col2_ram_3_read_address = xac_18_q;
-        col2_ram_3_write_enable = 1'b0;
-        col2_ram_3_write_enable = (en_c && vc_22_q) && (row0c_22_q || (slotc_22_q == slot_id_3));
-        col2_ram_3_write_address = xac_22_q;
-        col2_ram_4_read_enable = en_c;
-        col2_ram_4_read_address = xac_19_q;
-        col2_ram_4_write_enable = 1'b0;
-        col2_ram_4_write_enable = (en_c && vc_22_q) && (row0c_22_q || (slotc_22_q == slot_id_4));
-        col2_ram_4_write_address = xac_22_q;
-        col2_ram_5_read_enable = en_c;
-        col2_ram_5_read_address = xac_20_q;
-        col2_ram_5_write_enable = 1'b0;
-        col2_ram_5_write_enable = (en_c && vc_22_q) && (row0c_22_q || (slotc_22_q == slot_id_5));
-        col2_ram_5_write_address = xac_22_q;
+        coef_en = {16{en_c}};
+        coef_window = row1_q;
+        coef_nsi = {16{guidance_nsi}};
+        coef_big = {16{guidance_big}};
+        coef_onehot = {16{guidance_onehot}};
+        coef_recip = {16{guidance_recip}};
+        coef_nsi2 = {16{guidance_nsi2}};
+        col2_en = {16{en_c}};
+        col2_a = coef_a;
+        col2_bs = coef_bs;
+        for (l = 0; l < 16; l = l + 1) begin
+            for (k = 0; k < 6; k = k + 1) begin
+                col2_rows[k * 32 + l * 192 +: 32] = col2_ram_rd[k * 512 + l * 32 +: 32];
+            end
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            for (k = 0; k < 6; k = k + 1) begin
+                col2_rows_hi[k * 32 + l * 192 +: 32] = col2_ram_rd_hi[k * 512 + l * 32 +: 32];
+            end
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            for (k = 0; k < 6; k = k + 1) begin
+                col2_rows_bank[k + l * 6] = col2_ram_rd_bank[k];
+            end
+        end
+        for (l = 0; l < 16; l = l + 1) begin
+            for (k = 0; k < 6; k = k + 1) begin
+                col2_ram_wd[k * 512 + l * 32 +: 32] = col2_write[l * 32 +: 32];
+            end
+        end
+        col2_ram_read_enable[0] = en_c;
+        col2_ram_read_address[0 +: 16] = xac_q[240 +: 16];
+        col2_ram_write_enable[0] = 1'b0;
+        col2_ram_write_enable[0] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_0));
+        col2_ram_write_address[0 +: 16] = xac_q[352 +: 16];
+        col2_ram_read_enable[1] = en_c;
+        col2_ram_read_address[16 +: 16] = xac_q[256 +: 16];
+        col2_ram_write_enable[1] = 1'b0;
+        col2_ram_write_enable[1] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_1));
+        col2_ram_write_address[16 +: 16] = xac_q[352 +: 16];
+        col2_ram_read_enable[2] = en_c;
+        col2_ram_read_address[32 +: 16] = xac_q[272 +: 16];
+        col2_ram_write_enable[2] = 1'b0;
+        col2_ram_write_enable[2] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_2));
+        col2_ram_write_address[32 +: 16] = xac_q[352 +: 16];
+        col2_ram_read_enable[3] = en_c;
+        col2_ram_read_address[48 +: 16] = xac_q[288 +: 16];
+        col2_ram_write_enable[3] = 1'b0;
+        col2_ram_write_enable[3] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_3));
+        col2_ram_write_address[48 +: 16] = xac_q[352 +: 16];
+        col2_ram_read_enable[4] = en_c;
+        col2_ram_read_address[64 +: 16] = xac_q[304 +: 16];
+        col2_ram_write_enable[4] = 1'b0;
+        col2_ram_write_enable[4] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_4));
+        col2_ram_write_address[64 +: 16] = xac_q[352 +: 16];
+        col2_ram_read_enable[5] = en_c;
+        col2_ram_read_address[80 +: 16] = xac_q[320 +: 16];
+        col2_ram_write_enable[5] = 1'b0;
+        col2_ram_write_enable[5] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_5));
+        col2_ram_write_address[80 +: 16] = xac_q[352 +: 16];
         c_late_shift = en_c;
         c_late_d = ib_q;
         centre2_wd_0 = {24'd0, c_late_q};
@@ -6716,201 +1116,49 @@ module core32_cost_volume_filter (
         centre2_write_address = 16'd0;
         centre2_read_enable = en_c;
         centre2_read_address = 16'd0;
-        centre2_write_enable = en_c && vc_21_q;
-        centre2_write_address = wbc_21_q + xac_21_q;
-        centre2_read_address = rbc_21_q + xac_21_q;
+        centre2_write_enable = en_c && vc_q[21];
+        centre2_write_address = wbc_q[336 +: 16] + xac_q[336 +: 16];
+        centre2_read_address = rbc_q[336 +: 16] + xac_q[336 +: 16];
         if (en_c) begin
-            vc_0_d = vb_q;
-            sofc_0_d = (cy2 == radius_y) && (cx2 == 16'd0);
-            row0c_0_d = cy2 == 12'd0;
-            outc_0_d = cy2 >= radius_y;
-            slotc_0_d = smod_q;
+            vc_d[0] = vb_q;
+            sofc_d[0] = (cy2 == radius_y) && (cx2 == 16'd0);
+            row0c_d[0] = cy2 == 12'd0;
+            outc_d[0] = cy2 >= radius_y;
+            slotc_d[0 +: 6] = smod_q;
             if (sofb_q) begin
-                slotc_0_d = 6'd0;
+                slotc_d[0 +: 6] = 6'd0;
             end
-            xac_0_d = cx2;
-            rbc_0_d = base2_r_q;
-            wbc_0_d = base2_w_q;
+            xac_d[0 +: 16] = cx2;
+            rbc_d[0 +: 16] = base2_r_q;
+            wbc_d[0 +: 16] = base2_w_q;
             if (sofb_q) begin
-                rbc_0_d = depth;
-                wbc_0_d = 16'd0;
+                rbc_d[0 +: 16] = depth;
+                wbc_d[0 +: 16] = 16'd0;
             end
-            vc_1_d = vc_0_q;
-            sofc_1_d = sofc_0_q;
-            row0c_1_d = row0c_0_q;
-            outc_1_d = outc_0_q;
-            slotc_1_d = slotc_0_q;
-            xac_1_d = xac_0_q;
-            rbc_1_d = rbc_0_q;
-            wbc_1_d = wbc_0_q;
-            vc_2_d = vc_1_q;
-            sofc_2_d = sofc_1_q;
-            row0c_2_d = row0c_1_q;
-            outc_2_d = outc_1_q;
-            slotc_2_d = slotc_1_q;
-            xac_2_d = xac_1_q;
-            rbc_2_d = rbc_1_q;
-            wbc_2_d = wbc_1_q;
-            vc_3_d = vc_2_q;
-            sofc_3_d = sofc_2_q;
-            row0c_3_d = row0c_2_q;
-            outc_3_d = outc_2_q;
-            slotc_3_d = slotc_2_q;
-            xac_3_d = xac_2_q;
-            rbc_3_d = rbc_2_q;
-            wbc_3_d = wbc_2_q;
-            vc_4_d = vc_3_q;
-            sofc_4_d = sofc_3_q;
-            row0c_4_d = row0c_3_q;
-            outc_4_d = outc_3_q;
-            slotc_4_d = slotc_3_q;
-            xac_4_d = xac_3_q;
-            rbc_4_d = rbc_3_q;
-            wbc_4_d = wbc_3_q;
-            vc_5_d = vc_4_q;
-            sofc_5_d = sofc_4_q;
-            row0c_5_d = row0c_4_q;
-            outc_5_d = outc_4_q;
-            slotc_5_d = slotc_4_q;
-            xac_5_d = xac_4_q;
-            rbc_5_d = rbc_4_q;
-            wbc_5_d = wbc_4_q;
-            vc_6_d = vc_5_q;
-            sofc_6_d = sofc_5_q;
-            row0c_6_d = row0c_5_q;
-            outc_6_d = outc_5_q;
-            slotc_6_d = slotc_5_q;
-            xac_6_d = xac_5_q;
-            rbc_6_d = rbc_5_q;
-            wbc_6_d = wbc_5_q;
-            vc_7_d = vc_6_q;
-            sofc_7_d = sofc_6_q;
-            row0c_7_d = row0c_6_q;
-            outc_7_d = outc_6_q;
-            slotc_7_d = slotc_6_q;
-            xac_7_d = xac_6_q;
-            rbc_7_d = rbc_6_q;
-            wbc_7_d = wbc_6_q;
-            vc_8_d = vc_7_q;
-            sofc_8_d = sofc_7_q;
-            row0c_8_d = row0c_7_q;
-            outc_8_d = outc_7_q;
-            slotc_8_d = slotc_7_q;
-            xac_8_d = xac_7_q;
-            rbc_8_d = rbc_7_q;
-            wbc_8_d = wbc_7_q;
-            vc_9_d = vc_8_q;
-            sofc_9_d = sofc_8_q;
-            row0c_9_d = row0c_8_q;
-            outc_9_d = outc_8_q;
-            slotc_9_d = slotc_8_q;
-            xac_9_d = xac_8_q;
-            rbc_9_d = rbc_8_q;
-            wbc_9_d = wbc_8_q;
-            vc_10_d = vc_9_q;
-            sofc_10_d = sofc_9_q;
-            row0c_10_d = row0c_9_q;
-            outc_10_d = outc_9_q;
-            slotc_10_d = slotc_9_q;
-            xac_10_d = xac_9_q;
-            rbc_10_d = rbc_9_q;
-            wbc_10_d = wbc_9_q;
-            vc_11_d = vc_10_q;
-            sofc_11_d = sofc_10_q;
-            row0c_11_d = row0c_10_q;
-            outc_11_d = outc_10_q;
-            slotc_11_d = slotc_10_q;
-            xac_11_d = xac_10_q;
-            rbc_11_d = rbc_10_q;
-            wbc_11_d = wbc_10_q;
-            vc_12_d = vc_11_q;
-            sofc_12_d = sofc_11_q;
-            row0c_12_d = row0c_11_q;
-            outc_12_d = outc_11_q;
-            slotc_12_d = slotc_11_q;
-            xac_12_d = xac_11_q;
-            rbc_12_d = rbc_11_q;
-            wbc_12_d = wbc_11_q;
-            vc_13_d = vc_12_q;
-            sofc_13_d = sofc_12_q;
-            row0c_13_d = row0c_12_q;
-            outc_13_d = outc_12_q;
-            slotc_13_d = slotc_12_q;
-            xac_13_d = xac_12_q;
-            rbc_13_d = rbc_12_q;
-            wbc_13_d = wbc_12_q;
-            vc_14_d = vc_13_q;
-            sofc_14_d = sofc_13_q;
-            row0c_14_d = row0c_13_q;
-            outc_14_d = outc_13_q;
-            slotc_14_d = slotc_13_q;
-            xac_14_d = xac_13_q;
-            rbc_14_d = rbc_13_q;
-            wbc_14_d = wbc_13_q;
-            vc_15_d = vc_14_q;
-            sofc_15_d = sofc_14_q;
-            row0c_15_d = row0c_14_q;
-            outc_15_d = outc_14_q;
-            slotc_15_d = slotc_14_q;
-            xac_15_d = xac_14_q;
-            rbc_15_d = rbc_14_q;
-            wbc_15_d = wbc_14_q;
-            vc_16_d = vc_15_q;
-            sofc_16_d = sofc_15_q;
-            row0c_16_d = row0c_15_q;
-            outc_16_d = outc_15_q;
-            slotc_16_d = slotc_15_q;
-            xac_16_d = xac_15_q;
-            rbc_16_d = rbc_15_q;
-            wbc_16_d = wbc_15_q;
-            vc_17_d = vc_16_q;
-            sofc_17_d = sofc_16_q;
-            row0c_17_d = row0c_16_q;
-            outc_17_d = outc_16_q;
-            slotc_17_d = slotc_16_q;
-            xac_17_d = xac_16_q;
-            rbc_17_d = rbc_16_q;
-            wbc_17_d = wbc_16_q;
-            vc_18_d = vc_17_q;
-            sofc_18_d = sofc_17_q;
-            row0c_18_d = row0c_17_q;
-            outc_18_d = outc_17_q;
-            slotc_18_d = slotc_17_q;
-            xac_18_d = xac_17_q;
-            rbc_18_d = rbc_17_q;
-            wbc_18_d = wbc_17_q;
-            vc_19_d = vc_18_q;
-            sofc_19_d = sofc_18_q;
-            row0c_19_d = row0c_18_q;
-            outc_19_d = outc_18_q;
-            slotc_19_d = slotc_18_q;
-            xac_19_d = xac_18_q;
-            rbc_19_d = rbc_18_q;
-            wbc_19_d = wbc_18_q;
-            vc_20_d = vc_19_q;
-            sofc_20_d = sofc_19_q;
-            row0c_20_d = row0c_19_q;
-            outc_20_d = outc_19_q;
-            slotc_20_d = slotc_19_q;
-            xac_20_d = xac_19_q;
-            rbc_20_d = rbc_19_q;
-            wbc_20_d = wbc_19_q;
-            vc_21_d = vc_20_q;
-            sofc_21_d = sofc_20_q;
-            row0c_21_d = row0c_20_q;
-            outc_21_d = outc_20_q;
-            slotc_21_d = slotc_20_q;
-            xac_21_d = xac_20_q;
-            rbc_21_d = rbc_20_q;
-            wbc_21_d = wbc_20_q;
-            vc_22_d = vc_21_q;
-            sofc_22_d = sofc_21_q;
-            row0c_22_d = row0c_21_q;
-            outc_22_d = outc_21_q;
-            slotc_22_d = slotc_21_q;
-            xac_22_d = xac_21_q;
-            rbc_22_d = rbc_21_q;
-            wbc_22_d = wbc_21_q;
+            for (k = 1; k < 23; k = k + 1) begin
+                vc_d[k] = vc_q[k - 1];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                sofc_d[k] = sofc_q[k - 1];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                row0c_d[k] = row0c_q[k - 1];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                outc_d[k] = outc_q[k - 1];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                slotc_d[k * 6 +: 6] = slotc_q[k * 6 - 6 +: 6];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                xac_d[k * 16 +: 16] = xac_q[k * 16 - 16 +: 16];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                rbc_d[k * 16 +: 16] = rbc_q[k * 16 - 16 +: 16];
+            end
+            for (k = 1; k < 23; k = k + 1) begin
+                wbc_d[k * 16 +: 16] = wbc_q[k * 16 - 16 +: 16];
+            end
             if (vb_q) begin
                 x2_d = cx2 + 16'd1;
                 y2_d = cy2;
@@ -6940,230 +1188,20 @@ module core32_cost_volume_filter (
                 end
             end
         end
-        row2_a_0_reset_n = reset_n;
-        row2_b_0_reset_n = reset_n;
-        row2_a_0_take = fire_d;
-        row2_b_0_take = fire_d;
-        row2_a_0_replay = d_replay && (~dph_q);
-        row2_b_0_replay = d_replay && (~dph_q);
-        row2_a_0_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_0_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_0_restart = de_q == e_last;
-        row2_b_0_restart = de_q == e_last;
-        row2_a_0_first = de_q == e_first_out;
-        row2_b_0_first = de_q == e_first_out;
-        row2_a_0_d = col2_0_sum_a;
-        row2_b_0_d = col2_0_sum_bs;
-        row2_a_1_reset_n = reset_n;
-        row2_b_1_reset_n = reset_n;
-        row2_a_1_take = fire_d;
-        row2_b_1_take = fire_d;
-        row2_a_1_replay = d_replay && (~dph_q);
-        row2_b_1_replay = d_replay && (~dph_q);
-        row2_a_1_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_1_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_1_restart = de_q == e_last;
-        row2_b_1_restart = de_q == e_last;
-        row2_a_1_first = de_q == e_first_out;
-        row2_b_1_first = de_q == e_first_out;
-        row2_a_1_d = col2_1_sum_a;
-        row2_b_1_d = col2_1_sum_bs;
-        row2_a_2_reset_n = reset_n;
-        row2_b_2_reset_n = reset_n;
-        row2_a_2_take = fire_d;
-        row2_b_2_take = fire_d;
-        row2_a_2_replay = d_replay && (~dph_q);
-        row2_b_2_replay = d_replay && (~dph_q);
-        row2_a_2_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_2_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_2_restart = de_q == e_last;
-        row2_b_2_restart = de_q == e_last;
-        row2_a_2_first = de_q == e_first_out;
-        row2_b_2_first = de_q == e_first_out;
-        row2_a_2_d = col2_2_sum_a;
-        row2_b_2_d = col2_2_sum_bs;
-        row2_a_3_reset_n = reset_n;
-        row2_b_3_reset_n = reset_n;
-        row2_a_3_take = fire_d;
-        row2_b_3_take = fire_d;
-        row2_a_3_replay = d_replay && (~dph_q);
-        row2_b_3_replay = d_replay && (~dph_q);
-        row2_a_3_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_3_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_3_restart = de_q == e_last;
-        row2_b_3_restart = de_q == e_last;
-        row2_a_3_first = de_q == e_first_out;
-        row2_b_3_first = de_q == e_first_out;
-        row2_a_3_d = col2_3_sum_a;
-        row2_b_3_d = col2_3_sum_bs;
-        row2_a_4_reset_n = reset_n;
-        row2_b_4_reset_n = reset_n;
-        row2_a_4_take = fire_d;
-        row2_b_4_take = fire_d;
-        row2_a_4_replay = d_replay && (~dph_q);
-        row2_b_4_replay = d_replay && (~dph_q);
-        row2_a_4_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_4_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_4_restart = de_q == e_last;
-        row2_b_4_restart = de_q == e_last;
-        row2_a_4_first = de_q == e_first_out;
-        row2_b_4_first = de_q == e_first_out;
-        row2_a_4_d = col2_4_sum_a;
-        row2_b_4_d = col2_4_sum_bs;
-        row2_a_5_reset_n = reset_n;
-        row2_b_5_reset_n = reset_n;
-        row2_a_5_take = fire_d;
-        row2_b_5_take = fire_d;
-        row2_a_5_replay = d_replay && (~dph_q);
-        row2_b_5_replay = d_replay && (~dph_q);
-        row2_a_5_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_5_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_5_restart = de_q == e_last;
-        row2_b_5_restart = de_q == e_last;
-        row2_a_5_first = de_q == e_first_out;
-        row2_b_5_first = de_q == e_first_out;
-        row2_a_5_d = col2_5_sum_a;
-        row2_b_5_d = col2_5_sum_bs;
-        row2_a_6_reset_n = reset_n;
-        row2_b_6_reset_n = reset_n;
-        row2_a_6_take = fire_d;
-        row2_b_6_take = fire_d;
-        row2_a_6_replay = d_replay && (~dph_q);
-        row2_b_6_replay = d_replay && (~dph_q);
-        row2_a_6_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_6_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_6_restart = de_q == e_last;
-        row2_b_6_restart = de_q == e_last;
-        row2_a_6_first = de_q == e_first_out;
-        row2_b_6_first = de_q == e_first_out;
-        row2_a_6_d = col2_6_sum_a;
-        row2_b_6_d = col2_6_sum_bs;
-        row2_a_7_reset_n = reset_n;
-        row2_b_7_reset_n = reset_n;
-        row2_a_7_take = fire_d;
-        row2_b_7_take = fire_d;
-        row2_a_7_replay = d_replay && (~dph_q);
-        row2_b_7_replay = d_replay && (~dph_q);
-        row2_a_7_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_7_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_7_restart = de_q == e_last;
-        row2_b_7_restart = de_q == e_last;
-        row2_a_7_first = de_q == e_first_out;
-        row2_b_7_first = de_q == e_first_out;
-        row2_a_7_d = col2_7_sum_a;
-        row2_b_7_d = col2_7_sum_bs;
-        row2_a_8_reset_n = reset_n;
-        row2_b_8_reset_n = reset_n;
-        row2_a_8_take = fire_d;
-        row2_b_8_take = fire_d;
-        row2_a_8_replay = d_replay && (~dph_q);
-        row2_b_8_replay = d_replay && (~dph_q);
-        row2_a_8_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_8_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_8_restart = de_q == e_last;
-        row2_b_8_restart = de_q == e_last;
-        row2_a_8_first = de_q == e_first_out;
-        row2_b_8_first = de_q == e_first_out;
-        row2_a_8_d = col2_8_sum_a;
-        row2_b_8_d = col2_8_sum_bs;
-        row2_a_9_reset_n = reset_n;
-        row2_b_9_reset_n = reset_n;
-        row2_a_9_take = fire_d;
-        row2_b_9_take = fire_d;
-        row2_a_9_replay = d_replay && (~dph_q);
-        row2_b_9_replay = d_replay && (~dph_q);
-        row2_a_9_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_9_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_9_restart = de_q == e_last;
-        row2_b_9_restart = de_q == e_last;
-        row2_a_9_first = de_q == e_first_out;
-        row2_b_9_first = de_q == e_first_out;
-        row2_a_9_d = col2_9_sum_a;
-        row2_b_9_d = col2_9_sum_bs;
-        row2_a_10_reset_n = reset_n;
-        row2_b_10_reset_n = reset_n;
-        row2_a_10_take = fire_d;
-        row2_b_10_take = fire_d;
-        row2_a_10_replay = d_replay && (~dph_q);
-        row2_b_10_replay = d_replay && (~dph_q);
-        row2_a_10_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_10_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_10_restart = de_q == e_last;
-        row2_b_10_restart = de_q == e_last;
-        row2_a_10_first = de_q == e_first_out;
-        row2_b_10_first = de_q == e_first_out;
-        row2_a_10_d = col2_10_sum_a;
-        row2_b_10_d = col2_10_sum_bs;
-        row2_a_11_reset_n = reset_n;
-        row2_b_11_reset_n = reset_n;
-        row2_a_11_take = fire_d;
-        row2_b_11_take = fire_d;
-        row2_a_11_replay = d_replay && (~dph_q);
-        row2_b_11_replay = d_replay && (~dph_q);
-        row2_a_11_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_11_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_11_restart = de_q == e_last;
-        row2_b_11_restart = de_q == e_last;
-        row2_a_11_first = de_q == e_first_out;
-        row2_b_11_first = de_q == e_first_out;
-        row2_a_11_d = col2_11_sum_a;
-        row2_b_11_d = col2_11_sum_bs;
-        row2_a_12_reset_n = reset_n;
-        row2_b_12_reset_n = reset_n;
-        row2_a_12_take = fire_d;
-        row2_b_12_take = fire_d;
-        row2_a_12_replay = d_replay && (~dph_q);
-        row2_b_12_replay = d_replay && (~dph_q);
-        row2_a_12_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_12_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_12_restart = de_q == e_last;
-        row2_b_12_restart = de_q == e_last;
-        row2_a_12_first = de_q == e_first_out;
-        row2_b_12_first = de_q == e_first_out;
-        row2_a_12_d = col2_12_sum_a;
-        row2_b_12_d = col2_12_sum_bs;
-        row2_a_13_reset_n = reset_n;
-        row2_b_13_reset_n = reset_n;
-        row2_a_13_take = fire_d;
-        row2_b_13_take = fire_d;
-        row2_a_13_replay = d_replay && (~dph_q);
-        row2_b_13_replay = d_replay && (~dph_q);
-        row2_a_13_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_13_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_13_restart = de_q == e_last;
-        row2_b_13_restart = de_q == e_last;
-        row2_a_13_first = de_q == e_first_out;
-        row2_b_13_first = de_q == e_first_out;
-        row2_a_13_d = col2_13_sum_a;
-        row2_b_13_d = col2_13_sum_bs;
-        row2_a_14_reset_n = reset_n;
-        row2_b_14_reset_n = reset_n;
-        row2_a_14_take = fire_d;
-        row2_b_14_take = fire_d;
-        row2_a_14_replay = d_replay && (~dph_q);
-        row2_b_14_replay = d_replay && (~dph_q);
-        row2_a_14_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_14_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_14_restart = de_q == e_last;
-        row2_b_14_restart = de_q == e_last;
-        row2_a_14_first = de_q == e_first_out;
-        row2_b_14_first = de_q == e_first_out;
-        row2_a_14_d = col2_14_sum_a;
-        row2_b_14_d = col2_14_sum_bs;
-        row2_a_15_reset_n = reset_n;
-        row2_b_15_reset_n = reset_n;
-        row2_a_15_take = fire_d;
-        row2_b_15_take = fire_d;
-        row2_a_15_replay = d_replay && (~dph_q);
-        row2_b_15_replay = d_replay && (~dph_q);
-        row2_a_15_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_b_15_capture = (fire_d && (~dph_q)) && (~d_replay);
-        row2_a_15_restart = de_q == e_last;
-        row2_b_15_restart = de_q == e_last;
-        row2_a_15_first = de_q == e_first_out;
-        row2_b_15_first = de_q == e_first_out;
-        row2_a_15_d = col2_15_sum_a;
-        row2_b_15_d = col2_15_sum_bs;
+        row2_a_reset_n = {16{reset_n}};
+        row2_b_reset_n = {16{reset_n}};
+        row2_a_take = {16{fire_d}};
+        row2_b_take = {16{fire_d}};
+        row2_a_replay = {16{(d_replay && (~dph_q))}};
+        row2_b_replay = {16{(d_replay && (~dph_q))}};
+        row2_a_capture = {16{(fire_d && (~dph_q)) && (~d_replay)}};
+        row2_b_capture = {16{(fire_d && (~dph_q)) && (~d_replay)}};
+        row2_a_restart = {16{(de_q == e_last)}};
+        row2_b_restart = {16{(de_q == e_last)}};
+        row2_a_first = {16{(de_q == e_first_out)}};
+        row2_b_first = {16{(de_q == e_first_out)}};
+        row2_a_d = col2_sum_a;
+        row2_b_d = col2_sum_bs;
         d_centre_shift = fire_d;
         d_centre_d = centre2_rd_0[7:0];
         if (fire_d) begin
@@ -7186,180 +1224,49 @@ module core32_cost_volume_filter (
             id_d = d_centre_q;
         end
         i16 = {8'd0, id_q};
-        ni_sum_0 = i16 & ni_bits_0;
-        ni_sum_1 = ni_sum_0 + ((i16 << ni_shift_1) & ni_bits_1);
-        ni_sum_2 = ni_sum_1 + ((i16 << ni_shift_2) & ni_bits_2);
-        ni_sum_3 = ni_sum_2 + ((i16 << ni_shift_3) & ni_bits_3);
-        ni_sum_4 = ni_sum_3 + ((i16 << ni_shift_4) & ni_bits_4);
-        ni_sum_5 = ni_sum_4 + ((i16 << ni_shift_5) & ni_bits_5);
-        ni_sum_6 = ni_sum_5 + ((i16 << ni_shift_6) & ni_bits_6);
-        ni_sum_7 = ni_sum_6 + ((i16 << ni_shift_7) & ni_bits_7);
-        ni = ni_sum_7;
-        outs_0_en = en_e;
-        outs_0_sa = row2_a_0_q;
-        outs_0_sb = row2_b_0_q;
-        outs_0_ni = ni;
-        outs_1_en = en_e;
-        outs_1_sa = row2_a_1_q;
-        outs_1_sb = row2_b_1_q;
-        outs_1_ni = ni;
-        outs_2_en = en_e;
-        outs_2_sa = row2_a_2_q;
-        outs_2_sb = row2_b_2_q;
-        outs_2_ni = ni;
-        outs_3_en = en_e;
-        outs_3_sa = row2_a_3_q;
-        outs_3_sb = row2_b_3_q;
-        outs_3_ni = ni;
-        outs_4_en = en_e;
-        outs_4_sa = row2_a_4_q;
-        outs_4_sb = row2_b_4_q;
-        outs_4_ni = ni;
-        outs_5_en = en_e;
-        outs_5_sa = row2_a_5_q;
-        outs_5_sb = row2_b_5_q;
-        outs_5_ni = ni;
-        outs_6_en = en_e;
-        outs_6_sa = row2_a_6_q;
-        outs_6_sb = row2_b_6_q;
-        outs_6_ni = ni;
-        outs_7_en = en_e;
-        outs_7_sa = row2_a_7_q;
-        outs_7_sb = row2_b_7_q;
-        outs_7_ni = ni;
-        outs_8_en = en_e;
-        outs_8_sa = row2_a_8_q;
-        outs_8_sb = row2_b_8_q;
-        outs_8_ni = ni;
-        outs_9_en = en_e;
-        outs_9_sa = row2_a_9_q;
-        outs_9_sb = row2_b_9_q;
-        outs_9_ni = ni;
-        outs_10_en = en_e;
-        outs_10_sa = row2_a_10_q;
-        outs_10_sb = row2_b_10_q;
-        outs_10_ni = ni;
-        outs_11_en = en_e;
-        outs_11_sa = row2_a_11_q;
-        outs_11_sb = row2_b_11_q;
-        outs_11_ni = ni;
-        outs_12_en = en_e;
-        outs_12_sa = row2_a_12_q;
-        outs_12_sb = row2_b_12_q;
-        outs_12_ni = ni;
-        outs_13_en = en_e;
-        outs_13_sa = row2_a_13_q;
-        outs_13_sb = row2_b_13_q;
-        outs_13_ni = ni;
-        outs_14_en = en_e;
-        outs_14_sa = row2_a_14_q;
-        outs_14_sb = row2_b_14_q;
-        outs_14_ni = ni;
-        outs_15_en = en_e;
-        outs_15_sa = row2_a_15_q;
-        outs_15_sb = row2_b_15_q;
-        outs_15_ni = ni;
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_0_d = outs_0_q;
+        ni_sum[0 +: 16] = i16 & ni_bits_0;
+        ni_sum[16 +: 16] = ni_sum[0 +: 16] + ((i16 << ni_shift_1) & ni_bits_1);
+        ni_sum[32 +: 16] = ni_sum[16 +: 16] + ((i16 << ni_shift_2) & ni_bits_2);
+        ni_sum[48 +: 16] = ni_sum[32 +: 16] + ((i16 << ni_shift_3) & ni_bits_3);
+        ni_sum[64 +: 16] = ni_sum[48 +: 16] + ((i16 << ni_shift_4) & ni_bits_4);
+        ni_sum[80 +: 16] = ni_sum[64 +: 16] + ((i16 << ni_shift_5) & ni_bits_5);
+        ni_sum[96 +: 16] = ni_sum[80 +: 16] + ((i16 << ni_shift_6) & ni_bits_6);
+        ni_sum[112 +: 16] = ni_sum[96 +: 16] + ((i16 << ni_shift_7) & ni_bits_7);
+        ni = ni_sum[112 +: 16];
+        outs_en = {16{en_e}};
+        outs_sa = row2_a_q;
+        outs_sb = row2_b_q;
+        outs_ni = {16{ni}};
+        for (l = 0; l < 16; l = l + 1) begin
+            if ((en_e && ve_q[3]) && (~phe_q[3])) begin
+                held_d[l * 16 +: 16] = outs_q[l * 16 +: 16];
+            end
         end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_1_d = outs_1_q;
+        for (l = 0; l < 16; l = l + 1) begin
+            out_q[l * 32 +: 16] = held_q[l * 16 +: 16];
+            out_q[l * 32 + 16 +: 16] = outs_q[l * 16 +: 16];
         end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_2_d = outs_2_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_3_d = outs_3_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_4_d = outs_4_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_5_d = outs_5_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_6_d = outs_6_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_7_d = outs_7_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_8_d = outs_8_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_9_d = outs_9_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_10_d = outs_10_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_11_d = outs_11_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_12_d = outs_12_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_13_d = outs_13_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_14_d = outs_14_q;
-        end
-        if ((en_e && ve_3_q) && (~phe_3_q)) begin
-            held_15_d = outs_15_q;
-        end
-        out_q_0 = held_0_q;
-        out_q_1 = outs_0_q;
-        out_q_2 = held_1_q;
-        out_q_3 = outs_1_q;
-        out_q_4 = held_2_q;
-        out_q_5 = outs_2_q;
-        out_q_6 = held_3_q;
-        out_q_7 = outs_3_q;
-        out_q_8 = held_4_q;
-        out_q_9 = outs_4_q;
-        out_q_10 = held_5_q;
-        out_q_11 = outs_5_q;
-        out_q_12 = held_6_q;
-        out_q_13 = outs_6_q;
-        out_q_14 = held_7_q;
-        out_q_15 = outs_7_q;
-        out_q_16 = held_8_q;
-        out_q_17 = outs_8_q;
-        out_q_18 = held_9_q;
-        out_q_19 = outs_9_q;
-        out_q_20 = held_10_q;
-        out_q_21 = outs_10_q;
-        out_q_22 = held_11_q;
-        out_q_23 = outs_11_q;
-        out_q_24 = held_12_q;
-        out_q_25 = outs_12_q;
-        out_q_26 = held_13_q;
-        out_q_27 = outs_13_q;
-        out_q_28 = held_14_q;
-        out_q_29 = outs_14_q;
-        out_q_30 = held_15_q;
-        out_q_31 = outs_15_q;
         if (en_e) begin
-            ve_0_d = vd_q;
-            sofe_0_d = sofd_q;
-            eole_0_d = eold_q;
-            phe_0_d = phd_q;
-            ve_1_d = ve_0_q;
-            sofe_1_d = sofe_0_q;
-            eole_1_d = eole_0_q;
-            phe_1_d = phe_0_q;
-            ve_2_d = ve_1_q;
-            sofe_2_d = sofe_1_q;
-            eole_2_d = eole_1_q;
-            phe_2_d = phe_1_q;
-            ve_3_d = ve_2_q;
-            sofe_3_d = sofe_2_q;
-            eole_3_d = eole_2_q;
-            phe_3_d = phe_2_q;
+            ve_d[0] = vd_q;
+            sofe_d[0] = sofd_q;
+            eole_d[0] = eold_q;
+            phe_d[0] = phd_q;
+            for (k = 1; k < 4; k = k + 1) begin
+                ve_d[k] = ve_q[k - 1];
+            end
+            for (k = 1; k < 4; k = k + 1) begin
+                sofe_d[k] = sofe_q[k - 1];
+            end
+            for (k = 1; k < 4; k = k + 1) begin
+                eole_d[k] = eole_q[k - 1];
+            end
+            for (k = 1; k < 4; k = k + 1) begin
+                phe_d[k] = phe_q[k - 1];
+            end
         end
-        out_valid = ve_3_q && (phe_3_q || (~shared));
-        out_sof = sofe_3_q;
-        out_eol = eole_3_q;
+        out_valid = ve_q[3] && (phe_q[3] || (~shared));
+        out_sof = sofe_q[3];
+        out_eol = eole_q[3];
         if (~reset_n) begin
             ax_d = 12'd0;
             aph_d = 1'b0;
@@ -7372,18 +1279,8 @@ module core32_cost_volume_filter (
             base_cw_d = 16'd0;
             pmod_d = 6'd0;
             cmod_d = 6'd0;
-            va_0_d = 1'b0;
-            outa_0_d = 1'b0;
-            va_1_d = 1'b0;
-            outa_1_d = 1'b0;
-            va_2_d = 1'b0;
-            outa_2_d = 1'b0;
-            va_3_d = 1'b0;
-            outa_3_d = 1'b0;
-            va_4_d = 1'b0;
-            outa_4_d = 1'b0;
-            va_5_d = 1'b0;
-            outa_5_d = 1'b0;
+            va_d = {6{(1'b0)}};
+            outa_d = {6{(1'b0)}};
             be_d = 12'd0;
             bph_d = 1'b0;
             vb_d = 1'b0;
@@ -7393,63 +1290,13 @@ module core32_cost_volume_filter (
             base2_w_d = 16'd0;
             c2mod_d = 6'd1;
             base2_r_d = depth;
-            vc_0_d = 1'b0;
-            outc_0_d = 1'b0;
-            vc_1_d = 1'b0;
-            outc_1_d = 1'b0;
-            vc_2_d = 1'b0;
-            outc_2_d = 1'b0;
-            vc_3_d = 1'b0;
-            outc_3_d = 1'b0;
-            vc_4_d = 1'b0;
-            outc_4_d = 1'b0;
-            vc_5_d = 1'b0;
-            outc_5_d = 1'b0;
-            vc_6_d = 1'b0;
-            outc_6_d = 1'b0;
-            vc_7_d = 1'b0;
-            outc_7_d = 1'b0;
-            vc_8_d = 1'b0;
-            outc_8_d = 1'b0;
-            vc_9_d = 1'b0;
-            outc_9_d = 1'b0;
-            vc_10_d = 1'b0;
-            outc_10_d = 1'b0;
-            vc_11_d = 1'b0;
-            outc_11_d = 1'b0;
-            vc_12_d = 1'b0;
-            outc_12_d = 1'b0;
-            vc_13_d = 1'b0;
-            outc_13_d = 1'b0;
-            vc_14_d = 1'b0;
-            outc_14_d = 1'b0;
-            vc_15_d = 1'b0;
-            outc_15_d = 1'b0;
-            vc_16_d = 1'b0;
-            outc_16_d = 1'b0;
-            vc_17_d = 1'b0;
-            outc_17_d = 1'b0;
-            vc_18_d = 1'b0;
-            outc_18_d = 1'b0;
-            vc_19_d = 1'b0;
-            outc_19_d = 1'b0;
-            vc_20_d = 1'b0;
-            outc_20_d = 1'b0;
-            vc_21_d = 1'b0;
-            outc_21_d = 1'b0;
-            vc_22_d = 1'b0;
-            outc_22_d = 1'b0;
+            vc_d = {23{(1'b0)}};
+            outc_d = {23{(1'b0)}};
             de_d = 12'd0;
             dph_d = 1'b0;
             vd_d = 1'b0;
-            ve_0_d = 1'b0;
-            phe_0_d = 1'b0;
-            ve_1_d = 1'b0;
-            phe_1_d = 1'b0;
-            ve_2_d = 1'b0;
-            phe_2_d = 1'b0;
-            ve_3_d = 1'b0;
-            phe_3_d = 1'b0;
+            ve_d = {4{(1'b0)}};
+            phe_d = {4{(1'b0)}};
         end
     end
 

@@ -86,36 +86,8 @@ module core32_guidance_unit (
     reg [33:0] den;
     reg [17:0] oh;
     reg [17:0] sj;
-    reg [17:0] hit_0;
-    reg [17:0] hit_1;
-    reg [17:0] hit_2;
-    reg [17:0] hit_3;
-    reg [17:0] hit_4;
-    reg [17:0] hit_5;
-    reg [17:0] hit_6;
-    reg [17:0] hit_7;
-    reg [17:0] hit_8;
-    reg [17:0] hit_9;
-    reg [17:0] hit_10;
-    reg [17:0] hit_11;
-    reg [17:0] hit_12;
-    reg [17:0] hit_13;
-    reg [17:0] hit_14;
-    reg [17:0] oh_acc_0;
-    reg [17:0] oh_acc_1;
-    reg [17:0] oh_acc_2;
-    reg [17:0] oh_acc_3;
-    reg [17:0] oh_acc_4;
-    reg [17:0] oh_acc_5;
-    reg [17:0] oh_acc_6;
-    reg [17:0] oh_acc_7;
-    reg [17:0] oh_acc_8;
-    reg [17:0] oh_acc_9;
-    reg [17:0] oh_acc_10;
-    reg [17:0] oh_acc_11;
-    reg [17:0] oh_acc_12;
-    reg [17:0] oh_acc_13;
-    reg [17:0] oh_acc_14;
+    reg [269:0] hit;
+    reg [269:0] oh_acc;
     reg [33:0] m;
     reg [16:0] late;
     reg [15:0] si1_d;
@@ -148,6 +120,7 @@ module core32_guidance_unit (
     reg rom_enable;
     reg [10:0] rom_address;
     wire [12:0] rom_data;
+    integer j;
 
     core32_delay_line #(.D_W(16), .DEPTH(12)) nsi_late (
         .clock(clock),
@@ -218,83 +191,72 @@ module core32_guidance_unit (
         var_si_b = $signed(si1_q);
         var_si_c = var_n_p;
         den = $unsigned(var_si_p);
-        hit_0 = 18'd0;
+        hit[0 +: 18] = 18'd0;
         if ((den >> lead_0) == 34'd1) begin
-            hit_0 = slot_0;
+            hit[0 +: 18] = slot_0;
         end
-        hit_1 = 18'd0;
+        hit[18 +: 18] = 18'd0;
         if ((den >> lead_1) == 34'd1) begin
-            hit_1 = slot_1;
+            hit[18 +: 18] = slot_1;
         end
-        hit_2 = 18'd0;
+        hit[36 +: 18] = 18'd0;
         if ((den >> lead_2) == 34'd1) begin
-            hit_2 = slot_2;
+            hit[36 +: 18] = slot_2;
         end
-        hit_3 = 18'd0;
+        hit[54 +: 18] = 18'd0;
         if ((den >> lead_3) == 34'd1) begin
-            hit_3 = slot_3;
+            hit[54 +: 18] = slot_3;
         end
-        hit_4 = 18'd0;
+        hit[72 +: 18] = 18'd0;
         if ((den >> lead_4) == 34'd1) begin
-            hit_4 = slot_4;
+            hit[72 +: 18] = slot_4;
         end
-        hit_5 = 18'd0;
+        hit[90 +: 18] = 18'd0;
         if ((den >> lead_5) == 34'd1) begin
-            hit_5 = slot_5;
+            hit[90 +: 18] = slot_5;
         end
-        hit_6 = 18'd0;
+        hit[108 +: 18] = 18'd0;
         if ((den >> lead_6) == 34'd1) begin
-            hit_6 = slot_6;
+            hit[108 +: 18] = slot_6;
         end
-        hit_7 = 18'd0;
+        hit[126 +: 18] = 18'd0;
         if ((den >> lead_7) == 34'd1) begin
-            hit_7 = slot_7;
+            hit[126 +: 18] = slot_7;
         end
-        hit_8 = 18'd0;
+        hit[144 +: 18] = 18'd0;
         if ((den >> lead_8) == 34'd1) begin
-            hit_8 = slot_8;
+            hit[144 +: 18] = slot_8;
         end
-        hit_9 = 18'd0;
+        hit[162 +: 18] = 18'd0;
         if ((den >> lead_9) == 34'd1) begin
-            hit_9 = slot_9;
+            hit[162 +: 18] = slot_9;
         end
-        hit_10 = 18'd0;
+        hit[180 +: 18] = 18'd0;
         if ((den >> lead_10) == 34'd1) begin
-            hit_10 = slot_10;
+            hit[180 +: 18] = slot_10;
         end
-        hit_11 = 18'd0;
+        hit[198 +: 18] = 18'd0;
         if ((den >> lead_11) == 34'd1) begin
-            hit_11 = slot_11;
+            hit[198 +: 18] = slot_11;
         end
-        hit_12 = 18'd0;
+        hit[216 +: 18] = 18'd0;
         if ((den >> lead_12) == 34'd1) begin
-            hit_12 = slot_12;
+            hit[216 +: 18] = slot_12;
         end
-        hit_13 = 18'd0;
+        hit[234 +: 18] = 18'd0;
         if ((den >> lead_13) == 34'd1) begin
-            hit_13 = slot_13;
+            hit[234 +: 18] = slot_13;
         end
-        hit_14 = 18'd0;
+        hit[252 +: 18] = 18'd0;
         if ((den >> lead_14) == 34'd1) begin
-            hit_14 = slot_14;
+            hit[252 +: 18] = slot_14;
         end
-        oh_acc_0 = hit_0;
-        oh_acc_1 = oh_acc_0 | hit_1;
-        oh_acc_2 = oh_acc_1 | hit_2;
-        oh_acc_3 = oh_acc_2 | hit_3;
-        oh_acc_4 = oh_acc_3 | hit_4;
-        oh_acc_5 = oh_acc_4 | hit_5;
-        oh_acc_6 = oh_acc_5 | hit_6;
-        oh_acc_7 = oh_acc_6 | hit_7;
-        oh_acc_8 = oh_acc_7 | hit_8;
-        oh_acc_9 = oh_acc_8 | hit_9;
-        oh_acc_10 = oh_acc_9 | hit_10;
-        oh_acc_11 = oh_acc_10 | hit_11;
-        oh_acc_12 = oh_acc_11 | hit_12;
-        oh_acc_13 = oh_acc_12 | hit_13;
-        oh_acc_14 = oh_acc_13 | hit_14;
+        oh_acc[0 +: 18] = hit[0 +: 18];
+        for (j = 1; j < 15; j = j + 1) begin
+            oh_acc[j * 18 +: 18] = oh_acc[j * 18 - 18 +: 18] | hit[j * 18 +: 18];
+        end
         sj = 18'd0;
-        sj = oh_acc_14;
+        sj = oh_acc[252 +: 18];
         big = (den >> big_at) != 34'd0;
         oh = 18'd0;
         m = 34'd0;

@@ -5,59 +5,11 @@ module core32_lane_ram_sdp (
     input wire clock,
     input wire write_enable,
     input wire [15:0] write_address,
-    input wire [31:0] wd_0,
-    input wire [31:0] wd_1,
-    input wire [31:0] wd_2,
-    input wire [31:0] wd_3,
-    input wire [31:0] wd_4,
-    input wire [31:0] wd_5,
-    input wire [31:0] wd_6,
-    input wire [31:0] wd_7,
-    input wire [31:0] wd_8,
-    input wire [31:0] wd_9,
-    input wire [31:0] wd_10,
-    input wire [31:0] wd_11,
-    input wire [31:0] wd_12,
-    input wire [31:0] wd_13,
-    input wire [31:0] wd_14,
-    input wire [31:0] wd_15,
-    input wire [31:0] wd_16,
+    input wire [543:0] wd,
     input wire read_enable,
     input wire [15:0] read_address,
-    output reg [31:0] rd_0,
-    output reg [31:0] rd_1,
-    output reg [31:0] rd_2,
-    output reg [31:0] rd_3,
-    output reg [31:0] rd_4,
-    output reg [31:0] rd_5,
-    output reg [31:0] rd_6,
-    output reg [31:0] rd_7,
-    output reg [31:0] rd_8,
-    output reg [31:0] rd_9,
-    output reg [31:0] rd_10,
-    output reg [31:0] rd_11,
-    output reg [31:0] rd_12,
-    output reg [31:0] rd_13,
-    output reg [31:0] rd_14,
-    output reg [31:0] rd_15,
-    output reg [31:0] rd_16,
-    output reg [31:0] rd_hi_0,
-    output reg [31:0] rd_hi_1,
-    output reg [31:0] rd_hi_2,
-    output reg [31:0] rd_hi_3,
-    output reg [31:0] rd_hi_4,
-    output reg [31:0] rd_hi_5,
-    output reg [31:0] rd_hi_6,
-    output reg [31:0] rd_hi_7,
-    output reg [31:0] rd_hi_8,
-    output reg [31:0] rd_hi_9,
-    output reg [31:0] rd_hi_10,
-    output reg [31:0] rd_hi_11,
-    output reg [31:0] rd_hi_12,
-    output reg [31:0] rd_hi_13,
-    output reg [31:0] rd_hi_14,
-    output reg [31:0] rd_hi_15,
-    output reg [31:0] rd_hi_16,
+    output reg [543:0] rd,
+    output reg [543:0] rd_hi,
     output reg rd_bank
 );
 
@@ -66,9 +18,9 @@ module core32_lane_ram_sdp (
     reg [477:0] bank_0 [0:2047];
     (* ram_style = "block" *)
     reg [477:0] bank_1 [0:511];
-    wire [477:0] wdata = {wd_16[29:0], wd_15[27:0], wd_14[27:0], wd_13[27:0], wd_12[27:0], wd_11[27:0], wd_10[27:0], wd_9[27:0], wd_8[27:0], wd_7[27:0], wd_6[27:0], wd_5[27:0], wd_4[27:0], wd_3[27:0], wd_2[27:0], wd_1[27:0], wd_0[27:0]};
+    wire [477:0] wdata = {wd[541:512], wd[507:480], wd[475:448], wd[443:416], wd[411:384], wd[379:352], wd[347:320], wd[315:288], wd[283:256], wd[251:224], wd[219:192], wd[187:160], wd[155:128], wd[123:96], wd[91:64], wd[59:32], wd[27:0]};
     // Lane port bits above each lane's width are not stored.
-    wire unused_ok = &{1'b0, wd_0[31:28], wd_1[31:28], wd_2[31:28], wd_3[31:28], wd_4[31:28], wd_5[31:28], wd_6[31:28], wd_7[31:28], wd_8[31:28], wd_9[31:28], wd_10[31:28], wd_11[31:28], wd_12[31:28], wd_13[31:28], wd_14[31:28], wd_15[31:28], wd_16[31:30], 1'b0};
+    wire unused_ok = &{1'b0, wd[31:28], wd[63:60], wd[95:92], wd[127:124], wd[159:156], wd[191:188], wd[223:220], wd[255:252], wd[287:284], wd[319:316], wd[351:348], wd[383:380], wd[415:412], wd[447:444], wd[479:476], wd[511:508], wd[543:542], 1'b0};
 
     always @(posedge clock) begin
         if (write_enable && (write_address[15:11] == 5'd0)) begin
@@ -108,40 +60,40 @@ module core32_lane_ram_sdp (
     end
 
     always @(*) begin
-        rd_0 = {4'd0, r_word_0[27:0]};
-        rd_1 = {4'd0, r_word_0[55:28]};
-        rd_2 = {4'd0, r_word_0[83:56]};
-        rd_3 = {4'd0, r_word_0[111:84]};
-        rd_4 = {4'd0, r_word_0[139:112]};
-        rd_5 = {4'd0, r_word_0[167:140]};
-        rd_6 = {4'd0, r_word_0[195:168]};
-        rd_7 = {4'd0, r_word_0[223:196]};
-        rd_8 = {4'd0, r_word_0[251:224]};
-        rd_9 = {4'd0, r_word_0[279:252]};
-        rd_10 = {4'd0, r_word_0[307:280]};
-        rd_11 = {4'd0, r_word_0[335:308]};
-        rd_12 = {4'd0, r_word_0[363:336]};
-        rd_13 = {4'd0, r_word_0[391:364]};
-        rd_14 = {4'd0, r_word_0[419:392]};
-        rd_15 = {4'd0, r_word_0[447:420]};
-        rd_16 = {2'd0, r_word_0[477:448]};
-        rd_hi_0 = {4'd0, r_word_1[27:0]};
-        rd_hi_1 = {4'd0, r_word_1[55:28]};
-        rd_hi_2 = {4'd0, r_word_1[83:56]};
-        rd_hi_3 = {4'd0, r_word_1[111:84]};
-        rd_hi_4 = {4'd0, r_word_1[139:112]};
-        rd_hi_5 = {4'd0, r_word_1[167:140]};
-        rd_hi_6 = {4'd0, r_word_1[195:168]};
-        rd_hi_7 = {4'd0, r_word_1[223:196]};
-        rd_hi_8 = {4'd0, r_word_1[251:224]};
-        rd_hi_9 = {4'd0, r_word_1[279:252]};
-        rd_hi_10 = {4'd0, r_word_1[307:280]};
-        rd_hi_11 = {4'd0, r_word_1[335:308]};
-        rd_hi_12 = {4'd0, r_word_1[363:336]};
-        rd_hi_13 = {4'd0, r_word_1[391:364]};
-        rd_hi_14 = {4'd0, r_word_1[419:392]};
-        rd_hi_15 = {4'd0, r_word_1[447:420]};
-        rd_hi_16 = {2'd0, r_word_1[477:448]};
+        rd[0 +: 32] = {4'd0, r_word_0[27:0]};
+        rd[32 +: 32] = {4'd0, r_word_0[55:28]};
+        rd[64 +: 32] = {4'd0, r_word_0[83:56]};
+        rd[96 +: 32] = {4'd0, r_word_0[111:84]};
+        rd[128 +: 32] = {4'd0, r_word_0[139:112]};
+        rd[160 +: 32] = {4'd0, r_word_0[167:140]};
+        rd[192 +: 32] = {4'd0, r_word_0[195:168]};
+        rd[224 +: 32] = {4'd0, r_word_0[223:196]};
+        rd[256 +: 32] = {4'd0, r_word_0[251:224]};
+        rd[288 +: 32] = {4'd0, r_word_0[279:252]};
+        rd[320 +: 32] = {4'd0, r_word_0[307:280]};
+        rd[352 +: 32] = {4'd0, r_word_0[335:308]};
+        rd[384 +: 32] = {4'd0, r_word_0[363:336]};
+        rd[416 +: 32] = {4'd0, r_word_0[391:364]};
+        rd[448 +: 32] = {4'd0, r_word_0[419:392]};
+        rd[480 +: 32] = {4'd0, r_word_0[447:420]};
+        rd[512 +: 32] = {2'd0, r_word_0[477:448]};
+        rd_hi[0 +: 32] = {4'd0, r_word_1[27:0]};
+        rd_hi[32 +: 32] = {4'd0, r_word_1[55:28]};
+        rd_hi[64 +: 32] = {4'd0, r_word_1[83:56]};
+        rd_hi[96 +: 32] = {4'd0, r_word_1[111:84]};
+        rd_hi[128 +: 32] = {4'd0, r_word_1[139:112]};
+        rd_hi[160 +: 32] = {4'd0, r_word_1[167:140]};
+        rd_hi[192 +: 32] = {4'd0, r_word_1[195:168]};
+        rd_hi[224 +: 32] = {4'd0, r_word_1[223:196]};
+        rd_hi[256 +: 32] = {4'd0, r_word_1[251:224]};
+        rd_hi[288 +: 32] = {4'd0, r_word_1[279:252]};
+        rd_hi[320 +: 32] = {4'd0, r_word_1[307:280]};
+        rd_hi[352 +: 32] = {4'd0, r_word_1[335:308]};
+        rd_hi[384 +: 32] = {4'd0, r_word_1[363:336]};
+        rd_hi[416 +: 32] = {4'd0, r_word_1[391:364]};
+        rd_hi[448 +: 32] = {4'd0, r_word_1[419:392]};
+        rd_hi[480 +: 32] = {4'd0, r_word_1[447:420]};
+        rd_hi[512 +: 32] = {2'd0, r_word_1[477:448]};
         rd_bank = r_bank[0];
     end
 endmodule

@@ -35,70 +35,8 @@ module core32_winner_take_all (
     reg emit_tail;
     reg [7:0] od_l;
     reg [7:0] od_r;
-    reg [15:0] leaf_l_0;
-    reg [15:0] leaf_l_1;
-    reg [15:0] leaf_l_2;
-    reg [15:0] leaf_l_3;
-    reg [15:0] leaf_l_4;
-    reg [15:0] leaf_l_5;
-    reg [15:0] leaf_l_6;
-    reg [15:0] leaf_l_7;
-    reg [15:0] leaf_l_8;
-    reg [15:0] leaf_l_9;
-    reg [15:0] leaf_l_10;
-    reg [15:0] leaf_l_11;
-    reg [15:0] leaf_l_12;
-    reg [15:0] leaf_l_13;
-    reg [15:0] leaf_l_14;
-    reg [15:0] leaf_l_15;
-    reg [15:0] leaf_l_16;
-    reg [15:0] leaf_l_17;
-    reg [15:0] leaf_l_18;
-    reg [15:0] leaf_l_19;
-    reg [15:0] leaf_l_20;
-    reg [15:0] leaf_l_21;
-    reg [15:0] leaf_l_22;
-    reg [15:0] leaf_l_23;
-    reg [15:0] leaf_l_24;
-    reg [15:0] leaf_l_25;
-    reg [15:0] leaf_l_26;
-    reg [15:0] leaf_l_27;
-    reg [15:0] leaf_l_28;
-    reg [15:0] leaf_l_29;
-    reg [15:0] leaf_l_30;
-    reg [15:0] leaf_l_31;
-    reg [15:0] leaf_r_0;
-    reg [15:0] leaf_r_1;
-    reg [15:0] leaf_r_2;
-    reg [15:0] leaf_r_3;
-    reg [15:0] leaf_r_4;
-    reg [15:0] leaf_r_5;
-    reg [15:0] leaf_r_6;
-    reg [15:0] leaf_r_7;
-    reg [15:0] leaf_r_8;
-    reg [15:0] leaf_r_9;
-    reg [15:0] leaf_r_10;
-    reg [15:0] leaf_r_11;
-    reg [15:0] leaf_r_12;
-    reg [15:0] leaf_r_13;
-    reg [15:0] leaf_r_14;
-    reg [15:0] leaf_r_15;
-    reg [15:0] leaf_r_16;
-    reg [15:0] leaf_r_17;
-    reg [15:0] leaf_r_18;
-    reg [15:0] leaf_r_19;
-    reg [15:0] leaf_r_20;
-    reg [15:0] leaf_r_21;
-    reg [15:0] leaf_r_22;
-    reg [15:0] leaf_r_23;
-    reg [15:0] leaf_r_24;
-    reg [15:0] leaf_r_25;
-    reg [15:0] leaf_r_26;
-    reg [15:0] leaf_r_27;
-    reg [15:0] leaf_r_28;
-    reg [15:0] leaf_r_29;
-    reg [15:0] leaf_r_30;
-    reg [15:0] leaf_r_31;
+    reg [511:0] leaf_l;
+    reg [511:0] leaf_r;
     reg [11:0] x_d;
     reg [11:0] x_q;
     reg row_first_d;
@@ -117,421 +55,29 @@ module core32_winner_take_all (
     reg l0_q;
     reg [511:0] q0_d;
     reg [511:0] q0_q;
-    reg mask_0_d;
-    reg mask_0_q;
-    reg mask_1_d;
-    reg mask_1_q;
-    reg mask_2_d;
-    reg mask_2_q;
-    reg mask_3_d;
-    reg mask_3_q;
-    reg mask_4_d;
-    reg mask_4_q;
-    reg mask_5_d;
-    reg mask_5_q;
-    reg mask_6_d;
-    reg mask_6_q;
-    reg mask_7_d;
-    reg mask_7_q;
-    reg mask_8_d;
-    reg mask_8_q;
-    reg mask_9_d;
-    reg mask_9_q;
-    reg mask_10_d;
-    reg mask_10_q;
-    reg mask_11_d;
-    reg mask_11_q;
-    reg mask_12_d;
-    reg mask_12_q;
-    reg mask_13_d;
-    reg mask_13_q;
-    reg mask_14_d;
-    reg mask_14_q;
-    reg mask_15_d;
-    reg mask_15_q;
-    reg mask_16_d;
-    reg mask_16_q;
-    reg mask_17_d;
-    reg mask_17_q;
-    reg mask_18_d;
-    reg mask_18_q;
-    reg mask_19_d;
-    reg mask_19_q;
-    reg mask_20_d;
-    reg mask_20_q;
-    reg mask_21_d;
-    reg mask_21_q;
-    reg mask_22_d;
-    reg mask_22_q;
-    reg mask_23_d;
-    reg mask_23_q;
-    reg mask_24_d;
-    reg mask_24_q;
-    reg mask_25_d;
-    reg mask_25_q;
-    reg mask_26_d;
-    reg mask_26_q;
-    reg mask_27_d;
-    reg mask_27_q;
-    reg mask_28_d;
-    reg mask_28_q;
-    reg mask_29_d;
-    reg mask_29_q;
-    reg mask_30_d;
-    reg mask_30_q;
+    reg [30:0] mask_d;
+    reg [30:0] mask_q;
     reg skew_0_shift;
     reg [511:0] skew_0_d;
     wire [511:0] skew_0_q;
-    reg [15:0] lc_0_d;
-    reg [15:0] lc_0_q;
-    reg [15:0] lc_1_d;
-    reg [15:0] lc_1_q;
-    reg [15:0] lc_2_d;
-    reg [15:0] lc_2_q;
-    reg [15:0] lc_3_d;
-    reg [15:0] lc_3_q;
-    reg [15:0] lc_4_d;
-    reg [15:0] lc_4_q;
-    reg [15:0] lc_5_d;
-    reg [15:0] lc_5_q;
-    reg [15:0] lc_6_d;
-    reg [15:0] lc_6_q;
-    reg [15:0] lc_7_d;
-    reg [15:0] lc_7_q;
-    reg [15:0] lc_8_d;
-    reg [15:0] lc_8_q;
-    reg [15:0] lc_9_d;
-    reg [15:0] lc_9_q;
-    reg [15:0] lc_10_d;
-    reg [15:0] lc_10_q;
-    reg [15:0] lc_11_d;
-    reg [15:0] lc_11_q;
-    reg [15:0] lc_12_d;
-    reg [15:0] lc_12_q;
-    reg [15:0] lc_13_d;
-    reg [15:0] lc_13_q;
-    reg [15:0] lc_14_d;
-    reg [15:0] lc_14_q;
-    reg [15:0] lc_15_d;
-    reg [15:0] lc_15_q;
-    reg [15:0] lc_16_d;
-    reg [15:0] lc_16_q;
-    reg [15:0] lc_17_d;
-    reg [15:0] lc_17_q;
-    reg [15:0] lc_18_d;
-    reg [15:0] lc_18_q;
-    reg [15:0] lc_19_d;
-    reg [15:0] lc_19_q;
-    reg [15:0] lc_20_d;
-    reg [15:0] lc_20_q;
-    reg [15:0] lc_21_d;
-    reg [15:0] lc_21_q;
-    reg [15:0] lc_22_d;
-    reg [15:0] lc_22_q;
-    reg [15:0] lc_23_d;
-    reg [15:0] lc_23_q;
-    reg [15:0] lc_24_d;
-    reg [15:0] lc_24_q;
-    reg [15:0] lc_25_d;
-    reg [15:0] lc_25_q;
-    reg [15:0] lc_26_d;
-    reg [15:0] lc_26_q;
-    reg [15:0] lc_27_d;
-    reg [15:0] lc_27_q;
-    reg [15:0] lc_28_d;
-    reg [15:0] lc_28_q;
-    reg [15:0] lc_29_d;
-    reg [15:0] lc_29_q;
-    reg [15:0] lc_30_d;
-    reg [15:0] lc_30_q;
-    reg [7:0] ld_0_d;
-    reg [7:0] ld_0_q;
-    reg [7:0] ld_1_d;
-    reg [7:0] ld_1_q;
-    reg [7:0] ld_2_d;
-    reg [7:0] ld_2_q;
-    reg [7:0] ld_3_d;
-    reg [7:0] ld_3_q;
-    reg [7:0] ld_4_d;
-    reg [7:0] ld_4_q;
-    reg [7:0] ld_5_d;
-    reg [7:0] ld_5_q;
-    reg [7:0] ld_6_d;
-    reg [7:0] ld_6_q;
-    reg [7:0] ld_7_d;
-    reg [7:0] ld_7_q;
-    reg [7:0] ld_8_d;
-    reg [7:0] ld_8_q;
-    reg [7:0] ld_9_d;
-    reg [7:0] ld_9_q;
-    reg [7:0] ld_10_d;
-    reg [7:0] ld_10_q;
-    reg [7:0] ld_11_d;
-    reg [7:0] ld_11_q;
-    reg [7:0] ld_12_d;
-    reg [7:0] ld_12_q;
-    reg [7:0] ld_13_d;
-    reg [7:0] ld_13_q;
-    reg [7:0] ld_14_d;
-    reg [7:0] ld_14_q;
-    reg [7:0] ld_15_d;
-    reg [7:0] ld_15_q;
-    reg [7:0] ld_16_d;
-    reg [7:0] ld_16_q;
-    reg [7:0] ld_17_d;
-    reg [7:0] ld_17_q;
-    reg [7:0] ld_18_d;
-    reg [7:0] ld_18_q;
-    reg [7:0] ld_19_d;
-    reg [7:0] ld_19_q;
-    reg [7:0] ld_20_d;
-    reg [7:0] ld_20_q;
-    reg [7:0] ld_21_d;
-    reg [7:0] ld_21_q;
-    reg [7:0] ld_22_d;
-    reg [7:0] ld_22_q;
-    reg [7:0] ld_23_d;
-    reg [7:0] ld_23_q;
-    reg [7:0] ld_24_d;
-    reg [7:0] ld_24_q;
-    reg [7:0] ld_25_d;
-    reg [7:0] ld_25_q;
-    reg [7:0] ld_26_d;
-    reg [7:0] ld_26_q;
-    reg [7:0] ld_27_d;
-    reg [7:0] ld_27_q;
-    reg [7:0] ld_28_d;
-    reg [7:0] ld_28_q;
-    reg [7:0] ld_29_d;
-    reg [7:0] ld_29_q;
-    reg [7:0] ld_30_d;
-    reg [7:0] ld_30_q;
-    reg [15:0] rc_0_d;
-    reg [15:0] rc_0_q;
-    reg [15:0] rc_1_d;
-    reg [15:0] rc_1_q;
-    reg [15:0] rc_2_d;
-    reg [15:0] rc_2_q;
-    reg [15:0] rc_3_d;
-    reg [15:0] rc_3_q;
-    reg [15:0] rc_4_d;
-    reg [15:0] rc_4_q;
-    reg [15:0] rc_5_d;
-    reg [15:0] rc_5_q;
-    reg [15:0] rc_6_d;
-    reg [15:0] rc_6_q;
-    reg [15:0] rc_7_d;
-    reg [15:0] rc_7_q;
-    reg [15:0] rc_8_d;
-    reg [15:0] rc_8_q;
-    reg [15:0] rc_9_d;
-    reg [15:0] rc_9_q;
-    reg [15:0] rc_10_d;
-    reg [15:0] rc_10_q;
-    reg [15:0] rc_11_d;
-    reg [15:0] rc_11_q;
-    reg [15:0] rc_12_d;
-    reg [15:0] rc_12_q;
-    reg [15:0] rc_13_d;
-    reg [15:0] rc_13_q;
-    reg [15:0] rc_14_d;
-    reg [15:0] rc_14_q;
-    reg [15:0] rc_15_d;
-    reg [15:0] rc_15_q;
-    reg [15:0] rc_16_d;
-    reg [15:0] rc_16_q;
-    reg [15:0] rc_17_d;
-    reg [15:0] rc_17_q;
-    reg [15:0] rc_18_d;
-    reg [15:0] rc_18_q;
-    reg [15:0] rc_19_d;
-    reg [15:0] rc_19_q;
-    reg [15:0] rc_20_d;
-    reg [15:0] rc_20_q;
-    reg [15:0] rc_21_d;
-    reg [15:0] rc_21_q;
-    reg [15:0] rc_22_d;
-    reg [15:0] rc_22_q;
-    reg [15:0] rc_23_d;
-    reg [15:0] rc_23_q;
-    reg [15:0] rc_24_d;
-    reg [15:0] rc_24_q;
-    reg [15:0] rc_25_d;
-    reg [15:0] rc_25_q;
-    reg [15:0] rc_26_d;
-    reg [15:0] rc_26_q;
-    reg [15:0] rc_27_d;
-    reg [15:0] rc_27_q;
-    reg [15:0] rc_28_d;
-    reg [15:0] rc_28_q;
-    reg [15:0] rc_29_d;
-    reg [15:0] rc_29_q;
-    reg [15:0] rc_30_d;
-    reg [15:0] rc_30_q;
-    reg [7:0] rd_0_d;
-    reg [7:0] rd_0_q;
-    reg [7:0] rd_1_d;
-    reg [7:0] rd_1_q;
-    reg [7:0] rd_2_d;
-    reg [7:0] rd_2_q;
-    reg [7:0] rd_3_d;
-    reg [7:0] rd_3_q;
-    reg [7:0] rd_4_d;
-    reg [7:0] rd_4_q;
-    reg [7:0] rd_5_d;
-    reg [7:0] rd_5_q;
-    reg [7:0] rd_6_d;
-    reg [7:0] rd_6_q;
-    reg [7:0] rd_7_d;
-    reg [7:0] rd_7_q;
-    reg [7:0] rd_8_d;
-    reg [7:0] rd_8_q;
-    reg [7:0] rd_9_d;
-    reg [7:0] rd_9_q;
-    reg [7:0] rd_10_d;
-    reg [7:0] rd_10_q;
-    reg [7:0] rd_11_d;
-    reg [7:0] rd_11_q;
-    reg [7:0] rd_12_d;
-    reg [7:0] rd_12_q;
-    reg [7:0] rd_13_d;
-    reg [7:0] rd_13_q;
-    reg [7:0] rd_14_d;
-    reg [7:0] rd_14_q;
-    reg [7:0] rd_15_d;
-    reg [7:0] rd_15_q;
-    reg [7:0] rd_16_d;
-    reg [7:0] rd_16_q;
-    reg [7:0] rd_17_d;
-    reg [7:0] rd_17_q;
-    reg [7:0] rd_18_d;
-    reg [7:0] rd_18_q;
-    reg [7:0] rd_19_d;
-    reg [7:0] rd_19_q;
-    reg [7:0] rd_20_d;
-    reg [7:0] rd_20_q;
-    reg [7:0] rd_21_d;
-    reg [7:0] rd_21_q;
-    reg [7:0] rd_22_d;
-    reg [7:0] rd_22_q;
-    reg [7:0] rd_23_d;
-    reg [7:0] rd_23_q;
-    reg [7:0] rd_24_d;
-    reg [7:0] rd_24_q;
-    reg [7:0] rd_25_d;
-    reg [7:0] rd_25_q;
-    reg [7:0] rd_26_d;
-    reg [7:0] rd_26_q;
-    reg [7:0] rd_27_d;
-    reg [7:0] rd_27_q;
-    reg [7:0] rd_28_d;
-    reg [7:0] rd_28_q;
-    reg [7:0] rd_29_d;
-    reg [7:0] rd_29_q;
-    reg [7:0] rd_30_d;
-    reg [7:0] rd_30_q;
-    reg f_push_0_d;
-    reg f_push_0_q;
-    reg f_push_1_d;
-    reg f_push_1_q;
-    reg f_push_2_d;
-    reg f_push_2_q;
-    reg f_push_3_d;
-    reg f_push_3_q;
-    reg f_push_4_d;
-    reg f_push_4_q;
-    reg f_emit_0_d;
-    reg f_emit_0_q;
-    reg f_emit_1_d;
-    reg f_emit_1_q;
-    reg f_emit_2_d;
-    reg f_emit_2_q;
-    reg f_emit_3_d;
-    reg f_emit_3_q;
-    reg f_emit_4_d;
-    reg f_emit_4_q;
-    reg f_sof_0_d;
-    reg f_sof_0_q;
-    reg f_sof_1_d;
-    reg f_sof_1_q;
-    reg f_sof_2_d;
-    reg f_sof_2_q;
-    reg f_sof_3_d;
-    reg f_sof_3_q;
-    reg f_sof_4_d;
-    reg f_sof_4_q;
-    reg f_eol_0_d;
-    reg f_eol_0_q;
-    reg f_eol_1_d;
-    reg f_eol_1_q;
-    reg f_eol_2_d;
-    reg f_eol_2_q;
-    reg f_eol_3_d;
-    reg f_eol_3_q;
-    reg f_eol_4_d;
-    reg f_eol_4_q;
-    reg [7:0] dl_0_d;
-    reg [7:0] dl_0_q;
-    reg [7:0] dl_1_d;
-    reg [7:0] dl_1_q;
-    reg [7:0] dl_2_d;
-    reg [7:0] dl_2_q;
-    reg [7:0] dl_3_d;
-    reg [7:0] dl_3_q;
-    reg [7:0] dl_4_d;
-    reg [7:0] dl_4_q;
-    reg [7:0] dl_5_d;
-    reg [7:0] dl_5_q;
-    reg [7:0] dl_6_d;
-    reg [7:0] dl_6_q;
-    reg [7:0] dl_7_d;
-    reg [7:0] dl_7_q;
-    reg [7:0] dl_8_d;
-    reg [7:0] dl_8_q;
-    reg [7:0] dl_9_d;
-    reg [7:0] dl_9_q;
-    reg [7:0] dl_10_d;
-    reg [7:0] dl_10_q;
-    reg [7:0] dl_11_d;
-    reg [7:0] dl_11_q;
-    reg [7:0] dl_12_d;
-    reg [7:0] dl_12_q;
-    reg [7:0] dl_13_d;
-    reg [7:0] dl_13_q;
-    reg [7:0] dl_14_d;
-    reg [7:0] dl_14_q;
-    reg [7:0] dl_15_d;
-    reg [7:0] dl_15_q;
-    reg [7:0] dl_16_d;
-    reg [7:0] dl_16_q;
-    reg [7:0] dl_17_d;
-    reg [7:0] dl_17_q;
-    reg [7:0] dl_18_d;
-    reg [7:0] dl_18_q;
-    reg [7:0] dl_19_d;
-    reg [7:0] dl_19_q;
-    reg [7:0] dl_20_d;
-    reg [7:0] dl_20_q;
-    reg [7:0] dl_21_d;
-    reg [7:0] dl_21_q;
-    reg [7:0] dl_22_d;
-    reg [7:0] dl_22_q;
-    reg [7:0] dl_23_d;
-    reg [7:0] dl_23_q;
-    reg [7:0] dl_24_d;
-    reg [7:0] dl_24_q;
-    reg [7:0] dl_25_d;
-    reg [7:0] dl_25_q;
-    reg [7:0] dl_26_d;
-    reg [7:0] dl_26_q;
-    reg [7:0] dl_27_d;
-    reg [7:0] dl_27_q;
-    reg [7:0] dl_28_d;
-    reg [7:0] dl_28_q;
-    reg [7:0] dl_29_d;
-    reg [7:0] dl_29_q;
-    reg [7:0] dl_30_d;
-    reg [7:0] dl_30_q;
+    reg [495:0] lc_d;
+    reg [495:0] lc_q;
+    reg [247:0] ld_d;
+    reg [247:0] ld_q;
+    reg [495:0] rc_d;
+    reg [495:0] rc_q;
+    reg [247:0] rd_d;
+    reg [247:0] rd_q;
+    reg [4:0] f_push_d;
+    reg [4:0] f_push_q;
+    reg [4:0] f_emit_d;
+    reg [4:0] f_emit_q;
+    reg [4:0] f_sof_d;
+    reg [4:0] f_sof_q;
+    reg [4:0] f_eol_d;
+    reg [4:0] f_eol_q;
+    reg [247:0] dl_d;
+    reg [247:0] dl_q;
     reg ov_d;
     reg ov_q;
     reg osof_d;
@@ -540,6 +86,10 @@ module core32_winner_take_all (
     reg oeol_q;
     reg [15:0] od_d;
     reg [15:0] od_q;
+    integer k;
+    integer d;
+    integer n;
+    integer j;
 
     core32_skew_delay skew_0 (
         .clock(clock),
@@ -558,212 +108,16 @@ module core32_winner_take_all (
         s0_q <= s0_d;
         l0_q <= l0_d;
         q0_q <= q0_d;
-        mask_0_q <= mask_0_d;
-        mask_1_q <= mask_1_d;
-        mask_2_q <= mask_2_d;
-        mask_3_q <= mask_3_d;
-        mask_4_q <= mask_4_d;
-        mask_5_q <= mask_5_d;
-        mask_6_q <= mask_6_d;
-        mask_7_q <= mask_7_d;
-        mask_8_q <= mask_8_d;
-        mask_9_q <= mask_9_d;
-        mask_10_q <= mask_10_d;
-        mask_11_q <= mask_11_d;
-        mask_12_q <= mask_12_d;
-        mask_13_q <= mask_13_d;
-        mask_14_q <= mask_14_d;
-        mask_15_q <= mask_15_d;
-        mask_16_q <= mask_16_d;
-        mask_17_q <= mask_17_d;
-        mask_18_q <= mask_18_d;
-        mask_19_q <= mask_19_d;
-        mask_20_q <= mask_20_d;
-        mask_21_q <= mask_21_d;
-        mask_22_q <= mask_22_d;
-        mask_23_q <= mask_23_d;
-        mask_24_q <= mask_24_d;
-        mask_25_q <= mask_25_d;
-        mask_26_q <= mask_26_d;
-        mask_27_q <= mask_27_d;
-        mask_28_q <= mask_28_d;
-        mask_29_q <= mask_29_d;
-        mask_30_q <= mask_30_d;
-        lc_0_q <= lc_0_d;
-        lc_1_q <= lc_1_d;
-        lc_2_q <= lc_2_d;
-        lc_3_q <= lc_3_d;
-        lc_4_q <= lc_4_d;
-        lc_5_q <= lc_5_d;
-        lc_6_q <= lc_6_d;
-        lc_7_q <= lc_7_d;
-        lc_8_q <= lc_8_d;
-        lc_9_q <= lc_9_d;
-        lc_10_q <= lc_10_d;
-        lc_11_q <= lc_11_d;
-        lc_12_q <= lc_12_d;
-        lc_13_q <= lc_13_d;
-        lc_14_q <= lc_14_d;
-        lc_15_q <= lc_15_d;
-        lc_16_q <= lc_16_d;
-        lc_17_q <= lc_17_d;
-        lc_18_q <= lc_18_d;
-        lc_19_q <= lc_19_d;
-        lc_20_q <= lc_20_d;
-        lc_21_q <= lc_21_d;
-        lc_22_q <= lc_22_d;
-        lc_23_q <= lc_23_d;
-        lc_24_q <= lc_24_d;
-        lc_25_q <= lc_25_d;
-        lc_26_q <= lc_26_d;
-        lc_27_q <= lc_27_d;
-        lc_28_q <= lc_28_d;
-        lc_29_q <= lc_29_d;
-        lc_30_q <= lc_30_d;
-        ld_0_q <= ld_0_d;
-        ld_1_q <= ld_1_d;
-        ld_2_q <= ld_2_d;
-        ld_3_q <= ld_3_d;
-        ld_4_q <= ld_4_d;
-        ld_5_q <= ld_5_d;
-        ld_6_q <= ld_6_d;
-        ld_7_q <= ld_7_d;
-        ld_8_q <= ld_8_d;
-        ld_9_q <= ld_9_d;
-        ld_10_q <= ld_10_d;
-        ld_11_q <= ld_11_d;
-        ld_12_q <= ld_12_d;
-        ld_13_q <= ld_13_d;
-        ld_14_q <= ld_14_d;
-        ld_15_q <= ld_15_d;
-        ld_16_q <= ld_16_d;
-        ld_17_q <= ld_17_d;
-        ld_18_q <= ld_18_d;
-        ld_19_q <= ld_19_d;
-        ld_20_q <= ld_20_d;
-        ld_21_q <= ld_21_d;
-        ld_22_q <= ld_22_d;
-        ld_23_q <= ld_23_d;
-        ld_24_q <= ld_24_d;
-        ld_25_q <= ld_25_d;
-        ld_26_q <= ld_26_d;
-        ld_27_q <= ld_27_d;
-        ld_28_q <= ld_28_d;
-        ld_29_q <= ld_29_d;
-        ld_30_q <= ld_30_d;
-        rc_0_q <= rc_0_d;
-        rc_1_q <= rc_1_d;
-        rc_2_q <= rc_2_d;
-        rc_3_q <= rc_3_d;
-        rc_4_q <= rc_4_d;
-        rc_5_q <= rc_5_d;
-        rc_6_q <= rc_6_d;
-        rc_7_q <= rc_7_d;
-        rc_8_q <= rc_8_d;
-        rc_9_q <= rc_9_d;
-        rc_10_q <= rc_10_d;
-        rc_11_q <= rc_11_d;
-        rc_12_q <= rc_12_d;
-        rc_13_q <= rc_13_d;
-        rc_14_q <= rc_14_d;
-        rc_15_q <= rc_15_d;
-        rc_16_q <= rc_16_d;
-        rc_17_q <= rc_17_d;
-        rc_18_q <= rc_18_d;
-        rc_19_q <= rc_19_d;
-        rc_20_q <= rc_20_d;
-        rc_21_q <= rc_21_d;
-        rc_22_q <= rc_22_d;
-        rc_23_q <= rc_23_d;
-        rc_24_q <= rc_24_d;
-        rc_25_q <= rc_25_d;
-        rc_26_q <= rc_26_d;
-        rc_27_q <= rc_27_d;
-        rc_28_q <= rc_28_d;
-        rc_29_q <= rc_29_d;
-        rc_30_q <= rc_30_d;
-        rd_0_q <= rd_0_d;
-        rd_1_q <= rd_1_d;
-        rd_2_q <= rd_2_d;
-        rd_3_q <= rd_3_d;
-        rd_4_q <= rd_4_d;
-        rd_5_q <= rd_5_d;
-        rd_6_q <= rd_6_d;
-        rd_7_q <= rd_7_d;
-        rd_8_q <= rd_8_d;
-        rd_9_q <= rd_9_d;
-        rd_10_q <= rd_10_d;
-        rd_11_q <= rd_11_d;
-        rd_12_q <= rd_12_d;
-        rd_13_q <= rd_13_d;
-        rd_14_q <= rd_14_d;
-        rd_15_q <= rd_15_d;
-        rd_16_q <= rd_16_d;
-        rd_17_q <= rd_17_d;
-        rd_18_q <= rd_18_d;
-        rd_19_q <= rd_19_d;
-        rd_20_q <= rd_20_d;
-        rd_21_q <= rd_21_d;
-        rd_22_q <= rd_22_d;
-        rd_23_q <= rd_23_d;
-        rd_24_q <= rd_24_d;
-        rd_25_q <= rd_25_d;
-        rd_26_q <= rd_26_d;
-        rd_27_q <= rd_27_d;
-        rd_28_q <= rd_28_d;
-        rd_29_q <= rd_29_d;
-        rd_30_q <= rd_30_d;
-        f_push_0_q <= f_push_0_d;
-        f_push_1_q <= f_push_1_d;
-        f_push_2_q <= f_push_2_d;
-        f_push_3_q <= f_push_3_d;
-        f_push_4_q <= f_push_4_d;
-        f_emit_0_q <= f_emit_0_d;
-        f_emit_1_q <= f_emit_1_d;
-        f_emit_2_q <= f_emit_2_d;
-        f_emit_3_q <= f_emit_3_d;
-        f_emit_4_q <= f_emit_4_d;
-        f_sof_0_q <= f_sof_0_d;
-        f_sof_1_q <= f_sof_1_d;
-        f_sof_2_q <= f_sof_2_d;
-        f_sof_3_q <= f_sof_3_d;
-        f_sof_4_q <= f_sof_4_d;
-        f_eol_0_q <= f_eol_0_d;
-        f_eol_1_q <= f_eol_1_d;
-        f_eol_2_q <= f_eol_2_d;
-        f_eol_3_q <= f_eol_3_d;
-        f_eol_4_q <= f_eol_4_d;
-        dl_0_q <= dl_0_d;
-        dl_1_q <= dl_1_d;
-        dl_2_q <= dl_2_d;
-        dl_3_q <= dl_3_d;
-        dl_4_q <= dl_4_d;
-        dl_5_q <= dl_5_d;
-        dl_6_q <= dl_6_d;
-        dl_7_q <= dl_7_d;
-        dl_8_q <= dl_8_d;
-        dl_9_q <= dl_9_d;
-        dl_10_q <= dl_10_d;
-        dl_11_q <= dl_11_d;
-        dl_12_q <= dl_12_d;
-        dl_13_q <= dl_13_d;
-        dl_14_q <= dl_14_d;
-        dl_15_q <= dl_15_d;
-        dl_16_q <= dl_16_d;
-        dl_17_q <= dl_17_d;
-        dl_18_q <= dl_18_d;
-        dl_19_q <= dl_19_d;
-        dl_20_q <= dl_20_d;
-        dl_21_q <= dl_21_d;
-        dl_22_q <= dl_22_d;
-        dl_23_q <= dl_23_d;
-        dl_24_q <= dl_24_d;
-        dl_25_q <= dl_25_d;
-        dl_26_q <= dl_26_d;
-        dl_27_q <= dl_27_d;
-        dl_28_q <= dl_28_d;
-        dl_29_q <= dl_29_d;
-        dl_30_q <= dl_30_d;
+        mask_q <= mask_d;
+        lc_q <= lc_d;
+        ld_q <= ld_d;
+        rc_q <= rc_d;
+        rd_q <= rd_d;
+        f_push_q <= f_push_d;
+        f_emit_q <= f_emit_d;
+        f_sof_q <= f_sof_d;
+        f_eol_q <= f_eol_d;
+        dl_q <= dl_d;
         ov_q <= ov_d;
         osof_q <= osof_d;
         oeol_q <= oeol_d;
@@ -784,212 +138,16 @@ module core32_winner_take_all (
         osof_d = osof_q;
         oeol_d = oeol_q;
         od_d = od_q;
-        mask_0_d = mask_0_q;
-        mask_1_d = mask_1_q;
-        mask_2_d = mask_2_q;
-        mask_3_d = mask_3_q;
-        mask_4_d = mask_4_q;
-        mask_5_d = mask_5_q;
-        mask_6_d = mask_6_q;
-        mask_7_d = mask_7_q;
-        mask_8_d = mask_8_q;
-        mask_9_d = mask_9_q;
-        mask_10_d = mask_10_q;
-        mask_11_d = mask_11_q;
-        mask_12_d = mask_12_q;
-        mask_13_d = mask_13_q;
-        mask_14_d = mask_14_q;
-        mask_15_d = mask_15_q;
-        mask_16_d = mask_16_q;
-        mask_17_d = mask_17_q;
-        mask_18_d = mask_18_q;
-        mask_19_d = mask_19_q;
-        mask_20_d = mask_20_q;
-        mask_21_d = mask_21_q;
-        mask_22_d = mask_22_q;
-        mask_23_d = mask_23_q;
-        mask_24_d = mask_24_q;
-        mask_25_d = mask_25_q;
-        mask_26_d = mask_26_q;
-        mask_27_d = mask_27_q;
-        mask_28_d = mask_28_q;
-        mask_29_d = mask_29_q;
-        mask_30_d = mask_30_q;
-        dl_0_d = dl_0_q;
-        dl_1_d = dl_1_q;
-        dl_2_d = dl_2_q;
-        dl_3_d = dl_3_q;
-        dl_4_d = dl_4_q;
-        dl_5_d = dl_5_q;
-        dl_6_d = dl_6_q;
-        dl_7_d = dl_7_q;
-        dl_8_d = dl_8_q;
-        dl_9_d = dl_9_q;
-        dl_10_d = dl_10_q;
-        dl_11_d = dl_11_q;
-        dl_12_d = dl_12_q;
-        dl_13_d = dl_13_q;
-        dl_14_d = dl_14_q;
-        dl_15_d = dl_15_q;
-        dl_16_d = dl_16_q;
-        dl_17_d = dl_17_q;
-        dl_18_d = dl_18_q;
-        dl_19_d = dl_19_q;
-        dl_20_d = dl_20_q;
-        dl_21_d = dl_21_q;
-        dl_22_d = dl_22_q;
-        dl_23_d = dl_23_q;
-        dl_24_d = dl_24_q;
-        dl_25_d = dl_25_q;
-        dl_26_d = dl_26_q;
-        dl_27_d = dl_27_q;
-        dl_28_d = dl_28_q;
-        dl_29_d = dl_29_q;
-        dl_30_d = dl_30_q;
-        lc_0_d = lc_0_q;
-        ld_0_d = ld_0_q;
-        lc_1_d = lc_1_q;
-        ld_1_d = ld_1_q;
-        lc_2_d = lc_2_q;
-        ld_2_d = ld_2_q;
-        lc_3_d = lc_3_q;
-        ld_3_d = ld_3_q;
-        lc_4_d = lc_4_q;
-        ld_4_d = ld_4_q;
-        lc_5_d = lc_5_q;
-        ld_5_d = ld_5_q;
-        lc_6_d = lc_6_q;
-        ld_6_d = ld_6_q;
-        lc_7_d = lc_7_q;
-        ld_7_d = ld_7_q;
-        lc_8_d = lc_8_q;
-        ld_8_d = ld_8_q;
-        lc_9_d = lc_9_q;
-        ld_9_d = ld_9_q;
-        lc_10_d = lc_10_q;
-        ld_10_d = ld_10_q;
-        lc_11_d = lc_11_q;
-        ld_11_d = ld_11_q;
-        lc_12_d = lc_12_q;
-        ld_12_d = ld_12_q;
-        lc_13_d = lc_13_q;
-        ld_13_d = ld_13_q;
-        lc_14_d = lc_14_q;
-        ld_14_d = ld_14_q;
-        lc_15_d = lc_15_q;
-        ld_15_d = ld_15_q;
-        lc_16_d = lc_16_q;
-        ld_16_d = ld_16_q;
-        lc_17_d = lc_17_q;
-        ld_17_d = ld_17_q;
-        lc_18_d = lc_18_q;
-        ld_18_d = ld_18_q;
-        lc_19_d = lc_19_q;
-        ld_19_d = ld_19_q;
-        lc_20_d = lc_20_q;
-        ld_20_d = ld_20_q;
-        lc_21_d = lc_21_q;
-        ld_21_d = ld_21_q;
-        lc_22_d = lc_22_q;
-        ld_22_d = ld_22_q;
-        lc_23_d = lc_23_q;
-        ld_23_d = ld_23_q;
-        lc_24_d = lc_24_q;
-        ld_24_d = ld_24_q;
-        lc_25_d = lc_25_q;
-        ld_25_d = ld_25_q;
-        lc_26_d = lc_26_q;
-        ld_26_d = ld_26_q;
-        lc_27_d = lc_27_q;
-        ld_27_d = ld_27_q;
-        lc_28_d = lc_28_q;
-        ld_28_d = ld_28_q;
-        lc_29_d = lc_29_q;
-        ld_29_d = ld_29_q;
-        lc_30_d = lc_30_q;
-        ld_30_d = ld_30_q;
-        rc_0_d = rc_0_q;
-        rd_0_d = rd_0_q;
-        rc_1_d = rc_1_q;
-        rd_1_d = rd_1_q;
-        rc_2_d = rc_2_q;
-        rd_2_d = rd_2_q;
-        rc_3_d = rc_3_q;
-        rd_3_d = rd_3_q;
-        rc_4_d = rc_4_q;
-        rd_4_d = rd_4_q;
-        rc_5_d = rc_5_q;
-        rd_5_d = rd_5_q;
-        rc_6_d = rc_6_q;
-        rd_6_d = rd_6_q;
-        rc_7_d = rc_7_q;
-        rd_7_d = rd_7_q;
-        rc_8_d = rc_8_q;
-        rd_8_d = rd_8_q;
-        rc_9_d = rc_9_q;
-        rd_9_d = rd_9_q;
-        rc_10_d = rc_10_q;
-        rd_10_d = rd_10_q;
-        rc_11_d = rc_11_q;
-        rd_11_d = rd_11_q;
-        rc_12_d = rc_12_q;
-        rd_12_d = rd_12_q;
-        rc_13_d = rc_13_q;
-        rd_13_d = rd_13_q;
-        rc_14_d = rc_14_q;
-        rd_14_d = rd_14_q;
-        rc_15_d = rc_15_q;
-        rd_15_d = rd_15_q;
-        rc_16_d = rc_16_q;
-        rd_16_d = rd_16_q;
-        rc_17_d = rc_17_q;
-        rd_17_d = rd_17_q;
-        rc_18_d = rc_18_q;
-        rd_18_d = rd_18_q;
-        rc_19_d = rc_19_q;
-        rd_19_d = rd_19_q;
-        rc_20_d = rc_20_q;
-        rd_20_d = rd_20_q;
-        rc_21_d = rc_21_q;
-        rd_21_d = rd_21_q;
-        rc_22_d = rc_22_q;
-        rd_22_d = rd_22_q;
-        rc_23_d = rc_23_q;
-        rd_23_d = rd_23_q;
-        rc_24_d = rc_24_q;
-        rd_24_d = rd_24_q;
-        rc_25_d = rc_25_q;
-        rd_25_d = rd_25_q;
-        rc_26_d = rc_26_q;
-        rd_26_d = rd_26_q;
-        rc_27_d = rc_27_q;
-        rd_27_d = rd_27_q;
-        rc_28_d = rc_28_q;
-        rd_28_d = rd_28_q;
-        rc_29_d = rc_29_q;
-        rd_29_d = rd_29_q;
-        rc_30_d = rc_30_q;
-        rd_30_d = rd_30_q;
-        f_push_0_d = f_push_0_q;
-        f_emit_0_d = f_emit_0_q;
-        f_sof_0_d = f_sof_0_q;
-        f_eol_0_d = f_eol_0_q;
-        f_push_1_d = f_push_1_q;
-        f_emit_1_d = f_emit_1_q;
-        f_sof_1_d = f_sof_1_q;
-        f_eol_1_d = f_eol_1_q;
-        f_push_2_d = f_push_2_q;
-        f_emit_2_d = f_emit_2_q;
-        f_sof_2_d = f_sof_2_q;
-        f_eol_2_d = f_eol_2_q;
-        f_push_3_d = f_push_3_q;
-        f_emit_3_d = f_emit_3_q;
-        f_sof_3_d = f_sof_3_q;
-        f_eol_3_d = f_eol_3_q;
-        f_push_4_d = f_push_4_q;
-        f_emit_4_d = f_emit_4_q;
-        f_sof_4_d = f_sof_4_q;
-        f_eol_4_d = f_eol_4_q;
+        mask_d = mask_q;
+        dl_d = dl_q;
+        lc_d = lc_q;
+        ld_d = ld_q;
+        rc_d = rc_q;
+        rd_d = rd_q;
+        f_push_d = f_push_q;
+        f_emit_d = f_emit_q;
+        f_sof_d = f_sof_q;
+        f_eol_d = f_eol_q;
         en = (~ov_q) || out_ready;
         in_ready = en;
         fire = in_valid && en;
@@ -1026,37 +184,10 @@ module core32_winner_take_all (
                 tail_d = 1'b1;
                 tc_d = 8'd0;
             end
-            mask_0_d = emit_tail && mask_1_q;
-            mask_1_d = emit_tail && mask_2_q;
-            mask_2_d = emit_tail && mask_3_q;
-            mask_3_d = emit_tail && mask_4_q;
-            mask_4_d = emit_tail && mask_5_q;
-            mask_5_d = emit_tail && mask_6_q;
-            mask_6_d = emit_tail && mask_7_q;
-            mask_7_d = emit_tail && mask_8_q;
-            mask_8_d = emit_tail && mask_9_q;
-            mask_9_d = emit_tail && mask_10_q;
-            mask_10_d = emit_tail && mask_11_q;
-            mask_11_d = emit_tail && mask_12_q;
-            mask_12_d = emit_tail && mask_13_q;
-            mask_13_d = emit_tail && mask_14_q;
-            mask_14_d = emit_tail && mask_15_q;
-            mask_15_d = emit_tail && mask_16_q;
-            mask_16_d = emit_tail && mask_17_q;
-            mask_17_d = emit_tail && mask_18_q;
-            mask_18_d = emit_tail && mask_19_q;
-            mask_19_d = emit_tail && mask_20_q;
-            mask_20_d = emit_tail && mask_21_q;
-            mask_21_d = emit_tail && mask_22_q;
-            mask_22_d = emit_tail && mask_23_q;
-            mask_23_d = emit_tail && mask_24_q;
-            mask_24_d = emit_tail && mask_25_q;
-            mask_25_d = emit_tail && mask_26_q;
-            mask_26_d = emit_tail && mask_27_q;
-            mask_27_d = emit_tail && mask_28_q;
-            mask_28_d = emit_tail && mask_29_q;
-            mask_29_d = emit_tail && mask_30_q;
-            mask_30_d = emit_tail;
+            for (k = 0; k < 30; k = k + 1) begin
+                mask_d[k] = emit_tail && mask_q[k + 1];
+            end
+            mask_d[30] = emit_tail;
         end
         if (en) begin
             p0_d = push;
@@ -1067,661 +198,85 @@ module core32_winner_take_all (
         end
         skew_0_shift = en && p0_q;
         skew_0_d = q0_q;
-        leaf_l_0 = q0_q[15:0] ^ sign16;
-        leaf_l_1 = q0_q[31:16] ^ sign16;
-        leaf_l_2 = q0_q[47:32] ^ sign16;
-        leaf_l_3 = q0_q[63:48] ^ sign16;
-        leaf_l_4 = q0_q[79:64] ^ sign16;
-        leaf_l_5 = q0_q[95:80] ^ sign16;
-        leaf_l_6 = q0_q[111:96] ^ sign16;
-        leaf_l_7 = q0_q[127:112] ^ sign16;
-        leaf_l_8 = q0_q[143:128] ^ sign16;
-        leaf_l_9 = q0_q[159:144] ^ sign16;
-        leaf_l_10 = q0_q[175:160] ^ sign16;
-        leaf_l_11 = q0_q[191:176] ^ sign16;
-        leaf_l_12 = q0_q[207:192] ^ sign16;
-        leaf_l_13 = q0_q[223:208] ^ sign16;
-        leaf_l_14 = q0_q[239:224] ^ sign16;
-        leaf_l_15 = q0_q[255:240] ^ sign16;
-        leaf_l_16 = q0_q[271:256] ^ sign16;
-        leaf_l_17 = q0_q[287:272] ^ sign16;
-        leaf_l_18 = q0_q[303:288] ^ sign16;
-        leaf_l_19 = q0_q[319:304] ^ sign16;
-        leaf_l_20 = q0_q[335:320] ^ sign16;
-        leaf_l_21 = q0_q[351:336] ^ sign16;
-        leaf_l_22 = q0_q[367:352] ^ sign16;
-        leaf_l_23 = q0_q[383:368] ^ sign16;
-        leaf_l_24 = q0_q[399:384] ^ sign16;
-        leaf_l_25 = q0_q[415:400] ^ sign16;
-        leaf_l_26 = q0_q[431:416] ^ sign16;
-        leaf_l_27 = q0_q[447:432] ^ sign16;
-        leaf_l_28 = q0_q[463:448] ^ sign16;
-        leaf_l_29 = q0_q[479:464] ^ sign16;
-        leaf_l_30 = q0_q[495:480] ^ sign16;
-        leaf_l_31 = q0_q[511:496] ^ sign16;
-        leaf_r_0 = skew_0_q[15:0] ^ sign16;
-        leaf_r_1 = skew_0_q[31:16] ^ sign16;
-        if (mask_0_q) begin
-            leaf_r_1 = never;
+        for (d = 0; d < 32; d = d + 1) begin
+            leaf_l[d * 16 +: 16] = q0_q[d * 16 +: 16] ^ sign16;
         end
-        leaf_r_2 = skew_0_q[47:32] ^ sign16;
-        if (mask_1_q) begin
-            leaf_r_2 = never;
-        end
-        leaf_r_3 = skew_0_q[63:48] ^ sign16;
-        if (mask_2_q) begin
-            leaf_r_3 = never;
-        end
-        leaf_r_4 = skew_0_q[79:64] ^ sign16;
-        if (mask_3_q) begin
-            leaf_r_4 = never;
-        end
-        leaf_r_5 = skew_0_q[95:80] ^ sign16;
-        if (mask_4_q) begin
-            leaf_r_5 = never;
-        end
-        leaf_r_6 = skew_0_q[111:96] ^ sign16;
-        if (mask_5_q) begin
-            leaf_r_6 = never;
-        end
-        leaf_r_7 = skew_0_q[127:112] ^ sign16;
-        if (mask_6_q) begin
-            leaf_r_7 = never;
-        end
-        leaf_r_8 = skew_0_q[143:128] ^ sign16;
-        if (mask_7_q) begin
-            leaf_r_8 = never;
-        end
-        leaf_r_9 = skew_0_q[159:144] ^ sign16;
-        if (mask_8_q) begin
-            leaf_r_9 = never;
-        end
-        leaf_r_10 = skew_0_q[175:160] ^ sign16;
-        if (mask_9_q) begin
-            leaf_r_10 = never;
-        end
-        leaf_r_11 = skew_0_q[191:176] ^ sign16;
-        if (mask_10_q) begin
-            leaf_r_11 = never;
-        end
-        leaf_r_12 = skew_0_q[207:192] ^ sign16;
-        if (mask_11_q) begin
-            leaf_r_12 = never;
-        end
-        leaf_r_13 = skew_0_q[223:208] ^ sign16;
-        if (mask_12_q) begin
-            leaf_r_13 = never;
-        end
-        leaf_r_14 = skew_0_q[239:224] ^ sign16;
-        if (mask_13_q) begin
-            leaf_r_14 = never;
-        end
-        leaf_r_15 = skew_0_q[255:240] ^ sign16;
-        if (mask_14_q) begin
-            leaf_r_15 = never;
-        end
-        leaf_r_16 = skew_0_q[271:256] ^ sign16;
-        if (mask_15_q) begin
-            leaf_r_16 = never;
-        end
-        leaf_r_17 = skew_0_q[287:272] ^ sign16;
-        if (mask_16_q) begin
-            leaf_r_17 = never;
-        end
-        leaf_r_18 = skew_0_q[303:288] ^ sign16;
-        if (mask_17_q) begin
-            leaf_r_18 = never;
-        end
-        leaf_r_19 = skew_0_q[319:304] ^ sign16;
-        if (mask_18_q) begin
-            leaf_r_19 = never;
-        end
-        leaf_r_20 = skew_0_q[335:320] ^ sign16;
-        if (mask_19_q) begin
-            leaf_r_20 = never;
-        end
-        leaf_r_21 = skew_0_q[351:336] ^ sign16;
-        if (mask_20_q) begin
-            leaf_r_21 = never;
-        end
-        leaf_r_22 = skew_0_q[367:352] ^ sign16;
-        if (mask_21_q) begin
-            leaf_r_22 = never;
-        end
-        leaf_r_23 = skew_0_q[383:368] ^ sign16;
-        if (mask_22_q) begin
-            leaf_r_23 = never;
-        end
-        leaf_r_24 = skew_0_q[399:384] ^ sign16;
-        if (mask_23_q) begin
-            leaf_r_24 = never;
-        end
-        leaf_r_25 = skew_0_q[415:400] ^ sign16;
-        if (mask_24_q) begin
-            leaf_r_25 = never;
-        end
-        leaf_r_26 = skew_0_q[431:416] ^ sign16;
-        if (mask_25_q) begin
-            leaf_r_26 = never;
-        end
-        leaf_r_27 = skew_0_q[447:432] ^ sign16;
-        if (mask_26_q) begin
-            leaf_r_27 = never;
-        end
-        leaf_r_28 = skew_0_q[463:448] ^ sign16;
-        if (mask_27_q) begin
-            leaf_r_28 = never;
-        end
-        leaf_r_29 = skew_0_q[479:464] ^ sign16;
-        if (mask_28_q) begin
-            leaf_r_29 = never;
-        end
-        leaf_r_30 = skew_0_q[495:480] ^ sign16;
-        if (mask_29_q) begin
-            leaf_r_30 = never;
-        end
-        leaf_r_31 = skew_0_q[511:496] ^ sign16;
-        if (mask_30_q) begin
-            leaf_r_31 = never;
+        leaf_r[0 +: 16] = skew_0_q[0 +: 16] ^ sign16;
+        for (d = 1; d < 32; d = d + 1) begin
+            leaf_r[d * 16 +: 16] = skew_0_q[d * 16 +: 16] ^ sign16;
+            if (mask_q[d - 1]) begin
+                leaf_r[d * 16 +: 16] = never;
+            end
         end
         if (en) begin
-            if (leaf_l_1 < leaf_l_0) begin
-                lc_15_d = leaf_l_1;
-                ld_15_d = top_bit;
-            end else begin
-                lc_15_d = leaf_l_0;
-                ld_15_d = 8'd0;
+            for (n = 16; n < 32; n = n + 1) begin
+                if (leaf_l[n * 32 - 496 +: 16] < leaf_l[n * 32 - 512 +: 16]) begin
+                    lc_d[n * 16 - 16 +: 16] = leaf_l[n * 32 - 496 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = top_bit;
+                end else begin
+                    lc_d[n * 16 - 16 +: 16] = leaf_l[n * 32 - 512 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = 8'd0;
+                end
             end
-            if (leaf_l_3 < leaf_l_2) begin
-                lc_16_d = leaf_l_3;
-                ld_16_d = top_bit;
-            end else begin
-                lc_16_d = leaf_l_2;
-                ld_16_d = 8'd0;
+            for (n = 16; n < 32; n = n + 1) begin
+                if (leaf_r[n * 32 - 496 +: 16] < leaf_r[n * 32 - 512 +: 16]) begin
+                    rc_d[n * 16 - 16 +: 16] = leaf_r[n * 32 - 496 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = top_bit;
+                end else begin
+                    rc_d[n * 16 - 16 +: 16] = leaf_r[n * 32 - 512 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = 8'd0;
+                end
             end
-            if (leaf_l_5 < leaf_l_4) begin
-                lc_17_d = leaf_l_5;
-                ld_17_d = top_bit;
-            end else begin
-                lc_17_d = leaf_l_4;
-                ld_17_d = 8'd0;
+            for (n = 1; n < 16; n = n + 1) begin
+                if (lc_q[n * 32 +: 16] < lc_q[n * 32 - 16 +: 16]) begin
+                    lc_d[n * 16 - 16 +: 16] = lc_q[n * 32 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = (ld_q[n * 16 +: 8] >> 8'd1) | top_bit;
+                end else begin
+                    lc_d[n * 16 - 16 +: 16] = lc_q[n * 32 - 16 +: 16];
+                    ld_d[n * 8 - 8 +: 8] = ld_q[n * 16 - 8 +: 8] >> 8'd1;
+                end
             end
-            if (leaf_l_7 < leaf_l_6) begin
-                lc_18_d = leaf_l_7;
-                ld_18_d = top_bit;
-            end else begin
-                lc_18_d = leaf_l_6;
-                ld_18_d = 8'd0;
+            for (n = 1; n < 16; n = n + 1) begin
+                if (rc_q[n * 32 +: 16] < rc_q[n * 32 - 16 +: 16]) begin
+                    rc_d[n * 16 - 16 +: 16] = rc_q[n * 32 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = (rd_q[n * 16 +: 8] >> 8'd1) | top_bit;
+                end else begin
+                    rc_d[n * 16 - 16 +: 16] = rc_q[n * 32 - 16 +: 16];
+                    rd_d[n * 8 - 8 +: 8] = rd_q[n * 16 - 8 +: 8] >> 8'd1;
+                end
             end
-            if (leaf_l_9 < leaf_l_8) begin
-                lc_19_d = leaf_l_9;
-                ld_19_d = top_bit;
-            end else begin
-                lc_19_d = leaf_l_8;
-                ld_19_d = 8'd0;
+            f_push_d[0] = p0_q;
+            f_emit_d[0] = e0_q;
+            f_sof_d[0] = s0_q;
+            f_eol_d[0] = l0_q;
+            for (j = 1; j < 5; j = j + 1) begin
+                f_push_d[j] = f_push_q[j - 1];
             end
-            if (leaf_l_11 < leaf_l_10) begin
-                lc_20_d = leaf_l_11;
-                ld_20_d = top_bit;
-            end else begin
-                lc_20_d = leaf_l_10;
-                ld_20_d = 8'd0;
+            for (j = 1; j < 5; j = j + 1) begin
+                f_emit_d[j] = f_emit_q[j - 1];
             end
-            if (leaf_l_13 < leaf_l_12) begin
-                lc_21_d = leaf_l_13;
-                ld_21_d = top_bit;
-            end else begin
-                lc_21_d = leaf_l_12;
-                ld_21_d = 8'd0;
+            for (j = 1; j < 5; j = j + 1) begin
+                f_sof_d[j] = f_sof_q[j - 1];
             end
-            if (leaf_l_15 < leaf_l_14) begin
-                lc_22_d = leaf_l_15;
-                ld_22_d = top_bit;
-            end else begin
-                lc_22_d = leaf_l_14;
-                ld_22_d = 8'd0;
+            for (j = 1; j < 5; j = j + 1) begin
+                f_eol_d[j] = f_eol_q[j - 1];
             end
-            if (leaf_l_17 < leaf_l_16) begin
-                lc_23_d = leaf_l_17;
-                ld_23_d = top_bit;
-            end else begin
-                lc_23_d = leaf_l_16;
-                ld_23_d = 8'd0;
-            end
-            if (leaf_l_19 < leaf_l_18) begin
-                lc_24_d = leaf_l_19;
-                ld_24_d = top_bit;
-            end else begin
-                lc_24_d = leaf_l_18;
-                ld_24_d = 8'd0;
-            end
-            if (leaf_l_21 < leaf_l_20) begin
-                lc_25_d = leaf_l_21;
-                ld_25_d = top_bit;
-            end else begin
-                lc_25_d = leaf_l_20;
-                ld_25_d = 8'd0;
-            end
-            if (leaf_l_23 < leaf_l_22) begin
-                lc_26_d = leaf_l_23;
-                ld_26_d = top_bit;
-            end else begin
-                lc_26_d = leaf_l_22;
-                ld_26_d = 8'd0;
-            end
-            if (leaf_l_25 < leaf_l_24) begin
-                lc_27_d = leaf_l_25;
-                ld_27_d = top_bit;
-            end else begin
-                lc_27_d = leaf_l_24;
-                ld_27_d = 8'd0;
-            end
-            if (leaf_l_27 < leaf_l_26) begin
-                lc_28_d = leaf_l_27;
-                ld_28_d = top_bit;
-            end else begin
-                lc_28_d = leaf_l_26;
-                ld_28_d = 8'd0;
-            end
-            if (leaf_l_29 < leaf_l_28) begin
-                lc_29_d = leaf_l_29;
-                ld_29_d = top_bit;
-            end else begin
-                lc_29_d = leaf_l_28;
-                ld_29_d = 8'd0;
-            end
-            if (leaf_l_31 < leaf_l_30) begin
-                lc_30_d = leaf_l_31;
-                ld_30_d = top_bit;
-            end else begin
-                lc_30_d = leaf_l_30;
-                ld_30_d = 8'd0;
-            end
-            if (leaf_r_1 < leaf_r_0) begin
-                rc_15_d = leaf_r_1;
-                rd_15_d = top_bit;
-            end else begin
-                rc_15_d = leaf_r_0;
-                rd_15_d = 8'd0;
-            end
-            if (leaf_r_3 < leaf_r_2) begin
-                rc_16_d = leaf_r_3;
-                rd_16_d = top_bit;
-            end else begin
-                rc_16_d = leaf_r_2;
-                rd_16_d = 8'd0;
-            end
-            if (leaf_r_5 < leaf_r_4) begin
-                rc_17_d = leaf_r_5;
-                rd_17_d = top_bit;
-            end else begin
-                rc_17_d = leaf_r_4;
-                rd_17_d = 8'd0;
-            end
-            if (leaf_r_7 < leaf_r_6) begin
-                rc_18_d = leaf_r_7;
-                rd_18_d = top_bit;
-            end else begin
-                rc_18_d = leaf_r_6;
-                rd_18_d = 8'd0;
-            end
-            if (leaf_r_9 < leaf_r_8) begin
-                rc_19_d = leaf_r_9;
-                rd_19_d = top_bit;
-            end else begin
-                rc_19_d = leaf_r_8;
-                rd_19_d = 8'd0;
-            end
-            if (leaf_r_11 < leaf_r_10) begin
-                rc_20_d = leaf_r_11;
-                rd_20_d = top_bit;
-            end else begin
-                rc_20_d = leaf_r_10;
-                rd_20_d = 8'd0;
-            end
-            if (leaf_r_13 < leaf_r_12) begin
-                rc_21_d = leaf_r_13;
-                rd_21_d = top_bit;
-            end else begin
-                rc_21_d = leaf_r_12;
-                rd_21_d = 8'd0;
-            end
-            if (leaf_r_15 < leaf_r_14) begin
-                rc_22_d = leaf_r_15;
-                rd_22_d = top_bit;
-            end else begin
-                rc_22_d = leaf_r_14;
-                rd_22_d = 8'd0;
-            end
-            if (leaf_r_17 < leaf_r_16) begin
-                rc_23_d = leaf_r_17;
-                rd_23_d = top_bit;
-            end else begin
-                rc_23_d = leaf_r_16;
-                rd_23_d = 8'd0;
-            end
-            if (leaf_r_19 < leaf_r_18) begin
-                rc_24_d = leaf_r_19;
-                rd_24_d = top_bit;
-            end else begin
-                rc_24_d = leaf_r_18;
-                rd_24_d = 8'd0;
-            end
-            if (leaf_r_21 < leaf_r_20) begin
-                rc_25_d = leaf_r_21;
-                rd_25_d = top_bit;
-            end else begin
-                rc_25_d = leaf_r_20;
-                rd_25_d = 8'd0;
-            end
-            if (leaf_r_23 < leaf_r_22) begin
-                rc_26_d = leaf_r_23;
-                rd_26_d = top_bit;
-            end else begin
-                rc_26_d = leaf_r_22;
-                rd_26_d = 8'd0;
-            end
-            if (leaf_r_25 < leaf_r_24) begin
-                rc_27_d = leaf_r_25;
-                rd_27_d = top_bit;
-            end else begin
-                rc_27_d = leaf_r_24;
-                rd_27_d = 8'd0;
-            end
-            if (leaf_r_27 < leaf_r_26) begin
-                rc_28_d = leaf_r_27;
-                rd_28_d = top_bit;
-            end else begin
-                rc_28_d = leaf_r_26;
-                rd_28_d = 8'd0;
-            end
-            if (leaf_r_29 < leaf_r_28) begin
-                rc_29_d = leaf_r_29;
-                rd_29_d = top_bit;
-            end else begin
-                rc_29_d = leaf_r_28;
-                rd_29_d = 8'd0;
-            end
-            if (leaf_r_31 < leaf_r_30) begin
-                rc_30_d = leaf_r_31;
-                rd_30_d = top_bit;
-            end else begin
-                rc_30_d = leaf_r_30;
-                rd_30_d = 8'd0;
-            end
-            if (lc_2_q < lc_1_q) begin
-                lc_0_d = lc_2_q;
-                ld_0_d = (ld_2_q >> 8'd1) | top_bit;
-            end else begin
-                lc_0_d = lc_1_q;
-                ld_0_d = ld_1_q >> 8'd1;
-            end
-            if (lc_4_q < lc_3_q) begin
-                lc_1_d = lc_4_q;
-                ld_1_d = (ld_4_q >> 8'd1) | top_bit;
-            end else begin
-                lc_1_d = lc_3_q;
-                ld_1_d = ld_3_q >> 8'd1;
-            end
-            if (lc_6_q < lc_5_q) begin
-                lc_2_d = lc_6_q;
-                ld_2_d = (ld_6_q >> 8'd1) | top_bit;
-            end else begin
-                lc_2_d = lc_5_q;
-                ld_2_d = ld_5_q >> 8'd1;
-            end
-            if (lc_8_q < lc_7_q) begin
-                lc_3_d = lc_8_q;
-                ld_3_d = (ld_8_q >> 8'd1) | top_bit;
-            end else begin
-                lc_3_d = lc_7_q;
-                ld_3_d = ld_7_q >> 8'd1;
-            end
-            if (lc_10_q < lc_9_q) begin
-                lc_4_d = lc_10_q;
-                ld_4_d = (ld_10_q >> 8'd1) | top_bit;
-            end else begin
-                lc_4_d = lc_9_q;
-                ld_4_d = ld_9_q >> 8'd1;
-            end
-            if (lc_12_q < lc_11_q) begin
-                lc_5_d = lc_12_q;
-                ld_5_d = (ld_12_q >> 8'd1) | top_bit;
-            end else begin
-                lc_5_d = lc_11_q;
-                ld_5_d = ld_11_q >> 8'd1;
-            end
-            if (lc_14_q < lc_13_q) begin
-                lc_6_d = lc_14_q;
-                ld_6_d = (ld_14_q >> 8'd1) | top_bit;
-            end else begin
-                lc_6_d = lc_13_q;
-                ld_6_d = ld_13_q >> 8'd1;
-            end
-            if (lc_16_q < lc_15_q) begin
-                lc_7_d = lc_16_q;
-                ld_7_d = (ld_16_q >> 8'd1) | top_bit;
-            end else begin
-                lc_7_d = lc_15_q;
-                ld_7_d = ld_15_q >> 8'd1;
-            end
-            if (lc_18_q < lc_17_q) begin
-                lc_8_d = lc_18_q;
-                ld_8_d = (ld_18_q >> 8'd1) | top_bit;
-            end else begin
-                lc_8_d = lc_17_q;
-                ld_8_d = ld_17_q >> 8'd1;
-            end
-            if (lc_20_q < lc_19_q) begin
-                lc_9_d = lc_20_q;
-                ld_9_d = (ld_20_q >> 8'd1) | top_bit;
-            end else begin
-                lc_9_d = lc_19_q;
-                ld_9_d = ld_19_q >> 8'd1;
-            end
-            if (lc_22_q < lc_21_q) begin
-                lc_10_d = lc_22_q;
-                ld_10_d = (ld_22_q >> 8'd1) | top_bit;
-            end else begin
-                lc_10_d = lc_21_q;
-                ld_10_d = ld_21_q >> 8'd1;
-            end
-            if (lc_24_q < lc_23_q) begin
-                lc_11_d = lc_24_q;
-                ld_11_d = (ld_24_q >> 8'd1) | top_bit;
-            end else begin
-                lc_11_d = lc_23_q;
-                ld_11_d = ld_23_q >> 8'd1;
-            end
-            if (lc_26_q < lc_25_q) begin
-                lc_12_d = lc_26_q;
-                ld_12_d = (ld_26_q >> 8'd1) | top_bit;
-            end else begin
-                lc_12_d = lc_25_q;
-                ld_12_d = ld_25_q >> 8'd1;
-            end
-            if (lc_28_q < lc_27_q) begin
-                lc_13_d = lc_28_q;
-                ld_13_d = (ld_28_q >> 8'd1) | top_bit;
-            end else begin
-                lc_13_d = lc_27_q;
-                ld_13_d = ld_27_q >> 8'd1;
-            end
-            if (lc_30_q < lc_29_q) begin
-                lc_14_d = lc_30_q;
-                ld_14_d = (ld_30_q >> 8'd1) | top_bit;
-            end else begin
-                lc_14_d = lc_29_q;
-                ld_14_d = ld_29_q >> 8'd1;
-            end
-            if (rc_2_q < rc_1_q) begin
-                rc_0_d = rc_2_q;
-                rd_0_d = (rd_2_q >> 8'd1) | top_bit;
-            end else begin
-                rc_0_d = rc_1_q;
-                rd_0_d = rd_1_q >> 8'd1;
-            end
-            if (rc_4_q < rc_3_q) begin
-                rc_1_d = rc_4_q;
-                rd_1_d = (rd_4_q >> 8'd1) | top_bit;
-            end else begin
-                rc_1_d = rc_3_q;
-                rd_1_d = rd_3_q >> 8'd1;
-            end
-            if (rc_6_q < rc_5_q) begin
-                rc_2_d = rc_6_q;
-                rd_2_d = (rd_6_q >> 8'd1) | top_bit;
-            end else begin
-                rc_2_d = rc_5_q;
-                rd_2_d = rd_5_q >> 8'd1;
-            end
-            if (rc_8_q < rc_7_q) begin
-                rc_3_d = rc_8_q;
-                rd_3_d = (rd_8_q >> 8'd1) | top_bit;
-            end else begin
-                rc_3_d = rc_7_q;
-                rd_3_d = rd_7_q >> 8'd1;
-            end
-            if (rc_10_q < rc_9_q) begin
-                rc_4_d = rc_10_q;
-                rd_4_d = (rd_10_q >> 8'd1) | top_bit;
-            end else begin
-                rc_4_d = rc_9_q;
-                rd_4_d = rd_9_q >> 8'd1;
-            end
-            if (rc_12_q < rc_11_q) begin
-                rc_5_d = rc_12_q;
-                rd_5_d = (rd_12_q >> 8'd1) | top_bit;
-            end else begin
-                rc_5_d = rc_11_q;
-                rd_5_d = rd_11_q >> 8'd1;
-            end
-            if (rc_14_q < rc_13_q) begin
-                rc_6_d = rc_14_q;
-                rd_6_d = (rd_14_q >> 8'd1) | top_bit;
-            end else begin
-                rc_6_d = rc_13_q;
-                rd_6_d = rd_13_q >> 8'd1;
-            end
-            if (rc_16_q < rc_15_q) begin
-                rc_7_d = rc_16_q;
-                rd_7_d = (rd_16_q >> 8'd1) | top_bit;
-            end else begin
-                rc_7_d = rc_15_q;
-                rd_7_d = rd_15_q >> 8'd1;
-            end
-            if (rc_18_q < rc_17_q) begin
-                rc_8_d = rc_18_q;
-                rd_8_d = (rd_18_q >> 8'd1) | top_bit;
-            end else begin
-                rc_8_d = rc_17_q;
-                rd_8_d = rd_17_q >> 8'd1;
-            end
-            if (rc_20_q < rc_19_q) begin
-                rc_9_d = rc_20_q;
-                rd_9_d = (rd_20_q >> 8'd1) | top_bit;
-            end else begin
-                rc_9_d = rc_19_q;
-                rd_9_d = rd_19_q >> 8'd1;
-            end
-            if (rc_22_q < rc_21_q) begin
-                rc_10_d = rc_22_q;
-                rd_10_d = (rd_22_q >> 8'd1) | top_bit;
-            end else begin
-                rc_10_d = rc_21_q;
-                rd_10_d = rd_21_q >> 8'd1;
-            end
-            if (rc_24_q < rc_23_q) begin
-                rc_11_d = rc_24_q;
-                rd_11_d = (rd_24_q >> 8'd1) | top_bit;
-            end else begin
-                rc_11_d = rc_23_q;
-                rd_11_d = rd_23_q >> 8'd1;
-            end
-            if (rc_26_q < rc_25_q) begin
-                rc_12_d = rc_26_q;
-                rd_12_d = (rd_26_q >> 8'd1) | top_bit;
-            end else begin
-                rc_12_d = rc_25_q;
-                rd_12_d = rd_25_q >> 8'd1;
-            end
-            if (rc_28_q < rc_27_q) begin
-                rc_13_d = rc_28_q;
-                rd_13_d = (rd_28_q >> 8'd1) | top_bit;
-            end else begin
-                rc_13_d = rc_27_q;
-                rd_13_d = rd_27_q >> 8'd1;
-            end
-            if (rc_30_q < rc_29_q) begin
-                rc_14_d = rc_30_q;
-                rd_14_d = (rd_30_q >> 8'd1) | top_bit;
-            end else begin
-                rc_14_d = rc_29_q;
-                rd_14_d = rd_29_q >> 8'd1;
-            end
-            f_push_0_d = p0_q;
-            f_emit_0_d = e0_q;
-            f_sof_0_d = s0_q;
-            f_eol_0_d = l0_q;
-            f_push_1_d = f_push_0_q;
-            f_emit_1_d = f_emit_0_q;
-            f_sof_1_d = f_sof_0_q;
-            f_eol_1_d = f_eol_0_q;
-            f_push_2_d = f_push_1_q;
-            f_emit_2_d = f_emit_1_q;
-            f_sof_2_d = f_sof_1_q;
-            f_eol_2_d = f_eol_1_q;
-            f_push_3_d = f_push_2_q;
-            f_emit_3_d = f_emit_2_q;
-            f_sof_3_d = f_sof_2_q;
-            f_eol_3_d = f_eol_2_q;
-            f_push_4_d = f_push_3_q;
-            f_emit_4_d = f_emit_3_q;
-            f_sof_4_d = f_sof_3_q;
-            f_eol_4_d = f_eol_3_q;
         end
-        if (en && f_push_4_q) begin
-            dl_0_d = ld_0_q;
-            dl_1_d = dl_0_q;
-            dl_2_d = dl_1_q;
-            dl_3_d = dl_2_q;
-            dl_4_d = dl_3_q;
-            dl_5_d = dl_4_q;
-            dl_6_d = dl_5_q;
-            dl_7_d = dl_6_q;
-            dl_8_d = dl_7_q;
-            dl_9_d = dl_8_q;
-            dl_10_d = dl_9_q;
-            dl_11_d = dl_10_q;
-            dl_12_d = dl_11_q;
-            dl_13_d = dl_12_q;
-            dl_14_d = dl_13_q;
-            dl_15_d = dl_14_q;
-            dl_16_d = dl_15_q;
-            dl_17_d = dl_16_q;
-            dl_18_d = dl_17_q;
-            dl_19_d = dl_18_q;
-            dl_20_d = dl_19_q;
-            dl_21_d = dl_20_q;
-            dl_22_d = dl_21_q;
-            dl_23_d = dl_22_q;
-            dl_24_d = dl_23_q;
-            dl_25_d = dl_24_q;
-            dl_26_d = dl_25_q;
-            dl_27_d = dl_26_q;
-            dl_28_d = dl_27_q;
-            dl_29_d = dl_28_q;
-            dl_30_d = dl_29_q;
+        if (en && f_push_q[4]) begin
+            dl_d[0 +: 8] = ld_q[0 +: 8];
+            for (k = 1; k < 31; k = k + 1) begin
+                dl_d[k * 8 +: 8] = dl_q[k * 8 - 8 +: 8];
+            end
         end
         if (en) begin
-            ov_d = f_emit_4_q;
-            osof_d = f_sof_4_q;
-            oeol_d = f_eol_4_q;
+            ov_d = f_emit_q[4];
+            osof_d = f_sof_q[4];
+            oeol_d = f_eol_q[4];
         end
         od_l = 8'd0;
-        od_l = dl_30_q >> disp_shift;
+        od_l = dl_q[240 +: 8] >> disp_shift;
         od_r = 8'd0;
-        od_r = rd_0_q >> disp_shift;
+        od_r = rd_q[0 +: 8] >> disp_shift;
         if (en) begin
             od_d[7:0] = od_l;
             od_d[15:8] = od_r;
@@ -1732,16 +287,8 @@ module core32_winner_take_all (
             tail_d = 1'b0;
             p0_d = 1'b0;
             e0_d = 1'b0;
-            f_push_0_d = 1'b0;
-            f_emit_0_d = 1'b0;
-            f_push_1_d = 1'b0;
-            f_emit_1_d = 1'b0;
-            f_push_2_d = 1'b0;
-            f_emit_2_d = 1'b0;
-            f_push_3_d = 1'b0;
-            f_emit_3_d = 1'b0;
-            f_push_4_d = 1'b0;
-            f_emit_4_d = 1'b0;
+            f_push_d = {5{(1'b0)}};
+            f_emit_d = {5{(1'b0)}};
             ov_d = 1'b0;
         end
         out_valid = ov_q;

@@ -4,7 +4,6 @@ core32_frame_sync.v
 core32_ram_sdp.v
 core32_grey_grad.v
 core32_cost_unit.v
-core32_pack_2.v
 core32_lane_ram_tdp.v
 core32_lane_ram_sdp.v
 core32_lane_ram_sdp_2.v

@@ -70,71 +70,7 @@ module core64 (
     wire s_grey_grad_out_sof;
     wire s_grey_grad_out_eol;
     wire [81:0] s_grey_grad_out_data;
-    reg [7:0] cost_pack_parts_0;
-    reg [7:0] cost_pack_parts_1;
-    reg [7:0] cost_pack_parts_2;
-    reg [7:0] cost_pack_parts_3;
-    reg [7:0] cost_pack_parts_4;
-    reg [7:0] cost_pack_parts_5;
-    reg [7:0] cost_pack_parts_6;
-    reg [7:0] cost_pack_parts_7;
-    reg [7:0] cost_pack_parts_8;
-    reg [7:0] cost_pack_parts_9;
-    reg [7:0] cost_pack_parts_10;
-    reg [7:0] cost_pack_parts_11;
-    reg [7:0] cost_pack_parts_12;
-    reg [7:0] cost_pack_parts_13;
-    reg [7:0] cost_pack_parts_14;
-    reg [7:0] cost_pack_parts_15;
-    reg [7:0] cost_pack_parts_16;
-    reg [7:0] cost_pack_parts_17;
-    reg [7:0] cost_pack_parts_18;
-    reg [7:0] cost_pack_parts_19;
-    reg [7:0] cost_pack_parts_20;
-    reg [7:0] cost_pack_parts_21;
-    reg [7:0] cost_pack_parts_22;
-    reg [7:0] cost_pack_parts_23;
-    reg [7:0] cost_pack_parts_24;
-    reg [7:0] cost_pack_parts_25;
-    reg [7:0] cost_pack_parts_26;
-    reg [7:0] cost_pack_parts_27;
-    reg [7:0] cost_pack_parts_28;
-    reg [7:0] cost_pack_parts_29;
-    reg [7:0] cost_pack_parts_30;
-    reg [7:0] cost_pack_parts_31;
-    reg [7:0] cost_pack_parts_32;
-    reg [7:0] cost_pack_parts_33;
-    reg [7:0] cost_pack_parts_34;
-    reg [7:0] cost_pack_parts_35;
-    reg [7:0] cost_pack_parts_36;
-    reg [7:0] cost_pack_parts_37;
-    reg [7:0] cost_pack_parts_38;
-    reg [7:0] cost_pack_parts_39;
-    reg [7:0] cost_pack_parts_40;
-    reg [7:0] cost_pack_parts_41;
-    reg [7:0] cost_pack_parts_42;
-    reg [7:0] cost_pack_parts_43;
-    reg [7:0] cost_pack_parts_44;
-    reg [7:0] cost_pack_parts_45;
-    reg [7:0] cost_pack_parts_46;
-    reg [7:0] cost_pack_parts_47;
-    reg [7:0] cost_pack_parts_48;
-    reg [7:0] cost_pack_parts_49;
-    reg [7:0] cost_pack_parts_50;
-    reg [7:0] cost_pack_parts_51;
-    reg [7:0] cost_pack_parts_52;
-    reg [7:0] cost_pack_parts_53;
-    reg [7:0] cost_pack_parts_54;
-    reg [7:0] cost_pack_parts_55;
-    reg [7:0] cost_pack_parts_56;
-    reg [7:0] cost_pack_parts_57;
-    reg [7:0] cost_pack_parts_58;
-    reg [7:0] cost_pack_parts_59;
-    reg [7:0] cost_pack_parts_60;
-    reg [7:0] cost_pack_parts_61;
-    reg [7:0] cost_pack_parts_62;
-    reg [7:0] cost_pack_parts_63;
-    reg [7:0] cost_pack_parts_64;
+    reg [519:0] cost_pack_parts;
     wire [519:0] cost_pack_y;
     reg s_cvc_reset_n;
     reg s_cvc_in_valid;
@@ -259,202 +195,13 @@ module core64 (
     wire cvf_in_ready;
     reg cvf_in_sof;
     reg [7:0] cvf_in_i;
-    reg [7:0] cvf_in_cost_0;
-    reg [7:0] cvf_in_cost_1;
-    reg [7:0] cvf_in_cost_2;
-    reg [7:0] cvf_in_cost_3;
-    reg [7:0] cvf_in_cost_4;
-    reg [7:0] cvf_in_cost_5;
-    reg [7:0] cvf_in_cost_6;
-    reg [7:0] cvf_in_cost_7;
-    reg [7:0] cvf_in_cost_8;
-    reg [7:0] cvf_in_cost_9;
-    reg [7:0] cvf_in_cost_10;
-    reg [7:0] cvf_in_cost_11;
-    reg [7:0] cvf_in_cost_12;
-    reg [7:0] cvf_in_cost_13;
-    reg [7:0] cvf_in_cost_14;
-    reg [7:0] cvf_in_cost_15;
-    reg [7:0] cvf_in_cost_16;
-    reg [7:0] cvf_in_cost_17;
-    reg [7:0] cvf_in_cost_18;
-    reg [7:0] cvf_in_cost_19;
-    reg [7:0] cvf_in_cost_20;
-    reg [7:0] cvf_in_cost_21;
-    reg [7:0] cvf_in_cost_22;
-    reg [7:0] cvf_in_cost_23;
-    reg [7:0] cvf_in_cost_24;
-    reg [7:0] cvf_in_cost_25;
-    reg [7:0] cvf_in_cost_26;
-    reg [7:0] cvf_in_cost_27;
-    reg [7:0] cvf_in_cost_28;
-    reg [7:0] cvf_in_cost_29;
-    reg [7:0] cvf_in_cost_30;
-    reg [7:0] cvf_in_cost_31;
-    reg [7:0] cvf_in_cost_32;
-    reg [7:0] cvf_in_cost_33;
-    reg [7:0] cvf_in_cost_34;
-    reg [7:0] cvf_in_cost_35;
-    reg [7:0] cvf_in_cost_36;
-    reg [7:0] cvf_in_cost_37;
-    reg [7:0] cvf_in_cost_38;
-    reg [7:0] cvf_in_cost_39;
-    reg [7:0] cvf_in_cost_40;
-    reg [7:0] cvf_in_cost_41;
-    reg [7:0] cvf_in_cost_42;
-    reg [7:0] cvf_in_cost_43;
-    reg [7:0] cvf_in_cost_44;
-    reg [7:0] cvf_in_cost_45;
-    reg [7:0] cvf_in_cost_46;
-    reg [7:0] cvf_in_cost_47;
-    reg [7:0] cvf_in_cost_48;
-    reg [7:0] cvf_in_cost_49;
-    reg [7:0] cvf_in_cost_50;
-    reg [7:0] cvf_in_cost_51;
-    reg [7:0] cvf_in_cost_52;
-    reg [7:0] cvf_in_cost_53;
-    reg [7:0] cvf_in_cost_54;
-    reg [7:0] cvf_in_cost_55;
-    reg [7:0] cvf_in_cost_56;
-    reg [7:0] cvf_in_cost_57;
-    reg [7:0] cvf_in_cost_58;
-    reg [7:0] cvf_in_cost_59;
-    reg [7:0] cvf_in_cost_60;
-    reg [7:0] cvf_in_cost_61;
-    reg [7:0] cvf_in_cost_62;
-    reg [7:0] cvf_in_cost_63;
+    reg [511:0] cvf_in_cost;
     wire cvf_out_valid;
     reg cvf_out_ready;
     wire cvf_out_sof;
     wire cvf_out_eol;
-    wire [15:0] cvf_out_q_0;
-    wire [15:0] cvf_out_q_1;
-    wire [15:0] cvf_out_q_2;
-    wire [15:0] cvf_out_q_3;
-    wire [15:0] cvf_out_q_4;
-    wire [15:0] cvf_out_q_5;
-    wire [15:0] cvf_out_q_6;
-    wire [15:0] cvf_out_q_7;
-    wire [15:0] cvf_out_q_8;
-    wire [15:0] cvf_out_q_9;
-    wire [15:0] cvf_out_q_10;
-    wire [15:0] cvf_out_q_11;
-    wire [15:0] cvf_out_q_12;
-    wire [15:0] cvf_out_q_13;
-    wire [15:0] cvf_out_q_14;
-    wire [15:0] cvf_out_q_15;
-    wire [15:0] cvf_out_q_16;
-    wire [15:0] cvf_out_q_17;
-    wire [15:0] cvf_out_q_18;
-    wire [15:0] cvf_out_q_19;
-    wire [15:0] cvf_out_q_20;
-    wire [15:0] cvf_out_q_21;
-    wire [15:0] cvf_out_q_22;
-    wire [15:0] cvf_out_q_23;
-    wire [15:0] cvf_out_q_24;
-    wire [15:0] cvf_out_q_25;
-    wire [15:0] cvf_out_q_26;
-    wire [15:0] cvf_out_q_27;
-    wire [15:0] cvf_out_q_28;
-    wire [15:0] cvf_out_q_29;
-    wire [15:0] cvf_out_q_30;
-    wire [15:0] cvf_out_q_31;
-    wire [15:0] cvf_out_q_32;
-    wire [15:0] cvf_out_q_33;
-    wire [15:0] cvf_out_q_34;
-    wire [15:0] cvf_out_q_35;
-    wire [15:0] cvf_out_q_36;
-    wire [15:0] cvf_out_q_37;
-    wire [15:0] cvf_out_q_38;
-    wire [15:0] cvf_out_q_39;
-    wire [15:0] cvf_out_q_40;
-    wire [15:0] cvf_out_q_41;
-    wire [15:0] cvf_out_q_42;
-    wire [15:0] cvf_out_q_43;
-    wire [15:0] cvf_out_q_44;
-    wire [15:0] cvf_out_q_45;
-    wire [15:0] cvf_out_q_46;
-    wire [15:0] cvf_out_q_47;
-    wire [15:0] cvf_out_q_48;
-    wire [15:0] cvf_out_q_49;
-    wire [15:0] cvf_out_q_50;
-    wire [15:0] cvf_out_q_51;
-    wire [15:0] cvf_out_q_52;
-    wire [15:0] cvf_out_q_53;
-    wire [15:0] cvf_out_q_54;
-    wire [15:0] cvf_out_q_55;
-    wire [15:0] cvf_out_q_56;
-    wire [15:0] cvf_out_q_57;
-    wire [15:0] cvf_out_q_58;
-    wire [15:0] cvf_out_q_59;
-    wire [15:0] cvf_out_q_60;
-    wire [15:0] cvf_out_q_61;
-    wire [15:0] cvf_out_q_62;
-    wire [15:0] cvf_out_q_63;
-    reg [15:0] q_pack_parts_0;
-    reg [15:0] q_pack_parts_1;
-    reg [15:0] q_pack_parts_2;
-    reg [15:0] q_pack_parts_3;
-    reg [15:0] q_pack_parts_4;
-    reg [15:0] q_pack_parts_5;
-    reg [15:0] q_pack_parts_6;
-    reg [15:0] q_pack_parts_7;
-    reg [15:0] q_pack_parts_8;
-    reg [15:0] q_pack_parts_9;
-    reg [15:0] q_pack_parts_10;
-    reg [15:0] q_pack_parts_11;
-    reg [15:0] q_pack_parts_12;
-    reg [15:0] q_pack_parts_13;
-    reg [15:0] q_pack_parts_14;
-    reg [15:0] q_pack_parts_15;
-    reg [15:0] q_pack_parts_16;
-    reg [15:0] q_pack_parts_17;
-    reg [15:0] q_pack_parts_18;
-    reg [15:0] q_pack_parts_19;
-    reg [15:0] q_pack_parts_20;
-    reg [15:0] q_pack_parts_21;
-    reg [15:0] q_pack_parts_22;
-    reg [15:0] q_pack_parts_23;
-    reg [15:0] q_pack_parts_24;
-    reg [15:0] q_pack_parts_25;
-    reg [15:0] q_pack_parts_26;
-    reg [15:0] q_pack_parts_27;
-    reg [15:0] q_pack_parts_28;
-    reg [15:0] q_pack_parts_29;
-    reg [15:0] q_pack_parts_30;
-    reg [15:0] q_pack_parts_31;
-    reg [15:0] q_pack_parts_32;
-    reg [15:0] q_pack_parts_33;
-    reg [15:0] q_pack_parts_34;
-    reg [15:0] q_pack_parts_35;
-    reg [15:0] q_pack_parts_36;
-    reg [15:0] q_pack_parts_37;
-    reg [15:0] q_pack_parts_38;
-    reg [15:0] q_pack_parts_39;
-    reg [15:0] q_pack_parts_40;
-    reg [15:0] q_pack_parts_41;
-    reg [15:0] q_pack_parts_42;
-    reg [15:0] q_pack_parts_43;
-    reg [15:0] q_pack_parts_44;
-    reg [15:0] q_pack_parts_45;
-    reg [15:0] q_pack_parts_46;
-    reg [15:0] q_pack_parts_47;
-    reg [15:0] q_pack_parts_48;
-    reg [15:0] q_pack_parts_49;
-    reg [15:0] q_pack_parts_50;
-    reg [15:0] q_pack_parts_51;
-    reg [15:0] q_pack_parts_52;
-    reg [15:0] q_pack_parts_53;
-    reg [15:0] q_pack_parts_54;
-    reg [15:0] q_pack_parts_55;
-    reg [15:0] q_pack_parts_56;
-    reg [15:0] q_pack_parts_57;
-    reg [15:0] q_pack_parts_58;
-    reg [15:0] q_pack_parts_59;
-    reg [15:0] q_pack_parts_60;
-    reg [15:0] q_pack_parts_61;
-    reg [15:0] q_pack_parts_62;
-    reg [15:0] q_pack_parts_63;
+    wire [1023:0] cvf_out_q;
+    reg [1023:0] q_pack_parts;
     wire [1023:0] q_pack_y;
     reg wta_reset_n;
     reg wta_in_valid;
@@ -496,6 +243,7 @@ module core64 (
     wire median_out_sof;
     wire median_out_eol;
     wire [7:0] median_out_data;
+    integer d;
 
     core64_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
@@ -557,72 +305,8 @@ module core64 (
         .out_data(s_grey_grad_out_data)
     );
 
-    core64_pack cost_pack (
-        .parts_0(cost_pack_parts_0),
-        .parts_1(cost_pack_parts_1),
-        .parts_2(cost_pack_parts_2),
-        .parts_3(cost_pack_parts_3),
-        .parts_4(cost_pack_parts_4),
-        .parts_5(cost_pack_parts_5),
-        .parts_6(cost_pack_parts_6),
-        .parts_7(cost_pack_parts_7),
-        .parts_8(cost_pack_parts_8),
-        .parts_9(cost_pack_parts_9),
-        .parts_10(cost_pack_parts_10),
-        .parts_11(cost_pack_parts_11),
-        .parts_12(cost_pack_parts_12),
-        .parts_13(cost_pack_parts_13),
-        .parts_14(cost_pack_parts_14),
-        .parts_15(cost_pack_parts_15),
-        .parts_16(cost_pack_parts_16),
-        .parts_17(cost_pack_parts_17),
-        .parts_18(cost_pack_parts_18),
-        .parts_19(cost_pack_parts_19),
-        .parts_20(cost_pack_parts_20),
-        .parts_21(cost_pack_parts_21),
-        .parts_22(cost_pack_parts_22),
-        .parts_23(cost_pack_parts_23),
-        .parts_24(cost_pack_parts_24),
-        .parts_25(cost_pack_parts_25),
-        .parts_26(cost_pack_parts_26),
-        .parts_27(cost_pack_parts_27),
-        .parts_28(cost_pack_parts_28),
-        .parts_29(cost_pack_parts_29),
-        .parts_30(cost_pack_parts_30),
-        .parts_31(cost_pack_parts_31),
-        .parts_32(cost_pack_parts_32),
-        .parts_33(cost_pack_parts_33),
-        .parts_34(cost_pack_parts_34),
-        .parts_35(cost_pack_parts_35),
-        .parts_36(cost_pack_parts_36),
-        .parts_37(cost_pack_parts_37),
-        .parts_38(cost_pack_parts_38),
-        .parts_39(cost_pack_parts_39),
-        .parts_40(cost_pack_parts_40),
-        .parts_41(cost_pack_parts_41),
-        .parts_42(cost_pack_parts_42),
-        .parts_43(cost_pack_parts_43),
-        .parts_44(cost_pack_parts_44),
-        .parts_45(cost_pack_parts_45),
-        .parts_46(cost_pack_parts_46),
-        .parts_47(cost_pack_parts_47),
-        .parts_48(cost_pack_parts_48),
-        .parts_49(cost_pack_parts_49),
-        .parts_50(cost_pack_parts_50),
-        .parts_51(cost_pack_parts_51),
-        .parts_52(cost_pack_parts_52),
-        .parts_53(cost_pack_parts_53),
-        .parts_54(cost_pack_parts_54),
-        .parts_55(cost_pack_parts_55),
-        .parts_56(cost_pack_parts_56),
-        .parts_57(cost_pack_parts_57),
-        .parts_58(cost_pack_parts_58),
-        .parts_59(cost_pack_parts_59),
-        .parts_60(cost_pack_parts_60),
-        .parts_61(cost_pack_parts_61),
-        .parts_62(cost_pack_parts_62),
-        .parts_63(cost_pack_parts_63),
-        .parts_64(cost_pack_parts_64),
+    core64_pack #(.PARTS_W(520)) cost_pack (
+        .parts(cost_pack_parts),
         .y(cost_pack_y)
     );
 
@@ -795,205 +479,16 @@ module core64 (
         .in_ready(cvf_in_ready),
         .in_sof(cvf_in_sof),
         .in_i(cvf_in_i),
-        .in_cost_0(cvf_in_cost_0),
-        .in_cost_1(cvf_in_cost_1),
-        .in_cost_2(cvf_in_cost_2),
-        .in_cost_3(cvf_in_cost_3),
-        .in_cost_4(cvf_in_cost_4),
-        .in_cost_5(cvf_in_cost_5),
-        .in_cost_6(cvf_in_cost_6),
-        .in_cost_7(cvf_in_cost_7),
-        .in_cost_8(cvf_in_cost_8),
-        .in_cost_9(cvf_in_cost_9),
-        .in_cost_10(cvf_in_cost_10),
-        .in_cost_11(cvf_in_cost_11),
-        .in_cost_12(cvf_in_cost_12),
-        .in_cost_13(cvf_in_cost_13),
-        .in_cost_14(cvf_in_cost_14),
-        .in_cost_15(cvf_in_cost_15),
-        .in_cost_16(cvf_in_cost_16),
-        .in_cost_17(cvf_in_cost_17),
-        .in_cost_18(cvf_in_cost_18),
-        .in_cost_19(cvf_in_cost_19),
-        .in_cost_20(cvf_in_cost_20),
-        .in_cost_21(cvf_in_cost_21),
-        .in_cost_22(cvf_in_cost_22),
-        .in_cost_23(cvf_in_cost_23),
-        .in_cost_24(cvf_in_cost_24),
-        .in_cost_25(cvf_in_cost_25),
-        .in_cost_26(cvf_in_cost_26),
-        .in_cost_27(cvf_in_cost_27),
-        .in_cost_28(cvf_in_cost_28),
-        .in_cost_29(cvf_in_cost_29),
-        .in_cost_30(cvf_in_cost_30),
-        .in_cost_31(cvf_in_cost_31),
-        .in_cost_32(cvf_in_cost_32),
-        .in_cost_33(cvf_in_cost_33),
-        .in_cost_34(cvf_in_cost_34),
-        .in_cost_35(cvf_in_cost_35),
-        .in_cost_36(cvf_in_cost_36),
-        .in_cost_37(cvf_in_cost_37),
-        .in_cost_38(cvf_in_cost_38),
-        .in_cost_39(cvf_in_cost_39),
-        .in_cost_40(cvf_in_cost_40),
-        .in_cost_41(cvf_in_cost_41),
-        .in_cost_42(cvf_in_cost_42),
-        .in_cost_43(cvf_in_cost_43),
-        .in_cost_44(cvf_in_cost_44),
-        .in_cost_45(cvf_in_cost_45),
-        .in_cost_46(cvf_in_cost_46),
-        .in_cost_47(cvf_in_cost_47),
-        .in_cost_48(cvf_in_cost_48),
-        .in_cost_49(cvf_in_cost_49),
-        .in_cost_50(cvf_in_cost_50),
-        .in_cost_51(cvf_in_cost_51),
-        .in_cost_52(cvf_in_cost_52),
-        .in_cost_53(cvf_in_cost_53),
-        .in_cost_54(cvf_in_cost_54),
-        .in_cost_55(cvf_in_cost_55),
-        .in_cost_56(cvf_in_cost_56),
-        .in_cost_57(cvf_in_cost_57),
-        .in_cost_58(cvf_in_cost_58),
-        .in_cost_59(cvf_in_cost_59),
-        .in_cost_60(cvf_in_cost_60),
-        .in_cost_61(cvf_in_cost_61),
-        .in_cost_62(cvf_in_cost_62),
-        .in_cost_63(cvf_in_cost_63),
+        .in_cost(cvf_in_cost),
         .out_valid(cvf_out_valid),
         .out_ready(cvf_out_ready),
         .out_sof(cvf_out_sof),
         .out_eol(cvf_out_eol),
-        .out_q_0(cvf_out_q_0),
-        .out_q_1(cvf_out_q_1),
-        .out_q_2(cvf_out_q_2),
-        .out_q_3(cvf_out_q_3),
-        .out_q_4(cvf_out_q_4),
-        .out_q_5(cvf_out_q_5),
-        .out_q_6(cvf_out_q_6),
-        .out_q_7(cvf_out_q_7),
-        .out_q_8(cvf_out_q_8),
-        .out_q_9(cvf_out_q_9),
-        .out_q_10(cvf_out_q_10),
-        .out_q_11(cvf_out_q_11),
-        .out_q_12(cvf_out_q_12),
-        .out_q_13(cvf_out_q_13),
-        .out_q_14(cvf_out_q_14),
-        .out_q_15(cvf_out_q_15),
-        .out_q_16(cvf_out_q_16),
-        .out_q_17(cvf_out_q_17),
-        .out_q_18(cvf_out_q_18),
-        .out_q_19(cvf_out_q_19),
-        .out_q_20(cvf_out_q_20),
-        .out_q_21(cvf_out_q_21),
-        .out_q_22(cvf_out_q_22),
-        .out_q_23(cvf_out_q_23),
-        .out_q_24(cvf_out_q_24),
-        .out_q_25(cvf_out_q_25),
-        .out_q_26(cvf_out_q_26),
-        .out_q_27(cvf_out_q_27),
-        .out_q_28(cvf_out_q_28),
-        .out_q_29(cvf_out_q_29),
-        .out_q_30(cvf_out_q_30),
-        .out_q_31(cvf_out_q_31),
-        .out_q_32(cvf_out_q_32),
-        .out_q_33(cvf_out_q_33),
-        .out_q_34(cvf_out_q_34),
-        .out_q_35(cvf_out_q_35),
-        .out_q_36(cvf_out_q_36),
-        .out_q_37(cvf_out_q_37),
-        .out_q_38(cvf_out_q_38),
-        .out_q_39(cvf_out_q_39),
-        .out_q_40(cvf_out_q_40),
-        .out_q_41(cvf_out_q_41),
-        .out_q_42(cvf_out_q_42),
-        .out_q_43(cvf_out_q_43),
-        .out_q_44(cvf_out_q_44),
-        .out_q_45(cvf_out_q_45),
-        .out_q_46(cvf_out_q_46),
-        .out_q_47(cvf_out_q_47),
-        .out_q_48(cvf_out_q_48),
-        .out_q_49(cvf_out_q_49),
-        .out_q_50(cvf_out_q_50),
-        .out_q_51(cvf_out_q_51),
-        .out_q_52(cvf_out_q_52),
-        .out_q_53(cvf_out_q_53),
-        .out_q_54(cvf_out_q_54),
-        .out_q_55(cvf_out_q_55),
-        .out_q_56(cvf_out_q_56),
-        .out_q_57(cvf_out_q_57),
-        .out_q_58(cvf_out_q_58),
-        .out_q_59(cvf_out_q_59),
-        .out_q_60(cvf_out_q_60),
-        .out_q_61(cvf_out_q_61),
-        .out_q_62(cvf_out_q_62),
-        .out_q_63(cvf_out_q_63)
+        .out_q(cvf_out_q)
     );
 
-    core64_pack_2 #(.PARTS_0_W(16), .Y_W(1024)) q_pack (
-        .parts_0(q_pack_parts_0),
-        .parts_1(q_pack_parts_1),
-        .parts_2(q_pack_parts_2),
-        .parts_3(q_pack_parts_3),
-        .parts_4(q_pack_parts_4),
-        .parts_5(q_pack_parts_5),
-        .parts_6(q_pack_parts_6),
-        .parts_7(q_pack_parts_7),
-        .parts_8(q_pack_parts_8),
-        .parts_9(q_pack_parts_9),
-        .parts_10(q_pack_parts_10),
-        .parts_11(q_pack_parts_11),
-        .parts_12(q_pack_parts_12),
-        .parts_13(q_pack_parts_13),
-        .parts_14(q_pack_parts_14),
-        .parts_15(q_pack_parts_15),
-        .parts_16(q_pack_parts_16),
-        .parts_17(q_pack_parts_17),
-        .parts_18(q_pack_parts_18),
-        .parts_19(q_pack_parts_19),
-        .parts_20(q_pack_parts_20),
-        .parts_21(q_pack_parts_21),
-        .parts_22(q_pack_parts_22),
-        .parts_23(q_pack_parts_23),
-        .parts_24(q_pack_parts_24),
-        .parts_25(q_pack_parts_25),
-        .parts_26(q_pack_parts_26),
-        .parts_27(q_pack_parts_27),
-        .parts_28(q_pack_parts_28),
-        .parts_29(q_pack_parts_29),
-        .parts_30(q_pack_parts_30),
-        .parts_31(q_pack_parts_31),
-        .parts_32(q_pack_parts_32),
-        .parts_33(q_pack_parts_33),
-        .parts_34(q_pack_parts_34),
-        .parts_35(q_pack_parts_35),
-        .parts_36(q_pack_parts_36),
-        .parts_37(q_pack_parts_37),
-        .parts_38(q_pack_parts_38),
-        .parts_39(q_pack_parts_39),
-        .parts_40(q_pack_parts_40),
-        .parts_41(q_pack_parts_41),
-        .parts_42(q_pack_parts_42),
-        .parts_43(q_pack_parts_43),
-        .parts_44(q_pack_parts_44),
-        .parts_45(q_pack_parts_45),
-        .parts_46(q_pack_parts_46),
-        .parts_47(q_pack_parts_47),
-        .parts_48(q_pack_parts_48),
-        .parts_49(q_pack_parts_49),
-        .parts_50(q_pack_parts_50),
-        .parts_51(q_pack_parts_51),
-        .parts_52(q_pack_parts_52),
-        .parts_53(q_pack_parts_53),
-        .parts_54(q_pack_parts_54),
-        .parts_55(q_pack_parts_55),
-        .parts_56(q_pack_parts_56),
-        .parts_57(q_pack_parts_57),
-        .parts_58(q_pack_parts_58),
-        .parts_59(q_pack_parts_59),
-        .parts_60(q_pack_parts_60),
-        .parts_61(q_pack_parts_61),
-        .parts_62(q_pack_parts_62),
-        .parts_63(q_pack_parts_63),
+    core64_pack #(.PARTS_W(1024)) q_pack (
+        .parts(q_pack_parts),
         .y(q_pack_y)
     );
 
@@ -1131,71 +626,10 @@ module core64 (
         cvc_in_sof = s_grey_grad_out_sof;
         cvc_in_data = s_grey_grad_out_data;
         s_grey_grad_out_ready = cvc_in_ready;
-        cost_pack_parts_0 = cvc_out_guide;
-        cost_pack_parts_1 = cvc_out_data[7:0];
-        cost_pack_parts_2 = cvc_out_data[15:8];
-        cost_pack_parts_3 = cvc_out_data[23:16];
-        cost_pack_parts_4 = cvc_out_data[31:24];
-        cost_pack_parts_5 = cvc_out_data[39:32];
-        cost_pack_parts_6 = cvc_out_data[47:40];
-        cost_pack_parts_7 = cvc_out_data[55:48];
-        cost_pack_parts_8 = cvc_out_data[63:56];
-        cost_pack_parts_9 = cvc_out_data[71:64];
-        cost_pack_parts_10 = cvc_out_data[79:72];
-        cost_pack_parts_11 = cvc_out_data[87:80];
-        cost_pack_parts_12 = cvc_out_data[95:88];
-        cost_pack_parts_13 = cvc_out_data[103:96];
-        cost_pack_parts_14 = cvc_out_data[111:104];
-        cost_pack_parts_15 = cvc_out_data[119:112];
-        cost_pack_parts_16 = cvc_out_data[127:120];
-        cost_pack_parts_17 = cvc_out_data[135:128];
-        cost_pack_parts_18 = cvc_out_data[143:136];
-        cost_pack_parts_19 = cvc_out_data[151:144];
-        cost_pack_parts_20 = cvc_out_data[159:152];
-        cost_pack_parts_21 = cvc_out_data[167:160];
-        cost_pack_parts_22 = cvc_out_data[175:168];
-        cost_pack_parts_23 = cvc_out_data[183:176];
-        cost_pack_parts_24 = cvc_out_data[191:184];
-        cost_pack_parts_25 = cvc_out_data[199:192];
-        cost_pack_parts_26 = cvc_out_data[207:200];
-        cost_pack_parts_27 = cvc_out_data[215:208];
-        cost_pack_parts_28 = cvc_out_data[223:216];
-        cost_pack_parts_29 = cvc_out_data[231:224];
-        cost_pack_parts_30 = cvc_out_data[239:232];
-        cost_pack_parts_31 = cvc_out_data[247:240];
-        cost_pack_parts_32 = cvc_out_data[255:248];
-        cost_pack_parts_33 = cvc_out_data[263:256];
-        cost_pack_parts_34 = cvc_out_data[271:264];
-        cost_pack_parts_35 = cvc_out_data[279:272];
-        cost_pack_parts_36 = cvc_out_data[287:280];
-        cost_pack_parts_37 = cvc_out_data[295:288];
-        cost_pack_parts_38 = cvc_out_data[303:296];
-        cost_pack_parts_39 = cvc_out_data[311:304];
-        cost_pack_parts_40 = cvc_out_data[319:312];
-        cost_pack_parts_41 = cvc_out_data[327:320];
-        cost_pack_parts_42 = cvc_out_data[335:328];
-        cost_pack_parts_43 = cvc_out_data[343:336];
-        cost_pack_parts_44 = cvc_out_data[351:344];
-        cost_pack_parts_45 = cvc_out_data[359:352];
-        cost_pack_parts_46 = cvc_out_data[367:360];
-        cost_pack_parts_47 = cvc_out_data[375:368];
-        cost_pack_parts_48 = cvc_out_data[383:376];
-        cost_pack_parts_49 = cvc_out_data[391:384];
-        cost_pack_parts_50 = cvc_out_data[399:392];
-        cost_pack_parts_51 = cvc_out_data[407:400];
-        cost_pack_parts_52 = cvc_out_data[415:408];
-        cost_pack_parts_53 = cvc_out_data[423:416];
-        cost_pack_parts_54 = cvc_out_data[431:424];
-        cost_pack_parts_55 = cvc_out_data[439:432];
-        cost_pack_parts_56 = cvc_out_data[447:440];
-        cost_pack_parts_57 = cvc_out_data[455:448];
-        cost_pack_parts_58 = cvc_out_data[463:456];
-        cost_pack_parts_59 = cvc_out_data[471:464];
-        cost_pack_parts_60 = cvc_out_data[479:472];
-        cost_pack_parts_61 = cvc_out_data[487:480];
-        cost_pack_parts_62 = cvc_out_data[495:488];
-        cost_pack_parts_63 = cvc_out_data[503:496];
-        cost_pack_parts_64 = cvc_out_data[511:504];
+        cost_pack_parts[0 +: 8] = cvc_out_guide;
+        for (d = 0; d < 64; d = d + 1) begin
+            cost_pack_parts[d * 8 + 8 +: 8] = cvc_out_data[d * 8 +: 8];
+        end
         s_cvc_in_valid = cvc_out_valid;
         s_cvc_in_sof = cvc_out_sof;
         s_cvc_in_eol = cvc_out_eol;
@@ -1204,135 +638,11 @@ module core64 (
         cvf_in_valid = s_cvc_out_valid;
         cvf_in_sof = s_cvc_out_sof;
         cvf_in_i = s_cvc_out_data[7:0];
-        cvf_in_cost_0 = s_cvc_out_data[15:8];
-        cvf_in_cost_1 = s_cvc_out_data[23:16];
-        cvf_in_cost_2 = s_cvc_out_data[31:24];
-        cvf_in_cost_3 = s_cvc_out_data[39:32];
-        cvf_in_cost_4 = s_cvc_out_data[47:40];
-        cvf_in_cost_5 = s_cvc_out_data[55:48];
-        cvf_in_cost_6 = s_cvc_out_data[63:56];
-        cvf_in_cost_7 = s_cvc_out_data[71:64];
-        cvf_in_cost_8 = s_cvc_out_data[79:72];
-        cvf_in_cost_9 = s_cvc_out_data[87:80];
-        cvf_in_cost_10 = s_cvc_out_data[95:88];
-        cvf_in_cost_11 = s_cvc_out_data[103:96];
-        cvf_in_cost_12 = s_cvc_out_data[111:104];
-        cvf_in_cost_13 = s_cvc_out_data[119:112];
-        cvf_in_cost_14 = s_cvc_out_data[127:120];
-        cvf_in_cost_15 = s_cvc_out_data[135:128];
-        cvf_in_cost_16 = s_cvc_out_data[143:136];
-        cvf_in_cost_17 = s_cvc_out_data[151:144];
-        cvf_in_cost_18 = s_cvc_out_data[159:152];
-        cvf_in_cost_19 = s_cvc_out_data[167:160];
-        cvf_in_cost_20 = s_cvc_out_data[175:168];
-        cvf_in_cost_21 = s_cvc_out_data[183:176];
-        cvf_in_cost_22 = s_cvc_out_data[191:184];
-        cvf_in_cost_23 = s_cvc_out_data[199:192];
-        cvf_in_cost_24 = s_cvc_out_data[207:200];
-        cvf_in_cost_25 = s_cvc_out_data[215:208];
-        cvf_in_cost_26 = s_cvc_out_data[223:216];
-        cvf_in_cost_27 = s_cvc_out_data[231:224];
-        cvf_in_cost_28 = s_cvc_out_data[239:232];
-        cvf_in_cost_29 = s_cvc_out_data[247:240];
-        cvf_in_cost_30 = s_cvc_out_data[255:248];
-        cvf_in_cost_31 = s_cvc_out_data[263:256];
-        cvf_in_cost_32 = s_cvc_out_data[271:264];
-        cvf_in_cost_33 = s_cvc_out_data[279:272];
-        cvf_in_cost_34 = s_cvc_out_data[287:280];
-        cvf_in_cost_35 = s_cvc_out_data[295:288];
-        cvf_in_cost_36 = s_cvc_out_data[303:296];
-        cvf_in_cost_37 = s_cvc_out_data[311:304];
-        cvf_in_cost_38 = s_cvc_out_data[319:312];
-        cvf_in_cost_39 = s_cvc_out_data[327:320];
-        cvf_in_cost_40 = s_cvc_out_data[335:328];
-        cvf_in_cost_41 = s_cvc_out_data[343:336];
-        cvf_in_cost_42 = s_cvc_out_data[351:344];
-        cvf_in_cost_43 = s_cvc_out_data[359:352];
-        cvf_in_cost_44 = s_cvc_out_data[367:360];
-        cvf_in_cost_45 = s_cvc_out_data[375:368];
-        cvf_in_cost_46 = s_cvc_out_data[383:376];
-        cvf_in_cost_47 = s_cvc_out_data[391:384];
-        cvf_in_cost_48 = s_cvc_out_data[399:392];
-        cvf_in_cost_49 = s_cvc_out_data[407:400];
-        cvf_in_cost_50 = s_cvc_out_data[415:408];
-        cvf_in_cost_51 = s_cvc_out_data[423:416];
-        cvf_in_cost_52 = s_cvc_out_data[431:424];
-        cvf_in_cost_53 = s_cvc_out_data[439:432];
-        cvf_in_cost_54 = s_cvc_out_data[447:440];
-        cvf_in_cost_55 = s_cvc_out_data[455:448];
-        cvf_in_cost_56 = s_cvc_out_data[463:456];
-        cvf_in_cost_57 = s_cvc_out_data[471:464];
-        cvf_in_cost_58 = s_cvc_out_data[479:472];
-        cvf_in_cost_59 = s_cvc_out_data[487:480];
-        cvf_in_cost_60 = s_cvc_out_data[495:488];
-        cvf_in_cost_61 = s_cvc_out_data[503:496];
-        cvf_in_cost_62 = s_cvc_out_data[511:504];
-        cvf_in_cost_63 = s_cvc_out_data[519:512];
+        for (d = 0; d < 64; d = d + 1) begin
+            cvf_in_cost[d * 8 +: 8] = s_cvc_out_data[d * 8 + 8 +: 8];
+        end
         s_cvc_out_ready = cvf_in_ready;
-        q_pack_parts_0 = cvf_out_q_0;
-        q_pack_parts_1 = cvf_out_q_1;
-        q_pack_parts_2 = cvf_out_q_2;
-        q_pack_parts_3 = cvf_out_q_3;
-        q_pack_parts_4 = cvf_out_q_4;
-        q_pack_parts_5 = cvf_out_q_5;
-        q_pack_parts_6 = cvf_out_q_6;
-        q_pack_parts_7 = cvf_out_q_7;
-        q_pack_parts_8 = cvf_out_q_8;
-        q_pack_parts_9 = cvf_out_q_9;
-        q_pack_parts_10 = cvf_out_q_10;
-        q_pack_parts_11 = cvf_out_q_11;
-        q_pack_parts_12 = cvf_out_q_12;
-        q_pack_parts_13 = cvf_out_q_13;
-        q_pack_parts_14 = cvf_out_q_14;
-        q_pack_parts_15 = cvf_out_q_15;
-        q_pack_parts_16 = cvf_out_q_16;
-        q_pack_parts_17 = cvf_out_q_17;
-        q_pack_parts_18 = cvf_out_q_18;
-        q_pack_parts_19 = cvf_out_q_19;
-        q_pack_parts_20 = cvf_out_q_20;
-        q_pack_parts_21 = cvf_out_q_21;
-        q_pack_parts_22 = cvf_out_q_22;
-        q_pack_parts_23 = cvf_out_q_23;
-        q_pack_parts_24 = cvf_out_q_24;
-        q_pack_parts_25 = cvf_out_q_25;
-        q_pack_parts_26 = cvf_out_q_26;
-        q_pack_parts_27 = cvf_out_q_27;
-        q_pack_parts_28 = cvf_out_q_28;
-        q_pack_parts_29 = cvf_out_q_29;
-        q_pack_parts_30 = cvf_out_q_30;
-        q_pack_parts_31 = cvf_out_q_31;
-        q_pack_parts_32 = cvf_out_q_32;
-        q_pack_parts_33 = cvf_out_q_33;
-        q_pack_parts_34 = cvf_out_q_34;
-        q_pack_parts_35 = cvf_out_q_35;
-        q_pack_parts_36 = cvf_out_q_36;
-        q_pack_parts_37 = cvf_out_q_37;
-        q_pack_parts_38 = cvf_out_q_38;
-        q_pack_parts_39 = cvf_out_q_39;
-        q_pack_parts_40 = cvf_out_q_40;
-        q_pack_parts_41 = cvf_out_q_41;
-        q_pack_parts_42 = cvf_out_q_42;
-        q_pack_parts_43 = cvf_out_q_43;
-        q_pack_parts_44 = cvf_out_q_44;
-        q_pack_parts_45 = cvf_out_q_45;
-        q_pack_parts_46 = cvf_out_q_46;
-        q_pack_parts_47 = cvf_out_q_47;
-        q_pack_parts_48 = cvf_out_q_48;
-        q_pack_parts_49 = cvf_out_q_49;
-        q_pack_parts_50 = cvf_out_q_50;
-        q_pack_parts_51 = cvf_out_q_51;
-        q_pack_parts_52 = cvf_out_q_52;
-        q_pack_parts_53 = cvf_out_q_53;
-        q_pack_parts_54 = cvf_out_q_54;
-        q_pack_parts_55 = cvf_out_q_55;
-        q_pack_parts_56 = cvf_out_q_56;
-        q_pack_parts_57 = cvf_out_q_57;
-        q_pack_parts_58 = cvf_out_q_58;
-        q_pack_parts_59 = cvf_out_q_59;
-        q_pack_parts_60 = cvf_out_q_60;
-        q_pack_parts_61 = cvf_out_q_61;
-        q_pack_parts_62 = cvf_out_q_62;
-        q_pack_parts_63 = cvf_out_q_63;
+        q_pack_parts = cvf_out_q;
         s_cvf_in_valid = cvf_out_valid;
         s_cvf_in_sof = cvf_out_sof;
         s_cvf_in_eol = cvf_out_eol;

@@ -5,104 +5,11 @@ module core64_lane_ram_sdp_3 (
     input wire clock,
     input wire write_enable,
     input wire [15:0] write_address,
-    input wire [31:0] wd_0,
-    input wire [31:0] wd_1,
-    input wire [31:0] wd_2,
-    input wire [31:0] wd_3,
-    input wire [31:0] wd_4,
-    input wire [31:0] wd_5,
-    input wire [31:0] wd_6,
-    input wire [31:0] wd_7,
-    input wire [31:0] wd_8,
-    input wire [31:0] wd_9,
-    input wire [31:0] wd_10,
-    input wire [31:0] wd_11,
-    input wire [31:0] wd_12,
-    input wire [31:0] wd_13,
-    input wire [31:0] wd_14,
-    input wire [31:0] wd_15,
-    input wire [31:0] wd_16,
-    input wire [31:0] wd_17,
-    input wire [31:0] wd_18,
-    input wire [31:0] wd_19,
-    input wire [31:0] wd_20,
-    input wire [31:0] wd_21,
-    input wire [31:0] wd_22,
-    input wire [31:0] wd_23,
-    input wire [31:0] wd_24,
-    input wire [31:0] wd_25,
-    input wire [31:0] wd_26,
-    input wire [31:0] wd_27,
-    input wire [31:0] wd_28,
-    input wire [31:0] wd_29,
-    input wire [31:0] wd_30,
-    input wire [31:0] wd_31,
+    input wire [1023:0] wd,
     input wire read_enable,
     input wire [15:0] read_address,
-    output reg [31:0] rd_0,
-    output reg [31:0] rd_1,
-    output reg [31:0] rd_2,
-    output reg [31:0] rd_3,
-    output reg [31:0] rd_4,
-    output reg [31:0] rd_5,
-    output reg [31:0] rd_6,
-    output reg [31:0] rd_7,
-    output reg [31:0] rd_8,
-    output reg [31:0] rd_9,
-    output reg [31:0] rd_10,
-    output reg [31:0] rd_11,
-    output reg [31:0] rd_12,
-    output reg [31:0] rd_13,
-    output reg [31:0] rd_14,
-    output reg [31:0] rd_15,
-    output reg [31:0] rd_16,
-    output reg [31:0] rd_17,
-    output reg [31:0] rd_18,
-    output reg [31:0] rd_19,
-    output reg [31:0] rd_20,
-    output reg [31:0] rd_21,
-    output reg [31:0] rd_22,
-    output reg [31:0] rd_23,
-    output reg [31:0] rd_24,
-    output reg [31:0] rd_25,
-    output reg [31:0] rd_26,
-    output reg [31:0] rd_27,
-    output reg [31:0] rd_28,
-    output reg [31:0] rd_29,
-    output reg [31:0] rd_30,
-    output reg [31:0] rd_31,
-    output reg [31:0] rd_hi_0,
-    output reg [31:0] rd_hi_1,
-    output reg [31:0] rd_hi_2,
-    output reg [31:0] rd_hi_3,
-    output reg [31:0] rd_hi_4,
-    output reg [31:0] rd_hi_5,
-    output reg [31:0] rd_hi_6,
-    output reg [31:0] rd_hi_7,
-    output reg [31:0] rd_hi_8,
-    output reg [31:0] rd_hi_9,
-    output reg [31:0] rd_hi_10,
-    output reg [31:0] rd_hi_11,
-    output reg [31:0] rd_hi_12,
-    output reg [31:0] rd_hi_13,
-    output reg [31:0] rd_hi_14,
-    output reg [31:0] rd_hi_15,
-    output reg [31:0] rd_hi_16,
-    output reg [31:0] rd_hi_17,
-    output reg [31:0] rd_hi_18,
-    output reg [31:0] rd_hi_19,
-    output reg [31:0] rd_hi_20,
-    output reg [31:0] rd_hi_21,
-    output reg [31:0] rd_hi_22,
-    output reg [31:0] rd_hi_23,
-    output reg [31:0] rd_hi_24,
-    output reg [31:0] rd_hi_25,
-    output reg [31:0] rd_hi_26,
-    output reg [31:0] rd_hi_27,
-    output reg [31:0] rd_hi_28,
-    output reg [31:0] rd_hi_29,
-    output reg [31:0] rd_hi_30,
-    output reg [31:0] rd_hi_31,
+    output reg [1023:0] rd,
+    output reg [1023:0] rd_hi,
     output reg rd_bank
 );
 
@@ -111,9 +18,9 @@ module core64_lane_ram_sdp_3 (
     reg [735:0] bank_0 [0:2047];
     (* ram_style = "block" *)
     reg [735:0] bank_1 [0:511];
-    wire [735:0] wdata = {wd_31[22:0], wd_30[22:0], wd_29[22:0], wd_28[22:0], wd_27[22:0], wd_26[22:0], wd_25[22:0], wd_24[22:0], wd_23[22:0], wd_22[22:0], wd_21[22:0], wd_20[22:0], wd_19[22:0], wd_18[22:0], wd_17[22:0], wd_16[22:0], wd_15[22:0], wd_14[22:0], wd_13[22:0], wd_12[22:0], wd_11[22:0], wd_10[22:0], wd_9[22:0], wd_8[22:0], wd_7[22:0], wd_6[22:0], wd_5[22:0], wd_4[22:0], wd_3[22:0], wd_2[22:0], wd_1[22:0], wd_0[22:0]};
+    wire [735:0] wdata = {wd[1014:992], wd[982:960], wd[950:928], wd[918:896], wd[886:864], wd[854:832], wd[822:800], wd[790:768], wd[758:736], wd[726:704], wd[694:672], wd[662:640], wd[630:608], wd[598:576], wd[566:544], wd[534:512], wd[502:480], wd[470:448], wd[438:416], wd[406:384], wd[374:352], wd[342:320], wd[310:288], wd[278:256], wd[246:224], wd[214:192], wd[182:160], wd[150:128], wd[118:96], wd[86:64], wd[54:32], wd[22:0]};
     // Lane port bits above each lane's width are not stored.
-    wire unused_ok = &{1'b0, wd_0[31:23], wd_1[31:23], wd_2[31:23], wd_3[31:23], wd_4[31:23], wd_5[31:23], wd_6[31:23], wd_7[31:23], wd_8[31:23], wd_9[31:23], wd_10[31:23], wd_11[31:23], wd_12[31:23], wd_13[31:23], wd_14[31:23], wd_15[31:23], wd_16[31:23], wd_17[31:23], wd_18[31:23], wd_19[31:23], wd_20[31:23], wd_21[31:23], wd_22[31:23], wd_23[31:23], wd_24[31:23], wd_25[31:23], wd_26[31:23], wd_27[31:23], wd_28[31:23], wd_29[31:23], wd_30[31:23], wd_31[31:23], 1'b0};
+    wire unused_ok = &{1'b0, wd[31:23], wd[63:55], wd[95:87], wd[127:119], wd[159:151], wd[191:183], wd[223:215], wd[255:247], wd[287:279], wd[319:311], wd[351:343], wd[383:375], wd[415:407], wd[447:439], wd[479:471], wd[511:503], wd[543:535], wd[575:567], wd[607:599], wd[639:631], wd[671:663], wd[703:695], wd[735:727], wd[767:759], wd[799:791], wd[831:823], wd[863:855], wd[895:887], wd[927:919], wd[959:951], wd[991:983], wd[1023:1015], 1'b0};
 
     always @(posedge clock) begin
         if (write_enable && (write_address[15:11] == 5'd0)) begin
@@ -153,70 +60,70 @@ module core64_lane_ram_sdp_3 (
     end
 
     always @(*) begin
-        rd_0 = {9'd0, r_word_0[22:0]};
-        rd_1 = {9'd0, r_word_0[45:23]};
-        rd_2 = {9'd0, r_word_0[68:46]};
-        rd_3 = {9'd0, r_word_0[91:69]};
-        rd_4 = {9'd0, r_word_0[114:92]};
-        rd_5 = {9'd0, r_word_0[137:115]};
-        rd_6 = {9'd0, r_word_0[160:138]};
-        rd_7 = {9'd0, r_word_0[183:161]};
-        rd_8 = {9'd0, r_word_0[206:184]};
-        rd_9 = {9'd0, r_word_0[229:207]};
-        rd_10 = {9'd0, r_word_0[252:230]};
-        rd_11 = {9'd0, r_word_0[275:253]};
-        rd_12 = {9'd0, r_word_0[298:276]};
-        rd_13 = {9'd0, r_word_0[321:299]};
-        rd_14 = {9'd0, r_word_0[344:322]};
-        rd_15 = {9'd0, r_word_0[367:345]};
-        rd_16 = {9'd0, r_word_0[390:368]};
-        rd_17 = {9'd0, r_word_0[413:391]};
-        rd_18 = {9'd0, r_word_0[436:414]};
-        rd_19 = {9'd0, r_word_0[459:437]};
-        rd_20 = {9'd0, r_word_0[482:460]};
-        rd_21 = {9'd0, r_word_0[505:483]};
-        rd_22 = {9'd0, r_word_0[528:506]};
-        rd_23 = {9'd0, r_word_0[551:529]};
-        rd_24 = {9'd0, r_word_0[574:552]};
-        rd_25 = {9'd0, r_word_0[597:575]};
-        rd_26 = {9'd0, r_word_0[620:598]};
-        rd_27 = {9'd0, r_word_0[643:621]};
-        rd_28 = {9'd0, r_word_0[666:644]};
-        rd_29 = {9'd0, r_word_0[689:667]};
-        rd_30 = {9'd0, r_word_0[712:690]};
-        rd_31 = {9'd0, r_word_0[735:713]};
-        rd_hi_0 = {9'd0, r_word_1[22:0]};
-        rd_hi_1 = {9'd0, r_word_1[45:23]};
-        rd_hi_2 = {9'd0, r_word_1[68:46]};
-        rd_hi_3 = {9'd0, r_word_1[91:69]};
-        rd_hi_4 = {9'd0, r_word_1[114:92]};
-        rd_hi_5 = {9'd0, r_word_1[137:115]};
-        rd_hi_6 = {9'd0, r_word_1[160:138]};
-        rd_hi_7 = {9'd0, r_word_1[183:161]};
-        rd_hi_8 = {9'd0, r_word_1[206:184]};
-        rd_hi_9 = {9'd0, r_word_1[229:207]};
-        rd_hi_10 = {9'd0, r_word_1[252:230]};
-        rd_hi_11 = {9'd0, r_word_1[275:253]};
-        rd_hi_12 = {9'd0, r_word_1[298:276]};
-        rd_hi_13 = {9'd0, r_word_1[321:299]};
-        rd_hi_14 = {9'd0, r_word_1[344:322]};
-        rd_hi_15 = {9'd0, r_word_1[367:345]};
-        rd_hi_16 = {9'd0, r_word_1[390:368]};
-        rd_hi_17 = {9'd0, r_word_1[413:391]};
-        rd_hi_18 = {9'd0, r_word_1[436:414]};
-        rd_hi_19 = {9'd0, r_word_1[459:437]};
-        rd_hi_20 = {9'd0, r_word_1[482:460]};
-        rd_hi_21 = {9'd0, r_word_1[505:483]};
-        rd_hi_22 = {9'd0, r_word_1[528:506]};
-        rd_hi_23 = {9'd0, r_word_1[551:529]};
-        rd_hi_24 = {9'd0, r_word_1[574:552]};
-        rd_hi_25 = {9'd0, r_word_1[597:575]};
-        rd_hi_26 = {9'd0, r_word_1[620:598]};
-        rd_hi_27 = {9'd0, r_word_1[643:621]};
-        rd_hi_28 = {9'd0, r_word_1[666:644]};
-        rd_hi_29 = {9'd0, r_word_1[689:667]};
-        rd_hi_30 = {9'd0, r_word_1[712:690]};
-        rd_hi_31 = {9'd0, r_word_1[735:713]};
+        rd[0 +: 32] = {9'd0, r_word_0[22:0]};
+        rd[32 +: 32] = {9'd0, r_word_0[45:23]};
+        rd[64 +: 32] = {9'd0, r_word_0[68:46]};
+        rd[96 +: 32] = {9'd0, r_word_0[91:69]};
+        rd[128 +: 32] = {9'd0, r_word_0[114:92]};
+        rd[160 +: 32] = {9'd0, r_word_0[137:115]};
+        rd[192 +: 32] = {9'd0, r_word_0[160:138]};
+        rd[224 +: 32] = {9'd0, r_word_0[183:161]};
+        rd[256 +: 32] = {9'd0, r_word_0[206:184]};
+        rd[288 +: 32] = {9'd0, r_word_0[229:207]};
+        rd[320 +: 32] = {9'd0, r_word_0[252:230]};
+        rd[352 +: 32] = {9'd0, r_word_0[275:253]};
+        rd[384 +: 32] = {9'd0, r_word_0[298:276]};
+        rd[416 +: 32] = {9'd0, r_word_0[321:299]};
+        rd[448 +: 32] = {9'd0, r_word_0[344:322]};
+        rd[480 +: 32] = {9'd0, r_word_0[367:345]};
+        rd[512 +: 32] = {9'd0, r_word_0[390:368]};
+        rd[544 +: 32] = {9'd0, r_word_0[413:391]};
+        rd[576 +: 32] = {9'd0, r_word_0[436:414]};
+        rd[608 +: 32] = {9'd0, r_word_0[459:437]};
+        rd[640 +: 32] = {9'd0, r_word_0[482:460]};
+        rd[672 +: 32] = {9'd0, r_word_0[505:483]};
+        rd[704 +: 32] = {9'd0, r_word_0[528:506]};
+        rd[736 +: 32] = {9'd0, r_word_0[551:529]};
+        rd[768 +: 32] = {9'd0, r_word_0[574:552]};
+        rd[800 +: 32] = {9'd0, r_word_0[597:575]};
+        rd[832 +: 32] = {9'd0, r_word_0[620:598]};
+        rd[864 +: 32] = {9'd0, r_word_0[643:621]};
+        rd[896 +: 32] = {9'd0, r_word_0[666:644]};
+        rd[928 +: 32] = {9'd0, r_word_0[689:667]};
+        rd[960 +: 32] = {9'd0, r_word_0[712:690]};
+        rd[992 +: 32] = {9'd0, r_word_0[735:713]};
+        rd_hi[0 +: 32] = {9'd0, r_word_1[22:0]};
+        rd_hi[32 +: 32] = {9'd0, r_word_1[45:23]};
+        rd_hi[64 +: 32] = {9'd0, r_word_1[68:46]};
+        rd_hi[96 +: 32] = {9'd0, r_word_1[91:69]};
+        rd_hi[128 +: 32] = {9'd0, r_word_1[114:92]};
+        rd_hi[160 +: 32] = {9'd0, r_word_1[137:115]};
+        rd_hi[192 +: 32] = {9'd0, r_word_1[160:138]};
+        rd_hi[224 +: 32] = {9'd0, r_word_1[183:161]};
+        rd_hi[256 +: 32] = {9'd0, r_word_1[206:184]};
+        rd_hi[288 +: 32] = {9'd0, r_word_1[229:207]};
+        rd_hi[320 +: 32] = {9'd0, r_word_1[252:230]};
+        rd_hi[352 +: 32] = {9'd0, r_word_1[275:253]};
+        rd_hi[384 +: 32] = {9'd0, r_word_1[298:276]};
+        rd_hi[416 +: 32] = {9'd0, r_word_1[321:299]};
+        rd_hi[448 +: 32] = {9'd0, r_word_1[344:322]};
+        rd_hi[480 +: 32] = {9'd0, r_word_1[367:345]};
+        rd_hi[512 +: 32] = {9'd0, r_word_1[390:368]};
+        rd_hi[544 +: 32] = {9'd0, r_word_1[413:391]};
+        rd_hi[576 +: 32] = {9'd0, r_word_1[436:414]};
+        rd_hi[608 +: 32] = {9'd0, r_word_1[459:437]};
+        rd_hi[640 +: 32] = {9'd0, r_word_1[482:460]};
+        rd_hi[672 +: 32] = {9'd0, r_word_1[505:483]};
+        rd_hi[704 +: 32] = {9'd0, r_word_1[528:506]};
+        rd_hi[736 +: 32] = {9'd0, r_word_1[551:529]};
+        rd_hi[768 +: 32] = {9'd0, r_word_1[574:552]};
+        rd_hi[800 +: 32] = {9'd0, r_word_1[597:575]};
+        rd_hi[832 +: 32] = {9'd0, r_word_1[620:598]};
+        rd_hi[864 +: 32] = {9'd0, r_word_1[643:621]};
+        rd_hi[896 +: 32] = {9'd0, r_word_1[666:644]};
+        rd_hi[928 +: 32] = {9'd0, r_word_1[689:667]};
+        rd_hi[960 +: 32] = {9'd0, r_word_1[712:690]};
+        rd_hi[992 +: 32] = {9'd0, r_word_1[735:713]};
         rd_bank = r_bank[0];
     end
 endmodule

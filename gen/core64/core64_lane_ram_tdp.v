@@ -4,111 +4,15 @@
 module core64_lane_ram_tdp (
     input wire clock,
     input wire read_ce,
-    input wire [31:0] wd_0,
-    input wire [31:0] wd_1,
-    input wire [31:0] wd_2,
-    input wire [31:0] wd_3,
-    input wire [31:0] wd_4,
-    input wire [31:0] wd_5,
-    input wire [31:0] wd_6,
-    input wire [31:0] wd_7,
-    input wire [31:0] wd_8,
-    input wire [31:0] wd_9,
-    input wire [31:0] wd_10,
-    input wire [31:0] wd_11,
-    input wire [31:0] wd_12,
-    input wire [31:0] wd_13,
-    input wire [31:0] wd_14,
-    input wire [31:0] wd_15,
-    input wire [31:0] wd_16,
-    input wire [31:0] wd_17,
-    input wire [31:0] wd_18,
-    input wire [31:0] wd_19,
-    input wire [31:0] wd_20,
-    input wire [31:0] wd_21,
-    input wire [31:0] wd_22,
-    input wire [31:0] wd_23,
-    input wire [31:0] wd_24,
-    input wire [31:0] wd_25,
-    input wire [31:0] wd_26,
-    input wire [31:0] wd_27,
-    input wire [31:0] wd_28,
-    input wire [31:0] wd_29,
-    input wire [31:0] wd_30,
-    input wire [31:0] wd_31,
-    input wire [31:0] wd_32,
+    input wire [1055:0] wd,
     input wire a_enable,
     input wire a_write,
     input wire [15:0] a_address,
-    output reg [31:0] a_rd_0,
-    output reg [31:0] a_rd_1,
-    output reg [31:0] a_rd_2,
-    output reg [31:0] a_rd_3,
-    output reg [31:0] a_rd_4,
-    output reg [31:0] a_rd_5,
-    output reg [31:0] a_rd_6,
-    output reg [31:0] a_rd_7,
-    output reg [31:0] a_rd_8,
-    output reg [31:0] a_rd_9,
-    output reg [31:0] a_rd_10,
-    output reg [31:0] a_rd_11,
-    output reg [31:0] a_rd_12,
-    output reg [31:0] a_rd_13,
-    output reg [31:0] a_rd_14,
-    output reg [31:0] a_rd_15,
-    output reg [31:0] a_rd_16,
-    output reg [31:0] a_rd_17,
-    output reg [31:0] a_rd_18,
-    output reg [31:0] a_rd_19,
-    output reg [31:0] a_rd_20,
-    output reg [31:0] a_rd_21,
-    output reg [31:0] a_rd_22,
-    output reg [31:0] a_rd_23,
-    output reg [31:0] a_rd_24,
-    output reg [31:0] a_rd_25,
-    output reg [31:0] a_rd_26,
-    output reg [31:0] a_rd_27,
-    output reg [31:0] a_rd_28,
-    output reg [31:0] a_rd_29,
-    output reg [31:0] a_rd_30,
-    output reg [31:0] a_rd_31,
-    output reg [31:0] a_rd_32,
+    output reg [1055:0] a_rd,
     input wire b_enable,
     input wire b_write,
     input wire [15:0] b_address,
-    output reg [31:0] b_rd_0,
-    output reg [31:0] b_rd_1,
-    output reg [31:0] b_rd_2,
-    output reg [31:0] b_rd_3,
-    output reg [31:0] b_rd_4,
-    output reg [31:0] b_rd_5,
-    output reg [31:0] b_rd_6,
-    output reg [31:0] b_rd_7,
-    output reg [31:0] b_rd_8,
-    output reg [31:0] b_rd_9,
-    output reg [31:0] b_rd_10,
-    output reg [31:0] b_rd_11,
-    output reg [31:0] b_rd_12,
-    output reg [31:0] b_rd_13,
-    output reg [31:0] b_rd_14,
-    output reg [31:0] b_rd_15,
-    output reg [31:0] b_rd_16,
-    output reg [31:0] b_rd_17,
-    output reg [31:0] b_rd_18,
-    output reg [31:0] b_rd_19,
-    output reg [31:0] b_rd_20,
-    output reg [31:0] b_rd_21,
-    output reg [31:0] b_rd_22,
-    output reg [31:0] b_rd_23,
-    output reg [31:0] b_rd_24,
-    output reg [31:0] b_rd_25,
-    output reg [31:0] b_rd_26,
-    output reg [31:0] b_rd_27,
-    output reg [31:0] b_rd_28,
-    output reg [31:0] b_rd_29,
-    output reg [31:0] b_rd_30,
-    output reg [31:0] b_rd_31,
-    output reg [31:0] b_rd_32
+    output reg [1055:0] b_rd
 );
 
     // 33 lanes in one 232-bit word (lane k in its own width); banks of [16384, 1024, 512] words.
@@ -118,9 +22,9 @@ module core64_lane_ram_tdp (
     reg [231:0] bank_1 [0:1023];
     (* ram_style = "block" *)
     reg [231:0] bank_2 [0:511];
-    wire [231:0] wdata = {wd_32[7:0], wd_31[6:0], wd_30[6:0], wd_29[6:0], wd_28[6:0], wd_27[6:0], wd_26[6:0], wd_25[6:0], wd_24[6:0], wd_23[6:0], wd_22[6:0], wd_21[6:0], wd_20[6:0], wd_19[6:0], wd_18[6:0], wd_17[6:0], wd_16[6:0], wd_15[6:0], wd_14[6:0], wd_13[6:0], wd_12[6:0], wd_11[6:0], wd_10[6:0], wd_9[6:0], wd_8[6:0], wd_7[6:0], wd_6[6:0], wd_5[6:0], wd_4[6:0], wd_3[6:0], wd_2[6:0], wd_1[6:0], wd_0[6:0]};
+    wire [231:0] wdata = {wd[1031:1024], wd[998:992], wd[966:960], wd[934:928], wd[902:896], wd[870:864], wd[838:832], wd[806:800], wd[774:768], wd[742:736], wd[710:704], wd[678:672], wd[646:640], wd[614:608], wd[582:576], wd[550:544], wd[518:512], wd[486:480], wd[454:448], wd[422:416], wd[390:384], wd[358:352], wd[326:320], wd[294:288], wd[262:256], wd[230:224], wd[198:192], wd[166:160], wd[134:128], wd[102:96], wd[70:64], wd[38:32], wd[6:0]};
     // Lane port bits above each lane's width are not stored.
-    wire unused_ok = &{1'b0, wd_0[31:7], wd_1[31:7], wd_2[31:7], wd_3[31:7], wd_4[31:7], wd_5[31:7], wd_6[31:7], wd_7[31:7], wd_8[31:7], wd_9[31:7], wd_10[31:7], wd_11[31:7], wd_12[31:7], wd_13[31:7], wd_14[31:7], wd_15[31:7], wd_16[31:7], wd_17[31:7], wd_18[31:7], wd_19[31:7], wd_20[31:7], wd_21[31:7], wd_22[31:7], wd_23[31:7], wd_24[31:7], wd_25[31:7], wd_26[31:7], wd_27[31:7], wd_28[31:7], wd_29[31:7], wd_30[31:7], wd_31[31:7], wd_32[31:8], 1'b0};
+    wire unused_ok = &{1'b0, wd[31:7], wd[63:39], wd[95:71], wd[127:103], wd[159:135], wd[191:167], wd[223:199], wd[255:231], wd[287:263], wd[319:295], wd[351:327], wd[383:359], wd[415:391], wd[447:423], wd[479:455], wd[511:487], wd[543:519], wd[575:551], wd[607:583], wd[639:615], wd[671:647], wd[703:679], wd[735:711], wd[767:743], wd[799:775], wd[831:807], wd[863:839], wd[895:871], wd[927:903], wd[959:935], wd[991:967], wd[1023:999], wd[1055:1032], 1'b0};
 
     reg [231:0] a_word_0;
     reg [231:0] a_word_1;
@@ -189,39 +93,39 @@ module core64_lane_ram_tdp (
     end
 
     always @(*) begin
-        a_rd_0 = {25'd0, a_word[6:0]};
-        a_rd_1 = {25'd0, a_word[13:7]};
-        a_rd_2 = {25'd0, a_word[20:14]};
-        a_rd_3 = {25'd0, a_word[27:21]};
-        a_rd_4 = {25'd0, a_word[34:28]};
-        a_rd_5 = {25'd0, a_word[41:35]};
-        a_rd_6 = {25'd0, a_word[48:42]};
-        a_rd_7 = {25'd0, a_word[55:49]};
-        a_rd_8 = {25'd0, a_word[62:56]};
-        a_rd_9 = {25'd0, a_word[69:63]};
-        a_rd_10 = {25'd0, a_word[76:70]};
-        a_rd_11 = {25'd0, a_word[83:77]};
-        a_rd_12 = {25'd0, a_word[90:84]};
-        a_rd_13 = {25'd0, a_word[97:91]};
-        a_rd_14 = {25'd0, a_word[104:98]};
-        a_rd_15 = {25'd0, a_word[111:105]};
-        a_rd_16 = {25'd0, a_word[118:112]};
-        a_rd_17 = {25'd0, a_word[125:119]};
-        a_rd_18 = {25'd0, a_word[132:126]};
-        a_rd_19 = {25'd0, a_word[139:133]};
-        a_rd_20 = {25'd0, a_word[146:140]};
-        a_rd_21 = {25'd0, a_word[153:147]};
-        a_rd_22 = {25'd0, a_word[160:154]};
-        a_rd_23 = {25'd0, a_word[167:161]};
-        a_rd_24 = {25'd0, a_word[174:168]};
-        a_rd_25 = {25'd0, a_word[181:175]};
-        a_rd_26 = {25'd0, a_word[188:182]};
-        a_rd_27 = {25'd0, a_word[195:189]};
-        a_rd_28 = {25'd0, a_word[202:196]};
-        a_rd_29 = {25'd0, a_word[209:203]};
-        a_rd_30 = {25'd0, a_word[216:210]};
-        a_rd_31 = {25'd0, a_word[223:217]};
-        a_rd_32 = {24'd0, a_word[231:224]};
+        a_rd[0 +: 32] = {25'd0, a_word[6:0]};
+        a_rd[32 +: 32] = {25'd0, a_word[13:7]};
+        a_rd[64 +: 32] = {25'd0, a_word[20:14]};
+        a_rd[96 +: 32] = {25'd0, a_word[27:21]};
+        a_rd[128 +: 32] = {25'd0, a_word[34:28]};
+        a_rd[160 +: 32] = {25'd0, a_word[41:35]};
+        a_rd[192 +: 32] = {25'd0, a_word[48:42]};
+        a_rd[224 +: 32] = {25'd0, a_word[55:49]};
+        a_rd[256 +: 32] = {25'd0, a_word[62:56]};
+        a_rd[288 +: 32] = {25'd0, a_word[69:63]};
+        a_rd[320 +: 32] = {25'd0, a_word[76:70]};
+        a_rd[352 +: 32] = {25'd0, a_word[83:77]};
+        a_rd[384 +: 32] = {25'd0, a_word[90:84]};
+        a_rd[416 +: 32] = {25'd0, a_word[97:91]};
+        a_rd[448 +: 32] = {25'd0, a_word[104:98]};
+        a_rd[480 +: 32] = {25'd0, a_word[111:105]};
+        a_rd[512 +: 32] = {25'd0, a_word[118:112]};
+        a_rd[544 +: 32] = {25'd0, a_word[125:119]};
+        a_rd[576 +: 32] = {25'd0, a_word[132:126]};
+        a_rd[608 +: 32] = {25'd0, a_word[139:133]};
+        a_rd[640 +: 32] = {25'd0, a_word[146:140]};
+        a_rd[672 +: 32] = {25'd0, a_word[153:147]};
+        a_rd[704 +: 32] = {25'd0, a_word[160:154]};
+        a_rd[736 +: 32] = {25'd0, a_word[167:161]};
+        a_rd[768 +: 32] = {25'd0, a_word[174:168]};
+        a_rd[800 +: 32] = {25'd0, a_word[181:175]};
+        a_rd[832 +: 32] = {25'd0, a_word[188:182]};
+        a_rd[864 +: 32] = {25'd0, a_word[195:189]};
+        a_rd[896 +: 32] = {25'd0, a_word[202:196]};
+        a_rd[928 +: 32] = {25'd0, a_word[209:203]};
+        a_rd[960 +: 32] = {25'd0, a_word[216:210]};
+        a_rd[992 +: 32] = {25'd0, a_word[223:217]};
+        a_rd[1024 +: 32] = {24'd0, a_word[231:224]};
     end
 
     reg [231:0] b_word_0;
@@ -291,38 +195,38 @@ module core64_lane_ram_tdp (
     end
 
     always @(*) begin
-        b_rd_0 = {25'd0, b_word[6:0]};
-        b_rd_1 = {25'd0, b_word[13:7]};
-        b_rd_2 = {25'd0, b_word[20:14]};
-        b_rd_3 = {25'd0, b_word[27:21]};
-        b_rd_4 = {25'd0, b_word[34:28]};
-        b_rd_5 = {25'd0, b_word[41:35]};
-        b_rd_6 = {25'd0, b_word[48:42]};
-        b_rd_7 = {25'd0, b_word[55:49]};
-        b_rd_8 = {25'd0, b_word[62:56]};
-        b_rd_9 = {25'd0, b_word[69:63]};
-        b_rd_10 = {25'd0, b_word[76:70]};
-        b_rd_11 = {25'd0, b_word[83:77]};
-        b_rd_12 = {25'd0, b_word[90:84]};
-        b_rd_13 = {25'd0, b_word[97:91]};
-        b_rd_14 = {25'd0, b_word[104:98]};
-        b_rd_15 = {25'd0, b_word[111:105]};
-        b_rd_16 = {25'd0, b_word[118:112]};
-        b_rd_17 = {25'd0, b_word[125:119]};
-        b_rd_18 = {25'd0, b_word[132:126]};
-        b_rd_19 = {25'd0, b_word[139:133]};
-        b_rd_20 = {25'd0, b_word[146:140]};
-        b_rd_21 = {25'd0, b_word[153:147]};
-        b_rd_22 = {25'd0, b_word[160:154]};
-        b_rd_23 = {25'd0, b_word[167:161]};
-        b_rd_24 = {25'd0, b_word[174:168]};
-        b_rd_25 = {25'd0, b_word[181:175]};
-        b_rd_26 = {25'd0, b_word[188:182]};
-        b_rd_27 = {25'd0, b_word[195:189]};
-        b_rd_28 = {25'd0, b_word[202:196]};
-        b_rd_29 = {25'd0, b_word[209:203]};
-        b_rd_30 = {25'd0, b_word[216:210]};
-        b_rd_31 = {25'd0, b_word[223:217]};
-        b_rd_32 = {24'd0, b_word[231:224]};
+        b_rd[0 +: 32] = {25'd0, b_word[6:0]};
+        b_rd[32 +: 32] = {25'd0, b_word[13:7]};
+        b_rd[64 +: 32] = {25'd0, b_word[20:14]};
+        b_rd[96 +: 32] = {25'd0, b_word[27:21]};
+        b_rd[128 +: 32] = {25'd0, b_word[34:28]};
+        b_rd[160 +: 32] = {25'd0, b_word[41:35]};
+        b_rd[192 +: 32] = {25'd0, b_word[48:42]};
+        b_rd[224 +: 32] = {25'd0, b_word[55:49]};
+        b_rd[256 +: 32] = {25'd0, b_word[62:56]};
+        b_rd[288 +: 32] = {25'd0, b_word[69:63]};
+        b_rd[320 +: 32] = {25'd0, b_word[76:70]};
+        b_rd[352 +: 32] = {25'd0, b_word[83:77]};
+        b_rd[384 +: 32] = {25'd0, b_word[90:84]};
+        b_rd[416 +: 32] = {25'd0, b_word[97:91]};
+        b_rd[448 +: 32] = {25'd0, b_word[104:98]};
+        b_rd[480 +: 32] = {25'd0, b_word[111:105]};
+        b_rd[512 +: 32] = {25'd0, b_word[118:112]};
+        b_rd[544 +: 32] = {25'd0, b_word[125:119]};
+        b_rd[576 +: 32] = {25'd0, b_word[132:126]};
+        b_rd[608 +: 32] = {25'd0, b_word[139:133]};
+        b_rd[640 +: 32] = {25'd0, b_word[146:140]};
+        b_rd[672 +: 32] = {25'd0, b_word[153:147]};
+        b_rd[704 +: 32] = {25'd0, b_word[160:154]};
+        b_rd[736 +: 32] = {25'd0, b_word[167:161]};
+        b_rd[768 +: 32] = {25'd0, b_word[174:168]};
+        b_rd[800 +: 32] = {25'd0, b_word[181:175]};
+        b_rd[832 +: 32] = {25'd0, b_word[188:182]};
+        b_rd[864 +: 32] = {25'd0, b_word[195:189]};
+        b_rd[896 +: 32] = {25'd0, b_word[202:196]};
+        b_rd[928 +: 32] = {25'd0, b_word[209:203]};
+        b_rd[960 +: 32] = {25'd0, b_word[216:210]};
+        b_rd[992 +: 32] = {25'd0, b_word[223:217]};
+        b_rd[1024 +: 32] = {24'd0, b_word[231:224]};
     end
 endmodule

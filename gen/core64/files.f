@@ -4,7 +4,6 @@ core64_frame_sync.v
 core64_ram_sdp.v
 core64_grey_grad.v
 core64_cost_unit.v
-core64_pack_2.v
 core64_lane_ram_tdp.v
 core64_lane_ram_sdp.v
 core64_lane_ram_sdp_2.v

@@ -26,6 +26,7 @@ use rust_hdl::core::atom::AtomKind;
 
 use super::collect::RawNode;
 use super::error::HdlError;
+use super::lanes;
 use super::literal::{self, fits, fmt, wrap};
 use super::names::NameSet;
 use super::{PortDir, PORT_PLACEHOLDER_END, PORT_PLACEHOLDER_START};
@@ -38,6 +39,10 @@ pub(crate) struct PortInfo {
     pub dir: PortDir,
     pub width: usize,
     pub signed: bool,
+    /// The packed bus this port is an element of (`wd` for `wd$3`).
+    pub bus: Option<String>,
+    /// The element's lowest bit in that bus.
+    pub lsb: usize,
 }
 
 /// A rendered module, without its name.
@@ -120,11 +125,27 @@ enum SymKind {
 
 #[derive(Clone, Debug)]
 struct Sym {
+    /// The name, or for a lane the bits of its bus (`col_en[3]`,
+    /// `in_cost[24 +: 8]`): what it is assigned through.
     vname: String,
     width: usize,
     signed: bool,
     kind: SymKind,
     value: Option<BigInt>,
+    /// An element of a packed bus: the bus and its lowest bit there.
+    lane: Option<(usize, usize)>,
+}
+
+/// Elements of one type gathered in a packed bus ([`lanes`]).
+#[derive(Clone, Debug)]
+struct Bus {
+    name: String,
+    /// Element width; the bus is `members.len() * elem` bits.
+    elem: usize,
+    /// Element symbols, lowest bits first.
+    members: Vec<usize>,
+    /// Its declaration keyword: `reg` or `wire` (ports: the direction).
+    decl: &'static str,
 }
 
 /// A typed, rendered expression.
@@ -230,6 +251,7 @@ struct Ctx {
     read: Vec<Vec<bool>>,
     written: Vec<bool>,
     temps: Vec<usize>,
+    buses: Vec<Bus>,
 }
 
 type R<T> = Result<T, HdlError>;
@@ -271,6 +293,7 @@ impl Ctx {
                 signed,
                 kind,
                 value,
+                lane: None,
             },
         )
     }
@@ -287,10 +310,47 @@ impl Ctx {
         }
     }
 
+    /// Bits `hi..=lo` of symbol `i` (a lane's counted from its own bit 0).
+    fn bits_text(&self, i: usize, hi: usize, lo: usize) -> String {
+        let s = &self.syms[i];
+        match s.lane {
+            Some((b, lsb)) => {
+                let bus = &self.buses[b].name;
+                if hi == lo {
+                    format!("{bus}[{}]", lsb + lo)
+                } else {
+                    format!("{bus}[{} +: {}]", lsb + lo, hi - lo + 1)
+                }
+            }
+            None if hi == lo => format!("{}[{lo}]", s.vname),
+            // In a loop, `+:` lets the loop roll (an index may vary there).
+            None if !self.loops.is_empty() => format!("{}[{lo} +: {}]", s.vname, hi - lo + 1),
+            None => format!("{}[{hi}:{lo}]", s.vname),
+        }
+    }
+
+    /// `e` as a plain named symbol: a lane or an expression goes through a
+    /// temporary (a variable index needs a name to index).
+    fn named(&mut self, e: Ex) -> R<Ex> {
+        match e.sym {
+            Some(i) if self.syms[i].lane.is_some() => {
+                let e = Ex { sym: None, ..e };
+                self.simple(e)
+            }
+            _ => self.simple(e),
+        }
+    }
+
     fn sym_ex(&self, i: usize) -> Ex {
         let s = &self.syms[i];
+        // A part-select is unsigned: a signed lane reads through $signed.
+        let text = if s.lane.is_some() && s.signed {
+            format!("$signed({})", s.vname)
+        } else {
+            s.vname.clone()
+        };
         Ex {
-            text: s.vname.clone(),
+            text,
             w: Some(s.width),
             signed: s.signed,
             konst: None,
@@ -432,6 +492,7 @@ impl Ctx {
                 signed: e.signed,
                 kind: SymKind::Temp,
                 value: None,
+                lane: None,
             },
         );
         self.temps.push(t);
@@ -457,12 +518,7 @@ impl Ctx {
         let s = self.simple(e)?;
         let i = s.sym.unwrap_or_default();
         self.mark_bits(i, hi, lo);
-        let name = self.syms[i].vname.clone();
-        let text = if hi == lo {
-            format!("{name}[{lo}]")
-        } else {
-            format!("{name}[{hi}:{lo}]")
-        };
+        let text = self.bits_text(i, hi, lo);
         Ok(Ex::expr(text, n, false, false))
     }
 
@@ -522,7 +578,7 @@ impl Ctx {
         let msb = if w == 1 {
             name.clone()
         } else {
-            format!("{name}[{}]", w - 1)
+            self.bits_text(i, w - 1, w - 1)
         };
         Ok(Ex::expr(
             format!("$signed({{{{{n}{{{msb}}}}}, {name}}})"),
@@ -592,7 +648,7 @@ impl Ctx {
                     let _ = self.txt(&i);
                     return self.select(v, 0, 0);
                 }
-                let s = self.simple(v)?;
+                let s = self.named(v)?;
                 let si = s.sym.unwrap_or_default();
                 self.mark_all(si);
                 let i = self.unsigned_of(i);
@@ -618,7 +674,7 @@ impl Ctx {
                 if *width > w {
                     return self.err(format!("{width}-bit slice of a {w}-bit value"));
                 }
-                let s = self.simple(v)?;
+                let s = self.named(v)?;
                 let si = s.sym.unwrap_or_default();
                 self.mark_all(si);
                 let o = self.unsigned_of(o);
@@ -911,11 +967,13 @@ impl Ctx {
                     }
                     if *width == sw {
                         name
-                    } else if *width == 1 {
-                        format!("{name}[{k}]")
                     } else {
-                        format!("{name}[{}:{k}]", k + width - 1)
+                        self.bits_text(i, k + width - 1, k)
                     }
+                } else if self.syms[i].lane.is_some() {
+                    return self.err(format!(
+                        "a variable slice assignment of the lane `{name}` (assign the lane whole)"
+                    ));
                 } else {
                     let o = self.unsigned_of(o);
                     let ot = self.fit(o, index_bits(sw))?;
@@ -929,12 +987,17 @@ impl Ctx {
             VerilogStatement::Match(m) => self.case(m, out)?,
             VerilogStatement::Loop(l) => {
                 let (from, to) = (l.from.as_usize(), l.to.as_usize());
+                // One iteration at a time between markers; `lanes::reroll`
+                // writes the loop back as a `for` where it can.
+                out.line(lanes::loop_begin(&l.index, from, to));
                 for k in from..to {
                     self.loops.push((l.index.clone(), k as i64));
+                    out.line(lanes::iteration(k));
                     let r = self.block(&l.block, out);
                     self.loops.pop();
                     r?;
                 }
+                out.line(lanes::loop_end());
             }
             VerilogStatement::Comment(c) => {
                 out.line(format!("// {}", c.replace(['\n', '\r'], " ")));
@@ -1165,7 +1228,7 @@ fn connect_clocks_directly(
     ctx: &Ctx,
     node: &RawNode,
     always: &mut Lines,
-    stubs: &mut [Vec<(String, usize)>],
+    stubs: &mut [Vec<(String, Vec<usize>)>],
 ) {
     let clocks: Vec<usize> = node
         .atoms
@@ -1179,7 +1242,12 @@ fn connect_clocks_directly(
     }
 }
 
-fn connect_clock(ctx: &Ctx, clock: usize, always: &mut Lines, stubs: &mut [Vec<(String, usize)>]) {
+fn connect_clock(
+    ctx: &Ctx,
+    clock: usize,
+    always: &mut Lines,
+    stubs: &mut [Vec<(String, Vec<usize>)>],
+) {
     let src = ctx.syms[clock].vname.clone();
     // How often each identifier occurs in the kernel: a copy qualifies only
     // if its target occurs nowhere else.
@@ -1193,9 +1261,12 @@ fn connect_clock(ctx: &Ctx, clock: usize, always: &mut Lines, stubs: &mut [Vec<(
     }
     let mut direct = BTreeSet::new();
     for conns in stubs.iter() {
-        for &(_, i) in conns {
+        for (_, v) in conns {
+            let [i] = v[..] else {
+                continue;
+            };
             let sym = &ctx.syms[i];
-            if sym.kind != SymKind::ChildIn || sym.width != 1 || sym.signed {
+            if sym.kind != SymKind::ChildIn || sym.width != 1 || sym.signed || sym.lane.is_some() {
                 continue;
             }
             let copy = format!("{} = {src};", sym.vname);
@@ -1219,12 +1290,282 @@ fn connect_clock(ctx: &Ctx, clock: usize, always: &mut Lines, stubs: &mut [Vec<(
         .v
         .retain(|(lvl, l)| !(*lvl == KERNEL_TOP && copies.contains(l)));
     for conns in stubs.iter_mut() {
-        for (_, i) in conns.iter_mut() {
-            if direct.contains(i) {
-                *i = clock;
+        for (_, v) in conns.iter_mut() {
+            for i in v.iter_mut() {
+                if direct.contains(i) {
+                    *i = clock;
+                }
             }
         }
     }
+}
+
+/// How a block's own `Vec` ports are written.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum OwnPorts {
+    /// One port per element (the top's ports, plain custom text).
+    PerElement,
+    /// A bus where there are two elements or more.
+    Buses,
+    /// Always a bus, even of one element (custom text that asks for it).
+    AlwaysBuses,
+}
+
+/// Gathers lanes into packed buses ([`lanes`]): locals, sub-block ports and,
+/// below the top and outside custom text, the block's own ports. A lane's
+/// symbol then names its bits of the bus.
+fn gather_buses(
+    ctx: &mut Ctx,
+    ports: &mut [PortInfo],
+    stubs: &[Vec<(String, Vec<usize>)>],
+    in_place: &BTreeSet<usize>,
+    clock_stubs: &BTreeSet<usize>,
+    own: OwnPorts,
+    wrapper: bool,
+) {
+    let in_place_q: BTreeSet<usize> = stubs
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| in_place.contains(k))
+        .flat_map(|(_, c)| {
+            c.iter()
+                .filter(|(p, _)| p == "q")
+                .flat_map(|(_, v)| v.clone())
+        })
+        .collect();
+    let mut cands = vec![];
+    for (raw, &i) in &ctx.by_raw {
+        let sym = &ctx.syms[i];
+        let decl = match sym.kind {
+            SymKind::Input if own != OwnPorts::PerElement => "input wire",
+            SymKind::Output if own != OwnPorts::PerElement && wrapper => "output wire",
+            SymKind::Output if own != OwnPorts::PerElement => "output reg",
+            SymKind::Local | SymKind::ChildIn => "reg",
+            SymKind::ChildOut if in_place_q.contains(&i) => "reg",
+            SymKind::ChildOut => "wire",
+            _ => continue,
+        };
+        if clock_stubs.contains(&i) {
+            continue;
+        }
+        let class = format!("{decl}/{}/{}", sym.width, sym.signed);
+        let port = matches!(sym.kind, SymKind::Input | SymKind::Output);
+        cands.push((i, raw.clone(), class, own == OwnPorts::AlwaysBuses && port));
+    }
+    for g in lanes::grids(&cands) {
+        let b = ctx.buses.len();
+        let name = ctx.names.claim(&lanes::bus_raw(&g.pattern));
+        let elem = ctx.syms[g.members[0]].width;
+        let decl = match ctx.syms[g.members[0]].kind {
+            SymKind::Input => "input wire",
+            SymKind::Output if wrapper => "output wire",
+            SymKind::Output => "output reg",
+            SymKind::ChildOut if !in_place_q.contains(&g.members[0]) => "wire",
+            _ => "reg",
+        };
+        for (k, &i) in g.members.iter().enumerate() {
+            let lsb = k * elem;
+            let s = &mut ctx.syms[i];
+            s.lane = Some((b, lsb));
+            s.vname = if elem == 1 {
+                format!("{name}[{lsb}]")
+            } else {
+                format!("{name}[{lsb} +: {elem}]")
+            };
+        }
+        ctx.buses.push(Bus {
+            name,
+            elem,
+            members: g.members,
+            decl,
+        });
+    }
+    for p in ports.iter_mut() {
+        let Some(&i) = ctx.by_raw.get(&p.raw) else {
+            continue;
+        };
+        if let Some((b, lsb)) = ctx.syms[i].lane {
+            p.vname = ctx.syms[i].vname.clone();
+            p.bus = Some(ctx.buses[b].name.clone());
+            p.lsb = lsb;
+        }
+    }
+}
+
+/// How an instance is written: as the first of a generate loop over a
+/// `Vec` of sub-blocks, or not at all (a later element of such a loop).
+#[derive(Clone, Debug)]
+enum Looped {
+    First {
+        count: usize,
+        /// The field's name (`col` for `col[0..33]`).
+        base: String,
+        ports: Vec<LoopPort>,
+    },
+    Skip,
+}
+
+/// A port connection inside a generate loop.
+#[derive(Clone, Debug)]
+enum LoopPort {
+    /// The same signal for every element (the clock).
+    Same(String),
+    /// Element `i`'s bits `[i * stride + base +: width]` of a bus.
+    Lane {
+        bus: String,
+        stride: usize,
+        base: usize,
+        width: usize,
+    },
+}
+
+impl LoopPort {
+    fn text(&self, var: &str) -> String {
+        match self {
+            LoopPort::Same(t) => t.clone(),
+            LoopPort::Lane {
+                bus,
+                stride,
+                base,
+                width,
+            } => {
+                let idx = match (stride, base) {
+                    (1, 0) => var.to_string(),
+                    (s, 0) => format!("{var} * {s}"),
+                    (1, b) => format!("{var} + {b}"),
+                    (s, b) => format!("{var} * {s} + {b}"),
+                };
+                if *width == 1 {
+                    format!("{bus}[{idx}]")
+                } else {
+                    format!("{bus}[{idx} +: {width}]")
+                }
+            }
+        }
+    }
+}
+
+/// Per child: whether it is written in a generate loop. A `Vec` of
+/// sub-blocks loops when its elements share one module and every port
+/// connects either one signal for all or lanes at a constant stride.
+fn instance_loops(
+    ctx: &Ctx,
+    nodes: &[RawNode],
+    node: &RawNode,
+    rep: &[usize],
+    stubs: &[Vec<(String, Vec<usize>)>],
+    in_place: &BTreeSet<usize>,
+) -> Vec<Option<Looped>> {
+    let mut out = vec![None; node.children.len()];
+    let mut fields: BTreeMap<String, Vec<(usize, usize)>> = BTreeMap::new();
+    for (k, &c) in node.children.iter().enumerate() {
+        if in_place.contains(&k) {
+            continue;
+        }
+        if let Some((pat, idx)) = lanes::pattern(nodes[c].inst_name()) {
+            if let [i] = idx[..] {
+                fields.entry(pat).or_default().push((i, k));
+            }
+        }
+    }
+    'field: for (pat, mut v) in fields {
+        v.sort_unstable();
+        let ks: Vec<usize> = v.iter().map(|&(_, k)| k).collect();
+        if ks.len() < 2 || v.iter().enumerate().any(|(n, &(i, _))| i != n) {
+            continue;
+        }
+        let r0 = rep[node.children[ks[0]]];
+        let n_ports = stubs[ks[0]].len();
+        if ks
+            .iter()
+            .any(|&k| rep[node.children[k]] != r0 || stubs[k].len() != n_ports)
+        {
+            continue;
+        }
+        let mut ports = vec![];
+        for (j, _) in stubs[ks[0]].iter().enumerate() {
+            let texts: Vec<String> = ks
+                .iter()
+                .map(|&k| connection(ctx, &stubs[k][j].1))
+                .collect();
+            if texts.iter().all(|t| *t == texts[0]) {
+                ports.push(LoopPort::Same(texts[0].clone()));
+                continue;
+            }
+            // Each element's run of one bus: (bus, lsb, bits).
+            let mut runs = vec![];
+            for &k in &ks {
+                let syms = &stubs[k][j].1;
+                let Some((b, lsb)) = ctx.syms[syms[0]].lane else {
+                    continue 'field;
+                };
+                let w = ctx.buses[b].elem;
+                let contiguous = syms
+                    .iter()
+                    .enumerate()
+                    .all(|(n, &i)| ctx.syms[i].lane == Some((b, lsb + n * w)));
+                if !contiguous {
+                    continue 'field;
+                }
+                runs.push((b, lsb, syms.len() * w));
+            }
+            let (b, base, width) = runs[0];
+            let stride = runs[1].1.wrapping_sub(base);
+            let affine = runs
+                .iter()
+                .enumerate()
+                .all(|(n, &(bb, lsb, w))| bb == b && w == width && lsb == base + n * stride);
+            if !affine || stride == 0 {
+                continue 'field;
+            }
+            ports.push(LoopPort::Lane {
+                bus: ctx.buses[b].name.clone(),
+                stride,
+                base,
+                width,
+            });
+        }
+        let base = lanes::bus_raw(&pat);
+        out[ks[0]] = Some(Looped::First {
+            count: ks.len(),
+            base,
+            ports,
+        });
+        for &k in &ks[1..] {
+            out[k] = Some(Looped::Skip);
+        }
+    }
+    out
+}
+
+/// The text a child's port connects to: one symbol, a run of one bus, or a
+/// concatenation (highest first).
+fn connection(ctx: &Ctx, syms: &[usize]) -> String {
+    if let [i] = syms {
+        return ctx.syms[*i].vname.clone();
+    }
+    let lane = |i: usize| ctx.syms[i].lane;
+    if let Some((b, lsb)) = lane(syms[0]) {
+        let w = ctx.buses[b].elem;
+        let run = syms
+            .iter()
+            .enumerate()
+            .all(|(k, &i)| lane(i) == Some((b, lsb + k * w)));
+        if run {
+            let bus = &ctx.buses[b];
+            return if lsb == 0 && syms.len() == bus.members.len() {
+                bus.name.clone()
+            } else {
+                format!("{}[{lsb} +: {}]", bus.name, syms.len() * w)
+            };
+        }
+    }
+    let parts: Vec<&str> = syms
+        .iter()
+        .rev()
+        .map(|&i| ctx.syms[i].vname.as_str())
+        .collect();
+    format!("{{{}}}", parts.join(", "))
 }
 
 fn decl(kind: &str, signed: bool, width: usize, name: &str) -> String {
@@ -1299,6 +1640,7 @@ pub(crate) fn build(
         read: vec![],
         written: vec![],
         temps: vec![],
+        buses: vec![],
     };
     let wrapper = matches!(node.code, Verilog::Wrapper(_));
     match &node.code {
@@ -1342,6 +1684,8 @@ pub(crate) fn build(
             dir,
             width: a.width,
             signed: a.signed,
+            bus: None,
+            lsb: 0,
         });
     }
     // Instance names share the module's name space.
@@ -1367,12 +1711,15 @@ pub(crate) fn build(
             _ => {}
         }
     }
-    let mut stubs: Vec<Vec<(String, usize)>> = vec![];
+    // Per child: its ports, each with the stub symbols it connects (one,
+    // or a bus port's elements, lowest first).
+    let mut stubs: Vec<Vec<(String, Vec<usize>)>> = vec![];
+    let mut clock_stubs: BTreeSet<usize> = BTreeSet::new();
     for &c in &node.children {
         let Some(cb) = built[c].as_ref() else {
             return ctx.err("internal: child rendered after its parent");
         };
-        let mut conns = vec![];
+        let mut conns: Vec<(String, Vec<(usize, usize)>)> = vec![];
         for p in &cb.ports {
             let raw = format!("{}${}", nodes[c].inst_name(), p.raw);
             let kind = match p.dir {
@@ -1381,10 +1728,33 @@ pub(crate) fn build(
                 PortDir::InOut => SymKind::ChildInOut,
             };
             let i = ctx.declare(&raw, p.width, p.signed, kind, None);
-            conns.push((p.vname.clone(), i));
+            if nodes[c].atoms.iter().any(|a| a.name == p.raw && a.clock) {
+                clock_stubs.insert(i);
+            }
+            match (&p.bus, conns.last_mut()) {
+                (Some(b), Some((name, v))) if name == b => v.push((p.lsb, i)),
+                (Some(b), _) => conns.push((b.clone(), vec![(p.lsb, i)])),
+                (None, _) => conns.push((p.vname.clone(), vec![(0, i)])),
+            }
         }
-        stubs.push(conns);
+        stubs.push(
+            conns
+                .into_iter()
+                .map(|(n, mut v)| {
+                    v.sort_unstable();
+                    (n, v.into_iter().map(|(_, i)| i).collect())
+                })
+                .collect(),
+        );
     }
+    // Bare-register children are written in place (`x_q <= x_d` below).
+    let in_place: BTreeSet<usize> = node
+        .children
+        .iter()
+        .enumerate()
+        .filter(|(_, &c)| built[c].as_ref().is_some_and(|b| b.register.is_some()))
+        .map(|(k, _)| k)
+        .collect();
     let mut enums = vec![];
     for (raw, e) in &node.enums {
         if !ctx.by_raw.contains_key(raw) {
@@ -1397,6 +1767,26 @@ pub(crate) fn build(
             ));
         }
     }
+
+    // Custom text names its ports itself: per element (`wd_3`), or as
+    // buses where it says so (`super::BUS_PORTS`), also at the top.
+    let custom_code = matches!(node.code, Verilog::Custom(_) | Verilog::Wrapper(_));
+    let bus_ports = matches!(&node.code, Verilog::Custom(c) if super::has_bus_ports(c));
+    gather_buses(
+        &mut ctx,
+        &mut ports,
+        &stubs,
+        &in_place,
+        &clock_stubs,
+        if bus_ports {
+            OwnPorts::AlwaysBuses
+        } else if idx == 0 || custom_code {
+            OwnPorts::PerElement
+        } else {
+            OwnPorts::Buses
+        },
+        wrapper,
+    );
 
     // The kernel.
     let mut always = Lines::at(KERNEL_TOP);
@@ -1412,13 +1802,39 @@ pub(crate) fn build(
     // `// @module <function>` on the first line names the module.
     let (custom, function) = match custom {
         Some(code) => match super::split_function_name(&code) {
-            Some((f, rest)) => (Some(rest.to_string()), Some(f.to_string())),
-            None => (Some(code), None),
+            Some((f, rest)) => (
+                Some(super::strip_bus_ports(rest).to_string()),
+                Some(f.to_string()),
+            ),
+            None => (Some(super::strip_bus_ports(&code).to_string()), None),
         },
         None => (None, None),
     };
+    let mut loop_vars: Vec<String> = vec![];
     if custom.is_none() {
         connect_clocks_directly(&ctx, node, &mut always, &mut stubs);
+        let mut by_index: BTreeMap<String, String> = BTreeMap::new();
+        let widths: BTreeMap<String, usize> = ctx
+            .buses
+            .iter()
+            .map(|b| (b.name.clone(), b.elem * b.members.len()))
+            .collect();
+        let names = &mut ctx.names;
+        let v = std::mem::take(&mut always.v);
+        always.v = lanes::reroll(
+            v,
+            &mut |index: &str| {
+                by_index
+                    .entry(index.to_string())
+                    .or_insert_with(|| {
+                        let n = names.claim(index);
+                        loop_vars.push(n.clone());
+                        n
+                    })
+                    .clone()
+            },
+            &|name: &str| widths.get(name).copied(),
+        );
     }
     if custom.is_some() {
         // Custom text is opaque: assume it uses everything it declares.
@@ -1429,22 +1845,39 @@ pub(crate) fn build(
     }
 
     // ----- assemble ----------------------------------------------------
+    // A bus is declared once, at its lowest element.
+    let bus_decl = |ctx: &Ctx, i: usize| -> Option<String> {
+        let (b, lsb) = ctx.syms[i].lane?;
+        let bus = &ctx.buses[b];
+        Some(if lsb == 0 {
+            decl(bus.decl, false, bus.members.len() * bus.elem, &bus.name)
+        } else {
+            String::new()
+        })
+    };
     let mut s = String::new();
     if ports.is_empty() {
         s.push_str(";\n");
     } else {
         s.push_str(" (\n");
-        let n = ports.len();
-        for (k, p) in ports.iter().enumerate() {
+        let mut lines = vec![];
+        for p in &ports {
             let kind = match p.dir {
                 PortDir::In => "input wire",
                 PortDir::InOut => "inout wire",
                 PortDir::Out if wrapper => "output wire",
                 PortDir::Out => "output reg",
             };
+            match ctx.by_raw.get(&p.raw).and_then(|&i| bus_decl(&ctx, i)) {
+                Some(d) if d.is_empty() => {}
+                Some(d) => lines.push(d),
+                None => lines.push(decl(kind, p.signed, p.width, &p.vname)),
+            }
+        }
+        for (k, l) in lines.iter().enumerate() {
             s.push_str("    ");
-            s.push_str(&decl(kind, p.signed, p.width, &p.vname));
-            s.push_str(if k + 1 < n { ",\n" } else { "\n" });
+            s.push_str(l);
+            s.push_str(if k + 1 < lines.len() { ",\n" } else { "\n" });
         }
         s.push_str(");\n");
     }
@@ -1469,6 +1902,17 @@ pub(crate) fn build(
         ));
     }
     for &i in &locals {
+        if let Some((b, _)) = ctx.syms[i].lane {
+            let any = ctx.buses[b]
+                .members
+                .iter()
+                .any(|&m| used(&ctx, m) || ctx.written[m]);
+            match bus_decl(&ctx, i) {
+                Some(d) if any && !d.is_empty() => decls.push(format!("{d};")),
+                _ => {}
+            }
+            continue;
+        }
         if !used(&ctx, i) && !ctx.written[i] {
             continue;
         }
@@ -1478,47 +1922,88 @@ pub(crate) fn build(
             decl("reg", sym.signed, sym.width, &sym.vname)
         ));
     }
-    // Bare-register children are written here: `x_q <= x_d` on their clock.
+    // Bare-register children are written here: `x_q <= x_d` on their clock,
+    // a whole bus at once where every element is such a register.
+    let port_syms = |k: usize, port: &str| -> Option<usize> {
+        stubs[k]
+            .iter()
+            .find(|(p, _)| p == port)
+            .and_then(|(_, v)| v.first().copied())
+    };
+    let mut d_of_q: BTreeMap<usize, (usize, usize)> = BTreeMap::new();
+    for &k in &in_place {
+        if let (Some(c), Some(d), Some(q)) =
+            (port_syms(k, "clock"), port_syms(k, "d"), port_syms(k, "q"))
+        {
+            d_of_q.insert(q, (d, c));
+        }
+    }
+    let whole_bus = |ctx: &Ctx, q: usize| -> Option<(usize, usize)> {
+        let (bq, _) = ctx.syms[q].lane?;
+        let (d0, c0) = *d_of_q.get(&ctx.buses[bq].members[0])?;
+        let (bd, _) = ctx.syms[d0].lane?;
+        let (mq, md) = (&ctx.buses[bq].members, &ctx.buses[bd].members);
+        let same = mq.len() == md.len()
+            && mq
+                .iter()
+                .zip(md)
+                .all(|(q, d)| d_of_q.get(q) == Some(&(*d, c0)));
+        same.then_some((bq, bd))
+    };
     let mut edges: Vec<(String, Vec<String>)> = vec![];
     let mut inits: Vec<String> = vec![];
-    let mut in_place: BTreeSet<usize> = BTreeSet::new();
+    let mut done_buses: BTreeSet<usize> = BTreeSet::new();
     for (k, &c) in node.children.iter().enumerate() {
         let Some(reg) = built[c].as_ref().and_then(|b| b.register.as_ref()) else {
             continue;
         };
-        let sym_of = |port: &str| {
-            stubs[k]
-                .iter()
-                .find(|(p, _)| p == port)
-                .map(|&(_, i)| ctx.syms[i].vname.clone())
-        };
-        let (Some(clock), Some(d), Some(q)) = (sym_of("clock"), sym_of("d"), sym_of("q")) else {
+        let (Some(ci), Some(di), Some(qi)) =
+            (port_syms(k, "clock"), port_syms(k, "d"), port_syms(k, "q"))
+        else {
             return ctx.err("internal: a bare register without clock, d or q");
         };
-        match edges.iter_mut().find(|(c, _)| *c == clock) {
-            Some((_, v)) => v.push(format!("{q} <= {d};")),
-            None => edges.push((clock, vec![format!("{q} <= {d};")])),
+        let clock = ctx.syms[ci].vname.clone();
+        let line = match whole_bus(&ctx, qi) {
+            Some((bq, _)) if done_buses.contains(&bq) => None,
+            Some((bq, bd)) => {
+                done_buses.insert(bq);
+                Some(format!("{} <= {};", ctx.buses[bq].name, ctx.buses[bd].name))
+            }
+            None => Some(format!("{} <= {};", ctx.syms[qi].vname, ctx.syms[di].vname)),
+        };
+        if let Some(line) = line {
+            match edges.iter_mut().find(|(c, _)| *c == clock) {
+                Some((_, v)) => v.push(line),
+                None => edges.push((clock, vec![line])),
+            }
         }
         if let Some(init) = &reg.init {
-            inits.push(format!("{q} = {init};"));
+            inits.push(format!("{} = {init};", ctx.syms[qi].vname));
         }
-        in_place.insert(k);
     }
-    for (k, conns) in stubs.iter().enumerate() {
-        for &(ref port, i) in conns {
-            let sym = &ctx.syms[i];
-            if sym.kind == SymKind::Input {
-                continue; // connected to the module's own input
+    for conns in &stubs {
+        for (_, v) in conns {
+            for &i in v {
+                let sym = &ctx.syms[i];
+                if sym.kind == SymKind::Input {
+                    continue; // connected to the module's own input
+                }
+                if let Some(d) = bus_decl(&ctx, i) {
+                    if !d.is_empty() {
+                        decls.push(format!("{d};"));
+                    }
+                    continue;
+                }
+                let kind = if sym.kind == SymKind::ChildIn || d_of_q.contains_key(&i) {
+                    "reg"
+                } else {
+                    "wire"
+                };
+                decls.push(format!(
+                    "{};",
+                    decl(kind, sym.signed, sym.width, &sym.vname)
+                ));
             }
-            let kind = if sym.kind == SymKind::ChildIn || (in_place.contains(&k) && port == "q") {
-                "reg"
-            } else {
-                "wire"
-            };
-            decls.push(format!(
-                "{};",
-                decl(kind, sym.signed, sym.width, &sym.vname)
-            ));
         }
     }
     for &i in &ctx.temps {
@@ -1528,6 +2013,18 @@ pub(crate) fn build(
             decl("reg", sym.signed, sym.width, &sym.vname)
         ));
     }
+    for v in &loop_vars {
+        decls.push(format!("integer {v};"));
+    }
+    // Replicated sub-blocks (`col[0..33]`) as one generate loop.
+    let groups = instance_loops(&ctx, nodes, node, rep, &stubs, &in_place);
+    let genvar = if groups.iter().any(|g| g.is_some()) {
+        let g = ctx.names.claim("g");
+        decls.push(format!("genvar {g};"));
+        g
+    } else {
+        String::new()
+    };
     for d in &decls {
         s.push_str("    ");
         s.push_str(d);
@@ -1538,14 +2035,40 @@ pub(crate) fn build(
         if in_place.contains(&k) {
             continue;
         }
-        s.push('\n');
-        s.push_str(&format!("    {} {iname} (\n", placeholder(rep[*c])));
-        let conns = &stubs[k];
-        for (j, (port, i)) in conns.iter().enumerate() {
-            let sep = if j + 1 < conns.len() { "," } else { "" };
-            s.push_str(&format!("        .{port}({}){sep}\n", ctx.syms[*i].vname));
+        match &groups[k] {
+            Some(Looped::Skip) => {}
+            Some(Looped::First { count, base, ports }) => {
+                let block = ctx.names.claim(&format!("g_{base}"));
+                let inner = ctx.names.claim(base);
+                s.push('\n');
+                s.push_str("    generate\n");
+                s.push_str(&format!(
+                    "        for ({genvar} = 0; {genvar} < {count}; {genvar} = {genvar} + 1) begin : {block}\n"
+                ));
+                s.push_str(&format!("            {} {inner} (\n", placeholder(rep[*c])));
+                for (j, p) in ports.iter().enumerate() {
+                    let sep = if j + 1 < ports.len() { "," } else { "" };
+                    let text = p.text(&genvar);
+                    s.push_str(&format!(
+                        "                .{}({text}){sep}\n",
+                        stubs[k][j].0
+                    ));
+                }
+                s.push_str("            );\n");
+                s.push_str("        end\n");
+                s.push_str("    endgenerate\n");
+            }
+            None => {
+                s.push('\n');
+                s.push_str(&format!("    {} {iname} (\n", placeholder(rep[*c])));
+                let conns = &stubs[k];
+                for (j, (port, v)) in conns.iter().enumerate() {
+                    let sep = if j + 1 < conns.len() { "," } else { "" };
+                    s.push_str(&format!("        .{port}({}){sep}\n", connection(&ctx, v)));
+                }
+                s.push_str("    );\n");
+            }
         }
-        s.push_str("    );\n");
     }
 
     if !inits.is_empty() {
@@ -1584,19 +2107,15 @@ pub(crate) fn build(
         s.push_str("    end\n");
     }
 
-    // Bits nothing reads: inputs, sub-block outputs, written locals, temps.
+    // Bits nothing reads: inputs, sub-block outputs, written locals, temps;
+    // a bus's lanes are listed as ranges of the bus.
     let mut unused = vec![];
-    for i in 0..ctx.syms.len() {
-        let sym = &ctx.syms[i];
-        let relevant = match sym.kind {
-            SymKind::Input | SymKind::ChildOut | SymKind::Temp => true,
-            SymKind::Local => ctx.written[i],
-            _ => false,
-        };
-        if !relevant {
-            continue;
-        }
-        let bits = &ctx.read[i];
+    let relevant = |ctx: &Ctx, i: usize| match ctx.syms[i].kind {
+        SymKind::Input | SymKind::ChildOut | SymKind::Temp => true,
+        SymKind::Local => ctx.written[i],
+        _ => false,
+    };
+    let mut ranges = |name: &str, width: usize, bits: &[bool]| {
         let mut b = 0;
         while b < bits.len() {
             if bits[b] {
@@ -1608,13 +2127,30 @@ pub(crate) fn build(
                 b += 1;
             }
             let hi = b - 1;
-            unused.push(if sym.width == 1 || (lo == 0 && hi + 1 == sym.width) {
-                sym.vname.clone()
+            unused.push(if width == 1 || (lo == 0 && hi + 1 == width) {
+                name.to_string()
             } else if hi == lo {
-                format!("{}[{lo}]", sym.vname)
+                format!("{name}[{lo}]")
             } else {
-                format!("{}[{hi}:{lo}]", sym.vname)
+                format!("{name}[{hi}:{lo}]")
             });
+        }
+    };
+    for i in 0..ctx.syms.len() {
+        let sym = &ctx.syms[i];
+        match sym.lane {
+            Some((b, 0)) => {
+                let bus = &ctx.buses[b];
+                let mut bits = vec![];
+                for &m in &bus.members {
+                    let r = relevant(&ctx, m);
+                    bits.extend(ctx.read[m].iter().map(|&x| x || !r));
+                }
+                ranges(&bus.name, bits.len(), &bits);
+            }
+            Some(_) => {}
+            None if relevant(&ctx, i) => ranges(&sym.vname, sym.width, &ctx.read[i]),
+            None => {}
         }
     }
     if !unused.is_empty() && custom.is_none() {

@@ -20,6 +20,7 @@
 
 mod collect;
 mod error;
+mod lanes;
 mod literal;
 mod lower;
 mod names;
@@ -54,6 +55,25 @@ const FUNCTION_MARK: &str = "// @module ";
 /// the first instance's field path.
 pub fn named(function: &str, code: impl AsRef<str>) -> String {
     format!("{FUNCTION_MARK}{function}\n{}", code.as_ref())
+}
+
+const BUS_PORTS_MARK: &str = "// @bus-ports\n";
+
+/// Custom Verilog text whose `Vec` ports are packed buses: lane `k` of a
+/// port `wd` of `W`-bit lanes is `wd[k * W +: W]` (even a single lane), where
+/// plain custom text names each lane's port (`wd_3`). Wrap it in [`named`].
+pub fn bus_ports(code: impl AsRef<str>) -> String {
+    format!("{BUS_PORTS_MARK}{}", code.as_ref())
+}
+
+/// Whether custom text (after its [`named`] line) asks for [`bus_ports`].
+pub(crate) fn has_bus_ports(code: &str) -> bool {
+    let rest = split_function_name(code).map_or(code, |(_, c)| c);
+    rest.starts_with(BUS_PORTS_MARK)
+}
+
+pub(crate) fn strip_bus_ports(code: &str) -> &str {
+    code.strip_prefix(BUS_PORTS_MARK).unwrap_or(code)
 }
 
 /// Splits [`named`] text into the function and the code.

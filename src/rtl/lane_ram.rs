@@ -124,9 +124,10 @@ impl Layout {
                 b - 1
             ));
         }
+        // Lane k of a port is its bits [k * LANE_PORT_BITS +: LANE_PORT_BITS].
         let parts: Vec<String> = (0..self.widths.len())
             .rev()
-            .map(|k| format!("wd_{k}[{}:0]", self.widths[k] - 1))
+            .map(|k| lane_bits("wd", k, self.widths[k], 0))
             .collect();
         s.push_str(&format!(
             "wire [{}:0] wdata = {{{}}};\n",
@@ -135,7 +136,7 @@ impl Layout {
         ));
         let unused: Vec<String> = (0..self.widths.len())
             .filter(|&k| self.widths[k] < LANE_PORT_BITS)
-            .map(|k| format!("wd_{k}[{}:{}]", LANE_PORT_BITS - 1, self.widths[k]))
+            .map(|k| lane_bits("wd", k, LANE_PORT_BITS - self.widths[k], self.widths[k]))
             .collect();
         if !unused.is_empty() {
             s.push_str(&format!(
@@ -274,10 +275,11 @@ impl Layout {
                 } else {
                     format!("{word}[{}:{off}]", off + w - 1)
                 };
+                let lane = format!("{name}[{} +: {LANE_PORT_BITS}]", k * LANE_PORT_BITS);
                 if pad > 0 {
-                    s.push_str(&format!("    {name}_{k} = {{{pad}'d0, {slice}}};\n"));
+                    s.push_str(&format!("    {lane} = {{{pad}'d0, {slice}}};\n"));
                 } else {
-                    s.push_str(&format!("    {name}_{k} = {slice};\n"));
+                    s.push_str(&format!("    {lane} = {slice};\n"));
                 }
                 off += w;
             }
@@ -291,6 +293,16 @@ impl Layout {
         }
         s.push_str("end\n");
         s
+    }
+}
+
+/// Bits `lo..lo + n` of lane `k` of the bus port `port`.
+fn lane_bits(port: &str, k: usize, n: usize, lo: usize) -> String {
+    let b = k * LANE_PORT_BITS + lo;
+    if n == 1 {
+        format!("{port}[{b}]")
+    } else {
+        format!("{port}[{}:{b}]", b + n - 1)
     }
 }
 
@@ -452,12 +464,13 @@ impl Logic for PackedRam {
         }));
         if !self._split {
             s.push_str("always @(*) begin\n");
-            for k in 0..self.rd_hi.len() {
-                s.push_str(&format!("    rd_hi_{k} = {LANE_PORT_BITS}'d0;\n"));
+            if !self.rd_hi.is_empty() {
+                let w = self.rd_hi.len() * LANE_PORT_BITS;
+                s.push_str(&format!("    rd_hi = {w}'d0;\n"));
             }
             s.push_str("    rd_bank = 1'b0;\nend\n");
         }
-        Verilog::Custom(crate::hdl::named("lane_ram_sdp", s))
+        Verilog::Custom(crate::hdl::named("lane_ram_sdp", crate::hdl::bus_ports(s)))
     }
 }
 
@@ -571,7 +584,7 @@ impl Logic for PackedTdpRam {
             split: false,
             regce: Some("read_ce"),
         }));
-        Verilog::Custom(crate::hdl::named("lane_ram_tdp", s))
+        Verilog::Custom(crate::hdl::named("lane_ram_tdp", crate::hdl::bus_ports(s)))
     }
 }
 

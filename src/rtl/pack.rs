@@ -39,14 +39,9 @@ impl<const W: usize, const V: usize> Logic for Pack<W, V> {
         self.y.connect();
     }
     fn hdl(&self) -> Verilog {
-        // Port names as the backend prints them (`parts$3` -> `parts_3`).
-        let lanes: Vec<String> = (0..V / W).rev().map(|i| format!("parts_{i}")).collect();
-        let mut s = String::from("always @(*) begin\n    y = {\n");
-        for (k, l) in lanes.iter().enumerate() {
-            let sep = if k + 1 < lanes.len() { "," } else { "" };
-            s.push_str(&format!("        {l}{sep}\n"));
-        }
-        s.push_str("    };\nend\n");
-        Verilog::Custom(crate::hdl::named("pack", s))
+        // The lanes arrive as one bus (`bus_ports`), lane i at [i * W +: W]:
+        // already the packed word.
+        let s = "always @(*) begin\n    y = parts;\nend\n";
+        Verilog::Custom(crate::hdl::named("pack", crate::hdl::bus_ports(s)))
     }
 }

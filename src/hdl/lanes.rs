@@ -1,0 +1,768 @@
+//! Lanes: replicated signals as packed buses, replicated kernels as loops.
+//!
+//! A block's `Vec` of signals (or a `Vec` of sub-blocks' ports) arrives from
+//! rust-hdl as one atom per element (`in_cost$5`, `col$3$en`). Elements that
+//! form a complete grid of one type become one packed bus (`in_cost`,
+//! `col_en`), element `k` at bits `[k * W +: W]`, row-major over the
+//! indices, so a file's declarations and port maps do not grow with dmax.
+//!
+//! A kernel `for` loop is lowered one iteration at a time (that keeps every
+//! width, index check and read bit exact) between markers; [`reroll`] then
+//! writes it back as a Verilog `for` loop when its iterations differ only in
+//! bus indices that are affine in the loop index.
+
+use std::collections::BTreeMap;
+
+/// A name split at its numeric segments: `col$3$en` is `col$#$en`, `[3]`.
+pub(crate) fn pattern(raw: &str) -> Option<(String, Vec<usize>)> {
+    let mut pat = String::new();
+    let mut idx = vec![];
+    for (k, piece) in raw.split('$').enumerate() {
+        if k > 0 {
+            pat.push('$');
+        }
+        if k > 0 && !piece.is_empty() && piece.bytes().all(|b| b.is_ascii_digit()) {
+            idx.push(piece.parse().ok()?);
+            pat.push('#');
+        } else {
+            pat.push_str(piece);
+        }
+    }
+    (!idx.is_empty()).then_some((pat, idx))
+}
+
+/// The bus name of a pattern: `col$#$en` -> `col$en`.
+pub(crate) fn bus_raw(pat: &str) -> String {
+    pat.split('$')
+        .filter(|p| *p != "#")
+        .collect::<Vec<_>>()
+        .join("$")
+}
+
+/// A group of elements that makes one bus.
+#[derive(Clone, Debug)]
+pub(crate) struct Grid {
+    pub pattern: String,
+    /// The element ids, row-major (the last index fastest).
+    pub members: Vec<usize>,
+}
+
+/// Groups `(id, raw name, class, single)` into complete grids of at least
+/// two elements (one where `single`); `class` must hold everything the
+/// elements have to share (kind, width, signedness). Ids in no grid are
+/// left out.
+pub(crate) fn grids(cands: &[(usize, String, String, bool)]) -> Vec<Grid> {
+    // (pattern, class) -> (indices, id) of each element
+    type Elements = Vec<(Vec<usize>, usize)>;
+    let mut by: BTreeMap<(String, String), Elements> = BTreeMap::new();
+    let mut order: Vec<(String, String)> = vec![];
+    let mut single_ok: BTreeMap<(String, String), bool> = BTreeMap::new();
+    for (id, raw, class, single) in cands {
+        let Some((pat, idx)) = pattern(raw) else {
+            continue;
+        };
+        let key = (pat, class.clone());
+        if !by.contains_key(&key) {
+            order.push(key.clone());
+        }
+        *single_ok.entry(key.clone()).or_insert(true) &= *single;
+        by.entry(key).or_default().push((idx, *id));
+    }
+    let mut out = vec![];
+    for key in order {
+        let mut v = by.remove(&key).unwrap_or_default();
+        if v.len() < 2 && !single_ok.get(&key).copied().unwrap_or(false) {
+            continue;
+        }
+        v.sort();
+        let rank = v[0].0.len();
+        if v.iter().any(|(i, _)| i.len() != rank) {
+            continue;
+        }
+        let dims: Vec<usize> = (0..rank)
+            .map(|r| v.iter().map(|(i, _)| i[r]).max().unwrap_or(0) + 1)
+            .collect();
+        let total: usize = dims.iter().product();
+        // Complete: sorted and distinct, so the count settles it.
+        let distinct = v.windows(2).all(|w| w[0].0 != w[1].0);
+        if total != v.len() || !distinct {
+            continue;
+        }
+        out.push(Grid {
+            pattern: key.0,
+            members: v.into_iter().map(|(_, id)| id).collect(),
+        });
+    }
+    out
+}
+
+// ----- loops ---------------------------------------------------------------
+
+const MARK: char = '\u{3}';
+
+/// The marker line opening a lowered loop.
+pub(crate) fn loop_begin(index: &str, from: usize, to: usize) -> String {
+    format!("{MARK}loop {index} {from} {to}")
+}
+
+/// The marker line before each iteration.
+pub(crate) fn iteration(k: usize) -> String {
+    format!("{MARK}iter {k}")
+}
+
+/// The marker line closing a loop.
+pub(crate) fn loop_end() -> String {
+    format!("{MARK}end")
+}
+
+type Line = (usize, String);
+
+/// Writes every marked loop as a Verilog `for` where its iterations differ
+/// only in affine bus indices, and as its iterations one after the other
+/// where they do not. `var` names a loop index (its `integer` declaration).
+pub(crate) fn reroll(
+    lines: Vec<Line>,
+    var: &mut dyn FnMut(&str) -> String,
+    bus_width: &dyn Fn(&str) -> Option<usize>,
+) -> Vec<Line> {
+    let mut ctx = Roll { var, bus_width };
+    reroll_marked(lines, &mut ctx)
+        .into_iter()
+        .map(|(l, s)| {
+            let s = s.replace(&format!(" + {ZERO}0"), "").replace(ZERO, "");
+            (l, s)
+        })
+        .collect()
+}
+
+/// A zero offset of a rolled index, kept while enclosing loops may still
+/// turn it into a term of their own index (`k * 4 + 0` -> `k * 4 + l * 8`).
+const ZERO: char = '\u{4}';
+
+/// What rolling needs of the module: a loop index's name (taken when a
+/// loop rolls) and the width of a bus (to copy a whole bus at once).
+struct Roll<'a> {
+    var: &'a mut dyn FnMut(&str) -> String,
+    bus_width: &'a dyn Fn(&str) -> Option<usize>,
+}
+
+/// The loop index in a body being unified, named once the loop rolls.
+const INDEX: &str = "\u{5}";
+
+fn reroll_marked(lines: Vec<Line>, var: &mut Roll) -> Vec<Line> {
+    let mut out = vec![];
+    let mut it = lines.into_iter().peekable();
+    while let Some(l) = it.next() {
+        if let Some(head) = l.1.strip_prefix(MARK).and_then(|s| s.strip_prefix("loop ")) {
+            let body = take_loop(&mut it);
+            out.extend(roll(l.0, head, body, var));
+        } else {
+            out.push(l);
+        }
+    }
+    out
+}
+
+/// The lines of one loop up to its end marker, nested loops included.
+fn take_loop(it: &mut std::iter::Peekable<std::vec::IntoIter<Line>>) -> Vec<Line> {
+    let mut depth = 0;
+    let mut body = vec![];
+    for l in it.by_ref() {
+        if l.1.starts_with(MARK) {
+            if l.1[MARK.len_utf8()..].starts_with("loop ") {
+                depth += 1;
+            } else if l.1[MARK.len_utf8()..] == *"end" {
+                if depth == 0 {
+                    break;
+                }
+                depth -= 1;
+            }
+        }
+        body.push(l);
+    }
+    body
+}
+
+fn roll(level: usize, head: &str, body: Vec<Line>, var: &mut Roll) -> Vec<Line> {
+    let mut h = head.split(' ');
+    let (index, from, to) = (
+        h.next().unwrap_or("i").to_string(),
+        h.next().and_then(|x| x.parse::<usize>().ok()).unwrap_or(0),
+        h.next().and_then(|x| x.parse::<usize>().ok()).unwrap_or(0),
+    );
+    // Split into iterations (nested markers stay inside an iteration).
+    let mut iters: Vec<(i64, Vec<Line>)> = vec![];
+    let mut depth = 0;
+    for l in body {
+        if let Some(rest) = l.1.strip_prefix(MARK) {
+            if depth == 0 {
+                if let Some(k) = rest.strip_prefix("iter ") {
+                    iters.push((k.parse().unwrap_or(0), vec![]));
+                    continue;
+                }
+            }
+            if rest.starts_with("loop ") {
+                depth += 1;
+            } else if rest == "end" {
+                depth -= 1;
+            }
+        }
+        if let Some(last) = iters.last_mut() {
+            last.1.push(l);
+        }
+    }
+    let iters: Vec<(i64, Vec<Line>)> = iters
+        .into_iter()
+        .map(|(k, ls)| (k, reroll_marked(ls, var)))
+        .collect();
+    if iters.len() >= 2 && iters.iter().all(|(_, ls)| !ls.is_empty()) {
+        if let Some(lines) = unify(&iters, &index, from, to, level, var) {
+            return lines;
+        }
+    }
+    iters.into_iter().flat_map(|(_, ls)| ls).collect()
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Tok {
+    /// An integer; `true` when it is a rolled zero offset (see [`ZERO`]).
+    Int(i64, bool),
+    Other(String),
+}
+
+fn tokens(s: &str) -> Vec<Tok> {
+    let b = s.as_bytes();
+    let mut out = vec![];
+    let mut i = 0;
+    while i < b.len() {
+        let c = b[i];
+        let marked = s[i..].starts_with(ZERO);
+        if marked {
+            i += ZERO.len_utf8();
+        }
+        let start = i;
+        if i >= b.len() {
+            break;
+        }
+        let c = if marked { b[i] } else { c };
+        if c.is_ascii_alphabetic() || c == b'_' || c == b'$' {
+            while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_' || b[i] == b'$') {
+                i += 1;
+            }
+            out.push(Tok::Other(s[start..i].to_string()));
+        } else if c.is_ascii_digit() || c == b'\'' {
+            while i < b.len() && b[i].is_ascii_digit() {
+                i += 1;
+            }
+            if i < b.len() && b[i] == b'\'' {
+                // a sized literal is one word: 8'd3, 16'hffff, 1'b1
+                i += 1;
+                while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
+                    i += 1;
+                }
+                out.push(Tok::Other(s[start..i].to_string()));
+            } else {
+                match s[start..i].parse() {
+                    Ok(v) => out.push(Tok::Int(v, marked)),
+                    Err(_) => out.push(Tok::Other(s[start..i].to_string())),
+                }
+            }
+        } else {
+            let n = s[i..].chars().next().map_or(1, char::len_utf8);
+            i += n;
+            out.push(Tok::Other(s[start..i].to_string()));
+        }
+    }
+    out
+}
+
+/// Where each integer token of a line may vary: inside `[...]`, as a bit
+/// index or the base of `+:`, never in a `[hi:lo]` range.
+fn variable_positions(t: &[Tok]) -> Vec<bool> {
+    let mut ok = vec![false; t.len()];
+    let mut stack: Vec<usize> = vec![];
+    for (k, tok) in t.iter().enumerate() {
+        match tok {
+            Tok::Other(s) if s == "[" => stack.push(k),
+            Tok::Other(s) if s == "]" => {
+                let Some(open) = stack.pop() else {
+                    continue;
+                };
+                // The base ends at `+:` at this depth; a bare `:` is a range.
+                let mut depth = 0;
+                let mut end = k;
+                let mut range = false;
+                for j in open + 1..k {
+                    match &t[j] {
+                        Tok::Other(s) if s == "[" => depth += 1,
+                        Tok::Other(s) if s == "]" => depth -= 1,
+                        Tok::Other(s) if s == ":" && depth == 0 => {
+                            let plus = matches!(&t[j - 1], Tok::Other(p) if p == "+");
+                            if plus {
+                                end = end.min(j - 1);
+                            } else {
+                                range = true;
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                if !range {
+                    for o in ok.iter_mut().take(end).skip(open + 1) {
+                        *o = true;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    // Only the outermost decision counts for nested brackets: a position is
+    // variable if its innermost bracket allows it. Ranges reset it.
+    let mut inner = vec![false; t.len()];
+    let mut stack: Vec<usize> = vec![];
+    for (k, tok) in t.iter().enumerate() {
+        match tok {
+            Tok::Other(s) if s == "[" => stack.push(k),
+            Tok::Other(s) if s == "]" => {
+                stack.pop();
+            }
+            Tok::Int(..) => inner[k] = !stack.is_empty() && ok[k],
+            _ => {}
+        }
+    }
+    inner
+}
+
+/// `a * var + b` as text, bracketed when a neighbour binds tighter than `+`.
+fn affine(a: i64, b: i64, var: &str, prev: Option<&str>, next: Option<&str>) -> String {
+    let term = if a.abs() == 1 {
+        var.to_string()
+    } else {
+        format!("{var} * {}", a.abs())
+    };
+    let text = match (a.signum(), b) {
+        (0, _) => return b.to_string(),
+        (1, 0) => format!("{term} + {ZERO}0"),
+        (1, y) if y > 0 => format!("{term} + {y}"),
+        (1, y) => format!("{term} - {}", -y),
+        (_, y) => format!("{y} - {term}"),
+    };
+    let loose_prev = matches!(prev, None | Some("[") | Some("(") | Some(",") | Some("+"));
+    let loose_next = matches!(
+        next,
+        None | Some("]") | Some(")") | Some(",") | Some("+") | Some("-") | Some(":")
+    );
+    if loose_prev && loose_next {
+        text
+    } else {
+        format!("({text})")
+    }
+}
+
+fn unify(
+    iters: &[(i64, Vec<Line>)],
+    index: &str,
+    from: usize,
+    to: usize,
+    level: usize,
+    var: &mut Roll,
+) -> Option<Vec<Line>> {
+    let first = &iters[0].1;
+    if iters.iter().any(|(_, ls)| ls.len() != first.len()) {
+        return None;
+    }
+    let toks: Vec<Vec<Vec<Tok>>> = iters
+        .iter()
+        .map(|(_, ls)| ls.iter().map(|(_, s)| tokens(s)).collect())
+        .collect();
+    // The index's name is taken only for a loop that rolls.
+    let name = INDEX.to_string();
+    let mut body = vec![];
+    for (n, (lvl, _)) in first.iter().enumerate() {
+        if iters.iter().any(|(_, ls)| ls[n].0 != *lvl) {
+            return None;
+        }
+        let t0 = &toks[0][n];
+        if toks.iter().any(|t| t[n].len() != t0.len()) {
+            return None;
+        }
+        let free = variable_positions(t0);
+        let mut text = String::new();
+        for (p, tok) in t0.iter().enumerate() {
+            let same = toks.iter().all(|t| match (&t[n][p], tok) {
+                (Tok::Int(a, _), Tok::Int(b, _)) => a == b,
+                (x, y) => x == y,
+            });
+            if same {
+                match tok {
+                    Tok::Int(v, true) => text.push_str(&format!("{ZERO}{v}")),
+                    Tok::Int(v, false) => text.push_str(&v.to_string()),
+                    Tok::Other(s) => text.push_str(s),
+                }
+                continue;
+            }
+            let Tok::Int(..) = tok else {
+                return None;
+            };
+            if !free[p] {
+                return None;
+            }
+            let vals: Vec<(i64, i64)> = toks
+                .iter()
+                .zip(iters)
+                .map(|(t, (k, _))| match t[n][p] {
+                    Tok::Int(v, _) => Some((*k, v)),
+                    Tok::Other(_) => None,
+                })
+                .collect::<Option<_>>()?;
+            let (k0, v0) = vals[0];
+            let (k1, v1) = vals[1];
+            if (v1 - v0) % (k1 - k0) != 0 {
+                return None;
+            }
+            let a = (v1 - v0) / (k1 - k0);
+            let b = v0 - a * k0;
+            if vals.iter().any(|&(k, v)| a * k + b != v) {
+                return None;
+            }
+            let neighbour = |q: Option<usize>| {
+                q.and_then(|q| t0.get(q)).and_then(|t| match t {
+                    Tok::Other(s) if s.trim().is_empty() => None,
+                    Tok::Other(s) => Some(s.as_str()),
+                    Tok::Int(..) => Some("0"),
+                })
+            };
+            let prev = (0..p)
+                .rev()
+                .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
+            let next = (p + 1..t0.len())
+                .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
+            text.push_str(&affine(a, b, &name, neighbour(prev), neighbour(next)));
+        }
+        body.push((lvl + 1, text));
+    }
+    let mut out = vec![];
+    let mut name: Option<String> = None;
+    for part in independent_parts(body, level + 1, INDEX) {
+        if let [(_, line)] = &part[..] {
+            let whole = whole_copy(line, INDEX, from, to, var.bus_width)
+                .or_else(|| broadcast(line, INDEX, from, to, var.bus_width));
+            if let Some(copy) = whole {
+                out.push((level, copy));
+                continue;
+            }
+        }
+        let name = name.get_or_insert_with(|| (var.var)(index)).clone();
+        out.push((
+            level,
+            format!("for ({name} = {from}; {name} < {to}; {name} = {name} + 1) begin"),
+        ));
+        out.extend(part.into_iter().map(|(l, t)| (l, t.replace(INDEX, &name))));
+        out.push((level, "end".to_string()));
+    }
+    Some(out)
+}
+
+/// `a[k * 8 +: 8] = b[k * 8 +: 8];` over every lane of both: `a = b;`.
+fn whole_copy(
+    line: &str,
+    k: &str,
+    from: usize,
+    to: usize,
+    bus_width: &dyn Fn(&str) -> Option<usize>,
+) -> Option<String> {
+    // (A whole bus has no offset an enclosing loop could still take.)
+    let line = line.replace(&format!(" + {ZERO}0"), "");
+    let (lhs, rhs) = line.strip_suffix(';')?.split_once(" = ")?;
+    let (a, sel_a) = lhs.split_once('[')?;
+    let (b, sel_b) = rhs.split_once('[')?;
+    if sel_a != sel_b || from != 0 {
+        return None;
+    }
+    let w = if sel_a == format!("{k}]") {
+        1
+    } else {
+        let w: usize = sel_a
+            .strip_prefix(&format!("{k} * "))?
+            .split_once(" +: ")?
+            .0
+            .parse()
+            .ok()?;
+        (sel_a == format!("{k} * {w} +: {w}]")).then_some(w)?
+    };
+    let full = |n: &str| {
+        n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') && bus_width(n) == Some(to * w)
+    };
+    (full(a) && full(b)).then(|| format!("{a} = {b};"))
+}
+
+/// `a[k * 8 +: 8] = x;` over every lane, `x` the same for all: `a = {N{x}};`.
+fn broadcast(
+    line: &str,
+    k: &str,
+    from: usize,
+    to: usize,
+    bus_width: &dyn Fn(&str) -> Option<usize>,
+) -> Option<String> {
+    let line = line.replace(&format!(" + {ZERO}0"), "");
+    let (lhs, rhs) = line.strip_suffix(';')?.split_once(" = ")?;
+    let (a, sel) = lhs.split_once('[')?;
+    if from != 0 || rhs.contains(k) || rhs.contains(ZERO) {
+        return None;
+    }
+    let w = if sel == format!("{k}]") {
+        1
+    } else {
+        let w: usize = sel
+            .strip_prefix(&format!("{k} * "))?
+            .split_once(" +: ")?
+            .0
+            .parse()
+            .ok()?;
+        (sel == format!("{k} * {w} +: {w}]")).then_some(w)?
+    };
+    let name_ok = a.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !name_ok || bus_width(a) != Some(to * w) {
+        return None;
+    }
+    let plain = rhs
+        .chars()
+        .all(|c| c.is_ascii_alphanumeric() || "_[]: +".contains(c));
+    let x = if plain || rhs.starts_with('(') && rhs.ends_with(')') {
+        rhs.to_string()
+    } else {
+        format!("({rhs})")
+    };
+    Some(format!("{a} = {{{to}{{{x}}}}};"))
+}
+
+const KEYWORDS: &[&str] = &[
+    "begin", "case", "default", "else", "end", "endcase", "for", "if", "signed", "unsigned",
+];
+
+/// The names a statement writes (assignment targets) and reads.
+fn names_of(lines: &[Line], index: &str) -> (Vec<String>, Vec<String>) {
+    let (mut w, mut r) = (vec![], vec![]);
+    for (_, t) in lines {
+        let toks = tokens(t.trim_start());
+        let words: Vec<(usize, &str)> = toks
+            .iter()
+            .enumerate()
+            .filter_map(|(k, x)| match x {
+                Tok::Other(s)
+                    if s.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_' || c == '$')
+                        && !KEYWORDS.contains(&s.as_str())
+                        && s != index =>
+                {
+                    Some((k, s.as_str()))
+                }
+                _ => None,
+            })
+            .collect();
+        // `target = ...;` or `target[...] = ...;`: the first word is written.
+        let assigns = t.contains(" = ") && !t.trim_start().starts_with(['i', 'f', 'c', 'e']);
+        for (n, (k, word)) in words.iter().enumerate() {
+            if n == 0 && *k == 0 && assigns {
+                w.push(word.to_string());
+            } else {
+                r.push(word.to_string());
+            }
+        }
+    }
+    (w, r)
+}
+
+/// A loop body cut into groups of statements that share no written name
+/// (so each group can loop on its own, in any order), each group in its
+/// order. One loop a group keeps Verilator's statement splitting and
+/// unrolling limits out of the way of big lane loops.
+fn independent_parts(body: Vec<Line>, base: usize, index: &str) -> Vec<Vec<Line>> {
+    // Statements: a line at the base level starts one, unless it closes one.
+    let mut stmts: Vec<Vec<Line>> = vec![];
+    for l in body {
+        let opens = l.0 == base && !l.1.trim_start().starts_with("end");
+        match stmts.last_mut() {
+            Some(s) if !opens => s.push(l),
+            _ => stmts.push(vec![l]),
+        }
+    }
+    let sets: Vec<(Vec<String>, Vec<String>)> = stmts.iter().map(|s| names_of(s, index)).collect();
+    let mut group: Vec<usize> = (0..stmts.len()).collect();
+    fn root(g: &mut [usize], mut x: usize) -> usize {
+        while g[x] != x {
+            g[x] = g[g[x]];
+            x = g[x];
+        }
+        x
+    }
+    for i in 0..stmts.len() {
+        for j in i + 1..stmts.len() {
+            let (wi, ri) = &sets[i];
+            let (wj, rj) = &sets[j];
+            let clash = wi.iter().any(|x| wj.contains(x) || rj.contains(x))
+                || wj.iter().any(|x| ri.contains(x));
+            if clash {
+                let (a, b) = (root(&mut group, i), root(&mut group, j));
+                group[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut parts: Vec<(usize, Vec<Line>)> = vec![];
+    for (k, s) in stmts.into_iter().enumerate() {
+        let g = root(&mut group, k);
+        match parts.iter_mut().find(|(r, _)| *r == g) {
+            Some((_, p)) => p.extend(s),
+            None => parts.push((g, s)),
+        }
+    }
+    parts.into_iter().map(|(_, p)| p).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patterns_and_grids() {
+        assert_eq!(pattern("col$3$en"), Some(("col$#$en".into(), vec![3])));
+        assert_eq!(pattern("en"), None);
+        assert_eq!(bus_raw("col2$#$rows$#"), "col2$rows");
+        let c = |id: usize, raw: &str| (id, raw.to_string(), "w8".to_string(), false);
+        let g = grids(&[
+            c(0, "a$1"),
+            c(1, "a$0"),
+            c(2, "b$0"),
+            c(3, "m$0$1"),
+            c(4, "m$0$0"),
+        ]);
+        assert_eq!(g.len(), 2, "`b` alone is no bus");
+        assert_eq!(g[0].members, vec![1, 0]);
+        assert_eq!(
+            (g[1].pattern.as_str(), &g[1].members[..]),
+            ("m$#$#", &[4, 3][..])
+        );
+        // a hole: no bus
+        assert!(grids(&[c(0, "a$0"), c(1, "a$2")]).is_empty());
+        // one element makes a bus only where asked
+        assert_eq!(grids(&[(0, "p$0".into(), "w8".into(), true)]).len(), 1);
+    }
+
+    fn run(lines: &[(usize, &str)]) -> Vec<String> {
+        let v: Vec<Line> = lines.iter().map(|(l, s)| (*l, s.to_string())).collect();
+        reroll(v, &mut |i: &str| i.to_string(), &|_: &str| None)
+            .into_iter()
+            .map(|(l, s)| format!("{l}:{s}"))
+            .collect()
+    }
+
+    #[test]
+    fn affine_bus_indices_roll_and_anything_else_unrolls() {
+        let rolled = run(&[
+            (2, &loop_begin("l", 0, 3)),
+            (2, &iteration(0)),
+            (2, "x[0 +: 8] = a[8 +: 8] & e[2];"),
+            (2, &iteration(1)),
+            (2, "x[8 +: 8] = a[16 +: 8] & e[1];"),
+            (2, &iteration(2)),
+            (2, "x[16 +: 8] = a[24 +: 8] & e[0];"),
+            (2, &loop_end()),
+        ]);
+        assert_eq!(
+            rolled,
+            [
+                "2:for (l = 0; l < 3; l = l + 1) begin",
+                "3:x[l * 8 +: 8] = a[l * 8 + 8 +: 8] & e[2 - l];",
+                "2:end"
+            ]
+        );
+        // A literal or a name that changes, or a [hi:lo] range: unrolled.
+        for (a, b) in [
+            ("x[0] = 8'd0;", "x[1] = 8'd1;"),
+            ("x_0 = y;", "x_1 = y;"),
+            ("x[7:0] = y;", "x[15:8] = y;"),
+        ] {
+            let out = run(&[
+                (2, &loop_begin("l", 0, 2)),
+                (2, &iteration(0)),
+                (2, a),
+                (2, &iteration(1)),
+                (2, b),
+                (2, &loop_end()),
+            ]);
+            assert_eq!(out, [format!("2:{a}"), format!("2:{b}")]);
+        }
+    }
+
+    #[test]
+    fn nested_loops_roll_inside_out() {
+        let mut v = vec![(2, loop_begin("l", 0, 2))];
+        for l in 0..2 {
+            v.push((2, iteration(l)));
+            v.push((2, loop_begin("k", 0, 2)));
+            for k in 0..2 {
+                v.push((2, iteration(k)));
+                v.push((2, format!("r[{} +: 4] = w[{}];", (l * 2 + k) * 4, l)));
+            }
+            v.push((2, loop_end()));
+        }
+        v.push((2, loop_end()));
+        let out: Vec<String> = reroll(v, &mut |i: &str| i.to_string(), &|_: &str| None)
+            .into_iter()
+            .map(|(l, s)| format!("{l}:{s}"))
+            .collect();
+        assert_eq!(
+            out,
+            [
+                "2:for (l = 0; l < 2; l = l + 1) begin",
+                "3:for (k = 0; k < 2; k = k + 1) begin",
+                "4:r[k * 4 + l * 8 +: 4] = w[l];",
+                "3:end",
+                "2:end"
+            ]
+        );
+    }
+}
+
+#[cfg(test)]
+mod copy_tests {
+    use super::*;
+
+    #[test]
+    fn a_loop_copying_every_lane_is_one_assignment() {
+        assert_eq!(
+            whole_copy("va_d[k] = va_q[k];", "k", 0, 6, &|_| Some(6)),
+            Some("va_d = va_q;".into())
+        );
+        assert_eq!(
+            whole_copy(
+                "x_d[k * 16 + \u{4}0 +: 16] = x_q[k * 16 + \u{4}0 +: 16];",
+                "k",
+                0,
+                6,
+                &|_| Some(96)
+            ),
+            Some("x_d = x_q;".into())
+        );
+        // not every lane, or another lane
+        assert_eq!(whole_copy("a[k] = b[k];", "k", 1, 6, &|_| Some(6)), None);
+        assert_eq!(whole_copy("a[k] = b[k];", "k", 0, 5, &|_| Some(6)), None);
+        assert_eq!(
+            whole_copy("a[k] = b[k + 1];", "k", 0, 6, &|_| Some(6)),
+            None
+        );
+        // one value to every lane
+        assert_eq!(
+            broadcast("a[k * 25 +: 25] = $signed(x);", "k", 0, 4, &|_| Some(100)),
+            Some("a = {4{($signed(x))}};".into())
+        );
+        assert_eq!(
+            broadcast("a[k] = b == c;", "k", 0, 4, &|_| Some(4)),
+            Some("a = {4{(b == c)}};".into())
+        );
+        assert_eq!(
+            broadcast("a[k] = en;", "k", 0, 4, &|_| Some(4)),
+            Some("a = {4{en}};".into())
+        );
+        assert_eq!(broadcast("a[k] = b[k];", "k", 0, 4, &|_| Some(4)), None);
+    }
+}
