@@ -201,7 +201,6 @@ module core32 (
     wire cvf_out_sof;
     wire cvf_out_eol;
     wire [511:0] cvf_out_q;
-    reg [511:0] q_pack_parts;
     wire [511:0] q_pack_y;
     reg wta_reset_n;
     reg wta_in_valid;
@@ -488,7 +487,7 @@ module core32 (
     );
 
     core32_pack #(.PARTS_W(512)) q_pack (
-        .parts(q_pack_parts),
+        .parts(cvf_out_q),
         .y(q_pack_y)
     );
 
@@ -642,7 +641,6 @@ module core32 (
             cvf_in_cost[d * 8 +: 8] = s_cvc_out_data[d * 8 + 8 +: 8];
         end
         s_cvc_out_ready = cvf_in_ready;
-        q_pack_parts = cvf_out_q;
         s_cvf_in_valid = cvf_out_valid;
         s_cvf_in_sof = cvf_out_sof;
         s_cvf_in_eol = cvf_out_eol;

@@ -42,8 +42,6 @@ module core32_cost_volume (
     reg [1022:0] sh_q;
     reg [30:0] live_d;
     reg [30:0] live_q;
-    reg [31:0] ccu_en;
-    reg [1055:0] ccu_left;
     reg [1055:0] ccu_right;
     reg [31:0] ccu_matched;
     wire [255:0] ccu_cost;
@@ -63,7 +61,6 @@ module core32_cost_volume (
     reg oeol_q;
     reg [7:0] og_d;
     reg [7:0] og_q;
-    reg [255:0] pack_parts;
     wire [255:0] pack_y;
     integer d;
     integer k;
@@ -73,8 +70,8 @@ module core32_cost_volume (
         for (g = 0; g < 32; g = g + 1) begin : g_ccu
             core32_cost_unit ccu (
                 .clock(clock),
-                .en(ccu_en[g]),
-                .left(ccu_left[g * 33 +: 33]),
+                .en(en),
+                .left(lview),
                 .right(ccu_right[g * 33 +: 33]),
                 .matched(ccu_matched[g]),
                 .cost(ccu_cost[g * 8 +: 8])
@@ -83,7 +80,7 @@ module core32_cost_volume (
     endgenerate
 
     core32_pack #(.PARTS_W(256)) pack (
-        .parts(pack_parts),
+        .parts(ccu_cost),
         .y(pack_y)
     );
 
@@ -146,8 +143,6 @@ module core32_cost_volume (
         rview[15:8] = pix1[39:32];
         rview[23:16] = pix1[47:40];
         rview[32:24] = s1_q[81:73];
-        ccu_en = {32{en}};
-        ccu_left = {32{lview}};
         ccu_right[0 +: 33] = rview;
         ccu_matched[0] = 1'b1;
         for (d = 1; d < 32; d = d + 1) begin
@@ -188,7 +183,6 @@ module core32_cost_volume (
             va_d = 1'b0;
             ov_d = 1'b0;
         end
-        pack_parts = ccu_cost;
         out_valid = ov_q;
         out_sof = osof_q;
         out_eol = oeol_q;

@@ -192,20 +192,13 @@ module core32_cost_volume_filter (
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
-    reg [15:0] col_en;
-    reg [15:0] col_hi;
     reg [127:0] col_cost_lo;
     reg [127:0] col_cost_hi;
     wire [511:0] col_p_write;
-    reg [15:0] col_virt;
     reg [511:0] col_p_last;
     reg [511:0] col_p_leaving;
-    reg [399:0] col_k_new;
-    reg [399:0] col_k_old;
     reg [511:0] col_sum_read;
     reg [511:0] col_sum_read_hi;
-    reg [15:0] col_sum_bank;
-    reg [15:0] col_row0;
     wire [511:0] col_sum_write;
     wire [639:0] col_column;
     reg col_g_en;
@@ -239,13 +232,6 @@ module core32_cost_volume_filter (
     reg b_centre_shift;
     reg [7:0] b_centre_d;
     wire [7:0] b_centre_q;
-    reg [15:0] row1_reset_n;
-    reg [15:0] row1_take;
-    reg [15:0] row1_replay;
-    reg [15:0] row1_capture;
-    reg [15:0] row1_restart;
-    reg [15:0] row1_first;
-    reg [639:0] row1_d;
     wire [639:0] row1_q;
     reg row1_g_reset_n;
     reg row1_g_take;
@@ -293,18 +279,8 @@ module core32_cost_volume_filter (
     wire signed [17:0] guidance_onehot;
     wire [12:0] guidance_recip;
     wire signed [16:0] guidance_nsi2;
-    reg [15:0] coef_en;
-    reg [639:0] coef_window;
-    reg [255:0] coef_nsi;
-    reg [15:0] coef_big;
-    reg [287:0] coef_onehot;
-    reg [207:0] coef_recip;
-    reg [271:0] coef_nsi2;
     wire [255:0] coef_a;
     wire [255:0] coef_bs;
-    reg [15:0] col2_en;
-    reg [255:0] col2_a;
-    reg [255:0] col2_bs;
     reg [3071:0] col2_rows;
     reg [3071:0] col2_rows_hi;
     reg [95:0] col2_rows_bank;
@@ -345,21 +321,7 @@ module core32_cost_volume_filter (
     reg d_centre_shift;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
-    reg [15:0] row2_a_reset_n;
-    reg [15:0] row2_a_take;
-    reg [15:0] row2_a_replay;
-    reg [15:0] row2_a_capture;
-    reg [15:0] row2_a_restart;
-    reg [15:0] row2_a_first;
-    reg [383:0] row2_a_d;
     wire [383:0] row2_a_q;
-    reg [15:0] row2_b_reset_n;
-    reg [15:0] row2_b_take;
-    reg [15:0] row2_b_replay;
-    reg [15:0] row2_b_capture;
-    reg [15:0] row2_b_restart;
-    reg [15:0] row2_b_first;
-    reg [383:0] row2_b_d;
     wire [383:0] row2_b_q;
     reg [3:0] ve_d;
     reg [3:0] ve_q;
@@ -369,10 +331,6 @@ module core32_cost_volume_filter (
     reg [3:0] eole_q;
     reg [3:0] phe_d;
     reg [3:0] phe_q;
-    reg [15:0] outs_en;
-    reg [383:0] outs_sa;
-    reg [383:0] outs_sb;
-    reg [255:0] outs_ni;
     wire [255:0] outs_q;
     reg [255:0] held_d;
     reg [255:0] held_q;
@@ -429,20 +387,20 @@ module core32_cost_volume_filter (
         .SHARED(1)
     ) col (
                 .clock(clock),
-                .en(col_en[g]),
-                .hi(col_hi[g]),
+                .en(en_a),
+                .hi(cph),
                 .cost_lo(col_cost_lo[g * 8 +: 8]),
                 .cost_hi(col_cost_hi[g * 8 +: 8]),
                 .p_write(col_p_write[g * 32 +: 32]),
-                .virt(col_virt[g]),
+                .virt(virta_q[1]),
                 .p_last(col_p_last[g * 32 +: 32]),
                 .p_leaving(col_p_leaving[g * 32 +: 32]),
-                .k_new(col_k_new[g * 25 +: 25]),
-                .k_old(col_k_old[g * 25 +: 25]),
+                .k_new($signed(k_new)),
+                .k_old($signed(ko_q)),
                 .sum_read(col_sum_read[g * 32 +: 32]),
                 .sum_read_hi(col_sum_read_hi[g * 32 +: 32]),
-                .sum_bank(col_sum_bank[g]),
-                .row0(col_row0[g]),
+                .sum_bank(colsums_rd_bank),
+                .row0(row0a_q[2]),
                 .sum_write(col_sum_write[g * 32 +: 32]),
                 .column(col_column[g * 40 +: 40])
             );
@@ -488,13 +446,13 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_row1
             core32_prefix_window #(.D_W(40), .MASK_BITS(34), .PREFIX_D_W(80)) row1 (
                 .clock(clock),
-                .reset_n(row1_reset_n[g]),
-                .take(row1_take[g]),
-                .replay(row1_replay[g]),
-                .capture(row1_capture[g]),
-                .restart(row1_restart[g]),
-                .first(row1_first[g]),
-                .d(row1_d[g * 40 +: 40]),
+                .reset_n(reset_n),
+                .take(fire_b),
+                .replay(b_replay && (~bph_q)),
+                .capture((fire_b && (~bph_q)) && (~b_replay)),
+                .restart(be_q == e_last),
+                .first(be_q == e_first_out),
+                .d(col_column[g * 40 +: 40]),
                 .q(row1_q[g * 40 +: 40])
             );
         end
@@ -534,13 +492,13 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_coef
             core32_coef_unit coef (
                 .clock(clock),
-                .en(coef_en[g]),
-                .window(coef_window[g * 40 +: 40]),
-                .nsi(coef_nsi[g * 16 +: 16]),
-                .big(coef_big[g]),
-                .onehot(coef_onehot[g * 18 +: 18]),
-                .recip(coef_recip[g * 13 +: 13]),
-                .nsi2(coef_nsi2[g * 17 +: 17]),
+                .en(en_c),
+                .window(row1_q[g * 40 +: 40]),
+                .nsi(guidance_nsi),
+                .big(guidance_big),
+                .onehot(guidance_onehot),
+                .recip(guidance_recip),
+                .nsi2(guidance_nsi2),
                 .a(coef_a[g * 16 +: 16]),
                 .bs(coef_bs[g * 16 +: 16])
             );
@@ -551,9 +509,9 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_col2
             core32_column_taps col2 (
                 .clock(clock),
-                .en(col2_en[g]),
-                .a(col2_a[g * 16 +: 16]),
-                .bs(col2_bs[g * 16 +: 16]),
+                .en(en_c),
+                .a(coef_a[g * 16 +: 16]),
+                .bs(coef_bs[g * 16 +: 16]),
                 .rows(col2_rows[g * 192 +: 192]),
                 .rows_hi(col2_rows_hi[g * 192 +: 192]),
                 .rows_bank(col2_rows_bank[g * 6 +: 6]),
@@ -602,13 +560,13 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_row2_a
             core32_prefix_window #(.D_W(24), .MASK_BITS(16), .PREFIX_D_W(48)) row2_a (
                 .clock(clock),
-                .reset_n(row2_a_reset_n[g]),
-                .take(row2_a_take[g]),
-                .replay(row2_a_replay[g]),
-                .capture(row2_a_capture[g]),
-                .restart(row2_a_restart[g]),
-                .first(row2_a_first[g]),
-                .d(row2_a_d[g * 24 +: 24]),
+                .reset_n(reset_n),
+                .take(fire_d),
+                .replay(d_replay && (~dph_q)),
+                .capture((fire_d && (~dph_q)) && (~d_replay)),
+                .restart(de_q == e_last),
+                .first(de_q == e_first_out),
+                .d(col2_sum_a[g * 24 +: 24]),
                 .q(row2_a_q[g * 24 +: 24])
             );
         end
@@ -618,13 +576,13 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_row2_b
             core32_prefix_window #(.D_W(24), .MASK_BITS(19), .PREFIX_D_W(48)) row2_b (
                 .clock(clock),
-                .reset_n(row2_b_reset_n[g]),
-                .take(row2_b_take[g]),
-                .replay(row2_b_replay[g]),
-                .capture(row2_b_capture[g]),
-                .restart(row2_b_restart[g]),
-                .first(row2_b_first[g]),
-                .d(row2_b_d[g * 24 +: 24]),
+                .reset_n(reset_n),
+                .take(fire_d),
+                .replay(d_replay && (~dph_q)),
+                .capture((fire_d && (~dph_q)) && (~d_replay)),
+                .restart(de_q == e_last),
+                .first(de_q == e_first_out),
+                .d(col2_sum_bs[g * 24 +: 24]),
                 .q(row2_b_q[g * 24 +: 24])
             );
         end
@@ -634,10 +592,10 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_outs
             core32_output_unit outs (
                 .clock(clock),
-                .en(outs_en[g]),
-                .sa(outs_sa[g * 24 +: 24]),
-                .sb(outs_sb[g * 24 +: 24]),
-                .ni(outs_ni[g * 16 +: 16]),
+                .en(en_e),
+                .sa(row2_a_q[g * 24 +: 24]),
+                .sb(row2_b_q[g * 24 +: 24]),
+                .ni(ni),
                 .q(outs_q[g * 16 +: 16])
             );
         end
@@ -874,28 +832,21 @@ module core32_cost_volume_filter (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        col_en = {16{en_a}};
-        col_hi = {16{cph}};
         for (l = 0; l < 16; l = l + 1) begin
             history_wd[l * 32 +: 32] = col_p_write[l * 32 +: 32];
         end
-        col_virt = {16{virta_q[1]}};
         for (l = 0; l < 16; l = l + 1) begin
             col_p_last[l * 32 +: 32] = history_b_rd[l * 32 +: 32];
         end
         for (l = 0; l < 16; l = l + 1) begin
             col_p_leaving[l * 32 +: 32] = history_a_rd[l * 32 +: 32];
         end
-        col_k_new = {16{($signed(k_new))}};
-        col_k_old = {16{($signed(ko_q))}};
         for (l = 0; l < 16; l = l + 1) begin
             col_sum_read[l * 32 +: 32] = colsums_rd[l * 32 +: 32];
         end
         for (l = 0; l < 16; l = l + 1) begin
             col_sum_read_hi[l * 32 +: 32] = colsums_rd_hi[l * 32 +: 32];
         end
-        col_sum_bank = {16{colsums_rd_bank}};
-        col_row0 = {16{row0a_q[2]}};
         for (l = 0; l < 16; l = l + 1) begin
             colsums_wd[l * 32 +: 32] = col_sum_write[l * 32 +: 32];
         end
@@ -1009,13 +960,6 @@ module core32_cost_volume_filter (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
-        row1_reset_n = {16{reset_n}};
-        row1_take = {16{fire_b}};
-        row1_replay = {16{(b_replay && (~bph_q))}};
-        row1_capture = {16{(fire_b && (~bph_q)) && (~b_replay)}};
-        row1_restart = {16{(be_q == e_last)}};
-        row1_first = {16{(be_q == e_first_out)}};
-        row1_d = col_column;
         row1_g_take = fire_b;
         row1_g_replay = b_replay && (~bph_q);
         row1_g_capture = (fire_b && (~bph_q)) && (~b_replay);
@@ -1049,16 +993,6 @@ module core32_cost_volume_filter (
         end
         guidance_en = en_c;
         guidance_window = row1_g_q;
-        coef_en = {16{en_c}};
-        coef_window = row1_q;
-        coef_nsi = {16{guidance_nsi}};
-        coef_big = {16{guidance_big}};
-        coef_onehot = {16{guidance_onehot}};
-        coef_recip = {16{guidance_recip}};
-        coef_nsi2 = {16{guidance_nsi2}};
-        col2_en = {16{en_c}};
-        col2_a = coef_a;
-        col2_bs = coef_bs;
         for (l = 0; l < 16; l = l + 1) begin
             for (k = 0; k < 6; k = k + 1) begin
                 col2_rows[k * 32 + l * 192 +: 32] = col2_ram_rd[k * 512 + l * 32 +: 32];
@@ -1188,20 +1122,6 @@ module core32_cost_volume_filter (
                 end
             end
         end
-        row2_a_reset_n = {16{reset_n}};
-        row2_b_reset_n = {16{reset_n}};
-        row2_a_take = {16{fire_d}};
-        row2_b_take = {16{fire_d}};
-        row2_a_replay = {16{(d_replay && (~dph_q))}};
-        row2_b_replay = {16{(d_replay && (~dph_q))}};
-        row2_a_capture = {16{(fire_d && (~dph_q)) && (~d_replay)}};
-        row2_b_capture = {16{(fire_d && (~dph_q)) && (~d_replay)}};
-        row2_a_restart = {16{(de_q == e_last)}};
-        row2_b_restart = {16{(de_q == e_last)}};
-        row2_a_first = {16{(de_q == e_first_out)}};
-        row2_b_first = {16{(de_q == e_first_out)}};
-        row2_a_d = col2_sum_a;
-        row2_b_d = col2_sum_bs;
         d_centre_shift = fire_d;
         d_centre_d = centre2_rd_0[7:0];
         if (fire_d) begin
@@ -1233,10 +1153,6 @@ module core32_cost_volume_filter (
         ni_sum[96 +: 16] = ni_sum[80 +: 16] + ((i16 << ni_shift_6) & ni_bits_6);
         ni_sum[112 +: 16] = ni_sum[96 +: 16] + ((i16 << ni_shift_7) & ni_bits_7);
         ni = ni_sum[112 +: 16];
-        outs_en = {16{en_e}};
-        outs_sa = row2_a_q;
-        outs_sb = row2_b_q;
-        outs_ni = {16{ni}};
         for (l = 0; l < 16; l = l + 1) begin
             if ((en_e && ve_q[3]) && (~phe_q[3])) begin
                 held_d[l * 16 +: 16] = outs_q[l * 16 +: 16];

@@ -146,6 +146,17 @@ struct Bus {
     members: Vec<usize>,
     /// Its declaration keyword: `reg` or `wire` (ports: the direction).
     decl: &'static str,
+    /// Sub-block inputs the kernel only copies from one signal: the
+    /// sub-blocks connect to that signal, and the bus is not written.
+    source: Option<BusSource>,
+}
+
+#[derive(Clone, Debug)]
+enum BusSource {
+    /// `bus = y;`, `y` of the same width and layout.
+    Copy(String),
+    /// `bus = {N{x}};`: every element is `x`.
+    Broadcast(String),
 }
 
 /// A typed, rendered expression.
@@ -1378,6 +1389,7 @@ fn gather_buses(
             elem,
             members: g.members,
             decl,
+            source: None,
         });
     }
     for p in ports.iter_mut() {
@@ -1518,8 +1530,12 @@ fn instance_loops(
             if !affine || stride == 0 {
                 continue 'field;
             }
+            let bus = match &ctx.buses[b].source {
+                Some(BusSource::Copy(y)) => y.clone(),
+                _ => ctx.buses[b].name.clone(),
+            };
             ports.push(LoopPort::Lane {
-                bus: ctx.buses[b].name.clone(),
+                bus,
                 stride,
                 base,
                 width,
@@ -1541,9 +1557,6 @@ fn instance_loops(
 /// The text a child's port connects to: one symbol, a run of one bus, or a
 /// concatenation (highest first).
 fn connection(ctx: &Ctx, syms: &[usize]) -> String {
-    if let [i] = syms {
-        return ctx.syms[*i].vname.clone();
-    }
     let lane = |i: usize| ctx.syms[i].lane;
     if let Some((b, lsb)) = lane(syms[0]) {
         let w = ctx.buses[b].elem;
@@ -1553,19 +1566,111 @@ fn connection(ctx: &Ctx, syms: &[usize]) -> String {
             .all(|(k, &i)| lane(i) == Some((b, lsb + k * w)));
         if run {
             let bus = &ctx.buses[b];
-            return if lsb == 0 && syms.len() == bus.members.len() {
-                bus.name.clone()
+            let n = syms.len();
+            let name = match &bus.source {
+                Some(BusSource::Broadcast(x)) if n == 1 => return x.clone(),
+                Some(BusSource::Broadcast(x)) => return format!("{{{n}{{{x}}}}}"),
+                Some(BusSource::Copy(y)) => y,
+                None => &bus.name,
+            };
+            return if lsb == 0 && n == bus.members.len() {
+                name.clone()
+            } else if n * w == 1 {
+                format!("{name}[{lsb}]")
             } else {
-                format!("{}[{lsb} +: {}]", bus.name, syms.len() * w)
+                format!("{name}[{lsb} +: {}]", n * w)
             };
         }
     }
-    let parts: Vec<&str> = syms
-        .iter()
-        .rev()
-        .map(|&i| ctx.syms[i].vname.as_str())
-        .collect();
+    if let [i] = syms {
+        return ctx.syms[*i].vname.clone();
+    }
+    let parts: Vec<String> = syms.iter().rev().map(|&i| connection(ctx, &[i])).collect();
     format!("{{{}}}", parts.join(", "))
+}
+
+/// `(x)` -> `x` where the outer parentheses enclose the whole text.
+fn strip_parens(t: &str) -> &str {
+    let Some(inner) = t.strip_prefix('(').and_then(|r| r.strip_suffix(')')) else {
+        return t;
+    };
+    let mut depth = 0i32;
+    for c in inner.chars() {
+        depth += match c {
+            '(' => 1,
+            ')' => -1,
+            _ => 0,
+        };
+        if depth < 0 {
+            return t;
+        }
+    }
+    inner
+}
+
+/// Finds the sub-block input buses that the kernel only copies whole from
+/// one signal (`coef_en = {32{en_c}};`, `col2_a = coef_a;`): the sub-blocks
+/// connect to the source directly and the copy goes. Verilator cannot
+/// forward a copy through slices of a bus, so this keeps the simulation as
+/// fast as with one signal a lane; it also reads as an engineer would wire it.
+fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<usize>) {
+    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    for (_, line) in &always.v {
+        for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+            if !word.is_empty() {
+                *count.entry(word.to_string()).or_default() += 1;
+            }
+        }
+    }
+    let width_of = |ctx: &Ctx, name: &str| -> Option<usize> {
+        if let Some(b) = ctx.buses.iter().find(|b| b.name == name) {
+            return Some(b.elem * b.members.len());
+        }
+        ctx.syms
+            .iter()
+            .find(|s| s.lane.is_none() && s.vname == name)
+            .map(|s| s.width)
+    };
+    let mut forwarded = BTreeSet::new();
+    for (k, (lvl, line)) in always.v.iter().enumerate() {
+        if *lvl != KERNEL_TOP {
+            continue;
+        }
+        let Some((x, rhs)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
+            continue;
+        };
+        let Some(b) = ctx.buses.iter().position(|b| b.name == x) else {
+            continue;
+        };
+        let bus = &ctx.buses[b];
+        let inputs = bus
+            .members
+            .iter()
+            .all(|&m| ctx.syms[m].kind == SymKind::ChildIn && !registers.contains(&m));
+        if !inputs || count.get(x) != Some(&1) {
+            continue;
+        }
+        let n = bus.members.len();
+        let width = bus.elem * n;
+        let ident = rhs.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        let source = if ident && width_of(ctx, rhs) == Some(width) {
+            BusSource::Copy(rhs.to_string())
+        } else if let Some(inner) = rhs
+            .strip_prefix(&format!("{{{n}{{"))
+            .and_then(|r| r.strip_suffix("}}"))
+        {
+            BusSource::Broadcast(strip_parens(inner).to_string())
+        } else {
+            continue;
+        };
+        ctx.buses[b].source = Some(source);
+        forwarded.insert(k);
+    }
+    let mut k = 0;
+    always.v.retain(|_| {
+        k += 1;
+        !forwarded.contains(&(k - 1))
+    });
 }
 
 fn decl(kind: &str, signed: bool, width: usize, name: &str) -> String {
@@ -1835,6 +1940,11 @@ pub(crate) fn build(
             },
             &|name: &str| widths.get(name).copied(),
         );
+        let registers: BTreeSet<usize> = in_place
+            .iter()
+            .flat_map(|&k| stubs[k].iter().flat_map(|(_, v)| v.clone()))
+            .collect();
+        forward_copied_buses(&mut ctx, &mut always, &registers);
     }
     if custom.is_some() {
         // Custom text is opaque: assume it uses everything it declares.
@@ -1849,7 +1959,7 @@ pub(crate) fn build(
     let bus_decl = |ctx: &Ctx, i: usize| -> Option<String> {
         let (b, lsb) = ctx.syms[i].lane?;
         let bus = &ctx.buses[b];
-        Some(if lsb == 0 {
+        Some(if lsb == 0 && bus.source.is_none() {
             decl(bus.decl, false, bus.members.len() * bus.elem, &bus.name)
         } else {
             String::new()

@@ -428,6 +428,14 @@ fn verilator_flags(design: &Design, opts: &BuildOptions) -> Vec<String> {
             "10000",
             "--output-split-cfuncs",
             "500",
+            // The emitted lane loops (`for (l = 0; l < 32; ...)`) must be
+            // unrolled to simulate at full speed; Verilator's defaults (64
+            // iterations, 30,000 statements) leave the big ones rolled, 25 %
+            // slower at core-64.
+            "--unroll-count",
+            "1024",
+            "--unroll-stmts",
+            "1000000",
         ]
         .map(String::from),
     );
