@@ -445,8 +445,7 @@ fn unify(
     let mut name: Option<String> = None;
     for part in independent_parts(body, level + 1, INDEX) {
         if let [(_, line)] = &part[..] {
-            let whole = whole_copy(line, INDEX, from, to, var.bus_width)
-                .or_else(|| broadcast(line, INDEX, from, to, var.bus_width));
+            let whole = whole_bus(line, INDEX, from, to, var.bus_width);
             if let Some(copy) = whole {
                 out.push((level, copy));
                 continue;
@@ -463,8 +462,24 @@ fn unify(
     Some(out)
 }
 
-/// `a[k * 8 +: 8] = b[k * 8 +: 8];` over every lane of both: `a = b;`.
-fn whole_copy(
+/// The lane width of a select `k]` (1) or `k * W +: W]` (W): lane `k` whole.
+fn lane_width(sel: &str, k: &str) -> Option<usize> {
+    if sel == format!("{k}]") {
+        return Some(1);
+    }
+    let w: usize = sel
+        .strip_prefix(&format!("{k} * "))?
+        .split_once(" +: ")?
+        .0
+        .parse()
+        .ok()?;
+    (sel == format!("{k} * {w} +: {w}]")).then_some(w)
+}
+
+/// A loop over every lane of a bus in one assignment: a copy from a bus
+/// of the same layout (`a[k * 8 +: 8] = b[k * 8 +: 8];` is `a = b;`) or one
+/// value to every lane (`a[k] = x;` is `a = {N{x}};`).
+fn whole_bus(
     line: &str,
     k: &str,
     from: usize,
@@ -474,55 +489,20 @@ fn whole_copy(
     // (A whole bus has no offset an enclosing loop could still take.)
     let line = line.replace(&format!(" + {ZERO}0"), "");
     let (lhs, rhs) = line.strip_suffix(';')?.split_once(" = ")?;
-    let (a, sel_a) = lhs.split_once('[')?;
-    let (b, sel_b) = rhs.split_once('[')?;
-    if sel_a != sel_b || from != 0 {
-        return None;
-    }
-    let w = if sel_a == format!("{k}]") {
-        1
-    } else {
-        let w: usize = sel_a
-            .strip_prefix(&format!("{k} * "))?
-            .split_once(" +: ")?
-            .0
-            .parse()
-            .ok()?;
-        (sel_a == format!("{k} * {w} +: {w}]")).then_some(w)?
-    };
+    let (a, sel) = lhs.split_once('[')?;
+    let w = lane_width(sel, k)?;
     let full = |n: &str| {
         n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') && bus_width(n) == Some(to * w)
     };
-    (full(a) && full(b)).then(|| format!("{a} = {b};"))
-}
-
-/// `a[k * 8 +: 8] = x;` over every lane, `x` the same for all: `a = {N{x}};`.
-fn broadcast(
-    line: &str,
-    k: &str,
-    from: usize,
-    to: usize,
-    bus_width: &dyn Fn(&str) -> Option<usize>,
-) -> Option<String> {
-    let line = line.replace(&format!(" + {ZERO}0"), "");
-    let (lhs, rhs) = line.strip_suffix(';')?.split_once(" = ")?;
-    let (a, sel) = lhs.split_once('[')?;
-    if from != 0 || rhs.contains(k) || rhs.contains(ZERO) {
+    if from != 0 || !full(a) {
         return None;
     }
-    let w = if sel == format!("{k}]") {
-        1
-    } else {
-        let w: usize = sel
-            .strip_prefix(&format!("{k} * "))?
-            .split_once(" +: ")?
-            .0
-            .parse()
-            .ok()?;
-        (sel == format!("{k} * {w} +: {w}]")).then_some(w)?
-    };
-    let name_ok = a.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if !name_ok || bus_width(a) != Some(to * w) {
+    if let Some((b, sel_b)) = rhs.split_once('[') {
+        if sel_b == sel && full(b) {
+            return Some(format!("{a} = {b};"));
+        }
+    }
+    if rhs.contains(k) || rhs.contains(ZERO) {
         return None;
     }
     let plain = rhs
@@ -730,11 +710,11 @@ mod copy_tests {
     #[test]
     fn a_loop_copying_every_lane_is_one_assignment() {
         assert_eq!(
-            whole_copy("va_d[k] = va_q[k];", "k", 0, 6, &|_| Some(6)),
+            whole_bus("va_d[k] = va_q[k];", "k", 0, 6, &|_| Some(6)),
             Some("va_d = va_q;".into())
         );
         assert_eq!(
-            whole_copy(
+            whole_bus(
                 "x_d[k * 16 + \u{4}0 +: 16] = x_q[k * 16 + \u{4}0 +: 16];",
                 "k",
                 0,
@@ -744,25 +724,25 @@ mod copy_tests {
             Some("x_d = x_q;".into())
         );
         // not every lane, or another lane
-        assert_eq!(whole_copy("a[k] = b[k];", "k", 1, 6, &|_| Some(6)), None);
-        assert_eq!(whole_copy("a[k] = b[k];", "k", 0, 5, &|_| Some(6)), None);
+        assert_eq!(whole_bus("a[k] = b[k];", "k", 1, 6, &|_| Some(6)), None);
+        assert_eq!(whole_bus("a[k] = b[k];", "k", 0, 5, &|_| Some(6)), None);
         assert_eq!(
-            whole_copy("a[k] = b[k + 1];", "k", 0, 6, &|_| Some(6)),
+            whole_bus("a[k] = b[k + 1];", "k", 0, 6, &|_| Some(6)),
             None
         );
         // one value to every lane
         assert_eq!(
-            broadcast("a[k * 25 +: 25] = $signed(x);", "k", 0, 4, &|_| Some(100)),
+            whole_bus("a[k * 25 +: 25] = $signed(x);", "k", 0, 4, &|_| Some(100)),
             Some("a = {4{($signed(x))}};".into())
         );
         assert_eq!(
-            broadcast("a[k] = b == c;", "k", 0, 4, &|_| Some(4)),
+            whole_bus("a[k] = b == c;", "k", 0, 4, &|_| Some(4)),
             Some("a = {4{(b == c)}};".into())
         );
         assert_eq!(
-            broadcast("a[k] = en;", "k", 0, 4, &|_| Some(4)),
+            whole_bus("a[k] = en;", "k", 0, 4, &|_| Some(4)),
             Some("a = {4{en}};".into())
         );
-        assert_eq!(broadcast("a[k] = b[k];", "k", 0, 4, &|_| Some(4)), None);
+        assert_eq!(whole_bus("a[k] = b[k];", "k", 0, 4, &|_| Some(4)), None);
     }
 }

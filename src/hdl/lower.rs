@@ -1659,7 +1659,14 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
             .strip_prefix(&format!("{{{n}{{"))
             .and_then(|r| r.strip_suffix("}}"))
         {
-            BusSource::Broadcast(strip_parens(inner).to_string())
+            // A port connection copies bits: `$signed(x)` is `x` there (and
+            // yosys 0.23 asserts on a cast in a connection).
+            let inner = strip_parens(inner);
+            let bare = ["$signed(", "$unsigned("]
+                .iter()
+                .find_map(|c| inner.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
+                .filter(|x| x.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
+            BusSource::Broadcast(bare.unwrap_or(inner).to_string())
         } else {
             continue;
         };
