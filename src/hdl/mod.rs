@@ -10,6 +10,9 @@
 //!   for bodies that differ only in numbers (`params.rs`),
 //! - registers in place: a bare register child (`Reg`, `DFF`) is no module but
 //!   `x_q <= x_d` in its parent's `always @(posedge clock)`,
+//! - lanes as packed buses, a `Vec` of sub-blocks as one `generate for`, and
+//!   a kernel's loops as Verilog `for` loops where they roll (`lanes.rs`), so
+//!   no file grows with the number of lanes,
 //! - module names by function where a block gives one ([`named`],
 //!   [`emit_named`]), else by the first instance's field path,
 //! - plain names (`child_port`, `units_3_q`), explicit widths everywhere,
