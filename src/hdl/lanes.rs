@@ -726,10 +726,7 @@ mod copy_tests {
         // not every lane, or another lane
         assert_eq!(whole_bus("a[k] = b[k];", "k", 1, 6, &|_| Some(6)), None);
         assert_eq!(whole_bus("a[k] = b[k];", "k", 0, 5, &|_| Some(6)), None);
-        assert_eq!(
-            whole_bus("a[k] = b[k + 1];", "k", 0, 6, &|_| Some(6)),
-            None
-        );
+        assert_eq!(whole_bus("a[k] = b[k + 1];", "k", 0, 6, &|_| Some(6)), None);
         // one value to every lane
         assert_eq!(
             whole_bus("a[k * 25 +: 25] = $signed(x);", "k", 0, 4, &|_| Some(100)),
@@ -743,6 +740,6 @@ mod copy_tests {
             whole_bus("a[k] = en;", "k", 0, 4, &|_| Some(4)),
             Some("a = {4{en}};".into())
         );
-        assert_eq!(whole_bus("a[k] = b[k];", "k", 0, 4, &|_| Some(4)), None);
+        assert_eq!(whole_bus("a[k] = b[k] & c;", "k", 0, 4, &|_| Some(4)), None);
     }
 }
