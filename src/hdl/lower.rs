@@ -1253,6 +1253,19 @@ fn connect_clocks_directly(
     }
 }
 
+/// How often each identifier occurs in a kernel.
+fn word_counts(always: &Lines) -> BTreeMap<String, usize> {
+    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    for (_, line) in &always.v {
+        for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
+            if !word.is_empty() {
+                *count.entry(word.to_string()).or_default() += 1;
+            }
+        }
+    }
+    count
+}
+
 fn connect_clock(
     ctx: &Ctx,
     clock: usize,
@@ -1262,14 +1275,7 @@ fn connect_clock(
     let src = ctx.syms[clock].vname.clone();
     // How often each identifier occurs in the kernel: a copy qualifies only
     // if its target occurs nowhere else.
-    let mut count: BTreeMap<&str, usize> = BTreeMap::new();
-    for (_, line) in &always.v {
-        for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
-            if !word.is_empty() {
-                *count.entry(word).or_default() += 1;
-            }
-        }
-    }
+    let count = word_counts(always);
     let mut direct = BTreeSet::new();
     for conns in stubs.iter() {
         for (_, v) in conns {
@@ -1610,18 +1616,11 @@ fn strip_parens(t: &str) -> &str {
 
 /// Finds the sub-block input buses that the kernel only copies whole from
 /// one signal (`coef_en = {32{en_c}};`, `col2_a = coef_a;`): the sub-blocks
-/// connect to the source directly and the copy goes. Verilator cannot
-/// forward a copy through slices of a bus, so this keeps the simulation as
-/// fast as with one signal a lane; it also reads as an engineer would wire it.
+/// connect to the source directly and the copy goes: it reads as an engineer
+/// would wire it, and Verilator (which does not forward a copy into slices
+/// of a bus) copies less each cycle.
 fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<usize>) {
-    let mut count: BTreeMap<String, usize> = BTreeMap::new();
-    for (_, line) in &always.v {
-        for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
-            if !word.is_empty() {
-                *count.entry(word.to_string()).or_default() += 1;
-            }
-        }
-    }
+    let count = word_counts(always);
     let width_of = |ctx: &Ctx, name: &str| -> Option<usize> {
         if let Some(b) = ctx.buses.iter().find(|b| b.name == name) {
             return Some(b.elem * b.members.len());
