@@ -26,22 +26,23 @@ module core16_column_taps (
     localparam [23:0] wb_mask = 24'hffff;
     localparam [23:0] wa_sign = 24'd4096;
     localparam [23:0] wb_sign = 24'h8000;
-    reg [143:0] tap_a;
-    reg [143:0] tap_b;
+    reg [23:0] tap_a [0:5];
+    reg [23:0] tap_b [0:5];
     reg [31:0] word;
     reg [23:0] raw;
     reg [31:0] raw32;
     reg [31:0] row;
     reg [23:0] new_a;
     reg [23:0] new_b;
-    reg [143:0] acc_a_d;
-    reg [143:0] acc_a_q;
-    reg [143:0] acc_b_d;
-    reg [143:0] acc_b_q;
+    reg [23:0] acc_a_d [0:5];
+    reg [23:0] acc_a_q [0:5];
+    reg [23:0] acc_b_d [0:5];
+    reg [23:0] acc_b_q [0:5];
     reg late_shift;
     reg [31:0] late_d;
     wire [31:0] late_q;
     integer k;
+    integer i;
 
     core16_delay_line #(.D_W(32), .DEPTH(6)) late (
         .clock(clock),
@@ -51,14 +52,20 @@ module core16_column_taps (
     );
 
     always @(posedge clock) begin
-        acc_a_q <= acc_a_d;
-        acc_b_q <= acc_b_d;
+        for (i = 0; i < 6; i = i + 1) begin
+            acc_a_q[i] <= acc_a_d[i];
+            acc_b_q[i] <= acc_b_d[i];
+        end
     end
 
     always @(*) begin
         late_shift = en;
-        acc_a_d = acc_a_q;
-        acc_b_d = acc_b_q;
+        for (k = 0; k < 6; k = k + 1) begin
+            acc_a_d[k] = acc_a_q[k];
+        end
+        for (k = 0; k < 6; k = k + 1) begin
+            acc_b_d[k] = acc_b_q[k];
+        end
         word = ({16'd0, a} & a_mask) | (({16'd0, bs} & b_mask) << a_bits);
         late_d = word;
         write = late_q;
@@ -69,15 +76,15 @@ module core16_column_taps (
             end
             raw32 = row & a_mask;
             raw = raw32[0 +: 24];
-            tap_a[k * 24 +: 24] = raw;
+            tap_a[k] = raw;
             if ((row & a_sign) != 32'd0) begin
-                tap_a[k * 24 +: 24] = raw | a_ext;
+                tap_a[k] = raw | a_ext;
             end
             raw32 = (row >> a_bits) & b_mask;
             raw = raw32[0 +: 24];
-            tap_b[k * 24 +: 24] = raw;
+            tap_b[k] = raw;
             if (((row >> a_bits) & b_sign) != 32'd0) begin
-                tap_b[k * 24 +: 24] = raw | b_ext;
+                tap_b[k] = raw | b_ext;
             end
         end
         new_a = {8'd0, a};
@@ -89,24 +96,24 @@ module core16_column_taps (
             new_b = {8'd0, bs} | fill16;
         end
         if (en) begin
-            acc_a_d[0 +: 24] = ((new_a & wa_mask) + tap_a[0 +: 24]) & wa_mask;
-            acc_b_d[0 +: 24] = ((new_b & wb_mask) + tap_b[0 +: 24]) & wb_mask;
+            acc_a_d[0] = ((new_a & wa_mask) + tap_a[0]) & wa_mask;
+            acc_b_d[0] = ((new_b & wb_mask) + tap_b[0]) & wb_mask;
             for (k = 1; k < 6; k = k + 1) begin
-                acc_a_d[k * 24 +: 24] = (acc_a_q[k * 24 - 24 +: 24] + tap_a[k * 24 +: 24]) & wa_mask;
+                acc_a_d[k] = (acc_a_q[k - 1] + tap_a[k]) & wa_mask;
             end
             for (k = 1; k < 6; k = k + 1) begin
-                acc_b_d[k * 24 +: 24] = (acc_b_q[k * 24 - 24 +: 24] + tap_b[k * 24 +: 24]) & wb_mask;
+                acc_b_d[k] = (acc_b_q[k - 1] + tap_b[k]) & wb_mask;
             end
         end
         sum_a = 24'd0;
         sum_bs = 24'd0;
-        sum_a = acc_a_q[120 +: 24];
-        if ((acc_a_q[120 +: 24] & wa_sign) != 24'd0) begin
-            sum_a = acc_a_q[120 +: 24] | (~wa_mask);
+        sum_a = acc_a_q[5];
+        if ((acc_a_q[5] & wa_sign) != 24'd0) begin
+            sum_a = acc_a_q[5] | (~wa_mask);
         end
-        sum_bs = acc_b_q[120 +: 24];
-        if ((acc_b_q[120 +: 24] & wb_sign) != 24'd0) begin
-            sum_bs = acc_b_q[120 +: 24] | (~wb_mask);
+        sum_bs = acc_b_q[5];
+        if ((acc_b_q[5] & wb_sign) != 24'd0) begin
+            sum_bs = acc_b_q[5] | (~wb_mask);
         end
     end
 

@@ -35,8 +35,8 @@ module core16_winner_take_all (
     reg emit_tail;
     reg [7:0] od_l;
     reg [7:0] od_r;
-    reg [255:0] leaf_l;
-    reg [255:0] leaf_r;
+    reg [15:0] leaf_l [0:15];
+    reg [15:0] leaf_r [0:15];
     reg [11:0] x_d;
     reg [11:0] x_q;
     reg row_first_d;
@@ -60,14 +60,14 @@ module core16_winner_take_all (
     reg skew_0_shift;
     reg [255:0] skew_0_d;
     wire [255:0] skew_0_q;
-    reg [239:0] lc_d;
-    reg [239:0] lc_q;
-    reg [119:0] ld_d;
-    reg [119:0] ld_q;
-    reg [239:0] rc_d;
-    reg [239:0] rc_q;
-    reg [119:0] rd_d;
-    reg [119:0] rd_q;
+    reg [15:0] lc_d [0:14];
+    reg [15:0] lc_q [0:14];
+    reg [7:0] ld_d [0:14];
+    reg [7:0] ld_q [0:14];
+    reg [15:0] rc_d [0:14];
+    reg [15:0] rc_q [0:14];
+    reg [7:0] rd_d [0:14];
+    reg [7:0] rd_q [0:14];
     reg [3:0] f_push_d;
     reg [3:0] f_push_q;
     reg [3:0] f_emit_d;
@@ -76,8 +76,8 @@ module core16_winner_take_all (
     reg [3:0] f_sof_q;
     reg [3:0] f_eol_d;
     reg [3:0] f_eol_q;
-    reg [119:0] dl_d;
-    reg [119:0] dl_q;
+    reg [7:0] dl_d [0:14];
+    reg [7:0] dl_q [0:14];
     reg ov_d;
     reg ov_q;
     reg osof_d;
@@ -87,9 +87,10 @@ module core16_winner_take_all (
     reg [15:0] od_d;
     reg [15:0] od_q;
     integer k;
-    integer d;
     integer n;
+    integer d;
     integer j;
+    integer i;
 
     core16_skew_delay skew_0 (
         .clock(clock),
@@ -109,15 +110,21 @@ module core16_winner_take_all (
         l0_q <= l0_d;
         q0_q <= q0_d;
         mask_q <= mask_d;
-        lc_q <= lc_d;
-        ld_q <= ld_d;
-        rc_q <= rc_d;
-        rd_q <= rd_d;
+        for (i = 0; i < 15; i = i + 1) begin
+            lc_q[i] <= lc_d[i];
+            ld_q[i] <= ld_d[i];
+        end
+        for (i = 0; i < 15; i = i + 1) begin
+            rc_q[i] <= rc_d[i];
+            rd_q[i] <= rd_d[i];
+        end
         f_push_q <= f_push_d;
         f_emit_q <= f_emit_d;
         f_sof_q <= f_sof_d;
         f_eol_q <= f_eol_d;
-        dl_q <= dl_d;
+        for (i = 0; i < 15; i = i + 1) begin
+            dl_q[i] <= dl_d[i];
+        end
         ov_q <= ov_d;
         osof_q <= osof_d;
         oeol_q <= oeol_d;
@@ -139,11 +146,21 @@ module core16_winner_take_all (
         oeol_d = oeol_q;
         od_d = od_q;
         mask_d = mask_q;
-        dl_d = dl_q;
-        lc_d = lc_q;
-        ld_d = ld_q;
-        rc_d = rc_q;
-        rd_d = rd_q;
+        for (k = 0; k < 15; k = k + 1) begin
+            dl_d[k] = dl_q[k];
+        end
+        for (n = 0; n < 15; n = n + 1) begin
+            lc_d[n] = lc_q[n];
+        end
+        for (n = 0; n < 15; n = n + 1) begin
+            ld_d[n] = ld_q[n];
+        end
+        for (n = 0; n < 15; n = n + 1) begin
+            rc_d[n] = rc_q[n];
+        end
+        for (n = 0; n < 15; n = n + 1) begin
+            rd_d[n] = rd_q[n];
+        end
         f_push_d = f_push_q;
         f_emit_d = f_emit_q;
         f_sof_d = f_sof_q;
@@ -199,50 +216,50 @@ module core16_winner_take_all (
         skew_0_shift = en && p0_q;
         skew_0_d = q0_q;
         for (d = 0; d < 16; d = d + 1) begin
-            leaf_l[d * 16 +: 16] = q0_q[d * 16 +: 16] ^ sign16;
+            leaf_l[d] = q0_q[d * 16 +: 16] ^ sign16;
         end
-        leaf_r[0 +: 16] = skew_0_q[0 +: 16] ^ sign16;
+        leaf_r[0] = skew_0_q[0 +: 16] ^ sign16;
         for (d = 1; d < 16; d = d + 1) begin
-            leaf_r[d * 16 +: 16] = skew_0_q[d * 16 +: 16] ^ sign16;
+            leaf_r[d] = skew_0_q[d * 16 +: 16] ^ sign16;
             if (mask_q[d - 1]) begin
-                leaf_r[d * 16 +: 16] = never;
+                leaf_r[d] = never;
             end
         end
         if (en) begin
             for (n = 8; n < 16; n = n + 1) begin
-                if (leaf_l[n * 32 - 240 +: 16] < leaf_l[n * 32 - 256 +: 16]) begin
-                    lc_d[n * 16 - 16 +: 16] = leaf_l[n * 32 - 240 +: 16];
-                    ld_d[n * 8 - 8 +: 8] = top_bit;
+                if (leaf_l[n * 2 - 15] < leaf_l[n * 2 - 16]) begin
+                    lc_d[n - 1] = leaf_l[n * 2 - 15];
+                    ld_d[n - 1] = top_bit;
                 end else begin
-                    lc_d[n * 16 - 16 +: 16] = leaf_l[n * 32 - 256 +: 16];
-                    ld_d[n * 8 - 8 +: 8] = 8'd0;
+                    lc_d[n - 1] = leaf_l[n * 2 - 16];
+                    ld_d[n - 1] = 8'd0;
                 end
             end
             for (n = 8; n < 16; n = n + 1) begin
-                if (leaf_r[n * 32 - 240 +: 16] < leaf_r[n * 32 - 256 +: 16]) begin
-                    rc_d[n * 16 - 16 +: 16] = leaf_r[n * 32 - 240 +: 16];
-                    rd_d[n * 8 - 8 +: 8] = top_bit;
+                if (leaf_r[n * 2 - 15] < leaf_r[n * 2 - 16]) begin
+                    rc_d[n - 1] = leaf_r[n * 2 - 15];
+                    rd_d[n - 1] = top_bit;
                 end else begin
-                    rc_d[n * 16 - 16 +: 16] = leaf_r[n * 32 - 256 +: 16];
-                    rd_d[n * 8 - 8 +: 8] = 8'd0;
+                    rc_d[n - 1] = leaf_r[n * 2 - 16];
+                    rd_d[n - 1] = 8'd0;
                 end
             end
             for (n = 1; n < 8; n = n + 1) begin
-                if (lc_q[n * 32 +: 16] < lc_q[n * 32 - 16 +: 16]) begin
-                    lc_d[n * 16 - 16 +: 16] = lc_q[n * 32 +: 16];
-                    ld_d[n * 8 - 8 +: 8] = (ld_q[n * 16 +: 8] >> 8'd1) | top_bit;
+                if (lc_q[n * 2] < lc_q[n * 2 - 1]) begin
+                    lc_d[n - 1] = lc_q[n * 2];
+                    ld_d[n - 1] = (ld_q[n * 2] >> 8'd1) | top_bit;
                 end else begin
-                    lc_d[n * 16 - 16 +: 16] = lc_q[n * 32 - 16 +: 16];
-                    ld_d[n * 8 - 8 +: 8] = ld_q[n * 16 - 8 +: 8] >> 8'd1;
+                    lc_d[n - 1] = lc_q[n * 2 - 1];
+                    ld_d[n - 1] = ld_q[n * 2 - 1] >> 8'd1;
                 end
             end
             for (n = 1; n < 8; n = n + 1) begin
-                if (rc_q[n * 32 +: 16] < rc_q[n * 32 - 16 +: 16]) begin
-                    rc_d[n * 16 - 16 +: 16] = rc_q[n * 32 +: 16];
-                    rd_d[n * 8 - 8 +: 8] = (rd_q[n * 16 +: 8] >> 8'd1) | top_bit;
+                if (rc_q[n * 2] < rc_q[n * 2 - 1]) begin
+                    rc_d[n - 1] = rc_q[n * 2];
+                    rd_d[n - 1] = (rd_q[n * 2] >> 8'd1) | top_bit;
                 end else begin
-                    rc_d[n * 16 - 16 +: 16] = rc_q[n * 32 - 16 +: 16];
-                    rd_d[n * 8 - 8 +: 8] = rd_q[n * 16 - 8 +: 8] >> 8'd1;
+                    rc_d[n - 1] = rc_q[n * 2 - 1];
+                    rd_d[n - 1] = rd_q[n * 2 - 1] >> 8'd1;
                 end
             end
             f_push_d[0] = p0_q;
@@ -263,9 +280,9 @@ module core16_winner_take_all (
             end
         end
         if (en && f_push_q[3]) begin
-            dl_d[0 +: 8] = ld_q[0 +: 8];
+            dl_d[0] = ld_q[0];
             for (k = 1; k < 15; k = k + 1) begin
-                dl_d[k * 8 +: 8] = dl_q[k * 8 - 8 +: 8];
+                dl_d[k] = dl_q[k - 1];
             end
         end
         if (en) begin
@@ -274,9 +291,9 @@ module core16_winner_take_all (
             oeol_d = f_eol_q[3];
         end
         od_l = 8'd0;
-        od_l = dl_q[112 +: 8] >> disp_shift;
+        od_l = dl_q[14] >> disp_shift;
         od_r = 8'd0;
-        od_r = rd_q[0 +: 8] >> disp_shift;
+        od_r = rd_q[0] >> disp_shift;
         if (en) begin
             od_d[7:0] = od_l;
             od_d[15:8] = od_r;

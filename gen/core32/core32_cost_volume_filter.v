@@ -99,8 +99,8 @@ module core32_cost_volume_filter (
     reg [7:0] g_old;
     reg [24:0] k_base;
     reg [24:0] k_base_g;
-    reg [124:0] k_sum;
-    reg [124:0] k_sum_g;
+    reg [24:0] k_sum [0:4];
+    reg [24:0] k_sum_g [0:4];
     reg [24:0] k_new;
     reg [24:0] k_new_g;
     reg [24:0] k_old;
@@ -122,7 +122,7 @@ module core32_cost_volume_filter (
     reg en_e;
     reg [15:0] ni;
     reg [15:0] i16;
-    reg [127:0] ni_sum;
+    reg [15:0] ni_sum [0:7];
     reg [11:0] ax_d;
     reg [11:0] ax_q;
     reg aph_d;
@@ -157,10 +157,10 @@ module core32_cost_volume_filter (
     reg [5:0] outa_q;
     reg [5:0] sofa_d;
     reg [5:0] sofa_q;
-    reg [95:0] xaa_d;
-    reg [95:0] xaa_q;
-    reg [47:0] ia_d;
-    reg [47:0] ia_q;
+    reg [15:0] xaa_d [0:5];
+    reg [15:0] xaa_q [0:5];
+    reg [7:0] ia_d [0:5];
+    reg [7:0] ia_q [0:5];
     reg [7:0] ie_d;
     reg [7:0] ie_q;
     reg [24:0] ko_d;
@@ -168,7 +168,6 @@ module core32_cost_volume_filter (
     reg [24:0] ko_g_d;
     reg [24:0] ko_g_q;
     reg history_read_ce;
-    reg [543:0] history_wd;
     reg history_a_enable;
     reg history_a_write;
     reg [15:0] history_a_address;
@@ -179,7 +178,6 @@ module core32_cost_volume_filter (
     wire [543:0] history_b_rd;
     reg colsums_write_enable;
     reg [15:0] colsums_write_address;
-    reg [543:0] colsums_wd;
     reg colsums_read_enable;
     reg [15:0] colsums_read_address;
     wire [543:0] colsums_rd;
@@ -192,13 +190,7 @@ module core32_cost_volume_filter (
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
-    reg [127:0] col_cost_lo;
-    reg [127:0] col_cost_hi;
     wire [511:0] col_p_write;
-    reg [511:0] col_p_last;
-    reg [511:0] col_p_leaving;
-    reg [511:0] col_sum_read;
-    reg [511:0] col_sum_read_hi;
     wire [511:0] col_sum_write;
     wire [639:0] col_column;
     reg col_g_en;
@@ -261,14 +253,14 @@ module core32_cost_volume_filter (
     reg [22:0] row0c_q;
     reg [22:0] outc_d;
     reg [22:0] outc_q;
-    reg [137:0] slotc_d;
-    reg [137:0] slotc_q;
-    reg [367:0] xac_d;
-    reg [367:0] xac_q;
-    reg [367:0] rbc_d;
-    reg [367:0] rbc_q;
-    reg [367:0] wbc_d;
-    reg [367:0] wbc_q;
+    reg [5:0] slotc_d [0:22];
+    reg [5:0] slotc_q [0:22];
+    reg [15:0] xac_d [0:22];
+    reg [15:0] xac_q [0:22];
+    reg [15:0] rbc_d [0:22];
+    reg [15:0] rbc_q [0:22];
+    reg [15:0] wbc_d [0:22];
+    reg [15:0] wbc_q [0:22];
     reg c_late_shift;
     reg [7:0] c_late_d;
     wire [7:0] c_late_q;
@@ -281,15 +273,11 @@ module core32_cost_volume_filter (
     wire signed [16:0] guidance_nsi2;
     wire [255:0] coef_a;
     wire [255:0] coef_bs;
-    reg [3071:0] col2_rows;
-    reg [3071:0] col2_rows_hi;
-    reg [95:0] col2_rows_bank;
     wire [511:0] col2_write;
     wire [383:0] col2_sum_a;
     wire [383:0] col2_sum_bs;
     reg [5:0] col2_ram_write_enable;
     reg [95:0] col2_ram_write_address;
-    reg [3071:0] col2_ram_wd;
     reg [5:0] col2_ram_read_enable;
     reg [95:0] col2_ram_read_address;
     wire [3071:0] col2_ram_rd;
@@ -332,16 +320,17 @@ module core32_cost_volume_filter (
     reg [3:0] phe_d;
     reg [3:0] phe_q;
     wire [255:0] outs_q;
-    reg [255:0] held_d;
-    reg [255:0] held_q;
-    integer l;
+    reg [15:0] held_d [0:15];
+    reg [15:0] held_q [0:15];
     integer k;
+    integer l;
+    integer i;
     genvar g;
 
     core32_lane_ram_tdp history (
         .clock(clock),
         .read_ce(history_read_ce),
-        .wd(history_wd),
+        .wd({col_g_p_write, col_p_write}),
         .a_enable(history_a_enable),
         .a_write(history_a_write),
         .a_address(history_a_address),
@@ -356,7 +345,7 @@ module core32_cost_volume_filter (
         .clock(clock),
         .write_enable(colsums_write_enable),
         .write_address(colsums_write_address),
-        .wd(colsums_wd),
+        .wd({col_g_sum_write, col_sum_write}),
         .read_enable(colsums_read_enable),
         .read_address(colsums_read_address),
         .rd(colsums_rd),
@@ -389,16 +378,16 @@ module core32_cost_volume_filter (
                 .clock(clock),
                 .en(en_a),
                 .hi(cph),
-                .cost_lo(col_cost_lo[g * 8 +: 8]),
-                .cost_hi(col_cost_hi[g * 8 +: 8]),
+                .cost_lo(in_cost[g * 16 +: 8]),
+                .cost_hi(in_cost[g * 16 + 8 +: 8]),
                 .p_write(col_p_write[g * 32 +: 32]),
                 .virt(virta_q[1]),
-                .p_last(col_p_last[g * 32 +: 32]),
-                .p_leaving(col_p_leaving[g * 32 +: 32]),
+                .p_last(history_b_rd[g * 32 +: 32]),
+                .p_leaving(history_a_rd[g * 32 +: 32]),
                 .k_new(k_new),
                 .k_old(ko_q),
-                .sum_read(col_sum_read[g * 32 +: 32]),
-                .sum_read_hi(col_sum_read_hi[g * 32 +: 32]),
+                .sum_read(colsums_rd[g * 32 +: 32]),
+                .sum_read_hi(colsums_rd_hi[g * 32 +: 32]),
                 .sum_bank(colsums_rd_bank),
                 .row0(row0a_q[2]),
                 .sum_write(col_sum_write[g * 32 +: 32]),
@@ -444,7 +433,7 @@ module core32_cost_volume_filter (
 
     generate
         for (g = 0; g < 16; g = g + 1) begin : g_row1
-            core32_prefix_window #(.D_W(40), .MASK_BITS(34), .PREFIX_D_W(80)) row1 (
+            core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1 (
                 .clock(clock),
                 .reset_n(reset_n),
                 .take(fire_b),
@@ -458,7 +447,7 @@ module core32_cost_volume_filter (
         end
     endgenerate
 
-    core32_prefix_window #(.D_W(40), .MASK_BITS(36), .PREFIX_D_W(80)) row1_g (
+    core32_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
         .clock(clock),
         .reset_n(row1_g_reset_n),
         .take(row1_g_take),
@@ -512,9 +501,9 @@ module core32_cost_volume_filter (
                 .en(en_c),
                 .a(coef_a[g * 16 +: 16]),
                 .bs(coef_bs[g * 16 +: 16]),
-                .rows(col2_rows[g * 192 +: 192]),
-                .rows_hi(col2_rows_hi[g * 192 +: 192]),
-                .rows_bank(col2_rows_bank[g * 6 +: 6]),
+                .rows({col2_ram_rd[g * 32 + 2560 +: 32], col2_ram_rd[g * 32 + 2048 +: 32], col2_ram_rd[g * 32 + 1536 +: 32], col2_ram_rd[g * 32 + 1024 +: 32], col2_ram_rd[g * 32 + 512 +: 32], col2_ram_rd[g * 32 +: 32]}),
+                .rows_hi({col2_ram_rd_hi[g * 32 + 2560 +: 32], col2_ram_rd_hi[g * 32 + 2048 +: 32], col2_ram_rd_hi[g * 32 + 1536 +: 32], col2_ram_rd_hi[g * 32 + 1024 +: 32], col2_ram_rd_hi[g * 32 + 512 +: 32], col2_ram_rd_hi[g * 32 +: 32]}),
+                .rows_bank(col2_ram_rd_bank),
                 .write(col2_write[g * 32 +: 32]),
                 .sum_a(col2_sum_a[g * 24 +: 24]),
                 .sum_bs(col2_sum_bs[g * 24 +: 24])
@@ -528,7 +517,7 @@ module core32_cost_volume_filter (
                 .clock(clock),
                 .write_enable(col2_ram_write_enable[g]),
                 .write_address(col2_ram_write_address[g * 16 +: 16]),
-                .wd(col2_ram_wd[g * 512 +: 512]),
+                .wd(col2_write),
                 .read_enable(col2_ram_read_enable[g]),
                 .read_address(col2_ram_read_address[g * 16 +: 16]),
                 .rd(col2_ram_rd[g * 512 +: 512]),
@@ -558,7 +547,7 @@ module core32_cost_volume_filter (
 
     generate
         for (g = 0; g < 16; g = g + 1) begin : g_row2_a
-            core32_prefix_window #(.D_W(24), .MASK_BITS(16), .PREFIX_D_W(48)) row2_a (
+            core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a (
                 .clock(clock),
                 .reset_n(reset_n),
                 .take(fire_d),
@@ -574,7 +563,7 @@ module core32_cost_volume_filter (
 
     generate
         for (g = 0; g < 16; g = g + 1) begin : g_row2_b
-            core32_prefix_window #(.D_W(24), .MASK_BITS(19), .PREFIX_D_W(48)) row2_b (
+            core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b (
                 .clock(clock),
                 .reset_n(reset_n),
                 .take(fire_d),
@@ -619,8 +608,10 @@ module core32_cost_volume_filter (
         repa_q <= repa_d;
         outa_q <= outa_d;
         sofa_q <= sofa_d;
-        xaa_q <= xaa_d;
-        ia_q <= ia_d;
+        for (i = 0; i < 6; i = i + 1) begin
+            xaa_q[i] <= xaa_d[i];
+            ia_q[i] <= ia_d[i];
+        end
         ie_q <= ie_d;
         ko_q <= ko_d;
         ko_g_q <= ko_g_d;
@@ -640,10 +631,14 @@ module core32_cost_volume_filter (
         sofc_q <= sofc_d;
         row0c_q <= row0c_d;
         outc_q <= outc_d;
-        slotc_q <= slotc_d;
-        xac_q <= xac_d;
-        rbc_q <= rbc_d;
-        wbc_q <= wbc_d;
+        for (i = 0; i < 23; i = i + 1) begin
+            slotc_q[i] <= slotc_d[i];
+            xac_q[i] <= xac_d[i];
+        end
+        for (i = 0; i < 23; i = i + 1) begin
+            rbc_q[i] <= rbc_d[i];
+            wbc_q[i] <= wbc_d[i];
+        end
         de_q <= de_d;
         dph_q <= dph_d;
         dsof_q <= dsof_d;
@@ -656,7 +651,9 @@ module core32_cost_volume_filter (
         sofe_q <= sofe_d;
         eole_q <= eole_d;
         phe_q <= phe_d;
-        held_q <= held_d;
+        for (i = 0; i < 16; i = i + 1) begin
+            held_q[i] <= held_d[i];
+        end
     end
 
     always @(*) begin
@@ -701,21 +698,35 @@ module core32_cost_volume_filter (
         repa_d = repa_q;
         outa_d = outa_q;
         sofa_d = sofa_q;
-        xaa_d = xaa_q;
-        ia_d = ia_q;
-        wbc_d = wbc_q;
+        for (k = 0; k < 6; k = k + 1) begin
+            xaa_d[k] = xaa_q[k];
+        end
+        for (k = 0; k < 6; k = k + 1) begin
+            ia_d[k] = ia_q[k];
+        end
+        for (k = 0; k < 23; k = k + 1) begin
+            wbc_d[k] = wbc_q[k];
+        end
         vc_d = vc_q;
         sofc_d = sofc_q;
         row0c_d = row0c_q;
         outc_d = outc_q;
-        slotc_d = slotc_q;
-        xac_d = xac_q;
-        rbc_d = rbc_q;
+        for (k = 0; k < 23; k = k + 1) begin
+            slotc_d[k] = slotc_q[k];
+        end
+        for (k = 0; k < 23; k = k + 1) begin
+            xac_d[k] = xac_q[k];
+        end
+        for (k = 0; k < 23; k = k + 1) begin
+            rbc_d[k] = rbc_q[k];
+        end
         ve_d = ve_q;
         sofe_d = sofe_q;
         eole_d = eole_q;
         phe_d = phe_q;
-        held_d = held_q;
+        for (k = 0; k < 16; k = k + 1) begin
+            held_d[k] = held_q[k];
+        end
         en_e = (~(ve_q[3] && (phe_q[3] || (~shared)))) || out_ready;
         en_d = (~vd_q) || en_e;
         c_valid = 1'b0;
@@ -808,19 +819,19 @@ module core32_cost_volume_filter (
         k_new_g = kvg_one + {17'd0, i_new};
         k_base = kv_one + {17'd0, ie_q};
         k_base_g = kvg_one + {17'd0, ie_q};
-        k_sum[0 +: 25] = k_base & row_bits_0;
-        k_sum_g[0 +: 25] = k_base_g & row_bits_0;
-        k_sum[25 +: 25] = k_sum[0 +: 25] + ((k_base << row_shift_1) & row_bits_1);
-        k_sum_g[25 +: 25] = k_sum_g[0 +: 25] + ((k_base_g << row_shift_1) & row_bits_1);
-        k_sum[50 +: 25] = k_sum[25 +: 25] + ((k_base << row_shift_2) & row_bits_2);
-        k_sum_g[50 +: 25] = k_sum_g[25 +: 25] + ((k_base_g << row_shift_2) & row_bits_2);
-        k_sum[75 +: 25] = k_sum[50 +: 25] + ((k_base << row_shift_3) & row_bits_3);
-        k_sum_g[75 +: 25] = k_sum_g[50 +: 25] + ((k_base_g << row_shift_3) & row_bits_3);
-        k_sum[100 +: 25] = k_sum[75 +: 25] + ((k_base << row_shift_4) & row_bits_4);
-        k_sum_g[100 +: 25] = k_sum_g[75 +: 25] + ((k_base_g << row_shift_4) & row_bits_4);
+        k_sum[0] = k_base & row_bits_0;
+        k_sum_g[0] = k_base_g & row_bits_0;
+        k_sum[1] = k_sum[0] + ((k_base << row_shift_1) & row_bits_1);
+        k_sum_g[1] = k_sum_g[0] + ((k_base_g << row_shift_1) & row_bits_1);
+        k_sum[2] = k_sum[1] + ((k_base << row_shift_2) & row_bits_2);
+        k_sum_g[2] = k_sum_g[1] + ((k_base_g << row_shift_2) & row_bits_2);
+        k_sum[3] = k_sum[2] + ((k_base << row_shift_3) & row_bits_3);
+        k_sum_g[3] = k_sum_g[2] + ((k_base_g << row_shift_3) & row_bits_3);
+        k_sum[4] = k_sum[3] + ((k_base << row_shift_4) & row_bits_4);
+        k_sum_g[4] = k_sum_g[3] + ((k_base_g << row_shift_4) & row_bits_4);
         if (row0a_q[1]) begin
-            k_new = k_sum[100 +: 25];
-            k_new_g = k_sum_g[100 +: 25];
+            k_new = k_sum[4];
+            k_new_g = k_sum_g[4];
         end
         if (repa_q[1]) begin
             k_new = 25'd0;
@@ -832,30 +843,6 @@ module core32_cost_volume_filter (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        for (l = 0; l < 16; l = l + 1) begin
-            history_wd[l * 32 +: 32] = col_p_write[l * 32 +: 32];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            col_p_last[l * 32 +: 32] = history_b_rd[l * 32 +: 32];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            col_p_leaving[l * 32 +: 32] = history_a_rd[l * 32 +: 32];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            col_sum_read[l * 32 +: 32] = colsums_rd[l * 32 +: 32];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            col_sum_read_hi[l * 32 +: 32] = colsums_rd_hi[l * 32 +: 32];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            colsums_wd[l * 32 +: 32] = col_sum_write[l * 32 +: 32];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            col_cost_lo[l * 8 +: 8] = in_cost[l * 16 +: 8];
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            col_cost_hi[l * 8 +: 8] = in_cost[l * 16 + 8 +: 8];
-        end
         col_g_en = en_a;
         col_g_hi = 1'b0;
         col_g_cost_lo = in_i;
@@ -865,16 +852,14 @@ module core32_cost_volume_filter (
         col_g_k_old = $signed(ko_g_q);
         col_g_row0 = row0a_q[2];
         col_g_sum_bank = colsums_rd_bank;
-        history_wd[512 +: 32] = col_g_p_write;
         col_g_p_last = history_b_rd[512 +: 32];
         col_g_p_leaving = history_a_rd[512 +: 32];
         col_g_sum_read = colsums_rd[512 +: 32];
         col_g_sum_read_hi = colsums_rd_hi[512 +: 32];
-        colsums_wd[512 +: 32] = col_g_sum_write;
         colsums_read_enable = en_a;
-        colsums_read_address = xaa_q[16 +: 16];
+        colsums_read_address = xaa_q[1];
         colsums_write_enable = (en_a && va_q[5]) && (~repa_q[5]);
-        colsums_write_address = xaa_q[80 +: 16];
+        colsums_write_address = xaa_q[5];
         if (issue) begin
             aph_d = (~cph) && shared;
             axa_d = cxa + 16'd1;
@@ -929,8 +914,8 @@ module core32_cost_volume_filter (
             repa_d[0] = rep;
             outa_d[0] = cy >= radius_y;
             sofa_d[0] = (cy == radius_y) && (cxa == 16'd0);
-            xaa_d[0 +: 16] = cxa;
-            ia_d[0 +: 8] = in_i;
+            xaa_d[0] = cxa;
+            ia_d[0] = in_i;
             for (k = 1; k < 6; k = k + 1) begin
                 va_d[k] = va_q[k - 1];
             end
@@ -950,13 +935,13 @@ module core32_cost_volume_filter (
                 sofa_d[k] = sofa_q[k - 1];
             end
             for (k = 1; k < 6; k = k + 1) begin
-                xaa_d[k * 16 +: 16] = xaa_q[k * 16 - 16 +: 16];
+                xaa_d[k] = xaa_q[k - 1];
             end
             for (k = 1; k < 6; k = k + 1) begin
-                ia_d[k * 8 +: 8] = ia_q[k * 8 - 8 +: 8];
+                ia_d[k] = ia_q[k - 1];
             end
-            ia_d[8 +: 8] = centre1_rd_0[7:0];
-            ie_d = ia_q[0 +: 8];
+            ia_d[1] = centre1_rd_0[7:0];
+            ie_d = ia_q[0];
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
@@ -967,7 +952,7 @@ module core32_cost_volume_filter (
         row1_g_first = be_q == e_first_out;
         row1_g_d = col_g_column;
         b_centre_shift = fire_b;
-        b_centre_d = ia_q[40 +: 8];
+        b_centre_d = ia_q[5];
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (bph_q == last_ph) begin
@@ -993,56 +978,36 @@ module core32_cost_volume_filter (
         end
         guidance_en = en_c;
         guidance_window = row1_g_q;
-        for (l = 0; l < 16; l = l + 1) begin
-            for (k = 0; k < 6; k = k + 1) begin
-                col2_rows[k * 32 + l * 192 +: 32] = col2_ram_rd[k * 512 + l * 32 +: 32];
-            end
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            for (k = 0; k < 6; k = k + 1) begin
-                col2_rows_hi[k * 32 + l * 192 +: 32] = col2_ram_rd_hi[k * 512 + l * 32 +: 32];
-            end
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            for (k = 0; k < 6; k = k + 1) begin
-                col2_rows_bank[k + l * 6] = col2_ram_rd_bank[k];
-            end
-        end
-        for (l = 0; l < 16; l = l + 1) begin
-            for (k = 0; k < 6; k = k + 1) begin
-                col2_ram_wd[k * 512 + l * 32 +: 32] = col2_write[l * 32 +: 32];
-            end
-        end
         col2_ram_read_enable[0] = en_c;
-        col2_ram_read_address[0 +: 16] = xac_q[240 +: 16];
+        col2_ram_read_address[0 +: 16] = xac_q[15];
         col2_ram_write_enable[0] = 1'b0;
-        col2_ram_write_enable[0] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_0));
-        col2_ram_write_address[0 +: 16] = xac_q[352 +: 16];
+        col2_ram_write_enable[0] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_0));
+        col2_ram_write_address[0 +: 16] = xac_q[22];
         col2_ram_read_enable[1] = en_c;
-        col2_ram_read_address[16 +: 16] = xac_q[256 +: 16];
+        col2_ram_read_address[16 +: 16] = xac_q[16];
         col2_ram_write_enable[1] = 1'b0;
-        col2_ram_write_enable[1] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_1));
-        col2_ram_write_address[16 +: 16] = xac_q[352 +: 16];
+        col2_ram_write_enable[1] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_1));
+        col2_ram_write_address[16 +: 16] = xac_q[22];
         col2_ram_read_enable[2] = en_c;
-        col2_ram_read_address[32 +: 16] = xac_q[272 +: 16];
+        col2_ram_read_address[32 +: 16] = xac_q[17];
         col2_ram_write_enable[2] = 1'b0;
-        col2_ram_write_enable[2] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_2));
-        col2_ram_write_address[32 +: 16] = xac_q[352 +: 16];
+        col2_ram_write_enable[2] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_2));
+        col2_ram_write_address[32 +: 16] = xac_q[22];
         col2_ram_read_enable[3] = en_c;
-        col2_ram_read_address[48 +: 16] = xac_q[288 +: 16];
+        col2_ram_read_address[48 +: 16] = xac_q[18];
         col2_ram_write_enable[3] = 1'b0;
-        col2_ram_write_enable[3] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_3));
-        col2_ram_write_address[48 +: 16] = xac_q[352 +: 16];
+        col2_ram_write_enable[3] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_3));
+        col2_ram_write_address[48 +: 16] = xac_q[22];
         col2_ram_read_enable[4] = en_c;
-        col2_ram_read_address[64 +: 16] = xac_q[304 +: 16];
+        col2_ram_read_address[64 +: 16] = xac_q[19];
         col2_ram_write_enable[4] = 1'b0;
-        col2_ram_write_enable[4] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_4));
-        col2_ram_write_address[64 +: 16] = xac_q[352 +: 16];
+        col2_ram_write_enable[4] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_4));
+        col2_ram_write_address[64 +: 16] = xac_q[22];
         col2_ram_read_enable[5] = en_c;
-        col2_ram_read_address[80 +: 16] = xac_q[320 +: 16];
+        col2_ram_read_address[80 +: 16] = xac_q[20];
         col2_ram_write_enable[5] = 1'b0;
-        col2_ram_write_enable[5] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[132 +: 6] == slot_id_5));
-        col2_ram_write_address[80 +: 16] = xac_q[352 +: 16];
+        col2_ram_write_enable[5] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_5));
+        col2_ram_write_address[80 +: 16] = xac_q[22];
         c_late_shift = en_c;
         c_late_d = ib_q;
         centre2_wd_0 = {24'd0, c_late_q};
@@ -1051,23 +1016,23 @@ module core32_cost_volume_filter (
         centre2_read_enable = en_c;
         centre2_read_address = 16'd0;
         centre2_write_enable = en_c && vc_q[21];
-        centre2_write_address = wbc_q[336 +: 16] + xac_q[336 +: 16];
-        centre2_read_address = rbc_q[336 +: 16] + xac_q[336 +: 16];
+        centre2_write_address = wbc_q[21] + xac_q[21];
+        centre2_read_address = rbc_q[21] + xac_q[21];
         if (en_c) begin
             vc_d[0] = vb_q;
             sofc_d[0] = (cy2 == radius_y) && (cx2 == 16'd0);
             row0c_d[0] = cy2 == 12'd0;
             outc_d[0] = cy2 >= radius_y;
-            slotc_d[0 +: 6] = smod_q;
+            slotc_d[0] = smod_q;
             if (sofb_q) begin
-                slotc_d[0 +: 6] = 6'd0;
+                slotc_d[0] = 6'd0;
             end
-            xac_d[0 +: 16] = cx2;
-            rbc_d[0 +: 16] = base2_r_q;
-            wbc_d[0 +: 16] = base2_w_q;
+            xac_d[0] = cx2;
+            rbc_d[0] = base2_r_q;
+            wbc_d[0] = base2_w_q;
             if (sofb_q) begin
-                rbc_d[0 +: 16] = depth;
-                wbc_d[0 +: 16] = 16'd0;
+                rbc_d[0] = depth;
+                wbc_d[0] = 16'd0;
             end
             for (k = 1; k < 23; k = k + 1) begin
                 vc_d[k] = vc_q[k - 1];
@@ -1082,16 +1047,16 @@ module core32_cost_volume_filter (
                 outc_d[k] = outc_q[k - 1];
             end
             for (k = 1; k < 23; k = k + 1) begin
-                slotc_d[k * 6 +: 6] = slotc_q[k * 6 - 6 +: 6];
+                slotc_d[k] = slotc_q[k - 1];
             end
             for (k = 1; k < 23; k = k + 1) begin
-                xac_d[k * 16 +: 16] = xac_q[k * 16 - 16 +: 16];
+                xac_d[k] = xac_q[k - 1];
             end
             for (k = 1; k < 23; k = k + 1) begin
-                rbc_d[k * 16 +: 16] = rbc_q[k * 16 - 16 +: 16];
+                rbc_d[k] = rbc_q[k - 1];
             end
             for (k = 1; k < 23; k = k + 1) begin
-                wbc_d[k * 16 +: 16] = wbc_q[k * 16 - 16 +: 16];
+                wbc_d[k] = wbc_q[k - 1];
             end
             if (vb_q) begin
                 x2_d = cx2 + 16'd1;
@@ -1144,22 +1109,22 @@ module core32_cost_volume_filter (
             id_d = d_centre_q;
         end
         i16 = {8'd0, id_q};
-        ni_sum[0 +: 16] = i16 & ni_bits_0;
-        ni_sum[16 +: 16] = ni_sum[0 +: 16] + ((i16 << ni_shift_1) & ni_bits_1);
-        ni_sum[32 +: 16] = ni_sum[16 +: 16] + ((i16 << ni_shift_2) & ni_bits_2);
-        ni_sum[48 +: 16] = ni_sum[32 +: 16] + ((i16 << ni_shift_3) & ni_bits_3);
-        ni_sum[64 +: 16] = ni_sum[48 +: 16] + ((i16 << ni_shift_4) & ni_bits_4);
-        ni_sum[80 +: 16] = ni_sum[64 +: 16] + ((i16 << ni_shift_5) & ni_bits_5);
-        ni_sum[96 +: 16] = ni_sum[80 +: 16] + ((i16 << ni_shift_6) & ni_bits_6);
-        ni_sum[112 +: 16] = ni_sum[96 +: 16] + ((i16 << ni_shift_7) & ni_bits_7);
-        ni = ni_sum[112 +: 16];
+        ni_sum[0] = i16 & ni_bits_0;
+        ni_sum[1] = ni_sum[0] + ((i16 << ni_shift_1) & ni_bits_1);
+        ni_sum[2] = ni_sum[1] + ((i16 << ni_shift_2) & ni_bits_2);
+        ni_sum[3] = ni_sum[2] + ((i16 << ni_shift_3) & ni_bits_3);
+        ni_sum[4] = ni_sum[3] + ((i16 << ni_shift_4) & ni_bits_4);
+        ni_sum[5] = ni_sum[4] + ((i16 << ni_shift_5) & ni_bits_5);
+        ni_sum[6] = ni_sum[5] + ((i16 << ni_shift_6) & ni_bits_6);
+        ni_sum[7] = ni_sum[6] + ((i16 << ni_shift_7) & ni_bits_7);
+        ni = ni_sum[7];
         for (l = 0; l < 16; l = l + 1) begin
             if ((en_e && ve_q[3]) && (~phe_q[3])) begin
-                held_d[l * 16 +: 16] = outs_q[l * 16 +: 16];
+                held_d[l] = outs_q[l * 16 +: 16];
             end
         end
         for (l = 0; l < 16; l = l + 1) begin
-            out_q[l * 32 +: 16] = held_q[l * 16 +: 16];
+            out_q[l * 32 +: 16] = held_q[l];
             out_q[l * 32 + 16 +: 16] = outs_q[l * 16 +: 16];
         end
         if (en_e) begin

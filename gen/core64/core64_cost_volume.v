@@ -38,8 +38,8 @@ module core64_cost_volume (
     reg eol1_q;
     reg [81:0] s1_d;
     reg [81:0] s1_q;
-    reg [2078:0] sh_d;
-    reg [2078:0] sh_q;
+    reg [32:0] sh_d [0:62];
+    reg [32:0] sh_q [0:62];
     reg [62:0] live_d;
     reg [62:0] live_q;
     reg [2111:0] ccu_right;
@@ -62,8 +62,9 @@ module core64_cost_volume (
     reg [7:0] og_d;
     reg [7:0] og_q;
     wire [511:0] pack_y;
-    integer d;
     integer k;
+    integer d;
+    integer i;
     genvar g;
 
     generate
@@ -91,7 +92,9 @@ module core64_cost_volume (
         first1_q <= first1_d;
         eol1_q <= eol1_d;
         s1_q <= s1_d;
-        sh_q <= sh_d;
+        for (i = 0; i < 63; i = i + 1) begin
+            sh_q[i] <= sh_d[i];
+        end
         live_q <= live_d;
         va_q <= va_d;
         sofa_q <= sofa_d;
@@ -118,7 +121,9 @@ module core64_cost_volume (
         osof_d = osof_q;
         oeol_d = oeol_q;
         og_d = og_q;
-        sh_d = sh_q;
+        for (k = 0; k < 63; k = k + 1) begin
+            sh_d[k] = sh_q[k];
+        end
         live_d = live_q;
         en = (~ov_q) || out_ready;
         in_ready = en;
@@ -146,17 +151,17 @@ module core64_cost_volume (
         ccu_right[0 +: 33] = rview;
         ccu_matched[0] = 1'b1;
         for (d = 1; d < 64; d = d + 1) begin
-            ccu_right[d * 33 +: 33] = sh_q[d * 33 - 33 +: 33];
+            ccu_right[d * 33 +: 33] = sh_q[d - 1];
         end
         for (d = 1; d < 64; d = d + 1) begin
             ccu_matched[d] = (~first1_q) && live_q[d - 1];
         end
         shift = en && v1_q;
         if (shift) begin
-            sh_d[0 +: 33] = rview;
+            sh_d[0] = rview;
             live_d[0] = 1'b1;
             for (k = 1; k < 63; k = k + 1) begin
-                sh_d[k * 33 +: 33] = sh_q[k * 33 - 33 +: 33];
+                sh_d[k] = sh_q[k - 1];
             end
             for (k = 1; k < 63; k = k + 1) begin
                 live_d[k] = (~first1_q) && live_q[k - 1];

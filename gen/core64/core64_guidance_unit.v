@@ -86,8 +86,8 @@ module core64_guidance_unit (
     reg [33:0] den;
     reg [17:0] oh;
     reg [17:0] sj;
-    reg [269:0] hit;
-    reg [269:0] oh_acc;
+    reg [17:0] hit [0:14];
+    reg [17:0] oh_acc [0:14];
     reg [33:0] m;
     reg [16:0] late;
     reg [15:0] si1_d;
@@ -191,72 +191,72 @@ module core64_guidance_unit (
         var_si_b = $signed(si1_q);
         var_si_c = var_n_p;
         den = $unsigned(var_si_p);
-        hit[0 +: 18] = 18'd0;
+        hit[0] = 18'd0;
         if ((den >> lead_0) == 34'd1) begin
-            hit[0 +: 18] = slot_0;
+            hit[0] = slot_0;
         end
-        hit[18 +: 18] = 18'd0;
+        hit[1] = 18'd0;
         if ((den >> lead_1) == 34'd1) begin
-            hit[18 +: 18] = slot_1;
+            hit[1] = slot_1;
         end
-        hit[36 +: 18] = 18'd0;
+        hit[2] = 18'd0;
         if ((den >> lead_2) == 34'd1) begin
-            hit[36 +: 18] = slot_2;
+            hit[2] = slot_2;
         end
-        hit[54 +: 18] = 18'd0;
+        hit[3] = 18'd0;
         if ((den >> lead_3) == 34'd1) begin
-            hit[54 +: 18] = slot_3;
+            hit[3] = slot_3;
         end
-        hit[72 +: 18] = 18'd0;
+        hit[4] = 18'd0;
         if ((den >> lead_4) == 34'd1) begin
-            hit[72 +: 18] = slot_4;
+            hit[4] = slot_4;
         end
-        hit[90 +: 18] = 18'd0;
+        hit[5] = 18'd0;
         if ((den >> lead_5) == 34'd1) begin
-            hit[90 +: 18] = slot_5;
+            hit[5] = slot_5;
         end
-        hit[108 +: 18] = 18'd0;
+        hit[6] = 18'd0;
         if ((den >> lead_6) == 34'd1) begin
-            hit[108 +: 18] = slot_6;
+            hit[6] = slot_6;
         end
-        hit[126 +: 18] = 18'd0;
+        hit[7] = 18'd0;
         if ((den >> lead_7) == 34'd1) begin
-            hit[126 +: 18] = slot_7;
+            hit[7] = slot_7;
         end
-        hit[144 +: 18] = 18'd0;
+        hit[8] = 18'd0;
         if ((den >> lead_8) == 34'd1) begin
-            hit[144 +: 18] = slot_8;
+            hit[8] = slot_8;
         end
-        hit[162 +: 18] = 18'd0;
+        hit[9] = 18'd0;
         if ((den >> lead_9) == 34'd1) begin
-            hit[162 +: 18] = slot_9;
+            hit[9] = slot_9;
         end
-        hit[180 +: 18] = 18'd0;
+        hit[10] = 18'd0;
         if ((den >> lead_10) == 34'd1) begin
-            hit[180 +: 18] = slot_10;
+            hit[10] = slot_10;
         end
-        hit[198 +: 18] = 18'd0;
+        hit[11] = 18'd0;
         if ((den >> lead_11) == 34'd1) begin
-            hit[198 +: 18] = slot_11;
+            hit[11] = slot_11;
         end
-        hit[216 +: 18] = 18'd0;
+        hit[12] = 18'd0;
         if ((den >> lead_12) == 34'd1) begin
-            hit[216 +: 18] = slot_12;
+            hit[12] = slot_12;
         end
-        hit[234 +: 18] = 18'd0;
+        hit[13] = 18'd0;
         if ((den >> lead_13) == 34'd1) begin
-            hit[234 +: 18] = slot_13;
+            hit[13] = slot_13;
         end
-        hit[252 +: 18] = 18'd0;
+        hit[14] = 18'd0;
         if ((den >> lead_14) == 34'd1) begin
-            hit[252 +: 18] = slot_14;
+            hit[14] = slot_14;
         end
-        oh_acc[0 +: 18] = hit[0 +: 18];
+        oh_acc[0] = hit[0];
         for (j = 1; j < 15; j = j + 1) begin
-            oh_acc[j * 18 +: 18] = oh_acc[j * 18 - 18 +: 18] | hit[j * 18 +: 18];
+            oh_acc[j] = oh_acc[j - 1] | hit[j];
         end
         sj = 18'd0;
-        sj = oh_acc[252 +: 18];
+        sj = oh_acc[14];
         big = (den >> big_at) != 34'd0;
         oh = 18'd0;
         m = 34'd0;

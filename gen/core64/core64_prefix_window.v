@@ -3,11 +3,10 @@
 // Module core64_prefix_window: 97 instances, the first is top.cvf.row1[0]
 // Horizontal window sums as differences of running prefix sums. Model:
 // model::boxfilter::box_sum.
-// Parameters used in this core: D_W in {24, 40}; MASK_BITS in {16, 19, 34, 36}; PREFIX_D_W in {48, 80}
+// Parameters used in this core: D_W in {24, 40}; MASK_BITS in {16, 19, 34, 36}
 module core64_prefix_window #(
     parameter integer D_W = 40,
-    parameter integer MASK_BITS = 34,
-    parameter integer PREFIX_D_W = 80
+    parameter integer MASK_BITS = 34
 ) (
     input wire clock,
     input wire reset_n,
@@ -24,8 +23,8 @@ module core64_prefix_window #(
     reg [D_W-1:0] v;
     reg [D_W-1:0] sum;
     reg [D_W-1:0] sub;
-    reg [PREFIX_D_W-1:0] prefix_d;
-    reg [PREFIX_D_W-1:0] prefix_q;
+    reg [D_W-1:0] prefix_d [0:1];
+    reg [D_W-1:0] prefix_q [0:1];
     reg [D_W-1:0] r0_d;
     reg [D_W-1:0] r0_q;
     reg [D_W-1:0] out_d;
@@ -33,6 +32,8 @@ module core64_prefix_window #(
     reg back_shift;
     reg [D_W-1:0] back_d;
     wire [D_W-1:0] back_q;
+    integer k;
+    integer i;
 
     core64_delay_line #(.D_W(D_W), .DEPTH(14)) back (
         .clock(clock),
@@ -42,7 +43,9 @@ module core64_prefix_window #(
     );
 
     always @(posedge clock) begin
-        prefix_q <= prefix_d;
+        for (i = 0; i < 2; i = i + 1) begin
+            prefix_q[i] <= prefix_d[i];
+        end
         r0_q <= r0_d;
         out_q <= out_d;
     end
@@ -50,13 +53,15 @@ module core64_prefix_window #(
     always @(*) begin
         r0_d = r0_q;
         out_d = out_q;
-        prefix_d = prefix_q;
+        for (k = 0; k < 2; k = k + 1) begin
+            prefix_d[k] = prefix_q[k];
+        end
         v = d;
         if (has_replay && replay) begin
             v = r0_q;
         end
         sum = {D_W{1'b0}};
-        sum = (prefix_q[D_W +: D_W] + v) & mask;
+        sum = (prefix_q[1] + v) & mask;
         back_shift = take;
         back_d = sum;
         sub = back_q;
@@ -64,18 +69,20 @@ module core64_prefix_window #(
             sub = {D_W{1'b0}};
         end
         if (take) begin
-            prefix_d[0 +: D_W] = sum;
+            prefix_d[0] = sum;
             if (restart) begin
-                prefix_d[0 +: D_W] = {D_W{1'b0}};
+                prefix_d[0] = {D_W{1'b0}};
             end
-            prefix_d[D_W +: D_W] = prefix_q[0 +: D_W];
+            prefix_d[1] = prefix_q[0];
             out_d = (sum - sub) & mask;
         end
         if (capture) begin
             r0_d = d;
         end
         if (~reset_n) begin
-            prefix_d = {2{({D_W{1'b0}})}};
+            for (k = 0; k < 2; k = k + 1) begin
+                prefix_d[k] = {D_W{1'b0}};
+            end
         end
         q = out_q;
     end

@@ -132,8 +132,12 @@ struct Sym {
     signed: bool,
     kind: SymKind,
     value: Option<BigInt>,
-    /// An element of a packed bus: the bus and its lowest bit there.
+    /// An element of a packed bus (or array): the bus and its lowest bit
+    /// there (element k of an array of W-bit elements: k * W).
     lane: Option<(usize, usize)>,
+    /// A sub-block input lane the kernel only copies from this symbol: the
+    /// sub-block connects to it ([`forward_copied_lanes`]).
+    src: Option<usize>,
 }
 
 /// Elements of one type gathered in a packed bus ([`lanes`]).
@@ -146,6 +150,12 @@ struct Bus {
     members: Vec<usize>,
     /// Its declaration keyword: `reg` or `wire` (ports: the direction).
     decl: &'static str,
+    /// An unpacked array (`reg [23:0] tap [0:5]`, element k is `tap[k]`)
+    /// instead of a packed bus: locals and in-place registers, which no
+    /// port connects. Verilator keeps each element a machine word then;
+    /// a packed bus of 24-bit lanes made it shift and mask across words
+    /// (column taps ran 1.5x slower than with one signal per lane).
+    array: bool,
     /// Sub-block inputs the kernel only copies from one signal: the
     /// sub-blocks connect to that signal, and the bus is not written.
     source: Option<BusSource>,
@@ -157,6 +167,8 @@ enum BusSource {
     Copy(String),
     /// `bus = {N{x}};`: every element is `x`.
     Broadcast(String),
+    /// Every element is a copy of one signal or lane (`Sym::src`).
+    Lanes,
 }
 
 /// A typed, rendered expression.
@@ -261,6 +273,8 @@ struct Ctx {
     pre: Vec<String>,
     read: Vec<Vec<bool>>,
     written: Vec<bool>,
+    /// Assignments to each symbol (a copy forwards only a lane written once).
+    writes: Vec<u32>,
     temps: Vec<usize>,
     buses: Vec<Bus>,
 }
@@ -279,6 +293,7 @@ impl Ctx {
         let i = self.syms.len();
         self.read.push(vec![false; sym.width.max(1)]);
         self.written.push(false);
+        self.writes.push(0);
         self.syms.push(Sym { vname, ..sym });
         if let Some(raw) = raw {
             self.by_raw.insert(raw, i);
@@ -305,6 +320,7 @@ impl Ctx {
                 kind,
                 value,
                 lane: None,
+                src: None,
             },
         )
     }
@@ -325,6 +341,15 @@ impl Ctx {
     fn bits_text(&self, i: usize, hi: usize, lo: usize) -> String {
         let s = &self.syms[i];
         match s.lane {
+            Some((b, lsb)) if self.buses[b].array => {
+                let bus = &self.buses[b];
+                let k = lsb / bus.elem;
+                if hi == lo {
+                    format!("{}[{k}][{lo}]", bus.name)
+                } else {
+                    format!("{}[{k}][{hi}:{lo}]", bus.name)
+                }
+            }
             Some((b, lsb)) => {
                 let bus = &self.buses[b].name;
                 if hi == lo {
@@ -354,8 +379,10 @@ impl Ctx {
 
     fn sym_ex(&self, i: usize) -> Ex {
         let s = &self.syms[i];
-        // A part-select is unsigned: a signed lane reads through $signed.
-        let text = if s.lane.is_some() && s.signed {
+        // A part-select is unsigned: a signed lane reads through $signed
+        // (an array element keeps the array's signedness).
+        let packed = s.lane.is_some_and(|(b, _)| !self.buses[b].array);
+        let text = if packed && s.signed {
             format!("$signed({})", s.vname)
         } else {
             s.vname.clone()
@@ -504,6 +531,7 @@ impl Ctx {
                 kind: SymKind::Temp,
                 value: None,
                 lane: None,
+                src: None,
             },
         );
         self.temps.push(t);
@@ -933,6 +961,7 @@ impl Ctx {
             | SymKind::InOut
             | SymKind::ChildInOut => {
                 self.written[i] = true;
+                self.writes[i] += 1;
                 Ok(i)
             }
             _ => self.err(format!(
@@ -1339,17 +1368,22 @@ fn gather_buses(
     clock_stubs: &BTreeSet<usize>,
     own: OwnPorts,
     wrapper: bool,
+    arrays: bool,
 ) {
-    let in_place_q: BTreeSet<usize> = stubs
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| in_place.contains(k))
-        .flat_map(|(_, c)| {
-            c.iter()
-                .filter(|(p, _)| p == "q")
-                .flat_map(|(_, v)| v.clone())
-        })
-        .collect();
+    let in_place_port = |port: &str| -> BTreeSet<usize> {
+        stubs
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| in_place.contains(k))
+            .flat_map(|(_, c)| {
+                c.iter()
+                    .filter(|(p, _)| p == port)
+                    .flat_map(|(_, v)| v.clone())
+            })
+            .collect()
+    };
+    let in_place_q = in_place_port("q");
+    let in_place_d = in_place_port("d");
     let mut cands = vec![];
     for (raw, &i) in &ctx.by_raw {
         let sym = &ctx.syms[i];
@@ -1380,11 +1414,22 @@ fn gather_buses(
             SymKind::ChildOut if !in_place_q.contains(&g.members[0]) => "wire",
             _ => "reg",
         };
+        // Multi-bit lanes that no port connects are an array.
+        let array = arrays
+            && elem > 1
+            && g.members.iter().all(|i| match ctx.syms[*i].kind {
+                SymKind::Local => true,
+                SymKind::ChildOut => in_place_q.contains(i),
+                SymKind::ChildIn => in_place_d.contains(i),
+                _ => false,
+            });
         for (k, &i) in g.members.iter().enumerate() {
             let lsb = k * elem;
             let s = &mut ctx.syms[i];
             s.lane = Some((b, lsb));
-            s.vname = if elem == 1 {
+            s.vname = if array {
+                format!("{name}[{k}]")
+            } else if elem == 1 {
                 format!("{name}[{lsb}]")
             } else {
                 format!("{name}[{lsb} +: {elem}]")
@@ -1395,6 +1440,7 @@ fn gather_buses(
             elem,
             members: g.members,
             decl,
+            array,
             source: None,
         });
     }
@@ -1435,12 +1481,15 @@ enum LoopPort {
         base: usize,
         width: usize,
     },
+    /// A concatenation of such pieces, lowest first.
+    Concat(Vec<LoopPort>),
 }
 
 impl LoopPort {
     fn text(&self, var: &str) -> String {
         match self {
             LoopPort::Same(t) => t.clone(),
+            LoopPort::Concat(parts) => concat(parts.iter().map(|p| p.text(var)).collect()),
             LoopPort::Lane {
                 bus,
                 stride,
@@ -1510,41 +1559,50 @@ fn instance_loops(
                 ports.push(LoopPort::Same(texts[0].clone()));
                 continue;
             }
-            // Each element's run of one bus: (bus, lsb, bits).
-            let mut runs = vec![];
-            for &k in &ks {
-                let syms = &stubs[k][j].1;
-                let Some((b, lsb)) = ctx.syms[syms[0]].lane else {
-                    continue 'field;
-                };
-                let w = ctx.buses[b].elem;
-                let contiguous = syms
-                    .iter()
-                    .enumerate()
-                    .all(|(n, &i)| ctx.syms[i].lane == Some((b, lsb + n * w)));
-                if !contiguous {
-                    continue 'field;
-                }
-                runs.push((b, lsb, syms.len() * w));
-            }
-            let (b, base, width) = runs[0];
-            let stride = runs[1].1.wrapping_sub(base);
-            let affine = runs
-                .iter()
-                .enumerate()
-                .all(|(n, &(bb, lsb, w))| bb == b && w == width && lsb == base + n * stride);
-            if !affine || stride == 0 {
+            // Piece by piece: one text for all elements, or bits of one
+            // bus at a constant stride.
+            let per: Vec<Vec<Run>> = ks.iter().map(|&k| runs(ctx, &stubs[k][j].1)).collect();
+            if per.iter().any(|r| r.len() != per[0].len()) {
                 continue 'field;
             }
-            let bus = match &ctx.buses[b].source {
-                Some(BusSource::Copy(y)) => y.clone(),
-                _ => ctx.buses[b].name.clone(),
-            };
-            ports.push(LoopPort::Lane {
-                bus,
-                stride,
-                base,
-                width,
+            let mut pieces = vec![];
+            for p in 0..per[0].len() {
+                let col: Vec<&Run> = per.iter().map(|r| &r[p]).collect();
+                if col.iter().all(|r| *r == col[0]) {
+                    pieces.push(LoopPort::Same(col[0].text()));
+                    continue;
+                }
+                let lanes: Option<Vec<(&String, usize, usize)>> = col
+                    .iter()
+                    .map(|r| match r {
+                        Run::Lane {
+                            bus, lsb, width, ..
+                        } => Some((bus, *lsb, *width)),
+                        _ => None,
+                    })
+                    .collect();
+                let Some(lanes) = lanes else {
+                    continue 'field;
+                };
+                let (bus, base, width) = lanes[0];
+                let stride = lanes[1].1.wrapping_sub(base);
+                let affine = lanes.iter().enumerate().all(|(n, &(b, lsb, w))| {
+                    b == bus && w == width && lsb == base.wrapping_add(n.wrapping_mul(stride))
+                });
+                if !affine || stride == 0 || stride > lanes[1].1 {
+                    continue 'field;
+                }
+                pieces.push(LoopPort::Lane {
+                    bus: bus.clone(),
+                    stride,
+                    base,
+                    width,
+                });
+            }
+            ports.push(if pieces.len() == 1 {
+                pieces.remove(0)
+            } else {
+                LoopPort::Concat(pieces)
             });
         }
         let base = lanes::bus_raw(&pat);
@@ -1560,38 +1618,105 @@ fn instance_loops(
     out
 }
 
-/// The text a child's port connects to: one symbol, a run of one bus, or a
-/// concatenation (highest first).
-fn connection(ctx: &Ctx, syms: &[usize]) -> String {
-    let lane = |i: usize| ctx.syms[i].lane;
-    if let Some((b, lsb)) = lane(syms[0]) {
-        let w = ctx.buses[b].elem;
-        let run = syms
-            .iter()
-            .enumerate()
-            .all(|(k, &i)| lane(i) == Some((b, lsb + k * w)));
-        if run {
-            let bus = &ctx.buses[b];
-            let n = syms.len();
-            let name = match &bus.source {
-                Some(BusSource::Broadcast(x)) if n == 1 => return x.clone(),
-                Some(BusSource::Broadcast(x)) => return format!("{{{n}{{{x}}}}}"),
-                Some(BusSource::Copy(y)) => y,
-                None => &bus.name,
-            };
-            return if lsb == 0 && n == bus.members.len() {
-                name.clone()
-            } else if n * w == 1 {
-                format!("{name}[{lsb}]")
-            } else {
-                format!("{name}[{lsb} +: {}]", n * w)
-            };
+/// A piece of a port connection, lowest bits first in a list: bits of a
+/// bus, one value repeated, or another signal.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Run {
+    Lane {
+        bus: String,
+        lsb: usize,
+        width: usize,
+        /// The bus's width (a run of all of it is the bus's name).
+        full: usize,
+    },
+    Broadcast(String, usize),
+    Text(String),
+}
+
+impl Run {
+    fn text(&self) -> String {
+        match self {
+            Run::Lane {
+                bus,
+                lsb,
+                width,
+                full,
+            } => {
+                if *lsb == 0 && width == full {
+                    bus.clone()
+                } else if *width == 1 {
+                    format!("{bus}[{lsb}]")
+                } else {
+                    format!("{bus}[{lsb} +: {width}]")
+                }
+            }
+            Run::Broadcast(x, 1) => x.clone(),
+            Run::Broadcast(x, n) => format!("{{{n}{{{x}}}}}"),
+            Run::Text(t) => t.clone(),
         }
     }
-    if let [i] = syms {
-        return ctx.syms[*i].vname.clone();
+}
+
+/// The pieces a child's port connects to, lowest first: a forwarded lane
+/// (`Sym::src`) reads its source, and neighbouring bits of one bus merge.
+fn runs(ctx: &Ctx, syms: &[usize]) -> Vec<Run> {
+    let mut out: Vec<Run> = vec![];
+    for &i in syms {
+        let i = ctx.syms[i].src.unwrap_or(i);
+        let sym = &ctx.syms[i];
+        let run = match sym.lane {
+            Some((b, lsb)) if !ctx.buses[b].array => {
+                let bus = &ctx.buses[b];
+                let full = bus.elem * bus.members.len();
+                match &bus.source {
+                    Some(BusSource::Broadcast(x)) => Run::Broadcast(x.clone(), 1),
+                    Some(BusSource::Copy(y)) => Run::Lane {
+                        bus: y.clone(),
+                        lsb,
+                        width: bus.elem,
+                        full,
+                    },
+                    _ => Run::Lane {
+                        bus: bus.name.clone(),
+                        lsb,
+                        width: bus.elem,
+                        full,
+                    },
+                }
+            }
+            _ => Run::Text(sym.vname.clone()),
+        };
+        match (out.last_mut(), &run) {
+            (
+                Some(Run::Lane {
+                    bus, lsb, width, ..
+                }),
+                Run::Lane {
+                    bus: b2,
+                    lsb: l2,
+                    width: w2,
+                    ..
+                },
+            ) if bus == b2 && *lsb + *width == *l2 => *width += w2,
+            (Some(Run::Broadcast(x, n)), Run::Broadcast(x2, _)) if x == x2 => *n += 1,
+            _ => out.push(run),
+        }
     }
-    let parts: Vec<String> = syms.iter().rev().map(|&i| connection(ctx, &[i])).collect();
+    out
+}
+
+/// The text a child's port connects to: one piece, or a concatenation of
+/// them (highest first).
+fn connection(ctx: &Ctx, syms: &[usize]) -> String {
+    concat(runs(ctx, syms).iter().map(Run::text).collect())
+}
+
+/// `{a, b}` of pieces given lowest first; one piece as it is.
+fn concat(mut parts: Vec<String>) -> String {
+    if parts.len() == 1 {
+        return parts.remove(0);
+    }
+    parts.reverse();
     format!("{{{}}}", parts.join(", "))
 }
 
@@ -1614,6 +1739,71 @@ fn strip_parens(t: &str) -> &str {
     inner
 }
 
+/// Finds the sub-block input buses whose every lane the kernel assigns once,
+/// unconditionally, from one input or sub-block output of the same width
+/// (`col2_ram_wd[k][l] = col2_write[l]`, the transposed
+/// `col2_rows[l][k] = col2_ram_rd[k][l]`): the sub-blocks connect to those
+/// bits (slices, or a concatenation of them) and the copies go. Runs on the
+/// lowered lines before loops roll, where each lane's copy is one line.
+/// Verilator copies a bus into slices of another every cycle; at core-64
+/// these copies cost more than the filter lanes they fed.
+fn forward_copied_lanes(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<usize>) {
+    // Values no statement of the kernel writes, by the text that reads them.
+    let mut stable: BTreeMap<String, usize> = BTreeMap::new();
+    for (j, sym) in ctx.syms.iter().enumerate() {
+        let packed = sym.lane.is_none_or(|(b, _)| !ctx.buses[b].array);
+        if matches!(sym.kind, SymKind::Input | SymKind::ChildOut) && packed && sym.value.is_none() {
+            stable.insert(ctx.sym_ex(j).text, j);
+        }
+    }
+    // `x = y;` at the kernel's top level (unconditional), by target.
+    let mut copies: BTreeMap<&str, (usize, &str)> = BTreeMap::new();
+    for (k, (lvl, line)) in always.v.iter().enumerate() {
+        if *lvl != KERNEL_TOP {
+            continue;
+        }
+        if let Some((x, y)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) {
+            copies.insert(x, (k, y));
+        }
+    }
+    let mut gone = BTreeSet::new();
+    let mut forwarded = vec![];
+    for (b, bus) in ctx.buses.iter().enumerate() {
+        if bus.array || bus.source.is_some() {
+            continue;
+        }
+        let mut srcs = vec![];
+        for &i in &bus.members {
+            let sym = &ctx.syms[i];
+            if sym.kind != SymKind::ChildIn || registers.contains(&i) || ctx.writes[i] != 1 {
+                break;
+            }
+            let Some(&(k, y)) = copies.get(sym.vname.as_str()) else {
+                break;
+            };
+            match stable.get(y) {
+                Some(&j) if ctx.syms[j].width == sym.width => srcs.push((i, j, k)),
+                _ => break,
+            }
+        }
+        if srcs.len() == bus.members.len() {
+            gone.extend(srcs.iter().map(|&(_, _, k)| k));
+            forwarded.push((b, srcs));
+        }
+    }
+    for (b, srcs) in forwarded {
+        for (i, j, _) in srcs {
+            ctx.syms[i].src = Some(j);
+        }
+        ctx.buses[b].source = Some(BusSource::Lanes);
+    }
+    let mut k = 0;
+    always.v.retain(|_| {
+        k += 1;
+        !gone.contains(&(k - 1))
+    });
+}
+
 /// Finds the sub-block input buses that the kernel only copies whole from
 /// one signal (`coef_en = {32{en_c}};`, `col2_a = coef_a;`): the sub-blocks
 /// connect to the source directly and the copy goes: it reads as an engineer
@@ -1623,7 +1813,7 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
     let count = word_counts(always);
     let width_of = |ctx: &Ctx, name: &str| -> Option<usize> {
         if let Some(b) = ctx.buses.iter().find(|b| b.name == name) {
-            return Some(b.elem * b.members.len());
+            return (!b.array).then_some(b.elem * b.members.len());
         }
         ctx.syms
             .iter()
@@ -1750,6 +1940,7 @@ pub(crate) fn build(
         pre: vec![],
         read: vec![],
         written: vec![],
+        writes: vec![],
         temps: vec![],
         buses: vec![],
     };
@@ -1897,6 +2088,7 @@ pub(crate) fn build(
             OwnPorts::Buses
         },
         wrapper,
+        !custom_code,
     );
 
     // The kernel.
@@ -1924,10 +2116,16 @@ pub(crate) fn build(
     let mut loop_vars: Vec<String> = vec![];
     if custom.is_none() {
         connect_clocks_directly(&ctx, node, &mut always, &mut stubs);
+        let registers: BTreeSet<usize> = in_place
+            .iter()
+            .flat_map(|&k| stubs[k].iter().flat_map(|(_, v)| v.clone()))
+            .collect();
+        forward_copied_lanes(&mut ctx, &mut always, &registers);
         let mut by_index: BTreeMap<String, String> = BTreeMap::new();
         let widths: BTreeMap<String, usize> = ctx
             .buses
             .iter()
+            .filter(|b| !b.array)
             .map(|b| (b.name.clone(), b.elem * b.members.len()))
             .collect();
         let names = &mut ctx.names;
@@ -1946,10 +2144,6 @@ pub(crate) fn build(
             },
             &|name: &str| widths.get(name).copied(),
         );
-        let registers: BTreeSet<usize> = in_place
-            .iter()
-            .flat_map(|&k| stubs[k].iter().flat_map(|(_, v)| v.clone()))
-            .collect();
         forward_copied_buses(&mut ctx, &mut always, &registers);
     }
     if custom.is_some() {
@@ -1965,7 +2159,15 @@ pub(crate) fn build(
     let bus_decl = |ctx: &Ctx, i: usize| -> Option<String> {
         let (b, lsb) = ctx.syms[i].lane?;
         let bus = &ctx.buses[b];
-        Some(if lsb == 0 && bus.source.is_none() {
+        Some(if lsb == 0 && bus.array {
+            let signed = ctx.syms[bus.members[0]].signed;
+            let n = bus.members.len();
+            format!(
+                "{} [0:{}]",
+                decl(bus.decl, signed, bus.elem, &bus.name),
+                n - 1
+            )
+        } else if lsb == 0 && bus.source.is_none() {
             decl(bus.decl, false, bus.members.len() * bus.elem, &bus.name)
         } else {
             String::new()
@@ -2069,6 +2271,7 @@ pub(crate) fn build(
     let mut edges: Vec<(String, Vec<String>)> = vec![];
     let mut inits: Vec<String> = vec![];
     let mut done_buses: BTreeSet<usize> = BTreeSet::new();
+    let mut edge_vars: Vec<(String, String)> = vec![];
     for (k, &c) in node.children.iter().enumerate() {
         let Some(reg) = built[c].as_ref().and_then(|b| b.register.as_ref()) else {
             continue;
@@ -2079,18 +2282,44 @@ pub(crate) fn build(
             return ctx.err("internal: a bare register without clock, d or q");
         };
         let clock = ctx.syms[ci].vname.clone();
-        let line = match whole_bus(&ctx, qi) {
-            Some((bq, _)) if done_buses.contains(&bq) => None,
+        let lines = match whole_bus(&ctx, qi) {
+            Some((bq, _)) if done_buses.contains(&bq) => vec![],
+            Some((bq, bd)) if ctx.buses[bq].array => {
+                // Verilog-2005 assigns an array element by element; one
+                // loop variable an edge block (Verilator: one driver).
+                done_buses.insert(bq);
+                let i = match edge_vars.iter().find(|(c, _)| *c == clock) {
+                    Some((_, i)) => i.clone(),
+                    None => {
+                        let i = ctx.names.claim("i");
+                        edge_vars.push((clock.clone(), i.clone()));
+                        i
+                    }
+                };
+                let (q, d) = (&ctx.buses[bq].name, &ctx.buses[bd].name);
+                let n = ctx.buses[bq].members.len();
+                vec![
+                    format!("for ({i} = 0; {i} < {n}; {i} = {i} + 1) begin"),
+                    format!("    {q}[{i}] <= {d}[{i}];"),
+                    "end".to_string(),
+                ]
+            }
             Some((bq, bd)) => {
                 done_buses.insert(bq);
-                Some(format!("{} <= {};", ctx.buses[bq].name, ctx.buses[bd].name))
+                vec![format!("{} <= {};", ctx.buses[bq].name, ctx.buses[bd].name)]
             }
-            None => Some(format!("{} <= {};", ctx.syms[qi].vname, ctx.syms[di].vname)),
+            None => vec![format!("{} <= {};", ctx.syms[qi].vname, ctx.syms[di].vname)],
         };
-        if let Some(line) = line {
+        if !lines.is_empty() {
             match edges.iter_mut().find(|(c, _)| *c == clock) {
-                Some((_, v)) => v.push(line),
-                None => edges.push((clock, vec![line])),
+                // Same-length array loops share one loop.
+                Some((_, v)) if lines.len() == 3 && v.len() >= 3 && v[v.len() - 3] == lines[0] => {
+                    let end = v.pop().unwrap_or_default();
+                    v.push(lines[1].clone());
+                    v.push(end);
+                }
+                Some((_, v)) => v.extend(lines),
+                None => edges.push((clock, lines)),
             }
         }
         if let Some(init) = &reg.init {
@@ -2129,7 +2358,7 @@ pub(crate) fn build(
             decl("reg", sym.signed, sym.width, &sym.vname)
         ));
     }
-    for v in &loop_vars {
+    for v in loop_vars.iter().chain(edge_vars.iter().map(|(_, i)| i)) {
         decls.push(format!("integer {v};"));
     }
     // Replicated sub-blocks (`col[0..33]`) as one generate loop.
@@ -2255,6 +2484,14 @@ pub(crate) fn build(
     for i in 0..ctx.syms.len() {
         let sym = &ctx.syms[i];
         match sym.lane {
+            Some((b, 0)) if ctx.buses[b].array => {
+                let bus = &ctx.buses[b];
+                for (k, &m) in bus.members.iter().enumerate() {
+                    let r = relevant(&ctx, m);
+                    let bits: Vec<bool> = ctx.read[m].iter().map(|&x| x || !r).collect();
+                    ranges(&format!("{}[{k}]", bus.name), bus.elem, &bits);
+                }
+            }
             Some((b, 0)) => {
                 let bus = &ctx.buses[b];
                 let mut bits = vec![];
