@@ -388,6 +388,93 @@ fn sixty_four_identical_units_give_one_definition() {
     assert_lint_clean(&d);
 }
 
+/// Two rows of units, the second reading the first's outputs in transposed
+/// pairs, and kernel-local lanes and registers.
+#[derive(LogicBlock)]
+struct Rows {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+    a: Vec<Unit>,
+    b: Vec<Pair>,
+    t: Vec<Signal<Local, Bits<8>>>,
+    acc: Vec<Reg<Bits<8>>>,
+}
+
+#[derive(LogicBlock, Default)]
+struct Pair {
+    pub lo: Signal<In, Bits<8>>,
+    pub hi: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+}
+
+impl Logic for Pair {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.y.next = self.lo.val() ^ self.hi.val();
+    }
+}
+
+impl Logic for Rows {
+    #[hdl_gen]
+    fn update(&mut self) {
+        for i in 0..4 {
+            self.a[i].clock.next = self.clock.val();
+            self.a[i].x.next = self.x.val();
+            self.acc[i].clock.next = self.clock.val();
+        }
+        // b[i] reads a[i] and a[i + 2]: copies the units connect to directly.
+        for i in 0..2 {
+            self.b[i].lo.next = self.a[i].y.val();
+            self.b[i].hi.next = self.a[i + 2].y.val();
+        }
+        for i in 0..4 {
+            self.t[i].next = self.a[i].y.val() + self.x.val();
+            self.acc[i].d.next = self.acc[i].q.val() + self.t[i].val();
+        }
+        self.y.next = self.b[0].y.val() ^ self.b[1].y.val() ^ self.acc[3].q.val();
+    }
+}
+
+#[test]
+fn local_lanes_are_arrays_and_copied_lanes_connect_directly() {
+    let mut r = Rows {
+        clock: Default::default(),
+        x: Default::default(),
+        y: Default::default(),
+        a: (0..4).map(|_| Unit::default()).collect(),
+        b: (0..2).map(|_| Pair::default()).collect(),
+        t: (0..4).map(|_| Default::default()).collect(),
+        acc: (0..4).map(|_| Default::default()).collect(),
+    };
+    let d = emit(&mut r, "rows", "test").unwrap();
+    let top = &d.module("rows").unwrap().text;
+    // Locals and in-place registers that no port connects are arrays.
+    assert!(top.contains("    reg [7:0] t [0:3];\n"), "{top}");
+    assert!(
+        top.contains("    reg [7:0] acc_q [0:3];\n")
+            && top.contains("    reg [7:0] acc_d [0:3];\n"),
+        "{top}"
+    );
+    let edge = &top[top.find("always @(posedge clock)").unwrap()..];
+    let edge = &edge[..edge.find("    end\n").unwrap()];
+    assert!(
+        edge.contains("; i_2 < 4; ") && edge.contains("acc_q[i_2] <= acc_d[i_2];"),
+        "{top}"
+    );
+    assert!(top.contains("t[i] = a_y[i * 8 +: 8] + x;"), "{top}");
+    assert!(top.contains("acc_d[i] = acc_q[i] + t[i];"), "{top}");
+    // b's inputs are only copies of a's outputs: no b_lo / b_hi bus, and
+    // the generate loop connects the slices.
+    assert!(!top.contains("b_lo") && !top.contains("b_hi"), "{top}");
+    assert!(
+        top.contains(".lo(a_y[g * 8 +: 8]),") && top.contains(".hi(a_y[g * 8 + 16 +: 8]),"),
+        "{top}"
+    );
+    assert_eq!(top.matches("rows_b b (").count(), 1, "{top}");
+    assert_lint_clean(&d);
+}
+
 #[test]
 fn emission_is_deterministic() {
     let one = emit(&mut Array::new(8), "array", "cfg").unwrap();

@@ -501,8 +501,22 @@ module core16_cost_volume_filter (
                 .en(en_c),
                 .a(coef_a[g * 16 +: 16]),
                 .bs(coef_bs[g * 16 +: 16]),
-                .rows({col2_ram_rd[g * 32 + 1280 +: 32], col2_ram_rd[g * 32 + 1024 +: 32], col2_ram_rd[g * 32 + 768 +: 32], col2_ram_rd[g * 32 + 512 +: 32], col2_ram_rd[g * 32 + 256 +: 32], col2_ram_rd[g * 32 +: 32]}),
-                .rows_hi({col2_ram_rd_hi[g * 32 + 1280 +: 32], col2_ram_rd_hi[g * 32 + 1024 +: 32], col2_ram_rd_hi[g * 32 + 768 +: 32], col2_ram_rd_hi[g * 32 + 512 +: 32], col2_ram_rd_hi[g * 32 + 256 +: 32], col2_ram_rd_hi[g * 32 +: 32]}),
+                .rows({
+                    col2_ram_rd[g * 32 + 1280 +: 32],
+                    col2_ram_rd[g * 32 + 1024 +: 32],
+                    col2_ram_rd[g * 32 + 768 +: 32],
+                    col2_ram_rd[g * 32 + 512 +: 32],
+                    col2_ram_rd[g * 32 + 256 +: 32],
+                    col2_ram_rd[g * 32 +: 32]
+                }),
+                .rows_hi({
+                    col2_ram_rd_hi[g * 32 + 1280 +: 32],
+                    col2_ram_rd_hi[g * 32 + 1024 +: 32],
+                    col2_ram_rd_hi[g * 32 + 768 +: 32],
+                    col2_ram_rd_hi[g * 32 + 512 +: 32],
+                    col2_ram_rd_hi[g * 32 + 256 +: 32],
+                    col2_ram_rd_hi[g * 32 +: 32]
+                }),
                 .rows_bank(col2_ram_rd_bank),
                 .write(col2_write[g * 32 +: 32]),
                 .sum_a(col2_sum_a[g * 24 +: 24]),

@@ -1711,6 +1711,39 @@ fn connection(ctx: &Ctx, syms: &[usize]) -> String {
     concat(runs(ctx, syms).iter().map(Run::text).collect())
 }
 
+/// A long concatenation one piece a line, indented by `indent` spaces (the
+/// closing brace four less), so that a port map stays readable.
+fn wrap_concat(text: &str, indent: usize) -> String {
+    let Some(inner) = text.strip_prefix('{').and_then(|t| t.strip_suffix('}')) else {
+        return text.to_string();
+    };
+    if text.len() + indent <= 100 {
+        return text.to_string();
+    }
+    let (mut parts, mut depth, mut start) = (vec![], 0i32, 0);
+    for (k, c) in inner.char_indices() {
+        match c {
+            '{' | '(' | '[' => depth += 1,
+            '}' | ')' | ']' => depth -= 1,
+            ',' if depth == 0 => {
+                parts.push(inner[start..k].trim());
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    parts.push(inner[start..].trim());
+    if depth != 0 || parts.len() < 2 {
+        return text.to_string();
+    }
+    let pad = " ".repeat(indent);
+    format!(
+        "{{\n{pad}{}\n{}}}",
+        parts.join(&format!(",\n{pad}")),
+        " ".repeat(indent - 4)
+    )
+}
+
 /// `{a, b}` of pieces given lowest first; one piece as it is.
 fn concat(mut parts: Vec<String>) -> String {
     if parts.len() == 1 {
@@ -1747,7 +1780,12 @@ fn strip_parens(t: &str) -> &str {
 /// lowered lines before loops roll, where each lane's copy is one line.
 /// Verilator copies a bus into slices of another every cycle; at core-64
 /// these copies cost more than the filter lanes they fed.
-fn forward_copied_lanes(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<usize>) {
+fn forward_copied_lanes(
+    ctx: &mut Ctx,
+    always: &mut Lines,
+    registers: &BTreeSet<usize>,
+    loops: &dyn Fn(&Ctx) -> usize,
+) {
     // Values no statement of the kernel writes, by the text that reads them.
     let mut stable: BTreeMap<String, usize> = BTreeMap::new();
     for (j, sym) in ctx.syms.iter().enumerate() {
@@ -1766,7 +1804,6 @@ fn forward_copied_lanes(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
             copies.insert(x, (k, y));
         }
     }
-    let mut gone = BTreeSet::new();
     let mut forwarded = vec![];
     for (b, bus) in ctx.buses.iter().enumerate() {
         if bus.array || bus.source.is_some() {
@@ -1787,15 +1824,26 @@ fn forward_copied_lanes(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
             }
         }
         if srcs.len() == bus.members.len() {
-            gone.extend(srcs.iter().map(|&(_, _, k)| k));
             forwarded.push((b, srcs));
         }
     }
+    // A forwarding that would break a generate loop into instances (a chain
+    // whose first element reads the input) is not taken.
+    let mut gone = BTreeSet::new();
+    let before = loops(ctx);
     for (b, srcs) in forwarded {
-        for (i, j, _) in srcs {
+        for &(i, j, _) in &srcs {
             ctx.syms[i].src = Some(j);
         }
         ctx.buses[b].source = Some(BusSource::Lanes);
+        if loops(ctx) < before {
+            for &(i, _, _) in &srcs {
+                ctx.syms[i].src = None;
+            }
+            ctx.buses[b].source = None;
+        } else {
+            gone.extend(srcs.iter().map(|&(_, _, k)| k));
+        }
     }
     let mut k = 0;
     always.v.retain(|_| {
@@ -2120,7 +2168,13 @@ pub(crate) fn build(
             .iter()
             .flat_map(|&k| stubs[k].iter().flat_map(|(_, v)| v.clone()))
             .collect();
-        forward_copied_lanes(&mut ctx, &mut always, &registers);
+        let loops = |ctx: &Ctx| {
+            instance_loops(ctx, nodes, node, rep, &stubs, &in_place)
+                .iter()
+                .filter(|g| matches!(g, Some(Looped::First { .. })))
+                .count()
+        };
+        forward_copied_lanes(&mut ctx, &mut always, &registers, &loops);
         let mut by_index: BTreeMap<String, String> = BTreeMap::new();
         let widths: BTreeMap<String, usize> = ctx
             .buses
@@ -2393,7 +2447,7 @@ pub(crate) fn build(
                 s.push_str(&format!("            {} {inner} (\n", placeholder(rep[*c])));
                 for (j, p) in ports.iter().enumerate() {
                     let sep = if j + 1 < ports.len() { "," } else { "" };
-                    let text = p.text(&genvar);
+                    let text = wrap_concat(&p.text(&genvar), 20);
                     s.push_str(&format!(
                         "                .{}({text}){sep}\n",
                         stubs[k][j].0
@@ -2409,7 +2463,8 @@ pub(crate) fn build(
                 let conns = &stubs[k];
                 for (j, (port, v)) in conns.iter().enumerate() {
                     let sep = if j + 1 < conns.len() { "," } else { "" };
-                    s.push_str(&format!("        .{port}({}){sep}\n", connection(&ctx, v)));
+                    let text = wrap_concat(&connection(&ctx, v), 12);
+                    s.push_str(&format!("        .{port}({text}){sep}\n"));
                 }
                 s.push_str("    );\n");
             }
