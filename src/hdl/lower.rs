@@ -1359,16 +1359,16 @@ enum OwnPorts {
 
 /// Gathers lanes into packed buses ([`lanes`]): locals, sub-block ports and,
 /// below the top and outside custom text, the block's own ports. A lane's
-/// symbol then names its bits of the bus.
+/// symbol then names its bits of the bus. The style: how the own ports are
+/// written, whether outputs are wires (a wrapper), and whether unconnected
+/// lanes become arrays (not in custom text, which declares its own).
 fn gather_buses(
     ctx: &mut Ctx,
     ports: &mut [PortInfo],
     stubs: &[Vec<(String, Vec<usize>)>],
     in_place: &BTreeSet<usize>,
     clock_stubs: &BTreeSet<usize>,
-    own: OwnPorts,
-    wrapper: bool,
-    arrays: bool,
+    (own, wrapper, arrays): (OwnPorts, bool, bool),
 ) {
     let in_place_port = |port: &str| -> BTreeSet<usize> {
         stubs
@@ -2128,15 +2128,17 @@ pub(crate) fn build(
         &stubs,
         &in_place,
         &clock_stubs,
-        if bus_ports {
-            OwnPorts::AlwaysBuses
-        } else if idx == 0 || custom_code {
-            OwnPorts::PerElement
-        } else {
-            OwnPorts::Buses
-        },
-        wrapper,
-        !custom_code,
+        (
+            if bus_ports {
+                OwnPorts::AlwaysBuses
+            } else if idx == 0 || custom_code {
+                OwnPorts::PerElement
+            } else {
+                OwnPorts::Buses
+            },
+            wrapper,
+            !custom_code,
+        ),
     );
 
     // The kernel.
