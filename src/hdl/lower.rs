@@ -154,7 +154,7 @@ struct Bus {
     /// instead of a packed bus: locals and in-place registers, which no
     /// port connects. Verilator keeps each element a machine word then;
     /// a packed bus of 24-bit lanes made it shift and mask across words
-    /// (column taps ran 1.5x slower than with one signal per lane).
+    /// (the column taps took 1.4x the instructions of one signal per lane).
     array: bool,
     /// Sub-block inputs the kernel only copies from one signal: the
     /// sub-blocks connect to that signal, and the bus is not written.
@@ -1778,8 +1778,8 @@ fn strip_parens(t: &str) -> &str {
 /// `col2_rows[l][k] = col2_ram_rd[k][l]`): the sub-blocks connect to those
 /// bits (slices, or a concatenation of them) and the copies go. Runs on the
 /// lowered lines before loops roll, where each lane's copy is one line.
-/// Verilator copies a bus into slices of another every cycle; at core-64
-/// these copies cost more than the filter lanes they fed.
+/// Verilator copies a bus into slices of another every cycle: at core-64
+/// these copies were 5.6 % of the simulation's instructions.
 fn forward_copied_lanes(
     ctx: &mut Ctx,
     always: &mut Lines,
