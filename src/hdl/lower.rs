@@ -163,8 +163,6 @@ struct Bus {
 
 #[derive(Clone, Debug)]
 enum BusSource {
-    /// `bus = y;`, `y` of the same width and layout.
-    Copy(String),
     /// `bus = {N{x}};`: every element is `x`.
     Broadcast(String),
     /// Every element is a copy of one signal or lane (`Sym::src`).
@@ -1365,25 +1363,10 @@ enum OwnPorts {
 fn gather_buses(
     ctx: &mut Ctx,
     ports: &mut [PortInfo],
-    stubs: &[Vec<(String, Vec<usize>)>],
-    in_place: &BTreeSet<usize>,
+    registers: &BTreeSet<usize>,
     clock_stubs: &BTreeSet<usize>,
     (own, wrapper, arrays): (OwnPorts, bool, bool),
 ) {
-    let in_place_port = |port: &str| -> BTreeSet<usize> {
-        stubs
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| in_place.contains(k))
-            .flat_map(|(_, c)| {
-                c.iter()
-                    .filter(|(p, _)| p == port)
-                    .flat_map(|(_, v)| v.clone())
-            })
-            .collect()
-    };
-    let in_place_q = in_place_port("q");
-    let in_place_d = in_place_port("d");
     let mut cands = vec![];
     for (raw, &i) in &ctx.by_raw {
         let sym = &ctx.syms[i];
@@ -1392,7 +1375,7 @@ fn gather_buses(
             SymKind::Output if own != OwnPorts::PerElement && wrapper => "output wire",
             SymKind::Output if own != OwnPorts::PerElement => "output reg",
             SymKind::Local | SymKind::ChildIn => "reg",
-            SymKind::ChildOut if in_place_q.contains(&i) => "reg",
+            SymKind::ChildOut if registers.contains(&i) => "reg",
             SymKind::ChildOut => "wire",
             _ => continue,
         };
@@ -1411,7 +1394,7 @@ fn gather_buses(
             SymKind::Input => "input wire",
             SymKind::Output if wrapper => "output wire",
             SymKind::Output => "output reg",
-            SymKind::ChildOut if !in_place_q.contains(&g.members[0]) => "wire",
+            SymKind::ChildOut if !registers.contains(&g.members[0]) => "wire",
             _ => "reg",
         };
         // Multi-bit lanes that no port connects are an array.
@@ -1419,8 +1402,7 @@ fn gather_buses(
             && elem > 1
             && g.members.iter().all(|i| match ctx.syms[*i].kind {
                 SymKind::Local => true,
-                SymKind::ChildOut => in_place_q.contains(i),
-                SymKind::ChildIn => in_place_d.contains(i),
+                SymKind::ChildOut | SymKind::ChildIn => registers.contains(i),
                 _ => false,
             });
         for (k, &i) in g.members.iter().enumerate() {
@@ -1670,12 +1652,6 @@ fn runs(ctx: &Ctx, syms: &[usize]) -> Vec<Run> {
                 let full = bus.elem * bus.members.len();
                 match &bus.source {
                     Some(BusSource::Broadcast(x)) => Run::Broadcast(x.clone(), 1),
-                    Some(BusSource::Copy(y)) => Run::Lane {
-                        bus: y.clone(),
-                        lsb,
-                        width: bus.elem,
-                        full,
-                    },
                     _ => Run::Lane {
                         bus: bus.name.clone(),
                         lsb,
@@ -1845,6 +1821,11 @@ fn forward_copied_lanes(
             gone.extend(srcs.iter().map(|&(_, _, k)| k));
         }
     }
+    remove_lines(always, &gone);
+}
+
+/// Drops the lines at these indices.
+fn remove_lines(always: &mut Lines, gone: &BTreeSet<usize>) {
     let mut k = 0;
     always.v.retain(|_| {
         k += 1;
@@ -1852,22 +1833,11 @@ fn forward_copied_lanes(
     });
 }
 
-/// Finds the sub-block input buses that the kernel only copies whole from
-/// one signal (`coef_en = {32{en_c}};`, `col2_a = coef_a;`): the sub-blocks
-/// connect to the source directly and the copy goes: it reads as an engineer
-/// would wire it, and Verilator (which does not forward a copy into slices
-/// of a bus) copies less each cycle.
+/// Finds the sub-block input buses that the kernel sets to one value in every
+/// lane (`coef_en = {32{en_c}};`): the sub-blocks connect to the value and
+/// the broadcast goes. (Copies lane by lane are [`forward_copied_lanes`].)
 fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<usize>) {
     let count = word_counts(always);
-    let width_of = |ctx: &Ctx, name: &str| -> Option<usize> {
-        if let Some(b) = ctx.buses.iter().find(|b| b.name == name) {
-            return (!b.array).then_some(b.elem * b.members.len());
-        }
-        ctx.syms
-            .iter()
-            .find(|s| s.lane.is_none() && s.vname == name)
-            .map(|s| s.width)
-    };
     let mut forwarded = BTreeSet::new();
     for (k, (lvl, line)) in always.v.iter().enumerate() {
         if *lvl != KERNEL_TOP {
@@ -1888,11 +1858,7 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
             continue;
         }
         let n = bus.members.len();
-        let width = bus.elem * n;
-        let ident = rhs.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-        let source = if ident && width_of(ctx, rhs) == Some(width) {
-            BusSource::Copy(rhs.to_string())
-        } else if let Some(inner) = rhs
+        let source = if let Some(inner) = rhs
             .strip_prefix(&format!("{{{n}{{"))
             .and_then(|r| r.strip_suffix("}}"))
         {
@@ -1903,6 +1869,20 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
                 .iter()
                 .find_map(|c| inner.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
                 .filter(|x| x.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
+            // The sub-blocks see the value's final state: it must be the
+            // one at this line (no later statement writes a name in it).
+            let names: Vec<&str> = inner
+                .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+                .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+                .collect();
+            let later = always.v[k + 1..].iter().any(|(_, l)| {
+                names
+                    .iter()
+                    .any(|w| l.starts_with(&format!("{w} = ")) || l.starts_with(&format!("{w}[")))
+            });
+            if later {
+                continue;
+            }
             BusSource::Broadcast(bare.unwrap_or(inner).to_string())
         } else {
             continue;
@@ -1910,11 +1890,7 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
         ctx.buses[b].source = Some(source);
         forwarded.insert(k);
     }
-    let mut k = 0;
-    always.v.retain(|_| {
-        k += 1;
-        !forwarded.contains(&(k - 1))
-    });
+    remove_lines(always, &forwarded);
 }
 
 fn decl(kind: &str, signed: bool, width: usize, name: &str) -> String {
@@ -2105,6 +2081,11 @@ pub(crate) fn build(
         .filter(|(_, &c)| built[c].as_ref().is_some_and(|b| b.register.is_some()))
         .map(|(k, _)| k)
         .collect();
+    // Their ports (d, q, clock): registers of this module, not connections.
+    let registers: BTreeSet<usize> = in_place
+        .iter()
+        .flat_map(|&k| stubs[k].iter().flat_map(|(_, v)| v.clone()))
+        .collect();
     let mut enums = vec![];
     for (raw, e) in &node.enums {
         if !ctx.by_raw.contains_key(raw) {
@@ -2125,8 +2106,7 @@ pub(crate) fn build(
     gather_buses(
         &mut ctx,
         &mut ports,
-        &stubs,
-        &in_place,
+        &registers,
         &clock_stubs,
         (
             if bus_ports {
@@ -2166,10 +2146,6 @@ pub(crate) fn build(
     let mut loop_vars: Vec<String> = vec![];
     if custom.is_none() {
         connect_clocks_directly(&ctx, node, &mut always, &mut stubs);
-        let registers: BTreeSet<usize> = in_place
-            .iter()
-            .flat_map(|&k| stubs[k].iter().flat_map(|(_, v)| v.clone()))
-            .collect();
         let loops = |ctx: &Ctx| {
             instance_loops(ctx, nodes, node, rep, &stubs, &in_place)
                 .iter()
