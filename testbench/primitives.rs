@@ -1,5 +1,5 @@
-//! The custom primitives: simple-dual-port block RAM and registered signed
-//! multiply. Each is checked three ways: its Verilog in Verilator against an
+//! The custom primitives: simple-dual-port block RAM, registered signed
+//! multiply and the DSP48E1 multiply-add. Each is checked three ways: its Verilog in Verilator against an
 //! independent reference and its rust-hdl `update()` model against the same
 //! reference (`dwt_stereo::regress::blocks::primitives`, also run by
 //! `dwt-stereo regress`), and yosys `synth_xilinx` mapping it to the
@@ -9,6 +9,7 @@ mod common;
 
 use dwt_stereo::hdl::emit;
 use dwt_stereo::regress::blocks::primitives;
+use dwt_stereo::rtl::dsp::{AddMode, MulAdd};
 use dwt_stereo::rtl::{SignedMul, SimpleDualPortRam};
 use dwt_stereo::sim::yosys_synth_xc7;
 use rust_hdl::prelude::*;
@@ -100,4 +101,55 @@ fn mul_maps_to_one_dsp48() {
         r.cells
     );
     assert_eq!(r.luts(), 0, "{:?}", r.cells);
+}
+
+/// One mode of the multiply-add, alone: its cells after `synth_xilinx`.
+fn mul_add_cells<const A: usize, const B: usize, const C: usize, const P: usize>(
+    mode: AddMode,
+    a_regs: usize,
+) -> dwt_stereo::sim::SynthReport {
+    let mut m = MulAdd::<A, B, C, P>::with_a_delay(mode, a_regs);
+    let name = format!("mul_add_{mode:?}_{a_regs}").to_lowercase();
+    yosys_synth_xc7(&emit(&mut m, &name, "test").unwrap()).unwrap()
+}
+
+#[test]
+fn mul_add_is_one_dsp48_with_its_registers_inside_in_every_mode() {
+    // The shapes the guided filter uses: every mode, AREG 1 and 2, c as
+    // wide as p and narrower (sign-extended), all from one module text.
+    let runs = [
+        ("None", mul_add_cells::<25, 9, 34, 34>(AddMode::None, 1)),
+        (
+            "None, AREG 2",
+            mul_add_cells::<25, 18, 43, 43>(AddMode::None, 2),
+        ),
+        (
+            "Registered",
+            mul_add_cells::<25, 9, 40, 40>(AddMode::Registered, 1),
+        ),
+        (
+            "Registered, narrow c",
+            mul_add_cells::<17, 17, 32, 34>(AddMode::Registered, 1),
+        ),
+        (
+            "Cascade",
+            mul_add_cells::<16, 16, 34, 34>(AddMode::Cascade, 1),
+        ),
+    ];
+    for (what, r) in &runs {
+        println!("{what}: {:?}", r.cells);
+        assert_eq!(r.count("DSP48E1"), 1, "{what}: {:?}", r.cells);
+        assert_eq!(
+            r.luts(),
+            0,
+            "{what}: logic outside the slice: {:?}",
+            r.cells
+        );
+        assert_eq!(
+            r.ffs(),
+            0,
+            "{what}: registers outside the slice: {:?}",
+            r.cells
+        );
+    }
 }

@@ -8,13 +8,8 @@ core16_lane_ram_tdp.v
 core16_lane_ram_sdp.v
 core16_lane_ram_sdp_2.v
 core16_dsp_mul_add.v
-core16_dsp_mul_cascade.v
 core16_delay_line.v
-core16_dsp_mul_add_2.v
 core16_recip_rom.v
-core16_dsp_mul.v
-core16_dsp_mul_a2.v
-core16_dsp_mul_add_3.v
 core16_lane_ram_sdp_3.v
 core16_skew_delay.v
 core16_upsample_ctrl.v

@@ -8,13 +8,8 @@ core32_lane_ram_tdp.v
 core32_lane_ram_sdp.v
 core32_lane_ram_sdp_2.v
 core32_dsp_mul_add.v
-core32_dsp_mul_cascade.v
 core32_delay_line.v
-core32_dsp_mul_add_2.v
 core32_recip_rom.v
-core32_dsp_mul.v
-core32_dsp_mul_a2.v
-core32_dsp_mul_add_3.v
 core32_lane_ram_sdp_3.v
 core32_skew_delay.v
 core32_upsample_ctrl.v

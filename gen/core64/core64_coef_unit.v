@@ -120,7 +120,14 @@ module core64_coef_unit (
         .q(a_late_q)
     );
 
-    core64_dsp_mul #(.A_W(25), .B_W(9), .C_W(34)) cov_a (
+    core64_dsp_mul_add #(
+        .A_W(25),
+        .B_W(9),
+        .C_W(34),
+        .P_W(34),
+        .A_REGS(1),
+        .C_MODE(0)
+    ) cov_a (
         .clock(clock),
         .enable(cov_a_enable),
         .a(cov_a_a),
@@ -129,13 +136,13 @@ module core64_coef_unit (
         .p(cov_a_p)
     );
 
-    core64_dsp_mul_cascade #(
+    core64_dsp_mul_add #(
         .A_W(16),
         .B_W(16),
         .C_W(34),
-        .M_Q_W(32),
-        .REPEAT(2),
-        .M_Q_BIT(31)
+        .P_W(34),
+        .A_REGS(1),
+        .C_MODE(2)
     ) cov_b (
         .clock(clock),
         .enable(cov_b_enable),
@@ -145,7 +152,14 @@ module core64_coef_unit (
         .p(cov_b_p)
     );
 
-    core64_dsp_mul_a2 norm (
+    core64_dsp_mul_add #(
+        .A_W(25),
+        .B_W(18),
+        .C_W(43),
+        .P_W(43),
+        .A_REGS(2),
+        .C_MODE(0)
+    ) norm (
         .clock(clock),
         .enable(norm_enable),
         .a(norm_a),
@@ -154,7 +168,14 @@ module core64_coef_unit (
         .p(norm_p)
     );
 
-    core64_dsp_mul #(.A_W(18), .B_W(14), .C_W(32)) ratio (
+    core64_dsp_mul_add #(
+        .A_W(18),
+        .B_W(14),
+        .C_W(32),
+        .P_W(32),
+        .A_REGS(1),
+        .C_MODE(0)
+    ) ratio (
         .clock(clock),
         .enable(ratio_enable),
         .a(ratio_a),
@@ -163,7 +184,14 @@ module core64_coef_unit (
         .p(ratio_p)
     );
 
-    core64_dsp_mul_add_3 offset (
+    core64_dsp_mul_add #(
+        .A_W(17),
+        .B_W(17),
+        .C_W(32),
+        .P_W(34),
+        .A_REGS(1),
+        .C_MODE(1)
+    ) offset (
         .clock(clock),
         .enable(offset_enable),
         .a(offset_a),

@@ -60,11 +60,12 @@ module core64_column_sums #(
     wire signed [39:0] leaving_p;
 
     core64_dsp_mul_add #(
+        .A_W(25),
         .B_W(9),
         .C_W(40),
-        .M_Q_W(34),
-        .REPEAT(6),
-        .M_Q_BIT(33)
+        .P_W(40),
+        .A_REGS(1),
+        .C_MODE(1)
     ) entering (
         .clock(clock),
         .enable(entering_enable),
@@ -74,13 +75,13 @@ module core64_column_sums #(
         .p(entering_p)
     );
 
-    core64_dsp_mul_cascade #(
+    core64_dsp_mul_add #(
         .A_W(25),
         .B_W(9),
         .C_W(40),
-        .M_Q_W(34),
-        .REPEAT(6),
-        .M_Q_BIT(33)
+        .P_W(40),
+        .A_REGS(1),
+        .C_MODE(2)
     ) leaving (
         .clock(clock),
         .enable(leaving_enable),

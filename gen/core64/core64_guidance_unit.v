@@ -129,7 +129,14 @@ module core64_guidance_unit (
         .q(nsi_late_q)
     );
 
-    core64_dsp_mul_add_2 var_n (
+    core64_dsp_mul_add #(
+        .A_W(25),
+        .B_W(9),
+        .C_W(34),
+        .P_W(34),
+        .A_REGS(1),
+        .C_MODE(1)
+    ) var_n (
         .clock(clock),
         .enable(var_n_enable),
         .a(var_n_a),
@@ -138,13 +145,13 @@ module core64_guidance_unit (
         .p(var_n_p)
     );
 
-    core64_dsp_mul_cascade #(
+    core64_dsp_mul_add #(
         .A_W(16),
         .B_W(16),
         .C_W(34),
-        .M_Q_W(32),
-        .REPEAT(2),
-        .M_Q_BIT(31)
+        .P_W(34),
+        .A_REGS(1),
+        .C_MODE(2)
     ) var_si (
         .clock(clock),
         .enable(var_si_enable),

@@ -42,11 +42,12 @@ module core64_output_unit (
     reg [47:0] tmp_0;
 
     core64_dsp_mul_add #(
+        .A_W(25),
         .B_W(16),
         .C_W(48),
-        .M_Q_W(41),
-        .REPEAT(7),
-        .M_Q_BIT(40)
+        .P_W(48),
+        .A_REGS(1),
+        .C_MODE(1)
     ) mac (
         .clock(clock),
         .enable(mac_enable),

@@ -8,13 +8,8 @@ core64_lane_ram_tdp.v
 core64_lane_ram_sdp.v
 core64_lane_ram_sdp_2.v
 core64_dsp_mul_add.v
-core64_dsp_mul_cascade.v
 core64_delay_line.v
-core64_dsp_mul_add_2.v
 core64_recip_rom.v
-core64_dsp_mul.v
-core64_dsp_mul_a2.v
-core64_dsp_mul_add_3.v
 core64_lane_ram_sdp_3.v
 core64_skew_delay.v
 core64_upsample_ctrl.v

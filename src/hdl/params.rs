@@ -429,8 +429,19 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
         };
         positions.push((at, ctx, values, width));
     }
+    // Localparams first, then the other named positions, and selects,
+    // replication counts and other numbers last: those may be written as
+    // an expression of the parameters named before them (`x[D_W-1]`).
+    let rank = |c: &Context| match c {
+        Context::LocalParam { .. } => 0,
+        Context::Named { .. } | Context::Other => 2,
+        _ => 1,
+    };
     let mut order: Vec<usize> = (0..positions.len()).collect();
-    order.sort_by_key(|&i| !matches!(positions[i].1, Context::LocalParam { .. }));
+    order.sort_by_key(|&i| rank(&positions[i].1));
+    // Parameters an expression may use: a localparam's, a width's, a depth's
+    // or a child's (never a localparam's value, nor one derived itself).
+    let mut bases: Vec<usize> = vec![];
     // Token index of each parameter's first position, to list them in text order.
     let mut first_at: Vec<usize> = vec![];
     for i in order {
@@ -442,6 +453,19 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
         let k = match by_values.get(&(values.clone(), own.clone())) {
             Some(&k) => k,
             None => {
+                let found = (rank(ctx) == 2)
+                    .then(|| derived(values, &params, &bases))
+                    .flatten();
+                if let Some((expr, two_terms)) = found {
+                    let repeat = matches!(ctx, Context::Named { name } if name == "REPEAT");
+                    let text = if repeat && two_terms {
+                        format!("({expr})")
+                    } else {
+                        expr
+                    };
+                    replace.insert(*at, text);
+                    continue;
+                }
                 let (wanted, dropped) = match ctx {
                     Context::LocalParam { name, from, to } => (name.clone(), Some((*from, *to))),
                     Context::Width { name }
@@ -468,6 +492,9 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
                 } = ctx
                 {
                     ranges.push((params.len(), *hi));
+                }
+                if rank(ctx) == 1 && !matches!(ctx, Context::Own { .. }) {
+                    bases.push(params.len());
                 }
                 params.push(Param {
                     name,
@@ -521,6 +548,60 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
         i += 1;
     }
     Merged { body, params }
+}
+
+/// `values` as an expression of the parameters `bases` (indices into
+/// `params`) in every member: `P+k` (|k| <= 2), else `P-Q+k` or `P+Q+k`
+/// (|k| <= 1); with whether it has two terms. The first form found wins.
+fn derived(values: &[u64], params: &[Param], bases: &[usize]) -> Option<(String, bool)> {
+    let v: Vec<i64> = values.iter().map(|&x| x as i64).collect();
+    let of = |k: usize| -> Vec<i64> { params[k].values.iter().map(|&x| x as i64).collect() };
+    let offset = |d: Vec<i64>| -> Option<i64> {
+        let k = d[0];
+        d.iter().all(|&x| x == k).then_some(k)
+    };
+    let tail = |k: i64| match k {
+        0 => String::new(),
+        k if k > 0 => format!("+{k}"),
+        k => format!("{k}"),
+    };
+    for &p in bases {
+        let pv = of(p);
+        if let Some(k) = offset(v.iter().zip(&pv).map(|(a, b)| a - b).collect()) {
+            if k != 0 && k.abs() <= 2 {
+                return Some((format!("{}{}", params[p].name, tail(k)), false));
+            }
+        }
+    }
+    for &p in bases {
+        for &q in bases {
+            if p == q {
+                continue;
+            }
+            let (pv, qv) = (of(p), of(q));
+            let diff = v
+                .iter()
+                .zip(pv.iter().zip(&qv))
+                .map(|(a, (b, c))| a - (b - c));
+            if let Some(k) = offset(diff.collect()) {
+                if k.abs() <= 1 {
+                    let (a, b) = (&params[p].name, &params[q].name);
+                    return Some((format!("{a}-{b}{}", tail(k)), true));
+                }
+            }
+            let sum = v
+                .iter()
+                .zip(pv.iter().zip(&qv))
+                .map(|(a, (b, c))| a - (b + c));
+            if let Some(k) = offset(sum.collect()) {
+                if k.abs() <= 1 && p < q {
+                    let (a, b) = (&params[p].name, &params[q].name);
+                    return Some((format!("{a}+{b}{}", tail(k)), true));
+                }
+            }
+        }
+    }
+    None
 }
 
 fn unique(taken: &mut BTreeSet<String>, want: &str) -> String {
@@ -699,6 +780,28 @@ mod tests {
             overrides(&long, 0),
             " #(\n        .WRITE_ADDRESS_W(1280),\n        .WRITE_DATA_W(1280),\n        .MEM_DEPTH(1280)\n    )"
         );
+    }
+
+    #[test]
+    fn selects_and_counts_that_follow_the_widths_are_written_from_them() {
+        // The DSP stage's shape: c sign-extended to p's width.
+        let a = " (\n    input wire [31:0] c,\n    output wire [33:0] p\n);\n    assign p = {{3{c[31]}}, c[30:0]};\n    wire [9:0] k = {1'b0, c[9:1]};\nendmodule\n";
+        let b = a
+            .replace("[31:0] c", "[39:0] c")
+            .replace("[33:0] p", "[39:0] p")
+            .replace("{{3{c[31]}}, c[30:0]}", "{{1{c[39]}}, c[38:0]}")
+            .replace("c[9:1]", "c[11:3]");
+        let m = merge(&[tokenize(a), tokenize(&b)]);
+        let names: Vec<&str> = m.params.iter().map(|p| p.name.as_str()).collect();
+        // c[9:1] / c[11:3] follows no width: parameters of their own.
+        assert_eq!(names, ["C_W", "P_W", "C_HI", "C_LO"], "{}", m.body);
+        assert!(
+            m.body
+                .contains("assign p = {{(P_W-C_W+1){c[C_W-1]}}, c[C_W-2:0]};"),
+            "{}",
+            m.body
+        );
+        assert!(m.body.contains("{1'b0, c[C_HI:C_LO]}"), "{}", m.body);
     }
 
     #[test]

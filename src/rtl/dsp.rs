@@ -108,76 +108,79 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
         self.p.connect();
     }
     fn hdl(&self) -> Verilog {
-        // Operands sign-extended to P bits explicitly (no width warnings).
-        let ext = |name: &str, w: usize| {
-            if w == P {
-                name.to_string()
-            } else {
-                format!("{{{{{}{{{name}[{}]}}}}, {name}}}", P - w, w - 1)
-            }
+        // One text for every mode and width: the mode and the a registers
+        // are localparams, so the backend makes all instances one module
+        // with parameters (as Xilinx's DSP48E1 has AREG and CREG), and the
+        // generate branches keep only the registers a mode uses.
+        let mode = match self._mode {
+            AddMode::None => 0,
+            AddMode::Registered => 1,
+            AddMode::Cascade => 2,
         };
-        let m = ext("m_q", A + B);
-        let (creg, sum) = match self._mode {
-            AddMode::None => ("", m),
-            AddMode::Registered => ("        c_q <= c;\n", format!("{} + {m}", ext("c_q", C))),
-            AddMode::Cascade => ("", format!("{} + {m}", ext("c", C))),
-        };
-        let cdecl = if self._mode == AddMode::Registered {
-            format!("reg signed [{}:0] c_q;\n", C - 1)
-        } else {
-            String::new()
-        };
-        let unused = if self._mode == AddMode::None {
-            "// c is not used in this mode.\nwire unused_ok = &{1'b0, c, 1'b0};\n"
-        } else {
-            ""
-        };
-        // Named by configuration: each is its own module shape.
-        let function = format!(
-            "dsp_mul{}{}",
-            match self._mode {
-                AddMode::None => "",
-                AddMode::Registered => "_add",
-                AddMode::Cascade => "_cascade",
-            },
-            if self._a_regs == 2 { "_a2" } else { "" }
-        );
+        let (a1, b1, c1, p1) = (A - 1, B - 1, C - 1, P - 1);
+        // c sign-extended to P bits ahead of its register (yosys packs the
+        // CREG only so); a count of at least one keeps equal widths legal
+        // Verilog-2001 (no zero replication).
+        let c_ext = format!("{{{{{}{{c[{c1}]}}}}, c[{}:0]}}", P - C + 1, C - 2);
         Verilog::Custom(crate::hdl::named(
-            &function,
+            "dsp_mul_add",
             format!(
                 "\
-// One DSP48E1: AREG{areg}, BREG, MREG{cr}, PREG on one clock enable.
-{a0decl}reg signed [{a1}:0] a_q;
+localparam integer A_REGS = {a_regs};
+localparam integer C_MODE = {mode};
+// One DSP48E1, every register on one clock enable: AREG = A_REGS (1 or 2),
+// BREG, MREG, PREG, and p <= c + a * b where C_MODE 1 registers c (CREG;
+// c arrives one cycle after a and b), 2 takes c from the cascade (PCIN; c
+// arrives with the product, two cycles after a and b), 0 adds nothing.
+reg signed [{a1}:0] a_q;
 reg signed [{b1}:0] b_q;
-reg signed [{m1}:0] m_q;
-{cdecl}{unused}
+// The product, sign-extended to P bits by the assignment's width.
+reg signed [{p1}:0] m_q;
+wire signed [{p1}:0] c_ext = {c_ext};
+wire signed [{p1}:0] c_add;
+
+generate
+    if (A_REGS == 2) begin : areg_2
+        reg signed [{a1}:0] a_q0;
+        always @(posedge clock) begin
+            if (enable) begin
+                a_q0 <= a;
+                a_q <= a_q0;
+            end
+        end
+    end else begin : areg_1
+        always @(posedge clock) begin
+            if (enable) begin
+                a_q <= a;
+            end
+        end
+    end
+    if (C_MODE == 1) begin : creg
+        reg signed [{p1}:0] c_q;
+        always @(posedge clock) begin
+            if (enable) begin
+                c_q <= c_ext;
+            end
+        end
+        assign c_add = c_q;
+    end else if (C_MODE == 2) begin : pcin
+        assign c_add = c_ext;
+    end else begin : no_c
+        assign c_add = {{{p}{{1'b0}}}};
+        wire unused_ok = &{{1'b0, c_ext, 1'b0}};
+    end
+endgenerate
+
 always @(posedge clock) begin
     if (enable) begin
-{ashift}        b_q <= b;
+        b_q <= b;
         m_q <= a_q * b_q;
-{creg}        p <= {sum};
+        p <= c_add + m_q;
     end
 end
 ",
-                cr = if self._mode == AddMode::Registered {
-                    ", CREG"
-                } else {
-                    ""
-                },
-                a1 = A - 1,
-                areg = if self._a_regs == 2 { " = 2" } else { "" },
-                a0decl = if self._a_regs == 2 {
-                    format!("reg signed [{}:0] a_q0;\n", A - 1)
-                } else {
-                    String::new()
-                },
-                ashift = if self._a_regs == 2 {
-                    "        a_q0 <= a;\n        a_q <= a_q0;\n"
-                } else {
-                    "        a_q <= a;\n"
-                },
-                b1 = B - 1,
-                m1 = A + B - 1,
+                a_regs = self._a_regs,
+                p = P,
             ),
         ))
     }
