@@ -475,6 +475,67 @@ fn local_lanes_are_arrays_and_copied_lanes_connect_directly() {
     assert_lint_clean(&d);
 }
 
+/// Single sub-blocks fed by copies: of a local, a literal, an input and
+/// another sub-block's output, and one of a local the kernel rewrites later.
+#[derive(LogicBlock, Default)]
+struct Feeds {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub y: Signal<Out, Bits<8>>,
+    m: Signal<Local, Bits<8>>,
+    n: Signal<Local, Bits<8>>,
+    p: Unit,
+    q: Unit,
+    s: Unit,
+    t: Unit,
+    r: Unit,
+    u: Unit,
+}
+
+impl Logic for Feeds {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.p.clock.next = self.clock.val();
+        self.q.clock.next = self.clock.val();
+        self.s.clock.next = self.clock.val();
+        self.t.clock.next = self.clock.val();
+        self.r.clock.next = self.clock.val();
+        self.u.clock.next = self.clock.val();
+        self.m.next = self.x.val() + 1;
+        self.p.x.next = self.m.val();
+        self.q.x.next = 3.into();
+        self.s.x.next = self.x.val();
+        self.t.x.next = self.p.y.val();
+        self.n.next = self.x.val();
+        self.r.x.next = self.n.val();
+        self.u.x.next = self.x.val() ^ 5;
+        self.n.next = self.x.val() + 7;
+        self.y.next = self.q.y.val()
+            ^ self.r.y.val()
+            ^ self.s.y.val()
+            ^ self.t.y.val()
+            ^ self.u.y.val()
+            ^ self.n.val();
+    }
+}
+
+#[test]
+fn a_single_sub_blocks_copied_inputs_connect_to_their_values() {
+    let d = emit(&mut Feeds::default(), "feeds", "test").unwrap();
+    let top = &d.module("feeds").unwrap().text;
+    // Copies of a local, a literal, an input and an output: connected to.
+    for port in [".x(m)", ".x(8'd3)", ".x(x)", ".x(p_y)"] {
+        assert!(top.contains(port), "{port} in\n{top}");
+    }
+    for gone in ["p_x", "q_x", "s_x", "t_x"] {
+        assert!(!top.contains(gone), "{gone} in\n{top}");
+    }
+    // n changes after the copy, and an expression is no copy: both stay.
+    assert!(top.contains("r_x = n;") && top.contains(".x(r_x)"), "{top}");
+    assert!(top.contains(".x(u_x)"), "{top}");
+    assert_lint_clean(&d);
+}
+
 #[test]
 fn emission_is_deterministic() {
     let one = emit(&mut Array::new(8), "array", "cfg").unwrap();

@@ -113,6 +113,40 @@ fn mul_add_cells<const A: usize, const B: usize, const C: usize, const P: usize>
     yosys_synth_xc7(&emit(&mut m, &name, "test").unwrap()).unwrap()
 }
 
+/// Two multiply-adds as the column sums chain them: the second adds the
+/// first's p through the cascade.
+#[derive(LogicBlock)]
+struct CascadePair {
+    clock: Signal<In, Clock>,
+    enable: Signal<In, Bit>,
+    a: Signal<In, Signed<25>>,
+    b: Signal<In, Signed<9>>,
+    // The second product's operands (equal ones would be one product).
+    a2: Signal<In, Signed<25>>,
+    b2: Signal<In, Signed<9>>,
+    c: Signal<In, Signed<40>>,
+    p: Signal<Out, Signed<40>>,
+    first: MulAdd<25, 9, 40, 40>,
+    second: MulAdd<25, 9, 40, 40>,
+}
+
+impl Logic for CascadePair {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.first.clock.next = self.clock.val();
+        self.second.clock.next = self.clock.val();
+        self.first.enable.next = self.enable.val();
+        self.second.enable.next = self.enable.val();
+        self.first.a.next = self.a.val();
+        self.first.b.next = self.b.val();
+        self.first.c.next = self.c.val();
+        self.second.a.next = self.a2.val();
+        self.second.b.next = self.b2.val();
+        self.second.c.next = self.first.p.val();
+        self.p.next = self.second.p.val();
+    }
+}
+
 #[test]
 fn mul_add_is_one_dsp48_with_its_registers_inside_in_every_mode() {
     // The shapes the guided filter uses: every mode, AREG 1 and 2, c as
@@ -135,6 +169,11 @@ fn mul_add_is_one_dsp48_with_its_registers_inside_in_every_mode() {
             "Cascade",
             mul_add_cells::<16, 16, 34, 34>(AddMode::Cascade, 1),
         ),
+        // A p of 48 bits, the slice's full width (the output unit's).
+        (
+            "Registered, 48 bits",
+            mul_add_cells::<25, 16, 48, 48>(AddMode::Registered, 1),
+        ),
     ];
     for (what, r) in &runs {
         println!("{what}: {:?}", r.cells);
@@ -152,4 +191,31 @@ fn mul_add_is_one_dsp48_with_its_registers_inside_in_every_mode() {
             r.cells
         );
     }
+    let mut pair = CascadePair {
+        clock: Default::default(),
+        enable: Default::default(),
+        a: Default::default(),
+        b: Default::default(),
+        a2: Default::default(),
+        b2: Default::default(),
+        c: Default::default(),
+        p: Default::default(),
+        first: MulAdd::new(AddMode::Registered),
+        second: MulAdd::new(AddMode::Cascade),
+    };
+    let r = yosys_synth_xc7(&emit(&mut pair, "mul_add_pair", "test").unwrap()).unwrap();
+    println!("cascade pair: {:?}", r.cells);
+    assert_eq!(r.count("DSP48E1"), 2, "{:?}", r.cells);
+    assert_eq!(
+        r.luts() + r.ffs(),
+        0,
+        "the chain left its slices: {:?}",
+        r.cells
+    );
+    assert_eq!(
+        r.count("CARRY4"),
+        0,
+        "an adder outside the slices: {:?}",
+        r.cells
+    );
 }

@@ -48,15 +48,9 @@ module core16_column_sums #(
     reg [7:0] p_enter_q;
     reg [7:0] p_old_d;
     reg [7:0] p_old_q;
-    reg entering_enable;
-    reg signed [24:0] entering_a;
     reg signed [8:0] entering_b;
-    reg signed [39:0] entering_c;
     wire signed [39:0] entering_p;
-    reg leaving_enable;
-    reg signed [24:0] leaving_a;
     reg signed [8:0] leaving_b;
-    reg signed [39:0] leaving_c;
     wire signed [39:0] leaving_p;
 
     core16_dsp_mul_add #(
@@ -68,10 +62,10 @@ module core16_column_sums #(
         .C_MODE(1)
     ) entering (
         .clock(clock),
-        .enable(entering_enable),
-        .a(entering_a),
+        .enable(en),
+        .a(k_new),
         .b(entering_b),
-        .c(entering_c),
+        .c(c),
         .p(entering_p)
     );
 
@@ -84,10 +78,10 @@ module core16_column_sums #(
         .C_MODE(2)
     ) leaving (
         .clock(clock),
-        .enable(leaving_enable),
-        .a(leaving_a),
+        .enable(en),
+        .a(k_old),
         .b(leaving_b),
-        .c(leaving_c),
+        .c(entering_p),
         .p(leaving_p)
     );
 
@@ -101,8 +95,6 @@ module core16_column_sums #(
         p_live_d = p_live_q;
         p_enter_d = p_enter_q;
         p_old_d = p_old_q;
-        entering_enable = en;
-        leaving_enable = en;
         p0 = cost_lo & p_mask;
         if (shared && hi) begin
             p0 = cost_hi & p_mask;
@@ -112,7 +104,6 @@ module core16_column_sums #(
         if (virt) begin
             p1 = p_last[7:0] & p_mask;
         end
-        entering_a = k_new;
         entering_b = $signed({1'b0, p1});
         c = {{8{1'b0}}, sum_read} & sum_mask;
         if (sum_bank) begin
@@ -121,10 +112,7 @@ module core16_column_sums #(
         if (row0) begin
             c = {40{1'b0}};
         end
-        entering_c = $signed(c);
-        leaving_a = k_old;
         leaving_b = $signed({1'b0, p_old_q});
-        leaving_c = entering_p;
         if (en) begin
             p_live_d = p0;
             p_enter_d = p_live_q;

@@ -104,28 +104,17 @@ module core16_guidance_unit (
     reg [12:0] recip8_q;
     reg [12:0] recip9_d;
     reg [12:0] recip9_q;
-    reg nsi_late_shift;
-    reg [15:0] nsi_late_d;
     wire [15:0] nsi_late_q;
-    reg var_n_enable;
     reg signed [24:0] var_n_a;
-    reg signed [8:0] var_n_b;
-    reg signed [33:0] var_n_c;
     wire signed [33:0] var_n_p;
-    reg var_si_enable;
-    reg signed [15:0] var_si_a;
-    reg signed [15:0] var_si_b;
-    reg signed [33:0] var_si_c;
     wire signed [33:0] var_si_p;
-    reg rom_enable;
-    reg [10:0] rom_address;
     wire [12:0] rom_data;
     integer j;
 
     core16_delay_line #(.D_W(16), .DEPTH(12)) nsi_late (
         .clock(clock),
-        .shift(nsi_late_shift),
-        .d(nsi_late_d),
+        .shift(en),
+        .d(nsi1_q),
         .q(nsi_late_q)
     );
 
@@ -138,10 +127,10 @@ module core16_guidance_unit (
         .C_MODE(1)
     ) var_n (
         .clock(clock),
-        .enable(var_n_enable),
+        .enable(en),
         .a(var_n_a),
-        .b(var_n_b),
-        .c(var_n_c),
+        .b(n),
+        .c(eps_n2),
         .p(var_n_p)
     );
 
@@ -154,17 +143,17 @@ module core16_guidance_unit (
         .C_MODE(2)
     ) var_si (
         .clock(clock),
-        .enable(var_si_enable),
-        .a(var_si_a),
-        .b(var_si_b),
-        .c(var_si_c),
+        .enable(en),
+        .a(nsi1_q),
+        .b(si1_q),
+        .c(var_n_p),
         .p(var_si_p)
     );
 
     core16_recip_rom rom (
         .clock(clock),
-        .enable(rom_enable),
-        .address(rom_address),
+        .enable(en),
+        .address(m6_q),
         .data(rom_data)
     );
 
@@ -186,17 +175,9 @@ module core16_guidance_unit (
         m6_d = m6_q;
         recip8_d = recip8_q;
         recip9_d = recip9_q;
-        var_n_enable = en;
-        var_si_enable = en;
-        nsi_late_shift = en;
         sii = window & sii_mask;
         si = (window >> kh) & si_mask;
         var_n_a = $signed(sii[24:0]);
-        var_n_b = $signed(n);
-        var_n_c = $signed(eps_n2);
-        var_si_a = $signed(nsi1_q);
-        var_si_b = $signed(si1_q);
-        var_si_c = var_n_p;
         den = $unsigned(var_si_p);
         hit[0] = 18'd0;
         if ((den >> lead_0) == 34'd1) begin
@@ -327,9 +308,6 @@ module core16_guidance_unit (
             oh = bit_14;
             m = (den5_q << left_14) >> right;
         end
-        rom_enable = en;
-        rom_address = m6_q;
-        nsi_late_d = nsi1_q;
         if (en) begin
             si1_d = si[15:0];
             nsi1_d = (~si[15:0]) + 16'd1;

@@ -34,9 +34,6 @@ module core16_output_unit (
     reg [23:0] sb1_q;
     reg [15:0] out_d;
     reg [15:0] out_q;
-    reg mac_enable;
-    reg signed [24:0] mac_a;
-    reg signed [15:0] mac_b;
     reg signed [47:0] mac_c;
     wire signed [47:0] mac_p;
     reg [47:0] tmp_0;
@@ -50,9 +47,9 @@ module core16_output_unit (
         .C_MODE(1)
     ) mac (
         .clock(clock),
-        .enable(mac_enable),
-        .a(mac_a),
-        .b(mac_b),
+        .enable(en),
+        .a(sa25),
+        .b(ni),
         .c(mac_c),
         .p(mac_p)
     );
@@ -66,7 +63,6 @@ module core16_output_unit (
         tmp_0 = 48'd0;
         sb1_d = sb1_q;
         out_d = out_q;
-        mac_enable = en;
         sa_ext = sa & sa_mask;
         if ((sa & sa_sign) != 24'd0) begin
             sa_ext = sa | (~sa_mask);
@@ -79,8 +75,6 @@ module core16_output_unit (
         if (sa_ext[23]) begin
             sa25 = {1'b0, sa_ext} | fill25;
         end
-        mac_a = $signed(sa25);
-        mac_b = $signed(ni);
         sb48 = {24'd0, sb_ext};
         if (sb_ext[23]) begin
             sb48 = {24'd0, sb_ext} | fill48;

@@ -69,10 +69,6 @@ module core16_vertical_dwt (
     reg [47:0] oodd_d;
     reg [47:0] oodd_q;
     reg line_write_enable;
-    reg [11:0] line_write_address;
-    reg [47:0] line_write_data;
-    reg line_read_enable;
-    reg [11:0] line_read_address;
     wire [47:0] line_read_data;
 
     core16_ram_sdp #(
@@ -84,10 +80,10 @@ module core16_vertical_dwt (
     ) line (
         .clock(clock),
         .write_enable(line_write_enable),
-        .write_address(line_write_address),
-        .write_data(line_write_data),
-        .read_enable(line_read_enable),
-        .read_address(line_read_address),
+        .write_address(cx),
+        .write_data(in_data),
+        .read_enable(en),
+        .read_address(cx),
         .read_data(line_read_data)
     );
 
@@ -141,10 +137,6 @@ module core16_vertical_dwt (
         odd_row = cy[0];
         single = odd_h && (cy == last_y);
         line_write_enable = (fire && (~odd_row)) && (~single);
-        line_write_address = cx;
-        line_write_data = in_data;
-        line_read_enable = en;
-        line_read_address = cx;
         if (fire) begin
             if (cx == last_x) begin
                 x_d = 12'd0;

@@ -26,219 +26,118 @@ module core32 (
     reg [31:0] side_greys;
     reg resetn_q_d;
     reg resetn_q_q;
-    reg s_in_reset_n;
-    reg s_in_in_valid;
     wire s_in_in_ready;
-    reg s_in_in_sof;
-    reg s_in_in_eol;
-    reg [47:0] s_in_in_data;
     wire s_in_out_valid;
-    reg s_in_out_ready;
     wire s_in_out_sof;
     wire s_in_out_eol;
     wire [47:0] s_in_out_data;
-    reg s_sync_reset_n;
-    reg s_sync_in_valid;
     wire s_sync_in_ready;
-    reg s_sync_in_sof;
-    reg s_sync_in_eol;
-    reg [47:0] s_sync_in_data;
     wire s_sync_out_valid;
-    reg s_sync_out_ready;
     wire s_sync_out_sof;
     wire s_sync_out_eol;
     wire [47:0] s_sync_out_data;
-    reg s_dwt_reset_n;
     reg s_dwt_in_valid;
     wire s_dwt_in_ready;
     reg s_dwt_in_sof;
     reg s_dwt_in_eol;
     reg [47:0] s_dwt_in_data;
     wire s_dwt_out_valid;
-    reg s_dwt_out_ready;
     wire s_dwt_out_sof;
     wire s_dwt_out_eol;
     wire [47:0] s_dwt_out_data;
-    reg s_grey_grad_reset_n;
-    reg s_grey_grad_in_valid;
     wire s_grey_grad_in_ready;
-    reg s_grey_grad_in_sof;
-    reg s_grey_grad_in_eol;
-    reg [81:0] s_grey_grad_in_data;
     wire s_grey_grad_out_valid;
-    reg s_grey_grad_out_ready;
     wire s_grey_grad_out_sof;
     wire s_grey_grad_out_eol;
     wire [81:0] s_grey_grad_out_data;
     reg [263:0] cost_pack_parts;
     wire [263:0] cost_pack_y;
-    reg s_cvc_reset_n;
-    reg s_cvc_in_valid;
     wire s_cvc_in_ready;
-    reg s_cvc_in_sof;
-    reg s_cvc_in_eol;
-    reg [263:0] s_cvc_in_data;
     wire s_cvc_out_valid;
-    reg s_cvc_out_ready;
     wire s_cvc_out_sof;
     wire s_cvc_out_eol;
     wire [263:0] s_cvc_out_data;
-    reg s_cvf_reset_n;
-    reg s_cvf_in_valid;
     wire s_cvf_in_ready;
-    reg s_cvf_in_sof;
-    reg s_cvf_in_eol;
-    reg [511:0] s_cvf_in_data;
     wire s_cvf_out_valid;
-    reg s_cvf_out_ready;
     wire s_cvf_out_sof;
     wire s_cvf_out_eol;
     wire [511:0] s_cvf_out_data;
-    reg s_up_in_reset_n;
-    reg s_up_in_in_valid;
     wire s_up_in_in_ready;
-    reg s_up_in_in_sof;
-    reg s_up_in_in_eol;
-    reg [47:0] s_up_in_in_data;
     wire s_up_in_out_valid;
-    reg s_up_in_out_ready;
     wire s_up_in_out_sof;
     wire s_up_in_out_eol;
     wire [47:0] s_up_in_out_data;
-    reg s_upsample_reset_n;
     reg s_upsample_in_valid;
     wire s_upsample_in_ready;
     reg s_upsample_in_sof;
     reg s_upsample_in_eol;
     reg [15:0] s_upsample_in_data;
     wire s_upsample_out_valid;
-    reg s_upsample_out_ready;
     wire s_upsample_out_sof;
     wire s_upsample_out_eol;
     wire [15:0] s_upsample_out_data;
-    reg s_lrcheck_reset_n;
-    reg s_lrcheck_in_valid;
     wire s_lrcheck_in_ready;
-    reg s_lrcheck_in_sof;
-    reg s_lrcheck_in_eol;
-    reg [7:0] s_lrcheck_in_data;
     wire s_lrcheck_out_valid;
-    reg s_lrcheck_out_ready;
     wire s_lrcheck_out_sof;
     wire s_lrcheck_out_eol;
     wire [7:0] s_lrcheck_out_data;
-    reg s_out_reset_n;
-    reg s_out_in_valid;
     wire s_out_in_ready;
-    reg s_out_in_sof;
-    reg s_out_in_eol;
-    reg [7:0] s_out_in_data;
     wire s_out_out_valid;
-    reg s_out_out_ready;
     wire s_out_out_sof;
     wire s_out_out_eol;
     wire [7:0] s_out_out_data;
-    reg sync_reset_n;
-    reg sync_s_tvalid;
     wire sync_s_tready;
-    reg [47:0] sync_s_tdata;
-    reg sync_s_tuser;
-    reg sync_s_tlast;
     wire sync_out_valid;
-    reg sync_out_ready;
     wire sync_out_sof;
     wire [47:0] sync_out_data;
     wire [15:0] sync_tlast_errors;
-    reg dwt_reset_n;
-    reg dwt_in_valid;
     wire dwt_in_ready;
-    reg dwt_in_sof;
-    reg [47:0] dwt_in_data;
     wire dwt_out_valid;
     reg dwt_out_ready;
     wire dwt_out_sof;
     wire dwt_out_eol;
     wire [47:0] dwt_out_data;
     wire [47:0] dwt_out_odd;
-    reg pacer_0_reset_n;
-    reg pacer_0_in_valid;
     wire pacer_0_in_ready;
-    reg pacer_0_in_sof;
-    reg [47:0] pacer_0_in_data;
     wire pacer_0_out_valid;
-    reg pacer_0_out_ready;
     wire pacer_0_out_sof;
     wire [47:0] pacer_0_out_data;
-    reg grey_grad_reset_n;
-    reg grey_grad_in_valid;
     wire grey_grad_in_ready;
-    reg grey_grad_in_sof;
-    reg [47:0] grey_grad_in_data;
     wire grey_grad_out_valid;
-    reg grey_grad_out_ready;
     wire grey_grad_out_sof;
     wire grey_grad_out_eol;
     wire [81:0] grey_grad_out_data;
-    reg cvc_reset_n;
-    reg cvc_in_valid;
     wire cvc_in_ready;
-    reg cvc_in_sof;
-    reg [81:0] cvc_in_data;
     wire cvc_out_valid;
-    reg cvc_out_ready;
     wire cvc_out_sof;
     wire cvc_out_eol;
     wire [255:0] cvc_out_data;
     wire [7:0] cvc_out_guide;
-    reg cvf_reset_n;
-    reg cvf_in_valid;
     wire cvf_in_ready;
-    reg cvf_in_sof;
     reg [7:0] cvf_in_i;
     reg [255:0] cvf_in_cost;
     wire cvf_out_valid;
-    reg cvf_out_ready;
     wire cvf_out_sof;
     wire cvf_out_eol;
     wire [511:0] cvf_out_q;
     wire [511:0] q_pack_y;
-    reg wta_reset_n;
-    reg wta_in_valid;
     wire wta_in_ready;
-    reg wta_in_sof;
-    reg [511:0] wta_in_data;
     wire wta_out_valid;
-    reg wta_out_ready;
     wire wta_out_sof;
     wire wta_out_eol;
     wire [15:0] wta_out_data;
-    reg upsample_0_reset_n;
-    reg upsample_0_in_valid;
     wire upsample_0_in_ready;
-    reg upsample_0_in_sof;
-    reg [15:0] upsample_0_in_data;
     wire upsample_0_out_valid;
-    reg upsample_0_out_ready;
     wire upsample_0_out_sof;
     wire upsample_0_out_eol;
     wire [15:0] upsample_0_out_data;
-    reg lrcheck_reset_n;
-    reg lrcheck_in_valid;
     wire lrcheck_in_ready;
-    reg lrcheck_in_sof;
-    reg [15:0] lrcheck_in_data;
     wire lrcheck_out_valid;
-    reg lrcheck_out_ready;
     wire lrcheck_out_sof;
     wire lrcheck_out_eol;
     wire [7:0] lrcheck_out_data;
-    reg median_reset_n;
-    reg median_in_valid;
     wire median_in_ready;
-    reg median_in_sof;
-    reg [7:0] median_in_data;
     wire median_out_valid;
-    reg median_out_ready;
     wire median_out_sof;
     wire median_out_eol;
     wire [7:0] median_out_data;
@@ -246,14 +145,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(48)) s_in (
         .clock(aclk),
-        .reset_n(s_in_reset_n),
-        .in_valid(s_in_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_axis_video_tvalid),
         .in_ready(s_in_in_ready),
-        .in_sof(s_in_in_sof),
-        .in_eol(s_in_in_eol),
-        .in_data(s_in_in_data),
+        .in_sof(s_axis_video_tuser),
+        .in_eol(s_axis_video_tlast),
+        .in_data(s_axis_video_tdata),
         .out_valid(s_in_out_valid),
-        .out_ready(s_in_out_ready),
+        .out_ready(sync_s_tready),
         .out_sof(s_in_out_sof),
         .out_eol(s_in_out_eol),
         .out_data(s_in_out_data)
@@ -261,14 +160,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(48)) s_sync (
         .clock(aclk),
-        .reset_n(s_sync_reset_n),
-        .in_valid(s_sync_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(sync_out_valid),
         .in_ready(s_sync_in_ready),
-        .in_sof(s_sync_in_sof),
-        .in_eol(s_sync_in_eol),
-        .in_data(s_sync_in_data),
+        .in_sof(sync_out_sof),
+        .in_eol(1'b0),
+        .in_data(sync_out_data),
         .out_valid(s_sync_out_valid),
-        .out_ready(s_sync_out_ready),
+        .out_ready(dwt_in_ready),
         .out_sof(s_sync_out_sof),
         .out_eol(s_sync_out_eol),
         .out_data(s_sync_out_data)
@@ -276,14 +175,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(48)) s_dwt (
         .clock(aclk),
-        .reset_n(s_dwt_reset_n),
+        .reset_n(resetn_q_q),
         .in_valid(s_dwt_in_valid),
         .in_ready(s_dwt_in_ready),
         .in_sof(s_dwt_in_sof),
         .in_eol(s_dwt_in_eol),
         .in_data(s_dwt_in_data),
         .out_valid(s_dwt_out_valid),
-        .out_ready(s_dwt_out_ready),
+        .out_ready(grey_grad_in_ready),
         .out_sof(s_dwt_out_sof),
         .out_eol(s_dwt_out_eol),
         .out_data(s_dwt_out_data)
@@ -291,14 +190,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(82)) s_grey_grad (
         .clock(aclk),
-        .reset_n(s_grey_grad_reset_n),
-        .in_valid(s_grey_grad_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(grey_grad_out_valid),
         .in_ready(s_grey_grad_in_ready),
-        .in_sof(s_grey_grad_in_sof),
-        .in_eol(s_grey_grad_in_eol),
-        .in_data(s_grey_grad_in_data),
+        .in_sof(grey_grad_out_sof),
+        .in_eol(grey_grad_out_eol),
+        .in_data(grey_grad_out_data),
         .out_valid(s_grey_grad_out_valid),
-        .out_ready(s_grey_grad_out_ready),
+        .out_ready(cvc_in_ready),
         .out_sof(s_grey_grad_out_sof),
         .out_eol(s_grey_grad_out_eol),
         .out_data(s_grey_grad_out_data)
@@ -311,14 +210,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(264)) s_cvc (
         .clock(aclk),
-        .reset_n(s_cvc_reset_n),
-        .in_valid(s_cvc_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(cvc_out_valid),
         .in_ready(s_cvc_in_ready),
-        .in_sof(s_cvc_in_sof),
-        .in_eol(s_cvc_in_eol),
-        .in_data(s_cvc_in_data),
+        .in_sof(cvc_out_sof),
+        .in_eol(cvc_out_eol),
+        .in_data(cost_pack_y),
         .out_valid(s_cvc_out_valid),
-        .out_ready(s_cvc_out_ready),
+        .out_ready(cvf_in_ready),
         .out_sof(s_cvc_out_sof),
         .out_eol(s_cvc_out_eol),
         .out_data(s_cvc_out_data)
@@ -326,14 +225,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(512)) s_cvf (
         .clock(aclk),
-        .reset_n(s_cvf_reset_n),
-        .in_valid(s_cvf_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(cvf_out_valid),
         .in_ready(s_cvf_in_ready),
-        .in_sof(s_cvf_in_sof),
-        .in_eol(s_cvf_in_eol),
-        .in_data(s_cvf_in_data),
+        .in_sof(cvf_out_sof),
+        .in_eol(cvf_out_eol),
+        .in_data(q_pack_y),
         .out_valid(s_cvf_out_valid),
-        .out_ready(s_cvf_out_ready),
+        .out_ready(wta_in_ready),
         .out_sof(s_cvf_out_sof),
         .out_eol(s_cvf_out_eol),
         .out_data(s_cvf_out_data)
@@ -341,14 +240,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(48)) s_up_in (
         .clock(aclk),
-        .reset_n(s_up_in_reset_n),
-        .in_valid(s_up_in_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(up_valid),
         .in_ready(s_up_in_in_ready),
-        .in_sof(s_up_in_in_sof),
-        .in_eol(s_up_in_in_eol),
-        .in_data(s_up_in_in_data),
+        .in_sof(up_sof),
+        .in_eol(1'b0),
+        .in_data(up_sample),
         .out_valid(s_up_in_out_valid),
-        .out_ready(s_up_in_out_ready),
+        .out_ready(up_ready),
         .out_sof(s_up_in_out_sof),
         .out_eol(s_up_in_out_eol),
         .out_data(s_up_in_out_data)
@@ -356,14 +255,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(16)) s_upsample (
         .clock(aclk),
-        .reset_n(s_upsample_reset_n),
+        .reset_n(resetn_q_q),
         .in_valid(s_upsample_in_valid),
         .in_ready(s_upsample_in_ready),
         .in_sof(s_upsample_in_sof),
         .in_eol(s_upsample_in_eol),
         .in_data(s_upsample_in_data),
         .out_valid(s_upsample_out_valid),
-        .out_ready(s_upsample_out_ready),
+        .out_ready(lrcheck_in_ready),
         .out_sof(s_upsample_out_sof),
         .out_eol(s_upsample_out_eol),
         .out_data(s_upsample_out_data)
@@ -371,14 +270,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(8)) s_lrcheck (
         .clock(aclk),
-        .reset_n(s_lrcheck_reset_n),
-        .in_valid(s_lrcheck_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(lrcheck_out_valid),
         .in_ready(s_lrcheck_in_ready),
-        .in_sof(s_lrcheck_in_sof),
-        .in_eol(s_lrcheck_in_eol),
-        .in_data(s_lrcheck_in_data),
+        .in_sof(lrcheck_out_sof),
+        .in_eol(lrcheck_out_eol),
+        .in_data(lrcheck_out_data),
         .out_valid(s_lrcheck_out_valid),
-        .out_ready(s_lrcheck_out_ready),
+        .out_ready(median_in_ready),
         .out_sof(s_lrcheck_out_sof),
         .out_eol(s_lrcheck_out_eol),
         .out_data(s_lrcheck_out_data)
@@ -386,14 +285,14 @@ module core32 (
 
     core32_register_slice #(.IN_DATA_W(8)) s_out (
         .clock(aclk),
-        .reset_n(s_out_reset_n),
-        .in_valid(s_out_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(median_out_valid),
         .in_ready(s_out_in_ready),
-        .in_sof(s_out_in_sof),
-        .in_eol(s_out_in_eol),
-        .in_data(s_out_in_data),
+        .in_sof(median_out_sof),
+        .in_eol(median_out_eol),
+        .in_data(median_out_data),
         .out_valid(s_out_out_valid),
-        .out_ready(s_out_out_ready),
+        .out_ready(m_axis_video_tready),
         .out_sof(s_out_out_sof),
         .out_eol(s_out_out_eol),
         .out_data(s_out_out_data)
@@ -401,14 +300,14 @@ module core32 (
 
     core32_frame_sync sync (
         .clock(aclk),
-        .reset_n(sync_reset_n),
-        .s_tvalid(sync_s_tvalid),
+        .reset_n(resetn_q_q),
+        .s_tvalid(s_in_out_valid),
         .s_tready(sync_s_tready),
-        .s_tdata(sync_s_tdata),
-        .s_tuser(sync_s_tuser),
-        .s_tlast(sync_s_tlast),
+        .s_tdata(s_in_out_data),
+        .s_tuser(s_in_out_sof),
+        .s_tlast(s_in_out_eol),
         .out_valid(sync_out_valid),
-        .out_ready(sync_out_ready),
+        .out_ready(s_sync_in_ready),
         .out_sof(sync_out_sof),
         .out_data(sync_out_data),
         .tlast_errors(sync_tlast_errors)
@@ -416,11 +315,11 @@ module core32 (
 
     core32_vertical_dwt dwt (
         .clock(aclk),
-        .reset_n(dwt_reset_n),
-        .in_valid(dwt_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_sync_out_valid),
         .in_ready(dwt_in_ready),
-        .in_sof(dwt_in_sof),
-        .in_data(dwt_in_data),
+        .in_sof(s_sync_out_sof),
+        .in_data(s_sync_out_data),
         .out_valid(dwt_out_valid),
         .out_ready(dwt_out_ready),
         .out_sof(dwt_out_sof),
@@ -431,26 +330,26 @@ module core32 (
 
     core32_stream_fifo pacer_0 (
         .clock(aclk),
-        .reset_n(pacer_0_reset_n),
-        .in_valid(pacer_0_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(dwt_out_valid),
         .in_ready(pacer_0_in_ready),
-        .in_sof(pacer_0_in_sof),
-        .in_data(pacer_0_in_data),
+        .in_sof(dwt_out_sof),
+        .in_data(dwt_out_data),
         .out_valid(pacer_0_out_valid),
-        .out_ready(pacer_0_out_ready),
+        .out_ready(s_dwt_in_ready),
         .out_sof(pacer_0_out_sof),
         .out_data(pacer_0_out_data)
     );
 
     core32_grey_grad grey_grad (
         .clock(aclk),
-        .reset_n(grey_grad_reset_n),
-        .in_valid(grey_grad_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_dwt_out_valid),
         .in_ready(grey_grad_in_ready),
-        .in_sof(grey_grad_in_sof),
-        .in_data(grey_grad_in_data),
+        .in_sof(s_dwt_out_sof),
+        .in_data(s_dwt_out_data),
         .out_valid(grey_grad_out_valid),
-        .out_ready(grey_grad_out_ready),
+        .out_ready(s_grey_grad_in_ready),
         .out_sof(grey_grad_out_sof),
         .out_eol(grey_grad_out_eol),
         .out_data(grey_grad_out_data)
@@ -458,13 +357,13 @@ module core32 (
 
     core32_cost_volume cvc (
         .clock(aclk),
-        .reset_n(cvc_reset_n),
-        .in_valid(cvc_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_grey_grad_out_valid),
         .in_ready(cvc_in_ready),
-        .in_sof(cvc_in_sof),
-        .in_data(cvc_in_data),
+        .in_sof(s_grey_grad_out_sof),
+        .in_data(s_grey_grad_out_data),
         .out_valid(cvc_out_valid),
-        .out_ready(cvc_out_ready),
+        .out_ready(s_cvc_in_ready),
         .out_sof(cvc_out_sof),
         .out_eol(cvc_out_eol),
         .out_data(cvc_out_data),
@@ -473,14 +372,14 @@ module core32 (
 
     core32_cost_volume_filter cvf (
         .clock(aclk),
-        .reset_n(cvf_reset_n),
-        .in_valid(cvf_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_cvc_out_valid),
         .in_ready(cvf_in_ready),
-        .in_sof(cvf_in_sof),
+        .in_sof(s_cvc_out_sof),
         .in_i(cvf_in_i),
         .in_cost(cvf_in_cost),
         .out_valid(cvf_out_valid),
-        .out_ready(cvf_out_ready),
+        .out_ready(s_cvf_in_ready),
         .out_sof(cvf_out_sof),
         .out_eol(cvf_out_eol),
         .out_q(cvf_out_q)
@@ -493,13 +392,13 @@ module core32 (
 
     core32_winner_take_all wta (
         .clock(aclk),
-        .reset_n(wta_reset_n),
-        .in_valid(wta_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_cvf_out_valid),
         .in_ready(wta_in_ready),
-        .in_sof(wta_in_sof),
-        .in_data(wta_in_data),
+        .in_sof(s_cvf_out_sof),
+        .in_data(s_cvf_out_data),
         .out_valid(wta_out_valid),
-        .out_ready(wta_out_ready),
+        .out_ready(s_up_in_in_ready),
         .out_sof(wta_out_sof),
         .out_eol(wta_out_eol),
         .out_data(wta_out_data)
@@ -507,13 +406,13 @@ module core32 (
 
     core32_upsample_average upsample_0 (
         .clock(aclk),
-        .reset_n(upsample_0_reset_n),
-        .in_valid(upsample_0_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_up_in_out_valid),
         .in_ready(upsample_0_in_ready),
-        .in_sof(upsample_0_in_sof),
-        .in_data(upsample_0_in_data),
+        .in_sof(s_up_in_out_sof),
+        .in_data(up_slice_pair),
         .out_valid(upsample_0_out_valid),
-        .out_ready(upsample_0_out_ready),
+        .out_ready(s_upsample_in_ready),
         .out_sof(upsample_0_out_sof),
         .out_eol(upsample_0_out_eol),
         .out_data(upsample_0_out_data)
@@ -521,13 +420,13 @@ module core32 (
 
     core32_lr_check_fill lrcheck (
         .clock(aclk),
-        .reset_n(lrcheck_reset_n),
-        .in_valid(lrcheck_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_upsample_out_valid),
         .in_ready(lrcheck_in_ready),
-        .in_sof(lrcheck_in_sof),
-        .in_data(lrcheck_in_data),
+        .in_sof(s_upsample_out_sof),
+        .in_data(s_upsample_out_data),
         .out_valid(lrcheck_out_valid),
-        .out_ready(lrcheck_out_ready),
+        .out_ready(s_lrcheck_in_ready),
         .out_sof(lrcheck_out_sof),
         .out_eol(lrcheck_out_eol),
         .out_data(lrcheck_out_data)
@@ -535,13 +434,13 @@ module core32 (
 
     core32_median3 median (
         .clock(aclk),
-        .reset_n(median_reset_n),
-        .in_valid(median_in_valid),
+        .reset_n(resetn_q_q),
+        .in_valid(s_lrcheck_out_valid),
         .in_ready(median_in_ready),
-        .in_sof(median_in_sof),
-        .in_data(median_in_data),
+        .in_sof(s_lrcheck_out_sof),
+        .in_data(s_lrcheck_out_data),
         .out_valid(median_out_valid),
-        .out_ready(median_out_ready),
+        .out_ready(s_out_in_ready),
         .out_sof(median_out_sof),
         .out_eol(median_out_eol),
         .out_data(median_out_data)
@@ -557,122 +456,41 @@ module core32 (
 
     always @(*) begin
         resetn_q_d = aresetn;
-        sync_reset_n = resetn_q_q;
-        dwt_reset_n = resetn_q_q;
-        grey_grad_reset_n = resetn_q_q;
-        cvc_reset_n = resetn_q_q;
-        cvf_reset_n = resetn_q_q;
-        wta_reset_n = resetn_q_q;
-        lrcheck_reset_n = resetn_q_q;
-        median_reset_n = resetn_q_q;
-        s_in_reset_n = resetn_q_q;
-        s_sync_reset_n = resetn_q_q;
-        s_dwt_reset_n = resetn_q_q;
-        s_grey_grad_reset_n = resetn_q_q;
-        s_cvc_reset_n = resetn_q_q;
-        s_cvf_reset_n = resetn_q_q;
-        s_up_in_reset_n = resetn_q_q;
-        s_upsample_reset_n = resetn_q_q;
-        s_lrcheck_reset_n = resetn_q_q;
-        s_out_reset_n = resetn_q_q;
-        upsample_0_reset_n = resetn_q_q;
-        s_in_in_valid = s_axis_video_tvalid;
-        s_in_in_data = s_axis_video_tdata;
-        s_in_in_sof = s_axis_video_tuser;
-        s_in_in_eol = s_axis_video_tlast;
         s_axis_video_tready = s_in_in_ready & resetn_q_q;
-        sync_s_tvalid = s_in_out_valid;
-        sync_s_tdata = s_in_out_data;
-        sync_s_tuser = s_in_out_sof;
-        sync_s_tlast = s_in_out_eol;
-        s_in_out_ready = sync_s_tready;
         framing_errors = sync_tlast_errors;
-        s_sync_in_valid = sync_out_valid;
-        s_sync_in_sof = sync_out_sof;
-        s_sync_in_eol = 1'b0;
-        s_sync_in_data = sync_out_data;
-        sync_out_ready = s_sync_in_ready;
-        dwt_in_valid = s_sync_out_valid;
-        dwt_in_sof = s_sync_out_sof;
-        dwt_in_data = s_sync_out_data;
-        s_sync_out_ready = dwt_in_ready;
         s_dwt_in_valid = dwt_out_valid;
         s_dwt_in_sof = dwt_out_sof;
         s_dwt_in_eol = dwt_out_eol;
         s_dwt_in_data = dwt_out_data;
         dwt_out_ready = s_dwt_in_ready;
         side_greys = 32'd0;
-        pacer_0_reset_n = resetn_q_q;
-        pacer_0_in_valid = dwt_out_valid;
-        pacer_0_in_sof = dwt_out_sof;
-        pacer_0_in_data = dwt_out_data;
         dwt_out_ready = pacer_0_in_ready;
         s_dwt_in_valid = pacer_0_out_valid;
         s_dwt_in_sof = pacer_0_out_sof;
         s_dwt_in_eol = 1'b0;
         s_dwt_in_data = pacer_0_out_data;
-        pacer_0_out_ready = s_dwt_in_ready;
-        grey_grad_in_valid = s_dwt_out_valid;
-        grey_grad_in_sof = s_dwt_out_sof;
-        grey_grad_in_data = s_dwt_out_data;
-        s_dwt_out_ready = grey_grad_in_ready;
-        s_grey_grad_in_valid = grey_grad_out_valid;
-        s_grey_grad_in_sof = grey_grad_out_sof;
-        s_grey_grad_in_eol = grey_grad_out_eol;
-        s_grey_grad_in_data = grey_grad_out_data;
-        grey_grad_out_ready = s_grey_grad_in_ready;
-        cvc_in_valid = s_grey_grad_out_valid;
-        cvc_in_sof = s_grey_grad_out_sof;
-        cvc_in_data = s_grey_grad_out_data;
-        s_grey_grad_out_ready = cvc_in_ready;
         cost_pack_parts[0 +: 8] = cvc_out_guide;
         for (d = 0; d < 32; d = d + 1) begin
             cost_pack_parts[d * 8 + 8 +: 8] = cvc_out_data[d * 8 +: 8];
         end
-        s_cvc_in_valid = cvc_out_valid;
-        s_cvc_in_sof = cvc_out_sof;
-        s_cvc_in_eol = cvc_out_eol;
-        s_cvc_in_data = cost_pack_y;
-        cvc_out_ready = s_cvc_in_ready;
-        cvf_in_valid = s_cvc_out_valid;
-        cvf_in_sof = s_cvc_out_sof;
         cvf_in_i = s_cvc_out_data[7:0];
         for (d = 0; d < 32; d = d + 1) begin
             cvf_in_cost[d * 8 +: 8] = s_cvc_out_data[d * 8 + 8 +: 8];
         end
-        s_cvc_out_ready = cvf_in_ready;
-        s_cvf_in_valid = cvf_out_valid;
-        s_cvf_in_sof = cvf_out_sof;
-        s_cvf_in_eol = cvf_out_eol;
-        s_cvf_in_data = q_pack_y;
-        cvf_out_ready = s_cvf_in_ready;
-        wta_in_valid = s_cvf_out_valid;
-        wta_in_sof = s_cvf_out_sof;
-        wta_in_data = s_cvf_out_data;
-        s_cvf_out_ready = wta_in_ready;
         up_valid = wta_out_valid;
         up_sof = wta_out_sof;
         up_pair = wta_out_data;
         up_greys = 32'd0;
-        wta_out_ready = s_up_in_in_ready;
         up_sample[7:0] = up_pair[7:0];
         up_sample[15:8] = up_pair[15:8];
         up_sample[23:16] = up_greys[7:0];
         up_sample[31:24] = up_greys[15:8];
         up_sample[39:32] = up_greys[23:16];
         up_sample[47:40] = up_greys[31:24];
-        s_up_in_in_valid = up_valid;
-        s_up_in_in_sof = up_sof;
-        s_up_in_in_eol = 1'b0;
-        s_up_in_in_data = up_sample;
         up_ready = 1'b0;
         up_ready = upsample_0_in_ready;
-        s_up_in_out_ready = up_ready;
         up_slice_pair[7:0] = s_up_in_out_data[7:0];
         up_slice_pair[15:8] = s_up_in_out_data[15:8];
-        upsample_0_in_valid = s_up_in_out_valid;
-        upsample_0_in_sof = s_up_in_out_sof;
-        upsample_0_in_data = up_slice_pair;
         s_upsample_in_valid = 1'b0;
         s_upsample_in_sof = 1'b0;
         s_upsample_in_eol = 1'b0;
@@ -681,30 +499,10 @@ module core32 (
         s_upsample_in_sof = upsample_0_out_sof;
         s_upsample_in_eol = upsample_0_out_eol;
         s_upsample_in_data = upsample_0_out_data;
-        upsample_0_out_ready = s_upsample_in_ready;
-        lrcheck_in_valid = s_upsample_out_valid;
-        lrcheck_in_sof = s_upsample_out_sof;
-        lrcheck_in_data = s_upsample_out_data;
-        s_upsample_out_ready = lrcheck_in_ready;
-        s_lrcheck_in_valid = lrcheck_out_valid;
-        s_lrcheck_in_sof = lrcheck_out_sof;
-        s_lrcheck_in_eol = lrcheck_out_eol;
-        s_lrcheck_in_data = lrcheck_out_data;
-        lrcheck_out_ready = s_lrcheck_in_ready;
-        median_in_valid = s_lrcheck_out_valid;
-        median_in_sof = s_lrcheck_out_sof;
-        median_in_data = s_lrcheck_out_data;
-        s_lrcheck_out_ready = median_in_ready;
-        s_out_in_valid = median_out_valid;
-        s_out_in_sof = median_out_sof;
-        s_out_in_eol = median_out_eol;
-        s_out_in_data = median_out_data;
-        median_out_ready = s_out_in_ready;
         m_axis_video_tvalid = s_out_out_valid;
         m_axis_video_tdata = s_out_out_data;
         m_axis_video_tuser = s_out_out_sof;
         m_axis_video_tlast = s_out_out_eol;
-        s_out_out_ready = m_axis_video_tready;
     end
 
     // Values nothing reads, collected so that verilator -Wall stays quiet

@@ -167,46 +167,27 @@ module core32_cost_volume_filter (
     reg [24:0] ko_q;
     reg [24:0] ko_g_d;
     reg [24:0] ko_g_q;
-    reg history_read_ce;
     reg history_a_enable;
     reg history_a_write;
     reg [15:0] history_a_address;
     wire [543:0] history_a_rd;
     reg history_b_enable;
-    reg history_b_write;
     reg [15:0] history_b_address;
     wire [543:0] history_b_rd;
     reg colsums_write_enable;
-    reg [15:0] colsums_write_address;
-    reg colsums_read_enable;
-    reg [15:0] colsums_read_address;
     wire [543:0] colsums_rd;
     wire [543:0] colsums_rd_hi;
     wire colsums_rd_bank;
     reg centre1_write_enable;
     reg [15:0] centre1_write_address;
     reg [31:0] centre1_wd_0;
-    reg centre1_read_enable;
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
     wire [511:0] col_p_write;
     wire [511:0] col_sum_write;
     wire [639:0] col_column;
-    reg col_g_en;
-    reg col_g_hi;
-    reg [7:0] col_g_cost_lo;
-    reg [7:0] col_g_cost_hi;
     wire [31:0] col_g_p_write;
-    reg col_g_virt;
-    reg [31:0] col_g_p_last;
-    reg [31:0] col_g_p_leaving;
-    reg signed [24:0] col_g_k_new;
-    reg signed [24:0] col_g_k_old;
-    reg [31:0] col_g_sum_read;
-    reg [31:0] col_g_sum_read_hi;
-    reg col_g_sum_bank;
-    reg col_g_row0;
     wire [31:0] col_g_sum_write;
     wire [39:0] col_g_column;
     reg [11:0] be_d;
@@ -221,17 +202,12 @@ module core32_cost_volume_filter (
     reg sofb_q;
     reg [7:0] ib_d;
     reg [7:0] ib_q;
-    reg b_centre_shift;
-    reg [7:0] b_centre_d;
     wire [7:0] b_centre_q;
     wire [639:0] row1_q;
-    reg row1_g_reset_n;
-    reg row1_g_take;
     reg row1_g_replay;
     reg row1_g_capture;
     reg row1_g_restart;
     reg row1_g_first;
-    reg [39:0] row1_g_d;
     wire [39:0] row1_g_q;
     reg [15:0] x2_d;
     reg [15:0] x2_q;
@@ -261,11 +237,7 @@ module core32_cost_volume_filter (
     reg [15:0] rbc_q [0:22];
     reg [15:0] wbc_d [0:22];
     reg [15:0] wbc_q [0:22];
-    reg c_late_shift;
-    reg [7:0] c_late_d;
     wire [7:0] c_late_q;
-    reg guidance_en;
-    reg [39:0] guidance_window;
     wire signed [15:0] guidance_nsi;
     wire guidance_big;
     wire signed [17:0] guidance_onehot;
@@ -286,7 +258,6 @@ module core32_cost_volume_filter (
     reg centre2_write_enable;
     reg [15:0] centre2_write_address;
     reg [31:0] centre2_wd_0;
-    reg centre2_read_enable;
     reg [15:0] centre2_read_address;
     wire [31:0] centre2_rd_0;
     wire centre2_rd_bank;
@@ -306,7 +277,6 @@ module core32_cost_volume_filter (
     reg phd_q;
     reg [7:0] id_d;
     reg [7:0] id_q;
-    reg d_centre_shift;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
     wire [383:0] row2_a_q;
@@ -329,14 +299,14 @@ module core32_cost_volume_filter (
 
     core32_lane_ram_tdp history (
         .clock(clock),
-        .read_ce(history_read_ce),
+        .read_ce(en_a),
         .wd({col_g_p_write, col_p_write}),
         .a_enable(history_a_enable),
         .a_write(history_a_write),
         .a_address(history_a_address),
         .a_rd(history_a_rd),
         .b_enable(history_b_enable),
-        .b_write(history_b_write),
+        .b_write(live),
         .b_address(history_b_address),
         .b_rd(history_b_rd)
     );
@@ -344,10 +314,10 @@ module core32_cost_volume_filter (
     core32_lane_ram_sdp colsums (
         .clock(clock),
         .write_enable(colsums_write_enable),
-        .write_address(colsums_write_address),
+        .write_address(xaa_q[5]),
         .wd({col_g_sum_write, col_sum_write}),
-        .read_enable(colsums_read_enable),
-        .read_address(colsums_read_address),
+        .read_enable(en_a),
+        .read_address(xaa_q[1]),
         .rd(colsums_rd),
         .rd_hi(colsums_rd_hi),
         .rd_bank(colsums_rd_bank)
@@ -358,7 +328,7 @@ module core32_cost_volume_filter (
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
         .wd(centre1_wd_0),
-        .read_enable(centre1_read_enable),
+        .read_enable(issue),
         .read_address(centre1_read_address),
         .rd(centre1_rd_0),
         .rd_bank(centre1_rd_bank)
@@ -406,28 +376,28 @@ module core32_cost_volume_filter (
         .SHARED(0)
     ) col_g (
         .clock(clock),
-        .en(col_g_en),
-        .hi(col_g_hi),
-        .cost_lo(col_g_cost_lo),
-        .cost_hi(col_g_cost_hi),
+        .en(en_a),
+        .hi(1'b0),
+        .cost_lo(in_i),
+        .cost_hi(8'd0),
         .p_write(col_g_p_write),
-        .virt(col_g_virt),
-        .p_last(col_g_p_last),
-        .p_leaving(col_g_p_leaving),
-        .k_new(col_g_k_new),
-        .k_old(col_g_k_old),
-        .sum_read(col_g_sum_read),
-        .sum_read_hi(col_g_sum_read_hi),
-        .sum_bank(col_g_sum_bank),
-        .row0(col_g_row0),
+        .virt(virta_q[1]),
+        .p_last(history_b_rd[512 +: 32]),
+        .p_leaving(history_a_rd[512 +: 32]),
+        .k_new(k_new_g),
+        .k_old(ko_g_q),
+        .sum_read(colsums_rd[512 +: 32]),
+        .sum_read_hi(colsums_rd_hi[512 +: 32]),
+        .sum_bank(colsums_rd_bank),
+        .row0(row0a_q[2]),
         .sum_write(col_g_sum_write),
         .column(col_g_column)
     );
 
     core32_delay_line #(.D_W(8), .DEPTH(6)) b_centre (
         .clock(clock),
-        .shift(b_centre_shift),
-        .d(b_centre_d),
+        .shift(fire_b),
+        .d(ia_q[5]),
         .q(b_centre_q)
     );
 
@@ -449,27 +419,27 @@ module core32_cost_volume_filter (
 
     core32_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
         .clock(clock),
-        .reset_n(row1_g_reset_n),
-        .take(row1_g_take),
+        .reset_n(reset_n),
+        .take(fire_b),
         .replay(row1_g_replay),
         .capture(row1_g_capture),
         .restart(row1_g_restart),
         .first(row1_g_first),
-        .d(row1_g_d),
+        .d(col_g_column),
         .q(row1_g_q)
     );
 
     core32_delay_line #(.D_W(8), .DEPTH(22)) c_late (
         .clock(clock),
-        .shift(c_late_shift),
-        .d(c_late_d),
+        .shift(en_c),
+        .d(ib_q),
         .q(c_late_q)
     );
 
     core32_guidance_unit guidance (
         .clock(clock),
-        .en(guidance_en),
-        .window(guidance_window),
+        .en(en_c),
+        .window(row1_g_q),
         .nsi(guidance_nsi),
         .big(guidance_big),
         .onehot(guidance_onehot),
@@ -546,7 +516,7 @@ module core32_cost_volume_filter (
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
         .wd(centre2_wd_0),
-        .read_enable(centre2_read_enable),
+        .read_enable(en_c),
         .read_address(centre2_read_address),
         .rd(centre2_rd_0),
         .rd_bank(centre2_rd_bank)
@@ -554,7 +524,7 @@ module core32_cost_volume_filter (
 
     core32_delay_line #(.D_W(8), .DEPTH(6)) d_centre (
         .clock(clock),
-        .shift(d_centre_shift),
+        .shift(fire_d),
         .d(d_centre_d),
         .q(d_centre_q)
     );
@@ -705,7 +675,6 @@ module core32_cost_volume_filter (
         eold_d = eold_q;
         phd_d = phd_q;
         id_d = id_q;
-        row1_g_reset_n = reset_n;
         va_d = va_q;
         row0a_d = row0a_q;
         virta_d = virta_q;
@@ -758,7 +727,6 @@ module core32_cost_volume_filter (
         b_replay = ((be_q >= 12'd1) && (be_q <= e_rx)) || (be_q >= e_right);
         b_consume = fire_b && (((~b_replay) && (~((bph_q == last_ph) && ((be_q == 12'd0) || (be_q == e_right_live))))) || ((b_replay && (bph_q == last_ph)) && ((be_q == e_rx) || (be_q == e_last))));
         en_a = ((~va_q[5]) || (~outa_q[5])) || b_consume;
-        history_read_ce = en_a;
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -805,7 +773,6 @@ module core32_cost_volume_filter (
             history_a_address = 16'd0;
         end
         history_b_enable = issue && ((live && (cy <= two_ry)) || virt);
-        history_b_write = live;
         history_b_address = hist_new;
         if (virt) begin
             history_b_address = hist_last;
@@ -819,7 +786,6 @@ module core32_cost_volume_filter (
             centre1_write_address = 16'd0;
         end
         centre1_wd_0 = {24'd0, in_i};
-        centre1_read_enable = issue;
         centre1_read_address = c_cr + cxa;
         g_last = 8'd0;
         g_old = 8'd0;
@@ -857,23 +823,7 @@ module core32_cost_volume_filter (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        col_g_en = en_a;
-        col_g_hi = 1'b0;
-        col_g_cost_lo = in_i;
-        col_g_cost_hi = 8'd0;
-        col_g_virt = virta_q[1];
-        col_g_k_new = $signed(k_new_g);
-        col_g_k_old = $signed(ko_g_q);
-        col_g_row0 = row0a_q[2];
-        col_g_sum_bank = colsums_rd_bank;
-        col_g_p_last = history_b_rd[512 +: 32];
-        col_g_p_leaving = history_a_rd[512 +: 32];
-        col_g_sum_read = colsums_rd[512 +: 32];
-        col_g_sum_read_hi = colsums_rd_hi[512 +: 32];
-        colsums_read_enable = en_a;
-        colsums_read_address = xaa_q[1];
         colsums_write_enable = (en_a && va_q[5]) && (~repa_q[5]);
-        colsums_write_address = xaa_q[5];
         if (issue) begin
             aph_d = (~cph) && shared;
             axa_d = cxa + 16'd1;
@@ -959,14 +909,10 @@ module core32_cost_volume_filter (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
-        row1_g_take = fire_b;
         row1_g_replay = b_replay && (~bph_q);
         row1_g_capture = (fire_b && (~bph_q)) && (~b_replay);
         row1_g_restart = be_q == e_last;
         row1_g_first = be_q == e_first_out;
-        row1_g_d = col_g_column;
-        b_centre_shift = fire_b;
-        b_centre_d = ia_q[5];
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (bph_q == last_ph) begin
@@ -990,8 +936,6 @@ module core32_cost_volume_filter (
             cx2 = 16'd0;
             cy2 = 12'd0;
         end
-        guidance_en = en_c;
-        guidance_window = row1_g_q;
         col2_ram_read_enable[0] = en_c;
         col2_ram_read_address[0 +: 16] = xac_q[15];
         col2_ram_write_enable[0] = 1'b0;
@@ -1022,12 +966,9 @@ module core32_cost_volume_filter (
         col2_ram_write_enable[5] = 1'b0;
         col2_ram_write_enable[5] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_5));
         col2_ram_write_address[80 +: 16] = xac_q[22];
-        c_late_shift = en_c;
-        c_late_d = ib_q;
         centre2_wd_0 = {24'd0, c_late_q};
         centre2_write_enable = 1'b0;
         centre2_write_address = 16'd0;
-        centre2_read_enable = en_c;
         centre2_read_address = 16'd0;
         centre2_write_enable = en_c && vc_q[21];
         centre2_write_address = wbc_q[21] + xac_q[21];
@@ -1101,7 +1042,6 @@ module core32_cost_volume_filter (
                 end
             end
         end
-        d_centre_shift = fire_d;
         d_centre_d = centre2_rd_0[7:0];
         if (fire_d) begin
             dph_d = (~dph_q) && shared;

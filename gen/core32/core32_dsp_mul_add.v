@@ -23,9 +23,9 @@ module core32_dsp_mul_add #(
     // arrives with the product, two cycles after a and b), 0 adds nothing.
     reg signed [A_W-1:0] a_q;
     reg signed [B_W-1:0] b_q;
-    // The product, sign-extended to P bits by the assignment's width.
-    reg signed [P_W-1:0] m_q;
-    wire signed [P_W-1:0] c_ext = {{(P_W-C_W+1){c[C_W-1]}}, c[C_W-2:0]};
+    reg signed [A_W+B_W-1:0] m_q;
+    wire signed [P_W-1:0] c_ext;
+    wire signed [P_W-1:0] m_ext;
     wire signed [P_W-1:0] c_add;
 
     generate
@@ -58,13 +58,23 @@ module core32_dsp_mul_add #(
             assign c_add = {P_W{1'b0}};
             wire unused_ok = &{1'b0, c_ext, 1'b0};
         end
+        if (P_W > C_W) begin : c_sign
+            assign c_ext = {{(P_W-C_W+1){c[C_W-1]}}, c[C_W-2:0]};
+        end else begin : c_full
+            assign c_ext = c;
+        end
+        if (P_W > A_W+B_W) begin : m_sign
+            assign m_ext = {{(P_W-A_W-B_W+1){m_q[A_W+B_W-1]}}, m_q[A_W+B_W-2:0]};
+        end else begin : m_full
+            assign m_ext = m_q;
+        end
     endgenerate
 
     always @(posedge clock) begin
         if (enable) begin
             b_q <= b;
             m_q <= a_q * b_q;
-            p <= c_add + m_q;
+            p <= c_add + m_ext;
         end
     end
 endmodule

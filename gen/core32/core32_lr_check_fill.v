@@ -61,10 +61,7 @@ module core32_lr_check_fill (
     reg [12:0] y1_q;
     reg [1:0] s1_d;
     reg [1:0] s1_q;
-    reg dram_write_enable;
-    reg [12:0] dram_write_address;
     reg [7:0] dram_write_data;
-    reg dram_read_enable;
     reg [12:0] dram_read_address;
     wire [7:0] dram_read_data;
     reg vb_d;
@@ -184,19 +181,16 @@ module core32_lr_check_fill (
     reg ring0_write_enable;
     reg [12:0] ring0_write_address;
     reg [8:0] ring0_write_data;
-    reg ring0_read_enable;
     reg [12:0] ring0_read_address;
     wire [8:0] ring0_read_data;
     reg ring1_write_enable;
     reg [12:0] ring1_write_address;
     reg [8:0] ring1_write_data;
-    reg ring1_read_enable;
     reg [12:0] ring1_read_address;
     wire [8:0] ring1_read_data;
     reg ring2_write_enable;
     reg [12:0] ring2_write_address;
     reg [8:0] ring2_write_data;
-    reg ring2_read_enable;
     reg [12:0] ring2_read_address;
     wire [8:0] ring2_read_data;
 
@@ -208,10 +202,10 @@ module core32_lr_check_fill (
         .MEM_DEPTH(1280)
     ) dram (
         .clock(clock),
-        .write_enable(dram_write_enable),
-        .write_address(dram_write_address),
+        .write_enable(fire),
+        .write_address(cx1),
         .write_data(dram_write_data),
-        .read_enable(dram_read_enable),
+        .read_enable(en),
         .read_address(dram_read_address),
         .read_data(dram_read_data)
     );
@@ -227,7 +221,7 @@ module core32_lr_check_fill (
         .write_enable(ring0_write_enable),
         .write_address(ring0_write_address),
         .write_data(ring0_write_data),
-        .read_enable(ring0_read_enable),
+        .read_enable(en),
         .read_address(ring0_read_address),
         .read_data(ring0_read_data)
     );
@@ -243,7 +237,7 @@ module core32_lr_check_fill (
         .write_enable(ring1_write_enable),
         .write_address(ring1_write_address),
         .write_data(ring1_write_data),
-        .read_enable(ring1_read_enable),
+        .read_enable(en),
         .read_address(ring1_read_address),
         .read_data(ring1_read_data)
     );
@@ -259,7 +253,7 @@ module core32_lr_check_fill (
         .write_enable(ring2_write_enable),
         .write_address(ring2_write_address),
         .write_data(ring2_write_data),
-        .read_enable(ring2_read_enable),
+        .read_enable(en),
         .read_address(ring2_read_address),
         .read_data(ring2_read_data)
     );
@@ -416,11 +410,8 @@ module core32_lr_check_fill (
                 s1_d = cs1;
             end
         end
-        dram_write_enable = fire;
-        dram_write_address = cx1;
         dram_write_data = in_data[15:8];
         dl13 = {5'd0, dlb_q};
-        dram_read_enable = en;
         dram_read_address = xb_q - dl13;
         d9 = {1'b0, dlc_q};
         r9 = {1'b0, dram_read_data};
@@ -534,9 +525,6 @@ module core32_lr_check_fill (
             ring2_write_address = xd_q;
             ring2_write_data = {1'b0, fill};
         end
-        ring0_read_enable = en;
-        ring1_read_enable = en;
-        ring2_read_enable = en;
         ring0_read_address = x3_q;
         if (step2 && (s2_q == 2'd0)) begin
             ring0_read_address = x2_q;

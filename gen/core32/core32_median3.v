@@ -143,16 +143,8 @@ module core32_median3 (
     reg [7:0] od_d;
     reg [7:0] od_q;
     reg line0_write_enable;
-    reg [12:0] line0_write_address;
-    reg [7:0] line0_write_data;
-    reg line0_read_enable;
-    reg [12:0] line0_read_address;
     wire [7:0] line0_read_data;
     reg line1_write_enable;
-    reg [12:0] line1_write_address;
-    reg [7:0] line1_write_data;
-    reg line1_read_enable;
-    reg [12:0] line1_read_address;
     wire [7:0] line1_read_data;
 
     core32_ram_sdp #(
@@ -164,10 +156,10 @@ module core32_median3 (
     ) line0 (
         .clock(clock),
         .write_enable(line0_write_enable),
-        .write_address(line0_write_address),
-        .write_data(line0_write_data),
-        .read_enable(line0_read_enable),
-        .read_address(line0_read_address),
+        .write_address(cx),
+        .write_data(in_data),
+        .read_enable(en),
+        .read_address(cx),
         .read_data(line0_read_data)
     );
 
@@ -180,10 +172,10 @@ module core32_median3 (
     ) line1 (
         .clock(clock),
         .write_enable(line1_write_enable),
-        .write_address(line1_write_address),
-        .write_data(line1_write_data),
-        .read_enable(line1_read_enable),
-        .read_address(line1_read_address),
+        .write_address(cx),
+        .write_data(in_data),
+        .read_enable(en),
+        .read_address(cx),
         .read_data(line1_read_data)
     );
 
@@ -299,14 +291,6 @@ module core32_median3 (
         bank = cy[0];
         line0_write_enable = fire && (~bank);
         line1_write_enable = fire && bank;
-        line0_write_address = cx;
-        line1_write_address = cx;
-        line0_write_data = in_data;
-        line1_write_data = in_data;
-        line0_read_enable = en;
-        line1_read_enable = en;
-        line0_read_address = cx;
-        line1_read_address = cx;
         if (step) begin
             if (cy == rows_plus_1) begin
                 x_d = 13'd0;

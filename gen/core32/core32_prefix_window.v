@@ -29,16 +29,14 @@ module core32_prefix_window #(
     reg [D_W-1:0] r0_q;
     reg [D_W-1:0] out_d;
     reg [D_W-1:0] out_q;
-    reg back_shift;
-    reg [D_W-1:0] back_d;
     wire [D_W-1:0] back_q;
     integer k;
     integer i;
 
     core32_delay_line #(.D_W(D_W), .DEPTH(14)) back (
         .clock(clock),
-        .shift(back_shift),
-        .d(back_d),
+        .shift(take),
+        .d(sum),
         .q(back_q)
     );
 
@@ -62,8 +60,6 @@ module core32_prefix_window #(
         end
         sum = {D_W{1'b0}};
         sum = (prefix_q[1] + v) & mask;
-        back_shift = take;
-        back_d = sum;
         sub = back_q;
         if (first) begin
             sub = {D_W{1'b0}};

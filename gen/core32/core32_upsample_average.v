@@ -23,10 +23,7 @@ module core32_upsample_average (
     reg [15:0] b;
     reg [8:0] sum_l;
     reg [8:0] sum_r;
-    reg ctrl_reset_n;
     reg ctrl_en;
-    reg ctrl_in_valid;
-    reg ctrl_in_sof;
     wire ctrl_in_ready;
     wire ctrl_we0;
     wire ctrl_we1;
@@ -39,23 +36,8 @@ module core32_upsample_average (
     wire [1:0] ctrl_sb;
     wire ctrl_sof;
     wire ctrl_eol;
-    reg ring0_write_enable;
-    reg [12:0] ring0_write_address;
-    reg [15:0] ring0_write_data;
-    reg ring0_read_enable;
-    reg [12:0] ring0_read_address;
     wire [15:0] ring0_read_data;
-    reg ring1_write_enable;
-    reg [12:0] ring1_write_address;
-    reg [15:0] ring1_write_data;
-    reg ring1_read_enable;
-    reg [12:0] ring1_read_address;
     wire [15:0] ring1_read_data;
-    reg ring2_write_enable;
-    reg [12:0] ring2_write_address;
-    reg [15:0] ring2_write_data;
-    reg ring2_read_enable;
-    reg [12:0] ring2_read_address;
     wire [15:0] ring2_read_data;
     reg v1_d;
     reg v1_q;
@@ -80,10 +62,10 @@ module core32_upsample_average (
 
     core32_upsample_ctrl ctrl (
         .clock(clock),
-        .reset_n(ctrl_reset_n),
+        .reset_n(reset_n),
         .en(ctrl_en),
-        .in_valid(ctrl_in_valid),
-        .in_sof(ctrl_in_sof),
+        .in_valid(in_valid),
+        .in_sof(in_sof),
         .in_ready(ctrl_in_ready),
         .we0(ctrl_we0),
         .we1(ctrl_we1),
@@ -106,11 +88,11 @@ module core32_upsample_average (
         .MEM_DEPTH(1280)
     ) ring0 (
         .clock(clock),
-        .write_enable(ring0_write_enable),
-        .write_address(ring0_write_address),
-        .write_data(ring0_write_data),
-        .read_enable(ring0_read_enable),
-        .read_address(ring0_read_address),
+        .write_enable(ctrl_we0),
+        .write_address(ctrl_waddr),
+        .write_data(in_data),
+        .read_enable(en),
+        .read_address(ctrl_raddr),
         .read_data(ring0_read_data)
     );
 
@@ -122,11 +104,11 @@ module core32_upsample_average (
         .MEM_DEPTH(1280)
     ) ring1 (
         .clock(clock),
-        .write_enable(ring1_write_enable),
-        .write_address(ring1_write_address),
-        .write_data(ring1_write_data),
-        .read_enable(ring1_read_enable),
-        .read_address(ring1_read_address),
+        .write_enable(ctrl_we1),
+        .write_address(ctrl_waddr),
+        .write_data(in_data),
+        .read_enable(en),
+        .read_address(ctrl_raddr),
         .read_data(ring1_read_data)
     );
 
@@ -138,11 +120,11 @@ module core32_upsample_average (
         .MEM_DEPTH(1280)
     ) ring2 (
         .clock(clock),
-        .write_enable(ring2_write_enable),
-        .write_address(ring2_write_address),
-        .write_data(ring2_write_data),
-        .read_enable(ring2_read_enable),
-        .read_address(ring2_read_address),
+        .write_enable(ctrl_we2),
+        .write_address(ctrl_waddr),
+        .write_data(in_data),
+        .read_enable(en),
+        .read_address(ctrl_raddr),
         .read_data(ring2_read_data)
     );
 
@@ -171,26 +153,8 @@ module core32_upsample_average (
         oeol_d = oeol_q;
         od_d = od_q;
         en = (~ov_q) || out_ready;
-        ctrl_reset_n = reset_n;
         ctrl_en = (~ov_q) || out_ready;
-        ctrl_in_valid = in_valid;
-        ctrl_in_sof = in_sof;
         in_ready = ctrl_in_ready;
-        ring0_write_enable = ctrl_we0;
-        ring1_write_enable = ctrl_we1;
-        ring2_write_enable = ctrl_we2;
-        ring0_write_address = ctrl_waddr;
-        ring1_write_address = ctrl_waddr;
-        ring2_write_address = ctrl_waddr;
-        ring0_write_data = in_data;
-        ring1_write_data = in_data;
-        ring2_write_data = in_data;
-        ring0_read_enable = en;
-        ring1_read_enable = en;
-        ring2_read_enable = en;
-        ring0_read_address = ctrl_raddr;
-        ring1_read_address = ctrl_raddr;
-        ring2_read_address = ctrl_raddr;
         if (sa1_q == 2'd0) begin
             a = ring0_read_data;
         end else if (sa1_q == slot1) begin

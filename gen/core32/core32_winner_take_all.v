@@ -58,7 +58,6 @@ module core32_winner_take_all (
     reg [30:0] mask_d;
     reg [30:0] mask_q;
     reg skew_0_shift;
-    reg [511:0] skew_0_d;
     wire [511:0] skew_0_q;
     reg [15:0] lc_d [0:30];
     reg [15:0] lc_q [0:30];
@@ -95,7 +94,7 @@ module core32_winner_take_all (
     core32_skew_delay skew_0 (
         .clock(clock),
         .shift(skew_0_shift),
-        .d(skew_0_d),
+        .d(q0_q),
         .q(skew_0_q)
     );
 
@@ -214,7 +213,6 @@ module core32_winner_take_all (
             q0_d = in_data;
         end
         skew_0_shift = en && p0_q;
-        skew_0_d = q0_q;
         for (d = 0; d < 32; d = d + 1) begin
             leaf_l[d] = q0_q[d * 16 +: 16] ^ sign16;
         end

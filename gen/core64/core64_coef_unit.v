@@ -69,34 +69,15 @@ module core64_coef_unit (
     reg [15:0] a_r_q;
     reg [15:0] bs_out_d;
     reg [15:0] bs_out_q;
-    reg sp_late_shift;
-    reg [15:0] sp_late_d;
     wire [15:0] sp_late_q;
-    reg a_late_shift;
-    reg [15:0] a_late_d;
     wire [15:0] a_late_q;
-    reg cov_a_enable;
     reg signed [24:0] cov_a_a;
-    reg signed [8:0] cov_a_b;
-    reg signed [33:0] cov_a_c;
     wire signed [33:0] cov_a_p;
-    reg cov_b_enable;
-    reg signed [15:0] cov_b_a;
-    reg signed [15:0] cov_b_b;
-    reg signed [33:0] cov_b_c;
     wire signed [33:0] cov_b_p;
-    reg norm_enable;
     reg signed [24:0] norm_a;
-    reg signed [17:0] norm_b;
-    reg signed [42:0] norm_c;
     wire signed [42:0] norm_p;
-    reg ratio_enable;
-    reg signed [17:0] ratio_a;
     reg signed [13:0] ratio_b;
-    reg signed [31:0] ratio_c;
     wire signed [31:0] ratio_p;
-    reg offset_enable;
-    reg signed [16:0] offset_a;
     reg signed [16:0] offset_b;
     reg signed [31:0] offset_c;
     wire signed [33:0] offset_p;
@@ -108,15 +89,15 @@ module core64_coef_unit (
 
     core64_delay_line #(.D_W(16), .DEPTH(13)) sp_late (
         .clock(clock),
-        .shift(sp_late_shift),
-        .d(sp_late_d),
+        .shift(en),
+        .d(sp1_q),
         .q(sp_late_q)
     );
 
     core64_delay_line #(.D_W(16), .DEPTH(4)) a_late (
         .clock(clock),
-        .shift(a_late_shift),
-        .d(a_late_d),
+        .shift(en),
+        .d(a_r_q),
         .q(a_late_q)
     );
 
@@ -129,10 +110,10 @@ module core64_coef_unit (
         .C_MODE(0)
     ) cov_a (
         .clock(clock),
-        .enable(cov_a_enable),
+        .enable(en),
         .a(cov_a_a),
-        .b(cov_a_b),
-        .c(cov_a_c),
+        .b(n),
+        .c(34'd0),
         .p(cov_a_p)
     );
 
@@ -145,10 +126,10 @@ module core64_coef_unit (
         .C_MODE(2)
     ) cov_b (
         .clock(clock),
-        .enable(cov_b_enable),
-        .a(cov_b_a),
-        .b(cov_b_b),
-        .c(cov_b_c),
+        .enable(en),
+        .a(nsi),
+        .b(sp1_q),
+        .c(cov_a_p),
         .p(cov_b_p)
     );
 
@@ -161,10 +142,10 @@ module core64_coef_unit (
         .C_MODE(0)
     ) norm (
         .clock(clock),
-        .enable(norm_enable),
+        .enable(en),
         .a(norm_a),
-        .b(norm_b),
-        .c(norm_c),
+        .b(onehot),
+        .c(43'd0),
         .p(norm_p)
     );
 
@@ -177,10 +158,10 @@ module core64_coef_unit (
         .C_MODE(0)
     ) ratio (
         .clock(clock),
-        .enable(ratio_enable),
-        .a(ratio_a),
+        .enable(en),
+        .a(c_r_q),
         .b(ratio_b),
-        .c(ratio_c),
+        .c(32'd0),
         .p(ratio_p)
     );
 
@@ -193,8 +174,8 @@ module core64_coef_unit (
         .C_MODE(1)
     ) offset (
         .clock(clock),
-        .enable(offset_enable),
-        .a(offset_a),
+        .enable(en),
+        .a(nsi2),
         .b(offset_b),
         .c(offset_c),
         .p(offset_p)
@@ -217,21 +198,9 @@ module core64_coef_unit (
         c_r_d = c_r_q;
         a_r_d = a_r_q;
         bs_out_d = bs_out_q;
-        cov_a_enable = en;
-        cov_b_enable = en;
-        norm_enable = en;
-        ratio_enable = en;
-        offset_enable = en;
-        sp_late_shift = en;
-        a_late_shift = en;
         sip = window & sip_mask;
         sp0 = (window >> kh) & sp_mask;
         cov_a_a = $signed(sip[24:0]);
-        cov_a_b = $signed(n);
-        cov_a_c = 34'd0;
-        cov_b_a = nsi;
-        cov_b_b = $signed(sp1_q);
-        cov_b_c = cov_a_p;
         cov = $unsigned(cov_b_p);
         cov_sh = cov >> kc;
         if (cov[33]) begin
@@ -248,8 +217,6 @@ module core64_coef_unit (
             end
         end
         norm_a = $signed(cov_sh[24:0]);
-        norm_b = onehot;
-        norm_c = 43'd0;
         pc = $unsigned(norm_p);
         pc_hi = pc >> c_hi_shift;
         tmp_0 = pc >> c_shift;
@@ -260,9 +227,7 @@ module core64_coef_unit (
                 c = c_min;
             end
         end
-        ratio_a = $signed(c_r_q);
         ratio_b = $signed({1'b0, recip});
-        ratio_c = 32'd0;
         pa = $unsigned(ratio_p);
         pa_hi = pa >> a_hi_shift;
         tmp_1 = pa >> a_shift;
@@ -277,7 +242,6 @@ module core64_coef_unit (
                 a_val = a_min;
             end
         end
-        offset_a = nsi2;
         offset_b = $signed({1'b0, a_r_q});
         if (a_r_q[15]) begin
             offset_b = $signed({1'b0, a_r_q} | b17_sign);
@@ -297,8 +261,6 @@ module core64_coef_unit (
                 b_val = b_min;
             end
         end
-        sp_late_d = sp1_q;
-        a_late_d = a_r_q;
         if (en) begin
             sp1_d = sp0[15:0];
             c_r_d = c;

@@ -38,16 +38,14 @@ module core64_column_taps (
     reg [23:0] acc_a_q [0:5];
     reg [23:0] acc_b_d [0:5];
     reg [23:0] acc_b_q [0:5];
-    reg late_shift;
-    reg [31:0] late_d;
     wire [31:0] late_q;
     integer k;
     integer i;
 
     core64_delay_line #(.D_W(32), .DEPTH(6)) late (
         .clock(clock),
-        .shift(late_shift),
-        .d(late_d),
+        .shift(en),
+        .d(word),
         .q(late_q)
     );
 
@@ -59,7 +57,6 @@ module core64_column_taps (
     end
 
     always @(*) begin
-        late_shift = en;
         for (k = 0; k < 6; k = k + 1) begin
             acc_a_d[k] = acc_a_q[k];
         end
@@ -67,7 +64,6 @@ module core64_column_taps (
             acc_b_d[k] = acc_b_q[k];
         end
         word = ({16'd0, a} & a_mask) | (({16'd0, bs} & b_mask) << a_bits);
-        late_d = word;
         write = late_q;
         for (k = 0; k < 6; k = k + 1) begin
             row = rows[k * 32 +: 32];

@@ -37,11 +37,7 @@ module core64_stream_fifo (
     reg ov_q;
     reg [48:0] od_d;
     reg [48:0] od_q;
-    reg ram_write_enable;
-    reg [11:0] ram_write_address;
     reg [48:0] ram_write_data;
-    reg ram_read_enable;
-    reg [11:0] ram_read_address;
     wire [48:0] ram_read_data;
 
     core64_ram_sdp #(
@@ -52,11 +48,11 @@ module core64_stream_fifo (
         .MEM_DEPTH(648)
     ) ram (
         .clock(clock),
-        .write_enable(ram_write_enable),
-        .write_address(ram_write_address),
+        .write_enable(wr),
+        .write_address(wp_q),
         .write_data(ram_write_data),
-        .read_enable(ram_read_enable),
-        .read_address(ram_read_address),
+        .read_enable(rd),
+        .read_address(rp_q),
         .read_data(ram_read_data)
     );
 
@@ -83,12 +79,8 @@ module core64_stream_fifo (
         o_en = (~ov_q) || out_ready;
         r_en = (~rv_q) || o_en;
         rd = r_en && (count_q != 13'd0);
-        ram_write_enable = wr;
-        ram_write_address = wp_q;
         ram_write_data[47:0] = in_data;
         ram_write_data[48] = in_sof;
-        ram_read_enable = rd;
-        ram_read_address = rp_q;
         if (wr) begin
             if (wp_q == last_addr) begin
                 wp_d = 12'd0;

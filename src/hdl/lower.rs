@@ -138,6 +138,10 @@ struct Sym {
     /// A sub-block input lane the kernel only copies from this symbol: the
     /// sub-block connects to it ([`forward_copied_lanes`]).
     src: Option<usize>,
+    /// A single sub-block's input the kernel only copies from this value (a
+    /// signal, bits of one, or a literal): the port connects to it
+    /// ([`forward_copied_inputs`]), and the symbol is not declared.
+    src_text: Option<String>,
 }
 
 /// Elements of one type gathered in a packed bus ([`lanes`]).
@@ -319,6 +323,7 @@ impl Ctx {
                 value,
                 lane: None,
                 src: None,
+                src_text: None,
             },
         )
     }
@@ -530,6 +535,7 @@ impl Ctx {
                 value: None,
                 lane: None,
                 src: None,
+                src_text: None,
             },
         );
         self.temps.push(t);
@@ -1647,6 +1653,7 @@ fn runs(ctx: &Ctx, syms: &[usize]) -> Vec<Run> {
         let i = ctx.syms[i].src.unwrap_or(i);
         let sym = &ctx.syms[i];
         let run = match sym.lane {
+            _ if sym.src_text.is_some() => Run::Text(sym.src_text.clone().unwrap_or_default()),
             Some((b, lsb)) if !ctx.buses[b].array => {
                 let bus = &ctx.buses[b];
                 let full = bus.elem * bus.members.len();
@@ -1820,6 +1827,87 @@ fn forward_copied_lanes(
         } else {
             gone.extend(srcs.iter().map(|&(_, _, k)| k));
         }
+    }
+    remove_lines(always, &gone);
+}
+
+/// Finds the inputs of single sub-blocks that the kernel sets once, at its
+/// top level, to a value that no later statement changes: a signal of the
+/// same width, bits of one, or a literal (`col_g_en = en_a;`,
+/// `col_g_p_last = history_b_rd[1024 +: 32];`, `col_g_hi = 1'b0;`). The
+/// port connects to the value (`.en(en_a)`), as one would write it, and
+/// the copy and its declaration go. (A row of sub-blocks is
+/// [`forward_copied_lanes`]; their ports are buses.)
+fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<usize>) {
+    // Symbols by the text that reads them, and their widths.
+    let mut by_text: BTreeMap<String, usize> = BTreeMap::new();
+    for j in 0..ctx.syms.len() {
+        let sym = &ctx.syms[j];
+        // (An in-place register's q is a sub-block output here.)
+        let readable = matches!(
+            sym.kind,
+            SymKind::Input | SymKind::ChildOut | SymKind::Const | SymKind::Local
+        );
+        if readable {
+            by_text.insert(ctx.sym_ex(j).text, j);
+        }
+    }
+    // A copy qualifies only if its target occurs nowhere else.
+    let count = word_counts(always);
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '$';
+    let mut gone = BTreeSet::new();
+    for (k, (lvl, line)) in always.v.iter().enumerate() {
+        if *lvl != KERNEL_TOP {
+            continue;
+        }
+        let Some((x, y)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
+            continue;
+        };
+        let Some(i) = ctx
+            .syms
+            .iter()
+            .position(|s| s.vname == x && s.kind == SymKind::ChildIn && s.lane.is_none())
+        else {
+            continue;
+        };
+        let once = ctx.writes[i] == 1 && count.get(x) == Some(&1);
+        if registers.contains(&i) || !once || ctx.syms[i].src.is_some() {
+            continue;
+        }
+        let width = ctx.syms[i].width;
+        // A port connection copies bits: `$signed(x)` is `x` there (and yosys
+        // 0.23 asserts on a cast in a connection).
+        let bare = ["$signed(", "$unsigned("]
+            .iter()
+            .find_map(|c| y.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
+            .unwrap_or(y);
+        let value = if let Some(&j) = by_text.get(bare).or_else(|| by_text.get(y)) {
+            (ctx.syms[j].width == width).then(|| ctx.syms[j].vname.clone())
+        } else {
+            super::literal::parse_text(bare)
+                .ok()
+                .filter(|l| l.width == width)
+                .map(|_| bare.to_string())
+        };
+        let Some(value) = value else {
+            continue;
+        };
+        // The sub-block sees the value's final state: it must be the one at
+        // this line (no later statement writes a name in it).
+        let names: Vec<&str> = value
+            .split(|c: char| !ident(c))
+            .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+            .collect();
+        let later = always.v[k + 1..].iter().any(|(_, l)| {
+            names
+                .iter()
+                .any(|w| l.starts_with(&format!("{w} = ")) || l.starts_with(&format!("{w}[")))
+        });
+        if later {
+            continue;
+        }
+        ctx.syms[i].src_text = Some(value);
+        gone.insert(k);
     }
     remove_lines(always, &gone);
 }
@@ -2153,6 +2241,7 @@ pub(crate) fn build(
                 .count()
         };
         forward_copied_lanes(&mut ctx, &mut always, &registers, &loops);
+        forward_copied_inputs(&mut ctx, &mut always, &registers);
         let mut by_index: BTreeMap<String, String> = BTreeMap::new();
         let widths: BTreeMap<String, usize> = ctx
             .buses
@@ -2362,8 +2451,8 @@ pub(crate) fn build(
         for (_, v) in conns {
             for &i in v {
                 let sym = &ctx.syms[i];
-                if sym.kind == SymKind::Input {
-                    continue; // connected to the module's own input
+                if sym.kind == SymKind::Input || sym.src_text.is_some() {
+                    continue; // connected to the module's own input, or forwarded
                 }
                 if let Some(d) = bus_decl(&ctx, i) {
                     if !d.is_empty() {

@@ -432,13 +432,20 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
     // Localparams first, then the other named positions, and selects,
     // replication counts and other numbers last: those may be written as
     // an expression of the parameters named before them (`x[D_W-1]`).
-    let rank = |c: &Context| match c {
+    // The widths of the body's own signals count as the latter (`reg
+    // [A_W+B_W-1:0] m_q`), the ports' as the former.
+    let ports_end = first
+        .iter()
+        .position(|t| t.text() == Some(")"))
+        .unwrap_or(0);
+    let rank = |c: &Context, at: usize| match c {
         Context::LocalParam { .. } => 0,
         Context::Named { .. } | Context::Other => 2,
+        Context::Width { .. } if at > ports_end => 2,
         _ => 1,
     };
     let mut order: Vec<usize> = (0..positions.len()).collect();
-    order.sort_by_key(|&i| rank(&positions[i].1));
+    order.sort_by_key(|&i| rank(&positions[i].1, positions[i].0));
     // Parameters an expression may use: a localparam's, a width's, a depth's
     // or a child's (never a localparam's value, nor one derived itself).
     let mut bases: Vec<usize> = vec![];
@@ -453,8 +460,10 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
         let k = match by_values.get(&(values.clone(), own.clone())) {
             Some(&k) => k,
             None => {
-                let found = (rank(ctx) == 2)
-                    .then(|| derived(values, &params, &bases))
+                // A width is derived as its high bound (`A_W+B_W-1`).
+                let bound: Vec<u64> = values.iter().map(|v| v - u64::from(*width)).collect();
+                let found = (rank(ctx, *at) == 2)
+                    .then(|| derived(&bound, &params, &bases))
                     .flatten();
                 if let Some((expr, two_terms)) = found {
                     let repeat = matches!(ctx, Context::Named { name } if name == "REPEAT");
@@ -493,7 +502,10 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
                 {
                     ranges.push((params.len(), *hi));
                 }
-                if rank(ctx) == 1 && !matches!(ctx, Context::Own { .. }) {
+                if !matches!(
+                    ctx,
+                    Context::Own { .. } | Context::Named { .. } | Context::Other
+                ) {
                     bases.push(params.len());
                 }
                 params.push(Param {
@@ -551,8 +563,9 @@ pub(crate) fn merge(members: &[Vec<Tok>]) -> Merged {
 }
 
 /// `values` as an expression of the parameters `bases` (indices into
-/// `params`) in every member: `P+k` (|k| <= 2), else `P-Q+k` or `P+Q+k`
-/// (|k| <= 1); with whether it has two terms. The first form found wins.
+/// `params`) in every member: `P+k` or `P+Q+k` (|k| <= 2), else `P-Q+k`
+/// or `P-Q-R+k` (|k| <= 1); with whether it has more than one term. The first
+/// form found wins.
 fn derived(values: &[u64], params: &[Param], bases: &[usize]) -> Option<(String, bool)> {
     let v: Vec<i64> = values.iter().map(|&x| x as i64).collect();
     let of = |k: usize| -> Vec<i64> { params[k].values.iter().map(|&x| x as i64).collect() };
@@ -594,9 +607,27 @@ fn derived(values: &[u64], params: &[Param], bases: &[usize]) -> Option<(String,
                 .zip(pv.iter().zip(&qv))
                 .map(|(a, (b, c))| a - (b + c));
             if let Some(k) = offset(sum.collect()) {
-                if k.abs() <= 1 && p < q {
+                if k.abs() <= 2 && p < q {
                     let (a, b) = (&params[p].name, &params[q].name);
                     return Some((format!("{a}+{b}{}", tail(k)), true));
+                }
+            }
+        }
+    }
+    // `P-Q-R+k`: a count that fills a width past the sum of two others.
+    for &p in bases {
+        for &q in bases {
+            for &r in bases {
+                if p == q || p == r || q >= r {
+                    continue;
+                }
+                let (pv, qv, rv) = (of(p), of(q), of(r));
+                let diff = (0..v.len()).map(|m| v[m] - (pv[m] - qv[m] - rv[m]));
+                if let Some(k) = offset(diff.collect()) {
+                    if k.abs() <= 1 {
+                        let (a, b, c) = (&params[p].name, &params[q].name, &params[r].name);
+                        return Some((format!("{a}-{b}-{c}{}", tail(k)), true));
+                    }
                 }
             }
         }

@@ -117,11 +117,31 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
             AddMode::Registered => 1,
             AddMode::Cascade => 2,
         };
-        let (a1, b1, c1, p1) = (A - 1, B - 1, C - 1, P - 1);
-        // c sign-extended to P bits ahead of its register (yosys packs the
-        // CREG only so); a count of at least one keeps equal widths legal
-        // Verilog-2001 (no zero replication).
-        let c_ext = format!("{{{{{}{{c[{c1}]}}}}, c[{}:0]}}", P - C + 1, C - 2);
+        let (a1, b1, c1, m1, p1) = (A - 1, B - 1, C - 1, A + B - 1, P - 1);
+        // Sign extensions of c and the product to P bits, by a generate
+        // branch: where the widths are equal the wire is the signal itself,
+        // because yosys 0.23 packs no register (CREG, MREG) behind an
+        // identity concatenation, and an extension of the product inside
+        // the sum or by a wider m_q keeps MREG or the post-adder out of the
+        // slice. The counts are at least one in either branch (Verilog-2001
+        // has no zero replication).
+        let extend = |x: &str, w: usize, hi: usize| {
+            format!(
+                "    if ({P} > {w}) begin : {x}_sign
+        assign {x}_ext = {{{{{}{{{x}[{hi}]}}}}, {x}[{}:0]}};
+    end else begin : {x}_full
+        assign {x}_ext = {x};
+    end
+",
+                P - w + 1,
+                hi - 1
+            )
+        };
+        let c_extend = extend("c", C, c1);
+        let m_extend = extend("m_q", A + B, m1).replace("assign m_q_ext", "assign m_ext");
+        let m_extend = m_extend
+            .replace("m_q_sign", "m_sign")
+            .replace("m_q_full", "m_full");
         Verilog::Custom(crate::hdl::named(
             "dsp_mul_add",
             format!(
@@ -134,9 +154,9 @@ localparam integer C_MODE = {mode};
 // arrives with the product, two cycles after a and b), 0 adds nothing.
 reg signed [{a1}:0] a_q;
 reg signed [{b1}:0] b_q;
-// The product, sign-extended to P bits by the assignment's width.
-reg signed [{p1}:0] m_q;
-wire signed [{p1}:0] c_ext = {c_ext};
+reg signed [{m1}:0] m_q;
+wire signed [{p1}:0] c_ext;
+wire signed [{p1}:0] m_ext;
 wire signed [{p1}:0] c_add;
 
 generate
@@ -169,13 +189,13 @@ generate
         assign c_add = {{{p}{{1'b0}}}};
         wire unused_ok = &{{1'b0, c_ext, 1'b0}};
     end
-endgenerate
+{c_extend}{m_extend}endgenerate
 
 always @(posedge clock) begin
     if (enable) begin
         b_q <= b;
         m_q <= a_q * b_q;
-        p <= c_add + m_q;
+        p <= c_add + m_ext;
     end
 end
 ",
