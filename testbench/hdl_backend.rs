@@ -353,7 +353,7 @@ fn sixty_four_identical_units_give_one_definition() {
     assert_eq!(d.module("array_units").unwrap().instances, 64);
     let unit = &d.module("array_units").unwrap().text;
     assert!(
-        unit.contains("    reg [7:0] r_q;\n")
+        unit.contains("    reg [7:0] r_d, r_q;\n")
             && unit.contains("    always @(posedge clock) begin\n        r_q <= r_d;\n    end\n"),
         "{unit}"
     );
@@ -452,8 +452,7 @@ fn local_lanes_are_arrays_and_copied_lanes_connect_directly() {
     // Locals and in-place registers that no port connects are arrays.
     assert!(top.contains("    reg [7:0] t [0:3];\n"), "{top}");
     assert!(
-        top.contains("    reg [7:0] acc_q [0:3];\n")
-            && top.contains("    reg [7:0] acc_d [0:3];\n"),
+        top.contains("    reg [7:0] acc_d [0:3], acc_q [0:3];\n"),
         "{top}"
     );
     let edge = &top[top.find("always @(posedge clock)").unwrap()..];
@@ -534,6 +533,106 @@ fn a_single_sub_blocks_copied_inputs_connect_to_their_values() {
     assert!(top.contains("r_x = n;") && top.contains(".x(r_x)"), "{top}");
     assert!(top.contains(".x(u_x)"), "{top}");
     assert_lint_clean(&d);
+}
+
+/// Two shift registers, one of bytes (an array) and one of flags (a packed
+/// bus), shifted by loops of one header, and a local with a dead default.
+#[derive(LogicBlock)]
+struct Pipes {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub f: Signal<In, Bit>,
+    pub y: Signal<Out, Bits<8>>,
+    t: Signal<Local, Bits<8>>,
+    a: Vec<Reg<Bits<8>>>,
+    b: Vec<Reg<Bit>>,
+}
+
+impl Pipes {
+    fn new() -> Self {
+        Pipes {
+            clock: Default::default(),
+            x: Default::default(),
+            f: Default::default(),
+            y: Default::default(),
+            t: Default::default(),
+            a: (0..4).map(|_| Default::default()).collect(),
+            b: (0..4).map(|_| Default::default()).collect(),
+        }
+    }
+}
+
+impl Logic for Pipes {
+    #[hdl_gen]
+    fn update(&mut self) {
+        for i in 0..4 {
+            self.a[i].clock.next = self.clock.val();
+            self.b[i].clock.next = self.clock.val();
+        }
+        self.t.next = 0.into();
+        self.a[0].d.next = self.x.val();
+        for i in 1..4 {
+            self.a[i].d.next = self.a[i - 1].q.val();
+        }
+        self.b[0].d.next = self.f.val();
+        for i in 1..4 {
+            self.b[i].d.next = self.b[i - 1].q.val();
+        }
+        self.t.next = self.a[3].q.val();
+        if self.b[3].q.val() {
+            self.t.next = !self.a[3].q.val();
+        }
+        self.y.next = self.t.val();
+    }
+}
+
+#[test]
+fn loops_of_one_header_merge_and_dead_defaults_go() {
+    let d = emit(&mut Pipes::new(), "pipes", "test").unwrap();
+    let top = &d.module("pipes").unwrap().text;
+    assert!(
+        top.contains("    reg [7:0] a_d [0:3], a_q [0:3];\n"),
+        "{top}"
+    );
+    assert!(top.contains("    reg [3:0] b_d, b_q;\n"), "{top}");
+    let shift = "        b_d[0] = f;\n        for (i = 1; i < 4; i = i + 1) begin\n            a_d[i] = a_q[i - 1];\n            b_d[i] = b_q[i - 1];\n        end\n";
+    assert!(top.contains(shift), "{top}");
+    assert!(!top.contains("t = 8'd0;"), "{top}");
+    assert_lint_clean(&d);
+    // The same stimulus in Verilator and in rust-hdl's simulation.
+    let spec = StreamSpec {
+        clock: "clock".into(),
+        reset: None,
+        input: Channel::cycle(&["x", "f"]),
+        output: Channel::cycle(&["y"]),
+    };
+    let sim = build(&d, &spec, &build_opts()).unwrap();
+    let mut rng = StdRng::seed_from_u64(7);
+    let ins: Vec<Vec<u64>> = (0..500)
+        .map(|_| vec![rng.gen_range(0..256), rng.gen_range(0..2)])
+        .collect();
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 0,
+        ..RunOptions::default()
+    };
+    let got = sim.run(&ins, 0, &opts).unwrap().outputs;
+    let mut m = Pipes::new();
+    m.connect_all();
+    let mut want = vec![];
+    for i in &ins {
+        m.clock.next = false.into();
+        m.x.next = i[0].into();
+        m.f.next = i[1] != 0;
+        settle(&mut m);
+        want.push(vec![m.y.val().to_u64()]);
+        m.clock.next = true.into();
+        settle(&mut m);
+    }
+    // Cycles before the pipeline fills depend on the registers' start.
+    assert_same_stream("pipes", &got[4..], &want[4..], |c, v| {
+        format!("cycle {c}: {v:?}")
+    });
 }
 
 #[test]

@@ -123,50 +123,28 @@ module core16_cost_volume_filter (
     reg [15:0] ni;
     reg [15:0] i16;
     reg [15:0] ni_sum [0:7];
-    reg [11:0] ax_d;
-    reg [11:0] ax_q;
-    reg aph_d;
-    reg aph_q;
-    reg av_d;
-    reg av_q;
-    reg [11:0] ay_d;
-    reg [11:0] ay_q;
-    reg alive_d;
-    reg alive_q;
-    reg avirt_d;
-    reg avirt_q;
-    reg [15:0] axa_d;
-    reg [15:0] axa_q;
-    reg [15:0] base_new_d;
-    reg [15:0] base_new_q;
-    reg [15:0] base_cw_d;
-    reg [15:0] base_cw_q;
-    reg [5:0] pmod_d;
-    reg [5:0] pmod_q;
-    reg [5:0] cmod_d;
-    reg [5:0] cmod_q;
-    reg [5:0] va_d;
-    reg [5:0] va_q;
-    reg [5:0] row0a_d;
-    reg [5:0] row0a_q;
-    reg [5:0] virta_d;
-    reg [5:0] virta_q;
-    reg [5:0] repa_d;
-    reg [5:0] repa_q;
-    reg [5:0] outa_d;
-    reg [5:0] outa_q;
-    reg [5:0] sofa_d;
-    reg [5:0] sofa_q;
-    reg [15:0] xaa_d [0:5];
-    reg [15:0] xaa_q [0:5];
-    reg [7:0] ia_d [0:5];
-    reg [7:0] ia_q [0:5];
-    reg [7:0] ie_d;
-    reg [7:0] ie_q;
-    reg [24:0] ko_d;
-    reg [24:0] ko_q;
-    reg [24:0] ko_g_d;
-    reg [24:0] ko_g_q;
+    reg [11:0] ax_d, ax_q;
+    reg aph_d, aph_q;
+    reg av_d, av_q;
+    reg [11:0] ay_d, ay_q;
+    reg alive_d, alive_q;
+    reg avirt_d, avirt_q;
+    reg [15:0] axa_d, axa_q;
+    reg [15:0] base_new_d, base_new_q;
+    reg [15:0] base_cw_d, base_cw_q;
+    reg [5:0] pmod_d, pmod_q;
+    reg [5:0] cmod_d, cmod_q;
+    reg [5:0] va_d, va_q;
+    reg [5:0] row0a_d, row0a_q;
+    reg [5:0] virta_d, virta_q;
+    reg [5:0] repa_d, repa_q;
+    reg [5:0] outa_d, outa_q;
+    reg [5:0] sofa_d, sofa_q;
+    reg [15:0] xaa_d [0:5], xaa_q [0:5];
+    reg [7:0] ia_d [0:5], ia_q [0:5];
+    reg [7:0] ie_d, ie_q;
+    reg [24:0] ko_d, ko_q;
+    reg [24:0] ko_g_d, ko_g_q;
     reg history_a_enable;
     reg history_a_write;
     reg [15:0] history_a_address;
@@ -190,18 +168,12 @@ module core16_cost_volume_filter (
     wire [31:0] col_g_p_write;
     wire [31:0] col_g_sum_write;
     wire [39:0] col_g_column;
-    reg [11:0] be_d;
-    reg [11:0] be_q;
-    reg bph_d;
-    reg bph_q;
-    reg bsof_d;
-    reg bsof_q;
-    reg vb_d;
-    reg vb_q;
-    reg sofb_d;
-    reg sofb_q;
-    reg [7:0] ib_d;
-    reg [7:0] ib_q;
+    reg [11:0] be_d, be_q;
+    reg bph_d, bph_q;
+    reg bsof_d, bsof_q;
+    reg vb_d, vb_q;
+    reg sofb_d, sofb_q;
+    reg [7:0] ib_d, ib_q;
     wire [7:0] b_centre_q;
     wire [319:0] row1_q;
     reg row1_g_replay;
@@ -209,34 +181,20 @@ module core16_cost_volume_filter (
     reg row1_g_restart;
     reg row1_g_first;
     wire [39:0] row1_g_q;
-    reg [15:0] x2_d;
-    reg [15:0] x2_q;
-    reg [11:0] y2_d;
-    reg [11:0] y2_q;
-    reg [5:0] smod_d;
-    reg [5:0] smod_q;
-    reg [15:0] base2_w_d;
-    reg [15:0] base2_w_q;
-    reg [5:0] c2mod_d;
-    reg [5:0] c2mod_q;
-    reg [15:0] base2_r_d;
-    reg [15:0] base2_r_q;
-    reg [22:0] vc_d;
-    reg [22:0] vc_q;
-    reg [22:0] sofc_d;
-    reg [22:0] sofc_q;
-    reg [22:0] row0c_d;
-    reg [22:0] row0c_q;
-    reg [22:0] outc_d;
-    reg [22:0] outc_q;
-    reg [5:0] slotc_d [0:22];
-    reg [5:0] slotc_q [0:22];
-    reg [15:0] xac_d [0:22];
-    reg [15:0] xac_q [0:22];
-    reg [15:0] rbc_d [0:22];
-    reg [15:0] rbc_q [0:22];
-    reg [15:0] wbc_d [0:22];
-    reg [15:0] wbc_q [0:22];
+    reg [15:0] x2_d, x2_q;
+    reg [11:0] y2_d, y2_q;
+    reg [5:0] smod_d, smod_q;
+    reg [15:0] base2_w_d, base2_w_q;
+    reg [5:0] c2mod_d, c2mod_q;
+    reg [15:0] base2_r_d, base2_r_q;
+    reg [22:0] vc_d, vc_q;
+    reg [22:0] sofc_d, sofc_q;
+    reg [22:0] row0c_d, row0c_q;
+    reg [22:0] outc_d, outc_q;
+    reg [5:0] slotc_d [0:22], slotc_q [0:22];
+    reg [15:0] xac_d [0:22], xac_q [0:22];
+    reg [15:0] rbc_d [0:22], rbc_q [0:22];
+    reg [15:0] wbc_d [0:22], wbc_q [0:22];
     wire [7:0] c_late_q;
     wire signed [15:0] guidance_nsi;
     wire guidance_big;
@@ -261,37 +219,24 @@ module core16_cost_volume_filter (
     reg [15:0] centre2_read_address;
     wire [31:0] centre2_rd_0;
     wire centre2_rd_bank;
-    reg [11:0] de_d;
-    reg [11:0] de_q;
-    reg dph_d;
-    reg dph_q;
-    reg dsof_d;
-    reg dsof_q;
-    reg vd_d;
-    reg vd_q;
-    reg sofd_d;
-    reg sofd_q;
-    reg eold_d;
-    reg eold_q;
-    reg phd_d;
-    reg phd_q;
-    reg [7:0] id_d;
-    reg [7:0] id_q;
+    reg [11:0] de_d, de_q;
+    reg dph_d, dph_q;
+    reg dsof_d, dsof_q;
+    reg vd_d, vd_q;
+    reg sofd_d, sofd_q;
+    reg eold_d, eold_q;
+    reg phd_d, phd_q;
+    reg [7:0] id_d, id_q;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
     wire [191:0] row2_a_q;
     wire [191:0] row2_b_q;
-    reg [3:0] ve_d;
-    reg [3:0] ve_q;
-    reg [3:0] sofe_d;
-    reg [3:0] sofe_q;
-    reg [3:0] eole_d;
-    reg [3:0] eole_q;
-    reg [3:0] phe_d;
-    reg [3:0] phe_q;
+    reg [3:0] ve_d, ve_q;
+    reg [3:0] sofe_d, sofe_q;
+    reg [3:0] eole_d, eole_q;
+    reg [3:0] phe_d, phe_q;
     wire [127:0] outs_q;
-    reg [15:0] held_d [0:7];
-    reg [15:0] held_q [0:7];
+    reg [15:0] held_d [0:7], held_q [0:7];
     integer k;
     integer l;
     integer i;
@@ -618,8 +563,6 @@ module core16_cost_volume_filter (
         for (i = 0; i < 23; i = i + 1) begin
             slotc_q[i] <= slotc_d[i];
             xac_q[i] <= xac_d[i];
-        end
-        for (i = 0; i < 23; i = i + 1) begin
             rbc_q[i] <= rbc_d[i];
             wbc_q[i] <= wbc_d[i];
         end
@@ -683,24 +626,16 @@ module core16_cost_volume_filter (
         sofa_d = sofa_q;
         for (k = 0; k < 6; k = k + 1) begin
             xaa_d[k] = xaa_q[k];
-        end
-        for (k = 0; k < 6; k = k + 1) begin
             ia_d[k] = ia_q[k];
-        end
-        for (k = 0; k < 23; k = k + 1) begin
-            wbc_d[k] = wbc_q[k];
         end
         vc_d = vc_q;
         sofc_d = sofc_q;
         row0c_d = row0c_q;
         outc_d = outc_q;
         for (k = 0; k < 23; k = k + 1) begin
+            wbc_d[k] = wbc_q[k];
             slotc_d[k] = slotc_q[k];
-        end
-        for (k = 0; k < 23; k = k + 1) begin
             xac_d[k] = xac_q[k];
-        end
-        for (k = 0; k < 23; k = k + 1) begin
             rbc_d[k] = rbc_q[k];
         end
         ve_d = ve_q;
@@ -712,9 +647,6 @@ module core16_cost_volume_filter (
         end
         en_e = (~(ve_q[3] && (phe_q[3] || (~shared)))) || out_ready;
         en_d = (~vd_q) || en_e;
-        c_valid = 1'b0;
-        c_out = 1'b0;
-        c_sof = 1'b0;
         c_valid = vc_q[22];
         c_out = outc_q[22];
         c_sof = sofc_q[22];
@@ -787,8 +719,6 @@ module core16_cost_volume_filter (
         end
         centre1_wd_0 = {24'd0, in_i};
         centre1_read_address = c_cr + cxa;
-        g_last = 8'd0;
-        g_old = 8'd0;
         g_last = history_b_rd[256 +: 8];
         g_old = history_a_rd[256 +: 8];
         i_new = ie_q;
@@ -882,26 +812,12 @@ module core16_cost_volume_filter (
             ia_d[0] = in_i;
             for (k = 1; k < 6; k = k + 1) begin
                 va_d[k] = va_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 row0a_d[k] = row0a_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 virta_d[k] = virta_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 repa_d[k] = repa_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 outa_d[k] = outa_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 sofa_d[k] = sofa_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 xaa_d[k] = xaa_q[k - 1];
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 ia_d[k] = ia_q[k - 1];
             end
             ia_d[1] = centre1_rd_0[7:0];
@@ -938,38 +854,29 @@ module core16_cost_volume_filter (
         end
         col2_ram_read_enable[0] = en_c;
         col2_ram_read_address[0 +: 16] = xac_q[15];
-        col2_ram_write_enable[0] = 1'b0;
         col2_ram_write_enable[0] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_0));
         col2_ram_write_address[0 +: 16] = xac_q[22];
         col2_ram_read_enable[1] = en_c;
         col2_ram_read_address[16 +: 16] = xac_q[16];
-        col2_ram_write_enable[1] = 1'b0;
         col2_ram_write_enable[1] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_1));
         col2_ram_write_address[16 +: 16] = xac_q[22];
         col2_ram_read_enable[2] = en_c;
         col2_ram_read_address[32 +: 16] = xac_q[17];
-        col2_ram_write_enable[2] = 1'b0;
         col2_ram_write_enable[2] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_2));
         col2_ram_write_address[32 +: 16] = xac_q[22];
         col2_ram_read_enable[3] = en_c;
         col2_ram_read_address[48 +: 16] = xac_q[18];
-        col2_ram_write_enable[3] = 1'b0;
         col2_ram_write_enable[3] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_3));
         col2_ram_write_address[48 +: 16] = xac_q[22];
         col2_ram_read_enable[4] = en_c;
         col2_ram_read_address[64 +: 16] = xac_q[19];
-        col2_ram_write_enable[4] = 1'b0;
         col2_ram_write_enable[4] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_4));
         col2_ram_write_address[64 +: 16] = xac_q[22];
         col2_ram_read_enable[5] = en_c;
         col2_ram_read_address[80 +: 16] = xac_q[20];
-        col2_ram_write_enable[5] = 1'b0;
         col2_ram_write_enable[5] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_5));
         col2_ram_write_address[80 +: 16] = xac_q[22];
         centre2_wd_0 = {24'd0, c_late_q};
-        centre2_write_enable = 1'b0;
-        centre2_write_address = 16'd0;
-        centre2_read_address = 16'd0;
         centre2_write_enable = en_c && vc_q[21];
         centre2_write_address = wbc_q[21] + xac_q[21];
         centre2_read_address = rbc_q[21] + xac_q[21];
@@ -991,26 +898,12 @@ module core16_cost_volume_filter (
             end
             for (k = 1; k < 23; k = k + 1) begin
                 vc_d[k] = vc_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 sofc_d[k] = sofc_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 row0c_d[k] = row0c_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 outc_d[k] = outc_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 slotc_d[k] = slotc_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 xac_d[k] = xac_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 rbc_d[k] = rbc_q[k - 1];
-            end
-            for (k = 1; k < 23; k = k + 1) begin
                 wbc_d[k] = wbc_q[k - 1];
             end
             if (vb_q) begin
@@ -1076,8 +969,6 @@ module core16_cost_volume_filter (
             if ((en_e && ve_q[3]) && (~phe_q[3])) begin
                 held_d[l] = outs_q[l * 16 +: 16];
             end
-        end
-        for (l = 0; l < 8; l = l + 1) begin
             out_q[l * 32 +: 16] = held_q[l];
             out_q[l * 32 + 16 +: 16] = outs_q[l * 16 +: 16];
         end
@@ -1088,14 +979,8 @@ module core16_cost_volume_filter (
             phe_d[0] = phd_q;
             for (k = 1; k < 4; k = k + 1) begin
                 ve_d[k] = ve_q[k - 1];
-            end
-            for (k = 1; k < 4; k = k + 1) begin
                 sofe_d[k] = sofe_q[k - 1];
-            end
-            for (k = 1; k < 4; k = k + 1) begin
                 eole_d[k] = eole_q[k - 1];
-            end
-            for (k = 1; k < 4; k = k + 1) begin
                 phe_d[k] = phe_q[k - 1];
             end
         end

@@ -30,10 +30,8 @@ module core16_output_unit (
     reg [47:0] sum;
     reg [47:0] hi;
     reg [15:0] qw;
-    reg [23:0] sb1_d;
-    reg [23:0] sb1_q;
-    reg [15:0] out_d;
-    reg [15:0] out_q;
+    reg [23:0] sb1_d, sb1_q;
+    reg [15:0] out_d, out_q;
     reg signed [47:0] mac_c;
     wire signed [47:0] mac_p;
     reg [47:0] tmp_0;

@@ -23,12 +23,9 @@ module core16_prefix_window #(
     reg [D_W-1:0] v;
     reg [D_W-1:0] sum;
     reg [D_W-1:0] sub;
-    reg [D_W-1:0] prefix_d [0:1];
-    reg [D_W-1:0] prefix_q [0:1];
-    reg [D_W-1:0] r0_d;
-    reg [D_W-1:0] r0_q;
-    reg [D_W-1:0] out_d;
-    reg [D_W-1:0] out_q;
+    reg [D_W-1:0] prefix_d [0:1], prefix_q [0:1];
+    reg [D_W-1:0] r0_d, r0_q;
+    reg [D_W-1:0] out_d, out_q;
     wire [D_W-1:0] back_q;
     integer k;
     integer i;
@@ -58,7 +55,6 @@ module core16_prefix_window #(
         if (has_replay && replay) begin
             v = r0_q;
         end
-        sum = {D_W{1'b0}};
         sum = (prefix_q[1] + v) & mask;
         sub = back_q;
         if (first) begin

@@ -39,26 +39,16 @@ module core16_upsample_average (
     wire [15:0] ring0_read_data;
     wire [15:0] ring1_read_data;
     wire [15:0] ring2_read_data;
-    reg v1_d;
-    reg v1_q;
-    reg odd1_d;
-    reg odd1_q;
-    reg [1:0] sa1_d;
-    reg [1:0] sa1_q;
-    reg [1:0] sb1_d;
-    reg [1:0] sb1_q;
-    reg sof1_d;
-    reg sof1_q;
-    reg eol1_d;
-    reg eol1_q;
-    reg ov_d;
-    reg ov_q;
-    reg osof_d;
-    reg osof_q;
-    reg oeol_d;
-    reg oeol_q;
-    reg [15:0] od_d;
-    reg [15:0] od_q;
+    reg v1_d, v1_q;
+    reg odd1_d, odd1_q;
+    reg [1:0] sa1_d, sa1_q;
+    reg [1:0] sb1_d, sb1_q;
+    reg sof1_d, sof1_q;
+    reg eol1_d, eol1_q;
+    reg ov_d, ov_q;
+    reg osof_d, osof_q;
+    reg oeol_d, oeol_q;
+    reg [15:0] od_d, od_q;
 
     core16_upsample_ctrl ctrl (
         .clock(clock),

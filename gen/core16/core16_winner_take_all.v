@@ -37,54 +37,31 @@ module core16_winner_take_all (
     reg [7:0] od_r;
     reg [15:0] leaf_l [0:15];
     reg [15:0] leaf_r [0:15];
-    reg [11:0] x_d;
-    reg [11:0] x_q;
-    reg row_first_d;
-    reg row_first_q;
-    reg tail_d;
-    reg tail_q;
-    reg [7:0] tc_d;
-    reg [7:0] tc_q;
-    reg p0_d;
-    reg p0_q;
-    reg e0_d;
-    reg e0_q;
-    reg s0_d;
-    reg s0_q;
-    reg l0_d;
-    reg l0_q;
-    reg [255:0] q0_d;
-    reg [255:0] q0_q;
-    reg [14:0] mask_d;
-    reg [14:0] mask_q;
+    reg [11:0] x_d, x_q;
+    reg row_first_d, row_first_q;
+    reg tail_d, tail_q;
+    reg [7:0] tc_d, tc_q;
+    reg p0_d, p0_q;
+    reg e0_d, e0_q;
+    reg s0_d, s0_q;
+    reg l0_d, l0_q;
+    reg [255:0] q0_d, q0_q;
+    reg [14:0] mask_d, mask_q;
     reg skew_0_shift;
     wire [255:0] skew_0_q;
-    reg [15:0] lc_d [0:14];
-    reg [15:0] lc_q [0:14];
-    reg [7:0] ld_d [0:14];
-    reg [7:0] ld_q [0:14];
-    reg [15:0] rc_d [0:14];
-    reg [15:0] rc_q [0:14];
-    reg [7:0] rd_d [0:14];
-    reg [7:0] rd_q [0:14];
-    reg [3:0] f_push_d;
-    reg [3:0] f_push_q;
-    reg [3:0] f_emit_d;
-    reg [3:0] f_emit_q;
-    reg [3:0] f_sof_d;
-    reg [3:0] f_sof_q;
-    reg [3:0] f_eol_d;
-    reg [3:0] f_eol_q;
-    reg [7:0] dl_d [0:14];
-    reg [7:0] dl_q [0:14];
-    reg ov_d;
-    reg ov_q;
-    reg osof_d;
-    reg osof_q;
-    reg oeol_d;
-    reg oeol_q;
-    reg [15:0] od_d;
-    reg [15:0] od_q;
+    reg [15:0] lc_d [0:14], lc_q [0:14];
+    reg [7:0] ld_d [0:14], ld_q [0:14];
+    reg [15:0] rc_d [0:14], rc_q [0:14];
+    reg [7:0] rd_d [0:14], rd_q [0:14];
+    reg [3:0] f_push_d, f_push_q;
+    reg [3:0] f_emit_d, f_emit_q;
+    reg [3:0] f_sof_d, f_sof_q;
+    reg [3:0] f_eol_d, f_eol_q;
+    reg [7:0] dl_d [0:14], dl_q [0:14];
+    reg ov_d, ov_q;
+    reg osof_d, osof_q;
+    reg oeol_d, oeol_q;
+    reg [15:0] od_d, od_q;
     integer k;
     integer n;
     integer d;
@@ -112,8 +89,6 @@ module core16_winner_take_all (
         for (i = 0; i < 15; i = i + 1) begin
             lc_q[i] <= lc_d[i];
             ld_q[i] <= ld_d[i];
-        end
-        for (i = 0; i < 15; i = i + 1) begin
             rc_q[i] <= rc_d[i];
             rd_q[i] <= rd_d[i];
         end
@@ -150,14 +125,8 @@ module core16_winner_take_all (
         end
         for (n = 0; n < 15; n = n + 1) begin
             lc_d[n] = lc_q[n];
-        end
-        for (n = 0; n < 15; n = n + 1) begin
             ld_d[n] = ld_q[n];
-        end
-        for (n = 0; n < 15; n = n + 1) begin
             rc_d[n] = rc_q[n];
-        end
-        for (n = 0; n < 15; n = n + 1) begin
             rd_d[n] = rd_q[n];
         end
         f_push_d = f_push_q;
@@ -232,8 +201,6 @@ module core16_winner_take_all (
                     lc_d[n - 1] = leaf_l[n * 2 - 16];
                     ld_d[n - 1] = 8'd0;
                 end
-            end
-            for (n = 8; n < 16; n = n + 1) begin
                 if (leaf_r[n * 2 - 15] < leaf_r[n * 2 - 16]) begin
                     rc_d[n - 1] = leaf_r[n * 2 - 15];
                     rd_d[n - 1] = top_bit;
@@ -250,8 +217,6 @@ module core16_winner_take_all (
                     lc_d[n - 1] = lc_q[n * 2 - 1];
                     ld_d[n - 1] = ld_q[n * 2 - 1] >> 8'd1;
                 end
-            end
-            for (n = 1; n < 8; n = n + 1) begin
                 if (rc_q[n * 2] < rc_q[n * 2 - 1]) begin
                     rc_d[n - 1] = rc_q[n * 2];
                     rd_d[n - 1] = (rd_q[n * 2] >> 8'd1) | top_bit;
@@ -266,14 +231,8 @@ module core16_winner_take_all (
             f_eol_d[0] = l0_q;
             for (j = 1; j < 4; j = j + 1) begin
                 f_push_d[j] = f_push_q[j - 1];
-            end
-            for (j = 1; j < 4; j = j + 1) begin
                 f_emit_d[j] = f_emit_q[j - 1];
-            end
-            for (j = 1; j < 4; j = j + 1) begin
                 f_sof_d[j] = f_sof_q[j - 1];
-            end
-            for (j = 1; j < 4; j = j + 1) begin
                 f_eol_d[j] = f_eol_q[j - 1];
             end
         end
@@ -288,9 +247,7 @@ module core16_winner_take_all (
             osof_d = f_sof_q[3];
             oeol_d = f_eol_q[3];
         end
-        od_l = 8'd0;
         od_l = dl_q[14] >> disp_shift;
-        od_r = 8'd0;
         od_r = rd_q[0] >> disp_shift;
         if (en) begin
             od_d[7:0] = od_l;

@@ -42,12 +42,9 @@ module core32_column_sums #(
     reg [7:0] p1;
     reg [39:0] c;
     reg [39:0] p2;
-    reg [7:0] p_live_d;
-    reg [7:0] p_live_q;
-    reg [7:0] p_enter_d;
-    reg [7:0] p_enter_q;
-    reg [7:0] p_old_d;
-    reg [7:0] p_old_q;
+    reg [7:0] p_live_d, p_live_q;
+    reg [7:0] p_enter_d, p_enter_q;
+    reg [7:0] p_old_d, p_old_q;
     reg signed [8:0] entering_b;
     wire signed [39:0] entering_p;
     reg signed [8:0] leaving_b;

@@ -90,20 +90,13 @@ module core32_guidance_unit (
     reg [17:0] oh_acc [0:14];
     reg [33:0] m;
     reg [16:0] late;
-    reg [15:0] si1_d;
-    reg [15:0] si1_q;
-    reg [15:0] nsi1_d;
-    reg [15:0] nsi1_q;
-    reg [33:0] den5_d;
-    reg [33:0] den5_q;
-    reg [17:0] sj5_d;
-    reg [17:0] sj5_q;
-    reg [10:0] m6_d;
-    reg [10:0] m6_q;
-    reg [12:0] recip8_d;
-    reg [12:0] recip8_q;
-    reg [12:0] recip9_d;
-    reg [12:0] recip9_q;
+    reg [15:0] si1_d, si1_q;
+    reg [15:0] nsi1_d, nsi1_q;
+    reg [33:0] den5_d, den5_q;
+    reg [17:0] sj5_d, sj5_q;
+    reg [10:0] m6_d, m6_q;
+    reg [12:0] recip8_d, recip8_q;
+    reg [12:0] recip9_d, recip9_q;
     wire [15:0] nsi_late_q;
     reg signed [24:0] var_n_a;
     wire signed [33:0] var_n_p;
@@ -243,7 +236,6 @@ module core32_guidance_unit (
         for (j = 1; j < 15; j = j + 1) begin
             oh_acc[j] = oh_acc[j - 1] | hit[j];
         end
-        sj = 18'd0;
         sj = oh_acc[14];
         big = (den >> big_at) != 34'd0;
         oh = 18'd0;

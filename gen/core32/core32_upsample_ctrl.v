@@ -41,22 +41,14 @@ module core32_upsample_ctrl (
     reg avail;
     reg step;
     reg frame_done;
-    reg [12:0] wx_d;
-    reg [12:0] wx_q;
-    reg [12:0] wy_d;
-    reg [12:0] wy_q;
-    reg [1:0] ws_d;
-    reg [1:0] ws_q;
-    reg [12:0] rx_d;
-    reg [12:0] rx_q;
-    reg [12:0] ry_d;
-    reg [12:0] ry_q;
-    reg [12:0] ra_d;
-    reg [12:0] ra_q;
-    reg [12:0] ra1_d;
-    reg [12:0] ra1_q;
-    reg [1:0] rs_d;
-    reg [1:0] rs_q;
+    reg [12:0] wx_d, wx_q;
+    reg [12:0] wy_d, wy_q;
+    reg [1:0] ws_d, ws_q;
+    reg [12:0] rx_d, rx_q;
+    reg [12:0] ry_d, ry_q;
+    reg [12:0] ra_d, ra_q;
+    reg [12:0] ra1_d, ra1_q;
+    reg [1:0] rs_d, rs_q;
 
     always @(posedge clock) begin
         wx_q <= wx_d;

@@ -24,8 +24,7 @@ module core64 (
     reg up_ready;
     reg [15:0] up_slice_pair;
     reg [31:0] side_greys;
-    reg resetn_q_d;
-    reg resetn_q_q;
+    reg resetn_q_d, resetn_q_q;
     wire s_in_in_ready;
     wire s_in_out_valid;
     wire s_in_out_sof;
@@ -470,11 +469,9 @@ module core64 (
         s_dwt_in_eol = 1'b0;
         s_dwt_in_data = pacer_0_out_data;
         cost_pack_parts[0 +: 8] = cvc_out_guide;
-        for (d = 0; d < 64; d = d + 1) begin
-            cost_pack_parts[d * 8 + 8 +: 8] = cvc_out_data[d * 8 +: 8];
-        end
         cvf_in_i = s_cvc_out_data[7:0];
         for (d = 0; d < 64; d = d + 1) begin
+            cost_pack_parts[d * 8 + 8 +: 8] = cvc_out_data[d * 8 +: 8];
             cvf_in_cost[d * 8 +: 8] = s_cvc_out_data[d * 8 + 8 +: 8];
         end
         up_valid = wta_out_valid;
@@ -487,13 +484,9 @@ module core64 (
         up_sample[31:24] = up_greys[15:8];
         up_sample[39:32] = up_greys[23:16];
         up_sample[47:40] = up_greys[31:24];
-        up_ready = 1'b0;
         up_ready = upsample_0_in_ready;
         up_slice_pair[7:0] = s_up_in_out_data[7:0];
         up_slice_pair[15:8] = s_up_in_out_data[15:8];
-        s_upsample_in_valid = 1'b0;
-        s_upsample_in_sof = 1'b0;
-        s_upsample_in_eol = 1'b0;
         s_upsample_in_data = up_pair;
         s_upsample_in_valid = upsample_0_out_valid;
         s_upsample_in_sof = upsample_0_out_sof;

@@ -61,14 +61,10 @@ module core64_coef_unit (
     reg [33:0] pb;
     reg [33:0] pb_hi;
     reg [15:0] b_val;
-    reg [15:0] sp1_d;
-    reg [15:0] sp1_q;
-    reg [17:0] c_r_d;
-    reg [17:0] c_r_q;
-    reg [15:0] a_r_d;
-    reg [15:0] a_r_q;
-    reg [15:0] bs_out_d;
-    reg [15:0] bs_out_q;
+    reg [15:0] sp1_d, sp1_q;
+    reg [17:0] c_r_d, c_r_q;
+    reg [15:0] a_r_d, a_r_q;
+    reg [15:0] bs_out_d, bs_out_q;
     wire [15:0] sp_late_q;
     wire [15:0] a_late_q;
     reg signed [24:0] cov_a_a;

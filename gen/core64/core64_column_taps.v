@@ -34,10 +34,8 @@ module core64_column_taps (
     reg [31:0] row;
     reg [23:0] new_a;
     reg [23:0] new_b;
-    reg [23:0] acc_a_d [0:5];
-    reg [23:0] acc_a_q [0:5];
-    reg [23:0] acc_b_d [0:5];
-    reg [23:0] acc_b_q [0:5];
+    reg [23:0] acc_a_d [0:5], acc_a_q [0:5];
+    reg [23:0] acc_b_d [0:5], acc_b_q [0:5];
     wire [31:0] late_q;
     integer k;
     integer i;
@@ -57,15 +55,11 @@ module core64_column_taps (
     end
 
     always @(*) begin
-        for (k = 0; k < 6; k = k + 1) begin
-            acc_a_d[k] = acc_a_q[k];
-        end
-        for (k = 0; k < 6; k = k + 1) begin
-            acc_b_d[k] = acc_b_q[k];
-        end
         word = ({16'd0, a} & a_mask) | (({16'd0, bs} & b_mask) << a_bits);
         write = late_q;
         for (k = 0; k < 6; k = k + 1) begin
+            acc_a_d[k] = acc_a_q[k];
+            acc_b_d[k] = acc_b_q[k];
             row = rows[k * 32 +: 32];
             if (rows_bank[k]) begin
                 row = rows_hi[k * 32 +: 32];
@@ -96,13 +90,9 @@ module core64_column_taps (
             acc_b_d[0] = ((new_b & wb_mask) + tap_b[0]) & wb_mask;
             for (k = 1; k < 6; k = k + 1) begin
                 acc_a_d[k] = (acc_a_q[k - 1] + tap_a[k]) & wa_mask;
-            end
-            for (k = 1; k < 6; k = k + 1) begin
                 acc_b_d[k] = (acc_b_q[k - 1] + tap_b[k]) & wb_mask;
             end
         end
-        sum_a = 24'd0;
-        sum_bs = 24'd0;
         sum_a = acc_a_q[5];
         if ((acc_a_q[5] & wa_sign) != 24'd0) begin
             sum_a = acc_a_q[5] | (~wa_mask);

@@ -31,18 +31,12 @@ module core64_cost_unit (
     reg [9:0] m;
     reg [9:0] mt;
     reg [8:0] gt;
-    reg [7:0] dr_d;
-    reg [7:0] dr_q;
-    reg [7:0] dg_d;
-    reg [7:0] dg_q;
-    reg [7:0] db_d;
-    reg [7:0] db_q;
-    reg [8:0] dx_d;
-    reg [8:0] dx_q;
-    reg ma_d;
-    reg ma_q;
-    reg [7:0] c_d;
-    reg [7:0] c_q;
+    reg [7:0] dr_d, dr_q;
+    reg [7:0] dg_d, dg_q;
+    reg [7:0] db_d, db_q;
+    reg [8:0] dx_d, dx_q;
+    reg ma_d, ma_q;
+    reg [7:0] c_d, c_q;
 
     always @(posedge clock) begin
         dr_q <= dr_d;

@@ -26,41 +26,25 @@ module core64_cost_volume (
     reg [47:0] pix1;
     reg [32:0] lview;
     reg [32:0] rview;
-    reg [11:0] x_d;
-    reg [11:0] x_q;
-    reg v1_d;
-    reg v1_q;
-    reg sof1_d;
-    reg sof1_q;
-    reg first1_d;
-    reg first1_q;
-    reg eol1_d;
-    reg eol1_q;
-    reg [81:0] s1_d;
-    reg [81:0] s1_q;
-    reg [32:0] sh_d [0:62];
-    reg [32:0] sh_q [0:62];
-    reg [62:0] live_d;
-    reg [62:0] live_q;
+    reg [11:0] x_d, x_q;
+    reg v1_d, v1_q;
+    reg sof1_d, sof1_q;
+    reg first1_d, first1_q;
+    reg eol1_d, eol1_q;
+    reg [81:0] s1_d, s1_q;
+    reg [32:0] sh_d [0:62], sh_q [0:62];
+    reg [62:0] live_d, live_q;
     reg [2111:0] ccu_right;
     reg [63:0] ccu_matched;
     wire [511:0] ccu_cost;
-    reg va_d;
-    reg va_q;
-    reg sofa_d;
-    reg sofa_q;
-    reg eola_d;
-    reg eola_q;
-    reg [7:0] ga_d;
-    reg [7:0] ga_q;
-    reg ov_d;
-    reg ov_q;
-    reg osof_d;
-    reg osof_q;
-    reg oeol_d;
-    reg oeol_q;
-    reg [7:0] og_d;
-    reg [7:0] og_q;
+    reg va_d, va_q;
+    reg sofa_d, sofa_q;
+    reg eola_d, eola_q;
+    reg [7:0] ga_d, ga_q;
+    reg ov_d, ov_q;
+    reg osof_d, osof_q;
+    reg oeol_d, oeol_q;
+    reg [7:0] og_d, og_q;
     wire [511:0] pack_y;
     integer k;
     integer d;
@@ -152,8 +136,6 @@ module core64_cost_volume (
         ccu_matched[0] = 1'b1;
         for (d = 1; d < 64; d = d + 1) begin
             ccu_right[d * 33 +: 33] = sh_q[d - 1];
-        end
-        for (d = 1; d < 64; d = d + 1) begin
             ccu_matched[d] = (~first1_q) && live_q[d - 1];
         end
         shift = en && v1_q;
@@ -162,8 +144,6 @@ module core64_cost_volume (
             live_d[0] = 1'b1;
             for (k = 1; k < 63; k = k + 1) begin
                 sh_d[k] = sh_q[k - 1];
-            end
-            for (k = 1; k < 63; k = k + 1) begin
                 live_d[k] = (~first1_q) && live_q[k - 1];
             end
         end

@@ -28,26 +28,16 @@ module core64_frame_sync (
     reg at_start;
     reg at_end;
     reg exp_last;
-    reg active_d;
-    reg active_q;
-    reg pad_d;
-    reg pad_q;
-    reg held_valid_d;
-    reg held_valid_q;
-    reg [47:0] held_d;
-    reg [47:0] held_q;
-    reg [11:0] x_d;
-    reg [11:0] x_q;
-    reg [11:0] y_d;
-    reg [11:0] y_q;
-    reg [15:0] errors_d;
-    reg [15:0] errors_q;
-    reg ov_d;
-    reg ov_q;
-    reg osof_d;
-    reg osof_q;
-    reg [47:0] od_d;
-    reg [47:0] od_q;
+    reg active_d, active_q;
+    reg pad_d, pad_q;
+    reg held_valid_d, held_valid_q;
+    reg [47:0] held_d, held_q;
+    reg [11:0] x_d, x_q;
+    reg [11:0] y_d, y_q;
+    reg [15:0] errors_d, errors_q;
+    reg ov_d, ov_q;
+    reg osof_d, osof_q;
+    reg [47:0] od_d, od_q;
 
     always @(posedge clock) begin
         active_q <= active_d;

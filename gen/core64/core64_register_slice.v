@@ -21,22 +21,14 @@ module core64_register_slice #(
     output reg [IN_DATA_W-1:0] out_data
 );
     reg o_en;
-    reg ov_d;
-    reg ov_q;
-    reg os_d;
-    reg os_q;
-    reg oe_d;
-    reg oe_q;
-    reg [IN_DATA_W-1:0] od_d;
-    reg [IN_DATA_W-1:0] od_q;
-    reg sv_d;
-    reg sv_q;
-    reg ss_d;
-    reg ss_q;
-    reg se_d;
-    reg se_q;
-    reg [IN_DATA_W-1:0] sd_d;
-    reg [IN_DATA_W-1:0] sd_q;
+    reg ov_d, ov_q;
+    reg os_d, os_q;
+    reg oe_d, oe_q;
+    reg [IN_DATA_W-1:0] od_d, od_q;
+    reg sv_d, sv_q;
+    reg ss_d, ss_q;
+    reg se_d, se_q;
+    reg [IN_DATA_W-1:0] sd_d, sd_q;
 
     always @(posedge clock) begin
         ov_q <= ov_d;

@@ -23,20 +23,13 @@ module core64_stream_fifo (
     reg r_en;
     reg rd;
     reg [12:0] count_next;
-    reg [11:0] wp_d;
-    reg [11:0] wp_q;
-    reg [11:0] rp_d;
-    reg [11:0] rp_q;
-    reg [12:0] count_d;
-    reg [12:0] count_q;
-    reg full_d;
-    reg full_q;
-    reg rv_d;
-    reg rv_q;
-    reg ov_d;
-    reg ov_q;
-    reg [48:0] od_d;
-    reg [48:0] od_q;
+    reg [11:0] wp_d, wp_q;
+    reg [11:0] rp_d, rp_q;
+    reg [12:0] count_d, count_q;
+    reg full_d, full_q;
+    reg rv_d, rv_q;
+    reg ov_d, ov_q;
+    reg [48:0] od_d, od_q;
     reg [48:0] ram_write_data;
     wire [48:0] ram_read_data;
 

@@ -1912,6 +1912,163 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
     remove_lines(always, &gone);
 }
 
+/// The header of the loop that ends an edge block's lines, if they end in
+/// one whose body is plain stores.
+fn last_loop_header(v: &[String]) -> Option<&String> {
+    if v.last().map(String::as_str) != Some("end") {
+        return None;
+    }
+    let h = v.iter().rposition(|l| l.starts_with("for ("))?;
+    let body = &v[h + 1..v.len() - 1];
+    body.iter()
+        .all(|l| l.starts_with("    ") && l.ends_with(';'))
+        .then(|| &v[h])
+}
+
+/// Identifiers of a line, without Verilog keywords and system functions.
+fn identifiers(line: &str) -> impl Iterator<Item = &str> {
+    line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '$' || c == '\''))
+        .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+        .filter(|w| !matches!(*w, "if" | "else" | "begin" | "end" | "for"))
+}
+
+/// Consecutive kernel loops with the same header become one loop when
+/// their bodies are independent (no body reads or writes what another
+/// writes), as in `for (k = 1; k < 6; k = k + 1)` shifting six pipeline
+/// flags: one loop over all of them, as it would be written by hand.
+fn merge_loops(v: Vec<(usize, String)>) -> Vec<(usize, String)> {
+    // The index of the `end` closing the loop that starts at `i`.
+    let end_of = |v: &[(usize, String)], i: usize| {
+        (i + 1..v.len()).find(|&j| v[j].0 == v[i].0 && v[j].1 == "end")
+    };
+    // Names a body writes (a statement's target) and reads (all the rest).
+    let uses = |body: &[(usize, String)], index: &str| {
+        let (mut w, mut r) = (BTreeSet::new(), BTreeSet::new());
+        for (_, l) in body {
+            let target = l
+                .split_once(" = ")
+                .map(|(t, _)| t.split('[').next().unwrap_or(t));
+            for id in identifiers(l) {
+                if Some(id) == target {
+                    w.insert(id.to_string());
+                } else if id != index {
+                    r.insert(id.to_string());
+                }
+            }
+        }
+        (w, r)
+    };
+    let mut out = vec![];
+    let mut i = 0;
+    while i < v.len() {
+        let (lvl, head) = &v[i];
+        let index = head
+            .strip_prefix("for (")
+            .and_then(|h| h.split(" = ").next())
+            .filter(|_| head.ends_with(") begin"));
+        let (Some(index), Some(end)) = (index, end_of(&v, i)) else {
+            out.push(v[i].clone());
+            i += 1;
+            continue;
+        };
+        let mut body: Vec<(usize, String)> = v[i + 1..end].to_vec();
+        let (mut w, mut r) = uses(&body, index);
+        // Plain statements between two such loops go before the merged
+        // loop when the loops above them do not touch what they do.
+        let clash = |w: &BTreeSet<String>,
+                     r: &BTreeSet<String>,
+                     w2: &BTreeSet<String>,
+                     r2: &BTreeSet<String>| {
+            w.iter().any(|x| w2.contains(x) || r2.contains(x)) || w2.iter().any(|x| r.contains(x))
+        };
+        let mut between: Vec<(usize, String)> = vec![];
+        let mut next = end + 1;
+        loop {
+            let mut j = next;
+            while j < v.len() && v[j].0 == *lvl && v[j].1.ends_with(';') {
+                j += 1;
+            }
+            if j >= v.len() || v[j] != (*lvl, head.clone()) {
+                break;
+            }
+            let Some(e2) = end_of(&v, j) else { break };
+            let (mid, b2) = (&v[next..j], &v[j + 1..e2]);
+            let (wm, rm) = uses(mid, "");
+            let (w2, r2) = uses(b2, index);
+            if clash(&w, &r, &w2, &r2) || clash(&w, &r, &wm, &rm) {
+                break;
+            }
+            between.extend_from_slice(mid);
+            body.extend_from_slice(b2);
+            w.extend(w2);
+            r.extend(r2);
+            next = e2 + 1;
+        }
+        out.extend(between);
+        out.push(v[i].clone());
+        out.extend(merge_loops(body));
+        out.push(v[end].clone());
+        i = next;
+    }
+    out
+}
+
+/// `reg [7:0] x_d;` and `reg [7:0] x_q;` (or two arrays of one shape) as
+/// one declaration, `reg [7:0] x_d, x_q;`.
+fn pair_decl(d: &str, q: &str) -> Option<String> {
+    // (type and range, name, array range)
+    let parts = |t: &str| -> Option<(String, String, String)> {
+        let t = t.strip_suffix(';')?;
+        let (rest, array) = match t.rfind(" [0:") {
+            Some(at) if t.ends_with(']') => (&t[..at], &t[at..]),
+            _ => (t, ""),
+        };
+        let (ty, name) = rest.rsplit_once(' ')?;
+        Some((ty.to_string(), name.to_string(), array.to_string()))
+    };
+    let (ty, dn, da) = parts(d)?;
+    let (tq, qn, qa) = parts(q)?;
+    let stem = dn.strip_suffix("_d")?;
+    let pair = ty == tq && da == qa && qn == format!("{stem}_q") && ty.starts_with("reg");
+    pair.then(|| format!("{ty} {dn}{da}, {qn}{qa};"))
+}
+
+/// Drops an unconditional assignment of a literal that a later
+/// unconditional one to the same target replaces before anything mentions
+/// the target (`c_valid = 1'b0;` ... `c_valid = vc_q[22];`): a default that
+/// rust-hdl code writes for safety, dead in the sequential always block.
+fn drop_dead_stores(always: &mut Lines) {
+    let mut gone = BTreeSet::new();
+    let v = &always.v;
+    for (k, (lvl, line)) in v.iter().enumerate() {
+        if *lvl != KERNEL_TOP {
+            continue;
+        }
+        let Some((target, value)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
+            continue;
+        };
+        // Only a literal: a dropped read of a signal could leave it unread.
+        if super::literal::parse_text(value).is_err() {
+            continue;
+        }
+        let base = target.split('[').next().unwrap_or(target);
+        for (l2, later) in &v[k + 1..] {
+            if *l2 == KERNEL_TOP && later.starts_with(&format!("{target} = ")) {
+                // The right side may read the target itself (x = x + 1).
+                let (_, rhs) = later.split_once(" = ").unwrap_or_default();
+                if !identifiers(rhs).any(|id| id == base) {
+                    gone.insert(k);
+                }
+                break;
+            }
+            if identifiers(later).any(|id| id == base) {
+                break;
+            }
+        }
+    }
+    remove_lines(always, &gone);
+}
+
 /// Drops the lines at these indices.
 fn remove_lines(always: &mut Lines, gone: &BTreeSet<usize>) {
     let mut k = 0;
@@ -2266,6 +2423,8 @@ pub(crate) fn build(
             &|name: &str| widths.get(name).copied(),
         );
         forward_copied_buses(&mut ctx, &mut always, &registers);
+        drop_dead_stores(&mut always);
+        always.v = merge_loops(std::mem::take(&mut always.v));
     }
     if custom.is_some() {
         // Custom text is opaque: assume it uses everything it declares.
@@ -2433,8 +2592,9 @@ pub(crate) fn build(
         };
         if !lines.is_empty() {
             match edges.iter_mut().find(|(c, _)| *c == clock) {
-                // Same-length array loops share one loop.
-                Some((_, v)) if lines.len() == 3 && v.len() >= 3 && v[v.len() - 3] == lines[0] => {
+                // Same-length array loops share one loop: the last loop of
+                // the block, when it has this header.
+                Some((_, v)) if lines.len() == 3 && last_loop_header(v) == Some(&lines[0]) => {
                     let end = v.pop().unwrap_or_default();
                     v.push(lines[1].clone());
                     v.push(end);
@@ -2491,10 +2651,20 @@ pub(crate) fn build(
     } else {
         String::new()
     };
-    for d in &decls {
+    // A register's next value and state on one line (`reg [11:0] ax_d, ax_q;`).
+    let mut k = 0;
+    while k < decls.len() {
+        let line = match decls.get(k + 1).and_then(|q| pair_decl(&decls[k], q)) {
+            Some(both) => {
+                k += 1;
+                both
+            }
+            None => decls[k].clone(),
+        };
         s.push_str("    ");
-        s.push_str(d);
+        s.push_str(&line);
         s.push('\n');
+        k += 1;
     }
 
     for (k, (c, iname)) in instances.iter().enumerate() {
