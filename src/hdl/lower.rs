@@ -1854,7 +1854,6 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
     }
     // A copy qualifies only if its target occurs nowhere else.
     let count = word_counts(always);
-    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '$';
     let mut gone = BTreeSet::new();
     for (k, (lvl, line)) in always.v.iter().enumerate() {
         if *lvl != KERNEL_TOP {
@@ -1893,17 +1892,8 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
             continue;
         };
         // The sub-block sees the value's final state: it must be the one at
-        // this line (no later statement writes a name in it).
-        let names: Vec<&str> = value
-            .split(|c: char| !ident(c))
-            .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
-            .collect();
-        let later = always.v[k + 1..].iter().any(|(_, l)| {
-            names
-                .iter()
-                .any(|w| l.starts_with(&format!("{w} = ")) || l.starts_with(&format!("{w}[")))
-        });
-        if later {
+        // this line.
+        if written_after(always, k, &value) {
             continue;
         }
         ctx.syms[i].src_text = Some(value);
@@ -2069,6 +2059,19 @@ fn drop_dead_stores(always: &mut Lines) {
     remove_lines(always, &gone);
 }
 
+/// Whether a statement after line `k` writes a name in `value`.
+fn written_after(always: &Lines, k: usize, value: &str) -> bool {
+    let names: Vec<&str> = value
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '$'))
+        .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+        .collect();
+    always.v[k + 1..].iter().any(|(_, l)| {
+        names
+            .iter()
+            .any(|w| l.starts_with(&format!("{w} = ")) || l.starts_with(&format!("{w}[")))
+    })
+}
+
 /// Drops the lines at these indices.
 fn remove_lines(always: &mut Lines, gone: &BTreeSet<usize>) {
     let mut k = 0;
@@ -2115,17 +2118,8 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
                 .find_map(|c| inner.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
                 .filter(|x| x.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
             // The sub-blocks see the value's final state: it must be the
-            // one at this line (no later statement writes a name in it).
-            let names: Vec<&str> = inner
-                .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-                .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
-                .collect();
-            let later = always.v[k + 1..].iter().any(|(_, l)| {
-                names
-                    .iter()
-                    .any(|w| l.starts_with(&format!("{w} = ")) || l.starts_with(&format!("{w}[")))
-            });
-            if later {
+            // one at this line.
+            if written_after(always, k, inner) {
                 continue;
             }
             BusSource::Broadcast(bare.unwrap_or(inner).to_string())
