@@ -1652,9 +1652,9 @@ fn runs(ctx: &Ctx, syms: &[usize]) -> Vec<Run> {
     for &i in syms {
         let i = ctx.syms[i].src.unwrap_or(i);
         let sym = &ctx.syms[i];
-        let run = match sym.lane {
-            _ if sym.src_text.is_some() => Run::Text(sym.src_text.clone().unwrap_or_default()),
-            Some((b, lsb)) if !ctx.buses[b].array => {
+        let run = match (&sym.src_text, sym.lane) {
+            (Some(value), _) => Run::Text(value.clone()),
+            (None, Some((b, lsb))) if !ctx.buses[b].array => {
                 let bus = &ctx.buses[b];
                 let full = bus.elem * bus.members.len();
                 match &bus.source {
@@ -1734,6 +1734,14 @@ fn concat(mut parts: Vec<String>) -> String {
     }
     parts.reverse();
     format!("{{{}}}", parts.join(", "))
+}
+
+/// `$signed(x)` or `$unsigned(x)` -> `x`: a port connection copies bits, so
+/// a cast means nothing there (and yosys 0.23 asserts on one).
+fn strip_cast(t: &str) -> Option<&str> {
+    ["$signed(", "$unsigned("]
+        .iter()
+        .find_map(|c| t.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
 }
 
 /// `(x)` -> `x` where the outer parentheses enclose the whole text.
@@ -1852,8 +1860,14 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
             by_text.insert(ctx.sym_ex(j).text, j);
         }
     }
+    // The single sub-blocks' inputs, by name.
+    let inputs: BTreeMap<&str, usize> = (0..ctx.syms.len())
+        .filter(|&i| ctx.syms[i].kind == SymKind::ChildIn && ctx.syms[i].lane.is_none())
+        .map(|i| (ctx.syms[i].vname.as_str(), i))
+        .collect();
     // A copy qualifies only if its target occurs nowhere else.
     let count = word_counts(always);
+    let mut found = vec![];
     let mut gone = BTreeSet::new();
     for (k, (lvl, line)) in always.v.iter().enumerate() {
         if *lvl != KERNEL_TOP {
@@ -1862,11 +1876,7 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
         let Some((x, y)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
             continue;
         };
-        let Some(i) = ctx
-            .syms
-            .iter()
-            .position(|s| s.vname == x && s.kind == SymKind::ChildIn && s.lane.is_none())
-        else {
+        let Some(&i) = inputs.get(x) else {
             continue;
         };
         let once = ctx.writes[i] == 1 && count.get(x) == Some(&1);
@@ -1874,12 +1884,7 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
             continue;
         }
         let width = ctx.syms[i].width;
-        // A port connection copies bits: `$signed(x)` is `x` there (and yosys
-        // 0.23 asserts on a cast in a connection).
-        let bare = ["$signed(", "$unsigned("]
-            .iter()
-            .find_map(|c| y.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
-            .unwrap_or(y);
+        let bare = strip_cast(y).unwrap_or(y);
         let value = if let Some(&j) = by_text.get(bare).or_else(|| by_text.get(y)) {
             (ctx.syms[j].width == width).then(|| ctx.syms[j].vname.clone())
         } else {
@@ -1896,8 +1901,11 @@ fn forward_copied_inputs(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet
         if written_after(always, k, &value) {
             continue;
         }
-        ctx.syms[i].src_text = Some(value);
+        found.push((i, value));
         gone.insert(k);
+    }
+    for (i, value) in found {
+        ctx.syms[i].src_text = Some(value);
     }
     remove_lines(always, &gone);
 }
@@ -2061,10 +2069,7 @@ fn drop_dead_stores(always: &mut Lines) {
 
 /// Whether a statement after line `k` writes a name in `value`.
 fn written_after(always: &Lines, k: usize, value: &str) -> bool {
-    let names: Vec<&str> = value
-        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '$'))
-        .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
-        .collect();
+    let names: Vec<&str> = identifiers(value).collect();
     always.v[k + 1..].iter().any(|(_, l)| {
         names
             .iter()
@@ -2110,12 +2115,8 @@ fn forward_copied_buses(ctx: &mut Ctx, always: &mut Lines, registers: &BTreeSet<
             .strip_prefix(&format!("{{{n}{{"))
             .and_then(|r| r.strip_suffix("}}"))
         {
-            // A port connection copies bits: `$signed(x)` is `x` there (and
-            // yosys 0.23 asserts on a cast in a connection).
             let inner = strip_parens(inner);
-            let bare = ["$signed(", "$unsigned("]
-                .iter()
-                .find_map(|c| inner.strip_prefix(c).and_then(|r| r.strip_suffix(')')))
+            let bare = strip_cast(inner)
                 .filter(|x| x.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
             // The sub-blocks see the value's final state: it must be the
             // one at this line.

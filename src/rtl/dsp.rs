@@ -117,7 +117,7 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
             AddMode::Registered => 1,
             AddMode::Cascade => 2,
         };
-        let (a1, b1, c1, m1, p1) = (A - 1, B - 1, C - 1, A + B - 1, P - 1);
+        let (a1, b1, m1, p1) = (A - 1, B - 1, A + B - 1, P - 1);
         // Sign extensions of c and the product to P bits, by a generate
         // branch: where the widths are equal the wire is the signal itself,
         // because yosys 0.23 packs no register (CREG, MREG) behind an
@@ -125,23 +125,21 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
         // the sum or by a wider m_q keeps MREG or the post-adder out of the
         // slice. The counts are at least one in either branch (Verilog-2001
         // has no zero replication).
-        let extend = |x: &str, w: usize, hi: usize| {
+        // `{x}_ext` is signal `sig` of `w` bits extended to P.
+        let extend = |x: &str, sig: &str, w: usize| {
             format!(
                 "    if ({P} > {w}) begin : {x}_sign
-        assign {x}_ext = {{{{{}{{{x}[{hi}]}}}}, {x}[{}:0]}};
+        assign {x}_ext = {{{{{}{{{sig}[{}]}}}}, {sig}[{}:0]}};
     end else begin : {x}_full
-        assign {x}_ext = {x};
+        assign {x}_ext = {sig};
     end
 ",
                 P - w + 1,
-                hi - 1
+                w - 1,
+                w - 2
             )
         };
-        let c_extend = extend("c", C, c1);
-        let m_extend = extend("m_q", A + B, m1).replace("assign m_q_ext", "assign m_ext");
-        let m_extend = m_extend
-            .replace("m_q_sign", "m_sign")
-            .replace("m_q_full", "m_full");
+        let (c_extend, m_extend) = (extend("c", "c", C), extend("m", "m_q", A + B));
         Verilog::Custom(crate::hdl::named(
             "dsp_mul_add",
             format!(
