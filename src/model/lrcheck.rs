@@ -36,22 +36,25 @@ pub fn fill_row(d: &[u8], valid: &[bool], out: &mut [u8]) {
     // two, which NONE never is unless both are missing (then 0).
     const NONE: u16 = u16::MAX;
     let w = d.len();
+    // Selects, not branches: validity is data-dependent and mispredicts.
     let mut right = vec![NONE; w];
     let mut last = NONE;
     for x in (0..w).rev() {
-        if valid[x] {
-            last = d[x] as u16;
-        }
+        last = select(valid[x], d[x] as u16, last);
         right[x] = last;
     }
     let mut left = NONE;
     for x in 0..w {
-        if valid[x] {
-            left = d[x] as u16;
-        }
+        left = select(valid[x], d[x] as u16, left);
         let v = left.min(right[x]);
-        out[x] = if v == NONE { 0 } else { v as u8 };
+        out[x] = select(v == NONE, 0, v) as u8;
     }
+}
+
+#[inline(always)]
+fn select(c: bool, a: u16, b: u16) -> u16 {
+    let m = (c as u16).wrapping_neg();
+    (a & m) | (b & !m)
 }
 
 pub fn lr_check_fill(dl: &Frame<u8>, dr: &Frame<u8>) -> Frame<u8> {

@@ -21,8 +21,11 @@
 //! lanes compute a valid cost and are masked out of the WTA.
 //!
 //! Values are carried in `i32` lanes whenever [`lanes_fit_i32`] proves every
-//! intermediate fits (the presets do), else in `i64`: the host type only, the
-//! values are identical.
+//! intermediate fits (the presets do), else in `i64`. What is stored per
+//! column (the p column sums, the a and b rows and their column sums) and the
+//! window sum of p go in `i16` lanes when [`storage_fits_i16`] proves they fit
+//! (the presets do): half the memory traffic and half the vector registers
+//! of the widest arrays. Host types only: the values are identical.
 
 // The lane loops index several fixed-size arrays by the same lane j: that
 // is the form the vectoriser turns into one instruction per array.
@@ -81,6 +84,53 @@ impl Lane for i32 {
     }
 }
 
+impl Lane for i16 {
+    const MIN: Self = i16::MIN;
+    const MAX: Self = i16::MAX;
+    #[inline(always)]
+    fn of(v: i64) -> Self {
+        v as i16
+    }
+    #[inline(always)]
+    fn of_u8(v: u8) -> Self {
+        v as i16
+    }
+    #[inline(always)]
+    fn key(self) -> Key {
+        self as Key
+    }
+}
+
+/// The host type of the stored lanes, S, beside the arithmetic's T: S is T
+/// itself, or i16 under an i32 T when [`storage_fits_i16`] holds.
+pub trait Store<T: Lane>: Lane {
+    fn widen(self) -> T;
+    /// Narrowing from T; callers guarantee the range.
+    fn narrow(v: T) -> Self;
+}
+
+impl Store<i32> for i16 {
+    #[inline(always)]
+    fn widen(self) -> i32 {
+        self as i32
+    }
+    #[inline(always)]
+    fn narrow(v: i32) -> Self {
+        v as i16
+    }
+}
+
+impl<T: Lane> Store<T> for T {
+    #[inline(always)]
+    fn widen(self) -> T {
+        self
+    }
+    #[inline(always)]
+    fn narrow(v: T) -> Self {
+        v
+    }
+}
+
 impl Lane for i64 {
     const MIN: Self = i64::MIN;
     const MAX: Self = i64::MAX;
@@ -124,6 +174,28 @@ pub fn config_fits_i32(cfg: &CoreConfig) -> bool {
         cfg.cost_max() as i64,
         GifFormat::from_config(cfg),
     )
+}
+
+/// Do the stored lanes fit i16, partial results included? A running sum
+/// adds the entering value before it subtracts the leaving one, so each
+/// bound has one term to spare: the p column sum and the window sum of p,
+/// |(N + rows) Cmax|, and the stored a and b and their column sums,
+/// (rows + 1) 2^(bits-1), with `rows` the window's height.
+pub fn storage_fits_i16(n: i64, rows: i64, cost_max: i64, fmt: GifFormat) -> bool {
+    let lim = 1i64 << 15;
+    let stored = |bits: u32| bits <= 16 && (rows + 1) << (bits - 1) <= lim;
+    (n + rows) * cost_max < lim && stored(fmt.a_bits) && stored(fmt.b_bits)
+}
+
+/// [`storage_fits_i16`] for a config (the i16 store sits under i32 lanes).
+pub fn config_fits_i16(cfg: &CoreConfig) -> bool {
+    config_fits_i32(cfg)
+        && storage_fits_i16(
+            cfg.window_area() as i64,
+            (2 * cfg.window().ry + 1) as i64,
+            cfg.cost_max() as i64,
+            GifFormat::from_config(cfg),
+        )
 }
 
 /// Filter the cost volume and run the WTA on it: the CVC -> GIFU -> WTA
@@ -193,10 +265,12 @@ pub fn filter_and_select_in_strips(
         fmt,
     );
     job.simd = simd.min(cpu_simd());
-    if config_fits_i32(cfg) {
-        job.run::<i32>(strip)
+    if config_fits_i16(cfg) {
+        job.run::<i32, i16>(strip)
+    } else if config_fits_i32(cfg) {
+        job.run::<i32, i32>(strip)
     } else {
-        job.run::<i64>(strip)
+        job.run::<i64, i64>(strip)
     }
 }
 
@@ -330,7 +404,7 @@ impl<'a> Job<'a> {
         }
     }
 
-    fn run<T: Lane>(&self, strip: usize) -> (Wta, Option<Wta>) {
+    fn run<T: Lane, S: Store<T>>(&self, strip: usize) -> (Wta, Option<Wta>) {
         let (w, h, l) = (self.w, self.h, self.lanes);
         let strip = strip.max(1);
         let outs: Vec<StripOut> = (0..w.div_ceil(strip))
@@ -338,9 +412,9 @@ impl<'a> Job<'a> {
             .map(|s| {
                 let (x0, x1) = (s * strip, ((s + 1) * strip).min(w));
                 match self.group {
-                    16 => self.strip_dispatch::<T, 16>(x0, x1),
-                    32 => self.strip_dispatch::<T, 32>(x0, x1),
-                    _ => self.strip_dispatch::<T, 64>(x0, x1),
+                    16 => self.strip_dispatch::<T, S, 16>(x0, x1),
+                    32 => self.strip_dispatch::<T, S, 32>(x0, x1),
+                    _ => self.strip_dispatch::<T, S, 64>(x0, x1),
                 }
             })
             .collect();
@@ -382,53 +456,65 @@ impl<'a> Job<'a> {
     }
 
     /// One strip, compiled for the widest vector unit this CPU has.
-    fn strip_dispatch<T: Lane, const G: usize>(&self, x0: usize, x1: usize) -> StripOut {
+    fn strip_dispatch<T: Lane, S: Store<T>, const G: usize>(
+        &self,
+        x0: usize,
+        x1: usize,
+    ) -> StripOut {
         #[cfg(target_arch = "x86_64")]
         {
             let simd = self.simd;
             if simd >= Simd::Avx512 {
                 // SAFETY: the CPU has the features the function is compiled for.
-                return unsafe { self.strip_avx512::<T, G>(x0, x1) };
+                return unsafe { self.strip_avx512::<T, S, G>(x0, x1) };
             }
             if simd >= Simd::Avx2 {
                 // SAFETY: as above.
-                return unsafe { self.strip_avx2::<T, G>(x0, x1) };
+                return unsafe { self.strip_avx2::<T, S, G>(x0, x1) };
             }
         }
-        self.strip::<T, G>(x0, x1)
+        self.strip::<T, S, G>(x0, x1)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512bw,avx512vl,avx512dq,avx2,bmi2")]
-    unsafe fn strip_avx512<T: Lane, const G: usize>(&self, x0: usize, x1: usize) -> StripOut {
-        self.strip::<T, G>(x0, x1)
+    unsafe fn strip_avx512<T: Lane, S: Store<T>, const G: usize>(
+        &self,
+        x0: usize,
+        x1: usize,
+    ) -> StripOut {
+        self.strip::<T, S, G>(x0, x1)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,bmi2")]
-    unsafe fn strip_avx2<T: Lane, const G: usize>(&self, x0: usize, x1: usize) -> StripOut {
-        self.strip::<T, G>(x0, x1)
+    unsafe fn strip_avx2<T: Lane, S: Store<T>, const G: usize>(
+        &self,
+        x0: usize,
+        x1: usize,
+    ) -> StripOut {
+        self.strip::<T, S, G>(x0, x1)
     }
 
     /// Output columns [x0, x1), every row, every disparity: one 16-lane
     /// chunk of disparities after the other, each with the line buffers the
     /// strip owns, merged into one strip output by the WTA's min.
     #[inline(always)]
-    fn strip<T: Lane, const G: usize>(&self, x0: usize, x1: usize) -> StripOut {
+    fn strip<T: Lane, S: Store<T>, const G: usize>(&self, x0: usize, x1: usize) -> StripOut {
         let (w, h, l) = (self.w, self.h, self.lanes);
         let Window { rx, ry } = self.win;
         let (c0, c1) = (x0.saturating_sub(2 * rx), (x1 + 2 * rx).min(w));
         let (a0, a1) = (x0.saturating_sub(rx), (x1 + rx).min(w));
         let ring = 2 * ry + 2;
         let sw = x1 - x0;
-        let mut bufs = StripBufs::<T, G> {
+        let mut bufs = StripBufs::<T, S, G> {
             p_ring: vec![[0u8; G]; ring * (c1 - c0)],
-            col_p: vec![[T::default(); G]; c1 - c0],
+            col_p: vec![[S::default(); G]; c1 - c0],
             col_ip: vec![[T::default(); G]; c1 - c0],
-            a_ring: vec![[T::default(); G]; ring * (a1 - a0)],
-            b_ring: vec![[T::default(); G]; ring * (a1 - a0)],
-            col_a: vec![[T::default(); G]; a1 - a0],
-            col_b: vec![[T::default(); G]; a1 - a0],
+            a_ring: vec![[S::default(); G]; ring * (a1 - a0)],
+            b_ring: vec![[S::default(); G]; ring * (a1 - a0)],
+            col_a: vec![[S::default(); G]; a1 - a0],
+            col_b: vec![[S::default(); G]; a1 - a0],
         };
         let mut out = StripOut {
             x0,
@@ -446,18 +532,18 @@ impl<'a> Job<'a> {
             ring,
         };
         for chunk in 0..l / G {
-            self.chunk::<T, G>(&geo, chunk * G, &mut bufs, &mut out);
+            self.chunk::<T, S, G>(&geo, chunk * G, &mut bufs, &mut out);
         }
         out
     }
 
     /// Lanes [j0, j0 + 16) of one strip, all rows.
     #[inline(always)]
-    fn chunk<T: Lane, const G: usize>(
+    fn chunk<T: Lane, S: Store<T>, const G: usize>(
         &self,
         g: &StripGeometry,
         j0: usize,
-        b: &mut StripBufs<T, G>,
+        b: &mut StripBufs<T, S, G>,
         out: &mut StripOut,
     ) {
         let (w, h, l) = (self.w, self.h, self.lanes);
@@ -490,7 +576,7 @@ impl<'a> Job<'a> {
             // fused with the running row sums, then a and 2N b.
             let leave = clamp_row(yy as isize - ry as isize - 1);
             let rows = if yy == 0 {
-                b.col_p.fill([T::default(); G]);
+                b.col_p.fill([S::default(); G]);
                 b.col_ip.fill([T::default(); G]);
                 for k in -(ry as isize)..=(ry as isize) {
                     let r = clamp_row(k);
@@ -498,9 +584,9 @@ impl<'a> Job<'a> {
                     for c in 0..nc {
                         let i = T::of_u8(ir[c]);
                         for j in 0..G {
-                            let v = T::of_u8(pr[c][j]);
-                            b.col_p[c][j] = b.col_p[c][j] + v;
-                            b.col_ip[c][j] = b.col_ip[c][j] + v * i;
+                            let v = pr[c][j];
+                            b.col_p[c][j] = b.col_p[c][j] + S::of_u8(v);
+                            b.col_ip[c][j] = b.col_ip[c][j] + T::of_u8(v) * i;
                         }
                     }
                 }
@@ -518,7 +604,7 @@ impl<'a> Job<'a> {
                 rows: rows.map(|(e, g2)| ((e % ring) * nc, (g2 % ring) * nc, e * w, g2 * w)),
                 c0: g.c0,
             };
-            let (mut sp, mut sip) = ([T::default(); G], [T::default(); G]);
+            let (mut sp, mut sip) = ([S::default(); G], [T::default(); G]);
             // Columns of the first window (and every column before it).
             let first_right = (g.a0 + rx).min(w - 1);
             for c in g.c0..=first_right {
@@ -548,7 +634,7 @@ impl<'a> Job<'a> {
                     add_sub16(&mut sp, &first.col_p[e], &first.col_p[gl]);
                     add_sub16(&mut sip, &first.col_ip[e], &first.col_ip[gl]);
                 }
-                let (a, bs) = coefficients::<T, G>(
+                let (a, bs) = coefficients::<T, S, G>(
                     &sp,
                     &sip,
                     st.n,
@@ -564,8 +650,8 @@ impl<'a> Job<'a> {
             while next_out < h && (next_out + ry).min(h - 1) <= yy {
                 let y2 = next_out;
                 let rows = if y2 == 0 {
-                    b.col_a.fill([T::default(); G]);
-                    b.col_b.fill([T::default(); G]);
+                    b.col_a.fill([S::default(); G]);
+                    b.col_b.fill([S::default(); G]);
                     for k in -(ry as isize)..=(ry as isize) {
                         let s = (clamp_row(k) % ring) * na;
                         for c in 0..na {
@@ -594,8 +680,8 @@ impl<'a> Job<'a> {
                 }
                 for k in -(rx as isize)..=(rx as isize) {
                     let c = clamp_col(g.x0 as isize + k, w) - g.a0;
-                    add16(&mut sa, &second.col_a[c]);
-                    add16(&mut sb, &second.col_b[c]);
+                    add_wide(&mut sa, &second.col_a[c]);
+                    add_wide(&mut sb, &second.col_b[c]);
                 }
                 let same = &mut out.same[y2 * sw..][..sw];
                 for x in g.x0..g.x1 {
@@ -606,8 +692,8 @@ impl<'a> Job<'a> {
                         }
                         let gl = clamp_col(x as isize - rx as isize - 1, w) - g.a0;
                         let e = e - g.a0;
-                        add_sub16(&mut sa, &second.col_a[e], &second.col_a[gl]);
-                        add_sub16(&mut sb, &second.col_b[e], &second.col_b[gl]);
+                        add_sub_wide(&mut sa, &second.col_a[e], &second.col_a[gl]);
+                        add_sub_wide(&mut sb, &second.col_b[e], &second.col_b[gl]);
                     }
                     let ni = T::of(st.ni[y2 * w + x] as i64);
                     let key = output_keys(&sa, &sb, ni, bsh, sq, &lane_d, &lane_mask);
@@ -732,30 +818,31 @@ struct StripGeometry {
     ring: usize,
 }
 
-/// One strip's line buffers and column sums (one chunk's lanes).
-struct StripBufs<T, const G: usize> {
+/// One strip's line buffers and column sums (one chunk's lanes): stored
+/// lanes S, the I p column sums in T.
+struct StripBufs<T, S, const G: usize> {
     p_ring: Vec<[u8; G]>,
-    col_p: Vec<[T; G]>,
+    col_p: Vec<[S; G]>,
     col_ip: Vec<[T; G]>,
-    a_ring: Vec<[T; G]>,
-    b_ring: Vec<[T; G]>,
-    col_a: Vec<[T; G]>,
-    col_b: Vec<[T; G]>,
+    a_ring: Vec<[S; G]>,
+    b_ring: Vec<[S; G]>,
+    col_a: Vec<[S; G]>,
+    col_b: Vec<[S; G]>,
 }
 
 /// The first pass's vertical step for one row: `rows` is None on row 0
 /// (its column sums are already complete), else the entering and leaving
 /// p rows (ring offsets) and their I rows (frame offsets).
-struct FirstPass<'a, T, const G: usize> {
+struct FirstPass<'a, T, S, const G: usize> {
     p_ring: &'a [[u8; G]],
     i: &'a [u8],
-    col_p: &'a mut [[T; G]],
+    col_p: &'a mut [[S; G]],
     col_ip: &'a mut [[T; G]],
     rows: Option<(usize, usize, usize, usize)>,
     c0: usize,
 }
 
-impl<T: Lane, const G: usize> FirstPass<'_, T, G> {
+impl<T: Lane, S: Store<T>, const G: usize> FirstPass<'_, T, S, G> {
     /// Bring column c (frame column) up to this row.
     #[inline(always)]
     fn update(&mut self, c: usize) {
@@ -769,8 +856,8 @@ impl<T: Lane, const G: usize> FirstPass<'_, T, G> {
         let (e, g) = (*e, *g);
         let (mut cp, mut cip) = (self.col_p[k], self.col_ip[k]);
         for j in 0..G {
+            cp[j] = cp[j] + S::of_u8(e[j]) - S::of_u8(g[j]);
             let (e, g) = (T::of_u8(e[j]), T::of_u8(g[j]));
-            cp[j] = cp[j] + e - g;
             cip[j] = cip[j] + e * ie - g * il;
         }
         self.col_p[k] = cp;
@@ -779,16 +866,16 @@ impl<T: Lane, const G: usize> FirstPass<'_, T, G> {
 }
 
 /// The second pass's vertical step (see [`FirstPass`]): a and b rows.
-struct SecondPass<'a, T, const G: usize> {
-    a_ring: &'a [[T; G]],
-    b_ring: &'a [[T; G]],
-    col_a: &'a mut [[T; G]],
-    col_b: &'a mut [[T; G]],
+struct SecondPass<'a, S, const G: usize> {
+    a_ring: &'a [[S; G]],
+    b_ring: &'a [[S; G]],
+    col_a: &'a mut [[S; G]],
+    col_b: &'a mut [[S; G]],
     rows: Option<(usize, usize)>,
     a0: usize,
 }
 
-impl<T: Lane, const G: usize> SecondPass<'_, T, G> {
+impl<S: Lane, const G: usize> SecondPass<'_, S, G> {
     #[inline(always)]
     fn update(&mut self, c: usize) {
         let Some((e, g)) = self.rows else {
@@ -822,21 +909,41 @@ fn add_sub16<T: Lane, const G: usize>(acc: &mut [T; G], add: &[T; G], sub: &[T; 
     }
 }
 
+/// [`add16`] of stored lanes into a T sum.
+#[inline(always)]
+fn add_wide<T: Lane, S: Store<T>, const G: usize>(acc: &mut [T; G], v: &[S; G]) {
+    for j in 0..G {
+        acc[j] = acc[j] + v[j].widen();
+    }
+}
+
+/// [`add_sub16`] of stored lanes into a T sum.
+#[inline(always)]
+fn add_sub_wide<T: Lane, S: Store<T>, const G: usize>(
+    acc: &mut [T; G],
+    add: &[S; G],
+    sub: &[S; G],
+) {
+    for j in 0..G {
+        acc[j] = acc[j] + add[j].widen() - sub[j].widen();
+    }
+}
+
 /// a and 2N b for one pixel's lanes (the arithmetic of `gifu`'s
 /// coefficients_row). The saturating shift of covN is done without a wide
 /// intermediate: for s >= 0, sat18(cov << s) = min(clamp(cov, lo, hi + 1) << s,
 /// c_max) with lo = c_min >> s, hi = c_max >> s.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn coefficients<T: Lane, const G: usize>(
-    sp: &[T; G],
+fn coefficients<T: Lane, S: Store<T>, const G: usize>(
+    sp: &[S; G],
     sip: &[T; G],
     n: i64,
     si: i64,
     sh: i32,
     recip: i64,
     fmt: GifFormat,
-) -> ([T; G], [T; G]) {
+) -> ([S; G], [S; G]) {
     let c_max = (1i64 << (C_BITS - 1)) - 1;
     let c_min = -c_max - 1;
     let (nt, sit, rt) = (T::of(n), T::of(si), T::of(recip));
@@ -851,24 +958,24 @@ fn coefficients<T: Lane, const G: usize>(
         T::of(-(1i64 << (fmt.b_bits - 1))),
         T::of((1i64 << (fmt.b_bits - 1)) - 1),
     );
-    let (mut a_out, mut b_out) = ([T::default(); G], [T::default(); G]);
+    let (mut a_out, mut b_out) = ([S::default(); G], [S::default(); G]);
     let mut finish = |j: usize, c: T| {
         let a = ((c * rt) >> rs).clamp(amin, amax);
-        a_out[j] = a;
-        b_out[j] = (((sp[j] << fa) - a * sit) >> bsh).clamp(bmin, bmax);
+        a_out[j] = S::narrow(a);
+        b_out[j] = S::narrow((((sp[j].widen() << fa) - a * sit) >> bsh).clamp(bmin, bmax));
     };
     if sh >= 0 {
         let s = sh as u32;
         let (lo, hi1, cmax) = (T::of(c_min >> s), T::of((c_max >> s) + 1), T::of(c_max));
         for j in 0..G {
-            let cov = nt * sip[j] - sit * sp[j];
+            let cov = nt * sip[j] - sit * sp[j].widen();
             finish(j, (cov.clamp(lo, hi1) << s).min(cmax));
         }
     } else {
         let s = (-sh) as u32;
         let (cmin, cmax) = (T::of(c_min), T::of(c_max));
         for j in 0..G {
-            let cov = nt * sip[j] - sit * sp[j];
+            let cov = nt * sip[j] - sit * sp[j].widen();
             finish(j, (cov >> s).clamp(cmin, cmax));
         }
     }
@@ -1086,6 +1193,37 @@ mod tests {
             assert!(config_fits_i32(&cfg));
             check(&cfg, 61, 23, 16, &[61, 20, 7, 1]);
             check(&cfg, 48, 17, 20, &[48, 13]);
+        }
+    }
+
+    #[test]
+    fn stored_lanes_take_i16_where_the_bounds_allow() {
+        for preset in ["paper", "best", "core16", "core32", "core64"] {
+            let cfg = CoreConfig::preset(preset).unwrap();
+            assert!(config_fits_i16(&cfg), "{preset}");
+        }
+        // 7 rows of b_bits 13: (7 + 1) 2^12 = 2^15, the last that fits.
+        let fmt = |b_bits| GifFormat {
+            fa: 6,
+            a_bits: 10,
+            b_shift: 6,
+            b_bits,
+        };
+        assert!(storage_fits_i16(49, 7, 85, fmt(13)));
+        assert!(!storage_fits_i16(49, 7, 85, fmt(14)));
+        assert!(!storage_fits_i16(49, 9, 85, fmt(13)));
+        assert!(!storage_fits_i16(380, 7, 85, fmt(13)), "window sum of p");
+        // No b LSB dropped, so b saturates on most pixels and its column sums
+        // reach 7 (2^(bits-1) - 1): at the bound in i16, past it in i32
+        // (where an i16 store would wrap).
+        let saturating = |b_bits| GifFormat {
+            b_shift: 0,
+            ..fmt(b_bits)
+        };
+        for (b_bits, i16_store) in [(13, true), (14, false)] {
+            let cfg = paper_with(Window::new(3, 3), 4, saturating(b_bits));
+            assert_eq!(config_fits_i16(&cfg), i16_store, "b_bits {b_bits}");
+            check(&cfg, 33, 15, 16, &[33, 8]);
         }
     }
 
