@@ -626,13 +626,14 @@ impl<'a> Job<'a> {
             for (i, x) in (g.a0..g.a1).enumerate() {
                 if x > g.a0 {
                     let e = clamp_col((x + rx) as isize, w);
-                    if x + rx < w {
-                        first.update(e);
-                    }
+                    let (pe, ipe) = if x + rx < w {
+                        first.update(e)
+                    } else {
+                        (first.col_p[e - g.c0], first.col_ip[e - g.c0])
+                    };
                     let gl = clamp_col(x as isize - rx as isize - 1, w) - g.c0;
-                    let e = e - g.c0;
-                    add_sub16(&mut sp, &first.col_p[e], &first.col_p[gl]);
-                    add_sub16(&mut sip, &first.col_ip[e], &first.col_ip[gl]);
+                    add_sub16(&mut sp, &pe, &first.col_p[gl]);
+                    add_sub16(&mut sip, &ipe, &first.col_ip[gl]);
                 }
                 let (a, bs) = coefficients::<T, S, G>(
                     &sp,
@@ -687,13 +688,14 @@ impl<'a> Job<'a> {
                 for x in g.x0..g.x1 {
                     if x > g.x0 {
                         let e = clamp_col((x + rx) as isize, w);
-                        if x + rx < w {
-                            second.update(e);
-                        }
+                        let (ae, be) = if x + rx < w {
+                            second.update(e)
+                        } else {
+                            (second.col_a[e - g.a0], second.col_b[e - g.a0])
+                        };
                         let gl = clamp_col(x as isize - rx as isize - 1, w) - g.a0;
-                        let e = e - g.a0;
-                        add_sub_wide(&mut sa, &second.col_a[e], &second.col_a[gl]);
-                        add_sub_wide(&mut sb, &second.col_b[e], &second.col_b[gl]);
+                        add_sub_wide(&mut sa, &ae, &second.col_a[gl]);
+                        add_sub_wide(&mut sb, &be, &second.col_b[gl]);
                     }
                     let ni = T::of(st.ni[y2 * w + x] as i64);
                     let key = output_keys(&sa, &sb, ni, bsh, sq, &lane_d, &lane_mask);
@@ -843,13 +845,16 @@ struct FirstPass<'a, T, S, const G: usize> {
 }
 
 impl<T: Lane, S: Store<T>, const G: usize> FirstPass<'_, T, S, G> {
-    /// Bring column c (frame column) up to this row.
+    /// Bring column c (frame column) up to this row; returns its sums.
+    /// The caller adds the returned values, not a reload of what was just
+    /// stored: the vectoriser stores in halves, and a full-width load of
+    /// them would stall on store forwarding.
     #[inline(always)]
-    fn update(&mut self, c: usize) {
-        let Some((pe, pl, ie, il)) = self.rows else {
-            return;
-        };
+    fn update(&mut self, c: usize) -> ([S; G], [T; G]) {
         let k = c - self.c0;
+        let Some((pe, pl, ie, il)) = self.rows else {
+            return (self.col_p[k], self.col_ip[k]);
+        };
         let (e, g) = (&self.p_ring[pe + k], &self.p_ring[pl + k]);
         let (ie, il) = (T::of_u8(self.i[ie + c]), T::of_u8(self.i[il + c]));
         // Values, not references, so that the lanes are one vector each.
@@ -862,6 +867,7 @@ impl<T: Lane, S: Store<T>, const G: usize> FirstPass<'_, T, S, G> {
         }
         self.col_p[k] = cp;
         self.col_ip[k] = cip;
+        (cp, cip)
     }
 }
 
@@ -876,17 +882,19 @@ struct SecondPass<'a, S, const G: usize> {
 }
 
 impl<S: Lane, const G: usize> SecondPass<'_, S, G> {
+    /// As [`FirstPass::update`].
     #[inline(always)]
-    fn update(&mut self, c: usize) {
-        let Some((e, g)) = self.rows else {
-            return;
-        };
+    fn update(&mut self, c: usize) -> ([S; G], [S; G]) {
         let k = c - self.a0;
+        let Some((e, g)) = self.rows else {
+            return (self.col_a[k], self.col_b[k]);
+        };
         let (mut ca, mut cb) = (self.col_a[k], self.col_b[k]);
         add_sub16(&mut ca, &self.a_ring[e + k], &self.a_ring[g + k]);
         add_sub16(&mut cb, &self.b_ring[e + k], &self.b_ring[g + k]);
         self.col_a[k] = ca;
         self.col_b[k] = cb;
+        (ca, cb)
     }
 }
 
