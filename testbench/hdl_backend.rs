@@ -635,6 +635,134 @@ fn loops_of_one_header_merge_and_dead_defaults_go() {
     });
 }
 
+/// Loops over constant vectors: one that is the lane index (`id`), one
+/// that counts down from 9 (`down`) and one of any values (`mask`), and a
+/// literal default of a lane that the same iteration replaces.
+#[derive(LogicBlock)]
+struct Consts {
+    pub clock: Signal<In, Clock>,
+    pub x: Signal<In, Bits<8>>,
+    pub s: Signal<In, Bits<3>>,
+    pub y: Signal<Out, Bits<8>>,
+    pub f: Signal<Out, Bit>,
+    id: Vec<Constant<Bits<3>>>,
+    down: Vec<Constant<Bits<4>>>,
+    mask: Vec<Constant<Bits<8>>>,
+    t: Vec<Signal<Local, Bits<8>>>,
+    u: Vec<Signal<Local, Bits<8>>>,
+    m: Vec<Signal<Local, Bit>>,
+    ry: Reg<Bits<8>>,
+    rf: Reg<Bit>,
+}
+
+impl Consts {
+    fn new() -> Self {
+        Consts {
+            clock: Default::default(),
+            x: Default::default(),
+            s: Default::default(),
+            y: Default::default(),
+            f: Default::default(),
+            id: (0..4).map(|k| Constant::new((k as u64).into())).collect(),
+            down: (0..4)
+                .map(|k| Constant::new((9 - k as u64).into()))
+                .collect(),
+            mask: [0x0f, 0xf0, 0x3c, 0xff]
+                .iter()
+                .map(|&v: &u64| Constant::new(v.into()))
+                .collect(),
+            t: (0..4).map(|_| Default::default()).collect(),
+            u: (0..4).map(|_| Default::default()).collect(),
+            m: (0..4).map(|_| Default::default()).collect(),
+            ry: Default::default(),
+            rf: Default::default(),
+        }
+    }
+}
+
+impl Logic for Consts {
+    #[hdl_gen]
+    fn update(&mut self) {
+        dff_setup!(self, clock, ry, rf);
+        self.t[0].next = self.x.val() & self.mask[0].val();
+        for k in 1..4 {
+            self.t[k].next =
+                self.t[k - 1].val() + ((self.x.val() << self.id[k].val()) & self.mask[k].val());
+        }
+        for k in 0..4 {
+            self.m[k].next = false;
+            self.m[k].next = self.s.val() == self.id[k].val();
+            self.u[k].next = self.x.val() >> self.down[k].val();
+        }
+        self.ry.d.next = self.t[3].val() ^ self.u[0].val() ^ self.u[3].val();
+        self.rf.d.next = self.m[0].val() ^ self.m[1].val() ^ self.m[2].val() ^ self.m[3].val();
+        self.y.next = self.ry.q.val();
+        self.f.next = self.rf.q.val();
+    }
+}
+
+#[test]
+fn constant_vectors_roll_the_loops_that_read_them() {
+    let d = emit(&mut Consts::new(), "consts", "test").unwrap();
+    let top = &d.module("consts").unwrap().text;
+    // A vector that follows the lane index is the loop index; its
+    // localparams go, as nothing reads them any more.
+    for gone in ["id_", "down_", "localparam [2:0]", "localparam [3:0]"] {
+        assert!(!top.contains(gone), "{gone} in\n{top}");
+    }
+    // Any other vector is one packed localparam, lane k at [k * 8 +: 8].
+    assert!(
+        top.contains("    localparam [31:0] mask = {8'd255, 8'd60, 8'd240, 8'd15};\n"),
+        "{top}"
+    );
+    assert!(top.contains("t[0] = x & mask[0 +: 8];"), "{top}");
+    let chain = "for (k = 1; k < 4; k = k + 1) begin\n            t[k] = t[k - 1] + ((x << k[2:0]) & mask[k * 8 +: 8]);\n        end\n";
+    assert!(top.contains(chain), "{top}");
+    // One loop for the flags and the count-down shifts; the flags' literal
+    // default, replaced in the same iteration, goes.
+    let lanes = "for (k = 0; k < 4; k = k + 1) begin\n            m[k] = s == k[2:0];\n            u[k] = x >> (4'd9 - k[3:0]);\n        end\n";
+    assert!(top.contains(lanes), "{top}");
+    assert!(
+        !top.contains("m[k] = 1'b0;") && !top.contains("{4{(1'b0)}}"),
+        "{top}"
+    );
+    assert_lint_clean(&d);
+    // The same stimulus in Verilator and in rust-hdl's simulation.
+    let spec = StreamSpec {
+        clock: "clock".into(),
+        reset: None,
+        input: Channel::cycle(&["x", "s"]),
+        output: Channel::cycle(&["y", "f"]),
+    };
+    let sim = build(&d, &spec, &build_opts()).unwrap();
+    let mut rng = StdRng::seed_from_u64(11);
+    let ins: Vec<Vec<u64>> = (0..500)
+        .map(|_| vec![rng.gen_range(0..256), rng.gen_range(0..8)])
+        .collect();
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 0,
+        ..RunOptions::default()
+    };
+    let got = sim.run(&ins, 0, &opts).unwrap().outputs;
+    let mut c = Consts::new();
+    c.connect_all();
+    let mut want = vec![];
+    for i in &ins {
+        c.clock.next = false.into();
+        c.x.next = i[0].into();
+        c.s.next = i[1].into();
+        settle(&mut c);
+        want.push(vec![c.y.val().to_u64(), u64::from(c.f.val())]);
+        c.clock.next = true.into();
+        settle(&mut c);
+    }
+    // The first cycle shows the registers' start.
+    assert_same_stream("consts", &got[1..], &want[1..], |c, v| {
+        format!("cycle {c}: {v:?}")
+    });
+}
+
 #[test]
 fn emission_is_deterministic() {
     let one = emit(&mut Array::new(8), "array", "cfg").unwrap();

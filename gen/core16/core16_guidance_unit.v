@@ -18,67 +18,15 @@ module core16_guidance_unit (
     localparam [5:0] kh = 6'd22;
     localparam [39:0] sii_mask = 40'h3fffff;
     localparam [39:0] si_mask = 40'h3fff;
-    localparam [5:0] lead_0 = 6'd25;
-    localparam [5:0] lead_1 = 6'd24;
-    localparam [5:0] lead_2 = 6'd23;
-    localparam [5:0] lead_3 = 6'd22;
-    localparam [5:0] lead_4 = 6'd21;
-    localparam [5:0] lead_5 = 6'd20;
-    localparam [5:0] lead_6 = 6'd19;
-    localparam [5:0] lead_7 = 6'd18;
-    localparam [5:0] lead_8 = 6'd17;
-    localparam [5:0] lead_9 = 6'd16;
-    localparam [5:0] lead_10 = 6'd15;
-    localparam [5:0] lead_11 = 6'd14;
-    localparam [5:0] lead_12 = 6'd13;
-    localparam [5:0] lead_13 = 6'd12;
-    localparam [5:0] lead_14 = 6'd11;
-    localparam [17:0] bit_0 = 18'd1;
-    localparam [17:0] bit_1 = 18'd2;
-    localparam [17:0] bit_2 = 18'd4;
-    localparam [17:0] bit_3 = 18'd8;
-    localparam [17:0] bit_4 = 18'd16;
-    localparam [17:0] bit_5 = 18'd32;
-    localparam [17:0] bit_6 = 18'd64;
-    localparam [17:0] bit_7 = 18'd128;
-    localparam [17:0] bit_8 = 18'd256;
-    localparam [17:0] bit_9 = 18'd512;
-    localparam [17:0] bit_10 = 18'd1024;
-    localparam [17:0] bit_11 = 18'd2048;
-    localparam [17:0] bit_12 = 18'd4096;
-    localparam [17:0] bit_13 = 18'd8192;
-    localparam [17:0] bit_14 = 18'h4000;
-    localparam [17:0] slot_0 = 18'd1;
-    localparam [17:0] slot_1 = 18'd2;
-    localparam [17:0] slot_2 = 18'd4;
-    localparam [17:0] slot_3 = 18'd8;
-    localparam [17:0] slot_4 = 18'd16;
-    localparam [17:0] slot_5 = 18'd32;
-    localparam [17:0] slot_6 = 18'd64;
-    localparam [17:0] slot_7 = 18'd128;
-    localparam [17:0] slot_8 = 18'd256;
-    localparam [17:0] slot_9 = 18'd512;
-    localparam [17:0] slot_10 = 18'd1024;
-    localparam [17:0] slot_11 = 18'd2048;
-    localparam [17:0] slot_12 = 18'd4096;
-    localparam [17:0] slot_13 = 18'd8192;
-    localparam [17:0] slot_14 = 18'h4000;
+    localparam [269:0] bit_s = {
+        18'h4000, 18'd8192, 18'd4096, 18'd2048, 18'd1024, 18'd512, 18'd256, 18'd128, 18'd64, 18'd32,
+        18'd16, 18'd8, 18'd4, 18'd2, 18'd1
+    };
+    localparam [269:0] slot = {
+        18'h4000, 18'd8192, 18'd4096, 18'd2048, 18'd1024, 18'd512, 18'd256, 18'd128, 18'd64, 18'd32,
+        18'd16, 18'd8, 18'd4, 18'd2, 18'd1
+    };
     localparam [5:0] big_at = 6'd11;
-    localparam [5:0] left_0 = 6'd0;
-    localparam [5:0] left_1 = 6'd1;
-    localparam [5:0] left_2 = 6'd2;
-    localparam [5:0] left_3 = 6'd3;
-    localparam [5:0] left_4 = 6'd4;
-    localparam [5:0] left_5 = 6'd5;
-    localparam [5:0] left_6 = 6'd6;
-    localparam [5:0] left_7 = 6'd7;
-    localparam [5:0] left_8 = 6'd8;
-    localparam [5:0] left_9 = 6'd9;
-    localparam [5:0] left_10 = 6'd10;
-    localparam [5:0] left_11 = 6'd11;
-    localparam [5:0] left_12 = 6'd12;
-    localparam [5:0] left_13 = 6'd13;
-    localparam [5:0] left_14 = 6'd14;
     localparam [5:0] right = 6'd14;
     localparam [16:0] sign17 = 17'h10000;
     reg [39:0] sii;
@@ -172,65 +120,11 @@ module core16_guidance_unit (
         si = (window >> kh) & si_mask;
         var_n_a = $signed(sii[24:0]);
         den = $unsigned(var_si_p);
-        hit[0] = 18'd0;
-        if ((den >> lead_0) == 34'd1) begin
-            hit[0] = slot_0;
-        end
-        hit[1] = 18'd0;
-        if ((den >> lead_1) == 34'd1) begin
-            hit[1] = slot_1;
-        end
-        hit[2] = 18'd0;
-        if ((den >> lead_2) == 34'd1) begin
-            hit[2] = slot_2;
-        end
-        hit[3] = 18'd0;
-        if ((den >> lead_3) == 34'd1) begin
-            hit[3] = slot_3;
-        end
-        hit[4] = 18'd0;
-        if ((den >> lead_4) == 34'd1) begin
-            hit[4] = slot_4;
-        end
-        hit[5] = 18'd0;
-        if ((den >> lead_5) == 34'd1) begin
-            hit[5] = slot_5;
-        end
-        hit[6] = 18'd0;
-        if ((den >> lead_6) == 34'd1) begin
-            hit[6] = slot_6;
-        end
-        hit[7] = 18'd0;
-        if ((den >> lead_7) == 34'd1) begin
-            hit[7] = slot_7;
-        end
-        hit[8] = 18'd0;
-        if ((den >> lead_8) == 34'd1) begin
-            hit[8] = slot_8;
-        end
-        hit[9] = 18'd0;
-        if ((den >> lead_9) == 34'd1) begin
-            hit[9] = slot_9;
-        end
-        hit[10] = 18'd0;
-        if ((den >> lead_10) == 34'd1) begin
-            hit[10] = slot_10;
-        end
-        hit[11] = 18'd0;
-        if ((den >> lead_11) == 34'd1) begin
-            hit[11] = slot_11;
-        end
-        hit[12] = 18'd0;
-        if ((den >> lead_12) == 34'd1) begin
-            hit[12] = slot_12;
-        end
-        hit[13] = 18'd0;
-        if ((den >> lead_13) == 34'd1) begin
-            hit[13] = slot_13;
-        end
-        hit[14] = 18'd0;
-        if ((den >> lead_14) == 34'd1) begin
-            hit[14] = slot_14;
+        for (j = 0; j < 15; j = j + 1) begin
+            hit[j] = 18'd0;
+            if ((den >> (6'd25 - j[5:0])) == 34'd1) begin
+                hit[j] = slot[j * 18 +: 18];
+            end
         end
         oh_acc[0] = hit[0];
         for (j = 1; j < 15; j = j + 1) begin
@@ -240,65 +134,11 @@ module core16_guidance_unit (
         big = (den >> big_at) != 34'd0;
         oh = 18'd0;
         m = 34'd0;
-        if ((sj5_q & slot_0) != 18'd0) begin
-            oh = bit_0;
-            m = (den5_q << left_0) >> right;
-        end
-        if ((sj5_q & slot_1) != 18'd0) begin
-            oh = bit_1;
-            m = (den5_q << left_1) >> right;
-        end
-        if ((sj5_q & slot_2) != 18'd0) begin
-            oh = bit_2;
-            m = (den5_q << left_2) >> right;
-        end
-        if ((sj5_q & slot_3) != 18'd0) begin
-            oh = bit_3;
-            m = (den5_q << left_3) >> right;
-        end
-        if ((sj5_q & slot_4) != 18'd0) begin
-            oh = bit_4;
-            m = (den5_q << left_4) >> right;
-        end
-        if ((sj5_q & slot_5) != 18'd0) begin
-            oh = bit_5;
-            m = (den5_q << left_5) >> right;
-        end
-        if ((sj5_q & slot_6) != 18'd0) begin
-            oh = bit_6;
-            m = (den5_q << left_6) >> right;
-        end
-        if ((sj5_q & slot_7) != 18'd0) begin
-            oh = bit_7;
-            m = (den5_q << left_7) >> right;
-        end
-        if ((sj5_q & slot_8) != 18'd0) begin
-            oh = bit_8;
-            m = (den5_q << left_8) >> right;
-        end
-        if ((sj5_q & slot_9) != 18'd0) begin
-            oh = bit_9;
-            m = (den5_q << left_9) >> right;
-        end
-        if ((sj5_q & slot_10) != 18'd0) begin
-            oh = bit_10;
-            m = (den5_q << left_10) >> right;
-        end
-        if ((sj5_q & slot_11) != 18'd0) begin
-            oh = bit_11;
-            m = (den5_q << left_11) >> right;
-        end
-        if ((sj5_q & slot_12) != 18'd0) begin
-            oh = bit_12;
-            m = (den5_q << left_12) >> right;
-        end
-        if ((sj5_q & slot_13) != 18'd0) begin
-            oh = bit_13;
-            m = (den5_q << left_13) >> right;
-        end
-        if ((sj5_q & slot_14) != 18'd0) begin
-            oh = bit_14;
-            m = (den5_q << left_14) >> right;
+        for (j = 0; j < 15; j = j + 1) begin
+            if ((sj5_q & slot[j * 18 +: 18]) != 18'd0) begin
+                oh = bit_s[j * 18 +: 18];
+                m = (den5_q << j[5:0]) >> right;
+            end
         end
         if (en) begin
             si1_d = si[15:0];

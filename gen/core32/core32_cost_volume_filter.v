@@ -37,15 +37,7 @@ module core32_cost_volume_filter (
     localparam [15:0] base_cen_last = 16'd7680;
     localparam [24:0] kv_one = 25'h40000;
     localparam [24:0] kvg_one = 25'h80000;
-    localparam [24:0] row_bits_0 = 25'h1ffffff;
-    localparam [24:0] row_bits_1 = 25'h1ffffff;
-    localparam [24:0] row_bits_2 = 25'h1ffffff;
-    localparam [24:0] row_bits_3 = 25'd0;
-    localparam [24:0] row_bits_4 = 25'd0;
-    localparam [4:0] row_shift_1 = 5'd1;
-    localparam [4:0] row_shift_2 = 5'd2;
-    localparam [4:0] row_shift_3 = 5'd3;
-    localparam [4:0] row_shift_4 = 5'd4;
+    localparam [124:0] row_bits = {25'd0, 25'd0, 25'h1ffffff, 25'h1ffffff, 25'h1ffffff};
     localparam [11:0] e_last = 12'd1285;
     localparam [11:0] e_first_out = 12'd6;
     localparam [11:0] e_rx = 12'd3;
@@ -54,27 +46,7 @@ module core32_cost_volume_filter (
     localparam [11:0] rows2_end = 12'd362;
     localparam [5:0] smod_last = 6'd5;
     localparam [5:0] c2mod_last = 6'd3;
-    localparam [15:0] ni_bits_0 = 16'hffff;
-    localparam [15:0] ni_bits_1 = 16'd0;
-    localparam [15:0] ni_bits_2 = 16'd0;
-    localparam [15:0] ni_bits_3 = 16'd0;
-    localparam [15:0] ni_bits_4 = 16'hffff;
-    localparam [15:0] ni_bits_5 = 16'hffff;
-    localparam [15:0] ni_bits_6 = 16'd0;
-    localparam [15:0] ni_bits_7 = 16'd0;
-    localparam [5:0] slot_id_0 = 6'd0;
-    localparam [5:0] slot_id_1 = 6'd1;
-    localparam [5:0] slot_id_2 = 6'd2;
-    localparam [5:0] slot_id_3 = 6'd3;
-    localparam [5:0] slot_id_4 = 6'd4;
-    localparam [5:0] slot_id_5 = 6'd5;
-    localparam [3:0] ni_shift_1 = 4'd1;
-    localparam [3:0] ni_shift_2 = 4'd2;
-    localparam [3:0] ni_shift_3 = 4'd3;
-    localparam [3:0] ni_shift_4 = 4'd4;
-    localparam [3:0] ni_shift_5 = 4'd5;
-    localparam [3:0] ni_shift_6 = 4'd6;
-    localparam [3:0] ni_shift_7 = 4'd7;
+    localparam [127:0] ni_bits = {16'd0, 16'd0, 16'hffff, 16'hffff, 16'd0, 16'd0, 16'd0, 16'hffff};
     reg en_a;
     reg issue;
     reg live;
@@ -207,8 +179,6 @@ module core32_cost_volume_filter (
     wire [383:0] col2_sum_a;
     wire [383:0] col2_sum_bs;
     reg [5:0] col2_ram_write_enable;
-    reg [95:0] col2_ram_write_address;
-    reg [5:0] col2_ram_read_enable;
     reg [95:0] col2_ram_read_address;
     wire [3071:0] col2_ram_rd;
     wire [3071:0] col2_ram_rd_hi;
@@ -445,9 +415,9 @@ module core32_cost_volume_filter (
             core32_lane_ram_sdp_3 col2_ram (
                 .clock(clock),
                 .write_enable(col2_ram_write_enable[g]),
-                .write_address(col2_ram_write_address[g * 16 +: 16]),
+                .write_address(xac_q[22]),
                 .wd(col2_write),
-                .read_enable(col2_ram_read_enable[g]),
+                .read_enable(en_c),
                 .read_address(col2_ram_read_address[g * 16 +: 16]),
                 .rd(col2_ram_rd[g * 512 +: 512]),
                 .rd_hi(col2_ram_rd_hi[g * 512 +: 512]),
@@ -729,16 +699,12 @@ module core32_cost_volume_filter (
         k_new_g = kvg_one + {17'd0, i_new};
         k_base = kv_one + {17'd0, ie_q};
         k_base_g = kvg_one + {17'd0, ie_q};
-        k_sum[0] = k_base & row_bits_0;
-        k_sum_g[0] = k_base_g & row_bits_0;
-        k_sum[1] = k_sum[0] + ((k_base << row_shift_1) & row_bits_1);
-        k_sum_g[1] = k_sum_g[0] + ((k_base_g << row_shift_1) & row_bits_1);
-        k_sum[2] = k_sum[1] + ((k_base << row_shift_2) & row_bits_2);
-        k_sum_g[2] = k_sum_g[1] + ((k_base_g << row_shift_2) & row_bits_2);
-        k_sum[3] = k_sum[2] + ((k_base << row_shift_3) & row_bits_3);
-        k_sum_g[3] = k_sum_g[2] + ((k_base_g << row_shift_3) & row_bits_3);
-        k_sum[4] = k_sum[3] + ((k_base << row_shift_4) & row_bits_4);
-        k_sum_g[4] = k_sum_g[3] + ((k_base_g << row_shift_4) & row_bits_4);
+        k_sum[0] = k_base & row_bits[0 +: 25];
+        k_sum_g[0] = k_base_g & row_bits[0 +: 25];
+        for (k = 1; k < 5; k = k + 1) begin
+            k_sum[k] = k_sum[k - 1] + ((k_base << k[4:0]) & row_bits[k * 25 +: 25]);
+            k_sum_g[k] = k_sum_g[k - 1] + ((k_base_g << k[4:0]) & row_bits[k * 25 +: 25]);
+        end
         if (row0a_q[1]) begin
             k_new = k_sum[4];
             k_new_g = k_sum_g[4];
@@ -852,30 +818,10 @@ module core32_cost_volume_filter (
             cx2 = 16'd0;
             cy2 = 12'd0;
         end
-        col2_ram_read_enable[0] = en_c;
-        col2_ram_read_address[0 +: 16] = xac_q[15];
-        col2_ram_write_enable[0] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_0));
-        col2_ram_write_address[0 +: 16] = xac_q[22];
-        col2_ram_read_enable[1] = en_c;
-        col2_ram_read_address[16 +: 16] = xac_q[16];
-        col2_ram_write_enable[1] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_1));
-        col2_ram_write_address[16 +: 16] = xac_q[22];
-        col2_ram_read_enable[2] = en_c;
-        col2_ram_read_address[32 +: 16] = xac_q[17];
-        col2_ram_write_enable[2] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_2));
-        col2_ram_write_address[32 +: 16] = xac_q[22];
-        col2_ram_read_enable[3] = en_c;
-        col2_ram_read_address[48 +: 16] = xac_q[18];
-        col2_ram_write_enable[3] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_3));
-        col2_ram_write_address[48 +: 16] = xac_q[22];
-        col2_ram_read_enable[4] = en_c;
-        col2_ram_read_address[64 +: 16] = xac_q[19];
-        col2_ram_write_enable[4] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_4));
-        col2_ram_write_address[64 +: 16] = xac_q[22];
-        col2_ram_read_enable[5] = en_c;
-        col2_ram_read_address[80 +: 16] = xac_q[20];
-        col2_ram_write_enable[5] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == slot_id_5));
-        col2_ram_write_address[80 +: 16] = xac_q[22];
+        for (k = 0; k < 6; k = k + 1) begin
+            col2_ram_read_address[k * 16 +: 16] = xac_q[k + 15];
+            col2_ram_write_enable[k] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == k[5:0]));
+        end
         centre2_wd_0 = {24'd0, c_late_q};
         centre2_write_enable = en_c && vc_q[21];
         centre2_write_address = wbc_q[21] + xac_q[21];
@@ -956,14 +902,10 @@ module core32_cost_volume_filter (
             id_d = d_centre_q;
         end
         i16 = {8'd0, id_q};
-        ni_sum[0] = i16 & ni_bits_0;
-        ni_sum[1] = ni_sum[0] + ((i16 << ni_shift_1) & ni_bits_1);
-        ni_sum[2] = ni_sum[1] + ((i16 << ni_shift_2) & ni_bits_2);
-        ni_sum[3] = ni_sum[2] + ((i16 << ni_shift_3) & ni_bits_3);
-        ni_sum[4] = ni_sum[3] + ((i16 << ni_shift_4) & ni_bits_4);
-        ni_sum[5] = ni_sum[4] + ((i16 << ni_shift_5) & ni_bits_5);
-        ni_sum[6] = ni_sum[5] + ((i16 << ni_shift_6) & ni_bits_6);
-        ni_sum[7] = ni_sum[6] + ((i16 << ni_shift_7) & ni_bits_7);
+        ni_sum[0] = i16 & ni_bits[0 +: 16];
+        for (k = 1; k < 8; k = k + 1) begin
+            ni_sum[k] = ni_sum[k - 1] + ((i16 << k[3:0]) & ni_bits[k * 16 +: 16]);
+        end
         ni = ni_sum[7];
         for (l = 0; l < 16; l = l + 1) begin
             if ((en_e && ve_q[3]) && (~phe_q[3])) begin

@@ -5,6 +5,9 @@
 //! form a complete grid of one type become one packed bus (`in_cost`,
 //! `col_en`), element `k` at bits `[k * W +: W]`, row-major over the
 //! indices, so a file's declarations and port maps do not grow with dmax.
+//! A kernel's constant vectors are such buses too (one packed localparam),
+//! except one whose elements follow their index (0, 1, 2, ...), which a
+//! rolled loop writes from its index ([`reroll`]).
 //!
 //! A kernel `for` loop is lowered one iteration at a time (that keeps every
 //! width, index check and read bit exact) between markers; [`reroll`] then
@@ -12,6 +15,10 @@
 //! bus indices that are affine in the loop index.
 
 use std::collections::BTreeMap;
+
+use num_bigint::BigInt;
+
+use super::literal::fmt;
 
 /// A name split at its numeric segments: `col$3$en` is `col$#$en`, `[3]`.
 pub(crate) fn pattern(raw: &str) -> Option<(String, Vec<usize>)> {
@@ -118,14 +125,21 @@ pub(crate) fn loop_end() -> String {
 type Line = (usize, String);
 
 /// Writes every marked loop as a Verilog `for` where its iterations differ
-/// only in affine bus indices, and as its iterations one after the other
-/// where they do not. `var` names a loop index (its `integer` declaration).
+/// only in affine bus indices (or in constants that follow the index, see
+/// [`index_constant`]), and as its iterations one after the other where they
+/// do not. `var` names a loop index (its `integer` declaration); `konst`
+/// gives an unsigned scalar constant's value and width by name.
 pub(crate) fn reroll(
     lines: Vec<Line>,
     var: &mut dyn FnMut(&str) -> String,
     bus_width: &dyn Fn(&str) -> Option<usize>,
+    konst: &dyn Fn(&str) -> Option<(u64, usize)>,
 ) -> Vec<Line> {
-    let mut ctx = Roll { var, bus_width };
+    let mut ctx = Roll {
+        var,
+        bus_width,
+        konst,
+    };
     reroll_marked(lines, &mut ctx)
         .into_iter()
         .map(|(l, s)| {
@@ -140,10 +154,13 @@ pub(crate) fn reroll(
 const ZERO: char = '\u{4}';
 
 /// What rolling needs of the module: a loop index's name (taken when a
-/// loop rolls) and the width of a bus (to copy a whole bus at once).
+/// loop rolls), the width of a bus (to copy a whole bus at once) and the
+/// value and width of a constant (one that follows the index is written
+/// from it).
 struct Roll<'a> {
     var: &'a mut dyn FnMut(&str) -> String,
     bus_width: &'a dyn Fn(&str) -> Option<usize>,
+    konst: &'a dyn Fn(&str) -> Option<(u64, usize)>,
 }
 
 /// The loop index in a body being unified, named once the loop rolls.
@@ -402,7 +419,24 @@ fn unify(
                 continue;
             }
             let Tok::Int(..) = tok else {
-                return None;
+                // A name that changes: a constant that follows the index.
+                let selected = t0[p + 1..]
+                    .iter()
+                    .find(|t| !matches!(t, Tok::Other(s) if s.trim().is_empty()))
+                    .is_some_and(|t| *t == Tok::Other("[".into()));
+                if selected {
+                    return None;
+                }
+                let consts: Vec<(i64, u64, usize)> = toks
+                    .iter()
+                    .zip(iters)
+                    .map(|(t, (k, _))| match &t[n][p] {
+                        Tok::Other(s) => (var.konst)(s).map(|(v, w)| (*k, v, w)),
+                        Tok::Int(..) => None,
+                    })
+                    .collect::<Option<_>>()?;
+                text.push_str(&index_constant(&consts, &name)?);
+                continue;
             };
             if !free[p] {
                 return None;
@@ -460,6 +494,48 @@ fn unify(
         out.push((level, "end".to_string()));
     }
     Some(out)
+}
+
+/// Constants of one width, one an iteration (`(k, value, width)`), that
+/// follow the index `k` (value `k`, `k + c`, `k - c` or `c - k`), written
+/// from it: `k[W-1:0]`, `(k[W-1:0] + W'dc)`, `(k[W-1:0] - W'dc)`,
+/// `(W'dc - k[W-1:0])` (`slot_id[k]` of an identity vector is `k[5:0]`).
+/// Exact in any context of W bits or more: every `k` and every value lies in
+/// `0..2^W`, so nothing wraps and the select takes all of `k`.
+fn index_constant(consts: &[(i64, u64, usize)], index: &str) -> Option<String> {
+    let (k0, v0, w) = *consts.first()?;
+    let top = 1i128 << w.min(64);
+    let c = i128::from(v0) - i128::from(k0);
+    let up = consts
+        .iter()
+        .all(|&(k, v, wk)| wk == w && i128::from(v) - i128::from(k) == c);
+    let down_c = i128::from(v0) + i128::from(k0);
+    let down = !up
+        && consts
+            .iter()
+            .all(|&(k, v, wk)| wk == w && i128::from(v) + i128::from(k) == down_c);
+    let in_range = consts
+        .iter()
+        .all(|&(k, _, _)| k >= 0 && i128::from(k) < top);
+    if !(up || down) || !in_range || w == 0 {
+        return None;
+    }
+    let c = if up { c } else { down_c };
+    if c.abs() >= top {
+        return None;
+    }
+    let k = if w == 1 {
+        format!("{index}[0]")
+    } else {
+        format!("{index}[{}:0]", w - 1)
+    };
+    let lit = |c: i128| fmt(&BigInt::from(c), w, false);
+    Some(match (up, c) {
+        (true, 0) => k,
+        (true, c) if c > 0 => format!("({k} + {})", lit(c)),
+        (true, c) => format!("({k} - {})", lit(-c)),
+        (false, c) => format!("({} - {k})", lit(c)),
+    })
 }
 
 /// The lane width of a select `k]` (1) or `k * W +: W]` (W): lane `k` whole.
@@ -539,8 +615,10 @@ fn names_of(lines: &[Line], index: &str) -> (Vec<String>, Vec<String>) {
                 _ => None,
             })
             .collect();
-        // `target = ...;` or `target[...] = ...;`: the first word is written.
-        let assigns = t.contains(" = ") && !t.trim_start().starts_with(['i', 'f', 'c', 'e']);
+        // `target = ...;` or `target[...] = ...;`: the first word is written
+        // (a line that opens with a keyword, `if (`, `for (`, has no word
+        // there).
+        let assigns = t.contains(" = ");
         for (n, (k, word)) in words.iter().enumerate() {
             if n == 0 && *k == 0 && assigns {
                 w.push(word.to_string());
@@ -629,10 +707,15 @@ mod tests {
 
     fn run(lines: &[(usize, &str)]) -> Vec<String> {
         let v: Vec<Line> = lines.iter().map(|(l, s)| (*l, s.to_string())).collect();
-        reroll(v, &mut |i: &str| i.to_string(), &|_: &str| None)
-            .into_iter()
-            .map(|(l, s)| format!("{l}:{s}"))
-            .collect()
+        reroll(
+            v,
+            &mut |i: &str| i.to_string(),
+            &|_: &str| None,
+            &|_: &str| None,
+        )
+        .into_iter()
+        .map(|(l, s)| format!("{l}:{s}"))
+        .collect()
     }
 
     #[test]
@@ -686,10 +769,15 @@ mod tests {
             v.push((2, loop_end()));
         }
         v.push((2, loop_end()));
-        let out: Vec<String> = reroll(v, &mut |i: &str| i.to_string(), &|_: &str| None)
-            .into_iter()
-            .map(|(l, s)| format!("{l}:{s}"))
-            .collect();
+        let out: Vec<String> = reroll(
+            v,
+            &mut |i: &str| i.to_string(),
+            &|_: &str| None,
+            &|_: &str| None,
+        )
+        .into_iter()
+        .map(|(l, s)| format!("{l}:{s}"))
+        .collect();
         assert_eq!(
             out,
             [
@@ -698,6 +786,115 @@ mod tests {
                 "4:r[k * 4 + l * 8 +: 4] = w[l];",
                 "3:end",
                 "2:end"
+            ]
+        );
+    }
+}
+
+#[cfg(test)]
+mod index_tests {
+    use super::*;
+
+    /// One line an iteration of a loop `k` over `from..from + lines.len()`,
+    /// rolled with the constants `s_*` (0, 1, 2, ...: their suffix), `d_*`
+    /// (9, 8, ...), `o_*` (1, 2, ...), `p_*` (1, 2, 4, 8) and `w_*` (their
+    /// suffix, 2 bits), all 6 bits wide but `w_*`.
+    fn roll_consts(from: usize, lines: &[String]) -> Vec<String> {
+        let mut v = vec![(2, loop_begin("k", from, from + lines.len()))];
+        for (n, l) in lines.iter().enumerate() {
+            v.push((2, iteration(from + n)));
+            v.push((2, l.clone()));
+        }
+        v.push((2, loop_end()));
+        let konst = |name: &str| -> Option<(u64, usize)> {
+            let (stem, k) = name.split_once('_')?;
+            let k: u64 = k.parse().ok()?;
+            match stem {
+                "s" => Some((k, 6)),
+                "d" => Some((9 - k, 6)),
+                "o" => Some((k + 1, 6)),
+                "p" => Some((1 << k, 6)),
+                "w" => Some((k, 2)),
+                _ => None,
+            }
+        };
+        reroll(v, &mut |i: &str| i.to_string(), &|_: &str| None, &konst)
+            .into_iter()
+            .map(|(l, s)| format!("{l}:{s}"))
+            .collect()
+    }
+
+    #[test]
+    fn constants_that_follow_the_index_are_written_from_it() {
+        let lines = |f: &dyn Fn(usize) -> String| (0..4).map(f).collect::<Vec<_>>();
+        assert_eq!(
+            roll_consts(0, &lines(&|k| format!("e[{k}] = a == s_{k};"))),
+            [
+                "2:for (k = 0; k < 4; k = k + 1) begin",
+                "3:e[k] = a == k[5:0];",
+                "2:end"
+            ]
+        );
+        assert_eq!(
+            roll_consts(0, &lines(&|k| format!("x[{k}] = a >> d_{k};")))[1],
+            "3:x[k] = a >> (6'd9 - k[5:0]);"
+        );
+        assert_eq!(
+            roll_consts(0, &lines(&|k| format!("x[{k}] = a + o_{k};")))[1],
+            "3:x[k] = a + (k[5:0] + 6'd1);"
+        );
+        // The index's own constants from 1, and the index less one.
+        let from_one: Vec<String> = (1..4)
+            .map(|k| format!("x[{k}] = s_{k} + o_{};", k - 1))
+            .collect();
+        assert_eq!(roll_consts(1, &from_one)[1], "3:x[k] = k[5:0] + k[5:0];");
+        let less: Vec<String> = (1..4).map(|k| format!("x[{k}] = s_{};", k - 1)).collect();
+        assert_eq!(roll_consts(1, &less)[1], "3:x[k] = (k[5:0] - 6'd1);");
+        // Not the index: values that do not follow it, a select of the
+        // constant, or an index the constant's width does not hold.
+        for (from, l) in [
+            (0, lines(&|k| format!("x[{k}] = a & p_{k};"))),
+            (0, lines(&|k| format!("x[{k}] = s_{k}[0];"))),
+            (
+                2,
+                (2..6).map(|k| format!("x[{k}] = w_{};", k - 2)).collect(),
+            ),
+        ] {
+            let out = roll_consts(from, &l);
+            assert_eq!(out.len(), l.len(), "{out:?}");
+        }
+    }
+
+    #[test]
+    fn statements_writing_one_name_stay_in_one_loop() {
+        // `c_x` is written by the second and third statements: one loop,
+        // in their order (the third's value last), though only the first
+        // and third share a name otherwise.
+        let mut v = vec![(2, loop_begin("k", 0, 2))];
+        for k in 0..2 {
+            v.push((2, iteration(k)));
+            v.push((2, format!("t[{k}] = a[{k}];")));
+            v.push((2, format!("c_x[{k}] = e[{k}];")));
+            v.push((2, format!("c_x[{k}] = t[{k}];")));
+        }
+        v.push((2, loop_end()));
+        let out: Vec<String> = reroll(
+            v,
+            &mut |i: &str| i.to_string(),
+            &|_: &str| None,
+            &|_: &str| None,
+        )
+        .into_iter()
+        .map(|(_, s)| s)
+        .collect();
+        assert_eq!(
+            out,
+            [
+                "for (k = 0; k < 2; k = k + 1) begin",
+                "t[k] = a[k];",
+                "c_x[k] = e[k];",
+                "c_x[k] = t[k];",
+                "end"
             ]
         );
     }

@@ -1383,6 +1383,8 @@ fn gather_buses(
             SymKind::Local | SymKind::ChildIn => "reg",
             SymKind::ChildOut if registers.contains(&i) => "reg",
             SymKind::ChildOut => "wire",
+            // A kernel's constant vectors (custom text names its own).
+            SymKind::Const if arrays => "localparam",
             _ => continue,
         };
         if clock_stubs.contains(&i) {
@@ -1393,6 +1395,9 @@ fn gather_buses(
         cands.push((i, raw.clone(), class, own == OwnPorts::AlwaysBuses && port));
     }
     for g in lanes::grids(&cands) {
+        if follows_index(ctx, &g) {
+            continue;
+        }
         let b = ctx.buses.len();
         let name = ctx.names.claim(&lanes::bus_raw(&g.pattern));
         let elem = ctx.syms[g.members[0]].width;
@@ -1401,6 +1406,7 @@ fn gather_buses(
             SymKind::Output if wrapper => "output wire",
             SymKind::Output => "output reg",
             SymKind::ChildOut if !registers.contains(&g.members[0]) => "wire",
+            SymKind::Const => "localparam",
             _ => "reg",
         };
         // Multi-bit lanes that no port connects are an array.
@@ -1442,6 +1448,71 @@ fn gather_buses(
             p.lsb = lsb;
         }
     }
+}
+
+/// Whether `g` is a vector of unsigned constants whose element `k` is
+/// `k + c` or `c - k` (`slot_id`: 0, 1, 2, ...). Such a vector stays one
+/// localparam per element, and a loop over it writes the element from its
+/// index ([`lanes::reroll`]); any other constant vector is one packed
+/// localparam ([`packed_localparam`]).
+fn follows_index(ctx: &Ctx, g: &lanes::Grid) -> bool {
+    let syms: Vec<&Sym> = g.members.iter().map(|&i| &ctx.syms[i]).collect();
+    if g.pattern.matches('#').count() != 1 || syms.iter().any(|s| s.kind != SymKind::Const) {
+        return false;
+    }
+    let values: Option<Vec<BigInt>> = syms
+        .iter()
+        .map(|s| if s.signed { None } else { s.value.clone() })
+        .collect();
+    let Some(v) = values else {
+        return false;
+    };
+    let up = v.iter().enumerate().all(|(k, x)| x - k == v[0]);
+    let down = v.iter().enumerate().all(|(k, x)| x + k == v[0]);
+    up || down
+}
+
+/// The declaration of a packed constant vector, lane k at `[k * W +: W]`:
+/// `localparam [127:0] ni_bits = {16'd0, ..., 16'hffff};`, the lanes filled
+/// into lines of up to 100 columns where that is longer.
+fn packed_localparam(ctx: &Ctx, b: usize) -> String {
+    let bus = &ctx.buses[b];
+    let head = format!(
+        "{} = ",
+        decl("localparam", false, bus.members.len() * bus.elem, &bus.name)
+    );
+    let lanes: Vec<String> = bus
+        .members
+        .iter()
+        .rev()
+        .map(|&m| {
+            let v = ctx.syms[m].value.clone().unwrap_or_default();
+            fmt(&wrap(&v, bus.elem), bus.elem, false)
+        })
+        .collect();
+    let one = format!("{head}{{{}}};", lanes.join(", "));
+    if one.len() + 4 <= 100 {
+        return one;
+    }
+    let mut text = format!("{head}{{");
+    let mut line = String::new();
+    for (k, lane) in lanes.iter().enumerate() {
+        let piece = if k + 1 < lanes.len() {
+            format!("{lane},")
+        } else {
+            lane.clone()
+        };
+        if !line.is_empty() && 8 + line.len() + 1 + piece.len() > 100 {
+            text.push_str(&format!("\n        {line}"));
+            line.clear();
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(&piece);
+    }
+    text.push_str(&format!("\n        {line}\n    }};"));
+    text
 }
 
 /// How an instance is written: as the first of a generate loop over a
@@ -2031,17 +2102,15 @@ fn pair_decl(d: &str, q: &str) -> Option<String> {
     pair.then(|| format!("{ty} {dn}{da}, {qn}{qa};"))
 }
 
-/// Drops an unconditional assignment of a literal that a later
-/// unconditional one to the same target replaces before anything mentions
-/// the target (`c_valid = 1'b0;` ... `c_valid = vc_q[22];`): a default that
-/// rust-hdl code writes for safety, dead in the sequential always block.
+/// Drops an assignment of a literal that a later one to the same target in
+/// the same block, not inside a condition, replaces before anything mentions
+/// the target (`c_valid = 1'b0;` ... `c_valid = vc_q[22];`, also in one
+/// iteration of a loop): a default that rust-hdl code writes for safety,
+/// dead in the sequential always block.
 fn drop_dead_stores(always: &mut Lines) {
     let mut gone = BTreeSet::new();
     let v = &always.v;
     for (k, (lvl, line)) in v.iter().enumerate() {
-        if *lvl != KERNEL_TOP {
-            continue;
-        }
         let Some((target, value)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
             continue;
         };
@@ -2051,7 +2120,11 @@ fn drop_dead_stores(always: &mut Lines) {
         }
         let base = target.split('[').next().unwrap_or(target);
         for (l2, later) in &v[k + 1..] {
-            if *l2 == KERNEL_TOP && later.starts_with(&format!("{target} = ")) {
+            // (A line above this level ends the block.)
+            if *l2 < *lvl {
+                break;
+            }
+            if *l2 == *lvl && later.starts_with(&format!("{target} = ")) {
                 // The right side may read the target itself (x = x + 1).
                 let (_, rhs) = later.split_once(" = ").unwrap_or_default();
                 if !identifiers(rhs).any(|id| id == base) {
@@ -2401,6 +2474,14 @@ pub(crate) fn build(
             .filter(|b| !b.array)
             .map(|b| (b.name.clone(), b.elem * b.members.len()))
             .collect();
+        // Unsigned scalar constants (a loop may write one that follows its
+        // index from the index: `slot_id[k]` of an identity vector is `k[5:0]`).
+        let konsts: BTreeMap<String, (u64, usize)> = ctx
+            .syms
+            .iter()
+            .filter(|s| s.kind == SymKind::Const && !s.signed && s.lane.is_none())
+            .filter_map(|s| Some((s.vname.clone(), (s.value.as_ref()?.to_u64()?, s.width))))
+            .collect();
         let names = &mut ctx.names;
         let v = std::mem::take(&mut always.v);
         always.v = lanes::reroll(
@@ -2416,6 +2497,7 @@ pub(crate) fn build(
                     .clone()
             },
             &|name: &str| widths.get(name).copied(),
+            &|name: &str| konsts.get(name).copied(),
         );
         forward_copied_buses(&mut ctx, &mut always, &registers);
         drop_dead_stores(&mut always);
@@ -2476,23 +2558,38 @@ pub(crate) fn build(
     }
     let used = |ctx: &Ctx, i: usize| ctx.read[i].iter().any(|b| *b);
     let mut decls: Vec<String> = vec![];
+    // The kernel's localparams by name (with their index in `decls`): one
+    // that no line reads once the loops have rolled goes, below.
+    let mut params: Vec<(usize, String)> = vec![];
     for &i in consts.iter().chain(enums.iter()) {
         // An unread localparam is an UNUSEDPARAM warning. Custom text is
         // opaque: it may use its constants, but not our enum names.
-        let keep = match &custom {
-            None => used(&ctx, i),
-            Some(_) => ctx.syms[i].kind == SymKind::Const,
+        let keep = match (&custom, ctx.syms[i].lane) {
+            (None, Some((b, _))) => ctx.buses[b].members.iter().any(|&m| used(&ctx, m)),
+            (None, None) => used(&ctx, i),
+            (Some(_), _) => ctx.syms[i].kind == SymKind::Const,
         };
         if !keep {
             continue;
         }
         let sym = &ctx.syms[i];
-        let v = sym.value.clone().unwrap_or_default();
-        decls.push(format!(
-            "{} = {};",
-            decl("localparam", sym.signed, sym.width, &sym.vname),
-            fmt(&v, sym.width, sym.signed)
-        ));
+        let (name, line) = match sym.lane {
+            Some((b, 0)) => (ctx.buses[b].name.clone(), packed_localparam(&ctx, b)),
+            Some(_) => continue,
+            None => {
+                let v = sym.value.clone().unwrap_or_default();
+                let line = format!(
+                    "{} = {};",
+                    decl("localparam", sym.signed, sym.width, &sym.vname),
+                    fmt(&v, sym.width, sym.signed)
+                );
+                (sym.vname.clone(), line)
+            }
+        };
+        if custom.is_none() {
+            params.push((decls.len(), name));
+        }
+        decls.push(line);
     }
     for &i in &locals {
         if let Some((b, _)) = ctx.syms[i].lane {
@@ -2646,21 +2743,8 @@ pub(crate) fn build(
     } else {
         String::new()
     };
-    // A register's next value and state on one line (`reg [11:0] ax_d, ax_q;`).
-    let mut k = 0;
-    while k < decls.len() {
-        let line = match decls.get(k + 1).and_then(|q| pair_decl(&decls[k], q)) {
-            Some(both) => {
-                k += 1;
-                both
-            }
-            None => decls[k].clone(),
-        };
-        s.push_str("    ");
-        s.push_str(&line);
-        s.push('\n');
-        k += 1;
-    }
+    // Everything after the declarations.
+    let mut body = String::new();
 
     for (k, (c, iname)) in instances.iter().enumerate() {
         if in_place.contains(&k) {
@@ -2671,58 +2755,58 @@ pub(crate) fn build(
             Some(Looped::First { count, base, ports }) => {
                 let block = ctx.names.claim(&format!("g_{base}"));
                 let inner = ctx.names.claim(base);
-                s.push('\n');
-                s.push_str("    generate\n");
-                s.push_str(&format!(
+                body.push('\n');
+                body.push_str("    generate\n");
+                body.push_str(&format!(
                     "        for ({genvar} = 0; {genvar} < {count}; {genvar} = {genvar} + 1) begin : {block}\n"
                 ));
-                s.push_str(&format!("            {} {inner} (\n", placeholder(rep[*c])));
+                body.push_str(&format!("            {} {inner} (\n", placeholder(rep[*c])));
                 for (j, p) in ports.iter().enumerate() {
                     let sep = if j + 1 < ports.len() { "," } else { "" };
                     let text = wrap_concat(&p.text(&genvar), 20);
-                    s.push_str(&format!(
+                    body.push_str(&format!(
                         "                .{}({text}){sep}\n",
                         stubs[k][j].0
                     ));
                 }
-                s.push_str("            );\n");
-                s.push_str("        end\n");
-                s.push_str("    endgenerate\n");
+                body.push_str("            );\n");
+                body.push_str("        end\n");
+                body.push_str("    endgenerate\n");
             }
             None => {
-                s.push('\n');
-                s.push_str(&format!("    {} {iname} (\n", placeholder(rep[*c])));
+                body.push('\n');
+                body.push_str(&format!("    {} {iname} (\n", placeholder(rep[*c])));
                 let conns = &stubs[k];
                 for (j, (port, v)) in conns.iter().enumerate() {
                     let sep = if j + 1 < conns.len() { "," } else { "" };
                     let text = wrap_concat(&connection(&ctx, v), 12);
-                    s.push_str(&format!("        .{port}({text}){sep}\n"));
+                    body.push_str(&format!("        .{port}({text}){sep}\n"));
                 }
-                s.push_str("    );\n");
+                body.push_str("    );\n");
             }
         }
     }
 
     if !inits.is_empty() {
-        s.push_str("\n    initial begin\n");
+        body.push_str("\n    initial begin\n");
         for l in &inits {
-            s.push_str(&format!("        {l}\n"));
+            body.push_str(&format!("        {l}\n"));
         }
-        s.push_str("    end\n");
+        body.push_str("    end\n");
     }
     for (clock, regs) in &edges {
-        s.push_str(&format!("\n    always @(posedge {clock}) begin\n"));
+        body.push_str(&format!("\n    always @(posedge {clock}) begin\n"));
         for l in regs {
-            s.push_str(&format!("        {l}\n"));
+            body.push_str(&format!("        {l}\n"));
         }
-        s.push_str("    end\n");
+        body.push_str("    end\n");
     }
 
     if let Some(code) = &custom {
-        s.push('\n');
-        indent_custom(code, &mut s);
+        body.push('\n');
+        indent_custom(code, &mut body);
     } else if !always.v.is_empty() {
-        s.push_str("\n    always @(*) begin\n");
+        body.push_str("\n    always @(*) begin\n");
         let mut head = Lines::at(2);
         for &i in &ctx.temps {
             // Temporaries are assigned where used; a default keeps every
@@ -2734,9 +2818,9 @@ pub(crate) fn build(
                 fmt(&BigInt::zero(), sym.width, sym.signed)
             ));
         }
-        head.render(&mut s);
-        always.render(&mut s);
-        s.push_str("    end\n");
+        head.render(&mut body);
+        always.render(&mut body);
+        body.push_str("    end\n");
     }
 
     // Bits nothing reads: inputs, sub-block outputs, written locals, temps;
@@ -2795,15 +2879,45 @@ pub(crate) fn build(
     }
     if !unused.is_empty() && custom.is_none() {
         let name = ctx.names.claim("unused_ok");
-        s.push_str(
+        body.push_str(
             "\n    // Values nothing reads, collected so that verilator -Wall stays quiet\n",
         );
-        s.push_str("    // without waivers; synthesis removes this net.\n");
-        s.push_str(&format!(
+        body.push_str("    // without waivers; synthesis removes this net.\n");
+        body.push_str(&format!(
             "    wire {name} = &{{1'b0, {}, 1'b0}};\n",
             unused.join(", ")
         ));
     }
+    // A localparam that no line reads (a constant a rolled loop now writes
+    // from its index) goes: unread, it is an UNUSEDPARAM warning.
+    let words: BTreeSet<&str> = identifiers(&body).collect();
+    let unread: BTreeSet<usize> = params
+        .iter()
+        .filter(|(_, name)| !words.contains(name.as_str()))
+        .map(|(k, _)| *k)
+        .collect();
+    let decls: Vec<String> = decls
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| !unread.contains(k))
+        .map(|(_, d)| d)
+        .collect();
+    // A register's next value and state on one line (`reg [11:0] ax_d, ax_q;`).
+    let mut k = 0;
+    while k < decls.len() {
+        let line = match decls.get(k + 1).and_then(|q| pair_decl(&decls[k], q)) {
+            Some(both) => {
+                k += 1;
+                both
+            }
+            None => decls[k].clone(),
+        };
+        s.push_str("    ");
+        s.push_str(&line);
+        s.push('\n');
+        k += 1;
+    }
+    s.push_str(&body);
     s.push_str("endmodule\n");
     Ok(Built {
         ports,
