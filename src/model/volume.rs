@@ -748,11 +748,12 @@ impl<'a> Job<'a> {
             let ogr: &[i16; G] = o.grad[s..s + G].try_into().expect("G lanes");
             let ov: &[u8; G] = o.valid[x + j0..x + j0 + G].try_into().expect("G lanes");
             let mut dst = [0u8; G];
+            // max - min, not u8::abs_diff: that one widens to 32-bit lanes.
+            let ad = |a: u8, b: u8| a.max(b) - a.min(b);
             for j in 0..G {
-                let m = lr
-                    .abs_diff(or[j])
-                    .saturating_add(lg.abs_diff(og[j]))
-                    .saturating_add(lb.abs_diff(ob[j]))
+                let m = ad(lr, or[j])
+                    .saturating_add(ad(lg, og[j]))
+                    .saturating_add(ad(lb, ob[j]))
                     .min(ct);
                 let g = gl.abs_diff(ogr[j]).min(gt) as u8;
                 let c = (m << cs).wrapping_add(g << gs);
