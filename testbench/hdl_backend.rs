@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use dwt_stereo::hdl::{emit, HdlError};
 use dwt_stereo::rtl::Reg;
-use dwt_stereo::sim::{build, Channel, RunOptions, StreamSpec};
+use dwt_stereo::sim::{build, Channel, RunOptions, Simulator, StreamSpec};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rust_hdl::prelude::*;
@@ -200,29 +200,22 @@ fn emitted_verilog_behaves_like_rust_hdl() {
             ]
         })
         .collect();
-    let opts = RunOptions {
-        reset_cycles: 0,
-        drain_cycles: 0,
-        ..RunOptions::default()
-    };
-    let got = sim.run(&ins, 0, &opts).unwrap().outputs;
+    let got = verilated_outputs(&sim, &ins);
 
     // The same stimulus through rust-hdl's own simulation of the kernel.
-    let mut m = Traps::default();
-    m.connect_all();
-    let mut want = vec![];
-    for i in &ins {
-        m.clock.next = false.into();
-        m.a.next = i[0].into();
-        m.b.next = i[1].into();
-        m.sel.next = i[2].into();
-        m.s.next = Signed::<8>::from(sign_extend(i[3], 8));
-        m.t.next = Signed::<8>::from(sign_extend(i[4], 8));
-        settle(&mut m);
-        want.push(trap_outputs(&m));
-        m.clock.next = true.into();
-        settle(&mut m);
-    }
+    let want = rust_hdl_outputs(
+        Traps::default(),
+        &ins,
+        |m| &mut m.clock,
+        |m, i| {
+            m.a.next = i[0].into();
+            m.b.next = i[1].into();
+            m.sel.next = i[2].into();
+            m.s.next = Signed::<8>::from(sign_extend(i[3], 8));
+            m.t.next = Signed::<8>::from(sign_extend(i[4], 8));
+        },
+        trap_outputs,
+    );
     assert_same_stream("traps", &got, &want, |c, v| {
         let named: Vec<String> = TRAP_OUTS
             .iter()
@@ -611,24 +604,17 @@ fn loops_of_one_header_merge_and_dead_defaults_go() {
     let ins: Vec<Vec<u64>> = (0..500)
         .map(|_| vec![rng.gen_range(0..256), rng.gen_range(0..2)])
         .collect();
-    let opts = RunOptions {
-        reset_cycles: 0,
-        drain_cycles: 0,
-        ..RunOptions::default()
-    };
-    let got = sim.run(&ins, 0, &opts).unwrap().outputs;
-    let mut m = Pipes::new();
-    m.connect_all();
-    let mut want = vec![];
-    for i in &ins {
-        m.clock.next = false.into();
-        m.x.next = i[0].into();
-        m.f.next = i[1] != 0;
-        settle(&mut m);
-        want.push(vec![m.y.val().to_u64()]);
-        m.clock.next = true.into();
-        settle(&mut m);
-    }
+    let got = verilated_outputs(&sim, &ins);
+    let want = rust_hdl_outputs(
+        Pipes::new(),
+        &ins,
+        |m| &mut m.clock,
+        |m, i| {
+            m.x.next = i[0].into();
+            m.f.next = i[1] != 0;
+        },
+        |m| vec![m.y.val().to_u64()],
+    );
     // Cycles before the pipeline fills depend on the registers' start.
     assert_same_stream("pipes", &got[4..], &want[4..], |c, v| {
         format!("cycle {c}: {v:?}")
@@ -739,24 +725,17 @@ fn constant_vectors_roll_the_loops_that_read_them() {
     let ins: Vec<Vec<u64>> = (0..500)
         .map(|_| vec![rng.gen_range(0..256), rng.gen_range(0..8)])
         .collect();
-    let opts = RunOptions {
-        reset_cycles: 0,
-        drain_cycles: 0,
-        ..RunOptions::default()
-    };
-    let got = sim.run(&ins, 0, &opts).unwrap().outputs;
-    let mut c = Consts::new();
-    c.connect_all();
-    let mut want = vec![];
-    for i in &ins {
-        c.clock.next = false.into();
-        c.x.next = i[0].into();
-        c.s.next = i[1].into();
-        settle(&mut c);
-        want.push(vec![c.y.val().to_u64(), u64::from(c.f.val())]);
-        c.clock.next = true.into();
-        settle(&mut c);
-    }
+    let got = verilated_outputs(&sim, &ins);
+    let want = rust_hdl_outputs(
+        Consts::new(),
+        &ins,
+        |c| &mut c.clock,
+        |c, i| {
+            c.x.next = i[0].into();
+            c.s.next = i[1].into();
+        },
+        |c| vec![c.y.val().to_u64(), u64::from(c.f.val())],
+    );
     // The first cycle shows the registers' start.
     assert_same_stream("consts", &got[1..], &want[1..], |c, v| {
         format!("cycle {c}: {v:?}")
@@ -1078,4 +1057,38 @@ fn bodies_that_differ_in_widths_only_are_one_parameterised_module() {
     );
     assert!(top.contains("    two_narrow #(.X_W(12)) wide (\n"), "{top}");
     assert_lint_clean(&d);
+}
+
+/// The Verilated kernel's outputs, one vector a cycle, without reset or
+/// drain cycles (the kernels' tests compare from their first cycle).
+fn verilated_outputs(sim: &Simulator, ins: &[Vec<u64>]) -> Vec<Vec<u64>> {
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 0,
+        ..RunOptions::default()
+    };
+    sim.run(ins, 0, &opts).unwrap().outputs
+}
+
+/// The same stimulus through rust-hdl's own simulation of `m`: each cycle
+/// `set` drives the inputs with the clock low, `get` reads the outputs
+/// before the rising edge.
+fn rust_hdl_outputs<B: Block>(
+    mut m: B,
+    ins: &[Vec<u64>],
+    clock: impl Fn(&mut B) -> &mut Signal<In, Clock>,
+    set: impl Fn(&mut B, &[u64]),
+    get: impl Fn(&B) -> Vec<u64>,
+) -> Vec<Vec<u64>> {
+    m.connect_all();
+    let mut want = vec![];
+    for i in ins {
+        clock(&mut m).next = false.into();
+        set(&mut m, i);
+        settle(&mut m);
+        want.push(get(&m));
+        clock(&mut m).next = true.into();
+        settle(&mut m);
+    }
+    want
 }

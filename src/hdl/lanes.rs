@@ -705,17 +705,22 @@ mod tests {
         assert_eq!(grids(&[(0, "p$0".into(), "w8".into(), true)]).len(), 1);
     }
 
-    fn run(lines: &[(usize, &str)]) -> Vec<String> {
-        let v: Vec<Line> = lines.iter().map(|(l, s)| (*l, s.to_string())).collect();
+    /// Rerolled with names as they are and no constants.
+    pub(super) fn reroll_plain(v: Vec<Line>) -> Vec<Line> {
         reroll(
             v,
             &mut |i: &str| i.to_string(),
             &|_: &str| None,
             &|_: &str| None,
         )
-        .into_iter()
-        .map(|(l, s)| format!("{l}:{s}"))
-        .collect()
+    }
+
+    fn run(lines: &[(usize, &str)]) -> Vec<String> {
+        let v: Vec<Line> = lines.iter().map(|(l, s)| (*l, s.to_string())).collect();
+        reroll_plain(v)
+            .into_iter()
+            .map(|(l, s)| format!("{l}:{s}"))
+            .collect()
     }
 
     #[test]
@@ -769,15 +774,10 @@ mod tests {
             v.push((2, loop_end()));
         }
         v.push((2, loop_end()));
-        let out: Vec<String> = reroll(
-            v,
-            &mut |i: &str| i.to_string(),
-            &|_: &str| None,
-            &|_: &str| None,
-        )
-        .into_iter()
-        .map(|(l, s)| format!("{l}:{s}"))
-        .collect();
+        let out: Vec<String> = reroll_plain(v)
+            .into_iter()
+            .map(|(l, s)| format!("{l}:{s}"))
+            .collect();
         assert_eq!(
             out,
             [
@@ -878,15 +878,10 @@ mod index_tests {
             v.push((2, format!("c_x[{k}] = t[{k}];")));
         }
         v.push((2, loop_end()));
-        let out: Vec<String> = reroll(
-            v,
-            &mut |i: &str| i.to_string(),
-            &|_: &str| None,
-            &|_: &str| None,
-        )
-        .into_iter()
-        .map(|(_, s)| s)
-        .collect();
+        let out: Vec<String> = super::tests::reroll_plain(v)
+            .into_iter()
+            .map(|(_, s)| s)
+            .collect();
         assert_eq!(
             out,
             [

@@ -67,39 +67,29 @@ pub trait Lane:
     fn key(self) -> Key;
 }
 
-impl Lane for i32 {
-    const MIN: Self = i32::MIN;
-    const MAX: Self = i32::MAX;
-    #[inline(always)]
-    fn of(v: i64) -> Self {
-        v as i32
-    }
-    #[inline(always)]
-    fn of_u8(v: u8) -> Self {
-        v as i32
-    }
-    #[inline(always)]
-    fn key(self) -> Key {
-        self
-    }
+/// i32 and i16 lanes: WTA keys are their values.
+macro_rules! narrow_lane {
+    ($t:ty) => {
+        impl Lane for $t {
+            const MIN: Self = <$t>::MIN;
+            const MAX: Self = <$t>::MAX;
+            #[inline(always)]
+            fn of(v: i64) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn of_u8(v: u8) -> Self {
+                v as $t
+            }
+            #[inline(always)]
+            fn key(self) -> Key {
+                self as Key
+            }
+        }
+    };
 }
-
-impl Lane for i16 {
-    const MIN: Self = i16::MIN;
-    const MAX: Self = i16::MAX;
-    #[inline(always)]
-    fn of(v: i64) -> Self {
-        v as i16
-    }
-    #[inline(always)]
-    fn of_u8(v: u8) -> Self {
-        v as i16
-    }
-    #[inline(always)]
-    fn key(self) -> Key {
-        self as Key
-    }
-}
+narrow_lane!(i32);
+narrow_lane!(i16);
 
 /// The host type of the stored lanes, S, beside the arithmetic's T: S is T
 /// itself, or i16 under an i32 T when [`storage_fits_i16`] holds.
