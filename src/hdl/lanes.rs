@@ -503,25 +503,16 @@ fn unify(
 /// Exact in any context of W bits or more: every `k` and every value lies in
 /// `0..2^W`, so nothing wraps and the select takes all of `k`.
 fn index_constant(consts: &[(i64, u64, usize)], index: &str) -> Option<String> {
-    let (k0, v0, w) = *consts.first()?;
+    let (_, _, w) = *consts.first()?;
     let top = 1i128 << w.min(64);
-    let c = i128::from(v0) - i128::from(k0);
-    let up = consts
+    let pairs: Vec<(i128, i128)> = consts
         .iter()
-        .all(|&(k, v, wk)| wk == w && i128::from(v) - i128::from(k) == c);
-    let down_c = i128::from(v0) + i128::from(k0);
-    let down = !up
-        && consts
-            .iter()
-            .all(|&(k, v, wk)| wk == w && i128::from(v) + i128::from(k) == down_c);
-    let in_range = consts
-        .iter()
-        .all(|&(k, _, _)| k >= 0 && i128::from(k) < top);
-    if !(up || down) || !in_range || w == 0 {
-        return None;
-    }
-    let c = if up { c } else { down_c };
-    if c.abs() >= top {
+        .map(|&(k, v, _)| (i128::from(k), i128::from(v)))
+        .collect();
+    let (up, c) = follows_index(&pairs)?;
+    let one_width = consts.iter().all(|&(_, _, wk)| wk == w);
+    let in_range = pairs.iter().all(|&(k, _)| k >= 0 && k < top);
+    if !one_width || !in_range || w == 0 || c.abs() >= top {
         return None;
     }
     let k = if w == 1 {
@@ -536,6 +527,20 @@ fn index_constant(consts: &[(i64, u64, usize)], index: &str) -> Option<String> {
         (true, c) => format!("({k} - {})", lit(-c)),
         (false, c) => format!("({} - {k})", lit(c)),
     })
+}
+
+/// Whether the values follow their index `k` in `(k, value)` pairs: every
+/// value `k + c` gives `(true, c)`, else every value `c - k` gives
+/// `(false, c)`.
+pub(crate) fn follows_index(pairs: &[(i128, i128)]) -> Option<(bool, i128)> {
+    let (k0, v0) = *pairs.first()?;
+    if pairs.iter().all(|&(k, v)| v - k == v0 - k0) {
+        Some((true, v0 - k0))
+    } else if pairs.iter().all(|&(k, v)| v + k == v0 + k0) {
+        Some((false, v0 + k0))
+    } else {
+        None
+    }
 }
 
 /// The lane width of a select `k]` (1) or `k * W +: W]` (W): lane `k` whole.

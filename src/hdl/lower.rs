@@ -1460,16 +1460,15 @@ fn follows_index(ctx: &Ctx, g: &lanes::Grid) -> bool {
     if g.pattern.matches('#').count() != 1 || syms.iter().any(|s| s.kind != SymKind::Const) {
         return false;
     }
-    let values: Option<Vec<BigInt>> = syms
+    let pairs: Option<Vec<(i128, i128)>> = syms
         .iter()
-        .map(|s| if s.signed { None } else { s.value.clone() })
+        .enumerate()
+        .map(|(k, s)| match (&s.value, s.signed) {
+            (Some(v), false) => Some((k as i128, v.to_i128()?)),
+            _ => None,
+        })
         .collect();
-    let Some(v) = values else {
-        return false;
-    };
-    let up = v.iter().enumerate().all(|(k, x)| x - k == v[0]);
-    let down = v.iter().enumerate().all(|(k, x)| x + k == v[0]);
-    up || down
+    pairs.is_some_and(|p| lanes::follows_index(&p).is_some())
 }
 
 /// The declaration of a packed constant vector, lane k at `[k * W +: W]`:

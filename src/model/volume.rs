@@ -602,8 +602,8 @@ impl<'a> Job<'a> {
             }
             for k in -(rx as isize)..=(rx as isize) {
                 let c = clamp_col(g.a0 as isize + k, w) - g.c0;
-                add16(&mut sp, &first.col_p[c]);
-                add16(&mut sip, &first.col_ip[c]);
+                add_lanes(&mut sp, &first.col_p[c]);
+                add_lanes(&mut sip, &first.col_ip[c]);
             }
             let guide = k0 + g.a0..k0 + g.a1;
             let (si, shift, recip) = (
@@ -619,11 +619,11 @@ impl<'a> Job<'a> {
                     let (pe, ipe) = if x + rx < w {
                         first.update(e)
                     } else {
-                        (first.col_p[e - g.c0], first.col_ip[e - g.c0])
+                        first.column(e)
                     };
                     let gl = clamp_col(x as isize - rx as isize - 1, w) - g.c0;
-                    add_sub16(&mut sp, &pe, &first.col_p[gl]);
-                    add_sub16(&mut sip, &ipe, &first.col_ip[gl]);
+                    add_sub_lanes(&mut sp, &pe, &first.col_p[gl]);
+                    add_sub_lanes(&mut sip, &ipe, &first.col_ip[gl]);
                 }
                 let (a, bs) = coefficients::<T, S, G>(
                     &sp,
@@ -646,8 +646,8 @@ impl<'a> Job<'a> {
                     for k in -(ry as isize)..=(ry as isize) {
                         let s = (clamp_row(k) % ring) * na;
                         for c in 0..na {
-                            add16(&mut b.col_a[c], &b.a_ring[s + c]);
-                            add16(&mut b.col_b[c], &b.b_ring[s + c]);
+                            add_lanes(&mut b.col_a[c], &b.a_ring[s + c]);
+                            add_lanes(&mut b.col_b[c], &b.b_ring[s + c]);
                         }
                     }
                     None
@@ -671,8 +671,8 @@ impl<'a> Job<'a> {
                 }
                 for k in -(rx as isize)..=(rx as isize) {
                     let c = clamp_col(g.x0 as isize + k, w) - g.a0;
-                    add_wide(&mut sa, &second.col_a[c]);
-                    add_wide(&mut sb, &second.col_b[c]);
+                    add_lanes(&mut sa, &second.col_a[c]);
+                    add_lanes(&mut sb, &second.col_b[c]);
                 }
                 let same = &mut out.same[y2 * sw..][..sw];
                 for x in g.x0..g.x1 {
@@ -681,11 +681,11 @@ impl<'a> Job<'a> {
                         let (ae, be) = if x + rx < w {
                             second.update(e)
                         } else {
-                            (second.col_a[e - g.a0], second.col_b[e - g.a0])
+                            second.column(e)
                         };
                         let gl = clamp_col(x as isize - rx as isize - 1, w) - g.a0;
-                        add_sub_wide(&mut sa, &ae, &second.col_a[gl]);
-                        add_sub_wide(&mut sb, &be, &second.col_b[gl]);
+                        add_sub_lanes(&mut sa, &ae, &second.col_a[gl]);
+                        add_sub_lanes(&mut sb, &be, &second.col_b[gl]);
                     }
                     let ni = T::of(st.ni[y2 * w + x] as i64);
                     let key = output_keys(&sa, &sb, ni, bsh, sq, &lane_d, &lane_mask);
@@ -836,16 +836,22 @@ struct FirstPass<'a, T, S, const G: usize> {
 }
 
 impl<T: Lane, S: Store<T>, const G: usize> FirstPass<'_, T, S, G> {
+    /// Column c's (frame column) sums as they are.
+    #[inline(always)]
+    fn column(&self, c: usize) -> ([S; G], [T; G]) {
+        (self.col_p[c - self.c0], self.col_ip[c - self.c0])
+    }
+
     /// Bring column c (frame column) up to this row; returns its sums.
     /// The caller adds the returned values, not a reload of what was just
     /// stored: the vectoriser stores in halves, and a full-width load of
     /// them would stall on store forwarding.
     #[inline(always)]
     fn update(&mut self, c: usize) -> ([S; G], [T; G]) {
-        let k = c - self.c0;
         let Some((pe, pl, ie, il)) = self.rows else {
-            return (self.col_p[k], self.col_ip[k]);
+            return self.column(c);
         };
+        let k = c - self.c0;
         let (e, g) = (&self.p_ring[pe + k], &self.p_ring[pl + k]);
         let (ie, il) = (T::of_u8(self.i[ie + c]), T::of_u8(self.i[il + c]));
         // Values, not references, so that the lanes are one vector each.
@@ -873,16 +879,22 @@ struct SecondPass<'a, S, const G: usize> {
 }
 
 impl<S: Lane, const G: usize> SecondPass<'_, S, G> {
+    /// As [`FirstPass::column`].
+    #[inline(always)]
+    fn column(&self, c: usize) -> ([S; G], [S; G]) {
+        (self.col_a[c - self.a0], self.col_b[c - self.a0])
+    }
+
     /// As [`FirstPass::update`].
     #[inline(always)]
     fn update(&mut self, c: usize) -> ([S; G], [S; G]) {
-        let k = c - self.a0;
         let Some((e, g)) = self.rows else {
-            return (self.col_a[k], self.col_b[k]);
+            return self.column(c);
         };
+        let k = c - self.a0;
         let (mut ca, mut cb) = (self.col_a[k], self.col_b[k]);
-        add_sub16(&mut ca, &self.a_ring[e + k], &self.a_ring[g + k]);
-        add_sub16(&mut cb, &self.b_ring[e + k], &self.b_ring[g + k]);
+        add_sub_lanes(&mut ca, &self.a_ring[e + k], &self.a_ring[g + k]);
+        add_sub_lanes(&mut cb, &self.b_ring[e + k], &self.b_ring[g + k]);
         self.col_a[k] = ca;
         self.col_b[k] = cb;
         (ca, cb)
@@ -894,31 +906,18 @@ fn clamp_col(x: isize, w: usize) -> usize {
     x.clamp(0, w as isize - 1) as usize
 }
 
+/// Lane-wise `acc += v`, v in the sum's own type or a stored (narrower)
+/// one.
 #[inline(always)]
-fn add16<T: Lane, const G: usize>(acc: &mut [T; G], v: &[T; G]) {
-    for j in 0..G {
-        acc[j] = acc[j] + v[j];
-    }
-}
-
-#[inline(always)]
-fn add_sub16<T: Lane, const G: usize>(acc: &mut [T; G], add: &[T; G], sub: &[T; G]) {
-    for j in 0..G {
-        acc[j] = acc[j] + add[j] - sub[j];
-    }
-}
-
-/// [`add16`] of stored lanes into a T sum.
-#[inline(always)]
-fn add_wide<T: Lane, S: Store<T>, const G: usize>(acc: &mut [T; G], v: &[S; G]) {
+fn add_lanes<T: Lane, S: Store<T>, const G: usize>(acc: &mut [T; G], v: &[S; G]) {
     for j in 0..G {
         acc[j] = acc[j] + v[j].widen();
     }
 }
 
-/// [`add_sub16`] of stored lanes into a T sum.
+/// Lane-wise `acc += add - sub` (a running sum's step), as [`add_lanes`].
 #[inline(always)]
-fn add_sub_wide<T: Lane, S: Store<T>, const G: usize>(
+fn add_sub_lanes<T: Lane, S: Store<T>, const G: usize>(
     acc: &mut [T; G],
     add: &[S; G],
     sub: &[S; G],
