@@ -4,7 +4,9 @@
 //! the Verilog, the file list, the XDC, build.tcl, the .core and the VC707
 //! wrapper agree on the top module, the part and the files. A small core's
 //! VC707 wrapper is linted (Verilator, with stand-ins for the Xilinx
-//! primitives) and checked against Xilinx's own cell library (yosys).
+//! primitives) and checked against Xilinx's own cell library (yosys). The
+//! shipped cores and `best` compile in Icarus (`iverilog -g2012 -Wall`)
+//! without warnings.
 
 use dwt_stereo::board::{self, MmcmSettings, MMCM_SPEED_2, VC707_PART};
 use dwt_stereo::config::CoreConfig;
@@ -75,6 +77,7 @@ fn check_preset(preset: &str) {
         top_v.contains("aclk") && top_v.contains("aresetn") && top_v.contains("s_axis_video_tdata")
     );
     check_board_files(&cfg, &d, &dir);
+    assert_icarus_clean(&dir, top);
 
     // constraints/<name>/ holds exactly the XDC files, equal to gen/'s.
     let cdir = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -105,6 +108,29 @@ fn check_preset(preset: &str) {
         "{}",
         stale("extra files in constraints/")
     );
+}
+
+/// `iverilog -g2012 -Wall` (a four-state simulator's compiler) warns about
+/// nothing but the speed notes on `@*` blocks that read arrays.
+fn assert_icarus_clean(dir: &Path, top: &str) {
+    let warnings = dwt_stereo::sim::icarus_lint_dir(dir, top).unwrap();
+    assert!(
+        warnings.is_empty(),
+        "iverilog -g2012 -Wall on {}:\n{}",
+        dir.display(),
+        warnings.join("\n")
+    );
+}
+
+/// `best`'s structure (right-guided view mux, edge-aware up-sampler, grey
+/// ring) compiles as cleanly in Icarus as the shipped cores.
+#[test]
+fn best_compiles_without_warnings_in_icarus() {
+    let cfg = CoreConfig::preset("best").unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("best");
+    emit_core(&cfg).unwrap().write_to(&dir).unwrap();
+    assert_icarus_clean(&dir, &cfg.name);
 }
 
 /// A `.NAME(VALUE)` parameter of the MMCM instance in the wrapper.

@@ -22,6 +22,7 @@ module core16_column_sums #(
     input wire virt,
     input wire [31:0] p_last,
     input wire [31:0] p_leaving,
+    input wire none_leaving,
     input wire signed [24:0] k_new,
     input wire signed [24:0] k_old,
     input wire [31:0] sum_read,
@@ -114,6 +115,9 @@ module core16_column_sums #(
             p_live_d = p0;
             p_enter_d = p_live_q;
             p_old_d = p_leaving[7:0] & p_mask;
+            if (none_leaving) begin
+                p_old_d = {8{1'b0}};
+            end
         end
         p2 = $unsigned(leaving_p) & sum_mask;
         sum_write = p2[31:0];

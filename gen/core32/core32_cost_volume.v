@@ -124,13 +124,13 @@ module core32_cost_volume (
             end
         end
         pix1 = s1_q[47:0];
-        lview[7:0] = pix1[7:0];
-        lview[15:8] = pix1[15:8];
-        lview[23:16] = pix1[23:16];
+        lview[7:0] = pix1[23:16];
+        lview[15:8] = pix1[7:0];
+        lview[23:16] = pix1[15:8];
         lview[32:24] = s1_q[72:64];
-        rview[7:0] = pix1[31:24];
-        rview[15:8] = pix1[39:32];
-        rview[23:16] = pix1[47:40];
+        rview[7:0] = pix1[47:40];
+        rview[15:8] = pix1[31:24];
+        rview[23:16] = pix1[39:32];
         rview[32:24] = s1_q[81:73];
         ccu_right[0 +: 33] = rview;
         ccu_matched[0] = 1'b1;

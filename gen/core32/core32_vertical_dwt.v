@@ -133,12 +133,12 @@ module core32_vertical_dwt (
                 y_d = cy;
             end
         end
-        s_lr = {1'b0, line_read_data[7:0]} + {1'b0, p1_q[7:0]};
-        s_lg = {1'b0, line_read_data[15:8]} + {1'b0, p1_q[15:8]};
-        s_lb = {1'b0, line_read_data[23:16]} + {1'b0, p1_q[23:16]};
-        s_rr = {1'b0, line_read_data[31:24]} + {1'b0, p1_q[31:24]};
-        s_rg = {1'b0, line_read_data[39:32]} + {1'b0, p1_q[39:32]};
-        s_rb = {1'b0, line_read_data[47:40]} + {1'b0, p1_q[47:40]};
+        s_lr = {1'b0, line_read_data[23:16]} + {1'b0, p1_q[23:16]};
+        s_lg = {1'b0, line_read_data[7:0]} + {1'b0, p1_q[7:0]};
+        s_lb = {1'b0, line_read_data[15:8]} + {1'b0, p1_q[15:8]};
+        s_rr = {1'b0, line_read_data[47:40]} + {1'b0, p1_q[47:40]};
+        s_rg = {1'b0, line_read_data[31:24]} + {1'b0, p1_q[31:24]};
+        s_rb = {1'b0, line_read_data[39:32]} + {1'b0, p1_q[39:32]};
         if (en) begin
             v0_d = fire && (odd_row || single);
             pass0_d = single;
@@ -157,12 +157,12 @@ module core32_vertical_dwt (
             if (pass1_q) begin
                 od_d = p1_q;
             end else begin
-                od_d[7:0] = s_lr[8:1];
-                od_d[15:8] = s_lg[8:1];
-                od_d[23:16] = s_lb[8:1];
-                od_d[31:24] = s_rr[8:1];
-                od_d[39:32] = s_rg[8:1];
-                od_d[47:40] = s_rb[8:1];
+                od_d[23:16] = s_lr[8:1];
+                od_d[7:0] = s_lg[8:1];
+                od_d[15:8] = s_lb[8:1];
+                od_d[47:40] = s_rr[8:1];
+                od_d[31:24] = s_rg[8:1];
+                od_d[39:32] = s_rb[8:1];
             end
         end
         if (~reset_n) begin

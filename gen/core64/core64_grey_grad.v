@@ -143,12 +143,12 @@ module core64_grey_grad (
                 x_d = cx + 12'd1;
             end
         end
-        c_lr = {8'd0, in_data[7:0]};
-        c_lg = {8'd0, in_data[15:8]};
-        c_lb = {8'd0, in_data[23:16]};
-        c_rr = {8'd0, in_data[31:24]};
-        c_rg = {8'd0, in_data[39:32]};
-        c_rb = {8'd0, in_data[47:40]};
+        c_lr = {8'd0, in_data[23:16]};
+        c_lg = {8'd0, in_data[7:0]};
+        c_lb = {8'd0, in_data[15:8]};
+        c_rr = {8'd0, in_data[47:40]};
+        c_rg = {8'd0, in_data[31:24]};
+        c_rb = {8'd0, in_data[39:32]};
         sum_l = (w_lr_q + w_lg_q) + w_lb_q;
         sum_r = (w_rr_q + w_rg_q) + w_rb_q;
         normal = v2_q && (~first2_q);

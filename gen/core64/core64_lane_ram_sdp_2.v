@@ -9,7 +9,7 @@ module core64_lane_ram_sdp_2 (
     input wire read_enable,
     input wire [15:0] read_address,
     output reg [31:0] rd,
-    output reg rd_bank
+    output wire rd_bank
 );
 
     // 1 lanes in one 8-bit word (lane k in its own width); banks of [8192, 2048] words.
@@ -69,7 +69,5 @@ module core64_lane_ram_sdp_2 (
     always @(*) begin
         rd[0 +: 32] = {24'd0, r_word[7:0]};
     end
-    always @(*) begin
-        rd_bank = 1'b0;
-    end
+    assign rd_bank = 1'b0;
 endmodule

@@ -1361,25 +1361,28 @@ enum OwnPorts {
     AlwaysBuses,
 }
 
+/// Whether an output port of this name is a wire (else `output reg`).
+type WireOut<'a> = dyn Fn(&str) -> bool + 'a;
+
 /// Gathers lanes into packed buses ([`lanes`]): locals, sub-block ports and,
 /// below the top and outside custom text, the block's own ports. A lane's
 /// symbol then names its bits of the bus. The style: how the own ports are
-/// written, whether outputs are wires (a wrapper), and whether unconnected
-/// lanes become arrays (not in custom text, which declares its own).
+/// written, which outputs are wires (a wrapper's, or those custom text
+/// drives with `assign`), and whether unconnected lanes become arrays (not
+/// in custom text, which declares its own).
 fn gather_buses(
     ctx: &mut Ctx,
     ports: &mut [PortInfo],
     registers: &BTreeSet<usize>,
     clock_stubs: &BTreeSet<usize>,
-    (own, wrapper, arrays): (OwnPorts, bool, bool),
+    (own, wire_out, arrays): (OwnPorts, &WireOut, bool),
 ) {
     let mut cands = vec![];
     for (raw, &i) in &ctx.by_raw {
         let sym = &ctx.syms[i];
         let decl = match sym.kind {
             SymKind::Input if own != OwnPorts::PerElement => "input wire",
-            SymKind::Output if own != OwnPorts::PerElement && wrapper => "output wire",
-            SymKind::Output if own != OwnPorts::PerElement => "output reg",
+            SymKind::Output if own != OwnPorts::PerElement => "output",
             SymKind::Local | SymKind::ChildIn => "reg",
             SymKind::ChildOut if registers.contains(&i) => "reg",
             SymKind::ChildOut => "wire",
@@ -1403,7 +1406,7 @@ fn gather_buses(
         let elem = ctx.syms[g.members[0]].width;
         let decl = match ctx.syms[g.members[0]].kind {
             SymKind::Input => "input wire",
-            SymKind::Output if wrapper => "output wire",
+            SymKind::Output if wire_out(&name) => "output wire",
             SymKind::Output => "output reg",
             SymKind::ChildOut if !registers.contains(&g.members[0]) => "wire",
             SymKind::Const => "localparam",
@@ -2280,7 +2283,6 @@ pub(crate) fn build(
         temps: vec![],
         buses: vec![],
     };
-    let wrapper = matches!(node.code, Verilog::Wrapper(_));
     match &node.code {
         Verilog::Blackbox(b) => {
             return ctx.err(format!(
@@ -2415,6 +2417,14 @@ pub(crate) fn build(
     // buses where it says so (`super::BUS_PORTS`), also at the top.
     let custom_code = matches!(node.code, Verilog::Custom(_) | Verilog::Wrapper(_));
     let bus_ports = matches!(&node.code, Verilog::Custom(c) if super::has_bus_ports(c));
+    // An output is a wire in a wrapper, and where custom text drives it with
+    // `assign` (a constant, say: `always @(*)` that reads nothing never runs
+    // in an event-driven simulator).
+    let wire_out = |name: &str| match &node.code {
+        Verilog::Wrapper(_) => true,
+        Verilog::Custom(c) => c.contains(&format!("assign {name} =")),
+        _ => false,
+    };
     gather_buses(
         &mut ctx,
         &mut ports,
@@ -2428,7 +2438,7 @@ pub(crate) fn build(
             } else {
                 OwnPorts::Buses
             },
-            wrapper,
+            &wire_out,
             !custom_code,
         ),
     );
@@ -2539,7 +2549,7 @@ pub(crate) fn build(
             let kind = match p.dir {
                 PortDir::In => "input wire",
                 PortDir::InOut => "inout wire",
-                PortDir::Out if wrapper => "output wire",
+                PortDir::Out if wire_out(&p.vname) => "output wire",
                 PortDir::Out => "output reg",
             };
             match ctx.by_raw.get(&p.raw).and_then(|&i| bus_decl(&ctx, i)) {

@@ -222,7 +222,7 @@ cases! {
     window_15x5 => "core: 15x5 window (radius 2, radius_x 7) 64x32 dmax 8, synthetic back to back and random with stalls",
 }
 
-fn stream_cfg(w: usize, h: usize, dmax: usize) -> CoreConfig {
+pub(super) fn stream_cfg(w: usize, h: usize, dmax: usize) -> CoreConfig {
     CoreConfig {
         name: format!("core{dmax}_{w}x{h}"),
         dmax,
@@ -232,15 +232,15 @@ fn stream_cfg(w: usize, h: usize, dmax: usize) -> CoreConfig {
     }
 }
 
-fn core_simulator(c: &CoreConfig, opts: &BuildOptions) -> Result<Simulator> {
+pub(super) fn core_simulator(c: &CoreConfig, opts: &BuildOptions) -> Result<Simulator> {
     let d = emit_core(c)?;
     build(&d, &core_spec(), opts).with_context(|| format!("building core {}", c.name))
 }
 
-type Pair = (Frame<Rgb>, Frame<Rgb>);
+pub(super) type Pair = (Frame<Rgb>, Frame<Rgb>);
 
 /// Synthetic planes, random, constant, ramps and shifted stripes.
-fn pairs(w: usize, h: usize) -> Result<Vec<Pair>> {
+pub(super) fn pairs(w: usize, h: usize) -> Result<Vec<Pair>> {
     let syn = synthetic::generate(w, h, 11)?;
     let mut rng = SplitMix(5);
     let mut rand_frame = || {
@@ -286,7 +286,7 @@ fn pairs(w: usize, h: usize) -> Result<Vec<Pair>> {
     ])
 }
 
-fn expected(c: &CoreConfig, frames: &[Pair]) -> Result<Vec<Vec<u64>>> {
+pub(super) fn expected(c: &CoreConfig, frames: &[Pair]) -> Result<Vec<Vec<u64>>> {
     let mut v = vec![];
     for (l, r) in frames {
         let d = run_model(c, l, r)?.disparity;
@@ -414,7 +414,7 @@ pub fn cut_frame_resync(ctx: &Ctx) -> Result<()> {
 /// Preset `best` at a small size: right-guided volume through the view
 /// multiplexer, edge-aware up-sampling with its grey side channel, the 15x5
 /// window and best's constants.
-fn right_guided_edge_aware(w: usize, h: usize, dmax: usize) -> CoreConfig {
+pub(super) fn right_guided_edge_aware(w: usize, h: usize, dmax: usize) -> CoreConfig {
     CoreConfig {
         name: format!("best{dmax}_{w}x{h}"),
         dmax,

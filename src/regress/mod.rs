@@ -15,6 +15,9 @@
 //!   initial registers, a cut frame, the right-guided + edge-aware core, a
 //!   15 x 5 window), synthetic frames and, with data, the four Middlebury
 //!   pairs.
+//! - [`four_state`]: the core from power-on in Icarus Verilog (every
+//!   register X), first frame included, and the same stimulus in Verilator
+//!   under random initial values.
 //!
 //! A case returns `Err` with the first mismatching sample (its index,
 //! coordinates, and the RTL's and the model's values; see
@@ -37,6 +40,7 @@ macro_rules! cases {
 pub mod blocks;
 pub mod check;
 pub mod core;
+pub mod four_state;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
@@ -102,9 +106,14 @@ pub fn block_cases() -> Vec<BlockCase> {
 }
 
 /// The whole-core cases that need no data and drive the core's stream
-/// directly (a cut frame, random initial registers, ...).
+/// directly (a cut frame, random initial registers, ...), and the core from
+/// power-on in the four-state simulator.
 pub fn core_stream_cases() -> Vec<BlockCase> {
-    self::core::CASES.to_vec()
+    self::core::CASES
+        .iter()
+        .chain(four_state::CASES)
+        .copied()
+        .collect()
 }
 
 /// Runs one case, turning an `Err` or a panic into a failed outcome.

@@ -46,8 +46,9 @@ pub struct ColumnSums {
     /// Stage 2: below the frame, the entering p is the history's last row.
     pub virt: Signal<In, Bit>,
     pub p_last: Signal<In, Bits<LANE_PORT_BITS>>,
-    /// Stage 2: the leaving row's p.
+    /// Stage 2: the leaving row's p, and whether no row leaves (row 0).
     pub p_leaving: Signal<In, Bits<LANE_PORT_BITS>>,
+    pub none_leaving: Signal<In, Bit>,
     /// Stage 2: the shared multiplicand of the entering row.
     pub k_new: Signal<In, Signed<25>>,
     /// Stage 3: the shared multiplicand of the leaving row.
@@ -135,6 +136,7 @@ impl ColumnSums {
             virt: Default::default(),
             p_last: Default::default(),
             p_leaving: Default::default(),
+            none_leaving: Default::default(),
             k_new: Default::default(),
             k_old: Default::default(),
             sum_read: Default::default(),
@@ -206,6 +208,12 @@ impl Logic for ColumnSums {
             self.p_live.d.next = self.p0.val();
             self.p_enter.d.next = self.p_live.q.val();
             self.p_old.d.next = self.p_leaving.val().get_bits::<8>(0) & self.p_mask.val();
+            // On row 0 the leaving weight is 0 and the history holds no row
+            // yet: 0, not its unwritten word, so that no X reaches the
+            // multiplier in a four-state simulator (X * 0 is X there).
+            if self.none_leaving.val() {
+                self.p_old.d.next = 0.into();
+            }
         }
 
         // Stage 6: the new column sum, stored and repacked for the row pass.

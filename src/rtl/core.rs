@@ -19,8 +19,10 @@
 //! - `aclk`, `aresetn` (synchronous, active low, registered once inside:
 //!   the blocks leave reset one cycle after `aresetn` rises, and
 //!   `s_axis_video_tready` stays low until they have);
-//! - `s_axis_video_*`: tdata[47:0] = {right B, G, R, left B, G, R} (left R in
-//!   bits 7:0), tuser = start of frame, tlast = end of line;
+//! - `s_axis_video_*`: tdata[47:0] = {right R, B, G, left R, B, G}: each
+//!   view a UG934 RGB pixel (G in its bits 7:0, B in 15:8, R in 23:16), the
+//!   left view in bits 23:0 (`rtl::pixel`); tuser = start of frame, tlast =
+//!   end of line;
 //! - `m_axis_video_*`: tdata[7:0] = disparity, tuser on the first pixel of a
 //!   frame, tlast on the last pixel of each row;
 //! - `framing_errors`: the count of input beats whose `tlast` does not match

@@ -987,6 +987,7 @@ impl Logic for CostVolumeFilter {
             self.col[l].virt.next = self.virta[1].q.val();
             self.col[l].p_last.next = self.history.b_rd[l].val();
             self.col[l].p_leaving.next = self.history.a_rd[l].val();
+            self.col[l].none_leaving.next = self.row0a[1].q.val();
             self.col[l].k_new.next = signed_cast(self.k_new.val());
             self.col[l].k_old.next = signed_cast(self.ko.q.val());
             self.col[l].sum_read.next = self.colsums.rd[l].val();
@@ -1021,6 +1022,7 @@ impl Logic for CostVolumeFilter {
             self.history.wd[g].next = self.col_g.p_write.val();
             self.col_g.p_last.next = self.history.b_rd[g].val();
             self.col_g.p_leaving.next = self.history.a_rd[g].val();
+            self.col_g.none_leaving.next = self.row0a[1].q.val();
             self.col_g.sum_read.next = self.colsums.rd[g].val();
             self.col_g.sum_read_hi.next = self.colsums.rd_hi[g].val();
             self.colsums.wd[g].next = self.col_g.sum_write.val();

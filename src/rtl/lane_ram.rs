@@ -463,12 +463,13 @@ impl Logic for PackedRam {
             regce: None,
         }));
         if !self._split {
-            s.push_str("always @(*) begin\n");
+            // Constants as assignments: `always @(*)` with nothing to read
+            // never runs in an event-driven (four-state) simulator.
             if !self.rd_hi.is_empty() {
                 let w = self.rd_hi.len() * LANE_PORT_BITS;
-                s.push_str(&format!("    rd_hi = {w}'d0;\n"));
+                s.push_str(&format!("assign rd_hi = {w}'d0;\n"));
             }
-            s.push_str("    rd_bank = 1'b0;\nend\n");
+            s.push_str("assign rd_bank = 1'b0;\n");
         }
         Verilog::Custom(crate::hdl::named("lane_ram_sdp", crate::hdl::bus_ports(s)))
     }

@@ -167,7 +167,7 @@ pub struct Simulator {
     pub freshly_built: bool,
 }
 
-fn port<'a>(design: &'a Design, name: &str, dir: PortDir) -> Result<&'a Port, SimError> {
+pub(super) fn port<'a>(design: &'a Design, name: &str, dir: PortDir) -> Result<&'a Port, SimError> {
     let p = design.port(name).ok_or_else(|| {
         SimError::Ports(format!(
             "`{}` has no port `{name}` (ports: {})",
@@ -369,7 +369,7 @@ fn ports_header(design: &Design, spec: &StreamSpec, trace: bool) -> Result<Strin
 const MAX_WORDS: usize = 200;
 
 /// The widths of the 64-bit words that make up an input sample.
-fn in_word_widths(design: &Design, spec: &StreamSpec) -> Result<Vec<usize>, SimError> {
+pub(super) fn in_word_widths(design: &Design, spec: &StreamSpec) -> Result<Vec<usize>, SimError> {
     let mut v = vec![];
     for f in &spec.input.fields {
         let w = port(design, f, PortDir::In)?.width;
@@ -381,7 +381,7 @@ fn in_word_widths(design: &Design, spec: &StreamSpec) -> Result<Vec<usize>, SimE
 }
 
 /// How many 64-bit words make up an output sample.
-fn out_word_count(design: &Design, spec: &StreamSpec) -> Result<usize, SimError> {
+pub(super) fn out_word_count(design: &Design, spec: &StreamSpec) -> Result<usize, SimError> {
     let mut n = 0;
     for f in &spec.output.fields {
         n += port(design, f, PortDir::Out)?.width.div_ceil(64).max(1);
@@ -621,25 +621,7 @@ impl Simulator {
         let inp = tmp.path().join("in.txt");
         let outp = tmp.path().join("out.txt");
         let statp = tmp.path().join("stats.txt");
-        let mut text = String::with_capacity(inputs.len() * 16);
-        for (i, s) in inputs.iter().enumerate() {
-            if s.len() != self.in_widths.len() {
-                return Err(SimError::Ports(format!(
-                    "input sample {i} has {} values, the stream has {} (64-bit words)",
-                    s.len(),
-                    self.in_widths.len()
-                )));
-            }
-            for (k, (v, w)) in s.iter().zip(&self.in_widths).enumerate() {
-                if *w < 64 && (v >> w) != 0 {
-                    return Err(SimError::Ports(format!(
-                        "input sample {i} field {k}: {v:#x} does not fit in {w} bits"
-                    )));
-                }
-                let _ = write!(text, "{}{v:x}", if k > 0 { " " } else { "" });
-            }
-            text.push('\n');
-        }
+        let text = input_text(inputs, &self.in_widths)?;
         fs::write(&inp, text).map_err(|e| SimError::io(&inp, e))?;
         let mut cmd = Command::new(&self.exe);
         cmd.arg("--in")
@@ -682,29 +664,7 @@ impl Simulator {
             });
         }
         let otext = fs::read_to_string(&outp).map_err(|e| SimError::io(&outp, e))?;
-        let mut outputs = Vec::new();
-        for (ln, line) in otext.lines().enumerate() {
-            let v: Result<Vec<u64>, _> = line
-                .split_whitespace()
-                .map(|t| u64::from_str_radix(t, 16))
-                .collect();
-            let v = v.map_err(|e| SimError::Output {
-                path: outp.clone(),
-                message: format!("line {}: {e}", ln + 1),
-            })?;
-            if v.len() != self.out_fields {
-                return Err(SimError::Output {
-                    path: outp.clone(),
-                    message: format!(
-                        "line {}: {} values, expected {} (64-bit words)",
-                        ln + 1,
-                        v.len(),
-                        self.out_fields
-                    ),
-                });
-            }
-            outputs.push(v);
-        }
+        let outputs = parse_outputs(&otext, self.out_fields, &outp)?;
         let stats = fs::read_to_string(&statp).map_err(|e| SimError::io(&statp, e))?;
         let get = |k: &str| {
             stats
@@ -723,4 +683,60 @@ impl Simulator {
                 .and_then(|c| (c >= 0).then_some(c as u64)),
         })
     }
+}
+
+/// The input file of a run: a sample a line, its 64-bit words in hex (the
+/// format `sim/harness.cpp` and the Icarus testbench read).
+pub(super) fn input_text(inputs: &[Vec<u64>], in_widths: &[usize]) -> Result<String, SimError> {
+    let mut text = String::with_capacity(inputs.len() * 16);
+    for (i, s) in inputs.iter().enumerate() {
+        if s.len() != in_widths.len() {
+            return Err(SimError::Ports(format!(
+                "input sample {i} has {} values, the stream has {} (64-bit words)",
+                s.len(),
+                in_widths.len()
+            )));
+        }
+        for (k, (v, w)) in s.iter().zip(in_widths).enumerate() {
+            if *w < 64 && (v >> w) != 0 {
+                return Err(SimError::Ports(format!(
+                    "input sample {i} field {k}: {v:#x} does not fit in {w} bits"
+                )));
+            }
+            let _ = write!(text, "{}{v:x}", if k > 0 { " " } else { "" });
+        }
+        text.push('\n');
+    }
+    Ok(text)
+}
+
+/// The output file of a run: `words` hex values a line.
+pub(super) fn parse_outputs(
+    text: &str,
+    words: usize,
+    path: &Path,
+) -> Result<Vec<Vec<u64>>, SimError> {
+    let mut outputs = Vec::new();
+    for (ln, line) in text.lines().enumerate() {
+        let v: Result<Vec<u64>, _> = line
+            .split_whitespace()
+            .map(|t| u64::from_str_radix(t, 16))
+            .collect();
+        let v = v.map_err(|e| SimError::Output {
+            path: path.to_path_buf(),
+            message: format!("line {}: {e}", ln + 1),
+        })?;
+        if v.len() != words {
+            return Err(SimError::Output {
+                path: path.to_path_buf(),
+                message: format!(
+                    "line {}: {} values, expected {words} (64-bit words)",
+                    ln + 1,
+                    v.len(),
+                ),
+            });
+        }
+        outputs.push(v);
+    }
+    Ok(outputs)
 }
