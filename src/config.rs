@@ -182,7 +182,7 @@ impl CoreConfig {
         }
     }
 
-    /// Beyond the paper (issue #6): the same DWT front end and core-64 frame,
+    /// Beyond the paper: the same DWT front end and core-64 frame,
     /// with three changes, each explainable on its own:
     /// - a right-guided volume for the right map, filtered by the same GIFUs in
     ///   the cycles the DWT leaves idle (the paper derives the right map from

@@ -183,6 +183,8 @@ pub struct CoreRun {
     pub first_output_cycle: Option<u64>,
     pub build_seconds: f64,
     pub sim_seconds: f64,
+    /// [`Design::fingerprint`] of the simulated Verilog.
+    pub verilog: String,
 }
 
 /// Positions (raster index) where an RTL frame differs from the model's.
@@ -252,5 +254,6 @@ pub fn simulate(
         first_output_cycle: run.first_output_cycle,
         build_seconds,
         sim_seconds,
+        verilog: d.fingerprint(),
     })
 }

@@ -3,7 +3,7 @@
 
 use crate::imageio::{load_grey, load_rgb, ImageError};
 use crate::model::{Frame, Rgb};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// A Middlebury scene: its name, gt scale and the ndisp its protocol searches.
@@ -63,7 +63,7 @@ impl Scene {
 }
 
 /// Percent of bad pixels in the three masks.
-#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SceneScore {
     pub nonocc: f64,
     pub all: f64,

@@ -15,6 +15,7 @@ pub mod imageio;
 pub mod model;
 pub mod plot;
 pub mod regress;
+pub mod report;
 pub mod rtl;
 pub mod sim;
 pub mod sweep;

@@ -186,6 +186,10 @@ enum Cmd {
         /// Disparity ranges, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "16,32,64")]
         dmax: Vec<usize>,
+        /// Whole presets measured beside the cores at the main size, comma
+        /// separated (default best; none with --quick; "none" for none).
+        #[arg(long, value_delimiter = ',')]
+        presets: Option<Vec<String>>,
         /// Frame size of the main simulation, WxH (default 1280x720; 64x32 with --quick).
         #[arg(long)]
         size: Option<String>,
@@ -611,6 +615,7 @@ fn run(cli: Cli) -> Result<()> {
         Cmd::Sweep {
             cfg,
             dmax,
+            presets,
             size,
             cpf_sizes,
             data,
@@ -634,9 +639,20 @@ fn run(cli: Cli) -> Result<()> {
                 None if quick => dwt_stereo::sweep::QUICK_CPF_SIZES.to_vec(),
                 None => dwt_stereo::sweep::FULL_CPF_SIZES.to_vec(),
             };
+            let presets = match presets {
+                Some(v) if v.iter().any(|p| p == "none") => vec![],
+                Some(v) => v,
+                None if quick => vec![],
+                None => vec!["best".into()],
+            };
+            let presets = presets
+                .iter()
+                .map(|p| CoreConfig::preset(p))
+                .collect::<Result<Vec<_>, _>>()?;
             let opts = dwt_stereo::sweep::SweepOptions {
                 base,
                 dmax,
+                presets,
                 width,
                 height,
                 cpf_sizes,

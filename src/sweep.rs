@@ -15,11 +15,12 @@
 
 use crate::config::CoreConfig;
 use crate::corerun::{mismatches, simulate, CoreRunError, SimOptions};
+use crate::engine::Engine;
 use crate::eval::{score, Scene, SceneScore, SCENES};
 use crate::model::run_model;
 use crate::plot::{grid, Chart, Series, PALETTE};
 use crate::synth::{synth, Resources, SynthError, SynthOptions, SynthReport};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -100,6 +101,9 @@ pub struct SweepOptions {
     /// Config every core starts from (dmax, name and size are replaced).
     pub base: CoreConfig,
     pub dmax: Vec<usize>,
+    /// Whole presets measured beside the cores (at the main size), e.g.
+    /// `best`: resources, cycles per frame and accuracy on every scene.
+    pub presets: Vec<CoreConfig>,
     /// Frame size of the main simulation.
     pub width: usize,
     pub height: usize,
@@ -121,19 +125,27 @@ pub const FULL_CPF_SIZES: &[(usize, usize)] = &[(384, 288), (640, 480), (1024, 7
 pub const QUICK_SIZE: (usize, usize) = (64, 32);
 pub const QUICK_CPF_SIZES: &[(usize, usize)] = &[(96, 48)];
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CpfPoint {
     pub width: usize,
     pub height: usize,
+    /// One frame, from the first input beat to the last output beat.
     pub cycles: u64,
+    /// Back to back: the cycles a frame adds to a run of frames (three
+    /// frames minus one, halved). None where not measured.
+    #[serde(default)]
+    pub period: Option<u64>,
     /// false: computed from the fit plus this core's offset.
     pub measured: bool,
-    /// Verilator build (or cache lookup) and simulation time, s.
+    /// Verilator build (or cache lookup) and simulation time of one frame, s.
     pub build_seconds: f64,
     pub sim_seconds: f64,
+    /// `Design::fingerprint` of the simulated Verilog (empty if computed).
+    #[serde(default)]
+    pub verilog: String,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Accuracy {
     /// Scenes whose ndisp <= dmax, each run at its ndisp.
     pub scenes: Vec<(String, SceneScore)>,
@@ -141,7 +153,7 @@ pub struct Accuracy {
     pub average: f64,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CoreRow {
     pub core: String,
     pub dmax: usize,
@@ -156,22 +168,90 @@ pub struct CoreRow {
     pub accuracy: Option<Accuracy>,
 }
 
-/// CPF = W*H + a*W + b, fitted on the smallest core's runs.
-#[derive(Clone, Debug, Serialize)]
+/// CPF = W*H + a*W + b*H + c, fitted on the smallest core's runs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CpfFit {
     pub a: f64,
     pub b: f64,
+    pub c: f64,
     /// Largest |measured - fit| over the runs (cycles).
     pub max_residual: f64,
     pub points: usize,
 }
 
-#[derive(Clone, Debug, Serialize)]
+/// Where and when a sweep ran, and with which tools.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Machine {
+    /// UTC date of the run, YYYY-MM-DD.
+    pub date: String,
+    /// CPU model (`/proc/cpuinfo`) and the cores the process could use.
+    pub cpu: String,
+    pub cores: usize,
+    /// `verilator --version`, first line ("" if not run).
+    pub verilator: String,
+}
+
+impl Machine {
+    pub fn now(verilator: bool) -> Machine {
+        Machine {
+            date: utc_date(std::time::SystemTime::now()),
+            cpu: cpu_model(),
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            verilator: if verilator {
+                crate::sim::verilator_version().unwrap_or_default()
+            } else {
+                String::new()
+            },
+        }
+    }
+}
+
+/// YYYY-MM-DD of `t` in UTC (days to civil date, proleptic Gregorian).
+fn utc_date(t: std::time::SystemTime) -> String {
+    let secs = t
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let z = (secs / 86_400) as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepReport {
     pub width: usize,
     pub height: usize,
     pub rows: Vec<CoreRow>,
+    /// The whole presets of `SweepOptions::presets`.
+    #[serde(default)]
+    pub presets: Vec<CoreRow>,
+    /// The float reference of the base config on every scene (with --data).
+    #[serde(default)]
+    pub float_accuracy: Option<Accuracy>,
     pub fit: Option<CpfFit>,
+    /// Back-to-back period = W*H + a*W + b*H + c, fitted on the smallest core.
+    #[serde(default)]
+    pub period_fit: Option<CpfFit>,
+    #[serde(default)]
+    pub machine: Machine,
     pub wall_seconds: f64,
 }
 
@@ -189,30 +269,66 @@ fn fit_line(p: &[(f64, f64)]) -> Option<(f64, f64)> {
     Some((a, my - a * mx))
 }
 
+/// Fits z = a*x + b*y + c by least squares (normal equations, Cramer's
+/// rule); None for fewer than three points or points on one line.
+fn fit_plane(p: &[(f64, f64, f64)]) -> Option<(f64, f64, f64)> {
+    if p.len() < 3 {
+        return None;
+    }
+    let n = p.len() as f64;
+    let (mx, my, mz) = p.iter().fold((0.0, 0.0, 0.0), |(a, b, c), &(x, y, z)| {
+        (a + x, b + y, c + z)
+    });
+    let (mx, my, mz) = (mx / n, my / n, mz / n);
+    let (mut sxx, mut sxy, mut syy, mut sxz, mut syz) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(x, y, z) in p {
+        let (dx, dy, dz) = (x - mx, y - my, z - mz);
+        sxx += dx * dx;
+        sxy += dx * dy;
+        syy += dy * dy;
+        sxz += dx * dz;
+        syz += dy * dz;
+    }
+    let det = sxx * syy - sxy * sxy;
+    if det.abs() <= 1e-9 * (sxx * syy).max(1.0) {
+        return None;
+    }
+    let a = (sxz * syy - syz * sxy) / det;
+    let b = (syz * sxx - sxz * sxy) / det;
+    Some((a, b, mz - a * mx - b * my))
+}
+
 impl CpfFit {
     pub fn predict(&self, w: usize, h: usize) -> f64 {
-        (w * h) as f64 + self.a * w as f64 + self.b
+        (w * h) as f64 + self.a * w as f64 + self.b * h as f64 + self.c
     }
-    fn from_points(pts: &[CpfPoint]) -> Option<CpfFit> {
-        let xy: Vec<(f64, f64)> = pts
+    /// Fits `value(p) - W*H` against W and H over the points that have a
+    /// value (against W alone where the sizes do not separate W from H).
+    fn from_points(pts: &[CpfPoint], value: impl Fn(&CpfPoint) -> Option<u64>) -> Option<CpfFit> {
+        let xyz: Vec<(f64, f64, f64)> = pts
             .iter()
-            .map(|p| {
-                (
+            .filter_map(|p| {
+                Some((
                     p.width as f64,
-                    p.cycles as f64 - (p.width * p.height) as f64,
-                )
+                    p.height as f64,
+                    value(p)? as f64 - (p.width * p.height) as f64,
+                ))
             })
             .collect();
-        let (a, b) = fit_line(&xy)?;
-        let max_residual = xy
+        let (a, b, c) = fit_plane(&xyz).or_else(|| {
+            let xz: Vec<(f64, f64)> = xyz.iter().map(|&(x, _, z)| (x, z)).collect();
+            fit_line(&xz).map(|(a, c)| (a, 0.0, c))
+        })?;
+        let max_residual = xyz
             .iter()
-            .map(|&(x, y)| (y - (a * x + b)).abs())
+            .map(|&(x, y, z)| (z - (a * x + b * y + c)).abs())
             .fold(0.0, f64::max);
         Some(CpfFit {
             a,
             b,
+            c,
             max_residual,
-            points: pts.len(),
+            points: xyz.len(),
         })
     }
 }
@@ -225,41 +341,54 @@ fn core_config(base: &CoreConfig, dmax: usize, w: usize, h: usize) -> CoreConfig
     }
 }
 
-/// Simulates one synthetic frame of `cfg` and checks it against the model.
+/// Simulates one synthetic frame of `cfg`, then three back to back, and
+/// checks every pixel of every frame against the model.
 fn measure(cfg: &CoreConfig, cache: &Option<PathBuf>) -> Result<CpfPoint, SweepError> {
     let (w, h) = (cfg.width, cfg.height);
     let pair = crate::synthetic::generate(w, h, 3)?;
-    let opts = SimOptions {
-        cache_dir: cache.clone(),
-        frames: 1,
-        ..Default::default()
-    };
     let sim_err = |source| SweepError::Sim {
         core: cfg.name.clone(),
         w,
         h,
         source,
     };
-    let run = simulate(cfg, &pair.left, &pair.right, &opts).map_err(sim_err)?;
     let want = run_model(cfg, &pair.left, &pair.right)
         .map_err(|e| sim_err(CoreRunError::Input(e.to_string())))?
         .disparity;
-    let n = mismatches(&run.frames[0], &want).len() + run.flag_errors;
-    if n > 0 {
-        return Err(SweepError::Mismatch {
-            core: cfg.name.clone(),
-            w,
-            h,
-            n,
-        });
-    }
+    let run = |frames: usize| -> Result<crate::corerun::CoreRun, SweepError> {
+        let opts = SimOptions {
+            cache_dir: cache.clone(),
+            frames,
+            ..Default::default()
+        };
+        let run = simulate(cfg, &pair.left, &pair.right, &opts).map_err(sim_err)?;
+        let n = run
+            .frames
+            .iter()
+            .map(|f| mismatches(f, &want).len())
+            .sum::<usize>()
+            + run.flag_errors;
+        if n > 0 {
+            return Err(SweepError::Mismatch {
+                core: cfg.name.clone(),
+                w,
+                h,
+                n,
+            });
+        }
+        Ok(run)
+    };
+    let one = run(1)?;
+    let three = run(3)?;
     Ok(CpfPoint {
         width: w,
         height: h,
-        cycles: run.cycles,
+        cycles: one.cycles,
+        period: Some((three.cycles - one.cycles) / 2),
         measured: true,
-        build_seconds: run.build_seconds,
-        sim_seconds: run.sim_seconds,
+        build_seconds: one.build_seconds,
+        sim_seconds: one.sim_seconds,
+        verilog: one.verilog,
     })
 }
 
@@ -269,6 +398,7 @@ fn accuracy(
     base: &CoreConfig,
     dmax: usize,
     data: &Path,
+    engine: Engine,
     memo: &mut Vec<(String, SceneScore)>,
 ) -> Result<Option<Accuracy>, SweepError> {
     let mut scenes = Vec::new();
@@ -282,10 +412,9 @@ fn accuracy(
             dmax: info.ndisp,
             ..base.with_size(s.left.w, s.left.h)
         };
-        let d = run_model(&cfg, &s.left, &s.right)
-            .map_err(|e| SweepError::Input(format!("scene {}: {e}", info.name)))?
-            .disparity
-            .map(|v| v as f32);
+        let d = engine
+            .run(&cfg, &s.left, &s.right)
+            .map_err(|e| SweepError::Input(format!("scene {}: {e}", info.name)))?;
         let sc = score(&d, &s.gt, info.scale, [&s.nonocc, &s.all, &s.disc]);
         memo.push((info.name.to_string(), sc));
         scenes.push((info.name.to_string(), sc));
@@ -299,6 +428,61 @@ fn accuracy(
         .sum::<f64>()
         / (3 * scenes.len()) as f64;
     Ok(Some(Accuracy { scenes, average }))
+}
+
+/// Measures one core: resources, one frame (and back to back) at the main
+/// size, and accuracy on the scenes whose ndisp fits `dmax` (each run with
+/// `acc_base` at its ndisp).
+fn core_row(
+    opts: &SweepOptions,
+    cfg: &CoreConfig,
+    acc_base: &CoreConfig,
+    memo: &mut Vec<(String, SceneScore)>,
+    bar: &indicatif::ProgressBar,
+) -> Result<CoreRow, SweepError> {
+    let synth_report = if opts.skip_synth {
+        None
+    } else {
+        bar.set_message(format!("{}: yosys synth_xilinx", cfg.name));
+        let r = synth(cfg, &opts.synth).map_err(|source| SweepError::Synth {
+            core: cfg.name.clone(),
+            source,
+        })?;
+        bar.inc(1);
+        Some(r)
+    };
+    let cpf = if opts.skip_sim {
+        None
+    } else {
+        bar.set_message(format!(
+            "{}: Verilator, one {}x{} frame and three back to back",
+            cfg.name, opts.width, opts.height
+        ));
+        let p = measure(cfg, &opts.sim_cache)?;
+        bar.inc(1);
+        Some(p)
+    };
+    let acc = match &opts.data {
+        Some(data) => {
+            bar.set_message(format!("{}: Middlebury (model)", cfg.name));
+            let a = accuracy(acc_base, cfg.dmax, data, Engine::Model, memo)?;
+            bar.inc(1);
+            a
+        }
+        None => None,
+    };
+    let fps = cpf.as_ref().map(|p| cfg.clock_mhz * 1e6 / p.cycles as f64);
+    Ok(CoreRow {
+        core: cfg.name.clone(),
+        dmax: cfg.dmax,
+        clock_mhz: cfg.clock_mhz,
+        synth: synth_report,
+        cpf,
+        cpf_sizes: Vec::new(),
+        fps,
+        mde_per_s: fps.map(|f| (opts.width * opts.height * cfg.dmax) as f64 * f / 1e6),
+        accuracy: acc,
+    })
 }
 
 /// Runs the sweep and writes the report into `opts.out`.
@@ -318,6 +502,11 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport, SweepError> {
     let mut dmax = opts.dmax.clone();
     dmax.sort_unstable();
     dmax.dedup();
+    let presets: Vec<CoreConfig> = opts
+        .presets
+        .iter()
+        .map(|p| p.with_size(opts.width, opts.height))
+        .collect();
     // Validate every config before the long work starts.
     for &d in &dmax {
         core_config(&opts.base, d, opts.width, opts.height).validate_for_rtl()?;
@@ -325,10 +514,13 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport, SweepError> {
             core_config(&opts.base, d, w, h).validate_for_rtl()?;
         }
     }
-    let steps = dmax.len() as u64
-        * (u64::from(!opts.skip_synth)
-            + u64::from(!opts.skip_sim)
-            + u64::from(opts.data.is_some()))
+    for p in &presets {
+        p.validate_for_rtl()?;
+    }
+    let per_core =
+        u64::from(!opts.skip_synth) + u64::from(!opts.skip_sim) + u64::from(opts.data.is_some());
+    let steps = (dmax.len() + presets.len()) as u64 * per_core
+        + u64::from(opts.data.is_some())
         + if opts.skip_sim {
             0
         } else {
@@ -343,63 +535,36 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport, SweepError> {
     let mut memo = Vec::new();
     for &d in &dmax {
         let cfg = core_config(&opts.base, d, opts.width, opts.height);
-        let synth_report = if opts.skip_synth {
-            None
-        } else {
-            bar.set_message(format!("{}: yosys synth_xilinx", cfg.name));
-            let r = synth(&cfg, &opts.synth).map_err(|source| SweepError::Synth {
-                core: cfg.name.clone(),
-                source,
-            })?;
-            bar.inc(1);
-            Some(r)
-        };
-        let cpf = if opts.skip_sim {
-            None
-        } else {
-            bar.set_message(format!(
-                "{}: Verilator, one {}x{} frame",
-                cfg.name, opts.width, opts.height
-            ));
-            let p = measure(&cfg, &opts.sim_cache)?;
-            bar.inc(1);
-            Some(p)
-        };
-        let acc = match &opts.data {
-            Some(data) => {
-                bar.set_message(format!("{}: Middlebury (model)", cfg.name));
-                let a = accuracy(&opts.base, d, data, &mut memo)?;
-                bar.inc(1);
-                a
-            }
-            None => None,
-        };
-        let fps = cpf.as_ref().map(|p| cfg.clock_mhz * 1e6 / p.cycles as f64);
-        rows.push(CoreRow {
-            core: cfg.name.clone(),
-            dmax: d,
-            clock_mhz: cfg.clock_mhz,
-            synth: synth_report,
-            cpf,
-            cpf_sizes: Vec::new(),
-            fps,
-            mde_per_s: fps.map(|f| (opts.width * opts.height * d) as f64 * f / 1e6),
-            accuracy: acc,
-        });
+        rows.push(core_row(opts, &cfg, &opts.base, &mut memo, &bar)?);
     }
+    let mut preset_rows = Vec::new();
+    for p in &presets {
+        preset_rows.push(core_row(opts, p, p, &mut Vec::new(), &bar)?);
+    }
+    let float_accuracy = match &opts.data {
+        Some(data) => {
+            bar.set_message("float reference: Middlebury".to_string());
+            let a = accuracy(&opts.base, usize::MAX, data, Engine::Float, &mut Vec::new())?;
+            bar.inc(1);
+            a
+        }
+        None => None,
+    };
     // CPF against the frame size: measured on the smallest core.
     let mut fit = None;
+    let mut period_fit = None;
     if !opts.skip_sim && !opts.cpf_sizes.is_empty() {
         let first = &mut rows[0];
         for &(w, h) in &opts.cpf_sizes {
             let cfg = core_config(&opts.base, first.dmax, w, h);
-            bar.set_message(format!("{}: Verilator, one {w}x{h} frame", cfg.name));
+            bar.set_message(format!("{}: Verilator, {w}x{h} frames", cfg.name));
             first.cpf_sizes.push(measure(&cfg, &opts.sim_cache)?);
             bar.inc(1);
         }
         let mut pts = first.cpf_sizes.clone();
         pts.extend(first.cpf.clone());
-        fit = CpfFit::from_points(&pts);
+        fit = CpfFit::from_points(&pts, |p| Some(p.cycles));
+        period_fit = CpfFit::from_points(&pts, |p| p.period);
         if let Some(f) = &fit {
             for r in rows.iter_mut().skip(1) {
                 let Some(main) = &r.cpf else { continue };
@@ -411,9 +576,11 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport, SweepError> {
                         width: w,
                         height: h,
                         cycles: (f.predict(w, h) + offset).round() as u64,
+                        period: None,
                         measured: false,
                         build_seconds: 0.0,
                         sim_seconds: 0.0,
+                        verilog: String::new(),
                     })
                     .collect();
             }
@@ -424,7 +591,11 @@ pub fn run(opts: &SweepOptions) -> Result<SweepReport, SweepError> {
         width: opts.width,
         height: opts.height,
         rows,
+        presets: preset_rows,
+        float_accuracy,
         fit,
+        period_fit,
+        machine: Machine::now(!opts.skip_sim),
         wall_seconds: t0.elapsed().as_secs_f64(),
     };
     write_report(&report, &opts.out)?;
@@ -722,38 +893,51 @@ impl SweepReport {
         if let Some(f) = &self.fit {
             let _ = writeln!(
                 s,
-                "Fit over {} measured sizes of {}: CPF = W*H + {:.2}*W + {:.0} (largest residual {:.0} cycles); \
+                "Fit over {} measured sizes of {}: CPF = W*H + {:.2}*W + {:.2}*H + {:.0} (largest residual {:.0} cycles); \
                  the other cores' computed values add their measured offset at {}x{}.",
                 f.points,
                 self.rows[0].core,
                 f.a,
                 f.b,
+                f.c,
                 f.max_residual,
                 self.width,
                 self.height
             );
         }
+        if let Some(f) = &self.period_fit {
+            let _ = writeln!(
+                s,
+                "Back to back (a frame's share of three frames in a row), over the same sizes: \
+                 period = W*H + {:.2}*W + {:.2}*H + {:.0} (largest residual {:.0} cycles).",
+                f.a, f.b, f.c, f.max_residual
+            );
+        }
         let _ = writeln!(s, "\nAll measured runs:\n");
         let _ = writeln!(
             s,
-            "| core | size | cycles | cycles / (W*H) | Verilator build (s) | simulation (s) |"
+            "| core | size | one frame (cycles) | / (W*H) | back to back (cycles) | / (W*H) | Verilator build (s) | simulation (s) |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|");
-        for r in &self.rows {
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+        for r in self.rows.iter().chain(&self.presets) {
             for p in r
                 .cpf
                 .iter()
                 .chain(r.cpf_sizes.iter())
                 .filter(|p| p.measured)
             {
+                let px = (p.width * p.height) as f64;
                 let _ = writeln!(
                     s,
-                    "| {} | {}x{} | {} | {:.3} | {:.1} | {:.1} |",
+                    "| {} | {}x{} | {} | {:.3} | {} | {} | {:.1} | {:.1} |",
                     r.core,
                     p.width,
                     p.height,
                     p.cycles,
-                    p.cycles as f64 / (p.width * p.height) as f64,
+                    p.cycles as f64 / px,
+                    p.period.map_or("-".into(), |c| c.to_string()),
+                    p.period
+                        .map_or("-".into(), |c| format!("{:.3}", c as f64 / px)),
                     p.build_seconds,
                     p.sim_seconds
                 );
@@ -902,6 +1086,28 @@ fn write_report(r: &SweepReport, out: &Path) -> Result<(), SweepError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn plane_fit_is_exact_on_a_plane() {
+        let f = |w: f64, h: f64| 12.0 * w + 12.0 * h + 30.0;
+        let pts: Vec<_> = [
+            (384.0, 288.0),
+            (640.0, 480.0),
+            (1280.0, 720.0),
+            (128.0, 64.0),
+        ]
+        .iter()
+        .map(|&(w, h)| (w, h, f(w, h)))
+        .collect();
+        let (a, b, c) = fit_plane(&pts).unwrap();
+        assert!((a - 12.0).abs() < 1e-6 && (b - 12.0).abs() < 1e-6 && (c - 30.0).abs() < 1e-3);
+        // W and H in one ratio do not separate: no plane.
+        let line: Vec<_> = [(4.0, 3.0), (8.0, 6.0), (16.0, 12.0)]
+            .iter()
+            .map(|&(w, h)| (w, h, f(w, h)))
+            .collect();
+        assert!(fit_plane(&line).is_none());
+    }
 
     #[test]
     fn line_fit() {

@@ -282,6 +282,9 @@ pub struct SynthReport {
     /// Wall time of the yosys run (0 when the result came from the cache).
     pub yosys_seconds: f64,
     pub cached: bool,
+    /// [`Design::fingerprint`] of the Verilog that was synthesised.
+    #[serde(default)]
+    pub verilog: String,
 }
 
 /// Row names of the paper's Table V, with the top-level instances of
@@ -1056,6 +1059,7 @@ fn report(
     SynthReport {
         estimator: format!("yosys {} synth_xilinx -family xc7", short_version(version)),
         note: "yosys estimates, not Vivado results".into(),
+        verilog: d.fingerprint(),
         core: cfg.name.clone(),
         part: cfg.part.clone(),
         dmax: cfg.dmax,

@@ -71,7 +71,7 @@ fn core_is_lint_clean_deterministic_and_deduplicated() {
         "{:?}",
         a.modules().iter().map(|m| &m.name).collect::<Vec<_>>()
     );
-    // One module per block type, whatever dmax is (issue #12), and no module
+    // One module per block type, whatever dmax is, and no module
     // is a bare register: registers are written in their parents.
     let small = emit_core(&CoreConfig {
         name: "core16_1280x720".into(),

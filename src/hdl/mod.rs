@@ -163,6 +163,15 @@ impl Design {
         self.modules.iter().map(|m| m.text.as_str()).collect()
     }
 
+    /// The first 12 bytes of the SHA-256 of [`Self::concatenated`], in hex:
+    /// which Verilog a measurement was made on (`report/` keeps it beside
+    /// each figure, and a test compares it with today's Verilog).
+    pub fn fingerprint(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let h = Sha256::digest(self.concatenated().as_bytes());
+        h.iter().take(12).map(|b| format!("{b:02x}")).collect()
+    }
+
     /// Writes `<module>.v` for every module plus `files.f` into `dir`.
     ///
     /// The files are written to a fresh sibling directory which then replaces

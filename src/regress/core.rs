@@ -439,7 +439,7 @@ pub fn right_guided_edge_aware_random_init(ctx: &Ctx) -> Result<()> {
     random_init(ctx, &right_guided_edge_aware(48, 33, 8), [3, 4], 0.2)
 }
 
-/// The tuned window and constants (issue #6) on the RTL's up-sampler and
+/// The tuned window and constants of `best` on the RTL's up-sampler and
 /// right map, at a size that keeps the Verilator build small.
 fn wide_window_core(w: usize, h: usize, dmax: usize) -> CoreConfig {
     CoreConfig {

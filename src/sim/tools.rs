@@ -21,6 +21,15 @@ pub fn find_tool(tool: &'static str, package: &'static str) -> Result<PathBuf, S
     Err(SimError::ToolMissing { tool, package })
 }
 
+/// `verilator --version`, first line.
+pub fn verilator_version() -> Result<String, SimError> {
+    let exe = find_tool("verilator", "verilator")?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("--version");
+    let (_, log) = run("verilator", cmd)?;
+    Ok(log.lines().next().unwrap_or("").trim().to_string())
+}
+
 pub(crate) fn run(tool: &'static str, mut cmd: Command) -> Result<(Output, String), SimError> {
     let out = cmd
         .output()
