@@ -95,9 +95,13 @@ pub struct CoreConfig {
     /// Fixed-point: clock frequency the core is constrained for (MHz).
     #[serde(default = "default_clock_mhz")]
     pub clock_mhz: f64,
-    /// FPGA part the constraints and scripts target.
+    /// FPGA part the constraints and scripts target: a Xilinx 7-series part
+    /// (XDC, Vivado) or a Lattice ECP5 (LPF, yosys + nextpnr; `route`).
     #[serde(default = "default_part")]
     pub part: String,
+    /// ECP5 package (default CABGA381); a Xilinx part name includes its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub package: Option<String>,
 }
 
 fn default_name() -> String {
@@ -123,10 +127,10 @@ fn default_part() -> String {
 }
 
 /// Keys a serialised config may leave out (`None`).
-const OPTIONAL_KEYS: &[&str] = &["radius_x"];
+const OPTIONAL_KEYS: &[&str] = &["radius_x", "package"];
 
 /// Names accepted by `--preset`.
-pub const PRESETS: &[&str] = &["paper", "best", "core16", "core32", "core64"];
+pub const PRESETS: &[&str] = &["paper", "best", "core16", "core32", "core64", "ecp5"];
 
 #[derive(Debug, Error)]
 pub enum ConfigError {
@@ -137,7 +141,7 @@ pub enum ConfigError {
     },
     #[error("config {path}: {msg}")]
     Parse { path: String, msg: String },
-    #[error("unknown preset '{0}' (known: paper, best, core16, core32, core64)")]
+    #[error("unknown preset '{0}' (known: paper, best, core16, core32, core64, ecp5)")]
     UnknownPreset(String),
     #[error("invalid config: {0}")]
     Invalid(String),
@@ -170,6 +174,7 @@ impl CoreConfig {
             b_bits: default_b_bits(),
             clock_mhz: default_clock_mhz(),
             part: default_part(),
+            package: None,
         }
     }
 
@@ -213,6 +218,26 @@ impl CoreConfig {
         }
     }
 
+    /// core-16 on a Lattice ECP5-85F (LFE5UM-85F, CABGA381, speed grade 6) at
+    /// 100 MHz: the largest frame of the paper's 4:3 sizes whose block RAM
+    /// fits the part's 208 DP16KD, placed and routed by `route` (nextpnr).
+    pub fn ecp5() -> Self {
+        CoreConfig {
+            name: "ecp5".into(),
+            width: 512,
+            height: 384,
+            clock_mhz: 100.0,
+            part: "LFE5UM-85F".into(),
+            package: Some("CABGA381".into()),
+            ..Self::core(16)
+        }
+    }
+
+    /// The FPGA family of `part` (and `package`).
+    pub fn family(&self) -> Result<crate::vendor::Family, crate::vendor::VendorError> {
+        crate::vendor::Family::of(&self.part, self.package.as_deref())
+    }
+
     pub fn preset(name: &str) -> Result<Self, ConfigError> {
         match name {
             "paper" => Ok(Self::paper()),
@@ -220,6 +245,7 @@ impl CoreConfig {
             "core16" => Ok(Self::core(16)),
             "core32" => Ok(Self::core(32)),
             "core64" => Ok(Self::core(64)),
+            "ecp5" => Ok(Self::ecp5()),
             other => Err(ConfigError::UnknownPreset(other.into())),
         }
     }
@@ -339,11 +365,15 @@ impl CoreConfig {
             ("b_shift", "LSBs of 2N b dropped before it is stored"),
             ("b_bits", "stored width of 2N b >> b_shift (saturating)"),
             ("clock_mhz", "clock the XDC constrains"),
-            ("part", "FPGA part of the XDC and build.tcl"),
+            (
+                "part",
+                "FPGA part: Xilinx 7-series (XDC, build.tcl) or Lattice ECP5 (LPF, build.sh, route)",
+            ),
+            ("package", "ECP5 package (default CABGA381)"),
         ];
         let mut out = format!(
             "# dwt-stereo core config: {origin}. Use it with --config FILE, or keep only the\n\
-             # keys you change under `preset = \"<name>\"` (paper, best, core16, core32, core64).\n"
+             # keys you change under `preset = \"<name>\"` (paper, best, core16, core32, core64, ecp5).\n"
         );
         for line in self.to_toml().lines() {
             let key = line.split_once('=').map(|(k, _)| k.trim()).unwrap_or("");
@@ -504,6 +534,8 @@ impl CoreConfig {
                 self.clock_mhz
             ));
         }
+        self.family()
+            .map_err(|e| ConfigError::Invalid(e.to_string()))?;
         if crate::hdl::is_reserved_word(&self.name) {
             return bad(format!(
                 "name '{}' is a reserved word of Verilog/SystemVerilog; choose another name (the core's modules are named after it)",

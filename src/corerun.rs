@@ -2,14 +2,12 @@
 //! (`generate`), and stream a stereo pair through the Verilated core
 //! (`simulate`, `eval --engine rtl`).
 
-use crate::board;
 use crate::config::CoreConfig;
 use crate::hdl::{emit_named, Design};
 use crate::model::{Frame, Rgb};
 use crate::rtl::core::CoreError;
 use crate::rtl::pixel::pack;
 use crate::sim::{build, BuildOptions, Channel, Reset, RunOptions, SimError, StreamSpec};
-use crate::vivado;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use thiserror::Error;
@@ -25,7 +23,9 @@ pub enum CoreRunError {
     #[error("{0}")]
     Input(String),
     #[error("VC707 board variant: {0}")]
-    Board(#[from] crate::board::BoardError),
+    Board(#[from] crate::vendor::xilinx::vc707::BoardError),
+    #[error(transparent)]
+    Vendor(#[from] crate::vendor::VendorError),
     #[error(transparent)]
     Write(#[from] crate::atomic::WriteError),
 }
@@ -62,44 +62,25 @@ pub fn emit_core(cfg: &CoreConfig) -> Result<Design, CoreRunError> {
     d
 }
 
-/// Files written beside the Verilog by `generate`: the XDC, build.tcl, the
-/// .core, the config, and the VC707 board variant (wrapper and board XDC).
+/// Files written beside the Verilog by `generate`, for the config's FPGA
+/// family: the constraints, the build script, the .core, the config, and
+/// (Xilinx) the VC707 board variant.
 pub fn product_files(cfg: &CoreConfig, d: &Design) -> Result<Vec<(String, String)>, CoreRunError> {
     let files: Vec<String> = d
         .modules()
         .iter()
         .map(|m| Design::file_name(&m.name))
         .collect();
-    let top = d.top();
-    let mmcm = board::vc707_mmcm(cfg)?;
-    let mut out = constraint_files(cfg, d)?;
-    out.extend([
-        ("build.tcl".into(), vivado::build_tcl(cfg, top, &files)),
-        (
-            format!("{top}.core"),
-            vivado::fusesoc_core(cfg, top, &files),
-        ),
-        ("config.toml".into(), cfg.to_toml()),
-        (
-            Design::file_name(&board::vc707_top(top)),
-            board::vc707_wrapper(cfg, top, d.ports(), &mmcm, &header(cfg)),
-        ),
-    ]);
-    Ok(out)
+    crate::vendor::product_files(cfg, d.top(), &files, d.ports(), &header(cfg))
 }
 
 /// The constraint files of a core, as `constraints/<name>/` holds them (and
-/// `gen/<name>/` too): the in-design XDC and the VC707 board XDC.
+/// `gen/<name>/` too): the XDC and the VC707 board XDC, or the LPF.
 pub fn constraint_files(
     cfg: &CoreConfig,
     d: &Design,
 ) -> Result<Vec<(String, String)>, CoreRunError> {
-    let top = d.top();
-    let mmcm = board::vc707_mmcm(cfg)?;
-    Ok(vec![
-        (vivado::xdc_file(top), vivado::xdc(cfg, top)),
-        (board::VC707_XDC.into(), board::vc707_xdc(cfg, top, &mmcm)),
-    ])
+    crate::vendor::constraint_files(cfg, d.top())
 }
 
 /// `generate`: the core's Verilog, XDC, build.tcl, .core, config and VC707

@@ -3,7 +3,6 @@
 
 pub mod atomic;
 pub mod bench;
-pub mod board;
 pub mod config;
 pub mod corerun;
 pub mod engine;
@@ -22,4 +21,4 @@ pub mod sweep;
 pub mod synth;
 pub mod synthetic;
 pub mod timing;
-pub mod vivado;
+pub mod vendor;

@@ -176,6 +176,30 @@ enum Cmd {
         #[arg(long, value_name = "EXE")]
         yosys: Option<PathBuf>,
     },
+    /// Place and route the core on a Lattice ECP5 (yosys synth_ecp5, then
+    /// nextpnr-ecp5, timing-driven and seeded): utilisation, the routed Fmax
+    /// of aclk against the configured clock, and the critical path. Needs an
+    /// ECP5 part in the config (--preset ecp5 has one). Takes minutes.
+    Route {
+        #[command(flatten)]
+        cfg: ConfigArgs,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Also write route.json, route.md, nextpnr's report.json and the
+        /// yosys and nextpnr logs into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// nextpnr's placer seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Run the tools even when the result is cached.
+        #[arg(long)]
+        no_cache: bool,
+        /// The yosys executable (default `yosys`).
+        #[arg(long, value_name = "EXE")]
+        yosys: Option<PathBuf>,
+    },
     /// core-16/32/64 beside the paper: resources (yosys), cycles per frame
     /// (Verilator), frames/s, MDE/s and Middlebury accuracy; writes
     /// sweep.md (Tables III-VI), sweep.json, resources.png and cpf.png.
@@ -414,7 +438,7 @@ fn run(cli: Cli) -> Result<()> {
             let d =
                 dwt_stereo::corerun::generate_with_constraints(&cfg, &out, constraints.as_deref())
                     .with_context(|| format!("generating core {}", cfg.name))?;
-            let mmcm = dwt_stereo::board::vc707_mmcm(&cfg)?;
+            let mmcm = dwt_stereo::vendor::xilinx::vc707::vc707_mmcm(&cfg)?;
             let bytes: usize = d.modules().iter().map(|m| m.text.len()).sum();
             println!(
                 "{}: {} modules ({} KB of Verilog), XDC, build.tcl, {}.core, {}_vc707.v -> {} in {:.1} s",
@@ -529,6 +553,52 @@ fn run(cli: Cli) -> Result<()> {
         Cmd::Config { cfg } => {
             let (cfg, origin) = cfg.load()?;
             print!("{}", cfg.to_commented_toml(&origin));
+        }
+        Cmd::Route {
+            cfg,
+            json,
+            out,
+            seed,
+            no_cache,
+            yosys,
+        } => {
+            let (cfg, _) = cfg.load()?;
+            let opts = dwt_stereo::vendor::lattice::route::RouteOptions {
+                seed,
+                yosys,
+                cache: (!no_cache).then(dwt_stereo::vendor::lattice::route::default_cache_dir),
+            };
+            let work = tempfile::tempdir().context("creating a working directory")?;
+            let bar = indicatif::ProgressBar::new_spinner();
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{spinner} {elapsed} {msg}")
+                    .expect("static template"),
+            );
+            bar.enable_steady_tick(std::time::Duration::from_millis(200));
+            let r = dwt_stereo::vendor::lattice::route::route(&cfg, &opts, work.path(), &|m| {
+                bar.set_message(m.chars().take(100).collect::<String>())
+            });
+            bar.finish_and_clear();
+            let r = r.with_context(|| format!("routing core {}", cfg.name))?;
+            let js = serde_json::to_string_pretty(&r).expect("the report serialises");
+            let md = r.to_markdown();
+            if let Some(o) = &out {
+                let mut files = vec![
+                    ("route.json".to_string(), format!("{js}\n")),
+                    ("route.md".to_string(), md.clone()),
+                ];
+                for f in ["report.json", "nextpnr.log", "yosys.log"] {
+                    if let Ok(t) = std::fs::read_to_string(work.path().join(f)) {
+                        files.push((f.to_string(), t));
+                    }
+                }
+                dwt_stereo::atomic::write_dir(o, &files)?;
+            }
+            if json {
+                println!("{js}");
+            } else {
+                print!("{md}");
+            }
         }
         Cmd::Synth {
             cfg,

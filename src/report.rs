@@ -2,7 +2,9 @@
 //! `report/`: `sweep.json` (`dwt-stereo sweep --data ... --out report`:
 //! resources, cycles per frame, accuracy) and `bench-opencv.json`
 //! (`bash testbench/bench-opencv ../shared/data --json-out
-//! report/bench-opencv.json`: the model's speed beside OpenCV's).
+//! report/bench-opencv.json`: the model's speed beside OpenCV's) and
+//! `route-ecp5.json` (`dwt-stereo route --preset ecp5 --json`: the ECP5
+//! preset placed and routed by nextpnr).
 //!
 //! In the README each table sits between `<!-- report:NAME -->` and
 //! `<!-- /report -->`. `testbench/readme.rs` fails when a block differs from
@@ -13,6 +15,7 @@
 //! `cargo run --release --example readme_tables` writes the new tables in.
 
 use crate::sweep::{paper, Accuracy, CoreRow, SweepReport};
+use crate::vendor::lattice::route::RouteReport;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -22,6 +25,7 @@ pub const BLOCKS: &[&str] = &[
     "cycles",
     "resources",
     "per-disparity",
+    "routed",
     "model-speed",
     "simulation-speed",
 ];
@@ -31,6 +35,8 @@ pub struct Reports {
     pub sweep: SweepReport,
     /// `bench_opencv.py --json-out`, as written.
     pub opencv: Option<serde_json::Value>,
+    /// `route --preset ecp5 --json`, as written.
+    pub route: Option<RouteReport>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -53,7 +59,13 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, ReportErr
 impl Reports {
     pub fn load(dir: &Path) -> Result<Reports, ReportError> {
         let opencv = dir.join("bench-opencv.json");
+        let route = dir.join("route-ecp5.json");
         Ok(Reports {
+            route: if route.is_file() {
+                Some(read_json(&route)?)
+            } else {
+                None
+            },
             sweep: read_json(&dir.join("sweep.json"))?,
             opencv: if opencv.is_file() {
                 Some(read_json(&opencv)?)
@@ -427,6 +439,56 @@ fn simulation_speed(r: &Reports) -> Result<String, String> {
     Ok(s)
 }
 
+fn routed(r: &Reports) -> Result<String, String> {
+    let x = r
+        .route
+        .as_ref()
+        .ok_or("no report/route-ecp5.json (run `dwt-stereo route --preset ecp5 --json`)")?;
+    let u = &x.utilisation;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| core | device | LUT4 | FF | DP16KD | MULT18X18D | Fmax of aclk | clock |\n|---|---|---|---|---|---|---|---|"
+    );
+    let use_ =
+        |x: &crate::vendor::lattice::route::Use| format!("{} ({:.0} %)", x.used, x.percent());
+    let _ = writeln!(
+        s,
+        "| {}, {}x{}, dmax {} | {} | {} | {} | {} | {} | **{:.1} MHz** | {:.0} MHz, {} |",
+        x.core,
+        x.width,
+        x.height,
+        x.dmax,
+        x.device,
+        use_(&u.lut4),
+        use_(&u.ff),
+        use_(&u.ebr),
+        use_(&u.mult18),
+        x.fmax_mhz,
+        x.target_mhz,
+        if x.met { "met" } else { "missed" }
+    );
+    let cp = &x.critical_path;
+    let _ = writeln!(
+        s,
+        "\n{}, {}, seed {}: **placed and routed**, timing from nextpnr's ECP5 delay model; \
+         synthesis {:.0} s, placement and routing {:.0} s on {}. \
+         Critical path {:.2} ns ({:.2} ns logic, {:.2} ns routing): {} -> {}.",
+        x.yosys,
+        x.nextpnr,
+        x.seed,
+        x.synth_seconds,
+        x.pnr_seconds,
+        r.sweep.machine.cpu,
+        cp.total_ns,
+        cp.logic_ns,
+        cp.routing_ns,
+        cp.from,
+        cp.to
+    );
+    Ok(s)
+}
+
 /// The text of block `name`, or why it cannot be made.
 pub fn render(name: &str, r: &Reports) -> Result<String, ReportError> {
     let f: fn(&Reports) -> Result<String, String> = match name {
@@ -436,6 +498,7 @@ pub fn render(name: &str, r: &Reports) -> Result<String, ReportError> {
         "per-disparity" => per_disparity,
         "model-speed" => model_speed,
         "simulation-speed" => simulation_speed,
+        "routed" => routed,
         other => return Err(ReportError::Block(other.into(), "no such block".into())),
     };
     f(r).map_err(|e| ReportError::Block(name.into(), e))

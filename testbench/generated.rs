@@ -8,10 +8,11 @@
 //! shipped cores and `best` compile in Icarus (`iverilog -g2012 -Wall`)
 //! without warnings.
 
-use dwt_stereo::board::{self, MmcmSettings, MMCM_SPEED_2, VC707_PART};
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::corerun::{constraint_files, emit_core, product_files, CoreRunError};
 use dwt_stereo::hdl::{Design, PortDir};
+use dwt_stereo::vendor::xilinx::vc707::{self, MmcmSettings, MMCM_SPEED_2, VC707_PART};
+use dwt_stereo::vendor::Family;
 use std::path::Path;
 use std::process::Command;
 
@@ -55,28 +56,54 @@ fn check_preset(preset: &str) {
         &format!("{top}.v"),
         "top module file last"
     );
-    let tcl = std::fs::read_to_string(dir.join("build.tcl")).unwrap();
     let core = std::fs::read_to_string(dir.join(format!("{top}.core"))).unwrap();
-    let xdc = std::fs::read_to_string(dir.join(format!("{top}.xdc"))).unwrap();
     for f in &list {
         assert!(dir.join(f).is_file(), "{f} listed but missing");
-        assert!(
-            tcl.contains(&format!("read_verilog [file join $here {f}]")),
-            "build.tcl lacks {f}"
-        );
         assert!(core.contains(&format!("      - {f}\n")), ".core lacks {f}");
     }
-    assert!(tcl.contains(&format!("set top {top}\n")));
-    assert!(tcl.contains(&format!("set part {}\n", cfg.part)));
     assert!(core.contains(&format!("toplevel: {top}\n")));
-    assert!(core.contains(&format!("part: {}\n", cfg.part)));
-    assert!(xdc.contains("[get_ports aclk]"));
     let top_v = std::fs::read_to_string(dir.join(format!("{top}.v"))).unwrap();
     assert!(top_v.contains(&format!("module {top}")), "top module name");
     assert!(
         top_v.contains("aclk") && top_v.contains("aresetn") && top_v.contains("s_axis_video_tdata")
     );
-    check_board_files(&cfg, &d, &dir);
+    match cfg.family().unwrap() {
+        Family::Xilinx7 => {
+            let tcl = std::fs::read_to_string(dir.join("build.tcl")).unwrap();
+            let xdc = std::fs::read_to_string(dir.join(format!("{top}.xdc"))).unwrap();
+            for f in &list {
+                assert!(
+                    tcl.contains(&format!("read_verilog [file join $here {f}]")),
+                    "build.tcl lacks {f}"
+                );
+            }
+            assert!(tcl.contains(&format!("set top {top}\n")));
+            assert!(tcl.contains(&format!("set part {}\n", cfg.part)));
+            assert!(core.contains(&format!("part: {}\n", cfg.part)));
+            assert!(xdc.contains("[get_ports aclk]"));
+            check_board_files(&cfg, &d, &dir);
+        }
+        Family::Ecp5(p) => {
+            let sh = std::fs::read_to_string(dir.join("build.sh")).unwrap();
+            let lpf = std::fs::read_to_string(dir.join(format!("{top}.lpf"))).unwrap();
+            assert!(sh.contains(&format!(
+                "read_verilog {}; synth_ecp5 -top {top}",
+                list.join(" ")
+            )));
+            let np = p.nextpnr_args().join(" ");
+            assert!(sh.contains(&format!("{np} --json reports/{top}.json --lpf {top}.lpf")));
+            assert!(lpf.contains(&format!(
+                "FREQUENCY PORT \"aclk\" {:.6} MHZ;",
+                cfg.clock_mhz
+            )));
+            assert!(core.contains("flow: trellis") && core.contains("file_type: LPF"));
+            assert!(core.contains(&format!(
+                "\"{}\", \"--package\", \"{}\"",
+                p.nextpnr_args()[0],
+                p.package
+            )));
+        }
+    }
     assert_icarus_clean(&dir, top);
 
     // constraints/<name>/ holds exactly the XDC files, equal to gen/'s.
@@ -148,7 +175,7 @@ fn mmcm_param(v: &str, name: &str) -> f64 {
 /// generated directory agree with each other and with the core.
 fn check_board_files(cfg: &CoreConfig, d: &Design, dir: &Path) {
     let top = d.top();
-    let btop = board::vc707_top(top);
+    let btop = vc707::vc707_top(top);
     let v = std::fs::read_to_string(dir.join(format!("{btop}.v"))).unwrap();
     let tcl = std::fs::read_to_string(dir.join("build.tcl")).unwrap();
     let core = std::fs::read_to_string(dir.join(format!("{top}.core"))).unwrap();
@@ -195,7 +222,7 @@ fn check_board_files(cfg: &CoreConfig, d: &Design, dir: &Path) {
         s.vco_mhz()
     );
     assert!(
-        s.error() <= board::CLOCK_TOLERANCE,
+        s.error() <= vc707::CLOCK_TOLERANCE,
         "aclk {} MHz for {} MHz",
         s.achieved_mhz(),
         cfg.clock_mhz
@@ -330,6 +357,11 @@ fn gen_core16_is_current() {
 #[test]
 fn gen_core32_is_current() {
     check_preset("core32");
+}
+
+#[test]
+fn gen_ecp5_is_current() {
+    check_preset("ecp5");
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The README's figures are today's (`src/report.rs`):
 //! - every measured table in README.md equals its rendering of `report/`,
 //!   the JSON the tools wrote (`dwt-stereo sweep`, `bench-opencv`);
-//! - every resource and cycle figure in `report/` was measured on the
+//! - every resource, cycle and routed figure in `report/` was measured on the
 //!   Verilog the code emits today (the fingerprint kept beside it);
 //! - the README is a reference of about 300 lines, and no file of the
 //!   repository tells how the project was made.
@@ -79,6 +79,22 @@ fn reports_were_measured_on_todays_verilog() {
             );
             checked += 1;
         }
+    }
+    if let Some(route) = &r.route {
+        let cfg = CoreConfig::preset(&route.core).unwrap();
+        assert_eq!(
+            (route.width, route.height, route.dmax),
+            (cfg.width, cfg.height, cfg.dmax),
+            "report/route-ecp5.json routed another frame than preset {}",
+            route.core
+        );
+        assert_eq!(
+            route.verilog,
+            emit_core(&cfg).unwrap().fingerprint(),
+            "report/route-ecp5.json was routed on other Verilog than today's; rerun \
+             `dwt-stereo route --preset ecp5 --json > report/route-ecp5.json`"
+        );
+        checked += 1;
     }
     assert!(
         checked >= 8,

@@ -10,7 +10,6 @@ module core16_lane_ram_tdp (
     input wire [15:0] a_address,
     output reg [287:0] a_rd,
     input wire b_enable,
-    input wire b_write,
     input wire [15:0] b_address,
     output reg [287:0] b_rd
 );
@@ -116,27 +115,18 @@ module core16_lane_ram_tdp (
 
     always @(posedge clock) begin
         if (b_enable) begin
-            if (b_write && (b_address[15:14] == 2'd0)) begin
-                bank_0[b_address[13:0]] <= wdata;
-            end
             b_word_0 <= bank_0[b_address[13:0]];
         end
     end
 
     always @(posedge clock) begin
         if (b_enable) begin
-            if (b_write && (b_address[15:10] == 6'd16)) begin
-                bank_1[b_address[9:0]] <= wdata;
-            end
             b_word_1 <= bank_1[b_address[9:0]];
         end
     end
 
     always @(posedge clock) begin
         if (b_enable) begin
-            if (b_write && (b_address[15:9] == 7'd34)) begin
-                bank_2[b_address[8:0]] <= wdata;
-            end
             b_word_2 <= bank_2[b_address[8:0]];
         end
     end

@@ -8,6 +8,8 @@ core16_lane_ram_tdp.v
 core16_lane_ram_sdp.v
 core16_lane_ram_sdp_2.v
 core16_dsp_mul_add.v
+core16_kept_reg.v
+core16_kept_reg_2.v
 core16_delay_line.v
 core16_recip_rom.v
 core16_lane_ram_sdp_3.v
@@ -17,6 +19,7 @@ core16_vertical_dwt.v
 core16_stream_fifo.v
 core16_cost_volume.v
 core16_column_sums.v
+core16_cvf_stall_bflags.v
 core16_prefix_window.v
 core16_guidance_unit.v
 core16_coef_unit.v
@@ -26,5 +29,6 @@ core16_winner_take_all.v
 core16_upsample_average.v
 core16_lr_check_fill.v
 core16_median3.v
+core16_cvf_stall.v
 core16_cost_volume_filter.v
 core16.v

@@ -38,11 +38,6 @@ module core32_cost_volume_filter (
     localparam [24:0] kv_one = 25'h40000;
     localparam [24:0] kvg_one = 25'h80000;
     localparam [124:0] row_bits = {25'd0, 25'd0, 25'h1ffffff, 25'h1ffffff, 25'h1ffffff};
-    localparam [11:0] e_last = 12'd1285;
-    localparam [11:0] e_first_out = 12'd6;
-    localparam [11:0] e_rx = 12'd3;
-    localparam [11:0] e_right = 12'd1283;
-    localparam [11:0] e_right_live = 12'd1282;
     localparam [11:0] rows2_end = 12'd362;
     localparam [5:0] smod_last = 6'd5;
     localparam [5:0] c2mod_last = 6'd3;
@@ -77,10 +72,19 @@ module core32_cost_volume_filter (
     reg [24:0] k_new_g;
     reg [24:0] k_old;
     reg [24:0] k_old_g;
+    reg en_a_s;
+    reg issue_s;
+    reg fire_b_s;
+    reg en_c_s;
+    reg b_replay_s;
+    reg b_phase_s;
+    reg b_last_s;
+    reg b_first_s;
     reg en_b;
     reg fire_b;
-    reg b_replay;
-    reg b_consume;
+    reg b_zero;
+    reg b_out;
+    reg b_first;
     reg en_c;
     reg c_valid;
     reg c_out;
@@ -89,8 +93,10 @@ module core32_cost_volume_filter (
     reg [11:0] cy2;
     reg en_d;
     reg fire_d;
-    reg d_replay;
-    reg d_consume;
+    reg d_zero;
+    reg d_out;
+    reg d_first;
+    reg d_last;
     reg en_e;
     reg [15:0] ni;
     reg [15:0] i16;
@@ -108,6 +114,7 @@ module core32_cost_volume_filter (
     reg [5:0] cmod_d, cmod_q;
     reg [5:0] va_d, va_q;
     reg [5:0] row0a_d, row0a_q;
+    reg [5:0] lowa_d, lowa_q;
     reg [5:0] virta_d, virta_q;
     reg [5:0] repa_d, repa_q;
     reg [5:0] outa_d, outa_q;
@@ -118,7 +125,6 @@ module core32_cost_volume_filter (
     reg [24:0] ko_d, ko_q;
     reg [24:0] ko_g_d, ko_g_q;
     reg history_a_enable;
-    reg history_a_write;
     reg [15:0] history_a_address;
     wire [543:0] history_a_rd;
     reg history_b_enable;
@@ -134,24 +140,48 @@ module core32_cost_volume_filter (
     reg [15:0] centre1_read_address;
     wire [31:0] centre1_rd_0;
     wire centre1_rd_bank;
+    reg [15:0] col_en;
     wire [511:0] col_p_write;
     wire [511:0] col_sum_write;
     wire [639:0] col_column;
     wire [31:0] col_g_p_write;
     wire [31:0] col_g_sum_write;
     wire [39:0] col_g_column;
-    reg [11:0] be_d, be_q;
+    reg [59:0] stall_next_state;
+    wire [5:0] stall_en_a;
+    wire [5:0] stall_en_b;
+    wire [5:0] stall_fire_b;
+    wire [5:0] stall_en_c;
+    wire [5:0] stall_en_d;
+    wire [5:0] stall_fire_d;
+    wire [5:0] stall_en_e;
+    wire [5:0] stall_e_hold;
+    wire [5:0] stall_b_phase;
+    wire [5:0] stall_d_phase;
+    wire [5:0] stall_b_replay;
+    wire [5:0] stall_b_last;
+    wire [5:0] stall_b_first;
+    wire [5:0] stall_b_out;
+    wire [5:0] stall_b_zero;
+    wire [5:0] stall_d_replay;
+    wire [5:0] stall_d_last;
+    wire [5:0] stall_d_first;
+    wire [5:0] stall_d_out;
+    wire [5:0] stall_d_zero;
     reg bph_d, bph_q;
     reg bsof_d, bsof_q;
     reg vb_d, vb_q;
     reg sofb_d, sofb_q;
     reg [7:0] ib_d, ib_q;
     wire [7:0] b_centre_q;
+    reg [15:0] row1_take;
+    reg [15:0] row1_replay;
+    reg [15:0] row1_capture;
+    reg [15:0] row1_restart;
+    reg [15:0] row1_first;
     wire [639:0] row1_q;
     reg row1_g_replay;
     reg row1_g_capture;
-    reg row1_g_restart;
-    reg row1_g_first;
     wire [39:0] row1_g_q;
     reg [15:0] x2_d, x2_q;
     reg [11:0] y2_d, y2_q;
@@ -173,8 +203,10 @@ module core32_cost_volume_filter (
     wire signed [17:0] guidance_onehot;
     wire [12:0] guidance_recip;
     wire signed [16:0] guidance_nsi2;
+    reg [15:0] coef_en;
     wire [255:0] coef_a;
     wire [255:0] coef_bs;
+    reg [15:0] col2_en;
     wire [511:0] col2_write;
     wire [383:0] col2_sum_a;
     wire [383:0] col2_sum_bs;
@@ -189,7 +221,6 @@ module core32_cost_volume_filter (
     reg [15:0] centre2_read_address;
     wire [31:0] centre2_rd_0;
     wire centre2_rd_bank;
-    reg [11:0] de_d, de_q;
     reg dph_d, dph_q;
     reg dsof_d, dsof_q;
     reg vd_d, vd_q;
@@ -199,29 +230,40 @@ module core32_cost_volume_filter (
     reg [7:0] id_d, id_q;
     reg [7:0] d_centre_d;
     wire [7:0] d_centre_q;
+    reg [15:0] row2_a_take;
+    reg [15:0] row2_a_replay;
+    reg [15:0] row2_a_capture;
+    reg [15:0] row2_a_restart;
+    reg [15:0] row2_a_first;
     wire [383:0] row2_a_q;
+    reg [15:0] row2_b_take;
+    reg [15:0] row2_b_replay;
+    reg [15:0] row2_b_capture;
+    reg [15:0] row2_b_restart;
+    reg [15:0] row2_b_first;
     wire [383:0] row2_b_q;
     reg [3:0] ve_d, ve_q;
     reg [3:0] sofe_d, sofe_q;
     reg [3:0] eole_d, eole_q;
     reg [3:0] phe_d, phe_q;
+    reg [15:0] outs_en;
     wire [255:0] outs_q;
     reg [15:0] held_d [0:15], held_q [0:15];
     integer k;
     integer l;
+    integer copy;
     integer i;
     genvar g;
 
     core32_lane_ram_tdp history (
         .clock(clock),
-        .read_ce(en_a),
+        .read_ce(en_a_s),
         .wd({col_g_p_write, col_p_write}),
         .a_enable(history_a_enable),
-        .a_write(history_a_write),
+        .a_write(live),
         .a_address(history_a_address),
         .a_rd(history_a_rd),
         .b_enable(history_b_enable),
-        .b_write(live),
         .b_address(history_b_address),
         .b_rd(history_b_rd)
     );
@@ -231,7 +273,7 @@ module core32_cost_volume_filter (
         .write_enable(colsums_write_enable),
         .write_address(xaa_q[5]),
         .wd({col_g_sum_write, col_sum_write}),
-        .read_enable(en_a),
+        .read_enable(en_a_s),
         .read_address(xaa_q[1]),
         .rd(colsums_rd),
         .rd_hi(colsums_rd_hi),
@@ -243,7 +285,7 @@ module core32_cost_volume_filter (
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
         .wd(centre1_wd_0),
-        .read_enable(issue),
+        .read_enable(issue_s),
         .read_address(centre1_read_address),
         .rd(centre1_rd_0),
         .rd_bank(centre1_rd_bank)
@@ -261,7 +303,7 @@ module core32_cost_volume_filter (
         .SHARED(1)
     ) col (
                 .clock(clock),
-                .en(en_a),
+                .en(col_en[g]),
                 .hi(cph),
                 .cost_lo(in_cost[g * 16 +: 8]),
                 .cost_hi(in_cost[g * 16 + 8 +: 8]),
@@ -270,6 +312,7 @@ module core32_cost_volume_filter (
                 .p_last(history_b_rd[g * 32 +: 32]),
                 .p_leaving(history_a_rd[g * 32 +: 32]),
                 .none_leaving(row0a_q[1]),
+                .leaving_row0(lowa_q[1]),
                 .k_new(k_new),
                 .k_old(ko_q),
                 .sum_read(colsums_rd[g * 32 +: 32]),
@@ -292,7 +335,7 @@ module core32_cost_volume_filter (
         .SHARED(0)
     ) col_g (
         .clock(clock),
-        .en(en_a),
+        .en(en_a_s),
         .hi(1'b0),
         .cost_lo(in_i),
         .cost_hi(8'd0),
@@ -301,6 +344,7 @@ module core32_cost_volume_filter (
         .p_last(history_b_rd[512 +: 32]),
         .p_leaving(history_a_rd[512 +: 32]),
         .none_leaving(row0a_q[1]),
+        .leaving_row0(lowa_q[1]),
         .k_new(k_new_g),
         .k_old(ko_g_q),
         .sum_read(colsums_rd[512 +: 32]),
@@ -310,6 +354,37 @@ module core32_cost_volume_filter (
         .sum_write(col_g_sum_write),
         .column(col_g_column)
     );
+
+    generate
+        for (g = 0; g < 6; g = g + 1) begin : g_stall
+            core32_cvf_stall stall (
+                .clock(clock),
+                .reset_n(reset_n),
+                .out_ready(out_ready),
+                .next_state(stall_next_state[g * 10 +: 10]),
+                .en_a(stall_en_a[g]),
+                .en_b(stall_en_b[g]),
+                .fire_b(stall_fire_b[g]),
+                .en_c(stall_en_c[g]),
+                .en_d(stall_en_d[g]),
+                .fire_d(stall_fire_d[g]),
+                .en_e(stall_en_e[g]),
+                .e_hold(stall_e_hold[g]),
+                .b_phase(stall_b_phase[g]),
+                .d_phase(stall_d_phase[g]),
+                .b_replay(stall_b_replay[g]),
+                .b_last(stall_b_last[g]),
+                .b_first(stall_b_first[g]),
+                .b_out(stall_b_out[g]),
+                .b_zero(stall_b_zero[g]),
+                .d_replay(stall_d_replay[g]),
+                .d_last(stall_d_last[g]),
+                .d_first(stall_d_first[g]),
+                .d_out(stall_d_out[g]),
+                .d_zero(stall_d_zero[g])
+            );
+        end
+    endgenerate
 
     core32_delay_line #(.D_W(8), .DEPTH(6)) b_centre (
         .clock(clock),
@@ -323,11 +398,11 @@ module core32_cost_volume_filter (
             core32_prefix_window #(.D_W(40), .MASK_BITS(34)) row1 (
                 .clock(clock),
                 .reset_n(reset_n),
-                .take(fire_b),
-                .replay(b_replay && (~bph_q)),
-                .capture((fire_b && (~bph_q)) && (~b_replay)),
-                .restart(be_q == e_last),
-                .first(be_q == e_first_out),
+                .take(row1_take[g]),
+                .replay(row1_replay[g]),
+                .capture(row1_capture[g]),
+                .restart(row1_restart[g]),
+                .first(row1_first[g]),
                 .d(col_column[g * 40 +: 40]),
                 .q(row1_q[g * 40 +: 40])
             );
@@ -337,11 +412,11 @@ module core32_cost_volume_filter (
     core32_prefix_window #(.D_W(40), .MASK_BITS(36)) row1_g (
         .clock(clock),
         .reset_n(reset_n),
-        .take(fire_b),
+        .take(fire_b_s),
         .replay(row1_g_replay),
         .capture(row1_g_capture),
-        .restart(row1_g_restart),
-        .first(row1_g_first),
+        .restart(b_last_s),
+        .first(b_first_s),
         .d(col_g_column),
         .q(row1_g_q)
     );
@@ -355,7 +430,7 @@ module core32_cost_volume_filter (
 
     core32_guidance_unit guidance (
         .clock(clock),
-        .en(en_c),
+        .en(en_c_s),
         .window(row1_g_q),
         .nsi(guidance_nsi),
         .big(guidance_big),
@@ -368,7 +443,7 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_coef
             core32_coef_unit coef (
                 .clock(clock),
-                .en(en_c),
+                .en(coef_en[g]),
                 .window(row1_q[g * 40 +: 40]),
                 .nsi(guidance_nsi),
                 .big(guidance_big),
@@ -385,7 +460,7 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_col2
             core32_column_taps col2 (
                 .clock(clock),
-                .en(en_c),
+                .en(col2_en[g]),
                 .a(coef_a[g * 16 +: 16]),
                 .bs(coef_bs[g * 16 +: 16]),
                 .rows({
@@ -419,7 +494,7 @@ module core32_cost_volume_filter (
                 .write_enable(col2_ram_write_enable[g]),
                 .write_address(xac_q[22]),
                 .wd(col2_write),
-                .read_enable(en_c),
+                .read_enable(en_c_s),
                 .read_address(col2_ram_read_address[g * 16 +: 16]),
                 .rd(col2_ram_rd[g * 512 +: 512]),
                 .rd_hi(col2_ram_rd_hi[g * 512 +: 512]),
@@ -433,7 +508,7 @@ module core32_cost_volume_filter (
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
         .wd(centre2_wd_0),
-        .read_enable(en_c),
+        .read_enable(en_c_s),
         .read_address(centre2_read_address),
         .rd(centre2_rd_0),
         .rd_bank(centre2_rd_bank)
@@ -451,11 +526,11 @@ module core32_cost_volume_filter (
             core32_prefix_window #(.D_W(24), .MASK_BITS(16)) row2_a (
                 .clock(clock),
                 .reset_n(reset_n),
-                .take(fire_d),
-                .replay(d_replay && (~dph_q)),
-                .capture((fire_d && (~dph_q)) && (~d_replay)),
-                .restart(de_q == e_last),
-                .first(de_q == e_first_out),
+                .take(row2_a_take[g]),
+                .replay(row2_a_replay[g]),
+                .capture(row2_a_capture[g]),
+                .restart(row2_a_restart[g]),
+                .first(row2_a_first[g]),
                 .d(col2_sum_a[g * 24 +: 24]),
                 .q(row2_a_q[g * 24 +: 24])
             );
@@ -467,11 +542,11 @@ module core32_cost_volume_filter (
             core32_prefix_window #(.D_W(24), .MASK_BITS(19)) row2_b (
                 .clock(clock),
                 .reset_n(reset_n),
-                .take(fire_d),
-                .replay(d_replay && (~dph_q)),
-                .capture((fire_d && (~dph_q)) && (~d_replay)),
-                .restart(de_q == e_last),
-                .first(de_q == e_first_out),
+                .take(row2_b_take[g]),
+                .replay(row2_b_replay[g]),
+                .capture(row2_b_capture[g]),
+                .restart(row2_b_restart[g]),
+                .first(row2_b_first[g]),
                 .d(col2_sum_bs[g * 24 +: 24]),
                 .q(row2_b_q[g * 24 +: 24])
             );
@@ -482,7 +557,7 @@ module core32_cost_volume_filter (
         for (g = 0; g < 16; g = g + 1) begin : g_outs
             core32_output_unit outs (
                 .clock(clock),
-                .en(en_e),
+                .en(outs_en[g]),
                 .sa(row2_a_q[g * 24 +: 24]),
                 .sb(row2_b_q[g * 24 +: 24]),
                 .ni(ni),
@@ -505,6 +580,7 @@ module core32_cost_volume_filter (
         cmod_q <= cmod_d;
         va_q <= va_d;
         row0a_q <= row0a_d;
+        lowa_q <= lowa_d;
         virta_q <= virta_d;
         repa_q <= repa_d;
         outa_q <= outa_d;
@@ -516,7 +592,6 @@ module core32_cost_volume_filter (
         ie_q <= ie_d;
         ko_q <= ko_d;
         ko_g_q <= ko_g_d;
-        be_q <= be_d;
         bph_q <= bph_d;
         bsof_q <= bsof_d;
         vb_q <= vb_d;
@@ -538,7 +613,6 @@ module core32_cost_volume_filter (
             rbc_q[i] <= rbc_d[i];
             wbc_q[i] <= wbc_d[i];
         end
-        de_q <= de_d;
         dph_q <= dph_d;
         dsof_q <= dsof_d;
         vd_q <= vd_d;
@@ -570,7 +644,6 @@ module core32_cost_volume_filter (
         ie_d = ie_q;
         ko_d = ko_q;
         ko_g_d = ko_g_q;
-        be_d = be_q;
         bph_d = bph_q;
         bsof_d = bsof_q;
         vb_d = vb_q;
@@ -582,7 +655,6 @@ module core32_cost_volume_filter (
         base2_w_d = base2_w_q;
         c2mod_d = c2mod_q;
         base2_r_d = base2_r_q;
-        de_d = de_q;
         dph_d = dph_q;
         dsof_d = dsof_q;
         vd_d = vd_q;
@@ -592,6 +664,7 @@ module core32_cost_volume_filter (
         id_d = id_q;
         va_d = va_q;
         row0a_d = row0a_q;
+        lowa_d = lowa_q;
         virta_d = virta_q;
         repa_d = repa_q;
         outa_d = outa_q;
@@ -617,20 +690,30 @@ module core32_cost_volume_filter (
         for (k = 0; k < 16; k = k + 1) begin
             held_d[k] = held_q[k];
         end
-        en_e = (~(ve_q[3] && (phe_q[3] || (~shared)))) || out_ready;
-        en_d = (~vd_q) || en_e;
         c_valid = vc_q[22];
         c_out = outc_q[22];
         c_sof = sofc_q[22];
-        fire_d = (en_d && c_valid) && c_out;
-        d_replay = ((de_q >= 12'd1) && (de_q <= e_rx)) || (de_q >= e_right);
-        d_consume = fire_d && (((~d_replay) && (~((dph_q == last_ph) && ((de_q == 12'd0) || (de_q == e_right_live))))) || ((d_replay && (dph_q == last_ph)) && ((de_q == e_rx) || (de_q == e_last))));
-        en_c = ((~c_valid) || (~c_out)) || d_consume;
-        en_b = (~vb_q) || en_c;
-        fire_b = (en_b && va_q[5]) && outa_q[5];
-        b_replay = ((be_q >= 12'd1) && (be_q <= e_rx)) || (be_q >= e_right);
-        b_consume = fire_b && (((~b_replay) && (~((bph_q == last_ph) && ((be_q == 12'd0) || (be_q == e_right_live))))) || ((b_replay && (bph_q == last_ph)) && ((be_q == e_rx) || (be_q == e_last))));
-        en_a = ((~va_q[5]) || (~outa_q[5])) || b_consume;
+        en_e = stall_en_e[5];
+        en_d = stall_en_d[5];
+        fire_d = stall_fire_d[5];
+        en_c = stall_en_c[5];
+        en_b = stall_en_b[5];
+        fire_b = stall_fire_b[5];
+        en_a = stall_en_a[5];
+        b_zero = stall_b_zero[5];
+        b_out = stall_b_out[5];
+        b_first = stall_b_first[5];
+        d_zero = stall_d_zero[5];
+        d_out = stall_d_out[5];
+        d_first = stall_d_first[5];
+        d_last = stall_d_last[5];
+        en_a_s = stall_en_a[4];
+        fire_b_s = stall_fire_b[4];
+        en_c_s = stall_en_c[4];
+        b_replay_s = stall_b_replay[4];
+        b_phase_s = stall_b_phase[4];
+        b_last_s = stall_b_last[4];
+        b_first_s = stall_b_first[4];
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -656,6 +739,7 @@ module core32_cost_volume_filter (
         virt = avirt_q;
         rep = (~live) && (~virt);
         issue = en_a && (in_valid || (~live));
+        issue_s = en_a_s && (in_valid || (~live));
         in_ready = (en_a && live) && (cph == last_ph);
         c_cr = c_cw + depth;
         if (c_cm == cmod_last) begin
@@ -664,27 +748,23 @@ module core32_cost_volume_filter (
         if (rep) begin
             c_cr = base_cen_last;
         end
-        history_a_enable = (issue && (cy != 12'd0)) && (~rep);
-        history_a_write = live && (cy > two_ry);
+        history_a_enable = issue_s && (~rep);
         hist_new = base_new_q + axa_q;
         hist_last = base_last + axa_q;
         centre_w = base_cw_q + axa_q;
-        history_a_address = axa_q;
-        if (ay_q > two_ry) begin
-            history_a_address = hist_new;
-        end
+        history_a_address = hist_new;
         if (resync) begin
             history_a_address = 16'd0;
         end
-        history_b_enable = issue && ((live && (cy <= two_ry)) || virt);
-        history_b_address = hist_new;
+        history_b_enable = issue_s && (((live && (cy != 12'd0)) && (cy <= two_ry)) || virt);
+        history_b_address = axa_q;
         if (virt) begin
             history_b_address = hist_last;
         end
         if (resync) begin
             history_b_address = 16'd0;
         end
-        centre1_write_enable = issue && live;
+        centre1_write_enable = issue_s && live;
         centre1_write_address = centre_w;
         if (resync) begin
             centre1_write_address = 16'd0;
@@ -693,6 +773,9 @@ module core32_cost_volume_filter (
         centre1_read_address = c_cr + cxa;
         g_last = history_b_rd[512 +: 8];
         g_old = history_a_rd[512 +: 8];
+        if (lowa_q[1]) begin
+            g_old = history_b_rd[512 +: 8];
+        end
         i_new = ie_q;
         if (virta_q[1]) begin
             i_new = g_last;
@@ -721,7 +804,10 @@ module core32_cost_volume_filter (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        colsums_write_enable = (en_a && va_q[5]) && (~repa_q[5]);
+        for (l = 0; l < 16; l = l + 1) begin
+            col_en[l] = stall_en_a[l / 4];
+        end
+        colsums_write_enable = (en_a_s && va_q[5]) && (~repa_q[5]);
         if (issue) begin
             aph_d = (~cph) && shared;
             axa_d = cxa + 16'd1;
@@ -772,6 +858,7 @@ module core32_cost_volume_filter (
         if (en_a) begin
             va_d[0] = issue;
             row0a_d[0] = cy == 12'd0;
+            lowa_d[0] = cy <= two_ry;
             virta_d[0] = virt;
             repa_d[0] = rep;
             outa_d[0] = cy >= radius_y;
@@ -781,6 +868,7 @@ module core32_cost_volume_filter (
             for (k = 1; k < 6; k = k + 1) begin
                 va_d[k] = va_q[k - 1];
                 row0a_d[k] = row0a_q[k - 1];
+                lowa_d[k] = lowa_q[k - 1];
                 virta_d[k] = virta_q[k - 1];
                 repa_d[k] = repa_q[k - 1];
                 outa_d[k] = outa_q[k - 1];
@@ -793,25 +881,24 @@ module core32_cost_volume_filter (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
-        row1_g_replay = b_replay && (~bph_q);
-        row1_g_capture = (fire_b && (~bph_q)) && (~b_replay);
-        row1_g_restart = be_q == e_last;
-        row1_g_first = be_q == e_first_out;
+        for (l = 0; l < 16; l = l + 1) begin
+            row1_take[l] = stall_fire_b[l / 4];
+            row1_replay[l] = stall_b_replay[l / 4] && (~stall_b_phase[l / 4]);
+            row1_capture[l] = (stall_fire_b[l / 4] && (~stall_b_phase[l / 4])) && (~stall_b_replay[l / 4]);
+            row1_restart[l] = stall_b_last[l / 4];
+            row1_first[l] = stall_b_first[l / 4];
+        end
+        row1_g_replay = b_replay_s && (~b_phase_s);
+        row1_g_capture = (fire_b_s && (~b_phase_s)) && (~b_replay_s);
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
-            if (bph_q == last_ph) begin
-                be_d = be_q + 12'd1;
-                if (be_q == e_last) begin
-                    be_d = 12'd0;
-                end
-            end
-            if ((be_q == 12'd0) && (~bph_q)) begin
+            if (b_zero && (~bph_q)) begin
                 bsof_d = sofa_q[5];
             end
         end
         if (en_b) begin
-            vb_d = fire_b && (be_q >= e_first_out);
-            sofb_d = ((be_q == e_first_out) && (~bph_q)) && bsof_q;
+            vb_d = fire_b && b_out;
+            sofb_d = (b_first && (~bph_q)) && bsof_q;
             ib_d = b_centre_q;
         end
         cx2 = x2_q;
@@ -820,12 +907,16 @@ module core32_cost_volume_filter (
             cx2 = 16'd0;
             cy2 = 12'd0;
         end
+        for (l = 0; l < 16; l = l + 1) begin
+            coef_en[l] = stall_en_c[l / 4];
+            col2_en[l] = stall_en_c[l / 4];
+        end
         for (k = 0; k < 6; k = k + 1) begin
             col2_ram_read_address[k * 16 +: 16] = xac_q[k + 15];
-            col2_ram_write_enable[k] = (en_c && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == k[5:0]));
+            col2_ram_write_enable[k] = (en_c_s && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == k[5:0]));
         end
         centre2_wd_0 = {24'd0, c_late_q};
-        centre2_write_enable = en_c && vc_q[21];
+        centre2_write_enable = en_c_s && vc_q[21];
         centre2_write_address = wbc_q[21] + xac_q[21];
         centre2_read_address = rbc_q[21] + xac_q[21];
         if (en_c) begin
@@ -883,23 +974,29 @@ module core32_cost_volume_filter (
                 end
             end
         end
+        for (l = 0; l < 16; l = l + 1) begin
+            row2_a_take[l] = stall_fire_d[l / 4];
+            row2_b_take[l] = stall_fire_d[l / 4];
+            row2_a_replay[l] = stall_d_replay[l / 4] && (~stall_d_phase[l / 4]);
+            row2_b_replay[l] = stall_d_replay[l / 4] && (~stall_d_phase[l / 4]);
+            row2_a_capture[l] = (stall_fire_d[l / 4] && (~stall_d_phase[l / 4])) && (~stall_d_replay[l / 4]);
+            row2_b_capture[l] = (stall_fire_d[l / 4] && (~stall_d_phase[l / 4])) && (~stall_d_replay[l / 4]);
+            row2_a_restart[l] = stall_d_last[l / 4];
+            row2_b_restart[l] = stall_d_last[l / 4];
+            row2_a_first[l] = stall_d_first[l / 4];
+            row2_b_first[l] = stall_d_first[l / 4];
+        end
         d_centre_d = centre2_rd_0[7:0];
         if (fire_d) begin
             dph_d = (~dph_q) && shared;
-            if (dph_q == last_ph) begin
-                de_d = de_q + 12'd1;
-                if (de_q == e_last) begin
-                    de_d = 12'd0;
-                end
-            end
-            if ((de_q == 12'd0) && (~dph_q)) begin
+            if (d_zero && (~dph_q)) begin
                 dsof_d = c_sof;
             end
         end
         if (en_d) begin
-            vd_d = fire_d && (de_q >= e_first_out);
-            sofd_d = ((de_q == e_first_out) && (dph_q == last_ph)) && dsof_q;
-            eold_d = (de_q == e_last) && (dph_q == last_ph);
+            vd_d = fire_d && d_out;
+            sofd_d = (d_first && (dph_q == last_ph)) && dsof_q;
+            eold_d = d_last && (dph_q == last_ph);
             phd_d = dph_q;
             id_d = d_centre_q;
         end
@@ -910,7 +1007,8 @@ module core32_cost_volume_filter (
         end
         ni = ni_sum[7];
         for (l = 0; l < 16; l = l + 1) begin
-            if ((en_e && ve_q[3]) && (~phe_q[3])) begin
+            outs_en[l] = stall_en_e[l / 4];
+            if (stall_en_e[l / 4] && stall_e_hold[l / 4]) begin
                 held_d[l] = outs_q[l * 16 +: 16];
             end
             out_q[l * 32 +: 16] = held_q[l];
@@ -945,7 +1043,6 @@ module core32_cost_volume_filter (
             cmod_d = 6'd0;
             va_d = {6{(1'b0)}};
             outa_d = {6{(1'b0)}};
-            be_d = 12'd0;
             bph_d = 1'b0;
             vb_d = 1'b0;
             x2_d = 16'd0;
@@ -956,15 +1053,28 @@ module core32_cost_volume_filter (
             base2_r_d = depth;
             vc_d = {23{(1'b0)}};
             outc_d = {23{(1'b0)}};
-            de_d = 12'd0;
             dph_d = 1'b0;
             vd_d = 1'b0;
             ve_d = {4{(1'b0)}};
             phe_d = {4{(1'b0)}};
         end
+        for (copy = 0; copy < 6; copy = copy + 1) begin
+            stall_next_state[copy * 10] = ve_d[3] && (phe_d[3] || (~shared));
+            stall_next_state[copy * 10 + 1] = ve_d[3] && (~phe_d[3]);
+            stall_next_state[copy * 10 + 2] = vd_d;
+            stall_next_state[copy * 10 + 3] = 1'b0;
+            stall_next_state[copy * 10 + 4] = 1'b0;
+            stall_next_state[copy * 10 + 3] = vc_d[22];
+            stall_next_state[copy * 10 + 4] = outc_d[22];
+            stall_next_state[copy * 10 + 5] = vb_d;
+            stall_next_state[copy * 10 + 6] = va_d[5];
+            stall_next_state[copy * 10 + 7] = outa_d[5];
+            stall_next_state[copy * 10 + 8] = bph_d;
+            stall_next_state[copy * 10 + 9] = dph_d;
+        end
     end
 
     // Values nothing reads, collected so that verilator -Wall stays quiet
     // without waivers; synthesis removes this net.
-    wire unused_ok = &{1'b0, centre1_rd_0[31:8], centre1_rd_bank, centre2_rd_0[31:8], centre2_rd_bank, 1'b0};
+    wire unused_ok = &{1'b0, c_valid, c_out, centre1_rd_0[31:8], centre1_rd_bank, stall_en_b[4:0], stall_en_d[4:0], stall_fire_d[4], stall_en_e[4], stall_e_hold[5:4], stall_b_phase[5], stall_d_phase[5:4], stall_b_replay[5], stall_b_last[5], stall_b_out[4:0], stall_b_zero[4:0], stall_d_replay[5:4], stall_d_last[4], stall_d_first[4], stall_d_out[4:0], stall_d_zero[4:0], centre2_rd_0[31:8], centre2_rd_bank, 1'b0};
 endmodule

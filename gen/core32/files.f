@@ -8,6 +8,8 @@ core32_lane_ram_tdp.v
 core32_lane_ram_sdp.v
 core32_lane_ram_sdp_2.v
 core32_dsp_mul_add.v
+core32_kept_reg.v
+core32_kept_reg_2.v
 core32_delay_line.v
 core32_recip_rom.v
 core32_lane_ram_sdp_3.v
@@ -17,6 +19,7 @@ core32_vertical_dwt.v
 core32_stream_fifo.v
 core32_cost_volume.v
 core32_column_sums.v
+core32_cvf_stall_bflags.v
 core32_prefix_window.v
 core32_guidance_unit.v
 core32_coef_unit.v
@@ -26,5 +29,6 @@ core32_winner_take_all.v
 core32_upsample_average.v
 core32_lr_check_fill.v
 core32_median3.v
+core32_cvf_stall.v
 core32_cost_volume_filter.v
 core32.v

@@ -23,6 +23,7 @@ module core64_column_sums #(
     input wire [31:0] p_last,
     input wire [31:0] p_leaving,
     input wire none_leaving,
+    input wire leaving_row0,
     input wire signed [24:0] k_new,
     input wire signed [24:0] k_old,
     input wire [31:0] sum_read,
@@ -115,6 +116,9 @@ module core64_column_sums #(
             p_live_d = p0;
             p_enter_d = p_live_q;
             p_old_d = p_leaving[7:0] & p_mask;
+            if (leaving_row0) begin
+                p_old_d = p_last[7:0] & p_mask;
+            end
             if (none_leaving) begin
                 p_old_d = {8{1'b0}};
             end

@@ -8,6 +8,8 @@ core64_lane_ram_tdp.v
 core64_lane_ram_sdp.v
 core64_lane_ram_sdp_2.v
 core64_dsp_mul_add.v
+core64_kept_reg.v
+core64_kept_reg_2.v
 core64_delay_line.v
 core64_recip_rom.v
 core64_lane_ram_sdp_3.v
@@ -17,6 +19,7 @@ core64_vertical_dwt.v
 core64_stream_fifo.v
 core64_cost_volume.v
 core64_column_sums.v
+core64_cvf_stall_bflags.v
 core64_prefix_window.v
 core64_guidance_unit.v
 core64_coef_unit.v
@@ -26,5 +29,6 @@ core64_winner_take_all.v
 core64_upsample_average.v
 core64_lr_check_fill.v
 core64_median3.v
+core64_cvf_stall.v
 core64_cost_volume_filter.v
 core64.v

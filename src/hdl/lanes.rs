@@ -364,6 +364,47 @@ fn affine(a: i64, b: i64, var: &str, prev: Option<&str>, next: Option<&str>) -> 
         (1, y) => format!("{term} - {}", -y),
         (_, y) => format!("{y} - {term}"),
     };
+    bracketed(text, prev, next)
+}
+
+/// `v = a k + b` for every `(k, v)`.
+fn affine_fit(vals: &[(i64, i64)]) -> Option<(i64, i64)> {
+    let (k0, v0) = vals[0];
+    let (k1, v1) = vals[1];
+    if (v1 - v0) % (k1 - k0) != 0 {
+        return None;
+    }
+    let a = (v1 - v0) / (k1 - k0);
+    let b = v0 - a * k0;
+    vals.iter().all(|&(k, v)| a * k + b == v).then_some((a, b))
+}
+
+/// `v = k / d + b` (floor, `k >= 0`) for every `(k, v)`, the smallest `d`
+/// from 2 up to the span of `k` (larger would make every `v` equal).
+fn quotient_fit(vals: &[(i64, i64)]) -> Option<(i64, i64)> {
+    let (k0, v0) = vals[0];
+    let span = vals.last()?.0 - k0 + 1;
+    if k0 < 0 {
+        return None;
+    }
+    (2..span).find_map(|d| {
+        let b = v0 - k0 / d;
+        vals.iter().all(|&(k, v)| k / d + b == v).then_some((d, b))
+    })
+}
+
+/// `var / d + b` as text, bracketed like [`affine`]'s.
+fn quotient(d: i64, b: i64, var: &str, prev: Option<&str>, next: Option<&str>) -> String {
+    let text = match b {
+        0 => format!("{var} / {d}"),
+        y if y > 0 => format!("{var} / {d} + {y}"),
+        y => format!("{var} / {d} - {}", -y),
+    };
+    bracketed(text, prev, next)
+}
+
+/// `text` (a sum), bracketed when a neighbour binds tighter than `+`.
+fn bracketed(text: String, prev: Option<&str>, next: Option<&str>) -> String {
     let loose_prev = matches!(prev, None | Some("[") | Some("(") | Some(",") | Some("+"));
     let loose_next = matches!(
         next,
@@ -449,16 +490,6 @@ fn unify(
                     Tok::Other(_) => None,
                 })
                 .collect::<Option<_>>()?;
-            let (k0, v0) = vals[0];
-            let (k1, v1) = vals[1];
-            if (v1 - v0) % (k1 - k0) != 0 {
-                return None;
-            }
-            let a = (v1 - v0) / (k1 - k0);
-            let b = v0 - a * k0;
-            if vals.iter().any(|&(k, v)| a * k + b != v) {
-                return None;
-            }
             let neighbour = |q: Option<usize>| {
                 q.and_then(|q| t0.get(q)).and_then(|t| match t {
                     Tok::Other(s) if s.trim().is_empty() => None,
@@ -471,7 +502,14 @@ fn unify(
                 .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
             let next = (p + 1..t0.len())
                 .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
-            text.push_str(&affine(a, b, &name, neighbour(prev), neighbour(next)));
+            let (prev, next) = (neighbour(prev), neighbour(next));
+            if let Some((a, b)) = affine_fit(&vals) {
+                text.push_str(&affine(a, b, &name, prev, next));
+            } else {
+                // A group of lanes' copy (`stall[l / 4]`): `k / d + b`.
+                let (d, b) = quotient_fit(&vals)?;
+                text.push_str(&quotient(d, b, &name, prev, next));
+            }
         }
         body.push((lvl + 1, text));
     }
@@ -764,6 +802,37 @@ mod tests {
             ]);
             assert_eq!(out, [format!("2:{a}"), format!("2:{b}")]);
         }
+    }
+
+    #[test]
+    fn an_index_of_a_group_of_lanes_rolls_as_a_quotient() {
+        let mut v = vec![(2, loop_begin("l", 0, 8))];
+        for l in 0..8 {
+            v.push((2, iteration(l)));
+            v.push((2, format!("en[{l}] = g_en[{}];", l / 4 + 1)));
+        }
+        v.push((2, loop_end()));
+        let v: Vec<(usize, &str)> = v.iter().map(|(l, s)| (*l, s.as_str())).collect();
+        assert_eq!(
+            run(&v),
+            [
+                "2:for (l = 0; l < 8; l = l + 1) begin",
+                "3:en[l] = g_en[l / 4 + 1];",
+                "2:end"
+            ]
+        );
+        // Neither affine nor a quotient: unrolled.
+        let out = run(&[
+            (2, &loop_begin("l", 0, 3)),
+            (2, &iteration(0)),
+            (2, "x[0] = y[0];"),
+            (2, &iteration(1)),
+            (2, "x[1] = y[0];"),
+            (2, &iteration(2)),
+            (2, "x[2] = y[2];"),
+            (2, &loop_end()),
+        ]);
+        assert_eq!(out.len(), 3, "{out:?}");
     }
 
     #[test]

@@ -46,9 +46,12 @@ pub struct ColumnSums {
     /// Stage 2: below the frame, the entering p is the history's last row.
     pub virt: Signal<In, Bit>,
     pub p_last: Signal<In, Bits<LANE_PORT_BITS>>,
-    /// Stage 2: the leaving row's p, and whether no row leaves (row 0).
+    /// Stage 2: the leaving row's p (the history's port A), whether no row
+    /// leaves (row 0), and whether the leaving row is row 0 (`p_last`, port
+    /// B, holds it then: the window reaches above the frame).
     pub p_leaving: Signal<In, Bits<LANE_PORT_BITS>>,
     pub none_leaving: Signal<In, Bit>,
+    pub leaving_row0: Signal<In, Bit>,
     /// Stage 2: the shared multiplicand of the entering row.
     pub k_new: Signal<In, Signed<25>>,
     /// Stage 3: the shared multiplicand of the leaving row.
@@ -137,6 +140,7 @@ impl ColumnSums {
             p_last: Default::default(),
             p_leaving: Default::default(),
             none_leaving: Default::default(),
+            leaving_row0: Default::default(),
             k_new: Default::default(),
             k_old: Default::default(),
             sum_read: Default::default(),
@@ -208,6 +212,9 @@ impl Logic for ColumnSums {
             self.p_live.d.next = self.p0.val();
             self.p_enter.d.next = self.p_live.q.val();
             self.p_old.d.next = self.p_leaving.val().get_bits::<8>(0) & self.p_mask.val();
+            if self.leaving_row0.val() {
+                self.p_old.d.next = self.p_last.val().get_bits::<8>(0) & self.p_mask.val();
+            }
             // On row 0 the leaving weight is 0 and the history holds no row
             // yet: 0, not its unwritten word, so that no X reaches the
             // multiplier in a four-state simulator (X * 0 is X there).

@@ -45,8 +45,13 @@ use super::guidance::{GuidanceFormat, GuidanceUnit, ONEHOT_SPAN};
 use super::lane_ram::{PackedRam, PackedTdpRam, LANE_PORT_BITS};
 use super::prefix_window::{low_mask, PrefixWindow};
 use super::reg::Reg;
+use super::stall::StallCopy;
 pub use crate::model::boxfilter::Window;
 use crate::model::gifu::{q_shift, GifFormat};
+
+/// Lanes that share one copy of the enables (`rtl::stall`). Written as the
+/// literal 4 where the kernel indexes the copies (`stall[l / 4]`).
+pub const LANES_PER_GROUP: usize = 4;
 
 /// Largest window area N the generator is built and tested for.
 pub const GIF_MAX_WINDOW_AREA: usize = 81;
@@ -344,6 +349,9 @@ pub struct CostVolumeFilter {
     cmod: Reg<Bits<6>>,
     va: Vec<Reg<Bit>>,
     row0a: Vec<Reg<Bit>>,
+    /// The leaving row is row 0 (rows 0 ..= 2 ry: the window reaches above
+    /// the frame), read on the history's port B.
+    lowa: Vec<Reg<Bit>>,
     virta: Vec<Reg<Bit>>,
     repa: Vec<Reg<Bit>>,
     outa: Vec<Reg<Bit>>,
@@ -360,12 +368,28 @@ pub struct CostVolumeFilter {
     col: Vec<ColumnSums>,
     col_g: ColumnSums,
 
+    // ---- enables: the controller's, and a copy per group of lanes --------
+    stall: Vec<StallCopy>,
+    /// The copies of the controller, and of the row buffers and the
+    /// guidance lane (what the latter gives: the `_s` locals).
+    _gc: usize,
+    _gs: usize,
+    en_a_s: Signal<Local, Bit>,
+    issue_s: Signal<Local, Bit>,
+    fire_b_s: Signal<Local, Bit>,
+    en_c_s: Signal<Local, Bit>,
+    b_replay_s: Signal<Local, Bit>,
+    b_phase_s: Signal<Local, Bit>,
+    b_last_s: Signal<Local, Bit>,
+    b_first_s: Signal<Local, Bit>,
+
     // ---- segment B: first pass, rows ----------------------------------
     en_b: Signal<Local, Bit>,
     fire_b: Signal<Local, Bit>,
-    b_replay: Signal<Local, Bit>,
-    b_consume: Signal<Local, Bit>,
-    be: Reg<Bits<12>>,
+    /// The controller's copy of B's entry flags.
+    b_zero: Signal<Local, Bit>,
+    b_out: Signal<Local, Bit>,
+    b_first: Signal<Local, Bit>,
     bph: Reg<Bit>,
     bsof: Reg<Bit>,
     vb: Reg<Bit>,
@@ -406,9 +430,11 @@ pub struct CostVolumeFilter {
     // ---- segment D: second pass, rows ---------------------------------
     en_d: Signal<Local, Bit>,
     fire_d: Signal<Local, Bit>,
-    d_replay: Signal<Local, Bit>,
-    d_consume: Signal<Local, Bit>,
-    de: Reg<Bits<12>>,
+    /// The controller's copy of D's entry flags.
+    d_zero: Signal<Local, Bit>,
+    d_out: Signal<Local, Bit>,
+    d_first: Signal<Local, Bit>,
+    d_last: Signal<Local, Bit>,
     dph: Reg<Bit>,
     dsof: Reg<Bit>,
     vd: Reg<Bit>,
@@ -457,11 +483,6 @@ pub struct CostVolumeFilter {
     kvg_one: Constant<Bits<25>>,
     row_bits: Vec<Constant<Bits<25>>>,
     row_shift: Vec<Constant<Bits<5>>>,
-    e_last: Constant<Bits<12>>,
-    e_first_out: Constant<Bits<12>>,
-    e_rx: Constant<Bits<12>>,
-    e_right: Constant<Bits<12>>,
-    e_right_live: Constant<Bits<12>>,
     rows2_end: Constant<Bits<12>>,
     smod_last: Constant<Bits<6>>,
     c2mod_last: Constant<Bits<6>>,
@@ -585,6 +606,7 @@ impl CostVolumeFilter {
             cmod: Default::default(),
             va: stage(A_STAGES),
             row0a: stage(A_STAGES),
+            lowa: stage(A_STAGES),
             virta: stage(A_STAGES),
             repa: stage(A_STAGES),
             outa: stage(A_STAGES),
@@ -601,9 +623,22 @@ impl CostVolumeFilter {
             col_g: ColumnSums::new(p.pkg, 1),
             en_b: Default::default(),
             fire_b: Default::default(),
-            b_replay: Default::default(),
-            b_consume: Default::default(),
-            be: Default::default(),
+            b_zero: Default::default(),
+            b_out: Default::default(),
+            b_first: Default::default(),
+            stall: (0..l.div_ceil(LANES_PER_GROUP) + 2)
+                .map(|_| StallCopy::new(w, rx, t))
+                .collect(),
+            _gc: l.div_ceil(LANES_PER_GROUP) + 1,
+            _gs: l.div_ceil(LANES_PER_GROUP),
+            en_a_s: Default::default(),
+            issue_s: Default::default(),
+            fire_b_s: Default::default(),
+            en_c_s: Default::default(),
+            b_replay_s: Default::default(),
+            b_phase_s: Default::default(),
+            b_last_s: Default::default(),
+            b_first_s: Default::default(),
             bph: Default::default(),
             bsof: Default::default(),
             vb: Default::default(),
@@ -646,9 +681,10 @@ impl CostVolumeFilter {
             centre2: PackedRam::new((ry + 1) * d, &[8], true),
             en_d: Default::default(),
             fire_d: Default::default(),
-            d_replay: Default::default(),
-            d_consume: Default::default(),
-            de: Default::default(),
+            d_zero: Default::default(),
+            d_out: Default::default(),
+            d_first: Default::default(),
+            d_last: Default::default(),
             dph: Default::default(),
             dsof: Default::default(),
             vd: Default::default(),
@@ -707,11 +743,6 @@ impl CostVolumeFilter {
                 })
                 .collect(),
             row_shift: (0..5).map(|k| Constant::new((k as u64).into())).collect(),
-            e_last: Constant::new(((w + 2 * rx - 1) as u64).into()),
-            e_first_out: Constant::new(((2 * rx) as u64).into()),
-            e_rx: Constant::new((rx as u64).into()),
-            e_right: Constant::new(((rx + w) as u64).into()),
-            e_right_live: Constant::new(((rx + w - 1) as u64).into()),
             rows2_end: Constant::new(((h2 + ry - 1) as u64).into()),
             smod_last: Constant::new(((2 * ry - 1) as u64).into()),
             c2mod_last: Constant::new((ry as u64).into()),
@@ -742,8 +773,8 @@ impl Logic for CostVolumeFilter {
     fn update(&mut self) {
         dff_setup!(
             self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ie, ko,
-            ko_g, be, bph, bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, de, dph,
-            dsof, vd, sofd, eold, phd, id
+            ko_g, bph, bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, dph, dsof, vd,
+            sofd, eold, phd, id
         );
         self.history.clock.next = self.clock.val();
         self.colsums.clock.next = self.clock.val();
@@ -759,6 +790,7 @@ impl Logic for CostVolumeFilter {
         for k in 0..self.va.len() {
             self.va[k].clock.next = self.clock.val();
             self.row0a[k].clock.next = self.clock.val();
+            self.lowa[k].clock.next = self.clock.val();
             self.virta[k].clock.next = self.clock.val();
             self.repa[k].clock.next = self.clock.val();
             self.outa[k].clock.next = self.clock.val();
@@ -767,6 +799,7 @@ impl Logic for CostVolumeFilter {
             self.ia[k].clock.next = self.clock.val();
             self.va[k].d.next = self.va[k].q.val();
             self.row0a[k].d.next = self.row0a[k].q.val();
+            self.lowa[k].d.next = self.lowa[k].q.val();
             self.virta[k].d.next = self.virta[k].q.val();
             self.repa[k].d.next = self.repa[k].q.val();
             self.outa[k].d.next = self.outa[k].q.val();
@@ -811,11 +844,8 @@ impl Logic for CostVolumeFilter {
         }
 
         // ================= enables, from the output back =================
-        // E moves when its output register is free or taken (with t = 2 a
-        // sample's first beat only fills `held`).
-        self.en_e.next = !(self.ve[3].q.val() && (self.phe[3].q.val() || !self.shared.val()))
-            || self.out_ready.val();
-        self.en_d.next = !self.vd.q.val() || self.en_e.val();
+        // (`rtl::stall`: the controller's copy here; each group of lanes
+        // computes its own from copies of the same state, at the end.)
         // C's last stage leaves for D, or is dropped when it is above row ry.
         self.c_valid.next = false;
         self.c_out.next = false;
@@ -825,37 +855,58 @@ impl Logic for CostVolumeFilter {
             self.c_out.next = self.outc[k].q.val();
             self.c_sof.next = self.sofc[k].q.val();
         }
-        // (Each segment's consumption of the held beat upstream follows from
-        // its own enable, so the kernels run from the output back.)
-        self.fire_d.next = self.en_d.val() && self.c_valid.val() && self.c_out.val();
-        self.d_replay.next = ((self.de.q.val() >= 1) && (self.de.q.val() <= self.e_rx.val()))
-            || (self.de.q.val() >= self.e_right.val());
-        self.d_consume.next = self.fire_d.val()
-            && ((!self.d_replay.val()
-                && !((self.dph.q.val() == self.last_ph.val())
-                    && ((self.de.q.val() == 0) || (self.de.q.val() == self.e_right_live.val()))))
-                || (self.d_replay.val()
-                    && (self.dph.q.val() == self.last_ph.val())
-                    && ((self.de.q.val() == self.e_rx.val())
-                        || (self.de.q.val() == self.e_last.val()))));
-        self.en_c.next = !self.c_valid.val() || !self.c_out.val() || self.d_consume.val();
-        self.en_b.next = !self.vb.q.val() || self.en_c.val();
-        self.fire_b.next = self.en_b.val() && self.va[5].q.val() && self.outa[5].q.val();
-        self.b_replay.next = ((self.be.q.val() >= 1) && (self.be.q.val() <= self.e_rx.val()))
-            || (self.be.q.val() >= self.e_right.val());
-        self.b_consume.next = self.fire_b.val()
-            && ((!self.b_replay.val()
-                && !((self.bph.q.val() == self.last_ph.val())
-                    && ((self.be.q.val() == 0) || (self.be.q.val() == self.e_right_live.val()))))
-                || (self.b_replay.val()
-                    && (self.bph.q.val() == self.last_ph.val())
-                    && ((self.be.q.val() == self.e_rx.val())
-                        || (self.be.q.val() == self.e_last.val()))));
-        self.en_a.next = !self.va[5].q.val() || !self.outa[5].q.val() || self.b_consume.val();
+        // The controller's copy of the enables (and of the row passes' entry
+        // flags), and the row buffers' copy.
+        self.en_e.next = false;
+        self.en_d.next = false;
+        self.fire_d.next = false;
+        self.en_c.next = false;
+        self.en_b.next = false;
+        self.fire_b.next = false;
+        self.en_a.next = false;
+        self.b_zero.next = false;
+        self.b_out.next = false;
+        self.b_first.next = false;
+        self.d_zero.next = false;
+        self.d_out.next = false;
+        self.d_first.next = false;
+        self.d_last.next = false;
+        for g in self._gc..(self._gc + 1) {
+            self.en_e.next = self.stall[g].en_e.val();
+            self.en_d.next = self.stall[g].en_d.val();
+            self.fire_d.next = self.stall[g].fire_d.val();
+            self.en_c.next = self.stall[g].en_c.val();
+            self.en_b.next = self.stall[g].en_b.val();
+            self.fire_b.next = self.stall[g].fire_b.val();
+            self.en_a.next = self.stall[g].en_a.val();
+            self.b_zero.next = self.stall[g].b_zero.val();
+            self.b_out.next = self.stall[g].b_out.val();
+            self.b_first.next = self.stall[g].b_first.val();
+            self.d_zero.next = self.stall[g].d_zero.val();
+            self.d_out.next = self.stall[g].d_out.val();
+            self.d_first.next = self.stall[g].d_first.val();
+            self.d_last.next = self.stall[g].d_last.val();
+        }
+        self.en_a_s.next = false;
+        self.fire_b_s.next = false;
+        self.en_c_s.next = false;
+        self.b_replay_s.next = false;
+        self.b_phase_s.next = false;
+        self.b_last_s.next = false;
+        self.b_first_s.next = false;
+        for g in self._gs..(self._gs + 1) {
+            self.en_a_s.next = self.stall[g].en_a.val();
+            self.fire_b_s.next = self.stall[g].fire_b.val();
+            self.en_c_s.next = self.stall[g].en_c.val();
+            self.b_replay_s.next = self.stall[g].b_replay.val();
+            self.b_phase_s.next = self.stall[g].b_phase.val();
+            self.b_last_s.next = self.stall[g].b_last.val();
+            self.b_first_s.next = self.stall[g].b_first.val();
+        }
 
         // ================= segment A: first pass, columns ================
         // The p history's output register moves with segment A.
-        self.history.read_ce.next = self.en_a.val();
+        self.history.read_ce.next = self.en_a_s.val();
         self.cx.next = self.ax.q.val();
         self.cph.next = self.aph.q.val();
         self.cv.next = self.av.q.val();
@@ -884,6 +935,7 @@ impl Logic for CostVolumeFilter {
         self.virt.next = self.avirt.q.val();
         self.rep.next = !self.live.val() && !self.virt.val();
         self.issue.next = self.en_a.val() && (self.in_valid.val() || !self.live.val());
+        self.issue_s.next = self.en_a_s.val() && (self.in_valid.val() || !self.live.val());
         self.in_ready.next =
             self.en_a.val() && self.live.val() && (self.cph.val() == self.last_ph.val());
         // (y - ry) mod (ry + 1) = (y + 1) mod (ry + 1): the centre row's slot.
@@ -895,28 +947,25 @@ impl Logic for CostVolumeFilter {
             self.c_cr.next = self.base_cen_last.val();
         }
 
-        // The p history: port A reads the leaving row (row 0 while the
-        // window reaches above the frame) and, once the leaving row's slot
-        // is the new row's, writes the new row in the same access; port B
-        // writes the new row on the first 2 ry + 1 rows and reads the last
-        // real row below the frame.
-        self.history.a_enable.next = self.issue.val() && (self.cy.val() != 0) && !self.rep.val();
-        self.history.a_write.next = self.live.val() && (self.cy.val() > self.two_ry.val());
+        // The p history has one writing port. Port A writes every new row
+        // into its slot and reads the slot first: the leaving row once the
+        // window is inside the frame (below the frame it only reads). Port
+        // B reads row 0 while the window reaches above the frame (the
+        // leaving row is row 0 there) and the last real row below it.
+        self.history.a_enable.next = self.issue_s.val() && !self.rep.val();
+        self.history.a_write.next = self.live.val();
         self.hist_new.next = self.base_new.q.val() + self.axa.q.val();
         self.hist_last.next = self.base_last.val() + self.axa.q.val();
         self.centre_w.next = self.base_cw.q.val() + self.axa.q.val();
-        // (cy > 2 ry is false on a resync, where cy = 0.)
-        self.history.a_address.next = self.axa.q.val();
-        if self.ay.q.val() > self.two_ry.val() {
-            self.history.a_address.next = self.hist_new.val();
-        }
+        self.history.a_address.next = self.hist_new.val();
         if self.resync.val() {
             self.history.a_address.next = 0.into();
         }
-        self.history.b_enable.next = self.issue.val()
-            && ((self.live.val() && (self.cy.val() <= self.two_ry.val())) || self.virt.val());
-        self.history.b_write.next = self.live.val();
-        self.history.b_address.next = self.hist_new.val();
+        self.history.b_enable.next = self.issue_s.val()
+            && ((self.live.val() && (self.cy.val() != 0) && (self.cy.val() <= self.two_ry.val()))
+                || self.virt.val());
+        // Row 0's slot is slot 0: its address is the column's.
+        self.history.b_address.next = self.axa.q.val();
         if self.virt.val() {
             self.history.b_address.next = self.hist_last.val();
         }
@@ -924,13 +973,13 @@ impl Logic for CostVolumeFilter {
             self.history.b_address.next = 0.into();
         }
         // The centre rows' I: written at y, read for the centre y - ry.
-        self.centre1.write_enable.next = self.issue.val() && self.live.val();
+        self.centre1.write_enable.next = self.issue_s.val() && self.live.val();
         self.centre1.write_address.next = self.centre_w.val();
         if self.resync.val() {
             self.centre1.write_address.next = 0.into();
         }
         self.centre1.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.in_i.val());
-        self.centre1.read_enable.next = self.issue.val();
+        self.centre1.read_enable.next = self.issue_s.val();
         self.centre1.read_address.next = self.c_cr.val() + self.cxa.val();
 
         // The guidance lane's history reads: the last real row's I (below
@@ -941,6 +990,9 @@ impl Logic for CostVolumeFilter {
         for g in self._g..(self._g + 1) {
             self.g_last.next = self.history.b_rd[g].val().get_bits::<8>(0);
             self.g_old.next = self.history.a_rd[g].val().get_bits::<8>(0);
+            if self.lowa[1].q.val() {
+                self.g_old.next = self.history.b_rd[g].val().get_bits::<8>(0);
+            }
         }
         // Stage 2: the shared multiplicands. Entering: 2^kv + I (times
         // 2 ry + 1 on row 0, 0 on the repeated rows); leaving (stage 3):
@@ -981,13 +1033,14 @@ impl Logic for CostVolumeFilter {
         // sample's two beats (t = 2).
         for l in 0..self.col.len() {
             self.col[l].clock.next = self.clock.val();
-            self.col[l].en.next = self.en_a.val();
+            self.col[l].en.next = self.stall[l / 4].en_a.val();
             self.col[l].hi.next = self.cph.val();
             self.history.wd[l].next = self.col[l].p_write.val();
             self.col[l].virt.next = self.virta[1].q.val();
             self.col[l].p_last.next = self.history.b_rd[l].val();
             self.col[l].p_leaving.next = self.history.a_rd[l].val();
             self.col[l].none_leaving.next = self.row0a[1].q.val();
+            self.col[l].leaving_row0.next = self.lowa[1].q.val();
             self.col[l].k_new.next = signed_cast(self.k_new.val());
             self.col[l].k_old.next = signed_cast(self.ko.q.val());
             self.col[l].sum_read.next = self.colsums.rd[l].val();
@@ -1009,7 +1062,7 @@ impl Logic for CostVolumeFilter {
             self.col[l].cost_hi.next = 0.into();
         }
         // The guidance lane: p = I.
-        self.col_g.en.next = self.en_a.val();
+        self.col_g.en.next = self.en_a_s.val();
         self.col_g.hi.next = false;
         self.col_g.cost_lo.next = self.in_i.val();
         self.col_g.cost_hi.next = 0.into();
@@ -1023,16 +1076,17 @@ impl Logic for CostVolumeFilter {
             self.col_g.p_last.next = self.history.b_rd[g].val();
             self.col_g.p_leaving.next = self.history.a_rd[g].val();
             self.col_g.none_leaving.next = self.row0a[1].q.val();
+            self.col_g.leaving_row0.next = self.lowa[1].q.val();
             self.col_g.sum_read.next = self.colsums.rd[g].val();
             self.col_g.sum_read_hi.next = self.colsums.rd_hi[g].val();
             self.colsums.wd[g].next = self.col_g.sum_write.val();
         }
 
         // Stage 2 reads the column sums (data at 3); stage 6 writes them back.
-        self.colsums.read_enable.next = self.en_a.val();
+        self.colsums.read_enable.next = self.en_a_s.val();
         self.colsums.read_address.next = self.xaa[1].q.val();
         self.colsums.write_enable.next =
-            self.en_a.val() && self.va[5].q.val() && !self.repa[5].q.val();
+            self.en_a_s.val() && self.va[5].q.val() && !self.repa[5].q.val();
         self.colsums.write_address.next = self.xaa[5].q.val();
 
         // Position counters of segment A: beat, column, view, row.
@@ -1091,6 +1145,7 @@ impl Logic for CostVolumeFilter {
         if self.en_a.val() {
             self.va[0].d.next = self.issue.val();
             self.row0a[0].d.next = self.cy.val() == 0;
+            self.lowa[0].d.next = self.cy.val() <= self.two_ry.val();
             self.virta[0].d.next = self.virt.val();
             self.repa[0].d.next = self.rep.val();
             self.outa[0].d.next = self.cy.val() >= self.radius_y.val();
@@ -1100,6 +1155,7 @@ impl Logic for CostVolumeFilter {
             for k in 1..self.va.len() {
                 self.va[k].d.next = self.va[k - 1].q.val();
                 self.row0a[k].d.next = self.row0a[k - 1].q.val();
+                self.lowa[k].d.next = self.lowa[k - 1].q.val();
                 self.virta[k].d.next = self.virta[k - 1].q.val();
                 self.repa[k].d.next = self.repa[k - 1].q.val();
                 self.outa[k].d.next = self.outa[k - 1].q.val();
@@ -1121,39 +1177,34 @@ impl Logic for CostVolumeFilter {
         for l in 0..self.row1.len() {
             self.row1[l].clock.next = self.clock.val();
             self.row1[l].reset_n.next = self.reset_n.val();
-            self.row1[l].take.next = self.fire_b.val();
-            self.row1[l].replay.next = self.b_replay.val() && !self.bph.q.val();
-            self.row1[l].capture.next =
-                self.fire_b.val() && !self.bph.q.val() && !self.b_replay.val();
-            self.row1[l].restart.next = self.be.q.val() == self.e_last.val();
-            self.row1[l].first.next = self.be.q.val() == self.e_first_out.val();
+            self.row1[l].take.next = self.stall[l / 4].fire_b.val();
+            self.row1[l].replay.next =
+                self.stall[l / 4].b_replay.val() && !self.stall[l / 4].b_phase.val();
+            self.row1[l].capture.next = self.stall[l / 4].fire_b.val()
+                && !self.stall[l / 4].b_phase.val()
+                && !self.stall[l / 4].b_replay.val();
+            self.row1[l].restart.next = self.stall[l / 4].b_last.val();
+            self.row1[l].first.next = self.stall[l / 4].b_first.val();
             self.row1[l].d.next = self.col[l].column.val();
         }
-        self.row1_g.take.next = self.fire_b.val();
-        self.row1_g.replay.next = self.b_replay.val() && !self.bph.q.val();
-        self.row1_g.capture.next = self.fire_b.val() && !self.bph.q.val() && !self.b_replay.val();
-        self.row1_g.restart.next = self.be.q.val() == self.e_last.val();
-        self.row1_g.first.next = self.be.q.val() == self.e_first_out.val();
+        self.row1_g.take.next = self.fire_b_s.val();
+        self.row1_g.replay.next = self.b_replay_s.val() && !self.b_phase_s.val();
+        self.row1_g.capture.next =
+            self.fire_b_s.val() && !self.b_phase_s.val() && !self.b_replay_s.val();
+        self.row1_g.restart.next = self.b_last_s.val();
+        self.row1_g.first.next = self.b_first_s.val();
         self.row1_g.d.next = self.col_g.column.val();
         self.b_centre.shift.next = self.fire_b.val();
         self.b_centre.d.next = self.ia[5].q.val();
         if self.fire_b.val() {
             self.bph.d.next = !self.bph.q.val() && self.shared.val();
-            if self.bph.q.val() == self.last_ph.val() {
-                self.be.d.next = self.be.q.val() + 1;
-                if self.be.q.val() == self.e_last.val() {
-                    self.be.d.next = 0.into();
-                }
-            }
-            if (self.be.q.val() == 0) && !self.bph.q.val() {
+            if self.b_zero.val() && !self.bph.q.val() {
                 self.bsof.d.next = self.sofa[5].q.val();
             }
         }
         if self.en_b.val() {
-            self.vb.d.next = self.fire_b.val() && (self.be.q.val() >= self.e_first_out.val());
-            self.sofb.d.next = (self.be.q.val() == self.e_first_out.val())
-                && !self.bph.q.val()
-                && self.bsof.q.val();
+            self.vb.d.next = self.fire_b.val() && (self.b_out.val());
+            self.sofb.d.next = (self.b_first.val()) && !self.bph.q.val() && self.bsof.q.val();
             self.ib.d.next = self.b_centre.q.val();
         }
 
@@ -1166,11 +1217,11 @@ impl Logic for CostVolumeFilter {
             self.cx2.next = 0.into();
             self.cy2.next = 0.into();
         }
-        self.guidance.en.next = self.en_c.val();
+        self.guidance.en.next = self.en_c_s.val();
         self.guidance.window.next = self.row1_g.q.val();
         for l in 0..self.coef.len() {
             self.coef[l].clock.next = self.clock.val();
-            self.coef[l].en.next = self.en_c.val();
+            self.coef[l].en.next = self.stall[l / 4].en_c.val();
             self.coef[l].window.next = self.row1[l].q.val();
             self.coef[l].nsi.next = self.guidance.nsi.val();
             self.coef[l].big.next = self.guidance.big.val();
@@ -1178,7 +1229,7 @@ impl Logic for CostVolumeFilter {
             self.coef[l].recip.next = self.guidance.recip.val();
             self.coef[l].nsi2.next = self.guidance.nsi2.val();
             self.col2[l].clock.next = self.clock.val();
-            self.col2[l].en.next = self.en_c.val();
+            self.col2[l].en.next = self.stall[l / 4].en_c.val();
             self.col2[l].a.next = self.coef[l].a.val();
             self.col2[l].bs.next = self.coef[l].bs.val();
             for k in 0..self.col2_ram.len() {
@@ -1192,11 +1243,11 @@ impl Logic for CostVolumeFilter {
         // replaces the oldest (all of them on row 0) after the last read.
         // (Register k holds stage k + 1, so stage 16 + k is register 15 + k.)
         for k in 0..self.col2_ram.len() {
-            self.col2_ram[k].read_enable.next = self.en_c.val();
+            self.col2_ram[k].read_enable.next = self.en_c_s.val();
             self.col2_ram[k].read_address.next = self.xac[k + 15].q.val();
             self.col2_ram[k].write_enable.next = false;
             for j in self._c_last..(self._c_last + 1) {
-                self.col2_ram[k].write_enable.next = self.en_c.val()
+                self.col2_ram[k].write_enable.next = self.en_c_s.val()
                     && self.vc[j].q.val()
                     && (self.row0c[j].q.val() || (self.slotc[j].q.val() == self.slot_id[k].val()));
                 self.col2_ram[k].write_address.next = self.xac[j].q.val();
@@ -1210,10 +1261,10 @@ impl Logic for CostVolumeFilter {
         self.centre2.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.c_late.q.val());
         self.centre2.write_enable.next = false;
         self.centre2.write_address.next = 0.into();
-        self.centre2.read_enable.next = self.en_c.val();
+        self.centre2.read_enable.next = self.en_c_s.val();
         self.centre2.read_address.next = 0.into();
         for j in (self._c_last - 1)..self._c_last {
-            self.centre2.write_enable.next = self.en_c.val() && self.vc[j].q.val();
+            self.centre2.write_enable.next = self.en_c_s.val() && self.vc[j].q.val();
             self.centre2.write_address.next = self.wbc[j].q.val() + self.xac[j].q.val();
             self.centre2.read_address.next = self.rbc[j].q.val() + self.xac[j].q.val();
         }
@@ -1281,18 +1332,22 @@ impl Logic for CostVolumeFilter {
             self.row2_b[l].clock.next = self.clock.val();
             self.row2_a[l].reset_n.next = self.reset_n.val();
             self.row2_b[l].reset_n.next = self.reset_n.val();
-            self.row2_a[l].take.next = self.fire_d.val();
-            self.row2_b[l].take.next = self.fire_d.val();
-            self.row2_a[l].replay.next = self.d_replay.val() && !self.dph.q.val();
-            self.row2_b[l].replay.next = self.d_replay.val() && !self.dph.q.val();
-            self.row2_a[l].capture.next =
-                self.fire_d.val() && !self.dph.q.val() && !self.d_replay.val();
-            self.row2_b[l].capture.next =
-                self.fire_d.val() && !self.dph.q.val() && !self.d_replay.val();
-            self.row2_a[l].restart.next = self.de.q.val() == self.e_last.val();
-            self.row2_b[l].restart.next = self.de.q.val() == self.e_last.val();
-            self.row2_a[l].first.next = self.de.q.val() == self.e_first_out.val();
-            self.row2_b[l].first.next = self.de.q.val() == self.e_first_out.val();
+            self.row2_a[l].take.next = self.stall[l / 4].fire_d.val();
+            self.row2_b[l].take.next = self.stall[l / 4].fire_d.val();
+            self.row2_a[l].replay.next =
+                self.stall[l / 4].d_replay.val() && !self.stall[l / 4].d_phase.val();
+            self.row2_b[l].replay.next =
+                self.stall[l / 4].d_replay.val() && !self.stall[l / 4].d_phase.val();
+            self.row2_a[l].capture.next = self.stall[l / 4].fire_d.val()
+                && !self.stall[l / 4].d_phase.val()
+                && !self.stall[l / 4].d_replay.val();
+            self.row2_b[l].capture.next = self.stall[l / 4].fire_d.val()
+                && !self.stall[l / 4].d_phase.val()
+                && !self.stall[l / 4].d_replay.val();
+            self.row2_a[l].restart.next = self.stall[l / 4].d_last.val();
+            self.row2_b[l].restart.next = self.stall[l / 4].d_last.val();
+            self.row2_a[l].first.next = self.stall[l / 4].d_first.val();
+            self.row2_b[l].first.next = self.stall[l / 4].d_first.val();
             self.row2_a[l].d.next = self.col2[l].sum_a.val();
             self.row2_b[l].d.next = self.col2[l].sum_bs.val();
         }
@@ -1300,24 +1355,17 @@ impl Logic for CostVolumeFilter {
         self.d_centre.d.next = self.centre2.rd[0].val().get_bits::<8>(0);
         if self.fire_d.val() {
             self.dph.d.next = !self.dph.q.val() && self.shared.val();
-            if self.dph.q.val() == self.last_ph.val() {
-                self.de.d.next = self.de.q.val() + 1;
-                if self.de.q.val() == self.e_last.val() {
-                    self.de.d.next = 0.into();
-                }
-            }
-            if (self.de.q.val() == 0) && !self.dph.q.val() {
+            if self.d_zero.val() && !self.dph.q.val() {
                 self.dsof.d.next = self.c_sof.val();
             }
         }
         if self.en_d.val() {
-            self.vd.d.next = self.fire_d.val() && (self.de.q.val() >= self.e_first_out.val());
+            self.vd.d.next = self.fire_d.val() && (self.d_out.val());
             // The sample's last beat carries its flags.
-            self.sofd.d.next = (self.de.q.val() == self.e_first_out.val())
+            self.sofd.d.next = (self.d_first.val())
                 && (self.dph.q.val() == self.last_ph.val())
                 && self.dsof.q.val();
-            self.eold.d.next =
-                (self.de.q.val() == self.e_last.val()) && (self.dph.q.val() == self.last_ph.val());
+            self.eold.d.next = (self.d_last.val()) && (self.dph.q.val() == self.last_ph.val());
             self.phd.d.next = self.dph.q.val();
             self.id.d.next = self.d_centre.q.val();
         }
@@ -1333,13 +1381,13 @@ impl Logic for CostVolumeFilter {
         self.ni.next = self.ni_sum[7].val();
         for l in 0..self.outs.len() {
             self.outs[l].clock.next = self.clock.val();
-            self.outs[l].en.next = self.en_e.val();
+            self.outs[l].en.next = self.stall[l / 4].en_e.val();
             self.outs[l].sa.next = self.row2_a[l].q.val();
             self.outs[l].sb.next = self.row2_b[l].q.val();
             self.outs[l].ni.next = self.ni.val();
         }
         for l in 0..self.held.len() {
-            if self.en_e.val() && self.ve[3].q.val() && !self.phe[3].q.val() {
+            if self.stall[l / 4].en_e.val() && self.stall[l / 4].e_hold.val() {
                 self.held[l].d.next = self.outs[l].q.val();
             }
         }
@@ -1388,7 +1436,6 @@ impl Logic for CostVolumeFilter {
                 // a reset keeps them out of SRLs (see phe below).
                 self.outa[k].d.next = false;
             }
-            self.be.d.next = 0.into();
             self.bph.d.next = false;
             self.vb.d.next = false;
             self.x2.d.next = 0.into();
@@ -1401,7 +1448,6 @@ impl Logic for CostVolumeFilter {
                 self.vc[k].d.next = false;
                 self.outc[k].d.next = false;
             }
-            self.de.d.next = 0.into();
             self.dph.d.next = false;
             self.vd.d.next = false;
             for k in 0..self.ve.len() {
@@ -1410,6 +1456,27 @@ impl Logic for CostVolumeFilter {
                 // enable chain, and an SRL's 1.5 ns clock-to-out is too slow.
                 self.phe[k].d.next = false;
             }
+        }
+        // The enables' copies load what the registers load (after the reset).
+        for copy in 0..self.stall.len() {
+            self.stall[copy].clock.next = self.clock.val();
+            self.stall[copy].reset_n.next = self.reset_n.val();
+            self.stall[copy].out_ready.next = self.out_ready.val();
+            self.stall[copy].next_state[0].next =
+                self.ve[3].d.val() && (self.phe[3].d.val() || !self.shared.val());
+            self.stall[copy].next_state[1].next = self.ve[3].d.val() && !self.phe[3].d.val();
+            self.stall[copy].next_state[2].next = self.vd.d.val();
+            self.stall[copy].next_state[3].next = false;
+            self.stall[copy].next_state[4].next = false;
+            for k in self._c_last..(self._c_last + 1) {
+                self.stall[copy].next_state[3].next = self.vc[k].d.val();
+                self.stall[copy].next_state[4].next = self.outc[k].d.val();
+            }
+            self.stall[copy].next_state[5].next = self.vb.d.val();
+            self.stall[copy].next_state[6].next = self.va[5].d.val();
+            self.stall[copy].next_state[7].next = self.outa[5].d.val();
+            self.stall[copy].next_state[8].next = self.bph.d.val();
+            self.stall[copy].next_state[9].next = self.dph.d.val();
         }
     }
 }

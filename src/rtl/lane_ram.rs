@@ -475,8 +475,8 @@ impl Logic for PackedRam {
     }
 }
 
-/// True dual-port lane memory: two ports, each reads (first) and may write
-/// the same write word `wd`. Read latency 2: a read enabled in one cycle is
+/// Dual-port lane memory: port A reads (first) and may write `wd` at the same
+/// address, port B reads. Read latency 2: a read enabled in one cycle is
 /// in the RAM's output latch after the edge, and in its output register
 /// (`a_rd`, `b_rd`) after the next edge with `read_ce` (the reader's
 /// pipeline enable), so no logic but the bank select follows the RAM.
@@ -490,8 +490,10 @@ pub struct PackedTdpRam {
     pub a_write: Signal<In, Bit>,
     pub a_address: Signal<In, Bits<16>>,
     pub a_rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    /// Port B reads only: one write port, so every family maps the memory
+    /// (ECP5's DP16KD takes a port that reads and writes one address plus a
+    /// port that reads; yosys finds no mapping for two writing ports).
     pub b_enable: Signal<In, Bit>,
-    pub b_write: Signal<In, Bit>,
     pub b_address: Signal<In, Bits<16>>,
     pub b_rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
     _layout_widths: Vec<usize>,
@@ -513,7 +515,6 @@ impl PackedTdpRam {
             a_address: Default::default(),
             a_rd: widths.iter().map(|_| Default::default()).collect(),
             b_enable: Default::default(),
-            b_write: Default::default(),
             b_address: Default::default(),
             b_rd: widths.iter().map(|_| Default::default()).collect(),
             read_ce: Default::default(),
@@ -549,9 +550,6 @@ impl Logic for PackedTdpRam {
             if self.a_enable.val() && self.a_write.val() {
                 self._store.write(self.a_address.val(), &self.wd);
             }
-            if self.b_enable.val() && self.b_write.val() {
-                self._store.write(self.b_address.val(), &self.wd);
-            }
         }
     }
     fn connect(&mut self) {
@@ -580,7 +578,7 @@ impl Logic for PackedTdpRam {
             p: "b",
             addr: "b_address",
             en: "b_enable",
-            write: Some("b_write"),
+            write: None,
             out: "b_rd",
             split: false,
             regce: Some("read_ce"),

@@ -9,23 +9,35 @@
 
 use rust_hdl::prelude::*;
 
-#[derive(Clone, Debug, LogicBlock, Default)]
-pub struct Reg<T: Synth> {
-    pub clock: Signal<In, Clock>,
-    pub d: Signal<In, T>,
-    pub q: Signal<Out, T>,
-}
-
-impl<T: Synth> Logic for Reg<T> {
-    fn update(&mut self) {
-        if self.clock.pos_edge() {
-            self.q.next = self.d.val();
+/// A register block `$name` whose Verilog is `$hdl` (`q <= d` on the clock).
+macro_rules! register_block {
+    ($(#[$doc:meta])* $name:ident, $hdl:expr) => {
+        $(#[$doc])*
+        #[derive(Clone, Debug, LogicBlock, Default)]
+        pub struct $name<T: Synth> {
+            pub clock: Signal<In, Clock>,
+            pub d: Signal<In, T>,
+            pub q: Signal<Out, T>,
         }
-    }
-    fn connect(&mut self) {
-        self.q.connect();
-    }
-    fn hdl(&self) -> Verilog {
-        Verilog::Custom("always @(posedge clock) begin\n    q <= d;\nend\n".into())
-    }
+
+        impl<T: Synth> Logic for $name<T> {
+            fn update(&mut self) {
+                if self.clock.pos_edge() {
+                    self.q.next = self.d.val();
+                }
+            }
+            fn connect(&mut self) {
+                self.q.connect();
+            }
+            fn hdl(&self) -> Verilog {
+                $hdl
+            }
+        }
+    };
 }
+pub(crate) use register_block;
+
+register_block!(
+    Reg,
+    Verilog::Custom("always @(posedge clock) begin\n    q <= d;\nend\n".into())
+);
