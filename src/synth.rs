@@ -328,13 +328,19 @@ impl Default for SynthOptions {
 
 /// `$DWT_STEREO_SYNTH_CACHE`, else `<target>/synth-cache`.
 pub fn default_cache_dir() -> PathBuf {
-    if let Some(d) = std::env::var_os("DWT_STEREO_SYNTH_CACHE") {
+    tool_cache_dir("DWT_STEREO_SYNTH_CACHE", "synth-cache")
+}
+
+/// A tool's result cache: `$env`, else `$CARGO_TARGET_DIR/sub`, else
+/// `target/sub`.
+pub fn tool_cache_dir(env: &str, sub: &str) -> PathBuf {
+    if let Some(d) = std::env::var_os(env) {
         return PathBuf::from(d);
     }
     if let Some(d) = std::env::var_os("CARGO_TARGET_DIR") {
-        return PathBuf::from(d).join("synth-cache");
+        return PathBuf::from(d).join(sub);
     }
-    PathBuf::from("target").join("synth-cache")
+    PathBuf::from("target").join(sub)
 }
 
 /// Module instances: module -> [(child module, instance name)], parsed from
