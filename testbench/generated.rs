@@ -62,6 +62,7 @@ fn check_preset(preset: &str) {
         assert!(core.contains(&format!("      - {f}\n")), ".core lacks {f}");
     }
     assert!(core.contains(&format!("toplevel: {top}\n")));
+    check_capi2_layout(&core);
     let top_v = std::fs::read_to_string(dir.join(format!("{top}.v"))).unwrap();
     assert!(top_v.contains(&format!("module {top}")), "top module name");
     assert!(
@@ -135,6 +136,67 @@ fn check_preset(preset: &str) {
         "{}",
         stale("extra files in constraints/")
     );
+}
+
+/// The .core file's YAML structure, by its indentation (the shape FuseSoC
+/// parses): the five top-level keys, filesets and targets at two spaces,
+/// every target's filesets defined, and no key deeper than its parent's
+/// children allow.
+fn check_capi2_layout(core: &str) {
+    let keyed: Vec<(usize, &str)> = core
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .map(|l| (l.len() - l.trim_start().len(), l.trim()))
+        .collect();
+    let top: Vec<&str> = keyed
+        .iter()
+        .filter(|(i, _)| *i == 0)
+        .map(|(_, t)| t.split(':').next().unwrap())
+        .collect();
+    assert_eq!(
+        top,
+        ["CAPI=2", "name", "description", "filesets", "targets"],
+        ".core top-level keys"
+    );
+    // A line is at most two spaces deeper than the key line above it.
+    for w in keyed.windows(2) {
+        let (above, line) = (w[0], w[1]);
+        assert!(
+            line.0 <= above.0 + 2 || line.1.starts_with("- ") && line.0 <= above.0 + 4,
+            ".core: {:?} is too deep under {:?}",
+            line.1,
+            above.1
+        );
+        assert!(line.0 % 2 == 0, ".core: odd indent at {:?}", line.1);
+    }
+    let section = |name: &str| -> Vec<&str> {
+        let at = keyed
+            .iter()
+            .position(|(i, t)| *i == 0 && t.starts_with(name))
+            .unwrap();
+        keyed[at + 1..]
+            .iter()
+            .take_while(|(i, _)| *i > 0)
+            .filter(|(i, _)| *i == 2)
+            .map(|(_, t)| t.split(':').next().unwrap())
+            .collect()
+    };
+    let filesets = section("filesets:");
+    let targets = section("targets:");
+    assert!(
+        filesets.contains(&"rtl") && targets.contains(&"lint"),
+        "{filesets:?} {targets:?}"
+    );
+    for (_, t) in &keyed {
+        if let Some(list) = t.strip_prefix("filesets: [") {
+            for f in list.trim_end_matches(']').split(", ") {
+                assert!(
+                    filesets.contains(&f),
+                    ".core target uses undefined fileset {f}"
+                );
+            }
+        }
+    }
 }
 
 /// `iverilog -g2012 -Wall` (a four-state simulator's compiler) warns about
