@@ -155,8 +155,7 @@ fn testbench(design: &Design, spec: &StreamSpec) -> Result<String, SimError> {
     let in_words: usize = ins.iter().map(Field::words).sum();
     let has_out_ready = u8::from(spec.output.ready.is_some());
     s.push_str(&format!(
-        "\
-    reg [63:0] rng_s, rng_v, word;
+        "    reg [63:0] rng_s, rng_v, word;
     reg [63:0] seed, idle_t, bp_t;
     reg [8*4096:1] in_path, out_path, stats_path;
     integer fd_in, fd_out, n_in, n_expect, max_cycles, reset_cycles, drain;
