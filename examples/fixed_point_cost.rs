@@ -1,8 +1,8 @@
 //! What the fixed-point choices cost against the f64 reference on the four
 //! Middlebury pairs (the table in src/model/FIXED_POINT.md):
 //! `cargo run --release --example fixed_point_cost -- ../shared/data/middlebury`
+use dwt_stereo::app::eval::{score, Scene, Scorecard, SCENES};
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::eval::{score, Scene, Scorecard, SCENES};
 use dwt_stereo::float_ref::{run_float_with, FloatOptions};
 use dwt_stereo::model::{run_model, Frame};
 

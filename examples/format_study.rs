@@ -1,8 +1,8 @@
 //! Table II against the stored widths of the guided filter's coefficients
 //! (a_frac_bits, a_bits, b_shift, b_bits), for presets `paper` and `best`:
 //! `cargo run --release --example format_study -- ../shared/data/middlebury`
+use dwt_stereo::app::eval::{score, Scene, Scorecard, SCENES};
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::eval::{score, Scene, Scorecard, SCENES};
 use dwt_stereo::model::run_model;
 
 fn average(scenes: &[Scene], base: &CoreConfig) -> anyhow::Result<f64> {

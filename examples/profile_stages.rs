@@ -35,7 +35,7 @@ fn main() {
         "core-64 1280x720, {} thread(s)",
         rayon::current_num_threads()
     );
-    let pair = dwt_stereo::synthetic::generate(1280, 720, 3).expect("synthetic pair");
+    let pair = dwt_stereo::app::synthetic::generate(1280, 720, 3).expect("synthetic pair");
     let (lv, rv) = time("front end (DWT) x2", || {
         (front_end(&cfg, &pair.left), front_end(&cfg, &pair.right))
     });

@@ -1,11 +1,11 @@
-//! Writes the README's measured tables from `report/` (see `src/report.rs`):
+//! Writes the README's measured tables from `report/` (see `src/flows/report.rs`):
 //! every `<!-- report:NAME -->` block of README.md is replaced by its
 //! rendering of `report/sweep.json` and `report/bench-opencv.json`.
 //!   cargo run --release --example readme_tables
 //! `testbench/readme.rs` fails until the README matches.
 
 use anyhow::{Context, Result};
-use dwt_stereo::report::{refresh, Reports};
+use dwt_stereo::flows::report::{refresh, Reports};
 use std::path::Path;
 
 fn main() -> Result<()> {

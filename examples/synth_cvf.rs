@@ -2,7 +2,7 @@
 //! unit synthesised once): `cargo run --release --example synth_cvf --
 //! [paper|best] [DMAX]`.
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::synth::{synth_design, SynthMode};
+use dwt_stereo::flows::synth::{synth_design, SynthMode};
 
 fn main() -> anyhow::Result<()> {
     let preset = std::env::args().nth(1).unwrap_or_else(|| "paper".into());

@@ -1,10 +1,11 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
+use dwt_stereo::app::engine::{to_u8, Engine};
+use dwt_stereo::app::eval::{bad_pixel_map, score, Scene, Scorecard, SCENES};
+use dwt_stereo::app::imageio::{disparity_view, load_rgb, save_grey, save_rgb};
+use dwt_stereo::app::synthetic;
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::engine::{to_u8, Engine};
-use dwt_stereo::eval::{bad_pixel_map, score, Scene, Scorecard, SCENES};
-use dwt_stereo::imageio::{disparity_view, load_rgb, save_grey, save_rgb};
-use dwt_stereo::{regress, synthetic};
+use dwt_stereo::regress;
 use std::path::PathBuf;
 
 /// dwt-stereo: Haar-DWT + guided-image-filter stereo cores for FPGAs, with a
@@ -21,7 +22,7 @@ struct ConfigArgs {
     /// Core config as TOML (see examples/).
     #[arg(long, conflicts_with = "preset")]
     config: Option<PathBuf>,
-    /// Named preset: paper, best, core16, core32, core64.
+    /// Named preset: paper, best, core16, core32, core64, ecp5.
     #[arg(long)]
     preset: Option<String>,
 }
@@ -160,7 +161,7 @@ enum Cmd {
         /// hierarchical (each unique unit synthesised once; default), blocks
         /// (each top-level block flattened) or flat (whole core; totals only).
         #[arg(long, default_value = "hierarchical")]
-        mode: dwt_stereo::synth::SynthMode,
+        mode: dwt_stereo::flows::synth::SynthMode,
         /// Run yosys even when the result is cached.
         #[arg(long)]
         no_cache: bool,
@@ -237,7 +238,7 @@ enum Cmd {
         skip_synth: bool,
         /// Synthesis mode (see `synth --mode`).
         #[arg(long, default_value = "hierarchical")]
-        mode: dwt_stereo::synth::SynthMode,
+        mode: dwt_stereo::flows::synth::SynthMode,
     },
     /// Golden-model throughput at a frame size (frames/s and MDE/s).
     Bench {
@@ -435,9 +436,12 @@ fn run(cli: Cli) -> Result<()> {
             });
             let out = out.unwrap_or_else(|| PathBuf::from("gen").join(&cfg.name));
             let t = std::time::Instant::now();
-            let d =
-                dwt_stereo::corerun::generate_with_constraints(&cfg, &out, constraints.as_deref())
-                    .with_context(|| format!("generating core {}", cfg.name))?;
+            let d = dwt_stereo::app::corerun::generate_with_constraints(
+                &cfg,
+                &out,
+                constraints.as_deref(),
+            )
+            .with_context(|| format!("generating core {}", cfg.name))?;
             let mmcm = dwt_stereo::vendor::xilinx::vc707::vc707_mmcm(&cfg)?;
             let bytes: usize = d.modules().iter().map(|m| m.text.len()).sum();
             println!(
@@ -488,12 +492,12 @@ fn run(cli: Cli) -> Result<()> {
                     (p.left, p.right)
                 }
             };
-            let opts = dwt_stereo::corerun::SimOptions {
+            let opts = dwt_stereo::app::corerun::SimOptions {
                 trace,
                 frames: frames.max(1),
                 ..Default::default()
             };
-            let run = dwt_stereo::corerun::simulate(&cfg, &l, &r, &opts)?;
+            let run = dwt_stereo::app::corerun::simulate(&cfg, &l, &r, &opts)?;
             let n = (l.w * l.h) as f64;
             println!(
                 "{}x{} dmax {}: {} cycles for {} frame(s) ({:.0} cycles per frame, {:.3} of W*H); first output after {} cycles",
@@ -519,7 +523,7 @@ fn run(cli: Cli) -> Result<()> {
             if check {
                 let want = dwt_stereo::model::run_model(&cfg, &l, &r)?.disparity;
                 for (f, got) in run.frames.iter().enumerate() {
-                    let diffs = dwt_stereo::corerun::mismatches(got, &want);
+                    let diffs = dwt_stereo::app::corerun::mismatches(got, &want);
                     if !diffs.is_empty() {
                         for &k in diffs.iter().take(5) {
                             eprintln!(
@@ -610,9 +614,9 @@ fn run(cli: Cli) -> Result<()> {
             yosys,
         } => {
             let (cfg, _) = cfg.load()?;
-            let opts = dwt_stereo::synth::SynthOptions {
+            let opts = dwt_stereo::flows::synth::SynthOptions {
                 mode,
-                cache_dir: (!no_cache).then(dwt_stereo::synth::default_cache_dir),
+                cache_dir: (!no_cache).then(dwt_stereo::flows::synth::default_cache_dir),
                 keep_dir: out.as_ref().map(|o| o.join("yosys")),
                 yosys: yosys.clone(),
             };
@@ -623,7 +627,7 @@ fn run(cli: Cli) -> Result<()> {
             );
             bar.set_message(format!("yosys synth_xilinx {} ({mode})", cfg.name));
             bar.enable_steady_tick(std::time::Duration::from_millis(200));
-            let r = dwt_stereo::synth::synth(&cfg, &opts);
+            let r = dwt_stereo::flows::synth::synth(&cfg, &opts);
             bar.finish_and_clear();
             let r = r.with_context(|| format!("synthesising core {}", cfg.name))?;
             let js = serde_json::to_string_pretty(&r)?;
@@ -641,16 +645,16 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{md}");
             }
             if timing {
-                let d = dwt_stereo::corerun::emit_core(&cfg)?;
+                let d = dwt_stereo::app::corerun::emit_core(&cfg)?;
                 let bar = indicatif::ProgressBar::new_spinner();
                 bar.set_style(
                     indicatif::ProgressStyle::with_template("{spinner} {msg} {elapsed}")
                         .expect("static template"),
                 );
                 bar.enable_steady_tick(std::time::Duration::from_millis(200));
-                let cache = (!no_cache).then(dwt_stereo::synth::default_cache_dir);
-                let whole = mode == dwt_stereo::synth::SynthMode::Flat;
-                let rows = dwt_stereo::timing::block_timing(
+                let cache = (!no_cache).then(dwt_stereo::flows::synth::default_cache_dir);
+                let whole = mode == dwt_stereo::flows::synth::SynthMode::Flat;
+                let rows = dwt_stereo::flows::timing::block_timing(
                     &d,
                     whole,
                     yosys.as_deref(),
@@ -666,12 +670,12 @@ fn run(cli: Cli) -> Result<()> {
                     } else {
                         "per top-level block"
                     },
-                    dwt_stereo::timing::to_markdown(
+                    dwt_stereo::flows::timing::to_markdown(
                         &rows,
                         cfg.clock_mhz,
-                        &dwt_stereo::synth::yosys_version(&dwt_stereo::synth::yosys_exe(
-                            yosys.as_deref()
-                        )?)?
+                        &dwt_stereo::flows::synth::yosys_version(
+                            &dwt_stereo::flows::synth::yosys_exe(yosys.as_deref())?
+                        )?
                     )
                 );
                 if let Some(o) = &out {
@@ -698,7 +702,7 @@ fn run(cli: Cli) -> Result<()> {
             let (base, _) = cfg.load()?;
             let (width, height) = match &size {
                 Some(s) => parse_size(s)?,
-                None if quick => dwt_stereo::sweep::QUICK_SIZE,
+                None if quick => dwt_stereo::flows::sweep::QUICK_SIZE,
                 None => (1280, 720),
             };
             let cpf_sizes = match &cpf_sizes {
@@ -706,8 +710,8 @@ fn run(cli: Cli) -> Result<()> {
                     .iter()
                     .map(|s| parse_size(s))
                     .collect::<Result<Vec<_>>>()?,
-                None if quick => dwt_stereo::sweep::QUICK_CPF_SIZES.to_vec(),
-                None => dwt_stereo::sweep::FULL_CPF_SIZES.to_vec(),
+                None if quick => dwt_stereo::flows::sweep::QUICK_CPF_SIZES.to_vec(),
+                None => dwt_stereo::flows::sweep::FULL_CPF_SIZES.to_vec(),
             };
             let presets = match presets {
                 Some(v) if v.iter().any(|p| p == "none") => vec![],
@@ -719,7 +723,7 @@ fn run(cli: Cli) -> Result<()> {
                 .iter()
                 .map(|p| CoreConfig::preset(p))
                 .collect::<Result<Vec<_>, _>>()?;
-            let opts = dwt_stereo::sweep::SweepOptions {
+            let opts = dwt_stereo::flows::sweep::SweepOptions {
                 base,
                 dmax,
                 presets,
@@ -730,13 +734,13 @@ fn run(cli: Cli) -> Result<()> {
                 out: out.clone(),
                 skip_sim,
                 skip_synth,
-                synth: dwt_stereo::synth::SynthOptions {
+                synth: dwt_stereo::flows::synth::SynthOptions {
                     mode,
                     ..Default::default()
                 },
                 sim_cache: None,
             };
-            let r = dwt_stereo::sweep::run(&opts)?;
+            let r = dwt_stereo::flows::sweep::run(&opts)?;
             print!("{}", r.to_markdown());
             println!(
                 "\nwrote {}/sweep.md, sweep.json, resources.png, cpf.png in {:.0} s",
@@ -757,7 +761,7 @@ fn run(cli: Cli) -> Result<()> {
                 (Some(l), Some(r)) => Some((load_rgb(&l)?, load_rgb(&r)?, l.display().to_string())),
                 _ => None,
             };
-            let r = dwt_stereo::bench::run(&cfg, frames, threads, pair)?;
+            let r = dwt_stereo::app::bench::run(&cfg, frames, threads, pair)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {

@@ -133,6 +133,20 @@ fn bad_toml_key_and_unknown_preset() {
     assert_fails(&out, "unknown preset 'core7'");
 }
 
+/// `--help` names every preset the config knows.
+#[test]
+fn help_lists_every_preset() {
+    let out = run(&["generate", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    for p in dwt_stereo::config::PRESETS {
+        assert!(
+            help.contains(&format!(" {p},")) || help.contains(&format!(" {p}.")),
+            "--help lacks preset {p}: {help}"
+        );
+    }
+}
+
 #[test]
 fn eval_without_data_directory() {
     let out = run(&["eval", "--data", "/nonexistent/middlebury"]);
@@ -152,7 +166,7 @@ fn model_runs_on_the_bundled_pair() {
     let img = image::open(&o).unwrap().to_luma8();
     assert_eq!(img.dimensions(), (320, 240));
     // The synthetic pair's ground truth is known: most pixels must be right.
-    let gt = dwt_stereo::synthetic::default_pair().gt;
+    let gt = dwt_stereo::app::synthetic::default_pair().gt;
     let good = img
         .as_raw()
         .iter()

@@ -13,8 +13,8 @@
 mod common;
 
 use common::*;
+use dwt_stereo::app::corerun::emit_core;
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::corerun::emit_core;
 use dwt_stereo::regress;
 
 #[test]

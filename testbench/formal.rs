@@ -1,5 +1,5 @@
 //! The AXI4-Stream rules, proven with yosys-smtbmc (bounded model checking,
-//! Yices 2; see `dwt_stereo::formal`): (a) valid and payload hold until the
+//! Yices 2; see `dwt_stereo::flows::formal`): (a) valid and payload hold until the
 //! handshake on every block's output, (b) the register slice and the pacer
 //! FIFO (through its RAM) lose, duplicate and reorder no beat, (c) the frame
 //! sync never emits more than W*H beats a frame. Proofs that must fail (a
@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use dwt_stereo::formal::{proofs, slice_design, Conservation, Proof, Solver, StreamPorts};
+use dwt_stereo::flows::formal::{proofs, slice_design, Conservation, Proof, Solver, StreamPorts};
 
 /// Cycles each proof checks from reset (reset cycle included).
 const DEPTH: usize = 20;

@@ -8,8 +8,8 @@
 //! shipped cores and `best` compile in Icarus (`iverilog -g2012 -Wall`)
 //! without warnings.
 
+use dwt_stereo::app::corerun::{constraint_files, emit_core, product_files, CoreRunError};
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::corerun::{constraint_files, emit_core, product_files, CoreRunError};
 use dwt_stereo::hdl::{Design, PortDir};
 use dwt_stereo::vendor::xilinx::vc707::{self, MmcmSettings, MMCM_SPEED_2, VC707_PART};
 use dwt_stereo::vendor::Family;
@@ -345,7 +345,7 @@ fn small_core_board_wrapper_lints_and_matches_xilinx_cells() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("tiny_core");
     let cdir = tmp.path().join("constraints").join("tiny_core");
-    let d = dwt_stereo::corerun::generate_with_constraints(&cfg, &dir, Some(&cdir)).unwrap();
+    let d = dwt_stereo::app::corerun::generate_with_constraints(&cfg, &dir, Some(&cdir)).unwrap();
     check_board_files(&cfg, &d, &dir);
     for (name, text) in constraint_files(&cfg, &d).unwrap() {
         assert_eq!(std::fs::read_to_string(cdir.join(&name)).unwrap(), text);
@@ -404,7 +404,7 @@ fn unreachable_clock_is_an_error() {
         ..small_config()
     };
     let tmp = tempfile::tempdir().unwrap();
-    let e = dwt_stereo::corerun::generate(&cfg, &tmp.path().join("x")).unwrap_err();
+    let e = dwt_stereo::app::corerun::generate(&cfg, &tmp.path().join("x")).unwrap_err();
     assert!(matches!(e, CoreRunError::Board(_)), "{e}");
     let msg = e.to_string();
     assert!(msg.contains("aclk 2 MHz") && msg.contains("MMCM"), "{msg}");

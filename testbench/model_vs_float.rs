@@ -2,6 +2,7 @@
 //! inputs, with the error bound the fixed-point analysis gives
 //! (src/model/FIXED_POINT.md).
 
+use dwt_stereo::app::synthetic::{self, SplitMix};
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::float_ref::{run_float_with, FloatOptions};
 use dwt_stereo::model::boxfilter::{box_sum, Window};
@@ -10,7 +11,6 @@ use dwt_stereo::model::gifu::{gifu, q_shift, GifFormat};
 use dwt_stereo::model::grey::{grey, GREY_WEIGHTS};
 use dwt_stereo::model::guidance::guidance_stats;
 use dwt_stereo::model::{run_model, Frame};
-use dwt_stereo::synthetic::{self, SplitMix};
 
 fn random_rgb(rng: &mut SplitMix, w: usize, h: usize) -> Frame<[u8; 3]> {
     Frame::from_fn(w, h, |_, _| {

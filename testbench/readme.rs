@@ -1,4 +1,4 @@
-//! The README's figures are today's (`src/report.rs`):
+//! The README's figures are today's (`src/flows/report.rs`):
 //! - every measured table in README.md equals its rendering of `report/`,
 //!   the JSON the tools wrote (`dwt-stereo sweep`, `bench-opencv`);
 //! - every resource, cycle and routed figure in `report/` was measured on the
@@ -10,9 +10,9 @@
 //! ../shared/data/middlebury --out report`), then
 //! `cargo run --release --example readme_tables`.
 
+use dwt_stereo::app::corerun::emit_core;
 use dwt_stereo::config::CoreConfig;
-use dwt_stereo::corerun::emit_core;
-use dwt_stereo::report::{blocks, render, Reports, BLOCKS};
+use dwt_stereo::flows::report::{blocks, render, Reports, BLOCKS};
 use std::path::{Path, PathBuf};
 
 fn root() -> &'static Path {

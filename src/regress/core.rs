@@ -13,12 +13,12 @@
 
 use super::check::{ensure, same_stream};
 use super::Ctx;
+use crate::app::corerun::{core_spec, emit_core, frame_beats, simulate, CoreRun, SimOptions};
+use crate::app::eval::{Scene, SCENES};
+use crate::app::synthetic::{self, SplitMix};
 use crate::config::CoreConfig;
-use crate::corerun::{core_spec, emit_core, frame_beats, simulate, CoreRun, SimOptions};
-use crate::eval::{Scene, SCENES};
 use crate::model::{run_model, Frame, Rgb};
 use crate::sim::{build, BuildOptions, RunOptions, Simulator};
-use crate::synthetic::{self, SplitMix};
 use anyhow::{anyhow, bail, Context, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -129,7 +129,7 @@ pub fn synthetic_cases() -> Vec<Case> {
 }
 
 /// The Middlebury pairs at their ndisp (16, 20, 60, 60), uncropped.
-pub fn data_cases(dir: &Path) -> Result<Vec<Case>, crate::imageio::ImageError> {
+pub fn data_cases(dir: &Path) -> Result<Vec<Case>, crate::app::imageio::ImageError> {
     let mut v = vec![];
     for info in SCENES {
         let s = Scene::load(dir, info)?;
@@ -172,7 +172,7 @@ fn simulated_equals_model(
         bail!("{} output beats had wrong tuser/tlast", run.flag_errors);
     }
     for (f, got) in run.frames.iter().enumerate() {
-        let diffs = crate::corerun::mismatches(got, &want);
+        let diffs = crate::app::corerun::mismatches(got, &want);
         if let Some(&k) = diffs.first() {
             let n = diffs.len();
             bail!(

@@ -17,8 +17,8 @@
 use super::check::{ensure, same_stream};
 use super::core::{core_simulator, expected, pairs, right_guided_edge_aware, stream_cfg, Pair};
 use super::Ctx;
+use crate::app::corerun::{core_spec, emit_core, frame_beats};
 use crate::config::CoreConfig;
-use crate::corerun::{core_spec, emit_core, frame_beats};
 use crate::sim::{build_icarus, RunOptions};
 use anyhow::{Context, Result};
 

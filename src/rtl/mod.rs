@@ -22,6 +22,7 @@ pub mod greyring;
 pub mod guidance;
 pub mod kept;
 pub mod lane_ram;
+pub mod limits;
 pub mod lrcheck;
 pub mod median;
 pub mod mul;

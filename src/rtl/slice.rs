@@ -27,7 +27,7 @@
 //!   load enables and the data mux (one LUT per data bit).
 //! - The valid bits have a synchronous active-low reset; data registers none.
 //!
-//! The formal proofs of these rules (`crate::formal`) run on this block alone
+//! The formal proofs of these rules (`crate::flows::formal`) run on this block alone
 //! and on every slice of the core.
 
 use rust_hdl::prelude::*;

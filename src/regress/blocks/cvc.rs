@@ -9,6 +9,7 @@ use anyhow::{bail, Result};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+use crate::app::synthetic;
 use crate::config::CoreConfig;
 use crate::hdl::{emit, Design};
 use crate::model::cost::{cost_slice, CostParams, ViewSamples};
@@ -20,7 +21,6 @@ use crate::regress::Ctx;
 use crate::rtl::pixel::pack;
 use crate::rtl::{cost_vector_bits, Cvc, GreyGradSample};
 use crate::sim::{build, Channel, Reset, RunOptions, Simulator, StreamSpec};
-use crate::synthetic;
 
 cases! {
     dmax4_w3 => "cvc: dmax 4, W=3 (narrower than dmax), streaming and stalls",

@@ -8,6 +8,7 @@ use anyhow::Result;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+use crate::app::synthetic;
 use crate::hdl::{emit, Design};
 use crate::model::dwt::dwt_vertical;
 use crate::model::frame::{Frame, Rgb};
@@ -17,7 +18,6 @@ use crate::regress::Ctx;
 use crate::rtl::pixel::pack;
 use crate::rtl::{GreyGrad, GreyGradSample};
 use crate::sim::{build, RunOptions, SimRun, Simulator};
-use crate::synthetic;
 
 cases! {
     wide_37 => "grey+grad: W=37, random + extreme + real, streaming, stalls, sparse input",

@@ -13,6 +13,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rust_hdl::prelude::*;
 
+use crate::app::synthetic;
 use crate::config::CoreConfig;
 use crate::hdl::{emit, Design};
 use crate::model::frame::Frame;
@@ -23,7 +24,6 @@ use crate::regress::Ctx;
 use crate::rtl::disparity::pack_pair;
 use crate::rtl::LrCheckFill;
 use crate::sim::{build, RunOptions, SimRun, Simulator};
-use crate::synthetic;
 
 cases! {
     odd_64x33 => "lrcheck: 64x33 (odd height), random + extreme + real, streaming and stalls",

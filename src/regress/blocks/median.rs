@@ -11,6 +11,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rust_hdl::prelude::*;
 
+use crate::app::synthetic;
 use crate::config::CoreConfig;
 use crate::hdl::{emit, Design};
 use crate::model::frame::Frame;
@@ -20,7 +21,6 @@ use crate::regress::check::{block_spec, ensure, same_stream, settle, stalls};
 use crate::regress::Ctx;
 use crate::rtl::Median3;
 use crate::sim::{build, RunOptions, SimRun, Simulator};
-use crate::synthetic;
 
 cases! {
     odd_64x33 => "median: 64x33 (odd height), random + extreme + real, streaming and stalls",

@@ -12,6 +12,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rust_hdl::prelude::*;
 
+use crate::app::synthetic;
 use crate::config::{CoreConfig, UpsampleMode};
 use crate::hdl::{emit, Design};
 use crate::model::dwt::dwt_vertical;
@@ -25,7 +26,6 @@ use crate::rtl::disparity::{pack_pair, unpack_pair};
 use crate::rtl::upsample::pack_edge_aware;
 use crate::rtl::{UpsampleAverage, UpsampleEdgeAware};
 use crate::sim::{build, RunOptions, SimRun, Simulator};
-use crate::synthetic;
 
 use UpsampleMode::{Average, EdgeAware};
 

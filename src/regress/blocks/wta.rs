@@ -13,6 +13,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rust_hdl::prelude::*;
 
+use crate::app::synthetic;
 use crate::config::CoreConfig;
 use crate::hdl::{emit, Design};
 use crate::model::cost::{cost_slice, CostParams, ViewSamples};
@@ -24,7 +25,6 @@ use crate::regress::check::{block_spec, ensure, same_stream, settle, stalls};
 use crate::regress::Ctx;
 use crate::rtl::{q_vector_bits, WinnerTakeAll};
 use crate::sim::{build, RunOptions, Simulator};
-use crate::synthetic;
 
 cases! {
     dmax4_w4 => "wta: dmax 4, W=4, streaming, stalls, sparse, random init",

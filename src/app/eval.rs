@@ -1,7 +1,7 @@
 //! The Middlebury v2 scorecard (paper Table II): bad pixels |d - gt| > 1 over
 //! the nonocc / all / disc masks (mask value 255), gt = stored value / scale.
 
-use crate::imageio::{load_grey, load_rgb, ImageError};
+use crate::app::imageio::{load_grey, load_rgb, ImageError};
 use crate::model::{Frame, Rgb};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

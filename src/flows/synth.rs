@@ -23,8 +23,8 @@
 //! path of N levels needs about N x 0.5..1 ns, so it hints whether the
 //! configured clock is plausible before Vivado is run.
 
+use crate::app::corerun::{emit_core, CoreRunError};
 use crate::config::CoreConfig;
-use crate::corerun::{emit_core, CoreRunError};
 use crate::hdl::Design;
 use crate::sim::{find_tool, SimError};
 use serde::{Deserialize, Serialize};

@@ -30,6 +30,15 @@ pub enum CoreRunError {
     Write(#[from] crate::atomic::WriteError),
 }
 
+impl From<crate::vendor::ProductError> for CoreRunError {
+    fn from(e: crate::vendor::ProductError) -> Self {
+        match e {
+            crate::vendor::ProductError::Vendor(e) => CoreRunError::Vendor(e),
+            crate::vendor::ProductError::Board(e) => CoreRunError::Board(e),
+        }
+    }
+}
+
 /// The header every emitted file carries: generator and the whole config.
 pub fn header(cfg: &CoreConfig) -> String {
     format!(
@@ -71,7 +80,13 @@ pub fn product_files(cfg: &CoreConfig, d: &Design) -> Result<Vec<(String, String
         .iter()
         .map(|m| Design::file_name(&m.name))
         .collect();
-    crate::vendor::product_files(cfg, d.top(), &files, d.ports(), &header(cfg))
+    Ok(crate::vendor::product_files(
+        cfg,
+        d.top(),
+        &files,
+        d.ports(),
+        &header(cfg),
+    )?)
 }
 
 /// The constraint files of a core, as `constraints/<name>/` holds them (and
@@ -80,7 +95,7 @@ pub fn constraint_files(
     cfg: &CoreConfig,
     d: &Design,
 ) -> Result<Vec<(String, String)>, CoreRunError> {
-    crate::vendor::constraint_files(cfg, d.top())
+    Ok(crate::vendor::constraint_files(cfg, d.top())?)
 }
 
 /// `generate`: the core's Verilog, XDC, build.tcl, .core, config and VC707

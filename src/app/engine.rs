@@ -10,7 +10,7 @@ pub enum EngineError {
     #[error(transparent)]
     Config(#[from] ConfigError),
     #[error(transparent)]
-    Rtl(#[from] crate::corerun::CoreRunError),
+    Rtl(#[from] crate::app::corerun::CoreRunError),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,9 +56,9 @@ impl Engine {
             Engine::Model => Ok(run_model(cfg, left, right)?.disparity.map(|v| v as f32)),
             Engine::Float => Ok(crate::float_ref::run_float(cfg, left, right)?.disparity),
             Engine::Rtl => {
-                let run = crate::corerun::simulate(cfg, left, right, &Default::default())?;
+                let run = crate::app::corerun::simulate(cfg, left, right, &Default::default())?;
                 if run.flag_errors > 0 {
-                    return Err(EngineError::Rtl(crate::corerun::CoreRunError::Input(
+                    return Err(EngineError::Rtl(crate::app::corerun::CoreRunError::Input(
                         format!("{} output beats had wrong tuser/tlast", run.flag_errors),
                     )));
                 }

@@ -4,12 +4,12 @@
 //! row gives the median and the mean of the timed frames (the machine is
 //! noisy; the median is the figure to quote).
 
+use crate::app::synthetic;
 use crate::config::CoreConfig;
 use crate::model::frame::{Frame, Rgb};
 use crate::model::pipeline::config_for_pair;
 use crate::model::run_model;
 use crate::model::volume::simd_level;
-use crate::synthetic;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::fmt;

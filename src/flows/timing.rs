@@ -21,9 +21,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::flows::synth::{instance_tree, short_hash, yosys_exe, yosys_version, SynthError};
 use crate::hdl::Design;
 use crate::sim::SimError;
-use crate::synth::{instance_tree, short_hash, yosys_exe, yosys_version, SynthError};
 
 /// The critical path of one block.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

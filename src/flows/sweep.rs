@@ -13,13 +13,13 @@
 //! cores' CPF at the extra sizes are computed from it plus their measured
 //! offset at the main size (marked "computed").
 
+use crate::app::corerun::{mismatches, simulate, CoreRunError, SimOptions};
+use crate::app::engine::Engine;
+use crate::app::eval::{score, Scene, SceneScore, SCENES};
+use crate::app::plot::{grid, Chart, Series, PALETTE};
 use crate::config::CoreConfig;
-use crate::corerun::{mismatches, simulate, CoreRunError, SimOptions};
-use crate::engine::Engine;
-use crate::eval::{score, Scene, SceneScore, SCENES};
+use crate::flows::synth::{synth, Resources, SynthError, SynthOptions, SynthReport};
 use crate::model::run_model;
-use crate::plot::{grid, Chart, Series, PALETTE};
-use crate::synth::{synth, Resources, SynthError, SynthOptions, SynthReport};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -54,7 +54,7 @@ pub enum SweepError {
     #[error(transparent)]
     Config(#[from] crate::config::ConfigError),
     #[error(transparent)]
-    Image(#[from] crate::imageio::ImageError),
+    Image(#[from] crate::app::imageio::ImageError),
     #[error(transparent)]
     Write(#[from] crate::atomic::WriteError),
 }
@@ -345,7 +345,7 @@ fn core_config(base: &CoreConfig, dmax: usize, w: usize, h: usize) -> CoreConfig
 /// checks every pixel of every frame against the model.
 fn measure(cfg: &CoreConfig, cache: &Option<PathBuf>) -> Result<CpfPoint, SweepError> {
     let (w, h) = (cfg.width, cfg.height);
-    let pair = crate::synthetic::generate(w, h, 3)?;
+    let pair = crate::app::synthetic::generate(w, h, 3)?;
     let sim_err = |source| SweepError::Sim {
         core: cfg.name.clone(),
         w,
@@ -355,7 +355,7 @@ fn measure(cfg: &CoreConfig, cache: &Option<PathBuf>) -> Result<CpfPoint, SweepE
     let want = run_model(cfg, &pair.left, &pair.right)
         .map_err(|e| sim_err(CoreRunError::Input(e.to_string())))?
         .disparity;
-    let run = |frames: usize| -> Result<crate::corerun::CoreRun, SweepError> {
+    let run = |frames: usize| -> Result<crate::app::corerun::CoreRun, SweepError> {
         let opts = SimOptions {
             cache_dir: cache.clone(),
             frames,

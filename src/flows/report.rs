@@ -14,7 +14,7 @@
 //! cannot silently go stale: change the RTL, rerun the sweep, and
 //! `cargo run --release --example readme_tables` writes the new tables in.
 
-use crate::sweep::{paper, Accuracy, CoreRow, SweepReport};
+use crate::flows::sweep::{paper, Accuracy, CoreRow, SweepReport};
 use crate::vendor::lattice::route::RouteReport;
 use std::fmt::Write as _;
 use std::path::Path;

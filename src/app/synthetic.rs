@@ -3,7 +3,7 @@
 //! bare clone. A textured background plane and fronto-parallel textured
 //! rectangles at larger integer disparities; occlusions are exact.
 
-use crate::imageio::{save_grey, save_rgb, ImageError};
+use crate::app::imageio::{save_grey, save_rgb, ImageError};
 use crate::model::{Frame, Rgb};
 use std::path::Path;
 
