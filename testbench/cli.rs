@@ -139,12 +139,18 @@ fn help_lists_every_preset() {
     let out = run(&["generate", "--help"]);
     assert!(out.status.success());
     let help = String::from_utf8_lossy(&out.stdout);
-    for p in dwt_stereo::config::PRESETS {
-        assert!(
-            help.contains(&format!(" {p},")) || help.contains(&format!(" {p}.")),
-            "--help lacks preset {p}: {help}"
-        );
-    }
+    let line = help
+        .lines()
+        .find(|l| l.contains("--preset"))
+        .expect("--help has --preset");
+    let listed: Vec<&str> = line
+        .split("preset:")
+        .nth(1)
+        .expect("--preset's help lists the presets")
+        .split(|c: char| c == ',' || c == '.' || c.is_whitespace())
+        .filter(|w| !w.is_empty())
+        .collect();
+    assert_eq!(listed, dwt_stereo::config::PRESETS, "{line}");
 }
 
 #[test]
