@@ -501,7 +501,39 @@ pub struct CostVolumeFilter {
     _odd: usize,
 }
 
+/// One row-buffer memory of the filter as built: the words its banks
+/// allocate, each disparity lane's width, and the width shared by all lanes
+/// (the guidance lane, or the centre greys).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RowStore {
+    pub name: &'static str,
+    pub words: usize,
+    pub lane_bits: Vec<usize>,
+    pub shared_bits: usize,
+}
+
 impl CostVolumeFilter {
+    /// Every row buffer of the filter, read from the memories it builds
+    /// (the `2 ry` a, bs memories as one store of `2 ry` times the words).
+    pub fn row_stores(&self) -> Vec<RowStore> {
+        let l = self.col.len();
+        let store = |name, (words, widths): (usize, &[usize]), lanes: usize| RowStore {
+            name,
+            words,
+            lane_bits: widths[..lanes].to_vec(),
+            shared_bits: widths[lanes..].iter().sum(),
+        };
+        let mut ab = store("a, bs rows", self.col2_ram[0].shape(), l);
+        ab.words *= self.col2_ram.len();
+        vec![
+            store("p history", self.history.shape(), l),
+            store("first-pass column sums", self.colsums.shape(), l),
+            store("first-pass centre greys", self.centre1.shape(), 0),
+            ab,
+            store("second-pass centre greys", self.centre2.shape(), 0),
+        ]
+    }
+
     /// The filter of the core `cfg` describes: its half-height volume, window,
     /// formats and [`volume_shape`].
     pub fn from_config(cfg: &crate::config::CoreConfig) -> Result<Self, GifParamError> {

@@ -407,6 +407,11 @@ impl PackedRam {
             banks: self._banks.clone(),
         }
     }
+
+    /// Words its banks allocate and each lane's width: the bits it holds.
+    pub fn shape(&self) -> (usize, &[usize]) {
+        (self._banks.iter().sum(), &self._layout_widths)
+    }
 }
 
 impl Logic for PackedRam {
@@ -524,6 +529,11 @@ impl PackedTdpRam {
             _a_latch: vec![0; widths.len()],
             _b_latch: vec![0; widths.len()],
         }
+    }
+
+    /// Words its banks allocate and each lane's width: the bits it holds.
+    pub fn shape(&self) -> (usize, &[usize]) {
+        (self._banks.iter().sum(), &self._layout_widths)
     }
 }
 

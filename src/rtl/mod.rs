@@ -29,6 +29,7 @@ pub mod mul;
 pub mod pack;
 pub mod pixel;
 pub mod prefix_window;
+pub mod ram_budget;
 pub mod recip_rom;
 pub mod reg;
 pub mod skew;
