@@ -66,6 +66,7 @@ fn main() -> anyhow::Result<()> {
             };
             let o = FloatOptions {
                 integer_front_end: true,
+                ..FloatOptions::default()
             };
             run_float_with(&c, &s.left, &s.right, o).map(|o| o.disparity)
         })

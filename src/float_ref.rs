@@ -16,6 +16,41 @@ pub struct FloatOptions {
     /// Take the DWT, grey, gradient and cost from the integer model, so that
     /// only the guided filter and later stages are real-valued.
     pub integer_front_end: bool,
+    /// A census term added to the matching cost (float front end only): a
+    /// prototype measured here before the model and the RTL take it.
+    pub census: Option<CensusTerm>,
+}
+
+/// `weight * min(hamming, trunc)` added to each cost: the Hamming distance
+/// of the two positions' census strings over a `(2 rx + 1) x (2 ry + 1)`
+/// window of the grey (bit = neighbour darker than the centre, borders
+/// clamped). Robust to gain and offset differences between the views, which
+/// colour differences are not.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CensusTerm {
+    pub rx: usize,
+    pub ry: usize,
+    pub weight: f64,
+    pub trunc: u32,
+}
+
+/// The census string of every position of `g` (at most 63 neighbours).
+fn census_f(g: &Frame<f64>, rx: usize, ry: usize) -> Frame<u64> {
+    assert!((2 * rx + 1) * (2 * ry + 1) <= 64, "census window over 63 bits");
+    Frame::from_fn(g.w, g.h, |x, y| {
+        let c = g.get(x, y);
+        let mut bits = 0u64;
+        for dy in -(ry as isize)..=ry as isize {
+            for dx in -(rx as isize)..=rx as isize {
+                if dx == 0 && dy == 0 {
+                    continue;
+                }
+                let v = g.get_clamped(x as isize + dx, y as isize + dy);
+                bits = (bits << 1) | u64::from(v < c);
+            }
+        }
+        bits
+    })
 }
 
 pub struct FloatOutput {
@@ -162,6 +197,9 @@ pub fn run_float_with(
         None
     };
     let params = CostParams::from_config(&cfg);
+    let census = opts
+        .census
+        .map(|c| (c, census_f(&l.grey, c.rx, c.ry), census_f(&r.grey, c.rx, c.ry)));
     let slice = |d: usize, right_ref: bool| -> (Vec<f64>, Vec<f64>) {
         let (refv, oth) = if right_ref { (&r, &l) } else { (&l, &r) };
         if let Some((li, ri, lgx, rgx, lg, rg)) = &int_views {
@@ -181,15 +219,23 @@ pub fn run_float_with(
         let p = Frame::from_fn(w, h, |x, y| {
             let xm = if right_ref { x + d } else { x.wrapping_sub(d) };
             if xm >= w {
-                return cmax;
+                return cmax + census.as_ref().map_or(0.0, |(c, _, _)| c.weight * c.trunc as f64);
             }
-            cost_f(
+            let base = cost_f(
                 &cfg,
                 refv.rgb.get(x, y),
                 oth.rgb.get(xm, y),
                 refv.grad.get(x, y),
                 oth.grad.get(xm, y),
-            )
+            );
+            match &census {
+                Some((c, cl, cr)) => {
+                    let (a, b) = if right_ref { (cr, cl) } else { (cl, cr) };
+                    let ham = (a.get(x, y) ^ b.get(xm, y)).count_ones().min(c.trunc);
+                    base + c.weight * ham as f64
+                }
+                None => base,
+            }
         });
         (p.data, refv.grey.data.clone())
     };

@@ -127,6 +127,7 @@ fn model_and_float_agree_on_the_synthetic_pair() {
     let m = run_model(&cfg, &pair.left, &pair.right).unwrap().disparity;
     let opts = FloatOptions {
         integer_front_end: true,
+        ..FloatOptions::default()
     };
     let f = run_float_with(&cfg, &pair.left, &pair.right, opts)
         .unwrap()
