@@ -6,7 +6,9 @@
 //!
 //! `cargo run --release --example accuracy_study -- ../shared/data [preset]`
 //! (default `best`). `CENSUS="rx,ry,weight,trunc;..."` lists the census
-//! settings to try beside the preset as it is.
+//! settings to try beside the preset as it is; `COLOUR=1` guides the filter
+//! by the reference view's colour instead of its grey; `EPS=N` replaces
+//! the preset's eps.
 
 use anyhow::{anyhow, Context, Result};
 use dwt_stereo::app::eval::{score, Scene, Scorecard, SCENES};
@@ -75,7 +77,12 @@ fn main() -> Result<()> {
         .ok_or_else(|| anyhow!("usage: accuracy_study DATA_DIR [preset]"))?;
     let data = Path::new(&data);
     let preset = std::env::args().nth(2).unwrap_or_else(|| "best".into());
-    let base = CoreConfig::preset(&preset)?;
+    let mut base = CoreConfig::preset(&preset)?;
+    if let Ok(e) = std::env::var("EPS") {
+        base.eps = e
+            .parse()
+            .map_err(|_| anyhow!("EPS `{e}`: want an integer"))?;
+    }
     let scenes: Vec<Scene> = SCENES
         .iter()
         .map(|&i| Scene::load(&data.join("middlebury"), i))
@@ -85,6 +92,7 @@ fn main() -> Result<()> {
         .map(|seed| generate(320, 240, seed))
         .collect::<Result<_, _>>()?;
 
+    let colour = std::env::var("COLOUR").is_ok_and(|v| v == "1");
     let mut settings: Vec<Option<CensusTerm>> = vec![None];
     if let Ok(grid) = std::env::var("CENSUS") {
         for t in grid.split(';').filter(|t| !t.trim().is_empty()) {
@@ -103,12 +111,14 @@ fn main() -> Result<()> {
     }
 
     println!(
-        "| `{preset}`, float reference | Middlebury average of 12 | generated pairs, > 1 px (%) | KITTI 000046, > 3 px (%) | KITTI, > 1 px (%) |"
+        "| `{preset}` (eps {}), float reference | Middlebury average of 12 | generated pairs, > 1 px (%) | KITTI 000046, > 3 px (%) | KITTI, > 1 px (%) |",
+        base.eps
     );
     println!("|---|---|---|---|---|");
     for census in settings {
         let opts = FloatOptions {
             census,
+            colour_guidance: colour,
             ..FloatOptions::default()
         };
         let mut rows = Vec::new();
@@ -146,10 +156,11 @@ fn main() -> Result<()> {
             ..base.with_size(kitti.left.w, kitti.left.h)
         };
         let d = run_float_with(&c, &kitti.left, &kitti.right, opts)?.disparity;
+        let guide = if colour { ", colour guide" } else { "" };
         let name = match census {
-            None => "as configured".to_string(),
+            None => format!("as configured{guide}"),
             Some(c) => format!(
-                "+ census {}x{}, weight {}, truncated at {}",
+                "+ census {}x{}, weight {}, truncated at {}{guide}",
                 2 * c.rx + 1,
                 2 * c.ry + 1,
                 c.weight,

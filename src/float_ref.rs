@@ -19,6 +19,10 @@ pub struct FloatOptions {
     /// A census term added to the matching cost (float front end only): a
     /// prototype measured here before the model and the RTL take it.
     pub census: Option<CensusTerm>,
+    /// Guide the filter by the reference view's colour (three channels, a
+    /// 3x3 inverse per pixel, He et al.'s colour guided filter) instead of
+    /// its grey: a prototype, float front end only.
+    pub colour_guidance: bool,
 }
 
 /// `weight * min(hamming, trunc)` added to each cost: the Hamming distance
@@ -36,7 +40,10 @@ pub struct CensusTerm {
 
 /// The census string of every position of `g` (at most 63 neighbours).
 fn census_f(g: &Frame<f64>, rx: usize, ry: usize) -> Frame<u64> {
-    assert!((2 * rx + 1) * (2 * ry + 1) <= 64, "census window over 63 bits");
+    assert!(
+        (2 * rx + 1) * (2 * ry + 1) <= 64,
+        "census window over 63 bits"
+    );
     Frame::from_fn(g.w, g.h, |x, y| {
         let c = g.get(x, y);
         let mut bits = 0u64;
@@ -131,6 +138,62 @@ fn gif_f(i: &[f64], p: &[f64], w: usize, h: usize, win: Window, eps: f64) -> Vec
     (0..w * h).map(|k| ma[k] * i[k] + mb[k]).collect()
 }
 
+/// Real-valued Algorithm 1 with a colour guide: `a` is a 3-vector,
+/// `(Sigma + eps U)^-1 cov(I, p)`, per pixel.
+fn gif_colour_f(i: &[FRgb], p: &[f64], w: usize, h: usize, win: Window, eps: f64) -> Vec<f64> {
+    let n = win.area() as f64;
+    let ch = |c: usize| -> Vec<f64> { i.iter().map(|v| v[c]).collect() };
+    let ic: Vec<Vec<f64>> = (0..3).map(ch).collect();
+    let mi: Vec<Vec<f64>> = ic.iter().map(|v| mean_f(v, w, h, win, n)).collect();
+    let mp = mean_f(p, w, h, win, n);
+    let mip: Vec<Vec<f64>> = ic
+        .iter()
+        .map(|v| {
+            let prod: Vec<f64> = v.iter().zip(p).map(|(a, b)| a * b).collect();
+            mean_f(&prod, w, h, win, n)
+        })
+        .collect();
+    let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+    let mii: Vec<Vec<f64>> = pairs
+        .iter()
+        .map(|&(a, b)| {
+            let prod: Vec<f64> = ic[a].iter().zip(&ic[b]).map(|(x, y)| x * y).collect();
+            mean_f(&prod, w, h, win, n)
+        })
+        .collect();
+    let mut av = vec![[0.0f64; 3]; w * h];
+    let mut b = vec![0.0; w * h];
+    for k in 0..w * h {
+        let s = |j: usize| {
+            let (a, c) = pairs[j];
+            mii[j][k] - mi[a][k] * mi[c][k]
+        };
+        let (rr, rg, rb, gg, gb, bb) = (s(0) + eps, s(1), s(2), s(3) + eps, s(4), s(5) + eps);
+        // The inverse of the symmetric [[rr rg rb] [rg gg gb] [rb gb bb]].
+        let (c00, c01, c02) = (gg * bb - gb * gb, rb * gb - rg * bb, rg * gb - rb * gg);
+        let (c11, c12, c22) = (rr * bb - rb * rb, rg * rb - rr * gb, rr * gg - rg * rg);
+        let det = rr * c00 + rg * c01 + rb * c02;
+        let cov: Vec<f64> = (0..3).map(|c| mip[c][k] - mi[c][k] * mp[k]).collect();
+        let a = [
+            (c00 * cov[0] + c01 * cov[1] + c02 * cov[2]) / det,
+            (c01 * cov[0] + c11 * cov[1] + c12 * cov[2]) / det,
+            (c02 * cov[0] + c12 * cov[1] + c22 * cov[2]) / det,
+        ];
+        b[k] = mp[k] - (a[0] * mi[0][k] + a[1] * mi[1][k] + a[2] * mi[2][k]);
+        av[k] = a;
+    }
+    let ma: Vec<Vec<f64>> = (0..3)
+        .map(|c| {
+            let v: Vec<f64> = av.iter().map(|a| a[c]).collect();
+            mean_f(&v, w, h, win, n)
+        })
+        .collect();
+    let mb = mean_f(&b, w, h, win, n);
+    (0..w * h)
+        .map(|k| ma[0][k] * i[k][0] + ma[1][k] * i[k][1] + ma[2][k] * i[k][2] + mb[k])
+        .collect()
+}
+
 fn cost_f(cfg: &CoreConfig, l: FRgb, r: FRgb, gl: f64, gr: f64) -> f64 {
     let m = (l[0] - r[0]).abs() + (l[1] - r[1]).abs() + (l[2] - r[2]).abs();
     let g = (gl - gr).abs();
@@ -197,9 +260,13 @@ pub fn run_float_with(
         None
     };
     let params = CostParams::from_config(&cfg);
-    let census = opts
-        .census
-        .map(|c| (c, census_f(&l.grey, c.rx, c.ry), census_f(&r.grey, c.rx, c.ry)));
+    let census = opts.census.map(|c| {
+        (
+            c,
+            census_f(&l.grey, c.rx, c.ry),
+            census_f(&r.grey, c.rx, c.ry),
+        )
+    });
     let slice = |d: usize, right_ref: bool| -> (Vec<f64>, Vec<f64>) {
         let (refv, oth) = if right_ref { (&r, &l) } else { (&l, &r) };
         if let Some((li, ri, lgx, rgx, lg, rg)) = &int_views {
@@ -219,7 +286,10 @@ pub fn run_float_with(
         let p = Frame::from_fn(w, h, |x, y| {
             let xm = if right_ref { x + d } else { x.wrapping_sub(d) };
             if xm >= w {
-                return cmax + census.as_ref().map_or(0.0, |(c, _, _)| c.weight * c.trunc as f64);
+                return cmax
+                    + census
+                        .as_ref()
+                        .map_or(0.0, |(c, _, _)| c.weight * c.trunc as f64);
             }
             let base = cost_f(
                 &cfg,
@@ -245,6 +315,10 @@ pub fn run_float_with(
             .into_par_iter()
             .map(|d| {
                 let (p, g) = slice(d, right_ref);
+                if opts.colour_guidance {
+                    let guide = if right_ref { &r.rgb } else { &l.rgb };
+                    return gif_colour_f(&guide.data, &p, w, h, cfg.window(), eps);
+                }
                 gif_f(&g, &p, w, h, cfg.window(), eps)
             })
             .collect()
