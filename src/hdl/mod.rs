@@ -2,7 +2,7 @@
 //!
 //! rust-hdl's own `generate_verilog` prints one module per instance, with `$`
 //! in names, unsized literals, unparenthesised operators and invalid
-//! part-selects (see docs in `/work/shared/notes`). This backend walks the same
+//! part-selects (see `../shared/notes/rust-hdl-0.46.md`). This backend walks the same
 //! public AST (`rust_hdl::core::ast`, via the `Probe` trait) and prints:
 //! - one module per structurally distinct block (identical sub-blocks share one
 //!   definition, found by rendering deepest first and comparing text with

@@ -1,0 +1,79 @@
+//! Forwarding of lane-by-lane copies into sub-block input buses (a text pass).
+
+use super::*;
+
+/// Finds the sub-block input buses whose every lane the kernel assigns once,
+/// unconditionally, from one input or sub-block output of the same width
+/// (`col2_ram_wd[k][l] = col2_write[l]`, the transposed
+/// `col2_rows[l][k] = col2_ram_rd[k][l]`): the sub-blocks connect to those
+/// bits (slices, or a concatenation of them) and the copies go. Runs on the
+/// lowered lines before loops roll, where each lane's copy is one line.
+/// Verilator copies a bus into slices of another every cycle: at core-64
+/// these copies were 5.6 % of the simulation's instructions.
+pub(super) fn forward_copied_lanes(
+    ctx: &mut Ctx,
+    always: &mut Lines,
+    registers: &BTreeSet<usize>,
+    loops: &dyn Fn(&Ctx) -> usize,
+) {
+    // Values no statement of the kernel writes, by the text that reads them.
+    let mut stable: BTreeMap<String, usize> = BTreeMap::new();
+    for (j, sym) in ctx.syms.iter().enumerate() {
+        let packed = sym.lane.is_none_or(|(b, _)| !ctx.buses[b].array);
+        if matches!(sym.kind, SymKind::Input | SymKind::ChildOut) && packed && sym.value.is_none() {
+            stable.insert(ctx.sym_ex(j).text, j);
+        }
+    }
+    // `x = y;` at the kernel's top level (unconditional), by target.
+    let mut copies: BTreeMap<&str, (usize, &str)> = BTreeMap::new();
+    for (k, (lvl, line)) in always.v.iter().enumerate() {
+        if *lvl != KERNEL_TOP {
+            continue;
+        }
+        if let Some((x, y)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) {
+            copies.insert(x, (k, y));
+        }
+    }
+    let mut forwarded = vec![];
+    for (b, bus) in ctx.buses.iter().enumerate() {
+        if bus.array || bus.source.is_some() {
+            continue;
+        }
+        let mut srcs = vec![];
+        for &i in &bus.members {
+            let sym = &ctx.syms[i];
+            if sym.kind != SymKind::ChildIn || registers.contains(&i) || ctx.writes[i] != 1 {
+                break;
+            }
+            let Some(&(k, y)) = copies.get(sym.vname.as_str()) else {
+                break;
+            };
+            match stable.get(y) {
+                Some(&j) if ctx.syms[j].width == sym.width => srcs.push((i, j, k)),
+                _ => break,
+            }
+        }
+        if srcs.len() == bus.members.len() {
+            forwarded.push((b, srcs));
+        }
+    }
+    // A forwarding that would break a generate loop into instances (a chain
+    // whose first element reads the input) is not taken.
+    let mut gone = BTreeSet::new();
+    let before = loops(ctx);
+    for (b, srcs) in forwarded {
+        for &(i, j, _) in &srcs {
+            ctx.syms[i].src = Some(j);
+        }
+        ctx.buses[b].source = Some(BusSource::Lanes);
+        if loops(ctx) < before {
+            for &(i, _, _) in &srcs {
+                ctx.syms[i].src = None;
+            }
+            ctx.buses[b].source = None;
+        } else {
+            gone.extend(srcs.iter().map(|&(_, _, k)| k));
+        }
+    }
+    remove_lines(always, &gone);
+}
