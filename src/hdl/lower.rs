@@ -26,9 +26,11 @@ use rust_hdl::core::atom::AtomKind;
 
 use super::collect::RawNode;
 use super::error::HdlError;
+use super::ir::Stmt;
 use super::lanes;
 use super::literal::{self, fits, fmt, wrap};
 use super::names::NameSet;
+use super::print;
 use super::{PortDir, PORT_PLACEHOLDER_END, PORT_PLACEHOLDER_START};
 
 mod buses;
@@ -257,7 +259,9 @@ struct Ctx {
     by_raw: BTreeMap<String, usize>,
     names: NameSet,
     loops: Vec<(String, i64)>,
-    pre: Vec<String>,
+    /// Temporaries the expression being lowered needs, assigned before
+    /// its statement.
+    pre: Vec<Stmt>,
     read: Vec<Vec<bool>>,
     written: Vec<bool>,
     /// Assignments to each symbol (a copy forwards only a lane written once).
@@ -467,10 +471,10 @@ pub(crate) fn build(
     );
 
     // The kernel.
-    let mut always = Lines::at(KERNEL_TOP);
+    let mut kernel: Vec<Stmt> = vec![];
     let custom = match &node.code {
         Verilog::Combinatorial(code) => {
-            ctx.block(code, &mut always)?;
+            ctx.block(code, &mut kernel)?;
             None
         }
         Verilog::Custom(c) => Some(c.clone()),
@@ -488,17 +492,20 @@ pub(crate) fn build(
         },
         None => (None, None),
     };
+    let mut always = Lines::at(KERNEL_TOP);
     let mut loop_vars: Vec<String> = vec![];
     if custom.is_none() {
-        connect_clocks_directly(&ctx, node, &mut always, &mut stubs);
+        connect_clocks_directly(&ctx, node, &mut kernel, &mut stubs);
         let loops = |ctx: &Ctx| {
             instance_loops(ctx, nodes, node, rep, &stubs, &in_place)
                 .iter()
                 .filter(|g| matches!(g, Some(Looped::First { .. })))
                 .count()
         };
-        forward_copied_lanes(&mut ctx, &mut always, &registers, &loops);
-        forward_copied_inputs(&mut ctx, &mut always, &registers);
+        forward_copied_lanes(&mut ctx, &mut kernel, &registers, &loops);
+        forward_copied_inputs(&mut ctx, &mut kernel, &registers);
+        // The passes below still read printed lines.
+        always.v = print::lines(&kernel, KERNEL_TOP);
         let mut by_index: BTreeMap<String, String> = BTreeMap::new();
         let widths: BTreeMap<String, usize> = ctx
             .buses

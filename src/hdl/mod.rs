@@ -23,11 +23,13 @@
 
 mod collect;
 mod error;
+mod ir;
 mod lanes;
 mod literal;
 mod lower;
 mod names;
 mod params;
+mod print;
 
 use std::collections::BTreeMap;
 use std::fs;

@@ -1,6 +1,12 @@
-//! Child clocks connected to the module clock itself (a text pass).
+//! Child clocks connected to the module clock itself.
+//!
+//! Rewrites: a top-level `x_clock = clock;` whose target occurs nowhere else
+//! in the kernel goes, and the child's port connects to `clock`.
+//! Behaviour: the statement runs unconditionally and nothing else writes or
+//! reads `x_clock`, so the port saw `clock` at every instant already.
 
 use super::*;
+use crate::hdl::ir::{self, Stmt};
 
 /// A child's clock that the kernel only copies from the module's clock
 /// (`x_clock = clock;`, rust-hdl's `x.clock.next = clock.val()`) is connected
@@ -9,7 +15,7 @@ use super::*;
 pub(super) fn connect_clocks_directly(
     ctx: &Ctx,
     node: &RawNode,
-    always: &mut Lines,
+    kernel: &mut Vec<Stmt>,
     stubs: &mut [Vec<(String, Vec<usize>)>],
 ) {
     let clocks: Vec<usize> = node
@@ -20,20 +26,26 @@ pub(super) fn connect_clocks_directly(
         .filter(|&i| ctx.syms[i].kind == SymKind::Input && ctx.syms[i].width == 1)
         .collect();
     for clock in clocks {
-        connect_clock(ctx, clock, always, stubs);
+        connect_clock(ctx, clock, kernel, stubs);
     }
 }
 
 pub(super) fn connect_clock(
     ctx: &Ctx,
     clock: usize,
-    always: &mut Lines,
+    kernel: &mut Vec<Stmt>,
     stubs: &mut [Vec<(String, Vec<usize>)>],
 ) {
     let src = ctx.syms[clock].vname.clone();
     // How often each identifier occurs in the kernel: a copy qualifies only
     // if its target occurs nowhere else.
-    let count = word_counts(always);
+    let count = ir::word_counts(kernel);
+    // Top-level copies of the clock, by target.
+    let copies: BTreeMap<usize, usize> = ir::top_assigns(kernel)
+        .into_iter()
+        .filter(|(_, t, v)| t.whole && v.text == src)
+        .map(|(n, t, _)| (t.sym, n))
+        .collect();
     let mut direct = BTreeSet::new();
     for conns in stubs.iter() {
         for (_, v) in conns {
@@ -44,12 +56,7 @@ pub(super) fn connect_clock(
             if sym.kind != SymKind::ChildIn || sym.width != 1 || sym.signed || sym.lane.is_some() {
                 continue;
             }
-            let copy = format!("{} = {src};", sym.vname);
-            let at_top = always
-                .v
-                .iter()
-                .any(|(lvl, l)| *lvl == KERNEL_TOP && *l == copy);
-            if at_top && count.get(sym.vname.as_str()) == Some(&1) {
+            if copies.contains_key(&i) && count.get(sym.vname.as_str()) == Some(&1) {
                 direct.insert(i);
             }
         }
@@ -57,13 +64,11 @@ pub(super) fn connect_clock(
     if direct.is_empty() {
         return;
     }
-    let copies: BTreeSet<String> = direct
+    let gone: BTreeSet<usize> = direct
         .iter()
-        .map(|&i| format!("{} = {src};", ctx.syms[i].vname))
+        .filter_map(|i| copies.get(i).copied())
         .collect();
-    always
-        .v
-        .retain(|(lvl, l)| !(*lvl == KERNEL_TOP && copies.contains(l)));
+    ir::remove_top(kernel, &gone);
     for conns in stubs.iter_mut() {
         for (_, v) in conns.iter_mut() {
             for i in v.iter_mut() {

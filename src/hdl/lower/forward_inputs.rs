@@ -1,6 +1,13 @@
-//! Forwarding of copies into single sub-block inputs (a text pass).
+//! Forwarding of copies into single sub-block inputs.
+//!
+//! Rewrites: a top-level `x = v;` into a single sub-block's input `x`, where
+//! `v` is a signal, bits of one or a literal of `x`'s width, goes; the port
+//! connects to `v`. Behaviour: the copy runs unconditionally, `x` occurs
+//! nowhere else, and no later statement assigns a name in `v`, so `x` equals
+//! `v` at every instant.
 
 use super::*;
+use crate::hdl::ir::{self, Stmt};
 
 /// Finds the inputs of single sub-blocks that the kernel sets once, at its
 /// top level, to a value that no later statement changes: a signal of the
@@ -11,7 +18,7 @@ use super::*;
 /// [`forward_copied_lanes`]; their ports are buses.)
 pub(super) fn forward_copied_inputs(
     ctx: &mut Ctx,
-    always: &mut Lines,
+    kernel: &mut Vec<Stmt>,
     registers: &BTreeSet<usize>,
 ) {
     // Symbols by the text that reads them, and their widths.
@@ -27,25 +34,17 @@ pub(super) fn forward_copied_inputs(
             by_text.insert(ctx.sym_ex(j).text, j);
         }
     }
-    // The single sub-blocks' inputs, by name.
-    let inputs: BTreeMap<&str, usize> = (0..ctx.syms.len())
-        .filter(|&i| ctx.syms[i].kind == SymKind::ChildIn && ctx.syms[i].lane.is_none())
-        .map(|i| (ctx.syms[i].vname.as_str(), i))
-        .collect();
     // A copy qualifies only if its target occurs nowhere else.
-    let count = word_counts(always);
+    let count = ir::word_counts(kernel);
     let mut found = vec![];
     let mut gone = BTreeSet::new();
-    for (k, (lvl, line)) in always.v.iter().enumerate() {
-        if *lvl != KERNEL_TOP {
+    for (k, target, y) in ir::top_assigns(kernel) {
+        // Into a single sub-block's input, whole.
+        let i = target.sym;
+        if !target.whole || ctx.syms[i].kind != SymKind::ChildIn || ctx.syms[i].lane.is_some() {
             continue;
         }
-        let Some((x, y)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) else {
-            continue;
-        };
-        let Some(&i) = inputs.get(x) else {
-            continue;
-        };
+        let (x, y) = (target.text.as_str(), y.text.as_str());
         let once = ctx.writes[i] == 1 && count.get(x) == Some(&1);
         if registers.contains(&i) || !once || ctx.syms[i].src.is_some() {
             continue;
@@ -65,7 +64,7 @@ pub(super) fn forward_copied_inputs(
         };
         // The sub-block sees the value's final state: it must be the one at
         // this line.
-        if written_after(always, k, &value) {
+        if identifiers(&value).any(|w| ir::assigned_after(kernel, k, w)) {
             continue;
         }
         found.push((i, value));
@@ -74,5 +73,5 @@ pub(super) fn forward_copied_inputs(
     for (i, value) in found {
         ctx.syms[i].src_text = Some(value);
     }
-    remove_lines(always, &gone);
+    ir::remove_top(kernel, &gone);
 }

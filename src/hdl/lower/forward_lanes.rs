@@ -1,18 +1,26 @@
-//! Forwarding of lane-by-lane copies into sub-block input buses (a text pass).
+//! Forwarding of lane-by-lane copies into sub-block input buses.
+//!
+//! Rewrites: where every lane of a sub-block input bus is set by one
+//! top-level copy of a stable value (an input or sub-block output of the
+//! lane's width), the copies go and each lane connects to its value.
+//! Behaviour: the copies run unconditionally, each lane is written once, and
+//! nothing in the kernel writes the values, so every lane equals its value
+//! at every instant.
 
 use super::*;
+use crate::hdl::ir::{self, Stmt};
 
 /// Finds the sub-block input buses whose every lane the kernel assigns once,
 /// unconditionally, from one input or sub-block output of the same width
 /// (`col2_ram_wd[k][l] = col2_write[l]`, the transposed
 /// `col2_rows[l][k] = col2_ram_rd[k][l]`): the sub-blocks connect to those
-/// bits (slices, or a concatenation of them) and the copies go. Runs on the
-/// lowered lines before loops roll, where each lane's copy is one line.
+/// bits (slices, or a concatenation of them) and the copies go. Runs before
+/// loops roll, where each lane's copy is one statement.
 /// Verilator copies a bus into slices of another every cycle: at core-64
 /// these copies were 5.6 % of the simulation's instructions.
 pub(super) fn forward_copied_lanes(
     ctx: &mut Ctx,
-    always: &mut Lines,
+    kernel: &mut Vec<Stmt>,
     registers: &BTreeSet<usize>,
     loops: &dyn Fn(&Ctx) -> usize,
 ) {
@@ -26,13 +34,8 @@ pub(super) fn forward_copied_lanes(
     }
     // `x = y;` at the kernel's top level (unconditional), by target.
     let mut copies: BTreeMap<&str, (usize, &str)> = BTreeMap::new();
-    for (k, (lvl, line)) in always.v.iter().enumerate() {
-        if *lvl != KERNEL_TOP {
-            continue;
-        }
-        if let Some((x, y)) = line.strip_suffix(';').and_then(|t| t.split_once(" = ")) {
-            copies.insert(x, (k, y));
-        }
+    for (k, x, y) in ir::top_assigns(kernel) {
+        copies.insert(&x.text, (k, &y.text));
     }
     let mut forwarded = vec![];
     for (b, bus) in ctx.buses.iter().enumerate() {
@@ -75,5 +78,5 @@ pub(super) fn forward_copied_lanes(
             gone.extend(srcs.iter().map(|&(_, _, k)| k));
         }
     }
-    remove_lines(always, &gone);
+    ir::remove_top(kernel, &gone);
 }

@@ -1,14 +1,15 @@
-//! Lowering of a kernel's statements (assignments, `if`, `case`, loops).
+//! Lowering of a kernel's statements (assignments, `if`, `case`, loops) to
+//! the statement IR ([`crate::hdl::ir`]).
 
 use super::*;
+use crate::hdl::ir::{Arm, Else, Expr, Stmt};
 
 impl Ctx {
     // ----- statements --------------------------------------------------
 
-    pub(super) fn flush_pre(&mut self, out: &mut Lines) {
-        for p in std::mem::take(&mut self.pre) {
-            out.line(p);
-        }
+    /// The temporaries an expression needed, assigned before its statement.
+    pub(super) fn flush_pre(&mut self, out: &mut Vec<Stmt>) {
+        out.append(&mut self.pre);
     }
 
     pub(super) fn lvalue(&mut self, e: &VerilogExpression) -> R<usize> {
@@ -35,14 +36,14 @@ impl Ctx {
         }
     }
 
-    pub(super) fn block(&mut self, b: &VerilogBlock, out: &mut Lines) -> R<()> {
+    pub(super) fn block(&mut self, b: &VerilogBlock, out: &mut Vec<Stmt>) -> R<()> {
         for s in b {
             self.stmt(s, out)?;
         }
         Ok(())
     }
 
-    pub(super) fn stmt(&mut self, s: &VerilogStatement, out: &mut Lines) -> R<()> {
+    pub(super) fn stmt(&mut self, s: &VerilogStatement, out: &mut Vec<Stmt>) -> R<()> {
         match s {
             VerilogStatement::Assignment(l, r) => {
                 let i = self.lvalue(l)?;
@@ -51,7 +52,8 @@ impl Ctx {
                 let v = self.fit(v, w)?;
                 let t = self.txt_top(&v);
                 self.flush_pre(out);
-                out.line(format!("{} = {};", self.syms[i].vname, t));
+                let name = self.syms[i].vname.clone();
+                out.push(Stmt::assign(i, true, name, Expr::new(t)));
             }
             VerilogStatement::SliceAssignment {
                 base,
@@ -86,26 +88,33 @@ impl Ctx {
                     format!("{name}[{ot} +: {width}]")
                 };
                 self.flush_pre(out);
-                out.line(format!("{target} = {t};"));
+                let whole = target == self.syms[i].vname;
+                out.push(Stmt::assign(i, whole, target, Expr::new(t)));
             }
             VerilogStatement::If(c) => self.if_chain(c, out)?,
             VerilogStatement::Match(m) => self.case(m, out)?,
             VerilogStatement::Loop(l) => {
                 let (from, to) = (l.from.as_usize(), l.to.as_usize());
-                // One iteration at a time between markers; `lanes::reroll`
-                // writes the loop back as a `for` where it can.
-                out.line(lanes::loop_begin(&l.index, from, to));
+                // One iteration at a time; `lanes::reroll` writes the loop
+                // back as a `for` where it can.
+                let mut iters = vec![];
                 for k in from..to {
                     self.loops.push((l.index.clone(), k as i64));
-                    out.line(lanes::iteration(k));
-                    let r = self.block(&l.block, out);
+                    let mut body = vec![];
+                    let r = self.block(&l.block, &mut body);
                     self.loops.pop();
                     r?;
+                    iters.push((k, body));
                 }
-                out.line(lanes::loop_end());
+                out.push(Stmt::Unrolled {
+                    index: l.index.clone(),
+                    from,
+                    to,
+                    iters,
+                });
             }
             VerilogStatement::Comment(c) => {
-                out.line(format!("// {}", c.replace(['\n', '\r'], " ")));
+                out.push(Stmt::Comment(c.replace(['\n', '\r'], " ")));
             }
             VerilogStatement::Link(_) => {
                 return self.err(
@@ -117,54 +126,46 @@ impl Ctx {
         Ok(())
     }
 
-    pub(super) fn if_chain(&mut self, c: &VerilogConditional, out: &mut Lines) -> R<()> {
+    pub(super) fn if_chain(&mut self, c: &VerilogConditional, out: &mut Vec<Stmt>) -> R<()> {
         let t = self.lower(&c.test, Some(1))?;
         let t = self.fit(t, 1)?;
         let tt = self.txt_top(&t);
         self.flush_pre(out);
-        out.line(format!("if ({tt}) begin"));
-        out.level += 1;
-        self.block(&c.then, out)?;
-        out.level -= 1;
-        match &c.otherwise {
-            VerilogBlockOrConditional::None => out.line("end"),
+        let mut then = vec![];
+        self.block(&c.then, &mut then)?;
+        let otherwise = match &c.otherwise {
+            VerilogBlockOrConditional::None => Else::None,
             VerilogBlockOrConditional::Block(b) => {
-                out.line("end else begin");
-                out.level += 1;
-                self.block(b, out)?;
-                out.level -= 1;
-                out.line("end");
+                let mut v = vec![];
+                self.block(b, &mut v)?;
+                Else::Block(v)
             }
             VerilogBlockOrConditional::Conditional(s) => {
-                // Render the nested statement as if inside `else begin .. end`;
-                // when it is a bare `if` (no temporaries first), hoist it to
-                // `end else if`.
-                let mut inner = Lines::at(out.level + 1);
+                // A bare nested `if` (no temporaries first) is written
+                // `end else if`; anything else inside `else begin .. end`.
+                let mut inner = vec![];
                 self.stmt(s, &mut inner)?;
                 let hoist = matches!(s.as_ref(), VerilogStatement::If(_))
-                    && inner
-                        .v
-                        .first()
-                        .is_some_and(|(l, t)| *l == out.level + 1 && t.starts_with("if ("));
-                if hoist {
-                    let mut it = inner.v.into_iter();
-                    if let Some((_, first)) = it.next() {
-                        out.line(format!("end else {first}"));
+                    && matches!(inner.first(), Some(Stmt::If { .. }));
+                match inner.pop() {
+                    Some(x) if hoist => Else::If(Box::new(x)),
+                    Some(x) => {
+                        inner.push(x);
+                        Else::Block(inner)
                     }
-                    for (l, t) in it {
-                        out.v.push((l - 1, t));
-                    }
-                } else {
-                    out.line("end else begin");
-                    out.v.extend(inner.v);
-                    out.line("end");
+                    None => Else::Block(inner),
                 }
             }
-        }
+        };
+        out.push(Stmt::If {
+            cond: Expr::new(tt),
+            then,
+            otherwise,
+        });
         Ok(())
     }
 
-    pub(super) fn case(&mut self, m: &VerilogMatch, out: &mut Lines) -> R<()> {
+    pub(super) fn case(&mut self, m: &VerilogMatch, out: &mut Vec<Stmt>) -> R<()> {
         let t = self.lower(&m.test, None)?;
         let t = if t.is_flex() {
             let w = t.own_w;
@@ -175,8 +176,7 @@ impl Ctx {
         let w = t.w.unwrap_or(1);
         let tt = self.txt_top(&t);
         self.flush_pre(out);
-        out.line(format!("case ({tt})"));
-        out.level += 1;
+        let mut arms = vec![];
         let mut has_default = false;
         for c in &m.cases {
             let cond = c.condition.trim();
@@ -195,18 +195,20 @@ impl Ctx {
                 let e = self.fit(e, w)?;
                 self.txt(&e)
             };
-            out.line(format!("{label}: begin"));
-            out.level += 1;
-            self.block(&c.block, out)?;
-            out.level -= 1;
-            out.line("end");
+            let mut body = vec![];
+            self.block(&c.block, &mut body)?;
+            arms.push(Arm { label, body });
         }
         if !has_default {
-            out.line("default: begin");
-            out.line("end");
+            arms.push(Arm {
+                label: "default".into(),
+                body: vec![],
+            });
         }
-        out.level -= 1;
-        out.line("endcase");
+        out.push(Stmt::Case {
+            sel: Expr::new(tt),
+            arms,
+        });
         Ok(())
     }
 }

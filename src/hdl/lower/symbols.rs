@@ -2,6 +2,7 @@
 //! the resizing of typed expressions (selects, extension, truncation).
 
 use super::*;
+use crate::hdl::ir::{Expr, Stmt};
 
 impl Ctx {
     pub(super) fn err<T>(&self, message: impl Into<String>) -> R<T> {
@@ -260,7 +261,7 @@ impl Ctx {
         );
         self.temps.push(t);
         self.written[t] = true;
-        self.pre.push(format!("{vname} = {text};"));
+        self.pre.push(Stmt::assign(t, true, vname, Expr::new(text)));
         Ok(self.sym_ex(t))
     }
 
