@@ -64,7 +64,7 @@ pub(crate) enum Stmt {
         arms: Vec<Arm>,
     },
     /// A rust-hdl loop lowered one iteration at a time (each iteration's
-    /// statements at the loop's own level): [`super::lanes::reroll`] writes
+    /// statements at the loop's own level): [`super::lanes::roll`] writes
     /// it as a Verilog `for` where the iterations allow.
     Unrolled {
         index: String,
@@ -234,18 +234,8 @@ pub(crate) fn texts<'a>(stmts: &'a [Stmt], f: &mut dyn FnMut(&str)) {
                 f(&a.label);
             }
         }
-        Stmt::Unrolled {
-            index,
-            from,
-            to,
-            iters,
-        } => {
-            f(&super::lanes::loop_begin(index, *from, *to));
-            for (k, _) in iters {
-                f(&super::lanes::iteration(*k));
-            }
-            f(&super::lanes::loop_end());
-        }
+        // The loop index is a name of the kernel too.
+        Stmt::Unrolled { index, .. } => f(index),
         Stmt::Comment(c) => f(c),
     });
 }

@@ -7,12 +7,14 @@
 //! indices, so a file's declarations and port maps do not grow with dmax.
 //! A kernel's constant vectors are such buses too (one packed localparam),
 //! except one whose elements follow their index (0, 1, 2, ...), which a
-//! rolled loop writes from its index ([`reroll`]).
+//! rolled loop writes from its index ([`roll`]).
 //!
 //! A kernel `for` loop is lowered one iteration at a time (that keeps every
-//! width, index check and read bit exact) between markers; [`reroll`] then
-//! writes it back as a Verilog `for` loop when its iterations differ only in
-//! bus indices that are affine in the loop index.
+//! width, index check and read bit exact, see [`super::ir::Stmt::Unrolled`]);
+//! the printer hands [`roll`] each iteration's lines, and it writes the loop
+//! back as a Verilog `for` loop when its iterations differ only in bus
+//! indices that are affine in the loop index. (It still compares the
+//! iterations as printed text.)
 
 use std::collections::BTreeMap;
 
@@ -105,30 +107,30 @@ pub(crate) fn grids(cands: &[(usize, String, String, bool)]) -> Vec<Grid> {
 
 // ----- loops ---------------------------------------------------------------
 
+/// The marker line opening a lowered loop (tests write loops this way).
+#[cfg(test)]
 const MARK: char = '\u{3}';
 
-/// The marker line opening a lowered loop.
+#[cfg(test)]
 pub(crate) fn loop_begin(index: &str, from: usize, to: usize) -> String {
     format!("{MARK}loop {index} {from} {to}")
 }
 
-/// The marker line before each iteration.
+#[cfg(test)]
 pub(crate) fn iteration(k: usize) -> String {
     format!("{MARK}iter {k}")
 }
 
-/// The marker line closing a loop.
+#[cfg(test)]
 pub(crate) fn loop_end() -> String {
     format!("{MARK}end")
 }
 
-type Line = (usize, String);
+pub(crate) type Line = (usize, String);
 
-/// Writes every marked loop as a Verilog `for` where its iterations differ
-/// only in affine bus indices (or in constants that follow the index, see
-/// [`index_constant`]), and as its iterations one after the other where they
-/// do not. `var` names a loop index (its `integer` declaration); `konst`
-/// gives an unsigned scalar constant's value and width by name.
+/// Marked lines (tests write loops between markers) through [`roll`] and
+/// [`finish`]: every marked loop rolled where it can be.
+#[cfg(test)]
 pub(crate) fn reroll(
     lines: Vec<Line>,
     var: &mut dyn FnMut(&str) -> String,
@@ -140,7 +142,13 @@ pub(crate) fn reroll(
         bus_width,
         konst,
     };
-    reroll_marked(lines, &mut ctx)
+    finish(reroll_marked(lines, &mut ctx))
+}
+
+/// The kernel's lines once every loop is rolled ([`roll`]): the zero offsets
+/// kept for enclosing loops go.
+pub(crate) fn finish(lines: Vec<Line>) -> Vec<Line> {
+    lines
         .into_iter()
         .map(|(l, s)| {
             let s = s.replace(&format!(" + {ZERO}0"), "").replace(ZERO, "");
@@ -157,22 +165,23 @@ const ZERO: char = '\u{4}';
 /// loop rolls), the width of a bus (to copy a whole bus at once) and the
 /// value and width of a constant (one that follows the index is written
 /// from it).
-struct Roll<'a> {
-    var: &'a mut dyn FnMut(&str) -> String,
-    bus_width: &'a dyn Fn(&str) -> Option<usize>,
-    konst: &'a dyn Fn(&str) -> Option<(u64, usize)>,
+pub(crate) struct Roll<'a> {
+    pub var: &'a mut dyn FnMut(&str) -> String,
+    pub bus_width: &'a dyn Fn(&str) -> Option<usize>,
+    pub konst: &'a dyn Fn(&str) -> Option<(u64, usize)>,
 }
 
 /// The loop index in a body being unified, named once the loop rolls.
 const INDEX: &str = "\u{5}";
 
+#[cfg(test)]
 fn reroll_marked(lines: Vec<Line>, var: &mut Roll) -> Vec<Line> {
     let mut out = vec![];
     let mut it = lines.into_iter().peekable();
     while let Some(l) = it.next() {
         if let Some(head) = l.1.strip_prefix(MARK).and_then(|s| s.strip_prefix("loop ")) {
             let body = take_loop(&mut it);
-            out.extend(roll(l.0, head, body, var));
+            out.extend(roll_marked(l.0, head, body, var));
         } else {
             out.push(l);
         }
@@ -181,6 +190,7 @@ fn reroll_marked(lines: Vec<Line>, var: &mut Roll) -> Vec<Line> {
 }
 
 /// The lines of one loop up to its end marker, nested loops included.
+#[cfg(test)]
 fn take_loop(it: &mut std::iter::Peekable<std::vec::IntoIter<Line>>) -> Vec<Line> {
     let mut depth = 0;
     let mut body = vec![];
@@ -200,7 +210,8 @@ fn take_loop(it: &mut std::iter::Peekable<std::vec::IntoIter<Line>>) -> Vec<Line
     body
 }
 
-fn roll(level: usize, head: &str, body: Vec<Line>, var: &mut Roll) -> Vec<Line> {
+#[cfg(test)]
+fn roll_marked(level: usize, head: &str, body: Vec<Line>, var: &mut Roll) -> Vec<Line> {
     let mut h = head.split(' ');
     let (index, from, to) = (
         h.next().unwrap_or("i").to_string(),
@@ -232,8 +243,24 @@ fn roll(level: usize, head: &str, body: Vec<Line>, var: &mut Roll) -> Vec<Line> 
         .into_iter()
         .map(|(k, ls)| (k, reroll_marked(ls, var)))
         .collect();
+    roll(level, &index, from, to, iters, var)
+}
+
+/// One loop of the kernel at `level`, given its iterations' lines (their
+/// own loops rolled already): a Verilog `for` where the iterations differ
+/// only in affine bus indices (or in constants that follow the index, see
+/// [`index_constant`]), else the iterations one after the other. The lines
+/// may keep zero offsets for enclosing loops until [`finish`].
+pub(crate) fn roll(
+    level: usize,
+    index: &str,
+    from: usize,
+    to: usize,
+    iters: Vec<(i64, Vec<Line>)>,
+    var: &mut Roll,
+) -> Vec<Line> {
     if iters.len() >= 2 && iters.iter().all(|(_, ls)| !ls.is_empty()) {
-        if let Some(lines) = unify(&iters, &index, from, to, level, var) {
+        if let Some(lines) = unify(&iters, index, from, to, level, var) {
             return lines;
         }
     }

@@ -272,6 +272,25 @@ struct Ctx {
 
 type R<T> = Result<T, HdlError>;
 
+impl Ctx {
+    /// An empty symbol table for the module at `module` (its path, for errors).
+    fn new(module: String) -> Ctx {
+        Ctx {
+            module,
+            syms: vec![],
+            by_raw: BTreeMap::new(),
+            names: NameSet::default(),
+            loops: vec![],
+            pre: vec![],
+            read: vec![],
+            written: vec![],
+            writes: vec![],
+            temps: vec![],
+            buses: vec![],
+        }
+    }
+}
+
 /// Indentation level of the kernel's top-level statements (`Lines::at`).
 const KERNEL_TOP: usize = 2;
 
@@ -297,19 +316,7 @@ pub(crate) fn build(
     rep: &[usize],
 ) -> Result<Built, HdlError> {
     let node = &nodes[idx];
-    let mut ctx = Ctx {
-        module: node.path_str(),
-        syms: vec![],
-        by_raw: BTreeMap::new(),
-        names: NameSet::default(),
-        loops: vec![],
-        pre: vec![],
-        read: vec![],
-        written: vec![],
-        writes: vec![],
-        temps: vec![],
-        buses: vec![],
-    };
+    let mut ctx = Ctx::new(node.path_str());
     match &node.code {
         Verilog::Blackbox(b) => {
             return ctx.err(format!(
@@ -504,8 +511,6 @@ pub(crate) fn build(
         };
         forward_copied_lanes(&mut ctx, &mut kernel, &registers, &loops);
         forward_copied_inputs(&mut ctx, &mut kernel, &registers);
-        // The passes below still read printed lines.
-        always.v = print::lines(&kernel, KERNEL_TOP);
         let mut by_index: BTreeMap<String, String> = BTreeMap::new();
         let widths: BTreeMap<String, usize> = ctx
             .buses
@@ -522,22 +527,28 @@ pub(crate) fn build(
             .filter_map(|s| Some((s.vname.clone(), (s.value.as_ref()?.to_u64()?, s.width))))
             .collect();
         let names = &mut ctx.names;
-        let v = std::mem::take(&mut always.v);
-        always.v = lanes::reroll(
-            v,
-            &mut |index: &str| {
-                by_index
-                    .entry(index.to_string())
-                    .or_insert_with(|| {
-                        let n = names.claim(index);
-                        loop_vars.push(n.clone());
-                        n
-                    })
-                    .clone()
-            },
-            &|name: &str| widths.get(name).copied(),
-            &|name: &str| konsts.get(name).copied(),
-        );
+        let mut var = |index: &str| {
+            by_index
+                .entry(index.to_string())
+                .or_insert_with(|| {
+                    let n = names.claim(index);
+                    loop_vars.push(n.clone());
+                    n
+                })
+                .clone()
+        };
+        let mut roll = lanes::Roll {
+            var: &mut var,
+            bus_width: &|name: &str| widths.get(name).copied(),
+            konst: &|name: &str| konsts.get(name).copied(),
+        };
+        // Printed once, each loop rolled where it can be; the passes below
+        // still read the printed lines.
+        let lines =
+            print::lines_rolled(&kernel, KERNEL_TOP, &mut |level, index, from, to, iters| {
+                lanes::roll(level, index, from, to, iters, &mut roll)
+            });
+        always.v = lanes::finish(lines);
         forward_copied_buses(&mut ctx, &mut always, &registers);
         drop_dead_stores(&mut always);
         always.v = merge_loops(std::mem::take(&mut always.v));

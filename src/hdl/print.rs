@@ -1,27 +1,42 @@
 //! Writes kernel statements ([`super::ir`]) as Verilog lines, each with its
-//! indent level. An unrolled loop is written one iteration at a time between
-//! the markers [`super::lanes::reroll`] reads.
+//! indent level. The only place that knows how a statement is spelled; an
+//! unrolled loop goes to a caller's `roll` with its iterations' lines.
 
 use super::ir::{Else, Stmt};
-use super::lanes;
 
 /// A line of code and its indent level (four spaces a level).
 pub(crate) type Line = (usize, String);
 
-/// The statements as lines, the first at `level`.
+/// Writes one unrolled loop from its iterations' lines: `(level, index,
+/// from, to, iterations)` (see [`super::lanes::roll`]).
+pub(crate) type RollFn<'a> =
+    dyn FnMut(usize, &str, usize, usize, Vec<(i64, Vec<Line>)>) -> Vec<Line> + 'a;
+
+/// The statements as lines, the first at `level`, each unrolled loop's
+/// iterations one after the other.
+#[cfg(test)]
 pub(crate) fn lines(stmts: &[Stmt], level: usize) -> Vec<Line> {
+    let mut flat = |_: usize, _: &str, _: usize, _: usize, iters: Vec<(i64, Vec<Line>)>| {
+        iters.into_iter().flat_map(|(_, ls)| ls).collect()
+    };
+    lines_rolled(stmts, level, &mut flat)
+}
+
+/// The statements as lines, the first at `level`, each unrolled loop as
+/// `roll` writes it (inner loops first).
+pub(crate) fn lines_rolled(stmts: &[Stmt], level: usize, roll: &mut RollFn) -> Vec<Line> {
     let mut out = vec![];
-    block(stmts, level, &mut out);
+    block(stmts, level, roll, &mut out);
     out
 }
 
-fn block(stmts: &[Stmt], level: usize, out: &mut Vec<Line>) {
+fn block(stmts: &[Stmt], level: usize, roll: &mut RollFn, out: &mut Vec<Line>) {
     for s in stmts {
-        stmt(s, level, out);
+        stmt(s, level, roll, out);
     }
 }
 
-fn stmt(s: &Stmt, level: usize, out: &mut Vec<Line>) {
+fn stmt(s: &Stmt, level: usize, roll: &mut RollFn, out: &mut Vec<Line>) {
     match s {
         Stmt::Assign { target, value } => {
             out.push((level, format!("{} = {};", target.text, value.text)));
@@ -32,17 +47,17 @@ fn stmt(s: &Stmt, level: usize, out: &mut Vec<Line>) {
             otherwise,
         } => {
             out.push((level, format!("if ({}) begin", cond.text)));
-            block(then, level + 1, out);
+            block(then, level + 1, roll, out);
             match otherwise {
                 Else::None => out.push((level, "end".into())),
                 Else::Block(b) => {
                     out.push((level, "end else begin".into()));
-                    block(b, level + 1, out);
+                    block(b, level + 1, roll, out);
                     out.push((level, "end".into()));
                 }
                 Else::If(inner) => {
                     let mut nested = vec![];
-                    stmt(inner, level, &mut nested);
+                    stmt(inner, level, roll, &mut nested);
                     let mut it = nested.into_iter();
                     if let Some((_, first)) = it.next() {
                         out.push((level, format!("end else {first}")));
@@ -55,7 +70,7 @@ fn stmt(s: &Stmt, level: usize, out: &mut Vec<Line>) {
             out.push((level, format!("case ({})", sel.text)));
             for a in arms {
                 out.push((level + 1, format!("{}: begin", a.label)));
-                block(&a.body, level + 2, out);
+                block(&a.body, level + 2, roll, out);
                 out.push((level + 1, "end".into()));
             }
             out.push((level, "endcase".into()));
@@ -66,12 +81,13 @@ fn stmt(s: &Stmt, level: usize, out: &mut Vec<Line>) {
             to,
             iters,
         } => {
-            out.push((level, lanes::loop_begin(index, *from, *to)));
+            let mut lines = vec![];
             for (k, body) in iters {
-                out.push((level, lanes::iteration(*k)));
-                block(body, level, out);
+                let mut v = vec![];
+                block(body, level, roll, &mut v);
+                lines.push((*k as i64, v));
             }
-            out.push((level, lanes::loop_end()));
+            out.extend(roll(level, index, *from, *to, lines));
         }
         Stmt::Comment(c) => out.push((level, format!("// {c}"))),
     }

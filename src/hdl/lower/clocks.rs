@@ -79,3 +79,49 @@ pub(super) fn connect_clock(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hdl::ir::Expr;
+
+    #[test]
+    fn a_copied_clock_connects_to_the_clock() {
+        let mut ctx = Ctx::new("m".into());
+        let clock = ctx.declare("clock", 1, false, SymKind::Input, None);
+        let uc = ctx.declare("u$clock", 1, false, SymKind::ChildIn, None);
+        let ud = ctx.declare("u$d", 1, false, SymKind::ChildIn, None);
+        let x = ctx.declare("x", 1, false, SymKind::Input, None);
+        let set =
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+        let mut kernel = vec![set(uc, "clock"), set(ud, "x")];
+        let keep = vec![set(ud, "x")];
+        let mut stubs = vec![vec![
+            ("clock".to_string(), vec![uc]),
+            ("d".to_string(), vec![ud]),
+        ]];
+        connect_clock(&ctx, clock, &mut kernel, &mut stubs);
+        assert_eq!(kernel, keep);
+        assert_eq!(stubs[0][0].1, vec![clock]);
+        assert_eq!(stubs[0][1].1, vec![ud]);
+        let _ = x;
+    }
+
+    #[test]
+    fn a_clock_copy_read_elsewhere_stays() {
+        let mut ctx = Ctx::new("m".into());
+        let clock = ctx.declare("clock", 1, false, SymKind::Input, None);
+        let uc = ctx.declare("u$clock", 1, false, SymKind::ChildIn, None);
+        let l = ctx.declare("l", 1, false, SymKind::Local, None);
+        let name = |i: usize| ctx.syms[i].vname.clone();
+        let mut kernel = vec![
+            Stmt::assign(uc, true, name(uc), Expr::new("clock")),
+            Stmt::assign(l, true, name(l), Expr::new(name(uc))),
+        ];
+        let before = kernel.clone();
+        let mut stubs = vec![vec![("clock".to_string(), vec![uc])]];
+        connect_clock(&ctx, clock, &mut kernel, &mut stubs);
+        assert_eq!(kernel, before);
+        assert_eq!(stubs[0][0].1, vec![uc]);
+    }
+}

@@ -75,3 +75,44 @@ pub(super) fn forward_copied_inputs(
     }
     ir::remove_top(kernel, &gone);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hdl::ir::{Else, Expr};
+
+    #[test]
+    fn a_copy_of_a_stable_value_is_forwarded() {
+        let mut ctx = Ctx::new("m".into());
+        let en = ctx.declare("en", 1, false, SymKind::Input, None);
+        let l = ctx.declare("l", 1, false, SymKind::Local, None);
+        let a = ctx.declare("u$en", 1, false, SymKind::ChildIn, None);
+        let b = ctx.declare("u$hi", 1, false, SymKind::ChildIn, None);
+        let c = ctx.declare("u$lo", 1, false, SymKind::ChildIn, None);
+        for i in [a, b, c] {
+            ctx.writes[i] = 1;
+        }
+        let set =
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+        // `u_lo` copies `l`, which a later (conditional) store changes.
+        let late = Stmt::If {
+            cond: Expr::new("en"),
+            then: vec![set(l, "1'b1")],
+            otherwise: Else::None,
+        };
+        let mut kernel = vec![
+            set(a, "en"),
+            set(b, "1'b0"),
+            set(l, "1'b0"),
+            set(c, "l"),
+            late,
+        ];
+        let rest = vec![kernel[2].clone(), kernel[3].clone(), kernel[4].clone()];
+        forward_copied_inputs(&mut ctx, &mut kernel, &BTreeSet::new());
+        assert_eq!(kernel, rest);
+        assert_eq!(ctx.syms[a].src_text.as_deref(), Some("en"));
+        assert_eq!(ctx.syms[b].src_text.as_deref(), Some("1'b0"));
+        assert_eq!(ctx.syms[c].src_text, None);
+        let _ = en;
+    }
+}

@@ -80,3 +80,67 @@ pub(super) fn forward_copied_lanes(
     }
     ir::remove_top(kernel, &gone);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hdl::ir::Expr;
+
+    #[test]
+    fn lane_copies_of_stable_values_are_forwarded() {
+        let mut ctx = Ctx::new("m".into());
+        let x0 = ctx.declare("x$0", 4, false, SymKind::Input, None);
+        let x1 = ctx.declare("x$1", 4, false, SymKind::Input, None);
+        let d0 = ctx.declare("u$d$0", 4, false, SymKind::ChildIn, None);
+        let d1 = ctx.declare("u$d$1", 4, false, SymKind::ChildIn, None);
+        ctx.buses.push(Bus {
+            name: "u_d".into(),
+            elem: 4,
+            members: vec![d0, d1],
+            decl: "reg",
+            array: false,
+            source: None,
+        });
+        for (k, &i) in [d0, d1].iter().enumerate() {
+            ctx.syms[i].lane = Some((0, 4 * k));
+            ctx.syms[i].vname = format!("u_d[{} +: 4]", 4 * k);
+            ctx.writes[i] = 1;
+        }
+        let set =
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+        let mut kernel = vec![set(d0, "x_0"), set(d1, "x_1")];
+        forward_copied_lanes(&mut ctx, &mut kernel, &BTreeSet::new(), &|_| 0);
+        assert!(kernel.is_empty());
+        assert_eq!(ctx.syms[d0].src, Some(x0));
+        assert_eq!(ctx.syms[d1].src, Some(x1));
+        assert!(matches!(ctx.buses[0].source, Some(BusSource::Lanes)));
+    }
+
+    #[test]
+    fn a_bus_with_a_lane_not_copied_stays() {
+        let mut ctx = Ctx::new("m".into());
+        let _x0 = ctx.declare("x$0", 4, false, SymKind::Input, None);
+        let d0 = ctx.declare("u$d$0", 4, false, SymKind::ChildIn, None);
+        let d1 = ctx.declare("u$d$1", 4, false, SymKind::ChildIn, None);
+        ctx.buses.push(Bus {
+            name: "u_d".into(),
+            elem: 4,
+            members: vec![d0, d1],
+            decl: "reg",
+            array: false,
+            source: None,
+        });
+        for (k, &i) in [d0, d1].iter().enumerate() {
+            ctx.syms[i].lane = Some((0, 4 * k));
+            ctx.syms[i].vname = format!("u_d[{} +: 4]", 4 * k);
+            ctx.writes[i] = 1;
+        }
+        let set =
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+        let mut kernel = vec![set(d0, "x_0"), set(d1, "4'h3")];
+        let before = kernel.clone();
+        forward_copied_lanes(&mut ctx, &mut kernel, &BTreeSet::new(), &|_| 0);
+        assert_eq!(kernel, before);
+        assert_eq!(ctx.syms[d0].src, None);
+    }
+}

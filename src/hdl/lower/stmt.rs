@@ -95,7 +95,7 @@ impl Ctx {
             VerilogStatement::Match(m) => self.case(m, out)?,
             VerilogStatement::Loop(l) => {
                 let (from, to) = (l.from.as_usize(), l.to.as_usize());
-                // One iteration at a time; `lanes::reroll` writes the loop
+                // One iteration at a time; `lanes::roll` writes the loop
                 // back as a `for` where it can.
                 let mut iters = vec![];
                 for k in from..to {
