@@ -3,18 +3,30 @@
 //! The lowering ([`super::lower`]) builds these statements from rust-hdl's
 //! AST; passes rewrite them; [`super::print`] writes them as Verilog. A
 //! statement knows its structure (targets, conditions, arms, loops) and the
-//! symbols it assigns; an expression is still carried as its rendered text,
-//! typed by the lowering (every width and cast is explicit in it).
+//! symbols it assigns; an expression knows its width and signedness and is
+//! carried as its rendered text (every extension and cast explicit in it).
 
-/// A rendered, fully typed expression.
+/// A typed expression, as rendered.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Expr {
     pub text: String,
+    pub width: usize,
+    pub signed: bool,
 }
 
 impl Expr {
-    pub fn new(text: impl Into<String>) -> Expr {
-        Expr { text: text.into() }
+    pub fn new(text: impl Into<String>, width: usize, signed: bool) -> Expr {
+        Expr {
+            text: text.into(),
+            width,
+            signed,
+        }
+    }
+
+    /// An unsigned one-bit expression (tests only look at the text).
+    #[cfg(test)]
+    pub fn bit(text: impl Into<String>) -> Expr {
+        Expr::new(text, 1, false)
     }
 }
 
@@ -64,7 +76,7 @@ pub(crate) enum Stmt {
         arms: Vec<Arm>,
     },
     /// A rust-hdl loop lowered one iteration at a time (each iteration's
-    /// statements at the loop's own level): [`super::lanes::roll`] writes
+    /// statements at the loop's own level): [`super::roll::roll`] writes
     /// it as a Verilog `for` where the iterations allow.
     Unrolled {
         index: String,
@@ -258,7 +270,7 @@ pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn set(sym: usize, target: &str, value: &str) -> Stmt {
-        Stmt::assign(sym, !target.contains('['), target, Expr::new(value))
+        Stmt::assign(sym, !target.contains('['), target, Expr::bit(value))
     }
 
     fn unrolled(iters: Vec<Vec<Stmt>>) -> Stmt {
@@ -275,7 +287,7 @@ pub(crate) mod tests {
         let k = vec![
             set(0, "a", "b"),
             Stmt::If {
-                cond: Expr::new("c"),
+                cond: Expr::bit("c"),
                 then: vec![set(1, "d", "e")],
                 otherwise: Else::None,
             },
@@ -311,7 +323,7 @@ pub(crate) mod tests {
             set(0, "a", "b"),
             set(1, "x", "1'b0"),
             Stmt::If {
-                cond: Expr::new("c"),
+                cond: Expr::bit("c"),
                 then: vec![set(0, "a[2]", "1'b1")],
                 otherwise: Else::None,
             },
@@ -327,7 +339,7 @@ pub(crate) mod tests {
         let k = vec![
             set(0, "a", "(a + b)"),
             Stmt::Case {
-                sel: Expr::new("s"),
+                sel: Expr::bit("s"),
                 arms: vec![Arm {
                     label: "default".into(),
                     body: vec![set(1, "b[3]", "1'b0")],

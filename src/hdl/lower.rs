@@ -31,6 +31,7 @@ use super::lanes;
 use super::literal::{self, fits, fmt, wrap};
 use super::names::NameSet;
 use super::print;
+use super::roll;
 use super::{PortDir, PORT_PLACEHOLDER_END, PORT_PLACEHOLDER_START};
 
 mod buses;
@@ -537,7 +538,7 @@ pub(crate) fn build(
                 })
                 .clone()
         };
-        let mut roll = lanes::Roll {
+        let mut rolling = roll::Roll {
             var: &mut var,
             bus_width: &|name: &str| widths.get(name).copied(),
             konst: &|name: &str| konsts.get(name).copied(),
@@ -546,9 +547,9 @@ pub(crate) fn build(
         // still read the printed lines.
         let lines =
             print::lines_rolled(&kernel, KERNEL_TOP, &mut |level, index, from, to, iters| {
-                lanes::roll(level, index, from, to, iters, &mut roll)
+                roll::roll(level, index, from, to, iters, &mut rolling)
             });
-        always.v = lanes::finish(lines);
+        always.v = roll::finish(lines);
         forward_copied_buses(&mut ctx, &mut always, &registers);
         drop_dead_stores(&mut always);
         always.v = merge_loops(std::mem::take(&mut always.v));

@@ -30,6 +30,7 @@ mod lower;
 mod names;
 mod params;
 mod print;
+mod roll;
 
 use std::collections::BTreeMap;
 use std::fs;

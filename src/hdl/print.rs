@@ -8,7 +8,7 @@ use super::ir::{Else, Stmt};
 pub(crate) type Line = (usize, String);
 
 /// Writes one unrolled loop from its iterations' lines: `(level, index,
-/// from, to, iterations)` (see [`super::lanes::roll`]).
+/// from, to, iterations)` (see [`super::roll::roll`]).
 pub(crate) type RollFn<'a> =
     dyn FnMut(usize, &str, usize, usize, Vec<(i64, Vec<Line>)>) -> Vec<Line> + 'a;
 
@@ -108,12 +108,12 @@ mod tests {
     #[test]
     fn if_else_if_and_case() {
         let k = vec![Stmt::If {
-            cond: Expr::new("a"),
+            cond: Expr::bit("a"),
             then: vec![set(0, "x", "1'b1")],
             otherwise: Else::If(Box::new(Stmt::If {
-                cond: Expr::new("b"),
+                cond: Expr::bit("b"),
                 then: vec![Stmt::Case {
-                    sel: Expr::new("s"),
+                    sel: Expr::bit("s"),
                     arms: vec![Arm {
                         label: "default".into(),
                         body: vec![],

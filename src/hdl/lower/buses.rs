@@ -108,7 +108,7 @@ pub(super) fn gather_buses(
 /// Whether `g` is a vector of unsigned constants whose element `k` is
 /// `k + c` or `c - k` (`slot_id`: 0, 1, 2, ...). Such a vector stays one
 /// localparam per element, and a loop over it writes the element from its
-/// index ([`lanes::roll`]); any other constant vector is one packed
+/// index ([`crate::hdl::roll::roll`]); any other constant vector is one packed
 /// localparam ([`packed_localparam`]).
 pub(super) fn follows_index(ctx: &Ctx, g: &lanes::Grid) -> bool {
     let syms: Vec<&Sym> = g.members.iter().map(|&i| &ctx.syms[i]).collect();

@@ -93,7 +93,7 @@ mod tests {
         let ud = ctx.declare("u$d", 1, false, SymKind::ChildIn, None);
         let x = ctx.declare("x", 1, false, SymKind::Input, None);
         let set =
-            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::bit(v));
         let mut kernel = vec![set(uc, "clock"), set(ud, "x")];
         let keep = vec![set(ud, "x")];
         let mut stubs = vec![vec![
@@ -115,8 +115,8 @@ mod tests {
         let l = ctx.declare("l", 1, false, SymKind::Local, None);
         let name = |i: usize| ctx.syms[i].vname.clone();
         let mut kernel = vec![
-            Stmt::assign(uc, true, name(uc), Expr::new("clock")),
-            Stmt::assign(l, true, name(l), Expr::new(name(uc))),
+            Stmt::assign(uc, true, name(uc), Expr::bit("clock")),
+            Stmt::assign(l, true, name(l), Expr::bit(name(uc))),
         ];
         let before = kernel.clone();
         let mut stubs = vec![vec![("clock".to_string(), vec![uc])]];

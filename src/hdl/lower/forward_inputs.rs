@@ -93,10 +93,10 @@ mod tests {
             ctx.writes[i] = 1;
         }
         let set =
-            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::bit(v));
         // `u_lo` copies `l`, which a later (conditional) store changes.
         let late = Stmt::If {
-            cond: Expr::new("en"),
+            cond: Expr::bit("en"),
             then: vec![set(l, "1'b1")],
             otherwise: Else::None,
         };

@@ -107,7 +107,7 @@ mod tests {
             ctx.writes[i] = 1;
         }
         let set =
-            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::bit(v));
         let mut kernel = vec![set(d0, "x_0"), set(d1, "x_1")];
         forward_copied_lanes(&mut ctx, &mut kernel, &BTreeSet::new(), &|_| 0);
         assert!(kernel.is_empty());
@@ -136,7 +136,7 @@ mod tests {
             ctx.writes[i] = 1;
         }
         let set =
-            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::new(v));
+            |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::bit(v));
         let mut kernel = vec![set(d0, "x_0"), set(d1, "4'h3")];
         let before = kernel.clone();
         forward_copied_lanes(&mut ctx, &mut kernel, &BTreeSet::new(), &|_| 0);

@@ -53,7 +53,7 @@ impl Ctx {
                 let t = self.txt_top(&v);
                 self.flush_pre(out);
                 let name = self.syms[i].vname.clone();
-                out.push(Stmt::assign(i, true, name, Expr::new(t)));
+                out.push(Stmt::assign(i, true, name, Expr::new(t, w, v.signed)));
             }
             VerilogStatement::SliceAssignment {
                 base,
@@ -89,13 +89,14 @@ impl Ctx {
                 };
                 self.flush_pre(out);
                 let whole = target == self.syms[i].vname;
-                out.push(Stmt::assign(i, whole, target, Expr::new(t)));
+                let value = Expr::new(t, *width, v.signed);
+                out.push(Stmt::assign(i, whole, target, value));
             }
             VerilogStatement::If(c) => self.if_chain(c, out)?,
             VerilogStatement::Match(m) => self.case(m, out)?,
             VerilogStatement::Loop(l) => {
                 let (from, to) = (l.from.as_usize(), l.to.as_usize());
-                // One iteration at a time; `lanes::roll` writes the loop
+                // One iteration at a time; `roll::roll` writes the loop
                 // back as a `for` where it can.
                 let mut iters = vec![];
                 for k in from..to {
@@ -158,7 +159,7 @@ impl Ctx {
             }
         };
         out.push(Stmt::If {
-            cond: Expr::new(tt),
+            cond: Expr::new(tt, 1, t.signed),
             then,
             otherwise,
         });
@@ -206,7 +207,7 @@ impl Ctx {
             });
         }
         out.push(Stmt::Case {
-            sel: Expr::new(tt),
+            sel: Expr::new(tt, w, t.signed),
             arms,
         });
         Ok(())

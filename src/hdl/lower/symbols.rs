@@ -261,7 +261,8 @@ impl Ctx {
         );
         self.temps.push(t);
         self.written[t] = true;
-        self.pre.push(Stmt::assign(t, true, vname, Expr::new(text)));
+        let value = Expr::new(text, w, e.signed);
+        self.pre.push(Stmt::assign(t, true, vname, value));
         Ok(self.sym_ex(t))
     }
 
