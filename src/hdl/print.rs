@@ -106,6 +106,31 @@ mod tests {
     }
 
     #[test]
+    fn an_unrolled_loop_goes_to_roll_with_its_iterations() {
+        let k = vec![Stmt::Unrolled {
+            index: "k".into(),
+            from: 0,
+            to: 2,
+            iters: vec![
+                (0, vec![set(0, "a[0]", "b[0]")]),
+                (1, vec![set(0, "a[1]", "b[1]")]),
+            ],
+        }];
+        assert_eq!(text(&lines(&k, 1)), "    a[0] = b[0];\n    a[1] = b[1];\n");
+        let mut seen = vec![];
+        let mut roll =
+            |level: usize, index: &str, from: usize, to: usize, iters: Vec<(i64, Vec<Line>)>| {
+                seen.push((level, index.to_string(), from, to, iters.len()));
+                vec![(level, "rolled".to_string())]
+            };
+        assert_eq!(
+            lines_rolled(&k, 1, &mut roll),
+            vec![(1, "rolled".to_string())]
+        );
+        assert_eq!(seen, vec![(1, "k".to_string(), 0, 2, 2)]);
+    }
+
+    #[test]
     fn if_else_if_and_case() {
         let k = vec![Stmt::If {
             cond: Expr::bit("a"),

@@ -1,4 +1,11 @@
-//! Dropping of literal defaults that a later store replaces (a text pass).
+//! Dropping of literal defaults that a later store replaces.
+//!
+//! Rewrites: `x = <literal>;` goes when a later statement of the same block,
+//! at the same level, assigns the same target before any line mentions `x`,
+//! and that later value does not read `x`. Behaviour: statements of
+//! `always @(*)` run in order without delay, so nothing observes `x`
+//! between the two stores, and a literal reads nothing (no read bit is
+//! lost). Still a text pass: it runs after loops roll, on printed lines.
 
 use super::*;
 

@@ -1,4 +1,10 @@
-//! Forwarding of broadcasts into sub-block input buses (a text pass).
+//! Forwarding of broadcasts into sub-block input buses.
+//!
+//! Rewrites: a top-level `bus = {N{v}};` into sub-block inputs, where `bus`
+//! occurs nowhere else, goes; the sub-blocks connect to `v`. Behaviour: the
+//! copy runs unconditionally and no later statement assigns a name in `v`,
+//! so every lane equals `v` at every instant. Still a text pass: such a
+//! broadcast exists only once a loop has rolled into a whole-bus copy.
 
 use super::*;
 

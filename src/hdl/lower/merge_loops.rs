@@ -1,4 +1,10 @@
-//! Merging of consecutive independent kernel loops (a text pass).
+//! Merging of consecutive independent kernel loops.
+//!
+//! Rewrites: consecutive `for` loops of one header (with plain statements
+//! between them) become one loop, the statements between moved before it,
+//! when no body writes what another reads or writes. Behaviour: independent
+//! statements commute, so running them interleaved changes no value. Still
+//! a text pass: the loops exist only once rolled.
 
 use super::*;
 
