@@ -450,3 +450,43 @@ fn median_f(d: &Frame<f64>, k: usize) -> Frame<f32> {
         win[win.len() / 2] as f32
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(w: usize, h: usize) -> Frame<f64> {
+        Frame::from_fn(w, h, |x, y| ((x * 37 + y * 11) % 97) as f64)
+    }
+
+    /// A flat image has no darker neighbour; a ramp's bits say which
+    /// neighbours are lower.
+    #[test]
+    fn census_strings_mark_the_darker_neighbours() {
+        let flat = Frame::from_fn(5, 4, |_, _| 9.0);
+        assert!(census_f(&flat, 1, 1).data.iter().all(|&b| b == 0));
+        let g = Frame::from_fn(6, 6, |x, _| x as f64);
+        let c = census_f(&g, 1, 1);
+        // Inside, the three left neighbours of each row are darker: bits
+        // (dy, dx) = (-1,-1), (0,-1), (1,-1) of the 8, in raster order.
+        assert_eq!(c.get(3, 3), 0b1001_0100);
+        // At the left border the clamped neighbours equal the centre.
+        assert_eq!(c.get(0, 3), 0);
+    }
+
+    /// With R = G = B the colour guided filter is the grey one at a third
+    /// of the eps: Sigma = s 11^T + eps U, so a = c / (3 s + eps) per channel.
+    #[test]
+    fn colour_guide_on_a_grey_image_is_the_grey_filter() {
+        let (w, h) = (23, 17);
+        let g = ramp(w, h);
+        let p: Vec<f64> = (0..w * h).map(|k| ((k * 13) % 41) as f64).collect();
+        let rgb: Vec<FRgb> = g.data.iter().map(|&v| [v, v, v]).collect();
+        let win = Window::new(3, 2);
+        let colour = gif_colour_f(&rgb, &p, w, h, win, 12.0);
+        let grey = gif_f(&g.data, &p, w, h, win, 4.0);
+        for (a, b) in colour.iter().zip(&grey) {
+            assert!((a - b).abs() < 1e-6, "{a} {b}");
+        }
+    }
+}
