@@ -84,6 +84,14 @@ pub(crate) enum Stmt {
         to: usize,
         iters: Vec<(usize, Vec<Stmt>)>,
     },
+    /// `for (var = from; var < to; var = var + 1) begin body end`: a
+    /// rolled loop ([`super::roll::roll_all`]), its body written in `var`.
+    For {
+        var: String,
+        from: usize,
+        to: usize,
+        body: Vec<Stmt>,
+    },
     Comment(String),
 }
 
@@ -136,6 +144,39 @@ pub(crate) fn walk<'a>(stmts: &'a [Stmt], top: bool, f: &mut dyn FnMut(&'a Stmt,
                     walk(body, top, f);
                 }
             }
+            // (A rolled body writes one lane an iteration: not top level.)
+            Stmt::For { body, .. } => walk(body, false, f),
+            Stmt::Assign { .. } | Stmt::Comment(_) => {}
+        }
+    }
+}
+
+/// Visits every statement, nested ones included, each before its children.
+pub(crate) fn visit_mut(stmts: &mut [Stmt], f: &mut dyn FnMut(&mut Stmt)) {
+    for s in stmts {
+        f(s);
+        match s {
+            Stmt::If {
+                then, otherwise, ..
+            } => {
+                visit_mut(then, f);
+                match otherwise {
+                    Else::None => {}
+                    Else::Block(b) => visit_mut(b, f),
+                    Else::If(s) => visit_mut(std::slice::from_mut(s.as_mut()), f),
+                }
+            }
+            Stmt::Case { arms, .. } => {
+                for a in arms {
+                    visit_mut(&mut a.body, f);
+                }
+            }
+            Stmt::Unrolled { iters, .. } => {
+                for (_, body) in iters {
+                    visit_mut(body, f);
+                }
+            }
+            Stmt::For { body, .. } => visit_mut(body, f),
             Stmt::Assign { .. } | Stmt::Comment(_) => {}
         }
     }
@@ -197,6 +238,7 @@ pub(crate) fn remove_top(stmts: &mut Vec<Stmt>, gone: &std::collections::BTreeSe
                         go(body, top, n, gone);
                     }
                 }
+                Stmt::For { body, .. } => go(body, false, n, gone),
                 Stmt::Assign { .. } | Stmt::Comment(_) => {}
             }
             let drop = top && gone.contains(&here) && s.as_assign().is_some();
@@ -248,6 +290,8 @@ pub(crate) fn texts<'a>(stmts: &'a [Stmt], f: &mut dyn FnMut(&str)) {
         }
         // The loop index is a name of the kernel too.
         Stmt::Unrolled { index, .. } => f(index),
+        // (`for (k = 0; k < N; k = k + 1)` names it four times.)
+        Stmt::For { var, .. } => (0..4).for_each(|_| f(var)),
         Stmt::Comment(c) => f(c),
     });
 }

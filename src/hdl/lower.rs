@@ -543,13 +543,11 @@ pub(crate) fn build(
             bus_width: &|name: &str| widths.get(name).copied(),
             konst: &|name: &str| konsts.get(name).copied(),
         };
-        // Printed once, each loop rolled where it can be; the passes below
-        // still read the printed lines.
-        let lines =
-            print::lines_rolled(&kernel, KERNEL_TOP, &mut |level, index, from, to, iters| {
-                roll::roll(level, index, from, to, iters, &mut rolling)
-            });
-        always.v = roll::finish(lines);
+        // Every loop rolled where it can be, then printed once; the passes
+        // below still read the printed lines.
+        let mut kernel = roll::roll_all(std::mem::take(&mut kernel), &mut rolling);
+        roll::finish(&mut kernel);
+        always.v = print::lines(&kernel, KERNEL_TOP);
         forward_copied_buses(&mut ctx, &mut always, &registers);
         drop_dead_stores(&mut always);
         always.v = merge_loops(std::mem::take(&mut always.v));

@@ -1,42 +1,27 @@
 //! Writes kernel statements ([`super::ir`]) as Verilog lines, each with its
-//! indent level. The only place that knows how a statement is spelled; an
-//! unrolled loop goes to a caller's `roll` with its iterations' lines.
+//! indent level. The only place that knows how a statement is spelled
+//! (loops are rolled before, by [`super::roll::roll_all`]).
 
 use super::ir::{Else, Stmt};
 
 /// A line of code and its indent level (four spaces a level).
 pub(crate) type Line = (usize, String);
 
-/// Writes one unrolled loop from its iterations' lines: `(level, index,
-/// from, to, iterations)` (see [`super::roll::roll`]).
-pub(crate) type RollFn<'a> =
-    dyn FnMut(usize, &str, usize, usize, Vec<(i64, Vec<Line>)>) -> Vec<Line> + 'a;
-
-/// The statements as lines, the first at `level`, each unrolled loop's
+/// The statements as lines, the first at `level`, an unrolled loop's
 /// iterations one after the other.
-#[cfg(test)]
 pub(crate) fn lines(stmts: &[Stmt], level: usize) -> Vec<Line> {
-    let mut flat = |_: usize, _: &str, _: usize, _: usize, iters: Vec<(i64, Vec<Line>)>| {
-        iters.into_iter().flat_map(|(_, ls)| ls).collect()
-    };
-    lines_rolled(stmts, level, &mut flat)
-}
-
-/// The statements as lines, the first at `level`, each unrolled loop as
-/// `roll` writes it (inner loops first).
-pub(crate) fn lines_rolled(stmts: &[Stmt], level: usize, roll: &mut RollFn) -> Vec<Line> {
     let mut out = vec![];
-    block(stmts, level, roll, &mut out);
+    block(stmts, level, &mut out);
     out
 }
 
-fn block(stmts: &[Stmt], level: usize, roll: &mut RollFn, out: &mut Vec<Line>) {
+fn block(stmts: &[Stmt], level: usize, out: &mut Vec<Line>) {
     for s in stmts {
-        stmt(s, level, roll, out);
+        stmt(s, level, out);
     }
 }
 
-fn stmt(s: &Stmt, level: usize, roll: &mut RollFn, out: &mut Vec<Line>) {
+fn stmt(s: &Stmt, level: usize, out: &mut Vec<Line>) {
     match s {
         Stmt::Assign { target, value } => {
             out.push((level, format!("{} = {};", target.text, value.text)));
@@ -47,17 +32,17 @@ fn stmt(s: &Stmt, level: usize, roll: &mut RollFn, out: &mut Vec<Line>) {
             otherwise,
         } => {
             out.push((level, format!("if ({}) begin", cond.text)));
-            block(then, level + 1, roll, out);
+            block(then, level + 1, out);
             match otherwise {
                 Else::None => out.push((level, "end".into())),
                 Else::Block(b) => {
                     out.push((level, "end else begin".into()));
-                    block(b, level + 1, roll, out);
+                    block(b, level + 1, out);
                     out.push((level, "end".into()));
                 }
                 Else::If(inner) => {
                     let mut nested = vec![];
-                    stmt(inner, level, roll, &mut nested);
+                    stmt(inner, level, &mut nested);
                     let mut it = nested.into_iter();
                     if let Some((_, first)) = it.next() {
                         out.push((level, format!("end else {first}")));
@@ -70,24 +55,28 @@ fn stmt(s: &Stmt, level: usize, roll: &mut RollFn, out: &mut Vec<Line>) {
             out.push((level, format!("case ({})", sel.text)));
             for a in arms {
                 out.push((level + 1, format!("{}: begin", a.label)));
-                block(&a.body, level + 2, roll, out);
+                block(&a.body, level + 2, out);
                 out.push((level + 1, "end".into()));
             }
             out.push((level, "endcase".into()));
         }
-        Stmt::Unrolled {
-            index,
+        Stmt::Unrolled { iters, .. } => {
+            for (_, body) in iters {
+                block(body, level, out);
+            }
+        }
+        Stmt::For {
+            var,
             from,
             to,
-            iters,
+            body,
         } => {
-            let mut lines = vec![];
-            for (k, body) in iters {
-                let mut v = vec![];
-                block(body, level, roll, &mut v);
-                lines.push((*k as i64, v));
-            }
-            out.extend(roll(level, index, *from, *to, lines));
+            out.push((
+                level,
+                format!("for ({var} = {from}; {var} < {to}; {var} = {var} + 1) begin"),
+            ));
+            block(body, level + 1, out);
+            out.push((level, "end".into()));
         }
         Stmt::Comment(c) => out.push((level, format!("// {c}"))),
     }
@@ -106,7 +95,7 @@ mod tests {
     }
 
     #[test]
-    fn an_unrolled_loop_goes_to_roll_with_its_iterations() {
+    fn an_unrolled_loop_prints_its_iterations_a_rolled_one_a_for() {
         let k = vec![Stmt::Unrolled {
             index: "k".into(),
             from: 0,
@@ -117,17 +106,16 @@ mod tests {
             ],
         }];
         assert_eq!(text(&lines(&k, 1)), "    a[0] = b[0];\n    a[1] = b[1];\n");
-        let mut seen = vec![];
-        let mut roll =
-            |level: usize, index: &str, from: usize, to: usize, iters: Vec<(i64, Vec<Line>)>| {
-                seen.push((level, index.to_string(), from, to, iters.len()));
-                vec![(level, "rolled".to_string())]
-            };
+        let k = vec![Stmt::For {
+            var: "k".into(),
+            from: 0,
+            to: 2,
+            body: vec![set(0, "a[k]", "b[k]")],
+        }];
         assert_eq!(
-            lines_rolled(&k, 1, &mut roll),
-            vec![(1, "rolled".to_string())]
+            text(&lines(&k, 0)),
+            "for (k = 0; k < 2; k = k + 1) begin\n    a[k] = b[k];\nend\n"
         );
-        assert_eq!(seen, vec![(1, "k".to_string(), 0, 2, 2)]);
     }
 
     #[test]

@@ -2,66 +2,30 @@
 //!
 //! A kernel `for` loop is lowered one iteration at a time (that keeps every
 //! width, index check and read bit exact, see [`super::ir::Stmt::Unrolled`]);
-//! the printer hands [`roll`] each iteration's lines, and it writes the loop
-//! back as a Verilog `for` loop when its iterations differ only in bus
-//! indices that are affine in the loop index. (It still compares the
-//! iterations as printed text.)
+//! [`roll_all`] writes it back as an [`Stmt::For`] (or a whole-bus copy)
+//! when its iterations have one structure and their texts differ only in
+//! bus indices that are affine in the loop index. The structure is compared
+//! as IR; the texts (expressions, targets, labels) token by token.
 
 use num_bigint::BigInt;
 
+use super::ir::{visit_mut, Else, Expr, Stmt, Target};
 use super::lanes::follows_index;
 use super::literal::fmt;
+use super::print::{self, Line};
 
 // ----- loops ---------------------------------------------------------------
 
-/// The marker line opening a lowered loop (tests write loops this way).
-#[cfg(test)]
-const MARK: char = '\u{3}';
-
-#[cfg(test)]
-pub(crate) fn loop_begin(index: &str, from: usize, to: usize) -> String {
-    format!("{MARK}loop {index} {from} {to}")
-}
-
-#[cfg(test)]
-pub(crate) fn iteration(k: usize) -> String {
-    format!("{MARK}iter {k}")
-}
-
-#[cfg(test)]
-pub(crate) fn loop_end() -> String {
-    format!("{MARK}end")
-}
-
-pub(crate) type Line = (usize, String);
-
-/// Marked lines (tests write loops between markers) through [`roll`] and
-/// [`finish`]: every marked loop rolled where it can be.
-#[cfg(test)]
-pub(crate) fn reroll(
-    lines: Vec<Line>,
-    var: &mut dyn FnMut(&str) -> String,
-    bus_width: &dyn Fn(&str) -> Option<usize>,
-    konst: &dyn Fn(&str) -> Option<(u64, usize)>,
-) -> Vec<Line> {
-    let mut ctx = Roll {
-        var,
-        bus_width,
-        konst,
-    };
-    finish(reroll_marked(lines, &mut ctx))
-}
-
-/// The kernel's lines once every loop is rolled ([`roll`]): the zero offsets
+/// The kernel once every loop is rolled ([`roll_all`]): the zero offsets
 /// kept for enclosing loops go.
-pub(crate) fn finish(lines: Vec<Line>) -> Vec<Line> {
-    lines
-        .into_iter()
-        .map(|(l, s)| {
-            let s = s.replace(&format!(" + {ZERO}0"), "").replace(ZERO, "");
-            (l, s)
+pub(crate) fn finish(stmts: &mut [Stmt]) {
+    visit_mut(stmts, &mut |s| {
+        leaves(s, &mut |t| {
+            if t.contains(ZERO) {
+                *t = t.replace(&format!(" + {ZERO}0"), "").replace(ZERO, "");
+            }
         })
-        .collect()
+    });
 }
 
 /// A zero offset of a rolled index, kept while enclosing loops may still
@@ -81,97 +45,133 @@ pub(crate) struct Roll<'a> {
 /// The loop index in a body being unified, named once the loop rolls.
 const INDEX: &str = "\u{5}";
 
-#[cfg(test)]
-fn reroll_marked(lines: Vec<Line>, var: &mut Roll) -> Vec<Line> {
+/// The statements with every [`Stmt::Unrolled`] rolled where it can be
+/// (inner loops first, in printed order, so loop names are taken in that
+/// order), else replaced by its iterations one after the other. The texts
+/// may keep zero offsets for enclosing loops until [`finish`].
+pub(crate) fn roll_all(stmts: Vec<Stmt>, var: &mut Roll) -> Vec<Stmt> {
     let mut out = vec![];
-    let mut it = lines.into_iter().peekable();
-    while let Some(l) = it.next() {
-        if let Some(head) = l.1.strip_prefix(MARK).and_then(|s| s.strip_prefix("loop ")) {
-            let body = take_loop(&mut it);
-            out.extend(roll_marked(l.0, head, body, var));
-        } else {
-            out.push(l);
+    for s in stmts {
+        match s {
+            Stmt::Unrolled {
+                index,
+                from,
+                to,
+                iters,
+            } => {
+                let iters: Vec<(i64, Vec<Stmt>)> = iters
+                    .into_iter()
+                    .map(|(k, b)| (k as i64, roll_all(b, var)))
+                    .collect();
+                out.extend(roll(&index, from, to, iters, var));
+            }
+            Stmt::If {
+                cond,
+                then,
+                otherwise,
+            } => {
+                let then = roll_all(then, var);
+                let otherwise = match otherwise {
+                    Else::None => Else::None,
+                    Else::Block(b) => Else::Block(roll_all(b, var)),
+                    Else::If(inner) => {
+                        let mut v = roll_all(vec![*inner], var);
+                        match (v.len(), v.pop()) {
+                            (1, Some(s)) => Else::If(Box::new(s)),
+                            (_, s) => Else::Block(v.into_iter().chain(s).collect()),
+                        }
+                    }
+                };
+                out.push(Stmt::If {
+                    cond,
+                    then,
+                    otherwise,
+                });
+            }
+            Stmt::Case { sel, mut arms } => {
+                for a in &mut arms {
+                    a.body = roll_all(std::mem::take(&mut a.body), var);
+                }
+                out.push(Stmt::Case { sel, arms });
+            }
+            Stmt::For {
+                var: v,
+                from,
+                to,
+                body,
+            } => {
+                let body = roll_all(body, var);
+                out.push(Stmt::For {
+                    var: v,
+                    from,
+                    to,
+                    body,
+                });
+            }
+            s @ (Stmt::Assign { .. } | Stmt::Comment(_)) => out.push(s),
         }
     }
     out
 }
 
-/// The lines of one loop up to its end marker, nested loops included.
-#[cfg(test)]
-fn take_loop(it: &mut std::iter::Peekable<std::vec::IntoIter<Line>>) -> Vec<Line> {
-    let mut depth = 0;
-    let mut body = vec![];
-    for l in it.by_ref() {
-        if l.1.starts_with(MARK) {
-            if l.1[MARK.len_utf8()..].starts_with("loop ") {
-                depth += 1;
-            } else if l.1[MARK.len_utf8()..] == *"end" {
-                if depth == 0 {
-                    break;
-                }
-                depth -= 1;
-            }
-        }
-        body.push(l);
-    }
-    body
-}
-
-#[cfg(test)]
-fn roll_marked(level: usize, head: &str, body: Vec<Line>, var: &mut Roll) -> Vec<Line> {
-    let mut h = head.split(' ');
-    let (index, from, to) = (
-        h.next().unwrap_or("i").to_string(),
-        h.next().and_then(|x| x.parse::<usize>().ok()).unwrap_or(0),
-        h.next().and_then(|x| x.parse::<usize>().ok()).unwrap_or(0),
-    );
-    // Split into iterations (nested markers stay inside an iteration).
-    let mut iters: Vec<(i64, Vec<Line>)> = vec![];
-    let mut depth = 0;
-    for l in body {
-        if let Some(rest) = l.1.strip_prefix(MARK) {
-            if depth == 0 {
-                if let Some(k) = rest.strip_prefix("iter ") {
-                    iters.push((k.parse().unwrap_or(0), vec![]));
-                    continue;
-                }
-            }
-            if rest.starts_with("loop ") {
-                depth += 1;
-            } else if rest == "end" {
-                depth -= 1;
-            }
-        }
-        if let Some(last) = iters.last_mut() {
-            last.1.push(l);
-        }
-    }
-    let iters: Vec<(i64, Vec<Line>)> = iters
-        .into_iter()
-        .map(|(k, ls)| (k, reroll_marked(ls, var)))
-        .collect();
-    roll(level, &index, from, to, iters, var)
-}
-
-/// One loop of the kernel at `level`, given its iterations' lines (their
-/// own loops rolled already): a Verilog `for` where the iterations differ
-/// only in affine bus indices (or in constants that follow the index, see
-/// [`index_constant`]), else the iterations one after the other. The lines
-/// may keep zero offsets for enclosing loops until [`finish`].
-pub(crate) fn roll(
-    level: usize,
+/// One loop, given its iterations (their own loops rolled already): loops
+/// where the iterations differ only in affine bus indices (or in constants
+/// that follow the index, see [`index_constant`]), else the iterations one
+/// after the other.
+fn roll(
     index: &str,
     from: usize,
     to: usize,
-    iters: Vec<(i64, Vec<Line>)>,
+    iters: Vec<(i64, Vec<Stmt>)>,
     var: &mut Roll,
-) -> Vec<Line> {
-    if iters.len() >= 2 && iters.iter().all(|(_, ls)| !ls.is_empty()) {
-        if let Some(lines) = unify(&iters, index, from, to, level, var) {
-            return lines;
+) -> Vec<Stmt> {
+    if iters.len() >= 2 && iters.iter().all(|(_, b)| !b.is_empty()) {
+        if let Some(stmts) = unify(&iters, index, from, to, var) {
+            return stmts;
         }
     }
-    iters.into_iter().flat_map(|(_, ls)| ls).collect()
+    iters.into_iter().flat_map(|(_, b)| b).collect()
+}
+
+/// The texts of one statement (not of the statements inside it), in a
+/// fixed order: what may differ between iterations that roll.
+fn leaves(s: &mut Stmt, f: &mut dyn FnMut(&mut String)) {
+    match s {
+        Stmt::Assign { target, value } => {
+            f(&mut target.text);
+            f(&mut value.text);
+        }
+        Stmt::If { cond, .. } => f(&mut cond.text),
+        Stmt::Case { sel, arms } => {
+            f(&mut sel.text);
+            for a in arms {
+                f(&mut a.label);
+            }
+        }
+        Stmt::Comment(c) => f(c),
+        Stmt::Unrolled { .. } | Stmt::For { .. } => {}
+    }
+}
+
+/// The statements' texts ([`leaves`]) in order, and their structure with
+/// the texts (and what only the texts decide: symbols, widths) cleared.
+/// Iterations that roll have one structure, as their printed lines have
+/// one syntax.
+fn split(stmts: &[Stmt]) -> (Vec<String>, Vec<Stmt>) {
+    let mut shape = stmts.to_vec();
+    let mut texts = vec![];
+    visit_mut(&mut shape, &mut |s| {
+        leaves(s, &mut |t| texts.push(std::mem::take(t)));
+        match s {
+            Stmt::Assign { target, value } => {
+                (target.sym, target.whole) = (0, false);
+                *value = Expr::new("", 0, false);
+            }
+            Stmt::If { cond: e, .. } | Stmt::Case { sel: e, .. } => *e = Expr::new("", 0, false),
+            _ => {}
+        }
+    });
+    (texts, shape)
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -351,121 +351,157 @@ fn bracketed(text: String, prev: Option<&str>, next: Option<&str>) -> String {
     }
 }
 
+/// The loop as [`Stmt::For`] loops and whole-bus copies, if its iterations
+/// have one structure and each text unifies ([`unify_text`]): one loop for
+/// each group of independent statements ([`independent_parts`]).
 fn unify(
-    iters: &[(i64, Vec<Line>)],
+    iters: &[(i64, Vec<Stmt>)],
     index: &str,
     from: usize,
     to: usize,
-    level: usize,
     var: &mut Roll,
-) -> Option<Vec<Line>> {
-    let first = &iters[0].1;
-    if iters.iter().any(|(_, ls)| ls.len() != first.len()) {
+) -> Option<Vec<Stmt>> {
+    let split: Vec<(Vec<String>, Vec<Stmt>)> = iters.iter().map(|(_, b)| split(b)).collect();
+    let (texts0, shape0) = &split[0];
+    if split
+        .iter()
+        .any(|(t, s)| s != shape0 || t.len() != texts0.len())
+    {
         return None;
     }
-    let toks: Vec<Vec<Vec<Tok>>> = iters
-        .iter()
-        .map(|(_, ls)| ls.iter().map(|(_, s)| tokens(s)).collect())
-        .collect();
-    // The index's name is taken only for a loop that rolls.
-    let name = INDEX.to_string();
-    let mut body = vec![];
-    for (n, (lvl, _)) in first.iter().enumerate() {
-        if iters.iter().any(|(_, ls)| ls[n].0 != *lvl) {
-            return None;
-        }
-        let t0 = &toks[0][n];
-        if toks.iter().any(|t| t[n].len() != t0.len()) {
-            return None;
-        }
-        let free = variable_positions(t0);
-        let mut text = String::new();
-        for (p, tok) in t0.iter().enumerate() {
-            let same = toks.iter().all(|t| match (&t[n][p], tok) {
-                (Tok::Int(a, _), Tok::Int(b, _)) => a == b,
-                (x, y) => x == y,
-            });
-            if same {
-                match tok {
-                    Tok::Int(v, true) => text.push_str(&format!("{ZERO}{v}")),
-                    Tok::Int(v, false) => text.push_str(&v.to_string()),
-                    Tok::Other(s) => text.push_str(s),
-                }
-                continue;
-            }
-            let Tok::Int(..) = tok else {
-                // A name that changes: a constant that follows the index.
-                let selected = t0[p + 1..]
-                    .iter()
-                    .find(|t| !matches!(t, Tok::Other(s) if s.trim().is_empty()))
-                    .is_some_and(|t| *t == Tok::Other("[".into()));
-                if selected {
-                    return None;
-                }
-                let consts: Vec<(i64, u64, usize)> = toks
-                    .iter()
-                    .zip(iters)
-                    .map(|(t, (k, _))| match &t[n][p] {
-                        Tok::Other(s) => (var.konst)(s).map(|(v, w)| (*k, v, w)),
-                        Tok::Int(..) => None,
-                    })
-                    .collect::<Option<_>>()?;
-                text.push_str(&index_constant(&consts, &name)?);
-                continue;
-            };
-            if !free[p] {
-                return None;
-            }
-            let vals: Vec<(i64, i64)> = toks
-                .iter()
-                .zip(iters)
-                .map(|(t, (k, _))| match t[n][p] {
-                    Tok::Int(v, _) => Some((*k, v)),
-                    Tok::Other(_) => None,
-                })
-                .collect::<Option<_>>()?;
-            let neighbour = |q: Option<usize>| {
-                q.and_then(|q| t0.get(q)).and_then(|t| match t {
-                    Tok::Other(s) if s.trim().is_empty() => None,
-                    Tok::Other(s) => Some(s.as_str()),
-                    Tok::Int(..) => Some("0"),
-                })
-            };
-            let prev = (0..p)
-                .rev()
-                .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
-            let next = (p + 1..t0.len())
-                .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
-            let (prev, next) = (neighbour(prev), neighbour(next));
-            if let Some((a, b)) = affine_fit(&vals) {
-                text.push_str(&affine(a, b, &name, prev, next));
-            } else {
-                // A group of lanes' copy (`stall[l / 4]`): `k / d + b`.
-                let (d, b) = quotient_fit(&vals)?;
-                text.push_str(&quotient(d, b, &name, prev, next));
-            }
-        }
-        body.push((lvl + 1, text));
+    let ks: Vec<i64> = iters.iter().map(|(k, _)| *k).collect();
+    let mut texts = vec![];
+    for n in 0..texts0.len() {
+        let toks: Vec<Vec<Tok>> = split.iter().map(|(t, _)| tokens(&t[n])).collect();
+        texts.push(unify_text(&toks, &ks, var)?);
     }
+    let mut body = iters[0].1.clone();
+    let mut texts = texts.into_iter();
+    visit_mut(&mut body, &mut |s| {
+        leaves(s, &mut |t| *t = texts.next().unwrap_or_default())
+    });
     let mut out = vec![];
+    // The index's name is taken only for a loop that rolls.
     let mut name: Option<String> = None;
-    for part in independent_parts(body, level + 1, INDEX) {
-        if let [(_, line)] = &part[..] {
-            let whole = whole_bus(line, INDEX, from, to, var.bus_width);
-            if let Some(copy) = whole {
-                out.push((level, copy));
+    for mut part in independent_parts(body) {
+        if let [Stmt::Assign { target, value }] = &part[..] {
+            let line = format!("{} = {};", target.text, value.text);
+            let copy = whole_bus(&line, INDEX, from, to, var.bus_width);
+            if let Some((a, v)) = copy
+                .as_deref()
+                .and_then(|c| c.strip_suffix(';')?.split_once(" = "))
+            {
+                // (The bus has no symbol of its own: the target keeps its
+                // first lane's. A concatenation is unsigned.)
+                let signed = value.signed && !v.starts_with('{');
+                out.push(Stmt::Assign {
+                    target: Target {
+                        sym: target.sym,
+                        whole: true,
+                        text: a.to_string(),
+                    },
+                    value: Expr::new(v, (var.bus_width)(a).unwrap_or(0), signed),
+                });
                 continue;
             }
         }
         let name = name.get_or_insert_with(|| (var.var)(index)).clone();
-        out.push((
-            level,
-            format!("for ({name} = {from}; {name} < {to}; {name} = {name} + 1) begin"),
-        ));
-        out.extend(part.into_iter().map(|(l, t)| (l, t.replace(INDEX, &name))));
-        out.push((level, "end".to_string()));
+        visit_mut(&mut part, &mut |s| {
+            leaves(s, &mut |t| {
+                if t.contains(INDEX) {
+                    *t = t.replace(INDEX, &name);
+                }
+            })
+        });
+        out.push(Stmt::For {
+            var: name,
+            from,
+            to,
+            body: part,
+        });
     }
     Some(out)
+}
+
+/// One text as every iteration writes it (`toks`, one an iteration `ks`),
+/// written in the index ([`INDEX`]): tokens all iterations share stay,
+/// an integer bus index that is affine in the index (or a quotient of it)
+/// and a constant that follows the index ([`index_constant`]) are written
+/// from it; anything else that differs fails.
+fn unify_text(toks: &[Vec<Tok>], ks: &[i64], var: &mut Roll) -> Option<String> {
+    let name = INDEX;
+    let t0 = &toks[0];
+    if toks.iter().any(|t| t.len() != t0.len()) {
+        return None;
+    }
+    let free = variable_positions(t0);
+    let mut text = String::new();
+    for (p, tok) in t0.iter().enumerate() {
+        let same = toks.iter().all(|t| match (&t[p], tok) {
+            (Tok::Int(a, _), Tok::Int(b, _)) => a == b,
+            (x, y) => x == y,
+        });
+        if same {
+            match tok {
+                Tok::Int(v, true) => text.push_str(&format!("{ZERO}{v}")),
+                Tok::Int(v, false) => text.push_str(&v.to_string()),
+                Tok::Other(s) => text.push_str(s),
+            }
+            continue;
+        }
+        let Tok::Int(..) = tok else {
+            // A name that changes: a constant that follows the index.
+            let selected = t0[p + 1..]
+                .iter()
+                .find(|t| !matches!(t, Tok::Other(s) if s.trim().is_empty()))
+                .is_some_and(|t| *t == Tok::Other("[".into()));
+            if selected {
+                return None;
+            }
+            let consts: Vec<(i64, u64, usize)> = toks
+                .iter()
+                .zip(ks)
+                .map(|(t, k)| match &t[p] {
+                    Tok::Other(s) => (var.konst)(s).map(|(v, w)| (*k, v, w)),
+                    Tok::Int(..) => None,
+                })
+                .collect::<Option<_>>()?;
+            text.push_str(&index_constant(&consts, name)?);
+            continue;
+        };
+        if !free[p] {
+            return None;
+        }
+        let vals: Vec<(i64, i64)> = toks
+            .iter()
+            .zip(ks)
+            .map(|(t, k)| match t[p] {
+                Tok::Int(v, _) => Some((*k, v)),
+                Tok::Other(_) => None,
+            })
+            .collect::<Option<_>>()?;
+        let neighbour = |q: Option<usize>| {
+            q.and_then(|q| t0.get(q)).and_then(|t| match t {
+                Tok::Other(s) if s.trim().is_empty() => None,
+                Tok::Other(s) => Some(s.as_str()),
+                Tok::Int(..) => Some("0"),
+            })
+        };
+        let prev = (0..p)
+            .rev()
+            .find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
+        let next =
+            (p + 1..t0.len()).find(|&q| !matches!(&t0[q], Tok::Other(s) if s.trim().is_empty()));
+        let (prev, next) = (neighbour(prev), neighbour(next));
+        if let Some((a, b)) = affine_fit(&vals) {
+            text.push_str(&affine(a, b, name, prev, next));
+        } else {
+            // A group of lanes' copy (`stall[l / 4]`): `k / d + b`.
+            let (d, b) = quotient_fit(&vals)?;
+            text.push_str(&quotient(d, b, name, prev, next));
+        }
+    }
+    Some(text)
 }
 
 /// Constants of one width, one an iteration (`(k, value, width)`), that
@@ -596,18 +632,24 @@ fn names_of(lines: &[Line], index: &str) -> (Vec<String>, Vec<String>) {
 /// A loop body cut into groups of statements that share no written name
 /// (so each group can loop on its own, in any order), each group in its
 /// order. One loop a group keeps Verilator's statement splitting and
-/// unrolling limits out of the way of big lane loops.
-fn independent_parts(body: Vec<Line>, base: usize, index: &str) -> Vec<Vec<Line>> {
-    // Statements: a line at the base level starts one, unless it closes one.
-    let mut stmts: Vec<Vec<Line>> = vec![];
-    for l in body {
-        let opens = l.0 == base && !l.1.trim_start().starts_with("end");
+/// unrolling limits out of the way of big lane loops. (The names are read
+/// off the printed statements; a statement whose first line starts with
+/// `end` goes with the one before, as when the lines were cut.)
+fn independent_parts(body: Vec<Stmt>) -> Vec<Vec<Stmt>> {
+    let mut stmts: Vec<(Vec<Stmt>, Vec<Line>)> = vec![];
+    for s in body {
+        let lines = print::lines(std::slice::from_ref(&s), 0);
+        let opens = !lines.first().is_some_and(|l| l.1.starts_with("end"));
         match stmts.last_mut() {
-            Some(s) if !opens => s.push(l),
-            _ => stmts.push(vec![l]),
+            Some((ss, ls)) if !opens => {
+                ss.push(s);
+                ls.extend(lines);
+            }
+            _ => stmts.push((vec![s], lines)),
         }
     }
-    let sets: Vec<(Vec<String>, Vec<String>)> = stmts.iter().map(|s| names_of(s, index)).collect();
+    let sets: Vec<(Vec<String>, Vec<String>)> =
+        stmts.iter().map(|(_, ls)| names_of(ls, INDEX)).collect();
     let mut group: Vec<usize> = (0..stmts.len()).collect();
     fn root(g: &mut [usize], mut x: usize) -> usize {
         while g[x] != x {
@@ -628,8 +670,8 @@ fn independent_parts(body: Vec<Line>, base: usize, index: &str) -> Vec<Vec<Line>
             }
         }
     }
-    let mut parts: Vec<(usize, Vec<Line>)> = vec![];
-    for (k, s) in stmts.into_iter().enumerate() {
+    let mut parts: Vec<(usize, Vec<Stmt>)> = vec![];
+    for (k, (s, _)) in stmts.into_iter().enumerate() {
         let g = root(&mut group, k);
         match parts.iter_mut().find(|(r, _)| *r == g) {
             Some((_, p)) => p.extend(s),
@@ -640,267 +682,4 @@ fn independent_parts(body: Vec<Line>, base: usize, index: &str) -> Vec<Vec<Line>
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Rerolled with names as they are and no constants.
-    pub(super) fn reroll_plain(v: Vec<Line>) -> Vec<Line> {
-        reroll(
-            v,
-            &mut |i: &str| i.to_string(),
-            &|_: &str| None,
-            &|_: &str| None,
-        )
-    }
-
-    fn run(lines: &[(usize, &str)]) -> Vec<String> {
-        let v: Vec<Line> = lines.iter().map(|(l, s)| (*l, s.to_string())).collect();
-        reroll_plain(v)
-            .into_iter()
-            .map(|(l, s)| format!("{l}:{s}"))
-            .collect()
-    }
-
-    #[test]
-    fn affine_bus_indices_roll_and_anything_else_unrolls() {
-        let rolled = run(&[
-            (2, &loop_begin("l", 0, 3)),
-            (2, &iteration(0)),
-            (2, "x[0 +: 8] = a[8 +: 8] & e[2];"),
-            (2, &iteration(1)),
-            (2, "x[8 +: 8] = a[16 +: 8] & e[1];"),
-            (2, &iteration(2)),
-            (2, "x[16 +: 8] = a[24 +: 8] & e[0];"),
-            (2, &loop_end()),
-        ]);
-        assert_eq!(
-            rolled,
-            [
-                "2:for (l = 0; l < 3; l = l + 1) begin",
-                "3:x[l * 8 +: 8] = a[l * 8 + 8 +: 8] & e[2 - l];",
-                "2:end"
-            ]
-        );
-        // A literal or a name that changes, or a [hi:lo] range: unrolled.
-        for (a, b) in [
-            ("x[0] = 8'd0;", "x[1] = 8'd1;"),
-            ("x_0 = y;", "x_1 = y;"),
-            ("x[7:0] = y;", "x[15:8] = y;"),
-        ] {
-            let out = run(&[
-                (2, &loop_begin("l", 0, 2)),
-                (2, &iteration(0)),
-                (2, a),
-                (2, &iteration(1)),
-                (2, b),
-                (2, &loop_end()),
-            ]);
-            assert_eq!(out, [format!("2:{a}"), format!("2:{b}")]);
-        }
-    }
-
-    #[test]
-    fn an_index_of_a_group_of_lanes_rolls_as_a_quotient() {
-        let mut v = vec![(2, loop_begin("l", 0, 8))];
-        for l in 0..8 {
-            v.push((2, iteration(l)));
-            v.push((2, format!("en[{l}] = g_en[{}];", l / 4 + 1)));
-        }
-        v.push((2, loop_end()));
-        let v: Vec<(usize, &str)> = v.iter().map(|(l, s)| (*l, s.as_str())).collect();
-        assert_eq!(
-            run(&v),
-            [
-                "2:for (l = 0; l < 8; l = l + 1) begin",
-                "3:en[l] = g_en[l / 4 + 1];",
-                "2:end"
-            ]
-        );
-        // Neither affine nor a quotient: unrolled.
-        let out = run(&[
-            (2, &loop_begin("l", 0, 3)),
-            (2, &iteration(0)),
-            (2, "x[0] = y[0];"),
-            (2, &iteration(1)),
-            (2, "x[1] = y[0];"),
-            (2, &iteration(2)),
-            (2, "x[2] = y[2];"),
-            (2, &loop_end()),
-        ]);
-        assert_eq!(out.len(), 3, "{out:?}");
-    }
-
-    #[test]
-    fn nested_loops_roll_inside_out() {
-        let mut v = vec![(2, loop_begin("l", 0, 2))];
-        for l in 0..2 {
-            v.push((2, iteration(l)));
-            v.push((2, loop_begin("k", 0, 2)));
-            for k in 0..2 {
-                v.push((2, iteration(k)));
-                v.push((2, format!("r[{} +: 4] = w[{}];", (l * 2 + k) * 4, l)));
-            }
-            v.push((2, loop_end()));
-        }
-        v.push((2, loop_end()));
-        let out: Vec<String> = reroll_plain(v)
-            .into_iter()
-            .map(|(l, s)| format!("{l}:{s}"))
-            .collect();
-        assert_eq!(
-            out,
-            [
-                "2:for (l = 0; l < 2; l = l + 1) begin",
-                "3:for (k = 0; k < 2; k = k + 1) begin",
-                "4:r[k * 4 + l * 8 +: 4] = w[l];",
-                "3:end",
-                "2:end"
-            ]
-        );
-    }
-}
-
-#[cfg(test)]
-mod index_tests {
-    use super::*;
-
-    /// One line an iteration of a loop `k` over `from..from + lines.len()`,
-    /// rolled with the constants `s_*` (0, 1, 2, ...: their suffix), `d_*`
-    /// (9, 8, ...), `o_*` (1, 2, ...), `p_*` (1, 2, 4, 8) and `w_*` (their
-    /// suffix, 2 bits), all 6 bits wide but `w_*`.
-    fn roll_consts(from: usize, lines: &[String]) -> Vec<String> {
-        let mut v = vec![(2, loop_begin("k", from, from + lines.len()))];
-        for (n, l) in lines.iter().enumerate() {
-            v.push((2, iteration(from + n)));
-            v.push((2, l.clone()));
-        }
-        v.push((2, loop_end()));
-        let konst = |name: &str| -> Option<(u64, usize)> {
-            let (stem, k) = name.split_once('_')?;
-            let k: u64 = k.parse().ok()?;
-            match stem {
-                "s" => Some((k, 6)),
-                "d" => Some((9 - k, 6)),
-                "o" => Some((k + 1, 6)),
-                "p" => Some((1 << k, 6)),
-                "w" => Some((k, 2)),
-                _ => None,
-            }
-        };
-        reroll(v, &mut |i: &str| i.to_string(), &|_: &str| None, &konst)
-            .into_iter()
-            .map(|(l, s)| format!("{l}:{s}"))
-            .collect()
-    }
-
-    #[test]
-    fn constants_that_follow_the_index_are_written_from_it() {
-        let lines = |f: &dyn Fn(usize) -> String| (0..4).map(f).collect::<Vec<_>>();
-        assert_eq!(
-            roll_consts(0, &lines(&|k| format!("e[{k}] = a == s_{k};"))),
-            [
-                "2:for (k = 0; k < 4; k = k + 1) begin",
-                "3:e[k] = a == k[5:0];",
-                "2:end"
-            ]
-        );
-        assert_eq!(
-            roll_consts(0, &lines(&|k| format!("x[{k}] = a >> d_{k};")))[1],
-            "3:x[k] = a >> (6'd9 - k[5:0]);"
-        );
-        assert_eq!(
-            roll_consts(0, &lines(&|k| format!("x[{k}] = a + o_{k};")))[1],
-            "3:x[k] = a + (k[5:0] + 6'd1);"
-        );
-        // The index's own constants from 1, and the index less one.
-        let from_one: Vec<String> = (1..4)
-            .map(|k| format!("x[{k}] = s_{k} + o_{};", k - 1))
-            .collect();
-        assert_eq!(roll_consts(1, &from_one)[1], "3:x[k] = k[5:0] + k[5:0];");
-        let less: Vec<String> = (1..4).map(|k| format!("x[{k}] = s_{};", k - 1)).collect();
-        assert_eq!(roll_consts(1, &less)[1], "3:x[k] = (k[5:0] - 6'd1);");
-        // Not the index: values that do not follow it, a select of the
-        // constant, or an index the constant's width does not hold.
-        for (from, l) in [
-            (0, lines(&|k| format!("x[{k}] = a & p_{k};"))),
-            (0, lines(&|k| format!("x[{k}] = s_{k}[0];"))),
-            (
-                2,
-                (2..6).map(|k| format!("x[{k}] = w_{};", k - 2)).collect(),
-            ),
-        ] {
-            let out = roll_consts(from, &l);
-            assert_eq!(out.len(), l.len(), "{out:?}");
-        }
-    }
-
-    #[test]
-    fn statements_writing_one_name_stay_in_one_loop() {
-        // `c_x` is written by the second and third statements: one loop,
-        // in their order (the third's value last), though only the first
-        // and third share a name otherwise.
-        let mut v = vec![(2, loop_begin("k", 0, 2))];
-        for k in 0..2 {
-            v.push((2, iteration(k)));
-            v.push((2, format!("t[{k}] = a[{k}];")));
-            v.push((2, format!("c_x[{k}] = e[{k}];")));
-            v.push((2, format!("c_x[{k}] = t[{k}];")));
-        }
-        v.push((2, loop_end()));
-        let out: Vec<String> = super::tests::reroll_plain(v)
-            .into_iter()
-            .map(|(_, s)| s)
-            .collect();
-        assert_eq!(
-            out,
-            [
-                "for (k = 0; k < 2; k = k + 1) begin",
-                "t[k] = a[k];",
-                "c_x[k] = e[k];",
-                "c_x[k] = t[k];",
-                "end"
-            ]
-        );
-    }
-}
-
-#[cfg(test)]
-mod copy_tests {
-    use super::*;
-
-    #[test]
-    fn a_loop_copying_every_lane_is_one_assignment() {
-        assert_eq!(
-            whole_bus("va_d[k] = va_q[k];", "k", 0, 6, &|_| Some(6)),
-            Some("va_d = va_q;".into())
-        );
-        assert_eq!(
-            whole_bus(
-                "x_d[k * 16 + \u{4}0 +: 16] = x_q[k * 16 + \u{4}0 +: 16];",
-                "k",
-                0,
-                6,
-                &|_| Some(96)
-            ),
-            Some("x_d = x_q;".into())
-        );
-        // not every lane, or another lane
-        assert_eq!(whole_bus("a[k] = b[k];", "k", 1, 6, &|_| Some(6)), None);
-        assert_eq!(whole_bus("a[k] = b[k];", "k", 0, 5, &|_| Some(6)), None);
-        assert_eq!(whole_bus("a[k] = b[k + 1];", "k", 0, 6, &|_| Some(6)), None);
-        // one value to every lane
-        assert_eq!(
-            whole_bus("a[k * 25 +: 25] = $signed(x);", "k", 0, 4, &|_| Some(100)),
-            Some("a = {4{($signed(x))}};".into())
-        );
-        assert_eq!(
-            whole_bus("a[k] = b == c;", "k", 0, 4, &|_| Some(4)),
-            Some("a = {4{(b == c)}};".into())
-        );
-        assert_eq!(
-            whole_bus("a[k] = en;", "k", 0, 4, &|_| Some(4)),
-            Some("a = {4{en}};".into())
-        );
-        assert_eq!(whole_bus("a[k] = b[k] & c;", "k", 0, 4, &|_| Some(4)), None);
-    }
-}
+mod tests;
