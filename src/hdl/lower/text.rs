@@ -30,19 +30,6 @@ pub(super) fn strip_parens(t: &str) -> &str {
     inner
 }
 
-/// How often each identifier occurs in a kernel.
-pub(super) fn word_counts(always: &Lines) -> BTreeMap<String, usize> {
-    let mut count: BTreeMap<String, usize> = BTreeMap::new();
-    for (_, line) in &always.v {
-        for word in line.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
-            if !word.is_empty() {
-                *count.entry(word.to_string()).or_default() += 1;
-            }
-        }
-    }
-    count
-}
-
 /// The header of the loop that ends an edge block's lines, if they end in
 /// one whose body is plain stores.
 pub(super) fn last_loop_header(v: &[String]) -> Option<&String> {
@@ -81,16 +68,6 @@ pub(super) fn pair_decl(d: &str, q: &str) -> Option<String> {
     let stem = dn.strip_suffix("_d")?;
     let pair = ty == tq && da == qa && qn == format!("{stem}_q") && ty.starts_with("reg");
     pair.then(|| format!("{ty} {dn}{da}, {qn}{qa};"))
-}
-
-/// Whether a statement after line `k` writes a name in `value`.
-pub(super) fn written_after(always: &Lines, k: usize, value: &str) -> bool {
-    let names: Vec<&str> = identifiers(value).collect();
-    always.v[k + 1..].iter().any(|(_, l)| {
-        names
-            .iter()
-            .any(|w| l.starts_with(&format!("{w} = ")) || l.starts_with(&format!("{w}[")))
-    })
 }
 
 /// Drops the lines at these indices.
