@@ -86,11 +86,8 @@ mod tests {
     use super::*;
     use crate::hdl::ir::Expr;
 
-    #[test]
-    fn lane_copies_of_stable_values_are_forwarded() {
-        let mut ctx = Ctx::new("m".into());
-        let x0 = ctx.declare("x$0", 4, false, SymKind::Input, None);
-        let x1 = ctx.declare("x$1", 4, false, SymKind::Input, None);
+    /// A child's 4-bit input bus `u_d` of two lanes, each written once.
+    fn two_lane_bus(ctx: &mut Ctx) -> (usize, usize) {
         let d0 = ctx.declare("u$d$0", 4, false, SymKind::ChildIn, None);
         let d1 = ctx.declare("u$d$1", 4, false, SymKind::ChildIn, None);
         ctx.buses.push(Bus {
@@ -106,6 +103,15 @@ mod tests {
             ctx.syms[i].vname = format!("u_d[{} +: 4]", 4 * k);
             ctx.writes[i] = 1;
         }
+        (d0, d1)
+    }
+
+    #[test]
+    fn lane_copies_of_stable_values_are_forwarded() {
+        let mut ctx = Ctx::new("m".into());
+        let x0 = ctx.declare("x$0", 4, false, SymKind::Input, None);
+        let x1 = ctx.declare("x$1", 4, false, SymKind::Input, None);
+        let (d0, d1) = two_lane_bus(&mut ctx);
         let set =
             |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::bit(v));
         let mut kernel = vec![set(d0, "x_0"), set(d1, "x_1")];
@@ -120,21 +126,7 @@ mod tests {
     fn a_bus_with_a_lane_not_copied_stays() {
         let mut ctx = Ctx::new("m".into());
         let _x0 = ctx.declare("x$0", 4, false, SymKind::Input, None);
-        let d0 = ctx.declare("u$d$0", 4, false, SymKind::ChildIn, None);
-        let d1 = ctx.declare("u$d$1", 4, false, SymKind::ChildIn, None);
-        ctx.buses.push(Bus {
-            name: "u_d".into(),
-            elem: 4,
-            members: vec![d0, d1],
-            decl: "reg",
-            array: false,
-            source: None,
-        });
-        for (k, &i) in [d0, d1].iter().enumerate() {
-            ctx.syms[i].lane = Some((0, 4 * k));
-            ctx.syms[i].vname = format!("u_d[{} +: 4]", 4 * k);
-            ctx.writes[i] = 1;
-        }
+        let (d0, d1) = two_lane_bus(&mut ctx);
         let set =
             |i: usize, v: &str| Stmt::assign(i, true, ctx.syms[i].vname.clone(), Expr::bit(v));
         let mut kernel = vec![set(d0, "x_0"), set(d1, "4'h3")];
