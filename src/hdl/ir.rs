@@ -317,7 +317,8 @@ pub(crate) mod tests {
         Stmt::assign(sym, !target.contains('['), target, Expr::bit(value))
     }
 
-    fn unrolled(iters: Vec<Vec<Stmt>>) -> Stmt {
+    /// A loop lowered one iteration at a time over `k`, from 0.
+    pub(crate) fn unrolled(iters: Vec<Vec<Stmt>>) -> Stmt {
         Stmt::Unrolled {
             index: "k".into(),
             from: 0,

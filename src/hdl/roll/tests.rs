@@ -339,7 +339,7 @@ mod copy_tests {
 
 mod ir_in_ir_out {
     use super::*;
-    use crate::hdl::ir::tests::set;
+    use crate::hdl::ir::tests::{set, unrolled};
 
     fn roll_plain(k: Vec<Stmt>, widths: &dyn Fn(&str) -> Option<usize>) -> Vec<Stmt> {
         let mut var = |i: &str| i.to_string();
@@ -363,15 +363,6 @@ mod ir_in_ir_out {
             then: vec![store],
             otherwise: Else::None,
         }]
-    }
-
-    fn unrolled(iters: Vec<Vec<Stmt>>) -> Stmt {
-        Stmt::Unrolled {
-            index: "k".into(),
-            from: 0,
-            to: iters.len(),
-            iters: iters.into_iter().enumerate().collect(),
-        }
     }
 
     #[test]
