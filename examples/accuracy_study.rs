@@ -12,6 +12,7 @@
 
 use anyhow::{anyhow, Context, Result};
 use dwt_stereo::app::eval::{score, Scene, Scorecard, SCENES};
+use dwt_stereo::app::imageio::load_rgb;
 use dwt_stereo::app::synthetic::generate;
 use dwt_stereo::config::CoreConfig;
 use dwt_stereo::float_ref::{run_float_with, CensusTerm, FloatOptions};
@@ -26,21 +27,9 @@ struct Kitti {
     dmax: usize,
 }
 
-fn rgb(path: &Path) -> Result<Frame<Rgb>> {
-    let img = image::open(path)
-        .with_context(|| format!("{}", path.display()))?
-        .to_rgb8();
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    Ok(Frame {
-        w,
-        h,
-        data: img.pixels().map(|p| p.0).collect(),
-    })
-}
-
 fn load_kitti(dir: &Path) -> Result<Kitti> {
-    let left = rgb(&dir.join("left.png"))?;
-    let right = rgb(&dir.join("right.png"))?;
+    let left = load_rgb(&dir.join("left.png"))?;
+    let right = load_rgb(&dir.join("right.png"))?;
     let gt_path = dir.join("gt.png");
     let gt: Vec<f32> = image::open(&gt_path)
         .with_context(|| format!("{}", gt_path.display()))?
@@ -59,11 +48,12 @@ fn load_kitti(dir: &Path) -> Result<Kitti> {
     })
 }
 
-/// Percent of the ground-truth pixels whose disparity is off by more than `t`.
-fn bad_pct(d: &Frame<f32>, gt: &[f32], t: f32) -> f64 {
+/// Percent of the pixels with ground truth (`has_gt`) whose disparity is
+/// off by more than `t`.
+fn bad_pct(d: &Frame<f32>, gt: &[f32], t: f32, has_gt: impl Fn(f32) -> bool) -> f64 {
     let (mut n, mut bad) = (0usize, 0usize);
     for (k, &g) in gt.iter().enumerate() {
-        if g > 0.0 {
+        if has_gt(g) {
             n += 1;
             bad += usize::from((d.data[k] - g).abs() > t);
         }
@@ -143,13 +133,7 @@ fn main() -> Result<()> {
             let d = run_float_with(&c, &p.left, &p.right, opts)?.disparity;
             let gt: Vec<f32> = p.gt.data.iter().map(|&g| g as f32).collect();
             // Every pixel has ground truth here (0 is a real disparity).
-            let all: Vec<f32> = gt.iter().map(|&g| g + 1.0).collect();
-            let shifted = Frame {
-                w: d.w,
-                h: d.h,
-                data: d.data.iter().map(|&v| v + 1.0).collect(),
-            };
-            syn += bad_pct(&shifted, &all, 1.0) / synthetic.len() as f64;
+            syn += bad_pct(&d, &gt, 1.0, |_| true) / synthetic.len() as f64;
         }
         let c = CoreConfig {
             dmax: kitti.dmax,
@@ -169,8 +153,8 @@ fn main() -> Result<()> {
         };
         println!(
             "| {name} | {mid:.2} | {syn:.2} | {:.2} | {:.2} |",
-            bad_pct(&d, &kitti.gt, 3.0),
-            bad_pct(&d, &kitti.gt, 1.0)
+            bad_pct(&d, &kitti.gt, 3.0, |g| g > 0.0),
+            bad_pct(&d, &kitti.gt, 1.0, |g| g > 0.0)
         );
     }
     Ok(())

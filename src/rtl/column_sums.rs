@@ -100,7 +100,8 @@ pub struct Pass1Packing {
     pub sp_win_bits: usize,
 }
 
-fn bits_for(v: u64) -> usize {
+/// Bits of an unsigned value (0 for 0).
+pub(crate) fn bits_for(v: u64) -> usize {
     (64 - v.leading_zeros()) as usize
 }
 

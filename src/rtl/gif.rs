@@ -37,7 +37,7 @@
 use rust_hdl::prelude::*;
 
 use super::coefficients::{CoefFormat, CoefUnit, COEF_LATENCY};
-use super::column_sums::{ColumnSums, Pass1Packing, PACKED_BITS};
+use super::column_sums::{bits_for, ColumnSums, Pass1Packing, PACKED_BITS};
 use super::column_taps::{ColumnTaps, SUM_BITS};
 use super::delay::ShiftDelay;
 use super::gif_output::{OutputUnit, OUTPUT_LATENCY};
@@ -104,10 +104,6 @@ struct Plan {
     guide: GuidanceFormat,
     fmt: GifFormat,
     n: u64,
-}
-
-fn bits_for(v: u64) -> usize {
-    (64 - v.leading_zeros()) as usize
 }
 
 /// `len` default-built pipeline registers.

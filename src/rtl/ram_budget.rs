@@ -9,6 +9,7 @@
 //! the last word, so `bits x W / 36,864` is within yosys's packing of the
 //! tiles it reports.
 
+use super::column_sums::bits_for;
 use super::gif::{volume_shape, CostVolumeFilter, GifParamError, RowStore};
 use crate::config::CoreConfig;
 
@@ -67,10 +68,6 @@ impl Layout {
             .find(|s| s.name == name)
             .unwrap_or_else(|| panic!("no store {name}"))
     }
-}
-
-fn bits_for(v: u64) -> usize {
-    (64 - v.leading_zeros()) as usize
 }
 
 /// The stores of `cfg`'s filter as built, per volume column.
