@@ -430,3 +430,44 @@ fn gen_ecp5_is_current() {
 fn gen_core64_is_current() {
     check_preset("core64");
 }
+
+/// The ECP5 placement harness (`build.sh`'s and `route`'s top) is lint-clean
+/// with the core under it, and leaves only the clock, the reset, din and
+/// dout as pins.
+#[test]
+fn ecp5_placement_harness_lints_with_its_core() {
+    let cfg = CoreConfig {
+        name: "tiny_ecp5".into(),
+        dmax: 4,
+        ..CoreConfig::ecp5().with_size(64, 32)
+    };
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("tiny_ecp5");
+    dwt_stereo::app::corerun::generate_with_constraints(&cfg, &dir, None).unwrap();
+    let harness = std::fs::read_to_string(dir.join("tiny_ecp5_route_harness.v")).unwrap();
+    assert!(
+        harness.contains("module tiny_ecp5_route_harness (")
+            && harness.contains("tiny_ecp5 core (")
+    );
+    let script = std::fs::read_to_string(dir.join("build.sh")).unwrap();
+    assert!(script.contains("tiny_ecp5_route_harness.v; synth_ecp5 -top tiny_ecp5_route_harness "));
+    let out = Command::new("verilator")
+        .current_dir(&dir)
+        .args([
+            "--lint-only",
+            "-Wall",
+            "--top-module",
+            "tiny_ecp5_route_harness",
+            "-f",
+            "files.f",
+            "tiny_ecp5_route_harness.v",
+        ])
+        .output()
+        .expect("verilator runs (apt-get install verilator)");
+    let log = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success() && log.is_empty(), "verilator:\n{log}");
+}

@@ -8,10 +8,16 @@ mod common;
 use common::*;
 use dwt_stereo::model::boxfilter::Window;
 use dwt_stereo::regress::blocks::gif::{self, emit_cvf, Point, PAPER_FORMAT};
+use dwt_stereo::rtl::dsp::Multipliers;
 
 #[test]
 fn cvf_paper_shared_lanes() {
     run(gif::paper_shared);
+}
+
+#[test]
+fn cvf_paper_with_18x18_multipliers() {
+    run(gif::paper_mult18);
 }
 
 #[test]
@@ -61,6 +67,7 @@ fn cvf_is_lint_clean_and_shares_one_lane_definition() {
         cost_max: 85,
         views: 1,
         t: 2,
+        mul: Multipliers::Dsp48e1,
     })
     .unwrap();
     assert_lint_clean(&d);
@@ -78,4 +85,38 @@ fn cvf_is_lint_clean_and_shares_one_lane_definition() {
             });
         assert!(m.instances >= 8, "{} has {} instances", m.name, m.instances);
     }
+}
+
+/// On 18 x 18 multipliers every product of an `a` wider than 18 bits is
+/// two (`dsp_mul_add_split`), the others one; both are lint-clean.
+#[test]
+fn cvf_on_18x18_multipliers_splits_the_wide_products() {
+    let point = |mul| Point {
+        w: 32,
+        h: 12,
+        dmax: 4,
+        win: Window::square(3),
+        eps: 1,
+        fmt: PAPER_FORMAT,
+        cost_max: 85,
+        views: 1,
+        t: 2,
+        mul,
+    };
+    let count = |d: &dwt_stereo::hdl::Design, name: &str| {
+        d.modules()
+            .iter()
+            .find(|m| m.name == format!("cost_volume_filter_{name}"))
+            .map_or(0, |m| m.instances)
+    };
+    let wide = emit_cvf(point(Multipliers::Dsp48e1)).unwrap();
+    let narrow = emit_cvf(point(Multipliers::Mult18x18)).unwrap();
+    assert_lint_clean(&narrow);
+    assert_eq!(count(&wide, "dsp_mul_add_split"), 0);
+    let (split, whole) = (
+        count(&narrow, "dsp_mul_add_split"),
+        count(&narrow, "dsp_mul_add"),
+    );
+    assert!(split > 0 && whole > 0, "split {split}, whole {whole}");
+    assert_eq!(split + whole, count(&wide, "dsp_mul_add"));
 }

@@ -97,13 +97,14 @@ module ecp5_coef_unit (
         .q(a_late_q)
     );
 
-    ecp5_dsp_mul_add #(
-        .A_W(25),
+    ecp5_dsp_mul_add_split #(
         .B_W(9),
         .C_W(34),
-        .P_W(34),
         .A_REGS(1),
-        .C_MODE(0)
+        .C_MODE(0),
+        .LO_Q_W(27),
+        .HI_Q_W(17),
+        .M_Q_W(34)
     ) cov_a (
         .clock(clock),
         .enable(en),
@@ -118,7 +119,6 @@ module ecp5_coef_unit (
         .B_W(16),
         .C_W(34),
         .P_W(34),
-        .A_REGS(1),
         .C_MODE(2)
     ) cov_b (
         .clock(clock),
@@ -129,13 +129,14 @@ module ecp5_coef_unit (
         .p(cov_b_p)
     );
 
-    ecp5_dsp_mul_add #(
-        .A_W(25),
+    ecp5_dsp_mul_add_split #(
         .B_W(18),
         .C_W(43),
-        .P_W(43),
         .A_REGS(2),
-        .C_MODE(0)
+        .C_MODE(0),
+        .LO_Q_W(36),
+        .HI_Q_W(26),
+        .M_Q_W(43)
     ) norm (
         .clock(clock),
         .enable(en),
@@ -150,7 +151,6 @@ module ecp5_coef_unit (
         .B_W(14),
         .C_W(32),
         .P_W(32),
-        .A_REGS(1),
         .C_MODE(0)
     ) ratio (
         .clock(clock),
@@ -166,7 +166,6 @@ module ecp5_coef_unit (
         .B_W(17),
         .C_W(32),
         .P_W(34),
-        .A_REGS(1),
         .C_MODE(1)
     ) offset (
         .clock(clock),

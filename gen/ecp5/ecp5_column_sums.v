@@ -52,13 +52,14 @@ module ecp5_column_sums #(
     reg signed [8:0] leaving_b;
     wire signed [39:0] leaving_p;
 
-    ecp5_dsp_mul_add #(
-        .A_W(25),
+    ecp5_dsp_mul_add_split #(
         .B_W(9),
         .C_W(40),
-        .P_W(40),
         .A_REGS(1),
-        .C_MODE(1)
+        .C_MODE(1),
+        .LO_Q_W(27),
+        .HI_Q_W(17),
+        .M_Q_W(34)
     ) entering (
         .clock(clock),
         .enable(en),
@@ -68,13 +69,14 @@ module ecp5_column_sums #(
         .p(entering_p)
     );
 
-    ecp5_dsp_mul_add #(
-        .A_W(25),
+    ecp5_dsp_mul_add_split #(
         .B_W(9),
         .C_W(40),
-        .P_W(40),
         .A_REGS(1),
-        .C_MODE(2)
+        .C_MODE(2),
+        .LO_Q_W(27),
+        .HI_Q_W(17),
+        .M_Q_W(34)
     ) leaving (
         .clock(clock),
         .enable(en),

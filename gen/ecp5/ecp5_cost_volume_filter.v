@@ -18,7 +18,7 @@ module ecp5_cost_volume_filter (
     output reg out_eol,
     output reg [255:0] out_q
 );
-    localparam [11:0] last_x = 12'd511;
+    localparam [11:0] last_x_m1 = 12'd510;
     localparam last_v = 1'b0;
     localparam last_ph = 1'b1;
     localparam shared = 1'b1;
@@ -31,10 +31,13 @@ module ecp5_cost_volume_filter (
     localparam [11:0] two_ry = 12'd6;
     localparam [15:0] depth = 16'd1024;
     localparam [15:0] last_xa = 16'd1023;
+    localparam [15:0] last_xa_m1 = 16'd1022;
     localparam [5:0] pmod_last = 6'd6;
     localparam [5:0] cmod_last = 6'd3;
     localparam [15:0] base_last = 16'd2048;
     localparam [15:0] base_cen_last = 16'd3072;
+    localparam [15:0] base_cr_first = 16'd1024;
+    localparam [15:0] base_cr_last = 16'd3072;
     localparam [24:0] kv_one = 25'h40000;
     localparam [24:0] kvg_one = 25'h80000;
     localparam [124:0] row_bits = {25'd0, 25'd0, 25'h1ffffff, 25'h1ffffff, 25'h1ffffff};
@@ -58,7 +61,9 @@ module ecp5_cost_volume_filter (
     reg [15:0] cxa;
     reg [15:0] c_new;
     reg [15:0] c_cw;
-    reg [15:0] c_cr;
+    reg [15:0] c_crb;
+    reg [15:0] cr_base;
+    reg [15:0] centre_r;
     reg [5:0] c_pm;
     reg [5:0] c_cm;
     reg [7:0] i_new;
@@ -102,6 +107,7 @@ module ecp5_cost_volume_filter (
     reg [15:0] i16;
     reg [15:0] ni_sum [0:7];
     reg [11:0] ax_d, ax_q;
+    reg ax_last_d, ax_last_q;
     reg aph_d, aph_q;
     reg av_d, av_q;
     reg [11:0] ay_d, ay_q;
@@ -110,6 +116,7 @@ module ecp5_cost_volume_filter (
     reg [15:0] axa_d, axa_q;
     reg [15:0] base_new_d, base_new_q;
     reg [15:0] base_cw_d, base_cw_q;
+    reg [15:0] base_cr_d, base_cr_q;
     reg [5:0] pmod_d, pmod_q;
     reg [5:0] cmod_d, cmod_q;
     reg [5:0] va_d, va_q;
@@ -184,6 +191,7 @@ module ecp5_cost_volume_filter (
     reg row1_g_capture;
     wire [39:0] row1_g_q;
     reg [15:0] x2_d, x2_q;
+    reg x2_last_d, x2_last_q;
     reg [11:0] y2_d, y2_q;
     reg [5:0] smod_d, smod_q;
     reg [15:0] base2_w_d, base2_w_q;
@@ -568,6 +576,7 @@ module ecp5_cost_volume_filter (
 
     always @(posedge clock) begin
         ax_q <= ax_d;
+        ax_last_q <= ax_last_d;
         aph_q <= aph_d;
         av_q <= av_d;
         ay_q <= ay_d;
@@ -576,6 +585,7 @@ module ecp5_cost_volume_filter (
         axa_q <= axa_d;
         base_new_q <= base_new_d;
         base_cw_q <= base_cw_d;
+        base_cr_q <= base_cr_d;
         pmod_q <= pmod_d;
         cmod_q <= cmod_d;
         va_q <= va_d;
@@ -598,6 +608,7 @@ module ecp5_cost_volume_filter (
         sofb_q <= sofb_d;
         ib_q <= ib_d;
         x2_q <= x2_d;
+        x2_last_q <= x2_last_d;
         y2_q <= y2_d;
         smod_q <= smod_d;
         base2_w_q <= base2_w_d;
@@ -631,6 +642,7 @@ module ecp5_cost_volume_filter (
 
     always @(*) begin
         ax_d = ax_q;
+        ax_last_d = ax_last_q;
         aph_d = aph_q;
         av_d = av_q;
         ay_d = ay_q;
@@ -639,6 +651,7 @@ module ecp5_cost_volume_filter (
         axa_d = axa_q;
         base_new_d = base_new_q;
         base_cw_d = base_cw_q;
+        base_cr_d = base_cr_q;
         pmod_d = pmod_q;
         cmod_d = cmod_q;
         ie_d = ie_q;
@@ -650,6 +663,7 @@ module ecp5_cost_volume_filter (
         sofb_d = sofb_q;
         ib_d = ib_q;
         x2_d = x2_q;
+        x2_last_d = x2_last_q;
         y2_d = y2_q;
         smod_d = smod_q;
         base2_w_d = base2_w_q;
@@ -723,6 +737,7 @@ module ecp5_cost_volume_filter (
         c_cw = base_cw_q;
         c_pm = pmod_q;
         c_cm = cmod_q;
+        c_crb = base_cr_q;
         live = alive_q;
         resync = ((live && in_valid) && in_sof) && (~aph_q);
         if (resync) begin
@@ -735,19 +750,18 @@ module ecp5_cost_volume_filter (
             c_cw = 16'd0;
             c_pm = 6'd0;
             c_cm = 6'd0;
+            c_crb = base_cr_first;
         end
         virt = avirt_q;
         rep = (~live) && (~virt);
         issue = en_a && (in_valid || (~live));
         issue_s = en_a_s && (in_valid || (~live));
         in_ready = (en_a && live) && (cph == last_ph);
-        c_cr = c_cw + depth;
-        if (c_cm == cmod_last) begin
-            c_cr = 16'd0;
-        end
+        cr_base = base_cr_q;
         if (rep) begin
-            c_cr = base_cen_last;
+            cr_base = base_cen_last;
         end
+        centre_r = cr_base + axa_q;
         history_a_enable = issue_s && (~rep);
         hist_new = base_new_q + axa_q;
         hist_last = base_last + axa_q;
@@ -770,7 +784,10 @@ module ecp5_cost_volume_filter (
             centre1_write_address = 16'd0;
         end
         centre1_wd_0 = {24'd0, in_i};
-        centre1_read_address = c_cr + cxa;
+        centre1_read_address = centre_r;
+        if (resync) begin
+            centre1_read_address = base_cr_first;
+        end
         g_last = history_b_rd[256 +: 8];
         g_old = history_a_rd[256 +: 8];
         if (lowa_q[1]) begin
@@ -815,16 +832,20 @@ module ecp5_cost_volume_filter (
                 axa_d = 16'd0;
             end
             ax_d = cx;
+            ax_last_d = ax_last_q && (~resync);
             av_d = cv;
             ay_d = cy;
             base_new_d = c_new;
             base_cw_d = c_cw;
             pmod_d = c_pm;
             cmod_d = c_cm;
+            base_cr_d = c_crb;
             if (cph == last_ph) begin
                 ax_d = cx + 12'd1;
-                if (cx == last_x) begin
+                ax_last_d = cx == last_x_m1;
+                if (ax_last_q && (~resync)) begin
                     ax_d = 12'd0;
+                    ax_last_d = 1'b0;
                     av_d = (~cv) && two_views;
                     if (cv == last_v) begin
                         ay_d = cy + 12'd1;
@@ -842,6 +863,10 @@ module ecp5_cost_volume_filter (
                             cmod_d = 6'd0;
                             base_cw_d = 16'd0;
                         end
+                        base_cr_d = c_crb + depth;
+                        if (c_crb == base_cr_last) begin
+                            base_cr_d = 16'd0;
+                        end
                         if (cy == rows_end) begin
                             ay_d = 12'd0;
                             alive_d = 1'b1;
@@ -850,6 +875,7 @@ module ecp5_cost_volume_filter (
                             base_new_d = 16'd0;
                             cmod_d = 6'd0;
                             base_cw_d = 16'd0;
+                            base_cr_d = base_cr_first;
                         end
                     end
                 end
@@ -947,6 +973,7 @@ module ecp5_cost_volume_filter (
             end
             if (vb_q) begin
                 x2_d = cx2 + 16'd1;
+                x2_last_d = cx2 == last_xa_m1;
                 y2_d = cy2;
                 if (sofb_q) begin
                     smod_d = 6'd0;
@@ -954,8 +981,9 @@ module ecp5_cost_volume_filter (
                     c2mod_d = 6'd1;
                     base2_r_d = depth;
                 end
-                if (cx2 == last_xa) begin
+                if (x2_last_q && (~sofb_q)) begin
                     x2_d = 16'd0;
+                    x2_last_d = 1'b0;
                     y2_d = cy2 + 12'd1;
                     smod_d = smod_q + 6'd1;
                     if (smod_q == smod_last) begin
@@ -1031,6 +1059,7 @@ module ecp5_cost_volume_filter (
         out_eol = eole_q[3];
         if (~reset_n) begin
             ax_d = 12'd0;
+            ax_last_d = 1'b0;
             aph_d = 1'b0;
             av_d = 1'b0;
             ay_d = 12'd0;
@@ -1041,11 +1070,13 @@ module ecp5_cost_volume_filter (
             base_cw_d = 16'd0;
             pmod_d = 6'd0;
             cmod_d = 6'd0;
+            base_cr_d = base_cr_first;
             va_d = {6{(1'b0)}};
             outa_d = {6{(1'b0)}};
             bph_d = 1'b0;
             vb_d = 1'b0;
             x2_d = 16'd0;
+            x2_last_d = 1'b0;
             y2_d = 12'd0;
             smod_d = 6'd0;
             base2_w_d = 16'd0;

@@ -59,13 +59,14 @@ module ecp5_guidance_unit (
         .q(nsi_late_q)
     );
 
-    ecp5_dsp_mul_add #(
-        .A_W(25),
+    ecp5_dsp_mul_add_split #(
         .B_W(9),
         .C_W(34),
-        .P_W(34),
         .A_REGS(1),
-        .C_MODE(1)
+        .C_MODE(1),
+        .LO_Q_W(27),
+        .HI_Q_W(17),
+        .M_Q_W(34)
     ) var_n (
         .clock(clock),
         .enable(en),
@@ -80,7 +81,6 @@ module ecp5_guidance_unit (
         .B_W(16),
         .C_W(34),
         .P_W(34),
-        .A_REGS(1),
         .C_MODE(2)
     ) var_si (
         .clock(clock),

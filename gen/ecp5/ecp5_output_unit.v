@@ -36,13 +36,14 @@ module ecp5_output_unit (
     wire signed [47:0] mac_p;
     reg [47:0] tmp_0;
 
-    ecp5_dsp_mul_add #(
-        .A_W(25),
+    ecp5_dsp_mul_add_split #(
         .B_W(16),
         .C_W(48),
-        .P_W(48),
         .A_REGS(1),
-        .C_MODE(1)
+        .C_MODE(1),
+        .LO_Q_W(34),
+        .HI_Q_W(24),
+        .M_Q_W(41)
     ) mac (
         .clock(clock),
         .enable(en),

@@ -7,10 +7,11 @@ ecp5_cost_unit.v
 ecp5_lane_ram_tdp.v
 ecp5_lane_ram_sdp.v
 ecp5_lane_ram_sdp_2.v
-ecp5_dsp_mul_add.v
+ecp5_dsp_mul_add_split.v
 ecp5_kept_reg.v
 ecp5_kept_reg_2.v
 ecp5_delay_line.v
+ecp5_dsp_mul_add.v
 ecp5_recip_rom.v
 ecp5_lane_ram_sdp_3.v
 ecp5_skew_delay.v

@@ -18,7 +18,7 @@ use rust_hdl::prelude::*;
 
 use super::column_sums::PACKED_BITS;
 use super::delay::ShiftDelay;
-use super::dsp::{AddMode, MulAdd};
+use super::dsp::{AddMode, MulAdd, Multipliers};
 use super::prefix_window::low_mask;
 use super::reg::Reg;
 
@@ -133,7 +133,8 @@ fn sat_limits(bits: u32) -> (u64, u64) {
 }
 
 impl CoefUnit {
-    pub fn new(f: CoefFormat) -> Self {
+    /// `mul`: the family's multipliers.
+    pub fn new(f: CoefFormat, mul: Multipliers) -> Self {
         assert!(f.a_bits <= 16 && f.b_bits <= 16 && f.fa <= 12);
         let a_shift = (23 - f.fa) as usize;
         let b_shift = (f.fa - 1 + f.b_shift) as usize;
@@ -171,11 +172,11 @@ impl CoefUnit {
             // Sp from stage 1 to the C input at 14; a from 13 to 17.
             sp_late: ShiftDelay::new(AT_NSI2 + 1 - AT_NSI),
             a_late: ShiftDelay::new(COEF_LATENCY - AT_NSI2),
-            cov_a: MulAdd::new(AddMode::None),
-            cov_b: MulAdd::new(AddMode::Cascade),
-            norm: MulAdd::with_a_delay(AddMode::None, 2),
-            ratio: MulAdd::new(AddMode::None),
-            offset: MulAdd::new(AddMode::Registered),
+            cov_a: MulAdd::new(AddMode::None).on(mul),
+            cov_b: MulAdd::new(AddMode::Cascade).on(mul),
+            norm: MulAdd::with_a_delay(AddMode::None, 2).on(mul),
+            ratio: MulAdd::new(AddMode::None).on(mul),
+            offset: MulAdd::new(AddMode::Registered).on(mul),
             n: Constant::new(f.n.into()),
             kh: Constant::new((f.kh as u64).into()),
             sip_mask: Constant::new(low_mask(f.kh).into()),

@@ -25,7 +25,7 @@
 
 use rust_hdl::prelude::*;
 
-use super::dsp::{AddMode, MulAdd};
+use super::dsp::{AddMode, MulAdd, Multipliers};
 use super::lane_ram::LANE_PORT_BITS;
 use super::prefix_window::low_mask;
 use super::reg::Reg;
@@ -127,8 +127,8 @@ impl Pass1Packing {
 }
 
 impl ColumnSums {
-    /// `t`: lanes shared by 1 or 2 disparities.
-    pub fn new(pk: Pass1Packing, t: usize) -> Self {
+    /// `t`: lanes shared by 1 or 2 disparities; `mul`: the family's multipliers.
+    pub fn new(pk: Pass1Packing, t: usize, mul: Multipliers) -> Self {
         assert!(pk.column_bits() <= LANE_PORT_BITS && pk.window_bits() <= PACKED_BITS);
         ColumnSums {
             clock: Default::default(),
@@ -157,8 +157,8 @@ impl ColumnSums {
             p_live: Default::default(),
             p_enter: Default::default(),
             p_old: Default::default(),
-            entering: MulAdd::new(AddMode::Registered),
-            leaving: MulAdd::new(AddMode::Cascade),
+            entering: MulAdd::new(AddMode::Registered).on(mul),
+            leaving: MulAdd::new(AddMode::Cascade).on(mul),
             p_mask: Constant::new(low_mask(pk.p_bits).into()),
             sum_mask: Constant::new(low_mask(pk.column_bits()).into()),
             sip_mask: Constant::new(low_mask(pk.kv).into()),

@@ -13,6 +13,13 @@
 //!   DSP48E1's PCIN cascade takes it;
 //! - [`AddMode::None`]: `p <= a * b`.
 //!
+//! On a family whose multipliers are 18 x 18 (Lattice ECP5's MULT18X18D,
+//! [`Multipliers::Mult18x18`]) an `a` wider than 18 bits is split: its low
+//! 17 bits and its high bits are two products, each registered on its own
+//! (the product stage holds no adder), and their sum joins `c` in the `p`
+//! stage. Same latency and the same integer, so the core does not change
+//! around it; a synthesis for a DSP48E1 keeps the one product.
+//!
 //! Subtractions are written as additions of a negated operand: yosys 0.23
 //! packs a post-adder `+` (C or PCIN) into the slice but not a `-`. A product
 //! of up to 25 x 18 bits (signed) fits one slice; `P` must hold the full
@@ -20,6 +27,37 @@
 //! Verilog.
 
 use rust_hdl::prelude::*;
+
+/// The multiplier blocks of the family the core is built for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Multipliers {
+    /// Xilinx 7-series DSP48E1: 25 x 18 bits in one block.
+    #[default]
+    Dsp48e1,
+    /// Lattice ECP5 MULT18X18D: 18 x 18 bits; a wider `a` is two products.
+    Mult18x18,
+}
+
+impl Multipliers {
+    /// The multipliers of a config's family.
+    pub fn of(family: &crate::vendor::part::Family) -> Self {
+        match family {
+            crate::vendor::part::Family::Xilinx7 => Multipliers::Dsp48e1,
+            crate::vendor::part::Family::Ecp5(_) => Multipliers::Mult18x18,
+        }
+    }
+
+    /// Where an `a` of `a_bits` is split into two products (0: one product).
+    pub fn split(self, a_bits: usize) -> usize {
+        match self {
+            Multipliers::Mult18x18 if a_bits > 18 => SPLIT_LOW_BITS,
+            _ => 0,
+        }
+    }
+}
+
+/// The low part of a split `a`: 17 bits and a zero sign, 18 bits signed.
+pub const SPLIT_LOW_BITS: usize = 17;
 
 /// What is added to the product.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,6 +80,8 @@ pub struct MulAdd<const A: usize, const B: usize, const C: usize, const P: usize
     pub p: Signal<Out, Signed<P>>,
     _mode: AddMode,
     _a_regs: usize,
+    /// Where `a` is split into two products (0: one product).
+    _split: usize,
     // The model's pipeline registers.
     _a0: Signed<A>,
     _a: Signed<A>,
@@ -75,12 +115,21 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
             p: Default::default(),
             _mode: mode,
             _a_regs: a_regs,
+            _split: 0,
             _a0: Default::default(),
             _a: Default::default(),
             _b: Default::default(),
             _m: Default::default(),
             _c: Default::default(),
         }
+    }
+}
+
+impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B, C, P> {
+    /// The same multiply-add, its product shaped for `mul`'s blocks.
+    pub fn on(mut self, mul: Multipliers) -> Self {
+        self._split = mul.split(A);
+        self
     }
 }
 
@@ -140,20 +189,65 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
             )
         };
         let (c_extend, m_extend) = (extend("c", "c", C), extend("m", "m_q", A + B));
-        Verilog::Custom(crate::hdl::named(
-            "dsp_mul_add",
-            format!(
+        let (name, blocks, product, products) = if self._split == 0 {
+            (
+                "dsp_mul_add",
                 "\
-localparam integer A_REGS = {a_regs};
-localparam integer C_MODE = {mode};
 // One DSP48E1, every register on one clock enable: AREG = A_REGS (1 or 2),
 // BREG, MREG, PREG, and p <= c + a * b where C_MODE 1 registers c (CREG;
 // c arrives one cycle after a and b), 2 takes c from the cascade (PCIN; c
 // arrives with the product, two cycles after a and b), 0 adds nothing.
-reg signed [{a1}:0] a_q;
+"
+                .to_string(),
+                format!("reg signed [{m1}:0] m_q;\n"),
+                "        m_q <= a_q * b_q;\n".to_string(),
+            )
+        } else {
+            // a = a_hi * 2^S + a_lo with a_lo unsigned: a_lo * b and a_hi * b
+            // are one 18 x 18 multiplier each, registered alone.
+            let sp = self._split;
+            let lo1 = sp + B;
+            let hi1 = A - sp + B - 1;
+            (
+                "dsp_mul_add_split",
+                format!(
+                    "\
+// Two 18 x 18 multipliers (Lattice ECP5 MULT18X18D) for an a wider than 18
+// bits: a = a_hi * 2^{sp} + a_lo (a_lo unsigned) and the products a_lo * b
+// and a_hi * b registered apart, so that no adder follows a multiplier in
+// its cycle; their sum m joins c in p. Registers as a DSP48E1's, one clock
+// enable: AREG = A_REGS, BREG, the two products (MREG), PREG; p <= c + a * b
+// where C_MODE 1 registers c (c arrives one cycle after a and b), 2 adds c
+// as it comes (two cycles after a and b), 0 adds nothing.
+"
+                ),
+                format!(
+                    "\
+wire signed [{sp}:0] a_lo;
+wire signed [{}:0] a_hi;
+reg signed [{lo1}:0] lo_q;
+reg signed [{hi1}:0] hi_q;
+wire signed [{m1}:0] m_q;
+assign a_lo = {{1'b0, a_q[{}:0]}};
+assign a_hi = a_q[{a1}:{sp}];
+assign m_q = {{{{{}{{lo_q[{lo1}]}}}}, lo_q}} + {{hi_q, {{{sp}{{1'b0}}}}}};
+",
+                    A - sp - 1,
+                    sp - 1,
+                    A - sp - 1,
+                ),
+                "        lo_q <= a_lo * b_q;\n        hi_q <= a_hi * b_q;\n".to_string(),
+            )
+        };
+        Verilog::Custom(crate::hdl::named(
+            name,
+            format!(
+                "\
+localparam integer A_REGS = {a_regs};
+localparam integer C_MODE = {mode};
+{blocks}reg signed [{a1}:0] a_q;
 reg signed [{b1}:0] b_q;
-reg signed [{m1}:0] m_q;
-wire signed [{p1}:0] c_ext;
+{product}wire signed [{p1}:0] c_ext;
 wire signed [{p1}:0] m_ext;
 wire signed [{p1}:0] c_add;
 
@@ -192,8 +286,7 @@ generate
 always @(posedge clock) begin
     if (enable) begin
         b_q <= b;
-        m_q <= a_q * b_q;
-        p <= c_add + m_ext;
+{products}        p <= c_add + m_ext;
     end
 end
 ",

@@ -40,6 +40,7 @@ use super::coefficients::{CoefFormat, CoefUnit, COEF_LATENCY};
 use super::column_sums::{bits_for, ColumnSums, Pass1Packing, PACKED_BITS};
 use super::column_taps::{ColumnTaps, SUM_BITS};
 use super::delay::ShiftDelay;
+use super::dsp::Multipliers;
 use super::gif_output::{OutputUnit, OUTPUT_LATENCY};
 use super::guidance::{GuidanceFormat, GuidanceUnit, ONEHOT_SPAN};
 use super::lane_ram::{PackedRam, PackedTdpRam, LANE_PORT_BITS};
@@ -86,6 +87,9 @@ pub enum GifParamError {
     },
     #[error("the {0} window with costs up to {1} does not fit the first pass's 25-bit multiplicand / 32-bit column sums")]
     Pass1(Window, u64),
+    /// The config's part (its family picks the multipliers).
+    #[error("{0}")]
+    Part(String),
     #[error("eps {eps} with N = {n}: the normalisation shifts need a one-hot of {span} bits (at most {ONEHOT_SPAN})")]
     Shifts { eps: u32, n: u64, span: usize },
 }
@@ -315,7 +319,11 @@ pub struct CostVolumeFilter {
     cxa: Signal<Local, Bits<16>>,
     c_new: Signal<Local, Bits<16>>,
     c_cw: Signal<Local, Bits<16>>,
-    c_cr: Signal<Local, Bits<16>>,
+    /// The centre row's slot base after a resync, and the read address of
+    /// the first pass's centre greys (a register plus the column).
+    c_crb: Signal<Local, Bits<16>>,
+    cr_base: Signal<Local, Bits<16>>,
+    centre_r: Signal<Local, Bits<16>>,
     c_pm: Signal<Local, Bits<6>>,
     c_cm: Signal<Local, Bits<6>>,
     i_new: Signal<Local, Bits<8>>,
@@ -330,6 +338,8 @@ pub struct CostVolumeFilter {
     k_old: Signal<Local, Bits<25>>,
     k_old_g: Signal<Local, Bits<25>>,
     ax: Reg<Bits<12>>,
+    /// `ax == W - 1`, kept beside `ax`: the row's end from registers.
+    ax_last: Reg<Bit>,
     aph: Reg<Bit>,
     av: Reg<Bit>,
     ay: Reg<Bits<12>>,
@@ -341,6 +351,9 @@ pub struct CostVolumeFilter {
     /// (y mod 2ry+1) * D and (y mod ry+1) * D, and the residues.
     base_new: Reg<Bits<16>>,
     base_cw: Reg<Bits<16>>,
+    /// ((y mod ry+1) + 1 mod ry+1) * D: the centre row's slot, kept beside
+    /// `base_cw` so that the centre read address is one add from registers.
+    base_cr: Reg<Bits<16>>,
     pmod: Reg<Bits<6>>,
     cmod: Reg<Bits<6>>,
     va: Vec<Reg<Bit>>,
@@ -403,6 +416,9 @@ pub struct CostVolumeFilter {
     cx2: Signal<Local, Bits<16>>,
     cy2: Signal<Local, Bits<12>>,
     x2: Reg<Bits<16>>,
+    /// `x2 == D - 1`, kept beside `x2` so that the row's end is known from
+    /// registers (no compare before the row counters' wide fan-out).
+    x2_last: Reg<Bit>,
     y2: Reg<Bits<12>>,
     smod: Reg<Bits<6>>,
     base2_w: Reg<Bits<16>>,
@@ -456,6 +472,7 @@ pub struct CostVolumeFilter {
 
     // ---- constants --------------------------------------------------------
     last_x: Constant<Bits<12>>,
+    last_x_m1: Constant<Bits<12>>,
     last_v: Constant<Bit>,
     last_ph: Constant<Bit>,
     shared: Constant<Bit>,
@@ -469,12 +486,16 @@ pub struct CostVolumeFilter {
     two_ry: Constant<Bits<12>>,
     depth: Constant<Bits<16>>,
     last_xa: Constant<Bits<16>>,
+    last_xa_m1: Constant<Bits<16>>,
     pmod_last: Constant<Bits<6>>,
     cmod_last: Constant<Bits<6>>,
     hist_size: Constant<Bits<16>>,
     cen_size: Constant<Bits<16>>,
     base_last: Constant<Bits<16>>,
     base_cen_last: Constant<Bits<16>>,
+    /// The centre read slot of row 0 (1 mod ry+1) * D, and the last slot ry * D.
+    base_cr_first: Constant<Bits<16>>,
+    base_cr_last: Constant<Bits<16>>,
     kv_one: Constant<Bits<25>>,
     kvg_one: Constant<Bits<25>>,
     row_bits: Vec<Constant<Bits<25>>>,
@@ -545,12 +566,17 @@ impl CostVolumeFilter {
             cfg.cost_max() as u64,
             views,
             t,
+            Multipliers::of(
+                &cfg.family()
+                    .map_err(|e| GifParamError::Part(e.to_string()))?,
+            ),
         )
     }
 
     /// A filter for a `w x h2` volume over the box window `win`, costs up to
     /// `cost_max`, stored formats `fmt`; `views` interleaved volumes
-    /// (`rtl::viewmux`) and lanes shared by `t` disparities (1 or 2).
+    /// (`rtl::viewmux`) and lanes shared by `t` disparities (1 or 2); `mul`
+    /// the family's multiplier blocks.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         w: usize,
@@ -562,6 +588,7 @@ impl CostVolumeFilter {
         cost_max: u64,
         views: usize,
         t: usize,
+        mul: Multipliers,
     ) -> Result<Self, GifParamError> {
         let p = Plan::new(w, h2, dmax, win.into(), eps, fmt, cost_max, views, t)?;
         let l = p.lanes;
@@ -607,7 +634,9 @@ impl CostVolumeFilter {
             cxa: Default::default(),
             c_new: Default::default(),
             c_cw: Default::default(),
-            c_cr: Default::default(),
+            c_crb: Default::default(),
+            cr_base: Default::default(),
+            centre_r: Default::default(),
             c_pm: Default::default(),
             c_cm: Default::default(),
             i_new: Default::default(),
@@ -622,6 +651,7 @@ impl CostVolumeFilter {
             k_old: Default::default(),
             k_old_g: Default::default(),
             ax: Default::default(),
+            ax_last: Default::default(),
             aph: Default::default(),
             av: Default::default(),
             ay: Default::default(),
@@ -630,6 +660,7 @@ impl CostVolumeFilter {
             axa: Default::default(),
             base_new: Default::default(),
             base_cw: Default::default(),
+            base_cr: Default::default(),
             pmod: Default::default(),
             cmod: Default::default(),
             va: stage(A_STAGES),
@@ -647,8 +678,8 @@ impl CostVolumeFilter {
             history: PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true),
             colsums: PackedRam::split(d, &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits())),
             centre1: PackedRam::new((ry + 1) * d, &[8], true),
-            col: (0..l).map(|_| ColumnSums::new(p.pk, t)).collect(),
-            col_g: ColumnSums::new(p.pkg, 1),
+            col: (0..l).map(|_| ColumnSums::new(p.pk, t, mul)).collect(),
+            col_g: ColumnSums::new(p.pkg, 1, mul),
             en_b: Default::default(),
             fire_b: Default::default(),
             b_zero: Default::default(),
@@ -684,6 +715,7 @@ impl CostVolumeFilter {
             cx2: Default::default(),
             cy2: Default::default(),
             x2: Default::default(),
+            x2_last: Default::default(),
             y2: Default::default(),
             smod: Default::default(),
             base2_w: Default::default(),
@@ -698,8 +730,8 @@ impl CostVolumeFilter {
             rbc: stage(c_stages),
             wbc: stage(c_stages),
             c_late: ShiftDelay::new(c_stages - 1),
-            guidance: GuidanceUnit::new(p.guide.clone()),
-            coef: (0..l).map(|_| CoefUnit::new(p.coef)).collect(),
+            guidance: GuidanceUnit::new(p.guide.clone(), mul),
+            coef: (0..l).map(|_| CoefUnit::new(p.coef, mul)).collect(),
             col2: (0..l)
                 .map(|_| ColumnTaps::new(ry, fmt.a_bits as usize, fmt.b_bits as usize))
                 .collect(),
@@ -732,10 +764,11 @@ impl CostVolumeFilter {
             eole: stage(OUTPUT_LATENCY),
             phe: stage(OUTPUT_LATENCY),
             outs: (0..l)
-                .map(|_| OutputUnit::new(wa2, wb2, fmt.b_scale() as usize, sq))
+                .map(|_| OutputUnit::new(wa2, wb2, fmt.b_scale() as usize, sq, mul))
                 .collect(),
             held: stage(if t == 2 { l } else { 0 }),
             last_x: Constant::new((w as u64 - 1).into()),
+            last_x_m1: Constant::new((w as u64 - 2).into()),
             last_v: Constant::new(views == 2),
             last_ph: Constant::new(t == 2),
             shared: Constant::new(t == 2),
@@ -749,12 +782,15 @@ impl CostVolumeFilter {
             two_ry: Constant::new(((2 * ry) as u64).into()),
             depth: Constant::new((d as u64).into()),
             last_xa: Constant::new((d as u64 - 1).into()),
+            last_xa_m1: Constant::new((d as u64 - 2).into()),
             pmod_last: Constant::new(((hist_rows - 1) as u64).into()),
             cmod_last: Constant::new((ry as u64).into()),
             hist_size: Constant::new(((hist_rows * d) as u64 & 0xffff).into()),
             cen_size: Constant::new((((ry + 1) * d) as u64 & 0xffff).into()),
             base_last: Constant::new(((((h2 - 1) % hist_rows) * d) as u64).into()),
             base_cen_last: Constant::new(((((h2 - 1) % (ry + 1)) * d) as u64).into()),
+            base_cr_first: Constant::new((((1 % (ry + 1)) * d) as u64).into()),
+            base_cr_last: Constant::new(((ry * d) as u64).into()),
             kv_one: Constant::new((1u64 << p.pk.kv).into()),
             kvg_one: Constant::new((1u64 << p.pkg.kv).into()),
             // (2 ry + 1) * K on row 0: the shift-adds of its set bits.
@@ -800,9 +836,9 @@ impl Logic for CostVolumeFilter {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, ax, aph, av, ay, alive, avirt, axa, base_new, base_cw, pmod, cmod, ie, ko,
-            ko_g, bph, bsof, vb, sofb, ib, x2, y2, smod, base2_w, c2mod, base2_r, dph, dsof, vd,
-            sofd, eold, phd, id
+            self, clock, ax, ax_last, aph, av, ay, alive, avirt, axa, base_new, base_cw, base_cr,
+            pmod, cmod, ie, ko, ko_g, bph, bsof, vb, sofb, ib, x2, x2_last, y2, smod, base2_w,
+            c2mod, base2_r, dph, dsof, vd, sofd, eold, phd, id
         );
         self.history.clock.next = self.clock.val();
         self.colsums.clock.next = self.clock.val();
@@ -944,6 +980,7 @@ impl Logic for CostVolumeFilter {
         self.c_cw.next = self.base_cw.q.val();
         self.c_pm.next = self.pmod.q.val();
         self.c_cm.next = self.cmod.q.val();
+        self.c_crb.next = self.base_cr.q.val();
         self.live.next = self.alive.q.val();
         // A frame start resynchronises the position (live rows only).
         self.resync.next =
@@ -958,6 +995,7 @@ impl Logic for CostVolumeFilter {
             self.c_cw.next = 0.into();
             self.c_pm.next = 0.into();
             self.c_cm.next = 0.into();
+            self.c_crb.next = self.base_cr_first.val();
         }
         // (A resync happens on live rows only, so virt does not depend on it.)
         self.virt.next = self.avirt.q.val();
@@ -966,14 +1004,15 @@ impl Logic for CostVolumeFilter {
         self.issue_s.next = self.en_a_s.val() && (self.in_valid.val() || !self.live.val());
         self.in_ready.next =
             self.en_a.val() && self.live.val() && (self.cph.val() == self.last_ph.val());
-        // (y - ry) mod (ry + 1) = (y + 1) mod (ry + 1): the centre row's slot.
-        self.c_cr.next = self.c_cw.val() + self.depth.val();
-        if self.c_cm.val() == self.cmod_last.val() {
-            self.c_cr.next = 0.into();
-        }
+        // (y - ry) mod (ry + 1) = (y + 1) mod (ry + 1): the centre row's slot,
+        // base_cr (the last real row's on the repeated rows). A resync
+        // restarts at row 0, column 0 (a resync is on a live row, never a
+        // repeated one).
+        self.cr_base.next = self.base_cr.q.val();
         if self.rep.val() {
-            self.c_cr.next = self.base_cen_last.val();
+            self.cr_base.next = self.base_cen_last.val();
         }
+        self.centre_r.next = self.cr_base.val() + self.axa.q.val();
 
         // The p history has one writing port. Port A writes every new row
         // into its slot and reads the slot first: the leaving row once the
@@ -1008,7 +1047,10 @@ impl Logic for CostVolumeFilter {
         }
         self.centre1.wd[0].next = bit_cast::<LANE_PORT_BITS, 8>(self.in_i.val());
         self.centre1.read_enable.next = self.issue_s.val();
-        self.centre1.read_address.next = self.c_cr.val() + self.cxa.val();
+        self.centre1.read_address.next = self.centre_r.val();
+        if self.resync.val() {
+            self.centre1.read_address.next = self.base_cr_first.val();
+        }
 
         // The guidance lane's history reads: the last real row's I (below
         // the frame) and the leaving row's I, at stage 2 (the history's
@@ -1125,16 +1167,21 @@ impl Logic for CostVolumeFilter {
                 self.axa.d.next = 0.into();
             }
             self.ax.d.next = self.cx.val();
+            self.ax_last.d.next = self.ax_last.q.val() && !self.resync.val();
             self.av.d.next = self.cv.val();
             self.ay.d.next = self.cy.val();
             self.base_new.d.next = self.c_new.val();
             self.base_cw.d.next = self.c_cw.val();
             self.pmod.d.next = self.c_pm.val();
             self.cmod.d.next = self.c_cm.val();
+            self.base_cr.d.next = self.c_crb.val();
             if self.cph.val() == self.last_ph.val() {
                 self.ax.d.next = self.cx.val() + 1;
-                if self.cx.val() == self.last_x.val() {
+                self.ax_last.d.next = self.cx.val() == self.last_x_m1.val();
+                // cx == W - 1 (a resync restarts at column 0, W >= 3).
+                if self.ax_last.q.val() && !self.resync.val() {
                     self.ax.d.next = 0.into();
+                    self.ax_last.d.next = false;
                     self.av.d.next = !self.cv.val() && self.two_views.val();
                     if self.cv.val() == self.last_v.val() {
                         // A new row: the slots move on.
@@ -1157,6 +1204,10 @@ impl Logic for CostVolumeFilter {
                             self.cmod.d.next = 0.into();
                             self.base_cw.d.next = 0.into();
                         }
+                        self.base_cr.d.next = self.c_crb.val() + self.depth.val();
+                        if self.c_crb.val() == self.base_cr_last.val() {
+                            self.base_cr.d.next = 0.into();
+                        }
                         if self.cy.val() == self.rows_end.val() {
                             self.ay.d.next = 0.into();
                             self.alive.d.next = true;
@@ -1165,6 +1216,7 @@ impl Logic for CostVolumeFilter {
                             self.base_new.d.next = 0.into();
                             self.cmod.d.next = 0.into();
                             self.base_cw.d.next = 0.into();
+                            self.base_cr.d.next = self.base_cr_first.val();
                         }
                     }
                 }
@@ -1326,6 +1378,7 @@ impl Logic for CostVolumeFilter {
             }
             if self.vb.q.val() {
                 self.x2.d.next = self.cx2.val() + 1;
+                self.x2_last.d.next = self.cx2.val() == self.last_xa_m1.val();
                 self.y2.d.next = self.cy2.val();
                 if self.sofb.q.val() {
                     self.smod.d.next = 0.into();
@@ -1333,8 +1386,10 @@ impl Logic for CostVolumeFilter {
                     self.c2mod.d.next = 1.into();
                     self.base2_r.d.next = self.depth.val();
                 }
-                if self.cx2.val() == self.last_xa.val() {
+                // cx2 == D - 1 (a frame start restarts at column 0, D >= 8).
+                if self.x2_last.q.val() && !self.sofb.q.val() {
                     self.x2.d.next = 0.into();
+                    self.x2_last.d.next = false;
                     self.y2.d.next = self.cy2.val() + 1;
                     self.smod.d.next = self.smod.q.val() + 1;
                     if self.smod.q.val() == self.smod_last.val() {
@@ -1448,6 +1503,7 @@ impl Logic for CostVolumeFilter {
         // ================= reset =========================================
         if !self.reset_n.val() {
             self.ax.d.next = 0.into();
+            self.ax_last.d.next = false;
             self.aph.d.next = false;
             self.av.d.next = false;
             self.ay.d.next = 0.into();
@@ -1458,6 +1514,7 @@ impl Logic for CostVolumeFilter {
             self.base_cw.d.next = 0.into();
             self.pmod.d.next = 0.into();
             self.cmod.d.next = 0.into();
+            self.base_cr.d.next = self.base_cr_first.val();
             for k in 0..self.va.len() {
                 self.va[k].d.next = false;
                 // The "leaves the segment" flags feed the enable chain too:
@@ -1467,6 +1524,7 @@ impl Logic for CostVolumeFilter {
             self.bph.d.next = false;
             self.vb.d.next = false;
             self.x2.d.next = 0.into();
+            self.x2_last.d.next = false;
             self.y2.d.next = 0.into();
             self.smod.d.next = 0.into();
             self.base2_w.d.next = 0.into();

@@ -7,7 +7,7 @@
 use rust_hdl::prelude::*;
 
 use super::column_taps::SUM_BITS;
-use super::dsp::{AddMode, MulAdd};
+use super::dsp::{AddMode, MulAdd, Multipliers};
 use super::prefix_window::low_mask;
 use super::reg::Reg;
 
@@ -49,8 +49,14 @@ pub struct OutputUnit {
 
 impl OutputUnit {
     /// Window sums of `sa_bits` and `sb_bits`; `b_scale = FA - 1 + K`,
-    /// `sq` the final shift.
-    pub fn new(sa_bits: usize, sb_bits: usize, b_scale: usize, sq: usize) -> Self {
+    /// `sq` the final shift; `mul`: the family's multipliers.
+    pub fn new(
+        sa_bits: usize,
+        sb_bits: usize,
+        b_scale: usize,
+        sq: usize,
+        mul: Multipliers,
+    ) -> Self {
         assert!(sa_bits <= 25 && sb_bits <= SUM_BITS && sb_bits + b_scale < 48);
         let shift = b_scale + sq;
         OutputUnit {
@@ -69,7 +75,7 @@ impl OutputUnit {
             qw: Default::default(),
             sb1: Default::default(),
             out: Default::default(),
-            mac: MulAdd::new(AddMode::Registered),
+            mac: MulAdd::new(AddMode::Registered).on(mul),
             sa_mask: Constant::new(low_mask(sa_bits).into()),
             sa_sign: Constant::new((1u64 << (sa_bits - 1)).into()),
             sb_mask: Constant::new(low_mask(sb_bits).into()),

@@ -13,7 +13,7 @@ use rust_hdl::prelude::*;
 use super::coefficients::{AT_NSI, AT_NSI2};
 use super::column_sums::PACKED_BITS;
 use super::delay::ShiftDelay;
-use super::dsp::{AddMode, MulAdd};
+use super::dsp::{AddMode, MulAdd, Multipliers};
 use super::prefix_window::low_mask;
 use super::recip_rom::RecipRom;
 use super::reg::Reg;
@@ -87,7 +87,8 @@ pub struct GuidanceUnit {
 }
 
 impl GuidanceUnit {
-    pub fn new(f: GuidanceFormat) -> Self {
+    /// `mul`: the family's multipliers.
+    pub fn new(f: GuidanceFormat, mul: Multipliers) -> Self {
         let count = f.exps.len();
         assert!(count > 0 && f.exps.iter().all(|&e| e < ONEHOT_SPAN));
         // s = s_min + j = 12 - bitlen(den): the leading one at 11 - s.
@@ -120,8 +121,8 @@ impl GuidanceUnit {
             recip8: Default::default(),
             recip9: Default::default(),
             nsi_late: ShiftDelay::new(AT_NSI2 - AT_NSI),
-            var_n: MulAdd::new(AddMode::Registered),
-            var_si: MulAdd::new(AddMode::Cascade),
+            var_n: MulAdd::new(AddMode::Registered).on(mul),
+            var_si: MulAdd::new(AddMode::Cascade).on(mul),
             rom: Default::default(),
             n: Constant::new(f.n.into()),
             eps_n2: Constant::new((f.eps * f.n * f.n).into()),

@@ -19,6 +19,7 @@ use crate::model::gifu::{gifu, GifFormat};
 use crate::model::guidance::guidance_stats;
 use crate::regress::check::{ensure, same_stream, sign_extend, stalls, to_bits};
 use crate::regress::Ctx;
+use crate::rtl::dsp::Multipliers;
 use crate::rtl::CostVolumeFilter;
 use crate::sim::{build, BuildOptions, Channel, Reset, RunOptions, Simulator, StreamSpec};
 
@@ -53,11 +54,12 @@ pub struct Point {
     pub cost_max: u64,
     pub views: usize,
     pub t: usize,
+    pub mul: Multipliers,
 }
 
 pub fn emit_cvf(p: Point) -> Result<Design> {
     let mut b = CostVolumeFilter::new(
-        p.w, p.h, p.dmax, p.win, p.eps, p.fmt, p.cost_max, p.views, p.t,
+        p.w, p.h, p.dmax, p.win, p.eps, p.fmt, p.cost_max, p.views, p.t, p.mul,
     )?;
     Ok(emit(
         &mut b,
@@ -259,11 +261,21 @@ fn paper(t: usize) -> Point {
         cost_max: 85,
         views: 1,
         t,
+        mul: Multipliers::Dsp48e1,
     }
 }
 
 pub fn paper_shared(ctx: &Ctx) -> Result<()> {
     regression(ctx, paper(2), 1)
+}
+
+/// The ECP5's multipliers: every `a` wider than 18 bits is two products.
+pub fn paper_mult18(ctx: &Ctx) -> Result<()> {
+    let p = Point {
+        mul: Multipliers::Mult18x18,
+        ..paper(2)
+    };
+    regression(ctx, p, 7)
 }
 
 pub fn paper_single(ctx: &Ctx) -> Result<()> {
@@ -288,6 +300,7 @@ pub fn odd_dmax_r1(ctx: &Ctx) -> Result<()> {
             cost_max: 255,
             views: 1,
             t: 2,
+            mul: Multipliers::Dsp48e1,
         },
         2,
     )
@@ -311,6 +324,7 @@ pub fn r4_eps65535(ctx: &Ctx) -> Result<()> {
             cost_max: 255,
             views: 1,
             t: 1,
+            mul: Multipliers::Dsp48e1,
         },
         3,
     )
@@ -331,6 +345,7 @@ pub fn r4_eps1_dual(ctx: &Ctx) -> Result<()> {
             cost_max: 85,
             views: 1,
             t: 2,
+            mul: Multipliers::Dsp48e1,
         },
         6,
     )
@@ -349,6 +364,7 @@ pub fn wide_views(ctx: &Ctx) -> Result<()> {
             cost_max: 100,
             views: 2,
             t: 1,
+            mul: Multipliers::Dsp48e1,
         },
         11,
     )
@@ -367,6 +383,7 @@ pub fn tall_3x7(ctx: &Ctx) -> Result<()> {
             cost_max: 85,
             views: 1,
             t: 2,
+            mul: Multipliers::Dsp48e1,
         },
         5,
     )
@@ -383,6 +400,7 @@ pub fn random_init(ctx: &Ctx) -> Result<()> {
         cost_max: 85,
         views: 1,
         t: 2,
+        mul: Multipliers::Dsp48e1,
     };
     let sim = simulator(p, &ctx.build_opts_x())?;
     let f = inputs(p, 4);
