@@ -57,7 +57,7 @@ use forward_inputs::forward_copied_inputs;
 use forward_lanes::forward_copied_lanes;
 use instances::{connection, instance_loops, wrap_concat, Looped};
 use merge_loops::merge_loops;
-use text::{identifiers, last_loop_header, pair_decl, remove_lines, strip_cast, strip_parens};
+use text::{identifiers, last_loop_header, pair_decl, strip_cast, strip_parens};
 
 /// A port of a rendered module.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -540,13 +540,13 @@ pub(crate) fn build(
             bus_width: &|name: &str| widths.get(name).copied(),
             konst: &|name: &str| konsts.get(name).copied(),
         };
-        // Every loop rolled where it can be, then printed once; the passes
-        // after the printing still read the printed lines.
+        // Every loop rolled where it can be, then printed once; merge_loops
+        // after the printing still reads the printed lines.
         let mut kernel = roll::roll_all(std::mem::take(&mut kernel), &mut rolling);
         roll::finish(&mut kernel);
         forward_copied_buses(&mut ctx, &mut kernel, &registers);
+        drop_dead_stores(&mut kernel);
         always.v = print::lines(&kernel, KERNEL_TOP);
-        drop_dead_stores(&mut always);
         always.v = merge_loops(std::mem::take(&mut always.v));
     }
     if custom.is_some() {

@@ -69,12 +69,3 @@ pub(super) fn pair_decl(d: &str, q: &str) -> Option<String> {
     let pair = ty == tq && da == qa && qn == format!("{stem}_q") && ty.starts_with("reg");
     pair.then(|| format!("{ty} {dn}{da}, {qn}{qa};"))
 }
-
-/// Drops the lines at these indices.
-pub(super) fn remove_lines(always: &mut Lines, gone: &BTreeSet<usize>) {
-    let mut k = 0;
-    always.v.retain(|_| {
-        k += 1;
-        !gone.contains(&(k - 1))
-    });
-}
