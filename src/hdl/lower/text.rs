@@ -1,8 +1,6 @@
 //! Helpers that read printed kernel lines, for the passes that still run
 //! on text.
 
-use super::*;
-
 /// `$signed(x)` or `$unsigned(x)` -> `x`: a port connection copies bits, so
 /// a cast means nothing there (and yosys 0.23 asserts on one).
 pub(super) fn strip_cast(t: &str) -> Option<&str> {
