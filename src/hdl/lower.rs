@@ -540,14 +540,14 @@ pub(crate) fn build(
             bus_width: &|name: &str| widths.get(name).copied(),
             konst: &|name: &str| konsts.get(name).copied(),
         };
-        // Every loop rolled where it can be, then printed once; merge_loops
-        // after the printing still reads the printed lines.
+        // Every loop rolled where it can be, the passes on the rolled IR,
+        // then printed once.
         let mut kernel = roll::roll_all(std::mem::take(&mut kernel), &mut rolling);
         roll::finish(&mut kernel);
         forward_copied_buses(&mut ctx, &mut kernel, &registers);
         drop_dead_stores(&mut kernel);
+        merge_loops(&mut kernel);
         always.v = print::lines(&kernel, KERNEL_TOP);
-        always.v = merge_loops(std::mem::take(&mut always.v));
     }
     if custom.is_some() {
         // Custom text is opaque: assume it uses everything it declares.
