@@ -1,5 +1,5 @@
-//! Helpers that read printed kernel lines, for the passes that still run
-//! on text.
+//! Helpers on printed text: the words of an expression's text, casts of a
+//! port connection, paired declarations, a loop's header.
 
 /// `$signed(x)` or `$unsigned(x)` -> `x`: a port connection copies bits, so
 /// a cast means nothing there (and yosys 0.23 asserts on one).
