@@ -87,8 +87,9 @@ fn check_preset(preset: &str) {
         Family::Ecp5(p) => {
             let sh = std::fs::read_to_string(dir.join("build.sh")).unwrap();
             let lpf = std::fs::read_to_string(dir.join(format!("{top}.lpf"))).unwrap();
+            // The top is the placement harness, its file after the core's.
             assert!(sh.contains(&format!(
-                "read_verilog {}; synth_ecp5 -top {top}",
+                "read_verilog {} {top}_route_harness.v; synth_ecp5 -top {top}_route_harness ",
                 list.join(" ")
             )));
             let np = p.nextpnr_args().join(" ");
