@@ -358,26 +358,7 @@ fn small_core_board_wrapper_lints_and_matches_xilinx_cells() {
 
     // Verilator -Wall on the wrapper, the core and the stand-ins.
     let stubs = Path::new(env!("CARGO_MANIFEST_DIR")).join("testbench/xilinx_stubs.v");
-    let out = Command::new("verilator")
-        .current_dir(&dir)
-        .args([
-            "--lint-only",
-            "-Wall",
-            "--top-module",
-            "tiny_core_vc707",
-            "-f",
-            "files.f",
-        ])
-        .arg("tiny_core_vc707.v")
-        .arg(&stubs)
-        .output()
-        .expect("verilator runs (apt-get install verilator)");
-    let log = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success() && log.is_empty(), "verilator:\n{log}");
+    assert_wrapper_lints(&dir, "tiny_core_vc707", &[stubs.as_path()]);
 
     // yosys against Xilinx's cell library: unknown ports or parameters fail.
     let files = std::fs::read_to_string(dir.join("files.f")).unwrap();
@@ -452,17 +433,17 @@ fn ecp5_placement_harness_lints_with_its_core() {
     );
     let script = std::fs::read_to_string(dir.join("build.sh")).unwrap();
     assert!(script.contains("tiny_ecp5_route_harness.v; synth_ecp5 -top tiny_ecp5_route_harness "));
+    assert_wrapper_lints(&dir, "tiny_ecp5_route_harness", &[]);
+}
+
+/// Verilator `-Wall` on the wrapper `top` (`top.v` in `dir`) over the core's
+/// `files.f` and `extra` files: silent and successful.
+fn assert_wrapper_lints(dir: &Path, top: &str, extra: &[&Path]) {
     let out = Command::new("verilator")
-        .current_dir(&dir)
-        .args([
-            "--lint-only",
-            "-Wall",
-            "--top-module",
-            "tiny_ecp5_route_harness",
-            "-f",
-            "files.f",
-            "tiny_ecp5_route_harness.v",
-        ])
+        .current_dir(dir)
+        .args(["--lint-only", "-Wall", "--top-module", top, "-f", "files.f"])
+        .arg(format!("{top}.v"))
+        .args(extra)
         .output()
         .expect("verilator runs (apt-get install verilator)");
     let log = format!(
