@@ -283,7 +283,7 @@ pub const MODULE_FUNCTIONS: &[ModuleName] = &[
     ModuleName {
         path: "upsample",
         function: "upsample_average",
-        doc: stream_doc!("Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Latency: 2 enabled cycles from the read step."),
+        doc: stream_doc!("Back to full height from the half-height disparity map. Model: model::upsample::upsample_rows. Latency: 3 enabled cycles from the read step."),
     },
     ModuleName {
         path: "upsample_ea",

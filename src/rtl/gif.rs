@@ -46,13 +46,9 @@ use super::guidance::{GuidanceFormat, GuidanceUnit, ONEHOT_SPAN};
 use super::lane_ram::{PackedRam, PackedTdpRam, LANE_PORT_BITS};
 use super::prefix_window::{low_mask, PrefixWindow};
 use super::reg::Reg;
-use super::stall::StallCopy;
+use super::stall::{lanes_per_copy, StallCopy};
 pub use crate::model::boxfilter::Window;
 use crate::model::gifu::{q_shift, GifFormat};
-
-/// Lanes that share one copy of the enables (`rtl::stall`). Written as the
-/// literal 4 where the kernel indexes the copies (`stall[l / 4]`).
-pub const LANES_PER_GROUP: usize = 4;
 
 /// Largest window area N the generator is built and tested for.
 pub const GIF_MAX_WINDOW_AREA: usize = 81;
@@ -383,6 +379,26 @@ pub struct CostVolumeFilter {
     /// guidance lane (what the latter gives: the `_s` locals).
     _gc: usize,
     _gs: usize,
+    /// Lanes with a copy of their own (`stall::lanes_per_copy` is 1: lane l
+    /// takes `stall[l]`), or sharing one by four (lane l takes copy l / 4);
+    /// one of the two is 0.
+    _own: usize,
+    _shared: usize,
+    // Lane l's enables and flags, from its copy.
+    lane_en_a: Vec<Signal<Local, Bit>>,
+    lane_fire_b: Vec<Signal<Local, Bit>>,
+    lane_b_replay: Vec<Signal<Local, Bit>>,
+    lane_b_phase: Vec<Signal<Local, Bit>>,
+    lane_b_last: Vec<Signal<Local, Bit>>,
+    lane_b_first: Vec<Signal<Local, Bit>>,
+    lane_en_c: Vec<Signal<Local, Bit>>,
+    lane_fire_d: Vec<Signal<Local, Bit>>,
+    lane_d_replay: Vec<Signal<Local, Bit>>,
+    lane_d_phase: Vec<Signal<Local, Bit>>,
+    lane_d_last: Vec<Signal<Local, Bit>>,
+    lane_d_first: Vec<Signal<Local, Bit>>,
+    lane_en_e: Vec<Signal<Local, Bit>>,
+    lane_e_hold: Vec<Signal<Local, Bit>>,
     en_a_s: Signal<Local, Bit>,
     issue_s: Signal<Local, Bit>,
     fire_b_s: Signal<Local, Bit>,
@@ -592,6 +608,7 @@ impl CostVolumeFilter {
     ) -> Result<Self, GifParamError> {
         let p = Plan::new(w, h2, dmax, win.into(), eps, fmt, cost_max, views, t)?;
         let l = p.lanes;
+        let lpg = lanes_per_copy(mul);
         let d = p.d;
         let ry = p.ry;
         let rx = p.rx;
@@ -685,11 +702,27 @@ impl CostVolumeFilter {
             b_zero: Default::default(),
             b_out: Default::default(),
             b_first: Default::default(),
-            stall: (0..l.div_ceil(LANES_PER_GROUP) + 2)
+            stall: (0..l.div_ceil(lpg) + 2)
                 .map(|_| StallCopy::new(w, rx, t))
                 .collect(),
-            _gc: l.div_ceil(LANES_PER_GROUP) + 1,
-            _gs: l.div_ceil(LANES_PER_GROUP),
+            _gc: l.div_ceil(lpg) + 1,
+            _gs: l.div_ceil(lpg),
+            _own: if lpg == 1 { l } else { 0 },
+            _shared: if lpg == 4 { l } else { 0 },
+            lane_en_a: (0..l).map(|_| Default::default()).collect(),
+            lane_fire_b: (0..l).map(|_| Default::default()).collect(),
+            lane_b_replay: (0..l).map(|_| Default::default()).collect(),
+            lane_b_phase: (0..l).map(|_| Default::default()).collect(),
+            lane_b_last: (0..l).map(|_| Default::default()).collect(),
+            lane_b_first: (0..l).map(|_| Default::default()).collect(),
+            lane_en_c: (0..l).map(|_| Default::default()).collect(),
+            lane_fire_d: (0..l).map(|_| Default::default()).collect(),
+            lane_d_replay: (0..l).map(|_| Default::default()).collect(),
+            lane_d_phase: (0..l).map(|_| Default::default()).collect(),
+            lane_d_last: (0..l).map(|_| Default::default()).collect(),
+            lane_d_first: (0..l).map(|_| Default::default()).collect(),
+            lane_en_e: (0..l).map(|_| Default::default()).collect(),
+            lane_e_hold: (0..l).map(|_| Default::default()).collect(),
             en_a_s: Default::default(),
             issue_s: Default::default(),
             fire_b_s: Default::default(),
@@ -968,6 +1001,40 @@ impl Logic for CostVolumeFilter {
             self.b_first_s.next = self.stall[g].b_first.val();
         }
 
+        // Each lane's enables and flags, from its copy.
+        for l in 0..self._own {
+            self.lane_en_a[l].next = self.stall[l].en_a.val();
+            self.lane_fire_b[l].next = self.stall[l].fire_b.val();
+            self.lane_b_replay[l].next = self.stall[l].b_replay.val();
+            self.lane_b_phase[l].next = self.stall[l].b_phase.val();
+            self.lane_b_last[l].next = self.stall[l].b_last.val();
+            self.lane_b_first[l].next = self.stall[l].b_first.val();
+            self.lane_en_c[l].next = self.stall[l].en_c.val();
+            self.lane_fire_d[l].next = self.stall[l].fire_d.val();
+            self.lane_d_replay[l].next = self.stall[l].d_replay.val();
+            self.lane_d_phase[l].next = self.stall[l].d_phase.val();
+            self.lane_d_last[l].next = self.stall[l].d_last.val();
+            self.lane_d_first[l].next = self.stall[l].d_first.val();
+            self.lane_en_e[l].next = self.stall[l].en_e.val();
+            self.lane_e_hold[l].next = self.stall[l].e_hold.val();
+        }
+        for l in 0..self._shared {
+            self.lane_en_a[l].next = self.stall[l / 4].en_a.val();
+            self.lane_fire_b[l].next = self.stall[l / 4].fire_b.val();
+            self.lane_b_replay[l].next = self.stall[l / 4].b_replay.val();
+            self.lane_b_phase[l].next = self.stall[l / 4].b_phase.val();
+            self.lane_b_last[l].next = self.stall[l / 4].b_last.val();
+            self.lane_b_first[l].next = self.stall[l / 4].b_first.val();
+            self.lane_en_c[l].next = self.stall[l / 4].en_c.val();
+            self.lane_fire_d[l].next = self.stall[l / 4].fire_d.val();
+            self.lane_d_replay[l].next = self.stall[l / 4].d_replay.val();
+            self.lane_d_phase[l].next = self.stall[l / 4].d_phase.val();
+            self.lane_d_last[l].next = self.stall[l / 4].d_last.val();
+            self.lane_d_first[l].next = self.stall[l / 4].d_first.val();
+            self.lane_en_e[l].next = self.stall[l / 4].en_e.val();
+            self.lane_e_hold[l].next = self.stall[l / 4].e_hold.val();
+        }
+
         // ================= segment A: first pass, columns ================
         // The p history's output register moves with segment A.
         self.history.read_ce.next = self.en_a_s.val();
@@ -1103,7 +1170,7 @@ impl Logic for CostVolumeFilter {
         // sample's two beats (t = 2).
         for l in 0..self.col.len() {
             self.col[l].clock.next = self.clock.val();
-            self.col[l].en.next = self.stall[l / 4].en_a.val();
+            self.col[l].en.next = self.lane_en_a[l].val();
             self.col[l].hi.next = self.cph.val();
             self.history.wd[l].next = self.col[l].p_write.val();
             self.col[l].virt.next = self.virta[1].q.val();
@@ -1257,14 +1324,13 @@ impl Logic for CostVolumeFilter {
         for l in 0..self.row1.len() {
             self.row1[l].clock.next = self.clock.val();
             self.row1[l].reset_n.next = self.reset_n.val();
-            self.row1[l].take.next = self.stall[l / 4].fire_b.val();
-            self.row1[l].replay.next =
-                self.stall[l / 4].b_replay.val() && !self.stall[l / 4].b_phase.val();
-            self.row1[l].capture.next = self.stall[l / 4].fire_b.val()
-                && !self.stall[l / 4].b_phase.val()
-                && !self.stall[l / 4].b_replay.val();
-            self.row1[l].restart.next = self.stall[l / 4].b_last.val();
-            self.row1[l].first.next = self.stall[l / 4].b_first.val();
+            self.row1[l].take.next = self.lane_fire_b[l].val();
+            self.row1[l].replay.next = self.lane_b_replay[l].val() && !self.lane_b_phase[l].val();
+            self.row1[l].capture.next = self.lane_fire_b[l].val()
+                && !self.lane_b_phase[l].val()
+                && !self.lane_b_replay[l].val();
+            self.row1[l].restart.next = self.lane_b_last[l].val();
+            self.row1[l].first.next = self.lane_b_first[l].val();
             self.row1[l].d.next = self.col[l].column.val();
         }
         self.row1_g.take.next = self.fire_b_s.val();
@@ -1301,7 +1367,7 @@ impl Logic for CostVolumeFilter {
         self.guidance.window.next = self.row1_g.q.val();
         for l in 0..self.coef.len() {
             self.coef[l].clock.next = self.clock.val();
-            self.coef[l].en.next = self.stall[l / 4].en_c.val();
+            self.coef[l].en.next = self.lane_en_c[l].val();
             self.coef[l].window.next = self.row1[l].q.val();
             self.coef[l].nsi.next = self.guidance.nsi.val();
             self.coef[l].big.next = self.guidance.big.val();
@@ -1309,7 +1375,7 @@ impl Logic for CostVolumeFilter {
             self.coef[l].recip.next = self.guidance.recip.val();
             self.coef[l].nsi2.next = self.guidance.nsi2.val();
             self.col2[l].clock.next = self.clock.val();
-            self.col2[l].en.next = self.stall[l / 4].en_c.val();
+            self.col2[l].en.next = self.lane_en_c[l].val();
             self.col2[l].a.next = self.coef[l].a.val();
             self.col2[l].bs.next = self.coef[l].bs.val();
             for k in 0..self.col2_ram.len() {
@@ -1415,22 +1481,20 @@ impl Logic for CostVolumeFilter {
             self.row2_b[l].clock.next = self.clock.val();
             self.row2_a[l].reset_n.next = self.reset_n.val();
             self.row2_b[l].reset_n.next = self.reset_n.val();
-            self.row2_a[l].take.next = self.stall[l / 4].fire_d.val();
-            self.row2_b[l].take.next = self.stall[l / 4].fire_d.val();
-            self.row2_a[l].replay.next =
-                self.stall[l / 4].d_replay.val() && !self.stall[l / 4].d_phase.val();
-            self.row2_b[l].replay.next =
-                self.stall[l / 4].d_replay.val() && !self.stall[l / 4].d_phase.val();
-            self.row2_a[l].capture.next = self.stall[l / 4].fire_d.val()
-                && !self.stall[l / 4].d_phase.val()
-                && !self.stall[l / 4].d_replay.val();
-            self.row2_b[l].capture.next = self.stall[l / 4].fire_d.val()
-                && !self.stall[l / 4].d_phase.val()
-                && !self.stall[l / 4].d_replay.val();
-            self.row2_a[l].restart.next = self.stall[l / 4].d_last.val();
-            self.row2_b[l].restart.next = self.stall[l / 4].d_last.val();
-            self.row2_a[l].first.next = self.stall[l / 4].d_first.val();
-            self.row2_b[l].first.next = self.stall[l / 4].d_first.val();
+            self.row2_a[l].take.next = self.lane_fire_d[l].val();
+            self.row2_b[l].take.next = self.lane_fire_d[l].val();
+            self.row2_a[l].replay.next = self.lane_d_replay[l].val() && !self.lane_d_phase[l].val();
+            self.row2_b[l].replay.next = self.lane_d_replay[l].val() && !self.lane_d_phase[l].val();
+            self.row2_a[l].capture.next = self.lane_fire_d[l].val()
+                && !self.lane_d_phase[l].val()
+                && !self.lane_d_replay[l].val();
+            self.row2_b[l].capture.next = self.lane_fire_d[l].val()
+                && !self.lane_d_phase[l].val()
+                && !self.lane_d_replay[l].val();
+            self.row2_a[l].restart.next = self.lane_d_last[l].val();
+            self.row2_b[l].restart.next = self.lane_d_last[l].val();
+            self.row2_a[l].first.next = self.lane_d_first[l].val();
+            self.row2_b[l].first.next = self.lane_d_first[l].val();
             self.row2_a[l].d.next = self.col2[l].sum_a.val();
             self.row2_b[l].d.next = self.col2[l].sum_bs.val();
         }
@@ -1464,13 +1528,13 @@ impl Logic for CostVolumeFilter {
         self.ni.next = self.ni_sum[7].val();
         for l in 0..self.outs.len() {
             self.outs[l].clock.next = self.clock.val();
-            self.outs[l].en.next = self.stall[l / 4].en_e.val();
+            self.outs[l].en.next = self.lane_en_e[l].val();
             self.outs[l].sa.next = self.row2_a[l].q.val();
             self.outs[l].sb.next = self.row2_b[l].q.val();
             self.outs[l].ni.next = self.ni.val();
         }
         for l in 0..self.held.len() {
-            if self.stall[l / 4].en_e.val() && self.stall[l / 4].e_hold.val() {
+            if self.lane_en_e[l].val() && self.lane_e_hold[l].val() {
                 self.held[l].d.next = self.outs[l].q.val();
             }
         }

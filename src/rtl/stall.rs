@@ -14,6 +14,15 @@
 //! counters included ([`super::entry_flags`]). The copies are equal in
 //! every cycle; no enable net spans more than one group.
 //!
+//! Inside a copy the chain (`chain_*`) and the enables it gives its lanes
+//! are separate LUTs: each enable the lanes take is one more LUT on the
+//! chain, of a second set of kept registers (`lane_*`), so it cannot be
+//! merged with its chain link. A link then drives only the next link and
+//! one output LUT, so place and route keeps the chain together; only the
+//! last net of each enable spans the lanes. (With the link driving its
+//! lanes too, every link was placed among the lanes and the chain crossed
+//! its group four times: 15.5 ns of routing at the ecp5 preset.)
+//!
 //! A copy loads the filter registers' next values (`next_state`):
 //!
 //! | bit | register |
@@ -28,8 +37,22 @@
 
 use rust_hdl::prelude::*;
 
+use super::dsp::Multipliers;
 use super::entry_flags::EntryFlags;
 use super::kept::KeptReg;
+
+/// Lanes that share one copy, by family. Vivado replicates a register whose
+/// fanout spans the die by itself (phys_opt), so four lanes share one on a
+/// Xilinx part. On an ECP5, nextpnr replicates nothing, and a group of four
+/// lanes already spans much of the die (their row buffers are packed into
+/// shared block RAMs): a row pass's entry flag crossed 40 tiles, 5.0 ns, to
+/// reach its lanes. So every lane has its own copy there.
+pub fn lanes_per_copy(mul: Multipliers) -> usize {
+    match mul {
+        Multipliers::Dsp48e1 => 4,
+        Multipliers::Mult18x18 => 1,
+    }
+}
 
 /// Bits a copy loads.
 pub const STATE_BITS: usize = 10;
@@ -65,6 +88,21 @@ pub struct StallCopy {
     pub d_out: Signal<Out, Bit>,
     pub d_zero: Signal<Out, Bit>,
     state: Vec<KeptReg<Bit>>,
+    /// The copies of state bits 0, 2, 3, 4, 5, 6 and 7 that the lanes'
+    /// enables read.
+    lane_e: KeptReg<Bit>,
+    lane_d: KeptReg<Bit>,
+    lane_cv: KeptReg<Bit>,
+    lane_cout: KeptReg<Bit>,
+    lane_b: KeptReg<Bit>,
+    lane_av: KeptReg<Bit>,
+    lane_aout: KeptReg<Bit>,
+    chain_en_e: Signal<Local, Bit>,
+    chain_en_d: Signal<Local, Bit>,
+    chain_fire_d: Signal<Local, Bit>,
+    chain_en_c: Signal<Local, Bit>,
+    chain_en_b: Signal<Local, Bit>,
+    chain_fire_b: Signal<Local, Bit>,
     bflags: EntryFlags,
     dflags: EntryFlags,
     b_last_ph: Signal<Local, Bit>,
@@ -103,6 +141,19 @@ impl StallCopy {
             d_out: Default::default(),
             d_zero: Default::default(),
             state: (0..STATE_BITS).map(|_| Default::default()).collect(),
+            lane_e: Default::default(),
+            lane_d: Default::default(),
+            lane_cv: Default::default(),
+            lane_cout: Default::default(),
+            lane_b: Default::default(),
+            lane_av: Default::default(),
+            lane_aout: Default::default(),
+            chain_en_e: Default::default(),
+            chain_en_d: Default::default(),
+            chain_fire_d: Default::default(),
+            chain_en_c: Default::default(),
+            chain_en_b: Default::default(),
+            chain_fire_b: Default::default(),
             bflags: EntryFlags::new(w, rx),
             dflags: EntryFlags::new(w, rx),
             b_last_ph: Default::default(),
@@ -127,29 +178,52 @@ impl Logic for StallCopy {
         // A sample's last beat: the second of a 2-way lane, else every beat.
         self.b_last_ph.next = self.state[8].q.val() || !self.shared.val();
         self.d_last_ph.next = self.state[9].q.val() || !self.shared.val();
-        // E moves when its output register is free or taken.
-        self.en_e.next = !self.state[0].q.val() || self.out_ready.val();
-        self.en_d.next = !self.state[2].q.val() || self.en_e.val();
-        self.fire_d.next = self.en_d.val() && self.state[3].q.val() && self.state[4].q.val();
+        dff_setup!(self, clock, lane_e, lane_d, lane_cv, lane_cout, lane_b, lane_av, lane_aout);
+        self.lane_e.d.next = self.next_state[0].val();
+        self.lane_d.d.next = self.next_state[2].val();
+        self.lane_cv.d.next = self.next_state[3].val();
+        self.lane_cout.d.next = self.next_state[4].val();
+        self.lane_b.d.next = self.next_state[5].val();
+        self.lane_av.d.next = self.next_state[6].val();
+        self.lane_aout.d.next = self.next_state[7].val();
+        // The chain. E moves when its output register is free or taken.
+        self.chain_en_e.next = !self.state[0].q.val() || self.out_ready.val();
+        self.chain_en_d.next = !self.state[2].q.val() || self.chain_en_e.val();
+        self.chain_fire_d.next =
+            self.chain_en_d.val() && self.state[3].q.val() && self.state[4].q.val();
         // D takes C's beat at its last use: a live entry's, unless its column
         // is kept for replays, or a kept column's last replay.
-        self.d_consume.next = self.fire_d.val()
+        self.d_consume.next = self.chain_fire_d.val()
             && ((!self.dflags.replay.val() && !(self.d_last_ph.val() && self.dflags.keep.val()))
                 || (self.dflags.replay.val() && self.d_last_ph.val() && self.dflags.end.val()));
-        self.en_c.next = !self.state[3].q.val() || !self.state[4].q.val() || self.d_consume.val();
-        self.en_b.next = !self.state[5].q.val() || self.en_c.val();
-        self.fire_b.next = self.en_b.val() && self.state[6].q.val() && self.state[7].q.val();
-        self.b_consume.next = self.fire_b.val()
+        self.chain_en_c.next =
+            !self.state[3].q.val() || !self.state[4].q.val() || self.d_consume.val();
+        self.chain_en_b.next = !self.state[5].q.val() || self.chain_en_c.val();
+        self.chain_fire_b.next =
+            self.chain_en_b.val() && self.state[6].q.val() && self.state[7].q.val();
+        self.b_consume.next = self.chain_fire_b.val()
             && ((!self.bflags.replay.val() && !(self.b_last_ph.val() && self.bflags.keep.val()))
                 || (self.bflags.replay.val() && self.b_last_ph.val() && self.bflags.end.val()));
-        self.en_a.next = !self.state[6].q.val() || !self.state[7].q.val() || self.b_consume.val();
+        // The lanes' enables: the same functions, each from one chain link
+        // and the lane copies.
+        self.en_e.next = !self.lane_e.q.val() || self.out_ready.val();
+        self.en_d.next = !self.lane_d.q.val() || self.chain_en_e.val();
+        self.fire_d.next = (!self.lane_d.q.val() || self.chain_en_e.val())
+            && self.lane_cv.q.val()
+            && self.lane_cout.q.val();
+        self.en_c.next = !self.lane_cv.q.val() || !self.lane_cout.q.val() || self.d_consume.val();
+        self.en_b.next = !self.lane_b.q.val() || self.chain_en_c.val();
+        self.fire_b.next = (!self.lane_b.q.val() || self.chain_en_c.val())
+            && self.lane_av.q.val()
+            && self.lane_aout.q.val();
+        self.en_a.next = !self.lane_av.q.val() || !self.lane_aout.q.val() || self.b_consume.val();
         // The row passes' entries move on after a sample's last beat.
         self.bflags.clock.next = self.clock.val();
         self.bflags.reset_n.next = self.reset_n.val();
-        self.bflags.advance.next = self.fire_b.val() && self.b_last_ph.val();
+        self.bflags.advance.next = self.chain_fire_b.val() && self.b_last_ph.val();
         self.dflags.clock.next = self.clock.val();
         self.dflags.reset_n.next = self.reset_n.val();
-        self.dflags.advance.next = self.fire_d.val() && self.d_last_ph.val();
+        self.dflags.advance.next = self.chain_fire_d.val() && self.d_last_ph.val();
         self.e_hold.next = self.state[1].q.val();
         self.b_phase.next = self.state[8].q.val();
         self.d_phase.next = self.state[9].q.val();

@@ -26,9 +26,12 @@
 //! the frame's last row until the reader has emitted the frame (the tail).
 //!
 //! Pipeline on `en = !out_valid || out_ready`: reader step (ring read) ->
-//! stage 1 (ring words) -> output register (average or pick). Latency: 2
-//! enabled cycles from the read step; the first output leaves 3 cycles after
-//! the first input beat. Between frames: 3 cycles (the next frame's first
+//! stage 1 (the ring's read data) -> stage 2 (the three ring words in
+//! registers) -> output register (average or pick). The ring words are
+//! registered before the slot mux and the adder because a block RAM's read
+//! data arrives late (5.8 ns after the clock on an ECP5 DP16KD without its
+//! output register). Latency: 3 enabled cycles from the read step; the first
+//! output leaves 4 cycles after the first input beat. Between frames: 3 cycles (the next frame's first
 //! beat is taken after the last read of the frame before).
 
 use rust_hdl::prelude::*;
@@ -334,13 +337,23 @@ pub struct UpsampleAverage {
     ring0: SimpleDualPortRam<DisparityPair, 13>,
     ring1: SimpleDualPortRam<DisparityPair, 13>,
     ring2: SimpleDualPortRam<DisparityPair, 13>,
-    // stage 1
+    // stage 1: the ring's read data
     v1: Reg<Bit>,
     odd1: Reg<Bit>,
     sa1: Reg<Bits<2>>,
     sb1: Reg<Bits<2>>,
     sof1: Reg<Bit>,
     eol1: Reg<Bit>,
+    // stage 2: the ring words in registers
+    v2: Reg<Bit>,
+    odd2: Reg<Bit>,
+    sa2: Reg<Bits<2>>,
+    sb2: Reg<Bits<2>>,
+    sof2: Reg<Bit>,
+    eol2: Reg<Bit>,
+    word0: Reg<DisparityPair>,
+    word1: Reg<DisparityPair>,
+    word2: Reg<DisparityPair>,
     a: Signal<Local, DisparityPair>,
     b: Signal<Local, DisparityPair>,
     sum_l: Signal<Local, Bits<9>>,
@@ -383,6 +396,15 @@ impl UpsampleAverage {
             sb1: Default::default(),
             sof1: Default::default(),
             eol1: Default::default(),
+            v2: Default::default(),
+            odd2: Default::default(),
+            sa2: Default::default(),
+            sb2: Default::default(),
+            sof2: Default::default(),
+            eol2: Default::default(),
+            word0: Default::default(),
+            word1: Default::default(),
+            word2: Default::default(),
             a: Default::default(),
             b: Default::default(),
             sum_l: Default::default(),
@@ -416,7 +438,10 @@ impl UpsampleAverage {
 impl Logic for UpsampleAverage {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, v1, odd1, sa1, sb1, sof1, eol1, ov, osof, oeol, od);
+        dff_setup!(
+            self, clock, v1, odd1, sa1, sb1, sof1, eol1, v2, odd2, sa2, sb2, sof2, eol2, word0,
+            word1, word2, ov, osof, oeol, od
+        );
         self.ctrl.clock.next = self.clock.val();
         self.ring0.clock.next = self.clock.val();
         self.ring1.clock.next = self.clock.val();
@@ -450,19 +475,19 @@ impl Logic for UpsampleAverage {
         self.ring2.read_address.next = self.ctrl.raddr.val();
 
         // stage 1: rows k (a) and k' (b) from their slots
-        if self.sa1.q.val() == 0 {
-            self.a.next = self.ring0.read_data.val();
-        } else if self.sa1.q.val() == self.slot1.val() {
-            self.a.next = self.ring1.read_data.val();
+        if self.sa2.q.val() == 0 {
+            self.a.next = self.word0.q.val();
+        } else if self.sa2.q.val() == self.slot1.val() {
+            self.a.next = self.word1.q.val();
         } else {
-            self.a.next = self.ring2.read_data.val();
+            self.a.next = self.word2.q.val();
         }
-        if self.sb1.q.val() == 0 {
-            self.b.next = self.ring0.read_data.val();
-        } else if self.sb1.q.val() == self.slot1.val() {
-            self.b.next = self.ring1.read_data.val();
+        if self.sb2.q.val() == 0 {
+            self.b.next = self.word0.q.val();
+        } else if self.sb2.q.val() == self.slot1.val() {
+            self.b.next = self.word1.q.val();
         } else {
-            self.b.next = self.ring2.read_data.val();
+            self.b.next = self.word2.q.val();
         }
         self.sum_l.next = bit_cast::<9, 8>(self.a.val().l) + bit_cast::<9, 8>(self.b.val().l);
         self.sum_r.next = bit_cast::<9, 8>(self.a.val().r) + bit_cast::<9, 8>(self.b.val().r);
@@ -474,10 +499,19 @@ impl Logic for UpsampleAverage {
             self.sb1.d.next = self.ctrl.sb.val();
             self.sof1.d.next = self.ctrl.sof.val();
             self.eol1.d.next = self.ctrl.eol.val();
-            self.ov.d.next = self.v1.q.val();
-            self.osof.d.next = self.sof1.q.val();
-            self.oeol.d.next = self.eol1.q.val();
-            if self.odd1.q.val() {
+            self.v2.d.next = self.v1.q.val();
+            self.odd2.d.next = self.odd1.q.val();
+            self.sa2.d.next = self.sa1.q.val();
+            self.sb2.d.next = self.sb1.q.val();
+            self.sof2.d.next = self.sof1.q.val();
+            self.eol2.d.next = self.eol1.q.val();
+            self.word0.d.next = self.ring0.read_data.val();
+            self.word1.d.next = self.ring1.read_data.val();
+            self.word2.d.next = self.ring2.read_data.val();
+            self.ov.d.next = self.v2.q.val();
+            self.osof.d.next = self.sof2.q.val();
+            self.oeol.d.next = self.eol2.q.val();
+            if self.odd2.q.val() {
                 self.od.d.next.l = self.sum_l.val().get_bits::<8>(1);
                 self.od.d.next.r = self.sum_r.val().get_bits::<8>(1);
             } else {
@@ -487,6 +521,7 @@ impl Logic for UpsampleAverage {
 
         if !self.reset_n.val() {
             self.v1.d.next = false;
+            self.v2.d.next = false;
             self.ov.d.next = false;
         }
 
@@ -518,13 +553,23 @@ pub struct UpsampleEdgeAware {
     ring0: SimpleDualPortRam<EdgeAwareSample, 13>,
     ring1: SimpleDualPortRam<EdgeAwareSample, 13>,
     ring2: SimpleDualPortRam<EdgeAwareSample, 13>,
-    // stage 1
+    // stage 1: the ring's read data
     v1: Reg<Bit>,
     odd1: Reg<Bit>,
     sa1: Reg<Bits<2>>,
     sb1: Reg<Bits<2>>,
     sof1: Reg<Bit>,
     eol1: Reg<Bit>,
+    // stage 2: the ring words in registers
+    v2: Reg<Bit>,
+    odd2: Reg<Bit>,
+    sa2: Reg<Bits<2>>,
+    sb2: Reg<Bits<2>>,
+    sof2: Reg<Bit>,
+    eol2: Reg<Bit>,
+    word0: Reg<EdgeAwareSample>,
+    word1: Reg<EdgeAwareSample>,
+    word2: Reg<EdgeAwareSample>,
     a: Signal<Local, EdgeAwareSample>,
     b: Signal<Local, EdgeAwareSample>,
     // |half grey - full grey| of rows k (a) and k' (b), per view
@@ -570,6 +615,15 @@ impl UpsampleEdgeAware {
             sb1: Default::default(),
             sof1: Default::default(),
             eol1: Default::default(),
+            v2: Default::default(),
+            odd2: Default::default(),
+            sa2: Default::default(),
+            sb2: Default::default(),
+            sof2: Default::default(),
+            eol2: Default::default(),
+            word0: Default::default(),
+            word1: Default::default(),
+            word2: Default::default(),
             a: Default::default(),
             b: Default::default(),
             ea_l: Default::default(),
@@ -605,7 +659,10 @@ impl UpsampleEdgeAware {
 impl Logic for UpsampleEdgeAware {
     #[hdl_gen]
     fn update(&mut self) {
-        dff_setup!(self, clock, v1, odd1, sa1, sb1, sof1, eol1, ov, osof, oeol, od);
+        dff_setup!(
+            self, clock, v1, odd1, sa1, sb1, sof1, eol1, v2, odd2, sa2, sb2, sof2, eol2, word0,
+            word1, word2, ov, osof, oeol, od
+        );
         self.ctrl.clock.next = self.clock.val();
         self.ring0.clock.next = self.clock.val();
         self.ring1.clock.next = self.clock.val();
@@ -635,19 +692,19 @@ impl Logic for UpsampleEdgeAware {
         self.ring1.read_address.next = self.ctrl.raddr.val();
         self.ring2.read_address.next = self.ctrl.raddr.val();
 
-        if self.sa1.q.val() == 0 {
-            self.a.next = self.ring0.read_data.val();
-        } else if self.sa1.q.val() == self.slot1.val() {
-            self.a.next = self.ring1.read_data.val();
+        if self.sa2.q.val() == 0 {
+            self.a.next = self.word0.q.val();
+        } else if self.sa2.q.val() == self.slot1.val() {
+            self.a.next = self.word1.q.val();
         } else {
-            self.a.next = self.ring2.read_data.val();
+            self.a.next = self.word2.q.val();
         }
-        if self.sb1.q.val() == 0 {
-            self.b.next = self.ring0.read_data.val();
-        } else if self.sb1.q.val() == self.slot1.val() {
-            self.b.next = self.ring1.read_data.val();
+        if self.sb2.q.val() == 0 {
+            self.b.next = self.word0.q.val();
+        } else if self.sb2.q.val() == self.slot1.val() {
+            self.b.next = self.word1.q.val();
         } else {
-            self.b.next = self.ring2.read_data.val();
+            self.b.next = self.word2.q.val();
         }
         // The full-resolution grey of row 2k+1 travels with half row k (a).
         if self.a.val().hgl < self.a.val().fgl {
@@ -678,21 +735,31 @@ impl Logic for UpsampleEdgeAware {
             self.sb1.d.next = self.ctrl.sb.val();
             self.sof1.d.next = self.ctrl.sof.val();
             self.eol1.d.next = self.ctrl.eol.val();
-            self.ov.d.next = self.v1.q.val();
-            self.osof.d.next = self.sof1.q.val();
-            self.oeol.d.next = self.eol1.q.val();
+            self.v2.d.next = self.v1.q.val();
+            self.odd2.d.next = self.odd1.q.val();
+            self.sa2.d.next = self.sa1.q.val();
+            self.sb2.d.next = self.sb1.q.val();
+            self.sof2.d.next = self.sof1.q.val();
+            self.eol2.d.next = self.eol1.q.val();
+            self.word0.d.next = self.ring0.read_data.val();
+            self.word1.d.next = self.ring1.read_data.val();
+            self.word2.d.next = self.ring2.read_data.val();
+            self.ov.d.next = self.v2.q.val();
+            self.osof.d.next = self.sof2.q.val();
+            self.oeol.d.next = self.eol2.q.val();
             self.od.d.next.l = self.a.val().dl;
             self.od.d.next.r = self.a.val().dr;
-            if self.odd1.q.val() && (self.eb_l.val() < self.ea_l.val()) {
+            if self.odd2.q.val() && (self.eb_l.val() < self.ea_l.val()) {
                 self.od.d.next.l = self.b.val().dl;
             }
-            if self.odd1.q.val() && (self.eb_r.val() < self.ea_r.val()) {
+            if self.odd2.q.val() && (self.eb_r.val() < self.ea_r.val()) {
                 self.od.d.next.r = self.b.val().dr;
             }
         }
 
         if !self.reset_n.val() {
             self.v1.d.next = false;
+            self.v2.d.next = false;
             self.ov.d.next = false;
         }
 

@@ -276,10 +276,10 @@ fn full_regression(
     // gap of 3 cycles per frame (the next frame's first sample is taken
     // after the last read of the frame before, and is read one cycle later).
     let run = check(&sim, mode, &frames, &RunOptions::default(), "streaming")?;
-    // the first input beat is read back one cycle later, 2 pipeline cycles
-    ensure(run.first_output_cycle == Some(3), || {
+    // the first input beat is read back one cycle later, 3 pipeline cycles
+    ensure(run.first_output_cycle == Some(4), || {
         format!(
-            "latency: first output in cycle {:?}, expected 3",
+            "latency: first output in cycle {:?}, expected 4",
             run.first_output_cycle
         )
     })?;
