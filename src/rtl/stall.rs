@@ -1,4 +1,4 @@
-//! The guided filter's enables, one copy per group of lanes.
+//! The guided filter's enables, one copy per group of lanes (or per lane).
 //!
 //! The filter's five segments ([`super::gif`]) are elastic: a segment moves
 //! when its output register is free or the next segment takes it, and the
@@ -8,8 +8,8 @@
 //! enable would be a net to every lane of its segment, and the chain would
 //! pass through the nets of the segments after it; on an FPGA where place
 //! and route replicates no register (ECP5 with nextpnr) those nets were most
-//! of the critical path. So every group of lanes (and the filter's own
-//! controller, and its row buffers) has a [`StallCopy`]: the same function
+//! of the critical path. So every group of lanes ([`lanes_per_copy`]), and
+//! the filter's own controller, and its row buffers, has a [`StallCopy`]: the same function
 //! of kept copies of the registers it depends on, the row passes' entry
 //! counters included ([`super::entry_flags`]). The copies are equal in
 //! every cycle; no enable net spans more than one group.
