@@ -120,3 +120,31 @@ fn cvf_on_18x18_multipliers_splits_the_wide_products() {
     assert!(split > 0 && whole > 0, "split {split}, whole {whole}");
     assert_eq!(split + whole, count(&wide, "dsp_mul_add"));
 }
+
+/// The enables' copies (`rtl::stall`): one per four lanes on a Xilinx part,
+/// one per lane on an ECP5, plus the controller's and the row buffers'.
+#[test]
+fn cvf_enable_copies_per_family() {
+    let copies = |mul| {
+        let d = emit_cvf(Point {
+            w: 32,
+            h: 12,
+            dmax: 16,
+            win: Window::square(3),
+            eps: 1,
+            fmt: PAPER_FORMAT,
+            cost_max: 85,
+            views: 1,
+            t: 2,
+            mul,
+        })
+        .unwrap();
+        d.modules()
+            .iter()
+            .find(|m| m.name.ends_with("_stall"))
+            .map_or(0, |m| m.instances)
+    };
+    // dmax 16 on 2-way lanes: 8 lanes
+    assert_eq!(copies(Multipliers::Dsp48e1), 8 / 4 + 2);
+    assert_eq!(copies(Multipliers::Mult18x18), 8 + 2);
+}
