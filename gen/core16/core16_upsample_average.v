@@ -2,7 +2,7 @@
 // core core16 for 1280x720, dmax 16, r 3, eps 1, Tc 7, Tg 2, alpha shifts 0/4, a_frac_bits 6, 150 MHz, xc7vx485tffg1761-2
 // Module core16_upsample_average: instance top.upsample[0]
 // Back to full height from the half-height disparity map. Model:
-// model::upsample::upsample_rows. Latency: 2 enabled cycles from the read step. Stream
+// model::upsample::upsample_rows. Latency: 3 enabled cycles from the read step. Stream
 // ports: valid/ready with sof/eol, outputs registered (src/rtl/ARCHITECTURE.md).
 module core16_upsample_average (
     input wire clock,
@@ -45,6 +45,15 @@ module core16_upsample_average (
     reg [1:0] sb1_d, sb1_q;
     reg sof1_d, sof1_q;
     reg eol1_d, eol1_q;
+    reg v2_d, v2_q;
+    reg odd2_d, odd2_q;
+    reg [1:0] sa2_d, sa2_q;
+    reg [1:0] sb2_d, sb2_q;
+    reg sof2_d, sof2_q;
+    reg eol2_d, eol2_q;
+    reg [15:0] word0_d, word0_q;
+    reg [15:0] word1_d, word1_q;
+    reg [15:0] word2_d, word2_q;
     reg ov_d, ov_q;
     reg osof_d, osof_q;
     reg oeol_d, oeol_q;
@@ -125,6 +134,15 @@ module core16_upsample_average (
         sb1_q <= sb1_d;
         sof1_q <= sof1_d;
         eol1_q <= eol1_d;
+        v2_q <= v2_d;
+        odd2_q <= odd2_d;
+        sa2_q <= sa2_d;
+        sb2_q <= sb2_d;
+        sof2_q <= sof2_d;
+        eol2_q <= eol2_d;
+        word0_q <= word0_d;
+        word1_q <= word1_d;
+        word2_q <= word2_d;
         ov_q <= ov_d;
         osof_q <= osof_d;
         oeol_q <= oeol_d;
@@ -138,6 +156,15 @@ module core16_upsample_average (
         sb1_d = sb1_q;
         sof1_d = sof1_q;
         eol1_d = eol1_q;
+        v2_d = v2_q;
+        odd2_d = odd2_q;
+        sa2_d = sa2_q;
+        sb2_d = sb2_q;
+        sof2_d = sof2_q;
+        eol2_d = eol2_q;
+        word0_d = word0_q;
+        word1_d = word1_q;
+        word2_d = word2_q;
         ov_d = ov_q;
         osof_d = osof_q;
         oeol_d = oeol_q;
@@ -145,19 +172,19 @@ module core16_upsample_average (
         en = (~ov_q) || out_ready;
         ctrl_en = (~ov_q) || out_ready;
         in_ready = ctrl_in_ready;
-        if (sa1_q == 2'd0) begin
-            a = ring0_read_data;
-        end else if (sa1_q == slot1) begin
-            a = ring1_read_data;
+        if (sa2_q == 2'd0) begin
+            a = word0_q;
+        end else if (sa2_q == slot1) begin
+            a = word1_q;
         end else begin
-            a = ring2_read_data;
+            a = word2_q;
         end
-        if (sb1_q == 2'd0) begin
-            b = ring0_read_data;
-        end else if (sb1_q == slot1) begin
-            b = ring1_read_data;
+        if (sb2_q == 2'd0) begin
+            b = word0_q;
+        end else if (sb2_q == slot1) begin
+            b = word1_q;
         end else begin
-            b = ring2_read_data;
+            b = word2_q;
         end
         sum_l = {1'b0, a[7:0]} + {1'b0, b[7:0]};
         sum_r = {1'b0, a[15:8]} + {1'b0, b[15:8]};
@@ -168,10 +195,19 @@ module core16_upsample_average (
             sb1_d = ctrl_sb;
             sof1_d = ctrl_sof;
             eol1_d = ctrl_eol;
-            ov_d = v1_q;
-            osof_d = sof1_q;
-            oeol_d = eol1_q;
-            if (odd1_q) begin
+            v2_d = v1_q;
+            odd2_d = odd1_q;
+            sa2_d = sa1_q;
+            sb2_d = sb1_q;
+            sof2_d = sof1_q;
+            eol2_d = eol1_q;
+            word0_d = ring0_read_data;
+            word1_d = ring1_read_data;
+            word2_d = ring2_read_data;
+            ov_d = v2_q;
+            osof_d = sof2_q;
+            oeol_d = eol2_q;
+            if (odd2_q) begin
                 od_d[7:0] = sum_l[8:1];
                 od_d[15:8] = sum_r[8:1];
             end else begin
@@ -180,6 +216,7 @@ module core16_upsample_average (
         end
         if (~reset_n) begin
             v1_d = 1'b0;
+            v2_d = 1'b0;
             ov_d = 1'b0;
         end
         out_valid = ov_q;

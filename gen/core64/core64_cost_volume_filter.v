@@ -77,6 +77,20 @@ module core64_cost_volume_filter (
     reg [24:0] k_new_g;
     reg [24:0] k_old;
     reg [24:0] k_old_g;
+    reg [31:0] lane_en_a;
+    reg [31:0] lane_fire_b;
+    reg [31:0] lane_b_replay;
+    reg [31:0] lane_b_phase;
+    reg [31:0] lane_b_last;
+    reg [31:0] lane_b_first;
+    reg [31:0] lane_en_c;
+    reg [31:0] lane_fire_d;
+    reg [31:0] lane_d_replay;
+    reg [31:0] lane_d_phase;
+    reg [31:0] lane_d_last;
+    reg [31:0] lane_d_first;
+    reg [31:0] lane_en_e;
+    reg [31:0] lane_e_hold;
     reg en_a_s;
     reg issue_s;
     reg fire_b_s;
@@ -728,6 +742,22 @@ module core64_cost_volume_filter (
         b_phase_s = stall_b_phase[8];
         b_last_s = stall_b_last[8];
         b_first_s = stall_b_first[8];
+        for (l = 0; l < 32; l = l + 1) begin
+            lane_en_a[l] = stall_en_a[l / 4];
+            lane_fire_b[l] = stall_fire_b[l / 4];
+            lane_b_replay[l] = stall_b_replay[l / 4];
+            lane_b_phase[l] = stall_b_phase[l / 4];
+            lane_b_last[l] = stall_b_last[l / 4];
+            lane_b_first[l] = stall_b_first[l / 4];
+            lane_en_c[l] = stall_en_c[l / 4];
+            lane_fire_d[l] = stall_fire_d[l / 4];
+            lane_d_replay[l] = stall_d_replay[l / 4];
+            lane_d_phase[l] = stall_d_phase[l / 4];
+            lane_d_last[l] = stall_d_last[l / 4];
+            lane_d_first[l] = stall_d_first[l / 4];
+            lane_en_e[l] = stall_en_e[l / 4];
+            lane_e_hold[l] = stall_e_hold[l / 4];
+        end
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -821,9 +851,7 @@ module core64_cost_volume_filter (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        for (l = 0; l < 32; l = l + 1) begin
-            col_en[l] = stall_en_a[l / 4];
-        end
+        col_en = lane_en_a;
         colsums_write_enable = (en_a_s && va_q[5]) && (~repa_q[5]);
         if (issue) begin
             aph_d = (~cph) && shared;
@@ -907,13 +935,13 @@ module core64_cost_volume_filter (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
+        row1_take = lane_fire_b;
         for (l = 0; l < 32; l = l + 1) begin
-            row1_take[l] = stall_fire_b[l / 4];
-            row1_replay[l] = stall_b_replay[l / 4] && (~stall_b_phase[l / 4]);
-            row1_capture[l] = (stall_fire_b[l / 4] && (~stall_b_phase[l / 4])) && (~stall_b_replay[l / 4]);
-            row1_restart[l] = stall_b_last[l / 4];
-            row1_first[l] = stall_b_first[l / 4];
+            row1_replay[l] = lane_b_replay[l] && (~lane_b_phase[l]);
+            row1_capture[l] = (lane_fire_b[l] && (~lane_b_phase[l])) && (~lane_b_replay[l]);
         end
+        row1_restart = lane_b_last;
+        row1_first = lane_b_first;
         row1_g_replay = b_replay_s && (~b_phase_s);
         row1_g_capture = (fire_b_s && (~b_phase_s)) && (~b_replay_s);
         if (fire_b) begin
@@ -933,10 +961,8 @@ module core64_cost_volume_filter (
             cx2 = 16'd0;
             cy2 = 12'd0;
         end
-        for (l = 0; l < 32; l = l + 1) begin
-            coef_en[l] = stall_en_c[l / 4];
-            col2_en[l] = stall_en_c[l / 4];
-        end
+        coef_en = lane_en_c;
+        col2_en = lane_en_c;
         for (k = 0; k < 6; k = k + 1) begin
             col2_ram_read_address[k * 16 +: 16] = xac_q[k + 15];
             col2_ram_write_enable[k] = (en_c_s && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == k[5:0]));
@@ -1002,18 +1028,18 @@ module core64_cost_volume_filter (
                 end
             end
         end
+        row2_a_take = lane_fire_d;
+        row2_b_take = lane_fire_d;
         for (l = 0; l < 32; l = l + 1) begin
-            row2_a_take[l] = stall_fire_d[l / 4];
-            row2_b_take[l] = stall_fire_d[l / 4];
-            row2_a_replay[l] = stall_d_replay[l / 4] && (~stall_d_phase[l / 4]);
-            row2_b_replay[l] = stall_d_replay[l / 4] && (~stall_d_phase[l / 4]);
-            row2_a_capture[l] = (stall_fire_d[l / 4] && (~stall_d_phase[l / 4])) && (~stall_d_replay[l / 4]);
-            row2_b_capture[l] = (stall_fire_d[l / 4] && (~stall_d_phase[l / 4])) && (~stall_d_replay[l / 4]);
-            row2_a_restart[l] = stall_d_last[l / 4];
-            row2_b_restart[l] = stall_d_last[l / 4];
-            row2_a_first[l] = stall_d_first[l / 4];
-            row2_b_first[l] = stall_d_first[l / 4];
+            row2_a_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
+            row2_b_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
+            row2_a_capture[l] = (lane_fire_d[l] && (~lane_d_phase[l])) && (~lane_d_replay[l]);
+            row2_b_capture[l] = (lane_fire_d[l] && (~lane_d_phase[l])) && (~lane_d_replay[l]);
         end
+        row2_a_restart = lane_d_last;
+        row2_b_restart = lane_d_last;
+        row2_a_first = lane_d_first;
+        row2_b_first = lane_d_first;
         d_centre_d = centre2_rd_0[7:0];
         if (fire_d) begin
             dph_d = (~dph_q) && shared;
@@ -1034,9 +1060,9 @@ module core64_cost_volume_filter (
             ni_sum[k] = ni_sum[k - 1] + ((i16 << k[3:0]) & ni_bits[k * 16 +: 16]);
         end
         ni = ni_sum[7];
+        outs_en = lane_en_e;
         for (l = 0; l < 32; l = l + 1) begin
-            outs_en[l] = stall_en_e[l / 4];
-            if (stall_en_e[l / 4] && stall_e_hold[l / 4]) begin
+            if (lane_en_e[l] && lane_e_hold[l]) begin
                 held_d[l] = outs_q[l * 16 +: 16];
             end
             out_q[l * 32 +: 16] = held_q[l];

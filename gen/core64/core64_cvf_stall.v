@@ -28,11 +28,31 @@ module core64_cvf_stall (
     output reg d_zero
 );
     localparam shared = 1'b1;
+    reg chain_en_e;
+    reg chain_en_d;
+    reg chain_fire_d;
+    reg chain_en_c;
+    reg chain_en_b;
+    reg chain_fire_b;
     reg b_last_ph;
     reg d_last_ph;
     reg b_consume;
     reg d_consume;
     wire [9:0] state_q;
+    reg lane_e_d;
+    wire lane_e_q;
+    reg lane_d_d;
+    wire lane_d_q;
+    reg lane_cv_d;
+    wire lane_cv_q;
+    reg lane_cout_d;
+    wire lane_cout_q;
+    reg lane_b_d;
+    wire lane_b_q;
+    reg lane_av_d;
+    wire lane_av_q;
+    reg lane_aout_d;
+    wire lane_aout_q;
     reg bflags_advance;
     wire [11:0] bflags_e;
     wire bflags_replay;
@@ -62,6 +82,48 @@ module core64_cvf_stall (
             );
         end
     endgenerate
+
+    core64_kept_reg lane_e (
+        .clock(clock),
+        .d(lane_e_d),
+        .q(lane_e_q)
+    );
+
+    core64_kept_reg lane_d (
+        .clock(clock),
+        .d(lane_d_d),
+        .q(lane_d_q)
+    );
+
+    core64_kept_reg lane_cv (
+        .clock(clock),
+        .d(lane_cv_d),
+        .q(lane_cv_q)
+    );
+
+    core64_kept_reg lane_cout (
+        .clock(clock),
+        .d(lane_cout_d),
+        .q(lane_cout_q)
+    );
+
+    core64_kept_reg lane_b (
+        .clock(clock),
+        .d(lane_b_d),
+        .q(lane_b_q)
+    );
+
+    core64_kept_reg lane_av (
+        .clock(clock),
+        .d(lane_av_d),
+        .q(lane_av_q)
+    );
+
+    core64_kept_reg lane_aout (
+        .clock(clock),
+        .d(lane_aout_d),
+        .q(lane_aout_q)
+    );
 
     core64_cvf_stall_bflags bflags (
         .clock(clock),
@@ -94,17 +156,37 @@ module core64_cvf_stall (
     always @(*) begin
         b_last_ph = state_q[8] || (~shared);
         d_last_ph = state_q[9] || (~shared);
-        en_e = (~state_q[0]) || out_ready;
-        en_d = (~state_q[2]) || en_e;
-        fire_d = (en_d && state_q[3]) && state_q[4];
-        d_consume = fire_d && (((~dflags_replay) && (~(d_last_ph && dflags_keep))) || ((dflags_replay && d_last_ph) && dflags_end));
-        en_c = ((~state_q[3]) || (~state_q[4])) || d_consume;
-        en_b = (~state_q[5]) || en_c;
-        fire_b = (en_b && state_q[6]) && state_q[7];
-        b_consume = fire_b && (((~bflags_replay) && (~(b_last_ph && bflags_keep))) || ((bflags_replay && b_last_ph) && bflags_end));
-        en_a = ((~state_q[6]) || (~state_q[7])) || b_consume;
-        bflags_advance = fire_b && b_last_ph;
-        dflags_advance = fire_d && d_last_ph;
+        lane_e_d = lane_e_q;
+        lane_d_d = lane_d_q;
+        lane_cv_d = lane_cv_q;
+        lane_cout_d = lane_cout_q;
+        lane_b_d = lane_b_q;
+        lane_av_d = lane_av_q;
+        lane_aout_d = lane_aout_q;
+        lane_e_d = next_state[0];
+        lane_d_d = next_state[2];
+        lane_cv_d = next_state[3];
+        lane_cout_d = next_state[4];
+        lane_b_d = next_state[5];
+        lane_av_d = next_state[6];
+        lane_aout_d = next_state[7];
+        chain_en_e = (~state_q[0]) || out_ready;
+        chain_en_d = (~state_q[2]) || chain_en_e;
+        chain_fire_d = (chain_en_d && state_q[3]) && state_q[4];
+        d_consume = chain_fire_d && (((~dflags_replay) && (~(d_last_ph && dflags_keep))) || ((dflags_replay && d_last_ph) && dflags_end));
+        chain_en_c = ((~state_q[3]) || (~state_q[4])) || d_consume;
+        chain_en_b = (~state_q[5]) || chain_en_c;
+        chain_fire_b = (chain_en_b && state_q[6]) && state_q[7];
+        b_consume = chain_fire_b && (((~bflags_replay) && (~(b_last_ph && bflags_keep))) || ((bflags_replay && b_last_ph) && bflags_end));
+        en_e = (~lane_e_q) || out_ready;
+        en_d = (~lane_d_q) || chain_en_e;
+        fire_d = (((~lane_d_q) || chain_en_e) && lane_cv_q) && lane_cout_q;
+        en_c = ((~lane_cv_q) || (~lane_cout_q)) || d_consume;
+        en_b = (~lane_b_q) || chain_en_c;
+        fire_b = (((~lane_b_q) || chain_en_c) && lane_av_q) && lane_aout_q;
+        en_a = ((~lane_av_q) || (~lane_aout_q)) || b_consume;
+        bflags_advance = chain_fire_b && b_last_ph;
+        dflags_advance = chain_fire_d && d_last_ph;
         e_hold = state_q[1];
         b_phase = state_q[8];
         d_phase = state_q[9];

@@ -77,6 +77,20 @@ module ecp5_cost_volume_filter (
     reg [24:0] k_new_g;
     reg [24:0] k_old;
     reg [24:0] k_old_g;
+    reg [7:0] lane_en_a;
+    reg [7:0] lane_fire_b;
+    reg [7:0] lane_b_replay;
+    reg [7:0] lane_b_phase;
+    reg [7:0] lane_b_last;
+    reg [7:0] lane_b_first;
+    reg [7:0] lane_en_c;
+    reg [7:0] lane_fire_d;
+    reg [7:0] lane_d_replay;
+    reg [7:0] lane_d_phase;
+    reg [7:0] lane_d_last;
+    reg [7:0] lane_d_first;
+    reg [7:0] lane_en_e;
+    reg [7:0] lane_e_hold;
     reg en_a_s;
     reg issue_s;
     reg fire_b_s;
@@ -154,27 +168,27 @@ module ecp5_cost_volume_filter (
     wire [31:0] col_g_p_write;
     wire [31:0] col_g_sum_write;
     wire [39:0] col_g_column;
-    reg [39:0] stall_next_state;
-    wire [3:0] stall_en_a;
-    wire [3:0] stall_en_b;
-    wire [3:0] stall_fire_b;
-    wire [3:0] stall_en_c;
-    wire [3:0] stall_en_d;
-    wire [3:0] stall_fire_d;
-    wire [3:0] stall_en_e;
-    wire [3:0] stall_e_hold;
-    wire [3:0] stall_b_phase;
-    wire [3:0] stall_d_phase;
-    wire [3:0] stall_b_replay;
-    wire [3:0] stall_b_last;
-    wire [3:0] stall_b_first;
-    wire [3:0] stall_b_out;
-    wire [3:0] stall_b_zero;
-    wire [3:0] stall_d_replay;
-    wire [3:0] stall_d_last;
-    wire [3:0] stall_d_first;
-    wire [3:0] stall_d_out;
-    wire [3:0] stall_d_zero;
+    reg [99:0] stall_next_state;
+    wire [9:0] stall_en_a;
+    wire [9:0] stall_en_b;
+    wire [9:0] stall_fire_b;
+    wire [9:0] stall_en_c;
+    wire [9:0] stall_en_d;
+    wire [9:0] stall_fire_d;
+    wire [9:0] stall_en_e;
+    wire [9:0] stall_e_hold;
+    wire [9:0] stall_b_phase;
+    wire [9:0] stall_d_phase;
+    wire [9:0] stall_b_replay;
+    wire [9:0] stall_b_last;
+    wire [9:0] stall_b_first;
+    wire [9:0] stall_b_out;
+    wire [9:0] stall_b_zero;
+    wire [9:0] stall_d_replay;
+    wire [9:0] stall_d_last;
+    wire [9:0] stall_d_first;
+    wire [9:0] stall_d_out;
+    wire [9:0] stall_d_zero;
     reg bph_d, bph_q;
     reg bsof_d, bsof_q;
     reg vb_d, vb_q;
@@ -364,7 +378,7 @@ module ecp5_cost_volume_filter (
     );
 
     generate
-        for (g = 0; g < 4; g = g + 1) begin : g_stall
+        for (g = 0; g < 10; g = g + 1) begin : g_stall
             ecp5_cvf_stall stall (
                 .clock(clock),
                 .reset_n(reset_n),
@@ -707,27 +721,43 @@ module ecp5_cost_volume_filter (
         c_valid = vc_q[22];
         c_out = outc_q[22];
         c_sof = sofc_q[22];
-        en_e = stall_en_e[3];
-        en_d = stall_en_d[3];
-        fire_d = stall_fire_d[3];
-        en_c = stall_en_c[3];
-        en_b = stall_en_b[3];
-        fire_b = stall_fire_b[3];
-        en_a = stall_en_a[3];
-        b_zero = stall_b_zero[3];
-        b_out = stall_b_out[3];
-        b_first = stall_b_first[3];
-        d_zero = stall_d_zero[3];
-        d_out = stall_d_out[3];
-        d_first = stall_d_first[3];
-        d_last = stall_d_last[3];
-        en_a_s = stall_en_a[2];
-        fire_b_s = stall_fire_b[2];
-        en_c_s = stall_en_c[2];
-        b_replay_s = stall_b_replay[2];
-        b_phase_s = stall_b_phase[2];
-        b_last_s = stall_b_last[2];
-        b_first_s = stall_b_first[2];
+        en_e = stall_en_e[9];
+        en_d = stall_en_d[9];
+        fire_d = stall_fire_d[9];
+        en_c = stall_en_c[9];
+        en_b = stall_en_b[9];
+        fire_b = stall_fire_b[9];
+        en_a = stall_en_a[9];
+        b_zero = stall_b_zero[9];
+        b_out = stall_b_out[9];
+        b_first = stall_b_first[9];
+        d_zero = stall_d_zero[9];
+        d_out = stall_d_out[9];
+        d_first = stall_d_first[9];
+        d_last = stall_d_last[9];
+        en_a_s = stall_en_a[8];
+        fire_b_s = stall_fire_b[8];
+        en_c_s = stall_en_c[8];
+        b_replay_s = stall_b_replay[8];
+        b_phase_s = stall_b_phase[8];
+        b_last_s = stall_b_last[8];
+        b_first_s = stall_b_first[8];
+        for (l = 0; l < 8; l = l + 1) begin
+            lane_en_a[l] = stall_en_a[l];
+            lane_fire_b[l] = stall_fire_b[l];
+            lane_b_replay[l] = stall_b_replay[l];
+            lane_b_phase[l] = stall_b_phase[l];
+            lane_b_last[l] = stall_b_last[l];
+            lane_b_first[l] = stall_b_first[l];
+            lane_en_c[l] = stall_en_c[l];
+            lane_fire_d[l] = stall_fire_d[l];
+            lane_d_replay[l] = stall_d_replay[l];
+            lane_d_phase[l] = stall_d_phase[l];
+            lane_d_last[l] = stall_d_last[l];
+            lane_d_first[l] = stall_d_first[l];
+            lane_en_e[l] = stall_en_e[l];
+            lane_e_hold[l] = stall_e_hold[l];
+        end
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -821,9 +851,7 @@ module ecp5_cost_volume_filter (
             k_old = 25'd0;
             k_old_g = 25'd0;
         end
-        for (l = 0; l < 8; l = l + 1) begin
-            col_en[l] = stall_en_a[l / 4];
-        end
+        col_en = lane_en_a;
         colsums_write_enable = (en_a_s && va_q[5]) && (~repa_q[5]);
         if (issue) begin
             aph_d = (~cph) && shared;
@@ -907,13 +935,13 @@ module ecp5_cost_volume_filter (
             ko_d = k_old;
             ko_g_d = k_old_g;
         end
+        row1_take = lane_fire_b;
         for (l = 0; l < 8; l = l + 1) begin
-            row1_take[l] = stall_fire_b[l / 4];
-            row1_replay[l] = stall_b_replay[l / 4] && (~stall_b_phase[l / 4]);
-            row1_capture[l] = (stall_fire_b[l / 4] && (~stall_b_phase[l / 4])) && (~stall_b_replay[l / 4]);
-            row1_restart[l] = stall_b_last[l / 4];
-            row1_first[l] = stall_b_first[l / 4];
+            row1_replay[l] = lane_b_replay[l] && (~lane_b_phase[l]);
+            row1_capture[l] = (lane_fire_b[l] && (~lane_b_phase[l])) && (~lane_b_replay[l]);
         end
+        row1_restart = lane_b_last;
+        row1_first = lane_b_first;
         row1_g_replay = b_replay_s && (~b_phase_s);
         row1_g_capture = (fire_b_s && (~b_phase_s)) && (~b_replay_s);
         if (fire_b) begin
@@ -933,10 +961,8 @@ module ecp5_cost_volume_filter (
             cx2 = 16'd0;
             cy2 = 12'd0;
         end
-        for (l = 0; l < 8; l = l + 1) begin
-            coef_en[l] = stall_en_c[l / 4];
-            col2_en[l] = stall_en_c[l / 4];
-        end
+        coef_en = lane_en_c;
+        col2_en = lane_en_c;
         for (k = 0; k < 6; k = k + 1) begin
             col2_ram_read_address[k * 16 +: 16] = xac_q[k + 15];
             col2_ram_write_enable[k] = (en_c_s && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == k[5:0]));
@@ -1002,18 +1028,18 @@ module ecp5_cost_volume_filter (
                 end
             end
         end
+        row2_a_take = lane_fire_d;
+        row2_b_take = lane_fire_d;
         for (l = 0; l < 8; l = l + 1) begin
-            row2_a_take[l] = stall_fire_d[l / 4];
-            row2_b_take[l] = stall_fire_d[l / 4];
-            row2_a_replay[l] = stall_d_replay[l / 4] && (~stall_d_phase[l / 4]);
-            row2_b_replay[l] = stall_d_replay[l / 4] && (~stall_d_phase[l / 4]);
-            row2_a_capture[l] = (stall_fire_d[l / 4] && (~stall_d_phase[l / 4])) && (~stall_d_replay[l / 4]);
-            row2_b_capture[l] = (stall_fire_d[l / 4] && (~stall_d_phase[l / 4])) && (~stall_d_replay[l / 4]);
-            row2_a_restart[l] = stall_d_last[l / 4];
-            row2_b_restart[l] = stall_d_last[l / 4];
-            row2_a_first[l] = stall_d_first[l / 4];
-            row2_b_first[l] = stall_d_first[l / 4];
+            row2_a_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
+            row2_b_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
+            row2_a_capture[l] = (lane_fire_d[l] && (~lane_d_phase[l])) && (~lane_d_replay[l]);
+            row2_b_capture[l] = (lane_fire_d[l] && (~lane_d_phase[l])) && (~lane_d_replay[l]);
         end
+        row2_a_restart = lane_d_last;
+        row2_b_restart = lane_d_last;
+        row2_a_first = lane_d_first;
+        row2_b_first = lane_d_first;
         d_centre_d = centre2_rd_0[7:0];
         if (fire_d) begin
             dph_d = (~dph_q) && shared;
@@ -1034,9 +1060,9 @@ module ecp5_cost_volume_filter (
             ni_sum[k] = ni_sum[k - 1] + ((i16 << k[3:0]) & ni_bits[k * 16 +: 16]);
         end
         ni = ni_sum[7];
+        outs_en = lane_en_e;
         for (l = 0; l < 8; l = l + 1) begin
-            outs_en[l] = stall_en_e[l / 4];
-            if (stall_en_e[l / 4] && stall_e_hold[l / 4]) begin
+            if (lane_en_e[l] && lane_e_hold[l]) begin
                 held_d[l] = outs_q[l * 16 +: 16];
             end
             out_q[l * 32 +: 16] = held_q[l];
@@ -1089,7 +1115,7 @@ module ecp5_cost_volume_filter (
             ve_d = {4{(1'b0)}};
             phe_d = {4{(1'b0)}};
         end
-        for (copy = 0; copy < 4; copy = copy + 1) begin
+        for (copy = 0; copy < 10; copy = copy + 1) begin
             stall_next_state[copy * 10] = ve_d[3] && (phe_d[3] || (~shared));
             stall_next_state[copy * 10 + 1] = ve_d[3] && (~phe_d[3]);
             stall_next_state[copy * 10 + 2] = vd_d;
@@ -1107,5 +1133,5 @@ module ecp5_cost_volume_filter (
 
     // Values nothing reads, collected so that verilator -Wall stays quiet
     // without waivers; synthesis removes this net.
-    wire unused_ok = &{1'b0, c_valid, c_out, centre1_rd_0[31:8], centre1_rd_bank, stall_en_b[2:0], stall_en_d[2:0], stall_fire_d[2], stall_en_e[2], stall_e_hold[3:2], stall_b_phase[3], stall_d_phase[3:2], stall_b_replay[3], stall_b_last[3], stall_b_out[2:0], stall_b_zero[2:0], stall_d_replay[3:2], stall_d_last[2], stall_d_first[2], stall_d_out[2:0], stall_d_zero[2:0], centre2_rd_0[31:8], centre2_rd_bank, 1'b0};
+    wire unused_ok = &{1'b0, c_valid, c_out, centre1_rd_0[31:8], centre1_rd_bank, stall_en_b[8:0], stall_en_d[8:0], stall_fire_d[8], stall_en_e[8], stall_e_hold[9:8], stall_b_phase[9], stall_d_phase[9:8], stall_b_replay[9], stall_b_last[9], stall_b_out[8:0], stall_b_zero[8:0], stall_d_replay[9:8], stall_d_last[8], stall_d_first[8], stall_d_out[8:0], stall_d_zero[8:0], centre2_rd_0[31:8], centre2_rd_bank, 1'b0};
 endmodule
