@@ -46,7 +46,9 @@ use super::kept::KeptReg;
 /// Xilinx part. On an ECP5, nextpnr replicates nothing, and a group of four
 /// lanes already spans much of the die (their row buffers are packed into
 /// shared block RAMs): a row pass's entry flag crossed 40 tiles, 5.0 ns, to
-/// reach its lanes. So every lane has its own copy there.
+/// reach its lanes. So every lane has its own copy there: at the ecp5 preset
+/// (nextpnr, seed 1) 59.1 MHz against 54.6 with four lanes a copy, for about
+/// 1,500 LUT4 and 1,000 FF.
 pub fn lanes_per_copy(mul: Multipliers) -> usize {
     match mul {
         Multipliers::Dsp48e1 => 4,
