@@ -50,6 +50,11 @@ use super::stall::{lanes_per_copy, StallCopy};
 pub use crate::model::boxfilter::Window;
 use crate::model::gifu::{q_shift, GifFormat};
 
+/// One default signal per lane.
+fn per_lane<T: Default>(l: usize) -> Vec<T> {
+    (0..l).map(|_| T::default()).collect()
+}
+
 /// Largest window area N the generator is built and tested for.
 pub const GIF_MAX_WINDOW_AREA: usize = 81;
 /// Largest a_frac_bits the coefficient unit supports.
@@ -609,6 +614,11 @@ impl CostVolumeFilter {
         let p = Plan::new(w, h2, dmax, win.into(), eps, fmt, cost_max, views, t)?;
         let l = p.lanes;
         let lpg = lanes_per_copy(mul);
+        // The kernel's two distribution loops index `stall[l]` and `stall[l / 4]`.
+        assert!(
+            lpg == 1 || lpg == 4,
+            "lanes per copy {lpg}: the kernel has 1 or 4"
+        );
         let d = p.d;
         let ry = p.ry;
         let rx = p.rx;
@@ -708,21 +718,21 @@ impl CostVolumeFilter {
             _gc: l.div_ceil(lpg) + 1,
             _gs: l.div_ceil(lpg),
             _own: if lpg == 1 { l } else { 0 },
-            _shared: if lpg == 4 { l } else { 0 },
-            lane_en_a: (0..l).map(|_| Default::default()).collect(),
-            lane_fire_b: (0..l).map(|_| Default::default()).collect(),
-            lane_b_replay: (0..l).map(|_| Default::default()).collect(),
-            lane_b_phase: (0..l).map(|_| Default::default()).collect(),
-            lane_b_last: (0..l).map(|_| Default::default()).collect(),
-            lane_b_first: (0..l).map(|_| Default::default()).collect(),
-            lane_en_c: (0..l).map(|_| Default::default()).collect(),
-            lane_fire_d: (0..l).map(|_| Default::default()).collect(),
-            lane_d_replay: (0..l).map(|_| Default::default()).collect(),
-            lane_d_phase: (0..l).map(|_| Default::default()).collect(),
-            lane_d_last: (0..l).map(|_| Default::default()).collect(),
-            lane_d_first: (0..l).map(|_| Default::default()).collect(),
-            lane_en_e: (0..l).map(|_| Default::default()).collect(),
-            lane_e_hold: (0..l).map(|_| Default::default()).collect(),
+            _shared: if lpg == 1 { 0 } else { l },
+            lane_en_a: per_lane(l),
+            lane_fire_b: per_lane(l),
+            lane_b_replay: per_lane(l),
+            lane_b_phase: per_lane(l),
+            lane_b_last: per_lane(l),
+            lane_b_first: per_lane(l),
+            lane_en_c: per_lane(l),
+            lane_fire_d: per_lane(l),
+            lane_d_replay: per_lane(l),
+            lane_d_phase: per_lane(l),
+            lane_d_last: per_lane(l),
+            lane_d_first: per_lane(l),
+            lane_en_e: per_lane(l),
+            lane_e_hold: per_lane(l),
             en_a_s: Default::default(),
             issue_s: Default::default(),
             fire_b_s: Default::default(),
