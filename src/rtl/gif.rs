@@ -50,11 +50,6 @@ use super::stall::{lanes_per_copy, StallCopy};
 pub use crate::model::boxfilter::Window;
 use crate::model::gifu::{q_shift, GifFormat};
 
-/// One default signal per lane.
-fn per_lane<T: Default>(l: usize) -> Vec<T> {
-    (0..l).map(|_| T::default()).collect()
-}
-
 /// Largest window area N the generator is built and tested for.
 pub const GIF_MAX_WINDOW_AREA: usize = 81;
 /// Largest a_frac_bits the coefficient unit supports.
@@ -111,7 +106,7 @@ struct Plan {
     n: u64,
 }
 
-/// `len` default-built pipeline registers.
+/// `len` default-built signals or blocks: pipeline registers, one per lane.
 fn stage<T: Default>(len: usize) -> Vec<T> {
     (0..len).map(|_| T::default()).collect()
 }
@@ -719,20 +714,20 @@ impl CostVolumeFilter {
             _gs: l.div_ceil(lpg),
             _own: if lpg == 1 { l } else { 0 },
             _shared: if lpg == 1 { 0 } else { l },
-            lane_en_a: per_lane(l),
-            lane_fire_b: per_lane(l),
-            lane_b_replay: per_lane(l),
-            lane_b_phase: per_lane(l),
-            lane_b_last: per_lane(l),
-            lane_b_first: per_lane(l),
-            lane_en_c: per_lane(l),
-            lane_fire_d: per_lane(l),
-            lane_d_replay: per_lane(l),
-            lane_d_phase: per_lane(l),
-            lane_d_last: per_lane(l),
-            lane_d_first: per_lane(l),
-            lane_en_e: per_lane(l),
-            lane_e_hold: per_lane(l),
+            lane_en_a: stage(l),
+            lane_fire_b: stage(l),
+            lane_b_replay: stage(l),
+            lane_b_phase: stage(l),
+            lane_b_last: stage(l),
+            lane_b_first: stage(l),
+            lane_en_c: stage(l),
+            lane_fire_d: stage(l),
+            lane_d_replay: stage(l),
+            lane_d_phase: stage(l),
+            lane_d_last: stage(l),
+            lane_d_first: stage(l),
+            lane_en_e: stage(l),
+            lane_e_hold: stage(l),
             en_a_s: Default::default(),
             issue_s: Default::default(),
             fire_b_s: Default::default(),
