@@ -399,6 +399,7 @@ pub struct CostVolumeFilter {
     lane_d_first: Vec<Signal<Local, Bit>>,
     lane_en_e: Vec<Signal<Local, Bit>>,
     lane_e_hold: Vec<Signal<Local, Bit>>,
+    lane_a_spare: Vec<Signal<Local, Bit>>,
     en_a_s: Signal<Local, Bit>,
     issue_s: Signal<Local, Bit>,
     fire_b_s: Signal<Local, Bit>,
@@ -407,6 +408,20 @@ pub struct CostVolumeFilter {
     b_phase_s: Signal<Local, Bit>,
     b_last_s: Signal<Local, Bit>,
     b_first_s: Signal<Local, Bit>,
+    a_spare_s: Signal<Local, Bit>,
+
+    // ---- the spare between A and B (`rtl::stall`) ----------------------
+    /// The controller's copy of the spare's flag.
+    a_spare: Signal<Local, Bit>,
+    /// A's last beat, kept while B holds it: each lane's column sums, the
+    /// guidance lane's, the centre I and the start-of-frame flag.
+    spare_col: Vec<Reg<Bits<PACKED_BITS>>>,
+    spare_col_g: Reg<Bits<PACKED_BITS>>,
+    spare_i: Reg<Bits<8>>,
+    spare_sof: Reg<Bit>,
+    /// What B reads of A: the spare's, or A's last stage's.
+    b_i: Signal<Local, Bits<8>>,
+    b_sof_in: Signal<Local, Bit>,
 
     // ---- segment B: first pass, rows ----------------------------------
     en_b: Signal<Local, Bit>,
@@ -728,6 +743,7 @@ impl CostVolumeFilter {
             lane_d_first: stage(l),
             lane_en_e: stage(l),
             lane_e_hold: stage(l),
+            lane_a_spare: stage(l),
             en_a_s: Default::default(),
             issue_s: Default::default(),
             fire_b_s: Default::default(),
@@ -736,6 +752,14 @@ impl CostVolumeFilter {
             b_phase_s: Default::default(),
             b_last_s: Default::default(),
             b_first_s: Default::default(),
+            a_spare_s: Default::default(),
+            a_spare: Default::default(),
+            spare_col: stage(l),
+            spare_col_g: Default::default(),
+            spare_i: Default::default(),
+            spare_sof: Default::default(),
+            b_i: Default::default(),
+            b_sof_in: Default::default(),
             bph: Default::default(),
             bsof: Default::default(),
             vb: Default::default(),
@@ -875,7 +899,7 @@ impl Logic for CostVolumeFilter {
     fn update(&mut self) {
         dff_setup!(
             self, clock, ax, ax_last, aph, av, ay, alive, avirt, axa, base_new, base_cw, base_cr,
-            pmod, cmod, ie, ko, ko_g, bph, bsof, vb, sofb, ib, x2, x2_last, y2, smod, base2_w,
+            pmod, cmod, ie, ko, ko_g, spare_col_g, spare_i, spare_sof, bph, bsof, vb, sofb, ib, x2, x2_last, y2, smod, base2_w,
             c2mod, base2_r, dph, dsof, vd, sofd, eold, phd, id
         );
         self.history.clock.next = self.clock.val();
@@ -973,7 +997,9 @@ impl Logic for CostVolumeFilter {
         self.d_out.next = false;
         self.d_first.next = false;
         self.d_last.next = false;
+        self.a_spare.next = false;
         for g in self._gc..(self._gc + 1) {
+            self.a_spare.next = self.stall[g].a_spare.val();
             self.en_e.next = self.stall[g].en_e.val();
             self.en_d.next = self.stall[g].en_d.val();
             self.fire_d.next = self.stall[g].fire_d.val();
@@ -996,7 +1022,9 @@ impl Logic for CostVolumeFilter {
         self.b_phase_s.next = false;
         self.b_last_s.next = false;
         self.b_first_s.next = false;
+        self.a_spare_s.next = false;
         for g in self._gs..(self._gs + 1) {
+            self.a_spare_s.next = self.stall[g].a_spare.val();
             self.en_a_s.next = self.stall[g].en_a.val();
             self.fire_b_s.next = self.stall[g].fire_b.val();
             self.en_c_s.next = self.stall[g].en_c.val();
@@ -1022,6 +1050,7 @@ impl Logic for CostVolumeFilter {
             self.lane_d_first[l].next = self.stall[l].d_first.val();
             self.lane_en_e[l].next = self.stall[l].en_e.val();
             self.lane_e_hold[l].next = self.stall[l].e_hold.val();
+            self.lane_a_spare[l].next = self.stall[l].a_spare.val();
         }
         for l in 0..self._shared {
             self.lane_en_a[l].next = self.stall[l / 4].en_a.val();
@@ -1038,6 +1067,7 @@ impl Logic for CostVolumeFilter {
             self.lane_d_first[l].next = self.stall[l / 4].d_first.val();
             self.lane_en_e[l].next = self.stall[l / 4].en_e.val();
             self.lane_e_hold[l].next = self.stall[l / 4].e_hold.val();
+            self.lane_a_spare[l].next = self.stall[l / 4].a_spare.val();
         }
 
         // ================= segment A: first pass, columns ================
@@ -1101,7 +1131,10 @@ impl Logic for CostVolumeFilter {
             self.history.a_address.next = 0.into();
         }
         self.history.b_enable.next = self.issue_s.val()
-            && ((self.live.val() && (self.cy.val() != 0) && (self.cy.val() <= self.two_ry.val()))
+            && ((self.live.val()
+                && !self.resync.val()
+                && (self.ay.q.val() != 0)
+                && (self.ay.q.val() <= self.two_ry.val()))
                 || self.virt.val());
         // Row 0's slot is slot 0: its address is the column's.
         self.history.b_address.next = self.axa.q.val();
@@ -1252,35 +1285,36 @@ impl Logic for CostVolumeFilter {
                 self.ax_last.d.next = self.cx.val() == self.last_x_m1.val();
                 // cx == W - 1 (a resync restarts at column 0, W >= 3).
                 if self.ax_last.q.val() && !self.resync.val() {
+                    // (No resync here: the positions are the registers'.)
                     self.ax.d.next = 0.into();
                     self.ax_last.d.next = false;
-                    self.av.d.next = !self.cv.val() && self.two_views.val();
-                    if self.cv.val() == self.last_v.val() {
+                    self.av.d.next = !self.av.q.val() && self.two_views.val();
+                    if self.av.q.val() == self.last_v.val() {
                         // A new row: the slots move on.
-                        self.ay.d.next = self.cy.val() + 1;
+                        self.ay.d.next = self.ay.q.val() + 1;
                         self.alive.d.next =
-                            self.alive.q.val() && (self.cy.val() != self.last_live_row.val());
+                            self.alive.q.val() && (self.ay.q.val() != self.last_live_row.val());
                         self.avirt.d.next = (self.alive.q.val()
                             && self.has_virt.val()
-                            && (self.cy.val() == self.last_live_row.val()))
-                            || (self.avirt.q.val() && (self.cy.val() != self.last_virt_row.val()));
-                        self.pmod.d.next = self.c_pm.val() + 1;
-                        self.base_new.d.next = self.c_new.val() + self.depth.val();
-                        if self.c_pm.val() == self.pmod_last.val() {
+                            && (self.ay.q.val() == self.last_live_row.val()))
+                            || (self.avirt.q.val() && (self.ay.q.val() != self.last_virt_row.val()));
+                        self.pmod.d.next = self.pmod.q.val() + 1;
+                        self.base_new.d.next = self.base_new.q.val() + self.depth.val();
+                        if self.pmod.q.val() == self.pmod_last.val() {
                             self.pmod.d.next = 0.into();
                             self.base_new.d.next = 0.into();
                         }
-                        self.cmod.d.next = self.c_cm.val() + 1;
-                        self.base_cw.d.next = self.c_cw.val() + self.depth.val();
-                        if self.c_cm.val() == self.cmod_last.val() {
+                        self.cmod.d.next = self.cmod.q.val() + 1;
+                        self.base_cw.d.next = self.base_cw.q.val() + self.depth.val();
+                        if self.cmod.q.val() == self.cmod_last.val() {
                             self.cmod.d.next = 0.into();
                             self.base_cw.d.next = 0.into();
                         }
-                        self.base_cr.d.next = self.c_crb.val() + self.depth.val();
-                        if self.c_crb.val() == self.base_cr_last.val() {
+                        self.base_cr.d.next = self.base_cr.q.val() + self.depth.val();
+                        if self.base_cr.q.val() == self.base_cr_last.val() {
                             self.base_cr.d.next = 0.into();
                         }
-                        if self.cy.val() == self.rows_end.val() {
+                        if self.ay.q.val() == self.rows_end.val() {
                             self.ay.d.next = 0.into();
                             self.alive.d.next = true;
                             self.avirt.d.next = false;
@@ -1296,12 +1330,15 @@ impl Logic for CostVolumeFilter {
         }
         if self.en_a.val() {
             self.va[0].d.next = self.issue.val();
-            self.row0a[0].d.next = self.cy.val() == 0;
-            self.lowa[0].d.next = self.cy.val() <= self.two_ry.val();
+            // The row flags of cy (0 on a resync), compared on ay itself.
+            self.row0a[0].d.next = self.resync.val() || (self.ay.q.val() == 0);
+            self.lowa[0].d.next = self.resync.val() || (self.ay.q.val() <= self.two_ry.val());
             self.virta[0].d.next = self.virt.val();
             self.repa[0].d.next = self.rep.val();
-            self.outa[0].d.next = self.cy.val() >= self.radius_y.val();
-            self.sofa[0].d.next = (self.cy.val() == self.radius_y.val()) && (self.cxa.val() == 0);
+            self.outa[0].d.next = !self.resync.val() && (self.ay.q.val() >= self.radius_y.val());
+            self.sofa[0].d.next = !self.resync.val()
+                && (self.ay.q.val() == self.radius_y.val())
+                && (self.axa.q.val() == 0);
             self.xaa[0].d.next = self.cxa.val();
             self.ia[0].d.next = self.in_i.val();
             for k in 1..self.va.len() {
@@ -1326,7 +1363,14 @@ impl Logic for CostVolumeFilter {
         // Entries of a sub-row: column 0 (e = 0) and rx repeats of it, the
         // columns 1 .. W-1, then rx repeats of column W-1; each entry t
         // beats. The held beat of segment A is consumed at its last use.
+        // The spare loads A's last beat whenever A moves (it is empty then),
+        // and B reads it while it is full.
         for l in 0..self.row1.len() {
+            self.spare_col[l].clock.next = self.clock.val();
+            self.spare_col[l].d.next = self.spare_col[l].q.val();
+            if self.lane_en_a[l].val() {
+                self.spare_col[l].d.next = self.col[l].column.val();
+            }
             self.row1[l].clock.next = self.clock.val();
             self.row1[l].reset_n.next = self.reset_n.val();
             self.row1[l].take.next = self.lane_fire_b[l].val();
@@ -1337,6 +1381,22 @@ impl Logic for CostVolumeFilter {
             self.row1[l].restart.next = self.lane_b_last[l].val();
             self.row1[l].first.next = self.lane_b_first[l].val();
             self.row1[l].d.next = self.col[l].column.val();
+            if self.lane_a_spare[l].val() {
+                self.row1[l].d.next = self.spare_col[l].q.val();
+            }
+        }
+        if self.en_a_s.val() {
+            self.spare_col_g.d.next = self.col_g.column.val();
+        }
+        if self.en_a.val() {
+            self.spare_i.d.next = self.ia[5].q.val();
+            self.spare_sof.d.next = self.sofa[5].q.val();
+        }
+        self.b_i.next = self.ia[5].q.val();
+        self.b_sof_in.next = self.sofa[5].q.val();
+        if self.a_spare.val() {
+            self.b_i.next = self.spare_i.q.val();
+            self.b_sof_in.next = self.spare_sof.q.val();
         }
         self.row1_g.take.next = self.fire_b_s.val();
         self.row1_g.replay.next = self.b_replay_s.val() && !self.b_phase_s.val();
@@ -1345,12 +1405,15 @@ impl Logic for CostVolumeFilter {
         self.row1_g.restart.next = self.b_last_s.val();
         self.row1_g.first.next = self.b_first_s.val();
         self.row1_g.d.next = self.col_g.column.val();
+        if self.a_spare_s.val() {
+            self.row1_g.d.next = self.spare_col_g.q.val();
+        }
         self.b_centre.shift.next = self.fire_b.val();
-        self.b_centre.d.next = self.ia[5].q.val();
+        self.b_centre.d.next = self.b_i.val();
         if self.fire_b.val() {
             self.bph.d.next = !self.bph.q.val() && self.shared.val();
             if self.b_zero.val() && !self.bph.q.val() {
-                self.bsof.d.next = self.sofa[5].q.val();
+                self.bsof.d.next = self.b_sof_in.val();
             }
         }
         if self.en_b.val() {

@@ -3,8 +3,9 @@
 //! The filter's five segments ([`super::gif`]) are elastic: a segment moves
 //! when its output register is free or the next segment takes it, and the
 //! row passes hold a column while they replay it (the edge replication). So
-//! each segment's enable depends on every segment after it, back from the
-//! filter's `out_ready` ([`StallCopy`]'s kernel). Computed once, each
+//! the enables of B to E depend on every segment after them, back from the
+//! filter's `out_ready` ([`StallCopy`]'s kernel); A's is a register (the
+//! spare, below). Computed once, each
 //! enable would be a net to every lane of its segment, and the chain would
 //! pass through the nets of the segments after it; on an FPGA where place
 //! and route replicates no register (ECP5 with nextpnr) those nets were most
@@ -34,6 +35,14 @@
 //! | 5 | B's output register is valid |
 //! | 6, 7 | A's last stage is valid; it leaves for B |
 //! | 8, 9 | B's and D's beat phase (a 2-way lane's second disparity) |
+//!
+//! Between A and B is a skid register, the *spare*: when A moves while B
+//! keeps A's last beat, that beat waits in the spare, and A stops until B
+//! has taken it. So A's enable is `!spare`, a register: the chain ends at
+//! B, and A (the input's ready, the row buffers' enables) starts from
+//! registers. Each copy computes the spare's flag itself (`spare`, and
+//! `lane_spare` for its lanes), from its own chain; the lanes load the
+//! spare's data whenever A moves and read it while the flag is set.
 
 use rust_hdl::prelude::*;
 
@@ -67,6 +76,8 @@ pub struct StallCopy {
     /// The registers' next values (the table above).
     pub next_state: Vec<Signal<In, Bit>>,
     pub en_a: Signal<Out, Bit>,
+    /// The spare holds A's last beat (B reads it instead of A's last stage).
+    pub a_spare: Signal<Out, Bit>,
     pub en_b: Signal<Out, Bit>,
     pub fire_b: Signal<Out, Bit>,
     pub en_c: Signal<Out, Bit>,
@@ -90,6 +101,12 @@ pub struct StallCopy {
     pub d_out: Signal<Out, Bit>,
     pub d_zero: Signal<Out, Bit>,
     state: Vec<KeptReg<Bit>>,
+    /// The spare's flag (the chain's copy, and the lanes').
+    spare: KeptReg<Bit>,
+    lane_spare: KeptReg<Bit>,
+    /// B has a beat from A: the spare's, or A's last stage's (for B).
+    a_ready: Signal<Local, Bit>,
+    spare_next: Signal<Local, Bit>,
     /// The copies of state bits 0, 2, 3, 4, 5, 6 and 7 that the lanes'
     /// enables read.
     lane_e: KeptReg<Bit>,
@@ -123,6 +140,7 @@ impl StallCopy {
             out_ready: Default::default(),
             next_state: (0..STATE_BITS).map(|_| Default::default()).collect(),
             en_a: Default::default(),
+            a_spare: Default::default(),
             en_b: Default::default(),
             fire_b: Default::default(),
             en_c: Default::default(),
@@ -143,6 +161,10 @@ impl StallCopy {
             d_out: Default::default(),
             d_zero: Default::default(),
             state: (0..STATE_BITS).map(|_| Default::default()).collect(),
+            spare: Default::default(),
+            lane_spare: Default::default(),
+            a_ready: Default::default(),
+            spare_next: Default::default(),
             lane_e: Default::default(),
             lane_d: Default::default(),
             lane_cv: Default::default(),
@@ -180,7 +202,7 @@ impl Logic for StallCopy {
         // A sample's last beat: the second of a 2-way lane, else every beat.
         self.b_last_ph.next = self.state[8].q.val() || !self.shared.val();
         self.d_last_ph.next = self.state[9].q.val() || !self.shared.val();
-        dff_setup!(self, clock, lane_e, lane_d, lane_cv, lane_cout, lane_b, lane_av, lane_aout);
+        dff_setup!(self, clock, spare, lane_spare, lane_e, lane_d, lane_cv, lane_cout, lane_b, lane_av, lane_aout);
         self.lane_e.d.next = self.next_state[0].val();
         self.lane_d.d.next = self.next_state[2].val();
         self.lane_cv.d.next = self.next_state[3].val();
@@ -201,11 +223,17 @@ impl Logic for StallCopy {
         self.chain_en_c.next =
             !self.state[3].q.val() || !self.state[4].q.val() || self.d_consume.val();
         self.chain_en_b.next = !self.state[5].q.val() || self.chain_en_c.val();
-        self.chain_fire_b.next =
-            self.chain_en_b.val() && self.state[6].q.val() && self.state[7].q.val();
+        self.a_ready.next =
+            self.spare.q.val() || (self.state[6].q.val() && self.state[7].q.val());
+        self.chain_fire_b.next = self.chain_en_b.val() && self.a_ready.val();
         self.b_consume.next = self.chain_fire_b.val()
             && ((!self.bflags.replay.val() && !(self.b_last_ph.val() && self.bflags.keep.val()))
                 || (self.bflags.replay.val() && self.b_last_ph.val() && self.bflags.end.val()));
+        // The spare: B's beat from A stays until B takes it; while the spare
+        // is empty A moves, and its last beat for B, unless taken, goes there.
+        self.spare_next.next = self.a_ready.val() && !self.b_consume.val() && self.reset_n.val();
+        self.spare.d.next = self.spare_next.val();
+        self.lane_spare.d.next = self.spare_next.val();
         // The lanes' enables: the same functions, each from one chain link
         // and the lane copies.
         self.en_e.next = !self.lane_e.q.val() || self.out_ready.val();
@@ -216,9 +244,9 @@ impl Logic for StallCopy {
         self.en_c.next = !self.lane_cv.q.val() || !self.lane_cout.q.val() || self.d_consume.val();
         self.en_b.next = !self.lane_b.q.val() || self.chain_en_c.val();
         self.fire_b.next = (!self.lane_b.q.val() || self.chain_en_c.val())
-            && self.lane_av.q.val()
-            && self.lane_aout.q.val();
-        self.en_a.next = !self.lane_av.q.val() || !self.lane_aout.q.val() || self.b_consume.val();
+            && (self.lane_spare.q.val() || (self.lane_av.q.val() && self.lane_aout.q.val()));
+        self.en_a.next = !self.lane_spare.q.val();
+        self.a_spare.next = self.lane_spare.q.val();
         // The row passes' entries move on after a sample's last beat.
         self.bflags.clock.next = self.clock.val();
         self.bflags.reset_n.next = self.reset_n.val();
