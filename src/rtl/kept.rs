@@ -11,7 +11,8 @@ use rust_hdl::prelude::*;
 super::reg::register_block!(
     KeptReg,
     Verilog::Custom(crate::hdl::named(
-        "kept_reg",
+        // Named by width: a core keeps copies of bits and of counters.
+        &format!("kept_reg_{}bit", T::BITS),
         "// A copy of a register that synthesis must not merge with its equals.\n\
          (* keep *)\nalways @(posedge clock) begin\n    q <= d;\nend\n",
     ))
