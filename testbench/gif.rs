@@ -87,8 +87,11 @@ fn cvf_is_lint_clean_and_shares_one_lane_definition() {
     }
 }
 
-/// On 18 x 18 multipliers every product of an `a` wider than 18 bits is
-/// two (`dsp_mul_add_split`), the others one; both are lint-clean.
+/// On 18 x 18 multipliers every product is an instantiated MULT18X18D with
+/// its input and output registers on (`vendor::lattice::mult18`), two for an
+/// `a` wider than 18 bits (`mult18_mul_add_split`), one for the others; no
+/// product is left to inference, and the design is lint-clean with the
+/// primitive's simulation model.
 #[test]
 fn cvf_on_18x18_multipliers_splits_the_wide_products() {
     let point = |mul| Point {
@@ -103,22 +106,34 @@ fn cvf_on_18x18_multipliers_splits_the_wide_products() {
         t: 2,
         mul,
     };
-    let count = |d: &dwt_stereo::hdl::Design, name: &str| {
+    let module = |d: &dwt_stereo::hdl::Design, name: &str| {
         d.modules()
             .iter()
             .find(|m| m.name == format!("cost_volume_filter_{name}"))
-            .map_or(0, |m| m.instances)
+            .map(|m| (m.instances, m.text.clone()))
     };
+    let count = |d: &dwt_stereo::hdl::Design, name: &str| module(d, name).map_or(0, |m| m.0);
     let wide = emit_cvf(point(Multipliers::Dsp48e1)).unwrap();
     let narrow = emit_cvf(point(Multipliers::Mult18x18)).unwrap();
     assert_lint_clean(&narrow);
     assert_eq!(count(&wide, "dsp_mul_add_split"), 0);
+    assert_eq!(count(&wide, "mult18_mul_add"), 0);
+    assert_eq!(count(&narrow, "dsp_mul_add") + count(&narrow, "dsp_mul_add_split"), 0);
     let (split, whole) = (
-        count(&narrow, "dsp_mul_add_split"),
-        count(&narrow, "dsp_mul_add"),
+        count(&narrow, "mult18_mul_add_split"),
+        count(&narrow, "mult18_mul_add"),
     );
     assert!(split > 0 && whole > 0, "split {split}, whole {whole}");
     assert_eq!(split + whole, count(&wide, "dsp_mul_add"));
+    for (name, blocks) in [("mult18_mul_add_split", 2), ("mult18_mul_add", 1)] {
+        let text = module(&narrow, name).unwrap().1;
+        assert_eq!(text.matches("MULT18X18D #(").count(), blocks, "{name}");
+        for reg in ["REG_INPUTA_CLK", "REG_INPUTB_CLK", "REG_OUTPUT_CLK"] {
+            assert_eq!(text.matches(&format!(".{reg}(\"CLK0\")")).count(), blocks, "{name} {reg}");
+        }
+        let code = text.lines().filter(|l| !l.trim_start().starts_with("//"));
+        assert!(code.clone().all(|l| !l.contains(" * ")), "{name} infers a product");
+    }
 }
 
 /// The enables' copies (`rtl::stall`): one per four lanes on a Xilinx part,

@@ -82,6 +82,7 @@ pub struct MulAdd<const A: usize, const B: usize, const C: usize, const P: usize
     _a_regs: usize,
     /// Where `a` is split into two products (0: one product).
     _split: usize,
+    _mul: Multipliers,
     // The model's pipeline registers.
     _a0: Signed<A>,
     _a: Signed<A>,
@@ -116,6 +117,7 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
             _mode: mode,
             _a_regs: a_regs,
             _split: 0,
+            _mul: Multipliers::Dsp48e1,
             _a0: Default::default(),
             _a: Default::default(),
             _b: Default::default(),
@@ -129,7 +131,146 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
     /// The same multiply-add, its product shaped for `mul`'s blocks.
     pub fn on(mut self, mul: Multipliers) -> Self {
         self._split = mul.split(A);
+        self._mul = mul;
         self
+    }
+}
+
+/// The `c` operand's generate branches (in the `generate` block): CREG,
+/// the cascade, or nothing, by C_MODE; `c_add` is what `p` adds.
+fn c_path(p: usize) -> String {
+    let p1 = p - 1;
+    format!(
+        "    if (C_MODE == 1) begin : creg
+        reg signed [{p1}:0] c_q;
+        always @(posedge clock) begin
+            if (enable) begin
+                c_q <= c_ext;
+            end
+        end
+        assign c_add = c_q;
+    end else if (C_MODE == 2) begin : pcin
+        assign c_add = c_ext;
+    end else begin : no_c
+        assign c_add = {{{p}{{1'b0}}}};
+        wire unused_ok = &{{1'b0, c_ext, 1'b0}};
+    end
+"
+    )
+}
+
+/// A signed value (its sign bit `sign`, the bits below it `low`) sign-
+/// extended to the 18 bits of a MULT18X18D operand, as the wire `name`:
+/// `copies` of the sign, an expression of the width that is at least 1
+/// (`(19 - w)` for `w` bits). One text for every width up to 18, so that
+/// the backend makes the widths a module's parameters.
+fn operand18(name: &str, sign: &str, low: &str, copies: &str) -> String {
+    format!("wire signed [17:0] {name} = {{{{{copies}{{{sign}}}}}, {low}}};\n")
+}
+
+impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B, C, P> {
+    /// The ECP5 text: the products in MULT18X18Ds with their own input and
+    /// output registers (`vendor::lattice::mult18`), the sum in the fabric.
+    fn mult18_hdl(&self, mode: usize, c_extend: &str, m_extend: &str) -> Verilog {
+        use crate::vendor::lattice::mult18;
+        let (a1, m1, p1) = (A - 1, A + B - 1, P - 1);
+        let mut decl = String::new();
+        let mut unused: Vec<&str> = vec![];
+        let b_op = operand18(
+            "mul_b",
+            &format!("b[{}]", B - 1),
+            &format!("b[{}:0]", B - 2),
+            &format!("(19 - {B})"),
+        );
+        // The products' 36 bits are the blocks'; the core uses the low ones.
+        let products = if self._split == 0 {
+            decl.push_str(&operand18(
+                "mul_a",
+                &format!("a_in[{a1}]"),
+                &format!("a_in[{}:0]", A - 2),
+                &format!("(19 - {A})"),
+            ));
+            decl.push_str(&b_op);
+            decl.push_str("wire [35:0] prod;\n");
+            decl.push_str(&mult18::instance("mul", "mul_a", "mul_b", "prod"));
+            decl.push_str(&format!("wire signed [{m1}:0] m_q = prod[{m1}:0];\n"));
+            unused.extend(["prod", "mul_unused"]);
+            "one MULT18X18D"
+        } else {
+            let sp = self._split;
+            let lo1 = sp + B;
+            let hi1 = A - sp + B - 1;
+            decl.push_str(&format!(
+                "wire signed [17:0] mul_a_lo = {{1'b0, a_in[{}:0]}};\n",
+                sp - 1
+            ));
+            decl.push_str(&operand18(
+                "mul_a_hi",
+                &format!("a_in[{a1}]"),
+                &format!("a_in[{}:{sp}]", A - 2),
+                &format!("({} - {A})", 19 + sp),
+            ));
+            decl.push_str(&b_op);
+            decl.push_str("wire [35:0] prod_lo;\nwire [35:0] prod_hi;\n");
+            decl.push_str(&mult18::instance("mul_lo", "mul_a_lo", "mul_b", "prod_lo"));
+            decl.push_str(&mult18::instance("mul_hi", "mul_a_hi", "mul_b", "prod_hi"));
+            decl.push_str(&format!(
+                "wire signed [{lo1}:0] lo_q = prod_lo[{lo1}:0];
+wire signed [{hi1}:0] hi_q = prod_hi[{hi1}:0];
+wire signed [{m1}:0] m_q = {{{{{}{{lo_q[{lo1}]}}}}, lo_q}} + {{hi_q, {{{sp}{{1'b0}}}}}};
+",
+                A - sp - 1
+            ));
+            unused.extend(["prod_lo", "prod_hi", "mul_lo_unused", "mul_hi_unused"]);
+            "two MULT18X18Ds (a = a_hi * 2^17 + a_lo, a_lo unsigned; their sum m joins c in p)"
+        };
+        let comment = format!(
+            "\
+// A multiply-add for the Lattice ECP5: the product in {products}, each with
+// its input registers (AREG, BREG) and output register (MREG) inside the
+// block on the clock enable, so the multiplier is a path inside it; p <= c +
+// a * b in the fabric (PREG). A_REGS 2 adds a fabric register before the
+// block's on a; C_MODE 1 registers c (c arrives one cycle after a and b), 2
+// adds c as it comes (two cycles after a and b), 0 adds nothing.
+"
+        );
+        Verilog::Custom(crate::hdl::named(
+            if self._split == 0 { "mult18_mul_add" } else { "mult18_mul_add_split" },
+            format!(
+                "\
+localparam integer A_REGS = {a_regs};
+localparam integer C_MODE = {mode};
+{comment}wire signed [{a1}:0] a_in;
+wire signed [{p1}:0] c_ext;
+wire signed [{p1}:0] m_ext;
+wire signed [{p1}:0] c_add;
+{decl}wire unused_products_ok = &{{1'b0, {unused}, 1'b0}};
+
+generate
+    if (A_REGS == 2) begin : areg_2
+        reg signed [{a1}:0] a_q0;
+        always @(posedge clock) begin
+            if (enable) begin
+                a_q0 <= a;
+            end
+        end
+        assign a_in = a_q0;
+    end else begin : areg_1
+        assign a_in = a;
+    end
+{c_path}{c_extend}{m_extend}endgenerate
+
+always @(posedge clock) begin
+    if (enable) begin
+        p <= c_add + m_ext;
+    end
+end
+",
+                a_regs = self._a_regs,
+                unused = unused.join(", "),
+                c_path = c_path(P),
+            ),
+        ))
     }
 }
 
@@ -189,6 +330,9 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
             )
         };
         let (c_extend, m_extend) = (extend("c", "c", C), extend("m", "m_q", A + B));
+        if self._mul == Multipliers::Mult18x18 {
+            return self.mult18_hdl(mode, &c_extend, &m_extend);
+        }
         let (name, blocks, product, products) = if self._split == 0 {
             (
                 "dsp_mul_add",
@@ -267,21 +411,7 @@ generate
             end
         end
     end
-    if (C_MODE == 1) begin : creg
-        reg signed [{p1}:0] c_q;
-        always @(posedge clock) begin
-            if (enable) begin
-                c_q <= c_ext;
-            end
-        end
-        assign c_add = c_q;
-    end else if (C_MODE == 2) begin : pcin
-        assign c_add = c_ext;
-    end else begin : no_c
-        assign c_add = {{{p}{{1'b0}}}};
-        wire unused_ok = &{{1'b0, c_ext, 1'b0}};
-    end
-{c_extend}{m_extend}endgenerate
+{c_path}{c_extend}{m_extend}endgenerate
 
 always @(posedge clock) begin
     if (enable) begin
@@ -291,7 +421,7 @@ always @(posedge clock) begin
 end
 ",
                 a_regs = self._a_regs,
-                p = P,
+                c_path = c_path(P),
             ),
         ))
     }

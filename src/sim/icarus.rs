@@ -388,6 +388,7 @@ pub fn icarus_lint_dir(dir: &Path, top: &str) -> Result<Vec<String>, SimError> {
         .map(str::trim)
         .filter(|l| !l.is_empty() && !l.ends_with("_vc707.v"))
         .map(String::from)
+        .chain(super::models_in_dir(dir))
         .collect();
     let tmp = tempfile::tempdir().map_err(|e| SimError::io(std::env::temp_dir(), e))?;
     compile(dir, &files, top, &tmp.path().join("lint.vvp"))
@@ -406,6 +407,7 @@ pub fn build_icarus(design: &Design, spec: &StreamSpec) -> Result<IcarusSim, Sim
         .iter()
         .map(|m| Design::file_name(&m.name))
         .collect();
+    files.extend(super::write_models(&design.concatenated(), dir.path())?);
     files.push(tb_file);
     let vvp = dir.path().join("sim.vvp");
     let warnings = compile(dir.path(), &files, TB, &vvp)?;

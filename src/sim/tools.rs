@@ -47,7 +47,8 @@ pub fn verilator_lint_dir(dir: &Path, top: &str) -> Result<String, SimError> {
     let exe = find_tool("verilator", "verilator")?;
     let mut cmd = Command::new(exe);
     cmd.current_dir(dir)
-        .args(["--lint-only", "-Wall", "--top-module", top, "-f", "files.f"]);
+        .args(["--lint-only", "-Wall", "--top-module", top, "-f", "files.f"])
+        .args(super::models_in_dir(dir));
     let (_, log) = run("verilator", cmd)?;
     Ok(log)
 }
@@ -58,6 +59,7 @@ pub fn verilator_lint(design: &Design) -> Result<String, SimError> {
     let tmp = tempfile::tempdir().map_err(|e| SimError::io(std::env::temp_dir(), e))?;
     let dir = tmp.path().join("v");
     design.write_to(&dir)?;
+    super::write_models(&design.concatenated(), &dir)?;
     verilator_lint_dir(&dir, design.top())
 }
 

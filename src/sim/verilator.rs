@@ -473,6 +473,14 @@ pub fn build(
         });
     }
     let mut hasher = Sha256::new();
+    let models: String = super::primitive_models(&design.concatenated())
+        .iter()
+        .map(|(_, text)| *text)
+        .collect();
+    // (The models only where there are any: a design without keeps its hash.)
+    if !models.is_empty() {
+        hasher.update(models.as_bytes());
+    }
     for part in [
         design.concatenated().as_str(),
         HARNESS,
@@ -524,6 +532,9 @@ pub fn build(
         .arg(format!("-I{}", tmp.path().display()));
     for m in design.modules() {
         cmd.arg(Path::new("rtl").join(Design::file_name(&m.name)));
+    }
+    for model in super::write_models(&design.concatenated(), &rtl)? {
+        cmd.arg(Path::new("rtl").join(model));
     }
     cmd.arg("harness.cpp");
     let (out, log) = run("verilator", cmd)?;
