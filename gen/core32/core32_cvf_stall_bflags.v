@@ -47,49 +47,49 @@ module core32_cvf_stall_bflags (
     reg r_zero_d;
     wire r_zero_q;
 
-    core32_kept_reg_2 count (
+    core32_kept_reg_12bit count (
         .clock(clock),
         .d(count_d),
         .q(count_q)
     );
 
-    core32_kept_reg r_replay (
+    core32_kept_reg_1bit r_replay (
         .clock(clock),
         .d(r_replay_d),
         .q(r_replay_q)
     );
 
-    core32_kept_reg r_keep (
+    core32_kept_reg_1bit r_keep (
         .clock(clock),
         .d(r_keep_d),
         .q(r_keep_q)
     );
 
-    core32_kept_reg r_end (
+    core32_kept_reg_1bit r_end (
         .clock(clock),
         .d(r_end_d),
         .q(r_end_q)
     );
 
-    core32_kept_reg r_last (
+    core32_kept_reg_1bit r_last (
         .clock(clock),
         .d(r_last_d),
         .q(r_last_q)
     );
 
-    core32_kept_reg r_first (
+    core32_kept_reg_1bit r_first (
         .clock(clock),
         .d(r_first_d),
         .q(r_first_q)
     );
 
-    core32_kept_reg r_out (
+    core32_kept_reg_1bit r_out (
         .clock(clock),
         .d(r_out_d),
         .q(r_out_q)
     );
 
-    core32_kept_reg r_zero (
+    core32_kept_reg_1bit r_zero (
         .clock(clock),
         .d(r_zero_d),
         .q(r_zero_q)

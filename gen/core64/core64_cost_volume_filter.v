@@ -91,6 +91,7 @@ module core64_cost_volume_filter (
     reg [31:0] lane_d_first;
     reg [31:0] lane_en_e;
     reg [31:0] lane_e_hold;
+    reg [31:0] lane_a_spare;
     reg en_a_s;
     reg issue_s;
     reg fire_b_s;
@@ -99,6 +100,10 @@ module core64_cost_volume_filter (
     reg b_phase_s;
     reg b_last_s;
     reg b_first_s;
+    reg a_spare_s;
+    reg a_spare;
+    reg [7:0] b_i;
+    reg b_sof_in;
     reg en_b;
     reg fire_b;
     reg b_zero;
@@ -170,6 +175,7 @@ module core64_cost_volume_filter (
     wire [39:0] col_g_column;
     reg [99:0] stall_next_state;
     wire [9:0] stall_en_a;
+    wire [9:0] stall_a_spare;
     wire [9:0] stall_en_b;
     wire [9:0] stall_fire_b;
     wire [9:0] stall_en_c;
@@ -189,6 +195,10 @@ module core64_cost_volume_filter (
     wire [9:0] stall_d_first;
     wire [9:0] stall_d_out;
     wire [9:0] stall_d_zero;
+    reg [39:0] spare_col_d [0:31], spare_col_q [0:31];
+    reg [39:0] spare_col_g_d, spare_col_g_q;
+    reg [7:0] spare_i_d, spare_i_q;
+    reg spare_sof_d, spare_sof_q;
     reg bph_d, bph_q;
     reg bsof_d, bsof_q;
     reg vb_d, vb_q;
@@ -200,9 +210,11 @@ module core64_cost_volume_filter (
     reg [31:0] row1_capture;
     reg [31:0] row1_restart;
     reg [31:0] row1_first;
+    reg [1279:0] row1_d;
     wire [1279:0] row1_q;
     reg row1_g_replay;
     reg row1_g_capture;
+    reg [39:0] row1_g_d;
     wire [39:0] row1_g_q;
     reg [15:0] x2_d, x2_q;
     reg x2_last_d, x2_last_q;
@@ -277,7 +289,7 @@ module core64_cost_volume_filter (
     integer i;
     genvar g;
 
-    core64_lane_ram_tdp history (
+    core64_lane_ram_tdp_17920x232 history (
         .clock(clock),
         .read_ce(en_a_s),
         .wd({col_g_p_write, col_p_write}),
@@ -290,7 +302,7 @@ module core64_cost_volume_filter (
         .b_rd(history_b_rd)
     );
 
-    core64_lane_ram_sdp colsums (
+    core64_lane_ram_sdp_2560x926 colsums (
         .clock(clock),
         .write_enable(colsums_write_enable),
         .write_address(xaa_q[5]),
@@ -302,7 +314,7 @@ module core64_cost_volume_filter (
         .rd_bank(colsums_rd_bank)
     );
 
-    core64_lane_ram_sdp_2 centre1 (
+    core64_lane_ram_sdp_10240x8 centre1 (
         .clock(clock),
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
@@ -385,6 +397,7 @@ module core64_cost_volume_filter (
                 .out_ready(out_ready),
                 .next_state(stall_next_state[g * 10 +: 10]),
                 .en_a(stall_en_a[g]),
+                .a_spare(stall_a_spare[g]),
                 .en_b(stall_en_b[g]),
                 .fire_b(stall_fire_b[g]),
                 .en_c(stall_en_c[g]),
@@ -411,7 +424,7 @@ module core64_cost_volume_filter (
     core64_delay_line #(.D_W(8), .DEPTH(6)) b_centre (
         .clock(clock),
         .shift(fire_b),
-        .d(ia_q[5]),
+        .d(b_i),
         .q(b_centre_q)
     );
 
@@ -425,7 +438,7 @@ module core64_cost_volume_filter (
                 .capture(row1_capture[g]),
                 .restart(row1_restart[g]),
                 .first(row1_first[g]),
-                .d(col_column[g * 40 +: 40]),
+                .d(row1_d[g * 40 +: 40]),
                 .q(row1_q[g * 40 +: 40])
             );
         end
@@ -439,7 +452,7 @@ module core64_cost_volume_filter (
         .capture(row1_g_capture),
         .restart(b_last_s),
         .first(b_first_s),
-        .d(col_g_column),
+        .d(row1_g_d),
         .q(row1_g_q)
     );
 
@@ -511,7 +524,7 @@ module core64_cost_volume_filter (
 
     generate
         for (g = 0; g < 6; g = g + 1) begin : g_col2_ram
-            core64_lane_ram_sdp_3 col2_ram (
+            core64_lane_ram_sdp_2560x736 col2_ram (
                 .clock(clock),
                 .write_enable(col2_ram_write_enable[g]),
                 .write_address(xac_q[22]),
@@ -525,7 +538,7 @@ module core64_cost_volume_filter (
         end
     endgenerate
 
-    core64_lane_ram_sdp_2 centre2 (
+    core64_lane_ram_sdp_10240x8 centre2 (
         .clock(clock),
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
@@ -616,6 +629,12 @@ module core64_cost_volume_filter (
         ie_q <= ie_d;
         ko_q <= ko_d;
         ko_g_q <= ko_g_d;
+        for (i = 0; i < 32; i = i + 1) begin
+            spare_col_q[i] <= spare_col_d[i];
+        end
+        spare_col_g_q <= spare_col_g_d;
+        spare_i_q <= spare_i_d;
+        spare_sof_q <= spare_sof_d;
         bph_q <= bph_d;
         bsof_q <= bsof_d;
         vb_q <= vb_d;
@@ -671,6 +690,9 @@ module core64_cost_volume_filter (
         ie_d = ie_q;
         ko_d = ko_q;
         ko_g_d = ko_g_q;
+        spare_col_g_d = spare_col_g_q;
+        spare_i_d = spare_i_q;
+        spare_sof_d = spare_sof_q;
         bph_d = bph_q;
         bsof_d = bsof_q;
         vb_d = vb_q;
@@ -721,6 +743,7 @@ module core64_cost_volume_filter (
         c_valid = vc_q[22];
         c_out = outc_q[22];
         c_sof = sofc_q[22];
+        a_spare = stall_a_spare[9];
         en_e = stall_en_e[9];
         en_d = stall_en_d[9];
         fire_d = stall_fire_d[9];
@@ -735,6 +758,7 @@ module core64_cost_volume_filter (
         d_out = stall_d_out[9];
         d_first = stall_d_first[9];
         d_last = stall_d_last[9];
+        a_spare_s = stall_a_spare[8];
         en_a_s = stall_en_a[8];
         fire_b_s = stall_fire_b[8];
         en_c_s = stall_en_c[8];
@@ -757,6 +781,7 @@ module core64_cost_volume_filter (
             lane_d_first[l] = stall_d_first[l / 4];
             lane_en_e[l] = stall_en_e[l / 4];
             lane_e_hold[l] = stall_e_hold[l / 4];
+            lane_a_spare[l] = stall_a_spare[l / 4];
         end
         cx = ax_q;
         cph = aph_q;
@@ -800,7 +825,7 @@ module core64_cost_volume_filter (
         if (resync) begin
             history_a_address = 16'd0;
         end
-        history_b_enable = issue_s && (((live && (cy != 12'd0)) && (cy <= two_ry)) || virt);
+        history_b_enable = issue_s && ((((live && (~resync)) && (ay_q != 12'd0)) && (ay_q <= two_ry)) || virt);
         history_b_address = axa_q;
         if (virt) begin
             history_b_address = hist_last;
@@ -874,28 +899,28 @@ module core64_cost_volume_filter (
                 if (ax_last_q && (~resync)) begin
                     ax_d = 12'd0;
                     ax_last_d = 1'b0;
-                    av_d = (~cv) && two_views;
-                    if (cv == last_v) begin
-                        ay_d = cy + 12'd1;
-                        alive_d = alive_q && (cy != last_live_row);
-                        avirt_d = ((alive_q && has_virt) && (cy == last_live_row)) || (avirt_q && (cy != last_virt_row));
-                        pmod_d = c_pm + 6'd1;
-                        base_new_d = c_new + depth;
-                        if (c_pm == pmod_last) begin
+                    av_d = (~av_q) && two_views;
+                    if (av_q == last_v) begin
+                        ay_d = ay_q + 12'd1;
+                        alive_d = alive_q && (ay_q != last_live_row);
+                        avirt_d = ((alive_q && has_virt) && (ay_q == last_live_row)) || (avirt_q && (ay_q != last_virt_row));
+                        pmod_d = pmod_q + 6'd1;
+                        base_new_d = base_new_q + depth;
+                        if (pmod_q == pmod_last) begin
                             pmod_d = 6'd0;
                             base_new_d = 16'd0;
                         end
-                        cmod_d = c_cm + 6'd1;
-                        base_cw_d = c_cw + depth;
-                        if (c_cm == cmod_last) begin
+                        cmod_d = cmod_q + 6'd1;
+                        base_cw_d = base_cw_q + depth;
+                        if (cmod_q == cmod_last) begin
                             cmod_d = 6'd0;
                             base_cw_d = 16'd0;
                         end
-                        base_cr_d = c_crb + depth;
-                        if (c_crb == base_cr_last) begin
+                        base_cr_d = base_cr_q + depth;
+                        if (base_cr_q == base_cr_last) begin
                             base_cr_d = 16'd0;
                         end
-                        if (cy == rows_end) begin
+                        if (ay_q == rows_end) begin
                             ay_d = 12'd0;
                             alive_d = 1'b1;
                             avirt_d = 1'b0;
@@ -911,12 +936,12 @@ module core64_cost_volume_filter (
         end
         if (en_a) begin
             va_d[0] = issue;
-            row0a_d[0] = cy == 12'd0;
-            lowa_d[0] = cy <= two_ry;
+            row0a_d[0] = resync || (ay_q == 12'd0);
+            lowa_d[0] = resync || (ay_q <= two_ry);
             virta_d[0] = virt;
             repa_d[0] = rep;
-            outa_d[0] = cy >= radius_y;
-            sofa_d[0] = (cy == radius_y) && (cxa == 16'd0);
+            outa_d[0] = (~resync) && (ay_q >= radius_y);
+            sofa_d[0] = ((~resync) && (ay_q == radius_y)) && (axa_q == 16'd0);
             xaa_d[0] = cxa;
             ia_d[0] = in_i;
             for (k = 1; k < 6; k = k + 1) begin
@@ -936,18 +961,43 @@ module core64_cost_volume_filter (
             ko_g_d = k_old_g;
         end
         row1_take = lane_fire_b;
-        for (l = 0; l < 32; l = l + 1) begin
-            row1_replay[l] = lane_b_replay[l] && (~lane_b_phase[l]);
-            row1_capture[l] = (lane_fire_b[l] && (~lane_b_phase[l])) && (~lane_b_replay[l]);
-        end
         row1_restart = lane_b_last;
         row1_first = lane_b_first;
+        for (l = 0; l < 32; l = l + 1) begin
+            spare_col_d[l] = spare_col_q[l];
+            if (lane_en_a[l]) begin
+                spare_col_d[l] = col_column[l * 40 +: 40];
+            end
+            row1_replay[l] = lane_b_replay[l] && (~lane_b_phase[l]);
+            row1_capture[l] = (lane_fire_b[l] && (~lane_b_phase[l])) && (~lane_b_replay[l]);
+            row1_d[l * 40 +: 40] = col_column[l * 40 +: 40];
+            if (lane_a_spare[l]) begin
+                row1_d[l * 40 +: 40] = spare_col_q[l];
+            end
+        end
+        if (en_a_s) begin
+            spare_col_g_d = col_g_column;
+        end
+        if (en_a) begin
+            spare_i_d = ia_q[5];
+            spare_sof_d = sofa_q[5];
+        end
+        b_i = ia_q[5];
+        b_sof_in = sofa_q[5];
+        if (a_spare) begin
+            b_i = spare_i_q;
+            b_sof_in = spare_sof_q;
+        end
         row1_g_replay = b_replay_s && (~b_phase_s);
         row1_g_capture = (fire_b_s && (~b_phase_s)) && (~b_replay_s);
+        row1_g_d = col_g_column;
+        if (a_spare_s) begin
+            row1_g_d = spare_col_g_q;
+        end
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (b_zero && (~bph_q)) begin
-                bsof_d = sofa_q[5];
+                bsof_d = b_sof_in;
             end
         end
         if (en_b) begin

@@ -7,6 +7,7 @@ module core64_cvf_stall (
     input wire out_ready,
     input wire [9:0] next_state,
     output reg en_a,
+    output reg a_spare,
     output reg en_b,
     output reg fire_b,
     output reg en_c,
@@ -28,6 +29,8 @@ module core64_cvf_stall (
     output reg d_zero
 );
     localparam shared = 1'b1;
+    reg a_ready;
+    reg spare_next;
     reg chain_en_e;
     reg chain_en_d;
     reg chain_fire_d;
@@ -39,6 +42,10 @@ module core64_cvf_stall (
     reg b_consume;
     reg d_consume;
     wire [9:0] state_q;
+    reg spare_d;
+    wire spare_q;
+    reg lane_spare_d;
+    wire lane_spare_q;
     reg lane_e_d;
     wire lane_e_q;
     reg lane_d_d;
@@ -75,7 +82,7 @@ module core64_cvf_stall (
 
     generate
         for (g = 0; g < 10; g = g + 1) begin : g_state
-            core64_kept_reg state (
+            core64_kept_reg_1bit state (
                 .clock(clock),
                 .d(next_state[g]),
                 .q(state_q[g])
@@ -83,43 +90,55 @@ module core64_cvf_stall (
         end
     endgenerate
 
-    core64_kept_reg lane_e (
+    core64_kept_reg_1bit spare (
+        .clock(clock),
+        .d(spare_d),
+        .q(spare_q)
+    );
+
+    core64_kept_reg_1bit lane_spare (
+        .clock(clock),
+        .d(lane_spare_d),
+        .q(lane_spare_q)
+    );
+
+    core64_kept_reg_1bit lane_e (
         .clock(clock),
         .d(lane_e_d),
         .q(lane_e_q)
     );
 
-    core64_kept_reg lane_d (
+    core64_kept_reg_1bit lane_d (
         .clock(clock),
         .d(lane_d_d),
         .q(lane_d_q)
     );
 
-    core64_kept_reg lane_cv (
+    core64_kept_reg_1bit lane_cv (
         .clock(clock),
         .d(lane_cv_d),
         .q(lane_cv_q)
     );
 
-    core64_kept_reg lane_cout (
+    core64_kept_reg_1bit lane_cout (
         .clock(clock),
         .d(lane_cout_d),
         .q(lane_cout_q)
     );
 
-    core64_kept_reg lane_b (
+    core64_kept_reg_1bit lane_b (
         .clock(clock),
         .d(lane_b_d),
         .q(lane_b_q)
     );
 
-    core64_kept_reg lane_av (
+    core64_kept_reg_1bit lane_av (
         .clock(clock),
         .d(lane_av_d),
         .q(lane_av_q)
     );
 
-    core64_kept_reg lane_aout (
+    core64_kept_reg_1bit lane_aout (
         .clock(clock),
         .d(lane_aout_d),
         .q(lane_aout_q)
@@ -156,6 +175,8 @@ module core64_cvf_stall (
     always @(*) begin
         b_last_ph = state_q[8] || (~shared);
         d_last_ph = state_q[9] || (~shared);
+        spare_d = spare_q;
+        lane_spare_d = lane_spare_q;
         lane_e_d = lane_e_q;
         lane_d_d = lane_d_q;
         lane_cv_d = lane_cv_q;
@@ -176,15 +197,20 @@ module core64_cvf_stall (
         d_consume = chain_fire_d && (((~dflags_replay) && (~(d_last_ph && dflags_keep))) || ((dflags_replay && d_last_ph) && dflags_end));
         chain_en_c = ((~state_q[3]) || (~state_q[4])) || d_consume;
         chain_en_b = (~state_q[5]) || chain_en_c;
-        chain_fire_b = (chain_en_b && state_q[6]) && state_q[7];
+        a_ready = spare_q || (state_q[6] && state_q[7]);
+        chain_fire_b = chain_en_b && a_ready;
         b_consume = chain_fire_b && (((~bflags_replay) && (~(b_last_ph && bflags_keep))) || ((bflags_replay && b_last_ph) && bflags_end));
+        spare_next = (a_ready && (~b_consume)) && reset_n;
+        spare_d = spare_next;
+        lane_spare_d = spare_next;
         en_e = (~lane_e_q) || out_ready;
         en_d = (~lane_d_q) || chain_en_e;
         fire_d = (((~lane_d_q) || chain_en_e) && lane_cv_q) && lane_cout_q;
         en_c = ((~lane_cv_q) || (~lane_cout_q)) || d_consume;
         en_b = (~lane_b_q) || chain_en_c;
-        fire_b = (((~lane_b_q) || chain_en_c) && lane_av_q) && lane_aout_q;
-        en_a = ((~lane_av_q) || (~lane_aout_q)) || b_consume;
+        fire_b = ((~lane_b_q) || chain_en_c) && (lane_spare_q || (lane_av_q && lane_aout_q));
+        en_a = ~lane_spare_q;
+        a_spare = lane_spare_q;
         bflags_advance = chain_fire_b && b_last_ph;
         dflags_advance = chain_fire_d && d_last_ph;
         e_hold = state_q[1];

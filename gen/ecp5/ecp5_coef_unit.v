@@ -97,7 +97,7 @@ module ecp5_coef_unit (
         .q(a_late_q)
     );
 
-    ecp5_dsp_mul_add_split #(
+    ecp5_mult18_mul_add_split #(
         .B_W(9),
         .C_W(34),
         .A_REGS(1),
@@ -114,7 +114,7 @@ module ecp5_coef_unit (
         .p(cov_a_p)
     );
 
-    ecp5_dsp_mul_add #(
+    ecp5_mult18_mul_add #(
         .A_W(16),
         .B_W(16),
         .C_W(34),
@@ -129,7 +129,7 @@ module ecp5_coef_unit (
         .p(cov_b_p)
     );
 
-    ecp5_dsp_mul_add_split #(
+    ecp5_mult18_mul_add_split #(
         .B_W(18),
         .C_W(43),
         .A_REGS(2),
@@ -146,7 +146,7 @@ module ecp5_coef_unit (
         .p(norm_p)
     );
 
-    ecp5_dsp_mul_add #(
+    ecp5_mult18_mul_add #(
         .A_W(18),
         .B_W(14),
         .C_W(32),
@@ -161,7 +161,7 @@ module ecp5_coef_unit (
         .p(ratio_p)
     );
 
-    ecp5_dsp_mul_add #(
+    ecp5_mult18_mul_add #(
         .A_W(17),
         .B_W(17),
         .C_W(32),

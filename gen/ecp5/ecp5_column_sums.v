@@ -52,7 +52,7 @@ module ecp5_column_sums #(
     reg signed [8:0] leaving_b;
     wire signed [39:0] leaving_p;
 
-    ecp5_dsp_mul_add_split #(
+    ecp5_mult18_mul_add_split #(
         .B_W(9),
         .C_W(40),
         .A_REGS(1),
@@ -69,7 +69,7 @@ module ecp5_column_sums #(
         .p(entering_p)
     );
 
-    ecp5_dsp_mul_add_split #(
+    ecp5_mult18_mul_add_split #(
         .B_W(9),
         .C_W(40),
         .A_REGS(1),

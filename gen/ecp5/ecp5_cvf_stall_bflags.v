@@ -47,49 +47,49 @@ module ecp5_cvf_stall_bflags (
     reg r_zero_d;
     wire r_zero_q;
 
-    ecp5_kept_reg_2 count (
+    ecp5_kept_reg_12bit count (
         .clock(clock),
         .d(count_d),
         .q(count_q)
     );
 
-    ecp5_kept_reg r_replay (
+    ecp5_kept_reg_1bit r_replay (
         .clock(clock),
         .d(r_replay_d),
         .q(r_replay_q)
     );
 
-    ecp5_kept_reg r_keep (
+    ecp5_kept_reg_1bit r_keep (
         .clock(clock),
         .d(r_keep_d),
         .q(r_keep_q)
     );
 
-    ecp5_kept_reg r_end (
+    ecp5_kept_reg_1bit r_end (
         .clock(clock),
         .d(r_end_d),
         .q(r_end_q)
     );
 
-    ecp5_kept_reg r_last (
+    ecp5_kept_reg_1bit r_last (
         .clock(clock),
         .d(r_last_d),
         .q(r_last_q)
     );
 
-    ecp5_kept_reg r_first (
+    ecp5_kept_reg_1bit r_first (
         .clock(clock),
         .d(r_first_d),
         .q(r_first_q)
     );
 
-    ecp5_kept_reg r_out (
+    ecp5_kept_reg_1bit r_out (
         .clock(clock),
         .d(r_out_d),
         .q(r_out_q)
     );
 
-    ecp5_kept_reg r_zero (
+    ecp5_kept_reg_1bit r_zero (
         .clock(clock),
         .d(r_zero_d),
         .q(r_zero_q)

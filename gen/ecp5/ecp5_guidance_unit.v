@@ -59,7 +59,7 @@ module ecp5_guidance_unit (
         .q(nsi_late_q)
     );
 
-    ecp5_dsp_mul_add_split #(
+    ecp5_mult18_mul_add_split #(
         .B_W(9),
         .C_W(34),
         .A_REGS(1),
@@ -76,7 +76,7 @@ module ecp5_guidance_unit (
         .p(var_n_p)
     );
 
-    ecp5_dsp_mul_add #(
+    ecp5_mult18_mul_add #(
         .A_W(16),
         .B_W(16),
         .C_W(34),

@@ -36,7 +36,7 @@ module ecp5_output_unit (
     wire signed [47:0] mac_p;
     reg [47:0] tmp_0;
 
-    ecp5_dsp_mul_add_split #(
+    ecp5_mult18_mul_add_split #(
         .B_W(16),
         .C_W(48),
         .A_REGS(1),
