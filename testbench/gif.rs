@@ -118,7 +118,10 @@ fn cvf_on_18x18_multipliers_splits_the_wide_products() {
     assert_lint_clean(&narrow);
     assert_eq!(count(&wide, "dsp_mul_add_split"), 0);
     assert_eq!(count(&wide, "mult18_mul_add"), 0);
-    assert_eq!(count(&narrow, "dsp_mul_add") + count(&narrow, "dsp_mul_add_split"), 0);
+    assert_eq!(
+        count(&narrow, "dsp_mul_add") + count(&narrow, "dsp_mul_add_split"),
+        0
+    );
     let (split, whole) = (
         count(&narrow, "mult18_mul_add_split"),
         count(&narrow, "mult18_mul_add"),
@@ -129,10 +132,17 @@ fn cvf_on_18x18_multipliers_splits_the_wide_products() {
         let text = module(&narrow, name).unwrap().1;
         assert_eq!(text.matches("MULT18X18D #(").count(), blocks, "{name}");
         for reg in ["REG_INPUTA_CLK", "REG_INPUTB_CLK", "REG_OUTPUT_CLK"] {
-            assert_eq!(text.matches(&format!(".{reg}(\"CLK0\")")).count(), blocks, "{name} {reg}");
+            assert_eq!(
+                text.matches(&format!(".{reg}(\"CLK0\")")).count(),
+                blocks,
+                "{name} {reg}"
+            );
         }
         let code = text.lines().filter(|l| !l.trim_start().starts_with("//"));
-        assert!(code.clone().all(|l| !l.contains(" * ")), "{name} infers a product");
+        assert!(
+            code.clone().all(|l| !l.contains(" * ")),
+            "{name} infers a product"
+        );
     }
 }
 

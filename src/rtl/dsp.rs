@@ -235,7 +235,11 @@ wire signed [{m1}:0] m_q = {{{{{}{{lo_q[{lo1}]}}}}, lo_q}} + {{hi_q, {{{sp}{{1'b
 "
         );
         Verilog::Custom(crate::hdl::named(
-            if self._split == 0 { "mult18_mul_add" } else { "mult18_mul_add_split" },
+            if self._split == 0 {
+                "mult18_mul_add"
+            } else {
+                "mult18_mul_add_split"
+            },
             format!(
                 "\
 localparam integer A_REGS = {a_regs};

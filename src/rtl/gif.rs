@@ -898,9 +898,46 @@ impl Logic for CostVolumeFilter {
     #[hdl_gen]
     fn update(&mut self) {
         dff_setup!(
-            self, clock, ax, ax_last, aph, av, ay, alive, avirt, axa, base_new, base_cw, base_cr,
-            pmod, cmod, ie, ko, ko_g, spare_col_g, spare_i, spare_sof, bph, bsof, vb, sofb, ib, x2, x2_last, y2, smod, base2_w,
-            c2mod, base2_r, dph, dsof, vd, sofd, eold, phd, id
+            self,
+            clock,
+            ax,
+            ax_last,
+            aph,
+            av,
+            ay,
+            alive,
+            avirt,
+            axa,
+            base_new,
+            base_cw,
+            base_cr,
+            pmod,
+            cmod,
+            ie,
+            ko,
+            ko_g,
+            spare_col_g,
+            spare_i,
+            spare_sof,
+            bph,
+            bsof,
+            vb,
+            sofb,
+            ib,
+            x2,
+            x2_last,
+            y2,
+            smod,
+            base2_w,
+            c2mod,
+            base2_r,
+            dph,
+            dsof,
+            vd,
+            sofd,
+            eold,
+            phd,
+            id
         );
         self.history.clock.next = self.clock.val();
         self.colsums.clock.next = self.clock.val();
@@ -1297,7 +1334,8 @@ impl Logic for CostVolumeFilter {
                         self.avirt.d.next = (self.alive.q.val()
                             && self.has_virt.val()
                             && (self.ay.q.val() == self.last_live_row.val()))
-                            || (self.avirt.q.val() && (self.ay.q.val() != self.last_virt_row.val()));
+                            || (self.avirt.q.val()
+                                && (self.ay.q.val() != self.last_virt_row.val()));
                         self.pmod.d.next = self.pmod.q.val() + 1;
                         self.base_new.d.next = self.base_new.q.val() + self.depth.val();
                         if self.pmod.q.val() == self.pmod_last.val() {

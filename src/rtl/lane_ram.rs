@@ -89,7 +89,11 @@ impl Layout {
     /// The module's name: its kind, words and word width (`lane_ram_sdp_2560x254`),
     /// so that the variants of one core say what they are.
     fn module_name(&self, kind: &str) -> String {
-        format!("{kind}_{}x{}", self.banks.iter().sum::<usize>(), self.total())
+        format!(
+            "{kind}_{}x{}",
+            self.banks.iter().sum::<usize>(),
+            self.total()
+        )
     }
     fn bases(&self) -> Vec<usize> {
         let mut b = 0;
@@ -481,7 +485,10 @@ impl Logic for PackedRam {
             }
             s.push_str("assign rd_bank = 1'b0;\n");
         }
-        Verilog::Custom(crate::hdl::named(&l.module_name("lane_ram_sdp"), crate::hdl::bus_ports(s)))
+        Verilog::Custom(crate::hdl::named(
+            &l.module_name("lane_ram_sdp"),
+            crate::hdl::bus_ports(s),
+        ))
     }
 }
 
@@ -598,7 +605,10 @@ impl Logic for PackedTdpRam {
             split: false,
             regce: Some("read_ce"),
         }));
-        Verilog::Custom(crate::hdl::named(&l.module_name("lane_ram_tdp"), crate::hdl::bus_ports(s)))
+        Verilog::Custom(crate::hdl::named(
+            &l.module_name("lane_ram_tdp"),
+            crate::hdl::bus_ports(s),
+        ))
     }
 }
 

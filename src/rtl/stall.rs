@@ -202,7 +202,10 @@ impl Logic for StallCopy {
         // A sample's last beat: the second of a 2-way lane, else every beat.
         self.b_last_ph.next = self.state[8].q.val() || !self.shared.val();
         self.d_last_ph.next = self.state[9].q.val() || !self.shared.val();
-        dff_setup!(self, clock, spare, lane_spare, lane_e, lane_d, lane_cv, lane_cout, lane_b, lane_av, lane_aout);
+        dff_setup!(
+            self, clock, spare, lane_spare, lane_e, lane_d, lane_cv, lane_cout, lane_b, lane_av,
+            lane_aout
+        );
         self.lane_e.d.next = self.next_state[0].val();
         self.lane_d.d.next = self.next_state[2].val();
         self.lane_cv.d.next = self.next_state[3].val();
@@ -223,8 +226,7 @@ impl Logic for StallCopy {
         self.chain_en_c.next =
             !self.state[3].q.val() || !self.state[4].q.val() || self.d_consume.val();
         self.chain_en_b.next = !self.state[5].q.val() || self.chain_en_c.val();
-        self.a_ready.next =
-            self.spare.q.val() || (self.state[6].q.val() && self.state[7].q.val());
+        self.a_ready.next = self.spare.q.val() || (self.state[6].q.val() && self.state[7].q.val());
         self.chain_fire_b.next = self.chain_en_b.val() && self.a_ready.val();
         self.b_consume.next = self.chain_fire_b.val()
             && ((!self.bflags.replay.val() && !(self.b_last_ph.val() && self.bflags.keep.val()))
