@@ -14,11 +14,14 @@
 //! - [`AddMode::None`]: `p <= a * b`.
 //!
 //! On a family whose multipliers are 18 x 18 (Lattice ECP5's MULT18X18D,
-//! [`Multipliers::Mult18x18`]) an `a` wider than 18 bits is split: its low
-//! 17 bits and its high bits are two products, each registered on its own
-//! (the product stage holds no adder), and their sum joins `c` in the `p`
-//! stage. Same latency and the same integer, so the core does not change
-//! around it; a synthesis for a DSP48E1 keeps the one product.
+//! [`Multipliers::Mult18x18`]) the products are instantiated MULT18X18Ds
+//! with their own input and output registers (`vendor::lattice::mult18`:
+//! yosys would infer them with every register off), and an `a` wider than
+//! 18 bits is split: its low 17 bits and its high bits are two products,
+//! each registered on its own (the product stage holds no adder), and their
+//! sum joins `c` in the `p` stage. Same latency and the same integer, so
+//! the core does not change around it; a synthesis for a DSP48E1 keeps the
+//! one inferred product.
 //!
 //! Subtractions are written as additions of a negated operand: yosys 0.23
 //! packs a post-adder `+` (C or PCIN) into the slice but not a `-`. A product
@@ -337,56 +340,18 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> Logic for M
         if self._mul == Multipliers::Mult18x18 {
             return self.mult18_hdl(mode, &c_extend, &m_extend);
         }
-        let (name, blocks, product, products) = if self._split == 0 {
-            (
-                "dsp_mul_add",
-                "\
+        // (A split product is the ECP5's, above: here one DSP48E1.)
+        let (name, blocks, product, products) = (
+            "dsp_mul_add",
+            "\
 // One DSP48E1, every register on one clock enable: AREG = A_REGS (1 or 2),
 // BREG, MREG, PREG, and p <= c + a * b where C_MODE 1 registers c (CREG;
 // c arrives one cycle after a and b), 2 takes c from the cascade (PCIN; c
 // arrives with the product, two cycles after a and b), 0 adds nothing.
-"
-                .to_string(),
-                format!("reg signed [{m1}:0] m_q;\n"),
-                "        m_q <= a_q * b_q;\n".to_string(),
-            )
-        } else {
-            // a = a_hi * 2^S + a_lo with a_lo unsigned: a_lo * b and a_hi * b
-            // are one 18 x 18 multiplier each, registered alone.
-            let sp = self._split;
-            let lo1 = sp + B;
-            let hi1 = A - sp + B - 1;
-            (
-                "dsp_mul_add_split",
-                format!(
-                    "\
-// Two 18 x 18 multipliers (Lattice ECP5 MULT18X18D) for an a wider than 18
-// bits: a = a_hi * 2^{sp} + a_lo (a_lo unsigned) and the products a_lo * b
-// and a_hi * b registered apart, so that no adder follows a multiplier in
-// its cycle; their sum m joins c in p. Registers as a DSP48E1's, one clock
-// enable: AREG = A_REGS, BREG, the two products (MREG), PREG; p <= c + a * b
-// where C_MODE 1 registers c (c arrives one cycle after a and b), 2 adds c
-// as it comes (two cycles after a and b), 0 adds nothing.
-"
-                ),
-                format!(
-                    "\
-wire signed [{sp}:0] a_lo;
-wire signed [{}:0] a_hi;
-reg signed [{lo1}:0] lo_q;
-reg signed [{hi1}:0] hi_q;
-wire signed [{m1}:0] m_q;
-assign a_lo = {{1'b0, a_q[{}:0]}};
-assign a_hi = a_q[{a1}:{sp}];
-assign m_q = {{{{{}{{lo_q[{lo1}]}}}}, lo_q}} + {{hi_q, {{{sp}{{1'b0}}}}}};
 ",
-                    A - sp - 1,
-                    sp - 1,
-                    A - sp - 1,
-                ),
-                "        lo_q <= a_lo * b_q;\n        hi_q <= a_hi * b_q;\n".to_string(),
-            )
-        };
+            format!("reg signed [{m1}:0] m_q;\n"),
+            "        m_q <= a_q * b_q;\n",
+        );
         Verilog::Custom(crate::hdl::named(
             name,
             format!(
