@@ -41,7 +41,7 @@ module ecp5_mult18_mul_add #(
         .B0(mul_b[0]), .B1(mul_b[1]), .B2(mul_b[2]), .B3(mul_b[3]), .B4(mul_b[4]), .B5(mul_b[5]), .B6(mul_b[6]), .B7(mul_b[7]), .B8(mul_b[8]), .B9(mul_b[9]), .B10(mul_b[10]), .B11(mul_b[11]), .B12(mul_b[12]), .B13(mul_b[13]), .B14(mul_b[14]), .B15(mul_b[15]), .B16(mul_b[16]), .B17(mul_b[17]),
         .C0(1'b0), .C1(1'b0), .C2(1'b0), .C3(1'b0), .C4(1'b0), .C5(1'b0), .C6(1'b0), .C7(1'b0), .C8(1'b0), .C9(1'b0), .C10(1'b0), .C11(1'b0), .C12(1'b0), .C13(1'b0), .C14(1'b0), .C15(1'b0), .C16(1'b0), .C17(1'b0),
         .SIGNEDA(1'b1), .SIGNEDB(1'b1), .SOURCEA(1'b0), .SOURCEB(1'b0),
-        .CLK0(clock), .CLK1(1'b0), .CLK2(1'b0), .CLK3(1'b0),
+        .CLK0(clock), .CLK1(clock), .CLK2(clock), .CLK3(clock),
         .CE0(enable), .CE1(1'b0), .CE2(1'b0), .CE3(1'b0),
         .RST0(1'b0), .RST1(1'b0), .RST2(1'b0), .RST3(1'b0),
         .SRIA0(1'b0), .SRIA1(1'b0), .SRIA2(1'b0), .SRIA3(1'b0), .SRIA4(1'b0), .SRIA5(1'b0), .SRIA6(1'b0), .SRIA7(1'b0), .SRIA8(1'b0), .SRIA9(1'b0), .SRIA10(1'b0), .SRIA11(1'b0), .SRIA12(1'b0), .SRIA13(1'b0), .SRIA14(1'b0), .SRIA15(1'b0), .SRIA16(1'b0), .SRIA17(1'b0),
