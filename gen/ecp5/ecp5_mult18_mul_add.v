@@ -32,6 +32,11 @@ module ecp5_mult18_mul_add #(
     wire signed [17:0] mul_b = {{(19 - B_W){b[B_W-1]}}, b[B_W-2:0]};
     wire [35:0] prod;
     wire [90:0] mul_unused;
+    // The shift-cascade inputs SRIA/SRIB stay unconnected, as yosys's own
+    // mapping leaves them: nextpnr routes a tied pin from the constant network,
+    // and SRIA/SRIB are reached only by the neighbouring block (tied, the small
+    // core did not route: an arc of $PACKER_GND_NET found no route).
+    /* verilator lint_off PINMISSING */
     MULT18X18D #(
         .REG_INPUTA_CLK("CLK0"),
         .REG_INPUTB_CLK("CLK0"),
@@ -44,8 +49,6 @@ module ecp5_mult18_mul_add #(
         .CLK0(clock), .CLK1(clock), .CLK2(clock), .CLK3(clock),
         .CE0(enable), .CE1(1'b0), .CE2(1'b0), .CE3(1'b0),
         .RST0(1'b0), .RST1(1'b0), .RST2(1'b0), .RST3(1'b0),
-        .SRIA0(1'b0), .SRIA1(1'b0), .SRIA2(1'b0), .SRIA3(1'b0), .SRIA4(1'b0), .SRIA5(1'b0), .SRIA6(1'b0), .SRIA7(1'b0), .SRIA8(1'b0), .SRIA9(1'b0), .SRIA10(1'b0), .SRIA11(1'b0), .SRIA12(1'b0), .SRIA13(1'b0), .SRIA14(1'b0), .SRIA15(1'b0), .SRIA16(1'b0), .SRIA17(1'b0),
-        .SRIB0(1'b0), .SRIB1(1'b0), .SRIB2(1'b0), .SRIB3(1'b0), .SRIB4(1'b0), .SRIB5(1'b0), .SRIB6(1'b0), .SRIB7(1'b0), .SRIB8(1'b0), .SRIB9(1'b0), .SRIB10(1'b0), .SRIB11(1'b0), .SRIB12(1'b0), .SRIB13(1'b0), .SRIB14(1'b0), .SRIB15(1'b0), .SRIB16(1'b0), .SRIB17(1'b0),
         .SROA0(mul_unused[0]), .SROA1(mul_unused[1]), .SROA2(mul_unused[2]), .SROA3(mul_unused[3]), .SROA4(mul_unused[4]), .SROA5(mul_unused[5]), .SROA6(mul_unused[6]), .SROA7(mul_unused[7]), .SROA8(mul_unused[8]), .SROA9(mul_unused[9]), .SROA10(mul_unused[10]), .SROA11(mul_unused[11]), .SROA12(mul_unused[12]), .SROA13(mul_unused[13]), .SROA14(mul_unused[14]), .SROA15(mul_unused[15]), .SROA16(mul_unused[16]), .SROA17(mul_unused[17]),
         .SROB0(mul_unused[18]), .SROB1(mul_unused[19]), .SROB2(mul_unused[20]), .SROB3(mul_unused[21]), .SROB4(mul_unused[22]), .SROB5(mul_unused[23]), .SROB6(mul_unused[24]), .SROB7(mul_unused[25]), .SROB8(mul_unused[26]), .SROB9(mul_unused[27]), .SROB10(mul_unused[28]), .SROB11(mul_unused[29]), .SROB12(mul_unused[30]), .SROB13(mul_unused[31]), .SROB14(mul_unused[32]), .SROB15(mul_unused[33]), .SROB16(mul_unused[34]), .SROB17(mul_unused[35]),
         .ROA0(mul_unused[36]), .ROA1(mul_unused[37]), .ROA2(mul_unused[38]), .ROA3(mul_unused[39]), .ROA4(mul_unused[40]), .ROA5(mul_unused[41]), .ROA6(mul_unused[42]), .ROA7(mul_unused[43]), .ROA8(mul_unused[44]), .ROA9(mul_unused[45]), .ROA10(mul_unused[46]), .ROA11(mul_unused[47]), .ROA12(mul_unused[48]), .ROA13(mul_unused[49]), .ROA14(mul_unused[50]), .ROA15(mul_unused[51]), .ROA16(mul_unused[52]), .ROA17(mul_unused[53]),
@@ -54,6 +57,7 @@ module ecp5_mult18_mul_add #(
         .P0(prod[0]), .P1(prod[1]), .P2(prod[2]), .P3(prod[3]), .P4(prod[4]), .P5(prod[5]), .P6(prod[6]), .P7(prod[7]), .P8(prod[8]), .P9(prod[9]), .P10(prod[10]), .P11(prod[11]), .P12(prod[12]), .P13(prod[13]), .P14(prod[14]), .P15(prod[15]), .P16(prod[16]), .P17(prod[17]), .P18(prod[18]), .P19(prod[19]), .P20(prod[20]), .P21(prod[21]), .P22(prod[22]), .P23(prod[23]), .P24(prod[24]), .P25(prod[25]), .P26(prod[26]), .P27(prod[27]), .P28(prod[28]), .P29(prod[29]), .P30(prod[30]), .P31(prod[31]), .P32(prod[32]), .P33(prod[33]), .P34(prod[34]), .P35(prod[35]),
         .SIGNEDP(mul_unused[90])
     );
+    /* verilator lint_on PINMISSING */
     wire signed [A_W+B_W-1:0] m_q = prod[A_W+B_W-1:0];
     wire unused_products_ok = &{1'b0, prod, mul_unused, 1'b0};
 

@@ -34,6 +34,11 @@ module ecp5_mult18_mul_add_split #(
     wire [35:0] prod_lo;
     wire [35:0] prod_hi;
     wire [90:0] mul_lo_unused;
+    // The shift-cascade inputs SRIA/SRIB stay unconnected, as yosys's own
+    // mapping leaves them: nextpnr routes a tied pin from the constant network,
+    // and SRIA/SRIB are reached only by the neighbouring block (tied, the small
+    // core did not route: an arc of $PACKER_GND_NET found no route).
+    /* verilator lint_off PINMISSING */
     MULT18X18D #(
         .REG_INPUTA_CLK("CLK0"),
         .REG_INPUTB_CLK("CLK0"),
@@ -46,8 +51,6 @@ module ecp5_mult18_mul_add_split #(
         .CLK0(clock), .CLK1(clock), .CLK2(clock), .CLK3(clock),
         .CE0(enable), .CE1(1'b0), .CE2(1'b0), .CE3(1'b0),
         .RST0(1'b0), .RST1(1'b0), .RST2(1'b0), .RST3(1'b0),
-        .SRIA0(1'b0), .SRIA1(1'b0), .SRIA2(1'b0), .SRIA3(1'b0), .SRIA4(1'b0), .SRIA5(1'b0), .SRIA6(1'b0), .SRIA7(1'b0), .SRIA8(1'b0), .SRIA9(1'b0), .SRIA10(1'b0), .SRIA11(1'b0), .SRIA12(1'b0), .SRIA13(1'b0), .SRIA14(1'b0), .SRIA15(1'b0), .SRIA16(1'b0), .SRIA17(1'b0),
-        .SRIB0(1'b0), .SRIB1(1'b0), .SRIB2(1'b0), .SRIB3(1'b0), .SRIB4(1'b0), .SRIB5(1'b0), .SRIB6(1'b0), .SRIB7(1'b0), .SRIB8(1'b0), .SRIB9(1'b0), .SRIB10(1'b0), .SRIB11(1'b0), .SRIB12(1'b0), .SRIB13(1'b0), .SRIB14(1'b0), .SRIB15(1'b0), .SRIB16(1'b0), .SRIB17(1'b0),
         .SROA0(mul_lo_unused[0]), .SROA1(mul_lo_unused[1]), .SROA2(mul_lo_unused[2]), .SROA3(mul_lo_unused[3]), .SROA4(mul_lo_unused[4]), .SROA5(mul_lo_unused[5]), .SROA6(mul_lo_unused[6]), .SROA7(mul_lo_unused[7]), .SROA8(mul_lo_unused[8]), .SROA9(mul_lo_unused[9]), .SROA10(mul_lo_unused[10]), .SROA11(mul_lo_unused[11]), .SROA12(mul_lo_unused[12]), .SROA13(mul_lo_unused[13]), .SROA14(mul_lo_unused[14]), .SROA15(mul_lo_unused[15]), .SROA16(mul_lo_unused[16]), .SROA17(mul_lo_unused[17]),
         .SROB0(mul_lo_unused[18]), .SROB1(mul_lo_unused[19]), .SROB2(mul_lo_unused[20]), .SROB3(mul_lo_unused[21]), .SROB4(mul_lo_unused[22]), .SROB5(mul_lo_unused[23]), .SROB6(mul_lo_unused[24]), .SROB7(mul_lo_unused[25]), .SROB8(mul_lo_unused[26]), .SROB9(mul_lo_unused[27]), .SROB10(mul_lo_unused[28]), .SROB11(mul_lo_unused[29]), .SROB12(mul_lo_unused[30]), .SROB13(mul_lo_unused[31]), .SROB14(mul_lo_unused[32]), .SROB15(mul_lo_unused[33]), .SROB16(mul_lo_unused[34]), .SROB17(mul_lo_unused[35]),
         .ROA0(mul_lo_unused[36]), .ROA1(mul_lo_unused[37]), .ROA2(mul_lo_unused[38]), .ROA3(mul_lo_unused[39]), .ROA4(mul_lo_unused[40]), .ROA5(mul_lo_unused[41]), .ROA6(mul_lo_unused[42]), .ROA7(mul_lo_unused[43]), .ROA8(mul_lo_unused[44]), .ROA9(mul_lo_unused[45]), .ROA10(mul_lo_unused[46]), .ROA11(mul_lo_unused[47]), .ROA12(mul_lo_unused[48]), .ROA13(mul_lo_unused[49]), .ROA14(mul_lo_unused[50]), .ROA15(mul_lo_unused[51]), .ROA16(mul_lo_unused[52]), .ROA17(mul_lo_unused[53]),
@@ -56,7 +59,13 @@ module ecp5_mult18_mul_add_split #(
         .P0(prod_lo[0]), .P1(prod_lo[1]), .P2(prod_lo[2]), .P3(prod_lo[3]), .P4(prod_lo[4]), .P5(prod_lo[5]), .P6(prod_lo[6]), .P7(prod_lo[7]), .P8(prod_lo[8]), .P9(prod_lo[9]), .P10(prod_lo[10]), .P11(prod_lo[11]), .P12(prod_lo[12]), .P13(prod_lo[13]), .P14(prod_lo[14]), .P15(prod_lo[15]), .P16(prod_lo[16]), .P17(prod_lo[17]), .P18(prod_lo[18]), .P19(prod_lo[19]), .P20(prod_lo[20]), .P21(prod_lo[21]), .P22(prod_lo[22]), .P23(prod_lo[23]), .P24(prod_lo[24]), .P25(prod_lo[25]), .P26(prod_lo[26]), .P27(prod_lo[27]), .P28(prod_lo[28]), .P29(prod_lo[29]), .P30(prod_lo[30]), .P31(prod_lo[31]), .P32(prod_lo[32]), .P33(prod_lo[33]), .P34(prod_lo[34]), .P35(prod_lo[35]),
         .SIGNEDP(mul_lo_unused[90])
     );
+    /* verilator lint_on PINMISSING */
     wire [90:0] mul_hi_unused;
+    // The shift-cascade inputs SRIA/SRIB stay unconnected, as yosys's own
+    // mapping leaves them: nextpnr routes a tied pin from the constant network,
+    // and SRIA/SRIB are reached only by the neighbouring block (tied, the small
+    // core did not route: an arc of $PACKER_GND_NET found no route).
+    /* verilator lint_off PINMISSING */
     MULT18X18D #(
         .REG_INPUTA_CLK("CLK0"),
         .REG_INPUTB_CLK("CLK0"),
@@ -69,8 +78,6 @@ module ecp5_mult18_mul_add_split #(
         .CLK0(clock), .CLK1(clock), .CLK2(clock), .CLK3(clock),
         .CE0(enable), .CE1(1'b0), .CE2(1'b0), .CE3(1'b0),
         .RST0(1'b0), .RST1(1'b0), .RST2(1'b0), .RST3(1'b0),
-        .SRIA0(1'b0), .SRIA1(1'b0), .SRIA2(1'b0), .SRIA3(1'b0), .SRIA4(1'b0), .SRIA5(1'b0), .SRIA6(1'b0), .SRIA7(1'b0), .SRIA8(1'b0), .SRIA9(1'b0), .SRIA10(1'b0), .SRIA11(1'b0), .SRIA12(1'b0), .SRIA13(1'b0), .SRIA14(1'b0), .SRIA15(1'b0), .SRIA16(1'b0), .SRIA17(1'b0),
-        .SRIB0(1'b0), .SRIB1(1'b0), .SRIB2(1'b0), .SRIB3(1'b0), .SRIB4(1'b0), .SRIB5(1'b0), .SRIB6(1'b0), .SRIB7(1'b0), .SRIB8(1'b0), .SRIB9(1'b0), .SRIB10(1'b0), .SRIB11(1'b0), .SRIB12(1'b0), .SRIB13(1'b0), .SRIB14(1'b0), .SRIB15(1'b0), .SRIB16(1'b0), .SRIB17(1'b0),
         .SROA0(mul_hi_unused[0]), .SROA1(mul_hi_unused[1]), .SROA2(mul_hi_unused[2]), .SROA3(mul_hi_unused[3]), .SROA4(mul_hi_unused[4]), .SROA5(mul_hi_unused[5]), .SROA6(mul_hi_unused[6]), .SROA7(mul_hi_unused[7]), .SROA8(mul_hi_unused[8]), .SROA9(mul_hi_unused[9]), .SROA10(mul_hi_unused[10]), .SROA11(mul_hi_unused[11]), .SROA12(mul_hi_unused[12]), .SROA13(mul_hi_unused[13]), .SROA14(mul_hi_unused[14]), .SROA15(mul_hi_unused[15]), .SROA16(mul_hi_unused[16]), .SROA17(mul_hi_unused[17]),
         .SROB0(mul_hi_unused[18]), .SROB1(mul_hi_unused[19]), .SROB2(mul_hi_unused[20]), .SROB3(mul_hi_unused[21]), .SROB4(mul_hi_unused[22]), .SROB5(mul_hi_unused[23]), .SROB6(mul_hi_unused[24]), .SROB7(mul_hi_unused[25]), .SROB8(mul_hi_unused[26]), .SROB9(mul_hi_unused[27]), .SROB10(mul_hi_unused[28]), .SROB11(mul_hi_unused[29]), .SROB12(mul_hi_unused[30]), .SROB13(mul_hi_unused[31]), .SROB14(mul_hi_unused[32]), .SROB15(mul_hi_unused[33]), .SROB16(mul_hi_unused[34]), .SROB17(mul_hi_unused[35]),
         .ROA0(mul_hi_unused[36]), .ROA1(mul_hi_unused[37]), .ROA2(mul_hi_unused[38]), .ROA3(mul_hi_unused[39]), .ROA4(mul_hi_unused[40]), .ROA5(mul_hi_unused[41]), .ROA6(mul_hi_unused[42]), .ROA7(mul_hi_unused[43]), .ROA8(mul_hi_unused[44]), .ROA9(mul_hi_unused[45]), .ROA10(mul_hi_unused[46]), .ROA11(mul_hi_unused[47]), .ROA12(mul_hi_unused[48]), .ROA13(mul_hi_unused[49]), .ROA14(mul_hi_unused[50]), .ROA15(mul_hi_unused[51]), .ROA16(mul_hi_unused[52]), .ROA17(mul_hi_unused[53]),
@@ -79,6 +86,7 @@ module ecp5_mult18_mul_add_split #(
         .P0(prod_hi[0]), .P1(prod_hi[1]), .P2(prod_hi[2]), .P3(prod_hi[3]), .P4(prod_hi[4]), .P5(prod_hi[5]), .P6(prod_hi[6]), .P7(prod_hi[7]), .P8(prod_hi[8]), .P9(prod_hi[9]), .P10(prod_hi[10]), .P11(prod_hi[11]), .P12(prod_hi[12]), .P13(prod_hi[13]), .P14(prod_hi[14]), .P15(prod_hi[15]), .P16(prod_hi[16]), .P17(prod_hi[17]), .P18(prod_hi[18]), .P19(prod_hi[19]), .P20(prod_hi[20]), .P21(prod_hi[21]), .P22(prod_hi[22]), .P23(prod_hi[23]), .P24(prod_hi[24]), .P25(prod_hi[25]), .P26(prod_hi[26]), .P27(prod_hi[27]), .P28(prod_hi[28]), .P29(prod_hi[29]), .P30(prod_hi[30]), .P31(prod_hi[31]), .P32(prod_hi[32]), .P33(prod_hi[33]), .P34(prod_hi[34]), .P35(prod_hi[35]),
         .SIGNEDP(mul_hi_unused[90])
     );
+    /* verilator lint_on PINMISSING */
     wire signed [LO_Q_W-1:0] lo_q = prod_lo[LO_Q_W-1:0];
     wire signed [HI_Q_W-1:0] hi_q = prod_hi[HI_Q_W-1:0];
     wire signed [M_Q_W-1:0] m_q = {{7{lo_q[LO_Q_W-1]}}, lo_q} + {hi_q, {17{1'b0}}};
