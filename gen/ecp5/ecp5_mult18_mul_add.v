@@ -36,7 +36,6 @@ module ecp5_mult18_mul_add #(
     // mapping leaves them: nextpnr routes a tied pin from the constant network,
     // and SRIA/SRIB are reached only by the neighbouring block (tied, the small
     // core did not route: an arc of $PACKER_GND_NET found no route).
-    /* verilator lint_off PINMISSING */
     MULT18X18D #(
         .REG_INPUTA_CLK("CLK0"),
         .REG_INPUTB_CLK("CLK0"),
@@ -57,7 +56,6 @@ module ecp5_mult18_mul_add #(
         .P0(prod[0]), .P1(prod[1]), .P2(prod[2]), .P3(prod[3]), .P4(prod[4]), .P5(prod[5]), .P6(prod[6]), .P7(prod[7]), .P8(prod[8]), .P9(prod[9]), .P10(prod[10]), .P11(prod[11]), .P12(prod[12]), .P13(prod[13]), .P14(prod[14]), .P15(prod[15]), .P16(prod[16]), .P17(prod[17]), .P18(prod[18]), .P19(prod[19]), .P20(prod[20]), .P21(prod[21]), .P22(prod[22]), .P23(prod[23]), .P24(prod[24]), .P25(prod[25]), .P26(prod[26]), .P27(prod[27]), .P28(prod[28]), .P29(prod[29]), .P30(prod[30]), .P31(prod[31]), .P32(prod[32]), .P33(prod[33]), .P34(prod[34]), .P35(prod[35]),
         .SIGNEDP(mul_unused[90])
     );
-    /* verilator lint_on PINMISSING */
     wire signed [A_W+B_W-1:0] m_q = prod[A_W+B_W-1:0];
     wire unused_products_ok = &{1'b0, prod, mul_unused, 1'b0};
 

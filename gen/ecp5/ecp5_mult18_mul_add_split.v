@@ -38,7 +38,6 @@ module ecp5_mult18_mul_add_split #(
     // mapping leaves them: nextpnr routes a tied pin from the constant network,
     // and SRIA/SRIB are reached only by the neighbouring block (tied, the small
     // core did not route: an arc of $PACKER_GND_NET found no route).
-    /* verilator lint_off PINMISSING */
     MULT18X18D #(
         .REG_INPUTA_CLK("CLK0"),
         .REG_INPUTB_CLK("CLK0"),
@@ -59,13 +58,11 @@ module ecp5_mult18_mul_add_split #(
         .P0(prod_lo[0]), .P1(prod_lo[1]), .P2(prod_lo[2]), .P3(prod_lo[3]), .P4(prod_lo[4]), .P5(prod_lo[5]), .P6(prod_lo[6]), .P7(prod_lo[7]), .P8(prod_lo[8]), .P9(prod_lo[9]), .P10(prod_lo[10]), .P11(prod_lo[11]), .P12(prod_lo[12]), .P13(prod_lo[13]), .P14(prod_lo[14]), .P15(prod_lo[15]), .P16(prod_lo[16]), .P17(prod_lo[17]), .P18(prod_lo[18]), .P19(prod_lo[19]), .P20(prod_lo[20]), .P21(prod_lo[21]), .P22(prod_lo[22]), .P23(prod_lo[23]), .P24(prod_lo[24]), .P25(prod_lo[25]), .P26(prod_lo[26]), .P27(prod_lo[27]), .P28(prod_lo[28]), .P29(prod_lo[29]), .P30(prod_lo[30]), .P31(prod_lo[31]), .P32(prod_lo[32]), .P33(prod_lo[33]), .P34(prod_lo[34]), .P35(prod_lo[35]),
         .SIGNEDP(mul_lo_unused[90])
     );
-    /* verilator lint_on PINMISSING */
     wire [90:0] mul_hi_unused;
     // The shift-cascade inputs SRIA/SRIB stay unconnected, as yosys's own
     // mapping leaves them: nextpnr routes a tied pin from the constant network,
     // and SRIA/SRIB are reached only by the neighbouring block (tied, the small
     // core did not route: an arc of $PACKER_GND_NET found no route).
-    /* verilator lint_off PINMISSING */
     MULT18X18D #(
         .REG_INPUTA_CLK("CLK0"),
         .REG_INPUTB_CLK("CLK0"),
@@ -86,7 +83,6 @@ module ecp5_mult18_mul_add_split #(
         .P0(prod_hi[0]), .P1(prod_hi[1]), .P2(prod_hi[2]), .P3(prod_hi[3]), .P4(prod_hi[4]), .P5(prod_hi[5]), .P6(prod_hi[6]), .P7(prod_hi[7]), .P8(prod_hi[8]), .P9(prod_hi[9]), .P10(prod_hi[10]), .P11(prod_hi[11]), .P12(prod_hi[12]), .P13(prod_hi[13]), .P14(prod_hi[14]), .P15(prod_hi[15]), .P16(prod_hi[16]), .P17(prod_hi[17]), .P18(prod_hi[18]), .P19(prod_hi[19]), .P20(prod_hi[20]), .P21(prod_hi[21]), .P22(prod_hi[22]), .P23(prod_hi[23]), .P24(prod_hi[24]), .P25(prod_hi[25]), .P26(prod_hi[26]), .P27(prod_hi[27]), .P28(prod_hi[28]), .P29(prod_hi[29]), .P30(prod_hi[30]), .P31(prod_hi[31]), .P32(prod_hi[32]), .P33(prod_hi[33]), .P34(prod_hi[34]), .P35(prod_hi[35]),
         .SIGNEDP(mul_hi_unused[90])
     );
-    /* verilator lint_on PINMISSING */
     wire signed [LO_Q_W-1:0] lo_q = prod_lo[LO_Q_W-1:0];
     wire signed [HI_Q_W-1:0] hi_q = prod_hi[HI_Q_W-1:0];
     wire signed [M_Q_W-1:0] m_q = {{7{lo_q[LO_Q_W-1]}}, lo_q} + {hi_q, {17{1'b0}}};
