@@ -188,7 +188,8 @@ enum Cmd {
         #[arg(long)]
         json: bool,
         /// Also write route.json, route.md, nextpnr's report.json and the
-        /// yosys and nextpnr logs into this directory.
+        /// yosys and nextpnr logs into this directory (the logs also when
+        /// the run fails).
         #[arg(long)]
         out: Option<PathBuf>,
         /// nextpnr's placer seed.
@@ -583,7 +584,31 @@ fn run(cli: Cli) -> Result<()> {
                 bar.set_message(m.chars().take(100).collect::<String>())
             });
             bar.finish_and_clear();
-            let r = r.with_context(|| format!("routing core {}", cfg.name))?;
+            // The tools' own reports and logs, as far as the run got: on a
+            // failure they are what says why, so --out keeps them then too.
+            let logs = || -> Vec<(String, String)> {
+                ["report.json", "nextpnr.log", "nextpnr.run.log", "yosys.log"]
+                    .iter()
+                    .filter_map(|f| {
+                        let t = std::fs::read_to_string(work.path().join(f)).ok()?;
+                        Some((f.to_string(), t))
+                    })
+                    .collect()
+            };
+            let r = match (r, &out) {
+                (Ok(r), _) => r,
+                (Err(e), None) => {
+                    return Err(anyhow::Error::new(e).context(format!("routing core {}", cfg.name)))
+                }
+                (Err(e), Some(o)) => {
+                    dwt_stereo::atomic::write_dir(o, &logs())?;
+                    return Err(anyhow::Error::new(e).context(format!(
+                        "routing core {} (the tools' logs are in {})",
+                        cfg.name,
+                        o.display()
+                    )));
+                }
+            };
             let js = serde_json::to_string_pretty(&r).expect("the report serialises");
             let md = r.to_markdown();
             if let Some(o) = &out {
@@ -591,11 +616,7 @@ fn run(cli: Cli) -> Result<()> {
                     ("route.json".to_string(), format!("{js}\n")),
                     ("route.md".to_string(), md.clone()),
                 ];
-                for f in ["report.json", "nextpnr.log", "yosys.log"] {
-                    if let Ok(t) = std::fs::read_to_string(work.path().join(f)) {
-                        files.push((f.to_string(), t));
-                    }
-                }
+                files.extend(logs());
                 dwt_stereo::atomic::write_dir(o, &files)?;
             }
             if json {
