@@ -600,13 +600,18 @@ fn run(cli: Cli) -> Result<()> {
                 (Err(e), None) => {
                     return Err(anyhow::Error::new(e).context(format!("routing core {}", cfg.name)))
                 }
-                (Err(e), Some(o)) => {
+                (Err(mut e), Some(o)) => {
                     dwt_stereo::atomic::write_dir(o, &logs())?;
-                    return Err(anyhow::Error::new(e).context(format!(
-                        "routing core {} (the tools' logs are in {})",
-                        cfg.name,
-                        o.display()
-                    )));
+                    // The log the error names is kept under --out, not in
+                    // the working directory that goes away.
+                    if let dwt_stereo::vendor::lattice::route::RouteError::Failed { log, .. } =
+                        &mut e
+                    {
+                        if let Some(f) = std::path::Path::new(log.as_str()).file_name() {
+                            *log = o.join(f).display().to_string();
+                        }
+                    }
+                    return Err(anyhow::Error::new(e).context(format!("routing core {}", cfg.name)));
                 }
             };
             let js = serde_json::to_string_pretty(&r).expect("the report serialises");

@@ -214,3 +214,41 @@ fn example_configs_parse_and_paper_matches_the_preset() {
     }
     assert!(n >= 3);
 }
+
+#[test]
+fn a_failed_route_names_the_tool_and_keeps_its_log() {
+    // A yosys that fails the way a mapping does: route's error names the
+    // tool and its ERROR line, and --out holds the log that says why (a
+    // temporary directory would take it away). Needs nextpnr-ecp5 present,
+    // as the routed regression does.
+    use std::os::unix::fs::PermissionsExt;
+    let d = tmpdir();
+    let yosys = d.path().join("yosys");
+    std::fs::write(
+        &yosys,
+        "#!/bin/sh\n[ \"$1\" = -V ] && { echo 'Yosys 0.0 (fake)'; exit 0; }\n\
+         echo 'ERROR: no valid mapping found for memory x.bank_0'\nexit 1\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&yosys, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let out_dir = d.path().join("route-out");
+    let out = run(&[
+        "route",
+        "--preset",
+        "ecp5",
+        "--no-cache",
+        "--yosys",
+        yosys.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_fails(&out, "no valid mapping found for memory x.bank_0");
+    let kept = out_dir.join("yosys.log");
+    assert_fails(&out, &format!("(log: {})", kept.display()));
+    let log = std::fs::read_to_string(&kept).expect("yosys.log kept");
+    assert!(log.contains("ERROR: no valid mapping"), "{log}");
+    assert!(
+        !out_dir.join("route.json").exists(),
+        "no report for a failed run"
+    );
+}
