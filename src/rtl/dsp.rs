@@ -83,8 +83,7 @@ pub struct MulAdd<const A: usize, const B: usize, const C: usize, const P: usize
     pub p: Signal<Out, Signed<P>>,
     _mode: AddMode,
     _a_regs: usize,
-    /// Where `a` is split into two products (0: one product).
-    _split: usize,
+    /// The family's multipliers (`split` derives where `a` is split).
     _mul: Multipliers,
     // The model's pipeline registers.
     _a0: Signed<A>,
@@ -119,7 +118,6 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
             p: Default::default(),
             _mode: mode,
             _a_regs: a_regs,
-            _split: 0,
             _mul: Multipliers::Dsp48e1,
             _a0: Default::default(),
             _a: Default::default(),
@@ -131,9 +129,13 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
 }
 
 impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B, C, P> {
+    /// Where `a` is split into two products (0: one product).
+    fn split(&self) -> usize {
+        self._mul.split(A)
+    }
+
     /// The same multiply-add, its product shaped for `mul`'s blocks.
     pub fn on(mut self, mul: Multipliers) -> Self {
-        self._split = mul.split(A);
         self._mul = mul;
         self
     }
@@ -186,7 +188,7 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
             &format!("(19 - {B})"),
         );
         // The products' 36 bits are the blocks'; the core uses the low ones.
-        let products = if self._split == 0 {
+        let products = if self.split() == 0 {
             decl.push_str(&operand18(
                 "mul_a",
                 &format!("a_in[{a1}]"),
@@ -200,7 +202,7 @@ impl<const A: usize, const B: usize, const C: usize, const P: usize> MulAdd<A, B
             unused.extend(["prod", "mul_unused"]);
             "one MULT18X18D"
         } else {
-            let sp = self._split;
+            let sp = self.split();
             let lo1 = sp + B;
             let hi1 = A - sp + B - 1;
             decl.push_str(&format!(
@@ -238,7 +240,7 @@ wire signed [{m1}:0] m_q = {{{{{}{{lo_q[{lo1}]}}}}, lo_q}} + {{hi_q, {{{sp}{{1'b
 "
         );
         Verilog::Custom(crate::hdl::named(
-            if self._split == 0 {
+            if self.split() == 0 {
                 "mult18_mul_add"
             } else {
                 "mult18_mul_add_split"
