@@ -21,6 +21,11 @@ fn cvf_paper_with_18x18_multipliers() {
 }
 
 #[test]
+fn cvf_paper_single_lanes_with_18x18_multipliers() {
+    run(gif::paper_single_mult18);
+}
+
+#[test]
 fn cvf_paper_single_lanes() {
     run(gif::paper_single);
 }
@@ -167,9 +172,11 @@ fn cvf_enable_copies_per_family() {
         d.modules()
             .iter()
             .find(|m| m.name.ends_with("_stall"))
-            .map_or(0, |m| m.instances)
+            .map(|m| (m.instances, m.text.contains("c_spare_0")))
+            .unwrap()
     };
-    // dmax 16 on 2-way lanes: 8 lanes
-    assert_eq!(copies(Multipliers::Dsp48e1), 8 / 4 + 2);
-    assert_eq!(copies(Multipliers::Mult18x18), 8 + 2);
+    // dmax 16 on 2-way lanes: 8 lanes; the C-D spare only where each lane
+    // has its own copy (`rtl::stall::spare_before_d`).
+    assert_eq!(copies(Multipliers::Dsp48e1), (8 / 4 + 2, false));
+    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true));
 }

@@ -104,6 +104,8 @@ module ecp5_cost_volume_filter (
     reg a_spare;
     reg [7:0] b_i;
     reg b_sof_in;
+    reg [7:0] lane_c_spare;
+    reg c_spare_0;
     reg en_b;
     reg fire_b;
     reg b_zero;
@@ -195,10 +197,15 @@ module ecp5_cost_volume_filter (
     wire [9:0] stall_d_first;
     wire [9:0] stall_d_out;
     wire [9:0] stall_d_zero;
+    wire [9:0] stall_c_spare;
     reg [39:0] spare_col_d [0:7], spare_col_q [0:7];
     reg [39:0] spare_col_g_d, spare_col_g_q;
     reg [7:0] spare_i_d, spare_i_q;
     reg spare_sof_d, spare_sof_q;
+    reg [23:0] spare_sum_a_d [0:7], spare_sum_a_q [0:7];
+    reg [23:0] spare_sum_bs_d [0:7], spare_sum_bs_q [0:7];
+    reg [7:0] spare_i2_0_d, spare_i2_0_q;
+    reg spare_sof2_0_d, spare_sof2_0_q;
     reg bph_d, bph_q;
     reg bsof_d, bsof_q;
     reg vb_d, vb_q;
@@ -269,12 +276,14 @@ module ecp5_cost_volume_filter (
     reg [7:0] row2_a_capture;
     reg [7:0] row2_a_restart;
     reg [7:0] row2_a_first;
+    reg [191:0] row2_a_d;
     wire [191:0] row2_a_q;
     reg [7:0] row2_b_take;
     reg [7:0] row2_b_replay;
     reg [7:0] row2_b_capture;
     reg [7:0] row2_b_restart;
     reg [7:0] row2_b_first;
+    reg [191:0] row2_b_d;
     wire [191:0] row2_b_q;
     reg [3:0] ve_d, ve_q;
     reg [3:0] sofe_d, sofe_q;
@@ -416,7 +425,8 @@ module ecp5_cost_volume_filter (
                 .d_last(stall_d_last[g]),
                 .d_first(stall_d_first[g]),
                 .d_out(stall_d_out[g]),
-                .d_zero(stall_d_zero[g])
+                .d_zero(stall_d_zero[g]),
+                .c_spare_0(stall_c_spare[g])
             );
         end
     endgenerate
@@ -566,7 +576,7 @@ module ecp5_cost_volume_filter (
                 .capture(row2_a_capture[g]),
                 .restart(row2_a_restart[g]),
                 .first(row2_a_first[g]),
-                .d(col2_sum_a[g * 24 +: 24]),
+                .d(row2_a_d[g * 24 +: 24]),
                 .q(row2_a_q[g * 24 +: 24])
             );
         end
@@ -582,7 +592,7 @@ module ecp5_cost_volume_filter (
                 .capture(row2_b_capture[g]),
                 .restart(row2_b_restart[g]),
                 .first(row2_b_first[g]),
-                .d(col2_sum_bs[g * 24 +: 24]),
+                .d(row2_b_d[g * 24 +: 24]),
                 .q(row2_b_q[g * 24 +: 24])
             );
         end
@@ -635,6 +645,12 @@ module ecp5_cost_volume_filter (
         spare_col_g_q <= spare_col_g_d;
         spare_i_q <= spare_i_d;
         spare_sof_q <= spare_sof_d;
+        for (i = 0; i < 8; i = i + 1) begin
+            spare_sum_a_q[i] <= spare_sum_a_d[i];
+            spare_sum_bs_q[i] <= spare_sum_bs_d[i];
+        end
+        spare_i2_0_q <= spare_i2_0_d;
+        spare_sof2_0_q <= spare_sof2_0_d;
         bph_q <= bph_d;
         bsof_q <= bsof_d;
         vb_q <= vb_d;
@@ -782,7 +798,9 @@ module ecp5_cost_volume_filter (
             lane_en_e[l] = stall_en_e[l];
             lane_e_hold[l] = stall_e_hold[l];
             lane_a_spare[l] = stall_a_spare[l];
+            lane_c_spare[l] = stall_c_spare[l];
         end
+        c_spare_0 = stall_c_spare[9];
         cx = ax_q;
         cph = aph_q;
         cv = av_q;
@@ -1080,17 +1098,39 @@ module ecp5_cost_volume_filter (
         end
         row2_a_take = lane_fire_d;
         row2_b_take = lane_fire_d;
+        row2_a_restart = lane_d_last;
+        row2_b_restart = lane_d_last;
+        row2_a_first = lane_d_first;
+        row2_b_first = lane_d_first;
+        row2_a_d = col2_sum_a;
+        row2_b_d = col2_sum_bs;
+        d_centre_d = centre2_rd_0[7:0];
         for (l = 0; l < 8; l = l + 1) begin
             row2_a_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
             row2_b_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
             row2_a_capture[l] = (lane_fire_d[l] && (~lane_d_phase[l])) && (~lane_d_replay[l]);
             row2_b_capture[l] = (lane_fire_d[l] && (~lane_d_phase[l])) && (~lane_d_replay[l]);
+            spare_sum_a_d[l] = spare_sum_a_q[l];
+            spare_sum_bs_d[l] = spare_sum_bs_q[l];
+            if (lane_en_c[l]) begin
+                spare_sum_a_d[l] = col2_sum_a[l * 24 +: 24];
+                spare_sum_bs_d[l] = col2_sum_bs[l * 24 +: 24];
+            end
+            if (lane_c_spare[l]) begin
+                row2_a_d[l * 24 +: 24] = spare_sum_a_q[l];
+                row2_b_d[l * 24 +: 24] = spare_sum_bs_q[l];
+            end
         end
-        row2_a_restart = lane_d_last;
-        row2_b_restart = lane_d_last;
-        row2_a_first = lane_d_first;
-        row2_b_first = lane_d_first;
-        d_centre_d = centre2_rd_0[7:0];
+        spare_i2_0_d = spare_i2_0_q;
+        spare_sof2_0_d = spare_sof2_0_q;
+        if (en_c) begin
+            spare_i2_0_d = centre2_rd_0[0 +: 8];
+            spare_sof2_0_d = c_sof;
+        end
+        if (c_spare_0) begin
+            d_centre_d = spare_i2_0_q;
+            c_sof = spare_sof2_0_q;
+        end
         if (fire_d) begin
             dph_d = (~dph_q) && shared;
             if (d_zero && (~dph_q)) begin
@@ -1183,5 +1223,5 @@ module ecp5_cost_volume_filter (
 
     // Values nothing reads, collected so that verilator -Wall stays quiet
     // without waivers; synthesis removes this net.
-    wire unused_ok = &{1'b0, c_valid, c_out, centre1_rd_0[31:8], centre1_rd_bank, stall_en_b[8:0], stall_en_d[8:0], stall_fire_d[8], stall_en_e[8], stall_e_hold[9:8], stall_b_phase[9], stall_d_phase[9:8], stall_b_replay[9], stall_b_last[9], stall_b_out[8:0], stall_b_zero[8:0], stall_d_replay[9:8], stall_d_last[8], stall_d_first[8], stall_d_out[8:0], stall_d_zero[8:0], centre2_rd_0[31:8], centre2_rd_bank, 1'b0};
+    wire unused_ok = &{1'b0, c_valid, c_out, centre1_rd_0[31:8], centre1_rd_bank, stall_en_b[8:0], stall_en_d[8:0], stall_fire_d[8], stall_en_e[8], stall_e_hold[9:8], stall_b_phase[9], stall_d_phase[9:8], stall_b_replay[9], stall_b_last[9], stall_b_out[8:0], stall_b_zero[8:0], stall_d_replay[9:8], stall_d_last[8], stall_d_first[8], stall_d_out[8:0], stall_d_zero[8:0], stall_c_spare[8], centre2_rd_0[31:8], centre2_rd_bank, 1'b0};
 endmodule

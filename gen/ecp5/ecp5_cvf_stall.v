@@ -26,7 +26,8 @@ module ecp5_cvf_stall (
     output reg d_last,
     output reg d_first,
     output reg d_out,
-    output reg d_zero
+    output reg d_zero,
+    output reg c_spare_0
 );
     localparam shared = 1'b1;
     reg a_ready;
@@ -41,6 +42,8 @@ module ecp5_cvf_stall (
     reg d_last_ph;
     reg b_consume;
     reg d_consume;
+    reg c_ready_0;
+    reg cd_spare_next_0;
     wire [9:0] state_q;
     reg spare_d;
     wire spare_q;
@@ -78,6 +81,8 @@ module ecp5_cvf_stall (
     wire dflags_first;
     wire dflags_out;
     wire dflags_zero;
+    wire cd_spare_0_q;
+    wire lane_cd_spare_0_q;
     genvar g;
 
     generate
@@ -172,6 +177,18 @@ module ecp5_cvf_stall (
         .zero(dflags_zero)
     );
 
+    ecp5_kept_reg_1bit cd_spare_0 (
+        .clock(clock),
+        .d(cd_spare_next_0),
+        .q(cd_spare_0_q)
+    );
+
+    ecp5_kept_reg_1bit lane_cd_spare_0 (
+        .clock(clock),
+        .d(cd_spare_next_0),
+        .q(lane_cd_spare_0_q)
+    );
+
     always @(*) begin
         b_last_ph = state_q[8] || (~shared);
         d_last_ph = state_q[9] || (~shared);
@@ -193,9 +210,11 @@ module ecp5_cvf_stall (
         lane_aout_d = next_state[7];
         chain_en_e = (~state_q[0]) || out_ready;
         chain_en_d = (~state_q[2]) || chain_en_e;
-        chain_fire_d = (chain_en_d && state_q[3]) && state_q[4];
+        c_ready_0 = cd_spare_0_q || (state_q[3] && state_q[4]);
+        chain_fire_d = chain_en_d && c_ready_0;
         d_consume = chain_fire_d && (((~dflags_replay) && (~(d_last_ph && dflags_keep))) || ((dflags_replay && d_last_ph) && dflags_end));
-        chain_en_c = ((~state_q[3]) || (~state_q[4])) || d_consume;
+        chain_en_c = ~cd_spare_0_q;
+        cd_spare_next_0 = (c_ready_0 && (~d_consume)) && reset_n;
         chain_en_b = (~state_q[5]) || chain_en_c;
         a_ready = spare_q || (state_q[6] && state_q[7]);
         chain_fire_b = chain_en_b && a_ready;
@@ -205,8 +224,9 @@ module ecp5_cvf_stall (
         lane_spare_d = spare_next;
         en_e = (~lane_e_q) || out_ready;
         en_d = (~lane_d_q) || chain_en_e;
-        fire_d = (((~lane_d_q) || chain_en_e) && lane_cv_q) && lane_cout_q;
-        en_c = ((~lane_cv_q) || (~lane_cout_q)) || d_consume;
+        fire_d = ((~lane_d_q) || chain_en_e) && (lane_cd_spare_0_q || (lane_cv_q && lane_cout_q));
+        en_c = ~lane_cd_spare_0_q;
+        c_spare_0 = lane_cd_spare_0_q;
         en_b = (~lane_b_q) || chain_en_c;
         fire_b = ((~lane_b_q) || chain_en_c) && (lane_spare_q || (lane_av_q && lane_aout_q));
         en_a = ~lane_spare_q;

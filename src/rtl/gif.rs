@@ -46,7 +46,7 @@ use super::guidance::{GuidanceFormat, GuidanceUnit, ONEHOT_SPAN};
 use super::lane_ram::{PackedRam, PackedTdpRam, LANE_PORT_BITS};
 use super::prefix_window::{low_mask, PrefixWindow};
 use super::reg::Reg;
-use super::stall::{lanes_per_copy, StallCopy};
+use super::stall::{lanes_per_copy, spare_before_d, StallCopy};
 pub use crate::model::boxfilter::Window;
 use crate::model::gifu::{q_shift, GifFormat};
 
@@ -423,6 +423,19 @@ pub struct CostVolumeFilter {
     b_i: Signal<Local, Bits<8>>,
     b_sof_in: Signal<Local, Bit>,
 
+    // ---- the spare between C and D (`stall::spare_before_d`) -----------
+    /// Where there is one (`_cd` is 1, else these are empty): the flag's
+    /// copies (each lane's, the controller's), and C's last beat kept while
+    /// D holds it: each lane's column sums of a and bs, the centre I and the
+    /// start-of-frame flag.
+    lane_c_spare: Vec<Signal<Local, Bit>>,
+    c_spare: Vec<Signal<Local, Bit>>,
+    spare_sum_a: Vec<Reg<Bits<SUM_BITS>>>,
+    spare_sum_bs: Vec<Reg<Bits<SUM_BITS>>>,
+    spare_i2: Vec<Reg<Bits<8>>>,
+    spare_sof2: Vec<Reg<Bit>>,
+    _cd: usize,
+
     // ---- segment B: first pass, rows ----------------------------------
     en_b: Signal<Local, Bit>,
     fire_b: Signal<Local, Bit>,
@@ -624,6 +637,9 @@ impl CostVolumeFilter {
         let p = Plan::new(w, h2, dmax, win.into(), eps, fmt, cost_max, views, t)?;
         let l = p.lanes;
         let lpg = lanes_per_copy(mul);
+        let cd = usize::from(spare_before_d(mul));
+        // The C-D spare's flags are per lane: lane l reads `stall[l]`.
+        assert!(cd == 0 || lpg == 1, "a C-D spare needs a copy per lane");
         // The kernel's two distribution loops index `stall[l]` and `stall[l / 4]`.
         assert!(
             lpg == 1 || lpg == 4,
@@ -723,7 +739,7 @@ impl CostVolumeFilter {
             b_out: Default::default(),
             b_first: Default::default(),
             stall: (0..l.div_ceil(lpg) + 2)
-                .map(|_| StallCopy::new(w, rx, t))
+                .map(|_| StallCopy::new(w, rx, t, cd == 1))
                 .collect(),
             _gc: l.div_ceil(lpg) + 1,
             _gs: l.div_ceil(lpg),
@@ -754,6 +770,13 @@ impl CostVolumeFilter {
             b_first_s: Default::default(),
             a_spare_s: Default::default(),
             a_spare: Default::default(),
+            lane_c_spare: stage(l * cd),
+            c_spare: stage(cd),
+            spare_sum_a: stage(l * cd),
+            spare_sum_bs: stage(l * cd),
+            spare_i2: stage(cd),
+            spare_sof2: stage(cd),
+            _cd: cd,
             spare_col: stage(l),
             spare_col_g: Default::default(),
             spare_i: Default::default(),
@@ -1088,6 +1111,14 @@ impl Logic for CostVolumeFilter {
             self.lane_en_e[l].next = self.stall[l].en_e.val();
             self.lane_e_hold[l].next = self.stall[l].e_hold.val();
             self.lane_a_spare[l].next = self.stall[l].a_spare.val();
+        }
+        for k in 0..self._cd {
+            for l in 0..self._own {
+                self.lane_c_spare[l].next = self.stall[l].c_spare[k].val();
+            }
+            for g in self._gc..(self._gc + 1) {
+                self.c_spare[k].next = self.stall[g].c_spare[k].val();
+            }
         }
         for l in 0..self._shared {
             self.lane_en_a[l].next = self.stall[l / 4].en_a.val();
@@ -1606,6 +1637,36 @@ impl Logic for CostVolumeFilter {
         }
         self.d_centre.shift.next = self.fire_d.val();
         self.d_centre.d.next = self.centre2.rd[0].val().get_bits::<8>(0);
+        // The C-D spare loads C's last beat whenever C moves (it is empty
+        // then), and D reads it while it is full.
+        for l in 0..self.spare_sum_a.len() {
+            self.spare_sum_a[l].clock.next = self.clock.val();
+            self.spare_sum_bs[l].clock.next = self.clock.val();
+            self.spare_sum_a[l].d.next = self.spare_sum_a[l].q.val();
+            self.spare_sum_bs[l].d.next = self.spare_sum_bs[l].q.val();
+            if self.lane_en_c[l].val() {
+                self.spare_sum_a[l].d.next = self.col2[l].sum_a.val();
+                self.spare_sum_bs[l].d.next = self.col2[l].sum_bs.val();
+            }
+            if self.lane_c_spare[l].val() {
+                self.row2_a[l].d.next = self.spare_sum_a[l].q.val();
+                self.row2_b[l].d.next = self.spare_sum_bs[l].q.val();
+            }
+        }
+        for k in 0..self._cd {
+            self.spare_i2[k].clock.next = self.clock.val();
+            self.spare_sof2[k].clock.next = self.clock.val();
+            self.spare_i2[k].d.next = self.spare_i2[k].q.val();
+            self.spare_sof2[k].d.next = self.spare_sof2[k].q.val();
+            if self.en_c.val() {
+                self.spare_i2[k].d.next = self.centre2.rd[0].val().get_bits::<8>(0);
+                self.spare_sof2[k].d.next = self.c_sof.val();
+            }
+            if self.c_spare[k].val() {
+                self.d_centre.d.next = self.spare_i2[k].q.val();
+                self.c_sof.next = self.spare_sof2[k].q.val();
+            }
+        }
         if self.fire_d.val() {
             self.dph.d.next = !self.dph.q.val() && self.shared.val();
             if self.d_zero.val() && !self.dph.q.val() {

@@ -43,6 +43,11 @@
 //! registers. Each copy computes the spare's flag itself (`spare`, and
 //! `lane_spare` for its lanes), from its own chain; the lanes load the
 //! spare's data whenever A moves and read it while the flag is set.
+//!
+//! Where every lane has its own copy (ECP5, [`spare_before_d`]) a second
+//! spare sits between C and D, the same way: C's enable is `!c_spare`, a
+//! register, and B's is one LUT of registers. The chain then ends at D, and
+//! no enable a lane takes is more than one LUT from a register.
 
 use rust_hdl::prelude::*;
 
@@ -63,6 +68,16 @@ pub fn lanes_per_copy(mul: Multipliers) -> usize {
         Multipliers::Dsp48e1 => 4,
         Multipliers::Mult18x18 => 1,
     }
+}
+
+/// Whether a spare sits between C and D too. On an ECP5 (one copy per lane)
+/// C's enable, a combinational chain from D's entry flags, drove each lane's
+/// coefficient units and column taps, about 740 sinks a lane: the routed
+/// critical path of the ecp5 preset (16.7 ns, 12.3 of them routing). On a
+/// Xilinx part four lanes share a copy and Vivado replicates the enable
+/// itself; there the spare would cost 48 FF and a multiplexer per lane.
+pub fn spare_before_d(mul: Multipliers) -> bool {
+    lanes_per_copy(mul) == 1
 }
 
 /// Bits a copy loads.
@@ -100,6 +115,9 @@ pub struct StallCopy {
     pub d_first: Signal<Out, Bit>,
     pub d_out: Signal<Out, Bit>,
     pub d_zero: Signal<Out, Bit>,
+    /// The spare between C and D holds C's last beat (one bit where
+    /// [`spare_before_d`], else none).
+    pub c_spare: Vec<Signal<Out, Bit>>,
     state: Vec<KeptReg<Bit>>,
     /// The spare's flag (the chain's copy, and the lanes').
     spare: KeptReg<Bit>,
@@ -129,11 +147,20 @@ pub struct StallCopy {
     b_consume: Signal<Local, Bit>,
     d_consume: Signal<Local, Bit>,
     shared: Constant<Bit>,
+    /// The C-D spare's flag (the chain's copy, the lanes'), D has a beat
+    /// from C, and the flag's next value: one each where there is a spare.
+    cd_spare: Vec<KeptReg<Bit>>,
+    lane_cd_spare: Vec<KeptReg<Bit>>,
+    c_ready: Vec<Signal<Local, Bit>>,
+    cd_spare_next: Vec<Signal<Local, Bit>>,
+    _cd: usize,
 }
 
 impl StallCopy {
-    /// Sub-rows of `w` columns, row windows of `2 rx + 1`; `t`-way lanes.
-    pub fn new(w: usize, rx: usize, t: usize) -> Self {
+    /// Sub-rows of `w` columns, row windows of `2 rx + 1`; `t`-way lanes;
+    /// `cd_spare`: a spare between C and D ([`spare_before_d`]).
+    pub fn new(w: usize, rx: usize, t: usize, cd_spare: bool) -> Self {
+        let cd = usize::from(cd_spare);
         StallCopy {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -185,6 +212,12 @@ impl StallCopy {
             b_consume: Default::default(),
             d_consume: Default::default(),
             shared: Constant::new(t == 2),
+            c_spare: (0..cd).map(|_| Default::default()).collect(),
+            cd_spare: (0..cd).map(|_| Default::default()).collect(),
+            lane_cd_spare: (0..cd).map(|_| Default::default()).collect(),
+            c_ready: (0..cd).map(|_| Default::default()).collect(),
+            cd_spare_next: (0..cd).map(|_| Default::default()).collect(),
+            _cd: cd,
         }
     }
 }
@@ -216,15 +249,36 @@ impl Logic for StallCopy {
         // The chain. E moves when its output register is free or taken.
         self.chain_en_e.next = !self.state[0].q.val() || self.out_ready.val();
         self.chain_en_d.next = !self.state[2].q.val() || self.chain_en_e.val();
-        self.chain_fire_d.next =
-            self.chain_en_d.val() && self.state[3].q.val() && self.state[4].q.val();
+        // Without a C-D spare D has C's beat when C's last stage holds one;
+        // with it, from the spare or C's last stage.
+        for _k in self._cd..1 {
+            self.chain_fire_d.next =
+                self.chain_en_d.val() && self.state[3].q.val() && self.state[4].q.val();
+        }
+        for k in 0..self._cd {
+            self.cd_spare[k].clock.next = self.clock.val();
+            self.lane_cd_spare[k].clock.next = self.clock.val();
+            self.c_ready[k].next = self.cd_spare[k].q.val()
+                || (self.state[3].q.val() && self.state[4].q.val());
+            self.chain_fire_d.next = self.chain_en_d.val() && self.c_ready[k].val();
+        }
         // D takes C's beat at its last use: a live entry's, unless its column
         // is kept for replays, or a kept column's last replay.
         self.d_consume.next = self.chain_fire_d.val()
             && ((!self.dflags.replay.val() && !(self.d_last_ph.val() && self.dflags.keep.val()))
                 || (self.dflags.replay.val() && self.d_last_ph.val() && self.dflags.end.val()));
-        self.chain_en_c.next =
-            !self.state[3].q.val() || !self.state[4].q.val() || self.d_consume.val();
+        for _k in self._cd..1 {
+            self.chain_en_c.next =
+                !self.state[3].q.val() || !self.state[4].q.val() || self.d_consume.val();
+        }
+        // The C-D spare, as the A-B one below: C moves while it is empty.
+        for k in 0..self._cd {
+            self.chain_en_c.next = !self.cd_spare[k].q.val();
+            self.cd_spare_next[k].next =
+                self.c_ready[k].val() && !self.d_consume.val() && self.reset_n.val();
+            self.cd_spare[k].d.next = self.cd_spare_next[k].val();
+            self.lane_cd_spare[k].d.next = self.cd_spare_next[k].val();
+        }
         self.chain_en_b.next = !self.state[5].q.val() || self.chain_en_c.val();
         self.a_ready.next = self.spare.q.val() || (self.state[6].q.val() && self.state[7].q.val());
         self.chain_fire_b.next = self.chain_en_b.val() && self.a_ready.val();
@@ -240,10 +294,20 @@ impl Logic for StallCopy {
         // and the lane copies.
         self.en_e.next = !self.lane_e.q.val() || self.out_ready.val();
         self.en_d.next = !self.lane_d.q.val() || self.chain_en_e.val();
-        self.fire_d.next = (!self.lane_d.q.val() || self.chain_en_e.val())
-            && self.lane_cv.q.val()
-            && self.lane_cout.q.val();
-        self.en_c.next = !self.lane_cv.q.val() || !self.lane_cout.q.val() || self.d_consume.val();
+        for _k in self._cd..1 {
+            self.fire_d.next = (!self.lane_d.q.val() || self.chain_en_e.val())
+                && self.lane_cv.q.val()
+                && self.lane_cout.q.val();
+            self.en_c.next =
+                !self.lane_cv.q.val() || !self.lane_cout.q.val() || self.d_consume.val();
+        }
+        for k in 0..self._cd {
+            self.fire_d.next = (!self.lane_d.q.val() || self.chain_en_e.val())
+                && (self.lane_cd_spare[k].q.val()
+                    || (self.lane_cv.q.val() && self.lane_cout.q.val()));
+            self.en_c.next = !self.lane_cd_spare[k].q.val();
+            self.c_spare[k].next = self.lane_cd_spare[k].q.val();
+        }
         self.en_b.next = !self.lane_b.q.val() || self.chain_en_c.val();
         self.fire_b.next = (!self.lane_b.q.val() || self.chain_en_c.val())
             && (self.lane_spare.q.val() || (self.lane_av.q.val() && self.lane_aout.q.val()));

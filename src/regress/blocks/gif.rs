@@ -278,6 +278,17 @@ pub fn paper_mult18(ctx: &Ctx) -> Result<()> {
     regression(ctx, p, 7)
 }
 
+/// The ECP5's multipliers on 1-way lanes: D takes a beat every cycle, so
+/// the C-D spare (`rtl::stall::spare_before_d`) fills and drains under
+/// every stall.
+pub fn paper_single_mult18(ctx: &Ctx) -> Result<()> {
+    let p = Point {
+        mul: Multipliers::Mult18x18,
+        ..paper(1)
+    };
+    regression(ctx, p, 19)
+}
+
 pub fn paper_single(ctx: &Ctx) -> Result<()> {
     regression(ctx, paper(1), 12)
 }
