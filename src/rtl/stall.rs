@@ -258,8 +258,8 @@ impl Logic for StallCopy {
         for k in 0..self._cd {
             self.cd_spare[k].clock.next = self.clock.val();
             self.lane_cd_spare[k].clock.next = self.clock.val();
-            self.c_ready[k].next = self.cd_spare[k].q.val()
-                || (self.state[3].q.val() && self.state[4].q.val());
+            self.c_ready[k].next =
+                self.cd_spare[k].q.val() || (self.state[3].q.val() && self.state[4].q.val());
             self.chain_fire_d.next = self.chain_en_d.val() && self.c_ready[k].val();
         }
         // D takes C's beat at its last use: a live entry's, unless its column
