@@ -39,6 +39,21 @@ fn a_small_core_routes_on_the_ecp5_and_keeps_its_routed_speed() {
         "{r:?}"
     );
     assert!(r.lut4 <= r.utilisation.lut4.available && r.ebr <= r.utilisation.ebr.available);
+    // nextpnr's detailed timing names the late registers; the latest is
+    // the critical path's end, at its length.
+    let late = &r.late_endpoints;
+    assert_eq!(
+        late.len(),
+        dwt_stereo::vendor::lattice::route::LATE_ENDPOINTS
+    );
+    assert!(late.windows(2).all(|w| w[0].arrival_ns >= w[1].arrival_ns));
+    let cp = r.critical_path.total_ns;
+    assert!(
+        (late[0].arrival_ns - cp).abs() < 0.05 * cp,
+        "latest arrival {} ns, critical path {cp} ns",
+        late[0].arrival_ns
+    );
+    assert!(r.to_markdown().contains(&late[0].register));
     assert!(
         r.fmax_mhz >= ROUTED_FLOOR_MHZ,
         "routed Fmax {:.1} MHz is below the {ROUTED_FLOOR_MHZ:.0} MHz floor; critical path:\n{}",
