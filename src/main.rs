@@ -195,6 +195,9 @@ enum Cmd {
         /// nextpnr's placer seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// nextpnr's router.
+        #[arg(long, value_enum, default_value_t = dwt_stereo::vendor::lattice::route::Router::Router1)]
+        router: dwt_stereo::vendor::lattice::route::Router,
         /// Run the tools even when the result is cached.
         #[arg(long)]
         no_cache: bool,
@@ -564,12 +567,14 @@ fn run(cli: Cli) -> Result<()> {
             json,
             out,
             seed,
+            router,
             no_cache,
             yosys,
         } => {
             let (cfg, _) = cfg.load()?;
             let opts = dwt_stereo::vendor::lattice::route::RouteOptions {
                 seed,
+                router,
                 yosys,
                 cache: (!no_cache).then(dwt_stereo::vendor::lattice::route::default_cache_dir),
             };
