@@ -26,8 +26,8 @@ fn a_small_core_routes_on_the_ecp5_and_keeps_its_routed_speed() {
         &cfg,
         &RouteOptions {
             seed: 1,
-            yosys: None,
             cache: Some(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("route-cache")),
+            ..RouteOptions::default()
         },
         work.path(),
         &|_| {},
