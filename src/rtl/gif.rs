@@ -821,7 +821,14 @@ impl CostVolumeFilter {
                 .map(|_| ColumnTaps::new(ry, fmt.a_bits as usize, fmt.b_bits as usize))
                 .collect(),
             col2_ram: (0..2 * ry)
-                .map(|_| PackedRam::split(d, &vec![(fmt.a_bits + fmt.b_bits) as usize; l]))
+                .map(|_| {
+                    let ram = PackedRam::split(d, &vec![(fmt.a_bits + fmt.b_bits) as usize; l]);
+                    if cd == 1 {
+                        ram.registered()
+                    } else {
+                        ram
+                    }
+                })
                 .collect(),
             centre2: PackedRam::new((ry + 1) * d, &[8], true),
             en_d: Default::default(),
@@ -1525,9 +1532,18 @@ impl Logic for CostVolumeFilter {
         // Row buffer k is read at stage COEF_LATENCY - 1 + k; the new row
         // replaces the oldest (all of them on row 0) after the last read.
         // (Register k holds stage k + 1, so stage 16 + k is register 15 + k.)
+        // Where the buffers have an output register (ECP5, with the C-D
+        // spare) the read is a stage earlier; the register moves with C.
+        // No write lands between the two stages' reads: the writes are at
+        // C's last stage, fewer beats behind than a row is long.
         for k in 0..self.col2_ram.len() {
             self.col2_ram[k].read_enable.next = self.en_c_s.val();
-            self.col2_ram[k].read_address.next = self.xac[k + 15].q.val();
+            for j in (15 - self._cd)..(16 - self._cd) {
+                self.col2_ram[k].read_address.next = self.xac[k + j].q.val();
+            }
+            for j in 0..self._cd {
+                self.col2_ram[k].read_ce[j].next = self.en_c_s.val();
+            }
             self.col2_ram[k].write_enable.next = false;
             for j in self._c_last..(self._c_last + 1) {
                 self.col2_ram[k].write_enable.next = self.en_c_s.val()

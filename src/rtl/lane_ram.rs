@@ -367,10 +367,18 @@ pub struct PackedRam {
     /// Split memories only: bank 1's lanes and the addressed bank.
     pub rd_hi: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
     pub rd_bank: Signal<Out, Bit>,
+    /// With an output register ([`PackedRam::registered`]): its enable, the
+    /// reader's pipeline enable (one signal, else none).
+    pub read_ce: Vec<Signal<In, Bit>>,
     _split: bool,
     _layout_widths: Vec<usize>,
     _banks: Vec<usize>,
     _store: Store,
+    /// The RAM's output latch: each lane's bank-0 and bank-1 word, and
+    /// whether bank 1 was addressed.
+    _lo: Vec<u64>,
+    _hi: Vec<u64>,
+    _hi_bank: bool,
 }
 
 impl PackedRam {
@@ -403,11 +411,24 @@ impl PackedRam {
                 vec![]
             },
             rd_bank: Default::default(),
+            read_ce: vec![],
             _split: split,
             _layout_widths: widths.to_vec(),
             _banks: banks(depth, banked),
             _store: Store::new(depth, widths),
+            _lo: vec![0; widths.len()],
+            _hi: vec![0; widths.len()],
+            _hi_bank: false,
         }
+    }
+
+    /// The same memory with a fabric register after the RAM's output latch,
+    /// enabled by `read_ce`: read latency 2, as [`PackedTdpRam`]'s. On an
+    /// ECP5 the DP16KD's clock-to-out (5.8 ns at speed 6) and the route to
+    /// its readers then fill a cycle of their own.
+    pub fn registered(mut self) -> Self {
+        self.read_ce = vec![Default::default()];
+        self
     }
 
     fn layout(&self) -> Layout {
@@ -423,26 +444,43 @@ impl PackedRam {
     }
 }
 
+impl PackedRam {
+    fn drive_outputs(&mut self) {
+        for (rd, &v) in self.rd.iter_mut().zip(&self._lo) {
+            rd.next = v.into();
+        }
+        for (rd, &v) in self.rd_hi.iter_mut().zip(&self._hi) {
+            rd.next = v.into();
+        }
+        self.rd_bank.next = self._hi_bank;
+    }
+}
+
 impl Logic for PackedRam {
     fn update(&mut self) {
         if self.clock.pos_edge() {
+            let registered = !self.read_ce.is_empty();
+            // The output register takes the latch as it was before this edge.
+            if registered && self.read_ce[0].val() {
+                self.drive_outputs();
+            }
             if self.read_enable.val() {
                 let a = self.read_address.val();
                 let word = self._store.read(a).cloned();
                 let b0 = self._banks[0];
                 let hi = self._split && a.index() >= b0;
-                for (k, rd) in self.rd.iter_mut().enumerate() {
+                for k in 0..self._lo.len() {
                     let v = word.as_ref().map_or(0, |w| w[k]) as u64;
-                    if !hi {
-                        rd.next = v.into();
-                    }
-                    if let Some(h) = self.rd_hi.get_mut(k) {
-                        if hi {
-                            h.next = v.into();
-                        }
+                    if hi {
+                        self._hi[k] = v;
+                    } else {
+                        self._lo[k] = v;
                     }
                 }
-                self.rd_bank.next = hi;
+                self._hi_bank = hi;
+                if !registered {
+                    self.drive_outputs();
+                }
             }
             if self.write_enable.val() {
                 self._store.write(self.write_address.val(), &self.wd);
@@ -474,7 +512,7 @@ impl Logic for PackedRam {
             write: None,
             out: "rd",
             split: self._split,
-            regce: None,
+            regce: (!self.read_ce.is_empty()).then_some("read_ce"),
         }));
         if !self._split {
             // Constants as assignments: `always @(*)` with nothing to read
@@ -485,8 +523,13 @@ impl Logic for PackedRam {
             }
             s.push_str("assign rd_bank = 1'b0;\n");
         }
+        let kind = if self.read_ce.is_empty() {
+            "lane_ram_sdp"
+        } else {
+            "lane_ram_sdp_reg"
+        };
         Verilog::Custom(crate::hdl::named(
-            &l.module_name("lane_ram_sdp"),
+            &l.module_name(kind),
             crate::hdl::bus_ports(s),
         ))
     }
