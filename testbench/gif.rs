@@ -152,7 +152,8 @@ fn cvf_on_18x18_multipliers_splits_the_wide_products() {
 }
 
 /// The enables' copies (`rtl::stall`): one per four lanes on a Xilinx part,
-/// one per lane on an ECP5, plus the controller's and the row buffers'.
+/// one per lane on an ECP5, plus the controller's and the row buffers'. On
+/// an ECP5 the a, bs row buffers have an output register.
 #[test]
 fn cvf_enable_copies_per_family() {
     let copies = |mul| {
@@ -169,14 +170,26 @@ fn cvf_enable_copies_per_family() {
             mul,
         })
         .unwrap();
-        d.modules()
+        let stall = d
+            .modules()
             .iter()
             .find(|m| m.name.ends_with("_stall"))
-            .map(|m| (m.instances, m.text.contains("c_spare_0")))
-            .unwrap()
+            .unwrap();
+        let registered_rows = d
+            .modules()
+            .iter()
+            .filter(|m| m.name.contains("lane_ram_sdp_reg_"))
+            .map(|m| m.instances)
+            .sum::<usize>();
+        (
+            stall.instances,
+            stall.text.contains("c_spare_0"),
+            registered_rows,
+        )
     };
-    // dmax 16 on 2-way lanes: 8 lanes; the C-D spare only where each lane
-    // has its own copy (`rtl::stall::spare_before_d`).
-    assert_eq!(copies(Multipliers::Dsp48e1), (8 / 4 + 2, false));
-    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true));
+    // dmax 16 on 2-way lanes: 8 lanes; the C-D spare and the registered a,
+    // bs rows (2 ry = 6 of them) only where each lane has its own copy
+    // (`rtl::stall::spare_before_d`).
+    assert_eq!(copies(Multipliers::Dsp48e1), (8 / 4 + 2, false, 0));
+    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true, 6));
 }

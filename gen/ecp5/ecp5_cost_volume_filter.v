@@ -534,7 +534,7 @@ module ecp5_cost_volume_filter (
 
     generate
         for (g = 0; g < 6; g = g + 1) begin : g_col2_ram
-            ecp5_lane_ram_sdp_1024x184 col2_ram (
+            ecp5_lane_ram_sdp_reg_1024x184 col2_ram (
                 .clock(clock),
                 .write_enable(col2_ram_write_enable[g]),
                 .write_address(xac_q[22]),
@@ -543,7 +543,8 @@ module ecp5_cost_volume_filter (
                 .read_address(col2_ram_read_address[g * 16 +: 16]),
                 .rd(col2_ram_rd[g * 256 +: 256]),
                 .rd_hi(col2_ram_rd_hi[g * 256 +: 256]),
-                .rd_bank(col2_ram_rd_bank[g])
+                .rd_bank(col2_ram_rd_bank[g]),
+                .read_ce(en_c_s)
             );
         end
     endgenerate
@@ -1032,7 +1033,7 @@ module ecp5_cost_volume_filter (
         coef_en = lane_en_c;
         col2_en = lane_en_c;
         for (k = 0; k < 6; k = k + 1) begin
-            col2_ram_read_address[k * 16 +: 16] = xac_q[k + 15];
+            col2_ram_read_address[k * 16 +: 16] = xac_q[k + 14];
             col2_ram_write_enable[k] = (en_c_s && vc_q[22]) && (row0c_q[22] || (slotc_q[22] == k[5:0]));
         end
         centre2_wd_0 = {24'd0, c_late_q};

@@ -13,7 +13,7 @@ ecp5_kept_reg_12bit.v
 ecp5_delay_line.v
 ecp5_mult18_mul_add.v
 ecp5_recip_rom.v
-ecp5_lane_ram_sdp_1024x184.v
+ecp5_lane_ram_sdp_reg_1024x184.v
 ecp5_skew_delay.v
 ecp5_upsample_ctrl.v
 ecp5_vertical_dwt.v
