@@ -438,13 +438,7 @@ impl PackedRam {
         }
     }
 
-    /// Words its banks allocate and each lane's width: the bits it holds.
-    pub fn shape(&self) -> (usize, &[usize]) {
-        (self._banks.iter().sum(), &self._layout_widths)
-    }
-}
-
-impl PackedRam {
+    /// The output ports take the RAM's output latch.
     fn drive_outputs(&mut self) {
         for (rd, &v) in self.rd.iter_mut().zip(&self._lo) {
             rd.next = v.into();
@@ -453,6 +447,11 @@ impl PackedRam {
             rd.next = v.into();
         }
         self.rd_bank.next = self._hi_bank;
+    }
+
+    /// Words its banks allocate and each lane's width: the bits it holds.
+    pub fn shape(&self) -> (usize, &[usize]) {
+        (self._banks.iter().sum(), &self._layout_widths)
     }
 }
 
