@@ -20,3 +20,8 @@ fn paper_core_from_power_on_in_icarus_equals_the_model() {
 fn best_core_from_power_on_in_icarus_equals_the_model() {
     run(regress::four_state::best_from_power_on);
 }
+
+#[test]
+fn ecp5_core_from_power_on_in_icarus_equals_the_model() {
+    run(regress::four_state::ecp5_from_power_on);
+}

@@ -25,6 +25,7 @@ use anyhow::{Context, Result};
 cases! {
     paper_from_power_on => "four-state: core 64x32 dmax 8 in Icarus from power-on, 2 frames with stalls; Verilator random init, 3 seeds",
     best_from_power_on => "four-state: preset best (right-guided, edge-aware, 15x5) 64x32 dmax 8 in Icarus from power-on, 2 frames with stalls; Verilator random init, 3 seeds",
+    ecp5_from_power_on => "four-state: preset ecp5's core (MULT18X18D, per-lane enables, registered a, bs rows) 64x32 dmax 8 in Icarus from power-on, 2 frames with stalls; Verilator random init, 3 seeds",
 }
 
 /// Seeds of the Verilator random-initial-value runs.
@@ -104,6 +105,23 @@ pub fn best_from_power_on(ctx: &Ctx) -> Result<()> {
         &right_guided_edge_aware(64, 32, 8),
         RunOptions {
             seed: 32,
+            idle: 0.15,
+            backpressure: 0.25,
+            ..RunOptions::default()
+        },
+    )
+}
+
+pub fn ecp5_from_power_on(ctx: &Ctx) -> Result<()> {
+    from_power_on(
+        ctx,
+        &CoreConfig {
+            name: "ecp5_small".into(),
+            dmax: 8,
+            ..CoreConfig::ecp5().with_size(64, 32)
+        },
+        RunOptions {
+            seed: 33,
             idle: 0.15,
             backpressure: 0.25,
             ..RunOptions::default()
