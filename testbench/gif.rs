@@ -153,7 +153,8 @@ fn cvf_on_18x18_multipliers_splits_the_wide_products() {
 
 /// The enables' copies (`rtl::stall`): one per four lanes on a Xilinx part,
 /// one per lane on an ECP5, plus the controller's and the row buffers'. On
-/// an ECP5 the a, bs row buffers have an output register.
+/// an ECP5 the a, bs row buffers have an output register, and the row
+/// buffers that are never read where written say so (`no_rw_check`).
 #[test]
 fn cvf_enable_copies_per_family() {
     let copies = |mul| {
@@ -181,15 +182,23 @@ fn cvf_enable_copies_per_family() {
             .filter(|m| m.name.contains("lane_ram_sdp_reg_"))
             .map(|m| m.instances)
             .sum::<usize>();
+        let disjoint = d
+            .modules()
+            .iter()
+            .filter(|m| m.text.contains("no_rw_check"))
+            .map(|m| m.instances)
+            .sum::<usize>();
         (
             stall.instances,
             stall.text.contains("c_spare_0"),
             registered_rows,
+            disjoint,
         )
     };
-    // dmax 16 on 2-way lanes: 8 lanes; the C-D spare and the registered a,
-    // bs rows (2 ry = 6 of them) only where each lane has its own copy
-    // (`rtl::stall::spare_before_d`).
-    assert_eq!(copies(Multipliers::Dsp48e1), (8 / 4 + 2, false, 0));
-    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true, 6));
+    // dmax 16 on 2-way lanes: 8 lanes; the C-D spare, the registered a, bs
+    // rows (2 ry = 6 of them) and the row buffers mapped without read-first
+    // emulation (those 6, the column sums and both centre rows) only where
+    // each lane has its own copy (`rtl::stall::spare_before_d`).
+    assert_eq!(copies(Multipliers::Dsp48e1), (8 / 4 + 2, false, 0, 0));
+    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true, 6, 9));
 }

@@ -10,8 +10,9 @@ mod common;
 use dwt_stereo::hdl::emit;
 use dwt_stereo::regress::blocks::primitives;
 use dwt_stereo::rtl::dsp::{AddMode, MulAdd};
+use dwt_stereo::rtl::lane_ram::PackedRam;
 use dwt_stereo::rtl::{SignedMul, SimpleDualPortRam};
-use dwt_stereo::sim::yosys_synth_xc7;
+use dwt_stereo::sim::{yosys_synth_ecp5, yosys_synth_xc7};
 use rust_hdl::prelude::*;
 
 use common::run;
@@ -29,6 +30,37 @@ fn ram_verilator_matches_reference_1280x48_wide_address() {
 #[test]
 fn ram_rust_model_matches_reference() {
     run(primitives::ram_rust_model);
+}
+
+#[test]
+fn disjoint_lane_ram_reads_a_collision_inverted_in_verilator_and_model() {
+    run(primitives::lane_ram_disjoint);
+}
+
+/// On an ECP5 yosys keeps a lane RAM's read-first collision with fabric
+/// logic after the DP16KDs (a delayed write, a compare, a multiplexer); a
+/// disjoint one (`no_rw_check`) is the DP16KDs and the bank select alone.
+#[test]
+fn disjoint_lane_ram_maps_to_dp16kd_without_collision_logic() {
+    let synth = |disjoint: bool| {
+        let ram = PackedRam::new(1280, &[8], true);
+        let mut ram = if disjoint { ram.disjoint() } else { ram };
+        let r = yosys_synth_ecp5(&emit(&mut ram, "lane_ram", "test").unwrap()).unwrap();
+        (r.count("DP16KD"), r.count("TRELLIS_FF"), r.count("LUT4"))
+    };
+    let (ebr, ff, lut) = synth(false);
+    let (ebr_d, ff_d, lut_d) = synth(true);
+    // 1,280 words: banks of 1,024 and 256, one DP16KD each.
+    assert_eq!((ebr, ebr_d), (2, 2));
+    // With the emulation: the delayed write's 8 data, 16 address bits and
+    // enable, and the collision flag.
+    assert!(ff >= 8 + 16, "read-first lane RAM: {ff} FF");
+    // Disjoint: the registered bank index only, and the banks' address
+    // decode and the 8-bit bank select in LUTs.
+    assert!(
+        ff_d <= 1 && lut_d <= 24 && lut > lut_d,
+        "disjoint lane RAM: {ff_d} FF, {lut_d} LUT4; read-first: {ff} FF, {lut} LUT4"
+    );
 }
 
 #[test]

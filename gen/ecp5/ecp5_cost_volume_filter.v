@@ -155,7 +155,6 @@ module ecp5_cost_volume_filter (
     reg history_a_enable;
     reg [15:0] history_a_address;
     wire [287:0] history_a_rd;
-    reg history_b_enable;
     reg [15:0] history_b_address;
     wire [287:0] history_b_rd;
     reg colsums_write_enable;
@@ -217,11 +216,11 @@ module ecp5_cost_volume_filter (
     reg [7:0] row1_capture;
     reg [7:0] row1_restart;
     reg [7:0] row1_first;
-    reg [319:0] row1_d;
+    reg [319:0] row1_d_spare;
+    reg [7:0] row1_spare;
     wire [319:0] row1_q;
     reg row1_g_replay;
     reg row1_g_capture;
-    reg [39:0] row1_g_d;
     wire [39:0] row1_g_q;
     reg [15:0] x2_d, x2_q;
     reg x2_last_d, x2_last_q;
@@ -276,14 +275,16 @@ module ecp5_cost_volume_filter (
     reg [7:0] row2_a_capture;
     reg [7:0] row2_a_restart;
     reg [7:0] row2_a_first;
-    reg [191:0] row2_a_d;
+    reg [191:0] row2_a_d_spare;
+    reg [7:0] row2_a_spare;
     wire [191:0] row2_a_q;
     reg [7:0] row2_b_take;
     reg [7:0] row2_b_replay;
     reg [7:0] row2_b_capture;
     reg [7:0] row2_b_restart;
     reg [7:0] row2_b_first;
-    reg [191:0] row2_b_d;
+    reg [191:0] row2_b_d_spare;
+    reg [7:0] row2_b_spare;
     wire [191:0] row2_b_q;
     reg [3:0] ve_d, ve_q;
     reg [3:0] sofe_d, sofe_q;
@@ -306,12 +307,12 @@ module ecp5_cost_volume_filter (
         .a_write(live),
         .a_address(history_a_address),
         .a_rd(history_a_rd),
-        .b_enable(history_b_enable),
+        .b_enable(issue_s),
         .b_address(history_b_address),
         .b_rd(history_b_rd)
     );
 
-    ecp5_lane_ram_sdp_1024x254 colsums (
+    ecp5_lane_ram_sdp_disjoint_1024x254 colsums (
         .clock(clock),
         .write_enable(colsums_write_enable),
         .write_address(xaa_q[5]),
@@ -323,7 +324,7 @@ module ecp5_cost_volume_filter (
         .rd_bank(colsums_rd_bank)
     );
 
-    ecp5_lane_ram_sdp_4096x8 centre1 (
+    ecp5_lane_ram_sdp_disjoint_4096x8 centre1 (
         .clock(clock),
         .write_enable(centre1_write_enable),
         .write_address(centre1_write_address),
@@ -448,7 +449,9 @@ module ecp5_cost_volume_filter (
                 .capture(row1_capture[g]),
                 .restart(row1_restart[g]),
                 .first(row1_first[g]),
-                .d(row1_d[g * 40 +: 40]),
+                .d(col_column[g * 40 +: 40]),
+                .d_spare_0(row1_d_spare[g * 40 +: 40]),
+                .spare_0(row1_spare[g]),
                 .q(row1_q[g * 40 +: 40])
             );
         end
@@ -462,7 +465,9 @@ module ecp5_cost_volume_filter (
         .capture(row1_g_capture),
         .restart(b_last_s),
         .first(b_first_s),
-        .d(row1_g_d),
+        .d(col_g_column),
+        .d_spare_0(spare_col_g_q),
+        .spare_0(a_spare_s),
         .q(row1_g_q)
     );
 
@@ -534,7 +539,7 @@ module ecp5_cost_volume_filter (
 
     generate
         for (g = 0; g < 6; g = g + 1) begin : g_col2_ram
-            ecp5_lane_ram_sdp_reg_1024x184 col2_ram (
+            ecp5_lane_ram_sdp_reg_disjoint_1024x184 col2_ram (
                 .clock(clock),
                 .write_enable(col2_ram_write_enable[g]),
                 .write_address(xac_q[22]),
@@ -549,7 +554,7 @@ module ecp5_cost_volume_filter (
         end
     endgenerate
 
-    ecp5_lane_ram_sdp_4096x8 centre2 (
+    ecp5_lane_ram_sdp_disjoint_4096x8 centre2 (
         .clock(clock),
         .write_enable(centre2_write_enable),
         .write_address(centre2_write_address),
@@ -577,7 +582,9 @@ module ecp5_cost_volume_filter (
                 .capture(row2_a_capture[g]),
                 .restart(row2_a_restart[g]),
                 .first(row2_a_first[g]),
-                .d(row2_a_d[g * 24 +: 24]),
+                .d(col2_sum_a[g * 24 +: 24]),
+                .d_spare_0(row2_a_d_spare[g * 24 +: 24]),
+                .spare_0(row2_a_spare[g]),
                 .q(row2_a_q[g * 24 +: 24])
             );
         end
@@ -593,7 +600,9 @@ module ecp5_cost_volume_filter (
                 .capture(row2_b_capture[g]),
                 .restart(row2_b_restart[g]),
                 .first(row2_b_first[g]),
-                .d(row2_b_d[g * 24 +: 24]),
+                .d(col2_sum_bs[g * 24 +: 24]),
+                .d_spare_0(row2_b_d_spare[g * 24 +: 24]),
+                .spare_0(row2_b_spare[g]),
                 .q(row2_b_q[g * 24 +: 24])
             );
         end
@@ -844,7 +853,6 @@ module ecp5_cost_volume_filter (
         if (resync) begin
             history_a_address = 16'd0;
         end
-        history_b_enable = issue_s && ((((live && (~resync)) && (ay_q != 12'd0)) && (ay_q <= two_ry)) || virt);
         history_b_address = axa_q;
         if (virt) begin
             history_b_address = hist_last;
@@ -989,11 +997,9 @@ module ecp5_cost_volume_filter (
             end
             row1_replay[l] = lane_b_replay[l] && (~lane_b_phase[l]);
             row1_capture[l] = (lane_fire_b[l] && (~lane_b_phase[l])) && (~lane_b_replay[l]);
-            row1_d[l * 40 +: 40] = col_column[l * 40 +: 40];
-            if (lane_a_spare[l]) begin
-                row1_d[l * 40 +: 40] = spare_col_q[l];
-            end
+            row1_d_spare[l * 40 +: 40] = spare_col_q[l];
         end
+        row1_spare = lane_a_spare;
         if (en_a_s) begin
             spare_col_g_d = col_g_column;
         end
@@ -1009,10 +1015,6 @@ module ecp5_cost_volume_filter (
         end
         row1_g_replay = b_replay_s && (~b_phase_s);
         row1_g_capture = (fire_b_s && (~b_phase_s)) && (~b_replay_s);
-        row1_g_d = col_g_column;
-        if (a_spare_s) begin
-            row1_g_d = spare_col_g_q;
-        end
         if (fire_b) begin
             bph_d = (~bph_q) && shared;
             if (b_zero && (~bph_q)) begin
@@ -1103,8 +1105,6 @@ module ecp5_cost_volume_filter (
         row2_b_restart = lane_d_last;
         row2_a_first = lane_d_first;
         row2_b_first = lane_d_first;
-        row2_a_d = col2_sum_a;
-        row2_b_d = col2_sum_bs;
         d_centre_d = centre2_rd_0[7:0];
         for (l = 0; l < 8; l = l + 1) begin
             row2_a_replay[l] = lane_d_replay[l] && (~lane_d_phase[l]);
@@ -1117,11 +1117,11 @@ module ecp5_cost_volume_filter (
                 spare_sum_a_d[l] = col2_sum_a[l * 24 +: 24];
                 spare_sum_bs_d[l] = col2_sum_bs[l * 24 +: 24];
             end
-            if (lane_c_spare[l]) begin
-                row2_a_d[l * 24 +: 24] = spare_sum_a_q[l];
-                row2_b_d[l * 24 +: 24] = spare_sum_bs_q[l];
-            end
+            row2_a_d_spare[l * 24 +: 24] = spare_sum_a_q[l];
+            row2_b_d_spare[l * 24 +: 24] = spare_sum_bs_q[l];
         end
+        row2_a_spare = lane_c_spare;
+        row2_b_spare = lane_c_spare;
         spare_i2_0_d = spare_i2_0_q;
         spare_sof2_0_d = spare_sof2_0_q;
         if (en_c) begin

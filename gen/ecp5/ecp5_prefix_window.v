@@ -16,13 +16,23 @@ module ecp5_prefix_window #(
     input wire restart,
     input wire first,
     input wire [D_W-1:0] d,
+    input wire [D_W-1:0] d_spare_0,
+    input wire spare_0,
     output reg [D_W-1:0] q
 );
     localparam [D_W-1:0] mask = ~({D_W{1'b1}} << MASK_BITS);
     localparam [0:0] has_replay = 1;
     reg [D_W-1:0] v;
+    reg [D_W-1:0] col_0;
     reg [D_W-1:0] sum;
     reg [D_W-1:0] sub;
+    reg [D_W-1:0] sum_d_0;
+    reg [D_W-1:0] sum_s_0;
+    reg [D_W-1:0] sum_r_0;
+    reg [D_W-1:0] win_d_0;
+    reg [D_W-1:0] win_s_0;
+    reg [D_W-1:0] win_r_0;
+    reg [D_W-1:0] win_0;
     reg [D_W-1:0] prefix_d [0:1], prefix_q [0:1];
     reg [D_W-1:0] r0_d, r0_q;
     reg [D_W-1:0] out_d, out_q;
@@ -52,10 +62,34 @@ module ecp5_prefix_window #(
             prefix_d[k] = prefix_q[k];
         end
         v = d;
+        col_0 = d;
+        if (spare_0) begin
+            col_0 = d_spare_0;
+        end
+        v = col_0;
         if (has_replay && replay) begin
             v = r0_q;
         end
         sum = (prefix_q[1] + v) & mask;
+        sum_d_0 = (prefix_q[1] + d) & mask;
+        sum_s_0 = (prefix_q[1] + d_spare_0) & mask;
+        sum_r_0 = (prefix_q[1] + r0_q) & mask;
+        win_d_0 = (sum_d_0 - back_q) & mask;
+        win_s_0 = (sum_s_0 - back_q) & mask;
+        win_r_0 = (sum_r_0 - back_q) & mask;
+        sum = sum_d_0;
+        win_0 = win_d_0;
+        if (spare_0) begin
+            sum = sum_s_0;
+            win_0 = win_s_0;
+        end
+        if (has_replay && replay) begin
+            sum = sum_r_0;
+            win_0 = win_r_0;
+        end
+        if (first) begin
+            win_0 = sum;
+        end
         sub = back_q;
         if (first) begin
             sub = {D_W{1'b0}};
@@ -67,9 +101,11 @@ module ecp5_prefix_window #(
             end
             prefix_d[1] = prefix_q[0];
             out_d = (sum - sub) & mask;
+            out_d = win_0;
         end
         if (capture) begin
             r0_d = d;
+            r0_d = col_0;
         end
         if (~reset_n) begin
             for (k = 0; k < 2; k = k + 1) begin

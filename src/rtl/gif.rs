@@ -106,6 +106,17 @@ struct Plan {
     n: u64,
 }
 
+/// On an ECP5 (`cd` 1, see [`spare_before_d`]) a row buffer whose reader
+/// never reads the word being written maps without yosys's read-first
+/// emulation ([`PackedRam::disjoint`]); on a Xilinx part it stays as it is.
+fn disjoint_on(ram: PackedRam, cd: usize) -> PackedRam {
+    if cd == 1 {
+        ram.disjoint()
+    } else {
+        ram
+    }
+}
+
 /// `len` default-built signals or blocks: pipeline registers, one per lane.
 fn stage<T: Default>(len: usize) -> Vec<T> {
     (0..len).map(|_| T::default()).collect()
@@ -729,8 +740,11 @@ impl CostVolumeFilter {
             ko_g: Default::default(),
             ie: Default::default(),
             history: PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true),
-            colsums: PackedRam::split(d, &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits())),
-            centre1: PackedRam::new((ry + 1) * d, &[8], true),
+            colsums: disjoint_on(
+                PackedRam::split(d, &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits())),
+                cd,
+            ),
+            centre1: disjoint_on(PackedRam::new((ry + 1) * d, &[8], true), cd),
             col: (0..l).map(|_| ColumnSums::new(p.pk, t, mul)).collect(),
             col_g: ColumnSums::new(p.pkg, 1, mul),
             en_b: Default::default(),
@@ -790,9 +804,9 @@ impl CostVolumeFilter {
             ib: Default::default(),
             b_centre: ShiftDelay::new(rx * t),
             row1: (0..l)
-                .map(|_| PrefixWindow::new(rx, t, p.pk.window_bits()))
+                .map(|_| PrefixWindow::new(rx, t, p.pk.window_bits(), cd == 1))
                 .collect(),
-            row1_g: PrefixWindow::new(rx, t, p.pkg.window_bits()),
+            row1_g: PrefixWindow::new(rx, t, p.pkg.window_bits(), cd == 1),
             en_c: Default::default(),
             c_valid: Default::default(),
             c_out: Default::default(),
@@ -824,13 +838,13 @@ impl CostVolumeFilter {
                 .map(|_| {
                     let ram = PackedRam::split(d, &vec![(fmt.a_bits + fmt.b_bits) as usize; l]);
                     if cd == 1 {
-                        ram.registered()
+                        ram.registered().disjoint()
                     } else {
                         ram
                     }
                 })
                 .collect(),
-            centre2: PackedRam::new((ry + 1) * d, &[8], true),
+            centre2: disjoint_on(PackedRam::new((ry + 1) * d, &[8], true), cd),
             en_d: Default::default(),
             fire_d: Default::default(),
             d_zero: Default::default(),
@@ -845,8 +859,12 @@ impl CostVolumeFilter {
             phd: Default::default(),
             id: Default::default(),
             d_centre: ShiftDelay::new(rx * t),
-            row2_a: (0..l).map(|_| PrefixWindow::new(rx, t, wa2)).collect(),
-            row2_b: (0..l).map(|_| PrefixWindow::new(rx, t, wb2)).collect(),
+            row2_a: (0..l)
+                .map(|_| PrefixWindow::new(rx, t, wa2, cd == 1))
+                .collect(),
+            row2_b: (0..l)
+                .map(|_| PrefixWindow::new(rx, t, wb2, cd == 1))
+                .collect(),
             en_e: Default::default(),
             ni: Default::default(),
             i16: Default::default(),
@@ -1205,12 +1223,20 @@ impl Logic for CostVolumeFilter {
         if self.resync.val() {
             self.history.a_address.next = 0.into();
         }
-        self.history.b_enable.next = self.issue_s.val()
-            && ((self.live.val()
-                && !self.resync.val()
-                && (self.ay.q.val() != 0)
-                && (self.ay.q.val() <= self.two_ry.val()))
-                || self.virt.val());
+        for _k in self._cd..1 {
+            self.history.b_enable.next = self.issue_s.val()
+                && ((self.live.val()
+                    && !self.resync.val()
+                    && (self.ay.q.val() != 0)
+                    && (self.ay.q.val() <= self.two_ry.val()))
+                    || self.virt.val());
+        }
+        // On an ECP5 port B reads on every beat: its data is taken only on
+        // the rows above, where it read, and the row compare before 16
+        // block RAMs' enables was the preset's routed critical path.
+        for _k in 0..self._cd {
+            self.history.b_enable.next = self.issue_s.val();
+        }
         // Row 0's slot is slot 0: its address is the column's.
         self.history.b_address.next = self.axa.q.val();
         if self.virt.val() {
@@ -1457,8 +1483,15 @@ impl Logic for CostVolumeFilter {
             self.row1[l].restart.next = self.lane_b_last[l].val();
             self.row1[l].first.next = self.lane_b_first[l].val();
             self.row1[l].d.next = self.col[l].column.val();
-            if self.lane_a_spare[l].val() {
-                self.row1[l].d.next = self.spare_col[l].q.val();
+            for _k in self._cd..1 {
+                if self.lane_a_spare[l].val() {
+                    self.row1[l].d.next = self.spare_col[l].q.val();
+                }
+            }
+            // On an ECP5 the window selects the spare's column itself, last.
+            for k in 0..self._cd {
+                self.row1[l].d_spare[k].next = self.spare_col[l].q.val();
+                self.row1[l].spare[k].next = self.lane_a_spare[l].val();
             }
         }
         if self.en_a_s.val() {
@@ -1481,8 +1514,14 @@ impl Logic for CostVolumeFilter {
         self.row1_g.restart.next = self.b_last_s.val();
         self.row1_g.first.next = self.b_first_s.val();
         self.row1_g.d.next = self.col_g.column.val();
-        if self.a_spare_s.val() {
-            self.row1_g.d.next = self.spare_col_g.q.val();
+        for _k in self._cd..1 {
+            if self.a_spare_s.val() {
+                self.row1_g.d.next = self.spare_col_g.q.val();
+            }
+        }
+        for k in 0..self._cd {
+            self.row1_g.d_spare[k].next = self.spare_col_g.q.val();
+            self.row1_g.spare[k].next = self.a_spare_s.val();
         }
         self.b_centre.shift.next = self.fire_b.val();
         self.b_centre.d.next = self.b_i.val();
@@ -1664,9 +1703,12 @@ impl Logic for CostVolumeFilter {
                 self.spare_sum_a[l].d.next = self.col2[l].sum_a.val();
                 self.spare_sum_bs[l].d.next = self.col2[l].sum_bs.val();
             }
-            if self.lane_c_spare[l].val() {
-                self.row2_a[l].d.next = self.spare_sum_a[l].q.val();
-                self.row2_b[l].d.next = self.spare_sum_bs[l].q.val();
+            // The windows select the spare's sums themselves, last.
+            for k in 0..self._cd {
+                self.row2_a[l].d_spare[k].next = self.spare_sum_a[l].q.val();
+                self.row2_b[l].d_spare[k].next = self.spare_sum_bs[l].q.val();
+                self.row2_a[l].spare[k].next = self.lane_c_spare[l].val();
+                self.row2_b[l].spare[k].next = self.lane_c_spare[l].val();
             }
         }
         for k in 0..self._cd {

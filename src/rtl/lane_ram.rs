@@ -80,6 +80,9 @@ struct ReadPort<'a> {
 struct Layout {
     widths: Vec<usize>,
     banks: Vec<usize>,
+    /// The reader never reads the word written in the same cycle
+    /// ([`PackedRam::disjoint`]): the banks say so to yosys.
+    disjoint: bool,
 }
 
 impl Layout {
@@ -128,7 +131,8 @@ impl Layout {
         );
         for (k, b) in self.banks.iter().enumerate() {
             s.push_str(&format!(
-                "(* ram_style = \"block\" *)\nreg [{}:0] bank_{k} [0:{}];\n",
+                "(* ram_style = \"block\"{} *)\nreg [{}:0] bank_{k} [0:{}];\n",
+                if self.disjoint { ", no_rw_check" } else { "" },
                 t - 1,
                 b - 1
             ));
@@ -205,9 +209,21 @@ impl Layout {
                 ));
             }
             s.push_str(&format!(
-                "        {p}_word_{k} <= bank_{k}[{}];\n    end\nend\n\n",
+                "        {p}_word_{k} <= bank_{k}[{}];\n",
                 self.index(addr, k)
             ));
+            if self.disjoint && write.is_none() {
+                // As the model: a collision reads the word inverted in
+                // simulation, so a reader that used one fails its regression.
+                s.push_str(&format!(
+                    "`ifndef SYNTHESIS\n        // Undefined in the block RAM (no_rw_check): inverted in simulation.\n        \
+                     if (write_enable && {} && (write_address == {addr})) begin\n            \
+                     {p}_word_{k} <= ~bank_{k}[{}];\n        end\n`endif\n",
+                    self.in_bank("write_address", k),
+                    self.index(addr, k)
+                ));
+            }
+            s.push_str("    end\nend\n\n");
         }
         if nb > 1 {
             s.push_str(&format!(
@@ -371,6 +387,7 @@ pub struct PackedRam {
     /// reader's pipeline enable (one signal, else none).
     pub read_ce: Vec<Signal<In, Bit>>,
     _split: bool,
+    _disjoint: bool,
     _layout_widths: Vec<usize>,
     _banks: Vec<usize>,
     _store: Store,
@@ -413,6 +430,7 @@ impl PackedRam {
             rd_bank: Default::default(),
             read_ce: vec![],
             _split: split,
+            _disjoint: false,
             _layout_widths: widths.to_vec(),
             _banks: banks(depth, banked),
             _store: Store::new(depth, widths),
@@ -431,10 +449,24 @@ impl PackedRam {
         self
     }
 
+    /// The same memory for a reader that never reads the word being written
+    /// in the same cycle. Yosys otherwise keeps the Verilog's read-first
+    /// collision on an ECP5 by emulating it (the write delayed a cycle in
+    /// fabric registers, an address compare and a multiplexer after the
+    /// block RAM: an FF and a LUT4 per bit, on the read path); with
+    /// `no_rw_check` it maps the banks as they are. The model makes such a
+    /// read detectable: it returns every lane's stored value inverted, so a
+    /// reader that used one would differ from the golden model.
+    pub fn disjoint(mut self) -> Self {
+        self._disjoint = true;
+        self
+    }
+
     fn layout(&self) -> Layout {
         Layout {
             widths: self._layout_widths.clone(),
             banks: self._banks.clone(),
+            disjoint: self._disjoint,
         }
     }
 
@@ -468,8 +500,16 @@ impl Logic for PackedRam {
                 let word = self._store.read(a).cloned();
                 let b0 = self._banks[0];
                 let hi = self._split && a.index() >= b0;
+                // A collision the memory does not define (see `disjoint`).
+                let poison = self._disjoint
+                    && self.write_enable.val()
+                    && self.write_address.val() == a
+                    && word.is_some();
                 for k in 0..self._lo.len() {
-                    let v = word.as_ref().map_or(0, |w| w[k]) as u64;
+                    let mut v = word.as_ref().map_or(0, |w| w[k]) as u64;
+                    if poison {
+                        v = !v & ((1u64 << self._layout_widths[k]) - 1);
+                    }
                     if hi {
                         self._hi[k] = v;
                     } else {
@@ -522,10 +562,11 @@ impl Logic for PackedRam {
             }
             s.push_str("assign rd_bank = 1'b0;\n");
         }
-        let kind = if self.read_ce.is_empty() {
-            "lane_ram_sdp"
-        } else {
-            "lane_ram_sdp_reg"
+        let kind = match (self.read_ce.is_empty(), self._disjoint) {
+            (true, false) => "lane_ram_sdp",
+            (false, false) => "lane_ram_sdp_reg",
+            (true, true) => "lane_ram_sdp_disjoint",
+            (false, true) => "lane_ram_sdp_reg_disjoint",
         };
         Verilog::Custom(crate::hdl::named(
             &l.module_name(kind),
@@ -625,6 +666,7 @@ impl Logic for PackedTdpRam {
         let l = Layout {
             widths: self._layout_widths.clone(),
             banks: self._banks.clone(),
+            disjoint: false,
         };
         let mut s = l.declarations();
         s.push('\n');

@@ -45,7 +45,8 @@ pub(crate) fn write_models(design_text: &str, dir: &Path) -> Result<Vec<String>,
 }
 pub use icarus::{build_icarus, icarus_lint_dir, IcarusSim};
 pub use tools::{
-    find_tool, verilator_lint, verilator_lint_dir, verilator_version, yosys_synth_xc7, SynthReport,
+    find_tool, verilator_lint, verilator_lint_dir, verilator_version, yosys_synth_ecp5,
+    yosys_synth_xc7, SynthReport,
 };
 pub use verilator::{
     build, default_cache_dir, BuildOptions, Channel, Reset, RunOptions, SimRun, Simulator,

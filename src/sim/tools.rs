@@ -97,6 +97,16 @@ impl SynthReport {
 /// Synthesises `design` for Virtex-7 with yosys and returns the cell counts
 /// of the flattened top.
 pub fn yosys_synth_xc7(design: &Design) -> Result<SynthReport, SimError> {
+    yosys_synth(design, "synth_xilinx -family xc7 -flatten")
+}
+
+/// Synthesises `design` for a Lattice ECP5 (`synth_ecp5`, flattened) and
+/// returns the cell counts of the top.
+pub fn yosys_synth_ecp5(design: &Design) -> Result<SynthReport, SimError> {
+    yosys_synth(design, "synth_ecp5")
+}
+
+fn yosys_synth(design: &Design, synth: &str) -> Result<SynthReport, SimError> {
     let exe = find_tool("yosys", "yosys")?;
     let tmp = tempfile::tempdir().map_err(|e| SimError::io(std::env::temp_dir(), e))?;
     let dir = tmp.path().join("v");
@@ -107,7 +117,7 @@ pub fn yosys_synth_xc7(design: &Design) -> Result<SynthReport, SimError> {
         .map(|m| Design::file_name(&m.name))
         .collect();
     let script = format!(
-        "read_verilog {}; synth_xilinx -family xc7 -flatten -top {}; tee -q -o stat.json stat -json",
+        "read_verilog {}; {synth} -top {}; tee -q -o stat.json stat -json",
         files.join(" "),
         design.top()
     );

@@ -11,6 +11,7 @@ use rust_hdl::prelude::*;
 use crate::hdl::emit;
 use crate::regress::check::{ensure, lint_clean, same_stream, settle, sign_extend, to_bits};
 use crate::regress::Ctx;
+use crate::rtl::lane_ram::PackedRam;
 use crate::rtl::{SignedMul, SimpleDualPortRam};
 use crate::sim::{build, Channel, RunOptions, StreamSpec};
 
@@ -18,6 +19,7 @@ cases! {
     ram_1000x16 => "primitives: RAM 1000x16 in Verilator",
     ram_1280x48 => "primitives: RAM 1280x48 (12 address bits) in Verilator",
     ram_rust_model => "primitives: RAM rust-hdl model 40x8",
+    lane_ram_disjoint => "primitives: disjoint lane RAM (no_rw_check) 40x8 in Verilator and its model: a collision reads inverted",
     mul_25x18 => "primitives: multiply 25x18 in Verilator",
     mul_9x13 => "primitives: multiply 9x13 in Verilator",
     mul_30x27 => "primitives: multiply 30x27 (wide) in Verilator",
@@ -39,6 +41,17 @@ struct RamIn {
 /// Reference: read-first, registered read with enable; memory starts at 0.
 /// Returns read_data as seen in each cycle (before that cycle's edge).
 fn ram_reference(depth: usize, ins: &[RamIn], cycles: usize) -> Vec<u64> {
+    ram_reference_with(depth, ins, cycles, None)
+}
+
+/// The same, and with `collision` (the word's bit mask) a read of the word
+/// written in the same cycle gives it inverted ([`PackedRam::disjoint`]).
+fn ram_reference_with(
+    depth: usize,
+    ins: &[RamIn],
+    cycles: usize,
+    collision: Option<u64>,
+) -> Vec<u64> {
     let mut mem = vec![0u64; depth];
     let mut rd = 0u64;
     let mut out = vec![];
@@ -47,6 +60,9 @@ fn ram_reference(depth: usize, ins: &[RamIn], cycles: usize) -> Vec<u64> {
         let i = ins[c.min(ins.len() - 1)];
         if i.re {
             rd = mem[i.ra as usize];
+            if let Some(mask) = collision.filter(|_| i.we && i.wa == i.ra) {
+                rd = !rd & mask;
+            }
         }
         if i.we {
             mem[i.wa as usize] = i.wd;
@@ -166,6 +182,101 @@ pub fn ram_rust_model(_: &Ctx) -> Result<()> {
         ensure(got == want[c], || {
             format!(
                 "RAM rust-hdl model, cycle {c}: read_data {got:#x}, reference {:#x}",
+                want[c]
+            )
+        })?;
+        ram.clock.next = true.into();
+        settle(&mut ram)?;
+    }
+    Ok(())
+}
+
+/// A one-lane lane RAM with plain ports, for the stream harness.
+#[derive(LogicBlock)]
+pub struct OneLaneRam {
+    pub clock: Signal<In, Clock>,
+    pub write_enable: Signal<In, Bit>,
+    pub write_address: Signal<In, Bits<16>>,
+    pub write_data: Signal<In, Bits<32>>,
+    pub read_enable: Signal<In, Bit>,
+    pub read_address: Signal<In, Bits<16>>,
+    pub read_data: Signal<Out, Bits<32>>,
+    ram: PackedRam,
+}
+
+impl Logic for OneLaneRam {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.ram.clock.next = self.clock.val();
+        self.ram.write_enable.next = self.write_enable.val();
+        self.ram.write_address.next = self.write_address.val();
+        self.ram.wd[0].next = self.write_data.val();
+        self.ram.read_enable.next = self.read_enable.val();
+        self.ram.read_address.next = self.read_address.val();
+        self.read_data.next = self.ram.rd[0].val();
+    }
+}
+
+/// A one-lane [`PackedRam`] marked disjoint (two banks, 32 + 8 words): in
+/// Verilator and in its rust-hdl model, a read of the word being written
+/// gives that word inverted, every other read the read-first value.
+pub fn lane_ram_disjoint(ctx: &Ctx) -> Result<()> {
+    let depth = 40;
+    let ins = ram_stimulus(depth, 8, 3000, 13);
+    ensure(ins.iter().any(|i| i.re && i.we && i.ra == i.wa), || {
+        "the stimulus has no collision".to_string()
+    })?;
+    let want = ram_reference_with(depth, &ins, ins.len() + 3, Some(0xff));
+    let new_ram = || OneLaneRam {
+        clock: Default::default(),
+        write_enable: Default::default(),
+        write_address: Default::default(),
+        write_data: Default::default(),
+        read_enable: Default::default(),
+        read_address: Default::default(),
+        read_data: Default::default(),
+        ram: PackedRam::new(depth, &[8], true).disjoint(),
+    };
+
+    let mut ram = new_ram();
+    let d = emit(&mut ram, "lane_ram", "test: disjoint lane RAM 40x8")?;
+    lint_clean(&d)?;
+    let sim = build(&d, &ram_spec(), &ctx.build_opts())?;
+    let samples: Vec<Vec<u64>> = ins
+        .iter()
+        .map(|i| vec![i.we as u64, i.wa, i.wd, i.re as u64, i.ra])
+        .collect();
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 3,
+        ..RunOptions::default()
+    };
+    let run = sim.run(&samples, 0, &opts)?;
+    let want_rows: Vec<Vec<u64>> = want.iter().map(|&v| vec![v]).collect();
+    same_stream(
+        "disjoint lane RAM 40x8",
+        &run.outputs,
+        &want_rows,
+        |c, v| {
+            let i = ins[c.saturating_sub(1).min(ins.len() - 1)];
+            format!("cycle {c}, previous input {i:?}, rd {:#x}", v[0])
+        },
+    )?;
+
+    let mut ram = new_ram();
+    ram.connect_all();
+    for (c, i) in ins.iter().enumerate() {
+        ram.clock.next = false.into();
+        ram.write_enable.next = i.we;
+        ram.write_address.next = i.wa.into();
+        ram.write_data.next = i.wd.into();
+        ram.read_enable.next = i.re;
+        ram.read_address.next = i.ra.into();
+        settle(&mut ram)?;
+        let got = ram.read_data.val().to_u64();
+        ensure(got == want[c], || {
+            format!(
+                "disjoint lane RAM rust-hdl model, cycle {c}: rd {got:#x}, reference {:#x}",
                 want[c]
             )
         })?;
