@@ -12,7 +12,7 @@ use dwt_stereo::config::CoreConfig;
 use dwt_stereo::vendor::lattice::route::{route, RouteOptions};
 
 /// The routed Fmax of aclk the small core must reach.
-const ROUTED_FLOOR_MHZ: f64 = 85.0;
+const ROUTED_FLOOR_MHZ: f64 = 89.0;
 
 #[test]
 fn a_small_core_routes_on_the_ecp5_and_keeps_its_routed_speed() {
