@@ -8,7 +8,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rust_hdl::prelude::*;
 
-use crate::hdl::emit;
+use crate::hdl::{emit, Design};
 use crate::regress::check::{ensure, lint_clean, same_stream, settle, sign_extend, to_bits};
 use crate::regress::Ctx;
 use crate::rtl::lane_ram::PackedRam;
@@ -126,16 +126,11 @@ fn ram_spec() -> StreamSpec {
     }
 }
 
-fn check_ram_verilator<const D: usize, const A: usize>(
-    ctx: &Ctx,
-    depth: usize,
-    seed: u64,
-) -> Result<()> {
-    let mut ram = SimpleDualPortRam::<Bits<D>, A>::new(depth);
-    let d = emit(&mut ram, "ram", &format!("test: {depth}x{D} RAM"))?;
-    lint_clean(&d)?;
-    let sim = build(&d, &ram_spec(), &ctx.build_opts())?;
-    let ins = ram_stimulus(depth, D, 3000, seed);
+/// Runs a RAM design with [`ram_spec`]'s ports in Verilator on `ins` and
+/// compares `read_data` with `want` (one value per cycle).
+fn ram_in_verilator(ctx: &Ctx, d: &Design, ins: &[RamIn], want: &[u64], what: &str) -> Result<()> {
+    lint_clean(d)?;
+    let sim = build(d, &ram_spec(), &ctx.build_opts())?;
     let opts = RunOptions {
         reset_cycles: 0, // no reset port: random inputs would write the RAM
         drain_cycles: 3,
@@ -146,13 +141,50 @@ fn check_ram_verilator<const D: usize, const A: usize>(
         .map(|i| vec![i.we as u64, i.wa, i.wd, i.re as u64, i.ra])
         .collect();
     let run = sim.run(&samples, 0, &opts)?;
-    let want = ram_reference(depth, &ins, ins.len() + 3);
-    let got: Vec<Vec<u64>> = run.outputs;
-    let want: Vec<Vec<u64>> = want.into_iter().map(|v| vec![v]).collect();
-    same_stream(&format!("RAM {depth}x{D}"), &got, &want, |c, v| {
+    let want: Vec<Vec<u64>> = want.iter().map(|&v| vec![v]).collect();
+    same_stream(what, &run.outputs, &want, |c, v| {
         let i = ins[c.saturating_sub(1).min(ins.len() - 1)];
         format!("cycle {c}, previous input {i:?}, read_data {:#x}", v[0])
     })
+}
+
+/// Steps a RAM block's rust-hdl model (ports as [`ram_spec`]'s) through
+/// `ins` and compares its `read_data` with `want` before each edge.
+macro_rules! check_ram_model {
+    ($ram:expr, $ins:expr, $want:expr, $what:expr) => {{
+        let ram = &mut $ram;
+        ram.connect_all();
+        for (c, i) in $ins.iter().enumerate() {
+            ram.clock.next = false.into();
+            ram.write_enable.next = i.we;
+            ram.write_address.next = i.wa.into();
+            ram.write_data.next = i.wd.into();
+            ram.read_enable.next = i.re;
+            ram.read_address.next = i.ra.into();
+            settle(ram)?;
+            let got = ram.read_data.val().to_u64();
+            ensure(got == $want[c], || {
+                format!(
+                    "{} rust-hdl model, cycle {c}: read_data {got:#x}, reference {:#x}",
+                    $what, $want[c]
+                )
+            })?;
+            ram.clock.next = true.into();
+            settle(ram)?;
+        }
+    }};
+}
+
+fn check_ram_verilator<const D: usize, const A: usize>(
+    ctx: &Ctx,
+    depth: usize,
+    seed: u64,
+) -> Result<()> {
+    let mut ram = SimpleDualPortRam::<Bits<D>, A>::new(depth);
+    let d = emit(&mut ram, "ram", &format!("test: {depth}x{D} RAM"))?;
+    let ins = ram_stimulus(depth, D, 3000, seed);
+    let want = ram_reference(depth, &ins, ins.len() + 3);
+    ram_in_verilator(ctx, &d, &ins, &want, &format!("RAM {depth}x{D}"))
 }
 
 pub fn ram_1000x16(ctx: &Ctx) -> Result<()> {
@@ -167,27 +199,9 @@ pub fn ram_1280x48(ctx: &Ctx) -> Result<()> {
 pub fn ram_rust_model(_: &Ctx) -> Result<()> {
     let depth = 40;
     let mut ram = SimpleDualPortRam::<Bits<8>, 6>::new(depth);
-    ram.connect_all();
     let ins = ram_stimulus(depth, 8, 400, 5);
     let want = ram_reference(depth, &ins, ins.len());
-    for (c, i) in ins.iter().enumerate() {
-        ram.clock.next = false.into();
-        ram.write_enable.next = i.we;
-        ram.write_address.next = i.wa.into();
-        ram.write_data.next = i.wd.into();
-        ram.read_enable.next = i.re;
-        ram.read_address.next = i.ra.into();
-        settle(&mut ram)?;
-        let got = ram.read_data.val().to_u64();
-        ensure(got == want[c], || {
-            format!(
-                "RAM rust-hdl model, cycle {c}: read_data {got:#x}, reference {:#x}",
-                want[c]
-            )
-        })?;
-        ram.clock.next = true.into();
-        settle(&mut ram)?;
-    }
+    check_ram_model!(ram, ins, want, "RAM");
     Ok(())
 }
 
@@ -240,49 +254,9 @@ pub fn lane_ram_disjoint(ctx: &Ctx) -> Result<()> {
 
     let mut ram = new_ram();
     let d = emit(&mut ram, "lane_ram", "test: disjoint lane RAM 40x8")?;
-    lint_clean(&d)?;
-    let sim = build(&d, &ram_spec(), &ctx.build_opts())?;
-    let samples: Vec<Vec<u64>> = ins
-        .iter()
-        .map(|i| vec![i.we as u64, i.wa, i.wd, i.re as u64, i.ra])
-        .collect();
-    let opts = RunOptions {
-        reset_cycles: 0,
-        drain_cycles: 3,
-        ..RunOptions::default()
-    };
-    let run = sim.run(&samples, 0, &opts)?;
-    let want_rows: Vec<Vec<u64>> = want.iter().map(|&v| vec![v]).collect();
-    same_stream(
-        "disjoint lane RAM 40x8",
-        &run.outputs,
-        &want_rows,
-        |c, v| {
-            let i = ins[c.saturating_sub(1).min(ins.len() - 1)];
-            format!("cycle {c}, previous input {i:?}, rd {:#x}", v[0])
-        },
-    )?;
-
+    ram_in_verilator(ctx, &d, &ins, &want, "disjoint lane RAM 40x8")?;
     let mut ram = new_ram();
-    ram.connect_all();
-    for (c, i) in ins.iter().enumerate() {
-        ram.clock.next = false.into();
-        ram.write_enable.next = i.we;
-        ram.write_address.next = i.wa.into();
-        ram.write_data.next = i.wd.into();
-        ram.read_enable.next = i.re;
-        ram.read_address.next = i.ra.into();
-        settle(&mut ram)?;
-        let got = ram.read_data.val().to_u64();
-        ensure(got == want[c], || {
-            format!(
-                "disjoint lane RAM rust-hdl model, cycle {c}: rd {got:#x}, reference {:#x}",
-                want[c]
-            )
-        })?;
-        ram.clock.next = true.into();
-        settle(&mut ram)?;
-    }
+    check_ram_model!(ram, ins, want, "disjoint lane RAM");
     Ok(())
 }
 
