@@ -56,6 +56,11 @@ fn cvf_tall_window() {
 }
 
 #[test]
+fn cvf_tall_window_with_18x18_multipliers() {
+    run(gif::tall_3x7_mult18);
+}
+
+#[test]
 fn cvf_random_initial_state() {
     run(gif::random_init);
 }
@@ -197,8 +202,9 @@ fn cvf_enable_copies_per_family() {
     };
     // dmax 16 on 2-way lanes: 8 lanes; the C-D spare, the registered a, bs
     // rows (2 ry = 6 of them) and the row buffers mapped without read-first
-    // emulation (those 6, the column sums and both centre rows) only where
-    // each lane has its own copy (`rtl::stall::spare_before_d`).
+    // emulation (those 6, the column sums, both centre rows and the p
+    // history with its spare slot) only where each lane has its own copy
+    // (`rtl::stall::spare_before_d`).
     assert_eq!(copies(Multipliers::Dsp48e1), (8 / 4 + 2, false, 0, 0));
-    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true, 6, 9));
+    assert_eq!(copies(Multipliers::Mult18x18), (8 + 2, true, 6, 10));
 }

@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use dwt_stereo::regress::blocks::median::{self, emit_median};
+use dwt_stereo::regress::blocks::median::{self, emit_median, emit_median_of};
 use dwt_stereo::rtl::Median3;
 use dwt_stereo::sim::yosys_synth_xc7;
 
@@ -22,6 +22,16 @@ fn median_96_wide_even_height() {
 #[test]
 fn median_single_pixel_edges() {
     run(median::single_pixel_edges);
+}
+
+#[test]
+fn median_with_one_compare_level_64_wide_odd_height() {
+    run(median::one_level_64x33);
+}
+
+#[test]
+fn median_with_one_compare_level_single_pixel_edges() {
+    run(median::one_level_edges);
 }
 
 #[test]
@@ -47,9 +57,11 @@ fn median_rust_hdl_model_matches_golden() {
 #[test]
 fn median_emission_is_lint_clean_and_deterministic() {
     for (w, h) in [(1280, 720), (37, 9), (1, 1)] {
-        let a = emit_median(w, h).unwrap();
-        assert_eq!(a, emit_median(w, h).unwrap());
-        assert_lint_clean(&a);
+        for one_level in [false, true] {
+            let a = emit_median_of(w, h, one_level).unwrap();
+            assert_eq!(a, emit_median_of(w, h, one_level).unwrap());
+            assert_lint_clean(&a);
+        }
     }
     assert!(Median3::new(0, 4).is_err());
     assert!(Median3::new(4, 4097).is_err());

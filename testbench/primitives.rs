@@ -10,7 +10,7 @@ mod common;
 use dwt_stereo::hdl::emit;
 use dwt_stereo::regress::blocks::primitives;
 use dwt_stereo::rtl::dsp::{AddMode, MulAdd};
-use dwt_stereo::rtl::lane_ram::PackedRam;
+use dwt_stereo::rtl::lane_ram::{PackedRam, PackedTdpRam};
 use dwt_stereo::rtl::{SignedMul, SimpleDualPortRam};
 use dwt_stereo::sim::{yosys_synth_ecp5, yosys_synth_xc7};
 use rust_hdl::prelude::*;
@@ -37,6 +37,11 @@ fn disjoint_lane_ram_reads_a_collision_inverted_in_verilator_and_model() {
     run(primitives::lane_ram_disjoint);
 }
 
+#[test]
+fn disjoint_dual_port_lane_ram_reads_port_a_writes_inverted_in_verilator_and_model() {
+    run(primitives::lane_ram_tdp_disjoint);
+}
+
 /// On an ECP5 yosys keeps a lane RAM's read-first collision with fabric
 /// logic after the DP16KDs (a delayed write, a compare, a multiplexer); a
 /// disjoint one (`no_rw_check`) is the DP16KDs and the bank select alone.
@@ -60,6 +65,32 @@ fn disjoint_lane_ram_maps_to_dp16kd_without_collision_logic() {
     assert!(
         ff_d <= 1 && lut_d <= 24 && lut > lut_d,
         "disjoint lane RAM: {ff_d} FF, {lut_d} LUT4; read-first: {ff} FF, {lut} LUT4"
+    );
+}
+
+/// The p history's memory (port A writes, B reads): disjoint on an ECP5,
+/// both ports map to the DP16KDs without the delayed write, the compares
+/// and the multiplexers that keep its read-first collisions.
+#[test]
+fn disjoint_dual_port_lane_ram_maps_without_collision_logic() {
+    let synth = |disjoint: bool| {
+        let ram = PackedTdpRam::new(1280, &[8], true);
+        let mut ram = if disjoint { ram.disjoint() } else { ram };
+        let r = yosys_synth_ecp5(&emit(&mut ram, "lane_ram_tdp", "test").unwrap()).unwrap();
+        (r.count("DP16KD"), r.count("TRELLIS_FF"), r.count("LUT4"))
+    };
+    let (ebr, ff, lut) = synth(false);
+    let (ebr_d, ff_d, lut_d) = synth(true);
+    println!("read-first: {ebr} DP16KD, {ff} FF, {lut} LUT4; disjoint: {ebr_d}, {ff_d}, {lut_d}");
+    // 1,280 words: banks of 1,024 and 256, one DP16KD each. Yosys keeps the
+    // read-first one's second read port with a copy of each bank.
+    assert_eq!((ebr, ebr_d), (4, 2));
+    // Both variants keep the two ports' output registers (8 bits a bank)
+    // and bank indices; the read-first one also the delayed write (8 data
+    // and 16 address bits at least).
+    assert!(
+        ff >= ff_d + 8 + 16 && lut > lut_d,
+        "disjoint: {ff_d} FF, {lut_d} LUT4; read-first: {ff} FF, {lut} LUT4"
     );
 }
 

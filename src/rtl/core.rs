@@ -406,6 +406,8 @@ impl<const CV: usize, const CG: usize, const QV: usize> StereoCore<CV, CG, QV> {
         // After the DWT one sample arrives at most every second cycle: with
         // one view, each guided-filter lane serves two disparities.
         let (_, share) = volume_shape(right_guided);
+        // (An invalid part is the cost-volume filter's error, below.)
+        let ecp5 = matches!(cfg.family(), Ok(crate::vendor::part::Family::Ecp5(_)));
         Ok(StereoCore {
             aclk: Default::default(),
             aresetn: Default::default(),
@@ -464,7 +466,14 @@ impl<const CV: usize, const CG: usize, const QV: usize> StereoCore<CV, CG, QV> {
                 vec![UpsampleAverage::new(w, h)?]
             },
             lrcheck: LrCheckFill::new(w, h)?,
-            median: Median3::new(w, h)?,
+            median: {
+                let m = Median3::new(w, h)?;
+                if ecp5 {
+                    m.one_compare_level()
+                } else {
+                    m
+                }
+            },
             viewmux: if right_guided {
                 vec![ViewMux::new(w)?]
             } else {

@@ -169,8 +169,9 @@ impl Plan {
         let d = views * t * w;
         let ry = win.ry;
         // Row buffers must turn over before a column comes back, and the
-        // first pass's p history must be addressable in 16 bits.
-        if d < 2 * ry + 8 || (2 * ry + 1) * d > 1 << 16 || h + 2 * ry >= 1 << 12 || w >= 1 << 12 {
+        // first pass's p history (2 ry + 1 rows, and a spare on an ECP5)
+        // must be addressable in 16 bits.
+        if d < 2 * ry + 8 || (2 * ry + 2) * d > 1 << 16 || h + 2 * ry >= 1 << 12 || w >= 1 << 12 {
             return Err(shape("row buffers of this depth are not supported"));
         }
         let n = win.area() as u64;
@@ -357,6 +358,12 @@ pub struct CostVolumeFilter {
     axa: Reg<Bits<16>>,
     /// (y mod 2ry+1) * D and (y mod ry+1) * D, and the residues.
     base_new: Reg<Bits<16>>,
+    /// ECP5 only (`_cd` 1, else empty): the leaving row's slot times D, read
+    /// on port B: row 0's (0) while the window reaches above the frame,
+    /// slot 1 on row 0 itself (nothing leaves; not the slot A writes).
+    base_lv: Vec<Reg<Bits<16>>>,
+    c_lv: Vec<Signal<Local, Bits<16>>>,
+    hist_leave: Vec<Signal<Local, Bits<16>>>,
     base_cw: Reg<Bits<16>>,
     /// ((y mod ry+1) + 1 mod ry+1) * D: the centre row's slot, kept beside
     /// `base_cw` so that the centre read address is one add from registers.
@@ -547,6 +554,8 @@ pub struct CostVolumeFilter {
     hist_size: Constant<Bits<16>>,
     cen_size: Constant<Bits<16>>,
     base_last: Constant<Bits<16>>,
+    /// The history's last slot (ECP5 only, as `base_lv`).
+    base_lv_last: Vec<Constant<Bits<16>>>,
     base_cen_last: Constant<Bits<16>>,
     /// The centre read slot of row 0 (1 mod ry+1) * D, and the last slot ry * D.
     base_cr_first: Constant<Bits<16>>,
@@ -659,7 +668,10 @@ impl CostVolumeFilter {
         let d = p.d;
         let ry = p.ry;
         let rx = p.rx;
-        let hist_rows = 2 * ry + 1;
+        // The p history's slots: the window's 2 ry + 1 rows, and on an ECP5 a
+        // spare, so that the new row never goes into the slot being read
+        // (port A only writes on live rows, and the history is disjoint).
+        let hist_rows = 2 * ry + 1 + cd;
         let (wa2, wb2) = p.window2_bits();
         let sq = q_shift(p.n as i64, fmt.b_shift) as usize;
         let c_stages = p.c_stages();
@@ -668,7 +680,7 @@ impl CostVolumeFilter {
             v.push(extra);
             v
         };
-        let row_factor = hist_rows as u64;
+        let row_factor = (2 * ry + 1) as u64;
         Ok(CostVolumeFilter {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -723,6 +735,9 @@ impl CostVolumeFilter {
             avirt: Default::default(),
             axa: Default::default(),
             base_new: Default::default(),
+            base_lv: stage(cd),
+            c_lv: stage(cd),
+            hist_leave: stage(cd),
             base_cw: Default::default(),
             base_cr: Default::default(),
             pmod: Default::default(),
@@ -739,7 +754,14 @@ impl CostVolumeFilter {
             ko: Default::default(),
             ko_g: Default::default(),
             ie: Default::default(),
-            history: PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true),
+            history: {
+                let ram = PackedTdpRam::new(hist_rows * d, &n_lanes_w(p.pk.p_bits, 8), true);
+                if cd == 1 {
+                    ram.disjoint()
+                } else {
+                    ram
+                }
+            },
             colsums: disjoint_on(
                 PackedRam::split(d, &n_lanes_w(p.pk.column_bits(), p.pkg.column_bits())),
                 cd,
@@ -898,6 +920,9 @@ impl CostVolumeFilter {
             hist_size: Constant::new(((hist_rows * d) as u64 & 0xffff).into()),
             cen_size: Constant::new((((ry + 1) * d) as u64 & 0xffff).into()),
             base_last: Constant::new(((((h2 - 1) % hist_rows) * d) as u64).into()),
+            base_lv_last: (0..cd)
+                .map(|_| Constant::new((((hist_rows - 1) * d) as u64).into()))
+                .collect(),
             base_cen_last: Constant::new(((((h2 - 1) % (ry + 1)) * d) as u64).into()),
             base_cr_first: Constant::new((((1 % (ry + 1)) * d) as u64).into()),
             base_cr_last: Constant::new(((ry * d) as u64).into()),
@@ -988,6 +1013,10 @@ impl Logic for CostVolumeFilter {
             id
         );
         self.history.clock.next = self.clock.val();
+        for k in 0..self._cd {
+            self.base_lv[k].clock.next = self.clock.val();
+            self.base_lv[k].d.next = self.base_lv[k].q.val();
+        }
         self.colsums.clock.next = self.clock.val();
         self.centre1.clock.next = self.clock.val();
         self.centre2.clock.next = self.clock.val();
@@ -1176,6 +1205,9 @@ impl Logic for CostVolumeFilter {
         self.c_pm.next = self.pmod.q.val();
         self.c_cm.next = self.cmod.q.val();
         self.c_crb.next = self.base_cr.q.val();
+        for k in 0..self._cd {
+            self.c_lv[k].next = self.base_lv[k].q.val();
+        }
         self.live.next = self.alive.q.val();
         // A frame start resynchronises the position (live rows only).
         self.resync.next =
@@ -1191,6 +1223,9 @@ impl Logic for CostVolumeFilter {
             self.c_pm.next = 0.into();
             self.c_cm.next = 0.into();
             self.c_crb.next = self.base_cr_first.val();
+            for k in 0..self._cd {
+                self.c_lv[k].next = self.depth.val();
+            }
         }
         // (A resync happens on live rows only, so virt does not depend on it.)
         self.virt.next = self.avirt.q.val();
@@ -1210,16 +1245,24 @@ impl Logic for CostVolumeFilter {
         self.centre_r.next = self.cr_base.val() + self.axa.q.val();
 
         // The p history has one writing port. Port A writes every new row
-        // into its slot and reads the slot first: the leaving row once the
-        // window is inside the frame (below the frame it only reads). Port
-        // B reads row 0 while the window reaches above the frame (the
-        // leaving row is row 0 there) and the last real row below it.
+        // into its slot. On a Xilinx part it reads the slot first: the
+        // leaving row once the window is inside the frame (below the frame
+        // it only reads); port B reads row 0 while the window reaches above
+        // the frame (the leaving row is row 0 there) and the last real row
+        // below it. On an ECP5 (a spare slot) port B reads the leaving row
+        // (row 0's above the frame) and port A only writes, or reads the
+        // last real row below the frame: no port reads the word A writes.
         self.history.a_enable.next = self.issue_s.val() && !self.rep.val();
         self.history.a_write.next = self.live.val();
         self.hist_new.next = self.base_new.q.val() + self.axa.q.val();
         self.hist_last.next = self.base_last.val() + self.axa.q.val();
         self.centre_w.next = self.base_cw.q.val() + self.axa.q.val();
         self.history.a_address.next = self.hist_new.val();
+        for _k in 0..self._cd {
+            if self.virt.val() {
+                self.history.a_address.next = self.hist_last.val();
+            }
+        }
         if self.resync.val() {
             self.history.a_address.next = 0.into();
         }
@@ -1230,20 +1273,26 @@ impl Logic for CostVolumeFilter {
                     && (self.ay.q.val() != 0)
                     && (self.ay.q.val() <= self.two_ry.val()))
                     || self.virt.val());
+            // Row 0's slot is slot 0: its address is the column's.
+            self.history.b_address.next = self.axa.q.val();
+            if self.virt.val() {
+                self.history.b_address.next = self.hist_last.val();
+            }
+            if self.resync.val() {
+                self.history.b_address.next = 0.into();
+            }
         }
         // On an ECP5 port B reads on every beat: its data is taken only on
-        // the rows above, where it read, and the row compare before 16
-        // block RAMs' enables was the preset's routed critical path.
-        for _k in 0..self._cd {
+        // the rows that need it, and a row compare before 16 block RAMs'
+        // enables was the preset's routed critical path. A resync is row 0,
+        // column 0: B reads slot 1, not the word A writes.
+        for k in 0..self._cd {
+            self.hist_leave[k].next = self.base_lv[k].q.val() + self.axa.q.val();
             self.history.b_enable.next = self.issue_s.val();
-        }
-        // Row 0's slot is slot 0: its address is the column's.
-        self.history.b_address.next = self.axa.q.val();
-        if self.virt.val() {
-            self.history.b_address.next = self.hist_last.val();
-        }
-        if self.resync.val() {
-            self.history.b_address.next = 0.into();
+            self.history.b_address.next = self.hist_leave[k].val();
+            if self.resync.val() {
+                self.history.b_address.next = self.depth.val();
+            }
         }
         // The centre rows' I: written at y, read for the centre y - ry.
         self.centre1.write_enable.next = self.issue_s.val() && self.live.val();
@@ -1264,9 +1313,15 @@ impl Logic for CostVolumeFilter {
         self.g_last.next = 0.into();
         self.g_old.next = 0.into();
         for g in self._g..(self._g + 1) {
-            self.g_last.next = self.history.b_rd[g].val().get_bits::<8>(0);
-            self.g_old.next = self.history.a_rd[g].val().get_bits::<8>(0);
-            if self.lowa[1].q.val() {
+            for _k in self._cd..1 {
+                self.g_last.next = self.history.b_rd[g].val().get_bits::<8>(0);
+                self.g_old.next = self.history.a_rd[g].val().get_bits::<8>(0);
+                if self.lowa[1].q.val() {
+                    self.g_old.next = self.history.b_rd[g].val().get_bits::<8>(0);
+                }
+            }
+            for _k in 0..self._cd {
+                self.g_last.next = self.history.a_rd[g].val().get_bits::<8>(0);
                 self.g_old.next = self.history.b_rd[g].val().get_bits::<8>(0);
             }
         }
@@ -1313,10 +1368,17 @@ impl Logic for CostVolumeFilter {
             self.col[l].hi.next = self.cph.val();
             self.history.wd[l].next = self.col[l].p_write.val();
             self.col[l].virt.next = self.virta[1].q.val();
-            self.col[l].p_last.next = self.history.b_rd[l].val();
-            self.col[l].p_leaving.next = self.history.a_rd[l].val();
+            for _k in self._cd..1 {
+                self.col[l].p_last.next = self.history.b_rd[l].val();
+                self.col[l].p_leaving.next = self.history.a_rd[l].val();
+                self.col[l].leaving_row0.next = self.lowa[1].q.val();
+            }
+            for _k in 0..self._cd {
+                self.col[l].p_last.next = self.history.a_rd[l].val();
+                self.col[l].p_leaving.next = self.history.b_rd[l].val();
+                self.col[l].leaving_row0.next = false;
+            }
             self.col[l].none_leaving.next = self.row0a[1].q.val();
-            self.col[l].leaving_row0.next = self.lowa[1].q.val();
             self.col[l].k_new.next = signed_cast(self.k_new.val());
             self.col[l].k_old.next = signed_cast(self.ko.q.val());
             self.col[l].sum_read.next = self.colsums.rd[l].val();
@@ -1349,10 +1411,17 @@ impl Logic for CostVolumeFilter {
         self.col_g.sum_bank.next = self.colsums.rd_bank.val();
         for g in self._g..(self._g + 1) {
             self.history.wd[g].next = self.col_g.p_write.val();
-            self.col_g.p_last.next = self.history.b_rd[g].val();
-            self.col_g.p_leaving.next = self.history.a_rd[g].val();
+            for _k in self._cd..1 {
+                self.col_g.p_last.next = self.history.b_rd[g].val();
+                self.col_g.p_leaving.next = self.history.a_rd[g].val();
+                self.col_g.leaving_row0.next = self.lowa[1].q.val();
+            }
+            for _k in 0..self._cd {
+                self.col_g.p_last.next = self.history.a_rd[g].val();
+                self.col_g.p_leaving.next = self.history.b_rd[g].val();
+                self.col_g.leaving_row0.next = false;
+            }
             self.col_g.none_leaving.next = self.row0a[1].q.val();
-            self.col_g.leaving_row0.next = self.lowa[1].q.val();
             self.col_g.sum_read.next = self.colsums.rd[g].val();
             self.col_g.sum_read_hi.next = self.colsums.rd_hi[g].val();
             self.colsums.wd[g].next = self.col_g.sum_write.val();
@@ -1381,6 +1450,9 @@ impl Logic for CostVolumeFilter {
             self.pmod.d.next = self.c_pm.val();
             self.cmod.d.next = self.c_cm.val();
             self.base_cr.d.next = self.c_crb.val();
+            for k in 0..self._cd {
+                self.base_lv[k].d.next = self.c_lv[k].val();
+            }
             if self.cph.val() == self.last_ph.val() {
                 self.ax.d.next = self.cx.val() + 1;
                 self.ax_last.d.next = self.cx.val() == self.last_x_m1.val();
@@ -1416,6 +1488,16 @@ impl Logic for CostVolumeFilter {
                         if self.base_cr.q.val() == self.base_cr_last.val() {
                             self.base_cr.d.next = 0.into();
                         }
+                        // The leaving row: row 0 until the window has left
+                        // it (rows 1 ..= 2 ry + 1), then a slot a row.
+                        for k in 0..self._cd {
+                            self.base_lv[k].d.next = self.base_lv[k].q.val() + self.depth.val();
+                            if (self.base_lv[k].q.val() == self.base_lv_last[k].val())
+                                || (self.ay.q.val() <= self.two_ry.val())
+                            {
+                                self.base_lv[k].d.next = 0.into();
+                            }
+                        }
                         if self.ay.q.val() == self.rows_end.val() {
                             self.ay.d.next = 0.into();
                             self.alive.d.next = true;
@@ -1425,6 +1507,9 @@ impl Logic for CostVolumeFilter {
                             self.cmod.d.next = 0.into();
                             self.base_cw.d.next = 0.into();
                             self.base_cr.d.next = self.base_cr_first.val();
+                            for k in 0..self._cd {
+                                self.base_lv[k].d.next = self.depth.val();
+                            }
                         }
                     }
                 }
@@ -1804,6 +1889,9 @@ impl Logic for CostVolumeFilter {
             self.pmod.d.next = 0.into();
             self.cmod.d.next = 0.into();
             self.base_cr.d.next = self.base_cr_first.val();
+            for k in 0..self._cd {
+                self.base_lv[k].d.next = self.depth.val();
+            }
             for k in 0..self.va.len() {
                 self.va[k].d.next = false;
                 // The "leaves the segment" flags feed the enable chain too:

@@ -72,6 +72,9 @@ struct ReadPort<'a> {
     /// The port's output register (the block RAM's DOA/DOB_REG) and its
     /// enable: the lanes then come from it, one cycle later.
     regce: Option<&'a str>,
+    /// In a disjoint memory, the write this port's read must not meet: its
+    /// enable and address (the other port's, or the write port's).
+    collides: Option<(&'a str, &'a str)>,
 }
 
 /// The Verilog shared by both memories: declarations of the banks, the
@@ -170,6 +173,7 @@ impl Layout {
             out,
             split,
             regce,
+            collides,
         } = *port;
         let t = self.total();
         let nb = self.banks.len();
@@ -212,14 +216,20 @@ impl Layout {
                 "        {p}_word_{k} <= bank_{k}[{}];\n",
                 self.index(addr, k)
             ));
-            if self.disjoint && write.is_none() {
+            if let Some((we, wa)) = collides.filter(|_| self.disjoint) {
                 // As the model: a collision reads the word inverted in
                 // simulation, so a reader that used one fails its regression.
+                // (A port that writes collides with itself at every write.)
+                let same = if wa == addr {
+                    String::new()
+                } else {
+                    format!(" && ({wa} == {addr})")
+                };
                 s.push_str(&format!(
                     "`ifndef SYNTHESIS\n        // Undefined in the block RAM (no_rw_check): inverted in simulation.\n        \
-                     if (write_enable && {} && (write_address == {addr})) begin\n            \
+                     if ({we} && {}{same}) begin\n            \
                      {p}_word_{k} <= ~bank_{k}[{}];\n        end\n`endif\n",
-                    self.in_bank("write_address", k),
+                    self.in_bank(wa, k),
                     self.index(addr, k)
                 ));
             }
@@ -552,6 +562,7 @@ impl Logic for PackedRam {
             out: "rd",
             split: self._split,
             regce: (!self.read_ce.is_empty()).then_some("read_ce"),
+            collides: Some(("write_enable", "write_address")),
         }));
         if !self._split {
             // Constants as assignments: `always @(*)` with nothing to read
@@ -596,6 +607,7 @@ pub struct PackedTdpRam {
     pub b_enable: Signal<In, Bit>,
     pub b_address: Signal<In, Bits<16>>,
     pub b_rd: Vec<Signal<Out, Bits<LANE_PORT_BITS>>>,
+    _disjoint: bool,
     _layout_widths: Vec<usize>,
     _banks: Vec<usize>,
     _store: Store,
@@ -618,6 +630,7 @@ impl PackedTdpRam {
             b_address: Default::default(),
             b_rd: widths.iter().map(|_| Default::default()).collect(),
             read_ce: Default::default(),
+            _disjoint: false,
             _layout_widths: widths.to_vec(),
             _banks: banks(depth, banked),
             _store: Store::new(depth, widths),
@@ -626,10 +639,38 @@ impl PackedTdpRam {
         }
     }
 
+    /// The same memory for readers that never use a read of the word being
+    /// written in that cycle, by either port: port A's own read while it
+    /// writes included ([`PackedRam::disjoint`]). Such a read returns every
+    /// lane inverted in the model and in simulation.
+    pub fn disjoint(mut self) -> Self {
+        self._disjoint = true;
+        self
+    }
+
     /// Words its banks allocate and each lane's width: the bits it holds.
     pub fn shape(&self) -> (usize, &[usize]) {
         (self._banks.iter().sum(), &self._layout_widths)
     }
+
+    fn layout(&self) -> Layout {
+        Layout {
+            widths: self._layout_widths.clone(),
+            banks: self._banks.clone(),
+            disjoint: self._disjoint,
+        }
+    }
+}
+
+/// The word read, each lane inverted (to its width) where `poison`.
+fn latch_word(word: Option<Vec<u32>>, widths: &[usize], poison: bool) -> Vec<u32> {
+    let mut w = word.unwrap_or_else(|| vec![0; widths.len()]);
+    if poison {
+        for (v, &b) in w.iter_mut().zip(widths) {
+            *v = !*v & ((1u64 << b) - 1) as u32;
+        }
+    }
+    w
 }
 
 impl Logic for PackedTdpRam {
@@ -645,14 +686,18 @@ impl Logic for PackedTdpRam {
             }
             let ra = self._store.read(self.a_address.val()).cloned();
             let rb = self._store.read(self.b_address.val()).cloned();
-            let lanes = self._a_latch.len();
+            // Port A's write: in a disjoint memory every read of its word in
+            // this cycle is undefined (see `disjoint`).
+            let writes = self.a_enable.val() && self.a_write.val();
+            let a_poison = self._disjoint && writes && ra.is_some();
+            let b_poison = a_poison && self.b_address.val() == self.a_address.val();
             if self.a_enable.val() {
-                self._a_latch = ra.unwrap_or_else(|| vec![0; lanes]);
+                self._a_latch = latch_word(ra, &self._layout_widths, a_poison);
             }
             if self.b_enable.val() {
-                self._b_latch = rb.unwrap_or_else(|| vec![0; lanes]);
+                self._b_latch = latch_word(rb, &self._layout_widths, b_poison);
             }
-            if self.a_enable.val() && self.a_write.val() {
+            if writes {
                 self._store.write(self.a_address.val(), &self.wd);
             }
         }
@@ -663,11 +708,7 @@ impl Logic for PackedTdpRam {
         }
     }
     fn hdl(&self) -> Verilog {
-        let l = Layout {
-            widths: self._layout_widths.clone(),
-            banks: self._banks.clone(),
-            disjoint: false,
-        };
+        let l = self.layout();
         let mut s = l.declarations();
         s.push('\n');
         s.push_str(&l.read_port(&ReadPort {
@@ -678,6 +719,7 @@ impl Logic for PackedTdpRam {
             out: "a_rd",
             split: false,
             regce: Some("read_ce"),
+            collides: Some(("a_write", "a_address")),
         }));
         s.push('\n');
         s.push_str(&l.read_port(&ReadPort {
@@ -688,9 +730,15 @@ impl Logic for PackedTdpRam {
             out: "b_rd",
             split: false,
             regce: Some("read_ce"),
+            collides: Some(("a_enable && a_write", "a_address")),
         }));
+        let kind = if self._disjoint {
+            "lane_ram_tdp_disjoint"
+        } else {
+            "lane_ram_tdp"
+        };
         Verilog::Custom(crate::hdl::named(
-            &l.module_name("lane_ram_tdp"),
+            &l.module_name(kind),
             crate::hdl::bus_ports(s),
         ))
     }

@@ -139,6 +139,22 @@ pub struct Median3 {
     f_min: Signal<Local, Bits<8>>,
     f_max: Signal<Local, Bits<8>>,
     f_t: Signal<Local, Bits<8>>,
+    /// With one compare level a stage (`_one_level` 1, else these are
+    /// empty): each med3, max3 and min3 from its three compares side by
+    /// side, then a select; `x_lt_ab` is a < b of the operands (a, b, c).
+    lo_lt_ab: Vec<Signal<Local, Bit>>,
+    lo_lt_ac: Vec<Signal<Local, Bit>>,
+    lo_lt_bc: Vec<Signal<Local, Bit>>,
+    hi_lt_ba: Vec<Signal<Local, Bit>>,
+    hi_lt_ca: Vec<Signal<Local, Bit>>,
+    hi_lt_cb: Vec<Signal<Local, Bit>>,
+    mi_lt_ab: Vec<Signal<Local, Bit>>,
+    mi_lt_ac: Vec<Signal<Local, Bit>>,
+    mi_lt_bc: Vec<Signal<Local, Bit>>,
+    f_lt_ab: Vec<Signal<Local, Bit>>,
+    f_lt_ac: Vec<Signal<Local, Bit>>,
+    f_lt_bc: Vec<Signal<Local, Bit>>,
+    _one_level: usize,
     // output register
     ov: Reg<Bit>,
     osof: Reg<Bit>,
@@ -243,6 +259,19 @@ impl Median3 {
             f_min: Default::default(),
             f_max: Default::default(),
             f_t: Default::default(),
+            lo_lt_ab: vec![],
+            lo_lt_ac: vec![],
+            lo_lt_bc: vec![],
+            hi_lt_ba: vec![],
+            hi_lt_ca: vec![],
+            hi_lt_cb: vec![],
+            mi_lt_ab: vec![],
+            mi_lt_ac: vec![],
+            mi_lt_bc: vec![],
+            f_lt_ab: vec![],
+            f_lt_ac: vec![],
+            f_lt_bc: vec![],
+            _one_level: 0,
             ov: Default::default(),
             osof: Default::default(),
             oeol: Default::default(),
@@ -262,6 +291,30 @@ impl Median3 {
             _w: w,
             _h: h,
         })
+    }
+
+    /// The same median with one compare level in each stage: stage 3's
+    /// max3, min3 and med3 and the output's med3 each take their three
+    /// compares side by side and select by them, instead of two or three
+    /// compare-exchanges in a row. The same values (a median, maximum or
+    /// minimum does not depend on how ties are broken) and latency. For an
+    /// ECP5, where the chained compares were the median's routed paths.
+    pub fn one_compare_level(mut self) -> Self {
+        let one = || vec![Default::default()];
+        self.lo_lt_ab = one();
+        self.lo_lt_ac = one();
+        self.lo_lt_bc = one();
+        self.hi_lt_ba = one();
+        self.hi_lt_ca = one();
+        self.hi_lt_cb = one();
+        self.mi_lt_ab = one();
+        self.mi_lt_ac = one();
+        self.mi_lt_bc = one();
+        self.f_lt_ab = one();
+        self.f_lt_ac = one();
+        self.f_lt_bc = one();
+        self._one_level = 1;
+        self
     }
 
     /// Enabled cycles from the step that emits a sample to its output.
@@ -418,6 +471,55 @@ impl Logic for Median3 {
         if self.minhi3.q.val() < self.f_max.val() {
             self.f_t.next = self.minhi3.q.val();
         }
+        // One compare level (ECP5) overrides the chains above: the three
+        // compares of each of stage 3's max3 (p1, p0, wc lows), min3
+        // (highs) and med3 (middles), and of the output's med3 (max of
+        // lows, med3 of middles, min of highs), side by side.
+        for k in 0..self._one_level {
+            self.lo_lt_ab[k].next = self.p1.q.val().lo < self.p0.q.val().lo;
+            self.lo_lt_ac[k].next = self.p1.q.val().lo < self.wc.val().lo;
+            self.lo_lt_bc[k].next = self.p0.q.val().lo < self.wc.val().lo;
+            self.hi_lt_ba[k].next = self.p0.q.val().hi < self.p1.q.val().hi;
+            self.hi_lt_ca[k].next = self.wc.val().hi < self.p1.q.val().hi;
+            self.hi_lt_cb[k].next = self.wc.val().hi < self.p0.q.val().hi;
+            self.mi_lt_ab[k].next = self.p1.q.val().mi < self.p0.q.val().mi;
+            self.mi_lt_ac[k].next = self.p1.q.val().mi < self.wc.val().mi;
+            self.mi_lt_bc[k].next = self.p0.q.val().mi < self.wc.val().mi;
+            self.f_lt_ab[k].next = self.maxlo3.q.val() < self.medmi3.q.val();
+            self.f_lt_ac[k].next = self.maxlo3.q.val() < self.minhi3.q.val();
+            self.f_lt_bc[k].next = self.medmi3.q.val() < self.minhi3.q.val();
+            // The same locals, each from one compare: max and min of a, b.
+            self.lo_ab.next = self.p1.q.val().lo;
+            if self.lo_lt_ab[k].val() {
+                self.lo_ab.next = self.p0.q.val().lo;
+            }
+            self.hi_ab.next = self.p1.q.val().hi;
+            if self.hi_lt_ba[k].val() {
+                self.hi_ab.next = self.p0.q.val().hi;
+            }
+            self.mi_min.next = self.p0.q.val().mi;
+            self.mi_max.next = self.p1.q.val().mi;
+            if self.mi_lt_ab[k].val() {
+                self.mi_min.next = self.p1.q.val().mi;
+                self.mi_max.next = self.p0.q.val().mi;
+            }
+            self.f_min.next = self.medmi3.q.val();
+            self.f_max.next = self.maxlo3.q.val();
+            if self.f_lt_ab[k].val() {
+                self.f_min.next = self.maxlo3.q.val();
+                self.f_max.next = self.medmi3.q.val();
+            }
+            // med3 = max(a, b) if both are below c, else c if one is, else
+            // min(a, b): here the last two.
+            self.mi_t.next = self.mi_min.val();
+            if self.mi_lt_ac[k].val() || self.mi_lt_bc[k].val() {
+                self.mi_t.next = self.wc.val().mi;
+            }
+            self.f_t.next = self.f_min.val();
+            if self.f_lt_ac[k].val() || self.f_lt_bc[k].val() {
+                self.f_t.next = self.minhi3.q.val();
+            }
+        }
 
         if self.en.val() {
             // stage 0
@@ -488,6 +590,23 @@ impl Logic for Median3 {
             if self.mi_min.val() < self.mi_t.val() {
                 self.medmi3.d.next = self.mi_t.val();
             }
+            // max3: c if a < c and b < c, else max(a, b). min3: c if c < a
+            // and c < b, else min(a, b). med3: max(a, b) if both are below
+            // c, else mi_t.
+            for k in 0..self._one_level {
+                self.maxlo3.d.next = self.lo_ab.val();
+                if self.lo_lt_ac[k].val() && self.lo_lt_bc[k].val() {
+                    self.maxlo3.d.next = self.wc.val().lo;
+                }
+                self.minhi3.d.next = self.hi_ab.val();
+                if self.hi_lt_ca[k].val() && self.hi_lt_cb[k].val() {
+                    self.minhi3.d.next = self.wc.val().hi;
+                }
+                self.medmi3.d.next = self.mi_t.val();
+                if self.mi_lt_ac[k].val() && self.mi_lt_bc[k].val() {
+                    self.medmi3.d.next = self.mi_max.val();
+                }
+            }
             // output register
             self.ov.d.next = self.v3.q.val();
             self.osof.d.next = self.sof3.q.val();
@@ -495,6 +614,12 @@ impl Logic for Median3 {
             self.od.d.next = self.f_min.val();
             if self.f_min.val() < self.f_t.val() {
                 self.od.d.next = self.f_t.val();
+            }
+            for k in 0..self._one_level {
+                self.od.d.next = self.f_t.val();
+                if self.f_lt_ac[k].val() && self.f_lt_bc[k].val() {
+                    self.od.d.next = self.f_max.val();
+                }
             }
         }
 

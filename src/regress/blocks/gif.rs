@@ -381,23 +381,29 @@ pub fn wide_views(ctx: &Ctx) -> Result<()> {
     )
 }
 
+fn tall(mul: Multipliers) -> Point {
+    Point {
+        w: 17,
+        h: 14,
+        dmax: 3,
+        win: Window::new(1, 3),
+        eps: 5,
+        fmt: PAPER_FORMAT,
+        cost_max: 85,
+        views: 1,
+        t: 2,
+        mul,
+    }
+}
+
 pub fn tall_3x7(ctx: &Ctx) -> Result<()> {
-    regression(
-        ctx,
-        Point {
-            w: 17,
-            h: 14,
-            dmax: 3,
-            win: Window::new(1, 3),
-            eps: 5,
-            fmt: PAPER_FORMAT,
-            cost_max: 85,
-            views: 1,
-            t: 2,
-            mul: Multipliers::Dsp48e1,
-        },
-        5,
-    )
+    regression(ctx, tall(Multipliers::Dsp48e1), 5)
+}
+
+/// The tall window on the ECP5's multipliers: its p history's ring of
+/// 2 ry + 2 slots (one spare) turns over within the frame.
+pub fn tall_3x7_mult18(ctx: &Ctx) -> Result<()> {
+    regression(ctx, tall(Multipliers::Mult18x18), 5)
 }
 
 pub fn random_init(ctx: &Ctx) -> Result<()> {

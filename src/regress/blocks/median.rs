@@ -26,6 +26,8 @@ cases! {
     odd_64x33 => "median: 64x33 (odd height), random + extreme + real, streaming and stalls",
     even_96x40 => "median: 96x40 (even height), random + extreme + real, streaming and stalls",
     single_pixel_edges => "median: 1-pixel edges (1x1 1x4 4x1 2x3)",
+    one_level_64x33 => "median: one compare level a stage (ECP5), 64x33, random + extreme + real, streaming and stalls",
+    one_level_edges => "median: one compare level a stage (ECP5), 1-pixel edges (1x1 1x4 4x1 2x3)",
     wide_1280 => "median: 1280x3 with stalls",
     resync => "median: resync after a cut frame",
     random_init => "median: random initial values (3 seeds)",
@@ -36,7 +38,14 @@ cases! {
 const LATENCY: u64 = Median3::LATENCY as u64;
 
 pub fn emit_median(w: usize, h: usize) -> Result<Design> {
-    let mut m = Median3::new(w, h)?;
+    emit_median_of(w, h, false)
+}
+
+/// The median as an ECP5 core builds it (`one_level`:
+/// [`Median3::one_compare_level`]) or as a Xilinx one does.
+pub fn emit_median_of(w: usize, h: usize, one_level: bool) -> Result<Design> {
+    let m = Median3::new(w, h)?;
+    let mut m = if one_level { m.one_compare_level() } else { m };
     Ok(emit(
         &mut m,
         "median3",
@@ -48,8 +57,12 @@ pub fn emit_median(w: usize, h: usize) -> Result<Design> {
 /// with zeroed (no `x_seed`) or random (`x_seed`) registers and memories,
 /// so each parameter point needs one build.
 fn simulator(ctx: &Ctx, w: usize, h: usize) -> Result<Simulator> {
+    simulator_of(ctx, w, h, false)
+}
+
+fn simulator_of(ctx: &Ctx, w: usize, h: usize, one_level: bool) -> Result<Simulator> {
     Ok(build(
-        &emit_median(w, h)?,
+        &emit_median_of(w, h, one_level)?,
         &block_spec(),
         &ctx.build_opts_x(),
     )?)
@@ -143,8 +156,15 @@ fn check(
     Ok(run)
 }
 
-fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64, realistic: bool) -> Result<()> {
-    let sim = simulator(ctx, w, h)?;
+fn full_regression(
+    ctx: &Ctx,
+    w: usize,
+    h: usize,
+    seed: u64,
+    realistic: bool,
+    one_level: bool,
+) -> Result<()> {
+    let sim = simulator_of(ctx, w, h, one_level)?;
     let mut rng = StdRng::seed_from_u64(seed);
     let mut frames = extreme_maps(w, h);
     frames.push(random_map(w, h, 255, &mut rng));
@@ -197,19 +217,31 @@ fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64, realistic: bool) ->
 }
 
 pub fn odd_64x33(ctx: &Ctx) -> Result<()> {
-    full_regression(ctx, 64, 33, 2, true)
+    full_regression(ctx, 64, 33, 2, true, false)
 }
 
 pub fn even_96x40(ctx: &Ctx) -> Result<()> {
-    full_regression(ctx, 96, 40, 3, true)
+    full_regression(ctx, 96, 40, 3, true, false)
+}
+
+fn edges(ctx: &Ctx, one_level: bool) -> Result<()> {
+    // one pixel, one column, one row, and a window larger than the frame
+    for (w, h) in [(1, 1), (1, 4), (4, 1), (2, 3)] {
+        full_regression(ctx, w, h, 10 + w as u64 * 7 + h as u64, false, one_level)?;
+    }
+    Ok(())
 }
 
 pub fn single_pixel_edges(ctx: &Ctx) -> Result<()> {
-    // one pixel, one column, one row, and a window larger than the frame
-    for (w, h) in [(1, 1), (1, 4), (4, 1), (2, 3)] {
-        full_regression(ctx, w, h, 10 + w as u64 * 7 + h as u64, false)?;
-    }
-    Ok(())
+    edges(ctx, false)
+}
+
+pub fn one_level_64x33(ctx: &Ctx) -> Result<()> {
+    full_regression(ctx, 64, 33, 4, true, true)
+}
+
+pub fn one_level_edges(ctx: &Ctx) -> Result<()> {
+    edges(ctx, true)
 }
 
 pub fn wide_1280(ctx: &Ctx) -> Result<()> {
@@ -268,41 +300,52 @@ pub fn random_init(ctx: &Ctx) -> Result<()> {
 
 pub fn rust_hdl_model(_: &Ctx) -> Result<()> {
     // rust-hdl's own simulation of the kernel on a small frame (no stalls):
-    // the kernel's Rust semantics agree with the emitted Verilog's.
+    // the kernel's Rust semantics agree with the emitted Verilog's, in both
+    // forms. Few levels give the compares ties.
     let (w, h) = (4, 3);
     let mut rng = StdRng::seed_from_u64(11);
-    let frames = vec![random_map(w, h, 255, &mut rng)];
+    let frames = vec![
+        random_map(w, h, 255, &mut rng),
+        random_map(w, h, 2, &mut rng),
+    ];
     let input = stimulus(&frames);
     let want = expected(&frames);
-    let mut m = Median3::new(w, h)?;
-    m.connect_all();
-    let mut got = vec![];
-    let mut k = 0;
-    for cycle in 0..(m.steps_per_frame() + 20) {
-        m.clock.next = false.into();
-        m.reset_n.next = cycle >= 2;
-        m.out_ready.next = true;
-        let offer = cycle >= 2 && k < input.len();
-        m.in_valid.next = offer;
-        if offer {
-            m.in_data.next = input[k][0].into();
-            m.in_sof.next = input[k][1] == 1;
+    for one_level in [false, true] {
+        let m = Median3::new(w, h)?;
+        let mut m = if one_level { m.one_compare_level() } else { m };
+        m.connect_all();
+        let mut got = vec![];
+        let mut k = 0;
+        for cycle in 0..(frames.len() * m.steps_per_frame() + 20) {
+            m.clock.next = false.into();
+            m.reset_n.next = cycle >= 2;
+            m.out_ready.next = true;
+            let offer = cycle >= 2 && k < input.len();
+            m.in_valid.next = offer;
+            if offer {
+                m.in_data.next = input[k][0].into();
+                m.in_sof.next = input[k][1] == 1;
+            }
+            settle(&mut m)?;
+            if m.out_valid.val() {
+                got.push(vec![
+                    m.out_data.val().to_u64(),
+                    m.out_sof.val() as u64,
+                    m.out_eol.val() as u64,
+                ]);
+            }
+            if offer && m.in_ready.val() {
+                k += 1;
+            }
+            m.clock.next = true.into();
+            settle(&mut m)?;
         }
-        settle(&mut m)?;
-        if m.out_valid.val() {
-            got.push(vec![
-                m.out_data.val().to_u64(),
-                m.out_sof.val() as u64,
-                m.out_eol.val() as u64,
-            ]);
-        }
-        if offer && m.in_ready.val() {
-            k += 1;
-        }
-        m.clock.next = true.into();
-        settle(&mut m)?;
+        let what = if one_level {
+            "rust-hdl median, one compare level"
+        } else {
+            "rust-hdl median"
+        };
+        same_stream(what, &got, &want, |i, v| format!("output #{i}: {v:?}"))?;
     }
-    same_stream("rust-hdl median", &got, &want, |i, v| {
-        format!("output #{i}: {v:?}")
-    })
+    Ok(())
 }

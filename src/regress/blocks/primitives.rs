@@ -11,7 +11,7 @@ use rust_hdl::prelude::*;
 use crate::hdl::{emit, Design};
 use crate::regress::check::{ensure, lint_clean, same_stream, settle, sign_extend, to_bits};
 use crate::regress::Ctx;
-use crate::rtl::lane_ram::PackedRam;
+use crate::rtl::lane_ram::{PackedRam, PackedTdpRam};
 use crate::rtl::{SignedMul, SimpleDualPortRam};
 use crate::sim::{build, Channel, RunOptions, StreamSpec};
 
@@ -20,6 +20,7 @@ cases! {
     ram_1280x48 => "primitives: RAM 1280x48 (12 address bits) in Verilator",
     ram_rust_model => "primitives: RAM rust-hdl model 40x8",
     lane_ram_disjoint => "primitives: disjoint lane RAM (no_rw_check) 40x8 in Verilator and its model: a collision reads inverted",
+    lane_ram_tdp_disjoint => "primitives: disjoint dual-port lane RAM 40x8 in Verilator and its model: a read of port A's write reads inverted",
     mul_25x18 => "primitives: multiply 25x18 in Verilator",
     mul_9x13 => "primitives: multiply 9x13 in Verilator",
     mul_30x27 => "primitives: multiply 30x27 (wide) in Verilator",
@@ -257,6 +258,198 @@ pub fn lane_ram_disjoint(ctx: &Ctx) -> Result<()> {
     ram_in_verilator(ctx, &d, &ins, &want, "disjoint lane RAM 40x8")?;
     let mut ram = new_ram();
     check_ram_model!(ram, ins, want, "disjoint lane RAM");
+    Ok(())
+}
+
+/// One cycle of dual-port RAM stimulus: port A reads and may write, port B
+/// reads; both output registers move on `ce`.
+#[derive(Clone, Copy, Debug)]
+struct TdpIn {
+    ae: bool,
+    aw: bool,
+    aa: u64,
+    wd: u64,
+    be: bool,
+    ba: u64,
+    ce: bool,
+}
+
+/// Reference of a disjoint [`PackedTdpRam`]: read-first latches, the output
+/// registers after them; a read of the word port A writes in that cycle (by
+/// A itself or by B) gives it inverted (`mask`). Returns (a_rd, b_rd) as
+/// seen in each cycle.
+fn tdp_reference(depth: usize, ins: &[TdpIn], cycles: usize, mask: u64) -> Vec<(u64, u64)> {
+    let mut mem = vec![0u64; depth];
+    let (mut la, mut lb, mut ra, mut rb) = (0, 0, 0, 0);
+    let mut out = vec![];
+    for c in 0..cycles {
+        out.push((ra, rb));
+        let i = ins[c.min(ins.len() - 1)];
+        if i.ce {
+            (ra, rb) = (la, lb);
+        }
+        let writes = i.ae && i.aw;
+        if i.ae {
+            la = mem[i.aa as usize];
+            if writes {
+                la = !la & mask;
+            }
+        }
+        if i.be {
+            lb = mem[i.ba as usize];
+            if writes && i.ba == i.aa {
+                lb = !lb & mask;
+            }
+        }
+        if writes {
+            mem[i.aa as usize] = i.wd;
+        }
+    }
+    out
+}
+
+/// A one-lane [`PackedTdpRam`] with plain ports, for the stream harness.
+#[derive(LogicBlock)]
+pub struct OneLaneTdpRam {
+    pub clock: Signal<In, Clock>,
+    pub a_enable: Signal<In, Bit>,
+    pub a_write: Signal<In, Bit>,
+    pub a_address: Signal<In, Bits<16>>,
+    pub write_data: Signal<In, Bits<32>>,
+    pub b_enable: Signal<In, Bit>,
+    pub b_address: Signal<In, Bits<16>>,
+    pub read_ce: Signal<In, Bit>,
+    pub a_data: Signal<Out, Bits<32>>,
+    pub b_data: Signal<Out, Bits<32>>,
+    ram: PackedTdpRam,
+}
+
+impl Logic for OneLaneTdpRam {
+    #[hdl_gen]
+    fn update(&mut self) {
+        self.ram.clock.next = self.clock.val();
+        self.ram.a_enable.next = self.a_enable.val();
+        self.ram.a_write.next = self.a_write.val();
+        self.ram.a_address.next = self.a_address.val();
+        self.ram.wd[0].next = self.write_data.val();
+        self.ram.b_enable.next = self.b_enable.val();
+        self.ram.b_address.next = self.b_address.val();
+        self.ram.read_ce.next = self.read_ce.val();
+        self.a_data.next = self.ram.a_rd[0].val();
+        self.b_data.next = self.ram.b_rd[0].val();
+    }
+}
+
+/// A one-lane [`PackedTdpRam`] marked disjoint (two banks, 32 + 8 words): in
+/// Verilator and in its rust-hdl model, port A's read while it writes and
+/// port B's read of the word A writes give that word inverted.
+pub fn lane_ram_tdp_disjoint(ctx: &Ctx) -> Result<()> {
+    let depth = 40;
+    let mut rng = StdRng::seed_from_u64(17);
+    let ins: Vec<TdpIn> = (0..3000)
+        .map(|_| {
+            let aa = rng.gen_range(0..depth as u64);
+            TdpIn {
+                ae: rng.gen_bool(0.7),
+                aw: rng.gen_bool(0.6),
+                aa,
+                wd: rng.gen::<u64>() & 0xff,
+                be: rng.gen_bool(0.7),
+                ba: if rng.gen_bool(0.15) {
+                    aa
+                } else {
+                    rng.gen_range(0..depth as u64)
+                },
+                ce: rng.gen_bool(0.8),
+            }
+        })
+        .collect();
+    ensure(
+        ins.iter().any(|i| i.ae && i.aw && i.be && i.ba == i.aa),
+        || "the stimulus has no collision".to_string(),
+    )?;
+    let want = tdp_reference(depth, &ins, ins.len() + 3, 0xff);
+    let new_ram = || OneLaneTdpRam {
+        clock: Default::default(),
+        a_enable: Default::default(),
+        a_write: Default::default(),
+        a_address: Default::default(),
+        write_data: Default::default(),
+        b_enable: Default::default(),
+        b_address: Default::default(),
+        read_ce: Default::default(),
+        a_data: Default::default(),
+        b_data: Default::default(),
+        ram: PackedTdpRam::new(depth, &[8], true).disjoint(),
+    };
+    let what = "disjoint dual-port lane RAM 40x8";
+
+    let mut ram = new_ram();
+    let d = emit(
+        &mut ram,
+        "lane_ram_tdp",
+        "test: disjoint dual-port lane RAM 40x8",
+    )?;
+    lint_clean(&d)?;
+    let spec = StreamSpec {
+        clock: "clock".into(),
+        reset: None,
+        input: Channel::cycle(&[
+            "a_enable",
+            "a_write",
+            "a_address",
+            "write_data",
+            "b_enable",
+            "b_address",
+            "read_ce",
+        ]),
+        output: Channel::cycle(&["a_data", "b_data"]),
+    };
+    let sim = build(&d, &spec, &ctx.build_opts())?;
+    let opts = RunOptions {
+        reset_cycles: 0,
+        drain_cycles: 3,
+        ..RunOptions::default()
+    };
+    let samples: Vec<Vec<u64>> = ins
+        .iter()
+        .map(|i| {
+            let b = |x: bool| x as u64;
+            vec![b(i.ae), b(i.aw), i.aa, i.wd, b(i.be), i.ba, b(i.ce)]
+        })
+        .collect();
+    let run = sim.run(&samples, 0, &opts)?;
+    let want_rows: Vec<Vec<u64>> = want.iter().map(|&(a, b)| vec![a, b]).collect();
+    same_stream(what, &run.outputs, &want_rows, |c, v| {
+        let i = ins[c.saturating_sub(1).min(ins.len() - 1)];
+        format!(
+            "cycle {c}, previous input {i:?}, a_data {:#x}, b_data {:#x}",
+            v[0], v[1]
+        )
+    })?;
+
+    let mut ram = new_ram();
+    ram.connect_all();
+    for (c, i) in ins.iter().enumerate() {
+        ram.clock.next = false.into();
+        ram.a_enable.next = i.ae;
+        ram.a_write.next = i.aw;
+        ram.a_address.next = i.aa.into();
+        ram.write_data.next = i.wd.into();
+        ram.b_enable.next = i.be;
+        ram.b_address.next = i.ba.into();
+        ram.read_ce.next = i.ce;
+        settle(&mut ram)?;
+        let got = (ram.a_data.val().to_u64(), ram.b_data.val().to_u64());
+        ensure(got == want[c], || {
+            format!(
+                "{what} rust-hdl model, cycle {c}: (a, b) {got:#x?}, reference {:#x?}",
+                want[c]
+            )
+        })?;
+        ram.clock.next = true.into();
+        settle(&mut ram)?;
+    }
     Ok(())
 }
 
