@@ -32,9 +32,10 @@ module ecp5_cost_volume_filter (
     localparam [15:0] depth = 16'd1024;
     localparam [15:0] last_xa = 16'd1023;
     localparam [15:0] last_xa_m1 = 16'd1022;
-    localparam [5:0] pmod_last = 6'd6;
+    localparam [5:0] pmod_last = 6'd7;
     localparam [5:0] cmod_last = 6'd3;
-    localparam [15:0] base_last = 16'd2048;
+    localparam [15:0] base_last = 16'd7168;
+    localparam [15:0] base_lv_last_0 = 16'd7168;
     localparam [15:0] base_cen_last = 16'd3072;
     localparam [15:0] base_cr_first = 16'd1024;
     localparam [15:0] base_cr_last = 16'd3072;
@@ -77,6 +78,8 @@ module ecp5_cost_volume_filter (
     reg [24:0] k_new_g;
     reg [24:0] k_old;
     reg [24:0] k_old_g;
+    reg [15:0] c_lv_0;
+    reg [15:0] hist_leave_0;
     reg [7:0] lane_en_a;
     reg [7:0] lane_fire_b;
     reg [7:0] lane_b_replay;
@@ -136,6 +139,7 @@ module ecp5_cost_volume_filter (
     reg avirt_d, avirt_q;
     reg [15:0] axa_d, axa_q;
     reg [15:0] base_new_d, base_new_q;
+    reg [15:0] base_lv_0_d, base_lv_0_q;
     reg [15:0] base_cw_d, base_cw_q;
     reg [15:0] base_cr_d, base_cr_q;
     reg [5:0] pmod_d, pmod_q;
@@ -299,7 +303,7 @@ module ecp5_cost_volume_filter (
     integer i;
     genvar g;
 
-    ecp5_lane_ram_tdp_7168x64 history (
+    ecp5_lane_ram_tdp_disjoint_8192x64 history (
         .clock(clock),
         .read_ce(en_a_s),
         .wd({col_g_p_write, col_p_write}),
@@ -353,10 +357,10 @@ module ecp5_cost_volume_filter (
                 .cost_hi(in_cost[g * 16 + 8 +: 8]),
                 .p_write(col_p_write[g * 32 +: 32]),
                 .virt(virta_q[1]),
-                .p_last(history_b_rd[g * 32 +: 32]),
-                .p_leaving(history_a_rd[g * 32 +: 32]),
+                .p_last(history_a_rd[g * 32 +: 32]),
+                .p_leaving(history_b_rd[g * 32 +: 32]),
                 .none_leaving(row0a_q[1]),
-                .leaving_row0(lowa_q[1]),
+                .leaving_row0(1'b0),
                 .k_new(k_new),
                 .k_old(ko_q),
                 .sum_read(colsums_rd[g * 32 +: 32]),
@@ -385,10 +389,10 @@ module ecp5_cost_volume_filter (
         .cost_hi(8'd0),
         .p_write(col_g_p_write),
         .virt(virta_q[1]),
-        .p_last(history_b_rd[256 +: 32]),
-        .p_leaving(history_a_rd[256 +: 32]),
+        .p_last(history_a_rd[256 +: 32]),
+        .p_leaving(history_b_rd[256 +: 32]),
         .none_leaving(row0a_q[1]),
-        .leaving_row0(lowa_q[1]),
+        .leaving_row0(1'b0),
         .k_new(k_new_g),
         .k_old(ko_g_q),
         .sum_read(colsums_rd[256 +: 32]),
@@ -631,6 +635,7 @@ module ecp5_cost_volume_filter (
         avirt_q <= avirt_d;
         axa_q <= axa_d;
         base_new_q <= base_new_d;
+        base_lv_0_q <= base_lv_0_d;
         base_cw_q <= base_cw_d;
         base_cr_q <= base_cr_d;
         pmod_q <= pmod_d;
@@ -738,6 +743,7 @@ module ecp5_cost_volume_filter (
         eold_d = eold_q;
         phd_d = phd_q;
         id_d = id_q;
+        base_lv_0_d = base_lv_0_q;
         va_d = va_q;
         row0a_d = row0a_q;
         lowa_d = lowa_q;
@@ -821,6 +827,7 @@ module ecp5_cost_volume_filter (
         c_pm = pmod_q;
         c_cm = cmod_q;
         c_crb = base_cr_q;
+        c_lv_0 = base_lv_0_q;
         live = alive_q;
         resync = ((live && in_valid) && in_sof) && (~aph_q);
         if (resync) begin
@@ -834,6 +841,7 @@ module ecp5_cost_volume_filter (
             c_pm = 6'd0;
             c_cm = 6'd0;
             c_crb = base_cr_first;
+            c_lv_0 = depth;
         end
         virt = avirt_q;
         rep = (~live) && (~virt);
@@ -850,15 +858,16 @@ module ecp5_cost_volume_filter (
         hist_last = base_last + axa_q;
         centre_w = base_cw_q + axa_q;
         history_a_address = hist_new;
+        if (virt) begin
+            history_a_address = hist_last;
+        end
         if (resync) begin
             history_a_address = 16'd0;
         end
-        history_b_address = axa_q;
-        if (virt) begin
-            history_b_address = hist_last;
-        end
+        hist_leave_0 = base_lv_0_q + axa_q;
+        history_b_address = hist_leave_0;
         if (resync) begin
-            history_b_address = 16'd0;
+            history_b_address = depth;
         end
         centre1_write_enable = issue_s && live;
         centre1_write_address = centre_w;
@@ -870,11 +879,8 @@ module ecp5_cost_volume_filter (
         if (resync) begin
             centre1_read_address = base_cr_first;
         end
-        g_last = history_b_rd[256 +: 8];
-        g_old = history_a_rd[256 +: 8];
-        if (lowa_q[1]) begin
-            g_old = history_b_rd[256 +: 8];
-        end
+        g_last = history_a_rd[256 +: 8];
+        g_old = history_b_rd[256 +: 8];
         i_new = ie_q;
         if (virta_q[1]) begin
             i_new = g_last;
@@ -920,6 +926,7 @@ module ecp5_cost_volume_filter (
             pmod_d = c_pm;
             cmod_d = c_cm;
             base_cr_d = c_crb;
+            base_lv_0_d = c_lv_0;
             if (cph == last_ph) begin
                 ax_d = cx + 12'd1;
                 ax_last_d = cx == last_x_m1;
@@ -947,6 +954,10 @@ module ecp5_cost_volume_filter (
                         if (base_cr_q == base_cr_last) begin
                             base_cr_d = 16'd0;
                         end
+                        base_lv_0_d = base_lv_0_q + depth;
+                        if ((base_lv_0_q == base_lv_last_0) || (ay_q <= two_ry)) begin
+                            base_lv_0_d = 16'd0;
+                        end
                         if (ay_q == rows_end) begin
                             ay_d = 12'd0;
                             alive_d = 1'b1;
@@ -956,6 +967,7 @@ module ecp5_cost_volume_filter (
                             cmod_d = 6'd0;
                             base_cw_d = 16'd0;
                             base_cr_d = base_cr_first;
+                            base_lv_0_d = depth;
                         end
                     end
                 end
@@ -1188,6 +1200,7 @@ module ecp5_cost_volume_filter (
             pmod_d = 6'd0;
             cmod_d = 6'd0;
             base_cr_d = base_cr_first;
+            base_lv_0_d = depth;
             va_d = {6{(1'b0)}};
             outa_d = {6{(1'b0)}};
             bph_d = 1'b0;

@@ -48,6 +48,18 @@ module ecp5_median3 (
     reg [7:0] f_min;
     reg [7:0] f_max;
     reg [7:0] f_t;
+    reg lo_lt_ab_0;
+    reg lo_lt_ac_0;
+    reg lo_lt_bc_0;
+    reg hi_lt_ba_0;
+    reg hi_lt_ca_0;
+    reg hi_lt_cb_0;
+    reg mi_lt_ab_0;
+    reg mi_lt_ac_0;
+    reg mi_lt_bc_0;
+    reg f_lt_ab_0;
+    reg f_lt_ac_0;
+    reg f_lt_bc_0;
     reg [12:0] x_d, x_q;
     reg [12:0] y_d, y_q;
     reg vrow_d, vrow_q;
@@ -325,6 +337,46 @@ module ecp5_median3 (
         if (minhi3_q < f_max) begin
             f_t = minhi3_q;
         end
+        lo_lt_ab_0 = p1_q[0 +: 8] < p0_q[0 +: 8];
+        lo_lt_ac_0 = p1_q[0 +: 8] < wc[0 +: 8];
+        lo_lt_bc_0 = p0_q[0 +: 8] < wc[0 +: 8];
+        hi_lt_ba_0 = p0_q[16 +: 8] < p1_q[16 +: 8];
+        hi_lt_ca_0 = wc[16 +: 8] < p1_q[16 +: 8];
+        hi_lt_cb_0 = wc[16 +: 8] < p0_q[16 +: 8];
+        mi_lt_ab_0 = p1_q[8 +: 8] < p0_q[8 +: 8];
+        mi_lt_ac_0 = p1_q[8 +: 8] < wc[8 +: 8];
+        mi_lt_bc_0 = p0_q[8 +: 8] < wc[8 +: 8];
+        f_lt_ab_0 = maxlo3_q < medmi3_q;
+        f_lt_ac_0 = maxlo3_q < minhi3_q;
+        f_lt_bc_0 = medmi3_q < minhi3_q;
+        lo_ab = p1_q[0 +: 8];
+        if (lo_lt_ab_0) begin
+            lo_ab = p0_q[0 +: 8];
+        end
+        hi_ab = p1_q[16 +: 8];
+        if (hi_lt_ba_0) begin
+            hi_ab = p0_q[16 +: 8];
+        end
+        mi_min = p0_q[8 +: 8];
+        mi_max = p1_q[8 +: 8];
+        if (mi_lt_ab_0) begin
+            mi_min = p1_q[8 +: 8];
+            mi_max = p0_q[8 +: 8];
+        end
+        f_min = medmi3_q;
+        f_max = maxlo3_q;
+        if (f_lt_ab_0) begin
+            f_min = maxlo3_q;
+            f_max = medmi3_q;
+        end
+        mi_t = mi_min;
+        if (mi_lt_ac_0 || mi_lt_bc_0) begin
+            mi_t = wc[8 +: 8];
+        end
+        f_t = f_min;
+        if (f_lt_ac_0 || f_lt_bc_0) begin
+            f_t = minhi3_q;
+        end
         if (en) begin
             v0_d = (step && (cy != 13'd0)) && (cy != rows_plus_1);
             e0_d = step && ((((cx != 13'd0) && (cy != 13'd0)) && (cy != rows_plus_1)) || ((cx == 13'd0) && (cy >= two)));
@@ -381,12 +433,28 @@ module ecp5_median3 (
             if (mi_min < mi_t) begin
                 medmi3_d = mi_t;
             end
+            maxlo3_d = lo_ab;
+            if (lo_lt_ac_0 && lo_lt_bc_0) begin
+                maxlo3_d = wc[0 +: 8];
+            end
+            minhi3_d = hi_ab;
+            if (hi_lt_ca_0 && hi_lt_cb_0) begin
+                minhi3_d = wc[16 +: 8];
+            end
+            medmi3_d = mi_t;
+            if (mi_lt_ac_0 && mi_lt_bc_0) begin
+                medmi3_d = mi_max;
+            end
             ov_d = v3_q;
             osof_d = sof3_q;
             oeol_d = eol3_q;
             od_d = f_min;
             if (f_min < f_t) begin
                 od_d = f_t;
+            end
+            od_d = f_t;
+            if (f_lt_ac_0 && f_lt_bc_0) begin
+                od_d = f_max;
             end
         end
         if (~reset_n) begin

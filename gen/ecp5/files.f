@@ -4,7 +4,7 @@ ecp5_frame_sync.v
 ecp5_ram_sdp.v
 ecp5_grey_grad.v
 ecp5_cost_unit.v
-ecp5_lane_ram_tdp_7168x64.v
+ecp5_lane_ram_tdp_disjoint_8192x64.v
 ecp5_lane_ram_sdp_disjoint_1024x254.v
 ecp5_lane_ram_sdp_disjoint_4096x8.v
 ecp5_mult18_mul_add_split.v
