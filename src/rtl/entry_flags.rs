@@ -63,34 +63,13 @@ pub struct EntryFlags {
     z_last: Constant<Bit>,
     z_first: Constant<Bit>,
     z_out: Constant<Bit>,
-    /// Flags ahead (`_ahead` 1, else these are empty): each flag of the
-    /// next entry compared on the count itself against the constant less
-    /// one, not on `inc`: no adder ahead of the compares. `a_end0` is entry
-    /// 0's end flag. The values are the same.
-    a_rx: Vec<Constant<Bits<12>>>,
-    a_rx_m1: Vec<Constant<Bits<12>>>,
-    a_right_m1: Vec<Constant<Bits<12>>>,
-    a_right_live_m1: Vec<Constant<Bits<12>>>,
-    a_last_m1: Vec<Constant<Bits<12>>>,
-    a_first_m1: Vec<Constant<Bits<12>>>,
-    a_end0: Vec<Constant<Bit>>,
-    _ahead: usize,
 }
 
 impl EntryFlags {
-    /// Sub-rows of `w` columns, windows of `2 rx + 1` columns; `ahead`: the
-    /// next entry's flags from the count itself (for an ECP5, where the
-    /// adder and compares in a row were routed paths of the stall copies).
-    pub fn new(w: usize, rx: usize, ahead: bool) -> Self {
+    /// Sub-rows of `w` columns, windows of `2 rx + 1` columns.
+    pub fn new(w: usize, rx: usize) -> Self {
         let c = |v: usize| Constant::new((v as u64).into());
         let last = w + 2 * rx - 1;
-        let n = usize::from(ahead);
-        // v - 1 in 12 bits: a count (at most 4,094) never equals 4,095.
-        let m1 = |v: usize| -> Vec<Constant<Bits<12>>> {
-            (0..n)
-                .map(|_| Constant::new(((v as u64).wrapping_sub(1) & 0xfff).into()))
-                .collect()
-        };
         EntryFlags {
             clock: Default::default(),
             reset_n: Default::default(),
@@ -129,16 +108,6 @@ impl EntryFlags {
             z_last: Constant::new(last == 0),
             z_first: Constant::new(rx == 0),
             z_out: Constant::new(rx == 0),
-            a_rx: (0..n).map(|_| c(rx)).collect(),
-            a_rx_m1: m1(rx),
-            a_right_m1: m1(rx + w),
-            a_right_live_m1: m1(rx + w - 1),
-            a_last_m1: m1(last),
-            a_first_m1: m1(2 * rx),
-            a_end0: (0..n)
-                .map(|_| Constant::new(rx == 0 || last == 0))
-                .collect(),
-            _ahead: n,
         }
     }
 }
@@ -160,26 +129,6 @@ impl Logic for EntryFlags {
         self.i_last.next = self.inc.val() == self.e_last.val();
         self.i_first.next = self.inc.val() == self.e_first_out.val();
         self.i_out.next = self.inc.val() >= self.e_first_out.val();
-        // Ahead: count + 1 against v is count against v - 1; after the last
-        // entry the next is entry 0, whose flags are constants.
-        for k in 0..self._ahead {
-            self.i_replay.next = (self.count.q.val() < self.a_rx[k].val())
-                || (self.count.q.val() >= self.a_right_m1[k].val());
-            self.i_keep.next = self.count.q.val() == self.a_right_live_m1[k].val();
-            self.i_end.next = (self.count.q.val() == self.a_rx_m1[k].val())
-                || (self.count.q.val() == self.a_last_m1[k].val());
-            self.i_last.next = self.count.q.val() == self.a_last_m1[k].val();
-            self.i_first.next = self.count.q.val() == self.a_first_m1[k].val();
-            self.i_out.next = (self.count.q.val() >= self.a_first_m1[k].val()) || self.z_out.val();
-            if self.r_last.q.val() {
-                self.i_replay.next = false;
-                self.i_keep.next = self.z_keep.val();
-                self.i_end.next = self.a_end0[k].val();
-                self.i_last.next = self.z_last.val();
-                self.i_first.next = self.z_first.val();
-                self.i_out.next = self.z_out.val();
-            }
-        }
         if self.advance.val() {
             self.count.d.next = self.inc.val();
             self.r_replay.d.next = self.i_replay.val();
@@ -208,52 +157,5 @@ impl Logic for EntryFlags {
         self.first.next = self.r_first.q.val();
         self.out.next = self.r_out.q.val();
         self.zero.next = self.r_zero.q.val();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The flags ahead equal the flags of `inc`, cycle by cycle, over whole
-    /// sub-rows and a reset in between, for narrow and wide windows.
-    #[test]
-    fn flags_ahead_equal_the_flags_of_the_next_entry() {
-        for (w, rx) in [(1, 0), (2, 0), (1, 1), (5, 0), (7, 1), (9, 3), (16, 7)] {
-            let mut blocks = [EntryFlags::new(w, rx, false), EntryFlags::new(w, rx, true)];
-            for b in blocks.iter_mut() {
-                b.connect_all();
-            }
-            let mut outs: Vec<Vec<Vec<u64>>> = vec![vec![], vec![]];
-            let cycles = 6 * (w + 2 * rx) + 40;
-            for cycle in 0..cycles {
-                for (b, out) in blocks.iter_mut().zip(outs.iter_mut()) {
-                    b.clock.next = false.into();
-                    // Reset first and once mid-way; advance on 2 cycles in 3.
-                    b.reset_n.next = cycle >= 2 && cycle != cycles / 2;
-                    b.advance.next = cycle % 3 != 1;
-                    crate::regress::check::settle(b).unwrap();
-                    out.push(vec![
-                        b.e.val().to_u64(),
-                        b.replay.val() as u64,
-                        b.keep.val() as u64,
-                        b.end.val() as u64,
-                        b.last.val() as u64,
-                        b.first.val() as u64,
-                        b.out.val() as u64,
-                        b.zero.val() as u64,
-                    ]);
-                    b.clock.next = true.into();
-                    crate::regress::check::settle(b).unwrap();
-                }
-            }
-            assert_eq!(outs[0], outs[1], "w {w}, rx {rx}");
-            // The counter went round: every entry, the last included.
-            let last = (w + 2 * rx - 1) as u64;
-            assert!(
-                outs[0].iter().any(|o| o[0] == last && o[4] == 1),
-                "w {w}, rx {rx}"
-            );
-        }
     }
 }
