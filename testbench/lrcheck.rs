@@ -5,7 +5,7 @@
 mod common;
 
 use common::*;
-use dwt_stereo::regress::blocks::lrcheck::{self, emit_lr, emit_lr_of};
+use dwt_stereo::regress::blocks::lrcheck::{self, emit_lr};
 use dwt_stereo::rtl::LrCheckFill;
 use dwt_stereo::sim::yosys_synth_xc7;
 
@@ -22,16 +22,6 @@ fn lrcheck_96_wide_even_height() {
 #[test]
 fn lrcheck_single_pixel_edges() {
     run(lrcheck::single_pixel_edges);
-}
-
-#[test]
-fn lrcheck_with_bound_register_64_wide_odd_height() {
-    run(lrcheck::bound_register_64x33);
-}
-
-#[test]
-fn lrcheck_with_bound_register_resynchronises_on_frame_start() {
-    run(lrcheck::bound_register_resync);
 }
 
 #[test]
@@ -57,11 +47,9 @@ fn lrcheck_rust_hdl_model_matches_golden() {
 #[test]
 fn lrcheck_emission_is_lint_clean_and_deterministic() {
     for (w, h) in [(1280, 720), (37, 9), (1, 1)] {
-        for bound in [false, true] {
-            let a = emit_lr_of(w, h, bound).unwrap();
-            assert_eq!(a, emit_lr_of(w, h, bound).unwrap());
-            assert_lint_clean(&a);
-        }
+        let a = emit_lr(w, h).unwrap();
+        assert_eq!(a, emit_lr(w, h).unwrap());
+        assert_lint_clean(&a);
     }
     assert!(LrCheckFill::new(0, 4).is_err());
     assert!(LrCheckFill::new(4097, 4).is_err());

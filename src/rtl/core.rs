@@ -465,14 +465,7 @@ impl<const CV: usize, const CG: usize, const QV: usize> StereoCore<CV, CG, QV> {
             } else {
                 vec![UpsampleAverage::new(w, h)?]
             },
-            lrcheck: {
-                let l = LrCheckFill::new(w, h)?;
-                if ecp5 {
-                    l.with_bound_register()
-                } else {
-                    l
-                }
-            },
+            lrcheck: LrCheckFill::new(w, h)?,
             median: {
                 let m = Median3::new(w, h)?;
                 if ecp5 {

@@ -142,10 +142,6 @@ pub struct LrCheckFill {
     // ---- pass 3, issue: forward, (x3, y3) in slot s3
     x3: Reg<Bits<13>>,
     y3: Reg<Bits<13>>,
-    /// `y3 + 3`, kept beside `y3` (`_y3p3` 1, else empty): pass 1's room
-    /// check then compares registers, with no adder before `in_ready`.
-    y3p3: Vec<Reg<Bits<13>>>,
-    _y3p3: usize,
     s3: Reg<Bits<2>>,
     step3: Signal<Local, Bit>,
     // pass 3, stage E0: the word is in the RAM's own register
@@ -276,8 +272,6 @@ impl LrCheckFill {
             y2w: Default::default(),
             x3: Default::default(),
             y3: Default::default(),
-            y3p3: vec![],
-            _y3p3: 0,
             s3: Default::default(),
             step3: Default::default(),
             ve0: Default::default(),
@@ -314,16 +308,6 @@ impl LrCheckFill {
         })
     }
 
-    /// The same block with `y3 + 3` in a register of its own, for an ECP5:
-    /// the adder ahead of pass 1's room check (`in_ready`, and through the
-    /// frame start's flush every pass's registers) was the ecp5 preset's
-    /// routed critical path. Same behaviour, cycle for cycle.
-    pub fn with_bound_register(mut self) -> Self {
-        self.y3p3 = vec![Default::default()];
-        self._y3p3 = 1;
-        self
-    }
-
     /// Cycles beyond two rows from a frame's first input to its first
     /// output, with no stall.
     pub const LAG_CYCLES: usize = 8;
@@ -355,10 +339,6 @@ impl Logic for LrCheckFill {
         self.ring2.clock.next = self.clock.val();
 
         self.en.next = !self.ov.q.val() || self.out_ready.val();
-        for k in 0..self._y3p3 {
-            self.y3p3[k].clock.next = self.clock.val();
-            self.y3p3[k].d.next = self.y3p3[k].q.val();
-        }
 
         // ---------------------------------------------------------- pass 1
         self.cx1.next = self.x1.q.val();
@@ -375,12 +355,6 @@ impl Logic for LrCheckFill {
             && ((self.y1.q.val() < self.y3.q.val() + self.three.val())
                 || ((self.y1.q.val() == self.y3.q.val() + self.three.val())
                     && (self.x1.q.val() < self.x3.q.val())));
-        for k in 0..self._y3p3 {
-            self.free1.next = (self.y1.q.val() != self.rows.val())
-                && ((self.y1.q.val() < self.y3p3[k].q.val())
-                    || ((self.y1.q.val() == self.y3p3[k].q.val())
-                        && (self.x1.q.val() < self.x3.q.val())));
-        }
         self.in_ready.next = self.en.val() && self.free1.val();
         self.fire.next = self.en.val() && self.free1.val() && self.in_valid.val();
         // A frame start drops whatever of the frame before is still inside
@@ -492,9 +466,6 @@ impl Logic for LrCheckFill {
             if self.x3.q.val() == self.last_x.val() {
                 self.x3.d.next = 0.into();
                 self.y3.d.next = self.y3.q.val() + self.one.val();
-                for k in 0..self._y3p3 {
-                    self.y3p3[k].d.next = self.y3p3[k].q.val() + self.one.val();
-                }
                 if self.s3.q.val() == self.slot2.val() {
                     self.s3.d.next = 0.into();
                 } else {
@@ -639,9 +610,6 @@ impl Logic for LrCheckFill {
             self.y2w.d.next = 0.into();
             self.x3.d.next = 0.into();
             self.y3.d.next = 0.into();
-            for k in 0..self._y3p3 {
-                self.y3p3[k].d.next = self.three.val();
-            }
             self.s3.d.next = 0.into();
         }
         if self.frame_done.val() {
@@ -672,9 +640,6 @@ impl Logic for LrCheckFill {
             self.y2w.d.next = 0.into();
             self.x3.d.next = 0.into();
             self.y3.d.next = 0.into();
-            for k in 0..self._y3p3 {
-                self.y3p3[k].d.next = self.three.val();
-            }
             self.s3.d.next = 0.into();
             self.ve0.d.next = false;
             self.ve.d.next = false;

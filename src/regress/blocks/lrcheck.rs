@@ -29,8 +29,6 @@ cases! {
     odd_64x33 => "lrcheck: 64x33 (odd height), random + extreme + real, streaming and stalls",
     even_96x40 => "lrcheck: 96x40 (even height), random + extreme + real, streaming and stalls",
     single_pixel_edges => "lrcheck: 1-pixel edges (1x1 1x4 5x1 3x7)",
-    bound_register_64x33 => "lrcheck: y3 + 3 in a register (ECP5), 64x33, random + extreme + real, streaming and stalls",
-    bound_register_resync => "lrcheck: y3 + 3 in a register (ECP5), resync after cut frames",
     wide_1280 => "lrcheck: 1280x4, disparities up to 255, with stalls",
     resync => "lrcheck: resync after cut frames (2 cut points)",
     random_init => "lrcheck: random initial values (3 seeds)",
@@ -38,14 +36,7 @@ cases! {
 }
 
 pub fn emit_lr(w: usize, h: usize) -> Result<Design> {
-    emit_lr_of(w, h, false)
-}
-
-/// The block as an ECP5 core builds it (`bound`:
-/// [`LrCheckFill::with_bound_register`]) or as a Xilinx one does.
-pub fn emit_lr_of(w: usize, h: usize, bound: bool) -> Result<Design> {
-    let b = LrCheckFill::new(w, h)?;
-    let mut b = if bound { b.with_bound_register() } else { b };
+    let mut b = LrCheckFill::new(w, h)?;
     Ok(emit(
         &mut b,
         "lrcheck",
@@ -57,15 +48,7 @@ pub fn emit_lr_of(w: usize, h: usize, bound: bool) -> Result<Design> {
 /// with zeroed (no `x_seed`) or random (`x_seed`) registers and memories,
 /// so each parameter point needs one build.
 fn simulator(ctx: &Ctx, w: usize, h: usize) -> Result<Simulator> {
-    simulator_of(ctx, w, h, false)
-}
-
-fn simulator_of(ctx: &Ctx, w: usize, h: usize, bound: bool) -> Result<Simulator> {
-    Ok(build(
-        &emit_lr_of(w, h, bound)?,
-        &block_spec(),
-        &ctx.build_opts_x(),
-    )?)
+    Ok(build(&emit_lr(w, h)?, &block_spec(), &ctx.build_opts_x())?)
 }
 
 /// Full-resolution left and right maps of one frame.
@@ -249,18 +232,7 @@ fn check(
 }
 
 fn full_regression(ctx: &Ctx, w: usize, h: usize, seed: u64, realistic: bool) -> Result<()> {
-    full_regression_of(ctx, w, h, seed, realistic, false)
-}
-
-fn full_regression_of(
-    ctx: &Ctx,
-    w: usize,
-    h: usize,
-    seed: u64,
-    realistic: bool,
-    bound: bool,
-) -> Result<()> {
-    let sim = simulator_of(ctx, w, h, bound)?;
+    let sim = simulator(ctx, w, h)?;
     let mut rng = StdRng::seed_from_u64(seed);
     let dmax = w.clamp(2, 40) as u8;
     let mut frames = extreme_maps(w, h);
@@ -344,26 +316,14 @@ pub fn wide_1280(ctx: &Ctx) -> Result<()> {
     Ok(())
 }
 
-pub fn bound_register_64x33(ctx: &Ctx) -> Result<()> {
-    full_regression_of(ctx, 64, 33, 4, true, true)
-}
-
 pub fn resync(ctx: &Ctx) -> Result<()> {
-    resync_of(ctx, false)
-}
-
-pub fn bound_register_resync(ctx: &Ctx) -> Result<()> {
-    resync_of(ctx, true)
-}
-
-fn resync_of(ctx: &Ctx, bound: bool) -> Result<()> {
     // Cut frames followed by a full one; the full one must come out exactly.
     // (a) cut in row 0: nothing of it can have left, whatever the stalls;
     // (b) cut in row 1, output backpressure only: pass 2 moves at most one
     //     column per accepted beat, so it cannot finish row 0 before the new
     //     frame starts, and nothing of the cut frame leaves either.
     let (w, h) = (64, 33);
-    let sim = simulator_of(ctx, w, h, bound)?;
+    let sim = simulator(ctx, w, h)?;
     let mut rng = StdRng::seed_from_u64(8);
     let part = consistent_maps(w, h, 20, &mut rng);
     let full = consistent_maps(w, h, 20, &mut rng);
