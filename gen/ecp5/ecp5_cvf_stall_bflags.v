@@ -23,13 +23,6 @@ module ecp5_cvf_stall_bflags (
     localparam z_last = 1'b0;
     localparam z_first = 1'b0;
     localparam z_out = 1'b0;
-    localparam [11:0] a_rx_0 = 12'd3;
-    localparam [11:0] a_rx_m1_0 = 12'd2;
-    localparam [11:0] a_right_m1_0 = 12'd514;
-    localparam [11:0] a_right_live_m1_0 = 12'd513;
-    localparam [11:0] a_last_m1_0 = 12'd516;
-    localparam [11:0] a_first_m1_0 = 12'd5;
-    localparam a_end0_0 = 1'b0;
     reg [11:0] inc;
     reg i_replay;
     reg i_keep;
@@ -121,20 +114,6 @@ module ecp5_cvf_stall_bflags (
         i_last = inc == e_last;
         i_first = inc == e_first_out;
         i_out = inc >= e_first_out;
-        i_replay = (count_q < a_rx_0) || (count_q >= a_right_m1_0);
-        i_keep = count_q == a_right_live_m1_0;
-        i_end = (count_q == a_rx_m1_0) || (count_q == a_last_m1_0);
-        i_last = count_q == a_last_m1_0;
-        i_first = count_q == a_first_m1_0;
-        i_out = (count_q >= a_first_m1_0) || z_out;
-        if (r_last_q) begin
-            i_replay = 1'b0;
-            i_keep = z_keep;
-            i_end = a_end0_0;
-            i_last = z_last;
-            i_first = z_first;
-            i_out = z_out;
-        end
         if (advance) begin
             count_d = inc;
             r_replay_d = i_replay;

@@ -105,7 +105,6 @@ module ecp5_lr_check_fill (
     reg [12:0] y2w_d, y2w_q;
     reg [12:0] x3_d, x3_q;
     reg [12:0] y3_d, y3_q;
-    reg [12:0] y3p3_0_d, y3p3_0_q;
     reg [1:0] s3_d, s3_q;
     reg ve0_d, ve0_q;
     reg [1:0] se0_d, se0_q;
@@ -243,7 +242,6 @@ module ecp5_lr_check_fill (
         y2w_q <= y2w_d;
         x3_q <= x3_d;
         y3_q <= y3_d;
-        y3p3_0_q <= y3p3_0_d;
         s3_q <= s3_d;
         ve0_q <= ve0_d;
         se0_q <= se0_d;
@@ -321,7 +319,6 @@ module ecp5_lr_check_fill (
         oeol_d = oeol_q;
         od_d = od_q;
         en = (~ov_q) || out_ready;
-        y3p3_0_d = y3p3_0_q;
         cx1 = x1_q;
         cy1 = y1_q;
         cs1 = s1_q;
@@ -331,7 +328,6 @@ module ecp5_lr_check_fill (
             cs1 = 2'd0;
         end
         free1 = (y1_q != rows) && ((y1_q < (y3_q + three)) || ((y1_q == (y3_q + three)) && (x1_q < x3_q)));
-        free1 = (y1_q != rows) && ((y1_q < y3p3_0_q) || ((y1_q == y3p3_0_q) && (x1_q < x3_q)));
         in_ready = en && free1;
         fire = (en && free1) && in_valid;
         flush = fire && in_sof;
@@ -425,7 +421,6 @@ module ecp5_lr_check_fill (
             if (x3_q == last_x) begin
                 x3_d = 13'd0;
                 y3_d = y3_q + one;
-                y3p3_0_d = y3p3_0_q + one;
                 if (s3_q == slot2) begin
                     s3_d = 2'd0;
                 end else begin
@@ -551,7 +546,6 @@ module ecp5_lr_check_fill (
             y2w_d = 13'd0;
             x3_d = 13'd0;
             y3_d = 13'd0;
-            y3p3_0_d = three;
             s3_d = 2'd0;
         end
         if (frame_done) begin
@@ -581,7 +575,6 @@ module ecp5_lr_check_fill (
             y2w_d = 13'd0;
             x3_d = 13'd0;
             y3_d = 13'd0;
-            y3p3_0_d = three;
             s3_d = 2'd0;
             ve0_d = 1'b0;
             ve_d = 1'b0;
